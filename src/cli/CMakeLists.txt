@@ -1,0 +1,21 @@
+# The clearbag command. Subcommands live one file each (cmd_*.cpp), bench rows in bench_*.cpp;
+# those of optional modules sit in a subfolder named after the module and are built with it.
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(clearbag ${CLI_SOURCES})
+target_link_libraries(clearbag PRIVATE clearbag_vision clearbag_control CLI11::CLI11
+                                       nlohmann_json::nlohmann_json spdlog::spdlog)
+if(TARGET clearbag_learn)
+  file(GLOB CLI_LEARN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/learn/*.cpp)
+  target_sources(clearbag PRIVATE ${CLI_LEARN_SOURCES})
+  target_link_libraries(clearbag PRIVATE clearbag_learn)
+  target_compile_definitions(clearbag PRIVATE CLEARBAG_HAVE_LEARN)
+endif()
+if(TARGET clearbag_sim AND TARGET clearbag_trials)
+  file(GLOB CLI_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+  target_sources(clearbag PRIVATE ${CLI_SIM_SOURCES})
+  target_link_libraries(clearbag PRIVATE clearbag_sim clearbag_trials)
+  target_compile_definitions(clearbag PRIVATE CLEARBAG_HAVE_SIM)
+endif()
+target_include_directories(clearbag PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(clearbag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+clearbag_warnings(clearbag)

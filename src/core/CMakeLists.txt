@@ -1,0 +1,9 @@
+# clearbag_core: frames, units, grasp types, camera models, errors, the robot interface. Eigen only.
+add_library(clearbag_core
+  camera_model.cpp
+)
+add_library(clearbag::core ALIAS clearbag_core)
+target_include_directories(clearbag_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(clearbag_core PUBLIC Eigen3::Eigen)
+clearbag_warnings(clearbag_core)

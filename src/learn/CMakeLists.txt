@@ -1,0 +1,2 @@
+# clearbag_learn: data sets, preprocessing, augmentations, networks, training, metrics, learned
+# planners. LibTorch stays inside this module.

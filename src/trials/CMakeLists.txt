@@ -1,0 +1,1 @@
+# clearbag_trials: closed-loop trials, sweeps, sim-verified data sets.

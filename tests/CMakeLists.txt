@@ -1,0 +1,33 @@
+# One test executable per module, tests/<module>/*.cpp, registered with CTest.
+function(clearbag_add_tests module)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(test_${module} ${srcs})
+  target_link_libraries(test_${module} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${module} PRIVATE
+    CLEARBAG_REAL_DATA_DIR="${CLEARBAG_REAL_DATA_DIR}"
+    CLEARBAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CLEARBAG_CLI="$<TARGET_FILE:clearbag>")
+  target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+endfunction()
+
+clearbag_add_tests(core clearbag_core)
+clearbag_add_tests(io clearbag_io)
+clearbag_add_tests(vision clearbag_vision)
+clearbag_add_tests(control clearbag_control)
+clearbag_add_tests(cli clearbag_io)
+if(TARGET clearbag_learn)
+  clearbag_add_tests(learn clearbag_learn)
+endif()
+if(TARGET clearbag_sim)
+  clearbag_add_tests(sim clearbag_sim)
+endif()
+if(TARGET clearbag_trials)
+  clearbag_add_tests(trials clearbag_trials)
+endif()
+if(TARGET clearbag_ros)
+  clearbag_add_tests(ros clearbag_ros)
+endif()
