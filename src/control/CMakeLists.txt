@@ -2,6 +2,13 @@
 # executor, the kinematic robot. Eigen only (through clearbag_core).
 add_library(clearbag_control
   robot_description.cpp
+  so3.cpp
+  trajectory.cpp
+  kinematics.cpp
+  pd_controller.cpp
+  kinematic_robot.cpp
+  tool_frames.cpp
+  track.cpp
 )
 add_library(clearbag::control ALIAS clearbag_control)
 target_link_libraries(clearbag_control PUBLIC clearbag_core)
