@@ -9,6 +9,7 @@ add_library(clearbag_control
   kinematic_robot.cpp
   tool_frames.cpp
   track.cpp
+  denoiser.cpp
 )
 add_library(clearbag::control ALIAS clearbag_control)
 target_link_libraries(clearbag_control PUBLIC clearbag_core)
