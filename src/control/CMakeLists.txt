@@ -10,6 +10,7 @@ add_library(clearbag_control
   tool_frames.cpp
   track.cpp
   denoiser.cpp
+  executor.cpp
 )
 add_library(clearbag::control ALIAS clearbag_control)
 target_link_libraries(clearbag_control PUBLIC clearbag_core)

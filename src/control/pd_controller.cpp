@@ -80,6 +80,12 @@ PdController::PdController(const ArmModel& model, const ControllerConfig& config
   reset();
 }
 
+bool PdController::set_period_s(double period_s) noexcept {
+  if (!(std::isfinite(period_s) && period_s > 0.0 && period_s <= 0.1)) return false;
+  config_.period_s = period_s;
+  return true;
+}
+
 void PdController::reset() {
   hist_count_ = 0;
   hist_head_ = 0;

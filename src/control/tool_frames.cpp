@@ -1,5 +1,7 @@
 #include "clearbag/control/tool_frames.hpp"
 
+#include <algorithm>
+
 #include "clearbag/control/so3.hpp"
 #include "clearbag/core/angles.hpp"
 
@@ -8,6 +10,23 @@ namespace clearbag::control {
 Eigen::Matrix3d top_down_rotation_closest_to(double theta_rad, const Eigen::Matrix3d& R_WE_now) {
   const Eigen::Matrix3d a = R_WG_from_yaw(theta_rad), b = R_WG_from_yaw(theta_rad + kPi);
   return rotation_angle_between(R_WE_now, a) <= rotation_angle_between(R_WE_now, b) ? a : b;
+}
+
+Eigen::Matrix3d top_down_rotation_within_wrist_range(double theta_rad, const Eigen::Matrix3d& R_WE_now,
+                                                     double q_wrist_rad, double lower_rad, double upper_rad,
+                                                     double min_margin_rad) {
+  const Eigen::Matrix3d cand[2] = {R_WG_from_yaw(theta_rad), R_WG_from_yaw(theta_rad + kPi)};
+  double angle[2], margin[2];
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d w = so3_log(R_WE_now.transpose() * cand[k]);
+    const double q = q_wrist_rad + w.z();  // body z of E is the j6 axis
+    angle[k] = w.norm();
+    margin[k] = std::min(q - lower_rad, upper_rad - q);
+  }
+  const bool ok0 = margin[0] >= min_margin_rad, ok1 = margin[1] >= min_margin_rad;
+  if (ok0 && ok1) return angle[0] <= angle[1] ? cand[0] : cand[1];
+  if (ok0 != ok1) return ok0 ? cand[0] : cand[1];
+  return margin[0] >= margin[1] ? cand[0] : cand[1];
 }
 
 Eigen::Isometry3d tool_pose_for_grasp(const GraspPose& grasp, const Eigen::Matrix3d& R_WE_now) {

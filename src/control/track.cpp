@@ -47,7 +47,9 @@ TrackResult track_goal(const ArmModel& model, const JointVector& q_start, const 
   res.velocity_limits_rad_s = controller.velocity_limits();
 
   const Eigen::Isometry3d X_start = tool_pose(model, robot.q_true());
-  res.X_WE_goal = tool_pose_for_grasp(req.goal, X_start.linear());
+  res.X_WE_goal.translation() = req.goal.p_WG;
+  res.X_WE_goal.linear() = top_down_rotation_within_wrist_range(
+      req.goal.theta_rad, X_start.linear(), robot.q_true()[6], model.lower_rad[6], model.upper_rad[6]);
   res.X_WE_final = X_start;
   res.q_final_rad = robot.q_true();
 

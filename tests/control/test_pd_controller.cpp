@@ -278,3 +278,18 @@ TEST(ToolFrames, PaperRfIsOurYawWithTheOppositeSense) {
   for (double th : {0.0, 0.5, 1.6, 3.0})
     EXPECT_LE(rotation_angle_between(R0, top_down_rotation_closest_to(th, R0)), kPi / 2 + 1e-3);
 }
+
+TEST(ToolFrames, WristRangeChoiceAvoidsTheEndOfJ6) {
+  // from the neutral pose, turn the wrist by -1.2 rad (a top-down pose with j6 near its top end)
+  const ArmModel& m = sawyer();
+  JointVector q = m.q_neutral;
+  q[6] = 4.5;
+  const Eigen::Matrix3d R = tool_pose(m, q).linear();
+  for (double th : {0.0, 0.4, 0.9, 1.5, 2.2, 3.0}) {
+    const Eigen::Matrix3d Rg = top_down_rotation_within_wrist_range(th, R, q[6], m.lower_rad[6], m.upper_rad[6]);
+    const double dq6 = so3_log(R.transpose() * Rg).z();
+    EXPECT_LE(q[6] + dq6, q[6] + 1e-9) << th;  // never further toward the end it is near
+    // it is one of the two equivalent grasps
+    EXPECT_LT(std::min(rotation_angle_between(Rg, R_WG_from_yaw(th)), rotation_angle_between(Rg, R_WG_from_yaw(th + kPi))), 1e-12);
+  }
+}

@@ -108,6 +108,8 @@ class PdController {
   void reset();
   /// One step: measured joint angles q [rad] at time t_s [s], desired pose and velocity. Never throws.
   ControlOutput update(const JointVector& q_rad, double t_s, const PoseSample& desired) noexcept;
+  /// Sets the control period used to look one step ahead [s]; false (and no change) unless in (0, 0.1].
+  bool set_period_s(double period_s) noexcept;
   /// The effective joint velocity limits [rad/s].
   const JointVector& velocity_limits() const { return limit_; }
   const ControllerConfig& config() const { return config_; }

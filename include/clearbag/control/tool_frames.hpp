@@ -17,6 +17,14 @@ namespace clearbag::control {
 /// R_WG_from_yaw(theta) or R_WG_from_yaw(theta + pi), whichever is the smaller rotation from R_WE_now.
 Eigen::Matrix3d top_down_rotation_closest_to(double theta_rad, const Eigen::Matrix3d& R_WE_now);
 
+/// Like top_down_rotation_closest_to, but mindful of the last joint (right_j6, whose axis is z_E):
+/// turning from R_WE_now to a candidate turns j6 by about the z component of log(R_WE_now^T R).
+/// Among the two candidates whose predicted j6 angle stays min_margin_rad inside [lower, upper],
+/// the smaller rotation wins; if neither does, the one with more room. q_wrist_rad is j6 now [rad].
+Eigen::Matrix3d top_down_rotation_within_wrist_range(double theta_rad, const Eigen::Matrix3d& R_WE_now,
+                                                     double q_wrist_rad, double lower_rad, double upper_rad,
+                                                     double min_margin_rad = 0.3);
+
 /// Tool pose for a grasp: p_WE = p_WG, R_WE from top_down_rotation_closest_to.
 Eigen::Isometry3d tool_pose_for_grasp(const GraspPose& grasp, const Eigen::Matrix3d& R_WE_now);
 

@@ -1,0 +1,140 @@
+#pragma once
+/// The grasp executor: the paper's sequence as a small state machine over the Robot interface.
+///
+///   open -> pre_grasp -> descend -> close -> lift -> hold -> done        (any phase -> aborted)
+///
+/// open the gripper; move above the grasp (pre-grasp, pregrasp_height_m over p_WG); descend to the
+/// grasp; close with a force limit; lift to (0.6, 0.2, 0.5) m with theta = 0; hold. Each arm motion
+/// is a cubic + SO(3) PoseTrajectory from the measured tool pose, tracked by the PD controller.
+/// Every phase has a timeout and aborts with a reason; the log of phase transitions (time, from,
+/// to, reason) lets a caller tell "closed on nothing" from "lost the object while lifting".
+///
+/// Steppable: update(joint_state, t) -> command, so a ROS node can call it at its own rate;
+/// run_grasp() is the convenience loop over a Robot. "Holding something" is judged from the
+/// gripper's opening and force in JointState.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "clearbag/control/pd_controller.hpp"
+#include "clearbag/control/trajectory.hpp"
+#include "clearbag/core/grasp.hpp"
+#include "clearbag/core/robot.hpp"
+
+namespace clearbag::control {
+
+enum class ExecutorPhase { kIdle, kOpen, kPreGrasp, kDescend, kClose, kLift, kHold, kDone, kAborted };
+/// "idle", "open", "pre_grasp", "descend", "close", "lift", "hold", "done", "aborted".
+const char* to_string(ExecutorPhase phase);
+
+/// Settings of the sequence. Times [s], lengths [m], forces [N]. validate() names the bad field.
+struct ExecutorConfig {
+  double pregrasp_height_m = 0.10;     ///< pre-grasp point above p_WG
+  double move_duration_s = 8.0;        ///< trajectory to the pre-grasp (paper: 10 s per move)
+  double descend_duration_s = 3.0;     ///< pre-grasp to grasp
+  double lift_duration_s = 8.0;        ///< grasp to the lift pose
+  double hold_s = 2.0;                 ///< hold at the lift pose before done
+  Eigen::Vector3d lift_position_m = Eigen::Vector3d(0.6, 0.2, 0.5);  ///< paper's end point in W
+  double lift_theta_rad = 0.0;         ///< yaw at the lift pose
+  /// A move lasts at least long enough that the cubic's peak speeds (1.5 x distance / duration)
+  /// stay below these, so the joint saturation rarely has to act [m/s], [rad/s].
+  double max_linear_speed_m_s = 0.15;
+  double max_angular_speed_rad_s = 0.3;
+  double settle_timeout_s = 3.0;       ///< a move may overrun its trajectory by this much
+  double position_tolerance_m = 0.002; ///< a move is done when |e_p| is below this ...
+  double angle_tolerance_rad = 0.02;   ///< ... and the angle error below this
+  double open_opening_m = 0.042;       ///< commanded opening when open
+  double open_timeout_s = 3.0;         ///< time for the gripper to open
+  double close_force_n = 10.0;         ///< force limit while closing and holding
+  double close_timeout_s = 3.0;        ///< time for the gripper to close and settle
+  double gripper_settle_s = 0.2;       ///< opening unchanged (within 0.1 mm) this long = settled
+  double held_min_opening_m = 0.0005;  ///< holding if the closed opening stays above this ...
+  double held_min_force_fraction = 0.5;  ///< ... or the force reaches this share of close_force_n
+  double loss_debounce_s = 0.05;       ///< "lost the object" only after this long without holding
+  bool abort_if_nothing_held = true;   ///< abort after close when nothing is between the fingers
+  ControllerConfig controller;         ///< PD gains and limits (period_s is set from the robot)
+  void validate() const;
+};
+
+/// One entry of the phase log.
+struct PhaseTransition {
+  double t_s = 0.0;  ///< time of the transition [s]
+  ExecutorPhase from = ExecutorPhase::kIdle, to = ExecutorPhase::kIdle;
+  std::string reason;  ///< why ("gripper open", "reached pre-grasp", "lost the object while lifting" ...)
+};
+
+/// What the executor asks the robot to do this cycle.
+struct ExecutorCommand {
+  JointVector qdot_rad_s = JointVector::Zero();  ///< finite, within limits; zero when finished
+  GripperCommand gripper;
+  ExecutorPhase phase = ExecutorPhase::kIdle;
+  ControlStatus control_status = ControlStatus::kOk;
+  double speed_ratio = 0.0;  ///< max |qdot_i| / limit_i
+  bool finished = false;     ///< done or aborted
+};
+
+/// The state machine. Const model and config; the phase, trajectory and log are its state.
+class GraspExecutor {
+ public:
+  /// Validates config (throws ConfigError).
+  GraspExecutor(const ArmModel& model, const ExecutorConfig& config = {});
+  /// Starts the sequence for a grasp at time t_s [s] (clears the log). A non-finite grasp aborts at
+  /// the first update with that reason.
+  void start(const GraspPose& grasp, double t_s);
+  /// One cycle: the measured state at time t_s [s] -> the command. Never throws.
+  ExecutorCommand update(const JointState& state, double t_s) noexcept;
+  /// Sets the control period [s] (the robot's). False if not in (0, 0.1].
+  bool set_control_period(double period_s) noexcept { return controller_.set_period_s(period_s); }
+
+  ExecutorPhase phase() const { return phase_; }
+  bool finished() const { return phase_ == ExecutorPhase::kDone || phase_ == ExecutorPhase::kAborted; }
+  const std::vector<PhaseTransition>& transitions() const { return log_; }
+  const std::string& abort_reason() const { return abort_reason_; }
+  const ExecutorConfig& config() const { return config_; }
+  /// Last judgement of "something between the fingers".
+  bool holding() const { return holding_; }
+
+ private:
+  void enter(ExecutorPhase next, double t_s, const std::string& reason);
+  void abort(double t_s, const std::string& reason);
+  void start_move(const Eigen::Vector3d& p_goal, double theta, double duration_s, double t_s);
+  bool judge_holding(const JointState& s) const;
+
+  ArmModel model_;
+  ExecutorConfig config_;
+  PdController controller_;
+  KinematicsWorkspace ws_;
+  GraspPose grasp_;
+  ExecutorPhase phase_ = ExecutorPhase::kIdle;
+  double phase_start_s_ = 0.0;
+  PoseTrajectory traj_;
+  double move_end_s_ = 0.0;
+  bool pending_start_ = false;
+  double start_t_s_ = 0.0;
+  std::vector<PhaseTransition> log_;
+  std::string abort_reason_;
+  bool holding_ = false;
+  double last_held_s_ = 0.0;
+  double gripper_ref_m_ = 0.0, gripper_ref_s_ = 0.0;
+  JointState last_state_;
+};
+
+/// Result of run_grasp().
+struct ExecutionResult {
+  bool success = false;  ///< reached done (the object lifted and held)
+  ExecutorPhase final_phase = ExecutorPhase::kIdle;
+  std::string abort_reason;  ///< empty on success
+  std::vector<PhaseTransition> transitions;
+  double duration_s = 0.0;
+  std::array<int, kControlStatusCount> status_counts{};
+  double max_joint_speed_ratio = 0.0;
+  int cycles = 0;
+};
+
+/// Runs the sequence on a robot until done, aborted, the robot stops, or max_time_s [s] passes
+/// (abort "run time limit"). Sets the executor's control period from the robot.
+ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose& grasp,
+                          double max_time_s = 120.0);
+
+}  // namespace clearbag::control
