@@ -1,0 +1,74 @@
+// `clearbag track` end to end: runs the binary, checks exit codes and the JSON keys.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+struct CliRun {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+CliRun run_cli(const std::string& args) {
+  CliRun r;
+  const std::string cmd = std::string(CLEARBAG_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+// the number after "key": in a one-line JSON object
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + at + key.size() + 3, nullptr);
+}
+}  // namespace
+
+TEST(TrackCli, ReachesAPaperGraspAndPrintsTheJsonKeys) {
+  const CliRun r = run_cli("track --goal 0.545,0.086,-0.015,1.0 --duration 5 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_LT(json_number(r.out, "final_position_error_m"), 1e-3) << r.out;
+  EXPECT_LT(json_number(r.out, "final_angle_error_rad"), 0.01) << r.out;
+  const double ratio = json_number(r.out, "max_joint_speed_ratio");
+  EXPECT_GT(ratio, 0.0);
+  EXPECT_LE(ratio, 1.0);
+  EXPECT_NE(r.out.find("\"status_counts\":{"), std::string::npos) << r.out;
+  EXPECT_EQ(json_number(r.out, "nan_rejected"), 0.0) << r.out;
+}
+
+TEST(TrackCli, NaNGoalIsBadInputWithExitCode2) {
+  const CliRun r = run_cli("track --goal 0.5,nan,0,0");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("goal y"), std::string::npos) << r.out;
+}
+
+TEST(TrackCli, MalformedGoalIsBadInput) {
+  EXPECT_EQ(run_cli("track --goal 0.5,0.1").code, 2);
+  EXPECT_EQ(run_cli("track --goal 0.5,0.1,abc,0").code, 2);
+  EXPECT_EQ(run_cli("track --goal 0.5,0.1,0,0 --rate 0").code, 2);
+}
+
+TEST(TrackCli, UnreachableGoalFailsWithExitCode3) {
+  CliRun r = run_cli("track --goal 3,0,0,0 --json");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("unreachable"), std::string::npos) << r.out;
+  r = run_cli("track --goal 0.5,0.1,-0.2,0");  // below the workspace floor
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("floor"), std::string::npos) << r.out;
+}
+
+TEST(TrackCli, HelpDescribesTheExitCodes) {
+  const CliRun r = run_cli("track --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--goal"), std::string::npos);
+  EXPECT_NE(r.out.find("3 goal not reached"), std::string::npos) << r.out;
+}
