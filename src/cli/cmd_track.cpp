@@ -5,6 +5,7 @@
 // or the error did not converge within duration + settle time).
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -26,7 +27,53 @@ struct TrackOptions {
   int delay_cycles = 0;
   double noise_rad_s = 0.0;
   bool json = false;
+  int sweep = 0;
+  unsigned seed = 1;
 };
+
+nlohmann::json counts_json(const std::array<int, control::kControlStatusCount>& c) {
+  nlohmann::json j;
+  for (int s = 0; s < control::kControlStatusCount; ++s)
+    j[control::to_string(static_cast<control::ControlStatus>(s))] = c[s];
+  return j;
+}
+
+void run_sweep(const TrackOptions& o, control::TrackRequest req) {
+  const control::ArmModel model(control::sawyer_description(o.tool_length_m));
+  const control::TrackSweepResult r = control::track_sweep(model, model.q_neutral, req, o.sweep, o.seed);
+  nlohmann::json j;
+  j["goals"] = r.goals;
+  j["reached"] = r.reached;
+  j["worst_position_error_m"] = r.worst_position_error_m;
+  j["worst_angle_error_rad"] = r.worst_angle_error_rad;
+  j["median_position_error_m"] = r.median_position_error_m;
+  j["median_angle_error_rad"] = r.median_angle_error_rad;
+  j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
+  j["status_counts"] = counts_json(r.status_counts);
+  j["any_limit_exceeded"] = r.any_limit_exceeded;
+  j["any_non_finite_command"] = r.any_non_finite_command;
+  j["failures"] = r.failures;
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "sweep of " << r.goals << " goals around c = (0.545, 0.086, -0.015) m +- 10 cm, theta in [0, pi), seed "
+              << o.seed << "\n"
+              << std::setprecision(4) << "  reached               " << r.reached << " / " << r.goals << "\n"
+              << "  position error        median " << r.median_position_error_m * 1e3 << " mm, worst "
+              << r.worst_position_error_m * 1e3 << " mm\n"
+              << "  angle error           median " << r.median_angle_error_rad << " rad, worst "
+              << r.worst_angle_error_rad << " rad\n"
+              << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n"
+              << "  limit exceeded        " << (r.any_limit_exceeded ? "YES" : "no") << ", non-finite command "
+              << (r.any_non_finite_command ? "YES" : "no") << "\n  status counts        ";
+    for (auto it = j["status_counts"].begin(); it != j["status_counts"].end(); ++it)
+      std::cout << " " << it.key() << "=" << it.value();
+    std::cout << "\n";
+    for (size_t i = 0; i < r.failures.size() && i < 10; ++i) std::cout << "  " << r.failures[i] << "\n";
+    if (r.failures.size() > 10) std::cout << "  ... and " << r.failures.size() - 10 << " more\n";
+  }
+  if (r.reached != r.goals || r.any_limit_exceeded || r.any_non_finite_command) exit_code() = kExitFailure;
+}
 
 GraspPose parse_goal(const std::string& text) {
   std::stringstream ss(text);
@@ -53,7 +100,10 @@ GraspPose parse_goal(const std::string& text) {
 
 void run_track(const TrackOptions& o) {
   control::TrackRequest req;
-  req.goal = parse_goal(o.goal);
+  if (o.sweep > 0 && !o.goal.empty()) throw InputError("--goal and --sweep: give one, not both");
+  if (o.sweep <= 0 && o.goal.empty()) throw InputError("--goal: required (or --sweep N)");
+  if (o.sweep > 0) req.goal.p_WG << 0.545, 0.086, -0.015;  // placeholder, replaced per goal
+  else req.goal = parse_goal(o.goal);
   req.duration_s = o.duration_s;
   req.rate_hz = o.rate_hz;
   req.settle_s = o.settle_s;
@@ -62,12 +112,11 @@ void run_track(const TrackOptions& o) {
   req.validate();  // InputError -> exit 2 before anything is built
   if (!(o.tool_length_m >= 0.0 && o.tool_length_m <= 0.5))
     throw InputError("--tool-length: expected [0, 0.5] m, got " + std::to_string(o.tool_length_m));
+  if (o.sweep > 0) return run_sweep(o, req);
   const control::ArmModel model(control::sawyer_description(o.tool_length_m));
   const control::TrackResult r = control::track_goal(model, model.q_neutral, req);
 
-  nlohmann::json counts;
-  for (int s = 0; s < control::kControlStatusCount; ++s)
-    counts[control::to_string(static_cast<control::ControlStatus>(s))] = r.status_counts[s];
+  const nlohmann::json counts = counts_json(r.status_counts);
   if (o.json) {
     nlohmann::json j;
     j["reached"] = r.reached;
@@ -111,8 +160,10 @@ void add_track_command(CLI::App& app) {
       "Exit: 0 reached (< 1 mm, < 0.01 rad), 2 bad input (e.g. NaN goal), 3 goal not reached "
       "(unreachable or not converged)");
   auto o = std::make_shared<TrackOptions>();
-  cmd->add_option("--goal", o->goal, "x,y,z,theta: tool point in the base frame [m] and grasp yaw [rad]")
-      ->required();
+  cmd->add_option("--goal", o->goal, "x,y,z,theta: tool point in the base frame [m] and grasp yaw [rad]");
+  cmd->add_option("--sweep", o->sweep,
+                  "Instead of --goal: N random goals over the paper's workspace (c +- 10 cm, theta in [0, pi))");
+  cmd->add_option("--seed", o->seed, "Seed of --sweep");
   cmd->add_option("--duration", o->duration_s, "Trajectory duration [s] (paper: 10)");
   cmd->add_option("--rate", o->rate_hz, "Control rate [Hz] (paper: 200)");
   cmd->add_option("--settle", o->settle_s, "Extra time after the trajectory to converge [s]");

@@ -11,6 +11,7 @@ add_library(clearbag_control
   track.cpp
   denoiser.cpp
   executor.cpp
+  control_config.cpp
 )
 add_library(clearbag::control ALIAS clearbag_control)
 target_link_libraries(clearbag_control PUBLIC clearbag_core)

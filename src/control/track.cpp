@@ -1,11 +1,14 @@
 #include "clearbag/control/track.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <sstream>
 
 #include "clearbag/control/so3.hpp"
 #include "clearbag/control/tool_frames.hpp"
 #include "clearbag/control/trajectory.hpp"
+#include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
 
 namespace clearbag::control {
@@ -108,10 +111,60 @@ TrackResult track_goal(const ArmModel& model, const JointVector& q_start, const 
     std::ostringstream m;
     m << "goal not reached after " << res.time_s << " s: position error " << res.final_position_error_m
       << " m (tolerance " << req.position_tolerance_m << "), angle error " << res.final_angle_error_rad
-      << " rad (tolerance " << req.angle_tolerance_rad << "); the goal may be outside the workspace";
-    res.failure = m.str();
+      << " rad (tolerance " << req.angle_tolerance_rad << ")";
+    const auto count = [&res](ControlStatus st) { return res.status_counts[static_cast<int>(st)]; };
+    if (count(ControlStatus::kJointLimit) > 0)
+      m << "; a joint was held at its position limit for " << count(ControlStatus::kJointLimit)
+        << " steps: the goal is likely outside the workspace";
+    else if (count(ControlStatus::kSlowingNearSingularity) > 0)
+      m << "; the arm was near a singularity for " << count(ControlStatus::kSlowingNearSingularity)
+        << " steps: the goal is likely at the edge of the workspace";
+    else if (count(ControlStatus::kSaturated) > 0)
+      m << "; joint speeds saturated for " << count(ControlStatus::kSaturated)
+        << " steps: the trajectory is too fast for the limits, try a longer duration";
+    else if (count(ControlStatus::kFloor) > 0)
+      m << "; the workspace floor stopped the tool";    res.failure = m.str();
   }
   return res;
+}
+
+TrackSweepResult track_sweep(const ArmModel& model, const JointVector& q_start, const TrackRequest& base, int n,
+                             unsigned seed, const Eigen::Vector3d& centre, double half_width_m, double z_span_m) {
+  if (n < 1 || n > 100000) throw InputError("sweep: expected 1..100000 goals, got " + std::to_string(n));
+  TrackSweepResult out;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> dxy(-half_width_m, half_width_m), dz(0.0, z_span_m), th(0.0, kPi);
+  std::vector<double> ep, ea;
+  for (int k = 0; k < n; ++k) {
+    TrackRequest req = base;
+    const double x = dxy(rng), y = dxy(rng), z = dz(rng), t = th(rng);
+    req.goal.p_WG = centre + Eigen::Vector3d(x, y, k % 2 ? z : 0.0);
+    req.goal.theta_rad = t;
+    const TrackResult r = track_goal(model, q_start, req);
+    ++out.goals;
+    if (r.reached) {
+      ++out.reached;
+    } else {
+      std::ostringstream m;
+      m << "goal (" << req.goal.p_WG.transpose() << ", " << t << "): " << r.failure;
+      out.failures.push_back(m.str());
+    }
+    ep.push_back(r.final_position_error_m);
+    ea.push_back(r.final_angle_error_rad);
+    out.worst_position_error_m = std::max(out.worst_position_error_m, r.final_position_error_m);
+    out.worst_angle_error_rad = std::max(out.worst_angle_error_rad, r.final_angle_error_rad);
+    out.max_joint_speed_ratio = std::max(out.max_joint_speed_ratio, r.max_joint_speed_ratio);
+    for (int s = 0; s < kControlStatusCount; ++s) out.status_counts[s] += r.status_counts[s];
+    out.any_non_finite_command |= r.any_non_finite_command;
+    out.any_limit_exceeded |= r.any_limit_exceeded;
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  out.median_position_error_m = median(ep);
+  out.median_angle_error_rad = median(ea);
+  return out;
 }
 
 }  // namespace clearbag::control

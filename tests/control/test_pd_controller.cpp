@@ -293,3 +293,28 @@ TEST(ToolFrames, WristRangeChoiceAvoidsTheEndOfJ6) {
     EXPECT_LT(std::min(rotation_angle_between(Rg, R_WG_from_yaw(th)), rotation_angle_between(Rg, R_WG_from_yaw(th + kPi))), 1e-12);
   }
 }
+
+#include "clearbag/control/control_config.hpp"
+
+TEST(ControlConfig, DefaultsAreValidAndEachPartIsChecked) {
+  ControlConfig c;
+  EXPECT_NO_THROW(c.validate());
+  c.executor.controller.kd[0] = std::numeric_limits<double>::quiet_NaN();
+  try {
+    c.validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("ControllerConfig.kd[0]"), std::string::npos) << e.what();
+  }
+  c = ControlConfig{};
+  c.denoiser.early_share = 1.5;
+  EXPECT_THROW(c.validate(), ConfigError);
+  c = ControlConfig{};
+  c.kinematic_robot.delay_cycles = -1;
+  EXPECT_THROW(c.validate(), ConfigError);
+  // the paper's defaults
+  EXPECT_DOUBLE_EQ(c.executor.controller.kp[0], 0.8);
+  EXPECT_DOUBLE_EQ(c.executor.controller.kd[5], 0.4);
+  EXPECT_DOUBLE_EQ(c.denoiser.window_s, 10.0);
+  EXPECT_DOUBLE_EQ(c.denoiser.neighbour_radius_m, 0.01);
+}

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "clearbag/control/kinematic_robot.hpp"
 #include "clearbag/control/pd_controller.hpp"
@@ -51,5 +52,28 @@ struct TrackResult {
 /// Throws InputError if the request is invalid. An unreachable goal (beyond the reach bound or below
 /// the controller's floor) returns reached = false with the reason, without running.
 TrackResult track_goal(const ArmModel& model, const JointVector& q_start_rad, const TrackRequest& request);
+
+/// Summary of tracking many goals (the paper's workspace by default).
+struct TrackSweepResult {
+  int goals = 0;                          ///< goals tried
+  int reached = 0;                        ///< goals reached within the tolerances
+  double worst_position_error_m = 0.0;    ///< largest final position error [m]
+  double worst_angle_error_rad = 0.0;     ///< largest final angle error [rad]
+  double median_position_error_m = 0.0;   ///< [m]
+  double median_angle_error_rad = 0.0;    ///< [rad]
+  double max_joint_speed_ratio = 0.0;     ///< over every run
+  std::array<int, kControlStatusCount> status_counts{};  ///< summed over the runs
+  bool any_non_finite_command = false;
+  bool any_limit_exceeded = false;
+  std::vector<std::string> failures;      ///< one line per goal not reached
+};
+
+/// Tracks n goals from q_start_rad, drawn with a fixed seed: x, y uniform in centre +- half_width_m,
+/// z at centre.z for even goals and centre.z + U(0, z_span_m) for odd ones, theta uniform in
+/// [0, pi). Each run uses `base` for everything but the goal.
+TrackSweepResult track_sweep(const ArmModel& model, const JointVector& q_start_rad, const TrackRequest& base,
+                             int n, unsigned seed,
+                             const Eigen::Vector3d& centre = Eigen::Vector3d(0.545, 0.086, -0.015),
+                             double half_width_m = 0.10, double z_span_m = 0.10);
 
 }  // namespace clearbag::control
