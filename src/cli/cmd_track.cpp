@@ -28,6 +28,7 @@ struct TrackOptions {
   double noise_rad_s = 0.0;
   bool json = false;
   int sweep = 0;
+  bool no_angular_feedforward = false;
   unsigned seed = 1;
 };
 
@@ -49,6 +50,8 @@ void run_sweep(const TrackOptions& o, control::TrackRequest req) {
   j["median_position_error_m"] = r.median_position_error_m;
   j["median_angle_error_rad"] = r.median_angle_error_rad;
   j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
+  j["max_tracking_position_error_m"] = r.max_tracking_position_error_m;
+  j["max_tracking_angle_error_rad"] = r.max_tracking_angle_error_rad;
   j["status_counts"] = counts_json(r.status_counts);
   j["any_limit_exceeded"] = r.any_limit_exceeded;
   j["any_non_finite_command"] = r.any_non_finite_command;
@@ -64,6 +67,8 @@ void run_sweep(const TrackOptions& o, control::TrackRequest req) {
               << "  angle error           median " << r.median_angle_error_rad << " rad, worst "
               << r.worst_angle_error_rad << " rad\n"
               << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n"
+              << "  tracking error        worst " << r.max_tracking_position_error_m * 1e3 << " mm, "
+              << r.max_tracking_angle_error_rad << " rad\n"
               << "  limit exceeded        " << (r.any_limit_exceeded ? "YES" : "no") << ", non-finite command "
               << (r.any_non_finite_command ? "YES" : "no") << "\n  status counts        ";
     for (auto it = j["status_counts"].begin(); it != j["status_counts"].end(); ++it)
@@ -109,6 +114,7 @@ void run_track(const TrackOptions& o) {
   req.settle_s = o.settle_s;
   req.robot.delay_cycles = o.delay_cycles;
   req.robot.velocity_noise_rad_s = o.noise_rad_s;
+  req.controller.angular_feedforward = !o.no_angular_feedforward;
   req.validate();  // InputError -> exit 2 before anything is built
   if (!(o.tool_length_m >= 0.0 && o.tool_length_m <= 0.5))
     throw InputError("--tool-length: expected [0, 0.5] m, got " + std::to_string(o.tool_length_m));
@@ -124,6 +130,8 @@ void run_track(const TrackOptions& o) {
     j["final_position_error_m"] = r.final_position_error_m;
     j["final_angle_error_rad"] = r.final_angle_error_rad;
     j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
+    j["max_tracking_position_error_m"] = r.max_tracking_position_error_m;
+    j["max_tracking_angle_error_rad"] = r.max_tracking_angle_error_rad;
     j["max_abs_qdot_rad_s"] = std::vector<double>(r.max_abs_qdot_rad_s.data(), r.max_abs_qdot_rad_s.data() + kArmDof);
     j["velocity_limits_rad_s"] =
         std::vector<double>(r.velocity_limits_rad_s.data(), r.velocity_limits_rad_s.data() + kArmDof);
@@ -141,7 +149,9 @@ void run_track(const TrackOptions& o) {
     if (!r.reached) std::cout << "  " << r.failure << "\n";
     std::cout << std::setprecision(4) << "  final position error  " << r.final_position_error_m * 1e3
               << " mm\n  final angle error     " << r.final_angle_error_rad << " rad\n"
-              << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n  status counts        ";
+              << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n  tracking error        worst "
+              << r.max_tracking_position_error_m * 1e3 << " mm, " << r.max_tracking_angle_error_rad
+              << " rad\n  status counts        ";
     for (auto it = counts.begin(); it != counts.end(); ++it) std::cout << " " << it.key() << "=" << it.value();
     std::cout << "\n";
   }
@@ -170,6 +180,8 @@ void add_track_command(CLI::App& app) {
   cmd->add_option("--tool-length", o->tool_length_m, "Flange to fingertip centre [m]");
   cmd->add_option("--delay", o->delay_cycles, "Command delay of the kinematic robot [cycles]");
   cmd->add_option("--noise", o->noise_rad_s, "Joint velocity noise of the kinematic robot [rad/s]");
+  cmd->add_flag("--no-angular-feedforward", o->no_angular_feedforward,
+                "Zero the angular feed-forward, as the original code did (for comparison)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run_track(*o); });
 }

@@ -131,7 +131,10 @@ ControlOutput PdController::update(const JointVector& q, double t_s, const PoseS
   out.error_rate = edot;
 
   Vector6d V = -config_.kp.cwiseProduct(e) - config_.kd.cwiseProduct(edot);
-  if (config_.use_feedforward) V += d.twist();
+  if (config_.use_feedforward) {
+    V.head<3>() += d.v_WE;
+    if (config_.angular_feedforward) V.tail<3>() += d.w_WE;
+  }
 
   // floor, on the commanded twist
   const double h = config_.period_s;

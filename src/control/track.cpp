@@ -86,6 +86,8 @@ TrackResult track_goal(const ArmModel& model, const JointVector& q_start, const 
     if (!out.qdot_rad_s.allFinite()) res.any_non_finite_command = true;
     res.max_abs_qdot_rad_s = res.max_abs_qdot_rad_s.cwiseMax(out.qdot_rad_s.cwiseAbs());
     res.max_joint_speed_ratio = std::max(res.max_joint_speed_ratio, out.speed_ratio);
+    res.max_tracking_position_error_m = std::max(res.max_tracking_position_error_m, out.position_error_m);
+    res.max_tracking_angle_error_rad = std::max(res.max_tracking_angle_error_rad, out.angle_error_rad);
     if ((out.qdot_rad_s.cwiseAbs() - limit).maxCoeff() > 1e-12) res.any_limit_exceeded = true;
     robot.command_joint_velocity(out.qdot_rad_s);
     if (!robot.wait_for_next_cycle()) break;
@@ -154,6 +156,8 @@ TrackSweepResult track_sweep(const ArmModel& model, const JointVector& q_start, 
     out.worst_position_error_m = std::max(out.worst_position_error_m, r.final_position_error_m);
     out.worst_angle_error_rad = std::max(out.worst_angle_error_rad, r.final_angle_error_rad);
     out.max_joint_speed_ratio = std::max(out.max_joint_speed_ratio, r.max_joint_speed_ratio);
+    out.max_tracking_position_error_m = std::max(out.max_tracking_position_error_m, r.max_tracking_position_error_m);
+    out.max_tracking_angle_error_rad = std::max(out.max_tracking_angle_error_rad, r.max_tracking_angle_error_rad);
     for (int s = 0; s < kControlStatusCount; ++s) out.status_counts[s] += r.status_counts[s];
     out.any_non_finite_command |= r.any_non_finite_command;
     out.any_limit_exceeded |= r.any_limit_exceeded;

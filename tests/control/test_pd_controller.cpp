@@ -318,3 +318,17 @@ TEST(ControlConfig, DefaultsAreValidAndEachPartIsChecked) {
   EXPECT_DOUBLE_EQ(c.denoiser.window_s, 10.0);
   EXPECT_DOUBLE_EQ(c.denoiser.neighbour_radius_m, 0.01);
 }
+
+TEST(PdControllerClosedLoop, AngularFeedForwardKeepsTheRotationOnTheTrajectory) {
+  // the original code zeroed the angular feed-forward: the rotation then lags its trajectory
+  TrackRequest req;
+  req.goal.p_WG << 0.545, 0.086, -0.015;
+  req.goal.theta_rad = 0.3;  // a turn of about 1.27 rad from the neutral yaw pi/2
+  req.settle_s = 10.0;
+  const TrackResult with = track_goal(sawyer(), sawyer().q_neutral, req);
+  req.controller.angular_feedforward = false;
+  const TrackResult without = track_goal(sawyer(), sawyer().q_neutral, req);
+  EXPECT_LT(with.max_tracking_angle_error_rad, 0.005);
+  EXPECT_GT(without.max_tracking_angle_error_rad, 0.1);
+  EXPECT_TRUE(with.reached);
+}

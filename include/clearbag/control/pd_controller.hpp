@@ -61,7 +61,8 @@ struct ControllerConfig {
   Vector6d kp = Vector6d::Constant(0.8);  ///< proportional gains (e_p rows [1/s], e_o rows [1/s]); paper 0.8
   Vector6d kd = Vector6d::Constant(0.4);  ///< derivative gains [-]; paper 0.4
   int derivative_window = 5;  ///< edot = mean of the last N differences of e (original: 5), 1..16
-  bool use_feedforward = true;  ///< add V_d (the original zeroed its angular part)
+  bool use_feedforward = true;      ///< add V_d
+  bool angular_feedforward = true;  ///< include V_d's angular part (the original code zeroed it)
   double period_s = 0.005;      ///< control period, used to look one step ahead [s] (200 Hz)
   /// Velocity saturation [rad/s] (the original's (2, 2, 2, 1, 1, 0.5, 0.5)); the effective limit is
   /// the smaller of this and the robot description's limit.

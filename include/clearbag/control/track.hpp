@@ -36,6 +36,8 @@ struct TrackResult {
   double final_position_error_m = 0.0;  ///< |p_WE - p_goal| at the end (true joint angles) [m]
   double final_angle_error_rad = 0.0;   ///< angle between R_WE and the goal rotation [rad]
   double max_joint_speed_ratio = 0.0;   ///< max over the run and joints of |qdot_i| / limit_i
+  double max_tracking_position_error_m = 0.0;  ///< largest |p_WE - p_d(t)| during the run [m]
+  double max_tracking_angle_error_rad = 0.0;   ///< largest angle of R_d(t)^T R_WE during the run [rad]
   JointVector max_abs_qdot_rad_s = JointVector::Zero();  ///< largest |qdot_i| commanded [rad/s]
   JointVector velocity_limits_rad_s = JointVector::Zero();  ///< the limits used [rad/s]
   std::array<int, kControlStatusCount> status_counts{};     ///< steps per ControlStatus
@@ -62,6 +64,8 @@ struct TrackSweepResult {
   double median_position_error_m = 0.0;   ///< [m]
   double median_angle_error_rad = 0.0;    ///< [rad]
   double max_joint_speed_ratio = 0.0;     ///< over every run
+  double max_tracking_position_error_m = 0.0;  ///< largest tracking error over every run [m]
+  double max_tracking_angle_error_rad = 0.0;   ///< [rad]
   std::array<int, kControlStatusCount> status_counts{};  ///< summed over the runs
   bool any_non_finite_command = false;
   bool any_limit_exceeded = false;
