@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 
+#include "clearbag/control/executor.hpp"
 #include "clearbag/control/track.hpp"
 #include "clearbag/core/errors.hpp"
 #include "commands.hpp"
@@ -29,6 +30,8 @@ struct TrackOptions {
   bool json = false;
   int sweep = 0;
   bool no_angular_feedforward = false;
+  bool sequence = false;
+  double object_width_m = 0.004;
   unsigned seed = 1;
 };
 
@@ -103,6 +106,51 @@ GraspPose parse_goal(const std::string& text) {
   return g;
 }
 
+// The whole grasp sequence (executor) on the kinematic robot, an object of the given width between the
+// fingers once they close.
+void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
+  if (!(o.object_width_m >= 0.0 && o.object_width_m <= 0.042))
+    throw InputError("--object-width: expected [0, 0.042] m, got " + std::to_string(o.object_width_m));
+  const control::ArmModel model(control::sawyer_description(o.tool_length_m));
+  control::KinematicRobotConfig rc = req.robot;
+  rc.period_s = 1.0 / req.rate_hz;
+  if (o.object_width_m > 0.0) rc.object_width_m = o.object_width_m;
+  control::KinematicRobot robot(model, model.q_neutral, rc);
+  control::ExecutorConfig ec;
+  ec.move_duration_s = req.duration_s;
+  ec.controller.angular_feedforward = req.controller.angular_feedforward;
+  control::GraspExecutor ex(model, ec);
+  const control::ExecutionResult r = control::run_grasp(robot, ex, req.goal);
+  nlohmann::json j;
+  j["success"] = r.success;
+  j["final_phase"] = control::to_string(r.final_phase);
+  if (!r.success) j["abort_reason"] = r.abort_reason;
+  j["duration_s"] = r.duration_s;
+  j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
+  j["status_counts"] = counts_json(r.status_counts);
+  nlohmann::json log = nlohmann::json::array();
+  for (const auto& t : r.transitions)
+    log.push_back({{"t_s", t.t_s}, {"from", control::to_string(t.from)}, {"to", control::to_string(t.to)},
+                   {"reason", t.reason}});
+  j["transitions"] = log;
+  const Eigen::Vector3d p = control::tool_pose(model, robot.q_true()).translation();
+  j["p_WE_final_m"] = {p.x(), p.y(), p.z()};
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "grasp sequence on the kinematic robot: " << (r.success ? "done" : "ABORTED") << " after "
+              << std::setprecision(4) << r.duration_s << " s\n";
+    for (const auto& t : r.transitions)
+      std::cout << "  " << std::setw(7) << t.t_s << " s  " << std::setw(9) << control::to_string(t.from) << " -> "
+                << std::setw(9) << std::left << control::to_string(t.to) << std::right << "  " << t.reason << "\n";
+    std::cout << "  max |qdot| / limit " << r.max_joint_speed_ratio << "\n";
+  }
+  if (!r.success) {
+    if (!o.json) std::cerr << "clearbag track: " << r.abort_reason << "\n";
+    exit_code() = kExitFailure;
+  }
+}
+
 void run_track(const TrackOptions& o) {
   control::TrackRequest req;
   if (o.sweep > 0 && !o.goal.empty()) throw InputError("--goal and --sweep: give one, not both");
@@ -119,6 +167,7 @@ void run_track(const TrackOptions& o) {
   if (!(o.tool_length_m >= 0.0 && o.tool_length_m <= 0.5))
     throw InputError("--tool-length: expected [0, 0.5] m, got " + std::to_string(o.tool_length_m));
   if (o.sweep > 0) return run_sweep(o, req);
+  if (o.sequence) return run_sequence(o, req);
   const control::ArmModel model(control::sawyer_description(o.tool_length_m));
   const control::TrackResult r = control::track_goal(model, model.q_neutral, req);
 
@@ -182,6 +231,11 @@ void add_track_command(CLI::App& app) {
   cmd->add_option("--noise", o->noise_rad_s, "Joint velocity noise of the kinematic robot [rad/s]");
   cmd->add_flag("--no-angular-feedforward", o->no_angular_feedforward,
                 "Zero the angular feed-forward, as the original code did (for comparison)");
+  cmd->add_flag("--sequence", o->sequence,
+                "Run the whole grasp sequence (open, pre-grasp, descend, close, lift, hold) with --goal as "
+                "the grasp; --duration sets the first move");
+  cmd->add_option("--object-width", o->object_width_m,
+                  "With --sequence: width of the object between the fingers [m] (0 = nothing)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run_track(*o); });
 }

@@ -72,3 +72,16 @@ TEST(TrackCli, HelpDescribesTheExitCodes) {
   EXPECT_NE(r.out.find("--goal"), std::string::npos);
   EXPECT_NE(r.out.find("3 goal not reached"), std::string::npos) << r.out;
 }
+
+TEST(TrackCli, SequenceRunsTheGraspPhasesAndLogsThem) {
+  CliRun r = run_cli("track --goal 0.6,0.05,-0.015,2.5 --sequence --duration 4 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"success\":true"), std::string::npos) << r.out;
+  for (const char* phase : {"\"to\":\"pre_grasp\"", "\"to\":\"descend\"", "\"to\":\"close\"", "\"to\":\"lift\"",
+                            "\"to\":\"hold\"", "\"to\":\"done\""})
+    EXPECT_NE(r.out.find(phase), std::string::npos) << phase << " in " << r.out;
+  // nothing between the fingers: aborts with the reason, exit 3
+  r = run_cli("track --goal 0.6,0.05,-0.015,2.5 --sequence --duration 4 --object-width 0 --json");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("closed on nothing"), std::string::npos) << r.out;
+}

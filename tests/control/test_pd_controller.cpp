@@ -271,9 +271,11 @@ TEST(ToolFrames, PaperRfIsOurYawWithTheOppositeSense) {
   for (double th : {0.0, 0.3, 1.2, 2.9}) {
     EXPECT_NEAR((paper_R_f(th) - R_WG_from_yaw(kPi - th)).norm(), 0.0, 1e-12);
   }
-  // the Sawyer's neutral pose is a top-down grasp at yaw pi/2
-  const Eigen::Matrix3d R0 = tool_pose(sawyer(), sawyer().q_neutral).linear();
+  // the Sawyer's neutral pose is a top-down grasp at yaw pi/2, E 8 cm above the grasp plane
+  const Eigen::Isometry3d X0 = tool_pose(sawyer(), sawyer().q_neutral);
+  const Eigen::Matrix3d R0 = X0.linear();
   EXPECT_LT(rotation_angle_between(R0, R_WG_from_yaw(kPi / 2)), 1e-3);
+  EXPECT_NEAR((X0.translation() - Eigen::Vector3d(0.450, 0.160, 0.066)).norm(), 0.0, 1e-3);
   // the closest representative keeps the turn within a quarter turn
   for (double th : {0.0, 0.5, 1.6, 3.0})
     EXPECT_LE(rotation_angle_between(R0, top_down_rotation_closest_to(th, R0)), kPi / 2 + 1e-3);
