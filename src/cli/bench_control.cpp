@@ -14,12 +14,15 @@ namespace {
 double control_step_us(int repetitions) {
   const control::ArmModel model(control::sawyer_description());
   control::PdController pd(model);
-  const control::PoseTrajectory traj(control::tool_pose(model, model.q_neutral), [&] {
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.translation() << 0.545, 0.086, -0.015;
-    X.linear() = R_WG_from_yaw(1.0);
-    return X;
-  }(), 0.0, 10.0);
+  const control::PoseTrajectory traj(
+      control::tool_pose(model, model.q_neutral),
+      [&] {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() << 0.545, 0.086, -0.015;
+        X.linear() = R_WG_from_yaw(1.0);
+        return X;
+      }(),
+      0.0, 10.0);
   constexpr int kBatch = 200;
   std::vector<JointVector> qs(kBatch);
   std::mt19937 rng(1);
@@ -57,8 +60,9 @@ double denoise_us(int repetitions) {
     // three clusters and some scatter, like a planner flickering between grasps
     const double cx[3] = {0.55, 0.60, 0.50}, cy[3] = {0.08, 0.02, 0.12};
     const int c = i % 4;
-    pool[i].p_WG = c < 3 ? Eigen::Vector3d(cx[c] + n(rng), cy[c] + n(rng), -0.015)
-                         : Eigen::Vector3d(0.45 + 0.2 * th(rng) / 3.14, 0.2 * th(rng) / 3.14 - 0.05, -0.015);
+    pool[i].p_WG =
+        c < 3 ? Eigen::Vector3d(cx[c] + n(rng), cy[c] + n(rng), -0.015)
+              : Eigen::Vector3d(0.45 + 0.2 * th(rng) / 3.14, 0.2 * th(rng) / 3.14 - 0.05, -0.015);
     pool[i].theta_rad = th(rng);
   }
   double t = 0.0;
@@ -78,8 +82,8 @@ const bool registered = register_bench("control", [](const BenchOptions& o) {
   std::vector<BenchRow> rows;
   rows.push_back({"control step (FK + Jacobian + DLS pseudo-inverse + PD)", "control_step_us",
                   control_step_us(reps), "us", "<= 10 us"});
-  rows.push_back({"de-noiser update, 300 proposals in the window", "denoise_us", denoise_us(reps), "us",
-                  "<= 50 us"});
+  rows.push_back({"de-noiser update, 300 proposals in the window", "denoise_us", denoise_us(reps),
+                  "us", "<= 50 us"});
   return rows;
 });
 

@@ -1,14 +1,13 @@
 // clearbag track: run the PD controller on the kinematic robot. (Owned by the control module.)
 //
 // Exit codes: 0 goal reached within 1 mm and 0.01 rad; 2 bad input (NaN or malformed goal, flags
-// out of range); 3 goal not reached (unreachable: beyond the arm's reach, below the workspace floor,
-// or the error did not converge within duration + settle time).
-#include <nlohmann/json.hpp>
-
+// out of range); 3 goal not reached (unreachable: beyond the arm's reach, below the workspace
+// floor, or the error did not converge within duration + settle time).
 #include <array>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "clearbag/control/executor.hpp"
@@ -44,7 +43,8 @@ nlohmann::json counts_json(const std::array<int, control::kControlStatusCount>& 
 
 void run_sweep(const TrackOptions& o, control::TrackRequest req) {
   const control::ArmModel model(control::sawyer_description(o.tool_length_m));
-  const control::TrackSweepResult r = control::track_sweep(model, model.q_neutral, req, o.sweep, o.seed);
+  const control::TrackSweepResult r =
+      control::track_sweep(model, model.q_neutral, req, o.sweep, o.seed);
   nlohmann::json j;
   j["goals"] = r.goals;
   j["reached"] = r.reached;
@@ -62,25 +62,30 @@ void run_sweep(const TrackOptions& o, control::TrackRequest req) {
   if (o.json) {
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << "sweep of " << r.goals << " goals around c = (0.545, 0.086, -0.015) m +- 10 cm, theta in [0, pi), seed "
+    std::cout << "sweep of " << r.goals
+              << " goals around c = (0.545, 0.086, -0.015) m +- 10 cm, theta in [0, pi), seed "
               << o.seed << "\n"
-              << std::setprecision(4) << "  reached               " << r.reached << " / " << r.goals << "\n"
-              << "  position error        median " << r.median_position_error_m * 1e3 << " mm, worst "
-              << r.worst_position_error_m * 1e3 << " mm\n"
+              << std::setprecision(4) << "  reached               " << r.reached << " / " << r.goals
+              << "\n"
+              << "  position error        median " << r.median_position_error_m * 1e3
+              << " mm, worst " << r.worst_position_error_m * 1e3 << " mm\n"
               << "  angle error           median " << r.median_angle_error_rad << " rad, worst "
               << r.worst_angle_error_rad << " rad\n"
               << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n"
-              << "  tracking error        worst " << r.max_tracking_position_error_m * 1e3 << " mm, "
-              << r.max_tracking_angle_error_rad << " rad\n"
-              << "  limit exceeded        " << (r.any_limit_exceeded ? "YES" : "no") << ", non-finite command "
-              << (r.any_non_finite_command ? "YES" : "no") << "\n  status counts        ";
+              << "  tracking error        worst " << r.max_tracking_position_error_m * 1e3
+              << " mm, " << r.max_tracking_angle_error_rad << " rad\n"
+              << "  limit exceeded        " << (r.any_limit_exceeded ? "YES" : "no")
+              << ", non-finite command " << (r.any_non_finite_command ? "YES" : "no")
+              << "\n  status counts        ";
     for (auto it = j["status_counts"].begin(); it != j["status_counts"].end(); ++it)
       std::cout << " " << it.key() << "=" << it.value();
     std::cout << "\n";
-    for (size_t i = 0; i < r.failures.size() && i < 10; ++i) std::cout << "  " << r.failures[i] << "\n";
+    for (size_t i = 0; i < r.failures.size() && i < 10; ++i)
+      std::cout << "  " << r.failures[i] << "\n";
     if (r.failures.size() > 10) std::cout << "  ... and " << r.failures.size() - 10 << " more\n";
   }
-  if (r.reached != r.goals || r.any_limit_exceeded || r.any_non_finite_command) exit_code() = kExitFailure;
+  if (r.reached != r.goals || r.any_limit_exceeded || r.any_non_finite_command)
+    exit_code() = kExitFailure;
 }
 
 GraspPose parse_goal(const std::string& text) {
@@ -94,7 +99,8 @@ GraspPose parse_goal(const std::string& text) {
       if (used != item.size()) throw std::invalid_argument(item);
       v.push_back(x);
     } catch (const std::exception&) {
-      throw InputError("--goal: '" + item + "' is not a number (expected x,y,z,theta in m and rad)");
+      throw InputError("--goal: '" + item +
+                       "' is not a number (expected x,y,z,theta in m and rad)");
     }
   }
   if (v.size() != 4)
@@ -106,11 +112,12 @@ GraspPose parse_goal(const std::string& text) {
   return g;
 }
 
-// The whole grasp sequence (executor) on the kinematic robot, an object of the given width between the
-// fingers once they close.
+// The whole grasp sequence (executor) on the kinematic robot, an object of the given width between
+// the fingers once they close.
 void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
   if (!(o.object_width_m >= 0.0 && o.object_width_m <= 0.042))
-    throw InputError("--object-width: expected [0, 0.042] m, got " + std::to_string(o.object_width_m));
+    throw InputError("--object-width: expected [0, 0.042] m, got " +
+                     std::to_string(o.object_width_m));
   const control::ArmModel model(control::sawyer_description(o.tool_length_m));
   control::KinematicRobotConfig rc = req.robot;
   rc.period_s = 1.0 / req.rate_hz;
@@ -130,7 +137,9 @@ void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
   j["status_counts"] = counts_json(r.status_counts);
   nlohmann::json log = nlohmann::json::array();
   for (const auto& t : r.transitions)
-    log.push_back({{"t_s", t.t_s}, {"from", control::to_string(t.from)}, {"to", control::to_string(t.to)},
+    log.push_back({{"t_s", t.t_s},
+                   {"from", control::to_string(t.from)},
+                   {"to", control::to_string(t.to)},
                    {"reason", t.reason}});
   j["transitions"] = log;
   const Eigen::Vector3d p = control::tool_pose(model, robot.q_true()).translation();
@@ -138,11 +147,12 @@ void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
   if (o.json) {
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << "grasp sequence on the kinematic robot: " << (r.success ? "done" : "ABORTED") << " after "
-              << std::setprecision(4) << r.duration_s << " s\n";
+    std::cout << "grasp sequence on the kinematic robot: " << (r.success ? "done" : "ABORTED")
+              << " after " << std::setprecision(4) << r.duration_s << " s\n";
     for (const auto& t : r.transitions)
-      std::cout << "  " << std::setw(7) << t.t_s << " s  " << std::setw(9) << control::to_string(t.from) << " -> "
-                << std::setw(9) << std::left << control::to_string(t.to) << std::right << "  " << t.reason << "\n";
+      std::cout << "  " << std::setw(7) << t.t_s << " s  " << std::setw(9)
+                << control::to_string(t.from) << " -> " << std::setw(9) << std::left
+                << control::to_string(t.to) << std::right << "  " << t.reason << "\n";
     std::cout << "  max |qdot| / limit " << r.max_joint_speed_ratio << "\n";
   }
   if (!r.success) {
@@ -155,8 +165,10 @@ void run_track(const TrackOptions& o) {
   control::TrackRequest req;
   if (o.sweep > 0 && !o.goal.empty()) throw InputError("--goal and --sweep: give one, not both");
   if (o.sweep <= 0 && o.goal.empty()) throw InputError("--goal: required (or --sweep N)");
-  if (o.sweep > 0) req.goal.p_WG << 0.545, 0.086, -0.015;  // placeholder, replaced per goal
-  else req.goal = parse_goal(o.goal);
+  if (o.sweep > 0)
+    req.goal.p_WG << 0.545, 0.086, -0.015;  // placeholder, replaced per goal
+  else
+    req.goal = parse_goal(o.goal);
   req.duration_s = o.duration_s;
   req.rate_hz = o.rate_hz;
   req.settle_s = o.settle_s;
@@ -181,9 +193,10 @@ void run_track(const TrackOptions& o) {
     j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
     j["max_tracking_position_error_m"] = r.max_tracking_position_error_m;
     j["max_tracking_angle_error_rad"] = r.max_tracking_angle_error_rad;
-    j["max_abs_qdot_rad_s"] = std::vector<double>(r.max_abs_qdot_rad_s.data(), r.max_abs_qdot_rad_s.data() + kArmDof);
-    j["velocity_limits_rad_s"] =
-        std::vector<double>(r.velocity_limits_rad_s.data(), r.velocity_limits_rad_s.data() + kArmDof);
+    j["max_abs_qdot_rad_s"] =
+        std::vector<double>(r.max_abs_qdot_rad_s.data(), r.max_abs_qdot_rad_s.data() + kArmDof);
+    j["velocity_limits_rad_s"] = std::vector<double>(r.velocity_limits_rad_s.data(),
+                                                     r.velocity_limits_rad_s.data() + kArmDof);
     j["status_counts"] = counts;
     j["steps"] = r.steps;
     j["time_s"] = r.time_s;
@@ -193,15 +206,17 @@ void run_track(const TrackOptions& o) {
     j["q_final_rad"] = std::vector<double>(r.q_final_rad.data(), r.q_final_rad.data() + kArmDof);
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << (r.reached ? "reached" : "NOT reached") << " after " << r.time_s << " s (" << r.steps
-              << " steps at " << o.rate_hz << " Hz)\n";
+    std::cout << (r.reached ? "reached" : "NOT reached") << " after " << r.time_s << " s ("
+              << r.steps << " steps at " << o.rate_hz << " Hz)\n";
     if (!r.reached) std::cout << "  " << r.failure << "\n";
-    std::cout << std::setprecision(4) << "  final position error  " << r.final_position_error_m * 1e3
-              << " mm\n  final angle error     " << r.final_angle_error_rad << " rad\n"
-              << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n  tracking error        worst "
-              << r.max_tracking_position_error_m * 1e3 << " mm, " << r.max_tracking_angle_error_rad
-              << " rad\n  status counts        ";
-    for (auto it = counts.begin(); it != counts.end(); ++it) std::cout << " " << it.key() << "=" << it.value();
+    std::cout << std::setprecision(4) << "  final position error  "
+              << r.final_position_error_m * 1e3 << " mm\n  final angle error     "
+              << r.final_angle_error_rad << " rad\n"
+              << "  max |qdot| / limit    " << r.max_joint_speed_ratio
+              << "\n  tracking error        worst " << r.max_tracking_position_error_m * 1e3
+              << " mm, " << r.max_tracking_angle_error_rad << " rad\n  status counts        ";
+    for (auto it = counts.begin(); it != counts.end(); ++it)
+      std::cout << " " << it.key() << "=" << it.value();
     std::cout << "\n";
   }
   if (!r.reached) {
@@ -219,9 +234,11 @@ void add_track_command(CLI::App& app) {
       "Exit: 0 reached (< 1 mm, < 0.01 rad), 2 bad input (e.g. NaN goal), 3 goal not reached "
       "(unreachable or not converged)");
   auto o = std::make_shared<TrackOptions>();
-  cmd->add_option("--goal", o->goal, "x,y,z,theta: tool point in the base frame [m] and grasp yaw [rad]");
+  cmd->add_option("--goal", o->goal,
+                  "x,y,z,theta: tool point in the base frame [m] and grasp yaw [rad]");
   cmd->add_option("--sweep", o->sweep,
-                  "Instead of --goal: N random goals over the paper's workspace (c +- 10 cm, theta in [0, pi))");
+                  "Instead of --goal: N random goals over the paper's workspace (c +- 10 cm, theta "
+                  "in [0, pi))");
   cmd->add_option("--seed", o->seed, "Seed of --sweep");
   cmd->add_option("--duration", o->duration_s, "Trajectory duration [s] (paper: 10)");
   cmd->add_option("--rate", o->rate_hz, "Control rate [Hz] (paper: 200)");
@@ -231,9 +248,10 @@ void add_track_command(CLI::App& app) {
   cmd->add_option("--noise", o->noise_rad_s, "Joint velocity noise of the kinematic robot [rad/s]");
   cmd->add_flag("--no-angular-feedforward", o->no_angular_feedforward,
                 "Zero the angular feed-forward, as the original code did (for comparison)");
-  cmd->add_flag("--sequence", o->sequence,
-                "Run the whole grasp sequence (open, pre-grasp, descend, close, lift, hold) with --goal as "
-                "the grasp; --duration sets the first move");
+  cmd->add_flag(
+      "--sequence", o->sequence,
+      "Run the whole grasp sequence (open, pre-grasp, descend, close, lift, hold) with --goal as "
+      "the grasp; --duration sets the first move");
   cmd->add_option("--object-width", o->object_width_m,
                   "With --sequence: width of the object between the fingers [m] (0 = nothing)");
   cmd->add_flag("--json", o->json, "Print one JSON object");

@@ -22,12 +22,12 @@ void require(bool ok, const char* field, const char* expected, double got) {
 void DenoiserConfig::validate() const {
   require(std::isfinite(window_s) && window_s > 0.0, "window_s", "> 0 s", window_s);
   require(max_count >= 1 && max_count <= 100000, "max_count", "1..100000", max_count);
-  require(std::isfinite(neighbour_radius_m) && neighbour_radius_m > 0.0, "neighbour_radius_m", "> 0 m",
-          neighbour_radius_m);
+  require(std::isfinite(neighbour_radius_m) && neighbour_radius_m > 0.0, "neighbour_radius_m",
+          "> 0 m", neighbour_radius_m);
   require(std::isfinite(theta_bin_rad) && theta_bin_rad >= 0.001 && theta_bin_rad <= kPi,
           "theta_bin_rad", "[0.001, pi] rad", theta_bin_rad);
-  require(std::isfinite(early_share) && early_share > 0.0 && early_share <= 1.0, "early_share", "(0, 1]",
-          early_share);
+  require(std::isfinite(early_share) && early_share > 0.0 && early_share <= 1.0, "early_share",
+          "(0, 1]", early_share);
   require(early_min_count >= 1, "early_min_count", ">= 1", early_min_count);
 }
 
@@ -102,7 +102,8 @@ GraspCluster Denoiser::summarise(In in, std::vector<int>* members) const {
   int mode = 0;
   double best = -1.0;
   for (int b = 0; b < bins_; ++b) {
-    const double side = bins_ >= 3 ? bin_count_[(b + bins_ - 1) % bins_] + bin_count_[(b + 1) % bins_] : 0.0;
+    const double side =
+        bins_ >= 3 ? bin_count_[(b + bins_ - 1) % bins_] + bin_count_[(b + 1) % bins_] : 0.0;
     const double score = bin_count_[b] * (2.0 * count_ + 1.0) + side;
     if (score > best) {
       best = score;

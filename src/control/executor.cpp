@@ -12,15 +12,24 @@ namespace clearbag::control {
 
 const char* to_string(ExecutorPhase p) {
   switch (p) {
-    case ExecutorPhase::kIdle: return "idle";
-    case ExecutorPhase::kOpen: return "open";
-    case ExecutorPhase::kPreGrasp: return "pre_grasp";
-    case ExecutorPhase::kDescend: return "descend";
-    case ExecutorPhase::kClose: return "close";
-    case ExecutorPhase::kLift: return "lift";
-    case ExecutorPhase::kHold: return "hold";
-    case ExecutorPhase::kDone: return "done";
-    case ExecutorPhase::kAborted: return "aborted";
+    case ExecutorPhase::kIdle:
+      return "idle";
+    case ExecutorPhase::kOpen:
+      return "open";
+    case ExecutorPhase::kPreGrasp:
+      return "pre_grasp";
+    case ExecutorPhase::kDescend:
+      return "descend";
+    case ExecutorPhase::kClose:
+      return "close";
+    case ExecutorPhase::kLift:
+      return "lift";
+    case ExecutorPhase::kHold:
+      return "hold";
+    case ExecutorPhase::kDone:
+      return "done";
+    case ExecutorPhase::kAborted:
+      return "aborted";
   }
   return "unknown";
 }
@@ -50,10 +59,12 @@ void ExecutorConfig::validate() const {
   require(positive(lift_duration_s), "lift_duration_s", "> 0 s", lift_duration_s);
   require(std::isfinite(hold_s) && hold_s >= 0.0, "hold_s", ">= 0 s", hold_s);
   for (int i = 0; i < 3; ++i)
-    require(std::isfinite(lift_position_m[i]), "lift_position_m", "finite coordinates in m", lift_position_m[i]);
+    require(std::isfinite(lift_position_m[i]), "lift_position_m", "finite coordinates in m",
+            lift_position_m[i]);
   require(std::isfinite(lift_theta_rad), "lift_theta_rad", "a finite angle", lift_theta_rad);
   require(positive(max_linear_speed_m_s), "max_linear_speed_m_s", "> 0 m/s", max_linear_speed_m_s);
-  require(positive(max_angular_speed_rad_s), "max_angular_speed_rad_s", "> 0 rad/s", max_angular_speed_rad_s);
+  require(positive(max_angular_speed_rad_s), "max_angular_speed_rad_s", "> 0 rad/s",
+          max_angular_speed_rad_s);
   require(std::isfinite(settle_timeout_s) && settle_timeout_s >= 0.0, "settle_timeout_s", ">= 0 s",
           settle_timeout_s);
   require(positive(position_tolerance_m), "position_tolerance_m", "> 0 m", position_tolerance_m);
@@ -64,16 +75,21 @@ void ExecutorConfig::validate() const {
   require(positive(close_timeout_s), "close_timeout_s", "> 0 s", close_timeout_s);
   require(positive(gripper_settle_s) && gripper_settle_s < close_timeout_s, "gripper_settle_s",
           "in (0, close_timeout_s) s", gripper_settle_s);
-  require(std::isfinite(held_min_opening_m) && held_min_opening_m >= 0.0, "held_min_opening_m", ">= 0 m",
-          held_min_opening_m);
-  require(std::isfinite(held_min_force_fraction) && held_min_force_fraction > 0.0 && held_min_force_fraction <= 1.0,
+  require(std::isfinite(held_min_opening_m) && held_min_opening_m >= 0.0, "held_min_opening_m",
+          ">= 0 m", held_min_opening_m);
+  require(std::isfinite(held_min_force_fraction) && held_min_force_fraction > 0.0 &&
+              held_min_force_fraction <= 1.0,
           "held_min_force_fraction", "(0, 1]", held_min_force_fraction);
-  require(std::isfinite(loss_debounce_s) && loss_debounce_s >= 0.0, "loss_debounce_s", ">= 0 s", loss_debounce_s);
+  require(std::isfinite(loss_debounce_s) && loss_debounce_s >= 0.0, "loss_debounce_s", ">= 0 s",
+          loss_debounce_s);
   controller.validate();
 }
 
 GraspExecutor::GraspExecutor(const ArmModel& model, const ExecutorConfig& config)
-    : model_(model), config_(config), controller_(model_, (config.validate(), config.controller)), ws_(model_) {
+    : model_(model),
+      config_(config),
+      controller_(model_, (config.validate(), config.controller)),
+      ws_(model_) {
   log_.reserve(16);
 }
 
@@ -101,11 +117,12 @@ void GraspExecutor::abort(double t_s, const std::string& reason) {
   enter(ExecutorPhase::kAborted, t_s, reason);
 }
 
-void GraspExecutor::start_move(const Eigen::Vector3d& p_goal, double theta, double duration_s, double t_s) {
+void GraspExecutor::start_move(const Eigen::Vector3d& p_goal, double theta, double duration_s,
+                               double t_s) {
   Eigen::Isometry3d X_goal = Eigen::Isometry3d::Identity();
   X_goal.translation() = p_goal;
-  X_goal.linear() = top_down_rotation_within_wrist_range(theta, ws_.X_WE.linear(), last_state_.q_rad[6],
-                                                         model_.lower_rad[6], model_.upper_rad[6]);
+  X_goal.linear() = top_down_rotation_within_wrist_range(
+      theta, ws_.X_WE.linear(), last_state_.q_rad[6], model_.lower_rad[6], model_.upper_rad[6]);
   // stretch the move so its peak speeds stay within max_linear/angular_speed
   const double dist = (p_goal - ws_.X_WE.translation()).norm();
   const double angle = rotation_angle_between(ws_.X_WE.linear(), X_goal.linear());
@@ -142,7 +159,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
       enter(ExecutorPhase::kOpen, t, "start");
     }
   }
-  if (phase_ != ExecutorPhase::kIdle && !finished() && !finite) abort(t, "joint state is not finite");
+  if (phase_ != ExecutorPhase::kIdle && !finished() && !finite)
+    abort(t, "joint state is not finite");
 
   if (phase_ == ExecutorPhase::kIdle || finished()) {
     cmd.phase = phase_;
@@ -157,8 +175,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
   cmd.qdot_rad_s = out.qdot_rad_s;
   cmd.control_status = out.status;
   cmd.speed_ratio = out.speed_ratio;
-  const bool at_goal =
-      out.position_error_m < config_.position_tolerance_m && out.angle_error_rad < config_.angle_tolerance_rad;
+  const bool at_goal = out.position_error_m < config_.position_tolerance_m &&
+                       out.angle_error_rad < config_.angle_tolerance_rad;
   const double in_phase = t - phase_start_s_;
   const auto move_timed_out = [&](const char* what) {
     if (t > move_end_s_ + config_.settle_timeout_s) {
@@ -255,7 +273,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
   return cmd;
 }
 
-ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose& grasp, double max_time_s) {
+ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose& grasp,
+                          double max_time_s) {
   ExecutionResult res;
   executor.set_control_period(robot.control_period_s());
   JointState s = robot.read_state();
@@ -282,7 +301,8 @@ ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose
   res.abort_reason = executor.abort_reason();
   if (!executor.finished()) {
     res.final_phase = ExecutorPhase::kAborted;
-    res.abort_reason = robot_stopped ? "robot stopped taking commands" : "run time limit of " + fmt(max_time_s) + " s";
+    res.abort_reason = robot_stopped ? "robot stopped taking commands"
+                                     : "run time limit of " + fmt(max_time_s) + " s";
     PhaseTransition tr{s.stamp_s, executor.phase(), ExecutorPhase::kAborted, res.abort_reason};
     res.transitions.push_back(tr);
     robot.command_joint_velocity(JointVector::Zero());

@@ -19,16 +19,17 @@ void require(bool ok, const char* field, const char* expected, double got) {
 }  // namespace
 
 void KinematicRobotConfig::validate() const {
-  require(std::isfinite(period_s) && period_s > 0.0 && period_s <= 0.1, "period_s", "(0, 0.1] s", period_s);
+  require(std::isfinite(period_s) && period_s > 0.0 && period_s <= 0.1, "period_s", "(0, 0.1] s",
+          period_s);
   require(delay_cycles >= 0 && delay_cycles <= 1000, "delay_cycles", "0..1000", delay_cycles);
-  require(std::isfinite(velocity_noise_rad_s) && velocity_noise_rad_s >= 0.0, "velocity_noise_rad_s",
-          "a finite value >= 0", velocity_noise_rad_s);
+  require(std::isfinite(velocity_noise_rad_s) && velocity_noise_rad_s >= 0.0,
+          "velocity_noise_rad_s", "a finite value >= 0", velocity_noise_rad_s);
   require(std::isfinite(position_noise_rad) && position_noise_rad >= 0.0, "position_noise_rad",
           "a finite value >= 0", position_noise_rad);
-  require(std::isfinite(gripper_speed_m_s) && gripper_speed_m_s > 0.0, "gripper_speed_m_s", "> 0 m/s",
-          gripper_speed_m_s);
-  require(std::isfinite(gripper_max_opening_m) && gripper_max_opening_m > 0.0, "gripper_max_opening_m",
-          "> 0 m", gripper_max_opening_m);
+  require(std::isfinite(gripper_speed_m_s) && gripper_speed_m_s > 0.0, "gripper_speed_m_s",
+          "> 0 m/s", gripper_speed_m_s);
+  require(std::isfinite(gripper_max_opening_m) && gripper_max_opening_m > 0.0,
+          "gripper_max_opening_m", "> 0 m", gripper_max_opening_m);
   if (object_width_m)
     require(std::isfinite(*object_width_m) && *object_width_m >= 0.0 &&
                 *object_width_m <= gripper_max_opening_m,
@@ -88,9 +89,11 @@ bool KinematicRobot::wait_for_next_cycle() {
   const double step = config_.gripper_speed_m_s * h;
   double next = opening_m_ + std::clamp(target - opening_m_, -step, step);
   force_n_ = 0.0;
-  if (config_.object_width_m && next < *config_.object_width_m && target < *config_.object_width_m) {
+  if (config_.object_width_m && next < *config_.object_width_m &&
+      target < *config_.object_width_m) {
     next = std::max(next, std::min(opening_m_, *config_.object_width_m));
-    if (next <= *config_.object_width_m + 1e-12) force_n_ = std::max(0.0, gripper_command_.max_force_n);
+    if (next <= *config_.object_width_m + 1e-12)
+      force_n_ = std::max(0.0, gripper_command_.max_force_n);
   }
   opening_m_ = next;
   t_ += h;

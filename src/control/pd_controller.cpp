@@ -13,12 +13,18 @@ namespace clearbag::control {
 
 const char* to_string(ControlStatus s) {
   switch (s) {
-    case ControlStatus::kOk: return "ok";
-    case ControlStatus::kSlowingNearSingularity: return "slowing_near_singularity";
-    case ControlStatus::kSaturated: return "saturated";
-    case ControlStatus::kJointLimit: return "joint_limit";
-    case ControlStatus::kFloor: return "floor";
-    case ControlStatus::kNanRejected: return "nan_rejected";
+    case ControlStatus::kOk:
+      return "ok";
+    case ControlStatus::kSlowingNearSingularity:
+      return "slowing_near_singularity";
+    case ControlStatus::kSaturated:
+      return "saturated";
+    case ControlStatus::kJointLimit:
+      return "joint_limit";
+    case ControlStatus::kFloor:
+      return "floor";
+    case ControlStatus::kNanRejected:
+      return "nan_rejected";
   }
   return "unknown";
 }
@@ -35,27 +41,34 @@ void require(bool ok, const std::string& field, const std::string& expected, dou
 
 void ControllerConfig::validate() const {
   for (int i = 0; i < 6; ++i) {
-    require(std::isfinite(kp[i]) && kp[i] > 0.0, "kp[" + std::to_string(i) + "]", "a finite value > 0", kp[i]);
-    require(std::isfinite(kd[i]) && kd[i] >= 0.0, "kd[" + std::to_string(i) + "]", "a finite value >= 0", kd[i]);
+    require(std::isfinite(kp[i]) && kp[i] > 0.0, "kp[" + std::to_string(i) + "]",
+            "a finite value > 0", kp[i]);
+    require(std::isfinite(kd[i]) && kd[i] >= 0.0, "kd[" + std::to_string(i) + "]",
+            "a finite value >= 0", kd[i]);
   }
-  require(derivative_window >= 1 && derivative_window <= 16, "derivative_window", "1..16", derivative_window);
-  require(std::isfinite(period_s) && period_s > 0.0 && period_s <= 0.1, "period_s", "(0, 0.1] s", period_s);
+  require(derivative_window >= 1 && derivative_window <= 16, "derivative_window", "1..16",
+          derivative_window);
+  require(std::isfinite(period_s) && period_s > 0.0 && period_s <= 0.1, "period_s", "(0, 0.1] s",
+          period_s);
   for (int i = 0; i < kArmDof; ++i)
     require(std::isfinite(velocity_limit_rad_s[i]) && velocity_limit_rad_s[i] > 0.0,
             "velocity_limit_rad_s[" + std::to_string(i) + "]", "a finite value > 0 rad/s",
             velocity_limit_rad_s[i]);
-  require(std::isfinite(joint_limit_margin_rad) && joint_limit_margin_rad >= 0.0 && joint_limit_margin_rad < 0.5,
+  require(std::isfinite(joint_limit_margin_rad) && joint_limit_margin_rad >= 0.0 &&
+              joint_limit_margin_rad < 0.5,
           "joint_limit_margin_rad", "[0, 0.5) rad", joint_limit_margin_rad);
   require(std::isfinite(singular_value_threshold) && singular_value_threshold >= 0.0,
           "singular_value_threshold", "a finite value >= 0", singular_value_threshold);
-  require(std::isfinite(max_damping) && max_damping >= 0.0, "max_damping", "a finite value >= 0", max_damping);
+  require(std::isfinite(max_damping) && max_damping >= 0.0, "max_damping", "a finite value >= 0",
+          max_damping);
   require(singular_value_threshold > 0.0 || max_damping == 0.0, "singular_value_threshold",
           "> 0 when max_damping > 0", singular_value_threshold);
   require(std::isfinite(floor_z_m), "floor_z_m", "a finite height in m", floor_z_m);
 }
 
 Eigen::Vector3d orientation_error(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_d) {
-  return 0.5 * (R_d.col(0).cross(R.col(0)) + R_d.col(1).cross(R.col(1)) + R_d.col(2).cross(R.col(2)));
+  return 0.5 *
+         (R_d.col(0).cross(R.col(0)) + R_d.col(1).cross(R.col(1)) + R_d.col(2).cross(R.col(2)));
 }
 
 double damped_pseudo_inverse_solve(const Jacobian67& J, const Vector6d& V, double threshold,

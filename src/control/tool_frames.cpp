@@ -12,9 +12,10 @@ Eigen::Matrix3d top_down_rotation_closest_to(double theta_rad, const Eigen::Matr
   return rotation_angle_between(R_WE_now, a) <= rotation_angle_between(R_WE_now, b) ? a : b;
 }
 
-Eigen::Matrix3d top_down_rotation_within_wrist_range(double theta_rad, const Eigen::Matrix3d& R_WE_now,
-                                                     double q_wrist_rad, double lower_rad, double upper_rad,
-                                                     double min_margin_rad) {
+Eigen::Matrix3d top_down_rotation_within_wrist_range(double theta_rad,
+                                                     const Eigen::Matrix3d& R_WE_now,
+                                                     double q_wrist_rad, double lower_rad,
+                                                     double upper_rad, double min_margin_rad) {
   const Eigen::Matrix3d cand[2] = {R_WG_from_yaw(theta_rad), R_WG_from_yaw(theta_rad + kPi)};
   double angle[2], margin[2];
   for (int k = 0; k < 2; ++k) {

@@ -10,8 +10,8 @@ namespace clearbag::control {
 Eigen::Vector4d cubic_coefficients_paper(double t_i, double t_f, double x_i, double x_f) {
   Eigen::Matrix4d A;
   A << 1, t_i, t_i * t_i, t_i * t_i * t_i,  //
-      1, t_f, t_f * t_f, t_f * t_f * t_f,    //
-      0, 1, 2 * t_i, 3 * t_i * t_i,          //
+      1, t_f, t_f * t_f, t_f * t_f * t_f,   //
+      0, 1, 2 * t_i, 3 * t_i * t_i,         //
       0, 1, 2 * t_f, 3 * t_f * t_f;
   const Eigen::Vector4d q(x_i, x_f, 0.0, 0.0);
   return A.fullPivLu().solve(q);
@@ -26,7 +26,10 @@ Eigen::Vector3d cubic_blend(double tau) {
 CubicPositionTrajectory::CubicPositionTrajectory(const Eigen::Vector3d& p_start,
                                                  const Eigen::Vector3d& p_goal, double t_start_s,
                                                  double duration_s)
-    : p_start_(p_start), p_goal_(p_goal), t_start_s_(t_start_s), duration_s_(std::max(0.0, duration_s)) {}
+    : p_start_(p_start),
+      p_goal_(p_goal),
+      t_start_s_(t_start_s),
+      duration_s_(std::max(0.0, duration_s)) {}
 
 PositionSample CubicPositionTrajectory::sample(double t_s) const {
   PositionSample out;
@@ -42,8 +45,9 @@ PositionSample CubicPositionTrajectory::sample(double t_s) const {
   return out;
 }
 
-RotationTrajectory::RotationTrajectory(const Eigen::Matrix3d& R_start, const Eigen::Matrix3d& R_goal,
-                                       double t_start_s, double duration_s)
+RotationTrajectory::RotationTrajectory(const Eigen::Matrix3d& R_start,
+                                       const Eigen::Matrix3d& R_goal, double t_start_s,
+                                       double duration_s)
     : R_start_(R_start),
       R_goal_(R_goal),
       w_final_(so3_log(R_start.transpose() * R_goal)),

@@ -1,12 +1,12 @@
 // `clearbag track` end to end: runs the binary, checks exit codes and the JSON keys.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 struct CliRun {
@@ -77,8 +77,8 @@ TEST(TrackCli, SequenceRunsTheGraspPhasesAndLogsThem) {
   CliRun r = run_cli("track --goal 0.6,0.05,-0.015,2.5 --sequence --duration 4 --json");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("\"success\":true"), std::string::npos) << r.out;
-  for (const char* phase : {"\"to\":\"pre_grasp\"", "\"to\":\"descend\"", "\"to\":\"close\"", "\"to\":\"lift\"",
-                            "\"to\":\"hold\"", "\"to\":\"done\""})
+  for (const char* phase : {"\"to\":\"pre_grasp\"", "\"to\":\"descend\"", "\"to\":\"close\"",
+                            "\"to\":\"lift\"", "\"to\":\"hold\"", "\"to\":\"done\""})
     EXPECT_NE(r.out.find(phase), std::string::npos) << phase << " in " << r.out;
   // nothing between the fingers: aborts with the reason, exit 3
   r = run_cli("track --goal 0.6,0.05,-0.015,2.5 --sequence --duration 4 --object-width 0 --json");

@@ -114,7 +114,7 @@ TEST(Denoiser, DecidesEarlyWhenOneClusterDominates) {
   std::normal_distribution<double> n(0.0, 0.001);
   std::optional<double> decided_at;
   for (int k = 0; k < 200 && !decided_at; ++k) {
-    const double t = 0.05 * k;  // 20 Hz
+    const double t = 0.05 * k;                                             // 20 Hz
     const auto u = (k % 4 == 3) ? d.add(pose(0.3 + 0.01 * k, -0.2, 0), t)  // noise, 25 %
                                 : d.add(pose(0.55 + n(rng), 0.08 + n(rng), 60), t);
     if (u.decided_now) decided_at = t;
@@ -146,7 +146,8 @@ TEST(Denoiser, WithoutADominantClusterDecidesWhenTheWindowIsFull) {
 TEST(Denoiser, RejectsNaNOutOfOrderAndUnmappedProposals) {
   Denoiser d;
   EXPECT_EQ(d.add(pose(0.5, 0, 0), 1.0).rejected, DenoiseReject::kNone);
-  EXPECT_EQ(d.add(pose(std::numeric_limits<double>::quiet_NaN(), 0, 0), 1.1).rejected, DenoiseReject::kNonFinite);
+  EXPECT_EQ(d.add(pose(std::numeric_limits<double>::quiet_NaN(), 0, 0), 1.1).rejected,
+            DenoiseReject::kNonFinite);
   EXPECT_EQ(d.add(pose(0.5, 0, 0), 0.5).rejected, DenoiseReject::kOutOfOrder);
   GraspProposal p;
   p.stamp_s = 2.0;

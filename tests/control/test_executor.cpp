@@ -42,7 +42,9 @@ class StuckRobot final : public Robot {
  public:
   explicit StuckRobot(KinematicRobot& inner) : inner_(inner) {}
   JointState read_state() override { return inner_.read_state(); }
-  void command_joint_velocity(const JointVector&) override { inner_.command_joint_velocity(JointVector::Zero()); }
+  void command_joint_velocity(const JointVector&) override {
+    inner_.command_joint_velocity(JointVector::Zero());
+  }
   void command_gripper(const GripperCommand& c) override { inner_.command_gripper(c); }
   bool wait_for_next_cycle() override { return inner_.wait_for_next_cycle(); }
   double control_period_s() const override { return inner_.control_period_s(); }
@@ -60,8 +62,9 @@ TEST(GraspExecutor, CompletesThePaperSequenceOnTheKinematicRobot) {
   GraspExecutor ex(sawyer(), fast_config());
   const ExecutionResult r = run_grasp(robot, ex, paper_grasp());
   EXPECT_TRUE(r.success) << r.abort_reason;
-  const std::vector<ExecutorPhase> expect{ExecutorPhase::kOpen,  ExecutorPhase::kPreGrasp, ExecutorPhase::kDescend,
-                                          ExecutorPhase::kClose, ExecutorPhase::kLift,     ExecutorPhase::kHold,
+  const std::vector<ExecutorPhase> expect{ExecutorPhase::kOpen,    ExecutorPhase::kPreGrasp,
+                                          ExecutorPhase::kDescend, ExecutorPhase::kClose,
+                                          ExecutorPhase::kLift,    ExecutorPhase::kHold,
                                           ExecutorPhase::kDone};
   EXPECT_EQ(phases(r.transitions), expect);
   EXPECT_LE(r.max_joint_speed_ratio, 1.0 + 1e-12);
@@ -130,7 +133,8 @@ TEST(GraspExecutor, ReportsLosingTheObjectWhileLifting) {
     const JointState s = robot.read_state();
     const ExecutorCommand c = ex.update(s, s.stamp_s);
     if (c.phase == ExecutorPhase::kLift && lift_start < 0) lift_start = s.stamp_s;
-    if (lift_start >= 0 && s.stamp_s > lift_start + 1.0) robot.set_object_width(std::nullopt);  // slips out
+    if (lift_start >= 0 && s.stamp_s > lift_start + 1.0)
+      robot.set_object_width(std::nullopt);  // slips out
     robot.command_joint_velocity(c.qdot_rad_s);
     robot.command_gripper(c.gripper);
     robot.wait_for_next_cycle();
@@ -152,10 +156,12 @@ TEST(GraspExecutor, AbortsWithAReasonWhenAMoveTimesOut) {
   const ExecutionResult r = run_grasp(robot, ex, paper_grasp());
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.transitions.back().from, ExecutorPhase::kPreGrasp);
-  EXPECT_NE(r.abort_reason.find("did not reach the pre-grasp pose"), std::string::npos) << r.abort_reason;
+  EXPECT_NE(r.abort_reason.find("did not reach the pre-grasp pose"), std::string::npos)
+      << r.abort_reason;
   // the timeout is the move duration plus the settle allowance
   // the timeout is the move duration (stretched to the speed caps) plus the settle allowance
-  EXPECT_GE(r.transitions.back().t_s - r.transitions[1].t_s, c.move_duration_s + c.settle_timeout_s);
+  EXPECT_GE(r.transitions.back().t_s - r.transitions[1].t_s,
+            c.move_duration_s + c.settle_timeout_s);
   EXPECT_LT(r.transitions.back().t_s - r.transitions[1].t_s, 30.0);
 }
 
@@ -264,7 +270,8 @@ TEST(GraspExecutor, CompletesForGraspsAcrossThePaperWorkspace) {
     GraspPose g = paper_grasp(dth(rng));
     g.p_WG += Eigen::Vector3d(dxy(rng), dxy(rng), 0.0);
     const ExecutionResult r = run_grasp(robot, ex, g);
-    EXPECT_TRUE(r.success) << "grasp " << g.p_WG.transpose() << " theta " << g.theta_rad << ": " << r.abort_reason;
+    EXPECT_TRUE(r.success) << "grasp " << g.p_WG.transpose() << " theta " << g.theta_rad << ": "
+                           << r.abort_reason;
     EXPECT_LE(r.max_joint_speed_ratio, 1.0 + 1e-12);
   }
 }

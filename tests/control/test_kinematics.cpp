@@ -41,7 +41,8 @@ TEST(ArmKinematics, ForwardKinematicsMatchesChainingTheDescription) {
     int j = 0;
     for (size_t i = 0; i < d.chain.size(); ++i) {
       X = X * d.chain[i].transform(d.chain[i].revolute ? q[j++] : 0.0);
-      EXPECT_NEAR((ws.X_W_link[i].matrix() - X.matrix()).norm(), 0.0, 1e-12) << d.chain[i].link_name;
+      EXPECT_NEAR((ws.X_W_link[i].matrix() - X.matrix()).norm(), 0.0, 1e-12)
+          << d.chain[i].link_name;
     }
     const Eigen::Isometry3d X_WE = X * d.X_HE;
     EXPECT_NEAR((ws.X_WE.matrix() - X_WE.matrix()).norm(), 0.0, 1e-12);
@@ -107,7 +108,8 @@ TEST(ArmKinematics, JacobianTimesQdotIsTheToolTwist) {
   const Vector6d V = J * qdot;
   KinematicsWorkspace c(m);
   forward_kinematics(m, q - h * qdot, c);
-  EXPECT_NEAR(((b.X_WE.translation() - c.X_WE.translation()) / (2 * h) - V.head<3>()).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(((b.X_WE.translation() - c.X_WE.translation()) / (2 * h) - V.head<3>()).norm(), 0.0,
+              1e-6);
 }
 
 TEST(ArmKinematics, RejectsADescriptionWithoutSevenJoints) {

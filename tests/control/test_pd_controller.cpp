@@ -31,7 +31,8 @@ TEST(OrientationError, IsSinAngleTimesAxisOfCurrentRelativeToDesiredInW) {
   std::normal_distribution<double> n(0.0, 1.0);
   for (int k = 0; k < 50; ++k) {
     const Eigen::Matrix3d R_d = so3_exp(Eigen::Vector3d(n(rng), n(rng), n(rng)));
-    const Eigen::Vector3d d = 0.3 * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized() * std::abs(n(rng));
+    const Eigen::Vector3d d =
+        0.3 * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized() * std::abs(n(rng));
     const Eigen::Matrix3d R = so3_exp(d) * R_d;  // current = desired turned by d in W
     const Eigen::Vector3d e_o = orientation_error(R, R_d);
     EXPECT_NEAR((e_o - std::sin(d.norm()) * d.normalized()).norm(), 0.0, 1e-12);
@@ -288,11 +289,14 @@ TEST(ToolFrames, WristRangeChoiceAvoidsTheEndOfJ6) {
   q[6] = 4.5;
   const Eigen::Matrix3d R = tool_pose(m, q).linear();
   for (double th : {0.0, 0.4, 0.9, 1.5, 2.2, 3.0}) {
-    const Eigen::Matrix3d Rg = top_down_rotation_within_wrist_range(th, R, q[6], m.lower_rad[6], m.upper_rad[6]);
+    const Eigen::Matrix3d Rg =
+        top_down_rotation_within_wrist_range(th, R, q[6], m.lower_rad[6], m.upper_rad[6]);
     const double dq6 = so3_log(R.transpose() * Rg).z();
     EXPECT_LE(q[6] + dq6, q[6] + 1e-9) << th;  // never further toward the end it is near
     // it is one of the two equivalent grasps
-    EXPECT_LT(std::min(rotation_angle_between(Rg, R_WG_from_yaw(th)), rotation_angle_between(Rg, R_WG_from_yaw(th + kPi))), 1e-12);
+    EXPECT_LT(std::min(rotation_angle_between(Rg, R_WG_from_yaw(th)),
+                       rotation_angle_between(Rg, R_WG_from_yaw(th + kPi))),
+              1e-12);
   }
 }
 

@@ -69,9 +69,9 @@ TEST(So3Log, AgreesWithEigenAngleAxisAsSecondMethod) {
 }
 
 TEST(So3Log, ExactHalfTurnsGiveAngleOfPi) {
-  for (const Eigen::Vector3d& u : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0),
-                                   Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 1, 0).normalized(),
-                                   Eigen::Vector3d(1, -2, 3).normalized()}) {
+  for (const Eigen::Vector3d& u :
+       {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1),
+        Eigen::Vector3d(1, 1, 0).normalized(), Eigen::Vector3d(1, -2, 3).normalized()}) {
     const Eigen::Matrix3d R = angle_axis(kPi, u);
     const Eigen::Vector3d w = so3_log(R);
     EXPECT_NEAR(w.norm(), kPi, 1e-12);
@@ -93,7 +93,8 @@ TEST(So3RightJacobian, MatchesFiniteDifferenceOfExp) {
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d dw = h * Eigen::Vector3d::Unit(i);
       const Eigen::Vector3d fd = (so3_log(so3_exp(w).transpose() * so3_exp(w + dw)) -
-                                  so3_log(so3_exp(w).transpose() * so3_exp(w - dw))) / (2 * h);
+                                  so3_log(so3_exp(w).transpose() * so3_exp(w - dw))) /
+                                 (2 * h);
       EXPECT_NEAR((fd - Jr.col(i)).norm(), 0.0, 1e-7) << "phi " << phi << " col " << i;
     }
   }

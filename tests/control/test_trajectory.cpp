@@ -86,7 +86,8 @@ TEST(RotationTrajectory, AngularVelocityInWMatchesFiniteDifferences) {
       EXPECT_NEAR((omega_fd(traj, t) - s.w_W).norm(), 0.0, 1e-7);
       // for w(t) along a fixed axis, omega_W = R_e wdot
       const double h = 1e-6;
-      const Eigen::Vector3d wdot = (traj.sample(t + h).w_body - traj.sample(t - h).w_body) / (2 * h);
+      const Eigen::Vector3d wdot =
+          (traj.sample(t + h).w_body - traj.sample(t - h).w_body) / (2 * h);
       EXPECT_NEAR((R_e * wdot - s.w_W).norm(), 0.0, 1e-7);
     }
   }

@@ -11,10 +11,11 @@
 namespace clearbag::control {
 
 struct ControlConfig {
-  double tool_length_m = kDefaultToolLengthM;  ///< right_hand flange to fingertip centre [m], [0, 0.5]
-  ExecutorConfig executor;                     ///< sequence timing, gripper, and `controller`
-  DenoiserConfig denoiser;                     ///< window, neighbour radius, theta bins, early decision
-  KinematicRobotConfig kinematic_robot;        ///< the offline robot
+  double tool_length_m =
+      kDefaultToolLengthM;               ///< right_hand flange to fingertip centre [m], [0, 0.5]
+  ExecutorConfig executor;               ///< sequence timing, gripper, and `controller`
+  DenoiserConfig denoiser;               ///< window, neighbour radius, theta bins, early decision
+  KinematicRobotConfig kinematic_robot;  ///< the offline robot
   /// Validates every part; the ConfigError names the struct and field.
   void validate() const;
 };

@@ -25,24 +25,24 @@ namespace clearbag::control {
 
 /// Settings of the de-noiser. validate() names the bad field.
 struct DenoiserConfig {
-  double window_s = 10.0;             ///< sliding time window [s] (paper: 10 s)
-  int max_count = 300;                ///< most proposals kept (the original took 250 at 20 Hz)
-  double neighbour_radius_m = 0.01;   ///< neighbour distance in W [m] (paper code: 1 cm)
+  double window_s = 10.0;               ///< sliding time window [s] (paper: 10 s)
+  int max_count = 300;                  ///< most proposals kept (the original took 250 at 20 Hz)
+  double neighbour_radius_m = 0.01;     ///< neighbour distance in W [m] (paper code: 1 cm)
   double theta_bin_rad = 0.0872664626;  ///< theta bin width [rad] (5 deg; rounded to divide pi)
-  bool early_decision = true;         ///< decide before the window is full when one cluster dominates
-  double early_share = 0.6;           ///< share of the window the biggest cluster must hold, (0, 1]
-  int early_min_count = 20;           ///< and the least number of proposals in it
+  bool early_decision = true;  ///< decide before the window is full when one cluster dominates
+  double early_share = 0.6;    ///< share of the window the biggest cluster must hold, (0, 1]
+  int early_min_count = 20;    ///< and the least number of proposals in it
   void validate() const;
 };
 
 /// One cluster: the grasp it stands for and how tight it is.
 struct GraspCluster {
-  GraspPose pose;                 ///< centroid of the members' p_WG, modal theta in [0, pi)
-  int size = 0;                   ///< members (the centre proposal and its neighbours)
-  double share = 0.0;             ///< size / proposals in the window
-  double position_spread_m = 0.0; ///< RMS distance of the members from the centroid [m]
-  double theta_spread_rad = 0.0;  ///< RMS undirected angle of the members from pose.theta [rad]
-  std::vector<int> members;       ///< indices into Denoiser::window() (filled by clusters() only)
+  GraspPose pose;                  ///< centroid of the members' p_WG, modal theta in [0, pi)
+  int size = 0;                    ///< members (the centre proposal and its neighbours)
+  double share = 0.0;              ///< size / proposals in the window
+  double position_spread_m = 0.0;  ///< RMS distance of the members from the centroid [m]
+  double theta_spread_rad = 0.0;   ///< RMS undirected angle of the members from pose.theta [rad]
+  std::vector<int> members;        ///< indices into Denoiser::window() (filled by clusters() only)
 };
 
 /// Why a proposal was not taken.
@@ -52,16 +52,16 @@ enum class DenoiseReject { kNone, kNonFinite, kNoPose, kOutOfOrder };
 struct DenoiseUpdate {
   DenoiseReject rejected = DenoiseReject::kNone;
   std::optional<GraspCluster> best;  ///< the biggest cluster now (members left empty)
-  bool decided = false;              ///< a decision stands (early or window full); latched until reset()
-  bool decided_now = false;          ///< this add() made the decision
+  bool decided = false;      ///< a decision stands (early or window full); latched until reset()
+  bool decided_now = false;  ///< this add() made the decision
 };
 
 /// A decision.
 struct DenoiseDecision {
-  GraspCluster cluster;       ///< the winning cluster at the time of decision
-  bool early = false;         ///< decided before the window was full
+  GraspCluster cluster;          ///< the winning cluster at the time of decision
+  bool early = false;            ///< decided before the window was full
   double decision_time_s = 0.0;  ///< stamp of the deciding proposal minus stamp of the first [s]
-  int window_size = 0;        ///< proposals in the window then
+  int window_size = 0;           ///< proposals in the window then
 };
 
 /// The sliding-window clusterer.

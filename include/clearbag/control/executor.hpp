@@ -24,36 +24,46 @@
 
 namespace clearbag::control {
 
-enum class ExecutorPhase { kIdle, kOpen, kPreGrasp, kDescend, kClose, kLift, kHold, kDone, kAborted };
+enum class ExecutorPhase {
+  kIdle,
+  kOpen,
+  kPreGrasp,
+  kDescend,
+  kClose,
+  kLift,
+  kHold,
+  kDone,
+  kAborted
+};
 /// "idle", "open", "pre_grasp", "descend", "close", "lift", "hold", "done", "aborted".
 const char* to_string(ExecutorPhase phase);
 
 /// Settings of the sequence. Times [s], lengths [m], forces [N]. validate() names the bad field.
 struct ExecutorConfig {
-  double pregrasp_height_m = 0.10;     ///< pre-grasp point above p_WG
-  double move_duration_s = 8.0;        ///< trajectory to the pre-grasp (paper: 10 s per move)
-  double descend_duration_s = 3.0;     ///< pre-grasp to grasp
-  double lift_duration_s = 8.0;        ///< grasp to the lift pose
-  double hold_s = 2.0;                 ///< hold at the lift pose before done
+  double pregrasp_height_m = 0.10;  ///< pre-grasp point above p_WG
+  double move_duration_s = 8.0;     ///< trajectory to the pre-grasp (paper: 10 s per move)
+  double descend_duration_s = 3.0;  ///< pre-grasp to grasp
+  double lift_duration_s = 8.0;     ///< grasp to the lift pose
+  double hold_s = 2.0;              ///< hold at the lift pose before done
   Eigen::Vector3d lift_position_m = Eigen::Vector3d(0.6, 0.2, 0.5);  ///< paper's end point in W
-  double lift_theta_rad = 0.0;         ///< yaw at the lift pose
+  double lift_theta_rad = 0.0;                                       ///< yaw at the lift pose
   /// A move lasts at least long enough that the cubic's peak speeds (1.5 x distance / duration)
   /// stay below these, so the joint saturation rarely has to act [m/s], [rad/s].
   double max_linear_speed_m_s = 0.15;
   double max_angular_speed_rad_s = 0.3;
-  double settle_timeout_s = 3.0;       ///< a move may overrun its trajectory by this much
-  double position_tolerance_m = 0.002; ///< a move is done when |e_p| is below this ...
-  double angle_tolerance_rad = 0.02;   ///< ... and the angle error below this
-  double open_opening_m = 0.042;       ///< commanded opening when open
-  double open_timeout_s = 3.0;         ///< time for the gripper to open
-  double close_force_n = 10.0;         ///< force limit while closing and holding
-  double close_timeout_s = 3.0;        ///< time for the gripper to close and settle
-  double gripper_settle_s = 0.2;       ///< opening unchanged (within 0.1 mm) this long = settled
-  double held_min_opening_m = 0.0005;  ///< holding if the closed opening stays above this ...
+  double settle_timeout_s = 3.0;         ///< a move may overrun its trajectory by this much
+  double position_tolerance_m = 0.002;   ///< a move is done when |e_p| is below this ...
+  double angle_tolerance_rad = 0.02;     ///< ... and the angle error below this
+  double open_opening_m = 0.042;         ///< commanded opening when open
+  double open_timeout_s = 3.0;           ///< time for the gripper to open
+  double close_force_n = 10.0;           ///< force limit while closing and holding
+  double close_timeout_s = 3.0;          ///< time for the gripper to close and settle
+  double gripper_settle_s = 0.2;         ///< opening unchanged (within 0.1 mm) this long = settled
+  double held_min_opening_m = 0.0005;    ///< holding if the closed opening stays above this ...
   double held_min_force_fraction = 0.5;  ///< ... or the force reaches this share of close_force_n
-  double loss_debounce_s = 0.05;       ///< "lost the object" only after this long without holding
-  bool abort_if_nothing_held = true;   ///< abort after close when nothing is between the fingers
-  ControllerConfig controller;         ///< PD gains and limits (period_s is set from the robot)
+  double loss_debounce_s = 0.05;         ///< "lost the object" only after this long without holding
+  bool abort_if_nothing_held = true;     ///< abort after close when nothing is between the fingers
+  ControllerConfig controller;           ///< PD gains and limits (period_s is set from the robot)
   void validate() const;
 };
 
@@ -61,7 +71,8 @@ struct ExecutorConfig {
 struct PhaseTransition {
   double t_s = 0.0;  ///< time of the transition [s]
   ExecutorPhase from = ExecutorPhase::kIdle, to = ExecutorPhase::kIdle;
-  std::string reason;  ///< why ("gripper open", "reached pre-grasp", "lost the object while lifting" ...)
+  std::string
+      reason;  ///< why ("gripper open", "reached pre-grasp", "lost the object while lifting" ...)
 };
 
 /// What the executor asks the robot to do this cycle.
@@ -88,7 +99,9 @@ class GraspExecutor {
   bool set_control_period(double period_s) noexcept { return controller_.set_period_s(period_s); }
 
   ExecutorPhase phase() const { return phase_; }
-  bool finished() const { return phase_ == ExecutorPhase::kDone || phase_ == ExecutorPhase::kAborted; }
+  bool finished() const {
+    return phase_ == ExecutorPhase::kDone || phase_ == ExecutorPhase::kAborted;
+  }
   const std::vector<PhaseTransition>& transitions() const { return log_; }
   const std::string& abort_reason() const { return abort_reason_; }
   const ExecutorConfig& config() const { return config_; }

@@ -19,14 +19,16 @@ namespace clearbag::control {
 
 /// Settings of the kinematic robot. validate() names the bad field.
 struct KinematicRobotConfig {
-  double period_s = 0.005;           ///< control period [s] (200 Hz, the paper's loop)
-  int delay_cycles = 0;              ///< a command takes effect this many cycles later (0..1000)
-  double velocity_noise_rad_s = 0.0; ///< std of additive noise on executed joint velocities [rad/s]
-  double position_noise_rad = 0.0;   ///< std of additive noise on reported joint angles [rad]
-  std::uint64_t seed = 1;            ///< noise seed
-  double gripper_speed_m_s = 0.05;   ///< finger opening rate [m/s]
+  double period_s = 0.005;  ///< control period [s] (200 Hz, the paper's loop)
+  int delay_cycles = 0;     ///< a command takes effect this many cycles later (0..1000)
+  double velocity_noise_rad_s =
+      0.0;                          ///< std of additive noise on executed joint velocities [rad/s]
+  double position_noise_rad = 0.0;  ///< std of additive noise on reported joint angles [rad]
+  std::uint64_t seed = 1;           ///< noise seed
+  double gripper_speed_m_s = 0.05;  ///< finger opening rate [m/s]
   double gripper_max_opening_m = 0.042;  ///< stroke [m] (Rethink electric gripper: 0..42 mm)
-  /// Width of an object between the fingers [m]; the fingers stop there and squeeze. Unset: nothing.
+  /// Width of an object between the fingers [m]; the fingers stop there and squeeze. Unset:
+  /// nothing.
   std::optional<double> object_width_m;
   double max_time_s = 1e9;  ///< wait_for_next_cycle() returns false after this simulated time [s]
   void validate() const;
@@ -36,7 +38,8 @@ struct KinematicRobotConfig {
 class KinematicRobot final : public clearbag::Robot {
  public:
   /// Starts at q0 [rad], gripper fully open. Validates config (throws ConfigError).
-  KinematicRobot(const ArmModel& model, const JointVector& q0, const KinematicRobotConfig& config = {});
+  KinematicRobot(const ArmModel& model, const JointVector& q0,
+                 const KinematicRobotConfig& config = {});
 
   JointState read_state() override;
   void command_joint_velocity(const JointVector& qdot_rad_s) override;

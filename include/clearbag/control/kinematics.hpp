@@ -26,20 +26,23 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 /// The arm as the kinematics needs it (immutable after construction).
 struct ArmModel {
   struct Link {
-    std::string name;                                  ///< child link name, e.g. "right_l3"
+    std::string name;  ///< child link name, e.g. "right_l3"
     Eigen::Isometry3d X_parent_child_zero = Eigen::Isometry3d::Identity();  ///< at q = 0
-    int joint_index = -1;                              ///< 0..6 for revolute links, -1 fixed
+    int joint_index = -1;  ///< 0..6 for revolute links, -1 fixed
   };
   std::vector<Link> links;  ///< base -> right_hand, in chain order (the last is H)
   std::array<int, kArmDof> joint_link_index{};  ///< index into links of the link joint i moves
   Eigen::Isometry3d X_HE = Eigen::Isometry3d::Identity();  ///< tool point in the flange
-  JointVector lower_rad, upper_rad;       ///< position limits [rad]
-  JointVector velocity_limit_rad_s;       ///< Sawyer velocity limits [rad/s]
-  JointVector q_neutral;                  ///< start pose [rad]
-  double max_reach_m = 0.0;  ///< upper bound on |p_WE - p_W,l0| (sum of link offsets after right_l0, plus the tool) [m]
-  Eigen::Vector3d p_W_shoulder = Eigen::Vector3d::Zero();  ///< origin of right_l0 (on the j0 axis) [m]
+  JointVector lower_rad, upper_rad;                        ///< position limits [rad]
+  JointVector velocity_limit_rad_s;                        ///< Sawyer velocity limits [rad/s]
+  JointVector q_neutral;                                   ///< start pose [rad]
+  double max_reach_m = 0.0;  ///< upper bound on |p_WE - p_W,l0| (sum of link offsets after
+                             ///< right_l0, plus the tool) [m]
+  Eigen::Vector3d p_W_shoulder =
+      Eigen::Vector3d::Zero();  ///< origin of right_l0 (on the j0 axis) [m]
 
-  /// Builds the model. Throws ConfigError if the description does not have exactly 7 revolute joints.
+  /// Builds the model. Throws ConfigError if the description does not have exactly 7 revolute
+  /// joints.
   explicit ArmModel(const RobotDescription& description);
 };
 

@@ -6,11 +6,12 @@
 ///
 /// Orientation error, sign and factor. Write the current orientation as R = exp(hat(d)) R_d, d the
 /// small rotation that takes the desired frame onto the current one, in W (R R_d^T = exp(hat(d))).
-/// Then r_i = r_d,i + d x r_d,i and sum_i r_d,i x r_i = sum_i (d - r_d,i (r_d,i . d)) = 3d - d = 2d.
-/// Exactly, sum_i r_d,i x r_i = vee(R R_d^T - R_d R^T) = 2 sin(phi) u for R R_d^T = exp(phi hat(u)).
-/// So e_o = 1/2 sum_i r_d,i x r_i = sin(phi) u: like e_p it is "current minus desired", in W, and
-/// with the angular rows of J_WE the law gives w = -Kp e_o, which turns R towards R_d. The paper's
-/// text (sum_i r_d,i x r_i, no 1/2) has the same sign but twice the gain on rotation; its code
+/// Then r_i = r_d,i + d x r_d,i and sum_i r_d,i x r_i = sum_i (d - r_d,i (r_d,i . d)) = 3d - d =
+/// 2d. Exactly, sum_i r_d,i x r_i = vee(R R_d^T - R_d R^T) = 2 sin(phi) u for R R_d^T = exp(phi
+/// hat(u)). So e_o = 1/2 sum_i r_d,i x r_i = sin(phi) u: like e_p it is "current minus desired", in
+/// W, and with the angular rows of J_WE the law gives w = -Kp e_o, which turns R towards R_d. The
+/// paper's text (sum_i r_d,i x r_i, no 1/2) has the same sign but twice the gain on rotation; its
+/// code
 /// (-1/2 sum_i r_i x r_d,i) is identical to ours since a x b = -b x a. The opposite sign would
 /// rotate away from R_d and diverge (tests/control/test_pd_controller.cpp checks both facts).
 ///
@@ -28,7 +29,8 @@
 ///     it, kJointLimit;
 ///  5. velocity saturation: if any |qdot_i| > limit_i the whole vector is scaled by the same factor
 ///     (direction kept), kSaturated; limit_i = min(config limit, Sawyer limit);
-///  6. a final floor check on the velocity actually commanded (J qdot), which scales the command down.
+///  6. a final floor check on the velocity actually commanded (J qdot), which scales the command
+///  down.
 /// update() never throws and never allocates.
 
 #include <Eigen/Core>
@@ -58,18 +60,19 @@ inline constexpr unsigned status_bit(ControlStatus s) { return 1u << static_cast
 
 /// Gains and limits of the PD controller. Units in brackets; validate() names the bad field.
 struct ControllerConfig {
-  Vector6d kp = Vector6d::Constant(0.8);  ///< proportional gains (e_p rows [1/s], e_o rows [1/s]); paper 0.8
+  Vector6d kp =
+      Vector6d::Constant(0.8);  ///< proportional gains (e_p rows [1/s], e_o rows [1/s]); paper 0.8
   Vector6d kd = Vector6d::Constant(0.4);  ///< derivative gains [-]; paper 0.4
-  int derivative_window = 5;  ///< edot = mean of the last N differences of e (original: 5), 1..16
-  bool use_feedforward = true;      ///< add V_d
+  int derivative_window = 5;    ///< edot = mean of the last N differences of e (original: 5), 1..16
+  bool use_feedforward = true;  ///< add V_d
   bool angular_feedforward = true;  ///< include V_d's angular part (the original code zeroed it)
-  double period_s = 0.005;      ///< control period, used to look one step ahead [s] (200 Hz)
+  double period_s = 0.005;          ///< control period, used to look one step ahead [s] (200 Hz)
   /// Velocity saturation [rad/s] (the original's (2, 2, 2, 1, 1, 0.5, 0.5)); the effective limit is
   /// the smaller of this and the robot description's limit.
   JointVector velocity_limit_rad_s = (JointVector() << 2, 2, 2, 1, 1, 0.5, 0.5).finished();
-  double joint_limit_margin_rad = 0.02;   ///< stop this far inside each position limit [rad]
-  double singular_value_threshold = 0.04; ///< damping starts when sigma_min(J_WE) drops below this
-  double max_damping = 0.04;              ///< lambda at sigma_min = 0
+  double joint_limit_margin_rad = 0.02;    ///< stop this far inside each position limit [rad]
+  double singular_value_threshold = 0.04;  ///< damping starts when sigma_min(J_WE) drops below this
+  double max_damping = 0.04;               ///< lambda at sigma_min = 0
   /// Lowest height of the tool point E in W [m]: 5 mm below the paper's grasp height -0.015 m, so a
   /// grasp at -0.015 is reachable with room for tracking error, and the fingertips never press
   /// more than a few mm into the table.
@@ -92,7 +95,8 @@ struct ControlOutput {
   Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();  ///< measured tool pose
 };
 
-/// Orientation error e_o = 1/2 sum_i r_d,i x r_i = sin(phi) u where R R_d^T = exp(phi hat(u)) [rad].
+/// Orientation error e_o = 1/2 sum_i r_d,i x r_i = sin(phi) u where R R_d^T = exp(phi hat(u))
+/// [rad].
 Eigen::Vector3d orientation_error(const Eigen::Matrix3d& R_WE, const Eigen::Matrix3d& R_WE_desired);
 
 /// Damped least-squares solve qdot = J^T (J J^T + lambda^2 I)^-1 V. Returns lambda used; writes
@@ -107,9 +111,11 @@ class PdController {
   PdController(const ArmModel& model, const ControllerConfig& config = {});
   /// Clears the derivative filter (call when a new trajectory starts).
   void reset();
-  /// One step: measured joint angles q [rad] at time t_s [s], desired pose and velocity. Never throws.
+  /// One step: measured joint angles q [rad] at time t_s [s], desired pose and velocity. Never
+  /// throws.
   ControlOutput update(const JointVector& q_rad, double t_s, const PoseSample& desired) noexcept;
-  /// Sets the control period used to look one step ahead [s]; false (and no change) unless in (0, 0.1].
+  /// Sets the control period used to look one step ahead [s]; false (and no change) unless in (0,
+  /// 0.1].
   bool set_period_s(double period_s) noexcept;
   /// The effective joint velocity limits [rad/s].
   const JointVector& velocity_limits() const { return limit_; }

@@ -12,8 +12,8 @@ namespace clearbag::control {
 /// Skew-symmetric matrix of w: hat(w) v = w x v.
 Eigen::Matrix3d hat(const Eigen::Vector3d& w);
 
-/// Inverse of hat: the vector of the skew part of M, (M(2,1), M(0,2), M(1,0)). M need not be exactly
-/// skew: the antisymmetric part (M - M^T) / 2 is read.
+/// Inverse of hat: the vector of the skew part of M, (M(2,1), M(0,2), M(1,0)). M need not be
+/// exactly skew: the antisymmetric part (M - M^T) / 2 is read.
 Eigen::Vector3d vee(const Eigen::Matrix3d& M);
 
 /// Exponential map (Rodrigues): rotation by |w| [rad] about w / |w|. Any finite w; exp(0) = I.

@@ -1,8 +1,8 @@
 #pragma once
 /// Smooth reference trajectories for the end effector (paper II-D-2).
 ///
-/// Position: a cubic p_d(t) = a + b t + c t^2 + d t^3 with p_d(t_i) = p_start, p_d(t_f) = p_goal and
-/// zero velocity at both ends. Rotation: R_d(t) = R_e exp(hat(w(t))) with w cubic from 0 to
+/// Position: a cubic p_d(t) = a + b t + c t^2 + d t^3 with p_d(t_i) = p_start, p_d(t_f) = p_goal
+/// and zero velocity at both ends. Rotation: R_d(t) = R_e exp(hat(w(t))) with w cubic from 0 to
 /// log(R_e^T R_f), zero rate at both ends. Before t_i the trajectory holds its start, after t_f its
 /// goal (zero velocity). All times [s], positions [m], angles [rad].
 
@@ -13,12 +13,13 @@ namespace clearbag::control {
 
 /// Coefficients (a, b, c, d) of the cubic x(t) = a + b t + c t^2 + d t^3 with x(t_i) = x_i,
 /// x(t_f) = x_f, xdot(t_i) = xdot(t_f) = 0, solved from the paper's 4x4 system A p = q (its eq. for
-/// the line trajectory). Needs t_f > t_i. Kept as the reference for the closed form used at run time.
+/// the line trajectory). Needs t_f > t_i. Kept as the reference for the closed form used at run
+/// time.
 Eigen::Vector4d cubic_coefficients_paper(double t_i_s, double t_f_s, double x_i, double x_f);
 
-/// Closed form of the same cubic in normalised time: s(tau) = 3 tau^2 - 2 tau^3, tau = (t - t_i) / T.
-/// Returns (s, ds/dtau, d2s/dtau2) with tau clamped to [0, 1] (so outside the interval s is 0 or 1
-/// and the rates are 0).
+/// Closed form of the same cubic in normalised time: s(tau) = 3 tau^2 - 2 tau^3, tau = (t - t_i) /
+/// T. Returns (s, ds/dtau, d2s/dtau2) with tau clamped to [0, 1] (so outside the interval s is 0 or
+/// 1 and the rates are 0).
 Eigen::Vector3d cubic_blend(double tau);
 
 /// One sample of a position trajectory.
@@ -52,7 +53,8 @@ class CubicPositionTrajectory {
 struct RotationSample {
   Eigen::Matrix3d R_W = Eigen::Matrix3d::Identity();  ///< orientation R_d(t)
   Eigen::Vector3d w_W = Eigen::Vector3d::Zero();      ///< angular velocity of R_d in W [rad/s]
-  Eigen::Vector3d w_body = Eigen::Vector3d::Zero();   ///< the cubic's w(t) (rotation vector, in R_e's frame) [rad]
+  Eigen::Vector3d w_body =
+      Eigen::Vector3d::Zero();  ///< the cubic's w(t) (rotation vector, in R_e's frame) [rad]
 };
 
 /// R_d(t) = R_e exp(hat(w(t))), w(t) = s(tau) log(R_e^T R_f).
@@ -64,8 +66,8 @@ class RotationTrajectory {
  public:
   RotationTrajectory() = default;
   /// From R_start (R_e) at t_start_s to R_goal (R_f) at t_start_s + duration_s (<= 0: jump).
-  RotationTrajectory(const Eigen::Matrix3d& R_start, const Eigen::Matrix3d& R_goal, double t_start_s,
-                     double duration_s);
+  RotationTrajectory(const Eigen::Matrix3d& R_start, const Eigen::Matrix3d& R_goal,
+                     double t_start_s, double duration_s);
   RotationSample sample(double t_s) const;
   const Eigen::Matrix3d& start() const { return R_start_; }
   const Eigen::Matrix3d& goal() const { return R_goal_; }
@@ -80,10 +82,10 @@ class RotationTrajectory {
 
 /// A desired end-effector pose with its spatial velocity, both in W.
 struct PoseSample {
-  Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();        ///< position of E [m]
-  Eigen::Matrix3d R_WE = Eigen::Matrix3d::Identity();    ///< orientation of E
-  Eigen::Vector3d v_WE = Eigen::Vector3d::Zero();        ///< linear velocity of E in W [m/s]
-  Eigen::Vector3d w_WE = Eigen::Vector3d::Zero();        ///< angular velocity of E in W [rad/s]
+  Eigen::Vector3d p_WE = Eigen::Vector3d::Zero();      ///< position of E [m]
+  Eigen::Matrix3d R_WE = Eigen::Matrix3d::Identity();  ///< orientation of E
+  Eigen::Vector3d v_WE = Eigen::Vector3d::Zero();      ///< linear velocity of E in W [m/s]
+  Eigen::Vector3d w_WE = Eigen::Vector3d::Zero();      ///< angular velocity of E in W [rad/s]
   /// V_d = (v_WE, w_WE), the feed-forward of the PD law [m/s, rad/s].
   Eigen::Matrix<double, 6, 1> twist() const {
     Eigen::Matrix<double, 6, 1> V;
@@ -96,8 +98,8 @@ struct PoseSample {
 class PoseTrajectory {
  public:
   PoseTrajectory() = default;
-  PoseTrajectory(const Eigen::Isometry3d& X_start, const Eigen::Isometry3d& X_goal, double t_start_s,
-                 double duration_s);
+  PoseTrajectory(const Eigen::Isometry3d& X_start, const Eigen::Isometry3d& X_goal,
+                 double t_start_s, double duration_s);
   PoseSample sample(double t_s) const;
   double t_start_s() const { return position_.t_start_s(); }
   double t_end_s() const { return position_.t_start_s() + position_.duration_s(); }
