@@ -152,6 +152,12 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
       abort(start_t_s_, "grasp pose is not finite");
     } else if (!finite) {
       abort(start_t_s_, "joint state is not finite");
+    } else if (grasp_.p_WG.z() < config_.controller.floor_z_m) {
+      abort(start_t_s_, "grasp unreachable: z = " + fmt(grasp_.p_WG.z()) + " m is below the workspace floor " +
+                            fmt(config_.controller.floor_z_m) + " m");
+    } else if ((grasp_.p_WG - model_.p_W_shoulder).norm() > model_.max_reach_m ||
+               (config_.lift_position_m - model_.p_W_shoulder).norm() > model_.max_reach_m) {
+      abort(start_t_s_, "grasp unreachable: beyond the arm's reach of " + fmt(model_.max_reach_m) + " m");
     } else {
       forward_kinematics(model_, state.q_rad, ws_);
       traj_ = PoseTrajectory(ws_.X_WE, ws_.X_WE, t, 0.0);  // hold where we are

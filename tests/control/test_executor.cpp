@@ -275,3 +275,17 @@ TEST(GraspExecutor, CompletesForGraspsAcrossThePaperWorkspace) {
     EXPECT_LE(r.max_joint_speed_ratio, 1.0 + 1e-12);
   }
 }
+
+TEST(GraspExecutor, RefusesUnreachableGraspsAtOnce) {
+  KinematicRobot robot(sawyer(), sawyer().q_neutral);
+  GraspExecutor ex(sawyer(), fast_config());
+  GraspPose g = paper_grasp();
+  g.p_WG.z() = -0.10;  // 8.5 cm into the table
+  ExecutionResult r = run_grasp(robot, ex, g);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.abort_reason.find("below the workspace floor"), std::string::npos) << r.abort_reason;
+  EXPECT_EQ(r.cycles, 1);
+  g.p_WG << 2.5, 0.0, 0.0;
+  r = run_grasp(robot, ex, g);
+  EXPECT_NE(r.abort_reason.find("beyond the arm's reach"), std::string::npos) << r.abort_reason;
+}
