@@ -1,7 +1,11 @@
-# clearbag_vision: the classical planners (exact, fast, depth-aware) and overlays. OpenCV.
+# clearbag_vision: the classical planners (exact, fast, depth-aware), overlays, synthetic frames.
 add_library(clearbag_vision
-  placeholder.cpp
+  classical_config.cpp
+  classical_planner.cpp
+  contour_geometry.cpp
+  overlay.cpp
+  synthetic.cpp
 )
 add_library(clearbag::vision ALIAS clearbag_vision)
-target_link_libraries(clearbag_vision PUBLIC clearbag_io)
+target_link_libraries(clearbag_vision PUBLIC clearbag_io nlohmann_json::nlohmann_json)
 clearbag_warnings(clearbag_vision)
