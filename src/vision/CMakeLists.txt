@@ -4,6 +4,7 @@ add_library(clearbag_vision
   classical_planner.cpp
   contour_geometry.cpp
   overlay.cpp
+  paper_camera.cpp
   synthetic.cpp
 )
 add_library(clearbag::vision ALIAS clearbag_vision)

@@ -162,11 +162,13 @@ void ClassicalPlanner::detect(const RgbdFrame& frame) {
 
 // --- classical-depth: re-rank by height above the table ----------------------------------------
 std::optional<double> table_depth_m(const cv::Mat& depth_m, double min_m, double max_m,
-                                    double quantile, int min_samples, std::vector<float>& buffer) {
+                                    double quantile, int min_samples, std::vector<float>& buffer,
+                                    int stride_px) {
   buffer.clear();
-  for (int r = 0; r < depth_m.rows; ++r) {
+  stride_px = std::max(1, stride_px);
+  for (int r = 0; r < depth_m.rows; r += stride_px) {
     const float* row = depth_m.ptr<float>(r);
-    for (int col = 0; col < depth_m.cols; ++col)
+    for (int col = 0; col < depth_m.cols; col += stride_px)
       if (row[col] >= min_m && row[col] <= max_m) buffer.push_back(row[col]);
   }
   if (static_cast<int>(buffer.size()) < min_samples || buffer.empty()) return std::nullopt;
@@ -197,8 +199,10 @@ void DepthAwareClassicalPlanner::detect(const RgbdFrame& frame) {
   ClassicalPlanner::detect(frame);
   if (detection_.ranking.empty() || !frame.has_depth()) return;  // no depth: the classical ranking
   const ClassicalConfig& c = config_;
+  // The table depth is a quantile of the whole image: a grid of ~40k pixels estimates it as well.
+  const int stride = std::max(1, static_cast<int>(std::sqrt(frame.depth_m.total() / 40000.0)));
   const auto table = table_depth_m(frame.depth_m, c.depth_min_valid_m, c.depth_max_valid_m,
-                                   c.depth_table_quantile, c.depth_min_window_samples, samples_);
+                                   c.depth_table_quantile, c.depth_min_window_samples, samples_, stride);
   if (!table) return;  // (nearly) no readings at all: nothing to prefer
   const int half = std::max(1, static_cast<int>(std::lround(c.depth_window_px * detection_.px_scale)));
   for (RankedContour& rc : detection_.ranking) {

@@ -113,9 +113,11 @@ class DepthAwareClassicalPlanner final : public ClassicalPlanner {
 };
 
 /// Table depth [m] of a depth image: the given quantile of the readings within [min_m, max_m];
-/// nullopt when fewer than min_samples readings are valid. `buffer` is reused.
+/// nullopt when fewer than min_samples readings are valid. Looks at every stride_px-th pixel of
+/// every stride_px-th row. `buffer` is reused.
 std::optional<double> table_depth_m(const cv::Mat& depth_m, double min_m, double max_m,
-                                    double quantile, int min_samples, std::vector<float>& buffer);
+                                    double quantile, int min_samples, std::vector<float>& buffer,
+                                    int stride_px = 1);
 
 /// Height [m] above table_m of the window of half-size half_px around uv: table_m minus the given
 /// quantile of the valid readings in the window; nullopt when fewer than min_samples are valid.
