@@ -130,11 +130,13 @@ void ClassicalPlanner::detect(const RgbdFrame& frame) {
   const ClassicalConfig& c = config_;
   const double s = detection_.px_scale;
   const int k = scaled_odd_kernel(c.gaussian_kernel_px, s);
-  // Grey first, then blur: both are linear, so this equals blur-then-grey up to rounding, on one
-  // channel instead of three.
-  cv::cvtColor(frame.color_bgr, grey_, cv::COLOR_BGR2GRAY);
-  cv::GaussianBlur(grey_, blurred_, cv::Size(k, k), 0);
-  cv::Canny(blurred_, edges_, c.canny_low, c.canny_high);
+  // The edge steps exactly as the reference does them (blur the colour image, then grey), into
+  // reused buffers: the edge map and so the contours are bit-identical to classical-exact's.
+  // (Grey first, then blur, would save ~0.8 ms at 1280x720 but its rounding moves a few edge
+  // pixels, and the area centroid of a thin contour is sensitive to those.)
+  cv::GaussianBlur(frame.color_bgr, blurred_, cv::Size(k, k), 0);
+  cv::cvtColor(blurred_, grey_, cv::COLOR_BGR2GRAY);
+  cv::Canny(grey_, edges_, c.canny_low, c.canny_high);
   cv::findContours(edges_, detection_.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
 
   // The ball at reduced resolution: area averaging by an integer factor does most of the median

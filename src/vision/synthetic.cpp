@@ -54,11 +54,14 @@ RgbdFrame draw_full(const SyntheticScene& s) {
     if (!pts.empty()) {
       const cv::Rect box = cv::boundingRect(pts);
       const double margin = 0.08 * W;
-      cv::ellipse(film, cv::Point(box.x + box.width / 2, box.y + box.height / 2),
-                  cv::Size(int(box.width / 2 + margin), int(box.height / 2 + margin)), 0, 0, 360,
-                  cv::Scalar(1.f), cv::FILLED);
-      const double sigma = 0.04 * W;
-      cv::GaussianBlur(film, film, cv::Size(0, 0), sigma);
+      // Drawn and blurred at 1/8 size (a wide blur is costly), then enlarged: it is smooth anyway.
+      const double q = 0.125;
+      cv::Mat small(std::max(1, int(H * q)), std::max(1, int(W * q)), CV_32FC1, cv::Scalar(0.f));
+      cv::ellipse(small, cv::Point(int((box.x + box.width / 2) * q), int((box.y + box.height / 2) * q)),
+                  cv::Size(int((box.width / 2 + margin) * q), int((box.height / 2 + margin) * q)), 0, 0,
+                  360, cv::Scalar(1.f), cv::FILLED);
+      cv::GaussianBlur(small, small, cv::Size(0, 0), 0.04 * W * q);
+      cv::resize(small, film, film.size(), 0, 0, cv::INTER_LINEAR);
       for (int r = 0; r < H; ++r) {
         const float* m = film.ptr<float>(r);
         cv::Vec3b* px = color.ptr<cv::Vec3b>(r);
@@ -76,11 +79,15 @@ RgbdFrame draw_full(const SyntheticScene& s) {
     const auto [a, b] = crease_ends(c);
     cv::line(color, a, b, cv::Scalar(235, 235, 235), std::max(1, int(std::lround(c.width_px))), cv::LINE_AA);
     if (c.height_m > 0.0) {
-      cv::Mat ridge(H, W, CV_32FC1, cv::Scalar(0.f));
-      cv::line(ridge, a, b, cv::Scalar(1.f), std::max(1, int(std::lround(4 * c.width_px))));
-      cv::GaussianBlur(ridge, ridge, cv::Size(0, 0), std::max(1.0, 2.0 * c.width_px));
-      cv::Mat lowered = ridge * c.height_m;
-      depth -= lowered;
+      // A soft ridge, drawn and blurred at 1/4 size and enlarged.
+      const double q = 0.25;
+      cv::Mat ridge(std::max(1, int(H * q)), std::max(1, int(W * q)), CV_32FC1, cv::Scalar(0.f));
+      cv::line(ridge, cv::Point(int(a.x * q), int(a.y * q)), cv::Point(int(b.x * q), int(b.y * q)),
+               cv::Scalar(1.f), std::max(1, int(std::lround(4 * c.width_px * q))));
+      cv::GaussianBlur(ridge, ridge, cv::Size(0, 0), std::max(0.5, 2.0 * c.width_px * q));
+      cv::Mat full;
+      cv::resize(ridge, full, depth.size(), 0, 0, cv::INTER_LINEAR);
+      depth -= full * c.height_m;
     }
   }
 
@@ -112,14 +119,13 @@ RgbdFrame draw_full(const SyntheticScene& s) {
     c16.convertTo(color, CV_8UC3);
   }
   // Clear film gives no depth reading on most of its pixels (the ball is opaque and seen).
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const bool on_ball = s.draw_ball && std::hypot(u - s.ball_centre_px.x(), v - s.ball_centre_px.y()) <
-                                              s.ball_radius_px;
-      if (!on_ball && film.at<float>(v, u) > 0.5f && rng.uniform(0.0, 1.0) < s.missing_depth_fraction)
-        depth.at<float>(v, u) = 0.f;
-    }
-  }
+  cv::Mat u01(H, W, CV_32FC1);
+  rng.fill(u01, cv::RNG::UNIFORM, 0.0, 1.0);
+  cv::Mat drop = (film > 0.5f) & (u01 < static_cast<float>(s.missing_depth_fraction));
+  if (s.draw_ball)
+    cv::circle(drop, cv::Point(int(std::lround(s.ball_centre_px.x())), int(std::lround(s.ball_centre_px.y()))),
+               int(std::lround(s.ball_radius_px)), cv::Scalar(0), cv::FILLED);
+  depth.setTo(0.f, drop);
   RgbdFrame f;
   f.color_bgr = color;
   f.depth_m = cv::max(depth, 0.f);

@@ -9,9 +9,10 @@
 ///
 /// - `classical-exact` (ClassicalExactPlanner): the steps literally, at full resolution, new images
 ///   every frame. The reference.
-/// - `classical` (ClassicalPlanner): the same choice, fast: buffers kept across frames, the blur on
-///   the grey image instead of the colour one, the ball searched in a copy reduced by an integer
-///   factor (area averaging standing in for most of the median blur).
+/// - `classical` (ClassicalPlanner): the same choice, fast: buffers kept across frames, the same
+///   (bit-identical) edge map and contours, and the ball searched in a copy reduced by an integer
+///   factor (area averaging standing in for most of the 15x15 median blur, which is ~90 % of the
+///   exact planner's time at 1280x720).
 /// - `classical-depth` (DepthAwareClassicalPlanner): the paper's future work. Contours whose
 ///   surroundings are raised above the table in the depth image rank higher; robust to the mostly
 ///   missing depth of clear film (windows without enough readings count as unknown, not as 0 m).
