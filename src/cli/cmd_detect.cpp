@@ -32,6 +32,7 @@ struct DetectOptions {
   std::string example_dir = "out/detect_example";
   bool example = false;
   bool json = false;
+  bool print_config = false;
 };
 
 vision::PaperFrameKind frame_kind(const std::string& camera) {
@@ -199,9 +200,18 @@ void add_detect_command(CLI::App& app) {
   cmd->add_option("--overlay-dir", o->overlay_dir, "With --dataset: write one overlay per frame here")
       ->needs(dataset);
   cmd->add_flag("--json", o->json, "Print JSON (status, u, v, theta, p_WG, ...) instead of text");
+  cmd->add_flag("--print-config", o->print_config,
+                "Print the classical planners' parameters as JSON (the --config format) and exit");
   rgb->excludes(dataset)->excludes(example);
   dataset->excludes(example);
   cmd->callback([o] {
+    if (o->print_config) {
+      const vision::ClassicalConfig c = o->planner.config_path.empty()
+                                            ? vision::ClassicalConfig{}
+                                            : vision::load_classical_config(o->planner.config_path);
+      std::cout << vision::to_json(c).dump(2) << "\n";
+      return;
+    }
     const int sources = (!o->rgb_path.empty()) + (!o->dataset_dir.empty()) + (o->example ? 1 : 0);
     if (sources != 1) throw InputError("detect: give exactly one of --rgb FILE, --dataset DIR, --example");
     if (!o->overlay_path.empty() && !o->dataset_dir.empty())
