@@ -18,8 +18,8 @@ class VisionFixture : public benchmark::Fixture {
     cv::setNumThreads(1);
     const double factor = static_cast<double>(state.range(0)) / 1280.0;
     frame = vision::draw_synthetic_frame(vision::SyntheticScene{}.scaled(factor));
-    frame.camera_model = std::make_shared<ScaleShiftCameraModel>(
-        vision::paper_camera_for_image(frame.width(), frame.height(), vision::PaperFrameKind::kFull));
+    frame.camera_model = std::make_shared<ScaleShiftCameraModel>(vision::paper_camera_for_image(
+        frame.width(), frame.height(), vision::PaperFrameKind::kFull));
   }
   RgbdFrame frame;
 };
@@ -43,9 +43,16 @@ BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_ClassicalExact)(benchmark::State& st
 BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_ClassicalDepth)(benchmark::State& state) {
   run<vision::DepthAwareClassicalPlanner>(state, frame);
 }
-BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Classical)->Arg(1280)->Arg(640)->Unit(benchmark::kMillisecond);
-BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_ClassicalExact)->Arg(1280)->Unit(benchmark::kMillisecond);
-BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_ClassicalDepth)->Arg(1280)->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Classical)
+    ->Arg(1280)
+    ->Arg(640)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_ClassicalExact)
+    ->Arg(1280)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_ClassicalDepth)
+    ->Arg(1280)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Vision_PrincipalAxis(benchmark::State& state) {
   std::vector<cv::Point> pts;

@@ -1,10 +1,9 @@
 // clearbag bench rows of the vision module: the classical planners on a 1280x720 frame (the
 // synthetic frame the repo draws) or on the frames given with --frames. One thread.
-#include <opencv2/core.hpp>
-
 #include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <opencv2/core.hpp>
 
 #include "bench_registry.hpp"
 #include "clearbag/core/errors.hpp"
@@ -27,7 +26,8 @@ std::vector<RgbdFrame> load_bench_frames(const std::string& path) {
   } else if (fs::is_directory(path)) {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(path))
-      if (e.path().extension() == ".png" || e.path().extension() == ".PNG") files.push_back(e.path());
+      if (e.path().extension() == ".png" || e.path().extension() == ".PNG")
+        files.push_back(e.path());
     std::sort(files.begin(), files.end());
     if (files.empty()) throw InputError(path + ": no .png files in this folder");
     for (const auto& f : files) {
@@ -38,7 +38,8 @@ std::vector<RgbdFrame> load_bench_frames(const std::string& path) {
   } else {
     const npy::Array a = npy::read_checked(path, npy::DType::kUint8, {0, 0, 0, 3});
     const std::size_t n = a.shape[0], h = a.shape[1], w = a.shape[2];
-    if (n == 0 || h == 0 || w == 0) throw InputError(path + ": no frames in " + npy::shape_string(a.shape));
+    if (n == 0 || h == 0 || w == 0)
+      throw InputError(path + ": no frames in " + npy::shape_string(a.shape));
     for (std::size_t i = 0; i < n; ++i) {
       RgbdFrame fr;
       fr.color_bgr = cv::Mat(int(h), int(w), CV_8UC3,
@@ -48,11 +49,13 @@ std::vector<RgbdFrame> load_bench_frames(const std::string& path) {
     }
   }
   for (auto& f : frames)
-    f.camera_model = std::make_shared<ScaleShiftCameraModel>(vision::paper_camera_for_image(f.width(), f.height()));
+    f.camera_model = std::make_shared<ScaleShiftCameraModel>(
+        vision::paper_camera_for_image(f.width(), f.height()));
   return frames;
 }
 
-double planner_ms(vision::ClassicalPlannerBase& planner, const std::vector<RgbdFrame>& frames, int repeats) {
+double planner_ms(vision::ClassicalPlannerBase& planner, const std::vector<RgbdFrame>& frames,
+                  int repeats) {
   std::size_t i = 0;
   return 1e3 * median_seconds(repeats, [&] { planner.plan(frames[i++ % frames.size()]); });
 }
@@ -61,10 +64,10 @@ std::vector<BenchRow> vision_rows(const BenchOptions& o) {
   const std::vector<RgbdFrame> frames = load_bench_frames(o.frames_path);
   const int prev_threads = cv::getNumThreads();
   cv::setNumThreads(1);
-  const std::string where =
-      o.frames_path.empty() ? std::string("synthetic 1280x720 frame")
-                            : std::to_string(frames.size()) + " frames " + std::to_string(frames[0].width()) +
-                                  "x" + std::to_string(frames[0].height());
+  const std::string where = o.frames_path.empty() ? std::string("synthetic 1280x720 frame")
+                                                  : std::to_string(frames.size()) + " frames " +
+                                                        std::to_string(frames[0].width()) + "x" +
+                                                        std::to_string(frames[0].height());
   vision::ClassicalPlanner fast;
   vision::ClassicalExactPlanner exact;
   vision::DepthAwareClassicalPlanner depth;
@@ -72,7 +75,8 @@ std::vector<BenchRow> vision_rows(const BenchOptions& o) {
   int same = 0;
   for (const auto& f : frames) {
     const PlanResult a = fast.plan(f), b = exact.plan(f);
-    if (a.found() == b.found() && (!a.found() || (a.best().uv_px - b.best().uv_px).norm() <= 1.0)) ++same;
+    if (a.found() == b.found() && (!a.found() || (a.best().uv_px - b.best().uv_px).norm() <= 1.0))
+      ++same;
   }
   const int n_fast = o.repetitions > 0 ? o.repetitions : 101;
   const int n_exact = o.repetitions > 0 ? o.repetitions : 15;
@@ -82,7 +86,8 @@ std::vector<BenchRow> vision_rows(const BenchOptions& o) {
   cv::setNumThreads(prev_threads);
   return {
       {"classical planner (" + where + ")", "classical_ms", t_fast, "ms", "<= 5 ms at 1280x720"},
-      {"classical-exact planner (" + where + ")", "classical_exact_ms", t_exact, "ms", "~95 ms (paper code)"},
+      {"classical-exact planner (" + where + ")", "classical_exact_ms", t_exact, "ms",
+       "~95 ms (paper code)"},
       {"classical-depth planner (" + where + ")", "classical_depth_ms", t_depth, "ms", ""},
       {"classical-exact / classical time ratio", "classical_speedup", t_exact / t_fast, "x", ""},
       {"classical picks the same target as exact", "classical_agreement_pct",

@@ -1,12 +1,11 @@
 // clearbag detect: run a grasp planner on image files, on a data set in the paper's npy format, or
 // on a synthetic example frame the repo draws itself. (Owned by the vision module.)
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "clearbag/core/angles.hpp"
@@ -87,8 +86,9 @@ std::string result_text(const PlanResult& r) {
      << ") px, theta " << std::setprecision(3) << b.theta_image_rad << " rad ("
      << std::setprecision(1) << rad_to_deg(b.theta_image_rad) << " deg on screen)";
   if (b.pose)
-    os << std::setprecision(4) << "; p_WG = (" << b.pose->p_WG.x() << ", " << b.pose->p_WG.y() << ", "
-       << b.pose->p_WG.z() << ") m, yaw " << std::setprecision(3) << b.pose->theta_rad << " rad";
+    os << std::setprecision(4) << "; p_WG = (" << b.pose->p_WG.x() << ", " << b.pose->p_WG.y()
+       << ", " << b.pose->p_WG.z() << ") m, yaw " << std::setprecision(3) << b.pose->theta_rad
+       << " rad";
   os << " [" << r.proposals.size() << " proposal" << (r.proposals.size() == 1 ? "" : "s") << "]";
   return os.str();
 }
@@ -119,7 +119,8 @@ int detect_files(const DetectOptions& o, GraspPlanner& planner) {
 
 // Every frame of a data set, one JSON line each; a summary on stderr.
 int detect_dataset(const DetectOptions& o, GraspPlanner& planner) {
-  const std::vector<int> indices = o.sessions.empty() ? std::vector<int>{} : parse_index_list(o.sessions);
+  const std::vector<int> indices =
+      o.sessions.empty() ? std::vector<int>{} : parse_index_list(o.sessions);
   const std::vector<int> ks = indices.empty() ? list_sessions(o.dataset_dir) : indices;
   if (ks.empty()) throw InputError(o.dataset_dir + ": no sessions (no rgb_frames_K.npy files)");
   int frames = 0, found = 0;
@@ -131,16 +132,21 @@ int detect_dataset(const DetectOptions& o, GraspPlanner& planner) {
       attach_camera(f, o.camera);
       const PlanResult r = planner.plan(f);
       ++frames;
-      if (r.found()) ++found; else ++reasons[r.no_grasp_reason];
+      if (r.found())
+        ++found;
+      else
+        ++reasons[r.no_grasp_reason];
       nlohmann::json j = result_json(r, planner.name());
       j["session"] = k;
       j["frame"] = i;
       if (!s.labels.empty())
-        j["label"] = {{"u", s.labels[i].u_px}, {"v", s.labels[i].v_px}, {"theta_deg", s.labels[i].theta_deg}};
+        j["label"] = {
+            {"u", s.labels[i].u_px}, {"v", s.labels[i].v_px}, {"theta_deg", s.labels[i].theta_deg}};
       std::cout << j.dump() << "\n";
       if (!o.overlay_dir.empty())
         write_image((fs::path(o.overlay_dir) /
-                     ("session_" + std::to_string(k) + "_frame_" + std::to_string(i) + ".png")).string(),
+                     ("session_" + std::to_string(k) + "_frame_" + std::to_string(i) + ".png"))
+                        .string(),
                     overlay_for(planner, f, r));
     }
   }
@@ -162,8 +168,9 @@ int detect_example(DetectOptions o, GraspPlanner& planner) {
   const int code = detect_files(o, planner);
   if (!o.json)
     std::cout << "wrote " << o.rgb_path << ", " << o.depth_path << " and " << o.overlay_path
-              << "; the same as: clearbag detect --rgb " << o.rgb_path << " --depth " << o.depth_path
-              << " --planner " << o.planner.name << " --overlay " << o.overlay_path << "\n";
+              << "; the same as: clearbag detect --rgb " << o.rgb_path << " --depth "
+              << o.depth_path << " --planner " << o.planner.name << " --overlay " << o.overlay_path
+              << "\n";
   return code;
 }
 }  // namespace
@@ -171,33 +178,41 @@ int detect_example(DetectOptions o, GraspPlanner& planner) {
 void add_detect_command(CLI::App& app) {
   auto o = std::make_shared<DetectOptions>();
   std::string planners;
-  for (const auto& [name, description] : planner_names()) planners += "\n  " + name + ": " + description;
+  for (const auto& [name, description] : planner_names())
+    planners += "\n  " + name + ": " + description;
   auto* cmd = app.add_subcommand(
       "detect",
       "Find grasps in RGB-D frames: image files (--rgb), a data set in the paper's npy format "
-      "(--dataset) or the synthetic example (--example). Exit 0 grasp found, 1 no grasp, 2 bad input.");
+      "(--dataset) or the synthetic example (--example). Exit 0 grasp found, 1 no grasp, 2 bad "
+      "input.");
   auto* rgb = cmd->add_option("--rgb", o->rgb_path, "Colour image (PNG or JPEG)");
-  cmd->add_option("--depth", o->depth_path, "Depth image: 16-bit PNG in millimetres, 0 = no reading")
+  cmd->add_option("--depth", o->depth_path,
+                  "Depth image: 16-bit PNG in millimetres, 0 = no reading")
       ->needs(rgb);
   auto* dataset = cmd->add_option("--dataset", o->dataset_dir,
                                   "Folder in the paper's npy format: one JSON line per frame");
-  cmd->add_option("--sessions", o->sessions, "With --dataset: sessions to run, e.g. 0-2,5 (default all)")
+  cmd->add_option("--sessions", o->sessions,
+                  "With --dataset: sessions to run, e.g. 0-2,5 (default all)")
       ->needs(dataset);
-  auto* example = cmd->add_flag("--example", o->example,
-                                "Draw the synthetic bag-and-ball frame, write color.png, depth.png and "
-                                "overlay.png to --example-dir and detect on them");
-  cmd->add_option("--example-dir", o->example_dir, "Where --example writes (default out/detect_example)")
+  auto* example =
+      cmd->add_flag("--example", o->example,
+                    "Draw the synthetic bag-and-ball frame, write color.png, depth.png and "
+                    "overlay.png to --example-dir and detect on them");
+  cmd->add_option("--example-dir", o->example_dir,
+                  "Where --example writes (default out/detect_example)")
       ->needs(example);
   cmd->add_option("--planner", o->planner.name, "Planner (default classical):" + planners);
   cmd->add_option("--model", o->planner.model_path, "Model weights, for learned planners");
-  cmd->add_option("--config", o->planner.config_path,
-                  "JSON file of planner parameters (see docs/vision.md; missing keys keep defaults)");
+  cmd->add_option(
+      "--config", o->planner.config_path,
+      "JSON file of planner parameters (see docs/vision.md; missing keys keep defaults)");
   cmd->add_option("--camera", o->camera,
                   "Pixel-to-workspace mapping: auto (64x36 = the paper's data frame, else its full "
                   "frame scaled to the image), full, data, none")
       ->check(CLI::IsMember({"auto", "full", "data", "none"}));
   cmd->add_option("--overlay", o->overlay_path, "Write the overlay image here (PNG)");
-  cmd->add_option("--overlay-dir", o->overlay_dir, "With --dataset: write one overlay per frame here")
+  cmd->add_option("--overlay-dir", o->overlay_dir,
+                  "With --dataset: write one overlay per frame here")
       ->needs(dataset);
   cmd->add_flag("--json", o->json, "Print JSON (status, u, v, theta, p_WG, ...) instead of text");
   cmd->add_flag("--print-config", o->print_config,
@@ -213,7 +228,8 @@ void add_detect_command(CLI::App& app) {
       return;
     }
     const int sources = (!o->rgb_path.empty()) + (!o->dataset_dir.empty()) + (o->example ? 1 : 0);
-    if (sources != 1) throw InputError("detect: give exactly one of --rgb FILE, --dataset DIR, --example");
+    if (sources != 1)
+      throw InputError("detect: give exactly one of --rgb FILE, --dataset DIR, --example");
     if (!o->overlay_path.empty() && !o->dataset_dir.empty())
       throw InputError("--overlay: with --dataset use --overlay-dir DIR");
     std::unique_ptr<GraspPlanner> planner = make_planner(o->planner);

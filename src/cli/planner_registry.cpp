@@ -20,20 +20,24 @@ std::unique_ptr<GraspPlanner> classical(const PlannerOptions& o) {
   if (!o.model_path.empty())
     throw InputError("--model " + o.model_path + ": planner '" + o.name +
                      "' takes no model (only learned planners do)");
-  const vision::ClassicalConfig config =
-      o.config_path.empty() ? vision::ClassicalConfig{} : vision::load_classical_config(o.config_path);
+  const vision::ClassicalConfig config = o.config_path.empty()
+                                             ? vision::ClassicalConfig{}
+                                             : vision::load_classical_config(o.config_path);
   return vision::make_classical_planner(o.name, config);
 }
 
 const bool classical_registered = [] {
   register_planner("classical", "the paper's classical method, fast (default)", classical);
-  register_planner("classical-exact", "the paper's classical steps literally (reference, slow)", classical);
-  register_planner("classical-depth", "classical, re-ranked by height above the table from depth", classical);
+  register_planner("classical-exact", "the paper's classical steps literally (reference, slow)",
+                   classical);
+  register_planner("classical-depth", "classical, re-ranked by height above the table from depth",
+                   classical);
   return true;
 }();
 }  // namespace
 
-bool register_planner(const std::string& name, const std::string& description, PlannerFactory factory) {
+bool register_planner(const std::string& name, const std::string& description,
+                      PlannerFactory factory) {
   registry().push_back({name, description, std::move(factory)});
   return true;
 }

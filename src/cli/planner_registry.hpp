@@ -6,7 +6,8 @@
 ///
 ///     static const bool registered = clearbag::cli::register_planner(
 ///         "learned", "GraspNetSmall from --model FILE",
-///         [](const clearbag::cli::PlannerOptions& o) { return make_learned_planner(o.model_path); });
+///         [](const clearbag::cli::PlannerOptions& o) { return make_learned_planner(o.model_path);
+///         });
 ///
 /// and `clearbag detect --planner learned --model FILE` works without touching cmd_detect.cpp.
 
@@ -23,13 +24,14 @@ namespace clearbag::cli {
 struct PlannerOptions {
   std::string name = "classical";  ///< --planner
   std::string model_path;          ///< --model: weights for learned planners; empty = none
-  std::string config_path;         ///< --config: a JSON file of the planner's config; empty = defaults
+  std::string config_path;  ///< --config: a JSON file of the planner's config; empty = defaults
 };
 
 using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>(const PlannerOptions&)>;
 
 /// Registers a planner (call from a static initialiser). Returns true.
-bool register_planner(const std::string& name, const std::string& description, PlannerFactory factory);
+bool register_planner(const std::string& name, const std::string& description,
+                      PlannerFactory factory);
 
 /// Registered names, in registration order, with their descriptions.
 std::vector<std::pair<std::string, std::string>> planner_names();

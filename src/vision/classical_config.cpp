@@ -37,7 +37,8 @@ void ClassicalConfig::validate() const {
   if (ball_median_kernel_px < 1 || ball_median_kernel_px % 2 == 0)
     bad("ball_median_kernel_px", ball_median_kernel_px, "an odd number >= 1");
   const char* low_names[3] = {"ball_hsv_low[0] (H)", "ball_hsv_low[1] (S)", "ball_hsv_low[2] (V)"};
-  const char* high_names[3] = {"ball_hsv_high[0] (H)", "ball_hsv_high[1] (S)", "ball_hsv_high[2] (V)"};
+  const char* high_names[3] = {"ball_hsv_high[0] (H)", "ball_hsv_high[1] (S)",
+                               "ball_hsv_high[2] (V)"};
   for (int i = 0; i < 3; ++i) {
     const int max = i == 0 ? 179 : 255;
     if (ball_hsv_low[i] < 0 || ball_hsv_low[i] > max)
@@ -54,27 +55,49 @@ void ClassicalConfig::validate() const {
   check_finite_nonneg("px_scale", px_scale);
   check_finite_positive("reference_px_per_m", reference_px_per_m);
   if (reference_width_px < 1) bad("reference_width_px", reference_width_px, ">= 1");
-  if (ball_search_max_width_px < 16) bad("ball_search_max_width_px", ball_search_max_width_px, ">= 16");
+  if (ball_search_max_width_px < 16)
+    bad("ball_search_max_width_px", ball_search_max_width_px, ">= 16");
   check_finite_nonneg("depth_window_px", depth_window_px);
   check_finite_nonneg("depth_min_valid_m", depth_min_valid_m);
   check_finite_positive("depth_max_valid_m", depth_max_valid_m);
-  if (depth_max_valid_m <= depth_min_valid_m) bad("depth_max_valid_m", depth_max_valid_m, "> depth_min_valid_m");
+  if (depth_max_valid_m <= depth_min_valid_m)
+    bad("depth_max_valid_m", depth_max_valid_m, "> depth_min_valid_m");
   check_quantile("depth_table_quantile", depth_table_quantile);
   check_quantile("depth_top_quantile", depth_top_quantile);
-  if (depth_min_window_samples < 1) bad("depth_min_window_samples", depth_min_window_samples, ">= 1");
+  if (depth_min_window_samples < 1)
+    bad("depth_min_window_samples", depth_min_window_samples, ">= 1");
   check_finite_positive("depth_full_height_m", depth_full_height_m);
   check_finite_nonneg("depth_weight", depth_weight);
 }
 
 // One list of fields for both directions, so that reading and writing cannot drift apart.
-#define CLEARBAG_CLASSICAL_FIELDS(X)                                                              \
-  X(gaussian_kernel_px)                                                                           \
-  X(canny_low) X(canny_high) X(ball_median_kernel_px) X(ball_hsv_low) X(ball_hsv_high)            \
-  X(ball_erode_iterations) X(ball_dilate_iterations) X(ball_min_radius_px) X(min_perimeter_px)    \
-  X(ball_clearance_factor) X(max_proposals) X(px_scale) X(reference_px_per_m)                     \
-  X(reference_width_px) X(ball_search_max_width_px) X(depth_window_px) X(depth_min_valid_m)       \
-  X(depth_max_valid_m) X(depth_table_quantile) X(depth_top_quantile) X(depth_min_window_samples)  \
-  X(depth_full_height_m) X(depth_weight)
+// clang-format off
+#define CLEARBAG_CLASSICAL_FIELDS(X) \
+  X(gaussian_kernel_px) \
+  X(canny_low) \
+  X(canny_high) \
+  X(ball_median_kernel_px) \
+  X(ball_hsv_low) \
+  X(ball_hsv_high) \
+  X(ball_erode_iterations) \
+  X(ball_dilate_iterations) \
+  X(ball_min_radius_px) \
+  X(min_perimeter_px) \
+  X(ball_clearance_factor) \
+  X(max_proposals) \
+  X(px_scale) \
+  X(reference_px_per_m) \
+  X(reference_width_px) \
+  X(ball_search_max_width_px) \
+  X(depth_window_px) \
+  X(depth_min_valid_m) \
+  X(depth_max_valid_m) \
+  X(depth_table_quantile) \
+  X(depth_top_quantile) \
+  X(depth_min_window_samples) \
+  X(depth_full_height_m) \
+  X(depth_weight)
+// clang-format on
 
 nlohmann::json to_json(const ClassicalConfig& c) {
   nlohmann::json j;
@@ -90,15 +113,16 @@ ClassicalConfig classical_config_from_json(const nlohmann::json& j) {
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     try {
-#define X(f)                    \
-  if (key == #f) {              \
-    value.get_to(c.f);          \
-    known = true;               \
+#define X(f)           \
+  if (key == #f) {     \
+    value.get_to(c.f); \
+    known = true;      \
   }
       CLEARBAG_CLASSICAL_FIELDS(X)
 #undef X
     } catch (const nlohmann::json::exception& e) {
-      throw ConfigError("ClassicalConfig." + key + ": wrong type (" + value.dump() + "): " + e.what());
+      throw ConfigError("ClassicalConfig." + key + ": wrong type (" + value.dump() +
+                        "): " + e.what());
     }
     if (!known) throw ConfigError("ClassicalConfig: unknown key '" + key + "'");
   }

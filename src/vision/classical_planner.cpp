@@ -18,7 +18,8 @@ double image_px_scale(const RgbdFrame& frame, const ClassicalConfig& config) {
     const auto pv = frame.camera_model->pixel_to_world(c + Eigen::Vector2d(0.0, 1.0));
     if (p0 && pu && pv) {
       const double m_per_px = 0.5 * ((*pu - *p0).norm() + (*pv - *p0).norm());
-      if (m_per_px > 0.0 && std::isfinite(m_per_px)) return 1.0 / m_per_px / config.reference_px_per_m;
+      if (m_per_px > 0.0 && std::isfinite(m_per_px))
+        return 1.0 / m_per_px / config.reference_px_per_m;
     }
   }
   return static_cast<double>(frame.width()) / config.reference_width_px;
@@ -152,7 +153,8 @@ void ClassicalPlanner::detect(const RgbdFrame& frame) {
     fu = static_cast<double>(w) / ws;
     fv = static_cast<double>(h) / hs;
   }
-  auto ball = find_ball(*search, s / (0.5 * (fu + fv)), c, small_blur_, hsv_, mask_, ball_contours_);
+  auto ball =
+      find_ball(*search, s / (0.5 * (fu + fv)), c, small_blur_, hsv_, mask_, ball_contours_);
   if (ball && f > 1) {
     // Pixel centres: u = (u_small + 0.5) * fu - 0.5.
     ball->centre_px = Eigen::Vector2d((ball->centre_px.x() + 0.5) * fu - 0.5,
@@ -181,8 +183,10 @@ std::optional<double> table_depth_m(const cv::Mat& depth_m, double min_m, double
 
 std::optional<double> window_height_m(const cv::Mat& depth_m, const Eigen::Vector2d& uv_px,
                                       int half_px, double table_m, double min_m, double max_m,
-                                      double quantile, int min_samples, std::vector<float>& buffer) {
-  const int u = static_cast<int>(std::lround(uv_px.x())), v = static_cast<int>(std::lround(uv_px.y()));
+                                      double quantile, int min_samples,
+                                      std::vector<float>& buffer) {
+  const int u = static_cast<int>(std::lround(uv_px.x())),
+            v = static_cast<int>(std::lround(uv_px.y()));
   const int r0 = std::max(0, v - half_px), r1 = std::min(depth_m.rows - 1, v + half_px);
   const int c0 = std::max(0, u - half_px), c1 = std::min(depth_m.cols - 1, u + half_px);
   buffer.clear();
@@ -203,10 +207,12 @@ void DepthAwareClassicalPlanner::detect(const RgbdFrame& frame) {
   const ClassicalConfig& c = config_;
   // The table depth is a quantile of the whole image: a grid of ~40k pixels estimates it as well.
   const int stride = std::max(1, static_cast<int>(std::sqrt(frame.depth_m.total() / 40000.0)));
-  const auto table = table_depth_m(frame.depth_m, c.depth_min_valid_m, c.depth_max_valid_m,
-                                   c.depth_table_quantile, c.depth_min_window_samples, samples_, stride);
+  const auto table =
+      table_depth_m(frame.depth_m, c.depth_min_valid_m, c.depth_max_valid_m, c.depth_table_quantile,
+                    c.depth_min_window_samples, samples_, stride);
   if (!table) return;  // (nearly) no readings at all: nothing to prefer
-  const int half = std::max(1, static_cast<int>(std::lround(c.depth_window_px * detection_.px_scale)));
+  const int half =
+      std::max(1, static_cast<int>(std::lround(c.depth_window_px * detection_.px_scale)));
   for (RankedContour& rc : detection_.ranking) {
     const auto height = window_height_m(frame.depth_m, rc.stats.centroid_px, half, *table,
                                         c.depth_min_valid_m, c.depth_max_valid_m,

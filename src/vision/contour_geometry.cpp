@@ -8,7 +8,8 @@
 
 namespace clearbag::vision {
 
-std::optional<double> principal_axis_angle(const std::vector<cv::Point>& points, double* axis_ratio) {
+std::optional<double> principal_axis_angle(const std::vector<cv::Point>& points,
+                                           double* axis_ratio) {
   if (points.size() < 2) return std::nullopt;
   // Mean and scatter in double; points are small integers so this is exact enough.
   double mu = 0.0, mv = 0.0;
@@ -37,7 +38,8 @@ std::optional<double> principal_axis_angle(const std::vector<cv::Point>& points,
   return wrap_half_turn(-a);
 }
 
-std::optional<ContourStats> contour_stats(const std::vector<cv::Point>& contour, double min_area_px2) {
+std::optional<ContourStats> contour_stats(const std::vector<cv::Point>& contour,
+                                          double min_area_px2) {
   if (contour.size() < 3) return std::nullopt;
   const cv::Moments m = cv::moments(contour);
   const double area = std::abs(m.m00);
@@ -53,9 +55,9 @@ std::optional<ContourStats> contour_stats(const std::vector<cv::Point>& contour,
   return s;
 }
 
-std::vector<RankedContour> rank_by_ball_clearance(const std::vector<std::optional<ContourStats>>& stats,
-                                                  const Ball& ball, double min_perimeter_px,
-                                                  double clearance_factor) {
+std::vector<RankedContour> rank_by_ball_clearance(
+    const std::vector<std::optional<ContourStats>>& stats, const Ball& ball,
+    double min_perimeter_px, double clearance_factor) {
   std::vector<RankedContour> out;
   const double r = std::max(ball.radius_px, 1e-9);
   for (std::size_t i = 0; i < stats.size(); ++i) {

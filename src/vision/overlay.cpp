@@ -15,8 +15,8 @@ const cv::Scalar kGreen(0, 255, 0), kRed(0, 0, 255), kCyan(255, 255, 0), kBall(2
 // A copy enlarged by an integer factor m (at least 640 px wide) and the pixel mapping into it.
 struct Canvas {
   cv::Mat image;
-  int m = 1;          // enlargement
-  int thickness = 1;  // line thickness [px of the canvas]
+  int m = 1;                                       // enlargement
+  int thickness = 1;                               // line thickness [px of the canvas]
   cv::Point map(const Eigen::Vector2d& p) const {  // pixel centres: u' = (u + 0.5) m - 0.5
     return {static_cast<int>(std::lround((p.x() + 0.5) * m - 0.5)),
             static_cast<int>(std::lround((p.y() + 0.5) * m - 0.5))};
@@ -65,8 +65,9 @@ cv::Mat draw_overlay(const cv::Mat& color_bgr, const ClassicalDetection& d) {
   for (std::size_t i = 1; i < d.ranking.size(); ++i)
     cv::circle(c.image, c.map(d.ranking[i].stats.centroid_px), 2 * c.thickness, kGreen, cv::FILLED);
   if (d.ball)
-    cv::circle(c.image, c.map(d.ball->centre_px), static_cast<int>(std::lround(d.ball->radius_px * c.m)),
-               kBall, c.thickness, cv::LINE_AA);
+    cv::circle(c.image, c.map(d.ball->centre_px),
+               static_cast<int>(std::lround(d.ball->radius_px * c.m)), kBall, c.thickness,
+               cv::LINE_AA);
   if (d.rejected_ball)
     cv::circle(c.image, c.map(d.rejected_ball->centre_px),
                std::max(1, static_cast<int>(std::lround(d.rejected_ball->radius_px * c.m))), kGrey,
@@ -80,11 +81,13 @@ cv::Mat draw_overlay(const cv::Mat& color_bgr, const ClassicalDetection& d) {
   return c.image;
 }
 
-cv::Mat draw_proposals_overlay(const cv::Mat& color_bgr, const PlanResult& result, double length_px) {
+cv::Mat draw_proposals_overlay(const cv::Mat& color_bgr, const PlanResult& result,
+                               double length_px) {
   Canvas c = make_canvas(color_bgr);
   for (std::size_t i = 1; i < result.proposals.size(); ++i)
     cv::circle(c.image, c.map(result.proposals[i].uv_px), 2 * c.thickness, kRed, cv::FILLED);
-  if (result.found()) draw_target(c, result.best().uv_px, result.best().theta_image_rad, 0.5 * length_px);
+  if (result.found())
+    draw_target(c, result.best().uv_px, result.best().theta_image_rad, 0.5 * length_px);
   draw_reason(c, result.no_grasp_reason);
   return c.image;
 }

@@ -28,7 +28,8 @@ cv::Point2d to_cv(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
 // Crease end points: direction (cos, -sin) in (u, v).
 std::pair<cv::Point, cv::Point> crease_ends(const SyntheticCrease& c) {
   const Eigen::Vector2d d(std::cos(c.theta_image_rad), -std::sin(c.theta_image_rad));
-  const Eigen::Vector2d a = c.centre_px - 0.5 * c.length_px * d, b = c.centre_px + 0.5 * c.length_px * d;
+  const Eigen::Vector2d a = c.centre_px - 0.5 * c.length_px * d,
+                        b = c.centre_px + 0.5 * c.length_px * d;
   return {cv::Point(static_cast<int>(std::lround(a.x())), static_cast<int>(std::lround(a.y()))),
           cv::Point(static_cast<int>(std::lround(b.x())), static_cast<int>(std::lround(b.y())))};
 }
@@ -36,7 +37,7 @@ std::pair<cv::Point, cv::Point> crease_ends(const SyntheticCrease& c) {
 // Draws at the given (full) size.
 RgbdFrame draw_full(const SyntheticScene& s) {
   const int W = s.width_px, H = s.height_px;
-  const double px_per_m = 2200.0 * W / 1280.0;  // the paper's 22 px/cm at 1280 wide
+  const double px_per_m = 2200.0 * W / 1280.0;             // the paper's 22 px/cm at 1280 wide
   cv::Mat color(H, W, CV_8UC3, cv::Scalar(115, 125, 35));  // teal mat (BGR)
   cv::Mat depth(H, W, CV_32FC1, cv::Scalar(static_cast<float>(s.table_depth_m)));
 
@@ -57,9 +58,10 @@ RgbdFrame draw_full(const SyntheticScene& s) {
       // Drawn and blurred at 1/8 size (a wide blur is costly), then enlarged: it is smooth anyway.
       const double q = 0.125;
       cv::Mat small(std::max(1, int(H * q)), std::max(1, int(W * q)), CV_32FC1, cv::Scalar(0.f));
-      cv::ellipse(small, cv::Point(int((box.x + box.width / 2) * q), int((box.y + box.height / 2) * q)),
-                  cv::Size(int((box.width / 2 + margin) * q), int((box.height / 2 + margin) * q)), 0, 0,
-                  360, cv::Scalar(1.f), cv::FILLED);
+      cv::ellipse(small,
+                  cv::Point(int((box.x + box.width / 2) * q), int((box.y + box.height / 2) * q)),
+                  cv::Size(int((box.width / 2 + margin) * q), int((box.height / 2 + margin) * q)),
+                  0, 0, 360, cv::Scalar(1.f), cv::FILLED);
       cv::GaussianBlur(small, small, cv::Size(0, 0), 0.04 * W * q);
       cv::resize(small, film, film.size(), 0, 0, cv::INTER_LINEAR);
       for (int r = 0; r < H; ++r) {
@@ -77,7 +79,8 @@ RgbdFrame draw_full(const SyntheticScene& s) {
   // Creases: bright lines; the film around each is raised (a soft ridge in the depth).
   for (const auto& c : s.creases) {
     const auto [a, b] = crease_ends(c);
-    cv::line(color, a, b, cv::Scalar(235, 235, 235), std::max(1, int(std::lround(c.width_px))), cv::LINE_AA);
+    cv::line(color, a, b, cv::Scalar(235, 235, 235), std::max(1, int(std::lround(c.width_px))),
+             cv::LINE_AA);
     if (c.height_m > 0.0) {
       // A soft ridge, drawn and blurred at 1/4 size and enlarged.
       const double q = 0.25;
@@ -95,10 +98,11 @@ RgbdFrame draw_full(const SyntheticScene& s) {
   if (s.draw_ball) {
     const cv::Point2d bc = to_cv(s.ball_centre_px);
     const double r = s.ball_radius_px;
-    cv::circle(color, cv::Point(int(std::lround(bc.x)), int(std::lround(bc.y))), int(std::lround(r)),
-               cv::Scalar(20, 110, 250), cv::FILLED, cv::LINE_AA);
+    cv::circle(color, cv::Point(int(std::lround(bc.x)), int(std::lround(bc.y))),
+               int(std::lround(r)), cv::Scalar(20, 110, 250), cv::FILLED, cv::LINE_AA);
     cv::circle(color, cv::Point(int(std::lround(bc.x - 0.3 * r)), int(std::lround(bc.y - 0.3 * r))),
-               std::max(1, int(std::lround(0.3 * r))), cv::Scalar(120, 200, 255), cv::FILLED, cv::LINE_AA);
+               std::max(1, int(std::lround(0.3 * r))), cv::Scalar(120, 200, 255), cv::FILLED,
+               cv::LINE_AA);
     const double r_m = r / px_per_m;
     for (int v = std::max(0, int(bc.y - r)); v <= std::min(H - 1, int(bc.y + r)); ++v) {
       for (int u = std::max(0, int(bc.x - r)); u <= std::min(W - 1, int(bc.x + r)); ++u) {
@@ -123,8 +127,10 @@ RgbdFrame draw_full(const SyntheticScene& s) {
   rng.fill(u01, cv::RNG::UNIFORM, 0.0, 1.0);
   cv::Mat drop = (film > 0.5f) & (u01 < static_cast<float>(s.missing_depth_fraction));
   if (s.draw_ball)
-    cv::circle(drop, cv::Point(int(std::lround(s.ball_centre_px.x())), int(std::lround(s.ball_centre_px.y()))),
-               int(std::lround(s.ball_radius_px)), cv::Scalar(0), cv::FILLED);
+    cv::circle(
+        drop,
+        cv::Point(int(std::lround(s.ball_centre_px.x())), int(std::lround(s.ball_centre_px.y()))),
+        int(std::lround(s.ball_radius_px)), cv::Scalar(0), cv::FILLED);
   depth.setTo(0.f, drop);
   RgbdFrame f;
   f.color_bgr = color;
@@ -142,8 +148,10 @@ RgbdFrame draw_synthetic_frame(const SyntheticScene& scene) {
   if (k == 1) return draw_full(scene);
   RgbdFrame big = draw_full(scene.scaled(k));
   RgbdFrame f;
-  cv::resize(big.color_bgr, f.color_bgr, cv::Size(scene.width_px, scene.height_px), 0, 0, cv::INTER_AREA);
-  cv::resize(big.depth_m, f.depth_m, cv::Size(scene.width_px, scene.height_px), 0, 0, cv::INTER_NEAREST);
+  cv::resize(big.color_bgr, f.color_bgr, cv::Size(scene.width_px, scene.height_px), 0, 0,
+             cv::INTER_AREA);
+  cv::resize(big.depth_m, f.depth_m, cv::Size(scene.width_px, scene.height_px), 0, 0,
+             cv::INTER_NEAREST);
   return f;
 }
 

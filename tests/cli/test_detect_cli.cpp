@@ -23,7 +23,8 @@ struct CliRun {
 };
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("clearbag_cli_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("clearbag_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -76,7 +77,8 @@ TEST(DetectCli, ExampleWritesFilesAndPrintsJsonWithPose) {
   ASSERT_EQ(lines.size(), 1u) << r.out;
   const auto& j = lines[0];
   EXPECT_EQ(j["status"], "ok");
-  for (const char* key : {"u", "v", "theta", "p_WG", "score", "proposals"}) EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"u", "v", "theta", "p_WG", "score", "proposals"})
+    EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_NEAR(j["u"].get<double>(), 760.0, 2.0);
   EXPECT_NEAR(j["v"].get<double>(), 380.0, 2.0);
   EXPECT_NEAR(j["theta"].get<double>(), 1.0, 0.02);
@@ -86,15 +88,17 @@ TEST(DetectCli, ExampleWritesFilesAndPrintsJsonWithPose) {
   EXPECT_NEAR(p[0], 0.545 + (j["u"].get<double>() - 640.0) / 2200.0, 1e-9);
   EXPECT_NEAR(p[1], 0.086 - (j["v"].get<double>() - 360.0) / 2200.0, 1e-9);
   EXPECT_NEAR(p[2], -0.015, 1e-12);
-  for (const char* f : {"color.png", "depth.png", "overlay.png"}) EXPECT_TRUE(fs::exists(d / f)) << f;
+  for (const char* f : {"color.png", "depth.png", "overlay.png"})
+    EXPECT_TRUE(fs::exists(d / f)) << f;
 }
 
 TEST(DetectCli, ImageFilesGiveTheSameGraspWithEachPlanner) {
   const fs::path d = temp_dir("files");
   ASSERT_EQ(run_cli("detect --example --example-dir " + d.string()).code, 0);
   for (const char* planner : {"classical", "classical-exact", "classical-depth"}) {
-    const CliRun r = run_cli("detect --rgb " + (d / "color.png").string() + " --depth " + (d / "depth.png").string() +
-                          " --planner " + planner + " --json --overlay " + (d / "ov.png").string());
+    const CliRun r = run_cli("detect --rgb " + (d / "color.png").string() + " --depth " +
+                             (d / "depth.png").string() + " --planner " + planner +
+                             " --json --overlay " + (d / "ov.png").string());
     ASSERT_EQ(r.code, 0) << planner << ": " << r.err;
     const auto j = json_lines(r.out).at(0);
     EXPECT_EQ(j["planner"], planner);
@@ -144,7 +148,8 @@ TEST(DetectCli, BadInputExitsTwoNamingTheFile) {
   EXPECT_EQ(run_cli("detect").code, 2);
   EXPECT_EQ(run_cli("detect --example --example-dir " + d.string() + " --model m.pt").code, 2);
   std::ofstream(d / "cfg.json") << R"({"canny_high": -3})";
-  r = run_cli("detect --example --example-dir " + d.string() + " --config " + (d / "cfg.json").string());
+  r = run_cli("detect --example --example-dir " + d.string() + " --config " +
+              (d / "cfg.json").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("canny_high"), std::string::npos) << r.err;
 }
@@ -155,8 +160,8 @@ TEST(DetectCli, AllZeroDepthIsAcceptedAndDepthPlannerFallsBack) {
   write_image((d / "c.png").string(), f.color_bgr);
   write_image((d / "z.png").string(), cv::Mat(36, 64, CV_16UC1, cv::Scalar(0)));
   const CliRun a = run_cli("detect --rgb " + (d / "c.png").string() + " --json");
-  const CliRun b = run_cli("detect --rgb " + (d / "c.png").string() + " --depth " + (d / "z.png").string() +
-                        " --planner classical-depth --json");
+  const CliRun b = run_cli("detect --rgb " + (d / "c.png").string() + " --depth " +
+                           (d / "z.png").string() + " --planner classical-depth --json");
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_EQ(json_lines(a.out).at(0)["u"], json_lines(b.out).at(0)["u"]);
@@ -171,7 +176,8 @@ TEST(DetectCli, DatasetPrintsOneJsonLinePerFrame) {
     s.labels.push_back({44.0, 20.0, 57.0});
   }
   write_session(d.string(), s);
-  const CliRun r = run_cli("detect --dataset " + d.string() + " --json --overlay-dir " + (d / "ov").string());
+  const CliRun r =
+      run_cli("detect --dataset " + d.string() + " --json --overlay-dir " + (d / "ov").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto lines = json_lines(r.out);
   ASSERT_EQ(lines.size(), 3u) << r.out;
@@ -198,7 +204,8 @@ TEST(DetectCli, DatasetBadInputExitsTwo) {
   Session s;
   s.frames.push_back(vision::draw_synthetic_frame(data_scene(true)));
   write_session(d.string(), s);
-  fs::resize_file(d / "rgb_frames_0.npy", fs::file_size(d / "rgb_frames_0.npy") - 100);  // truncated
+  fs::resize_file(d / "rgb_frames_0.npy",
+                  fs::file_size(d / "rgb_frames_0.npy") - 100);  // truncated
   const CliRun r = run_cli("detect --dataset " + d.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("rgb_frames_0.npy"), std::string::npos) << r.err;
@@ -207,8 +214,8 @@ TEST(DetectCli, DatasetBadInputExitsTwo) {
 TEST(DetectCli, HelpListsThePlanners) {
   const CliRun r = run_cli("detect --help");
   EXPECT_EQ(r.code, 0);
-  for (const char* s : {"--rgb", "--depth", "--dataset", "--example", "--overlay", "--json", "classical-exact",
-                        "classical-depth", "--model"})
+  for (const char* s : {"--rgb", "--depth", "--dataset", "--example", "--overlay", "--json",
+                        "classical-exact", "classical-depth", "--model"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
 
@@ -218,6 +225,7 @@ TEST(DetectCli, PrintedConfigIsAcceptedByConfig) {
   ASSERT_EQ(printed.code, 0) << printed.err;
   EXPECT_EQ(nlohmann::json::parse(printed.out)["canny_high"], 200.0);
   std::ofstream(d / "c.json") << printed.out;
-  const CliRun r = run_cli("detect --example --example-dir " + d.string() + " --json --config " + (d / "c.json").string());
+  const CliRun r = run_cli("detect --example --example-dir " + d.string() + " --json --config " +
+                           (d / "c.json").string());
   EXPECT_EQ(r.code, 0) << r.err;
 }

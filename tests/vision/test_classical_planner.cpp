@@ -16,7 +16,8 @@ using namespace clearbag::vision;
 
 namespace {
 RgbdFrame with_camera(RgbdFrame f) {
-  f.camera_model = std::make_shared<ScaleShiftCameraModel>(paper_camera_for_image(f.width(), f.height()));
+  f.camera_model =
+      std::make_shared<ScaleShiftCameraModel>(paper_camera_for_image(f.width(), f.height()));
   return f;
 }
 
@@ -43,15 +44,16 @@ SyntheticScene scene_with_crease(double theta, Eigen::Vector2d centre = {760.0, 
 
 std::string describe(const PlanResult& r) {
   if (!r.found()) return "no grasp (" + r.no_grasp_reason + ")";
-  return "(" + std::to_string(r.best().uv_px.x()) + ", " + std::to_string(r.best().uv_px.y()) + ") theta " +
-         std::to_string(r.best().theta_image_rad);
+  return "(" + std::to_string(r.best().uv_px.x()) + ", " + std::to_string(r.best().uv_px.y()) +
+         ") theta " + std::to_string(r.best().theta_image_rad);
 }
 
 bool same_choice(const PlanResult& a, const PlanResult& b, double tol_px) {
   if (a.found() != b.found()) return false;
   if (!a.found()) return a.no_grasp_reason == b.no_grasp_reason;
   return (a.best().uv_px - b.best().uv_px).norm() <= tol_px &&
-         undirected_angle_distance(a.best().theta_image_rad, b.best().theta_image_rad) < deg_to_rad(3);
+         undirected_angle_distance(a.best().theta_image_rad, b.best().theta_image_rad) <
+             deg_to_rad(3);
 }
 
 std::string real_dir() { return CLEARBAG_REAL_DATA_DIR; }
@@ -74,7 +76,8 @@ TEST_P(PlannersOnCreaseAngles, FindTheCreaseCentreAndAngle) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Angles, PlannersOnCreaseAngles,
-                         ::testing::Combine(::testing::Values("classical", "classical-exact", "classical-depth"),
+                         ::testing::Combine(::testing::Values("classical", "classical-exact",
+                                                              "classical-depth"),
                                             ::testing::Values(0.3, 1.0, kPi / 2, 2.5)));
 
 TEST(ClassicalPlanner, VerticalCreaseGivesHalfPi) {
@@ -167,7 +170,8 @@ TEST(ClassicalPlanner, WorksOnThePapersDataFrames) {
       EXPECT_NEAR(planner->last_detection().px_scale, 0.1, 1e-9);
       EXPECT_NEAR(r.best().uv_px.x(), 44.0, 1.0) << name;
       EXPECT_NEAR(r.best().uv_px.y(), 20.0, 1.0) << name;
-      EXPECT_LT(rad_to_deg(undirected_angle_distance(r.best().theta_image_rad, theta)), 8.0) << name;
+      EXPECT_LT(rad_to_deg(undirected_angle_distance(r.best().theta_image_rad, theta)), 8.0)
+          << name;
     }
   }
 }
@@ -190,12 +194,12 @@ TEST(ClassicalPlanner, FastAndExactChooseTheSameContourOnRandomSyntheticFrames) 
     ClassicalExactPlanner exact;
     const RgbdFrame full = full_frame(s);
     const PlanResult fa = fast.plan(full), ex = exact.plan(full);
-    EXPECT_TRUE(same_choice(fa, ex, 1e-9)) << "1280x720 trial " << trial << ": fast " << describe(fa)
-                                          << ", exact " << describe(ex);
+    EXPECT_TRUE(same_choice(fa, ex, 1e-9))
+        << "1280x720 trial " << trial << ": fast " << describe(fa) << ", exact " << describe(ex);
     const RgbdFrame small = with_camera(draw_synthetic_frame(data_scene(s)));
     const PlanResult fs = fast.plan(small), es = exact.plan(small);
-    EXPECT_TRUE(same_choice(fs, es, 1e-9)) << "64x36 trial " << trial << ": fast " << describe(fs)
-                                           << ", exact " << describe(es);
+    EXPECT_TRUE(same_choice(fs, es, 1e-9))
+        << "64x36 trial " << trial << ": fast " << describe(fs) << ", exact " << describe(es);
   }
 }
 
@@ -213,7 +217,7 @@ TEST(DepthAwarePlanner, PrefersTheRaisedCreaseOverTheNearerFlatOne) {
   SyntheticScene s;
   s.creases = {{{720.0, 360.0}, 1.3, 200.0, 7.0, 0.0},    // near the ball, flat
                {{600.0, 220.0}, 0.2, 240.0, 7.0, 0.05}};  // farther, raised 5 cm
-  ASSERT_NEAR(s.missing_depth_fraction, 0.85, 1e-12);       // film mostly without depth
+  ASSERT_NEAR(s.missing_depth_fraction, 0.85, 1e-12);     // film mostly without depth
   const RgbdFrame f = full_frame(s);
   const PlanResult classical = ClassicalPlanner().plan(f);
   DepthAwareClassicalPlanner depth_planner;
@@ -261,7 +265,8 @@ TEST(DepthHelpers, TableAndWindowHeightIgnoreMissingAndImplausibleReadings) {
 }
 
 TEST(MakeClassicalPlanner, BuildsEachNamedPlannerAndRejectsOthers) {
-  for (const auto& name : classical_planner_names()) EXPECT_EQ(make_classical_planner(name)->name(), name);
+  for (const auto& name : classical_planner_names())
+    EXPECT_EQ(make_classical_planner(name)->name(), name);
   try {
     make_classical_planner("learned");
     FAIL() << "expected InputError";
@@ -283,8 +288,9 @@ TEST(Overlay, MarksTargetRedAndContoursGreenAndEnlargesSmallFrames) {
   const cv::Point target(static_cast<int>(std::lround(r.best().uv_px.x())),
                          static_cast<int>(std::lround(r.best().uv_px.y())));
   EXPECT_EQ(ov.at<cv::Vec3b>(target), cv::Vec3b(0, 0, 255));
-  const cv::Point on_contour = planner.last_detection().contours[r.proposals.empty() ? 0 :
-      planner.last_detection().ranking.front().contour_index][0];
+  const cv::Point on_contour =
+      planner.last_detection().contours
+          [r.proposals.empty() ? 0 : planner.last_detection().ranking.front().contour_index][0];
   EXPECT_EQ(ov.at<cv::Vec3b>(on_contour), cv::Vec3b(0, 255, 0));
 
   const RgbdFrame small = with_camera(draw_synthetic_frame(data_scene()));
@@ -294,7 +300,8 @@ TEST(Overlay, MarksTargetRedAndContoursGreenAndEnlargesSmallFrames) {
 }
 
 TEST(RealFrames, PlannersFindBallAndAgreeOnTheRealDataSet) {
-  if (!std::filesystem::is_directory(real_dir())) GTEST_SKIP() << "no real frames at " << real_dir();
+  if (!std::filesystem::is_directory(real_dir()))
+    GTEST_SKIP() << "no real frames at " << real_dir();
   ClassicalPlanner fast;
   ClassicalExactPlanner exact;
   DepthAwareClassicalPlanner depth;

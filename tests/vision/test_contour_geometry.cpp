@@ -11,7 +11,8 @@ using namespace clearbag;
 using namespace clearbag::vision;
 
 namespace {
-// Pixels of a rasterised line through (200, 200) at image angle theta (counter-clockwise on screen).
+// Pixels of a rasterised line through (200, 200) at image angle theta (counter-clockwise on
+// screen).
 std::vector<cv::Point> line_points(double theta, double length = 300.0) {
   cv::Mat m(400, 400, CV_8UC1, cv::Scalar(0));
   const cv::Point2d d(std::cos(theta), -std::sin(theta));
@@ -44,7 +45,8 @@ TEST(PrincipalAxis, RecoversTheAngleOfRasterisedLinesCounterClockwiseOnScreen) {
     const double theta = deg_to_rad(deg);
     const auto est = principal_axis_angle(line_points(theta));
     ASSERT_TRUE(est) << deg;
-    EXPECT_LT(rad_to_deg(undirected_angle_distance(*est, theta)), 0.5) << "line at " << deg << " deg";
+    EXPECT_LT(rad_to_deg(undirected_angle_distance(*est, theta)), 0.5)
+        << "line at " << deg << " deg";
     EXPECT_GE(*est, 0.0);
     EXPECT_LT(*est, kPi);
   }
@@ -62,7 +64,8 @@ TEST(PrincipalAxis, AgreesWithOpenCvFitLineOnRandomClouds) {
                        static_cast<int>(std::lround(300 + t * std::sin(a) + s * std::cos(a))));
     }
     cv::Vec4f line;
-    cv::fitLine(pts, line, cv::DIST_L2, 0, 0.01, 0.01);  // total least squares, (du, dv) in image axes
+    cv::fitLine(pts, line, cv::DIST_L2, 0, 0.01,
+                0.01);  // total least squares, (du, dv) in image axes
     const double reference = wrap_half_turn(std::atan2(-line[1], line[0]));
     const auto est = principal_axis_angle(pts);
     ASSERT_TRUE(est);
@@ -136,11 +139,11 @@ TEST(LargestBlobCircle, FindsTheBiggestDiscAndItsRadius) {
 TEST(ScaledOddKernel, IsTheNearestOddSizeAndAtLeastOne) {
   EXPECT_EQ(scaled_odd_kernel(7, 1.0), 7);
   EXPECT_EQ(scaled_odd_kernel(15, 1.0), 15);
-  EXPECT_EQ(scaled_odd_kernel(15, 0.25), 3);   // 3.75
-  EXPECT_EQ(scaled_odd_kernel(15, 0.5), 7);    // 7.5
+  EXPECT_EQ(scaled_odd_kernel(15, 0.25), 3);  // 3.75
+  EXPECT_EQ(scaled_odd_kernel(15, 0.5), 7);   // 7.5
   EXPECT_EQ(scaled_odd_kernel(7, 0.1), 1);
   EXPECT_EQ(scaled_odd_kernel(15, 0.0), 1);
-  EXPECT_EQ(scaled_odd_kernel(7, 2.0), 15);    // 14 -> nearest odd rounds up
+  EXPECT_EQ(scaled_odd_kernel(7, 2.0), 15);  // 14 -> nearest odd rounds up
 }
 
 TEST(ImagePxScale, FollowsTheCameraModelElseTheWidth) {
@@ -148,10 +151,12 @@ TEST(ImagePxScale, FollowsTheCameraModelElseTheWidth) {
   RgbdFrame f;
   f.color_bgr = cv::Mat(36, 64, CV_8UC3, cv::Scalar(0, 0, 0));
   EXPECT_NEAR(image_px_scale(f, c), 64.0 / 1280.0, 1e-12);  // no model: by width
-  f.camera_model = std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_data_frame());
+  f.camera_model =
+      std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_data_frame());
   EXPECT_NEAR(image_px_scale(f, c), 0.1, 1e-9);  // 2.2 px/cm of 22 px/cm
   f.color_bgr = cv::Mat(720, 1280, CV_8UC3, cv::Scalar(0, 0, 0));
-  f.camera_model = std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_full_frame());
+  f.camera_model =
+      std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_full_frame());
   EXPECT_NEAR(image_px_scale(f, c), 1.0, 1e-9);
   c.px_scale = 0.3;
   EXPECT_DOUBLE_EQ(image_px_scale(f, c), 0.3);

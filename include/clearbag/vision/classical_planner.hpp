@@ -31,12 +31,12 @@ namespace clearbag::vision {
 
 /// Everything a classical planner saw in its last frame (for overlays, tests and debugging).
 struct ClassicalDetection {
-  double px_scale = 1.0;  ///< image px per reference px used for this frame
-  std::optional<Ball> ball;  ///< the accepted ball, if any
+  double px_scale = 1.0;              ///< image px per reference px used for this frame
+  std::optional<Ball> ball;           ///< the accepted ball, if any
   std::optional<Ball> rejected_ball;  ///< the largest blob when it was too small to be the ball
-  std::vector<std::vector<cv::Point>> contours;  ///< all external edge contours [px]
+  std::vector<std::vector<cv::Point>> contours;    ///< all external edge contours [px]
   std::vector<std::optional<ContourStats>> stats;  ///< per contour; nullopt = degenerate, skipped
-  std::vector<RankedContour> ranking;  ///< qualifying contours, best first
+  std::vector<RankedContour> ranking;              ///< qualifying contours, best first
   std::string no_grasp_reason;  ///< "no_ball", "no_contour", "empty_image", ... when nothing found
 };
 

@@ -5,8 +5,8 @@
 /// the u axis, in [0, pi) [rad]: the direction (cos theta, -sin theta) in (u, v).
 
 #include <Eigen/Core>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 namespace clearbag::vision {
@@ -20,10 +20,11 @@ struct Ball {
 /// What the planner needs of one contour.
 struct ContourStats {
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  ///< centroid from the area moments [px]
-  double area_px2 = 0.0;        ///< |m00| [px^2]
-  double perimeter_px = 0.0;    ///< closed arc length [px]
-  double theta_image_rad = 0.0;  ///< principal axis of the points (total least squares) [rad, [0, pi)]
-  double axis_ratio = 0.0;       ///< sqrt(minor / major eigenvalue) of the point scatter, 0 = a line
+  double area_px2 = 0.0;                                  ///< |m00| [px^2]
+  double perimeter_px = 0.0;                              ///< closed arc length [px]
+  double theta_image_rad =
+      0.0;                  ///< principal axis of the points (total least squares) [rad, [0, pi)]
+  double axis_ratio = 0.0;  ///< sqrt(minor / major eigenvalue) of the point scatter, 0 = a line
 };
 
 /// Principal axis (total least squares line) of a point set: the eigenvector of the point scatter
@@ -39,21 +40,22 @@ std::optional<double> principal_axis_angle(const std::vector<cv::Point>& points,
 std::optional<ContourStats> contour_stats(const std::vector<cv::Point>& contour,
                                           double min_area_px2 = 1e-9);
 
-/// One contour that qualified (perimeter over the threshold, centroid outside the ball's clearance).
+/// One contour that qualified (perimeter over the threshold, centroid outside the ball's
+/// clearance).
 struct RankedContour {
-  int contour_index = -1;     ///< index into the planner's contour list
+  int contour_index = -1;  ///< index into the planner's contour list
   ContourStats stats;
-  double clearance_px = 0.0;  ///< |centroid - ball centre| - factor x radius [px], > 0
+  double clearance_px = 0.0;       ///< |centroid - ball centre| - factor x radius [px], > 0
   std::optional<double> height_m;  ///< raised above the table (depth-aware planner only) [m]
-  double cost = 0.0;          ///< what the ranking sorts by, lower first (clearance / radius here)
+  double cost = 0.0;  ///< what the ranking sorts by, lower first (clearance / radius here)
 };
 
 /// The paper's choice, as a ranking: among `stats` (nullopt entries are skipped as degenerate) with
 /// perimeter > min_perimeter_px, those whose clearance |c - ball| - factor * r is positive, sorted
 /// by clearance (smallest first, ties by index). The paper takes the first.
-std::vector<RankedContour> rank_by_ball_clearance(const std::vector<std::optional<ContourStats>>& stats,
-                                                  const Ball& ball, double min_perimeter_px,
-                                                  double clearance_factor);
+std::vector<RankedContour> rank_by_ball_clearance(
+    const std::vector<std::optional<ContourStats>>& stats, const Ball& ball,
+    double min_perimeter_px, double clearance_factor);
 
 /// The largest (by area) external contour of a binary mask and its minimum enclosing circle, or
 /// nullopt when the mask has no contour. `contours` is a reusable buffer.

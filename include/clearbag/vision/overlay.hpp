@@ -21,6 +21,7 @@ namespace clearbag::vision {
 
 /// For any planner: the proposals of `result` over a copy of color_bgr (best as a red dot with a
 /// cyan angle line of length_px, the others as small red dots), enlarged like draw_overlay.
-cv::Mat draw_proposals_overlay(const cv::Mat& color_bgr, const PlanResult& result, double length_px);
+cv::Mat draw_proposals_overlay(const cv::Mat& color_bgr, const PlanResult& result,
+                               double length_px);
 
 }  // namespace clearbag::vision
