@@ -1,6 +1,7 @@
 # clearbag_core: frames, units, grasp types, camera models, errors, the robot interface. Eigen only.
 add_library(clearbag_core
   camera_model.cpp
+  progress.cpp
 )
 add_library(clearbag::core ALIAS clearbag_core)
 target_include_directories(clearbag_core PUBLIC

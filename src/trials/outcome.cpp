@@ -1,0 +1,94 @@
+#include "clearbag/trials/outcome.hpp"
+
+#include <array>
+#include <utility>
+
+#include "clearbag/core/errors.hpp"
+
+namespace clearbag::trials {
+
+namespace {
+constexpr std::array<std::pair<FailureMode, const char*>, 10> kModeNames{{
+    {FailureMode::kNone, "none"},
+    {FailureMode::kNoGraspFound, "no_grasp_found"},
+    {FailureMode::kMissed, "missed"},
+    {FailureMode::kSlippedWhileClosing, "slipped_while_closing"},
+    {FailureMode::kSlippedWhileLifting, "slipped_while_lifting"},
+    {FailureMode::kBallOnly, "ball_only"},
+    {FailureMode::kCollision, "collision"},
+    {FailureMode::kJointLimit, "joint_limit"},
+    {FailureMode::kTimeout, "timeout"},
+    {FailureMode::kUnstable, "unstable"},
+}};
+
+template <typename T>
+T field(const nlohmann::json& j, const char* name) {
+  if (!j.contains(name)) throw InputError(std::string("trial record: missing field '") + name + "'");
+  try {
+    return j.at(name).get<T>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("trial record: field '") + name + "' is malformed: " + e.what());
+  }
+}
+}  // namespace
+
+std::string TrialSpec::key() const {
+  return planner + "/" + tips + "/" + bag + "/" + std::to_string(seed);
+}
+
+const char* to_string(FailureMode m) {
+  for (const auto& [mode, name] : kModeNames)
+    if (mode == m) return name;
+  return "unknown";
+}
+
+FailureMode failure_mode_from_string(const std::string& s) {
+  for (const auto& [mode, name] : kModeNames)
+    if (s == name) return mode;
+  throw InputError("unknown failure mode '" + s + "'");
+}
+
+nlohmann::json to_json(const TrialOutcome& o) {
+  nlohmann::json j;
+  j["planner"] = o.spec.planner;
+  j["tips"] = o.spec.tips;
+  j["bag"] = o.spec.bag;
+  j["seed"] = o.spec.seed;
+  j["fidelity"] = o.spec.fidelity;
+  j["success"] = o.success;
+  j["failure"] = to_string(o.failure);
+  if (o.grasp) {
+    j["grasp"] = {{"p_WG", {o.grasp->p_WG.x(), o.grasp->p_WG.y(), o.grasp->p_WG.z()}},
+                  {"theta", o.grasp->theta_rad}};
+  } else {
+    j["grasp"] = nullptr;
+  }
+  j["decide_time_s"] = o.decide_time_s;
+  j["landed_on"] = o.landed_on;
+  j["wall_time_s"] = o.wall_time_s;
+  j["details"] = o.details;
+  return j;
+}
+
+TrialOutcome outcome_from_json(const nlohmann::json& j) {
+  TrialOutcome o;
+  o.spec.planner = field<std::string>(j, "planner");
+  o.spec.tips = field<std::string>(j, "tips");
+  o.spec.bag = field<std::string>(j, "bag");
+  o.spec.seed = field<std::uint64_t>(j, "seed");
+  o.spec.fidelity = j.value("fidelity", std::string("pinch"));
+  o.success = field<bool>(j, "success");
+  o.failure = failure_mode_from_string(field<std::string>(j, "failure"));
+  if (j.contains("grasp") && !j["grasp"].is_null()) {
+    const auto p = field<std::vector<double>>(j["grasp"], "p_WG");
+    if (p.size() != 3) throw InputError("trial record: grasp.p_WG must have 3 entries");
+    o.grasp = GraspPose{{p[0], p[1], p[2]}, field<double>(j["grasp"], "theta")};
+  }
+  o.decide_time_s = j.value("decide_time_s", 0.0);
+  o.landed_on = j.value("landed_on", std::string());
+  o.wall_time_s = j.value("wall_time_s", 0.0);
+  if (j.contains("details")) o.details = j["details"];
+  return o;
+}
+
+}  // namespace clearbag::trials

@@ -1,0 +1,164 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/trials/stats.hpp"
+#include "clearbag/trials/sweep.hpp"
+
+using namespace clearbag;
+using namespace clearbag::trials;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("clearbag_sweep_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+// A stand-in for the simulator: deterministic per spec, rubber better than tape.
+TrialOutcome fake_trial(const TrialSpec& s) {
+  TrialOutcome o;
+  o.spec = s;
+  const std::uint64_t h = (s.seed * 2654435761u + (s.tips == "rubber" ? 17 : 3) + (s.bag == "flat" ? 5 : 11)) % 100;
+  const int threshold = s.tips == "rubber" ? 80 : 30;
+  o.success = static_cast<int>(h) < threshold;
+  o.failure = o.success ? FailureMode::kNone : FailureMode::kSlippedWhileLifting;
+  if (s.seed == 7 && s.tips == "tape") o.failure = FailureMode::kUnstable, o.success = false;
+  o.grasp = GraspPose{{0.5, 0.1, -0.015}, 0.3};
+  o.landed_on = "crease";
+  o.wall_time_s = 0.001;
+  return o;
+}
+
+SweepConfig small_config(const fs::path& dir) {
+  SweepConfig c;
+  c.planners = {"classical"};
+  c.trials_per_cell = 12;
+  c.out_dir = dir.string();
+  c.progress = false;
+  return c;
+}
+
+std::map<std::string, bool> by_key(const std::vector<TrialOutcome>& v) {
+  std::map<std::string, bool> m;
+  for (const auto& o : v) m[o.spec.key()] = o.success;
+  return m;
+}
+}  // namespace
+
+TEST(WilsonInterval, MatchesPublishedValues) {
+  const auto a = wilson_interval(3, 9);
+  EXPECT_NEAR(a.low, 0.1206, 1e-3);
+  EXPECT_NEAR(a.high, 0.6458, 1e-3);
+  const auto b = wilson_interval(0, 5);
+  EXPECT_NEAR(b.low, 0.0, 1e-12);
+  EXPECT_NEAR(b.high, 0.4345, 1e-3);
+  const auto c = wilson_interval(5, 5);
+  EXPECT_NEAR(c.low, 0.5655, 1e-3);
+  EXPECT_NEAR(c.high, 1.0, 1e-12);
+  const auto none = wilson_interval(0, 0);
+  EXPECT_EQ(none.low, 0.0);
+  EXPECT_EQ(none.high, 1.0);
+}
+
+TEST(Summarize, CountsUnstableApartFromFailures) {
+  std::vector<TrialOutcome> v;
+  for (std::uint64_t s = 0; s < 10; ++s) v.push_back(fake_trial({"classical", "tape", "flat", s}));
+  const auto cells = summarize(v);
+  ASSERT_EQ(cells.size(), 1u);
+  EXPECT_EQ(cells[0].unstable, 1);
+  EXPECT_EQ(cells[0].trials, 9);
+  EXPECT_EQ(cells[0].failure_modes.count("unstable"), 0u);
+  EXPECT_NEAR(cells[0].rate, static_cast<double>(cells[0].successes) / 9, 1e-12);
+}
+
+TEST(Sweep, SameSeedsGiveTheSameResultsWithOneOrTwoWorkers) {
+  auto c1 = small_config(temp_dir("det1"));
+  auto c2 = small_config(temp_dir("det2"));
+  c2.jobs = 2;
+  EXPECT_EQ(by_key(run_sweep(c1, fake_trial)), by_key(run_sweep(c2, fake_trial)));
+  EXPECT_TRUE(fs::exists(fs::path(c1.out_dir) / "summary.json"));
+  EXPECT_TRUE(fs::exists(fs::path(c1.out_dir) / "summary.md"));
+  EXPECT_TRUE(fs::exists(fs::path(c1.out_dir) / "chart.png"));
+  std::ifstream in(fs::path(c1.out_dir) / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j.size(), 4u);
+  for (const char* k : {"planner", "tips", "bag", "trials", "successes", "unstable", "rate", "ci_low", "ci_high"})
+    EXPECT_TRUE(j[0].contains(k)) << k;
+}
+
+TEST(Sweep, ResumesWithoutRerunningFinishedTrials) {
+  const auto dir = temp_dir("resume");
+  auto c = small_config(dir);
+  std::atomic<int> calls{0};
+  auto interrupted = [&](const TrialSpec& s) {
+    if (++calls > 20) throw std::runtime_error("interrupted");
+    return fake_trial(s);
+  };
+  EXPECT_THROW(run_sweep(c, interrupted), std::runtime_error);
+  // Simulate a crash in the middle of writing a line.
+  std::ofstream(fs::path(dir) / "trials.jsonl", std::ios::app) << "{\"planner\": \"class";
+  EXPECT_EQ(read_trials((fs::path(dir) / "trials.jsonl").string()).size(), 20u);
+  std::atomic<int> second_calls{0};
+  auto counting = [&](const TrialSpec& s) {
+    ++second_calls;
+    return fake_trial(s);
+  };
+  const auto all = run_sweep(c, counting);
+  EXPECT_EQ(all.size(), 48u);
+  EXPECT_EQ(second_calls.load(), 28);
+  EXPECT_EQ(by_key(all), by_key(run_sweep(small_config(temp_dir("resume_ref")), fake_trial)));
+}
+
+TEST(Sweep, MergedShardsEqualAnUnshardedRun) {
+  const auto whole_dir = temp_dir("whole");
+  const auto whole = run_sweep(small_config(whole_dir), fake_trial);
+  std::vector<std::string> dirs;
+  for (int i = 0; i < 3; ++i) {
+    auto c = small_config(temp_dir("shard" + std::to_string(i)));
+    c.shard_index = i;
+    c.shard_count = 3;
+    const auto part = run_sweep(c, fake_trial);
+    EXPECT_EQ(part.size(), 16u);
+    dirs.push_back(c.out_dir);
+  }
+  const auto merged_dir = temp_dir("merged");
+  const auto merged = merge_sweeps(dirs, merged_dir.string());
+  EXPECT_EQ(by_key(merged), by_key(whole));
+  std::ifstream a(fs::path(merged_dir) / "summary.json"), b(whole_dir / "summary.json");
+  EXPECT_EQ(nlohmann::json::parse(a), nlohmann::json::parse(b));
+}
+
+TEST(Sweep, RejectsBadConfigurationNamingTheField) {
+  auto c = small_config(temp_dir("bad"));
+  c.tips = {"velcro"};
+  try {
+    expand_matrix(c);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("velcro"), std::string::npos);
+  }
+  c = small_config(temp_dir("bad"));
+  c.shard_index = 3;
+  c.shard_count = 3;
+  EXPECT_THROW(expand_matrix(c), ConfigError);
+}
+
+TEST(OutcomeRecord, RoundTripsThroughJson) {
+  const auto o = fake_trial({"learned", "rubber", "flat", 42, "full"});
+  const auto back = outcome_from_json(to_json(o));
+  EXPECT_EQ(back.spec.key(), o.spec.key());
+  EXPECT_EQ(back.spec.fidelity, "full");
+  EXPECT_EQ(back.success, o.success);
+  EXPECT_EQ(back.failure, o.failure);
+  ASSERT_TRUE(back.grasp);
+  EXPECT_DOUBLE_EQ(back.grasp->theta_rad, 0.3);
+  nlohmann::json broken = to_json(o);
+  broken.erase("seed");
+  EXPECT_THROW(outcome_from_json(broken), InputError);
+}
