@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "clearbag/vision/classical_planner.hpp"
 #include "clearbag/vision/paper_camera.hpp"
@@ -51,6 +52,47 @@ BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_ClassicalExact)
     ->Arg(1280)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_ClassicalDepth)
+    ->Arg(1280)
+    ->Unit(benchmark::kMillisecond);
+
+// The steps, one at a time, at 1280x720: where the planners' time goes.
+BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_Step_GaussianColour)(benchmark::State& state) {
+  cv::Mat out;
+  for (auto _ : state) cv::GaussianBlur(frame.color_bgr, out, cv::Size(7, 7), 0);
+}
+BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_Step_Grey)(benchmark::State& state) {
+  cv::Mat out;
+  for (auto _ : state) cv::cvtColor(frame.color_bgr, out, cv::COLOR_BGR2GRAY);
+}
+BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_Step_Canny)(benchmark::State& state) {
+  cv::Mat grey, out;
+  cv::cvtColor(frame.color_bgr, grey, cv::COLOR_BGR2GRAY);
+  for (auto _ : state) cv::Canny(grey, out, 100, 200);
+}
+BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_Step_Median15)(benchmark::State& state) {
+  cv::Mat out;
+  for (auto _ : state) cv::medianBlur(frame.color_bgr, out, 15);
+}
+BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_Step_ReduceBy4)(benchmark::State& state) {
+  cv::Mat out;
+  const cv::Size size(frame.width() / 4, frame.height() / 4);
+  for (auto _ : state) cv::resize(frame.color_bgr, out, size, 0, 0, cv::INTER_AREA);
+}
+BENCHMARK_DEFINE_F(VisionFixture, BM_Vision_Step_ValidateFrame)(benchmark::State& state) {
+  for (auto _ : state) validate_frame(frame, "bench");
+}
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Step_GaussianColour)
+    ->Arg(1280)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Step_Grey)->Arg(1280)->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Step_Canny)->Arg(1280)->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Step_Median15)
+    ->Arg(1280)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Step_ReduceBy4)
+    ->Arg(1280)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_REGISTER_F(VisionFixture, BM_Vision_Step_ValidateFrame)
     ->Arg(1280)
     ->Unit(benchmark::kMillisecond);
 
