@@ -4,7 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release ${CLEARBAG_CMAKE_ARGS:-} >/dev/null
+# The ros module is ON: it skips itself (with a CMake warning) when the ROS 1 packages are absent.
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCLEARBAG_WITH_ROS=ON ${CLEARBAG_CMAKE_ARGS:-} >/dev/null
 cmake --build build -j "$(nproc)"
 cd build
 ctest --output-on-failure -j "$(nproc)" "$@"

@@ -1,0 +1,8 @@
+# State of clearbag_control_node, published with every command cycle.
+Header header
+string state            # "waiting_for_start", "running", "stopping", "stopped"
+string stop_reason      # why the node stopped ("" while running)
+float64 joint_state_age_s   # age of the latest joint state at this cycle [s]
+uint64 cycles           # command cycles so far
+uint64 rejected_joint_states   # joint state messages rejected (NaN, wrong names, over limit)
+uint64 rejected_proposals      # proposals rejected (NaN, no pose, outside workspace)
