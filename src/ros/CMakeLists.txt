@@ -18,6 +18,7 @@ foreach(pkg IN LISTS CLEARBAG_ROS_PACKAGES)
   if(NOT ${pkg}_FOUND)
     set(CLEARBAG_ROS_FOUND FALSE)
     list(APPEND CLEARBAG_ROS_MISSING ${pkg})
+    break()  # the later packages need the earlier ones (roscpp first)
   endif()
 endforeach()
 set(CLEARBAG_GENCPP /usr/lib/gencpp/gen_cpp.py CACHE FILEPATH "gencpp's generator script")
@@ -63,6 +64,9 @@ add_custom_target(clearbag_ros_msgs DEPENDS ${generated_headers})
 add_library(clearbag_ros
   conversions.cpp
   command_guard.cpp
+  ros_config.cpp
+  ros_camera.cpp
+  ros_robot.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)
 add_dependencies(clearbag_ros clearbag_ros_msgs)

@@ -1,0 +1,110 @@
+#pragma once
+/// Settings of the ROS nodes: one struct per node, each with validate() naming the bad field, and
+/// one loader that reads them from the ROS parameter server (the node's private namespace, filled
+/// from config/ros.yaml by the launch files). Every field has its default here and in that file.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "clearbag/core/camera_model.hpp"
+#include "clearbag/ros/command_guard.hpp"
+
+namespace ros {
+class NodeHandle;
+}
+
+namespace clearbag::ros {
+
+/// The RealSense (or simulated camera) topics and the frame-dropping rules.
+struct RosCameraConfig {
+  std::string color_topic = "/camera/color/image_raw";        ///< bgr8 (rgb8 accepted)
+  std::string depth_topic = "/camera/depth/image_rect_raw";   ///< 16UC1 mm, registered to colour
+  std::string info_topic = "/camera/color/camera_info";       ///< optional: used when it arrives
+  bool use_depth = true;          ///< synchronise colour with depth; false = colour only
+  double max_skew_s = 0.02;       ///< colour and depth stamps further apart are not a pair [s] (> 0)
+  double max_frame_age_s = 0.25;  ///< a pair older than this when taken (since it arrived) is dropped [s] (> 0)
+  int queue_size = 5;             ///< subscriber and synchroniser queue length [messages] (>= 1)
+
+  void validate() const;  ///< throws ConfigError naming the field
+};
+
+/// Maps pixels to the base frame W. "paper": the paper's 22 px/cm scale-shift model for full
+/// 1280x720 frames; "pinhole": camera_info intrinsics with the camera at camera_eye_W looking at
+/// camera_target_W (look_at); "none": proposals carry pixels only.
+struct CameraModelConfig {
+  std::string model = "paper";
+  Eigen::Vector3d camera_eye_W{0.545, 0.086, 0.60};       ///< camera centre in W [m] (pinhole)
+  Eigen::Vector3d camera_target_W{0.545, 0.086, -0.015};  ///< point on the optical axis in W [m] (pinhole)
+  double grasp_z_m = -0.015;  ///< height of the grasp plane in W [m] (pinhole)
+
+  void validate() const;
+  /// The model for a frame with these intrinsics (needed for "pinhole"); nullptr for "none" or
+  /// when "pinhole" has no intrinsics yet. Throws ConfigError for "paper" at another image size.
+  std::shared_ptr<const CameraModel> make(const PinholeIntrinsics* K, int width_px, int height_px) const;
+};
+
+/// clearbag_vision_node.
+struct VisionNodeConfig {
+  std::string planner = "classical";  ///< planner name, as `clearbag detect --planner`
+  double rate_hz = 10.0;              ///< planning and publishing rate [Hz] (> 0)
+  std::string base_frame = "base";    ///< frame_id of the proposals (the robot base W)
+  std::string proposals_topic = "/clearbag/proposals";
+  std::string overlay_topic = "/clearbag/overlay";  ///< debug image (bgr8)
+  bool publish_overlay = true;
+  int max_proposals = 5;  ///< proposals kept per frame (>= 1)
+  RosCameraConfig camera;
+  CameraModelConfig camera_model;
+
+  void validate() const;
+};
+
+/// The Sawyer topics and the command loop.
+struct RosRobotConfig {
+  std::string joint_state_topic = "/robot/joint_states";
+  std::string command_topic = "/robot/limb/right/joint_command";
+  std::string gripper_command_topic = "/clearbag/gripper/command";
+  std::string gripper_state_topic = "/clearbag/gripper/state";
+  double rate_hz = 100.0;  ///< JointCommand rate [Hz], >= 100 (Sawyer stops the arm after a 0.2 s gap)
+  CommandGuardConfig guard;
+
+  void validate() const;
+};
+
+/// clearbag_control_node.
+struct ControlNodeConfig {
+  std::string proposals_topic = "/clearbag/proposals";
+  std::string start_topic = "/clearbag/start";  ///< std_msgs/Empty: begin moving
+  std::string stop_topic = "/clearbag/stop";    ///< std_msgs/Empty: safe stop (latched)
+  std::string status_topic = "/clearbag/control_status";
+  double max_proposal_age_s = 0.5;  ///< proposals older than this (since arrival) are ignored [s] (> 0)
+  double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
+  bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
+  RosRobotConfig robot;
+
+  void validate() const;
+};
+
+/// clearbag_sim_node (the stand-in robot and camera).
+struct SimNodeConfig {
+  double joint_state_rate_hz = 100.0;  ///< [Hz] (> 0), Sawyer's default
+  double camera_rate_hz = 30.0;        ///< [Hz] (> 0), the RealSense rate used in the paper
+  int width_px = 1280, height_px = 720;  ///< camera image size [px]
+  double command_timeout_s = 0.2;  ///< stop integrating when commands stop for this long [s], as Sawyer
+  int seed = 0;                    ///< scene seed
+  std::string color_topic = "/camera/color/image_raw";
+  std::string depth_topic = "/camera/depth/image_rect_raw";
+  std::string info_topic = "/camera/color/camera_info";
+  RosRobotConfig robot;  ///< topic names (rate and guard unused)
+
+  void validate() const;
+};
+
+/// Readers: each field from the parameter of the same name in nh's namespace (nested structs in
+/// sub-namespaces: camera/, camera_model/, robot/, robot/guard/), keeping the default when the
+/// parameter is absent, then validate(). A parameter of the wrong type throws ConfigError naming it.
+VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh);
+ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh);
+SimNodeConfig load_sim_node_config(const ::ros::NodeHandle& nh);
+
+}  // namespace clearbag::ros

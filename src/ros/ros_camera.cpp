@@ -1,0 +1,162 @@
+#include "clearbag/ros/ros_camera.hpp"
+
+#include <message_filters/subscriber.h>
+#include <message_filters/sync_policies/approximate_time.h>
+#include <message_filters/synchronizer.h>
+
+#include <chrono>
+#include <limits>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/ros/conversions.hpp"
+
+namespace clearbag::ros {
+
+double steady_now_s() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+using ImagePtr = sensor_msgs::ImageConstPtr;
+using SyncPolicy = message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image>;
+
+struct RosCamera::Impl {
+  RosCameraConfig config;
+  CameraModelConfig model_config;
+  double wait_timeout_s = 0.0;
+
+  // Subscriptions (colour through message_filters in both modes, so counting is uniform).
+  std::unique_ptr<message_filters::Subscriber<sensor_msgs::Image>> color_sub, depth_sub;
+  std::unique_ptr<message_filters::Synchronizer<SyncPolicy>> sync;
+  ::ros::Subscriber info_sub;
+
+  mutable std::mutex mutex;
+  std::condition_variable new_pair;
+  ImagePtr color, depth;             // the newest untaken pair (color null = none)
+  double pair_received_s = -std::numeric_limits<double>::infinity();
+  sensor_msgs::CameraInfoConstPtr info;
+  std::shared_ptr<const CameraModel> camera_model;
+  int model_width = 0, model_height = 0;
+  bool model_has_intrinsics = false;
+  RosCameraStats stats;
+  std::string last_error;
+
+  void on_pair(const ImagePtr& c, const ImagePtr& d) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.pairs;
+    if (color) ++stats.superseded;
+    color = c;
+    depth = d;
+    pair_received_s = steady_now_s();
+    new_pair.notify_all();
+  }
+};
+
+RosCamera::RosCamera(::ros::NodeHandle nh, RosCameraConfig config, CameraModelConfig model,
+                     double wait_timeout_s)
+    : impl_(std::make_unique<Impl>()), config_(std::move(config)) {
+  config_.validate();
+  model.validate();
+  Impl& m = *impl_;
+  m.config = config_;
+  m.model_config = std::move(model);
+  m.wait_timeout_s = wait_timeout_s;
+  const uint32_t q = static_cast<uint32_t>(config_.queue_size);
+  m.color_sub = std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(nh, config_.color_topic, q);
+  m.color_sub->registerCallback(boost::function<void(const ImagePtr&)>([this](const ImagePtr&) {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    ++impl_->stats.color_received;
+  }));
+  if (config_.use_depth) {
+    m.depth_sub = std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(nh, config_.depth_topic, q);
+    m.depth_sub->registerCallback(boost::function<void(const ImagePtr&)>([this](const ImagePtr&) {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      ++impl_->stats.depth_received;
+    }));
+    m.sync = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(SyncPolicy(q), *m.color_sub,
+                                                                         *m.depth_sub);
+    m.sync->getPolicy()->setMaxIntervalDuration(::ros::Duration(config_.max_skew_s));
+    m.sync->registerCallback(&Impl::on_pair, impl_.get());
+  } else {
+    m.color_sub->registerCallback(boost::function<void(const ImagePtr&)>(
+        [this](const ImagePtr& c) { impl_->on_pair(c, nullptr); }));
+  }
+  if (!config_.info_topic.empty()) {
+    m.info_sub = nh.subscribe<sensor_msgs::CameraInfo>(
+        config_.info_topic, 1,
+        boost::function<void(const sensor_msgs::CameraInfoConstPtr&)>(
+            [this](const sensor_msgs::CameraInfoConstPtr& info) {
+              std::lock_guard<std::mutex> lock(impl_->mutex);
+              impl_->info = info;
+            }));
+  }
+}
+
+RosCamera::~RosCamera() {
+  // Unsubscribe before the members the callbacks touch go away.
+  impl_->info_sub.shutdown();
+  impl_->sync.reset();
+  if (impl_->depth_sub) impl_->depth_sub->unsubscribe();
+  impl_->color_sub->unsubscribe();
+}
+
+std::optional<RgbdFrame> RosCamera::next_frame() {
+  Impl& m = *impl_;
+  ImagePtr color, depth;
+  sensor_msgs::CameraInfoConstPtr info;
+  double received_s;
+  {
+    std::unique_lock<std::mutex> lock(m.mutex);
+    if (!m.color && m.wait_timeout_s > 0)
+      m.new_pair.wait_for(lock, std::chrono::duration<double>(m.wait_timeout_s),
+                          [&] { return m.color != nullptr; });
+    if (!m.color) return std::nullopt;
+    color.swap(m.color);
+    depth.swap(m.depth);
+    info = m.info;
+    received_s = m.pair_received_s;
+    if (steady_now_s() - received_s > config_.max_frame_age_s) {
+      ++m.stats.dropped_stale;
+      return std::nullopt;
+    }
+  }
+  // Conversion outside the lock: the callbacks keep running meanwhile.
+  try {
+    RgbdFrame frame = frame_from_messages(*color, depth.get(), info.get(), config_.color_topic);
+    std::lock_guard<std::mutex> lock(m.mutex);
+    const bool has_K = frame.intrinsics.has_value();
+    if (!m.camera_model || m.model_width != frame.width() || m.model_height != frame.height() ||
+        (has_K && !m.model_has_intrinsics)) {
+      m.camera_model = m.model_config.make(has_K ? &*frame.intrinsics : nullptr, frame.width(),
+                                           frame.height());
+      m.model_width = frame.width();
+      m.model_height = frame.height();
+      m.model_has_intrinsics = has_K;
+    }
+    frame.camera_model = m.camera_model;
+    ++m.stats.delivered;
+    return frame;
+  } catch (const InputError& e) {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    ++m.stats.dropped_invalid;
+    m.last_error = e.what();
+    return std::nullopt;
+  }
+}
+
+RosCameraStats RosCamera::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
+
+double RosCamera::seconds_since_last_pair() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return steady_now_s() - impl_->pair_received_s;
+}
+
+std::string RosCamera::last_error() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->last_error;
+}
+
+}  // namespace clearbag::ros

@@ -1,0 +1,199 @@
+#include "clearbag/ros/ros_robot.hpp"
+
+#include <clearbag_msgs/GripperCommand.h>
+#include <intera_core_msgs/JointCommand.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/ros_camera.hpp"  // steady_now_s
+
+namespace clearbag::ros {
+
+struct RosRobot::Impl {
+  RosRobotConfig config;
+  CommandGuard guard;
+  ::ros::Subscriber state_sub;
+  ::ros::Publisher command_pub, gripper_pub;
+
+  mutable std::mutex mutex;
+  std::condition_variable cycle_done;
+  std::optional<JointState> state;
+  double state_received_s = -std::numeric_limits<double>::infinity();
+  std::optional<JointVector> command;
+  double command_received_s = 0.0;
+  bool enabled = false, stop_requested = false, quit = false, quiet = false;
+  std::uint64_t cycle_counter = 0;  // counts all cycles (waiters wake on change)
+  RosRobotStats stats;
+  std::thread thread;
+
+  Impl(const RosRobotConfig& c, const control::RobotDescription& robot)
+      : config(c), guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
+
+  void on_state(const sensor_msgs::JointStateConstPtr& msg) {
+    JointStateError error;
+    auto s = joint_state_from_message(*msg, &error);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!s) {
+      ++stats.states_rejected;
+      ROS_WARN_THROTTLE(1.0, "clearbag: rejected joint state on %s: %s", config.joint_state_topic.c_str(),
+                        to_string(error));
+      return;
+    }
+    ++stats.states_received;
+    state = s;
+    state_received_s = steady_now_s();
+  }
+
+  // One command cycle: guard the newest command and publish it.
+  void cycle() {
+    GuardOutput out;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++cycle_counter;
+      if (enabled) {
+        GuardInput in;
+        in.now_s = steady_now_s();
+        in.state = state;
+        in.state_received_s = state_received_s;
+        in.qdot_rad_s = command;
+        in.command_received_s = command_received_s;
+        in.stop_requested = stop_requested;
+        out = guard.step(in);
+        ++stats.cycles;
+        stats.status = out.status;
+        quiet = !out.publish;
+        if (out.publish) ++stats.published;
+      }
+    }
+    if (enabled && out.publish)
+      command_pub.publish(velocity_command_message(out.qdot_rad_s, ::ros::Time::now().toSec()));
+    cycle_done.notify_all();
+  }
+
+  void run() {
+    using clock = std::chrono::steady_clock;
+    const auto period = std::chrono::duration_cast<clock::duration>(
+        std::chrono::duration<double>(1.0 / config.rate_hz));
+    auto next = clock::now() + period;
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (quit) break;
+      }
+      std::this_thread::sleep_until(next);
+      cycle();
+      next += period;
+      const auto now = clock::now();
+      if (now > next) {
+        // More than a period late (the machine was busy): count it and resynchronise, rather than
+        // sending a burst of catch-up commands.
+        std::lock_guard<std::mutex> lock(mutex);
+        if (enabled) ++stats.late_cycles;
+        next = now + period;
+      }
+    }
+  }
+};
+
+RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::RobotDescription& robot)
+    : config_(std::move(config)) {
+  config_.validate();
+  impl_ = std::make_unique<Impl>(config_, robot);
+  Impl& m = *impl_;
+  m.command_pub = nh.advertise<intera_core_msgs::JointCommand>(config_.command_topic, 10);
+  m.gripper_pub = nh.advertise<clearbag_msgs::GripperCommand>(config_.gripper_command_topic, 10, true);
+  m.state_sub = nh.subscribe<sensor_msgs::JointState>(
+      config_.joint_state_topic, 10,
+      boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
+          [this](const sensor_msgs::JointStateConstPtr& msg) { impl_->on_state(msg); }),
+      ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
+  m.thread = std::thread([this] { impl_->run(); });
+}
+
+RosRobot::~RosRobot() { shutdown(); }
+
+void RosRobot::shutdown() {
+  Impl& m = *impl_;
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    if (m.quit) return;
+    m.stop_requested = true;
+  }
+  // Let the guard send its zero command (one cycle) before the thread ends.
+  {
+    std::unique_lock<std::mutex> lock(m.mutex);
+    const auto c0 = m.cycle_counter;
+    m.cycle_done.wait_for(lock, std::chrono::milliseconds(100), [&] { return m.cycle_counter > c0 + 1; });
+    m.quit = true;
+  }
+  m.cycle_done.notify_all();
+  if (m.thread.joinable()) m.thread.join();
+  m.state_sub.shutdown();
+}
+
+JointState RosRobot::read_state() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->state.value_or(JointState{});
+}
+
+void RosRobot::command_joint_velocity(const JointVector& qdot_rad_s) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->command = qdot_rad_s;
+  impl_->command_received_s = steady_now_s();
+}
+
+void RosRobot::command_gripper(const GripperCommand& command) {
+  impl_->gripper_pub.publish(gripper_command_to_message(command, ::ros::Time::now().toSec()));
+}
+
+bool RosRobot::wait_for_next_cycle() {
+  Impl& m = *impl_;
+  std::unique_lock<std::mutex> lock(m.mutex);
+  const auto c0 = m.cycle_counter;
+  m.cycle_done.wait_for(lock, std::chrono::duration<double>(5.0 / config_.rate_hz),
+                        [&] { return m.cycle_counter != c0 || m.quit; });
+  return !m.quit && !m.guard.stopped() && ::ros::ok();
+}
+
+void RosRobot::enable() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->guard.reset();
+  impl_->stop_requested = false;
+  impl_->quiet = false;
+  impl_->command.reset();
+  impl_->enabled = true;
+}
+
+void RosRobot::request_stop() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->stop_requested = true;
+}
+
+bool RosRobot::has_state() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->state.has_value();
+}
+
+double RosRobot::joint_state_age_s() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return steady_now_s() - impl_->state_received_s;
+}
+
+bool RosRobot::quiet() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->quiet;
+}
+
+RosRobotStats RosRobot::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
+
+}  // namespace clearbag::ros
