@@ -30,4 +30,6 @@ if(TARGET clearbag_trials)
 endif()
 if(TARGET clearbag_ros)
   clearbag_add_tests(ros clearbag_ros)
+  # The ROS tests start the node binaries and the clearbag CLI.
+  add_dependencies(test_ros clearbag clearbag_vision_node clearbag_control_node clearbag_sim_node)
 endif()

@@ -67,6 +67,8 @@ add_library(clearbag_ros
   ros_config.cpp
   ros_camera.cpp
   ros_robot.cpp
+  planners.cpp
+  synthetic_camera.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)
 add_dependencies(clearbag_ros clearbag_ros_msgs)
@@ -83,7 +85,7 @@ target_compile_definitions(clearbag_ros PUBLIC CLEARBAG_HAVE_ROS)
 clearbag_warnings(clearbag_ros)
 
 # --- nodes ----------------------------------------------------------------------------------
-foreach(node )
+foreach(node vision control sim)
   add_executable(clearbag_${node}_node nodes/${node}_node.cpp)
   target_link_libraries(clearbag_${node}_node PRIVATE clearbag_ros)
   set_target_properties(clearbag_${node}_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -14,9 +14,9 @@ using clearbag::JointVector;
 
 TEST(RosMessages, JointCommandMd5MatchesSawyersIntera) {
   // Rethink's intera_core_msgs/JointCommand: a real Sawyer drops messages whose MD5 differs.
-  EXPECT_STREQ(ros::message_traits::md5sum<intera_core_msgs::JointCommand>(),
+  EXPECT_STREQ(::ros::message_traits::md5sum<intera_core_msgs::JointCommand>(),
                "c8c85922d297da6209a089a906207e5d");
-  EXPECT_STREQ(ros::message_traits::datatype<intera_core_msgs::JointCommand>(),
+  EXPECT_STREQ(::ros::message_traits::datatype<intera_core_msgs::JointCommand>(),
                "intera_core_msgs/JointCommand");
   EXPECT_EQ(intera_core_msgs::JointCommand::VELOCITY_MODE, 2);
   EXPECT_EQ(intera_core_msgs::JointCommand::POSITION_MODE, 1);
@@ -29,9 +29,9 @@ TEST(RosMessages, JointCommandSerialisesFieldsInSawyersOrder) {
   msg.mode = 2;
   msg.names = {"a"};
   msg.velocity = {0.5};
-  std::vector<uint8_t> buf(ros::serialization::serializationLength(msg));
-  ros::serialization::OStream out(buf.data(), buf.size());
-  ros::serialization::serialize(out, msg);
+  std::vector<uint8_t> buf(::ros::serialization::serializationLength(msg));
+  ::ros::serialization::OStream out(buf.data(), buf.size());
+  ::ros::serialization::serialize(out, msg);
   // header: 4 seq + 8 stamp + 4 (empty frame_id length) = 16; mode at 16; names count at 20.
   ASSERT_EQ(buf.size(), 16u + 4 + (4 + 4 + 1) + 4 + (4 + 8) + 4 + 4);
   int32_t mode;

@@ -1,0 +1,171 @@
+// clearbag_control_node: grasp proposals and Sawyer joint states in, JointCommand (velocity mode)
+// out at a steady rate through the command guard.
+//
+// It publishes nothing until a start signal (std_msgs/Empty on start_topic) arrives and a joint
+// state has been received: the original waited for Enter with a hand on the E-stop. A safe stop
+// (zero velocity for stop_hold_s, then silence) follows stale joint states, NaN, a joint outside
+// its limits, the stop topic or SIGINT. Parameters: config/ros.yaml (control_node section).
+#include <clearbag_msgs/ControlStatus.h>
+#include <clearbag_msgs/GraspProposalArray.h>
+#include <ros/ros.h>
+#include <std_msgs/Empty.h>
+
+#include <atomic>
+#include <csignal>
+#include <mutex>
+
+#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/errors.hpp"
+#include "clearbag/ros/control_behaviour.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/ros_camera.hpp"
+#include "clearbag/ros/ros_robot.hpp"
+
+namespace cr = clearbag::ros;
+
+namespace {
+std::atomic<bool> g_sigint{false};
+void on_sigint(int) { g_sigint = true; }
+
+// The newest fresh proposal with a pose, shared between the callback and the loop.
+struct ProposalInbox {
+  std::mutex mutex;
+  std::optional<clearbag::GraspProposal> best;
+  double received_s = 0.0;
+  std::uint64_t rejected = 0;
+
+  void on_message(const clearbag_msgs::GraspProposalArrayConstPtr& msg) {
+    std::size_t bad = 0;
+    auto proposals = cr::proposals_from_message(*msg, &bad);
+    std::lock_guard<std::mutex> lock(mutex);
+    rejected += bad;
+    for (const auto& p : proposals) {
+      if (!p.pose) continue;
+      best = p;
+      received_s = cr::steady_now_s();
+      return;
+    }
+  }
+  std::optional<clearbag::GraspProposal> fresh(double max_age_s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (best && cr::steady_now_s() - received_s <= max_age_s) return best;
+    return std::nullopt;
+  }
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "clearbag_control_node", ros::init_options::NoSigintHandler);
+  std::signal(SIGINT, on_sigint);
+  std::signal(SIGTERM, on_sigint);
+  ros::NodeHandle nh, pnh("~");
+  cr::ControlNodeConfig config;
+  try {
+    config = cr::load_control_node_config(pnh);
+  } catch (const clearbag::InputError& e) {
+    ROS_FATAL("clearbag_control_node: %s", e.what());
+    return 2;
+  }
+  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description();
+  cr::RosRobot robot(nh, config.robot, sawyer);
+  cr::HomeBehaviour behaviour(sawyer.q_neutral, config.home_gain_1_s);
+
+  std::atomic<bool> start_requested{false}, stop_requested{false};
+  ProposalInbox inbox;
+  ros::Subscriber proposals_sub = nh.subscribe<clearbag_msgs::GraspProposalArray>(
+      config.proposals_topic, 2, &ProposalInbox::on_message, &inbox);
+  ros::Subscriber start_sub = nh.subscribe<std_msgs::Empty>(
+      config.start_topic, 1,
+      boost::function<void(const std_msgs::EmptyConstPtr&)>([&](const std_msgs::EmptyConstPtr&) { start_requested = true; }));
+  ros::Subscriber stop_sub = nh.subscribe<std_msgs::Empty>(
+      config.stop_topic, 1,
+      boost::function<void(const std_msgs::EmptyConstPtr&)>([&](const std_msgs::EmptyConstPtr&) { stop_requested = true; }));
+  ros::Publisher status_pub = nh.advertise<clearbag_msgs::ControlStatus>(config.status_topic, 5, true);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+
+  enum class State { kWaitingForStart, kRunning, kStopping, kStopped } state = State::kWaitingForStart;
+  auto state_name = [&] {
+    switch (state) {
+      case State::kWaitingForStart: return "waiting_for_start";
+      case State::kRunning: return "running";
+      case State::kStopping: return "stopping";
+      case State::kStopped: return "stopped";
+    }
+    return "";
+  };
+  std::string stop_reason;
+  std::uint64_t loop_cycles = 0;
+  double last_status_s = 0.0;
+  ROS_INFO("clearbag_control_node: behaviour %s, JointCommand at %.0f Hz on %s; waiting for %s",
+           behaviour.name().c_str(), config.robot.rate_hz, config.robot.command_topic.c_str(),
+           config.start_topic.c_str());
+
+  while (ros::ok()) {
+    robot.wait_for_next_cycle();  // paces the loop on the command thread (never longer than 5 periods)
+    ++loop_cycles;
+    const bool interrupt = g_sigint || stop_requested.exchange(false);
+    if (state == State::kWaitingForStart) {
+      if (g_sigint) break;
+      if (start_requested.exchange(false)) {
+        if (robot.has_state() && robot.joint_state_age_s() < config.robot.guard.joint_state_timeout_s) {
+          robot.enable();
+          state = State::kRunning;
+          ROS_INFO("clearbag_control_node: started");
+        } else {
+          ROS_WARN("clearbag_control_node: start ignored: no fresh joint state on %s",
+                   config.robot.joint_state_topic.c_str());
+        }
+      }
+    } else if (state == State::kRunning) {
+      start_requested = false;  // a repeated start while running means nothing
+      if (interrupt) robot.request_stop();
+      const cr::RosRobotStats s = robot.stats();
+      if (cr::is_stopped(s.status)) {
+        state = State::kStopping;
+        stop_reason = cr::to_string(s.status);
+        ROS_WARN("clearbag_control_node: safe stop: %s", stop_reason.c_str());
+      } else {
+        const clearbag::JointState js = robot.read_state();
+        robot.command_joint_velocity(
+            behaviour.step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot));
+      }
+    } else if (state == State::kStopping) {
+      if (robot.quiet()) {
+        state = State::kStopped;
+        if (config.exit_when_stopped || g_sigint) {
+          ROS_INFO("clearbag_control_node: stopped (%s), exiting", stop_reason.c_str());
+          break;
+        }
+        state = State::kWaitingForStart;
+      }
+    }
+    if (state == State::kWaitingForStart && g_sigint) break;
+    const double now = cr::steady_now_s();
+    if (now - last_status_s >= 0.1) {
+      last_status_s = now;
+      clearbag_msgs::ControlStatus st;
+      st.header.stamp = ros::Time::now();
+      st.state = state_name();
+      st.stop_reason = stop_reason;
+      const cr::RosRobotStats s = robot.stats();
+      st.joint_state_age_s = std::min(robot.joint_state_age_s(), 1e9);
+      st.cycles = s.cycles;
+      st.rejected_joint_states = s.states_rejected;
+      {
+        std::lock_guard<std::mutex> lock(inbox.mutex);
+        st.rejected_proposals = inbox.rejected;
+      }
+      status_pub.publish(st);
+    }
+  }
+  robot.shutdown();
+  const cr::RosRobotStats s = robot.stats();
+  std::fprintf(stderr, "clearbag_control_node: %llu cycles, %llu commands published, %llu late cycles, %llu joint states "
+           "rejected\n",
+           static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.published),
+           static_cast<unsigned long long>(s.late_cycles), static_cast<unsigned long long>(s.states_rejected));
+  spinner.stop();
+  ros::shutdown();
+  return 0;
+}

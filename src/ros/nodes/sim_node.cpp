@@ -1,0 +1,155 @@
+// clearbag_sim_node: a stand-in robot and camera for the ROS graph.
+//
+// Present form (until the MuJoCo world of module sim is linked in): a kinematic Sawyer that
+// integrates the JointCommand velocities it receives (clamped to the joint limits, stopped when
+// commands stop for command_timeout_s, as the real robot does) and publishes /robot/joint_states
+// at joint_state_rate_hz, a gripper that follows its commands at 0.1 m/s, and the synthetic
+// RGB-D camera at camera_rate_hz (colour bgr8, depth 16UC1 mm, camera_info). It has no bag
+// physics, so it reports no trial outcome. Parameters: config/ros.yaml (sim_node section).
+#include <clearbag_msgs/GripperCommand.h>
+#include <clearbag_msgs/GripperState.h>
+#include <intera_core_msgs/JointCommand.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/errors.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/ros_camera.hpp"
+#include "clearbag/ros/synthetic_camera.hpp"
+
+namespace cr = clearbag::ros;
+using clearbag::JointVector;
+
+namespace {
+struct SimRobot {
+  std::mutex mutex;
+  JointVector q, qdot_cmd = JointVector::Zero();
+  double command_received_s = -1e9;
+  double opening_m = 0.042, opening_target_m = 0.042;
+  std::uint64_t commands = 0, bad_commands = 0;
+
+  void on_command(const intera_core_msgs::JointCommandConstPtr& msg) {
+    auto qdot = cr::velocity_from_command(*msg);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!qdot) {
+      ++bad_commands;
+      return;
+    }
+    ++commands;
+    qdot_cmd = *qdot;
+    command_received_s = cr::steady_now_s();
+  }
+  void on_gripper(const clearbag_msgs::GripperCommandConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (std::isfinite(msg->opening_m)) opening_target_m = std::clamp(msg->opening_m, 0.0, 0.042);
+  }
+};
+
+template <class F>
+void run_at(double rate_hz, F&& f) {
+  using clock = std::chrono::steady_clock;
+  const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  auto next = clock::now();
+  while (ros::ok()) {
+    f();
+    next += period;
+    if (clock::now() > next + period) next = clock::now();
+    std::this_thread::sleep_until(next);
+  }
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "clearbag_sim_node");
+  ros::NodeHandle nh, pnh("~");
+  cr::SimNodeConfig config;
+  try {
+    config = cr::load_sim_node_config(pnh);
+  } catch (const clearbag::InputError& e) {
+    ROS_FATAL("clearbag_sim_node: %s", e.what());
+    return 2;
+  }
+  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description();
+  const JointVector lower = sawyer.lower_limits(), upper = sawyer.upper_limits();
+  SimRobot robot;
+  robot.q = sawyer.q_neutral;
+  std::vector<double> q0;
+  if (pnh.getParam("initial_q_rad", q0) && q0.size() == 7)
+    for (int j = 0; j < 7; ++j) robot.q[j] = std::clamp(q0[j], lower[j], upper[j]);
+
+  ros::Subscriber cmd_sub = nh.subscribe<intera_core_msgs::JointCommand>(
+      config.robot.command_topic, 10, &SimRobot::on_command, &robot, ros::TransportHints().tcpNoDelay());
+  ros::Subscriber grip_sub = nh.subscribe<clearbag_msgs::GripperCommand>(
+      config.robot.gripper_command_topic, 10, &SimRobot::on_gripper, &robot);
+  ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
+  ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
+  ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);
+  ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>(config.depth_topic, 2);
+  ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>(config.info_topic, 2);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+
+  cr::SyntheticCameraConfig cam_config;
+  cam_config.width_px = config.width_px;
+  cam_config.height_px = config.height_px;
+  cam_config.rate_hz = config.camera_rate_hz;
+  cam_config.seed = config.seed;
+  const cr::SyntheticCamera camera(cam_config);
+  const std::string optical_frame = "camera_color_optical_frame";
+  // Pre-serialise-able messages: the images do not change, only their stamps.
+  sensor_msgs::Image color_msg = cr::image_to_message(camera.frame_at(0).color_bgr, 0, optical_frame);
+  sensor_msgs::Image depth_msg =
+      cr::image_to_message(clearbag::depth_m_to_mm(camera.frame_at(0).depth_m), 0, optical_frame);
+  sensor_msgs::CameraInfo info_msg = cr::camera_info_to_message(camera.intrinsics(), 0, optical_frame);
+  std::thread camera_thread([&] {
+    run_at(config.camera_rate_hz, [&] {
+      const ros::Time stamp = ros::Time::now();
+      color_msg.header.stamp = depth_msg.header.stamp = info_msg.header.stamp = stamp;
+      color_pub.publish(color_msg);
+      depth_pub.publish(depth_msg);
+      info_pub.publish(info_msg);
+    });
+  });
+
+  ROS_INFO("clearbag_sim_node (kinematic stand-in): joint states at %.0f Hz, camera %dx%d at %.0f Hz",
+           config.joint_state_rate_hz, config.width_px, config.height_px, config.camera_rate_hz);
+  const double dt = 1.0 / config.joint_state_rate_hz;
+  run_at(config.joint_state_rate_hz, [&] {
+    clearbag::JointState s;
+    double opening;
+    {
+      std::lock_guard<std::mutex> lock(robot.mutex);
+      const bool fresh = cr::steady_now_s() - robot.command_received_s <= config.command_timeout_s;
+      const JointVector qdot = fresh ? robot.qdot_cmd : JointVector::Zero();
+      robot.q = (robot.q + dt * qdot).cwiseMax(lower).cwiseMin(upper);
+      const double step = 0.1 * dt;
+      robot.opening_m += std::clamp(robot.opening_target_m - robot.opening_m, -step, step);
+      s.q_rad = robot.q;
+      s.qdot_rad_s = qdot;
+      opening = robot.opening_m;
+    }
+    s.stamp_s = ros::Time::now().toSec();
+    sensor_msgs::JointState msg = cr::joint_state_to_message(s);
+    msg.name.push_back("head_pan");  // as on the real robot: arm joints plus the head
+    msg.position.push_back(0.0);
+    msg.velocity.push_back(0.0);
+    msg.effort.push_back(0.0);
+    js_pub.publish(msg);
+    clearbag_msgs::GripperState g;
+    g.header.stamp = msg.header.stamp;
+    g.opening_m = opening;
+    grip_pub.publish(g);
+  });
+  camera_thread.join();
+  spinner.stop();
+  std::fprintf(stderr, "clearbag_sim_node: %llu commands, %llu rejected\n", static_cast<unsigned long long>(robot.commands),
+           static_cast<unsigned long long>(robot.bad_commands));
+  return 0;
+}

@@ -1,0 +1,99 @@
+// clearbag_vision_node: camera topics in, grasp proposals and a debug overlay out.
+//
+// The camera callbacks run on their own spinner thread and keep only the newest colour+depth
+// pair, so the planning loop (this thread, at rate_hz) always works on the latest frame and never
+// blocks them; stale, unsynchronised and invalid frames are dropped and counted (the counters
+// ride on every proposals message). Parameters: see config/ros.yaml (vision_node section).
+#include <clearbag_msgs/GraspProposalArray.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include <chrono>
+#include <thread>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/planners.hpp"
+#include "clearbag/ros/ros_camera.hpp"
+#include "clearbag/ros/ros_config.hpp"
+
+namespace cr = clearbag::ros;
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "clearbag_vision_node");
+  ros::NodeHandle nh, pnh("~");
+  cr::VisionNodeConfig config;
+  std::unique_ptr<clearbag::GraspPlanner> planner;
+  try {
+    config = cr::load_vision_node_config(pnh);
+    planner = cr::make_planner(config.planner);
+  } catch (const clearbag::InputError& e) {
+    ROS_FATAL("clearbag_vision_node: %s", e.what());
+    return 2;
+  }
+  // The camera wait is bounded by the planning period: the loop never waits longer than one tick.
+  cr::RosCamera camera(nh, config.camera, config.camera_model, 0.5 / config.rate_hz);
+  ros::Publisher proposals_pub = nh.advertise<clearbag_msgs::GraspProposalArray>(config.proposals_topic, 5);
+  ros::Publisher overlay_pub;
+  if (config.publish_overlay) overlay_pub = nh.advertise<sensor_msgs::Image>(config.overlay_topic, 1);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ROS_INFO("clearbag_vision_node: planner %s at %.1f Hz on %s%s", planner->name().c_str(),
+           config.rate_hz, config.camera.color_topic.c_str(),
+           config.camera.use_depth ? (" + " + config.camera.depth_topic).c_str() : "");
+
+  using clock = std::chrono::steady_clock;
+  const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / config.rate_hz));
+  auto next = clock::now() + period;
+  std::uint64_t planned = 0, plan_failures = 0;
+  while (ros::ok()) {
+    std::optional<clearbag::RgbdFrame> frame = camera.next_frame();
+    if (frame) {
+      const double t0 = cr::steady_now_s();
+      clearbag::PlanResult result;
+      try {
+        result = planner->plan(*frame);
+      } catch (const std::exception& e) {
+        ++plan_failures;
+        ROS_WARN_THROTTLE(1.0, "clearbag_vision_node: planner failed on a frame: %s", e.what());
+        result = clearbag::PlanResult::none("planner_error");
+      }
+      if (static_cast<int>(result.proposals.size()) > config.max_proposals)
+        result.proposals.resize(config.max_proposals);
+      const double plan_time_s = cr::steady_now_s() - t0;
+      ++planned;
+      auto msg = cr::proposals_to_message(result, planner->name(), frame->stamp_s, config.base_frame,
+                                          config.camera.color_topic);
+      const cr::RosCameraStats s = camera.stats();
+      msg.plan_time_s = plan_time_s;
+      msg.frame_age_s = ros::Time::now().toSec() - frame->stamp_s;
+      msg.frames_planned = planned;
+      msg.frames_dropped_stale = s.dropped_stale;
+      msg.frames_dropped_unsynced = s.unsynced();
+      msg.frames_dropped_invalid = s.dropped_invalid + plan_failures;
+      proposals_pub.publish(msg);
+      if (config.publish_overlay && overlay_pub.getNumSubscribers() > 0) {
+        char caption[160];
+        std::snprintf(caption, sizeof caption, "%s  plan %.1f ms  dropped stale %llu unsynced %llu",
+                      planner->name().c_str(), 1e3 * plan_time_s,
+                      static_cast<unsigned long long>(s.dropped_stale),
+                      static_cast<unsigned long long>(s.unsynced()));
+        overlay_pub.publish(cr::image_to_message(cr::draw_overlay(*frame, result, caption),
+                                                 frame->stamp_s, config.camera.color_topic));
+      }
+    } else if (camera.stats().dropped_invalid > 0) {
+      ROS_WARN_THROTTLE(2.0, "clearbag_vision_node: dropping invalid frames: %s", camera.last_error().c_str());
+    }
+    std::this_thread::sleep_until(next);
+    next += period;
+    if (clock::now() > next) next = clock::now() + period;  // fell behind: skip, do not burst
+  }
+  const cr::RosCameraStats s = camera.stats();
+  std::fprintf(stderr, "clearbag_vision_node: planned %llu frames; pairs %llu, superseded %llu, dropped stale %llu, "
+           "unsynced %llu, invalid %llu\n",
+           static_cast<unsigned long long>(planned), static_cast<unsigned long long>(s.pairs),
+           static_cast<unsigned long long>(s.superseded), static_cast<unsigned long long>(s.dropped_stale),
+           static_cast<unsigned long long>(s.unsynced()), static_cast<unsigned long long>(s.dropped_invalid));
+  spinner.stop();
+  return 0;
+}

@@ -1,0 +1,278 @@
+// clearbag_control_node against a real master: this test process plays the Sawyer (joint states
+// in, JointCommand out) and the operator (start signal, SIGINT).
+#include <clearbag_msgs/ControlStatus.h>
+#include <clearbag_msgs/GraspProposalArray.h>
+#include <intera_core_msgs/JointCommand.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Empty.h>
+
+#include <limits>
+#include <mutex>
+#include <random>
+
+#include "clearbag/control/robot_description.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "ros_graph.hpp"
+
+namespace cr = clearbag::ros;
+namespace rt = clearbag::rostest;
+using clearbag::JointVector;
+
+namespace {
+
+struct Received {
+  double t_s;  // steady receive time
+  intera_core_msgs::JointCommand msg;
+};
+
+// The robot side of the graph: publishes joint states, records commands and status.
+class FakeSawyer {
+ public:
+  explicit FakeSawyer(::ros::NodeHandle& nh) {
+    js_pub_ = nh.advertise<sensor_msgs::JointState>("/robot/joint_states", 10);
+    start_pub_ = nh.advertise<std_msgs::Empty>("/clearbag/start", 1);
+    proposals_pub_ = nh.advertise<clearbag_msgs::GraspProposalArray>("/clearbag/proposals", 10);
+    cmd_sub_ = nh.subscribe<intera_core_msgs::JointCommand>(
+        "/robot/limb/right/joint_command", 100,
+        boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
+            [this](const intera_core_msgs::JointCommandConstPtr& m) {
+              std::lock_guard<std::mutex> lock(mutex_);
+              commands_.push_back({rt::now_s(), *m});
+            }),
+        ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
+    status_sub_ = nh.subscribe<clearbag_msgs::ControlStatus>(
+        "/clearbag/control_status", 10,
+        boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
+            [this](const clearbag_msgs::ControlStatusConstPtr& m) {
+              std::lock_guard<std::mutex> lock(mutex_);
+              status_ = *m;
+            }));
+  }
+  // Waits until the control node is connected to all our topics.
+  bool connected(double timeout_s) {
+    return rt::wait_until(
+        [&] {
+          return js_pub_.getNumSubscribers() > 0 && start_pub_.getNumSubscribers() > 0 &&
+                 proposals_pub_.getNumSubscribers() > 0 && cmd_sub_.getNumPublishers() > 0;
+        },
+        timeout_s);
+  }
+  void publish_state(const JointVector& q) {
+    clearbag::JointState s;
+    s.q_rad = q;
+    s.stamp_s = ::ros::Time::now().toSec();
+    js_pub_.publish(cr::joint_state_to_message(s));
+    last_state_s_ = rt::now_s();
+  }
+  void publish_raw(const sensor_msgs::JointState& m) { js_pub_.publish(m); }
+  void start() { start_pub_.publish(std_msgs::Empty()); }
+  void publish_proposals(const clearbag_msgs::GraspProposalArray& m) { proposals_pub_.publish(m); }
+  std::vector<Received> commands() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return commands_;
+  }
+  std::size_t n_commands() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return commands_.size();
+  }
+  clearbag_msgs::ControlStatus status() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return status_;
+  }
+  double last_state_s() const { return last_state_s_; }
+
+ private:
+  ::ros::Publisher js_pub_, start_pub_, proposals_pub_;
+  ::ros::Subscriber cmd_sub_, status_sub_;
+  std::mutex mutex_;
+  std::vector<Received> commands_;
+  clearbag_msgs::ControlStatus status_;
+  std::atomic<double> last_state_s_{0.0};
+};
+
+JointVector velocity_of(const intera_core_msgs::JointCommand& m) {
+  auto v = cr::velocity_from_command(m);
+  return v ? *v : JointVector::Constant(std::numeric_limits<double>::quiet_NaN());
+}
+
+const clearbag::control::RobotDescription& sawyer() {
+  static const auto d = clearbag::control::sawyer_description();
+  return d;
+}
+
+// q_neutral with j0 and j3 offset, so the home behaviour commands a non-zero velocity.
+JointVector offset_pose() {
+  JointVector q = sawyer().q_neutral;
+  q[0] += 0.3;
+  q[3] -= 0.2;
+  return q;
+}
+
+}  // namespace
+
+TEST(ControlNode, WaitsForStartThenPublishesAtItsRateWithin5Percent) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_robot/rate_hz:=100"});
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  EXPECT_EQ(robot.n_commands(), 0u) << "the node moved before the start signal";
+  EXPECT_EQ(robot.status().state, "waiting_for_start");
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 0; }, 5.0)) << node.log_tail();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  const auto cmds = robot.commands();
+  // Rate over the last 2 s of receive times (the first messages may queue behind connection setup).
+  std::vector<double> t;
+  for (const auto& c : cmds) t.push_back(c.t_s);
+  const double t_end = t.back(), t_begin = t_end - 2.0;
+  const auto first = std::lower_bound(t.begin(), t.end(), t_begin);
+  const double n_intervals = static_cast<double>(std::distance(first, t.end()) - 1);
+  const double rate_hz = n_intervals / (t_end - *first);
+  std::vector<double> gaps_ms;
+  for (auto it = first + 1; it != t.end(); ++it) gaps_ms.push_back(1e3 * (*it - *(it - 1)));
+  std::printf("[ measured ] control node JointCommand rate %.2f Hz (target 100), gap p50 %.2f ms, "
+              "p99 %.2f ms, max %.2f ms over %zu gaps\n",
+              rate_hz, rt::percentile(gaps_ms, 0.5), rt::percentile(gaps_ms, 0.99),
+              rt::percentile(gaps_ms, 1.0), gaps_ms.size());
+  EXPECT_NEAR(rate_hz, 100.0, 5.0);
+  // The robot's command timeout is 0.2 s: no gap may come close to it.
+  EXPECT_LT(rt::percentile(gaps_ms, 1.0), 150.0);
+  for (const auto& c : cmds) {
+    ASSERT_EQ(c.msg.mode, intera_core_msgs::JointCommand::VELOCITY_MODE);
+    ASSERT_EQ(c.msg.names.size(), 7u);
+  }
+  // Home behaviour: moving j0 back toward neutral (negative), j3 positive.
+  const JointVector v = velocity_of(cmds.back().msg);
+  EXPECT_LT(v[0], 0.0);
+  EXPECT_GT(v[3], 0.0);
+  states.stop();
+  node.stop();
+}
+
+TEST(ControlNode, StopsTheArmWithin0_2sWhenJointStatesStop) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  rt::Child& node = graph->start_node("clearbag_control_node");
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  auto states = std::make_unique<rt::Ticker>(100.0, [&] { robot.publish_state(offset_pose()); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 50; }, 5.0)) << node.log_tail();
+  states.reset();  // joint states stop
+  const double t_last_state = robot.last_state_s();
+  // The node stops by itself (exit_when_stopped) after holding zero for stop_hold_s.
+  const auto status = node.wait_exit(5.0);
+  ASSERT_TRUE(status) << "node still running after the joint states stopped\n" << node.log_tail();
+  EXPECT_EQ(*status, 0) << node.log_tail();
+  const auto cmds = robot.commands();
+  ASSERT_FALSE(cmds.empty());
+  EXPECT_GT(velocity_of(cmds[cmds.size() / 4].msg).norm(), 0.01);  // it was moving
+  double t_first_zero = -1;
+  for (const auto& c : cmds) {
+    const JointVector v = velocity_of(c.msg);
+    ASSERT_TRUE(v.allFinite());
+    if (c.t_s > t_last_state && v.isZero(0.0) && t_first_zero < 0) t_first_zero = c.t_s;
+    if (t_first_zero >= 0) EXPECT_TRUE(v.isZero(0.0)) << "moved again after the stop";
+  }
+  ASSERT_GE(t_first_zero, 0.0) << "no zero-velocity command after the joint states stopped";
+  const double stop_latency_s = t_first_zero - t_last_state;
+  const double quiet_after_s = cmds.back().t_s - t_last_state;
+  std::printf("[ measured ] last joint state -> first zero command %.1f ms; last command %.1f ms after\n",
+              1e3 * stop_latency_s, 1e3 * quiet_after_s);
+  EXPECT_LT(stop_latency_s, 0.2);
+  EXPECT_EQ(robot.status().stop_reason, "stopped_stale_joint_state");
+  EXPECT_LT(quiet_after_s, 0.5) << "the node must go quiet after its zero-velocity hold";
+}
+
+TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_home_gain_1_s:=50.0"});
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  std::atomic<int> tick{0};
+  auto states = std::make_unique<rt::Ticker>(200.0, [&] {
+    const int k = tick++;
+    JointVector q = sawyer().q_neutral;
+    for (int j = 0; j < 7; ++j) q[j] += 1.0 * u(rng);  // big jumps: the gain asks for far too much
+    clearbag::JointState s;
+    s.q_rad = q;
+    auto m = cr::joint_state_to_message(s);
+    m.header.stamp = ::ros::Time::now();
+    switch (k % 6) {
+      case 1: m.position[k % 7] = nan; break;
+      case 2: m.velocity[k % 7] = inf; break;
+      case 3: m.name[k % 7] = "right_j9"; break;
+      case 4: m.position.resize(3); break;
+      default: break;  // valid
+    }
+    robot.publish_raw(m);
+    if (k % 7 == 0) {
+      clearbag_msgs::GraspProposalArray p;
+      p.header.stamp = ::ros::Time::now();
+      p.header.frame_id = "base";
+      clearbag_msgs::GraspProposal g;
+      g.has_pose = true;
+      g.p_WG.x = (k % 2) ? nan : 1e300;
+      g.p_WG.y = -inf;
+      g.theta_rad = nan;
+      g.u_px = nan;
+      p.proposals = {g, g};
+      robot.publish_proposals(p);
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 0; }, 5.0)) << node.log_tail();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_TRUE(node.running()) << "node died under adversarial input\n" << node.log_tail();
+  states.reset();
+  // Finally a joint far outside its limits: the node must stop.
+  JointVector q_bad = sawyer().q_neutral;
+  q_bad[1] = sawyer().upper_limits()[1] + 0.5;
+  rt::Ticker bad(100.0, [&] { robot.publish_state(q_bad); });
+  const auto status = node.wait_exit(5.0);
+  bad.stop();
+  ASSERT_TRUE(status) << node.log_tail();
+  EXPECT_EQ(*status, 0);
+  const auto cmds = robot.commands();
+  const JointVector vmax = sawyer().velocity_limits();
+  std::size_t saturated = 0;
+  for (const auto& c : cmds) {
+    ASSERT_EQ(c.msg.velocity.size(), 7u);
+    const JointVector v = velocity_of(c.msg);
+    ASSERT_TRUE(v.allFinite());
+    for (int j = 0; j < 7; ++j) ASSERT_LE(std::abs(v[j]), vmax[j]) << "joint " << j;
+    if (((v.cwiseAbs() - vmax).array() > -1e-9).any()) ++saturated;
+  }
+  const auto st = robot.status();
+  std::printf("[ measured ] %zu commands, %zu at a velocity limit; rejected %llu joint states, %llu proposals\n",
+              cmds.size(), saturated, static_cast<unsigned long long>(st.rejected_joint_states),
+              static_cast<unsigned long long>(st.rejected_proposals));
+  EXPECT_GT(saturated, 0u) << "the test never pushed the node to its limits";
+  EXPECT_GT(st.rejected_joint_states, 0u);
+  EXPECT_GT(st.rejected_proposals, 0u);
+  EXPECT_EQ(st.stop_reason, "stopped_limit_violation");
+  EXPECT_TRUE(velocity_of(cmds.back().msg).isZero(0.0));
+}
+
+TEST(ControlNode, SigintSendsZeroVelocityAndExits) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  rt::Child& node = graph->start_node("clearbag_control_node");
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 30; }, 5.0)) << node.log_tail();
+  EXPECT_EQ(node.stop(5.0), 0) << node.log_tail();  // SIGINT by PID
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto cmds = robot.commands();
+  ASSERT_GT(cmds.size(), 30u);
+  EXPECT_GT(velocity_of(cmds[20].msg).norm(), 0.01);  // it was moving
+  EXPECT_TRUE(velocity_of(cmds.back().msg).isZero(0.0)) << "the last command before exit must be zero";
+}
