@@ -1,0 +1,165 @@
+// clearbag_vision_node against a real master: this test process plays the RealSense (1280x720
+// colour + depth at 30 Hz) and reads the proposals.
+#include <clearbag_msgs/GraspProposalArray.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+
+#include <mutex>
+
+#include "clearbag/io/rgbd_frame.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/synthetic_camera.hpp"
+#include "ros_graph.hpp"
+
+namespace cr = clearbag::ros;
+namespace rt = clearbag::rostest;
+
+namespace {
+
+struct Got {
+  double t_s;          // steady receive time
+  double lag_s;        // ROS now at receipt minus the frame stamp
+  clearbag_msgs::GraspProposalArray msg;
+};
+
+class FakeRealSense {
+ public:
+  explicit FakeRealSense(::ros::NodeHandle& nh) {
+    cr::SyntheticCameraConfig c;  // 1280x720
+    const cr::SyntheticCamera cam(c);
+    const auto f = cam.frame_at(0.0);
+    color_ = cr::image_to_message(f.color_bgr, 0.0, "camera_color_optical_frame");
+    depth_ = cr::image_to_message(clearbag::depth_m_to_mm(f.depth_m), 0.0, "camera_color_optical_frame");
+    info_ = cr::camera_info_to_message(cam.intrinsics(), 0.0, "camera_color_optical_frame");
+    color_pub_ = nh.advertise<sensor_msgs::Image>("/camera/color/image_raw", 2);
+    depth_pub_ = nh.advertise<sensor_msgs::Image>("/camera/depth/image_rect_raw", 2);
+    info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", 2);
+    sub_ = nh.subscribe<clearbag_msgs::GraspProposalArray>(
+        "/clearbag/proposals", 100,
+        boost::function<void(const clearbag_msgs::GraspProposalArrayConstPtr&)>(
+            [this](const clearbag_msgs::GraspProposalArrayConstPtr& m) {
+              const double lag = ::ros::Time::now().toSec() - m->header.stamp.toSec();
+              std::lock_guard<std::mutex> lock(mutex_);
+              got_.push_back({rt::now_s(), lag, *m});
+            }));
+  }
+  bool connected(double timeout_s) {
+    return rt::wait_until([&] {
+      return color_pub_.getNumSubscribers() > 0 && depth_pub_.getNumSubscribers() > 0 &&
+             sub_.getNumPublishers() > 0;
+    }, timeout_s);
+  }
+  // One frame now; depth_skew_s shifts the depth stamp (an unsynchronised pair when large).
+  void publish(double depth_skew_s = 0.0) {
+    const ::ros::Time stamp = ::ros::Time::now();
+    color_.header.stamp = info_.header.stamp = stamp;
+    depth_.header.stamp = stamp + ::ros::Duration(depth_skew_s);
+    color_pub_.publish(color_);
+    depth_pub_.publish(depth_);
+    info_pub_.publish(info_);
+    ++published_;
+  }
+  std::vector<Got> got() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return got_;
+  }
+  std::size_t n_got() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return got_.size();
+  }
+  int published() const { return published_; }
+
+ private:
+  sensor_msgs::Image color_, depth_;
+  sensor_msgs::CameraInfo info_;
+  ::ros::Publisher color_pub_, depth_pub_, info_pub_;
+  ::ros::Subscriber sub_;
+  std::mutex mutex_;
+  std::vector<Got> got_;
+  std::atomic<int> published_{0};
+};
+
+const std::vector<std::string> kArgs = {"_planner:=image_centre", "_rate_hz:=30", "_camera_model/model:=pinhole"};
+
+}  // namespace
+
+TEST(VisionNode, KeepsUpWith30HzHdColourAndDepth) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeRealSense camera(graph->nh());
+  rt::Child& node = graph->start_node("clearbag_vision_node", kArgs);
+  ASSERT_TRUE(camera.connected(20.0)) << node.log_tail();
+  {
+    rt::Ticker frames(30.0, [&] { camera.publish(); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(4000));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto got = camera.got();
+  ASSERT_GT(got.size(), 10u) << node.log_tail();
+  // Skip the first second (connection set-up), measure the rest.
+  std::vector<double> lag_ms;
+  for (const auto& g : got)
+    if (g.t_s > got.front().t_s + 1.0) lag_ms.push_back(1e3 * g.lag_s);
+  const double span_s = got.back().t_s - got.front().t_s;
+  const double rate_hz = (got.size() - 1) / span_s;
+  const auto& last = got.back().msg;
+  std::printf("[ measured ] vision node on 1280x720 bgr8+16UC1 at 30 Hz: %zu of %d frames planned "
+              "(%.1f Hz), lag frame stamp -> proposals received p50 %.1f ms, p95 %.1f ms, max %.1f ms; "
+              "plan %.2f ms; dropped stale %llu, unsynced %llu, invalid %llu\n",
+              got.size(), camera.published(), rate_hz, rt::percentile(lag_ms, 0.5),
+              rt::percentile(lag_ms, 0.95), rt::percentile(lag_ms, 1.0), 1e3 * last.plan_time_s,
+              static_cast<unsigned long long>(last.frames_dropped_stale),
+              static_cast<unsigned long long>(last.frames_dropped_unsynced),
+              static_cast<unsigned long long>(last.frames_dropped_invalid));
+  // Keeping up: the node plans on fresh frames (typical lag far below a frame period, no backlog:
+  // the median stays small), at a good part of the camera rate, and every proposal is for a real
+  // frame with a pose in W. Bounds are loose: the test machine may be heavily loaded.
+  EXPECT_LT(rt::percentile(lag_ms, 0.5), 100.0);
+  EXPECT_GT(rate_hz, 10.0);
+  EXPECT_EQ(last.frames_dropped_invalid, 0u);
+  ASSERT_EQ(last.proposals.size(), 1u);
+  EXPECT_TRUE(last.proposals[0].has_pose);
+  EXPECT_NEAR(last.proposals[0].u_px, 639.5, 1e-9);
+  EXPECT_EQ(last.header.frame_id, "base");
+  EXPECT_EQ(node.stop(), 0) << node.log_tail();
+}
+
+TEST(VisionNode, SurvivesACameraThatStopsAndRestartsAndDropsUnsyncedPairs) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeRealSense camera(graph->nh());
+  rt::Child& node = graph->start_node("clearbag_vision_node", kArgs);
+  ASSERT_TRUE(camera.connected(20.0)) << node.log_tail();
+  auto burst = [&](double seconds, double skew_s) {
+    rt::Ticker frames(30.0, [&] { camera.publish(skew_s); });
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  };
+  burst(1.0, 0.0);
+  const double t_pause = ::ros::Time::now().toSec();
+  ASSERT_TRUE(rt::wait_until([&] { return camera.n_got() > 0; }, 2.0)) << node.log_tail();
+  const std::size_t n1 = camera.n_got();
+  // The camera stops for 1.5 s: the node stays up and plans nothing newer than the pause.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_TRUE(node.running()) << node.log_tail();
+  const std::size_t n2 = camera.n_got();
+  for (const auto& g : camera.got()) EXPECT_LE(g.msg.header.stamp.toSec(), t_pause);
+  // It restarts: proposals resume, for the new frames.
+  const double t_restart = ::ros::Time::now().toSec();
+  burst(1.0, 0.0);
+  ASSERT_TRUE(rt::wait_until([&] { return camera.n_got() > n2 + 5; }, 2.0)) << node.log_tail();
+  EXPECT_GT(camera.got().back().msg.header.stamp.toSec(), t_restart);
+  // Depth stamps 5 s off the colour (a depth camera on another clock; max_skew_s 0.02): no pairs,
+  // counted as unsynchronised.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::size_t n3 = camera.n_got();
+  const auto unsynced_before = camera.got().back().msg.frames_dropped_unsynced;
+  burst(1.0, 5.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(camera.n_got(), n3) << "unsynchronised pairs were planned";
+  burst(0.5, 0.0);  // a good burst to read the counters
+  ASSERT_TRUE(rt::wait_until([&] { return camera.n_got() > n3 + 3; }, 2.0));
+  const auto& last = camera.got().back().msg;
+  std::printf("[ measured ] restart: %zu proposals before the pause, %zu after; unsynced counter %llu -> %llu\n",
+              n1, camera.n_got() - n2, static_cast<unsigned long long>(unsynced_before),
+              static_cast<unsigned long long>(last.frames_dropped_unsynced));
+  EXPECT_GE(last.frames_dropped_unsynced, unsynced_before + 20);
+  EXPECT_EQ(node.stop(), 0) << node.log_tail();
+}
