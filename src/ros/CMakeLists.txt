@@ -68,6 +68,7 @@ add_library(clearbag_ros
   ros_camera.cpp
   ros_robot.cpp
   planners.cpp
+  control_behaviour.cpp
   synthetic_camera.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/vision/classical_planner.hpp"
+#include "clearbag/vision/overlay.hpp"
 
 namespace clearbag::ros {
 
@@ -21,26 +23,25 @@ PlanResult ImageCentrePlanner::plan(const RgbdFrame& frame) {
   return r;
 }
 
-std::vector<std::string> planner_names() { return {"image_centre"}; }
+std::vector<std::string> planner_names() {
+  std::vector<std::string> names = vision::classical_planner_names();
+  names.push_back("image_centre");
+  return names;
+}
 
-std::unique_ptr<GraspPlanner> make_planner(const std::string& name) {
+std::unique_ptr<GraspPlanner> make_planner(const std::string& name, const std::string& config_path) {
   if (name == "image_centre") return std::make_unique<ImageCentrePlanner>();
+  for (const auto& n : vision::classical_planner_names())
+    if (n == name)
+      return vision::make_classical_planner(
+          name, config_path.empty() ? vision::ClassicalConfig{} : vision::load_classical_config(config_path));
   std::string known;
   for (const auto& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
   throw ConfigError("planner = '" + name + "': unknown planner (known: " + known + ")");
 }
 
 cv::Mat draw_overlay(const RgbdFrame& frame, const PlanResult& result, const std::string& caption) {
-  cv::Mat out = frame.color_bgr.clone();
-  const double half_length_px = 0.04 * std::max(out.cols, out.rows);
-  for (std::size_t i = result.proposals.size(); i-- > 0;) {
-    const GraspProposal& p = result.proposals[i];
-    const cv::Scalar colour = i == 0 ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 220, 255);
-    const cv::Point2d c(p.uv_px.x(), p.uv_px.y());
-    const cv::Point2d d(std::cos(p.theta_image_rad), -std::sin(p.theta_image_rad));
-    cv::line(out, c - half_length_px * d, c + half_length_px * d, colour, 2, cv::LINE_AA);
-    cv::circle(out, c, 5, colour, cv::FILLED, cv::LINE_AA);
-  }
+  cv::Mat out = vision::draw_proposals_overlay(frame.color_bgr, result, 0.08 * std::max(frame.width(), frame.height()));
   const std::string text = result.found() ? caption : caption + " | no grasp: " + result.no_grasp_reason;
   cv::putText(out, text, {10, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   return out;

@@ -129,6 +129,7 @@ void ControlNodeConfig::validate() const {
   require_topic("stop_topic", stop_topic);
   require_topic("status_topic", status_topic);
   require(positive(max_proposal_age_s), "max_proposal_age_s", max_proposal_age_s, "> 0 s");
+  require(behaviour == "grasp" || behaviour == "home", "behaviour", behaviour, "grasp or home");
   require(positive(home_gain_1_s), "home_gain_1_s", home_gain_1_s, "> 0 1/s");
   robot.validate();
 }
@@ -146,6 +147,7 @@ void SimNodeConfig::validate() const {
 VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
   VisionNodeConfig c;
   read(nh, "planner", c.planner);
+  read(nh, "planner_config", c.planner_config);
   read(nh, "rate_hz", c.rate_hz);
   read(nh, "base_frame", c.base_frame);
   read(nh, "proposals_topic", c.proposals_topic);
@@ -169,6 +171,7 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   read(nh, "stop_topic", c.stop_topic);
   read(nh, "status_topic", c.status_topic);
   read(nh, "max_proposal_age_s", c.max_proposal_age_s);
+  read(nh, "behaviour", c.behaviour);
   read(nh, "home_gain_1_s", c.home_gain_1_s);
   read(nh, "exit_when_stopped", c.exit_when_stopped);
   read_robot(::ros::NodeHandle(nh, "robot"), c.robot);

@@ -1,11 +1,13 @@
 #include "clearbag/ros/ros_robot.hpp"
 
 #include <clearbag_msgs/GripperCommand.h>
+#include <clearbag_msgs/GripperState.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <limits>
 #include <mutex>
@@ -19,7 +21,10 @@ namespace clearbag::ros {
 struct RosRobot::Impl {
   RosRobotConfig config;
   CommandGuard guard;
-  ::ros::Subscriber state_sub;
+  ::ros::Subscriber state_sub, gripper_sub;
+  double gripper_opening_m = 0.0, gripper_force_n = 0.0;
+  std::optional<GripperCommand> last_gripper;  // caller's thread only
+  double last_gripper_s = 0.0;
   ::ros::Publisher command_pub, gripper_pub;
 
   mutable std::mutex mutex;
@@ -47,6 +52,8 @@ struct RosRobot::Impl {
       return;
     }
     ++stats.states_received;
+    s->gripper_opening_m = gripper_opening_m;
+    s->gripper_force_n = gripper_force_n;
     state = s;
     state_received_s = steady_now_s();
   }
@@ -114,6 +121,19 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
       boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
           [this](const sensor_msgs::JointStateConstPtr& msg) { impl_->on_state(msg); }),
       ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
+  m.gripper_sub = nh.subscribe<clearbag_msgs::GripperState>(
+      config_.gripper_state_topic, 10,
+      boost::function<void(const clearbag_msgs::GripperStateConstPtr&)>(
+          [this](const clearbag_msgs::GripperStateConstPtr& msg) {
+            if (!std::isfinite(msg->opening_m) || !std::isfinite(msg->force_n)) return;
+            std::lock_guard<std::mutex> lock(impl_->mutex);
+            impl_->gripper_opening_m = msg->opening_m;
+            impl_->gripper_force_n = msg->force_n;
+            if (impl_->state) {
+              impl_->state->gripper_opening_m = msg->opening_m;
+              impl_->state->gripper_force_n = msg->force_n;
+            }
+          }));
   m.thread = std::thread([this] { impl_->run(); });
 }
 
@@ -136,6 +156,7 @@ void RosRobot::shutdown() {
   m.cycle_done.notify_all();
   if (m.thread.joinable()) m.thread.join();
   m.state_sub.shutdown();
+  m.gripper_sub.shutdown();
 }
 
 JointState RosRobot::read_state() {
@@ -150,7 +171,14 @@ void RosRobot::command_joint_velocity(const JointVector& qdot_rad_s) {
 }
 
 void RosRobot::command_gripper(const GripperCommand& command) {
-  impl_->gripper_pub.publish(gripper_command_to_message(command, ::ros::Time::now().toSec()));
+  Impl& m = *impl_;
+  const double now = steady_now_s();
+  if (m.last_gripper && m.last_gripper->opening_m == command.opening_m &&
+      m.last_gripper->max_force_n == command.max_force_n && now - m.last_gripper_s < 1.0)
+    return;
+  m.last_gripper = command;
+  m.last_gripper_s = now;
+  m.gripper_pub.publish(gripper_command_to_message(command, ::ros::Time::now().toSec()));
 }
 
 bool RosRobot::wait_for_next_cycle() {

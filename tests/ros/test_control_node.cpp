@@ -113,7 +113,7 @@ JointVector offset_pose() {
 TEST(ControlNode, WaitsForStartThenPublishesAtItsRateWithin5Percent) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_robot/rate_hz:=100"});
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/rate_hz:=100"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
@@ -154,7 +154,7 @@ TEST(ControlNode, WaitsForStartThenPublishesAtItsRateWithin5Percent) {
 TEST(ControlNode, StopsTheArmWithin0_2sWhenJointStatesStop) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node");
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   auto states = std::make_unique<rt::Ticker>(100.0, [&] { robot.publish_state(offset_pose()); });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -189,7 +189,7 @@ TEST(ControlNode, StopsTheArmWithin0_2sWhenJointStatesStop) {
 TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_home_gain_1_s:=50.0"});
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=50.0"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -263,7 +263,7 @@ TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) 
 TEST(ControlNode, SigintSendsZeroVelocityAndExits) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node");
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));

@@ -38,3 +38,50 @@ class HomeBehaviour final : public ControlBehaviour {
 };
 
 }  // namespace clearbag::ros
+
+#if __has_include("clearbag/control/executor.hpp")
+#define CLEARBAG_ROS_HAVE_EXECUTOR 1
+#include <memory>
+
+#include "clearbag/control/denoiser.hpp"
+#include "clearbag/control/executor.hpp"
+#include "clearbag/control/kinematics.hpp"
+
+namespace clearbag::ros {
+
+/// The paper's loop on the real robot: home, then collect the vision node's best proposals into
+/// the de-noiser (module control) until it decides, then run the grasp executor (open, pre-grasp,
+/// descend, close, lift, hold) on the decided grasp, then hold still. One grasp per start signal.
+class GraspBehaviour final : public ControlBehaviour {
+ public:
+  enum class Phase { kHoming, kCollecting, kExecuting, kFinished };
+
+  /// Throws ConfigError for a bad denoiser or executor config.
+  GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
+                 const control::ExecutorConfig& executor, const JointVector& q_home_rad,
+                 double home_gain_1_s, double home_tolerance_rad = 0.02);
+
+  JointVector step(const JointState& state, const std::optional<GraspProposal>& target, double dt_s,
+                   Robot& robot) override;
+  std::string name() const override { return "grasp"; }
+
+  Phase phase() const { return phase_; }
+  /// "homing", "collecting", "pre_grasp" ... (the executor's phase while executing), "done" / "aborted".
+  std::string phase_name() const;
+  const control::GraspExecutor& executor() const { return executor_; }
+  const control::Denoiser& denoiser() const { return denoiser_; }
+
+ private:
+  HomeBehaviour home_;
+  JointVector q_home_;
+  double home_tolerance_rad_;
+  control::Denoiser denoiser_;
+  control::GraspExecutor executor_;
+  Phase phase_ = Phase::kHoming;
+  double t_s_ = 0.0;
+  double last_proposal_stamp_s_ = -1.0;
+  bool period_set_ = false;
+};
+
+}  // namespace clearbag::ros
+#endif

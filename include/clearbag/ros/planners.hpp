@@ -18,14 +18,17 @@ class ImageCentrePlanner final : public GraspPlanner {
   std::string name() const override { return "image_centre"; }
 };
 
-/// Names make_planner() accepts.
+/// Names make_planner() accepts: the classical planners of module vision (classical,
+/// classical-exact, classical-depth) and image_centre.
 std::vector<std::string> planner_names();
 
-/// The planner called `name`. Throws ConfigError naming the known planners for an unknown name.
-std::unique_ptr<GraspPlanner> make_planner(const std::string& name);
+/// The planner called `name`, as `clearbag detect --planner NAME [--config FILE]`. config_path: a
+/// JSON file of the classical planner's config (empty = defaults). Throws ConfigError naming the
+/// known planners for an unknown name, InputError for a bad config file.
+std::unique_ptr<GraspPlanner> make_planner(const std::string& name, const std::string& config_path = "");
 
-/// The colour image with the proposals drawn on it (best in green, others in yellow: a dot at the
-/// pixel and the grasp line through it) and a one-line caption. Returns a new CV_8UC3 image.
+/// The colour image with the proposals drawn on it (vision::draw_proposals_overlay) and a one-line
+/// caption (planner, timing, drop counters, or the no-grasp reason). Returns a new CV_8UC3 image.
 cv::Mat draw_overlay(const RgbdFrame& frame, const PlanResult& result, const std::string& caption);
 
 }  // namespace clearbag::ros

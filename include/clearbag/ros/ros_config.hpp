@@ -47,6 +47,7 @@ struct CameraModelConfig {
 /// clearbag_vision_node.
 struct VisionNodeConfig {
   std::string planner = "classical";  ///< planner name, as `clearbag detect --planner`
+  std::string planner_config;         ///< JSON config of the planner, as `clearbag detect --config` ("" = defaults)
   double rate_hz = 10.0;              ///< planning and publishing rate [Hz] (> 0)
   std::string base_frame = "base";    ///< frame_id of the proposals (the robot base W)
   std::string proposals_topic = "/clearbag/proposals";
@@ -78,6 +79,13 @@ struct ControlNodeConfig {
   std::string stop_topic = "/clearbag/stop";    ///< std_msgs/Empty: safe stop (latched)
   std::string status_topic = "/clearbag/control_status";
   double max_proposal_age_s = 0.5;  ///< proposals older than this (since arrival) are ignored [s] (> 0)
+  /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and
+  /// hold). Default grasp; home in a build without the grasp executor.
+#if __has_include("clearbag/control/executor.hpp")
+  std::string behaviour = "grasp";
+#else
+  std::string behaviour = "home";
+#endif
   double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
   RosRobotConfig robot;

@@ -40,11 +40,13 @@ class RosRobot final : public Robot {
   RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::RobotDescription& robot);
   ~RosRobot() override;  ///< stops the thread (after a final zero command when enabled)
 
-  /// The newest accepted joint state (zeros with stamp 0 before the first one).
+  /// The newest accepted joint state (zeros with stamp 0 before the first one), with the gripper
+  /// opening and force of the newest clearbag_msgs/GripperState on gripper_state_topic.
   JointState read_state() override;
   /// Stores the command; the thread publishes it (guarded) until a newer one or command_timeout_s.
   void command_joint_velocity(const JointVector& qdot_rad_s) override;
-  /// Publishes a clearbag_msgs/GripperCommand on gripper_command_topic.
+  /// Publishes a clearbag_msgs/GripperCommand on gripper_command_topic (latched) when it differs
+  /// from the last one sent, or once a second.
   void command_gripper(const GripperCommand& command) override;
   /// Waits for the command thread's next cycle. False once the guard has stopped, after
   /// shutdown(), or when ROS is shutting down.

@@ -68,7 +68,26 @@ int main(int argc, char** argv) {
   }
   const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description();
   cr::RosRobot robot(nh, config.robot, sawyer);
-  cr::HomeBehaviour behaviour(sawyer.q_neutral, config.home_gain_1_s);
+  std::unique_ptr<cr::ControlBehaviour> behaviour;
+#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
+  cr::GraspBehaviour* grasp = nullptr;  // owned by `behaviour`
+#endif
+  try {
+    if (config.behaviour == "grasp") {
+#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
+      grasp = new cr::GraspBehaviour(clearbag::control::ArmModel(sawyer), clearbag::control::DenoiserConfig{},
+                                     clearbag::control::ExecutorConfig{}, sawyer.q_neutral, config.home_gain_1_s);
+      behaviour.reset(grasp);
+#else
+      throw clearbag::ConfigError("behaviour = grasp: this build has no grasp executor (module control)");
+#endif
+    } else {
+      behaviour = std::make_unique<cr::HomeBehaviour>(sawyer.q_neutral, config.home_gain_1_s);
+    }
+  } catch (const clearbag::InputError& e) {
+    ROS_FATAL("clearbag_control_node: %s", e.what());
+    return 2;
+  }
 
   std::atomic<bool> start_requested{false}, stop_requested{false};
   ProposalInbox inbox;
@@ -98,7 +117,7 @@ int main(int argc, char** argv) {
   std::uint64_t loop_cycles = 0;
   double last_status_s = 0.0;
   ROS_INFO("clearbag_control_node: behaviour %s, JointCommand at %.0f Hz on %s; waiting for %s",
-           behaviour.name().c_str(), config.robot.rate_hz, config.robot.command_topic.c_str(),
+           behaviour->name().c_str(), config.robot.rate_hz, config.robot.command_topic.c_str(),
            config.start_topic.c_str());
 
   while (ros::ok()) {
@@ -128,7 +147,7 @@ int main(int argc, char** argv) {
       } else {
         const clearbag::JointState js = robot.read_state();
         robot.command_joint_velocity(
-            behaviour.step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot));
+            behaviour->step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot));
       }
     } else if (state == State::kStopping) {
       if (robot.quiet()) {
@@ -148,6 +167,10 @@ int main(int argc, char** argv) {
       st.header.stamp = ros::Time::now();
       st.state = state_name();
       st.stop_reason = stop_reason;
+      st.behaviour = behaviour->name();
+#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
+      if (grasp) st.phase = grasp->phase_name();
+#endif
       const cr::RosRobotStats s = robot.stats();
       st.joint_state_age_s = std::min(robot.joint_state_age_s(), 1e9);
       st.cycles = s.cycles;

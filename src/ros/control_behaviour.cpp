@@ -1,0 +1,59 @@
+#include "clearbag/ros/control_behaviour.hpp"
+
+#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
+namespace clearbag::ros {
+
+GraspBehaviour::GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
+                               const control::ExecutorConfig& executor, const JointVector& q_home_rad,
+                               double home_gain_1_s, double home_tolerance_rad)
+    : home_(q_home_rad, home_gain_1_s),
+      q_home_(q_home_rad),
+      home_tolerance_rad_(home_tolerance_rad),
+      denoiser_(denoiser),
+      executor_(model, executor) {}
+
+std::string GraspBehaviour::phase_name() const {
+  switch (phase_) {
+    case Phase::kHoming: return "homing";
+    case Phase::kCollecting: return "collecting";
+    case Phase::kExecuting:
+    case Phase::kFinished: return control::to_string(executor_.phase());
+  }
+  return "";
+}
+
+JointVector GraspBehaviour::step(const JointState& state, const std::optional<GraspProposal>& target,
+                                 double dt_s, Robot& robot) {
+  t_s_ += dt_s;
+  if (!period_set_) period_set_ = executor_.set_control_period(dt_s);
+  switch (phase_) {
+    case Phase::kHoming:
+      if ((state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)
+        return home_.step(state, target, dt_s, robot);
+      phase_ = Phase::kCollecting;
+      [[fallthrough]];
+    case Phase::kCollecting: {
+      if (target && target->pose && target->stamp_s > last_proposal_stamp_s_) {
+        last_proposal_stamp_s_ = target->stamp_s;
+        const control::DenoiseUpdate u = denoiser_.add(*target);
+        if (u.decided) {
+          executor_.start(denoiser_.decision()->cluster.pose, t_s_);
+          phase_ = Phase::kExecuting;
+        }
+      }
+      return home_.step(state, target, dt_s, robot);  // hold at home while collecting
+    }
+    case Phase::kExecuting: {
+      const control::ExecutorCommand cmd = executor_.update(state, t_s_);
+      robot.command_gripper(cmd.gripper);
+      if (cmd.finished) phase_ = Phase::kFinished;
+      return cmd.qdot_rad_s;
+    }
+    case Phase::kFinished:
+      return JointVector::Zero();
+  }
+  return JointVector::Zero();
+}
+
+}  // namespace clearbag::ros
+#endif
