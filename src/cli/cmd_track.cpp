@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "clearbag/control/control_config_json.hpp"
 #include "clearbag/control/executor.hpp"
 #include "clearbag/control/track.hpp"
 #include "clearbag/core/errors.hpp"
@@ -30,6 +31,11 @@ struct TrackOptions {
   int sweep = 0;
   bool no_angular_feedforward = false;
   bool sequence = false;
+  std::string config_path;
+  bool print_config = false;
+  // which flags were given (they override the config file)
+  CLI::Option *duration_opt = nullptr, *rate_opt = nullptr, *settle_opt = nullptr, *tool_opt = nullptr,
+              *delay_opt = nullptr, *noise_opt = nullptr;
   double object_width_m = 0.004;
   unsigned seed = 1;
 };
@@ -114,7 +120,8 @@ GraspPose parse_goal(const std::string& text) {
 
 // The whole grasp sequence (executor) on the kinematic robot, an object of the given width between
 // the fingers once they close.
-void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
+void run_sequence(const TrackOptions& o, const control::TrackRequest& req, control::ExecutorConfig ec,
+                  bool duration_given) {
   if (!(o.object_width_m >= 0.0 && o.object_width_m <= 0.042))
     throw InputError("--object-width: expected [0, 0.042] m, got " +
                      std::to_string(o.object_width_m));
@@ -123,8 +130,7 @@ void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
   rc.period_s = 1.0 / req.rate_hz;
   if (o.object_width_m > 0.0) rc.object_width_m = o.object_width_m;
   control::KinematicRobot robot(model, model.q_neutral, rc);
-  control::ExecutorConfig ec;
-  ec.move_duration_s = req.duration_s;
+  if (duration_given) ec.move_duration_s = req.duration_s;
   ec.controller.angular_feedforward = req.controller.angular_feedforward;
   control::GraspExecutor ex(model, ec);
   const control::ExecutionResult r = control::run_grasp(robot, ex, req.goal);
@@ -161,10 +167,27 @@ void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
   }
 }
 
-void run_track(const TrackOptions& o) {
+void run_track(const TrackOptions& opts) {
+  TrackOptions o = opts;
+  control::ControlConfig cfg;
+  if (!o.config_path.empty()) cfg = control::read_control_config(o.config_path);
+  if (!o.tool_opt->count()) o.tool_length_m = cfg.tool_length_m;
+  if (!o.delay_opt->count()) o.delay_cycles = cfg.kinematic_robot.delay_cycles;
+  if (!o.noise_opt->count()) o.noise_rad_s = cfg.kinematic_robot.velocity_noise_rad_s;
+  if (!o.rate_opt->count()) o.rate_hz = 1.0 / cfg.kinematic_robot.period_s;
+  if (o.print_config) {
+    cfg.tool_length_m = o.tool_length_m;
+    cfg.kinematic_robot.delay_cycles = o.delay_cycles;
+    cfg.kinematic_robot.velocity_noise_rad_s = o.noise_rad_s;
+    cfg.kinematic_robot.period_s = cfg.executor.controller.period_s = 1.0 / o.rate_hz;
+    std::cout << control::to_json(cfg).dump(2) << "\n";
+    return;
+  }
   control::TrackRequest req;
+  req.controller = cfg.executor.controller;
+  req.robot = cfg.kinematic_robot;
   if (o.sweep > 0 && !o.goal.empty()) throw InputError("--goal and --sweep: give one, not both");
-  if (o.sweep <= 0 && o.goal.empty()) throw InputError("--goal: required (or --sweep N)");
+  if (o.sweep <= 0 && o.goal.empty()) throw InputError("--goal: required (or --sweep N, or --print-config)");
   if (o.sweep > 0)
     req.goal.p_WG << 0.545, 0.086, -0.015;  // placeholder, replaced per goal
   else
@@ -179,7 +202,7 @@ void run_track(const TrackOptions& o) {
   if (!(o.tool_length_m >= 0.0 && o.tool_length_m <= 0.5))
     throw InputError("--tool-length: expected [0, 0.5] m, got " + std::to_string(o.tool_length_m));
   if (o.sweep > 0) return run_sweep(o, req);
-  if (o.sequence) return run_sequence(o, req);
+  if (o.sequence) return run_sequence(o, req, cfg.executor, o.duration_opt->count() > 0);
   const control::ArmModel model(control::sawyer_description(o.tool_length_m));
   const control::TrackResult r = control::track_goal(model, model.q_neutral, req);
 
@@ -240,12 +263,15 @@ void add_track_command(CLI::App& app) {
                   "Instead of --goal: N random goals over the paper's workspace (c +- 10 cm, theta "
                   "in [0, pi))");
   cmd->add_option("--seed", o->seed, "Seed of --sweep");
-  cmd->add_option("--duration", o->duration_s, "Trajectory duration [s] (paper: 10)");
-  cmd->add_option("--rate", o->rate_hz, "Control rate [Hz] (paper: 200)");
-  cmd->add_option("--settle", o->settle_s, "Extra time after the trajectory to converge [s]");
-  cmd->add_option("--tool-length", o->tool_length_m, "Flange to fingertip centre [m]");
-  cmd->add_option("--delay", o->delay_cycles, "Command delay of the kinematic robot [cycles]");
-  cmd->add_option("--noise", o->noise_rad_s, "Joint velocity noise of the kinematic robot [rad/s]");
+  o->duration_opt = cmd->add_option("--duration", o->duration_s, "Trajectory duration [s] (paper: 10)");
+  o->rate_opt = cmd->add_option("--rate", o->rate_hz, "Control rate [Hz] (paper: 200)");
+  o->settle_opt = cmd->add_option("--settle", o->settle_s, "Extra time after the trajectory to converge [s]");
+  o->tool_opt = cmd->add_option("--tool-length", o->tool_length_m, "Flange to fingertip centre [m]");
+  o->delay_opt = cmd->add_option("--delay", o->delay_cycles, "Command delay of the kinematic robot [cycles]");
+  o->noise_opt = cmd->add_option("--noise", o->noise_rad_s, "Joint velocity noise of the kinematic robot [rad/s]");
+  cmd->add_option("--config", o->config_path,
+                  "ControlConfig JSON (see --print-config); flags given on the command line win");
+  cmd->add_flag("--print-config", o->print_config, "Print the effective ControlConfig as JSON and exit");
   cmd->add_flag("--no-angular-feedforward", o->no_angular_feedforward,
                 "Zero the angular feed-forward, as the original code did (for comparison)");
   cmd->add_flag(

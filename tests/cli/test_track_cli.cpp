@@ -85,3 +85,34 @@ TEST(TrackCli, SequenceRunsTheGraspPhasesAndLogsThem) {
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("closed on nothing"), std::string::npos) << r.out;
 }
+
+#include <fstream>
+
+TEST(TrackCli, ConfigFileRoundTripsAndUnknownFieldsAreBadInput) {
+  const CliRun defaults = run_cli("track --print-config");
+  ASSERT_EQ(defaults.code, 0) << defaults.out;
+  EXPECT_NE(defaults.out.find("\"floor_z_m\": -0.02"), std::string::npos) << defaults.out;
+  const std::string path = ::testing::TempDir() + "clearbag_control_config.json";
+  {
+    std::ofstream f(path);
+    f << defaults.out;
+  }
+  const CliRun again = run_cli("track --config " + path + " --print-config");
+  EXPECT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(again.out, defaults.out);  // everything it prints, it reads back unchanged
+  {
+    std::ofstream f(path);
+    f << R"({"executor": {"controller": {"kp": 0.8, "gain": 3}}})";
+  }
+  const CliRun bad = run_cli("track --config " + path + " --goal 0.545,0.086,-0.015,0");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("executor.controller.gain: unknown field"), std::string::npos) << bad.out;
+  {
+    std::ofstream f(path);
+    f << R"({"executor": {"controller": {"kd": [0.4, 0.4]}}})";
+  }
+  const CliRun shape = run_cli("track --config " + path + " --goal 0.545,0.086,-0.015,0");
+  EXPECT_EQ(shape.code, 2) << shape.out;
+  EXPECT_NE(shape.out.find("executor.controller.kd: expected an array of 6 numbers"), std::string::npos)
+      << shape.out;
+}
