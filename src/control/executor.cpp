@@ -229,7 +229,10 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
         gripper_ref_m_ = state.gripper_opening_m;
         gripper_ref_s_ = t;
       }
-      const bool settled = t - gripper_ref_s_ >= config_.gripper_settle_s;
+      // settled: the opening has stopped changing, after the fingers actually moved (or pushed)
+      const bool moved = state.gripper_opening_m < config_.open_opening_m - 1e-3 ||
+                         state.gripper_force_n >= config_.held_min_force_fraction * config_.close_force_n;
+      const bool settled = moved && t - gripper_ref_s_ >= config_.gripper_settle_s;
       if (settled) {
         holding_ = judge_holding(state);
         const std::string what = "opening " + fmt(state.gripper_opening_m) + " m, force " +
@@ -244,8 +247,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
           enter(ExecutorPhase::kLift, t, "closed, nothing detected (" + what + ")");
         }
       } else if (in_phase > config_.close_timeout_s) {
-        abort(t, "gripper did not settle within " + fmt(config_.close_timeout_s) + " s (opening " +
-                     fmt(state.gripper_opening_m) + " m)");
+        abort(t, std::string(moved ? "gripper did not settle" : "gripper did not close") + " within " +
+                     fmt(config_.close_timeout_s) + " s (opening " + fmt(state.gripper_opening_m) + " m)");
       }
       break;
     }

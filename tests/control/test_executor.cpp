@@ -289,3 +289,30 @@ TEST(GraspExecutor, RefusesUnreachableGraspsAtOnce) {
   r = run_grasp(robot, ex, g);
   EXPECT_NE(r.abort_reason.find("beyond the arm's reach"), std::string::npos) << r.abort_reason;
 }
+
+namespace {
+// A gripper that ignores commands (unplugged, or a latency longer than the close timeout).
+class DeafGripperRobot final : public Robot {
+ public:
+  explicit DeafGripperRobot(KinematicRobot& inner) : inner_(inner) {}
+  JointState read_state() override { return inner_.read_state(); }
+  void command_joint_velocity(const JointVector& v) override { inner_.command_joint_velocity(v); }
+  void command_gripper(const GripperCommand&) override {}
+  bool wait_for_next_cycle() override { return inner_.wait_for_next_cycle(); }
+  double control_period_s() const override { return inner_.control_period_s(); }
+  std::string name() const override { return "deaf-gripper"; }
+
+ private:
+  KinematicRobot& inner_;
+};
+}  // namespace
+
+TEST(GraspExecutor, AGripperThatNeverClosesIsNotTakenForAGrasp) {
+  KinematicRobot inner(sawyer(), sawyer().q_neutral);  // starts open, stays open
+  DeafGripperRobot robot(inner);
+  GraspExecutor ex(sawyer(), fast_config());
+  const ExecutionResult r = run_grasp(robot, ex, paper_grasp());
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.transitions.back().from, ExecutorPhase::kClose);
+  EXPECT_NE(r.abort_reason.find("gripper did not close"), std::string::npos) << r.abort_reason;
+}
