@@ -316,3 +316,17 @@ TEST(GraspExecutor, AGripperThatNeverClosesIsNotTakenForAGrasp) {
   EXPECT_EQ(r.transitions.back().from, ExecutorPhase::kClose);
   EXPECT_NE(r.abort_reason.find("gripper did not close"), std::string::npos) << r.abort_reason;
 }
+
+TEST(GraspExecutor, CompletesWithDelayAndNoise) {
+  KinematicRobotConfig rc;
+  rc.object_width_m = 0.004;
+  rc.delay_cycles = 3;
+  rc.velocity_noise_rad_s = 0.002;
+  rc.position_noise_rad = 1e-4;
+  rc.seed = 5;
+  KinematicRobot robot(sawyer(), sawyer().q_neutral, rc);
+  GraspExecutor ex(sawyer(), fast_config());
+  const ExecutionResult r = run_grasp(robot, ex, paper_grasp(1.9));
+  EXPECT_TRUE(r.success) << r.abort_reason;
+  EXPECT_LE(r.max_joint_speed_ratio, 1.0 + 1e-12);
+}

@@ -338,3 +338,31 @@ TEST(PdControllerClosedLoop, AngularFeedForwardKeepsTheRotationOnTheTrajectory) 
   EXPECT_GT(without.max_tracking_angle_error_rad, 0.1);
   EXPECT_TRUE(with.reached);
 }
+
+TEST(PdController, CommandIsFiniteAndWithinLimitsForArbitraryInputs) {
+  // random joint angles (also outside the limits), random desired poses and twists up to absurd
+  // magnitudes, non-orthonormal "rotations", occasional NaN/inf: the command stays safe
+  PdController pd(sawyer());
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), expo(-3.0, 300.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  int rejected = 0;
+  for (int k = 0; k < 20000; ++k) {
+    JointVector q;
+    for (int i = 0; i < kArmDof; ++i) q[i] = 5.0 * u(rng);
+    PoseSample d;
+    const double scale = std::pow(10.0, expo(rng) * (k % 3 == 0 ? 1.0 : 0.01));
+    d.p_WE = scale * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    d.R_WE = k % 5 == 0 ? Eigen::Matrix3d::Random() : so3_exp(3.0 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    d.v_WE = scale * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    d.w_WE = scale * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    if (k % 97 == 0) d.p_WE.y() = nan;
+    if (k % 89 == 0) d.w_WE.x() = inf;
+    if (k % 83 == 0) q[4] = nan;
+    const ControlOutput out = pd.update(q, 0.005 * k, d);
+    ASSERT_TRUE(out.qdot_rad_s.allFinite()) << "k " << k;
+    ASSERT_TRUE(((out.qdot_rad_s.cwiseAbs() - pd.velocity_limits()).array() <= 1e-12).all()) << "k " << k;
+    rejected += out.status == ControlStatus::kNanRejected;
+  }
+  EXPECT_GT(rejected, 500);  // the NaN/inf cases and the overflowing ones were caught
+}
