@@ -86,7 +86,9 @@ class Denoiser {
   std::vector<GraspCluster> clusters() const;
   /// Proposals in the window, oldest first (pose, stamp).
   std::vector<std::pair<GraspPose, double>> window() const;
+  /// Proposals in the window now.
   int size() const { return count_; }
+  /// Proposals refused since reset() (non-finite, out of order, no pose).
   int rejected_count() const { return rejected_; }
   const DenoiserConfig& config() const { return config_; }
 

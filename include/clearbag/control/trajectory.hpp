@@ -39,10 +39,10 @@ class CubicPositionTrajectory {
                           double t_start_s, double duration_s);
   /// Sample at time t_s (any finite t; clamped to the interval).
   PositionSample sample(double t_s) const;
-  const Eigen::Vector3d& start() const { return p_start_; }
-  const Eigen::Vector3d& goal() const { return p_goal_; }
-  double t_start_s() const { return t_start_s_; }
-  double duration_s() const { return duration_s_; }
+  const Eigen::Vector3d& start() const { return p_start_; }  ///< p_d(t_i) [m]
+  const Eigen::Vector3d& goal() const { return p_goal_; }    ///< p_d(t_f) [m]
+  double t_start_s() const { return t_start_s_; }            ///< t_i [s]
+  double duration_s() const { return duration_s_; }          ///< t_f - t_i [s]
 
  private:
   Eigen::Vector3d p_start_ = Eigen::Vector3d::Zero(), p_goal_ = Eigen::Vector3d::Zero();
@@ -68,9 +68,10 @@ class RotationTrajectory {
   /// From R_start (R_e) at t_start_s to R_goal (R_f) at t_start_s + duration_s (<= 0: jump).
   RotationTrajectory(const Eigen::Matrix3d& R_start, const Eigen::Matrix3d& R_goal,
                      double t_start_s, double duration_s);
+  /// Sample at time t_s (any finite t; clamped to the interval).
   RotationSample sample(double t_s) const;
-  const Eigen::Matrix3d& start() const { return R_start_; }
-  const Eigen::Matrix3d& goal() const { return R_goal_; }
+  const Eigen::Matrix3d& start() const { return R_start_; }  ///< R_e
+  const Eigen::Matrix3d& goal() const { return R_goal_; }    ///< R_f
   /// log(R_e^T R_f) [rad]: the whole rotation, in the start frame.
   const Eigen::Vector3d& total_rotation() const { return w_final_; }
 
@@ -100,6 +101,7 @@ class PoseTrajectory {
   PoseTrajectory() = default;
   PoseTrajectory(const Eigen::Isometry3d& X_start, const Eigen::Isometry3d& X_goal,
                  double t_start_s, double duration_s);
+  /// Sample at time t_s (any finite t; clamped to the interval).
   PoseSample sample(double t_s) const;
   double t_start_s() const { return position_.t_start_s(); }
   double t_end_s() const { return position_.t_start_s() + position_.duration_s(); }
