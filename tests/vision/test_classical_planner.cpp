@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "clearbag/core/angles.hpp"
@@ -321,4 +323,63 @@ TEST(RealFrames, PlannersFindBallAndAgreeOnTheRealDataSet) {
   EXPECT_EQ(agree, frames) << "fast and exact disagree on " << frames - agree << " of " << frames;
   EXPECT_GE(balls, 0.95 * frames) << balls << " of " << frames;
   EXPECT_GE(found, 0.95 * frames) << found << " of " << frames;
+}
+
+TEST(ClassicalPlanner, TinyAndOddSizedFramesGiveNoGraspWithoutCrashing) {
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(3, 2), cv::Size(8, 8), cv::Size(17, 5)}) {
+    RgbdFrame f;
+    f.color_bgr = cv::Mat(size, CV_8UC3, cv::Scalar(20, 110, 250));  // all ball-coloured
+    f.depth_m = cv::Mat(size, CV_32FC1, cv::Scalar(0.5f));
+    for (const auto& name : classical_planner_names()) {
+      const PlanResult r = make_classical_planner(name)->plan(with_camera(f));
+      EXPECT_FALSE(r.found()) << name << " " << size;
+      EXPECT_FALSE(r.no_grasp_reason.empty()) << name << " " << size;
+    }
+  }
+}
+
+TEST(RealFrames, FastPlannerOnEnlargedRealFramesDiffersFromExactOnlyOnNearTies) {
+  // The real frames are 64x36, where the fast planner searches the ball at full size. Enlarged 10x
+  // (nearest neighbour: a smooth enlargement leaves Canny no edges) to 640x360, the centre quarter
+  // at the camera's 22 px/cm, the fast planner searches the ball at 1/2 resolution. Its contours
+  // are the exact planner's; its ball is off by a fraction of a pixel, so the two may only differ
+  // where the exact planner's best two clearances are that close.
+  if (!std::filesystem::is_directory(real_dir()))
+    GTEST_SKIP() << "no real frames at " << real_dir();
+  ClassicalPlanner fast;
+  ClassicalExactPlanner exact;
+  const auto camera = std::make_shared<ScaleShiftCameraModel>(
+      2200.0, Eigen::Vector2d(320.0, 180.0), Eigen::Vector3d(0.545, 0.086, -0.015), 640, 360);
+  int frames = 0, agree = 0, found = 0;
+  for (Session& s : read_sessions(real_dir())) {
+    for (std::size_t i = 0; i < s.frames.size(); i += 4) {  // neighbours are near-duplicates
+      RgbdFrame f;
+      cv::resize(s.frames[i].color_bgr, f.color_bgr, cv::Size(640, 360), 0, 0, cv::INTER_NEAREST);
+      f.camera_model = camera;
+      const PlanResult a = fast.plan(f), b = exact.plan(f);
+      ASSERT_NEAR(fast.last_detection().px_scale, 1.0, 1e-9);
+      ++frames;
+      found += b.found();
+      if (same_choice(a, b, 1e-9)) {
+        ++agree;
+        continue;
+      }
+      // A disagreement: the fast choice must be (nearly) as good under the exact planner's ball.
+      ASSERT_TRUE(a.found() && b.found()) << "session " << s.index << " frame " << i;
+      const auto& fast_best = fast.last_detection().ranking.front();
+      const auto& ranking = exact.last_detection().ranking;
+      const auto it = std::find_if(ranking.begin(), ranking.end(), [&](const RankedContour& rc) {
+        return rc.contour_index == fast_best.contour_index;
+      });
+      ASSERT_NE(it, ranking.end()) << "session " << s.index << " frame " << i;
+      EXPECT_LT(it->clearance_px - ranking.front().clearance_px, 1.0)
+          << "session " << s.index << " frame " << i << ": fast " << describe(a) << ", exact "
+          << describe(b);
+    }
+  }
+  ASSERT_GT(frames, 0);
+  EXPECT_GE(found, 0.9 * frames) << found << " of " << frames;
+  EXPECT_GE(agree, 0.95 * frames) << agree << " of " << frames;
+  std::cout << "enlarged real frames: " << agree << " of " << frames << " identical, " << found
+            << " with a grasp\n";
 }
