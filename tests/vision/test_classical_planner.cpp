@@ -372,6 +372,12 @@ TEST(RealFrames, FastPlannerOnEnlargedRealFramesDiffersFromExactOnlyOnNearTies) 
         return rc.contour_index == fast_best.contour_index;
       });
       ASSERT_NE(it, ranking.end()) << "session " << s.index << " frame " << i;
+      std::cout
+          << "differs: session " << s.index << " frame " << i
+          << ", clearances under the exact ball " << ranking.front().clearance_px
+          << " (exact's choice) vs " << it->clearance_px << " (fast's), ball centres "
+          << (fast.last_detection().ball->centre_px - exact.last_detection().ball->centre_px).norm()
+          << " px apart\n";
       EXPECT_LT(it->clearance_px - ranking.front().clearance_px, 1.0)
           << "session " << s.index << " frame " << i << ": fast " << describe(a) << ", exact "
           << describe(b);
