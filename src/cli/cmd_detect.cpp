@@ -165,12 +165,11 @@ int detect_example(DetectOptions o, GraspPlanner& planner) {
   if (o.overlay_path.empty()) o.overlay_path = (dir / "overlay.png").string();
   write_image(o.rgb_path, f.color_bgr);
   write_image(o.depth_path, depth_m_to_mm(f.depth_m));
+  o.json = true;  // the example always prints its JSON line; the note goes to stderr
   const int code = detect_files(o, planner);
-  if (!o.json)
-    std::cout << "wrote " << o.rgb_path << ", " << o.depth_path << " and " << o.overlay_path
-              << "; the same as: clearbag detect --rgb " << o.rgb_path << " --depth "
-              << o.depth_path << " --planner " << o.planner.name << " --overlay " << o.overlay_path
-              << "\n";
+  std::cerr << "wrote " << o.rgb_path << ", " << o.depth_path << " and " << o.overlay_path
+            << "; the same as: clearbag detect --rgb " << o.rgb_path << " --depth " << o.depth_path
+            << " --planner " << o.planner.name << " --overlay " << o.overlay_path << " --json\n";
   return code;
 }
 }  // namespace
@@ -197,7 +196,7 @@ void add_detect_command(CLI::App& app) {
   auto* example =
       cmd->add_flag("--example", o->example,
                     "Draw the synthetic bag-and-ball frame, write color.png, depth.png and "
-                    "overlay.png to --example-dir and detect on them");
+                    "overlay.png to --example-dir, detect on them and print the JSON");
   cmd->add_option("--example-dir", o->example_dir,
                   "Where --example writes (default out/detect_example)")
       ->needs(example);

@@ -20,6 +20,7 @@
 /// A planner object keeps workspace buffers and is not thread-safe; use one per thread.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,7 @@ struct ClassicalDetection {
   std::vector<std::vector<cv::Point>> contours;    ///< all external edge contours [px]
   std::vector<std::optional<ContourStats>> stats;  ///< per contour; nullopt = degenerate, skipped
   std::vector<RankedContour> ranking;              ///< qualifying contours, best first
-  std::string no_grasp_reason;  ///< "no_ball", "no_contour", "empty_image", ... when nothing found
+  std::string no_grasp_reason;  ///< "no_ball", "ball_too_small" or "no_contour"; empty when found
 };
 
 /// Image px per reference px for this frame: config.px_scale when set; else, with a camera model,
