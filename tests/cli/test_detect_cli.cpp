@@ -229,3 +229,48 @@ TEST(DetectCli, PrintedConfigIsAcceptedByConfig) {
                            (d / "c.json").string());
   EXPECT_EQ(r.code, 0) << r.err;
 }
+
+TEST(DetectCli, DatasetSessionsFlagSelectsSessions) {
+  const fs::path d = temp_dir("sessions");
+  for (int k : {0, 4}) {
+    Session s;
+    s.index = k;
+    s.frames.push_back(vision::draw_synthetic_frame(data_scene(true)));
+    write_session(d.string(), s);
+  }
+  const CliRun all = run_cli("detect --dataset " + d.string() + " --json");
+  const CliRun one = run_cli("detect --dataset " + d.string() + " --sessions 4 --json");
+  ASSERT_EQ(all.code, 0) << all.err;
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(json_lines(all.out).size(), 2u);
+  const auto lines = json_lines(one.out);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0]["session"], 4);
+  EXPECT_FALSE(lines[0].contains("label"));  // this set has no labels
+  EXPECT_EQ(run_cli("detect --dataset " + d.string() + " --sessions 9").code, 2);  // missing
+}
+
+TEST(BenchCli, VisionRowsOnFramesFromPngFolderAndNpy) {
+  const fs::path d = temp_dir("bench");
+  const RgbdFrame f = vision::draw_synthetic_frame(data_scene(true));
+  write_image((d / "a.png").string(), f.color_bgr);
+  write_image((d / "b.png").string(), f.color_bgr);
+  CliRun r = run_cli("bench --frames " + d.string() + " --repetitions 3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  for (const char* key :
+       {"classical_ms", "classical_exact_ms", "classical_speedup", "classical_agreement_pct"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["classical_agreement_pct"], 100.0);
+  Session s;
+  s.frames = {f, f, f};
+  write_session((d / "set").string(), s);
+  r = run_cli("bench --frames " + (d / "set" / "rgb_frames_0.npy").string() +
+              " --repetitions 3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(nlohmann::json::parse(r.out)["classical_ms"].get<double>(), 0.0);
+  // A depth npy is (N, H, W) uint16: the wrong shape and dtype for --frames.
+  r = run_cli("bench --frames " + (d / "set" / "depth_frames_0.npy").string() + " --repetitions 3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("depth_frames_0.npy"), std::string::npos) << r.err;
+}
