@@ -389,3 +389,37 @@ TEST(RealFrames, FastPlannerOnEnlargedRealFramesDiffersFromExactOnlyOnNearTies) 
   std::cout << "enlarged real frames: " << agree << " of " << frames << " identical, " << found
             << " with a grasp\n";
 }
+
+TEST(RealFrames, DepthHelpersSeeTheOpaqueBallRaisedAboveTheTable) {
+  // The ball is opaque, so the sensor sees it: a check of the depth variant's sign and units on
+  // real data (the film itself is ~85 % without readings).
+  if (!std::filesystem::is_directory(real_dir()))
+    GTEST_SKIP() << "no real frames at " << real_dir();
+  ClassicalPlanner planner;
+  const ClassicalConfig c;
+  std::vector<float> buf;
+  std::vector<double> heights;
+  int balls = 0;
+  for (Session& s : read_sessions(real_dir())) {
+    for (RgbdFrame& f : s.frames) {
+      planner.plan(with_camera(f));
+      const auto& ball = planner.last_detection().ball;
+      if (!ball) continue;
+      ++balls;
+      const auto table = table_depth_m(f.depth_m, c.depth_min_valid_m, c.depth_max_valid_m,
+                                       c.depth_table_quantile, 3, buf);
+      if (!table) continue;
+      const auto h = window_height_m(f.depth_m, ball->centre_px, 2, *table, c.depth_min_valid_m,
+                                     c.depth_max_valid_m, 0.5, 3, buf);
+      if (h) heights.push_back(*h);
+    }
+  }
+  ASSERT_GT(balls, 0);
+  EXPECT_GE(heights.size(), 0.5 * balls) << heights.size() << " of " << balls;
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  const double median = heights[heights.size() / 2];
+  std::cout << "ball height above the table: median " << median << " m over " << heights.size()
+            << " frames\n";
+  EXPECT_GT(median, 0.02);  // a 40 mm ping-pong ball on the table, under film
+  EXPECT_LT(median, 0.15);
+}
