@@ -1,6 +1,7 @@
 // clearbag bench rows of the vision module: the classical planners on a 1280x720 frame (the
 // synthetic frame the repo draws) or on the frames given with --frames. One thread.
 #include <algorithm>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -54,10 +55,33 @@ std::vector<RgbdFrame> load_bench_frames(const std::string& path) {
   return frames;
 }
 
-double planner_ms(vision::ClassicalPlannerBase& planner, const std::vector<RgbdFrame>& frames,
-                  int repeats) {
+// Median wall time [ms] and median CPU time of this thread [ms] per plan() call. With one OpenCV
+// thread the CPU time is what the call costs an idle core, however loaded the machine is.
+struct PlannerTimes {
+  double wall_ms = 0.0, cpu_ms = 0.0;
+};
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+PlannerTimes planner_times(vision::ClassicalPlannerBase& planner,
+                           const std::vector<RgbdFrame>& frames, int repeats) {
   std::size_t i = 0;
-  return 1e3 * median_seconds(repeats, [&] { planner.plan(frames[i++ % frames.size()]); });
+  std::vector<double> cpu;
+  cpu.reserve(repeats + 1);
+  PlannerTimes t;
+  t.wall_ms = 1e3 * median_seconds(repeats, [&] {
+                const double c0 = thread_cpu_s();
+                planner.plan(frames[i++ % frames.size()]);
+                cpu.push_back(thread_cpu_s() - c0);
+              });
+  cpu.erase(cpu.begin());  // the warm-up call
+  std::nth_element(cpu.begin(), cpu.begin() + cpu.size() / 2, cpu.end());
+  t.cpu_ms = 1e3 * cpu[cpu.size() / 2];
+  return t;
 }
 
 std::vector<BenchRow> vision_rows(const BenchOptions& o) {
@@ -80,16 +104,22 @@ std::vector<BenchRow> vision_rows(const BenchOptions& o) {
   }
   const int n_fast = o.repetitions > 0 ? o.repetitions : 101;
   const int n_exact = o.repetitions > 0 ? o.repetitions : 15;
-  const double t_fast = planner_ms(fast, frames, n_fast);
-  const double t_exact = planner_ms(exact, frames, n_exact);
-  const double t_depth = planner_ms(depth, frames, n_fast);
+  const PlannerTimes t_fast = planner_times(fast, frames, n_fast);
+  const PlannerTimes t_exact = planner_times(exact, frames, n_exact);
+  const PlannerTimes t_depth = planner_times(depth, frames, n_fast);
   cv::setNumThreads(prev_threads);
   return {
-      {"classical planner (" + where + ")", "classical_ms", t_fast, "ms", "<= 5 ms at 1280x720"},
-      {"classical-exact planner (" + where + ")", "classical_exact_ms", t_exact, "ms",
+      {"classical planner (" + where + ")", "classical_ms", t_fast.wall_ms, "ms",
+       "<= 5 ms at 1280x720"},
+      {"classical-exact planner (" + where + ")", "classical_exact_ms", t_exact.wall_ms, "ms",
        "~95 ms (paper code)"},
-      {"classical-depth planner (" + where + ")", "classical_depth_ms", t_depth, "ms", ""},
-      {"classical-exact / classical time ratio", "classical_speedup", t_exact / t_fast, "x", ""},
+      {"classical-depth planner (" + where + ")", "classical_depth_ms", t_depth.wall_ms, "ms", ""},
+      {"classical-exact / classical time ratio", "classical_speedup",
+       t_exact.wall_ms / t_fast.wall_ms, "x", ""},
+      {"classical planner, CPU time of its thread", "classical_cpu_ms", t_fast.cpu_ms, "ms",
+       "<= 5 ms at 1280x720"},
+      {"classical-exact planner, CPU time of its thread", "classical_exact_cpu_ms", t_exact.cpu_ms,
+       "ms", ""},
       {"classical picks the same target as exact", "classical_agreement_pct",
        100.0 * same / frames.size(), "%", "100 %"},
   };
