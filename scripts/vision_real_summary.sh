@@ -21,6 +21,7 @@ for planner in classical classical-exact classical-depth; do
        no_grasp: (map(select(.status != "ok") | .status) | group_by(.) | map({(.[0]): length}) | add // {}),
        median_px_to_label: ($ok | map(dist(.u; .v)) | median),
        within_5px_of_label: ($ok | map(select(dist(.u; .v) <= 5)) | length),
+       median_px_nearest_of_proposals: ($ok | map(. as $f | [.proposals[] | (((.u - $f.label.u) * (.u - $f.label.u) + (.v - $f.label.v) * (.v - $f.label.v)) | sqrt)] | min) | median),
        centre_baseline_median_px: (map(dist(32; 18)) | median),
        centre_baseline_within_5px: (map(select(dist(32; 18) <= 5)) | length)}' "$tmp/$planner.jsonl"
 done
