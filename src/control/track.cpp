@@ -125,7 +125,8 @@ TrackResult track_goal(const ArmModel& model, const JointVector& q_start, const 
       m << "; joint speeds saturated for " << count(ControlStatus::kSaturated)
         << " steps: the trajectory is too fast for the limits, try a longer duration";
     else if (count(ControlStatus::kFloor) > 0)
-      m << "; the workspace floor stopped the tool";    res.failure = m.str();
+      m << "; the workspace floor stopped the tool";
+    res.failure = m.str();
   }
   return res;
 }

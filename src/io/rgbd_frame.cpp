@@ -1,6 +1,7 @@
 #include "clearbag/io/rgbd_frame.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
@@ -25,6 +26,8 @@ void validate_frame(const RgbdFrame& frame, const std::string& what) {
        << " but colour is " << frame.color_bgr.cols << "x" << frame.color_bgr.rows;
     throw InputError(os.str());
   }
+  // Vectorised check first (this runs on every frame); the slow scan only finds the culprit.
+  if (cv::checkRange(frame.depth_m, true, nullptr, 0.0, std::numeric_limits<float>::max())) return;
   for (int r = 0; r < frame.depth_m.rows; ++r) {
     const float* row = frame.depth_m.ptr<float>(r);
     for (int c = 0; c < frame.depth_m.cols; ++c) {
