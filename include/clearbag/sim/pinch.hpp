@@ -1,0 +1,75 @@
+#pragma once
+/// Scripted pinches: the arm placed above a grasp pose by inverse kinematics, then a physical
+/// descent, closure, lift and hold, and the outcome by ground truth. Used by `clearbag sim
+/// calibrate` and by the trials' `pinch` fidelity.
+
+#include <optional>
+#include <random>
+#include <string>
+
+#include "clearbag/core/grasp.hpp"
+#include "clearbag/sim/world.hpp"
+
+namespace clearbag::sim {
+
+/// Outcome of a grasp, by ground truth after the hold.
+enum class GraspOutcome {
+  kSuccess,          ///< film caught between the pads and most of the film lifted and held
+  kSlippedClosing,   ///< the fingers closed without catching film (or caught nothing but air)
+  kSlippedLifting,   ///< film was caught at closure but slid out during the lift or hold
+  kBallOnly,         ///< the pads hold the ball (through the film) and no film is caught
+  kUnstable,         ///< the physics went unstable (see World::status())
+};
+std::string to_string(GraspOutcome o);
+
+/// Success test at the end of a hold: film caught (anchors active) and more than half of the film
+/// particles higher than `lift_height_m` above the table.
+GraspOutcome classify_outcome(const World& world, double lift_height_m);
+
+/// Timing of a scripted pinch [s] and heights [m].
+struct PinchScript {
+  double approach_height_m = 0.06;  ///< pre-grasp above the grasp point [m]
+  double descend_speed_m_s = 0.12;  ///< [m/s]
+  double close_time_s = 0.8;        ///< time allowed for closing [s]
+  double lift_height_m = 0.25;      ///< lift straight up by this much [m]
+  double lift_speed_m_s = 0.25;     ///< [m/s]
+  double hold_time_s = 2.0;         ///< hold at the top [s] (the paper's criterion: held 2 s)
+  double success_height_m = 0.06;   ///< film above this height above the table counts as lifted [m]
+};
+
+struct PinchResult {
+  GraspOutcome outcome = GraspOutcome::kUnstable;
+  SpotLabel label = SpotLabel::kOffBag;  ///< what was under the grasp point at the start
+  bool caught_at_close = false;
+  double ridge_height_m = 0;      ///< highest film between the faces when the catch was decided
+  int n_caught = 0, n_slipped = 0;
+  double lifted_fraction = 0;     ///< share of film particles above success_height at the end
+  double sim_s = 0, wall_s = 0;
+  std::string unstable_reason;
+};
+
+/// Joint angles [rad] that put the tool point E at X_WE_target (damped least squares on MuJoCo's
+/// kinematics, a private mjData: the world is not touched). nullopt when it does not converge to
+/// 0.5 mm / 0.01 rad within the joint limits.
+std::optional<JointVector> solve_ik(const World& world, const Eigen::Isometry3d& X_WE_target,
+                                    const JointVector& q_seed);
+
+/// Drives the arm's velocity servos so that E tracks X_WE_target for `duration_s` (resolved-rate
+/// loop at 200 Hz on mj_jacSite). Returns false if the world went unstable.
+bool servo_tool_to(World& world, const Eigen::Isometry3d& X_WE_target, double duration_s);
+
+/// Spots of the calibration: flat film, a raised crease, the sealed edge, over the ball.
+enum class PinchSpot { kFlat, kCrease, kEdge, kBall };
+std::string to_string(PinchSpot s);
+PinchSpot parse_pinch_spot(const std::string& s);  ///< flat|crease|edge|ball, else ConfigError
+
+/// A grasp at a random spot of the given kind on the world's current bag (grasp height: the
+/// paper's z_W = -0.015 m; theta along the crease or edge, random on flat film and the ball).
+/// nullopt when the bag has no such spot (e.g. no crease on a flat bag).
+std::optional<GraspPose> choose_spot(const World& world, PinchSpot spot, std::mt19937_64& rng);
+
+/// The scripted pinch at `grasp` (G = the grasp point at pad-centre height; theta the line to
+/// pinch). The world must be prepared; the arm is placed at the pre-grasp by IK.
+PinchResult run_scripted_pinch(World& world, const GraspPose& grasp, const PinchScript& script = {});
+
+}  // namespace clearbag::sim

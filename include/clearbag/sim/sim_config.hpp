@@ -1,0 +1,98 @@
+#pragma once
+/// Configuration of the simulated world: bag, gripper tips, capture model, camera, solver.
+///
+/// Every field has a default, a unit and a valid range; SimConfig::validate() throws ConfigError
+/// naming the bad field. Frames: W is the robot base frame (z up); the table top is the plane
+/// z_W = table_z_m.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+namespace clearbag::sim {
+
+/// Fingertip pad material (paper: 'rubber' grips film, 'tape' is slippery).
+enum class TipMaterial { kRubber, kTape };
+/// Bag state: `flat` (dropped flat and settled) or `crumpled` (compressed into raised creases).
+enum class BagState { kFlat, kCrumpled };
+
+TipMaterial parse_tip_material(const std::string& s);  ///< "rubber" | "tape", else ConfigError
+BagState parse_bag_state(const std::string& s);        ///< "flat" | "crumpled", else ConfigError
+std::string to_string(TipMaterial t);
+std::string to_string(BagState b);
+
+/// Contact settings of a fingertip material. See docs/sim.md for the reasons behind the values.
+struct TipMaterialParams {
+  double friction = 1.8;             ///< sliding friction coefficient against film [-]
+  double solref_timeconst_s = 0.004;  ///< contact time constant (softness) [s]
+  double solimp_dmin = 0.90;          ///< contact impedance at zero penetration [-]
+};
+/// rubber: mu 1.8, soft (4 ms); tape: mu 0.35, hard (2 ms).
+TipMaterialParams tip_material_params(TipMaterial t);
+
+/// The bag: two film layers of particles joined at a shared border ring (the seal).
+struct BagParams {
+  double size_x_m = 0.18;        ///< film width along the bag's x axis [m]
+  double size_y_m = 0.20;        ///< film length along the bag's y axis (zip strip at +y) [m]
+  int nodes_x = 10;              ///< particles along x per layer (border included), >= 4
+  int nodes_y = 11;              ///< particles along y per layer, >= 4
+  double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
+  double mass_kg = 0.0045;       ///< film mass, both layers and zip [kg]
+  double zip_mass_fraction = 0.2;  ///< share of the mass in the zip strip row [-]
+  /// The top layer is this much longer than the bottom one (the ball inside needs the extra
+  /// film; without it the coarse top layer is stretched tight over the ball and lifts the seal).
+  double top_slack = 0.12;       ///< [-]
+  double film_friction = 0.5;    ///< film-film and film-table friction [-]
+  double ball_radius_m = 0.020;  ///< ping-pong ball [m]
+  double ball_mass_kg = 0.0027;  ///< [kg]
+  double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
+  double ball_offset_fraction = 0.35;  ///< ball placed within +- this fraction of the half sizes [-]
+  int crumple_pushes = 2;        ///< compressions applied to make a crumpled state, >= 1
+  double crumple_ratio_min = 0.25;  ///< each compression shortens the bag by this fraction ... [-]
+  double crumple_ratio_max = 0.40;  ///< ... up to this fraction [-]
+};
+
+/// The modelled part of grasping: which film the closing fingertips catch and how it slips.
+struct CaptureParams {
+  double h_min_m = 0.004;          ///< film counts as caught when it stands this high above the table
+                                   ///< between the pad faces at closure [m]
+  double capture_gap_m = 0.006;    ///< finger gap at which the catch is decided [m]
+  double seal_bead_height_m = 0.003;  ///< the sealed border is a bead this thick: caught whenever it
+                                      ///< lies between the faces [m]
+  double anchor_stiffness_n_m = 8.0;  ///< spring from a caught particle to its pad point [N/m]
+  double anchor_damping_n_s_m = 0.004;  ///< [N s/m]
+  double grip_force_n = 10.0;      ///< default squeeze of the gripper [N]
+  /// Share of the squeeze that a thin fold of film carries between hard tape pads (they bear on
+  /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
+  /// seal bead is thicker than the pads' misfit and always carries all of it [-].
+  double tape_fold_force_share = 0.01;
+};
+
+/// The RGB-D camera (RealSense-like), looking down at the table point under the image centre.
+struct CameraParams {
+  int width_px = 1280, height_px = 720;
+  double px_per_m_at_target = 2200.0;  ///< scale at the target point (paper: 22 px/cm) [px/m]
+  Eigen::Vector3d p_W_target{0.545, 0.086, -0.015};  ///< point under the image centre [m]
+  double distance_m = 0.45;    ///< eye to target [m]
+  double tilt_rad = 0.5236;    ///< camera axis from vertical, leaning toward +y_W (image top) [rad]
+  double znear_m = 0.05, zfar_m = 3.0;  ///< clipping [m]
+};
+
+struct SimConfig {
+  BagState bag = BagState::kCrumpled;
+  TipMaterial tips = TipMaterial::kTape;
+  std::uint64_t seed = 0;
+  double timestep_s = 0.001;   ///< physics step [s], (0, 0.005]
+  int solver_iterations = 40;  ///< CG iterations, >= 5
+  /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
+  /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
+  double table_z_m = -0.028;
+  double max_speed_m_s = 5.0;  ///< any body DoF faster than this -> unstable [m/s or rad/s]
+  BagParams bag_params;
+  CaptureParams capture;
+  CameraParams camera;
+  /// Throws ConfigError naming the first bad field.
+  void validate() const;
+};
+
+}  // namespace clearbag::sim

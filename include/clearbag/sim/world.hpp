@@ -1,0 +1,189 @@
+#pragma once
+/// The simulated world: the Sawyer with its gripper, the table, the ball and the bag in MuJoCo.
+///
+/// One World owns one mjModel and one mjData (a worker's private copy: the model is edited at run
+/// time only where MuJoCo 2.2.2 keeps switches in it: equality activation and the ball's radius
+/// while it is inserted). Build it from a SimConfig, call prepare() to make the seed's settled bag
+/// state (cached on disk if asked), then command the arm and gripper and step.
+///
+/// Stability: after every step the world checks MuJoCo's warnings (d->warning), NaN/Inf and
+/// runaway speeds; on any of them it is `unstable` for good (status() says why, with the seed)
+/// and step() returns false.
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/camera_model.hpp"
+#include "clearbag/core/robot.hpp"
+#include "clearbag/sim/mjcf_builder.hpp"
+#include "clearbag/sim/sim_config.hpp"
+
+namespace clearbag::sim {
+
+/// What is under a world point, by ground truth.
+enum class SpotLabel { kOffBag, kFlat, kCrease, kEdge, kBall };
+std::string to_string(SpotLabel s);
+
+/// Heights of the film particles above the table [m].
+struct FilmHeightStats {
+  double min_m = 0, median_m = 0, max_m = 0;
+  double fraction_above_lift = 0;  ///< share of particles above CaptureParams-independent lift height
+};
+
+/// One film particle held by a fingertip pad (the capture model's attachment).
+struct Anchor {
+  int particle = -1;    ///< index into the bag layout
+  int finger = 0;       ///< 0 left, 1 right
+  Eigen::Vector3d p_F = Eigen::Vector3d::Zero();  ///< anchor point in the finger body frame [m]
+  double force_cap_n = 0;  ///< Coulomb limit of this attachment [N]
+  bool bead = false;       ///< caught as part of the sealed border bead
+};
+
+/// The state of the capture model (see docs/sim.md, "capture model").
+struct CaptureState {
+  bool decided = false;     ///< the catch was decided during the current closing
+  bool captured = false;    ///< film was caught at that closure
+  double gap_at_capture_m = 0;  ///< finger gap when decided [m]
+  double max_ridge_height_m = 0;  ///< highest film between the faces at the decision [m]
+  int n_caught = 0;         ///< particles attached at the decision
+  int n_slipped = 0;        ///< attachments released since (slip)
+  std::vector<Anchor> anchors;  ///< attachments still holding
+};
+
+/// Episode status.
+struct WorldStatus {
+  bool unstable = false;
+  std::string reason;  ///< e.g. "seed 12: MuJoCo warning BADQACC at t=0.532 s"
+};
+
+/// Everything needed to put the world back exactly where it was.
+struct SimState {
+  double time_s = 0;
+  std::vector<double> qpos, qvel, act, mocap_pos, mocap_quat, ctrl;
+  std::vector<unsigned char> eq_active;
+  std::vector<int> eq_obj2id;
+  std::vector<double> eq_data;
+  double ball_radius_m = 0;
+  JointVector qdot_cmd = JointVector::Zero();
+  double gripper_target_m = 0, gripper_cmd_m = 0, gripper_force_n = 0;
+  CaptureState capture;
+  /// Binary file I/O (throws InputError naming the file on failure or size mismatch).
+  void save(const std::string& path) const;
+  static SimState load(const std::string& path);
+};
+
+class World {
+ public:
+  /// Builds the model from `config` and the Sawyer description; the arm starts at q_neutral with
+  /// the gripper open, the bag at its unplaced reference layout. Throws ConfigError / runtime_error.
+  explicit World(const SimConfig& config);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const SimConfig& config() const { return config_; }
+  const control::RobotDescription& robot() const { return robot_; }
+  const BagLayout& bag_layout() const { return bag_; }
+  const mjModel* model() const { return m_; }
+  mjModel* mutable_model() { return m_; }
+  mjData* data() { return d_; }
+  const mjData* data() const { return d_; }
+
+  /// Makes the seed's bag state: random pose, yaw and ball position, ball inserted, crumpled if
+  /// the config asks, settled. With a cache_dir, a state settled before is loaded instead (and a
+  /// new one saved). Returns false when the bag went unstable while being made.
+  bool prepare(const std::string& cache_dir = "");
+  /// Wall seconds the last prepare() spent simulating (0 when loaded from the cache).
+  double last_prepare_wall_s() const { return prepare_wall_s_; }
+
+  /// Places the arm at q [rad] with zero velocity (for scripted starts).
+  void set_arm_configuration(const JointVector& q_rad);
+  /// Joint velocity command [rad/s], held until the next command; clamped to the limits, zeroed
+  /// where it would push past a position limit, NaN treated as 0.
+  void command_joint_velocity(const JointVector& qdot_rad_s);
+  /// Gripper command: both fingers move (at 0.1 m/s of opening) toward the opening, pushing with
+  /// at most max_force_n.
+  void command_gripper(const GripperCommand& command);
+
+  /// Advances n physics steps. Returns false (and stops stepping) once unstable.
+  bool step(int n = 1);
+  double time_s() const { return d_->time; }
+  double timestep_s() const { return m_->opt.timestep; }
+  const WorldStatus& status() const { return status_; }
+
+  // ground truth
+  JointState joint_state() const;
+  Eigen::Isometry3d X_WE() const;  ///< tool site pose
+  Eigen::Isometry3d X_WH() const;  ///< right_hand flange pose
+  double gripper_opening_m() const;
+  Eigen::Vector3d ball_position_W() const;
+  Eigen::Vector3d film_position_W(int particle) const;
+  std::vector<Eigen::Vector3d> film_positions_W() const;
+  /// Bag frame O: centre of the border ring, yaw of its x axis, on the table [m, rad].
+  Eigen::Isometry3d X_WO() const;
+  /// Heights above the table of all film particles; `lift_height_m` sets fraction_above_lift.
+  FilmHeightStats film_heights(double lift_height_m = 0.10) const;
+  /// What lies under the world point p_W (its z is ignored): ball, edge (within 12 mm of the
+  /// seal), crease (film within 12 mm raised >= 8 mm above the lying film), flat, or off the bag.
+  SpotLabel classify_point(const Eigen::Vector3d& p_W) const;
+  /// The highest raised film point that is not near the ball or the seal, and the direction
+  /// along the ridge there (unit, in the table plane); nullopt on a flat bag.
+  std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> highest_crease() const;
+  /// Whether the ball sits between the two layers (inside the border ring in the table plane and
+  /// below the top layer above it).
+  bool ball_inside_bag() const;
+  /// Ball held between the pad faces (both faces touch it).
+  bool ball_between_pads() const;
+
+  const CaptureState& capture() const { return capture_; }
+
+  SimState save_state() const;
+  void restore_state(const SimState& s);
+
+  /// The camera model of the simulated RGB-D camera (pinhole at X_WC, grasp plane at the paper's
+  /// grasp height -0.015 m).
+  std::shared_ptr<const CameraModel> camera_model() const;
+
+ private:
+  void apply_controls();
+  void update_capture();
+  void decide_capture();
+  bool check_stability();
+  void place_bag(std::mt19937_64& rng);
+  void insert_ball();
+  void crumple(std::mt19937_64& rng);
+  void iron();
+  bool settle(double max_s, double speed_tol_m_s);
+  void set_particle_W(int k, const Eigen::Vector3d& p_W);
+  std::string cache_key() const;
+
+  SimConfig config_;
+  control::RobotDescription robot_;
+  BagLayout bag_;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  // ids
+  int arm_qpos_[kArmDof]{}, arm_dof_[kArmDof]{}, arm_act_[kArmDof]{};
+  int finger_qpos_[2]{}, finger_dof_[2]{}, finger_act_[2]{}, finger_body_[2]{};
+  int pad_geom_[2]{};
+  int tool_site_ = -1, hand_body_ = -1, ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1,
+      ball_dof_ = -1;
+  std::vector<int> film_body_, film_qpos_, film_dof_;
+  int grab_eq_[2]{}, pusher_mocap_[2]{}, iron_mocap_ = -1;
+  // commands
+  JointVector qdot_cmd_ = JointVector::Zero();
+  double gripper_cmd_m_ = 0.042, gripper_target_m_ = 0.042, gripper_force_n_ = 10.0;
+  bool closing_ = false;
+  CaptureState capture_;
+  WorldStatus status_;
+  double prepare_wall_s_ = 0;
+};
+
+}  // namespace clearbag::sim

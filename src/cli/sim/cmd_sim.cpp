@@ -1,0 +1,139 @@
+// clearbag sim: the simulated world (issue 4). Subcommands: calibrate (scripted pinches -> success
+// table), render (one frame of a bag state), pinch (one scripted pinch).
+#include <nlohmann/json.hpp>
+
+#include <iomanip>
+#include <iostream>
+
+#include "clearbag/sim/calibration.hpp"
+#include "commands.hpp"
+#include "sim/sim_cli.hpp"
+
+namespace clearbag::cli {
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+void add_calibrate(CLI::App& sim) {
+  auto* cmd = sim.add_subcommand(
+      "calibrate", "Scripted pinches at flat/crease/edge/ball spots x tips x seeds: the success table");
+  struct Opts {
+    int seeds = 20;
+    std::uint64_t first_seed = 0;
+    std::string spots = "flat,crease,edge,ball", tips = "rubber,tape", cache = "out/sim_cache";
+    bool json = false;
+    double h_min_scale = 1.0;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--first-seed", o->first_seed, "First seed (default 0)");
+  cmd->add_option("--spots", o->spots, "Comma-separated spots: flat, crease, edge, ball");
+  cmd->add_option("--tips", o->tips, "Comma-separated tips: rubber, tape");
+  cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
+  cmd->add_option("--h-min-scale", o->h_min_scale,
+                  "Scale the capture model's h_min (sensitivity: 0.75, 1.25)")->check(CLI::Range(0.0, 10.0));
+  cmd->add_flag("--json", o->json, "Print one JSON record per spot and tips");
+  cmd->callback([o] {
+    sim::CalibrationOptions opt;
+    opt.seeds = o->seeds;
+    opt.first_seed = o->first_seed;
+    opt.cache_dir = o->cache;
+    opt.spots.clear();
+    for (const auto& s : split_csv(o->spots)) opt.spots.push_back(sim::parse_pinch_spot(s));
+    opt.tips.clear();
+    for (const auto& t : split_csv(o->tips)) opt.tips.push_back(sim::parse_tip_material(t));
+    opt.base.capture.h_min_m *= o->h_min_scale;
+    const auto cells = sim::run_calibration(opt, [&](int done, int total, const sim::PinchResult&) {
+      std::cerr << "\rcalibrate: " << done << "/" << total << std::flush;
+    });
+    std::cerr << "\n";
+    if (o->json) {
+      nlohmann::json out = nlohmann::json::array();
+      for (const auto& c : cells)
+        out.push_back({{"spot", sim::to_string(c.spot)}, {"tips", sim::to_string(c.tips)},
+                       {"trials", c.trials}, {"successes", c.successes}, {"unstable", c.unstable},
+                       {"slipped_closing", c.slipped_closing}, {"slipped_lifting", c.slipped_lifting},
+                       {"ball_only", c.ball_only}, {"no_spot", c.no_spot},
+                       {"median_ridge_mm", c.median_ridge_mm},
+                       {"h_min_m", opt.base.capture.h_min_m}});
+      std::cout << out.dump(2) << "\n";
+      return;
+    }
+    std::cout << "spot    tips    success  slipped(close/lift)  ball_only  unstable  ridge_mm\n";
+    for (const auto& c : cells)
+      std::cout << std::left << std::setw(8) << sim::to_string(c.spot) << std::setw(8)
+                << sim::to_string(c.tips) << std::setw(9)
+                << (std::to_string(c.successes) + "/" + std::to_string(c.trials)) << std::setw(21)
+                << (std::to_string(c.slipped_closing) + "/" + std::to_string(c.slipped_lifting))
+                << std::setw(11) << c.ball_only << std::setw(10) << c.unstable << std::fixed
+                << std::setprecision(1) << c.median_ridge_mm << "\n";
+  });
+}
+
+void add_pinch(CLI::App& sim) {
+  auto* cmd = sim.add_subcommand("pinch", "One scripted pinch at a spot; prints the outcome as JSON");
+  struct Opts {
+    std::string spot = "crease", tips = "tape";
+    std::uint64_t seed = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--spot", o->spot, "flat, crease, edge or ball");
+  cmd->add_option("--tips", o->tips, "rubber or tape");
+  cmd->add_option("--seed", o->seed, "Seed");
+  cmd->callback([o] {
+    sim::SimConfig cfg;
+    const auto spot = sim::parse_pinch_spot(o->spot);
+    cfg.tips = sim::parse_tip_material(o->tips);
+    cfg.bag = spot == sim::PinchSpot::kCrease ? sim::BagState::kCrumpled : sim::BagState::kFlat;
+    cfg.seed = o->seed;
+    sim::World world(cfg);
+    if (!world.prepare()) {
+      std::cerr << "clearbag sim pinch: unstable while preparing: " << world.status().reason << "\n";
+      exit_code() = kExitFailure;
+      return;
+    }
+    std::mt19937_64 rng(cfg.seed * 7919 + static_cast<int>(spot));
+    const auto g = sim::choose_spot(world, spot, rng);
+    if (!g) {
+      std::cerr << "clearbag sim pinch: this bag has no " << o->spot << " spot\n";
+      exit_code() = kExitNoGrasp;
+      return;
+    }
+    const auto r = sim::run_scripted_pinch(world, *g);
+    nlohmann::json j = {{"seed", cfg.seed}, {"spot", o->spot}, {"tips", o->tips},
+                        {"label", sim::to_string(r.label)}, {"outcome", sim::to_string(r.outcome)},
+                        {"caught_at_close", r.caught_at_close}, {"ridge_mm", 1000 * r.ridge_height_m},
+                        {"n_caught", r.n_caught}, {"n_slipped", r.n_slipped},
+                        {"lifted_fraction", r.lifted_fraction}, {"sim_s", r.sim_s}, {"wall_s", r.wall_s},
+                        {"grasp", {{"x", g->p_WG.x()}, {"y", g->p_WG.y()}, {"z", g->p_WG.z()},
+                                   {"theta", g->theta_rad}}}};
+    if (!r.unstable_reason.empty()) j["reason"] = r.unstable_reason;
+    std::cout << j.dump(2) << "\n";
+  });
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app) {
+  auto* sim = app.add_subcommand("sim", "The simulated world: calibrate the grasp physics, render frames");
+  sim->require_subcommand(1);
+  add_calibrate(*sim);
+  add_pinch(*sim);
+  add_sim_render_commands(*sim);
+}
+
+}  // namespace clearbag::cli

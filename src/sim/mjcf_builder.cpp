@@ -1,0 +1,327 @@
+#include "clearbag/sim/mjcf_builder.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "clearbag/sim/camera_setup.hpp"
+
+namespace clearbag::sim {
+
+namespace {
+
+std::string v3(const Eigen::Vector3d& v) {
+  std::ostringstream os;
+  os << std::setprecision(10) << v.x() << " " << v.y() << " " << v.z();
+  return os.str();
+}
+
+std::string quat_of(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  std::ostringstream os;
+  os << std::setprecision(12) << q.w() << " " << q.x() << " " << q.y() << " " << q.z();
+  return os.str();
+}
+
+// Joint armature [kg m^2]: the Sawyer's geared motors have a large reflected inertia; it also keeps
+// the explicit velocity servo stable at dt = 1 ms.
+constexpr double kArmArmature[7] = {0.4, 0.4, 0.2, 0.2, 0.05, 0.05, 0.05};
+
+void write_collisions(std::ostringstream& x, const control::LinkDescription& link) {
+  using S = control::CollisionPrimitive::Shape;
+  for (const auto& c : link.collisions) {
+    x << "<geom class=\"arm\" pos=\"" << v3(c.xyz) << "\" ";
+    switch (c.shape) {
+      case S::kSphere: x << "type=\"sphere\" size=\"" << c.size.x() << "\""; break;
+      case S::kCylinder:
+        x << "type=\"cylinder\" size=\"" << c.size.x() << " " << 0.5 * c.size.y() << "\"";
+        break;
+      case S::kBox:
+        x << "type=\"box\" size=\"" << 0.5 * c.size.x() << " " << 0.5 * c.size.y() << " "
+          << 0.5 * c.size.z() << "\"";
+        break;
+    }
+    x << "/>\n";
+  }
+}
+
+void write_inertial(std::ostringstream& x, const control::LinkDescription& link) {
+  if (link.mass_kg <= 0) return;
+  const auto& I = link.inertia;  // ixx ixy ixz iyy iyz izz
+  x << std::setprecision(10) << "<inertial pos=\"" << v3(link.com) << "\" mass=\"" << link.mass_kg
+    << "\" fullinertia=\"" << I[0] << " " << I[3] << " " << I[5] << " " << I[1] << " " << I[2]
+    << " " << I[4] << "\"/>\n";
+}
+
+void write_gripper(std::ostringstream& x, const control::RobotDescription& robot,
+                   const SimConfig& cfg) {
+  const auto& g = kGripper;
+  const double z_E = robot.X_HE.translation().z();
+  const auto tip = tip_material_params(cfg.tips);
+  // Housing between the flange and the fingers (visual and arm collisions).
+  x << "<geom class=\"arm\" type=\"box\" size=\"0.03 0.05 0.03\" pos=\"0 0 0.045\" rgba=\"0.2 0.2 0.22 1\"/>\n";
+  x << "<site name=\"tool\" pos=\"" << v3(robot.X_HE.translation()) << "\" quat=\""
+    << quat_of(robot.X_HE.linear()) << "\" size=\"0.003\"/>\n";
+  for (int side = 0; side < 2; ++side) {
+    const double s = side == 0 ? 1.0 : -1.0;
+    const char* name = side == 0 ? "finger_l" : "finger_r";
+    // At joint position 0 the pad face sits on the closing plane y_H = 0; the joint opens it.
+    x << "<body name=\"" << name << "\" pos=\"0 " << s * 0.5 * g.pad_thickness_m << " " << z_E << "\">\n";
+    x << "<joint name=\"" << name << "\" type=\"slide\" axis=\"0 " << s << " 0\" range=\"0 "
+      << 0.5 * g.max_opening_m << "\" armature=\"0.05\" damping=\"2\" limited=\"true\"/>\n";
+    x << "<inertial pos=\"0 0 -0.03\" mass=\"0.03\" diaginertia=\"1e-5 1e-5 1e-5\"/>\n";
+    // Finger bar up to the housing (visual only).
+    const double bar_len = z_E - 0.5 * g.pad_height_m - 0.075;
+    x << "<geom type=\"box\" contype=\"0\" conaffinity=\"0\" size=\"" << 0.5 * g.pad_width_m << " "
+      << 0.5 * g.pad_thickness_m << " " << 0.5 * bar_len << "\" pos=\"0 " << s * 0.004 << " "
+      << -0.5 * g.pad_height_m - 0.5 * bar_len << "\" rgba=\"0.3 0.3 0.32 1\"/>\n";
+    // Pad face (meets the ball and the table) and sole (the end cap: meets film and table).
+    const double face_h = g.pad_height_m - g.sole_thickness_m;
+    x << "<geom name=\"pad_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
+      << 0.5 * g.pad_width_m << " " << 0.5 * g.pad_thickness_m << " " << 0.5 * face_h
+      << "\" pos=\"0 0 " << -0.5 * g.sole_thickness_m << "\" contype=\"" << collision_bits::kFace
+      << "\" conaffinity=\"" << collision_bits::kBall << "\" friction=\"" << tip.friction
+      << " 0.005 0.0001\" solref=\"" << tip.solref_timeconst_s << " 1\" solimp=\""
+      << tip.solimp_dmin << " 0.99 0.001\"/>\n";
+    x << "<geom name=\"sole_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
+      << 0.5 * g.pad_width_m << " " << 0.5 * g.pad_thickness_m << " " << 0.5 * g.sole_thickness_m
+      << "\" pos=\"0 0 " << 0.5 * g.pad_height_m - 0.5 * g.sole_thickness_m << "\" contype=\""
+      << collision_bits::kSole << "\" conaffinity=\"0\" friction=\"" << tip.friction
+      << " 0.005 0.0001\" solref=\"" << tip.solref_timeconst_s << " 1\" solimp=\""
+      << tip.solimp_dmin << " 0.99 0.001\"/>\n";
+    x << "</body>\n";
+  }
+}
+
+}  // namespace
+
+int BagLayout::index(int i, int j, FilmLayer layer) const {
+  const int k = j * nodes_x + i;
+  return layer == FilmLayer::kTop ? lut_top[k] : lut_bottom[k];
+}
+
+std::vector<int> BagLayout::border_ring() const {
+  std::vector<int> ring;
+  const int nx = nodes_x, ny = nodes_y;
+  for (int i = 0; i < nx; ++i) ring.push_back(index(i, 0, FilmLayer::kBottom));
+  for (int j = 1; j < ny; ++j) ring.push_back(index(nx - 1, j, FilmLayer::kBottom));
+  for (int i = nx - 2; i >= 0; --i) ring.push_back(index(i, ny - 1, FilmLayer::kBottom));
+  for (int j = ny - 2; j >= 1; --j) ring.push_back(index(0, j, FilmLayer::kBottom));
+  return ring;
+}
+
+BagLayout make_bag_layout(const BagParams& p) {
+  BagLayout L;
+  L.nodes_x = p.nodes_x;
+  L.nodes_y = p.nodes_y;
+  L.pitch_x_m = p.size_x_m / (p.nodes_x - 1);
+  L.pitch_y_m = p.size_y_m / (p.nodes_y - 1);
+  L.lut_bottom.assign(p.nodes_x * p.nodes_y, -1);
+  L.lut_top.assign(p.nodes_x * p.nodes_y, -1);
+  const double r = p.particle_radius_m;
+  // Reference heights: border and bottom on the table, the top layer lifted above a full-size ball
+  // resting on the bottom layer. The links from the border up to the top layer are longer than
+  // the film there; World::prepare tightens them to the film's length while the top layer drapes
+  // over the ball (the ball never has to pass a gap between particles).
+  const double top_z = 2 * r + 2 * p.ball_radius_m + r + 0.001;
+  for (int layer = 0; layer < 2; ++layer) {
+    for (int j = 0; j < p.nodes_y; ++j) {
+      for (int i = 0; i < p.nodes_x; ++i) {
+        const bool border = i == 0 || j == 0 || i == p.nodes_x - 1 || j == p.nodes_y - 1;
+        if (border && layer == 1) {
+          L.lut_top[j * p.nodes_x + i] = L.lut_bottom[j * p.nodes_x + i];
+          continue;
+        }
+        BagLayout::Node n;
+        n.i = i;
+        n.j = j;
+        n.layer = border ? FilmLayer::kBorder : (layer == 0 ? FilmLayer::kBottom : FilmLayer::kTop);
+        n.zip = !border && j == p.nodes_y - 2;
+        n.x_m = -0.5 * p.size_x_m + i * L.pitch_x_m;
+        n.y_m = -0.5 * p.size_y_m + j * L.pitch_y_m;
+        n.z0_m = n.layer == FilmLayer::kTop ? top_z : r;
+        (layer == 0 ? L.lut_bottom : L.lut_top)[j * p.nodes_x + i] = static_cast<int>(L.nodes.size());
+        L.nodes.push_back(n);
+      }
+    }
+  }
+  int n_zip = 0;
+  for (const auto& n : L.nodes) n_zip += n.zip;
+  const int n_plain = static_cast<int>(L.nodes.size()) - n_zip;
+  for (auto& n : L.nodes) {
+    n.mass_kg = n.zip ? p.mass_kg * p.zip_mass_fraction / std::max(n_zip, 1)
+                      : p.mass_kg * (1.0 - p.zip_mass_fraction) / n_plain;
+  }
+  return L;
+}
+
+std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescription& robot) {
+  cfg.validate();
+  using namespace collision_bits;
+  const auto& bp = cfg.bag_params;
+  const BagLayout bag = make_bag_layout(bp);
+  const double zt = cfg.table_z_m;
+  std::ostringstream x;
+  x << std::setprecision(10);
+  x << "<mujoco model=\"clearbag_world\">\n";
+  x << "<compiler angle=\"radian\" autolimits=\"true\" balanceinertia=\"true\"/>\n";
+  x << "<option timestep=\"" << cfg.timestep_s << "\" solver=\"CG\" iterations=\""
+    << cfg.solver_iterations
+    << "\" tolerance=\"1e-8\" integrator=\"Euler\" cone=\"pyramidal\" jacobian=\"sparse\" "
+       "noslip_iterations=\"0\"/>\n";
+  x << "<size nconmax=\"1500\" njmax=\"4000\" nstack=\"3000000\"/>\n";
+  x << "<statistic extent=\"1\" center=\"0.5 0.1 0\"/>\n";
+  x << "<visual><global offwidth=\"" << cfg.camera.width_px << "\" offheight=\""
+    << cfg.camera.height_px << "\"/><quality shadowsize=\"2048\" offsamples=\"0\"/>"
+    << "<map znear=\"" << cfg.camera.znear_m << "\" zfar=\"" << cfg.camera.zfar_m
+    << "\"/><headlight ambient=\"0.15 0.15 0.15\" diffuse=\"0.2 0.2 0.2\" specular=\"0 0 0\"/></visual>\n";
+  x << "<default>\n"
+    << " <default class=\"arm\"><geom contype=\"" << kArm << "\" conaffinity=\"" << kTable
+    << "\" rgba=\"0.75 0.1 0.1 1\" group=\"1\"/></default>\n"
+    << " <default class=\"pad\"><geom priority=\"2\" rgba=\"0.15 0.15 0.15 1\" condim=\"3\"/></default>\n"
+    << " <default class=\"film\"><geom type=\"sphere\" size=\"" << bp.particle_radius_m
+    << "\" friction=\"" << bp.film_friction
+    << " 0.001 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\" condim=\"3\" group=\"3\" "
+       "rgba=\"0.9 0.9 0.95 0.3\"/>"
+    << "<joint type=\"slide\" damping=\"0.0005\" armature=\"0.00002\"/>"
+    << "<site size=\"0.001\" group=\"5\"/></default>\n"
+    << "</default>\n";
+  x << "<asset><texture name=\"sky\" type=\"skybox\" builtin=\"flat\" rgb1=\"0.3 0.3 0.3\" "
+       "rgb2=\"0.3 0.3 0.3\" width=\"8\" height=\"8\"/>"
+       "<material name=\"mat\" rgba=\"0.165 0.45 0.40 1\" specular=\"0.1\" shininess=\"0.1\"/>"
+       "<material name=\"table\" rgba=\"0.55 0.5 0.45 1\"/>"
+       "<material name=\"ball\" rgba=\"1 0.42 0.15 1\" emission=\"0.4\" specular=\"0.3\" shininess=\"0.3\"/>"
+       "</asset>\n";
+  x << "<worldbody>\n";
+  // Lights: one key light with shadow, two fills.
+  x << "<light name=\"key\" pos=\"0.8 -0.2 1.6\" dir=\"-0.2 0.2 -1\" diffuse=\"0.7 0.7 0.7\" "
+       "specular=\"0.3 0.3 0.3\" castshadow=\"true\"/>\n"
+       "<light name=\"fill0\" pos=\"0.2 0.6 1.4\" dir=\"0.2 -0.3 -1\" diffuse=\"0.3 0.3 0.3\" "
+       "specular=\"0.1 0.1 0.1\" castshadow=\"false\"/>\n"
+       "<light name=\"fill1\" pos=\"0.6 -0.6 1.2\" dir=\"0 0.4 -1\" diffuse=\"0.25 0.25 0.25\" "
+       "specular=\"0 0 0\" castshadow=\"false\"/>\n";
+  // Table (priority 1: its friction wins over the film's) and the green mat on it.
+  x << "<geom name=\"table\" type=\"box\" size=\"0.5 0.6 0.02\" pos=\"0.6 0.1 " << zt - 0.02
+    << "\" material=\"table\" contype=\"" << kTable << "\" conaffinity=\""
+    << (kFilmTop | kFilmBottom | kSole | kFace | kBall) << "\" priority=\"1\" friction=\""
+    << bp.film_friction << " 0.005 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\"/>\n";
+  x << "<geom name=\"mat\" type=\"box\" size=\"0.3 0.3 0.0005\" pos=\"" << kBagCentreX << " "
+    << kBagCentreY << " " << zt - 0.0005 << "\" material=\"mat\" contype=\"0\" conaffinity=\"0\"/>\n";
+  // Camera (MuJoCo cameras look along -z with y up: x_mj = x_C, y_mj = -y_C).
+  {
+    const Eigen::Isometry3d X_WC = camera_pose_X_WC(cfg.camera);
+    const Eigen::Vector3d xm = X_WC.linear().col(0), ym = -X_WC.linear().col(1);
+    x << "<camera name=\"rgbd\" pos=\"" << v3(X_WC.translation()) << "\" xyaxes=\"" << v3(xm) << " "
+      << v3(ym) << "\" fovy=\"" << camera_fovy_deg(cfg.camera) << "\"/>\n";
+  }
+  // The arm, from the one robot description.
+  int depth = 0;
+  for (const auto& link : robot.chain) {
+    x << "<body name=\"" << link.link_name << "\" pos=\"" << v3(link.origin_xyz) << "\" quat=\""
+      << quat_of(control::rotation_from_rpy(link.origin_rpy)) << "\">\n";
+    ++depth;
+    if (link.revolute) {
+      const int jidx = std::stoi(link.joint_name.substr(link.joint_name.size() - 1));
+      x << "<joint name=\"" << link.joint_name << "\" type=\"hinge\" axis=\"0 0 1\" range=\""
+        << link.lower_rad << " " << link.upper_rad << "\" armature=\"" << kArmArmature[jidx]
+        << "\" damping=\"0.5\"/>\n";
+    }
+    write_inertial(x, link);
+    write_collisions(x, link);
+    if (link.link_name == "right_hand") {
+      x << "<inertial pos=\"0 0 0.05\" mass=\"0.5\" diaginertia=\"0.001 0.001 0.001\"/>\n";
+      write_gripper(x, robot, cfg);
+    }
+  }
+  for (; depth > 0; --depth) x << "</body>\n";
+  // The ball (meets film, pad faces and the table).
+  x << "<body name=\"ball\" pos=\"" << kBagCentreX << " " << kBagCentreY << " "
+    << zt + 2 * bp.particle_radius_m + bp.ball_radius_m << "\"><freejoint name=\"ball_free\"/>"
+    << "<geom name=\"ball\" type=\"sphere\" size=\"" << bp.ball_radius_m << "\" mass=\""
+    << bp.ball_mass_kg << "\" material=\"ball\" contype=\"" << kBall
+    << "\" conaffinity=\"0\" friction=\"0.4 0.005 0.0001\" solref=\"0.004 1\" "
+       "solimp=\"0.9 0.99 0.001\"/></body>\n";
+  // Film particles: 3 slide joints each (they translate; the film's shape is in their positions).
+  for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
+    const auto& n = bag.nodes[k];
+    const int ct = n.layer == FilmLayer::kTop ? kFilmTop : kFilmBottom;
+    const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | kBall | kSole) : (kBall | kSole);
+    x << "<body name=\"film_" << k << "\" pos=\"" << kBagCentreX + n.x_m << " " << kBagCentreY + n.y_m
+      << " " << zt + n.z0_m << "\" childclass=\"film\">"
+      << "<joint name=\"film_" << k << "_x\" axis=\"1 0 0\"/><joint name=\"film_" << k
+      << "_y\" axis=\"0 1 0\"/><joint name=\"film_" << k << "_z\" axis=\"0 0 1\"/>"
+      << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca
+      << "\"/><site name=\"fs_" << k << "\"/></body>\n";
+  }
+  // Mocap handles that crumple the bag by displacement (see World::crumple).
+  for (int h = 0; h < 2; ++h)
+    x << "<body name=\"pusher_" << h << "\" mocap=\"true\" pos=\"0 0 -1\"/>\n";
+  // A plate that irons the bag flat (a square hole lets the ball through); parked far away.
+  x << "<body name=\"iron\" mocap=\"true\" pos=\"0 0 -2\">";
+  for (int q = 0; q < 4; ++q) {
+    const double hx = q < 2 ? 0.25 : 0.1075, hy = q < 2 ? 0.105 : 0.035;
+    const double px = q < 2 ? 0 : (q == 2 ? 0.1425 : -0.1425), py = q < 2 ? (q == 0 ? 0.14 : -0.14) : 0;
+    x << "<geom type=\"box\" size=\"" << hx << " " << hy << " 0.002\" pos=\"" << px << " " << py
+      << " 0\" contype=\"" << kSole << "\" conaffinity=\"0\" group=\"4\" priority=\"3\" friction=\"0.1 0.005 0.0001\" "
+         "solref=\"0.004 1\"/>";
+  }
+  x << "</body>\n";
+  x << "</worldbody>\n";
+  // Film edges: inextensible links between neighbours (equalities on spatial tendons), length-
+  // limited diagonals against shear, and bending struts along the zip strip.
+  struct Link { int a, b; int kind; };  // kind 0 edge, 1 diagonal, 2 zip strut
+  std::vector<Link> links;
+  auto add = [&](int a, int b, int kind) {
+    if (a == b) return;
+    for (const auto& l : links)
+      if ((l.a == a && l.b == b) || (l.a == b && l.b == a)) return;
+    links.push_back({a, b, kind});
+  };
+  for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
+    for (int j = 0; j < bag.nodes_y; ++j) {
+      for (int i = 0; i < bag.nodes_x; ++i) {
+        const int a = bag.index(i, j, layer);
+        if (i + 1 < bag.nodes_x) add(a, bag.index(i + 1, j, layer), 0);
+        if (j + 1 < bag.nodes_y) add(a, bag.index(i, j + 1, layer), 0);
+        if (i + 1 < bag.nodes_x && j + 1 < bag.nodes_y) {
+          add(a, bag.index(i + 1, j + 1, layer), 1);
+          add(bag.index(i + 1, j, layer), bag.index(i, j + 1, layer), 1);
+        }
+        if (j == bag.nodes_y - 2 && i + 2 < bag.nodes_x) add(a, bag.index(i + 2, j, layer), 2);
+      }
+    }
+  }
+  x << "<tendon>\n";
+  for (std::size_t t = 0; t < links.size(); ++t) {
+    const auto& l = links[t];
+    const auto& na = bag.nodes[l.a];
+    const auto& nb = bag.nodes[l.b];
+    const double rest = std::sqrt(std::pow(na.x_m - nb.x_m, 2) + std::pow(na.y_m - nb.y_m, 2) +
+                                  std::pow(na.z0_m - nb.z0_m, 2));
+    x << "<spatial name=\"ft_" << t << "\"";
+    if (l.kind == 1) x << " limited=\"true\" range=\"0 " << rest << "\"";
+    if (l.kind == 2) x << " limited=\"true\" range=\"" << 0.9 * rest << " " << 1.01 * rest << "\"";
+    x << " solreflimit=\"0.004 1\"><site site=\"fs_" << l.a << "\"/><site site=\"fs_" << l.b
+      << "\"/></spatial>\n";
+  }
+  x << "</tendon>\n<equality>\n";
+  for (std::size_t t = 0; t < links.size(); ++t)
+    if (links[t].kind == 0)
+      x << "<tendon tendon1=\"ft_" << t << "\" solref=\"0.004 1\" solimp=\"0.9 0.95 0.001\"/>\n";
+  for (int h = 0; h < 2; ++h)
+    x << "<connect name=\"grab_" << h << "\" body1=\"pusher_" << h
+      << "\" body2=\"film_0\" anchor=\"0 0 0\" active=\"false\" solref=\"0.01 1\"/>\n";
+  x << "</equality>\n";
+  // Contacts between a pad face and the film never exist (bits); film particles that start
+  // touching neighbours in the other layer are fine (the layers are 1 cm apart at rest).
+  x << "<actuator>\n";
+  for (const auto* j : robot.joints())
+    x << "<motor name=\"" << j->joint_name << "\" joint=\"" << j->joint_name << "\" ctrlrange=\""
+      << -j->effort_limit_nm << " " << j->effort_limit_nm << "\"/>\n";
+  x << "<motor name=\"finger_l\" joint=\"finger_l\" ctrlrange=\"-40 40\"/>\n"
+       "<motor name=\"finger_r\" joint=\"finger_r\" ctrlrange=\"-40 40\"/>\n";
+  x << "</actuator>\n</mujoco>\n";
+  return x.str();
+}
+
+}  // namespace clearbag::sim

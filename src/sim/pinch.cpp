@@ -1,0 +1,257 @@
+#include "clearbag/sim/pinch.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "clearbag/core/angles.hpp"
+#include "clearbag/core/errors.hpp"
+
+namespace clearbag::sim {
+
+namespace {
+
+Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R_desired, const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R_desired * R.transpose());
+  return aa.angle() * aa.axis();
+}
+
+// E pose and 6 x 7 Jacobian (linear; angular) for the arm in a data that has run kinematics.
+void tool_jacobian(const mjModel* m, mjData* d, int site, const int* arm_dof,
+                   Eigen::Matrix<double, 6, kArmDof>& J) {
+  std::vector<mjtNum> jp(3 * m->nv), jr(3 * m->nv);
+  mj_jacSite(m, d, jp.data(), jr.data(), site);
+  for (int i = 0; i < kArmDof; ++i)
+    for (int r = 0; r < 3; ++r) {
+      J(r, i) = jp[r * m->nv + arm_dof[i]];
+      J(3 + r, i) = jr[r * m->nv + arm_dof[i]];
+    }
+}
+
+Eigen::Isometry3d site_pose(const mjData* d, int site) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = d->site_xmat[9 * site + 3 * r + c];
+  return X;
+}
+
+Eigen::Matrix<double, kArmDof, 1> dls(const Eigen::Matrix<double, 6, kArmDof>& J,
+                                      const Eigen::Matrix<double, 6, 1>& V, double lambda) {
+  const Eigen::Matrix<double, 6, 6> A = J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+  return J.transpose() * A.ldlt().solve(V);
+}
+
+struct ArmIds {
+  int qpos[kArmDof], dof[kArmDof], site;
+};
+ArmIds arm_ids(const World& w) {
+  ArmIds ids{};
+  const auto joints = w.robot().joints();
+  for (int i = 0; i < kArmDof; ++i) {
+    const int j = mj_name2id(w.model(), mjOBJ_JOINT, joints[i]->joint_name.c_str());
+    ids.qpos[i] = w.model()->jnt_qposadr[j];
+    ids.dof[i] = w.model()->jnt_dofadr[j];
+  }
+  ids.site = mj_name2id(w.model(), mjOBJ_SITE, "tool");
+  return ids;
+}
+
+}  // namespace
+
+std::string to_string(PinchSpot s) {
+  switch (s) {
+    case PinchSpot::kFlat: return "flat";
+    case PinchSpot::kCrease: return "crease";
+    case PinchSpot::kEdge: return "edge";
+    case PinchSpot::kBall: return "ball";
+  }
+  return "?";
+}
+
+PinchSpot parse_pinch_spot(const std::string& s) {
+  if (s == "flat") return PinchSpot::kFlat;
+  if (s == "crease") return PinchSpot::kCrease;
+  if (s == "edge") return PinchSpot::kEdge;
+  if (s == "ball") return PinchSpot::kBall;
+  throw ConfigError("spot: expected flat, crease, edge or ball, got '" + s + "'");
+}
+
+std::optional<GraspPose> choose_spot(const World& w, PinchSpot spot, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  constexpr double kGraspZ = -0.015;
+  const auto& bag = w.bag_layout();
+  const Eigen::Vector3d ball = w.ball_position_W();
+  GraspPose g;
+  if (spot == PinchSpot::kBall) {
+    g.p_WG = ball;
+    g.theta_rad = M_PI * U(rng);
+  } else if (spot == PinchSpot::kCrease) {
+    const auto c = w.highest_crease();
+    if (!c) return std::nullopt;
+    g.p_WG = c->first;
+    g.theta_rad = wrap_half_turn(std::atan2(c->second.y(), c->second.x()));
+  } else if (spot == PinchSpot::kEdge) {
+    const auto ring = bag.border_ring();
+    std::vector<int> sides;  // ring positions away from the corners
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const auto& n = bag.nodes[ring[k]];
+      const bool corner_x = n.i <= 1 || n.i >= bag.nodes_x - 2;
+      const bool corner_y = n.j <= 1 || n.j >= bag.nodes_y - 2;
+      if (!(corner_x && corner_y)) sides.push_back(static_cast<int>(k));
+    }
+    const int k = sides[static_cast<int>(U(rng) * sides.size()) % sides.size()];
+    const Eigen::Vector3d a = w.film_position_W(ring[(k + ring.size() - 1) % ring.size()]);
+    const Eigen::Vector3d b = w.film_position_W(ring[(k + 1) % ring.size()]);
+    g.p_WG = w.film_position_W(ring[k]);
+    g.theta_rad = wrap_half_turn(std::atan2(b.y() - a.y(), b.x() - a.x()));
+  } else {
+    std::vector<Eigen::Vector3d> cands;
+    for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
+      if (bag.nodes[k].layer != FilmLayer::kTop) continue;
+      const Eigen::Vector3d p = w.film_position_W(static_cast<int>(k));
+      if ((p - ball).head<2>().norm() < 0.045) continue;
+      bool ok = w.classify_point(p) == SpotLabel::kFlat;
+      // flat all around the pads (+-3 cm)
+      for (double dx : {-0.012, 0.012})
+        for (double dy : {-0.012, 0.012})
+          ok = ok && w.classify_point(p + Eigen::Vector3d(dx, dy, 0)) == SpotLabel::kFlat;
+      if (ok) cands.push_back(p);
+    }
+    if (cands.empty()) return std::nullopt;
+    g.p_WG = cands[static_cast<int>(U(rng) * cands.size()) % cands.size()];
+    g.theta_rad = M_PI * U(rng);
+  }
+  // A few millimetres of aiming error, as a planner would have.
+  g.p_WG.x() += 0.004 * (U(rng) - 0.5);
+  g.p_WG.y() += 0.004 * (U(rng) - 0.5);
+  g.p_WG.z() = kGraspZ;
+  return g;
+}
+
+std::string to_string(GraspOutcome o) {
+  switch (o) {
+    case GraspOutcome::kSuccess: return "success";
+    case GraspOutcome::kSlippedClosing: return "slipped_closing";
+    case GraspOutcome::kSlippedLifting: return "slipped_lifting";
+    case GraspOutcome::kBallOnly: return "ball_only";
+    case GraspOutcome::kUnstable: return "unstable";
+  }
+  return "?";
+}
+
+GraspOutcome classify_outcome(const World& w, double lift_height_m) {
+  if (w.status().unstable) return GraspOutcome::kUnstable;
+  const auto& c = w.capture();
+  const bool lifted = w.film_heights(lift_height_m).fraction_above_lift > 0.5;
+  if (c.captured && !c.anchors.empty() && lifted) return GraspOutcome::kSuccess;
+  const bool ball_up = w.ball_between_pads() &&
+                       w.ball_position_W().z() - w.config().table_z_m > lift_height_m;
+  if (ball_up) return GraspOutcome::kBallOnly;
+  if (c.n_caught > 0) return GraspOutcome::kSlippedLifting;
+  return GraspOutcome::kSlippedClosing;
+}
+
+std::optional<JointVector> solve_ik(const World& w, const Eigen::Isometry3d& X_WE_target,
+                                    const JointVector& q_seed) {
+  const mjModel* m = w.model();
+  mjData* d = mj_makeData(m);
+  const ArmIds ids = arm_ids(w);
+  const JointVector lo = w.robot().lower_limits(), hi = w.robot().upper_limits();
+  JointVector q = q_seed;
+  std::optional<JointVector> out;
+  Eigen::Matrix<double, 6, kArmDof> J;
+  for (int it = 0; it < 300; ++it) {
+    for (int i = 0; i < kArmDof; ++i) d->qpos[ids.qpos[i]] = q[i];
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    const Eigen::Isometry3d X = site_pose(d, ids.site);
+    Eigen::Matrix<double, 6, 1> e;
+    e.head<3>() = X_WE_target.translation() - X.translation();
+    e.tail<3>() = rotation_error(X_WE_target.linear(), X.linear());
+    if (e.head<3>().norm() < 5e-4 && e.tail<3>().norm() < 0.01) {
+      out = q;
+      break;
+    }
+    tool_jacobian(m, d, ids.site, ids.dof, J);
+    JointVector dq = dls(J, e, 0.02);
+    const double n = dq.norm();
+    if (n > 0.3) dq *= 0.3 / n;
+    q = (q + dq).cwiseMax(lo).cwiseMin(hi);
+  }
+  mj_deleteData(d);
+  return out;
+}
+
+bool servo_tool_to(World& w, const Eigen::Isometry3d& X_WE_target, double duration_s) {
+  const ArmIds ids = arm_ids(w);
+  const int steps = std::max(1, static_cast<int>(std::lround(0.005 / w.timestep_s())));
+  const int cycles = static_cast<int>(std::lround(duration_s / (steps * w.timestep_s())));
+  Eigen::Matrix<double, 6, kArmDof> J;
+  for (int c = 0; c < cycles; ++c) {
+    const Eigen::Isometry3d X = w.X_WE();
+    Eigen::Matrix<double, 6, 1> V;
+    V.head<3>() = 4.0 * (X_WE_target.translation() - X.translation());
+    V.tail<3>() = 4.0 * rotation_error(X_WE_target.linear(), X.linear());
+    tool_jacobian(w.model(), w.data(), ids.site, ids.dof, J);
+    w.command_joint_velocity(dls(J, V, 0.01));
+    if (!w.step(steps)) return false;
+  }
+  return true;
+}
+
+PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double sim0 = w.time_s();
+  PinchResult r;
+  r.label = w.classify_point(g.p_WG);
+  Eigen::Isometry3d X_grasp = Eigen::Isometry3d::Identity();
+  X_grasp.linear() = R_WG_from_yaw(g.theta_rad);
+  X_grasp.translation() = g.p_WG;
+  Eigen::Isometry3d X_pre = X_grasp;
+  X_pre.translation().z() += s.approach_height_m;
+  const auto q_pre = solve_ik(w, X_pre, w.robot().q_neutral);
+  auto finish = [&](GraspOutcome o) {
+    r.outcome = o;
+    r.unstable_reason = w.status().reason;
+    r.n_caught = w.capture().n_caught;
+    r.n_slipped = w.capture().n_slipped;
+    r.lifted_fraction = w.film_heights(s.success_height_m).fraction_above_lift;
+    r.sim_s = w.time_s() - sim0;
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+  if (!q_pre) {
+    r.unstable_reason = "no IK solution for the pre-grasp";
+    return finish(GraspOutcome::kSlippedClosing);
+  }
+  w.set_arm_configuration(*q_pre);
+  w.command_gripper({kGripper.max_opening_m, w.config().capture.grip_force_n});
+  bool ok = servo_tool_to(w, X_pre, 0.1);
+  // Descend along a straight line (the servo target moves at descend_speed).
+  const double t_down = s.approach_height_m / s.descend_speed_m_s;
+  for (double t = 0; ok && t < t_down; t += 0.02) {
+    Eigen::Isometry3d X = X_grasp;
+    X.translation().z() += s.approach_height_m * (1.0 - std::min(1.0, (t + 0.02) / t_down));
+    ok = servo_tool_to(w, X, 0.02);
+  }
+  if (ok) ok = servo_tool_to(w, X_grasp, 0.1);
+  // Close with the force limit.
+  w.command_gripper({0.0, w.config().capture.grip_force_n});
+  if (ok) ok = servo_tool_to(w, X_grasp, s.close_time_s);
+  r.caught_at_close = w.capture().captured;
+  r.ridge_height_m = w.capture().max_ridge_height_m;
+  // Lift and hold.
+  const double t_up = s.lift_height_m / s.lift_speed_m_s;
+  for (double t = 0; ok && t < t_up; t += 0.02) {
+    Eigen::Isometry3d X = X_grasp;
+    X.translation().z() += s.lift_height_m * std::min(1.0, (t + 0.02) / t_up);
+    ok = servo_tool_to(w, X, 0.02);
+  }
+  Eigen::Isometry3d X_top = X_grasp;
+  X_top.translation().z() += s.lift_height_m;
+  if (ok) ok = servo_tool_to(w, X_top, s.hold_time_s);
+  if (!ok) return finish(GraspOutcome::kUnstable);
+  return finish(classify_outcome(w, s.success_height_m));
+}
+
+}  // namespace clearbag::sim

@@ -1,0 +1,263 @@
+// Tests of the simulated world: one robot description shared with the controller, bag states,
+// stability checks, camera geometry, state save/restore, scripted grasps.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/mujoco_robot.hpp"
+#include "clearbag/sim/pinch.hpp"
+#include "clearbag/sim/world.hpp"
+
+namespace clearbag::sim {
+namespace {
+
+// FK by composing the description's link transforms along the chain, then the tool offset.
+Eigen::Isometry3d description_fk(const control::RobotDescription& d, const JointVector& q) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  int i = 0;
+  for (const auto& link : d.chain) X = X * link.transform(link.revolute ? q[i++] : 0.0);
+  return X * d.X_HE;
+}
+
+JointVector random_configuration(const control::RobotDescription& d, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const JointVector lo = d.lower_limits(), hi = d.upper_limits();
+  JointVector q;
+  for (int i = 0; i < kArmDof; ++i) q[i] = lo[i] + (hi[i] - lo[i]) * U(rng);
+  return q;
+}
+
+// One world shared by the tests that only need the model (compiling it takes a second or two).
+World& shared_world() {
+  static World w(SimConfig{});
+  return w;
+}
+
+void expect_stable(const World& w) { EXPECT_FALSE(w.status().unstable) << w.status().reason; }
+
+TEST(SimRobotDescription, MujocoToolSiteEqualsDescriptionForwardKinematics) {
+  World& w = shared_world();
+  std::mt19937 rng(7);
+  for (int n = 0; n < 25; ++n) {
+    const JointVector q = random_configuration(w.robot(), rng);
+    w.set_arm_configuration(q);
+    const Eigen::Isometry3d X_ref = description_fk(w.robot(), q);
+    const Eigen::Isometry3d X_mj = w.X_WE();
+    EXPECT_LT((X_mj.translation() - X_ref.translation()).norm(), 1e-6) << "q = " << q.transpose();
+    EXPECT_LT((X_mj.linear() - X_ref.linear()).norm(), 1e-6) << "q = " << q.transpose();
+  }
+}
+
+TEST(SimRobotDescription, MujocoSiteJacobianMatchesFiniteDifferencesOfDescription) {
+  World& w = shared_world();
+  const mjModel* m = w.model();
+  mjData* d = w.data();
+  const int site = mj_name2id(m, mjOBJ_SITE, "tool");
+  std::mt19937 rng(11);
+  for (int n = 0; n < 10; ++n) {
+    const JointVector q = random_configuration(w.robot(), rng);
+    w.set_arm_configuration(q);
+    std::vector<mjtNum> jp(3 * m->nv), jr(3 * m->nv);
+    mj_jacSite(m, d, jp.data(), jr.data(), site);
+    const auto joints = w.robot().joints();
+    for (int i = 0; i < kArmDof; ++i) {
+      const int dof = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, joints[i]->joint_name.c_str())];
+      const double h = 1e-6;
+      JointVector qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      const Eigen::Isometry3d Xp = description_fk(w.robot(), qp), Xm = description_fk(w.robot(), qm);
+      const Eigen::Vector3d v_fd = (Xp.translation() - Xm.translation()) / (2 * h);
+      const Eigen::AngleAxisd aa(Xp.linear() * Xm.linear().transpose());
+      const Eigen::Vector3d w_fd = aa.angle() * aa.axis() / (2 * h);
+      for (int r = 0; r < 3; ++r) {
+        EXPECT_NEAR(jp[r * m->nv + dof], v_fd[r], 1e-5) << "joint " << i << " row " << r;
+        EXPECT_NEAR(jr[r * m->nv + dof], w_fd[r], 1e-5) << "joint " << i << " row " << r;
+      }
+    }
+  }
+}
+
+TEST(SimConfig, ValidateNamesTheBadField) {
+  SimConfig c;
+  c.timestep_s = -1;
+  try {
+    c.validate();
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("timestep_s"), std::string::npos);
+  }
+  SimConfig b;
+  b.bag_params.nodes_x = 2;
+  EXPECT_THROW(b.validate(), ConfigError);
+  EXPECT_THROW(parse_tip_material("velcro"), ConfigError);
+  EXPECT_EQ(parse_bag_state("crumpled"), BagState::kCrumpled);
+}
+
+TEST(SimCamera, TargetPointIsAtTheImageCentreWithThePapersScale) {
+  const CameraParams p;
+  const PinholeCameraModel cam = make_camera_model(p, -0.015);
+  const auto uv = cam.world_to_pixel(p.p_W_target);
+  ASSERT_TRUE(uv);
+  EXPECT_NEAR(uv->x(), 639.5, 1e-6);
+  EXPECT_NEAR(uv->y(), 359.5, 1e-6);
+  // 1 cm along +x_W is +22 px in u (image u along +x_W); along +y_W goes up the image.
+  const auto ux = cam.world_to_pixel(p.p_W_target + Eigen::Vector3d(0.005, 0, 0));
+  const auto ux0 = cam.world_to_pixel(p.p_W_target - Eigen::Vector3d(0.005, 0, 0));
+  EXPECT_NEAR(ux->x() - ux0->x(), 22.0, 0.05);
+  const auto uy = cam.world_to_pixel(p.p_W_target + Eigen::Vector3d(0, 0.01, 0));
+  EXPECT_LT(uy->y(), uv->y());
+  // About 0.45 m away, tilted 30 degrees from vertical.
+  const Eigen::Isometry3d X_WC = camera_pose_X_WC(p);
+  EXPECT_NEAR((X_WC.translation() - p.p_W_target).norm(), 0.45, 1e-9);
+  EXPECT_NEAR(std::acos(-X_WC.linear().col(2).z()), 30.0 * M_PI / 180.0, 1e-3);
+}
+
+TEST(SimWorld, RunawayVelocityMakesTheEpisodeUnstableWithTheSeed) {
+  SimConfig c;
+  c.seed = 42;
+  World w(c);
+  EXPECT_TRUE(w.step(5));
+  const int dof = w.model()->nv - 1;  // a film particle
+  w.data()->qvel[dof] = 100.0;
+  EXPECT_FALSE(w.step(1));
+  EXPECT_TRUE(w.status().unstable);
+  EXPECT_NE(w.status().reason.find("seed 42"), std::string::npos) << w.status().reason;
+  EXPECT_FALSE(w.step(1)) << "an unstable world stays stopped";
+}
+
+TEST(SimWorld, BallStaysInsideTheBagAcrossSeedsAndStates) {
+  for (BagState state : {BagState::kFlat, BagState::kCrumpled}) {
+    for (std::uint64_t seed : {1u, 2u}) {
+      if (state == BagState::kFlat && seed == 2) continue;  // keep the suite short
+      SimConfig c;
+      c.bag = state;
+      c.seed = seed;
+      World w(c);
+      ASSERT_TRUE(w.prepare()) << w.status().reason;
+      EXPECT_TRUE(w.ball_inside_bag()) << to_string(state) << " seed " << seed;
+      // The ball rests on the table inside, not above the top layer, and the film is on the table.
+      EXPECT_NEAR(w.ball_position_W().z(), c.table_z_m + c.bag_params.ball_radius_m, 0.004);
+      const auto h = w.film_heights();
+      EXPECT_GT(h.min_m, 0.0);
+      EXPECT_LT(h.median_m, 0.03);
+      // A second of rest keeps it there and raises no warning.
+      EXPECT_TRUE(w.step(500));
+      EXPECT_TRUE(w.ball_inside_bag());
+      expect_stable(w);
+    }
+  }
+}
+
+TEST(SimWorld, SameSeedGivesTheSameStateAndOtherSeedsDiffer) {
+  SimConfig c;
+  c.bag = BagState::kFlat;
+  c.seed = 5;
+  World a(c), b(c);
+  ASSERT_TRUE(a.prepare());
+  ASSERT_TRUE(b.prepare());
+  const auto sa = a.save_state(), sb = b.save_state();
+  ASSERT_EQ(sa.qpos.size(), sb.qpos.size());
+  for (std::size_t i = 0; i < sa.qpos.size(); ++i) ASSERT_EQ(sa.qpos[i], sb.qpos[i]) << "qpos " << i;
+  c.seed = 6;
+  World other(c);
+  ASSERT_TRUE(other.prepare());
+  EXPECT_GT((other.ball_position_W() - a.ball_position_W()).norm(), 1e-3);
+}
+
+TEST(SimWorld, RestoredStateStepsExactlyLikeTheOriginal) {
+  SimConfig c;
+  c.bag = BagState::kFlat;
+  c.seed = 3;
+  World w(c);
+  ASSERT_TRUE(w.prepare());
+  const std::string path = (std::filesystem::temp_directory_path() / "clearbag_state_test.state").string();
+  w.save_state().save(path);
+  JointVector v;
+  v << 0.1, -0.1, 0.05, 0.1, 0, 0.2, -0.3;
+  w.command_joint_velocity(v);
+  w.command_gripper({0.01, 10});
+  ASSERT_TRUE(w.step(200));
+  const auto after = w.save_state();
+  w.restore_state(SimState::load(path));
+  w.command_joint_velocity(v);
+  w.command_gripper({0.01, 10});
+  ASSERT_TRUE(w.step(200));
+  const auto again = w.save_state();
+  for (std::size_t i = 0; i < after.qpos.size(); ++i) ASSERT_EQ(after.qpos[i], again.qpos[i]) << i;
+  std::remove(path.c_str());
+  EXPECT_THROW(SimState::load(path), InputError);
+}
+
+TEST(MujocoRobot, FollowsVelocityCommandsAndRejectsBadOnes) {
+  World& w = shared_world();
+  w.set_arm_configuration(w.robot().q_neutral);
+  MujocoRobot robot(w, 0.005);
+  EXPECT_NEAR(robot.control_period_s(), 0.005, 1e-12);
+  JointVector v = JointVector::Zero();
+  v[0] = 0.2;
+  const double q0 = robot.read_state().q_rad[0];
+  for (int i = 0; i < 100; ++i) {  // 0.5 s
+    robot.command_joint_velocity(v);
+    ASSERT_TRUE(robot.wait_for_next_cycle());
+  }
+  EXPECT_NEAR(robot.read_state().q_rad[0] - q0, 0.1, 0.01);
+  EXPECT_NEAR(robot.read_state().qdot_rad_s[0], 0.2, 0.01);
+  // NaN and over-limit commands: NaN -> 0, too fast -> clamped to the Sawyer's limit.
+  v.setConstant(std::nan(""));
+  v[1] = 100.0;
+  robot.command_joint_velocity(v);
+  double fastest = 0;
+  for (int i = 0; i < 100; ++i) {
+    ASSERT_TRUE(robot.wait_for_next_cycle());
+    fastest = std::max(fastest, robot.read_state().qdot_rad_s[1]);
+  }
+  const auto s = robot.read_state();
+  EXPECT_NEAR(s.qdot_rad_s[0], 0.0, 0.15) << "NaN commands stop the joint (up to the coupling from j1)";
+  EXPECT_LE(fastest, w.robot().velocity_limits()[1] + 0.05) << "never faster than the Sawyer's limit";
+  EXPECT_GT(fastest, 0.3 * w.robot().velocity_limits()[1]);
+  expect_stable(w);
+}
+
+TEST(SimGrasp, ScriptedPinchOnARaisedCreaseLiftsTheBag) {
+  SimConfig c;
+  c.bag = BagState::kCrumpled;
+  c.tips = TipMaterial::kRubber;
+  c.seed = 0;
+  World w(c);
+  ASSERT_TRUE(w.prepare());
+  std::mt19937_64 rng(1);
+  const auto g = choose_spot(w, PinchSpot::kCrease, rng);
+  ASSERT_TRUE(g) << "seed 0 has a crease";
+  EXPECT_EQ(w.classify_point(g->p_WG), SpotLabel::kCrease);
+  const auto r = run_scripted_pinch(w, *g);
+  EXPECT_EQ(r.outcome, GraspOutcome::kSuccess) << to_string(r.outcome) << " " << r.unstable_reason;
+  EXPECT_GT(r.lifted_fraction, 0.5);
+  EXPECT_GT(w.ball_position_W().z() - c.table_z_m, 0.1) << "the lifted bag carries the ball";
+}
+
+TEST(SimGrasp, ScriptedPinchBesideTheBagCatchesNothing) {
+  SimConfig c;
+  c.bag = BagState::kFlat;
+  c.seed = 0;
+  World w(c);
+  ASSERT_TRUE(w.prepare());
+  GraspPose g;
+  g.p_WG = w.X_WO().translation() + Eigen::Vector3d(0.0, 0.0, 0.0);
+  g.p_WG.x() += 0.17;  // beyond the bag's half-diagonal
+  g.p_WG.z() = -0.015;
+  ASSERT_EQ(w.classify_point(g.p_WG), SpotLabel::kOffBag);
+  PinchScript script;
+  script.hold_time_s = 0.3;
+  const auto r = run_scripted_pinch(w, g, script);
+  EXPECT_EQ(r.outcome, GraspOutcome::kSlippedClosing) << to_string(r.outcome);
+  EXPECT_EQ(r.n_caught, 0);
+  EXPECT_LT(r.lifted_fraction, 0.05);
+}
+
+}  // namespace
+}  // namespace clearbag::sim
