@@ -16,6 +16,7 @@ add_library(clearbag_sim
   mujoco_robot.cpp
   pinch.cpp
   calibration.cpp
+  renderer.cpp
 )
 add_library(clearbag::sim ALIAS clearbag_sim)
 target_include_directories(clearbag_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})

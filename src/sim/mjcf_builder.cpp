@@ -206,7 +206,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     << (kFilmTop | kFilmBottom | kSole | kFace | kBall) << "\" priority=\"1\" friction=\""
     << bp.film_friction << " 0.005 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\"/>\n";
   x << "<geom name=\"mat\" type=\"box\" size=\"0.3 0.3 0.0005\" pos=\"" << kBagCentreX << " "
-    << kBagCentreY << " " << zt - 0.0005 << "\" material=\"mat\" contype=\"0\" conaffinity=\"0\"/>\n";
+    << kBagCentreY << " " << zt - 0.0003 << "\" material=\"mat\" contype=\"0\" conaffinity=\"0\"/>\n";
   // Camera (MuJoCo cameras look along -z with y up: x_mj = x_C, y_mj = -y_C).
   {
     const Eigen::Isometry3d X_WC = camera_pose_X_WC(cfg.camera);

@@ -1,0 +1,59 @@
+#pragma once
+/// Offscreen RGB-D rendering of the simulated world (EGL surfaceless + MuJoCo), the film drawn on
+/// the CPU over MuJoCo's scene (MuJoCo 2.2.2 cannot render translucent film with depth), and a
+/// RealSense-like depth model.
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "clearbag/io/camera.hpp"
+#include "clearbag/sim/world.hpp"
+
+namespace clearbag::sim {
+
+/// Ground-truth classes of seg images.
+enum SegClass : std::uint8_t { kSegTable = 0, kSegMat = 1, kSegBall = 2, kSegFilm = 3, kSegRobot = 4 };
+
+struct RenderedFrame {
+  cv::Mat color_bgr;     ///< CV_8UC3, camera size
+  cv::Mat depth_true_m;  ///< CV_32FC1 true depth along the optical axis [m] (film included)
+  cv::Mat depth_sensor_m;  ///< CV_32FC1 what a RealSense would read [m], 0 = no reading
+  cv::Mat seg;           ///< CV_8UC1 SegClass per pixel
+};
+
+/// Renders one World's camera. Owns an EGL context and MuJoCo's render context; not thread-safe.
+class Renderer {
+ public:
+  /// Throws std::runtime_error when no EGL display/context can be made.
+  explicit Renderer(const World& world);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+  /// Renders the world's current state. `noise_seed` drives the lighting jitter, crinkle phase and
+  /// sensor noise (same seed, same state -> same frame).
+  RenderedFrame render(std::uint64_t noise_seed);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The simulated camera behind the Camera interface: each next_frame() renders the world's
+/// current state (stamped with sim time) with fresh sensor noise.
+class SimCamera final : public Camera {
+ public:
+  explicit SimCamera(const World& world, std::uint64_t seed = 0);
+  std::optional<RgbdFrame> next_frame() override;
+  std::string name() const override { return "mujoco-rgbd"; }
+
+ private:
+  const World& world_;
+  Renderer renderer_;
+  std::uint64_t seed_;
+  std::uint64_t count_ = 0;
+};
+
+}  // namespace clearbag::sim
