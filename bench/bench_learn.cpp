@@ -1,0 +1,47 @@
+// Google Benchmark: learned planners' inference on one 64x36 frame, one LibTorch thread.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "clearbag/learn/model.hpp"
+
+namespace {
+
+using namespace clearbag::learn;
+
+class LearnInference : public benchmark::Fixture {
+ public:
+  void SetUp(const benchmark::State&) override {
+    set_num_threads(1);
+    frame.color_bgr = cv::Mat(kNetHeight, kNetWidth, CV_8UC3);
+    cv::randu(frame.color_bgr, 0, 255);
+    frame.depth_m = cv::Mat(kNetHeight, kNetWidth, CV_32FC1, cv::Scalar(0.f));
+    for (int v = 0; v < kNetHeight; v += 3)
+      for (int u = 0; u < kNetWidth; u += 2) frame.depth_m.at<float>(v, u) = 0.6f;
+  }
+  NetFrame frame;
+};
+
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_PaperNet)(benchmark::State& state) {
+  ModelInfo info;
+  info.architecture = Architecture::kPaper;
+  GraspModel model(info);
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_PaperNet)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNet)(benchmark::State& state) {
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  GraspModel model(info);
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNet)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_Preprocess)(benchmark::State& state) {
+  NormStats stats;
+  for (auto _ : state) benchmark::DoNotOptimize(make_input_chw(frame, stats));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_Preprocess)->Unit(benchmark::kMicrosecond);
+
+}  // namespace

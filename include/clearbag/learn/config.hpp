@@ -1,0 +1,45 @@
+#pragma once
+/// The learn module's one configuration struct: network choice, training and inference settings.
+
+#include <string>
+#include <vector>
+
+namespace clearbag::learn {
+
+/// Network architectures a model file can hold.
+enum class Architecture {
+  kPaper,    ///< GraspNetSmall of the paper (section II-C-2): one (x, y, theta) regression
+  kHeatmap,  ///< clearbag's fully convolutional net: per-pixel grasp quality and (cos 2θ, sin 2θ)
+};
+
+/// "paper" or "heatmap".
+std::string architecture_name(Architecture a);
+/// Parses "paper" / "heatmap"; throws InputError listing the known names otherwise.
+Architecture parse_architecture(const std::string& name);
+/// All names, for `clearbag train --help`.
+std::vector<std::string> architecture_names();
+
+/// Settings for training and inference. Every field has a default; validate() names a bad one.
+struct LearnConfig {
+  Architecture architecture = Architecture::kHeatmap;  ///< which network to train
+  int epochs = 0;             ///< passes over the training frames; 0 = the architecture's default
+                              ///< (paper: 50, as in the paper; heatmap: 40)
+  int batch_size = 16;        ///< frames per optimiser step
+  double learning_rate = 0;   ///< Adam step size; 0 = the architecture's default (1e-3 for both)
+  double weight_decay = 1e-4; ///< Adam L2 weight decay
+  unsigned seed = 1;          ///< seeds LibTorch's generator, shuffling and augmentations
+  int threads = 1;            ///< LibTorch intra-op threads (1 = deterministic for a seed)
+  bool augment = true;        ///< flips, 180° rotation, shifts, colour jitter, depth dropout
+  int max_shift_px = 3;       ///< largest augmentation shift at 64x36 [px]
+  double heatmap_sigma_px = 1.5;  ///< standard deviation of the Gaussian label heatmap [px at 64x36]
+  int top_k = 5;              ///< how many ranked proposals the heatmap net returns per frame
+  double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
+
+  /// Epochs / learning rate after the architecture defaults are applied.
+  int effective_epochs() const;
+  double effective_learning_rate() const;
+  /// Throws ConfigError naming the first field out of range.
+  void validate() const;
+};
+
+}  // namespace clearbag::learn

@@ -1,0 +1,57 @@
+#pragma once
+/// Evaluation of learned models and of any GraspPlanner against labelled frames, with the
+/// baselines beside them, plus the contact sheet; and cross-validation by session.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "clearbag/io/grasp_planner.hpp"
+#include "clearbag/learn/metrics.hpp"
+#include "clearbag/learn/model.hpp"
+#include "clearbag/learn/trainer.hpp"
+
+namespace clearbag::learn {
+
+/// Ranked predictions per frame, pixels at 64x36.
+using Predictions = std::vector<std::vector<GraspProposal>>;
+
+/// The model's predictions on every frame of the set.
+Predictions predict_set(GraspModel& model, const LabelledSet& set);
+/// The constant prediction `mean` for every frame ("predict the training mean").
+Predictions predict_constant(const GraspLabel& mean, std::size_t n);
+/// A planner's predictions on the 64x36 frames of the set (its proposals are in those pixels).
+/// Frames where it finds nothing get an empty list.
+Predictions predict_planner(GraspPlanner& planner, const LabelledSet& set);
+
+/// Draws a grid of frames (each enlarged `scale` times): the label in green, the best prediction
+/// in red and the next two in orange, as line segments through the point at the angle.
+void write_contact_sheet(const std::string& path, const LabelledSet& set, const Predictions& pred,
+                         int columns = 10, int scale = 4, std::size_t max_frames = 100);
+
+/// Factory for a baseline planner (e.g. the classical one); may return nullptr when unavailable.
+using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>()>;
+
+/// One fold's and the pooled results of cross-validation.
+struct CrossValidationResult {
+  struct Fold {
+    std::vector<int> test_sessions, val_sessions, train_sessions;
+    Metrics paper, heatmap, mean, classical;
+    bool has_classical = false;
+  };
+  std::vector<Fold> folds;
+  /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).
+  Metrics paper, heatmap, mean, classical;
+  bool has_classical = false;
+};
+
+/// Cross-validation by session: the sessions are split into `k` folds of consecutive sessions; for
+/// each fold both networks are trained on the others minus one validation session (the session
+/// after the fold, cyclically), and tested on the fold. `base` supplies epochs, seed and so on
+/// (architecture is overridden). `log` receives progress lines.
+CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
+                                     const LearnConfig& base, const PlannerFactory& classical,
+                                     const std::function<void(const std::string&)>& log = {});
+
+}  // namespace clearbag::learn

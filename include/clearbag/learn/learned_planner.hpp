@@ -1,0 +1,32 @@
+#pragma once
+/// The learned planners behind the GraspPlanner interface, so `clearbag detect --planner learned`,
+/// the simulation and the ROS nodes use them unchanged.
+
+#include <memory>
+#include <functional>
+#include <string>
+
+#include "clearbag/io/grasp_planner.hpp"
+
+namespace clearbag::learn {
+
+/// Default model file: $CLEARBAG_MODEL if set, else $XDG_CACHE_HOME/clearbag/learned_heatmap.cbm
+/// (~/.cache/clearbag/... without XDG_CACHE_HOME).
+std::string default_model_path();
+
+/// Real labelled frames used to train the default model at first use: $CLEARBAG_REAL_DATA_DIR if
+/// set, else the folder configured at build time (../shared/data/real_bags).
+std::string default_training_data_dir();
+
+/// Makes sure the default model exists: when default_model_path() is missing, trains the heatmap
+/// net on sessions 0-6 of default_training_data_dir() (validated on 7-8) and writes it there.
+/// Returns the path. Throws InputError when neither the model nor the data is there.
+std::string ensure_default_model(const std::function<void(const std::string&)>& log = {});
+
+/// A learned planner from a model file (empty path: ensure_default_model()). Full frames are
+/// cropped and resized as in training; proposals come back in the input frame's pixels, best
+/// first, with scores, and mapped into W when the frame has a camera model. Throws InputError
+/// naming the file when the model cannot be loaded.
+std::unique_ptr<GraspPlanner> make_learned_planner(const std::string& model_path = "");
+
+}  // namespace clearbag::learn

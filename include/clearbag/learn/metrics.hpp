@@ -1,0 +1,40 @@
+#pragma once
+/// Grasp-prediction metrics at network resolution (64x36 pixels), as `clearbag eval` reports them.
+
+#include <optional>
+#include <vector>
+
+#include "clearbag/core/grasp.hpp"
+#include "clearbag/io/paper_dataset.hpp"
+
+namespace clearbag::learn {
+
+inline constexpr double kHitPositionPx = 4.0;   ///< a hit is closer than this [px at 64x36]
+inline constexpr double kHitAngleDeg = 20.0;    ///< and within this angle [deg, undirected]
+
+/// Distance [px] between a predicted pixel and the label's.
+double position_error_px(const Eigen::Vector2d& uv_px, const GraspLabel& label);
+/// Undirected angle error [deg, in [0, 90]]: 179° against 1° is 2°.
+double angle_error_deg(double theta_image_rad, const GraspLabel& label);
+/// Position error < kHitPositionPx and angle error < kHitAngleDeg.
+bool is_hit(const GraspProposal& p, const GraspLabel& label);
+
+/// Metrics over a set of frames.
+struct Metrics {
+  int frames = 0;           ///< frames evaluated
+  int no_grasp = 0;         ///< frames where the planner proposed nothing (counted as misses,
+                            ///< left out of the error means and median)
+  double mean_px = 0;       ///< mean position error of the best proposal [px at 64x36]
+  double median_px = 0;     ///< its median [px]
+  double mean_angle_deg = 0;  ///< mean undirected angle error of the best proposal [deg]
+  double hit_rate = 0;      ///< fraction of frames whose best proposal is a hit
+  std::optional<double> top3_hit_rate;  ///< fraction with a hit among the first three proposals
+                                        ///< (only for planners that rank several)
+};
+
+/// Metrics of ranked predictions (one list per frame, pixels at 64x36, best first) against labels.
+/// `multi_modal` decides whether top3_hit_rate is filled. Throws InputError when the sizes differ.
+Metrics compute_metrics(const std::vector<std::vector<GraspProposal>>& predictions,
+                        const std::vector<GraspLabel>& labels, bool multi_modal);
+
+}  // namespace clearbag::learn

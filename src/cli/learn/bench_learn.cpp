@@ -1,0 +1,45 @@
+// clearbag bench rows of the learn module: inference per 64x36 frame on one thread.
+#include <random>
+
+#include "bench_registry.hpp"
+#include "clearbag/learn/learned_planner.hpp"
+#include "clearbag/learn/model.hpp"
+
+namespace clearbag::cli {
+namespace {
+
+learn::NetFrame random_frame(unsigned seed) {
+  std::mt19937 rng(seed);
+  learn::NetFrame f;
+  f.color_bgr = cv::Mat(learn::kNetHeight, learn::kNetWidth, CV_8UC3);
+  f.depth_m = cv::Mat(learn::kNetHeight, learn::kNetWidth, CV_32FC1, cv::Scalar(0.f));
+  cv::randu(f.color_bgr, 0, 255);
+  std::uniform_real_distribution<float> d(0.5f, 0.7f);
+  for (int v = 0; v < f.depth_m.rows; v += 3)
+    for (int u = 0; u < f.depth_m.cols; u += 2) f.depth_m.at<float>(v, u) = d(rng);
+  return f;
+}
+
+std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
+  learn::set_num_threads(1);
+  const int reps = opts.repetitions > 0 ? opts.repetitions : 200;
+  const auto frame = random_frame(7);
+  std::vector<BenchRow> rows;
+  // Inference time does not depend on the weights' values: untrained nets of each architecture.
+  for (auto arch : {learn::Architecture::kPaper, learn::Architecture::kHeatmap}) {
+    learn::ModelInfo info;
+    info.architecture = arch;
+    learn::GraspModel model(info);
+    const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
+    const bool paper = arch == learn::Architecture::kPaper;
+    rows.push_back({paper ? "learn: paper net, one 64x36 frame (preprocess+forward)"
+                          : "learn: heatmap net, one 64x36 frame (+ peak finding)",
+                    paper ? "paper_net_ms" : "heatmap_ms", 1e3 * s, "ms", paper ? "<= 0.5 ms" : "<= 2 ms"});
+  }
+  return rows;
+}
+
+const bool registered = register_bench("learn", learn_rows);
+
+}  // namespace
+}  // namespace clearbag::cli

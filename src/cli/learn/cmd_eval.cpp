@@ -1,0 +1,197 @@
+// clearbag eval: evaluates a learned model (or cross-validates both networks) on labelled sessions,
+// with the classical planner and "predict the training mean" beside it (module learn).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "clearbag/core/angles.hpp"
+#include "clearbag/io/paper_dataset.hpp"
+#include "clearbag/learn/evaluate.hpp"
+#include "clearbag/learn/learned_planner.hpp"
+#include "commands.hpp"
+
+namespace clearbag::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+// The classical planner as a baseline. It comes from the vision module (target clearbag_vision,
+// planner "classical"); until that is merged into this branch there is none, and eval says so.
+std::unique_ptr<GraspPlanner> make_classical_baseline() { return nullptr; }
+const char* kNoClassical = "classical planner not available in this build (vision module not merged yet)";
+
+json metrics_json(const learn::Metrics& m) {
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"frames", m.frames},
+          {"no_grasp", m.no_grasp},
+          {"mean_px", num(m.mean_px)},
+          {"median_px", num(m.median_px)},
+          {"mean_angle_deg", num(m.mean_angle_deg)},
+          {"hit_rate", m.hit_rate},
+          {"top3_hit_rate", m.top3_hit_rate ? json(*m.top3_hit_rate) : json(nullptr)}};
+}
+
+void print_header() {
+  std::printf("%-34s %6s %8s %9s %10s %8s %8s\n", "planner", "frames", "mean_px", "median_px", "angle_deg", "hit", "top3");
+}
+void print_row(const std::string& name, const learn::Metrics& m) {
+  char top3[16] = "-";
+  if (m.top3_hit_rate) std::snprintf(top3, sizeof top3, "%.1f %%", 100 * *m.top3_hit_rate);
+  std::printf("%-34s %6d %8.2f %9.2f %10.1f %6.1f %% %8s%s\n", name.c_str(), m.frames, m.mean_px, m.median_px,
+              m.mean_angle_deg, 100 * m.hit_rate, top3,
+              m.no_grasp ? ("  (" + std::to_string(m.no_grasp) + " without a grasp)").c_str() : "");
+}
+
+struct EvalFlags {
+  std::string model;
+  std::string data = learn::default_training_data_dir();
+  std::string sessions;
+  std::string sheet = "out/learn_eval_sheet.png";
+  bool json_out = false;
+  bool per_frame = false;
+  int cross_validate = 0;
+  int epochs = 0;
+  unsigned seed = 1;
+};
+
+void run_cross_validation(const EvalFlags& f) {
+  learn::LearnConfig c;
+  c.epochs = f.epochs;
+  c.seed = f.seed;
+  const auto idx = f.sessions.empty() ? std::vector<int>{} : parse_index_list(f.sessions);
+  const auto sessions = read_sessions(f.data, idx);
+  auto log = [](const std::string& s) { std::cerr << s << "\n"; };
+  const auto r = learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log);
+  if (f.json_out) {
+    json j;
+    j["folds_k"] = f.cross_validate;
+    j["data"] = f.data;
+    j["epochs"] = f.epochs;
+    j["seed"] = f.seed;
+    j["heatmap"] = metrics_json(r.heatmap);
+    j["paper"] = metrics_json(r.paper);
+    j["baselines"]["mean"] = metrics_json(r.mean);
+    j["baselines"]["classical"] = r.has_classical ? metrics_json(r.classical) : json(nullptr);
+    if (!r.has_classical) j["note"] = kNoClassical;
+    for (const auto& fold : r.folds) {
+      json fj{{"test_sessions", fold.test_sessions}, {"val_sessions", fold.val_sessions},
+              {"train_sessions", fold.train_sessions}, {"heatmap", metrics_json(fold.heatmap)},
+              {"paper", metrics_json(fold.paper)}, {"mean", metrics_json(fold.mean)}};
+      if (fold.has_classical) fj["classical"] = metrics_json(fold.classical);
+      j["folds"].push_back(fj);
+    }
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf("cross-validation by session, %d folds, pooled over %d held-out frames (pixels at 64x36)\n",
+              f.cross_validate, r.heatmap.frames);
+  print_header();
+  print_row("heatmap (clearbag)", r.heatmap);
+  print_row("paper (GraspNetSmall)", r.paper);
+  print_row("baseline: training mean", r.mean);
+  if (r.has_classical) print_row("baseline: classical", r.classical);
+  else std::printf("baseline: classical: %s\n", kNoClassical);
+  for (std::size_t i = 0; i < r.folds.size(); ++i) {
+    const auto& fold = r.folds[i];
+    std::string t;
+    for (int k : fold.test_sessions) t += (t.empty() ? "" : ",") + std::to_string(k);
+    std::printf("\nfold %zu: test sessions %s\n", i + 1, t.c_str());
+    print_row("  heatmap", fold.heatmap);
+    print_row("  paper", fold.paper);
+    print_row("  training mean", fold.mean);
+    if (fold.has_classical) print_row("  classical", fold.classical);
+  }
+}
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto f = std::make_shared<EvalFlags>();
+  auto* cmd = app.add_subcommand("eval", "Evaluate a learned model on labelled sessions, with baselines; or cross-validate by session");
+  cmd->add_option("--model", f->model, "Model file (default: the default model, trained at first use)");
+  cmd->add_option("--data", f->data, "Data set folder (paper npy format)")->capture_default_str();
+  cmd->add_option("--sessions", f->sessions, "Sessions to evaluate on (default: the model's validation sessions, else all)");
+  cmd->add_option("--sheet", f->sheet, "Contact sheet PNG (label green, prediction red)")->capture_default_str();
+  cmd->add_flag("--json", f->json_out, "Print one JSON object");
+  cmd->add_flag("--per-frame", f->per_frame, "Also print each frame's predicted grasp");
+  cmd->add_option("--cross-validate", f->cross_validate,
+                  "K: cross-validate both networks by session in K folds over --sessions (default all)");
+  cmd->add_option("--epochs", f->epochs, "Epochs per training run with --cross-validate (0 = defaults)");
+  cmd->add_option("--seed", f->seed, "Seed for --cross-validate");
+  cmd->callback([f] {
+    if (f->cross_validate > 0) {
+      run_cross_validation(*f);
+      exit_code() = kExitOk;
+      return;
+    }
+    const std::string model_path = f->model.empty()
+                                       ? learn::ensure_default_model([](const std::string& s) { std::cerr << s << "\n"; })
+                                       : f->model;
+    auto model = learn::GraspModel::load(model_path);
+    const auto& info = model.info();
+    std::vector<int> idx;
+    if (!f->sessions.empty()) idx = parse_index_list(f->sessions);
+    else if (!info.val_sessions.empty()) idx = info.val_sessions;
+    const auto set = learn::make_labelled_set(read_sessions(f->data, idx));
+    for (int k : set.sessions)
+      for (int t : info.train_sessions)
+        if (k == t && info.data_dir == f->data)
+          std::cerr << "warning: session " << k << " was used to train " << model_path << "\n";
+    const bool multi = info.architecture == learn::Architecture::kHeatmap;
+    const auto pred = learn::predict_set(model, set);
+    const auto m = learn::compute_metrics(pred, set.labels, multi);
+    const auto mean_m = learn::compute_metrics(learn::predict_constant(info.train_label_mean, set.frames.size()), set.labels, false);
+    std::optional<learn::Metrics> classical_m;
+    if (auto cp = make_classical_baseline()) classical_m = learn::compute_metrics(learn::predict_planner(*cp, set), set.labels, true);
+    if (!f->sheet.empty()) {
+      if (fs::path(f->sheet).has_parent_path()) fs::create_directories(fs::path(f->sheet).parent_path());
+      learn::write_contact_sheet(f->sheet, set, pred);
+    }
+    if (f->json_out) {
+      json j = metrics_json(m);
+      j["model"] = model_path;
+      j["architecture"] = learn::architecture_name(info.architecture);
+      j["sessions"] = set.sessions;
+      j["baselines"]["mean"] = metrics_json(mean_m);
+      j["baselines"]["classical"] = classical_m ? metrics_json(*classical_m) : json(nullptr);
+      if (!classical_m) j["note"] = kNoClassical;
+      if (!f->sheet.empty()) j["contact_sheet"] = f->sheet;
+      if (f->per_frame) {
+        for (std::size_t i = 0; i < pred.size(); ++i) {
+          json pj{{"label", {set.labels[i].u_px, set.labels[i].v_px, set.labels[i].theta_deg}}};
+          for (const auto& p : pred[i])
+            pj["proposals"].push_back({{"u_px", p.uv_px.x()}, {"v_px", p.uv_px.y()},
+                                       {"theta_deg", rad_to_deg(p.theta_image_rad)}, {"score", p.score.value_or(0.0)}});
+          j["per_frame"].push_back(pj);
+        }
+      }
+      std::cout << j.dump(2) << "\n";
+    } else {
+      if (f->per_frame) {
+        std::printf("%5s %22s %30s\n", "frame", "label (u, v, deg)", "best prediction (u, v, deg, score)");
+        for (std::size_t i = 0; i < pred.size(); ++i) {
+          const auto& l = set.labels[i];
+          if (pred[i].empty()) { std::printf("%5zu %6.1f %6.1f %6.1f   no grasp\n", i, l.u_px, l.v_px, l.theta_deg); continue; }
+          const auto& p = pred[i][0];
+          std::printf("%5zu %6.1f %6.1f %6.1f   %6.1f %6.1f %6.1f %6.3f\n", i, l.u_px, l.v_px, l.theta_deg, p.uv_px.x(),
+                      p.uv_px.y(), rad_to_deg(p.theta_image_rad), p.score.value_or(0.0));
+        }
+      }
+      std::string s;
+      for (int k : set.sessions) s += (s.empty() ? "" : ",") + std::to_string(k);
+      std::printf("%s (%s) on sessions %s of %s (pixels at 64x36)\n", model_path.c_str(),
+                  learn::architecture_name(info.architecture).c_str(), s.c_str(), f->data.c_str());
+      print_header();
+      print_row(learn::architecture_name(info.architecture), m);
+      print_row("baseline: training mean", mean_m);
+      if (classical_m) print_row("baseline: classical", *classical_m);
+      else std::printf("baseline: classical: %s\n", kNoClassical);
+      if (!f->sheet.empty()) std::printf("contact sheet: %s\n", f->sheet.c_str());
+    }
+    exit_code() = kExitOk;
+  });
+}
+
+}  // namespace clearbag::cli

@@ -1,0 +1,68 @@
+#include "clearbag/learn/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "clearbag/core/angles.hpp"
+#include "clearbag/core/errors.hpp"
+
+namespace clearbag::learn {
+
+double position_error_px(const Eigen::Vector2d& uv_px, const GraspLabel& label) {
+  return std::hypot(uv_px.x() - label.u_px, uv_px.y() - label.v_px);
+}
+
+double angle_error_deg(double theta_image_rad, const GraspLabel& label) {
+  return rad_to_deg(undirected_angle_distance(theta_image_rad, deg_to_rad(label.theta_deg)));
+}
+
+bool is_hit(const GraspProposal& p, const GraspLabel& label) {
+  return position_error_px(p.uv_px, label) < kHitPositionPx &&
+         angle_error_deg(p.theta_image_rad, label) < kHitAngleDeg;
+}
+
+Metrics compute_metrics(const std::vector<std::vector<GraspProposal>>& predictions,
+                        const std::vector<GraspLabel>& labels, bool multi_modal) {
+  if (predictions.size() != labels.size())
+    throw InputError("compute_metrics: " + std::to_string(predictions.size()) + " predictions for " +
+                     std::to_string(labels.size()) + " labels");
+  Metrics m;
+  m.frames = int(labels.size());
+  std::vector<double> pos;
+  double angle_sum = 0;
+  int hits = 0, hits3 = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const auto& p = predictions[i];
+    if (p.empty()) {
+      ++m.no_grasp;
+      continue;
+    }
+    pos.push_back(position_error_px(p[0].uv_px, labels[i]));
+    angle_sum += angle_error_deg(p[0].theta_image_rad, labels[i]);
+    if (is_hit(p[0], labels[i])) ++hits;
+    for (std::size_t j = 0; j < std::min<std::size_t>(3, p.size()); ++j)
+      if (is_hit(p[j], labels[i])) {
+        ++hits3;
+        break;
+      }
+  }
+  if (!pos.empty()) {
+    double s = 0;
+    for (double e : pos) s += e;
+    m.mean_px = s / pos.size();
+    m.mean_angle_deg = angle_sum / pos.size();
+    std::vector<double> sorted = pos;
+    std::sort(sorted.begin(), sorted.end());
+    const std::size_t n = sorted.size();
+    m.median_px = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  } else {
+    m.mean_px = m.median_px = m.mean_angle_deg = std::nan("");
+  }
+  if (m.frames > 0) {
+    m.hit_rate = double(hits) / m.frames;
+    if (multi_modal) m.top3_hit_rate = double(hits3) / m.frames;
+  }
+  return m;
+}
+
+}  // namespace clearbag::learn

@@ -1,0 +1,264 @@
+#include "clearbag/learn/model.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "clearbag/core/errors.hpp"
+#include "model_impl.hpp"
+
+namespace clearbag::learn {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr char kMagic[8] = {'C', 'B', 'M', 'O', 'D', 'E', 'L', '\n'};
+
+std::uint64_t fnv1a(const std::string& a, const std::string& b) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const std::string* s : {&a, &b})
+    for (unsigned char c : *s) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  return h;
+}
+
+json config_to_json(const LearnConfig& c) {
+  return {{"architecture", architecture_name(c.architecture)}, {"epochs", c.epochs},
+          {"batch_size", c.batch_size}, {"learning_rate", c.learning_rate},
+          {"weight_decay", c.weight_decay}, {"seed", c.seed}, {"threads", c.threads},
+          {"augment", c.augment}, {"max_shift_px", c.max_shift_px},
+          {"heatmap_sigma_px", c.heatmap_sigma_px}, {"top_k", c.top_k},
+          {"peak_min_distance_px", c.peak_min_distance_px}};
+}
+
+LearnConfig config_from_json(const json& j) {
+  LearnConfig c;
+  c.architecture = parse_architecture(j.at("architecture").get<std::string>());
+  c.epochs = j.at("epochs");
+  c.batch_size = j.at("batch_size");
+  c.learning_rate = j.at("learning_rate");
+  c.weight_decay = j.at("weight_decay");
+  c.seed = j.at("seed");
+  c.threads = j.at("threads");
+  c.augment = j.at("augment");
+  c.max_shift_px = j.at("max_shift_px");
+  c.heatmap_sigma_px = j.at("heatmap_sigma_px");
+  c.top_k = j.at("top_k");
+  c.peak_min_distance_px = j.at("peak_min_distance_px");
+  return c;
+}
+
+json info_to_json(const ModelInfo& i) {
+  return {{"architecture", architecture_name(i.architecture)},
+          {"input_width", i.input_width},
+          {"input_height", i.input_height},
+          {"input_channels", i.input_channels},
+          {"input_layout", "CHW: R, G, B, depth, depth_valid"},
+          {"norm", {{"mean_rgb", i.stats.mean_rgb}, {"std_rgb", i.stats.std_rgb},
+                    {"depth_mean_m", i.stats.depth_mean_m}, {"depth_std_m", i.stats.depth_std_m}}},
+          {"train_label_mean", {i.train_label_mean.u_px, i.train_label_mean.v_px, i.train_label_mean.theta_deg}},
+          {"train_sessions", i.train_sessions},
+          {"val_sessions", i.val_sessions},
+          {"data_dir", i.data_dir},
+          {"epochs", i.epochs},
+          {"best_epoch", i.best_epoch},
+          {"best_val_loss", i.best_val_loss},
+          {"config", config_to_json(i.config)}};
+}
+
+ModelInfo info_from_json(const json& j) {
+  ModelInfo i;
+  i.architecture = parse_architecture(j.at("architecture").get<std::string>());
+  i.input_width = j.at("input_width");
+  i.input_height = j.at("input_height");
+  i.input_channels = j.at("input_channels");
+  const json& n = j.at("norm");
+  i.stats.mean_rgb = n.at("mean_rgb").get<std::array<float, 3>>();
+  i.stats.std_rgb = n.at("std_rgb").get<std::array<float, 3>>();
+  i.stats.depth_mean_m = n.at("depth_mean_m");
+  i.stats.depth_std_m = n.at("depth_std_m");
+  const auto m = j.at("train_label_mean").get<std::array<double, 3>>();
+  i.train_label_mean = {m[0], m[1], m[2]};
+  i.train_sessions = j.at("train_sessions").get<std::vector<int>>();
+  i.val_sessions = j.at("val_sessions").get<std::vector<int>>();
+  i.data_dir = j.at("data_dir");
+  i.epochs = j.at("epochs");
+  i.best_epoch = j.at("best_epoch");
+  i.best_val_loss = j.at("best_val_loss").is_null() ? std::nan("") : j.at("best_val_loss").get<double>();
+  i.config = config_from_json(j.at("config"));
+  return i;
+}
+
+template <typename T>
+void put(std::string& s, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  s.append(b, sizeof(T));
+}
+}  // namespace
+
+GraspModel::GraspModel(const ModelInfo& info) : impl_(std::make_unique<Impl>()) {
+  impl_->info = info;
+  torch::manual_seed(info.config.seed);
+  impl_->net = detail::make_net(info.architecture);
+  impl_->net->eval();
+}
+GraspModel::~GraspModel() = default;
+GraspModel::GraspModel(GraspModel&&) noexcept = default;
+GraspModel& GraspModel::operator=(GraspModel&&) noexcept = default;
+
+const ModelInfo& GraspModel::info() const { return impl_->info; }
+ModelInfo& GraspModel::mutable_info() { return impl_->info; }
+GraspModel::Impl& GraspModel::impl() { return *impl_; }
+
+long GraspModel::parameter_count() const {
+  long n = 0;
+  for (const auto& p : impl_->net->parameters()) n += long(p.numel());
+  return n;
+}
+
+void GraspModel::save(const std::string& path) const {
+  std::ostringstream weights;
+  {
+    torch::serialize::OutputArchive archive;
+    impl_->net->save(archive);
+    archive.save_to(weights);
+  }
+  const std::string header = info_to_json(impl_->info).dump();
+  const std::string payload = weights.str();
+  std::string blob(kMagic, sizeof(kMagic));
+  put<std::uint32_t>(blob, kModelFormatVersion);
+  put<std::uint64_t>(blob, header.size());
+  blob += header;
+  put<std::uint64_t>(blob, payload.size());
+  blob += payload;
+  put<std::uint64_t>(blob, fnv1a(header, payload));
+  const fs::path p(path);
+  if (p.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(p.parent_path(), ec);
+  }
+  // Write to a temporary file and rename, so a crash never leaves a half-written model.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path + ": cannot open model file for writing");
+    out.write(blob.data(), std::streamsize(blob.size()));
+    if (!out) throw InputError(path + ": failed writing the model file");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw InputError(path + ": cannot move the model file into place: " + ec.message());
+}
+
+GraspModel GraspModel::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": model file not found or not readable");
+  const std::string blob((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t pos = 0;
+  auto need = [&](std::size_t n, const char* what) {
+    if (blob.size() - pos < n)
+      throw InputError(path + ": model file truncated: expected " + std::to_string(n) + " more bytes for " +
+                       what + " at offset " + std::to_string(pos) + ", file has " + std::to_string(blob.size()));
+  };
+  auto get_u64 = [&](const char* what) {
+    need(8, what);
+    std::uint64_t v;
+    std::memcpy(&v, blob.data() + pos, 8);
+    pos += 8;
+    return v;
+  };
+  need(sizeof(kMagic), "the magic");
+  if (std::memcmp(blob.data(), kMagic, sizeof(kMagic)) != 0)
+    throw InputError(path + ": not a clearbag model file (bad magic; expected a file written by clearbag train)");
+  pos = sizeof(kMagic);
+  need(4, "the format version");
+  std::uint32_t version;
+  std::memcpy(&version, blob.data() + pos, 4);
+  pos += 4;
+  if (version != kModelFormatVersion)
+    throw InputError(path + ": model format version " + std::to_string(version) + ", this clearbag reads version " +
+                     std::to_string(kModelFormatVersion) + " (retrain with clearbag train)");
+  const std::uint64_t jn = get_u64("the header length");
+  need(jn, "the JSON header");
+  const std::string header = blob.substr(pos, jn);
+  pos += jn;
+  const std::uint64_t pn = get_u64("the weights length");
+  need(pn, "the weights");
+  const std::string payload = blob.substr(pos, pn);
+  pos += pn;
+  const std::uint64_t hash = get_u64("the checksum");
+  if (hash != fnv1a(header, payload))
+    throw InputError(path + ": model file corrupt (checksum mismatch)");
+  if (pos != blob.size())
+    throw InputError(path + ": model file has " + std::to_string(blob.size() - pos) + " unexpected trailing bytes");
+  ModelInfo info;
+  try {
+    info = info_from_json(json::parse(header));
+  } catch (const std::exception& e) {
+    throw InputError(path + ": bad model header: " + e.what());
+  }
+  if (info.input_width != kNetWidth || info.input_height != kNetHeight || info.input_channels != kInputChannels)
+    throw InputError(path + ": model input is " + std::to_string(info.input_channels) + "x" +
+                     std::to_string(info.input_height) + "x" + std::to_string(info.input_width) +
+                     ", this clearbag builds " + std::to_string(kInputChannels) + "x36x64 inputs");
+  try {
+    info.config.validate();
+  } catch (const std::exception& e) {
+    throw InputError(path + ": bad config in model header: " + e.what());
+  }
+  GraspModel model(info);
+  try {
+    std::istringstream ws(payload);
+    torch::serialize::InputArchive archive;
+    archive.load_from(ws);
+    model.impl_->net->load(archive);
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (const auto nl = what.find('\n'); nl != std::string::npos) what = what.substr(0, nl);
+    throw InputError(path + ": weights do not match the " + architecture_name(info.architecture) +
+                     " architecture: " + what);
+  }
+  model.impl_->net->eval();
+  return model;
+}
+
+std::vector<GraspProposal> GraspModel::predict(const NetFrame& frame) {
+  return predict_batch({frame}).front();
+}
+
+std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(const std::vector<NetFrame>& frames) {
+  if (frames.empty()) return {};
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  const auto x = detail::make_batch_input(frames, impl_->info.stats);
+  return detail::decode(impl_->info.architecture, impl_->net->forward(x), impl_->info.config);
+}
+
+}  // namespace clearbag::learn
+
+namespace clearbag::learn {
+
+void set_num_threads(int n) { torch::set_num_threads(std::max(1, n)); }
+
+std::string torch_build_info() {
+  std::string s = torch::show_config();
+  // Which libblas the dynamic linker resolved (Debian's alternatives pick OpenBLAS when installed).
+  std::ifstream maps("/proc/self/maps");
+  std::string line, blas;
+  while (std::getline(maps, line)) {
+    const auto p = line.find('/');
+    if (p == std::string::npos) continue;
+    const std::string lib = line.substr(p);
+    if ((lib.find("blas") != std::string::npos) && blas.find(lib) == std::string::npos) blas += "  " + lib + "\n";
+  }
+  return s + "loaded BLAS libraries:\n" + blas;
+}
+
+}  // namespace clearbag::learn

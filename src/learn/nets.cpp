@@ -1,0 +1,220 @@
+#include "nets.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "clearbag/core/angles.hpp"
+
+namespace clearbag::learn::detail {
+
+namespace nn = torch::nn;
+namespace F = torch::nn::functional;
+
+namespace {
+nn::Conv2d conv3(int in, int out, int dilation = 1) {
+  return nn::Conv2d(nn::Conv2dOptions(in, out, 3).padding(dilation).dilation(dilation));
+}
+nn::Conv2d conv1(int in, int out) { return nn::Conv2d(nn::Conv2dOptions(in, out, 1)); }
+}  // namespace
+
+PaperNet::PaperNet() {
+  rgb_c1 = register_module("rgb_c1", conv3(3, 16));
+  rgb_c2 = register_module("rgb_c2", conv3(16, 32));
+  rgb_f1 = register_module("rgb_f1", nn::Linear(4608, 100));
+  rgb_f2 = register_module("rgb_f2", nn::Linear(100, 50));
+  d_c1 = register_module("d_c1", conv3(1, 16));
+  d_c2 = register_module("d_c2", conv3(16, 32));
+  d_f1 = register_module("d_f1", nn::Linear(4608, 100));
+  d_f2 = register_module("d_f2", nn::Linear(100, 50));
+  xy1 = register_module("xy1", nn::Linear(50, 50));
+  xy2 = register_module("xy2", nn::Linear(50, 25));
+  xy3 = register_module("xy3", nn::Linear(25, 2));
+  th1 = register_module("th1", nn::Linear(50, 50));
+  th2 = register_module("th2", nn::Linear(50, 25));
+  th3 = register_module("th3", nn::Linear(25, 1));
+}
+
+torch::Tensor PaperNet::forward(const torch::Tensor& x) {
+  auto branch = [](torch::Tensor t, nn::Conv2d& c1, nn::Conv2d& c2, nn::Linear& f1, nn::Linear& f2) {
+    t = F::max_pool2d(torch::relu(c1(t)), F::MaxPool2dFuncOptions(2));
+    t = F::max_pool2d(torch::relu(c2(t)), F::MaxPool2dFuncOptions(2));
+    t = t.flatten(1);
+    return torch::relu(f2(torch::relu(f1(t))));
+  };
+  // The paper feeds colour and depth to separate branches; the validity channel is not an input
+  // of this architecture (missing depth is 0 = the mean after normalisation).
+  const auto rgb = x.slice(1, 0, 3), depth = x.slice(1, 3, 4);
+  const auto e = branch(rgb, rgb_c1, rgb_c2, rgb_f1, rgb_f2) + branch(depth, d_c1, d_c2, d_f1, d_f2);
+  const auto xy = xy3(torch::relu(xy2(torch::relu(xy1(e)))));
+  const auto th = th3(torch::relu(th2(torch::relu(th1(e)))));
+  return torch::cat({xy, th}, 1);
+}
+
+HeatmapNet::HeatmapNet() {
+  c1 = register_module("c1", conv3(kInputChannels + 2, 16));  // 36x64
+  c2 = register_module("c2", conv3(16, 32));                  // 18x32
+  c3 = register_module("c3", conv3(32, 64));                  // 9x16
+  c4 = register_module("c4", conv3(64, 64, 2));               // 9x16, dilated: wide context
+  r4 = register_module("r4", conv1(64, 32));
+  c5 = register_module("c5", conv3(32, 32));                  // 18x32
+  r5 = register_module("r5", conv1(32, 16));
+  head = register_module("head", conv3(16, 3));               // 36x64
+  auto u = torch::linspace(-1.0, 1.0, kNetWidth).view({1, 1, 1, kNetWidth}).expand({1, 1, kNetHeight, kNetWidth});
+  auto v = torch::linspace(-1.0, 1.0, kNetHeight).view({1, 1, kNetHeight, 1}).expand({1, 1, kNetHeight, kNetWidth});
+  coords = register_buffer("coords", torch::cat({u, v}, 1).contiguous());
+}
+
+torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
+  const auto n = x.size(0);
+  auto t = torch::cat({x, coords.expand({n, 2, kNetHeight, kNetWidth})}, 1);
+  const auto e1 = torch::relu(c1(t));                                          // 16 x 36x64
+  const auto e2 = torch::relu(c2(F::max_pool2d(e1, F::MaxPool2dFuncOptions(2))));  // 32 x 18x32
+  auto e3 = torch::relu(c3(F::max_pool2d(e2, F::MaxPool2dFuncOptions(2))));       // 64 x 9x16
+  e3 = torch::relu(c4(e3)) + e3;
+  auto up = F::interpolate(r4(e3), F::InterpolateFuncOptions()
+                                       .size(std::vector<int64_t>{kNetHeight / 2, kNetWidth / 2})
+                                       .mode(torch::kBilinear).align_corners(false));
+  const auto d2 = torch::relu(c5(up + e2));                                    // 32 x 18x32
+  up = F::interpolate(r5(d2), F::InterpolateFuncOptions()
+                                  .size(std::vector<int64_t>{kNetHeight, kNetWidth})
+                                  .mode(torch::kBilinear).align_corners(false));
+  const auto out = head(torch::relu(up + e1));                                 // 3 x 36x64
+  return torch::cat({out.slice(1, 0, 1), torch::tanh(out.slice(1, 1, 3))}, 1);
+}
+
+std::shared_ptr<GraspNet> make_net(Architecture a) {
+  if (a == Architecture::kPaper) return std::make_shared<PaperNet>();
+  return std::make_shared<HeatmapNet>();
+}
+
+torch::Tensor make_batch_input(const std::vector<NetFrame>& frames, const NormStats& stats) {
+  const int64_t plane = int64_t(kInputChannels) * kNetHeight * kNetWidth;
+  auto x = torch::empty({int64_t(frames.size()), kInputChannels, kNetHeight, kNetWidth});
+  float* p = x.data_ptr<float>();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto chw = make_input_chw(frames[i], stats);
+    std::copy(chw.begin(), chw.end(), p + i * plane);
+  }
+  return x;
+}
+
+namespace {
+// Gaussian label maps (N, H, W), peak 1 at the label (which may lie slightly outside the frame).
+torch::Tensor gaussian_maps(const std::vector<GraspLabel>& labels, double sigma) {
+  const int64_t n = int64_t(labels.size());
+  auto g = torch::empty({n, kNetHeight, kNetWidth});
+  float* p = g.data_ptr<float>();
+  const double k = -0.5 / (sigma * sigma);
+  for (int64_t i = 0; i < n; ++i)
+    for (int v = 0; v < kNetHeight; ++v)
+      for (int u = 0; u < kNetWidth; ++u) {
+        const double du = u - labels[i].u_px, dv = v - labels[i].v_px;
+        p[(i * kNetHeight + v) * kNetWidth + u] = float(std::exp(k * (du * du + dv * dv)));
+      }
+  return g;
+}
+}  // namespace
+
+torch::Tensor loss(Architecture a, const torch::Tensor& out, const std::vector<GraspLabel>& labels,
+                   const LearnConfig& config) {
+  const int64_t n = int64_t(labels.size());
+  if (a == Architecture::kPaper) {
+    auto target = torch::empty({n, 3});
+    auto acc = target.accessor<float, 2>();
+    for (int64_t i = 0; i < n; ++i) {
+      acc[i][0] = float(labels[i].u_px / kNetWidth);
+      acc[i][1] = float(labels[i].v_px / kNetHeight);
+      acc[i][2] = float(labels[i].theta_deg / 180.0);
+    }
+    return torch::l1_loss(out, target);
+  }
+  const auto g = gaussian_maps(labels, config.heatmap_sigma_px);               // (N, H, W)
+  const auto g_sum = g.flatten(1).sum(1, true).clamp_min(1e-6);
+  const auto target_p = g.flatten(1) / g_sum;                                  // (N, HW), sums to 1
+  const auto log_p = torch::log_softmax(out.select(1, 0).flatten(1), 1);
+  const auto kl = (target_p * (torch::log(target_p.clamp_min(1e-12)) - log_p)).sum(1).mean();
+  auto ang = torch::empty({n, 2, 1, 1});
+  auto acc = ang.accessor<float, 4>();
+  for (int64_t i = 0; i < n; ++i) {
+    const double t = 2.0 * deg_to_rad(labels[i].theta_deg);
+    acc[i][0][0][0] = float(std::cos(t));
+    acc[i][1][0][0] = float(std::sin(t));
+  }
+  const auto w = g.unsqueeze(1);                                                // (N, 1, H, W)
+  const auto sq = (out.slice(1, 1, 3) - ang).pow(2).sum(1, true);               // (N, 1, H, W)
+  const auto angle = (w * sq).sum() / w.sum().clamp_min(1e-6);
+  return kl + angle;
+}
+
+std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& out_in,
+                                               const LearnConfig& config) {
+  const auto out = out_in.contiguous();
+  const int64_t n = out.size(0);
+  std::vector<std::vector<GraspProposal>> result(n);
+  if (a == Architecture::kPaper) {
+    auto acc = out.accessor<float, 2>();
+    for (int64_t i = 0; i < n; ++i) {
+      GraspProposal p;
+      p.uv_px = {double(acc[i][0]) * kNetWidth, double(acc[i][1]) * kNetHeight};
+      p.theta_image_rad = wrap_half_turn(deg_to_rad(double(acc[i][2]) * 180.0));
+      p.score = 1.0;
+      result[i].push_back(p);
+    }
+    return result;
+  }
+  const auto prob = torch::softmax(out.select(1, 0).flatten(1), 1).view({n, kNetHeight, kNetWidth}).contiguous();
+  const auto cs = out.slice(1, 1, 3).contiguous();
+  auto P = prob.accessor<float, 3>();
+  auto A = cs.accessor<float, 4>();
+  const double min_d2 = config.peak_min_distance_px * config.peak_min_distance_px;
+  for (int64_t i = 0; i < n; ++i) {
+    // Local maxima of the probability map (3x3 neighbourhood), strongest first.
+    std::vector<std::pair<float, int>> peaks;
+    for (int v = 0; v < kNetHeight; ++v)
+      for (int u = 0; u < kNetWidth; ++u) {
+        const float c = P[i][v][u];
+        bool is_max = true;
+        for (int dv = -1; dv <= 1 && is_max; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            const int uu = u + du, vv = v + dv;
+            if ((du || dv) && uu >= 0 && vv >= 0 && uu < kNetWidth && vv < kNetHeight && P[i][vv][uu] > c) {
+              is_max = false;
+              break;
+            }
+          }
+        if (is_max) peaks.push_back({c, v * kNetWidth + u});
+      }
+    std::sort(peaks.begin(), peaks.end(), [](const auto& x, const auto& y) {
+      return x.first != y.first ? x.first > y.first : x.second < y.second;
+    });
+    for (const auto& [value, idx] : peaks) {
+      if (int(result[i].size()) >= config.top_k) break;
+      const int u = idx % kNetWidth, v = idx / kNetWidth;
+      bool too_close = false;
+      for (const auto& q : result[i])
+        if ((q.uv_px - Eigen::Vector2d(u, v)).squaredNorm() < min_d2) too_close = true;
+      if (too_close) continue;
+      // Sub-pixel position and angle: probability-weighted means over the 3x3 window.
+      double mass = 0, su = 0, sv = 0, sc = 0, ss = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < 0 || vv < 0 || uu >= kNetWidth || vv >= kNetHeight) continue;
+          const double w = P[i][vv][uu];
+          mass += w;
+          su += w * uu;
+          sv += w * vv;
+          sc += w * A[i][0][vv][uu];
+          ss += w * A[i][1][vv][uu];
+        }
+      GraspProposal p;
+      p.uv_px = {su / mass, sv / mass};
+      p.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
+      p.score = mass;
+      result[i].push_back(p);
+    }
+  }
+  return result;
+}
+
+}  // namespace clearbag::learn::detail

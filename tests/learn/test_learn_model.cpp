@@ -1,0 +1,195 @@
+// Networks: they can learn (overfit 10 frames), save/load round trip, bad model files, config.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/learn/evaluate.hpp"
+#include "clearbag/learn/learned_planner.hpp"
+#include "clearbag/learn/trainer.hpp"
+#include "synthetic.hpp"
+
+using namespace clearbag;
+using namespace clearbag::learn;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+std::string input_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+LearnConfig overfit_config(Architecture a, int epochs) {
+  LearnConfig c;
+  c.architecture = a;
+  c.epochs = epochs;
+  c.batch_size = 10;
+  c.augment = false;
+  c.weight_decay = 0;
+  c.learning_rate = 3e-3;
+  c.seed = 5;
+  return c;
+}
+}  // namespace
+
+TEST(LearnModel, PaperNetOverfitsTenFrames) {
+  const auto set = synth::synthetic_set(10, 21);
+  ModelInfo info;
+  info.architecture = Architecture::kPaper;
+  info.stats = compute_norm_stats(set.frames);
+  GraspModel untrained(info);
+  const double before = evaluate_loss(untrained, set);
+  auto r = train_model(set, {}, overfit_config(Architecture::kPaper, 300));
+  const double after = evaluate_loss(r.model, set);
+  // L1 on (x/64, y/36, θ/180): 0.03 is about 1.5 px and 5°.
+  EXPECT_LT(after, 0.03) << "before " << before;
+  EXPECT_LT(after, 0.2 * before);
+}
+
+TEST(LearnModel, HeatmapNetOverfitsTenFramesAndFindsTheLabels) {
+  const auto set = synth::synthetic_set(10, 22);
+  auto r = train_model(set, {}, overfit_config(Architecture::kHeatmap, 80));
+  const double after = evaluate_loss(r.model, set);
+  EXPECT_LT(after, 0.6) << "KL + angle loss after training";
+  EXPECT_LT(after, 0.25 * r.curve.front().train_loss);
+  const auto m = compute_metrics(predict_set(r.model, set), set.labels, true);
+  EXPECT_GE(m.hit_rate, 0.8) << "mean " << m.mean_px << " px, " << m.mean_angle_deg << " deg";
+}
+
+TEST(LearnModel, TrainingIsDeterministicForASeed) {
+  const auto set = synth::synthetic_set(12, 3);
+  LearnConfig c = overfit_config(Architecture::kHeatmap, 2);
+  c.augment = true;
+  const auto a = train_model(set, set, c), b = train_model(set, set, c);
+  ASSERT_EQ(a.curve.size(), 2u);
+  EXPECT_EQ(a.curve[1].train_loss, b.curve[1].train_loss);
+  EXPECT_EQ(a.curve[1].val_loss, b.curve[1].val_loss);
+}
+
+TEST(LearnModel, SaveLoadRoundTripGivesIdenticalOutputs) {
+  const auto d = temp_dir("rt");
+  const auto set = synth::synthetic_set(6, 4);
+  for (Architecture a : {Architecture::kPaper, Architecture::kHeatmap}) {
+    auto r = train_model(set, set, overfit_config(a, 2));
+    r.model.mutable_info().data_dir = "somewhere";
+    const std::string path = (d / (architecture_name(a) + ".cbm")).string();
+    r.model.save(path);
+    auto back = GraspModel::load(path);
+    EXPECT_EQ(back.info().architecture, a);
+    EXPECT_EQ(back.info().data_dir, "somewhere");
+    EXPECT_EQ(back.info().stats.mean_rgb, r.model.info().stats.mean_rgb);
+    EXPECT_EQ(back.info().best_epoch, r.model.info().best_epoch);
+    EXPECT_EQ(back.parameter_count(), r.model.parameter_count());
+    const auto p = predict_set(r.model, set), q = predict_set(back, set);
+    ASSERT_EQ(p.size(), q.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      ASSERT_EQ(p[i].size(), q[i].size());
+      for (std::size_t j = 0; j < p[i].size(); ++j) {
+        EXPECT_EQ(p[i][j].uv_px, q[i][j].uv_px);
+        EXPECT_EQ(p[i][j].theta_image_rad, q[i][j].theta_image_rad);
+        EXPECT_EQ(p[i][j].score, q[i][j].score);
+      }
+    }
+  }
+}
+
+TEST(LearnModel, CorruptOrWrongModelFilesFailNamingTheFile) {
+  const auto d = temp_dir("bad");
+  const std::string good = (d / "good.cbm").string();
+  GraspModel(ModelInfo{}).save(good);
+  std::ifstream in(good, std::ios::binary);
+  const std::string blob((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    const std::string p = (d / name).string();
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  };
+  const std::string missing = (d / "missing.cbm").string();
+  auto msg = input_error([&] { GraspModel::load(missing); });
+  EXPECT_NE(msg.find(missing), std::string::npos) << msg;
+
+  const std::string trunc = write("trunc.cbm", blob.substr(0, blob.size() / 2));
+  msg = input_error([&] { GraspModel::load(trunc); });
+  EXPECT_NE(msg.find(trunc), std::string::npos) << msg;
+  EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
+
+  std::string flipped = blob;
+  flipped[blob.size() - 100] ^= 0x5a;
+  const std::string corrupt = write("corrupt.cbm", flipped);
+  msg = input_error([&] { GraspModel::load(corrupt); });
+  EXPECT_NE(msg.find(corrupt), std::string::npos) << msg;
+  EXPECT_NE(msg.find("corrupt"), std::string::npos) << msg;
+
+  const std::string png = write("image.png", "\x89PNG\r\n\x1a\n and then some");
+  msg = input_error([&] { GraspModel::load(png); });
+  EXPECT_NE(msg.find("not a clearbag model"), std::string::npos) << msg;
+
+  std::string v2 = blob;
+  v2[8] = 2;
+  const std::string version = write("v2.cbm", v2);
+  msg = input_error([&] { GraspModel::load(version); });
+  EXPECT_NE(msg.find("version 2"), std::string::npos) << msg;
+
+  msg = input_error([&] { make_learned_planner(trunc); });
+  EXPECT_NE(msg.find(trunc), std::string::npos) << msg;
+}
+
+TEST(LearnModel, ConfigValidateNamesTheField) {
+  LearnConfig c;
+  c.batch_size = 0;
+  try {
+    c.validate();
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("batch_size"), std::string::npos);
+  }
+  c = LearnConfig{};
+  c.heatmap_sigma_px = std::nan("");
+  EXPECT_THROW(c.validate(), ConfigError);
+  EXPECT_THROW(parse_architecture("resnet"), InputError);
+  EXPECT_EQ(parse_architecture("paper"), Architecture::kPaper);
+}
+
+TEST(LearnedPlanner, FullFrameProposalsComeBackInFullFramePixels) {
+  const auto d = temp_dir("planner");
+  const auto set = synth::synthetic_set(10, 22);
+  auto r = train_model(set, {}, overfit_config(Architecture::kHeatmap, 60));
+  const std::string path = (d / "m.cbm").string();
+  r.model.save(path);
+  auto planner = make_learned_planner(path);
+  EXPECT_EQ(planner->name(), "learned");
+  for (int i = 0; i < 3; ++i) {
+    // The 64x36 frame enlarged 10x into the centre quarter of a 1280x720 frame.
+    RgbdFrame full;
+    full.color_bgr = cv::Mat(720, 1280, CV_8UC3, cv::Scalar(60, 140, 60));
+    full.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(0.f));
+    cv::Mat big, big_d;
+    cv::resize(set.frames[i].color_bgr, big, cv::Size(640, 360), 0, 0, cv::INTER_NEAREST);
+    cv::resize(set.frames[i].depth_m, big_d, cv::Size(640, 360), 0, 0, cv::INTER_NEAREST);
+    big.copyTo(full.color_bgr(cv::Rect(320, 180, 640, 360)));
+    big_d.copyTo(full.depth_m(cv::Rect(320, 180, 640, 360)));
+    full.stamp_s = 4.5;
+    const PlanResult res = planner->plan(full);
+    ASSERT_TRUE(res.found());
+    const auto& best = res.best();
+    // Label (u, v) at 64x36 is full-frame pixel (320 + 10 u + 4.5, 180 + 10 v + 4.5).
+    const GraspLabel& l = set.labels[i];
+    EXPECT_LT(std::hypot(best.uv_px.x() - (324.5 + 10 * l.u_px), best.uv_px.y() - (184.5 + 10 * l.v_px)), 30.0);
+    EXPECT_LT(angle_error_deg(best.theta_image_rad, l), 20.0);
+    EXPECT_EQ(best.stamp_s, 4.5);
+    ASSERT_TRUE(best.score.has_value());
+    for (std::size_t j = 1; j < res.proposals.size(); ++j) EXPECT_LE(*res.proposals[j].score, *res.proposals[j - 1].score);
+  }
+  RgbdFrame empty;
+  EXPECT_THROW(planner->plan(empty), InputError);
+}
