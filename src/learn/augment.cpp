@@ -78,11 +78,11 @@ LabelledFrame depth_dropout(const LabelledFrame& in, double fraction, std::mt199
   return out;
 }
 
-LabelledFrame random_augment(const LabelledFrame& in, std::mt19937& rng, int max_shift_px) {
+LabelledFrame random_augment(const LabelledFrame& in, std::mt19937& rng, int max_shift_px, bool flips) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::uniform_int_distribution<int> shift_px(-max_shift_px, max_shift_px);
   // Draw every parameter first, in a fixed order, so the sequence does not depend on the image.
-  const bool fh = u01(rng) < 0.5, fv = u01(rng) < 0.5;
+  const bool fh = u01(rng) < 0.5 && flips, fv = u01(rng) < 0.5 && flips;
   const int du = shift_px(rng), dv = shift_px(rng);
   const double brightness = -0.1 + 0.2 * u01(rng);
   const double contrast = 0.8 + 0.4 * u01(rng);

@@ -22,6 +22,22 @@ Architecture parse_architecture(const std::string& name) {
   throw InputError("unknown model architecture '" + name + "': expected heatmap or paper");
 }
 
+std::string ranking_name(PeakRanking r) {
+  switch (r) {
+    case PeakRanking::kPeak: return "peak";
+    case PeakRanking::kHitMass: return "hit_mass";
+    case PeakRanking::kExpectedDistance: return "expected_distance";
+  }
+  return "unknown";
+}
+
+PeakRanking parse_ranking(const std::string& name) {
+  if (name == "peak") return PeakRanking::kPeak;
+  if (name == "hit_mass") return PeakRanking::kHitMass;
+  if (name == "expected_distance") return PeakRanking::kExpectedDistance;
+  throw InputError("unknown peak ranking '" + name + "': expected peak, hit_mass or expected_distance");
+}
+
 int LearnConfig::effective_epochs() const {
   if (epochs > 0) return epochs;
   return architecture == Architecture::kPaper ? 50 : 40;

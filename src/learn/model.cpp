@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -32,9 +33,9 @@ json config_to_json(const LearnConfig& c) {
   return {{"architecture", architecture_name(c.architecture)}, {"epochs", c.epochs},
           {"batch_size", c.batch_size}, {"learning_rate", c.learning_rate},
           {"weight_decay", c.weight_decay}, {"seed", c.seed}, {"threads", c.threads},
-          {"augment", c.augment}, {"max_shift_px", c.max_shift_px},
+          {"augment", c.augment}, {"augment_flips", c.augment_flips}, {"max_shift_px", c.max_shift_px},
           {"heatmap_sigma_px", c.heatmap_sigma_px}, {"top_k", c.top_k},
-          {"peak_min_distance_px", c.peak_min_distance_px}};
+          {"peak_min_distance_px", c.peak_min_distance_px}, {"rank", ranking_name(c.rank)}};
 }
 
 LearnConfig config_from_json(const json& j) {
@@ -47,10 +48,12 @@ LearnConfig config_from_json(const json& j) {
   c.seed = j.at("seed");
   c.threads = j.at("threads");
   c.augment = j.at("augment");
+  c.augment_flips = j.at("augment_flips");
   c.max_shift_px = j.at("max_shift_px");
   c.heatmap_sigma_px = j.at("heatmap_sigma_px");
   c.top_k = j.at("top_k");
   c.peak_min_distance_px = j.at("peak_min_distance_px");
+  c.rank = parse_ranking(j.at("rank").get<std::string>());
   return c;
 }
 
@@ -235,7 +238,7 @@ std::vector<GraspProposal> GraspModel::predict(const NetFrame& frame) {
 
 std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(const std::vector<NetFrame>& frames) {
   if (frames.empty()) return {};
-  torch::NoGradGuard no_grad;
+  c10::InferenceMode inference;  // no autograd bookkeeping at all
   impl_->net->eval();
   const auto x = detail::make_batch_input(frames, impl_->info.stats);
   return detail::decode(impl_->info.architecture, impl_->net->forward(x), impl_->info.config);
@@ -245,7 +248,14 @@ std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(const std::vec
 
 namespace clearbag::learn {
 
-void set_num_threads(int n) { torch::set_num_threads(std::max(1, n)); }
+void set_num_threads(int n) {
+  n = std::max(1, n);
+  torch::set_num_threads(n);
+  // OpenBLAS (Debian's libopenblas0-pthread, picked by the libblas alternative) keeps its own
+  // thread pool, which LibTorch's setting does not reach: set it too when it is the BLAS loaded.
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(n);
+}
 
 std::string torch_build_info() {
   std::string s = torch::show_config();

@@ -11,10 +11,20 @@ namespace nn = torch::nn;
 namespace F = torch::nn::functional;
 
 namespace {
+constexpr double kHitRadiusPx = 4.0;  // as metrics' kHitPositionPx
+constexpr int kMaxCandidates = 20;    // peaks considered per frame
+
 nn::Conv2d conv3(int in, int out, int dilation = 1) {
   return nn::Conv2d(nn::Conv2dOptions(in, out, 3).padding(dilation).dilation(dilation));
 }
 nn::Conv2d conv1(int in, int out) { return nn::Conv2d(nn::Conv2dOptions(in, out, 1)); }
+
+// A fully connected layer. For one frame, addmv (BLAS gemv) instead of Linear's addmm: the same
+// numbers, but several times faster for a 4608 x 100 layer with OpenBLAS (0.035 vs 0.22 ms).
+torch::Tensor fc(nn::Linear& l, const torch::Tensor& x) {
+  if (x.size(0) == 1) return torch::addmv(l->bias, l->weight, x[0]).unsqueeze(0);
+  return l(x);
+}
 }  // namespace
 
 PaperNet::PaperNet() {
@@ -39,14 +49,14 @@ torch::Tensor PaperNet::forward(const torch::Tensor& x) {
     t = F::max_pool2d(torch::relu(c1(t)), F::MaxPool2dFuncOptions(2));
     t = F::max_pool2d(torch::relu(c2(t)), F::MaxPool2dFuncOptions(2));
     t = t.flatten(1);
-    return torch::relu(f2(torch::relu(f1(t))));
+    return torch::relu(fc(f2, torch::relu(fc(f1, t))));
   };
   // The paper feeds colour and depth to separate branches; the validity channel is not an input
   // of this architecture (missing depth is 0 = the mean after normalisation).
   const auto rgb = x.slice(1, 0, 3), depth = x.slice(1, 3, 4);
   const auto e = branch(rgb, rgb_c1, rgb_c2, rgb_f1, rgb_f2) + branch(depth, d_c1, d_c2, d_f1, d_f2);
-  const auto xy = xy3(torch::relu(xy2(torch::relu(xy1(e)))));
-  const auto th = th3(torch::relu(th2(torch::relu(th1(e)))));
+  const auto xy = fc(xy3, torch::relu(fc(xy2, torch::relu(fc(xy1, e)))));
+  const auto th = fc(th3, torch::relu(fc(th2, torch::relu(fc(th1, e)))));
   return torch::cat({xy, th}, 1);
 }
 
@@ -167,6 +177,7 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
   auto P = prob.accessor<float, 3>();
   auto A = cs.accessor<float, 4>();
   const double min_d2 = config.peak_min_distance_px * config.peak_min_distance_px;
+  const double r2 = kHitRadiusPx * kHitRadiusPx;
   for (int64_t i = 0; i < n; ++i) {
     // Local maxima of the probability map (3x3 neighbourhood), strongest first.
     std::vector<std::pair<float, int>> peaks;
@@ -187,12 +198,17 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
     std::sort(peaks.begin(), peaks.end(), [](const auto& x, const auto& y) {
       return x.first != y.first ? x.first > y.first : x.second < y.second;
     });
+    struct Candidate {
+      GraspProposal p;
+      double hit_mass = 0, expected_px = 0;
+    };
+    std::vector<Candidate> cands;
     for (const auto& [value, idx] : peaks) {
-      if (int(result[i].size()) >= config.top_k) break;
+      if (int(cands.size()) >= kMaxCandidates) break;
       const int u = idx % kNetWidth, v = idx / kNetWidth;
       bool too_close = false;
-      for (const auto& q : result[i])
-        if ((q.uv_px - Eigen::Vector2d(u, v)).squaredNorm() < min_d2) too_close = true;
+      for (const auto& q : cands)
+        if ((q.p.uv_px - Eigen::Vector2d(u, v)).squaredNorm() < min_d2) too_close = true;
       if (too_close) continue;
       // Sub-pixel position and angle: probability-weighted means over the 3x3 window.
       double mass = 0, su = 0, sv = 0, sc = 0, ss = 0;
@@ -207,12 +223,26 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
           sc += w * A[i][0][vv][uu];
           ss += w * A[i][1][vv][uu];
         }
-      GraspProposal p;
-      p.uv_px = {su / mass, sv / mass};
-      p.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
-      p.score = mass;
-      result[i].push_back(p);
+      Candidate c;
+      c.p.uv_px = {su / mass, sv / mass};
+      c.p.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
+      // The model's probability that the labelled grasp lies within the hit radius of this
+      // point, and its expected distance to it.
+      for (int vv = 0; vv < kNetHeight; ++vv)
+        for (int uu = 0; uu < kNetWidth; ++uu) {
+          const double d2 = (Eigen::Vector2d(uu, vv) - c.p.uv_px).squaredNorm();
+          const double w = P[i][vv][uu];
+          if (d2 < r2) c.hit_mass += w;
+          c.expected_px += w * std::sqrt(d2);
+        }
+      c.p.score = c.hit_mass;
+      cands.push_back(c);
     }
+    if (config.rank == PeakRanking::kExpectedDistance)
+      std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.expected_px < b.expected_px; });
+    else if (config.rank == PeakRanking::kHitMass)
+      std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.hit_mass > b.hit_mass; });
+    for (int k = 0; k < std::min<int>(config.top_k, int(cands.size())); ++k) result[i].push_back(cands[k].p);
   }
   return result;
 }

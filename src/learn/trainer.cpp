@@ -127,7 +127,7 @@ TrainResult train_model(const LabelledSet& train, const LabelledSet& val, const 
       std::vector<GraspLabel> labels;
       for (std::size_t k = a; k < b; ++k) {
         LabelledFrame lf{train.frames[order[k]], train.labels[order[k]]};
-        if (config.augment) lf = random_augment(lf, rng, config.max_shift_px);
+        if (config.augment) lf = random_augment(lf, rng, config.max_shift_px, config.augment_flips);
         frames.push_back(std::move(lf.frame));
         labels.push_back(lf.label);
       }

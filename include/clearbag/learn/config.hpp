@@ -12,6 +12,16 @@ enum class Architecture {
   kHeatmap,  ///< clearbag's fully convolutional net: per-pixel grasp quality and (cos 2θ, sin 2θ)
 };
 
+/// How the heatmap net orders the peaks of its grasp-probability map.
+enum class PeakRanking {
+  kPeak,              ///< by the probability at the peak
+  kHitMass,           ///< by the probability mass within 4 px (the hit radius) of the peak
+  kExpectedDistance,  ///< by the expected distance [px] from the peak to the grasp, under the map
+};
+/// "peak", "hit_mass", "expected_distance"; parse throws InputError on other text.
+std::string ranking_name(PeakRanking r);
+PeakRanking parse_ranking(const std::string& name);
+
 /// "paper" or "heatmap".
 std::string architecture_name(Architecture a);
 /// Parses "paper" / "heatmap"; throws InputError listing the known names otherwise.
@@ -29,11 +39,14 @@ struct LearnConfig {
   double weight_decay = 1e-4; ///< Adam L2 weight decay
   unsigned seed = 1;          ///< seeds LibTorch's generator, shuffling and augmentations
   int threads = 1;            ///< LibTorch intra-op threads (1 = deterministic for a seed)
-  bool augment = true;        ///< flips, 180° rotation, shifts, colour jitter, depth dropout
+  bool augment = true;        ///< shifts, colour jitter, depth dropout (and flips, below)
+  bool augment_flips = true;  ///< also mirror and half-turn frames (labels mapped); off keeps any
+                              ///< left/right or up/down preference the labellers had
   int max_shift_px = 3;       ///< largest augmentation shift at 64x36 [px]
   double heatmap_sigma_px = 1.5;  ///< standard deviation of the Gaussian label heatmap [px at 64x36]
   int top_k = 5;              ///< how many ranked proposals the heatmap net returns per frame
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
+  PeakRanking rank = PeakRanking::kHitMass;  ///< order of the heatmap net's proposals
 
   /// Epochs / learning rate after the architecture defaults are applied.
   int effective_epochs() const;

@@ -52,6 +52,7 @@ struct EvalFlags {
   std::string sheet = "out/learn_eval_sheet.png";
   bool json_out = false;
   bool per_frame = false;
+  std::string rank;
   int cross_validate = 0;
   int epochs = 0;
   unsigned seed = 1;
@@ -59,6 +60,7 @@ struct EvalFlags {
 
 void run_cross_validation(const EvalFlags& f) {
   learn::LearnConfig c;
+  if (!f.rank.empty()) c.rank = learn::parse_ranking(f.rank);
   c.epochs = f.epochs;
   c.seed = f.seed;
   const auto idx = f.sessions.empty() ? std::vector<int>{} : parse_index_list(f.sessions);
@@ -114,6 +116,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--data", f->data, "Data set folder (paper npy format)")->capture_default_str();
   cmd->add_option("--sessions", f->sessions, "Sessions to evaluate on (default: the model's validation sessions, else all)");
   cmd->add_option("--sheet", f->sheet, "Contact sheet PNG (label green, prediction red)")->capture_default_str();
+  cmd->add_option("--rank", f->rank, "Heatmap net: order proposals by peak | hit_mass | expected_distance (default: as trained)");
   cmd->add_flag("--json", f->json_out, "Print one JSON object");
   cmd->add_flag("--per-frame", f->per_frame, "Also print each frame's predicted grasp");
   cmd->add_option("--cross-validate", f->cross_validate,
@@ -130,6 +133,7 @@ void add_eval_command(CLI::App& app) {
                                        ? learn::ensure_default_model([](const std::string& s) { std::cerr << s << "\n"; })
                                        : f->model;
     auto model = learn::GraspModel::load(model_path);
+    if (!f->rank.empty()) model.mutable_info().config.rank = learn::parse_ranking(f->rank);
     const auto& info = model.info();
     std::vector<int> idx;
     if (!f->sessions.empty()) idx = parse_index_list(f->sessions);

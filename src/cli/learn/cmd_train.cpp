@@ -25,6 +25,8 @@ struct TrainFlags {
   unsigned seed = 1;
   int threads = 1;
   bool no_augment = false;
+  bool no_flips = false;
+  double sigma = 0;
   bool quiet = false;
 };
 
@@ -49,6 +51,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--seed", f->seed, "Seed for weights, shuffling and augmentation")->capture_default_str();
   cmd->add_option("--threads", f->threads, "LibTorch threads (1 = deterministic for a seed)")->capture_default_str();
   cmd->add_flag("--no-augment", f->no_augment, "Train without augmentation");
+  cmd->add_flag("--no-flips", f->no_flips, "Augment without mirroring / half turns");
+  cmd->add_option("--sigma", f->sigma, "Heatmap net: label Gaussian sigma [px at 64x36] (0 = default 1.5)");
   cmd->add_flag("--quiet", f->quiet, "No progress bar");
   cmd->callback([f] {
     learn::LearnConfig c;
@@ -57,6 +61,8 @@ void add_train_command(CLI::App& app) {
     c.seed = f->seed;
     c.threads = f->threads;
     c.augment = !f->no_augment;
+    c.augment_flips = !f->no_flips;
+    if (f->sigma > 0) c.heatmap_sigma_px = f->sigma;
     c.validate();
     const auto train_idx = parse_index_list(f->sessions);
     const auto val_idx = f->val_sessions.empty() ? std::vector<int>{} : parse_index_list(f->val_sessions);
