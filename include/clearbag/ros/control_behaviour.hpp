@@ -1,0 +1,87 @@
+#pragma once
+/// What clearbag_control_node runs each command cycle once started: a behaviour that turns the
+/// newest joint state and grasp target into a joint velocity command. The node wraps it with the
+/// start signal, the RosRobot's steady command thread and the command guard.
+
+#include <optional>
+#include <string>
+
+#include "clearbag/core/grasp.hpp"
+#include "clearbag/core/robot.hpp"
+
+namespace clearbag::ros {
+
+class ControlBehaviour {
+ public:
+  virtual ~ControlBehaviour() = default;
+  /// Joint velocities [rad/s] for this cycle. target: the newest fresh grasp proposal with a pose
+  /// in W, if any. The robot is passed for gripper commands. Must not block.
+  virtual JointVector step(const JointState& state, const std::optional<GraspProposal>& target,
+                           double dt_s, Robot& robot) = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Moves every joint to q_home with a proportional law, qdot = gain (q_home - q), and holds there
+/// (the guard clamps the speed). It ignores grasp targets: it is the start-up move of a trial and
+/// the behaviour the node runs while the grasp executor is not linked in.
+class HomeBehaviour final : public ControlBehaviour {
+ public:
+  HomeBehaviour(const JointVector& q_home_rad, double gain_1_s) : q_home_(q_home_rad), gain_(gain_1_s) {}
+  JointVector step(const JointState& state, const std::optional<GraspProposal>&, double, Robot&) override {
+    return gain_ * (q_home_ - state.q_rad);
+  }
+  std::string name() const override { return "home"; }
+
+ private:
+  JointVector q_home_;
+  double gain_;
+};
+
+}  // namespace clearbag::ros
+
+#if __has_include("clearbag/control/executor.hpp")
+#define CLEARBAG_ROS_HAVE_EXECUTOR 1
+#include <memory>
+
+#include "clearbag/control/denoiser.hpp"
+#include "clearbag/control/executor.hpp"
+#include "clearbag/control/kinematics.hpp"
+
+namespace clearbag::ros {
+
+/// The paper's loop on the real robot: home, then collect the vision node's best proposals into
+/// the de-noiser (module control) until it decides, then run the grasp executor (open, pre-grasp,
+/// descend, close, lift, hold) on the decided grasp, then hold still. One grasp per start signal.
+class GraspBehaviour final : public ControlBehaviour {
+ public:
+  enum class Phase { kHoming, kCollecting, kExecuting, kFinished };
+
+  /// Throws ConfigError for a bad denoiser or executor config.
+  GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
+                 const control::ExecutorConfig& executor, const JointVector& q_home_rad,
+                 double home_gain_1_s, double home_tolerance_rad = 0.02);
+
+  JointVector step(const JointState& state, const std::optional<GraspProposal>& target, double dt_s,
+                   Robot& robot) override;
+  std::string name() const override { return "grasp"; }
+
+  Phase phase() const { return phase_; }
+  /// "homing", "collecting", "pre_grasp" ... (the executor's phase while executing), "done" / "aborted".
+  std::string phase_name() const;
+  const control::GraspExecutor& executor() const { return executor_; }
+  const control::Denoiser& denoiser() const { return denoiser_; }
+
+ private:
+  HomeBehaviour home_;
+  JointVector q_home_;
+  double home_tolerance_rad_;
+  control::Denoiser denoiser_;
+  control::GraspExecutor executor_;
+  Phase phase_ = Phase::kHoming;
+  double t_s_ = 0.0;
+  double last_proposal_stamp_s_ = -1.0;
+  bool period_set_ = false;
+};
+
+}  // namespace clearbag::ros
+#endif
