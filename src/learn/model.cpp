@@ -38,22 +38,23 @@ json config_to_json(const LearnConfig& c) {
           {"peak_min_distance_px", c.peak_min_distance_px}, {"rank", ranking_name(c.rank)}};
 }
 
+// The training settings are metadata: keys missing from older files keep their defaults.
 LearnConfig config_from_json(const json& j) {
   LearnConfig c;
   c.architecture = parse_architecture(j.at("architecture").get<std::string>());
-  c.epochs = j.at("epochs");
-  c.batch_size = j.at("batch_size");
-  c.learning_rate = j.at("learning_rate");
-  c.weight_decay = j.at("weight_decay");
-  c.seed = j.at("seed");
-  c.threads = j.at("threads");
-  c.augment = j.at("augment");
-  c.augment_flips = j.at("augment_flips");
-  c.max_shift_px = j.at("max_shift_px");
-  c.heatmap_sigma_px = j.at("heatmap_sigma_px");
-  c.top_k = j.at("top_k");
-  c.peak_min_distance_px = j.at("peak_min_distance_px");
-  c.rank = parse_ranking(j.at("rank").get<std::string>());
+  c.epochs = j.value("epochs", c.epochs);
+  c.batch_size = j.value("batch_size", c.batch_size);
+  c.learning_rate = j.value("learning_rate", c.learning_rate);
+  c.weight_decay = j.value("weight_decay", c.weight_decay);
+  c.seed = j.value("seed", c.seed);
+  c.threads = j.value("threads", c.threads);
+  c.augment = j.value("augment", c.augment);
+  c.augment_flips = j.value("augment_flips", c.augment_flips);
+  c.max_shift_px = j.value("max_shift_px", c.max_shift_px);
+  c.heatmap_sigma_px = j.value("heatmap_sigma_px", c.heatmap_sigma_px);
+  c.top_k = j.value("top_k", c.top_k);
+  c.peak_min_distance_px = j.value("peak_min_distance_px", c.peak_min_distance_px);
+  if (j.contains("rank")) c.rank = parse_ranking(j.at("rank").get<std::string>());
   return c;
 }
 

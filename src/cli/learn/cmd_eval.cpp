@@ -10,6 +10,7 @@
 #include "clearbag/io/paper_dataset.hpp"
 #include "clearbag/learn/evaluate.hpp"
 #include "clearbag/learn/learned_planner.hpp"
+#include "clearbag/vision/classical_planner.hpp"
 #include "commands.hpp"
 
 namespace clearbag::cli {
@@ -18,10 +19,12 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-// The classical planner as a baseline. It comes from the vision module (target clearbag_vision,
-// planner "classical"); until that is merged into this branch there is none, and eval says so.
-std::unique_ptr<GraspPlanner> make_classical_baseline() { return nullptr; }
-const char* kNoClassical = "classical planner not available in this build (vision module not merged yet)";
+// The classical planner (vision module, default config; pixel sizes scale to the 64x36 frames) as
+// a baseline, through the GraspPlanner interface.
+std::unique_ptr<GraspPlanner> make_classical_baseline() {
+  return vision::make_classical_planner("classical", vision::ClassicalConfig{});
+}
+const char* kNoClassical = "classical planner not available in this build";
 
 json metrics_json(const learn::Metrics& m) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
