@@ -60,7 +60,7 @@ std::string default_model_path() {
 
 std::string default_training_data_dir() { return env_or("CLEARBAG_REAL_DATA_DIR", CLEARBAG_REAL_DATA_DIR_DEFAULT); }
 
-std::string ensure_default_model(const std::function<void(const std::string&)>& log) {
+std::string ensure_default_model(const std::function<void(const std::string&)>& log, const LearnConfig& config) {
   const std::string path = default_model_path();
   if (fs::exists(path)) return path;
   const std::string data = default_training_data_dir();
@@ -70,8 +70,7 @@ std::string ensure_default_model(const std::function<void(const std::string&)>& 
   if (log) log("no default model at " + path + ": training the heatmap net on " + data + " sessions 0-6 (first use)");
   const auto train = make_labelled_set(read_sessions(data, parse_index_list("0-6")));
   const auto val = make_labelled_set(read_sessions(data, parse_index_list("7-8")));
-  LearnConfig c;
-  auto r = train_model(train, val, c);
+  auto r = train_model(train, val, config);
   r.model.mutable_info().data_dir = data;
   r.model.save(path);
   if (log) log("wrote " + path);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "clearbag/io/grasp_planner.hpp"
+#include "clearbag/learn/config.hpp"
 
 namespace clearbag::learn {
 
@@ -21,7 +22,8 @@ std::string default_training_data_dir();
 /// Makes sure the default model exists: when default_model_path() is missing, trains the heatmap
 /// net on sessions 0-6 of default_training_data_dir() (validated on 7-8) and writes it there.
 /// Returns the path. Throws InputError when neither the model nor the data is there.
-std::string ensure_default_model(const std::function<void(const std::string&)>& log = {});
+std::string ensure_default_model(const std::function<void(const std::string&)>& log = {},
+                                 const LearnConfig& config = {});
 
 /// A learned planner from a model file (empty path: ensure_default_model()). Full frames are
 /// cropped and resized as in training; proposals come back in the input frame's pixels, best

@@ -1,0 +1,81 @@
+// The train / eval commands end to end on a tiny synthetic data set, and training at first use.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "clearbag/learn/learned_planner.hpp"
+#include "clearbag/learn/model.hpp"
+#include "synthetic.hpp"
+
+using namespace clearbag;
+using namespace clearbag::learn;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path make_dataset(const std::string& name, int sessions, int frames) {
+  const fs::path d = fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  for (int k = 0; k < sessions; ++k) write_session(d.string(), synth::to_session(synth::synthetic_set(frames, 100 + k), k));
+  return d;
+}
+int run(const std::string& cmd) { return std::system(cmd.c_str()); }
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+}  // namespace
+
+TEST(LearnCli, TrainThenEvalWritesModelCurveSheetAndJsonKeys) {
+  if (!fs::exists(CLEARBAG_CLI)) GTEST_SKIP() << CLEARBAG_CLI << " not built";
+  const fs::path d = make_dataset("cli", 3, 6);
+  const std::string cli = CLEARBAG_CLI;
+  const fs::path model = d / "m.cbm";
+  ASSERT_EQ(run(cli + " train --quiet --data " + d.string() + " --sessions 0-1 --val-sessions 2 --epochs 2 --out " +
+                model.string() + " > " + (d / "train.txt").string() + " 2>&1"), 0) << slurp(d / "train.txt");
+  EXPECT_TRUE(fs::exists(model));
+  EXPECT_TRUE(fs::exists(d / "m_curve.csv"));
+  EXPECT_TRUE(fs::exists(d / "m_curve.png"));
+  ASSERT_EQ(run(cli + " eval --json --model " + model.string() + " --data " + d.string() + " --sheet " +
+                (d / "sheet.png").string() + " > " + (d / "eval.json").string()), 0);
+  const auto j = nlohmann::json::parse(slurp(d / "eval.json"));
+  for (const char* k : {"frames", "mean_px", "median_px", "mean_angle_deg", "hit_rate", "top3_hit_rate"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+    EXPECT_TRUE(j["baselines"]["mean"].contains(k)) << k;
+  }
+  EXPECT_TRUE(j["baselines"].contains("classical"));
+  EXPECT_EQ(j["frames"], 6);  // the model's validation session
+  EXPECT_TRUE(fs::exists(d / "sheet.png"));
+  // A corrupt model is a bad-input exit (2) whose message names the file.
+  { std::ofstream(d / "bad.cbm") << "CBMODEL\n\x01"; }
+  EXPECT_EQ(WEXITSTATUS(run(cli + " eval --model " + (d / "bad.cbm").string() + " --data " + d.string() + " 2> " +
+                            (d / "err.txt").string())), 2);
+  EXPECT_NE(slurp(d / "err.txt").find("bad.cbm"), std::string::npos);
+  // Overlapping training and validation sessions are refused.
+  EXPECT_EQ(WEXITSTATUS(run(cli + " train --quiet --data " + d.string() + " --sessions 0-1 --val-sessions 1 --out " +
+                            (d / "x.cbm").string() + " 2> /dev/null")), 2);
+}
+
+TEST(LearnedPlanner, DefaultModelIsTrainedAtFirstUseAndThenReused) {
+  const fs::path d = make_dataset("first_use", 9, 2);
+  const fs::path model = d / "cache" / "default.cbm";
+  setenv("CLEARBAG_MODEL", model.c_str(), 1);
+  setenv("CLEARBAG_REAL_DATA_DIR", d.c_str(), 1);
+  EXPECT_EQ(default_model_path(), model.string());
+  LearnConfig quick;
+  quick.epochs = 2;  // the default trains 40 epochs on sessions 0-6; 2 keep the test short
+  EXPECT_EQ(ensure_default_model({}, quick), model.string());
+  ASSERT_TRUE(fs::exists(model));
+  const auto t = fs::last_write_time(model);
+  auto again = make_learned_planner("");  // reuses the file
+  EXPECT_EQ(fs::last_write_time(model), t);
+  RgbdFrame f;
+  const auto set = synth::synthetic_set(1, 9);
+  f.color_bgr = set.frames[0].color_bgr;
+  f.depth_m = set.frames[0].depth_m;
+  EXPECT_TRUE(again->plan(f).found());
+  unsetenv("CLEARBAG_MODEL");
+  unsetenv("CLEARBAG_REAL_DATA_DIR");
+}
