@@ -19,6 +19,9 @@
 #include "clearbag/vision/synthetic.hpp"
 #include "commands.hpp"
 #include "planner_registry.hpp"
+#ifdef CLEARBAG_HAVE_ROS
+#include "clearbag/ros/bag_camera.hpp"
+#endif
 
 namespace clearbag::cli {
 
@@ -27,7 +30,7 @@ namespace fs = std::filesystem;
 
 struct DetectOptions {
   PlannerOptions planner;
-  std::string rgb_path, depth_path, dataset_dir, sessions, overlay_path, overlay_dir;
+  std::string rgb_path, depth_path, dataset_dir, sessions, overlay_path, overlay_dir, bag_path;
   std::string camera = "auto";
   std::string example_dir = "out/detect_example";
   bool example = false;
@@ -149,6 +152,26 @@ int detect_dataset(const DetectOptions& o, GraspPlanner& planner) {
   return found > 0 ? kExitOk : kExitNoGrasp;
 }
 
+#ifdef CLEARBAG_HAVE_ROS
+// The camera topics of a rosbag, one JSON line per frame (module ros); a summary on stderr.
+int detect_bag(const DetectOptions& o, GraspPlanner& planner) {
+  const auto summary = clearbag::ros::detect_bag(
+      o.bag_path, planner, clearbag::ros::RosCameraConfig{}, [&](RgbdFrame& f) { attach_camera(f, o.camera); },
+      [&](const RgbdFrame& f, const PlanResult& r, std::size_t i) {
+        nlohmann::json j = result_json(r, planner.name());
+        j["frame"] = i;
+        j["stamp"] = f.stamp_s;
+        std::cout << j.dump() << "\n";
+      });
+  std::cerr << "clearbag detect: " << o.bag_path << ": " << summary.frames << " frames, grasp found in "
+            << summary.found;
+  for (const auto& [reason, n] : summary.no_grasp) std::cerr << ", " << reason << " " << n;
+  std::cerr << "; unsynchronised " << summary.camera.unsynced << ", invalid " << summary.camera.invalid << "\n";
+  if (summary.frames == 0) throw InputError(o.bag_path + ": no colour+depth pair within 0.02 s");
+  return summary.found > 0 ? kExitOk : kExitNoGrasp;
+}
+#endif
+
 // Draws the synthetic example, writes it as files and runs detect on those files.
 int detect_example(DetectOptions o, GraspPlanner& planner) {
   const RgbdFrame f = vision::draw_synthetic_frame(vision::SyntheticScene{});
@@ -198,17 +221,29 @@ void add_detect_command(CLI::App& app) {
   cmd->add_option("--overlay", o->overlay_path, "Write the overlay image here (PNG)");
   cmd->add_option("--overlay-dir", o->overlay_dir, "With --dataset: write one overlay per frame here")
       ->needs(dataset);
+#ifdef CLEARBAG_HAVE_ROS
+  auto* bag = cmd->add_option("--bag", o->bag_path,
+                              "rosbag with /camera/color/image_raw + /camera/depth/image_rect_raw: one JSON "
+                              "line per frame (module ros)");
+  bag->excludes(rgb)->excludes(dataset)->excludes(example);
+#endif
   cmd->add_flag("--json", o->json, "Print JSON (status, u, v, theta, p_WG, ...) instead of text");
   rgb->excludes(dataset)->excludes(example);
   dataset->excludes(example);
   cmd->callback([o] {
-    const int sources = (!o->rgb_path.empty()) + (!o->dataset_dir.empty()) + (o->example ? 1 : 0);
-    if (sources != 1) throw InputError("detect: give exactly one of --rgb FILE, --dataset DIR, --example");
+    const int sources = (!o->rgb_path.empty()) + (!o->dataset_dir.empty()) + (o->example ? 1 : 0) +
+                        (!o->bag_path.empty());
+    if (sources != 1)
+      throw InputError("detect: give exactly one of --rgb FILE, --dataset DIR, --example, --bag FILE (ros builds)");
     if (!o->overlay_path.empty() && !o->dataset_dir.empty())
       throw InputError("--overlay: with --dataset use --overlay-dir DIR");
     std::unique_ptr<GraspPlanner> planner = make_planner(o->planner);
     if (o->example)
       exit_code() = detect_example(*o, *planner);
+#ifdef CLEARBAG_HAVE_ROS
+    else if (!o->bag_path.empty())
+      exit_code() = detect_bag(*o, *planner);
+#endif
     else if (!o->dataset_dir.empty())
       exit_code() = detect_dataset(*o, *planner);
     else

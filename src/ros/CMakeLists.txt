@@ -69,6 +69,7 @@ add_library(clearbag_ros
   ros_robot.cpp
   planners.cpp
   control_behaviour.cpp
+  bag_camera.cpp
   synthetic_camera.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)

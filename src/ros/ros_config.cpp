@@ -131,7 +131,13 @@ void ControlNodeConfig::validate() const {
   require(positive(max_proposal_age_s), "max_proposal_age_s", max_proposal_age_s, "> 0 s");
   require(behaviour == "grasp" || behaviour == "home", "behaviour", behaviour, "grasp or home");
   require(positive(home_gain_1_s), "home_gain_1_s", home_gain_1_s, "> 0 1/s");
+  require(std::isfinite(tool_length_m) && tool_length_m >= 0 && tool_length_m < 0.5, "tool_length_m",
+          tool_length_m, "in [0, 0.5) m");
   robot.validate();
+  denoiser.validate();
+#if __has_include("clearbag/control/executor.hpp")
+  executor.validate();
+#endif
 }
 
 void SimNodeConfig::validate() const {
@@ -174,7 +180,28 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   read(nh, "behaviour", c.behaviour);
   read(nh, "home_gain_1_s", c.home_gain_1_s);
   read(nh, "exit_when_stopped", c.exit_when_stopped);
+  read(nh, "tool_length_m", c.tool_length_m);
   read_robot(::ros::NodeHandle(nh, "robot"), c.robot);
+  const ::ros::NodeHandle dn(nh, "denoiser");
+  read(dn, "window_s", c.denoiser.window_s);
+  read(dn, "max_count", c.denoiser.max_count);
+  read(dn, "neighbour_radius_m", c.denoiser.neighbour_radius_m);
+  read(dn, "theta_bin_rad", c.denoiser.theta_bin_rad);
+  read(dn, "early_decision", c.denoiser.early_decision);
+  read(dn, "early_share", c.denoiser.early_share);
+  read(dn, "early_min_count", c.denoiser.early_min_count);
+#if __has_include("clearbag/control/executor.hpp")
+  const ::ros::NodeHandle ex(nh, "executor");
+  read(ex, "pregrasp_height_m", c.executor.pregrasp_height_m);
+  read(ex, "move_duration_s", c.executor.move_duration_s);
+  read(ex, "descend_duration_s", c.executor.descend_duration_s);
+  read(ex, "lift_duration_s", c.executor.lift_duration_s);
+  read(ex, "hold_s", c.executor.hold_s);
+  read(ex, "lift_position_m", c.executor.lift_position_m);
+  read(ex, "close_force_n", c.executor.close_force_n);
+  read(ex, "max_linear_speed_m_s", c.executor.max_linear_speed_m_s);
+  read(ex, "max_angular_speed_rad_s", c.executor.max_angular_speed_rad_s);
+#endif
   c.validate();
   return c;
 }

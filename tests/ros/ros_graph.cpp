@@ -176,9 +176,10 @@ void RosGraph::tear_down() {
 }
 
 Child& RosGraph::start_node(const std::string& binary, const std::vector<std::string>& args) {
-  std::vector<std::string> argv{node_dir() + "/" + binary};
+  std::vector<std::string> argv{binary.front() == '/' ? binary : node_dir() + "/" + binary};
   argv.insert(argv.end(), args.begin(), args.end());
-  const std::string log = log_dir_ + "/" + binary + "_" + std::to_string(n_started_++) + ".log";
+  const std::string log =
+      log_dir_ + "/" + fs::path(binary).filename().string() + "_" + std::to_string(n_started_++) + ".log";
   nodes_.push_back(std::make_unique<Child>(argv, log));
   return *nodes_.back();
 }

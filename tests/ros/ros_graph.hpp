@@ -58,8 +58,8 @@ class RosGraph {
   /// Stops everything (called at exit by a gtest environment).
   static void tear_down();
 
-  /// Starts a clearbag node binary (clearbag_vision_node, ...) from the build folder with the
-  /// given arguments (ROS remaps and _private:=params). The graph keeps it; stop it by PID with
+  /// Starts a clearbag node binary (clearbag_vision_node, ...) from the build folder, or a program
+  /// given by absolute path (/usr/bin/rosbag), with the given arguments (ROS remaps and _private:=params). The graph keeps it; stop it by PID with
   /// the returned Child.
   Child& start_node(const std::string& binary, const std::vector<std::string>& args = {});
   ::ros::NodeHandle& nh() { return *nh_; }

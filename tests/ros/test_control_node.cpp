@@ -65,7 +65,14 @@ class FakeSawyer {
     last_state_s_ = rt::now_s();
   }
   void publish_raw(const sensor_msgs::JointState& m) { js_pub_.publish(m); }
-  void start() { start_pub_.publish(std_msgs::Empty()); }
+  // A message sent right after a connection comes up can be lost in ROS 1: send start a few times
+  // (a start while running is ignored by the node).
+  void start() {
+    for (int i = 0; i < 3; ++i) {
+      start_pub_.publish(std_msgs::Empty());
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
+  }
   void publish_proposals(const clearbag_msgs::GraspProposalArray& m) { proposals_pub_.publish(m); }
   std::vector<Received> commands() {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -7,7 +7,11 @@
 #include <memory>
 #include <string>
 
+#include "clearbag/control/denoiser.hpp"
 #include "clearbag/core/camera_model.hpp"
+#if __has_include("clearbag/control/executor.hpp")
+#include "clearbag/control/executor.hpp"
+#endif
 #include "clearbag/ros/command_guard.hpp"
 
 namespace ros {
@@ -88,7 +92,12 @@ struct ControlNodeConfig {
 #endif
   double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
+  double tool_length_m = 0.15;      ///< flange to fingertip centre [m], as `clearbag track --tool-length`
   RosRobotConfig robot;
+  control::DenoiserConfig denoiser;  ///< parameters denoiser/<field>, the struct's field names
+#if __has_include("clearbag/control/executor.hpp")
+  control::ExecutorConfig executor;  ///< parameters executor/<field>, the struct's field names
+#endif
 
   void validate() const;
 };

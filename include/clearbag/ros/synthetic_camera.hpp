@@ -1,8 +1,8 @@
 #pragma once
-/// A synthetic RGB-D camera for the stand-in sim node and the ROS tests: a top-down view of a
-/// table with one bag-like translucent blob (placed by the seed), with consistent depth and
-/// pinhole intrinsics (the paper's scale of 22 px/cm at the table for a 1280x720 image). It is a
-/// load generator with realistic image sizes and formats, not a model of clear plastic.
+/// A synthetic RGB-D camera for the stand-in sim node and the ROS tests: module vision's synthetic
+/// scene (translucent film with creases and the paper's ball marker, shifted by the seed), with
+/// pinhole intrinsics at the paper's scale of 22 px/cm at the table for a 1280x720 image. A still
+/// image with realistic sizes and formats, not a simulation of clear plastic.
 
 #include "clearbag/io/camera.hpp"
 

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     ROS_FATAL("clearbag_control_node: %s", e.what());
     return 2;
   }
-  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description();
+  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description(config.tool_length_m);
   cr::RosRobot robot(nh, config.robot, sawyer);
   std::unique_ptr<cr::ControlBehaviour> behaviour;
 #ifdef CLEARBAG_ROS_HAVE_EXECUTOR
@@ -75,8 +75,8 @@ int main(int argc, char** argv) {
   try {
     if (config.behaviour == "grasp") {
 #ifdef CLEARBAG_ROS_HAVE_EXECUTOR
-      grasp = new cr::GraspBehaviour(clearbag::control::ArmModel(sawyer), clearbag::control::DenoiserConfig{},
-                                     clearbag::control::ExecutorConfig{}, sawyer.q_neutral, config.home_gain_1_s);
+      grasp = new cr::GraspBehaviour(clearbag::control::ArmModel(sawyer), config.denoiser, config.executor,
+                                     sawyer.q_neutral, config.home_gain_1_s);
       behaviour.reset(grasp);
 #else
       throw clearbag::ConfigError("behaviour = grasp: this build has no grasp executor (module control)");

@@ -14,7 +14,9 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 
+#include <algorithm>
 #include <chrono>
+#include <sstream>
 #include <mutex>
 #include <thread>
 
@@ -80,9 +82,23 @@ int main(int argc, char** argv) {
   const JointVector lower = sawyer.lower_limits(), upper = sawyer.upper_limits();
   SimRobot robot;
   robot.q = sawyer.q_neutral;
-  std::vector<double> q0;
-  if (pnh.getParam("initial_q_rad", q0) && q0.size() == 7)
+  // initial_q_rad: a list of 7 angles [rad] (from a parameter file), or the same as a
+  // comma-separated string (command line: _initial_q_rad:=0.1,0.2,...).
+  if (pnh.hasParam("initial_q_rad")) {
+    std::vector<double> q0;
+    std::string text;
+    if (!pnh.getParam("initial_q_rad", q0) && pnh.getParam("initial_q_rad", text)) {
+      std::replace(text.begin(), text.end(), ',', ' ');
+      text.erase(std::remove_if(text.begin(), text.end(), [](char c) { return c == '[' || c == ']'; }), text.end());
+      std::istringstream in(text);
+      for (double v; in >> v;) q0.push_back(v);
+    }
+    if (q0.size() != 7 || !Eigen::Map<const JointVector>(q0.data()).allFinite()) {
+      ROS_FATAL("clearbag_sim_node: initial_q_rad: expected 7 finite joint angles [rad]");
+      return 2;
+    }
     for (int j = 0; j < 7; ++j) robot.q[j] = std::clamp(q0[j], lower[j], upper[j]);
+  }
 
   ros::Subscriber cmd_sub = nh.subscribe<intera_core_msgs::JointCommand>(
       config.robot.command_topic, 10, &SimRobot::on_command, &robot, ros::TransportHints().tcpNoDelay());

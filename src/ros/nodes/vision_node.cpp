@@ -9,6 +9,7 @@
 #include <sensor_msgs/Image.h>
 
 #include <chrono>
+#include <map>
 #include <thread>
 
 #include "clearbag/core/errors.hpp"
@@ -45,7 +46,9 @@ int main(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
   const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / config.rate_hz));
   auto next = clock::now() + period;
-  std::uint64_t planned = 0, plan_failures = 0;
+  std::uint64_t planned = 0, plan_failures = 0, found = 0;
+  std::map<std::string, std::uint64_t> no_grasp;
+  double last_report_s = cr::steady_now_s();
   while (ros::ok()) {
     std::optional<clearbag::RgbdFrame> frame = camera.next_frame();
     if (frame) {
@@ -62,6 +65,17 @@ int main(int argc, char** argv) {
         result.proposals.resize(config.max_proposals);
       const double plan_time_s = cr::steady_now_s() - t0;
       ++planned;
+      if (result.found())
+        ++found;
+      else
+        ++no_grasp[result.no_grasp_reason];
+      if (cr::steady_now_s() - last_report_s > 5.0) {
+        last_report_s = cr::steady_now_s();
+        std::string reasons;
+        for (const auto& [reason, n] : no_grasp) reasons += " " + reason + " " + std::to_string(n);
+        ROS_INFO("clearbag_vision_node: %llu frames planned, grasp in %llu;%s", static_cast<unsigned long long>(planned),
+                 static_cast<unsigned long long>(found), reasons.c_str());
+      }
       auto msg = cr::proposals_to_message(result, planner->name(), frame->stamp_s, config.base_frame,
                                           config.camera.color_topic);
       const cr::RosCameraStats s = camera.stats();

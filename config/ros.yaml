@@ -1,0 +1,86 @@
+# Parameters of the clearbag ROS nodes: one file, loaded by launch/sawyer.launch and
+# launch/sim.launch into each node's private namespace. Every value here is the default in
+# include/clearbag/ros/ros_config.hpp (and of the structs of modules vision and control it
+# embeds); names are the C++ field names, which are also the CLI's (`clearbag detect --planner
+# / --config`, `clearbag track --tool-length`). Units: SI (m, rad, s, Hz, N).
+
+clearbag_vision_node:
+  planner: classical            # classical | classical-exact | classical-depth | image_centre (plumbing only)
+  planner_config: ""            # JSON config of the classical planner, as `clearbag detect --config` ("" = defaults)
+  rate_hz: 10.0                 # planning and publishing rate [Hz], > 0
+  base_frame: base              # frame_id of the proposals (robot base W)
+  proposals_topic: /clearbag/proposals
+  overlay_topic: /clearbag/overlay
+  publish_overlay: true         # debug image, drawn only while someone subscribes
+  max_proposals: 5              # proposals kept per frame, >= 1
+  camera:
+    color_topic: /camera/color/image_raw        # bgr8 (rgb8 accepted)
+    depth_topic: /camera/depth/image_rect_raw   # 16UC1 mm, registered to colour (same size)
+    info_topic: /camera/color/camera_info       # optional; "" = do not subscribe
+    use_depth: true             # false = colour only
+    max_skew_s: 0.02            # colour/depth stamps further apart are not a pair [s]
+    max_frame_age_s: 0.25       # a pair older than this (since it arrived) is dropped [s]
+    queue_size: 5               # [messages], >= 1
+  camera_model:
+    model: paper                # paper (22 px/cm scale-shift, 1280x720 only) | pinhole (camera_info + pose) | none
+    camera_eye_W: [0.545, 0.086, 0.60]      # pinhole: camera centre in W [m]
+    camera_target_W: [0.545, 0.086, -0.015] # pinhole: a point on the optical axis in W [m]
+    grasp_z_m: -0.015           # pinhole: grasp plane height in W [m]
+
+clearbag_control_node:
+  behaviour: grasp              # grasp (de-noiser + grasp executor) | home (move to q_neutral and hold)
+  proposals_topic: /clearbag/proposals
+  start_topic: /clearbag/start  # std_msgs/Empty: start moving
+  stop_topic: /clearbag/stop    # std_msgs/Empty: safe stop
+  status_topic: /clearbag/control_status
+  max_proposal_age_s: 0.5       # proposals older than this (since arrival) are ignored [s]
+  home_gain_1_s: 1.0            # joint-space gain of the move to q_neutral [1/s]
+  exit_when_stopped: true       # leave once the safe stop has been held
+  tool_length_m: 0.15           # flange to fingertip centre [m]
+  robot:
+    joint_state_topic: /robot/joint_states
+    command_topic: /robot/limb/right/joint_command
+    gripper_command_topic: /clearbag/gripper/command
+    gripper_state_topic: /clearbag/gripper/state
+    rate_hz: 100.0              # JointCommand rate [Hz], 100..1000 (Sawyer stops the arm after a 0.2 s gap)
+    guard:
+      joint_state_timeout_s: 0.1    # safe stop when joint states are older [s]
+      command_timeout_s: 0.1        # zero velocity when the behaviour's command is older [s]
+      velocity_scale: 1.0           # share of Sawyer's joint velocity limits allowed, (0, 1]
+      position_margin_rad: 0.02     # no motion toward a limit closer than this [rad]
+      limit_violation_tol_rad: 0.01 # safe stop when a joint is beyond a limit by more [rad]
+      stop_hold_s: 0.1              # zero velocity this long after a stop, then silence [s]
+  denoiser:                     # control::DenoiserConfig
+    window_s: 10.0
+    max_count: 300
+    neighbour_radius_m: 0.01
+    theta_bin_rad: 0.0872664626
+    early_decision: true
+    early_share: 0.6
+    early_min_count: 20
+  executor:                     # control::ExecutorConfig
+    pregrasp_height_m: 0.10
+    move_duration_s: 8.0
+    descend_duration_s: 3.0
+    lift_duration_s: 8.0
+    hold_s: 2.0
+    lift_position_m: [0.6, 0.2, 0.5]
+    close_force_n: 10.0
+    max_linear_speed_m_s: 0.15
+    max_angular_speed_rad_s: 0.3
+
+clearbag_sim_node:
+  joint_state_rate_hz: 100.0    # [Hz], Sawyer's default
+  camera_rate_hz: 30.0          # [Hz]
+  width_px: 1280
+  height_px: 720
+  command_timeout_s: 0.2        # stop when commands stop for this long [s], as Sawyer
+  seed: 0
+  color_topic: /camera/color/image_raw
+  depth_topic: /camera/depth/image_rect_raw
+  info_topic: /camera/color/camera_info
+  robot:
+    joint_state_topic: /robot/joint_states
+    command_topic: /robot/limb/right/joint_command
+    gripper_command_topic: /clearbag/gripper/command
+    gripper_state_topic: /clearbag/gripper/state

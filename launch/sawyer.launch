@@ -1,0 +1,25 @@
+<!-- clearbag on a real Sawyer with a RealSense (docs/ros.md, "On a real Sawyer").
+     The robot runs the ROS master: export ROS_MASTER_URI=http://<sawyer>:11311 and ROS_IP=<this PC>
+     first, and ROS_PACKAGE_PATH=<clearbag repository> so that pkg="clearbag" resolves.
+     Start the RealSense driver separately (aligned depth, e.g. realsense2_camera with
+     align_depth:=true, remapped to the topics below) and enable the robot (intera enable).
+     Nothing moves until:  rostopic pub -1 /clearbag/start std_msgs/Empty
+     Safe stop:            rostopic pub -1 /clearbag/stop std_msgs/Empty   (or Ctrl-C; keep a hand on the E-stop)
+     Args: planner, record (true: rosbag of the run), bag (its path). -->
+<launch>
+  <arg name="planner" default="classical"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env HOME)/clearbag_run.bag"/>
+  <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
+
+  <rosparam command="load" file="$(arg params)"/>
+
+  <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
+    <param name="planner" value="$(arg planner)"/>
+  </node>
+  <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true"/>
+
+  <include file="$(find clearbag)/launch/record.launch" if="$(arg record)">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+</launch>

@@ -1,0 +1,30 @@
+<!-- The whole clearbag graph without hardware: clearbag_sim_node stands in for the Sawyer and the
+     RealSense (see docs/ros.md for what it simulates). roslaunch starts a master when none runs.
+     Start moving:  rostopic pub -1 /clearbag/start std_msgs/Empty
+     Args: planner, behaviour (grasp | home), seed, record (true: rosbag of the run), bag. -->
+<launch>
+  <arg name="planner" default="classical"/>
+  <arg name="behaviour" default="grasp"/>
+  <arg name="seed" default="0"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="/tmp/clearbag_sim_run.bag"/>
+  <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
+
+  <rosparam command="load" file="$(arg params)"/>
+
+  <node pkg="clearbag" type="clearbag_sim_node" name="clearbag_sim_node" output="screen" required="true">
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+  <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
+    <param name="planner" value="$(arg planner)"/>
+    <!-- the simulated camera publishes camera_info and its own scale: map pixels with it -->
+    <param name="camera_model/model" value="pinhole"/>
+  </node>
+  <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
+    <param name="behaviour" value="$(arg behaviour)"/>
+  </node>
+
+  <include file="$(find clearbag)/launch/record.launch" if="$(arg record)">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+</launch>

@@ -1,0 +1,173 @@
+// The whole graph on a real master: sim node (stand-in robot + camera), vision node, control
+// node, and rosbag record, all started and stopped by PID.
+#include <clearbag_msgs/ControlStatus.h>
+#include <clearbag_msgs/GraspProposalArray.h>
+#include <intera_core_msgs/JointCommand.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Empty.h>
+
+#include <filesystem>
+#include <mutex>
+#include <set>
+
+#include "clearbag/control/robot_description.hpp"
+#include "clearbag/ros/bag_camera.hpp"
+#include "clearbag/ros/control_behaviour.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "ros_graph.hpp"
+
+namespace cr = clearbag::ros;
+namespace rt = clearbag::rostest;
+using clearbag::JointVector;
+
+namespace {
+struct Observer {
+  std::mutex mutex;
+  std::optional<clearbag::JointState> state;
+  std::size_t proposals = 0, proposals_with_pose = 0, commands = 0;
+  bool any_bad_command = false;
+  std::set<std::string> phases;
+  clearbag_msgs::ControlStatus status;
+  ::ros::Subscriber js, pr, cmd, st;
+  ::ros::Publisher start;
+
+  explicit Observer(::ros::NodeHandle& nh) {
+    const JointVector vmax = clearbag::control::sawyer_description().velocity_limits();
+    js = nh.subscribe<sensor_msgs::JointState>("/robot/joint_states", 10,
+        boost::function<void(const sensor_msgs::JointStateConstPtr&)>([this](const sensor_msgs::JointStateConstPtr& m) {
+          auto s = cr::joint_state_from_message(*m);
+          std::lock_guard<std::mutex> lock(mutex);
+          if (s) state = s;
+        }));
+    pr = nh.subscribe<clearbag_msgs::GraspProposalArray>("/clearbag/proposals", 10,
+        boost::function<void(const clearbag_msgs::GraspProposalArrayConstPtr&)>(
+            [this](const clearbag_msgs::GraspProposalArrayConstPtr& m) {
+              std::lock_guard<std::mutex> lock(mutex);
+              ++proposals;
+              if (!m->proposals.empty() && m->proposals[0].has_pose) ++proposals_with_pose;
+            }));
+    cmd = nh.subscribe<intera_core_msgs::JointCommand>("/robot/limb/right/joint_command", 100,
+        boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
+            [this, vmax](const intera_core_msgs::JointCommandConstPtr& m) {
+              auto v = cr::velocity_from_command(*m);
+              std::lock_guard<std::mutex> lock(mutex);
+              ++commands;
+              if (!v || ((v->cwiseAbs() - vmax).array() > 0).any()) any_bad_command = true;
+            }));
+    st = nh.subscribe<clearbag_msgs::ControlStatus>("/clearbag/control_status", 10,
+        boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
+            [this](const clearbag_msgs::ControlStatusConstPtr& m) {
+              std::lock_guard<std::mutex> lock(mutex);
+              status = *m;
+              if (!m->phase.empty()) phases.insert(m->phase);
+            }));
+    start = nh.advertise<std_msgs::Empty>("/clearbag/start", 1);
+  }
+  // Publishes start until the control node reports it has left waiting_for_start (a message sent
+  // right after a connection comes up can be lost in ROS 1).
+  bool send_start(double timeout_s) {
+    return rt::wait_until([&] {
+      start.publish(std_msgs::Empty());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::lock_guard<std::mutex> lock(mutex);
+      return !status.state.empty() && status.state != "waiting_for_start";
+    }, timeout_s);
+  }
+  template <class F>
+  auto with(F f) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return f(*this);
+  }
+};
+
+JointVector start_pose() {
+  JointVector q = clearbag::control::sawyer_description().q_neutral;
+  q[0] += 0.25;
+  q[5] -= 0.2;
+  return q;
+}
+std::string q_param(const JointVector& q) {
+  std::string s = "_initial_q_rad:=[";
+  for (int j = 0; j < 7; ++j) s += (j ? "," : "") + std::to_string(q[j]);
+  return s + "]";
+}
+}  // namespace
+
+TEST(EndToEnd, SimVisionAndControlNodesDriveTheSimulatedArmHomeAndTheRunIsRecorded) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  Observer obs(graph->nh());
+  const std::string bag = graph->log_dir() + "/run.bag";
+  rt::Child& recorder = graph->start_node("/usr/bin/rosbag",
+                                          {"record", "-O", bag, "/camera/color/image_raw",
+                                           "/camera/depth/image_rect_raw", "/camera/color/camera_info",
+                                           "/robot/joint_states", "/robot/limb/right/joint_command"});
+  // A smaller, slower camera than the RealSense here: this test is about the graph, not
+  // throughput (test_vision_node covers 1280x720 at 30 Hz), and the machine may be busy.
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {q_param(start_pose()), "_width_px:=640", "_height_px:=360",
+                                                           "_camera_rate_hz:=15"});
+  rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
+  rt::Child& control = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=2.0"});
+  ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0 && obs.with([](Observer& o) { return o.state.has_value() && o.proposals > 0; }); }, 30.0))
+      << "sim:\n" << sim.log_tail() << "\nvision:\n" << vision.log_tail() << "\ncontrol:\n" << control.log_tail();
+  const JointVector q0 = obs.with([](Observer& o) { return o.state->q_rad; });
+  EXPECT_NEAR(q0[0], start_pose()[0], 1e-6);
+  ASSERT_TRUE(obs.send_start(5.0)) << control.log_tail();
+  const JointVector q_home = clearbag::control::sawyer_description().q_neutral;
+  const bool homed = rt::wait_until([&] {
+    return obs.with([&](Observer& o) { return (o.state->q_rad - q_home).cwiseAbs().maxCoeff() < 0.01; });
+  }, 10.0);
+  EXPECT_TRUE(homed) << "the arm did not reach q_neutral through the ROS graph; control status "
+                     << obs.with([](Observer& o) { return o.status.state + " " + o.status.stop_reason; }) << "\n"
+                     << control.log_tail();
+  EXPECT_TRUE(obs.with([](Observer& o) { return o.proposals_with_pose > 0; })) << vision.log_tail();
+  EXPECT_FALSE(obs.with([](Observer& o) { return o.any_bad_command; }));
+  EXPECT_EQ(obs.with([](Observer& o) { return o.status.state; }), "running");
+  EXPECT_EQ(control.stop(), 0) << control.log_tail();
+  EXPECT_EQ(vision.stop(), 0) << vision.log_tail();
+  EXPECT_EQ(recorder.stop(10.0), 0) << recorder.log_tail();
+  EXPECT_EQ(sim.stop(), 0) << sim.log_tail();
+  // The recording replays offline.
+  ASSERT_TRUE(std::filesystem::exists(bag)) << recorder.log_tail();
+  cr::BagCamera camera(bag);
+  int frames = 0;
+  while (camera.next_frame()) ++frames;
+  std::printf("[ measured ] recorded %llu colour, %llu depth messages: %d synchronised frames (%llu unsynced) in %s\n",
+              static_cast<unsigned long long>(camera.stats().color_messages),
+              static_cast<unsigned long long>(camera.stats().depth_messages), frames,
+              static_cast<unsigned long long>(camera.stats().unsynced), bag.c_str());
+  EXPECT_GE(frames, 3);  // rosbag record drops frames when the machine is busy
+}
+
+#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
+TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  Observer obs(graph->nh());
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_width_px:=640", "_height_px:=360", "_camera_rate_hz:=15"});
+  rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
+  rt::Child& control = graph->start_node(
+      "clearbag_control_node",
+      {"_behaviour:=grasp", "_denoiser/early_min_count:=5", "_executor/move_duration_s:=1.0",
+       "_executor/descend_duration_s:=1.0", "_executor/lift_duration_s:=1.0", "_executor/hold_s:=0.5",
+       "_executor/max_linear_speed_m_s:=0.5", "_executor/max_angular_speed_rad_s:=1.0"});
+  ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0 && obs.with([](Observer& o) { return o.state.has_value() && o.proposals > 0; }); }, 30.0))
+      << vision.log_tail() << control.log_tail();
+  ASSERT_TRUE(obs.send_start(5.0)) << control.log_tail();
+  // The stand-in has no bag physics: the fingers close on nothing, so the executor must get as
+  // far as closing and then abort (or, if it does not judge holding, finish).
+  const bool finished = rt::wait_until([&] {
+    return obs.with([](Observer& o) { return o.phases.count("aborted") > 0 || o.phases.count("done") > 0; });
+  }, 40.0);
+  const auto phases = obs.with([](Observer& o) { return o.phases; });
+  std::string seen;
+  for (const auto& p : phases) seen += p + " ";
+  EXPECT_TRUE(finished) << "phases seen: " << seen << "\n" << control.log_tail();
+  EXPECT_TRUE(phases.count("collecting")) << seen;
+  EXPECT_TRUE(phases.count("pre_grasp")) << seen;
+  EXPECT_TRUE(phases.count("descend")) << seen;
+  EXPECT_TRUE(phases.count("close")) << seen;
+  EXPECT_FALSE(obs.with([](Observer& o) { return o.any_bad_command; }));
+  EXPECT_EQ(control.stop(), 0) << control.log_tail();
+  EXPECT_EQ(vision.stop(), 0);
+  EXPECT_EQ(sim.stop(), 0);
+}
+#endif
