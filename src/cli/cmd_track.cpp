@@ -5,11 +5,13 @@
 // or the error did not converge within duration + settle time).
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include "clearbag/control/executor.hpp"
 #include "clearbag/control/track.hpp"
 #include "clearbag/core/errors.hpp"
 #include "commands.hpp"
@@ -26,7 +28,60 @@ struct TrackOptions {
   int delay_cycles = 0;
   double noise_rad_s = 0.0;
   bool json = false;
+  int sweep = 0;
+  bool no_angular_feedforward = false;
+  bool sequence = false;
+  double object_width_m = 0.004;
+  unsigned seed = 1;
 };
+
+nlohmann::json counts_json(const std::array<int, control::kControlStatusCount>& c) {
+  nlohmann::json j;
+  for (int s = 0; s < control::kControlStatusCount; ++s)
+    j[control::to_string(static_cast<control::ControlStatus>(s))] = c[s];
+  return j;
+}
+
+void run_sweep(const TrackOptions& o, control::TrackRequest req) {
+  const control::ArmModel model(control::sawyer_description(o.tool_length_m));
+  const control::TrackSweepResult r = control::track_sweep(model, model.q_neutral, req, o.sweep, o.seed);
+  nlohmann::json j;
+  j["goals"] = r.goals;
+  j["reached"] = r.reached;
+  j["worst_position_error_m"] = r.worst_position_error_m;
+  j["worst_angle_error_rad"] = r.worst_angle_error_rad;
+  j["median_position_error_m"] = r.median_position_error_m;
+  j["median_angle_error_rad"] = r.median_angle_error_rad;
+  j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
+  j["max_tracking_position_error_m"] = r.max_tracking_position_error_m;
+  j["max_tracking_angle_error_rad"] = r.max_tracking_angle_error_rad;
+  j["status_counts"] = counts_json(r.status_counts);
+  j["any_limit_exceeded"] = r.any_limit_exceeded;
+  j["any_non_finite_command"] = r.any_non_finite_command;
+  j["failures"] = r.failures;
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "sweep of " << r.goals << " goals around c = (0.545, 0.086, -0.015) m +- 10 cm, theta in [0, pi), seed "
+              << o.seed << "\n"
+              << std::setprecision(4) << "  reached               " << r.reached << " / " << r.goals << "\n"
+              << "  position error        median " << r.median_position_error_m * 1e3 << " mm, worst "
+              << r.worst_position_error_m * 1e3 << " mm\n"
+              << "  angle error           median " << r.median_angle_error_rad << " rad, worst "
+              << r.worst_angle_error_rad << " rad\n"
+              << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n"
+              << "  tracking error        worst " << r.max_tracking_position_error_m * 1e3 << " mm, "
+              << r.max_tracking_angle_error_rad << " rad\n"
+              << "  limit exceeded        " << (r.any_limit_exceeded ? "YES" : "no") << ", non-finite command "
+              << (r.any_non_finite_command ? "YES" : "no") << "\n  status counts        ";
+    for (auto it = j["status_counts"].begin(); it != j["status_counts"].end(); ++it)
+      std::cout << " " << it.key() << "=" << it.value();
+    std::cout << "\n";
+    for (size_t i = 0; i < r.failures.size() && i < 10; ++i) std::cout << "  " << r.failures[i] << "\n";
+    if (r.failures.size() > 10) std::cout << "  ... and " << r.failures.size() - 10 << " more\n";
+  }
+  if (r.reached != r.goals || r.any_limit_exceeded || r.any_non_finite_command) exit_code() = kExitFailure;
+}
 
 GraspPose parse_goal(const std::string& text) {
   std::stringstream ss(text);
@@ -51,23 +106,72 @@ GraspPose parse_goal(const std::string& text) {
   return g;
 }
 
+// The whole grasp sequence (executor) on the kinematic robot, an object of the given width between the
+// fingers once they close.
+void run_sequence(const TrackOptions& o, const control::TrackRequest& req) {
+  if (!(o.object_width_m >= 0.0 && o.object_width_m <= 0.042))
+    throw InputError("--object-width: expected [0, 0.042] m, got " + std::to_string(o.object_width_m));
+  const control::ArmModel model(control::sawyer_description(o.tool_length_m));
+  control::KinematicRobotConfig rc = req.robot;
+  rc.period_s = 1.0 / req.rate_hz;
+  if (o.object_width_m > 0.0) rc.object_width_m = o.object_width_m;
+  control::KinematicRobot robot(model, model.q_neutral, rc);
+  control::ExecutorConfig ec;
+  ec.move_duration_s = req.duration_s;
+  ec.controller.angular_feedforward = req.controller.angular_feedforward;
+  control::GraspExecutor ex(model, ec);
+  const control::ExecutionResult r = control::run_grasp(robot, ex, req.goal);
+  nlohmann::json j;
+  j["success"] = r.success;
+  j["final_phase"] = control::to_string(r.final_phase);
+  if (!r.success) j["abort_reason"] = r.abort_reason;
+  j["duration_s"] = r.duration_s;
+  j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
+  j["status_counts"] = counts_json(r.status_counts);
+  nlohmann::json log = nlohmann::json::array();
+  for (const auto& t : r.transitions)
+    log.push_back({{"t_s", t.t_s}, {"from", control::to_string(t.from)}, {"to", control::to_string(t.to)},
+                   {"reason", t.reason}});
+  j["transitions"] = log;
+  const Eigen::Vector3d p = control::tool_pose(model, robot.q_true()).translation();
+  j["p_WE_final_m"] = {p.x(), p.y(), p.z()};
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "grasp sequence on the kinematic robot: " << (r.success ? "done" : "ABORTED") << " after "
+              << std::setprecision(4) << r.duration_s << " s\n";
+    for (const auto& t : r.transitions)
+      std::cout << "  " << std::setw(7) << t.t_s << " s  " << std::setw(9) << control::to_string(t.from) << " -> "
+                << std::setw(9) << std::left << control::to_string(t.to) << std::right << "  " << t.reason << "\n";
+    std::cout << "  max |qdot| / limit " << r.max_joint_speed_ratio << "\n";
+  }
+  if (!r.success) {
+    if (!o.json) std::cerr << "clearbag track: " << r.abort_reason << "\n";
+    exit_code() = kExitFailure;
+  }
+}
+
 void run_track(const TrackOptions& o) {
   control::TrackRequest req;
-  req.goal = parse_goal(o.goal);
+  if (o.sweep > 0 && !o.goal.empty()) throw InputError("--goal and --sweep: give one, not both");
+  if (o.sweep <= 0 && o.goal.empty()) throw InputError("--goal: required (or --sweep N)");
+  if (o.sweep > 0) req.goal.p_WG << 0.545, 0.086, -0.015;  // placeholder, replaced per goal
+  else req.goal = parse_goal(o.goal);
   req.duration_s = o.duration_s;
   req.rate_hz = o.rate_hz;
   req.settle_s = o.settle_s;
   req.robot.delay_cycles = o.delay_cycles;
   req.robot.velocity_noise_rad_s = o.noise_rad_s;
+  req.controller.angular_feedforward = !o.no_angular_feedforward;
   req.validate();  // InputError -> exit 2 before anything is built
   if (!(o.tool_length_m >= 0.0 && o.tool_length_m <= 0.5))
     throw InputError("--tool-length: expected [0, 0.5] m, got " + std::to_string(o.tool_length_m));
+  if (o.sweep > 0) return run_sweep(o, req);
+  if (o.sequence) return run_sequence(o, req);
   const control::ArmModel model(control::sawyer_description(o.tool_length_m));
   const control::TrackResult r = control::track_goal(model, model.q_neutral, req);
 
-  nlohmann::json counts;
-  for (int s = 0; s < control::kControlStatusCount; ++s)
-    counts[control::to_string(static_cast<control::ControlStatus>(s))] = r.status_counts[s];
+  const nlohmann::json counts = counts_json(r.status_counts);
   if (o.json) {
     nlohmann::json j;
     j["reached"] = r.reached;
@@ -75,6 +179,8 @@ void run_track(const TrackOptions& o) {
     j["final_position_error_m"] = r.final_position_error_m;
     j["final_angle_error_rad"] = r.final_angle_error_rad;
     j["max_joint_speed_ratio"] = r.max_joint_speed_ratio;
+    j["max_tracking_position_error_m"] = r.max_tracking_position_error_m;
+    j["max_tracking_angle_error_rad"] = r.max_tracking_angle_error_rad;
     j["max_abs_qdot_rad_s"] = std::vector<double>(r.max_abs_qdot_rad_s.data(), r.max_abs_qdot_rad_s.data() + kArmDof);
     j["velocity_limits_rad_s"] =
         std::vector<double>(r.velocity_limits_rad_s.data(), r.velocity_limits_rad_s.data() + kArmDof);
@@ -92,7 +198,9 @@ void run_track(const TrackOptions& o) {
     if (!r.reached) std::cout << "  " << r.failure << "\n";
     std::cout << std::setprecision(4) << "  final position error  " << r.final_position_error_m * 1e3
               << " mm\n  final angle error     " << r.final_angle_error_rad << " rad\n"
-              << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n  status counts        ";
+              << "  max |qdot| / limit    " << r.max_joint_speed_ratio << "\n  tracking error        worst "
+              << r.max_tracking_position_error_m * 1e3 << " mm, " << r.max_tracking_angle_error_rad
+              << " rad\n  status counts        ";
     for (auto it = counts.begin(); it != counts.end(); ++it) std::cout << " " << it.key() << "=" << it.value();
     std::cout << "\n";
   }
@@ -111,14 +219,23 @@ void add_track_command(CLI::App& app) {
       "Exit: 0 reached (< 1 mm, < 0.01 rad), 2 bad input (e.g. NaN goal), 3 goal not reached "
       "(unreachable or not converged)");
   auto o = std::make_shared<TrackOptions>();
-  cmd->add_option("--goal", o->goal, "x,y,z,theta: tool point in the base frame [m] and grasp yaw [rad]")
-      ->required();
+  cmd->add_option("--goal", o->goal, "x,y,z,theta: tool point in the base frame [m] and grasp yaw [rad]");
+  cmd->add_option("--sweep", o->sweep,
+                  "Instead of --goal: N random goals over the paper's workspace (c +- 10 cm, theta in [0, pi))");
+  cmd->add_option("--seed", o->seed, "Seed of --sweep");
   cmd->add_option("--duration", o->duration_s, "Trajectory duration [s] (paper: 10)");
   cmd->add_option("--rate", o->rate_hz, "Control rate [Hz] (paper: 200)");
   cmd->add_option("--settle", o->settle_s, "Extra time after the trajectory to converge [s]");
   cmd->add_option("--tool-length", o->tool_length_m, "Flange to fingertip centre [m]");
   cmd->add_option("--delay", o->delay_cycles, "Command delay of the kinematic robot [cycles]");
   cmd->add_option("--noise", o->noise_rad_s, "Joint velocity noise of the kinematic robot [rad/s]");
+  cmd->add_flag("--no-angular-feedforward", o->no_angular_feedforward,
+                "Zero the angular feed-forward, as the original code did (for comparison)");
+  cmd->add_flag("--sequence", o->sequence,
+                "Run the whole grasp sequence (open, pre-grasp, descend, close, lift, hold) with --goal as "
+                "the grasp; --duration sets the first move");
+  cmd->add_option("--object-width", o->object_width_m,
+                  "With --sequence: width of the object between the fingers [m] (0 = nothing)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run_track(*o); });
 }

@@ -271,10 +271,66 @@ TEST(ToolFrames, PaperRfIsOurYawWithTheOppositeSense) {
   for (double th : {0.0, 0.3, 1.2, 2.9}) {
     EXPECT_NEAR((paper_R_f(th) - R_WG_from_yaw(kPi - th)).norm(), 0.0, 1e-12);
   }
-  // the Sawyer's neutral pose is a top-down grasp at yaw pi/2
-  const Eigen::Matrix3d R0 = tool_pose(sawyer(), sawyer().q_neutral).linear();
+  // the Sawyer's neutral pose is a top-down grasp at yaw pi/2, E 8 cm above the grasp plane
+  const Eigen::Isometry3d X0 = tool_pose(sawyer(), sawyer().q_neutral);
+  const Eigen::Matrix3d R0 = X0.linear();
   EXPECT_LT(rotation_angle_between(R0, R_WG_from_yaw(kPi / 2)), 1e-3);
+  EXPECT_NEAR((X0.translation() - Eigen::Vector3d(0.450, 0.160, 0.066)).norm(), 0.0, 1e-3);
   // the closest representative keeps the turn within a quarter turn
   for (double th : {0.0, 0.5, 1.6, 3.0})
     EXPECT_LE(rotation_angle_between(R0, top_down_rotation_closest_to(th, R0)), kPi / 2 + 1e-3);
+}
+
+TEST(ToolFrames, WristRangeChoiceAvoidsTheEndOfJ6) {
+  // from the neutral pose, turn the wrist by -1.2 rad (a top-down pose with j6 near its top end)
+  const ArmModel& m = sawyer();
+  JointVector q = m.q_neutral;
+  q[6] = 4.5;
+  const Eigen::Matrix3d R = tool_pose(m, q).linear();
+  for (double th : {0.0, 0.4, 0.9, 1.5, 2.2, 3.0}) {
+    const Eigen::Matrix3d Rg = top_down_rotation_within_wrist_range(th, R, q[6], m.lower_rad[6], m.upper_rad[6]);
+    const double dq6 = so3_log(R.transpose() * Rg).z();
+    EXPECT_LE(q[6] + dq6, q[6] + 1e-9) << th;  // never further toward the end it is near
+    // it is one of the two equivalent grasps
+    EXPECT_LT(std::min(rotation_angle_between(Rg, R_WG_from_yaw(th)), rotation_angle_between(Rg, R_WG_from_yaw(th + kPi))), 1e-12);
+  }
+}
+
+#include "clearbag/control/control_config.hpp"
+
+TEST(ControlConfig, DefaultsAreValidAndEachPartIsChecked) {
+  ControlConfig c;
+  EXPECT_NO_THROW(c.validate());
+  c.executor.controller.kd[0] = std::numeric_limits<double>::quiet_NaN();
+  try {
+    c.validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("ControllerConfig.kd[0]"), std::string::npos) << e.what();
+  }
+  c = ControlConfig{};
+  c.denoiser.early_share = 1.5;
+  EXPECT_THROW(c.validate(), ConfigError);
+  c = ControlConfig{};
+  c.kinematic_robot.delay_cycles = -1;
+  EXPECT_THROW(c.validate(), ConfigError);
+  // the paper's defaults
+  EXPECT_DOUBLE_EQ(c.executor.controller.kp[0], 0.8);
+  EXPECT_DOUBLE_EQ(c.executor.controller.kd[5], 0.4);
+  EXPECT_DOUBLE_EQ(c.denoiser.window_s, 10.0);
+  EXPECT_DOUBLE_EQ(c.denoiser.neighbour_radius_m, 0.01);
+}
+
+TEST(PdControllerClosedLoop, AngularFeedForwardKeepsTheRotationOnTheTrajectory) {
+  // the original code zeroed the angular feed-forward: the rotation then lags its trajectory
+  TrackRequest req;
+  req.goal.p_WG << 0.545, 0.086, -0.015;
+  req.goal.theta_rad = 0.3;  // a turn of about 1.27 rad from the neutral yaw pi/2
+  req.settle_s = 10.0;
+  const TrackResult with = track_goal(sawyer(), sawyer().q_neutral, req);
+  req.controller.angular_feedforward = false;
+  const TrackResult without = track_goal(sawyer(), sawyer().q_neutral, req);
+  EXPECT_LT(with.max_tracking_angle_error_rad, 0.005);
+  EXPECT_GT(without.max_tracking_angle_error_rad, 0.1);
+  EXPECT_TRUE(with.reached);
 }

@@ -128,7 +128,9 @@ TEST(EndToEnd, SimVisionAndControlNodesDriveTheSimulatedArmHomeAndTheRunIsRecord
   EXPECT_EQ(sim.stop(), 0) << sim.log_tail();
   // The recording replays offline.
   ASSERT_TRUE(std::filesystem::exists(bag)) << recorder.log_tail();
-  cr::BagCamera camera(bag);
+  clearbag::ros::CameraModelConfig no_model;
+  no_model.model = "none";
+  cr::BagCamera camera(bag, {}, no_model);
   int frames = 0;
   while (camera.next_frame()) ++frames;
   std::printf("[ measured ] recorded %llu colour, %llu depth messages: %d synchronised frames (%llu unsynced) in %s\n",

@@ -9,9 +9,10 @@
 ///
 /// - `classical-exact` (ClassicalExactPlanner): the steps literally, at full resolution, new images
 ///   every frame. The reference.
-/// - `classical` (ClassicalPlanner): the same choice, fast: buffers kept across frames, the blur on
-///   the grey image instead of the colour one, the ball searched in a copy reduced by an integer
-///   factor (area averaging standing in for most of the median blur).
+/// - `classical` (ClassicalPlanner): the same choice, fast: buffers kept across frames, the same
+///   (bit-identical) edge map and contours, and the ball searched in a copy reduced by an integer
+///   factor (area averaging standing in for most of the 15x15 median blur, which is ~90 % of the
+///   exact planner's time at 1280x720).
 /// - `classical-depth` (DepthAwareClassicalPlanner): the paper's future work. Contours whose
 ///   surroundings are raised above the table in the depth image rank higher; robust to the mostly
 ///   missing depth of clear film (windows without enough readings count as unknown, not as 0 m).
@@ -30,12 +31,12 @@ namespace clearbag::vision {
 
 /// Everything a classical planner saw in its last frame (for overlays, tests and debugging).
 struct ClassicalDetection {
-  double px_scale = 1.0;  ///< image px per reference px used for this frame
-  std::optional<Ball> ball;  ///< the accepted ball, if any
+  double px_scale = 1.0;              ///< image px per reference px used for this frame
+  std::optional<Ball> ball;           ///< the accepted ball, if any
   std::optional<Ball> rejected_ball;  ///< the largest blob when it was too small to be the ball
-  std::vector<std::vector<cv::Point>> contours;  ///< all external edge contours [px]
+  std::vector<std::vector<cv::Point>> contours;    ///< all external edge contours [px]
   std::vector<std::optional<ContourStats>> stats;  ///< per contour; nullopt = degenerate, skipped
-  std::vector<RankedContour> ranking;  ///< qualifying contours, best first
+  std::vector<RankedContour> ranking;              ///< qualifying contours, best first
   std::string no_grasp_reason;  ///< "no_ball", "no_contour", "empty_image", ... when nothing found
 };
 
