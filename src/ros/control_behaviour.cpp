@@ -1,6 +1,5 @@
 #include "clearbag/ros/control_behaviour.hpp"
 
-#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
 namespace clearbag::ros {
 
 GraspBehaviour::GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
@@ -56,4 +55,3 @@ JointVector GraspBehaviour::step(const JointState& state, const std::optional<Gr
 }
 
 }  // namespace clearbag::ros
-#endif

@@ -135,9 +135,7 @@ void ControlNodeConfig::validate() const {
           tool_length_m, "in [0, 0.5) m");
   robot.validate();
   denoiser.validate();
-#if __has_include("clearbag/control/executor.hpp")
   executor.validate();
-#endif
 }
 
 void SimNodeConfig::validate() const {
@@ -190,7 +188,6 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   read(dn, "early_decision", c.denoiser.early_decision);
   read(dn, "early_share", c.denoiser.early_share);
   read(dn, "early_min_count", c.denoiser.early_min_count);
-#if __has_include("clearbag/control/executor.hpp")
   const ::ros::NodeHandle ex(nh, "executor");
   read(ex, "pregrasp_height_m", c.executor.pregrasp_height_m);
   read(ex, "move_duration_s", c.executor.move_duration_s);
@@ -201,7 +198,6 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   read(ex, "close_force_n", c.executor.close_force_n);
   read(ex, "max_linear_speed_m_s", c.executor.max_linear_speed_m_s);
   read(ex, "max_angular_speed_rad_s", c.executor.max_angular_speed_rad_s);
-#endif
   c.validate();
   return c;
 }

@@ -140,7 +140,6 @@ TEST(EndToEnd, SimVisionAndControlNodesDriveTheSimulatedArmHomeAndTheRunIsRecord
   EXPECT_GE(frames, 3);  // rosbag record drops frames when the machine is busy
 }
 
-#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
 TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   Observer obs(graph->nh());
@@ -163,6 +162,7 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   std::string seen;
   for (const auto& p : phases) seen += p + " ";
   EXPECT_TRUE(finished) << "phases seen: " << seen << "\n" << control.log_tail();
+  std::printf("[ measured ] grasp behaviour phases seen: %s\n", seen.c_str());
   EXPECT_TRUE(phases.count("collecting")) << seen;
   EXPECT_TRUE(phases.count("pre_grasp")) << seen;
   EXPECT_TRUE(phases.count("descend")) << seen;
@@ -172,4 +172,3 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   EXPECT_EQ(vision.stop(), 0);
   EXPECT_EQ(sim.stop(), 0);
 }
-#endif

@@ -39,8 +39,6 @@ class HomeBehaviour final : public ControlBehaviour {
 
 }  // namespace clearbag::ros
 
-#if __has_include("clearbag/control/executor.hpp")
-#define CLEARBAG_ROS_HAVE_EXECUTOR 1
 #include <memory>
 
 #include "clearbag/control/denoiser.hpp"
@@ -84,4 +82,3 @@ class GraspBehaviour final : public ControlBehaviour {
 };
 
 }  // namespace clearbag::ros
-#endif

@@ -9,9 +9,7 @@
 
 #include "clearbag/control/denoiser.hpp"
 #include "clearbag/core/camera_model.hpp"
-#if __has_include("clearbag/control/executor.hpp")
 #include "clearbag/control/executor.hpp"
-#endif
 #include "clearbag/ros/command_guard.hpp"
 
 namespace ros {
@@ -83,21 +81,14 @@ struct ControlNodeConfig {
   std::string stop_topic = "/clearbag/stop";    ///< std_msgs/Empty: safe stop (latched)
   std::string status_topic = "/clearbag/control_status";
   double max_proposal_age_s = 0.5;  ///< proposals older than this (since arrival) are ignored [s] (> 0)
-  /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and
-  /// hold). Default grasp; home in a build without the grasp executor.
-#if __has_include("clearbag/control/executor.hpp")
+  /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and hold).
   std::string behaviour = "grasp";
-#else
-  std::string behaviour = "home";
-#endif
   double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
   double tool_length_m = 0.15;      ///< flange to fingertip centre [m], as `clearbag track --tool-length`
   RosRobotConfig robot;
   control::DenoiserConfig denoiser;  ///< parameters denoiser/<field>, the struct's field names
-#if __has_include("clearbag/control/executor.hpp")
   control::ExecutorConfig executor;  ///< parameters executor/<field>, the struct's field names
-#endif
 
   void validate() const;
 };

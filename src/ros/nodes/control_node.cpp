@@ -69,18 +69,12 @@ int main(int argc, char** argv) {
   const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description(config.tool_length_m);
   cr::RosRobot robot(nh, config.robot, sawyer);
   std::unique_ptr<cr::ControlBehaviour> behaviour;
-#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
   cr::GraspBehaviour* grasp = nullptr;  // owned by `behaviour`
-#endif
   try {
     if (config.behaviour == "grasp") {
-#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
       grasp = new cr::GraspBehaviour(clearbag::control::ArmModel(sawyer), config.denoiser, config.executor,
                                      sawyer.q_neutral, config.home_gain_1_s);
       behaviour.reset(grasp);
-#else
-      throw clearbag::ConfigError("behaviour = grasp: this build has no grasp executor (module control)");
-#endif
     } else {
       behaviour = std::make_unique<cr::HomeBehaviour>(sawyer.q_neutral, config.home_gain_1_s);
     }
@@ -114,6 +108,7 @@ int main(int argc, char** argv) {
     return "";
   };
   std::string stop_reason;
+  bool reported_grasp = false;
   std::uint64_t loop_cycles = 0;
   double last_status_s = 0.0;
   ROS_INFO("clearbag_control_node: behaviour %s, JointCommand at %.0f Hz on %s; waiting for %s",
@@ -145,6 +140,15 @@ int main(int argc, char** argv) {
         stop_reason = cr::to_string(s.status);
         ROS_WARN("clearbag_control_node: safe stop: %s", stop_reason.c_str());
       } else {
+        if (grasp && grasp->phase() == cr::GraspBehaviour::Phase::kFinished && !reported_grasp) {
+          reported_grasp = true;
+          for (const auto& t : grasp->executor().transitions())
+            ROS_INFO("clearbag_control_node: t=%.2f s %s -> %s: %s", t.t_s, clearbag::control::to_string(t.from),
+                     clearbag::control::to_string(t.to), t.reason.c_str());
+          ROS_INFO("clearbag_control_node: grasp %s%s", grasp->phase_name().c_str(),
+                   grasp->executor().abort_reason().empty() ? ""
+                                                            : (": " + grasp->executor().abort_reason()).c_str());
+        }
         const clearbag::JointState js = robot.read_state();
         robot.command_joint_velocity(
             behaviour->step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot));
@@ -168,9 +172,7 @@ int main(int argc, char** argv) {
       st.state = state_name();
       st.stop_reason = stop_reason;
       st.behaviour = behaviour->name();
-#ifdef CLEARBAG_ROS_HAVE_EXECUTOR
       if (grasp) st.phase = grasp->phase_name();
-#endif
       const cr::RosRobotStats s = robot.stats();
       st.joint_state_age_s = std::min(robot.joint_state_age_s(), 1e9);
       st.cycles = s.cycles;
