@@ -4,3 +4,7 @@ namespace clearbag::cli {
 /// `clearbag sim render` and `clearbag sim realism` (cmd_sim_render.cpp).
 void add_sim_render_commands(CLI::App& sim);
 }  // namespace clearbag::cli
+namespace clearbag::cli {
+/// `clearbag sim trial`, `sweep`, `merge` (cmd_trials.cpp, module trials).
+void add_trials_subcommands(CLI::App& sim);
+}  // namespace clearbag::cli

@@ -1,0 +1,86 @@
+#pragma once
+/// One closed-loop trial in the MuJoCo world (target clearbag_trials_sim, built when clearbag_sim
+/// exists): the interface-level loop of closed_loop.hpp on the simulated camera and arm, judged by
+/// ground truth.
+///
+/// Fidelities (docs/trials.md):
+///  - `full`: the whole loop. The arm waits at q_neutral while the camera renders the world at
+///    30 Hz of sim time (physics running), the planner and de-noiser decide, then the executor
+///    runs the paper's sequence from q_neutral with the PD controller at 200 Hz on the simulated
+///    arm's velocity servos.
+///  - `pinch` (default for sweeps): the same planner and de-noiser on frames of the settled bag
+///    (a few renders, each frame with fresh sensor noise: colour noise, depth noise and dropout),
+///    the arm placed at the pre-grasp by inverse kinematics, the executor from there (descend,
+///    close, lift to (0.6, 0.2, 0.5) m, hold 2 s): physics only from the descent on.
+/// The settled bag of a seed is computed once and cached (World::prepare(cache_dir)).
+
+#include <functional>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "clearbag/io/grasp_planner.hpp"
+#include "clearbag/sim/sim_config.hpp"
+#include "clearbag/sim/world.hpp"
+#include "clearbag/trials/closed_loop.hpp"
+#include "clearbag/trials/outcome.hpp"
+#include "clearbag/trials/sweep.hpp"
+
+namespace clearbag::trials {
+
+/// Builds a planner by name; called once per trial so that workers never share one.
+using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>(const std::string& name)>;
+
+/// Settings of a simulated trial. validate() throws ConfigError naming the field.
+struct SimTrialConfig {
+  sim::SimConfig world;              ///< everything but bag, tips and seed (set from the spec)
+  ClosedLoopConfig loop;             ///< frame rate, de-noiser, executor
+  std::string cache_dir = "out/sim_cache";  ///< settled bag states ("" = no cache)
+  int pinch_renders = 2;             ///< distinct renders of the settled bag (pinch), 1..64
+  double pinch_color_noise = 3.0;    ///< per-frame colour noise std [grey levels] (pinch)
+  double pinch_depth_noise_m = 0.004;  ///< per-frame depth noise std [m] (pinch)
+  double pinch_depth_dropout = 0.15;   ///< extra share of depth readings dropped per frame (pinch)
+  double pinch_move_s = 0.05;        ///< the pre-grasp "move" when IK has put the arm there [s]
+  double lifted_height_m = 0.06;     ///< film above this height over the table counts as lifted [m]
+  void validate() const;
+};
+
+/// What a recorded trial writes (demo, `sim trial --record DIR`).
+struct TrialRecording {
+  std::string dir;                   ///< output folder ("" = no recording)
+  double strip_period_s = 1.0;       ///< sim time between frames of the grasp strip [s]
+  int strip_width_px = 320;          ///< width of one strip tile [px]
+};
+
+/// The execution half in the simulator and its ground-truth outcome.
+struct SimGraspResult {
+  FailureMode failure = FailureMode::kNone;  ///< kNone: lifted and held
+  nlohmann::json details = nlohmann::json::object();  ///< landed_on, transitions, n_caught, ...
+  control::ExecutionResult execution;
+};
+
+/// Executes `grasp` in a prepared world: with place_at_pregrasp the arm is first put at the
+/// pre-grasp by inverse kinematics (the pinch fidelity), else it starts where it is. The executor
+/// then runs with the PD controller at 200 Hz on the simulated arm; the outcome is judged by
+/// ground truth (classify_failure with the world's capture state and film heights).
+SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, const SimTrialConfig& config,
+                                 bool place_at_pregrasp, const CycleObserver& observer = {});
+
+/// Runs one trial in the simulator: never throws for physics or planner trouble (unstable, no
+/// grasp, unreachable) but reports it in the outcome; throws ConfigError for a bad config or
+/// spec, and runtime_error when no rendering context can be made.
+/// With a recording dir it writes there: frame.png (the deciding frame), overlay.png (the
+/// paper-style planner overlay), clusters.png (the de-noiser's window in W), strip.png (the grasp,
+/// tiles every strip_period_s), grasp.avi (the same frames, MJPG, when OpenCV can write it),
+/// outcome.json.
+TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config,
+                           const PlannerFactory& planners, const TrialRecording& recording = {});
+
+/// A TrialFunction for run_sweep (thread-safe: every call owns its world, renderer and planner).
+TrialFunction make_sim_trial_function(const SimTrialConfig& config, PlannerFactory planners);
+
+/// Plot of the de-noiser's window (grasp points in W, coloured by cluster, the decision as a
+/// cross with its angle) as a BGR image of size_px x size_px.
+cv::Mat draw_clusters_plot(const PerceptionResult& perception, int size_px = 600);
+
+}  // namespace clearbag::trials

@@ -1,0 +1,206 @@
+// clearbag sim trial | sweep | merge: closed-loop grasp trials in the simulated world (issue 5).
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/trials/sim_trial.hpp"
+#include "clearbag/trials/sweep.hpp"
+#include "commands.hpp"
+#include "planner_registry.hpp"
+#include "sim/sim_cli.hpp"
+
+namespace clearbag::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> split_list(const std::string& s, const char* what) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s + ",") {
+    if (c == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else if (c != ' ') {
+      cur += c;
+    }
+  }
+  if (out.empty()) throw InputError(std::string(what) + ": empty list");
+  return out;
+}
+
+/// Options shared by trial and sweep.
+struct SimOptions {
+  std::string fidelity = "pinch";
+  std::string cache = "out/sim_cache";
+  double h_min_scale = 1.0;
+  bool no_early = false;
+};
+
+void add_sim_options(CLI::App* cmd, SimOptions& o) {
+  cmd->add_option("--fidelity", o.fidelity, "pinch (default: settled-bag frames, arm placed at the pre-grasp by IK) "
+                                            "or full (whole loop: camera stream, arm from q_neutral)")
+      ->check(CLI::IsMember({"pinch", "full"}));
+  cmd->add_option("--cache", o.cache, "Folder for settled bag states ('' = no cache)");
+  cmd->add_option("--h-min-scale", o.h_min_scale,
+                  "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
+      ->check(CLI::Range(0.05, 10.0));
+  cmd->add_flag("--no-early", o.no_early, "De-noiser waits for the whole 10 s window (the paper's rule)");
+}
+
+trials::SimTrialConfig make_config(const SimOptions& o) {
+  trials::SimTrialConfig c;
+  c.cache_dir = o.cache;
+  c.world.capture.h_min_m *= o.h_min_scale;
+  c.loop.denoiser.early_decision = !o.no_early;
+  return c;
+}
+
+trials::PlannerFactory cli_planners() {
+  return [](const std::string& name) {
+    PlannerOptions po;
+    po.name = name;
+    return make_planner(po);
+  };
+}
+
+void check_planners(const std::vector<std::string>& names) {
+  for (const auto& n : names) cli_planners()(n);  // throws InputError listing the known names
+}
+
+nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
+  return {{"fidelity", o.fidelity},
+          {"h_min_m", c.world.capture.h_min_m},
+          {"h_min_scale", o.h_min_scale},
+          {"early_decision", c.loop.denoiser.early_decision},
+          {"window_s", c.loop.denoiser.window_s},
+          {"frame_rate_hz", c.loop.frame_rate_hz},
+          {"pinch_renders", c.pinch_renders}};
+}
+
+void add_trial(CLI::App& sim) {
+  auto* cmd = sim.add_subcommand(
+      "trial", "One closed-loop grasp trial; prints the outcome record (JSON). Exit 0 success, 1 no grasp found, "
+               "3 the grasp failed (or the simulation went unstable)");
+  struct Opts {
+    std::string planner = "classical", tips = "tape", bag = "crumpled", record;
+    std::uint64_t seed = 0;
+    SimOptions sim;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--planner", o->planner, "Planner name (see clearbag detect --list-planners)");
+  cmd->add_option("--tips", o->tips, "rubber or tape")->check(CLI::IsMember({"rubber", "tape"}));
+  cmd->add_option("--bag", o->bag, "flat or crumpled")->check(CLI::IsMember({"flat", "crumpled"}));
+  cmd->add_option("--seed", o->seed, "Seed: bag state and sensor noise");
+  cmd->add_option("--record", o->record,
+                  "Write frame.png, overlay.png, clusters.png, strip.png, grasp.avi and outcome.json here");
+  add_sim_options(cmd, o->sim);
+  cmd->callback([o] {
+    check_planners({o->planner});
+    const auto config = make_config(o->sim);
+    trials::TrialSpec spec{o->planner, o->tips, o->bag, o->seed, o->sim.fidelity};
+    trials::TrialRecording rec;
+    rec.dir = o->record;
+    const auto out = trials::run_sim_trial(spec, config, cli_planners(), rec);
+    auto j = trials::to_json(out);
+    j["config"] = config_record(o->sim, config);
+    std::cout << j.dump(2) << "\n";
+    exit_code() = out.success ? kExitOk : out.failure == trials::FailureMode::kNoGraspFound ? kExitNoGrasp : kExitFailure;
+  });
+}
+
+bool parse_shard(const std::string& s, int& index, int& count) {
+  const auto slash = s.find('/');
+  if (slash == std::string::npos) return false;
+  try {
+    std::size_t a = 0, b = 0;
+    index = std::stoi(s.substr(0, slash), &a);
+    count = std::stoi(s.substr(slash + 1), &b);
+    return a == slash && b == s.size() - slash - 1;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void add_sweep(CLI::App& sim) {
+  auto* cmd = sim.add_subcommand(
+      "sweep", "The results matrix planners x tips x bags x N seeds: parallel, resumable, shardable. Writes "
+               "trials.jsonl, summary.json, summary.md, chart.png and config.json into --out");
+  struct Opts {
+    std::string planners = "classical", tips = "rubber,tape", bags = "flat,crumpled", shard = "0/1",
+                out = "out/sweep";
+    int n = 10, jobs = 1;
+    std::uint64_t first_seed = 0;
+    bool quiet = false;
+    SimOptions sim;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--planners", o->planners, "Comma-separated planner names");
+  cmd->add_option("--tips", o->tips, "Comma-separated: rubber, tape");
+  cmd->add_option("--bag,--bags", o->bags, "Comma-separated: flat, crumpled");
+  cmd->add_option("-n", o->n, "Trials (seeds) per cell")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--first-seed", o->first_seed, "First seed (seeds first .. first + n - 1 in every cell)");
+  cmd->add_option("--jobs", o->jobs, "Worker threads (each with its own MuJoCo world)")->check(CLI::Range(1, 256));
+  cmd->add_option("--shard", o->shard, "i/n: run only the trials whose matrix index % n == i");
+  cmd->add_option("--out", o->out, "Output folder (a rerun resumes: finished trials are kept)");
+  cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  add_sim_options(cmd, o->sim);
+  cmd->callback([o] {
+    trials::SweepConfig sc;
+    sc.planners = split_list(o->planners, "--planners");
+    sc.tips = split_list(o->tips, "--tips");
+    sc.bags = split_list(o->bags, "--bag");
+    sc.trials_per_cell = o->n;
+    sc.first_seed = o->first_seed;
+    sc.fidelity = o->sim.fidelity;
+    sc.jobs = o->jobs;
+    if (!parse_shard(o->shard, sc.shard_index, sc.shard_count))
+      throw InputError("--shard " + o->shard + ": expected i/n, e.g. 0/4");
+    sc.out_dir = o->out;
+    sc.progress = !o->quiet;
+    sc.validate();
+    check_planners(sc.planners);
+    const auto config = make_config(o->sim);
+    fs::create_directories(sc.out_dir);
+    auto rec = config_record(o->sim, config);
+    rec["planners"] = sc.planners;
+    rec["tips"] = sc.tips;
+    rec["bags"] = sc.bags;
+    rec["n"] = sc.trials_per_cell;
+    rec["first_seed"] = sc.first_seed;
+    rec["shard"] = o->shard;
+    std::ofstream((fs::path(sc.out_dir) / "config.json").string()) << rec.dump(2) << "\n";
+    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners()));
+    std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());
+    std::cout << md.rdbuf();
+    std::cout << all.size() << " trials in " << sc.out_dir << "\n";
+  });
+}
+
+void add_merge(CLI::App& sim) {
+  auto* cmd = sim.add_subcommand("merge", "Join the trials.jsonl of sweep folders (shards) and write the reports");
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>("out/sweep_merged");
+  cmd->add_option("dirs", *dirs, "Sweep folders")->required();
+  cmd->add_option("--out", *out, "Output folder (default out/sweep_merged)");
+  cmd->callback([dirs, out] {
+    const auto all = trials::merge_sweeps(*dirs, *out);
+    std::ifstream md((fs::path(*out) / "summary.md").string());
+    std::cout << md.rdbuf();
+    std::cout << all.size() << " trials merged into " << *out << "\n";
+  });
+}
+
+}  // namespace
+
+void add_trials_subcommands(CLI::App& sim) {
+  add_trial(sim);
+  add_sweep(sim);
+  add_merge(sim);
+}
+
+}  // namespace clearbag::cli

@@ -1,0 +1,439 @@
+// One closed-loop trial in the MuJoCo world, in the `full` or the `pinch` fidelity.
+#include "clearbag/trials/sim_trial.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#ifdef CLEARBAG_HAVE_VIDEOIO
+#include <opencv2/videoio.hpp>
+#endif
+#include <map>
+#include <mutex>
+#include <random>
+
+#include "clearbag/control/kinematics.hpp"
+#include "clearbag/control/tool_frames.hpp"
+#include "clearbag/core/errors.hpp"
+#include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/mujoco_robot.hpp"
+#include "clearbag/sim/pinch.hpp"
+#include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/world.hpp"
+#include "clearbag/vision/classical_planner.hpp"
+#include "clearbag/vision/overlay.hpp"
+
+namespace clearbag::trials {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+void SimTrialConfig::validate() const {
+  auto bad = [](const std::string& what) { throw ConfigError("SimTrialConfig." + what); };
+  world.validate();
+  loop.validate();
+  if (pinch_renders < 1 || pinch_renders > 64) bad("pinch_renders: expected 1..64, got " + std::to_string(pinch_renders));
+  if (!(pinch_color_noise >= 0) || !std::isfinite(pinch_color_noise)) bad("pinch_color_noise: expected >= 0");
+  if (!(pinch_depth_noise_m >= 0) || !std::isfinite(pinch_depth_noise_m)) bad("pinch_depth_noise_m: expected >= 0 m");
+  if (!(pinch_depth_dropout >= 0 && pinch_depth_dropout <= 1)) bad("pinch_depth_dropout: expected [0, 1]");
+  if (!(pinch_move_s > 0) || !std::isfinite(pinch_move_s)) bad("pinch_move_s: expected > 0 s");
+  if (!(lifted_height_m > 0) || !std::isfinite(lifted_height_m)) bad("lifted_height_m: expected > 0 m");
+}
+
+namespace {
+
+std::mutex& render_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::mutex& prepare_mutex(const std::string& key) {
+  static std::mutex guard;
+  static std::map<std::string, std::unique_ptr<std::mutex>> locks;
+  std::lock_guard<std::mutex> lock(guard);
+  auto& m = locks[key];
+  if (!m) m = std::make_unique<std::mutex>();
+  return *m;
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+RgbdFrame to_frame(const sim::RenderedFrame& r, const sim::World& world, double stamp_s) {
+  RgbdFrame f;
+  f.color_bgr = r.color_bgr;
+  f.depth_m = r.depth_sensor_m;
+  f.stamp_s = stamp_s;
+  f.intrinsics = sim::camera_intrinsics(world.config().camera);
+  f.camera_model = world.camera_model();
+  return f;
+}
+
+/// Full fidelity: every frame rendered from the world's current state (fresh noise each).
+class RenderingCamera final : public Camera {
+ public:
+  RenderingCamera(const sim::World& world, sim::Renderer& renderer, std::uint64_t seed, double& render_wall_s)
+      : world_(world), renderer_(renderer), seed_(seed), render_wall_s_(render_wall_s) {}
+  std::optional<RgbdFrame> next_frame() override {
+    if (world_.status().unstable) return std::nullopt;
+    const auto t0 = Clock::now();
+    const auto r = renderer_.render(seed_ * 1000003 + count_++);
+    render_wall_s_ += seconds_since(t0);
+    return to_frame(r, world_, world_.time_s());
+  }
+  std::string name() const override { return "mujoco-rgbd"; }
+
+ private:
+  const sim::World& world_;
+  sim::Renderer& renderer_;
+  std::uint64_t seed_, count_ = 0;
+  double& render_wall_s_;
+};
+
+/// Pinch fidelity: the settled bag does not move, so a few renders of it stand for the stream;
+/// each frame gets fresh sensor noise (colour, depth noise, extra dropout), stamped at the rate.
+class SettledSceneCamera final : public Camera {
+ public:
+  SettledSceneCamera(std::vector<RgbdFrame> base, double rate_hz, const SimTrialConfig& c, std::uint64_t seed)
+      : base_(std::move(base)), period_(1.0 / rate_hz), c_(c), rng_(seed) {}
+  std::optional<RgbdFrame> next_frame() override {
+    const RgbdFrame& b = base_[count_ % base_.size()];
+    RgbdFrame f = b;
+    f.stamp_s = count_ * period_;
+    ++count_;
+    cv::Mat noise(b.color_bgr.size(), CV_16SC3);
+    cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(c_.pinch_color_noise));
+    cv::Mat c16;
+    b.color_bgr.convertTo(c16, CV_16SC3);
+    c16 += noise;
+    c16.convertTo(f.color_bgr, CV_8UC3);  // saturating
+    if (b.has_depth()) {
+      f.depth_m = b.depth_m.clone();
+      std::normal_distribution<float> n(0.f, static_cast<float>(c_.pinch_depth_noise_m));
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      for (int v = 0; v < f.depth_m.rows; ++v) {
+        float* row = f.depth_m.ptr<float>(v);
+        for (int x = 0; x < f.depth_m.cols; ++x) {
+          if (row[x] <= 0.f) continue;
+          if (u(rng_) < c_.pinch_depth_dropout)
+            row[x] = 0.f;
+          else
+            row[x] = std::max(0.f, row[x] + n(rng_));
+        }
+      }
+    }
+    return f;
+  }
+  std::string name() const override { return "settled-scene"; }
+
+ private:
+  std::vector<RgbdFrame> base_;
+  double period_;
+  const SimTrialConfig& c_;
+  std::mt19937_64 rng_;
+  std::uint64_t count_ = 0;
+};
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path + ": cannot write");
+  out << j.dump(2) << "\n";
+}
+
+cv::Mat overlay_for(GraspPlanner& planner, const PerceptionResult& p) {
+  if (!p.last_frame) return {};
+  if (auto* classical = dynamic_cast<vision::ClassicalPlannerBase*>(&planner))
+    return vision::draw_overlay(p.last_frame->color_bgr, classical->last_detection());
+  return vision::draw_proposals_overlay(p.last_frame->color_bgr, p.last_plan, 90.0);
+}
+
+cv::Mat tile_strip(const std::vector<cv::Mat>& tiles, int per_row) {
+  if (tiles.empty()) return {};
+  const int w = tiles[0].cols, h = tiles[0].rows;
+  const int rows = (static_cast<int>(tiles.size()) + per_row - 1) / per_row;
+  cv::Mat strip(rows * h, std::min<int>(per_row, tiles.size()) * w, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (std::size_t i = 0; i < tiles.size(); ++i)
+    tiles[i].copyTo(strip(cv::Rect((i % per_row) * w, (i / per_row) * h, w, h)));
+  return strip;
+}
+
+}  // namespace
+
+cv::Mat draw_clusters_plot(const PerceptionResult& p, int size_px) {
+  cv::Mat img(size_px, size_px, CV_8UC3, cv::Scalar(255, 255, 255));
+  if (p.window.empty()) {
+    cv::putText(img, "no proposals", {20, size_px / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.7, {0, 0, 0}, 1, cv::LINE_AA);
+    return img;
+  }
+  // Extent: all points, at least 10 cm wide, square.
+  Eigen::Vector2d lo = p.window[0].first.p_WG.head<2>(), hi = lo;
+  for (const auto& [g, t] : p.window) lo = lo.cwiseMin(g.p_WG.head<2>()), hi = hi.cwiseMax(g.p_WG.head<2>());
+  const Eigen::Vector2d mid = 0.5 * (lo + hi);
+  const double span = std::max(0.10, 1.2 * (hi - lo).maxCoeff());
+  const int margin = 50;
+  const double s = (size_px - 2 * margin) / span;
+  auto px = [&](const Eigen::Vector3d& q) {
+    // x_W to the right, y_W up.
+    return cv::Point(static_cast<int>(size_px / 2 + s * (q.x() - mid.x())),
+                     static_cast<int>(size_px / 2 - s * (q.y() - mid.y())));
+  };
+  const cv::Scalar palette[] = {{40, 39, 214}, {180, 119, 31}, {44, 160, 44}, {14, 127, 255}, {189, 103, 148}, {75, 86, 140}};
+  std::vector<int> cluster_of(p.window.size(), -1);
+  for (std::size_t c = 0; c < p.clusters.size(); ++c)
+    for (int m : p.clusters[c].members)
+      if (m >= 0 && m < static_cast<int>(cluster_of.size())) cluster_of[m] = static_cast<int>(c);
+  for (std::size_t i = 0; i < p.window.size(); ++i) {
+    const int c = cluster_of[i];
+    const cv::Scalar col = c < 0 ? cv::Scalar(160, 160, 160) : c < 5 ? palette[c] : palette[5];
+    cv::circle(img, px(p.window[i].first.p_WG), 3, col, cv::FILLED, cv::LINE_AA);
+  }
+  // 1 cm scale bar and axes labels.
+  cv::line(img, {margin, size_px - 25}, {margin + static_cast<int>(s * 0.01), size_px - 25}, {0, 0, 0}, 2);
+  cv::putText(img, "1 cm", {margin, size_px - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "de-noiser window in W (x right, y up): " + std::to_string(p.window.size()) + " proposals, " +
+                       std::to_string(p.clusters.size()) + " clusters",
+              {10, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  if (p.decision) {
+    const auto& g = p.decision->cluster.pose;
+    const cv::Point c = px(g.p_WG);
+    const Eigen::Vector3d d(std::cos(g.theta_rad), std::sin(g.theta_rad), 0);
+    cv::line(img, px(g.p_WG - 0.02 * d), px(g.p_WG + 0.02 * d), {200, 200, 0}, 2, cv::LINE_AA);
+    cv::drawMarker(img, c, {0, 0, 0}, cv::MARKER_CROSS, 18, 2);
+    // neighbour radius
+    cv::circle(img, c, static_cast<int>(s * 0.01), {0, 0, 0}, 1, cv::LINE_AA);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "decision: (%.3f, %.3f) m, theta %.0f deg, %d members (%.0f %%)%s", g.p_WG.x(),
+                  g.p_WG.y(), g.theta_rad * 180 / M_PI, p.decision->cluster.size, 100 * p.decision->cluster.share,
+                  p.decision->early ? ", early" : "");
+    cv::putText(img, buf, {10, 42}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  return img;
+}
+
+SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, const SimTrialConfig& config_in,
+                                 bool place_at_pregrasp, const CycleObserver& observer) {
+  SimTrialConfig config = config_in;
+  if (place_at_pregrasp) config.loop.executor.move_duration_s = config.pinch_move_s;
+  config.loop.validate();
+  SimGraspResult g;
+  nlohmann::json& det = g.details;
+  det["landed_on"] = sim::to_string(world.classify_point(grasp.p_WG));
+  if (place_at_pregrasp) {
+    // The arm at the pre-grasp by inverse kinematics, with the yaw the executor would choose.
+    const control::ArmModel model(control::sawyer_description());
+    const JointVector q0 = world.robot().q_neutral;
+    const Eigen::Isometry3d X_WE0 = control::tool_pose(model, q0);
+    Eigen::Isometry3d X_pre = Eigen::Isometry3d::Identity();
+    X_pre.linear() = control::top_down_rotation_within_wrist_range(grasp.theta_rad, X_WE0.linear(), q0[6],
+                                                                  model.lower_rad[6], model.upper_rad[6]);
+    X_pre.translation() = grasp.p_WG + Eigen::Vector3d(0, 0, config.loop.executor.pregrasp_height_m);
+    const auto q_pre = sim::solve_ik(world, X_pre, q0);
+    if (!q_pre) {
+      g.failure = FailureMode::kJointLimit;
+      det["abort_reason"] = "no inverse-kinematics solution for the pre-grasp within the joint limits";
+      return g;
+    }
+    world.set_arm_configuration(*q_pre);
+  }
+  sim::MujocoRobot robot(world, 0.005);
+  std::optional<bool> held_at_lift;
+  const auto result = execute(robot, grasp, config.loop, [&](const control::ExecutorCommand& cmd, const JointState& s) {
+    if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world.capture().captured;
+    if (observer) observer(cmd, s);
+  });
+  det["execute_sim_s"] = result.duration_s;
+  nlohmann::json log = nlohmann::json::array();
+  for (const auto& tr : result.transitions)
+    log.push_back({{"t_s", tr.t_s}, {"from", control::to_string(tr.from)}, {"to", control::to_string(tr.to)},
+                   {"reason", tr.reason}});
+  det["transitions"] = log;
+  if (!result.abort_reason.empty()) det["abort_reason"] = result.abort_reason;
+  det["max_joint_speed_ratio"] = result.max_joint_speed_ratio;
+  const int jl = result.status_counts[static_cast<int>(control::ControlStatus::kJointLimit)];
+  det["joint_limit_cycles"] = jl;
+
+  // Ground truth.
+  const auto& cap = world.capture();
+  const sim::GraspOutcome truth = sim::classify_outcome(world, config.lifted_height_m);
+  det["ground_truth"] = sim::to_string(truth);
+  det["ridge_height_m"] = cap.max_ridge_height_m;
+  det["n_caught"] = cap.n_caught;
+  det["n_slipped"] = cap.n_slipped;
+  det["lifted_fraction"] = world.film_heights(config.lifted_height_m).fraction_above_lift;
+  TrialEvidence ev;
+  ev.unstable = world.status().unstable;
+  if (ev.unstable) det["unstable_reason"] = world.status().reason;
+  ev.executor_done = result.success;
+  ev.abort_phase = aborted_from(result.transitions);
+  ev.abort_reason = result.abort_reason;
+  ev.joint_limit_cycles = jl;
+  ev.film_caught_at_close = cap.decided && cap.n_caught > 0;
+  ev.film_held_at_lift = held_at_lift;
+  ev.lifted_and_held = truth == sim::GraspOutcome::kSuccess;
+  ev.ball_only = truth == sim::GraspOutcome::kBallOnly;
+  g.failure = classify_failure(ev);
+  g.execution = result;
+  return g;
+}
+
+TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_in, const PlannerFactory& planners,
+                           const TrialRecording& rec) {
+  const auto wall0 = Clock::now();
+  SimTrialConfig config = config_in;
+  config.world.bag = sim::parse_bag_state(spec.bag);
+  config.world.tips = sim::parse_tip_material(spec.tips);
+  config.world.seed = spec.seed;
+  if (spec.fidelity != "pinch" && spec.fidelity != "full")
+    throw ConfigError("trial: fidelity must be pinch or full, got '" + spec.fidelity + "'");
+  const bool pinch = spec.fidelity == "pinch";
+  if (pinch) config.loop.executor.move_duration_s = config.pinch_move_s;
+  config.validate();
+
+  TrialOutcome o;
+  o.spec = spec;
+  nlohmann::json& det = o.details;
+  const bool recording = !rec.dir.empty();
+  if (recording) fs::create_directories(rec.dir);
+  auto finish = [&]() -> TrialOutcome {
+    o.success = o.failure == FailureMode::kNone;
+    o.wall_time_s = seconds_since(wall0);
+    if (recording) write_json((fs::path(rec.dir) / "outcome.json").string(), to_json(o));
+    return o;
+  };
+
+  // The world and the settled bag.
+  auto t = Clock::now();
+  sim::World world(config.world);
+  det["model_wall_s"] = seconds_since(t);
+  t = Clock::now();
+  bool settled = false;
+  {
+    // One worker settles a seed; others wait and then load it from the cache.
+    std::lock_guard<std::mutex> lock(prepare_mutex(spec.bag + "/" + std::to_string(spec.seed)));
+    try {
+      settled = world.prepare(config.cache_dir);
+    } catch (const InputError& e) {  // a damaged cache file: settle afresh, without the cache
+      det["cache_error"] = e.what();
+      settled = world.prepare("");
+    }
+  }
+  // Fresh and cached states step identically from here (restore resets the solver's warm start).
+  if (settled) world.restore_state(world.save_state());
+  if (!settled) {
+    o.failure = FailureMode::kUnstable;
+    det["unstable_reason"] = "while settling the bag: " + world.status().reason;
+    return finish();
+  }
+  det["prepare_wall_s"] = seconds_since(t);
+  det["ball_inside_bag"] = world.ball_inside_bag();
+
+  // Perception. Renderers are made and destroyed under one lock: every Renderer opens and, when
+  // destroyed, terminates the process's one EGL display, which would pull it from under another
+  // worker's renderer. Rendering is a small part of a pinch trial, so the lock costs little.
+  std::unique_ptr<GraspPlanner> planner = planners(spec.planner);
+  double render_wall_s = 0.0;
+  sim::MujocoRobot robot(world, 0.005);  // the clock while the camera streams (full)
+  PerceptionResult perception;
+  std::unique_lock<std::mutex> render_lock(render_mutex());
+  std::optional<sim::Renderer> renderer;
+  renderer.emplace(world);
+  t = Clock::now();
+  if (pinch) {
+    std::vector<RgbdFrame> base;
+    for (int k = 0; k < config.pinch_renders; ++k) {
+      const auto r0 = Clock::now();
+      base.push_back(to_frame(renderer->render(spec.seed * 1000003 + k), world, 0.0));
+      render_wall_s += seconds_since(r0);
+    }
+    if (!recording) {
+      renderer.reset();
+      render_lock.unlock();
+    }
+    SettledSceneCamera camera(std::move(base), config.loop.frame_rate_hz, config, spec.seed * 7919 + 17);
+    perception = perceive(camera, *planner, config.loop);
+  } else {
+    RenderingCamera camera(world, *renderer, spec.seed, render_wall_s);
+    perception = perceive(camera, *planner, config.loop, &robot);
+    if (!recording) {
+      renderer.reset();
+      render_lock.unlock();
+    }
+  }
+  det["perceive_wall_s"] = seconds_since(t);
+  det["render_wall_s"] = render_wall_s;
+  det["planner_wall_s"] = perception.planner_wall_s;
+  det["frames"] = perception.frames;
+  det["frames_with_grasp"] = perception.frames_with_grasp;
+  det["no_grasp_reasons"] = perception.no_grasp_reasons;
+  if (recording && perception.last_frame) {
+    cv::imwrite((fs::path(rec.dir) / "frame.png").string(), perception.last_frame->color_bgr);
+    const cv::Mat ov = overlay_for(*planner, perception);
+    if (!ov.empty()) cv::imwrite((fs::path(rec.dir) / "overlay.png").string(), ov);
+    cv::imwrite((fs::path(rec.dir) / "clusters.png").string(), draw_clusters_plot(perception));
+  }
+  if (world.status().unstable) {
+    o.failure = FailureMode::kUnstable;
+    det["unstable_reason"] = world.status().reason;
+    return finish();
+  }
+  if (!perception.decision) {
+    o.failure = FailureMode::kNoGraspFound;
+    return finish();
+  }
+  const control::DenoiseDecision& decision = *perception.decision;
+  GraspPose grasp = decision.cluster.pose;
+  o.grasp = grasp;
+  o.decide_time_s = perception.decide_time_s;
+  o.landed_on = sim::to_string(world.classify_point(grasp.p_WG));
+  det["decision"] = {{"early", decision.early},
+                     {"cluster_size", decision.cluster.size},
+                     {"cluster_share", decision.cluster.share},
+                     {"position_spread_m", decision.cluster.position_spread_m},
+                     {"theta_spread_rad", decision.cluster.theta_spread_rad},
+                     {"window_size", decision.window_size}};
+
+  // Execution.
+  std::vector<cv::Mat> tiles;
+  double next_tile_s = world.time_s();
+  double record_wall_s = 0.0;
+  CycleObserver recorder;
+  if (recording)
+    recorder = [&](const control::ExecutorCommand& cmd, const JointState&) {
+      if (world.time_s() + 1e-9 < next_tile_s) return;
+      const auto r0 = Clock::now();
+      cv::Mat img = renderer->render(spec.seed * 1000003 + 999).color_bgr, tile;
+      cv::resize(img, tile, {rec.strip_width_px, rec.strip_width_px * img.rows / img.cols}, 0, 0, cv::INTER_AREA);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "t=%.1f s %s", world.time_s(), control::to_string(cmd.phase));
+      cv::putText(tile, buf, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
+      tiles.push_back(tile);
+      next_tile_s += rec.strip_period_s;
+      record_wall_s += seconds_since(r0);
+    };
+  t = Clock::now();
+  const SimGraspResult g = execute_sim_grasp(world, grasp, config, pinch, recorder);
+  det.update(g.details);
+  det["execute_wall_s"] = seconds_since(t) - record_wall_s;
+  o.failure = g.failure;
+
+  if (recording && !tiles.empty()) {
+    cv::imwrite((fs::path(rec.dir) / "strip.png").string(), tile_strip(tiles, 6));
+#ifdef CLEARBAG_HAVE_VIDEOIO
+    cv::VideoWriter video((fs::path(rec.dir) / "grasp.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                          4.0, tiles[0].size());
+    if (video.isOpened())
+      for (const auto& tile : tiles) video.write(tile);
+#endif
+  }
+  return finish();
+}
+
+TrialFunction make_sim_trial_function(const SimTrialConfig& config, PlannerFactory planners) {
+  config.validate();
+  return [config, planners = std::move(planners)](const TrialSpec& spec) {
+    return run_sim_trial(spec, config, planners);
+  };
+}
+
+}  // namespace clearbag::trials

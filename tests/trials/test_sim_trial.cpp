@@ -1,0 +1,100 @@
+// Trials in the MuJoCo world (built only with the simulator). Each physics run is ~14 s of sim
+// time, so this file keeps to four of them.
+#ifdef CLEARBAG_HAVE_SIM
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "clearbag/core/angles.hpp"
+#include "clearbag/sim/world.hpp"
+#include "clearbag/trials/sim_trial.hpp"
+#include "clearbag/vision/classical_planner.hpp"
+
+using namespace clearbag;
+using namespace clearbag::trials;
+namespace fs = std::filesystem;
+
+namespace {
+std::string cache_dir() {
+  static const std::string d = (fs::temp_directory_path() / ("clearbag_trials_cache_" + std::to_string(::getpid()))).string();
+  return d;
+}
+
+SimTrialConfig config_for(sim::BagState bag, sim::TipMaterial tips, std::uint64_t seed) {
+  SimTrialConfig c;
+  c.world.bag = bag;
+  c.world.tips = tips;
+  c.world.seed = seed;
+  c.cache_dir = cache_dir();
+  return c;
+}
+
+PlannerFactory classical() {
+  return [](const std::string& name) { return vision::make_classical_planner(name); };
+}
+}  // namespace
+
+// The executor on the simulated arm at the highest crease of a crumpled bag (ground truth), with
+// rubber tips: the bag is lifted to (0.6, 0.2, 0.5) m and held.
+TEST(SimGrasp, ScriptedGraspOnAKnownCreaseSucceeds) {
+  const auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 0);
+  sim::World world(c.world);
+  ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
+  const auto crease = world.highest_crease();
+  ASSERT_TRUE(crease);
+  GraspPose g;
+  g.p_WG = crease->first;
+  g.p_WG.z() = -0.015;
+  g.theta_rad = wrap_half_turn(std::atan2(crease->second.y(), crease->second.x()));
+  const auto r = execute_sim_grasp(world, g, c, /*place_at_pregrasp=*/true);
+  EXPECT_EQ(r.failure, FailureMode::kNone) << r.details.dump(2);
+  EXPECT_EQ(r.details["landed_on"], "crease");
+  EXPECT_TRUE(r.execution.success) << r.execution.abort_reason;
+  EXPECT_GT(r.details["n_caught"].get<int>(), 0);
+  EXPECT_GT(r.details["lifted_fraction"].get<double>(), 0.5);
+}
+
+// 20 cm beside the bag the fingers close on nothing: a miss, by the executor and by ground truth.
+TEST(SimGrasp, ScriptedGraspBesideTheBagMisses) {
+  const auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 0);
+  sim::World world(c.world);
+  ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
+  GraspPose g;
+  g.p_WG = world.X_WO().translation() + Eigen::Vector3d(0.0, -0.20, 0.0);
+  g.p_WG.z() = -0.015;
+  g.theta_rad = 0.3;
+  ASSERT_EQ(world.classify_point(g.p_WG), sim::SpotLabel::kOffBag);
+  const auto r = execute_sim_grasp(world, g, c, true);
+  EXPECT_EQ(r.failure, FailureMode::kMissed) << r.details.dump(2);
+  EXPECT_EQ(r.details["n_caught"].get<int>(), 0);
+  EXPECT_FALSE(r.execution.success);
+}
+
+// The whole pinch-fidelity trial (rendered frames, classical planner, de-noiser, executor) twice
+// with the same spec: the same record (determinism; the second run loads the cached bag).
+TEST(SimTrial, PinchTrialIsDeterministicPerSeed) {
+  const TrialSpec spec{"classical", "rubber", "crumpled", 1, "pinch"};
+  const auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 1);
+  const auto a = run_sim_trial(spec, c, classical());
+  const auto b = run_sim_trial(spec, c, classical());
+  EXPECT_EQ(a.success, b.success);
+  EXPECT_EQ(a.failure, b.failure);
+  EXPECT_EQ(a.landed_on, b.landed_on);
+  ASSERT_EQ(a.grasp.has_value(), b.grasp.has_value());
+  if (a.grasp) {
+    EXPECT_EQ(a.grasp->p_WG, b.grasp->p_WG);
+    EXPECT_EQ(a.grasp->theta_rad, b.grasp->theta_rad);
+    EXPECT_GT(a.details["frames"].get<int>(), 0);
+    EXPECT_EQ(a.details["n_caught"], b.details["n_caught"]);
+    EXPECT_EQ(a.details["lifted_fraction"], b.details["lifted_fraction"]);
+  }
+  EXPECT_NE(a.failure, FailureMode::kUnstable) << a.details.dump(2);
+}
+
+TEST(SimTrial, RejectsAnUnknownFidelity) {
+  const TrialSpec spec{"classical", "rubber", "crumpled", 1, "quick"};
+  EXPECT_THROW(run_sim_trial(spec, config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 1), classical()),
+               ConfigError);
+}
+#endif  // CLEARBAG_HAVE_SIM
