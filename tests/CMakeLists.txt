@@ -11,6 +11,7 @@ function(clearbag_add_tests module)
     CLEARBAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEARBAG_CLI="$<TARGET_FILE:clearbag>")
   target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(test_${module} clearbag)  # CLI tests run the clearbag binary
   gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endfunction()
 
