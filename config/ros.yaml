@@ -43,6 +43,7 @@ clearbag_control_node:
     gripper_command_topic: /clearbag/gripper/command
     gripper_state_topic: /clearbag/gripper/state
     rate_hz: 100.0              # JointCommand rate [Hz], 100..1000 (Sawyer stops the arm after a 0.2 s gap)
+    realtime_priority: 10       # SCHED_FIFO priority of the command thread, 0..99 (0 = normal); warns if refused
     guard:
       joint_state_timeout_s: 0.1    # safe stop when joint states are older [s]
       command_timeout_s: 0.1        # zero velocity when the behaviour's command is older [s]

@@ -61,6 +61,7 @@ void read_robot(const ::ros::NodeHandle& nh, RosRobotConfig& r) {
   read(nh, "gripper_command_topic", r.gripper_command_topic);
   read(nh, "gripper_state_topic", r.gripper_state_topic);
   read(nh, "rate_hz", r.rate_hz);
+  read(nh, "realtime_priority", r.realtime_priority);
   read_guard(::ros::NodeHandle(nh, "guard"), r.guard);
 }
 
@@ -120,6 +121,8 @@ void RosRobotConfig::validate() const {
   require_topic("robot.gripper_state_topic", gripper_state_topic);
   require(std::isfinite(rate_hz) && rate_hz >= 100.0 && rate_hz <= 1000.0, "robot.rate_hz", rate_hz,
           "in [100, 1000] Hz (Sawyer stops the arm after a 0.2 s gap; its topics run at 100-800 Hz)");
+  require(realtime_priority >= 0 && realtime_priority <= 99, "robot.realtime_priority", realtime_priority,
+          "in [0, 99] (0 = normal scheduling)");
   guard.validate();
 }
 

@@ -6,7 +6,11 @@
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <condition_variable>
 #include <limits>
@@ -84,6 +88,8 @@ struct RosRobot::Impl {
     cycle_done.notify_all();
   }
 
+  static constexpr int kMaxCatchUp = 5;  // cycles
+
   void run() {
     using clock = std::chrono::steady_clock;
     const auto period = std::chrono::duration_cast<clock::duration>(
@@ -99,11 +105,11 @@ struct RosRobot::Impl {
       next += period;
       const auto now = clock::now();
       if (now > next) {
-        // More than a period late (the machine was busy): count it and resynchronise, rather than
-        // sending a burst of catch-up commands.
+        // Late (the machine was busy): catch up on up to kMaxCatchUp missed cycles, so the mean
+        // rate holds; further behind than that, resynchronise rather than send a long burst.
         std::lock_guard<std::mutex> lock(mutex);
         if (enabled) ++stats.late_cycles;
-        next = now + period;
+        if (now > next + kMaxCatchUp * period) next = now + period;
       }
     }
   }
@@ -135,6 +141,15 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
             }
           }));
   m.thread = std::thread([this] { impl_->run(); });
+  if (config_.realtime_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = config_.realtime_priority;
+    const int err = pthread_setschedparam(m.thread.native_handle(), SCHED_FIFO, &sp);
+    if (err != 0)
+      ROS_WARN("clearbag: could not give the JointCommand thread SCHED_FIFO priority %d (%s); running at normal "
+               "priority: gaps may appear on a busy machine",
+               config_.realtime_priority, std::strerror(err));
+  }
 }
 
 RosRobot::~RosRobot() { shutdown(); }

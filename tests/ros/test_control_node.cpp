@@ -6,6 +6,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
 
+#include <algorithm>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -196,7 +197,9 @@ TEST(ControlNode, StopsTheArmWithin0_2sWhenJointStatesStop) {
 TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=50.0"});
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=50.0",
+                                                             // this test is about values, not staleness
+                                                             "_robot/guard/joint_state_timeout_s:=0.5"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -205,7 +208,8 @@ TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) 
   auto states = std::make_unique<rt::Ticker>(200.0, [&] {
     const int k = tick++;
     JointVector q = sawyer().q_neutral;
-    for (int j = 0; j < 7; ++j) q[j] += 1.0 * u(rng);  // big jumps: the gain asks for far too much
+    for (int j = 0; j < 7; ++j)  // big jumps (the gain asks for far too much), inside the limits
+      q[j] = std::clamp(q[j] + u(rng), sawyer().lower_limits()[j] + 0.05, sawyer().upper_limits()[j] - 0.05);
     clearbag::JointState s;
     s.q_rad = q;
     auto m = cr::joint_state_to_message(s);

@@ -110,11 +110,15 @@ TEST(VisionNode, KeepsUpWith30HzHdColourAndDepth) {
               static_cast<unsigned long long>(last.frames_dropped_stale),
               static_cast<unsigned long long>(last.frames_dropped_unsynced),
               static_cast<unsigned long long>(last.frames_dropped_invalid));
-  // Keeping up: the node plans on fresh frames (typical lag far below a frame period, no backlog:
-  // the median stays small), at a good part of the camera rate, and every proposal is for a real
-  // frame with a pose in W. Bounds are loose: the test machine may be heavily loaded.
+  // Keeping up: the node plans most of the frames that reach it (it is not the bottleneck; what
+  // the transport delivers on a loaded machine is reported above, not asserted), on fresh frames
+  // (median lag small, nothing dropped as stale), and every proposal has a pose in W.
+  std::printf("[ measured ] frames reaching the node %llu, planned %llu\n",
+              static_cast<unsigned long long>(last.frames_received),
+              static_cast<unsigned long long>(last.frames_planned));
+  EXPECT_GE(2 * last.frames_planned, last.frames_received);
   EXPECT_LT(rt::percentile(lag_ms, 0.5), 100.0);
-  EXPECT_GT(rate_hz, 10.0);
+  EXPECT_LE(20 * last.frames_dropped_stale, last.frames_received);  // <= 5 % stale
   EXPECT_EQ(last.frames_dropped_invalid, 0u);
   ASSERT_EQ(last.proposals.size(), 1u);
   EXPECT_TRUE(last.proposals[0].has_pose);

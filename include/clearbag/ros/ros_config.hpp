@@ -69,6 +69,9 @@ struct RosRobotConfig {
   std::string gripper_command_topic = "/clearbag/gripper/command";
   std::string gripper_state_topic = "/clearbag/gripper/state";
   double rate_hz = 100.0;  ///< JointCommand rate [Hz], >= 100 (Sawyer stops the arm after a 0.2 s gap)
+  /// SCHED_FIFO priority of the command thread (1..99; 0 = normal scheduling). When the system
+  /// refuses it (no CAP_SYS_NICE / rtprio limit) the node warns and runs at normal priority.
+  int realtime_priority = 10;
   CommandGuardConfig guard;
 
   void validate() const;

@@ -29,7 +29,7 @@ struct RosRobotStats {
   std::uint64_t published = 0;         ///< JointCommand messages sent
   std::uint64_t states_received = 0;   ///< joint state messages accepted
   std::uint64_t states_rejected = 0;   ///< joint state messages rejected (NaN, missing joints, sizes)
-  std::uint64_t late_cycles = 0;       ///< cycles that started more than one period late
+  std::uint64_t late_cycles = 0;       ///< cycles that started late (caught up on, up to 5 periods)
   GuardStatus status = GuardStatus::kNoCommand;  ///< of the latest cycle
 };
 

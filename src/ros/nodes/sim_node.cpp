@@ -14,6 +14,9 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <chrono>
 #include <sstream>
@@ -136,6 +139,14 @@ int main(int argc, char** argv) {
 
   ROS_INFO("clearbag_sim_node (kinematic stand-in): joint states at %.0f Hz, camera %dx%d at %.0f Hz",
            config.joint_state_rate_hz, config.width_px, config.height_px, config.camera_rate_hz);
+  // The joint-state loop stands in for the robot's own real-time controller: give it SCHED_FIFO
+  // when allowed, so a busy machine does not make it look like a robot that stopped reporting.
+  {
+    sched_param sp{};
+    sp.sched_priority = 10;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0)
+      ROS_WARN("clearbag_sim_node: joint-state loop runs at normal priority (SCHED_FIFO refused)");
+  }
   const double dt = 1.0 / config.joint_state_rate_hz;
   run_at(config.joint_state_rate_hz, [&] {
     clearbag::JointState s;

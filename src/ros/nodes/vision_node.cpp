@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
       const cr::RosCameraStats s = camera.stats();
       msg.plan_time_s = plan_time_s;
       msg.frame_age_s = ros::Time::now().toSec() - frame->stamp_s;
+      msg.frames_received = s.pairs;
       msg.frames_planned = planned;
       msg.frames_dropped_stale = s.dropped_stale;
       msg.frames_dropped_unsynced = s.unsynced();
