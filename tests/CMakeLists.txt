@@ -12,7 +12,12 @@ function(clearbag_add_tests module)
     CLEARBAG_CLI="$<TARGET_FILE:clearbag>")
   target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(test_${module} clearbag)  # CLI tests run the clearbag binary
-  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+  # The ros tests measure rates and latencies on loopback: they run alone, not beside other tests.
+  set(schedule "")
+  if(module STREQUAL "ros")
+    set(schedule RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${schedule})
 endfunction()
 
 clearbag_add_tests(core clearbag_core)
