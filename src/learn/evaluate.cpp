@@ -54,7 +54,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   if (k < 2 || k > n) throw InputError("--cross-validate K must be in [2, " + std::to_string(n) + "], got " + std::to_string(k));
   base.validate();
   CrossValidationResult result;
-  Predictions all_paper, all_heat, all_mean, all_classical;
+  Predictions all_paper, all_heat, all_heat_ed, all_mean, all_classical;
   std::vector<GraspLabel> all_labels;
   std::unique_ptr<GraspPlanner> classical_planner = classical ? classical() : nullptr;
   result.has_classical = classical_planner != nullptr;
@@ -80,13 +80,17 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     if (log)
       log("fold " + std::to_string(f + 1) + "/" + std::to_string(k) + ": test sessions " + list_string(fold.test_sessions) +
           ", validation " + list_string(fold.val_sessions) + ", training " + list_string(fold.train_sessions));
-    Predictions by_arch[2];
+    Predictions by_arch[2], heat_ed;
     for (Architecture arch : {Architecture::kPaper, Architecture::kHeatmap}) {
       LearnConfig c = base;
       c.architecture = arch;
       auto trained = train_model(train_set, val_set, c);
       const auto pred = predict_set(trained.model, test_set);
       by_arch[arch == Architecture::kPaper ? 0 : 1] = pred;
+      if (arch == Architecture::kHeatmap) {
+        trained.model.mutable_info().config.rank = PeakRanking::kExpectedDistance;
+        heat_ed = predict_set(trained.model, test_set);
+      }
       if (log)
         log("  " + architecture_name(arch) + ": best epoch " + std::to_string(trained.model.info().best_epoch) + " of " +
             std::to_string(trained.model.info().epochs));
@@ -94,9 +98,11 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     const auto mean_pred = predict_constant(mean_label(train_set.labels), test_set.frames.size());
     fold.paper = compute_metrics(by_arch[0], test_set.labels, false);
     fold.heatmap = compute_metrics(by_arch[1], test_set.labels, true);
+    fold.heatmap_expected_distance = compute_metrics(heat_ed, test_set.labels, true);
     fold.mean = compute_metrics(mean_pred, test_set.labels, false);
     append(all_paper, by_arch[0]);
     append(all_heat, by_arch[1]);
+    append(all_heat_ed, heat_ed);
     append(all_mean, mean_pred);
     if (classical_planner) {
       const auto cp = predict_planner(*classical_planner, test_set);
@@ -109,6 +115,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   }
   result.paper = compute_metrics(all_paper, all_labels, false);
   result.heatmap = compute_metrics(all_heat, all_labels, true);
+  result.heatmap_expected_distance = compute_metrics(all_heat_ed, all_labels, true);
   result.mean = compute_metrics(all_mean, all_labels, false);
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);
   return result;

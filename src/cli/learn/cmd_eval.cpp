@@ -77,6 +77,7 @@ void run_cross_validation(const EvalFlags& f) {
     j["epochs"] = f.epochs;
     j["seed"] = f.seed;
     j["heatmap"] = metrics_json(r.heatmap);
+    j["heatmap_expected_distance"] = metrics_json(r.heatmap_expected_distance);
     j["paper"] = metrics_json(r.paper);
     j["baselines"]["mean"] = metrics_json(r.mean);
     j["baselines"]["classical"] = r.has_classical ? metrics_json(r.classical) : json(nullptr);
@@ -84,6 +85,7 @@ void run_cross_validation(const EvalFlags& f) {
     for (const auto& fold : r.folds) {
       json fj{{"test_sessions", fold.test_sessions}, {"val_sessions", fold.val_sessions},
               {"train_sessions", fold.train_sessions}, {"heatmap", metrics_json(fold.heatmap)},
+              {"heatmap_expected_distance", metrics_json(fold.heatmap_expected_distance)},
               {"paper", metrics_json(fold.paper)}, {"mean", metrics_json(fold.mean)}};
       if (fold.has_classical) fj["classical"] = metrics_json(fold.classical);
       j["folds"].push_back(fj);
@@ -95,6 +97,7 @@ void run_cross_validation(const EvalFlags& f) {
               f.cross_validate, r.heatmap.frames);
   print_header();
   print_row("heatmap (clearbag)", r.heatmap);
+  print_row("heatmap, ranked by expected dist.", r.heatmap_expected_distance);
   print_row("paper (GraspNetSmall)", r.paper);
   print_row("baseline: training mean", r.mean);
   if (r.has_classical) print_row("baseline: classical", r.classical);
@@ -105,6 +108,7 @@ void run_cross_validation(const EvalFlags& f) {
     for (int k : fold.test_sessions) t += (t.empty() ? "" : ",") + std::to_string(k);
     std::printf("\nfold %zu: test sessions %s\n", i + 1, t.c_str());
     print_row("  heatmap", fold.heatmap);
+    print_row("  heatmap, expected distance", fold.heatmap_expected_distance);
     print_row("  paper", fold.paper);
     print_row("  training mean", fold.mean);
     if (fold.has_classical) print_row("  classical", fold.classical);
