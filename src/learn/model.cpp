@@ -33,7 +33,7 @@ json config_to_json(const LearnConfig& c) {
   return {{"architecture", architecture_name(c.architecture)}, {"epochs", c.epochs},
           {"batch_size", c.batch_size}, {"learning_rate", c.learning_rate},
           {"weight_decay", c.weight_decay}, {"seed", c.seed}, {"threads", c.threads},
-          {"augment", c.augment}, {"augment_flips", c.augment_flips}, {"max_shift_px", c.max_shift_px},
+          {"augment", c.augment}, {"augment_flips", c.augment_flips}, {"coord_channels", c.coord_channels}, {"max_shift_px", c.max_shift_px},
           {"heatmap_sigma_px", c.heatmap_sigma_px}, {"top_k", c.top_k},
           {"peak_min_distance_px", c.peak_min_distance_px}, {"rank", ranking_name(c.rank)}};
 }
@@ -50,6 +50,7 @@ LearnConfig config_from_json(const json& j) {
   c.threads = j.value("threads", c.threads);
   c.augment = j.value("augment", c.augment);
   c.augment_flips = j.value("augment_flips", c.augment_flips);
+  c.coord_channels = j.value("coord_channels", c.coord_channels);
   c.max_shift_px = j.value("max_shift_px", c.max_shift_px);
   c.heatmap_sigma_px = j.value("heatmap_sigma_px", c.heatmap_sigma_px);
   c.top_k = j.value("top_k", c.top_k);
@@ -110,7 +111,9 @@ void put(std::string& s, T v) {
 GraspModel::GraspModel(const ModelInfo& info) : impl_(std::make_unique<Impl>()) {
   impl_->info = info;
   torch::manual_seed(info.config.seed);
-  impl_->net = detail::make_net(info.architecture);
+  LearnConfig c = info.config;
+  c.architecture = info.architecture;
+  impl_->net = detail::make_net(c);
   impl_->net->eval();
 }
 GraspModel::~GraspModel() = default;

@@ -60,8 +60,8 @@ torch::Tensor PaperNet::forward(const torch::Tensor& x) {
   return torch::cat({xy, th}, 1);
 }
 
-HeatmapNet::HeatmapNet() {
-  c1 = register_module("c1", conv3(kInputChannels + 2, 16));  // 36x64
+HeatmapNet::HeatmapNet(bool coord_channels) : use_coords(coord_channels) {
+  c1 = register_module("c1", conv3(kInputChannels + (use_coords ? 2 : 0), 16));  // 36x64
   c2 = register_module("c2", conv3(16, 32));                  // 18x32
   c3 = register_module("c3", conv3(32, 64));                  // 9x16
   c4 = register_module("c4", conv3(64, 64, 2));               // 9x16, dilated: wide context
@@ -76,7 +76,7 @@ HeatmapNet::HeatmapNet() {
 
 torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
   const auto n = x.size(0);
-  auto t = torch::cat({x, coords.expand({n, 2, kNetHeight, kNetWidth})}, 1);
+  auto t = use_coords ? torch::cat({x, coords.expand({n, 2, kNetHeight, kNetWidth})}, 1) : x;
   const auto e1 = torch::relu(c1(t));                                          // 16 x 36x64
   const auto e2 = torch::relu(c2(F::max_pool2d(e1, F::MaxPool2dFuncOptions(2))));  // 32 x 18x32
   auto e3 = torch::relu(c3(F::max_pool2d(e2, F::MaxPool2dFuncOptions(2))));       // 64 x 9x16
@@ -92,9 +92,9 @@ torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
   return torch::cat({out.slice(1, 0, 1), torch::tanh(out.slice(1, 1, 3))}, 1);
 }
 
-std::shared_ptr<GraspNet> make_net(Architecture a) {
-  if (a == Architecture::kPaper) return std::make_shared<PaperNet>();
-  return std::make_shared<HeatmapNet>();
+std::shared_ptr<GraspNet> make_net(const LearnConfig& config) {
+  if (config.architecture == Architecture::kPaper) return std::make_shared<PaperNet>();
+  return std::make_shared<HeatmapNet>(config.coord_channels);
 }
 
 torch::Tensor make_batch_input(const std::vector<NetFrame>& frames, const NormStats& stats) {

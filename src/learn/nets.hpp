@@ -32,14 +32,15 @@ struct PaperNet : GraspNet {
 /// clearbag's fully convolutional net: a small encoder-decoder with additive skips and two
 /// coordinate channels. Output (N, 3, 36, 64): grasp-quality logit, cos 2θ, sin 2θ (tanh).
 struct HeatmapNet : GraspNet {
-  HeatmapNet();
+  explicit HeatmapNet(bool coord_channels = true);
   torch::Tensor forward(const torch::Tensor& x) override;
   torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr}, r4{nullptr}, c5{nullptr},
       r5{nullptr}, head{nullptr};
   torch::Tensor coords;  // (1, 2, 36, 64) buffer: u and v scaled to [-1, 1]
+  bool use_coords = true;
 };
 
-std::shared_ptr<GraspNet> make_net(Architecture a);
+std::shared_ptr<GraspNet> make_net(const LearnConfig& config);
 
 /// Stacks network inputs (make_input_chw) into (N, C, H, W).
 torch::Tensor make_batch_input(const std::vector<NetFrame>& frames, const NormStats& stats);

@@ -87,14 +87,18 @@ TEST(LearnModel, TrainingIsDeterministicForASeed) {
 TEST(LearnModel, SaveLoadRoundTripGivesIdenticalOutputs) {
   const auto d = temp_dir("rt");
   const auto set = synth::synthetic_set(6, 4);
-  for (Architecture a : {Architecture::kPaper, Architecture::kHeatmap}) {
-    auto r = train_model(set, set, overfit_config(a, 2));
+  for (int variant = 0; variant < 3; ++variant) {
+    const Architecture a = variant == 0 ? Architecture::kPaper : Architecture::kHeatmap;
+    LearnConfig c = overfit_config(a, 2);
+    c.coord_channels = variant != 2;  // the heatmap net with and without coordinate channels
+    auto r = train_model(set, set, c);
     r.model.mutable_info().data_dir = "somewhere";
-    const std::string path = (d / (architecture_name(a) + ".cbm")).string();
+    const std::string path = (d / (architecture_name(a) + std::to_string(variant) + ".cbm")).string();
     r.model.save(path);
     auto back = GraspModel::load(path);
     EXPECT_EQ(back.info().architecture, a);
     EXPECT_EQ(back.info().data_dir, "somewhere");
+    EXPECT_EQ(back.info().config.coord_channels, c.coord_channels);
     EXPECT_EQ(back.info().stats.mean_rgb, r.model.info().stats.mean_rgb);
     EXPECT_EQ(back.info().best_epoch, r.model.info().best_epoch);
     EXPECT_EQ(back.parameter_count(), r.model.parameter_count());

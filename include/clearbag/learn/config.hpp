@@ -43,6 +43,7 @@ struct LearnConfig {
   bool augment_flips = true;  ///< also mirror and half-turn frames (labels mapped); off keeps any
                               ///< left/right or up/down preference the labellers had
   int max_shift_px = 3;       ///< largest augmentation shift at 64x36 [px]
+  bool coord_channels = true;  ///< heatmap net: add u, v coordinate channels (a position prior)
   double heatmap_sigma_px = 1.5;  ///< standard deviation of the Gaussian label heatmap [px at 64x36]
   int top_k = 5;              ///< how many ranked proposals the heatmap net returns per frame
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]

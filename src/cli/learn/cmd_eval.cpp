@@ -56,6 +56,7 @@ struct EvalFlags {
   bool json_out = false;
   bool per_frame = false;
   std::string rank;
+  bool no_coords = false, no_flips = false;
   int cross_validate = 0;
   int epochs = 0;
   unsigned seed = 1;
@@ -66,6 +67,8 @@ void run_cross_validation(const EvalFlags& f) {
   if (!f.rank.empty()) c.rank = learn::parse_ranking(f.rank);
   c.epochs = f.epochs;
   c.seed = f.seed;
+  c.coord_channels = !f.no_coords;
+  c.augment_flips = !f.no_flips;
   const auto idx = f.sessions.empty() ? std::vector<int>{} : parse_index_list(f.sessions);
   const auto sessions = read_sessions(f.data, idx);
   auto log = [](const std::string& s) { std::cerr << s << "\n"; };
@@ -130,6 +133,8 @@ void add_eval_command(CLI::App& app) {
                   "K: cross-validate both networks by session in K folds over --sessions (default all)");
   cmd->add_option("--epochs", f->epochs, "Epochs per training run with --cross-validate (0 = defaults)");
   cmd->add_option("--seed", f->seed, "Seed for --cross-validate");
+  cmd->add_flag("--no-coords", f->no_coords, "With --cross-validate: heatmap net without coordinate channels");
+  cmd->add_flag("--no-flips", f->no_flips, "With --cross-validate: augment without mirroring / half turns");
   cmd->callback([f] {
     if (f->cross_validate > 0) {
       run_cross_validation(*f);

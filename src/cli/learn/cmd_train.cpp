@@ -26,6 +26,7 @@ struct TrainFlags {
   int threads = 1;
   bool no_augment = false;
   bool no_flips = false;
+  bool no_coords = false;
   double sigma = 0;
   bool quiet = false;
 };
@@ -52,6 +53,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--threads", f->threads, "LibTorch threads (1 = deterministic for a seed)")->capture_default_str();
   cmd->add_flag("--no-augment", f->no_augment, "Train without augmentation");
   cmd->add_flag("--no-flips", f->no_flips, "Augment without mirroring / half turns");
+  cmd->add_flag("--no-coords", f->no_coords, "Heatmap net without the u, v coordinate input channels");
   cmd->add_option("--sigma", f->sigma, "Heatmap net: label Gaussian sigma [px at 64x36] (0 = default 1.5)");
   cmd->add_flag("--quiet", f->quiet, "No progress bar");
   cmd->callback([f] {
@@ -62,6 +64,7 @@ void add_train_command(CLI::App& app) {
     c.threads = f->threads;
     c.augment = !f->no_augment;
     c.augment_flips = !f->no_flips;
+    c.coord_channels = !f->no_coords;
     if (f->sigma > 0) c.heatmap_sigma_px = f->sigma;
     c.validate();
     const auto train_idx = parse_index_list(f->sessions);
