@@ -42,8 +42,10 @@ LabelledFrame shift(const LabelledFrame& in, int du, int dv) {
     const int cv_ = std::clamp(sv, 0, h - 1);
     for (int u = 0; u < w; ++u) {
       const int su = u - du;
-      out.frame.color_bgr.at<cv::Vec3b>(v, u) = in.frame.color_bgr.at<cv::Vec3b>(cv_, std::clamp(su, 0, w - 1));
-      if (su >= 0 && su < w && sv >= 0 && sv < h) out.frame.depth_m.at<float>(v, u) = in.frame.depth_m.at<float>(sv, su);
+      out.frame.color_bgr.at<cv::Vec3b>(v, u) =
+          in.frame.color_bgr.at<cv::Vec3b>(cv_, std::clamp(su, 0, w - 1));
+      if (su >= 0 && su < w && sv >= 0 && sv < h)
+        out.frame.depth_m.at<float>(v, u) = in.frame.depth_m.at<float>(sv, su);
     }
   }
   out.label.u_px = in.label.u_px + du;
@@ -59,7 +61,8 @@ LabelledFrame color_jitter(const LabelledFrame& in, double brightness, double co
     cv::Vec3b* row = out.frame.color_bgr.ptr<cv::Vec3b>(v);
     for (int u = 0; u < out.frame.color_bgr.cols; ++u)
       for (int k = 0; k < 3; ++k) {
-        const double c = ((row[u][k] - 128.0) * contrast + 128.0 + 255.0 * brightness) * gain_bgr[k];
+        const double c =
+            ((row[u][k] - 128.0) * contrast + 128.0 + 255.0 * brightness) * gain_bgr[k];
         row[u][k] = cv::saturate_cast<std::uint8_t>(c);
       }
   }
@@ -78,7 +81,8 @@ LabelledFrame depth_dropout(const LabelledFrame& in, double fraction, std::mt199
   return out;
 }
 
-LabelledFrame random_augment(const LabelledFrame& in, std::mt19937& rng, int max_shift_px, bool flips) {
+LabelledFrame random_augment(const LabelledFrame& in, std::mt19937& rng, int max_shift_px,
+                             bool flips) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::uniform_int_distribution<int> shift_px(-max_shift_px, max_shift_px);
   // Draw every parameter first, in a fixed order, so the sequence does not depend on the image.
@@ -91,9 +95,12 @@ LabelledFrame random_augment(const LabelledFrame& in, std::mt19937& rng, int max
   const double dropout = 0.3 * u01(rng);
 
   LabelledFrame f = in;
-  if (fh && fv) f = rotate_180(f);
-  else if (fh) f = flip_horizontal(f);
-  else if (fv) f = flip_vertical(f);
+  if (fh && fv)
+    f = rotate_180(f);
+  else if (fh)
+    f = flip_horizontal(f);
+  else if (fv)
+    f = flip_vertical(f);
   if (du != 0 || dv != 0) f = shift(f, du, dv);
   f = color_jitter(f, brightness, contrast, gain);
   return depth_dropout(f, dropout, rng);

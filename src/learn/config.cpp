@@ -8,8 +8,10 @@ namespace clearbag::learn {
 
 std::string architecture_name(Architecture a) {
   switch (a) {
-    case Architecture::kPaper: return "paper";
-    case Architecture::kHeatmap: return "heatmap";
+    case Architecture::kPaper:
+      return "paper";
+    case Architecture::kHeatmap:
+      return "heatmap";
   }
   return "unknown";
 }
@@ -24,9 +26,12 @@ Architecture parse_architecture(const std::string& name) {
 
 std::string ranking_name(PeakRanking r) {
   switch (r) {
-    case PeakRanking::kPeak: return "peak";
-    case PeakRanking::kHitMass: return "hit_mass";
-    case PeakRanking::kExpectedDistance: return "expected_distance";
+    case PeakRanking::kPeak:
+      return "peak";
+    case PeakRanking::kHitMass:
+      return "hit_mass";
+    case PeakRanking::kExpectedDistance:
+      return "expected_distance";
   }
   return "unknown";
 }
@@ -35,7 +40,8 @@ PeakRanking parse_ranking(const std::string& name) {
   if (name == "peak") return PeakRanking::kPeak;
   if (name == "hit_mass") return PeakRanking::kHitMass;
   if (name == "expected_distance") return PeakRanking::kExpectedDistance;
-  throw InputError("unknown peak ranking '" + name + "': expected peak, hit_mass or expected_distance");
+  throw InputError("unknown peak ranking '" + name +
+                   "': expected peak, hit_mass or expected_distance");
 }
 
 int LearnConfig::effective_epochs() const {
@@ -51,15 +57,24 @@ void LearnConfig::validate() const {
   auto bad = [](const std::string& field, const std::string& what) {
     throw ConfigError("LearnConfig." + field + " " + what);
   };
-  if (epochs < 0 || epochs > 10000) bad("epochs", "must be in [0, 10000] (0 = default), got " + std::to_string(epochs));
-  if (batch_size < 1 || batch_size > 4096) bad("batch_size", "must be in [1, 4096], got " + std::to_string(batch_size));
-  if (!(learning_rate >= 0 && learning_rate < 1)) bad("learning_rate", "must be in [0, 1) (0 = default), got " + std::to_string(learning_rate));
-  if (!(weight_decay >= 0 && weight_decay < 1)) bad("weight_decay", "must be in [0, 1), got " + std::to_string(weight_decay));
-  if (threads < 1 || threads > 256) bad("threads", "must be in [1, 256], got " + std::to_string(threads));
-  if (max_shift_px < 0 || max_shift_px > 16) bad("max_shift_px", "must be in [0, 16], got " + std::to_string(max_shift_px));
-  if (!(heatmap_sigma_px > 0.2 && heatmap_sigma_px < 20)) bad("heatmap_sigma_px", "must be in (0.2, 20) px, got " + std::to_string(heatmap_sigma_px));
+  if (epochs < 0 || epochs > 10000)
+    bad("epochs", "must be in [0, 10000] (0 = default), got " + std::to_string(epochs));
+  if (batch_size < 1 || batch_size > 4096)
+    bad("batch_size", "must be in [1, 4096], got " + std::to_string(batch_size));
+  if (!(learning_rate >= 0 && learning_rate < 1))
+    bad("learning_rate", "must be in [0, 1) (0 = default), got " + std::to_string(learning_rate));
+  if (!(weight_decay >= 0 && weight_decay < 1))
+    bad("weight_decay", "must be in [0, 1), got " + std::to_string(weight_decay));
+  if (threads < 1 || threads > 256)
+    bad("threads", "must be in [1, 256], got " + std::to_string(threads));
+  if (max_shift_px < 0 || max_shift_px > 16)
+    bad("max_shift_px", "must be in [0, 16], got " + std::to_string(max_shift_px));
+  if (!(heatmap_sigma_px > 0.2 && heatmap_sigma_px < 20))
+    bad("heatmap_sigma_px", "must be in (0.2, 20) px, got " + std::to_string(heatmap_sigma_px));
   if (top_k < 1 || top_k > 100) bad("top_k", "must be in [1, 100], got " + std::to_string(top_k));
-  if (!(peak_min_distance_px >= 0 && peak_min_distance_px < 64)) bad("peak_min_distance_px", "must be in [0, 64) px, got " + std::to_string(peak_min_distance_px));
+  if (!(peak_min_distance_px >= 0 && peak_min_distance_px < 64))
+    bad("peak_min_distance_px",
+        "must be in [0, 64) px, got " + std::to_string(peak_min_distance_px));
 }
 
 }  // namespace clearbag::learn

@@ -12,7 +12,8 @@ Predictions predict_set(GraspModel& model, const LabelledSet& set) {
   Predictions out;
   for (std::size_t a = 0; a < set.frames.size(); a += 64) {
     const std::size_t b = std::min(set.frames.size(), a + 64);
-    auto part = model.predict_batch(std::vector<NetFrame>(set.frames.begin() + a, set.frames.begin() + b));
+    auto part =
+        model.predict_batch(std::vector<NetFrame>(set.frames.begin() + a, set.frames.begin() + b));
     for (auto& p : part) out.push_back(std::move(p));
   }
   return out;
@@ -43,15 +44,20 @@ std::string list_string(const std::vector<int>& v) {
   for (std::size_t i = 0; i < v.size(); ++i) s << (i ? "," : "") << v[i];
   return s.str();
 }
-void append(Predictions& all, const Predictions& part) { all.insert(all.end(), part.begin(), part.end()); }
+void append(Predictions& all, const Predictions& part) {
+  all.insert(all.end(), part.begin(), part.end());
+}
 }  // namespace
 
-CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k, const LearnConfig& base,
-                                     const PlannerFactory& classical,
+CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
+                                     const LearnConfig& base, const PlannerFactory& classical,
                                      const std::function<void(const std::string&)>& log) {
   const int n = int(sessions.size());
-  if (n < 3) throw InputError("cross-validation needs at least 3 sessions, got " + std::to_string(n));
-  if (k < 2 || k > n) throw InputError("--cross-validate K must be in [2, " + std::to_string(n) + "], got " + std::to_string(k));
+  if (n < 3)
+    throw InputError("cross-validation needs at least 3 sessions, got " + std::to_string(n));
+  if (k < 2 || k > n)
+    throw InputError("--cross-validate K must be in [2, " + std::to_string(n) + "], got " +
+                     std::to_string(k));
   base.validate();
   CrossValidationResult result;
   Predictions all_paper, all_heat, all_heat_ed, all_mean, all_classical;
@@ -60,7 +66,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.has_classical = classical_planner != nullptr;
   for (int f = 0; f < k; ++f) {
     const int a = f * n / k, b = (f + 1) * n / k;  // fold = sessions [a, b)
-    const int val_index = b % n;                    // the session after the fold, cyclically
+    const int val_index = b % n;                   // the session after the fold, cyclically
     std::vector<Session> test, val, train;
     CrossValidationResult::Fold fold;
     for (int i = 0; i < n; ++i) {
@@ -78,8 +84,9 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     const LabelledSet train_set = make_labelled_set(train), val_set = make_labelled_set(val),
                       test_set = make_labelled_set(test);
     if (log)
-      log("fold " + std::to_string(f + 1) + "/" + std::to_string(k) + ": test sessions " + list_string(fold.test_sessions) +
-          ", validation " + list_string(fold.val_sessions) + ", training " + list_string(fold.train_sessions));
+      log("fold " + std::to_string(f + 1) + "/" + std::to_string(k) + ": test sessions " +
+          list_string(fold.test_sessions) + ", validation " + list_string(fold.val_sessions) +
+          ", training " + list_string(fold.train_sessions));
     Predictions by_arch[2], heat_ed;
     for (Architecture arch : {Architecture::kPaper, Architecture::kHeatmap}) {
       LearnConfig c = base;
@@ -92,7 +99,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
         heat_ed = predict_set(trained.model, test_set);
       }
       if (log)
-        log("  " + architecture_name(arch) + ": best epoch " + std::to_string(trained.model.info().best_epoch) + " of " +
+        log("  " + architecture_name(arch) + ": best epoch " +
+            std::to_string(trained.model.info().best_epoch) + " of " +
             std::to_string(trained.model.info().epochs));
     }
     const auto mean_pred = predict_constant(mean_label(train_set.labels), test_set.frames.size());

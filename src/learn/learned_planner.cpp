@@ -28,7 +28,8 @@ class LearnedPlanner final : public GraspPlanner {
       // through the scales otherwise.
       p.uv_px = net.map.to_source(p.uv_px);
       if (net.map.sx != net.map.sy) {
-        const double c = std::cos(p.theta_image_rad) * net.map.sx, s = std::sin(p.theta_image_rad) * net.map.sy;
+        const double c = std::cos(p.theta_image_rad) * net.map.sx,
+                     s = std::sin(p.theta_image_rad) * net.map.sy;
         p.theta_image_rad = wrap_half_turn(std::atan2(s, c));
       }
       p.stamp_s = frame.stamp_s;
@@ -58,16 +59,22 @@ std::string default_model_path() {
   return (fs::path(cache) / "clearbag" / "learned_heatmap.cbm").string();
 }
 
-std::string default_training_data_dir() { return env_or("CLEARBAG_REAL_DATA_DIR", CLEARBAG_REAL_DATA_DIR_DEFAULT); }
+std::string default_training_data_dir() {
+  return env_or("CLEARBAG_REAL_DATA_DIR", CLEARBAG_REAL_DATA_DIR_DEFAULT);
+}
 
-std::string ensure_default_model(const std::function<void(const std::string&)>& log, const LearnConfig& config) {
+std::string ensure_default_model(const std::function<void(const std::string&)>& log,
+                                 const LearnConfig& config) {
   const std::string path = default_model_path();
   if (fs::exists(path)) return path;
   const std::string data = default_training_data_dir();
   if (!fs::is_directory(data))
-    throw InputError(path + ": no default model yet, and no data to train it from (" + data +
-                     " not found); train one with clearbag train --data DIR --out FILE and pass --model FILE");
-  if (log) log("no default model at " + path + ": training the heatmap net on " + data + " sessions 0-6 (first use)");
+    throw InputError(
+        path + ": no default model yet, and no data to train it from (" + data +
+        " not found); train one with clearbag train --data DIR --out FILE and pass --model FILE");
+  if (log)
+    log("no default model at " + path + ": training the heatmap net on " + data +
+        " sessions 0-6 (first use)");
   const auto train = make_labelled_set(read_sessions(data, parse_index_list("0-6")));
   const auto val = make_labelled_set(read_sessions(data, parse_index_list("7-8")));
   auto r = train_model(train, val, config);

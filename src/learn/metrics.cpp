@@ -24,8 +24,8 @@ bool is_hit(const GraspProposal& p, const GraspLabel& label) {
 Metrics compute_metrics(const std::vector<std::vector<GraspProposal>>& predictions,
                         const std::vector<GraspLabel>& labels, bool multi_modal) {
   if (predictions.size() != labels.size())
-    throw InputError("compute_metrics: " + std::to_string(predictions.size()) + " predictions for " +
-                     std::to_string(labels.size()) + " labels");
+    throw InputError("compute_metrics: " + std::to_string(predictions.size()) +
+                     " predictions for " + std::to_string(labels.size()) + " labels");
   Metrics m;
   m.frames = int(labels.size());
   std::vector<double> pos;

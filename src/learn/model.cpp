@@ -1,8 +1,9 @@
 #include "clearbag/learn/model.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstring>
-#include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -30,12 +31,21 @@ std::uint64_t fnv1a(const std::string& a, const std::string& b) {
 }
 
 json config_to_json(const LearnConfig& c) {
-  return {{"architecture", architecture_name(c.architecture)}, {"epochs", c.epochs},
-          {"batch_size", c.batch_size}, {"learning_rate", c.learning_rate},
-          {"weight_decay", c.weight_decay}, {"seed", c.seed}, {"threads", c.threads},
-          {"augment", c.augment}, {"augment_flips", c.augment_flips}, {"coord_channels", c.coord_channels}, {"max_shift_px", c.max_shift_px},
-          {"heatmap_sigma_px", c.heatmap_sigma_px}, {"top_k", c.top_k},
-          {"peak_min_distance_px", c.peak_min_distance_px}, {"rank", ranking_name(c.rank)}};
+  return {{"architecture", architecture_name(c.architecture)},
+          {"epochs", c.epochs},
+          {"batch_size", c.batch_size},
+          {"learning_rate", c.learning_rate},
+          {"weight_decay", c.weight_decay},
+          {"seed", c.seed},
+          {"threads", c.threads},
+          {"augment", c.augment},
+          {"augment_flips", c.augment_flips},
+          {"coord_channels", c.coord_channels},
+          {"max_shift_px", c.max_shift_px},
+          {"heatmap_sigma_px", c.heatmap_sigma_px},
+          {"top_k", c.top_k},
+          {"peak_min_distance_px", c.peak_min_distance_px},
+          {"rank", ranking_name(c.rank)}};
 }
 
 // The training settings are metadata: keys missing from older files keep their defaults.
@@ -50,7 +60,7 @@ LearnConfig config_from_json(const json& j) {
   c.threads = j.value("threads", c.threads);
   c.augment = j.value("augment", c.augment);
   c.augment_flips = j.value("augment_flips", c.augment_flips);
-  c.coord_channels = j.value("coord_channels", c.coord_channels);
+  c.coord_channels = j.value("coord_channels", true);  // files from before the key had them
   c.max_shift_px = j.value("max_shift_px", c.max_shift_px);
   c.heatmap_sigma_px = j.value("heatmap_sigma_px", c.heatmap_sigma_px);
   c.top_k = j.value("top_k", c.top_k);
@@ -65,9 +75,13 @@ json info_to_json(const ModelInfo& i) {
           {"input_height", i.input_height},
           {"input_channels", i.input_channels},
           {"input_layout", "CHW: R, G, B, depth, depth_valid"},
-          {"norm", {{"mean_rgb", i.stats.mean_rgb}, {"std_rgb", i.stats.std_rgb},
-                    {"depth_mean_m", i.stats.depth_mean_m}, {"depth_std_m", i.stats.depth_std_m}}},
-          {"train_label_mean", {i.train_label_mean.u_px, i.train_label_mean.v_px, i.train_label_mean.theta_deg}},
+          {"norm",
+           {{"mean_rgb", i.stats.mean_rgb},
+            {"std_rgb", i.stats.std_rgb},
+            {"depth_mean_m", i.stats.depth_mean_m},
+            {"depth_std_m", i.stats.depth_std_m}}},
+          {"train_label_mean",
+           {i.train_label_mean.u_px, i.train_label_mean.v_px, i.train_label_mean.theta_deg}},
           {"train_sessions", i.train_sessions},
           {"val_sessions", i.val_sessions},
           {"data_dir", i.data_dir},
@@ -95,7 +109,8 @@ ModelInfo info_from_json(const json& j) {
   i.data_dir = j.at("data_dir");
   i.epochs = j.at("epochs");
   i.best_epoch = j.at("best_epoch");
-  i.best_val_loss = j.at("best_val_loss").is_null() ? std::nan("") : j.at("best_val_loss").get<double>();
+  i.best_val_loss =
+      j.at("best_val_loss").is_null() ? std::nan("") : j.at("best_val_loss").get<double>();
   i.config = config_from_json(j.at("config"));
   return i;
 }
@@ -171,8 +186,9 @@ GraspModel GraspModel::load(const std::string& path) {
   std::size_t pos = 0;
   auto need = [&](std::size_t n, const char* what) {
     if (blob.size() - pos < n)
-      throw InputError(path + ": model file truncated: expected " + std::to_string(n) + " more bytes for " +
-                       what + " at offset " + std::to_string(pos) + ", file has " + std::to_string(blob.size()));
+      throw InputError(path + ": model file truncated: expected " + std::to_string(n) +
+                       " more bytes for " + what + " at offset " + std::to_string(pos) +
+                       ", file has " + std::to_string(blob.size()));
   };
   auto get_u64 = [&](const char* what) {
     need(8, what);
@@ -183,15 +199,18 @@ GraspModel GraspModel::load(const std::string& path) {
   };
   need(sizeof(kMagic), "the magic");
   if (std::memcmp(blob.data(), kMagic, sizeof(kMagic)) != 0)
-    throw InputError(path + ": not a clearbag model file (bad magic; expected a file written by clearbag train)");
+    throw InputError(
+        path +
+        ": not a clearbag model file (bad magic; expected a file written by clearbag train)");
   pos = sizeof(kMagic);
   need(4, "the format version");
   std::uint32_t version;
   std::memcpy(&version, blob.data() + pos, 4);
   pos += 4;
   if (version != kModelFormatVersion)
-    throw InputError(path + ": model format version " + std::to_string(version) + ", this clearbag reads version " +
-                     std::to_string(kModelFormatVersion) + " (retrain with clearbag train)");
+    throw InputError(path + ": model format version " + std::to_string(version) +
+                     ", this clearbag reads version " + std::to_string(kModelFormatVersion) +
+                     " (retrain with clearbag train)");
   const std::uint64_t jn = get_u64("the header length");
   need(jn, "the JSON header");
   const std::string header = blob.substr(pos, jn);
@@ -204,14 +223,16 @@ GraspModel GraspModel::load(const std::string& path) {
   if (hash != fnv1a(header, payload))
     throw InputError(path + ": model file corrupt (checksum mismatch)");
   if (pos != blob.size())
-    throw InputError(path + ": model file has " + std::to_string(blob.size() - pos) + " unexpected trailing bytes");
+    throw InputError(path + ": model file has " + std::to_string(blob.size() - pos) +
+                     " unexpected trailing bytes");
   ModelInfo info;
   try {
     info = info_from_json(json::parse(header));
   } catch (const std::exception& e) {
     throw InputError(path + ": bad model header: " + e.what());
   }
-  if (info.input_width != kNetWidth || info.input_height != kNetHeight || info.input_channels != kInputChannels)
+  if (info.input_width != kNetWidth || info.input_height != kNetHeight ||
+      info.input_channels != kInputChannels)
     throw InputError(path + ": model input is " + std::to_string(info.input_channels) + "x" +
                      std::to_string(info.input_height) + "x" + std::to_string(info.input_width) +
                      ", this clearbag builds " + std::to_string(kInputChannels) + "x36x64 inputs");
@@ -240,7 +261,8 @@ std::vector<GraspProposal> GraspModel::predict(const NetFrame& frame) {
   return predict_batch({frame}).front();
 }
 
-std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(const std::vector<NetFrame>& frames) {
+std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(
+    const std::vector<NetFrame>& frames) {
   if (frames.empty()) return {};
   c10::InferenceMode inference;  // no autograd bookkeeping at all
   impl_->net->eval();
@@ -270,7 +292,8 @@ std::string torch_build_info() {
     const auto p = line.find('/');
     if (p == std::string::npos) continue;
     const std::string lib = line.substr(p);
-    if ((lib.find("blas") != std::string::npos) && blas.find(lib) == std::string::npos) blas += "  " + lib + "\n";
+    if ((lib.find("blas") != std::string::npos) && blas.find(lib) == std::string::npos)
+      blas += "  " + lib + "\n";
   }
   return s + "loaded BLAS libraries:\n" + blas;
 }

@@ -45,7 +45,8 @@ PaperNet::PaperNet() {
 }
 
 torch::Tensor PaperNet::forward(const torch::Tensor& x) {
-  auto branch = [](torch::Tensor t, nn::Conv2d& c1, nn::Conv2d& c2, nn::Linear& f1, nn::Linear& f2) {
+  auto branch = [](torch::Tensor t, nn::Conv2d& c1, nn::Conv2d& c2, nn::Linear& f1,
+                   nn::Linear& f2) {
     t = F::max_pool2d(torch::relu(c1(t)), F::MaxPool2dFuncOptions(2));
     t = F::max_pool2d(torch::relu(c2(t)), F::MaxPool2dFuncOptions(2));
     t = t.flatten(1);
@@ -54,7 +55,8 @@ torch::Tensor PaperNet::forward(const torch::Tensor& x) {
   // The paper feeds colour and depth to separate branches; the validity channel is not an input
   // of this architecture (missing depth is 0 = the mean after normalisation).
   const auto rgb = x.slice(1, 0, 3), depth = x.slice(1, 3, 4);
-  const auto e = branch(rgb, rgb_c1, rgb_c2, rgb_f1, rgb_f2) + branch(depth, d_c1, d_c2, d_f1, d_f2);
+  const auto e =
+      branch(rgb, rgb_c1, rgb_c2, rgb_f1, rgb_f2) + branch(depth, d_c1, d_c2, d_f1, d_f2);
   const auto xy = fc(xy3, torch::relu(fc(xy2, torch::relu(fc(xy1, e)))));
   const auto th = fc(th3, torch::relu(fc(th2, torch::relu(fc(th1, e)))));
   return torch::cat({xy, th}, 1);
@@ -62,33 +64,39 @@ torch::Tensor PaperNet::forward(const torch::Tensor& x) {
 
 HeatmapNet::HeatmapNet(bool coord_channels) : use_coords(coord_channels) {
   c1 = register_module("c1", conv3(kInputChannels + (use_coords ? 2 : 0), 16));  // 36x64
-  c2 = register_module("c2", conv3(16, 32));                  // 18x32
-  c3 = register_module("c3", conv3(32, 64));                  // 9x16
-  c4 = register_module("c4", conv3(64, 64, 2));               // 9x16, dilated: wide context
+  c2 = register_module("c2", conv3(16, 32));                                     // 18x32
+  c3 = register_module("c3", conv3(32, 64));                                     // 9x16
+  c4 = register_module("c4", conv3(64, 64, 2));  // 9x16, dilated: wide context
   r4 = register_module("r4", conv1(64, 32));
-  c5 = register_module("c5", conv3(32, 32));                  // 18x32
+  c5 = register_module("c5", conv3(32, 32));  // 18x32
   r5 = register_module("r5", conv1(32, 16));
-  head = register_module("head", conv3(16, 3));               // 36x64
-  auto u = torch::linspace(-1.0, 1.0, kNetWidth).view({1, 1, 1, kNetWidth}).expand({1, 1, kNetHeight, kNetWidth});
-  auto v = torch::linspace(-1.0, 1.0, kNetHeight).view({1, 1, kNetHeight, 1}).expand({1, 1, kNetHeight, kNetWidth});
+  head = register_module("head", conv3(16, 3));  // 36x64
+  auto u = torch::linspace(-1.0, 1.0, kNetWidth)
+               .view({1, 1, 1, kNetWidth})
+               .expand({1, 1, kNetHeight, kNetWidth});
+  auto v = torch::linspace(-1.0, 1.0, kNetHeight)
+               .view({1, 1, kNetHeight, 1})
+               .expand({1, 1, kNetHeight, kNetWidth});
   coords = register_buffer("coords", torch::cat({u, v}, 1).contiguous());
 }
 
 torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
   const auto n = x.size(0);
   auto t = use_coords ? torch::cat({x, coords.expand({n, 2, kNetHeight, kNetWidth})}, 1) : x;
-  const auto e1 = torch::relu(c1(t));                                          // 16 x 36x64
+  const auto e1 = torch::relu(c1(t));                                              // 16 x 36x64
   const auto e2 = torch::relu(c2(F::max_pool2d(e1, F::MaxPool2dFuncOptions(2))));  // 32 x 18x32
-  auto e3 = torch::relu(c3(F::max_pool2d(e2, F::MaxPool2dFuncOptions(2))));       // 64 x 9x16
+  auto e3 = torch::relu(c3(F::max_pool2d(e2, F::MaxPool2dFuncOptions(2))));        // 64 x 9x16
   e3 = torch::relu(c4(e3)) + e3;
   auto up = F::interpolate(r4(e3), F::InterpolateFuncOptions()
                                        .size(std::vector<int64_t>{kNetHeight / 2, kNetWidth / 2})
-                                       .mode(torch::kBilinear).align_corners(false));
-  const auto d2 = torch::relu(c5(up + e2));                                    // 32 x 18x32
+                                       .mode(torch::kBilinear)
+                                       .align_corners(false));
+  const auto d2 = torch::relu(c5(up + e2));  // 32 x 18x32
   up = F::interpolate(r5(d2), F::InterpolateFuncOptions()
                                   .size(std::vector<int64_t>{kNetHeight, kNetWidth})
-                                  .mode(torch::kBilinear).align_corners(false));
-  const auto out = head(torch::relu(up + e1));                                 // 3 x 36x64
+                                  .mode(torch::kBilinear)
+                                  .align_corners(false));
+  const auto out = head(torch::relu(up + e1));  // 3 x 36x64
   return torch::cat({out.slice(1, 0, 1), torch::tanh(out.slice(1, 1, 3))}, 1);
 }
 
@@ -138,9 +146,9 @@ torch::Tensor loss(Architecture a, const torch::Tensor& out, const std::vector<G
     }
     return torch::l1_loss(out, target);
   }
-  const auto g = gaussian_maps(labels, config.heatmap_sigma_px);               // (N, H, W)
+  const auto g = gaussian_maps(labels, config.heatmap_sigma_px);  // (N, H, W)
   const auto g_sum = g.flatten(1).sum(1, true).clamp_min(1e-6);
-  const auto target_p = g.flatten(1) / g_sum;                                  // (N, HW), sums to 1
+  const auto target_p = g.flatten(1) / g_sum;  // (N, HW), sums to 1
   const auto log_p = torch::log_softmax(out.select(1, 0).flatten(1), 1);
   const auto kl = (target_p * (torch::log(target_p.clamp_min(1e-12)) - log_p)).sum(1).mean();
   auto ang = torch::empty({n, 2, 1, 1});
@@ -150,8 +158,8 @@ torch::Tensor loss(Architecture a, const torch::Tensor& out, const std::vector<G
     acc[i][0][0][0] = float(std::cos(t));
     acc[i][1][0][0] = float(std::sin(t));
   }
-  const auto w = g.unsqueeze(1);                                                // (N, 1, H, W)
-  const auto sq = (out.slice(1, 1, 3) - ang).pow(2).sum(1, true);               // (N, 1, H, W)
+  const auto w = g.unsqueeze(1);                                   // (N, 1, H, W)
+  const auto sq = (out.slice(1, 1, 3) - ang).pow(2).sum(1, true);  // (N, 1, H, W)
   const auto angle = (w * sq).sum() / w.sum().clamp_min(1e-6);
   return kl + angle;
 }
@@ -172,7 +180,8 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
     }
     return result;
   }
-  const auto prob = torch::softmax(out.select(1, 0).flatten(1), 1).view({n, kNetHeight, kNetWidth}).contiguous();
+  const auto prob =
+      torch::softmax(out.select(1, 0).flatten(1), 1).view({n, kNetHeight, kNetWidth}).contiguous();
   const auto cs = out.slice(1, 1, 3).contiguous();
   auto P = prob.accessor<float, 3>();
   auto A = cs.accessor<float, 4>();
@@ -188,7 +197,8 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
         for (int dv = -1; dv <= 1 && is_max; ++dv)
           for (int du = -1; du <= 1; ++du) {
             const int uu = u + du, vv = v + dv;
-            if ((du || dv) && uu >= 0 && vv >= 0 && uu < kNetWidth && vv < kNetHeight && P[i][vv][uu] > c) {
+            if ((du || dv) && uu >= 0 && vv >= 0 && uu < kNetWidth && vv < kNetHeight &&
+                P[i][vv][uu] > c) {
               is_max = false;
               break;
             }
@@ -239,10 +249,15 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
       cands.push_back(c);
     }
     if (config.rank == PeakRanking::kExpectedDistance)
-      std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.expected_px < b.expected_px; });
+      std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+        return a.expected_px < b.expected_px;
+      });
     else if (config.rank == PeakRanking::kHitMass)
-      std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.hit_mass > b.hit_mass; });
-    for (int k = 0; k < std::min<int>(config.top_k, int(cands.size())); ++k) result[i].push_back(cands[k].p);
+      std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+        return a.hit_mass > b.hit_mass;
+      });
+    for (int k = 0; k < std::min<int>(config.top_k, int(cands.size())); ++k)
+      result[i].push_back(cands[k].p);
   }
   return result;
 }

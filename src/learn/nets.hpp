@@ -19,14 +19,15 @@ struct GraspNet : torch::nn::Module {
 
 /// GraspNetSmall (paper section II-C-2): two conv branches (colour 3x36x64, depth 1x36x64) of
 /// conv3x3(16)-ReLU-maxpool2-conv3x3(32)-ReLU-maxpool2-flatten(4608)-fc100-ReLU-fc50-ReLU, the two
-/// 50-vectors added, then an xy head fc50-ReLU-fc25-ReLU-fc2 and a theta head fc50-ReLU-fc25-ReLU-fc1.
-/// Output (N, 3): x / 64, y / 36, theta / 180 degrees.
+/// 50-vectors added, then an xy head fc50-ReLU-fc25-ReLU-fc2 and a theta head
+/// fc50-ReLU-fc25-ReLU-fc1. Output (N, 3): x / 64, y / 36, theta / 180 degrees.
 struct PaperNet : GraspNet {
   PaperNet();
   torch::Tensor forward(const torch::Tensor& x) override;
   torch::nn::Conv2d rgb_c1{nullptr}, rgb_c2{nullptr}, d_c1{nullptr}, d_c2{nullptr};
   torch::nn::Linear rgb_f1{nullptr}, rgb_f2{nullptr}, d_f1{nullptr}, d_f2{nullptr};
-  torch::nn::Linear xy1{nullptr}, xy2{nullptr}, xy3{nullptr}, th1{nullptr}, th2{nullptr}, th3{nullptr};
+  torch::nn::Linear xy1{nullptr}, xy2{nullptr}, xy3{nullptr}, th1{nullptr}, th2{nullptr},
+      th3{nullptr};
 };
 
 /// clearbag's fully convolutional net: a small encoder-decoder with additive skips and two
@@ -49,8 +50,8 @@ torch::Tensor make_batch_input(const std::vector<NetFrame>& frames, const NormSt
 /// paper: L1 on (x / 64, y / 36, theta / 180). heatmap: KL divergence of the softmax over pixels
 /// from a normalised Gaussian at the label, plus the squared error of (cos 2θ, sin 2θ) weighted by
 /// the unnormalised Gaussian.
-torch::Tensor loss(Architecture a, const torch::Tensor& output, const std::vector<GraspLabel>& labels,
-                   const LearnConfig& config);
+torch::Tensor loss(Architecture a, const torch::Tensor& output,
+                   const std::vector<GraspLabel>& labels, const LearnConfig& config);
 
 /// Ranked proposals (pixels at 64x36) per frame from the network output.
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& output,

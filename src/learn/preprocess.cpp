@@ -27,9 +27,10 @@ NetFrame to_net_frame(const RgbdFrame& frame, const std::string& what) {
     return out;
   }
   if (w < 2 * kNetWidth || h < 2 * kNetHeight)
-    throw InputError(what + ": frame is " + std::to_string(w) + "x" + std::to_string(h) +
-                     "; expected 64x36 (a data frame) or at least 128x72 (a full frame whose centre "
-                     "quarter is resized to 64x36)");
+    throw InputError(
+        what + ": frame is " + std::to_string(w) + "x" + std::to_string(h) +
+        "; expected 64x36 (a data frame) or at least 128x72 (a full frame whose centre "
+        "quarter is resized to 64x36)");
   // Centre quarter: the middle half of the width and of the height.
   const int cw = w / 2, ch = h / 2, u0 = (w - cw) / 2, v0 = (h - ch) / 2;
   const cv::Rect roi(u0, v0, cw, ch);
@@ -37,7 +38,8 @@ NetFrame to_net_frame(const RgbdFrame& frame, const std::string& what) {
   out.map.v0_px = v0;
   out.map.sx = double(cw) / kNetWidth;
   out.map.sy = double(ch) / kNetHeight;
-  cv::resize(frame.color_bgr(roi), out.color_bgr, cv::Size(kNetWidth, kNetHeight), 0, 0, cv::INTER_AREA);
+  cv::resize(frame.color_bgr(roi), out.color_bgr, cv::Size(kNetWidth, kNetHeight), 0, 0,
+             cv::INTER_AREA);
   if (!frame.has_depth()) {
     out.depth_m = cv::Mat(kNetHeight, kNetWidth, CV_32FC1, cv::Scalar(0.f));
     return out;
@@ -96,8 +98,9 @@ NormStats compute_norm_stats(const std::vector<NetFrame>& frames) {
 }
 
 std::vector<float> make_input_chw(const NetFrame& f, const NormStats& s) {
-  if (f.color_bgr.rows != kNetHeight || f.color_bgr.cols != kNetWidth || f.color_bgr.type() != CV_8UC3 ||
-      f.depth_m.rows != kNetHeight || f.depth_m.cols != kNetWidth || f.depth_m.type() != CV_32FC1)
+  if (f.color_bgr.rows != kNetHeight || f.color_bgr.cols != kNetWidth ||
+      f.color_bgr.type() != CV_8UC3 || f.depth_m.rows != kNetHeight ||
+      f.depth_m.cols != kNetWidth || f.depth_m.type() != CV_32FC1)
     throw InputError("make_input_chw: expected a 64x36 CV_8UC3 colour and CV_32FC1 depth frame");
   constexpr int plane = kNetWidth * kNetHeight;
   std::vector<float> x(std::size_t(kInputChannels) * plane);

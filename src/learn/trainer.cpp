@@ -21,7 +21,8 @@ LabelledSet make_labelled_set(const std::vector<Session>& sessions) {
       throw InputError("session " + std::to_string(s.index) + " has no labels (grasp_targets_" +
                        std::to_string(s.index) + ".npy) to train or evaluate on");
     for (std::size_t i = 0; i < s.frames.size(); ++i) {
-      set.frames.push_back(to_net_frame(s.frames[i], "session " + std::to_string(s.index) + " frame " + std::to_string(i)));
+      set.frames.push_back(to_net_frame(
+          s.frames[i], "session " + std::to_string(s.index) + " frame " + std::to_string(i)));
       GraspLabel l = s.labels[i];
       l.theta_deg = rad_to_deg(wrap_half_turn(deg_to_rad(l.theta_deg)));
       set.labels.push_back(l);
@@ -71,7 +72,8 @@ double set_loss(GraspModel::Impl& m, const LabelledSet& set, int batch) {
     const std::vector<NetFrame> frames(set.frames.begin() + a, set.frames.begin() + b);
     const std::vector<GraspLabel> labels(set.labels.begin() + a, set.labels.begin() + b);
     const auto out = m.net->forward(detail::make_batch_input(frames, m.info.stats));
-    total += detail::loss(m.info.architecture, out, labels, m.info.config).item<double>() * double(b - a);
+    total += detail::loss(m.info.architecture, out, labels, m.info.config).item<double>() *
+             double(b - a);
   }
   return total / double(set.frames.size());
 }
@@ -101,7 +103,8 @@ TrainResult train_model(const LabelledSet& train, const LabelledSet& val, const 
   GraspModel::Impl& m = model.impl();
 
   torch::optim::Adam opt(m.net->parameters(),
-                         torch::optim::AdamOptions(config.effective_learning_rate()).weight_decay(config.weight_decay));
+                         torch::optim::AdamOptions(config.effective_learning_rate())
+                             .weight_decay(config.weight_decay));
   std::mt19937 rng(config.seed);
   std::vector<std::size_t> order(train.frames.size());
   std::iota(order.begin(), order.end(), 0);
@@ -114,8 +117,10 @@ TrainResult train_model(const LabelledSet& train, const LabelledSet& val, const 
     const auto t0 = std::chrono::steady_clock::now();
     // Cosine decay of the step size for the heatmap net; the paper net keeps a constant one.
     if (config.architecture == Architecture::kHeatmap) {
-      const double lr = config.effective_learning_rate() * 0.5 * (1 + std::cos(kPi * (epoch - 1) / epochs));
-      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      const double lr =
+          config.effective_learning_rate() * 0.5 * (1 + std::cos(kPi * (epoch - 1) / epochs));
+      for (auto& g : opt.param_groups())
+        static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
     }
     std::shuffle(order.begin(), order.end(), rng);
     m.net->train();
@@ -165,7 +170,8 @@ void write_curve_csv(const std::string& path, const std::vector<EpochRecord>& cu
   std::ofstream out(path);
   if (!out) throw InputError(path + ": cannot write the training curve");
   out << "epoch,train_loss,val_loss,seconds\n";
-  for (const auto& r : curve) out << r.epoch << "," << r.train_loss << "," << r.val_loss << "," << r.seconds << "\n";
+  for (const auto& r : curve)
+    out << r.epoch << "," << r.train_loss << "," << r.val_loss << "," << r.seconds << "\n";
   if (!out) throw InputError(path + ": failed writing the training curve");
 }
 

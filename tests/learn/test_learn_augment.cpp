@@ -18,8 +18,10 @@ LabelledFrame drawn(const GraspLabel& l) {
   f.frame.depth_m = cv::Mat(kNetHeight, kNetWidth, CV_32FC1, cv::Scalar(0.f));
   const double t = deg_to_rad(l.theta_deg);
   for (double s = -8; s <= 8; s += 0.05) {
-    const int u = int(std::lround(l.u_px + s * std::cos(t))), v = int(std::lround(l.v_px - s * std::sin(t)));
-    if (u >= 0 && v >= 0 && u < kNetWidth && v < kNetHeight) f.frame.color_bgr.at<cv::Vec3b>(v, u) = {255, 255, 255};
+    const int u = int(std::lround(l.u_px + s * std::cos(t))),
+              v = int(std::lround(l.v_px - s * std::sin(t)));
+    if (u >= 0 && v >= 0 && u < kNetWidth && v < kNetHeight)
+      f.frame.color_bgr.at<cv::Vec3b>(v, u) = {255, 255, 255};
   }
   f.frame.color_bgr.at<cv::Vec3b>(int(l.v_px), int(l.u_px)) = {0, 0, 255};
   f.frame.depth_m.at<float>(int(l.v_px), int(l.u_px)) = 0.5f;
@@ -31,7 +33,9 @@ LabelledFrame drawn(const GraspLabel& l) {
 cv::Point red_point(const LabelledFrame& f) {
   for (int v = 0; v < f.frame.color_bgr.rows; ++v)
     for (int u = 0; u < f.frame.color_bgr.cols; ++u)
-      if (const cv::Vec3b c = f.frame.color_bgr.at<cv::Vec3b>(v, u); c[2] - c[0] > 100 && c[1] < 100) return {u, v};
+      if (const cv::Vec3b c = f.frame.color_bgr.at<cv::Vec3b>(v, u);
+          c[2] - c[0] > 100 && c[1] < 100)
+        return {u, v};
   return {-1, -1};
 }
 double line_agreement(const LabelledFrame& f, double theta_deg) {
@@ -39,7 +43,8 @@ double line_agreement(const LabelledFrame& f, double theta_deg) {
   int on = 0, total = 0;
   for (double s = -7; s <= 7; s += 0.5) {
     if (std::abs(s) < 1) continue;
-    const int u = int(std::lround(f.label.u_px + s * std::cos(t))), v = int(std::lround(f.label.v_px - s * std::sin(t)));
+    const int u = int(std::lround(f.label.u_px + s * std::cos(t))),
+              v = int(std::lround(f.label.v_px - s * std::sin(t)));
     if (u < 0 || v < 0 || u >= kNetWidth || v >= kNetHeight) continue;
     ++total;
     if (f.frame.color_bgr.at<cv::Vec3b>(v, u)[0] > 128) ++on;  // white stays > 128 under jitter
@@ -47,14 +52,17 @@ double line_agreement(const LabelledFrame& f, double theta_deg) {
   return total ? double(on) / total : 0.0;
 }
 
-void expect_label_follows(const LabelledFrame& out, const std::string& what, bool check_depth = true) {
+void expect_label_follows(const LabelledFrame& out, const std::string& what,
+                          bool check_depth = true) {
   const cv::Point p = red_point(out);
   EXPECT_EQ(p.x, int(out.label.u_px)) << what;
   EXPECT_EQ(p.y, int(out.label.v_px)) << what;
-  EXPECT_GT(line_agreement(out, out.label.theta_deg), 0.9) << what << " theta " << out.label.theta_deg;
+  EXPECT_GT(line_agreement(out, out.label.theta_deg), 0.9)
+      << what << " theta " << out.label.theta_deg;
   EXPECT_GE(out.label.theta_deg, 0.0);
   EXPECT_LT(out.label.theta_deg, 180.0);
-  if (check_depth) EXPECT_EQ(out.frame.depth_m.at<float>(int(out.label.v_px), int(out.label.u_px)), 0.5f) << what;
+  if (check_depth)
+    EXPECT_EQ(out.frame.depth_m.at<float>(int(out.label.v_px), int(out.label.u_px)), 0.5f) << what;
 }
 }  // namespace
 
@@ -101,7 +109,8 @@ TEST(Augment, ColourJitterAndDepthDropoutKeepTheLabel) {
   EXPECT_EQ(c.label.theta_deg, in.label.theta_deg);
   EXPECT_GT(cv::norm(c.frame.color_bgr, in.frame.color_bgr, cv::NORM_L1), 0.0);
   // Black pixel: ((0 - 128) * 0.9 + 128 + 12.75) * gain
-  EXPECT_EQ(c.frame.color_bgr.at<cv::Vec3b>(0, 0)[0], cv::saturate_cast<uchar>((-128 * 0.9 + 128 + 12.75) * 1.0));
+  EXPECT_EQ(c.frame.color_bgr.at<cv::Vec3b>(0, 0)[0],
+            cv::saturate_cast<uchar>((-128 * 0.9 + 128 + 12.75) * 1.0));
   std::mt19937 rng(3);
   const auto d = depth_dropout(in, 0.25, rng);
   const double kept = cv::countNonZero(d.frame.depth_m) / double(kNetWidth * kNetHeight);

@@ -16,9 +16,11 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path make_dataset(const std::string& name, int sessions, int frames) {
-  const fs::path d = fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
-  for (int k = 0; k < sessions; ++k) write_session(d.string(), synth::to_session(synth::synthetic_set(frames, 100 + k), k));
+  for (int k = 0; k < sessions; ++k)
+    write_session(d.string(), synth::to_session(synth::synthetic_set(frames, 100 + k), k));
   return d;
 }
 int run(const std::string& cmd) { return std::system(cmd.c_str()); }
@@ -33,15 +35,20 @@ TEST(LearnCli, TrainThenEvalWritesModelCurveSheetAndJsonKeys) {
   const fs::path d = make_dataset("cli", 3, 6);
   const std::string cli = CLEARBAG_CLI;
   const fs::path model = d / "m.cbm";
-  ASSERT_EQ(run(cli + " train --quiet --data " + d.string() + " --sessions 0-1 --val-sessions 2 --epochs 2 --out " +
-                model.string() + " > " + (d / "train.txt").string() + " 2>&1"), 0) << slurp(d / "train.txt");
+  ASSERT_EQ(run(cli + " train --quiet --data " + d.string() +
+                " --sessions 0-1 --val-sessions 2 --epochs 2 --out " + model.string() + " > " +
+                (d / "train.txt").string() + " 2>&1"),
+            0)
+      << slurp(d / "train.txt");
   EXPECT_TRUE(fs::exists(model));
   EXPECT_TRUE(fs::exists(d / "m_curve.csv"));
   EXPECT_TRUE(fs::exists(d / "m_curve.png"));
-  ASSERT_EQ(run(cli + " eval --json --model " + model.string() + " --data " + d.string() + " --sheet " +
-                (d / "sheet.png").string() + " > " + (d / "eval.json").string()), 0);
+  ASSERT_EQ(run(cli + " eval --json --model " + model.string() + " --data " + d.string() +
+                " --sheet " + (d / "sheet.png").string() + " > " + (d / "eval.json").string()),
+            0);
   const auto j = nlohmann::json::parse(slurp(d / "eval.json"));
-  for (const char* k : {"frames", "mean_px", "median_px", "mean_angle_deg", "hit_rate", "top3_hit_rate"}) {
+  for (const char* k :
+       {"frames", "mean_px", "median_px", "mean_angle_deg", "hit_rate", "top3_hit_rate"}) {
     EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_TRUE(j["baselines"]["mean"].contains(k)) << k;
   }
@@ -50,12 +57,15 @@ TEST(LearnCli, TrainThenEvalWritesModelCurveSheetAndJsonKeys) {
   EXPECT_TRUE(fs::exists(d / "sheet.png"));
   // A corrupt model is a bad-input exit (2) whose message names the file.
   { std::ofstream(d / "bad.cbm") << "CBMODEL\n\x01"; }
-  EXPECT_EQ(WEXITSTATUS(run(cli + " eval --model " + (d / "bad.cbm").string() + " --data " + d.string() + " 2> " +
-                            (d / "err.txt").string())), 2);
+  EXPECT_EQ(WEXITSTATUS(run(cli + " eval --model " + (d / "bad.cbm").string() + " --data " +
+                            d.string() + " 2> " + (d / "err.txt").string())),
+            2);
   EXPECT_NE(slurp(d / "err.txt").find("bad.cbm"), std::string::npos);
   // Overlapping training and validation sessions are refused.
-  EXPECT_EQ(WEXITSTATUS(run(cli + " train --quiet --data " + d.string() + " --sessions 0-1 --val-sessions 1 --out " +
-                            (d / "x.cbm").string() + " 2> /dev/null")), 2);
+  EXPECT_EQ(WEXITSTATUS(run(cli + " train --quiet --data " + d.string() +
+                            " --sessions 0-1 --val-sessions 1 --out " + (d / "x.cbm").string() +
+                            " 2> /dev/null")),
+            2);
 }
 
 TEST(LearnedPlanner, DefaultModelIsTrainedAtFirstUseAndThenReused) {

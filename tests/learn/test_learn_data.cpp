@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -52,7 +53,8 @@ TEST(LearnDataset, NpyRoundTripThroughSessionsKeepsFramesAndLabels) {
 TEST(LearnDataset, BadFilesAreInputErrorsNamingTheFile) {
   const auto d = temp_dir("bad");
   write_session(d.string(), synth::to_session(synth::synthetic_set(3, 1), 0));
-  const std::string rgb = (d / "rgb_frames_0.npy").string(), lab = (d / "grasp_targets_0.npy").string();
+  const std::string rgb = (d / "rgb_frames_0.npy").string(),
+                    lab = (d / "grasp_targets_0.npy").string();
   // Truncated colour file.
   fs::resize_file(rgb, fs::file_size(rgb) - 10);
   auto msg = input_error([&] { read_session(d.string(), 0); });
@@ -178,9 +180,9 @@ TEST(Preprocess, NormStatsMatchAHandComputation) {
   a.depth_m.at<float>(0, 0) = 0.5f;
   b.depth_m.at<float>(0, 0) = 0.7f;
   const NormStats s = compute_norm_stats({a, b});
-  EXPECT_NEAR(s.mean_rgb[0], 0.5f, 1e-6);   // R: half the pixels 1, half 0
+  EXPECT_NEAR(s.mean_rgb[0], 0.5f, 1e-6);  // R: half the pixels 1, half 0
   EXPECT_NEAR(s.std_rgb[0], 0.5f, 1e-6);
-  EXPECT_NEAR(s.std_rgb[1], 1e-3f, 1e-9);  // floored
+  EXPECT_NEAR(s.std_rgb[1], 1e-3f, 1e-9);   // floored
   EXPECT_NEAR(s.depth_mean_m, 0.6f, 1e-6);  // valid readings only
   EXPECT_NEAR(s.depth_std_m, 0.1f, 1e-6);
 }

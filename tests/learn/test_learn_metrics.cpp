@@ -28,9 +28,9 @@ TEST(LearnMetrics, AngleErrorIsUndirected) {
 TEST(LearnMetrics, PositionErrorAndHitThresholds) {
   EXPECT_DOUBLE_EQ(position_error_px({3, 4}, {0, 0, 0}), 5.0);
   EXPECT_TRUE(is_hit(prop(3.9, 0, 19.9), {0, 0, 0}));
-  EXPECT_FALSE(is_hit(prop(4.0, 0, 0), {0, 0, 0}));   // 4 px is not < 4 px
+  EXPECT_FALSE(is_hit(prop(4.0, 0, 0), {0, 0, 0}));  // 4 px is not < 4 px
   EXPECT_FALSE(is_hit(prop(0, 0, 20.5), {0, 0, 0}));
-  EXPECT_TRUE(is_hit(prop(1, 1, 170), {0, 0, 5}));    // 15° across the wrap
+  EXPECT_TRUE(is_hit(prop(1, 1, 170), {0, 0, 5}));  // 15° across the wrap
 }
 
 TEST(LearnMetrics, ComputeMetricsOnAHandMadeSet) {

@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -93,7 +94,8 @@ TEST(LearnModel, SaveLoadRoundTripGivesIdenticalOutputs) {
     c.coord_channels = variant != 2;  // the heatmap net with and without coordinate channels
     auto r = train_model(set, set, c);
     r.model.mutable_info().data_dir = "somewhere";
-    const std::string path = (d / (architecture_name(a) + std::to_string(variant) + ".cbm")).string();
+    const std::string path =
+        (d / (architecture_name(a) + std::to_string(variant) + ".cbm")).string();
     r.model.save(path);
     auto back = GraspModel::load(path);
     EXPECT_EQ(back.info().architecture, a);
@@ -195,11 +197,14 @@ TEST(LearnedPlanner, FullFrameProposalsComeBackInFullFramePixels) {
     const auto& best = res.best();
     // Label (u, v) at 64x36 is full-frame pixel (320 + 10 u + 4.5, 180 + 10 v + 4.5).
     const GraspLabel& l = set.labels[i];
-    EXPECT_LT(std::hypot(best.uv_px.x() - (324.5 + 10 * l.u_px), best.uv_px.y() - (184.5 + 10 * l.v_px)), 30.0);
+    EXPECT_LT(
+        std::hypot(best.uv_px.x() - (324.5 + 10 * l.u_px), best.uv_px.y() - (184.5 + 10 * l.v_px)),
+        30.0);
     EXPECT_LT(angle_error_deg(best.theta_image_rad, l), 20.0);
     EXPECT_EQ(best.stamp_s, 4.5);
     ASSERT_TRUE(best.score.has_value());
-    for (std::size_t j = 1; j < res.proposals.size(); ++j) EXPECT_LE(*res.proposals[j].score, *res.proposals[j - 1].score);
+    for (std::size_t j = 1; j < res.proposals.size(); ++j)
+      EXPECT_LE(*res.proposals[j].score, *res.proposals[j - 1].score);
   }
   RgbdFrame empty;
   EXPECT_THROW(planner->plan(empty), InputError);

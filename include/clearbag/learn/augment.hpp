@@ -32,9 +32,10 @@ LabelledFrame color_jitter(const LabelledFrame& in, double brightness, double co
 /// Marks a random `fraction` of the valid depth readings as missing. Label unchanged.
 LabelledFrame depth_dropout(const LabelledFrame& in, double fraction, std::mt19937& rng);
 
-/// One random draw of all of the above: each flip with probability 1/2 (when `flips`), a shift of up to
-/// max_shift_px in each axis, brightness ±0.1, contrast 0.8..1.2, gains 0.92..1.08, and depth
+/// One random draw of all of the above: each flip with probability 1/2 (when `flips`), a shift of
+/// up to max_shift_px in each axis, brightness ±0.1, contrast 0.8..1.2, gains 0.92..1.08, and depth
 /// dropout of up to 30 %. Deterministic for a given generator state.
-LabelledFrame random_augment(const LabelledFrame& in, std::mt19937& rng, int max_shift_px, bool flips = true);
+LabelledFrame random_augment(const LabelledFrame& in, std::mt19937& rng, int max_shift_px,
+                             bool flips = true);
 
 }  // namespace clearbag::learn

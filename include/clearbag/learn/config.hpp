@@ -32,20 +32,22 @@ std::vector<std::string> architecture_names();
 /// Settings for training and inference. Every field has a default; validate() names a bad one.
 struct LearnConfig {
   Architecture architecture = Architecture::kHeatmap;  ///< which network to train
-  int epochs = 0;             ///< passes over the training frames; 0 = the architecture's default
-                              ///< (paper: 50, as in the paper; heatmap: 40)
-  int batch_size = 16;        ///< frames per optimiser step
-  double learning_rate = 0;   ///< Adam step size; 0 = the architecture's default (1e-3 for both)
-  double weight_decay = 1e-4; ///< Adam L2 weight decay
-  unsigned seed = 1;          ///< seeds LibTorch's generator, shuffling and augmentations
-  int threads = 1;            ///< LibTorch intra-op threads (1 = deterministic for a seed)
-  bool augment = true;        ///< shifts, colour jitter, depth dropout (and flips, below)
-  bool augment_flips = true;  ///< also mirror and half-turn frames (labels mapped); off keeps any
-                              ///< left/right or up/down preference the labellers had
-  int max_shift_px = 3;       ///< largest augmentation shift at 64x36 [px]
-  bool coord_channels = true;  ///< heatmap net: add u, v coordinate channels (a position prior)
-  double heatmap_sigma_px = 1.5;  ///< standard deviation of the Gaussian label heatmap [px at 64x36]
-  int top_k = 5;              ///< how many ranked proposals the heatmap net returns per frame
+  int epochs = 0;              ///< passes over the training frames; 0 = the architecture's default
+                               ///< (paper: 50, as in the paper; heatmap: 40)
+  int batch_size = 16;         ///< frames per optimiser step
+  double learning_rate = 0;    ///< Adam step size; 0 = the architecture's default (1e-3 for both)
+  double weight_decay = 1e-4;  ///< Adam L2 weight decay
+  unsigned seed = 1;           ///< seeds LibTorch's generator, shuffling and augmentations
+  int threads = 1;             ///< LibTorch intra-op threads (1 = deterministic for a seed)
+  bool augment = true;         ///< shifts, colour jitter, depth dropout (and flips, below)
+  bool augment_flips = true;   ///< also mirror and half-turn frames (labels mapped); off keeps any
+                               ///< left/right or up/down preference the labellers had
+  int max_shift_px = 3;        ///< largest augmentation shift at 64x36 [px]
+  bool coord_channels =
+      true;  ///< heatmap net: add u, v coordinate input channels (a position prior)
+  double heatmap_sigma_px =
+      1.5;        ///< standard deviation of the Gaussian label heatmap [px at 64x36]
+  int top_k = 5;  ///< how many ranked proposals the heatmap net returns per frame
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
   PeakRanking rank = PeakRanking::kHitMass;  ///< order of the heatmap net's proposals
 

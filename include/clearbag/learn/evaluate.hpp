@@ -42,7 +42,8 @@ struct CrossValidationResult {
   };
   std::vector<Fold> folds;
   /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).
-  /// heatmap uses base.rank; heatmap_expected_distance is the same nets ranked by expected distance.
+  /// heatmap uses base.rank; heatmap_expected_distance is the same nets ranked by expected
+  /// distance.
   Metrics paper, heatmap, heatmap_expected_distance, mean, classical;
   bool has_classical = false;
 };

@@ -2,8 +2,8 @@
 /// The learned planners behind the GraspPlanner interface, so `clearbag detect --planner learned`,
 /// the simulation and the ROS nodes use them unchanged.
 
-#include <memory>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "clearbag/io/grasp_planner.hpp"

@@ -9,8 +9,8 @@
 
 namespace clearbag::learn {
 
-inline constexpr double kHitPositionPx = 4.0;   ///< a hit is closer than this [px at 64x36]
-inline constexpr double kHitAngleDeg = 20.0;    ///< and within this angle [deg, undirected]
+inline constexpr double kHitPositionPx = 4.0;  ///< a hit is closer than this [px at 64x36]
+inline constexpr double kHitAngleDeg = 20.0;   ///< and within this angle [deg, undirected]
 
 /// Distance [px] between a predicted pixel and the label's.
 double position_error_px(const Eigen::Vector2d& uv_px, const GraspLabel& label);
@@ -21,13 +21,13 @@ bool is_hit(const GraspProposal& p, const GraspLabel& label);
 
 /// Metrics over a set of frames.
 struct Metrics {
-  int frames = 0;           ///< frames evaluated
-  int no_grasp = 0;         ///< frames where the planner proposed nothing (counted as misses,
-                            ///< left out of the error means and median)
-  double mean_px = 0;       ///< mean position error of the best proposal [px at 64x36]
-  double median_px = 0;     ///< its median [px]
+  int frames = 0;             ///< frames evaluated
+  int no_grasp = 0;           ///< frames where the planner proposed nothing (counted as misses,
+                              ///< left out of the error means and median)
+  double mean_px = 0;         ///< mean position error of the best proposal [px at 64x36]
+  double median_px = 0;       ///< its median [px]
   double mean_angle_deg = 0;  ///< mean undirected angle error of the best proposal [deg]
-  double hit_rate = 0;      ///< fraction of frames whose best proposal is a hit
+  double hit_rate = 0;        ///< fraction of frames whose best proposal is a hit
   std::optional<double> top3_hit_rate;  ///< fraction with a hit among the first three proposals
                                         ///< (only for planners that rank several)
 };

@@ -32,19 +32,21 @@ struct ModelInfo {
   int input_width = kNetWidth;    ///< [px]
   int input_height = kNetHeight;  ///< [px]
   int input_channels = kInputChannels;
-  NormStats stats;                ///< normalisation of the inputs, from the training frames
-  GraspLabel train_label_mean;    ///< mean training label (x, y px; θ the circular mean of 2θ, halved)
+  NormStats stats;  ///< normalisation of the inputs, from the training frames
+  GraspLabel
+      train_label_mean;  ///< mean training label (x, y px; θ the circular mean of 2θ, halved)
   std::vector<int> train_sessions, val_sessions;  ///< sessions it was trained / validated on
-  std::string data_dir;           ///< where they were read from
-  int epochs = 0, best_epoch = 0; ///< epochs run, and the one whose weights were kept
-  double best_val_loss = 0;       ///< validation loss of the kept weights
-  LearnConfig config;             ///< the settings it was trained with
+  std::string data_dir;                           ///< where they were read from
+  int epochs = 0, best_epoch = 0;  ///< epochs run, and the one whose weights were kept
+  double best_val_loss = 0;        ///< validation loss of the kept weights
+  LearnConfig config;              ///< the settings it was trained with
 };
 
 /// A network and its metadata. Not thread-safe: one model per thread.
 class GraspModel {
  public:
-  /// A freshly initialised network (weights from LibTorch's generator, seeded with info.config.seed).
+  /// A freshly initialised network (weights from LibTorch's generator, seeded with
+  /// info.config.seed).
   explicit GraspModel(const ModelInfo& info);
   ~GraspModel();
   GraspModel(GraspModel&&) noexcept;

@@ -1,12 +1,12 @@
 #pragma once
 /// Preprocessing shared by training and inference, in one place.
 ///
-/// The networks see 64x36 frames: the paper's data frames, or the centre quarter (the middle half of
-/// the width and of the height) of a larger frame resized to 64x36. The input tensor is CHW float
-/// with five channels: R, G, B (each (x / 255 - mean) / std), depth ((d - mean) / std, metres,
-/// 0 where there is no reading) and a validity mask (1 where depth has a reading, 0 where not), so a
-/// missing reading is never confused with 0 m. Colour is transposed from OpenCV's HWC BGR into CHW
-/// RGB element by element (the paper's code reshaped without transposing).
+/// The networks see 64x36 frames: the paper's data frames, or the centre quarter (the middle half
+/// of the width and of the height) of a larger frame resized to 64x36. The input tensor is CHW
+/// float with five channels: R, G, B (each (x / 255 - mean) / std), depth ((d - mean) / std,
+/// metres, 0 where there is no reading) and a validity mask (1 where depth has a reading, 0 where
+/// not), so a missing reading is never confused with 0 m. Colour is transposed from OpenCV's HWC
+/// BGR into CHW RGB element by element (the paper's code reshaped without transposing).
 
 #include <Eigen/Core>
 #include <array>
@@ -16,8 +16,8 @@
 
 namespace clearbag::learn {
 
-inline constexpr int kNetWidth = 64;    ///< network input width [px]
-inline constexpr int kNetHeight = 36;   ///< network input height [px]
+inline constexpr int kNetWidth = 64;      ///< network input width [px]
+inline constexpr int kNetHeight = 36;     ///< network input height [px]
 inline constexpr int kInputChannels = 5;  ///< R, G, B, depth, depth validity
 
 /// Where the network's 64x36 pixels lie in the frame they were cut from: the crop's top-left
@@ -36,8 +36,9 @@ struct CropMap {
 /// A frame at network size plus how it maps back to the frame it came from.
 struct NetFrame {
   cv::Mat color_bgr;  ///< CV_8UC3, 36 rows x 64 columns
-  cv::Mat depth_m;    ///< CV_32FC1, 36 x 64, metres, 0 = no reading (always present; all 0 without depth)
-  CropMap map;        ///< identity for frames that were already 64x36
+  cv::Mat
+      depth_m;  ///< CV_32FC1, 36 x 64, metres, 0 = no reading (always present; all 0 without depth)
+  CropMap map;  ///< identity for frames that were already 64x36
 };
 
 /// Brings any validated frame to network size. 64x36 frames are used as they are; larger ones are
@@ -49,10 +50,10 @@ NetFrame to_net_frame(const RgbdFrame& frame, const std::string& what = "frame")
 
 /// Normalisation statistics, computed on the training frames and saved in the model file.
 struct NormStats {
-  std::array<float, 3> mean_rgb{0.5f, 0.5f, 0.5f};  ///< colour means on [0, 1], order R, G, B
+  std::array<float, 3> mean_rgb{0.5f, 0.5f, 0.5f};    ///< colour means on [0, 1], order R, G, B
   std::array<float, 3> std_rgb{0.25f, 0.25f, 0.25f};  ///< colour standard deviations on [0, 1]
-  float depth_mean_m = 0.f;  ///< mean of the valid depth readings [m]
-  float depth_std_m = 1.f;   ///< their standard deviation [m] (1 when there are none)
+  float depth_mean_m = 0.f;                           ///< mean of the valid depth readings [m]
+  float depth_std_m = 1.f;  ///< their standard deviation [m] (1 when there are none)
 };
 
 /// Statistics of a set of network-size frames (standard deviations floored at 1e-3).

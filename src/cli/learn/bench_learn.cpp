@@ -34,7 +34,8 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
     const bool paper = arch == learn::Architecture::kPaper;
     rows.push_back({paper ? "learn: paper net, one 64x36 frame (preprocess+forward)"
                           : "learn: heatmap net, one 64x36 frame (+ peak finding)",
-                    paper ? "paper_net_ms" : "heatmap_ms", 1e3 * s, "ms", paper ? "<= 0.5 ms" : "<= 2 ms"});
+                    paper ? "paper_net_ms" : "heatmap_ms", 1e3 * s, "ms",
+                    paper ? "<= 0.5 ms" : "<= 2 ms"});
   }
   return rows;
 }

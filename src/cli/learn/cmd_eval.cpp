@@ -38,13 +38,14 @@ json metrics_json(const learn::Metrics& m) {
 }
 
 void print_header() {
-  std::printf("%-34s %6s %8s %9s %10s %8s %8s\n", "planner", "frames", "mean_px", "median_px", "angle_deg", "hit", "top3");
+  std::printf("%-34s %6s %8s %9s %10s %8s %8s\n", "planner", "frames", "mean_px", "median_px",
+              "angle_deg", "hit", "top3");
 }
 void print_row(const std::string& name, const learn::Metrics& m) {
   char top3[16] = "-";
   if (m.top3_hit_rate) std::snprintf(top3, sizeof top3, "%.1f %%", 100 * *m.top3_hit_rate);
-  std::printf("%-34s %6d %8.2f %9.2f %10.1f %6.1f %% %8s%s\n", name.c_str(), m.frames, m.mean_px, m.median_px,
-              m.mean_angle_deg, 100 * m.hit_rate, top3,
+  std::printf("%-34s %6d %8.2f %9.2f %10.1f %6.1f %% %8s%s\n", name.c_str(), m.frames, m.mean_px,
+              m.median_px, m.mean_angle_deg, 100 * m.hit_rate, top3,
               m.no_grasp ? ("  (" + std::to_string(m.no_grasp) + " without a grasp)").c_str() : "");
 }
 
@@ -86,25 +87,31 @@ void run_cross_validation(const EvalFlags& f) {
     j["baselines"]["classical"] = r.has_classical ? metrics_json(r.classical) : json(nullptr);
     if (!r.has_classical) j["note"] = kNoClassical;
     for (const auto& fold : r.folds) {
-      json fj{{"test_sessions", fold.test_sessions}, {"val_sessions", fold.val_sessions},
-              {"train_sessions", fold.train_sessions}, {"heatmap", metrics_json(fold.heatmap)},
+      json fj{{"test_sessions", fold.test_sessions},
+              {"val_sessions", fold.val_sessions},
+              {"train_sessions", fold.train_sessions},
+              {"heatmap", metrics_json(fold.heatmap)},
               {"heatmap_expected_distance", metrics_json(fold.heatmap_expected_distance)},
-              {"paper", metrics_json(fold.paper)}, {"mean", metrics_json(fold.mean)}};
+              {"paper", metrics_json(fold.paper)},
+              {"mean", metrics_json(fold.mean)}};
       if (fold.has_classical) fj["classical"] = metrics_json(fold.classical);
       j["folds"].push_back(fj);
     }
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::printf("cross-validation by session, %d folds, pooled over %d held-out frames (pixels at 64x36)\n",
-              f.cross_validate, r.heatmap.frames);
+  std::printf(
+      "cross-validation by session, %d folds, pooled over %d held-out frames (pixels at 64x36)\n",
+      f.cross_validate, r.heatmap.frames);
   print_header();
   print_row("heatmap (clearbag)", r.heatmap);
   print_row("heatmap, ranked by expected dist.", r.heatmap_expected_distance);
   print_row("paper (GraspNetSmall)", r.paper);
   print_row("baseline: training mean", r.mean);
-  if (r.has_classical) print_row("baseline: classical", r.classical);
-  else std::printf("baseline: classical: %s\n", kNoClassical);
+  if (r.has_classical)
+    print_row("baseline: classical", r.classical);
+  else
+    std::printf("baseline: classical: %s\n", kNoClassical);
   for (std::size_t i = 0; i < r.folds.size(); ++i) {
     const auto& fold = r.folds[i];
     std::string t;
@@ -121,35 +128,49 @@ void run_cross_validation(const EvalFlags& f) {
 
 void add_eval_command(CLI::App& app) {
   auto f = std::make_shared<EvalFlags>();
-  auto* cmd = app.add_subcommand("eval", "Evaluate a learned model on labelled sessions, with baselines; or cross-validate by session");
-  cmd->add_option("--model", f->model, "Model file (default: the default model, trained at first use)");
+  auto* cmd = app.add_subcommand("eval",
+                                 "Evaluate a learned model on labelled sessions, with baselines; "
+                                 "or cross-validate by session");
+  cmd->add_option("--model", f->model,
+                  "Model file (default: the default model, trained at first use)");
   cmd->add_option("--data", f->data, "Data set folder (paper npy format)")->capture_default_str();
-  cmd->add_option("--sessions", f->sessions, "Sessions to evaluate on (default: the model's validation sessions, else all)");
-  cmd->add_option("--sheet", f->sheet, "Contact sheet PNG (label green, prediction red)")->capture_default_str();
-  cmd->add_option("--rank", f->rank, "Heatmap net: order proposals by peak | hit_mass | expected_distance (default: as trained)");
+  cmd->add_option("--sessions", f->sessions,
+                  "Sessions to evaluate on (default: the model's validation sessions, else all)");
+  cmd->add_option("--sheet", f->sheet, "Contact sheet PNG (label green, prediction red)")
+      ->capture_default_str();
+  cmd->add_option(
+      "--rank", f->rank,
+      "Heatmap net: order proposals by peak | hit_mass | expected_distance (default: as trained)");
   cmd->add_flag("--json", f->json_out, "Print one JSON object");
   cmd->add_flag("--per-frame", f->per_frame, "Also print each frame's predicted grasp");
-  cmd->add_option("--cross-validate", f->cross_validate,
-                  "K: cross-validate both networks by session in K folds over --sessions (default all)");
-  cmd->add_option("--epochs", f->epochs, "Epochs per training run with --cross-validate (0 = defaults)");
+  cmd->add_option(
+      "--cross-validate", f->cross_validate,
+      "K: cross-validate both networks by session in K folds over --sessions (default all)");
+  cmd->add_option("--epochs", f->epochs,
+                  "Epochs per training run with --cross-validate (0 = defaults)");
   cmd->add_option("--seed", f->seed, "Seed for --cross-validate");
-  cmd->add_flag("--no-coords", f->no_coords, "With --cross-validate: heatmap net without coordinate channels");
-  cmd->add_flag("--no-flips", f->no_flips, "With --cross-validate: augment without mirroring / half turns");
+  cmd->add_flag("--no-coords", f->no_coords,
+                "With --cross-validate: heatmap net without the u, v coordinate input channels");
+  cmd->add_flag("--no-flips", f->no_flips,
+                "With --cross-validate: augment without mirroring / half turns");
   cmd->callback([f] {
     if (f->cross_validate > 0) {
       run_cross_validation(*f);
       exit_code() = kExitOk;
       return;
     }
-    const std::string model_path = f->model.empty()
-                                       ? learn::ensure_default_model([](const std::string& s) { std::cerr << s << "\n"; })
-                                       : f->model;
+    const std::string model_path =
+        f->model.empty()
+            ? learn::ensure_default_model([](const std::string& s) { std::cerr << s << "\n"; })
+            : f->model;
     auto model = learn::GraspModel::load(model_path);
     if (!f->rank.empty()) model.mutable_info().config.rank = learn::parse_ranking(f->rank);
     const auto& info = model.info();
     std::vector<int> idx;
-    if (!f->sessions.empty()) idx = parse_index_list(f->sessions);
-    else if (!info.val_sessions.empty()) idx = info.val_sessions;
+    if (!f->sessions.empty())
+      idx = parse_index_list(f->sessions);
+    else if (!info.val_sessions.empty())
+      idx = info.val_sessions;
     const auto set = learn::make_labelled_set(read_sessions(f->data, idx));
     for (int k : set.sessions)
       for (int t : info.train_sessions)
@@ -158,11 +179,14 @@ void add_eval_command(CLI::App& app) {
     const bool multi = info.architecture == learn::Architecture::kHeatmap;
     const auto pred = learn::predict_set(model, set);
     const auto m = learn::compute_metrics(pred, set.labels, multi);
-    const auto mean_m = learn::compute_metrics(learn::predict_constant(info.train_label_mean, set.frames.size()), set.labels, false);
+    const auto mean_m = learn::compute_metrics(
+        learn::predict_constant(info.train_label_mean, set.frames.size()), set.labels, false);
     std::optional<learn::Metrics> classical_m;
-    if (auto cp = make_classical_baseline()) classical_m = learn::compute_metrics(learn::predict_planner(*cp, set), set.labels, true);
+    if (auto cp = make_classical_baseline())
+      classical_m = learn::compute_metrics(learn::predict_planner(*cp, set), set.labels, true);
     if (!f->sheet.empty()) {
-      if (fs::path(f->sheet).has_parent_path()) fs::create_directories(fs::path(f->sheet).parent_path());
+      if (fs::path(f->sheet).has_parent_path())
+        fs::create_directories(fs::path(f->sheet).parent_path());
       learn::write_contact_sheet(f->sheet, set, pred);
     }
     if (f->json_out) {
@@ -178,21 +202,28 @@ void add_eval_command(CLI::App& app) {
         for (std::size_t i = 0; i < pred.size(); ++i) {
           json pj{{"label", {set.labels[i].u_px, set.labels[i].v_px, set.labels[i].theta_deg}}};
           for (const auto& p : pred[i])
-            pj["proposals"].push_back({{"u_px", p.uv_px.x()}, {"v_px", p.uv_px.y()},
-                                       {"theta_deg", rad_to_deg(p.theta_image_rad)}, {"score", p.score.value_or(0.0)}});
+            pj["proposals"].push_back({{"u_px", p.uv_px.x()},
+                                       {"v_px", p.uv_px.y()},
+                                       {"theta_deg", rad_to_deg(p.theta_image_rad)},
+                                       {"score", p.score.value_or(0.0)}});
           j["per_frame"].push_back(pj);
         }
       }
       std::cout << j.dump(2) << "\n";
     } else {
       if (f->per_frame) {
-        std::printf("%5s %22s %30s\n", "frame", "label (u, v, deg)", "best prediction (u, v, deg, score)");
+        std::printf("%5s %22s %30s\n", "frame", "label (u, v, deg)",
+                    "best prediction (u, v, deg, score)");
         for (std::size_t i = 0; i < pred.size(); ++i) {
           const auto& l = set.labels[i];
-          if (pred[i].empty()) { std::printf("%5zu %6.1f %6.1f %6.1f   no grasp\n", i, l.u_px, l.v_px, l.theta_deg); continue; }
+          if (pred[i].empty()) {
+            std::printf("%5zu %6.1f %6.1f %6.1f   no grasp\n", i, l.u_px, l.v_px, l.theta_deg);
+            continue;
+          }
           const auto& p = pred[i][0];
-          std::printf("%5zu %6.1f %6.1f %6.1f   %6.1f %6.1f %6.1f %6.3f\n", i, l.u_px, l.v_px, l.theta_deg, p.uv_px.x(),
-                      p.uv_px.y(), rad_to_deg(p.theta_image_rad), p.score.value_or(0.0));
+          std::printf("%5zu %6.1f %6.1f %6.1f   %6.1f %6.1f %6.1f %6.3f\n", i, l.u_px, l.v_px,
+                      l.theta_deg, p.uv_px.x(), p.uv_px.y(), rad_to_deg(p.theta_image_rad),
+                      p.score.value_or(0.0));
         }
       }
       std::string s;
@@ -202,8 +233,10 @@ void add_eval_command(CLI::App& app) {
       print_header();
       print_row(learn::architecture_name(info.architecture), m);
       print_row("baseline: training mean", mean_m);
-      if (classical_m) print_row("baseline: classical", *classical_m);
-      else std::printf("baseline: classical: %s\n", kNoClassical);
+      if (classical_m)
+        print_row("baseline: classical", *classical_m);
+      else
+        std::printf("baseline: classical: %s\n", kNoClassical);
       if (!f->sheet.empty()) std::printf("contact sheet: %s\n", f->sheet.c_str());
     }
     exit_code() = kExitOk;

@@ -41,20 +41,35 @@ void add_train_command(CLI::App& app) {
   auto f = std::make_shared<TrainFlags>();
   std::string names;
   for (const auto& n : learn::architecture_names()) names += (names.empty() ? "" : " | ") + n;
-  auto* cmd = app.add_subcommand("train", "Train a learned grasp planner on labelled sessions (paper npy format)");
-  cmd->add_option("--data", f->data, "Data set folder (sessions in the paper's npy format)")->capture_default_str();
-  cmd->add_option("--sessions", f->sessions, "Training sessions, e.g. 0-6 or 0,2,4")->capture_default_str();
-  cmd->add_option("--val-sessions", f->val_sessions, "Validation sessions (best checkpoint); '' for none")->capture_default_str();
-  cmd->add_option("--model", f->model, "Architecture: " + names + " (heatmap: clearbag's multi-modal net)")->capture_default_str();
-  cmd->add_option("--out", f->out, "Model file to write (default: " + learn::default_model_path() + ")");
-  cmd->add_option("--curve", f->curve, "Training curve prefix: writes PREFIX.csv and PREFIX.png (default: the --out path without extension + _curve)");
-  cmd->add_option("--epochs", f->epochs, "Epochs (0 = architecture default: paper 50, heatmap 40)")->capture_default_str();
-  cmd->add_option("--seed", f->seed, "Seed for weights, shuffling and augmentation")->capture_default_str();
-  cmd->add_option("--threads", f->threads, "LibTorch threads (1 = deterministic for a seed)")->capture_default_str();
+  auto* cmd = app.add_subcommand(
+      "train", "Train a learned grasp planner on labelled sessions (paper npy format)");
+  cmd->add_option("--data", f->data, "Data set folder (sessions in the paper's npy format)")
+      ->capture_default_str();
+  cmd->add_option("--sessions", f->sessions, "Training sessions, e.g. 0-6 or 0,2,4")
+      ->capture_default_str();
+  cmd->add_option("--val-sessions", f->val_sessions,
+                  "Validation sessions (best checkpoint); '' for none")
+      ->capture_default_str();
+  cmd->add_option("--model", f->model,
+                  "Architecture: " + names + " (heatmap: clearbag's multi-modal net)")
+      ->capture_default_str();
+  cmd->add_option("--out", f->out,
+                  "Model file to write (default: " + learn::default_model_path() + ")");
+  cmd->add_option("--curve", f->curve,
+                  "Training curve prefix: writes PREFIX.csv and PREFIX.png (default: the --out "
+                  "path without extension + _curve)");
+  cmd->add_option("--epochs", f->epochs, "Epochs (0 = architecture default: paper 50, heatmap 40)")
+      ->capture_default_str();
+  cmd->add_option("--seed", f->seed, "Seed for weights, shuffling and augmentation")
+      ->capture_default_str();
+  cmd->add_option("--threads", f->threads, "LibTorch threads (1 = deterministic for a seed)")
+      ->capture_default_str();
   cmd->add_flag("--no-augment", f->no_augment, "Train without augmentation");
   cmd->add_flag("--no-flips", f->no_flips, "Augment without mirroring / half turns");
-  cmd->add_flag("--no-coords", f->no_coords, "Heatmap net without the u, v coordinate input channels");
-  cmd->add_option("--sigma", f->sigma, "Heatmap net: label Gaussian sigma [px at 64x36] (0 = default 1.5)");
+  cmd->add_flag("--no-coords", f->no_coords,
+                "Heatmap net without the u, v coordinate input channels (position prior)");
+  cmd->add_option("--sigma", f->sigma,
+                  "Heatmap net: label Gaussian sigma [px at 64x36] (0 = default 1.5)");
   cmd->add_flag("--quiet", f->quiet, "No progress bar");
   cmd->callback([f] {
     learn::LearnConfig c;
@@ -68,31 +83,38 @@ void add_train_command(CLI::App& app) {
     if (f->sigma > 0) c.heatmap_sigma_px = f->sigma;
     c.validate();
     const auto train_idx = parse_index_list(f->sessions);
-    const auto val_idx = f->val_sessions.empty() ? std::vector<int>{} : parse_index_list(f->val_sessions);
+    const auto val_idx =
+        f->val_sessions.empty() ? std::vector<int>{} : parse_index_list(f->val_sessions);
     for (int k : val_idx)
       for (int t : train_idx)
-        if (k == t) throw InputError("--val-sessions and --sessions share session " + std::to_string(k));
+        if (k == t)
+          throw InputError("--val-sessions and --sessions share session " + std::to_string(k));
     const auto train = learn::make_labelled_set(read_sessions(f->data, train_idx));
-    const auto val = val_idx.empty() ? learn::LabelledSet{} : learn::make_labelled_set(read_sessions(f->data, val_idx));
+    const auto val = val_idx.empty() ? learn::LabelledSet{}
+                                     : learn::make_labelled_set(read_sessions(f->data, val_idx));
     const std::string out = f->out.empty() ? learn::default_model_path() : f->out;
     std::string curve = f->curve;
-    if (curve.empty()) curve = (fs::path(out).parent_path() / fs::path(out).stem()).string() + "_curve";
-    std::cerr << "training " << f->model << " on " << train.frames.size() << " frames (sessions " << f->sessions
-              << "), validating on " << val.frames.size() << " frames (sessions "
-              << (f->val_sessions.empty() ? "none" : f->val_sessions) << "), " << c.effective_epochs()
-              << " epochs, seed " << c.seed << ", " << c.threads << " thread(s)\n";
+    if (curve.empty())
+      curve = (fs::path(out).parent_path() / fs::path(out).stem()).string() + "_curve";
+    std::cerr << "training " << f->model << " on " << train.frames.size() << " frames (sessions "
+              << f->sessions << "), validating on " << val.frames.size() << " frames (sessions "
+              << (f->val_sessions.empty() ? "none" : f->val_sessions) << "), "
+              << c.effective_epochs() << " epochs, seed " << c.seed << ", " << c.threads
+              << " thread(s)\n";
     auto progress = [f](const learn::EpochRecord& r, int total, bool best) {
       if (f->quiet) return;
       char line[160];
-      std::snprintf(line, sizeof line, "epoch %3d/%d %s train %.4f  val %.4f %s %.1f s", r.epoch, total,
-                    bar(r.epoch, total).c_str(), r.train_loss, r.val_loss, best ? "*best" : "     ", r.seconds);
+      std::snprintf(line, sizeof line, "epoch %3d/%d %s train %.4f  val %.4f %s %.1f s", r.epoch,
+                    total, bar(r.epoch, total).c_str(), r.train_loss, r.val_loss,
+                    best ? "*best" : "     ", r.seconds);
       std::cerr << line << "\n";
     };
     auto result = learn::train_model(train, val, c, progress);
     result.model.mutable_info().data_dir = f->data;
     result.model.save(out);
     learn::write_curve_csv(curve + ".csv", result.curve);
-    learn::write_curve_png(curve + ".png", result.curve, f->model + " net: loss per epoch (seed " + std::to_string(c.seed) + ")");
+    learn::write_curve_png(curve + ".png", result.curve,
+                           f->model + " net: loss per epoch (seed " + std::to_string(c.seed) + ")");
     const auto& info = result.model.info();
     std::cout << "wrote " << out << " (" << f->model << ", " << result.model.parameter_count()
               << " parameters; kept epoch " << info.best_epoch << " of " << info.epochs;

@@ -1,4 +1,5 @@
-// Registers the learned planner for `clearbag detect --planner learned --model FILE` (module learn).
+// Registers the learned planner for `clearbag detect --planner learned --model FILE` (module
+// learn).
 #include "clearbag/core/errors.hpp"
 #include "clearbag/learn/learned_planner.hpp"
 #include "planner_registry.hpp"
@@ -6,10 +7,12 @@
 namespace clearbag::cli {
 namespace {
 const bool registered = register_planner(
-    "learned", "clearbag's heatmap net (or the paper's) from --model FILE; default model trained at first use",
+    "learned",
+    "clearbag's heatmap net (or the paper's) from --model FILE; default model trained at first use",
     [](const PlannerOptions& o) {
       if (!o.config_path.empty())
-        throw InputError("--config " + o.config_path + ": the learned planner takes its settings from the model file");
+        throw InputError("--config " + o.config_path +
+                         ": the learned planner takes its settings from the model file");
       return learn::make_learned_planner(o.model_path);
     });
 }  // namespace
