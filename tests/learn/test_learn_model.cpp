@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -87,14 +88,19 @@ TEST(LearnModel, TrainingIsDeterministicForASeed) {
 TEST(LearnModel, SaveLoadRoundTripGivesIdenticalOutputs) {
   const auto d = temp_dir("rt");
   const auto set = synth::synthetic_set(6, 4);
-  for (Architecture a : {Architecture::kPaper, Architecture::kHeatmap}) {
-    auto r = train_model(set, set, overfit_config(a, 2));
+  for (int variant = 0; variant < 3; ++variant) {
+    const Architecture a = variant == 0 ? Architecture::kPaper : Architecture::kHeatmap;
+    LearnConfig c = overfit_config(a, 2);
+    c.coord_channels = variant != 2;  // the heatmap net with and without coordinate channels
+    auto r = train_model(set, set, c);
     r.model.mutable_info().data_dir = "somewhere";
-    const std::string path = (d / (architecture_name(a) + ".cbm")).string();
+    const std::string path =
+        (d / (architecture_name(a) + std::to_string(variant) + ".cbm")).string();
     r.model.save(path);
     auto back = GraspModel::load(path);
     EXPECT_EQ(back.info().architecture, a);
     EXPECT_EQ(back.info().data_dir, "somewhere");
+    EXPECT_EQ(back.info().config.coord_channels, c.coord_channels);
     EXPECT_EQ(back.info().stats.mean_rgb, r.model.info().stats.mean_rgb);
     EXPECT_EQ(back.info().best_epoch, r.model.info().best_epoch);
     EXPECT_EQ(back.parameter_count(), r.model.parameter_count());
@@ -191,11 +197,14 @@ TEST(LearnedPlanner, FullFrameProposalsComeBackInFullFramePixels) {
     const auto& best = res.best();
     // Label (u, v) at 64x36 is full-frame pixel (320 + 10 u + 4.5, 180 + 10 v + 4.5).
     const GraspLabel& l = set.labels[i];
-    EXPECT_LT(std::hypot(best.uv_px.x() - (324.5 + 10 * l.u_px), best.uv_px.y() - (184.5 + 10 * l.v_px)), 30.0);
+    EXPECT_LT(
+        std::hypot(best.uv_px.x() - (324.5 + 10 * l.u_px), best.uv_px.y() - (184.5 + 10 * l.v_px)),
+        30.0);
     EXPECT_LT(angle_error_deg(best.theta_image_rad, l), 20.0);
     EXPECT_EQ(best.stamp_s, 4.5);
     ASSERT_TRUE(best.score.has_value());
-    for (std::size_t j = 1; j < res.proposals.size(); ++j) EXPECT_LE(*res.proposals[j].score, *res.proposals[j - 1].score);
+    for (std::size_t j = 1; j < res.proposals.size(); ++j)
+      EXPECT_LE(*res.proposals[j].score, *res.proposals[j - 1].score);
   }
   RgbdFrame empty;
   EXPECT_THROW(planner->plan(empty), InputError);
