@@ -17,6 +17,7 @@ add_library(clearbag_sim
   pinch.cpp
   calibration.cpp
   renderer.cpp
+  realism.cpp
 )
 add_library(clearbag::sim ALIAS clearbag_sim)
 target_include_directories(clearbag_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})

@@ -86,7 +86,7 @@ void write_gripper(std::ostringstream& x, const control::RobotDescription& robot
     x << "<geom name=\"sole_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
       << 0.5 * g.pad_width_m << " " << 0.5 * g.pad_thickness_m << " " << 0.5 * g.sole_thickness_m
       << "\" pos=\"0 0 " << 0.5 * g.pad_height_m - 0.5 * g.sole_thickness_m << "\" contype=\""
-      << collision_bits::kSole << "\" conaffinity=\"0\" friction=\"" << tip.friction
+      << collision_bits::kSole << "\" conaffinity=\"" << collision_bits::kTile << "\" friction=\"" << tip.friction
       << " 0.005 0.0001\" solref=\"" << tip.solref_timeconst_s << " 1\" solimp=\""
       << tip.solimp_dmin << " 0.99 0.001\"/>\n";
     x << "</body>\n";
@@ -188,7 +188,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     << "</default>\n";
   x << "<asset><texture name=\"sky\" type=\"skybox\" builtin=\"flat\" rgb1=\"0.3 0.3 0.3\" "
        "rgb2=\"0.3 0.3 0.3\" width=\"8\" height=\"8\"/>"
-       "<material name=\"mat\" rgba=\"0.165 0.45 0.40 1\" specular=\"0.1\" shininess=\"0.1\"/>"
+       "<material name=\"mat\" rgba=\"0.08 0.33 0.28 1\" specular=\"0.1\" shininess=\"0.1\"/>"
        "<material name=\"table\" rgba=\"0.55 0.5 0.45 1\"/>"
        "<material name=\"ball\" rgba=\"1 0.42 0.15 1\" emission=\"0.4\" specular=\"0.3\" shininess=\"0.3\"/>"
        "</asset>\n";
@@ -245,27 +245,19 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
   for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
     const auto& n = bag.nodes[k];
     const int ct = n.layer == FilmLayer::kTop ? kFilmTop : kFilmBottom;
-    const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | kBall | kSole) : (kBall | kSole);
+    const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | kBall) : kBall;
     x << "<body name=\"film_" << k << "\" pos=\"" << kBagCentreX + n.x_m << " " << kBagCentreY + n.y_m
       << " " << zt + n.z0_m << "\" childclass=\"film\">"
       << "<joint name=\"film_" << k << "_x\" axis=\"1 0 0\"/><joint name=\"film_" << k
       << "_y\" axis=\"0 1 0\"/><joint name=\"film_" << k << "_z\" axis=\"0 0 1\"/>"
       << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca
-      << "\"/><site name=\"fs_" << k << "\"/></body>\n";
+      << "\"/><geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m
+      << " " << bp.particle_radius_m << "\" mass=\"0\" contype=\"" << kTile
+      << "\" conaffinity=\"0\"/><site name=\"fs_" << k << "\"/></body>\n";
   }
   // Mocap handles that crumple the bag by displacement (see World::crumple).
   for (int h = 0; h < 2; ++h)
     x << "<body name=\"pusher_" << h << "\" mocap=\"true\" pos=\"0 0 -1\"/>\n";
-  // A plate that irons the bag flat (a square hole lets the ball through); parked far away.
-  x << "<body name=\"iron\" mocap=\"true\" pos=\"0 0 -2\">";
-  for (int q = 0; q < 4; ++q) {
-    const double hx = q < 2 ? 0.25 : 0.1075, hy = q < 2 ? 0.105 : 0.035;
-    const double px = q < 2 ? 0 : (q == 2 ? 0.1425 : -0.1425), py = q < 2 ? (q == 0 ? 0.14 : -0.14) : 0;
-    x << "<geom type=\"box\" size=\"" << hx << " " << hy << " 0.002\" pos=\"" << px << " " << py
-      << " 0\" contype=\"" << kSole << "\" conaffinity=\"0\" group=\"4\" priority=\"3\" friction=\"0.1 0.005 0.0001\" "
-         "solref=\"0.004 1\"/>";
-  }
-  x << "</body>\n";
   x << "</worldbody>\n";
   // Film edges: inextensible links between neighbours (equalities on spatial tendons), length-
   // limited diagonals against shear, and bending struts along the zip strip.

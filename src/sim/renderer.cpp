@@ -33,7 +33,7 @@ double value_noise(double u, double v, std::uint64_t s) {
 // Ridged multi-octave crinkle [-1, 1] at wavelengths 20/10/5/2.5 mm (u, v in metres).
 double crinkle(double u, double v, std::uint64_t s) {
   double sum = 0, amp = 1, norm = 0;
-  double f = 1.0 / 0.02;
+  double f = 1.0 / 0.04;
   for (int o = 0; o < 4; ++o) {
     sum += amp * (1.0 - 2.0 * std::abs(value_noise(u * f, v * f, s + o) - 0.5) * 2.0);
     norm += amp;
@@ -154,6 +154,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       else if (g.objid != table_geom) out.seg.at<std::uint8_t>(v, u) = kSegRobot;
     }
   }
+  out.seg_scene = out.seg.clone();
   // 3. The film, both layers, rasterised on the CPU with per-pixel crinkle shading.
   const auto& bag = I.world.bag_layout();
   const Eigen::Isometry3d X_CW = I.camera.X_WC().inverse();
@@ -169,7 +170,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   const double exposure = 1.0 + 0.16 * (U(rng) - 0.5);
   cv::Mat color_f;
   out.color_bgr.convertTo(color_f, CV_32FC3, exposure / 255.0);
-  const Eigen::Vector3d tint(0.72, 0.68, 0.88), zip_tint(0.50, 0.30, 0.92);  // BGR
+  const Eigen::Vector3d tint(0.86, 0.78, 0.93), zip_tint(0.55, 0.35, 0.92);  // BGR
   for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
     for (int j = 0; j + 1 < bag.nodes_y; ++j) {
       for (int i = 0; i + 1 < bag.nodes_x; ++i) {
@@ -217,11 +218,11 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
               const double c0 = crinkle(b.x(), b.y(), s);
               const double gx = (crinkle(b.x() + e, b.y(), s) - c0) / e;
               const double gy = (crinkle(b.x(), b.y() + e, s) - c0) / e;
-              Eigen::Vector3d nn = (n - 0.0012 * Eigen::Vector3d(gx, gy, 0)).normalized();
+              Eigen::Vector3d nn = (n - 0.004 * Eigen::Vector3d(gx, gy, 0)).normalized();
               const Eigen::Vector3d view = (p_W_eye - pw).normalized();
               const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
               const double F = 0.05 + 0.95 * std::pow(1 - cosv, 5);
-              const double haze = std::min(0.92, 0.30 * (1 + 0.9 * (1 / cosv - 1)) * (0.8 + 0.4 * c0));
+              const double haze = std::min(0.92, 0.50 * (1 + 0.9 * (1 / cosv - 1)) * (0.8 + 0.4 * c0));
               double spec = 0;
               for (const auto& L : lights) {
                 const Eigen::Vector3d h = ((L - pw).normalized() + view).normalized();
@@ -250,6 +251,11 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   cv::Mat low(I.H / 8, I.W / 8, CV_32FC1);
   cvrng.fill(low, cv::RNG::NORMAL, 0.0, 1.0);
   cv::GaussianBlur(low, low, cv::Size(0, 0), 1.0);
+  {
+    cv::Scalar mean, sd;
+    cv::meanStdDev(low, mean, sd);
+    low = (low - mean[0]) / std::max(sd[0], 1e-9);
+  }
   cv::Mat up;
   cv::resize(low, up, out.depth_true_m.size(), 0, 0, cv::INTER_LINEAR);
   out.depth_sensor_m = cv::Mat::zeros(I.H, I.W, CV_32FC1);
@@ -258,8 +264,9 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       const float z = out.depth_true_m.at<float>(v, u);
       if (z <= 0) continue;
       const bool film = out.seg.at<std::uint8_t>(v, u) == kSegFilm;
-      const float thr = film ? 0.55f : 0.45f;  // about 15 % returns overall
-      if (up.at<float>(v, u) > thr * 1.6f + 0.35f * v / I.H)
+      // About 15 % returns: the upper tail of unit noise, a little rarer on film and lower down.
+      const float thr = (film ? 1.15f : 0.95f) + 0.25f * static_cast<float>(v) / I.H;
+      if (up.at<float>(v, u) > thr)
         out.depth_sensor_m.at<float>(v, u) = std::max(0.0f, z + static_cast<float>(cvrng.gaussian(0.012)));
     }
   }

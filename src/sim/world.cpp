@@ -140,7 +140,6 @@ World::World(const SimConfig& config)
     grab_eq_[h] = require_id(m_, mjOBJ_EQUALITY, "grab_" + std::to_string(h));
     pusher_mocap_[h] = m_->body_mocapid[require_id(m_, mjOBJ_BODY, "pusher_" + std::to_string(h))];
   }
-  iron_mocap_ = m_->body_mocapid[require_id(m_, mjOBJ_BODY, "iron")];
   gripper_force_n_ = config_.capture.grip_force_n;
   set_arm_configuration(robot_.q_neutral);
   d_->qpos[finger_qpos_[0]] = d_->qpos[finger_qpos_[1]] = 0.5 * kGripper.max_opening_m;
@@ -544,7 +543,8 @@ void World::place_bag(std::mt19937_64& rng) {
   }
   const double fx = bp.ball_offset_fraction * 0.5 * bp.size_x_m;
   const double fy = bp.ball_offset_fraction * 0.5 * bp.size_y_m;
-  const Eigen::Vector2d b = c + R * Eigen::Vector2d(fx * U(rng), fy * U(rng));
+  ball_O_ = Eigen::Vector2d(fx * U(rng), fy * U(rng));
+  const Eigen::Vector2d b = c + R * ball_O_;
   mjtNum* q = d_->qpos + ball_qpos_;
   q[0] = b.x();
   q[1] = b.y();
@@ -556,7 +556,22 @@ void World::place_bag(std::mt19937_64& rng) {
 
 void World::insert_ball() {
   // The top layer starts above the ball; links from the border up to it are too long. Tighten
-  // them to the film's length (in the table plane) while the layer drapes over the ball.
+  // them to the film's length while the layer drapes over the ball. The top film's length is that
+  // of a tent over the ball (flat film elsewhere, plus top_slack): film drawn over the ball by
+  // whoever filled the bag. A uniformly longer top layer lies flat under compression and pushes
+  // the seal up instead.
+  const auto& bp = config_.bag_params;
+  const double R = bp.ball_radius_m, r = bp.particle_radius_m;
+  auto tent = [&](const BagLayout::Node& nd) {
+    if (nd.layer != FilmLayer::kTop) return 0.0;
+    const double rho = (Eigen::Vector2d(nd.x_m, nd.y_m) - ball_O_).norm();
+    const double r0 = 0.5 * R, r1 = R + 0.04;
+    const double H = 2 * R + r;
+    if (rho <= r0) return H;
+    if (rho >= r1) return 0.0;
+    const double c = std::cos(0.5 * M_PI * (rho - r0) / (r1 - r0));
+    return H * c * c;
+  };
   struct Tight { int eq = -1, tendon = -1; double l0 = 0, rest = 0; };
   std::vector<Tight> tight;
   std::vector<int> eq_of_tendon(m_->ntendon, -1);
@@ -570,8 +585,9 @@ void World::insert_ball() {
     const auto& na = bag_.nodes[ka];
     const auto& nb = bag_.nodes[kb];
     const bool top = (na.layer == FilmLayer::kTop || nb.layer == FilmLayer::kTop);
-    const double rest = std::hypot(na.x_m - nb.x_m, na.y_m - nb.y_m) *
-                        (top ? 1.0 + config_.bag_params.top_slack : 1.0);
+    const double rest = std::sqrt(std::pow(na.x_m - nb.x_m, 2) + std::pow(na.y_m - nb.y_m, 2) +
+                                  std::pow(tent(na) - tent(nb), 2)) *
+                        (top ? 1.0 + bp.top_slack : 1.0);
     const double l0 = m_->tendon_length0[t];
     if (std::abs(l0 - rest) > 1e-4 * rest) tight.push_back({eq_of_tendon[t], t, l0, rest});
   }
@@ -630,25 +646,6 @@ void World::crumple(std::mt19937_64& rng) {
     for (int h = 0; h < 2; ++h) m_->eq_active[grab_eq_[h]] = 0;
     settle(0.4, 0.01);
   }
-}
-
-void World::iron() {
-  // Press the bag flat with a plate (by displacement), leaving the ball in the plate's hole.
-  const Eigen::Vector3d b = ball_position_W();
-  const double z_lo = config_.table_z_m + 0.0085, z_hi = config_.table_z_m + 0.06;
-  const double T_down = 0.3, T_hold = 0.1, T_up = 0.2;
-  const int n = static_cast<int>((T_down + T_hold + T_up) / m_->opt.timestep);
-  for (int s = 0; s <= n && !status_.unstable; ++s) {
-    const double t = s * m_->opt.timestep;
-    double z = z_lo;
-    if (t < T_down) z = z_hi + (z_lo - z_hi) * smoothstep(t / T_down);
-    else if (t > T_down + T_hold) z = z_lo + (z_hi - z_lo) * smoothstep((t - T_down - T_hold) / T_up);
-    d_->mocap_pos[3 * iron_mocap_] = b.x();
-    d_->mocap_pos[3 * iron_mocap_ + 1] = b.y();
-    d_->mocap_pos[3 * iron_mocap_ + 2] = z;
-    step(1);
-  }
-  d_->mocap_pos[3 * iron_mocap_ + 2] = -2.0;
 }
 
 bool World::settle(double max_s, double tol) {

@@ -17,12 +17,14 @@
 namespace clearbag::sim {
 
 /// Collision groups (contype/conaffinity bits), chosen so that: film layers do not collide with
-/// themselves but with each other; the ball meets film and pad faces, not the table; pad soles
-/// (the fingertip ends) meet film and table; pad faces meet the ball and table, not the film (what
-/// film the faces catch is the capture model's job, see capture.hpp).
+/// themselves but with each other; the ball meets film, table and pad faces; pad soles (the
+/// fingertip ends) meet the table and the film's tiles (a flat box per particle, as wide as the
+/// particle pitch, that meets nothing else: the soles always find the film where there is film,
+/// though the spheres that carry the film's other contacts are 2 cm apart); pad faces meet the ball
+/// and table, not the film (what film the faces catch is the capture model's job, see world.hpp).
 namespace collision_bits {
 inline constexpr int kTable = 1, kFilmTop = 2, kFilmBottom = 4, kBall = 8, kSole = 16, kFace = 32,
-                     kArm = 64;
+                     kArm = 64, kTile = 128;
 }
 
 /// Which layer a film particle belongs to.

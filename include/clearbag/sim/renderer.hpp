@@ -21,7 +21,8 @@ struct RenderedFrame {
   cv::Mat color_bgr;     ///< CV_8UC3, camera size
   cv::Mat depth_true_m;  ///< CV_32FC1 true depth along the optical axis [m] (film included)
   cv::Mat depth_sensor_m;  ///< CV_32FC1 what a RealSense would read [m], 0 = no reading
-  cv::Mat seg;           ///< CV_8UC1 SegClass per pixel
+  cv::Mat seg;           ///< CV_8UC1 SegClass per pixel (film in front of what it covers)
+  cv::Mat seg_scene;     ///< CV_8UC1 SegClass of the scene behind the film (the ball through it)
 };
 
 /// Renders one World's camera. Owns an EGL context and MuJoCo's render context; not thread-safe.

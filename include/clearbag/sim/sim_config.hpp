@@ -39,9 +39,9 @@ struct BagParams {
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
   double mass_kg = 0.0045;       ///< film mass, both layers and zip [kg]
   double zip_mass_fraction = 0.2;  ///< share of the mass in the zip strip row [-]
-  /// The top layer is this much longer than the bottom one (the ball inside needs the extra
-  /// film; without it the coarse top layer is stretched tight over the ball and lifts the seal).
-  double top_slack = 0.12;       ///< [-]
+  /// The top layer's links are this much longer than those of a tent drawn over the ball (a
+  /// little loose film for wrinkles) [-].
+  double top_slack = 0.02;
   double film_friction = 0.5;    ///< film-film and film-table friction [-]
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]

@@ -159,7 +159,6 @@ class World {
   void place_bag(std::mt19937_64& rng);
   void insert_ball();
   void crumple(std::mt19937_64& rng);
-  void iron();
   bool settle(double max_s, double speed_tol_m_s);
   void set_particle_W(int k, const Eigen::Vector3d& p_W);
   std::string cache_key() const;
@@ -176,7 +175,8 @@ class World {
   int tool_site_ = -1, hand_body_ = -1, ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1,
       ball_dof_ = -1;
   std::vector<int> film_body_, film_qpos_, film_dof_;
-  int grab_eq_[2]{}, pusher_mocap_[2]{}, iron_mocap_ = -1;
+  int grab_eq_[2]{}, pusher_mocap_[2]{};
+  Eigen::Vector2d ball_O_ = Eigen::Vector2d::Zero();  // ball position in the bag frame at placement [m]
   // commands
   JointVector qdot_cmd_ = JointVector::Zero();
   double gripper_cmd_m_ = 0.042, gripper_target_m_ = 0.042, gripper_force_n_ = 10.0;

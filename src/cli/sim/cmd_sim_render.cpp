@@ -10,6 +10,8 @@
 
 #include "clearbag/io/rgbd_frame.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/io/paper_dataset.hpp"
+#include "clearbag/sim/realism.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
@@ -70,6 +72,74 @@ void add_sim_render_commands(CLI::App& sim) {
       for (int c = 0; c < 4; ++c) j["X_WC"][r][c] = X_WC.matrix()(r, c);
     std::ofstream(o->out + "/camera.json") << j.dump(2) << "\n";
     std::cout << "wrote " << o->out << " (render " << ms << " ms)\n";
+  });
+
+  auto* rc = sim.add_subcommand("realism", "Compare rendered states with the real frames (paper npy format)");
+  struct ROpts {
+    std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path;
+    int n = 8;
+    bool json = false;
+  };
+  auto r = std::make_shared<ROpts>();
+  rc->add_option("--real", r->real, "Folder of real sessions (rgb_frames_K.npy, depth_frames_K.npy)");
+  rc->add_option("--n", r->n, "Random states to render (half flat, half crumpled)")->check(CLI::Range(1, 1000));
+  rc->add_option("--montage", r->montage_path, "Write a sim (top) vs real (bottom) montage PNG");
+  rc->add_flag("--json", r->json, "Print JSON");
+  rc->callback([r] {
+    const auto sessions = read_sessions(r->real, {}, false);
+    std::vector<cv::Mat> sim_c, sim_d, all_c, all_d;
+    for (int i = 0; i < r->n; ++i) {
+      sim::SimConfig cfg;
+      cfg.bag = i % 2 ? sim::BagState::kCrumpled : sim::BagState::kFlat;
+      cfg.seed = 1000 + i;
+      sim::World world(cfg);
+      if (!world.prepare("out/sim_cache")) continue;
+      sim::Renderer renderer(world);
+      const auto f = renderer.render(cfg.seed);
+      sim_c.push_back(sim::to_data_frame(f.color_bgr));
+      sim_d.push_back(sim::to_data_frame(depth_m_to_mm(f.depth_sensor_m)));
+      std::cerr << "\rrealism: rendered " << i + 1 << "/" << r->n << std::flush;
+    }
+    std::cerr << "\n";
+    const auto s_sim = sim::frame_set_stats(sim_c, sim_d);
+    nlohmann::json j;
+    double best = 1e9;
+    for (const auto& s : sessions) {
+      std::vector<cv::Mat> c, d;
+      for (const auto& f : s.frames) {
+        c.push_back(f.color_bgr);
+        if (f.has_depth()) d.push_back(depth_m_to_mm(f.depth_m));
+        all_c.push_back(f.color_bgr);
+        if (f.has_depth()) all_d.push_back(depth_m_to_mm(f.depth_m));
+      }
+      const double dist = sim::hsv_bhattacharyya(s_sim, sim::frame_set_stats(c, d));
+      j["hsv_bhattacharyya_per_session"][std::to_string(s.index)] = dist;
+      best = std::min(best, dist);
+    }
+    const auto s_real = sim::frame_set_stats(all_c, all_d);
+    j["hsv_bhattacharyya"] = best;
+    j["hsv_bhattacharyya_all_real"] = sim::hsv_bhattacharyya(s_sim, s_real);
+    j["white_fraction_sim"] = s_sim.white_fraction;
+    j["white_fraction_real"] = s_real.white_fraction;
+    j["edge_density_sim"] = s_sim.edge_density;
+    j["edge_density_real"] = s_real.edge_density;
+    j["depth_zero_sim"] = s_sim.depth_zero;
+    j["depth_zero_real"] = s_real.depth_zero;
+    j["frames_sim"] = s_sim.frames;
+    j["frames_real"] = s_real.frames;
+    if (!r->montage_path.empty()) {
+      std::vector<cv::Mat> real_pick;
+      for (std::size_t k = 0; k < all_c.size() && real_pick.size() < sim_c.size(); k += std::max<std::size_t>(1, all_c.size() / sim_c.size()))
+        real_pick.push_back(all_c[k]);
+      cv::imwrite(r->montage_path, sim::montage(sim_c, real_pick, static_cast<int>(sim_c.size()), 4));
+      j["montage"] = r->montage_path;
+    }
+    if (r->json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      for (auto it = j.begin(); it != j.end(); ++it)
+        if (!it.value().is_object()) std::cout << it.key() << ": " << it.value() << "\n";
+    }
   });
 }
 

@@ -1,0 +1,47 @@
+// Google Benchmark programs of the sim module.
+#include <benchmark/benchmark.h>
+
+#include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/world.hpp"
+
+namespace {
+
+clearbag::sim::World& crumpled_world() {
+  static clearbag::sim::World w([] {
+    clearbag::sim::SimConfig c;
+    c.bag = clearbag::sim::BagState::kCrumpled;
+    return c;
+  }());
+  static bool prepared = w.prepare();
+  (void)prepared;
+  return w;
+}
+
+void BM_Sim_StepBagAtRest(benchmark::State& state) {
+  auto& w = crumpled_world();
+  const auto s0 = w.save_state();
+  for (auto _ : state) benchmark::DoNotOptimize(w.step(10));
+  w.restore_state(s0);
+  state.counters["sim_s_per_s"] = benchmark::Counter(0.01 * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Sim_StepBagAtRest)->Unit(benchmark::kMillisecond);
+
+void BM_Sim_RenderFrame(benchmark::State& state) {
+  auto& w = crumpled_world();
+  clearbag::sim::Renderer r(w);
+  std::uint64_t s = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(r.render(s++));
+}
+BENCHMARK(BM_Sim_RenderFrame)->Unit(benchmark::kMillisecond);
+
+void BM_Sim_PrepareCrumpled(benchmark::State& state) {
+  for (auto _ : state) {
+    clearbag::sim::SimConfig c;
+    c.bag = clearbag::sim::BagState::kCrumpled;
+    clearbag::sim::World w(c);
+    benchmark::DoNotOptimize(w.prepare());
+  }
+}
+BENCHMARK(BM_Sim_PrepareCrumpled)->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace

@@ -1,0 +1,34 @@
+#pragma once
+/// How close simulated frames look to the real recordings: the same crop and resize as the paper's
+/// data set, then colour, highlight, edge and depth statistics.
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace clearbag::sim {
+
+/// The paper's data frame from a full frame: the centre quarter (middle half of width and height),
+/// resized to 64x36 with OpenCV's default bilinear interpolation (which keeps glints as speckle).
+cv::Mat to_data_frame(const cv::Mat& full);
+
+/// Statistics of a set of 64x36 frames (colour BGR uint8, depth uint16 mm).
+struct FrameSetStats {
+  cv::Mat hsv_hist;           ///< normalised H (30 bins) x S (32 bins) histogram, CV_32F
+  double white_fraction = 0;  ///< pixels whose smallest channel is >= 220
+  double edge_density = 0;    ///< Canny(100, 200) edge pixels on grey
+  double depth_zero = 0;      ///< depth pixels that read 0
+  int frames = 0;
+};
+/// Throws InputError when the lists are empty or the sizes disagree.
+FrameSetStats frame_set_stats(const std::vector<cv::Mat>& color_bgr, const std::vector<cv::Mat>& depth_mm);
+
+/// Bhattacharyya distance between two sets' HSV histograms (0 same, 1 disjoint).
+double hsv_bhattacharyya(const FrameSetStats& a, const FrameSetStats& b);
+
+/// Side-by-side montage: a row of sim frames over a row of real frames, each scaled by `scale`
+/// (nearest neighbour).
+cv::Mat montage(const std::vector<cv::Mat>& sim, const std::vector<cv::Mat>& real, int per_row, int scale);
+
+}  // namespace clearbag::sim

@@ -1,0 +1,94 @@
+// Tests of the simulated RGB-D camera: sizes, units, value ranges, agreement of MuJoCo's camera
+// with the pinhole model handed to planners, and the realism statistics.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/realism.hpp"
+#include "clearbag/sim/renderer.hpp"
+
+namespace clearbag::sim {
+namespace {
+
+TEST(SimRenderer, FrameHasTheRealCamerasSizeUnitsAndRanges) {
+  SimConfig c;
+  c.bag = BagState::kFlat;
+  c.seed = 1;
+  World w(c);
+  ASSERT_TRUE(w.prepare());
+  std::unique_ptr<Renderer> r;
+  try {
+    r = std::make_unique<Renderer>(w);
+  } catch (const std::runtime_error& e) {
+    GTEST_SKIP() << "no EGL here: " << e.what();
+  }
+  const RenderedFrame f = r->render(3);
+  ASSERT_EQ(f.color_bgr.type(), CV_8UC3);
+  ASSERT_EQ(f.color_bgr.cols, 1280);
+  ASSERT_EQ(f.color_bgr.rows, 720);
+  ASSERT_EQ(f.depth_sensor_m.type(), CV_32FC1);
+  ASSERT_EQ(f.depth_sensor_m.size(), f.color_bgr.size());
+  ASSERT_EQ(f.seg.size(), f.color_bgr.size());
+  // Depth in metres: the table and bag are 0.35-0.65 m away; most sensor pixels read 0.
+  int valid = 0;
+  for (int v = 0; v < 720; ++v)
+    for (int u = 0; u < 1280; ++u) {
+      const float z = f.depth_sensor_m.at<float>(v, u);
+      ASSERT_TRUE(std::isfinite(z));
+      if (z > 0) {
+        ++valid;
+        EXPECT_GT(z, 0.25f);
+        EXPECT_LT(z, 0.8f);
+      }
+    }
+  const double zero_fraction = 1.0 - valid / (1280.0 * 720.0);
+  EXPECT_GT(zero_fraction, 0.7);
+  EXPECT_LT(zero_fraction, 0.97);
+  // True depth under the image centre: the table plane seen along the optical axis.
+  const auto cam = make_camera_model(c.camera, c.table_z_m);
+  const auto p_table = cam.pixel_to_world({639.5, 359.5});
+  ASSERT_TRUE(p_table);
+  const float z_centre = f.depth_true_m.at<float>(359, 639);
+  if (f.seg.at<std::uint8_t>(359, 639) == kSegMat || f.seg.at<std::uint8_t>(359, 639) == kSegTable)
+    EXPECT_NEAR(z_centre, cam.depth_of(*p_table), 0.002);
+  // The ball appears where the pinhole model says (MuJoCo's camera is the planners' camera).
+  const auto uv = cam.world_to_pixel(w.ball_position_W());
+  ASSERT_TRUE(uv);
+  cv::Mat ball_mask = f.seg_scene == kSegBall;
+  const cv::Moments mo = cv::moments(ball_mask, true);
+  ASSERT_GT(mo.m00, 500) << "the ball is visible";
+  EXPECT_NEAR(mo.m10 / mo.m00, uv->x(), 6.0);
+  EXPECT_NEAR(mo.m01 / mo.m00, uv->y(), 6.0);
+  EXPECT_GT(cv::countNonZero(f.seg == kSegFilm), 20000) << "film drawn";
+  // Same seed, same frame.
+  const RenderedFrame g = r->render(3);
+  EXPECT_EQ(cv::norm(f.color_bgr, g.color_bgr, cv::NORM_INF), 0.0);
+}
+
+TEST(SimRealism, DataFrameIsTheResizedCentreQuarter) {
+  cv::Mat full(720, 1280, CV_8UC3, cv::Scalar(0, 0, 0));
+  full(cv::Rect(320, 180, 640, 360)).setTo(cv::Scalar(255, 255, 255));
+  const cv::Mat d = to_data_frame(full);
+  EXPECT_EQ(d.cols, 64);
+  EXPECT_EQ(d.rows, 36);
+  EXPECT_EQ(cv::countNonZero(d.reshape(1) == 255), 64 * 36 * 3);
+}
+
+TEST(SimRealism, StatisticsOfKnownFrames) {
+  cv::Mat white(36, 64, CV_8UC3, cv::Scalar(250, 250, 250)), green(36, 64, CV_8UC3, cv::Scalar(60, 120, 20));
+  cv::Mat depth = cv::Mat::zeros(36, 64, CV_16UC1);
+  depth(cv::Rect(0, 0, 16, 36)).setTo(400);
+  const auto a = frame_set_stats({white}, {depth});
+  EXPECT_DOUBLE_EQ(a.white_fraction, 1.0);
+  EXPECT_DOUBLE_EQ(a.edge_density, 0.0);
+  EXPECT_DOUBLE_EQ(a.depth_zero, 0.75);
+  const auto b = frame_set_stats({green}, {depth});
+  EXPECT_NEAR(hsv_bhattacharyya(a, a), 0.0, 1e-6);
+  EXPECT_GT(hsv_bhattacharyya(a, b), 0.9);
+  EXPECT_THROW(frame_set_stats({}, {}), InputError);
+}
+
+}  // namespace
+}  // namespace clearbag::sim
