@@ -182,7 +182,8 @@ std::optional<JointVector> solve_ik(const World& w, const Eigen::Isometry3d& X_W
   return out;
 }
 
-bool servo_tool_to(World& w, const Eigen::Isometry3d& X_WE_target, double duration_s) {
+bool servo_tool_to(World& w, const Eigen::Isometry3d& X_WE_target, double duration_s,
+                   const Eigen::Vector3d& v_ff_W) {
   const ArmIds ids = arm_ids(w);
   const int steps = std::max(1, static_cast<int>(std::lround(0.005 / w.timestep_s())));
   const int cycles = static_cast<int>(std::lround(duration_s / (steps * w.timestep_s())));
@@ -190,8 +191,8 @@ bool servo_tool_to(World& w, const Eigen::Isometry3d& X_WE_target, double durati
   for (int c = 0; c < cycles; ++c) {
     const Eigen::Isometry3d X = w.X_WE();
     Eigen::Matrix<double, 6, 1> V;
-    V.head<3>() = 4.0 * (X_WE_target.translation() - X.translation());
-    V.tail<3>() = 4.0 * rotation_error(X_WE_target.linear(), X.linear());
+    V.head<3>() = v_ff_W + 10.0 * (X_WE_target.translation() - X.translation());
+    V.tail<3>() = 10.0 * rotation_error(X_WE_target.linear(), X.linear());
     tool_jacobian(w.model(), w.data(), ids.site, ids.dof, J);
     w.command_joint_velocity(dls(J, V, 0.01));
     if (!w.step(steps)) return false;
@@ -227,14 +228,16 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   w.set_arm_configuration(*q_pre);
   w.command_gripper({kGripper.max_opening_m, w.config().capture.grip_force_n});
   bool ok = servo_tool_to(w, X_pre, 0.1);
-  // Descend along a straight line (the servo target moves at descend_speed).
-  const double t_down = s.approach_height_m / s.descend_speed_m_s;
-  for (double t = 0; ok && t < t_down; t += 0.02) {
+  // Descend along a straight line: fast, then slowly for the last touch_height (the soles meet
+  // the film gently, as a careful robot would; a fast touch shot squeezed particles out).
+  for (double z = s.approach_height_m; ok && z > 0;) {
+    const double v = z > s.touch_height_m ? s.descend_speed_m_s : s.touch_speed_m_s;
+    z = std::max(0.0, z - v * 0.02);
     Eigen::Isometry3d X = X_grasp;
-    X.translation().z() += s.approach_height_m * (1.0 - std::min(1.0, (t + 0.02) / t_down));
-    ok = servo_tool_to(w, X, 0.02);
+    X.translation().z() += z;
+    ok = servo_tool_to(w, X, 0.02, Eigen::Vector3d(0, 0, z > 0 ? -v : 0.0));
   }
-  if (ok) ok = servo_tool_to(w, X_grasp, 0.1);
+  if (ok) ok = servo_tool_to(w, X_grasp, 0.3);  // settle at grasp height before closing
   // Close with the force limit.
   w.command_gripper({0.0, w.config().capture.grip_force_n});
   if (ok) ok = servo_tool_to(w, X_grasp, s.close_time_s);
@@ -245,7 +248,7 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   for (double t = 0; ok && t < t_up; t += 0.02) {
     Eigen::Isometry3d X = X_grasp;
     X.translation().z() += s.lift_height_m * std::min(1.0, (t + 0.02) / t_up);
-    ok = servo_tool_to(w, X, 0.02);
+    ok = servo_tool_to(w, X, 0.02, Eigen::Vector3d(0, 0, s.lift_speed_m_s));
   }
   Eigen::Isometry3d X_top = X_grasp;
   X_top.translation().z() += s.lift_height_m;

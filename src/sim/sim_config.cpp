@@ -24,7 +24,7 @@ TipMaterialParams tip_material_params(TipMaterial t) {
   // Rubber: silicone/nitrile pads on polyethylene film, mu ~1.5-2 and compliant (soft contact,
   // longer time constant). Tape: PTFE/packing tape on film, mu ~0.3-0.4, hard.
   if (t == TipMaterial::kRubber) return {1.8, 0.004, 0.90};
-  return {0.35, 0.002, 0.95};
+  return {0.35, 0.004, 0.95};
 }
 
 namespace {

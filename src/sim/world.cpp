@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
@@ -76,6 +78,30 @@ const char* warning_name(int i) {
   }
 }
 
+// Compiling the MJCF takes a second or two; worlds with the same text share one compiled model
+// (each World edits its own copy).
+mjModel* compiled_model_copy(const std::string& xml) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<mjModel, void (*)(mjModel*)>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(xml);
+  if (it == cache.end()) {
+    char err[1000] = "";
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    if (mj_makeEmptyFileVFS(&vfs, "world.xml", static_cast<int>(xml.size())) != 0)
+      throw std::runtime_error("clearbag sim: could not allocate the model's virtual file");
+    const int f = mj_findFileVFS(&vfs, "world.xml");
+    std::memcpy(vfs.filedata[f], xml.data(), xml.size());
+    mjModel* m = mj_loadXML("world.xml", &vfs, err, sizeof(err));
+    mj_deleteVFS(&vfs);
+    if (!m) throw std::runtime_error(std::string("clearbag sim: MuJoCo rejected the world model: ") + err);
+    if (cache.size() > 8) cache.clear();
+    it = cache.emplace(xml, std::unique_ptr<mjModel, void (*)(mjModel*)>(m, mj_deleteModel)).first;
+  }
+  return mj_copyModel(nullptr, it->second.get());
+}
+
 }  // namespace
 
 std::string to_string(SpotLabel s) {
@@ -93,17 +119,7 @@ World::World(const SimConfig& config)
     : config_(config), robot_(control::sawyer_description()), bag_(make_bag_layout(config.bag_params)) {
   config_.validate();
   const std::string xml = build_world_mjcf(config_, robot_);
-  char err[1000] = "";
-  // MuJoCo 2.2.2 loads XML from a virtual file system only through files; use a VFS.
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  if (mj_makeEmptyFileVFS(&vfs, "world.xml", static_cast<int>(xml.size())) != 0)
-    throw std::runtime_error("clearbag sim: could not allocate the model's virtual file");
-  const int f = mj_findFileVFS(&vfs, "world.xml");
-  std::memcpy(vfs.filedata[f], xml.data(), xml.size());
-  m_ = mj_loadXML("world.xml", &vfs, err, sizeof(err));
-  mj_deleteVFS(&vfs);
-  if (!m_) throw std::runtime_error(std::string("clearbag sim: MuJoCo rejected the world model: ") + err);
+  m_ = compiled_model_copy(xml);
   d_ = mj_makeData(m_);
   if (!d_) throw std::runtime_error("clearbag sim: mj_makeData failed");
   const auto joints = robot_.joints();

@@ -30,6 +30,8 @@ GraspOutcome classify_outcome(const World& world, double lift_height_m);
 struct PinchScript {
   double approach_height_m = 0.06;  ///< pre-grasp above the grasp point [m]
   double descend_speed_m_s = 0.12;  ///< [m/s]
+  double touch_height_m = 0.015;    ///< the last part of the descent is slow ... [m]
+  double touch_speed_m_s = 0.03;    ///< ... at this speed [m/s]
   double close_time_s = 0.8;        ///< time allowed for closing [s]
   double lift_height_m = 0.25;      ///< lift straight up by this much [m]
   double lift_speed_m_s = 0.25;     ///< [m/s]
@@ -55,8 +57,10 @@ std::optional<JointVector> solve_ik(const World& world, const Eigen::Isometry3d&
                                     const JointVector& q_seed);
 
 /// Drives the arm's velocity servos so that E tracks X_WE_target for `duration_s` (resolved-rate
-/// loop at 200 Hz on mj_jacSite). Returns false if the world went unstable.
-bool servo_tool_to(World& world, const Eigen::Isometry3d& X_WE_target, double duration_s);
+/// loop at 200 Hz on mj_jacSite, gain 10/s, plus the feed-forward linear velocity v_ff_W [m/s]).
+/// Returns false if the world went unstable.
+bool servo_tool_to(World& world, const Eigen::Isometry3d& X_WE_target, double duration_s,
+                   const Eigen::Vector3d& v_ff_W = Eigen::Vector3d::Zero());
 
 /// Spots of the calibration: flat film, a raised crease, the sealed edge, over the ball.
 enum class PinchSpot { kFlat, kCrease, kEdge, kBall };

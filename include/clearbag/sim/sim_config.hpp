@@ -27,7 +27,8 @@ struct TipMaterialParams {
   double solref_timeconst_s = 0.004;  ///< contact time constant (softness) [s]
   double solimp_dmin = 0.90;          ///< contact impedance at zero penetration [-]
 };
-/// rubber: mu 1.8, soft (4 ms); tape: mu 0.35, hard (2 ms).
+/// rubber: mu 1.8, soft (impedance 0.90); tape: mu 0.35, harder (0.95). Both 4 ms: at 2 ms the
+/// 25 mg film particles squeezed under a pad blew up.
 TipMaterialParams tip_material_params(TipMaterial t);
 
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
