@@ -222,7 +222,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
               const Eigen::Vector3d view = (p_W_eye - pw).normalized();
               const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
               const double F = 0.05 + 0.95 * std::pow(1 - cosv, 5);
-              const double haze = std::min(0.92, 0.50 * (1 + 0.9 * (1 / cosv - 1)) * (0.8 + 0.4 * c0));
+              const double haze = std::min(0.92, 0.38 * (1 + 0.9 * (1 / cosv - 1)) * (0.8 + 0.4 * c0));
               double spec = 0;
               for (const auto& L : lights) {
                 const Eigen::Vector3d h = ((L - pw).normalized() + view).normalized();
