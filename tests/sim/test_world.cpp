@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <random>
 
+#include "clearbag/control/kinematics.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
@@ -77,6 +78,37 @@ TEST(SimRobotDescription, MujocoSiteJacobianMatchesFiniteDifferencesOfDescriptio
       for (int r = 0; r < 3; ++r) {
         EXPECT_NEAR(jp[r * m->nv + dof], v_fd[r], 1e-5) << "joint " << i << " row " << r;
         EXPECT_NEAR(jr[r * m->nv + dof], w_fd[r], 1e-5) << "joint " << i << " row " << r;
+      }
+    }
+  }
+}
+
+TEST(SimRobotDescription, ControllerKinematicsAgreeWithMujoco) {
+  // The controller's FK and Jacobian (clearbag::control) against MuJoCo's site pose and mj_jacSite
+  // on the model generated from the same description.
+  World& w = shared_world();
+  const mjModel* m = w.model();
+  mjData* d = w.data();
+  const int site = mj_name2id(m, mjOBJ_SITE, "tool");
+  const control::ArmModel arm(w.robot());
+  control::KinematicsWorkspace ws(arm);
+  control::Jacobian67 J;
+  const auto joints = w.robot().joints();
+  std::mt19937 rng(23);
+  for (int n = 0; n < 20; ++n) {
+    const JointVector q = random_configuration(w.robot(), rng);
+    w.set_arm_configuration(q);
+    control::forward_kinematics(arm, q, ws);
+    control::jacobian_WE(arm, ws, J);
+    EXPECT_LT((ws.X_WE.translation() - w.X_WE().translation()).norm(), 1e-6);
+    EXPECT_LT((ws.X_WE.linear() - w.X_WE().linear()).norm(), 1e-6);
+    std::vector<mjtNum> jp(3 * m->nv), jr(3 * m->nv);
+    mj_jacSite(m, d, jp.data(), jr.data(), site);
+    for (int i = 0; i < kArmDof; ++i) {
+      const int dof = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, joints[i]->joint_name.c_str())];
+      for (int r = 0; r < 3; ++r) {
+        EXPECT_NEAR(J(r, i), jp[r * m->nv + dof], 1e-8) << "joint " << i;
+        EXPECT_NEAR(J(3 + r, i), jr[r * m->nv + dof], 1e-8) << "joint " << i;
       }
     }
   }
