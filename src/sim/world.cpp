@@ -694,9 +694,13 @@ bool World::prepare(const std::string& cache_dir) {
   if (!cache_dir.empty()) {
     path = (fs::path(cache_dir) / cache_key()).string();
     if (fs::exists(path)) {
-      restore_state(SimState::load(path));
-      prepare_wall_s_ = 0;
-      return !status_.unstable;
+      try {
+        restore_state(SimState::load(path));
+        prepare_wall_s_ = 0;
+        return !status_.unstable;
+      } catch (const InputError&) {
+        // A state file from an older format or another model: make the state again.
+      }
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -711,6 +715,8 @@ bool World::prepare(const std::string& cache_dir) {
   capture_ = CaptureState{};
   prepare_wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (status_.unstable) return false;
+  // From here a fresh state and one loaded from the cache are the same bits (warm start included).
+  restore_state(save_state());
   if (!path.empty()) {
     fs::create_directories(cache_dir);
     save_state().save(path);
@@ -733,6 +739,8 @@ SimState World::save_state() const {
   s.eq_active.assign(m_->eq_active, m_->eq_active + m_->neq);
   s.eq_obj2id.assign(m_->eq_obj2id, m_->eq_obj2id + m_->neq);
   s.eq_data.assign(m_->eq_data, m_->eq_data + mjNEQDATA * m_->neq);
+  s.tendon_range.assign(m_->tendon_range, m_->tendon_range + 2 * m_->ntendon);
+  s.qacc_warmstart.assign(d_->qacc_warmstart, d_->qacc_warmstart + m_->nv);
   s.ball_radius_m = m_->geom_size[3 * ball_geom_];
   s.qdot_cmd = qdot_cmd_;
   s.gripper_target_m = gripper_target_m_;
@@ -744,7 +752,8 @@ SimState World::save_state() const {
 
 void World::restore_state(const SimState& s) {
   if (static_cast<int>(s.qpos.size()) != m_->nq || static_cast<int>(s.qvel.size()) != m_->nv ||
-      static_cast<int>(s.eq_active.size()) != m_->neq)
+      static_cast<int>(s.eq_active.size()) != m_->neq ||
+      static_cast<int>(s.tendon_range.size()) != 2 * m_->ntendon)
     throw InputError("World::restore_state: the state is for another model (nq " +
                      std::to_string(s.qpos.size()) + ", expected " + std::to_string(m_->nq) + ")");
   mj_resetData(m_, d_);
@@ -758,6 +767,9 @@ void World::restore_state(const SimState& s) {
   std::copy(s.eq_active.begin(), s.eq_active.end(), m_->eq_active);
   std::copy(s.eq_obj2id.begin(), s.eq_obj2id.end(), m_->eq_obj2id);
   std::copy(s.eq_data.begin(), s.eq_data.end(), m_->eq_data);
+  std::copy(s.tendon_range.begin(), s.tendon_range.end(), m_->tendon_range);
+  if (static_cast<int>(s.qacc_warmstart.size()) == m_->nv)
+    std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d_->qacc_warmstart);
   m_->geom_size[3 * ball_geom_] = s.ball_radius_m;
   qdot_cmd_ = s.qdot_cmd;
   gripper_target_m_ = s.gripper_target_m;
@@ -767,6 +779,9 @@ void World::restore_state(const SimState& s) {
   closing_ = gripper_cmd_m_ < gripper_opening_m() - 0.001 || capture_.decided;
   status_ = WorldStatus{};
   mj_forward(m_, d_);
+  // mj_forward writes normalised quaternions back into qpos (the ball's free joint); keep the
+  // saved values bit for bit so that a restored state steps exactly like the one it came from.
+  std::copy(s.qpos.begin(), s.qpos.end(), d_->qpos);
 }
 
 namespace {
@@ -785,7 +800,7 @@ void read_vec(std::ifstream& f, std::vector<T>& v, const std::string& path) {
   f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!f) throw InputError("SimState: truncated state file " + path);
 }
-constexpr std::uint32_t kStateMagic = 0xC1EA5B01;
+constexpr std::uint32_t kStateMagic = 0xC1EA5B02;  // 02: tendon ranges and warm start
 }  // namespace
 
 void SimState::save(const std::string& path) const {
@@ -797,6 +812,8 @@ void SimState::save(const std::string& path) const {
   write_vec(f, qpos), write_vec(f, qvel), write_vec(f, act), write_vec(f, mocap_pos);
   write_vec(f, mocap_quat), write_vec(f, ctrl), write_vec(f, eq_active), write_vec(f, eq_obj2id);
   write_vec(f, eq_data);
+  write_vec(f, tendon_range);
+  write_vec(f, qacc_warmstart);
   std::vector<double> extra = {ball_radius_m, gripper_target_m, gripper_cmd_m, gripper_force_n};
   for (int i = 0; i < kArmDof; ++i) extra.push_back(qdot_cmd[i]);
   write_vec(f, extra);
@@ -813,6 +830,7 @@ SimState SimState::load(const std::string& path) {
   read_vec(f, s.qpos, path), read_vec(f, s.qvel, path), read_vec(f, s.act, path);
   read_vec(f, s.mocap_pos, path), read_vec(f, s.mocap_quat, path), read_vec(f, s.ctrl, path);
   read_vec(f, s.eq_active, path), read_vec(f, s.eq_obj2id, path), read_vec(f, s.eq_data, path);
+  read_vec(f, s.tendon_range, path), read_vec(f, s.qacc_warmstart, path);
   std::vector<double> extra;
   read_vec(f, extra, path);
   if (extra.size() != 4 + kArmDof) throw InputError("SimState: corrupt state file " + path);
