@@ -782,6 +782,8 @@ void World::restore_state(const SimState& s) {
   // mj_forward writes normalised quaternions back into qpos (the ball's free joint); keep the
   // saved values bit for bit so that a restored state steps exactly like the one it came from.
   std::copy(s.qpos.begin(), s.qpos.end(), d_->qpos);
+  if (static_cast<int>(s.qacc_warmstart.size()) == m_->nv)  // mj_forward may overwrite it too
+    std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d_->qacc_warmstart);
 }
 
 namespace {
