@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
@@ -76,6 +78,30 @@ const char* warning_name(int i) {
   }
 }
 
+// Compiling the MJCF takes a second or two; worlds with the same text share one compiled model
+// (each World edits its own copy).
+mjModel* compiled_model_copy(const std::string& xml) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<mjModel, void (*)(mjModel*)>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(xml);
+  if (it == cache.end()) {
+    char err[1000] = "";
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    if (mj_makeEmptyFileVFS(&vfs, "world.xml", static_cast<int>(xml.size())) != 0)
+      throw std::runtime_error("clearbag sim: could not allocate the model's virtual file");
+    const int f = mj_findFileVFS(&vfs, "world.xml");
+    std::memcpy(vfs.filedata[f], xml.data(), xml.size());
+    mjModel* m = mj_loadXML("world.xml", &vfs, err, sizeof(err));
+    mj_deleteVFS(&vfs);
+    if (!m) throw std::runtime_error(std::string("clearbag sim: MuJoCo rejected the world model: ") + err);
+    if (cache.size() > 8) cache.clear();
+    it = cache.emplace(xml, std::unique_ptr<mjModel, void (*)(mjModel*)>(m, mj_deleteModel)).first;
+  }
+  return mj_copyModel(nullptr, it->second.get());
+}
+
 }  // namespace
 
 std::string to_string(SpotLabel s) {
@@ -93,17 +119,7 @@ World::World(const SimConfig& config)
     : config_(config), robot_(control::sawyer_description()), bag_(make_bag_layout(config.bag_params)) {
   config_.validate();
   const std::string xml = build_world_mjcf(config_, robot_);
-  char err[1000] = "";
-  // MuJoCo 2.2.2 loads XML from a virtual file system only through files; use a VFS.
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  if (mj_makeEmptyFileVFS(&vfs, "world.xml", static_cast<int>(xml.size())) != 0)
-    throw std::runtime_error("clearbag sim: could not allocate the model's virtual file");
-  const int f = mj_findFileVFS(&vfs, "world.xml");
-  std::memcpy(vfs.filedata[f], xml.data(), xml.size());
-  m_ = mj_loadXML("world.xml", &vfs, err, sizeof(err));
-  mj_deleteVFS(&vfs);
-  if (!m_) throw std::runtime_error(std::string("clearbag sim: MuJoCo rejected the world model: ") + err);
+  m_ = compiled_model_copy(xml);
   d_ = mj_makeData(m_);
   if (!d_) throw std::runtime_error("clearbag sim: mj_makeData failed");
   const auto joints = robot_.joints();
@@ -140,7 +156,6 @@ World::World(const SimConfig& config)
     grab_eq_[h] = require_id(m_, mjOBJ_EQUALITY, "grab_" + std::to_string(h));
     pusher_mocap_[h] = m_->body_mocapid[require_id(m_, mjOBJ_BODY, "pusher_" + std::to_string(h))];
   }
-  iron_mocap_ = m_->body_mocapid[require_id(m_, mjOBJ_BODY, "iron")];
   gripper_force_n_ = config_.capture.grip_force_n;
   set_arm_configuration(robot_.q_neutral);
   d_->qpos[finger_qpos_[0]] = d_->qpos[finger_qpos_[1]] = 0.5 * kGripper.max_opening_m;
@@ -544,7 +559,8 @@ void World::place_bag(std::mt19937_64& rng) {
   }
   const double fx = bp.ball_offset_fraction * 0.5 * bp.size_x_m;
   const double fy = bp.ball_offset_fraction * 0.5 * bp.size_y_m;
-  const Eigen::Vector2d b = c + R * Eigen::Vector2d(fx * U(rng), fy * U(rng));
+  ball_O_ = Eigen::Vector2d(fx * U(rng), fy * U(rng));
+  const Eigen::Vector2d b = c + R * ball_O_;
   mjtNum* q = d_->qpos + ball_qpos_;
   q[0] = b.x();
   q[1] = b.y();
@@ -556,7 +572,22 @@ void World::place_bag(std::mt19937_64& rng) {
 
 void World::insert_ball() {
   // The top layer starts above the ball; links from the border up to it are too long. Tighten
-  // them to the film's length (in the table plane) while the layer drapes over the ball.
+  // them to the film's length while the layer drapes over the ball. The top film's length is that
+  // of a tent over the ball (flat film elsewhere, plus top_slack): film drawn over the ball by
+  // whoever filled the bag. A uniformly longer top layer lies flat under compression and pushes
+  // the seal up instead.
+  const auto& bp = config_.bag_params;
+  const double R = bp.ball_radius_m, r = bp.particle_radius_m;
+  auto tent = [&](const BagLayout::Node& nd) {
+    if (nd.layer != FilmLayer::kTop) return 0.0;
+    const double rho = (Eigen::Vector2d(nd.x_m, nd.y_m) - ball_O_).norm();
+    const double r0 = 0.5 * R, r1 = R + 0.04;
+    const double H = 2 * R + r;
+    if (rho <= r0) return H;
+    if (rho >= r1) return 0.0;
+    const double c = std::cos(0.5 * M_PI * (rho - r0) / (r1 - r0));
+    return H * c * c;
+  };
   struct Tight { int eq = -1, tendon = -1; double l0 = 0, rest = 0; };
   std::vector<Tight> tight;
   std::vector<int> eq_of_tendon(m_->ntendon, -1);
@@ -570,8 +601,9 @@ void World::insert_ball() {
     const auto& na = bag_.nodes[ka];
     const auto& nb = bag_.nodes[kb];
     const bool top = (na.layer == FilmLayer::kTop || nb.layer == FilmLayer::kTop);
-    const double rest = std::hypot(na.x_m - nb.x_m, na.y_m - nb.y_m) *
-                        (top ? 1.0 + config_.bag_params.top_slack : 1.0);
+    const double rest = std::sqrt(std::pow(na.x_m - nb.x_m, 2) + std::pow(na.y_m - nb.y_m, 2) +
+                                  std::pow(tent(na) - tent(nb), 2)) *
+                        (top ? 1.0 + bp.top_slack : 1.0);
     const double l0 = m_->tendon_length0[t];
     if (std::abs(l0 - rest) > 1e-4 * rest) tight.push_back({eq_of_tendon[t], t, l0, rest});
   }
@@ -632,25 +664,6 @@ void World::crumple(std::mt19937_64& rng) {
   }
 }
 
-void World::iron() {
-  // Press the bag flat with a plate (by displacement), leaving the ball in the plate's hole.
-  const Eigen::Vector3d b = ball_position_W();
-  const double z_lo = config_.table_z_m + 0.0085, z_hi = config_.table_z_m + 0.06;
-  const double T_down = 0.3, T_hold = 0.1, T_up = 0.2;
-  const int n = static_cast<int>((T_down + T_hold + T_up) / m_->opt.timestep);
-  for (int s = 0; s <= n && !status_.unstable; ++s) {
-    const double t = s * m_->opt.timestep;
-    double z = z_lo;
-    if (t < T_down) z = z_hi + (z_lo - z_hi) * smoothstep(t / T_down);
-    else if (t > T_down + T_hold) z = z_lo + (z_hi - z_lo) * smoothstep((t - T_down - T_hold) / T_up);
-    d_->mocap_pos[3 * iron_mocap_] = b.x();
-    d_->mocap_pos[3 * iron_mocap_ + 1] = b.y();
-    d_->mocap_pos[3 * iron_mocap_ + 2] = z;
-    step(1);
-  }
-  d_->mocap_pos[3 * iron_mocap_ + 2] = -2.0;
-}
-
 bool World::settle(double max_s, double tol) {
   const int n = static_cast<int>(max_s / m_->opt.timestep);
   int calm = 0;
@@ -681,9 +694,13 @@ bool World::prepare(const std::string& cache_dir) {
   if (!cache_dir.empty()) {
     path = (fs::path(cache_dir) / cache_key()).string();
     if (fs::exists(path)) {
-      restore_state(SimState::load(path));
-      prepare_wall_s_ = 0;
-      return !status_.unstable;
+      try {
+        restore_state(SimState::load(path));
+        prepare_wall_s_ = 0;
+        return !status_.unstable;
+      } catch (const InputError&) {
+        // A state file from an older format or another model: make the state again.
+      }
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -698,6 +715,8 @@ bool World::prepare(const std::string& cache_dir) {
   capture_ = CaptureState{};
   prepare_wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (status_.unstable) return false;
+  // From here a fresh state and one loaded from the cache are the same bits (warm start included).
+  restore_state(save_state());
   if (!path.empty()) {
     fs::create_directories(cache_dir);
     save_state().save(path);
@@ -720,6 +739,8 @@ SimState World::save_state() const {
   s.eq_active.assign(m_->eq_active, m_->eq_active + m_->neq);
   s.eq_obj2id.assign(m_->eq_obj2id, m_->eq_obj2id + m_->neq);
   s.eq_data.assign(m_->eq_data, m_->eq_data + mjNEQDATA * m_->neq);
+  s.tendon_range.assign(m_->tendon_range, m_->tendon_range + 2 * m_->ntendon);
+  s.qacc_warmstart.assign(d_->qacc_warmstart, d_->qacc_warmstart + m_->nv);
   s.ball_radius_m = m_->geom_size[3 * ball_geom_];
   s.qdot_cmd = qdot_cmd_;
   s.gripper_target_m = gripper_target_m_;
@@ -731,7 +752,8 @@ SimState World::save_state() const {
 
 void World::restore_state(const SimState& s) {
   if (static_cast<int>(s.qpos.size()) != m_->nq || static_cast<int>(s.qvel.size()) != m_->nv ||
-      static_cast<int>(s.eq_active.size()) != m_->neq)
+      static_cast<int>(s.eq_active.size()) != m_->neq ||
+      static_cast<int>(s.tendon_range.size()) != 2 * m_->ntendon)
     throw InputError("World::restore_state: the state is for another model (nq " +
                      std::to_string(s.qpos.size()) + ", expected " + std::to_string(m_->nq) + ")");
   mj_resetData(m_, d_);
@@ -745,6 +767,9 @@ void World::restore_state(const SimState& s) {
   std::copy(s.eq_active.begin(), s.eq_active.end(), m_->eq_active);
   std::copy(s.eq_obj2id.begin(), s.eq_obj2id.end(), m_->eq_obj2id);
   std::copy(s.eq_data.begin(), s.eq_data.end(), m_->eq_data);
+  std::copy(s.tendon_range.begin(), s.tendon_range.end(), m_->tendon_range);
+  if (static_cast<int>(s.qacc_warmstart.size()) == m_->nv)
+    std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d_->qacc_warmstart);
   m_->geom_size[3 * ball_geom_] = s.ball_radius_m;
   qdot_cmd_ = s.qdot_cmd;
   gripper_target_m_ = s.gripper_target_m;
@@ -754,6 +779,11 @@ void World::restore_state(const SimState& s) {
   closing_ = gripper_cmd_m_ < gripper_opening_m() - 0.001 || capture_.decided;
   status_ = WorldStatus{};
   mj_forward(m_, d_);
+  // mj_forward writes normalised quaternions back into qpos (the ball's free joint); keep the
+  // saved values bit for bit so that a restored state steps exactly like the one it came from.
+  std::copy(s.qpos.begin(), s.qpos.end(), d_->qpos);
+  if (static_cast<int>(s.qacc_warmstart.size()) == m_->nv)  // mj_forward may overwrite it too
+    std::copy(s.qacc_warmstart.begin(), s.qacc_warmstart.end(), d_->qacc_warmstart);
 }
 
 namespace {
@@ -772,7 +802,7 @@ void read_vec(std::ifstream& f, std::vector<T>& v, const std::string& path) {
   f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!f) throw InputError("SimState: truncated state file " + path);
 }
-constexpr std::uint32_t kStateMagic = 0xC1EA5B01;
+constexpr std::uint32_t kStateMagic = 0xC1EA5B02;  // 02: tendon ranges and warm start
 }  // namespace
 
 void SimState::save(const std::string& path) const {
@@ -784,6 +814,8 @@ void SimState::save(const std::string& path) const {
   write_vec(f, qpos), write_vec(f, qvel), write_vec(f, act), write_vec(f, mocap_pos);
   write_vec(f, mocap_quat), write_vec(f, ctrl), write_vec(f, eq_active), write_vec(f, eq_obj2id);
   write_vec(f, eq_data);
+  write_vec(f, tendon_range);
+  write_vec(f, qacc_warmstart);
   std::vector<double> extra = {ball_radius_m, gripper_target_m, gripper_cmd_m, gripper_force_n};
   for (int i = 0; i < kArmDof; ++i) extra.push_back(qdot_cmd[i]);
   write_vec(f, extra);
@@ -800,6 +832,7 @@ SimState SimState::load(const std::string& path) {
   read_vec(f, s.qpos, path), read_vec(f, s.qvel, path), read_vec(f, s.act, path);
   read_vec(f, s.mocap_pos, path), read_vec(f, s.mocap_quat, path), read_vec(f, s.ctrl, path);
   read_vec(f, s.eq_active, path), read_vec(f, s.eq_obj2id, path), read_vec(f, s.eq_data, path);
+  read_vec(f, s.tendon_range, path), read_vec(f, s.qacc_warmstart, path);
   std::vector<double> extra;
   read_vec(f, extra, path);
   if (extra.size() != 4 + kArmDof) throw InputError("SimState: corrupt state file " + path);

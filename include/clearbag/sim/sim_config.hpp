@@ -27,7 +27,8 @@ struct TipMaterialParams {
   double solref_timeconst_s = 0.004;  ///< contact time constant (softness) [s]
   double solimp_dmin = 0.90;          ///< contact impedance at zero penetration [-]
 };
-/// rubber: mu 1.8, soft (4 ms); tape: mu 0.35, hard (2 ms).
+/// rubber: mu 1.8, soft (impedance 0.90); tape: mu 0.35, harder (0.95). Both 4 ms: at 2 ms the
+/// 25 mg film particles squeezed under a pad blew up.
 TipMaterialParams tip_material_params(TipMaterial t);
 
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
@@ -39,9 +40,9 @@ struct BagParams {
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
   double mass_kg = 0.0045;       ///< film mass, both layers and zip [kg]
   double zip_mass_fraction = 0.2;  ///< share of the mass in the zip strip row [-]
-  /// The top layer is this much longer than the bottom one (the ball inside needs the extra
-  /// film; without it the coarse top layer is stretched tight over the ball and lifts the seal).
-  double top_slack = 0.12;       ///< [-]
+  /// The top layer's links are this much longer than those of a tent drawn over the ball (a
+  /// little loose film for wrinkles) [-].
+  double top_slack = 0.02;
   double film_friction = 0.5;    ///< film-film and film-table friction [-]
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
