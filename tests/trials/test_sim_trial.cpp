@@ -72,10 +72,14 @@ TEST(SimGrasp, ScriptedGraspBesideTheBagMisses) {
 }
 
 // The whole pinch-fidelity trial (rendered frames, classical planner, de-noiser, executor) twice
-// with the same spec: the same record (determinism; the second run loads the cached bag).
+// with the same spec: the same record (determinism; the second run loads the cached bag). Kept
+// short: 1 s of frames, a low lift and a 0.5 s hold.
 TEST(SimTrial, PinchTrialIsDeterministicPerSeed) {
-  const TrialSpec spec{"classical", "rubber", "crumpled", 1, "pinch"};
-  const auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 1);
+  const TrialSpec spec{"classical", "rubber", "flat", 1, "pinch"};
+  auto c = config_for(sim::BagState::kFlat, sim::TipMaterial::kRubber, 1);
+  c.loop.max_perceive_s = 1.0;
+  c.loop.executor.lift_position_m = Eigen::Vector3d(0.55, 0.1, 0.15);
+  c.loop.executor.hold_s = 0.5;
   const auto a = run_sim_trial(spec, c, classical());
   const auto b = run_sim_trial(spec, c, classical());
   EXPECT_EQ(a.success, b.success);

@@ -40,6 +40,10 @@ struct SimTrialConfig {
   double pinch_color_noise = 3.0;    ///< per-frame colour noise std [grey levels] (pinch)
   double pinch_depth_noise_m = 0.004;  ///< per-frame depth noise std [m] (pinch)
   double pinch_depth_dropout = 0.15;   ///< extra share of depth readings dropped per frame (pinch)
+  /// Full fidelity: a new render of the world every this many seconds of sim time; the frames in
+  /// between are the latest render with fresh sensor noise (as in pinch). 0 renders every frame
+  /// (~0.7 s wall each here, so a 10 s window at 30 Hz costs minutes) [s].
+  double full_render_period_s = 0.5;
   double pinch_move_s = 0.05;        ///< the pre-grasp "move" when IK has put the arm there [s]
   double lifted_height_m = 0.06;     ///< film above this height over the table counts as lifted [m]
   void validate() const;

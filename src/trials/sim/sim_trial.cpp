@@ -39,6 +39,7 @@ void SimTrialConfig::validate() const {
   if (!(pinch_depth_noise_m >= 0) || !std::isfinite(pinch_depth_noise_m)) bad("pinch_depth_noise_m: expected >= 0 m");
   if (!(pinch_depth_dropout >= 0 && pinch_depth_dropout <= 1)) bad("pinch_depth_dropout: expected [0, 1]");
   if (!(pinch_move_s > 0) || !std::isfinite(pinch_move_s)) bad("pinch_move_s: expected > 0 s");
+  if (!(full_render_period_s >= 0) || !std::isfinite(full_render_period_s)) bad("full_render_period_s: expected >= 0 s");
   if (!(lifted_height_m > 0) || !std::isfinite(lifted_height_m)) bad("lifted_height_m: expected > 0 m");
 }
 
@@ -70,59 +71,39 @@ RgbdFrame to_frame(const sim::RenderedFrame& r, const sim::World& world, double 
   return f;
 }
 
-/// Full fidelity: every frame rendered from the world's current state (fresh noise each).
-class RenderingCamera final : public Camera {
- public:
-  RenderingCamera(const sim::World& world, sim::Renderer& renderer, std::uint64_t seed, double& render_wall_s)
-      : world_(world), renderer_(renderer), seed_(seed), render_wall_s_(render_wall_s) {}
-  std::optional<RgbdFrame> next_frame() override {
-    if (world_.status().unstable) return std::nullopt;
-    const auto t0 = Clock::now();
-    const auto r = renderer_.render(seed_ * 1000003 + count_++);
-    render_wall_s_ += seconds_since(t0);
-    return to_frame(r, world_, world_.time_s());
+/// The frame b with fresh sensor noise from rng: colour noise, depth noise and extra dropout.
+/// cv::RNG owned by the caller (not cv::theRNG()): the noise is a function of the seed alone.
+RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng) {
+  RgbdFrame f = b;
+  cv::Mat noise(b.color_bgr.size(), CV_16SC3);
+  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
+  cv::Mat c16;
+  b.color_bgr.convertTo(c16, CV_16SC3);
+  c16 += noise;
+  c16.convertTo(f.color_bgr, CV_8UC3);  // saturating
+  if (b.has_depth()) {
+    cv::Mat dn(b.depth_m.size(), CV_32FC1), keep(b.depth_m.size(), CV_32FC1);
+    rng.fill(dn, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
+    rng.fill(keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
+    const cv::Mat valid = b.depth_m > 0.f;
+    const cv::Mat dropped = keep < static_cast<float>(c.pinch_depth_dropout);
+    f.depth_m = cv::max(b.depth_m + dn, 0.0);
+    f.depth_m.setTo(0.f, ~valid | dropped);
   }
-  std::string name() const override { return "mujoco-rgbd"; }
-
- private:
-  const sim::World& world_;
-  sim::Renderer& renderer_;
-  std::uint64_t seed_, count_ = 0;
-  double& render_wall_s_;
-};
+  return f;
+}
 
 /// Pinch fidelity: the settled bag does not move, so a few renders of it stand for the stream;
 /// each frame gets fresh sensor noise (colour, depth noise, extra dropout), stamped at the rate.
 class SettledSceneCamera final : public Camera {
  public:
   SettledSceneCamera(std::vector<RgbdFrame> base, double rate_hz, const SimTrialConfig& c, std::uint64_t seed)
-      : base_(std::move(base)), period_(1.0 / rate_hz), c_(c), rng_(seed) {}
+      : base_(std::move(base)), period_(1.0 / rate_hz), c_(c), rng_(static_cast<std::uint64_t>(seed | 1)) {}
   std::optional<RgbdFrame> next_frame() override {
     const RgbdFrame& b = base_[count_ % base_.size()];
-    RgbdFrame f = b;
+    RgbdFrame f = with_sensor_noise(b, c_, rng_);
     f.stamp_s = count_ * period_;
     ++count_;
-    cv::Mat noise(b.color_bgr.size(), CV_16SC3);
-    cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(c_.pinch_color_noise));
-    cv::Mat c16;
-    b.color_bgr.convertTo(c16, CV_16SC3);
-    c16 += noise;
-    c16.convertTo(f.color_bgr, CV_8UC3);  // saturating
-    if (b.has_depth()) {
-      f.depth_m = b.depth_m.clone();
-      std::normal_distribution<float> n(0.f, static_cast<float>(c_.pinch_depth_noise_m));
-      std::uniform_real_distribution<double> u(0.0, 1.0);
-      for (int v = 0; v < f.depth_m.rows; ++v) {
-        float* row = f.depth_m.ptr<float>(v);
-        for (int x = 0; x < f.depth_m.cols; ++x) {
-          if (row[x] <= 0.f) continue;
-          if (u(rng_) < c_.pinch_depth_dropout)
-            row[x] = 0.f;
-          else
-            row[x] = std::max(0.f, row[x] + n(rng_));
-        }
-      }
-    }
     return f;
   }
   std::string name() const override { return "settled-scene"; }
@@ -131,8 +112,42 @@ class SettledSceneCamera final : public Camera {
   std::vector<RgbdFrame> base_;
   double period_;
   const SimTrialConfig& c_;
-  std::mt19937_64 rng_;
+  cv::RNG rng_;
   std::uint64_t count_ = 0;
+};
+
+/// Full fidelity: the world rendered as it is (physics running) every full_render_period_s of sim
+/// time, fresh sensor noise on every frame, stamped with sim time.
+class RenderingCamera final : public Camera {
+ public:
+  RenderingCamera(const sim::World& world, sim::Renderer& renderer, const SimTrialConfig& c, std::uint64_t seed,
+                  double& render_wall_s)
+      : world_(world), renderer_(renderer), c_(c), seed_(seed), rng_(seed * 31 + 7), render_wall_s_(render_wall_s) {}
+  std::optional<RgbdFrame> next_frame() override {
+    if (world_.status().unstable) return std::nullopt;
+    const double t = world_.time_s();
+    if (!last_ || t + 1e-9 >= next_render_s_) {
+      const auto t0 = Clock::now();
+      last_ = to_frame(renderer_.render(seed_ * 1000003 + count_++), world_, t);
+      render_wall_s_ += seconds_since(t0);
+      next_render_s_ = t + c_.full_render_period_s;
+      if (c_.full_render_period_s <= 0) return last_;  // every frame a render of its own
+    }
+    RgbdFrame f = with_sensor_noise(*last_, c_, rng_);
+    f.stamp_s = t;
+    return f;
+  }
+  std::string name() const override { return "mujoco-rgbd"; }
+
+ private:
+  const sim::World& world_;
+  sim::Renderer& renderer_;
+  const SimTrialConfig& c_;
+  std::uint64_t seed_, count_ = 0;
+  cv::RNG rng_;
+  std::optional<RgbdFrame> last_;
+  double next_render_s_ = 0.0;
+  double& render_wall_s_;
 };
 
 void write_json(const std::string& path, const nlohmann::json& j) {
@@ -353,7 +368,7 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
     SettledSceneCamera camera(std::move(base), config.loop.frame_rate_hz, config, spec.seed * 7919 + 17);
     perception = perceive(camera, *planner, config.loop);
   } else {
-    RenderingCamera camera(world, *renderer, spec.seed, render_wall_s);
+    RenderingCamera camera(world, *renderer, config, spec.seed, render_wall_s);
     perception = perceive(camera, *planner, config.loop, &robot);
     if (!recording) {
       renderer.reset();
