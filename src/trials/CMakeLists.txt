@@ -21,6 +21,7 @@ clearbag_warnings(clearbag_trials)
 if(TARGET clearbag_sim)
   add_library(clearbag_trials_sim
     sim/sim_trial.cpp
+    sim/sim_dataset.cpp
   )
   add_library(clearbag::trials_sim ALIAS clearbag_trials_sim)
   target_link_libraries(clearbag_trials_sim PUBLIC clearbag_trials clearbag_sim clearbag_vision

@@ -8,6 +8,8 @@
 
 #include "clearbag/core/angles.hpp"
 #include "clearbag/sim/world.hpp"
+#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/sim_dataset.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 
@@ -100,5 +102,43 @@ TEST(SimTrial, RejectsAnUnknownFidelity) {
   const TrialSpec spec{"classical", "rubber", "crumpled", 1, "quick"};
   EXPECT_THROW(run_sim_trial(spec, config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 1), classical()),
                ConfigError);
+}
+// A label of `sim dataset`, read back from the npy files and mapped to W through the camera model,
+// replays as a success from a freshly prepared world.
+TEST(SimDataset, LabelsReplayAsSuccesses) {
+  DatasetConfig c;
+  c.n = 1;
+  c.first_seed = 0;
+  c.bags = "crumpled";
+  c.tips = "rubber";
+  c.max_candidates = 0;  // only the ground-truth crease: one pinch
+  c.cache_dir = cache_dir();
+  c.out_dir = (fs::temp_directory_path() / ("clearbag_dataset_" + std::to_string(::getpid()))).string();
+  fs::remove_all(c.out_dir);
+  const auto results = make_sim_dataset(c, classical());
+  ASSERT_EQ(results.size(), 1u);
+  ASSERT_GE(results[0].successes, 1) << "no verified label for crumpled seed 0 (rubber)";
+  const Session s = read_session(c.out_dir, 0);
+  ASSERT_EQ(s.frames.size(), 1u);
+  EXPECT_EQ(s.frames[0].color_bgr.cols, 64);
+  EXPECT_EQ(s.frames[0].color_bgr.rows, 36);
+
+  sim::SimConfig wc = c.world;
+  wc.bag = sim::BagState::kCrumpled;
+  wc.tips = sim::TipMaterial::kRubber;
+  wc.seed = 0;
+  sim::World world(wc);
+  ASSERT_TRUE(world.prepare(c.cache_dir));
+  world.restore_state(world.save_state());
+  const auto cam = world.camera_model();
+  const Eigen::Vector2d uv = data_to_full_px({s.labels[0].u_px, s.labels[0].v_px});
+  const auto p_W = cam->pixel_to_world(uv);
+  ASSERT_TRUE(p_W);
+  const GraspPose g{*p_W, cam->image_angle_to_yaw(uv, s.labels[0].theta_deg * M_PI / 180.0)};
+  const auto r = sim::run_scripted_pinch(world, g);
+  EXPECT_EQ(r.outcome, sim::GraspOutcome::kSuccess) << sim::to_string(r.outcome);
+  // Resume: a second call skips the finished sample.
+  const auto again = make_sim_dataset(c, classical());
+  EXPECT_TRUE(again[0].skipped);
 }
 #endif  // CLEARBAG_HAVE_SIM

@@ -6,6 +6,8 @@
 #include <iostream>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/progress.hpp"
+#include "clearbag/trials/sim_dataset.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/trials/sweep.hpp"
 #include "commands.hpp"
@@ -195,12 +197,44 @@ void add_merge(CLI::App& sim) {
   });
 }
 
+void add_dataset(CLI::App& sim) {
+  auto* cmd = sim.add_subcommand(
+      "dataset", "Training data in the paper's npy format (64x36 data frames) with sim-verified labels: candidates "
+                 "tried from the saved settled state, the successful ones ranked (labels_K.json); resumable");
+  auto c = std::make_shared<trials::DatasetConfig>();
+  cmd->add_option("--n", c->n, "Samples (one settled bag each)")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--first-seed", c->first_seed, "First seed (default 1000, apart from the sweeps' seeds)");
+  cmd->add_option("--out", c->out_dir, "Output folder (default out/dataset)");
+  cmd->add_option("--bag", c->bags, "flat, crumpled or mixed (default: even seeds flat, odd crumpled)")
+      ->check(CLI::IsMember({"flat", "crumpled", "mixed"}));
+  cmd->add_option("--tips", c->tips, "Tips the labels are verified with (default tape)")
+      ->check(CLI::IsMember({"rubber", "tape"}));
+  cmd->add_option("--planner", c->planner, "Planner proposing candidates (default classical)");
+  cmd->add_option("--candidates", c->max_candidates, "Planner proposals tried per sample (plus the highest crease)")
+      ->check(CLI::Range(0, 20));
+  cmd->add_flag("--full-frames", c->full_frames, "Also write full_K.png (1280x720)");
+  cmd->add_option("--cache", c->cache_dir, "Folder for settled bag states");
+  cmd->callback([c] {
+    check_planners({c->planner});
+    ProgressBar bar(static_cast<std::size_t>(c->n), "dataset");
+    int labelled = 0, tried = 0;
+    const auto results = trials::make_sim_dataset(*c, cli_planners(), [&](int done, int, const trials::DatasetSampleResult& r) {
+      bar.update(static_cast<std::size_t>(done), "seed " + std::to_string(r.seed));
+    });
+    bar.finish();
+    for (const auto& r : results) labelled += r.successes > 0 ? 1 : 0, tried += r.candidates;
+    std::cout << results.size() << " samples, " << labelled << " with at least one sim-verified label, " << tried
+              << " candidates tried (this run). Wrote " << c->out_dir << "\n";
+  });
+}
+
 }  // namespace
 
 void add_trials_subcommands(CLI::App& sim) {
   add_trial(sim);
   add_sweep(sim);
   add_merge(sim);
+  add_dataset(sim);
 }
 
 }  // namespace clearbag::cli
