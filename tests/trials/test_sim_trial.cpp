@@ -18,17 +18,12 @@ using namespace clearbag::trials;
 namespace fs = std::filesystem;
 
 namespace {
-std::string cache_dir() {
-  static const std::string d = (fs::temp_directory_path() / ("clearbag_trials_cache_" + std::to_string(::getpid()))).string();
-  return d;
-}
-
 SimTrialConfig config_for(sim::BagState bag, sim::TipMaterial tips, std::uint64_t seed) {
   SimTrialConfig c;
   c.world.bag = bag;
   c.world.tips = tips;
   c.world.seed = seed;
-  c.cache_dir = cache_dir();
+  c.cache_dir = "";  // settle afresh (a cached state steps differently: docs/trials.md)
   return c;
 }
 
@@ -74,7 +69,7 @@ TEST(SimGrasp, ScriptedGraspBesideTheBagMisses) {
 }
 
 // The whole pinch-fidelity trial (rendered frames, classical planner, de-noiser, executor) twice
-// with the same spec: the same record (determinism; the second run loads the cached bag). Kept
+// with the same spec: the same record (determinism, both settled afresh). Kept
 // short: 1 s of frames, a low lift and a 0.5 s hold.
 TEST(SimTrial, PinchTrialIsDeterministicPerSeed) {
   const TrialSpec spec{"classical", "rubber", "flat", 1, "pinch"};
@@ -112,7 +107,6 @@ TEST(SimDataset, LabelsReplayAsSuccesses) {
   c.bags = "crumpled";
   c.tips = "rubber";
   c.max_candidates = 0;  // only the ground-truth crease: one pinch
-  c.cache_dir = cache_dir();
   c.out_dir = (fs::temp_directory_path() / ("clearbag_dataset_" + std::to_string(::getpid()))).string();
   fs::remove_all(c.out_dir);
   const auto results = make_sim_dataset(c, classical());

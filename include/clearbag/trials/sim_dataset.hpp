@@ -31,7 +31,7 @@ struct DatasetConfig {
   std::string planner = "classical";  ///< proposes candidates
   int max_candidates = 3;           ///< planner proposals tried per sample (plus the crease)
   bool full_frames = false;         ///< also write full_k.png (the 1280x720 colour frame)
-  std::string cache_dir = "out/sim_cache";
+  std::string cache_dir;             ///< settled states ("" = none; see SimTrialConfig::cache_dir)
   sim::SimConfig world;             ///< everything but bag, tips and seed
   void validate() const;
 };

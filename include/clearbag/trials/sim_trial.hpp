@@ -12,7 +12,7 @@
 ///    (a few renders, each frame with fresh sensor noise: colour noise, depth noise and dropout),
 ///    the arm placed at the pre-grasp by inverse kinematics, the executor from there (descend,
 ///    close, lift to (0.6, 0.2, 0.5) m, hold 2 s): physics only from the descent on.
-/// The settled bag of a seed is computed once and cached (World::prepare(cache_dir)).
+/// The settled bag of a seed is made afresh per trial by default (see SimTrialConfig::cache_dir).
 
 #include <functional>
 #include <memory>
@@ -35,7 +35,12 @@ using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>(const std::st
 struct SimTrialConfig {
   sim::SimConfig world;              ///< everything but bag, tips and seed (set from the spec)
   ClosedLoopConfig loop;             ///< frame rate, de-noiser, executor
-  std::string cache_dir = "out/sim_cache";  ///< settled bag states ("" = no cache)
+  /// Settled bag states ("" = settle afresh every trial, the default). Opt-in only: sim::SimState
+  /// does not hold the film link ranges that settling tightens (World::prepare), so a state
+  /// loaded from the cache steps differently from the freshly settled one (seen as a different
+  /// outcome for the same seed, SimTrial.PinchTrialIsDeterministicPerSeed); mixing the two in one
+  /// sweep would compare different physics.
+  std::string cache_dir;
   int pinch_renders = 2;             ///< distinct renders of the settled bag (pinch), 1..64
   double pinch_color_noise = 3.0;    ///< per-frame colour noise std [grey levels] (pinch)
   double pinch_depth_noise_m = 0.004;  ///< per-frame depth noise std [m] (pinch)

@@ -38,7 +38,7 @@ std::vector<std::string> split_list(const std::string& s, const char* what) {
 /// Options shared by trial and sweep.
 struct SimOptions {
   std::string fidelity = "pinch";
-  std::string cache = "out/sim_cache";
+  std::string cache;
   double h_min_scale = 1.0;
   bool no_early = false;
 };
@@ -47,7 +47,7 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   cmd->add_option("--fidelity", o.fidelity, "pinch (default: settled-bag frames, arm placed at the pre-grasp by IK) "
                                             "or full (whole loop: camera stream, arm from q_neutral)")
       ->check(CLI::IsMember({"pinch", "full"}));
-  cmd->add_option("--cache", o.cache, "Folder for settled bag states ('' = no cache)");
+  cmd->add_option("--cache", o.cache, "Folder for settled bag states (default none: settle afresh; a loaded state steps differently, see docs/trials.md)");
   cmd->add_option("--h-min-scale", o.h_min_scale,
                   "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
       ->check(CLI::Range(0.05, 10.0));
@@ -213,7 +213,7 @@ void add_dataset(CLI::App& sim) {
   cmd->add_option("--candidates", c->max_candidates, "Planner proposals tried per sample (plus the highest crease)")
       ->check(CLI::Range(0, 20));
   cmd->add_flag("--full-frames", c->full_frames, "Also write full_K.png (1280x720)");
-  cmd->add_option("--cache", c->cache_dir, "Folder for settled bag states");
+  cmd->add_option("--cache", c->cache_dir, "Folder for settled bag states (default none)");
   cmd->callback([c] {
     check_planners({c->planner});
     ProgressBar bar(static_cast<std::size_t>(c->n), "dataset");
