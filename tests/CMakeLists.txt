@@ -11,7 +11,13 @@ function(clearbag_add_tests module)
     CLEARBAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEARBAG_CLI="$<TARGET_FILE:clearbag>")
   target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+  add_dependencies(test_${module} clearbag)  # CLI tests run the clearbag binary
+  # The ros tests measure rates and latencies on loopback: they run alone, not beside other tests.
+  set(schedule "")
+  if(module STREQUAL "ros")
+    set(schedule RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} ${schedule})
 endfunction()
 
 clearbag_add_tests(core clearbag_core)
@@ -20,7 +26,7 @@ clearbag_add_tests(vision clearbag_vision)
 clearbag_add_tests(control clearbag_control)
 clearbag_add_tests(cli clearbag_vision nlohmann_json::nlohmann_json)
 if(TARGET clearbag_learn)
-  clearbag_add_tests(learn clearbag_learn)
+  clearbag_add_tests(learn clearbag_learn nlohmann_json::nlohmann_json)
 endif()
 if(TARGET clearbag_sim)
   clearbag_add_tests(sim clearbag_sim)
