@@ -42,6 +42,12 @@ clearbag_control_node:
     command_topic: /robot/limb/right/joint_command
     gripper_command_topic: /clearbag/gripper/command
     gripper_state_topic: /clearbag/gripper/state
+    gripper: clearbag           # clearbag (the two topics above; the sim node) or intera (Sawyer's gripper, below)
+    intera_gripper:             # used with gripper: intera; topic names as in Intera's SDK, unverified on hardware
+      command_topic: /io/end_effector/right_gripper/command   # intera_core_msgs/IOComponentCommand
+      state_topic: /io/end_effector/right_gripper/state       # intera_core_msgs/IODeviceStatus
+      min_position_m: 0.0       # smallest commanded opening [m]
+      max_position_m: 0.041667  # largest commanded opening [m] (electric gripper)
     rate_hz: 100.0              # JointCommand rate [Hz], 100..1000 (Sawyer stops the arm after a 0.2 s gap)
     realtime_priority: 10       # SCHED_FIFO priority of the command thread, 0..99 (0 = normal); warns if refused
     guard:
@@ -71,8 +77,14 @@ clearbag_control_node:
     max_angular_speed_rad_s: 0.3
 
 clearbag_sim_node:
-  joint_state_rate_hz: 100.0    # [Hz], Sawyer's default
-  camera_rate_hz: 30.0          # [Hz]
+  world: kinematic              # kinematic (stand-in, wall time) or mujoco (module sim's world, publishes /clock: set /use_sim_time)
+  bag: crumpled                 # mujoco: flat or crumpled
+  tips: tape                    # mujoco: tape or rubber
+  cache_dir: out/sim_cache      # mujoco: settled bag states, shared with `clearbag sim trial`
+  lifted_height_m: 0.06         # mujoco: film above this counts as lifted (as `clearbag sim trial`) [m]
+  max_real_time_factor: 1.0     # mujoco: never faster than this x real time (0 = as fast as the physics)
+  joint_state_rate_hz: 100.0    # [Hz], Sawyer's default (mujoco: of simulated time)
+  camera_rate_hz: 30.0          # [Hz] (mujoco: of simulated time; each frame is a render)
   width_px: 1280
   height_px: 720
   command_timeout_s: 0.2        # stop when commands stop for this long [s], as Sawyer

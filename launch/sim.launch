@@ -1,7 +1,9 @@
 <!-- The whole clearbag graph without hardware: clearbag_sim_node stands in for the Sawyer and the
      RealSense (see docs/ros.md for what it simulates). roslaunch starts a master when none runs.
      Start moving:  rostopic pub -1 /clearbag/start std_msgs/Empty
-     Args: planner, behaviour (grasp | home), seed, record (true: rosbag of the run), bag. -->
+     Args: planner, behaviour (grasp | home), seed, record (true: rosbag of the run), bag,
+     world (kinematic | mujoco: the MuJoCo world, on simulated time: /use_sim_time is set and the
+     sim node publishes /clock), sim_bag (mujoco: flat | crumpled). -->
 <launch>
   <arg name="planner" default="classical"/>
   <arg name="behaviour" default="grasp"/>
@@ -9,11 +11,16 @@
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/clearbag_sim_run.bag"/>
   <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
+  <arg name="world" default="kinematic"/>
+  <arg name="sim_bag" default="crumpled"/>
 
   <rosparam command="load" file="$(arg params)"/>
+  <param name="/use_sim_time" value="true" if="$(eval arg('world') == 'mujoco')"/>
 
   <node pkg="clearbag" type="clearbag_sim_node" name="clearbag_sim_node" output="screen" required="true">
     <param name="seed" value="$(arg seed)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="bag" value="$(arg sim_bag)"/>
   </node>
   <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
     <param name="planner" value="$(arg planner)"/>

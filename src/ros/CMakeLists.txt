@@ -71,6 +71,7 @@ add_library(clearbag_ros
   control_behaviour.cpp
   bag_camera.cpp
   synthetic_camera.cpp
+  intera_gripper.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)
 add_dependencies(clearbag_ros clearbag_ros_msgs)
@@ -82,7 +83,8 @@ foreach(pkg IN LISTS CLEARBAG_ROS_PACKAGES)
 endforeach()
 target_include_directories(clearbag_ros SYSTEM PUBLIC ${CLEARBAG_MSG_INCLUDE} ${ros_include_dirs})
 target_link_libraries(clearbag_ros PUBLIC clearbag_vision clearbag_control ${ros_libraries}
-                                          opencv_imgproc spdlog::spdlog Threads::Threads)
+                                          opencv_imgproc spdlog::spdlog Threads::Threads
+                                     PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(clearbag_ros PUBLIC CLEARBAG_HAVE_ROS)
 clearbag_warnings(clearbag_ros)
 
@@ -93,3 +95,10 @@ foreach(node vision control sim)
   set_target_properties(clearbag_${node}_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   clearbag_warnings(clearbag_${node}_node)
 endforeach()
+
+# world: mujoco in the sim node (the MuJoCo world of module sim, on simulated time).
+if(TARGET clearbag_sim)
+  target_sources(clearbag_sim_node PRIVATE nodes/mujoco_sim.cpp)
+  target_link_libraries(clearbag_sim_node PRIVATE clearbag_sim)
+  target_compile_definitions(clearbag_sim_node PRIVATE CLEARBAG_ROS_HAVE_SIM)
+endif()

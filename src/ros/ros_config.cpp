@@ -60,6 +60,14 @@ void read_robot(const ::ros::NodeHandle& nh, RosRobotConfig& r) {
   read(nh, "command_topic", r.command_topic);
   read(nh, "gripper_command_topic", r.gripper_command_topic);
   read(nh, "gripper_state_topic", r.gripper_state_topic);
+  read(nh, "gripper", r.gripper);
+  {
+    const ::ros::NodeHandle g(nh, "intera_gripper");
+    read(g, "command_topic", r.intera_gripper.command_topic);
+    read(g, "state_topic", r.intera_gripper.state_topic);
+    read(g, "min_position_m", r.intera_gripper.min_position_m);
+    read(g, "max_position_m", r.intera_gripper.max_position_m);
+  }
   read(nh, "rate_hz", r.rate_hz);
   read(nh, "realtime_priority", r.realtime_priority);
   read_guard(::ros::NodeHandle(nh, "guard"), r.guard);
@@ -119,6 +127,9 @@ void RosRobotConfig::validate() const {
   require_topic("robot.command_topic", command_topic);
   require_topic("robot.gripper_command_topic", gripper_command_topic);
   require_topic("robot.gripper_state_topic", gripper_state_topic);
+  if (gripper != "clearbag" && gripper != "intera")
+    throw ConfigError("robot.gripper: expected clearbag or intera, got '" + gripper + "'");
+  intera_gripper.validate();
   require(std::isfinite(rate_hz) && rate_hz >= 100.0 && rate_hz <= 1000.0, "robot.rate_hz", rate_hz,
           "in [100, 1000] Hz (Sawyer stops the arm after a 0.2 s gap; its topics run at 100-800 Hz)");
   require(realtime_priority >= 0 && realtime_priority <= 99, "robot.realtime_priority", realtime_priority,

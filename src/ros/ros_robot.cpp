@@ -2,6 +2,8 @@
 
 #include <clearbag_msgs/GripperCommand.h>
 #include <clearbag_msgs/GripperState.h>
+#include <intera_core_msgs/IOComponentCommand.h>
+#include <intera_core_msgs/IODeviceStatus.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
@@ -18,9 +20,18 @@
 #include <thread>
 
 #include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/intera_gripper.hpp"
 #include "clearbag/ros/ros_camera.hpp"  // steady_now_s
 
 namespace clearbag::ros {
+
+namespace {
+// The robot's clock: ROS time when the node runs on simulated time (/use_sim_time true: the
+// MuJoCo sim node's /clock), else the steady wall clock. Joint-state and command ages, the guard
+// and the command loop all use it, so a simulation slower than real time is not taken for a
+// robot that stopped reporting.
+double robot_now_s() { return ::ros::Time::isSimTime() ? ::ros::Time::now().toSec() : steady_now_s(); }
+}  // namespace
 
 struct RosRobot::Impl {
   RosRobotConfig config;
@@ -59,7 +70,7 @@ struct RosRobot::Impl {
     s->gripper_opening_m = gripper_opening_m;
     s->gripper_force_n = gripper_force_n;
     state = s;
-    state_received_s = steady_now_s();
+    state_received_s = robot_now_s();
   }
 
   // One command cycle: guard the newest command and publish it.
@@ -70,7 +81,7 @@ struct RosRobot::Impl {
       ++cycle_counter;
       if (enabled) {
         GuardInput in;
-        in.now_s = steady_now_s();
+        in.now_s = robot_now_s();
         in.state = state;
         in.state_received_s = state_received_s;
         in.qdot_rad_s = command;
@@ -90,7 +101,33 @@ struct RosRobot::Impl {
 
   static constexpr int kMaxCatchUp = 5;  // cycles
 
+  // Simulated time: one cycle per period of ROS time (from /clock); nothing happens while the
+  // clock stands still (a paused simulation), and there is no catch-up burst.
+  void run_sim_time() {
+    const double period_s = 1.0 / config.rate_hz;
+    double next_s = 0.0;
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (quit) break;
+      }
+      const double now = ::ros::Time::now().toSec();
+      if (now <= 0.0) {  // no /clock yet
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        continue;
+      }
+      if (next_s == 0.0 || now > next_s + 5 * period_s) next_s = now;  // start, or a jump of the clock
+      if (now + 1e-9 < next_s) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
+      cycle();
+      next_s += period_s;
+    }
+  }
+
   void run() {
+    if (::ros::Time::isSimTime()) return run_sim_time();
     using clock = std::chrono::steady_clock;
     const auto period = std::chrono::duration_cast<clock::duration>(
         std::chrono::duration<double>(1.0 / config.rate_hz));
@@ -121,25 +158,52 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
   impl_ = std::make_unique<Impl>(config_, robot);
   Impl& m = *impl_;
   m.command_pub = nh.advertise<intera_core_msgs::JointCommand>(config_.command_topic, 10);
-  m.gripper_pub = nh.advertise<clearbag_msgs::GripperCommand>(config_.gripper_command_topic, 10, true);
+  if (config_.gripper == "intera")
+    m.gripper_pub = nh.advertise<intera_core_msgs::IOComponentCommand>(config_.intera_gripper.command_topic, 10);
+  else
+    m.gripper_pub = nh.advertise<clearbag_msgs::GripperCommand>(config_.gripper_command_topic, 10, true);
   m.state_sub = nh.subscribe<sensor_msgs::JointState>(
       config_.joint_state_topic, 10,
       boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
           [this](const sensor_msgs::JointStateConstPtr& msg) { impl_->on_state(msg); }),
       ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
-  m.gripper_sub = nh.subscribe<clearbag_msgs::GripperState>(
-      config_.gripper_state_topic, 10,
-      boost::function<void(const clearbag_msgs::GripperStateConstPtr&)>(
-          [this](const clearbag_msgs::GripperStateConstPtr& msg) {
-            if (!std::isfinite(msg->opening_m) || !std::isfinite(msg->force_n)) return;
-            std::lock_guard<std::mutex> lock(impl_->mutex);
-            impl_->gripper_opening_m = msg->opening_m;
-            impl_->gripper_force_n = msg->force_n;
-            if (impl_->state) {
-              impl_->state->gripper_opening_m = msg->opening_m;
-              impl_->state->gripper_force_n = msg->force_n;
-            }
-          }));
+  auto set_gripper = [this](double opening_m, double force_n) {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->gripper_opening_m = opening_m;
+    impl_->gripper_force_n = force_n;
+    if (impl_->state) {
+      impl_->state->gripper_opening_m = opening_m;
+      impl_->state->gripper_force_n = force_n;
+    }
+  };
+  if (config_.gripper == "intera") {
+    m.gripper_sub = nh.subscribe<intera_core_msgs::IODeviceStatus>(
+        config_.intera_gripper.state_topic, 10,
+        boost::function<void(const intera_core_msgs::IODeviceStatusConstPtr&)>(
+            [this, set_gripper](const intera_core_msgs::IODeviceStatusConstPtr& msg) {
+              const auto r = intera_gripper_reading(*msg);
+              if (!r) {
+                ROS_WARN_THROTTLE(1.0, "clearbag: rejected gripper state on %s (malformed signal data)",
+                                  config_.intera_gripper.state_topic.c_str());
+                return;
+              }
+              double opening, force;
+              {
+                std::lock_guard<std::mutex> lock(impl_->mutex);
+                opening = r->opening_m.value_or(impl_->gripper_opening_m);
+                force = r->force_n.value_or(impl_->gripper_force_n);
+              }
+              set_gripper(opening, force);
+            }));
+  } else {
+    m.gripper_sub = nh.subscribe<clearbag_msgs::GripperState>(
+        config_.gripper_state_topic, 10,
+        boost::function<void(const clearbag_msgs::GripperStateConstPtr&)>(
+            [set_gripper](const clearbag_msgs::GripperStateConstPtr& msg) {
+              if (!std::isfinite(msg->opening_m) || !std::isfinite(msg->force_n)) return;
+              set_gripper(msg->opening_m, msg->force_n);
+            }));
+  }
   m.thread = std::thread([this] { impl_->run(); });
   if (config_.realtime_priority > 0) {
     sched_param sp{};
@@ -165,7 +229,8 @@ void RosRobot::shutdown() {
   {
     std::unique_lock<std::mutex> lock(m.mutex);
     const auto c0 = m.cycle_counter;
-    m.cycle_done.wait_for(lock, std::chrono::milliseconds(100), [&] { return m.cycle_counter > c0 + 1; });
+    const auto timeout = ::ros::Time::isSimTime() ? std::chrono::milliseconds(1000) : std::chrono::milliseconds(100);
+    m.cycle_done.wait_for(lock, timeout, [&] { return m.cycle_counter > c0 + 1; });
     m.quit = true;
   }
   m.cycle_done.notify_all();
@@ -182,7 +247,7 @@ JointState RosRobot::read_state() {
 void RosRobot::command_joint_velocity(const JointVector& qdot_rad_s) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->command = qdot_rad_s;
-  impl_->command_received_s = steady_now_s();
+  impl_->command_received_s = robot_now_s();
 }
 
 void RosRobot::command_gripper(const GripperCommand& command) {
@@ -193,6 +258,11 @@ void RosRobot::command_gripper(const GripperCommand& command) {
     return;
   m.last_gripper = command;
   m.last_gripper_s = now;
+  if (config_.gripper == "intera") {
+    if (const auto msg = intera_gripper_command(command, ::ros::Time::now().toSec(), config_.intera_gripper))
+      m.gripper_pub.publish(*msg);
+    return;
+  }
   m.gripper_pub.publish(gripper_command_to_message(command, ::ros::Time::now().toSec()));
 }
 
@@ -200,8 +270,11 @@ bool RosRobot::wait_for_next_cycle() {
   Impl& m = *impl_;
   std::unique_lock<std::mutex> lock(m.mutex);
   const auto c0 = m.cycle_counter;
-  m.cycle_done.wait_for(lock, std::chrono::duration<double>(5.0 / config_.rate_hz),
-                        [&] { return m.cycle_counter != c0 || m.quit; });
+  // Wall time: never longer than 5 periods. Simulated time: until the next cycle of the clock
+  // (the behaviour must not run ahead of a simulation slower than real time).
+  const auto timeout = ::ros::Time::isSimTime() ? std::chrono::duration<double>(1.0)
+                                                 : std::chrono::duration<double>(5.0 / config_.rate_hz);
+  m.cycle_done.wait_for(lock, timeout, [&] { return m.cycle_counter != c0 || m.quit; });
   return !m.quit && !m.guard.stopped() && ::ros::ok();
 }
 
@@ -226,7 +299,7 @@ bool RosRobot::has_state() const {
 
 double RosRobot::joint_state_age_s() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  return steady_now_s() - impl_->state_received_s;
+  return robot_now_s() - impl_->state_received_s;
 }
 
 bool RosRobot::quiet() const {

@@ -3,6 +3,7 @@
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GraspProposalArray.h>
 #include <intera_core_msgs/JointCommand.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
 
@@ -156,6 +157,61 @@ TEST(ControlNode, WaitsForStartThenPublishesAtItsRateWithin5Percent) {
   EXPECT_LT(v[0], 0.0);
   EXPECT_GT(v[3], 0.0);
   states.stop();
+  node.stop();
+}
+
+TEST(ControlNode, RunsOnSimulatedTimeFromClockAndWaitsWhileTheClockStands) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  // Nodes started from now on use /clock (this test process keeps wall time).
+  graph->nh().setParam("/use_sim_time", true);
+  struct ResetSimTime {
+    ~ResetSimTime() { ::ros::param::del("/use_sim_time"); }
+  } reset;
+  FakeSawyer robot(graph->nh());
+  ::ros::Publisher clock_pub = graph->nh().advertise<rosgraph_msgs::Clock>("/clock", 10);
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/rate_hz:=100"});
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  // A simulation at half real time: every 10 ms of wall time the clock advances 5 ms, and the
+  // robot reports its state; while paused, neither happens.
+  std::atomic<bool> paused{false};
+  std::atomic<std::int64_t> sim_us{1000000};
+  rt::Ticker sim(100.0, [&] {
+    if (paused) return;
+    sim_us += 5000;
+    rosgraph_msgs::Clock c;
+    c.clock.fromNSec(static_cast<std::uint64_t>(sim_us.load()) * 1000);
+    clock_pub.publish(c);
+    robot.publish_state(offset_pose());
+  });
+  ASSERT_TRUE(rt::wait_until([&] { return clock_pub.getNumSubscribers() > 0; }, 10.0)) << node.log_tail();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 0; }, 10.0)) << node.log_tail();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  auto cmds = robot.commands();
+  ASSERT_GT(cmds.size(), 20u);
+  // Over the second half: commands per second of simulated time (their stamps) and of wall time.
+  const std::size_t i0 = cmds.size() / 2, i1 = cmds.size() - 1;
+  const double n = static_cast<double>(i1 - i0);
+  const double rate_sim_hz = n / (cmds[i1].msg.header.stamp.toSec() - cmds[i0].msg.header.stamp.toSec());
+  const double rate_wall_hz = n / (cmds[i1].t_s - cmds[i0].t_s);
+  const double clock_wall_ratio = 0.005 / 0.010;
+  std::printf("[ measured ] control node on /clock at %.2fx real time: %.1f commands per simulated s, %.1f per wall s\n",
+              clock_wall_ratio, rate_sim_hz, rate_wall_hz);
+  EXPECT_NEAR(rate_sim_hz, 100.0, 10.0);
+  EXPECT_LT(rate_wall_hz, 80.0) << "the node ran on wall time";
+  // The clock stands for 1 s of wall time (ten times the joint-state timeout): no safe stop and
+  // no commands; then the simulation resumes and so do the commands.
+  paused = true;
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  const std::size_t n_paused = robot.n_commands();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  EXPECT_LE(robot.n_commands(), n_paused + 1);
+  EXPECT_EQ(robot.status().state, "running") << node.log_tail();
+  EXPECT_EQ(robot.status().stop_reason, "");
+  paused = false;
+  EXPECT_TRUE(rt::wait_until([&] { return robot.n_commands() > n_paused + 10; }, 5.0)) << node.log_tail();
+  sim.stop();
   node.stop();
 }
 

@@ -11,6 +11,7 @@
 #include "clearbag/core/camera_model.hpp"
 #include "clearbag/control/executor.hpp"
 #include "clearbag/ros/command_guard.hpp"
+#include "clearbag/ros/intera_gripper.hpp"
 
 namespace ros {
 class NodeHandle;
@@ -68,6 +69,11 @@ struct RosRobotConfig {
   std::string command_topic = "/robot/limb/right/joint_command";
   std::string gripper_command_topic = "/clearbag/gripper/command";
   std::string gripper_state_topic = "/clearbag/gripper/state";
+  /// Gripper interface: "clearbag" (clearbag_msgs/GripperCommand and GripperState on the two
+  /// topics above: the sim node, or a bridge of your own) or "intera" (Sawyer's electric gripper
+  /// through Intera's IO topics, intera_gripper/*; topic names unverified on hardware).
+  std::string gripper = "clearbag";
+  InteraGripperConfig intera_gripper;  ///< parameters robot/intera_gripper/<field>
   double rate_hz = 100.0;  ///< JointCommand rate [Hz], >= 100 (Sawyer stops the arm after a 0.2 s gap)
   /// SCHED_FIFO priority of the command thread (1..99; 0 = normal scheduling). When the system
   /// refuses it (no CAP_SYS_NICE / rtprio limit) the node warns and runs at normal priority.

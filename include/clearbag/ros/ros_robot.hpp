@@ -33,6 +33,9 @@ struct RosRobotStats {
   GuardStatus status = GuardStatus::kNoCommand;  ///< of the latest cycle
 };
 
+/// Time: with /use_sim_time true (a simulation publishing /clock) every time here (state and
+/// command ages, the guard's timeouts, the command rate) is ROS time, one cycle per period of
+/// simulated time; otherwise the steady wall clock.
 class RosRobot final : public Robot {
  public:
   /// Subscribes and advertises on nh; starts the command thread (idle until enable()). The
@@ -41,14 +44,17 @@ class RosRobot final : public Robot {
   ~RosRobot() override;  ///< stops the thread (after a final zero command when enabled)
 
   /// The newest accepted joint state (zeros with stamp 0 before the first one), with the gripper
-  /// opening and force of the newest clearbag_msgs/GripperState on gripper_state_topic.
+  /// opening and force of the newest clearbag_msgs/GripperState on gripper_state_topic (gripper
+  /// "clearbag") or intera_core_msgs/IODeviceStatus on intera_gripper.state_topic ("intera").
   JointState read_state() override;
   /// Stores the command; the thread publishes it (guarded) until a newer one or command_timeout_s.
   void command_joint_velocity(const JointVector& qdot_rad_s) override;
-  /// Publishes a clearbag_msgs/GripperCommand on gripper_command_topic (latched) when it differs
-  /// from the last one sent, or once a second.
+  /// Publishes a clearbag_msgs/GripperCommand on gripper_command_topic (latched), or with gripper
+  /// "intera" an IOComponentCommand on intera_gripper.command_topic, when it differs from the last
+  /// one sent, or once a second. A NaN opening is never sent.
   void command_gripper(const GripperCommand& command) override;
-  /// Waits for the command thread's next cycle. False once the guard has stopped, after
+  /// Waits for the command thread's next cycle (at most 5 periods of wall time; on simulated time
+  /// until the clock has advanced one period). False once the guard has stopped, after
   /// shutdown(), or when ROS is shutting down.
   bool wait_for_next_cycle() override;
   double control_period_s() const override { return 1.0 / config_.rate_hz; }
@@ -62,7 +68,8 @@ class RosRobot final : public Robot {
   void shutdown();
   /// True after the first accepted joint state.
   bool has_state() const;
-  /// Seconds since the newest accepted joint state arrived (infinity before the first).
+  /// Seconds since the newest accepted joint state arrived (infinity before the first), on the
+  /// robot's clock (see the class comment).
   double joint_state_age_s() const;
   /// True when the guard has stopped and its hold is over (nothing more will be published).
   bool quiet() const;

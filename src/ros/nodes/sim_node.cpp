@@ -1,6 +1,8 @@
-// clearbag_sim_node: a stand-in robot and camera for the ROS graph.
+// clearbag_sim_node: a simulated robot and camera for the ROS graph. Parameter `world`:
+// `mujoco` (nodes/mujoco_sim.cpp: the MuJoCo world of module sim on simulated time, with ground
+// truth trial outcomes; built when module sim is) or `kinematic` (the default, below).
 //
-// Present form (until the MuJoCo world of module sim is linked in): a kinematic Sawyer that
+// world: kinematic: a kinematic Sawyer that
 // integrates the JointCommand velocities it receives (clamped to the joint limits, stopped when
 // commands stop for command_timeout_s, as the real robot does) and publishes /robot/joint_states
 // at joint_state_rate_hz, a gripper that follows its commands at 0.1 m/s, and the synthetic
@@ -31,6 +33,10 @@
 
 namespace cr = clearbag::ros;
 using clearbag::JointVector;
+
+#ifdef CLEARBAG_ROS_HAVE_SIM
+int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const clearbag::ros::SimNodeConfig& config);
+#endif
 
 namespace {
 struct SimRobot {
@@ -79,6 +85,20 @@ int main(int argc, char** argv) {
     config = cr::load_sim_node_config(pnh);
   } catch (const clearbag::InputError& e) {
     ROS_FATAL("clearbag_sim_node: %s", e.what());
+    return 2;
+  }
+  std::string world = "kinematic";
+  pnh.param<std::string>("world", world, world);
+  if (world == "mujoco") {
+#ifdef CLEARBAG_ROS_HAVE_SIM
+    return run_mujoco_sim(nh, pnh, config);
+#else
+    ROS_FATAL("clearbag_sim_node: world: mujoco needs module sim (build with -DCLEARBAG_WITH_SIM=ON)");
+    return 2;
+#endif
+  }
+  if (world != "kinematic") {
+    ROS_FATAL("clearbag_sim_node: world: expected kinematic or mujoco, got '%s'", world.c_str());
     return 2;
   }
   const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description();

@@ -1,0 +1,3 @@
+## Status of one Intera IO component (Rethink's field names and types).
+string name      # component name
+IOStatus status  # component status

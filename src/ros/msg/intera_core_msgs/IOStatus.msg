@@ -1,0 +1,9 @@
+## Status of an Intera IO component or signal (Rethink's field names, types and constants).
+string tag       # one of the constants below
+string DOWN      = down
+string READY     = ready
+string BUSY      = busy
+string UNREADY   = unready
+string ERROR     = error
+string key       # status path, e.g. "io/ready"
+string msg       # optional detail

@@ -1,0 +1,220 @@
+// clearbag_sim_node, world: mujoco. The MuJoCo world of module sim (the Sawyer, its gripper,
+// the table and the bag with the ball) behind the topics of a real Sawyer and RealSense, on
+// simulated time: the node steps the physics, publishes /clock, and every other node runs with
+// /use_sim_time true (sim.launch world:=mujoco sets it). See docs/ros.md, "The MuJoCo world".
+#include <clearbag_msgs/ControlStatus.h>
+#include <clearbag_msgs/GripperCommand.h>
+#include <clearbag_msgs/GripperState.h>
+#include <clearbag_msgs/TrialOutcome.h>
+#include <intera_core_msgs/JointCommand.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/ros_config.hpp"
+#include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/pinch.hpp"
+#include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/world.hpp"
+
+namespace cr = clearbag::ros;
+namespace sim = clearbag::sim;
+using clearbag::JointVector;
+
+namespace {
+
+struct Inbox {
+  std::mutex mutex;
+  JointVector qdot = JointVector::Zero();
+  double command_sim_s = -1e9;  // simulated time at which the newest command arrived
+  std::optional<clearbag::GripperCommand> gripper;
+  std::string phase, state;
+  std::uint64_t commands = 0, bad_commands = 0;
+};
+
+template <class T>
+T param(const ros::NodeHandle& nh, const std::string& name, T fallback) {
+  T v = fallback;
+  nh.param(name, v, fallback);
+  return v;
+}
+
+}  // namespace
+
+int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeConfig& config) {
+  sim::SimConfig wc;
+  try {
+    wc.bag = sim::parse_bag_state(param<std::string>(pnh, "bag", "crumpled"));
+    wc.tips = sim::parse_tip_material(param<std::string>(pnh, "tips", "tape"));
+    wc.seed = static_cast<std::uint64_t>(std::max(0, config.seed));
+    wc.validate();
+  } catch (const clearbag::ConfigError& e) {
+    ROS_FATAL("clearbag_sim_node: %s", e.what());
+    return 2;
+  }
+  const std::string cache_dir = param<std::string>(pnh, "cache_dir", "out/sim_cache");
+  const double lifted_height_m = param<double>(pnh, "lifted_height_m", 0.06);
+  const double max_real_time_factor = param<double>(pnh, "max_real_time_factor", 1.0);
+  const double control_period_s = 0.005;  // physics advanced per command check, as the sim trial's 200 Hz
+
+  sim::World world(wc);
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!world.prepare(cache_dir)) {
+    ROS_FATAL("clearbag_sim_node: the bag went unstable while settling: %s", world.status().reason.c_str());
+    return 3;
+  }
+  world.restore_state(world.save_state());  // fresh and cached states step identically
+  ROS_INFO("clearbag_sim_node (mujoco): %s bag, seed %llu, settled in %.1f s wall; ball inside: %s",
+           sim::to_string(wc.bag).c_str(), static_cast<unsigned long long>(wc.seed),
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+           world.ball_inside_bag() ? "yes" : "no");
+  const Eigen::Isometry3d X_WC = sim::camera_pose_X_WC(wc.camera);
+  ROS_INFO("clearbag_sim_node (mujoco): vision node camera_model: pinhole, camera_eye_W [%.4f, %.4f, %.4f], "
+           "camera_target_W [%.4f, %.4f, %.4f]",
+           X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(), wc.camera.p_W_target.x(),
+           wc.camera.p_W_target.y(), wc.camera.p_W_target.z());
+
+  Inbox inbox;
+  std::atomic<double> sim_now_s{world.time_s()};
+  ros::Subscriber cmd_sub = nh.subscribe<intera_core_msgs::JointCommand>(
+      config.robot.command_topic, 10,
+      boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
+          [&](const intera_core_msgs::JointCommandConstPtr& msg) {
+            const auto qdot = cr::velocity_from_command(*msg);
+            std::lock_guard<std::mutex> lock(inbox.mutex);
+            if (!qdot) {
+              ++inbox.bad_commands;
+              return;
+            }
+            ++inbox.commands;
+            inbox.qdot = *qdot;
+            inbox.command_sim_s = sim_now_s;
+          }),
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  ros::Subscriber grip_sub = nh.subscribe<clearbag_msgs::GripperCommand>(
+      config.robot.gripper_command_topic, 10,
+      boost::function<void(const clearbag_msgs::GripperCommandConstPtr&)>(
+          [&](const clearbag_msgs::GripperCommandConstPtr& msg) {
+            if (!std::isfinite(msg->opening_m) || !std::isfinite(msg->max_force_n)) return;
+            std::lock_guard<std::mutex> lock(inbox.mutex);
+            inbox.gripper = clearbag::GripperCommand{msg->opening_m, msg->max_force_n};
+          }));
+  ros::Subscriber status_sub = nh.subscribe<clearbag_msgs::ControlStatus>(
+      "/clearbag/control_status", 10,
+      boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
+          [&](const clearbag_msgs::ControlStatusConstPtr& msg) {
+            std::lock_guard<std::mutex> lock(inbox.mutex);
+            inbox.phase = msg->phase;
+            inbox.state = msg->state;
+          }));
+  ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
+  ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
+  ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);
+  ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>(config.depth_topic, 2);
+  ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>(config.info_topic, 2);
+  ros::Publisher outcome_pub = nh.advertise<clearbag_msgs::TrialOutcome>("/clearbag/trial_outcome", 1, true);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+
+  sim::Renderer renderer(world);
+  const auto K = sim::camera_intrinsics(wc.camera);
+  const std::string optical_frame = "camera_color_optical_frame";
+  const int steps_per_cycle = std::max(1, static_cast<int>(std::lround(control_period_s / world.timestep_s())));
+  const double start_s = world.time_s();
+  double next_state_s = start_s, next_frame_s = start_s;
+  std::uint64_t frames = 0;
+  bool reported = false;
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::optional<clearbag::GripperCommand> applied_gripper;
+
+  while (ros::ok()) {
+    const double t = world.time_s();
+    rosgraph_msgs::Clock clock;
+    clock.clock = ros::Time(t);
+    clock_pub.publish(clock);
+    if (t + 1e-9 >= next_state_s) {  // joint states at joint_state_rate_hz of simulated time
+      next_state_s += 1.0 / config.joint_state_rate_hz;
+      clearbag::JointState s = world.joint_state();
+      s.stamp_s = t;
+      sensor_msgs::JointState msg = cr::joint_state_to_message(s);
+      msg.name.push_back("head_pan");
+      msg.position.push_back(0.0);
+      msg.velocity.push_back(0.0);
+      msg.effort.push_back(0.0);
+      js_pub.publish(msg);
+      clearbag_msgs::GripperState g;
+      g.header.stamp = msg.header.stamp;
+      g.opening_m = world.gripper_opening_m();
+      g.force_n = s.gripper_force_n;
+      grip_pub.publish(g);
+    }
+    if (t + 1e-9 >= next_frame_s) {  // the RealSense at camera_rate_hz of simulated time
+      next_frame_s += 1.0 / config.camera_rate_hz;
+      const sim::RenderedFrame r = renderer.render(wc.seed * 1000003 + frames++);
+      color_pub.publish(cr::image_to_message(r.color_bgr, t, optical_frame));
+      depth_pub.publish(cr::image_to_message(clearbag::depth_m_to_mm(r.depth_sensor_m), t, optical_frame));
+      info_pub.publish(cr::camera_info_to_message(K, t, optical_frame));
+    }
+    std::string phase, state;
+    {
+      std::lock_guard<std::mutex> lock(inbox.mutex);
+      const bool fresh = t - inbox.command_sim_s <= config.command_timeout_s;
+      world.command_joint_velocity(fresh ? inbox.qdot : JointVector::Zero());
+      if (inbox.gripper && (!applied_gripper || applied_gripper->opening_m != inbox.gripper->opening_m ||
+                            applied_gripper->max_force_n != inbox.gripper->max_force_n)) {
+        world.command_gripper(*inbox.gripper);
+        applied_gripper = inbox.gripper;
+      }
+      phase = inbox.phase;
+      state = inbox.state;
+    }
+    const bool finished = phase == "done" || phase == "aborted" || state == "stopped" || state == "stopping";
+    if (!reported && (finished || world.status().unstable)) {
+      reported = true;
+      clearbag_msgs::TrialOutcome o;
+      o.header.stamp = ros::Time(t);
+      o.duration_s = t - start_s;
+      if (world.status().unstable) {
+        o.outcome = "unstable";
+        o.detail = world.status().reason;
+      } else {
+        const sim::GraspOutcome truth = sim::classify_outcome(world, lifted_height_m);
+        o.outcome = sim::to_string(truth);
+        o.success = truth == sim::GraspOutcome::kSuccess;
+        const auto& cap = world.capture();
+        o.detail = "control phase " + phase + ", state " + state + "; n_caught " + std::to_string(cap.n_caught) +
+                   ", n_slipped " + std::to_string(cap.n_slipped);
+      }
+      o.lift_height_m = world.film_heights(lifted_height_m).median_m;
+      outcome_pub.publish(o);
+      ROS_INFO("clearbag_sim_node (mujoco): trial outcome %s at t=%.2f s (%s)", o.outcome.c_str(), t,
+               o.detail.c_str());
+    }
+    if (!world.status().unstable) world.step(steps_per_cycle);
+    sim_now_s = world.time_s();
+    // Never faster than max_real_time_factor x real time (slower when the physics is).
+    if (max_real_time_factor > 0) {
+      const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   std::chrono::duration<double>((world.time_s() - start_s) / max_real_time_factor));
+      std::this_thread::sleep_until(due);
+    }
+  }
+  spinner.stop();
+  std::fprintf(stderr, "clearbag_sim_node (mujoco): %llu commands, %llu rejected, %llu frames, sim %.2f s in %.2f s wall\n",
+               static_cast<unsigned long long>(inbox.commands), static_cast<unsigned long long>(inbox.bad_commands),
+               static_cast<unsigned long long>(frames), world.time_s() - start_s,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+  return 0;
+}
