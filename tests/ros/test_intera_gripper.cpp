@@ -38,6 +38,13 @@ TEST(InteraGripper, IoComponentCommandMd5MatchesSawyersIntera) {
                "intera_core_msgs/IOComponentCommand");
 }
 
+TEST(InteraGripper, IoDeviceStatusMd5MatchesSawyersIntera) {
+  // The gripper state message and, through it, IOComponentStatus, IODataStatus and IOStatus.
+  EXPECT_STREQ(::ros::message_traits::md5sum<intera_core_msgs::IODeviceStatus>(),
+               "0d0c97a2d700848e7ad46e09a77cf896");
+  EXPECT_STREQ(::ros::message_traits::md5sum<intera_core_msgs::IOStatus>(), "a8daeb84c9abffc88ad8ca636f5fd8a0");
+}
+
 TEST(InteraGripper, CommandSetsPositionMAsJsonWithTheStamp) {
   cr::InteraGripperConfig c;
   clearbag::GripperCommand cmd;

@@ -5,5 +5,5 @@ string READY     = ready
 string BUSY      = busy
 string UNREADY   = unready
 string ERROR     = error
-string key       # status path, e.g. "io/ready"
-string msg       # optional detail
+string id        # message id (for translated messages)
+string detail    # optional detail
