@@ -26,6 +26,10 @@
     <param name="planner" value="$(arg planner)"/>
     <!-- the simulated camera publishes camera_info and its own scale: map pixels with it -->
     <param name="camera_model/model" value="pinhole"/>
+    <!-- world:=mujoco: module sim's camera (CameraParams: 0.45 m from (0.545, 0.086, -0.015),
+         tilted 30 deg toward +y_W), as clearbag_sim_node logs it at start -->
+    <rosparam param="camera_model/camera_eye_W" if="$(eval arg('world') == 'mujoco')">[0.545, -0.139, 0.3747]</rosparam>
+    <rosparam param="camera_model/camera_target_W" if="$(eval arg('world') == 'mujoco')">[0.545, 0.086, -0.015]</rosparam>
   </node>
   <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
     <param name="behaviour" value="$(arg behaviour)"/>
