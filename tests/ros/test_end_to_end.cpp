@@ -2,6 +2,7 @@
 // node, and rosbag record, all started and stopped by PID.
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GraspProposalArray.h>
+#include <clearbag_msgs/TrialOutcome.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
@@ -171,4 +172,66 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(vision.stop(), 0);
   EXPECT_EQ(sim.stop(), 0);
+}
+
+// The MuJoCo world through ROS (sim node world: mujoco, all nodes on its /clock): a crumpled-bag
+// grasp trial runs to a ground-truth TrialOutcome. Skips when the sim node was built without
+// module sim. About a minute of wall time (24 s of simulated time at ~0.6x real time).
+TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  graph->nh().setParam("/use_sim_time", true);
+  struct ResetSimTime {
+    ~ResetSimTime() { ::ros::param::del("/use_sim_time"); }
+  } reset;
+  graph->nh().setParam("/clearbag_vision_node/camera_model/camera_eye_W", std::vector<double>{0.545, -0.139, 0.3747});
+  graph->nh().setParam("/clearbag_vision_node/camera_model/camera_target_W", std::vector<double>{0.545, 0.086, -0.015});
+  std::mutex mutex;
+  std::optional<clearbag_msgs::TrialOutcome> outcome;
+  auto outcome_sub = graph->nh().subscribe<clearbag_msgs::TrialOutcome>(
+      "/clearbag/trial_outcome", 1,
+      boost::function<void(const clearbag_msgs::TrialOutcomeConstPtr&)>([&](const clearbag_msgs::TrialOutcomeConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        outcome = *m;
+      }));
+  Observer obs(graph->nh());
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=crumpled", "_seed:=0",
+                                                           "_camera_rate_hz:=10",
+                                                           "_cache_dir:=" + graph->log_dir() + "/sim_cache"});
+  if (auto rc = sim.wait_exit(3.0); rc && *rc == 2 && sim.log_tail().find("needs module sim") != std::string::npos)
+    GTEST_SKIP() << "clearbag_sim_node built without module sim";
+  rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
+  rt::Child& control = graph->start_node("clearbag_control_node", {"_behaviour:=grasp", "_robot/realtime_priority:=0"});
+  ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> l(obs.mutex); return obs.state.has_value(); }, 60.0))
+      << sim.log_tail();
+  ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0; }, 20.0)) << control.log_tail();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  for (int i = 0; i < 3; ++i) {
+    obs.start.publish(std_msgs::Empty());
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> l(mutex); return outcome.has_value(); }, 240.0))
+      << control.log_tail() << vision.log_tail() << sim.log_tail();
+  clearbag_msgs::TrialOutcome o;
+  {
+    std::lock_guard<std::mutex> l(mutex);
+    o = *outcome;
+  }
+  std::printf("[ measured ] MuJoCo trial through ROS, crumpled seed 0: %s after %.2f s of simulated time (%s)\n",
+              o.outcome.c_str(), o.duration_s, o.detail.c_str());
+  const std::set<std::string> classes{"success", "slipped_closing", "slipped_lifting", "ball_only", "unstable"};
+  EXPECT_TRUE(classes.count(o.outcome)) << o.outcome;
+  EXPECT_EQ(o.success, o.outcome == "success");
+  EXPECT_NE(o.outcome, "unstable") << o.detail;
+  EXPECT_GT(o.duration_s, 10.0);  // the de-noiser's window is 10 s of simulated time
+  {
+    std::lock_guard<std::mutex> l(obs.mutex);
+    EXPECT_FALSE(obs.any_bad_command);
+    EXPECT_GT(obs.commands, 100u);
+    EXPECT_TRUE(obs.phases.count("done") || obs.phases.count("aborted"));
+    // The executor's view agrees with ground truth: an aborted grasp never lifted the bag.
+    if (obs.phases.count("aborted")) EXPECT_FALSE(o.success);
+  }
+  control.stop();  // first, while /clock still runs
+  vision.stop();
+  sim.stop();
 }
