@@ -316,6 +316,8 @@ TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) 
     for (int j = 0; j < 7; ++j) ASSERT_LE(std::abs(v[j]), vmax[j]) << "joint " << j;
     if (((v.cwiseAbs() - vmax).array() > -1e-9).any()) ++saturated;
   }
+  // The status with the stop reason may arrive after the last command.
+  rt::wait_until([&] { return !robot.status().stop_reason.empty(); }, 2.0);
   const auto st = robot.status();
   std::printf("[ measured ] %zu commands, %zu at a velocity limit; rejected %llu joint states, %llu proposals\n",
               cmds.size(), saturated, static_cast<unsigned long long>(st.rejected_joint_states),
