@@ -1,7 +1,9 @@
 <!-- The whole clearbag graph without hardware: clearbag_sim_node stands in for the Sawyer and the
      RealSense (see docs/ros.md for what it simulates). roslaunch starts a master when none runs.
      Start moving:  rostopic pub -1 /clearbag/start std_msgs/Empty
-     Args: planner, behaviour (grasp | home), seed, record (true: rosbag of the run), bag. -->
+     Args: planner, behaviour (grasp | home), seed, record (true: rosbag of the run), bag,
+     world (kinematic | mujoco: the MuJoCo world, on simulated time: /use_sim_time is set and the
+     sim node publishes /clock), sim_bag (mujoco: flat | crumpled). -->
 <launch>
   <arg name="planner" default="classical"/>
   <arg name="behaviour" default="grasp"/>
@@ -9,16 +11,25 @@
   <arg name="record" default="false"/>
   <arg name="bag" default="/tmp/clearbag_sim_run.bag"/>
   <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
+  <arg name="world" default="kinematic"/>
+  <arg name="sim_bag" default="crumpled"/>
 
   <rosparam command="load" file="$(arg params)"/>
+  <param name="/use_sim_time" value="true" if="$(eval arg('world') == 'mujoco')"/>
 
   <node pkg="clearbag" type="clearbag_sim_node" name="clearbag_sim_node" output="screen" required="true">
     <param name="seed" value="$(arg seed)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="bag" value="$(arg sim_bag)"/>
   </node>
   <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
     <param name="planner" value="$(arg planner)"/>
     <!-- the simulated camera publishes camera_info and its own scale: map pixels with it -->
     <param name="camera_model/model" value="pinhole"/>
+    <!-- world:=mujoco: module sim's camera (CameraParams: 0.45 m from (0.545, 0.086, -0.015),
+         tilted 30 deg toward +y_W), as clearbag_sim_node logs it at start -->
+    <rosparam param="camera_model/camera_eye_W" if="$(eval arg('world') == 'mujoco')">[0.545, -0.139, 0.3747]</rosparam>
+    <rosparam param="camera_model/camera_target_W" if="$(eval arg('world') == 'mujoco')">[0.545, 0.086, -0.015]</rosparam>
   </node>
   <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
     <param name="behaviour" value="$(arg behaviour)"/>
