@@ -18,6 +18,7 @@ add_library(clearbag_sim
   calibration.cpp
   renderer.cpp
   realism.cpp
+  contacts.cpp
 )
 add_library(clearbag::sim ALIAS clearbag_sim)
 target_include_directories(clearbag_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <iostream>
 
 #include "clearbag/core/angles.hpp"
 #include "clearbag/sim/world.hpp"
@@ -50,13 +51,19 @@ TEST(SimGrasp, ScriptedGraspOnAKnownCreaseSucceeds) {
   EXPECT_TRUE(r.execution.success) << r.execution.abort_reason;
   EXPECT_GT(r.details["n_caught"].get<int>(), 0);
   EXPECT_GT(r.details["lifted_fraction"].get<double>(), 0.5);
+  EXPECT_FALSE(r.details.contains("collision")) << r.details.dump(2);
+  std::cout << "pads on the table during the grasp: at most " << r.details["max_pad_table_force_n"] << " N\n";
 }
 
-// 20 cm beside the bag the fingers close on nothing: a miss, by the executor and by ground truth.
-TEST(SimGrasp, ScriptedGraspBesideTheBagMisses) {
+// 20 cm beside the bag the fingers close on nothing: a miss, by the executor and by ground truth,
+// and no collision (the finger ends stay above the table). Then, from the same settled state, a
+// scripted descent 3 cm into the table (the workspace floor lowered so that the controller lets
+// it): the pads press on the table during the descent, a `collision`.
+TEST(SimGrasp, ScriptedGraspBesideTheBagMissesAndADescentIntoTheTableCollides) {
   const auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 0);
   sim::World world(c.world);
   ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
+  const sim::SimState settled = world.save_state();
   GraspPose g;
   g.p_WG = world.X_WO().translation() + Eigen::Vector3d(0.0, -0.20, 0.0);
   g.p_WG.z() = -0.015;
@@ -66,19 +73,43 @@ TEST(SimGrasp, ScriptedGraspBesideTheBagMisses) {
   EXPECT_EQ(r.failure, FailureMode::kMissed) << r.details.dump(2);
   EXPECT_EQ(r.details["n_caught"].get<int>(), 0);
   EXPECT_FALSE(r.execution.success);
+  EXPECT_FALSE(r.details.contains("collision")) << r.details.dump(2);
+  EXPECT_EQ(r.details["max_arm_table_contacts"].get<int>(), 0);
+
+  world.restore_state(settled);
+  auto into = c;
+  into.loop.executor.controller.floor_z_m = -0.10;
+  into.loop.executor.descend_duration_s = 1.0;
+  into.loop.executor.settle_timeout_s = 0.5;
+  GraspPose deep = g;
+  deep.p_WG.z() = c.world.table_z_m - 0.02;  // the finger ends ~3 cm below the table top
+  const auto d = execute_sim_grasp(world, deep, into, true);
+  EXPECT_EQ(d.failure, FailureMode::kCollision) << d.details.dump(2);
+  ASSERT_TRUE(d.details.contains("collision"));
+  EXPECT_EQ(d.details["collision"]["phase"], "descend");
+  EXPECT_GT(d.details["collision"]["pad_table_force_n"].get<double>() +
+                d.details["collision"]["arm_table_contacts"].get<double>(),
+            0.0);
 }
 
 // The whole pinch-fidelity trial (rendered frames, classical planner, de-noiser, executor) twice
-// with the same spec: the same record (determinism, both settled afresh). Kept
-// short: 1 s of frames, a low lift and a 0.5 s hold.
-TEST(SimTrial, PinchTrialIsDeterministicPerSeed) {
+// with the same spec, the first settling the bag afresh (and saving it to an empty cache), the
+// second loading that state from the cache: the same record (determinism, and a cached state
+// steps like the fresh one). Kept short: 1 s of frames, a low lift and a 0.5 s hold.
+TEST(SimTrial, PinchTrialIsDeterministicPerSeedFreshOrCached) {
   const TrialSpec spec{"classical", "rubber", "flat", 1, "pinch"};
   auto c = config_for(sim::BagState::kFlat, sim::TipMaterial::kRubber, 1);
+  c.cache_dir = (fs::temp_directory_path() / ("clearbag_trial_cache_" + std::to_string(::getpid()))).string();
+  fs::remove_all(c.cache_dir);
   c.loop.max_perceive_s = 1.0;
   c.loop.executor.lift_position_m = Eigen::Vector3d(0.55, 0.1, 0.15);
   c.loop.executor.hold_s = 0.5;
-  const auto a = run_sim_trial(spec, c, classical());
-  const auto b = run_sim_trial(spec, c, classical());
+  const auto a = run_sim_trial(spec, c, classical());  // settles, saves
+  ASSERT_FALSE(fs::is_empty(c.cache_dir)) << "no state was cached";
+  const auto b = run_sim_trial(spec, c, classical());  // loads
+  fs::remove_all(c.cache_dir);
+  EXPECT_FALSE(a.details["settled_from_cache"].get<bool>());
+  EXPECT_TRUE(b.details["settled_from_cache"].get<bool>());
   EXPECT_EQ(a.success, b.success);
   EXPECT_EQ(a.failure, b.failure);
   EXPECT_EQ(a.landed_on, b.landed_on);
@@ -87,8 +118,10 @@ TEST(SimTrial, PinchTrialIsDeterministicPerSeed) {
     EXPECT_EQ(a.grasp->p_WG, b.grasp->p_WG);
     EXPECT_EQ(a.grasp->theta_rad, b.grasp->theta_rad);
     EXPECT_GT(a.details["frames"].get<int>(), 0);
+    EXPECT_EQ(a.details["frames"], b.details["frames"]);
     EXPECT_EQ(a.details["n_caught"], b.details["n_caught"]);
     EXPECT_EQ(a.details["lifted_fraction"], b.details["lifted_fraction"]);
+    EXPECT_EQ(a.details["transitions"], b.details["transitions"]);
   }
   EXPECT_NE(a.failure, FailureMode::kUnstable) << a.details.dump(2);
 }

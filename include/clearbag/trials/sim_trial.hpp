@@ -12,7 +12,7 @@
 ///    (a few renders, each frame with fresh sensor noise: colour noise, depth noise and dropout),
 ///    the arm placed at the pre-grasp by inverse kinematics, the executor from there (descend,
 ///    close, lift to (0.6, 0.2, 0.5) m, hold 2 s): physics only from the descent on.
-/// The settled bag of a seed is made afresh per trial by default (see SimTrialConfig::cache_dir).
+/// The settled bag of a seed is made once and cached when SimTrialConfig::cache_dir is set.
 
 #include <functional>
 #include <memory>
@@ -20,6 +20,7 @@
 #include <string>
 
 #include "clearbag/io/grasp_planner.hpp"
+#include "clearbag/sim/contacts.hpp"
 #include "clearbag/sim/sim_config.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/trials/closed_loop.hpp"
@@ -35,11 +36,11 @@ using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>(const std::st
 struct SimTrialConfig {
   sim::SimConfig world;              ///< everything but bag, tips and seed (set from the spec)
   ClosedLoopConfig loop;             ///< frame rate, de-noiser, executor
-  /// Settled bag states ("" = settle afresh every trial, the default). Opt-in only: sim::SimState
-  /// does not hold the film link ranges that settling tightens (World::prepare), so a state
-  /// loaded from the cache steps differently from the freshly settled one (seen as a different
-  /// outcome for the same seed, SimTrial.PinchTrialIsDeterministicPerSeed); mixing the two in one
-  /// sweep would compare different physics.
+  /// Folder of settled bag states ("" = settle afresh every trial, the library's default; the
+  /// CLI's is out/sim_cache, and <out>/sim_cache for sweeps). A state loaded from the cache steps
+  /// bit for bit like the freshly settled one (sim c6c09c3: tendon ranges and warm start are
+  /// saved; SimTrial.PinchTrialIsDeterministicPerSeedFreshOrCached). The file name hashes the
+  /// world's MJCF, seed and bag, not the settling code: clear the folder after changing that.
   std::string cache_dir;
   int pinch_renders = 2;             ///< distinct renders of the settled bag (pinch), 1..64
   double pinch_color_noise = 3.0;    ///< per-frame colour noise std [grey levels] (pinch)
@@ -51,6 +52,9 @@ struct SimTrialConfig {
   double full_render_period_s = 0.5;
   double pinch_move_s = 0.05;        ///< the pre-grasp "move" when IK has put the arm there [s]
   double lifted_height_m = 0.06;     ///< film above this height over the table counts as lifted [m]
+  /// Arm-table contact, or pads pressing on the table harder than this, during the execution
+  /// makes the trial a `collision` (sim/contacts.hpp).
+  sim::CollisionLimits collision;
   void validate() const;
 };
 

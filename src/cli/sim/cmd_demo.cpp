@@ -87,7 +87,7 @@ void add_demo_command(CLI::App& app) {
       "demo", "One closed-loop trial in the simulated world: crumpled bag, tape tips, the best planner, fidelity "
               "full; writes out/demo/ (frame, overlay, clusters plot, grasp strip and video, outcome.json)");
   struct Opts {
-    std::string out = "out/demo", planner = "classical", tips = "tape", bag = "crumpled", fidelity = "full", cache;
+    std::string out = "out/demo", planner = "classical", tips = "tape", bag = "crumpled", fidelity = "full", cache = "out/sim_cache";
     std::uint64_t seed = 3;
     double strip_period_s = 1.5;
   };
@@ -98,7 +98,7 @@ void add_demo_command(CLI::App& app) {
   cmd->add_option("--tips", o->tips, "rubber or tape")->check(CLI::IsMember({"rubber", "tape"}));
   cmd->add_option("--bag", o->bag, "flat or crumpled")->check(CLI::IsMember({"flat", "crumpled"}));
   cmd->add_option("--fidelity", o->fidelity, "full (default) or pinch")->check(CLI::IsMember({"full", "pinch"}));
-  cmd->add_option("--cache", o->cache, "Folder for settled bag states (default none: settle afresh)");
+  cmd->add_option("--cache", o->cache, "Folder for settled bag states (default out/sim_cache; '' settles afresh)");
   cmd->add_option("--strip-period", o->strip_period_s, "Sim seconds between frames of the grasp strip")
       ->check(CLI::Range(0.1, 100.0));
   cmd->callback([o] {

@@ -38,7 +38,8 @@ std::vector<std::string> split_list(const std::string& s, const char* what) {
 /// Options shared by trial and sweep.
 struct SimOptions {
   std::string fidelity = "pinch";
-  std::string cache;
+  std::string cache = "out/sim_cache";  ///< "" settles afresh; sweeps default to <out>/sim_cache
+  CLI::Option* cache_option = nullptr;
   double h_min_scale = 1.0;
   bool no_early = false;
 };
@@ -47,7 +48,10 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   cmd->add_option("--fidelity", o.fidelity, "pinch (default: settled-bag frames, arm placed at the pre-grasp by IK) "
                                             "or full (whole loop: camera stream, arm from q_neutral)")
       ->check(CLI::IsMember({"pinch", "full"}));
-  cmd->add_option("--cache", o.cache, "Folder for settled bag states (default none: settle afresh; a loaded state steps differently, see docs/trials.md)");
+  o.cache_option = cmd->add_option(
+      "--cache", o.cache,
+      "Folder for settled bag states (default out/sim_cache; sweeps: <out>/sim_cache; '' settles every trial "
+      "afresh). A cached state steps exactly like the fresh one (docs/trials.md)");
   cmd->add_option("--h-min-scale", o.h_min_scale,
                   "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
       ->check(CLI::Range(0.05, 10.0));
@@ -76,12 +80,14 @@ void check_planners(const std::vector<std::string>& names) {
 
 nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
   return {{"fidelity", o.fidelity},
+          {"cache", o.cache},
           {"h_min_m", c.world.capture.h_min_m},
           {"h_min_scale", o.h_min_scale},
           {"early_decision", c.loop.denoiser.early_decision},
           {"window_s", c.loop.denoiser.window_s},
           {"frame_rate_hz", c.loop.frame_rate_hz},
-          {"pinch_renders", c.pinch_renders}};
+          {"pinch_renders", c.pinch_renders},
+          {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
 }
 
 void add_trial(CLI::App& sim) {
@@ -163,6 +169,8 @@ void add_sweep(CLI::App& sim) {
     if (!parse_shard(o->shard, sc.shard_index, sc.shard_count))
       throw InputError("--shard " + o->shard + ": expected i/n, e.g. 0/4");
     sc.out_dir = o->out;
+    if (o->sim.cache_option && o->sim.cache_option->count() == 0)
+      o->sim.cache = (fs::path(o->out) / "sim_cache").string();  // settled states beside the results
     sc.progress = !o->quiet;
     sc.validate();
     check_planners(sc.planners);

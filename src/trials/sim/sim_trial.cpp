@@ -18,6 +18,7 @@
 #include "clearbag/control/tool_frames.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/contacts.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
 #include "clearbag/sim/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
@@ -41,6 +42,10 @@ void SimTrialConfig::validate() const {
   if (!(pinch_move_s > 0) || !std::isfinite(pinch_move_s)) bad("pinch_move_s: expected > 0 s");
   if (!(full_render_period_s >= 0) || !std::isfinite(full_render_period_s)) bad("full_render_period_s: expected >= 0 s");
   if (!(lifted_height_m > 0) || !std::isfinite(lifted_height_m)) bad("lifted_height_m: expected > 0 m");
+  if (!(collision.arm_table_force_n >= 0) || !std::isfinite(collision.arm_table_force_n))
+    bad("collision.arm_table_force_n: expected a finite value >= 0 N");
+  if (!(collision.pad_table_force_n >= 0) || !std::isfinite(collision.pad_table_force_n))
+    bad("collision.pad_table_force_n: expected a finite value >= 0 N");
 }
 
 namespace {
@@ -253,10 +258,26 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   }
   sim::MujocoRobot robot(world, 0.005);
   std::optional<bool> held_at_lift;
+  // Contacts of the arm and the pads with the table, every control cycle (ground truth).
+  std::optional<nlohmann::json> collision;
+  int max_arm_table_contacts = 0;
+  double max_pad_table_force_n = 0.0;
   const auto result = execute(robot, grasp, config.loop, [&](const control::ExecutorCommand& cmd, const JointState& s) {
     if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world.capture().captured;
+    const sim::RobotContacts c = sim::robot_table_contacts(world.model(), world.data());
+    max_arm_table_contacts = std::max(max_arm_table_contacts, c.arm_table_contacts);
+    max_pad_table_force_n = std::max(max_pad_table_force_n, c.pad_table_force_n);
+    if (!collision && sim::is_collision(c, config.collision))
+      collision = nlohmann::json{{"t_s", world.time_s()},
+                                 {"phase", control::to_string(cmd.phase)},
+                                 {"arm_table_contacts", c.arm_table_contacts},
+                                 {"arm_table_force_n", c.arm_table_force_n},
+                                 {"pad_table_force_n", c.pad_table_force_n}};
     if (observer) observer(cmd, s);
   });
+  det["max_arm_table_contacts"] = max_arm_table_contacts;
+  det["max_pad_table_force_n"] = max_pad_table_force_n;
+  if (collision) det["collision"] = *collision;
   det["execute_sim_s"] = result.duration_s;
   nlohmann::json log = nlohmann::json::array();
   for (const auto& tr : result.transitions)
@@ -283,6 +304,7 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   ev.abort_phase = aborted_from(result.transitions);
   ev.abort_reason = result.abort_reason;
   ev.joint_limit_cycles = jl;
+  ev.collision = collision.has_value();
   ev.film_caught_at_close = cap.decided && cap.n_caught > 0;
   ev.film_held_at_lift = held_at_lift;
   ev.lifted_and_held = truth == sim::GraspOutcome::kSuccess;
@@ -341,6 +363,8 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
     return finish();
   }
   det["prepare_wall_s"] = seconds_since(t);
+  // Loaded from the cache when the world spent no time settling (World::last_prepare_wall_s).
+  det["settled_from_cache"] = !config.cache_dir.empty() && world.last_prepare_wall_s() == 0.0;
   det["ball_inside_bag"] = world.ball_inside_bag();
 
   // Perception. Renderers are made and destroyed under one lock: every Renderer opens and, when
