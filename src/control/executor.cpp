@@ -283,7 +283,7 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
 }
 
 ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose& grasp,
-                          double max_time_s) {
+                          double max_time_s, const CycleObserver& observer) {
   ExecutionResult res;
   executor.set_control_period(robot.control_period_s());
   JointState s = robot.read_state();
@@ -297,6 +297,7 @@ ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose
     res.max_joint_speed_ratio = std::max(res.max_joint_speed_ratio, cmd.speed_ratio);
     robot.command_joint_velocity(cmd.qdot_rad_s);
     robot.command_gripper(cmd.gripper);
+    if (observer) observer(cmd, s);
     if (cmd.finished) break;
     if (!robot.wait_for_next_cycle()) {
       robot_stopped = true;

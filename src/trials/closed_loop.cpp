@@ -87,41 +87,7 @@ control::ExecutionResult execute(Robot& robot, const GraspPose& grasp, const Clo
   config.validate();
   const control::ArmModel model(control::sawyer_description());
   control::GraspExecutor executor(model, config.executor);
-  control::ExecutionResult res;
-  executor.set_control_period(robot.control_period_s());
-  JointState s = robot.read_state();
-  const double t0 = s.stamp_s;
-  executor.start(grasp, t0);
-  bool robot_stopped = false;
-  for (;;) {
-    const control::ExecutorCommand cmd = executor.update(s, s.stamp_s);
-    ++res.status_counts[static_cast<int>(cmd.control_status)];
-    ++res.cycles;
-    res.max_joint_speed_ratio = std::max(res.max_joint_speed_ratio, cmd.speed_ratio);
-    robot.command_joint_velocity(cmd.qdot_rad_s);
-    robot.command_gripper(cmd.gripper);
-    if (observer) observer(cmd, s);
-    if (cmd.finished) break;
-    if (!robot.wait_for_next_cycle()) {
-      robot_stopped = true;
-      break;
-    }
-    s = robot.read_state();
-    if (s.stamp_s - t0 > config.max_execute_s) break;
-  }
-  res.final_phase = executor.phase();
-  res.transitions = executor.transitions();
-  res.abort_reason = executor.abort_reason();
-  if (!executor.finished()) {
-    res.final_phase = ExecutorPhase::kAborted;
-    res.abort_reason = robot_stopped ? "robot stopped taking commands"
-                                     : "run time limit of " + std::to_string(config.max_execute_s) + " s";
-    res.transitions.push_back({s.stamp_s, executor.phase(), ExecutorPhase::kAborted, res.abort_reason});
-    robot.command_joint_velocity(JointVector::Zero());
-  }
-  res.success = res.final_phase == ExecutorPhase::kDone;
-  res.duration_s = s.stamp_s - t0;
-  return res;
+  return control::run_grasp(robot, executor, grasp, config.max_execute_s, observer);
 }
 
 ExecutorPhase aborted_from(const std::vector<control::PhaseTransition>& log) {

@@ -2,6 +2,7 @@
 // classification on hand-made evidence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "clearbag/control/kinematic_robot.hpp"
@@ -94,7 +95,31 @@ TEST(ClosedLoop, ExecutionWithNothingBetweenTheFingersIsAMiss) {
   const control::ArmModel model(control::sawyer_description());
   control::KinematicRobot robot(model, model.q_neutral);
   ClosedLoopConfig config;
-  const auto result = execute(robot, GraspPose{{0.6, 0.05, -0.015}, 1.0}, config);
+  // The per-cycle observer (control::run_grasp's) sees every cycle once, with the phases of the log.
+  int cycles = 0;
+  std::vector<ExecutorPhase> phases;
+  double last_stamp = -1.0;
+  bool stamps_increase = true;
+  const auto result = execute(robot, GraspPose{{0.6, 0.05, -0.015}, 1.0}, config,
+                              [&](const control::ExecutorCommand& cmd, const JointState& s) {
+                                ++cycles;
+                                if (phases.empty() || phases.back() != cmd.phase) phases.push_back(cmd.phase);
+                                stamps_increase = stamps_increase && s.stamp_s > last_stamp;
+                                last_stamp = s.stamp_s;
+                              });
+  EXPECT_EQ(cycles, result.cycles);
+  EXPECT_TRUE(stamps_increase);
+  std::vector<ExecutorPhase> logged;
+  for (const auto& tr : result.transitions) logged.push_back(tr.to);
+  // The phases seen, in order, are those of the log (open lasts no cycle: this gripper opens at once).
+  std::size_t k = 0;
+  for (const auto ph : phases) {
+    while (k < logged.size() && logged[k] != ph) ++k;
+    EXPECT_LT(k, logged.size()) << "phase " << control::to_string(ph) << " not in the log's order";
+  }
+  ASSERT_FALSE(phases.empty());
+  EXPECT_EQ(phases.back(), ExecutorPhase::kAborted);
+  EXPECT_NE(std::find(phases.begin(), phases.end(), ExecutorPhase::kClose), phases.end());
   EXPECT_FALSE(result.success);
   TrialEvidence ev;
   ev.executor_done = false;

@@ -14,6 +14,7 @@
 /// gripper's opening and force in JointState.
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -145,9 +146,14 @@ struct ExecutionResult {
   int cycles = 0;
 };
 
+/// Called once per control cycle of run_grasp(), after the command was sent, with that command and
+/// the joint state it was computed from (recorders, ground-truth bookkeeping, contact checks).
+using CycleObserver = std::function<void(const ExecutorCommand&, const JointState&)>;
+
 /// Runs the sequence on a robot until done, aborted, the robot stops, or max_time_s [s] passes
-/// (abort "run time limit"). Sets the executor's control period from the robot.
+/// (abort "run time limit"). Sets the executor's control period from the robot. `observer` (may
+/// be empty) sees every cycle.
 ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose& grasp,
-                          double max_time_s = 120.0);
+                          double max_time_s = 120.0, const CycleObserver& observer = {});
 
 }  // namespace clearbag::control

@@ -92,10 +92,10 @@ PerceptionResult perceive(Camera& camera, GraspPlanner& planner, const ClosedLoo
 
 /// Called once per control cycle of the execution with the executor's command and the state it
 /// was computed from (recorders, ground-truth bookkeeping). May be empty.
-using CycleObserver = std::function<void(const control::ExecutorCommand&, const JointState&)>;
+using CycleObserver = control::CycleObserver;
 
-/// Execution: the grasp executor on the robot until done, aborted, the robot stops or
-/// config.max_execute_s passes (like control::run_grasp, with a per-cycle observer).
+/// Execution: control::run_grasp with the paper's executor (config.executor) on the robot until
+/// done, aborted, the robot stops or config.max_execute_s passes; `observer` sees every cycle.
 control::ExecutionResult execute(Robot& robot, const GraspPose& grasp, const ClosedLoopConfig& config,
                                  const CycleObserver& observer = {});
 
