@@ -2,6 +2,7 @@
 #include "planner_registry.hpp"
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 
 namespace clearbag::cli {
@@ -26,12 +27,21 @@ std::unique_ptr<GraspPlanner> classical(const PlannerOptions& o) {
   return vision::make_classical_planner(o.name, config);
 }
 
+std::unique_ptr<GraspPlanner> border(const PlannerOptions& o) {
+  if (!o.model_path.empty())
+    throw InputError("--model " + o.model_path + ": planner 'border' takes no model (only learned planners do)");
+  if (!o.config_path.empty())
+    throw InputError("--config " + o.config_path + ": planner 'border' has no config file yet (defaults only)");
+  return std::make_unique<vision::BorderPlanner>();
+}
+
 const bool classical_registered = [] {
   register_planner("classical", "the paper's classical method, fast (default)", classical);
   register_planner("classical-exact", "the paper's classical steps literally (reference, slow)",
                    classical);
   register_planner("classical-depth", "classical, re-ranked by height above the table from depth",
                    classical);
+  register_planner("border", "grasps across the bag's sealed border (holds with tape tips)", border);
   return true;
 }();
 }  // namespace

@@ -6,6 +6,7 @@ add_library(clearbag_vision
   overlay.cpp
   paper_camera.cpp
   synthetic.cpp
+  border_planner.cpp
 )
 add_library(clearbag::vision ALIAS clearbag_vision)
 target_link_libraries(clearbag_vision PUBLIC clearbag_io nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 // One closed-loop trial in the MuJoCo world, in the `full` or the `pinch` fidelity.
 #include "clearbag/trials/sim_trial.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -239,6 +240,21 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   SimGraspResult g;
   nlohmann::json& det = g.details;
   det["landed_on"] = sim::to_string(world.classify_point(grasp.p_WG));
+  {
+    // Ground truth: how far (in the table plane) the grasp point is from the seal (the border ring).
+    // Distance to the ring's polyline through its particles.
+    const std::vector<int> ring = world.bag_layout().border_ring();
+    const Eigen::Vector2d g = grasp.p_WG.head<2>();
+    double seal_m = 1e9;
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const Eigen::Vector2d a = world.film_position_W(ring[k]).head<2>();
+      const Eigen::Vector2d b = world.film_position_W(ring[(k + 1) % ring.size()]).head<2>();
+      const double len2 = (b - a).squaredNorm();
+      const double t = len2 > 0 ? std::clamp((g - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+      seal_m = std::min(seal_m, (a + t * (b - a) - g).norm());
+    }
+    if (!ring.empty()) det["seal_distance_m"] = seal_m;
+  }
   if (place_at_pregrasp) {
     // The arm at the pre-grasp by inverse kinematics, with the yaw the executor would choose.
     const control::ArmModel model(control::sawyer_description());

@@ -1,0 +1,108 @@
+#pragma once
+/// The border planner (`border`): grasps across the bag's sealed border, which holds with hard
+/// (tape) fingertips where flat film slips.
+///
+/// Why: a pinch on flat film needs the fingertips to drag up a fold between them; hard, slippery
+/// tape pads slide over the film instead (the paper's tape + flat result, 0/5). The seal of a
+/// zip bag is a thick bead that the pad faces squeeze directly, and it lies on the bag's outline,
+/// which a colour image shows well even where the film itself is nearly invisible.
+///
+/// Steps, on a copy reduced to at most `work_width_px` (every length in metres on the table,
+/// converted with the frame's scale, see image_px_scale()):
+///  1. the mat: the dominant saturated hue in the green-cyan range, and every pixel near it in hue
+///     with enough saturation (shadowed mat keeps its hue and counts as mat);
+///  2. the ball: the classical planner's HSV range, the largest blob and its enclosing circle;
+///  3. the bag: pixels that are neither mat nor too dark (the arm), closed and opened by a few
+///     millimetres, with the ball filled in; the connected region that holds the ball (or, without
+///     a ball, the largest one clear of the image border);
+///  4. its outer contour, resampled every `sample_step_m`; at each sample the tangent and the
+///     straightness of a chord of +-`chord_m` (1 on a straight side, lower at corners);
+///  5. candidates: the contour point moved `inset_m` inward (the fingers straddle the seal), the
+///     line along the tangent; dropped where the chord touches the image border or the point is
+///     within the ball's clearance;
+///  6. score = straightness^4 x min(1, distance to the ball / `ball_distance_m`) (the seal near the
+///     ball is pulled up and aside by the tent) x min(1, distance along the outline to a corner /
+///     `corner_clearance_m`), times a small preference for the far side; the best are kept at
+///     least `min_separation_m` apart;
+///  7. in W: with a camera model, through the median depth near the point where there are
+///     readings (a tilted camera's ray meets the grasp plane ~6 mm from the seal below it),
+///     else on the grasp plane (map_proposals_to_world).
+///
+/// Works on any frame (real or simulated, 1280x720 or the paper's 64x36); no ground truth is used.
+/// No-grasp reasons: "no_mat" (no green-cyan mat hue), "no_bag" (no region of film). A planner
+/// object keeps buffers and is not thread-safe; use one per thread.
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "clearbag/io/grasp_planner.hpp"
+#include "clearbag/vision/classical_config.hpp"
+
+namespace clearbag::vision {
+
+/// Settings of the border planner. validate() throws ConfigError naming the field.
+struct BorderConfig {
+  int work_width_px = 640;          ///< the frame is reduced by an integer factor to at most this width
+  int mat_hue_min = 35;             ///< the mat's hue is searched in [min, max] (OpenCV H, 0..179)
+  int mat_hue_max = 100;
+  int mat_hue_tolerance = 12;       ///< mat pixels lie within this of the mat's hue [H units]
+  int mat_min_saturation = 70;      ///< ... and have at least this saturation (film is pale) [0..255]
+  int mat_min_value = 20;           ///< ... and this value (shadowed mat counts) [0..255]
+  int film_min_value = 70;          ///< darker non-mat pixels (the arm, the gripper) are not film
+  double close_m = 0.006;           ///< closing of the film mask (bridges thin gaps) [m]
+  double open_m = 0.003;            ///< opening of the film mask (drops speckle) [m]
+  double min_bag_area_m2 = 0.003;   ///< a bag region covers at least this much table [m^2]
+  double sample_step_m = 0.005;     ///< contour samples every this much arc length [m]
+  double chord_m = 0.025;           ///< half-length of the tangent chord [m]
+  /// Grasp point this far inside the outline [m]. The outline is the seal's centre line (the film
+  /// ends at the seal); the pad faces catch the seal bead only within a few millimetres of the
+  /// closing plane, so the aim is on it, a little inside.
+  double inset_m = 0.002;
+  double corner_clearance_m = 0.04;  ///< full score this far (along the outline) from a corner [m]
+  double bent_straightness = 0.97;   ///< samples less straight than this count as corners
+  double ball_distance_m = 0.06;    ///< border points nearer the ball than this score less [m]
+  double ball_clearance_m = 0.035;  ///< border points nearer the ball centre than this are dropped [m]
+  double min_separation_m = 0.03;   ///< between kept proposals [m]
+  int max_proposals = 5;            ///< length of the ranked list (>= 1)
+  /// With depth and a camera model, each proposal is mapped through the median depth of the valid
+  /// readings within +-depth_window_m of it (the surface under a tilted camera's ray, not the
+  /// grasp plane 1 cm above it) when there are at least depth_min_samples; else on the plane.
+  double depth_window_m = 0.015;
+  int depth_min_samples = 5;
+  ClassicalConfig classical;        ///< ball HSV range and the pixel scale (reference px per m)
+  void validate() const;
+};
+
+/// What the last plan() saw, in pixels of the frame given (for overlays and tests).
+struct BorderDetection {
+  double px_per_m = 0.0;                       ///< scale used [px/m]
+  std::optional<int> mat_hue;                  ///< the mat's hue [OpenCV H]
+  std::optional<Eigen::Vector3d> ball_uvr_px;  ///< ball centre u, v and radius [px]
+  std::vector<cv::Point2d> outline_px;         ///< the bag's outer contour, resampled [px]
+  std::vector<double> straightness;            ///< per outline sample, in [0, 1]
+  std::string no_grasp_reason;
+};
+
+/// The border planner behind GraspPlanner.
+class BorderPlanner final : public GraspPlanner {
+ public:
+  /// Throws ConfigError for an invalid config.
+  explicit BorderPlanner(const BorderConfig& config = {});
+  /// Throws InputError for frames that fail validate_frame(). Proposals (at most max_proposals,
+  /// best first) carry uv_px, theta_image_rad (along the border), score in (0, 1] and, with a
+  /// camera model, the pose in W.
+  PlanResult plan(const RgbdFrame& frame) override;
+  std::string name() const override { return "border"; }
+  const BorderDetection& last_detection() const { return detection_; }
+  const BorderConfig& config() const { return config_; }
+
+ private:
+  void map_on_surface(const RgbdFrame& frame, std::vector<GraspProposal>& proposals) const;
+  BorderConfig config_;
+  BorderDetection detection_;
+  cv::Mat small_, hsv_, mat_, film_, ball_, labels_;
+};
+
+}  // namespace clearbag::vision

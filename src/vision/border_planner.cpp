@@ -1,0 +1,289 @@
+// The border planner: grasps across the bag's sealed border (see border_planner.hpp).
+#include "clearbag/vision/border_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/vision/classical_planner.hpp"
+
+namespace clearbag::vision {
+
+namespace {
+void require(bool ok, const char* field, const std::string& expected) {
+  if (!ok) throw ConfigError(std::string("BorderConfig.") + field + ": expected " + expected);
+}
+bool positive(double x) { return std::isfinite(x) && x > 0.0; }
+
+cv::Mat ellipse_kernel(double diameter_px) {
+  const int k = std::max(1, static_cast<int>(std::lround(diameter_px)) | 1);
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
+}
+}  // namespace
+
+void BorderConfig::validate() const {
+  require(work_width_px >= 32 && work_width_px <= 8192, "work_width_px", "[32, 8192] px");
+  require(mat_hue_min >= 0 && mat_hue_max <= 179 && mat_hue_min < mat_hue_max, "mat_hue_min",
+          "0 <= mat_hue_min < mat_hue_max <= 179");
+  require(mat_hue_tolerance >= 1 && mat_hue_tolerance <= 90, "mat_hue_tolerance", "[1, 90]");
+  require(mat_min_saturation >= 0 && mat_min_saturation <= 255, "mat_min_saturation", "[0, 255]");
+  require(mat_min_value >= 0 && mat_min_value <= 255, "mat_min_value", "[0, 255]");
+  require(film_min_value >= 0 && film_min_value <= 255, "film_min_value", "[0, 255]");
+  require(std::isfinite(close_m) && close_m >= 0, "close_m", ">= 0 m");
+  require(std::isfinite(open_m) && open_m >= 0, "open_m", ">= 0 m");
+  require(positive(min_bag_area_m2), "min_bag_area_m2", "> 0 m^2");
+  require(positive(sample_step_m), "sample_step_m", "> 0 m");
+  require(positive(chord_m), "chord_m", "> 0 m");
+  require(std::isfinite(inset_m) && inset_m >= 0, "inset_m", ">= 0 m");
+  require(positive(ball_distance_m), "ball_distance_m", "> 0 m");
+  require(std::isfinite(ball_clearance_m) && ball_clearance_m >= 0, "ball_clearance_m", ">= 0 m");
+  require(std::isfinite(min_separation_m) && min_separation_m >= 0, "min_separation_m", ">= 0 m");
+  require(max_proposals >= 1, "max_proposals", ">= 1");
+  require(std::isfinite(corner_clearance_m) && corner_clearance_m >= 0, "corner_clearance_m", ">= 0 m");
+  require(bent_straightness > 0 && bent_straightness <= 1, "bent_straightness", "(0, 1]");
+  require(std::isfinite(depth_window_m) && depth_window_m >= 0, "depth_window_m", ">= 0 m");
+  require(depth_min_samples >= 1, "depth_min_samples", ">= 1");
+  classical.validate();
+}
+
+void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProposal>& proposals) const {
+  const CameraModel& cam = *frame.camera_model;
+  const double px_per_m = detection_.px_per_m;
+  const int half = std::max(1, static_cast<int>(std::lround(config_.depth_window_m * px_per_m)));
+  const auto& cc = config_.classical;
+  std::vector<float> vals;
+  for (GraspProposal& p : proposals) {
+    if (!p.pose) continue;
+    const int u0 = static_cast<int>(std::lround(p.uv_px.x())), v0 = static_cast<int>(std::lround(p.uv_px.y()));
+    vals.clear();
+    for (int v = std::max(0, v0 - half); v <= std::min(frame.depth_m.rows - 1, v0 + half); ++v) {
+      const float* row = frame.depth_m.ptr<float>(v);
+      for (int u = std::max(0, u0 - half); u <= std::min(frame.depth_m.cols - 1, u0 + half); ++u)
+        if (row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m) vals.push_back(row[u]);
+    }
+    if (static_cast<int>(vals.size()) < config_.depth_min_samples) continue;
+    std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
+    const double depth = vals[vals.size() / 2];
+    const auto q = cam.pixel_to_world(p.uv_px, depth);
+    if (!q || !q->allFinite()) continue;
+    p.pose->p_WG.x() = q->x();
+    p.pose->p_WG.y() = q->y();
+  }
+}
+
+BorderPlanner::BorderPlanner(const BorderConfig& config) : config_(config) { config_.validate(); }
+
+PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
+  validate_frame(frame, name() + " planner input");
+  const BorderConfig& c = config_;
+  BorderDetection& d = detection_;
+  d = BorderDetection{};
+  // Scale: px of this frame per metre on the table; work on a copy reduced by an integer factor.
+  d.px_per_m = image_px_scale(frame, c.classical) * c.classical.reference_px_per_m;
+  const int f = std::max(1, (frame.width() + c.work_width_px - 1) / c.work_width_px);
+  if (f > 1)
+    cv::resize(frame.color_bgr, small_, {frame.width() / f, frame.height() / f}, 0, 0, cv::INTER_AREA);
+  else
+    frame.color_bgr.copyTo(small_);
+  const double s_px_per_m = d.px_per_m / f;  // in the work image
+  const auto to_full = [f](const cv::Point2d& q) { return cv::Point2d((q.x + 0.5) * f - 0.5, (q.y + 0.5) * f - 0.5); };
+  cv::cvtColor(small_, hsv_, cv::COLOR_BGR2HSV);
+
+  // 1. The mat's hue: the histogram peak of saturated pixels in the green-cyan range.
+  std::vector<int> hist(180, 0);
+  for (int v = 0; v < hsv_.rows; ++v) {
+    const cv::Vec3b* row = hsv_.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < hsv_.cols; ++u)
+      if (row[u][1] >= c.mat_min_saturation && row[u][2] >= c.mat_min_value) ++hist[row[u][0]];
+  }
+  int best_h = -1, best_n = 0;
+  for (int h = c.mat_hue_min; h <= c.mat_hue_max; ++h) {
+    int n = 0;  // a 5-bin window: robust to a hue split between bins
+    for (int k = -2; k <= 2; ++k) n += hist[std::clamp(h + k, 0, 179)];
+    if (n > best_n) best_n = n, best_h = h;
+  }
+  const int total = hsv_.rows * hsv_.cols;
+  if (best_h < 0 || best_n < total / 20) {
+    d.no_grasp_reason = "no_mat";
+    return PlanResult::none(d.no_grasp_reason);
+  }
+  d.mat_hue = best_h;
+  const int lo = std::max(0, best_h - c.mat_hue_tolerance), hi = std::min(179, best_h + c.mat_hue_tolerance);
+  cv::inRange(hsv_, cv::Scalar(lo, c.mat_min_saturation, c.mat_min_value), cv::Scalar(hi, 255, 255), mat_);
+
+  // 2. The ball (the classical planner's HSV range), its largest blob and enclosing circle.
+  const auto& bl = c.classical.ball_hsv_low;
+  const auto& bh = c.classical.ball_hsv_high;
+  cv::inRange(hsv_, cv::Scalar(bl[0], bl[1], bl[2]), cv::Scalar(bh[0], bh[1], bh[2]), ball_);
+  std::optional<cv::Point2f> ball_c;
+  float ball_r = 0.f;
+  {
+    std::vector<std::vector<cv::Point>> cs;
+    cv::findContours(ball_.clone(), cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    double best_area = 0.0;
+    int best = -1;
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      const double a = cv::contourArea(cs[i]);
+      if (a > best_area) best_area = a, best = static_cast<int>(i);
+    }
+    // A ball: at least a disc of 1 cm radius (the real ball is 2 cm in radius).
+    const double min_area = M_PI * std::pow(0.01 * s_px_per_m, 2);
+    if (best >= 0 && best_area >= std::max(2.0, min_area)) {
+      cv::Point2f centre;
+      cv::minEnclosingCircle(cs[best], centre, ball_r);
+      ball_c = centre;
+      const cv::Point2d cf = to_full(centre);
+      d.ball_uvr_px = Eigen::Vector3d(cf.x, cf.y, ball_r * f);
+    }
+  }
+
+  // 3. The bag: neither mat nor dark; the ball filled in; closed, opened.
+  cv::Mat bright;
+  cv::inRange(hsv_, cv::Scalar(0, 0, c.film_min_value), cv::Scalar(179, 255, 255), bright);
+  film_ = bright & ~mat_;
+  film_ |= ball_;
+  if (ball_c) cv::circle(film_, *ball_c, static_cast<int>(std::ceil(ball_r)), 255, cv::FILLED);
+  if (c.close_m > 0) cv::morphologyEx(film_, film_, cv::MORPH_CLOSE, ellipse_kernel(c.close_m * s_px_per_m));
+  if (c.open_m * s_px_per_m >= 2) cv::morphologyEx(film_, film_, cv::MORPH_OPEN, ellipse_kernel(c.open_m * s_px_per_m));
+  std::vector<std::vector<cv::Point>> regions;
+  cv::findContours(film_.clone(), regions, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const double min_area_px = c.min_bag_area_m2 * s_px_per_m * s_px_per_m;
+  const auto touches_border = [&](const std::vector<cv::Point>& r) {
+    const cv::Rect b = cv::boundingRect(r);
+    return b.x <= 0 || b.y <= 0 || b.x + b.width >= film_.cols || b.y + b.height >= film_.rows;
+  };
+  int chosen = -1;
+  double chosen_area = 0.0;
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    const double a = cv::contourArea(regions[i]);
+    if (a < min_area_px) continue;
+    if (ball_c && cv::pointPolygonTest(regions[i], *ball_c, false) >= 0) {  // the region with the ball
+      chosen = static_cast<int>(i);
+      break;
+    }
+    if (!ball_c && !touches_border(regions[i]) && a > chosen_area) chosen = static_cast<int>(i), chosen_area = a;
+  }
+  if (chosen < 0) {
+    d.no_grasp_reason = "no_bag";
+    return PlanResult::none(d.no_grasp_reason);
+  }
+  const std::vector<cv::Point>& outline = regions[chosen];
+
+  // 4. Resample the outline by arc length.
+  const double step_px = std::max(1.0, c.sample_step_m * s_px_per_m);
+  std::vector<cv::Point2d> pts;
+  {
+    double carry = 0.0;
+    const std::size_t n = outline.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const cv::Point2d a = outline[i], b = outline[(i + 1) % n];
+      const double len = cv::norm(b - a);
+      double t = carry;
+      while (t < len) {
+        pts.push_back(a + (b - a) * (t / len));
+        t += step_px;
+      }
+      carry = t - len;
+    }
+  }
+  const int m = static_cast<int>(pts.size());
+  const int half = std::max(1, static_cast<int>(std::lround(c.chord_m * s_px_per_m / step_px)));
+  if (m < 2 * half + 3) {
+    d.no_grasp_reason = "no_bag";
+    return PlanResult::none(d.no_grasp_reason);
+  }
+  d.outline_px.reserve(m);
+  for (const auto& p : pts) d.outline_px.push_back(to_full(p));
+  d.straightness.assign(m, 0.0);
+
+  // 5./6. Candidates along the outline.
+  struct Cand {
+    cv::Point2d uv;  // work image
+    double theta, score;
+    int sample;
+  };
+  std::vector<Cand> cands;
+  const double margin_px = 2.0;
+  const double inset_px = c.inset_m * s_px_per_m;
+  const double clear_px = c.ball_clearance_m * s_px_per_m;
+  const double far_px = c.ball_distance_m * s_px_per_m;
+  double max_ball_dist = 1.0;
+  if (ball_c)
+    for (const auto& p : pts) max_ball_dist = std::max(max_ball_dist, cv::norm(p - cv::Point2d(*ball_c)));
+  for (int i = 0; i < m; ++i) {
+    const cv::Point2d a = pts[(i - half + m) % m], b = pts[(i + half) % m], p = pts[i];
+    double arc = 0.0;
+    for (int k = -half; k < half; ++k) arc += cv::norm(pts[(i + k + 1 + m) % m] - pts[(i + k + m) % m]);
+    const cv::Point2d t = b - a;
+    const double chord = cv::norm(t);
+    if (arc <= 0 || chord <= 0) continue;
+    const double straight = std::clamp(chord / arc, 0.0, 1.0);
+    d.straightness[i] = straight;
+    // The chord must lie inside the image: outlines cut by the image border are no seal.
+    bool inside_image = true;
+    for (int k = -half; k <= half && inside_image; ++k) {
+      const cv::Point2d q = pts[(i + k + m) % m];
+      inside_image = q.x > margin_px && q.y > margin_px && q.x < film_.cols - 1 - margin_px &&
+                     q.y < film_.rows - 1 - margin_px;
+    }
+    if (!inside_image) continue;
+    cv::Point2d n(-t.y / chord, t.x / chord);  // a normal; pointing inward?
+    if (cv::pointPolygonTest(outline, p + n * std::max(1.0, inset_px), false) < 0) n = -n;
+    const cv::Point2d g = p + n * inset_px;
+    if (cv::pointPolygonTest(outline, g, false) < 0 && inset_px >= 1.0) continue;  // a sliver
+    double ball_term = 1.0, far_term = 1.0;
+    if (ball_c) {
+      const double dist = cv::norm(g - cv::Point2d(*ball_c));
+      if (dist < clear_px) continue;
+      ball_term = std::min(1.0, dist / far_px);
+      far_term = 0.9 + 0.1 * dist / max_ball_dist;
+    }
+    cands.push_back({g, std::atan2(-t.y, t.x), std::pow(straight, 4) * ball_term * far_term, i});
+  }
+  // Away from corners: the arc distance to the nearest bent sample (straightness < bent), up to
+  // corner_clearance_m for the full score.
+  {
+    std::vector<double> to_bend(m, 1e9);
+    const double corner_px = c.corner_clearance_m * s_px_per_m;
+    for (int pass = 0; pass < 2; ++pass)
+      for (int k = 0; k < 2 * m; ++k) {
+        const int i = pass == 0 ? k % m : (2 * m - 1 - k) % m;
+        const int prev = pass == 0 ? (i - 1 + m) % m : (i + 1) % m;
+        to_bend[i] = d.straightness[i] < c.bent_straightness ? 0.0 : std::min(to_bend[i], to_bend[prev] + step_px);
+      }
+    for (Cand& k : cands) k.score *= std::min(1.0, to_bend[k.sample] / std::max(1e-9, corner_px));
+  }
+  std::sort(cands.begin(), cands.end(), [](const Cand& x, const Cand& y) { return x.score > y.score; });
+  PlanResult result;
+  const double sep_px = c.min_separation_m * s_px_per_m;
+  std::vector<cv::Point2d> kept;
+  for (const Cand& k : cands) {
+    if (static_cast<int>(result.proposals.size()) >= c.max_proposals) break;
+    if (!(k.score > 0)) break;
+    bool far_enough = true;
+    for (const auto& q : kept) far_enough = far_enough && cv::norm(q - k.uv) >= sep_px;
+    if (!far_enough) continue;
+    kept.push_back(k.uv);
+    GraspProposal gp;
+    const cv::Point2d uv = to_full(k.uv);
+    gp.uv_px = Eigen::Vector2d(uv.x, uv.y);
+    double th = std::fmod(k.theta, M_PI);
+    if (th < 0) th += M_PI;
+    if (th >= M_PI) th -= M_PI;
+    gp.theta_image_rad = th;
+    gp.score = std::min(1.0, k.score);
+    gp.stamp_s = frame.stamp_s;
+    result.proposals.push_back(gp);
+  }
+  if (result.proposals.empty()) {
+    d.no_grasp_reason = "no_border";
+    return PlanResult::none(d.no_grasp_reason);
+  }
+  map_proposals_to_world(frame, result.proposals);
+  if (frame.camera_model && frame.has_depth()) map_on_surface(frame, result.proposals);
+  return result;
+}
+
+}  // namespace clearbag::vision

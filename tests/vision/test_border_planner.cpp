@@ -1,0 +1,170 @@
+// The border planner on synthetic frames: a rectangular bag of pale film with a bright seal drawn
+// onto the synthetic mat (known sides), the ball inside near one side.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "clearbag/core/camera_model.hpp"
+#include "clearbag/core/errors.hpp"
+#include "clearbag/vision/border_planner.hpp"
+#include "clearbag/vision/synthetic.hpp"
+
+using namespace clearbag;
+using namespace clearbag::vision;
+
+namespace {
+
+struct Bag {
+  Eigen::Vector2d centre_px{700.0, 380.0};
+  double width_px = 400.0, height_px = 440.0;  // 18 x 20 cm at 22 px/cm
+  double angle_rad = 0.35;                      // rotation on screen
+  std::vector<Eigen::Vector2d> corners() const {
+    const Eigen::Vector2d ex(std::cos(angle_rad), std::sin(angle_rad)), ey(-std::sin(angle_rad), std::cos(angle_rad));
+    return {centre_px - 0.5 * width_px * ex - 0.5 * height_px * ey, centre_px + 0.5 * width_px * ex - 0.5 * height_px * ey,
+            centre_px + 0.5 * width_px * ex + 0.5 * height_px * ey, centre_px - 0.5 * width_px * ex + 0.5 * height_px * ey};
+  }
+};
+
+// The synthetic mat and ball, plus the bag: pale translucent film and a 1 cm bright seal band.
+RgbdFrame bag_frame(const Bag& bag, const Eigen::Vector2d& ball_px, double scale = 1.0) {
+  SyntheticScene s;
+  s.creases.clear();
+  s.draw_film = false;
+  s.ball_centre_px = ball_px;
+  RgbdFrame f = draw_synthetic_frame(s);
+  std::vector<cv::Point> poly;
+  for (const auto& c : bag.corners()) poly.emplace_back(int(std::lround(c.x())), int(std::lround(c.y())));
+  cv::Mat film = f.color_bgr.clone();
+  cv::fillConvexPoly(film, poly, cv::Scalar(205, 200, 200), cv::LINE_AA);
+  cv::addWeighted(f.color_bgr, 0.45, film, 0.55, 0.0, film);
+  cv::polylines(film, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(235, 235, 235), 22, cv::LINE_AA);
+  // the ball stays on top (it is inside the bag, seen through the film)
+  const cv::Point bc(int(std::lround(ball_px.x())), int(std::lround(ball_px.y())));
+  cv::circle(film, bc, 45, cv::Scalar(20, 110, 250), cv::FILLED, cv::LINE_AA);
+  f.color_bgr = film;
+  if (scale != 1.0) {
+    cv::resize(f.color_bgr, f.color_bgr, {}, scale, scale, cv::INTER_AREA);
+    cv::resize(f.depth_m, f.depth_m, f.color_bgr.size(), 0, 0, cv::INTER_NEAREST);
+  }
+  return f;
+}
+
+// Distance from p to the segment ab and the index of the nearest side.
+std::pair<double, int> nearest_side(const std::vector<Eigen::Vector2d>& c, const Eigen::Vector2d& p) {
+  double best = 1e9;
+  int side = -1;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d a = c[k], b = c[(k + 1) % 4];
+    const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    const double d = (a + t * (b - a) - p).norm();
+    if (d < best) best = d, side = k;
+  }
+  return {best, side};
+}
+
+// Undirected angle difference in [0, pi/2].
+double line_angle_diff(double a, double b) {
+  double d = std::fmod(std::abs(a - b), M_PI);
+  return std::min(d, M_PI - d);
+}
+
+}  // namespace
+
+TEST(BorderPlanner, GraspsAcrossTheSealAwayFromTheBall) {
+  const Bag bag;
+  const auto c = bag.corners();
+  // The ball near side 0 (the top side, between corners 0 and 1).
+  const Eigen::Vector2d ball = 0.5 * (c[0] + c[1]) + 0.25 * (bag.centre_px - 0.5 * (c[0] + c[1]));
+  RgbdFrame f = bag_frame(bag, ball);
+  BorderPlanner planner;
+  const PlanResult r = planner.plan(f);
+  ASSERT_TRUE(r.found()) << r.no_grasp_reason;
+  const auto& best = r.best();
+  const auto [dist_px, side] = nearest_side(c, best.uv_px);
+  // On the seal band (22 px wide, centred on the polygon): the outline is 11 px outside the
+  // polygon and the aim inset_m inside the outline, within 2.5 mm.
+  const double inset_px = planner.config().inset_m * 2200.0;
+  EXPECT_NEAR(dist_px, std::abs(11.0 - inset_px), 5.5) << "best at " << best.uv_px.transpose();
+  EXPECT_NE(side, 0) << "the side beside the ball";
+  // Along that side (the line to pinch), on screen counter-clockwise from u.
+  const Eigen::Vector2d e = c[(side + 1) % 4] - c[side];
+  EXPECT_LT(line_angle_diff(best.theta_image_rad, std::atan2(-e.y(), e.x())), 0.1);
+  // Away from the corners: at least 4 cm from each.
+  for (const auto& k : c) EXPECT_GT((best.uv_px - k).norm(), 88.0);
+  // Ranked, scored, separated.
+  for (std::size_t i = 1; i < r.proposals.size(); ++i) {
+    EXPECT_LE(*r.proposals[i].score, *r.proposals[i - 1].score);
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_GE((r.proposals[i].uv_px - r.proposals[j].uv_px).norm(), planner.config().min_separation_m * 2200.0 - 1.0);
+  }
+  EXPECT_GT(*best.score, 0.0);
+  EXPECT_LE(*best.score, 1.0);
+  ASSERT_TRUE(planner.last_detection().ball_uvr_px);
+  EXPECT_NEAR(planner.last_detection().ball_uvr_px->x(), ball.x(), 4.0);
+}
+
+TEST(BorderPlanner, MapsProposalsThroughTheCameraModel) {
+  const Bag bag;
+  RgbdFrame f = bag_frame(bag, bag.centre_px);
+  const auto cam = std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_full_frame());
+  f.camera_model = cam;
+  BorderPlanner planner;
+  const PlanResult r = planner.plan(f);
+  ASSERT_TRUE(r.found()) << r.no_grasp_reason;
+  for (const auto& p : r.proposals) {
+    ASSERT_TRUE(p.pose);
+    const auto q = cam->pixel_to_world(p.uv_px);
+    ASSERT_TRUE(q);
+    EXPECT_NEAR((p.pose->p_WG - *q).head<2>().norm(), 0.0, 1e-9);
+    EXPECT_NEAR(p.pose->p_WG.z(), cam->grasp_z_m(), 1e-12);
+    EXPECT_LT(line_angle_diff(p.pose->theta_rad, cam->image_angle_to_yaw(p.uv_px, p.theta_image_rad)), 1e-9);
+  }
+}
+
+// The paper's 64x36 data frames (scale 0.1 with their camera model): still on the border.
+TEST(BorderPlanner, WorksOnThePapersSmallDataFrames) {
+  const Bag bag;
+  const auto c = bag.corners();
+  const Eigen::Vector2d ball = bag.centre_px;
+  RgbdFrame f = bag_frame(bag, ball, 0.2);  // 256x144 at 4.4 px/cm
+  f.camera_model = std::make_shared<ScaleShiftCameraModel>(4400.0 * 0.1, Eigen::Vector2d(127.5, 71.5),
+                                                           Eigen::Vector3d(0.545, 0.086, -0.015), 256, 144);
+  BorderPlanner planner;
+  const PlanResult r = planner.plan(f);
+  ASSERT_TRUE(r.found()) << r.no_grasp_reason;
+  std::vector<Eigen::Vector2d> small;
+  for (const auto& k : c) small.push_back(0.2 * k);
+  const auto [dist_px, side] = nearest_side(small, r.best().uv_px);
+  EXPECT_LT(dist_px, 0.2 * (planner.config().inset_m * 2200.0 + 15.0));
+  (void)side;
+}
+
+TEST(BorderPlanner, NoMatOrNoBagIsNoGraspWithAReason) {
+  RgbdFrame grey;
+  grey.color_bgr = cv::Mat(720, 1280, CV_8UC3, cv::Scalar(128, 128, 128));
+  BorderPlanner planner;
+  auto r = planner.plan(grey);
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.no_grasp_reason, "no_mat");
+  SyntheticScene s;
+  s.creases.clear();
+  s.draw_film = false;
+  s.draw_ball = false;
+  r = planner.plan(draw_synthetic_frame(s));  // the bare mat
+  EXPECT_FALSE(r.found());
+  EXPECT_EQ(r.no_grasp_reason, "no_bag");
+  RgbdFrame empty;
+  EXPECT_THROW(planner.plan(empty), InputError);
+}
+
+TEST(BorderPlanner, RejectsABadConfigNamingTheField) {
+  BorderConfig c;
+  c.inset_m = -0.01;
+  try {
+    BorderPlanner p(c);
+    FAIL() << "accepted inset_m < 0";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("inset_m"), std::string::npos) << e.what();
+  }
+}
