@@ -25,6 +25,17 @@ torch::Tensor fc(nn::Linear& l, const torch::Tensor& x) {
   if (x.size(0) == 1) return torch::addmv(l->bias, l->weight, x[0]).unsqueeze(0);
   return l(x);
 }
+
+// 2x2 max pooling with stride 2 (even height and width) as two elementwise maxima over a view:
+// the same values as max_pool2d (a maximum of maxima), but LibTorch 1.13's CPU max_pool2d takes
+// about 70 us for a 16x36x64 map on one core, this about 8 us.
+torch::Tensor max_pool2(const torch::Tensor& x) {
+  const auto n = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3);
+  const auto rows = x.reshape({n, c, h / 2, 2, w});
+  const auto r = torch::maximum(rows.select(3, 0), rows.select(3, 1));  // (n, c, h/2, w)
+  const auto cols = r.view({n, c, h / 2, w / 2, 2});
+  return torch::maximum(cols.select(4, 0), cols.select(4, 1));
+}
 }  // namespace
 
 PaperNet::PaperNet() {
@@ -47,8 +58,9 @@ PaperNet::PaperNet() {
 torch::Tensor PaperNet::forward(const torch::Tensor& x) {
   auto branch = [](torch::Tensor t, nn::Conv2d& c1, nn::Conv2d& c2, nn::Linear& f1,
                    nn::Linear& f2) {
-    t = F::max_pool2d(torch::relu(c1(t)), F::MaxPool2dFuncOptions(2));
-    t = F::max_pool2d(torch::relu(c2(t)), F::MaxPool2dFuncOptions(2));
+    // relu(max_pool(x)) == max_pool(relu(x)): the ReLU runs on the smaller map.
+    t = torch::relu(max_pool2(c1(t)));
+    t = torch::relu(max_pool2(c2(t)));
     t = t.flatten(1);
     return torch::relu(fc(f2, torch::relu(fc(f1, t))));
   };
@@ -84,8 +96,8 @@ torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
   const auto n = x.size(0);
   auto t = use_coords ? torch::cat({x, coords.expand({n, 2, kNetHeight, kNetWidth})}, 1) : x;
   const auto e1 = torch::relu(c1(t));                                              // 16 x 36x64
-  const auto e2 = torch::relu(c2(F::max_pool2d(e1, F::MaxPool2dFuncOptions(2))));  // 32 x 18x32
-  auto e3 = torch::relu(c3(F::max_pool2d(e2, F::MaxPool2dFuncOptions(2))));        // 64 x 9x16
+  const auto e2 = torch::relu(c2(max_pool2(e1)));  // 32 x 18x32
+  auto e3 = torch::relu(c3(max_pool2(e2)));        // 64 x 9x16
   e3 = torch::relu(c4(e3)) + e3;
   auto up = F::interpolate(r4(e3), F::InterpolateFuncOptions()
                                        .size(std::vector<int64_t>{kNetHeight / 2, kNetWidth / 2})
@@ -109,10 +121,7 @@ torch::Tensor make_batch_input(const std::vector<NetFrame>& frames, const NormSt
   const int64_t plane = int64_t(kInputChannels) * kNetHeight * kNetWidth;
   auto x = torch::empty({int64_t(frames.size()), kInputChannels, kNetHeight, kNetWidth});
   float* p = x.data_ptr<float>();
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    const auto chw = make_input_chw(frames[i], stats);
-    std::copy(chw.begin(), chw.end(), p + i * plane);
-  }
+  for (std::size_t i = 0; i < frames.size(); ++i) write_input_chw(frames[i], stats, p + i * plane);
   return x;
 }
 

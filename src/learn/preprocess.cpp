@@ -98,25 +98,36 @@ NormStats compute_norm_stats(const std::vector<NetFrame>& frames) {
 }
 
 std::vector<float> make_input_chw(const NetFrame& f, const NormStats& s) {
+  std::vector<float> x(std::size_t(kInputChannels) * kNetWidth * kNetHeight);
+  write_input_chw(f, s, x.data());
+  return x;
+}
+
+void write_input_chw(const NetFrame& f, const NormStats& s, float* x) {
   if (f.color_bgr.rows != kNetHeight || f.color_bgr.cols != kNetWidth ||
       f.color_bgr.type() != CV_8UC3 || f.depth_m.rows != kNetHeight ||
       f.depth_m.cols != kNetWidth || f.depth_m.type() != CV_32FC1)
     throw InputError("make_input_chw: expected a 64x36 CV_8UC3 colour and CV_32FC1 depth frame");
   constexpr int plane = kNetWidth * kNetHeight;
-  std::vector<float> x(std::size_t(kInputChannels) * plane);
+  // (x / 255 - mean) / std as one multiply-add per channel.
+  float scale[3], offset[3];
+  for (int k = 0; k < 3; ++k) {
+    scale[k] = 1.f / (255.f * s.std_rgb[k]);
+    offset[k] = -s.mean_rgb[k] / s.std_rgb[k];
+  }
+  const float d_scale = 1.f / s.depth_std_m, d_offset = -s.depth_mean_m / s.depth_std_m;
   for (int v = 0; v < kNetHeight; ++v) {
     const cv::Vec3b* crow = f.color_bgr.ptr<cv::Vec3b>(v);
     const float* drow = f.depth_m.ptr<float>(v);
     for (int u = 0; u < kNetWidth; ++u) {
       const int i = v * kNetWidth + u;
       for (int k = 0; k < 3; ++k)  // channel k is R, G, B: OpenCV's index 2 - k
-        x[k * plane + i] = (crow[u][2 - k] / 255.f - s.mean_rgb[k]) / s.std_rgb[k];
+        x[k * plane + i] = float(crow[u][2 - k]) * scale[k] + offset[k];
       const bool valid = drow[u] > 0.f;
-      x[3 * plane + i] = valid ? (drow[u] - s.depth_mean_m) / s.depth_std_m : 0.f;
+      x[3 * plane + i] = valid ? drow[u] * d_scale + d_offset : 0.f;
       x[4 * plane + i] = valid ? 1.f : 0.f;
     }
   }
-  return x;
 }
 
 }  // namespace clearbag::learn

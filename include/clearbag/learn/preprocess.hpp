@@ -61,5 +61,7 @@ NormStats compute_norm_stats(const std::vector<NetFrame>& frames);
 
 /// The network input: kInputChannels x 36 x 64 floats, CHW, channels R, G, B, depth, validity.
 std::vector<float> make_input_chw(const NetFrame& frame, const NormStats& stats);
+/// The same written to `out` (kInputChannels * 36 * 64 floats), without allocating.
+void write_input_chw(const NetFrame& frame, const NormStats& stats, float* out);
 
 }  // namespace clearbag::learn
