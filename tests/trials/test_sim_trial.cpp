@@ -12,6 +12,7 @@
 #include "clearbag/sim/pinch.hpp"
 #include "clearbag/trials/sim_dataset.hpp"
 #include "clearbag/trials/sim_trial.hpp"
+#include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 
 using namespace clearbag;
@@ -29,7 +30,10 @@ SimTrialConfig config_for(sim::BagState bag, sim::TipMaterial tips, std::uint64_
 }
 
 PlannerFactory classical() {
-  return [](const std::string& name) { return vision::make_classical_planner(name); };
+  return [](const std::string& name) -> std::unique_ptr<GraspPlanner> {
+    if (name == "border") return std::make_unique<vision::BorderPlanner>();
+    return vision::make_classical_planner(name);
+  };
 }
 }  // namespace
 
@@ -92,12 +96,13 @@ TEST(SimGrasp, ScriptedGraspBesideTheBagMissesAndADescentIntoTheTableCollides) {
             0.0);
 }
 
-// The whole pinch-fidelity trial (rendered frames, classical planner, de-noiser, executor) twice
+// The whole pinch-fidelity trial (rendered frames, the border planner, de-noiser, executor) twice
 // with the same spec, the first settling the bag afresh (and saving it to an empty cache), the
 // second loading that state from the cache: the same record (determinism, and a cached state
-// steps like the fresh one). Kept short: 1 s of frames, a low lift and a 0.5 s hold.
+// steps like the fresh one). The border planner, on simulated frames, aims at the seal by ground
+// truth. Kept short: 1 s of frames, a low lift and a 0.5 s hold.
 TEST(SimTrial, PinchTrialIsDeterministicPerSeedFreshOrCached) {
-  const TrialSpec spec{"classical", "rubber", "flat", 1, "pinch"};
+  const TrialSpec spec{"border", "rubber", "flat", 1, "pinch"};
   auto c = config_for(sim::BagState::kFlat, sim::TipMaterial::kRubber, 1);
   c.cache_dir = (fs::temp_directory_path() / ("clearbag_trial_cache_" + std::to_string(::getpid()))).string();
   fs::remove_all(c.cache_dir);
@@ -122,7 +127,10 @@ TEST(SimTrial, PinchTrialIsDeterministicPerSeedFreshOrCached) {
     EXPECT_EQ(a.details["n_caught"], b.details["n_caught"]);
     EXPECT_EQ(a.details["lifted_fraction"], b.details["lifted_fraction"]);
     EXPECT_EQ(a.details["transitions"], b.details["transitions"]);
+    EXPECT_EQ(a.landed_on, "edge");  // the planner's aim, by ground truth
+    EXPECT_LT(a.details["seal_distance_m"].get<double>(), 0.008);
   }
+  EXPECT_TRUE(a.grasp.has_value()) << a.details.dump(2);
   EXPECT_NE(a.failure, FailureMode::kUnstable) << a.details.dump(2);
 }
 
