@@ -30,9 +30,8 @@ std::unique_ptr<GraspPlanner> classical(const PlannerOptions& o) {
 std::unique_ptr<GraspPlanner> border(const PlannerOptions& o) {
   if (!o.model_path.empty())
     throw InputError("--model " + o.model_path + ": planner 'border' takes no model (only learned planners do)");
-  if (!o.config_path.empty())
-    throw InputError("--config " + o.config_path + ": planner 'border' has no config file yet (defaults only)");
-  return std::make_unique<vision::BorderPlanner>();
+  return std::make_unique<vision::BorderPlanner>(o.config_path.empty() ? vision::BorderConfig{}
+                                                                       : vision::load_border_config(o.config_path));
 }
 
 const bool classical_registered = [] {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
@@ -70,6 +72,59 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
     if (!q || !q->allFinite()) continue;
     p.pose->p_WG.x() = q->x();
     p.pose->p_WG.y() = q->y();
+  }
+}
+
+#define CLEARBAG_BORDER_FIELDS(X) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples)
+
+BorderConfig border_config_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw ConfigError("BorderConfig: expected a JSON object, got " + j.dump());
+  BorderConfig c;
+  for (const auto& [key, value] : j.items()) {
+    if (key == "classical") {
+      c.classical = classical_config_from_json(value);
+      continue;
+    }
+    bool known = false;
+    try {
+#define X(f)           \
+  if (key == #f) {     \
+    value.get_to(c.f); \
+    known = true;      \
+  }
+      CLEARBAG_BORDER_FIELDS(X)
+#undef X
+    } catch (const nlohmann::json::exception& e) {
+      throw ConfigError("BorderConfig." + key + ": wrong type (" + value.dump() + "): " + e.what());
+    }
+    if (!known) throw ConfigError("BorderConfig: unknown key '" + key + "'");
+  }
+  c.validate();
+  return c;
+}
+
+nlohmann::json to_json(const BorderConfig& c) {
+  nlohmann::json j;
+#define X(f) j[#f] = c.f;
+  CLEARBAG_BORDER_FIELDS(X)
+#undef X
+  j["classical"] = to_json(c.classical);
+  return j;
+}
+
+BorderConfig load_border_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": config file not found or unreadable");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not valid JSON (" + e.what() + ")");
+  }
+  try {
+    return border_config_from_json(j);
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + e.what());
   }
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clearbag/core/camera_model.hpp"
@@ -166,5 +167,26 @@ TEST(BorderPlanner, RejectsABadConfigNamingTheField) {
     FAIL() << "accepted inset_m < 0";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("inset_m"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BorderConfig, JsonRoundTripAndErrorsNameTheKey) {
+  BorderConfig c;
+  c.inset_m = 0.004;
+  c.classical.ball_min_radius_px = 12.0;
+  const BorderConfig back = border_config_from_json(to_json(c));
+  EXPECT_EQ(back.inset_m, 0.004);
+  EXPECT_EQ(back.classical.ball_min_radius_px, 12.0);
+  EXPECT_EQ(to_json(back), to_json(c));
+  EXPECT_EQ(border_config_from_json(nlohmann::json::object()).chord_m, BorderConfig{}.chord_m);
+  for (const auto& bad : {nlohmann::json{{"no_such_key", 1}}, nlohmann::json{{"chord_m", "long"}},
+                          nlohmann::json{{"chord_m", -1.0}}}) {
+    try {
+      border_config_from_json(bad);
+      ADD_FAILURE() << "accepted " << bad.dump();
+    } catch (const ConfigError& e) {
+      const std::string key = bad.begin().key();
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
   }
 }

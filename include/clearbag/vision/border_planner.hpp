@@ -33,6 +33,8 @@
 /// object keeps buffers and is not thread-safe; use one per thread.
 
 #include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
@@ -74,6 +76,15 @@ struct BorderConfig {
   ClassicalConfig classical;        ///< ball HSV range and the pixel scale (reference px per m)
   void validate() const;
 };
+
+/// Reads a BorderConfig from JSON: every key optional (missing keys keep their default; the key
+/// "classical" holds a ClassicalConfig object), unknown keys and bad values are ConfigError naming
+/// the key. Calls validate().
+BorderConfig border_config_from_json(const nlohmann::json& j);
+/// Every field (the classical part as an object).
+nlohmann::json to_json(const BorderConfig& config);
+/// Reads a JSON file (see border_config_from_json); throws InputError naming the path.
+BorderConfig load_border_config(const std::string& path);
 
 /// What the last plan() saw, in pixels of the frame given (for overlays and tests).
 struct BorderDetection {

@@ -1,4 +1,5 @@
-// clearbag demo: the README's main job. One closed-loop trial on a crumpled bag with tape tips in
+// clearbag demo: the README's main job. One closed-loop trial on a crumpled bag with tape tips and
+// the planner with the best measured rate on tape (border, docs/trials.md) in
 // the simulated world (fidelity full: camera stream at 30 Hz of sim time -> planner -> de-noiser ->
 // executor with the PD controller at 200 Hz on the simulated arm), recorded into out/demo/.
 // If the simulator cannot render here, the same closed loop runs on the kinematic robot with
@@ -87,13 +88,13 @@ void add_demo_command(CLI::App& app) {
       "demo", "One closed-loop trial in the simulated world: crumpled bag, tape tips, the best planner, fidelity "
               "full; writes out/demo/ (frame, overlay, clusters plot, grasp strip and video, outcome.json)");
   struct Opts {
-    std::string out = "out/demo", planner = "classical", tips = "tape", bag = "crumpled", fidelity = "full", cache = "out/sim_cache";
+    std::string out = "out/demo", planner = "border", tips = "tape", bag = "crumpled", fidelity = "full", cache = "out/sim_cache";
     std::uint64_t seed = 3;
     double strip_period_s = 1.5;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--out", o->out, "Output folder (default out/demo)");
-  cmd->add_option("--planner", o->planner, "Planner (default: the best of the measured sweep, see docs/trials.md)");
+  cmd->add_option("--planner", o->planner, "Planner (default border: the best measured rate on tape tips, see docs/trials.md)");
   cmd->add_option("--seed", o->seed, "Seed of the bag state and sensor noise");
   cmd->add_option("--tips", o->tips, "rubber or tape")->check(CLI::IsMember({"rubber", "tape"}));
   cmd->add_option("--bag", o->bag, "flat or crumpled")->check(CLI::IsMember({"flat", "crumpled"}));

@@ -42,6 +42,7 @@ struct SimOptions {
   CLI::Option* cache_option = nullptr;
   double h_min_scale = 1.0;
   bool no_early = false;
+  std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
@@ -56,6 +57,8 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                   "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
       ->check(CLI::Range(0.05, 10.0));
   cmd->add_flag("--no-early", o.no_early, "De-noiser waits for the whole 10 s window (the paper's rule)");
+  cmd->add_option("--planner-config", o.planner_config,
+                  "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
 }
 
 trials::SimTrialConfig make_config(const SimOptions& o) {
@@ -66,21 +69,24 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   return c;
 }
 
-trials::PlannerFactory cli_planners() {
-  return [](const std::string& name) {
+/// Planners by name; `config_path` (--planner-config) is given to every planner of the run.
+trials::PlannerFactory cli_planners(const std::string& config_path = "") {
+  return [config_path](const std::string& name) {
     PlannerOptions po;
     po.name = name;
+    po.config_path = config_path;
     return make_planner(po);
   };
 }
 
-void check_planners(const std::vector<std::string>& names) {
-  for (const auto& n : names) cli_planners()(n);  // throws InputError listing the known names
+void check_planners(const std::vector<std::string>& names, const std::string& config_path = "") {
+  for (const auto& n : names) cli_planners(config_path)(n);  // InputError listing the known names
 }
 
 nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
   return {{"fidelity", o.fidelity},
           {"cache", o.cache},
+          {"planner_config", o.planner_config},
           {"h_min_m", c.world.capture.h_min_m},
           {"h_min_scale", o.h_min_scale},
           {"early_decision", c.loop.denoiser.early_decision},
@@ -108,12 +114,12 @@ void add_trial(CLI::App& sim) {
                   "Write frame.png, overlay.png, clusters.png, strip.png, grasp.avi and outcome.json here");
   add_sim_options(cmd, o->sim);
   cmd->callback([o] {
-    check_planners({o->planner});
+    check_planners({o->planner}, o->sim.planner_config);
     const auto config = make_config(o->sim);
     trials::TrialSpec spec{o->planner, o->tips, o->bag, o->seed, o->sim.fidelity};
     trials::TrialRecording rec;
     rec.dir = o->record;
-    const auto out = trials::run_sim_trial(spec, config, cli_planners(), rec);
+    const auto out = trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config), rec);
     auto j = trials::to_json(out);
     j["config"] = config_record(o->sim, config);
     std::cout << j.dump(2) << "\n";
@@ -173,7 +179,7 @@ void add_sweep(CLI::App& sim) {
       o->sim.cache = (fs::path(o->out) / "sim_cache").string();  // settled states beside the results
     sc.progress = !o->quiet;
     sc.validate();
-    check_planners(sc.planners);
+    check_planners(sc.planners, o->sim.planner_config);
     const auto config = make_config(o->sim);
     fs::create_directories(sc.out_dir);
     auto rec = config_record(o->sim, config);
@@ -184,7 +190,7 @@ void add_sweep(CLI::App& sim) {
     rec["first_seed"] = sc.first_seed;
     rec["shard"] = o->shard;
     std::ofstream((fs::path(sc.out_dir) / "config.json").string()) << rec.dump(2) << "\n";
-    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners()));
+    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config)));
     std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());
     std::cout << md.rdbuf();
     std::cout << all.size() << " trials in " << sc.out_dir << "\n";
