@@ -13,6 +13,7 @@ clearbag_vision_node:
   overlay_topic: /clearbag/overlay
   publish_overlay: true         # debug image, drawn only while someone subscribes
   max_proposals: 5              # proposals kept per frame, >= 1
+  lockstep: false               # simulation only: plan every frame in order, no pacing or stale drop, exact pairing (docs/ros.md "Lock-step")
   camera:
     color_topic: /camera/color/image_raw        # bgr8 (rgb8 accepted)
     depth_topic: /camera/depth/image_rect_raw   # 16UC1 mm, registered to colour (same size)
@@ -21,6 +22,7 @@ clearbag_vision_node:
     max_skew_s: 0.02            # colour/depth stamps further apart are not a pair [s]
     max_frame_age_s: 0.25       # a pair older than this (since it arrived) is dropped [s]
     queue_size: 5               # [messages], >= 1
+    sync: approximate           # approximate (ApproximateTime within max_skew_s) | exact (equal stamps: RealSense align_depth, the sim node)
   camera_model:
     model: paper                # paper (22 px/cm scale-shift, 1280x720 only) | pinhole (camera_info + pose) | none
     camera_eye_W: [0.545, 0.086, 0.60]      # pinhole: camera centre in W [m]
@@ -33,8 +35,10 @@ clearbag_control_node:
   start_topic: /clearbag/start  # std_msgs/Empty: start moving
   stop_topic: /clearbag/stop    # std_msgs/Empty: safe stop
   status_topic: /clearbag/control_status
-  max_proposal_age_s: 0.5       # proposals older than this (since arrival) are ignored [s]
+  proposals_ack_topic: /clearbag/lockstep/proposals_received   # with robot/lockstep: echo of each proposals stamp (std_msgs/Header)
+  max_proposal_age_s: 0.5       # proposals older than this are ignored [s] (wall: since arrival; /use_sim_time: since the frame's stamp)
   home_gain_1_s: 1.0            # joint-space gain of the move to q_neutral [1/s]
+  collect_hold: home            # while the de-noiser collects: home (pull to q_neutral) | still (zero velocity, as `clearbag sim trial`)
   exit_when_stopped: true       # leave once the safe stop has been held
   tool_length_m: 0.15           # flange to fingertip centre [m]
   robot:
@@ -50,6 +54,8 @@ clearbag_control_node:
       max_position_m: 0.041667  # largest commanded opening [m] (electric gripper)
     rate_hz: 100.0              # JointCommand rate [Hz], 100..1000 (Sawyer stops the arm after a 0.2 s gap)
     realtime_priority: 10       # SCHED_FIFO priority of the command thread, 0..99 (0 = normal); warns if refused
+    lockstep: false             # simulation only, needs /use_sim_time and rate_hz 200: one cycle per sim-node joint state (docs/ros.md "Lock-step")
+    lockstep_cycle_topic: /clearbag/lockstep/cycle   # clearbag_msgs/LockstepCycle after each cycle's JointCommand
     guard:
       joint_state_timeout_s: 0.1    # safe stop when joint states are older [s]
       command_timeout_s: 0.1        # zero velocity when the behaviour's command is older [s]
@@ -84,7 +90,11 @@ clearbag_sim_node:
   lifted_height_m: 0.06         # mujoco: film above this counts as lifted (as `clearbag sim trial`) [m]
   max_real_time_factor: 1.0     # mujoco: never faster than this x real time (0 = as fast as the physics)
   joint_state_rate_hz: 100.0    # [Hz], Sawyer's default (mujoco: of simulated time)
-  camera_rate_hz: 30.0          # [Hz] (mujoco: of simulated time; each frame is a render)
+  camera_rate_hz: 30.0          # [Hz] (mujoco: of simulated time, on the sim trial's frame grid)
+  render_period_s: 0.5          # mujoco: a new render every this much sim time, fresh sensor noise on every frame (the sim trial's full fidelity) [s]
+  lockstep: false               # mujoco: lock-step with the vision and control nodes (docs/ros.md "Lock-step")
+  lockstep_timeout_s: 10.0      # mujoco, lock-step: longest wait for a proposals echo or a command cycle [s wall]
+  proposals_ack_topic: /clearbag/lockstep/proposals_received
   width_px: 1280
   height_px: 720
   command_timeout_s: 0.2        # stop when commands stop for this long [s], as Sawyer

@@ -43,4 +43,9 @@ if(TARGET clearbag_ros)
   clearbag_add_tests(ros clearbag_ros)
   # The ROS tests start the node binaries and the clearbag CLI.
   add_dependencies(test_ros clearbag clearbag_vision_node clearbag_control_node clearbag_sim_node)
+  if(TARGET clearbag_trials_sim)
+    # EndToEnd.LockstepTrialThroughRos...: the in-process sim trial to compare with.
+    target_link_libraries(test_ros PRIVATE clearbag_trials_sim)
+    target_compile_definitions(test_ros PRIVATE CLEARBAG_ROS_HAVE_SIM)
+  endif()
 endif()

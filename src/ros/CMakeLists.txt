@@ -97,8 +97,9 @@ foreach(node vision control sim)
 endforeach()
 
 # world: mujoco in the sim node (the MuJoCo world of module sim, on simulated time).
-if(TARGET clearbag_sim)
+if(TARGET clearbag_sim AND TARGET clearbag_trials_sim)
   target_sources(clearbag_sim_node PRIVATE nodes/mujoco_sim.cpp)
-  target_link_libraries(clearbag_sim_node PRIVATE clearbag_sim)
+  # the sim trial's camera (trials::make_full_fidelity_camera): the same frames as `clearbag sim trial`
+  target_link_libraries(clearbag_sim_node PRIVATE clearbag_sim clearbag_trials_sim)
   target_compile_definitions(clearbag_sim_node PRIVATE CLEARBAG_ROS_HAVE_SIM)
 endif()

@@ -4,10 +4,11 @@ namespace clearbag::ros {
 
 GraspBehaviour::GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
                                const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                               double home_gain_1_s, double home_tolerance_rad)
+                               double home_gain_1_s, double home_tolerance_rad, bool hold_still_while_collecting)
     : home_(q_home_rad, home_gain_1_s),
       q_home_(q_home_rad),
       home_tolerance_rad_(home_tolerance_rad),
+      hold_still_(hold_still_while_collecting),
       denoiser_(denoiser),
       executor_(model, executor) {}
 
@@ -36,11 +37,14 @@ JointVector GraspBehaviour::step(const JointState& state, const std::optional<Gr
         last_proposal_stamp_s_ = target->stamp_s;
         const control::DenoiseUpdate u = denoiser_.add(*target);
         if (u.decided) {
+          // The executor's first cycle is this one, as in trials::perceive + execute.
           executor_.start(denoiser_.decision()->cluster.pose, t_s_);
           phase_ = Phase::kExecuting;
         }
       }
-      return home_.step(state, target, dt_s, robot);  // hold at home while collecting
+      if (phase_ == Phase::kCollecting)  // hold at home while the camera runs
+        return hold_still_ ? JointVector::Zero() : home_.step(state, target, dt_s, robot);
+      [[fallthrough]];
     }
     case Phase::kExecuting: {
       const control::ExecutorCommand cmd = executor_.update(state, t_s_);

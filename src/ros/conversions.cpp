@@ -246,6 +246,7 @@ clearbag_msgs::GraspProposalArray proposals_to_message(const PlanResult& result,
                                                        const std::string& image_frame_id) {
   clearbag_msgs::GraspProposalArray msg;
   msg.header.stamp = from_sec(stamp_s);
+  msg.frame_stamp_s = stamp_s;
   msg.header.frame_id = frame_id;
   msg.planner = planner;
   msg.no_grasp_reason = result.no_grasp_reason;
@@ -275,6 +276,10 @@ std::vector<GraspProposal> proposals_from_message(const clearbag_msgs::GraspProp
                                                   std::size_t* rejected) {
   std::vector<GraspProposal> out;
   std::size_t bad = 0;
+  // The double stamp when it is the header's (within 1 us): exact where the camera's times are
+  // not whole nanoseconds (the simulation), and never a stamp from elsewhere.
+  const bool exact_stamp = std::isfinite(msg.frame_stamp_s) &&
+                           std::abs(msg.frame_stamp_s - to_sec(msg.header.stamp)) < 1e-6;
   for (const clearbag_msgs::GraspProposal& m : msg.proposals) {
     const bool finite_image = std::isfinite(m.u_px) && std::isfinite(m.v_px) &&
                               std::isfinite(m.theta_image_rad) &&
@@ -290,7 +295,7 @@ std::vector<GraspProposal> proposals_from_message(const clearbag_msgs::GraspProp
     p.theta_image_rad = wrap_half_turn(m.theta_image_rad);
     if (m.has_score) p.score = m.score;
     if (m.has_pose) p.pose = GraspPose{{m.p_WG.x, m.p_WG.y, m.p_WG.z}, wrap_half_turn(m.theta_rad)};
-    p.stamp_s = to_sec(m.header.stamp);
+    p.stamp_s = exact_stamp && m.header.stamp == msg.header.stamp ? msg.frame_stamp_s : to_sec(m.header.stamp);
     out.push_back(p);
   }
   if (rejected) *rejected += bad;

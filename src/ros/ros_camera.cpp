@@ -2,6 +2,7 @@
 
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
+#include <message_filters/sync_policies/exact_time.h>
 #include <message_filters/synchronizer.h>
 
 #include <chrono>
@@ -19,6 +20,7 @@ double steady_now_s() {
 
 using ImagePtr = sensor_msgs::ImageConstPtr;
 using SyncPolicy = message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image>;
+using ExactPolicy = message_filters::sync_policies::ExactTime<sensor_msgs::Image, sensor_msgs::Image>;
 
 struct RosCamera::Impl {
   RosCameraConfig config;
@@ -28,6 +30,7 @@ struct RosCamera::Impl {
   // Subscriptions (colour through message_filters in both modes, so counting is uniform).
   std::unique_ptr<message_filters::Subscriber<sensor_msgs::Image>> color_sub, depth_sub;
   std::unique_ptr<message_filters::Synchronizer<SyncPolicy>> sync;
+  std::unique_ptr<message_filters::Synchronizer<ExactPolicy>> exact_sync;
   ::ros::Subscriber info_sub;
 
   mutable std::mutex mutex;
@@ -73,10 +76,16 @@ RosCamera::RosCamera(::ros::NodeHandle nh, RosCameraConfig config, CameraModelCo
       std::lock_guard<std::mutex> lock(impl_->mutex);
       ++impl_->stats.depth_received;
     }));
-    m.sync = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(SyncPolicy(q), *m.color_sub,
-                                                                         *m.depth_sub);
-    m.sync->getPolicy()->setMaxIntervalDuration(::ros::Duration(config_.max_skew_s));
-    m.sync->registerCallback(&Impl::on_pair, impl_.get());
+    if (config_.sync == "exact") {
+      m.exact_sync = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(q), *m.color_sub,
+                                                                                 *m.depth_sub);
+      m.exact_sync->registerCallback(&Impl::on_pair, impl_.get());
+    } else {
+      m.sync = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(SyncPolicy(q), *m.color_sub,
+                                                                           *m.depth_sub);
+      m.sync->getPolicy()->setMaxIntervalDuration(::ros::Duration(config_.max_skew_s));
+      m.sync->registerCallback(&Impl::on_pair, impl_.get());
+    }
   } else {
     m.color_sub->registerCallback(boost::function<void(const ImagePtr&)>(
         [this](const ImagePtr& c) { impl_->on_pair(c, nullptr); }));
@@ -96,6 +105,7 @@ RosCamera::~RosCamera() {
   // Unsubscribe before the members the callbacks touch go away.
   impl_->info_sub.shutdown();
   impl_->sync.reset();
+  impl_->exact_sync.reset();
   if (impl_->depth_sub) impl_->depth_sub->unsubscribe();
   impl_->color_sub->unsubscribe();
 }

@@ -2,6 +2,7 @@
 
 #include <ros/node_handle.h>
 
+#include <cctype>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -33,44 +34,58 @@ void read(const ::ros::NodeHandle& nh, const std::string& name, T& value) {
 void read(const ::ros::NodeHandle& nh, const std::string& name, Eigen::Vector3d& value) {
   if (!nh.hasParam(name)) return;
   std::vector<double> v;
-  if (!nh.getParam(name, v) || v.size() != 3)
+  std::string text;  // also "x, y, z" or "[x, y, z]": a command line _name:=[...] arrives as text,
+  if (!nh.getParam(name, v) && nh.getParam(name, text)) {  // and text keeps all 17 digits
+    for (char& ch : text)
+      if (ch == '[' || ch == ']' || ch == ',') ch = ' ';
+    std::istringstream in(text);
+    for (double x; in >> x;) v.push_back(x);
+    if (!in.eof()) v.clear();
+  }
+  if (v.size() != 3 || !Eigen::Vector3d(v[0], v[1], v[2]).allFinite())
     throw ConfigError("parameter " + nh.resolveName(name) + ": expected a list of 3 numbers [m]");
   value = {v[0], v[1], v[2]};
 }
 
-void read_camera(const ::ros::NodeHandle& nh, RosCameraConfig& c) {
-  read(nh, "color_topic", c.color_topic);
-  read(nh, "depth_topic", c.depth_topic);
-  read(nh, "info_topic", c.info_topic);
-  read(nh, "use_depth", c.use_depth);
-  read(nh, "max_skew_s", c.max_skew_s);
-  read(nh, "max_frame_age_s", c.max_frame_age_s);
-  read(nh, "queue_size", c.queue_size);
+// The parameter names of a CLEARBAG_READ_PARAMS list: each expression's last member name
+// ("c.denoiser.window_s" -> "window_s"), which is the convention of config/ros.yaml.
+std::vector<std::string> param_names(const std::string& list) {
+  std::vector<std::string> names;
+  std::string name;
+  for (char ch : list + ",") {
+    if (ch == ',') {
+      names.push_back(name);
+      name.clear();
+    } else if (ch == '.') {
+      name.clear();
+    } else if (!std::isspace(static_cast<unsigned char>(ch))) {
+      name += ch;
+    }
+  }
+  return names;
 }
-void read_guard(const ::ros::NodeHandle& nh, CommandGuardConfig& g) {
-  read(nh, "joint_state_timeout_s", g.joint_state_timeout_s);
-  read(nh, "command_timeout_s", g.command_timeout_s);
-  read(nh, "velocity_scale", g.velocity_scale);
-  read(nh, "position_margin_rad", g.position_margin_rad);
-  read(nh, "limit_violation_tol_rad", g.limit_violation_tol_rad);
-  read(nh, "stop_hold_s", g.stop_hold_s);
+template <class... T>
+void read_params(const ::ros::NodeHandle& nh, const char* list, T&... values) {
+  const std::vector<std::string> names = param_names(list);
+  std::size_t i = 0;
+  (read(nh, names.at(i++), values), ...);
+}
+// Reads each listed field from the parameter of the field's own name in nh's namespace.
+#define CLEARBAG_READ_PARAMS(nh, ...) read_params(nh, #__VA_ARGS__, __VA_ARGS__)
+
+void read_camera(const ::ros::NodeHandle& nh, RosCameraConfig& c) {
+  CLEARBAG_READ_PARAMS(nh, c.color_topic, c.depth_topic, c.info_topic, c.use_depth, c.max_skew_s,
+                       c.max_frame_age_s, c.queue_size, c.sync);
 }
 void read_robot(const ::ros::NodeHandle& nh, RosRobotConfig& r) {
-  read(nh, "joint_state_topic", r.joint_state_topic);
-  read(nh, "command_topic", r.command_topic);
-  read(nh, "gripper_command_topic", r.gripper_command_topic);
-  read(nh, "gripper_state_topic", r.gripper_state_topic);
-  read(nh, "gripper", r.gripper);
-  {
-    const ::ros::NodeHandle g(nh, "intera_gripper");
-    read(g, "command_topic", r.intera_gripper.command_topic);
-    read(g, "state_topic", r.intera_gripper.state_topic);
-    read(g, "min_position_m", r.intera_gripper.min_position_m);
-    read(g, "max_position_m", r.intera_gripper.max_position_m);
-  }
-  read(nh, "rate_hz", r.rate_hz);
-  read(nh, "realtime_priority", r.realtime_priority);
-  read_guard(::ros::NodeHandle(nh, "guard"), r.guard);
+  CLEARBAG_READ_PARAMS(nh, r.joint_state_topic, r.command_topic, r.gripper_command_topic, r.gripper_state_topic,
+                       r.gripper, r.rate_hz, r.realtime_priority, r.lockstep, r.lockstep_cycle_topic);
+  auto& g = r.intera_gripper;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "intera_gripper"), g.command_topic, g.state_topic, g.min_position_m,
+                       g.max_position_m);
+  auto& gu = r.guard;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "guard"), gu.joint_state_timeout_s, gu.command_timeout_s,
+                       gu.velocity_scale, gu.position_margin_rad, gu.limit_violation_tol_rad, gu.stop_hold_s);
 }
 
 }  // namespace
@@ -81,6 +96,7 @@ void RosCameraConfig::validate() const {
   require(positive(max_skew_s), "camera.max_skew_s", max_skew_s, "> 0 s");
   require(positive(max_frame_age_s), "camera.max_frame_age_s", max_frame_age_s, "> 0 s");
   require(queue_size >= 1, "camera.queue_size", queue_size, ">= 1");
+  require(sync == "approximate" || sync == "exact", "camera.sync", sync, "approximate or exact");
 }
 
 void CameraModelConfig::validate() const {
@@ -132,6 +148,7 @@ void RosRobotConfig::validate() const {
   intera_gripper.validate();
   require(std::isfinite(rate_hz) && rate_hz >= 100.0 && rate_hz <= 1000.0, "robot.rate_hz", rate_hz,
           "in [100, 1000] Hz (Sawyer stops the arm after a 0.2 s gap; its topics run at 100-800 Hz)");
+  if (lockstep) require_topic("robot.lockstep_cycle_topic", lockstep_cycle_topic);
   require(realtime_priority >= 0 && realtime_priority <= 99, "robot.realtime_priority", realtime_priority,
           "in [0, 99] (0 = normal scheduling)");
   guard.validate();
@@ -142,9 +159,11 @@ void ControlNodeConfig::validate() const {
   require_topic("start_topic", start_topic);
   require_topic("stop_topic", stop_topic);
   require_topic("status_topic", status_topic);
+  if (robot.lockstep) require_topic("proposals_ack_topic", proposals_ack_topic);
   require(positive(max_proposal_age_s), "max_proposal_age_s", max_proposal_age_s, "> 0 s");
   require(behaviour == "grasp" || behaviour == "home", "behaviour", behaviour, "grasp or home");
   require(positive(home_gain_1_s), "home_gain_1_s", home_gain_1_s, "> 0 1/s");
+  require(collect_hold == "home" || collect_hold == "still", "collect_hold", collect_hold, "home or still");
   require(std::isfinite(tool_length_m) && tool_length_m >= 0 && tool_length_m < 0.5, "tool_length_m",
           tool_length_m, "in [0, 0.5) m");
   robot.validate();
@@ -157,6 +176,9 @@ void SimNodeConfig::validate() const {
   require(positive(camera_rate_hz), "camera_rate_hz", camera_rate_hz, "> 0 Hz");
   require(width_px >= 16 && height_px >= 16, "width_px", width_px, ">= 16 (and height_px >= 16)");
   require(positive(command_timeout_s), "command_timeout_s", command_timeout_s, "> 0 s");
+  require(std::isfinite(render_period_s) && render_period_s >= 0, "render_period_s", render_period_s, ">= 0 s");
+  require(positive(lockstep_timeout_s), "lockstep_timeout_s", lockstep_timeout_s, "> 0 s");
+  if (lockstep) require_topic("proposals_ack_topic", proposals_ack_topic);
   require_topic("color_topic", color_topic);
   require_topic("depth_topic", depth_topic);
   require_topic("info_topic", info_topic);
@@ -164,69 +186,39 @@ void SimNodeConfig::validate() const {
 
 VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
   VisionNodeConfig c;
-  read(nh, "planner", c.planner);
-  read(nh, "planner_config", c.planner_config);
-  read(nh, "rate_hz", c.rate_hz);
-  read(nh, "base_frame", c.base_frame);
-  read(nh, "proposals_topic", c.proposals_topic);
-  read(nh, "overlay_topic", c.overlay_topic);
-  read(nh, "publish_overlay", c.publish_overlay);
-  read(nh, "max_proposals", c.max_proposals);
+  CLEARBAG_READ_PARAMS(nh, c.planner, c.planner_config, c.rate_hz, c.base_frame, c.proposals_topic, c.overlay_topic,
+                       c.publish_overlay, c.max_proposals, c.lockstep, c.lockstep_frame_time_topic);
   read_camera(::ros::NodeHandle(nh, "camera"), c.camera);
-  ::ros::NodeHandle cm(nh, "camera_model");
-  read(cm, "model", c.camera_model.model);
-  read(cm, "camera_eye_W", c.camera_model.camera_eye_W);
-  read(cm, "camera_target_W", c.camera_model.camera_target_W);
-  read(cm, "grasp_z_m", c.camera_model.grasp_z_m);
+  auto& m = c.camera_model;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "camera_model"), m.model, m.camera_eye_W, m.camera_target_W,
+                       m.grasp_z_m);
+  if (c.lockstep) c.camera.sync = "exact";
   c.validate();
   return c;
 }
 
 ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   ControlNodeConfig c;
-  read(nh, "proposals_topic", c.proposals_topic);
-  read(nh, "start_topic", c.start_topic);
-  read(nh, "stop_topic", c.stop_topic);
-  read(nh, "status_topic", c.status_topic);
-  read(nh, "max_proposal_age_s", c.max_proposal_age_s);
-  read(nh, "behaviour", c.behaviour);
-  read(nh, "home_gain_1_s", c.home_gain_1_s);
-  read(nh, "exit_when_stopped", c.exit_when_stopped);
-  read(nh, "tool_length_m", c.tool_length_m);
+  CLEARBAG_READ_PARAMS(nh, c.proposals_topic, c.start_topic, c.stop_topic, c.status_topic, c.proposals_ack_topic,
+                       c.max_proposal_age_s, c.behaviour, c.home_gain_1_s, c.collect_hold, c.exit_when_stopped,
+                       c.tool_length_m);
   read_robot(::ros::NodeHandle(nh, "robot"), c.robot);
-  const ::ros::NodeHandle dn(nh, "denoiser");
-  read(dn, "window_s", c.denoiser.window_s);
-  read(dn, "max_count", c.denoiser.max_count);
-  read(dn, "neighbour_radius_m", c.denoiser.neighbour_radius_m);
-  read(dn, "theta_bin_rad", c.denoiser.theta_bin_rad);
-  read(dn, "early_decision", c.denoiser.early_decision);
-  read(dn, "early_share", c.denoiser.early_share);
-  read(dn, "early_min_count", c.denoiser.early_min_count);
-  const ::ros::NodeHandle ex(nh, "executor");
-  read(ex, "pregrasp_height_m", c.executor.pregrasp_height_m);
-  read(ex, "move_duration_s", c.executor.move_duration_s);
-  read(ex, "descend_duration_s", c.executor.descend_duration_s);
-  read(ex, "lift_duration_s", c.executor.lift_duration_s);
-  read(ex, "hold_s", c.executor.hold_s);
-  read(ex, "lift_position_m", c.executor.lift_position_m);
-  read(ex, "close_force_n", c.executor.close_force_n);
-  read(ex, "max_linear_speed_m_s", c.executor.max_linear_speed_m_s);
-  read(ex, "max_angular_speed_rad_s", c.executor.max_angular_speed_rad_s);
+  auto& d = c.denoiser;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "denoiser"), d.window_s, d.max_count, d.neighbour_radius_m,
+                       d.theta_bin_rad, d.early_decision, d.early_share, d.early_min_count);
+  auto& e = c.executor;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "executor"), e.pregrasp_height_m, e.move_duration_s,
+                       e.descend_duration_s, e.lift_duration_s, e.hold_s, e.lift_position_m, e.close_force_n,
+                       e.max_linear_speed_m_s, e.max_angular_speed_rad_s);
   c.validate();
   return c;
 }
 
 SimNodeConfig load_sim_node_config(const ::ros::NodeHandle& nh) {
   SimNodeConfig c;
-  read(nh, "joint_state_rate_hz", c.joint_state_rate_hz);
-  read(nh, "camera_rate_hz", c.camera_rate_hz);
-  read(nh, "width_px", c.width_px);
-  read(nh, "height_px", c.height_px);
-  read(nh, "command_timeout_s", c.command_timeout_s);
-  read(nh, "seed", c.seed);
-  read(nh, "color_topic", c.color_topic);
-  read(nh, "depth_topic", c.depth_topic);
-  read(nh, "info_topic", c.info_topic);
+  CLEARBAG_READ_PARAMS(nh, c.joint_state_rate_hz, c.camera_rate_hz, c.width_px, c.height_px, c.command_timeout_s,
+                       c.seed, c.color_topic, c.depth_topic, c.info_topic, c.render_period_s, c.lockstep,
+                       c.lockstep_timeout_s, c.proposals_ack_topic, c.lockstep_frame_time_topic);
   read_robot(::ros::NodeHandle(nh, "robot"), c.robot);
   c.validate();
   return c;

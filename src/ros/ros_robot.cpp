@@ -2,6 +2,7 @@
 
 #include <clearbag_msgs/GripperCommand.h>
 #include <clearbag_msgs/GripperState.h>
+#include <clearbag_msgs/LockstepCycle.h>
 #include <intera_core_msgs/IOComponentCommand.h>
 #include <intera_core_msgs/IODeviceStatus.h>
 #include <intera_core_msgs/JointCommand.h>
@@ -19,6 +20,7 @@
 #include <mutex>
 #include <thread>
 
+#include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
 #include "clearbag/ros/ros_camera.hpp"  // steady_now_s
@@ -40,7 +42,7 @@ struct RosRobot::Impl {
   double gripper_opening_m = 0.0, gripper_force_n = 0.0;
   std::optional<GripperCommand> last_gripper;  // caller's thread only
   double last_gripper_s = 0.0;
-  ::ros::Publisher command_pub, gripper_pub;
+  ::ros::Publisher command_pub, gripper_pub, cycle_pub;
 
   mutable std::mutex mutex;
   std::condition_variable cycle_done;
@@ -52,6 +54,14 @@ struct RosRobot::Impl {
   std::uint64_t cycle_counter = 0;  // counts all cycles (waiters wake on change)
   RosRobotStats stats;
   std::thread thread;
+  // Lock-step (config.lockstep): cycles are the sim node's joint states, by stamp.
+  std::condition_variable state_arrived;
+  double gripper_stamp_s = -std::numeric_limits<double>::infinity();
+  double opened_s = -std::numeric_limits<double>::infinity();  // stamp of the newest cycle opened
+  double cycle_s = 0.0;     // stamp of the open cycle
+  bool cycle_open = false;
+  std::optional<GripperCommand> cycle_gripper;  // commanded during the open cycle
+  std::string cycle_phase;
 
   Impl(const RosRobotConfig& c, const control::RobotDescription& robot)
       : config(c), guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
@@ -71,6 +81,51 @@ struct RosRobot::Impl {
     s->gripper_force_n = gripper_force_n;
     state = s;
     state_received_s = robot_now_s();
+    state_arrived.notify_all();
+  }
+
+  // Lock-step: a cycle is open for the newest joint state (and the gripper state of the same
+  // stamp, which the sim node publishes with it) once per stamp; enable() opens the current one
+  // again. Caller holds the mutex.
+  bool lockstep_ready() const {
+    return state && state->stamp_s > opened_s && (config.gripper != "clearbag" || gripper_stamp_s >= state->stamp_s);
+  }
+  // Lock-step: the open cycle's command through the guard, stamped with the cycle's state, then
+  // its LockstepCycle (gripper command, phase) on the cycle topic.
+  void lockstep_publish(double cycle_s) {
+    GuardOutput out;
+    clearbag_msgs::LockstepCycle c;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++cycle_counter;
+      if (enabled) {
+        GuardInput in;
+        in.now_s = std::max(robot_now_s(), cycle_s);
+        in.state = state;
+        in.state_received_s = state_received_s;
+        in.qdot_rad_s = command;
+        in.command_received_s = command_received_s;
+        in.stop_requested = stop_requested;
+        out = guard.step(in);
+        ++stats.cycles;
+        stats.status = out.status;
+        quiet = !out.publish;
+        if (out.publish) ++stats.published;
+      }
+      c.header.stamp = ::ros::Time(cycle_s);
+      c.gripper_commanded = cycle_gripper.has_value();
+      if (cycle_gripper) {
+        c.gripper_opening_m = cycle_gripper->opening_m;
+        c.gripper_max_force_n = cycle_gripper->max_force_n;
+      }
+      c.phase = cycle_phase;
+      cycle_gripper.reset();
+    }
+    if (enabled && out.publish) {
+      command_pub.publish(velocity_command_message(out.qdot_rad_s, cycle_s));
+      cycle_pub.publish(c);
+    }
+    cycle_done.notify_all();
   }
 
   // One command cycle: guard the newest command and publish it.
@@ -157,7 +212,13 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
   config_.validate();
   impl_ = std::make_unique<Impl>(config_, robot);
   Impl& m = *impl_;
+  if (config_.lockstep && !::ros::Time::isSimTime())
+    throw ConfigError("robot.lockstep: needs /use_sim_time true (lock-step is for the simulation only)");
+  if (config_.lockstep && config_.gripper != "clearbag")
+    throw ConfigError("robot.lockstep: needs robot.gripper clearbag (the sim node's gripper)");
   m.command_pub = nh.advertise<intera_core_msgs::JointCommand>(config_.command_topic, 10);
+  if (config_.lockstep)
+    m.cycle_pub = nh.advertise<clearbag_msgs::LockstepCycle>(config_.lockstep_cycle_topic, 10);
   if (config_.gripper == "intera")
     m.gripper_pub = nh.advertise<intera_core_msgs::IOComponentCommand>(config_.intera_gripper.command_topic, 10);
   else
@@ -199,11 +260,16 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
     m.gripper_sub = nh.subscribe<clearbag_msgs::GripperState>(
         config_.gripper_state_topic, 10,
         boost::function<void(const clearbag_msgs::GripperStateConstPtr&)>(
-            [set_gripper](const clearbag_msgs::GripperStateConstPtr& msg) {
+            [this, set_gripper](const clearbag_msgs::GripperStateConstPtr& msg) {
               if (!std::isfinite(msg->opening_m) || !std::isfinite(msg->force_n)) return;
               set_gripper(msg->opening_m, msg->force_n);
-            }));
+              std::lock_guard<std::mutex> lock(impl_->mutex);
+              impl_->gripper_stamp_s = msg->header.stamp.toSec();
+              impl_->state_arrived.notify_all();
+            }),
+        ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
   }
+  if (config_.lockstep) return;  // no command thread: wait_for_next_cycle() publishes each cycle
   m.thread = std::thread([this] { impl_->run(); });
   if (config_.realtime_priority > 0) {
     sched_param sp{};
@@ -226,7 +292,18 @@ void RosRobot::shutdown() {
     m.stop_requested = true;
   }
   // Let the guard send its zero command (one cycle) before the thread ends.
-  {
+  if (config_.lockstep) {
+    // No thread: answer the open cycle (the sim node is waiting for it) with the stop's zero.
+    std::unique_lock<std::mutex> lock(m.mutex);
+    const bool open = m.cycle_open;
+    m.cycle_open = false;
+    const double cycle_s = m.cycle_s;
+    lock.unlock();
+    if (open) m.lockstep_publish(cycle_s);
+    lock.lock();
+    m.quit = true;
+  }
+  if (!config_.lockstep) {
     std::unique_lock<std::mutex> lock(m.mutex);
     const auto c0 = m.cycle_counter;
     const auto timeout = ::ros::Time::isSimTime() ? std::chrono::milliseconds(1000) : std::chrono::milliseconds(100);
@@ -256,6 +333,10 @@ void RosRobot::command_gripper(const GripperCommand& command) {
   if (m.last_gripper && m.last_gripper->opening_m == command.opening_m &&
       m.last_gripper->max_force_n == command.max_force_n && now - m.last_gripper_s < 1.0)
     return;
+  if (config_.lockstep) {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    m.cycle_gripper = command;
+  }
   m.last_gripper = command;
   m.last_gripper_s = now;
   if (config_.gripper == "intera") {
@@ -269,6 +350,22 @@ void RosRobot::command_gripper(const GripperCommand& command) {
 bool RosRobot::wait_for_next_cycle() {
   Impl& m = *impl_;
   std::unique_lock<std::mutex> lock(m.mutex);
+  if (config_.lockstep) {
+    // Close the open cycle (publish its command), then wait for the next joint state.
+    if (m.cycle_open) {
+      m.cycle_open = false;
+      const double cycle_s = m.cycle_s;
+      lock.unlock();
+      m.lockstep_publish(cycle_s);
+      lock.lock();
+    }
+    m.state_arrived.wait_for(lock, std::chrono::seconds(1), [&] { return m.quit || m.lockstep_ready(); });
+    if (!m.quit && m.lockstep_ready()) {
+      m.opened_s = m.cycle_s = m.state->stamp_s;
+      m.cycle_open = true;
+    }
+    return !m.quit && !m.guard.stopped() && ::ros::ok();
+  }
   const auto c0 = m.cycle_counter;
   // Wall time: never longer than 5 periods. Simulated time: until the next cycle of the clock
   // (the behaviour must not run ahead of a simulation slower than real time).
@@ -285,6 +382,20 @@ void RosRobot::enable() {
   impl_->quiet = false;
   impl_->command.reset();
   impl_->enabled = true;
+  // Lock-step: a cycle opened before the start is not answered; the current state opens the
+  // first cycle again, now for the behaviour.
+  impl_->cycle_open = false;
+  impl_->opened_s = -std::numeric_limits<double>::infinity();
+}
+
+bool RosRobot::in_cycle() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return !config_.lockstep || impl_->cycle_open;
+}
+
+void RosRobot::set_cycle_phase(const std::string& phase) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->cycle_phase = phase;
 }
 
 void RosRobot::request_stop() {

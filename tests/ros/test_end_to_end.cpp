@@ -7,6 +7,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -16,6 +17,11 @@
 #include "clearbag/ros/control_behaviour.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "ros_graph.hpp"
+#ifdef CLEARBAG_ROS_HAVE_SIM
+#include "clearbag/ros/planners.hpp"
+#include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/trials/sim_trial.hpp"
+#endif
 
 namespace cr = clearbag::ros;
 namespace rt = clearbag::rostest;
@@ -235,3 +241,148 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
   vision.stop();
   sim.stop();
 }
+
+#ifdef CLEARBAG_ROS_HAVE_SIM
+namespace {
+// What a lock-step ROS trial and the in-process sim trial decided and how each ended.
+struct LockstepComparison {
+  clearbag::trials::TrialOutcome in_process;
+  std::optional<clearbag_msgs::TrialOutcome> ros_outcome;
+  clearbag_msgs::ControlStatus ros_status;  // the last status (with the de-noiser's decision)
+  std::string logs;
+};
+
+std::string vector_param(const Eigen::Vector3d& v) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "[%.17g,%.17g,%.17g]", v.x(), v.y(), v.z());
+  return buf;
+}
+
+// Runs `clearbag sim trial --fidelity full --bag crumpled --seed SEED` in process, then the same
+// trial through the ROS graph in lock-step (sim node world: mujoco, vision node, control node
+// with the same de-noiser and executor settings), on the same settled-bag cache.
+LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, std::uint64_t seed,
+                                           const clearbag::trials::ClosedLoopConfig& loop,
+                                           const std::vector<std::string>& control_args) {
+  namespace trials = clearbag::trials;
+  LockstepComparison r;
+  const std::string cache = graph->log_dir() + "/sim_cache";
+  trials::SimTrialConfig tc;
+  tc.loop = loop;
+  tc.cache_dir = cache;
+  const trials::TrialSpec spec{"classical", "tape", "crumpled", seed, "full"};
+  const double t0 = rt::now_s();
+  r.in_process = trials::run_sim_trial(spec, tc, [](const std::string& name) { return cr::make_planner(name); });
+  std::printf("[ measured ] in-process sim trial, seed %llu: %.1f s wall\n", static_cast<unsigned long long>(seed),
+              rt::now_s() - t0);
+
+  graph->nh().setParam("/use_sim_time", true);
+  struct ResetSimTime {
+    ~ResetSimTime() { ::ros::param::del("/use_sim_time"); }
+  } reset;
+  std::mutex mutex;
+  auto outcome_sub = graph->nh().subscribe<clearbag_msgs::TrialOutcome>(
+      "/clearbag/trial_outcome", 1,
+      boost::function<void(const clearbag_msgs::TrialOutcomeConstPtr&)>([&](const clearbag_msgs::TrialOutcomeConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        r.ros_outcome = *m;
+      }));
+  Observer obs(graph->nh());
+  const clearbag::sim::CameraParams camera = clearbag::sim::SimConfig().camera;
+  const Eigen::Isometry3d X_WC = clearbag::sim::camera_pose_X_WC(camera);
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=crumpled", "_seed:=" + std::to_string(seed),
+                                                           "_camera_rate_hz:=30", "_lockstep:=true",
+                                                           "_max_real_time_factor:=0", "_cache_dir:=" + cache});
+  rt::Child& vision = graph->start_node(
+      "clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole", "_lockstep:=true",
+                               "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
+                               "_camera_model/camera_target_W:=" + vector_param(camera.p_W_target)});
+  std::vector<std::string> args{"_behaviour:=grasp", "_collect_hold:=still", "_robot/lockstep:=true",
+                                "_robot/rate_hz:=200", "_robot/realtime_priority:=0"};
+  args.insert(args.end(), control_args.begin(), control_args.end());
+  rt::Child& control = graph->start_node("clearbag_control_node", args);
+  auto logs = [&] { return "sim:\n" + sim.log_tail() + "\nvision:\n" + vision.log_tail() + "\ncontrol:\n" + control.log_tail(); };
+  EXPECT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> l(obs.mutex); return obs.state.has_value(); }, 60.0))
+      << logs();
+  EXPECT_TRUE(obs.send_start(20.0)) << logs();
+  const double t_start = rt::now_s();
+  const bool ended = rt::wait_until([&] {
+    if (!control.running() || !sim.running()) return true;
+    std::lock_guard<std::mutex> l(mutex);
+    return r.ros_outcome.has_value();
+  }, 400.0);
+  EXPECT_TRUE(ended) << logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the status after the last cycle
+  r.ros_status = obs.with([](Observer& o) { return o.status; });
+  EXPECT_FALSE(obs.with([](Observer& o) { return o.any_bad_command; }));
+  std::printf("[ measured ] lock-step ROS trial, seed %llu: %.1f s wall from the start signal\n",
+              static_cast<unsigned long long>(seed), rt::now_s() - t_start);
+  control.stop();  // first, while the sim node answers its cycles
+  vision.stop();
+  sim.stop();
+  r.logs = logs();
+  return r;
+}
+
+// The stated tolerance (docs/ros.md, "Lock-step"): the same ground-truth outcome, the same
+// de-noiser window size, the decided grasp within 1 mm and 1 degree. Printed, so a rerun shows
+// the actual differences (zero when the run is bit for bit the sim trial's).
+void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
+  ASSERT_TRUE(r.ros_outcome) << r.logs;
+  const auto& o = r.in_process;
+  const std::string truth = o.details.value("ground_truth", std::string("(none: ") + to_string(o.failure) + ")");
+  ASSERT_TRUE(o.grasp) << "the sim trial found no grasp: " << to_string(o.failure);
+  ASSERT_TRUE(r.ros_status.decided) << r.logs;
+  const Eigen::Vector3d p_ros(r.ros_status.decision_p_WG.x, r.ros_status.decision_p_WG.y, r.ros_status.decision_p_WG.z);
+  const double dp = (p_ros - o.grasp->p_WG).norm();
+  double dtheta = std::abs(r.ros_status.decision_theta_rad - o.grasp->theta_rad);
+  dtheta = std::min(dtheta, M_PI - dtheta);
+  const int window = o.details.at("decision").value("window_size", -1);
+  std::printf("[ measured ] seed %llu: sim trial %s (grasp (%.6f, %.6f) m, %.4f rad, decided at %.4f s on %d); "
+              "ROS lock-step %s (grasp (%.6f, %.6f) m, %.4f rad, decided at %.4f s on %u) after %.2f s of sim time; "
+              "|dp| %.2e m, |dtheta| %.2e rad; %s\n",
+              static_cast<unsigned long long>(seed), truth.c_str(), o.grasp->p_WG.x(), o.grasp->p_WG.y(),
+              o.grasp->theta_rad, o.decide_time_s, window, r.ros_outcome->outcome.c_str(), p_ros.x(), p_ros.y(),
+              r.ros_status.decision_theta_rad, r.ros_status.decision_time_s, r.ros_status.decision_window_size,
+              r.ros_outcome->duration_s, dp, dtheta, r.ros_outcome->detail.c_str());
+  // The end of the trial in simulated time: decision + execution there, the sim node's clock here
+  // (the executor counts cycles of 5 ms; the world's clock sums its physics steps).
+  const double end_s = o.decide_time_s + o.details.value("execute_sim_s", 0.0);
+  std::printf("[ measured ] seed %llu: trial ended at %.4f s of sim time in process, %.4f s through ROS\n",
+              static_cast<unsigned long long>(seed), end_s, r.ros_outcome->duration_s);
+  EXPECT_NEAR(r.ros_outcome->duration_s, end_s, 0.0101);
+  EXPECT_EQ(r.ros_outcome->outcome, truth) << r.logs;
+  EXPECT_EQ(static_cast<int>(r.ros_status.decision_window_size), window);
+  EXPECT_LT(dp, 1e-3);
+  EXPECT_LT(dtheta, 1.0 * M_PI / 180.0);
+}
+}  // namespace
+
+// Lock-step through ROS (sim node, vision node, control node: docs/ros.md "Lock-step") against the
+// in-process sim trial on the same seed, with a shorter loop than the paper's (de-noiser window
+// 3 s, faster moves) on both sides, to keep the default suite short. About a minute of wall time.
+TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  clearbag::trials::ClosedLoopConfig loop;
+  loop.denoiser.window_s = 3.0;
+  loop.max_perceive_s = 3.05;
+  loop.executor.move_duration_s = 3.0;
+  loop.executor.lift_duration_s = 3.0;
+  loop.executor.hold_s = 1.0;
+  const auto r = run_lockstep_comparison(graph, 0, loop,
+                                         {"_denoiser/window_s:=3.0", "_executor/move_duration_s:=3.0",
+                                          "_executor/lift_duration_s:=3.0", "_executor/hold_s:=1.0"});
+  expect_same_trial(r, 0);
+}
+
+// The same with the default (paper) loop: 10 s de-noiser window, about 32 s of simulated time.
+// Long: runs only with CLEARBAG_ROS_LONG=1 (ctest -C long -L ros_long; tests/CMakeLists.txt).
+TEST(EndToEnd, LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2) {
+  if (!std::getenv("CLEARBAG_ROS_LONG")) GTEST_SKIP() << "long test: CLEARBAG_ROS_LONG=1 (ctest -C long -L ros_long)";
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  for (std::uint64_t seed : {0, 1, 2}) {
+    const auto r = run_lockstep_comparison(graph, seed, clearbag::trials::ClosedLoopConfig{}, {});
+    expect_same_trial(r, seed);
+  }
+}
+#endif

@@ -57,7 +57,7 @@ class GraspBehaviour final : public ControlBehaviour {
   /// Throws ConfigError for a bad denoiser or executor config.
   GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
                  const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                 double home_gain_1_s, double home_tolerance_rad = 0.02);
+                 double home_gain_1_s, double home_tolerance_rad = 0.02, bool hold_still_while_collecting = false);
 
   JointVector step(const JointState& state, const std::optional<GraspProposal>& target, double dt_s,
                    Robot& robot) override;
@@ -73,6 +73,7 @@ class GraspBehaviour final : public ControlBehaviour {
   HomeBehaviour home_;
   JointVector q_home_;
   double home_tolerance_rad_;
+  bool hold_still_;  // collecting: zero velocity (as trials::perceive) instead of the pull to q_home
   control::Denoiser denoiser_;
   control::GraspExecutor executor_;
   Phase phase_ = Phase::kHoming;

@@ -84,6 +84,7 @@ intera_core_msgs::JointCommand velocity_command_message(const JointVector& qdot_
 std::optional<JointVector> velocity_from_command(const intera_core_msgs::JointCommand& msg);
 
 /// A plan result as a message. frame_id is the base frame W; image_frame_id the colour image's.
+/// stamp_s goes into the header (rounded to 1 ns) and, exactly, into frame_stamp_s.
 clearbag_msgs::GraspProposalArray proposals_to_message(const PlanResult& result,
                                                        const std::string& planner,
                                                        double stamp_s, const std::string& frame_id,
@@ -91,6 +92,8 @@ clearbag_msgs::GraspProposalArray proposals_to_message(const PlanResult& result,
 
 /// The proposals of a message, best first. Proposals with a non-finite pixel, angle, score or
 /// pose are left out and counted in *rejected (when given); an angle outside [0, pi) is wrapped.
+/// stamp_s: the message's frame_stamp_s when it agrees with the header stamp within 1 us (the
+/// exact double), else the header stamp.
 std::vector<GraspProposal> proposals_from_message(const clearbag_msgs::GraspProposalArray& msg,
                                                   std::size_t* rejected = nullptr);
 

@@ -28,6 +28,10 @@ struct RosCameraConfig {
   double max_skew_s = 0.02;       ///< colour and depth stamps further apart are not a pair [s] (> 0)
   double max_frame_age_s = 0.25;  ///< a pair older than this when taken (since it arrived) is dropped [s] (> 0)
   int queue_size = 5;             ///< subscriber and synchroniser queue length [messages] (>= 1)
+  /// Pairing of colour and depth: "approximate" (message_filters ApproximateTime within
+  /// max_skew_s; may hold a pair until the next message arrives) or "exact" (ExactTime: equal
+  /// stamps, a pair as soon as both halves are in: RealSense align_depth, the sim node).
+  std::string sync = "approximate";
 
   void validate() const;  ///< throws ConfigError naming the field
 };
@@ -59,6 +63,12 @@ struct VisionNodeConfig {
   int max_proposals = 5;  ///< proposals kept per frame (>= 1)
   RosCameraConfig camera;
   CameraModelConfig camera_model;
+  /// Simulation only (docs/ros.md, "Lock-step"): plan every frame, in order, as soon as it
+  /// arrives (no rate_hz pacing, no stale drop, camera.sync forced to "exact"); each frame's
+  /// stamp is taken at full precision from lockstep_frame_time_topic (std_msgs/Float64 from the
+  /// sim node) and goes out in the proposals' frame_stamp_s.
+  bool lockstep = false;
+  std::string lockstep_frame_time_topic = "/clearbag/lockstep/frame_time";
 
   void validate() const;
 };
@@ -79,6 +89,11 @@ struct RosRobotConfig {
   /// refuses it (no CAP_SYS_NICE / rtprio limit) the node warns and runs at normal priority.
   int realtime_priority = 10;
   CommandGuardConfig guard;
+  /// Simulation only, needs /use_sim_time (docs/ros.md, "Lock-step"): one command cycle per joint
+  /// state of the sim node (by stamp), computed from that state and published at once with its
+  /// stamp, followed by a clearbag_msgs/LockstepCycle on lockstep_cycle_topic; no command thread.
+  bool lockstep = false;
+  std::string lockstep_cycle_topic = "/clearbag/lockstep/cycle";
 
   void validate() const;
 };
@@ -89,10 +104,16 @@ struct ControlNodeConfig {
   std::string start_topic = "/clearbag/start";  ///< std_msgs/Empty: begin moving
   std::string stop_topic = "/clearbag/stop";    ///< std_msgs/Empty: safe stop (latched)
   std::string status_topic = "/clearbag/control_status";
+  /// With robot.lockstep: the stamp of every proposals message, echoed (std_msgs/Header) once
+  /// it is in the node's inbox, so the sim node can hold its clock until then.
+  std::string proposals_ack_topic = "/clearbag/lockstep/proposals_received";
   double max_proposal_age_s = 0.5;  ///< proposals older than this (since arrival) are ignored [s] (> 0)
   /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and hold).
   std::string behaviour = "grasp";
   double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
+  /// Grasp behaviour, while the de-noiser collects: "home" (keep pulling to q_neutral with
+  /// home_gain_1_s) or "still" (zero velocity, as `clearbag sim trial`'s arm waits).
+  std::string collect_hold = "home";
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
   double tool_length_m = 0.15;      ///< flange to fingertip centre [m], as `clearbag track --tool-length`
   RosRobotConfig robot;
@@ -113,6 +134,16 @@ struct SimNodeConfig {
   std::string depth_topic = "/camera/depth/image_rect_raw";
   std::string info_topic = "/camera/color/camera_info";
   RosRobotConfig robot;  ///< topic names (rate and guard unused)
+  /// world: mujoco: a new render every render_period_s of simulated time, the frames between are
+  /// the latest render with fresh sensor noise (the sim trial's full fidelity camera) [s] (>= 0).
+  double render_period_s = 0.5;
+  /// world: mujoco, lock-step with the vision and control nodes (docs/ros.md, "Lock-step"): the
+  /// clock stands after a frame until the control node echoes its proposals' stamp on
+  /// proposals_ack_topic, and after a joint state until the command cycle with its stamp came.
+  bool lockstep = false;
+  double lockstep_timeout_s = 10.0;  ///< longest wait for an echo or a command [s wall] (> 0)
+  std::string lockstep_frame_time_topic = "/clearbag/lockstep/frame_time";  ///< std_msgs/Float64 before each frame
+  std::string proposals_ack_topic = "/clearbag/lockstep/proposals_received";
 
   void validate() const;
 };

@@ -54,14 +54,22 @@ class RosRobot final : public Robot {
   /// one sent, or once a second. A NaN opening is never sent.
   void command_gripper(const GripperCommand& command) override;
   /// Waits for the command thread's next cycle (at most 5 periods of wall time; on simulated time
-  /// until the clock has advanced one period). False once the guard has stopped, after
-  /// shutdown(), or when ROS is shutting down.
+  /// until the clock has advanced one period). Lock-step: publishes the open cycle's command (and
+  /// its LockstepCycle), then waits (at most 1 s of wall time) for the next joint state, whose
+  /// stamp opens the next cycle. False once the guard has stopped, after shutdown(), or when ROS
+  /// is shutting down.
   bool wait_for_next_cycle() override;
   double control_period_s() const override { return 1.0 / config_.rate_hz; }
   std::string name() const override { return "sawyer-ros"; }
 
   /// Starts publishing (clears a previous stop latch).
   void enable();
+  /// False only in lock-step when the last wait_for_next_cycle() ended without a new joint state
+  /// (its 1 s timeout): there is no cycle to compute, and a command now would never be sent.
+  bool in_cycle() const;
+  /// Lock-step: the behaviour's phase, sent with the cycle's LockstepCycle (the sim node judges
+  /// the trial on the cycle that reports "done" or "aborted").
+  void set_cycle_phase(const std::string& phase);
   /// Latches a safe stop: zero velocity for stop_hold_s, then silence.
   void request_stop();
   /// Ends the command thread (a final zero command first when enabled and not yet quiet).

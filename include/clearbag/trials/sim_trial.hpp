@@ -19,12 +19,17 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "clearbag/io/camera.hpp"
 #include "clearbag/io/grasp_planner.hpp"
 #include "clearbag/sim/sim_config.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/trials/closed_loop.hpp"
 #include "clearbag/trials/outcome.hpp"
 #include "clearbag/trials/sweep.hpp"
+
+namespace clearbag::sim {
+class Renderer;
+}
 
 namespace clearbag::trials {
 
@@ -84,6 +89,16 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
 /// outcome.json.
 TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config,
                            const PlannerFactory& planners, const TrialRecording& recording = {});
+
+/// The full fidelity's camera, as run_sim_trial perceives with it: a render of `world` every
+/// config.full_render_period_s of sim time (render seeds seed * 1000003 + k), fresh sensor noise
+/// on every frame from a cv::RNG seeded with seed * 31 + 7, stamped with world.time_s(). Called
+/// at the same world times in the same world, it returns the same frames bit for bit: the ROS sim
+/// node (clearbag_sim_node, world: mujoco) streams these. world and renderer must outlive it;
+/// config is copied. When render_wall_s is given, the wall time spent rendering is added to it.
+std::unique_ptr<Camera> make_full_fidelity_camera(const sim::World& world, sim::Renderer& renderer,
+                                                  const SimTrialConfig& config, std::uint64_t seed,
+                                                  double* render_wall_s = nullptr);
 
 /// A TrialFunction for run_sweep (thread-safe: every call owns its world, renderer and planner).
 TrialFunction make_sim_trial_function(const SimTrialConfig& config, PlannerFactory planners);

@@ -9,6 +9,7 @@
 #include <clearbag_msgs/GraspProposalArray.h>
 #include <ros/ros.h>
 #include <std_msgs/Empty.h>
+#include <std_msgs/Header.h>
 
 #include <atomic>
 #include <csignal>
@@ -27,28 +28,35 @@ namespace {
 std::atomic<bool> g_sigint{false};
 void on_sigint(int) { g_sigint = true; }
 
-// The newest fresh proposal with a pose, shared between the callback and the loop.
+// The newest fresh proposal with a pose, shared between the callback and the loop. Its age is
+// wall time since it arrived; on simulated time (/use_sim_time) it is ROS time since the frame's
+// stamp, so a simulation slower than real time (or holding its clock) does not age it.
 struct ProposalInbox {
   std::mutex mutex;
   std::optional<clearbag::GraspProposal> best;
   double received_s = 0.0;
   std::uint64_t rejected = 0;
+  ros::Publisher ack;  // lock-step: the stamp of each message, once it is in the inbox
 
   void on_message(const clearbag_msgs::GraspProposalArrayConstPtr& msg) {
     std::size_t bad = 0;
     auto proposals = cr::proposals_from_message(*msg, &bad);
-    std::lock_guard<std::mutex> lock(mutex);
-    rejected += bad;
-    for (const auto& p : proposals) {
-      if (!p.pose) continue;
-      best = p;
-      received_s = cr::steady_now_s();
-      return;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      rejected += bad;
+      for (const auto& p : proposals) {
+        if (!p.pose) continue;
+        best = p;
+        received_s = ros::Time::isSimTime() ? p.stamp_s : cr::steady_now_s();
+        break;
+      }
     }
+    if (ack) ack.publish(msg->header);
   }
   std::optional<clearbag::GraspProposal> fresh(double max_age_s) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (best && cr::steady_now_s() - received_s <= max_age_s) return best;
+    const double now = ros::Time::isSimTime() ? ros::Time::now().toSec() : cr::steady_now_s();
+    if (best && now - received_s <= max_age_s) return best;
     return std::nullopt;
   }
 };
@@ -67,13 +75,20 @@ int main(int argc, char** argv) {
     return 2;
   }
   const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description(config.tool_length_m);
-  cr::RosRobot robot(nh, config.robot, sawyer);
+  std::unique_ptr<cr::RosRobot> robot_ptr;
+  try {
+    robot_ptr = std::make_unique<cr::RosRobot>(nh, config.robot, sawyer);
+  } catch (const clearbag::InputError& e) {
+    ROS_FATAL("clearbag_control_node: %s", e.what());
+    return 2;
+  }
+  cr::RosRobot& robot = *robot_ptr;
   std::unique_ptr<cr::ControlBehaviour> behaviour;
   cr::GraspBehaviour* grasp = nullptr;  // owned by `behaviour`
   try {
     if (config.behaviour == "grasp") {
       grasp = new cr::GraspBehaviour(clearbag::control::ArmModel(sawyer), config.denoiser, config.executor,
-                                     sawyer.q_neutral, config.home_gain_1_s);
+                                     sawyer.q_neutral, config.home_gain_1_s, 0.02, config.collect_hold == "still");
       behaviour.reset(grasp);
     } else {
       behaviour = std::make_unique<cr::HomeBehaviour>(sawyer.q_neutral, config.home_gain_1_s);
@@ -85,6 +100,7 @@ int main(int argc, char** argv) {
 
   std::atomic<bool> start_requested{false}, stop_requested{false};
   ProposalInbox inbox;
+  if (config.robot.lockstep) inbox.ack = nh.advertise<std_msgs::Header>(config.proposals_ack_topic, 10);
   ros::Subscriber proposals_sub = nh.subscribe<clearbag_msgs::GraspProposalArray>(
       config.proposals_topic, 2, &ProposalInbox::on_message, &inbox);
   ros::Subscriber start_sub = nh.subscribe<std_msgs::Empty>(
@@ -139,7 +155,7 @@ int main(int argc, char** argv) {
         state = State::kStopping;
         stop_reason = cr::to_string(s.status);
         ROS_WARN("clearbag_control_node: safe stop: %s", stop_reason.c_str());
-      } else {
+      } else if (robot.in_cycle()) {  // lock-step: only on a cycle of the sim node, so time counts its steps
         if (grasp && grasp->phase() == cr::GraspBehaviour::Phase::kFinished && !reported_grasp) {
           reported_grasp = true;
           for (const auto& t : grasp->executor().transitions())
@@ -150,8 +166,18 @@ int main(int argc, char** argv) {
                                                             : (": " + grasp->executor().abort_reason()).c_str());
         }
         const clearbag::JointState js = robot.read_state();
-        robot.command_joint_velocity(
-            behaviour->step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot));
+        const bool was_collecting = grasp && grasp->phase() == cr::GraspBehaviour::Phase::kCollecting;
+        const clearbag::JointVector qdot =
+            behaviour->step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot);
+        if (was_collecting && grasp->phase() != cr::GraspBehaviour::Phase::kCollecting && grasp->denoiser().decision()) {
+          const auto& d = *grasp->denoiser().decision();
+          ROS_INFO("clearbag_control_node: de-noiser decided at %.4f s after its first proposal on %d proposals "
+                   "(cluster %d, %.0f %%%s): p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad",
+                   d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share, d.early ? ", early" : "",
+                   d.cluster.pose.p_WG.x(), d.cluster.pose.p_WG.y(), d.cluster.pose.p_WG.z(), d.cluster.pose.theta_rad);
+        }
+        robot.set_cycle_phase(grasp ? grasp->phase_name() : behaviour->name());
+        robot.command_joint_velocity(qdot);
       }
     } else if (state == State::kStopping) {
       if (robot.quiet()) {
@@ -173,6 +199,16 @@ int main(int argc, char** argv) {
       st.stop_reason = stop_reason;
       st.behaviour = behaviour->name();
       if (grasp) st.phase = grasp->phase_name();
+      if (grasp && grasp->denoiser().decision()) {
+        const auto& d = *grasp->denoiser().decision();
+        st.decided = true;
+        st.decision_p_WG.x = d.cluster.pose.p_WG.x();
+        st.decision_p_WG.y = d.cluster.pose.p_WG.y();
+        st.decision_p_WG.z = d.cluster.pose.p_WG.z();
+        st.decision_theta_rad = d.cluster.pose.theta_rad;
+        st.decision_time_s = d.decision_time_s;
+        st.decision_window_size = static_cast<std::uint32_t>(d.window_size);
+      }
       const cr::RosRobotStats s = robot.stats();
       st.joint_state_age_s = std::min(robot.joint_state_age_s(), 1e9);
       st.cycles = s.cycles;

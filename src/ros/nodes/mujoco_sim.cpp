@@ -5,6 +5,7 @@
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GripperCommand.h>
 #include <clearbag_msgs/GripperState.h>
+#include <clearbag_msgs/LockstepCycle.h>
 #include <clearbag_msgs/TrialOutcome.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <ros/ros.h>
@@ -12,10 +13,14 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/Header.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -27,6 +32,7 @@
 #include "clearbag/sim/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
+#include "clearbag/trials/sim_trial.hpp"
 
 namespace cr = clearbag::ros;
 namespace sim = clearbag::sim;
@@ -36,11 +42,16 @@ namespace {
 
 struct Inbox {
   std::mutex mutex;
+  std::condition_variable arrived;
   JointVector qdot = JointVector::Zero();
   double command_sim_s = -1e9;  // simulated time at which the newest command arrived
+  ros::Time command_stamp;      // header stamp of the newest command
   std::optional<clearbag::GripperCommand> gripper;
   std::string phase, state;
   std::uint64_t commands = 0, bad_commands = 0;
+  // Lock-step: the newest LockstepCycle and the newest echoed proposals stamp.
+  clearbag_msgs::LockstepCycle cycle;
+  ros::Time ack_stamp;
 };
 
 template <class T>
@@ -48,6 +59,19 @@ T param(const ros::NodeHandle& nh, const std::string& name, T fallback) {
   T v = fallback;
   nh.param(name, v, fallback);
   return v;
+}
+
+// Waits (polling ros::ok) until pred holds or timeout_s of wall time passes; true when it held.
+template <class Pred>
+bool wait_for(Inbox& inbox, double timeout_s, Pred pred) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                            std::chrono::duration<double>(timeout_s));
+  std::unique_lock<std::mutex> lock(inbox.mutex);
+  while (!pred()) {
+    if (!ros::ok() || std::chrono::steady_clock::now() >= until) return false;
+    inbox.arrived.wait_for(lock, std::chrono::milliseconds(10));
+  }
+  return true;
 }
 
 }  // namespace
@@ -80,12 +104,16 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
            world.ball_inside_bag() ? "yes" : "no");
   const Eigen::Isometry3d X_WC = sim::camera_pose_X_WC(wc.camera);
-  ROS_INFO("clearbag_sim_node (mujoco): vision node camera_model: pinhole, camera_eye_W [%.4f, %.4f, %.4f], "
-           "camera_target_W [%.4f, %.4f, %.4f]",
+  ROS_INFO("clearbag_sim_node (mujoco): vision node camera_model: pinhole, camera_eye_W [%.17g, %.17g, %.17g], "
+           "camera_target_W [%.17g, %.17g, %.17g] (the sim camera's X_WC by the same look_at)",
            X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(), wc.camera.p_W_target.x(),
            wc.camera.p_W_target.y(), wc.camera.p_W_target.z());
+  if (config.lockstep)
+    ROS_INFO("clearbag_sim_node (mujoco): lock-step on: a joint state every %.0f ms step; run the control node with "
+             "robot/lockstep true and robot/rate_hz %.0f", 1e3 * control_period_s, 1.0 / control_period_s);
 
   Inbox inbox;
+  const bool lockstep = config.lockstep;
   std::atomic<double> sim_now_s{world.time_s()};
   ros::Subscriber cmd_sub = nh.subscribe<intera_core_msgs::JointCommand>(
       config.robot.command_topic, 10,
@@ -100,6 +128,8 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
             ++inbox.commands;
             inbox.qdot = *qdot;
             inbox.command_sim_s = sim_now_s;
+            inbox.command_stamp = msg->header.stamp;
+            inbox.arrived.notify_all();
           }),
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ros::Subscriber grip_sub = nh.subscribe<clearbag_msgs::GripperCommand>(
@@ -118,66 +148,167 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
             inbox.phase = msg->phase;
             inbox.state = msg->state;
           }));
+  ros::Subscriber cycle_sub, ack_sub;
+  if (lockstep) {
+    cycle_sub = nh.subscribe<clearbag_msgs::LockstepCycle>(
+        config.robot.lockstep_cycle_topic, 10,
+        boost::function<void(const clearbag_msgs::LockstepCycleConstPtr&)>(
+            [&](const clearbag_msgs::LockstepCycleConstPtr& msg) {
+              std::lock_guard<std::mutex> lock(inbox.mutex);
+              inbox.cycle = *msg;
+              inbox.arrived.notify_all();
+            }),
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    ack_sub = nh.subscribe<std_msgs::Header>(
+        config.proposals_ack_topic, 10,
+        boost::function<void(const std_msgs::HeaderConstPtr&)>([&](const std_msgs::HeaderConstPtr& msg) {
+          std::lock_guard<std::mutex> lock(inbox.mutex);
+          inbox.ack_stamp = std::max(inbox.ack_stamp, msg->stamp);
+          inbox.arrived.notify_all();
+        }),
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  }
   ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
   ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
   ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);
   ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>(config.depth_topic, 2);
-  ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>(config.info_topic, 2);
+  ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>(config.info_topic, 2, true);
   ros::Publisher outcome_pub = nh.advertise<clearbag_msgs::TrialOutcome>("/clearbag/trial_outcome", 1, true);
+  ros::Publisher frame_time_pub;
+  if (lockstep) frame_time_pub = nh.advertise<std_msgs::Float64>(config.lockstep_frame_time_topic, 10);
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
+  // The camera of `clearbag sim trial --fidelity full`: same renders, same sensor noise, same
+  // frame grid, so at the same simulated times the frames are the sim trial's, bit for bit.
   sim::Renderer renderer(world);
+  clearbag::trials::SimTrialConfig camera_config;
+  camera_config.world = wc;
+  camera_config.full_render_period_s = config.render_period_s;
+  double render_wall_s = 0.0;
+  const std::unique_ptr<clearbag::Camera> camera =
+      clearbag::trials::make_full_fidelity_camera(world, renderer, camera_config, wc.seed, &render_wall_s);
   const auto K = sim::camera_intrinsics(wc.camera);
   const std::string optical_frame = "camera_color_optical_frame";
   const int steps_per_cycle = std::max(1, static_cast<int>(std::lround(control_period_s / world.timestep_s())));
   const double start_s = world.time_s();
-  double next_state_s = start_s, next_frame_s = start_s;
-  std::uint64_t frames = 0;
+  double next_state_s = start_s;
+  std::uint64_t frames = 0, ack_timeouts = 0, cycle_timeouts = 0;
   bool reported = false;
-  const auto wall0 = std::chrono::steady_clock::now();
   std::optional<clearbag::GripperCommand> applied_gripper;
-
-  while (ros::ok()) {
-    const double t = world.time_s();
+  auto publish_clock = [&](double t) {
     rosgraph_msgs::Clock clock;
     clock.clock = ros::Time(t);
     clock_pub.publish(clock);
-    if (t + 1e-9 >= next_state_s) {  // joint states at joint_state_rate_hz of simulated time
-      next_state_s += 1.0 / config.joint_state_rate_hz;
-      clearbag::JointState s = world.joint_state();
-      s.stamp_s = t;
-      sensor_msgs::JointState msg = cr::joint_state_to_message(s);
-      msg.name.push_back("head_pan");
-      msg.position.push_back(0.0);
-      msg.velocity.push_back(0.0);
-      msg.effort.push_back(0.0);
-      js_pub.publish(msg);
-      clearbag_msgs::GripperState g;
-      g.header.stamp = msg.header.stamp;
-      g.opening_m = world.gripper_opening_m();
-      g.force_n = s.gripper_force_n;
-      grip_pub.publish(g);
+  };
+  auto publish_state = [&](double t) {
+    clearbag::JointState s = world.joint_state();
+    s.stamp_s = t;
+    sensor_msgs::JointState msg = cr::joint_state_to_message(s);
+    msg.name.push_back("head_pan");
+    msg.position.push_back(0.0);
+    msg.velocity.push_back(0.0);
+    msg.effort.push_back(0.0);
+    clearbag_msgs::GripperState g;  // first: in lock-step a cycle needs both, with the same stamp
+    g.header.stamp = msg.header.stamp;
+    g.opening_m = world.gripper_opening_m();
+    g.force_n = s.gripper_force_n;
+    grip_pub.publish(g);
+    js_pub.publish(msg);
+  };
+
+  // Lock-step: the first frame only once the vision and control nodes are connected (its echo
+  // comes from the control node), with camera_info (latched) already out.
+  info_pub.publish(cr::camera_info_to_message(K, start_s, optical_frame));
+  if (lockstep) {
+    ROS_INFO("clearbag_sim_node (mujoco): lock-step: waiting for the vision and control nodes");
+    while (ros::ok() && !(color_pub.getNumSubscribers() > 0 && depth_pub.getNumSubscribers() > 0 &&
+                          ack_sub.getNumPublishers() > 0 && cmd_sub.getNumPublishers() > 0 &&
+                          frame_time_pub.getNumSubscribers() > 0 &&
+                          cycle_sub.getNumPublishers() > 0)) {
+      publish_clock(start_s);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    if (t + 1e-9 >= next_frame_s) {  // the RealSense at camera_rate_hz of simulated time
-      next_frame_s += 1.0 / config.camera_rate_hz;
-      const sim::RenderedFrame r = renderer.render(wc.seed * 1000003 + frames++);
-      color_pub.publish(cr::image_to_message(r.color_bgr, t, optical_frame));
-      depth_pub.publish(cr::image_to_message(clearbag::depth_m_to_mm(r.depth_sensor_m), t, optical_frame));
-      info_pub.publish(cr::camera_info_to_message(K, t, optical_frame));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // camera_info reaches the vision node
+  }
+  bool in_step = false;  // lock-step: the control node answered the last step in time
+  const auto wall0 = std::chrono::steady_clock::now();
+
+  while (ros::ok()) {
+    const double t = world.time_s();
+    const ros::Time stamp(t);
+    publish_clock(t);
+    // The RealSense at camera_rate_hz of simulated time, on the sim trial's grid: frame k at the
+    // first step at or after start + k / rate.
+    if (!world.status().unstable && t + 1e-9 >= start_s + static_cast<double>(frames) / config.camera_rate_hz) {
+      const std::optional<clearbag::RgbdFrame> f = camera->next_frame();
+      ++frames;
+      if (f) {
+        if (lockstep) {  // the frame's time to full precision (the image stamps are whole ns)
+          std_msgs::Float64 ft;
+          ft.data = t;
+          frame_time_pub.publish(ft);
+        }
+        info_pub.publish(cr::camera_info_to_message(K, t, optical_frame));
+        color_pub.publish(cr::image_to_message(f->color_bgr, t, optical_frame));
+        // Lock-step: depth in metres (32FC1), exactly the sim trial's; otherwise millimetres (16UC1) as a RealSense.
+        depth_pub.publish(lockstep ? cr::image_to_message(f->depth_m, t, optical_frame)
+                                   : cr::image_to_message(clearbag::depth_m_to_mm(f->depth_m), t, optical_frame));
+        if (lockstep && !wait_for(inbox, config.lockstep_timeout_s, [&] { return inbox.ack_stamp >= stamp; })) {
+          if (!ros::ok()) break;
+          ++ack_timeouts;
+          ROS_WARN("clearbag_sim_node (mujoco): lock-step: no echo of the frame at t=%.3f s within %.1f s; going on", t,
+                   config.lockstep_timeout_s);
+        }
+      }
+    }
+    bool cycle_in_time = false;
+    if (lockstep) {  // a joint state every step: one command cycle each
+      publish_state(t);
+      auto answered = [&] { return inbox.command_stamp == stamp && inbox.cycle.header.stamp == stamp; };
+      if (!in_step) {
+        // Before the start signal (or after the control node fell silent): the clock stands
+        // until a cycle answers this state; the state is sent again every 0.1 s meanwhile.
+        while (ros::ok() && !wait_for(inbox, 0.1, answered)) {
+          publish_clock(t);
+          publish_state(t);
+        }
+        if (!ros::ok()) break;
+        cycle_in_time = in_step = true;
+      } else if (wait_for(inbox, config.lockstep_timeout_s, answered)) {
+        cycle_in_time = true;
+      } else {
+        if (!ros::ok()) break;
+        ++cycle_timeouts;
+        in_step = false;
+        ROS_WARN("clearbag_sim_node (mujoco): lock-step: no command cycle for t=%.3f s within %.1f s; waiting", t,
+                 config.lockstep_timeout_s);
+        continue;  // same step again: its state is re-sent until a cycle answers it
+      }
+    } else if (t + 1e-9 >= next_state_s) {  // joint states at joint_state_rate_hz of simulated time
+      next_state_s += 1.0 / config.joint_state_rate_hz;
+      publish_state(t);
     }
     std::string phase, state;
     {
       std::lock_guard<std::mutex> lock(inbox.mutex);
-      const bool fresh = t - inbox.command_sim_s <= config.command_timeout_s;
-      world.command_joint_velocity(fresh ? inbox.qdot : JointVector::Zero());
-      if (inbox.gripper && (!applied_gripper || applied_gripper->opening_m != inbox.gripper->opening_m ||
-                            applied_gripper->max_force_n != inbox.gripper->max_force_n)) {
-        world.command_gripper(*inbox.gripper);
-        applied_gripper = inbox.gripper;
+      if (cycle_in_time) {
+        // The cycle computed from this step's state: its command and its gripper command, here.
+        world.command_joint_velocity(inbox.qdot);
+        if (inbox.cycle.gripper_commanded)
+          world.command_gripper(clearbag::GripperCommand{inbox.cycle.gripper_opening_m, inbox.cycle.gripper_max_force_n});
+        phase = inbox.cycle.phase;
+      } else {
+        const bool fresh = t - inbox.command_sim_s <= config.command_timeout_s;
+        world.command_joint_velocity(fresh ? inbox.qdot : JointVector::Zero());
+        if (inbox.gripper && (!applied_gripper || applied_gripper->opening_m != inbox.gripper->opening_m ||
+                              applied_gripper->max_force_n != inbox.gripper->max_force_n)) {
+          world.command_gripper(*inbox.gripper);
+          applied_gripper = inbox.gripper;
+        }
+        phase = inbox.phase;
       }
-      phase = inbox.phase;
       state = inbox.state;
     }
     const bool finished = phase == "done" || phase == "aborted" || state == "stopped" || state == "stopping";
@@ -212,9 +343,15 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     }
   }
   spinner.stop();
-  std::fprintf(stderr, "clearbag_sim_node (mujoco): %llu commands, %llu rejected, %llu frames, sim %.2f s in %.2f s wall\n",
+  std::fprintf(stderr,
+               "clearbag_sim_node (mujoco): %llu commands, %llu rejected, %llu frames (render %.1f s wall), sim %.2f s "
+               "in %.2f s wall%s\n",
                static_cast<unsigned long long>(inbox.commands), static_cast<unsigned long long>(inbox.bad_commands),
-               static_cast<unsigned long long>(frames), world.time_s() - start_s,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+               static_cast<unsigned long long>(frames), render_wall_s, world.time_s() - start_s,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(),
+               lockstep ? (", lock-step: " + std::to_string(ack_timeouts) + " echo and " +
+                           std::to_string(cycle_timeouts) + " cycle timeouts")
+                              .c_str()
+                        : "");
   return 0;
 }

@@ -7,8 +7,11 @@
 #include <clearbag_msgs/GraspProposalArray.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
+#include <std_msgs/Float64.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <map>
 #include <thread>
 
@@ -33,14 +36,39 @@ int main(int argc, char** argv) {
     return 2;
   }
   // The camera wait is bounded by the planning period: the loop never waits longer than one tick.
-  cr::RosCamera camera(nh, config.camera, config.camera_model, 0.5 / config.rate_hz);
+  // Lock-step (simulation): every frame, in order, as soon as it arrives; the sim node holds the
+  // next frame until this one's proposals are in the control node, so none is ever superseded.
+  if (config.lockstep) config.camera.max_frame_age_s = 1e9;  // never stale
+  cr::RosCamera camera(nh, config.camera, config.camera_model, config.lockstep ? 0.1 : 0.5 / config.rate_hz);
   ros::Publisher proposals_pub = nh.advertise<clearbag_msgs::GraspProposalArray>(config.proposals_topic, 5);
   ros::Publisher overlay_pub;
   if (config.publish_overlay) overlay_pub = nh.advertise<sensor_msgs::Image>(config.overlay_topic, 1);
+  // Lock-step: the sim node's frame times at full precision (image stamps are whole nanoseconds).
+  std::mutex times_mutex;
+  std::condition_variable time_arrived;
+  std::map<ros::Time, double> frame_times;
+  ros::Subscriber times_sub;
+  if (config.lockstep)
+    times_sub = nh.subscribe<std_msgs::Float64>(
+        config.lockstep_frame_time_topic, 10,
+        boost::function<void(const std_msgs::Float64ConstPtr&)>([&](const std_msgs::Float64ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(times_mutex);
+          frame_times[ros::Time(m->data)] = m->data;
+          while (frame_times.size() > 64) frame_times.erase(frame_times.begin());
+          time_arrived.notify_all();
+        }));
+  auto exact_stamp = [&](double stamp_s) {
+    std::unique_lock<std::mutex> lock(times_mutex);
+    const ros::Time key(stamp_s);
+    time_arrived.wait_for(lock, std::chrono::seconds(1), [&] { return frame_times.count(key) > 0; });
+    const auto it = frame_times.find(key);
+    return it == frame_times.end() ? stamp_s : it->second;
+  };
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  ROS_INFO("clearbag_vision_node: planner %s at %.1f Hz on %s%s", planner->name().c_str(),
-           config.rate_hz, config.camera.color_topic.c_str(),
+  ROS_INFO("clearbag_vision_node: planner %s at %s on %s%s", planner->name().c_str(),
+           config.lockstep ? "every frame (lock-step)" : (std::to_string(config.rate_hz) + " Hz").c_str(),
+           config.camera.color_topic.c_str(),
            config.camera.use_depth ? (" + " + config.camera.depth_topic).c_str() : "");
 
   using clock = std::chrono::steady_clock;
@@ -51,6 +79,7 @@ int main(int argc, char** argv) {
   double last_report_s = cr::steady_now_s();
   while (ros::ok()) {
     std::optional<clearbag::RgbdFrame> frame = camera.next_frame();
+    if (frame && config.lockstep) frame->stamp_s = exact_stamp(frame->stamp_s);
     if (frame) {
       const double t0 = cr::steady_now_s();
       clearbag::PlanResult result;
@@ -99,6 +128,7 @@ int main(int argc, char** argv) {
     } else if (camera.stats().dropped_invalid > 0) {
       ROS_WARN_THROTTLE(2.0, "clearbag_vision_node: dropping invalid frames: %s", camera.last_error().c_str());
     }
+    if (config.lockstep) continue;  // next_frame() waits for the next frame
     std::this_thread::sleep_until(next);
     next += period;
     if (clock::now() > next) next = clock::now() + period;  // fell behind: skip, do not burst

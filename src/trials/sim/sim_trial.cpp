@@ -444,6 +444,29 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
   return finish();
 }
 
+std::unique_ptr<Camera> make_full_fidelity_camera(const sim::World& world, sim::Renderer& renderer,
+                                                  const SimTrialConfig& config, std::uint64_t seed,
+                                                  double* render_wall_s) {
+  config.validate();
+  // RenderingCamera keeps references: this owns the config copy and the wall-time counter.
+  struct Owning final : Camera {
+    Owning(const sim::World& w, sim::Renderer& r, const SimTrialConfig& c, std::uint64_t s, double* out)
+        : config(c), out_wall_s(out), camera(w, r, config, s, wall_s) {}
+    std::optional<RgbdFrame> next_frame() override {
+      const double before = wall_s;
+      auto f = camera.next_frame();
+      if (out_wall_s) *out_wall_s += wall_s - before;
+      return f;
+    }
+    std::string name() const override { return camera.name(); }
+    SimTrialConfig config;
+    double wall_s = 0.0;
+    double* out_wall_s;
+    RenderingCamera camera;
+  };
+  return std::make_unique<Owning>(world, renderer, config, seed, render_wall_s);
+}
+
 TrialFunction make_sim_trial_function(const SimTrialConfig& config, PlannerFactory planners) {
   config.validate();
   return [config, planners = std::move(planners)](const TrialSpec& spec) {

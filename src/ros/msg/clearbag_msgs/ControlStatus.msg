@@ -8,3 +8,8 @@ float64 joint_state_age_s   # age of the latest joint state at this cycle [s]
 uint64 cycles           # command cycles so far
 uint64 rejected_joint_states   # joint state messages rejected (NaN, wrong names, over limit)
 uint64 rejected_proposals      # proposals rejected (NaN, no pose, outside workspace)
+bool decided                      # grasp behaviour: the de-noiser has decided on a grasp
+geometry_msgs/Point decision_p_WG # the decided grasp point in W [m] (valid when decided)
+float64 decision_theta_rad        # its grasp-line yaw about +z_W [rad]
+float64 decision_time_s           # from the first proposal to the deciding one (frame stamps) [s]
+uint32 decision_window_size       # proposals in the de-noiser's window then

@@ -11,3 +11,5 @@ uint64 frames_planned                     # frames planned so far by this node
 uint64 frames_dropped_stale               # frames dropped because they were older than max_frame_age_s
 uint64 frames_dropped_unsynced            # colour/depth pairs dropped for stamp skew or size mismatch
 uint64 frames_dropped_invalid             # frames dropped because they failed validation
+float64 frame_stamp_s                     # the frame's stamp [s] at full double precision (header.stamp is
+                                          # rounded to 1 ns; the lock-step simulation's times are doubles)
