@@ -32,6 +32,8 @@ std::string ranking_name(PeakRanking r) {
       return "hit_mass";
     case PeakRanking::kExpectedDistance:
       return "expected_distance";
+    case PeakRanking::kMedian:
+      return "median";
   }
   return "unknown";
 }
@@ -40,8 +42,9 @@ PeakRanking parse_ranking(const std::string& name) {
   if (name == "peak") return PeakRanking::kPeak;
   if (name == "hit_mass") return PeakRanking::kHitMass;
   if (name == "expected_distance") return PeakRanking::kExpectedDistance;
+  if (name == "median") return PeakRanking::kMedian;
   throw InputError("unknown peak ranking '" + name +
-                   "': expected peak, hit_mass or expected_distance");
+                   "': expected peak, hit_mass, expected_distance or median");
 }
 
 int LearnConfig::effective_epochs() const {

@@ -60,7 +60,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
                      std::to_string(k));
   base.validate();
   CrossValidationResult result;
-  Predictions all_paper, all_heat, all_heat_ed, all_mean, all_classical;
+  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical;
   std::vector<GraspLabel> all_labels;
   std::unique_ptr<GraspPlanner> classical_planner = classical ? classical() : nullptr;
   result.has_classical = classical_planner != nullptr;
@@ -87,7 +87,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       log("fold " + std::to_string(f + 1) + "/" + std::to_string(k) + ": test sessions " +
           list_string(fold.test_sessions) + ", validation " + list_string(fold.val_sessions) +
           ", training " + list_string(fold.train_sessions));
-    Predictions by_arch[2], heat_ed;
+    Predictions by_arch[2], heat_ed, heat_med;
     for (Architecture arch : {Architecture::kPaper, Architecture::kHeatmap}) {
       LearnConfig c = base;
       c.architecture = arch;
@@ -97,6 +97,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       if (arch == Architecture::kHeatmap) {
         trained.model.mutable_info().config.rank = PeakRanking::kExpectedDistance;
         heat_ed = predict_set(trained.model, test_set);
+        trained.model.mutable_info().config.rank = PeakRanking::kMedian;
+        heat_med = predict_set(trained.model, test_set);
       }
       if (log)
         log("  " + architecture_name(arch) + ": best epoch " +
@@ -107,10 +109,12 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     fold.paper = compute_metrics(by_arch[0], test_set.labels, false);
     fold.heatmap = compute_metrics(by_arch[1], test_set.labels, true);
     fold.heatmap_expected_distance = compute_metrics(heat_ed, test_set.labels, true);
+    fold.heatmap_median = compute_metrics(heat_med, test_set.labels, true);
     fold.mean = compute_metrics(mean_pred, test_set.labels, false);
     append(all_paper, by_arch[0]);
     append(all_heat, by_arch[1]);
     append(all_heat_ed, heat_ed);
+    append(all_heat_med, heat_med);
     append(all_mean, mean_pred);
     if (classical_planner) {
       const auto cp = predict_planner(*classical_planner, test_set);
@@ -124,6 +128,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.paper = compute_metrics(all_paper, all_labels, false);
   result.heatmap = compute_metrics(all_heat, all_labels, true);
   result.heatmap_expected_distance = compute_metrics(all_heat_ed, all_labels, true);
+  result.heatmap_median = compute_metrics(all_heat_med, all_labels, true);
   result.mean = compute_metrics(all_mean, all_labels, false);
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);
   return result;

@@ -21,6 +21,40 @@ bool is_hit(const GraspProposal& p, const GraspLabel& label) {
          angle_error_deg(p.theta_image_rad, label) < kHitAngleDeg;
 }
 
+Eigen::Vector2d geometric_median_px(const float* p, int width, int height) {
+  if (!p || width < 1 || height < 1) throw InputError("geometric_median_px: empty map");
+  double total = 0, mu = 0, mv = 0;
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const double w = p[v * width + u];
+      if (!(w >= 0) || !std::isfinite(w))
+        throw InputError("geometric_median_px: negative or non-finite weight");
+      total += w;
+      mu += w * u;
+      mv += w * v;
+    }
+  if (!(total > 0)) throw InputError("geometric_median_px: all weights are zero");
+  mu /= total;
+  mv /= total;
+  for (int it = 0; it < 100; ++it) {
+    double wsum = 0, su = 0, sv = 0;
+    for (int v = 0; v < height; ++v)
+      for (int u = 0; u < width; ++u) {
+        // A floor on the distance keeps the step finite when the estimate sits on a pixel.
+        const double w = p[v * width + u] / std::max(1e-6, std::hypot(u - mu, v - mv));
+        wsum += w;
+        su += w * u;
+        sv += w * v;
+      }
+    const double nu = su / wsum, nv = sv / wsum;
+    const double step = std::hypot(nu - mu, nv - mv);
+    mu = nu;
+    mv = nv;
+    if (step < 1e-4) break;
+  }
+  return {mu, mv};
+}
+
 Metrics compute_metrics(const std::vector<std::vector<GraspProposal>>& predictions,
                         const std::vector<GraspLabel>& labels, bool multi_modal) {
   if (predictions.size() != labels.size())

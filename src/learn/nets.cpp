@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "clearbag/core/angles.hpp"
+#include "clearbag/learn/metrics.hpp"
 
 namespace clearbag::learn::detail {
 
@@ -261,10 +262,32 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
       std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
         return a.expected_px < b.expected_px;
       });
-    else if (config.rank == PeakRanking::kHitMass)
+    else if (config.rank == PeakRanking::kHitMass || config.rank == PeakRanking::kMedian)
       std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
         return a.hit_mass > b.hit_mass;
       });
+    if (config.rank == PeakRanking::kMedian) {
+      // The geometric median of the map: the prediction of least expected distance to the grasp
+      // when the map is the model's belief.
+      const Eigen::Vector2d med = geometric_median_px(&P[i][0][0], kNetWidth, kNetHeight);
+      const double mu = med.x(), mv = med.y();
+      // Angle: the probability-weighted mean of (cos 2θ, sin 2θ) within the hit radius.
+      Candidate m;
+      m.p.uv_px = {mu, mv};
+      double sc = 0, ss = 0;
+      for (int vv = 0; vv < kNetHeight; ++vv)
+        for (int uu = 0; uu < kNetWidth; ++uu) {
+          const double d2 = (uu - mu) * (uu - mu) + (vv - mv) * (vv - mv);
+          if (d2 >= r2) continue;
+          const double w = P[i][vv][uu];
+          m.hit_mass += w;
+          sc += w * A[i][0][vv][uu];
+          ss += w * A[i][1][vv][uu];
+        }
+      m.p.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
+      m.p.score = m.hit_mass;
+      cands.insert(cands.begin(), m);
+    }
     for (int k = 0; k < std::min<int>(config.top_k, int(cands.size())); ++k)
       result[i].push_back(cands[k].p);
   }

@@ -8,26 +8,22 @@
 
 #include "clearbag/learn/learned_planner.hpp"
 #include "clearbag/learn/model.hpp"
+#include "common/test_util.hpp"
 #include "synthetic.hpp"
 
 using namespace clearbag;
 using namespace clearbag::learn;
 namespace fs = std::filesystem;
+using test::slurp;
 
 namespace {
 fs::path make_dataset(const std::string& name, int sessions, int frames) {
-  const fs::path d =
-      fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
+  const fs::path d = test::temp_dir("learn_" + name);
   for (int k = 0; k < sessions; ++k)
     write_session(d.string(), synth::to_session(synth::synthetic_set(frames, 100 + k), k));
   return d;
 }
 int run(const std::string& cmd) { return std::system(cmd.c_str()); }
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 }  // namespace
 
 TEST(LearnCli, TrainThenEvalWritesModelCurveSheetAndJsonKeys) {

@@ -9,33 +9,16 @@
 #include "clearbag/io/npy.hpp"
 #include "clearbag/learn/preprocess.hpp"
 #include "clearbag/learn/trainer.hpp"
+#include "common/test_util.hpp"
 #include "synthetic.hpp"
 
 using namespace clearbag;
 using namespace clearbag::learn;
 namespace fs = std::filesystem;
-
-namespace {
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-}  // namespace
+using test::input_error;
 
 TEST(LearnDataset, NpyRoundTripThroughSessionsKeepsFramesAndLabels) {
-  const auto d = temp_dir("rt");
+  const auto d = test::temp_dir("learn_data_rt");
   const auto set = synth::synthetic_set(5, 3);
   write_session(d.string(), synth::to_session(set, 4));
   const auto back = make_labelled_set(read_sessions(d.string()));
@@ -51,7 +34,7 @@ TEST(LearnDataset, NpyRoundTripThroughSessionsKeepsFramesAndLabels) {
 }
 
 TEST(LearnDataset, BadFilesAreInputErrorsNamingTheFile) {
-  const auto d = temp_dir("bad");
+  const auto d = test::temp_dir("learn_data_bad");
   write_session(d.string(), synth::to_session(synth::synthetic_set(3, 1), 0));
   const std::string rgb = (d / "rgb_frames_0.npy").string(),
                     lab = (d / "grasp_targets_0.npy").string();

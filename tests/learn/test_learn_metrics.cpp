@@ -1,6 +1,9 @@
 // Metric functions on hand-made cases.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/learn/metrics.hpp"
@@ -58,4 +61,57 @@ TEST(LearnMetrics, MeanLabelAveragesUndirectedAngles) {
   EXPECT_DOUBLE_EQ(m.u_px, 5);
   EXPECT_DOUBLE_EQ(m.v_px, 10);
   EXPECT_NEAR(undirected_angle_distance(deg_to_rad(m.theta_deg), 0.0), 0.0, 1e-9);  // not 90°
+}
+
+namespace {
+// Expected distance [px] from `uv` to a pixel drawn from the map, by direct summation.
+double expected_distance(const std::vector<float>& p, int w, int h, const Eigen::Vector2d& uv) {
+  double s = 0, total = 0;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      s += p[v * w + u] * std::hypot(u - uv.x(), v - uv.y());
+      total += p[v * w + u];
+    }
+  return s / total;
+}
+}  // namespace
+
+TEST(LearnMetrics, GeometricMedianSitsOnAMajorityMassNotAtTheMean) {
+  // 60 % of the mass on one pixel: the median is that pixel (a weight of at least half wins),
+  // while the mean lies between the two blobs.
+  const int w = 64, h = 36;
+  std::vector<float> p(w * h, 0.f);
+  p[5 * w + 10] = 0.6f;
+  p[30 * w + 50] = 0.2f;
+  p[30 * w + 51] = 0.2f;
+  const Eigen::Vector2d m = geometric_median_px(p.data(), w, h);
+  EXPECT_NEAR(m.x(), 10.0, 0.05);
+  EXPECT_NEAR(m.y(), 5.0, 0.05);
+}
+
+TEST(LearnMetrics, GeometricMedianBeatsEveryPixelOnExpectedDistance) {
+  // Three blobs: no pixel has a lower expected distance than the median (brute force check).
+  const int w = 64, h = 36;
+  std::vector<float> p(w * h, 0.f);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+      p[v * w + u] = float(std::exp(-0.1 * (std::pow(u - 8, 2) + std::pow(v - 6, 2))) +
+                           std::exp(-0.1 * (std::pow(u - 55, 2) + std::pow(v - 10, 2))) +
+                           0.7 * std::exp(-0.1 * (std::pow(u - 30, 2) + std::pow(v - 32, 2))));
+  const Eigen::Vector2d m = geometric_median_px(p.data(), w, h);
+  const double best = expected_distance(p, w, h, m);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+      ASSERT_LE(best, expected_distance(p, w, h, Eigen::Vector2d(u, v)) + 1e-6) << u << "," << v;
+  // The weighted mean (Weiszfeld's starting point) is worse here (22.82 against 22.75 px).
+  double su = 0, sv = 0, total = 0;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      su += p[v * w + u] * u;
+      sv += p[v * w + u] * v;
+      total += p[v * w + u];
+    }
+  EXPECT_LT(best + 0.05, expected_distance(p, w, h, {su / total, sv / total}));
+  std::vector<float> zero(w * h, 0.f);
+  EXPECT_THROW(geometric_median_px(zero.data(), w, h), InputError);
 }

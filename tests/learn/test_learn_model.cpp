@@ -8,28 +8,15 @@
 #include "clearbag/learn/evaluate.hpp"
 #include "clearbag/learn/learned_planner.hpp"
 #include "clearbag/learn/trainer.hpp"
+#include "common/test_util.hpp"
 #include "synthetic.hpp"
 
 using namespace clearbag;
 using namespace clearbag::learn;
 namespace fs = std::filesystem;
+using test::input_error;
 
 namespace {
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("clearbag_learn_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 LearnConfig overfit_config(Architecture a, int epochs) {
   LearnConfig c;
   c.architecture = a;
@@ -86,7 +73,7 @@ TEST(LearnModel, TrainingIsDeterministicForASeed) {
 }
 
 TEST(LearnModel, SaveLoadRoundTripGivesIdenticalOutputs) {
-  const auto d = temp_dir("rt");
+  const auto d = test::temp_dir("learn_model_rt");
   const auto set = synth::synthetic_set(6, 4);
   for (int variant = 0; variant < 3; ++variant) {
     const Architecture a = variant == 0 ? Architecture::kPaper : Architecture::kHeatmap;
@@ -118,7 +105,7 @@ TEST(LearnModel, SaveLoadRoundTripGivesIdenticalOutputs) {
 }
 
 TEST(LearnModel, CorruptOrWrongModelFilesFailNamingTheFile) {
-  const auto d = temp_dir("bad");
+  const auto d = test::temp_dir("learn_model_bad");
   const std::string good = (d / "good.cbm").string();
   GraspModel(ModelInfo{}).save(good);
   std::ifstream in(good, std::ios::binary);
@@ -175,7 +162,7 @@ TEST(LearnModel, ConfigValidateNamesTheField) {
 }
 
 TEST(LearnedPlanner, FullFrameProposalsComeBackInFullFramePixels) {
-  const auto d = temp_dir("planner");
+  const auto d = test::temp_dir("learn_planner");
   auto& [set, r] = overfitted_heatmap();
   const std::string path = (d / "m.cbm").string();
   r.model.save(path);

@@ -17,8 +17,10 @@ enum class PeakRanking {
   kPeak,              ///< by the probability at the peak
   kHitMass,           ///< by the probability mass within 4 px (the hit radius) of the peak
   kExpectedDistance,  ///< by the expected distance [px] from the peak to the grasp, under the map
+  kMedian,  ///< first the map's geometric median (the point of least expected distance [px],
+            ///< anywhere, not only at a peak), then the peaks by hit mass
 };
-/// "peak", "hit_mass", "expected_distance"; parse throws InputError on other text.
+/// "peak", "hit_mass", "expected_distance", "median"; parse throws InputError on other text.
 std::string ranking_name(PeakRanking r);
 PeakRanking parse_ranking(const std::string& name);
 

@@ -37,14 +37,14 @@ using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>()>;
 struct CrossValidationResult {
   struct Fold {
     std::vector<int> test_sessions, val_sessions, train_sessions;
-    Metrics paper, heatmap, heatmap_expected_distance, mean, classical;
+    Metrics paper, heatmap, heatmap_expected_distance, heatmap_median, mean, classical;
     bool has_classical = false;
   };
   std::vector<Fold> folds;
   /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).
   /// heatmap uses base.rank; heatmap_expected_distance is the same nets ranked by expected
-  /// distance.
-  Metrics paper, heatmap, heatmap_expected_distance, mean, classical;
+  /// distance, heatmap_median with the map's geometric median first (PeakRanking::kMedian).
+  Metrics paper, heatmap, heatmap_expected_distance, heatmap_median, mean, classical;
   bool has_classical = false;
 };
 

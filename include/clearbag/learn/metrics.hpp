@@ -32,6 +32,11 @@ struct Metrics {
                                         ///< (only for planners that rank several)
 };
 
+/// The geometric median [px] of a probability map over a `width` x `height` pixel grid (row-major,
+/// non-negative weights, not all zero): the point of least expected distance to a pixel drawn from
+/// the map, by Weiszfeld's iteration from the weighted mean. Throws InputError on a bad map.
+Eigen::Vector2d geometric_median_px(const float* prob, int width, int height);
+
 /// Metrics of ranked predictions (one list per frame, pixels at 64x36, best first) against labels.
 /// `multi_modal` decides whether top3_hit_rate is filled. Throws InputError when the sizes differ.
 Metrics compute_metrics(const std::vector<std::vector<GraspProposal>>& predictions,

@@ -82,6 +82,7 @@ void run_cross_validation(const EvalFlags& f) {
     j["seed"] = f.seed;
     j["heatmap"] = metrics_json(r.heatmap);
     j["heatmap_expected_distance"] = metrics_json(r.heatmap_expected_distance);
+    j["heatmap_median"] = metrics_json(r.heatmap_median);
     j["paper"] = metrics_json(r.paper);
     j["baselines"]["mean"] = metrics_json(r.mean);
     j["baselines"]["classical"] = r.has_classical ? metrics_json(r.classical) : json(nullptr);
@@ -92,6 +93,7 @@ void run_cross_validation(const EvalFlags& f) {
               {"train_sessions", fold.train_sessions},
               {"heatmap", metrics_json(fold.heatmap)},
               {"heatmap_expected_distance", metrics_json(fold.heatmap_expected_distance)},
+              {"heatmap_median", metrics_json(fold.heatmap_median)},
               {"paper", metrics_json(fold.paper)},
               {"mean", metrics_json(fold.mean)}};
       if (fold.has_classical) fj["classical"] = metrics_json(fold.classical);
@@ -106,6 +108,7 @@ void run_cross_validation(const EvalFlags& f) {
   print_header();
   print_row("heatmap (clearbag)", r.heatmap);
   print_row("heatmap, ranked by expected dist.", r.heatmap_expected_distance);
+  print_row("heatmap, geometric median first", r.heatmap_median);
   print_row("paper (GraspNetSmall)", r.paper);
   print_row("baseline: training mean", r.mean);
   if (r.has_classical)
@@ -119,6 +122,7 @@ void run_cross_validation(const EvalFlags& f) {
     std::printf("\nfold %zu: test sessions %s\n", i + 1, t.c_str());
     print_row("  heatmap", fold.heatmap);
     print_row("  heatmap, expected distance", fold.heatmap_expected_distance);
+    print_row("  heatmap, median first", fold.heatmap_median);
     print_row("  paper", fold.paper);
     print_row("  training mean", fold.mean);
     if (fold.has_classical) print_row("  classical", fold.classical);
@@ -140,7 +144,8 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option(
       "--rank", f->rank,
-      "Heatmap net: order proposals by peak | hit_mass | expected_distance (default: as trained)");
+      "Heatmap net: order proposals by peak | hit_mass | expected_distance | median (default: as "
+      "trained)");
   cmd->add_flag("--json", f->json_out, "Print one JSON object");
   cmd->add_flag("--per-frame", f->per_frame, "Also print each frame's predicted grasp");
   cmd->add_option(
