@@ -19,5 +19,6 @@ add_library(clearbag::learn ALIAS clearbag_learn)
 target_link_libraries(clearbag_learn PUBLIC clearbag_io PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_options(clearbag_learn PRIVATE ${TORCH_CXX_FLAGS})
 target_compile_definitions(clearbag_learn PRIVATE
-  CLEARBAG_REAL_DATA_DIR_DEFAULT="${CLEARBAG_REAL_DATA_DIR}")
+  CLEARBAG_REAL_DATA_DIR_DEFAULT="${CLEARBAG_REAL_DATA_DIR}"
+  CLEARBAG_SHIPPED_MODEL="${PROJECT_SOURCE_DIR}/models/heatmap_sim.cbm")
 clearbag_warnings(clearbag_learn)

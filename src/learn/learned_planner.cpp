@@ -59,12 +59,16 @@ std::string default_model_path() {
   return (fs::path(cache) / "clearbag" / "learned_heatmap.cbm").string();
 }
 
+std::string shipped_model_path() { return CLEARBAG_SHIPPED_MODEL; }
+
 std::string default_training_data_dir() {
   return env_or("CLEARBAG_REAL_DATA_DIR", CLEARBAG_REAL_DATA_DIR_DEFAULT);
 }
 
 std::string ensure_default_model(const std::function<void(const std::string&)>& log,
                                  const LearnConfig& config) {
+  const char* env_model = std::getenv("CLEARBAG_MODEL");
+  if (!(env_model && *env_model) && fs::exists(shipped_model_path())) return shipped_model_path();
   const std::string path = default_model_path();
   if (fs::exists(path)) return path;
   const std::string data = default_training_data_dir();

@@ -85,3 +85,72 @@ TEST(LearnedPlanner, DefaultModelIsTrainedAtFirstUseAndThenReused) {
   unsetenv("CLEARBAG_MODEL");
   unsetenv("CLEARBAG_REAL_DATA_DIR");
 }
+
+TEST(LearnCli, TrainTakesAllSessionsOfAFolderAndTheLastOnesForValidation) {
+  // A folder of single-frame sessions with gaps, as `clearbag sim dataset` writes it.
+  const fs::path d = test::temp_dir("learn_all_sessions");
+  for (int k : {0, 2, 3, 7})
+    write_session(d.string(), synth::to_session(synth::synthetic_set(1, 200 + k), k));
+  const std::string cli = CLEARBAG_CLI;
+  const fs::path model = d / "m.cbm";
+  ASSERT_EQ(WEXITSTATUS(run(cli + " train --quiet --epochs 1 --data " + d.string() +
+                            " --sessions all --val-sessions last:1 --out " + model.string() +
+                            " > /dev/null 2>&1")),
+            0);
+  const auto m = GraspModel::load(model.string());
+  EXPECT_EQ(m.info().train_sessions, (std::vector<int>{0, 2, 3}));
+  EXPECT_EQ(m.info().val_sessions, (std::vector<int>{7}));
+  // last:N must leave at least one training session.
+  EXPECT_EQ(WEXITSTATUS(run(cli + " train --quiet --epochs 1 --data " + d.string() +
+                            " --sessions all --val-sessions last:4 --out " + model.string() +
+                            " 2> /dev/null")),
+            2);
+}
+
+namespace {
+// Sets an environment variable for one scope and restores it afterwards.
+struct ScopedEnv {
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
+    if (value)
+      setenv(name, value, 1);
+    else
+      unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (had_)
+      setenv(name_.c_str(), old_.c_str(), 1);
+    else
+      unsetenv(name_.c_str());
+  }
+  std::string name_, old_;
+  bool had_ = false;
+};
+}  // namespace
+
+TEST(LearnedPlanner, ShippedModelIsTheDefaultWhenNoModelIsNamed) {
+  if (!fs::exists(shipped_model_path()))
+    GTEST_SKIP() << shipped_model_path() << " is not there (see docs/learn.md to make it)";
+  const fs::path d = test::temp_dir("learn_shipped");
+  // No $CLEARBAG_MODEL, an empty cache and no data to train from: only the shipped model is left.
+  ScopedEnv model("CLEARBAG_MODEL", nullptr), cache("XDG_CACHE_HOME", d.c_str()),
+      data("CLEARBAG_REAL_DATA_DIR", (d / "missing").c_str());
+  EXPECT_EQ(ensure_default_model(), shipped_model_path());
+  const auto shipped = GraspModel::load(shipped_model_path());
+  EXPECT_EQ(shipped.info().architecture, Architecture::kHeatmap);
+  EXPECT_LT(fs::file_size(shipped_model_path()), 4u << 20);  // a few MB at most
+  auto planner = make_learned_planner("");
+  RgbdFrame f;
+  const auto set = synth::synthetic_set(1, 9);
+  f.color_bgr = set.frames[0].color_bgr;
+  f.depth_m = set.frames[0].depth_m;
+  const auto r = planner->plan(f);
+  ASSERT_TRUE(r.found());
+  for (std::size_t i = 0; i < r.proposals.size(); ++i) {
+    EXPECT_TRUE(r.proposals[i].uv_px.allFinite());
+    EXPECT_GE(r.proposals[i].uv_px.x(), 0);
+    EXPECT_LE(r.proposals[i].uv_px.x(), kNetWidth - 1);
+    if (i > 0) EXPECT_LE(*r.proposals[i].score, *r.proposals[i - 1].score);
+  }
+  EXPECT_FALSE(fs::exists(d / "clearbag"));  // nothing was trained into the cache
+}

@@ -15,13 +15,20 @@ namespace clearbag::learn {
 /// (~/.cache/clearbag/... without XDG_CACHE_HOME).
 std::string default_model_path();
 
+/// The default model that ships in the repository: models/heatmap_sim.cbm of the source tree
+/// (the heatmap net trained on synthetic frames from `clearbag sim dataset`; docs/learn.md has the
+/// command). It may be absent (then the default model is trained at first use).
+std::string shipped_model_path();
+
 /// Real labelled frames used to train the default model at first use: $CLEARBAG_REAL_DATA_DIR if
 /// set, else the folder configured at build time (../shared/data/real_bags).
 std::string default_training_data_dir();
 
-/// Makes sure the default model exists: when default_model_path() is missing, trains the heatmap
-/// net on sessions 0-6 of default_training_data_dir() (validated on 7-8) and writes it there.
-/// Returns the path. Throws InputError when neither the model nor the data is there.
+/// The model to use when none is named. In order: $CLEARBAG_MODEL when set; else the shipped model
+/// (shipped_model_path()) when it exists; else default_model_path(), and when that is missing it
+/// trains the heatmap net on sessions 0-6 of default_training_data_dir() (validated on 7-8) and
+/// writes it there (also when $CLEARBAG_MODEL names a missing file). Returns the path. Throws
+/// InputError when neither a model nor the data is there.
 std::string ensure_default_model(const std::function<void(const std::string&)>& log = {},
                                  const LearnConfig& config = {});
 

@@ -139,7 +139,8 @@ void add_eval_command(CLI::App& app) {
                   "Model file (default: the default model, trained at first use)");
   cmd->add_option("--data", f->data, "Data set folder (paper npy format)")->capture_default_str();
   cmd->add_option("--sessions", f->sessions,
-                  "Sessions to evaluate on (default: the model's validation sessions, else all)");
+                  "Sessions to evaluate on (default: the model's validation sessions when --data is the "
+                  "folder it was trained from, else all)");
   cmd->add_option("--sheet", f->sheet, "Contact sheet PNG (label green, prediction red)")
       ->capture_default_str();
   cmd->add_option(
@@ -171,15 +172,20 @@ void add_eval_command(CLI::App& app) {
     auto model = learn::GraspModel::load(model_path);
     if (!f->rank.empty()) model.mutable_info().config.rank = learn::parse_ranking(f->rank);
     const auto& info = model.info();
+    // Session numbers name sessions of the model's own data folder only (a model trained on
+    // synthetic frames evaluated on real ones shares no session with them).
+    std::error_code ec1, ec2;
+    const bool same_data =
+        fs::weakly_canonical(info.data_dir, ec1) == fs::weakly_canonical(f->data, ec2);
     std::vector<int> idx;
     if (!f->sessions.empty())
       idx = parse_index_list(f->sessions);
-    else if (!info.val_sessions.empty())
+    else if (!info.val_sessions.empty() && same_data)
       idx = info.val_sessions;
     const auto set = learn::make_labelled_set(read_sessions(f->data, idx));
     for (int k : set.sessions)
       for (int t : info.train_sessions)
-        if (k == t && info.data_dir == f->data)
+        if (k == t && same_data)
           std::cerr << "warning: session " << k << " was used to train " << model_path << "\n";
     const bool multi = info.architecture == learn::Architecture::kHeatmap;
     const auto pred = learn::predict_set(model, set);

@@ -1,4 +1,5 @@
 // clearbag train: trains a learned grasp planner on labelled sessions (module learn).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -31,6 +32,27 @@ struct TrainFlags {
   bool quiet = false;
 };
 
+// --sessions: "all" = every session in the folder (minus the validation ones), else a list.
+// --val-sessions: "last:N" = the last N sessions in the folder, else a list ("" = none).
+std::vector<int> parse_sessions(const std::string& spec, const std::string& dir) {
+  if (spec == "all") return list_sessions(dir);
+  if (spec.rfind("last:", 0) == 0) {
+    const auto all = list_sessions(dir);
+    int n = 0;
+    try {
+      n = std::stoi(spec.substr(5));
+    } catch (const std::exception&) {
+      n = -1;
+    }
+    if (n < 1 || n >= int(all.size()))
+      throw InputError("--val-sessions " + spec + ": N must be in [1, " +
+                       std::to_string(int(all.size()) - 1) + "] for the " +
+                       std::to_string(all.size()) + " sessions in " + dir);
+    return std::vector<int>(all.end() - n, all.end());
+  }
+  return parse_index_list(spec);
+}
+
 std::string bar(int done, int total, int width = 24) {
   const int filled = total > 0 ? done * width / total : width;
   return "[" + std::string(filled, '#') + std::string(width - filled, '.') + "]";
@@ -45,16 +67,21 @@ void add_train_command(CLI::App& app) {
       "train", "Train a learned grasp planner on labelled sessions (paper npy format)");
   cmd->add_option("--data", f->data, "Data set folder (sessions in the paper's npy format)")
       ->capture_default_str();
-  cmd->add_option("--sessions", f->sessions, "Training sessions, e.g. 0-6 or 0,2,4")
+  cmd->add_option("--sessions", f->sessions,
+                  "Training sessions, e.g. 0-6 or 0,2,4; all = every session in --data except "
+                  "the validation ones")
       ->capture_default_str();
   cmd->add_option("--val-sessions", f->val_sessions,
-                  "Validation sessions (best checkpoint); '' for none")
+                  "Validation sessions (best checkpoint), e.g. 7-8; last:N = the folder's last N "
+                  "sessions; '' for none")
       ->capture_default_str();
   cmd->add_option("--model", f->model,
                   "Architecture: " + names + " (heatmap: clearbag's multi-modal net)")
       ->capture_default_str();
   cmd->add_option("--out", f->out,
-                  "Model file to write (default: " + learn::default_model_path() + ")");
+                  "Model file to write (default: " + learn::default_model_path() +
+                      "; used when no model is named only if the repository ships none, see "
+                      "clearbag eval --help / docs/learn.md)");
   cmd->add_option("--curve", f->curve,
                   "Training curve prefix: writes PREFIX.csv and PREFIX.png (default: the --out "
                   "path without extension + _curve)");
@@ -82,9 +109,17 @@ void add_train_command(CLI::App& app) {
     c.coord_channels = !f->no_coords;
     if (f->sigma > 0) c.heatmap_sigma_px = f->sigma;
     c.validate();
-    const auto train_idx = parse_index_list(f->sessions);
     const auto val_idx =
-        f->val_sessions.empty() ? std::vector<int>{} : parse_index_list(f->val_sessions);
+        f->val_sessions.empty() ? std::vector<int>{} : parse_sessions(f->val_sessions, f->data);
+    auto train_idx = parse_sessions(f->sessions, f->data);
+    if (f->sessions == "all")
+      train_idx.erase(std::remove_if(train_idx.begin(), train_idx.end(),
+                                     [&](int k) {
+                                       return std::find(val_idx.begin(), val_idx.end(), k) !=
+                                              val_idx.end();
+                                     }),
+                      train_idx.end());
+    if (train_idx.empty()) throw InputError("--sessions " + f->sessions + ": no training sessions");
     for (int k : val_idx)
       for (int t : train_idx)
         if (k == t)
