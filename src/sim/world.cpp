@@ -679,9 +679,14 @@ bool World::settle(double max_s, double tol) {
   return true;
 }
 
+// Bump when the recipe that makes a settled state changes (place_bag, insert_ball, settle,
+// crumple) without changing the model: cached states of the old recipe are then not reused.
+constexpr int kStateRecipeVersion = 2;
+
 std::string World::cache_key() const {
   std::ostringstream os;
-  os << build_world_mjcf(config_, robot_) << "|" << config_.seed << "|" << to_string(config_.bag);
+  os << build_world_mjcf(config_, robot_) << "|" << config_.seed << "|" << to_string(config_.bag)
+     << "|recipe " << kStateRecipeVersion;
   const std::size_t h = std::hash<std::string>{}(os.str());
   std::ostringstream name;
   name << "bag_" << to_string(config_.bag) << "_s" << config_.seed << "_" << std::hex << h << ".state";
