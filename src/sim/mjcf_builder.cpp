@@ -80,7 +80,9 @@ void write_gripper(std::ostringstream& x, const control::RobotDescription& robot
     x << "<geom name=\"pad_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
       << 0.5 * g.pad_width_m << " " << 0.5 * g.pad_thickness_m << " " << 0.5 * face_h
       << "\" pos=\"0 0 " << -0.5 * g.sole_thickness_m << "\" contype=\"" << collision_bits::kFace
-      << "\" conaffinity=\"" << collision_bits::kBall << "\" friction=\"" << tip.friction
+      << "\" conaffinity=\""
+      << (collision_bits::kBall | (cfg.capture.faces_push_seal ? collision_bits::kSeal : 0))
+      << "\" friction=\"" << tip.friction
       << " 0.005 0.0001\" solref=\"" << tip.solref_timeconst_s << " 1\" solimp=\""
       << tip.solimp_dmin << " 0.99 0.001\"/>\n";
     x << "<geom name=\"sole_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
@@ -188,7 +190,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     << "</default>\n";
   x << "<asset><texture name=\"sky\" type=\"skybox\" builtin=\"flat\" rgb1=\"0.3 0.3 0.3\" "
        "rgb2=\"0.3 0.3 0.3\" width=\"8\" height=\"8\"/>"
-       "<material name=\"mat\" rgba=\"0.08 0.33 0.28 1\" specular=\"0.1\" shininess=\"0.1\"/>"
+       "<material name=\"mat\" rgba=\"0.13 0.37 0.33 1\" specular=\"0.1\" shininess=\"0.1\"/>"
        "<material name=\"table\" rgba=\"0.55 0.5 0.45 1\"/>"
        "<material name=\"ball\" rgba=\"1 0.42 0.15 1\" emission=\"0.4\" specular=\"0.3\" shininess=\"0.3\"/>"
        "</asset>\n";
@@ -244,7 +246,9 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
   // Film particles: 3 slide joints each (they translate; the film's shape is in their positions).
   for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
     const auto& n = bag.nodes[k];
-    const int ct = n.layer == FilmLayer::kTop ? kFilmTop : kFilmBottom;
+    const int ct = n.layer == FilmLayer::kTop ? kFilmTop
+                   : n.layer == FilmLayer::kBorder ? (kFilmBottom | kSeal)
+                                                   : kFilmBottom;
     const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | kBall) : kBall;
     x << "<body name=\"film_" << k << "\" pos=\"" << kBagCentreX + n.x_m << " " << kBagCentreY + n.y_m
       << " " << zt + n.z0_m << "\" childclass=\"film\">"
@@ -252,8 +256,9 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
       << "_y\" axis=\"0 1 0\"/><joint name=\"film_" << k << "_z\" axis=\"0 0 1\"/>"
       << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca
       << "\"/><geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m
-      << " " << bp.particle_radius_m << "\" mass=\"0\" contype=\"" << kTile
-      << "\" conaffinity=\"0\"/><site name=\"fs_" << k << "\"/></body>\n";
+      << " " << bp.particle_radius_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
+      << (n.layer != FilmLayer::kTop && bp.top_rests_on_tiles ? kFilmTop : 0) << "\"/><site name=\"fs_" << k
+      << "\"/></body>\n";
   }
   // Mocap handles that crumple the bag by displacement (see World::crumple).
   for (int h = 0; h < 2; ++h)

@@ -4,6 +4,7 @@
 #include <EGL/eglext.h>
 
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <stdexcept>
@@ -43,6 +44,74 @@ double crinkle(double u, double v, std::uint64_t s) {
   return sum / norm;
 }
 
+// The crinkle of one film layer, precomputed on a grid in the bag's rest coordinates: the ridged
+// noise c and its gradient (central differences) [1/m], sampled bilinearly per pixel.
+struct CrinkleMap {
+  double x0 = 0, y0 = 0, step = 1;
+  int nx = 0, ny = 0;
+  std::vector<float> c, gx, gy;
+  void build(double half_x, double half_y, double step_m, std::uint64_t seed) {
+    step = step_m;
+    x0 = -half_x;
+    y0 = -half_y;
+    nx = static_cast<int>(std::ceil(2 * half_x / step)) + 1;
+    ny = static_cast<int>(std::ceil(2 * half_y / step)) + 1;
+    c.assign(static_cast<std::size_t>(nx) * ny, 0.f);
+    gx = gy = c;
+    cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range& r) {
+      for (int j = r.start; j < r.end; ++j)
+        for (int i = 0; i < nx; ++i) c[j * nx + i] = static_cast<float>(crinkle(x0 + i * step, y0 + j * step, seed));
+    });
+  }
+  // Sharp straight creases (the long folds of a used bag): a tent profile of half-width w along
+  // random segments, added to c.
+  void add_creases(int count, double len_min_m, double len_max_m, double half_width_m, double amplitude,
+                   std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    for (int n = 0; n < count; ++n) {
+      const Eigen::Vector2d a(x0 + U(rng) * (nx - 1) * step, y0 + U(rng) * (ny - 1) * step);
+      const double ang = M_PI * U(rng), len = len_min_m + (len_max_m - len_min_m) * U(rng);
+      const Eigen::Vector2d d(std::cos(ang), std::sin(ang));
+      const Eigen::Vector2d b = a + len * d;
+      const double amp = amplitude * (0.5 + 0.5 * U(rng)) * (U(rng) < 0.5 ? -1.0 : 1.0);
+      const int i0 = std::max(0, static_cast<int>((std::min(a.x(), b.x()) - half_width_m - x0) / step));
+      const int i1 = std::min(nx - 1, static_cast<int>((std::max(a.x(), b.x()) + half_width_m - x0) / step) + 1);
+      const int j0 = std::max(0, static_cast<int>((std::min(a.y(), b.y()) - half_width_m - y0) / step));
+      const int j1 = std::min(ny - 1, static_cast<int>((std::max(a.y(), b.y()) + half_width_m - y0) / step) + 1);
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          const Eigen::Vector2d p(x0 + i * step, y0 + j * step);
+          const double t = std::clamp((p - a).dot(d), 0.0, len);
+          const double dist = (a + t * d - p).norm();
+          if (dist < half_width_m) c[j * nx + i] += static_cast<float>(amp * (1 - dist / half_width_m));
+        }
+    }
+  }
+  void finish() {
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int im = std::max(i - 1, 0), ip = std::min(i + 1, nx - 1);
+        const int jm = std::max(j - 1, 0), jp = std::min(j + 1, ny - 1);
+        gx[j * nx + i] = static_cast<float>((c[j * nx + ip] - c[j * nx + im]) / ((ip - im) * step));
+        gy[j * nx + i] = static_cast<float>((c[jp * nx + i] - c[jm * nx + i]) / ((jp - jm) * step));
+      }
+  }
+  void sample(double x, double y, float& c_out, float& gx_out, float& gy_out) const {
+    const double fx = std::clamp((x - x0) / step, 0.0, nx - 1.001), fy = std::clamp((y - y0) / step, 0.0, ny - 1.001);
+    const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+    const float ax = static_cast<float>(fx - i), ay = static_cast<float>(fy - j);
+    const std::size_t k = static_cast<std::size_t>(j) * nx + i;
+    auto bil = [&](const std::vector<float>& m) {
+      const float top = m[k] + ax * (m[k + 1] - m[k]);
+      const float bot = m[k + nx] + ax * (m[k + nx + 1] - m[k + nx]);
+      return top + ay * (bot - top);
+    };
+    c_out = bil(c);
+    gx_out = bil(gx);
+    gy_out = bil(gy);
+  }
+};
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -55,6 +124,31 @@ struct Renderer::Impl {
   mjvCamera cam;
   int W, H;
   PinholeCameraModel camera;
+  FilmLook look;
+  CrinkleMap crinkle[2];  // bottom, top layer
+  bool crinkle_ready = false;
+  // The film's crinkle depends only on the world's seed: computed at the first frame.
+  void ensure_crinkle() {
+    if (crinkle_ready) return;
+    const auto& bp = world.config().bag_params;
+    const std::uint64_t seed = world.config().seed * 31 + 7;
+    for (int l = 0; l < 2; ++l)
+    {
+      crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005, seed + (l == 1 ? 100 : 0));
+      std::mt19937_64 rng(seed * 7 + l);
+      crinkle[l].add_creases(look.long_creases, 0.04, 0.12, look.crease_half_width_m, look.crease_amplitude, rng);
+      crinkle[l].add_creases(look.medium_creases, 0.015, 0.04, look.crease_half_width_m, 0.6 * look.crease_amplitude, rng);
+      crinkle[l].finish();
+    }
+    crinkle_ready = true;
+  }
+  cv::Mat noise;  // CV_32FC3 sensor noise field, sigma look.noise_sigma
+  void ensure_noise() {
+    if (!noise.empty()) return;
+    noise.create(H, W, CV_32FC3);
+    cv::RNG r(0x5EED5EEDull + world.config().seed);
+    r.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_sigma);
+  }
   explicit Impl(const World& w)
       : world(w),
         W(w.config().camera.width_px),
@@ -100,7 +194,9 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const World& world) : impl_(std::make_unique<Impl>(world)) {}
+Renderer::Renderer(const World& world, const FilmLook& look) : impl_(std::make_unique<Impl>(world)) {
+  impl_->look = look;
+}
 Renderer::~Renderer() = default;
 
 RenderedFrame Renderer::render(std::uint64_t noise_seed) {
@@ -139,7 +235,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   const int mat_geom = mj_name2id(m, mjOBJ_GEOM, "mat");
   const int ball_geom = mj_name2id(m, mjOBJ_GEOM, "ball");
   const int table_geom = mj_name2id(m, mjOBJ_GEOM, "table");
-  for (int v = 0; v < I.H; ++v) {
+  cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rows) {
+  for (int v = rows.start; v < rows.end; ++v) {
     for (int u = 0; u < I.W; ++u) {
       const float db = depth_buf.at<float>(v, u);
       out.depth_true_m.at<float>(v, u) =
@@ -154,13 +251,14 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       else if (g.objid != table_geom) out.seg.at<std::uint8_t>(v, u) = kSegRobot;
     }
   }
+  });
   out.seg_scene = out.seg.clone();
   // 3. The film, both layers, rasterised on the CPU with per-pixel crinkle shading.
   const auto& bag = I.world.bag_layout();
   const Eigen::Isometry3d X_CW = I.camera.X_WC().inverse();
   const auto& K = I.camera.intrinsics();
   const Eigen::Vector3d p_W_eye = I.camera.X_WC().translation();
-  const std::uint64_t crinkle_seed = I.world.config().seed * 31 + 7;
+  I.ensure_crinkle();
   // Lights for highlights: a few point lights high above (randomised per frame).
   std::vector<Eigen::Vector3d> lights;
   const int n_lights = 3 + static_cast<int>(U(rng) * 3);
@@ -168,9 +266,24 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     lights.emplace_back(0.545 + 1.2 * (U(rng) - 0.5), 0.086 + 1.2 * (U(rng) - 0.5), 1.2 + U(rng));
   const double shininess = 30 + 250 * U(rng);
   const double exposure = 1.0 + 0.16 * (U(rng) - 0.5);
+  const double spec_cutoff = std::exp(std::log(1e-4) / shininess);  // nh^shininess < 1e-4 below
   cv::Mat color_f;
   out.color_bgr.convertTo(color_f, CV_32FC3, exposure / 255.0);
-  const Eigen::Vector3d tint(0.86, 0.78, 0.93), zip_tint(0.55, 0.35, 0.92);  // BGR
+  const FilmLook& look = I.look;
+  const Eigen::Vector3d tint = look.tint_bgr, zip_tint = look.zip_tint_bgr;
+  const double y_zip = 0.5 * I.world.config().bag_params.size_y_m - look.zip_inset_m;
+  // Triangles in drawing order (bottom layer first), projected once.
+  struct Tri {
+    Eigen::Vector3d P[3];
+    double zc[3];
+    Eigen::Vector2d uv[3], bagxy[3];
+    Eigen::Vector3d n;
+    double area;
+    int u0, u1, v0, v1;
+    bool top;
+  };
+  std::vector<Tri> tris;
+  tris.reserve(4 * bag.nodes_x * bag.nodes_y);
   for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
     for (int j = 0; j + 1 < bag.nodes_y; ++j) {
       for (int i = 0; i + 1 < bag.nodes_x; ++i) {
@@ -178,74 +291,108 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
                           bag.index(i, j + 1, layer)};
         for (int tri = 0; tri < 2; ++tri) {
           const int t[3] = {q[0], q[tri == 0 ? 1 : 2], q[tri == 0 ? 2 : 3]};
-          Eigen::Vector3d P[3], Pc[3];
-          Eigen::Vector2d uv[3], bagxy[3];
+          Tri T;
           bool ok = true;
           for (int k = 0; k < 3; ++k) {
-            P[k] = I.world.film_position_W(t[k]);
-            Pc[k] = X_CW * P[k];
-            if (Pc[k].z() < 0.05) ok = false;
-            uv[k] = {K.fx * Pc[k].x() / Pc[k].z() + K.cx, K.fy * Pc[k].y() / Pc[k].z() + K.cy};
-            bagxy[k] = {bag.nodes[t[k]].x_m, bag.nodes[t[k]].y_m};
+            T.P[k] = I.world.film_position_W(t[k]);
+            const Eigen::Vector3d Pc = X_CW * T.P[k];
+            if (Pc.z() < 0.05) ok = false;
+            T.zc[k] = Pc.z();
+            T.uv[k] = {K.fx * Pc.x() / Pc.z() + K.cx, K.fy * Pc.y() / Pc.z() + K.cy};
+            T.bagxy[k] = {bag.nodes[t[k]].x_m, bag.nodes[t[k]].y_m};
           }
           if (!ok) continue;
-          Eigen::Vector3d n = (P[1] - P[0]).cross(P[2] - P[0]);
-          if (n.norm() < 1e-12) continue;
-          n.normalize();
-          if (n.dot(p_W_eye - P[0]) < 0) n = -n;
-          const double area = (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
-          if (std::abs(area) < 1e-9) continue;
-          const int u0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          const int u1 = std::min(I.W - 1, static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          const int v0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
-          const int v1 = std::min(I.H - 1, static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
-          const bool zip = bag.nodes[t[0]].zip || bag.nodes[t[1]].zip || bag.nodes[t[2]].zip;
-          for (int v = v0; v <= v1; ++v) {
-            for (int u = u0; u <= u1; ++u) {
-              const Eigen::Vector2d p(u, v);
-              const double w0 = ((uv[1] - p).x() * (uv[2] - p).y() - (uv[1] - p).y() * (uv[2] - p).x()) / area;
-              const double w1 = ((uv[2] - p).x() * (uv[0] - p).y() - (uv[2] - p).y() * (uv[0] - p).x()) / area;
-              const double w2 = 1 - w0 - w1;
-              if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-              const double zc = w0 * Pc[0].z() + w1 * Pc[1].z() + w2 * Pc[2].z();
-              float& dz = out.depth_true_m.at<float>(v, u);
-              if (dz > 0 && zc > dz + 0.002) continue;  // behind the ball or the arm
-              const Eigen::Vector2d b = w0 * bagxy[0] + w1 * bagxy[1] + w2 * bagxy[2];
-              const Eigen::Vector3d pw = w0 * P[0] + w1 * P[1] + w2 * P[2];
-              // Crinkle: perturb the normal by the gradient of ridged noise in bag coordinates.
-              const double e = 0.0006;
-              const std::uint64_t s = crinkle_seed + (layer == FilmLayer::kTop ? 100 : 0);
-              const double c0 = crinkle(b.x(), b.y(), s);
-              const double gx = (crinkle(b.x() + e, b.y(), s) - c0) / e;
-              const double gy = (crinkle(b.x(), b.y() + e, s) - c0) / e;
-              Eigen::Vector3d nn = (n - 0.004 * Eigen::Vector3d(gx, gy, 0)).normalized();
-              const Eigen::Vector3d view = (p_W_eye - pw).normalized();
-              const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
-              const double F = 0.05 + 0.95 * std::pow(1 - cosv, 5);
-              const double haze = std::min(0.92, 0.38 * (1 + 0.9 * (1 / cosv - 1)) * (0.8 + 0.4 * c0));
-              double spec = 0;
-              for (const auto& L : lights) {
-                const Eigen::Vector3d h = ((L - pw).normalized() + view).normalized();
-                spec += std::pow(std::max(0.0, nn.dot(h)), shininess);
-              }
-              cv::Vec3f& px = color_f.at<cv::Vec3f>(v, u);
-              const Eigen::Vector3d& tc = zip ? zip_tint : tint;
-              const double hz = zip ? std::max(haze, 0.55) : haze;
-              for (int ch = 0; ch < 3; ++ch)
-                px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] + F * 0.9 + 0.42 * spec);
-              if (layer == FilmLayer::kTop || dz == 0 || zc < dz) dz = static_cast<float>(zc);
-              out.seg.at<std::uint8_t>(v, u) = kSegFilm;
-            }
-          }
+          T.n = (T.P[1] - T.P[0]).cross(T.P[2] - T.P[0]);
+          if (T.n.norm() < 1e-12) continue;
+          T.n.normalize();
+          if (T.n.dot(p_W_eye - T.P[0]) < 0) T.n = -T.n;
+          const auto& uv = T.uv;
+          T.area = (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
+          if (std::abs(T.area) < 1e-9) continue;
+          T.u0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
+          T.u1 = std::min(I.W - 1, static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
+          T.v0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
+          T.v1 = std::min(I.H - 1, static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
+          if (T.u0 > T.u1 || T.v0 > T.v1) continue;
+          T.top = layer == FilmLayer::kTop;
+          tris.push_back(T);
         }
       }
     }
   }
+  // Shading in horizontal bands, in parallel: each band draws every triangle in the same order,
+  // so a pixel sees the same sequence of layers as a serial pass (the frame does not depend on
+  // the number of threads).
+  const int band_rows = 16;
+  const int n_bands = (I.H + band_rows - 1) / band_rows;
+  cv::parallel_for_(cv::Range(0, n_bands), [&](const cv::Range& range) {
+    for (int band = range.start; band < range.end; ++band) {
+      const int bv0 = band * band_rows, bv1 = std::min(I.H - 1, bv0 + band_rows - 1);
+      for (const Tri& T : tris) {
+        const int v0 = std::max(T.v0, bv0), v1 = std::min(T.v1, bv1);
+        if (v0 > v1) continue;
+        const CrinkleMap& cm = I.crinkle[T.top ? 1 : 0];
+        const auto& uv = T.uv;
+        for (int v = v0; v <= v1; ++v) {
+          float* drow = out.depth_true_m.ptr<float>(v);
+          cv::Vec3f* crow = color_f.ptr<cv::Vec3f>(v);
+          std::uint8_t* srow = out.seg.ptr<std::uint8_t>(v);
+          for (int u = T.u0; u <= T.u1; ++u) {
+            const Eigen::Vector2d p(u, v);
+            const double w0 = ((uv[1] - p).x() * (uv[2] - p).y() - (uv[1] - p).y() * (uv[2] - p).x()) / T.area;
+            const double w1 = ((uv[2] - p).x() * (uv[0] - p).y() - (uv[2] - p).y() * (uv[0] - p).x()) / T.area;
+            const double w2 = 1 - w0 - w1;
+            if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+            const double zc = w0 * T.zc[0] + w1 * T.zc[1] + w2 * T.zc[2];
+            float& dz = drow[u];
+            if (dz > 0 && zc > dz + 0.002) continue;  // behind the ball or the arm
+            const Eigen::Vector2d b = w0 * T.bagxy[0] + w1 * T.bagxy[1] + w2 * T.bagxy[2];
+            const Eigen::Vector3d pw = w0 * T.P[0] + w1 * T.P[1] + w2 * T.P[2];
+            // Crinkle: the normal perturbed by the gradient of ridged noise in bag coordinates
+            // (precomputed map, bilinear).
+            float c0, gx, gy;
+            cm.sample(b.x(), b.y(), c0, gx, gy);
+            const Eigen::Vector3d nn = (T.n - look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
+            const Eigen::Vector3d view = (p_W_eye - pw).normalized();
+            const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
+            const double om = 1 - cosv, om2 = om * om;
+            const double F = 0.05 + 0.95 * om2 * om2 * om;
+            const double haze = std::min(
+                0.92, look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 - 0.5 * look.haze_crinkle + look.haze_crinkle * c0));
+            double spec = 0;
+            for (const auto& L : lights) {
+              const Eigen::Vector3d h = ((L - pw).normalized() + view).normalized();
+              const double nh = nn.dot(h);
+              if (nh > spec_cutoff) spec += std::pow(nh, shininess);  // below: < 1e-4, invisible
+            }
+            cv::Vec3f& px = crow[u];
+            const bool zip = std::abs(b.y() - y_zip) < 0.5 * look.zip_width_m;
+            const double hz = zip ? std::max(haze, look.zip_haze) : haze;
+            const Eigen::Vector3d& tc = zip ? zip_tint : tint;
+            for (int ch = 0; ch < 3; ++ch)
+              px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] + F * look.reflection + look.specular * spec);
+            if (T.top || dz == 0 || zc < dz) dz = static_cast<float>(zc);
+            srow[u] = kSegFilm;
+          }
+        }
+      }
+    }
+  });
   cv::GaussianBlur(color_f, color_f, cv::Size(0, 0), 0.8);
-  cv::Mat noise(color_f.size(), CV_32FC3);
+  // Sensor noise: a noise field made once per renderer, shifted by a random offset
+  // each frame (drawing 2.8 M normal samples per frame cost 10-20 ms).
   cv::RNG cvrng(noise_seed);
-  cvrng.fill(noise, cv::RNG::NORMAL, 0.0, 3.0 / 255.0);
-  color_f += noise;
+  I.ensure_noise();
+  {
+    const int du = static_cast<int>(cvrng.uniform(0, I.W)), dv = static_cast<int>(cvrng.uniform(0, I.H));
+    cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rr) {
+      for (int v = rr.start; v < rr.end; ++v) {
+        cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
+        const cv::Vec3f* nrow = I.noise.ptr<cv::Vec3f>((v + dv) % I.H);
+        for (int u = 0; u < I.W; ++u) row[u] += nrow[(u + du) % I.W];
+      }
+    });
+  }
   color_f.convertTo(out.color_bgr, CV_8UC3, 255.0);
   // 4. Depth sensor: clustered returns from thresholded low-resolution noise (few on film).
   cv::Mat low(I.H / 8, I.W / 8, CV_32FC1);

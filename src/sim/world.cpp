@@ -52,6 +52,15 @@ bool point_in_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vec
   return inside;
 }
 
+// Whether p lies in the triangle (a, b, c) of the table plane (either winding; edges included).
+bool point_in_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                       const Eigen::Vector2d& p) {
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  const double d1 = cross(b - a, p - a), d2 = cross(c - b, p - b), d3 = cross(a - c, p - c);
+  const bool neg = d1 < 0 || d2 < 0 || d3 < 0, pos = d1 > 0 || d2 > 0 || d3 > 0;
+  return !(neg && pos);
+}
+
 double distance_to_polyline(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p) {
   double best = 1e9;
   for (std::size_t i = 0; i < ring.size(); ++i) {
@@ -460,7 +469,9 @@ SpotLabel World::classify_point(const Eigen::Vector3d& p_W) const {
   for (int k : bag_.border_ring()) ring.push_back(film_position_W(k).head<2>());
   const double d_edge = distance_to_polyline(ring, p);
   if (d_edge < kEdgeBandM) return SpotLabel::kEdge;
-  if (!point_in_polygon(ring, p)) return SpotLabel::kOffBag;
+  // Under film: inside the projection of some film triangle (not the border polygon, which
+  // crosses itself where the seal is folded over and would call the doubly covered part outside).
+  if (!on_bag(p_W)) return SpotLabel::kOffBag;
   const double r = config_.bag_params.particle_radius_m;
   for (std::size_t k = 0; k < bag_.nodes.size(); ++k) {
     if (bag_.nodes[k].layer == FilmLayer::kBorder) continue;
@@ -470,6 +481,22 @@ SpotLabel World::classify_point(const Eigen::Vector3d& p_W) const {
       return SpotLabel::kCrease;
   }
   return SpotLabel::kFlat;
+}
+
+bool World::on_bag(const Eigen::Vector3d& p_W) const {
+  const Eigen::Vector2d p = p_W.head<2>();
+  for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
+    for (int j = 0; j + 1 < bag_.nodes_y; ++j) {
+      for (int i = 0; i + 1 < bag_.nodes_x; ++i) {
+        const Eigen::Vector2d a = film_position_W(bag_.index(i, j, layer)).head<2>();
+        const Eigen::Vector2d b = film_position_W(bag_.index(i + 1, j, layer)).head<2>();
+        const Eigen::Vector2d c = film_position_W(bag_.index(i + 1, j + 1, layer)).head<2>();
+        const Eigen::Vector2d d = film_position_W(bag_.index(i, j + 1, layer)).head<2>();
+        if (point_in_triangle(a, b, c, p) || point_in_triangle(a, c, d, p)) return true;
+      }
+    }
+  }
+  return false;
 }
 
 std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> World::highest_crease() const {

@@ -92,3 +92,43 @@ TEST(SimRealism, StatisticsOfKnownFrames) {
 
 }  // namespace
 }  // namespace clearbag::sim
+
+#include "clearbag/vision/classical_planner.hpp"
+
+namespace clearbag::sim {
+namespace {
+
+TEST(SimRenderer, ClassicalPlannerFindsTheBallAndAContourOnSimFrames) {
+  // The paper's classical planner on simulated frames, as on real ones: the orange ball where the
+  // camera model projects the simulated ball, and a grasp contour on the film.
+  for (const auto& [state, seed] : {std::pair{BagState::kFlat, 1}, std::pair{BagState::kCrumpled, 2}}) {
+    SimConfig c;
+    c.bag = state;
+    c.seed = seed;
+    World w(c);
+    ASSERT_TRUE(w.prepare()) << w.status().reason;
+    std::unique_ptr<SimCamera> camera;
+    try {
+      camera = std::make_unique<SimCamera>(w, 5);
+    } catch (const std::runtime_error& e) {
+      GTEST_SKIP() << "no EGL here: " << e.what();
+    }
+    const auto frame = camera->next_frame();
+    ASSERT_TRUE(frame);
+    auto planner = vision::make_classical_planner("classical");
+    const PlanResult plan = planner->plan(*frame);
+    const auto& det = dynamic_cast<const vision::ClassicalPlannerBase&>(*planner).last_detection();
+    ASSERT_TRUE(det.ball) << to_string(state) << " seed " << seed << ": " << plan.no_grasp_reason;
+    const auto uv = w.camera_model()->world_to_pixel(w.ball_position_W());
+    ASSERT_TRUE(uv);
+    EXPECT_LT((det.ball->centre_px - *uv).norm(), 15.0) << to_string(state) << " seed " << seed;
+    ASSERT_TRUE(plan.found()) << to_string(state) << " seed " << seed << ": " << plan.no_grasp_reason;
+    // The chosen contour lies on the bag (ground truth under its centroid).
+    const auto p_W = w.camera_model()->pixel_to_world(plan.best().uv_px);
+    ASSERT_TRUE(p_W);
+    EXPECT_NE(w.classify_point(*p_W), SpotLabel::kOffBag) << to_string(state) << " seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace clearbag::sim

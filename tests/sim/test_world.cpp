@@ -294,3 +294,51 @@ TEST(SimGrasp, ScriptedPinchBesideTheBagCatchesNothing) {
 
 }  // namespace
 }  // namespace clearbag::sim
+
+namespace clearbag::sim {
+namespace {
+
+// Puts film particle k at bag-frame (x, y) of a bag centred at the nominal pose, yaw 0, at
+// height z above the table.
+void place_particle(World& w, int k, double x, double y, double z) {
+  const mjModel* m = w.model();
+  const int j = mj_name2id(m, mjOBJ_JOINT, ("film_" + std::to_string(k) + "_x").c_str());
+  const int b = mj_name2id(m, mjOBJ_BODY, ("film_" + std::to_string(k)).c_str());
+  const double p[3] = {kBagCentreX + x, kBagCentreY + y, w.config().table_z_m + z};
+  for (int c = 0; c < 3; ++c) w.data()->qpos[m->jnt_qposadr[j] + c] = p[c] - m->body_pos[3 * b + c];
+}
+
+TEST(SimGroundTruth, FilmFoldedOverTheSealIsStillOnTheBag) {
+  // A hand-made state: the bag flat at its nominal pose, then the strip beyond x = +5 cm (two
+  // columns of particles, the seal included) folded back over the bag about x = +4 cm. The seal
+  // ring now crosses itself; film still covers the point at x = +2.5 cm (three layers there).
+  SimConfig c;
+  World w(c);
+  const auto& bag = w.bag_layout();
+  const double r = c.bag_params.particle_radius_m;
+  for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
+    const auto& n = bag.nodes[k];
+    const double z = n.layer == FilmLayer::kTop ? 3 * r : r;
+    place_particle(w, static_cast<int>(k), n.x_m, n.y_m, z);
+  }
+  const Eigen::Vector3d O(kBagCentreX, kBagCentreY, -0.015);
+  const Eigen::Vector3d p_covered = O + Eigen::Vector3d(0.025, 0.05, 0);
+  const Eigen::Vector3d p_uncovered = O + Eigen::Vector3d(0.075, 0.05, 0);
+  ASSERT_EQ(w.classify_point(p_covered), SpotLabel::kFlat) << "before the fold";
+  ASSERT_EQ(w.classify_point(O + Eigen::Vector3d(0.12, 0.05, 0)), SpotLabel::kOffBag);
+  for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
+    const auto& n = bag.nodes[k];
+    if (n.x_m <= 0.05 + 1e-9) continue;
+    place_particle(w, static_cast<int>(k), 0.08 - n.x_m, n.y_m, (n.layer == FilmLayer::kTop ? 3 : 5) * r);
+  }
+  // The independent reference: the unfolded part of the bottom layer alone spans x in [-9, +5] cm.
+  EXPECT_TRUE(w.on_bag(p_covered));
+  EXPECT_EQ(w.classify_point(p_covered), SpotLabel::kFlat) << to_string(w.classify_point(p_covered));
+  EXPECT_FALSE(w.on_bag(p_uncovered)) << "the folded strip left this part of the table bare";
+  EXPECT_EQ(w.classify_point(p_uncovered), SpotLabel::kOffBag);
+  // Near the folded seal (now at x = -1 cm) it is the edge.
+  EXPECT_EQ(w.classify_point(O + Eigen::Vector3d(-0.005, 0.03, 0)), SpotLabel::kEdge);
+}
+
+}  // namespace
+}  // namespace clearbag::sim

@@ -27,10 +27,12 @@ struct CalibrationOptions {
   SimConfig base;                 ///< everything but bag, tips and seed
 };
 
-/// Runs the table. Bags: crumpled for the crease spot, flat for the others. `progress` is called
-/// after each pinch with (done, total, the result).
+/// Runs the table. Bags: crumpled for the crease spot, flat for the others. Seeds are the outer
+/// loop: `progress` is called after each pinch with (done, total, the result), `round_done` after
+/// each seed with (seeds done, the table so far), so a long run can save partial tables.
 std::vector<CalibrationCell> run_calibration(
     const CalibrationOptions& opt,
-    const std::function<void(int, int, const PinchResult&)>& progress = {});
+    const std::function<void(int, int, const PinchResult&)>& progress = {},
+    const std::function<void(int, const std::vector<CalibrationCell>&)>& round_done = {});
 
 }  // namespace clearbag::sim

@@ -21,10 +21,12 @@ namespace clearbag::sim {
 /// fingertip ends) meet the table and the film's tiles (a flat box per particle, as wide as the
 /// particle pitch, that meets nothing else: the soles always find the film where there is film,
 /// though the spheres that carry the film's other contacts are 2 cm apart); pad faces meet the ball
-/// and table, not the film (what film the faces catch is the capture model's job, see world.hpp).
+/// and table, not the film (what film the faces catch is the capture model's job, see world.hpp),
+/// except the seal bead (kSeal, on the border particles) when CaptureParams::faces_push_seal: the
+/// bead is thicker than the film and a closing face pushes it along.
 namespace collision_bits {
 inline constexpr int kTable = 1, kFilmTop = 2, kFilmBottom = 4, kBall = 8, kSole = 16, kFace = 32,
-                     kArm = 64, kTile = 128;
+                     kArm = 64, kTile = 128, kSeal = 256;
 }
 
 /// Which layer a film particle belongs to.

@@ -5,6 +5,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -16,6 +18,25 @@ namespace clearbag::sim {
 
 /// Ground-truth classes of seg images.
 enum SegClass : std::uint8_t { kSegTable = 0, kSegMat = 1, kSegBall = 2, kSegFilm = 3, kSegRobot = 4 };
+
+/// How the film is shaded (see docs/sim.md, "Rendering"). Colours are BGR in [0, 1].
+struct FilmLook {
+  double haze = 0.40;            ///< milkiness at normal incidence (grows toward grazing angles) [-]
+  double haze_crinkle = 0.4;     ///< haze varies by +- half this with the crinkle [-]
+  Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};      ///< colour of the haze (pink-grey) [-]
+  Eigen::Vector3d zip_tint_bgr{0.55, 0.35, 0.92};  ///< the pink zip strip [-]
+  double zip_haze = 0.55;        ///< the zip strip is this opaque at least [-]
+  double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
+  double zip_width_m = 0.008;    ///< zip strip width [m]
+  double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
+  double reflection = 0.5;       ///< brightness of the reflected surroundings (Fresnel) [-]
+  double specular = 0.6;         ///< strength of the point lights' highlights [-]
+  double noise_sigma = 0.05;     ///< camera noise per pixel and channel, full resolution (whole image) [-]
+  int long_creases = 40;         ///< sharp straight creases 4-12 cm long, per layer
+  int medium_creases = 120;      ///< ... and 1.5-4 cm long
+  double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
+  double crease_amplitude = 0.5;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
+};
 
 struct RenderedFrame {
   cv::Mat color_bgr;     ///< CV_8UC3, camera size
@@ -29,7 +50,7 @@ struct RenderedFrame {
 class Renderer {
  public:
   /// Throws std::runtime_error when no EGL display/context can be made.
-  explicit Renderer(const World& world);
+  explicit Renderer(const World& world, const FilmLook& look = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;

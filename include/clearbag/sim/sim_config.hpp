@@ -44,6 +44,12 @@ struct BagParams {
   /// little loose film for wrinkles) [-].
   double top_slack = 0.02;
   double film_friction = 0.5;    ///< film-film and film-table friction [-]
+  /// The top layer's particles rest on the bottom layer's tiles (film lies on film). Off (the
+  /// default): they meet only the bottom's 1.5 mm spheres, slide off them and lie on the table
+  /// between them (the layers interpenetrate, and pads at grasp height barely press flat film).
+  /// On was tried: flat/rubber ridges grew (median 1 -> 5 mm) but 1 of 3 flat/tape pinches went
+  /// unstable (docs/sim.md), so it stays off.
+  bool top_rests_on_tiles = false;
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
@@ -60,6 +66,11 @@ struct CaptureParams {
   double capture_gap_m = 0.006;    ///< finger gap at which the catch is decided [m]
   double seal_bead_height_m = 0.003;  ///< the sealed border is a bead this thick: caught whenever it
                                       ///< lies between the faces [m]
+  /// The pad faces collide with the seal bead (the border particles), so a closing face pushes the
+  /// bead toward the other face, as a real face pushes the thicker sealed border; faces never
+  /// collide with the rest of the film (see world.hpp). Off: the bead is caught only where the
+  /// film's own motion leaves it between the faces.
+  bool faces_push_seal = true;
   double anchor_stiffness_n_m = 8.0;  ///< spring from a caught particle to its pad point [N/m]
   double anchor_damping_n_s_m = 0.004;  ///< [N s/m]
   double grip_force_n = 10.0;      ///< default squeeze of the gripper [N]

@@ -135,6 +135,10 @@ class World {
   /// What lies under the world point p_W (its z is ignored): ball, edge (within 12 mm of the
   /// seal), crease (film within 12 mm raised >= 8 mm above the lying film), flat, or off the bag.
   SpotLabel classify_point(const Eigen::Vector3d& p_W) const;
+  /// Whether film lies under the world point p_W (its z is ignored): inside the table-plane
+  /// projection of a triangle of either film layer. Unlike the border polygon this holds where
+  /// the seal is folded over the bag (the polygon then crosses itself).
+  bool on_bag(const Eigen::Vector3d& p_W) const;
   /// The highest raised film point that is not near the ball or the seal, and the direction
   /// along the ridge there (unit, in the table plane); nullopt on a flat bag.
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> highest_crease() const;

@@ -2,6 +2,8 @@
 // table), render (one frame of a bag state), pinch (one scripted pinch).
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 
@@ -37,6 +39,8 @@ void add_calibrate(CLI::App& sim) {
     std::string spots = "flat,crease,edge,ball", tips = "rubber,tape", cache = "out/sim_cache";
     bool json = false;
     double h_min_scale = 1.0;
+    std::string out;
+    bool no_face_seal = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -47,6 +51,10 @@ void add_calibrate(CLI::App& sim) {
   cmd->add_option("--h-min-scale", o->h_min_scale,
                   "Scale the capture model's h_min (sensitivity: 0.75, 1.25)")->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--json", o->json, "Print one JSON record per spot and tips");
+  cmd->add_flag("--no-face-seal", o->no_face_seal,
+               "Pad faces do not push the seal bead (CaptureParams::faces_push_seal off; for comparison)");
+  cmd->add_option("--out", o->out,
+                  "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
     sim::CalibrationOptions opt;
     opt.seeds = o->seeds;
@@ -57,11 +65,8 @@ void add_calibrate(CLI::App& sim) {
     opt.tips.clear();
     for (const auto& t : split_csv(o->tips)) opt.tips.push_back(sim::parse_tip_material(t));
     opt.base.capture.h_min_m *= o->h_min_scale;
-    const auto cells = sim::run_calibration(opt, [&](int done, int total, const sim::PinchResult&) {
-      std::cerr << "\rcalibrate: " << done << "/" << total << std::flush;
-    });
-    std::cerr << "\n";
-    if (o->json) {
+    opt.base.capture.faces_push_seal = !o->no_face_seal;
+    auto to_json = [&](const std::vector<sim::CalibrationCell>& cells, int seeds_done) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& c : cells)
         out.push_back({{"spot", sim::to_string(c.spot)}, {"tips", sim::to_string(c.tips)},
@@ -69,8 +74,26 @@ void add_calibrate(CLI::App& sim) {
                        {"slipped_closing", c.slipped_closing}, {"slipped_lifting", c.slipped_lifting},
                        {"ball_only", c.ball_only}, {"no_spot", c.no_spot},
                        {"median_ridge_mm", c.median_ridge_mm},
-                       {"h_min_m", opt.base.capture.h_min_m}});
-      std::cout << out.dump(2) << "\n";
+                       {"h_min_m", opt.base.capture.h_min_m},
+                       {"seeds", {o->first_seed, o->first_seed + seeds_done - 1}}});
+      return out;
+    };
+    const auto cells = sim::run_calibration(
+        opt,
+        [&](int done, int total, const sim::PinchResult&) {
+          std::cerr << "\rcalibrate: " << done << "/" << total << std::flush;
+        },
+        [&](int seeds_done, const std::vector<sim::CalibrationCell>& partial) {
+          if (o->out.empty()) return;
+          // Written after every seed (all cells), through a temporary file: a run stopped early
+          // leaves the table of the seeds it finished.
+          const std::string tmp = o->out + ".tmp";
+          std::ofstream(tmp) << to_json(partial, seeds_done).dump(2) << "\n";
+          std::rename(tmp.c_str(), o->out.c_str());
+        });
+    std::cerr << "\n";
+    if (o->json) {
+      std::cout << to_json(cells, o->seeds).dump(2) << "\n";
       return;
     }
     std::cout << "spot    tips    success  slipped(close/lift)  ball_only  unstable  ridge_mm\n";

@@ -94,6 +94,11 @@ void add_sim_render_commands(CLI::App& sim) {
       cfg.seed = 1000 + i;
       sim::World world(cfg);
       if (!world.prepare("out/sim_cache")) continue;
+      // The recordings show the bag alone: the arm is turned away (j0 + 1.5 rad) so that neither
+      // it nor its shadow is in the crop.
+      JointVector q_park = world.robot().q_neutral;
+      q_park[0] += 1.5;
+      world.set_arm_configuration(q_park);
       sim::Renderer renderer(world);
       const auto f = renderer.render(cfg.seed);
       sim_c.push_back(sim::to_data_frame(f.color_bgr));
