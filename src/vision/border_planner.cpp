@@ -47,6 +47,7 @@ void BorderConfig::validate() const {
   require(bent_straightness > 0 && bent_straightness <= 1, "bent_straightness", "(0, 1]");
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, "depth_window_m", ">= 0 m");
   require(depth_min_samples >= 1, "depth_min_samples", ">= 1");
+  require(std::isfinite(raised_seal_m) && raised_seal_m >= 0, "raised_seal_m", ">= 0 m");
   classical.validate();
 }
 
@@ -75,7 +76,7 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
   }
 }
 
-#define CLEARBAG_BORDER_FIELDS(X) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples)
+#define CLEARBAG_BORDER_FIELDS(X) X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples)
 
 BorderConfig border_config_from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw ConfigError("BorderConfig: expected a JSON object, got " + j.dump());
@@ -296,6 +297,33 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
       far_term = 0.9 + 0.1 * dist / max_ball_dist;
     }
     cands.push_back({g, std::atan2(-t.y, t.x), std::pow(straight, 4) * ball_term * far_term, i});
+  }
+  // A raised seal (lifted or folded film at the outline, seen in the depth) scores less:
+  // height = median depth of the mat readings near the outline point - that of the film readings.
+  if (c.raised_seal_m > 0 && frame.has_depth()) {
+    const int half_px = std::max(1, static_cast<int>(std::lround(c.depth_window_m * d.px_per_m)));
+    const auto& cc = c.classical;
+    std::vector<float> mat_d, film_d;
+    for (Cand& k : cands) {
+      const cv::Point2d q = to_full(pts[k.sample]);
+      const int u0 = static_cast<int>(std::lround(q.x)), v0 = static_cast<int>(std::lround(q.y));
+      mat_d.clear();
+      film_d.clear();
+      for (int v = std::max(0, v0 - half_px); v <= std::min(frame.depth_m.rows - 1, v0 + half_px); ++v) {
+        const float* row = frame.depth_m.ptr<float>(v);
+        const int vw = std::min(film_.rows - 1, v / f);
+        for (int u = std::max(0, u0 - half_px); u <= std::min(frame.depth_m.cols - 1, u0 + half_px); ++u) {
+          if (!(row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m)) continue;
+          (film_.at<std::uint8_t>(vw, std::min(film_.cols - 1, u / f)) ? film_d : mat_d).push_back(row[u]);
+        }
+      }
+      if (static_cast<int>(mat_d.size()) < c.depth_min_samples || static_cast<int>(film_d.size()) < c.depth_min_samples)
+        continue;  // unknown: no change
+      std::nth_element(mat_d.begin(), mat_d.begin() + mat_d.size() / 2, mat_d.end());
+      std::nth_element(film_d.begin(), film_d.begin() + film_d.size() / 2, film_d.end());
+      const double height_m = mat_d[mat_d.size() / 2] - film_d[film_d.size() / 2];
+      k.score /= 1.0 + std::max(0.0, height_m) / c.raised_seal_m;
+    }
   }
   // Away from corners: the arc distance to the nearest bent sample (straightness < bent), up to
   // corner_clearance_m for the full score.

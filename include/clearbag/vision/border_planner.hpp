@@ -73,6 +73,11 @@ struct BorderConfig {
   /// grasp plane 1 cm above it) when there are at least depth_min_samples; else on the plane.
   double depth_window_m = 0.015;
   int depth_min_samples = 5;
+  /// With depth: a candidate whose film near the outline stands h above the mat around it (the
+  /// medians of the film and the mat readings within +-depth_window_m) scores 1 / (1 + h /
+  /// raised_seal_m): a lifted or folded seal is harder to catch. 0 = off (the default: not shown
+  /// to help, docs/trials.md) [m].
+  double raised_seal_m = 0.0;
   ClassicalConfig classical;        ///< ball HSV range and the pixel scale (reference px per m)
   void validate() const;
 };
