@@ -47,5 +47,12 @@ if(TARGET clearbag_ros)
     # EndToEnd.LockstepTrialThroughRos...: the in-process sim trial to compare with.
     target_link_libraries(test_ros PRIVATE clearbag_trials_sim)
     target_compile_definitions(test_ros PRIVATE CLEARBAG_ROS_HAVE_SIM)
+    # Long (about 5 min): the paper's loop through ROS in lock-step against the in-process sim
+    # trial, seeds 0-2. Not in the default run: `ctest -C long -L ros_long`.
+    add_test(NAME ros_long.LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2
+             COMMAND test_ros --gtest_filter=EndToEnd.LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2
+             CONFIGURATIONS long)
+    set_tests_properties(ros_long.LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2 PROPERTIES
+                         ENVIRONMENT CLEARBAG_ROS_LONG=1 LABELS ros_long RUN_SERIAL TRUE TIMEOUT 1800)
   endif()
 endif()

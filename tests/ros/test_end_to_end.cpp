@@ -113,7 +113,12 @@ TEST(EndToEnd, SimVisionAndControlNodesDriveTheSimulatedArmHomeAndTheRunIsRecord
   rt::Child& sim = graph->start_node("clearbag_sim_node", {q_param(start_pose()), "_width_px:=640", "_height_px:=360",
                                                            "_camera_rate_hz:=15"});
   rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
-  rt::Child& control = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=2.0"});
+  // joint_state_timeout_s 0.5 s: the kinematic stand-in publishes its joint states on wall time
+  // at normal priority (SCHED_FIFO is refused here), and under load it has missed the 0.1 s
+  // default (a correct safe stop, but not what this test is about; ControlNode.StopsTheArm...
+  // tests the 0.1 s timeout).
+  rt::Child& control = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=2.0",
+                                                                   "_robot/guard/joint_state_timeout_s:=0.5"});
   ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0 && obs.with([](Observer& o) { return o.state.has_value() && o.proposals > 0; }); }, 30.0))
       << "sim:\n" << sim.log_tail() << "\nvision:\n" << vision.log_tail() << "\ncontrol:\n" << control.log_tail();
   const JointVector q0 = obs.with([](Observer& o) { return o.state->q_rad; });
@@ -154,7 +159,8 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
   rt::Child& control = graph->start_node(
       "clearbag_control_node",
-      {"_behaviour:=grasp", "_denoiser/early_min_count:=5", "_executor/move_duration_s:=1.0",
+      {"_behaviour:=grasp", "_robot/guard/joint_state_timeout_s:=0.5",  // see the test above
+       "_denoiser/early_min_count:=5", "_executor/move_duration_s:=1.0",
        "_executor/descend_duration_s:=1.0", "_executor/lift_duration_s:=1.0", "_executor/hold_s:=0.5",
        "_executor/max_linear_speed_m_s:=0.5", "_executor/max_angular_speed_rad_s:=1.0"});
   ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0 && obs.with([](Observer& o) { return o.state.has_value() && o.proposals > 0; }); }, 30.0))
@@ -163,12 +169,15 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   // The stand-in has no bag physics: the fingers close on nothing, so the executor must get as
   // far as closing and then abort (or, if it does not judge holding, finish).
   const bool finished = rt::wait_until([&] {
-    return obs.with([](Observer& o) { return o.phases.count("aborted") > 0 || o.phases.count("done") > 0; });
+    return !control.running() ||
+           obs.with([](Observer& o) { return o.phases.count("aborted") > 0 || o.phases.count("done") > 0; });
   }, 40.0);
   const auto phases = obs.with([](Observer& o) { return o.phases; });
   std::string seen;
   for (const auto& p : phases) seen += p + " ";
-  EXPECT_TRUE(finished) << "phases seen: " << seen << "\n" << control.log_tail();
+  EXPECT_TRUE(finished && (phases.count("aborted") || phases.count("done")))
+      << "phases seen: " << seen << "; control " << obs.with([](Observer& o) { return o.status.state + " " + o.status.stop_reason; })
+      << "\n" << control.log_tail() << "\nsim:\n" << sim.log_tail();
   std::printf("[ measured ] grasp behaviour phases seen: %s\n", seen.c_str());
   EXPECT_TRUE(phases.count("collecting")) << seen;
   EXPECT_TRUE(phases.count("pre_grasp")) << seen;
