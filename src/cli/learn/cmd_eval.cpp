@@ -58,6 +58,7 @@ struct EvalFlags {
   bool per_frame = false;
   std::string rank;
   bool no_coords = false, no_flips = false;
+  double sigma = 0;
   int cross_validate = 0;
   int epochs = 0;
   unsigned seed = 1;
@@ -70,6 +71,7 @@ void run_cross_validation(const EvalFlags& f) {
   c.seed = f.seed;
   c.coord_channels = !f.no_coords;
   c.augment_flips = !f.no_flips;
+  if (f.sigma > 0) c.heatmap_sigma_px = f.sigma;
   const auto idx = f.sessions.empty() ? std::vector<int>{} : parse_index_list(f.sessions);
   const auto sessions = read_sessions(f.data, idx);
   auto log = [](const std::string& s) { std::cerr << s << "\n"; };
@@ -157,6 +159,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--seed", f->seed, "Seed for --cross-validate");
   cmd->add_flag("--no-coords", f->no_coords,
                 "With --cross-validate: heatmap net without the u, v coordinate input channels");
+  cmd->add_option("--sigma", f->sigma,
+                  "With --cross-validate: heatmap label Gaussian sigma [px at 64x36] (0 = 1.5)");
   cmd->add_flag("--no-flips", f->no_flips,
                 "With --cross-validate: augment without mirroring / half turns");
   cmd->callback([f] {
