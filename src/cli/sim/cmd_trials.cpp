@@ -38,20 +38,27 @@ std::vector<std::string> split_list(const std::string& s, const char* what) {
 /// Options shared by trial and sweep.
 struct SimOptions {
   std::string fidelity = "pinch";
-  std::string cache;
+  std::string cache = "out/sim_cache";  ///< "" settles afresh; sweeps default to <out>/sim_cache
+  CLI::Option* cache_option = nullptr;
   double h_min_scale = 1.0;
   bool no_early = false;
+  std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
   cmd->add_option("--fidelity", o.fidelity, "pinch (default: settled-bag frames, arm placed at the pre-grasp by IK) "
                                             "or full (whole loop: camera stream, arm from q_neutral)")
       ->check(CLI::IsMember({"pinch", "full"}));
-  cmd->add_option("--cache", o.cache, "Folder for settled bag states (default none: settle afresh; a loaded state steps differently, see docs/trials.md)");
+  o.cache_option = cmd->add_option(
+      "--cache", o.cache,
+      "Folder for settled bag states (default out/sim_cache; sweeps: <out>/sim_cache; '' settles every trial "
+      "afresh). A cached state steps exactly like the fresh one (docs/trials.md)");
   cmd->add_option("--h-min-scale", o.h_min_scale,
                   "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
       ->check(CLI::Range(0.05, 10.0));
   cmd->add_flag("--no-early", o.no_early, "De-noiser waits for the whole 10 s window (the paper's rule)");
+  cmd->add_option("--planner-config", o.planner_config,
+                  "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
 }
 
 trials::SimTrialConfig make_config(const SimOptions& o) {
@@ -62,26 +69,31 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   return c;
 }
 
-trials::PlannerFactory cli_planners() {
-  return [](const std::string& name) {
+/// Planners by name; `config_path` (--planner-config) is given to every planner of the run.
+trials::PlannerFactory cli_planners(const std::string& config_path = "") {
+  return [config_path](const std::string& name) {
     PlannerOptions po;
     po.name = name;
+    po.config_path = config_path;
     return make_planner(po);
   };
 }
 
-void check_planners(const std::vector<std::string>& names) {
-  for (const auto& n : names) cli_planners()(n);  // throws InputError listing the known names
+void check_planners(const std::vector<std::string>& names, const std::string& config_path = "") {
+  for (const auto& n : names) cli_planners(config_path)(n);  // InputError listing the known names
 }
 
 nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
   return {{"fidelity", o.fidelity},
+          {"cache", o.cache},
+          {"planner_config", o.planner_config},
           {"h_min_m", c.world.capture.h_min_m},
           {"h_min_scale", o.h_min_scale},
           {"early_decision", c.loop.denoiser.early_decision},
           {"window_s", c.loop.denoiser.window_s},
           {"frame_rate_hz", c.loop.frame_rate_hz},
-          {"pinch_renders", c.pinch_renders}};
+          {"pinch_renders", c.pinch_renders},
+          {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
 }
 
 void add_trial(CLI::App& sim) {
@@ -102,12 +114,12 @@ void add_trial(CLI::App& sim) {
                   "Write frame.png, overlay.png, clusters.png, strip.png, grasp.avi and outcome.json here");
   add_sim_options(cmd, o->sim);
   cmd->callback([o] {
-    check_planners({o->planner});
+    check_planners({o->planner}, o->sim.planner_config);
     const auto config = make_config(o->sim);
     trials::TrialSpec spec{o->planner, o->tips, o->bag, o->seed, o->sim.fidelity};
     trials::TrialRecording rec;
     rec.dir = o->record;
-    const auto out = trials::run_sim_trial(spec, config, cli_planners(), rec);
+    const auto out = trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config), rec);
     auto j = trials::to_json(out);
     j["config"] = config_record(o->sim, config);
     std::cout << j.dump(2) << "\n";
@@ -163,9 +175,11 @@ void add_sweep(CLI::App& sim) {
     if (!parse_shard(o->shard, sc.shard_index, sc.shard_count))
       throw InputError("--shard " + o->shard + ": expected i/n, e.g. 0/4");
     sc.out_dir = o->out;
+    if (o->sim.cache_option && o->sim.cache_option->count() == 0)
+      o->sim.cache = (fs::path(o->out) / "sim_cache").string();  // settled states beside the results
     sc.progress = !o->quiet;
     sc.validate();
-    check_planners(sc.planners);
+    check_planners(sc.planners, o->sim.planner_config);
     const auto config = make_config(o->sim);
     fs::create_directories(sc.out_dir);
     auto rec = config_record(o->sim, config);
@@ -176,7 +190,7 @@ void add_sweep(CLI::App& sim) {
     rec["first_seed"] = sc.first_seed;
     rec["shard"] = o->shard;
     std::ofstream((fs::path(sc.out_dir) / "config.json").string()) << rec.dump(2) << "\n";
-    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners()));
+    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config)));
     std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());
     std::cout << md.rdbuf();
     std::cout << all.size() << " trials in " << sc.out_dir << "\n";

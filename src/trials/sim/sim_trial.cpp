@@ -1,6 +1,7 @@
 // One closed-loop trial in the MuJoCo world, in the `full` or the `pinch` fidelity.
 #include "clearbag/trials/sim_trial.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "clearbag/control/tool_frames.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/contacts.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
 #include "clearbag/sim/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
@@ -41,6 +43,10 @@ void SimTrialConfig::validate() const {
   if (!(pinch_move_s > 0) || !std::isfinite(pinch_move_s)) bad("pinch_move_s: expected > 0 s");
   if (!(full_render_period_s >= 0) || !std::isfinite(full_render_period_s)) bad("full_render_period_s: expected >= 0 s");
   if (!(lifted_height_m > 0) || !std::isfinite(lifted_height_m)) bad("lifted_height_m: expected > 0 m");
+  if (!(collision.arm_table_force_n >= 0) || !std::isfinite(collision.arm_table_force_n))
+    bad("collision.arm_table_force_n: expected a finite value >= 0 N");
+  if (!(collision.pad_table_force_n >= 0) || !std::isfinite(collision.pad_table_force_n))
+    bad("collision.pad_table_force_n: expected a finite value >= 0 N");
 }
 
 namespace {
@@ -234,6 +240,21 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   SimGraspResult g;
   nlohmann::json& det = g.details;
   det["landed_on"] = sim::to_string(world.classify_point(grasp.p_WG));
+  {
+    // Ground truth: how far (in the table plane) the grasp point is from the seal (the border ring).
+    // Distance to the ring's polyline through its particles.
+    const std::vector<int> ring = world.bag_layout().border_ring();
+    const Eigen::Vector2d g = grasp.p_WG.head<2>();
+    double seal_m = 1e9;
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      const Eigen::Vector2d a = world.film_position_W(ring[k]).head<2>();
+      const Eigen::Vector2d b = world.film_position_W(ring[(k + 1) % ring.size()]).head<2>();
+      const double len2 = (b - a).squaredNorm();
+      const double t = len2 > 0 ? std::clamp((g - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+      seal_m = std::min(seal_m, (a + t * (b - a) - g).norm());
+    }
+    if (!ring.empty()) det["seal_distance_m"] = seal_m;
+  }
   if (place_at_pregrasp) {
     // The arm at the pre-grasp by inverse kinematics, with the yaw the executor would choose.
     const control::ArmModel model(control::sawyer_description());
@@ -253,10 +274,26 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   }
   sim::MujocoRobot robot(world, 0.005);
   std::optional<bool> held_at_lift;
+  // Contacts of the arm and the pads with the table, every control cycle (ground truth).
+  std::optional<nlohmann::json> collision;
+  int max_arm_table_contacts = 0;
+  double max_pad_table_force_n = 0.0;
   const auto result = execute(robot, grasp, config.loop, [&](const control::ExecutorCommand& cmd, const JointState& s) {
     if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world.capture().captured;
+    const sim::RobotContacts c = sim::robot_table_contacts(world.model(), world.data());
+    max_arm_table_contacts = std::max(max_arm_table_contacts, c.arm_table_contacts);
+    max_pad_table_force_n = std::max(max_pad_table_force_n, c.pad_table_force_n);
+    if (!collision && sim::is_collision(c, config.collision))
+      collision = nlohmann::json{{"t_s", world.time_s()},
+                                 {"phase", control::to_string(cmd.phase)},
+                                 {"arm_table_contacts", c.arm_table_contacts},
+                                 {"arm_table_force_n", c.arm_table_force_n},
+                                 {"pad_table_force_n", c.pad_table_force_n}};
     if (observer) observer(cmd, s);
   });
+  det["max_arm_table_contacts"] = max_arm_table_contacts;
+  det["max_pad_table_force_n"] = max_pad_table_force_n;
+  if (collision) det["collision"] = *collision;
   det["execute_sim_s"] = result.duration_s;
   nlohmann::json log = nlohmann::json::array();
   for (const auto& tr : result.transitions)
@@ -283,6 +320,7 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   ev.abort_phase = aborted_from(result.transitions);
   ev.abort_reason = result.abort_reason;
   ev.joint_limit_cycles = jl;
+  ev.collision = collision.has_value();
   ev.film_caught_at_close = cap.decided && cap.n_caught > 0;
   ev.film_held_at_lift = held_at_lift;
   ev.lifted_and_held = truth == sim::GraspOutcome::kSuccess;
@@ -341,6 +379,8 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
     return finish();
   }
   det["prepare_wall_s"] = seconds_since(t);
+  // Loaded from the cache when the world spent no time settling (World::last_prepare_wall_s).
+  det["settled_from_cache"] = !config.cache_dir.empty() && world.last_prepare_wall_s() == 0.0;
   det["ball_inside_bag"] = world.ball_inside_bag();
 
   // Perception. Renderers are made and destroyed under one lock: every Renderer opens and, when
@@ -442,6 +482,29 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
 #endif
   }
   return finish();
+}
+
+std::unique_ptr<Camera> make_full_fidelity_camera(const sim::World& world, sim::Renderer& renderer,
+                                                  const SimTrialConfig& config, std::uint64_t seed,
+                                                  double* render_wall_s) {
+  config.validate();
+  // RenderingCamera keeps references: this owns the config copy and the wall-time counter.
+  struct Owning final : Camera {
+    Owning(const sim::World& w, sim::Renderer& r, const SimTrialConfig& c, std::uint64_t s, double* out)
+        : config(c), out_wall_s(out), camera(w, r, config, s, wall_s) {}
+    std::optional<RgbdFrame> next_frame() override {
+      const double before = wall_s;
+      auto f = camera.next_frame();
+      if (out_wall_s) *out_wall_s += wall_s - before;
+      return f;
+    }
+    std::string name() const override { return camera.name(); }
+    SimTrialConfig config;
+    double wall_s = 0.0;
+    double* out_wall_s;
+    RenderingCamera camera;
+  };
+  return std::make_unique<Owning>(world, renderer, config, seed, render_wall_s);
 }
 
 TrialFunction make_sim_trial_function(const SimTrialConfig& config, PlannerFactory planners) {
