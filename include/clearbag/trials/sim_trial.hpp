@@ -40,7 +40,7 @@ struct SimTrialConfig {
   /// CLI's is out/sim_cache, and <out>/sim_cache for sweeps). A state loaded from the cache steps
   /// bit for bit like the freshly settled one (sim c6c09c3: tendon ranges and warm start are
   /// saved; SimTrial.PinchTrialIsDeterministicPerSeedFreshOrCached). The file name hashes the
-  /// world's MJCF, seed and bag, not the settling code: clear the folder after changing that.
+  /// world's MJCF, seed and bag (World::prepare).
   std::string cache_dir;
   int pinch_renders = 2;             ///< distinct renders of the settled bag (pinch), 1..64
   double pinch_color_noise = 3.0;    ///< per-frame colour noise std [grey levels] (pinch)
