@@ -1,6 +1,9 @@
 // Google Benchmark programs of the sim module.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <ctime>
+
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
 
@@ -26,11 +29,21 @@ void BM_Sim_StepBagAtRest(benchmark::State& state) {
 }
 BENCHMARK(BM_Sim_StepBagAtRest)->Unit(benchmark::kMillisecond);
 
+double process_cpu_s() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 void BM_Sim_RenderFrame(benchmark::State& state) {
   auto& w = crumpled_world();
   clearbag::sim::Renderer r(w);
   std::uint64_t s = 0;
+  r.render(s++);  // the first frame also builds the crinkle map and the noise field
+  const double cpu0 = process_cpu_s();
   for (auto _ : state) benchmark::DoNotOptimize(r.render(s++));
+  // CPU of all threads (llvmpipe's and OpenCV's included; the "CPU" column is this thread's only).
+  state.counters["process_cpu_ms"] = 1000 * (process_cpu_s() - cpu0) / std::max<std::int64_t>(1, state.iterations());
 }
 BENCHMARK(BM_Sim_RenderFrame)->Unit(benchmark::kMillisecond);
 

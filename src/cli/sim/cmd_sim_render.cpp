@@ -76,7 +76,7 @@ void add_sim_render_commands(CLI::App& sim) {
 
   auto* rc = sim.add_subcommand("realism", "Compare rendered states with the real frames (paper npy format)");
   struct ROpts {
-    std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path;
+    std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path;
     int n = 8;
     bool json = false;
   };
@@ -84,6 +84,8 @@ void add_sim_render_commands(CLI::App& sim) {
   rc->add_option("--real", r->real, "Folder of real sessions (rgb_frames_K.npy, depth_frames_K.npy)");
   rc->add_option("--n", r->n, "Random states to render (half flat, half crumpled)")->check(CLI::Range(1, 1000));
   rc->add_option("--montage", r->montage_path, "Write a sim (top) vs real (bottom) montage PNG");
+  rc->add_option("--sim-montage", r->sim_montage_path,
+                 "Write the simulated frames alone (no real frame: safe to commit)");
   rc->add_flag("--json", r->json, "Print JSON");
   rc->callback([r] {
     const auto sessions = read_sessions(r->real, {}, false);
@@ -138,6 +140,11 @@ void add_sim_render_commands(CLI::App& sim) {
         real_pick.push_back(all_c[k]);
       cv::imwrite(r->montage_path, sim::montage(sim_c, real_pick, static_cast<int>(sim_c.size()), 4));
       j["montage"] = r->montage_path;
+    }
+    if (!r->sim_montage_path.empty()) {
+      const cv::Mat both = sim::montage(sim_c, {}, static_cast<int>(sim_c.size()), 4);
+      cv::imwrite(r->sim_montage_path, both(cv::Rect(0, 0, both.cols, 36 * 4)));
+      j["sim_montage"] = r->sim_montage_path;
     }
     if (r->json) {
       std::cout << j.dump(2) << "\n";
