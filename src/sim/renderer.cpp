@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
 
 namespace clearbag::sim {
@@ -132,8 +133,7 @@ struct Renderer::Impl {
     if (crinkle_ready) return;
     const auto& bp = world.config().bag_params;
     const std::uint64_t seed = world.config().seed * 31 + 7;
-    for (int l = 0; l < 2; ++l)
-    {
+    for (int l = 0; l < 2; ++l) {
       crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005, seed + (l == 1 ? 100 : 0));
       std::mt19937_64 rng(seed * 7 + l);
       crinkle[l].add_creases(look.long_creases, 0.04, 0.12, look.crease_half_width_m, look.crease_amplitude, rng);
@@ -194,7 +194,25 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const World& world, const FilmLook& look) : impl_(std::make_unique<Impl>(world)) {
+void FilmLook::validate() const {
+  auto bad = [](const std::string& field) { throw ConfigError("FilmLook." + field + " is out of range"); };
+  if (!(haze >= 0 && haze <= 1)) bad("haze");
+  if (!(haze_crinkle >= 0 && haze_crinkle <= 2)) bad("haze_crinkle");
+  if (!(zip_haze >= 0 && zip_haze <= 1)) bad("zip_haze");
+  if (!(zip_width_m >= 0 && zip_inset_m >= 0)) bad("zip_width_m / zip_inset_m");
+  if (!(crinkle_gain_m >= 0 && crinkle_gain_m < 0.1)) bad("crinkle_gain_m");
+  if (!(reflection >= 0 && specular >= 0)) bad("reflection / specular");
+  if (!(noise_sigma >= 0 && noise_sigma < 1)) bad("noise_sigma");
+  if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
+  if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude))) bad("crease_half_width_m / crease_amplitude");
+  for (int c = 0; c < 3; ++c)
+    if (!(tint_bgr[c] >= 0 && tint_bgr[c] <= 1 && zip_tint_bgr[c] >= 0 && zip_tint_bgr[c] <= 1))
+      bad("tint_bgr / zip_tint_bgr");
+}
+
+Renderer::Renderer(const World& world, const FilmLook& look) : impl_(nullptr) {
+  look.validate();
+  impl_ = std::make_unique<Impl>(world);
   impl_->look = look;
 }
 Renderer::~Renderer() = default;
@@ -236,21 +254,21 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   const int ball_geom = mj_name2id(m, mjOBJ_GEOM, "ball");
   const int table_geom = mj_name2id(m, mjOBJ_GEOM, "table");
   cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rows) {
-  for (int v = rows.start; v < rows.end; ++v) {
-    for (int u = 0; u < I.W; ++u) {
-      const float db = depth_buf.at<float>(v, u);
-      out.depth_true_m.at<float>(v, u) =
-          db >= 1.0f ? 0.0f : static_cast<float>(znear * zfar / (zfar - db * (zfar - znear)));
-      const auto& c = segrgb.at<cv::Vec3b>(v, u);
-      const int idx = c[0] + (c[1] << 8) + (c[2] << 16) - 1;
-      if (idx < 0 || idx >= I.scn.ngeom) continue;
-      const auto& g = I.scn.geoms[idx];
-      if (g.objtype != mjOBJ_GEOM) continue;
-      if (g.objid == mat_geom) out.seg.at<std::uint8_t>(v, u) = kSegMat;
-      else if (g.objid == ball_geom) out.seg.at<std::uint8_t>(v, u) = kSegBall;
-      else if (g.objid != table_geom) out.seg.at<std::uint8_t>(v, u) = kSegRobot;
+    for (int v = rows.start; v < rows.end; ++v) {
+      for (int u = 0; u < I.W; ++u) {
+        const float db = depth_buf.at<float>(v, u);
+        out.depth_true_m.at<float>(v, u) =
+            db >= 1.0f ? 0.0f : static_cast<float>(znear * zfar / (zfar - db * (zfar - znear)));
+        const auto& c = segrgb.at<cv::Vec3b>(v, u);
+        const int idx = c[0] + (c[1] << 8) + (c[2] << 16) - 1;
+        if (idx < 0 || idx >= I.scn.ngeom) continue;
+        const auto& g = I.scn.geoms[idx];
+        if (g.objtype != mjOBJ_GEOM) continue;
+        if (g.objid == mat_geom) out.seg.at<std::uint8_t>(v, u) = kSegMat;
+        else if (g.objid == ball_geom) out.seg.at<std::uint8_t>(v, u) = kSegBall;
+        else if (g.objid != table_geom) out.seg.at<std::uint8_t>(v, u) = kSegRobot;
+      }
     }
-  }
   });
   out.seg_scene = out.seg.clone();
   // 3. The film, both layers, rasterised on the CPU with per-pixel crinkle shading.

@@ -132,3 +132,26 @@ TEST(SimRenderer, ClassicalPlannerFindsTheBallAndAContourOnSimFrames) {
 
 }  // namespace
 }  // namespace clearbag::sim
+
+namespace clearbag::sim {
+namespace {
+
+TEST(SimRenderer, RejectsAnInvalidFilmLookNamingTheField) {
+  FilmLook look;
+  EXPECT_NO_THROW(look.validate());
+  look.noise_sigma = -0.1;
+  try {
+    look.validate();
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("noise_sigma"), std::string::npos) << e.what();
+  }
+  FilmLook pink;
+  pink.tint_bgr = Eigen::Vector3d(0.8, std::nan(""), 0.9);
+  EXPECT_THROW(pink.validate(), ConfigError);
+  World w(SimConfig{});
+  EXPECT_THROW(Renderer(w, look), ConfigError) << "checked before any EGL work";
+}
+
+}  // namespace
+}  // namespace clearbag::sim

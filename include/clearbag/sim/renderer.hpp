@@ -36,6 +36,8 @@ struct FilmLook {
   int medium_creases = 120;      ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
   double crease_amplitude = 0.5;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
+  /// Throws ConfigError naming the first field out of range.
+  void validate() const;
 };
 
 struct RenderedFrame {
@@ -49,7 +51,8 @@ struct RenderedFrame {
 /// Renders one World's camera. Owns an EGL context and MuJoCo's render context; not thread-safe.
 class Renderer {
  public:
-  /// Throws std::runtime_error when no EGL display/context can be made.
+  /// Throws ConfigError for an invalid look, std::runtime_error when no EGL display/context can
+  /// be made.
   explicit Renderer(const World& world, const FilmLook& look = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
