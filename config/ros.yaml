@@ -38,7 +38,7 @@ clearbag_control_node:
   proposals_ack_topic: /clearbag/lockstep/proposals_received   # with robot/lockstep: echo of each proposals stamp (std_msgs/Header)
   max_proposal_age_s: 0.5       # proposals older than this are ignored [s] (wall: since arrival; /use_sim_time: since the frame's stamp)
   home_gain_1_s: 1.0            # joint-space gain of the move to q_neutral [1/s]
-  collect_hold: home            # while the de-noiser collects: home (pull to q_neutral) | still (zero velocity, as `clearbag sim trial`)
+  collect_hold: home            # home (home first, pull to q_neutral while collecting) | still (as `clearbag sim trial`: no homing, zero velocity, executor on state stamps)
   exit_when_stopped: true       # leave once the safe stop has been held
   tool_length_m: 0.15           # flange to fingertip centre [m]
   robot:

@@ -3,7 +3,9 @@
      Start moving:  rostopic pub -1 /clearbag/start std_msgs/Empty
      Args: planner, behaviour (grasp | home), seed, record (true: rosbag of the run), bag,
      world (kinematic | mujoco: the MuJoCo world, on simulated time: /use_sim_time is set and the
-     sim node publishes /clock), sim_bag (mujoco: flat | crumpled). -->
+     sim node publishes /clock), sim_bag (mujoco: flat | crumpled), lockstep (mujoco: true = the
+     nodes step with the sim node and the trial is the full-fidelity `clearbag sim trial`'s, bit for
+     bit; docs/ros.md "Lock-step"). -->
 <launch>
   <arg name="planner" default="classical"/>
   <arg name="behaviour" default="grasp"/>
@@ -13,6 +15,7 @@
   <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
   <arg name="world" default="kinematic"/>
   <arg name="sim_bag" default="crumpled"/>
+  <arg name="lockstep" default="false"/>
 
   <rosparam command="load" file="$(arg params)"/>
   <param name="/use_sim_time" value="true" if="$(eval arg('world') == 'mujoco')"/>
@@ -21,6 +24,8 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="world" value="$(arg world)"/>
     <param name="bag" value="$(arg sim_bag)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="max_real_time_factor" value="0" if="$(arg lockstep)"/>
   </node>
   <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
     <param name="planner" value="$(arg planner)"/>
@@ -28,11 +33,15 @@
     <param name="camera_model/model" value="pinhole"/>
     <!-- world:=mujoco: module sim's camera (CameraParams: 0.45 m from (0.545, 0.086, -0.015),
          tilted 30 deg toward +y_W), as clearbag_sim_node logs it at start -->
-    <rosparam param="camera_model/camera_eye_W" if="$(eval arg('world') == 'mujoco')">[0.545, -0.139, 0.3747]</rosparam>
+    <rosparam param="camera_model/camera_eye_W" if="$(eval arg('world') == 'mujoco')">[0.545, -0.13900047716317129, 0.37471115621232254]</rosparam>
     <rosparam param="camera_model/camera_target_W" if="$(eval arg('world') == 'mujoco')">[0.545, 0.086, -0.015]</rosparam>
+    <param name="lockstep" value="$(arg lockstep)"/>
   </node>
   <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
     <param name="behaviour" value="$(arg behaviour)"/>
+    <param name="robot/lockstep" value="true" if="$(arg lockstep)"/>
+    <param name="robot/rate_hz" value="200.0" if="$(arg lockstep)"/>
+    <param name="collect_hold" value="still" if="$(arg lockstep)"/>
   </node>
 
   <include file="$(find clearbag)/launch/record.launch" if="$(arg record)">

@@ -4,11 +4,11 @@ namespace clearbag::ros {
 
 GraspBehaviour::GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
                                const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                               double home_gain_1_s, double home_tolerance_rad, bool hold_still_while_collecting)
+                               double home_gain_1_s, double home_tolerance_rad, bool sim_trial_timing)
     : home_(q_home_rad, home_gain_1_s),
       q_home_(q_home_rad),
       home_tolerance_rad_(home_tolerance_rad),
-      hold_still_(hold_still_while_collecting),
+      sim_trial_timing_(sim_trial_timing),
       denoiser_(denoiser),
       executor_(model, executor) {}
 
@@ -24,11 +24,11 @@ std::string GraspBehaviour::phase_name() const {
 
 JointVector GraspBehaviour::step(const JointState& state, const std::optional<GraspProposal>& target,
                                  double dt_s, Robot& robot) {
-  t_s_ += dt_s;
+  t_s_ = sim_trial_timing_ ? state.stamp_s : t_s_ + dt_s;
   if (!period_set_) period_set_ = executor_.set_control_period(dt_s);
   switch (phase_) {
     case Phase::kHoming:
-      if ((state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)
+      if (!sim_trial_timing_ && (state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)
         return home_.step(state, target, dt_s, robot);
       phase_ = Phase::kCollecting;
       [[fallthrough]];
@@ -43,7 +43,7 @@ JointVector GraspBehaviour::step(const JointState& state, const std::optional<Gr
         }
       }
       if (phase_ == Phase::kCollecting)  // hold at home while the camera runs
-        return hold_still_ ? JointVector::Zero() : home_.step(state, target, dt_s, robot);
+        return sim_trial_timing_ ? JointVector::Zero() : home_.step(state, target, dt_s, robot);
       [[fallthrough]];
     }
     case Phase::kExecuting: {

@@ -57,6 +57,7 @@ struct RosRobot::Impl {
   // Lock-step (config.lockstep): cycles are the sim node's joint states, by stamp.
   std::condition_variable state_arrived;
   double gripper_stamp_s = -std::numeric_limits<double>::infinity();
+  double gripper_time_s = 0.0;  // its exact time (GripperState.time_s)
   double opened_s = -std::numeric_limits<double>::infinity();  // stamp of the newest cycle opened
   double cycle_s = 0.0;     // stamp of the open cycle
   bool cycle_open = false;
@@ -84,6 +85,25 @@ struct RosRobot::Impl {
     state_arrived.notify_all();
   }
 
+  // The guard on the newest command at now_s (caller holds the mutex): counts the cycle.
+  GuardOutput guard_cycle(double now_s) {
+    ++cycle_counter;
+    if (!enabled) return {};
+    GuardInput in;
+    in.now_s = now_s;
+    in.state = state;
+    in.state_received_s = state_received_s;
+    in.qdot_rad_s = command;
+    in.command_received_s = command_received_s;
+    in.stop_requested = stop_requested;
+    const GuardOutput out = guard.step(in);
+    ++stats.cycles;
+    stats.status = out.status;
+    quiet = !out.publish;
+    if (out.publish) ++stats.published;
+    return out;
+  }
+
   // Lock-step: a cycle is open for the newest joint state (and the gripper state of the same
   // stamp, which the sim node publishes with it) once per stamp; enable() opens the current one
   // again. Caller holds the mutex.
@@ -97,21 +117,7 @@ struct RosRobot::Impl {
     clearbag_msgs::LockstepCycle c;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      ++cycle_counter;
-      if (enabled) {
-        GuardInput in;
-        in.now_s = std::max(robot_now_s(), cycle_s);
-        in.state = state;
-        in.state_received_s = state_received_s;
-        in.qdot_rad_s = command;
-        in.command_received_s = command_received_s;
-        in.stop_requested = stop_requested;
-        out = guard.step(in);
-        ++stats.cycles;
-        stats.status = out.status;
-        quiet = !out.publish;
-        if (out.publish) ++stats.published;
-      }
+      out = guard_cycle(std::max(robot_now_s(), cycle_s));
       c.header.stamp = ::ros::Time(cycle_s);
       c.gripper_commanded = cycle_gripper.has_value();
       if (cycle_gripper) {
@@ -133,21 +139,7 @@ struct RosRobot::Impl {
     GuardOutput out;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      ++cycle_counter;
-      if (enabled) {
-        GuardInput in;
-        in.now_s = robot_now_s();
-        in.state = state;
-        in.state_received_s = state_received_s;
-        in.qdot_rad_s = command;
-        in.command_received_s = command_received_s;
-        in.stop_requested = stop_requested;
-        out = guard.step(in);
-        ++stats.cycles;
-        stats.status = out.status;
-        quiet = !out.publish;
-        if (out.publish) ++stats.published;
-      }
+      out = guard_cycle(robot_now_s());
     }
     if (enabled && out.publish)
       command_pub.publish(velocity_command_message(out.qdot_rad_s, ::ros::Time::now().toSec()));
@@ -265,6 +257,7 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
               set_gripper(msg->opening_m, msg->force_n);
               std::lock_guard<std::mutex> lock(impl_->mutex);
               impl_->gripper_stamp_s = msg->header.stamp.toSec();
+              impl_->gripper_time_s = msg->time_s;
               impl_->state_arrived.notify_all();
             }),
         ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
@@ -361,6 +354,10 @@ bool RosRobot::wait_for_next_cycle() {
     }
     m.state_arrived.wait_for(lock, std::chrono::seconds(1), [&] { return m.quit || m.lockstep_ready(); });
     if (!m.quit && m.lockstep_ready()) {
+      // The sim node's exact time of this state, when its gripper state carries it: the
+      // executor's clock is then the sim trial's to the last bit.
+      if (m.gripper_stamp_s == m.state->stamp_s && std::abs(m.gripper_time_s - m.state->stamp_s) < 1e-6)
+        m.state->stamp_s = m.gripper_time_s;
       m.opened_s = m.cycle_s = m.state->stamp_s;
       m.cycle_open = true;
     }

@@ -189,9 +189,10 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   EXPECT_EQ(sim.stop(), 0);
 }
 
-// The MuJoCo world through ROS (sim node world: mujoco, all nodes on its /clock): a crumpled-bag
-// grasp trial runs to a ground-truth TrialOutcome. Skips when the sim node was built without
-// module sim. About a minute of wall time (24 s of simulated time at ~0.6x real time).
+// The MuJoCo world through ROS without lock-step (sim node world: mujoco, all nodes free-running
+// on its /clock, as a graph on a real robot would be timed): a crumpled-bag grasp trial runs to a
+// ground-truth TrialOutcome. The short loop of the lock-step test (3 s window, faster moves) keeps
+// it to about half a minute. Skips when the sim node was built without module sim.
 TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   graph->nh().setParam("/use_sim_time", true);
@@ -215,7 +216,9 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
   if (auto rc = sim.wait_exit(3.0); rc && *rc == 2 && sim.log_tail().find("needs module sim") != std::string::npos)
     GTEST_SKIP() << "clearbag_sim_node built without module sim";
   rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
-  rt::Child& control = graph->start_node("clearbag_control_node", {"_behaviour:=grasp", "_robot/realtime_priority:=0"});
+  rt::Child& control = graph->start_node(
+      "clearbag_control_node", {"_behaviour:=grasp", "_robot/realtime_priority:=0", "_denoiser/window_s:=3.0",
+                                "_executor/move_duration_s:=3.0", "_executor/lift_duration_s:=3.0", "_executor/hold_s:=1.0"});
   ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> l(obs.mutex); return obs.state.has_value(); }, 60.0))
       << sim.log_tail();
   ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0; }, 20.0)) << control.log_tail();
@@ -237,7 +240,7 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
   EXPECT_TRUE(classes.count(o.outcome)) << o.outcome;
   EXPECT_EQ(o.success, o.outcome == "success");
   EXPECT_NE(o.outcome, "unstable") << o.detail;
-  EXPECT_GT(o.duration_s, 10.0);  // the de-noiser's window is 10 s of simulated time
+  EXPECT_GT(o.duration_s, 3.0);  // the de-noiser's window is 3 s of simulated time here
   {
     std::lock_guard<std::mutex> l(obs.mutex);
     EXPECT_FALSE(obs.any_bad_command);
@@ -359,7 +362,9 @@ void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
   const double end_s = o.decide_time_s + o.details.value("execute_sim_s", 0.0);
   std::printf("[ measured ] seed %llu: trial ended at %.4f s of sim time in process, %.4f s through ROS\n",
               static_cast<unsigned long long>(seed), end_s, r.ros_outcome->duration_s);
-  EXPECT_NEAR(r.ros_outcome->duration_s, end_s, 0.0101);
+  EXPECT_NEAR(r.ros_outcome->duration_s, end_s, 0.0101)
+      << "sim trial transitions: " << o.details.value("transitions", nlohmann::json::array()).dump() << "\n"
+      << r.logs;
   EXPECT_EQ(r.ros_outcome->outcome, truth) << r.logs;
   EXPECT_EQ(static_cast<int>(r.ros_status.decision_window_size), window);
   EXPECT_LT(dp, 1e-3);

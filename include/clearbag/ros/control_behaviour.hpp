@@ -54,10 +54,13 @@ class GraspBehaviour final : public ControlBehaviour {
  public:
   enum class Phase { kHoming, kCollecting, kExecuting, kFinished };
 
-  /// Throws ConfigError for a bad denoiser or executor config.
+  /// Throws ConfigError for a bad denoiser or executor config. sim_trial_timing: as
+  /// trials::perceive + execute (the lock-step simulation): the arm waits where it is with zero
+  /// velocity while the de-noiser collects (no homing move), and the executor's time is the joint
+  /// state's stamp rather than the sum of the cycles' dt_s.
   GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
                  const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                 double home_gain_1_s, double home_tolerance_rad = 0.02, bool hold_still_while_collecting = false);
+                 double home_gain_1_s, double home_tolerance_rad = 0.02, bool sim_trial_timing = false);
 
   JointVector step(const JointState& state, const std::optional<GraspProposal>& target, double dt_s,
                    Robot& robot) override;
@@ -73,7 +76,9 @@ class GraspBehaviour final : public ControlBehaviour {
   HomeBehaviour home_;
   JointVector q_home_;
   double home_tolerance_rad_;
-  bool hold_still_;  // collecting: zero velocity (as trials::perceive) instead of the pull to q_home
+  // As `clearbag sim trial` (lock-step): no homing move, zero velocity while collecting, and the
+  // executor on the joint states' stamps instead of the count of cycles.
+  bool sim_trial_timing_;
   control::Denoiser denoiser_;
   control::GraspExecutor executor_;
   Phase phase_ = Phase::kHoming;

@@ -111,8 +111,9 @@ struct ControlNodeConfig {
   /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and hold).
   std::string behaviour = "grasp";
   double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
-  /// Grasp behaviour, while the de-noiser collects: "home" (keep pulling to q_neutral with
-  /// home_gain_1_s) or "still" (zero velocity, as `clearbag sim trial`'s arm waits).
+  /// Grasp behaviour: "home" (move to q_neutral first and keep pulling there with home_gain_1_s
+  /// while the de-noiser collects) or "still" (as `clearbag sim trial`, for the lock-step
+  /// simulation: no homing move, zero velocity while collecting, executor time = state stamps).
   std::string collect_hold = "home";
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
   double tool_length_m = 0.15;      ///< flange to fingertip centre [m], as `clearbag track --tool-length`

@@ -52,6 +52,7 @@ struct ProposalInbox {
       }
     }
     if (ack) ack.publish(msg->header);
+
   }
   std::optional<clearbag::GraspProposal> fresh(double max_age_s) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -171,9 +172,9 @@ int main(int argc, char** argv) {
             behaviour->step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot);
         if (was_collecting && grasp->phase() != cr::GraspBehaviour::Phase::kCollecting && grasp->denoiser().decision()) {
           const auto& d = *grasp->denoiser().decision();
-          ROS_INFO("clearbag_control_node: de-noiser decided at %.4f s after its first proposal on %d proposals "
-                   "(cluster %d, %.0f %%%s): p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad",
-                   d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share, d.early ? ", early" : "",
+          ROS_INFO("clearbag_control_node: de-noiser decided (cycle of the joint state at %.4f s) at %.4f s after its "
+                   "first proposal on %d proposals (cluster %d, %.0f %%%s): p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad",
+                   js.stamp_s, d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share, d.early ? ", early" : "",
                    d.cluster.pose.p_WG.x(), d.cluster.pose.p_WG.y(), d.cluster.pose.p_WG.z(), d.cluster.pose.theta_rad);
         }
         robot.set_cycle_phase(grasp ? grasp->phase_name() : behaviour->name());

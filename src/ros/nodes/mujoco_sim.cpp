@@ -45,13 +45,13 @@ struct Inbox {
   std::condition_variable arrived;
   JointVector qdot = JointVector::Zero();
   double command_sim_s = -1e9;  // simulated time at which the newest command arrived
-  ros::Time command_stamp;      // header stamp of the newest command
+  // Header stamps of the newest command, LockstepCycle and proposals echo; empty before the
+  // first (the world starts at t = 0, the stamp of a default message).
+  std::optional<ros::Time> command_stamp, cycle_stamp, ack_stamp;
   std::optional<clearbag::GripperCommand> gripper;
   std::string phase, state;
   std::uint64_t commands = 0, bad_commands = 0;
-  // Lock-step: the newest LockstepCycle and the newest echoed proposals stamp.
-  clearbag_msgs::LockstepCycle cycle;
-  ros::Time ack_stamp;
+  clearbag_msgs::LockstepCycle cycle;  // lock-step: the newest
 };
 
 template <class T>
@@ -156,6 +156,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
             [&](const clearbag_msgs::LockstepCycleConstPtr& msg) {
               std::lock_guard<std::mutex> lock(inbox.mutex);
               inbox.cycle = *msg;
+              inbox.cycle_stamp = msg->header.stamp;
               inbox.arrived.notify_all();
             }),
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
@@ -163,7 +164,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         config.proposals_ack_topic, 10,
         boost::function<void(const std_msgs::HeaderConstPtr&)>([&](const std_msgs::HeaderConstPtr& msg) {
           std::lock_guard<std::mutex> lock(inbox.mutex);
-          inbox.ack_stamp = std::max(inbox.ack_stamp, msg->stamp);
+          inbox.ack_stamp = inbox.ack_stamp ? std::max(*inbox.ack_stamp, msg->stamp) : msg->stamp;
           inbox.arrived.notify_all();
         }),
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
@@ -214,6 +215,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     g.header.stamp = msg.header.stamp;
     g.opening_m = world.gripper_opening_m();
     g.force_n = s.gripper_force_n;
+    g.time_s = t;
     grip_pub.publish(g);
     js_pub.publish(msg);
   };
@@ -255,7 +257,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         // Lock-step: depth in metres (32FC1), exactly the sim trial's; otherwise millimetres (16UC1) as a RealSense.
         depth_pub.publish(lockstep ? cr::image_to_message(f->depth_m, t, optical_frame)
                                    : cr::image_to_message(clearbag::depth_m_to_mm(f->depth_m), t, optical_frame));
-        if (lockstep && !wait_for(inbox, config.lockstep_timeout_s, [&] { return inbox.ack_stamp >= stamp; })) {
+        if (lockstep && !wait_for(inbox, config.lockstep_timeout_s, [&] { return inbox.ack_stamp && *inbox.ack_stamp >= stamp; })) {
           if (!ros::ok()) break;
           ++ack_timeouts;
           ROS_WARN("clearbag_sim_node (mujoco): lock-step: no echo of the frame at t=%.3f s within %.1f s; going on", t,
@@ -266,7 +268,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     bool cycle_in_time = false;
     if (lockstep) {  // a joint state every step: one command cycle each
       publish_state(t);
-      auto answered = [&] { return inbox.command_stamp == stamp && inbox.cycle.header.stamp == stamp; };
+      auto answered = [&] { return inbox.command_stamp == stamp && inbox.cycle_stamp == stamp; };
       if (!in_step) {
         // Before the start signal (or after the control node fell silent): the clock stands
         // until a cycle answers this state; the state is sent again every 0.1 s meanwhile.
