@@ -1,0 +1,85 @@
+// The parameter loaders (one CLEARBAG_READ_PARAMS list per struct) against a real parameter
+// server, and the lock-step additions to the conversions.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/ros_config.hpp"
+#include "ros_graph.hpp"
+
+namespace cr = clearbag::ros;
+
+TEST(RosConfig, LoadersReadEveryListedFieldByItsOwnNameAndNameAWrongType) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  ::ros::NodeHandle nh("/cfgtest_control");
+  nh.setParam("behaviour", std::string("home"));
+  nh.setParam("collect_hold", std::string("still"));
+  nh.setParam("denoiser/window_s", 3.5);
+  nh.setParam("denoiser/early_min_count", 7);
+  nh.setParam("executor/hold_s", 1.25);
+  nh.setParam("executor/lift_position_m", std::vector<double>{0.5, 0.1, 0.4});
+  nh.setParam("robot/rate_hz", 200.0);
+  nh.setParam("robot/guard/stop_hold_s", 0.15);
+  nh.setParam("robot/intera_gripper/max_position_m", 0.04);
+  const cr::ControlNodeConfig c = cr::load_control_node_config(nh);
+  EXPECT_EQ(c.behaviour, "home");
+  EXPECT_EQ(c.collect_hold, "still");
+  EXPECT_EQ(c.denoiser.window_s, 3.5);
+  EXPECT_EQ(c.denoiser.early_min_count, 7);
+  EXPECT_EQ(c.executor.hold_s, 1.25);
+  EXPECT_EQ(c.executor.lift_position_m, Eigen::Vector3d(0.5, 0.1, 0.4));
+  EXPECT_EQ(c.robot.rate_hz, 200.0);
+  EXPECT_EQ(c.robot.guard.stop_hold_s, 0.15);
+  EXPECT_EQ(c.robot.intera_gripper.max_position_m, 0.04);
+  EXPECT_EQ(c.denoiser.max_count, cr::ControlNodeConfig().denoiser.max_count);  // unset: the default
+  nh.setParam("denoiser/max_count", std::string("many"));
+  try {
+    cr::load_control_node_config(nh);
+    ADD_FAILURE() << "a string for an int was accepted";
+  } catch (const clearbag::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/cfgtest_control/denoiser/max_count"), std::string::npos) << e.what();
+  }
+  nh.deleteParam("denoiser/max_count");
+  nh.setParam("collect_hold", std::string("sway"));
+  EXPECT_THROW(cr::load_control_node_config(nh), clearbag::ConfigError);
+}
+
+TEST(RosConfig, CameraPoseAsTextKeepsAll17DigitsAndLockstepForcesExactPairing) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  ::ros::NodeHandle nh("/cfgtest_vision");
+  const double y = -0.13900047716317129, z = 0.37471115621232254;
+  char text[96];
+  std::snprintf(text, sizeof text, "[0.545,%.17g,%.17g]", y, z);  // as a command line _name:=[...] arrives
+  nh.setParam("camera_model/camera_eye_W", std::string(text));
+  nh.setParam("lockstep", true);
+  const cr::VisionNodeConfig c = cr::load_vision_node_config(nh);
+  EXPECT_EQ(c.camera_model.camera_eye_W, Eigen::Vector3d(0.545, y, z));  // bit for bit
+  EXPECT_TRUE(c.lockstep);
+  EXPECT_EQ(c.camera.sync, "exact");
+  nh.setParam("camera_model/camera_eye_W", std::string("[0.5, x, 0.3]"));
+  EXPECT_THROW(cr::load_vision_node_config(nh), clearbag::ConfigError);
+  nh.setParam("camera_model/camera_eye_W", std::string("[0.5, 0.3]"));
+  EXPECT_THROW(cr::load_vision_node_config(nh), clearbag::ConfigError);
+}
+
+TEST(RosConversions, ProposalsCarryTheFramesExactStampOnlyWhenItIsTheHeaders) {
+  clearbag::PlanResult r;
+  clearbag::GraspProposal p;
+  p.uv_px = {10, 20};
+  p.pose = clearbag::GraspPose{{0.5, 0.1, -0.015}, 1.0};
+  r.proposals.push_back(p);
+  const double t = 10.034999999999878;  // a sum of 1 ms physics steps: not a whole nanosecond
+  auto msg = cr::proposals_to_message(r, "classical", t, "base", "camera");
+  EXPECT_NE(msg.header.stamp.toSec(), t);
+  auto back = cr::proposals_from_message(msg);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].stamp_s, t);
+  msg.frame_stamp_s = t + 0.5;  // a stamp from elsewhere: the header wins
+  back = cr::proposals_from_message(msg);
+  EXPECT_EQ(back[0].stamp_s, msg.header.stamp.toSec());
+  msg.frame_stamp_s = std::nan("");
+  back = cr::proposals_from_message(msg);
+  EXPECT_EQ(back[0].stamp_s, msg.header.stamp.toSec());
+}
