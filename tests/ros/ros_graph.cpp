@@ -176,6 +176,9 @@ void RosGraph::tear_down() {
 }
 
 Child& RosGraph::start_node(const std::string& binary, const std::vector<std::string>& args) {
+  // A clearbag node's private parameters (_name:=value) outlive it on the master: clear those of
+  // an earlier node of the same name, so that tests run in one process do not inherit them.
+  if (binary.front() != '/') ::ros::param::del("/" + binary);
   std::vector<std::string> argv{binary.front() == '/' ? binary : node_dir() + "/" + binary};
   argv.insert(argv.end(), args.begin(), args.end());
   const std::string log =

@@ -60,7 +60,8 @@ class RosGraph {
 
   /// Starts a clearbag node binary (clearbag_vision_node, ...) from the build folder, or a program
   /// given by absolute path (/usr/bin/rosbag), with the given arguments (ROS remaps and _private:=params). The graph keeps it; stop it by PID with
-  /// the returned Child.
+  /// the returned Child. The private parameters of a clearbag node (/<binary>/...) are deleted
+  /// first: pass a node's parameters as arguments.
   Child& start_node(const std::string& binary, const std::vector<std::string>& args = {});
   ::ros::NodeHandle& nh() { return *nh_; }
   const std::string& master_uri() const { return master_uri_; }

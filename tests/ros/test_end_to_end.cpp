@@ -199,8 +199,6 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
   struct ResetSimTime {
     ~ResetSimTime() { ::ros::param::del("/use_sim_time"); }
   } reset;
-  graph->nh().setParam("/clearbag_vision_node/camera_model/camera_eye_W", std::vector<double>{0.545, -0.139, 0.3747});
-  graph->nh().setParam("/clearbag_vision_node/camera_model/camera_target_W", std::vector<double>{0.545, 0.086, -0.015});
   std::mutex mutex;
   std::optional<clearbag_msgs::TrialOutcome> outcome;
   auto outcome_sub = graph->nh().subscribe<clearbag_msgs::TrialOutcome>(
@@ -215,7 +213,9 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
                                                            "_cache_dir:=" + graph->log_dir() + "/sim_cache"});
   if (auto rc = sim.wait_exit(3.0); rc && *rc == 2 && sim.log_tail().find("needs module sim") != std::string::npos)
     GTEST_SKIP() << "clearbag_sim_node built without module sim";
-  rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
+  rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole",
+                                                                 "_camera_model/camera_eye_W:=[0.545,-0.139,0.3747]",
+                                                                 "_camera_model/camera_target_W:=[0.545,0.086,-0.015]"});
   rt::Child& control = graph->start_node(
       "clearbag_control_node", {"_behaviour:=grasp", "_robot/realtime_priority:=0", "_denoiser/window_s:=3.0",
                                 "_executor/move_duration_s:=3.0", "_executor/lift_duration_s:=3.0", "_executor/hold_s:=1.0"});

@@ -101,6 +101,10 @@ int main(int argc, char** argv) {
     ROS_FATAL("clearbag_sim_node: world: expected kinematic or mujoco, got '%s'", world.c_str());
     return 2;
   }
+  if (config.lockstep) {
+    ROS_FATAL("clearbag_sim_node: lockstep needs world: mujoco (the kinematic stand-in runs on wall time)");
+    return 2;
+  }
   const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description();
   const JointVector lower = sawyer.lower_limits(), upper = sawyer.upper_limits();
   SimRobot robot;
