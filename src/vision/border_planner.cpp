@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "json_config_file.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 
 namespace clearbag::vision {
@@ -114,19 +115,7 @@ nlohmann::json to_json(const BorderConfig& c) {
 }
 
 BorderConfig load_border_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": config file not found or unreadable");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + e.what() + ")");
-  }
-  try {
-    return border_config_from_json(j);
-  } catch (const ConfigError& e) {
-    throw ConfigError(path + ": " + e.what());
-  }
+  return detail::load_json_config(path, [](const nlohmann::json& j) { return border_config_from_json(j); });
 }
 
 BorderPlanner::BorderPlanner(const BorderConfig& config) : config_(config) { config_.validate(); }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "json_config_file.hpp"
 
 namespace clearbag::vision {
 
@@ -131,19 +132,7 @@ ClassicalConfig classical_config_from_json(const nlohmann::json& j) {
 }
 
 ClassicalConfig load_classical_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": config file not found or unreadable");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + e.what() + ")");
-  }
-  try {
-    return classical_config_from_json(j);
-  } catch (const ConfigError& e) {
-    throw ConfigError(path + ": " + e.what());
-  }
+  return detail::load_json_config(path, [](const nlohmann::json& j) { return classical_config_from_json(j); });
 }
 
 }  // namespace clearbag::vision
