@@ -13,13 +13,25 @@ bool is_pad(int g, const int pads[4]) {
 }
 }  // namespace
 
+RobotContactGeoms robot_contact_geoms(const mjModel* m) {
+  RobotContactGeoms g;
+  if (!m) return g;
+  g.table = mj_name2id(m, mjOBJ_GEOM, "table");
+  const char* names[4] = {"pad_l", "pad_r", "sole_l", "sole_r"};
+  for (int k = 0; k < 4; ++k) g.pads[k] = mj_name2id(m, mjOBJ_GEOM, names[k]);
+  return g;
+}
+
 RobotContacts robot_table_contacts(const mjModel* m, const mjData* d) {
+  return robot_table_contacts(m, d, robot_contact_geoms(m));
+}
+
+RobotContacts robot_table_contacts(const mjModel* m, const mjData* d, const RobotContactGeoms& geoms) {
   RobotContacts c;
   if (!m || !d) return c;
-  const int table = mj_name2id(m, mjOBJ_GEOM, "table");
+  const int table = geoms.table;
   if (table < 0) return c;
-  const int pads[4] = {mj_name2id(m, mjOBJ_GEOM, "pad_l"), mj_name2id(m, mjOBJ_GEOM, "pad_r"),
-                       mj_name2id(m, mjOBJ_GEOM, "sole_l"), mj_name2id(m, mjOBJ_GEOM, "sole_r")};
+  const int* pads = geoms.pads;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& con = d->contact[i];
     int other = -1;

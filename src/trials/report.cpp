@@ -51,7 +51,15 @@ void draw_chart(const std::string& path, const std::vector<CellSummary>& cells) 
     const std::string g = c.tips + ", " + c.bag;
     if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
   }
-  const int bar_w = 36, gap = 30, left = 70, top = 50, plot_h = 300;
+  // Each bar is at least as wide as its count label ("190/200"), so neighbouring labels never touch.
+  const double label_scale = 0.35;
+  auto count_label = [](const CellSummary& c) { return std::to_string(c.successes) + "/" + std::to_string(c.trials); };
+  int label_w = 0;
+  for (const auto& c : cells) {
+    int baseline = 0;
+    label_w = std::max(label_w, cv::getTextSize(count_label(c), cv::FONT_HERSHEY_SIMPLEX, label_scale, 1, &baseline).width);
+  }
+  const int bar_w = std::max(36, label_w + 8), gap = 30, left = 70, top = 50, plot_h = 300;
   const int group_w = std::max(120, static_cast<int>(planners.size()) * bar_w + gap);
   const int width = std::max(480, left + static_cast<int>(groups.size()) * group_w + 40);
   const int height = top + plot_h + 120;
@@ -77,8 +85,11 @@ void draw_chart(const std::string& path, const std::vector<CellSummary>& cells) 
         cv::line(img, {xm, y_of(c.ci.low)}, {xm, y_of(c.ci.high)}, cv::Scalar(0, 0, 0), 1);
         cv::line(img, {xm - 5, y_of(c.ci.low)}, {xm + 5, y_of(c.ci.low)}, cv::Scalar(0, 0, 0), 1);
         cv::line(img, {xm - 5, y_of(c.ci.high)}, {xm + 5, y_of(c.ci.high)}, cv::Scalar(0, 0, 0), 1);
-        cv::putText(img, std::to_string(c.successes) + "/" + std::to_string(c.trials), {x - 2, y_of(0) + 16},
-                    cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        int baseline = 0;
+        const std::string label = count_label(c);
+        const int w = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, label_scale, 1, &baseline).width;
+        cv::putText(img, label, {xm - w / 2, y_of(0) + 16}, cv::FONT_HERSHEY_SIMPLEX, label_scale, cv::Scalar(0, 0, 0),
+                    1, cv::LINE_AA);
       }
     }
     const auto comma = groups[gi].find(", ");

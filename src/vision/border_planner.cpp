@@ -80,27 +80,15 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
 #define CLEARBAG_BORDER_FIELDS(X) X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples)
 
 BorderConfig border_config_from_json(const nlohmann::json& j) {
-  if (!j.is_object()) throw ConfigError("BorderConfig: expected a JSON object, got " + j.dump());
   BorderConfig c;
-  for (const auto& [key, value] : j.items()) {
+  detail::read_config_keys(j, "BorderConfig", [&c](const std::string& key, const nlohmann::json& value) {
     if (key == "classical") {
       c.classical = classical_config_from_json(value);
-      continue;
+      return true;
     }
-    bool known = false;
-    try {
-#define X(f)           \
-  if (key == #f) {     \
-    value.get_to(c.f); \
-    known = true;      \
-  }
-      CLEARBAG_BORDER_FIELDS(X)
-#undef X
-    } catch (const nlohmann::json::exception& e) {
-      throw ConfigError("BorderConfig." + key + ": wrong type (" + value.dump() + "): " + e.what());
-    }
-    if (!known) throw ConfigError("BorderConfig: unknown key '" + key + "'");
-  }
+    CLEARBAG_BORDER_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+    return false;
+  });
   c.validate();
   return c;
 }

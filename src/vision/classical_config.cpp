@@ -109,24 +109,11 @@ nlohmann::json to_json(const ClassicalConfig& c) {
 }
 
 ClassicalConfig classical_config_from_json(const nlohmann::json& j) {
-  if (!j.is_object()) throw ConfigError("ClassicalConfig: expected a JSON object, got " + j.dump());
   ClassicalConfig c;
-  for (const auto& [key, value] : j.items()) {
-    bool known = false;
-    try {
-#define X(f)           \
-  if (key == #f) {     \
-    value.get_to(c.f); \
-    known = true;      \
-  }
-      CLEARBAG_CLASSICAL_FIELDS(X)
-#undef X
-    } catch (const nlohmann::json::exception& e) {
-      throw ConfigError("ClassicalConfig." + key + ": wrong type (" + value.dump() +
-                        "): " + e.what());
-    }
-    if (!known) throw ConfigError("ClassicalConfig: unknown key '" + key + "'");
-  }
+  detail::read_config_keys(j, "ClassicalConfig", [&c](const std::string& key, const nlohmann::json& value) {
+    CLEARBAG_CLASSICAL_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+    return false;
+  });
   c.validate();
   return c;
 }

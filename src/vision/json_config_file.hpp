@@ -11,6 +11,32 @@
 
 namespace clearbag::vision::detail {
 
+/// Reads the JSON object j key by key for the config type named `type` (for messages):
+/// `read_key(key, value)` sets the field named key and returns true, or returns false for an
+/// unknown key. Throws ConfigError for a non-object, an unknown key ("type: unknown key 'k'") or a
+/// value of the wrong type ("type.k: wrong type (...)"). The planners' from_json functions build
+/// read_key from their X-macro field lists with CLEARBAG_CONFIG_READ_FIELD.
+template <typename ReadKey>
+void read_config_keys(const nlohmann::json& j, const std::string& type, ReadKey read_key) {
+  if (!j.is_object()) throw ConfigError(type + ": expected a JSON object, got " + j.dump());
+  for (const auto& [key, value] : j.items()) {
+    bool known = false;
+    try {
+      known = read_key(key, value);
+    } catch (const nlohmann::json::exception& e) {
+      throw ConfigError(type + "." + key + ": wrong type (" + value.dump() + "): " + e.what());
+    }
+    if (!known) throw ConfigError(type + ": unknown key '" + key + "'");
+  }
+}
+
+/// One X-macro entry of a read_key lambda with parameters (key, value) and the config `c`.
+#define CLEARBAG_CONFIG_READ_FIELD(f) \
+  if (key == #f) {                    \
+    value.get_to(c.f);                \
+    return true;                      \
+  }
+
 /// Parses the JSON file at `path` and converts it with `from_json` (which throws ConfigError).
 template <typename FromJson>
 auto load_json_config(const std::string& path, FromJson from_json) {

@@ -60,8 +60,22 @@ struct SimTrialConfig {
   /// Arm-table contact, or pads pressing on the table harder than this, during the execution
   /// makes the trial a `collision` (sim/contacts.hpp).
   sim::CollisionLimits collision;
+  /// Prefer a grasp the arm can carry through: the de-noiser's decision is first tried by a dry
+  /// run of the executor's whole sequence (pre-grasp, descend, close on a 6 mm object, lift to the
+  /// lift pose, hold) on the kinematic arm from q_neutral (no physics, ~0.1 s wall); when that
+  /// run fails (e.g. the wrist at a joint limit on the way to the lift pose), the de-noiser's
+  /// other clusters with at least reachable_min_cluster members are tried, biggest first, and the
+  /// first that passes is executed instead. When none passes the decision stands.
+  /// `details.reachability` records what was tried. False: the decision as it is.
+  bool prefer_reachable = true;
+  int reachable_min_cluster = 5;  ///< least members of an alternative cluster (>= 1)
   void validate() const;
 };
+
+/// The executor's whole sequence for `grasp` run on the kinematic arm (control::KinematicRobot)
+/// from the world's q_neutral, closing on a 6 mm wide object: "" when it ends done, else the
+/// executor's abort reason. A reachability check without physics (SimTrialConfig::prefer_reachable).
+std::string kinematic_dry_run(const sim::World& world, const GraspPose& grasp, const SimTrialConfig& config);
 
 /// What a recorded trial writes (demo, `sim trial --record DIR`).
 struct TrialRecording {

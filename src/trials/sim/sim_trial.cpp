@@ -15,6 +15,7 @@
 #include <mutex>
 #include <random>
 
+#include "clearbag/control/kinematic_robot.hpp"
 #include "clearbag/control/kinematics.hpp"
 #include "clearbag/control/tool_frames.hpp"
 #include "clearbag/core/errors.hpp"
@@ -43,6 +44,7 @@ void SimTrialConfig::validate() const {
   if (!(pinch_move_s > 0) || !std::isfinite(pinch_move_s)) bad("pinch_move_s: expected > 0 s");
   if (!(full_render_period_s >= 0) || !std::isfinite(full_render_period_s)) bad("full_render_period_s: expected >= 0 s");
   if (!(lifted_height_m > 0) || !std::isfinite(lifted_height_m)) bad("lifted_height_m: expected > 0 m");
+  if (reachable_min_cluster < 1) bad("reachable_min_cluster: expected >= 1, got " + std::to_string(reachable_min_cluster));
   if (!(collision.arm_table_force_n >= 0) || !std::isfinite(collision.arm_table_force_n))
     bad("collision.arm_table_force_n: expected a finite value >= 0 N");
   if (!(collision.pad_table_force_n >= 0) || !std::isfinite(collision.pad_table_force_n))
@@ -77,24 +79,50 @@ RgbdFrame to_frame(const sim::RenderedFrame& r, const sim::World& world, double 
   return f;
 }
 
+/// The noise fields of one frame, kept between frames (no 1280x720 allocations per frame).
+struct NoiseBuffers {
+  cv::Mat color_noise;  // CV_16SC3
+  cv::Mat depth_noise;  // CV_32FC1
+  cv::Mat keep;         // CV_32FC1, uniform [0, 1)
+};
+
 /// The frame b with fresh sensor noise from rng: colour noise, depth noise and extra dropout.
 /// cv::RNG owned by the caller (not cv::theRNG()): the noise is a function of the seed alone.
-RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng) {
+/// The draws are the same as before the fused loops (colour field, depth field, dropout field, in
+/// that order, from the same rng), and so is every pixel: colour saturate(b + n) (as the 16-bit sum
+/// converted to 8 bits), depth max(b + n, 0) where b > 0 and the dropout draw >= the dropout rate,
+/// else 0.
+RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng, NoiseBuffers& buf) {
   RgbdFrame f = b;
-  cv::Mat noise(b.color_bgr.size(), CV_16SC3);
-  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
-  cv::Mat c16;
-  b.color_bgr.convertTo(c16, CV_16SC3);
-  c16 += noise;
-  c16.convertTo(f.color_bgr, CV_8UC3);  // saturating
+  if (b.color_bgr.type() != CV_8UC3 || (b.has_depth() && b.depth_m.type() != CV_32FC1))
+    throw InputError("sensor noise: expected a CV_8UC3 colour image and CV_32FC1 depth");
+  buf.color_noise.create(b.color_bgr.size(), CV_16SC3);
+  rng.fill(buf.color_noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
+  f.color_bgr.create(b.color_bgr.size(), CV_8UC3);  // a fresh image: frames outlive this call
+  const int ncol = b.color_bgr.cols * 3;
+  for (int v = 0; v < b.color_bgr.rows; ++v) {
+    const std::uint8_t* src = b.color_bgr.ptr<std::uint8_t>(v);
+    const std::int16_t* n = buf.color_noise.ptr<std::int16_t>(v);
+    std::uint8_t* dst = f.color_bgr.ptr<std::uint8_t>(v);
+    for (int u = 0; u < ncol; ++u) dst[u] = cv::saturate_cast<std::uint8_t>(static_cast<int>(src[u]) + n[u]);
+  }
   if (b.has_depth()) {
-    cv::Mat dn(b.depth_m.size(), CV_32FC1), keep(b.depth_m.size(), CV_32FC1);
-    rng.fill(dn, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
-    rng.fill(keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
-    const cv::Mat valid = b.depth_m > 0.f;
-    const cv::Mat dropped = keep < static_cast<float>(c.pinch_depth_dropout);
-    f.depth_m = cv::max(b.depth_m + dn, 0.0);
-    f.depth_m.setTo(0.f, ~valid | dropped);
+    buf.depth_noise.create(b.depth_m.size(), CV_32FC1);
+    buf.keep.create(b.depth_m.size(), CV_32FC1);
+    rng.fill(buf.depth_noise, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
+    rng.fill(buf.keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
+    const float dropout = static_cast<float>(c.pinch_depth_dropout);
+    f.depth_m.create(b.depth_m.size(), CV_32FC1);
+    for (int v = 0; v < b.depth_m.rows; ++v) {
+      const float* d = b.depth_m.ptr<float>(v);
+      const float* n = buf.depth_noise.ptr<float>(v);
+      const float* k = buf.keep.ptr<float>(v);
+      float* out = f.depth_m.ptr<float>(v);
+      for (int u = 0; u < b.depth_m.cols; ++u) {
+        const float z = d[u] + n[u];
+        out[u] = (d[u] > 0.f && !(k[u] < dropout)) ? (z > 0.f ? z : 0.f) : 0.f;
+      }
+    }
   }
   return f;
 }
@@ -107,7 +135,7 @@ class SettledSceneCamera final : public Camera {
       : base_(std::move(base)), period_(1.0 / rate_hz), c_(c), rng_(static_cast<std::uint64_t>(seed | 1)) {}
   std::optional<RgbdFrame> next_frame() override {
     const RgbdFrame& b = base_[count_ % base_.size()];
-    RgbdFrame f = with_sensor_noise(b, c_, rng_);
+    RgbdFrame f = with_sensor_noise(b, c_, rng_, noise_);
     f.stamp_s = count_ * period_;
     ++count_;
     return f;
@@ -119,6 +147,7 @@ class SettledSceneCamera final : public Camera {
   double period_;
   const SimTrialConfig& c_;
   cv::RNG rng_;
+  NoiseBuffers noise_;
   std::uint64_t count_ = 0;
 };
 
@@ -139,7 +168,7 @@ class RenderingCamera final : public Camera {
       next_render_s_ = t + c_.full_render_period_s;
       if (c_.full_render_period_s <= 0) return last_;  // every frame a render of its own
     }
-    RgbdFrame f = with_sensor_noise(*last_, c_, rng_);
+    RgbdFrame f = with_sensor_noise(*last_, c_, rng_, noise_);
     f.stamp_s = t;
     return f;
   }
@@ -151,6 +180,7 @@ class RenderingCamera final : public Camera {
   const SimTrialConfig& c_;
   std::uint64_t seed_, count_ = 0;
   cv::RNG rng_;
+  NoiseBuffers noise_;
   std::optional<RgbdFrame> last_;
   double next_render_s_ = 0.0;
   double& render_wall_s_;
@@ -232,6 +262,19 @@ cv::Mat draw_clusters_plot(const PerceptionResult& p, int size_px) {
   return img;
 }
 
+std::string kinematic_dry_run(const sim::World& world, const GraspPose& grasp, const SimTrialConfig& config) {
+  const control::ArmModel model(control::sawyer_description());
+  control::KinematicRobotConfig kc;
+  kc.object_width_m = 0.006;  // what the pads close on when they catch film (the sim's opening)
+  control::KinematicRobot robot(model, world.robot().q_neutral, kc);
+  ClosedLoopConfig loop = config.loop;
+  // From q_neutral the pre-grasp is a real move (the pinch fidelity's IK placement shortens it).
+  loop.executor.move_duration_s = std::max(loop.executor.move_duration_s, control::ExecutorConfig{}.move_duration_s);
+  const control::ExecutionResult r = execute(robot, grasp, loop);
+  if (r.success) return "";
+  return r.abort_reason.empty() ? std::string("not done") : r.abort_reason;
+}
+
 SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, const SimTrialConfig& config_in,
                                  bool place_at_pregrasp, const CycleObserver& observer) {
   SimTrialConfig config = config_in;
@@ -264,7 +307,9 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
     X_pre.linear() = control::top_down_rotation_within_wrist_range(grasp.theta_rad, X_WE0.linear(), q0[6],
                                                                   model.lower_rad[6], model.upper_rad[6]);
     X_pre.translation() = grasp.p_WG + Eigen::Vector3d(0, 0, config.loop.executor.pregrasp_height_m);
+    const auto ik0 = Clock::now();
     const auto q_pre = sim::solve_ik(world, X_pre, q0);
+    det["ik_wall_s"] = seconds_since(ik0);
     if (!q_pre) {
       g.failure = FailureMode::kJointLimit;
       det["abort_reason"] = "no inverse-kinematics solution for the pre-grasp within the joint limits";
@@ -278,9 +323,10 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   std::optional<nlohmann::json> collision;
   int max_arm_table_contacts = 0;
   double max_pad_table_force_n = 0.0;
+  const sim::RobotContactGeoms contact_geoms = sim::robot_contact_geoms(world.model());  // once, not per cycle
   const auto result = execute(robot, grasp, config.loop, [&](const control::ExecutorCommand& cmd, const JointState& s) {
     if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world.capture().captured;
-    const sim::RobotContacts c = sim::robot_table_contacts(world.model(), world.data());
+    const sim::RobotContacts c = sim::robot_table_contacts(world.model(), world.data(), contact_geoms);
     max_arm_table_contacts = std::max(max_arm_table_contacts, c.arm_table_contacts);
     max_pad_table_force_n = std::max(max_pad_table_force_n, c.pad_table_force_n);
     if (!collision && sim::is_collision(c, config.collision))
@@ -438,6 +484,30 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
   }
   const control::DenoiseDecision& decision = *perception.decision;
   GraspPose grasp = decision.cluster.pose;
+  if (config.prefer_reachable) {
+    // The decision, else the biggest other cluster the arm can carry through (kinematic dry run).
+    const auto r0 = Clock::now();
+    nlohmann::json tried = nlohmann::json::array();
+    std::string why = kinematic_dry_run(world, grasp, config);
+    tried.push_back({{"cluster_size", decision.cluster.size}, {"result", why.empty() ? "ok" : why}});
+    if (!why.empty()) {
+      for (const control::GraspCluster& c : perception.clusters) {
+        if (c.size < config.reachable_min_cluster) break;  // biggest first
+        if ((c.pose.p_WG - decision.cluster.pose.p_WG).norm() < 1e-9 && c.pose.theta_rad == decision.cluster.pose.theta_rad)
+          continue;  // the decision itself
+        const std::string w = kinematic_dry_run(world, c.pose, config);
+        tried.push_back({{"cluster_size", c.size}, {"p_WG", {c.pose.p_WG.x(), c.pose.p_WG.y(), c.pose.p_WG.z()}},
+                         {"theta", c.pose.theta_rad}, {"result", w.empty() ? "ok" : w}});
+        if (w.empty()) {
+          grasp = c.pose;
+          why.clear();
+          break;
+        }
+      }
+    }
+    det["reachability"] = {{"tried", tried}, {"replaced", tried.size() > 1 && why.empty()},
+                           {"wall_s", seconds_since(r0)}};
+  }
   o.grasp = grasp;
   o.decide_time_s = perception.decide_time_s;
   o.landed_on = sim::to_string(world.classify_point(grasp.p_WG));
