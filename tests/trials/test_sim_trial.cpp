@@ -6,8 +6,11 @@
 
 #include <filesystem>
 #include <iostream>
+#include <cstring>
+#include <limits>
 
 #include "clearbag/core/angles.hpp"
+#include "clearbag/core/errors.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/sim/pinch.hpp"
 #include "clearbag/trials/sim_dataset.hpp"
@@ -177,3 +180,93 @@ TEST(SimDataset, LabelsReplayAsSuccesses) {
   EXPECT_TRUE(again[0].skipped);
 }
 #endif  // CLEARBAG_HAVE_SIM
+
+namespace {
+// The sensor noise as it was first written, with whole-image OpenCV operations (the reference).
+RgbdFrame reference_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng) {
+  RgbdFrame f;  // not a copy of b's headers: the result must not be written into b's pixels
+  cv::Mat noise(b.color_bgr.size(), CV_16SC3);
+  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
+  cv::Mat c16;
+  b.color_bgr.convertTo(c16, CV_16SC3);
+  c16 += noise;
+  c16.convertTo(f.color_bgr, CV_8UC3);
+  cv::Mat dn(b.depth_m.size(), CV_32FC1), keep(b.depth_m.size(), CV_32FC1);
+  rng.fill(dn, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
+  rng.fill(keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
+  const cv::Mat valid = b.depth_m > 0.f;
+  const cv::Mat dropped = keep < static_cast<float>(c.pinch_depth_dropout);
+  f.depth_m = cv::max(b.depth_m + dn, 0.0);
+  f.depth_m.setTo(0.f, ~valid | dropped);
+  return f;
+}
+}  // namespace
+
+TEST(SensorNoise, FusedLoopsGiveTheSamePixelsAsWholeImageOperations) {
+  RgbdFrame b;
+  b.color_bgr.create(72, 128, CV_8UC3);
+  b.depth_m.create(72, 128, CV_32FC1);
+  cv::RNG init(7);
+  init.fill(b.color_bgr, cv::RNG::UNIFORM, 0, 256);
+  init.fill(b.depth_m, cv::RNG::UNIFORM, -0.2, 1.2);  // negative and zero readings are invalid
+  b.color_bgr.row(0).setTo(cv::Scalar(0, 255, 1));      // saturation at both ends
+  b.depth_m.row(1).setTo(0.001f);                       // noise pushes some below 0
+  b.depth_m.at<float>(2, 2) = std::numeric_limits<float>::quiet_NaN();
+  SimTrialConfig c;
+  cv::RNG r_ref(99), r_new(99);
+  SensorNoiseBuffers buffers;
+  const cv::Mat color0 = b.color_bgr.clone(), depth0 = b.depth_m.clone();
+  for (int frame = 0; frame < 5; ++frame) {  // the kept buffers carry nothing over between frames
+    const RgbdFrame want = reference_sensor_noise(b, c, r_ref);
+    const RgbdFrame got = with_sensor_noise(b, c, r_new, buffers);
+    // Fresh noise on the same base every frame: the base frame is left as it was.
+    ASSERT_EQ(cv::norm(b.color_bgr, color0, cv::NORM_INF), 0.0) << "frame " << frame;
+    ASSERT_EQ(std::memcmp(b.depth_m.data, depth0.data, depth0.total() * sizeof(float)), 0) << "frame " << frame;
+    EXPECT_EQ(cv::norm(want.color_bgr, got.color_bgr, cv::NORM_INF), 0.0) << "frame " << frame;
+    ASSERT_EQ(got.depth_m.type(), CV_32FC1);
+    for (int v = 0; v < b.depth_m.rows; ++v)
+      for (int u = 0; u < b.depth_m.cols; ++u)
+        ASSERT_EQ(want.depth_m.at<float>(v, u), got.depth_m.at<float>(v, u)) << frame << " " << v << " " << u;
+    EXPECT_NE(got.color_bgr.data, b.color_bgr.data);  // fresh images, not the base frame's
+  }
+  EXPECT_EQ(r_ref.state, r_new.state);  // the same draws, in the same order
+  // Fresh, not accumulated: a frame's colour differs from the base by the noise of that frame
+  // alone (std 3 grey levels; a random walk over 5 frames would be ~6.7).
+  cv::Mat diff;
+  cv::Mat(with_sensor_noise(b, c, r_new, buffers).color_bgr.rowRange(3, 72)).convertTo(diff, CV_32FC3);
+  cv::Mat base;
+  cv::Mat(b.color_bgr.rowRange(3, 72)).convertTo(base, CV_32FC3);
+  cv::Scalar mean, stddev;
+  const cv::Mat noise = diff - base;
+  cv::meanStdDev(noise.reshape(1), mean, stddev);
+  EXPECT_NEAR(stddev[0], c.pinch_color_noise, 0.5);
+}
+
+TEST(SensorNoise, RejectsOtherImageTypes) {
+  RgbdFrame b;
+  b.color_bgr = cv::Mat(8, 8, CV_32FC3, cv::Scalar::all(0));
+  cv::RNG rng(1);
+  SensorNoiseBuffers buffers;
+  EXPECT_THROW(with_sensor_noise(b, SimTrialConfig{}, rng, buffers), InputError);
+}
+
+TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachableOne) {
+  // Tape + flat seed 2 of the session-2 sweep: the de-noiser's decision (0.518, -0.0096) m at
+  // 0.56 rad was lifted by the bag but the executor never reached the lift pose (joint_limit);
+  // the second cluster (0.596, 0.039) m at 0.437 rad completed in the simulator.
+  sim::SimConfig cfg;
+  cfg.bag = sim::BagState::kFlat;
+  cfg.tips = sim::TipMaterial::kTape;
+  cfg.seed = 2;
+  const sim::World world(cfg);  // only its robot (q_neutral) is used: no settling needed
+  SimTrialConfig c;
+  GraspPose at_limit;
+  at_limit.p_WG = Eigen::Vector3d(0.5180784863139076, -0.00962266510183578, -0.015);
+  at_limit.theta_rad = 0.5640992905535729;
+  const std::string why = kinematic_dry_run(world, at_limit, c);
+  EXPECT_NE(why.find("lift pose"), std::string::npos) << why;
+  GraspPose reachable;
+  reachable.p_WG = Eigen::Vector3d(0.5962558741506168, 0.03919162273948748, -0.015);
+  reachable.theta_rad = 0.43700339345559486;
+  EXPECT_EQ(kinematic_dry_run(world, reachable, c), "");
+}

@@ -72,6 +72,22 @@ struct SimTrialConfig {
   void validate() const;
 };
 
+/// Scratch noise fields kept between frames (so a 30 Hz stream allocates no 1280x720 fields).
+struct SensorNoiseBuffers {
+  cv::Mat color_noise;  ///< CV_16SC3 colour noise [grey levels]
+  cv::Mat depth_noise;  ///< CV_32FC1 depth noise [m]
+  cv::Mat keep;         ///< CV_32FC1 uniform draws in [0, 1) for the extra dropout
+};
+
+/// The frame b (colour CV_8UC3, depth CV_32FC1 in m or empty) with fresh sensor noise from rng, as
+/// every pinch and full-fidelity frame gets it: colour saturate(b + N(0, pinch_color_noise)) per
+/// channel (the noise rounded to 16-bit integers), depth max(b + N(0, pinch_depth_noise_m), 0) where
+/// b > 0 and a uniform draw >= pinch_depth_dropout, else 0 (invalid). The draws come from rng in
+/// this order: the colour field, the depth field, the dropout field (row-major), so the noise is a
+/// function of the rng's seed alone. Returns fresh images (stamp, intrinsics, camera model of b).
+/// Throws InputError for other image types.
+RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& config, cv::RNG& rng, SensorNoiseBuffers& buffers);
+
 /// The executor's whole sequence for `grasp` run on the kinematic arm (control::KinematicRobot)
 /// from the world's q_neutral, closing on a 6 mm wide object: "" when it ends done, else the
 /// executor's abort reason. A reachability check without physics (SimTrialConfig::prefer_reachable).

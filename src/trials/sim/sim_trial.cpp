@@ -51,6 +51,43 @@ void SimTrialConfig::validate() const {
     bad("collision.pad_table_force_n: expected a finite value >= 0 N");
 }
 
+RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng, SensorNoiseBuffers& buf) {
+  RgbdFrame f = b;
+  if (b.color_bgr.type() != CV_8UC3 || (b.has_depth() && b.depth_m.type() != CV_32FC1))
+    throw InputError("sensor noise: expected a CV_8UC3 colour image and CV_32FC1 depth");
+  buf.color_noise.create(b.color_bgr.size(), CV_16SC3);
+  rng.fill(buf.color_noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
+  // Fresh images: `f = b` shares b's pixels, and writing into them (as create() on the shared
+  // header would) adds every frame's noise to the base render: a random walk, not fresh noise.
+  f.color_bgr = cv::Mat(b.color_bgr.size(), CV_8UC3);
+  const int ncol = b.color_bgr.cols * 3;
+  for (int v = 0; v < b.color_bgr.rows; ++v) {
+    const std::uint8_t* src = b.color_bgr.ptr<std::uint8_t>(v);
+    const std::int16_t* n = buf.color_noise.ptr<std::int16_t>(v);
+    std::uint8_t* dst = f.color_bgr.ptr<std::uint8_t>(v);
+    for (int u = 0; u < ncol; ++u) dst[u] = cv::saturate_cast<std::uint8_t>(static_cast<int>(src[u]) + n[u]);
+  }
+  if (b.has_depth()) {
+    buf.depth_noise.create(b.depth_m.size(), CV_32FC1);
+    buf.keep.create(b.depth_m.size(), CV_32FC1);
+    rng.fill(buf.depth_noise, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
+    rng.fill(buf.keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
+    const float dropout = static_cast<float>(c.pinch_depth_dropout);
+    f.depth_m = cv::Mat(b.depth_m.size(), CV_32FC1);
+    for (int v = 0; v < b.depth_m.rows; ++v) {
+      const float* d = b.depth_m.ptr<float>(v);
+      const float* n = buf.depth_noise.ptr<float>(v);
+      const float* k = buf.keep.ptr<float>(v);
+      float* out = f.depth_m.ptr<float>(v);
+      for (int u = 0; u < b.depth_m.cols; ++u) {
+        const float z = d[u] + n[u];
+        out[u] = (d[u] > 0.f && !(k[u] < dropout)) ? (z > 0.f ? z : 0.f) : 0.f;
+      }
+    }
+  }
+  return f;
+}
+
 namespace {
 
 std::mutex& render_mutex() {
@@ -79,54 +116,6 @@ RgbdFrame to_frame(const sim::RenderedFrame& r, const sim::World& world, double 
   return f;
 }
 
-/// The noise fields of one frame, kept between frames (no 1280x720 allocations per frame).
-struct NoiseBuffers {
-  cv::Mat color_noise;  // CV_16SC3
-  cv::Mat depth_noise;  // CV_32FC1
-  cv::Mat keep;         // CV_32FC1, uniform [0, 1)
-};
-
-/// The frame b with fresh sensor noise from rng: colour noise, depth noise and extra dropout.
-/// cv::RNG owned by the caller (not cv::theRNG()): the noise is a function of the seed alone.
-/// The draws are the same as before the fused loops (colour field, depth field, dropout field, in
-/// that order, from the same rng), and so is every pixel: colour saturate(b + n) (as the 16-bit sum
-/// converted to 8 bits), depth max(b + n, 0) where b > 0 and the dropout draw >= the dropout rate,
-/// else 0.
-RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng, NoiseBuffers& buf) {
-  RgbdFrame f = b;
-  if (b.color_bgr.type() != CV_8UC3 || (b.has_depth() && b.depth_m.type() != CV_32FC1))
-    throw InputError("sensor noise: expected a CV_8UC3 colour image and CV_32FC1 depth");
-  buf.color_noise.create(b.color_bgr.size(), CV_16SC3);
-  rng.fill(buf.color_noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
-  f.color_bgr.create(b.color_bgr.size(), CV_8UC3);  // a fresh image: frames outlive this call
-  const int ncol = b.color_bgr.cols * 3;
-  for (int v = 0; v < b.color_bgr.rows; ++v) {
-    const std::uint8_t* src = b.color_bgr.ptr<std::uint8_t>(v);
-    const std::int16_t* n = buf.color_noise.ptr<std::int16_t>(v);
-    std::uint8_t* dst = f.color_bgr.ptr<std::uint8_t>(v);
-    for (int u = 0; u < ncol; ++u) dst[u] = cv::saturate_cast<std::uint8_t>(static_cast<int>(src[u]) + n[u]);
-  }
-  if (b.has_depth()) {
-    buf.depth_noise.create(b.depth_m.size(), CV_32FC1);
-    buf.keep.create(b.depth_m.size(), CV_32FC1);
-    rng.fill(buf.depth_noise, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
-    rng.fill(buf.keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
-    const float dropout = static_cast<float>(c.pinch_depth_dropout);
-    f.depth_m.create(b.depth_m.size(), CV_32FC1);
-    for (int v = 0; v < b.depth_m.rows; ++v) {
-      const float* d = b.depth_m.ptr<float>(v);
-      const float* n = buf.depth_noise.ptr<float>(v);
-      const float* k = buf.keep.ptr<float>(v);
-      float* out = f.depth_m.ptr<float>(v);
-      for (int u = 0; u < b.depth_m.cols; ++u) {
-        const float z = d[u] + n[u];
-        out[u] = (d[u] > 0.f && !(k[u] < dropout)) ? (z > 0.f ? z : 0.f) : 0.f;
-      }
-    }
-  }
-  return f;
-}
-
 /// Pinch fidelity: the settled bag does not move, so a few renders of it stand for the stream;
 /// each frame gets fresh sensor noise (colour, depth noise, extra dropout), stamped at the rate.
 class SettledSceneCamera final : public Camera {
@@ -147,7 +136,7 @@ class SettledSceneCamera final : public Camera {
   double period_;
   const SimTrialConfig& c_;
   cv::RNG rng_;
-  NoiseBuffers noise_;
+  SensorNoiseBuffers noise_;
   std::uint64_t count_ = 0;
 };
 
@@ -180,7 +169,7 @@ class RenderingCamera final : public Camera {
   const SimTrialConfig& c_;
   std::uint64_t seed_, count_ = 0;
   cv::RNG rng_;
-  NoiseBuffers noise_;
+  SensorNoiseBuffers noise_;
   std::optional<RgbdFrame> last_;
   double next_render_s_ = 0.0;
   double& render_wall_s_;

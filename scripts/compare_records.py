@@ -1,0 +1,64 @@
+#!/usr/bin/env python3
+"""Compare two sweeps' trials.jsonl trial by trial, ignoring wall times: prints the keys that differ.
+
+Usage: scripts/compare_records.py A/trials.jsonl B/trials.jsonl [--ignore KEY ...]
+Wall-time fields (wall_time_s, details.*_wall_s, details.reachability.wall_s) are always ignored.
+Exit 0 when every common trial's record is equal, 1 otherwise.
+"""
+import json
+import sys
+
+
+def load(path):
+    out = {}
+    for line in open(path):
+        line = line.strip()
+        if not line:
+            continue
+        r = json.loads(line)
+        out[(r["planner"], r["tips"], r["bag"], r["seed"], r.get("fidelity", "pinch"))] = r
+    return out
+
+
+def strip(x, ignore, path=""):
+    if isinstance(x, dict):
+        return {k: strip(v, ignore, path + "." + k) for k, v in x.items()
+                if not (k.endswith("wall_s") or k == "wall_time_s" or k in ignore)}
+    if isinstance(x, list):
+        return [strip(v, ignore, path) for v in x]
+    return x
+
+
+def diff(a, b, path=""):
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if k not in a or k not in b:
+                yield path + "." + k + (" (only in B)" if k not in a else " (only in A)")
+            else:
+                yield from diff(a[k], b[k], path + "." + k)
+    elif a != b:
+        yield f"{path}: {json.dumps(a)[:80]} != {json.dumps(b)[:80]}"
+
+
+def main():
+    args = sys.argv[1:]
+    ignore = set()
+    while "--ignore" in args:
+        i = args.index("--ignore")
+        ignore.add(args[i + 1])
+        del args[i:i + 2]
+    a, b = load(args[0]), load(args[1])
+    common = sorted(set(a) & set(b))
+    same = 0
+    for k in common:
+        d = list(diff(strip(a[k], ignore), strip(b[k], ignore)))
+        if d:
+            print("/".join(map(str, k)), "differs:", "; ".join(d[:6]))
+        else:
+            same += 1
+    print(f"{same} of {len(common)} common trials equal (ignoring wall times{', ' + ', '.join(sorted(ignore)) if ignore else ''})")
+    return 0 if same == len(common) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
