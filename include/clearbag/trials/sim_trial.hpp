@@ -62,7 +62,7 @@ struct SimTrialConfig {
   sim::CollisionLimits collision;
   /// Prefer a grasp the arm can carry through: the de-noiser's decision is first tried by a dry
   /// run of the executor's whole sequence (pre-grasp, descend, close on a 6 mm object, lift to the
-  /// lift pose, hold) on the kinematic arm from q_neutral (no physics, ~0.1 s wall); when that
+  /// lift pose, hold) on the kinematic arm from q_neutral (no physics, 0.02-0.09 s wall); when that
   /// run fails (e.g. the wrist at a joint limit on the way to the lift pose), the de-noiser's
   /// other clusters with at least reachable_min_cluster members are tried, biggest first, and the
   /// first that passes is executed instead. When none passes the decision stands.
