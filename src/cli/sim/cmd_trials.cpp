@@ -42,6 +42,7 @@ struct SimOptions {
   CLI::Option* cache_option = nullptr;
   double h_min_scale = 1.0;
   bool no_early = false;
+  bool no_reachability = false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
   std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
 };
 
@@ -57,6 +58,9 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                   "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
       ->check(CLI::Range(0.05, 10.0));
   cmd->add_flag("--no-early", o.no_early, "De-noiser waits for the whole 10 s window (the paper's rule)");
+  cmd->add_flag("--no-reachability-check", o.no_reachability,
+                "Execute the de-noiser's decision as it is (default: a kinematic dry run of the executor first, and the "
+                "next cluster when the arm would not carry it through; docs/trials.md)");
   cmd->add_option("--planner-config", o.planner_config,
                   "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
 }
@@ -66,6 +70,7 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   c.cache_dir = o.cache;
   c.world.capture.h_min_m *= o.h_min_scale;
   c.loop.denoiser.early_decision = !o.no_early;
+  c.prefer_reachable = !o.no_reachability;
   return c;
 }
 
@@ -90,6 +95,7 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"h_min_m", c.world.capture.h_min_m},
           {"h_min_scale", o.h_min_scale},
           {"early_decision", c.loop.denoiser.early_decision},
+          {"prefer_reachable", c.prefer_reachable},
           {"window_s", c.loop.denoiser.window_s},
           {"frame_rate_hz", c.loop.frame_rate_hz},
           {"pinch_renders", c.pinch_renders},
