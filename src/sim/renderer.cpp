@@ -3,6 +3,7 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -147,7 +148,14 @@ struct Renderer::Impl {
     if (!noise.empty()) return;
     noise.create(H, W, CV_32FC3);
     cv::RNG r(0x5EED5EEDull + world.config().seed);
-    r.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_sigma);
+    // Mostly luminance (the same in all channels), a little colour: the camera's chroma noise is
+    // suppressed (FilmLook::noise_chroma_sigma).
+    cv::Mat luma(H, W, CV_32FC1);
+    r.fill(luma, cv::RNG::NORMAL, 0.0, look.noise_sigma);
+    r.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+    cv::Mat luma3;
+    cv::merge(std::vector<cv::Mat>{luma, luma, luma}, luma3);
+    noise += luma3;
   }
   explicit Impl(const World& w)
       : world(w),
@@ -203,6 +211,8 @@ void FilmLook::validate() const {
   if (!(crinkle_gain_m >= 0 && crinkle_gain_m < 0.1)) bad("crinkle_gain_m");
   if (!(reflection >= 0 && specular >= 0)) bad("reflection / specular");
   if (!(noise_sigma >= 0 && noise_sigma < 1)) bad("noise_sigma");
+  if (!(mat_red_sd >= 0 && mat_red_sd < 0.4)) bad("mat_red_sd");
+  if (!(noise_chroma_sigma >= 0 && noise_chroma_sigma < 1)) bad("noise_chroma_sigma");
   if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
   if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude))) bad("crease_half_width_m / crease_amplitude");
   for (int c = 0; c < 3; ++c)
@@ -288,6 +298,17 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   cv::Mat color_f;
   out.color_bgr.convertTo(color_f, CV_32FC3, exposure / 255.0);
   const FilmLook& look = I.look;
+  {
+    // The mat's colour changes between recorded frames (mostly its red: see FilmLook::mat_red_sd).
+    const double z = std::clamp(std::normal_distribution<double>(0.0, 1.0)(rng), -2.5, 2.5);
+    const float red = static_cast<float>(1.0 + look.mat_red_sd * z);
+    for (int v = 0; v < I.H; ++v) {
+      cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
+      const std::uint8_t* srow = out.seg_scene.ptr<std::uint8_t>(v);
+      for (int u = 0; u < I.W; ++u)
+        if (srow[u] == kSegMat) row[u][2] *= red;
+    }
+  }
   const Eigen::Vector3d tint = look.tint_bgr, zip_tint = look.zip_tint_bgr;
   const double y_zip = 0.5 * I.world.config().bag_params.size_y_m - look.zip_inset_m;
   // Triangles in drawing order (bottom layer first), projected once.
@@ -375,8 +396,9 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
             const double om = 1 - cosv, om2 = om * om;
             const double F = 0.05 + 0.95 * om2 * om2 * om;
-            const double haze = std::min(
-                0.92, look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 - 0.5 * look.haze_crinkle + look.haze_crinkle * c0));
+            const double haze = std::clamp(
+                look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 - 0.5 * look.haze_crinkle + look.haze_crinkle * c0),
+                0.0, 0.92);
             double spec = 0;
             for (const auto& L : lights) {
               const Eigen::Vector3d h = ((L - pw).normalized() + view).normalized();

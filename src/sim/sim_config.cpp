@@ -56,6 +56,10 @@ void SimConfig::validate() const {
   check(b.film_friction > 0, "bag_params.film_friction", b.film_friction, "> 0");
   check(b.ball_radius_m > 0.005, "bag_params.ball_radius_m", b.ball_radius_m, "> 0.005 m");
   check(b.ball_mass_kg > 0, "bag_params.ball_mass_kg", b.ball_mass_kg, "> 0");
+  check(std::isfinite(b.mean_center_dx_m) && std::abs(b.mean_center_dx_m) < 0.1, "bag_params.mean_center_dx_m",
+        b.mean_center_dx_m, "|dx| < 0.1 m");
+  check(b.zip_yaw_sd_rad >= 0 && b.zip_yaw_sd_rad <= M_PI, "bag_params.zip_yaw_sd_rad", b.zip_yaw_sd_rad,
+        "in [0, pi] rad");
   check(b.crumple_pushes >= 1, "bag_params.crumple_pushes", b.crumple_pushes, ">= 1");
   check(b.crumple_ratio_min > 0 && b.crumple_ratio_min <= b.crumple_ratio_max &&
             b.crumple_ratio_max < 0.7,

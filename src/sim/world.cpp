@@ -575,9 +575,11 @@ std::shared_ptr<const CameraModel> World::camera_model() const {
 void World::place_bag(std::mt19937_64& rng) {
   const auto& bp = config_.bag_params;
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  const Eigen::Vector2d c(kBagCentreX + bp.max_center_offset_m * U(rng),
+  const Eigen::Vector2d c(kBagCentreX + bp.mean_center_dx_m + bp.max_center_offset_m * U(rng),
                           kBagCentreY + bp.max_center_offset_m * U(rng));
-  const double yaw = M_PI * U(rng);
+  // Zip strip (the bag's +y edge) toward -x_W (image left, yaw +pi/2) or +x_W (image right).
+  std::normal_distribution<double> N(0.0, 1.0);
+  const double yaw = (U(rng) < 0 ? 0.5 : -0.5) * M_PI + bp.zip_yaw_sd_rad * N(rng);
   const Eigen::Rotation2Dd R(yaw);
   for (std::size_t k = 0; k < bag_.nodes.size(); ++k) {
     const auto& n = bag_.nodes[k];
@@ -708,7 +710,7 @@ bool World::settle(double max_s, double tol) {
 
 // Bump when the recipe that makes a settled state changes (place_bag, insert_ball, settle,
 // crumple) without changing the model: cached states of the old recipe are then not reused.
-constexpr int kStateRecipeVersion = 2;
+constexpr int kStateRecipeVersion = 3;
 
 std::string World::cache_key() const {
   std::ostringstream os;

@@ -22,7 +22,7 @@ enum SegClass : std::uint8_t { kSegTable = 0, kSegMat = 1, kSegBall = 2, kSegFil
 /// How the film is shaded (see docs/sim.md, "Rendering"). Colours are BGR in [0, 1].
 struct FilmLook {
   double haze = 0.40;            ///< milkiness at normal incidence (grows toward grazing angles) [-]
-  double haze_crinkle = 0.4;     ///< haze varies by +- half this with the crinkle [-]
+  double haze_crinkle = 0.8;     ///< haze varies by +- half this with the crinkle [-]
   Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};      ///< colour of the haze (pink-grey) [-]
   Eigen::Vector3d zip_tint_bgr{0.55, 0.35, 0.92};  ///< the pink zip strip [-]
   double zip_haze = 0.55;        ///< the zip strip is this opaque at least [-]
@@ -31,7 +31,17 @@ struct FilmLook {
   double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
   double reflection = 0.5;       ///< brightness of the reflected surroundings (Fresnel) [-]
   double specular = 0.6;         ///< strength of the point lights' highlights [-]
-  double noise_sigma = 0.05;     ///< camera noise per pixel and channel, full resolution (whole image) [-]
+  /// The mat's red over green changes from frame to frame by this relative deviation (normal,
+  /// clamped to +-2.5 sd): in the recordings the mat's per-frame mean saturation has an sd of 18
+  /// (red 55 +- 11 of 255, green 137 +- 7; sim before: 0.5) [-].
+  double mat_red_sd = 0.17;
+  /// Camera noise per pixel, full resolution (whole image), the same in all channels (luminance)
+  /// [-] ...
+  double noise_sigma = 0.05;
+  /// ... plus this independently per channel (colour): in the recordings' mat interiors the hue
+  /// varies by sd 1.3 within a frame, saturation 12, value 8 (at 64x36); with all of the noise
+  /// per channel (sim before) the hue varied by 3.1 [-].
+  double noise_chroma_sigma = 0.025;
   int long_creases = 40;         ///< sharp straight creases 4-12 cm long, per layer
   int medium_creases = 120;      ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]

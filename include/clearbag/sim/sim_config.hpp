@@ -53,6 +53,15 @@ struct BagParams {
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
+  /// Mean offset of the bag centre along x_W from the nominal (the point under the image centre)
+  /// [m]: in the recordings the bag's columns centre 2.5 px (1.1 cm) and the ball 5 px (2.3 cm)
+  /// left of the image centre at 64x36 (docs/sim.md, "Realism").
+  double mean_center_dx_m = -0.012;
+  /// The yaw puts the zip strip along image y (the bag's x axis along y_W), at the image's left or
+  /// right with equal odds, as in the recordings (91 % of their strips in the outer quarters,
+  /// most long ones within 15-30 deg of vertical); the yaw about that is normal with this
+  /// deviation [rad], in [0, pi].
+  double zip_yaw_sd_rad = 0.44;
   double ball_offset_fraction = 0.35;  ///< ball placed within +- this fraction of the half sizes [-]
   int crumple_pushes = 2;        ///< compressions applied to make a crumpled state, >= 1
   double crumple_ratio_min = 0.25;  ///< each compression shortens the bag by this fraction ... [-]
