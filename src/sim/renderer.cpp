@@ -213,6 +213,8 @@ void FilmLook::validate() const {
   if (!(noise_sigma >= 0 && noise_sigma < 1)) bad("noise_sigma");
   if (!(mat_red_sd >= 0 && mat_red_sd < 0.4)) bad("mat_red_sd");
   if (!(noise_chroma_sigma >= 0 && noise_chroma_sigma < 1)) bad("noise_chroma_sigma");
+  if (!(mat_sheen >= 0 && mat_sheen < 1)) bad("mat_sheen");
+  if (!(rim_width_m >= 0 && rim_width_m < 0.05)) bad("rim_width_m");
   if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
   if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude))) bad("crease_half_width_m / crease_amplitude");
   for (int c = 0; c < 3; ++c)
@@ -302,15 +304,26 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     // The mat's colour changes between recorded frames (mostly its red: see FilmLook::mat_red_sd).
     const double z = std::clamp(std::normal_distribution<double>(0.0, 1.0)(rng), -2.5, 2.5);
     const float red = static_cast<float>(1.0 + look.mat_red_sd * z);
-    for (int v = 0; v < I.H; ++v) {
-      cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
-      const std::uint8_t* srow = out.seg_scene.ptr<std::uint8_t>(v);
-      for (int u = 0; u < I.W; ++u)
-        if (srow[u] == kSegMat) row[u][2] *= red;
-    }
+    // ... and it has a sheen growing toward grazing view (the image top): FilmLook::mat_sheen.
+    const Eigen::Matrix3d R_WC = I.camera.X_WC().linear();
+    const double grazing_centre = 1.0 - std::abs(R_WC.col(2).z());  // at the image centre: no change
+    cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rows) {
+      for (int v = rows.start; v < rows.end; ++v) {
+        cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
+        const std::uint8_t* srow = out.seg_scene.ptr<std::uint8_t>(v);
+        for (int u = 0; u < I.W; ++u) {
+          if (srow[u] != kSegMat) continue;
+          const Eigen::Vector3d d_W = R_WC * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+          const float sheen = static_cast<float>(look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
+          row[u][2] *= red;
+          for (int ch = 0; ch < 3; ++ch) row[u][ch] += sheen;
+        }
+      }
+    });
   }
   const Eigen::Vector3d tint = look.tint_bgr, zip_tint = look.zip_tint_bgr;
   const double y_zip = 0.5 * I.world.config().bag_params.size_y_m - look.zip_inset_m;
+  const double half_x = 0.5 * I.world.config().bag_params.size_x_m, half_y = 0.5 * I.world.config().bag_params.size_y_m;
   // Triangles in drawing order (bottom layer first), projected once.
   struct Tri {
     Eigen::Vector3d P[3];
@@ -407,7 +420,10 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             }
             cv::Vec3f& px = crow[u];
             const bool zip = std::abs(b.y() - y_zip) < 0.5 * look.zip_width_m;
-            const double hz = zip ? std::max(haze, look.zip_haze) : haze;
+            // The flat flange outside the seal is clearer than the crinkled bag.
+            const double rim = std::min(half_x - std::abs(b.x()), half_y - std::abs(b.y()));
+            const double clear = look.rim_width_m > 0 ? std::clamp(rim / look.rim_width_m, 0.0, 1.0) : 1.0;
+            const double hz = zip ? std::max(haze, look.zip_haze) : haze * (0.35 + 0.65 * clear);
             const Eigen::Vector3d& tc = zip ? zip_tint : tint;
             for (int ch = 0; ch < 3; ++ch)
               px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] + F * look.reflection + look.specular * spec);

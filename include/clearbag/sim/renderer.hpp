@@ -35,6 +35,15 @@ struct FilmLook {
   /// clamped to +-2.5 sd): in the recordings the mat's per-frame mean saturation has an sd of 18
   /// (red 55 +- 11 of 255, green 137 +- 7; sim before: 0.5) [-].
   double mat_red_sd = 0.17;
+  /// Grey sheen of the mat, times (1 - cos) of the view angle from vertical less that at the image
+  /// centre (the mean colour stays) [-]: in the
+  /// recordings the mat's saturation rises from 147 in the top sixth of the crop to 159 in the
+  /// bottom sixth while its value falls from 142 to 129 (sim before: flat 157, value rising).
+  double mat_sheen = 0.26;
+  /// Toward the film's outer edge the haze fades over this width to 0.35 of its value: the flat
+  /// flange outside the seal is clearer; in the recordings 11 % of the mat-coloured pixels near
+  /// the bag are desaturated (S < 128; sim before: 2 %) [m].
+  double rim_width_m = 0.012;
   /// Camera noise per pixel, full resolution (whole image), the same in all channels (luminance)
   /// [-] ...
   double noise_sigma = 0.05;
