@@ -144,6 +144,20 @@ struct Renderer::Impl {
     crinkle_ready = true;
   }
   cv::Mat noise;  // CV_32FC3 sensor noise field, sigma look.noise_sigma
+  cv::Mat sheen;  // CV_32FC1 the mat's grey sheen per pixel (FilmLook::mat_sheen), made once
+  void ensure_sheen() {
+    if (!sheen.empty()) return;
+    sheen.create(H, W, CV_32FC1);
+    const Eigen::Matrix3d R_WC = camera.X_WC().linear();
+    const auto& K = camera.intrinsics();
+    const double grazing_centre = 1.0 - std::abs(R_WC.col(2).z());  // at the image centre: no change
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const Eigen::Vector3d d_W = R_WC * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        sheen.at<float>(v, u) =
+            static_cast<float>(look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
+      }
+  }
   void ensure_noise() {
     if (!noise.empty()) return;
     noise.create(H, W, CV_32FC3);
@@ -305,18 +319,16 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     const double z = std::clamp(std::normal_distribution<double>(0.0, 1.0)(rng), -2.5, 2.5);
     const float red = static_cast<float>(1.0 + look.mat_red_sd * z);
     // ... and it has a sheen growing toward grazing view (the image top): FilmLook::mat_sheen.
-    const Eigen::Matrix3d R_WC = I.camera.X_WC().linear();
-    const double grazing_centre = 1.0 - std::abs(R_WC.col(2).z());  // at the image centre: no change
+    I.ensure_sheen();
     cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rows) {
       for (int v = rows.start; v < rows.end; ++v) {
         cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
         const std::uint8_t* srow = out.seg_scene.ptr<std::uint8_t>(v);
+        const float* sh = I.sheen.ptr<float>(v);
         for (int u = 0; u < I.W; ++u) {
           if (srow[u] != kSegMat) continue;
-          const Eigen::Vector3d d_W = R_WC * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
-          const float sheen = static_cast<float>(look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
           row[u][2] *= red;
-          for (int ch = 0; ch < 3; ++ch) row[u][ch] += sheen;
+          for (int ch = 0; ch < 3; ++ch) row[u][ch] += sh[u];
         }
       }
     });

@@ -146,6 +146,27 @@ TEST(SimRenderer, RejectsAnInvalidFilmLookNamingTheField) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("noise_sigma"), std::string::npos) << e.what();
   }
+  // The mat and noise fields of session 3 are checked too, each by name.
+  auto expect_named = [](const FilmLook& bad, const std::string& field) {
+    try {
+      bad.validate();
+      ADD_FAILURE() << "expected ConfigError for " << field;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  FilmLook red;
+  red.mat_red_sd = -0.1;
+  expect_named(red, "mat_red_sd");
+  FilmLook sheen;
+  sheen.mat_sheen = std::nan("");
+  expect_named(sheen, "mat_sheen");
+  FilmLook rim;
+  rim.rim_width_m = 0.2;
+  expect_named(rim, "rim_width_m");
+  FilmLook chroma;
+  chroma.noise_chroma_sigma = 2;
+  expect_named(chroma, "noise_chroma_sigma");
   FilmLook pink;
   pink.tint_bgr = Eigen::Vector3d(0.8, std::nan(""), 0.9);
   EXPECT_THROW(pink.validate(), ConfigError);

@@ -126,6 +126,17 @@ TEST(SimConfig, ValidateNamesTheBadField) {
   SimConfig b;
   b.bag_params.nodes_x = 2;
   EXPECT_THROW(b.validate(), ConfigError);
+  SimConfig yaw;
+  yaw.bag_params.zip_yaw_sd_rad = -0.1;
+  try {
+    yaw.validate();
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("zip_yaw_sd_rad"), std::string::npos) << e.what();
+  }
+  SimConfig dx;
+  dx.bag_params.mean_center_dx_m = std::nan("");
+  EXPECT_THROW(dx.validate(), ConfigError);
   EXPECT_THROW(parse_tip_material("velcro"), ConfigError);
   EXPECT_EQ(parse_bag_state("crumpled"), BagState::kCrumpled);
 }
