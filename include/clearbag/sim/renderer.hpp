@@ -24,8 +24,11 @@ struct FilmLook {
   double haze = 0.40;            ///< milkiness at normal incidence (grows toward grazing angles) [-]
   double haze_crinkle = 0.8;     ///< haze varies by +- half this with the crinkle [-]
   Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};      ///< colour of the haze (pink-grey) [-]
-  Eigen::Vector3d zip_tint_bgr{0.55, 0.35, 0.92};  ///< the pink zip strip [-]
-  double zip_haze = 0.55;        ///< the zip strip is this opaque at least [-]
+  /// The pink zip strip [-], this opaque at least [-]: the recordings' strip pixels (H > 150, S >
+  /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
+  /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
+  Eigen::Vector3d zip_tint_bgr{0.50, 0.30, 0.92};
+  double zip_haze = 0.75;
   double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
   double zip_width_m = 0.008;    ///< zip strip width [m]
   double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
