@@ -22,9 +22,11 @@ enum SegClass : std::uint8_t { kSegTable = 0, kSegMat = 1, kSegBall = 2, kSegFil
 /// How the film is shaded (see docs/sim.md, "Rendering"). Colours are BGR in [0, 1].
 struct FilmLook {
   double haze = 0.40;            ///< milkiness at normal incidence (grows toward grazing angles) [-]
-  double haze_crinkle = 0.8;     ///< haze varies by +- half this with the crinkle [-]
+  /// Haze varies with the crinkle by this share of itself [-]: the recordings' film brightness
+  /// (min channel at 64x36) spans p10-p90 116-238, the sim's 161-245 with 0.4 (now 137-243).
+  double haze_crinkle = 0.8;
   Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};      ///< colour of the haze (pink-grey) [-]
-  /// The pink zip strip [-], this opaque at least [-]: the recordings' strip pixels (H > 150, S >
+  /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >
   /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
   /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
   Eigen::Vector3d zip_tint_bgr{0.50, 0.30, 0.92};
@@ -45,7 +47,7 @@ struct FilmLook {
   double mat_sheen = 0.26;
   /// Toward the film's outer edge the haze fades over this width to 0.35 of its value: the flat
   /// flange outside the seal is clearer; in the recordings 11 % of the mat-coloured pixels near
-  /// the bag are desaturated (S < 128; sim before: 2 %) [m].
+  /// the bag are desaturated (S < 128; sim 1.8 % without the fade, 2.3 % with it) [m].
   double rim_width_m = 0.012;
   /// Camera noise per pixel, full resolution (whole image), the same in all channels (luminance)
   /// [-] ...
