@@ -22,16 +22,40 @@ enum SegClass : std::uint8_t { kSegTable = 0, kSegMat = 1, kSegBall = 2, kSegFil
 /// How the film is shaded (see docs/sim.md, "Rendering"). Colours are BGR in [0, 1].
 struct FilmLook {
   double haze = 0.40;            ///< milkiness at normal incidence (grows toward grazing angles) [-]
-  double haze_crinkle = 0.4;     ///< haze varies by +- half this with the crinkle [-]
+  /// Haze varies with the crinkle by this share of itself [-]: the recordings' film brightness
+  /// (min channel at 64x36) spans p10-p90 116-238, the sim's 161-245 with 0.4 (now 137-243).
+  double haze_crinkle = 0.8;
   Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};      ///< colour of the haze (pink-grey) [-]
-  Eigen::Vector3d zip_tint_bgr{0.55, 0.35, 0.92};  ///< the pink zip strip [-]
-  double zip_haze = 0.55;        ///< the zip strip is this opaque at least [-]
+  /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >
+  /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
+  /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
+  Eigen::Vector3d zip_tint_bgr{0.50, 0.30, 0.92};
+  double zip_haze = 0.75;
   double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
   double zip_width_m = 0.008;    ///< zip strip width [m]
   double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
   double reflection = 0.5;       ///< brightness of the reflected surroundings (Fresnel) [-]
   double specular = 0.6;         ///< strength of the point lights' highlights [-]
-  double noise_sigma = 0.05;     ///< camera noise per pixel and channel, full resolution (whole image) [-]
+  /// The mat's red over green changes from frame to frame by this relative deviation (normal,
+  /// clamped to +-2.5 sd): in the recordings the mat's per-frame mean saturation has an sd of 18
+  /// (red 55 +- 11 of 255, green 137 +- 7; sim before: 0.5) [-].
+  double mat_red_sd = 0.17;
+  /// Grey sheen of the mat, times (1 - cos) of the view angle from vertical less that at the image
+  /// centre (the mean colour stays) [-]: in the
+  /// recordings the mat's saturation rises from 147 in the top sixth of the crop to 159 in the
+  /// bottom sixth while its value falls from 142 to 129 (sim before: flat 157, value rising).
+  double mat_sheen = 0.26;
+  /// Toward the film's outer edge the haze fades over this width to 0.35 of its value: the flat
+  /// flange outside the seal is clearer; in the recordings 11 % of the mat-coloured pixels near
+  /// the bag are desaturated (S < 128; sim 1.8 % without the fade, 2.3 % with it) [m].
+  double rim_width_m = 0.012;
+  /// Camera noise per pixel, full resolution (whole image), the same in all channels (luminance)
+  /// [-] ...
+  double noise_sigma = 0.05;
+  /// ... plus this independently per channel (colour): in the recordings' mat interiors the hue
+  /// varies by sd 1.3 within a frame, saturation 12, value 8 (at 64x36); with all of the noise
+  /// per channel (sim before) the hue varied by 3.1 [-].
+  double noise_chroma_sigma = 0.025;
   int long_creases = 40;         ///< sharp straight creases 4-12 cm long, per layer
   int medium_creases = 120;      ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
