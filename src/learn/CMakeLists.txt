@@ -14,6 +14,7 @@ add_library(clearbag_learn
   trainer.cpp
   evaluate.cpp
   learned_planner.cpp
+  edge_angle.cpp
 )
 add_library(clearbag::learn ALIAS clearbag_learn)
 target_link_libraries(clearbag_learn PUBLIC clearbag_io PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})

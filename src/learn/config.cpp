@@ -47,6 +47,14 @@ PeakRanking parse_ranking(const std::string& name) {
                    "': expected peak, hit_mass, expected_distance or median");
 }
 
+std::string angle_source_name(AngleSource a) { return a == AngleSource::kEdge ? "edge" : "net"; }
+
+AngleSource parse_angle_source(const std::string& name) {
+  if (name == "net") return AngleSource::kNet;
+  if (name == "edge") return AngleSource::kEdge;
+  throw InputError("unknown angle source '" + name + "': expected net or edge");
+}
+
 int LearnConfig::effective_epochs() const {
   if (epochs > 0) return epochs;
   return architecture == Architecture::kPaper ? 50 : 40;

@@ -38,6 +38,31 @@ Predictions predict_planner(GraspPlanner& planner, const LabelledSet& set) {
   return out;
 }
 
+LearnConfig DecodeVariant::apply(LearnConfig c) const {
+  c.peak_min_distance_px = peak_min_distance_px;
+  c.angle_source = angle_source;
+  c.test_time_flips = test_time_flips;
+  return c;
+}
+
+std::vector<DecodeVariant> decode_variants() {
+  std::vector<DecodeVariant> v;
+  for (bool flips : {false, true})
+    for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
+      for (double r : {3.0, 6.0, 10.0}) {
+        DecodeVariant d;
+        d.peak_min_distance_px = r;
+        d.angle_source = a;
+        d.test_time_flips = flips;
+        d.name = "nms" + std::to_string(int(r)) + "_" + angle_source_name(a) +
+                 (flips ? "_flips" : "");
+        v.push_back(d);
+      }
+  return v;
+}
+
+double selection_score(const Metrics& m) { return m.hit_rate + m.top3_hit_rate.value_or(0.0); }
+
 namespace {
 std::string list_string(const std::vector<int>& v) {
   std::ostringstream s;
@@ -60,7 +85,9 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
                      std::to_string(k));
   base.validate();
   CrossValidationResult result;
-  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical;
+  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel;
+  result.variants = decode_variants();
+  std::vector<Predictions> all_variant(result.variants.size());
   std::vector<GraspLabel> all_labels;
   std::unique_ptr<GraspPlanner> classical_planner = classical ? classical() : nullptr;
   result.has_classical = classical_planner != nullptr;
@@ -99,6 +126,23 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
         heat_ed = predict_set(trained.model, test_set);
         trained.model.mutable_info().config.rank = PeakRanking::kMedian;
         heat_med = predict_set(trained.model, test_set);
+        // Decode variants, scored on the validation session (to pick one) and the test fold.
+        std::vector<Predictions> var_test;
+        for (const DecodeVariant& d : result.variants) {
+          trained.model.mutable_info().config = d.apply(c);
+          const auto pv = predict_set(trained.model, val_set);
+          var_test.push_back(predict_set(trained.model, test_set));
+          fold.variant_val.push_back(compute_metrics(pv, val_set.labels, true));
+          fold.variant_test.push_back(compute_metrics(var_test.back(), test_set.labels, true));
+          if (selection_score(fold.variant_val.back()) >
+              selection_score(fold.variant_val[fold.selected]))
+            fold.selected = int(fold.variant_val.size()) - 1;
+        }
+        for (std::size_t v = 0; v < var_test.size(); ++v) append(all_variant[v], var_test[v]);
+        append(all_sel, var_test[fold.selected]);
+        if (log)
+          log("  decoding picked on validation session: " +
+              result.variants[fold.selected].name);
       }
       if (log)
         log("  " + architecture_name(arch) + ": best epoch " +
@@ -130,6 +174,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.heatmap_expected_distance = compute_metrics(all_heat_ed, all_labels, true);
   result.heatmap_median = compute_metrics(all_heat_med, all_labels, true);
   result.mean = compute_metrics(all_mean, all_labels, false);
+  result.heatmap_selected = compute_metrics(all_sel, all_labels, true);
+  for (const auto& p : all_variant) result.variant_pooled.push_back(compute_metrics(p, all_labels, true));
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);
   return result;
 }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/learn/edge_angle.hpp"
 #include "model_impl.hpp"
 
 namespace clearbag::learn {
@@ -45,7 +46,9 @@ json config_to_json(const LearnConfig& c) {
           {"heatmap_sigma_px", c.heatmap_sigma_px},
           {"top_k", c.top_k},
           {"peak_min_distance_px", c.peak_min_distance_px},
-          {"rank", ranking_name(c.rank)}};
+          {"rank", ranking_name(c.rank)},
+          {"angle_source", angle_source_name(c.angle_source)},
+          {"test_time_flips", c.test_time_flips}};
 }
 
 // The training settings are metadata: keys missing from older files keep their defaults.
@@ -66,6 +69,9 @@ LearnConfig config_from_json(const json& j) {
   c.top_k = j.value("top_k", c.top_k);
   c.peak_min_distance_px = j.value("peak_min_distance_px", c.peak_min_distance_px);
   if (j.contains("rank")) c.rank = parse_ranking(j.at("rank").get<std::string>());
+  if (j.contains("angle_source"))
+    c.angle_source = parse_angle_source(j.at("angle_source").get<std::string>());
+  c.test_time_flips = j.value("test_time_flips", c.test_time_flips);
   return c;
 }
 
@@ -267,7 +273,18 @@ std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(
   c10::InferenceMode inference;  // no autograd bookkeeping at all
   impl_->net->eval();
   const auto x = detail::make_batch_input(frames, impl_->info.stats);
-  return detail::decode(impl_->info.architecture, impl_->net->forward(x), impl_->info.config);
+  const LearnConfig& c = impl_->info.config;
+  const bool heatmap = impl_->info.architecture == Architecture::kHeatmap;
+  const auto out = heatmap && c.test_time_flips ? detail::forward_with_flips(*impl_->net, x)
+                                                : impl_->net->forward(x);
+  auto result = detail::decode(impl_->info.architecture, out, c);
+  if (heatmap && c.angle_source == AngleSource::kEdge)
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const EdgeField field = edge_field(frames[i].color_bgr);
+      for (auto& p : result[i])
+        if (const auto t = edge_tangent_rad(field, p.uv_px)) p.theta_image_rad = *t;
+    }
+  return result;
 }
 
 }  // namespace clearbag::learn

@@ -174,6 +174,28 @@ torch::Tensor loss(Architecture a, const torch::Tensor& out, const std::vector<G
   return kl + angle;
 }
 
+torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x) {
+  const int64_t n = x.size(0);
+  // Flips over W (3), H (2) and both; each is its own inverse.
+  const std::vector<std::vector<int64_t>> dims = {{}, {3}, {2}, {2, 3}};
+  std::vector<torch::Tensor> inputs;
+  for (const auto& d : dims) inputs.push_back(d.empty() ? x : x.flip(d));
+  const auto out = net.forward(torch::cat(inputs, 0));
+  torch::Tensor prob_sum, angle_sum;
+  for (std::size_t g = 0; g < dims.size(); ++g) {
+    auto o = out.slice(0, int64_t(g) * n, int64_t(g + 1) * n);
+    if (!dims[g].empty()) o = o.flip(dims[g]);
+    const auto p = torch::softmax(o.select(1, 0).flatten(1), 1);  // (N, HW)
+    auto ang = o.slice(1, 1, 3);
+    // A single mirror maps θ to 180° - θ: cos 2θ stays, sin 2θ changes sign.
+    if (dims[g].size() == 1) ang = torch::cat({ang.slice(1, 0, 1), -ang.slice(1, 1, 2)}, 1);
+    prob_sum = g == 0 ? p : prob_sum + p;
+    angle_sum = g == 0 ? ang : angle_sum + ang;
+  }
+  const auto logit = torch::log((prob_sum / 4.0).clamp_min(1e-30)).view({n, 1, kNetHeight, kNetWidth});
+  return torch::cat({logit, angle_sum / 4.0}, 1);
+}
+
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& out_in,
                                                const LearnConfig& config) {
   const auto out = out_in.contiguous();

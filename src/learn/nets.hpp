@@ -53,6 +53,12 @@ torch::Tensor make_batch_input(const std::vector<NetFrame>& frames, const NormSt
 torch::Tensor loss(Architecture a, const torch::Tensor& output,
                    const std::vector<GraspLabel>& labels, const LearnConfig& config);
 
+/// The heatmap net's output averaged over the frame, its horizontal and vertical mirror images and
+/// its half turn, each mapped back to the frame (sin 2θ changes sign under one mirror): channel 0
+/// holds the log of the mean of the four probability maps (so decode's softmax recovers that mean),
+/// channels 1-2 the mean (cos 2θ, sin 2θ). One forward pass over a 4N batch.
+torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x);
+
 /// Ranked proposals (pixels at 64x36) per frame from the network output.
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& output,
                                                const LearnConfig& config);

@@ -20,6 +20,16 @@ enum class PeakRanking {
   kMedian,  ///< first the map's geometric median (the point of least expected distance [px],
             ///< anywhere, not only at a peak), then the peaks by hit mass
 };
+/// Where the heatmap net's proposals take their grasp angle from.
+enum class AngleSource {
+  kNet,   ///< the net's (cos 2θ, sin 2θ) output, weighted over the peak's 3x3 window
+  kEdge,  ///< the tangent of the strongest colour edge at the proposal (film against the green
+          ///< mat: edge_tangent_rad); the net's angle where the frame has no edge there
+};
+/// "net" / "edge"; parse throws InputError on other text.
+std::string angle_source_name(AngleSource a);
+AngleSource parse_angle_source(const std::string& name);
+
 /// "peak", "hit_mass", "expected_distance", "median"; parse throws InputError on other text.
 std::string ranking_name(PeakRanking r);
 PeakRanking parse_ranking(const std::string& name);
@@ -52,6 +62,9 @@ struct LearnConfig {
   int top_k = 5;  ///< how many ranked proposals the heatmap net returns per frame
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
   PeakRanking rank = PeakRanking::kHitMass;  ///< order of the heatmap net's proposals
+  AngleSource angle_source = AngleSource::kNet;  ///< heatmap net: where proposals' angles come from
+  bool test_time_flips = false;  ///< heatmap net: average the maps of the frame, its mirror images
+                                 ///< and its half turn, mapped back (4 forward passes)
 
   /// Epochs / learning rate after the architecture defaults are applied.
   int effective_epochs() const;

@@ -33,13 +33,39 @@ void write_contact_sheet(const std::string& path, const LabelledSet& set, const 
 /// Factory for a baseline planner (e.g. the classical one); may return nullptr when unavailable.
 using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>()>;
 
+/// A way of decoding the heatmap net's output (no retraining): peak suppression radius, angle
+/// source, test-time flips. Cross-validation scores each on every fold's validation session and
+/// test fold.
+struct DecodeVariant {
+  std::string name;                 ///< e.g. "nms6_edge_flips"
+  double peak_min_distance_px = 3;  ///< LearnConfig::peak_min_distance_px [px at 64x36]
+  AngleSource angle_source = AngleSource::kNet;
+  bool test_time_flips = false;
+  /// `base` with this variant's decoding fields.
+  LearnConfig apply(LearnConfig base) const;
+};
+/// The variants cross-validation compares: suppression radius 3 (the trained default), 6 and 10 px,
+/// net or edge angle, with and without test-time flips; the first is the plain decoding.
+std::vector<DecodeVariant> decode_variants();
+/// Validation score used to pick a variant: hit rate + top-3 hit rate.
+double selection_score(const Metrics& m);
+
 /// One fold's and the pooled results of cross-validation.
 struct CrossValidationResult {
   struct Fold {
     std::vector<int> test_sessions, val_sessions, train_sessions;
     Metrics paper, heatmap, heatmap_expected_distance, heatmap_median, mean, classical;
     bool has_classical = false;
+    /// Per decode variant (same order as `variants`): the heatmap net on the validation session
+    /// and on the test fold (hit-mass ranking).
+    std::vector<Metrics> variant_val, variant_test;
+    int selected = 0;  ///< the variant with the best selection_score on the validation session
   };
+  std::vector<DecodeVariant> variants;
+  /// Pooled per variant (choosing among these by their test figures would be tuning on test).
+  std::vector<Metrics> variant_pooled;
+  /// Nested selection: each fold decoded with the variant its validation session picked.
+  Metrics heatmap_selected;
   std::vector<Fold> folds;
   /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).
   /// heatmap uses base.rank; heatmap_expected_distance is the same nets ranked by expected

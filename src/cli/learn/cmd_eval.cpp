@@ -56,7 +56,9 @@ struct EvalFlags {
   std::string sheet = "out/learn_eval_sheet.png";
   bool json_out = false;
   bool per_frame = false;
-  std::string rank;
+  std::string rank, angle;
+  double peak_distance = 0;
+  bool flips = false;
   bool no_coords = false, no_flips = false;
   double sigma = 0;
   int cross_validate = 0;
@@ -85,6 +87,9 @@ void run_cross_validation(const EvalFlags& f) {
     j["heatmap"] = metrics_json(r.heatmap);
     j["heatmap_expected_distance"] = metrics_json(r.heatmap_expected_distance);
     j["heatmap_median"] = metrics_json(r.heatmap_median);
+    j["heatmap_selected"] = metrics_json(r.heatmap_selected);
+    for (std::size_t v = 0; v < r.variants.size(); ++v)
+      j["heatmap_variants"][r.variants[v].name] = metrics_json(r.variant_pooled[v]);
     j["paper"] = metrics_json(r.paper);
     j["baselines"]["mean"] = metrics_json(r.mean);
     j["baselines"]["classical"] = r.has_classical ? metrics_json(r.classical) : json(nullptr);
@@ -98,6 +103,14 @@ void run_cross_validation(const EvalFlags& f) {
               {"heatmap_median", metrics_json(fold.heatmap_median)},
               {"paper", metrics_json(fold.paper)},
               {"mean", metrics_json(fold.mean)}};
+      if (!fold.variant_test.empty()) {
+        fj["selected_variant"] = r.variants[fold.selected].name;
+        fj["heatmap_selected"] = metrics_json(fold.variant_test[fold.selected]);
+        for (std::size_t v = 0; v < r.variants.size(); ++v) {
+          fj["variants_val"][r.variants[v].name] = metrics_json(fold.variant_val[v]);
+          fj["variants_test"][r.variants[v].name] = metrics_json(fold.variant_test[v]);
+        }
+      }
       if (fold.has_classical) fj["classical"] = metrics_json(fold.classical);
       j["folds"].push_back(fj);
     }
@@ -111,12 +124,21 @@ void run_cross_validation(const EvalFlags& f) {
   print_row("heatmap (clearbag)", r.heatmap);
   print_row("heatmap, ranked by expected dist.", r.heatmap_expected_distance);
   print_row("heatmap, geometric median first", r.heatmap_median);
+  print_row("heatmap, decoding picked on val.", r.heatmap_selected);
   print_row("paper (GraspNetSmall)", r.paper);
   print_row("baseline: training mean", r.mean);
   if (r.has_classical)
     print_row("baseline: classical", r.classical);
   else
     std::printf("baseline: classical: %s\n", kNoClassical);
+  std::printf("\nheatmap decode variants, pooled (for reference only: picking one by these "
+              "figures would tune on the test folds)\n");
+  for (std::size_t v = 0; v < r.variants.size(); ++v) {
+    int picked = 0;
+    for (const auto& fold : r.folds) picked += fold.selected == int(v);
+    print_row("  " + r.variants[v].name + " (picked " + std::to_string(picked) + "x)",
+              r.variant_pooled[v]);
+  }
   for (std::size_t i = 0; i < r.folds.size(); ++i) {
     const auto& fold = r.folds[i];
     std::string t;
@@ -125,6 +147,9 @@ void run_cross_validation(const EvalFlags& f) {
     print_row("  heatmap", fold.heatmap);
     print_row("  heatmap, expected distance", fold.heatmap_expected_distance);
     print_row("  heatmap, median first", fold.heatmap_median);
+    if (!fold.variant_test.empty())
+      print_row("  heatmap, picked: " + r.variants[fold.selected].name,
+                fold.variant_test[fold.selected]);
     print_row("  paper", fold.paper);
     print_row("  training mean", fold.mean);
     if (fold.has_classical) print_row("  classical", fold.classical);
@@ -149,6 +174,13 @@ void add_eval_command(CLI::App& app) {
       "--rank", f->rank,
       "Heatmap net: order proposals by peak | hit_mass | expected_distance | median (default: as "
       "trained)");
+  cmd->add_option("--angle", f->angle,
+                  "Heatmap net: proposal angles from the net | edge (default: as trained)");
+  cmd->add_option("--peak-distance", f->peak_distance,
+                  "Heatmap net: peaks closer than this are one grasp [px at 64x36] (default: as "
+                  "trained)");
+  cmd->add_flag("--flips", f->flips,
+                "Heatmap net: average the maps over mirror images and the half turn");
   cmd->add_flag("--json", f->json_out, "Print one JSON object");
   cmd->add_flag("--per-frame", f->per_frame, "Also print each frame's predicted grasp");
   cmd->add_option(
@@ -174,7 +206,12 @@ void add_eval_command(CLI::App& app) {
             ? learn::ensure_default_model([](const std::string& s) { std::cerr << s << "\n"; })
             : f->model;
     auto model = learn::GraspModel::load(model_path);
-    if (!f->rank.empty()) model.mutable_info().config.rank = learn::parse_ranking(f->rank);
+    auto& mc = model.mutable_info().config;
+    if (!f->rank.empty()) mc.rank = learn::parse_ranking(f->rank);
+    if (!f->angle.empty()) mc.angle_source = learn::parse_angle_source(f->angle);
+    if (f->peak_distance > 0) mc.peak_min_distance_px = f->peak_distance;
+    if (f->flips) mc.test_time_flips = true;
+    mc.validate();
     const auto& info = model.info();
     // Session numbers name sessions of the model's own data folder only (a model trained on
     // synthetic frames evaluated on real ones shares no session with them).
