@@ -38,6 +38,24 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNet)(benchmark::State& state)
 }
 BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNet)->Unit(benchmark::kMillisecond);
 
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetEdgeAngle)(benchmark::State& state) {
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  info.config.angle_source = AngleSource::kEdge;
+  GraspModel model(info);
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNetEdgeAngle)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetFlips)(benchmark::State& state) {
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  info.config.test_time_flips = true;
+  GraspModel model(info);
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNetFlips)->Unit(benchmark::kMillisecond);
+
 BENCHMARK_DEFINE_F(LearnInference, BM_Learn_Preprocess)(benchmark::State& state) {
   NormStats stats;
   for (auto _ : state) benchmark::DoNotOptimize(make_input_chw(frame, stats));

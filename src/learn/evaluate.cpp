@@ -39,22 +39,32 @@ Predictions predict_planner(GraspPlanner& planner, const LabelledSet& set) {
 }
 
 LearnConfig DecodeVariant::apply(LearnConfig c) const {
+  c.heatmap_sigma_px = heatmap_sigma_px;
   c.peak_min_distance_px = peak_min_distance_px;
   c.angle_source = angle_source;
   c.test_time_flips = test_time_flips;
   return c;
 }
 
-std::vector<DecodeVariant> decode_variants() {
+std::string format_px(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px) {
   std::vector<DecodeVariant> v;
+  for (double sigma : sigmas_px)
   for (bool flips : {false, true})
     for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
       for (double r : {3.0, 6.0, 10.0}) {
         DecodeVariant d;
+        d.heatmap_sigma_px = sigma;
         d.peak_min_distance_px = r;
         d.angle_source = a;
         d.test_time_flips = flips;
-        d.name = "nms" + std::to_string(int(r)) + "_" + angle_source_name(a) +
+        d.name = (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) + "nms" +
+                 std::to_string(int(r)) + "_" + angle_source_name(a) +
                  (flips ? "_flips" : "");
         v.push_back(d);
       }
@@ -76,7 +86,8 @@ void append(Predictions& all, const Predictions& part) {
 
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
-                                     const std::function<void(const std::string&)>& log) {
+                                     const std::function<void(const std::string&)>& log,
+                                     const std::vector<double>& heatmap_sigmas_px) {
   const int n = int(sessions.size());
   if (n < 3)
     throw InputError("cross-validation needs at least 3 sessions, got " + std::to_string(n));
@@ -86,7 +97,14 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   base.validate();
   CrossValidationResult result;
   Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel;
-  result.variants = decode_variants();
+  const std::vector<double> sigmas =
+      heatmap_sigmas_px.empty() ? std::vector<double>{base.heatmap_sigma_px} : heatmap_sigmas_px;
+  for (double sg : sigmas) {
+    LearnConfig c = base;
+    c.heatmap_sigma_px = sg;
+    c.validate();
+  }
+  result.variants = decode_variants(sigmas);
   std::vector<Predictions> all_variant(result.variants.size());
   std::vector<GraspLabel> all_labels;
   std::unique_ptr<GraspPlanner> classical_planner = classical ? classical() : nullptr;
@@ -115,40 +133,53 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
           list_string(fold.test_sessions) + ", validation " + list_string(fold.val_sessions) +
           ", training " + list_string(fold.train_sessions));
     Predictions by_arch[2], heat_ed, heat_med;
-    for (Architecture arch : {Architecture::kPaper, Architecture::kHeatmap}) {
+    auto log_epoch = [&](const TrainResult& t, const std::string& what) {
+      if (log)
+        log("  " + what + ": best epoch " + std::to_string(t.model.info().best_epoch) + " of " +
+            std::to_string(t.model.info().epochs));
+    };
+    {
       LearnConfig c = base;
-      c.architecture = arch;
+      c.architecture = Architecture::kPaper;
       auto trained = train_model(train_set, val_set, c);
-      const auto pred = predict_set(trained.model, test_set);
-      by_arch[arch == Architecture::kPaper ? 0 : 1] = pred;
-      if (arch == Architecture::kHeatmap) {
+      by_arch[0] = predict_set(trained.model, test_set);
+      log_epoch(trained, "paper");
+    }
+    // One heatmap net per label sigma; the first gives the plain rows. Decode variants are scored
+    // on the validation session (to pick one) and on the test fold.
+    std::vector<Predictions> var_test(result.variants.size());
+    for (std::size_t si = 0; si < sigmas.size(); ++si) {
+      LearnConfig c = base;
+      c.architecture = Architecture::kHeatmap;
+      c.heatmap_sigma_px = sigmas[si];
+      auto trained = train_model(train_set, val_set, c);
+      if (si == 0) {
+        by_arch[1] = predict_set(trained.model, test_set);
         trained.model.mutable_info().config.rank = PeakRanking::kExpectedDistance;
         heat_ed = predict_set(trained.model, test_set);
         trained.model.mutable_info().config.rank = PeakRanking::kMedian;
         heat_med = predict_set(trained.model, test_set);
-        // Decode variants, scored on the validation session (to pick one) and the test fold.
-        std::vector<Predictions> var_test;
-        for (const DecodeVariant& d : result.variants) {
-          trained.model.mutable_info().config = d.apply(c);
-          const auto pv = predict_set(trained.model, val_set);
-          var_test.push_back(predict_set(trained.model, test_set));
-          fold.variant_val.push_back(compute_metrics(pv, val_set.labels, true));
-          fold.variant_test.push_back(compute_metrics(var_test.back(), test_set.labels, true));
-          if (selection_score(fold.variant_val.back()) >
-              selection_score(fold.variant_val[fold.selected]))
-            fold.selected = int(fold.variant_val.size()) - 1;
-        }
-        for (std::size_t v = 0; v < var_test.size(); ++v) append(all_variant[v], var_test[v]);
-        append(all_sel, var_test[fold.selected]);
-        if (log)
-          log("  decoding picked on validation session: " +
-              result.variants[fold.selected].name);
       }
-      if (log)
-        log("  " + architecture_name(arch) + ": best epoch " +
-            std::to_string(trained.model.info().best_epoch) + " of " +
-            std::to_string(trained.model.info().epochs));
+      for (std::size_t v = 0; v < result.variants.size(); ++v) {
+        const DecodeVariant& d = result.variants[v];
+        if (d.heatmap_sigma_px != sigmas[si]) continue;
+        trained.model.mutable_info().config = d.apply(c);
+        const auto pv = predict_set(trained.model, val_set);
+        var_test[v] = predict_set(trained.model, test_set);
+        fold.variant_val.resize(result.variants.size());
+        fold.variant_test.resize(result.variants.size());
+        fold.variant_val[v] = compute_metrics(pv, val_set.labels, true);
+        fold.variant_test[v] = compute_metrics(var_test[v], test_set.labels, true);
+      }
+      log_epoch(trained, "heatmap (sigma " + format_px(sigmas[si]) + ")");
     }
+    for (std::size_t v = 0; v < result.variants.size(); ++v) {
+      append(all_variant[v], var_test[v]);
+      if (selection_score(fold.variant_val[v]) > selection_score(fold.variant_val[fold.selected]))
+        fold.selected = int(v);
+    }
+    append(all_sel, var_test[fold.selected]);
+    if (log) log("  picked on the validation session: " + result.variants[fold.selected].name);
     const auto mean_pred = predict_constant(mean_label(train_set.labels), test_set.frames.size());
     fold.paper = compute_metrics(by_arch[0], test_set.labels, false);
     fold.heatmap = compute_metrics(by_arch[1], test_set.labels, true);

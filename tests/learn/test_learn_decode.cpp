@@ -153,14 +153,19 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   std::vector<Session> sessions;
   for (int k = 0; k < 3; ++k) sessions.push_back(synth::to_session(synth::synthetic_set(5, 40 + k), k));
   LearnConfig c;
-  c.epochs = 2;
+  c.epochs = 1;
   c.batch_size = 5;
-  const auto r = cross_validate(sessions, 3, c, {});
-  const auto variants = decode_variants();
+  // Two label sigmas: one net each, picked together with the decoding on the validation session.
+  const auto r = cross_validate(sessions, 3, c, {}, {}, {1.5, 4.0});
+  const auto variants = decode_variants({1.5, 4.0});
   ASSERT_EQ(r.variants.size(), variants.size());
   EXPECT_EQ(variants.front().peak_min_distance_px, 3.0);
   EXPECT_EQ(variants.front().angle_source, AngleSource::kNet);
   EXPECT_FALSE(variants.front().test_time_flips);
+  EXPECT_EQ(variants.front().heatmap_sigma_px, 1.5);
+  EXPECT_EQ(variants.back().heatmap_sigma_px, 4.0);
+  EXPECT_EQ(variants.size(), 24u);
+  EXPECT_EQ(variants.front().name, "s1.5_nms3_net");
   ASSERT_EQ(r.variant_pooled.size(), variants.size());
   EXPECT_EQ(r.heatmap_selected.frames, 15);
   // The plain variant decodes exactly as the trained config (hit-mass ranking).

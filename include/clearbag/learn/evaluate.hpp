@@ -37,16 +37,20 @@ using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>()>;
 /// source, test-time flips. Cross-validation scores each on every fold's validation session and
 /// test fold.
 struct DecodeVariant {
-  std::string name;                 ///< e.g. "nms6_edge_flips"
+  std::string name;                 ///< e.g. "nms6_edge_flips", "s5_nms3_net" with several sigmas
+  double heatmap_sigma_px = 1.5;    ///< label sigma the net was trained with [px at 64x36]
   double peak_min_distance_px = 3;  ///< LearnConfig::peak_min_distance_px [px at 64x36]
   AngleSource angle_source = AngleSource::kNet;
   bool test_time_flips = false;
   /// `base` with this variant's decoding fields.
   LearnConfig apply(LearnConfig base) const;
 };
-/// The variants cross-validation compares: suppression radius 3 (the trained default), 6 and 10 px,
-/// net or edge angle, with and without test-time flips; the first is the plain decoding.
-std::vector<DecodeVariant> decode_variants();
+/// The variants cross-validation compares, for each label sigma (one net each): suppression radius
+/// 3 (the trained default), 6 and 10 px, net or edge angle, with and without test-time flips; the
+/// first of each sigma is the plain decoding.
+std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px);
+/// Shortest decimal text of a length, for names ("5", "2.5").
+std::string format_px(double v);
 /// Validation score used to pick a variant: hit rate + top-3 hit rate.
 double selection_score(const Metrics& m);
 
@@ -59,7 +63,7 @@ struct CrossValidationResult {
     /// Per decode variant (same order as `variants`): the heatmap net on the validation session
     /// and on the test fold (hit-mass ranking).
     std::vector<Metrics> variant_val, variant_test;
-    int selected = 0;  ///< the variant with the best selection_score on the validation session
+    int selected = 0;  ///< the first variant with the best selection_score on the validation session
   };
   std::vector<DecodeVariant> variants;
   /// Pooled per variant (choosing among these by their test figures would be tuning on test).
@@ -77,9 +81,13 @@ struct CrossValidationResult {
 /// Cross-validation by session: the sessions are split into `k` folds of consecutive sessions; for
 /// each fold both networks are trained on the others minus one validation session (the session
 /// after the fold, cyclically), and tested on the fold. `base` supplies epochs, seed and so on
-/// (architecture is overridden). `log` receives progress lines.
+/// (architecture is overridden). `log` receives progress lines. With `heatmap_sigmas_px` (empty:
+/// base's sigma only), one heatmap net per sigma is trained in every fold and the validation
+/// session picks the sigma together with the decoding (nested: the test fold is never used to
+/// choose); the plain heatmap rows use the first sigma.
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
-                                     const std::function<void(const std::string&)>& log = {});
+                                     const std::function<void(const std::string&)>& log = {},
+                                     const std::vector<double>& heatmap_sigmas_px = {});
 
 }  // namespace clearbag::learn

@@ -37,6 +37,22 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
                     paper ? "paper_net_ms" : "heatmap_ms", 1e3 * s, "ms",
                     paper ? "<= 0.5 ms" : "<= 2 ms"});
   }
+  // Heatmap decode options: the grasp angle from the colour-edge tangent, and test-time flips
+  // (four forward passes).
+  for (int variant = 0; variant < 2; ++variant) {
+    learn::ModelInfo info;
+    info.architecture = learn::Architecture::kHeatmap;
+    if (variant == 0)
+      info.config.angle_source = learn::AngleSource::kEdge;
+    else
+      info.config.test_time_flips = true;
+    learn::GraspModel model(info);
+    const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
+    rows.push_back({variant == 0 ? "learn: heatmap net, angle from the edge tangent"
+                                 : "learn: heatmap net, test-time flips (4 passes)",
+                    variant == 0 ? "heatmap_edge_ms" : "heatmap_flips_ms", 1e3 * s, "ms",
+                    variant == 0 ? "<= 2 ms" : "option (not default when > 2 ms)"});
+  }
   return rows;
 }
 

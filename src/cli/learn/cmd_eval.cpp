@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "clearbag/core/angles.hpp"
+#include "clearbag/core/errors.hpp"
 #include "clearbag/io/paper_dataset.hpp"
 #include "clearbag/learn/evaluate.hpp"
 #include "clearbag/learn/learned_planner.hpp"
@@ -61,6 +63,7 @@ struct EvalFlags {
   bool flips = false;
   bool no_coords = false, no_flips = false;
   double sigma = 0;
+  std::string sigmas;
   int cross_validate = 0;
   int epochs = 0;
   unsigned seed = 1;
@@ -77,13 +80,32 @@ void run_cross_validation(const EvalFlags& f) {
   const auto idx = f.sessions.empty() ? std::vector<int>{} : parse_index_list(f.sessions);
   const auto sessions = read_sessions(f.data, idx);
   auto log = [](const std::string& s) { std::cerr << s << "\n"; };
-  const auto r = learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log);
+  std::vector<double> sigmas;
+  if (!f.sigmas.empty()) {
+    std::stringstream ss(f.sigmas);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      std::size_t used = 0;
+      double v = 0;
+      try {
+        v = std::stod(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != item.size())
+        throw InputError("--sigmas: '" + item + "' is not a number (expected e.g. 3,5)");
+      sigmas.push_back(v);
+    }
+  }
+  const auto r =
+      learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log, sigmas);
   if (f.json_out) {
     json j;
     j["folds_k"] = f.cross_validate;
     j["data"] = f.data;
     j["epochs"] = f.epochs;
     j["seed"] = f.seed;
+    j["heatmap_sigmas_px"] = sigmas.empty() ? std::vector<double>{c.heatmap_sigma_px} : sigmas;
     j["heatmap"] = metrics_json(r.heatmap);
     j["heatmap_expected_distance"] = metrics_json(r.heatmap_expected_distance);
     j["heatmap_median"] = metrics_json(r.heatmap_median);
@@ -193,6 +215,10 @@ void add_eval_command(CLI::App& app) {
                 "With --cross-validate: heatmap net without the u, v coordinate input channels");
   cmd->add_option("--sigma", f->sigma,
                   "With --cross-validate: heatmap label Gaussian sigma [px at 64x36] (0 = 1.5)");
+  cmd->add_option("--sigmas", f->sigmas,
+                  "With --cross-validate: several label sigmas, e.g. 3,5: one heatmap net each per "
+                  "fold, the validation session picks sigma and decoding (the plain rows use the "
+                  "first)");
   cmd->add_flag("--no-flips", f->no_flips,
                 "With --cross-validate: augment without mirroring / half turns");
   cmd->callback([f] {
