@@ -168,9 +168,16 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   EXPECT_EQ(variants.front().name, "s1.5_nms3_net");
   ASSERT_EQ(r.variant_pooled.size(), variants.size());
   EXPECT_EQ(r.heatmap_selected.frames, 15);
-  // The plain variant decodes exactly as the trained config (hit-mass ranking).
-  EXPECT_EQ(r.variant_pooled.front().mean_px, r.heatmap.mean_px);
-  EXPECT_EQ(r.variant_pooled.front().hit_rate, r.heatmap.hit_rate);
+  // The variant with the trained config's decoding (first sigma) gives the plain heatmap rows.
+  std::size_t same = variants.size();
+  for (std::size_t v = 0; v < variants.size(); ++v)
+    if (variants[v].heatmap_sigma_px == 1.5 && variants[v].peak_min_distance_px == c.peak_min_distance_px &&
+        variants[v].angle_source == c.angle_source && !variants[v].test_time_flips)
+      same = v;
+  ASSERT_LT(same, variants.size());
+  EXPECT_EQ(r.variant_pooled[same].mean_px, r.heatmap.mean_px);
+  EXPECT_EQ(r.variant_pooled[same].mean_angle_deg, r.heatmap.mean_angle_deg);
+  EXPECT_EQ(r.variant_pooled[same].hit_rate, r.heatmap.hit_rate);
   int hits = 0;
   for (const auto& fold : r.folds) {
     ASSERT_EQ(fold.variant_val.size(), variants.size());

@@ -62,7 +62,9 @@ struct LearnConfig {
   int top_k = 5;  ///< how many ranked proposals the heatmap net returns per frame
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
   PeakRanking rank = PeakRanking::kHitMass;  ///< order of the heatmap net's proposals
-  AngleSource angle_source = AngleSource::kNet;  ///< heatmap net: where proposals' angles come from
+  AngleSource angle_source =
+      AngleSource::kEdge;  ///< heatmap net: where proposals' angles come from (an inference
+                           ///< setting: model files without it take this default)
   bool test_time_flips = false;  ///< heatmap net: average the maps of the frame, its mirror images
                                  ///< and its half turn, mapped back (4 forward passes)
 
