@@ -83,6 +83,8 @@ void LearnConfig::validate() const {
   if (!(heatmap_sigma_px > 0.2 && heatmap_sigma_px < 20))
     bad("heatmap_sigma_px", "must be in (0.2, 20) px, got " + std::to_string(heatmap_sigma_px));
   if (top_k < 1 || top_k > 100) bad("top_k", "must be in [1, 100], got " + std::to_string(top_k));
+  if (!(snap_to_edge_px >= 0 && snap_to_edge_px <= 8))
+    bad("snap_to_edge_px", "must be in [0, 8] px, got " + std::to_string(snap_to_edge_px));
   if (!(peak_min_distance_px >= 0 && peak_min_distance_px < 64))
     bad("peak_min_distance_px",
         "must be in [0, 64) px, got " + std::to_string(peak_min_distance_px));

@@ -43,4 +43,26 @@ std::optional<double> edge_tangent_rad(const EdgeField& f, const Eigen::Vector2d
   return wrap_half_turn(-(phi_px + 0.5 * kPi));
 }
 
+Eigen::Vector2d snap_to_edge(const EdgeField& f, const Eigen::Vector2d& uv_px, double radius_px,
+                             double min_energy) {
+  if (f.jxx.empty() || !uv_px.allFinite() || !(radius_px > 0)) return uv_px;
+  const int u0 = std::clamp(int(std::lround(uv_px.x())), 0, f.jxx.cols - 1);
+  const int v0 = std::clamp(int(std::lround(uv_px.y())), 0, f.jxx.rows - 1);
+  const int r = int(std::ceil(radius_px));
+  double best = min_energy, best_d2 = 0;
+  Eigen::Vector2d out = uv_px;
+  for (int v = std::max(0, v0 - r); v <= std::min(f.jxx.rows - 1, v0 + r); ++v)
+    for (int u = std::max(0, u0 - r); u <= std::min(f.jxx.cols - 1, u0 + r); ++u) {
+      const double d2 = double(u - u0) * (u - u0) + double(v - v0) * (v - v0);
+      if (d2 > radius_px * radius_px) continue;
+      const double e = f.jxx.at<float>(v, u) + f.jyy.at<float>(v, u);
+      if (e > best || (e == best && out != uv_px && d2 < best_d2)) {
+        best = e;
+        best_d2 = d2;
+        out = Eigen::Vector2d(u, v);
+      }
+    }
+  return out;
+}
+
 }  // namespace clearbag::learn

@@ -40,6 +40,7 @@ Predictions predict_planner(GraspPlanner& planner, const LabelledSet& set) {
 
 LearnConfig DecodeVariant::apply(LearnConfig c) const {
   c.heatmap_sigma_px = heatmap_sigma_px;
+  c.snap_to_edge_px = snap_to_edge_px;
   c.peak_min_distance_px = peak_min_distance_px;
   c.angle_source = angle_source;
   c.test_time_flips = test_time_flips;
@@ -52,20 +53,23 @@ std::string format_px(double v) {
   return s.str();
 }
 
-std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px) {
+std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
+                                           const std::vector<double>& snap_radii_px) {
   std::vector<DecodeVariant> v;
   for (double sigma : sigmas_px)
+  for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
   for (bool flips : {false, true})
     for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
       for (double r : {3.0, 6.0, 10.0}) {
         DecodeVariant d;
         d.heatmap_sigma_px = sigma;
+        d.snap_to_edge_px = snap;
         d.peak_min_distance_px = r;
         d.angle_source = a;
         d.test_time_flips = flips;
         d.name = (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) + "nms" +
                  std::to_string(int(r)) + "_" + angle_source_name(a) +
-                 (flips ? "_flips" : "");
+                 (flips ? "_flips" : "") + (snap > 0 ? "_snap" + format_px(snap) : "");
         v.push_back(d);
       }
   return v;
@@ -87,7 +91,8 @@ void append(Predictions& all, const Predictions& part) {
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
                                      const std::function<void(const std::string&)>& log,
-                                     const std::vector<double>& heatmap_sigmas_px) {
+                                     const CrossValidationSearch& search) {
+  const std::vector<double>& heatmap_sigmas_px = search.heatmap_sigmas_px;
   const int n = int(sessions.size());
   if (n < 3)
     throw InputError("cross-validation needs at least 3 sessions, got " + std::to_string(n));
@@ -104,7 +109,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     c.heatmap_sigma_px = sg;
     c.validate();
   }
-  result.variants = decode_variants(sigmas);
+  result.variants = decode_variants(sigmas, search.snap_radii_px);
+  for (const auto& d : result.variants) d.apply(base).validate();
   std::vector<Predictions> all_variant(result.variants.size());
   std::vector<GraspLabel> all_labels;
   std::unique_ptr<GraspPlanner> classical_planner = classical ? classical() : nullptr;

@@ -48,7 +48,8 @@ json config_to_json(const LearnConfig& c) {
           {"peak_min_distance_px", c.peak_min_distance_px},
           {"rank", ranking_name(c.rank)},
           {"angle_source", angle_source_name(c.angle_source)},
-          {"test_time_flips", c.test_time_flips}};
+          {"test_time_flips", c.test_time_flips},
+          {"snap_to_edge_px", c.snap_to_edge_px}};
 }
 
 // The training settings are metadata: keys missing from older files keep their defaults.
@@ -72,6 +73,7 @@ LearnConfig config_from_json(const json& j) {
   if (j.contains("angle_source"))
     c.angle_source = parse_angle_source(j.at("angle_source").get<std::string>());
   c.test_time_flips = j.value("test_time_flips", c.test_time_flips);
+  c.snap_to_edge_px = j.value("snap_to_edge_px", c.snap_to_edge_px);
   return c;
 }
 
@@ -278,11 +280,14 @@ std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(
   const auto out = heatmap && c.test_time_flips ? detail::forward_with_flips(*impl_->net, x)
                                                 : impl_->net->forward(x);
   auto result = detail::decode(impl_->info.architecture, out, c);
-  if (heatmap && c.angle_source == AngleSource::kEdge)
+  if (heatmap && (c.angle_source == AngleSource::kEdge || c.snap_to_edge_px > 0))
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const EdgeField field = edge_field(frames[i].color_bgr);
-      for (auto& p : result[i])
-        if (const auto t = edge_tangent_rad(field, p.uv_px)) p.theta_image_rad = *t;
+      for (auto& p : result[i]) {
+        if (c.snap_to_edge_px > 0) p.uv_px = snap_to_edge(field, p.uv_px, c.snap_to_edge_px);
+        if (c.angle_source == AngleSource::kEdge)
+          if (const auto t = edge_tangent_rad(field, p.uv_px)) p.theta_image_rad = *t;
+      }
     }
   return result;
 }

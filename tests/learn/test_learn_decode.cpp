@@ -119,6 +119,21 @@ TEST(EdgeAngle, NoEdgeOnAFlatFrameOrAtANonFinitePointAndBadFramesThrow) {
   EXPECT_THROW(edge_field(cv::Mat(36, 64, CV_32FC1, cv::Scalar(0.f))), InputError);
 }
 
+TEST(EdgeAngle, SnapMovesAPointOntoTheEdgeWithinTheRadiusOnly) {
+  cv::Mat img(kNetHeight, kNetWidth, CV_8UC3, cv::Scalar(60, 140, 60));
+  cv::rectangle(img, cv::Rect(0, 0, 32, 36), cv::Scalar(200, 200, 200), -1);  // film: u <= 31
+  const auto field = edge_field(img);
+  // The edge lies between u = 31 and 32; the strongest tensor trace is on one of them.
+  const Eigen::Vector2d s = snap_to_edge(field, {28.2, 10}, 4.0);
+  EXPECT_TRUE(s.x() == 31 || s.x() == 32) << s.transpose();
+  EXPECT_EQ(s.y(), 10);  // along the straight edge all are equal: the nearest
+  // Out of reach, on a flat frame, or with radius 0: unchanged.
+  EXPECT_EQ(snap_to_edge(field, {20.3, 10}, 3.0), Eigen::Vector2d(20.3, 10));
+  const cv::Mat flat(kNetHeight, kNetWidth, CV_8UC3, cv::Scalar(60, 140, 60));
+  EXPECT_EQ(snap_to_edge(edge_field(flat), {28.2, 10}, 4.0), Eigen::Vector2d(28.2, 10));
+  EXPECT_EQ(snap_to_edge(field, {28.2, 10}, 0.0), Eigen::Vector2d(28.2, 10));
+}
+
 TEST(EdgeAngle, PredictTakesTheEdgeTangentWhenAsked) {
   // A film edge at 40 degrees through the whole frame: every proposal of an (untrained) heatmap
   // net decoded with edge angles lies on or near it and takes its tangent where there is an edge.
@@ -156,7 +171,7 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   c.epochs = 1;
   c.batch_size = 5;
   // Two label sigmas: one net each, picked together with the decoding on the validation session.
-  const auto r = cross_validate(sessions, 3, c, {}, {}, {1.5, 4.0});
+  const auto r = cross_validate(sessions, 3, c, {}, {}, CrossValidationSearch{{1.5, 4.0}, {}});
   const auto variants = decode_variants({1.5, 4.0});
   ASSERT_EQ(r.variants.size(), variants.size());
   EXPECT_EQ(variants.front().peak_min_distance_px, 3.0);

@@ -40,6 +40,7 @@ struct DecodeVariant {
   std::string name;                 ///< e.g. "nms6_edge_flips", "s5_nms3_net" with several sigmas
   double heatmap_sigma_px = 1.5;    ///< label sigma the net was trained with [px at 64x36]
   double peak_min_distance_px = 3;  ///< LearnConfig::peak_min_distance_px [px at 64x36]
+  double snap_to_edge_px = 0;       ///< LearnConfig::snap_to_edge_px [px at 64x36]
   AngleSource angle_source = AngleSource::kNet;
   bool test_time_flips = false;
   /// `base` with this variant's decoding fields.
@@ -48,7 +49,16 @@ struct DecodeVariant {
 /// The variants cross-validation compares, for each label sigma (one net each): suppression radius
 /// 3 (the trained default), 6 and 10 px, net or edge angle, with and without test-time flips; the
 /// first of each sigma is the plain decoding.
-std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px);
+/// With several `snap_radii_px` (0 = no snapping), each sigma's variants repeat per radius, the
+/// unsnapped first; names get "_snapR" for R > 0.
+std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
+                                           const std::vector<double>& snap_radii_px = {0.0});
+
+/// What cross-validation searches on the validation sessions beyond the decode variants.
+struct CrossValidationSearch {
+  std::vector<double> heatmap_sigmas_px;  ///< one heatmap net per sigma; empty = base's only
+  std::vector<double> snap_radii_px;      ///< snap_to_edge radii to try; empty = {0} (none)
+};
 /// Shortest decimal text of a length, for names ("5", "2.5").
 std::string format_px(double v);
 /// Validation score used to pick a variant: hit rate + top-3 hit rate.
@@ -81,13 +91,13 @@ struct CrossValidationResult {
 /// Cross-validation by session: the sessions are split into `k` folds of consecutive sessions; for
 /// each fold both networks are trained on the others minus one validation session (the session
 /// after the fold, cyclically), and tested on the fold. `base` supplies epochs, seed and so on
-/// (architecture is overridden). `log` receives progress lines. With `heatmap_sigmas_px` (empty:
+/// (architecture is overridden). `log` receives progress lines. With search.heatmap_sigmas_px (empty:
 /// base's sigma only), one heatmap net per sigma is trained in every fold and the validation
 /// session picks the sigma together with the decoding (nested: the test fold is never used to
 /// choose); the plain heatmap rows use the first sigma.
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
                                      const std::function<void(const std::string&)>& log = {},
-                                     const std::vector<double>& heatmap_sigmas_px = {});
+                                     const CrossValidationSearch& search = {});
 
 }  // namespace clearbag::learn

@@ -63,11 +63,33 @@ struct EvalFlags {
   bool flips = false;
   bool no_coords = false, no_flips = false;
   double sigma = 0;
-  std::string sigmas;
+  std::string sigmas, snaps;
+  double snap = -1;
   int cross_validate = 0;
   int epochs = 0;
   unsigned seed = 1;
 };
+
+// "3,5" -> {3, 5}; empty text -> {}. Throws InputError naming the flag for anything else.
+std::vector<double> parse_numbers(const std::string& flag, const std::string& text) {
+  std::vector<double> out;
+  if (text.empty()) return out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v))
+      throw InputError(flag + ": '" + item + "' is not a number (expected e.g. 3,5)");
+    out.push_back(v);
+  }
+  return out;
+}
 
 void run_cross_validation(const EvalFlags& f) {
   learn::LearnConfig c;
@@ -80,25 +102,11 @@ void run_cross_validation(const EvalFlags& f) {
   const auto idx = f.sessions.empty() ? std::vector<int>{} : parse_index_list(f.sessions);
   const auto sessions = read_sessions(f.data, idx);
   auto log = [](const std::string& s) { std::cerr << s << "\n"; };
-  std::vector<double> sigmas;
-  if (!f.sigmas.empty()) {
-    std::stringstream ss(f.sigmas);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      std::size_t used = 0;
-      double v = 0;
-      try {
-        v = std::stod(item, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != item.size())
-        throw InputError("--sigmas: '" + item + "' is not a number (expected e.g. 3,5)");
-      sigmas.push_back(v);
-    }
-  }
+  const std::vector<double> sigmas = parse_numbers("--sigmas", f.sigmas);
+  const std::vector<double> snaps = parse_numbers("--snaps", f.snaps);
   const auto r =
-      learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log, sigmas);
+      learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log,
+                            learn::CrossValidationSearch{sigmas, snaps});
   if (f.json_out) {
     json j;
     j["folds_k"] = f.cross_validate;
@@ -106,6 +114,7 @@ void run_cross_validation(const EvalFlags& f) {
     j["epochs"] = f.epochs;
     j["seed"] = f.seed;
     j["heatmap_sigmas_px"] = sigmas.empty() ? std::vector<double>{c.heatmap_sigma_px} : sigmas;
+    j["snap_radii_px"] = snaps.empty() ? std::vector<double>{0.0} : snaps;
     j["heatmap"] = metrics_json(r.heatmap);
     j["heatmap_expected_distance"] = metrics_json(r.heatmap_expected_distance);
     j["heatmap_median"] = metrics_json(r.heatmap_median);
@@ -219,6 +228,11 @@ void add_eval_command(CLI::App& app) {
                   "With --cross-validate: several label sigmas, e.g. 3,5: one heatmap net each per "
                   "fold, the validation session picks sigma and decoding (the plain rows use the "
                   "first)");
+  cmd->add_option("--snaps", f->snaps,
+                  "With --cross-validate: snap-to-edge radii to try [px], e.g. 0,2 (default 0)");
+  cmd->add_option("--snap", f->snap,
+                  "Heatmap net: move proposals to the strongest colour edge within PX (0 = off; "
+                  "default: as trained)");
   cmd->add_flag("--no-flips", f->no_flips,
                 "With --cross-validate: augment without mirroring / half turns");
   cmd->callback([f] {
@@ -237,6 +251,7 @@ void add_eval_command(CLI::App& app) {
     if (!f->angle.empty()) mc.angle_source = learn::parse_angle_source(f->angle);
     if (f->peak_distance > 0) mc.peak_min_distance_px = f->peak_distance;
     if (f->flips) mc.test_time_flips = true;
+    if (f->snap >= 0) mc.snap_to_edge_px = f->snap;
     mc.validate();
     const auto& info = model.info();
     // Session numbers name sessions of the model's own data folder only (a model trained on
