@@ -57,21 +57,21 @@ std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
                                            const std::vector<double>& snap_radii_px) {
   std::vector<DecodeVariant> v;
   for (double sigma : sigmas_px)
-  for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
-  for (bool flips : {false, true})
-    for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
-      for (double r : {3.0, 6.0, 10.0}) {
-        DecodeVariant d;
-        d.heatmap_sigma_px = sigma;
-        d.snap_to_edge_px = snap;
-        d.peak_min_distance_px = r;
-        d.angle_source = a;
-        d.test_time_flips = flips;
-        d.name = (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) + "nms" +
-                 std::to_string(int(r)) + "_" + angle_source_name(a) +
-                 (flips ? "_flips" : "") + (snap > 0 ? "_snap" + format_px(snap) : "");
-        v.push_back(d);
-      }
+    for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
+      for (bool flips : {false, true})
+        for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
+          for (double r : {3.0, 6.0, 10.0}) {
+            DecodeVariant d;
+            d.heatmap_sigma_px = sigma;
+            d.snap_to_edge_px = snap;
+            d.peak_min_distance_px = r;
+            d.angle_source = a;
+            d.test_time_flips = flips;
+            d.name = (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) + "nms" +
+                     std::to_string(int(r)) + "_" + angle_source_name(a) + (flips ? "_flips" : "") +
+                     (snap > 0 ? "_snap" + format_px(snap) : "");
+            v.push_back(d);
+          }
   return v;
 }
 
@@ -212,7 +212,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.heatmap_median = compute_metrics(all_heat_med, all_labels, true);
   result.mean = compute_metrics(all_mean, all_labels, false);
   result.heatmap_selected = compute_metrics(all_sel, all_labels, true);
-  for (const auto& p : all_variant) result.variant_pooled.push_back(compute_metrics(p, all_labels, true));
+  for (const auto& p : all_variant)
+    result.variant_pooled.push_back(compute_metrics(p, all_labels, true));
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);
   return result;
 }

@@ -96,7 +96,7 @@ HeatmapNet::HeatmapNet(bool coord_channels) : use_coords(coord_channels) {
 torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
   const auto n = x.size(0);
   auto t = use_coords ? torch::cat({x, coords.expand({n, 2, kNetHeight, kNetWidth})}, 1) : x;
-  const auto e1 = torch::relu(c1(t));                                              // 16 x 36x64
+  const auto e1 = torch::relu(c1(t));              // 16 x 36x64
   const auto e2 = torch::relu(c2(max_pool2(e1)));  // 32 x 18x32
   auto e3 = torch::relu(c3(max_pool2(e2)));        // 64 x 9x16
   e3 = torch::relu(c4(e3)) + e3;
@@ -192,7 +192,8 @@ torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x) {
     prob_sum = g == 0 ? p : prob_sum + p;
     angle_sum = g == 0 ? ang : angle_sum + ang;
   }
-  const auto logit = torch::log((prob_sum / 4.0).clamp_min(1e-30)).view({n, 1, kNetHeight, kNetWidth});
+  const auto logit =
+      torch::log((prob_sum / 4.0).clamp_min(1e-30)).view({n, 1, kNetHeight, kNetWidth});
   return torch::cat({logit, angle_sum / 4.0}, 1);
 }
 

@@ -37,8 +37,8 @@ Diff best_proposal_difference(const std::vector<GraspProposal>& a,
                               MapTheta map_theta) {
   Diff d;
   d.px = (a.front().uv_px - map_uv(b.front().uv_px)).norm();
-  d.deg = rad_to_deg(undirected_angle_distance(a.front().theta_image_rad,
-                                    map_theta(b.front().theta_image_rad)));
+  d.deg = rad_to_deg(
+      undirected_angle_distance(a.front().theta_image_rad, map_theta(b.front().theta_image_rad)));
   return d;
 }
 }  // namespace
@@ -144,7 +144,8 @@ TEST(EdgeAngle, PredictTakesTheEdgeTangentWhenAsked) {
   const Eigen::Vector2d c(32, 18), dir(std::cos(t), -std::sin(t)), nrm(-dir.y(), dir.x());
   for (int v = 0; v < kNetHeight; ++v)
     for (int u = 0; u < kNetWidth; ++u)
-      if ((Eigen::Vector2d(u, v) - c).dot(nrm) > 0) f.color_bgr.at<cv::Vec3b>(v, u) = {200, 200, 200};
+      if ((Eigen::Vector2d(u, v) - c).dot(nrm) > 0)
+        f.color_bgr.at<cv::Vec3b>(v, u) = {200, 200, 200};
   GraspModel model = random_heatmap(false);
   model.mutable_info().config.angle_source = AngleSource::kEdge;
   const auto props = model.predict(f);
@@ -166,7 +167,8 @@ TEST(EdgeAngle, PredictTakesTheEdgeTangentWhenAsked) {
 
 TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   std::vector<Session> sessions;
-  for (int k = 0; k < 3; ++k) sessions.push_back(synth::to_session(synth::synthetic_set(5, 40 + k), k));
+  for (int k = 0; k < 3; ++k)
+    sessions.push_back(synth::to_session(synth::synthetic_set(5, 40 + k), k));
   LearnConfig c;
   c.epochs = 1;
   c.batch_size = 5;
@@ -186,7 +188,8 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   // The variant with the trained config's decoding (first sigma) gives the plain heatmap rows.
   std::size_t same = variants.size();
   for (std::size_t v = 0; v < variants.size(); ++v)
-    if (variants[v].heatmap_sigma_px == 1.5 && variants[v].peak_min_distance_px == c.peak_min_distance_px &&
+    if (variants[v].heatmap_sigma_px == 1.5 &&
+        variants[v].peak_min_distance_px == c.peak_min_distance_px &&
         variants[v].angle_source == c.angle_source && !variants[v].test_time_flips)
       same = v;
   ASSERT_LT(same, variants.size());

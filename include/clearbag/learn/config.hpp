@@ -63,10 +63,10 @@ struct LearnConfig {
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
   PeakRanking rank = PeakRanking::kHitMass;  ///< order of the heatmap net's proposals
   AngleSource angle_source =
-      AngleSource::kEdge;  ///< heatmap net: where proposals' angles come from (an inference
-                           ///< setting: model files without it take this default)
-  double snap_to_edge_px = 0;  ///< heatmap net: move each proposal to the strongest colour edge
-                               ///< within this radius (snap_to_edge) [px at 64x36]; 0 = off
+      AngleSource::kEdge;        ///< heatmap net: where proposals' angles come from (an inference
+                                 ///< setting: model files without it take this default)
+  double snap_to_edge_px = 0;    ///< heatmap net: move each proposal to the strongest colour edge
+                                 ///< within this radius (snap_to_edge) [px at 64x36]; 0 = off
   bool test_time_flips = false;  ///< heatmap net: average the maps of the frame, its mirror images
                                  ///< and its half turn, mapped back (4 forward passes)
 

@@ -33,7 +33,7 @@ std::optional<double> edge_tangent_rad(const EdgeField& field, const Eigen::Vect
 /// strongest (largest tensor trace; the nearest of equals), as the point to grasp on the edge
 /// rather than beside it. `uv_px` itself where no pixel there reaches `min_energy` or it is not
 /// finite.
-Eigen::Vector2d snap_to_edge(const EdgeField& field, const Eigen::Vector2d& uv_px,
-                             double radius_px, double min_energy = 1.0);
+Eigen::Vector2d snap_to_edge(const EdgeField& field, const Eigen::Vector2d& uv_px, double radius_px,
+                             double min_energy = 1.0);
 
 }  // namespace clearbag::learn

@@ -73,7 +73,8 @@ struct CrossValidationResult {
     /// Per decode variant (same order as `variants`): the heatmap net on the validation session
     /// and on the test fold (hit-mass ranking).
     std::vector<Metrics> variant_val, variant_test;
-    int selected = 0;  ///< the first variant with the best selection_score on the validation session
+    int selected =
+        0;  ///< the first variant with the best selection_score on the validation session
   };
   std::vector<DecodeVariant> variants;
   /// Pooled per variant (choosing among these by their test figures would be tuning on test).
@@ -91,10 +92,10 @@ struct CrossValidationResult {
 /// Cross-validation by session: the sessions are split into `k` folds of consecutive sessions; for
 /// each fold both networks are trained on the others minus one validation session (the session
 /// after the fold, cyclically), and tested on the fold. `base` supplies epochs, seed and so on
-/// (architecture is overridden). `log` receives progress lines. With search.heatmap_sigmas_px (empty:
-/// base's sigma only), one heatmap net per sigma is trained in every fold and the validation
-/// session picks the sigma together with the decoding (nested: the test fold is never used to
-/// choose); the plain heatmap rows use the first sigma.
+/// (architecture is overridden). `log` receives progress lines. With search.heatmap_sigmas_px
+/// (empty: base's sigma only), one heatmap net per sigma is trained in every fold and the
+/// validation session picks the sigma together with the decoding (nested: the test fold is never
+/// used to choose); the plain heatmap rows use the first sigma.
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
                                      const std::function<void(const std::string&)>& log = {},

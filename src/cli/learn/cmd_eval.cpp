@@ -104,9 +104,8 @@ void run_cross_validation(const EvalFlags& f) {
   auto log = [](const std::string& s) { std::cerr << s << "\n"; };
   const std::vector<double> sigmas = parse_numbers("--sigmas", f.sigmas);
   const std::vector<double> snaps = parse_numbers("--snaps", f.snaps);
-  const auto r =
-      learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log,
-                            learn::CrossValidationSearch{sigmas, snaps});
+  const auto r = learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log,
+                                       learn::CrossValidationSearch{sigmas, snaps});
   if (f.json_out) {
     json j;
     j["folds_k"] = f.cross_validate;
@@ -162,8 +161,9 @@ void run_cross_validation(const EvalFlags& f) {
     print_row("baseline: classical", r.classical);
   else
     std::printf("baseline: classical: %s\n", kNoClassical);
-  std::printf("\nheatmap decode variants, pooled (for reference only: picking one by these "
-              "figures would tune on the test folds)\n");
+  std::printf(
+      "\nheatmap decode variants, pooled (for reference only: picking one by these "
+      "figures would tune on the test folds)\n");
   for (std::size_t v = 0; v < r.variants.size(); ++v) {
     int picked = 0;
     for (const auto& fold : r.folds) picked += fold.selected == int(v);
@@ -196,9 +196,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--model", f->model,
                   "Model file (default: the default model, trained at first use)");
   cmd->add_option("--data", f->data, "Data set folder (paper npy format)")->capture_default_str();
-  cmd->add_option("--sessions", f->sessions,
-                  "Sessions to evaluate on (default: the model's validation sessions when --data is the "
-                  "folder it was trained from, else all)");
+  cmd->add_option(
+      "--sessions", f->sessions,
+      "Sessions to evaluate on (default: the model's validation sessions when --data is the "
+      "folder it was trained from, else all)");
   cmd->add_option("--sheet", f->sheet, "Contact sheet PNG (label green, prediction red)")
       ->capture_default_str();
   cmd->add_option(
