@@ -38,6 +38,45 @@ Predictions predict_planner(GraspPlanner& planner, const LabelledSet& set) {
   return out;
 }
 
+LearnConfig DecodeVariant::apply(LearnConfig c) const {
+  c.heatmap_sigma_px = heatmap_sigma_px;
+  c.snap_to_edge_px = snap_to_edge_px;
+  c.peak_min_distance_px = peak_min_distance_px;
+  c.angle_source = angle_source;
+  c.test_time_flips = test_time_flips;
+  return c;
+}
+
+std::string format_px(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
+                                           const std::vector<double>& snap_radii_px) {
+  std::vector<DecodeVariant> v;
+  for (double sigma : sigmas_px)
+    for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
+      for (bool flips : {false, true})
+        for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
+          for (double r : {3.0, 6.0, 10.0}) {
+            DecodeVariant d;
+            d.heatmap_sigma_px = sigma;
+            d.snap_to_edge_px = snap;
+            d.peak_min_distance_px = r;
+            d.angle_source = a;
+            d.test_time_flips = flips;
+            d.name = (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) + "nms" +
+                     std::to_string(int(r)) + "_" + angle_source_name(a) + (flips ? "_flips" : "") +
+                     (snap > 0 ? "_snap" + format_px(snap) : "");
+            v.push_back(d);
+          }
+  return v;
+}
+
+double selection_score(const Metrics& m) { return m.hit_rate + m.top3_hit_rate.value_or(0.0); }
+
 namespace {
 std::string list_string(const std::vector<int>& v) {
   std::ostringstream s;
@@ -51,7 +90,9 @@ void append(Predictions& all, const Predictions& part) {
 
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
-                                     const std::function<void(const std::string&)>& log) {
+                                     const std::function<void(const std::string&)>& log,
+                                     const CrossValidationSearch& search) {
+  const std::vector<double>& heatmap_sigmas_px = search.heatmap_sigmas_px;
   const int n = int(sessions.size());
   if (n < 3)
     throw InputError("cross-validation needs at least 3 sessions, got " + std::to_string(n));
@@ -60,7 +101,17 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
                      std::to_string(k));
   base.validate();
   CrossValidationResult result;
-  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical;
+  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel;
+  const std::vector<double> sigmas =
+      heatmap_sigmas_px.empty() ? std::vector<double>{base.heatmap_sigma_px} : heatmap_sigmas_px;
+  for (double sg : sigmas) {
+    LearnConfig c = base;
+    c.heatmap_sigma_px = sg;
+    c.validate();
+  }
+  result.variants = decode_variants(sigmas, search.snap_radii_px);
+  for (const auto& d : result.variants) d.apply(base).validate();
+  std::vector<Predictions> all_variant(result.variants.size());
   std::vector<GraspLabel> all_labels;
   std::unique_ptr<GraspPlanner> classical_planner = classical ? classical() : nullptr;
   result.has_classical = classical_planner != nullptr;
@@ -88,23 +139,53 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
           list_string(fold.test_sessions) + ", validation " + list_string(fold.val_sessions) +
           ", training " + list_string(fold.train_sessions));
     Predictions by_arch[2], heat_ed, heat_med;
-    for (Architecture arch : {Architecture::kPaper, Architecture::kHeatmap}) {
+    auto log_epoch = [&](const TrainResult& t, const std::string& what) {
+      if (log)
+        log("  " + what + ": best epoch " + std::to_string(t.model.info().best_epoch) + " of " +
+            std::to_string(t.model.info().epochs));
+    };
+    {
       LearnConfig c = base;
-      c.architecture = arch;
+      c.architecture = Architecture::kPaper;
       auto trained = train_model(train_set, val_set, c);
-      const auto pred = predict_set(trained.model, test_set);
-      by_arch[arch == Architecture::kPaper ? 0 : 1] = pred;
-      if (arch == Architecture::kHeatmap) {
+      by_arch[0] = predict_set(trained.model, test_set);
+      log_epoch(trained, "paper");
+    }
+    // One heatmap net per label sigma; the first gives the plain rows. Decode variants are scored
+    // on the validation session (to pick one) and on the test fold.
+    std::vector<Predictions> var_test(result.variants.size());
+    for (std::size_t si = 0; si < sigmas.size(); ++si) {
+      LearnConfig c = base;
+      c.architecture = Architecture::kHeatmap;
+      c.heatmap_sigma_px = sigmas[si];
+      auto trained = train_model(train_set, val_set, c);
+      if (si == 0) {
+        by_arch[1] = predict_set(trained.model, test_set);
         trained.model.mutable_info().config.rank = PeakRanking::kExpectedDistance;
         heat_ed = predict_set(trained.model, test_set);
         trained.model.mutable_info().config.rank = PeakRanking::kMedian;
         heat_med = predict_set(trained.model, test_set);
       }
-      if (log)
-        log("  " + architecture_name(arch) + ": best epoch " +
-            std::to_string(trained.model.info().best_epoch) + " of " +
-            std::to_string(trained.model.info().epochs));
+      for (std::size_t v = 0; v < result.variants.size(); ++v) {
+        const DecodeVariant& d = result.variants[v];
+        if (d.heatmap_sigma_px != sigmas[si]) continue;
+        trained.model.mutable_info().config = d.apply(c);
+        const auto pv = predict_set(trained.model, val_set);
+        var_test[v] = predict_set(trained.model, test_set);
+        fold.variant_val.resize(result.variants.size());
+        fold.variant_test.resize(result.variants.size());
+        fold.variant_val[v] = compute_metrics(pv, val_set.labels, true);
+        fold.variant_test[v] = compute_metrics(var_test[v], test_set.labels, true);
+      }
+      log_epoch(trained, "heatmap (sigma " + format_px(sigmas[si]) + ")");
     }
+    for (std::size_t v = 0; v < result.variants.size(); ++v) {
+      append(all_variant[v], var_test[v]);
+      if (selection_score(fold.variant_val[v]) > selection_score(fold.variant_val[fold.selected]))
+        fold.selected = int(v);
+    }
+    append(all_sel, var_test[fold.selected]);
+    if (log) log("  picked on the validation session: " + result.variants[fold.selected].name);
     const auto mean_pred = predict_constant(mean_label(train_set.labels), test_set.frames.size());
     fold.paper = compute_metrics(by_arch[0], test_set.labels, false);
     fold.heatmap = compute_metrics(by_arch[1], test_set.labels, true);
@@ -130,6 +211,9 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.heatmap_expected_distance = compute_metrics(all_heat_ed, all_labels, true);
   result.heatmap_median = compute_metrics(all_heat_med, all_labels, true);
   result.mean = compute_metrics(all_mean, all_labels, false);
+  result.heatmap_selected = compute_metrics(all_sel, all_labels, true);
+  for (const auto& p : all_variant)
+    result.variant_pooled.push_back(compute_metrics(p, all_labels, true));
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);
   return result;
 }

@@ -96,7 +96,7 @@ HeatmapNet::HeatmapNet(bool coord_channels) : use_coords(coord_channels) {
 torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
   const auto n = x.size(0);
   auto t = use_coords ? torch::cat({x, coords.expand({n, 2, kNetHeight, kNetWidth})}, 1) : x;
-  const auto e1 = torch::relu(c1(t));                                              // 16 x 36x64
+  const auto e1 = torch::relu(c1(t));              // 16 x 36x64
   const auto e2 = torch::relu(c2(max_pool2(e1)));  // 32 x 18x32
   auto e3 = torch::relu(c3(max_pool2(e2)));        // 64 x 9x16
   e3 = torch::relu(c4(e3)) + e3;
@@ -172,6 +172,29 @@ torch::Tensor loss(Architecture a, const torch::Tensor& out, const std::vector<G
   const auto sq = (out.slice(1, 1, 3) - ang).pow(2).sum(1, true);  // (N, 1, H, W)
   const auto angle = (w * sq).sum() / w.sum().clamp_min(1e-6);
   return kl + angle;
+}
+
+torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x) {
+  const int64_t n = x.size(0);
+  // Flips over W (3), H (2) and both; each is its own inverse.
+  const std::vector<std::vector<int64_t>> dims = {{}, {3}, {2}, {2, 3}};
+  std::vector<torch::Tensor> inputs;
+  for (const auto& d : dims) inputs.push_back(d.empty() ? x : x.flip(d));
+  const auto out = net.forward(torch::cat(inputs, 0));
+  torch::Tensor prob_sum, angle_sum;
+  for (std::size_t g = 0; g < dims.size(); ++g) {
+    auto o = out.slice(0, int64_t(g) * n, int64_t(g + 1) * n);
+    if (!dims[g].empty()) o = o.flip(dims[g]);
+    const auto p = torch::softmax(o.select(1, 0).flatten(1), 1);  // (N, HW)
+    auto ang = o.slice(1, 1, 3);
+    // A single mirror maps θ to 180° - θ: cos 2θ stays, sin 2θ changes sign.
+    if (dims[g].size() == 1) ang = torch::cat({ang.slice(1, 0, 1), -ang.slice(1, 1, 2)}, 1);
+    prob_sum = g == 0 ? p : prob_sum + p;
+    angle_sum = g == 0 ? ang : angle_sum + ang;
+  }
+  const auto logit =
+      torch::log((prob_sum / 4.0).clamp_min(1e-30)).view({n, 1, kNetHeight, kNetWidth});
+  return torch::cat({logit, angle_sum / 4.0}, 1);
 }
 
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& out_in,

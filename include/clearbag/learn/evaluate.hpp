@@ -33,13 +33,54 @@ void write_contact_sheet(const std::string& path, const LabelledSet& set, const 
 /// Factory for a baseline planner (e.g. the classical one); may return nullptr when unavailable.
 using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>()>;
 
+/// A way of decoding the heatmap net's output (no retraining): peak suppression radius, angle
+/// source, test-time flips. Cross-validation scores each on every fold's validation session and
+/// test fold.
+struct DecodeVariant {
+  std::string name;                 ///< e.g. "nms6_edge_flips", "s5_nms3_net" with several sigmas
+  double heatmap_sigma_px = 1.5;    ///< label sigma the net was trained with [px at 64x36]
+  double peak_min_distance_px = 3;  ///< LearnConfig::peak_min_distance_px [px at 64x36]
+  double snap_to_edge_px = 0;       ///< LearnConfig::snap_to_edge_px [px at 64x36]
+  AngleSource angle_source = AngleSource::kNet;
+  bool test_time_flips = false;
+  /// `base` with this variant's decoding fields.
+  LearnConfig apply(LearnConfig base) const;
+};
+/// The variants cross-validation compares, for each label sigma (one net each): suppression radius
+/// 3 (the trained default), 6 and 10 px, net or edge angle, with and without test-time flips; the
+/// first of each sigma is the plain decoding.
+/// With several `snap_radii_px` (0 = no snapping), each sigma's variants repeat per radius, the
+/// unsnapped first; names get "_snapR" for R > 0.
+std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
+                                           const std::vector<double>& snap_radii_px = {0.0});
+
+/// What cross-validation searches on the validation sessions beyond the decode variants.
+struct CrossValidationSearch {
+  std::vector<double> heatmap_sigmas_px;  ///< one heatmap net per sigma; empty = base's only
+  std::vector<double> snap_radii_px;      ///< snap_to_edge radii to try; empty = {0} (none)
+};
+/// Shortest decimal text of a length, for names ("5", "2.5").
+std::string format_px(double v);
+/// Validation score used to pick a variant: hit rate + top-3 hit rate.
+double selection_score(const Metrics& m);
+
 /// One fold's and the pooled results of cross-validation.
 struct CrossValidationResult {
   struct Fold {
     std::vector<int> test_sessions, val_sessions, train_sessions;
     Metrics paper, heatmap, heatmap_expected_distance, heatmap_median, mean, classical;
     bool has_classical = false;
+    /// Per decode variant (same order as `variants`): the heatmap net on the validation session
+    /// and on the test fold (hit-mass ranking).
+    std::vector<Metrics> variant_val, variant_test;
+    int selected =
+        0;  ///< the first variant with the best selection_score on the validation session
   };
+  std::vector<DecodeVariant> variants;
+  /// Pooled per variant (choosing among these by their test figures would be tuning on test).
+  std::vector<Metrics> variant_pooled;
+  /// Nested selection: each fold decoded with the variant its validation session picked.
+  Metrics heatmap_selected;
   std::vector<Fold> folds;
   /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).
   /// heatmap uses base.rank; heatmap_expected_distance is the same nets ranked by expected
@@ -51,9 +92,13 @@ struct CrossValidationResult {
 /// Cross-validation by session: the sessions are split into `k` folds of consecutive sessions; for
 /// each fold both networks are trained on the others minus one validation session (the session
 /// after the fold, cyclically), and tested on the fold. `base` supplies epochs, seed and so on
-/// (architecture is overridden). `log` receives progress lines.
+/// (architecture is overridden). `log` receives progress lines. With search.heatmap_sigmas_px
+/// (empty: base's sigma only), one heatmap net per sigma is trained in every fold and the
+/// validation session picks the sigma together with the decoding (nested: the test fold is never
+/// used to choose); the plain heatmap rows use the first sigma.
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
-                                     const std::function<void(const std::string&)>& log = {});
+                                     const std::function<void(const std::string&)>& log = {},
+                                     const CrossValidationSearch& search = {});
 
 }  // namespace clearbag::learn
