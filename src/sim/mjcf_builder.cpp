@@ -256,7 +256,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
       << "_y\" axis=\"0 1 0\"/><joint name=\"film_" << k << "_z\" axis=\"0 0 1\"/>"
       << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca
       << "\"/><geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m
-      << " " << bp.particle_radius_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
+      << " " << bp.tile_half_thickness_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
       << (n.layer != FilmLayer::kTop && bp.top_rests_on_tiles ? kFilmTop : 0) << "\"/><site name=\"fs_" << k
       << "\"/></body>\n";
   }

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <cmath>
 
+#include "clearbag/control/so3.hpp"
+#include "clearbag/control/tool_frames.hpp"
+#include "clearbag/control/trajectory.hpp"
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
 
@@ -183,7 +186,7 @@ std::optional<JointVector> solve_ik(const World& w, const Eigen::Isometry3d& X_W
 }
 
 bool servo_tool_to(World& w, const Eigen::Isometry3d& X_WE_target, double duration_s,
-                   const Eigen::Vector3d& v_ff_W) {
+                   const Eigen::Vector3d& v_ff_W, const Eigen::Vector3d& w_ff_W) {
   const ArmIds ids = arm_ids(w);
   const int steps = std::max(1, static_cast<int>(std::lround(0.005 / w.timestep_s())));
   const int cycles = static_cast<int>(std::lround(duration_s / (steps * w.timestep_s())));
@@ -192,7 +195,7 @@ bool servo_tool_to(World& w, const Eigen::Isometry3d& X_WE_target, double durati
     const Eigen::Isometry3d X = w.X_WE();
     Eigen::Matrix<double, 6, 1> V;
     V.head<3>() = v_ff_W + 10.0 * (X_WE_target.translation() - X.translation());
-    V.tail<3>() = 10.0 * rotation_error(X_WE_target.linear(), X.linear());
+    V.tail<3>() = w_ff_W + 10.0 * rotation_error(X_WE_target.linear(), X.linear());
     tool_jacobian(w.model(), w.data(), ids.site, ids.dof, J);
     w.command_joint_velocity(dls(J, V, 0.01));
     if (!w.step(steps)) return false;
@@ -243,16 +246,39 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   if (ok) ok = servo_tool_to(w, X_grasp, s.close_time_s);
   r.caught_at_close = w.capture().captured;
   r.ridge_height_m = w.capture().max_ridge_height_m;
-  // Lift and hold.
-  const double t_up = s.lift_height_m / s.lift_speed_m_s;
-  for (double t = 0; ok && t < t_up; t += 0.02) {
-    Eigen::Isometry3d X = X_grasp;
-    X.translation().z() += s.lift_height_m * std::min(1.0, (t + 0.02) / t_up);
-    ok = servo_tool_to(w, X, 0.02, Eigen::Vector3d(0, 0, s.lift_speed_m_s));
+  // Nothing caught and no ball between the pads: neither success nor ball_only can follow.
+  auto decided = [&] { return s.stop_when_decided && !w.capture().captured && !w.ball_between_pads(); };
+  if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));
+  // Lift as the trials' executor does (control::GraspExecutor::start_move): a cubic from the
+  // measured tool pose to the lift pose, the yaw turned to lift_theta within the wrist's range.
+  const Eigen::Isometry3d X_close = w.X_WE();
+  Eigen::Isometry3d X_top = Eigen::Isometry3d::Identity();
+  X_top.translation() = s.lift_position_m;
+  {
+    const auto joints = w.robot().joints();
+    const int j6 = mj_name2id(w.model(), mjOBJ_JOINT, joints[kArmDof - 1]->joint_name.c_str());
+    const double q6 = w.data()->qpos[w.model()->jnt_qposadr[j6]];
+    X_top.linear() = control::top_down_rotation_within_wrist_range(
+        s.lift_theta_rad, X_close.linear(), q6, w.robot().lower_limits()[kArmDof - 1],
+        w.robot().upper_limits()[kArmDof - 1]);
   }
-  Eigen::Isometry3d X_top = X_grasp;
-  X_top.translation().z() += s.lift_height_m;
-  if (ok) ok = servo_tool_to(w, X_top, s.hold_time_s);
+  const double dist = (X_top.translation() - X_close.translation()).norm();
+  const double angle = control::rotation_angle_between(X_close.linear(), X_top.linear());
+  const double T = std::max({s.lift_duration_s, 1.5 * dist / s.max_linear_speed_m_s,
+                             1.5 * angle / s.max_angular_speed_rad_s});
+  const control::PoseTrajectory lift(X_close, X_top, 0.0, T);
+  for (double t = 0; ok && t < T; t += 0.02) {
+    const control::PoseSample p = lift.sample(std::min(T, t + 0.02));
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = p.p_WE;
+    X.linear() = p.R_WE;
+    ok = servo_tool_to(w, X, 0.02, p.v_WE, p.w_WE);
+    if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));
+  }
+  for (double t = 0; ok && t < s.hold_time_s; t += 0.1) {
+    ok = servo_tool_to(w, X_top, std::min(0.1, s.hold_time_s - t));
+    if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));
+  }
   if (!ok) return finish(GraspOutcome::kUnstable);
   return finish(classify_outcome(w, s.success_height_m));
 }

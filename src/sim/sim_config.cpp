@@ -49,6 +49,8 @@ void SimConfig::validate() const {
   check(b.nodes_y >= 4 && b.nodes_y <= 40, "bag_params.nodes_y", b.nodes_y, "in [4, 40]");
   check(b.particle_radius_m > 0.0002 && b.particle_radius_m < 0.01, "bag_params.particle_radius_m",
         b.particle_radius_m, "in (0.0002, 0.01) m");
+  check(b.tile_half_thickness_m > 0 && b.tile_half_thickness_m <= b.particle_radius_m,
+        "bag_params.tile_half_thickness_m", b.tile_half_thickness_m, "in (0, particle_radius_m]");
   check(b.mass_kg > 0, "bag_params.mass_kg", b.mass_kg, "> 0");
   check(b.zip_mass_fraction >= 0 && b.zip_mass_fraction < 0.9, "bag_params.zip_mass_fraction",
         b.zip_mass_fraction, "in [0, 0.9)");

@@ -244,6 +244,10 @@ void World::decide_capture() {
   const auto& g = kGripper;
   const double r = config_.bag_params.particle_radius_m;
   const double zt = config_.table_z_m;
+  // Centre height of top film lying on bottom film: on the bottom's tiles, or (top film not
+  // resting on tiles) on its spheres' tops.
+  const auto& bp = config_.bag_params;
+  const double lying = bp.top_rests_on_tiles ? 2 * r + bp.tile_half_thickness_m : 3 * r;
   capture_.decided = true;
   capture_.gap_at_capture_m = gripper_opening_m();
   const Eigen::Isometry3d X_WH = this->X_WH();
@@ -259,7 +263,7 @@ void World::decide_capture() {
     if (std::abs(p_H.y()) > 0.5 * capture_.gap_at_capture_m + 0.5 * g.pad_thickness_m) continue;
     // z_H grows toward the table: film just under the pad ends (squeezed by the soles) counts.
     if (p_H.z() < z_E - 0.5 * g.pad_height_m - r || p_H.z() > z_E + 0.5 * g.pad_height_m + 3 * r) continue;
-    const double h = p_W.z() - zt - 3 * r;  // height above film lying on film
+    const double h = p_W.z() - zt - lying;  // height above film lying on film
     const bool bead = bag_.nodes[k].layer == FilmLayer::kBorder;
     if (bag_.nodes[k].layer != FilmLayer::kBorder) ridge = std::max(ridge, h);
     if (h < cp.h_min_m && !bead) continue;

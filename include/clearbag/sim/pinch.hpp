@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "clearbag/control/executor.hpp"
 #include "clearbag/core/grasp.hpp"
 #include "clearbag/sim/world.hpp"
 
@@ -33,10 +34,22 @@ struct PinchScript {
   double touch_height_m = 0.015;    ///< the last part of the descent is slow ... [m]
   double touch_speed_m_s = 0.03;    ///< ... at this speed [m/s]
   double close_time_s = 0.8;        ///< time allowed for closing [s]
-  double lift_height_m = 0.25;      ///< lift straight up by this much [m]
-  double lift_speed_m_s = 0.25;     ///< [m/s]
+  /// The lift is the trials' executor's (control::ExecutorConfig): a cubic in time with zero
+  /// velocity at both ends, position and yaw, from the tool pose after closing to the lift pose,
+  /// lasting lift_duration_s or longer where the cubic's peak speeds (1.5 x distance / duration)
+  /// would exceed the executor's max_linear/angular_speed. The defaults are the executor's.
+  double lift_duration_s = control::ExecutorConfig{}.lift_duration_s;  ///< [s]
+  Eigen::Vector3d lift_position_m = control::ExecutorConfig{}.lift_position_m;  ///< E in W [m]
+  double lift_theta_rad = control::ExecutorConfig{}.lift_theta_rad;  ///< yaw at the lift pose [rad]
+  double max_linear_speed_m_s = control::ExecutorConfig{}.max_linear_speed_m_s;  ///< [m/s]
+  double max_angular_speed_rad_s = control::ExecutorConfig{}.max_angular_speed_rad_s;  ///< [rad/s]
   double hold_time_s = 2.0;         ///< hold at the top [s] (the paper's criterion: held 2 s)
   double success_height_m = 0.06;   ///< film above this height above the table counts as lifted [m]
+  /// Stop as soon as the outcome cannot change any more: nothing is caught (at closure, or
+  /// everything slipped during the lift) and the pads do not hold the ball. The outcome is the one
+  /// the full script would give (success needs caught film, ball_only the ball between the pads);
+  /// lifted_fraction and sim_s are those of the moment it stopped.
+  bool stop_when_decided = true;
 };
 
 struct PinchResult {
@@ -57,10 +70,12 @@ std::optional<JointVector> solve_ik(const World& world, const Eigen::Isometry3d&
                                     const JointVector& q_seed);
 
 /// Drives the arm's velocity servos so that E tracks X_WE_target for `duration_s` (resolved-rate
-/// loop at 200 Hz on mj_jacSite, gain 10/s, plus the feed-forward linear velocity v_ff_W [m/s]).
+/// loop at 200 Hz on mj_jacSite, gain 10/s, plus the feed-forward linear velocity v_ff_W [m/s]
+/// and angular velocity w_ff_W [rad/s], both in W).
 /// Returns false if the world went unstable.
 bool servo_tool_to(World& world, const Eigen::Isometry3d& X_WE_target, double duration_s,
-                   const Eigen::Vector3d& v_ff_W = Eigen::Vector3d::Zero());
+                   const Eigen::Vector3d& v_ff_W = Eigen::Vector3d::Zero(),
+                   const Eigen::Vector3d& w_ff_W = Eigen::Vector3d::Zero());
 
 /// Spots of the calibration: flat film, a raised crease, the sealed edge, over the ball.
 enum class PinchSpot { kFlat, kCrease, kEdge, kBall };

@@ -50,6 +50,9 @@ struct BagParams {
   /// On was tried: flat/rubber ridges grew (median 1 -> 5 mm) but 1 of 3 flat/tape pinches went
   /// unstable (docs/sim.md), so it stays off.
   bool top_rests_on_tiles = false;
+  /// Half-thickness of a particle's tile (the flat box that the pad soles, and the top layer's
+  /// spheres when top_rests_on_tiles, meet), centred on the particle [m], in (0, particle_radius].
+  double tile_half_thickness_m = 0.0015;
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]

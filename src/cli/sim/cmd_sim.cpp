@@ -41,6 +41,9 @@ void add_calibrate(CLI::App& sim) {
     double h_min_scale = 1.0;
     std::string out;
     bool no_face_seal = false;
+    int top_on_tiles = -1;
+    double tile_half_mm = -1;
+    bool verbose = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -51,8 +54,13 @@ void add_calibrate(CLI::App& sim) {
   cmd->add_option("--h-min-scale", o->h_min_scale,
                   "Scale the capture model's h_min (sensitivity: 0.75, 1.25)")->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--json", o->json, "Print one JSON record per spot and tips");
+  cmd->add_flag("--verbose", o->verbose, "One line per pinch on stderr (seed, cell, outcome, ridge, reason)");
   cmd->add_flag("--no-face-seal", o->no_face_seal,
                "Pad faces do not push the seal bead (CaptureParams::faces_push_seal off; for comparison)");
+  cmd->add_option("--top-on-tiles", o->top_on_tiles,
+                  "1/0: BagParams::top_rests_on_tiles on/off (default: the field's default; for comparison)");
+  cmd->add_option("--tile-half-mm", o->tile_half_mm,
+                  "BagParams::tile_half_thickness_m in mm (default: the field's default; for comparison)");
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -66,6 +74,8 @@ void add_calibrate(CLI::App& sim) {
     for (const auto& t : split_csv(o->tips)) opt.tips.push_back(sim::parse_tip_material(t));
     opt.base.capture.h_min_m *= o->h_min_scale;
     opt.base.capture.faces_push_seal = !o->no_face_seal;
+    if (o->tile_half_mm > 0) opt.base.bag_params.tile_half_thickness_m = 1e-3 * o->tile_half_mm;
+    if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
     auto to_json = [&](const std::vector<sim::CalibrationCell>& cells, int seeds_done) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& c : cells)
@@ -80,7 +90,20 @@ void add_calibrate(CLI::App& sim) {
     };
     const auto cells = sim::run_calibration(
         opt,
-        [&](int done, int total, const sim::PinchResult&) {
+        [&](int done, int total, const sim::PinchResult& r) {
+          if (o->verbose) {
+            const int n_cells = static_cast<int>(opt.spots.size() * opt.tips.size());
+            const int c = (done - 1) % n_cells;
+            std::cerr << "seed " << o->first_seed + (done - 1) / n_cells << " "
+                      << sim::to_string(opt.spots[c / opt.tips.size()]) << "/"
+                      << sim::to_string(opt.tips[c % opt.tips.size()]) << ": "
+                      << sim::to_string(r.outcome) << " ridge " << std::fixed << std::setprecision(1)
+                      << 1000 * r.ridge_height_m << " mm, caught " << r.n_caught << ", slipped "
+                      << r.n_slipped << ", lifted " << std::setprecision(2) << r.lifted_fraction
+                      << ", sim " << std::setprecision(1) << r.sim_s << " s, wall " << r.wall_s << " s"
+                      << (r.unstable_reason.empty() ? "" : " (" + r.unstable_reason + ")") << "\n";
+            return;
+          }
           std::cerr << "\rcalibrate: " << done << "/" << total << std::flush;
         },
         [&](int seeds_done, const std::vector<sim::CalibrationCell>& partial) {
