@@ -146,6 +146,7 @@ World::World(const SimConfig& config)
     finger_act_[s] = require_id(m_, mjOBJ_ACTUATOR, fingers[s]);
     finger_body_[s] = require_id(m_, mjOBJ_BODY, fingers[s]);
     pad_geom_[s] = require_id(m_, mjOBJ_GEOM, s == 0 ? "pad_l" : "pad_r");
+    sole_geom_[s] = require_id(m_, mjOBJ_GEOM, s == 0 ? "sole_l" : "sole_r");
   }
   tool_site_ = require_id(m_, mjOBJ_SITE, "tool");
   hand_body_ = require_id(m_, mjOBJ_BODY, "right_hand");
@@ -157,6 +158,8 @@ World::World(const SimConfig& config)
   for (std::size_t k = 0; k < bag_.nodes.size(); ++k) {
     const int b = require_id(m_, mjOBJ_BODY, "film_" + std::to_string(k));
     film_body_.push_back(b);
+    if (static_cast<int>(film_of_body_.size()) <= b) film_of_body_.resize(b + 1, -1);
+    film_of_body_[b] = static_cast<int>(k);
     const int j = m_->body_jntadr[b];
     film_qpos_.push_back(m_->jnt_qposadr[j]);
     film_dof_.push_back(m_->jnt_dofadr[j]);
@@ -281,6 +284,27 @@ void World::decide_capture() {
     caught.push_back(a);
   }
   capture_.max_ridge_height_m = ridge;
+  // The drag fold: film dragged in from both sides stands between the faces.
+  capture_.fold_height_m = capture_.pressed[0].empty() || capture_.pressed[1].empty()
+                               ? 0.0
+                               : 0.5 * (capture_.drag_m[0] + capture_.drag_m[1]);
+  if (cp.drag_fold && capture_.fold_height_m >= cp.h_min_m) {
+    for (int s = 0; s < 2; ++s)
+      for (int k : capture_.pressed[s]) {
+        if (std::any_of(caught.begin(), caught.end(), [&](const Anchor& a) { return a.particle == k; }))
+          continue;
+        Anchor a;
+        a.particle = k;
+        a.finger = s;
+        const int fb = finger_body_[s];
+        Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * fb);
+        a.p_F = R.transpose() * (film_position_W(k) - vec3(d_->xpos + 3 * fb));
+        a.p_F.x() = std::clamp(a.p_F.x(), -0.45 * g.pad_width_m, 0.45 * g.pad_width_m);
+        a.p_F.z() = std::clamp(a.p_F.z(), -0.45 * g.pad_height_m, 0.45 * g.pad_height_m);
+        a.force_cap_n = tip * gripper_force_n_ * share;
+        caught.push_back(a);
+      }
+  }
   if (caught.empty()) return;
   // Friction is shared: two faces, each anchor carries its part of 2 mu N.
   for (auto& a : caught) a.force_cap_n *= 2.0 / caught.size();
@@ -289,7 +313,37 @@ void World::decide_capture() {
   capture_.anchors = std::move(caught);
 }
 
+void World::accumulate_drag() {
+  // Drag fold bookkeeping (see CaptureParams::drag_fold): soles pressing film they can drag.
+  const auto& bp = config_.bag_params;
+  if (tip_material_params(config_.tips).friction <= bp.film_friction) return;  // it slides over
+  const double dt = m_->opt.timestep;
+  std::vector<int> pressed[2];
+  for (int c = 0; c < d_->ncon; ++c) {
+    const auto& con = d_->contact[c];
+    for (int s = 0; s < 2; ++s) {
+      int other = -1;
+      if (con.geom1 == sole_geom_[s]) other = con.geom2;
+      else if (con.geom2 == sole_geom_[s]) other = con.geom1;
+      if (other < 0) continue;
+      const int b = m_->geom_bodyid[other];
+      const int k = b < static_cast<int>(film_of_body_.size()) ? film_of_body_[b] : -1;
+      if (k < 0 || bag_.nodes[k].layer == FilmLayer::kBorder) continue;
+      mjtNum f[6];
+      mj_contactForce(m_, d_, c, f);
+      if (f[0] > 0) pressed[s].push_back(k);
+    }
+  }
+  for (int s = 0; s < 2; ++s) {
+    if (pressed[s].empty()) continue;
+    // The finger joint opens the gap: a closing finger has negative joint velocity.
+    capture_.drag_m[s] += std::max(0.0, -d_->qvel[finger_dof_[s]]) * dt;
+    capture_.pressed[s] = std::move(pressed[s]);
+  }
+}
+
 void World::update_capture() {
+  if (closing_ && !capture_.decided && config_.capture.drag_fold) accumulate_drag();
   if (closing_ && !capture_.decided && gripper_opening_m() <= config_.capture.capture_gap_m)
     decide_capture();
   for (int b : film_body_)

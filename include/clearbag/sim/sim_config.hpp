@@ -49,10 +49,10 @@ struct BagParams {
   /// between them (the layers interpenetrate, and pads at grasp height barely press flat film).
   /// On was tried: flat/rubber ridges grew (median 1 -> 5 mm) but 1 of 3 flat/tape pinches went
   /// unstable (docs/sim.md), so it stays off.
-  bool top_rests_on_tiles = false;
+  bool top_rests_on_tiles = true;
   /// Half-thickness of a particle's tile (the flat box that the pad soles, and the top layer's
   /// spheres when top_rests_on_tiles, meet), centred on the particle [m], in (0, particle_radius].
-  double tile_half_thickness_m = 0.0015;
+  double tile_half_thickness_m = 0.00025;
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
@@ -81,6 +81,13 @@ struct CaptureParams {
   /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
   /// seal bead is thicker than the pads' misfit and always carries all of it [-].
   double tape_fold_force_share = 0.01;
+  /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
+  /// sole that presses film while it closes drags that film along when its friction exceeds the
+  /// film's on the film or table below (rubber 1.8 > 0.5; tape 0.35 < 0.5 slides over it). Film
+  /// dragged from both sides toward each other by D_l + D_r has that much excess length between
+  /// the faces, which folds up as a doubled sheet (D_l + D_r) / 2 high; a fold of at least h_min
+  /// is caught: the particles the soles pressed last are held like caught film.
+  bool drag_fold = true;
 };
 
 /// The RGB-D camera (RealSense-like), looking down at the table point under the image centre.

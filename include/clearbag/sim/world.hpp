@@ -55,6 +55,12 @@ struct CaptureState {
   int n_caught = 0;         ///< particles attached at the decision
   int n_slipped = 0;        ///< attachments released since (slip)
   std::vector<Anchor> anchors;  ///< attachments still holding
+  /// Drag fold (CaptureParams::drag_fold): how far each sole travelled toward the other while
+  /// pressing film that it drags (tip friction above the film's) during the current closing [m],
+  /// the film particles it pressed last, and the fold height at the decision [m].
+  double drag_m[2] = {0, 0};
+  std::vector<int> pressed[2];
+  double fold_height_m = 0;
 };
 
 /// Episode status.
@@ -161,6 +167,7 @@ class World {
   void apply_controls();
   void update_capture();
   void decide_capture();
+  void accumulate_drag();
   bool check_stability();
   void place_bag(std::mt19937_64& rng);
   void insert_ball();
@@ -177,10 +184,11 @@ class World {
   // ids
   int arm_qpos_[kArmDof]{}, arm_dof_[kArmDof]{}, arm_act_[kArmDof]{};
   int finger_qpos_[2]{}, finger_dof_[2]{}, finger_act_[2]{}, finger_body_[2]{};
-  int pad_geom_[2]{};
+  int pad_geom_[2]{}, sole_geom_[2]{};
   int tool_site_ = -1, hand_body_ = -1, ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1,
       ball_dof_ = -1;
   std::vector<int> film_body_, film_qpos_, film_dof_;
+  std::vector<int> film_of_body_;  ///< body id -> film particle index, -1 for other bodies
   int grab_eq_[2]{}, pusher_mocap_[2]{};
   Eigen::Vector2d ball_O_ = Eigen::Vector2d::Zero();  // ball position in the bag frame at placement [m]
   // commands

@@ -43,6 +43,7 @@ void add_calibrate(CLI::App& sim) {
     bool no_face_seal = false;
     int top_on_tiles = -1;
     double tile_half_mm = -1;
+    int drag_fold = -1;
     bool verbose = false;
   };
   auto o = std::make_shared<Opts>();
@@ -61,6 +62,8 @@ void add_calibrate(CLI::App& sim) {
                   "1/0: BagParams::top_rests_on_tiles on/off (default: the field's default; for comparison)");
   cmd->add_option("--tile-half-mm", o->tile_half_mm,
                   "BagParams::tile_half_thickness_m in mm (default: the field's default; for comparison)");
+  cmd->add_option("--drag-fold", o->drag_fold,
+                  "1/0: CaptureParams::drag_fold on/off (default: the field's default; for comparison)");
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -75,6 +78,7 @@ void add_calibrate(CLI::App& sim) {
     opt.base.capture.h_min_m *= o->h_min_scale;
     opt.base.capture.faces_push_seal = !o->no_face_seal;
     if (o->tile_half_mm > 0) opt.base.bag_params.tile_half_thickness_m = 1e-3 * o->tile_half_mm;
+    if (o->drag_fold >= 0) opt.base.capture.drag_fold = o->drag_fold != 0;
     if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
     auto to_json = [&](const std::vector<sim::CalibrationCell>& cells, int seeds_done) {
       nlohmann::json out = nlohmann::json::array();
@@ -98,7 +102,7 @@ void add_calibrate(CLI::App& sim) {
                       << sim::to_string(opt.spots[c / opt.tips.size()]) << "/"
                       << sim::to_string(opt.tips[c % opt.tips.size()]) << ": "
                       << sim::to_string(r.outcome) << " ridge " << std::fixed << std::setprecision(1)
-                      << 1000 * r.ridge_height_m << " mm, caught " << r.n_caught << ", slipped "
+                      << 1000 * r.ridge_height_m << " mm, fold " << 1000 * r.fold_height_m << " mm, caught " << r.n_caught << ", slipped "
                       << r.n_slipped << ", lifted " << std::setprecision(2) << r.lifted_fraction
                       << ", sim " << std::setprecision(1) << r.sim_s << " s, wall " << r.wall_s << " s"
                       << (r.unstable_reason.empty() ? "" : " (" + r.unstable_reason + ")") << "\n";
