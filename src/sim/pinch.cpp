@@ -247,6 +247,7 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   r.caught_at_close = w.capture().captured;
   r.ridge_height_m = w.capture().max_ridge_height_m;
   r.fold_height_m = w.capture().fold_height_m;
+  r.zone_heights_m = w.capture().zone_heights_m;
   // Nothing caught and no ball between the pads: neither success nor ball_only can follow.
   auto decided = [&] { return s.stop_when_decided && !w.capture().captured && !w.ball_between_pads(); };
   if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));

@@ -268,7 +268,10 @@ void World::decide_capture() {
     if (p_H.z() < z_E - 0.5 * g.pad_height_m - r || p_H.z() > z_E + 0.5 * g.pad_height_m + 3 * r) continue;
     const double h = p_W.z() - zt - lying;  // height above film lying on film
     const bool bead = bag_.nodes[k].layer == FilmLayer::kBorder;
-    if (bag_.nodes[k].layer != FilmLayer::kBorder) ridge = std::max(ridge, h);
+    if (bag_.nodes[k].layer != FilmLayer::kBorder) {
+      ridge = std::max(ridge, h);
+      capture_.zone_heights_m.push_back(h);
+    }
     if (h < cp.h_min_m && !bead) continue;
     Anchor a;
     a.particle = static_cast<int>(k);

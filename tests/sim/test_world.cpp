@@ -269,7 +269,8 @@ TEST(SimGrasp, ScriptedPinchOnARaisedCreaseLiftsTheBag) {
   const auto r = run_scripted_pinch(w, *g);
   EXPECT_EQ(r.outcome, GraspOutcome::kSuccess) << to_string(r.outcome) << " " << r.unstable_reason;
   EXPECT_GT(r.lifted_fraction, 0.5);
-  // The bag (20 cm long) hangs from the pinch 25 cm up; the ball sits in its lower part.
+  // The bag (20 cm long) hangs from the pinch at the lift pose (0.5 m up); the ball sits in its
+  // lower part.
   EXPECT_GT(w.ball_position_W().z() - c.table_z_m, 0.05) << "the lifted bag carries the ball";
 }
 

@@ -58,6 +58,7 @@ struct PinchResult {
   bool caught_at_close = false;
   double ridge_height_m = 0;      ///< highest film between the faces when the catch was decided
   double fold_height_m = 0;       ///< drag fold at the decision (CaptureState::fold_height_m) [m]
+  std::vector<double> zone_heights_m;  ///< CaptureState::zone_heights_m at the decision [m]
   int n_caught = 0, n_slipped = 0;
   double lifted_fraction = 0;     ///< share of film particles above success_height at the end
   double sim_s = 0, wall_s = 0;

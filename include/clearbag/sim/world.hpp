@@ -61,6 +61,9 @@ struct CaptureState {
   double drag_m[2] = {0, 0};
   std::vector<int> pressed[2];
   double fold_height_m = 0;
+  /// Heights above lying film of the non-border particles between the faces at the decision [m]
+  /// (which of them h_min lets through: for sensitivity checks).
+  std::vector<double> zone_heights_m;
 };
 
 /// Episode status.

@@ -105,7 +105,9 @@ void add_calibrate(CLI::App& sim) {
                       << 1000 * r.ridge_height_m << " mm, fold " << 1000 * r.fold_height_m << " mm, caught " << r.n_caught << ", slipped "
                       << r.n_slipped << ", lifted " << std::setprecision(2) << r.lifted_fraction
                       << ", sim " << std::setprecision(1) << r.sim_s << " s, wall " << r.wall_s << " s"
-                      << (r.unstable_reason.empty() ? "" : " (" + r.unstable_reason + ")") << "\n";
+                      << ", zone heights mm [";
+            for (double h : r.zone_heights_m) std::cerr << " " << std::setprecision(1) << 1000 * h;
+            std::cerr << " ]" << (r.unstable_reason.empty() ? "" : " (" + r.unstable_reason + ")") << "\n";
             return;
           }
           std::cerr << "\rcalibrate: " << done << "/" << total << std::flush;

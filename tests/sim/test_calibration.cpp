@@ -1,0 +1,98 @@
+// Tests of the grasp calibration (issue 4, "Physics that matches what was seen on the real robot"):
+// the committed calibration table reproduces the real observations, and the mechanism behind the
+// flat-film row (a rubber sole drags a fold, tape slides) on one bag state, live.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+
+#include "clearbag/sim/calibration.hpp"
+#include "clearbag/sim/pinch.hpp"
+
+namespace clearbag::sim {
+namespace {
+
+struct Row {
+  int trials = 0, successes = 0, unstable = 0, ball_only = 0;
+};
+
+// The table quoted in docs/sim.md ("Calibration"), made by
+// `clearbag sim calibrate --seeds 20 --json --out docs/sim_calibration.json` (stopped early: see docs/sim.md).
+std::map<std::string, Row> committed_table() {
+  const std::string path = std::string(CLEARBAG_SOURCE_DIR) + "/docs/sim_calibration.json";
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot read " + path);
+  const auto j = nlohmann::json::parse(f);
+  std::map<std::string, Row> rows;
+  for (const auto& c : j) {
+    Row r;
+    r.trials = c.at("trials");
+    r.successes = c.at("successes");
+    r.unstable = c.at("unstable");
+    r.ball_only = c.at("ball_only");
+    rows[c.at("spot").get<std::string>() + "/" + c.at("tips").get<std::string>()] = r;
+  }
+  return rows;
+}
+
+// "Mostly": more than half of the pinches.
+bool mostly(int k, int n) { return n > 0 && 2 * k > n; }
+
+TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
+  const auto t = committed_table();
+  for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
+                           "edge/tape", "ball/rubber", "ball/tape"}) {
+    ASSERT_TRUE(t.count(cell)) << cell;
+    EXPECT_GE(t.at(cell).trials, 10) << cell << ": too few pinches to judge";
+    EXPECT_EQ(t.at(cell).unstable, 0) << cell;
+  }
+  // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
+  EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));
+  EXPECT_TRUE(mostly(t.at("flat/rubber").successes, t.at("flat/rubber").trials));
+  // Bullet 2: across a raised crease, and on the sealed edge, both tips mostly hold.
+  for (const char* cell : {"crease/rubber", "crease/tape", "edge/rubber", "edge/tape"})
+    EXPECT_TRUE(mostly(t.at(cell).successes, t.at(cell).trials)) << cell;
+  // Over the ball: the pads hold the ball through the film, not the film.
+  for (const char* cell : {"ball/rubber", "ball/tape"})
+    EXPECT_TRUE(mostly(t.at(cell).ball_only, t.at(cell).trials)) << cell;
+}
+
+TEST(SimCalibration, RubberDragsAFoldAndHoldsWhereTapeSlipsOnTheSameFlatBag) {
+  // Seed 0 of the table's flat row: the same bag state and grasp for both tips.
+  CalibrationOptions opt;
+  opt.seeds = 1;
+  opt.spots = {PinchSpot::kFlat};
+  const double h_min = opt.base.capture.h_min_m;
+  std::map<TipMaterial, PinchResult> res;
+  for (TipMaterial tips : {TipMaterial::kRubber, TipMaterial::kTape}) {
+    SimConfig c = opt.base;
+    c.bag = BagState::kFlat;
+    c.tips = tips;
+    c.seed = 0;
+    World w(c);
+    ASSERT_TRUE(w.prepare()) << w.status().reason;
+    std::mt19937_64 rng(c.seed * 7919 + static_cast<int>(PinchSpot::kFlat));
+    const auto g = choose_spot(w, PinchSpot::kFlat, rng);
+    ASSERT_TRUE(g);
+    res[tips] = run_scripted_pinch(w, *g);
+    EXPECT_NE(res[tips].outcome, GraspOutcome::kUnstable) << res[tips].unstable_reason;
+  }
+  const auto& rubber = res[TipMaterial::kRubber];
+  const auto& tape = res[TipMaterial::kTape];
+  // No particle stands h_min high between the faces of either: lying film.
+  EXPECT_LT(rubber.ridge_height_m, h_min);
+  EXPECT_LT(tape.ridge_height_m, h_min);
+  // Rubber drags the pressed film from both sides into a fold (about the 18 mm stroke each side
+  // travels, halved); tape (mu 0.35 below the film's 0.5) slides and drags none.
+  EXPECT_GT(rubber.fold_height_m, h_min);
+  EXPECT_EQ(tape.fold_height_m, 0.0);
+  EXPECT_EQ(rubber.outcome, GraspOutcome::kSuccess) << to_string(rubber.outcome);
+  EXPECT_GT(rubber.lifted_fraction, 0.5);
+  EXPECT_EQ(tape.outcome, GraspOutcome::kSlippedClosing) << to_string(tape.outcome);
+}
+
+}  // namespace
+}  // namespace clearbag::sim
