@@ -47,12 +47,14 @@ struct BagParams {
   /// The top layer's particles rest on the bottom layer's tiles (film lies on film). Off (the
   /// default): they meet only the bottom's 1.5 mm spheres, slide off them and lie on the table
   /// between them (the layers interpenetrate, and pads at grasp height barely press flat film).
-  /// On was tried: flat/rubber ridges grew (median 1 -> 5 mm) but 1 of 3 flat/tape pinches went
-  /// unstable (docs/sim.md), so it stays off.
-  bool top_rests_on_tiles = true;
+  /// On was tried (docs/sim.md, "Bag"): with 1.5 mm tiles the sole/tile contact normal flips
+  /// (tiles pushed up over the soles) and flat/tape seed 0 went unstable; with 0.25 mm tiles the
+  /// contact is clean but the crumpled states lost the crease catches (crease/tape 1 of 5 held).
+  /// So it stays off; the soles still touch lying film, which the drag fold needs.
+  bool top_rests_on_tiles = false;
   /// Half-thickness of a particle's tile (the flat box that the pad soles, and the top layer's
   /// spheres when top_rests_on_tiles, meet), centred on the particle [m], in (0, particle_radius].
-  double tile_half_thickness_m = 0.00025;
+  double tile_half_thickness_m = 0.0015;
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
