@@ -46,7 +46,7 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
   for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
                            "edge/tape", "ball/rubber", "ball/tape"}) {
     ASSERT_TRUE(t.count(cell)) << cell;
-    EXPECT_GE(t.at(cell).trials, 5) << cell << ": too few pinches to judge";
+    EXPECT_GE(t.at(cell).trials, 8) << cell << ": too few pinches to judge";
     EXPECT_EQ(t.at(cell).unstable, 0) << cell;
   }
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
