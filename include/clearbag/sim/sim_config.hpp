@@ -47,9 +47,14 @@ struct BagParams {
   /// The top layer's particles rest on the bottom layer's tiles (film lies on film). Off (the
   /// default): they meet only the bottom's 1.5 mm spheres, slide off them and lie on the table
   /// between them (the layers interpenetrate, and pads at grasp height barely press flat film).
-  /// On was tried: flat/rubber ridges grew (median 1 -> 5 mm) but 1 of 3 flat/tape pinches went
-  /// unstable (docs/sim.md), so it stays off.
+  /// On was tried (docs/sim.md, "Bag"): with 1.5 mm tiles the sole/tile contact normal flips
+  /// (tiles pushed up over the soles) and flat/tape seed 0 went unstable; with 0.25 mm tiles the
+  /// contact is clean but the crumpled states lost the crease catches (crease/tape 1 of 5 held).
+  /// So it stays off; the soles still touch lying film, which the drag fold needs.
   bool top_rests_on_tiles = false;
+  /// Half-thickness of a particle's tile (the flat box that the pad soles, and the top layer's
+  /// spheres when top_rests_on_tiles, meet), centred on the particle [m], in (0, particle_radius].
+  double tile_half_thickness_m = 0.0015;
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
@@ -87,6 +92,13 @@ struct CaptureParams {
   /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
   /// seal bead is thicker than the pads' misfit and always carries all of it [-].
   double tape_fold_force_share = 0.01;
+  /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
+  /// sole that presses film while it closes drags that film along when its friction exceeds the
+  /// film's on the film or table below (rubber 1.8 > 0.5; tape 0.35 < 0.5 slides over it). Film
+  /// dragged from both sides toward each other by D_l + D_r has that much excess length between
+  /// the faces, which folds up as a doubled sheet (D_l + D_r) / 2 high; a fold of at least h_min
+  /// is caught: the particles the soles pressed last are held like caught film.
+  bool drag_fold = true;
 };
 
 /// The RGB-D camera (RealSense-like), looking down at the table point under the image centre.
