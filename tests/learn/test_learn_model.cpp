@@ -26,6 +26,9 @@ LearnConfig overfit_config(Architecture a, int epochs) {
   c.weight_decay = 0;
   c.learning_rate = 3e-3;
   c.seed = 5;
+  // These tests check what the net itself learned, so its own angle head decodes the angle (the
+  // edge-tangent angle, the planner's default, is a decoding choice with tests of its own).
+  c.angle_source = AngleSource::kNet;
   return c;
 }
 // One heatmap net overfitted on 10 synthetic frames, shared by the tests that need a trained one.
