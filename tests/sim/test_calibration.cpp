@@ -61,7 +61,8 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
 }
 
 TEST(SimCalibration, RubberDragsAFoldAndHoldsWhereTapeSlipsOnTheSameFlatBag) {
-  // Seed 0 of the table's flat row: the same bag state and grasp for both tips.
+  // Seed 1 of the table's flat row (recipe 3 placement): the same bag state and grasp for both tips,
+  // on film that lies flat (seed 0's spot there stands on a 6 mm ridge that tape catches too).
   CalibrationOptions opt;
   opt.seeds = 1;
   opt.spots = {PinchSpot::kFlat};
@@ -71,7 +72,7 @@ TEST(SimCalibration, RubberDragsAFoldAndHoldsWhereTapeSlipsOnTheSameFlatBag) {
     SimConfig c = opt.base;
     c.bag = BagState::kFlat;
     c.tips = tips;
-    c.seed = 0;
+    c.seed = 1;
     World w(c);
     ASSERT_TRUE(w.prepare()) << w.status().reason;
     std::mt19937_64 rng(c.seed * 7919 + static_cast<int>(PinchSpot::kFlat));
