@@ -101,7 +101,12 @@ void add_calibrate(CLI::App& sim) {
             std::cerr << "seed " << o->first_seed + (done - 1) / n_cells << " "
                       << sim::to_string(opt.spots[c / opt.tips.size()]) << "/"
                       << sim::to_string(opt.tips[c % opt.tips.size()]) << ": "
-                      << sim::to_string(r.outcome) << " ridge " << std::fixed << std::setprecision(1)
+                      // run_calibration reports a bag without the spot with a default result
+                      // (outcome unstable, no reason): it is counted as no_spot, not unstable.
+                      << (r.outcome == sim::GraspOutcome::kUnstable && r.unstable_reason.empty()
+                              ? std::string("no_spot")
+                              : sim::to_string(r.outcome))
+                      << " ridge " << std::fixed << std::setprecision(1)
                       << 1000 * r.ridge_height_m << " mm, fold " << 1000 * r.fold_height_m << " mm, caught " << r.n_caught << ", slipped "
                       << r.n_slipped << ", lifted " << std::setprecision(2) << r.lifted_fraction
                       << ", sim " << std::setprecision(1) << r.sim_s << " s, wall " << r.wall_s << " s"
