@@ -20,7 +20,8 @@ struct Row {
 };
 
 // The table quoted in docs/sim.md ("Calibration"), made by
-// `clearbag sim calibrate --seeds 20 --json --out docs/sim_calibration.json` (stopped early: see docs/sim.md).
+// `clearbag sim calibrate --seeds 8 --verbose --json --out docs/sim_calibration.json` on final main
+// (session 3: see docs/sim.md).
 std::map<std::string, Row> committed_table() {
   const std::string path = std::string(CLEARBAG_SOURCE_DIR) + "/docs/sim_calibration.json";
   std::ifstream f(path);
@@ -46,7 +47,9 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
   for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
                            "edge/tape", "ball/rubber", "ball/tape"}) {
     ASSERT_TRUE(t.count(cell)) << cell;
-    EXPECT_GE(t.at(cell).trials, 8) << cell << ": too few pinches to judge";
+    // 5, not the seeds' 8: a crumpled state without a raised crease has no crease spot (no_spot,
+    // 3 of 8 states in the committed table), so crease cells pinch fewer bags.
+    EXPECT_GE(t.at(cell).trials, 5) << cell << ": too few pinches to judge";
     EXPECT_EQ(t.at(cell).unstable, 0) << cell;
   }
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
