@@ -33,6 +33,7 @@ BENCHMARK_REGISTER_F(LearnInference, BM_Learn_PaperNet)->Unit(benchmark::kMillis
 BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNet)(benchmark::State& state) {
   ModelInfo info;
   info.architecture = Architecture::kHeatmap;
+  info.config.angle_source = AngleSource::kNet;  // the default (edge) is BM_Learn_HeatmapNetEdgeAngle
   GraspModel model(info);
   for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
 }

@@ -29,11 +29,13 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
   for (auto arch : {learn::Architecture::kPaper, learn::Architecture::kHeatmap}) {
     learn::ModelInfo info;
     info.architecture = arch;
+    // The net's own angle head: the edge-tangent angle (the default) has its own row below.
+    info.config.angle_source = learn::AngleSource::kNet;
     learn::GraspModel model(info);
     const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
     const bool paper = arch == learn::Architecture::kPaper;
     rows.push_back({paper ? "learn: paper net, one 64x36 frame (preprocess+forward)"
-                          : "learn: heatmap net, one 64x36 frame (+ peak finding)",
+                          : "learn: heatmap net, one 64x36 frame (+ peaks, net angle)",
                     paper ? "paper_net_ms" : "heatmap_ms", 1e3 * s, "ms",
                     paper ? "<= 0.5 ms" : "<= 2 ms"});
   }
@@ -48,7 +50,7 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
       info.config.test_time_flips = true;
     learn::GraspModel model(info);
     const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
-    rows.push_back({variant == 0 ? "learn: heatmap net, angle from the edge tangent"
+    rows.push_back({variant == 0 ? "learn: heatmap net, angle from the edge tangent (default)"
                                  : "learn: heatmap net, test-time flips (4 passes)",
                     variant == 0 ? "heatmap_edge_ms" : "heatmap_flips_ms", 1e3 * s, "ms",
                     variant == 0 ? "<= 2 ms" : "option (not default when > 2 ms)"});
