@@ -5,8 +5,9 @@
 # / --config`, `clearbag track --tool-length`). Units: SI (m, rad, s, Hz, N).
 
 clearbag_vision_node:
-  planner: classical            # classical | classical-exact | classical-depth | image_centre (plumbing only)
-  planner_config: ""            # JSON config of the classical planner, as `clearbag detect --config` ("" = defaults)
+  planner: classical            # classical | classical-exact | classical-depth | border | learned | image_centre (plumbing only)
+  planner_config: ""            # JSON config of the classical or border planner, as `clearbag detect --config` ("" = defaults)
+  planner_model: ""             # model file of the learned planner, as `clearbag detect --model` ("" = the default model)
   rate_hz: 10.0                 # planning and publishing rate [Hz], > 0
   base_frame: base              # frame_id of the proposals (robot base W)
   proposals_topic: /clearbag/proposals

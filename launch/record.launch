@@ -1,5 +1,5 @@
 <!-- Records the topics of a clearbag run with rosbag (included by sawyer.launch and sim.launch
-     with record:=true). Replay the camera offline with: clearbag detect --bag FILE.bag -->
+     with record:=true). Replay the camera offline with: `clearbag detect` with its bag option (FILE.bag) -->
 <launch>
   <arg name="bag"/>
   <node pkg="rosbag" type="record" name="clearbag_record" output="screen"

@@ -5,10 +5,11 @@
      align_depth:=true, remapped to the topics below) and enable the robot (intera enable).
      Nothing moves until:  rostopic pub -1 /clearbag/start std_msgs/Empty
      Safe stop:            rostopic pub -1 /clearbag/stop std_msgs/Empty   (or Ctrl-C; keep a hand on the E-stop)
-     Args: planner, record (true: rosbag of the run), bag (its path), gripper (intera: Sawyer's
+     Args: planner (classical | classical-exact | classical-depth | border | learned), model (learned: its file), record (true: rosbag of the run), bag (its path), gripper (intera: Sawyer's
      electric gripper through /io/end_effector/right_gripper/*; clearbag: clearbag_msgs topics). -->
 <launch>
   <arg name="planner" default="classical"/>
+  <arg name="model" default=""/>  <!-- planner learned: its model file ("" = the default model) -->
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/clearbag_run.bag"/>
   <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
@@ -18,6 +19,7 @@
 
   <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
     <param name="planner" value="$(arg planner)"/>
+    <param name="planner_model" value="$(arg model)"/>
   </node>
   <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
     <param name="robot/gripper" value="$(arg gripper)"/>

@@ -1,13 +1,14 @@
 <!-- The whole clearbag graph without hardware: clearbag_sim_node stands in for the Sawyer and the
      RealSense (see docs/ros.md for what it simulates). roslaunch starts a master when none runs.
      Start moving:  rostopic pub -1 /clearbag/start std_msgs/Empty
-     Args: planner, behaviour (grasp | home), seed, record (true: rosbag of the run), bag,
+     Args: planner (classical | classical-exact | classical-depth | border | learned), model (learned: its file), behaviour (grasp | home), seed, record (true: rosbag of the run), bag,
      world (kinematic | mujoco: the MuJoCo world, on simulated time: /use_sim_time is set and the
      sim node publishes /clock), sim_bag (mujoco: flat | crumpled), lockstep (mujoco: true = the
      nodes step with the sim node and the trial is the full-fidelity `clearbag sim trial`'s, bit for
      bit; docs/ros.md "Lock-step"). -->
 <launch>
   <arg name="planner" default="classical"/>
+  <arg name="model" default=""/>  <!-- planner learned: its model file ("" = the default model) -->
   <arg name="behaviour" default="grasp"/>
   <arg name="seed" default="0"/>
   <arg name="record" default="false"/>
@@ -29,6 +30,7 @@
   </node>
   <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
     <param name="planner" value="$(arg planner)"/>
+    <param name="planner_model" value="$(arg model)"/>
     <!-- the simulated camera publishes camera_info and its own scale: map pixels with it -->
     <param name="camera_model/model" value="pinhole"/>
     <!-- world:=mujoco: module sim's camera (CameraParams: 0.45 m from (0.545, 0.086, -0.015),

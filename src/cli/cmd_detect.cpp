@@ -17,12 +17,16 @@
 #include "clearbag/vision/paper_camera.hpp"
 #include "clearbag/vision/synthetic.hpp"
 #include "commands.hpp"
-#include "planner_registry.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 #ifdef CLEARBAG_HAVE_ROS
 #include "clearbag/ros/bag_camera.hpp"
 #endif
 
 namespace clearbag::cli {
+
+using planners::PlannerOptions;
+using planners::make_planner;
+using planners::planner_names;
 
 namespace {
 namespace fs = std::filesystem;

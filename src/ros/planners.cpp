@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "clearbag/core/errors.hpp"
-#include "clearbag/vision/classical_planner.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 #include "clearbag/vision/overlay.hpp"
 
 namespace clearbag::ros {
@@ -24,17 +24,21 @@ PlanResult ImageCentrePlanner::plan(const RgbdFrame& frame) {
 }
 
 std::vector<std::string> planner_names() {
-  std::vector<std::string> names = vision::classical_planner_names();
+  std::vector<std::string> names;
+  for (const auto& [name, description] : planners::planner_names()) names.push_back(name);
   names.push_back("image_centre");
   return names;
 }
 
-std::unique_ptr<GraspPlanner> make_planner(const std::string& name, const std::string& config_path) {
-  if (name == "image_centre") return std::make_unique<ImageCentrePlanner>();
-  for (const auto& n : vision::classical_planner_names())
-    if (n == name)
-      return vision::make_classical_planner(
-          name, config_path.empty() ? vision::ClassicalConfig{} : vision::load_classical_config(config_path));
+std::unique_ptr<GraspPlanner> make_planner(const std::string& name, const std::string& config_path,
+                                           const std::string& model_path) {
+  if (name == "image_centre") {
+    if (!config_path.empty() || !model_path.empty())
+      throw ConfigError("planner = 'image_centre' takes no planner_config or planner_model");
+    return std::make_unique<ImageCentrePlanner>();
+  }
+  for (const auto& n : planner_names())
+    if (n == name) return planners::make_planner({name, model_path, config_path});
   std::string known;
   for (const auto& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
   throw ConfigError("planner = '" + name + "': unknown planner (known: " + known + ")");

@@ -186,7 +186,7 @@ void SimNodeConfig::validate() const {
 
 VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
   VisionNodeConfig c;
-  CLEARBAG_READ_PARAMS(nh, c.planner, c.planner_config, c.rate_hz, c.base_frame, c.proposals_topic, c.overlay_topic,
+  CLEARBAG_READ_PARAMS(nh, c.planner, c.planner_config, c.planner_model, c.rate_hz, c.base_frame, c.proposals_topic, c.overlay_topic,
                        c.publish_overlay, c.max_proposals, c.lockstep, c.lockstep_frame_time_topic);
   read_camera(::ros::NodeHandle(nh, "camera"), c.camera);
   auto& m = c.camera_model;

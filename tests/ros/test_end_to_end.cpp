@@ -270,23 +270,32 @@ std::string vector_param(const Eigen::Vector3d& v) {
   return buf;
 }
 
-// Runs `clearbag sim trial --fidelity full --bag crumpled --seed SEED` in process, then the same
-// trial through the ROS graph in lock-step (sim node world: mujoco, vision node, control node
-// with the same de-noiser and executor settings), on the same settled-bag cache.
-LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, std::uint64_t seed,
-                                           const clearbag::trials::ClosedLoopConfig& loop,
-                                           const std::vector<std::string>& control_args) {
+// `clearbag sim trial --fidelity full --bag crumpled --planner P --tips T --seed SEED` in process,
+// with the given loop, on the graph's settled-bag cache.
+clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
+                                              const clearbag::trials::ClosedLoopConfig& loop) {
   namespace trials = clearbag::trials;
-  LockstepComparison r;
-  const std::string cache = graph->log_dir() + "/sim_cache";
   trials::SimTrialConfig tc;
   tc.loop = loop;
-  tc.cache_dir = cache;
-  const trials::TrialSpec spec{"classical", "tape", "crumpled", seed, "full"};
+  tc.cache_dir = graph->log_dir() + "/sim_cache";
   const double t0 = rt::now_s();
-  r.in_process = trials::run_sim_trial(spec, tc, [](const std::string& name) { return cr::make_planner(name); });
-  std::printf("[ measured ] in-process sim trial, seed %llu: %.1f s wall\n", static_cast<unsigned long long>(seed),
+  auto o = trials::run_sim_trial(spec, tc, [](const std::string& name) { return cr::make_planner(name); });
+  std::printf("[ measured ] in-process sim trial %s: %s, %.1f s wall\n", spec.key().c_str(), to_string(o.failure),
               rt::now_s() - t0);
+  return o;
+}
+
+// The sim trial `spec` in process (or `in_process` when it already ran), then the same trial
+// through the ROS graph in lock-step (sim node world: mujoco, vision node, control node with the
+// same planner, tips, de-noiser and executor settings), on the same settled-bag cache.
+LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
+                                           const clearbag::trials::ClosedLoopConfig& loop,
+                                           const std::vector<std::string>& control_args,
+                                           std::optional<clearbag::trials::TrialOutcome> in_process = std::nullopt) {
+  LockstepComparison r;
+  const std::string cache = graph->log_dir() + "/sim_cache";
+  const std::uint64_t seed = spec.seed;
+  r.in_process = in_process ? *in_process : run_in_process(graph, spec, loop);
 
   graph->nh().setParam("/use_sim_time", true);
   struct ResetSimTime {
@@ -302,11 +311,11 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, s
   Observer obs(graph->nh());
   const clearbag::sim::CameraParams camera = clearbag::sim::SimConfig().camera;
   const Eigen::Isometry3d X_WC = clearbag::sim::camera_pose_X_WC(camera);
-  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=crumpled", "_seed:=" + std::to_string(seed),
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips, "_seed:=" + std::to_string(seed),
                                                            "_camera_rate_hz:=30", "_lockstep:=true",
                                                            "_max_real_time_factor:=0", "_cache_dir:=" + cache});
   rt::Child& vision = graph->start_node(
-      "clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole", "_lockstep:=true",
+      "clearbag_vision_node", {"_planner:=" + spec.planner, "_camera_model/model:=pinhole", "_lockstep:=true",
                                "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
                                "_camera_model/camera_target_W:=" + vector_param(camera.p_W_target)});
   std::vector<std::string> args{"_behaviour:=grasp", "_collect_hold:=still", "_robot/lockstep:=true",
@@ -370,6 +379,19 @@ void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
   EXPECT_LT(dp, 1e-3);
   EXPECT_LT(dtheta, 1.0 * M_PI / 180.0);
 }
+// The short loop of the default-suite lock-step tests (de-noiser window 3 s, 3 s moves, 1 s hold),
+// and the same settings as the control node's parameters.
+clearbag::trials::ClosedLoopConfig short_loop() {
+  clearbag::trials::ClosedLoopConfig loop;
+  loop.denoiser.window_s = 3.0;
+  loop.max_perceive_s = 3.05;
+  loop.executor.move_duration_s = 3.0;
+  loop.executor.lift_duration_s = 3.0;
+  loop.executor.hold_s = 1.0;
+  return loop;
+}
+const std::vector<std::string> kShortLoopArgs{"_denoiser/window_s:=3.0", "_executor/move_duration_s:=3.0",
+                                              "_executor/lift_duration_s:=3.0", "_executor/hold_s:=1.0"};
 }  // namespace
 
 // Lock-step through ROS (sim node, vision node, control node: docs/ros.md "Lock-step") against the
@@ -377,16 +399,28 @@ void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
 // 3 s, faster moves) on both sides, to keep the default suite short. About a minute of wall time.
 TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
-  clearbag::trials::ClosedLoopConfig loop;
-  loop.denoiser.window_s = 3.0;
-  loop.max_perceive_s = 3.05;
-  loop.executor.move_duration_s = 3.0;
-  loop.executor.lift_duration_s = 3.0;
-  loop.executor.hold_s = 1.0;
-  const auto r = run_lockstep_comparison(graph, 0, loop,
-                                         {"_denoiser/window_s:=3.0", "_executor/move_duration_s:=3.0",
-                                          "_executor/lift_duration_s:=3.0", "_executor/hold_s:=1.0"});
+  const clearbag::trials::ClosedLoopConfig loop = short_loop();
+  const auto r = run_lockstep_comparison(graph, {"classical", "tape", "crumpled", 0, "full"}, loop, kShortLoopArgs);
   expect_same_trial(r, 0);
+}
+
+// The same on a grasp that succeeds (the one above may end in any class): border planner, rubber
+// tips, the first crumpled seed of 0-3 whose in-process trial is a success, through ROS in
+// lock-step. Shows that the ROS graph lifts and holds the bag exactly where the sim trial does.
+TEST(EndToEnd, LockstepTrialThroughRosSucceedsWhereTheInProcessSimTrialSucceeds) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  const clearbag::trials::ClosedLoopConfig loop = short_loop();
+  for (std::uint64_t seed = 0; seed < 4; ++seed) {
+    const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
+    auto in_process = run_in_process(graph, spec, loop);
+    if (in_process.failure != clearbag::trials::FailureMode::kNone) continue;
+    const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process);
+    expect_same_trial(r, seed);
+    ASSERT_TRUE(r.ros_outcome);
+    EXPECT_EQ(r.ros_outcome->outcome, "success") << r.logs;
+    return;
+  }
+  FAIL() << "no border + rubber crumpled trial of seeds 0-3 succeeded in process (short loop)";
 }
 
 // The same with the default (paper) loop: 10 s de-noiser window, about 32 s of simulated time.
@@ -395,7 +429,8 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2) {
   if (!std::getenv("CLEARBAG_ROS_LONG")) GTEST_SKIP() << "long test: CLEARBAG_ROS_LONG=1 (ctest -C long -L ros_long)";
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   for (std::uint64_t seed : {0, 1, 2}) {
-    const auto r = run_lockstep_comparison(graph, seed, clearbag::trials::ClosedLoopConfig{}, {});
+    const auto r = run_lockstep_comparison(graph, {"classical", "tape", "crumpled", seed, "full"},
+                                           clearbag::trials::ClosedLoopConfig{}, {});
     expect_same_trial(r, seed);
   }
 }

@@ -18,14 +18,18 @@ class ImageCentrePlanner final : public GraspPlanner {
   std::string name() const override { return "image_centre"; }
 };
 
-/// Names make_planner() accepts: the classical planners of module vision (classical,
-/// classical-exact, classical-depth) and image_centre.
+/// Names make_planner() accepts: every planner of clearbag (planners::planner_names(): classical,
+/// classical-exact, classical-depth, border, and learned when module learn is built) and
+/// image_centre.
 std::vector<std::string> planner_names();
 
-/// The planner called `name`, as `clearbag detect --planner NAME [--config FILE]`. config_path: a
-/// JSON file of the classical planner's config (empty = defaults). Throws ConfigError naming the
-/// known planners for an unknown name, InputError for a bad config file.
-std::unique_ptr<GraspPlanner> make_planner(const std::string& name, const std::string& config_path = "");
+/// The planner called `name`, as `clearbag detect --planner NAME [--config FILE] [--model FILE]`,
+/// so the vision node runs exactly what the CLI and the simulated trials run. config_path: a JSON
+/// file of the classical or border planner's config; model_path: the learned planner's model file
+/// (empty = defaults). Throws ConfigError naming the known planners for an unknown name,
+/// InputError for a bad config or model file.
+std::unique_ptr<GraspPlanner> make_planner(const std::string& name, const std::string& config_path = "",
+                                           const std::string& model_path = "");
 
 /// The colour image with the proposals drawn on it (vision::draw_proposals_overlay) and a one-line
 /// caption (planner, timing, drop counters, or the no-grasp reason). Returns a new CV_8UC3 image.

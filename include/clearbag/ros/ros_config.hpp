@@ -55,6 +55,7 @@ struct CameraModelConfig {
 struct VisionNodeConfig {
   std::string planner = "classical";  ///< planner name, as `clearbag detect --planner`
   std::string planner_config;         ///< JSON config of the planner, as `clearbag detect --config` ("" = defaults)
+  std::string planner_model;          ///< model file of the learned planner, as `clearbag detect --model` ("" = default)
   double rate_hz = 10.0;              ///< planning and publishing rate [Hz] (> 0)
   std::string base_frame = "base";    ///< frame_id of the proposals (the robot base W)
   std::string proposals_topic = "/clearbag/proposals";

@@ -20,9 +20,12 @@
 #include "clearbag/vision/overlay.hpp"
 #include "clearbag/vision/synthetic.hpp"
 #include "commands.hpp"
-#include "planner_registry.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 
 namespace clearbag::cli {
+
+using planners::PlannerOptions;
+using planners::make_planner;
 
 namespace {
 

@@ -11,10 +11,13 @@
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/trials/sweep.hpp"
 #include "commands.hpp"
-#include "planner_registry.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 #include "sim/sim_cli.hpp"
 
 namespace clearbag::cli {
+
+using planners::PlannerOptions;
+using planners::make_planner;
 
 namespace {
 

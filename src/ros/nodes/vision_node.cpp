@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<clearbag::GraspPlanner> planner;
   try {
     config = cr::load_vision_node_config(pnh);
-    planner = cr::make_planner(config.planner, config.planner_config);
+    planner = cr::make_planner(config.planner, config.planner_config, config.planner_model);
   } catch (const clearbag::InputError& e) {
     ROS_FATAL("clearbag_vision_node: %s", e.what());
     return 2;
