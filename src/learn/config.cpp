@@ -34,6 +34,8 @@ std::string ranking_name(PeakRanking r) {
       return "expected_distance";
     case PeakRanking::kMedian:
       return "median";
+    case PeakRanking::kCoverage:
+      return "coverage";
   }
   return "unknown";
 }
@@ -43,8 +45,9 @@ PeakRanking parse_ranking(const std::string& name) {
   if (name == "hit_mass") return PeakRanking::kHitMass;
   if (name == "expected_distance") return PeakRanking::kExpectedDistance;
   if (name == "median") return PeakRanking::kMedian;
+  if (name == "coverage") return PeakRanking::kCoverage;
   throw InputError("unknown peak ranking '" + name +
-                   "': expected peak, hit_mass, expected_distance or median");
+                   "': expected peak, hit_mass, expected_distance, median or coverage");
 }
 
 std::string angle_source_name(AngleSource a) { return a == AngleSource::kEdge ? "edge" : "net"; }
@@ -57,7 +60,7 @@ AngleSource parse_angle_source(const std::string& name) {
 
 int LearnConfig::effective_epochs() const {
   if (epochs > 0) return epochs;
-  return architecture == Architecture::kPaper ? 50 : 40;
+  return architecture == Architecture::kPaper ? 50 : 20;
 }
 
 double LearnConfig::effective_learning_rate() const {

@@ -5,6 +5,7 @@
 
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
+#include "model_impl.hpp"
 
 namespace clearbag::learn {
 
@@ -44,6 +45,7 @@ LearnConfig DecodeVariant::apply(LearnConfig c) const {
   c.peak_min_distance_px = peak_min_distance_px;
   c.angle_source = angle_source;
   c.test_time_flips = test_time_flips;
+  c.rank = rank;
   return c;
 }
 
@@ -54,21 +56,27 @@ std::string format_px(double v) {
 }
 
 std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
-                                           const std::vector<double>& snap_radii_px) {
+                                           const std::vector<double>& snap_radii_px,
+                                           int ensemble) {
   std::vector<DecodeVariant> v;
+  for (int e : ensemble > 1 ? std::vector<int>{1, ensemble} : std::vector<int>{1})
   for (double sigma : sigmas_px)
     for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
       for (bool flips : {false, true})
         for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
-          for (double r : {3.0, 6.0, 10.0}) {
+          for (double r : {3.0, 6.0, 10.0, 0.0}) {  // 0: the coverage ranking
             DecodeVariant d;
             d.heatmap_sigma_px = sigma;
             d.snap_to_edge_px = snap;
-            d.peak_min_distance_px = r;
+            d.peak_min_distance_px = r > 0 ? r : 3.0;
+            d.rank = r > 0 ? PeakRanking::kHitMass : PeakRanking::kCoverage;
             d.angle_source = a;
             d.test_time_flips = flips;
-            d.name = (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) + "nms" +
-                     std::to_string(int(r)) + "_" + angle_source_name(a) + (flips ? "_flips" : "") +
+            d.ensemble = e;
+            d.name = (e > 1 ? "e" + std::to_string(e) + "_" : std::string()) +
+                     (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) +
+                     (r > 0 ? "nms" + std::to_string(int(r)) : std::string("cov")) + "_" +
+                     angle_source_name(a) + (flips ? "_flips" : "") +
                      (snap > 0 ? "_snap" + format_px(snap) : "");
             v.push_back(d);
           }
@@ -109,7 +117,9 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     c.heatmap_sigma_px = sg;
     c.validate();
   }
-  result.variants = decode_variants(sigmas, search.snap_radii_px);
+  if (search.ensemble < 1 || search.ensemble > 16)
+    throw InputError("ensemble size must be in [1, 16], got " + std::to_string(search.ensemble));
+  result.variants = decode_variants(sigmas, search.snap_radii_px, search.ensemble);
   for (const auto& d : result.variants) d.apply(base).validate();
   std::vector<Predictions> all_variant(result.variants.size());
   std::vector<GraspLabel> all_labels;
@@ -159,6 +169,18 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       c.architecture = Architecture::kHeatmap;
       c.heatmap_sigma_px = sigmas[si];
       auto trained = train_model(train_set, val_set, c);
+      // The ensemble: this net and search.ensemble - 1 more, trained with the next seeds; it
+      // shares their weights (the single net stays usable on its own).
+      GraspModel ensemble(trained.model.info());
+      ensemble.impl().net = trained.model.impl().net;
+      for (int e = 1; e < search.ensemble; ++e) {
+        LearnConfig ce = c;
+        ce.seed = c.seed + unsigned(e);
+        auto more = train_model(train_set, val_set, ce);
+        ensemble.impl().members.push_back(more.model.impl().net);
+        log_epoch(more, "heatmap (sigma " + format_px(sigmas[si]) + ", seed " +
+                            std::to_string(ce.seed) + ")");
+      }
       if (si == 0) {
         by_arch[1] = predict_set(trained.model, test_set);
         trained.model.mutable_info().config.rank = PeakRanking::kExpectedDistance;
@@ -169,9 +191,10 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       for (std::size_t v = 0; v < result.variants.size(); ++v) {
         const DecodeVariant& d = result.variants[v];
         if (d.heatmap_sigma_px != sigmas[si]) continue;
-        trained.model.mutable_info().config = d.apply(c);
-        const auto pv = predict_set(trained.model, val_set);
-        var_test[v] = predict_set(trained.model, test_set);
+        GraspModel& model = d.ensemble > 1 ? ensemble : trained.model;
+        model.mutable_info().config = d.apply(c);
+        const auto pv = predict_set(model, val_set);
+        var_test[v] = predict_set(model, test_set);
         fold.variant_val.resize(result.variants.size());
         fold.variant_test.resize(result.variants.size());
         fold.variant_val[v] = compute_metrics(pv, val_set.labels, true);

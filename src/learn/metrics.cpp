@@ -55,6 +55,51 @@ Eigen::Vector2d geometric_median_px(const float* p, int width, int height) {
   return {mu, mv};
 }
 
+std::vector<CoveragePick> greedy_coverage_px(const float* prob, int width, int height, int k,
+                                             double radius_px) {
+  if (!prob || width < 1 || height < 1) throw InputError("greedy_coverage_px: empty map");
+  if (!(radius_px > 0 && radius_px < 64))
+    throw InputError("greedy_coverage_px: radius must be in (0, 64) px");
+  const int W = width, H = height;
+  std::vector<double> rest(prob, prob + std::size_t(W) * H);  // probability not yet covered
+  for (double w : rest)
+    if (!(w >= 0) || !std::isfinite(w))
+      throw InputError("greedy_coverage_px: negative or non-finite weight");
+  // Integer offsets of the disc (distance < radius).
+  std::vector<std::pair<int, int>> disc;
+  const int r = int(std::ceil(radius_px));
+  for (int dv = -r; dv <= r; ++dv)
+    for (int du = -r; du <= r; ++du)
+      if (du * du + dv * dv < radius_px * radius_px) disc.push_back({du, dv});
+  auto disc_mass = [&](int u, int v) {
+    double m = 0;
+    for (const auto& [du, dv] : disc) {
+      const int uu = u + du, vv = v + dv;
+      if (uu >= 0 && vv >= 0 && uu < W && vv < H) m += rest[std::size_t(vv) * W + uu];
+    }
+    return m;
+  };
+  std::vector<double> mass(rest.size());  // uncovered mass within each pixel's disc
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) mass[std::size_t(v) * W + u] = disc_mass(u, v);
+  std::vector<CoveragePick> out;
+  for (int j = 0; j < k; ++j) {
+    const auto best = std::size_t(std::max_element(mass.begin(), mass.end()) - mass.begin());
+    if (!(mass[best] > 0)) break;
+    const int u = int(best % W), v = int(best / W);
+    out.push_back({Eigen::Vector2d(u, v), mass[best]});
+    for (const auto& [du, dv] : disc) {
+      const int uu = u + du, vv = v + dv;
+      if (uu >= 0 && vv >= 0 && uu < W && vv < H) rest[std::size_t(vv) * W + uu] = 0;
+    }
+    // Only discs that overlapped the covered one (centres within twice the radius) change.
+    for (int vv = std::max(0, v - 2 * r); vv <= std::min(H - 1, v + 2 * r); ++vv)
+      for (int uu = std::max(0, u - 2 * r); uu <= std::min(W - 1, u + 2 * r); ++uu)
+        mass[std::size_t(vv) * W + uu] = disc_mass(uu, vv);
+  }
+  return out;
+}
+
 Metrics compute_metrics(const std::vector<std::vector<GraspProposal>>& predictions,
                         const std::vector<GraspLabel>& labels, bool multi_modal) {
   if (predictions.size() != labels.size())

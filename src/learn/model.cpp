@@ -98,6 +98,12 @@ json info_to_json(const ModelInfo& i) {
           {"best_val_loss", i.best_val_loss},
           {"config", config_to_json(i.config)}};
 }
+// Version 2 files (ensembles) also name the further nets' seeds.
+json info_to_json_v2(const ModelInfo& i) {
+  json j = info_to_json(i);
+  j["ensemble_seeds"] = i.ensemble_seeds;
+  return j;
+}
 
 ModelInfo info_from_json(const json& j) {
   ModelInfo i;
@@ -150,20 +156,52 @@ GraspModel::Impl& GraspModel::impl() { return *impl_; }
 long GraspModel::parameter_count() const {
   long n = 0;
   for (const auto& p : impl_->net->parameters()) n += long(p.numel());
+  for (const auto& m : impl_->members)
+    for (const auto& p : m->parameters()) n += long(p.numel());
   return n;
 }
 
+int GraspModel::ensemble_size() const { return 1 + int(impl_->members.size()); }
+
+void GraspModel::add_member(GraspModel&& other) {
+  const ModelInfo& a = impl_->info;
+  const ModelInfo& b = other.impl_->info;
+  if (a.architecture != Architecture::kHeatmap || b.architecture != Architecture::kHeatmap)
+    throw InputError("an ensemble holds heatmap nets only");
+  if (a.stats.mean_rgb != b.stats.mean_rgb || a.stats.std_rgb != b.stats.std_rgb ||
+      a.stats.depth_mean_m != b.stats.depth_mean_m || a.stats.depth_std_m != b.stats.depth_std_m)
+    throw InputError("ensemble members must share the normalisation (train them on the same frames)");
+  if (a.config.coord_channels != b.config.coord_channels)
+    throw InputError("ensemble members must all have or all lack the coordinate channels");
+  impl_->members.push_back(other.impl_->net);
+  for (auto& m : other.impl_->members) impl_->members.push_back(m);
+  impl_->info.ensemble_seeds.push_back(b.config.seed);
+  for (unsigned s : b.ensemble_seeds) impl_->info.ensemble_seeds.push_back(s);
+}
+
 void GraspModel::save(const std::string& path) const {
+  // One net: format version 1, unchanged since session 1. An ensemble: version 2, its nets as
+  // sub-archives member0, member1, ... of the weights payload.
+  const bool ensemble = !impl_->members.empty();
   std::ostringstream weights;
   {
     torch::serialize::OutputArchive archive;
-    impl_->net->save(archive);
+    if (!ensemble) {
+      impl_->net->save(archive);
+    } else {
+      for (std::size_t k = 0; k <= impl_->members.size(); ++k) {
+        torch::serialize::OutputArchive sub;
+        (k == 0 ? impl_->net : impl_->members[k - 1])->save(sub);
+        archive.write("member" + std::to_string(k), sub);
+      }
+    }
     archive.save_to(weights);
   }
-  const std::string header = info_to_json(impl_->info).dump();
+  const std::string header =
+      (ensemble ? info_to_json_v2(impl_->info) : info_to_json(impl_->info)).dump();
   const std::string payload = weights.str();
   std::string blob(kMagic, sizeof(kMagic));
-  put<std::uint32_t>(blob, kModelFormatVersion);
+  put<std::uint32_t>(blob, ensemble ? kModelFormatVersion : 1u);
   put<std::uint64_t>(blob, header.size());
   blob += header;
   put<std::uint64_t>(blob, payload.size());
@@ -215,9 +253,9 @@ GraspModel GraspModel::load(const std::string& path) {
   std::uint32_t version;
   std::memcpy(&version, blob.data() + pos, 4);
   pos += 4;
-  if (version != kModelFormatVersion)
+  if (version < 1 || version > kModelFormatVersion)
     throw InputError(path + ": model format version " + std::to_string(version) +
-                     ", this clearbag reads version " + std::to_string(kModelFormatVersion) +
+                     ", this clearbag reads versions 1 to " + std::to_string(kModelFormatVersion) +
                      " (retrain with clearbag train)");
   const std::uint64_t jn = get_u64("the header length");
   need(jn, "the JSON header");
@@ -235,10 +273,15 @@ GraspModel GraspModel::load(const std::string& path) {
                      " unexpected trailing bytes");
   ModelInfo info;
   try {
-    info = info_from_json(json::parse(header));
+    const json hj = json::parse(header);
+    info = info_from_json(hj);
+    if (version >= 2) info.ensemble_seeds = hj.at("ensemble_seeds").get<std::vector<unsigned>>();
   } catch (const std::exception& e) {
     throw InputError(path + ": bad model header: " + e.what());
   }
+  if (version >= 2 && (info.ensemble_seeds.empty() || info.architecture != Architecture::kHeatmap))
+    throw InputError(path + ": bad model header: a version 2 file holds an ensemble of heatmap "
+                     "nets (ensemble_seeds lists at least one)");
   if (info.input_width != kNetWidth || info.input_height != kNetHeight ||
       info.input_channels != kInputChannels)
     throw InputError(path + ": model input is " + std::to_string(info.input_channels) + "x" +
@@ -254,7 +297,20 @@ GraspModel GraspModel::load(const std::string& path) {
     std::istringstream ws(payload);
     torch::serialize::InputArchive archive;
     archive.load_from(ws);
-    model.impl_->net->load(archive);
+    if (info.ensemble_seeds.empty()) {
+      model.impl_->net->load(archive);
+    } else {
+      LearnConfig c = info.config;
+      c.architecture = info.architecture;
+      for (std::size_t k = 0; k <= info.ensemble_seeds.size(); ++k) {
+        torch::serialize::InputArchive sub;
+        archive.read("member" + std::to_string(k), sub);
+        auto net = k == 0 ? model.impl_->net : detail::make_net(c);
+        net->load(sub);
+        net->eval();
+        if (k > 0) model.impl_->members.push_back(net);
+      }
+    }
   } catch (const std::exception& e) {
     std::string what = e.what();
     if (const auto nl = what.find('\n'); nl != std::string::npos) what = what.substr(0, nl);
@@ -277,8 +333,18 @@ std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(
   const auto x = detail::make_batch_input(frames, impl_->info.stats);
   const LearnConfig& c = impl_->info.config;
   const bool heatmap = impl_->info.architecture == Architecture::kHeatmap;
-  const auto out = heatmap && c.test_time_flips ? detail::forward_with_flips(*impl_->net, x)
-                                                : impl_->net->forward(x);
+  torch::Tensor out;
+  if (!heatmap) {
+    out = impl_->net->forward(x);
+  } else {
+    std::vector<torch::Tensor> outs;
+    for (std::size_t k = 0; k <= impl_->members.size(); ++k) {
+      detail::GraspNet& net = k == 0 ? *impl_->net : *impl_->members[k - 1];
+      net.eval();
+      outs.push_back(c.test_time_flips ? detail::forward_with_flips(net, x) : net.forward(x));
+    }
+    out = detail::average_heatmap_outputs(outs);
+  }
   auto result = detail::decode(impl_->info.architecture, out, c);
   if (heatmap && (c.angle_source == AngleSource::kEdge || c.snap_to_edge_px > 0))
     for (std::size_t i = 0; i < frames.size(); ++i) {

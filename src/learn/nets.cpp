@@ -39,6 +39,31 @@ torch::Tensor max_pool2(const torch::Tensor& x) {
 }
 }  // namespace
 
+std::vector<GraspProposal> coverage_proposals(const float* prob, const float* cos2,
+                                              const float* sin2, int k) {
+  constexpr int W = kNetWidth, H = kNetHeight;
+  std::vector<GraspProposal> out;
+  for (const CoveragePick& c : greedy_coverage_px(prob, W, H, k, kHitRadiusPx)) {
+    GraspProposal p;
+    p.uv_px = c.uv_px;
+    p.score = c.mass;
+    // Angle: the probability-weighted (cos 2θ, sin 2θ) over the 3x3 window, as for peaks.
+    const int u = int(c.uv_px.x()), v = int(c.uv_px.y());
+    double sc = 0, ss = 0;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+        const int q = vv * W + uu;
+        sc += prob[q] * cos2[q];
+        ss += prob[q] * sin2[q];
+      }
+    p.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
+    out.push_back(p);
+  }
+  return out;
+}
+
 PaperNet::PaperNet() {
   rgb_c1 = register_module("rgb_c1", conv3(3, 16));
   rgb_c2 = register_module("rgb_c2", conv3(16, 32));
@@ -181,20 +206,33 @@ torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x) {
   std::vector<torch::Tensor> inputs;
   for (const auto& d : dims) inputs.push_back(d.empty() ? x : x.flip(d));
   const auto out = net.forward(torch::cat(inputs, 0));
-  torch::Tensor prob_sum, angle_sum;
+  std::vector<torch::Tensor> mapped;
   for (std::size_t g = 0; g < dims.size(); ++g) {
     auto o = out.slice(0, int64_t(g) * n, int64_t(g + 1) * n);
     if (!dims[g].empty()) o = o.flip(dims[g]);
-    const auto p = torch::softmax(o.select(1, 0).flatten(1), 1);  // (N, HW)
-    auto ang = o.slice(1, 1, 3);
     // A single mirror maps θ to 180° - θ: cos 2θ stays, sin 2θ changes sign.
-    if (dims[g].size() == 1) ang = torch::cat({ang.slice(1, 0, 1), -ang.slice(1, 1, 2)}, 1);
+    if (dims[g].size() == 1)
+      o = torch::cat({o.slice(1, 0, 2), -o.slice(1, 2, 3)}, 1);
+    mapped.push_back(o);
+  }
+  return average_heatmap_outputs(mapped);
+}
+
+torch::Tensor average_heatmap_outputs(const std::vector<torch::Tensor>& outputs) {
+  if (outputs.size() == 1) return outputs.front();
+  const int64_t n = outputs.front().size(0);
+  torch::Tensor prob_sum, angle_sum;
+  for (std::size_t g = 0; g < outputs.size(); ++g) {
+    const auto& o = outputs[g];
+    const auto p = torch::softmax(o.select(1, 0).flatten(1), 1);  // (N, HW)
+    const auto ang = o.slice(1, 1, 3);
     prob_sum = g == 0 ? p : prob_sum + p;
     angle_sum = g == 0 ? ang : angle_sum + ang;
   }
+  const double k = double(outputs.size());
   const auto logit =
-      torch::log((prob_sum / 4.0).clamp_min(1e-30)).view({n, 1, kNetHeight, kNetWidth});
-  return torch::cat({logit, angle_sum / 4.0}, 1);
+      torch::log((prob_sum / k).clamp_min(1e-30)).view({n, 1, kNetHeight, kNetWidth});
+  return torch::cat({logit, angle_sum / k}, 1);
 }
 
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& out_in,
@@ -221,6 +259,10 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
   const double min_d2 = config.peak_min_distance_px * config.peak_min_distance_px;
   const double r2 = kHitRadiusPx * kHitRadiusPx;
   for (int64_t i = 0; i < n; ++i) {
+    if (config.rank == PeakRanking::kCoverage) {
+      result[i] = coverage_proposals(&P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config.top_k);
+      continue;
+    }
     // Local maxima of the probability map (3x3 neighbourhood), strongest first.
     std::vector<std::pair<float, int>> peaks;
     for (int v = 0; v < kNetHeight; ++v)
@@ -271,12 +313,22 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
       c.p.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
       // The model's probability that the labelled grasp lies within the hit radius of this
       // point, and its expected distance to it.
-      for (int vv = 0; vv < kNetHeight; ++vv)
-        for (int uu = 0; uu < kNetWidth; ++uu) {
+      // (The hit mass is summed over the window that can hold the disc, in the same row-major
+      // order as over the whole map; the expected distance only when it ranks.)
+      const bool need_expected = config.rank == PeakRanking::kExpectedDistance;
+      const int r = int(std::ceil(kHitRadiusPx)) + 1;
+      const int v0 = need_expected ? 0 : std::max(0, int(std::floor(c.p.uv_px.y())) - r),
+                v1 = need_expected ? kNetHeight - 1
+                                   : std::min(kNetHeight - 1, int(std::ceil(c.p.uv_px.y())) + r),
+                u0 = need_expected ? 0 : std::max(0, int(std::floor(c.p.uv_px.x())) - r),
+                u1 = need_expected ? kNetWidth - 1
+                                   : std::min(kNetWidth - 1, int(std::ceil(c.p.uv_px.x())) + r);
+      for (int vv = v0; vv <= v1; ++vv)
+        for (int uu = u0; uu <= u1; ++uu) {
           const double d2 = (Eigen::Vector2d(uu, vv) - c.p.uv_px).squaredNorm();
           const double w = P[i][vv][uu];
           if (d2 < r2) c.hit_mass += w;
-          c.expected_px += w * std::sqrt(d2);
+          if (need_expected) c.expected_px += w * std::sqrt(d2);
         }
       c.p.score = c.hit_mass;
       cands.push_back(c);

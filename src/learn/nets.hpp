@@ -59,6 +59,17 @@ torch::Tensor loss(Architecture a, const torch::Tensor& output,
 /// channels 1-2 the mean (cos 2θ, sin 2θ). One forward pass over a 4N batch.
 torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x);
 
+/// Heatmap outputs of the same frames (each (N, 3, H, W) in the frames' own coordinates) averaged:
+/// channel 0 the log of the mean of their probability maps (softmax over the pixels), channels 1-2
+/// the mean (cos 2θ, sin 2θ). One output is returned as it is.
+torch::Tensor average_heatmap_outputs(const std::vector<torch::Tensor>& outputs);
+
+/// PeakRanking::kCoverage for one frame: greedy_coverage_px of `prob` (H x W, row-major) with the
+/// hit radius (4 px), at most `k`; score = the newly covered mass, angle = the probability-weighted
+/// (cos2, sin2) over the pick's 3x3 window.
+std::vector<GraspProposal> coverage_proposals(const float* prob, const float* cos2,
+                                              const float* sin2, int k);
+
 /// Ranked proposals (pixels at 64x36) per frame from the network output.
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& output,
                                                const LearnConfig& config);

@@ -12,12 +12,15 @@ namespace clearbag::learn::synth {
 inline LabelledSet synthetic_set(int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(8, 56), V(6, 30), T(0, 180);
+  cv::RNG cv_rng(seed);
   LabelledSet set;
   for (int i = 0; i < n; ++i) {
     NetFrame f;
     f.color_bgr = cv::Mat(kNetHeight, kNetWidth, CV_8UC3, cv::Scalar(60, 140, 60));
     cv::Mat noise(kNetHeight, kNetWidth, CV_8UC3);
-    cv::randu(noise, 0, 30);
+    // A local generator: cv::randu draws from OpenCV's process-wide cv::theRNG(), which made each
+    // set depend on what the process had drawn before (and the overfit tests on the test order).
+    cv_rng.fill(noise, cv::RNG::UNIFORM, 0, 30);
     f.color_bgr += noise;
     f.depth_m = cv::Mat(kNetHeight, kNetWidth, CV_32FC1, cv::Scalar(0.f));
     for (int v = 0; v < kNetHeight; v += 2)

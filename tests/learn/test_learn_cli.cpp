@@ -64,6 +64,32 @@ TEST(LearnCli, TrainThenEvalWritesModelCurveSheetAndJsonKeys) {
             2);
 }
 
+TEST(LearnCli, TrainWithNoModelFlagsTrainsTheDefaultConfiguration) {
+  if (!fs::exists(CLEARBAG_CLI)) GTEST_SKIP() << CLEARBAG_CLI << " not built";
+  const fs::path d = make_dataset("cli_defaults", 3, 4);
+  const fs::path model = d / "m.cbm";
+  ASSERT_EQ(run(std::string(CLEARBAG_CLI) + " train --quiet --data " + d.string() +
+                " --sessions 0-1 --val-sessions 2 --out " + model.string() + " > " +
+                (d / "train.txt").string() + " 2>&1"),
+            0)
+      << slurp(d / "train.txt");
+  const auto m = GraspModel::load(model.string());
+  const LearnConfig defaults;
+  EXPECT_EQ(m.info().architecture, Architecture::kHeatmap);
+  EXPECT_EQ(m.info().epochs, defaults.effective_epochs());
+  EXPECT_EQ(m.info().config.coord_channels, defaults.coord_channels);
+  EXPECT_EQ(m.info().config.heatmap_sigma_px, defaults.heatmap_sigma_px);
+  EXPECT_EQ(m.info().config.rank, defaults.rank);
+  EXPECT_EQ(m.info().config.angle_source, defaults.angle_source);
+  EXPECT_EQ(m.info().config.augment, defaults.augment);
+  EXPECT_EQ(m.info().config.test_time_flips, defaults.test_time_flips);
+  // --coords asks for the coordinate channels; with --no-coords it is a contradiction.
+  EXPECT_EQ(WEXITSTATUS(run(std::string(CLEARBAG_CLI) + " train --quiet --data " + d.string() +
+                            " --sessions 0-1 --val-sessions 2 --coords --no-coords --out " +
+                            (d / "x.cbm").string() + " 2> /dev/null")),
+            2);
+}
+
 TEST(LearnedPlanner, DefaultModelIsTrainedAtFirstUseAndThenReused) {
   const fs::path d = make_dataset("first_use", 9, 2);
   const fs::path model = d / "cache" / "default.cbm";
@@ -71,7 +97,7 @@ TEST(LearnedPlanner, DefaultModelIsTrainedAtFirstUseAndThenReused) {
   setenv("CLEARBAG_REAL_DATA_DIR", d.c_str(), 1);
   EXPECT_EQ(default_model_path(), model.string());
   LearnConfig quick;
-  quick.epochs = 2;  // the default trains 40 epochs on sessions 0-6; 2 keep the test short
+  quick.epochs = 2;  // the default trains 20 epochs on sessions 0-6; 2 keep the test short
   EXPECT_EQ(ensure_default_model({}, quick), model.string());
   ASSERT_TRUE(fs::exists(model));
   const auto t = fs::last_write_time(model);

@@ -181,8 +181,12 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   EXPECT_FALSE(variants.front().test_time_flips);
   EXPECT_EQ(variants.front().heatmap_sigma_px, 1.5);
   EXPECT_EQ(variants.back().heatmap_sigma_px, 4.0);
-  EXPECT_EQ(variants.size(), 24u);
+  EXPECT_EQ(variants.front().rank, PeakRanking::kHitMass);
+  // Per sigma: (nms 3, 6, 10 by hit mass + coverage) x (net, edge angle) x (without, with flips).
+  EXPECT_EQ(variants.size(), 32u);
   EXPECT_EQ(variants.front().name, "s1.5_nms3_net");
+  EXPECT_EQ(variants[3].name, "s1.5_cov_net");
+  EXPECT_EQ(variants[3].rank, PeakRanking::kCoverage);
   ASSERT_EQ(r.variant_pooled.size(), variants.size());
   EXPECT_EQ(r.heatmap_selected.frames, 15);
   // The variant with the trained config's decoding (first sigma) gives the plain heatmap rows.
@@ -190,7 +194,8 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   for (std::size_t v = 0; v < variants.size(); ++v)
     if (variants[v].heatmap_sigma_px == 1.5 &&
         variants[v].peak_min_distance_px == c.peak_min_distance_px &&
-        variants[v].angle_source == c.angle_source && !variants[v].test_time_flips)
+        variants[v].angle_source == c.angle_source && variants[v].rank == c.rank &&
+        !variants[v].test_time_flips)
       same = v;
   ASSERT_LT(same, variants.size());
   EXPECT_EQ(r.variant_pooled[same].mean_px, r.heatmap.mean_px);

@@ -1,7 +1,9 @@
 // Metric functions on hand-made cases.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "clearbag/core/angles.hpp"
@@ -114,4 +116,55 @@ TEST(LearnMetrics, GeometricMedianBeatsEveryPixelOnExpectedDistance) {
   EXPECT_LT(best + 0.05, expected_distance(p, w, h, {su / total, sv / total}));
   std::vector<float> zero(w * h, 0.f);
   EXPECT_THROW(geometric_median_px(zero.data(), w, h), InputError);
+}
+
+TEST(GreedyCoverage, OnePickCoversTwoNearbyModesThatPeaksWouldSplit) {
+  // Two modes 5 px apart (each its own peak for a 3 px suppression radius, and neither within the
+  // other's 4 px hit disc) and a stronger far one: one point between the two covers both.
+  const int w = 64, h = 36;
+  std::vector<float> p(w * h, 0.f);
+  p[10 * w + 10] = 0.3f;
+  p[10 * w + 15] = 0.3f;
+  p[25 * w + 50] = 0.4f;
+  const auto picks = greedy_coverage_px(p.data(), w, h, 3);
+  ASSERT_EQ(picks.size(), 2u);  // nothing is left to cover after two
+  EXPECT_NEAR(picks[0].mass, 0.6, 1e-6);
+  EXPECT_LT((picks[0].uv_px - Eigen::Vector2d(10, 10)).norm(), kHitPositionPx);
+  EXPECT_LT((picks[0].uv_px - Eigen::Vector2d(15, 10)).norm(), kHitPositionPx);
+  EXPECT_NEAR(picks[1].mass, 0.4, 1e-6);
+  EXPECT_LT((picks[1].uv_px - Eigen::Vector2d(50, 25)).norm(), kHitPositionPx);
+}
+
+TEST(GreedyCoverage, EachPickTakesTheMostUncoveredMassByBruteForce) {
+  const int w = 64, h = 36;
+  std::vector<float> p(w * h);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> U(0, 1);
+  for (auto& x : p) x = std::pow(U(rng), 8.f);  // a few strong pixels among many weak ones
+  const auto picks = greedy_coverage_px(p.data(), w, h, 5);
+  ASSERT_EQ(picks.size(), 5u);
+  std::vector<bool> covered(w * h, false);
+  for (const auto& pick : picks) {
+    auto uncovered_mass = [&](int u0, int v0) {
+      double m = 0;
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u)
+          if (!covered[v * w + u] && std::hypot(u - u0, v - v0) < kHitPositionPx)
+            m += p[v * w + u];
+      return m;
+    };
+    double best = 0;
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) best = std::max(best, uncovered_mass(u, v));
+    EXPECT_NEAR(pick.mass, best, 1e-9);
+    EXPECT_NEAR(pick.mass, uncovered_mass(int(pick.uv_px.x()), int(pick.uv_px.y())), 1e-9);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u)
+        if ((Eigen::Vector2d(u, v) - pick.uv_px).norm() < kHitPositionPx) covered[v * w + u] = true;
+  }
+  EXPECT_GE(picks[0].mass, picks[1].mass);
+  std::vector<float> bad(w * h, 0.f);
+  bad[3] = -1.f;
+  EXPECT_THROW(greedy_coverage_px(bad.data(), w, h, 3), InputError);
+  EXPECT_THROW(greedy_coverage_px(p.data(), w, h, 3, 0.0), InputError);
 }

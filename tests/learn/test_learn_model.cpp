@@ -67,6 +67,26 @@ TEST(LearnModel, HeatmapNetOverfitsTenFramesAndFindsTheLabels) {
   EXPECT_GE(m.hit_rate, 0.8) << "mean " << m.mean_px << " px, " << m.mean_angle_deg << " deg";
 }
 
+TEST(LearnModel, CoverageRankingFindsTheLabelsWithScoresThatAddUpToAtMostOne) {
+  auto& [set, r] = overfitted_heatmap();
+  const LearnConfig trained = r.model.info().config;
+  r.model.mutable_info().config.rank = PeakRanking::kCoverage;
+  const auto pred = predict_set(r.model, set);
+  r.model.mutable_info().config = trained;
+  const auto m = compute_metrics(pred, set.labels, true);
+  EXPECT_GE(m.hit_rate, 0.8) << "mean " << m.mean_px << " px, " << m.mean_angle_deg << " deg";
+  for (const auto& props : pred) {
+    ASSERT_FALSE(props.empty());
+    EXPECT_LE(int(props.size()), trained.top_k);
+    double total = 0;
+    for (std::size_t k = 0; k < props.size(); ++k) {
+      total += *props[k].score;
+      if (k) EXPECT_LE(*props[k].score, *props[k - 1].score);  // greedy gains only shrink
+    }
+    EXPECT_LE(total, 1.0 + 1e-6);  // disjoint shares of one probability map
+  }
+}
+
 TEST(LearnModel, TrainingIsDeterministicForASeed) {
   const auto set = synth::synthetic_set(12, 3);
   LearnConfig c = overfit_config(Architecture::kHeatmap, 2);
@@ -109,6 +129,48 @@ TEST(LearnModel, SaveLoadRoundTripGivesIdenticalOutputs) {
   }
 }
 
+TEST(LearnModel, EnsembleAveragesItsNetsAndRoundTripsThroughAVersion2File) {
+  const auto d = test::temp_dir("learn_model_ensemble");
+  const auto set = synth::synthetic_set(6, 4);
+  LearnConfig c = overfit_config(Architecture::kHeatmap, 2);
+  auto a = train_model(set, set, c);
+  c.seed = 6;
+  auto b = train_model(set, set, c);
+  const auto single = predict_set(a.model, set);
+  a.model.add_member(std::move(b.model));
+  EXPECT_EQ(a.model.ensemble_size(), 2);
+  EXPECT_EQ(a.model.info().ensemble_seeds, std::vector<unsigned>{6u});
+  const auto p = predict_set(a.model, set);
+  bool differs = false;  // the second net changes the averaged map
+  for (std::size_t i = 0; i < p.size(); ++i) differs |= p[i][0].score != single[i][0].score;
+  EXPECT_TRUE(differs);
+  const std::string path = (d / "ensemble.cbm").string();
+  a.model.save(path);
+  {
+    std::ifstream in(path, std::ios::binary);
+    char head[12];
+    in.read(head, 12);
+    EXPECT_EQ(head[8], 2);  // format version 2; one net stays version 1
+  }
+  auto back = GraspModel::load(path);
+  EXPECT_EQ(back.ensemble_size(), 2);
+  EXPECT_EQ(back.parameter_count(), a.model.parameter_count());
+  const auto q = predict_set(back, set);
+  ASSERT_EQ(p.size(), q.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(p[i].size(), q[i].size());
+    for (std::size_t j = 0; j < p[i].size(); ++j) {
+      EXPECT_EQ(p[i][j].uv_px, q[i][j].uv_px);
+      EXPECT_EQ(p[i][j].score, q[i][j].score);
+    }
+  }
+  // Only heatmap nets with the same normalisation form an ensemble.
+  auto paper = train_model(set, set, overfit_config(Architecture::kPaper, 1));
+  EXPECT_THROW(back.add_member(std::move(paper.model)), InputError);
+  auto other = train_model(synth::synthetic_set(6, 9), {}, overfit_config(Architecture::kHeatmap, 1));
+  EXPECT_THROW(back.add_member(std::move(other.model)), InputError);
+}
+
 TEST(LearnModel, CorruptOrWrongModelFilesFailNamingTheFile) {
   const auto d = test::temp_dir("learn_model_bad");
   const std::string good = (d / "good.cbm").string();
@@ -140,11 +202,16 @@ TEST(LearnModel, CorruptOrWrongModelFilesFailNamingTheFile) {
   msg = input_error([&] { GraspModel::load(png); });
   EXPECT_NE(msg.find("not a clearbag model"), std::string::npos) << msg;
 
+  std::string v3 = blob;
+  v3[8] = 3;
+  const std::string version = write("v3.cbm", v3);
+  msg = input_error([&] { GraspModel::load(version); });
+  EXPECT_NE(msg.find("version 3"), std::string::npos) << msg;
+  // A one-net file relabelled as version 2 lacks the ensemble's seeds.
   std::string v2 = blob;
   v2[8] = 2;
-  const std::string version = write("v2.cbm", v2);
-  msg = input_error([&] { GraspModel::load(version); });
-  EXPECT_NE(msg.find("version 2"), std::string::npos) << msg;
+  msg = input_error([&] { GraspModel::load(write("v2.cbm", v2)); });
+  EXPECT_NE(msg.find("ensemble_seeds"), std::string::npos) << msg;
 
   msg = input_error([&] { make_learned_planner(trunc); });
   EXPECT_NE(msg.find(trunc), std::string::npos) << msg;
@@ -164,6 +231,28 @@ TEST(LearnModel, ConfigValidateNamesTheField) {
   EXPECT_THROW(c.validate(), ConfigError);
   EXPECT_THROW(parse_architecture("resnet"), InputError);
   EXPECT_EQ(parse_architecture("paper"), Architecture::kPaper);
+}
+
+TEST(LearnConfig, DefaultsAreTheCrossValidatedConfigurationTheDocsName) {
+  // docs/learn.md ("Defaults"): what `clearbag train` with no model flags and training at first
+  // use build, the configuration of the leave-one-session-out runs.
+  const LearnConfig c;
+  EXPECT_EQ(c.architecture, Architecture::kHeatmap);
+  EXPECT_FALSE(c.coord_channels);
+  EXPECT_EQ(c.heatmap_sigma_px, 3.0);
+  EXPECT_EQ(c.effective_epochs(), 20);
+  EXPECT_EQ(c.effective_learning_rate(), 1e-3);
+  EXPECT_TRUE(c.augment);
+  EXPECT_TRUE(c.augment_flips);
+  EXPECT_EQ(c.seed, 1u);
+  EXPECT_EQ(c.angle_source, AngleSource::kEdge);
+  EXPECT_EQ(c.rank, PeakRanking::kHitMass);
+  EXPECT_EQ(c.peak_min_distance_px, 3.0);
+  EXPECT_FALSE(c.test_time_flips);
+  EXPECT_EQ(c.snap_to_edge_px, 0.0);
+  LearnConfig paper = c;
+  paper.architecture = Architecture::kPaper;
+  EXPECT_EQ(paper.effective_epochs(), 50);  // as in the paper
 }
 
 TEST(LearnedPlanner, FullFrameProposalsComeBackInFullFramePixels) {

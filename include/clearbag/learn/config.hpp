@@ -19,6 +19,9 @@ enum class PeakRanking {
   kExpectedDistance,  ///< by the expected distance [px] from the peak to the grasp, under the map
   kMedian,  ///< first the map's geometric median (the point of least expected distance [px],
             ///< anywhere, not only at a peak), then the peaks by hit mass
+  kCoverage,  ///< greedy set cover of the map: each proposal is the pixel whose 4 px disc (the
+              ///< hit radius) holds the most probability not yet within the discs of the
+              ///< proposals before it (maximises the chance that one of the top k hits)
 };
 /// Where the heatmap net's proposals take their grasp angle from.
 enum class AngleSource {
@@ -30,7 +33,10 @@ enum class AngleSource {
 std::string angle_source_name(AngleSource a);
 AngleSource parse_angle_source(const std::string& name);
 
-/// "peak", "hit_mass", "expected_distance", "median"; parse throws InputError on other text.
+/// The default order of the heatmap net's proposals (LearnConfig::rank).
+inline constexpr PeakRanking kDefaultRanking = PeakRanking::kHitMass;
+
+/// "peak", "hit_mass", "expected_distance", "median", "coverage"; parse throws InputError on other text.
 std::string ranking_name(PeakRanking r);
 PeakRanking parse_ranking(const std::string& name);
 
@@ -45,7 +51,8 @@ std::vector<std::string> architecture_names();
 struct LearnConfig {
   Architecture architecture = Architecture::kHeatmap;  ///< which network to train
   int epochs = 0;              ///< passes over the training frames; 0 = the architecture's default
-                               ///< (paper: 50, as in the paper; heatmap: 40)
+                               ///< (paper: 50, as in the paper; heatmap: 20, the cross-validation
+                               ///< best, docs/learn.md)
   int batch_size = 16;         ///< frames per optimiser step
   double learning_rate = 0;    ///< Adam step size; 0 = the architecture's default (1e-3 for both)
   double weight_decay = 1e-4;  ///< Adam L2 weight decay
@@ -56,12 +63,15 @@ struct LearnConfig {
                                ///< left/right or up/down preference the labellers had
   int max_shift_px = 3;        ///< largest augmentation shift at 64x36 [px]
   bool coord_channels =
-      true;  ///< heatmap net: add u, v coordinate input channels (a position prior)
+      false;  ///< heatmap net: add u, v coordinate input channels (a position prior; off by
+              ///< default since session 4: cross-validation by session did better without)
   double heatmap_sigma_px =
-      1.5;        ///< standard deviation of the Gaussian label heatmap [px at 64x36]
+      3.0;        ///< standard deviation of the Gaussian label heatmap [px at 64x36] (3: the
+                  ///< configuration of the cross-validation runs, docs/learn.md; 1.5 before
+                  ///< session 4)
   int top_k = 5;  ///< how many ranked proposals the heatmap net returns per frame
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
-  PeakRanking rank = PeakRanking::kHitMass;  ///< order of the heatmap net's proposals
+  PeakRanking rank = kDefaultRanking;  ///< order of the heatmap net's proposals
   AngleSource angle_source =
       AngleSource::kEdge;        ///< heatmap net: where proposals' angles come from (an inference
                                  ///< setting: model files without it take this default)

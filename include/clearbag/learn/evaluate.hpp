@@ -43,21 +43,29 @@ struct DecodeVariant {
   double snap_to_edge_px = 0;       ///< LearnConfig::snap_to_edge_px [px at 64x36]
   AngleSource angle_source = AngleSource::kNet;
   bool test_time_flips = false;
+  PeakRanking rank = PeakRanking::kHitMass;  ///< kHitMass (peaks) or kCoverage (no peak radius)
+  int ensemble = 1;  ///< nets averaged (seeds seed, seed + 1, ...; GraspModel::add_member)
   /// `base` with this variant's decoding fields.
   LearnConfig apply(LearnConfig base) const;
 };
 /// The variants cross-validation compares, for each label sigma (one net each): suppression radius
-/// 3 (the trained default), 6 and 10 px, net or edge angle, with and without test-time flips; the
-/// first of each sigma is the plain decoding.
+/// 3 (the trained default), 6 and 10 px with peaks ranked by hit mass, and the coverage ranking
+/// (PeakRanking::kCoverage, named "cov_..."), each with the net or the edge angle, with and
+/// without test-time flips; the first of each sigma is nms3_net.
 /// With several `snap_radii_px` (0 = no snapping), each sigma's variants repeat per radius, the
 /// unsnapped first; names get "_snapR" for R > 0.
+/// With `ensemble` > 1, every variant repeats for the ensemble of that many nets (names prefixed
+/// "eN_"), after the single net's.
 std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
-                                           const std::vector<double>& snap_radii_px = {0.0});
+                                           const std::vector<double>& snap_radii_px = {0.0},
+                                           int ensemble = 1);
 
 /// What cross-validation searches on the validation sessions beyond the decode variants.
 struct CrossValidationSearch {
   std::vector<double> heatmap_sigmas_px;  ///< one heatmap net per sigma; empty = base's only
   std::vector<double> snap_radii_px;      ///< snap_to_edge radii to try; empty = {0} (none)
+  int ensemble = 1;  ///< > 1: also train that many heatmap nets per sigma (seeds seed, seed + 1,
+                     ///< ...) and score their ensemble's decodings too
 };
 /// Shortest decimal text of a length, for names ("5", "2.5").
 std::string format_px(double v);

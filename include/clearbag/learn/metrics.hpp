@@ -37,6 +37,21 @@ struct Metrics {
 /// the map, by Weiszfeld's iteration from the weighted mean. Throws InputError on a bad map.
 Eigen::Vector2d geometric_median_px(const float* prob, int width, int height);
 
+/// One pick of greedy_coverage_px: a pixel and the probability it newly covers.
+struct CoveragePick {
+  Eigen::Vector2d uv_px;  ///< a pixel centre [px]
+  double mass = 0;        ///< probability within radius_px of it not inside earlier picks' discs
+};
+/// Up to `k` pixels of a probability map (`width` x `height`, row-major, non-negative) picked
+/// greedily to cover the most probability: each is the first pixel (row-major) whose disc of
+/// `radius_px` (pixel centres closer than that) holds the most mass not already inside the discs
+/// of the picks before it. With the hit radius, the sum of the first n masses is the map's
+/// probability that the grasp lies within hit distance of one of them, and greedy picking is the
+/// standard (1 - 1/e)-optimal way to maximise it. Stops early once nothing is left to cover.
+/// Throws InputError on a bad map or radius.
+std::vector<CoveragePick> greedy_coverage_px(const float* prob, int width, int height, int k,
+                                             double radius_px = kHitPositionPx);
+
 /// Metrics of ranked predictions (one list per frame, pixels at 64x36, best first) against labels.
 /// `multi_modal` decides whether top3_hit_rate is filled. Throws InputError when the sizes differ.
 Metrics compute_metrics(const std::vector<std::vector<GraspProposal>>& predictions,

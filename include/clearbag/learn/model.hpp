@@ -2,7 +2,9 @@
 /// A trained grasp network with everything needed to run it: architecture, input size,
 /// normalisation statistics and weights. LibTorch is hidden behind a pimpl.
 ///
-/// Model file format (version 1), little-endian:
+/// Model file format, little-endian (version 1 for one net; version 2, since session 4, for an
+/// ensemble: its JSON header also lists `ensemble_seeds` and the weights payload holds one
+/// sub-archive per net, member0, member1, ...; one net is still written as version 1):
 ///   8 bytes  magic "CBMODEL\n"
 ///   4 bytes  uint32 format version (kModelFormatVersion)
 ///   8 bytes  uint64 length J of the JSON header
@@ -24,7 +26,7 @@
 
 namespace clearbag::learn {
 
-inline constexpr unsigned kModelFormatVersion = 1;
+inline constexpr unsigned kModelFormatVersion = 2;  ///< the newest format read and written
 
 /// What a model file records besides its weights.
 struct ModelInfo {
@@ -40,6 +42,9 @@ struct ModelInfo {
   int epochs = 0, best_epoch = 0;  ///< epochs run, and the one whose weights were kept
   double best_val_loss = 0;        ///< validation loss of the kept weights
   LearnConfig config;              ///< the settings it was trained with
+  /// Seeds of the further nets of an ensemble (GraspModel::add_member), trained like the first
+  /// with these seeds; empty for one net.
+  std::vector<unsigned> ensemble_seeds;
 };
 
 /// A network and its metadata. Not thread-safe: one model per thread.
@@ -70,7 +75,14 @@ class GraspModel {
   /// The same for a batch (faster per frame).
   std::vector<std::vector<GraspProposal>> predict_batch(const std::vector<NetFrame>& frames);
 
-  /// Number of trainable parameters.
+  /// Makes this model an ensemble by adding `other`'s nets: predictions then average the nets'
+  /// probability maps and (cos 2θ, sin 2θ) outputs before decoding (one forward pass per net).
+  /// Both must be heatmap nets with the same normalisation statistics; throws InputError otherwise.
+  void add_member(GraspModel&& other);
+  /// Nets in the model (1 unless add_member was used).
+  int ensemble_size() const;
+
+  /// Number of trainable parameters (of all nets).
   long parameter_count() const;
 
   struct Impl;

@@ -61,11 +61,12 @@ struct EvalFlags {
   std::string rank, angle;
   double peak_distance = 0;
   bool flips = false;
-  bool no_coords = false, no_flips = false;
+  bool no_coords = false, coords = false, no_flips = false;
   double sigma = 0;
   std::string sigmas, snaps;
   double snap = -1;
   int cross_validate = 0;
+  int ensemble = 1;
   int epochs = 0;
   unsigned seed = 1;
 };
@@ -96,7 +97,8 @@ void run_cross_validation(const EvalFlags& f) {
   if (!f.rank.empty()) c.rank = learn::parse_ranking(f.rank);
   c.epochs = f.epochs;
   c.seed = f.seed;
-  c.coord_channels = !f.no_coords;
+  if (f.coords && f.no_coords) throw InputError("--coords and --no-coords contradict");
+  c.coord_channels = f.coords;
   c.augment_flips = !f.no_flips;
   if (f.sigma > 0) c.heatmap_sigma_px = f.sigma;
   const auto idx = f.sessions.empty() ? std::vector<int>{} : parse_index_list(f.sessions);
@@ -105,7 +107,7 @@ void run_cross_validation(const EvalFlags& f) {
   const std::vector<double> sigmas = parse_numbers("--sigmas", f.sigmas);
   const std::vector<double> snaps = parse_numbers("--snaps", f.snaps);
   const auto r = learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log,
-                                       learn::CrossValidationSearch{sigmas, snaps});
+                                       learn::CrossValidationSearch{sigmas, snaps, f.ensemble});
   if (f.json_out) {
     json j;
     j["folds_k"] = f.cross_validate;
@@ -114,6 +116,7 @@ void run_cross_validation(const EvalFlags& f) {
     j["seed"] = f.seed;
     j["heatmap_sigmas_px"] = sigmas.empty() ? std::vector<double>{c.heatmap_sigma_px} : sigmas;
     j["snap_radii_px"] = snaps.empty() ? std::vector<double>{0.0} : snaps;
+    j["ensemble"] = f.ensemble;
     j["heatmap"] = metrics_json(r.heatmap);
     j["heatmap_expected_distance"] = metrics_json(r.heatmap_expected_distance);
     j["heatmap_median"] = metrics_json(r.heatmap_median);
@@ -204,8 +207,8 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option(
       "--rank", f->rank,
-      "Heatmap net: order proposals by peak | hit_mass | expected_distance | median (default: as "
-      "trained)");
+      "Heatmap net: order proposals by peak | hit_mass | expected_distance | median | coverage "
+      "(default: as trained)");
   cmd->add_option("--angle", f->angle,
                   "Heatmap net: proposal angles from the net | edge (default: as trained)");
   cmd->add_option("--peak-distance", f->peak_distance,
@@ -221,14 +224,22 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--epochs", f->epochs,
                   "Epochs per training run with --cross-validate (0 = defaults)");
   cmd->add_option("--seed", f->seed, "Seed for --cross-validate");
+  cmd->add_flag("--coords", f->coords,
+                "With --cross-validate: heatmap net with the u, v coordinate input channels (off "
+                "by default)");
   cmd->add_flag("--no-coords", f->no_coords,
-                "With --cross-validate: heatmap net without the u, v coordinate input channels");
+                "With --cross-validate: heatmap net without the u, v coordinate input channels "
+                "(the default)");
   cmd->add_option("--sigma", f->sigma,
-                  "With --cross-validate: heatmap label Gaussian sigma [px at 64x36] (0 = 1.5)");
+                  "With --cross-validate: heatmap label Gaussian sigma [px at 64x36] (0 = 3)");
   cmd->add_option("--sigmas", f->sigmas,
                   "With --cross-validate: several label sigmas, e.g. 3,5: one heatmap net each per "
                   "fold, the validation session picks sigma and decoding (the plain rows use the "
                   "first)");
+  cmd->add_option("--ensemble", f->ensemble,
+                  "With --cross-validate: also train N heatmap nets per sigma (seeds S, S+1, ...) "
+                  "and score their ensemble (averaged maps) as decode variants eN_...")
+      ->capture_default_str();
   cmd->add_option("--snaps", f->snaps,
                   "With --cross-validate: snap-to-edge radii to try [px], e.g. 0,2 (default 0)");
   cmd->add_option("--snap", f->snap,

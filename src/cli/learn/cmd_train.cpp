@@ -27,7 +27,7 @@ struct TrainFlags {
   int threads = 1;
   bool no_augment = false;
   bool no_flips = false;
-  bool no_coords = false;
+  bool no_coords = false, coords = false;
   double sigma = 0;
   bool quiet = false;
 };
@@ -85,7 +85,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--curve", f->curve,
                   "Training curve prefix: writes PREFIX.csv and PREFIX.png (default: the --out "
                   "path without extension + _curve)");
-  cmd->add_option("--epochs", f->epochs, "Epochs (0 = architecture default: paper 50, heatmap 40)")
+  cmd->add_option("--epochs", f->epochs, "Epochs (0 = architecture default: paper 50, heatmap 20)")
       ->capture_default_str();
   cmd->add_option("--seed", f->seed, "Seed for weights, shuffling and augmentation")
       ->capture_default_str();
@@ -93,10 +93,13 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-augment", f->no_augment, "Train without augmentation");
   cmd->add_flag("--no-flips", f->no_flips, "Augment without mirroring / half turns");
+  cmd->add_flag("--coords", f->coords,
+                "Heatmap net with the u, v coordinate input channels (a position prior; off by "
+                "default)");
   cmd->add_flag("--no-coords", f->no_coords,
-                "Heatmap net without the u, v coordinate input channels (position prior)");
+                "Heatmap net without the u, v coordinate input channels (the default)");
   cmd->add_option("--sigma", f->sigma,
-                  "Heatmap net: label Gaussian sigma [px at 64x36] (0 = default 1.5)");
+                  "Heatmap net: label Gaussian sigma [px at 64x36] (0 = default 3)");
   cmd->add_flag("--quiet", f->quiet, "No progress bar");
   cmd->callback([f] {
     learn::LearnConfig c;
@@ -106,7 +109,8 @@ void add_train_command(CLI::App& app) {
     c.threads = f->threads;
     c.augment = !f->no_augment;
     c.augment_flips = !f->no_flips;
-    c.coord_channels = !f->no_coords;
+    if (f->coords && f->no_coords) throw InputError("--coords and --no-coords contradict");
+    c.coord_channels = f->coords;
     if (f->sigma > 0) c.heatmap_sigma_px = f->sigma;
     c.validate();
     const auto val_idx =
