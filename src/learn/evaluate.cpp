@@ -109,7 +109,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
                      std::to_string(k));
   base.validate();
   CrossValidationResult result;
-  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel;
+  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel,
+      all_sel_dep;
   const std::vector<double> sigmas =
       heatmap_sigmas_px.empty() ? std::vector<double>{base.heatmap_sigma_px} : heatmap_sigmas_px;
   for (double sg : sigmas) {
@@ -202,13 +203,22 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       }
       log_epoch(trained, "heatmap (sigma " + format_px(sigmas[si]) + ")");
     }
+    fold.selected_deployable = -1;
     for (std::size_t v = 0; v < result.variants.size(); ++v) {
       append(all_variant[v], var_test[v]);
       if (selection_score(fold.variant_val[v]) > selection_score(fold.variant_val[fold.selected]))
         fold.selected = int(v);
+      if (result.variants[v].deployable() &&
+          (fold.selected_deployable < 0 ||
+           selection_score(fold.variant_val[v]) >
+               selection_score(fold.variant_val[fold.selected_deployable])))
+        fold.selected_deployable = int(v);
     }
     append(all_sel, var_test[fold.selected]);
-    if (log) log("  picked on the validation session: " + result.variants[fold.selected].name);
+    append(all_sel_dep, var_test[fold.selected_deployable]);
+    if (log)
+      log("  picked on the validation session: " + result.variants[fold.selected].name +
+          " (deployable: " + result.variants[fold.selected_deployable].name + ")");
     const auto mean_pred = predict_constant(mean_label(train_set.labels), test_set.frames.size());
     fold.paper = compute_metrics(by_arch[0], test_set.labels, false);
     fold.heatmap = compute_metrics(by_arch[1], test_set.labels, true);
@@ -235,6 +245,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.heatmap_median = compute_metrics(all_heat_med, all_labels, true);
   result.mean = compute_metrics(all_mean, all_labels, false);
   result.heatmap_selected = compute_metrics(all_sel, all_labels, true);
+  result.heatmap_selected_deployable = compute_metrics(all_sel_dep, all_labels, true);
   for (const auto& p : all_variant)
     result.variant_pooled.push_back(compute_metrics(p, all_labels, true));
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);

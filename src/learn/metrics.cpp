@@ -65,19 +65,31 @@ std::vector<CoveragePick> greedy_coverage_px(const float* prob, int width, int h
   for (double w : rest)
     if (!(w >= 0) || !std::isfinite(w))
       throw InputError("greedy_coverage_px: negative or non-finite weight");
-  // Integer offsets of the disc (distance < radius).
-  std::vector<std::pair<int, int>> disc;
+  // The disc (pixel centres closer than the radius) as row half-widths: row dv spans
+  // u - half[dv] .. u + half[dv].
   const int r = int(std::ceil(radius_px));
+  std::vector<int> half(2 * r + 1, -1);
   for (int dv = -r; dv <= r; ++dv)
-    for (int du = -r; du <= r; ++du)
-      if (du * du + dv * dv < radius_px * radius_px) disc.push_back({du, dv});
+    for (int du = 0; du <= r; ++du)
+      if (du * du + dv * dv < radius_px * radius_px) half[dv + r] = du;
+  // Row prefix sums of the uncovered mass: row v's sum over [a, b] is pre[v][b + 1] - pre[v][a].
+  std::vector<double> pre(std::size_t(W + 1) * H, 0.0);
+  auto update_row = [&](int v) {
+    double* p = &pre[std::size_t(v) * (W + 1)];
+    p[0] = 0;
+    for (int u = 0; u < W; ++u) p[u + 1] = p[u] + rest[std::size_t(v) * W + u];
+  };
+  for (int v = 0; v < H; ++v) update_row(v);
   auto disc_mass = [&](int u, int v) {
     double m = 0;
-    for (const auto& [du, dv] : disc) {
-      const int uu = u + du, vv = v + dv;
-      if (uu >= 0 && vv >= 0 && uu < W && vv < H) m += rest[std::size_t(vv) * W + uu];
+    for (int dv = -r; dv <= r; ++dv) {
+      const int vv = v + dv, h = half[dv + r];
+      if (h < 0 || vv < 0 || vv >= H) continue;
+      const int a = std::max(0, u - h), b = std::min(W - 1, u + h);
+      const double* p = &pre[std::size_t(vv) * (W + 1)];
+      m += p[b + 1] - p[a];
     }
-    return m;
+    return std::max(0.0, m);  // (prefix differences of an all-zero row can be -0 or tiny)
   };
   std::vector<double> mass(rest.size());  // uncovered mass within each pixel's disc
   for (int v = 0; v < H; ++v)
@@ -85,12 +97,15 @@ std::vector<CoveragePick> greedy_coverage_px(const float* prob, int width, int h
   std::vector<CoveragePick> out;
   for (int j = 0; j < k; ++j) {
     const auto best = std::size_t(std::max_element(mass.begin(), mass.end()) - mass.begin());
-    if (!(mass[best] > 0)) break;
+    if (!(mass[best] > 1e-12)) break;
     const int u = int(best % W), v = int(best / W);
     out.push_back({Eigen::Vector2d(u, v), mass[best]});
-    for (const auto& [du, dv] : disc) {
-      const int uu = u + du, vv = v + dv;
-      if (uu >= 0 && vv >= 0 && uu < W && vv < H) rest[std::size_t(vv) * W + uu] = 0;
+    for (int dv = -r; dv <= r; ++dv) {
+      const int vv = v + dv, h = half[dv + r];
+      if (h < 0 || vv < 0 || vv >= H) continue;
+      for (int uu = std::max(0, u - h); uu <= std::min(W - 1, u + h); ++uu)
+        rest[std::size_t(vv) * W + uu] = 0;
+      update_row(vv);
     }
     // Only discs that overlapped the covered one (centres within twice the radius) change.
     for (int vv = std::max(0, v - 2 * r); vv <= std::min(H - 1, v + 2 * r); ++vv)

@@ -88,7 +88,7 @@ TrainResult train_model(const LabelledSet& train, const LabelledSet& val, const 
                         const EpochCallback& on_epoch) {
   config.validate();
   if (train.frames.empty()) throw InputError("train_model: the training set has no frames");
-  torch::set_num_threads(config.threads);
+  set_num_threads(config.threads);  // LibTorch and OpenBLAS (model.hpp)
 
   ModelInfo info;
   info.architecture = config.architecture;

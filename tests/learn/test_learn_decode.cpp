@@ -201,7 +201,7 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   EXPECT_EQ(r.variant_pooled[same].mean_px, r.heatmap.mean_px);
   EXPECT_EQ(r.variant_pooled[same].mean_angle_deg, r.heatmap.mean_angle_deg);
   EXPECT_EQ(r.variant_pooled[same].hit_rate, r.heatmap.hit_rate);
-  int hits = 0;
+  int hits = 0, hits_deployable = 0;
   for (const auto& fold : r.folds) {
     ASSERT_EQ(fold.variant_val.size(), variants.size());
     ASSERT_GE(fold.selected, 0);
@@ -215,6 +215,14 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
                   selection_score(fold.variant_val[fold.selected]));
     }
     hits += int(std::lround(fold.variant_test[fold.selected].hit_rate * 5));
+    // The deployable pick: the first deployable variant with the best validation score.
+    ASSERT_TRUE(variants[fold.selected_deployable].deployable());
+    for (std::size_t v = 0; v < variants.size(); ++v)
+      if (variants[v].deployable())
+        EXPECT_LE(selection_score(fold.variant_val[v]),
+                  selection_score(fold.variant_val[fold.selected_deployable]));
+    hits_deployable += int(std::lround(fold.variant_test[fold.selected_deployable].hit_rate * 5));
   }
   EXPECT_NEAR(r.heatmap_selected.hit_rate, hits / 15.0, 1e-12);
+  EXPECT_NEAR(r.heatmap_selected_deployable.hit_rate, hits_deployable / 15.0, 1e-12);
 }

@@ -47,6 +47,8 @@ struct DecodeVariant {
   int ensemble = 1;  ///< nets averaged (seeds seed, seed + 1, ...; GraspModel::add_member)
   /// `base` with this variant's decoding fields.
   LearnConfig apply(LearnConfig base) const;
+  /// One net and one forward pass (no ensemble, no test-time flips): the planner's time budget.
+  bool deployable() const { return ensemble == 1 && !test_time_flips; }
 };
 /// The variants cross-validation compares, for each label sigma (one net each): suppression radius
 /// 3 (the trained default), 6 and 10 px with peaks ranked by hit mass, and the coverage ranking
@@ -83,12 +85,15 @@ struct CrossValidationResult {
     std::vector<Metrics> variant_val, variant_test;
     int selected =
         0;  ///< the first variant with the best selection_score on the validation session
+    int selected_deployable = 0;  ///< the same among deployable() variants only
   };
   std::vector<DecodeVariant> variants;
   /// Pooled per variant (choosing among these by their test figures would be tuning on test).
   std::vector<Metrics> variant_pooled;
   /// Nested selection: each fold decoded with the variant its validation session picked.
   Metrics heatmap_selected;
+  /// The same among the deployable variants (one net, no test-time flips: within the 2 ms budget).
+  Metrics heatmap_selected_deployable;
   std::vector<Fold> folds;
   /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).
   /// heatmap uses base.rank; heatmap_expected_distance is the same nets ranked by expected

@@ -55,6 +55,25 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
                     variant == 0 ? "heatmap_edge_ms" : "heatmap_flips_ms", 1e3 * s, "ms",
                     variant == 0 ? "<= 2 ms" : "option (not default when > 2 ms)"});
   }
+  // The default decoding with the coverage ranking, and ensembles of 2 and 3 nets (one forward
+  // pass each, maps averaged) with the edge angle.
+  for (int nets : {1, 2, 3}) {
+    learn::ModelInfo info;
+    info.architecture = learn::Architecture::kHeatmap;
+    info.config.rank = learn::PeakRanking::kCoverage;
+    learn::GraspModel model(info);
+    for (int k = 1; k < nets; ++k) {
+      learn::ModelInfo more = info;
+      more.config.seed = info.config.seed + unsigned(k);
+      model.add_member(learn::GraspModel(more));
+    }
+    const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
+    const std::string n = std::to_string(nets);
+    rows.push_back({nets == 1 ? "learn: heatmap net, coverage ranking, edge angle"
+                              : "learn: ensemble of " + n + " heatmap nets, coverage, edge angle",
+                    nets == 1 ? "heatmap_coverage_ms" : "heatmap_ensemble" + n + "_ms", 1e3 * s,
+                    "ms", "<= 2 ms"});
+  }
   return rows;
 }
 

@@ -121,6 +121,7 @@ void run_cross_validation(const EvalFlags& f) {
     j["heatmap_expected_distance"] = metrics_json(r.heatmap_expected_distance);
     j["heatmap_median"] = metrics_json(r.heatmap_median);
     j["heatmap_selected"] = metrics_json(r.heatmap_selected);
+    j["heatmap_selected_deployable"] = metrics_json(r.heatmap_selected_deployable);
     for (std::size_t v = 0; v < r.variants.size(); ++v)
       j["heatmap_variants"][r.variants[v].name] = metrics_json(r.variant_pooled[v]);
     j["paper"] = metrics_json(r.paper);
@@ -139,6 +140,9 @@ void run_cross_validation(const EvalFlags& f) {
       if (!fold.variant_test.empty()) {
         fj["selected_variant"] = r.variants[fold.selected].name;
         fj["heatmap_selected"] = metrics_json(fold.variant_test[fold.selected]);
+        fj["selected_deployable_variant"] = r.variants[fold.selected_deployable].name;
+        fj["heatmap_selected_deployable"] =
+            metrics_json(fold.variant_test[fold.selected_deployable]);
         for (std::size_t v = 0; v < r.variants.size(); ++v) {
           fj["variants_val"][r.variants[v].name] = metrics_json(fold.variant_val[v]);
           fj["variants_test"][r.variants[v].name] = metrics_json(fold.variant_test[v]);
@@ -158,6 +162,7 @@ void run_cross_validation(const EvalFlags& f) {
   print_row("heatmap, ranked by expected dist.", r.heatmap_expected_distance);
   print_row("heatmap, geometric median first", r.heatmap_median);
   print_row("heatmap, decoding picked on val.", r.heatmap_selected);
+  print_row("heatmap, deployable pick on val.", r.heatmap_selected_deployable);
   print_row("paper (GraspNetSmall)", r.paper);
   print_row("baseline: training mean", r.mean);
   if (r.has_classical)
@@ -181,9 +186,12 @@ void run_cross_validation(const EvalFlags& f) {
     print_row("  heatmap", fold.heatmap);
     print_row("  heatmap, expected distance", fold.heatmap_expected_distance);
     print_row("  heatmap, median first", fold.heatmap_median);
-    if (!fold.variant_test.empty())
+    if (!fold.variant_test.empty()) {
       print_row("  heatmap, picked: " + r.variants[fold.selected].name,
                 fold.variant_test[fold.selected]);
+      print_row("  deployable pick: " + r.variants[fold.selected_deployable].name,
+                fold.variant_test[fold.selected_deployable]);
+    }
     print_row("  paper", fold.paper);
     print_row("  training mean", fold.mean);
     if (fold.has_classical) print_row("  classical", fold.classical);
