@@ -51,10 +51,10 @@ TEST(LearnModel, PaperNetOverfitsTenFrames) {
   const double before = evaluate_loss(untrained, set);
   auto r = train_model(set, {}, overfit_config(Architecture::kPaper, 150));
   const double after = evaluate_loss(r.model, set);
-  // L1 on (x/64, y/36, θ/180): 0.07 is about 3 px and 12°. (The result moves with what the
-  // process ran before, through the floating-point order of LibTorch's kernels: 0.04 alone, 0.059
-  // after the whole suite.)
-  EXPECT_LT(after, 0.07) << "before " << before;
+  // L1 on (x/64, y/36, θ/180): 0.05 is about 2 px and 9°; it reaches 0.033 (the same alone and
+  // after any other tests since the synthetic frames no longer draw from OpenCV's global RNG,
+  // which made it 0.028-0.050 depending on the tests run before it).
+  EXPECT_LT(after, 0.05) << "before " << before;
   EXPECT_LT(after, 0.2 * before);
 }
 
