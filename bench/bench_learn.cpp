@@ -57,6 +57,26 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetFlips)(benchmark::State& s
 }
 BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNetFlips)->Unit(benchmark::kMillisecond);
 
+// The coverage ranking (PeakRanking::kCoverage) with the edge angle, for one net (arg 1) and for
+// ensembles of 2 and 3 nets (one forward pass each, maps averaged).
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapCoverageEnsemble)(benchmark::State& state) {
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  info.config.rank = PeakRanking::kCoverage;
+  GraspModel model(info);
+  for (int k = 1; k < state.range(0); ++k) {
+    ModelInfo more = info;
+    more.config.seed = info.config.seed + unsigned(k);
+    model.add_member(GraspModel(more));
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapCoverageEnsemble)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(3)
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK_DEFINE_F(LearnInference, BM_Learn_Preprocess)(benchmark::State& state) {
   NormStats stats;
   for (auto _ : state) benchmark::DoNotOptimize(make_input_chw(frame, stats));
