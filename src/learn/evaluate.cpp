@@ -5,6 +5,7 @@
 
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
+#include "model_impl.hpp"
 
 namespace clearbag::learn {
 
@@ -44,6 +45,7 @@ LearnConfig DecodeVariant::apply(LearnConfig c) const {
   c.peak_min_distance_px = peak_min_distance_px;
   c.angle_source = angle_source;
   c.test_time_flips = test_time_flips;
+  c.rank = rank;
   return c;
 }
 
@@ -54,21 +56,27 @@ std::string format_px(double v) {
 }
 
 std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
-                                           const std::vector<double>& snap_radii_px) {
+                                           const std::vector<double>& snap_radii_px,
+                                           int ensemble) {
   std::vector<DecodeVariant> v;
+  for (int e : ensemble > 1 ? std::vector<int>{1, ensemble} : std::vector<int>{1})
   for (double sigma : sigmas_px)
     for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
       for (bool flips : {false, true})
         for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
-          for (double r : {3.0, 6.0, 10.0}) {
+          for (double r : {3.0, 6.0, 10.0, 0.0}) {  // 0: the coverage ranking
             DecodeVariant d;
             d.heatmap_sigma_px = sigma;
             d.snap_to_edge_px = snap;
-            d.peak_min_distance_px = r;
+            d.peak_min_distance_px = r > 0 ? r : 3.0;
+            d.rank = r > 0 ? PeakRanking::kHitMass : PeakRanking::kCoverage;
             d.angle_source = a;
             d.test_time_flips = flips;
-            d.name = (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) + "nms" +
-                     std::to_string(int(r)) + "_" + angle_source_name(a) + (flips ? "_flips" : "") +
+            d.ensemble = e;
+            d.name = (e > 1 ? "e" + std::to_string(e) + "_" : std::string()) +
+                     (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) +
+                     (r > 0 ? "nms" + std::to_string(int(r)) : std::string("cov")) + "_" +
+                     angle_source_name(a) + (flips ? "_flips" : "") +
                      (snap > 0 ? "_snap" + format_px(snap) : "");
             v.push_back(d);
           }
@@ -101,7 +109,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
                      std::to_string(k));
   base.validate();
   CrossValidationResult result;
-  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel;
+  Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel,
+      all_sel_dep;
   const std::vector<double> sigmas =
       heatmap_sigmas_px.empty() ? std::vector<double>{base.heatmap_sigma_px} : heatmap_sigmas_px;
   for (double sg : sigmas) {
@@ -109,7 +118,9 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     c.heatmap_sigma_px = sg;
     c.validate();
   }
-  result.variants = decode_variants(sigmas, search.snap_radii_px);
+  if (search.ensemble < 1 || search.ensemble > 16)
+    throw InputError("ensemble size must be in [1, 16], got " + std::to_string(search.ensemble));
+  result.variants = decode_variants(sigmas, search.snap_radii_px, search.ensemble);
   for (const auto& d : result.variants) d.apply(base).validate();
   std::vector<Predictions> all_variant(result.variants.size());
   std::vector<GraspLabel> all_labels;
@@ -159,6 +170,18 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       c.architecture = Architecture::kHeatmap;
       c.heatmap_sigma_px = sigmas[si];
       auto trained = train_model(train_set, val_set, c);
+      // The ensemble: this net and search.ensemble - 1 more, trained with the next seeds; it
+      // shares their weights (the single net stays usable on its own).
+      GraspModel ensemble(trained.model.info());
+      ensemble.impl().net = trained.model.impl().net;
+      for (int e = 1; e < search.ensemble; ++e) {
+        LearnConfig ce = c;
+        ce.seed = c.seed + unsigned(e);
+        auto more = train_model(train_set, val_set, ce);
+        ensemble.impl().members.push_back(more.model.impl().net);
+        log_epoch(more, "heatmap (sigma " + format_px(sigmas[si]) + ", seed " +
+                            std::to_string(ce.seed) + ")");
+      }
       if (si == 0) {
         by_arch[1] = predict_set(trained.model, test_set);
         trained.model.mutable_info().config.rank = PeakRanking::kExpectedDistance;
@@ -169,9 +192,10 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       for (std::size_t v = 0; v < result.variants.size(); ++v) {
         const DecodeVariant& d = result.variants[v];
         if (d.heatmap_sigma_px != sigmas[si]) continue;
-        trained.model.mutable_info().config = d.apply(c);
-        const auto pv = predict_set(trained.model, val_set);
-        var_test[v] = predict_set(trained.model, test_set);
+        GraspModel& model = d.ensemble > 1 ? ensemble : trained.model;
+        model.mutable_info().config = d.apply(c);
+        const auto pv = predict_set(model, val_set);
+        var_test[v] = predict_set(model, test_set);
         fold.variant_val.resize(result.variants.size());
         fold.variant_test.resize(result.variants.size());
         fold.variant_val[v] = compute_metrics(pv, val_set.labels, true);
@@ -179,13 +203,22 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       }
       log_epoch(trained, "heatmap (sigma " + format_px(sigmas[si]) + ")");
     }
+    fold.selected_deployable = -1;
     for (std::size_t v = 0; v < result.variants.size(); ++v) {
       append(all_variant[v], var_test[v]);
       if (selection_score(fold.variant_val[v]) > selection_score(fold.variant_val[fold.selected]))
         fold.selected = int(v);
+      if (result.variants[v].deployable() &&
+          (fold.selected_deployable < 0 ||
+           selection_score(fold.variant_val[v]) >
+               selection_score(fold.variant_val[fold.selected_deployable])))
+        fold.selected_deployable = int(v);
     }
     append(all_sel, var_test[fold.selected]);
-    if (log) log("  picked on the validation session: " + result.variants[fold.selected].name);
+    append(all_sel_dep, var_test[fold.selected_deployable]);
+    if (log)
+      log("  picked on the validation session: " + result.variants[fold.selected].name +
+          " (deployable: " + result.variants[fold.selected_deployable].name + ")");
     const auto mean_pred = predict_constant(mean_label(train_set.labels), test_set.frames.size());
     fold.paper = compute_metrics(by_arch[0], test_set.labels, false);
     fold.heatmap = compute_metrics(by_arch[1], test_set.labels, true);
@@ -212,6 +245,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.heatmap_median = compute_metrics(all_heat_med, all_labels, true);
   result.mean = compute_metrics(all_mean, all_labels, false);
   result.heatmap_selected = compute_metrics(all_sel, all_labels, true);
+  result.heatmap_selected_deployable = compute_metrics(all_sel_dep, all_labels, true);
   for (const auto& p : all_variant)
     result.variant_pooled.push_back(compute_metrics(p, all_labels, true));
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);

@@ -181,8 +181,12 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   EXPECT_FALSE(variants.front().test_time_flips);
   EXPECT_EQ(variants.front().heatmap_sigma_px, 1.5);
   EXPECT_EQ(variants.back().heatmap_sigma_px, 4.0);
-  EXPECT_EQ(variants.size(), 24u);
+  EXPECT_EQ(variants.front().rank, PeakRanking::kHitMass);
+  // Per sigma: (nms 3, 6, 10 by hit mass + coverage) x (net, edge angle) x (without, with flips).
+  EXPECT_EQ(variants.size(), 32u);
   EXPECT_EQ(variants.front().name, "s1.5_nms3_net");
+  EXPECT_EQ(variants[3].name, "s1.5_cov_net");
+  EXPECT_EQ(variants[3].rank, PeakRanking::kCoverage);
   ASSERT_EQ(r.variant_pooled.size(), variants.size());
   EXPECT_EQ(r.heatmap_selected.frames, 15);
   // The variant with the trained config's decoding (first sigma) gives the plain heatmap rows.
@@ -190,13 +194,14 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   for (std::size_t v = 0; v < variants.size(); ++v)
     if (variants[v].heatmap_sigma_px == 1.5 &&
         variants[v].peak_min_distance_px == c.peak_min_distance_px &&
-        variants[v].angle_source == c.angle_source && !variants[v].test_time_flips)
+        variants[v].angle_source == c.angle_source && variants[v].rank == c.rank &&
+        !variants[v].test_time_flips)
       same = v;
   ASSERT_LT(same, variants.size());
   EXPECT_EQ(r.variant_pooled[same].mean_px, r.heatmap.mean_px);
   EXPECT_EQ(r.variant_pooled[same].mean_angle_deg, r.heatmap.mean_angle_deg);
   EXPECT_EQ(r.variant_pooled[same].hit_rate, r.heatmap.hit_rate);
-  int hits = 0;
+  int hits = 0, hits_deployable = 0;
   for (const auto& fold : r.folds) {
     ASSERT_EQ(fold.variant_val.size(), variants.size());
     ASSERT_GE(fold.selected, 0);
@@ -210,6 +215,14 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
                   selection_score(fold.variant_val[fold.selected]));
     }
     hits += int(std::lround(fold.variant_test[fold.selected].hit_rate * 5));
+    // The deployable pick: the first deployable variant with the best validation score.
+    ASSERT_TRUE(variants[fold.selected_deployable].deployable());
+    for (std::size_t v = 0; v < variants.size(); ++v)
+      if (variants[v].deployable())
+        EXPECT_LE(selection_score(fold.variant_val[v]),
+                  selection_score(fold.variant_val[fold.selected_deployable]));
+    hits_deployable += int(std::lround(fold.variant_test[fold.selected_deployable].hit_rate * 5));
   }
   EXPECT_NEAR(r.heatmap_selected.hit_rate, hits / 15.0, 1e-12);
+  EXPECT_NEAR(r.heatmap_selected_deployable.hit_rate, hits_deployable / 15.0, 1e-12);
 }
