@@ -3,7 +3,10 @@
 
 Usage: scripts/stage_times.py DIR/trials.jsonl [...]
 Columns: wall (the whole trial), model (World), perceive (noise + planner + de-noiser), planner,
-noise = perceive - planner - render, ik, execute (control cycles and physics), sim s executed.
+noise = perceive - planner - render, ik, execute (control cycles and physics), sim s executed,
+and the trial thread's CPU seconds: cpu (the whole trial, details.cpu_s), p_cpu (perceive), x_cpu
+(execute); nan in records made before they existed. On a loaded machine the CPU columns are the
+one-core cost, the wall columns are not.
 """
 import json
 import statistics
@@ -11,7 +14,7 @@ import sys
 
 for path in sys.argv[1:]:
     rows = [json.loads(l) for l in open(path) if l.strip()]
-    cols = ["wall", "model", "perceive", "planner", "noise", "ik", "execute", "exec_sim"]
+    cols = ["wall", "model", "perceive", "planner", "noise", "ik", "execute", "exec_sim", "cpu", "p_cpu", "x_cpu"]
     table = []
     print(path)
     print("  %-22s" % "trial" + "".join("%9s" % c for c in cols) + "   frames")
@@ -19,7 +22,8 @@ for path in sys.argv[1:]:
         d = r["details"]
         perc, plan, rend = d.get("perceive_wall_s", 0), d.get("planner_wall_s", 0), d.get("render_wall_s", 0)
         v = [r["wall_time_s"], d.get("model_wall_s", 0), perc, plan, perc - plan - rend, d.get("ik_wall_s", float("nan")),
-             d.get("execute_wall_s", 0), d.get("execute_sim_s", 0)]
+             d.get("execute_wall_s", 0), d.get("execute_sim_s", 0), d.get("cpu_s", float("nan")),
+             d.get("perceive_cpu_s", float("nan")), d.get("execute_cpu_s", float("nan"))]
         table.append(v)
         name = "%s/%s/%s/%d" % (r["planner"], r["tips"], r["bag"], r["seed"])
         print("  %-22s" % name + "".join("%9.2f" % x for x in v) + "   %d" % d.get("frames", 0))

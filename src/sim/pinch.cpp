@@ -157,7 +157,8 @@ GraspOutcome classify_outcome(const World& w, double lift_height_m) {
 std::optional<JointVector> solve_ik(const World& w, const Eigen::Isometry3d& X_WE_target,
                                     const JointVector& q_seed) {
   const mjModel* m = w.model();
-  mjData* d = mj_makeData(m);
+  const World::ScratchData scratch = w.scratch_data();
+  mjData* d = scratch.get();
   const ArmIds ids = arm_ids(w);
   const JointVector lo = w.robot().lower_limits(), hi = w.robot().upper_limits();
   JointVector q = q_seed;
@@ -181,7 +182,6 @@ std::optional<JointVector> solve_ik(const World& w, const Eigen::Isometry3d& X_W
     if (n > 0.3) dq *= 0.3 / n;
     q = (q + dq).cwiseMax(lo).cwiseMin(hi);
   }
-  mj_deleteData(d);
   return out;
 }
 

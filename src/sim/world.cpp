@@ -111,6 +111,51 @@ mjModel* compiled_model_copy(const std::string& xml) {
   return mj_copyModel(nullptr, it->second.get());
 }
 
+// Spare mjData by model (the MJCF's hash): mj_makeData of this world's data (a ~250 MB buffer
+// for njmax 4000, nconmax 1500) costs ~1.5 s, mostly the first touch of its pages; mj_resetData
+// on a spare (what mj_makeData itself ends with) gives the same fresh data in ~20 ms. Shared by
+// all threads; at most kMaxSpares kept (a sweep worker holds two at a time: its World's and
+// solve_ik's scratch).
+class DataPool {
+ public:
+  static DataPool& instance() {
+    static DataPool pool;
+    return pool;
+  }
+  mjData* take(std::size_t key, const mjModel* m) {
+    mjData* d = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (auto it = spares_.begin(); it != spares_.end(); ++it)
+        if (it->first == key) {
+          d = it->second;
+          spares_.erase(it);
+          break;
+        }
+    }
+    if (!d) return mj_makeData(m);
+    mj_resetData(m, d);
+    return d;
+  }
+  void give(std::size_t key, mjData* d) {
+    if (!d) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    spares_.emplace_back(key, d);
+    if (spares_.size() > kMaxSpares) {
+      mj_deleteData(spares_.front().second);
+      spares_.erase(spares_.begin());
+    }
+  }
+  ~DataPool() {
+    for (auto& [key, d] : spares_) mj_deleteData(d);
+  }
+
+ private:
+  static constexpr std::size_t kMaxSpares = 4;
+  std::mutex mu_;
+  std::vector<std::pair<std::size_t, mjData*>> spares_;
+};
+
 }  // namespace
 
 std::string to_string(SpotLabel s) {
@@ -129,7 +174,8 @@ World::World(const SimConfig& config)
   config_.validate();
   const std::string xml = build_world_mjcf(config_, robot_);
   m_ = compiled_model_copy(xml);
-  d_ = mj_makeData(m_);
+  data_key_ = std::hash<std::string>{}(xml);
+  d_ = DataPool::instance().take(data_key_, m_);
   if (!d_) throw std::runtime_error("clearbag sim: mj_makeData failed");
   const auto joints = robot_.joints();
   for (int i = 0; i < kArmDof; ++i) {
@@ -174,8 +220,15 @@ World::World(const SimConfig& config)
   mj_forward(m_, d_);
 }
 
+World::ScratchData World::scratch_data() const {
+  const std::size_t key = data_key_;
+  mjData* d = DataPool::instance().take(key, m_);
+  if (!d) throw std::runtime_error("clearbag sim: mj_makeData failed");
+  return ScratchData(d, [key](mjData* p) { DataPool::instance().give(key, p); });
+}
+
 World::~World() {
-  if (d_) mj_deleteData(d_);
+  DataPool::instance().give(data_key_, d_);
   if (m_) mj_deleteModel(m_);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <random>
 
@@ -234,6 +235,49 @@ TEST(SimWorld, RestoredStateStepsExactlyLikeTheOriginal) {
   for (std::size_t i = 0; i < after.qpos.size(); ++i) ASSERT_EQ(after.qpos[i], again.qpos[i]) << i;
   std::remove(path.c_str());
   EXPECT_THROW(SimState::load(path), InputError);
+}
+
+// Worlds and solve_ik take their mjData from a pool of spares (mj_makeData of this model's ~250 MB
+// buffer costs ~1.5 s): a recycled data must be as fresh as a new one, whatever its last user left.
+TEST(SimWorld, RecycledDataIsAsFreshAsANewOne) {
+  SimConfig c;
+  c.seed = 4;
+  JointVector v;
+  v << 0.1, -0.1, 0.05, 0.1, 0, 0.2, -0.3;
+  auto run = [&](bool dirty) {
+    World w(c);
+    EXPECT_FALSE(w.status().unstable);
+    w.command_joint_velocity(v);
+    w.command_gripper({0.01, 10});
+    EXPECT_TRUE(w.step(300));
+    const SimState s = w.save_state();
+    if (dirty) {  // what a failed trial leaves behind: a MuJoCo warning, odd velocities, contacts
+      w.data()->warning[mjWARN_BADQACC].number = 3;
+      for (int i = 0; i < w.model()->nv; ++i) w.data()->qvel[i] = 50.0;
+    }
+    return s;
+  };
+  const SimState first = run(true), second = run(false);  // the second World reuses the first's data
+  ASSERT_EQ(first.qpos.size(), second.qpos.size());
+  for (std::size_t i = 0; i < first.qpos.size(); ++i) ASSERT_EQ(first.qpos[i], second.qpos[i]) << "qpos " << i;
+  for (std::size_t i = 0; i < first.qvel.size(); ++i) ASSERT_EQ(first.qvel[i], second.qvel[i]) << "qvel " << i;
+
+  // Scratch data: dirtied and given back, it comes back byte for byte like mj_makeData's.
+  const World w(c);
+  mjData* fresh = mj_makeData(w.model());
+  for (int round = 0; round < 2; ++round) {
+    World::ScratchData d = w.scratch_data();
+    ASSERT_EQ(d->nbuffer, fresh->nbuffer);
+    EXPECT_EQ(std::memcmp(d->buffer, fresh->buffer, fresh->nbuffer), 0) << "round " << round;
+    EXPECT_EQ(d->time, 0.0);
+    EXPECT_EQ(d->ncon, 0);
+    EXPECT_EQ(d->warning[mjWARN_BADQACC].number, 0);
+    d->time = 7.0;
+    d->ncon = 5;
+    d->warning[mjWARN_BADQACC].number = 2;
+    for (int i = 0; i < w.model()->nq; ++i) d->qpos[i] = 1.0;
+  }
+  mj_deleteData(fresh);
 }
 
 TEST(MujocoRobot, FollowsVelocityCommandsAndRejectsBadOnes) {

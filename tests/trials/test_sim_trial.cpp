@@ -182,64 +182,109 @@ TEST(SimDataset, LabelsReplayAsSuccesses) {
 #endif  // CLEARBAG_HAVE_SIM
 
 namespace {
-// The sensor noise as it was first written, with whole-image OpenCV operations (the reference).
-RgbdFrame reference_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng) {
-  RgbdFrame f;  // not a copy of b's headers: the result must not be written into b's pixels
-  cv::Mat noise(b.color_bgr.size(), CV_16SC3);
-  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
-  cv::Mat c16;
-  b.color_bgr.convertTo(c16, CV_16SC3);
-  c16 += noise;
-  c16.convertTo(f.color_bgr, CV_8UC3);
-  cv::Mat dn(b.depth_m.size(), CV_32FC1), keep(b.depth_m.size(), CV_32FC1);
-  rng.fill(dn, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
-  rng.fill(keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
-  const cv::Mat valid = b.depth_m > 0.f;
-  const cv::Mat dropped = keep < static_cast<float>(c.pinch_depth_dropout);
-  f.depth_m = cv::max(b.depth_m + dn, 0.0);
-  f.depth_m.setTo(0.f, ~valid | dropped);
-  return f;
+// Noise of one frame: the noisy frame minus the base, colour as float per channel.
+cv::Mat color_noise_of(const RgbdFrame& f, const RgbdFrame& b) {
+  cv::Mat a, c;
+  f.color_bgr.convertTo(a, CV_32FC3);
+  b.color_bgr.convertTo(c, CV_32FC3);
+  return cv::Mat(a - c).reshape(1, 1);
+}
+double correlation(const cv::Mat& x, const cv::Mat& y) {
+  cv::Scalar mx, sx, my, sy;
+  cv::meanStdDev(x, mx, sx);
+  cv::meanStdDev(y, my, sy);
+  const cv::Mat dx = x - mx[0], dy = y - my[0];
+  return cv::mean(dx.mul(dy))[0] / (sx[0] * sy[0]);
 }
 }  // namespace
 
-TEST(SensorNoise, FusedLoopsGiveTheSamePixelsAsWholeImageOperations) {
+// Every frame's noise is fresh: independent of the previous frame's (per pixel), with the
+// configured sigmas and dropout share, on a base that stays unchanged.
+TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
+  RgbdFrame b;
+  b.color_bgr = cv::Mat(360, 640, CV_8UC3, cv::Scalar::all(128));  // no saturation
+  b.depth_m = cv::Mat(360, 640, CV_32FC1, cv::Scalar(0.8));
+  const SimTrialConfig c;
+  cv::RNG rng(99);
+  SensorNoiseBuffers buffers;
+  std::vector<RgbdFrame> frames;
+  for (int k = 0; k < 4; ++k) frames.push_back(with_sensor_noise(b, c, rng, buffers));
+  ASSERT_EQ(cv::countNonZero(b.color_bgr.reshape(1) != 128), 0);  // the base is left as it was
+  ASSERT_EQ(cv::countNonZero(b.depth_m != 0.8f), 0);
+  const double n_px = static_cast<double>(b.depth_m.total());
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NE(frames[k].color_bgr.data, b.color_bgr.data);  // fresh images, not the base's pixels
+    const cv::Mat n = color_noise_of(frames[k], b);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(n, mean, sd);
+    EXPECT_NEAR(mean[0], 0.0, 0.02) << k;
+    // N(0, 3) rounded to integers: std sqrt(9 + 1/12) = 3.014.
+    EXPECT_NEAR(sd[0], std::sqrt(c.pinch_color_noise * c.pinch_color_noise + 1.0 / 12), 0.02) << k;
+    const cv::Mat valid = frames[k].depth_m > 0.f;
+    EXPECT_NEAR(1.0 - cv::countNonZero(valid) / n_px, c.pinch_depth_dropout, 0.005) << k;
+    cv::Mat dz = frames[k].depth_m - b.depth_m;
+    cv::meanStdDev(dz, mean, sd, valid);
+    EXPECT_NEAR(mean[0], 0.0, 3e-5) << k;
+    EXPECT_NEAR(sd[0], c.pinch_depth_noise_m, 0.02 * c.pinch_depth_noise_m) << k;
+    // Normal, not just the right sigma: 68.3 % within one sigma, 95.4 % within two.
+    const cv::Mat az = cv::abs(dz);
+    const double n_valid = cv::countNonZero(valid);
+    EXPECT_NEAR(cv::countNonZero((az < c.pinch_depth_noise_m) & valid) / n_valid, 0.6827, 0.005) << k;
+    EXPECT_NEAR(cv::countNonZero((az < 2 * c.pinch_depth_noise_m) & valid) / n_valid, 0.9545, 0.003) << k;
+    if (k == 0) continue;
+    // Consecutive frames: uncorrelated colour noise, depth noise and dropout (a noise field
+    // reused or accumulated across frames would correlate).
+    EXPECT_LT(std::abs(correlation(n, color_noise_of(frames[k - 1], b))), 0.01) << k;
+    const cv::Mat both = valid & (frames[k - 1].depth_m > 0.f);
+    cv::Mat z0 = frames[k - 1].depth_m - b.depth_m, z1 = dz;
+    cv::Mat x, y;
+    z0.copyTo(x, both);
+    z1.copyTo(y, both);
+    EXPECT_LT(std::abs(correlation(x.reshape(1, 1), y.reshape(1, 1)) * n_px / cv::countNonZero(both)), 0.01) << k;
+    const double drop_both = cv::countNonZero(~valid & ~(frames[k - 1].depth_m > 0.f)) / n_px;
+    EXPECT_NEAR(drop_both, c.pinch_depth_dropout * c.pinch_depth_dropout, 0.003) << k;
+  }
+}
+
+// The noise is a function of the rng's state alone (two draws a frame); invalid readings stay
+// invalid, noise never makes a depth negative, colour saturates instead of wrapping.
+TEST(SensorNoise, DeterministicPerSeedAndKeepsInvalidReadingsInvalid) {
   RgbdFrame b;
   b.color_bgr.create(72, 128, CV_8UC3);
   b.depth_m.create(72, 128, CV_32FC1);
   cv::RNG init(7);
   init.fill(b.color_bgr, cv::RNG::UNIFORM, 0, 256);
   init.fill(b.depth_m, cv::RNG::UNIFORM, -0.2, 1.2);  // negative and zero readings are invalid
-  b.color_bgr.row(0).setTo(cv::Scalar(0, 255, 1));      // saturation at both ends
-  b.depth_m.row(1).setTo(0.001f);                       // noise pushes some below 0
+  b.color_bgr.row(0).setTo(cv::Scalar(0, 255, 0));
+  b.depth_m.row(1).setTo(0.001f);  // noise pushes about 40 % below 0
   b.depth_m.at<float>(2, 2) = std::numeric_limits<float>::quiet_NaN();
-  SimTrialConfig c;
-  cv::RNG r_ref(99), r_new(99);
+  const SimTrialConfig c;
   SensorNoiseBuffers buffers;
-  const cv::Mat color0 = b.color_bgr.clone(), depth0 = b.depth_m.clone();
-  for (int frame = 0; frame < 5; ++frame) {  // the kept buffers carry nothing over between frames
-    const RgbdFrame want = reference_sensor_noise(b, c, r_ref);
-    const RgbdFrame got = with_sensor_noise(b, c, r_new, buffers);
-    // Fresh noise on the same base every frame: the base frame is left as it was.
-    ASSERT_EQ(cv::norm(b.color_bgr, color0, cv::NORM_INF), 0.0) << "frame " << frame;
-    ASSERT_EQ(std::memcmp(b.depth_m.data, depth0.data, depth0.total() * sizeof(float)), 0) << "frame " << frame;
-    EXPECT_EQ(cv::norm(want.color_bgr, got.color_bgr, cv::NORM_INF), 0.0) << "frame " << frame;
-    ASSERT_EQ(got.depth_m.type(), CV_32FC1);
-    for (int v = 0; v < b.depth_m.rows; ++v)
-      for (int u = 0; u < b.depth_m.cols; ++u)
-        ASSERT_EQ(want.depth_m.at<float>(v, u), got.depth_m.at<float>(v, u)) << frame << " " << v << " " << u;
-    EXPECT_NE(got.color_bgr.data, b.color_bgr.data);  // fresh images, not the base frame's
+  cv::RNG r1(5), r2(5), r3(6), twice(5);
+  const RgbdFrame f1 = with_sensor_noise(b, c, r1, buffers), f2 = with_sensor_noise(b, c, r2, buffers);
+  const RgbdFrame f3 = with_sensor_noise(b, c, r3, buffers);
+  EXPECT_EQ(cv::norm(f1.color_bgr, f2.color_bgr, cv::NORM_INF), 0.0);
+  EXPECT_EQ(std::memcmp(f1.depth_m.data, f2.depth_m.data, f1.depth_m.total() * sizeof(float)), 0);
+  EXPECT_GT(cv::norm(f1.color_bgr, f3.color_bgr, cv::NORM_L1), 0.0);  // another seed, other noise
+  twice.next();
+  twice.next();
+  EXPECT_EQ(r1.state, twice.state);  // two draws a frame
+  int below_zero = 0;
+  for (int v = 0; v < b.depth_m.rows; ++v)
+    for (int u = 0; u < b.depth_m.cols; ++u) {
+      const float d = b.depth_m.at<float>(v, u), z = f1.depth_m.at<float>(v, u);
+      ASSERT_GE(z, 0.f) << v << " " << u;
+      if (!(d > 0.f)) ASSERT_EQ(z, 0.f) << v << " " << u;
+      if (v == 1 && z == 0.f) ++below_zero;
+    }
+  EXPECT_GT(below_zero, 128 * 0.15);  // dropout alone would give 15 %
+  const cv::Mat row0 = f1.color_bgr.row(0).reshape(1);
+  for (int u = 0; u < row0.cols; ++u) {
+    const int want_max = u % 3 == 1 ? 255 : 20;  // base 255 stays near the top, base 0 near 0
+    const int want_min = u % 3 == 1 ? 235 : 0;
+    ASSERT_LE(row0.at<std::uint8_t>(0, u), want_max) << u;
+    ASSERT_GE(row0.at<std::uint8_t>(0, u), want_min) << u;
   }
-  EXPECT_EQ(r_ref.state, r_new.state);  // the same draws, in the same order
-  // Fresh, not accumulated: a frame's colour differs from the base by the noise of that frame
-  // alone (std 3 grey levels; a random walk over 5 frames would be ~6.7).
-  cv::Mat diff;
-  cv::Mat(with_sensor_noise(b, c, r_new, buffers).color_bgr.rowRange(3, 72)).convertTo(diff, CV_32FC3);
-  cv::Mat base;
-  cv::Mat(b.color_bgr.rowRange(3, 72)).convertTo(base, CV_32FC3);
-  cv::Scalar mean, stddev;
-  const cv::Mat noise = diff - base;
-  cv::meanStdDev(noise.reshape(1), mean, stddev);
-  EXPECT_NEAR(stddev[0], c.pinch_color_noise, 0.5);
 }
 
 TEST(SensorNoise, RejectsOtherImageTypes) {

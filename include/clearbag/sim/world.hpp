@@ -13,6 +13,7 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -106,6 +107,11 @@ class World {
   mjModel* mutable_model() { return m_; }
   mjData* data() { return d_; }
   const mjData* data() const { return d_; }
+  /// A scratch mjData of this world's model (kinematics on the side, e.g. solve_ik), as fresh as
+  /// mj_makeData's (mj_resetData on a spare of the process's pool; making one costs ~1.5 s for
+  /// this model's ~250 MB buffer); back to the pool when released. Thread-safe.
+  using ScratchData = std::unique_ptr<mjData, std::function<void(mjData*)>>;
+  ScratchData scratch_data() const;
 
   /// Makes the seed's bag state: random pose, yaw and ball position, ball inserted, crumpled if
   /// the config asks, settled. With a cache_dir, a state settled before is loaded instead (and a
@@ -184,6 +190,7 @@ class World {
   BagLayout bag_;
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
+  std::size_t data_key_ = 0;  ///< the MJCF's hash: which spares of the data pool fit this model
   // ids
   int arm_qpos_[kArmDof]{}, arm_dof_[kArmDof]{}, arm_act_[kArmDof]{};
   int finger_qpos_[2]{}, finger_dof_[2]{}, finger_act_[2]{}, finger_body_[2]{};

@@ -17,7 +17,9 @@
 #include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "clearbag/io/camera.hpp"
 #include "clearbag/io/grasp_planner.hpp"
@@ -72,20 +74,30 @@ struct SimTrialConfig {
   void validate() const;
 };
 
-/// Scratch noise fields kept between frames (so a 30 Hz stream allocates no 1280x720 fields).
+/// Size of the quantile tables of the sensor noise (16-bit draws).
+inline constexpr int kNoiseTableSize = 65536;
+
+/// What the sensor noise keeps between frames: the normal-quantile tables scaled to the config's
+/// sigmas (rebuilt only when a sigma changes), so a 30 Hz stream allocates and draws no fields.
 struct SensorNoiseBuffers {
-  cv::Mat color_noise;  ///< CV_16SC3 colour noise [grey levels]
-  cv::Mat depth_noise;  ///< CV_32FC1 depth noise [m]
-  cv::Mat keep;         ///< CV_32FC1 uniform draws in [0, 1) for the extra dropout
+  std::vector<std::int16_t> color_table;  ///< round(sigma_c * z_k) [grey levels]
+  std::vector<float> depth_table;         ///< sigma_d * z_k [m]
+  /// z_k = Phi^-1((k + 0.5) / 65536), the standard normal quantiles of 65536 equal-probability bins.
+  void prepare(double color_sigma, double depth_sigma_m);
+
+ private:
+  double color_sigma_ = -1.0, depth_sigma_m_ = -1.0;
 };
 
-/// The frame b (colour CV_8UC3, depth CV_32FC1 in m or empty) with fresh sensor noise from rng, as
-/// every pinch and full-fidelity frame gets it: colour saturate(b + N(0, pinch_color_noise)) per
-/// channel (the noise rounded to 16-bit integers), depth max(b + N(0, pinch_depth_noise_m), 0) where
-/// b > 0 and a uniform draw >= pinch_depth_dropout, else 0 (invalid). The draws come from rng in
-/// this order: the colour field, the depth field, the dropout field (row-major), so the noise is a
-/// function of the rng's seed alone. Returns fresh images (stamp, intrinsics, camera model of b).
-/// Throws InputError for other image types.
+/// The frame b (colour CV_8UC3, depth CV_32FC1 in m or empty) with fresh sensor noise, as every
+/// pinch and full-fidelity frame gets it: colour saturate(b + round(N(0, pinch_color_noise))) per
+/// channel, depth max(b + N(0, pinch_depth_noise_m), 0) where b > 0 and a uniform draw >=
+/// pinch_depth_dropout, else 0 (invalid). Every frame takes 64 bits from rng (two draws) to seed
+/// its own xoshiro256** stream; each colour channel takes 16 fresh bits of it, each depth pixel
+/// 32 (16 for the noise, 16 for the dropout); a normal draw is the quantile table's entry at the
+/// 16-bit index (normals with 65536 equal-probability levels, |z| <= 4.33). So the noise is a
+/// function of rng's state alone, independent between pixels and frames (tests: SensorNoise.*).
+/// Returns fresh images (stamp, intrinsics, camera model of b). Throws InputError for other types.
 RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& config, cv::RNG& rng, SensorNoiseBuffers& buffers);
 
 /// The executor's whole sequence for `grasp` run on the kinematic arm (control::KinematicRobot)

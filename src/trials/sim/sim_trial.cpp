@@ -14,6 +14,7 @@
 #include <map>
 #include <mutex>
 #include <random>
+#include <ctime>
 
 #include "clearbag/control/kinematic_robot.hpp"
 #include "clearbag/control/kinematics.hpp"
@@ -51,37 +52,131 @@ void SimTrialConfig::validate() const {
     bad("collision.pad_table_force_n: expected a finite value >= 0 N");
 }
 
+namespace {
+
+/// Standard normal quantiles at the midpoints (k + 0.5) / 65536 of 65536 equal-probability bins
+/// (|z| <= 4.33): a 16-bit uniform draw indexes it to give a normal draw. Built once per process.
+const std::vector<double>& normal_quantiles() {
+  static const std::vector<double> table = [] {
+    std::vector<double> t(kNoiseTableSize);
+    for (int k = 0; k < kNoiseTableSize; ++k) {
+      const double p = (k + 0.5) / kNoiseTableSize;
+      // Acklam's rational approximation, then one Halley step on erfc (error ~1e-15).
+      static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                                 1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+      static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                                 6.680131188771972e+01, -1.328068155288572e+01};
+      static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                                 -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+      static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                                 3.754408661907416e+00};
+      double x;
+      if (p < 0.02425) {
+        const double q = std::sqrt(-2 * std::log(p));
+        x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+            ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+      } else if (p > 1 - 0.02425) {
+        const double q = std::sqrt(-2 * std::log(1 - p));
+        x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+            ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+      } else {
+        const double q = p - 0.5, r = q * q;
+        x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+            (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+      }
+      const double e = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
+      const double u = e * std::sqrt(2 * M_PI) * std::exp(x * x / 2);
+      t[k] = x - u / (1 + x * u / 2);
+    }
+    return t;
+  }();
+  return table;
+}
+
+/// xoshiro256** (Blackman and Vigna): 64 random bits a call, seeded by splitmix64.
+struct Xoshiro256 {
+  std::uint64_t s[4];
+  explicit Xoshiro256(std::uint64_t seed) {
+    for (auto& w : s) {
+      std::uint64_t z = (seed += 0x9e3779b97f4a7c15ULL);
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      w = z ^ (z >> 31);
+    }
+  }
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t operator()() {
+    const std::uint64_t r = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return r;
+  }
+};
+
+}  // namespace
+
+void SensorNoiseBuffers::prepare(double color_sigma, double depth_sigma_m) {
+  if (color_sigma == color_sigma_ && depth_sigma_m == depth_sigma_m_ && !color_table.empty()) return;
+  const std::vector<double>& z = normal_quantiles();
+  color_table.resize(kNoiseTableSize);
+  depth_table.resize(kNoiseTableSize);
+  for (int k = 0; k < kNoiseTableSize; ++k) {
+    color_table[k] = static_cast<std::int16_t>(std::lround(std::clamp(color_sigma * z[k], -32767.0, 32767.0)));
+    depth_table[k] = static_cast<float>(depth_sigma_m * z[k]);
+  }
+  color_sigma_ = color_sigma;
+  depth_sigma_m_ = depth_sigma_m;
+}
+
 RgbdFrame with_sensor_noise(const RgbdFrame& b, const SimTrialConfig& c, cv::RNG& rng, SensorNoiseBuffers& buf) {
   RgbdFrame f = b;
   if (b.color_bgr.type() != CV_8UC3 || (b.has_depth() && b.depth_m.type() != CV_32FC1))
     throw InputError("sensor noise: expected a CV_8UC3 colour image and CV_32FC1 depth");
-  buf.color_noise.create(b.color_bgr.size(), CV_16SC3);
-  rng.fill(buf.color_noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(c.pinch_color_noise));
+  buf.prepare(c.pinch_color_noise, c.pinch_depth_noise_m);
+  // The frame's own stream: 64 bits from rng seed a fast generator; every colour channel takes 16
+  // fresh bits (a normal draw by the quantile table), every depth pixel 32 (noise and dropout).
+  std::uint64_t seed = static_cast<std::uint64_t>(rng.next()) << 32;
+  seed |= rng.next();
+  Xoshiro256 gen(seed);
+  const std::int16_t* ctab = buf.color_table.data();
   // Fresh images: `f = b` shares b's pixels, and writing into them (as create() on the shared
   // header would) adds every frame's noise to the base render: a random walk, not fresh noise.
   f.color_bgr = cv::Mat(b.color_bgr.size(), CV_8UC3);
   const int ncol = b.color_bgr.cols * 3;
   for (int v = 0; v < b.color_bgr.rows; ++v) {
     const std::uint8_t* src = b.color_bgr.ptr<std::uint8_t>(v);
-    const std::int16_t* n = buf.color_noise.ptr<std::int16_t>(v);
     std::uint8_t* dst = f.color_bgr.ptr<std::uint8_t>(v);
-    for (int u = 0; u < ncol; ++u) dst[u] = cv::saturate_cast<std::uint8_t>(static_cast<int>(src[u]) + n[u]);
+    int u = 0;
+    for (; u + 4 <= ncol; u += 4) {
+      const std::uint64_t r = gen();
+      for (int j = 0; j < 4; ++j)
+        dst[u + j] = cv::saturate_cast<std::uint8_t>(src[u + j] + ctab[(r >> (16 * j)) & 0xffff]);
+    }
+    if (u < ncol) {
+      const std::uint64_t r = gen();
+      for (int j = 0; u < ncol; ++u, ++j)
+        dst[u] = cv::saturate_cast<std::uint8_t>(src[u] + ctab[(r >> (16 * j)) & 0xffff]);
+    }
   }
   if (b.has_depth()) {
-    buf.depth_noise.create(b.depth_m.size(), CV_32FC1);
-    buf.keep.create(b.depth_m.size(), CV_32FC1);
-    rng.fill(buf.depth_noise, cv::RNG::NORMAL, cv::Scalar(0), cv::Scalar(c.pinch_depth_noise_m));
-    rng.fill(buf.keep, cv::RNG::UNIFORM, cv::Scalar(0), cv::Scalar(1));
-    const float dropout = static_cast<float>(c.pinch_depth_dropout);
+    const float* dtab = buf.depth_table.data();
+    // Dropped when the 16-bit uniform draw k (k / 65536 in [0, 1)) is below the dropout share.
+    const std::uint32_t drop_below =
+        static_cast<std::uint32_t>(std::ceil(c.pinch_depth_dropout * kNoiseTableSize));
     f.depth_m = cv::Mat(b.depth_m.size(), CV_32FC1);
     for (int v = 0; v < b.depth_m.rows; ++v) {
       const float* d = b.depth_m.ptr<float>(v);
-      const float* n = buf.depth_noise.ptr<float>(v);
-      const float* k = buf.keep.ptr<float>(v);
       float* out = f.depth_m.ptr<float>(v);
+      std::uint64_t r = 0;
       for (int u = 0; u < b.depth_m.cols; ++u) {
-        const float z = d[u] + n[u];
-        out[u] = (d[u] > 0.f && !(k[u] < dropout)) ? (z > 0.f ? z : 0.f) : 0.f;
+        if ((u & 1) == 0) r = gen();
+        const std::uint32_t bits = static_cast<std::uint32_t>(r >> (32 * (u & 1)));
+        const float z = d[u] + dtab[bits & 0xffff];
+        out[u] = (d[u] > 0.f && (bits >> 16) >= drop_below) ? (z > 0.f ? z : 0.f) : 0.f;
       }
     }
   }
@@ -105,6 +200,12 @@ std::mutex& prepare_mutex(const std::string& key) {
 }
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 RgbdFrame to_frame(const sim::RenderedFrame& r, const sim::World& world, double stamp_s) {
   RgbdFrame f;
@@ -383,17 +484,23 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
   nlohmann::json& det = o.details;
   const bool recording = !rec.dir.empty();
   if (recording) fs::create_directories(rec.dir);
+  const double cpu0 = thread_cpu_s();
   auto finish = [&]() -> TrialOutcome {
     o.success = o.failure == FailureMode::kNone;
     o.wall_time_s = seconds_since(wall0);
+    // This thread's CPU time: what the trial cost one core, whatever else ran beside it (the
+    // renderer's own threads not included).
+    det["cpu_s"] = thread_cpu_s() - cpu0;
     if (recording) write_json((fs::path(rec.dir) / "outcome.json").string(), to_json(o));
     return o;
   };
 
   // The world and the settled bag.
   auto t = Clock::now();
+  double c = thread_cpu_s();
   sim::World world(config.world);
   det["model_wall_s"] = seconds_since(t);
+  det["model_cpu_s"] = thread_cpu_s() - c;
   t = Clock::now();
   bool settled = false;
   {
@@ -429,6 +536,7 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
   std::optional<sim::Renderer> renderer;
   renderer.emplace(world);
   t = Clock::now();
+  c = thread_cpu_s();
   if (pinch) {
     std::vector<RgbdFrame> base;
     for (int k = 0; k < config.pinch_renders; ++k) {
@@ -451,6 +559,7 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
     }
   }
   det["perceive_wall_s"] = seconds_since(t);
+  det["perceive_cpu_s"] = thread_cpu_s() - c;
   det["render_wall_s"] = render_wall_s;
   det["planner_wall_s"] = perception.planner_wall_s;
   det["frames"] = perception.frames;
@@ -526,9 +635,11 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
       record_wall_s += seconds_since(r0);
     };
   t = Clock::now();
+  c = thread_cpu_s();
   const SimGraspResult g = execute_sim_grasp(world, grasp, config, pinch, recorder);
   det.update(g.details);
   det["execute_wall_s"] = seconds_since(t) - record_wall_s;
+  det["execute_cpu_s"] = thread_cpu_s() - c;
   o.failure = g.failure;
 
   if (recording && !tiles.empty()) {
