@@ -1,4 +1,4 @@
-// clearbag bench rows of the sim module: physics speed during contact, frame render time, settle time.
+// clearbag bench rows of the sim module: physics speed during contact, frame render time, settle time, World construction.
 #include <chrono>
 
 #include "bench_registry.hpp"
@@ -34,6 +34,13 @@ std::vector<BenchRow> sim_rows(const BenchOptions& opt) {
     const int reps = opt.repetitions > 0 ? opt.repetitions : 3;
     const double t = median_seconds(reps, [&] { renderer.render(s++); });
     rows.push_back({"sim: render 1280x720 RGB-D frame with film", "sim_render_ms", 1000 * t, "ms", "<= 100 ms"});
+  }
+  {
+    // Every trial builds a World; its mjData (~250 MB for njmax 4000) comes from the pool of
+    // spares (the Worlds above gave theirs back), not from mj_makeData (~1.5 s).
+    const int reps = opt.repetitions > 0 ? opt.repetitions : 3;
+    const double t = median_seconds(reps, [&] { sim::World w(cfg); });
+    rows.push_back({"sim: build a World (model copy, data from the pool)", "sim_world_ms", 1000 * t, "ms", ""});
   }
   return rows;
 }
