@@ -33,12 +33,19 @@ TipMaterialParams tip_material_params(TipMaterial t);
 
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
 struct BagParams {
-  double size_x_m = 0.18;        ///< film width along the bag's x axis [m]
-  double size_y_m = 0.20;        ///< film length along the bag's y axis (zip strip at +y) [m]
+  /// Film size [m]. 25 x 27 cm, not the "about 18 x 20 cm": the recorded bag covers 80 %
+  /// of the data crop (median; 5th percentile 67 %), more film than a whole 18 x 20 cm bag has
+  /// (at most 64 % of the crop), and at 18 x 20 cm the paper's classical planner chooses the
+  /// bag's outline on most simulated frames because the outline lies within 3-5 ball radii of the
+  /// ball (docs/sim.md, "Bag size"). 25 x 27 cm (a gallon freezer bag) covers 70-85 % as recorded.
+  double size_x_m = 0.25;        ///< film width along the bag's x axis [m]
+  double size_y_m = 0.27;        ///< film length along the bag's y axis (zip strip at +y) [m]
   int nodes_x = 10;              ///< particles along x per layer (border included), >= 4
   int nodes_y = 11;              ///< particles along y per layer, >= 4
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
-  double mass_kg = 0.0045;       ///< film mass, both layers and zip [kg]
+  /// Film mass, both layers and zip [kg]: 6.25 mg/cm^2 of bag area (4.5 g for the 18 x 20 cm bag
+  /// of sessions 1-3), so 8.4 g at 25 x 27 cm.
+  double mass_kg = 0.0084;
   double zip_mass_fraction = 0.2;  ///< share of the mass in the zip strip row [-]
   /// The top layer's links are this much longer than those of a tent drawn over the ball (a
   /// little loose film for wrinkles) [-].

@@ -3,6 +3,8 @@
 namespace clearbag::cli {
 /// `clearbag sim render` and `clearbag sim realism` (cmd_sim_render.cpp).
 void add_sim_render_commands(CLI::App& sim);
+/// `clearbag sim choices` (cmd_sim_choices.cpp): where the classical planner lands, real vs sim.
+void add_sim_choices_command(CLI::App& sim);
 }  // namespace clearbag::cli
 namespace clearbag::cli {
 /// `clearbag sim trial`, `sweep`, `merge` (cmd_trials.cpp, module trials).
