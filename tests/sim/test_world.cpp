@@ -280,7 +280,7 @@ TEST(SimGrasp, ScriptedPinchOnARaisedCreaseLiftsTheBag) {
   const auto r = run_scripted_pinch(w, *g);
   EXPECT_EQ(r.outcome, GraspOutcome::kSuccess) << to_string(r.outcome) << " " << r.unstable_reason;
   EXPECT_GT(r.lifted_fraction, 0.5);
-  // The bag (20 cm long) hangs from the pinch at the lift pose (0.5 m up); the ball sits in its
+  // The bag (27 cm long) hangs from the pinch at the lift pose (0.5 m up); the ball sits in its
   // lower part.
   EXPECT_GT(w.ball_position_W().z() - c.table_z_m, 0.05) << "the lifted bag carries the ball";
 }
@@ -293,7 +293,8 @@ TEST(SimGrasp, ScriptedPinchBesideTheBagCatchesNothing) {
   ASSERT_TRUE(w.prepare());
   GraspPose g;
   g.p_WG = w.X_WO().translation() + Eigen::Vector3d(0.0, 0.0, 0.0);
-  g.p_WG.x() += 0.17;  // beyond the bag's half-diagonal
+  // Beyond the bag's half-diagonal, whatever its size.
+  g.p_WG.x() += 0.5 * std::hypot(c.bag_params.size_x_m, c.bag_params.size_y_m) + 0.02;
   g.p_WG.z() = -0.015;
   ASSERT_EQ(w.classify_point(g.p_WG), SpotLabel::kOffBag);
   PinchScript script;
@@ -324,7 +325,13 @@ TEST(SimGroundTruth, FilmFoldedOverTheSealIsStillOnTheBag) {
   // A hand-made state: the bag flat at its nominal pose, then the strip beyond x = +5 cm (two
   // columns of particles, the seal included) folded back over the bag about x = +4 cm. The seal
   // ring now crosses itself; film still covers the point at x = +2.5 cm (three layers there).
+  // The geometry below is drawn for an 18 x 20 cm bag of 10 x 11 particles (2 cm pitch).
   SimConfig c;
+  c.bag_params.size_x_m = 0.18;
+  c.bag_params.size_y_m = 0.20;
+  c.bag_params.nodes_x = 10;
+  c.bag_params.nodes_y = 11;
+  c.bag_params.mass_kg = 0.0045;
   World w(c);
   const auto& bag = w.bag_layout();
   const double r = c.bag_params.particle_radius_m;

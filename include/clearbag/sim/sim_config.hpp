@@ -40,8 +40,11 @@ struct BagParams {
   /// ball (docs/sim.md, "Bag size"). 25 x 27 cm (a gallon freezer bag) covers 70-85 % as recorded.
   double size_x_m = 0.25;        ///< film width along the bag's x axis [m]
   double size_y_m = 0.27;        ///< film length along the bag's y axis (zip strip at +y) [m]
-  int nodes_x = 10;              ///< particles along x per layer (border included), >= 4
-  int nodes_y = 11;              ///< particles along y per layer, >= 4
+  /// Particles along x per layer (border included), >= 4: 12 x 13 at 25 x 27 cm is a 2.3 cm
+  /// pitch (2 cm before). At 10 x 11 (2.8 cm) the ball squeezed out between four particles of a
+  /// lifted bag (a cell's half-diagonal 1.9 cm against the ball's 2 cm plus 1.5 mm).
+  int nodes_x = 12;
+  int nodes_y = 13;              ///< particles along y per layer, >= 4
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
   /// Film mass, both layers and zip [kg]: 6.25 mg/cm^2 of bag area (4.5 g for the 18 x 20 cm bag
   /// of sessions 1-3), so 8.4 g at 25 x 27 cm.
