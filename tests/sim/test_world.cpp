@@ -280,7 +280,7 @@ TEST(SimGrasp, ScriptedPinchOnARaisedCreaseLiftsTheBag) {
   const auto r = run_scripted_pinch(w, *g);
   EXPECT_EQ(r.outcome, GraspOutcome::kSuccess) << to_string(r.outcome) << " " << r.unstable_reason;
   EXPECT_GT(r.lifted_fraction, 0.5);
-  // The bag (27 cm long) hangs from the pinch at the lift pose (0.5 m up); the ball sits in its
+  // The bag (20 cm long) hangs from the pinch at the lift pose (0.5 m up); the ball sits in its
   // lower part.
   EXPECT_GT(w.ball_position_W().z() - c.table_z_m, 0.05) << "the lifted bag carries the ball";
 }
@@ -293,8 +293,8 @@ TEST(SimGrasp, ScriptedPinchBesideTheBagCatchesNothing) {
   ASSERT_TRUE(w.prepare());
   GraspPose g;
   g.p_WG = w.X_WO().translation() + Eigen::Vector3d(0.0, 0.0, 0.0);
-  // Beyond the bag's half-diagonal, whatever its size.
-  g.p_WG.x() += 0.5 * std::hypot(c.bag_params.size_x_m, c.bag_params.size_y_m) + 0.02;
+  // 3.5 cm beyond the bag's half-diagonal, whatever its size (17 cm for the 18 x 20 cm bag).
+  g.p_WG.x() += 0.5 * std::hypot(c.bag_params.size_x_m, c.bag_params.size_y_m) + 0.035;
   g.p_WG.z() = -0.015;
   ASSERT_EQ(w.classify_point(g.p_WG), SpotLabel::kOffBag);
   PinchScript script;

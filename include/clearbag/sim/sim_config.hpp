@@ -33,22 +33,23 @@ TipMaterialParams tip_material_params(TipMaterial t);
 
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
 struct BagParams {
-  /// Film size [m]. 25 x 27 cm, not the "about 18 x 20 cm": the recorded bag covers 80 %
-  /// of the data crop (median; 5th percentile 67 %), more film than a whole 18 x 20 cm bag has
-  /// (at most 64 % of the crop), and at 18 x 20 cm the paper's classical planner chooses the
-  /// bag's outline on most simulated frames because the outline lies within 3-5 ball radii of the
-  /// ball (docs/sim.md, "Bag size"). 25 x 27 cm (a gallon freezer bag) covers 70-85 % as recorded.
-  double size_x_m = 0.25;        ///< film width along the bag's x axis [m]
-  double size_y_m = 0.27;        ///< film length along the bag's y axis (zip strip at +y) [m]
-  /// Particles along x per layer (border included), >= 4: 12 x 13 at 25 x 27 cm is a 2.3 cm
-  /// pitch (2 cm before). At 10 x 11 (2.8 cm) the ball squeezed out between four particles of a
-  /// lifted bag (a cell's half-diagonal 1.9 cm against the ball's 2 cm plus 1.5 mm).
-  int nodes_x = 12;
-  int nodes_y = 13;              ///< particles along y per layer, >= 4
+  /// Film size [m]: the 18 x 20 cm. The recorded bag was larger (it covers 80 % of the
+  /// data crop, more film than a whole 18 x 20 cm bag has) and at 18 x 20 cm the paper's classical
+  /// planner chooses the bag's outline on most full simulated frames; 25 x 27 cm at 12 x 13
+  /// particles (8.4 g) covers the crop as recorded and was measured as an alternative in session 4
+  /// (docs/sim.md, "Bag size"), but its calibration is not complete, so it is not the default.
+  /// `clearbag sim calibrate --bag-size-cm 25x27 --bag-nodes 12x13` and `clearbag sim choices
+  /// --size-x 0.25 --size-y 0.27 --nodes-x 12 --nodes-y 13` run it.
+  double size_x_m = 0.18;        ///< film width along the bag's x axis [m]
+  double size_y_m = 0.20;        ///< film length along the bag's y axis (zip strip at +y) [m]
+  /// Particles per layer along x and y (border included), >= 4: 2 cm pitch. Keep the pitch near
+  /// 2 cm for another size: at 25 x 27 cm, 10 x 11 (2.8 cm) let the ball squeeze out between four
+  /// particles of a lifted bag; 12 x 13 (2.3 cm) held it.
+  int nodes_x = 10;
+  int nodes_y = 11;              ///< particles along y per layer, >= 4
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
-  /// Film mass, both layers and zip [kg]: 6.25 mg/cm^2 of bag area (4.5 g for the 18 x 20 cm bag
-  /// of sessions 1-3), so 8.4 g at 25 x 27 cm.
-  double mass_kg = 0.0084;
+  /// Film mass, both layers and zip [kg]: 6.25 mg/cm^2 of bag area (8.4 g at 25 x 27 cm).
+  double mass_kg = 0.0045;
   double zip_mass_fraction = 0.2;  ///< share of the mass in the zip strip row [-]
   /// The top layer's links are this much longer than those of a tent drawn over the ball (a
   /// little loose film for wrinkles) [-].

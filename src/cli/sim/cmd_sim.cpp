@@ -6,6 +6,9 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
+
+#include "clearbag/core/errors.hpp"
 
 #include "clearbag/sim/calibration.hpp"
 #include "commands.hpp"
@@ -45,6 +48,7 @@ void add_calibrate(CLI::App& sim) {
     double tile_half_mm = -1;
     int drag_fold = -1;
     bool verbose = false;
+    std::string bag_size_cm, bag_nodes;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -64,6 +68,9 @@ void add_calibrate(CLI::App& sim) {
                   "BagParams::tile_half_thickness_m in mm (default: the field's default; for comparison)");
   cmd->add_option("--drag-fold", o->drag_fold,
                   "1/0: CaptureParams::drag_fold on/off (default: the field's default; for comparison)");
+  cmd->add_option("--bag-size-cm", o->bag_size_cm,
+                  "XxY: another bag size in cm (e.g. 25x27), same film per area (mass scaled)");
+  cmd->add_option("--bag-nodes", o->bag_nodes, "NXxNY: particles per layer (e.g. 12x13; keep the pitch near 2 cm)");
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -80,6 +87,27 @@ void add_calibrate(CLI::App& sim) {
     if (o->tile_half_mm > 0) opt.base.bag_params.tile_half_thickness_m = 1e-3 * o->tile_half_mm;
     if (o->drag_fold >= 0) opt.base.capture.drag_fold = o->drag_fold != 0;
     if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
+    auto parse_pair = [](const std::string& s, const char* what) {
+      double a = 0, b = 0;
+      char x = 0;
+      std::istringstream is(s);
+      if (!(is >> a >> x >> b) || (x != 'x' && x != 'X') || !(a > 0) || !(b > 0))
+        throw InputError(std::string("sim calibrate: ") + what + " must look like 25x27, got '" + s + "'");
+      return std::make_pair(a, b);
+    };
+    auto& bp = opt.base.bag_params;
+    if (!o->bag_size_cm.empty()) {
+      const auto [x, y] = parse_pair(o->bag_size_cm, "--bag-size-cm");
+      bp.mass_kg *= (0.01 * x) * (0.01 * y) / (bp.size_x_m * bp.size_y_m);
+      bp.size_x_m = 0.01 * x;
+      bp.size_y_m = 0.01 * y;
+    }
+    if (!o->bag_nodes.empty()) {
+      const auto [nx, ny] = parse_pair(o->bag_nodes, "--bag-nodes");
+      bp.nodes_x = static_cast<int>(nx);
+      bp.nodes_y = static_cast<int>(ny);
+    }
+    opt.base.validate();
     auto to_json = [&](const std::vector<sim::CalibrationCell>& cells, int seeds_done) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& c : cells)

@@ -173,7 +173,7 @@ void add_sim_choices_command(CLI::App& sim) {
   cmd->add_option("--bag", o->bags, "Comma-separated: flat, crumpled");
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
   cmd->add_option("--planner", o->planner, "classical, classical-exact or classical-depth");
-  cmd->add_option("--size-x", o->size_x, "BagParams::size_x_m override [m] (0 = default)");
+  cmd->add_option("--size-x", o->size_x, "BagParams::size_x_m override [m] (0 = default; mass scaled by area)");
   cmd->add_option("--size-y", o->size_y, "BagParams::size_y_m override [m] (0 = default)");
   cmd->add_option("--nodes-x", o->nodes_x, "BagParams::nodes_x override (0 = default)");
   cmd->add_option("--nodes-y", o->nodes_y, "BagParams::nodes_y override (0 = default)");
