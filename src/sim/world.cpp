@@ -61,18 +61,6 @@ bool point_in_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const
   return !(neg && pos);
 }
 
-double distance_to_polyline(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p) {
-  double best = 1e9;
-  for (std::size_t i = 0; i < ring.size(); ++i) {
-    const auto& a = ring[i];
-    const auto& b = ring[(i + 1) % ring.size()];
-    const Eigen::Vector2d ab = b - a;
-    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
-}
-
 const char* warning_name(int i) {
   switch (i) {
     case mjWARN_INERTIA: return "INERTIA";
@@ -157,6 +145,18 @@ class DataPool {
 };
 
 }  // namespace
+
+double distance_to_closed_polyline(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p) {
+  double best = 1e9;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const auto& a = ring[i];
+    const auto& b = ring[(i + 1) % ring.size()];
+    const Eigen::Vector2d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
 
 std::string to_string(SpotLabel s) {
   switch (s) {
@@ -581,7 +581,7 @@ SpotLabel World::classify_point(const Eigen::Vector3d& p_W) const {
   if ((ball.head<2>() - p).norm() < config_.bag_params.ball_radius_m) return SpotLabel::kBall;
   std::vector<Eigen::Vector2d> ring;
   for (int k : bag_.border_ring()) ring.push_back(film_position_W(k).head<2>());
-  const double d_edge = distance_to_polyline(ring, p);
+  const double d_edge = distance_to_closed_polyline(ring, p);
   if (d_edge < kEdgeBandM) return SpotLabel::kEdge;
   // Under film: inside the projection of some film triangle (not the border polygon, which
   // crosses itself where the seal is folded over and would call the doubly covered part outside).
@@ -625,7 +625,7 @@ std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> World::highest_crease
     const Eigen::Vector3d q = film_position_W(static_cast<int>(k));
     const double h = q.z() - config_.table_z_m - 3 * r;
     if ((q.head<2>() - ball.head<2>()).norm() < 2.2 * config_.bag_params.ball_radius_m) continue;
-    if (distance_to_polyline(ring, q.head<2>()) < 0.025) continue;
+    if (distance_to_closed_polyline(ring, q.head<2>()) < 0.025) continue;
     if (h > hbest) hbest = h, best = static_cast<int>(k);
   }
   if (best < 0) return std::nullopt;

@@ -405,3 +405,14 @@ TEST(SimGroundTruth, FilmFoldedOverTheSealIsStillOnTheBag) {
 
 }  // namespace
 }  // namespace clearbag::sim
+
+// The seal-ring distance (World::classify_point's edge test, `sim choices`) against hand values
+// on a 2 x 1 rectangle: inside, outside beside an edge, outside past a corner, on the closing edge.
+TEST(SimGroundTruth, DistanceToAClosedPolylineMeasuresToTheNearestEdgeIncludingTheClosingOne) {
+  const std::vector<Eigen::Vector2d> ring{{0, 0}, {2, 0}, {2, 1}, {0, 1}};
+  EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {1.0, 0.4}), 0.4, 1e-12);
+  EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {1.0, 1.5}), 0.5, 1e-12);
+  EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {3.0, 2.0}), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {-0.25, 0.5}), 0.25, 1e-12);  // edge (0,1)-(0,0)
+  EXPECT_GT(clearbag::sim::distance_to_closed_polyline({}, {0.0, 0.0}), 1e8);
+}

@@ -138,18 +138,6 @@ struct Summary {
   }
 };
 
-double distance_to_ring(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p) {
-  double best = 1e9;
-  for (std::size_t i = 0; i < ring.size(); ++i) {
-    const auto& a = ring[i];
-    const auto& b = ring[(i + 1) % ring.size()];
-    const Eigen::Vector2d ab = b - a;
-    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
-}
-
 }  // namespace
 
 void add_sim_choices_command(CLI::App& sim) {
@@ -250,7 +238,7 @@ void add_sim_choices_command(CLI::App& sim) {
           for (std::size_t k = 0; k < pts.size(); k += step) {
             const auto p = full.camera_model->pixel_to_world({pts[k].x, pts[k].y});
             if (!p) continue;
-            const double dd = distance_to_ring(ring, p->head<2>());
+            const double dd = sim::distance_to_closed_polyline(ring, p->head<2>());
             dmm.push_back(1000 * dd);
             near += dd < 0.015;
           }
