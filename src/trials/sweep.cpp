@@ -83,6 +83,11 @@ std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFuncti
   std::vector<TrialSpec> todo;
   for (const auto& s : specs)
     if (!finished.count(s.key())) todo.push_back(s);
+  // Run seed-major: every cell gets seed s before any gets s + 1, so a sweep stopped early (or
+  // cut by a deadline) still compares all cells on the same seeds, and each seed's settled bag
+  // is used by every cell while it is fresh in the cache. Reports keep the matrix's order.
+  std::stable_sort(todo.begin(), todo.end(),
+                   [](const TrialSpec& a, const TrialSpec& b) { return a.seed < b.seed; });
 
   // Rewrite the file without a possibly truncated last line before appending.
   {

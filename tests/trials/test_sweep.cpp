@@ -115,6 +115,29 @@ TEST(Sweep, ResumesWithoutRerunningFinishedTrials) {
   EXPECT_EQ(by_key(all), by_key(run_sweep(small_config(temp_dir("resume_ref")), fake_trial)));
 }
 
+TEST(Sweep, InterruptedSweepHasEveryCellOnTheSameSeeds) {
+  const auto dir = temp_dir("seed_major");
+  auto c = small_config(dir);  // 4 cells x 12 seeds, one worker
+  std::vector<TrialSpec> started;
+  auto interrupted = [&](const TrialSpec& s) {
+    if (started.size() == 10) throw std::runtime_error("deadline");
+    started.push_back(s);
+    return fake_trial(s);
+  };
+  EXPECT_THROW(run_sweep(c, interrupted), std::runtime_error);
+  ASSERT_EQ(started.size(), 10u);
+  for (std::size_t i = 1; i < started.size(); ++i) EXPECT_LE(started[i - 1].seed, started[i].seed);
+  // 10 trials over 4 cells: seeds 0 and 1 in every cell, seed 2 in two of them.
+  std::map<std::string, int> per_cell;
+  for (const auto& o : read_trials((dir / "trials.jsonl").string()))
+    ++per_cell[o.spec.tips + "/" + o.spec.bag];
+  ASSERT_EQ(per_cell.size(), 4u);
+  for (const auto& [cell, n] : per_cell) {
+    EXPECT_GE(n, 2) << cell;
+    EXPECT_LE(n, 3) << cell;
+  }
+}
+
 TEST(Sweep, MergedShardsEqualAnUnshardedRun) {
   const auto whole_dir = temp_dir("whole");
   const auto whole = run_sweep(small_config(whole_dir), fake_trial);

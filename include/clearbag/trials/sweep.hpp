@@ -42,7 +42,8 @@ std::vector<TrialOutcome> read_trials(const std::string& jsonl_path);
 
 /// Runs every spec of the matrix that out_dir/trials.jsonl does not already hold, appending each
 /// outcome as it finishes, then writes the reports (write_reports). Returns all outcomes of the
-/// matrix (old and new).
+/// matrix (old and new), in the matrix's order. Trials start seed-major (all cells' seed s before
+/// any seed s + 1), so a sweep interrupted at any point has every cell within one seed of the others.
 std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFunction& trial);
 
 /// Writes summary.json (list of cells), summary.md (table with rates, Wilson intervals and failure
