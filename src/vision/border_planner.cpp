@@ -26,6 +26,44 @@ cv::Mat ellipse_kernel(double diameter_px) {
 }
 }  // namespace
 
+double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ball, const cv::Point2d& p,
+                      const cv::Point2d& tangent, const cv::Point2d& inward, int half_samples, double step_px,
+                      double px_per_m, double mat_value, const BorderConfig& c) {
+  // Mean value (HSV V) of the film pixels in the rim band [0, rim_band_m] and in the body band
+  // [body_band_min_m, body_band_max_m] inside the outline, along the chord; ball pixels skipped.
+  double v_rim = 0, v_body = 0;
+  int n_rim = 0, n_body = 0;
+  const double dstep_px = 0.5;  // half-pixel steps inward: every pixel of a band is reached
+  const double end_px = c.body_band_max_m * px_per_m;
+  for (int k = -half_samples; k <= half_samples; ++k) {
+    const cv::Point2d q0 = p + tangent * (k * step_px);
+    for (double s = 0.5 * dstep_px; s <= end_px; s += dstep_px) {
+      const double s_m = s / px_per_m;
+      const bool rim = s_m <= c.rim_band_m;
+      if (!rim && s_m < c.body_band_min_m) continue;
+      const cv::Point2d q = q0 + inward * s;
+      const int u = static_cast<int>(std::lround(q.x)), v = static_cast<int>(std::lround(q.y));
+      if (u < 0 || v < 0 || u >= hsv.cols || v >= hsv.rows) continue;
+      if (!film.at<std::uint8_t>(v, u) || ball.at<std::uint8_t>(v, u)) continue;
+      const double val = hsv.at<cv::Vec3b>(v, u)[2];
+      if (rim) v_rim += val, ++n_rim;
+      else v_body += val, ++n_body;
+    }
+  }
+  const int need = std::max(2, half_samples);
+  if (n_rim < need || n_body < need) return std::nan("");
+  v_rim /= n_rim;
+  v_body /= n_body;
+  const double haze = v_body - mat_value;  // how much brighter than the mat the body film is
+  if (!(haze > c.clarity_min_contrast)) return std::nan("");
+  return (v_body - v_rim) / haze;
+}
+
+double clarity_term(double clarity, const BorderConfig& c) {
+  if (c.clarity_full <= 0 || !std::isfinite(clarity)) return 1.0;
+  return std::clamp(c.clarity_floor + (1.0 - c.clarity_floor) * clarity / c.clarity_full, c.clarity_floor, 1.0);
+}
+
 void BorderConfig::validate() const {
   require(work_width_px >= 32 && work_width_px <= 8192, "work_width_px", "[32, 8192] px");
   require(mat_hue_min >= 0 && mat_hue_max <= 179 && mat_hue_min < mat_hue_max, "mat_hue_min",
@@ -48,6 +86,13 @@ void BorderConfig::validate() const {
   require(bent_straightness > 0 && bent_straightness <= 1, "bent_straightness", "(0, 1]");
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, "depth_window_m", ">= 0 m");
   require(depth_min_samples >= 1, "depth_min_samples", ">= 1");
+  require(std::isfinite(depth_band_m) && depth_band_m >= 0, "depth_band_m", ">= 0 m");
+  require(positive(rim_band_m), "rim_band_m", "> 0 m");
+  require(std::isfinite(body_band_min_m) && body_band_min_m >= rim_band_m, "body_band_min_m", ">= rim_band_m");
+  require(std::isfinite(body_band_max_m) && body_band_max_m > body_band_min_m, "body_band_max_m", "> body_band_min_m");
+  require(std::isfinite(clarity_full) && clarity_full >= 0, "clarity_full", ">= 0 (0 = off)");
+  require(clarity_floor > 0 && clarity_floor <= 1, "clarity_floor", "(0, 1]");
+  require(std::isfinite(clarity_min_contrast) && clarity_min_contrast >= 0, "clarity_min_contrast", ">= 0");
   require(std::isfinite(raised_seal_m) && raised_seal_m >= 0, "raised_seal_m", ">= 0 m");
   classical.validate();
 }
@@ -57,6 +102,7 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
   const double px_per_m = detection_.px_per_m;
   const int half = std::max(1, static_cast<int>(std::lround(config_.depth_window_m * px_per_m)));
   const auto& cc = config_.classical;
+  const double band_px = config_.depth_band_m * px_per_m / work_factor_;
   std::vector<float> vals;
   for (GraspProposal& p : proposals) {
     if (!p.pose) continue;
@@ -64,8 +110,19 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
     vals.clear();
     for (int v = std::max(0, v0 - half); v <= std::min(frame.depth_m.rows - 1, v0 + half); ++v) {
       const float* row = frame.depth_m.ptr<float>(v);
-      for (int u = std::max(0, u0 - half); u <= std::min(frame.depth_m.cols - 1, u0 + half); ++u)
-        if (row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m) vals.push_back(row[u]);
+      const std::uint8_t* frow = film_.ptr<std::uint8_t>(std::min(film_.rows - 1, v / work_factor_));
+      const float* drow = inward_px_.ptr<float>(std::min(film_.rows - 1, v / work_factor_));
+      for (int u = std::max(0, u0 - half); u <= std::min(frame.depth_m.cols - 1, u0 + half); ++u) {
+        if (!(row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m)) continue;
+        // The outline pixel shows the seal: with depth_band_m, only readings on the film within
+        // that of the outline (the mat beside a raised seal lies farther along the ray, the film
+        // farther in may be raised where the seal is not).
+        if (config_.depth_band_m > 0) {
+          const int uw = std::min(film_.cols - 1, u / work_factor_);
+          if (!frow[uw] || drow[uw] > band_px) continue;
+        }
+        vals.push_back(row[u]);
+      }
     }
     if (static_cast<int>(vals.size()) < config_.depth_min_samples) continue;
     std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
@@ -77,7 +134,7 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
   }
 }
 
-#define CLEARBAG_BORDER_FIELDS(X) X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples)
+#define CLEARBAG_BORDER_FIELDS(X) X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples) X(depth_band_m) X(rim_band_m) X(body_band_min_m) X(body_band_max_m) X(clarity_full) X(clarity_floor) X(clarity_min_contrast)
 
 BorderConfig border_config_from_json(const nlohmann::json& j) {
   BorderConfig c;
@@ -120,6 +177,7 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
     cv::resize(frame.color_bgr, small_, {frame.width() / f, frame.height() / f}, 0, 0, cv::INTER_AREA);
   else
     frame.color_bgr.copyTo(small_);
+  work_factor_ = f;
   const double s_px_per_m = d.px_per_m / f;  // in the work image
   const auto to_full = [f](const cv::Point2d& q) { return cv::Point2d((q.x + 0.5) * f - 0.5, (q.y + 0.5) * f - 0.5); };
   cv::cvtColor(small_, hsv_, cv::COLOR_BGR2HSV);
@@ -230,6 +288,24 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
   d.outline_px.reserve(m);
   for (const auto& p : pts) d.outline_px.push_back(to_full(p));
   d.straightness.assign(m, 0.0);
+  d.flange_clarity.assign(m, std::nan(""));
+  // The mat's brightness (median value of the mat pixels): the reference for the film's haze.
+  double mat_value = 0.0;
+  {
+    std::vector<int> vh(256, 0);
+    int nm = 0;
+    for (int v = 0; v < hsv_.rows; ++v) {
+      const cv::Vec3b* row = hsv_.ptr<cv::Vec3b>(v);
+      const std::uint8_t* mrow = mat_.ptr<std::uint8_t>(v);
+      for (int u = 0; u < hsv_.cols; ++u)
+        if (mrow[u]) ++vh[row[u][2]], ++nm;
+    }
+    for (int k = 0, acc = 0; k < 256; ++k)
+      if ((acc += vh[k]) * 2 >= nm) {
+        mat_value = k;
+        break;
+      }
+  }
 
   // 5./6. Candidates along the outline.
   struct Cand {
@@ -265,6 +341,8 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
     cv::Point2d n(-t.y / chord, t.x / chord);  // a normal; pointing inward?
     if (cv::pointPolygonTest(outline, p + n * std::max(1.0, inset_px), false) < 0) n = -n;
     const cv::Point2d g = p + n * inset_px;
+    const double clarity = flange_clarity(hsv_, film_, ball_, p, t / chord, n, half, step_px, s_px_per_m, mat_value, c);
+    d.flange_clarity[i] = clarity;
     if (cv::pointPolygonTest(outline, g, false) < 0 && inset_px >= 1.0) continue;  // a sliver
     double ball_term = 1.0, far_term = 1.0;
     if (ball_c) {
@@ -273,7 +351,7 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
       ball_term = std::min(1.0, dist / far_px);
       far_term = 0.9 + 0.1 * dist / max_ball_dist;
     }
-    cands.push_back({g, std::atan2(-t.y, t.x), std::pow(straight, 4) * ball_term * far_term, i});
+    cands.push_back({g, std::atan2(-t.y, t.x), std::pow(straight, 4) * ball_term * far_term * clarity_term(clarity, c), i});
   }
   // A raised seal (lifted or folded film at the outline, seen in the depth) scores less:
   // height = median depth of the mat readings near the outline point - that of the film readings.
@@ -342,7 +420,10 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
     return PlanResult::none(d.no_grasp_reason);
   }
   map_proposals_to_world(frame, result.proposals);
-  if (frame.camera_model && frame.has_depth()) map_on_surface(frame, result.proposals);
+  if (frame.camera_model && frame.has_depth()) {
+    if (c.depth_band_m > 0) cv::distanceTransform(film_, inward_px_, cv::DIST_L2, 3);
+    map_on_surface(frame, result.proposals);
+  }
   return result;
 }
 

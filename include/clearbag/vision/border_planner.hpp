@@ -73,11 +73,30 @@ struct BorderConfig {
   /// grasp plane 1 cm above it) when there are at least depth_min_samples; else on the plane.
   double depth_window_m = 0.015;
   int depth_min_samples = 5;
+  /// > 0: only the readings on the film within this of the outline (in the table plane) count
+  /// toward that median: the outline pixel shows the seal, and where the seal is raised the mat
+  /// beside it lies farther along the ray (the grasp would go beyond the seal). 0 = all readings
+  /// in the window [m].
+  double depth_band_m = 0.004;
   /// With depth: a candidate whose film near the outline stands h above the mat around it (the
   /// medians of the film and the mat readings within +-depth_window_m) scores 1 / (1 + h /
   /// raised_seal_m): a lifted or folded seal is harder to catch. 0 = off (the default: not shown
   /// to help, docs/trials.md) [m].
   double raised_seal_m = 0.0;
+  /// The flange test (flange_clarity(), clarity_term()). A true seal has a flat flange of clear
+  /// film along it (one layer each side, no crinkle: the mat shows through), so the film just
+  /// inside the outline is darker than the hazy film deeper in; where the outline is a fold of
+  /// the bag or a raised layer (the seal folded over or under it), the film is hazy to its edge.
+  double rim_band_m = 0.005;        ///< the rim band: [0, this] inside the outline [m]
+  double body_band_min_m = 0.012;   ///< the body band: [min, max] inside the outline [m]
+  double body_band_max_m = 0.024;
+  /// Clarity at which a candidate keeps its full score; below, the score falls linearly to
+  /// clarity_floor at clarity 0 (and stays there for negative clarity). 0 = off [-].
+  double clarity_full = 0.4;
+  double clarity_floor = 0.1;       ///< (0, 1]
+  /// Below this brightness of the body film over the mat, the clarity is not measured (term 1)
+  /// [HSV V units, 0..255].
+  double clarity_min_contrast = 15.0;
   ClassicalConfig classical;        ///< ball HSV range and the pixel scale (reference px per m)
   void validate() const;
 };
@@ -91,6 +110,20 @@ nlohmann::json to_json(const BorderConfig& config);
 /// Reads a JSON file (see border_config_from_json); throws InputError naming the path.
 BorderConfig load_border_config(const std::string& path);
 
+/// The flange's clarity at an outline point p (work image px): with V the HSV value, the mean V
+/// of the film in the body band less that in the rim band (along the chord of +-half_samples
+/// samples, step_px apart, along `tangent`; bands measured along `inward`, both unit vectors),
+/// over the body band's brightness above the mat (mat_value): ~0 where the film is equally hazy
+/// to the outline (a fold, a raised layer), up to 0.65 where the rim is clear (the renderer's
+/// flange). Film pixels only (`film` mask), ball pixels skipped. NaN when either band has fewer
+/// than max(2, half_samples) pixels or the body is less than clarity_min_contrast above the mat.
+double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ball, const cv::Point2d& p,
+                      const cv::Point2d& tangent, const cv::Point2d& inward, int half_samples, double step_px,
+                      double px_per_m, double mat_value, const BorderConfig& config);
+/// The score factor for a clarity: 1 when NaN or clarity >= clarity_full (or clarity_full = 0),
+/// clarity_floor at clarity <= 0, linear between.
+double clarity_term(double clarity, const BorderConfig& config);
+
 /// What the last plan() saw, in pixels of the frame given (for overlays and tests).
 struct BorderDetection {
   double px_per_m = 0.0;                       ///< scale used [px/m]
@@ -98,6 +131,8 @@ struct BorderDetection {
   std::optional<Eigen::Vector3d> ball_uvr_px;  ///< ball centre u, v and radius [px]
   std::vector<cv::Point2d> outline_px;         ///< the bag's outer contour, resampled [px]
   std::vector<double> straightness;            ///< per outline sample, in [0, 1]
+  /// Per outline sample: the flange's clarity (flange_clarity(); NaN where not measured).
+  std::vector<double> flange_clarity;
   std::string no_grasp_reason;
 };
 
@@ -118,7 +153,8 @@ class BorderPlanner final : public GraspPlanner {
   void map_on_surface(const RgbdFrame& frame, std::vector<GraspProposal>& proposals) const;
   BorderConfig config_;
   BorderDetection detection_;
-  cv::Mat small_, hsv_, mat_, film_, ball_, labels_;
+  cv::Mat small_, hsv_, mat_, film_, ball_, labels_, inward_px_;
+  int work_factor_ = 1;  ///< the work image is the frame reduced by this factor
 };
 
 }  // namespace clearbag::vision

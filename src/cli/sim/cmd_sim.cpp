@@ -220,6 +220,7 @@ void add_sim_command(CLI::App& app) {
   add_pinch(*sim);
   add_sim_render_commands(*sim);
   add_sim_choices_command(*sim);
+  add_sim_aims_command(*sim);
   add_trials_subcommands(*sim);
 }
 
