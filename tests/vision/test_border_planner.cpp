@@ -190,3 +190,134 @@ TEST(BorderConfig, JsonRoundTripAndErrorsNameTheKey) {
     }
   }
 }
+
+namespace {
+
+// A bag like bag_frame's, shaded as the simulator shades film: hazy film whose haze fades toward
+// a true seal (the clear flat flange, `rim_px` wide), and along side `fold_side` hazy to its edge
+// (the outline there is a fold of the bag, the seal folded over or under it). No bright band.
+RgbdFrame flange_frame(const Bag& bag, const Eigen::Vector2d& ball_px, int fold_side, double rim_px = 26.0) {
+  SyntheticScene s;
+  s.creases.clear();
+  s.draw_film = false;
+  s.ball_centre_px = ball_px;
+  RgbdFrame f = draw_synthetic_frame(s);
+  const auto c = bag.corners();
+  std::vector<cv::Point> poly;
+  for (const auto& k : c) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
+  // Haze per pixel: 0.65 inside, falling to 0.4 at the polygon over rim_px (still film, not mat,
+  // to the colour rule), except near the fold.
+  cv::Mat inside = cv::Mat::zeros(f.color_bgr.size(), CV_8UC1);
+  cv::fillConvexPoly(inside, poly, 255);
+  cv::Mat dist;
+  cv::distanceTransform(inside, dist, cv::DIST_L2, 3);
+  const Eigen::Vector2d a = c[fold_side], b = c[(fold_side + 1) % 4];
+  const cv::Vec3f tint(205, 200, 200);
+  for (int v = 0; v < f.color_bgr.rows; ++v) {
+    for (int u = 0; u < f.color_bgr.cols; ++u) {
+      if (!inside.at<std::uint8_t>(v, u)) continue;
+      const Eigen::Vector2d p(u, v);
+      const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      const bool near_fold = (a + t * (b - a) - p).norm() <= dist.at<float>(v, u) + 0.5;
+      const double rim = near_fold ? 1.0 : std::min(1.0, dist.at<float>(v, u) / rim_px);
+      const double haze = 0.4 + 0.25 * rim;
+      cv::Vec3b& px = f.color_bgr.at<cv::Vec3b>(v, u);
+      for (int ch = 0; ch < 3; ++ch) px[ch] = cv::saturate_cast<std::uint8_t>((1 - haze) * px[ch] + haze * tint[ch]);
+    }
+  }
+  const cv::Point bc(int(std::lround(ball_px.x())), int(std::lround(ball_px.y())));
+  cv::circle(f.color_bgr, bc, 45, cv::Scalar(20, 110, 250), cv::FILLED, cv::LINE_AA);
+  return f;
+}
+
+}  // namespace
+
+// The clarity test: a fold that the old score preferred (the side farthest from the ball) loses
+// to a seal with a clear flange; with the test off (clarity_full = 0) the fold wins.
+TEST(BorderPlanner, PrefersASealWithAClearFlangeOverAHazyFold) {
+  const Bag bag;
+  const auto c = bag.corners();
+  const Eigen::Vector2d ball = 0.5 * (c[0] + c[1]) + 0.25 * (bag.centre_px - 0.5 * (c[0] + c[1]));
+  const int fold = 2;  // the side opposite the ball: the farthest, preferred without the test
+  const RgbdFrame f = flange_frame(bag, ball, fold);
+  BorderConfig off;
+  off.clarity_full = 0.0;
+  BorderPlanner without(off);
+  const PlanResult r0 = without.plan(f);
+  ASSERT_TRUE(r0.found()) << r0.no_grasp_reason;
+  EXPECT_EQ(nearest_side(c, r0.best().uv_px).second, fold) << "without the test the far side wins";
+  BorderPlanner planner;
+  const PlanResult r = planner.plan(f);
+  ASSERT_TRUE(r.found()) << r.no_grasp_reason;
+  const auto [dist_px, side] = nearest_side(c, r.best().uv_px);
+  EXPECT_NE(side, fold) << "best at " << r.best().uv_px.transpose();
+  EXPECT_NE(side, 0) << "the side beside the ball";
+  EXPECT_LT(dist_px, 22.0);  // on that side's outline (1 cm)
+  // The measured clarity: about 0 on the fold, higher on the seals (at mid-side samples).
+  const auto& d = planner.last_detection();
+  double fold_c = std::nan(""), seal_c = std::nan("");
+  for (std::size_t i = 0; i < d.outline_px.size(); ++i) {
+    const Eigen::Vector2d q(d.outline_px[i].x, d.outline_px[i].y);
+    const auto [dq, sq] = nearest_side(c, q);
+    const Eigen::Vector2d mid = 0.5 * (c[sq] + c[(sq + 1) % 4]);
+    if ((q - mid).norm() > 40.0 || !std::isfinite(d.flange_clarity[i])) continue;
+    if (sq == fold) fold_c = d.flange_clarity[i];
+    if (sq == (fold + 1) % 4) seal_c = d.flange_clarity[i];
+  }
+  ASSERT_TRUE(std::isfinite(fold_c) && std::isfinite(seal_c));
+  EXPECT_LT(std::abs(fold_c), 0.05);
+  EXPECT_GT(seal_c, fold_c + 0.08);
+}
+
+TEST(BorderPlanner, ClarityTermIsLinearFromTheFloorToOne) {
+  BorderConfig c;
+  c.clarity_full = 0.4;
+  c.clarity_floor = 0.1;
+  EXPECT_DOUBLE_EQ(clarity_term(-0.3, c), 0.1);
+  EXPECT_DOUBLE_EQ(clarity_term(0.0, c), 0.1);
+  EXPECT_DOUBLE_EQ(clarity_term(0.2, c), 0.55);
+  EXPECT_DOUBLE_EQ(clarity_term(0.4, c), 1.0);
+  EXPECT_DOUBLE_EQ(clarity_term(0.9, c), 1.0);
+  EXPECT_DOUBLE_EQ(clarity_term(std::nan(""), c), 1.0);  // not measured: no change
+  c.clarity_full = 0.0;
+  EXPECT_DOUBLE_EQ(clarity_term(-0.3, c), 1.0);  // off
+}
+
+// A raised seal under a camera looking straight down: the film along the outline reads 3 cm
+// nearer than the mat beside it and the film farther in. The proposal goes through the film
+// band's depth (depth_band_m), not the window's mixed median.
+TEST(BorderPlanner, MapsARaisedSealThroughTheFilmDepthAtTheOutline) {
+  const Bag bag;
+  RgbdFrame f = bag_frame(bag, bag.centre_px);
+  PinholeIntrinsics K{2200 * 0.5, 2200 * 0.5, 639.5, 359.5, 1280, 720};
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // looking down, image v along -y_W
+  X_WC.translation() = Eigen::Vector3d(0.5, 0.0, 0.5);
+  const auto cam = std::make_shared<PinholeCameraModel>(K, X_WC, 0.0);
+  f.camera_model = cam;
+  const float table = 0.5f, seal = 0.47f;
+  f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(table));
+  std::vector<cv::Point> poly;
+  for (const auto& k : bag.corners()) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
+  // The seal band (the film 0-11 px inside the outline, which is 11 px outside the polygon, and
+  // a few px of mat beyond it) reads nearer; the rest of the mat and the film farther in read
+  // the table.
+  cv::polylines(f.depth_m, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(seal), 30);
+  BorderPlanner planner;
+  const PlanResult r = planner.plan(f);
+  ASSERT_TRUE(r.found()) << r.no_grasp_reason;
+  for (const auto& p : r.proposals) {
+    ASSERT_TRUE(p.pose);
+    const auto q = cam->pixel_to_world(p.uv_px, seal);
+    ASSERT_TRUE(q);
+    EXPECT_NEAR((p.pose->p_WG - *q).head<2>().norm(), 0.0, 1e-6) << "at " << p.uv_px.transpose();
+  }
+  BorderConfig all;
+  all.depth_band_m = 0.0;  // every reading in the window: the table's dominates
+  BorderPlanner mixed(all);
+  const PlanResult rm = mixed.plan(f);
+  ASSERT_TRUE(rm.found());
+  const auto q = cam->pixel_to_world(rm.best().uv_px, table);
+  EXPECT_NEAR((rm.best().pose->p_WG - *q).head<2>().norm(), 0.0, 1e-6);
+  EXPECT_GT((rm.best().pose->p_WG - *cam->pixel_to_world(rm.best().uv_px, seal)).head<2>().norm(), 1e-3);
+}
