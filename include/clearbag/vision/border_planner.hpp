@@ -22,11 +22,13 @@
 ///     within the ball's clearance;
 ///  6. score = straightness^4 x min(1, distance to the ball / `ball_distance_m`) (the seal near the
 ///     ball is pulled up and aside by the tent) x min(1, distance along the outline to a corner /
-///     `corner_clearance_m`), times a small preference for the far side; the best are kept at
-///     least `min_separation_m` apart;
-///  7. in W: with a camera model, through the median depth near the point where there are
-///     readings (a tilted camera's ray meets the grasp plane ~6 mm from the seal below it),
-///     else on the grasp plane (map_proposals_to_world).
+///     `corner_clearance_m`) x clarity_term(flange_clarity()) (a true seal has a clear flat
+///     flange inside it; a fold of the bag or a raised layer is hazy to its edge), times a small
+///     preference for the far side; the best are kept at least `min_separation_m` apart;
+///  7. in W: with a camera model, through the median depth of the film readings within
+///     `depth_band_m` of the outline near the point where there are readings (a tilted camera's
+///     ray meets the grasp plane ~6 mm from the seal below it; the mat beside a raised seal lies
+///     farther along the ray), else on the grasp plane (map_proposals_to_world).
 ///
 /// Works on any frame (real or simulated, 1280x720 or the paper's 64x36); no ground truth is used.
 /// No-grasp reasons: "no_mat" (no green-cyan mat hue), "no_bag" (no region of film). A planner

@@ -8,13 +8,12 @@
 // table plane, on which side (inside or outside the ring polygon) and the height of the seal
 // there. The planner sees only the frame (colour, depth, camera model); the ground truth is used
 // only here, to judge.
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -55,7 +54,8 @@ void add_sim_aims_command(CLI::App& sim) {
       "Where a planner's best proposal lands on settled bags by ground truth (no physics): one "
       "JSON line per seed and a summary");
   struct Opts {
-    std::string planner = "border", planner_config, bags = "crumpled", cache = "out/sim_cache", images;
+    std::string planner = "border", planner_config, bags = "crumpled", cache = "out/sim_cache",
+                images;
     int n = 10;
     std::uint64_t first_seed = 0;
   };
@@ -66,8 +66,9 @@ void add_sim_aims_command(CLI::App& sim) {
   cmd->add_option("--first-seed", o->first_seed, "First seed");
   cmd->add_option("--n", o->n, "Seeds per bag state")->check(CLI::Range(1, 100000));
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
-  cmd->add_option("--images", o->images,
-                  "Write DIR/<bag>_<seed>.png: the frame, the proposals and the seal ring by ground truth");
+  cmd->add_option(
+      "--images", o->images,
+      "Write DIR/<bag>_<seed>.png: the frame, the proposals and the seal ring by ground truth");
   cmd->callback([o] {
     planners::PlannerOptions po;
     po.name = o->planner;
@@ -85,7 +86,8 @@ void add_sim_aims_command(CLI::App& sim) {
         cfg.seed = o->first_seed + i;
         sim::World world(cfg);
         if (!world.prepare(o->cache)) {
-          std::cerr << "aims: seed " << cfg.seed << " " << bag << " unstable: " << world.status().reason << "\n";
+          std::cerr << "aims: seed " << cfg.seed << " " << bag
+                    << " unstable: " << world.status().reason << "\n";
           continue;
         }
         ++seeds;
@@ -125,7 +127,8 @@ void add_sim_aims_command(CLI::App& sim) {
               const double len2 = (b - a).squaredNorm();
               const double t = len2 > 0 ? std::clamp((g - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
               const double dd = (a + t * (b - a) - g).norm();
-              if (dd < best) best = dd, z = ring_z[s] + t * (ring_z[(s + 1) % ring.size()] - ring_z[s]);
+              if (dd < best)
+                best = dd, z = ring_z[s] + t * (ring_z[(s + 1) % ring.size()] - ring_z[s]);
             }
             const std::string l = sim::to_string(world.classify_point(p.pose->p_WG));
             nlohmann::json pj;
@@ -141,10 +144,12 @@ void add_sim_aims_command(CLI::App& sim) {
               int bi = -1;
               double bd = 1e18;
               for (std::size_t s = 0; s < det.outline_px.size(); ++s) {
-                const double dd = std::hypot(det.outline_px[s].x - p.uv_px.x(), det.outline_px[s].y - p.uv_px.y());
+                const double dd = std::hypot(det.outline_px[s].x - p.uv_px.x(),
+                                             det.outline_px[s].y - p.uv_px.y());
                 if (dd < bd) bd = dd, bi = static_cast<int>(s);
               }
-              if (bi >= 0 && std::isfinite(det.flange_clarity[bi])) pj["flange_clarity"] = det.flange_clarity[bi];
+              if (bi >= 0 && std::isfinite(det.flange_clarity[bi]))
+                pj["flange_clarity"] = det.flange_clarity[bi];
             }
             props.push_back(pj);
             if (k == 0) label = l, near_seal += best < 0.004;
@@ -160,7 +165,9 @@ void add_sim_aims_command(CLI::App& sim) {
           for (std::size_t s = 0; s < ring.size(); ++s) {
             const auto px = frame.camera_model->world_to_pixel(
                 Eigen::Vector3d(ring[s].x(), ring[s].y(), world.config().table_z_m + ring_z[s]));
-            if (px) poly.emplace_back(static_cast<int>(std::lround(px->x())), static_cast<int>(std::lround(px->y())));
+            if (px)
+              poly.emplace_back(static_cast<int>(std::lround(px->x())),
+                                static_cast<int>(std::lround(px->y())));
           }
           cv::polylines(img, poly, true, {255, 0, 0}, 1, cv::LINE_AA);
           img = vision::draw_proposals_overlay(img, result, 60);
@@ -171,7 +178,10 @@ void add_sim_aims_command(CLI::App& sim) {
         std::cerr << "\raims: " << bag << " " << i + 1 << "/" << o->n << std::flush;
       }
       std::cerr << "\n";
-      summary[bag] = {{"seeds", seeds}, {"found", found}, {"landed_on", landed}, {"best_within_4mm_of_seal", near_seal}};
+      summary[bag] = {{"seeds", seeds},
+                      {"found", found},
+                      {"landed_on", landed},
+                      {"best_within_4mm_of_seal", near_seal}};
     }
     std::cout << nlohmann::json({{"summary", summary}}).dump() << "\n";
   });
