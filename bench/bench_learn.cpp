@@ -57,6 +57,20 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetFlips)(benchmark::State& s
 }
 BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNetFlips)->Unit(benchmark::kMillisecond);
 
+// Test-time flips with the coverage ranking and the edge angle: the decoding cross-validation
+// found best for the top three.
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetFlipsCoverage)(benchmark::State& state) {
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  info.config.test_time_flips = true;
+  info.config.rank = PeakRanking::kCoverage;
+  info.config.angle_source = AngleSource::kEdge;
+  GraspModel model(info);
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNetFlipsCoverage)
+    ->Unit(benchmark::kMillisecond);
+
 // The coverage ranking (PeakRanking::kCoverage) with the edge angle, for one net (arg 1) and for
 // ensembles of 2 and 3 nets (one forward pass each, maps averaged).
 BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapCoverageEnsemble)(benchmark::State& state) {

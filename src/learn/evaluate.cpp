@@ -96,6 +96,10 @@ void append(Predictions& all, const Predictions& part) {
 }
 }  // namespace
 
+std::vector<DeployBudget> deploy_budgets() {
+  return {{"deployable", 1, true}, {"one_pass", 1, false}, {"two_nets", 2, true}};
+}
+
 CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k,
                                      const LearnConfig& base, const PlannerFactory& classical,
                                      const std::function<void(const std::string&)>& log,
@@ -121,6 +125,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   if (search.ensemble < 1 || search.ensemble > 16)
     throw InputError("ensemble size must be in [1, 16], got " + std::to_string(search.ensemble));
   result.variants = decode_variants(sigmas, search.snap_radii_px, search.ensemble);
+  result.budgets = deploy_budgets();
+  std::vector<Predictions> all_sel_budget(result.budgets.size());
   for (const auto& d : result.variants) d.apply(base).validate();
   std::vector<Predictions> all_variant(result.variants.size());
   std::vector<GraspLabel> all_labels;
@@ -204,18 +210,26 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       log_epoch(trained, "heatmap (sigma " + format_px(sigmas[si]) + ")");
     }
     fold.selected_deployable = -1;
+    fold.selected_budget.assign(result.budgets.size(), -1);
     for (std::size_t v = 0; v < result.variants.size(); ++v) {
       append(all_variant[v], var_test[v]);
-      if (selection_score(fold.variant_val[v]) > selection_score(fold.variant_val[fold.selected]))
-        fold.selected = int(v);
+      const double score = selection_score(fold.variant_val[v]);
+      if (score > selection_score(fold.variant_val[fold.selected])) fold.selected = int(v);
       if (result.variants[v].deployable() &&
           (fold.selected_deployable < 0 ||
-           selection_score(fold.variant_val[v]) >
-               selection_score(fold.variant_val[fold.selected_deployable])))
+           score > selection_score(fold.variant_val[fold.selected_deployable])))
         fold.selected_deployable = int(v);
+      for (std::size_t b = 0; b < result.budgets.size(); ++b) {
+        int& pick = fold.selected_budget[b];
+        if (result.budgets[b].admits(result.variants[v]) &&
+            (pick < 0 || score > selection_score(fold.variant_val[pick])))
+          pick = int(v);
+      }
     }
     append(all_sel, var_test[fold.selected]);
     append(all_sel_dep, var_test[fold.selected_deployable]);
+    for (std::size_t b = 0; b < result.budgets.size(); ++b)
+      append(all_sel_budget[b], var_test[fold.selected_budget[b]]);
     if (log)
       log("  picked on the validation session: " + result.variants[fold.selected].name +
           " (deployable: " + result.variants[fold.selected_deployable].name + ")");
@@ -246,6 +260,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.mean = compute_metrics(all_mean, all_labels, false);
   result.heatmap_selected = compute_metrics(all_sel, all_labels, true);
   result.heatmap_selected_deployable = compute_metrics(all_sel_dep, all_labels, true);
+  for (const auto& p : all_sel_budget)
+    result.heatmap_selected_budget.push_back(compute_metrics(p, all_labels, true));
   for (const auto& p : all_variant)
     result.variant_pooled.push_back(compute_metrics(p, all_labels, true));
   if (result.has_classical) result.classical = compute_metrics(all_classical, all_labels, true);

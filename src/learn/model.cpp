@@ -1,6 +1,9 @@
 #include "clearbag/learn/model.hpp"
 
 #include <dlfcn.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <cstring>
@@ -135,9 +138,28 @@ void put(std::string& s, T v) {
   std::memcpy(b, &v, sizeof(T));
   s.append(b, sizeof(T));
 }
+// Keeps glibc's malloc from handing the network's temporaries back to the kernel after every
+// forward pass. By default a freed block above the (dynamic) mmap threshold is unmapped and free
+// memory at the top of the heap above the trim threshold is trimmed, so the next pass faults the
+// same pages in again: about 560 page faults per batch of four (2.2 MB), which took 8-12 ms of CPU
+// per pass on the shared VM (about 15 us per fault) instead of 2 ms. Fixed thresholds of 32 MiB
+// keep up to that much freed memory in the process for reuse. Once per process; other C
+// libraries are left as they are.
+void keep_freed_memory_for_reuse() {
+#if defined(__GLIBC__)
+  static const bool done = [] {
+    constexpr int kBytes = 32 << 20;
+    mallopt(M_MMAP_THRESHOLD, kBytes);
+    mallopt(M_TRIM_THRESHOLD, kBytes);
+    return true;
+  }();
+  (void)done;
+#endif
+}
 }  // namespace
 
 GraspModel::GraspModel(const ModelInfo& info) : impl_(std::make_unique<Impl>()) {
+  keep_freed_memory_for_reuse();
   impl_->info = info;
   torch::manual_seed(info.config.seed);
   LearnConfig c = info.config;
@@ -341,7 +363,8 @@ std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(
     for (std::size_t k = 0; k <= impl_->members.size(); ++k) {
       detail::GraspNet& net = k == 0 ? *impl_->net : *impl_->members[k - 1];
       net.eval();
-      outs.push_back(c.test_time_flips ? detail::forward_with_flips(net, x) : net.forward(x));
+      outs.push_back(c.test_time_flips ? detail::forward_with_flips(net, x)
+                                       : net.forward(detail::to_inference_layout(x)));
     }
     out = detail::average_heatmap_outputs(outs);
   }

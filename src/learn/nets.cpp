@@ -29,9 +29,16 @@ torch::Tensor fc(nn::Linear& l, const torch::Tensor& x) {
 
 // 2x2 max pooling with stride 2 (even height and width) as two elementwise maxima over a view:
 // the same values as max_pool2d (a maximum of maxima), but LibTorch 1.13's CPU max_pool2d takes
-// about 70 us for a 16x36x64 map on one core, this about 8 us.
+// about 70 us for a 16x36x64 map on one core, this about 8 us. A channels-last map (inference,
+// see to_inference_layout) is pooled over its (N, H, W, C) view and stays channels-last.
 torch::Tensor max_pool2(const torch::Tensor& x) {
   const auto n = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3);
+  if (!x.is_contiguous() && x.is_contiguous(at::MemoryFormat::ChannelsLast)) {
+    const auto rows = x.permute({0, 2, 3, 1}).view({n, h / 2, 2, w, c});
+    const auto r = torch::maximum(rows.select(2, 0), rows.select(2, 1));  // (n, h/2, w, c)
+    const auto cols = r.view({n, h / 2, w / 2, 2, c});
+    return torch::maximum(cols.select(3, 0), cols.select(3, 1)).permute({0, 3, 1, 2});
+  }
   const auto rows = x.reshape({n, c, h / 2, 2, w});
   const auto r = torch::maximum(rows.select(3, 0), rows.select(3, 1));  // (n, c, h/2, w)
   const auto cols = r.view({n, c, h / 2, w / 2, 2});
@@ -135,6 +142,14 @@ torch::Tensor HeatmapNet::forward(const torch::Tensor& x) {
                                   .mode(torch::kBilinear)
                                   .align_corners(false));
   const auto out = head(torch::relu(up + e1));  // 3 x 36x64
+  if (!torch::GradMode::is_enabled()) {
+    // Inference: tanh in place on the angle channels of an NCHW copy. With a channels-last
+    // input (to_inference_layout) the head's output is channels-last, whose channel slices are
+    // strided: slicing, tanh and cat on them took 0.6 ms for a batch of four, this 0.07 ms.
+    auto o = out.contiguous();
+    o.slice(1, 1, 3).tanh_();
+    return o;
+  }
   return torch::cat({out.slice(1, 0, 1), torch::tanh(out.slice(1, 1, 3))}, 1);
 }
 
@@ -199,13 +214,17 @@ torch::Tensor loss(Architecture a, const torch::Tensor& out, const std::vector<G
   return kl + angle;
 }
 
+torch::Tensor to_inference_layout(const torch::Tensor& x) {
+  return x.contiguous(at::MemoryFormat::ChannelsLast);
+}
+
 torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x) {
   const int64_t n = x.size(0);
   // Flips over W (3), H (2) and both; each is its own inverse.
   const std::vector<std::vector<int64_t>> dims = {{}, {3}, {2}, {2, 3}};
   std::vector<torch::Tensor> inputs;
   for (const auto& d : dims) inputs.push_back(d.empty() ? x : x.flip(d));
-  const auto out = net.forward(torch::cat(inputs, 0));
+  const auto out = net.forward(to_inference_layout(torch::cat(inputs, 0)));
   std::vector<torch::Tensor> mapped;
   for (std::size_t g = 0; g < dims.size(); ++g) {
     auto o = out.slice(0, int64_t(g) * n, int64_t(g + 1) * n);

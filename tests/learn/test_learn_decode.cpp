@@ -222,7 +222,36 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
         EXPECT_LE(selection_score(fold.variant_val[v]),
                   selection_score(fold.variant_val[fold.selected_deployable]));
     hits_deployable += int(std::lround(fold.variant_test[fold.selected_deployable].hit_rate * 5));
+    // Each budget's pick: the first variant it admits with the best validation score; the
+    // "deployable" budget admits exactly the deployable() variants, flips included.
+    ASSERT_EQ(fold.selected_budget.size(), r.budgets.size());
+    EXPECT_EQ(fold.selected_budget[0], fold.selected_deployable);
+    for (std::size_t b = 0; b < r.budgets.size(); ++b) {
+      const int pick = fold.selected_budget[b];
+      ASSERT_TRUE(r.budgets[b].admits(variants[pick]));
+      for (std::size_t v = 0; v < variants.size(); ++v) {
+        if (!r.budgets[b].admits(variants[v])) continue;
+        EXPECT_LE(selection_score(fold.variant_val[v]), selection_score(fold.variant_val[pick]));
+        if (int(v) < pick)
+          EXPECT_LT(selection_score(fold.variant_val[v]), selection_score(fold.variant_val[pick]));
+      }
+    }
   }
+  ASSERT_EQ(r.budgets.size(), 3u);
+  EXPECT_EQ(r.budgets[0].name, "deployable");
+  for (const auto& v : variants) {
+    EXPECT_EQ(r.budgets[0].admits(v), v.deployable());
+    EXPECT_EQ(r.budgets[1].admits(v), !v.test_time_flips);  // one net only in this run
+  }
+  // Flips are deployable with one net; an ensemble of two is not, and with flips it is in no
+  // budget.
+  DecodeVariant flips, two, two_flips;
+  flips.test_time_flips = two_flips.test_time_flips = true;
+  two.ensemble = two_flips.ensemble = 2;
+  EXPECT_TRUE(flips.deployable());
+  EXPECT_FALSE(two.deployable());
+  EXPECT_TRUE(r.budgets[2].admits(two));
+  for (const auto& b : r.budgets) EXPECT_FALSE(b.admits(two_flips));
   EXPECT_NEAR(r.heatmap_selected.hit_rate, hits / 15.0, 1e-12);
   EXPECT_NEAR(r.heatmap_selected_deployable.hit_rate, hits_deployable / 15.0, 1e-12);
 }

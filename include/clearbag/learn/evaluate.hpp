@@ -47,9 +47,25 @@ struct DecodeVariant {
   int ensemble = 1;  ///< nets averaged (seeds seed, seed + 1, ...; GraspModel::add_member)
   /// `base` with this variant's decoding fields.
   LearnConfig apply(LearnConfig base) const;
-  /// One net and one forward pass (no ensemble, no test-time flips): the planner's time budget.
-  bool deployable() const { return ensemble == 1 && !test_time_flips; }
+  /// Within the planner's 2 ms budget on one core: one net, with or without test-time flips
+  /// (the flips' batch of four takes about 1.9 times one pass since session 5; an ensemble of
+  /// two takes two passes). See DeployBudget for the other sets cross-validation picks among.
+  bool deployable() const { return ensemble == 1; }
 };
+
+/// A set of decodings within one inference budget, for a nested pick among them only.
+struct DeployBudget {
+  std::string name;    ///< "deployable", "one_pass", "two_nets"
+  int max_nets = 1;    ///< largest ensemble allowed
+  bool flips = true;   ///< test-time flips allowed (with one net only)
+  bool admits(const DecodeVariant& d) const {
+    return d.ensemble <= max_nets && (!d.test_time_flips || (flips && d.ensemble == 1));
+  }
+};
+/// The budgets cross-validation reports a nested pick for: "deployable" (one net, flips allowed:
+/// DecodeVariant::deployable), "one_pass" (one net, no flips: the session-4 deployable set) and
+/// "two_nets" (up to two nets; flips with one net only).
+std::vector<DeployBudget> deploy_budgets();
 /// The variants cross-validation compares, for each label sigma (one net each): suppression radius
 /// 3 (the trained default), 6 and 10 px with peaks ranked by hit mass, and the coverage ranking
 /// (PeakRanking::kCoverage, named "cov_..."), each with the net or the edge angle, with and
@@ -86,13 +102,18 @@ struct CrossValidationResult {
     int selected =
         0;  ///< the first variant with the best selection_score on the validation session
     int selected_deployable = 0;  ///< the same among deployable() variants only
+    /// Per budget (same order as `budgets`): the first variant it admits with the best score.
+    std::vector<int> selected_budget;
   };
+  std::vector<DeployBudget> budgets;  ///< deploy_budgets()
+  /// Nested selection per budget (the first is heatmap_selected_deployable).
+  std::vector<Metrics> heatmap_selected_budget;
   std::vector<DecodeVariant> variants;
   /// Pooled per variant (choosing among these by their test figures would be tuning on test).
   std::vector<Metrics> variant_pooled;
   /// Nested selection: each fold decoded with the variant its validation session picked.
   Metrics heatmap_selected;
-  /// The same among the deployable variants (one net, no test-time flips: within the 2 ms budget).
+  /// The same among the deployable variants (one net, with or without flips: within 2 ms).
   Metrics heatmap_selected_deployable;
   std::vector<Fold> folds;
   /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).

@@ -39,21 +39,21 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
                     paper ? "paper_net_ms" : "heatmap_ms", 1e3 * s, "ms",
                     paper ? "<= 0.5 ms" : "<= 2 ms"});
   }
-  // Heatmap decode options: the grasp angle from the colour-edge tangent, and test-time flips
-  // (four forward passes).
-  for (int variant = 0; variant < 2; ++variant) {
+  // Heatmap decode options: the grasp angle from the colour-edge tangent, test-time flips (the
+  // frame and its three flips as one batch of four), and flips with the coverage ranking.
+  for (int variant = 0; variant < 3; ++variant) {
     learn::ModelInfo info;
     info.architecture = learn::Architecture::kHeatmap;
-    if (variant == 0)
-      info.config.angle_source = learn::AngleSource::kEdge;
-    else
-      info.config.test_time_flips = true;
+    info.config.angle_source = learn::AngleSource::kEdge;
+    info.config.test_time_flips = variant >= 1;
+    if (variant == 2) info.config.rank = learn::PeakRanking::kCoverage;
     learn::GraspModel model(info);
     const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
-    rows.push_back({variant == 0 ? "learn: heatmap net, angle from the edge tangent (default)"
-                                 : "learn: heatmap net, test-time flips (4 passes)",
-                    variant == 0 ? "heatmap_edge_ms" : "heatmap_flips_ms", 1e3 * s, "ms",
-                    variant == 0 ? "<= 2 ms" : "option (not default when > 2 ms)"});
+    const char* names[] = {"learn: heatmap net, angle from the edge tangent",
+                           "learn: heatmap net, test-time flips (batch of 4), edge angle",
+                           "learn: heatmap net, flips + coverage ranking, edge angle"};
+    const char* keys[] = {"heatmap_edge_ms", "heatmap_flips_ms", "heatmap_flips_coverage_ms"};
+    rows.push_back({names[variant], keys[variant], 1e3 * s, "ms", "<= 2 ms"});
   }
   // The default decoding with the coverage ranking, and ensembles of 2 and 3 nets (one forward
   // pass each, maps averaged) with the edge angle.

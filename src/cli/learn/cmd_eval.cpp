@@ -122,6 +122,8 @@ void run_cross_validation(const EvalFlags& f) {
     j["heatmap_median"] = metrics_json(r.heatmap_median);
     j["heatmap_selected"] = metrics_json(r.heatmap_selected);
     j["heatmap_selected_deployable"] = metrics_json(r.heatmap_selected_deployable);
+    for (std::size_t b = 0; b < r.budgets.size(); ++b)
+      j["heatmap_selected_budget"][r.budgets[b].name] = metrics_json(r.heatmap_selected_budget[b]);
     for (std::size_t v = 0; v < r.variants.size(); ++v)
       j["heatmap_variants"][r.variants[v].name] = metrics_json(r.variant_pooled[v]);
     j["paper"] = metrics_json(r.paper);
@@ -143,6 +145,9 @@ void run_cross_validation(const EvalFlags& f) {
         fj["selected_deployable_variant"] = r.variants[fold.selected_deployable].name;
         fj["heatmap_selected_deployable"] =
             metrics_json(fold.variant_test[fold.selected_deployable]);
+        for (std::size_t b = 0; b < r.budgets.size(); ++b)
+          fj["selected_budget_variant"][r.budgets[b].name] =
+              r.variants[fold.selected_budget[b]].name;
         for (std::size_t v = 0; v < r.variants.size(); ++v) {
           fj["variants_val"][r.variants[v].name] = metrics_json(fold.variant_val[v]);
           fj["variants_test"][r.variants[v].name] = metrics_json(fold.variant_test[v]);
@@ -163,6 +168,8 @@ void run_cross_validation(const EvalFlags& f) {
   print_row("heatmap, geometric median first", r.heatmap_median);
   print_row("heatmap, decoding picked on val.", r.heatmap_selected);
   print_row("heatmap, deployable pick on val.", r.heatmap_selected_deployable);
+  for (std::size_t b = 1; b < r.budgets.size(); ++b)
+    print_row("heatmap, " + r.budgets[b].name + " pick on val.", r.heatmap_selected_budget[b]);
   print_row("paper (GraspNetSmall)", r.paper);
   print_row("baseline: training mean", r.mean);
   if (r.has_classical)
