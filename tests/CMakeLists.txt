@@ -30,7 +30,11 @@ if(TARGET clearbag_learn)
   target_compile_definitions(test_planners PRIVATE CLEARBAG_HAVE_LEARN)
 endif()
 if(TARGET clearbag_learn)
-  clearbag_add_tests(learn clearbag_learn nlohmann_json::nlohmann_json)
+  find_package(Torch REQUIRED)  # as src/learn does; its variables are scoped to that folder
+  clearbag_add_tests(learn clearbag_learn nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+  # test_learn_nets.cpp checks the private network code (src/learn/nets.hpp) against references.
+  target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/src/learn)
+  target_compile_options(test_learn PRIVATE ${TORCH_CXX_FLAGS})
 endif()
 if(TARGET clearbag_sim)
   clearbag_add_tests(sim clearbag_sim clearbag_vision)

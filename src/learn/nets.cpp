@@ -218,22 +218,75 @@ torch::Tensor to_inference_layout(const torch::Tensor& x) {
   return x.contiguous(at::MemoryFormat::ChannelsLast);
 }
 
-torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x) {
+torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x_in) {
+  // The batch of four per frame, g = 0..3: the frame, mirrored over u (W), over v (H), and both
+  // (the half turn); each flip is its own inverse. Written straight into a channels-last batch
+  // (N, H, W, C physically): 4N x H x W x C floats, one pass over the input.
+  const auto x = x_in.contiguous();
+  const int64_t n = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), HW = H * W;
+  auto batch = torch::empty({4 * n, C, H, W}, x.options().memory_format(at::MemoryFormat::ChannelsLast));
+  const float* xi = x.data_ptr<float>();
+  float* b = batch.data_ptr<float>();
+  auto flip_u = [](int g) { return g == 1 || g == 3; };
+  auto flip_v = [](int g) { return g == 2 || g == 3; };
+  for (int g = 0; g < 4; ++g)
+    for (int64_t i = 0; i < n; ++i) {
+      float* dst = b + (g * n + i) * HW * C;
+      const float* src = xi + i * C * HW;
+      for (int64_t v = 0; v < H; ++v) {
+        const int64_t sv = flip_v(g) ? H - 1 - v : v;
+        for (int64_t u = 0; u < W; ++u) {
+          const int64_t su = flip_u(g) ? W - 1 - u : u;
+          for (int64_t c = 0; c < C; ++c) dst[(v * W + u) * C + c] = src[c * HW + sv * W + su];
+        }
+      }
+    }
+  const auto out = net.forward(batch).contiguous();  // (4N, 3, H, W)
+  // Softmax over the pixels of every map, then each map read back in the frame's pixels and the
+  // four averaged in one pass (a single mirror maps θ to 180° - θ: cos 2θ stays, sin 2θ changes
+  // sign). Channel 0 holds the log of the mean probability, so decode's softmax recovers it.
+  const auto prob = torch::softmax(out.select(1, 0).reshape({4 * n, HW}), 1).contiguous();
+  auto avg = torch::empty({n, 3, H, W});
+  const float* P = prob.data_ptr<float>();
+  const float* O = out.data_ptr<float>();
+  float* A = avg.data_ptr<float>();
+  for (int64_t i = 0; i < n; ++i) {
+    float* ap = A + i * 3 * HW;
+    std::fill(ap, ap + 3 * HW, 0.f);
+    for (int g = 0; g < 4; ++g) {
+      const float* pg = P + (g * n + i) * HW;
+      const float* og = O + (g * n + i) * 3 * HW;
+      const float sin_sign = flip_u(g) != flip_v(g) ? -1.f : 1.f;
+      for (int64_t v = 0; v < H; ++v) {
+        const int64_t sv = flip_v(g) ? H - 1 - v : v;
+        for (int64_t u = 0; u < W; ++u) {
+          const int64_t q = sv * W + (flip_u(g) ? W - 1 - u : u), p = v * W + u;
+          ap[p] += pg[q];
+          ap[HW + p] += og[HW + q];
+          ap[2 * HW + p] += sin_sign * og[2 * HW + q];
+        }
+      }
+    }
+    for (int64_t p = 0; p < HW; ++p) {
+      ap[p] = std::log(std::max(ap[p] / 4.f, 1e-30f));
+      ap[HW + p] /= 4.f;
+      ap[2 * HW + p] /= 4.f;
+    }
+  }
+  return avg;
+}
+
+torch::Tensor forward_with_flips_reference(GraspNet& net, const torch::Tensor& x) {
   const int64_t n = x.size(0);
-  // Flips over W (3), H (2) and both; each is its own inverse.
   const std::vector<std::vector<int64_t>> dims = {{}, {3}, {2}, {2, 3}};
-  std::vector<torch::Tensor> inputs;
-  for (const auto& d : dims) inputs.push_back(d.empty() ? x : x.flip(d));
-  const auto out = net.forward(to_inference_layout(torch::cat(inputs, 0)));
   std::vector<torch::Tensor> mapped;
-  for (std::size_t g = 0; g < dims.size(); ++g) {
-    auto o = out.slice(0, int64_t(g) * n, int64_t(g + 1) * n);
-    if (!dims[g].empty()) o = o.flip(dims[g]);
-    // A single mirror maps θ to 180° - θ: cos 2θ stays, sin 2θ changes sign.
-    if (dims[g].size() == 1)
-      o = torch::cat({o.slice(1, 0, 2), -o.slice(1, 2, 3)}, 1);
+  for (const auto& d : dims) {
+    auto o = net.forward(d.empty() ? x.contiguous() : x.flip(d).contiguous());
+    if (!d.empty()) o = o.flip(d);
+    if (d.size() == 1) o = torch::cat({o.slice(1, 0, 2), -o.slice(1, 2, 3)}, 1);
     mapped.push_back(o);
   }
+  (void)n;
   return average_heatmap_outputs(mapped);
 }
 

@@ -63,7 +63,13 @@ torch::Tensor to_inference_layout(const torch::Tensor& x);
 /// its half turn, each mapped back to the frame (sin 2θ changes sign under one mirror): channel 0
 /// holds the log of the mean of the four probability maps (so decode's softmax recovers that mean),
 /// channels 1-2 the mean (cos 2θ, sin 2θ). One forward pass over a 4N batch.
+/// Runs in the inference layout (to_inference_layout); the input batch and the mapping back are
+/// plain loops, not tensor ops.
 torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x);
+
+/// The same average computed the plain way, for tests: each flipped frame through the net on its
+/// own in NCHW, flipped back with tensor ops, averaged by average_heatmap_outputs.
+torch::Tensor forward_with_flips_reference(GraspNet& net, const torch::Tensor& x);
 
 /// Heatmap outputs of the same frames (each (N, 3, H, W) in the frames' own coordinates) averaged:
 /// channel 0 the log of the mean of their probability maps (softmax over the pixels), channels 1-2
