@@ -86,6 +86,42 @@ TEST(TestTimeFlips, MakeTheNetEquivariantToMirrorsAndTheHalfTurn) {
   EXPECT_GT(plain_worst_px, 0.5);
 }
 
+TEST(DefaultDecoding, IsTestTimeFlipsWithTheCoverageRankingAndTheEdgeAngle) {
+  const auto set = synth::synthetic_set(3, 33);
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  GraspModel by_default(info);  // LearnConfig{} decoding
+  ModelInfo explicit_info = info;
+  explicit_info.config.test_time_flips = true;
+  explicit_info.config.rank = PeakRanking::kCoverage;
+  explicit_info.config.angle_source = AngleSource::kEdge;
+  GraspModel spelled_out(explicit_info);  // same seed: same weights
+  ModelInfo old_info = info;
+  old_info.config.test_time_flips = false;
+  old_info.config.rank = PeakRanking::kHitMass;
+  GraspModel session4(old_info);
+  double differs_from_session4 = 0;
+  for (const auto& frame : set.frames) {
+    const auto a = by_default.predict(frame), b = spelled_out.predict(frame),
+               c = session4.predict(frame);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_FALSE(a.empty());
+    double total = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].uv_px, b[k].uv_px);
+      EXPECT_EQ(a[k].theta_image_rad, b[k].theta_image_rad);
+      EXPECT_EQ(a[k].score, b[k].score);
+      ASSERT_TRUE(a[k].score.has_value());
+      total += *a[k].score;
+    }
+    EXPECT_LE(total, 1.0 + 1e-9);  // coverage scores are disjoint masses
+    ASSERT_FALSE(c.empty());
+    differs_from_session4 = std::max(differs_from_session4, (a[0].uv_px - c[0].uv_px).norm());
+  }
+  // The session-4 decoding (no flips, hit mass) gives other proposals, so the check can fail.
+  EXPECT_GT(differs_from_session4, 1e-3);
+}
+
 TEST(EdgeAngle, IsTheTangentOfADrawnFilmEdge) {
   for (double theta_deg : {0.0, 30.0, 75.0, 90.0, 120.0, 161.0}) {
     // Green mat; "film" (grey) on one side of the line through c with direction (cos, -sin).
@@ -195,7 +231,7 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
     if (variants[v].heatmap_sigma_px == 1.5 &&
         variants[v].peak_min_distance_px == c.peak_min_distance_px &&
         variants[v].angle_source == c.angle_source && variants[v].rank == c.rank &&
-        !variants[v].test_time_flips)
+        variants[v].test_time_flips == c.test_time_flips)
       same = v;
   ASSERT_LT(same, variants.size());
   EXPECT_EQ(r.variant_pooled[same].mean_px, r.heatmap.mean_px);

@@ -246,9 +246,9 @@ TEST(LearnConfig, DefaultsAreTheCrossValidatedConfigurationTheDocsName) {
   EXPECT_TRUE(c.augment_flips);
   EXPECT_EQ(c.seed, 1u);
   EXPECT_EQ(c.angle_source, AngleSource::kEdge);
-  EXPECT_EQ(c.rank, PeakRanking::kHitMass);
+  EXPECT_EQ(c.rank, PeakRanking::kCoverage);  // since session 5 (hit mass before)
   EXPECT_EQ(c.peak_min_distance_px, 3.0);
-  EXPECT_FALSE(c.test_time_flips);
+  EXPECT_TRUE(c.test_time_flips);  // since session 5
   EXPECT_EQ(c.snap_to_edge_px, 0.0);
   LearnConfig paper = c;
   paper.architecture = Architecture::kPaper;
@@ -259,7 +259,13 @@ TEST(LearnedPlanner, FullFrameProposalsComeBackInFullFramePixels) {
   const auto d = test::temp_dir("learn_planner");
   auto& [set, r] = overfitted_heatmap();
   const std::string path = (d / "m.cbm").string();
-  r.model.save(path);
+  // This test checks the mapping to full-frame pixels: decode with sub-pixel peaks (hit mass, no
+  // flips), whose angle on these training frames is within the 20 degree bound; the default
+  // decoding (coverage: whole pixels) has its own tests.
+  GraspModel copy = GraspModel::load((r.model.save(path), path));
+  copy.mutable_info().config.rank = PeakRanking::kHitMass;
+  copy.mutable_info().config.test_time_flips = false;
+  copy.save(path);
   auto planner = make_learned_planner(path);
   EXPECT_EQ(planner->name(), "learned");
   for (int i = 0; i < 3; ++i) {

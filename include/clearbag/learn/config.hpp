@@ -33,8 +33,10 @@ enum class AngleSource {
 std::string angle_source_name(AngleSource a);
 AngleSource parse_angle_source(const std::string& name);
 
-/// The default order of the heatmap net's proposals (LearnConfig::rank).
-inline constexpr PeakRanking kDefaultRanking = PeakRanking::kHitMass;
+/// The default order of the heatmap net's proposals (LearnConfig::rank): coverage since session 5
+/// (with test-time flips, the best decoding on leave-one-session-out cross-validation within the
+/// 2 ms budget, docs/learn.md); hit mass before.
+inline constexpr PeakRanking kDefaultRanking = PeakRanking::kCoverage;
 
 /// "peak", "hit_mass", "expected_distance", "median", "coverage"; parse throws InputError on other text.
 std::string ranking_name(PeakRanking r);
@@ -77,8 +79,10 @@ struct LearnConfig {
                                  ///< setting: model files without it take this default)
   double snap_to_edge_px = 0;    ///< heatmap net: move each proposal to the strongest colour edge
                                  ///< within this radius (snap_to_edge) [px at 64x36]; 0 = off
-  bool test_time_flips = false;  ///< heatmap net: average the maps of the frame, its mirror images
-                                 ///< and its half turn, mapped back (4 forward passes)
+  bool test_time_flips = true;  ///< heatmap net: average the maps of the frame, its mirror images
+                                ///< and its half turn, mapped back (one batch of four; on by
+                                ///< default since session 5; model files without the key take
+                                ///< this default)
 
   /// Epochs / learning rate after the architecture defaults are applied.
   int effective_epochs() const;

@@ -60,7 +60,7 @@ struct EvalFlags {
   bool per_frame = false;
   std::string rank, angle;
   double peak_distance = 0;
-  bool flips = false;
+  bool flips = false, no_test_flips = false;
   bool no_coords = false, coords = false, no_flips = false;
   double sigma = 0;
   std::string sigmas, snaps;
@@ -230,7 +230,10 @@ void add_eval_command(CLI::App& app) {
                   "Heatmap net: peaks closer than this are one grasp [px at 64x36] (default: as "
                   "trained)");
   cmd->add_flag("--flips", f->flips,
-                "Heatmap net: average the maps over mirror images and the half turn");
+                "Heatmap net: average the maps over mirror images and the half turn (the "
+                "default for models whose file does not say otherwise)");
+  cmd->add_flag("--no-test-flips", f->no_test_flips,
+                "Heatmap net: decode the frame's own map only, without test-time flips");
   cmd->add_flag("--json", f->json_out, "Print one JSON object");
   cmd->add_flag("--per-frame", f->per_frame, "Also print each frame's predicted grasp");
   cmd->add_option(
@@ -277,7 +280,10 @@ void add_eval_command(CLI::App& app) {
     if (!f->rank.empty()) mc.rank = learn::parse_ranking(f->rank);
     if (!f->angle.empty()) mc.angle_source = learn::parse_angle_source(f->angle);
     if (f->peak_distance > 0) mc.peak_min_distance_px = f->peak_distance;
+    if (f->flips && f->no_test_flips)
+      throw InputError("--flips and --no-test-flips contradict");
     if (f->flips) mc.test_time_flips = true;
+    if (f->no_test_flips) mc.test_time_flips = false;
     if (f->snap >= 0) mc.snap_to_edge_px = f->snap;
     mc.validate();
     const auto& info = model.info();
