@@ -34,6 +34,8 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNet)(benchmark::State& state)
   ModelInfo info;
   info.architecture = Architecture::kHeatmap;
   info.config.angle_source = AngleSource::kNet;  // the default (edge) is BM_Learn_HeatmapNetEdgeAngle
+  info.config.test_time_flips = false;  // one pass (flips, the default: ..Flips, ..FlipsCoverage)
+  info.config.rank = PeakRanking::kHitMass;
   GraspModel model(info);
   for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
 }
@@ -43,6 +45,8 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetEdgeAngle)(benchmark::Stat
   ModelInfo info;
   info.architecture = Architecture::kHeatmap;
   info.config.angle_source = AngleSource::kEdge;
+  info.config.test_time_flips = false;
+  info.config.rank = PeakRanking::kHitMass;
   GraspModel model(info);
   for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
 }
@@ -52,6 +56,7 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetFlips)(benchmark::State& s
   ModelInfo info;
   info.architecture = Architecture::kHeatmap;
   info.config.test_time_flips = true;
+  info.config.rank = PeakRanking::kHitMass;
   GraspModel model(info);
   for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
 }
@@ -77,6 +82,7 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapCoverageEnsemble)(benchmark::
   ModelInfo info;
   info.architecture = Architecture::kHeatmap;
   info.config.rank = PeakRanking::kCoverage;
+  info.config.test_time_flips = false;  // one pass per net
   GraspModel model(info);
   for (int k = 1; k < state.range(0); ++k) {
     ModelInfo more = info;

@@ -31,6 +31,8 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
     info.architecture = arch;
     // The net's own angle head: the edge-tangent angle (the default) has its own row below.
     info.config.angle_source = learn::AngleSource::kNet;
+    info.config.test_time_flips = false;  // one pass; the default decoding has its own row
+    info.config.rank = learn::PeakRanking::kHitMass;
     learn::GraspModel model(info);
     const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
     const bool paper = arch == learn::Architecture::kPaper;
@@ -46,12 +48,12 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
     info.architecture = learn::Architecture::kHeatmap;
     info.config.angle_source = learn::AngleSource::kEdge;
     info.config.test_time_flips = variant >= 1;
-    if (variant == 2) info.config.rank = learn::PeakRanking::kCoverage;
+    info.config.rank = variant == 2 ? learn::PeakRanking::kCoverage : learn::PeakRanking::kHitMass;
     learn::GraspModel model(info);
     const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
     const char* names[] = {"learn: heatmap net, angle from the edge tangent",
                            "learn: heatmap net, test-time flips (batch of 4), edge angle",
-                           "learn: heatmap net, flips + coverage ranking, edge angle"};
+                           "learn: heatmap net, flips + coverage ranking, edge angle (default)"};
     const char* keys[] = {"heatmap_edge_ms", "heatmap_flips_ms", "heatmap_flips_coverage_ms"};
     rows.push_back({names[variant], keys[variant], 1e3 * s, "ms", "<= 2 ms"});
   }
@@ -61,6 +63,7 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
     learn::ModelInfo info;
     info.architecture = learn::Architecture::kHeatmap;
     info.config.rank = learn::PeakRanking::kCoverage;
+    info.config.test_time_flips = false;  // one pass per net
     learn::GraspModel model(info);
     for (int k = 1; k < nets; ++k) {
       learn::ModelInfo more = info;
