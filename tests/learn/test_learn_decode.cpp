@@ -86,6 +86,42 @@ TEST(TestTimeFlips, MakeTheNetEquivariantToMirrorsAndTheHalfTurn) {
   EXPECT_GT(plain_worst_px, 0.5);
 }
 
+TEST(DefaultDecoding, IsTestTimeFlipsWithTheCoverageRankingAndTheEdgeAngle) {
+  const auto set = synth::synthetic_set(3, 33);
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  GraspModel by_default(info);  // LearnConfig{} decoding
+  ModelInfo explicit_info = info;
+  explicit_info.config.test_time_flips = true;
+  explicit_info.config.rank = PeakRanking::kCoverage;
+  explicit_info.config.angle_source = AngleSource::kEdge;
+  GraspModel spelled_out(explicit_info);  // same seed: same weights
+  ModelInfo old_info = info;
+  old_info.config.test_time_flips = false;
+  old_info.config.rank = PeakRanking::kHitMass;
+  GraspModel session4(old_info);
+  double differs_from_session4 = 0;
+  for (const auto& frame : set.frames) {
+    const auto a = by_default.predict(frame), b = spelled_out.predict(frame),
+               c = session4.predict(frame);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_FALSE(a.empty());
+    double total = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].uv_px, b[k].uv_px);
+      EXPECT_EQ(a[k].theta_image_rad, b[k].theta_image_rad);
+      EXPECT_EQ(a[k].score, b[k].score);
+      ASSERT_TRUE(a[k].score.has_value());
+      total += *a[k].score;
+    }
+    EXPECT_LE(total, 1.0 + 1e-9);  // coverage scores are disjoint masses
+    ASSERT_FALSE(c.empty());
+    differs_from_session4 = std::max(differs_from_session4, (a[0].uv_px - c[0].uv_px).norm());
+  }
+  // The session-4 decoding (no flips, hit mass) gives other proposals, so the check can fail.
+  EXPECT_GT(differs_from_session4, 1e-3);
+}
+
 TEST(EdgeAngle, IsTheTangentOfADrawnFilmEdge) {
   for (double theta_deg : {0.0, 30.0, 75.0, 90.0, 120.0, 161.0}) {
     // Green mat; "film" (grey) on one side of the line through c with direction (cos, -sin).
@@ -195,7 +231,7 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
     if (variants[v].heatmap_sigma_px == 1.5 &&
         variants[v].peak_min_distance_px == c.peak_min_distance_px &&
         variants[v].angle_source == c.angle_source && variants[v].rank == c.rank &&
-        !variants[v].test_time_flips)
+        variants[v].test_time_flips == c.test_time_flips)
       same = v;
   ASSERT_LT(same, variants.size());
   EXPECT_EQ(r.variant_pooled[same].mean_px, r.heatmap.mean_px);
@@ -222,7 +258,36 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
         EXPECT_LE(selection_score(fold.variant_val[v]),
                   selection_score(fold.variant_val[fold.selected_deployable]));
     hits_deployable += int(std::lround(fold.variant_test[fold.selected_deployable].hit_rate * 5));
+    // Each budget's pick: the first variant it admits with the best validation score; the
+    // "deployable" budget admits exactly the deployable() variants, flips included.
+    ASSERT_EQ(fold.selected_budget.size(), r.budgets.size());
+    EXPECT_EQ(fold.selected_budget[0], fold.selected_deployable);
+    for (std::size_t b = 0; b < r.budgets.size(); ++b) {
+      const int pick = fold.selected_budget[b];
+      ASSERT_TRUE(r.budgets[b].admits(variants[pick]));
+      for (std::size_t v = 0; v < variants.size(); ++v) {
+        if (!r.budgets[b].admits(variants[v])) continue;
+        EXPECT_LE(selection_score(fold.variant_val[v]), selection_score(fold.variant_val[pick]));
+        if (int(v) < pick)
+          EXPECT_LT(selection_score(fold.variant_val[v]), selection_score(fold.variant_val[pick]));
+      }
+    }
   }
+  ASSERT_EQ(r.budgets.size(), 3u);
+  EXPECT_EQ(r.budgets[0].name, "deployable");
+  for (const auto& v : variants) {
+    EXPECT_EQ(r.budgets[0].admits(v), v.deployable());
+    EXPECT_EQ(r.budgets[1].admits(v), !v.test_time_flips);  // one net only in this run
+  }
+  // Flips are deployable with one net; an ensemble of two is not, and with flips it is in no
+  // budget.
+  DecodeVariant flips, two, two_flips;
+  flips.test_time_flips = two_flips.test_time_flips = true;
+  two.ensemble = two_flips.ensemble = 2;
+  EXPECT_TRUE(flips.deployable());
+  EXPECT_FALSE(two.deployable());
+  EXPECT_TRUE(r.budgets[2].admits(two));
+  for (const auto& b : r.budgets) EXPECT_FALSE(b.admits(two_flips));
   EXPECT_NEAR(r.heatmap_selected.hit_rate, hits / 15.0, 1e-12);
   EXPECT_NEAR(r.heatmap_selected_deployable.hit_rate, hits_deployable / 15.0, 1e-12);
 }

@@ -60,7 +60,7 @@ struct EvalFlags {
   bool per_frame = false;
   std::string rank, angle;
   double peak_distance = 0;
-  bool flips = false;
+  bool flips = false, no_test_flips = false;
   bool no_coords = false, coords = false, no_flips = false;
   double sigma = 0;
   std::string sigmas, snaps;
@@ -122,6 +122,8 @@ void run_cross_validation(const EvalFlags& f) {
     j["heatmap_median"] = metrics_json(r.heatmap_median);
     j["heatmap_selected"] = metrics_json(r.heatmap_selected);
     j["heatmap_selected_deployable"] = metrics_json(r.heatmap_selected_deployable);
+    for (std::size_t b = 0; b < r.budgets.size(); ++b)
+      j["heatmap_selected_budget"][r.budgets[b].name] = metrics_json(r.heatmap_selected_budget[b]);
     for (std::size_t v = 0; v < r.variants.size(); ++v)
       j["heatmap_variants"][r.variants[v].name] = metrics_json(r.variant_pooled[v]);
     j["paper"] = metrics_json(r.paper);
@@ -143,6 +145,9 @@ void run_cross_validation(const EvalFlags& f) {
         fj["selected_deployable_variant"] = r.variants[fold.selected_deployable].name;
         fj["heatmap_selected_deployable"] =
             metrics_json(fold.variant_test[fold.selected_deployable]);
+        for (std::size_t b = 0; b < r.budgets.size(); ++b)
+          fj["selected_budget_variant"][r.budgets[b].name] =
+              r.variants[fold.selected_budget[b]].name;
         for (std::size_t v = 0; v < r.variants.size(); ++v) {
           fj["variants_val"][r.variants[v].name] = metrics_json(fold.variant_val[v]);
           fj["variants_test"][r.variants[v].name] = metrics_json(fold.variant_test[v]);
@@ -163,6 +168,8 @@ void run_cross_validation(const EvalFlags& f) {
   print_row("heatmap, geometric median first", r.heatmap_median);
   print_row("heatmap, decoding picked on val.", r.heatmap_selected);
   print_row("heatmap, deployable pick on val.", r.heatmap_selected_deployable);
+  for (std::size_t b = 1; b < r.budgets.size(); ++b)
+    print_row("heatmap, " + r.budgets[b].name + " pick on val.", r.heatmap_selected_budget[b]);
   print_row("paper (GraspNetSmall)", r.paper);
   print_row("baseline: training mean", r.mean);
   if (r.has_classical)
@@ -223,7 +230,10 @@ void add_eval_command(CLI::App& app) {
                   "Heatmap net: peaks closer than this are one grasp [px at 64x36] (default: as "
                   "trained)");
   cmd->add_flag("--flips", f->flips,
-                "Heatmap net: average the maps over mirror images and the half turn");
+                "Heatmap net: average the maps over mirror images and the half turn (the "
+                "default for models whose file does not say otherwise)");
+  cmd->add_flag("--no-test-flips", f->no_test_flips,
+                "Heatmap net: decode the frame's own map only, without test-time flips");
   cmd->add_flag("--json", f->json_out, "Print one JSON object");
   cmd->add_flag("--per-frame", f->per_frame, "Also print each frame's predicted grasp");
   cmd->add_option(
@@ -270,7 +280,10 @@ void add_eval_command(CLI::App& app) {
     if (!f->rank.empty()) mc.rank = learn::parse_ranking(f->rank);
     if (!f->angle.empty()) mc.angle_source = learn::parse_angle_source(f->angle);
     if (f->peak_distance > 0) mc.peak_min_distance_px = f->peak_distance;
+    if (f->flips && f->no_test_flips)
+      throw InputError("--flips and --no-test-flips contradict");
     if (f->flips) mc.test_time_flips = true;
+    if (f->no_test_flips) mc.test_time_flips = false;
     if (f->snap >= 0) mc.snap_to_edge_px = f->snap;
     mc.validate();
     const auto& info = model.info();
