@@ -3,6 +3,9 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "clearbag/sim/camera_setup.hpp"
 
@@ -22,6 +25,21 @@ std::string quat_of(const Eigen::Matrix3d& R) {
   os << std::setprecision(12) << q.w() << " " << q.x() << " " << q.y() << " " << q.z();
   return os.str();
 }
+
+// Collision bits of one geom.
+struct GeomBits {
+  int contype = 0, conaffinity = 0;
+};
+
+// Whether MuJoCo's contype/conaffinity filter lets any geom of a meet any geom of b.
+bool can_meet(const std::vector<GeomBits>& a, const std::vector<GeomBits>& b) {
+  for (const auto& ga : a)
+    for (const auto& gb : b)
+      if ((ga.contype & gb.conaffinity) || (gb.contype & ga.conaffinity)) return true;
+  return false;
+}
+
+using BodyBits = std::vector<std::pair<std::string, std::vector<GeomBits>>>;
 
 // Joint armature [kg m^2]: the Sawyer's geared motors have a large reflected inertia; it also keeps
 // the explicit velocity servo stable at dt = 1 ms.
@@ -54,7 +72,7 @@ void write_inertial(std::ostringstream& x, const control::LinkDescription& link)
 }
 
 void write_gripper(std::ostringstream& x, const control::RobotDescription& robot,
-                   const SimConfig& cfg) {
+                   const SimConfig& cfg, BodyBits& bodies) {
   const auto& g = kGripper;
   const double z_E = robot.X_HE.translation().z();
   const auto tip = tip_material_params(cfg.tips);
@@ -77,18 +95,20 @@ void write_gripper(std::ostringstream& x, const control::RobotDescription& robot
       << -0.5 * g.pad_height_m - 0.5 * bar_len << "\" rgba=\"0.3 0.3 0.32 1\"/>\n";
     // Pad face (meets the ball and the table) and sole (the end cap: meets film and table).
     const double face_h = g.pad_height_m - g.sole_thickness_m;
+    const GeomBits pad{collision_bits::kFace,
+                       collision_bits::kBall | (cfg.capture.faces_push_seal ? collision_bits::kSeal : 0)};
+    const GeomBits sole{collision_bits::kSole, collision_bits::kTile};
+    bodies.push_back({name, {GeomBits{0, 0}, pad, sole}});
     x << "<geom name=\"pad_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
       << 0.5 * g.pad_width_m << " " << 0.5 * g.pad_thickness_m << " " << 0.5 * face_h
-      << "\" pos=\"0 0 " << -0.5 * g.sole_thickness_m << "\" contype=\"" << collision_bits::kFace
-      << "\" conaffinity=\""
-      << (collision_bits::kBall | (cfg.capture.faces_push_seal ? collision_bits::kSeal : 0))
-      << "\" friction=\"" << tip.friction
+      << "\" pos=\"0 0 " << -0.5 * g.sole_thickness_m << "\" contype=\"" << pad.contype
+      << "\" conaffinity=\"" << pad.conaffinity << "\" friction=\"" << tip.friction
       << " 0.005 0.0001\" solref=\"" << tip.solref_timeconst_s << " 1\" solimp=\""
       << tip.solimp_dmin << " 0.99 0.001\"/>\n";
     x << "<geom name=\"sole_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
       << 0.5 * g.pad_width_m << " " << 0.5 * g.pad_thickness_m << " " << 0.5 * g.sole_thickness_m
       << "\" pos=\"0 0 " << 0.5 * g.pad_height_m - 0.5 * g.sole_thickness_m << "\" contype=\""
-      << collision_bits::kSole << "\" conaffinity=\"" << collision_bits::kTile << "\" friction=\"" << tip.friction
+      << sole.contype << "\" conaffinity=\"" << sole.conaffinity << "\" friction=\"" << tip.friction
       << " 0.005 0.0001\" solref=\"" << tip.solref_timeconst_s << " 1\" solimp=\""
       << tip.solimp_dmin << " 0.99 0.001\"/>\n";
     x << "</body>\n";
@@ -164,6 +184,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
   const BagLayout bag = make_bag_layout(bp);
   const double zt = cfg.table_z_m;
   std::ostringstream x;
+  BodyBits bodies;  // collision bits of every body's geoms, for the exclusions below
   x << std::setprecision(10);
   x << "<mujoco model=\"clearbag_world\">\n";
   x << "<compiler angle=\"radian\" autolimits=\"true\" balanceinertia=\"true\"/>\n";
@@ -202,11 +223,13 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
        "specular=\"0.1 0.1 0.1\" castshadow=\"false\"/>\n"
        "<light name=\"fill1\" pos=\"0.6 -0.6 1.2\" dir=\"0 0.4 -1\" diffuse=\"0.25 0.25 0.25\" "
        "specular=\"0 0 0\" castshadow=\"false\"/>\n";
+  const int kTableAffinity = kFilmTop | kFilmBottom | kSole | kFace | kBall;
   // Table (priority 1: its friction wins over the film's) and the green mat on it.
   x << "<geom name=\"table\" type=\"box\" size=\"0.5 0.6 0.02\" pos=\"0.6 0.1 " << zt - 0.02
     << "\" material=\"table\" contype=\"" << kTable << "\" conaffinity=\""
-    << (kFilmTop | kFilmBottom | kSole | kFace | kBall) << "\" priority=\"1\" friction=\""
+    << kTableAffinity << "\" priority=\"1\" friction=\""
     << bp.film_friction << " 0.005 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\"/>\n";
+  bodies.push_back({"world", {GeomBits{kTable, kTableAffinity}, GeomBits{0, 0}}});  // table, mat
   x << "<geom name=\"mat\" type=\"box\" size=\"0.3 0.3 0.0005\" pos=\"" << kBagCentreX << " "
     << kBagCentreY << " " << zt - 0.0003 << "\" material=\"mat\" contype=\"0\" conaffinity=\"0\"/>\n";
   // Camera (MuJoCo cameras look along -z with y up: x_mj = x_C, y_mj = -y_C).
@@ -230,9 +253,14 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     }
     write_inertial(x, link);
     write_collisions(x, link);
+    std::vector<GeomBits> link_bits(link.collisions.size(), GeomBits{kArm, kTable});
     if (link.link_name == "right_hand") {
+      link_bits.push_back({kArm, kTable});  // the housing
+      bodies.push_back({link.link_name, link_bits});
       x << "<inertial pos=\"0 0 0.05\" mass=\"0.5\" diaginertia=\"0.001 0.001 0.001\"/>\n";
-      write_gripper(x, robot, cfg);
+      write_gripper(x, robot, cfg, bodies);
+    } else if (!link_bits.empty()) {
+      bodies.push_back({link.link_name, link_bits});
     }
   }
   for (; depth > 0; --depth) x << "</body>\n";
@@ -243,6 +271,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     << bp.ball_mass_kg << "\" material=\"ball\" contype=\"" << kBall
     << "\" conaffinity=\"0\" friction=\"0.4 0.005 0.0001\" solref=\"0.004 1\" "
        "solimp=\"0.9 0.99 0.001\"/></body>\n";
+  bodies.push_back({"ball", {GeomBits{kBall, 0}}});
   // Film particles: 3 slide joints each (they translate; the film's shape is in their positions).
   for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
     const auto& n = bag.nodes[k];
@@ -250,15 +279,27 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
                    : n.layer == FilmLayer::kBorder ? (kFilmBottom | kSeal)
                                                    : kFilmBottom;
     const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | kBall) : kBall;
-    x << "<body name=\"film_" << k << "\" pos=\"" << kBagCentreX + n.x_m << " " << kBagCentreY + n.y_m
+    const int tile_ca = n.layer != FilmLayer::kTop && bp.top_rests_on_tiles ? kFilmTop : 0;
+    const std::string film = "film_" + std::to_string(k);
+    if (cfg.tile_bodies) {
+      bodies.push_back({film, {GeomBits{ct, ca}}});
+      bodies.push_back({"tile_" + std::to_string(k), {GeomBits{kTile, tile_ca}}});
+    } else {
+      bodies.push_back({film, {GeomBits{ct, ca}, GeomBits{kTile, tile_ca}}});
+    }
+    x << "<body name=\"" << film << "\" pos=\"" << kBagCentreX + n.x_m << " " << kBagCentreY + n.y_m
       << " " << zt + n.z0_m << "\" childclass=\"film\">"
       << "<joint name=\"film_" << k << "_x\" axis=\"1 0 0\"/><joint name=\"film_" << k
       << "_y\" axis=\"0 1 0\"/><joint name=\"film_" << k << "_z\" axis=\"0 0 1\"/>"
-      << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca
-      << "\"/><geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m
+      << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca << "\"/>";
+    // The tile: in the particle's body, or in a massless body welded to it (SimConfig::tile_bodies;
+    // either way the geom after the particle's sphere, so geom ids are the same).
+    if (cfg.tile_bodies) x << "<body name=\"tile_" << k << "\">";
+    x << "<geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m
       << " " << bp.tile_half_thickness_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
-      << (n.layer != FilmLayer::kTop && bp.top_rests_on_tiles ? kFilmTop : 0) << "\"/><site name=\"fs_" << k
-      << "\"/></body>\n";
+      << tile_ca << "\"/>";
+    if (cfg.tile_bodies) x << "</body>";
+    x << "<site name=\"fs_" << k << "\"/></body>\n";
   }
   // Mocap handles that crumple the bag by displacement (see World::crumple).
   for (int h = 0; h < 2; ++h)
@@ -309,6 +350,18 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     x << "<connect name=\"grab_" << h << "\" body1=\"pusher_" << h
       << "\" body2=\"film_0\" anchor=\"0 0 0\" active=\"false\" solref=\"0.01 1\"/>\n";
   x << "</equality>\n";
+  if (cfg.exclude_inert_pairs) {
+    // Body pairs whose geoms can never meet by their bits (SimConfig::exclude_inert_pairs): MuJoCo
+    // pairs bodies by bounding boxes first and rejects such geom pairs one by one afterwards.
+    // Two bodies of one geom each MuJoCo's broad phase pairs only when their bits meet: no need.
+    x << "<contact>\n";
+    for (std::size_t a = 0; a < bodies.size(); ++a)
+      for (std::size_t b = a + 1; b < bodies.size(); ++b)
+        if ((bodies[a].second.size() > 1 || bodies[b].second.size() > 1) &&
+            !can_meet(bodies[a].second, bodies[b].second))
+          x << "<exclude body1=\"" << bodies[a].first << "\" body2=\"" << bodies[b].first << "\"/>\n";
+    x << "</contact>\n";
+  }
   // Contacts between a pad face and the film never exist (bits); film particles that start
   // touching neighbours in the other layer are fine (the layers are 1 cm apart at rest).
   x << "<actuator>\n";

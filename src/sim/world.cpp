@@ -206,6 +206,11 @@ World::World(const SimConfig& config)
     film_body_.push_back(b);
     if (static_cast<int>(film_of_body_.size()) <= b) film_of_body_.resize(b + 1, -1);
     film_of_body_[b] = static_cast<int>(k);
+    if (config_.tile_bodies) {  // the particle's tile, in its own body (the soles meet it)
+      const int tb = require_id(m_, mjOBJ_BODY, "tile_" + std::to_string(k));
+      if (static_cast<int>(film_of_body_.size()) <= tb) film_of_body_.resize(tb + 1, -1);
+      film_of_body_[tb] = static_cast<int>(k);
+    }
     const int j = m_->body_jntadr[b];
     film_qpos_.push_back(m_->jnt_qposadr[j]);
     film_dof_.push_back(m_->jnt_dofadr[j]);
@@ -478,7 +483,62 @@ bool World::check_stability() {
   return true;
 }
 
+namespace {
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+mjtNum mujoco_clock() { return now_s(); }
+}  // namespace
+
+StepStats& StepStats::operator+=(const StepStats& o) {
+  steps += o.steps, ncon += o.ncon, nefc += o.nefc, solver_iter += o.solver_iter;
+  max_ncon = std::max(max_ncon, o.max_ncon), max_nefc = std::max(max_nefc, o.max_nefc);
+  max_solver_iter = std::max(max_solver_iter, o.max_solver_iter);
+  for (int i = 0; i < mjNTIMER; ++i) timer_s[i] += o.timer_s[i];
+  step_s += o.step_s, capture_s += o.capture_s;
+  return *this;
+}
+
+StepStats World::take_step_stats() {
+  StepStats s = stats_;
+  stats_ = StepStats{};
+  return s;
+}
+
+void World::set_step_profiling(bool on) {
+  profiling_ = on;
+  stats_ = StepStats{};
+  if (on) mjcb_time = mujoco_clock;
+}
+
 bool World::step(int n) {
+  if (profiling_) {
+    for (int s = 0; s < n; ++s) {
+      if (status_.unstable) return false;
+      const double t0 = now_s();
+      for (int i = 0; i < mjNTIMER; ++i) d_->timer[i].duration = 0;
+      mj_step1(m_, d_);
+      const double c0 = now_s();
+      apply_controls();
+      update_capture();
+      double own = now_s() - c0;
+      mj_step2(m_, d_);
+      const double c1 = now_s();
+      const bool ok = check_stability();
+      const double t1 = now_s();
+      own += t1 - c1;
+      ++stats_.steps;
+      stats_.ncon += d_->ncon, stats_.nefc += d_->nefc, stats_.solver_iter += d_->solver_iter;
+      stats_.max_ncon = std::max(stats_.max_ncon, d_->ncon);
+      stats_.max_nefc = std::max(stats_.max_nefc, d_->nefc);
+      stats_.max_solver_iter = std::max(stats_.max_solver_iter, d_->solver_iter);
+      for (int i = 0; i < mjNTIMER; ++i) stats_.timer_s[i] += d_->timer[i].duration;
+      stats_.step_s += t1 - t0;
+      stats_.capture_s += own;
+      if (!ok) return false;
+    }
+    return true;
+  }
   for (int s = 0; s < n; ++s) {
     if (status_.unstable) return false;
     mj_step1(m_, d_);

@@ -128,6 +128,19 @@ struct SimConfig {
   std::uint64_t seed = 0;
   double timestep_s = 0.001;   ///< physics step [s], (0, 0.005]
   int solver_iterations = 40;  ///< CG iterations, >= 5
+  /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
+  /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
+  /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:
+  /// the contacts, and so the whole simulation, are the same bit for bit; only cheaper (docs/sim.md,
+  /// "Speed"). Off only to check that.
+  bool exclude_inert_pairs = true;
+  /// Each film particle's tile (the flat box the soles meet) in a massless child body welded to
+  /// the particle, instead of in the particle's body. MuJoCo's broad phase bounds bodies, not
+  /// geoms: with the tile (2.5 cm across) in the particle's body, every particle is paired with
+  /// its ~17 neighbours and all their geom pairs are tried; a body of one geom is paired only
+  /// when its bits can meet the other's. Exact as well (same geoms, same ids, same contacts in
+  /// the same order; a zero mass adds exact zeros); only cheaper. Off only to check that.
+  bool tile_bodies = true;
   /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
   /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
   double table_z_m = -0.028;

@@ -71,6 +71,21 @@ struct CaptureState {
   std::vector<double> zone_heights_m;
 };
 
+/// Cost counters of World::step (profiling, off by default: World::set_step_profiling). Counting
+/// reads what MuJoCo already computed and changes nothing in the physics.
+struct StepStats {
+  long steps = 0;
+  long ncon = 0, nefc = 0, solver_iter = 0;  ///< sums over the steps (divide by steps for means)
+  int max_ncon = 0, max_nefc = 0, max_solver_iter = 0;
+  /// MuJoCo's own timers summed over the steps [s] (index mjtTimer; only while profiling, through
+  /// mjcb_time: position (kinematics, inertia, collision, make), velocity, actuation,
+  /// acceleration, constraint (the solver)).
+  double timer_s[mjNTIMER] = {};
+  double step_s = 0;     ///< whole World::step time [s] (MuJoCo + controls + capture + checks)
+  double capture_s = 0;  ///< World's own per-step bookkeeping: controls, capture model, stability [s]
+  StepStats& operator+=(const StepStats& o);  ///< sums, and the larger maxima
+};
+
 /// Episode status.
 struct WorldStatus {
   bool unstable = false;
@@ -169,6 +184,12 @@ class World {
 
   const CaptureState& capture() const { return capture_; }
 
+  /// Profiling: counts contacts, constraint rows and solver iterations per step and turns on
+  /// MuJoCo's timers (process-wide mjcb_time) while on. Stepping is unchanged, bit for bit.
+  void set_step_profiling(bool on);
+  /// The counters since the last call (or since profiling was turned on); resets them.
+  StepStats take_step_stats();
+
   SimState save_state() const;
   void restore_state(const SimState& s);
 
@@ -202,7 +223,7 @@ class World {
   int tool_site_ = -1, hand_body_ = -1, ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1,
       ball_dof_ = -1;
   std::vector<int> film_body_, film_qpos_, film_dof_;
-  std::vector<int> film_of_body_;  ///< body id -> film particle index, -1 for other bodies
+  std::vector<int> film_of_body_;  ///< body id -> film particle index (its body or its tile's), -1 for others
   int grab_eq_[2]{}, pusher_mocap_[2]{};
   Eigen::Vector2d ball_O_ = Eigen::Vector2d::Zero();  // ball position in the bag frame at placement [m]
   // commands
@@ -212,6 +233,8 @@ class World {
   CaptureState capture_;
   WorldStatus status_;
   double prepare_wall_s_ = 0;
+  bool profiling_ = false;
+  StepStats stats_;
 };
 
 }  // namespace clearbag::sim

@@ -70,6 +70,10 @@ struct SimTrialConfig {
   /// first that passes is executed instead. When none passes the decision stands.
   /// `details.reachability` records what was tried. False: the decision as it is.
   bool prefer_reachable = true;
+  /// Profile the execution per executor phase (World::set_step_profiling): details.step_profile
+  /// gets, per phase, the steps, thread CPU, MuJoCo's timers, mean/max contacts, constraint rows
+  /// and solver iterations. The physics and the rest of the record are unchanged.
+  bool profile_steps = false;
   int reachable_min_cluster = 5;  ///< least members of an alternative cluster (>= 1)
   void validate() const;
 };

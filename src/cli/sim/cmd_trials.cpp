@@ -47,6 +47,7 @@ struct SimOptions {
   bool no_early = false;
   bool no_reachability = false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
   std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
+  bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
@@ -66,6 +67,9 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                 "next cluster when the arm would not carry it through; docs/trials.md)");
   cmd->add_option("--planner-config", o.planner_config,
                   "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
+  cmd->add_flag("--profile-steps", o.profile_steps,
+                "Profile the execution per executor phase into details.step_profile (MuJoCo's timers, thread CPU, "
+                "contacts, constraint rows, solver iterations; the physics is unchanged)");
 }
 
 trials::SimTrialConfig make_config(const SimOptions& o) {
@@ -74,6 +78,7 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   c.world.capture.h_min_m *= o.h_min_scale;
   c.loop.denoiser.early_decision = !o.no_early;
   c.prefer_reachable = !o.no_reachability;
+  c.profile_steps = o.profile_steps;
   return c;
 }
 
@@ -92,7 +97,7 @@ void check_planners(const std::vector<std::string>& names, const std::string& co
 }
 
 nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
-  return {{"fidelity", o.fidelity},
+  nlohmann::json r = {{"fidelity", o.fidelity},
           {"cache", o.cache},
           {"planner_config", o.planner_config},
           {"h_min_m", c.world.capture.h_min_m},
@@ -103,6 +108,8 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"frame_rate_hz", c.loop.frame_rate_hz},
           {"pinch_renders", c.pinch_renders},
           {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
+  if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
+  return r;
 }
 
 void add_trial(CLI::App& sim) {

@@ -414,7 +414,18 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   int max_arm_table_contacts = 0;
   double max_pad_table_force_n = 0.0;
   const sim::RobotContactGeoms contact_geoms = sim::robot_contact_geoms(world.model());  // once, not per cycle
+  // Optional profile per executor phase (SimTrialConfig::profile_steps).
+  std::map<std::string, std::pair<sim::StepStats, double>> profile;  // phase -> (steps, thread CPU s)
+  double last_cpu = thread_cpu_s();
+  if (config.profile_steps) world.set_step_profiling(true);
   const auto result = execute(robot, grasp, config.loop, [&](const control::ExecutorCommand& cmd, const JointState& s) {
+    if (config.profile_steps) {
+      const double cpu = thread_cpu_s();
+      auto& slot = profile[control::to_string(cmd.phase)];
+      slot.first += world.take_step_stats();
+      slot.second += cpu - last_cpu;
+      last_cpu = cpu;
+    }
     if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world.capture().captured;
     const sim::RobotContacts c = sim::robot_table_contacts(world.model(), world.data(), contact_geoms);
     max_arm_table_contacts = std::max(max_arm_table_contacts, c.arm_table_contacts);
@@ -427,6 +438,36 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
                                  {"pad_table_force_n", c.pad_table_force_n}};
     if (observer) observer(cmd, s);
   });
+  if (config.profile_steps) {
+    world.set_step_profiling(false);
+    nlohmann::json p = nlohmann::json::object();
+    for (const auto& [phase, v] : profile) {
+      const sim::StepStats& st = v.first;
+      const double n = std::max<long>(st.steps, 1);
+      p[phase] = {{"steps", st.steps},
+                  {"sim_s", st.steps * world.timestep_s()},
+                  {"cpu_s", v.second},
+                  {"step_s", st.step_s},
+                  {"world_own_s", st.capture_s},
+                  {"mj_position_s", st.timer_s[mjTIMER_POSITION]},
+                  {"mj_kinematics_s", st.timer_s[mjTIMER_POS_KINEMATICS]},
+                  {"mj_inertia_s", st.timer_s[mjTIMER_POS_INERTIA]},
+                  {"mj_collision_s", st.timer_s[mjTIMER_POS_COLLISION]},
+                  {"mj_make_s", st.timer_s[mjTIMER_POS_MAKE]},
+                  {"mj_project_s", st.timer_s[mjTIMER_POS_PROJECT]},
+                  {"mj_velocity_s", st.timer_s[mjTIMER_VELOCITY]},
+                  {"mj_actuation_s", st.timer_s[mjTIMER_ACTUATION]},
+                  {"mj_acceleration_s", st.timer_s[mjTIMER_ACCELERATION]},
+                  {"mj_constraint_s", st.timer_s[mjTIMER_CONSTRAINT]},
+                  {"mean_ncon", st.ncon / n},
+                  {"mean_nefc", st.nefc / n},
+                  {"mean_solver_iter", st.solver_iter / n},
+                  {"max_ncon", st.max_ncon},
+                  {"max_nefc", st.max_nefc},
+                  {"max_solver_iter", st.max_solver_iter}};
+    }
+    det["step_profile"] = p;
+  }
   det["max_arm_table_contacts"] = max_arm_table_contacts;
   det["max_pad_table_force_n"] = max_pad_table_force_n;
   if (collision) det["collision"] = *collision;
