@@ -220,6 +220,7 @@ World::World(const SimConfig& config)
     pusher_mocap_[h] = m_->body_mocapid[require_id(m_, mjOBJ_BODY, "pusher_" + std::to_string(h))];
   }
   gripper_force_n_ = config_.capture.grip_force_n;
+  m_->opt.tolerance = config_.solver_tolerance;
   set_arm_configuration(robot_.q_neutral);
   d_->qpos[finger_qpos_[0]] = d_->qpos[finger_qpos_[1]] = 0.5 * kGripper.max_opening_m;
   mj_forward(m_, d_);
@@ -535,6 +536,7 @@ bool World::step(int n) {
       for (int i = 0; i < mjNTIMER; ++i) stats_.timer_s[i] += d_->timer[i].duration;
       stats_.step_s += t1 - t0;
       stats_.capture_s += own;
+      if (step_observer_) step_observer_();
       if (!ok) return false;
     }
     return true;
@@ -545,7 +547,9 @@ bool World::step(int n) {
     apply_controls();
     update_capture();
     mj_step2(m_, d_);
-    if (!check_stability()) return false;
+    const bool ok = check_stability();
+    if (step_observer_) step_observer_();
+    if (!ok) return false;
   }
   return true;
 }
@@ -885,6 +889,8 @@ bool World::settle(double max_s, double tol) {
 // Bump when the recipe that makes a settled state changes (place_bag, insert_ball, settle,
 // crumple) without changing the model: cached states of the old recipe are then not reused.
 constexpr int kStateRecipeVersion = 3;
+// CG tolerance while a bag state is made (the MJCF's; SimConfig::solver_tolerance is the episode's).
+constexpr double kSettleSolverTolerance = 1e-8;
 
 std::string World::cache_key() const {
   std::ostringstream os;
@@ -912,6 +918,7 @@ bool World::prepare(const std::string& cache_dir) {
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
+  m_->opt.tolerance = kSettleSolverTolerance;  // states never depend on SimConfig::solver_tolerance
   std::mt19937_64 rng(config_.seed * 0x9E3779B97F4A7C15ull + 12345);
   place_bag(rng);
   insert_ball();
@@ -921,6 +928,7 @@ bool World::prepare(const std::string& cache_dir) {
   // Sim time restarts at 0 for the episode; the commands are at rest.
   d_->time = 0;
   capture_ = CaptureState{};
+  m_->opt.tolerance = config_.solver_tolerance;
   prepare_wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (status_.unstable) return false;
   // From here a fresh state and one loaded from the cache are the same bits (warm start included).

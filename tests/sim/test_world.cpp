@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <set>
 
 #include "clearbag/control/kinematics.hpp"
 #include "clearbag/core/errors.hpp"
@@ -327,6 +328,84 @@ TEST(SimGrasp, ScriptedPinchOnARaisedCreaseLiftsTheBag) {
   // The bag (20 cm long) hangs from the pinch at the lift pose (0.5 m up); the ball sits in its
   // lower part.
   EXPECT_GT(w.ball_position_W().z() - c.table_z_m, 0.05) << "the lifted bag carries the ball";
+}
+
+// SimConfig::exclude_inert_pairs and tile_bodies prune MuJoCo's collision work without changing
+// it: the same pinch (rubber on a crease: soles on tiles, drag fold, capture, lift) with and
+// without them gives the same contacts at every step and the same state bit for bit, and no
+// contact of the unpruned world ever joins two bodies that the pruned model excludes.
+TEST(SimWorld, CollisionPruningIsExactAndExcludedPairsNeverTouch) {
+  SimConfig pruned;
+  pruned.bag = BagState::kCrumpled;
+  pruned.tips = TipMaterial::kRubber;
+  pruned.seed = 0;
+  ASSERT_TRUE(pruned.exclude_inert_pairs && pruned.tile_bodies) << "the defaults prune";
+  SimConfig plain = pruned;
+  plain.exclude_inert_pairs = false;
+  plain.tile_bodies = false;
+  World a(pruned), b(plain);
+  const mjModel* ma = a.model();
+  const mjModel* mb = b.model();
+  ASSERT_GT(ma->nexclude, 1000);
+  ASSERT_EQ(mb->nexclude, 0);
+  ASSERT_EQ(ma->ngeom, mb->ngeom);
+  for (int g = 0; g < ma->ngeom; ++g) {  // same geoms, same ids
+    ASSERT_EQ(ma->geom_type[g], mb->geom_type[g]) << g;
+    ASSERT_EQ(ma->geom_size[3 * g], mb->geom_size[3 * g]) << g;
+    ASSERT_EQ(ma->geom_contype[g], mb->geom_contype[g]) << g;
+  }
+  std::set<std::pair<int, int>> excluded;  // body pairs of the pruned model
+  for (int e = 0; e < ma->nexclude; ++e) {
+    const int sig = ma->exclude_signature[e];
+    const int b1 = (sig >> 16) - 1, b2 = (sig & 0xFFFF) - 1;
+    excluded.insert({std::min(b1, b2), std::max(b1, b2)});
+  }
+  const int sole_l = mj_name2id(ma, mjOBJ_GEOM, "sole_l"), sole_r = mj_name2id(ma, mjOBJ_GEOM, "sole_r");
+  // Per step: a hash of the contact list (geoms and distance bits).
+  auto contact_hash = [](const mjData* d) {
+    std::size_t h = static_cast<std::size_t>(d->ncon);
+    for (int c = 0; c < d->ncon; ++c) {
+      std::uint64_t dist = 0;
+      std::memcpy(&dist, &d->contact[c].dist, sizeof dist);
+      h = h * 1000003u ^ (static_cast<std::size_t>(d->contact[c].geom1) * 7919u + d->contact[c].geom2) ^ dist;
+    }
+    return h;
+  };
+  std::vector<std::size_t> hash_a, hash_b;
+  int touching_excluded = 0, sole_tile_contacts = 0;
+  a.set_step_observer([&] { hash_a.push_back(contact_hash(a.data())); });
+  b.set_step_observer([&] {
+    const mjData* d = b.data();
+    hash_b.push_back(contact_hash(d));
+    for (int c = 0; c < d->ncon; ++c) {
+      const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
+      if (g1 == sole_l || g1 == sole_r || g2 == sole_l || g2 == sole_r) ++sole_tile_contacts;
+      const int b1 = ma->geom_bodyid[g1], b2 = ma->geom_bodyid[g2];  // the bodies in the pruned model
+      if (excluded.count({std::min(b1, b2), std::max(b1, b2)})) ++touching_excluded;
+    }
+  });
+  ASSERT_TRUE(a.prepare());
+  ASSERT_TRUE(b.prepare());
+  std::mt19937_64 rng_a(1), rng_b(1);
+  const auto ga = choose_spot(a, PinchSpot::kCrease, rng_a), gb = choose_spot(b, PinchSpot::kCrease, rng_b);
+  ASSERT_TRUE(ga && gb);
+  ASSERT_EQ(ga->p_WG, gb->p_WG);
+  PinchScript script;
+  script.lift_duration_s = 2.0;  // shorter than the executor's: the test is about contacts
+  script.hold_time_s = 0.5;
+  const auto ra = run_scripted_pinch(a, *ga, script), rb = run_scripted_pinch(b, *gb, script);
+  EXPECT_EQ(ra.outcome, rb.outcome);
+  EXPECT_EQ(ra.n_caught, rb.n_caught);
+  EXPECT_GT(ra.n_caught, 0) << "the pinch caught film: the soles met tiles";
+  EXPECT_GT(sole_tile_contacts, 0);
+  EXPECT_EQ(touching_excluded, 0);
+  ASSERT_EQ(hash_a.size(), hash_b.size());
+  ASSERT_GT(hash_a.size(), 5000u) << "settling and the pinch";
+  for (std::size_t i = 0; i < hash_a.size(); ++i) ASSERT_EQ(hash_a[i], hash_b[i]) << "contacts differ at step " << i;
+  const SimState sa = a.save_state(), sb = b.save_state();
+  for (std::size_t i = 0; i < sa.qpos.size(); ++i) ASSERT_EQ(sa.qpos[i], sb.qpos[i]) << "qpos " << i;
+  for (std::size_t i = 0; i < sa.qvel.size(); ++i) ASSERT_EQ(sa.qvel[i], sb.qvel[i]) << "qvel " << i;
+  expect_stable(a);
 }
 
 TEST(SimGrasp, ScriptedPinchBesideTheBagCatchesNothing) {

@@ -128,6 +128,10 @@ struct SimConfig {
   std::uint64_t seed = 0;
   double timestep_s = 0.001;   ///< physics step [s], (0, 0.005]
   int solver_iterations = 40;  ///< CG iterations, >= 5
+  /// CG stops early when its scaled cost improvement or gradient falls below this, in (0, 1e-3]
+  /// (MuJoCo's default 1e-8). Used while the episode runs; World::prepare settles a bag state
+  /// always at 1e-8, so the settled (cached) states do not depend on it.
+  double solver_tolerance = 1e-8;
   /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
   /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
   /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:

@@ -189,6 +189,9 @@ class World {
   void set_step_profiling(bool on);
   /// The counters since the last call (or since profiling was turned on); resets them.
   StepStats take_step_stats();
+  /// Called after every physics step (diagnostics and tests, e.g. to look at d->contact); empty
+  /// by default. It must not change the world.
+  void set_step_observer(std::function<void()> fn) { step_observer_ = std::move(fn); }
 
   SimState save_state() const;
   void restore_state(const SimState& s);
@@ -235,6 +238,7 @@ class World {
   double prepare_wall_s_ = 0;
   bool profiling_ = false;
   StepStats stats_;
+  std::function<void()> step_observer_;
 };
 
 }  // namespace clearbag::sim

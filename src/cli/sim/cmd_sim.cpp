@@ -49,6 +49,8 @@ void add_calibrate(CLI::App& sim) {
     int drag_fold = -1;
     bool verbose = false;
     std::string bag_size_cm, bag_nodes;
+    double solver_tolerance = -1;
+    int solver_iterations = -1;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -71,6 +73,10 @@ void add_calibrate(CLI::App& sim) {
   cmd->add_option("--bag-size-cm", o->bag_size_cm,
                   "XxY: another bag size in cm (e.g. 25x27), same film per area (mass scaled)");
   cmd->add_option("--bag-nodes", o->bag_nodes, "NXxNY: particles per layer (e.g. 12x13; keep the pitch near 2 cm)");
+  cmd->add_option("--solver-tolerance", o->solver_tolerance,
+                  "SimConfig::solver_tolerance, the episode's CG tolerance (default: the field's, 1e-8; for comparison)");
+  cmd->add_option("--solver-iterations", o->solver_iterations,
+                  "SimConfig::solver_iterations (default: the field's, 40; for comparison)");
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -87,6 +93,8 @@ void add_calibrate(CLI::App& sim) {
     if (o->tile_half_mm > 0) opt.base.bag_params.tile_half_thickness_m = 1e-3 * o->tile_half_mm;
     if (o->drag_fold >= 0) opt.base.capture.drag_fold = o->drag_fold != 0;
     if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
+    if (o->solver_tolerance > 0) opt.base.solver_tolerance = o->solver_tolerance;
+    if (o->solver_iterations > 0) opt.base.solver_iterations = o->solver_iterations;
     auto parse_pair = [](const std::string& s, const char* what) {
       double a = 0, b = 0;
       char x = 0;

@@ -48,6 +48,9 @@ struct SimOptions {
   bool no_reachability = false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
   std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
   bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
+  double solver_tolerance = -1;  ///< --solver-tolerance (comparisons; default the SimConfig's)
+  int solver_iterations = -1;    ///< --solver-iterations (comparisons; default the SimConfig's)
+  bool no_collision_pruning = false;  ///< --no-collision-pruning (exactness and speed comparisons)
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
@@ -70,6 +73,12 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   cmd->add_flag("--profile-steps", o.profile_steps,
                 "Profile the execution per executor phase into details.step_profile (MuJoCo's timers, thread CPU, "
                 "contacts, constraint rows, solver iterations; the physics is unchanged)");
+  cmd->add_option("--solver-tolerance", o.solver_tolerance,
+                  "SimConfig::solver_tolerance, the episode's CG tolerance (default 1e-8; for comparison)");
+  cmd->add_option("--solver-iterations", o.solver_iterations,
+                  "SimConfig::solver_iterations (default 40; for comparison)");
+  cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
+                "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
 
 trials::SimTrialConfig make_config(const SimOptions& o) {
@@ -79,6 +88,10 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   c.loop.denoiser.early_decision = !o.no_early;
   c.prefer_reachable = !o.no_reachability;
   c.profile_steps = o.profile_steps;
+  if (o.solver_tolerance > 0) c.world.solver_tolerance = o.solver_tolerance;
+  if (o.solver_iterations > 0) c.world.solver_iterations = o.solver_iterations;
+  if (o.no_collision_pruning) c.world.exclude_inert_pairs = c.world.tile_bodies = false;
+  c.world.validate();
   return c;
 }
 
@@ -109,6 +122,9 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"pinch_renders", c.pinch_renders},
           {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
   if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
+  if (o.solver_tolerance > 0) r["solver_tolerance"] = c.world.solver_tolerance;
+  if (o.solver_iterations > 0) r["solver_iterations"] = c.world.solver_iterations;
+  if (o.no_collision_pruning) r["collision_pruning"] = false;
   return r;
 }
 
