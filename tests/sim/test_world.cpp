@@ -136,6 +136,14 @@ TEST(SimConfig, ValidateNamesTheBadField) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("zip_yaw_sd_rad"), std::string::npos) << e.what();
   }
+  SimConfig tol;
+  tol.solver_tolerance = 0.0;
+  try {
+    tol.validate();
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_tolerance"), std::string::npos) << e.what();
+  }
   SimConfig dx;
   dx.bag_params.mean_center_dx_m = std::nan("");
   EXPECT_THROW(dx.validate(), ConfigError);
@@ -281,6 +289,40 @@ TEST(SimWorld, RecycledDataIsAsFreshAsANewOne) {
   mj_deleteData(fresh);
 }
 
+// Profiling (World::set_step_profiling) counts what MuJoCo computed and leaves the stepping alone.
+TEST(SimWorld, StepProfilingCountsWithoutChangingTheSteps) {
+  SimConfig c;
+  c.seed = 4;
+  JointVector v;
+  v << 0.1, -0.1, 0.05, 0.1, 0, 0.2, -0.3;
+  auto run = [&](bool profile, StepStats* stats) {
+    World w(c);
+    if (profile) w.set_step_profiling(true);
+    int observed = 0;
+    w.set_step_observer([&] { ++observed; });
+    w.command_joint_velocity(v);
+    w.command_gripper({0.01, 10});
+    EXPECT_TRUE(w.step(300));
+    EXPECT_EQ(observed, 300);
+    if (stats) {
+      *stats = w.take_step_stats();
+      EXPECT_EQ(w.take_step_stats().steps, 0) << "taking resets the counters";
+    }
+    return w.save_state();
+  };
+  StepStats st;
+  const SimState plain = run(false, nullptr), profiled = run(true, &st);
+  for (std::size_t i = 0; i < plain.qpos.size(); ++i) ASSERT_EQ(plain.qpos[i], profiled.qpos[i]) << "qpos " << i;
+  EXPECT_EQ(st.steps, 300);
+  EXPECT_GT(st.ncon, 0);  // the film lies on the table
+  EXPECT_GE(st.nefc, st.ncon);
+  EXPECT_GT(st.solver_iter, 0);
+  EXPECT_LE(st.max_solver_iter, c.solver_iterations);
+  EXPECT_GT(st.timer_s[mjTIMER_CONSTRAINT], 0.0);
+  EXPECT_GT(st.timer_s[mjTIMER_POS_COLLISION], 0.0);
+  EXPECT_GE(st.step_s, st.timer_s[mjTIMER_CONSTRAINT] + st.timer_s[mjTIMER_POS_COLLISION]);
+}
+
 TEST(MujocoRobot, FollowsVelocityCommandsAndRejectsBadOnes) {
   World& w = shared_world();
   w.set_arm_configuration(w.robot().q_neutral);
@@ -339,7 +381,8 @@ TEST(SimWorld, CollisionPruningIsExactAndExcludedPairsNeverTouch) {
   pruned.bag = BagState::kCrumpled;
   pruned.tips = TipMaterial::kRubber;
   pruned.seed = 0;
-  ASSERT_TRUE(pruned.exclude_inert_pairs && pruned.tile_bodies) << "the defaults prune";
+  ASSERT_TRUE(pruned.exclude_inert_pairs) << "the default excludes";
+  pruned.tile_bodies = true;  // both mechanisms (tile_bodies is off by default: slower overall)
   SimConfig plain = pruned;
   plain.exclude_inert_pairs = false;
   plain.tile_bodies = false;

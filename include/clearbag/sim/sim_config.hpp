@@ -136,15 +136,17 @@ struct SimConfig {
   /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
   /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:
   /// the contacts, and so the whole simulation, are the same bit for bit; only cheaper (docs/sim.md,
-  /// "Speed"). Off only to check that.
+  /// "Speed"). Off only to check that (`--no-collision-pruning`).
   bool exclude_inert_pairs = true;
   /// Each film particle's tile (the flat box the soles meet) in a massless child body welded to
   /// the particle, instead of in the particle's body. MuJoCo's broad phase bounds bodies, not
   /// geoms: with the tile (2.5 cm across) in the particle's body, every particle is paired with
   /// its ~17 neighbours and all their geom pairs are tried; a body of one geom is paired only
   /// when its bits can meet the other's. Exact as well (same geoms, same ids, same contacts in
-  /// the same order; a zero mass adds exact zeros); only cheaper. Off only to check that.
-  bool tile_bodies = true;
+  /// the same order; a zero mass adds exact zeros). Off by default: the collision work falls
+  /// (mj_collision 224 -> 198 us on a settled crumpled bag) but the 182 extra bodies cost more in
+  /// the rest of the step: 4 trials measured 7-11 % more execution CPU (docs/sim.md, "Speed").
+  bool tile_bodies = false;
   /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
   /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
   double table_z_m = -0.028;
