@@ -47,6 +47,10 @@ struct SimOptions {
   bool no_early = false;
   bool no_reachability = false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
   std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
+  bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
+  double solver_tolerance = -1;  ///< --solver-tolerance (comparisons; default the SimConfig's)
+  int solver_iterations = -1;    ///< --solver-iterations (comparisons; default the SimConfig's)
+  bool no_collision_pruning = false;  ///< --no-collision-pruning (exactness and speed comparisons)
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
@@ -66,6 +70,15 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                 "next cluster when the arm would not carry it through; docs/trials.md)");
   cmd->add_option("--planner-config", o.planner_config,
                   "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
+  cmd->add_flag("--profile-steps", o.profile_steps,
+                "Profile the execution per executor phase into details.step_profile (MuJoCo's timers, thread CPU, "
+                "contacts, constraint rows, solver iterations; the physics is unchanged)");
+  cmd->add_option("--solver-tolerance", o.solver_tolerance,
+                  "SimConfig::solver_tolerance, the episode's CG tolerance (default 1e-8; for comparison)");
+  cmd->add_option("--solver-iterations", o.solver_iterations,
+                  "SimConfig::solver_iterations (default 40; for comparison)");
+  cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
+                "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
 
 trials::SimTrialConfig make_config(const SimOptions& o) {
@@ -74,6 +87,11 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   c.world.capture.h_min_m *= o.h_min_scale;
   c.loop.denoiser.early_decision = !o.no_early;
   c.prefer_reachable = !o.no_reachability;
+  c.profile_steps = o.profile_steps;
+  if (o.solver_tolerance > 0) c.world.solver_tolerance = o.solver_tolerance;
+  if (o.solver_iterations > 0) c.world.solver_iterations = o.solver_iterations;
+  if (o.no_collision_pruning) c.world.exclude_inert_pairs = c.world.tile_bodies = false;
+  c.world.validate();
   return c;
 }
 
@@ -92,7 +110,7 @@ void check_planners(const std::vector<std::string>& names, const std::string& co
 }
 
 nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
-  return {{"fidelity", o.fidelity},
+  nlohmann::json r = {{"fidelity", o.fidelity},
           {"cache", o.cache},
           {"planner_config", o.planner_config},
           {"h_min_m", c.world.capture.h_min_m},
@@ -103,6 +121,11 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"frame_rate_hz", c.loop.frame_rate_hz},
           {"pinch_renders", c.pinch_renders},
           {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
+  if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
+  if (o.solver_tolerance > 0) r["solver_tolerance"] = c.world.solver_tolerance;
+  if (o.solver_iterations > 0) r["solver_iterations"] = c.world.solver_iterations;
+  if (o.no_collision_pruning) r["collision_pruning"] = false;
+  return r;
 }
 
 void add_trial(CLI::App& sim) {
