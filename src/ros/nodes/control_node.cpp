@@ -132,6 +132,38 @@ int main(int argc, char** argv) {
            behaviour->name().c_str(), config.robot.rate_hz, config.robot.command_topic.c_str(),
            config.start_topic.c_str());
 
+  // The status is latched: published at 10 Hz, at once on every state change (a stop can go from
+  // kRunning to kStopped in less than 0.1 s) and once more before exiting, so a listener always
+  // sees the stop reason.
+  auto publish_status = [&] {
+    clearbag_msgs::ControlStatus st;
+    st.header.stamp = ros::Time::now();
+    st.state = state_name();
+    st.stop_reason = stop_reason;
+    st.behaviour = behaviour->name();
+    if (grasp) st.phase = grasp->phase_name();
+    if (grasp && grasp->denoiser().decision()) {
+      const auto& d = *grasp->denoiser().decision();
+      st.decided = true;
+      st.decision_p_WG.x = d.cluster.pose.p_WG.x();
+      st.decision_p_WG.y = d.cluster.pose.p_WG.y();
+      st.decision_p_WG.z = d.cluster.pose.p_WG.z();
+      st.decision_theta_rad = d.cluster.pose.theta_rad;
+      st.decision_time_s = d.decision_time_s;
+      st.decision_window_size = static_cast<std::uint32_t>(d.window_size);
+    }
+    const cr::RosRobotStats s = robot.stats();
+    st.joint_state_age_s = std::min(robot.joint_state_age_s(), 1e9);
+    st.cycles = s.cycles;
+    st.rejected_joint_states = s.states_rejected;
+    {
+      std::lock_guard<std::mutex> lock(inbox.mutex);
+      st.rejected_proposals = inbox.rejected;
+    }
+    status_pub.publish(st);
+  };
+  State published_state = state;
+
   while (ros::ok()) {
     robot.wait_for_next_cycle();  // paces the loop on the command thread (never longer than 5 periods)
     ++loop_cycles;
@@ -192,35 +224,15 @@ int main(int argc, char** argv) {
     }
     if (state == State::kWaitingForStart && g_sigint) break;
     const double now = cr::steady_now_s();
-    if (now - last_status_s >= 0.1) {
+    if (now - last_status_s >= 0.1 || state != published_state) {
       last_status_s = now;
-      clearbag_msgs::ControlStatus st;
-      st.header.stamp = ros::Time::now();
-      st.state = state_name();
-      st.stop_reason = stop_reason;
-      st.behaviour = behaviour->name();
-      if (grasp) st.phase = grasp->phase_name();
-      if (grasp && grasp->denoiser().decision()) {
-        const auto& d = *grasp->denoiser().decision();
-        st.decided = true;
-        st.decision_p_WG.x = d.cluster.pose.p_WG.x();
-        st.decision_p_WG.y = d.cluster.pose.p_WG.y();
-        st.decision_p_WG.z = d.cluster.pose.p_WG.z();
-        st.decision_theta_rad = d.cluster.pose.theta_rad;
-        st.decision_time_s = d.decision_time_s;
-        st.decision_window_size = static_cast<std::uint32_t>(d.window_size);
-      }
-      const cr::RosRobotStats s = robot.stats();
-      st.joint_state_age_s = std::min(robot.joint_state_age_s(), 1e9);
-      st.cycles = s.cycles;
-      st.rejected_joint_states = s.states_rejected;
-      {
-        std::lock_guard<std::mutex> lock(inbox.mutex);
-        st.rejected_proposals = inbox.rejected;
-      }
-      status_pub.publish(st);
+      published_state = state;
+      publish_status();
     }
   }
+  publish_status();
+  // roscpp sends on its own threads: give the last status a moment to leave before shutdown.
+  ros::WallDuration(0.2).sleep();
   robot.shutdown();
   const cr::RosRobotStats s = robot.stats();
   std::fprintf(stderr, "clearbag_control_node: %llu cycles, %llu commands published, %llu late cycles, %llu joint states "
