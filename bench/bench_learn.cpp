@@ -76,6 +76,23 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetFlipsCoverage)(benchmark::
 BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNetFlipsCoverage)
     ->Unit(benchmark::kMillisecond);
 
+// The default decoding with the hedged best grasp computed on every frame (the worst case of
+// LearnConfig::hedge_temperature / hedge_confidence: the tempered map's geometric median).
+BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNetFlipsCoverageHedged)
+(benchmark::State& state) {
+  ModelInfo info;
+  info.architecture = Architecture::kHeatmap;
+  info.config.test_time_flips = true;
+  info.config.rank = PeakRanking::kCoverage;
+  info.config.angle_source = AngleSource::kEdge;
+  info.config.hedge_temperature = 2;
+  info.config.hedge_confidence = 2;
+  GraspModel model(info);
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict(frame));
+}
+BENCHMARK_REGISTER_F(LearnInference, BM_Learn_HeatmapNetFlipsCoverageHedged)
+    ->Unit(benchmark::kMillisecond);
+
 // The coverage ranking (PeakRanking::kCoverage) with the edge angle, for one net (arg 1) and for
 // ensembles of 2 and 3 nets (one forward pass each, maps averaged).
 BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapCoverageEnsemble)(benchmark::State& state) {

@@ -88,6 +88,11 @@ void LearnConfig::validate() const {
   if (top_k < 1 || top_k > 100) bad("top_k", "must be in [1, 100], got " + std::to_string(top_k));
   if (!(snap_to_edge_px >= 0 && snap_to_edge_px <= 8))
     bad("snap_to_edge_px", "must be in [0, 8] px, got " + std::to_string(snap_to_edge_px));
+  if (!(hedge_temperature >= 0 && hedge_temperature <= 100))
+    bad("hedge_temperature",
+        "must be in [0, 100] (0 = off), got " + std::to_string(hedge_temperature));
+  if (!(hedge_confidence >= 0 && hedge_confidence <= 2))
+    bad("hedge_confidence", "must be in [0, 2], got " + std::to_string(hedge_confidence));
   if (!(peak_min_distance_px >= 0 && peak_min_distance_px < 64))
     bad("peak_min_distance_px",
         "must be in [0, 64) px, got " + std::to_string(peak_min_distance_px));

@@ -46,6 +46,8 @@ LearnConfig DecodeVariant::apply(LearnConfig c) const {
   c.angle_source = angle_source;
   c.test_time_flips = test_time_flips;
   c.rank = rank;
+  c.hedge_temperature = hedge_temperature;
+  c.hedge_confidence = hedge_confidence;
   return c;
 }
 
@@ -57,7 +59,7 @@ std::string format_px(double v) {
 
 std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
                                            const std::vector<double>& snap_radii_px,
-                                           int ensemble) {
+                                           int ensemble, bool hedges) {
   std::vector<DecodeVariant> v;
   for (int e : ensemble > 1 ? std::vector<int>{1, ensemble} : std::vector<int>{1})
   for (double sigma : sigmas_px)
@@ -80,6 +82,32 @@ std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
                      (snap > 0 ? "_snap" + format_px(snap) : "");
             v.push_back(d);
           }
+  if (hedges)
+    for (double sigma : sigmas_px)
+      for (const DecodeVariant& d : hedge_variants(sigma, sigmas_px.size() > 1)) v.push_back(d);
+  return v;
+}
+
+std::vector<double> hedge_temperatures() { return {0.5, 1.0, 2.0, 4.0}; }
+std::vector<double> hedge_confidences() { return {0.1, 0.2, 0.3, 0.4, 2.0}; }
+
+std::vector<DecodeVariant> hedge_variants(double sigma_px, bool sigma_in_name) {
+  std::vector<DecodeVariant> v;
+  for (bool flips : {true, false})
+    for (double t : hedge_temperatures())
+      for (double c : hedge_confidences()) {
+        DecodeVariant d;
+        d.heatmap_sigma_px = sigma_px;
+        d.rank = PeakRanking::kCoverage;
+        d.angle_source = AngleSource::kEdge;
+        d.test_time_flips = flips;
+        d.hedge_temperature = t;
+        d.hedge_confidence = c;
+        d.name = (sigma_in_name ? "s" + format_px(sigma_px) + "_" : std::string()) + "cov_edge" +
+                 (flips ? "_flips" : "") + "_hT" + format_px(t) + "_c" +
+                 (c > 1 ? std::string("All") : format_px(c));
+        v.push_back(d);
+      }
   return v;
 }
 
@@ -114,7 +142,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   base.validate();
   CrossValidationResult result;
   Predictions all_paper, all_heat, all_heat_ed, all_heat_med, all_mean, all_classical, all_sel,
-      all_sel_dep;
+      all_sel_dep, all_sel_mean_px;
   const std::vector<double> sigmas =
       heatmap_sigmas_px.empty() ? std::vector<double>{base.heatmap_sigma_px} : heatmap_sigmas_px;
   for (double sg : sigmas) {
@@ -124,7 +152,8 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   }
   if (search.ensemble < 1 || search.ensemble > 16)
     throw InputError("ensemble size must be in [1, 16], got " + std::to_string(search.ensemble));
-  result.variants = decode_variants(sigmas, search.snap_radii_px, search.ensemble);
+  result.variants =
+      decode_variants(sigmas, search.snap_radii_px, search.ensemble, search.hedges);
   result.budgets = deploy_budgets();
   std::vector<Predictions> all_sel_budget(result.budgets.size());
   for (const auto& d : result.variants) d.apply(base).validate();
@@ -210,9 +239,16 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
       log_epoch(trained, "heatmap (sigma " + format_px(sigmas[si]) + ")");
     }
     fold.selected_deployable = -1;
+    fold.selected_mean_px = -1;
     fold.selected_budget.assign(result.budgets.size(), -1);
     for (std::size_t v = 0; v < result.variants.size(); ++v) {
       append(all_variant[v], var_test[v]);
+      if (result.variants[v].deployable() &&
+          (fold.selected_mean_px < 0 ||
+           fold.variant_val[v].mean_px < fold.variant_val[fold.selected_mean_px].mean_px))
+        fold.selected_mean_px = int(v);
+      // The hit-based picks are among the unhedged decodings only (as before session 6).
+      if (result.variants[v].hedged()) continue;
       const double score = selection_score(fold.variant_val[v]);
       if (score > selection_score(fold.variant_val[fold.selected])) fold.selected = int(v);
       if (result.variants[v].deployable() &&
@@ -228,11 +264,13 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
     }
     append(all_sel, var_test[fold.selected]);
     append(all_sel_dep, var_test[fold.selected_deployable]);
+    append(all_sel_mean_px, var_test[fold.selected_mean_px]);
     for (std::size_t b = 0; b < result.budgets.size(); ++b)
       append(all_sel_budget[b], var_test[fold.selected_budget[b]]);
     if (log)
       log("  picked on the validation session: " + result.variants[fold.selected].name +
-          " (deployable: " + result.variants[fold.selected_deployable].name + ")");
+          " (deployable: " + result.variants[fold.selected_deployable].name +
+          "; least mean px: " + result.variants[fold.selected_mean_px].name + ")");
     const auto mean_pred = predict_constant(mean_label(train_set.labels), test_set.frames.size());
     fold.paper = compute_metrics(by_arch[0], test_set.labels, false);
     fold.heatmap = compute_metrics(by_arch[1], test_set.labels, true);
@@ -260,6 +298,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   result.mean = compute_metrics(all_mean, all_labels, false);
   result.heatmap_selected = compute_metrics(all_sel, all_labels, true);
   result.heatmap_selected_deployable = compute_metrics(all_sel_dep, all_labels, true);
+  result.heatmap_selected_mean_px = compute_metrics(all_sel_mean_px, all_labels, true);
   for (const auto& p : all_sel_budget)
     result.heatmap_selected_budget.push_back(compute_metrics(p, all_labels, true));
   for (const auto& p : all_variant)

@@ -41,7 +41,10 @@ Eigen::Vector2d geometric_median_px(const float* p, int width, int height) {
     for (int v = 0; v < height; ++v)
       for (int u = 0; u < width; ++u) {
         // A floor on the distance keeps the step finite when the estimate sits on a pixel.
-        const double w = p[v * width + u] / std::max(1e-6, std::hypot(u - mu, v - mv));
+        // (sqrt of the sum of squares rather than std::hypot: the same distance at 64x36,
+        // several times faster; this loop dominates the hedged decoding's cost.)
+        const double du = u - mu, dv = v - mv;
+        const double w = p[v * width + u] / std::max(1e-6, std::sqrt(du * du + dv * dv));
         wsum += w;
         su += w * u;
         sv += w * v;

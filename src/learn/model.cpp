@@ -52,7 +52,9 @@ json config_to_json(const LearnConfig& c) {
           {"rank", ranking_name(c.rank)},
           {"angle_source", angle_source_name(c.angle_source)},
           {"test_time_flips", c.test_time_flips},
-          {"snap_to_edge_px", c.snap_to_edge_px}};
+          {"snap_to_edge_px", c.snap_to_edge_px},
+          {"hedge_temperature", c.hedge_temperature},
+          {"hedge_confidence", c.hedge_confidence}};
 }
 
 // The training settings are metadata: keys missing from older files keep their defaults.
@@ -77,6 +79,8 @@ LearnConfig config_from_json(const json& j) {
     c.angle_source = parse_angle_source(j.at("angle_source").get<std::string>());
   c.test_time_flips = j.value("test_time_flips", c.test_time_flips);
   c.snap_to_edge_px = j.value("snap_to_edge_px", c.snap_to_edge_px);
+  c.hedge_temperature = j.value("hedge_temperature", c.hedge_temperature);
+  c.hedge_confidence = j.value("hedge_confidence", c.hedge_confidence);
   return c;
 }
 

@@ -71,6 +71,56 @@ std::vector<GraspProposal> coverage_proposals(const float* prob, const float* co
   return out;
 }
 
+namespace {
+// The geometric median of the tempered map p^(1 / temperature) (renormalised) as a proposal:
+// the point of least expected distance to the grasp under that belief. Angle: the
+// probability-weighted mean of (cos 2θ, sin 2θ) of the map within the hit radius of it; score:
+// the map's probability within the hit radius.
+GraspProposal median_proposal(const float* prob, const float* cos2, const float* sin2,
+                              double temperature) {
+  constexpr int W = kNetWidth, H = kNetHeight;
+  Eigen::Vector2d med;
+  if (temperature == 1.0) {
+    med = geometric_median_px(prob, W, H);
+  } else {
+    std::vector<float> t(std::size_t(W) * H);
+    float mx = 0;
+    for (int q = 0; q < W * H; ++q) mx = std::max(mx, prob[q]);
+    const double e = 1.0 / temperature;
+    for (int q = 0; q < W * H; ++q) t[q] = mx > 0 ? float(std::pow(prob[q] / mx, e)) : 1.0f;
+    med = geometric_median_px(t.data(), W, H);
+  }
+  const double mu = med.x(), mv = med.y(), r2 = kHitRadiusPx * kHitRadiusPx;
+  GraspProposal m;
+  m.uv_px = med;
+  double sc = 0, ss = 0, mass = 0;
+  for (int vv = 0; vv < H; ++vv)
+    for (int uu = 0; uu < W; ++uu) {
+      const double d2 = (uu - mu) * (uu - mu) + (vv - mv) * (vv - mv);
+      if (d2 >= r2) continue;
+      const int q = vv * W + uu;
+      mass += prob[q];
+      sc += prob[q] * cos2[q];
+      ss += prob[q] * sin2[q];
+    }
+  m.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
+  m.score = mass;
+  return m;
+}
+
+// LearnConfig::hedge_temperature / hedge_confidence: the tempered map's geometric median first
+// when the first proposal's score is below the confidence.
+void hedge_best(std::vector<GraspProposal>& proposals, const float* prob, const float* cos2,
+                const float* sin2, const LearnConfig& config) {
+  if (!(config.hedge_temperature > 0)) return;
+  if (!proposals.empty() && proposals.front().score.value_or(0.0) >= config.hedge_confidence)
+    return;
+  proposals.insert(proposals.begin(),
+                   median_proposal(prob, cos2, sin2, config.hedge_temperature));
+  if (int(proposals.size()) > config.top_k) proposals.resize(config.top_k);
+}
+}  // namespace
+
 PaperNet::PaperNet() {
   rgb_c1 = register_module("rgb_c1", conv3(3, 16));
   rgb_c2 = register_module("rgb_c2", conv3(16, 32));
@@ -333,6 +383,7 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
   for (int64_t i = 0; i < n; ++i) {
     if (config.rank == PeakRanking::kCoverage) {
       result[i] = coverage_proposals(&P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config.top_k);
+      hedge_best(result[i], &P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config);
       continue;
     }
     // Local maxima of the probability map (3x3 neighbourhood), strongest first.
@@ -416,27 +467,14 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
     if (config.rank == PeakRanking::kMedian) {
       // The geometric median of the map: the prediction of least expected distance to the grasp
       // when the map is the model's belief.
-      const Eigen::Vector2d med = geometric_median_px(&P[i][0][0], kNetWidth, kNetHeight);
-      const double mu = med.x(), mv = med.y();
-      // Angle: the probability-weighted mean of (cos 2θ, sin 2θ) within the hit radius.
       Candidate m;
-      m.p.uv_px = {mu, mv};
-      double sc = 0, ss = 0;
-      for (int vv = 0; vv < kNetHeight; ++vv)
-        for (int uu = 0; uu < kNetWidth; ++uu) {
-          const double d2 = (uu - mu) * (uu - mu) + (vv - mv) * (vv - mv);
-          if (d2 >= r2) continue;
-          const double w = P[i][vv][uu];
-          m.hit_mass += w;
-          sc += w * A[i][0][vv][uu];
-          ss += w * A[i][1][vv][uu];
-        }
-      m.p.theta_image_rad = wrap_half_turn(0.5 * std::atan2(ss, sc));
-      m.p.score = m.hit_mass;
+      m.p = median_proposal(&P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], 1.0);
+      m.hit_mass = m.p.score.value_or(0.0);
       cands.insert(cands.begin(), m);
     }
     for (int k = 0; k < std::min<int>(config.top_k, int(cands.size())); ++k)
       result[i].push_back(cands[k].p);
+    hedge_best(result[i], &P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config);
   }
   return result;
 }

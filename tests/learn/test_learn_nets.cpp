@@ -1,5 +1,10 @@
 // White-box checks of the inference kernels in src/learn/nets.cpp against the plain references.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <filesystem>
 
 #include "clearbag/learn/model.hpp"
 #include "nets.hpp"
@@ -66,6 +71,101 @@ TEST(TestTimeFlips, BatchedPathEqualsThePerFlipReference) {
   // The frames stay apart: the second frame's average is not the first's.
   const auto [dp1, da1] = max_differences(fast.slice(0, 0, 1), fast.slice(0, 1, 2));
   EXPECT_GT(dp1 + da1, 1e-3);
+}
+
+// A heatmap output (1 frame) whose probability map is Gaussian blobs (centre u, v, sigma, weight)
+// and whose angle channels say 0 rad everywhere.
+torch::Tensor blob_output(const std::vector<std::array<double, 4>>& blobs) {
+  auto o = torch::zeros({1, 3, kNetHeight, kNetWidth});
+  auto a = o.accessor<float, 4>();
+  for (int v = 0; v < kNetHeight; ++v)
+    for (int u = 0; u < kNetWidth; ++u) {
+      double p = 1e-9;
+      for (const auto& b : blobs)
+        p += b[3] * std::exp(-((u - b[0]) * (u - b[0]) + (v - b[1]) * (v - b[1])) /
+                             (2 * b[2] * b[2]));
+      a[0][0][v][u] = float(std::log(p));
+      a[0][1][v][u] = 1.0f;  // cos 2θ
+    }
+  return o;
+}
+
+LearnConfig hedged(double temperature, double confidence) {
+  LearnConfig c;
+  c.rank = PeakRanking::kCoverage;
+  c.hedge_temperature = temperature;
+  c.hedge_confidence = confidence;
+  return c;
+}
+
+TEST(HedgedBest, DiffuseMapStartsWithTheGeometricMedianAndKeepsTheModesAfterIt) {
+  // Two equal blobs 40 px apart: the first coverage pick holds about 0.3 of the mass.
+  const auto out = blob_output({{{10, 18, 3, 1}}, {{50, 18, 3, 1}}});
+  const auto modes = detail::decode(Architecture::kHeatmap, out, hedged(0, 0))[0];
+  ASSERT_GE(modes.size(), 2u);
+  EXPECT_LT(modes[0].score, 0.4);
+  const auto h = detail::decode(Architecture::kHeatmap, out, hedged(1, 0.4))[0];
+  ASSERT_EQ(h.size(), modes.size());
+  // Between the two blobs (anywhere on the segment is a median of two equal masses), far from
+  // both modes; the modes follow in their order.
+  EXPECT_GT(h[0].uv_px.x(), 14);
+  EXPECT_LT(h[0].uv_px.x(), 46);
+  EXPECT_NEAR(h[0].uv_px.y(), 18, 0.5);
+  for (std::size_t k = 1; k < h.size(); ++k) EXPECT_EQ(h[k].uv_px, modes[k - 1].uv_px);
+  // Below the first pick's score nothing changes.
+  const auto kept = detail::decode(Architecture::kHeatmap, out, hedged(1, 0.2))[0];
+  ASSERT_EQ(kept.size(), modes.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) EXPECT_EQ(kept[k].uv_px, modes[k].uv_px);
+}
+
+TEST(HedgedBest, ConfidentMapKeepsItsModeUnlessAlwaysHedged) {
+  const auto out = blob_output({{{20, 10, 2, 1}}});
+  const auto modes = detail::decode(Architecture::kHeatmap, out, hedged(0, 0))[0];
+  EXPECT_GT(modes[0].score, 0.6);
+  const auto h = detail::decode(Architecture::kHeatmap, out, hedged(1, 0.4))[0];
+  EXPECT_EQ(h[0].uv_px, modes[0].uv_px);
+  // Always (confidence > 1): the median of one blob is its centre.
+  const auto a = detail::decode(Architecture::kHeatmap, out, hedged(1, 2))[0];
+  EXPECT_NEAR(a[0].uv_px.x(), 20, 0.1);
+  EXPECT_NEAR(a[0].uv_px.y(), 10, 0.1);
+  EXPECT_NEAR(a[0].theta_image_rad, 0, 1e-6);
+}
+
+TEST(HedgedBest, TemperatureMovesTheMedianFromTheHeavierModeTowardTheFrameCentre) {
+  // 70 % / 30 % blobs: at T = 1 the median sits in the heavier one (pulled a little toward the
+  // other, 1.4 px); a hot map (T = 100) is
+  // nearly uniform, so its median is near the frame's centre (31.5, 17.5).
+  const auto out = blob_output({{{8, 8, 2, 0.7}}, {{56, 28, 2, 0.3}}});
+  const auto t1 = detail::decode(Architecture::kHeatmap, out, hedged(1, 2))[0][0];
+  EXPECT_LT((t1.uv_px - Eigen::Vector2d(8, 8)).norm(), 2.0);
+  const auto t100 = detail::decode(Architecture::kHeatmap, out, hedged(100, 2))[0][0];
+  EXPECT_LT((t100.uv_px - Eigen::Vector2d(31.5, 17.5)).norm(), 3.0);
+  const auto t2 = detail::decode(Architecture::kHeatmap, out, hedged(2, 2))[0][0];
+  const double d1 = (t1.uv_px - Eigen::Vector2d(8, 8)).norm();
+  const double d2 = (t2.uv_px - Eigen::Vector2d(8, 8)).norm();
+  EXPECT_GE(d2, d1);
+}
+
+TEST(HedgedBest, SettingsRoundTripThroughTheModelFileAndBadOnesAreNamed) {
+  ModelInfo info;
+  info.config.hedge_temperature = 2;
+  info.config.hedge_confidence = 0.3;
+  GraspModel m(info);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("clearbag_hedge_" + std::to_string(::getpid()) + ".cbm");
+  m.save(path.string());
+  const auto back = GraspModel::load(path.string());
+  std::filesystem::remove(path);
+  EXPECT_EQ(back.info().config.hedge_temperature, 2);
+  EXPECT_EQ(back.info().config.hedge_confidence, 0.3);
+  LearnConfig bad;
+  bad.hedge_temperature = -1;
+  try {
+    bad.validate();
+    ADD_FAILURE() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("hedge_temperature"), std::string::npos);
+  }
 }
 
 }  // namespace

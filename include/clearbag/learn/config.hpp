@@ -84,6 +84,14 @@ struct LearnConfig {
                                 ///< default since session 5; model files without the key take
                                 ///< this default)
 
+  /// Heatmap net, hedged best grasp (session 6; off by default): when the first proposal's score
+  /// (the map's probability within the 4 px hit radius of it) is below hedge_confidence, the
+  /// proposal list starts with the geometric median of the tempered map p^(1 / T) (T =
+  /// hedge_temperature) instead: the point of least expected distance to the grasp under that
+  /// belief, which lowers the mean position error when the map is diffuse and rarely hits. The
+  /// other proposals keep their order after it. 0 = off.
+  double hedge_temperature = 0;
+  double hedge_confidence = 0;  ///< hedge below this first-proposal score (> 1: always) [0, 2]
   /// Epochs / learning rate after the architecture defaults are applied.
   int effective_epochs() const;
   double effective_learning_rate() const;

@@ -45,6 +45,10 @@ struct DecodeVariant {
   bool test_time_flips = false;
   PeakRanking rank = PeakRanking::kHitMass;  ///< kHitMass (peaks) or kCoverage (no peak radius)
   int ensemble = 1;  ///< nets averaged (seeds seed, seed + 1, ...; GraspModel::add_member)
+  double hedge_temperature = 0;  ///< LearnConfig::hedge_temperature (0 = no hedged best grasp)
+  double hedge_confidence = 0;   ///< LearnConfig::hedge_confidence
+  /// Starts with a hedged best grasp (the tempered map's geometric median on diffuse maps).
+  bool hedged() const { return hedge_temperature > 0; }
   /// `base` with this variant's decoding fields.
   LearnConfig apply(LearnConfig base) const;
   /// Within the planner's 2 ms budget on one core: one net, with or without test-time flips
@@ -74,9 +78,18 @@ std::vector<DeployBudget> deploy_budgets();
 /// unsnapped first; names get "_snapR" for R > 0.
 /// With `ensemble` > 1, every variant repeats for the ensemble of that many nets (names prefixed
 /// "eN_"), after the single net's.
+/// With `hedges`, each sigma's single net also gets hedge_variants() after all of the above.
 std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
                                            const std::vector<double>& snap_radii_px = {0.0},
-                                           int ensemble = 1);
+                                           int ensemble = 1, bool hedges = false);
+/// The hedged decodings of one net for a sigma (session 6): the coverage ranking with the edge
+/// angle, with and without test-time flips, whose best grasp becomes the geometric median of the
+/// map tempered by T = 0.5, 1, 2, 4 when the first proposal's score is below c = 0.1, 0.2, 0.3,
+/// 0.4 or always (c = 2). Names "<base>_hT<T>_c<c>" ("..._cAll" for always).
+std::vector<DecodeVariant> hedge_variants(double sigma_px, bool sigma_in_name);
+/// Hedge temperatures and confidences hedge_variants() tries.
+std::vector<double> hedge_temperatures();
+std::vector<double> hedge_confidences();
 
 /// What cross-validation searches on the validation sessions beyond the decode variants.
 struct CrossValidationSearch {
@@ -84,6 +97,9 @@ struct CrossValidationSearch {
   std::vector<double> snap_radii_px;      ///< snap_to_edge radii to try; empty = {0} (none)
   int ensemble = 1;  ///< > 1: also train that many heatmap nets per sigma (seeds seed, seed + 1,
                      ///< ...) and score their ensemble's decodings too
+  bool hedges = false;  ///< also score hedge_variants() (one net); a nested pick by the
+                        ///< validation mean position error is reported among the deployable
+                        ///< variants (CrossValidationResult::heatmap_selected_mean_px)
 };
 /// Shortest decimal text of a length, for names ("5", "2.5").
 std::string format_px(double v);
@@ -104,6 +120,9 @@ struct CrossValidationResult {
     int selected_deployable = 0;  ///< the same among deployable() variants only
     /// Per budget (same order as `budgets`): the first variant it admits with the best score.
     std::vector<int> selected_budget;
+    /// The deployable variant (hedged ones included) with the least mean position error on the
+    /// validation session (the first such).
+    int selected_mean_px = 0;
   };
   std::vector<DeployBudget> budgets;  ///< deploy_budgets()
   /// Nested selection per budget (the first is heatmap_selected_deployable).
@@ -115,6 +134,8 @@ struct CrossValidationResult {
   Metrics heatmap_selected;
   /// The same among the deployable variants (one net, with or without flips: within 2 ms).
   Metrics heatmap_selected_deployable;
+  /// Each fold decoded with its selected_mean_px variant (nested, aimed at the mean error).
+  Metrics heatmap_selected_mean_px;
   std::vector<Fold> folds;
   /// Pooled over all held-out frames (each frame predicted by the fold that did not train on it).
   /// heatmap uses base.rank; heatmap_expected_distance is the same nets ranked by expected

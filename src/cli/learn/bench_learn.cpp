@@ -57,6 +57,18 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
     const char* keys[] = {"heatmap_edge_ms", "heatmap_flips_ms", "heatmap_flips_coverage_ms"};
     rows.push_back({names[variant], keys[variant], 1e3 * s, "ms", "<= 2 ms"});
   }
+  // The hedged best grasp (session 6) in its most expensive form: flips + coverage + edge angle
+  // with the tempered map's geometric median computed on every frame (confidence > 1: always).
+  {
+    learn::ModelInfo info;
+    info.architecture = learn::Architecture::kHeatmap;
+    info.config.hedge_temperature = 2;
+    info.config.hedge_confidence = 2;
+    learn::GraspModel model(info);
+    const double s = median_seconds(reps, [&] { (void)model.predict(frame); });
+    rows.push_back({"learn: heatmap net, default + hedged best (median every frame, T 2)",
+                    "heatmap_flips_coverage_hedge_ms", 1e3 * s, "ms", "<= 2 ms"});
+  }
   // The default decoding with the coverage ranking, and ensembles of 2 and 3 nets (one forward
   // pass each, maps averaged) with the edge angle.
   for (int nets : {1, 2, 3}) {

@@ -67,6 +67,8 @@ struct EvalFlags {
   double snap = -1;
   int cross_validate = 0;
   int ensemble = 1;
+  bool hedges = false;
+  double hedge_temperature = -1, hedge_confidence = -1;
   int epochs = 0;
   unsigned seed = 1;
 };
@@ -107,7 +109,7 @@ void run_cross_validation(const EvalFlags& f) {
   const std::vector<double> sigmas = parse_numbers("--sigmas", f.sigmas);
   const std::vector<double> snaps = parse_numbers("--snaps", f.snaps);
   const auto r = learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log,
-                                       learn::CrossValidationSearch{sigmas, snaps, f.ensemble});
+                                       learn::CrossValidationSearch{sigmas, snaps, f.ensemble, f.hedges});
   if (f.json_out) {
     json j;
     j["folds_k"] = f.cross_validate;
@@ -122,6 +124,8 @@ void run_cross_validation(const EvalFlags& f) {
     j["heatmap_median"] = metrics_json(r.heatmap_median);
     j["heatmap_selected"] = metrics_json(r.heatmap_selected);
     j["heatmap_selected_deployable"] = metrics_json(r.heatmap_selected_deployable);
+    j["heatmap_selected_mean_px"] = metrics_json(r.heatmap_selected_mean_px);
+    j["hedges"] = f.hedges;
     for (std::size_t b = 0; b < r.budgets.size(); ++b)
       j["heatmap_selected_budget"][r.budgets[b].name] = metrics_json(r.heatmap_selected_budget[b]);
     for (std::size_t v = 0; v < r.variants.size(); ++v)
@@ -145,6 +149,8 @@ void run_cross_validation(const EvalFlags& f) {
         fj["selected_deployable_variant"] = r.variants[fold.selected_deployable].name;
         fj["heatmap_selected_deployable"] =
             metrics_json(fold.variant_test[fold.selected_deployable]);
+        fj["selected_mean_px_variant"] = r.variants[fold.selected_mean_px].name;
+        fj["heatmap_selected_mean_px"] = metrics_json(fold.variant_test[fold.selected_mean_px]);
         for (std::size_t b = 0; b < r.budgets.size(); ++b)
           fj["selected_budget_variant"][r.budgets[b].name] =
               r.variants[fold.selected_budget[b]].name;
@@ -168,6 +174,7 @@ void run_cross_validation(const EvalFlags& f) {
   print_row("heatmap, geometric median first", r.heatmap_median);
   print_row("heatmap, decoding picked on val.", r.heatmap_selected);
   print_row("heatmap, deployable pick on val.", r.heatmap_selected_deployable);
+  print_row("heatmap, least val. mean px pick", r.heatmap_selected_mean_px);
   for (std::size_t b = 1; b < r.budgets.size(); ++b)
     print_row("heatmap, " + r.budgets[b].name + " pick on val.", r.heatmap_selected_budget[b]);
   print_row("paper (GraspNetSmall)", r.paper);
@@ -198,6 +205,8 @@ void run_cross_validation(const EvalFlags& f) {
                 fold.variant_test[fold.selected]);
       print_row("  deployable pick: " + r.variants[fold.selected_deployable].name,
                 fold.variant_test[fold.selected_deployable]);
+      print_row("  least mean px pick: " + r.variants[fold.selected_mean_px].name,
+                fold.variant_test[fold.selected_mean_px]);
     }
     print_row("  paper", fold.paper);
     print_row("  training mean", fold.mean);
@@ -263,6 +272,16 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--snap", f->snap,
                   "Heatmap net: move proposals to the strongest colour edge within PX (0 = off; "
                   "default: as trained)");
+  cmd->add_flag("--hedges", f->hedges,
+                "With --cross-validate: also score the hedged decodings (best grasp = the "
+                "tempered map's geometric median when the map is diffuse) and pick the "
+                "deployable decoding with the least validation mean px per fold");
+  cmd->add_option("--hedge-temperature", f->hedge_temperature,
+                  "Heatmap net: hedged best grasp, temperature T of the map p^(1/T) whose "
+                  "geometric median becomes the best grasp (0 = off; default: as trained)");
+  cmd->add_option("--hedge-confidence", f->hedge_confidence,
+                  "Heatmap net: hedge when the first proposal's score is below this (> 1: "
+                  "always; default: as trained)");
   cmd->add_flag("--no-flips", f->no_flips,
                 "With --cross-validate: augment without mirroring / half turns");
   cmd->callback([f] {
@@ -285,6 +304,8 @@ void add_eval_command(CLI::App& app) {
     if (f->flips) mc.test_time_flips = true;
     if (f->no_test_flips) mc.test_time_flips = false;
     if (f->snap >= 0) mc.snap_to_edge_px = f->snap;
+    if (f->hedge_temperature >= 0) mc.hedge_temperature = f->hedge_temperature;
+    if (f->hedge_confidence >= 0) mc.hedge_confidence = f->hedge_confidence;
     mc.validate();
     const auto& info = model.info();
     // Session numbers name sessions of the model's own data folder only (a model trained on
