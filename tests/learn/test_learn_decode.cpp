@@ -291,3 +291,39 @@ TEST(DecodeVariants, CrossValidationScoresEachAndDecodesEachFoldWithItsPick) {
   EXPECT_NEAR(r.heatmap_selected.hit_rate, hits / 15.0, 1e-12);
   EXPECT_NEAR(r.heatmap_selected_deployable.hit_rate, hits_deployable / 15.0, 1e-12);
 }
+
+TEST(DecodeVariants, HedgesAreScoredAndTheMeanErrorPickHasTheLeastValidationMeanError) {
+  std::vector<Session> sessions;
+  for (int k = 0; k < 3; ++k)
+    sessions.push_back(synth::to_session(synth::synthetic_set(5, 50 + k), k));
+  LearnConfig c;
+  c.epochs = 1;
+  c.batch_size = 5;
+  CrossValidationSearch search;
+  search.hedges = true;
+  const auto r = cross_validate(sessions, 3, c, {}, {}, search);
+  // 16 unhedged decodings, then 2 (flips or not) x 4 temperatures x 5 confidences hedged ones.
+  ASSERT_EQ(r.variants.size(), 16u + 40u);
+  EXPECT_EQ(r.variants[16].name, "cov_edge_flips_hT0.5_c0.1");
+  EXPECT_EQ(r.variants.back().name, "cov_edge_hT4_cAll");
+  EXPECT_TRUE(r.variants.back().hedged());
+  EXPECT_EQ(r.variants.back().hedge_confidence, 2.0);
+  EXPECT_EQ(r.variants.back().apply(c).hedge_temperature, 4.0);
+  double err_sum = 0;
+  for (const auto& fold : r.folds) {
+    // The hit-based picks stay among the unhedged decodings.
+    EXPECT_FALSE(r.variants[fold.selected].hedged());
+    EXPECT_FALSE(r.variants[fold.selected_deployable].hedged());
+    // The mean-error pick: the first deployable variant with the least validation mean px.
+    const int pick = fold.selected_mean_px;
+    ASSERT_TRUE(r.variants[pick].deployable());
+    for (std::size_t v = 0; v < r.variants.size(); ++v) {
+      EXPECT_GE(fold.variant_val[v].mean_px, fold.variant_val[pick].mean_px);
+      if (int(v) < pick) EXPECT_GT(fold.variant_val[v].mean_px, fold.variant_val[pick].mean_px);
+    }
+    err_sum += fold.variant_test[pick].mean_px * fold.variant_test[pick].frames;
+  }
+  // Pooled = the frames of each fold's pick (every frame has a proposal here).
+  EXPECT_EQ(r.heatmap_selected_mean_px.frames, 15);
+  EXPECT_NEAR(r.heatmap_selected_mean_px.mean_px, err_sum / 15.0, 1e-9);
+}
