@@ -93,6 +93,8 @@ void LearnConfig::validate() const {
         "must be in [0, 100] (0 = off), got " + std::to_string(hedge_temperature));
   if (!(hedge_confidence >= 0 && hedge_confidence <= 2))
     bad("hedge_confidence", "must be in [0, 2], got " + std::to_string(hedge_confidence));
+  if (!(hedge_shrink >= 0 && hedge_shrink <= 1))
+    bad("hedge_shrink", "must be in [0, 1], got " + std::to_string(hedge_shrink));
   if (!(peak_min_distance_px >= 0 && peak_min_distance_px < 64))
     bad("peak_min_distance_px",
         "must be in [0, 64) px, got " + std::to_string(peak_min_distance_px));

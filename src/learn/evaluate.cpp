@@ -48,6 +48,7 @@ LearnConfig DecodeVariant::apply(LearnConfig c) const {
   c.rank = rank;
   c.hedge_temperature = hedge_temperature;
   c.hedge_confidence = hedge_confidence;
+  c.hedge_shrink = hedge_shrink;
   return c;
 }
 
@@ -106,6 +107,22 @@ std::vector<DecodeVariant> hedge_variants(double sigma_px, bool sigma_in_name) {
         d.name = (sigma_in_name ? "s" + format_px(sigma_px) + "_" : std::string()) + "cov_edge" +
                  (flips ? "_flips" : "") + "_hT" + format_px(t) + "_c" +
                  (c > 1 ? std::string("All") : format_px(c));
+        v.push_back(d);
+      }
+  for (bool flips : {true, false})
+    for (double t : {1.0, 2.0})
+      for (double shrink : {0.25, 0.5}) {
+        DecodeVariant d;
+        d.heatmap_sigma_px = sigma_px;
+        d.rank = PeakRanking::kCoverage;
+        d.angle_source = AngleSource::kEdge;
+        d.test_time_flips = flips;
+        d.hedge_temperature = t;
+        d.hedge_confidence = 2.0;
+        d.hedge_shrink = shrink;
+        d.name = (sigma_in_name ? "s" + format_px(sigma_px) + "_" : std::string()) + "cov_edge" +
+                 (flips ? "_flips" : "") + "_hT" + format_px(t) + "_cAll_shrink" +
+                 format_px(shrink);
         v.push_back(d);
       }
   return v;

@@ -54,7 +54,8 @@ json config_to_json(const LearnConfig& c) {
           {"test_time_flips", c.test_time_flips},
           {"snap_to_edge_px", c.snap_to_edge_px},
           {"hedge_temperature", c.hedge_temperature},
-          {"hedge_confidence", c.hedge_confidence}};
+          {"hedge_confidence", c.hedge_confidence},
+          {"hedge_shrink", c.hedge_shrink}};
 }
 
 // The training settings are metadata: keys missing from older files keep their defaults.
@@ -81,6 +82,7 @@ LearnConfig config_from_json(const json& j) {
   c.snap_to_edge_px = j.value("snap_to_edge_px", c.snap_to_edge_px);
   c.hedge_temperature = j.value("hedge_temperature", c.hedge_temperature);
   c.hedge_confidence = j.value("hedge_confidence", c.hedge_confidence);
+  c.hedge_shrink = j.value("hedge_shrink", c.hedge_shrink);
   return c;
 }
 
@@ -372,7 +374,17 @@ std::vector<std::vector<GraspProposal>> GraspModel::predict_batch(
     }
     out = detail::average_heatmap_outputs(outs);
   }
-  auto result = detail::decode(impl_->info.architecture, out, c);
+  std::vector<bool> hedged;
+  auto result = detail::decode(impl_->info.architecture, out, c, &hedged);
+  if (heatmap && c.hedge_shrink > 0) {
+    const Eigen::Vector2d mean(impl_->info.train_label_mean.u_px,
+                               impl_->info.train_label_mean.v_px);
+    for (std::size_t i = 0; i < result.size(); ++i)
+      if (hedged[i]) {
+        auto& uv = result[i].front().uv_px;
+        uv = (1 - c.hedge_shrink) * uv + c.hedge_shrink * mean;
+      }
+  }
   if (heatmap && (c.angle_source == AngleSource::kEdge || c.snap_to_edge_px > 0))
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const EdgeField field = edge_field(frames[i].color_bgr);

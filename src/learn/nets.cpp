@@ -110,14 +110,15 @@ GraspProposal median_proposal(const float* prob, const float* cos2, const float*
 
 // LearnConfig::hedge_temperature / hedge_confidence: the tempered map's geometric median first
 // when the first proposal's score is below the confidence.
-void hedge_best(std::vector<GraspProposal>& proposals, const float* prob, const float* cos2,
+bool hedge_best(std::vector<GraspProposal>& proposals, const float* prob, const float* cos2,
                 const float* sin2, const LearnConfig& config) {
-  if (!(config.hedge_temperature > 0)) return;
+  if (!(config.hedge_temperature > 0)) return false;
   if (!proposals.empty() && proposals.front().score.value_or(0.0) >= config.hedge_confidence)
-    return;
+    return false;
   proposals.insert(proposals.begin(),
                    median_proposal(prob, cos2, sin2, config.hedge_temperature));
   if (int(proposals.size()) > config.top_k) proposals.resize(config.top_k);
+  return true;
 }
 }  // namespace
 
@@ -358,10 +359,12 @@ torch::Tensor average_heatmap_outputs(const std::vector<torch::Tensor>& outputs)
 }
 
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& out_in,
-                                               const LearnConfig& config) {
+                                               const LearnConfig& config,
+                                               std::vector<bool>* hedged) {
   const auto out = out_in.contiguous();
   const int64_t n = out.size(0);
   std::vector<std::vector<GraspProposal>> result(n);
+  if (hedged) hedged->assign(std::size_t(n), false);
   if (a == Architecture::kPaper) {
     auto acc = out.accessor<float, 2>();
     for (int64_t i = 0; i < n; ++i) {
@@ -383,7 +386,8 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
   for (int64_t i = 0; i < n; ++i) {
     if (config.rank == PeakRanking::kCoverage) {
       result[i] = coverage_proposals(&P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config.top_k);
-      hedge_best(result[i], &P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config);
+      const bool h = hedge_best(result[i], &P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config);
+      if (hedged) (*hedged)[std::size_t(i)] = h;
       continue;
     }
     // Local maxima of the probability map (3x3 neighbourhood), strongest first.
@@ -474,7 +478,8 @@ std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tens
     }
     for (int k = 0; k < std::min<int>(config.top_k, int(cands.size())); ++k)
       result[i].push_back(cands[k].p);
-    hedge_best(result[i], &P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config);
+    const bool h = hedge_best(result[i], &P[i][0][0], &A[i][0][0][0], &A[i][1][0][0], config);
+    if (hedged) (*hedged)[std::size_t(i)] = h;
   }
   return result;
 }

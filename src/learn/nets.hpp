@@ -83,7 +83,10 @@ std::vector<GraspProposal> coverage_proposals(const float* prob, const float* co
                                               const float* sin2, int k);
 
 /// Ranked proposals (pixels at 64x36) per frame from the network output.
+/// `hedged`, when given, receives per frame whether its first proposal is a hedged point
+/// (LearnConfig::hedge_temperature).
 std::vector<std::vector<GraspProposal>> decode(Architecture a, const torch::Tensor& output,
-                                               const LearnConfig& config);
+                                               const LearnConfig& config,
+                                               std::vector<bool>* hedged = nullptr);
 
 }  // namespace clearbag::learn::detail

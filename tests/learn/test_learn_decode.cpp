@@ -302,13 +302,16 @@ TEST(DecodeVariants, HedgesAreScoredAndTheMeanErrorPickHasTheLeastValidationMean
   CrossValidationSearch search;
   search.hedges = true;
   const auto r = cross_validate(sessions, 3, c, {}, {}, search);
-  // 16 unhedged decodings, then 2 (flips or not) x 4 temperatures x 5 confidences hedged ones.
-  ASSERT_EQ(r.variants.size(), 16u + 40u);
+  // 16 unhedged decodings, then 2 (flips or not) x 4 temperatures x 5 confidences hedged ones,
+  // then 2 x 2 temperatures x 2 shrinkages toward the training mean.
+  ASSERT_EQ(r.variants.size(), 16u + 40u + 8u);
   EXPECT_EQ(r.variants[16].name, "cov_edge_flips_hT0.5_c0.1");
-  EXPECT_EQ(r.variants.back().name, "cov_edge_hT4_cAll");
+  EXPECT_EQ(r.variants[55].name, "cov_edge_hT4_cAll");
+  EXPECT_EQ(r.variants.back().name, "cov_edge_hT2_cAll_shrink0.5");
   EXPECT_TRUE(r.variants.back().hedged());
   EXPECT_EQ(r.variants.back().hedge_confidence, 2.0);
-  EXPECT_EQ(r.variants.back().apply(c).hedge_temperature, 4.0);
+  EXPECT_EQ(r.variants.back().apply(c).hedge_temperature, 2.0);
+  EXPECT_EQ(r.variants.back().apply(c).hedge_shrink, 0.5);
   double err_sum = 0;
   for (const auto& fold : r.folds) {
     // The hit-based picks stay among the unhedged decodings.

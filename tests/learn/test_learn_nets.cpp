@@ -8,6 +8,7 @@
 
 #include "clearbag/learn/model.hpp"
 #include "nets.hpp"
+#include "synthetic.hpp"
 
 namespace clearbag::learn {
 namespace {
@@ -166,6 +167,31 @@ TEST(HedgedBest, SettingsRoundTripThroughTheModelFileAndBadOnesAreNamed) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("hedge_temperature"), std::string::npos);
   }
+}
+
+TEST(HedgedBest, ShrinkMovesOnlyTheHedgedPointTowardTheTrainingMean) {
+  ModelInfo info;
+  info.train_label_mean = {10.0, 30.0, 0.0};
+  info.config.angle_source = AngleSource::kNet;
+  info.config.hedge_temperature = 1;
+  info.config.hedge_confidence = 2;  // always
+  const NetFrame frame = synth::synthetic_set(1, 9).frames[0];
+  GraspModel m(info);
+  const auto plain = m.predict(frame);
+  m.mutable_info().config.hedge_shrink = 0.5;
+  const auto half = m.predict(frame);
+  m.mutable_info().config.hedge_shrink = 1;
+  const auto full = m.predict(frame);
+  ASSERT_EQ(half.size(), plain.size());
+  const Eigen::Vector2d mean(10, 30);
+  EXPECT_LT((half[0].uv_px - 0.5 * (plain[0].uv_px + mean)).norm(), 1e-9);
+  EXPECT_LT((full[0].uv_px - mean).norm(), 1e-9);
+  for (std::size_t k = 1; k < plain.size(); ++k) EXPECT_EQ(half[k].uv_px, plain[k].uv_px);
+  // Unhedged (confidence 0: the first proposal is never below it), nothing moves.
+  m.mutable_info().config.hedge_confidence = 0;
+  const auto modes = m.predict(frame);
+  m.mutable_info().config.hedge_shrink = 0;
+  EXPECT_EQ(m.predict(frame)[0].uv_px, modes[0].uv_px);
 }
 
 }  // namespace

@@ -92,6 +92,9 @@ struct LearnConfig {
   /// other proposals keep their order after it. 0 = off.
   double hedge_temperature = 0;
   double hedge_confidence = 0;  ///< hedge below this first-proposal score (> 1: always) [0, 2]
+  /// Moves a hedged point this fraction of the way toward the training label mean recorded in
+  /// the model file (a shrinkage toward the prior; 0 = none, 1 = the mean itself) [0, 1].
+  double hedge_shrink = 0;
   /// Epochs / learning rate after the architecture defaults are applied.
   int effective_epochs() const;
   double effective_learning_rate() const;

@@ -47,6 +47,7 @@ struct DecodeVariant {
   int ensemble = 1;  ///< nets averaged (seeds seed, seed + 1, ...; GraspModel::add_member)
   double hedge_temperature = 0;  ///< LearnConfig::hedge_temperature (0 = no hedged best grasp)
   double hedge_confidence = 0;   ///< LearnConfig::hedge_confidence
+  double hedge_shrink = 0;       ///< LearnConfig::hedge_shrink
   /// Starts with a hedged best grasp (the tempered map's geometric median on diffuse maps).
   bool hedged() const { return hedge_temperature > 0; }
   /// `base` with this variant's decoding fields.
@@ -85,7 +86,9 @@ std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
 /// The hedged decodings of one net for a sigma (session 6): the coverage ranking with the edge
 /// angle, with and without test-time flips, whose best grasp becomes the geometric median of the
 /// map tempered by T = 0.5, 1, 2, 4 when the first proposal's score is below c = 0.1, 0.2, 0.3,
-/// 0.4 or always (c = 2). Names "<base>_hT<T>_c<c>" ("..._cAll" for always).
+/// 0.4 or always (c = 2). Names "<base>_hT<T>_c<c>" ("..._cAll" for always). Then, hedging
+/// always at T = 1 and 2, the hedged point shrunk 25 % and 50 % toward the training label mean
+/// (LearnConfig::hedge_shrink; names "..._cAll_shrink0.25").
 std::vector<DecodeVariant> hedge_variants(double sigma_px, bool sigma_in_name);
 /// Hedge temperatures and confidences hedge_variants() tries.
 std::vector<double> hedge_temperatures();

@@ -68,7 +68,7 @@ struct EvalFlags {
   int cross_validate = 0;
   int ensemble = 1;
   bool hedges = false;
-  double hedge_temperature = -1, hedge_confidence = -1;
+  double hedge_temperature = -1, hedge_confidence = -1, hedge_shrink = -1;
   int epochs = 0;
   unsigned seed = 1;
 };
@@ -282,6 +282,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--hedge-confidence", f->hedge_confidence,
                   "Heatmap net: hedge when the first proposal's score is below this (> 1: "
                   "always; default: as trained)");
+  cmd->add_option("--hedge-shrink", f->hedge_shrink,
+                  "Heatmap net: move a hedged point this fraction toward the training label mean "
+                  "(0-1; default: as trained)");
   cmd->add_flag("--no-flips", f->no_flips,
                 "With --cross-validate: augment without mirroring / half turns");
   cmd->callback([f] {
@@ -306,6 +309,7 @@ void add_eval_command(CLI::App& app) {
     if (f->snap >= 0) mc.snap_to_edge_px = f->snap;
     if (f->hedge_temperature >= 0) mc.hedge_temperature = f->hedge_temperature;
     if (f->hedge_confidence >= 0) mc.hedge_confidence = f->hedge_confidence;
+    if (f->hedge_shrink >= 0) mc.hedge_shrink = f->hedge_shrink;
     mc.validate();
     const auto& info = model.info();
     // Session numbers name sessions of the model's own data folder only (a model trained on
