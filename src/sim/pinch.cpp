@@ -219,6 +219,9 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
     r.unstable_reason = w.status().reason;
     r.n_caught = w.capture().n_caught;
     r.n_slipped = w.capture().n_slipped;
+    r.max_load_to_cap = w.capture().max_load_to_cap;
+    r.slide_steps = w.capture().slide_steps;
+    r.max_slide_m = w.capture().max_slide_m;
     r.lifted_fraction = w.film_heights(s.success_height_m).fraction_above_lift;
     r.sim_s = w.time_s() - sim0;
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -40,6 +40,10 @@ void check(bool ok, const char* field, T value, const char* expected) {
 void SimConfig::validate() const {
   check(timestep_s > 0 && timestep_s <= 0.005, "timestep_s", timestep_s, "in (0, 0.005] s");
   check(solver_iterations >= 5, "solver_iterations", solver_iterations, ">= 5");
+  check(episode_timestep_s == 0 || (episode_timestep_s > 0 && episode_timestep_s <= 0.005), "episode_timestep_s",
+        episode_timestep_s, "0 (= timestep_s) or in (0, 0.005] s");
+  check(episode_solver_iterations == 0 || episode_solver_iterations >= 5, "episode_solver_iterations",
+        episode_solver_iterations, "0 (= solver_iterations) or >= 5");
   check(solver_tolerance > 0 && solver_tolerance <= 1e-3, "solver_tolerance", solver_tolerance, "in (0, 1e-3]");
   check(std::isfinite(table_z_m), "table_z_m", table_z_m, "finite");
   check(max_speed_m_s > 0, "max_speed_m_s", max_speed_m_s, "> 0");

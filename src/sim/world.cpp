@@ -220,10 +220,17 @@ World::World(const SimConfig& config)
     pusher_mocap_[h] = m_->body_mocapid[require_id(m_, mjOBJ_BODY, "pusher_" + std::to_string(h))];
   }
   gripper_force_n_ = config_.capture.grip_force_n;
-  m_->opt.tolerance = config_.solver_tolerance;
+  use_episode_numerics();
   set_arm_configuration(robot_.q_neutral);
   d_->qpos[finger_qpos_[0]] = d_->qpos[finger_qpos_[1]] = 0.5 * kGripper.max_opening_m;
   mj_forward(m_, d_);
+}
+
+void World::use_episode_numerics() {
+  m_->opt.timestep = config_.episode_timestep_s > 0 ? config_.episode_timestep_s : config_.timestep_s;
+  m_->opt.iterations =
+      config_.episode_solver_iterations > 0 ? config_.episode_solver_iterations : config_.solver_iterations;
+  m_->opt.tolerance = config_.solver_tolerance;
 }
 
 World::ScratchData World::scratch_data() const {
@@ -369,7 +376,10 @@ void World::decide_capture() {
   }
   if (caught.empty()) return;
   // Friction is shared: two faces, each anchor carries its part of 2 mu N.
-  for (auto& a : caught) a.force_cap_n *= 2.0 / caught.size();
+  for (auto& a : caught) {
+    a.force_cap_n *= 2.0 / caught.size();
+    a.p_F0 = a.p_F;
+  }
   capture_.captured = true;
   capture_.n_caught = static_cast<int>(caught.size());
   capture_.anchors = std::move(caught);
@@ -416,6 +426,7 @@ void World::update_capture() {
   const auto& cp = config_.capture;
   const auto& g = kGripper;
   std::vector<Anchor> kept;
+  bool sliding = false;
   for (auto& a : capture_.anchors) {
     const int fb = finger_body_[a.finger];
     Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * fb);
@@ -428,13 +439,16 @@ void World::update_capture() {
     const int dof = film_dof_[a.particle];
     const Eigen::Vector3d v_p(d_->qvel[dof], d_->qvel[dof + 1], d_->qvel[dof + 2]);
     Eigen::Vector3d F = cp.anchor_stiffness_n_m * (a_W - p) + cp.anchor_damping_n_s_m * (v_a - v_p);
+    capture_.max_load_to_cap = std::max(capture_.max_load_to_cap, F.norm() / a.force_cap_n);
     if (F.norm() > a.force_cap_n) {
+      sliding = true;
       // Coulomb slip: the film slides along the face; the anchor follows the particle.
       F *= a.force_cap_n / F.norm();
       const Eigen::Vector3d e = a_W - p;
       const double emax = a.force_cap_n / cp.anchor_stiffness_n_m;
       if (e.norm() > emax) a_W = p + e * (emax / e.norm());
       a.p_F = R.transpose() * (a_W - o);
+      capture_.max_slide_m = std::max(capture_.max_slide_m, (a.p_F - a.p_F0).norm());
     }
     // Slid off the pad: released.
     if (std::abs(a.p_F.x()) > 0.5 * g.pad_width_m || std::abs(a.p_F.z()) > 0.5 * g.pad_height_m) {
@@ -449,6 +463,7 @@ void World::update_capture() {
     }
     kept.push_back(a);
   }
+  if (sliding) ++capture_.slide_steps;
   capture_.anchors = std::move(kept);
   if (capture_.anchors.empty()) capture_.captured = false;  // everything slipped out
 }
@@ -910,6 +925,7 @@ bool World::prepare(const std::string& cache_dir) {
     if (fs::exists(path)) {
       try {
         restore_state(SimState::load(path));
+        use_episode_numerics();
         prepare_wall_s_ = 0;
         return !status_.unstable;
       } catch (const InputError&) {
@@ -918,7 +934,11 @@ bool World::prepare(const std::string& cache_dir) {
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
-  m_->opt.tolerance = kSettleSolverTolerance;  // states never depend on SimConfig::solver_tolerance
+  // States never depend on the episode's numerics (SimConfig::solver_tolerance, episode_*): they
+  // settle with the MJCF's step and iterations and MuJoCo's default tolerance.
+  m_->opt.timestep = config_.timestep_s;
+  m_->opt.iterations = config_.solver_iterations;
+  m_->opt.tolerance = kSettleSolverTolerance;
   std::mt19937_64 rng(config_.seed * 0x9E3779B97F4A7C15ull + 12345);
   place_bag(rng);
   insert_ball();
@@ -928,7 +948,7 @@ bool World::prepare(const std::string& cache_dir) {
   // Sim time restarts at 0 for the episode; the commands are at rest.
   d_->time = 0;
   capture_ = CaptureState{};
-  m_->opt.tolerance = config_.solver_tolerance;
+  use_episode_numerics();
   prepare_wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (status_.unstable) return false;
   // From here a fresh state and one loaded from the cache are the same bits (warm start included).

@@ -144,6 +144,17 @@ TEST(SimConfig, ValidateNamesTheBadField) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("solver_tolerance"), std::string::npos) << e.what();
   }
+  SimConfig ep;
+  ep.episode_timestep_s = 0.01;
+  try {
+    ep.validate();
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("episode_timestep_s"), std::string::npos) << e.what();
+  }
+  SimConfig it;
+  it.episode_solver_iterations = 2;
+  EXPECT_THROW(it.validate(), ConfigError);
   SimConfig dx;
   dx.bag_params.mean_center_dx_m = std::nan("");
   EXPECT_THROW(dx.validate(), ConfigError);
@@ -220,6 +231,46 @@ TEST(SimWorld, SameSeedGivesTheSameStateAndOtherSeedsDiffer) {
   World other(c);
   ASSERT_TRUE(other.prepare());
   EXPECT_GT((other.ball_position_W() - a.ball_position_W()).norm(), 1e-3);
+}
+
+// SimConfig::episode_timestep_s / episode_solver_iterations change only the episode: the state
+// settles with the MJCF's 1 ms step and 40 iterations (so the cached state is the same file, and
+// the same bits), and the episode then steps with the episode's numerics.
+TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clearbag_episode_numerics_test";
+  std::filesystem::remove_all(dir);
+  SimConfig c;
+  c.bag = BagState::kFlat;
+  c.seed = 4;
+  World base(c);
+  ASSERT_TRUE(base.prepare(dir.string()));
+  EXPECT_GT(base.last_prepare_wall_s(), 0.0);  // settled afresh, written to the cache
+  EXPECT_EQ(base.timestep_s(), c.timestep_s);
+  SimConfig e = c;
+  e.episode_timestep_s = 0.005 / 3;
+  e.episode_solver_iterations = 20;
+  World fresh(e);  // settles itself, without the cache
+  EXPECT_EQ(fresh.timestep_s(), e.episode_timestep_s);
+  ASSERT_TRUE(fresh.prepare());
+  EXPECT_EQ(fresh.timestep_s(), e.episode_timestep_s);
+  EXPECT_EQ(fresh.model()->opt.iterations, 20);
+  World cached(e);
+  ASSERT_TRUE(cached.prepare(dir.string()));
+  EXPECT_EQ(cached.last_prepare_wall_s(), 0.0) << "the episode's numerics must not rename the cached state";
+  EXPECT_EQ(cached.timestep_s(), e.episode_timestep_s);
+  const auto sb = base.save_state(), sf = fresh.save_state(), sc = cached.save_state();
+  ASSERT_EQ(sb.qpos.size(), sf.qpos.size());
+  for (std::size_t i = 0; i < sb.qpos.size(); ++i) {
+    ASSERT_EQ(sb.qpos[i], sf.qpos[i]) << "qpos " << i;
+    ASSERT_EQ(sb.qpos[i], sc.qpos[i]) << "qpos " << i;
+  }
+  // The episode steps 5/3 ms at a time; the robot's 5 ms control cycle is 3 steps.
+  const double t0 = cached.time_s();
+  ASSERT_TRUE(cached.step(3));
+  EXPECT_NEAR(cached.time_s() - t0, 0.005, 1e-12);
+  MujocoRobot robot(cached, 0.005);
+  EXPECT_NEAR(robot.control_period_s(), 0.005, 1e-12);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SimWorld, RestoredStateStepsExactlyLikeTheOriginal) {

@@ -60,6 +60,9 @@ struct PinchResult {
   double fold_height_m = 0;       ///< drag fold at the decision (CaptureState::fold_height_m) [m]
   std::vector<double> zone_heights_m;  ///< CaptureState::zone_heights_m at the decision [m]
   int n_caught = 0, n_slipped = 0;
+  /// CaptureState's holding diagnostics at the end (max_load_to_cap, slide_steps, max_slide_m).
+  double max_load_to_cap = 0, max_slide_m = 0;
+  long slide_steps = 0;
   double lifted_fraction = 0;     ///< share of film particles above success_height at the end
   double sim_s = 0, wall_s = 0;
   std::string unstable_reason;

@@ -132,6 +132,15 @@ struct SimConfig {
   /// (MuJoCo's default 1e-8). Used while the episode runs; World::prepare settles a bag state
   /// always at 1e-8, so the settled (cached) states do not depend on it.
   double solver_tolerance = 1e-8;
+  /// The episode's physics step [s] (after World::prepare; 0 = timestep_s). Settled (cached) states
+  /// are always made at timestep_s, so they do not depend on it. A value that divides the 5 ms
+  /// control cycle keeps the controller at 200 Hz (5/3 ms: 3 steps, 2.5 ms: 2 steps). MuJoCo
+  /// stiffens no contact below 2 steps: a 4 ms contact time constant acts as 5 ms at 2.5 ms.
+  /// For comparison (docs/sim.md, "Speed"): the calibration and the trials were measured at 1 ms.
+  double episode_timestep_s = 0.0;
+  /// The episode's CG iteration cap (after World::prepare; 0 = solver_iterations, which also
+  /// settles the states). For comparison, as episode_timestep_s.
+  int episode_solver_iterations = 0;
   /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
   /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
   /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:

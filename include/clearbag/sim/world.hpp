@@ -49,6 +49,7 @@ struct Anchor {
   Eigen::Vector3d p_F = Eigen::Vector3d::Zero();  ///< anchor point in the finger body frame [m]
   double force_cap_n = 0;  ///< Coulomb limit of this attachment [N]
   bool bead = false;       ///< caught as part of the sealed border bead
+  Eigen::Vector3d p_F0 = Eigen::Vector3d::Zero();  ///< p_F at the catch (how far it slid since) [m]
 };
 
 /// The state of the capture model (see docs/sim.md, "capture model").
@@ -69,6 +70,12 @@ struct CaptureState {
   /// Heights above lying film of the non-border particles between the faces at the decision [m]
   /// (which of them h_min lets through: for sensitivity checks).
   std::vector<double> zone_heights_m;
+  /// Diagnostics of the holding (read only; they change nothing): the largest ratio of an
+  /// anchor's spring-damper force to its Coulomb cap since the catch (>= 1: it slid that step),
+  /// the steps with some anchor sliding, and the farthest any anchor slid along its face [m].
+  double max_load_to_cap = 0;
+  long slide_steps = 0;
+  double max_slide_m = 0;
 };
 
 /// Cost counters of World::step (profiling, off by default: World::set_step_profiling). Counting
@@ -201,6 +208,9 @@ class World {
   std::shared_ptr<const CameraModel> camera_model() const;
 
  private:
+  /// The episode's step, CG iterations and tolerance (SimConfig::episode_*, solver_tolerance);
+  /// prepare() settles with the MJCF's and then switches to these.
+  void use_episode_numerics();
   void apply_controls();
   void update_capture();
   void decide_capture();

@@ -51,6 +51,8 @@ void add_calibrate(CLI::App& sim) {
     std::string bag_size_cm, bag_nodes;
     double solver_tolerance = -1;
     int solver_iterations = -1;
+    double episode_timestep_ms = -1;
+    int episode_iterations = -1;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -77,6 +79,12 @@ void add_calibrate(CLI::App& sim) {
                   "SimConfig::solver_tolerance, the episode's CG tolerance (default: the field's, 1e-8; for comparison)");
   cmd->add_option("--solver-iterations", o->solver_iterations,
                   "SimConfig::solver_iterations (default: the field's, 40; for comparison)");
+  cmd->add_option("--episode-timestep-ms", o->episode_timestep_ms,
+                  "SimConfig::episode_timestep_s in ms: the pinch's physics step, states settled at 1 ms "
+                  "(default: the field's, 0 = the 1 ms step; for comparison, docs/sim.md \"Speed\")");
+  cmd->add_option("--episode-iterations", o->episode_iterations,
+                  "SimConfig::episode_solver_iterations: the pinch's CG cap, states settled at 40 "
+                  "(default: the field's, 0 = solver_iterations; for comparison)");
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -95,6 +103,8 @@ void add_calibrate(CLI::App& sim) {
     if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
     if (o->solver_tolerance > 0) opt.base.solver_tolerance = o->solver_tolerance;
     if (o->solver_iterations > 0) opt.base.solver_iterations = o->solver_iterations;
+    if (o->episode_timestep_ms >= 0) opt.base.episode_timestep_s = 1e-3 * o->episode_timestep_ms;
+    if (o->episode_iterations >= 0) opt.base.episode_solver_iterations = o->episode_iterations;
     auto parse_pair = [](const std::string& s, const char* what) {
       double a = 0, b = 0;
       char x = 0;
@@ -148,7 +158,11 @@ void add_calibrate(CLI::App& sim) {
                       << ", sim " << std::setprecision(1) << r.sim_s << " s, wall " << r.wall_s << " s"
                       << ", zone heights mm [";
             for (double h : r.zone_heights_m) std::cerr << " " << std::setprecision(1) << 1000 * h;
-            std::cerr << " ]" << (r.unstable_reason.empty() ? "" : " (" + r.unstable_reason + ")") << "\n";
+            std::cerr << " ]";
+            if (r.n_caught > 0)  // holding diagnostics (CaptureState::max_load_to_cap, ...)
+              std::cerr << ", load/cap max " << std::setprecision(2) << r.max_load_to_cap << ", sliding steps "
+                        << r.slide_steps << ", slid " << std::setprecision(1) << 1000 * r.max_slide_m << " mm";
+            std::cerr << (r.unstable_reason.empty() ? "" : " (" + r.unstable_reason + ")") << "\n";
             return;
           }
           std::cerr << "\rcalibrate: " << done << "/" << total << std::flush;

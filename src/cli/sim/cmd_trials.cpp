@@ -50,6 +50,8 @@ struct SimOptions {
   bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
   double solver_tolerance = -1;  ///< --solver-tolerance (comparisons; default the SimConfig's)
   int solver_iterations = -1;    ///< --solver-iterations (comparisons; default the SimConfig's)
+  double episode_timestep_ms = -1;  ///< --episode-timestep-ms (comparisons; default the SimConfig's)
+  int episode_iterations = -1;      ///< --episode-iterations (comparisons; default the SimConfig's)
   bool no_collision_pruning = false;  ///< --no-collision-pruning (exactness and speed comparisons)
 };
 
@@ -77,6 +79,12 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                   "SimConfig::solver_tolerance, the episode's CG tolerance (default 1e-8; for comparison)");
   cmd->add_option("--solver-iterations", o.solver_iterations,
                   "SimConfig::solver_iterations (default 40; for comparison)");
+  cmd->add_option("--episode-timestep-ms", o.episode_timestep_ms,
+                  "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
+                  "(default 0 = the 1 ms step; for comparison, docs/trials.md \"Speed\")");
+  cmd->add_option("--episode-iterations", o.episode_iterations,
+                  "SimConfig::episode_solver_iterations: the episode's CG cap, states settled at 40 "
+                  "(default 0 = solver_iterations; for comparison)");
   cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
                 "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
@@ -90,6 +98,8 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   c.profile_steps = o.profile_steps;
   if (o.solver_tolerance > 0) c.world.solver_tolerance = o.solver_tolerance;
   if (o.solver_iterations > 0) c.world.solver_iterations = o.solver_iterations;
+  if (o.episode_timestep_ms >= 0) c.world.episode_timestep_s = 1e-3 * o.episode_timestep_ms;
+  if (o.episode_iterations >= 0) c.world.episode_solver_iterations = o.episode_iterations;
   if (o.no_collision_pruning) c.world.exclude_inert_pairs = c.world.tile_bodies = false;
   c.world.validate();
   return c;
@@ -124,6 +134,8 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
   if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
   if (o.solver_tolerance > 0) r["solver_tolerance"] = c.world.solver_tolerance;
   if (o.solver_iterations > 0) r["solver_iterations"] = c.world.solver_iterations;
+  if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = c.world.episode_timestep_s;
+  if (o.episode_iterations >= 0) r["episode_solver_iterations"] = c.world.episode_solver_iterations;
   if (o.no_collision_pruning) r["collision_pruning"] = false;
   return r;
 }
