@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Rebuild a calibration table (the JSON of `clearbag sim calibrate --json`) from --verbose logs.
 
-Usage: scripts/calibration_table.py LOG [LOG ...] > table.json
+Usage: scripts/calibration_table.py [--drop-incomplete] LOG [LOG ...] > table.json
 
 Reads every per-pinch line ("seed S SPOT/TIPS: OUTCOME ridge R mm, ...") of the logs and counts
 them per spot and tips, as run_calibration does: a bag without the spot is `no_spot` (printed as
@@ -9,7 +9,8 @@ them per spot and tips, as run_calibration does: a bag without the spot is `no_s
 reason) and is not a trial; the median ridge is the upper median (sorted[n / 2]) of the trials'
 ridges, here from the lines' 0.1 mm. Runs over disjoint seeds on the same physics (for example
 `--seeds 8` and `--first-seed 8 --seeds 12`) merge into one table. Exit 1 with a message when a
-(seed, spot, tips) occurs twice or a cell misses seeds that another cell has.
+(seed, spot, tips) occurs twice or a cell misses seeds that another cell has; with
+--drop-incomplete such seeds (a run stopped within a seed) are left out instead, and named on stderr.
 """
 import json
 import re
@@ -20,7 +21,7 @@ SPOTS = ["flat", "crease", "edge", "ball"]
 TIPS = ["rubber", "tape"]
 
 
-def main(paths):
+def main(paths, drop_incomplete=False):
     pinches = {}
     for path in paths:
         for line in open(path):
@@ -37,6 +38,12 @@ def main(paths):
             pinches[key] = (outcome, ridge)
     cells = sorted({(s, t) for _, s, t in pinches}, key=lambda c: (SPOTS.index(c[0]), TIPS.index(c[1])))
     seeds = sorted({k[0] for k in pinches})
+    if drop_incomplete:
+        partial = [s for s in seeds if any((s, c, t) not in pinches for c, t in cells)]
+        if partial:
+            print(f"left out incomplete seeds {partial}", file=sys.stderr)
+        pinches = {k: v for k, v in pinches.items() if k[0] not in partial}
+        seeds = [s for s in seeds if s not in partial]
     out = []
     for spot, tips in cells:
         mine = {k[0]: v for k, v in pinches.items() if k[1:] == (spot, tips)}
@@ -60,6 +67,7 @@ def main(paths):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
+    args = [a for a in sys.argv[1:] if a != "--drop-incomplete"]
+    if not args:
         sys.exit(__doc__)
-    main(sys.argv[1:])
+    main(args, drop_incomplete="--drop-incomplete" in sys.argv[1:])
