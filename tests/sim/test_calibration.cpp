@@ -19,9 +19,10 @@ struct Row {
   int trials = 0, successes = 0, unstable = 0, ball_only = 0;
 };
 
-// The table quoted in docs/sim.md ("Calibration"), made by
+// The table quoted in docs/sim.md ("Calibration"): seeds 0-7 by
 // `clearbag sim calibrate --seeds 8 --verbose --json --out docs/sim_calibration.json` on final main
-// (session 3: see docs/sim.md).
+// (session 3), seeds 8-19 added on the same physics in session 6 and merged from the per-pinch
+// lines by scripts/calibration_table.py (docs/sim.md, "20 seeds on main's physics").
 std::map<std::string, Row> committed_table() {
   const std::string path = std::string(CLEARBAG_SOURCE_DIR) + "/docs/sim_calibration.json";
   std::ifstream f(path);
@@ -47,8 +48,8 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
   for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
                            "edge/tape", "ball/rubber", "ball/tape"}) {
     ASSERT_TRUE(t.count(cell)) << cell;
-    // 5, not the seeds' 8: a crumpled state without a raised crease has no crease spot (no_spot,
-    // 3 of 8 states in the committed table), so crease cells pinch fewer bags.
+    // 5, not the seeds' 20: a crumpled state without a raised crease has no crease spot (no_spot,
+    // 6 of 20 states in the committed table), so crease cells pinch fewer bags.
     EXPECT_GE(t.at(cell).trials, 5) << cell << ": too few pinches to judge";
     EXPECT_EQ(t.at(cell).unstable, 0) << cell;
   }
