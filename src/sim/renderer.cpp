@@ -7,7 +7,9 @@
 #include <cmath>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <map>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "clearbag/core/errors.hpp"
@@ -234,6 +236,63 @@ void FilmLook::validate() const {
   for (int c = 0; c < 3; ++c)
     if (!(tint_bgr[c] >= 0 && tint_bgr[c] <= 1 && zip_tint_bgr[c] >= 0 && zip_tint_bgr[c] <= 1))
       bad("tint_bgr / zip_tint_bgr");
+  for (int c = 0; c < 3; ++c)
+    if (!(ball_bgr[c] >= 0 && ball_bgr[c] <= 1)) bad("ball_bgr");
+}
+
+FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
+  std::map<std::string, double*> reals = {
+      {"haze", &look.haze}, {"haze_crinkle", &look.haze_crinkle}, {"zip_haze", &look.zip_haze},
+      {"zip_inset_m", &look.zip_inset_m}, {"zip_width_m", &look.zip_width_m},
+      {"crinkle_gain_m", &look.crinkle_gain_m}, {"reflection", &look.reflection}, {"specular", &look.specular},
+      {"mat_red_sd", &look.mat_red_sd}, {"mat_sheen", &look.mat_sheen}, {"rim_width_m", &look.rim_width_m},
+      {"noise_sigma", &look.noise_sigma}, {"noise_chroma_sigma", &look.noise_chroma_sigma},
+      {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude}};
+  std::map<std::string, int*> ints = {{"long_creases", &look.long_creases}, {"medium_creases", &look.medium_creases}};
+  std::map<std::string, Eigen::Vector3d*> colours = {
+      {"tint_bgr", &look.tint_bgr}, {"zip_tint_bgr", &look.zip_tint_bgr}, {"ball_bgr", &look.ball_bgr}};
+  std::stringstream items(spec);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw InputError("look override '" + item + "': expected name=value");
+    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
+    auto number = [&](const std::string& text) {
+      std::size_t used = 0;
+      double x = 0;
+      try {
+        x = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != text.size() || !std::isfinite(x))
+        throw InputError("look override '" + name + "': '" + text + "' is not a number");
+      return x;
+    };
+    if (auto it = reals.find(name); it != reals.end()) {
+      *it->second = number(value);
+    } else if (auto jt = ints.find(name); jt != ints.end()) {
+      const double x = number(value);
+      if (x != std::floor(x) || std::abs(x) > 1e6) throw InputError("look override '" + name + "': not a whole number");
+      *jt->second = static_cast<int>(x);
+    } else if (auto kt = colours.find(name); kt != colours.end()) {
+      std::stringstream parts(value);
+      std::string part;
+      int ch = 0;
+      Eigen::Vector3d c;
+      while (std::getline(parts, part, '/')) {
+        if (ch == 3) throw InputError("look override '" + name + "': expected b/g/r");
+        c[ch++] = number(part);
+      }
+      if (ch != 3) throw InputError("look override '" + name + "': expected b/g/r");
+      *kt->second = c;
+    } else {
+      throw InputError("look override: unknown FilmLook field '" + name + "'");
+    }
+  }
+  look.validate();
+  return look;
 }
 
 Renderer::Renderer(const World& world, const FilmLook& look) : impl_(nullptr) {
@@ -255,6 +314,12 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   I.scn.flags[mjRND_SEGMENT] = 0;
   I.scn.flags[mjRND_IDCOLOR] = 0;
   mjv_updateScene(m, d, &I.opt, nullptr, &I.cam, mjCAT_ALL, &I.scn);
+  const int ball_geom = mj_name2id(m, mjOBJ_GEOM, "ball");
+  for (int k = 0; k < I.scn.ngeom; ++k) {
+    mjvGeom& g = I.scn.geoms[k];
+    if (g.objtype != mjOBJ_GEOM || g.objid != ball_geom) continue;
+    for (int ch = 0; ch < 3; ++ch) g.rgba[ch] = static_cast<float>(I.look.ball_bgr[2 - ch]);
+  }
   mjr_render(vp, &I.scn, &I.con);
   cv::Mat rgb(I.H, I.W, CV_8UC3), depth_buf(I.H, I.W, CV_32FC1);
   mjr_readPixels(rgb.ptr<unsigned char>(), depth_buf.ptr<float>(), vp, &I.con);
@@ -277,7 +342,6 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   out.depth_true_m = cv::Mat(I.H, I.W, CV_32FC1);
   out.seg = cv::Mat(I.H, I.W, CV_8UC1, cv::Scalar(kSegTable));
   const int mat_geom = mj_name2id(m, mjOBJ_GEOM, "mat");
-  const int ball_geom = mj_name2id(m, mjOBJ_GEOM, "ball");
   const int table_geom = mj_name2id(m, mjOBJ_GEOM, "table");
   cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {

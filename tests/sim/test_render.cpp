@@ -176,3 +176,59 @@ TEST(SimRenderer, RejectsAnInvalidFilmLookNamingTheField) {
 
 }  // namespace
 }  // namespace clearbag::sim
+
+namespace clearbag::sim {
+namespace {
+
+TEST(SimRealism, RegionStatisticsSplitFramesByColourAndCountEdgesPerRegion) {
+  // Left half mat green, right half grey film with a white square: known shares, means and edges.
+  cv::Mat f(36, 64, CV_8UC3, cv::Scalar(122, 137, 55));
+  f(cv::Rect(32, 0, 32, 36)).setTo(cv::Scalar(180, 180, 185));
+  f(cv::Rect(40, 10, 8, 8)).setTo(cv::Scalar(250, 250, 250));
+  f(cv::Rect(4, 4, 4, 4)).setTo(cv::Scalar(30, 90, 230));  // orange ball pixels
+  const auto r = region_stats({f, f});
+  ASSERT_EQ(r.size(), 4u);
+  const auto& mat = r[static_cast<int>(ColourRegion::kMat)];
+  const auto& film = r[static_cast<int>(ColourRegion::kFilm)];
+  const auto& ball = r[static_cast<int>(ColourRegion::kBall)];
+  EXPECT_NEAR(mat.share, (32.0 * 36 - 16) / (64 * 36), 1e-9);
+  EXPECT_NEAR(film.share, 0.5, 1e-9);
+  EXPECT_NEAR(ball.share, 16.0 / (64 * 36), 1e-9);
+  EXPECT_DOUBLE_EQ(r[static_cast<int>(ColourRegion::kZip)].share, 0.0);
+  EXPECT_NEAR(mat.mean_bgr[1], 137, 1e-9);
+  EXPECT_NEAR(film.white_fraction, 64.0 / (32 * 36), 1e-9);
+  EXPECT_DOUBLE_EQ(film.min_p50, 180);
+  EXPECT_DOUBLE_EQ(film.min_p90, 180);
+  EXPECT_DOUBLE_EQ(mat.white_fraction, 0.0);
+  // Edges: the white square's outline is on the film; the mat/film boundary and the ball have some.
+  EXPECT_GT(film.edge_density, 0.0);
+  EXPECT_NEAR(mat.edge_share + film.edge_share + ball.edge_share + r[3].edge_share, 1.0, 1e-9);
+  EXPECT_NEAR(cv::sum(film.hsv_hist)[0], 1.0, 1e-5);
+  EXPECT_THROW(region_stats({}), InputError);
+  EXPECT_THROW(region_stats({cv::Mat(36, 64, CV_8UC1, cv::Scalar(0))}), InputError);
+}
+
+TEST(SimRenderer, LookOverridesSetFieldsAndNameBadInput) {
+  const FilmLook l = with_look_overrides(FilmLook{}, "haze=0.3,tint_bgr=0.7/0.71/0.74,long_creases=10");
+  EXPECT_DOUBLE_EQ(l.haze, 0.3);
+  EXPECT_DOUBLE_EQ(l.tint_bgr[1], 0.71);
+  EXPECT_EQ(l.long_creases, 10);
+  EXPECT_DOUBLE_EQ(with_look_overrides(FilmLook{}, "").haze, FilmLook{}.haze);
+  auto expect_named = [](const std::string& spec, const std::string& word) {
+    try {
+      with_look_overrides(FilmLook{}, spec);
+      ADD_FAILURE() << "expected an error for " << spec;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+    }
+  };
+  expect_named("hazee=0.3", "hazee");
+  expect_named("haze=abc", "haze");
+  expect_named("haze", "name=value");
+  expect_named("tint_bgr=0.7/0.7", "tint_bgr");
+  expect_named("long_creases=2.5", "long_creases");
+  expect_named("haze=1.5", "haze");  // out of range: validate()'s ConfigError
+}
+
+}  // namespace
+}  // namespace clearbag::sim

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "clearbag/io/camera.hpp"
 #include "clearbag/sim/world.hpp"
@@ -25,11 +26,18 @@ struct FilmLook {
   /// Haze varies with the crinkle by this share of itself [-]: the recordings' film brightness
   /// (min channel at 64x36) spans p10-p90 116-238, the sim's 161-245 with 0.4 (now 137-243).
   double haze_crinkle = 0.8;
-  Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};      ///< colour of the haze (pink-grey) [-]
+  /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. Session 6: the
+  /// recordings' film pixels (colour rule, `sim realism --regions`) average BGR 181/179/188, min
+  /// channel p10/p50/p90 122/171/240, 0.166 of them >= 220; with 0.80/0.77/0.92 (sessions 2-5)
+  /// the sim's were 210/209/211, 161/200/253, 0.305 (25 x 27 cm bag), now 189/190/195,
+  /// 146/175/244, 0.186.
+  Eigen::Vector3d tint_bgr{0.66, 0.64, 0.80};
   /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >
   /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
   /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
-  Eigen::Vector3d zip_tint_bgr{0.50, 0.30, 0.92};
+  /// Session 6: with 0.50/0.30/0.92 the strip pixels averaged 151/108/236 (real 139/97/215), now
+  /// 0.42/0.23/0.82: 134/94/216.
+  Eigen::Vector3d zip_tint_bgr{0.42, 0.23, 0.82};
   double zip_haze = 0.75;
   double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
   double zip_width_m = 0.008;    ///< zip strip width [m]
@@ -56,6 +64,11 @@ struct FilmLook {
   /// varies by sd 1.3 within a frame, saturation 12, value 8 (at 64x36); with all of the noise
   /// per channel (sim before) the hue varied by 3.1 [-].
   double noise_chroma_sigma = 0.025;
+  /// The ball's colour in the rendered scene (the MJCF's material is 1/0.42/0.15 RGB, emission 0.4;
+  /// set here, so that it does not change the model and the settled-state cache keys) [-].
+  /// Session 6: the real ball pixels (through the film) average BGR 94/131/230, the sim's with the
+  /// MJCF's colour 103/167/241 (too yellow: hue 14 vs 8); with green 0.30: 98/133/234.
+  Eigen::Vector3d ball_bgr{0.15, 0.30, 1.0};
   int long_creases = 40;         ///< sharp straight creases 4-12 cm long, per layer
   int medium_creases = 120;      ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
@@ -63,6 +76,12 @@ struct FilmLook {
   /// Throws ConfigError naming the first field out of range.
   void validate() const;
 };
+
+/// `look` with fields set from "name=value,name=value" (a colour as "b/g/r"; the names are
+/// FilmLook's fields), for trying looks from the command line (`clearbag sim realism --look`).
+/// Throws InputError naming an unknown field or a malformed value, ConfigError (validate()) for
+/// one out of range.
+FilmLook with_look_overrides(FilmLook look, const std::string& spec);
 
 struct RenderedFrame {
   cv::Mat color_bgr;     ///< CV_8UC3, camera size

@@ -76,9 +76,11 @@ void add_sim_render_commands(CLI::App& sim) {
 
   auto* rc = sim.add_subcommand("realism", "Compare rendered states with the real frames (paper npy format)");
   struct ROpts {
-    std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path;
+    std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path, look;
     int n = 8;
-    bool json = false;
+    bool json = false, regions = false;
+    double size_x = 0, size_y = 0;
+    int nodes_x = 0, nodes_y = 0;
   };
   auto r = std::make_shared<ROpts>();
   rc->add_option("--real", r->real, "Folder of real sessions (rgb_frames_K.npy, depth_frames_K.npy)");
@@ -87,13 +89,29 @@ void add_sim_render_commands(CLI::App& sim) {
   rc->add_option("--sim-montage", r->sim_montage_path,
                  "Write the simulated frames alone (no real frame: safe to commit)");
   rc->add_flag("--json", r->json, "Print JSON");
+  rc->add_option("--look", r->look,
+                 "Change the film look for this run: name=value[,name=value] (FilmLook fields; colours b/g/r)");
+  rc->add_flag("--regions", r->regions,
+               "Also statistics per colour region (mat, film, ball, zip by one colour rule) for sim and real");
+  rc->add_option("--size-x", r->size_x, "BagParams::size_x_m override [m] (0 = default; mass scaled by area)");
+  rc->add_option("--size-y", r->size_y, "BagParams::size_y_m override [m] (0 = default)");
+  rc->add_option("--nodes-x", r->nodes_x, "BagParams::nodes_x override (0 = default)");
+  rc->add_option("--nodes-y", r->nodes_y, "BagParams::nodes_y override (0 = default)");
   rc->callback([r] {
+    const sim::FilmLook look = sim::with_look_overrides(sim::FilmLook{}, r->look);
     const auto sessions = read_sessions(r->real, {}, false);
     std::vector<cv::Mat> sim_c, sim_d, all_c, all_d;
     for (int i = 0; i < r->n; ++i) {
       sim::SimConfig cfg;
       cfg.bag = i % 2 ? sim::BagState::kCrumpled : sim::BagState::kFlat;
       cfg.seed = 1000 + i;
+      // A bag of another size, of the same film (mass per area kept).
+      const double a0 = cfg.bag_params.size_x_m * cfg.bag_params.size_y_m;
+      if (r->size_x > 0) cfg.bag_params.size_x_m = r->size_x;
+      if (r->size_y > 0) cfg.bag_params.size_y_m = r->size_y;
+      if (r->nodes_x > 0) cfg.bag_params.nodes_x = r->nodes_x;
+      if (r->nodes_y > 0) cfg.bag_params.nodes_y = r->nodes_y;
+      cfg.bag_params.mass_kg *= cfg.bag_params.size_x_m * cfg.bag_params.size_y_m / a0;
       sim::World world(cfg);
       if (!world.prepare("out/sim_cache")) continue;
       // The recordings show the bag alone: the arm is turned away (j0 + 1.5 rad) so that neither
@@ -101,7 +119,7 @@ void add_sim_render_commands(CLI::App& sim) {
       JointVector q_park = world.robot().q_neutral;
       q_park[0] += 1.5;
       world.set_arm_configuration(q_park);
-      sim::Renderer renderer(world);
+      sim::Renderer renderer(world, look);
       const auto f = renderer.render(cfg.seed);
       sim_c.push_back(sim::to_data_frame(f.color_bgr));
       sim_d.push_back(sim::to_data_frame(depth_m_to_mm(f.depth_sensor_m)));
@@ -133,6 +151,37 @@ void add_sim_render_commands(CLI::App& sim) {
     j["depth_zero_sim"] = s_sim.depth_zero;
     j["depth_zero_real"] = s_real.depth_zero;
     j["frames_sim"] = s_sim.frames;
+    if (!r->look.empty()) j["look"] = r->look;
+    if (r->regions) {
+      const auto rs = sim::region_stats(sim_c), rr = sim::region_stats(all_c);
+      for (std::size_t k = 0; k < rs.size(); ++k) {
+        const std::string name = sim::colour_region_name(static_cast<sim::ColourRegion>(k));
+        // The H x S histogram summed over one axis, in percent (1 decimal).
+        auto marginal = [](const cv::Mat& h, int dim) {
+          cv::Mat m;
+          cv::reduce(h, m, dim, cv::REDUCE_SUM, CV_32F);
+          std::vector<double> v;
+          for (int k = 0; k < static_cast<int>(m.total()); ++k)
+            v.push_back(std::round(1000.0 * m.at<float>(k)) / 10.0);
+          return v;
+        };
+        auto put = [&](const sim::RegionStats& x) {
+          return nlohmann::json{{"share", x.share},
+                                {"mean_bgr", {x.mean_bgr[0], x.mean_bgr[1], x.mean_bgr[2]}},
+                                {"min_channel_p10_p50_p90", {x.min_p10, x.min_p50, x.min_p90}},
+                                {"white_fraction", x.white_fraction},
+                                {"edge_density", x.edge_density},
+                                {"edge_share", x.edge_share},
+                                {"hue_hist", marginal(x.hsv_hist, 1)},
+                                {"sat_hist", marginal(x.hsv_hist, 0)}};
+        };
+        j["regions"][name]["sim"] = put(rs[k]);
+        j["regions"][name]["real"] = put(rr[k]);
+        if (cv::sum(rs[k].hsv_hist)[0] > 0 && cv::sum(rr[k].hsv_hist)[0] > 0)
+          j["regions"][name]["hsv_bhattacharyya"] =
+              cv::compareHist(rs[k].hsv_hist, rr[k].hsv_hist, cv::HISTCMP_BHATTACHARYYA);
+      }
+    }
     j["frames_real"] = s_real.frames;
     if (!r->montage_path.empty()) {
       std::vector<cv::Mat> real_pick;
