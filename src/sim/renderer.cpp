@@ -35,10 +35,10 @@ double value_noise(double u, double v, std::uint64_t s) {
   const double a = hash2(x, y, s), b = hash2(x + 1, y, s), c = hash2(x, y + 1, s), d = hash2(x + 1, y + 1, s);
   return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
 }
-// Ridged multi-octave crinkle [-1, 1] at wavelengths 20/10/5/2.5 mm (u, v in metres).
-double crinkle(double u, double v, std::uint64_t s) {
+// Ridged multi-octave crinkle [-1, 1] at wavelengths 20/10/5/2.5 mm times `scale` (u, v in metres).
+double crinkle(double u, double v, std::uint64_t s, double scale) {
   double sum = 0, amp = 1, norm = 0;
-  double f = 1.0 / 0.04;
+  double f = 1.0 / (0.04 * scale);
   for (int o = 0; o < 4; ++o) {
     sum += amp * (1.0 - 2.0 * std::abs(value_noise(u * f, v * f, s + o) - 0.5) * 2.0);
     norm += amp;
@@ -54,7 +54,7 @@ struct CrinkleMap {
   double x0 = 0, y0 = 0, step = 1;
   int nx = 0, ny = 0;
   std::vector<float> c, gx, gy;
-  void build(double half_x, double half_y, double step_m, std::uint64_t seed) {
+  void build(double half_x, double half_y, double step_m, std::uint64_t seed, double scale) {
     step = step_m;
     x0 = -half_x;
     y0 = -half_y;
@@ -64,7 +64,7 @@ struct CrinkleMap {
     gx = gy = c;
     cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range& r) {
       for (int j = r.start; j < r.end; ++j)
-        for (int i = 0; i < nx; ++i) c[j * nx + i] = static_cast<float>(crinkle(x0 + i * step, y0 + j * step, seed));
+        for (int i = 0; i < nx; ++i) c[j * nx + i] = static_cast<float>(crinkle(x0 + i * step, y0 + j * step, seed, scale));
     });
   }
   // Sharp straight creases (the long folds of a used bag): a tent profile of half-width w along
@@ -137,7 +137,7 @@ struct Renderer::Impl {
     const auto& bp = world.config().bag_params;
     const std::uint64_t seed = world.config().seed * 31 + 7;
     for (int l = 0; l < 2; ++l) {
-      crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005, seed + (l == 1 ? 100 : 0));
+      crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005, seed + (l == 1 ? 100 : 0), look.crinkle_scale);
       std::mt19937_64 rng(seed * 7 + l);
       crinkle[l].add_creases(look.long_creases, 0.04, 0.12, look.crease_half_width_m, look.crease_amplitude, rng);
       crinkle[l].add_creases(look.medium_creases, 0.015, 0.04, look.crease_half_width_m, 0.6 * look.crease_amplitude, rng);
@@ -225,6 +225,7 @@ void FilmLook::validate() const {
   if (!(zip_haze >= 0 && zip_haze <= 1)) bad("zip_haze");
   if (!(zip_width_m >= 0 && zip_inset_m >= 0)) bad("zip_width_m / zip_inset_m");
   if (!(crinkle_gain_m >= 0 && crinkle_gain_m < 0.1)) bad("crinkle_gain_m");
+  if (!(crinkle_scale >= 0.25 && crinkle_scale <= 8)) bad("crinkle_scale");
   if (!(reflection >= 0 && specular >= 0)) bad("reflection / specular");
   if (!(noise_sigma >= 0 && noise_sigma < 1)) bad("noise_sigma");
   if (!(mat_red_sd >= 0 && mat_red_sd < 0.4)) bad("mat_red_sd");
@@ -244,7 +245,7 @@ FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
   std::map<std::string, double*> reals = {
       {"haze", &look.haze}, {"haze_crinkle", &look.haze_crinkle}, {"zip_haze", &look.zip_haze},
       {"zip_inset_m", &look.zip_inset_m}, {"zip_width_m", &look.zip_width_m},
-      {"crinkle_gain_m", &look.crinkle_gain_m}, {"reflection", &look.reflection}, {"specular", &look.specular},
+      {"crinkle_gain_m", &look.crinkle_gain_m}, {"crinkle_scale", &look.crinkle_scale}, {"reflection", &look.reflection}, {"specular", &look.specular},
       {"mat_red_sd", &look.mat_red_sd}, {"mat_sheen", &look.mat_sheen}, {"rim_width_m", &look.rim_width_m},
       {"noise_sigma", &look.noise_sigma}, {"noise_chroma_sigma", &look.noise_chroma_sigma},
       {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude}};
