@@ -228,6 +228,9 @@ TEST(SimRenderer, LookOverridesSetFieldsAndNameBadInput) {
   expect_named("tint_bgr=0.7/0.7", "tint_bgr");
   expect_named("long_creases=2.5", "long_creases");
   expect_named("haze=1.5", "haze");  // out of range: validate()'s ConfigError
+  expect_named("crinkle_scale=0.1", "crinkle_scale");
+  expect_named("ball_bgr=0.1/1.2/0.5", "ball_bgr");
+  EXPECT_DOUBLE_EQ(with_look_overrides(FilmLook{}, "ball_bgr=0.15/0.3/1").ball_bgr[1], 0.3);
 }
 
 }  // namespace
