@@ -29,15 +29,20 @@ struct FilmLook {
   /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. Session 6: the
   /// recordings' film pixels (colour rule, `sim realism --regions`) average BGR 181/179/188, min
   /// channel p10/p50/p90 122/171/240, 0.166 of them >= 220; with 0.80/0.77/0.92 (sessions 2-5)
-  /// the sim's were 210/209/211, 161/200/253, 0.305 (25 x 27 cm bag), now 189/190/195,
-  /// 146/175/244, 0.186.
-  Eigen::Vector3d tint_bgr{0.66, 0.64, 0.80};
+  /// the sim's were 210/209/211, 161/200/253, 0.305 (25 x 27 cm bag); with the real film's tint
+  /// 0.66/0.64/0.80 they are 189/190/195, 146/175/244, 0.186. That tint is NOT the default: the
+  /// default 18 x 20 cm bag covers 0.43 of the crop (real 0.76), and these brighter whites per
+  /// film pixel make up for the missing film (whole-frame white fraction -12 % vs -57 % with the
+  /// real tint), and the trials' figures were measured with them. The real tint belongs with the
+  /// recorded bag size (`sim realism --size-x 0.25 --size-y 0.27 --look
+  /// tint_bgr=0.66/0.64/0.80,zip_tint_bgr=0.42/0.23/0.82`; docs/sim.md "Realism", session 6).
+  Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};
   /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >
   /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
   /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
-  /// Session 6: with 0.50/0.30/0.92 the strip pixels averaged 151/108/236 (real 139/97/215), now
-  /// 0.42/0.23/0.82: 134/94/216.
-  Eigen::Vector3d zip_tint_bgr{0.42, 0.23, 0.82};
+  /// Session 6: with 0.50/0.30/0.92 the strip pixels average 151/108/236 (real 139/97/215), with
+  /// 0.42/0.23/0.82 134/94/216 (not the default, with the film's tint above).
+  Eigen::Vector3d zip_tint_bgr{0.50, 0.30, 0.92};
   double zip_haze = 0.75;
   double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
   double zip_width_m = 0.008;    ///< zip strip width [m]
