@@ -93,36 +93,30 @@ std::vector<double> hedge_temperatures() { return {0.5, 1.0, 2.0, 4.0}; }
 std::vector<double> hedge_confidences() { return {0.1, 0.2, 0.3, 0.4, 2.0}; }
 
 std::vector<DecodeVariant> hedge_variants(double sigma_px, bool sigma_in_name) {
+  // Every hedged variant is the default decoding (coverage ranking, edge angle) plus a hedge.
+  auto hedged = [&](bool flips, double t, double c) {
+    DecodeVariant d;
+    d.heatmap_sigma_px = sigma_px;
+    d.rank = PeakRanking::kCoverage;
+    d.angle_source = AngleSource::kEdge;
+    d.test_time_flips = flips;
+    d.hedge_temperature = t;
+    d.hedge_confidence = c;
+    d.name = (sigma_in_name ? "s" + format_px(sigma_px) + "_" : std::string()) + "cov_edge" +
+             (flips ? "_flips" : "") + "_hT" + format_px(t) + "_c" +
+             (c > 1 ? std::string("All") : format_px(c));
+    return d;
+  };
   std::vector<DecodeVariant> v;
   for (bool flips : {true, false})
     for (double t : hedge_temperatures())
-      for (double c : hedge_confidences()) {
-        DecodeVariant d;
-        d.heatmap_sigma_px = sigma_px;
-        d.rank = PeakRanking::kCoverage;
-        d.angle_source = AngleSource::kEdge;
-        d.test_time_flips = flips;
-        d.hedge_temperature = t;
-        d.hedge_confidence = c;
-        d.name = (sigma_in_name ? "s" + format_px(sigma_px) + "_" : std::string()) + "cov_edge" +
-                 (flips ? "_flips" : "") + "_hT" + format_px(t) + "_c" +
-                 (c > 1 ? std::string("All") : format_px(c));
-        v.push_back(d);
-      }
+      for (double c : hedge_confidences()) v.push_back(hedged(flips, t, c));
   for (bool flips : {true, false})
     for (double t : {1.0, 2.0})
       for (double shrink : {0.25, 0.5}) {
-        DecodeVariant d;
-        d.heatmap_sigma_px = sigma_px;
-        d.rank = PeakRanking::kCoverage;
-        d.angle_source = AngleSource::kEdge;
-        d.test_time_flips = flips;
-        d.hedge_temperature = t;
-        d.hedge_confidence = 2.0;
+        DecodeVariant d = hedged(flips, t, 2.0);
         d.hedge_shrink = shrink;
-        d.name = (sigma_in_name ? "s" + format_px(sigma_px) + "_" : std::string()) + "cov_edge" +
-                 (flips ? "_flips" : "") + "_hT" + format_px(t) + "_cAll_shrink" +
-                 format_px(shrink);
+        d.name += "_shrink" + format_px(shrink);
         v.push_back(d);
       }
   return v;
