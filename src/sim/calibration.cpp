@@ -41,7 +41,7 @@ std::vector<CalibrationCell> run_calibration(
           if (progress) progress(done, total, r);
           continue;
         }
-        r = run_scripted_pinch(world, *g);
+        r = run_scripted_pinch(world, *g, opt.script);
       }
       ++cell.trials;
       switch (r.outcome) {

@@ -1,7 +1,5 @@
 // `clearbag detect` as a user runs it: exit codes, JSON keys, messages naming the bad file.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/cli_run.hpp"
 #include "clearbag/io/image_io.hpp"
 #include "clearbag/io/paper_dataset.hpp"
 #include "clearbag/vision/synthetic.hpp"
@@ -17,36 +16,10 @@ using namespace clearbag;
 namespace fs = std::filesystem;
 
 namespace {
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using clearbag::testing::CliRun;
+using clearbag::testing::run_cli;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("clearbag_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-CliRun run_cli(const std::string& args) {
-  static const fs::path err_file = temp_dir("stderr") / "err.txt";
-  const std::string cmd = std::string(CLEARBAG_CLI) + " " + args + " 2>" + err_file.string();
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  return r;
-}
+fs::path temp_dir(const std::string& name) { return clearbag::testing::cli_temp_dir(name); }
 
 std::vector<nlohmann::json> json_lines(const std::string& text) {
   std::vector<nlohmann::json> out;

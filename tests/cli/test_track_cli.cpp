@@ -1,30 +1,17 @@
 // `clearbag track` end to end: runs the binary, checks exit codes and the JSON keys.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include "cli/cli_run.hpp"
+
 namespace {
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
-CliRun run_cli(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(CLEARBAG_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using clearbag::testing::CliRun;
+/// stdout and stderr together.
+CliRun run_cli(const std::string& args) { return clearbag::testing::run_cli(args, true); }
 // the number after "key": in a one-line JSON object
 double json_number(const std::string& json, const std::string& key) {
   const auto at = json.find("\"" + key + "\":");

@@ -25,6 +25,7 @@ struct CalibrationOptions {
   std::vector<TipMaterial> tips{TipMaterial::kRubber, TipMaterial::kTape};
   std::string cache_dir;          ///< settled bag states (empty: none)
   SimConfig base;                 ///< everything but bag, tips and seed
+  PinchScript script;             ///< the pinch's timing (lift: the trials' executor's)
 };
 
 /// Runs the table. Bags: crumpled for the crease spot, flat for the others. Seeds are the outer

@@ -34,7 +34,7 @@ struct FilmLook {
   /// default 18 x 20 cm bag covers 0.43 of the crop (real 0.76), and these brighter whites per
   /// film pixel make up for the missing film (whole-frame white fraction -12 % vs -57 % with the
   /// real tint), and the trials' figures were measured with them. The real tint belongs with the
-  /// recorded bag size (`sim realism --size-x 0.25 --size-y 0.27 --look
+  /// recorded bag size (`sim realism --bag-size-cm 25x27 --bag-nodes 12x13 --look
   /// tint_bgr=0.66/0.64/0.80,zip_tint_bgr=0.42/0.23/0.82`; docs/sim.md "Realism", session 6).
   Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};
   /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >

@@ -38,8 +38,8 @@ struct BagParams {
   /// planner chooses the bag's outline on most full simulated frames; 25 x 27 cm at 12 x 13
   /// particles (8.4 g) covers the crop as recorded and was measured as an alternative in session 4
   /// (docs/sim.md, "Bag size"), but its calibration is not complete, so it is not the default.
-  /// `clearbag sim calibrate --bag-size-cm 25x27 --bag-nodes 12x13` and `clearbag sim choices
-  /// --size-x 0.25 --size-y 0.27 --nodes-x 12 --nodes-y 13` run it.
+  /// Every `clearbag sim` command that builds a world runs it with `--bag-size-cm 25x27
+  /// --bag-nodes 12x13` (calibrate, trial, sweep, render, realism, choices).
   double size_x_m = 0.18;        ///< film width along the bag's x axis [m]
   double size_y_m = 0.20;        ///< film length along the bag's y axis (zip strip at +y) [m]
   /// Particles per layer along x and y (border included), >= 4: 2 cm pitch. Keep the pitch near

@@ -41,18 +41,14 @@ void add_calibrate(CLI::App& sim) {
     std::uint64_t first_seed = 0;
     std::string spots = "flat,crease,edge,ball", tips = "rubber,tape", cache = "out/sim_cache";
     bool json = false;
-    double h_min_scale = 1.0;
     std::string out;
     bool no_face_seal = false;
     int top_on_tiles = -1;
     double tile_half_mm = -1;
     int drag_fold = -1;
     bool verbose = false;
-    std::string bag_size_cm, bag_nodes;
-    double solver_tolerance = -1;
-    int solver_iterations = -1;
-    double episode_timestep_ms = -1;
-    int episode_iterations = -1;
+    WorldOptions world;
+    double lift_duration_s = -1;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -60,8 +56,6 @@ void add_calibrate(CLI::App& sim) {
   cmd->add_option("--spots", o->spots, "Comma-separated spots: flat, crease, edge, ball");
   cmd->add_option("--tips", o->tips, "Comma-separated tips: rubber, tape");
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
-  cmd->add_option("--h-min-scale", o->h_min_scale,
-                  "Scale the capture model's h_min (sensitivity: 0.75, 1.25)")->check(CLI::Range(0.0, 10.0));
   cmd->add_flag("--json", o->json, "Print one JSON record per spot and tips");
   cmd->add_flag("--verbose", o->verbose, "One line per pinch on stderr (seed, cell, outcome, ridge, reason)");
   cmd->add_flag("--no-face-seal", o->no_face_seal,
@@ -72,19 +66,10 @@ void add_calibrate(CLI::App& sim) {
                   "BagParams::tile_half_thickness_m in mm (default: the field's default; for comparison)");
   cmd->add_option("--drag-fold", o->drag_fold,
                   "1/0: CaptureParams::drag_fold on/off (default: the field's default; for comparison)");
-  cmd->add_option("--bag-size-cm", o->bag_size_cm,
-                  "XxY: another bag size in cm (e.g. 25x27), same film per area (mass scaled)");
-  cmd->add_option("--bag-nodes", o->bag_nodes, "NXxNY: particles per layer (e.g. 12x13; keep the pitch near 2 cm)");
-  cmd->add_option("--solver-tolerance", o->solver_tolerance,
-                  "SimConfig::solver_tolerance, the episode's CG tolerance (default: the field's, 1e-8; for comparison)");
-  cmd->add_option("--solver-iterations", o->solver_iterations,
-                  "SimConfig::solver_iterations (default: the field's, 40; for comparison)");
-  cmd->add_option("--episode-timestep-ms", o->episode_timestep_ms,
-                  "SimConfig::episode_timestep_s in ms: the pinch's physics step, states settled at 1 ms "
-                  "(default: the field's, 0 = the 1 ms step; for comparison, docs/sim.md \"Speed\")");
-  cmd->add_option("--episode-iterations", o->episode_iterations,
-                  "SimConfig::episode_solver_iterations: the pinch's CG cap, states settled at 40 "
-                  "(default: the field's, 0 = solver_iterations; for comparison)");
+  add_world_options(cmd, o->world, kAllWorldOptions);
+  cmd->add_option("--lift-duration-s", o->lift_duration_s,
+                  "PinchScript::lift_duration_s (default: the trials' executor's, 8 s; for comparison)")
+      ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -96,36 +81,12 @@ void add_calibrate(CLI::App& sim) {
     for (const auto& s : split_csv(o->spots)) opt.spots.push_back(sim::parse_pinch_spot(s));
     opt.tips.clear();
     for (const auto& t : split_csv(o->tips)) opt.tips.push_back(sim::parse_tip_material(t));
-    opt.base.capture.h_min_m *= o->h_min_scale;
     opt.base.capture.faces_push_seal = !o->no_face_seal;
     if (o->tile_half_mm > 0) opt.base.bag_params.tile_half_thickness_m = 1e-3 * o->tile_half_mm;
     if (o->drag_fold >= 0) opt.base.capture.drag_fold = o->drag_fold != 0;
     if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
-    if (o->solver_tolerance > 0) opt.base.solver_tolerance = o->solver_tolerance;
-    if (o->solver_iterations > 0) opt.base.solver_iterations = o->solver_iterations;
-    if (o->episode_timestep_ms >= 0) opt.base.episode_timestep_s = 1e-3 * o->episode_timestep_ms;
-    if (o->episode_iterations >= 0) opt.base.episode_solver_iterations = o->episode_iterations;
-    auto parse_pair = [](const std::string& s, const char* what) {
-      double a = 0, b = 0;
-      char x = 0;
-      std::istringstream is(s);
-      if (!(is >> a >> x >> b) || (x != 'x' && x != 'X') || !(a > 0) || !(b > 0))
-        throw InputError(std::string("sim calibrate: ") + what + " must look like 25x27, got '" + s + "'");
-      return std::make_pair(a, b);
-    };
-    auto& bp = opt.base.bag_params;
-    if (!o->bag_size_cm.empty()) {
-      const auto [x, y] = parse_pair(o->bag_size_cm, "--bag-size-cm");
-      bp.mass_kg *= (0.01 * x) * (0.01 * y) / (bp.size_x_m * bp.size_y_m);
-      bp.size_x_m = 0.01 * x;
-      bp.size_y_m = 0.01 * y;
-    }
-    if (!o->bag_nodes.empty()) {
-      const auto [nx, ny] = parse_pair(o->bag_nodes, "--bag-nodes");
-      bp.nodes_x = static_cast<int>(nx);
-      bp.nodes_y = static_cast<int>(ny);
-    }
-    opt.base.validate();
+    apply_world_options(o->world, opt.base);
+    if (o->lift_duration_s > 0) opt.script.lift_duration_s = o->lift_duration_s;
     auto to_json = [&](const std::vector<sim::CalibrationCell>& cells, int seeds_done) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& c : cells)

@@ -150,8 +150,7 @@ void add_sim_choices_command(CLI::App& sim) {
     int n = 10;
     std::uint64_t first_seed = 0;
     bool json = false, per_frame = false;
-    double size_x = 0, size_y = 0;
-    int nodes_x = 0, nodes_y = 0;
+    WorldOptions world;  ///< --bag-size-cm, --bag-nodes
     std::string planner = "classical";
   };
   auto o = std::make_shared<Opts>();
@@ -161,10 +160,7 @@ void add_sim_choices_command(CLI::App& sim) {
   cmd->add_option("--bag", o->bags, "Comma-separated: flat, crumpled");
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
   cmd->add_option("--planner", o->planner, "classical, classical-exact or classical-depth");
-  cmd->add_option("--size-x", o->size_x, "BagParams::size_x_m override [m] (0 = default; mass scaled by area)");
-  cmd->add_option("--size-y", o->size_y, "BagParams::size_y_m override [m] (0 = default)");
-  cmd->add_option("--nodes-x", o->nodes_x, "BagParams::nodes_x override (0 = default)");
-  cmd->add_option("--nodes-y", o->nodes_y, "BagParams::nodes_y override (0 = default)");
+  add_world_options(cmd, o->world, kBagGeometryOptions);
   cmd->add_flag("--per-frame", o->per_frame, "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
@@ -200,15 +196,7 @@ void add_sim_choices_command(CLI::App& sim) {
         sim::SimConfig cfg;
         cfg.bag = sim::parse_bag_state(bag);
         cfg.seed = o->first_seed + i;
-        {
-          // A bag of another size, of the same film (mass per area kept).
-          const double a0 = cfg.bag_params.size_x_m * cfg.bag_params.size_y_m;
-          if (o->size_x > 0) cfg.bag_params.size_x_m = o->size_x;
-          if (o->size_y > 0) cfg.bag_params.size_y_m = o->size_y;
-          if (o->nodes_x > 0) cfg.bag_params.nodes_x = o->nodes_x;
-          if (o->nodes_y > 0) cfg.bag_params.nodes_y = o->nodes_y;
-          cfg.bag_params.mass_kg *= cfg.bag_params.size_x_m * cfg.bag_params.size_y_m / a0;
-        }
+        apply_world_options(o->world, cfg);  // another bag size (--bag-size-cm, --bag-nodes)
         sim::World world(cfg);
         if (!world.prepare(o->cache)) {
           std::cerr << "choices: seed " << cfg.seed << " " << bag << " unstable: " << world.status().reason << "\n";

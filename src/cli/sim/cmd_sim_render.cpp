@@ -21,19 +21,23 @@ namespace clearbag::cli {
 void add_sim_render_commands(CLI::App& sim) {
   auto* cmd = sim.add_subcommand("render", "Render one frame of a bag state: color.png, depth.png (mm), seg.png, overlay.png, camera.json");
   struct Opts {
-    std::string bag = "crumpled", out = "out/sim_render";
+    std::string bag = "crumpled", out = "out/sim_render", cache = "out/sim_cache";
     std::uint64_t seed = 0;
+    WorldOptions world;  ///< --bag-size-cm, --bag-nodes
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--bag", o->bag, "flat or crumpled");
   cmd->add_option("--seed", o->seed, "Seed of the bag state");
   cmd->add_option("--out", o->out, "Output folder");
+  cmd->add_option("--cache", o->cache, "Folder for settled bag states (default out/sim_cache; '' = settle afresh)");
+  add_world_options(cmd, o->world, kBagGeometryOptions);
   cmd->callback([o] {
     sim::SimConfig cfg;
     cfg.bag = sim::parse_bag_state(o->bag);
     cfg.seed = o->seed;
+    apply_world_options(o->world, cfg);
     sim::World world(cfg);
-    if (!world.prepare("out/sim_cache")) {
+    if (!world.prepare(o->cache)) {
       std::cerr << "clearbag sim render: unstable: " << world.status().reason << "\n";
       exit_code() = kExitFailure;
       return;
@@ -76,11 +80,10 @@ void add_sim_render_commands(CLI::App& sim) {
 
   auto* rc = sim.add_subcommand("realism", "Compare rendered states with the real frames (paper npy format)");
   struct ROpts {
-    std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path, look;
+    std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path, look, cache = "out/sim_cache";
     int n = 8;
     bool json = false, regions = false;
-    double size_x = 0, size_y = 0;
-    int nodes_x = 0, nodes_y = 0;
+    WorldOptions world;  ///< --bag-size-cm, --bag-nodes
   };
   auto r = std::make_shared<ROpts>();
   rc->add_option("--real", r->real, "Folder of real sessions (rgb_frames_K.npy, depth_frames_K.npy)");
@@ -93,10 +96,8 @@ void add_sim_render_commands(CLI::App& sim) {
                  "Change the film look for this run: name=value[,name=value] (FilmLook fields; colours b/g/r)");
   rc->add_flag("--regions", r->regions,
                "Also statistics per colour region (mat, film, ball, zip by one colour rule) for sim and real");
-  rc->add_option("--size-x", r->size_x, "BagParams::size_x_m override [m] (0 = default; mass scaled by area)");
-  rc->add_option("--size-y", r->size_y, "BagParams::size_y_m override [m] (0 = default)");
-  rc->add_option("--nodes-x", r->nodes_x, "BagParams::nodes_x override (0 = default)");
-  rc->add_option("--nodes-y", r->nodes_y, "BagParams::nodes_y override (0 = default)");
+  rc->add_option("--cache", r->cache, "Folder for settled bag states (default out/sim_cache; '' = settle afresh)");
+  add_world_options(rc, r->world, kBagGeometryOptions);
   rc->callback([r] {
     const sim::FilmLook look = sim::with_look_overrides(sim::FilmLook{}, r->look);
     const auto sessions = read_sessions(r->real, {}, false);
@@ -105,15 +106,9 @@ void add_sim_render_commands(CLI::App& sim) {
       sim::SimConfig cfg;
       cfg.bag = i % 2 ? sim::BagState::kCrumpled : sim::BagState::kFlat;
       cfg.seed = 1000 + i;
-      // A bag of another size, of the same film (mass per area kept).
-      const double a0 = cfg.bag_params.size_x_m * cfg.bag_params.size_y_m;
-      if (r->size_x > 0) cfg.bag_params.size_x_m = r->size_x;
-      if (r->size_y > 0) cfg.bag_params.size_y_m = r->size_y;
-      if (r->nodes_x > 0) cfg.bag_params.nodes_x = r->nodes_x;
-      if (r->nodes_y > 0) cfg.bag_params.nodes_y = r->nodes_y;
-      cfg.bag_params.mass_kg *= cfg.bag_params.size_x_m * cfg.bag_params.size_y_m / a0;
+      apply_world_options(r->world, cfg);  // another bag size (--bag-size-cm, --bag-nodes)
       sim::World world(cfg);
-      if (!world.prepare("out/sim_cache")) continue;
+      if (!world.prepare(r->cache)) continue;
       // The recordings show the bag alone: the arm is turned away (j0 + 1.5 rad) so that neither
       // it nor its shadow is in the crop.
       JointVector q_park = world.robot().q_neutral;

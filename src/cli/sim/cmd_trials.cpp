@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <set>
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/progress.hpp"
@@ -43,16 +44,13 @@ struct SimOptions {
   std::string fidelity = "pinch";
   std::string cache = "out/sim_cache";  ///< "" settles afresh; sweeps default to <out>/sim_cache
   CLI::Option* cache_option = nullptr;
-  double h_min_scale = 1.0;
   bool no_early = false;
   bool no_reachability = false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
   std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
   bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
-  double solver_tolerance = -1;  ///< --solver-tolerance (comparisons; default the SimConfig's)
-  int solver_iterations = -1;    ///< --solver-iterations (comparisons; default the SimConfig's)
-  double episode_timestep_ms = -1;  ///< --episode-timestep-ms (comparisons; default the SimConfig's)
-  int episode_iterations = -1;      ///< --episode-iterations (comparisons; default the SimConfig's)
+  WorldOptions world;  ///< bag size, h_min scale, solver numerics (sim_cli.hpp)
   bool no_collision_pruning = false;  ///< --no-collision-pruning (exactness and speed comparisons)
+  double lift_duration_s = -1;        ///< --lift-duration-s (comparisons; default the executor's)
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
@@ -63,9 +61,6 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
       "--cache", o.cache,
       "Folder for settled bag states (default out/sim_cache; sweeps: <out>/sim_cache; '' settles every trial "
       "afresh). A cached state steps exactly like the fresh one (docs/trials.md)");
-  cmd->add_option("--h-min-scale", o.h_min_scale,
-                  "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
-      ->check(CLI::Range(0.05, 10.0));
   cmd->add_flag("--no-early", o.no_early, "De-noiser waits for the whole 10 s window (the paper's rule)");
   cmd->add_flag("--no-reachability-check", o.no_reachability,
                 "Execute the de-noiser's decision as it is (default: a kinematic dry run of the executor first, and the "
@@ -75,16 +70,11 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   cmd->add_flag("--profile-steps", o.profile_steps,
                 "Profile the execution per executor phase into details.step_profile (MuJoCo's timers, thread CPU, "
                 "contacts, constraint rows, solver iterations; the physics is unchanged)");
-  cmd->add_option("--solver-tolerance", o.solver_tolerance,
-                  "SimConfig::solver_tolerance, the episode's CG tolerance (default 1e-8; for comparison)");
-  cmd->add_option("--solver-iterations", o.solver_iterations,
-                  "SimConfig::solver_iterations (default 40; for comparison)");
-  cmd->add_option("--episode-timestep-ms", o.episode_timestep_ms,
-                  "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
-                  "(default 0 = the 1 ms step; for comparison, docs/trials.md \"Speed\")");
-  cmd->add_option("--episode-iterations", o.episode_iterations,
-                  "SimConfig::episode_solver_iterations: the episode's CG cap, states settled at 40 "
-                  "(default 0 = solver_iterations; for comparison)");
+  add_world_options(cmd, o.world, kAllWorldOptions);
+  cmd->add_option("--lift-duration-s", o.lift_duration_s,
+                  "ExecutorConfig::lift_duration_s: the lift's cubic (longer where the 0.15 m/s peak-speed cap needs "
+                  "it; default 8 s; for comparison)")
+      ->check(CLI::Range(0.5, 60.0));
   cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
                 "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
@@ -92,16 +82,12 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
 trials::SimTrialConfig make_config(const SimOptions& o) {
   trials::SimTrialConfig c;
   c.cache_dir = o.cache;
-  c.world.capture.h_min_m *= o.h_min_scale;
   c.loop.denoiser.early_decision = !o.no_early;
   c.prefer_reachable = !o.no_reachability;
   c.profile_steps = o.profile_steps;
-  if (o.solver_tolerance > 0) c.world.solver_tolerance = o.solver_tolerance;
-  if (o.solver_iterations > 0) c.world.solver_iterations = o.solver_iterations;
-  if (o.episode_timestep_ms >= 0) c.world.episode_timestep_s = 1e-3 * o.episode_timestep_ms;
-  if (o.episode_iterations >= 0) c.world.episode_solver_iterations = o.episode_iterations;
   if (o.no_collision_pruning) c.world.exclude_inert_pairs = c.world.tile_bodies = false;
-  c.world.validate();
+  if (o.lift_duration_s > 0) c.loop.executor.lift_duration_s = o.lift_duration_s;
+  apply_world_options(o.world, c.world);
   return c;
 }
 
@@ -124,7 +110,7 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"cache", o.cache},
           {"planner_config", o.planner_config},
           {"h_min_m", c.world.capture.h_min_m},
-          {"h_min_scale", o.h_min_scale},
+          {"h_min_scale", o.world.h_min_scale},
           {"early_decision", c.loop.denoiser.early_decision},
           {"prefer_reachable", c.prefer_reachable},
           {"window_s", c.loop.denoiser.window_s},
@@ -132,10 +118,8 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"pinch_renders", c.pinch_renders},
           {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
   if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
-  if (o.solver_tolerance > 0) r["solver_tolerance"] = c.world.solver_tolerance;
-  if (o.solver_iterations > 0) r["solver_iterations"] = c.world.solver_iterations;
-  if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = c.world.episode_timestep_s;
-  if (o.episode_iterations >= 0) r["episode_solver_iterations"] = c.world.episode_solver_iterations;
+  record_world_options(o.world, c.world, r);
+  if (o.lift_duration_s > 0) r["lift_duration_s"] = c.loop.executor.lift_duration_s;
   if (o.no_collision_pruning) r["collision_pruning"] = false;
   return r;
 }
@@ -181,6 +165,34 @@ bool parse_shard(const std::string& s, int& index, int& count) {
     return a == slash && b == s.size() - slash - 1;
   } catch (const std::exception&) {
     return false;
+  }
+}
+
+/// A sweep resumes into a folder only when the folder's trials were made with the same world,
+/// planner settings and loop: the keys of config.json other than the matrix (planners, tips,
+/// bags, n, first seed, shard) and where the cache lies must be equal. Mixing them would
+/// average trials of different physics into one rate.
+void check_resume_config(const fs::path& config_path, const nlohmann::json& now) {
+  if (!fs::exists(config_path)) return;
+  nlohmann::json before;
+  try {
+    std::ifstream in(config_path.string());
+    before = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError(config_path.string() + ": not a sweep config (" + e.what() + "); use another --out");
+  }
+  static const std::set<std::string> matrix = {"planners", "tips", "bags", "n", "first_seed", "shard", "cache",
+                                               "profile_steps"};
+  std::set<std::string> keys;
+  for (const auto& [k, v] : before.items()) keys.insert(k);
+  for (const auto& [k, v] : now.items()) keys.insert(k);
+  for (const auto& k : keys) {
+    if (matrix.count(k)) continue;
+    const auto a = before.contains(k) ? before[k].dump() : std::string("(unset)");
+    const auto b = now.contains(k) ? now[k].dump() : std::string("(unset)");
+    if (a != b)
+      throw InputError(config_path.string() + ": the trials there were made with " + k + " = " + a + ", this run has " +
+                       b + "; resuming would mix them: use another --out");
   }
 }
 
@@ -233,6 +245,7 @@ void add_sweep(CLI::App& sim) {
     rec["n"] = sc.trials_per_cell;
     rec["first_seed"] = sc.first_seed;
     rec["shard"] = o->shard;
+    check_resume_config(fs::path(sc.out_dir) / "config.json", rec);
     std::ofstream((fs::path(sc.out_dir) / "config.json").string()) << rec.dump(2) << "\n";
     const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config)));
     std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());

@@ -1,6 +1,38 @@
 #pragma once
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "clearbag/sim/sim_config.hpp"
+
 namespace clearbag::cli {
+
+/// Options that change the simulated world, one spelling for every `clearbag sim` command that
+/// builds one (world_options.cpp). Unset values leave the SimConfig's defaults.
+struct WorldOptions {
+  std::string bag_size_cm;          ///< --bag-size-cm XxY [cm]; mass scaled by area
+  std::string bag_nodes;            ///< --bag-nodes NXxNY particles per layer
+  double h_min_scale = 1.0;         ///< --h-min-scale: CaptureParams::h_min_m x this
+  double solver_tolerance = -1;     ///< --solver-tolerance (> 0 to set)
+  int solver_iterations = -1;       ///< --solver-iterations (> 0 to set)
+  double episode_timestep_ms = -1;  ///< --episode-timestep-ms (>= 0 to set) [ms]
+  int episode_iterations = -1;      ///< --episode-iterations (>= 0 to set)
+};
+/// Which option groups a command offers (a bit mask).
+enum WorldOptionGroups : unsigned {
+  kBagGeometryOptions = 1,  ///< --bag-size-cm, --bag-nodes
+  kCaptureOptions = 2,      ///< --h-min-scale
+  kNumericsOptions = 4,     ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms, --episode-iterations
+  kAllWorldOptions = 7,
+};
+void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups);
+/// Writes the set options into `cfg` and validates it; InputError naming the option for a value
+/// that does not parse (e.g. --bag-size-cm 25), sim::SimConfig::validate's for one out of range.
+void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg);
+/// The set options, as applied, into a run's JSON record (nothing when all are defaults).
+void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r);
+
 /// `clearbag sim render` and `clearbag sim realism` (cmd_sim_render.cpp).
 void add_sim_render_commands(CLI::App& sim);
 /// `clearbag sim choices` (cmd_sim_choices.cpp): where the classical planner lands, real vs sim.

@@ -1,0 +1,79 @@
+// `clearbag sim` options as a user runs them: bad bag sizes name the option, and a sweep will not
+// resume into a folder whose trials were made with another world.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli/cli_run.hpp"
+
+namespace fs = std::filesystem;
+using clearbag::testing::CliRun;
+using clearbag::testing::run_cli;
+
+namespace {
+/// The binary is built without the simulator where MuJoCo is missing.
+bool have_sim() { return run_cli("sim --help").code == 0; }
+
+/// A shard that holds none of the matrix's trials: the sweep checks and writes its config and runs
+/// nothing (with `tips` of two, two trials for shards 0 and 1 of 3).
+std::string empty_sweep(const fs::path& out, const std::string& extra = "", const std::string& tips = "tape") {
+  return "sim sweep --planners border --tips " + tips + " --bag flat -n 1 --shard 2/3 --quiet --out " + out.string() +
+         " " + extra;
+}
+}  // namespace
+
+TEST(SimCli, BagSizeThatDoesNotParseExitsTwoNamingTheOption) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = clearbag::testing::cli_temp_dir("sim_size");
+  for (const std::string bad : {"25", "25x", "0x27", "25x27x3", "axb"}) {
+    const CliRun r = run_cli(empty_sweep(dir / "s", "--bag-size-cm " + bad));
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--bag-size-cm"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+  }
+  const CliRun frac = run_cli(empty_sweep(dir / "s", "--bag-nodes 12.5x13"));
+  EXPECT_EQ(frac.code, 2) << frac.err;
+  EXPECT_NE(frac.err.find("--bag-nodes"), std::string::npos) << frac.err;
+  fs::remove_all(dir);
+}
+
+TEST(SimCli, TooFewBagParticlesExitTwoNamingTheField) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = clearbag::testing::cli_temp_dir("sim_nodes");
+  for (const char* cmd : {"sim calibrate --seeds 1 --spots flat --tips tape --cache '' --bag-nodes 3x11",
+                          "sim render --cache '' --bag-nodes 3x11"}) {
+    const CliRun r = run_cli(std::string(cmd) + " --out " + (dir / "o").string());
+    EXPECT_EQ(r.code, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("nodes_x"), std::string::npos) << cmd << ": " << r.err;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = clearbag::testing::cli_temp_dir("sim_resume");
+  const auto out = dir / "sweep";
+  const CliRun first = run_cli(empty_sweep(out, "--bag-size-cm 25x27 --bag-nodes 12x13"));
+  ASSERT_EQ(first.code, 0) << first.err;
+  std::ifstream in((out / "config.json").string());
+  const auto config = nlohmann::json::parse(in);
+  ASSERT_TRUE(config.contains("bag_params")) << config.dump();
+  EXPECT_DOUBLE_EQ(config["bag_params"]["size_x_m"].get<double>(), 0.25);
+  EXPECT_EQ(config["bag_params"]["nodes_y"].get<int>(), 13);
+  // The same world with a larger matrix resumes; another bag, h_min or default bag does not.
+  const CliRun more = run_cli(empty_sweep(out, "--bag-size-cm 25x27 --bag-nodes 12x13", "tape,rubber"));
+  EXPECT_EQ(more.code, 0) << more.err;
+  for (const std::string other : {"--bag-size-cm 25x27 --bag-nodes 12x14", "--bag-size-cm 25x27 --bag-nodes 12x13 "
+                                                                           "--h-min-scale 1.25",
+                                  ""}) {
+    const CliRun r = run_cli(empty_sweep(out, other));
+    EXPECT_EQ(r.code, 2) << other << ": " << r.err;
+    EXPECT_NE(r.err.find("use another --out"), std::string::npos) << other << ": " << r.err;
+    EXPECT_NE(r.err.find(other.find("h-min") != std::string::npos ? "h_min" : "bag_params"), std::string::npos)
+        << other << ": " << r.err;
+  }
+  fs::remove_all(dir);
+}
