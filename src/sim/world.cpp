@@ -1,5 +1,7 @@
 #include "clearbag/sim/world.hpp"
 
+#include <unistd.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
@@ -12,6 +14,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
@@ -1043,18 +1046,36 @@ constexpr std::uint32_t kStateMagic = 0xC1EA5B02;  // 02: tendon ranges and warm
 
 void SimState::save(const std::string& path) const {
   // The capture state is not saved: cached states are taken with the gripper open.
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw InputError("SimState: cannot write " + path);
-  f.write(reinterpret_cast<const char*>(&kStateMagic), sizeof kStateMagic);
-  f.write(reinterpret_cast<const char*>(&time_s), sizeof time_s);
-  write_vec(f, qpos), write_vec(f, qvel), write_vec(f, act), write_vec(f, mocap_pos);
-  write_vec(f, mocap_quat), write_vec(f, ctrl), write_vec(f, eq_active), write_vec(f, eq_obj2id);
-  write_vec(f, eq_data);
-  write_vec(f, tendon_range);
-  write_vec(f, qacc_warmstart);
-  std::vector<double> extra = {ball_radius_m, gripper_target_m, gripper_cmd_m, gripper_force_n};
-  for (int i = 0; i < kArmDof; ++i) extra.push_back(qdot_cmd[i]);
-  write_vec(f, extra);
+  // Written beside the target and renamed over it: a sweep worker (or another sweep sharing the
+  // cache) that reads the file meanwhile sees no file or the whole of it, never a part.
+  std::ostringstream tmp_name;
+  tmp_name << path << ".tmp." << ::getpid() << "." << std::this_thread::get_id();
+  const std::string tmp = tmp_name.str();
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw InputError("SimState: cannot write " + tmp);
+    f.write(reinterpret_cast<const char*>(&kStateMagic), sizeof kStateMagic);
+    f.write(reinterpret_cast<const char*>(&time_s), sizeof time_s);
+    write_vec(f, qpos), write_vec(f, qvel), write_vec(f, act), write_vec(f, mocap_pos);
+    write_vec(f, mocap_quat), write_vec(f, ctrl), write_vec(f, eq_active), write_vec(f, eq_obj2id);
+    write_vec(f, eq_data);
+    write_vec(f, tendon_range);
+    write_vec(f, qacc_warmstart);
+    std::vector<double> extra = {ball_radius_m, gripper_target_m, gripper_cmd_m, gripper_force_n};
+    for (int i = 0; i < kArmDof; ++i) extra.push_back(qdot_cmd[i]);
+    write_vec(f, extra);
+    f.close();
+    if (!f) {
+      std::filesystem::remove(tmp);
+      throw InputError("SimState: writing " + tmp + " failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw InputError("SimState: cannot write " + path);
+  }
 }
 
 SimState SimState::load(const std::string& path) {

@@ -1,6 +1,7 @@
 // Tests of the simulated world: one robot description shared with the controller, bag states,
 // stability checks, camera geometry, state save/restore, scripted grasps.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
@@ -295,6 +296,37 @@ TEST(SimWorld, RestoredStateStepsExactlyLikeTheOriginal) {
   for (std::size_t i = 0; i < after.qpos.size(); ++i) ASSERT_EQ(after.qpos[i], again.qpos[i]) << i;
   std::remove(path.c_str());
   EXPECT_THROW(SimState::load(path), InputError);
+}
+
+// The settled-state cache is shared by sweep workers and by sweeps: a state file is written whole
+// (beside the target, then renamed) and a truncated one is settled again, not trusted.
+TEST(SimWorld, CachedStateIsWrittenWholeAndATruncatedOneIsSettledAgain) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("clearbag_cache_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  SimConfig c;
+  c.bag = BagState::kFlat;
+  c.seed = 5;
+  World first(c);
+  ASSERT_TRUE(first.prepare(dir.string()));
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u) << "a temporary file was left beside the state";
+  EXPECT_EQ(files[0].extension().string(), ".state");
+  const auto size = fs::file_size(files[0]);
+  const SimState settled = first.save_state();
+
+  fs::resize_file(files[0], size / 2);  // what a writer killed mid-write would have left
+  World second(c);
+  ASSERT_TRUE(second.prepare(dir.string()));
+  EXPECT_GT(second.last_prepare_wall_s(), 0.0) << "the truncated file was loaded instead of settled again";
+  EXPECT_EQ(fs::file_size(files[0]), size);
+  const SimState again = second.save_state();
+  ASSERT_EQ(settled.qpos.size(), again.qpos.size());
+  for (std::size_t i = 0; i < settled.qpos.size(); ++i) ASSERT_EQ(settled.qpos[i], again.qpos[i]) << i;
+
+  EXPECT_THROW(settled.save((dir / "no_such_folder" / "x.state").string()), InputError);
+  fs::remove_all(dir);
 }
 
 // Worlds and solve_ik take their mjData from a pool of spares (mj_makeData of this model's ~250 MB
