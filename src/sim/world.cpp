@@ -530,22 +530,30 @@ void World::set_step_profiling(bool on) {
   if (on) mjcb_time = mujoco_clock;
 }
 
-bool World::step(int n) {
-  if (profiling_) {
-    for (int s = 0; s < n; ++s) {
-      if (status_.unstable) return false;
-      const double t0 = now_s();
+bool World::step(int n) { return profiling_ ? step_n<true>(n) : step_n<false>(n); }
+
+// One loop for both: with kProfile the step's wall time, MuJoCo's timers and the World's own share
+// (controls, capture model, stability checks) go into stats_; without it no clock is read.
+template <bool kProfile>
+bool World::step_n(int n) {
+  for (int s = 0; s < n; ++s) {
+    if (status_.unstable) return false;
+    double t0 = 0, c = 0, own_s = 0;
+    if constexpr (kProfile) {
+      t0 = now_s();
       for (int i = 0; i < mjNTIMER; ++i) d_->timer[i].duration = 0;
-      mj_step1(m_, d_);
-      const double c0 = now_s();
-      apply_controls();
-      update_capture();
-      double own = now_s() - c0;
-      mj_step2(m_, d_);
-      const double c1 = now_s();
-      const bool ok = check_stability();
+    }
+    mj_step1(m_, d_);
+    if constexpr (kProfile) c = now_s();
+    apply_controls();
+    update_capture();
+    if constexpr (kProfile) own_s = now_s() - c;
+    mj_step2(m_, d_);
+    if constexpr (kProfile) c = now_s();
+    const bool ok = check_stability();
+    if constexpr (kProfile) {
       const double t1 = now_s();
-      own += t1 - c1;
+      own_s += t1 - c;
       ++stats_.steps;
       stats_.ncon += d_->ncon, stats_.nefc += d_->nefc, stats_.solver_iter += d_->solver_iter;
       stats_.max_ncon = std::max(stats_.max_ncon, d_->ncon);
@@ -553,19 +561,8 @@ bool World::step(int n) {
       stats_.max_solver_iter = std::max(stats_.max_solver_iter, d_->solver_iter);
       for (int i = 0; i < mjNTIMER; ++i) stats_.timer_s[i] += d_->timer[i].duration;
       stats_.step_s += t1 - t0;
-      stats_.capture_s += own;
-      if (step_observer_) step_observer_();
-      if (!ok) return false;
+      stats_.capture_s += own_s;
     }
-    return true;
-  }
-  for (int s = 0; s < n; ++s) {
-    if (status_.unstable) return false;
-    mj_step1(m_, d_);
-    apply_controls();
-    update_capture();
-    mj_step2(m_, d_);
-    const bool ok = check_stability();
     if (step_observer_) step_observer_();
     if (!ok) return false;
   }

@@ -216,6 +216,8 @@ class World {
   void decide_capture();
   void accumulate_drag();
   bool check_stability();
+  template <bool kProfile>
+  bool step_n(int n);  ///< step()'s loop, with or without the step profile
   void place_bag(std::mt19937_64& rng);
   void insert_ball();
   void crumple(std::mt19937_64& rng);
