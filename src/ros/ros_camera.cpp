@@ -43,6 +43,7 @@ struct RosCamera::Impl {
   bool model_has_intrinsics = false;
   RosCameraStats stats;
   std::string last_error;
+  bool pair_waited = false;  // the untaken pair has been counted in stats.waited_for_info
 
   void on_pair(const ImagePtr& c, const ImagePtr& d) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -50,6 +51,7 @@ struct RosCamera::Impl {
     if (color) ++stats.superseded;
     color = c;
     depth = d;
+    pair_waited = false;
     pair_received_s = steady_now_s();
     new_pair.notify_all();
   }
@@ -97,6 +99,7 @@ RosCamera::RosCamera(::ros::NodeHandle nh, RosCameraConfig config, CameraModelCo
             [this](const sensor_msgs::CameraInfoConstPtr& info) {
               std::lock_guard<std::mutex> lock(impl_->mutex);
               impl_->info = info;
+              impl_->new_pair.notify_all();  // a pair held for its camera_info (wait_for_info)
             }));
   }
 }
@@ -121,6 +124,15 @@ std::optional<RgbdFrame> RosCamera::next_frame() {
       m.new_pair.wait_for(lock, std::chrono::duration<double>(m.wait_timeout_s),
                           [&] { return m.color != nullptr; });
     if (!m.color) return std::nullopt;
+    if (config_.wait_for_info && !m.info) {
+      // Lock-step: the first pair can overtake the (latched) camera_info, which comes on its own
+      // connection; planned without intrinsics it would give no pose. Hold it until the info is in.
+      if (!m.pair_waited) ++m.stats.waited_for_info;
+      m.pair_waited = true;
+      if (m.wait_timeout_s > 0)
+        m.new_pair.wait_for(lock, std::chrono::duration<double>(m.wait_timeout_s), [&] { return m.info != nullptr; });
+      if (!m.info) return std::nullopt;  // the pair stays for the next call
+    }
     color.swap(m.color);
     depth.swap(m.depth);
     info = m.info;

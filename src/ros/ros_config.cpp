@@ -193,6 +193,7 @@ VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "camera_model"), m.model, m.camera_eye_W, m.camera_target_W,
                        m.grasp_z_m);
   if (c.lockstep) c.camera.sync = "exact";
+  c.camera.wait_for_info = c.lockstep && !c.camera.info_topic.empty();
   c.validate();
   return c;
 }

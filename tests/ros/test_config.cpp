@@ -58,6 +58,11 @@ TEST(RosConfig, CameraPoseAsTextKeepsAll17DigitsAndLockstepForcesExactPairing) {
   EXPECT_EQ(c.camera_model.camera_eye_W, Eigen::Vector3d(0.545, y, z));  // bit for bit
   EXPECT_TRUE(c.lockstep);
   EXPECT_EQ(c.camera.sync, "exact");
+  EXPECT_TRUE(c.camera.wait_for_info);  // a first frame never overtakes its camera_info in lock-step
+  nh.setParam("lockstep", false);
+  const cr::VisionNodeConfig robot = cr::load_vision_node_config(nh);
+  EXPECT_FALSE(robot.camera.wait_for_info);  // the real robot's camera adapter is unchanged
+  EXPECT_EQ(robot.camera.sync, "approximate");
   nh.setParam("camera_model/camera_eye_W", std::string("[0.5, x, 0.3]"));
   EXPECT_THROW(cr::load_vision_node_config(nh), clearbag::ConfigError);
   nh.setParam("camera_model/camera_eye_W", std::string("[0.5, 0.3]"));

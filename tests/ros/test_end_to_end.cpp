@@ -4,6 +4,7 @@
 #include <clearbag_msgs/GraspProposalArray.h>
 #include <clearbag_msgs/TrialOutcome.h>
 #include <intera_core_msgs/JointCommand.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
 
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <mutex>
 #include <set>
+#include <thread>
 
 #include "clearbag/control/robot_description.hpp"
 #include "clearbag/ros/bag_camera.hpp"
@@ -262,6 +264,7 @@ struct LockstepComparison {
   std::optional<clearbag_msgs::TrialOutcome> ros_outcome;
   clearbag_msgs::ControlStatus ros_status;  // the last status (with the de-noiser's decision)
   std::string logs;
+  std::string info_relayed_when;  // late_camera_info: what let the camera_info through
 };
 
 std::string vector_param(const Eigen::Vector3d& v) {
@@ -288,10 +291,15 @@ clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph
 // The sim trial `spec` in process (or `in_process` when it already ran), then the same trial
 // through the ROS graph in lock-step (sim node world: mujoco, vision node, control node with the
 // same planner, tips, de-noiser and executor settings), on the same settled-bag cache.
+// late_camera_info: the vision node's camera_info comes through this test, which holds it back
+// until the vision node has planned a frame (without intrinsics: no pose) or logs that its first
+// frame waits for it. This is the race a loaded machine ran into in session 6 (camera_info on its
+// own connection arrived after the first frame; docs/ros.md "Lock-step"), made deterministic.
 LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
                                            const clearbag::trials::ClosedLoopConfig& loop,
                                            const std::vector<std::string>& control_args,
-                                           std::optional<clearbag::trials::TrialOutcome> in_process = std::nullopt) {
+                                           std::optional<clearbag::trials::TrialOutcome> in_process = std::nullopt,
+                                           bool late_camera_info = false) {
   LockstepComparison r;
   const std::string cache = graph->log_dir() + "/sim_cache";
   const std::uint64_t seed = spec.seed;
@@ -309,20 +317,68 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
         r.ros_outcome = *m;
       }));
   Observer obs(graph->nh());
+  const std::string relay_topic = "/clearbag_test/late_camera_info";
+  std::mutex info_mutex;
+  std::optional<sensor_msgs::CameraInfo> info;
+  bool relaying = false;
+  ::ros::Publisher relay_pub;
+  ::ros::Subscriber info_sub;
+  if (late_camera_info) {
+    relay_pub = graph->nh().advertise<sensor_msgs::CameraInfo>(relay_topic, 1, true);
+    info_sub = graph->nh().subscribe<sensor_msgs::CameraInfo>(
+        "/camera/color/camera_info", 10,
+        boost::function<void(const sensor_msgs::CameraInfoConstPtr&)>([&](const sensor_msgs::CameraInfoConstPtr& m) {
+          std::lock_guard<std::mutex> lock(info_mutex);
+          info = *m;
+          if (relaying) relay_pub.publish(*m);
+        }));
+  }
   const clearbag::sim::CameraParams camera = clearbag::sim::SimConfig().camera;
   const Eigen::Isometry3d X_WC = clearbag::sim::camera_pose_X_WC(camera);
   rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips, "_seed:=" + std::to_string(seed),
                                                            "_camera_rate_hz:=30", "_lockstep:=true",
                                                            "_max_real_time_factor:=0", "_cache_dir:=" + cache});
-  rt::Child& vision = graph->start_node(
-      "clearbag_vision_node", {"_planner:=" + spec.planner, "_camera_model/model:=pinhole", "_lockstep:=true",
-                               "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
-                               "_camera_model/camera_target_W:=" + vector_param(camera.p_W_target)});
+  std::vector<std::string> vision_args{"_planner:=" + spec.planner, "_camera_model/model:=pinhole", "_lockstep:=true",
+                                       "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
+                                       "_camera_model/camera_target_W:=" + vector_param(camera.p_W_target)};
+  if (late_camera_info) vision_args.push_back("_camera/info_topic:=" + relay_topic);
+  rt::Child& vision = graph->start_node("clearbag_vision_node", vision_args);
   std::vector<std::string> args{"_behaviour:=grasp", "_collect_hold:=still", "_robot/lockstep:=true",
                                 "_robot/rate_hz:=200", "_robot/realtime_priority:=0"};
   args.insert(args.end(), control_args.begin(), control_args.end());
   rt::Child& control = graph->start_node("clearbag_control_node", args);
   auto logs = [&] { return "sim:\n" + sim.log_tail() + "\nvision:\n" + vision.log_tail() + "\ncontrol:\n" + control.log_tail(); };
+  std::atomic<bool> relay_stop{false};
+  std::thread relay;
+  if (late_camera_info)
+    relay = std::thread([&] {
+      const double t0 = rt::now_s();
+      while (!relay_stop) {
+        std::string when;
+        if (obs.with([](Observer& o) { return o.proposals > 0; }))
+          when = "after the vision node planned a frame";
+        else if (vision.log_tail(1 << 20).find("first frame waits for " + relay_topic) != std::string::npos)
+          when = "when the vision node's first frame waited for it";
+        else if (rt::now_s() - t0 > 120.0)
+          when = "after 120 s";
+        std::lock_guard<std::mutex> lock(info_mutex);
+        if (!when.empty() && info) {
+          relaying = true;
+          relay_pub.publish(*info);
+          r.info_relayed_when = when;
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+  struct JoinRelay {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~JoinRelay() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join_relay{relay_stop, relay};
   EXPECT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> l(obs.mutex); return obs.state.has_value(); }, 60.0))
       << logs();
   EXPECT_TRUE(obs.send_start(20.0)) << logs();
@@ -342,12 +398,19 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   vision.stop();
   sim.stop();
   r.logs = logs();
+  if (late_camera_info) {
+    relay_stop = true;
+    if (relay.joinable()) relay.join();
+    std::lock_guard<std::mutex> lock(info_mutex);
+    std::printf("[ measured ] late camera_info: let through %s\n", r.info_relayed_when.c_str());
+  }
   return r;
 }
 
-// The stated tolerance (docs/ros.md, "Lock-step"): the same ground-truth outcome, the de-noiser's
-// decision at most 3 frames late (window size and end time), the decided grasp within 1 mm and 1 degree. Printed, so a rerun shows
-// the actual differences (zero when the run is bit for bit the sim trial's).
+// The stated tolerance (docs/ros.md, "Lock-step"): the same ground-truth outcome, the same
+// de-noiser window size, the decided grasp within 1 mm and 1 degree, the end of the trial within
+// 10 ms (so the decision in the same frame). Printed, so a rerun shows the actual differences
+// (zero when the run is bit for bit the sim trial's).
 void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
   ASSERT_TRUE(r.ros_outcome) << r.logs;
   const auto& o = r.in_process;
@@ -371,18 +434,14 @@ void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
   const double end_s = o.decide_time_s + o.details.value("execute_sim_s", 0.0);
   std::printf("[ measured ] seed %llu: trial ended at %.4f s of sim time in process, %.4f s through ROS\n",
               static_cast<unsigned long long>(seed), end_s, r.ros_outcome->duration_s);
-  // Quiet runs are exact (differences 0). Under overload (session 6: four test processes on two
-  // cores) the ROS side once decided 2 frames later (23 proposals against 21, the grasp 0.1 mm
-  // apart, the end 0.1 s later): an open lock-step hole (docs/ros.md). Allowed: 3 frames.
-  constexpr int kLateFrames = 3;
-  const double late_s = kLateFrames / 30.0 + 0.0101;
-  EXPECT_GE(r.ros_outcome->duration_s, end_s - 0.0101);
-  EXPECT_LE(r.ros_outcome->duration_s, end_s + late_s)
+  // Session 6 saw the decision 2 frames late under overload (a first frame planned before its
+  // camera_info had arrived, so without a pose); the vision node now holds a frame until then
+  // (docs/ros.md "Lock-step"), and the decision is exact again.
+  EXPECT_NEAR(r.ros_outcome->duration_s, end_s, 0.0101)
       << "sim trial transitions: " << o.details.value("transitions", nlohmann::json::array()).dump() << "\n"
       << r.logs;
   EXPECT_EQ(r.ros_outcome->outcome, truth) << r.logs;
-  EXPECT_GE(static_cast<int>(r.ros_status.decision_window_size), window);
-  EXPECT_LE(static_cast<int>(r.ros_status.decision_window_size), window + kLateFrames);
+  EXPECT_EQ(static_cast<int>(r.ros_status.decision_window_size), window) << r.logs;
   EXPECT_LT(dp, 1e-3);
   EXPECT_LT(dtheta, 1.0 * M_PI / 180.0);
 }
@@ -407,7 +466,11 @@ const std::vector<std::string> kShortLoopArgs{"_denoiser/window_s:=3.0", "_execu
 TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
-  const auto r = run_lockstep_comparison(graph, {"classical", "tape", "crumpled", 0, "full"}, loop, kShortLoopArgs);
+  // With the camera_info held back until the vision node's first frame waits for it (the race of
+  // session 6, made deterministic): the result must still be the sim trial's.
+  const auto r = run_lockstep_comparison(graph, {"classical", "tape", "crumpled", 0, "full"}, loop, kShortLoopArgs,
+                                         std::nullopt, /*late_camera_info=*/true);
+  EXPECT_EQ(r.info_relayed_when, "when the vision node's first frame waited for it") << r.logs;
   expect_same_trial(r, 0);
 }
 

@@ -31,6 +31,7 @@ struct RosCameraStats {
   std::uint64_t superseded = 0;       ///< pairs replaced by a newer one before anyone took them
   std::uint64_t dropped_stale = 0;    ///< pairs older than max_frame_age_s when taken
   std::uint64_t dropped_invalid = 0;  ///< pairs that failed conversion or validation
+  std::uint64_t waited_for_info = 0;  ///< pairs held until the first camera_info arrived (config wait_for_info)
   /// Colour frames that found no depth partner within max_skew_s (color_received - pairs, less the
   /// at most queue_size frames still waiting in the synchroniser).
   std::uint64_t unsynced() const { return color_received > pairs ? color_received - pairs : 0; }
@@ -46,7 +47,9 @@ class RosCamera final : public Camera {
   ~RosCamera() override;
 
   /// The newest pair not yet returned, converted and validated; nullopt when no new pair arrived
-  /// within the wait timeout, or when the pair was stale or invalid (counted in stats()).
+  /// within the wait timeout, or when the pair was stale or invalid (counted in stats()). With
+  /// config wait_for_info, also nullopt while no camera_info has arrived (within the wait
+  /// timeout): the pair is kept for the next call.
   std::optional<RgbdFrame> next_frame() override;
   std::string name() const override { return "ros:" + config_.color_topic; }
 

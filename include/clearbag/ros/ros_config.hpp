@@ -32,6 +32,12 @@ struct RosCameraConfig {
   /// max_skew_s; may hold a pair until the next message arrives) or "exact" (ExactTime: equal
   /// stamps, a pair as soon as both halves are in: RealSense align_depth, the sim node).
   std::string sync = "approximate";
+  /// Not a parameter: set by the vision node's loader in lock-step (with an info_topic). A pair is
+  /// never delivered before the first camera_info has arrived: it waits (and is counted in
+  /// RosCameraStats::waited_for_info). camera_info comes on its own connection, so under load the
+  /// first colour+depth pair can arrive before it; a pinhole camera model without intrinsics gives
+  /// no pose, and that frame's proposal would never reach the de-noiser (docs/ros.md, "Lock-step").
+  bool wait_for_info = false;
 
   void validate() const;  ///< throws ConfigError naming the field
 };

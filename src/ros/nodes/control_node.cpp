@@ -36,6 +36,7 @@ struct ProposalInbox {
   std::optional<clearbag::GraspProposal> best;
   double received_s = 0.0;
   std::uint64_t rejected = 0;
+  std::uint64_t messages = 0, without_pose = 0;  // proposals messages, and those with no proposal in W
   ros::Publisher ack;  // lock-step: the stamp of each message, once it is in the inbox
 
   void on_message(const clearbag_msgs::GraspProposalArrayConstPtr& msg) {
@@ -44,12 +45,16 @@ struct ProposalInbox {
     {
       std::lock_guard<std::mutex> lock(mutex);
       rejected += bad;
+      ++messages;
+      bool with_pose = false;
       for (const auto& p : proposals) {
         if (!p.pose) continue;
         best = p;
         received_s = ros::Time::isSimTime() ? p.stamp_s : cr::steady_now_s();
+        with_pose = true;
         break;
       }
+      if (!with_pose) ++without_pose;
     }
     if (ack) ack.publish(msg->header);
 
@@ -235,10 +240,17 @@ int main(int argc, char** argv) {
   ros::WallDuration(0.2).sleep();
   robot.shutdown();
   const cr::RosRobotStats s = robot.stats();
+  std::uint64_t messages, without_pose;
+  {
+    std::lock_guard<std::mutex> lock(inbox.mutex);
+    messages = inbox.messages;
+    without_pose = inbox.without_pose;
+  }
   std::fprintf(stderr, "clearbag_control_node: %llu cycles, %llu commands published, %llu late cycles, %llu joint states "
-           "rejected\n",
+           "rejected; %llu proposals messages, %llu without a pose in W\n",
            static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.published),
-           static_cast<unsigned long long>(s.late_cycles), static_cast<unsigned long long>(s.states_rejected));
+           static_cast<unsigned long long>(s.late_cycles), static_cast<unsigned long long>(s.states_rejected),
+           static_cast<unsigned long long>(messages), static_cast<unsigned long long>(without_pose));
   spinner.stop();
   ros::shutdown();
   return 0;

@@ -57,12 +57,20 @@ int main(int argc, char** argv) {
           while (frame_times.size() > 64) frame_times.erase(frame_times.begin());
           time_arrived.notify_all();
         }));
+  // The Float64 comes on its own connection and may arrive after the images: wait for it (the sim
+  // node holds its clock meanwhile; its echo timeout is 10 s), and count a frame that goes out with
+  // the header's whole-nanosecond stamp instead (a shift on a window boundary, docs/ros.md).
+  std::uint64_t rounded_stamps = 0;
   auto exact_stamp = [&](double stamp_s) {
     std::unique_lock<std::mutex> lock(times_mutex);
     const ros::Time key(stamp_s);
-    time_arrived.wait_for(lock, std::chrono::seconds(1), [&] { return frame_times.count(key) > 0; });
+    time_arrived.wait_for(lock, std::chrono::seconds(5), [&] { return frame_times.count(key) > 0 || !ros::ok(); });
     const auto it = frame_times.find(key);
-    return it == frame_times.end() ? stamp_s : it->second;
+    if (it != frame_times.end()) return it->second;
+    ++rounded_stamps;
+    ROS_WARN("clearbag_vision_node: lock-step: no frame time for the frame at %.9f s within 5 s; using its header stamp",
+             stamp_s);
+    return stamp_s;
   };
   ros::AsyncSpinner spinner(1);
   spinner.start();
@@ -77,6 +85,7 @@ int main(int argc, char** argv) {
   std::uint64_t planned = 0, plan_failures = 0, found = 0;
   std::map<std::string, std::uint64_t> no_grasp;
   double last_report_s = cr::steady_now_s();
+  double last_info_wait_log_s = -1e9;
   while (ros::ok()) {
     std::optional<clearbag::RgbdFrame> frame = camera.next_frame();
     if (frame && config.lockstep) frame->stamp_s = exact_stamp(frame->stamp_s);
@@ -125,6 +134,12 @@ int main(int argc, char** argv) {
         overlay_pub.publish(cr::image_to_message(cr::draw_overlay(*frame, result, caption),
                                                  frame->stamp_s, config.camera.color_topic));
       }
+    } else if (config.lockstep && camera.stats().waited_for_info > 0 && camera.stats().delivered == 0) {
+      // On wall time: ROS_*_THROTTLE runs on ROS time, which stands still here.
+      if (cr::steady_now_s() - last_info_wait_log_s > 2.0) {
+        last_info_wait_log_s = cr::steady_now_s();
+        ROS_INFO("clearbag_vision_node: lock-step: the first frame waits for %s", config.camera.info_topic.c_str());
+      }
     } else if (camera.stats().dropped_invalid > 0) {
       ROS_WARN_THROTTLE(2.0, "clearbag_vision_node: dropping invalid frames: %s", camera.last_error().c_str());
     }
@@ -135,10 +150,13 @@ int main(int argc, char** argv) {
   }
   const cr::RosCameraStats s = camera.stats();
   std::fprintf(stderr, "clearbag_vision_node: planned %llu frames; pairs %llu, superseded %llu, dropped stale %llu, "
-           "unsynced %llu, invalid %llu\n",
+           "unsynced %llu, invalid %llu%s\n",
            static_cast<unsigned long long>(planned), static_cast<unsigned long long>(s.pairs),
            static_cast<unsigned long long>(s.superseded), static_cast<unsigned long long>(s.dropped_stale),
-           static_cast<unsigned long long>(s.unsynced()), static_cast<unsigned long long>(s.dropped_invalid));
+           static_cast<unsigned long long>(s.unsynced()), static_cast<unsigned long long>(s.dropped_invalid),
+           config.lockstep ? ("; lock-step: " + std::to_string(s.waited_for_info) + " held for camera_info, " +
+                              std::to_string(rounded_stamps) + " rounded stamps").c_str()
+                           : "");
   spinner.stop();
   return 0;
 }
