@@ -14,7 +14,7 @@ clearbag_vision_node:
   overlay_topic: /clearbag/overlay
   publish_overlay: true         # debug image, drawn only while someone subscribes
   max_proposals: 5              # proposals kept per frame, >= 1
-  lockstep: false               # simulation only: plan every frame in order, no pacing or stale drop, exact pairing (docs/ros.md "Lock-step")
+  lockstep: false               # simulation only: plan every frame in order, no pacing or stale drop, exact pairing, no frame before the first camera_info (docs/ros.md "Lock-step")
   camera:
     color_topic: /camera/color/image_raw        # bgr8 (rgb8 accepted)
     depth_topic: /camera/depth/image_rect_raw   # 16UC1 mm, registered to colour (same size)

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "clearbag/control/robot_description.hpp"
@@ -398,6 +399,15 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   vision.stop();
   sim.stop();
   r.logs = logs();
+  // The nodes' own lock-step counters (echo and cycle timeouts; frames held for camera_info,
+  // rounded stamps; proposals without a pose), from their last lines.
+  for (const std::string& log : {sim.log_tail(), vision.log_tail(), control.log_tail()}) {
+    std::istringstream lines(log);
+    for (std::string line; std::getline(lines, line);)
+      if (line.find("timeouts") != std::string::npos || line.find("held for camera_info") != std::string::npos ||
+          line.find("without a pose") != std::string::npos)
+        std::printf("[ measured ] %s\n", line.c_str());
+  }
   if (late_camera_info) {
     relay_stop = true;
     if (relay.joinable()) relay.join();

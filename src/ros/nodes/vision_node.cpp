@@ -40,7 +40,10 @@ int main(int argc, char** argv) {
   // next frame until this one's proposals are in the control node, so none is ever superseded.
   if (config.lockstep) config.camera.max_frame_age_s = 1e9;  // never stale
   cr::RosCamera camera(nh, config.camera, config.camera_model, config.lockstep ? 0.1 : 0.5 / config.rate_hz);
-  ros::Publisher proposals_pub = nh.advertise<clearbag_msgs::GraspProposalArray>(config.proposals_topic, 5);
+  // Lock-step: latched, so a control node whose subscription comes up after the first frame's
+  // proposals went out still gets them (and echoes them) instead of the sim node timing out on it.
+  ros::Publisher proposals_pub =
+      nh.advertise<clearbag_msgs::GraspProposalArray>(config.proposals_topic, 5, /*latch=*/config.lockstep);
   ros::Publisher overlay_pub;
   if (config.publish_overlay) overlay_pub = nh.advertise<sensor_msgs::Image>(config.overlay_topic, 1);
   // Lock-step: the sim node's frame times at full precision (image stamps are whole nanoseconds).
