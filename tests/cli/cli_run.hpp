@@ -1,13 +1,14 @@
 // Runs the clearbag binary as a user would (CLEARBAG_CLI is its path), for the CLI tests.
 #pragma once
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "common/test_util.hpp"
 
 namespace clearbag::testing {
 
@@ -18,12 +19,7 @@ struct CliRun {
 };
 
 /// A fresh folder under the system's temp dir, unique per test process.
-inline std::filesystem::path cli_temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("clearbag_cli_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+inline std::filesystem::path cli_temp_dir(const std::string& name) { return clearbag::test::temp_dir("cli_" + name); }
 
 /// `clearbag <args>`; stderr kept apart unless `merge_stderr`.
 inline CliRun run_cli(const std::string& args, bool merge_stderr = false) {

@@ -1,6 +1,6 @@
 #pragma once
 // Small helpers shared by test files (tests/ is on every test target's include path):
-// fresh temporary folders, the message of an expected InputError, a file's contents.
+// fresh temporary folders, the message of an expected InputError or ConfigError, a file's contents.
 #include <unistd.h>
 
 #include <filesystem>
@@ -29,6 +29,17 @@ inline std::string input_error(const std::function<void()>& f) {
     f();
   } catch (const InputError& e) {
     return e.what();
+  }
+  return "";
+}
+
+/// The message of the ConfigError `f` throws, or "" when it throws none or another InputError.
+inline std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  } catch (const InputError&) {
   }
   return "";
 }

@@ -1,7 +1,6 @@
 // Tests of the simulated world: one robot description shared with the controller, bag states,
 // stability checks, camera geometry, state save/restore, scripted grasps.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
@@ -10,6 +9,7 @@
 #include <set>
 
 #include "clearbag/control/kinematics.hpp"
+#include "common/test_util.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
@@ -120,39 +120,23 @@ TEST(SimRobotDescription, ControllerKinematicsAgreeWithMujoco) {
 TEST(SimConfig, ValidateNamesTheBadField) {
   SimConfig c;
   c.timestep_s = -1;
-  try {
-    c.validate();
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("timestep_s"), std::string::npos);
-  }
+  const std::string c_error = test::config_error([&] { c.validate(); });
+  EXPECT_NE(c_error.find("timestep_s"), std::string::npos) << "'" << c_error << "'";
   SimConfig b;
   b.bag_params.nodes_x = 2;
   EXPECT_THROW(b.validate(), ConfigError);
   SimConfig yaw;
   yaw.bag_params.zip_yaw_sd_rad = -0.1;
-  try {
-    yaw.validate();
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("zip_yaw_sd_rad"), std::string::npos) << e.what();
-  }
+  const std::string yaw_error = test::config_error([&] { yaw.validate(); });
+  EXPECT_NE(yaw_error.find("zip_yaw_sd_rad"), std::string::npos) << "'" << yaw_error << "'";
   SimConfig tol;
   tol.solver_tolerance = 0.0;
-  try {
-    tol.validate();
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("solver_tolerance"), std::string::npos) << e.what();
-  }
+  const std::string tol_error = test::config_error([&] { tol.validate(); });
+  EXPECT_NE(tol_error.find("solver_tolerance"), std::string::npos) << "'" << tol_error << "'";
   SimConfig ep;
   ep.episode_timestep_s = 0.01;
-  try {
-    ep.validate();
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("episode_timestep_s"), std::string::npos) << e.what();
-  }
+  const std::string ep_error = test::config_error([&] { ep.validate(); });
+  EXPECT_NE(ep_error.find("episode_timestep_s"), std::string::npos) << "'" << ep_error << "'";
   SimConfig it;
   it.episode_solver_iterations = 2;
   EXPECT_THROW(it.validate(), ConfigError);
@@ -302,8 +286,7 @@ TEST(SimWorld, RestoredStateStepsExactlyLikeTheOriginal) {
 // (beside the target, then renamed) and a truncated one is settled again, not trusted.
 TEST(SimWorld, CachedStateIsWrittenWholeAndATruncatedOneIsSettledAgain) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("clearbag_cache_test_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const fs::path dir = clearbag::test::temp_dir("cache_test");
   SimConfig c;
   c.bag = BagState::kFlat;
   c.seed = 5;
