@@ -34,9 +34,11 @@ TEST(SimCli, BagSizeThatDoesNotParseExitsTwoNamingTheOption) {
     EXPECT_NE(r.err.find("--bag-size-cm"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
   }
-  const CliRun frac = run_cli(empty_sweep(dir / "s", "--bag-nodes 12.5x13"));
-  EXPECT_EQ(frac.code, 2) << frac.err;
-  EXPECT_NE(frac.err.find("--bag-nodes"), std::string::npos) << frac.err;
+  for (const std::string bad : {"12.5x13", "1e20x13"}) {
+    const CliRun r = run_cli(empty_sweep(dir / "s", "--bag-nodes " + bad));
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--bag-nodes"), std::string::npos) << r.err;
+  }
   fs::remove_all(dir);
 }
 

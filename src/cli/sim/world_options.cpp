@@ -57,8 +57,8 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   }
   if (!o.bag_nodes.empty()) {
     const auto [nx, ny] = parse_pair(o.bag_nodes, "--bag-nodes");
-    if (nx != static_cast<int>(nx) || ny != static_cast<int>(ny))
-      throw InputError("--bag-nodes must be whole numbers, got '" + o.bag_nodes + "'");
+    if (!(nx <= 1000 && ny <= 1000) || nx != static_cast<int>(nx) || ny != static_cast<int>(ny))
+      throw InputError("--bag-nodes must be whole numbers up to 1000, got '" + o.bag_nodes + "'");
     bp.nodes_x = static_cast<int>(nx);
     bp.nodes_y = static_cast<int>(ny);
   }
