@@ -278,14 +278,21 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     const int ct = n.layer == FilmLayer::kTop ? kFilmTop
                    : n.layer == FilmLayer::kBorder ? (kFilmBottom | kSeal)
                                                    : kFilmBottom;
-    const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | kBall) : kBall;
+    // The ball meets the particle's own sphere, or (BagParams::ball_contact_radius_m larger) a
+    // larger massless sphere that meets nothing else.
+    const bool ball_sphere = bp.ball_contact_radius_m > bp.particle_radius_m;
+    const int ball_bit = ball_sphere ? 0 : kBall;
+    const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | ball_bit) : ball_bit;
     const int tile_ca = n.layer != FilmLayer::kTop && bp.top_rests_on_tiles ? kFilmTop : 0;
     const std::string film = "film_" + std::to_string(k);
     if (cfg.tile_bodies) {
       bodies.push_back({film, {GeomBits{ct, ca}}});
       bodies.push_back({"tile_" + std::to_string(k), {GeomBits{kTile, tile_ca}}});
+      if (ball_sphere) bodies.push_back({"ballcontact_" + std::to_string(k), {GeomBits{0, kBall}}});
     } else {
-      bodies.push_back({film, {GeomBits{ct, ca}, GeomBits{kTile, tile_ca}}});
+      std::vector<GeomBits> film_geoms = {GeomBits{ct, ca}, GeomBits{kTile, tile_ca}};
+      if (ball_sphere) film_geoms.push_back(GeomBits{0, kBall});
+      bodies.push_back({film, film_geoms});
     }
     x << "<body name=\"" << film << "\" pos=\"" << kBagCentreX + n.x_m << " " << kBagCentreY + n.y_m
       << " " << zt + n.z0_m << "\" childclass=\"film\">"
@@ -299,6 +306,14 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
       << " " << bp.tile_half_thickness_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
       << tile_ca << "\"/>";
     if (cfg.tile_bodies) x << "</body>";
+    // The ball's sphere after the tile (with tile_bodies in a body of its own after the tile's:
+    // MuJoCo numbers a body's geoms before its children's), so geom ids are the same either way.
+    if (ball_sphere) {
+      if (cfg.tile_bodies) x << "<body name=\"ballcontact_" << k << "\">";
+      x << "<geom size=\"" << bp.ball_contact_radius_m << "\" mass=\"0\" contype=\"0\" conaffinity=\"" << kBall
+        << "\"/>";
+      if (cfg.tile_bodies) x << "</body>";
+    }
     x << "<site name=\"fs_" << k << "\"/></body>\n";
   }
   // Mocap handles that crumple the bag by displacement (see World::crumple).

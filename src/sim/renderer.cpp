@@ -239,6 +239,8 @@ void FilmLook::validate() const {
       bad("tint_bgr / zip_tint_bgr");
   for (int c = 0; c < 3; ++c)
     if (!(ball_bgr[c] >= 0 && ball_bgr[c] <= 1)) bad("ball_bgr");
+  for (int c = 0; c < 3; ++c)
+    if (!(white_level_bgr[c] > 0 && white_level_bgr[c] <= 1)) bad("white_level_bgr");
 }
 
 FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
@@ -251,7 +253,8 @@ FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
       {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude}};
   std::map<std::string, int*> ints = {{"long_creases", &look.long_creases}, {"medium_creases", &look.medium_creases}};
   std::map<std::string, Eigen::Vector3d*> colours = {
-      {"tint_bgr", &look.tint_bgr}, {"zip_tint_bgr", &look.zip_tint_bgr}, {"ball_bgr", &look.ball_bgr}};
+      {"tint_bgr", &look.tint_bgr}, {"zip_tint_bgr", &look.zip_tint_bgr}, {"ball_bgr", &look.ball_bgr},
+      {"white_level_bgr", &look.white_level_bgr}};
   std::stringstream items(spec);
   std::string item;
   while (std::getline(items, item, ',')) {
@@ -516,13 +519,18 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   // each frame (drawing 2.8 M normal samples per frame cost 10-20 ms).
   cv::RNG cvrng(noise_seed);
   I.ensure_noise();
+  const cv::Vec3f white_level(static_cast<float>(look.white_level_bgr[0]), static_cast<float>(look.white_level_bgr[1]),
+                              static_cast<float>(look.white_level_bgr[2]));
   {
     const int du = static_cast<int>(cvrng.uniform(0, I.W)), dv = static_cast<int>(cvrng.uniform(0, I.H));
     cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rr) {
       for (int v = rr.start; v < rr.end; ++v) {
         cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
         const cv::Vec3f* nrow = I.noise.ptr<cv::Vec3f>((v + dv) % I.H);
-        for (int u = 0; u < I.W; ++u) row[u] += nrow[(u + du) % I.W];
+        for (int u = 0; u < I.W; ++u) {
+          row[u] += nrow[(u + du) % I.W];
+          for (int c = 0; c < 3; ++c) row[u][c] = std::min(row[u][c], white_level[c]);
+        }
       }
     });
   }

@@ -62,6 +62,8 @@ void SimConfig::validate() const {
   check(b.top_slack >= 0 && b.top_slack < 0.5, "bag_params.top_slack", b.top_slack, "in [0, 0.5)");
   check(b.film_friction > 0, "bag_params.film_friction", b.film_friction, "> 0");
   check(b.ball_radius_m > 0.005, "bag_params.ball_radius_m", b.ball_radius_m, "> 0.005 m");
+  check(b.ball_contact_radius_m >= b.particle_radius_m && b.ball_contact_radius_m < 0.01,
+        "bag_params.ball_contact_radius_m", b.ball_contact_radius_m, "in [particle_radius_m, 0.01) m");
   check(b.ball_mass_kg > 0, "bag_params.ball_mass_kg", b.ball_mass_kg, "> 0");
   check(std::isfinite(b.mean_center_dx_m) && std::abs(b.mean_center_dx_m) < 0.1, "bag_params.mean_center_dx_m",
         b.mean_center_dx_m, "|dx| < 0.1 m");

@@ -209,10 +209,15 @@ World::World(const SimConfig& config)
     film_body_.push_back(b);
     if (static_cast<int>(film_of_body_.size()) <= b) film_of_body_.resize(b + 1, -1);
     film_of_body_[b] = static_cast<int>(k);
-    if (config_.tile_bodies) {  // the particle's tile, in its own body (the soles meet it)
-      const int tb = require_id(m_, mjOBJ_BODY, "tile_" + std::to_string(k));
-      if (static_cast<int>(film_of_body_.size()) <= tb) film_of_body_.resize(tb + 1, -1);
-      film_of_body_[tb] = static_cast<int>(k);
+    if (config_.tile_bodies) {  // the particle's tile (and ball sphere), in bodies of their own
+      std::vector<std::string> names = {"tile_" + std::to_string(k)};
+      if (config_.bag_params.ball_contact_radius_m > config_.bag_params.particle_radius_m)
+        names.push_back("ballcontact_" + std::to_string(k));
+      for (const auto& name : names) {
+        const int tb = require_id(m_, mjOBJ_BODY, name);
+        if (static_cast<int>(film_of_body_.size()) <= tb) film_of_body_.resize(tb + 1, -1);
+        film_of_body_[tb] = static_cast<int>(k);
+      }
     }
     const int j = m_->body_jntadr[b];
     film_qpos_.push_back(m_->jnt_qposadr[j]);
@@ -322,38 +327,48 @@ void World::decide_capture() {
   const double lying = bp.top_rests_on_tiles ? 2 * r + bp.tile_half_thickness_m : 3 * r;
   capture_.decided = true;
   capture_.gap_at_capture_m = gripper_opening_m();
-  const Eigen::Isometry3d X_WH = this->X_WH();
+  const Eigen::Isometry3d X_HW = this->X_WH().inverse();
   const double z_E = robot_.X_HE.translation().z();
   const double tip = tip_material_params(config_.tips).friction;
   const double share = config_.tips == TipMaterial::kRubber ? 1.0 : cp.tape_fold_force_share;
   std::vector<Anchor> caught;
-  double ridge = 0;
-  for (std::size_t k = 0; k < bag_.nodes.size(); ++k) {
-    const Eigen::Vector3d p_W = film_position_W(static_cast<int>(k));
-    const Eigen::Vector3d p_H = X_WH.inverse() * p_W;
-    if (std::abs(p_H.x()) > 0.5 * g.pad_width_m + r) continue;
-    if (std::abs(p_H.y()) > 0.5 * capture_.gap_at_capture_m + 0.5 * g.pad_thickness_m) continue;
-    // z_H grows toward the table: film just under the pad ends (squeezed by the soles) counts.
-    if (p_H.z() < z_E - 0.5 * g.pad_height_m - r || p_H.z() > z_E + 0.5 * g.pad_height_m + 3 * r) continue;
-    const double h = p_W.z() - zt - lying;  // height above film lying on film
-    const bool bead = bag_.nodes[k].layer == FilmLayer::kBorder;
-    if (bag_.nodes[k].layer != FilmLayer::kBorder) {
-      ridge = std::max(ridge, h);
-      capture_.zone_heights_m.push_back(h);
-    }
-    if (h < cp.h_min_m && !bead) continue;
+  const auto is_caught = [&](int k) {
+    return std::any_of(caught.begin(), caught.end(), [&](const Anchor& a) { return a.particle == k; });
+  };
+  // Holds particle k where it is now, on finger `finger`'s pad area.
+  const auto attach = [&](int k, int finger, bool bead) {
     Anchor a;
-    a.particle = static_cast<int>(k);
-    a.finger = p_H.y() >= 0 ? 0 : 1;
+    a.particle = k;
+    a.finger = finger;
     a.bead = bead;
-    const int fb = finger_body_[a.finger];
+    const int fb = finger_body_[finger];
     Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * fb);
-    a.p_F = R.transpose() * (p_W - vec3(d_->xpos + 3 * fb));
-    // The film is held on the face: the anchor lies within the pad area.
+    a.p_F = R.transpose() * (film_position_W(k) - vec3(d_->xpos + 3 * fb));
     a.p_F.x() = std::clamp(a.p_F.x(), -0.45 * g.pad_width_m, 0.45 * g.pad_width_m);
     a.p_F.z() = std::clamp(a.p_F.z(), -0.45 * g.pad_height_m, 0.45 * g.pad_height_m);
     a.force_cap_n = tip * gripper_force_n_ * (bead ? 1.0 : share);
     caught.push_back(a);
+  };
+  // Within the pad area (across the pad and along its height; z_H grows toward the table: film
+  // just under the pad ends, squeezed by the soles, counts).
+  const auto in_pad_area = [&](const Eigen::Vector3d& p_H) {
+    return std::abs(p_H.x()) <= 0.5 * g.pad_width_m + r && p_H.z() >= z_E - 0.5 * g.pad_height_m - r &&
+           p_H.z() <= z_E + 0.5 * g.pad_height_m + 3 * r;
+  };
+  double ridge = 0;
+  for (std::size_t k = 0; k < bag_.nodes.size(); ++k) {
+    const Eigen::Vector3d p_W = film_position_W(static_cast<int>(k));
+    const Eigen::Vector3d p_H = X_HW * p_W;
+    if (!in_pad_area(p_H)) continue;
+    if (std::abs(p_H.y()) > 0.5 * capture_.gap_at_capture_m + 0.5 * g.pad_thickness_m) continue;
+    const double h = p_W.z() - zt - lying;  // height above film lying on film
+    const bool bead = bag_.nodes[k].layer == FilmLayer::kBorder;
+    if (!bead) {
+      ridge = std::max(ridge, h);
+      capture_.zone_heights_m.push_back(h);
+    }
+    if (h < cp.h_min_m && !bead) continue;
+    attach(static_cast<int>(k), p_H.y() >= 0 ? 0 : 1, bead);
   }
   capture_.max_ridge_height_m = ridge;
   // The drag fold: film dragged in from both sides stands between the faces.
@@ -362,20 +377,8 @@ void World::decide_capture() {
                                : 0.5 * (capture_.drag_m[0] + capture_.drag_m[1]);
   if (cp.drag_fold && capture_.fold_height_m >= cp.h_min_m) {
     for (int s = 0; s < 2; ++s)
-      for (int k : capture_.pressed[s]) {
-        if (std::any_of(caught.begin(), caught.end(), [&](const Anchor& a) { return a.particle == k; }))
-          continue;
-        Anchor a;
-        a.particle = k;
-        a.finger = s;
-        const int fb = finger_body_[s];
-        Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * fb);
-        a.p_F = R.transpose() * (film_position_W(k) - vec3(d_->xpos + 3 * fb));
-        a.p_F.x() = std::clamp(a.p_F.x(), -0.45 * g.pad_width_m, 0.45 * g.pad_width_m);
-        a.p_F.z() = std::clamp(a.p_F.z(), -0.45 * g.pad_height_m, 0.45 * g.pad_height_m);
-        a.force_cap_n = tip * gripper_force_n_ * share;
-        caught.push_back(a);
-      }
+      for (int k : capture_.pressed[s])
+        if (!is_caught(k)) attach(k, s, false);
   }
   if (caught.empty()) return;
   // Friction is shared: two faces, each anchor carries its part of 2 mu N.
@@ -492,6 +495,21 @@ bool World::check_stability() {
       status_ = {true, os.str()};
       return false;
     }
+  }
+  // The ball never leaves the bag (it is sealed): a ball farther than two particle pitches from
+  // every film particle has passed between them (the film has no geometry between its
+  // particles), which is a failure of the model, not an outcome.
+  const Eigen::Vector3d ball = ball_position_W();
+  const double reach = config_.bag_params.ball_radius_m + 2.0 * std::max(bag_.pitch_x_m, bag_.pitch_y_m);
+  bool near_film = false;
+  for (std::size_t k = 0; k < bag_.nodes.size() && !near_film; ++k)
+    near_film = (film_position_W(static_cast<int>(k)) - ball).squaredNorm() <= reach * reach;
+  if (!near_film) {
+    std::ostringstream os;
+    os << "seed " << config_.seed << ": the ball left the bag (farther than " << reach
+       << " m from every film particle) at t=" << d_->time << " s";
+    status_ = {true, os.str()};
+    return false;
   }
   for (int i = 0; i < m_->nq; ++i) {
     if (!std::isfinite(d_->qpos[i])) {

@@ -4,8 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli/cli_run.hpp"
 
@@ -58,24 +62,36 @@ TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
   if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
   const auto dir = clearbag::testing::cli_temp_dir("sim_resume");
   const auto out = dir / "sweep";
-  const CliRun first = run_cli(empty_sweep(out, "--bag-size-cm 25x27 --bag-nodes 12x13"));
+  // The 18 x 20 cm bag (the default until session 7) against the default recorded one.
+  const std::string world = "--bag-size-cm 18x20 --bag-nodes 10x11";
+  const CliRun first = run_cli(empty_sweep(out, world));
   ASSERT_EQ(first.code, 0) << first.err;
   std::ifstream in((out / "config.json").string());
   const auto config = nlohmann::json::parse(in);
   ASSERT_TRUE(config.contains("bag_params")) << config.dump();
-  EXPECT_DOUBLE_EQ(config["bag_params"]["size_x_m"].get<double>(), 0.25);
-  EXPECT_EQ(config["bag_params"]["nodes_y"].get<int>(), 13);
-  // The same world with a larger matrix resumes; another bag, h_min or default bag does not.
-  const CliRun more = run_cli(empty_sweep(out, "--bag-size-cm 25x27 --bag-nodes 12x13", "tape,rubber"));
+  EXPECT_DOUBLE_EQ(config["bag_params"]["size_x_m"].get<double>(), 0.18);
+  EXPECT_EQ(config["bag_params"]["nodes_y"].get<int>(), 11);
+  // The same world with a larger matrix resumes; another bag, h_min, capture share, ball contact
+  // or the default bag does not, and the refusal names the setting.
+  const CliRun more = run_cli(empty_sweep(out, world, "tape,rubber"));
   EXPECT_EQ(more.code, 0) << more.err;
-  for (const std::string other : {"--bag-size-cm 25x27 --bag-nodes 12x14", "--bag-size-cm 25x27 --bag-nodes 12x13 "
-                                                                           "--h-min-scale 1.25",
-                                  ""}) {
+  // Setting the default share explicitly is the same world (the value recorded by the first run).
+  ASSERT_TRUE(config.contains("tape_fold_force_share")) << config.dump();
+  std::ostringstream share;
+  share << std::setprecision(17) << config["tape_fold_force_share"].get<double>();
+  const CliRun same_share = run_cli(empty_sweep(out, world + " --tape-fold-share " + share.str()));
+  EXPECT_EQ(same_share.code, 0) << same_share.err;
+  const std::vector<std::pair<std::string, std::string>> others = {
+      {"--bag-size-cm 18x20 --bag-nodes 10x12", "bag_params"},
+      {world + " --h-min-scale 1.25", "h_min"},
+      {world + " --tape-fold-share 0.02", "tape_fold_force_share"},
+      {world + " --ball-contact-radius-mm 2", "ball_contact_radius_m"},
+      {"", "bag_params"}};
+  for (const auto& [other, key] : others) {
     const CliRun r = run_cli(empty_sweep(out, other));
     EXPECT_EQ(r.code, 2) << other << ": " << r.err;
     EXPECT_NE(r.err.find("use another --out"), std::string::npos) << other << ": " << r.err;
-    EXPECT_NE(r.err.find(other.find("h-min") != std::string::npos ? "h_min" : "bag_params"), std::string::npos)
-        << other << ": " << r.err;
+    EXPECT_NE(r.err.find(key), std::string::npos) << other << ": " << r.err;
   }
   fs::remove_all(dir);
 }

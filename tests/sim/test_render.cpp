@@ -2,7 +2,9 @@
 // with the pinhole model handed to planners, and the realism statistics.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
@@ -65,6 +67,25 @@ TEST(SimRenderer, FrameHasTheRealCamerasSizeUnitsAndRanges) {
   // Same seed, same frame.
   const RenderedFrame g = r->render(3);
   EXPECT_EQ(cv::norm(f.color_bgr, g.color_bgr, cv::NORM_INF), 0.0);
+  // The colour sensor clips each channel at its own level (FilmLook::white_level_bgr): no pixel
+  // passes it, and the film's highlights reach it; with a neutral level blue goes above it.
+  const FilmLook look;
+  std::vector<cv::Mat> ch;
+  cv::split(f.color_bgr, ch);
+  for (int c = 0; c < 3; ++c) {
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(ch[c], &lo, &hi);
+    EXPECT_LE(hi, std::round(255 * look.white_level_bgr[c])) << "channel " << c;
+    EXPECT_GE(hi, std::round(255 * look.white_level_bgr[c]) - 1) << "channel " << c << ": highlights clip";
+  }
+  FilmLook neutral;
+  neutral.white_level_bgr = Eigen::Vector3d::Ones();
+  const RenderedFrame n = Renderer(w, neutral).render(3);
+  std::vector<cv::Mat> nch;
+  cv::split(n.color_bgr, nch);
+  double blue_max = 0;
+  cv::minMaxLoc(nch[0], nullptr, &blue_max);
+  EXPECT_GT(blue_max, std::round(255 * look.white_level_bgr[0]));
 }
 
 TEST(SimRealism, DataFrameIsTheResizedCentreQuarter) {

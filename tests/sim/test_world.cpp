@@ -202,6 +202,27 @@ TEST(SimWorld, BallStaysInsideTheBagAcrossSeedsAndStates) {
   }
 }
 
+// The bag is sealed: a ball that got out (between film particles, which have no geometry between
+// them) is a failure of the model and ends the episode as unstable, whatever its speed.
+TEST(SimWorld, ABallThatLeavesTheBagEndsTheEpisodeAsUnstable) {
+  SimConfig c;
+  c.bag = BagState::kFlat;
+  c.seed = 1;
+  World w(c);
+  ASSERT_TRUE(w.prepare()) << w.status().reason;
+  ASSERT_TRUE(w.step(10)) << "a ball inside the bag is not flagged";
+  const int j = mj_name2id(w.model(), mjOBJ_JOINT, "ball_free");
+  ASSERT_GE(j, 0);
+  // Beside the bag on the table, at rest: 40 cm along x_W from where it lay.
+  w.data()->qpos[w.model()->jnt_qposadr[j]] += 0.4;
+  for (int i = 0; i < 6; ++i) w.data()->qvel[w.model()->jnt_dofadr[j] + i] = 0;
+  mj_forward(w.model(), w.data());
+  EXPECT_FALSE(w.step(1));
+  EXPECT_TRUE(w.status().unstable);
+  EXPECT_NE(w.status().reason.find("the ball left the bag"), std::string::npos) << w.status().reason;
+  EXPECT_NE(w.status().reason.find("seed 1"), std::string::npos) << w.status().reason;
+}
+
 TEST(SimWorld, SameSeedGivesTheSameStateAndOtherSeedsDiffer) {
   SimConfig c;
   c.bag = BagState::kFlat;

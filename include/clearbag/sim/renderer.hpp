@@ -28,21 +28,18 @@ struct FilmLook {
   double haze_crinkle = 0.8;
   /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. Session 6: the
   /// recordings' film pixels (colour rule, `sim realism --regions`) average BGR 181/179/188, min
-  /// channel p10/p50/p90 122/171/240, 0.166 of them >= 220; with 0.80/0.77/0.92 (sessions 2-5)
-  /// the sim's were 210/209/211, 161/200/253, 0.305 (25 x 27 cm bag); with the real film's tint
-  /// 0.66/0.64/0.80 they are 189/190/195, 146/175/244, 0.186. That tint is NOT the default: the
-  /// default 18 x 20 cm bag covers 0.43 of the crop (real 0.76), and these brighter whites per
-  /// film pixel make up for the missing film (whole-frame white fraction -12 % vs -57 % with the
-  /// real tint), and the trials' figures were measured with them. The real tint belongs with the
-  /// recorded bag size (`sim realism --bag-size-cm 25x27 --bag-nodes 12x13 --look
-  /// tint_bgr=0.66/0.64/0.80,zip_tint_bgr=0.42/0.23/0.82`; docs/sim.md "Realism", session 6).
-  Eigen::Vector3d tint_bgr{0.80, 0.77, 0.92};
+  /// channel p10/p50/p90 122/171/240, 0.166 of them >= 220; with 0.80/0.77/0.92 (sessions 2-7,
+  /// made for the smaller 18 x 20 cm bag, whose brighter whites per film pixel made up for its
+  /// missing film) the sim's were 210/209/211, 161/200/253, 0.305 on the recorded 25 x 27 cm bag;
+  /// with the real film's tint 0.66/0.64/0.80 (the default since session 8, with that bag) they are
+  /// 189/190/195, 146/175/244, 0.186 (docs/sim.md "Realism").
+  Eigen::Vector3d tint_bgr{0.66, 0.64, 0.80};
   /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >
   /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
   /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
-  /// Session 6: with 0.50/0.30/0.92 the strip pixels average 151/108/236 (real 139/97/215), with
-  /// 0.42/0.23/0.82 134/94/216 (not the default, with the film's tint above).
-  Eigen::Vector3d zip_tint_bgr{0.50, 0.30, 0.92};
+  /// Session 6: with 0.50/0.30/0.92 (sessions 3-7) the strip pixels average 151/108/236 (real
+  /// 139/97/215), with 0.42/0.23/0.82 (the default since session 8) 134/94/216.
+  Eigen::Vector3d zip_tint_bgr{0.42, 0.23, 0.82};
   double zip_haze = 0.75;
   double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
   double zip_width_m = 0.008;    ///< zip strip width [m]
@@ -71,6 +68,13 @@ struct FilmLook {
   /// varies by sd 1.3 within a frame, saturation 12, value 8 (at 64x36); with all of the noise
   /// per channel (sim before) the hue varied by 3.1 [-].
   double noise_chroma_sigma = 0.025;
+  /// The colour sensor's clipping level per channel, after white balance (BGR, in (0, 1]): a
+  /// brighter pixel reads exactly this, without noise, as a saturated pixel of a real sensor does.
+  /// Measured on the recordings: their pixels with all channels >= 245 (6.6 % of all) have the
+  /// median BGR 251/255/254, blue clipping lowest (their hue sits at 36-42 of 180, yellow-green
+  /// grey, where the sim's clipped whites were neutral grey at hue 0: the largest single
+  /// mismatch of the HSV histograms, docs/sim.md "Realism", session 8). 1/1/1 = neutral [-].
+  Eigen::Vector3d white_level_bgr{251.0 / 255, 1.0, 254.0 / 255};
   /// The ball's colour in the rendered scene (the MJCF's material is 1/0.42/0.15 RGB, emission 0.4;
   /// set here, so that it does not change the model and the settled-state cache keys) [-].
   /// Session 6: the real ball pixels (through the film, 64x36) average BGR 94/131/230, the sim's

@@ -33,23 +33,31 @@ TipMaterialParams tip_material_params(TipMaterial t);
 
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
 struct BagParams {
-  /// Film size [m]: the issue's 18 x 20 cm. The recorded bag was larger (it covers 80 % of the
-  /// data crop, more film than a whole 18 x 20 cm bag has) and at 18 x 20 cm the paper's classical
-  /// planner chooses the bag's outline on most full simulated frames; 25 x 27 cm at 12 x 13
-  /// particles (8.4 g) covers the crop as recorded and was measured as an alternative in session 4
-  /// (docs/sim.md, "Bag size"), but its calibration is not complete, so it is not the default.
-  /// Every `clearbag sim` command that builds a world runs it with `--bag-size-cm 25x27
-  /// --bag-nodes 12x13` (calibrate, trial, sweep, render, realism, choices).
-  double size_x_m = 0.18;        ///< film width along the bag's x axis [m]
-  double size_y_m = 0.20;        ///< film length along the bag's y axis (zip strip at +y) [m]
-  /// Particles per layer along x and y (border included), >= 4: 2 cm pitch. Keep the pitch near
+  /// Film size [m]: the recorded bag's 25 x 27 cm (session 8's default). The issue asked for
+  /// "about 18 x 20 cm", the default until session 7; the real frames show a larger bag (it covers
+  /// 80 % of the data crop, more film than a whole 18 x 20 cm bag has: docs/sim.md, "Bag size"),
+  /// and only at the recorded size do the simulated frames match the real ones (whole-frame colour
+  /// and edge statistics) and does the paper's classical planner stop choosing the bag's outline.
+  /// `--bag-size-cm 18x20 --bag-nodes 10x11` on every `clearbag sim` command builds the old bag
+  /// (with `--tape-fold-share 0.01 --ball-contact-radius-mm 1.5`, its physics until session 7).
+  double size_x_m = 0.25;        ///< film width along the bag's x axis [m]
+  double size_y_m = 0.27;        ///< film length along the bag's y axis (zip strip at +y) [m]
+  /// Particles per layer along x and y (border included), >= 4: 2.3 cm pitch. Keep the pitch near
   /// 2 cm for another size: at 25 x 27 cm, 10 x 11 (2.8 cm) let the ball squeeze out between four
-  /// particles of a lifted bag; 12 x 13 (2.3 cm) held it.
-  int nodes_x = 10;
-  int nodes_y = 11;              ///< particles along y per layer, >= 4
+  /// particles of a lifted bag; 12 x 13 (2.3 cm) held it (18 x 20 cm: 10 x 11, 2 cm).
+  int nodes_x = 12;
+  int nodes_y = 13;              ///< particles along y per layer, >= 4
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
-  /// Film mass, both layers and zip [kg]: 6.25 mg/cm^2 of bag area (8.4 g at 25 x 27 cm).
-  double mass_kg = 0.0045;
+  /// Radius of the film's particles as the ball meets them [m], >= particle_radius_m. Larger: a
+  /// second, massless sphere per particle that only the ball meets (the film between particles
+  /// has no collision geometry; a larger sphere narrows the holes of the particle grid that the
+  /// 20 mm ball could pass). Equal: the particle's own sphere, no extra geom (until session 7).
+  /// 4 mm (session 8): with 1.5 mm, the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of
+  /// 49 calibration pinches and 2 of 120 trials (docs/sim.md, "The recorded bag as the default").
+  double ball_contact_radius_m = 0.004;
+  /// Film mass, both layers and zip [kg]: 12.5 mg/cm^2 of bag area, 6.25 per layer (8.4 g at
+  /// 25 x 27 cm, 4.5 g at 18 x 20 cm).
+  double mass_kg = 0.0045 * (0.25 * 0.27) / (0.18 * 0.20);
   double zip_mass_fraction = 0.2;  ///< share of the mass in the zip strip row [-]
   /// The top layer's links are this much longer than those of a tent drawn over the ball (a
   /// little loose film for wrinkles) [-].
@@ -101,8 +109,13 @@ struct CaptureParams {
   double grip_force_n = 10.0;      ///< default squeeze of the gripper [N]
   /// Share of the squeeze that a thin fold of film carries between hard tape pads (they bear on
   /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
-  /// seal bead is thicker than the pads' misfit and always carries all of it [-].
-  double tape_fold_force_share = 0.01;
+  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Calibrated
+  /// against the real table (tape across a crease mostly holds, sometimes slips while lifting) on
+  /// the recorded bag's 20 seeds: 0.015 held 9 of 19 creases (3 slipped lifting), 0.02 12 (none
+  /// slipped lifting), 0.0175 11 (1 slipped lifting): a cap of 0.12 N against the 0.109 N of bag
+  /// and ball. 0.01 on the 18 x 20 cm bag until session 7 (0.070 N against 0.071 N); on the
+  /// recorded bag 0.01 let 2 of 3 caught creases slip (docs/sim.md, "The recorded bag as the default").
+  double tape_fold_force_share = 0.0175;
   /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
   /// sole that presses film while it closes drags that film along when its friction exceeds the
   /// film's on the film or table below (rubber 1.8 > 0.5; tape 0.35 < 0.5 slides over it). Film

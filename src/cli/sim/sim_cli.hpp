@@ -13,7 +13,9 @@ namespace clearbag::cli {
 struct WorldOptions {
   std::string bag_size_cm;          ///< --bag-size-cm XxY [cm]; mass scaled by area
   std::string bag_nodes;            ///< --bag-nodes NXxNY particles per layer
+  double ball_contact_radius_mm = -1;  ///< --ball-contact-radius-mm (> 0 to set) [mm]
   double h_min_scale = 1.0;         ///< --h-min-scale: CaptureParams::h_min_m x this
+  double tape_fold_share = -1;      ///< --tape-fold-share: CaptureParams::tape_fold_force_share (>= 0 to set)
   double solver_tolerance = -1;     ///< --solver-tolerance (> 0 to set)
   int solver_iterations = -1;       ///< --solver-iterations (> 0 to set)
   double episode_timestep_ms = -1;  ///< --episode-timestep-ms (>= 0 to set) [ms]
@@ -21,8 +23,8 @@ struct WorldOptions {
 };
 /// Which option groups a command offers (a bit mask).
 enum WorldOptionGroups : unsigned {
-  kBagGeometryOptions = 1,  ///< --bag-size-cm, --bag-nodes
-  kCaptureOptions = 2,      ///< --h-min-scale
+  kBagGeometryOptions = 1,  ///< --bag-size-cm, --bag-nodes, --ball-contact-radius-mm
+  kCaptureOptions = 2,      ///< --h-min-scale, --tape-fold-share
   kNumericsOptions = 4,     ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms, --episode-iterations
   kAllWorldOptions = 7,
 };
@@ -30,7 +32,8 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups);
 /// Writes the set options into `cfg` and validates it; InputError naming the option for a value
 /// that does not parse (e.g. --bag-size-cm 25), sim::SimConfig::validate's for one out of range.
 void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg);
-/// The set options, as applied, into a run's JSON record (nothing when all are defaults).
+/// The world into a run's JSON record: the bag (BagParams' size, particles, mass, ball contact) and
+/// the tape fold share always, the solver numerics when set.
 void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r);
 
 /// `clearbag sim render` and `clearbag sim realism` (cmd_sim_render.cpp).

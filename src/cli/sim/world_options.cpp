@@ -24,15 +24,23 @@ std::pair<double, double> parse_pair(const std::string& s, const char* option) {
 void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
   if (groups & kBagGeometryOptions) {
     cmd->add_option("--bag-size-cm", o.bag_size_cm,
-                    "XxY: another bag size in cm (e.g. 25x27, the recorded bag's; default 18x20), the same film "
-                    "per area (mass scaled); docs/sim.md \"Bag size\"");
+                    "XxY: another bag size in cm (default 25x27, the recorded bag's; 18x20 the issue's, the "
+                    "default until session 7), the same film per area (mass scaled); docs/sim.md \"Bag size\"");
     cmd->add_option("--bag-nodes", o.bag_nodes,
-                    "NXxNY: particles per layer (default 10x11; e.g. 12x13 at 25x27 cm: keep the pitch near 2 cm)");
+                    "NXxNY: particles per layer (default 12x13; 10x11 at 18x20 cm: keep the pitch near 2 cm)");
+    cmd->add_option("--ball-contact-radius-mm", o.ball_contact_radius_mm,
+                    "BagParams::ball_contact_radius_m in mm: the film particles' radius as the ball meets them "
+                    "(default 4; 1.5, the particle's own sphere, until session 7)");
   }
-  if (groups & kCaptureOptions)
+  if (groups & kCaptureOptions) {
     cmd->add_option("--h-min-scale", o.h_min_scale,
                     "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
         ->check(CLI::Range(0.05, 10.0));
+    cmd->add_option("--tape-fold-share", o.tape_fold_share,
+                    "CaptureParams::tape_fold_force_share: the share of the squeeze that film other than the seal "
+                    "carries between tape pads (for calibration and sensitivity runs)")
+        ->check(CLI::Range(0.0, 1.0));
+  }
   if (groups & kNumericsOptions) {
     cmd->add_option("--solver-tolerance", o.solver_tolerance,
                     "SimConfig::solver_tolerance, the episode's CG tolerance (default 1e-8; for comparison)");
@@ -62,7 +70,9 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
     bp.nodes_x = static_cast<int>(nx);
     bp.nodes_y = static_cast<int>(ny);
   }
+  if (o.ball_contact_radius_mm > 0) bp.ball_contact_radius_m = 1e-3 * o.ball_contact_radius_mm;
   cfg.capture.h_min_m *= o.h_min_scale;
+  if (o.tape_fold_share >= 0) cfg.capture.tape_fold_force_share = o.tape_fold_share;
   if (o.solver_tolerance > 0) cfg.solver_tolerance = o.solver_tolerance;
   if (o.solver_iterations > 0) cfg.solver_iterations = o.solver_iterations;
   if (o.episode_timestep_ms >= 0) cfg.episode_timestep_s = 1e-3 * o.episode_timestep_ms;
@@ -71,11 +81,13 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
 }
 
 void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r) {
-  // Only what was set: records of default runs stay as they were.
-  if (!o.bag_size_cm.empty() || !o.bag_nodes.empty())
-    r["bag_params"] = {{"size_x_m", cfg.bag_params.size_x_m}, {"size_y_m", cfg.bag_params.size_y_m},
-                       {"nodes_x", cfg.bag_params.nodes_x}, {"nodes_y", cfg.bag_params.nodes_y},
-                       {"mass_kg", cfg.bag_params.mass_kg}};
+  // The bag and the capture share always (the default world changed in session 8: a folder made
+  // before, without them, is then another world to check_resume_config); the numerics only when set.
+  const auto& bp = cfg.bag_params;
+  r["bag_params"] = {{"size_x_m", bp.size_x_m},   {"size_y_m", bp.size_y_m},
+                     {"nodes_x", bp.nodes_x},     {"nodes_y", bp.nodes_y},
+                     {"mass_kg", bp.mass_kg},     {"ball_contact_radius_m", bp.ball_contact_radius_m}};
+  r["tape_fold_force_share"] = cfg.capture.tape_fold_force_share;
   if (o.solver_tolerance > 0) r["solver_tolerance"] = cfg.solver_tolerance;
   if (o.solver_iterations > 0) r["solver_iterations"] = cfg.solver_iterations;
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
