@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <fstream>
 #include <map>
 #include <random>
@@ -12,6 +11,7 @@
 
 #include "clearbag/sim/calibration.hpp"
 #include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/stats.hpp"
 
 namespace clearbag::sim {
 namespace {
@@ -60,10 +60,7 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
   // Unstable pinches are counted apart, never as outcomes; the table must not show a rate above
   // the trials' 1 % bound (issue 5): the Wilson 95 % interval of the unstable share starts below it
   // (the committed table: 2 of 158, 1.3 %, interval 0.3-4.5 %: docs/sim.md).
-  const double n = pinches, p = unstable / n, z = 1.96;
-  const double wilson_low =
-      (p + z * z / (2 * n) - z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n))) / (1 + z * z / n);
-  EXPECT_LT(wilson_low, 0.01) << unstable << " unstable in " << pinches;
+  EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01) << unstable << " unstable in " << pinches;
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
   EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));
   EXPECT_TRUE(mostly(t.at("flat/rubber").successes, t.at("flat/rubber").trials));
