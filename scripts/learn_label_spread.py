@@ -5,9 +5,24 @@ For each session: the mean distance [px at 64x36] from its labels to the geometr
 own labels, i.e. the error of the best constant point fitted on that session's labels (an oracle
 that looks at the labels it is scored on). No constant predictor can do better on that session;
 the issue's mean-error target (<= ~11.6 px leave-one-session-out) asks a planner to beat it by
-30 %. Pure Python (no numpy). Usage: scripts/learn_label_spread.py ../shared/data/real_bags
+30 %.
+
+Then the frames whose colour and depth are byte for byte identical to another frame of their
+session, with both labels. For two labels a, b of one input, any prediction p has
+|p - a| + |p - b| >= |a - b| (triangle inequality), so no planner, whatever it computes from the
+input, can average less than |a - b| / 2 over such a pair. Pure Python (no numpy). Usage: scripts/learn_label_spread.py ../shared/data/real_bags
 """
 import struct, ast, math, sys, glob, os
+def raw(p):
+    """(header dict, data bytes) of a version-1 .npy file."""
+    b=open(p,'rb').read()
+    assert b[:6]==b'\x93NUMPY', p + ': not a .npy file'
+    hl=struct.unpack('<H',b[8:10])[0]; h=ast.literal_eval(b[10:10+hl].decode())
+    return h, b[10+hl:]
+def frames(p):
+    """The per-frame byte strings of an (N, ...) array."""
+    h,d=raw(p); n=h['shape'][0]; step=len(d)//n
+    return [d[i*step:(i+1)*step] for i in range(n)]
 def load(p):
     b=open(p,'rb').read()
     assert b[:6]==b'\x93NUMPY'
@@ -36,3 +51,19 @@ for k,L in per.items():
     tot+=e; print('session',k,'frames',len(L),'oracle constant px',round(e/len(L),2))
 print('pooled, per-session oracle constant:',round(tot/len(allp),2),'frames',len(allp))
 x,y=gmed(allp); print('one oracle constant for all 259:',round(sum(math.hypot(p[0]-x,p[1]-y) for p in allp)/len(allp),2))
+
+# Identical inputs with different labels: a floor under any planner's error on those frames.
+pairs=[]
+for k,L in per.items():
+    rgb=frames(os.path.join(d,'rgb_frames_%d.npy'%k)); dep=frames(os.path.join(d,'depth_frames_%d.npy'%k))
+    for i in range(len(L)):
+        for j in range(i+1,len(L)):
+            if rgb[i]==rgb[j] and dep[i]==dep[j]:
+                dist=math.hypot(L[i][0]-L[j][0],L[i][1]-L[j][1]); pairs.append(dist)
+                print('session',k,'frames',i,j,'identical colour and depth; labels',
+                      [round(v) for v in L[i]],[round(v) for v in L[j]],'apart',round(dist,1),'px')
+if pairs:
+    print('identical pairs:',len(pairs),'; least mean error any planner can have on their',2*len(pairs),
+          'frames:',round(sum(pairs)/len(pairs)/2,2),'px')
+else:
+    print('no two frames of a session are identical')
