@@ -280,7 +280,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
                                                    : kFilmBottom;
     // The ball meets the particle's own sphere, or (BagParams::ball_contact_radius_m larger) a
     // larger massless sphere that meets nothing else.
-    const bool ball_sphere = bp.ball_contact_radius_m > bp.particle_radius_m;
+    const bool ball_sphere = bp.has_ball_contact_spheres();
     const int ball_bit = ball_sphere ? 0 : kBall;
     const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | ball_bit) : ball_bit;
     const int tile_ca = n.layer != FilmLayer::kTop && bp.top_rests_on_tiles ? kFilmTop : 0;

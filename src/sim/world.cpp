@@ -211,7 +211,7 @@ World::World(const SimConfig& config)
     film_of_body_[b] = static_cast<int>(k);
     if (config_.tile_bodies) {  // the particle's tile (and ball sphere), in bodies of their own
       std::vector<std::string> names = {"tile_" + std::to_string(k)};
-      if (config_.bag_params.ball_contact_radius_m > config_.bag_params.particle_radius_m)
+      if (config_.bag_params.has_ball_contact_spheres())
         names.push_back("ballcontact_" + std::to_string(k));
       for (const auto& name : names) {
         const int tb = require_id(m_, mjOBJ_BODY, name);
@@ -249,6 +249,7 @@ World::ScratchData World::scratch_data() const {
 }
 
 World::~World() {
+  set_step_profiling(false);
   DataPool::instance().give(data_key_, d_);
   if (m_) mj_deleteModel(m_);
 }
@@ -525,6 +526,16 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 mjtNum mujoco_clock() { return now_s(); }
+
+// mjcb_time is process-wide: it stays set while any World profiles (sweep workers profile
+// side by side) and is cleared when the last one stops, so unprofiled runs read no clock.
+std::mutex profiling_mutex;
+int profiling_worlds = 0;
+void count_profiling_world(int delta) {
+  std::lock_guard<std::mutex> lock(profiling_mutex);
+  profiling_worlds += delta;
+  mjcb_time = profiling_worlds > 0 ? mujoco_clock : nullptr;
+}
 }  // namespace
 
 StepStats& StepStats::operator+=(const StepStats& o) {
@@ -543,9 +554,9 @@ StepStats World::take_step_stats() {
 }
 
 void World::set_step_profiling(bool on) {
+  if (on != profiling_) count_profiling_world(on ? 1 : -1);
   profiling_ = on;
   stats_ = StepStats{};
-  if (on) mjcb_time = mujoco_clock;
 }
 
 bool World::step(int n) { return profiling_ ? step_n<true>(n) : step_n<false>(n); }

@@ -410,6 +410,23 @@ TEST(SimWorld, StepProfilingCountsWithoutChangingTheSteps) {
   EXPECT_GE(st.step_s, st.timer_s[mjTIMER_CONSTRAINT] + st.timer_s[mjTIMER_POS_COLLISION]);
 }
 
+// MuJoCo's timer callback is process-wide: set while any World profiles, cleared after the last.
+TEST(SimWorld, MujocoTimerCallbackIsSetOnlyWhileAWorldProfiles) {
+  SimConfig c;
+  c.seed = 4;
+  EXPECT_EQ(mjcb_time, nullptr) << "no World profiles yet";
+  {
+    World a(c), b(c);
+    a.set_step_profiling(true);
+    b.set_step_profiling(true);
+    EXPECT_NE(mjcb_time, nullptr);
+    a.set_step_profiling(false);
+    a.set_step_profiling(false);  // twice: counted once
+    EXPECT_NE(mjcb_time, nullptr) << "b still profiles";
+  }
+  EXPECT_EQ(mjcb_time, nullptr) << "cleared when the last profiling World is destroyed";
+}
+
 TEST(MujocoRobot, FollowsVelocityCommandsAndRejectsBadOnes) {
   World& w = shared_world();
   w.set_arm_configuration(w.robot().q_neutral);

@@ -55,6 +55,9 @@ struct BagParams {
   /// 4 mm (session 8): with 1.5 mm, the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of
   /// 49 calibration pinches and 2 of 120 trials (docs/sim.md, "The recorded bag as the default").
   double ball_contact_radius_m = 0.004;
+  /// Whether the ball meets a particle's own massless ball-contact sphere (`ballcontact_k`)
+  /// rather than the particle's collision sphere: the one test the MJCF builder and the World use.
+  bool has_ball_contact_spheres() const { return ball_contact_radius_m > particle_radius_m; }
   /// Film mass, both layers and zip [kg]: 12.5 mg/cm^2 of bag area, 6.25 per layer (8.4 g at
   /// 25 x 27 cm, 4.5 g at 18 x 20 cm).
   double mass_kg = 0.0045 * (0.25 * 0.27) / (0.18 * 0.20);

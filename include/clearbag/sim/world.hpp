@@ -192,7 +192,8 @@ class World {
   const CaptureState& capture() const { return capture_; }
 
   /// Profiling: counts contacts, constraint rows and solver iterations per step and turns on
-  /// MuJoCo's timers (process-wide mjcb_time) while on. Stepping is unchanged, bit for bit.
+  /// MuJoCo's timers (process-wide mjcb_time, cleared when no World profiles any more) while on.
+  /// Stepping is unchanged, bit for bit.
   void set_step_profiling(bool on);
   /// The counters since the last call (or since profiling was turned on); resets them.
   StepStats take_step_stats();
