@@ -6,6 +6,7 @@
 #include "clearbag/control/denoiser.hpp"
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::control;
@@ -159,11 +160,9 @@ TEST(Denoiser, RejectsNaNOutOfOrderAndUnmappedProposals) {
 TEST(DenoiserConfig, ValidateNamesTheBadField) {
   DenoiserConfig c;
   c.neighbour_radius_m = 0.0;
-  try {
-    Denoiser d(c);
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("neighbour_radius_m"), std::string::npos);
+  {
+    const std::string msg = clearbag::test::config_error([&] { Denoiser d(c); });
+    EXPECT_NE(msg.find("neighbour_radius_m"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
 }
 

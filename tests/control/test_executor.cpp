@@ -9,6 +9,7 @@
 #include "clearbag/control/so3.hpp"
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::control;
@@ -203,11 +204,9 @@ TEST(GraspExecutor, NonFiniteInputsAbortInsteadOfThrowing) {
 TEST(ExecutorConfig, ValidateNamesTheBadField) {
   ExecutorConfig c;
   c.close_force_n = -2.0;
-  try {
-    GraspExecutor ex(sawyer(), c);
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("close_force_n"), std::string::npos) << e.what();
+  {
+    const std::string msg = clearbag::test::config_error([&] { GraspExecutor ex(sawyer(), c); });
+    EXPECT_NE(msg.find("close_force_n"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
 }
 

@@ -9,6 +9,7 @@
 #include "clearbag/control/track.hpp"
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::control;
@@ -69,11 +70,9 @@ TEST(ControllerConfig, ValidateNamesTheBadField) {
   ControllerConfig c;
   EXPECT_NO_THROW(c.validate());
   c.kp[3] = -1.0;
-  try {
-    c.validate();
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("kp[3]"), std::string::npos) << e.what();
+  {
+    const std::string msg = clearbag::test::config_error([&] { c.validate(); });
+    EXPECT_NE(msg.find("kp[3]"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
   c = ControllerConfig{};
   c.floor_z_m = std::numeric_limits<double>::quiet_NaN();
@@ -306,11 +305,9 @@ TEST(ControlConfig, DefaultsAreValidAndEachPartIsChecked) {
   ControlConfig c;
   EXPECT_NO_THROW(c.validate());
   c.executor.controller.kd[0] = std::numeric_limits<double>::quiet_NaN();
-  try {
-    c.validate();
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("ControllerConfig.kd[0]"), std::string::npos) << e.what();
+  {
+    const std::string msg = clearbag::test::config_error([&] { c.validate(); });
+    EXPECT_NE(msg.find("ControllerConfig.kd[0]"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
   c = ControlConfig{};
   c.denoiser.early_share = 1.5;

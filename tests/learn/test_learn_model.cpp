@@ -220,11 +220,9 @@ TEST(LearnModel, CorruptOrWrongModelFilesFailNamingTheFile) {
 TEST(LearnModel, ConfigValidateNamesTheField) {
   LearnConfig c;
   c.batch_size = 0;
-  try {
-    c.validate();
-    FAIL() << "no error";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("batch_size"), std::string::npos);
+  {
+    const std::string msg = clearbag::test::config_error([&] { c.validate(); });
+    EXPECT_NE(msg.find("batch_size"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
   c = LearnConfig{};
   c.heatmap_sigma_px = std::nan("");

@@ -8,6 +8,7 @@
 #include "clearbag/control/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/command_guard.hpp"
+#include "common/test_util.hpp"
 
 namespace cr = clearbag::ros;
 using clearbag::JointVector;
@@ -170,10 +171,8 @@ TEST(CommandGuard, OldControllerCommandBecomesZeroWithoutStopping) {
 TEST(CommandGuardConfig, ValidateNamesTheBadField) {
   cr::CommandGuardConfig c;
   c.velocity_scale = 1.5;
-  try {
-    c.validate();
-    FAIL();
-  } catch (const clearbag::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("velocity_scale"), std::string::npos);
+  {
+    const std::string msg = clearbag::test::config_error([&] { c.validate(); });
+    EXPECT_NE(msg.find("velocity_scale"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
 }

@@ -8,6 +8,7 @@
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/ros_config.hpp"
 #include "ros_graph.hpp"
+#include "common/test_util.hpp"
 
 namespace cr = clearbag::ros;
 
@@ -35,11 +36,9 @@ TEST(RosConfig, LoadersReadEveryListedFieldByItsOwnNameAndNameAWrongType) {
   EXPECT_EQ(c.robot.intera_gripper.max_position_m, 0.04);
   EXPECT_EQ(c.denoiser.max_count, cr::ControlNodeConfig().denoiser.max_count);  // unset: the default
   nh.setParam("denoiser/max_count", std::string("many"));
-  try {
-    cr::load_control_node_config(nh);
-    ADD_FAILURE() << "a string for an int was accepted";
-  } catch (const clearbag::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/cfgtest_control/denoiser/max_count"), std::string::npos) << e.what();
+  {
+    const std::string msg = clearbag::test::config_error([&] { cr::load_control_node_config(nh); });
+    EXPECT_NE(msg.find("/cfgtest_control/denoiser/max_count"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
   nh.deleteParam("denoiser/max_count");
   nh.setParam("collect_hold", std::string("sway"));

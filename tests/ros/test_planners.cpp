@@ -25,14 +25,9 @@ TEST(RosPlanners, TheVisionNodeBuildsEveryPlannerOfTheCliByItsName) {
 }
 
 TEST(RosPlanners, AnUnknownPlannerIsAConfigErrorListingTheKnownOnes) {
-  try {
-    cr::make_planner("grabby");
-    FAIL() << "no ConfigError";
-  } catch (const clearbag::ConfigError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("grabby"), std::string::npos) << msg;
-    for (const auto& n : cr::planner_names()) EXPECT_NE(msg.find(n), std::string::npos) << msg;
-  }
+  const std::string msg = clearbag::test::config_error([] { cr::make_planner("grabby"); });
+  EXPECT_NE(msg.find("grabby"), std::string::npos) << "no ConfigError naming it: " << msg;
+  for (const auto& n : cr::planner_names()) EXPECT_NE(msg.find(n), std::string::npos) << msg;
 }
 
 TEST(RosPlanners, PlannerModelReachesTheLearnedPlannerAndIsRefusedByOthers) {

@@ -115,6 +115,7 @@ TEST(SimRealism, StatisticsOfKnownFrames) {
 }  // namespace clearbag::sim
 
 #include "clearbag/vision/classical_planner.hpp"
+#include "common/test_util.hpp"
 
 namespace clearbag::sim {
 namespace {
@@ -161,20 +162,14 @@ TEST(SimRenderer, RejectsAnInvalidFilmLookNamingTheField) {
   FilmLook look;
   EXPECT_NO_THROW(look.validate());
   look.noise_sigma = -0.1;
-  try {
-    look.validate();
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("noise_sigma"), std::string::npos) << e.what();
+  {
+    const std::string msg = clearbag::test::config_error([&] { look.validate(); });
+    EXPECT_NE(msg.find("noise_sigma"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
   // The mat and noise fields of session 3 are checked too, each by name.
   auto expect_named = [](const FilmLook& bad, const std::string& field) {
-    try {
-      bad.validate();
-      ADD_FAILURE() << "expected ConfigError for " << field;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
+    const std::string msg = clearbag::test::config_error([&] { bad.validate(); });
+    EXPECT_NE(msg.find(field), std::string::npos) << "no ConfigError naming " << field << ": " << msg;
   };
   FilmLook red;
   red.mat_red_sd = -0.1;

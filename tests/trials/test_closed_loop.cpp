@@ -13,6 +13,7 @@
 #include "clearbag/vision/classical_planner.hpp"
 #include "clearbag/vision/paper_camera.hpp"
 #include "clearbag/vision/synthetic.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::trials;
@@ -132,11 +133,9 @@ TEST(ClosedLoop, ExecutionWithNothingBetweenTheFingersIsAMiss) {
 TEST(ClosedLoop, RejectsABadConfigNamingTheField) {
   ClosedLoopConfig c;
   c.frame_rate_hz = 0;
-  try {
-    c.validate();
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("frame_rate_hz"), std::string::npos);
+  {
+    const std::string msg = clearbag::test::config_error([&] { c.validate(); });
+    EXPECT_NE(msg.find("frame_rate_hz"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
 }
 

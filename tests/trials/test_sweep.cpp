@@ -8,6 +8,7 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/trials/stats.hpp"
 #include "clearbag/trials/sweep.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::trials;
@@ -160,11 +161,9 @@ TEST(Sweep, MergedShardsEqualAnUnshardedRun) {
 TEST(Sweep, RejectsBadConfigurationNamingTheField) {
   auto c = small_config(temp_dir("bad"));
   c.tips = {"velcro"};
-  try {
-    expand_matrix(c);
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("velcro"), std::string::npos);
+  {
+    const std::string msg = clearbag::test::config_error([&] { expand_matrix(c); });
+    EXPECT_NE(msg.find("velcro"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
   c = small_config(temp_dir("bad"));
   c.shard_index = 3;

@@ -10,6 +10,7 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/synthetic.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::vision;
@@ -162,11 +163,9 @@ TEST(BorderPlanner, NoMatOrNoBagIsNoGraspWithAReason) {
 TEST(BorderPlanner, RejectsABadConfigNamingTheField) {
   BorderConfig c;
   c.inset_m = -0.01;
-  try {
-    BorderPlanner p(c);
-    FAIL() << "accepted inset_m < 0";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("inset_m"), std::string::npos) << e.what();
+  {
+    const std::string msg = clearbag::test::config_error([&] { BorderPlanner p(c); });
+    EXPECT_NE(msg.find("inset_m"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
 }
 
@@ -181,13 +180,8 @@ TEST(BorderConfig, JsonRoundTripAndErrorsNameTheKey) {
   EXPECT_EQ(border_config_from_json(nlohmann::json::object()).chord_m, BorderConfig{}.chord_m);
   for (const auto& bad : {nlohmann::json{{"no_such_key", 1}}, nlohmann::json{{"chord_m", "long"}},
                           nlohmann::json{{"chord_m", -1.0}}}) {
-    try {
-      border_config_from_json(bad);
-      ADD_FAILURE() << "accepted " << bad.dump();
-    } catch (const ConfigError& e) {
-      const std::string key = bad.begin().key();
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
+    const std::string msg = clearbag::test::config_error([&] { border_config_from_json(bad); });
+    EXPECT_NE(msg.find(bad.begin().key()), std::string::npos) << "no ConfigError naming the key of " << bad.dump() << ": " << msg;
   }
 }
 

@@ -6,18 +6,14 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/vision/classical_config.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::vision;
 
 namespace {
 std::string validate_message(const ClassicalConfig& c) {
-  try {
-    c.validate();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return clearbag::test::config_error([&] { c.validate(); });
 }
 }  // namespace
 
@@ -73,13 +69,8 @@ TEST(ClassicalConfig, JsonRoundTripKeepsEveryField) {
 }
 
 TEST(ClassicalConfig, JsonRejectsUnknownKeysWrongTypesAndBadValues) {
-  auto message = [](const nlohmann::json& j) -> std::string {
-    try {
-      classical_config_from_json(j);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
+  auto message = [](const nlohmann::json& j) {
+    return clearbag::test::config_error([&] { classical_config_from_json(j); });
   };
   EXPECT_NE(message({{"cany_low", 3}}).find("cany_low"), std::string::npos);
   EXPECT_NE(message({{"canny_low", "high"}}).find("canny_low"), std::string::npos);
