@@ -10,7 +10,9 @@ the issue's mean-error target (<= ~11.6 px leave-one-session-out) asks a planner
 Then the frames whose colour and depth are byte for byte identical to another frame of their
 session, with both labels. For two labels a, b of one input, any prediction p has
 |p - a| + |p - b| >= |a - b| (triangle inequality), so no planner, whatever it computes from the
-input, can average less than |a - b| / 2 over such a pair. Pure Python (no numpy). Usage: scripts/learn_label_spread.py ../shared/data/real_bags
+input, can average less than |a - b| / 2 over such a pair.
+
+Pure Python (no numpy). Usage: scripts/learn_label_spread.py ../shared/data/real_bags
 """
 import struct, ast, math, sys, glob, os
 def raw(p):
@@ -24,11 +26,10 @@ def frames(p):
     h,d=raw(p); n=h['shape'][0]; step=len(d)//n
     return [d[i*step:(i+1)*step] for i in range(n)]
 def load(p):
-    b=open(p,'rb').read()
-    assert b[:6]==b'\x93NUMPY'
-    hl=struct.unpack('<H',b[8:10])[0]; h=ast.literal_eval(b[10:10+hl].decode())
-    assert h['descr']=='<f8'
-    d=b[10+hl:]; n=len(d)//8
+    """The rows of an (N, C) float64 label array."""
+    h,d=raw(p)
+    assert h['descr']=='<f8', p + ': labels are not float64'
+    n=len(d)//8
     v=struct.unpack('<%dd'%n,d); c=h['shape'][1]
     return [v[i*c:(i+1)*c] for i in range(h['shape'][0])]
 def gmed(pts):
