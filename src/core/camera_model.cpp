@@ -15,6 +15,19 @@ constexpr double kAngleProbePx = 4.0;
 constexpr double kAngleProbeM = 0.005;
 }  // namespace
 
+std::optional<Eigen::Vector3d> CameraModel::pixel_to_plane(const Eigen::Vector2d& uv_px, double z_W_m) const {
+  if (!std::isfinite(z_W_m)) return std::nullopt;
+  const auto p1 = pixel_to_world(uv_px, 1.0), p2 = pixel_to_world(uv_px, 2.0);
+  if (!p1 || !p2) return std::nullopt;
+  if ((*p2 - *p1).norm() < 1e-12) return pixel_to_world(uv_px);  // depth is ignored: a flat model
+  // A point of the ray is affine in its depth d: z(d) = z1 + (d - 1) (z2 - z1).
+  const double dz = p2->z() - p1->z();
+  if (std::abs(dz) < 1e-12) return std::nullopt;  // the ray runs parallel to the plane
+  const double depth_m = 1.0 + (z_W_m - p1->z()) / dz;
+  if (!(depth_m > 0.0)) return std::nullopt;  // the plane lies behind the camera
+  return pixel_to_world(uv_px, depth_m);
+}
+
 double CameraModel::image_angle_to_yaw(const Eigen::Vector2d& uv_px, double theta_image_rad) const {
   const Eigen::Vector2d d_px(std::cos(theta_image_rad), -std::sin(theta_image_rad));
   const auto p0 = pixel_to_world(uv_px - 0.5 * kAngleProbePx * d_px);

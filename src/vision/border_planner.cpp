@@ -87,6 +87,8 @@ void BorderConfig::validate() const {
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, "depth_window_m", ">= 0 m");
   require(depth_min_samples >= 1, "depth_min_samples", ">= 1");
   require(std::isfinite(depth_band_m) && depth_band_m >= 0, "depth_band_m", ">= 0 m");
+  require(std::isfinite(lying_seal_height_m), "lying_seal_height_m", "finite (< 0 = off) [m]");
+  require(mat_depth_min_samples >= 1, "mat_depth_min_samples", ">= 1");
   require(positive(rim_band_m), "rim_band_m", "> 0 m");
   require(std::isfinite(body_band_min_m) && body_band_min_m >= rim_band_m, "body_band_min_m", ">= rim_band_m");
   require(std::isfinite(body_band_max_m) && body_band_max_m > body_band_min_m, "body_band_max_m", "> body_band_min_m");
@@ -97,11 +99,34 @@ void BorderConfig::validate() const {
   classical.validate();
 }
 
-void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProposal>& proposals) const {
+std::optional<double> BorderPlanner::mat_height(const RgbdFrame& frame) const {
+  // Every second pixel each way: thousands of readings even at the sensor's ~10 % returns.
+  const CameraModel& cam = *frame.camera_model;
+  const auto& cc = config_.classical;
+  std::vector<double> z;
+  for (int v = 0; v < frame.depth_m.rows; v += 2) {
+    const float* row = frame.depth_m.ptr<float>(v);
+    const std::uint8_t* mrow = mat_.ptr<std::uint8_t>(std::min(mat_.rows - 1, v / work_factor_));
+    for (int u = 0; u < frame.depth_m.cols; u += 2) {
+      if (!(row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m)) continue;
+      if (!mrow[std::min(mat_.cols - 1, u / work_factor_)]) continue;
+      if (const auto q = cam.pixel_to_world(Eigen::Vector2d(u, v), row[u]); q && std::isfinite(q->z()))
+        z.push_back(q->z());
+    }
+  }
+  if (static_cast<int>(z.size()) < config_.mat_depth_min_samples) return std::nullopt;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  return z[z.size() / 2];
+}
+
+void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProposal>& proposals) {
   const CameraModel& cam = *frame.camera_model;
   const double px_per_m = detection_.px_per_m;
   const int half = std::max(1, static_cast<int>(std::lround(config_.depth_window_m * px_per_m)));
   const auto& cc = config_.classical;
+  if (config_.lying_seal_height_m >= 0) detection_.mat_z_m = mat_height(frame);
+  std::optional<double> lying_z;  // the plane of a seal lying on the mat
+  if (detection_.mat_z_m) lying_z = *detection_.mat_z_m + config_.lying_seal_height_m;
   const double band_px = config_.depth_band_m * px_per_m / work_factor_;
   std::vector<float> vals;
   for (GraspProposal& p : proposals) {
@@ -124,17 +149,20 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
         vals.push_back(row[u]);
       }
     }
-    if (static_cast<int>(vals.size()) < config_.depth_min_samples) continue;
-    std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
-    const double depth = vals[vals.size() / 2];
-    const auto q = cam.pixel_to_world(p.uv_px, depth);
+    std::optional<Eigen::Vector3d> q;
+    if (static_cast<int>(vals.size()) >= config_.depth_min_samples) {
+      std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
+      q = cam.pixel_to_world(p.uv_px, vals[vals.size() / 2]);
+    }
+    // No film reading to go by, or one that puts the seal below the mat: the seal lies on it.
+    if (lying_z && (!q || !q->allFinite() || q->z() < *lying_z)) q = cam.pixel_to_plane(p.uv_px, *lying_z);
     if (!q || !q->allFinite()) continue;
     p.pose->p_WG.x() = q->x();
     p.pose->p_WG.y() = q->y();
   }
 }
 
-#define CLEARBAG_BORDER_FIELDS(X) X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples) X(depth_band_m) X(rim_band_m) X(body_band_min_m) X(body_band_max_m) X(clarity_full) X(clarity_floor) X(clarity_min_contrast)
+#define CLEARBAG_BORDER_FIELDS(X) X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples) X(depth_band_m) X(lying_seal_height_m) X(mat_depth_min_samples) X(rim_band_m) X(body_band_min_m) X(body_band_max_m) X(clarity_full) X(clarity_floor) X(clarity_min_contrast)
 
 BorderConfig border_config_from_json(const nlohmann::json& j) {
   BorderConfig c;

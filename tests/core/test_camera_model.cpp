@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "clearbag/core/angles.hpp"
@@ -97,6 +98,35 @@ TEST(PinholeCameraModel, TiltedCameraRoundTripsThroughThePlane) {
     EXPECT_NEAR(p->z(), c.z(), 1e-9);
     EXPECT_NEAR((*cam.world_to_pixel(*p) - uv).norm(), 0.0, 1e-6);
   }
+}
+
+TEST(CameraModel, PixelToPlaneMeetsAnyHeightOnTheRayOfTheTiltedPinhole) {
+  const Eigen::Vector3d c(0.545, 0.086, -0.015);
+  const double tilt = deg_to_rad(30.0), dist = 0.45;
+  const Eigen::Vector3d eye = c + dist * Eigen::Vector3d(0, -std::sin(tilt), std::cos(tilt));
+  PinholeCameraModel cam(PinholeIntrinsics{940, 940, 640, 360, 1280, 720}, look_at(eye, c), c.z());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0, 1280), V(0, 720), Z(-0.05, 0.1);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector2d uv(U(rng), V(rng));
+    const double z = Z(rng);
+    const auto p = cam.pixel_to_plane(uv, z);
+    ASSERT_TRUE(p);
+    EXPECT_NEAR(p->z(), z, 1e-9);
+    EXPECT_NEAR((*cam.world_to_pixel(*p) - uv).norm(), 0.0, 1e-6);  // on the pixel's ray
+  }
+  // At the grasp plane it is the depth-less mapping (a second path through the model).
+  const Eigen::Vector2d uv(300, 200);
+  EXPECT_NEAR((*cam.pixel_to_plane(uv, c.z()) - *cam.pixel_to_world(uv)).norm(), 0.0, 1e-9);
+  // A plane above the camera lies behind it; NaN is no plane.
+  EXPECT_FALSE(cam.pixel_to_plane(uv, eye.z() + 0.1));
+  EXPECT_FALSE(cam.pixel_to_plane(uv, std::nan("")));
+}
+
+TEST(CameraModel, PixelToPlaneOfTheFlatModelIsItsGraspPlanePoint) {
+  const auto flat = ScaleShiftCameraModel::paper_full_frame();
+  const Eigen::Vector2d uv(900, 100);
+  EXPECT_NEAR((*flat.pixel_to_plane(uv, 0.3) - *flat.pixel_to_world(uv)).norm(), 0.0, 1e-12);
 }
 
 TEST(PinholeIntrinsics, CropThenResizeMatchesThePaperDataFrame) {

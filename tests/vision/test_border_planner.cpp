@@ -308,10 +308,91 @@ TEST(BorderPlanner, MapsARaisedSealThroughTheFilmDepthAtTheOutline) {
   }
   BorderConfig all;
   all.depth_band_m = 0.0;  // every reading in the window: the table's dominates
+  all.lying_seal_height_m = -1.0;  // (else the seal is kept 1.5 mm above the table it reads)
   BorderPlanner mixed(all);
   const PlanResult rm = mixed.plan(f);
   ASSERT_TRUE(rm.found());
   const auto q = cam->pixel_to_world(rm.best().uv_px, table);
   EXPECT_NEAR((rm.best().pose->p_WG - *q).head<2>().norm(), 0.0, 1e-6);
   EXPECT_GT((rm.best().pose->p_WG - *cam->pixel_to_world(rm.best().uv_px, seal)).head<2>().norm(), 1e-3);
+}
+
+// A tilted camera (30 degrees, the real setup's) over a flat bag: the depth has returns on the mat
+// only, as on the far side of the simulated and real bags.
+TEST(BorderPlanner, MapsASealWithoutFilmDepthOntoTheMatNotTheGraspPlane) {
+  const Bag bag;
+  RgbdFrame f = bag_frame(bag, bag.centre_px);
+  const Eigen::Vector3d c(0.545, 0.086, 0.0);  // table point under the image centre
+  const double tilt = M_PI / 6, dist = 0.45, table_z = -0.028, grasp_z = -0.015;
+  const Eigen::Vector3d eye = Eigen::Vector3d(c.x(), c.y(), table_z) +
+                              dist * Eigen::Vector3d(0, -std::sin(tilt), std::cos(tilt));
+  const auto cam = std::make_shared<PinholeCameraModel>(PinholeIntrinsics{1100, 1100, 639.5, 359.5, 1280, 720},
+                                                        look_at(eye, Eigen::Vector3d(c.x(), c.y(), table_z)), grasp_z);
+  f.camera_model = cam;
+  // The table's depth at every mat pixel (the film reads nothing).
+  cv::Mat mat_mask;
+  {
+    std::vector<cv::Point> poly;
+    for (const auto& k : bag.corners()) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
+    mat_mask = cv::Mat(720, 1280, CV_8U, cv::Scalar(255));
+    cv::fillConvexPoly(mat_mask, poly, 0);
+    cv::dilate(mat_mask, mat_mask, {}, {-1, -1}, 0);
+    cv::erode(mat_mask, mat_mask, cv::getStructuringElement(cv::MORPH_RECT, {41, 41}));  // clear of the seal band
+  }
+  f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(0.0f));
+  for (int v = 0; v < 720; ++v)
+    for (int u = 0; u < 1280; ++u)
+      if (mat_mask.at<std::uint8_t>(v, u))
+        f.depth_m.at<float>(v, u) = static_cast<float>(cam->depth_of(*cam->pixel_to_plane(Eigen::Vector2d(u, v), table_z)));
+  BorderPlanner planner;
+  const PlanResult r = planner.plan(f);
+  ASSERT_TRUE(r.found()) << r.no_grasp_reason;
+  ASSERT_TRUE(planner.last_detection().mat_z_m);
+  EXPECT_NEAR(*planner.last_detection().mat_z_m, table_z, 1e-6);
+  const double lying_z = table_z + planner.config().lying_seal_height_m;
+  for (const auto& p : r.proposals) {
+    ASSERT_TRUE(p.pose);
+    EXPECT_NEAR((p.pose->p_WG - *cam->pixel_to_plane(p.uv_px, lying_z)).head<2>().norm(), 0.0, 1e-6)
+        << "at " << p.uv_px.transpose();
+    EXPECT_NEAR(p.pose->p_WG.z(), grasp_z, 1e-12);  // the grasp height is the executor's, unchanged
+  }
+  // Off: the grasp plane, ~7 mm toward the camera on this tilted view (what the trials missed by).
+  BorderConfig off;
+  off.lying_seal_height_m = -1.0;
+  BorderPlanner old(off);
+  const PlanResult ro = old.plan(f);
+  ASSERT_TRUE(ro.found());
+  EXPECT_FALSE(old.last_detection().mat_z_m);
+  const Eigen::Vector2d uv = ro.best().uv_px;
+  EXPECT_NEAR((ro.best().pose->p_WG - *cam->pixel_to_world(uv)).head<2>().norm(), 0.0, 1e-6);
+  EXPECT_GT((*cam->pixel_to_world(uv) - *cam->pixel_to_plane(uv, lying_z)).head<2>().norm(), 0.005);
+  // Too few mat readings for a height: the grasp plane too.
+  BorderConfig strict;
+  strict.mat_depth_min_samples = 10'000'000;
+  BorderPlanner few(strict);
+  const PlanResult rf = few.plan(f);
+  ASSERT_TRUE(rf.found());
+  EXPECT_FALSE(few.last_detection().mat_z_m);
+  EXPECT_NEAR((rf.best().pose->p_WG - *cam->pixel_to_world(rf.best().uv_px)).head<2>().norm(), 0.0, 1e-6);
+}
+
+TEST(BorderPlanner, NeverMapsASealBelowTheMat) {
+  const Bag bag;
+  RgbdFrame f = bag_frame(bag, bag.centre_px);
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // looking down
+  X_WC.translation() = Eigen::Vector3d(0.5, 0.0, 0.5);
+  const auto cam = std::make_shared<PinholeCameraModel>(PinholeIntrinsics{1100, 1100, 639.5, 359.5, 1280, 720}, X_WC, 0.0);
+  f.camera_model = cam;
+  // The mat reads the table (z = 0); the film at the outline reads 2 cm below it (noise).
+  f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(0.5f));
+  std::vector<cv::Point> poly;
+  for (const auto& k : bag.corners()) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
+  cv::polylines(f.depth_m, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(0.52), 30);
+  BorderPlanner planner;
+  const PlanResult r = planner.plan(f);
+  ASSERT_TRUE(r.found()) << r.no_grasp_reason;
+  const double lying_z = planner.config().lying_seal_height_m;
+  for (const auto& p : r.proposals)
+    EXPECT_NEAR((p.pose->p_WG - *cam->pixel_to_plane(p.uv_px, lying_z)).head<2>().norm(), 0.0, 1e-6);
 }

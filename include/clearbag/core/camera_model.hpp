@@ -29,6 +29,11 @@ class CameraModel {
   /// Height of the plane that pixels without depth are mapped onto [m, in W].
   virtual double grasp_z_m() const = 0;
 
+  /// Where the pixel's ray meets the horizontal plane z_W = z_W_m [m]; nullopt when it misses it
+  /// (parallel, or behind the camera). Found from two points of the ray at depth 1 m and 2 m, so it
+  /// holds for any model; a model that ignores depth (the flat one) gives its grasp-plane point.
+  std::optional<Eigen::Vector3d> pixel_to_plane(const Eigen::Vector2d& uv_px, double z_W_m) const;
+
   /// Image size the model is for [px].
   virtual int width_px() const = 0;
   virtual int height_px() const = 0;

@@ -28,7 +28,9 @@
 ///  7. in W: with a camera model, through the median depth of the film readings within
 ///     `depth_band_m` of the outline near the point where there are readings (a tilted camera's
 ///     ray meets the grasp plane ~6 mm from the seal below it; the mat beside a raised seal lies
-///     farther along the ray), else on the grasp plane (map_proposals_to_world).
+///     farther along the ray), else (and never below it) on the plane of a seal lying on the mat,
+///     whose height the mat's own depth readings give; without depth, on the grasp plane
+///     (map_proposals_to_world).
 ///
 /// Works on any frame (real or simulated, 1280x720 or the paper's 64x36); no ground truth is used.
 /// No-grasp reasons: "no_mat" (no green-cyan mat hue), "no_bag" (no region of film). A planner
@@ -80,6 +82,16 @@ struct BorderConfig {
   /// beside it lies farther along the ray (the grasp would go beyond the seal). 0 = all readings
   /// in the window [m].
   double depth_band_m = 0.004;
+  /// With depth and a camera model: where a proposal has fewer than depth_min_samples film
+  /// readings, or where they put it below this plane, it lies where its ray meets the plane
+  /// lying_seal_height_m above the mat (the centre of a seal bead lying on the table). The mat's
+  /// height is the median height of its own depth readings over the frame (at least
+  /// mat_depth_min_samples of them; else, or with lying_seal_height_m < 0, the camera model's
+  /// grasp plane). Why: the grasp plane is 13 mm above the table, and a tilted camera's ray
+  /// through a lying seal meets it ~7-11 mm nearer the camera, inside the bag on its far side,
+  /// where the sparse depth returns often leave no film reading near the outline [m].
+  double lying_seal_height_m = 0.0015;
+  int mat_depth_min_samples = 200;
   /// With depth: a candidate whose film near the outline stands h above the mat around it (the
   /// medians of the film and the mat readings within +-depth_window_m) scores 1 / (1 + h /
   /// raised_seal_m): a lifted or folded seal is harder to catch. 0 = off (the default: not shown
@@ -135,6 +147,9 @@ struct BorderDetection {
   std::vector<double> straightness;            ///< per outline sample, in [0, 1]
   /// Per outline sample: the flange's clarity (flange_clarity(); NaN where not measured).
   std::vector<double> flange_clarity;
+  /// The mat's height from its depth readings [m, z in W] (with depth, a camera model and
+  /// lying_seal_height_m >= 0; see BorderConfig::lying_seal_height_m).
+  std::optional<double> mat_z_m;
   std::string no_grasp_reason;
 };
 
@@ -152,7 +167,8 @@ class BorderPlanner final : public GraspPlanner {
   const BorderConfig& config() const { return config_; }
 
  private:
-  void map_on_surface(const RgbdFrame& frame, std::vector<GraspProposal>& proposals) const;
+  void map_on_surface(const RgbdFrame& frame, std::vector<GraspProposal>& proposals);
+  std::optional<double> mat_height(const RgbdFrame& frame) const;  ///< see BorderDetection::mat_z_m
   BorderConfig config_;
   BorderDetection detection_;
   cv::Mat small_, hsv_, mat_, film_, ball_, labels_, inward_px_;
