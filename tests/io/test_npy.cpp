@@ -6,6 +6,7 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/io/npy.hpp"
 #include "clearbag/io/paper_dataset.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 namespace fs = std::filesystem;
@@ -22,15 +23,6 @@ npy::Array small_u16() {
   npy::Array a{npy::DType::kUint16, {2, 3}, std::vector<std::uint8_t>(12)};
   for (int i = 0; i < 6; ++i) a.data<std::uint16_t>()[i] = static_cast<std::uint16_t>(1000 * i + 7);
   return a;
-}
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 Session synthetic_session(int index, int n) {
@@ -69,7 +61,7 @@ TEST(Npy, TruncatedFileNamesThePathAndTheSizes) {
   const std::string p = (d / "a.npy").string();
   npy::write(p, small_u16());
   fs::resize_file(p, fs::file_size(p) - 3);
-  const std::string msg = message_of([&] { npy::read(p); });
+  const std::string msg = clearbag::test::input_error([&] { npy::read(p); });
   EXPECT_NE(msg.find(p), std::string::npos) << msg;
   EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
 }
@@ -78,18 +70,18 @@ TEST(Npy, BadMagicAndMissingFileAreInputErrors) {
   const auto d = temp_dir("npy_magic");
   const std::string p = (d / "junk.npy").string();
   std::ofstream(p) << "this is not numpy";
-  EXPECT_NE(message_of([&] { npy::read(p); }).find("magic"), std::string::npos);
-  EXPECT_NE(message_of([&] { npy::read((d / "nope.npy").string()); }).find("cannot open"), std::string::npos);
+  EXPECT_NE(clearbag::test::input_error([&] { npy::read(p); }).find("magic"), std::string::npos);
+  EXPECT_NE(clearbag::test::input_error([&] { npy::read((d / "nope.npy").string()); }).find("cannot open"), std::string::npos);
 }
 
 TEST(Npy, WrongDtypeAndShapeAreReported) {
   const auto d = temp_dir("npy_dtype");
   const std::string p = (d / "a.npy").string();
   npy::write(p, small_u16());
-  const std::string m1 = message_of([&] { npy::read_checked(p, npy::DType::kFloat64, {0, 3}); });
+  const std::string m1 = clearbag::test::input_error([&] { npy::read_checked(p, npy::DType::kFloat64, {0, 3}); });
   EXPECT_NE(m1.find("wrong dtype"), std::string::npos) << m1;
   EXPECT_NE(m1.find("<f8"), std::string::npos) << m1;
-  const std::string m2 = message_of([&] { npy::read_checked(p, npy::DType::kUint16, {0, 4}); });
+  const std::string m2 = clearbag::test::input_error([&] { npy::read_checked(p, npy::DType::kUint16, {0, 4}); });
   EXPECT_NE(m2.find("wrong shape"), std::string::npos) << m2;
   EXPECT_NE(m2.find("(2, 3)"), std::string::npos) << m2;
 }
@@ -99,7 +91,7 @@ TEST(Npy, TrailingBytesAreASizeMismatch) {
   const std::string p = (d / "a.npy").string();
   npy::write(p, small_u16());
   std::ofstream(p, std::ios::app | std::ios::binary) << "xx";
-  EXPECT_NE(message_of([&] { npy::read(p); }).find("size mismatch"), std::string::npos);
+  EXPECT_NE(clearbag::test::input_error([&] { npy::read(p); }).find("size mismatch"), std::string::npos);
 }
 
 TEST(PaperDataset, SessionRoundTripKeepsFramesAndLabels) {
@@ -122,7 +114,7 @@ TEST(PaperDataset, NanLabelIsRejectedWithTheFileName) {
   Session s = synthetic_session(0, 2);
   s.labels[1].v_px = std::nan("");
   write_session(d.string(), s);
-  const std::string msg = message_of([&] { read_session(d.string(), 0); });
+  const std::string msg = clearbag::test::input_error([&] { read_session(d.string(), 0); });
   EXPECT_NE(msg.find("grasp_targets_0.npy"), std::string::npos) << msg;
   EXPECT_NE(msg.find("not finite"), std::string::npos) << msg;
 }
@@ -132,14 +124,14 @@ TEST(PaperDataset, MismatchedFrameCountsAreRejected) {
   write_session(d.string(), synthetic_session(0, 3));
   npy::Array depth{npy::DType::kUint16, {2, 36, 64}, std::vector<std::uint8_t>(2 * 36 * 64 * 2)};
   npy::write((d / "depth_frames_0.npy").string(), depth);
-  const std::string msg = message_of([&] { read_session(d.string(), 0); });
+  const std::string msg = clearbag::test::input_error([&] { read_session(d.string(), 0); });
   EXPECT_NE(msg.find("depth_frames_0.npy"), std::string::npos) << msg;
 }
 
 TEST(PaperDataset, EmptySessionIsRejected) {
   const auto d = temp_dir("session_empty");
   npy::write((d / "rgb_frames_0.npy").string(), npy::Array{npy::DType::kUint8, {0, 36, 64, 3}, {}});
-  EXPECT_NE(message_of([&] { read_session(d.string(), 0); }).find("empty"), std::string::npos);
+  EXPECT_NE(clearbag::test::input_error([&] { read_session(d.string(), 0); }).find("empty"), std::string::npos);
 }
 
 TEST(PaperDataset, ParsesIndexLists) {

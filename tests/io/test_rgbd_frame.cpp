@@ -4,6 +4,7 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/io/rgbd_frame.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 
@@ -17,12 +18,7 @@ RgbdFrame good_frame() {
 }
 
 std::string message_of(const RgbdFrame& f) {
-  try {
-    validate_frame(f, "cam0");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return clearbag::test::input_error([&] { validate_frame(f, "cam0"); });
 }
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include "clearbag/ros/bag_camera.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/vision/synthetic.hpp"
+#include "common/test_util.hpp"
 
 namespace cr = clearbag::ros;
 namespace fs = std::filesystem;
@@ -80,12 +81,8 @@ TEST(BagCamera, MissingFileOrTopicIsAnInputErrorNamingIt) {
   const std::string path = write_test_bag("clearbag_test_topics.bag", 2);
   cr::RosCameraConfig topics;
   topics.color_topic = "/other/image";
-  try {
-    cr::BagCamera camera(path, topics);
-    FAIL() << "expected InputError";
-  } catch (const clearbag::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/other/image"), std::string::npos) << e.what();
-  }
+  const std::string msg = clearbag::test::input_error([&] { cr::BagCamera camera(path, topics); });
+  EXPECT_NE(msg.find("/other/image"), std::string::npos) << "'" << msg << "'";
   fs::remove(path);
 }
 

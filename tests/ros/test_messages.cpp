@@ -8,6 +8,7 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
+#include "common/test_util.hpp"
 
 namespace cr = clearbag::ros;
 using clearbag::JointVector;
@@ -128,12 +129,9 @@ TEST(RosConversions, BadImagesNameTheTopic) {
   auto cmsg = cr::image_to_message(color, 1.0, "cam");
   auto truncated = cmsg;
   truncated.data.resize(10);
-  try {
-    cr::frame_from_messages(truncated, nullptr, nullptr, "/camera/color/image_raw");
-    FAIL() << "expected InputError";
-  } catch (const clearbag::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/camera/color/image_raw"), std::string::npos) << e.what();
-  }
+  const std::string msg = clearbag::test::input_error(
+      [&] { cr::frame_from_messages(truncated, nullptr, nullptr, "/camera/color/image_raw"); });
+  EXPECT_NE(msg.find("/camera/color/image_raw"), std::string::npos) << "'" << msg << "'";
   auto yuv = cmsg;
   yuv.encoding = "yuv422";
   EXPECT_THROW(cr::frame_from_messages(yuv, nullptr, nullptr, "/c"), clearbag::InputError);

@@ -231,12 +231,8 @@ TEST(SimRenderer, LookOverridesSetFieldsAndNameBadInput) {
   EXPECT_EQ(l.long_creases, 10);
   EXPECT_DOUBLE_EQ(with_look_overrides(FilmLook{}, "").haze, FilmLook{}.haze);
   auto expect_named = [](const std::string& spec, const std::string& word) {
-    try {
-      with_look_overrides(FilmLook{}, spec);
-      ADD_FAILURE() << "expected an error for " << spec;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
-    }
+    const std::string msg = clearbag::test::input_error([&] { with_look_overrides(FilmLook{}, spec); });
+    EXPECT_NE(msg.find(word), std::string::npos) << "spec " << spec << ": '" << msg << "'";
   };
   expect_named("hazee=0.3", "hazee");
   expect_named("haze=abc", "haze");

@@ -81,11 +81,7 @@ TEST(ClassicalConfig, JsonRejectsUnknownKeysWrongTypesAndBadValues) {
 TEST(ClassicalConfig, LoadNamesTheFile) {
   const auto path = (std::filesystem::temp_directory_path() / "clearbag_bad_config.json").string();
   std::ofstream(path) << "{ not json";
-  try {
-    load_classical_config(path);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
-  }
+  const std::string msg = clearbag::test::input_error([&] { load_classical_config(path); });
+  EXPECT_NE(msg.find(path), std::string::npos) << "'" << msg << "'";
   EXPECT_THROW(load_classical_config(path + ".missing"), InputError);
 }

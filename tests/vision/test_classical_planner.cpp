@@ -12,6 +12,7 @@
 #include "clearbag/vision/overlay.hpp"
 #include "clearbag/vision/paper_camera.hpp"
 #include "clearbag/vision/synthetic.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::vision;
@@ -269,12 +270,8 @@ TEST(DepthHelpers, TableAndWindowHeightIgnoreMissingAndImplausibleReadings) {
 TEST(MakeClassicalPlanner, BuildsEachNamedPlannerAndRejectsOthers) {
   for (const auto& name : classical_planner_names())
     EXPECT_EQ(make_classical_planner(name)->name(), name);
-  try {
-    make_classical_planner("learned");
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("classical-exact"), std::string::npos);
-  }
+  const std::string msg = clearbag::test::input_error([] { make_classical_planner("learned"); });
+  EXPECT_NE(msg.find("classical-exact"), std::string::npos) << "'" << msg << "'";
   ClassicalConfig bad;
   bad.canny_high = -1;
   EXPECT_THROW(make_classical_planner("classical", bad), ConfigError);
