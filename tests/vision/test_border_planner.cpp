@@ -26,6 +26,12 @@ struct Bag {
     return {centre_px - 0.5 * width_px * ex - 0.5 * height_px * ey, centre_px + 0.5 * width_px * ex - 0.5 * height_px * ey,
             centre_px + 0.5 * width_px * ex + 0.5 * height_px * ey, centre_px - 0.5 * width_px * ex + 0.5 * height_px * ey};
   }
+  /// The corners rounded to pixels, for OpenCV's drawing.
+  std::vector<cv::Point> polygon() const {
+    std::vector<cv::Point> poly;
+    for (const auto& c : corners()) poly.emplace_back(int(std::lround(c.x())), int(std::lround(c.y())));
+    return poly;
+  }
 };
 
 // The synthetic mat and ball, plus the bag: pale translucent film and a 1 cm bright seal band.
@@ -35,8 +41,7 @@ RgbdFrame bag_frame(const Bag& bag, const Eigen::Vector2d& ball_px, double scale
   s.draw_film = false;
   s.ball_centre_px = ball_px;
   RgbdFrame f = draw_synthetic_frame(s);
-  std::vector<cv::Point> poly;
-  for (const auto& c : bag.corners()) poly.emplace_back(int(std::lround(c.x())), int(std::lround(c.y())));
+  const std::vector<cv::Point> poly = bag.polygon();
   cv::Mat film = f.color_bgr.clone();
   cv::fillConvexPoly(film, poly, cv::Scalar(205, 200, 200), cv::LINE_AA);
   cv::addWeighted(f.color_bgr, 0.45, film, 0.55, 0.0, film);
@@ -197,8 +202,7 @@ RgbdFrame flange_frame(const Bag& bag, const Eigen::Vector2d& ball_px, int fold_
   s.ball_centre_px = ball_px;
   RgbdFrame f = draw_synthetic_frame(s);
   const auto c = bag.corners();
-  std::vector<cv::Point> poly;
-  for (const auto& k : c) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
+  const std::vector<cv::Point> poly = bag.polygon();
   // Haze per pixel: 0.65 inside, falling to 0.4 at the polygon over rim_px (still film, not mat,
   // to the colour rule), except near the fold.
   cv::Mat inside = cv::Mat::zeros(f.color_bgr.size(), CV_8UC1);
@@ -291,8 +295,7 @@ TEST(BorderPlanner, MapsARaisedSealThroughTheFilmDepthAtTheOutline) {
   f.camera_model = cam;
   const float table = 0.5f, seal = 0.47f;
   f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(table));
-  std::vector<cv::Point> poly;
-  for (const auto& k : bag.corners()) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
+  const std::vector<cv::Point> poly = bag.polygon();
   // The seal band (the film 0-11 px inside the outline, which is 11 px outside the polygon, and
   // a few px of mat beyond it) reads nearer; the rest of the mat and the film farther in read
   // the table.
@@ -330,15 +333,9 @@ TEST(BorderPlanner, MapsASealWithoutFilmDepthOntoTheMatNotTheGraspPlane) {
                                                         look_at(eye, Eigen::Vector3d(c.x(), c.y(), table_z)), grasp_z);
   f.camera_model = cam;
   // The table's depth at every mat pixel (the film reads nothing).
-  cv::Mat mat_mask;
-  {
-    std::vector<cv::Point> poly;
-    for (const auto& k : bag.corners()) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
-    mat_mask = cv::Mat(720, 1280, CV_8U, cv::Scalar(255));
-    cv::fillConvexPoly(mat_mask, poly, 0);
-    cv::dilate(mat_mask, mat_mask, {}, {-1, -1}, 0);
-    cv::erode(mat_mask, mat_mask, cv::getStructuringElement(cv::MORPH_RECT, {41, 41}));  // clear of the seal band
-  }
+  cv::Mat mat_mask(720, 1280, CV_8U, cv::Scalar(255));
+  cv::fillConvexPoly(mat_mask, bag.polygon(), 0);
+  cv::erode(mat_mask, mat_mask, cv::getStructuringElement(cv::MORPH_RECT, {41, 41}));  // clear of the seal band
   f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(0.0f));
   for (int v = 0; v < 720; ++v)
     for (int u = 0; u < 1280; ++u)
@@ -386,8 +383,7 @@ TEST(BorderPlanner, NeverMapsASealBelowTheMat) {
   f.camera_model = cam;
   // The mat reads the table (z = 0); the film at the outline reads 2 cm below it (noise).
   f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(0.5f));
-  std::vector<cv::Point> poly;
-  for (const auto& k : bag.corners()) poly.emplace_back(int(std::lround(k.x())), int(std::lround(k.y())));
+  const std::vector<cv::Point> poly = bag.polygon();
   cv::polylines(f.depth_m, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(0.52), 30);
   BorderPlanner planner;
   const PlanResult r = planner.plan(f);
