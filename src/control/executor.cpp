@@ -118,11 +118,15 @@ void GraspExecutor::abort(double t_s, const std::string& reason) {
 }
 
 void GraspExecutor::start_move(const Eigen::Vector3d& p_goal, double theta, double duration_s,
-                               double t_s) {
+                               double t_s, bool then_carry) {
   Eigen::Isometry3d X_goal = Eigen::Isometry3d::Identity();
   X_goal.translation() = p_goal;
-  X_goal.linear() = top_down_rotation_within_wrist_range(
-      theta, ws_.X_WE.linear(), last_state_.q_rad[6], model_.lower_rad[6], model_.upper_rad[6]);
+  X_goal.linear() =
+      then_carry && config_.turn_before_carrying
+          ? top_down_rotation_for_carry(theta, config_.lift_theta_rad, ws_.X_WE.linear(),
+                                        last_state_.q_rad[6], model_.lower_rad[6], model_.upper_rad[6])
+          : top_down_rotation_within_wrist_range(theta, ws_.X_WE.linear(), last_state_.q_rad[6],
+                                                 model_.lower_rad[6], model_.upper_rad[6]);
   // stretch the move so its peak speeds stay within max_linear/angular_speed
   const double dist = (p_goal - ws_.X_WE.translation()).norm();
   const double angle = rotation_angle_between(ws_.X_WE.linear(), X_goal.linear());
@@ -199,7 +203,7 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
       cmd.gripper = open;
       if (state.gripper_opening_m >= config_.open_opening_m - 1e-3) {
         start_move(grasp_.p_WG + Eigen::Vector3d(0, 0, config_.pregrasp_height_m), grasp_.theta_rad,
-                   config_.move_duration_s, t);
+                   config_.move_duration_s, t, /*then_carry=*/true);
         enter(ExecutorPhase::kPreGrasp, t, "gripper open");
       } else if (in_phase > config_.open_timeout_s) {
         abort(t, "gripper did not open within " + fmt(config_.open_timeout_s) + " s (opening " +

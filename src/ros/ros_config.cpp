@@ -210,7 +210,7 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   auto& e = c.executor;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "executor"), e.pregrasp_height_m, e.move_duration_s,
                        e.descend_duration_s, e.lift_duration_s, e.hold_s, e.lift_position_m, e.close_force_n,
-                       e.max_linear_speed_m_s, e.max_angular_speed_rad_s);
+                       e.max_linear_speed_m_s, e.max_angular_speed_rad_s, e.turn_before_carrying);
   c.validate();
   return c;
 }

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "clearbag/control/kinematics.hpp"
 #include "clearbag/control/so3.hpp"
 #include "clearbag/control/tool_frames.hpp"
 #include "clearbag/control/trajectory.hpp"
@@ -209,7 +210,17 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   PinchResult r;
   r.label = w.classify_point(g.p_WG);
   Eigen::Isometry3d X_grasp = Eigen::Isometry3d::Identity();
-  X_grasp.linear() = R_WG_from_yaw(g.theta_rad);
+  {
+    // The grasp's half turn as the trials' executor picks it from q_neutral (turn before
+    // carrying, control::ExecutorConfig::turn_before_carrying): the lift turns a quarter turn at most.
+    const control::ArmModel model(w.robot());
+    const JointVector& q0 = w.robot().q_neutral;
+    X_grasp.linear() = s.turn_before_carrying
+                           ? control::top_down_rotation_for_carry(g.theta_rad, s.lift_theta_rad,
+                                                                  control::tool_pose(model, q0).linear(), q0[6],
+                                                                  model.lower_rad[6], model.upper_rad[6])
+                           : R_WG_from_yaw(g.theta_rad);
+  }
   X_grasp.translation() = g.p_WG;
   Eigen::Isometry3d X_pre = X_grasp;
   X_pre.translation().z() += s.approach_height_m;

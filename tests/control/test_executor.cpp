@@ -80,6 +80,36 @@ TEST(GraspExecutor, CompletesThePaperSequenceOnTheKinematicRobot) {
   EXPECT_NEAR(robot.read_state().gripper_opening_m, 0.004, 1e-9);
 }
 
+// The wrist's turn while the bag hangs from the pads: right_j6's travel during the lift.
+double wrist_turn_while_lifting(const ExecutorConfig& config, double theta) {
+  KinematicRobotConfig rc;
+  rc.object_width_m = 0.004;
+  KinematicRobot robot(sawyer(), sawyer().q_neutral, rc);
+  GraspExecutor ex(sawyer(), config);
+  double q6_min = 1e9, q6_max = -1e9;
+  const ExecutionResult r = run_grasp(robot, ex, paper_grasp(theta), 120.0,
+                                      [&](const ExecutorCommand& cmd, const JointState& s) {
+                                        if (cmd.phase != ExecutorPhase::kLift) return;
+                                        q6_min = std::min(q6_min, s.q_rad[6]);
+                                        q6_max = std::max(q6_max, s.q_rad[6]);
+                                      });
+  EXPECT_TRUE(r.success) << r.abort_reason;
+  return q6_max - q6_min;
+}
+
+TEST(GraspExecutor, TurnsTheWristBeforeItCarriesTheBag) {
+  // From q_neutral (yaw pi/2, j6 1.4 rad below its end) a grasp at yaw 0.86 rad is reached by
+  // turning j6 up; the lift's yaw 0 is then only reached by turning back past the start (the other way
+  // is past the end of j6). Turning before the grasp (the other half turn) leaves the lift a
+  // quarter turn at most, for every yaw.
+  ExecutorConfig before = fast_config();
+  ExecutorConfig old = fast_config();
+  old.turn_before_carrying = false;
+  EXPECT_GT(wrist_turn_while_lifting(old, 0.86), kPi / 2 + 0.15);  // 1.79 rad here
+  for (double theta : {-2.5, -1.2, -0.3, 0.0, 0.86, 1.4, 2.2, 3.0})
+    EXPECT_LE(wrist_turn_while_lifting(before, theta), kPi / 2 + 0.02) << "theta " << theta;
+}
+
 TEST(GraspExecutor, ReachesTheGraspPoseBeforeClosing) {
   KinematicRobotConfig rc;
   rc.object_width_m = 0.004;

@@ -299,6 +299,34 @@ TEST(ToolFrames, WristRangeChoiceAvoidsTheEndOfJ6) {
   }
 }
 
+TEST(ToolFrames, CarryChoiceLeavesAtMostAQuarterTurnForTheCarry) {
+  // From the neutral pose (j6 at 3.32 rad, 1.4 rad below its end) to a grasp at any yaw and on to
+  // the lift's yaw 0: the carried turn, measured by the plain wrist-range rule from the chosen
+  // grasp, is at most a quarter turn; the grasp is one of the two equivalent ones and its
+  // predicted j6 stays in range. The nearest-half-turn rule carries up to 2.28 rad at yaw 0.86.
+  const ArmModel& m = sawyer();
+  const JointVector q = m.q_neutral;
+  const Eigen::Matrix3d R0 = tool_pose(m, q).linear();
+  const auto carried = [&](const Eigen::Matrix3d& Rg) {
+    const double q6 = q[6] + so3_log(R0.transpose() * Rg).z();
+    EXPECT_GE(q6, m.lower_rad[6] + 0.3 - 1e-9);
+    EXPECT_LE(q6, m.upper_rad[6] - 0.3 + 1e-9);
+    return rotation_angle_between(
+        Rg, top_down_rotation_within_wrist_range(0.0, Rg, q6, m.lower_rad[6], m.upper_rad[6]));
+  };
+  for (double th = -kPi; th <= kPi; th += 0.05) {
+    const Eigen::Matrix3d Rg =
+        top_down_rotation_for_carry(th, 0.0, R0, q[6], m.lower_rad[6], m.upper_rad[6]);
+    EXPECT_LT(std::min(rotation_angle_between(Rg, R_WG_from_yaw(th)),
+                       rotation_angle_between(Rg, R_WG_from_yaw(th + kPi))),
+              1e-12)
+        << th;
+    EXPECT_LE(carried(Rg), kPi / 2 + 1e-3) << th;
+  }
+  EXPECT_GT(carried(top_down_rotation_within_wrist_range(0.86, R0, q[6], m.lower_rad[6], m.upper_rad[6])),
+            2.2);
+}
+
 #include "clearbag/control/control_config.hpp"
 
 TEST(ControlConfig, DefaultsAreValidAndEachPartIsChecked) {

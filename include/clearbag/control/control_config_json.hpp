@@ -140,6 +140,7 @@ inline void read(ObjectReader& r, ExecutorConfig& c) {
   r.number("hold_s", c.hold_s);
   r.vector<3>("lift_position_m", c.lift_position_m);
   r.number("lift_theta_rad", c.lift_theta_rad);
+  r.boolean("turn_before_carrying", c.turn_before_carrying);
   r.number("max_linear_speed_m_s", c.max_linear_speed_m_s);
   r.number("max_angular_speed_rad_s", c.max_angular_speed_rad_s);
   r.number("settle_timeout_s", c.settle_timeout_s);
@@ -169,6 +170,7 @@ inline nlohmann::json write(const ExecutorConfig& c) {
           {"hold_s", c.hold_s},
           {"lift_position_m", array<3>(c.lift_position_m)},
           {"lift_theta_rad", c.lift_theta_rad},
+          {"turn_before_carrying", c.turn_before_carrying},
           {"max_linear_speed_m_s", c.max_linear_speed_m_s},
           {"max_angular_speed_rad_s", c.max_angular_speed_rad_s},
           {"settle_timeout_s", c.settle_timeout_s},

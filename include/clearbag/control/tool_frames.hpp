@@ -27,6 +27,18 @@ Eigen::Matrix3d top_down_rotation_within_wrist_range(double theta_rad,
                                                      double q_wrist_rad, double lower_rad,
                                                      double upper_rad, double min_margin_rad = 0.3);
 
+/// The grasp's rotation when the grasp is then carried to a pose of yaw theta_carry_rad (the
+/// executor's lift): of the two candidates whose predicted right_j6 stays min_margin_rad inside
+/// its range (as top_down_rotation_within_wrist_range), the one from which the turn while carrying
+/// (to top_down_rotation_within_wrist_range(theta_carry_rad, ...) from there) is smaller; a tie
+/// (within 1e-9 rad) goes to the smaller turn from R_WE_now. The turn happens before the object is
+/// held instead of with a bag swinging from the pads. If neither candidate is in range, as
+/// top_down_rotation_within_wrist_range.
+Eigen::Matrix3d top_down_rotation_for_carry(double theta_rad, double theta_carry_rad,
+                                            const Eigen::Matrix3d& R_WE_now, double q_wrist_rad,
+                                            double lower_rad, double upper_rad,
+                                            double min_margin_rad = 0.3);
+
 /// Tool pose for a grasp: p_WE = p_WG, R_WE from top_down_rotation_closest_to.
 Eigen::Isometry3d tool_pose_for_grasp(const GraspPose& grasp, const Eigen::Matrix3d& R_WE_now);
 

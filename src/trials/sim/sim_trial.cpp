@@ -394,8 +394,13 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
     const JointVector q0 = world.robot().q_neutral;
     const Eigen::Isometry3d X_WE0 = control::tool_pose(model, q0);
     Eigen::Isometry3d X_pre = Eigen::Isometry3d::Identity();
-    X_pre.linear() = control::top_down_rotation_within_wrist_range(grasp.theta_rad, X_WE0.linear(), q0[6],
-                                                                  model.lower_rad[6], model.upper_rad[6]);
+    const control::ExecutorConfig& ex = config.loop.executor;
+    X_pre.linear() =
+        ex.turn_before_carrying
+            ? control::top_down_rotation_for_carry(grasp.theta_rad, ex.lift_theta_rad, X_WE0.linear(), q0[6],
+                                                   model.lower_rad[6], model.upper_rad[6])
+            : control::top_down_rotation_within_wrist_range(grasp.theta_rad, X_WE0.linear(), q0[6],
+                                                            model.lower_rad[6], model.upper_rad[6]);
     X_pre.translation() = grasp.p_WG + Eigen::Vector3d(0, 0, config.loop.executor.pregrasp_height_m);
     const auto ik0 = Clock::now();
     const auto q_pre = sim::solve_ik(world, X_pre, q0);
