@@ -211,8 +211,8 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   r.label = w.classify_point(g.p_WG);
   Eigen::Isometry3d X_grasp = Eigen::Isometry3d::Identity();
   {
-    // The grasp's half turn as the trials' executor picks it from q_neutral (turn before
-    // carrying, control::ExecutorConfig::turn_before_carrying): the lift turns a quarter turn at most.
+    // With turn_before_carrying, the grasp's half turn as the trials' executor then picks it from
+    // q_neutral (control::top_down_rotation_for_carry): the lift turns a quarter turn at most.
     const control::ArmModel model(w.robot());
     const JointVector& q0 = w.robot().q_neutral;
     X_grasp.linear() = s.turn_before_carrying

@@ -165,7 +165,7 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
       {"_behaviour:=grasp", "_robot/guard/joint_state_timeout_s:=0.5",  // see the test above
        "_denoiser/early_min_count:=5", "_executor/move_duration_s:=1.0",
        "_executor/descend_duration_s:=1.0", "_executor/lift_duration_s:=1.0", "_executor/hold_s:=0.5",
-       "_executor/max_linear_speed_m_s:=0.5", "_executor/max_angular_speed_rad_s:=0.45"});  // j6 saturates at 0.5
+       "_executor/max_linear_speed_m_s:=0.5", "_executor/max_angular_speed_rad_s:=1.0"});
   ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0 && obs.with([](Observer& o) { return o.state.has_value() && o.proposals > 0; }); }, 30.0))
       << vision.log_tail() << control.log_tail();
   ASSERT_TRUE(obs.send_start(5.0)) << control.log_tail();
@@ -211,11 +211,7 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
         outcome = *m;
       }));
   Observer obs(graph->nh());
-  // Seed 1: on seed 0 the classical grasp lands on a crease whose film runs away during the
-  // descent with session 11's motions (in-process too, at either physics step: `clearbag sim trial
-  // --planner classical --tips tape --bag crumpled --seed 0 --fidelity full`; the rare unstable
-  // landing of docs/trials.md, "Session 11"), which this test of the ROS plumbing is not about.
-  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=crumpled", "_seed:=1",
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=crumpled", "_seed:=0",
                                                            "_camera_rate_hz:=10",
                                                            "_cache_dir:=" + graph->log_dir() + "/sim_cache"});
   if (auto rc = sim.wait_exit(3.0); rc && *rc == 2 && sim.log_tail().find("needs module sim") != std::string::npos)
@@ -241,7 +237,7 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
     std::lock_guard<std::mutex> l(mutex);
     o = *outcome;
   }
-  std::printf("[ measured ] MuJoCo trial through ROS, crumpled seed 1: %s after %.2f s of simulated time (%s)\n",
+  std::printf("[ measured ] MuJoCo trial through ROS, crumpled seed 0: %s after %.2f s of simulated time (%s)\n",
               o.outcome.c_str(), o.duration_s, o.detail.c_str());
   const std::set<std::string> classes{"success", "slipped_closing", "slipped_lifting", "ball_only", "unstable"};
   EXPECT_TRUE(classes.count(o.outcome)) << o.outcome;

@@ -248,7 +248,6 @@ TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
   SimConfig c;
   c.bag = BagState::kFlat;
   c.seed = 4;
-  c.episode_timestep_s = 0.0;  // the settling step throughout (the default episode steps 5/3 ms)
   World base(c);
   ASSERT_TRUE(base.prepare(dir.string()));
   EXPECT_GT(base.last_prepare_wall_s(), 0.0);  // settled afresh, written to the cache

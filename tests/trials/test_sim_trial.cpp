@@ -299,15 +299,15 @@ TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachable
   // Tape + flat seed 2 of the session-2 sweep: the de-noiser's decision (0.518, -0.0096) m at
   // 0.56 rad was lifted by the bag but the executor never reached the lift pose (joint_limit);
   // the second cluster (0.596, 0.039) m at 0.437 rad completed in the simulator. That wrist limit
-  // came from turning to the lift's yaw while carrying; with the turn before carrying (the default
-  // since session 11) the executor takes the grasp's other half turn and the first grasp completes.
+  // came from turning to the lift's yaw while carrying; with the turn before carrying
+  // (ExecutorConfig::turn_before_carrying, off by default) the executor takes the grasp's other
+  // half turn and the first grasp completes.
   sim::SimConfig cfg;
   cfg.bag = sim::BagState::kFlat;
   cfg.tips = sim::TipMaterial::kTape;
   cfg.seed = 2;
   const sim::World world(cfg);  // only its robot (q_neutral) is used: no settling needed
   SimTrialConfig c;
-  c.loop.executor.turn_before_carrying = false;
   GraspPose at_limit;
   at_limit.p_WG = Eigen::Vector3d(0.5180784863139076, -0.00962266510183578, -0.015);
   at_limit.theta_rad = 0.5640992905535729;
@@ -317,5 +317,6 @@ TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachable
   reachable.p_WG = Eigen::Vector3d(0.5962558741506168, 0.03919162273948748, -0.015);
   reachable.theta_rad = 0.43700339345559486;
   EXPECT_EQ(kinematic_dry_run(world, reachable, c), "");
-  EXPECT_EQ(kinematic_dry_run(world, at_limit, SimTrialConfig{}), "");
+  c.loop.executor.turn_before_carrying = true;
+  EXPECT_EQ(kinematic_dry_run(world, at_limit, c), "");
 }

@@ -43,8 +43,8 @@ struct PinchScript {
   double lift_theta_rad = control::ExecutorConfig{}.lift_theta_rad;  ///< yaw at the lift pose [rad]
   double max_linear_speed_m_s = control::ExecutorConfig{}.max_linear_speed_m_s;  ///< [m/s]
   double max_angular_speed_rad_s = control::ExecutorConfig{}.max_angular_speed_rad_s;  ///< [rad/s]
-  /// The grasp's half turn chosen for the lift, as the executor's (off: R_WG_from_yaw(theta) as
-  /// given, the calibrations of sessions 2-10).
+  /// The grasp's half turn chosen for the lift, as the executor's turn_before_carrying (off, the
+  /// default: R_WG_from_yaw(theta) as given, as every committed calibration).
   bool turn_before_carrying = control::ExecutorConfig{}.turn_before_carrying;
   double hold_time_s = 2.0;         ///< hold at the top [s] (the paper's criterion: held 2 s)
   double success_height_m = 0.06;   ///< film above this height above the table counts as lifted [m]

@@ -152,10 +152,10 @@ struct SimConfig {
   /// are always made at timestep_s, so they do not depend on it. A value that divides the 5 ms
   /// control cycle keeps the controller at 200 Hz (5/3 ms: 3 steps, 2.5 ms: 2 steps). MuJoCo
   /// stiffens no contact below 2 steps: a 4 ms contact time constant acts as 5 ms at 2.5 ms.
-  /// 5/3 ms since session 11 (about 0.65 of the 1 ms step's CPU per simulated second; the
-  /// calibration and the trials were measured again: docs/sim.md and docs/trials.md, "Session 11");
-  /// 0 reproduces the 1 ms episodes of sessions 1-10.
-  double episode_timestep_s = 1.0 / 600.0;
+  /// For comparison (docs/sim.md, "Speed"): the calibration and the trials were measured at 1 ms.
+  /// 5/3 ms halves a trial's CPU with the same border rates at N = 200, but the calibration's tape
+  /// pinches on the ball and on creases then go unstable as the pads land (session 11).
+  double episode_timestep_s = 0.0;
   /// The episode's CG iteration cap (after World::prepare; 0 = solver_iterations, which also
   /// settles the states). For comparison, as episode_timestep_s.
   int episode_solver_iterations = 0;

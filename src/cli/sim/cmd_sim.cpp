@@ -49,6 +49,8 @@ void add_calibrate(CLI::App& sim) {
     bool verbose = false;
     WorldOptions world;
     double lift_duration_s = -1;
+    double max_angular_speed_rad_s = -1;
+    bool turn_before_carrying = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -70,6 +72,13 @@ void add_calibrate(CLI::App& sim) {
   cmd->add_option("--lift-duration-s", o->lift_duration_s,
                   "PinchScript::lift_duration_s (default: the trials' executor's, 8 s; for comparison)")
       ->check(CLI::Range(0.5, 60.0));
+  cmd->add_option("--max-angular-speed", o->max_angular_speed_rad_s,
+                  "PinchScript::max_angular_speed_rad_s: the lift's peak yaw rate (default the executor's, 0.3 rad/s; "
+                  "for comparison)")
+      ->check(CLI::Range(0.05, 2.0));
+  cmd->add_flag("--turn-before-carrying", o->turn_before_carrying,
+                "PinchScript::turn_before_carrying: the grasp's half turn that leaves the lift at most a quarter turn "
+                "(default off, as the executor's; for comparison)");
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -87,6 +96,8 @@ void add_calibrate(CLI::App& sim) {
     if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
     apply_world_options(o->world, opt.base);
     if (o->lift_duration_s > 0) opt.script.lift_duration_s = o->lift_duration_s;
+    if (o->max_angular_speed_rad_s > 0) opt.script.max_angular_speed_rad_s = o->max_angular_speed_rad_s;
+    if (o->turn_before_carrying) opt.script.turn_before_carrying = true;
     auto to_json = [&](const std::vector<sim::CalibrationCell>& cells, int seeds_done) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& c : cells)

@@ -54,7 +54,7 @@ struct SimOptions {
   double descend_duration_s = -1;     ///< --descend-duration-s (comparisons; default the executor's)
   double max_angular_speed_rad_s = -1;  ///< --max-angular-speed (comparisons; default the executor's)
   double max_linear_speed_m_s = -1;   ///< --max-linear-speed (comparisons; default the executor's)
-  bool turn_while_carrying = false;   ///< --turn-while-carrying: ExecutorConfig::turn_before_carrying off
+  bool turn_before_carrying = false;  ///< --turn-before-carrying: ExecutorConfig::turn_before_carrying on
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
@@ -77,20 +77,20 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   add_world_options(cmd, o.world, kAllWorldOptions);
   cmd->add_option("--lift-duration-s", o.lift_duration_s,
                   "ExecutorConfig::lift_duration_s: the lift's cubic (longer where the 0.15 m/s peak-speed cap needs "
-                  "it; default 5.5 s, 8 s until session 11)")
+                  "it; default 8 s; session 11 measured 5.5 s)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--descend-duration-s", o.descend_duration_s,
-                  "ExecutorConfig::descend_duration_s: pre-grasp to grasp (default 2 s, 3 s until session 11)")
+                  "ExecutorConfig::descend_duration_s: pre-grasp to grasp (default 3 s; session 11 measured 2 s)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--max-angular-speed", o.max_angular_speed_rad_s,
-                  "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.45, 0.3 until session 11)")
+                  "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.3; session 11 measured 0.45)")
       ->check(CLI::Range(0.05, 2.0));
   cmd->add_option("--max-linear-speed", o.max_linear_speed_m_s,
                   "ExecutorConfig::max_linear_speed_m_s: a move's peak speed [m/s] (default 0.15)")
       ->check(CLI::Range(0.02, 1.0));
-  cmd->add_flag("--turn-while-carrying", o.turn_while_carrying,
-                "ExecutorConfig::turn_before_carrying off: the grasp's half turn nearest the arm's start, the lift "
-                "turns the rest (until session 11; for comparison)");
+  cmd->add_flag("--turn-before-carrying", o.turn_before_carrying,
+                "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift at most a quarter "
+                "turn (default off: the half turn nearest the arm's start; docs/trials.md \"Session 11\")");
   cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
                 "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
@@ -106,7 +106,7 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   if (o.descend_duration_s > 0) c.loop.executor.descend_duration_s = o.descend_duration_s;
   if (o.max_angular_speed_rad_s > 0) c.loop.executor.max_angular_speed_rad_s = o.max_angular_speed_rad_s;
   if (o.max_linear_speed_m_s > 0) c.loop.executor.max_linear_speed_m_s = o.max_linear_speed_m_s;
-  if (o.turn_while_carrying) c.loop.executor.turn_before_carrying = false;
+  if (o.turn_before_carrying) c.loop.executor.turn_before_carrying = true;
   apply_world_options(o.world, c.world);
   return c;
 }
@@ -138,8 +138,8 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"pinch_renders", c.pinch_renders},
           {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
   if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
-  // The motion and the episode step (session 11 changed their defaults): so a sweep folder says
-  // which it ran with, and a resume with other defaults is refused (check_resume_config).
+  // The motion and the episode step (session 11 measured other values): so a sweep folder says
+  // which it ran with, and a resume with other settings is refused (check_resume_config).
   const auto& ex = c.loop.executor;
   r["executor_motion"] = {{"descend_duration_s", ex.descend_duration_s},
                           {"lift_duration_s", ex.lift_duration_s},
@@ -152,7 +152,6 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
   if (o.descend_duration_s > 0) r["descend_duration_s"] = c.loop.executor.descend_duration_s;
   if (o.max_angular_speed_rad_s > 0) r["max_angular_speed_rad_s"] = c.loop.executor.max_angular_speed_rad_s;
   if (o.max_linear_speed_m_s > 0) r["max_linear_speed_m_s"] = c.loop.executor.max_linear_speed_m_s;
-  if (o.turn_while_carrying) r["turn_before_carrying"] = false;
   if (o.no_collision_pruning) r["collision_pruning"] = false;
   return r;
 }

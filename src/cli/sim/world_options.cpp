@@ -48,7 +48,7 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "SimConfig::solver_iterations (default 40, also when settling; for comparison)");
     cmd->add_option("--episode-timestep-ms", o.episode_timestep_ms,
                     "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
-                    "(default 1.6666666666666667, 5/3 ms: 3 steps a 5 ms control cycle; 0 = the 1 ms step of sessions 1-10)");
+                    "(default 0 = the 1 ms step; 1.6666666666666667 = 5/3 ms, 3 steps a 5 ms control cycle: docs/trials.md \"Session 11\")");
     cmd->add_option("--episode-iterations", o.episode_iterations,
                     "SimConfig::episode_solver_iterations: the episode's CG cap, states settled at 40 "
                     "(default 0 = solver_iterations; for comparison)");
