@@ -56,7 +56,7 @@ struct ExecutorConfig {
   /// anything, and the lift turns at most a quarter turn. Off (the default, with which every
   /// committed result was measured): the half turn nearer the arm's orientation at the start,
   /// which from q_neutral (j6 at 3.32 rad, 1.4 rad from its limit) leaves about half the lifts a
-  /// turn of 1.6-3.1 rad with the bag hanging.
+  /// turn of more than 1.6 rad with the bag hanging.
   bool turn_before_carrying = false;
   /// A move lasts at least long enough that the cubic's peak speeds (1.5 x distance / duration)
   /// stay below these, so the joint saturation rarely has to act [m/s], [rad/s].
