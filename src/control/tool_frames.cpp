@@ -1,6 +1,7 @@
 #include "clearbag/control/tool_frames.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "clearbag/control/so3.hpp"
@@ -13,46 +14,56 @@ Eigen::Matrix3d top_down_rotation_closest_to(double theta_rad, const Eigen::Matr
   return rotation_angle_between(R_WE_now, a) <= rotation_angle_between(R_WE_now, b) ? a : b;
 }
 
+namespace {
+// The grasp's two half turns from R_WE_now: each rotation, the turn to it [rad] and the room
+// right_j6 keeps to its nearer limit after it [rad] (body z of E is the j6 axis, so the turn
+// moves j6 by about the z component of its log).
+struct HalfTurn {
+  Eigen::Matrix3d R;
+  double turn_rad, q_wrist_rad, margin_rad;
+};
+std::array<HalfTurn, 2> half_turns(double theta_rad, const Eigen::Matrix3d& R_WE_now, double q_wrist_rad,
+                                   double lower_rad, double upper_rad) {
+  std::array<HalfTurn, 2> c;
+  for (int k = 0; k < 2; ++k) {
+    c[k].R = R_WG_from_yaw(theta_rad + k * kPi);
+    const Eigen::Vector3d w = so3_log(R_WE_now.transpose() * c[k].R);
+    c[k].turn_rad = w.norm();
+    c[k].q_wrist_rad = q_wrist_rad + w.z();
+    c[k].margin_rad = std::min(c[k].q_wrist_rad - lower_rad, upper_rad - c[k].q_wrist_rad);
+  }
+  return c;
+}
+}  // namespace
+
 Eigen::Matrix3d top_down_rotation_within_wrist_range(double theta_rad,
                                                      const Eigen::Matrix3d& R_WE_now,
                                                      double q_wrist_rad, double lower_rad,
                                                      double upper_rad, double min_margin_rad) {
-  const Eigen::Matrix3d cand[2] = {R_WG_from_yaw(theta_rad), R_WG_from_yaw(theta_rad + kPi)};
-  double angle[2], margin[2];
-  for (int k = 0; k < 2; ++k) {
-    const Eigen::Vector3d w = so3_log(R_WE_now.transpose() * cand[k]);
-    const double q = q_wrist_rad + w.z();  // body z of E is the j6 axis
-    angle[k] = w.norm();
-    margin[k] = std::min(q - lower_rad, upper_rad - q);
-  }
-  const bool ok0 = margin[0] >= min_margin_rad, ok1 = margin[1] >= min_margin_rad;
-  if (ok0 && ok1) return angle[0] <= angle[1] ? cand[0] : cand[1];
-  if (ok0 != ok1) return ok0 ? cand[0] : cand[1];
-  return margin[0] >= margin[1] ? cand[0] : cand[1];
+  const auto c = half_turns(theta_rad, R_WE_now, q_wrist_rad, lower_rad, upper_rad);
+  const bool ok0 = c[0].margin_rad >= min_margin_rad, ok1 = c[1].margin_rad >= min_margin_rad;
+  if (ok0 && ok1) return c[0].turn_rad <= c[1].turn_rad ? c[0].R : c[1].R;
+  if (ok0 != ok1) return ok0 ? c[0].R : c[1].R;
+  return c[0].margin_rad >= c[1].margin_rad ? c[0].R : c[1].R;
 }
 
 Eigen::Matrix3d top_down_rotation_for_carry(double theta_rad, double theta_carry_rad,
                                             const Eigen::Matrix3d& R_WE_now, double q_wrist_rad,
                                             double lower_rad, double upper_rad,
                                             double min_margin_rad) {
-  const Eigen::Matrix3d cand[2] = {R_WG_from_yaw(theta_rad), R_WG_from_yaw(theta_rad + kPi)};
-  double approach[2], carry[2];
-  bool ok[2];
-  for (int k = 0; k < 2; ++k) {
-    const Eigen::Vector3d w = so3_log(R_WE_now.transpose() * cand[k]);
-    const double q = q_wrist_rad + w.z();  // body z of E is the j6 axis
-    ok[k] = std::min(q - lower_rad, upper_rad - q) >= min_margin_rad;
-    approach[k] = w.norm();
-    const Eigen::Matrix3d R_carry = top_down_rotation_within_wrist_range(
-        theta_carry_rad, cand[k], q, lower_rad, upper_rad, min_margin_rad);
-    carry[k] = rotation_angle_between(cand[k], R_carry);
-  }
-  if (!ok[0] && !ok[1])
+  const auto c = half_turns(theta_rad, R_WE_now, q_wrist_rad, lower_rad, upper_rad);
+  const bool ok0 = c[0].margin_rad >= min_margin_rad, ok1 = c[1].margin_rad >= min_margin_rad;
+  if (!ok0 && !ok1)
     return top_down_rotation_within_wrist_range(theta_rad, R_WE_now, q_wrist_rad, lower_rad, upper_rad,
                                                 min_margin_rad);
-  if (ok[0] != ok[1]) return ok[0] ? cand[0] : cand[1];
-  if (std::abs(carry[0] - carry[1]) > 1e-9) return carry[0] < carry[1] ? cand[0] : cand[1];
-  return approach[0] <= approach[1] ? cand[0] : cand[1];
+  if (ok0 != ok1) return ok0 ? c[0].R : c[1].R;
+  double carry[2];
+  for (int k = 0; k < 2; ++k)
+    carry[k] = rotation_angle_between(
+        c[k].R, top_down_rotation_within_wrist_range(theta_carry_rad, c[k].R, c[k].q_wrist_rad, lower_rad,
+                                                     upper_rad, min_margin_rad));
+  if (std::abs(carry[0] - carry[1]) > 1e-9) return carry[0] < carry[1] ? c[0].R : c[1].R;
+  return c[0].turn_rad <= c[1].turn_rad ? c[0].R : c[1].R;
 }
 
 Eigen::Isometry3d tool_pose_for_grasp(const GraspPose& grasp, const Eigen::Matrix3d& R_WE_now) {
