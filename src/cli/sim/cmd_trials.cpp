@@ -146,12 +146,10 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
                           {"max_linear_speed_m_s", ex.max_linear_speed_m_s},
                           {"max_angular_speed_rad_s", ex.max_angular_speed_rad_s},
                           {"turn_before_carrying", ex.turn_before_carrying}};
-  r["episode_timestep_s"] = c.world.episode_timestep_s > 0 ? c.world.episode_timestep_s : c.world.timestep_s;
   record_world_options(o.world, c.world, r);
+  // After record_world_options, whose key holds the option as given (0 = the settling step).
+  r["episode_timestep_s"] = c.world.episode_timestep_s > 0 ? c.world.episode_timestep_s : c.world.timestep_s;
   if (o.lift_duration_s > 0) r["lift_duration_s"] = c.loop.executor.lift_duration_s;
-  if (o.descend_duration_s > 0) r["descend_duration_s"] = c.loop.executor.descend_duration_s;
-  if (o.max_angular_speed_rad_s > 0) r["max_angular_speed_rad_s"] = c.loop.executor.max_angular_speed_rad_s;
-  if (o.max_linear_speed_m_s > 0) r["max_linear_speed_m_s"] = c.loop.executor.max_linear_speed_m_s;
   if (o.no_collision_pruning) r["collision_pruning"] = false;
   return r;
 }
