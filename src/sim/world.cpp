@@ -222,6 +222,7 @@ World::World(const SimConfig& config)
     const int j = m_->body_jntadr[b];
     film_qpos_.push_back(m_->jnt_qposadr[j]);
     film_dof_.push_back(m_->jnt_dofadr[j]);
+    for (int c = 0; c < 3; ++c) film_dof_damping_.push_back(m_->dof_damping[m_->jnt_dofadr[j] + c]);
   }
   for (int h = 0; h < 2; ++h) {
     grab_eq_[h] = require_id(m_, mjOBJ_EQUALITY, "grab_" + std::to_string(h));
@@ -239,6 +240,12 @@ void World::use_episode_numerics() {
   m_->opt.iterations =
       config_.episode_solver_iterations > 0 ? config_.episode_solver_iterations : config_.solver_iterations;
   m_->opt.tolerance = config_.solver_tolerance;
+  scale_film_damping(config_.episode_film_damping_scale);
+}
+
+void World::scale_film_damping(double scale) {
+  for (std::size_t k = 0; k < film_dof_.size(); ++k)
+    for (int c = 0; c < 3; ++c) m_->dof_damping[film_dof_[k] + c] = scale * film_dof_damping_[3 * k + c];
 }
 
 World::ScratchData World::scratch_data() const {
@@ -968,6 +975,7 @@ bool World::prepare(const std::string& cache_dir) {
   m_->opt.timestep = config_.timestep_s;
   m_->opt.iterations = config_.solver_iterations;
   m_->opt.tolerance = kSettleSolverTolerance;
+  scale_film_damping(1.0);
   std::mt19937_64 rng(config_.seed * 0x9E3779B97F4A7C15ull + 12345);
   place_bag(rng);
   insert_ball();

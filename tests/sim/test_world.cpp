@@ -2,6 +2,7 @@
 // stability checks, camera geometry, state save/restore, scripted grasps.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -140,6 +141,10 @@ TEST(SimConfig, ValidateNamesTheBadField) {
   SimConfig it;
   it.episode_solver_iterations = 2;
   EXPECT_THROW(it.validate(), ConfigError);
+  SimConfig damp;
+  damp.episode_film_damping_scale = std::nan("");
+  const std::string damp_error = test::config_error([&] { damp.validate(); });
+  EXPECT_NE(damp_error.find("episode_film_damping_scale"), std::string::npos) << "'" << damp_error << "'";
   SimConfig dx;
   dx.bag_params.mean_center_dx_m = std::nan("");
   EXPECT_THROW(dx.validate(), ConfigError);
@@ -255,11 +260,24 @@ TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
   SimConfig e = c;
   e.episode_timestep_s = 0.005 / 3;
   e.episode_solver_iterations = 20;
+  e.episode_film_damping_scale = 0.25;
   World fresh(e);  // settles itself, without the cache
   EXPECT_EQ(fresh.timestep_s(), e.episode_timestep_s);
   ASSERT_TRUE(fresh.prepare());
   EXPECT_EQ(fresh.timestep_s(), e.episode_timestep_s);
   EXPECT_EQ(fresh.model()->opt.iterations, 20);
+  // The film's slide joints (3 per particle) damp a quarter as much in the episode; the arm's and
+  // fingers' joints are as the model has them.
+  const mjModel* mb = base.model();
+  const mjModel* mf = fresh.model();
+  ASSERT_EQ(mb->nv, mf->nv);
+  int scaled = 0;
+  for (int i = 0; i < mb->nv; ++i) {
+    const bool film = mb->dof_damping[i] == 0.0005;
+    EXPECT_DOUBLE_EQ(mf->dof_damping[i], film ? 0.25 * mb->dof_damping[i] : mb->dof_damping[i]) << "dof " << i;
+    scaled += film;
+  }
+  EXPECT_GE(scaled, 3 * 100);
   World cached(e);
   ASSERT_TRUE(cached.prepare(dir.string()));
   EXPECT_EQ(cached.last_prepare_wall_s(), 0.0) << "the episode's numerics must not rename the cached state";

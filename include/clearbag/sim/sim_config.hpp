@@ -159,6 +159,10 @@ struct SimConfig {
   /// The episode's CG iteration cap (after World::prepare; 0 = solver_iterations, which also
   /// settles the states). For comparison, as episode_timestep_s.
   int episode_solver_iterations = 0;
+  /// The episode's film damping as a share of the MJCF's (each particle's slide joints, 0.0005 N s/m,
+  /// act against the world like a drag: 16 % of the bag's weight at the 8 s lift's peak speed).
+  /// States settle with the MJCF's. For comparison (docs/trials.md, "Session 12"): 1 = the model.
+  double episode_film_damping_scale = 1.0;
   /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
   /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
   /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:

@@ -209,9 +209,11 @@ class World {
   std::shared_ptr<const CameraModel> camera_model() const;
 
  private:
-  /// The episode's step, CG iterations and tolerance (SimConfig::episode_*, solver_tolerance);
-  /// prepare() settles with the MJCF's and then switches to these.
+  /// The episode's step, CG iterations, tolerance and film damping (SimConfig::episode_*,
+  /// solver_tolerance); prepare() settles with the MJCF's and then switches to these.
   void use_episode_numerics();
+  /// Every film slide joint's damping = the MJCF's x scale.
+  void scale_film_damping(double scale);
   void apply_controls();
   void update_capture();
   void decide_capture();
@@ -239,6 +241,7 @@ class World {
   int tool_site_ = -1, hand_body_ = -1, ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1,
       ball_dof_ = -1;
   std::vector<int> film_body_, film_qpos_, film_dof_;
+  std::vector<double> film_dof_damping_;  ///< the MJCF's damping of each film dof, 3 per particle [N s/m]
   std::vector<int> film_of_body_;  ///< body id -> film particle index (its body or its tile's), -1 for others
   int grab_eq_[2]{}, pusher_mocap_[2]{};
   Eigen::Vector2d ball_O_ = Eigen::Vector2d::Zero();  // ball position in the bag frame at placement [m]

@@ -52,6 +52,11 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
     cmd->add_option("--episode-iterations", o.episode_iterations,
                     "SimConfig::episode_solver_iterations: the episode's CG cap, states settled at 40 "
                     "(default 0 = solver_iterations; for comparison)");
+    cmd->add_option("--episode-film-damping-scale", o.episode_film_damping_scale,
+                    "SimConfig::episode_film_damping_scale: the episode's film slide-joint damping as a share of the "
+                    "model's 0.0005 N s/m, states settled with the model's (default 1; for comparison: docs/trials.md "
+                    "\"Session 12\")")
+        ->check(CLI::Range(0.0, 100.0));
   }
 }
 
@@ -77,6 +82,7 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   if (o.solver_iterations > 0) cfg.solver_iterations = o.solver_iterations;
   if (o.episode_timestep_ms >= 0) cfg.episode_timestep_s = 1e-3 * o.episode_timestep_ms;
   if (o.episode_iterations >= 0) cfg.episode_solver_iterations = o.episode_iterations;
+  if (o.episode_film_damping_scale >= 0) cfg.episode_film_damping_scale = o.episode_film_damping_scale;
   cfg.validate();  // names the field a bad value landed in (e.g. nodes_x < 4)
 }
 
@@ -92,6 +98,7 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   if (o.solver_iterations > 0) r["solver_iterations"] = cfg.solver_iterations;
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
   if (o.episode_iterations >= 0) r["episode_solver_iterations"] = cfg.episode_solver_iterations;
+  if (o.episode_film_damping_scale >= 0) r["episode_film_damping_scale"] = cfg.episode_film_damping_scale;
 }
 
 }  // namespace clearbag::cli
