@@ -165,7 +165,7 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
       {"_behaviour:=grasp", "_robot/guard/joint_state_timeout_s:=0.5",  // see the test above
        "_denoiser/early_min_count:=5", "_executor/move_duration_s:=1.0",
        "_executor/descend_duration_s:=1.0", "_executor/lift_duration_s:=1.0", "_executor/hold_s:=0.5",
-       "_executor/max_linear_speed_m_s:=0.5", "_executor/max_angular_speed_rad_s:=1.0"});
+       "_executor/max_linear_speed_m_s:=0.5", "_executor/max_angular_speed_rad_s:=0.45"});  // j6 saturates at 0.5
   ASSERT_TRUE(rt::wait_until([&] { return obs.start.getNumSubscribers() > 0 && obs.with([](Observer& o) { return o.state.has_value() && o.proposals > 0; }); }, 30.0))
       << vision.log_tail() << control.log_tail();
   ASSERT_TRUE(obs.send_start(5.0)) << control.log_tail();
