@@ -149,7 +149,6 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
   record_world_options(o.world, c.world, r);
   // After record_world_options, whose key holds the option as given (0 = the settling step).
   r["episode_timestep_s"] = c.world.episode_timestep_s > 0 ? c.world.episode_timestep_s : c.world.timestep_s;
-  if (o.lift_duration_s > 0) r["lift_duration_s"] = c.loop.executor.lift_duration_s;
   if (o.no_collision_pruning) r["collision_pruning"] = false;
   return r;
 }
