@@ -9,6 +9,7 @@ if(NOT MUJOCO_INCLUDE_DIR OR NOT MUJOCO_LIBRARY)
   return()
 endif()
 add_library(clearbag_sim
+  mujoco_errors.cpp
   sim_config.cpp
   camera_setup.cpp
   mjcf_builder.cpp

@@ -18,6 +18,7 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/mujoco_errors.hpp"
 
 namespace clearbag::sim {
 
@@ -174,6 +175,7 @@ std::string to_string(SpotLabel s) {
 
 World::World(const SimConfig& config)
     : config_(config), robot_(control::sawyer_description()), bag_(make_bag_layout(config.bag_params)) {
+  install_mujoco_handlers();
   config_.validate();
   const std::string xml = build_world_mjcf(config_, robot_);
   m_ = compiled_model_copy(xml);
@@ -579,12 +581,24 @@ bool World::step_n(int n) {
       t0 = now_s();
       for (int i = 0; i < mjNTIMER; ++i) d_->timer[i].duration = 0;
     }
-    mj_step1(m_, d_);
-    if constexpr (kProfile) c = now_s();
-    apply_controls();
-    update_capture();
-    if constexpr (kProfile) own_s = now_s() - c;
-    mj_step2(m_, d_);
+    try {
+      mj_step1(m_, d_);
+      if constexpr (kProfile) c = now_s();
+      apply_controls();
+      update_capture();
+      if constexpr (kProfile) own_s = now_s() - c;
+      mj_step2(m_, d_);
+      if (step_observer_) step_observer_();
+    } catch (const MujocoError& e) {
+      // A fatal error in the step or its observer (e.g. the constraint stack overflowing): the
+      // state is unusable, like a runaway one. The throw skipped the step's stack release.
+      d_->pstack = 0;
+      status_.unstable = true;
+      std::ostringstream os;
+      os << "seed " << config_.seed << ": " << e.what() << " at t=" << d_->time << " s";
+      status_.reason = os.str();
+      return false;
+    }
     if constexpr (kProfile) c = now_s();
     const bool ok = check_stability();
     if constexpr (kProfile) {
@@ -599,7 +613,6 @@ bool World::step_n(int n) {
       stats_.step_s += t1 - t0;
       stats_.capture_s += own_s;
     }
-    if (step_observer_) step_observer_();
     if (!ok) return false;
   }
   return true;

@@ -13,6 +13,7 @@
 #include "common/test_util.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/mujoco_errors.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
 #include "clearbag/sim/pinch.hpp"
 #include "clearbag/sim/world.hpp"
@@ -182,6 +183,68 @@ TEST(SimWorld, RunawayVelocityMakesTheEpisodeUnstableWithTheSeed) {
   EXPECT_TRUE(w.status().unstable);
   EXPECT_NE(w.status().reason.find("seed 42"), std::string::npos) << w.status().reason;
   EXPECT_FALSE(w.step(1)) << "an unstable world stays stopped";
+}
+
+TEST(SimWorld, MujocoErrorInAStepEndsTheEpisodeAsUnstableWithTheMessage) {
+  SimConfig c;
+  c.seed = 43;
+  World w(c);
+  const SimState start = w.save_state();
+  int observed = 0;
+  // The observer runs inside the step; a fatal MuJoCo error there stands for one in mj_step.
+  w.set_step_observer([&] {
+    if (++observed == 3) mju_error("probe error from the test");
+  });
+  EXPECT_FALSE(w.step(10)) << "the world must stop, not exit the process";
+  EXPECT_EQ(observed, 3);
+  EXPECT_TRUE(w.status().unstable);
+  EXPECT_NE(w.status().reason.find("seed 43: MuJoCo error: probe error from the test"), std::string::npos)
+      << w.status().reason;
+  EXPECT_EQ(w.data()->pstack, 0);
+  EXPECT_FALSE(w.step(1)) << "an unstable world stays stopped";
+  w.set_step_observer({});
+  w.restore_state(start);
+  EXPECT_TRUE(w.step(5)) << w.status().reason;
+}
+
+// MuJoCo's own handlers would print, write MUJOCO_LOG.TXT into the working directory, wait for
+// Enter and exit(1); World installs clearbag's (mujoco_errors.hpp).
+TEST(MujocoHandlers, FatalErrorThrowsAndWarningGoesToStderrWithoutALogFile) {
+  install_mujoco_handlers();
+  namespace fs = std::filesystem;
+  const fs::path log = fs::current_path() / "MUJOCO_LOG.TXT";
+  fs::remove(log);
+  // A stack too small for one step: MuJoCo's stack-overflow error, from inside mj_step.
+  char err[500] = "";
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  const std::string xml =
+      "<mujoco><worldbody><body><freejoint/><geom size=\"0.1\"/></body></worldbody></mujoco>";
+  ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "tiny.xml", static_cast<int>(xml.size())), 0);
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "tiny.xml")], xml.data(), xml.size());
+  mjModel* m = mj_loadXML("tiny.xml", &vfs, err, sizeof(err));
+  mj_deleteVFS(&vfs);
+  ASSERT_NE(m, nullptr) << err;
+  m->nstack = 20;  // after compiling: the compiler runs the model once and would fail itself
+  mjData* d = mj_makeData(m);
+  ASSERT_NE(d, nullptr);
+  try {
+    mj_step(m, d);
+    ADD_FAILURE() << "mj_step with a 20-number stack did not fail";
+  } catch (const MujocoError& e) {
+    EXPECT_NE(std::string(e.what()).find("MuJoCo error: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tack"), std::string::npos) << e.what();
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  mju_warning("probe warning from the test");
+  const std::string out = testing::internal::GetCapturedStdout();
+  const std::string errs = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(out, "") << "stdout carries the CLI's JSON";
+  EXPECT_NE(errs.find("clearbag sim: MuJoCo warning: probe warning from the test"), std::string::npos) << errs;
+  EXPECT_FALSE(fs::exists(log)) << log;
 }
 
 TEST(SimWorld, BallStaysInsideTheBagAcrossSeedsAndStates) {

@@ -198,7 +198,8 @@ class World {
   /// The counters since the last call (or since profiling was turned on); resets them.
   StepStats take_step_stats();
   /// Called after every physics step (diagnostics and tests, e.g. to look at d->contact); empty
-  /// by default. It must not change the world.
+  /// by default. It must not change the world. It runs inside the step: a MuJoCo error it raises
+  /// (MujocoError) ends the episode like one in mj_step (status() unstable, with the message).
   void set_step_observer(std::function<void()> fn) { step_observer_ = std::move(fn); }
 
   SimState save_state() const;
