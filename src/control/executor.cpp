@@ -134,6 +134,7 @@ void GraspExecutor::start_move(const Eigen::Vector3d& p_goal, double theta, doub
                          1.5 * angle / config_.max_angular_speed_rad_s});
   traj_ = PoseTrajectory(ws_.X_WE, X_goal, t_s, duration_s);
   move_end_s_ = t_s + duration_s;
+  move_duration_s_ = duration_s;
   controller_.reset();
 }
 
@@ -165,6 +166,7 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
     } else {
       forward_kinematics(model_, state.q_rad, ws_);
       traj_ = PoseTrajectory(ws_.X_WE, ws_.X_WE, t, 0.0);  // hold where we are
+      move_duration_s_ = 0.0;
       controller_.reset();
       enter(ExecutorPhase::kOpen, t, "start");
     }
@@ -283,6 +285,7 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
   }
   cmd.phase = phase_;
   cmd.finished = finished();
+  if (!cmd.finished) cmd.move_duration_s = move_duration_s_;
   return cmd;
 }
 

@@ -226,6 +226,7 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   X_pre.translation().z() += s.approach_height_m;
   const auto q_pre = solve_ik(w, X_pre, w.robot().q_neutral);
   auto finish = [&](GraspOutcome o) {
+    w.end_lift();  // if it stopped while lifting
     r.outcome = o;
     r.unstable_reason = w.status().reason;
     r.n_caught = w.capture().n_caught;
@@ -283,6 +284,7 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   const double T = std::max({s.lift_duration_s, 1.5 * dist / s.max_linear_speed_m_s,
                              1.5 * angle / s.max_angular_speed_rad_s});
   const control::PoseTrajectory lift(X_close, X_top, 0.0, T);
+  w.begin_lift(T);  // the film's drag through the lift (SimConfig::lift_drag_reference_s)
   for (double t = 0; ok && t < T; t += 0.02) {
     const control::PoseSample p = lift.sample(std::min(T, t + 0.02));
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -291,6 +293,7 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
     ok = servo_tool_to(w, X, 0.02, p.v_WE, p.w_WE);
     if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));
   }
+  w.end_lift();  // the hold has the episode's damping
   for (double t = 0; ok && t < s.hold_time_s; t += 0.1) {
     ok = servo_tool_to(w, X_top, std::min(0.1, s.hold_time_s - t));
     if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));

@@ -46,6 +46,8 @@ void SimConfig::validate() const {
         episode_solver_iterations, "0 (= solver_iterations) or >= 5");
   check(std::isfinite(episode_film_damping_scale) && episode_film_damping_scale >= 0 && episode_film_damping_scale <= 100,
         "episode_film_damping_scale", episode_film_damping_scale, "in [0, 100]");
+  check(std::isfinite(lift_drag_reference_s) && lift_drag_reference_s >= 0 && lift_drag_reference_s <= 60,
+        "lift_drag_reference_s", lift_drag_reference_s, "0 (off) or in (0, 60] s");
   check(solver_tolerance > 0 && solver_tolerance <= 1e-3, "solver_tolerance", solver_tolerance, "in (0, 1e-3]");
   check(std::isfinite(table_z_m), "table_z_m", table_z_m, "finite");
   check(max_speed_m_s > 0, "max_speed_m_s", max_speed_m_s, "> 0");

@@ -245,7 +245,15 @@ void World::use_episode_numerics() {
   scale_film_damping(config_.episode_film_damping_scale);
 }
 
+void World::begin_lift(double duration_s) {
+  if (config_.lift_drag_reference_s > 0 && std::isfinite(duration_s) && duration_s > 0)
+    scale_film_damping(config_.episode_film_damping_scale * duration_s / config_.lift_drag_reference_s);
+}
+
+void World::end_lift() { scale_film_damping(config_.episode_film_damping_scale); }
+
 void World::scale_film_damping(double scale) {
+  film_damping_scale_ = scale;
   for (std::size_t k = 0; k < film_dof_.size(); ++k)
     for (int c = 0; c < 3; ++c) m_->dof_damping[film_dof_[k] + c] = scale * film_dof_damping_[3 * k + c];
 }

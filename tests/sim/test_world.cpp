@@ -146,6 +146,12 @@ TEST(SimConfig, ValidateNamesTheBadField) {
   damp.episode_film_damping_scale = std::nan("");
   const std::string damp_error = test::config_error([&] { damp.validate(); });
   EXPECT_NE(damp_error.find("episode_film_damping_scale"), std::string::npos) << "'" << damp_error << "'";
+  for (double bad : {-1.0, std::nan(""), 61.0}) {
+    SimConfig lift;
+    lift.lift_drag_reference_s = bad;
+    const std::string lift_error = test::config_error([&] { lift.validate(); });
+    EXPECT_NE(lift_error.find("lift_drag_reference_s"), std::string::npos) << "'" << lift_error << "'";
+  }
   SimConfig dx;
   dx.bag_params.mean_center_dx_m = std::nan("");
   EXPECT_THROW(dx.validate(), ConfigError);
@@ -245,6 +251,32 @@ TEST(MujocoHandlers, FatalErrorThrowsAndWarningGoesToStderrWithoutALogFile) {
   EXPECT_EQ(out, "") << "stdout carries the CLI's JSON";
   EXPECT_NE(errs.find("clearbag sim: MuJoCo warning: probe warning from the test"), std::string::npos) << errs;
   EXPECT_FALSE(fs::exists(log)) << log;
+}
+
+// SimConfig::lift_drag_reference_s: a lift of T s scales the film's damping (and only the film's)
+// by T / reference until end_lift(); off (0) it changes nothing.
+TEST(SimWorld, LiftDragScalesTheFilmDampingByTheLiftsDurationOverTheReference) {
+  SimConfig c;
+  c.lift_drag_reference_s = 8.0;
+  World w(c);
+  const mjModel* m = w.model();
+  const int film_dof = m->nv - 1, arm_dof = 0;
+  const double film0 = m->dof_damping[film_dof], arm0 = m->dof_damping[arm_dof];
+  ASSERT_GT(film0, 0.0);
+  w.begin_lift(4.0);
+  EXPECT_DOUBLE_EQ(w.film_damping_scale(), 0.5);
+  EXPECT_DOUBLE_EQ(m->dof_damping[film_dof], 0.5 * film0);
+  EXPECT_EQ(m->dof_damping[arm_dof], arm0);
+  w.end_lift();
+  EXPECT_EQ(w.film_damping_scale(), 1.0);
+  EXPECT_EQ(m->dof_damping[film_dof], film0);
+  w.begin_lift(std::nan(""));  // no duration: nothing to scale by
+  EXPECT_EQ(m->dof_damping[film_dof], film0);
+  SimConfig off;
+  World w_off(off);
+  w_off.begin_lift(4.0);
+  EXPECT_EQ(w_off.film_damping_scale(), 1.0);
+  EXPECT_EQ(w_off.model()->dof_damping[film_dof], film0);
 }
 
 TEST(SimWorld, BallStaysInsideTheBagAcrossSeedsAndStates) {

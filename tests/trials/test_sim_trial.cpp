@@ -1,5 +1,5 @@
 // Trials in the MuJoCo world (built only with the simulator). Each physics run is ~14 s of sim
-// time, so this file keeps to four of them.
+// time, so this file keeps to four of them, and one short one.
 #ifdef CLEARBAG_HAVE_SIM
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,6 +8,7 @@
 #include <iostream>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
@@ -32,6 +33,17 @@ SimTrialConfig config_for(sim::BagState bag, sim::TipMaterial tips, std::uint64_
   return c;
 }
 
+// Across the highest crease of the settled bag (ground truth), at grasp height.
+std::optional<GraspPose> crease_grasp(const sim::World& world) {
+  const auto crease = world.highest_crease();
+  if (!crease) return std::nullopt;
+  GraspPose g;
+  g.p_WG = crease->first;
+  g.p_WG.z() = -0.015;
+  g.theta_rad = wrap_half_turn(std::atan2(crease->second.y(), crease->second.x()));
+  return g;
+}
+
 PlannerFactory classical() {
   return [](const std::string& name) -> std::unique_ptr<GraspPlanner> {
     if (name == "border") return std::make_unique<vision::BorderPlanner>();
@@ -46,13 +58,9 @@ TEST(SimGrasp, ScriptedGraspOnAKnownCreaseSucceeds) {
   const auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 0);
   sim::World world(c.world);
   ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
-  const auto crease = world.highest_crease();
-  ASSERT_TRUE(crease);
-  GraspPose g;
-  g.p_WG = crease->first;
-  g.p_WG.z() = -0.015;
-  g.theta_rad = wrap_half_turn(std::atan2(crease->second.y(), crease->second.x()));
-  const auto r = execute_sim_grasp(world, g, c, /*place_at_pregrasp=*/true);
+  const auto g = crease_grasp(world);
+  ASSERT_TRUE(g);
+  const auto r = execute_sim_grasp(world, *g, c, /*place_at_pregrasp=*/true);
   EXPECT_EQ(r.failure, FailureMode::kNone) << r.details.dump(2);
   EXPECT_EQ(r.details["landed_on"], "crease");
   EXPECT_TRUE(r.execution.success) << r.execution.abort_reason;
@@ -60,6 +68,38 @@ TEST(SimGrasp, ScriptedGraspOnAKnownCreaseSucceeds) {
   EXPECT_GT(r.details["lifted_fraction"].get<double>(), 0.5);
   EXPECT_FALSE(r.details.contains("collision")) << r.details.dump(2);
   std::cout << "pads on the table during the grasp: at most " << r.details["max_pad_table_force_n"] << " N\n";
+}
+
+// SimConfig::lift_drag_reference_s through the trial's executor: every cycle of the lift runs with
+// the film damping scaled by the lift's duration (after the speed caps) over the reference, every
+// other cycle with the episode's. A short, low lift keeps the test quick.
+TEST(SimGrasp, TheLiftRunsWithTheReferenceLiftsDragAndTheOtherPhasesWithTheEpisodes) {
+  auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 0);
+  c.world.lift_drag_reference_s = 4.0;
+  c.loop.executor.lift_position_m = Eigen::Vector3d(0.55, 0.1, 0.15);
+  c.loop.executor.lift_duration_s = 1.0;  // stretched by the 0.15 m/s cap
+  c.loop.executor.hold_s = 0.5;
+  sim::World world(c.world);
+  ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
+  const auto g = crease_grasp(world);
+  ASSERT_TRUE(g);
+  int lift_cycles = 0, other_cycles = 0;
+  double lift_duration_s = 0;
+  const auto r = execute_sim_grasp(world, *g, c, true, [&](const control::ExecutorCommand& cmd, const JointState&) {
+    if (cmd.phase == control::ExecutorPhase::kLift) {
+      ++lift_cycles;
+      lift_duration_s = cmd.move_duration_s;
+      ASSERT_DOUBLE_EQ(world.film_damping_scale(), cmd.move_duration_s / 4.0);
+    } else {
+      ++other_cycles;
+      ASSERT_EQ(world.film_damping_scale(), 1.0) << control::to_string(cmd.phase);
+    }
+  });
+  EXPECT_TRUE(r.execution.success) << r.execution.abort_reason << "\n" << r.details.dump(2);
+  EXPECT_GT(lift_cycles, 100);
+  EXPECT_GT(other_cycles, 100);
+  EXPECT_GT(lift_duration_s, 1.0) << "the cap stretches the lift";
+  EXPECT_EQ(world.film_damping_scale(), 1.0);
 }
 
 // 20 cm beside the bag the fingers close on nothing: a miss, by the executor and by ground truth,

@@ -93,7 +93,10 @@ struct ExecutorCommand {
   ExecutorPhase phase = ExecutorPhase::kIdle;
   ControlStatus control_status = ControlStatus::kOk;
   double speed_ratio = 0.0;  ///< max |qdot_i| / limit_i
-  bool finished = false;     ///< done or aborted
+  /// Duration of the last move started [s], after the speed caps stretched it (in kLift: the
+  /// lift's); 0 before the first move and once finished.
+  double move_duration_s = 0.0;
+  bool finished = false;  ///< done or aborted
 };
 
 /// The state machine. Const model and config; the phase, trajectory and log are its state.
@@ -136,6 +139,7 @@ class GraspExecutor {
   double phase_start_s_ = 0.0;
   PoseTrajectory traj_;
   double move_end_s_ = 0.0;
+  double move_duration_s_ = 0.0;  ///< the current move's duration after the caps
   bool pending_start_ = false;
   double start_t_s_ = 0.0;
   std::vector<PhaseTransition> log_;

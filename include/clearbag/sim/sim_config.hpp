@@ -163,6 +163,13 @@ struct SimConfig {
   /// act against the world like a drag: 16 % of the bag's weight at the 8 s lift's peak speed).
   /// States settle with the MJCF's. For comparison (docs/trials.md, "Session 12"): 1 = the model.
   double episode_film_damping_scale = 1.0;
+  /// The lift's drag, kept as it was in a lift of this duration [s] (0 = off, the default: the
+  /// damping above throughout). The film's damping is a drag that grows with speed (above), and the
+  /// capture model was calibrated on lifts of about 8 s; a lift of T s scales it by T / this
+  /// (World::begin_lift), so that the film meets the same drag at each point of the path as in the
+  /// reference lift. The bag's inertia then differs (peak acceleration (ref / T)^2 as large, 1 %
+  /// of g for T = 5.5 s and ref 8 s), the weight and the drag do not. docs/trials.md, "Session 13".
+  double lift_drag_reference_s = 0.0;
   /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
   /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
   /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:

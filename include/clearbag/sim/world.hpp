@@ -157,6 +157,14 @@ class World {
 
   /// Advances n physics steps. Returns false (and stops stepping) once unstable.
   bool step(int n = 1);
+  /// A lift of duration_s [s] starts / has ended (the trial's executor and the scripted pinch call
+  /// these). With SimConfig::lift_drag_reference_s > 0 the film's damping is scaled by
+  /// duration_s / reference in between (the episode's scale x that), so a faster lift meets the
+  /// drag of the reference lift at each point of its path; otherwise they change nothing.
+  void begin_lift(double duration_s);
+  void end_lift();
+  /// The film damping's current share of the MJCF's (episode scale, times the lift's while lifting).
+  double film_damping_scale() const { return film_damping_scale_; }
   double time_s() const { return d_->time; }
   double timestep_s() const { return m_->opt.timestep; }
   const WorldStatus& status() const { return status_; }
@@ -242,6 +250,7 @@ class World {
   int tool_site_ = -1, hand_body_ = -1, ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1,
       ball_dof_ = -1;
   std::vector<int> film_body_, film_qpos_, film_dof_;
+  double film_damping_scale_ = 1.0;      ///< what scale_film_damping last set
   std::vector<double> film_dof_damping_;  ///< the MJCF's damping of each film dof, 3 per particle [N s/m]
   std::vector<int> film_of_body_;  ///< body id -> film particle index (its body or its tile's), -1 for others
   int grab_eq_[2]{}, pusher_mocap_[2]{};

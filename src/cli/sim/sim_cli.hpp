@@ -21,13 +21,14 @@ struct WorldOptions {
   double episode_timestep_ms = -1;  ///< --episode-timestep-ms (>= 0 to set) [ms]
   int episode_iterations = -1;      ///< --episode-iterations (>= 0 to set)
   double episode_film_damping_scale = -1;  ///< --episode-film-damping-scale (>= 0 to set)
+  double lift_drag_reference_s = -1;       ///< --lift-drag-reference-s (>= 0 to set) [s]
 };
 /// Which option groups a command offers (a bit mask).
 enum WorldOptionGroups : unsigned {
   kBagGeometryOptions = 1,  ///< --bag-size-cm, --bag-nodes, --ball-contact-radius-mm
   kCaptureOptions = 2,      ///< --h-min-scale, --tape-fold-share
   kNumericsOptions = 4,     ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms, --episode-iterations,
-                            ///< --episode-film-damping-scale
+                            ///< --episode-film-damping-scale, --lift-drag-reference-s
   kAllWorldOptions = 7,
 };
 void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups);

@@ -57,6 +57,11 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "model's 0.0005 N s/m, states settled with the model's (default 1; for comparison: docs/trials.md "
                     "\"Session 12\")")
         ->check(CLI::Range(0.0, 100.0));
+    cmd->add_option("--lift-drag-reference-s", o.lift_drag_reference_s,
+                    "SimConfig::lift_drag_reference_s: a lift of T s scales the film's damping by T / this, the "
+                    "drag of a lift of this duration at each point of the path (default 0 = off; 8 with a faster "
+                    "--lift-duration-s: docs/trials.md \"Session 13\")")
+        ->check(CLI::Range(0.0, 60.0));
   }
 }
 
@@ -83,6 +88,7 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   if (o.episode_timestep_ms >= 0) cfg.episode_timestep_s = 1e-3 * o.episode_timestep_ms;
   if (o.episode_iterations >= 0) cfg.episode_solver_iterations = o.episode_iterations;
   if (o.episode_film_damping_scale >= 0) cfg.episode_film_damping_scale = o.episode_film_damping_scale;
+  if (o.lift_drag_reference_s >= 0) cfg.lift_drag_reference_s = o.lift_drag_reference_s;
   cfg.validate();  // names the field a bad value landed in (e.g. nodes_x < 4)
 }
 
@@ -99,6 +105,7 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
   if (o.episode_iterations >= 0) r["episode_solver_iterations"] = cfg.episode_solver_iterations;
   if (o.episode_film_damping_scale >= 0) r["episode_film_damping_scale"] = cfg.episode_film_damping_scale;
+  if (o.lift_drag_reference_s >= 0) r["lift_drag_reference_s"] = cfg.lift_drag_reference_s;
 }
 
 }  // namespace clearbag::cli
