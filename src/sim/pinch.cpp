@@ -235,6 +235,7 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
     r.slide_steps = w.capture().slide_steps;
     r.max_slide_m = w.capture().max_slide_m;
     r.lifted_fraction = w.film_heights(s.success_height_m).fraction_above_lift;
+    r.decided_after_s = w.capture().decided ? w.capture().decided_at_s - sim0 : -1.0;
     r.sim_s = w.time_s() - sim0;
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;

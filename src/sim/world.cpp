@@ -345,6 +345,7 @@ void World::decide_capture() {
   const double lying = bp.top_rests_on_tiles ? 2 * r + bp.tile_half_thickness_m : 3 * r;
   capture_.decided = true;
   capture_.gap_at_capture_m = gripper_opening_m();
+  capture_.decided_at_s = d_->time;
   const Eigen::Isometry3d X_HW = this->X_WH().inverse();
   const double z_E = robot_.X_HE.translation().z();
   const double tip = tip_material_params(config_.tips).friction;

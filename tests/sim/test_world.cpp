@@ -584,6 +584,10 @@ TEST(SimGrasp, ScriptedPinchOnARaisedCreaseLiftsTheBag) {
   const auto r = run_scripted_pinch(w, *g);
   EXPECT_EQ(r.outcome, GraspOutcome::kSuccess) << to_string(r.outcome) << " " << r.unstable_reason;
   EXPECT_GT(r.lifted_fraction, 0.5);
+  // Caught as the faces closed, before the lift (over the ball it can come late: PinchResult).
+  EXPECT_TRUE(r.caught_at_close);
+  EXPECT_GT(r.decided_after_s, 0.0);
+  EXPECT_LT(r.decided_after_s, r.sim_s - PinchScript{}.lift_duration_s);
   // The bag (20 cm long) hangs from the pinch at the lift pose (0.5 m up); the ball sits in its
   // lower part.
   EXPECT_GT(w.ball_position_W().z() - c.table_z_m, 0.05) << "the lifted bag carries the ball";

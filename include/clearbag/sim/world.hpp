@@ -57,6 +57,7 @@ struct CaptureState {
   bool decided = false;     ///< the catch was decided during the current closing
   bool captured = false;    ///< film was caught at that closure
   double gap_at_capture_m = 0;  ///< finger gap when decided [m]
+  double decided_at_s = 0;      ///< sim time of the decision [s] (a ball between the faces delays it)
   double max_ridge_height_m = 0;  ///< highest film between the faces at the decision [m]
   int n_caught = 0;         ///< particles attached at the decision
   int n_slipped = 0;        ///< attachments released since (slip)

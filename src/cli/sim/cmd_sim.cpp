@@ -18,6 +18,12 @@ namespace clearbag::cli {
 
 namespace {
 
+std::string fixed1(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
 std::vector<std::string> split_csv(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
@@ -127,6 +133,8 @@ void add_calibrate(CLI::App& sim) {
                       << " ridge " << std::fixed << std::setprecision(1)
                       << 1000 * r.ridge_height_m << " mm, fold " << 1000 * r.fold_height_m << " mm, caught " << r.n_caught << ", slipped "
                       << r.n_slipped << ", lifted " << std::setprecision(2) << r.lifted_fraction
+                      << (r.decided_after_s < 0 ? std::string(", undecided")
+                                                : ", decided after " + fixed1(r.decided_after_s) + " s")
                       << ", sim " << std::setprecision(1) << r.sim_s << " s, wall " << r.wall_s << " s"
                       << ", zone heights mm [";
             for (double h : r.zone_heights_m) std::cerr << " " << std::setprecision(1) << 1000 * h;
@@ -195,7 +203,8 @@ void add_pinch(CLI::App& sim) {
     const auto r = sim::run_scripted_pinch(world, *g);
     nlohmann::json j = {{"seed", cfg.seed}, {"spot", o->spot}, {"tips", o->tips},
                         {"label", sim::to_string(r.label)}, {"outcome", sim::to_string(r.outcome)},
-                        {"caught_at_close", r.caught_at_close}, {"ridge_mm", 1000 * r.ridge_height_m},
+                        {"caught_at_close", r.caught_at_close}, {"decided_after_s", r.decided_after_s},
+                        {"ridge_mm", 1000 * r.ridge_height_m},
                         {"n_caught", r.n_caught}, {"n_slipped", r.n_slipped},
                         {"lifted_fraction", r.lifted_fraction}, {"sim_s", r.sim_s}, {"wall_s", r.wall_s},
                         {"grasp", {{"x", g->p_WG.x()}, {"y", g->p_WG.y()}, {"z", g->p_WG.z()},
