@@ -115,8 +115,19 @@ std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFuncti
         if (o.wall_time_s == 0.0)
           o.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       } catch (...) {
+        // Stop the sweep (finished trials stay in trials.jsonl for a resume), naming the trial.
+        std::exception_ptr named = std::current_exception();
+        const std::string which = "trial " + todo[i].key() + ": ";
+        try {
+          throw;
+        } catch (const InputError& e) {
+          named = std::make_exception_ptr(InputError(which + e.what()));
+        } catch (const std::exception& e) {
+          named = std::make_exception_ptr(std::runtime_error(which + e.what()));
+        } catch (...) {
+        }
         std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
+        if (!error) error = named;
         next = todo.size();
         return;
       }

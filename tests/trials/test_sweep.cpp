@@ -116,6 +116,34 @@ TEST(Sweep, ResumesWithoutRerunningFinishedTrials) {
   EXPECT_EQ(by_key(all), by_key(run_sweep(small_config(temp_dir("resume_ref")), fake_trial)));
 }
 
+// A trial that throws stops the sweep with an error naming that trial, of the same kind (bad input
+// stays an InputError, which the CLI maps to exit code 2); the finished trials are kept.
+TEST(Sweep, AFailingTrialStopsTheSweepWithItsKeyInTheMessage) {
+  for (const bool input_error : {false, true}) {
+    const auto dir = temp_dir(input_error ? "throws_input" : "throws");
+    auto c = small_config(dir);
+    auto failing = [&](const TrialSpec& s) {
+      if (s.seed == 3 && s.tips == "tape" && s.bag == "flat") {
+        if (input_error) throw InputError("state file is corrupt");
+        throw std::runtime_error("MuJoCo error: Stack overflow");
+      }
+      return fake_trial(s);
+    };
+    try {
+      run_sweep(c, failing);
+      ADD_FAILURE() << "the sweep did not stop";
+    } catch (const InputError& e) {
+      EXPECT_TRUE(input_error) << e.what();
+      EXPECT_NE(std::string(e.what()).find("trial classical/tape/flat/3: state file is corrupt"), std::string::npos)
+          << e.what();
+    } catch (const std::runtime_error& e) {
+      EXPECT_FALSE(input_error) << e.what();
+      EXPECT_NE(std::string(e.what()).find("trial classical/tape/flat/3: MuJoCo error"), std::string::npos) << e.what();
+    }
+    EXPECT_GT(read_trials((dir / "trials.jsonl").string()).size(), 0u) << "finished trials are kept";
+  }
+}
+
 TEST(Sweep, InterruptedSweepHasEveryCellOnTheSameSeeds) {
   const auto dir = temp_dir("seed_major");
   auto c = small_config(dir);  // 4 cells x 12 seeds, one worker
