@@ -60,7 +60,8 @@ struct PinchResult {
   SpotLabel label = SpotLabel::kOffBag;  ///< what was under the grasp point at the start
   bool caught_at_close = false;
   /// When the catch was decided, since the pinch began [s]; negative if never (the faces stopped
-  /// on the ball). Over the ball it can come late in the lift, once the ball slips from the faces.
+  /// on the ball). Over the ball it comes late, in the lift or the hold, once the ball has crept out
+  /// from between the faces (docs/trials.md, "Session 13").
   double decided_after_s = -1;
   double ridge_height_m = 0;      ///< highest film between the faces when the catch was decided
   double fold_height_m = 0;       ///< drag fold at the decision (CaptureState::fold_height_m) [m]
