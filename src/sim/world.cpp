@@ -602,10 +602,9 @@ bool World::step_n(int n) {
       // A fatal error in the step or its observer (e.g. the constraint stack overflowing): the
       // state is unusable, like a runaway one. The throw skipped the step's stack release.
       d_->pstack = 0;
-      status_.unstable = true;
       std::ostringstream os;
       os << "seed " << config_.seed << ": " << e.what() << " at t=" << d_->time << " s";
-      status_.reason = os.str();
+      status_ = {true, os.str()};
       return false;
     }
     if constexpr (kProfile) c = now_s();

@@ -239,7 +239,7 @@ TEST(MujocoHandlers, FatalErrorThrowsAndWarningGoesToStderrWithoutALogFile) {
     ADD_FAILURE() << "mj_step with a 20-number stack did not fail";
   } catch (const MujocoError& e) {
     EXPECT_NE(std::string(e.what()).find("MuJoCo error: "), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("tack"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Stack overflow"), std::string::npos) << e.what();
   }
   mj_deleteData(d);
   mj_deleteModel(m);

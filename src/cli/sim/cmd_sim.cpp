@@ -18,12 +18,6 @@ namespace clearbag::cli {
 
 namespace {
 
-std::string fixed1(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
-  return buf;
-}
-
 std::vector<std::string> split_csv(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
@@ -133,9 +127,12 @@ void add_calibrate(CLI::App& sim) {
                       << " ridge " << std::fixed << std::setprecision(1)
                       << 1000 * r.ridge_height_m << " mm, fold " << 1000 * r.fold_height_m << " mm, caught " << r.n_caught << ", slipped "
                       << r.n_slipped << ", lifted " << std::setprecision(2) << r.lifted_fraction
-                      << (r.decided_after_s < 0 ? std::string(", undecided")
-                                                : ", decided after " + fixed1(r.decided_after_s) + " s")
-                      << ", sim " << std::setprecision(1) << r.sim_s << " s, wall " << r.wall_s << " s"
+                      << std::setprecision(1);
+            if (r.decided_after_s < 0)
+              std::cerr << ", undecided";
+            else
+              std::cerr << ", decided after " << r.decided_after_s << " s";
+            std::cerr << ", sim " << r.sim_s << " s, wall " << r.wall_s << " s"
                       << ", zone heights mm [";
             for (double h : r.zone_heights_m) std::cerr << " " << std::setprecision(1) << 1000 * h;
             std::cerr << " ]";
