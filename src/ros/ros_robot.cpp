@@ -63,6 +63,7 @@ struct RosRobot::Impl {
   bool cycle_open = false;
   std::optional<GripperCommand> cycle_gripper;  // commanded during the open cycle
   std::string cycle_phase;
+  double cycle_move_duration_s = 0.0;
 
   Impl(const RosRobotConfig& c, const control::RobotDescription& robot)
       : config(c), guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
@@ -125,6 +126,7 @@ struct RosRobot::Impl {
         c.gripper_max_force_n = cycle_gripper->max_force_n;
       }
       c.phase = cycle_phase;
+      c.move_duration_s = cycle_move_duration_s;
       cycle_gripper.reset();
     }
     if (enabled && out.publish) {
@@ -390,9 +392,10 @@ bool RosRobot::in_cycle() const {
   return !config_.lockstep || impl_->cycle_open;
 }
 
-void RosRobot::set_cycle_phase(const std::string& phase) {
+void RosRobot::set_cycle_phase(const std::string& phase, double move_duration_s) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->cycle_phase = phase;
+  impl_->cycle_move_duration_s = move_duration_s;
 }
 
 void RosRobot::request_stop() {

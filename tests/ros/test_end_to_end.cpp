@@ -274,13 +274,15 @@ std::string vector_param(const Eigen::Vector3d& v) {
   return buf;
 }
 
-// `clearbag sim trial --fidelity full --bag crumpled --planner P --tips T --seed SEED` in process,
-// with the given loop, on the graph's settled-bag cache.
+// `clearbag sim trial --fidelity full --bag crumpled --planner P --tips T --seed SEED
+// [--lift-drag-reference-s R]` in process, with the given loop, on the graph's settled-bag cache.
 clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
-                                              const clearbag::trials::ClosedLoopConfig& loop) {
+                                              const clearbag::trials::ClosedLoopConfig& loop,
+                                              double lift_drag_reference_s = 0.0) {
   namespace trials = clearbag::trials;
   trials::SimTrialConfig tc;
   tc.loop = loop;
+  tc.world.lift_drag_reference_s = lift_drag_reference_s;
   tc.cache_dir = graph->log_dir() + "/sim_cache";
   const double t0 = rt::now_s();
   auto o = trials::run_sim_trial(spec, tc, [](const std::string& name) { return cr::make_planner(name); });
@@ -296,15 +298,16 @@ clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph
 // until the vision node has planned a frame (without intrinsics: no pose) or logs that its first
 // frame waits for it. This is the race a loaded machine ran into in session 6 (camera_info on its
 // own connection arrived after the first frame; docs/ros.md "Lock-step"), made deterministic.
+// lift_drag_reference_s: SimConfig::lift_drag_reference_s on both sides (the sim node's parameter).
 LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
                                            const clearbag::trials::ClosedLoopConfig& loop,
                                            const std::vector<std::string>& control_args,
                                            std::optional<clearbag::trials::TrialOutcome> in_process = std::nullopt,
-                                           bool late_camera_info = false) {
+                                           bool late_camera_info = false, double lift_drag_reference_s = 0.0) {
   LockstepComparison r;
   const std::string cache = graph->log_dir() + "/sim_cache";
   const std::uint64_t seed = spec.seed;
-  r.in_process = in_process ? *in_process : run_in_process(graph, spec, loop);
+  r.in_process = in_process ? *in_process : run_in_process(graph, spec, loop, lift_drag_reference_s);
 
   graph->nh().setParam("/use_sim_time", true);
   struct ResetSimTime {
@@ -336,9 +339,11 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   }
   const clearbag::sim::CameraParams camera = clearbag::sim::SimConfig().camera;
   const Eigen::Isometry3d X_WC = clearbag::sim::camera_pose_X_WC(camera);
-  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips, "_seed:=" + std::to_string(seed),
-                                                           "_camera_rate_hz:=30", "_lockstep:=true",
-                                                           "_max_real_time_factor:=0", "_cache_dir:=" + cache});
+  std::vector<std::string> sim_args{"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips,
+                                    "_seed:=" + std::to_string(seed), "_camera_rate_hz:=30", "_lockstep:=true",
+                                    "_max_real_time_factor:=0", "_cache_dir:=" + cache};
+  if (lift_drag_reference_s > 0) sim_args.push_back("_lift_drag_reference_s:=" + std::to_string(lift_drag_reference_s));
+  rt::Child& sim = graph->start_node("clearbag_sim_node", sim_args);
   std::vector<std::string> vision_args{"_planner:=" + spec.planner, "_camera_model/model:=pinhole", "_lockstep:=true",
                                        "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
                                        "_camera_model/camera_target_W:=" + vector_param(camera.p_W_target)};
@@ -454,6 +459,12 @@ void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
   EXPECT_EQ(static_cast<int>(r.ros_status.decision_window_size), window) << r.logs;
   EXPECT_LT(dp, 1e-3);
   EXPECT_LT(dtheta, 1.0 * M_PI / 180.0);
+  // Where the film ended: the same physics step for step (a film that met another drag, or steps
+  // out of phase, ends millimetres away).
+  const double z_in_process = o.details.value("film_median_height_m", -1.0);
+  std::printf("[ measured ] seed %llu: film median height %.9f m in process, %.9f m through ROS\n",
+              static_cast<unsigned long long>(seed), z_in_process, r.ros_outcome->lift_height_m);
+  EXPECT_NEAR(r.ros_outcome->lift_height_m, z_in_process, 1e-6) << r.logs;
 }
 // The short loop of the default-suite lock-step tests (de-noiser window 3 s, 3 s moves, 1 s hold),
 // and the same settings as the control node's parameters.
@@ -487,14 +498,18 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) 
 // The same on a grasp that succeeds (the one above may end in any class): border planner, rubber
 // tips, the first crumpled seed of 0-3 whose in-process trial is a success, through ROS in
 // lock-step. Shows that the ROS graph lifts and holds the bag exactly where the sim trial does.
+// With the lift's drag of an 8 s lift (SimConfig::lift_drag_reference_s; the 3 s lift then has
+// 3/8 of the film's damping): the sim node takes the lift's start and duration from the control
+// node's cycles, and the film must end where the sim trial's did.
 TEST(EndToEnd, LockstepTrialThroughRosSucceedsWhereTheInProcessSimTrialSucceeds) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
+  const double lift_drag_reference_s = 8.0;
   for (std::uint64_t seed = 0; seed < 4; ++seed) {
     const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
-    auto in_process = run_in_process(graph, spec, loop);
+    auto in_process = run_in_process(graph, spec, loop, lift_drag_reference_s);
     if (in_process.failure != clearbag::trials::FailureMode::kNone) continue;
-    const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process);
+    const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process, false, lift_drag_reference_s);
     expect_same_trial(r, seed);
     ASSERT_TRUE(r.ros_outcome);
     EXPECT_EQ(r.ros_outcome->outcome, "success") << r.logs;

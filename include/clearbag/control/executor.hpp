@@ -119,6 +119,9 @@ class GraspExecutor {
   const std::vector<PhaseTransition>& transitions() const { return log_; }
   const std::string& abort_reason() const { return abort_reason_; }
   const ExecutorConfig& config() const { return config_; }
+  /// Duration of the last move started [s], after the speed caps (ExecutorCommand::move_duration_s,
+  /// also once finished); 0 before the first move.
+  double move_duration_s() const { return move_duration_s_; }
   /// Last judgement of "something between the fingers".
   bool holding() const { return holding_; }
 

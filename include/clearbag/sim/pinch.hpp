@@ -18,7 +18,8 @@ enum class GraspOutcome {
   kSuccess,          ///< film caught between the pads and most of the film lifted and held
   kSlippedClosing,   ///< the fingers closed without catching film (or caught nothing but air)
   kSlippedLifting,   ///< film was caught at closure but slid out during the lift or hold
-  kBallOnly,         ///< the pads hold the ball (through the film) and no film is caught
+  kBallOnly,         ///< the pads hold the ball (through the film) and no film is caught; the bag
+                     ///< may be up, hanging around the ball (fraction lifted not tested)
   kUnstable,         ///< the physics went unstable (see World::status())
 };
 std::string to_string(GraspOutcome o);

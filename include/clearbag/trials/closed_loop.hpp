@@ -112,7 +112,7 @@ struct TrialEvidence {
   std::optional<bool> film_caught_at_close;  ///< some film was caught when the fingers closed
   std::optional<bool> film_held_at_lift;     ///< film still caught when the lift began
   std::optional<bool> lifted_and_held;       ///< the bag is up and held at the end
-  std::optional<bool> ball_only;             ///< only the ball (through the film) is held
+  std::optional<bool> ball_only;             ///< the ball (through the film) is held, no film caught
 };
 
 /// The failure mode (kNone = success). Order of precedence: unstable, no grasp found, ground

@@ -146,7 +146,10 @@ int main(int argc, char** argv) {
     st.state = state_name();
     st.stop_reason = stop_reason;
     st.behaviour = behaviour->name();
-    if (grasp) st.phase = grasp->phase_name();
+    if (grasp) {
+      st.phase = grasp->phase_name();
+      st.move_duration_s = grasp->executor().move_duration_s();
+    }
     if (grasp && grasp->denoiser().decision()) {
       const auto& d = *grasp->denoiser().decision();
       st.decided = true;
@@ -214,7 +217,8 @@ int main(int argc, char** argv) {
                    js.stamp_s, d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share, d.early ? ", early" : "",
                    d.cluster.pose.p_WG.x(), d.cluster.pose.p_WG.y(), d.cluster.pose.p_WG.z(), d.cluster.pose.theta_rad);
         }
-        robot.set_cycle_phase(grasp ? grasp->phase_name() : behaviour->name());
+        robot.set_cycle_phase(grasp ? grasp->phase_name() : behaviour->name(),
+                              grasp ? grasp->executor().move_duration_s() : 0.0);
         robot.command_joint_velocity(qdot);
       }
     } else if (state == State::kStopping) {

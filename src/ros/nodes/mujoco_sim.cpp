@@ -50,6 +50,7 @@ struct Inbox {
   std::optional<ros::Time> command_stamp, cycle_stamp, ack_stamp;
   std::optional<clearbag::GripperCommand> gripper;
   std::string phase, state;
+  double move_duration_s = 0.0;  // the control node's last move's duration (ControlStatus)
   std::uint64_t commands = 0, bad_commands = 0;
   clearbag_msgs::LockstepCycle cycle;  // lock-step: the newest
 };
@@ -82,6 +83,8 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     wc.bag = sim::parse_bag_state(param<std::string>(pnh, "bag", "crumpled"));
     wc.tips = sim::parse_tip_material(param<std::string>(pnh, "tips", "tape"));
     wc.seed = static_cast<std::uint64_t>(std::max(0, config.seed));
+    // The film's drag through the lift, as `clearbag sim trial --lift-drag-reference-s` (0 = off).
+    wc.lift_drag_reference_s = param<double>(pnh, "lift_drag_reference_s", wc.lift_drag_reference_s);
     wc.validate();
   } catch (const clearbag::ConfigError& e) {
     ROS_FATAL("clearbag_sim_node: %s", e.what());
@@ -147,6 +150,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
             std::lock_guard<std::mutex> lock(inbox.mutex);
             inbox.phase = msg->phase;
             inbox.state = msg->state;
+            inbox.move_duration_s = msg->move_duration_s;
           }));
   ros::Subscriber cycle_sub, ack_sub;
   if (lockstep) {
@@ -197,6 +201,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
   double next_state_s = start_s;
   std::uint64_t frames = 0, ack_timeouts = 0, cycle_timeouts = 0;
   bool reported = false;
+  bool in_lift = false;  // World::begin_lift was called (see the step below)
   std::optional<clearbag::GripperCommand> applied_gripper;
   auto publish_clock = [&](double t) {
     rosgraph_msgs::Clock clock;
@@ -293,6 +298,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
       publish_state(t);
     }
     std::string phase, state;
+    double move_duration_s = 0.0;
     {
       std::lock_guard<std::mutex> lock(inbox.mutex);
       if (cycle_in_time) {
@@ -301,6 +307,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         if (inbox.cycle.gripper_commanded)
           world.command_gripper(clearbag::GripperCommand{inbox.cycle.gripper_opening_m, inbox.cycle.gripper_max_force_n});
         phase = inbox.cycle.phase;
+        move_duration_s = inbox.cycle.move_duration_s;
       } else {
         const bool fresh = t - inbox.command_sim_s <= config.command_timeout_s;
         world.command_joint_velocity(fresh ? inbox.qdot : JointVector::Zero());
@@ -310,6 +317,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
           applied_gripper = inbox.gripper;
         }
         phase = inbox.phase;
+        move_duration_s = inbox.move_duration_s;
       }
       state = inbox.state;
     }
@@ -335,6 +343,12 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
       ROS_INFO("clearbag_sim_node (mujoco): trial outcome %s at t=%.2f s (%s)", o.outcome.c_str(), t,
                o.detail.c_str());
     }
+    // The film's drag through the lift (SimConfig::lift_drag_reference_s; nothing when off), from
+    // the cycle that enters "lift" to the first that leaves it, as the sim trial's cycle observer.
+    const bool lifting = phase == "lift";
+    if (lifting && !in_lift) world.begin_lift(move_duration_s);
+    if (!lifting && in_lift) world.end_lift();
+    in_lift = lifting;
     if (!world.status().unstable) world.step(steps_per_cycle);
     sim_now_s = world.time_s();
     // Never faster than max_real_time_factor x real time (slower when the physics is).

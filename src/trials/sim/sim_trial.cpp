@@ -501,7 +501,9 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   det["ridge_height_m"] = cap.max_ridge_height_m;
   det["n_caught"] = cap.n_caught;
   det["n_slipped"] = cap.n_slipped;
-  det["lifted_fraction"] = world.film_heights(config.lifted_height_m).fraction_above_lift;
+  const sim::FilmHeightStats film = world.film_heights(config.lifted_height_m);
+  det["lifted_fraction"] = film.fraction_above_lift;
+  det["film_median_height_m"] = film.median_m;  // as the ROS sim node's TrialOutcome.lift_height_m
   TrialEvidence ev;
   ev.unstable = world.status().unstable;
   if (ev.unstable) det["unstable_reason"] = world.status().reason;

@@ -4,6 +4,7 @@ string state            # "waiting_for_start", "running", "stopping", "stopped"
 string stop_reason      # why the node stopped ("" while running)
 string behaviour        # "grasp" or "home"
 string phase            # the behaviour's phase ("homing", "collecting", "pre_grasp", ..., "done", "aborted")
+float64 move_duration_s # the executor's last move's duration after the speed caps (in "lift": the lift's) [s]
 float64 joint_state_age_s   # age of the latest joint state at this cycle [s]
 uint64 cycles           # command cycles so far
 uint64 rejected_joint_states   # joint state messages rejected (NaN, wrong names, over limit)
