@@ -75,14 +75,14 @@ clearbag_control_node:
   executor:                     # control::ExecutorConfig
     pregrasp_height_m: 0.10
     move_duration_s: 8.0
-    descend_duration_s: 3.0
-    lift_duration_s: 8.0
+    descend_duration_s: 2.0
+    lift_duration_s: 5.5
     hold_s: 2.0
     lift_position_m: [0.6, 0.2, 0.5]
     close_force_n: 10.0
     max_linear_speed_m_s: 0.15
-    max_angular_speed_rad_s: 0.3
-    turn_before_carrying: false  # true: the grasp's half turn that leaves the lift at most a quarter turn
+    max_angular_speed_rad_s: 0.45
+    turn_before_carrying: true   # true: the grasp's half turn that leaves the lift at most a quarter turn
 
 clearbag_sim_node:
   world: kinematic              # kinematic (stand-in, wall time) or mujoco (module sim's world, publishes /clock: set /use_sim_time)

@@ -7,7 +7,8 @@ Reads every per-pinch line ("seed S SPOT/TIPS: OUTCOME ridge R mm, ...") of the 
 them per spot and tips, as run_calibration does: a bag without the spot is `no_spot` (printed as
 "no_spot", or, in logs made before that fix, as "unstable ... sim 0.0 s, wall 0.0 s" without a
 reason) and is not a trial; the median ridge is the upper median (sorted[n / 2]) of the trials'
-ridges, here from the lines' 0.1 mm. Runs over disjoint seeds on the same physics (for example
+ridges, here from the lines' 0.1 mm. A success whose line says "ball held" (session 15 on) counts
+in successes_through_ball too. Runs over disjoint seeds on the same physics (for example
 `--seeds 8` and `--first-seed 8 --seeds 12`) merge into one table. Exit 1 with a message when a
 (seed, spot, tips) occurs twice or a cell misses seeds that another cell has; with
 --drop-incomplete such seeds (a run stopped within a seed) are left out instead, and named on stderr.
@@ -35,7 +36,7 @@ def main(paths, drop_incomplete=False):
             key = (seed, spot, tips)
             if key in pinches:
                 sys.exit(f"{path}: seed {seed} {spot}/{tips} occurs twice")
-            pinches[key] = (outcome, ridge)
+            pinches[key] = (outcome, ridge, ", ball held," in line)
     cells = sorted({(s, t) for _, s, t in pinches}, key=lambda c: (SPOTS.index(c[0]), TIPS.index(c[1])))
     seeds = sorted({k[0] for k in pinches})
     if drop_incomplete:
@@ -52,15 +53,17 @@ def main(paths, drop_incomplete=False):
         counts = {"success": 0, "unstable": 0, "slipped_closing": 0, "slipped_lifting": 0, "ball_only": 0,
                   "no_spot": 0}
         ridges = []
-        for outcome, ridge in mine.values():
+        through_ball = 0
+        for outcome, ridge, ball_held in mine.values():
             counts[outcome] += 1
+            through_ball += outcome == "success" and ball_held
             if outcome != "no_spot":
                 ridges.append(ridge)
         ridges.sort()
         out.append({"spot": spot, "tips": tips, "trials": len(ridges), "successes": counts["success"],
                     "unstable": counts["unstable"], "slipped_closing": counts["slipped_closing"],
                     "slipped_lifting": counts["slipped_lifting"], "ball_only": counts["ball_only"],
-                    "no_spot": counts["no_spot"], "median_ridge_mm": ridges[len(ridges) // 2] if ridges else 0.0,
+                    "successes_through_ball": through_ball, "no_spot": counts["no_spot"], "median_ridge_mm": ridges[len(ridges) // 2] if ridges else 0.0,
                     "h_min_m": 0.004, "seeds": [seeds[0], seeds[-1]], "seed_list": seeds})
     json.dump(out, sys.stdout, indent=2)
     print()

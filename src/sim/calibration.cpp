@@ -45,7 +45,10 @@ std::vector<CalibrationCell> run_calibration(
       }
       ++cell.trials;
       switch (r.outcome) {
-        case GraspOutcome::kSuccess: ++cell.successes; break;
+        case GraspOutcome::kSuccess:
+          ++cell.successes;
+          if (r.ball_held) ++cell.successes_through_ball;
+          break;
         case GraspOutcome::kUnstable: ++cell.unstable; break;
         case GraspOutcome::kSlippedClosing: ++cell.slipped_closing; break;
         case GraspOutcome::kSlippedLifting: ++cell.slipped_lifting; break;

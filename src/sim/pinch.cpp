@@ -143,16 +143,27 @@ std::string to_string(GraspOutcome o) {
   return "?";
 }
 
-GraspOutcome classify_outcome(const World& w, double lift_height_m) {
-  if (w.status().unstable) return GraspOutcome::kUnstable;
-  const auto& c = w.capture();
-  const bool lifted = w.film_heights(lift_height_m).fraction_above_lift > 0.5;
-  if (c.captured && !c.anchors.empty() && lifted) return GraspOutcome::kSuccess;
-  const bool ball_up = w.ball_between_pads() &&
-                       w.ball_position_W().z() - w.config().table_z_m > lift_height_m;
-  if (ball_up) return GraspOutcome::kBallOnly;
-  if (c.n_caught > 0) return GraspOutcome::kSlippedLifting;
+GraspOutcome classify_outcome(const HeldState& s) {
+  if (s.unstable) return GraspOutcome::kUnstable;
+  if (s.bag_lifted && (s.film_caught || s.ball_up)) return GraspOutcome::kSuccess;
+  if (s.ball_up) return GraspOutcome::kBallOnly;
+  if (s.n_caught > 0) return GraspOutcome::kSlippedLifting;
   return GraspOutcome::kSlippedClosing;
+}
+
+HeldState held_state(const World& w, double lift_height_m) {
+  const auto& c = w.capture();
+  HeldState s;
+  s.unstable = w.status().unstable;
+  s.film_caught = c.captured && !c.anchors.empty();
+  s.bag_lifted = w.film_heights(lift_height_m).fraction_above_lift > 0.5;
+  s.ball_up = w.ball_between_pads() && w.ball_position_W().z() - w.config().table_z_m > lift_height_m;
+  s.n_caught = c.n_caught;
+  return s;
+}
+
+GraspOutcome classify_outcome(const World& w, double lift_height_m) {
+  return classify_outcome(held_state(w, lift_height_m));
 }
 
 std::optional<JointVector> solve_ik(const World& w, const Eigen::Isometry3d& X_WE_target,
@@ -235,6 +246,7 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
     r.slide_steps = w.capture().slide_steps;
     r.max_slide_m = w.capture().max_slide_m;
     r.lifted_fraction = w.film_heights(s.success_height_m).fraction_above_lift;
+    r.ball_held = w.ball_between_pads();
     r.decided_after_s = w.capture().decided ? w.capture().decided_at_s - sim0 : -1.0;
     r.sim_s = w.time_s() - sim0;
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

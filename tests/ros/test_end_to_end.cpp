@@ -196,6 +196,10 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
 // on its /clock, as a graph on a real robot would be timed): a crumpled-bag grasp trial runs to a
 // ground-truth TrialOutcome. The short loop of the lock-step test (3 s window, faster moves) keeps
 // it to about half a minute. Skips when the sim node was built without module sim.
+// Rubber tips: free-running, the grasp depends on when frames arrive, and on seed 0 the classical
+// planner's tape grasps near the ball ran away in 2 of 3 runs at the 1.25 ms episode step (the
+// step's known weak spot: tape pads on film over the ball, 4 of 20 calibration pinches; docs/sim.md
+// "Session 15"). This test is of the graph, not of that spot; the lock-step tests run tape.
 TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   graph->nh().setParam("/use_sim_time", true);
@@ -211,8 +215,8 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
         outcome = *m;
       }));
   Observer obs(graph->nh());
-  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=crumpled", "_seed:=0",
-                                                           "_camera_rate_hz:=10",
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=crumpled", "_tips:=rubber",
+                                                           "_seed:=0", "_camera_rate_hz:=10",
                                                            "_cache_dir:=" + graph->log_dir() + "/sim_cache"});
   if (auto rc = sim.wait_exit(3.0); rc && *rc == 2 && sim.log_tail().find("needs module sim") != std::string::npos)
     GTEST_SKIP() << "clearbag_sim_node built without module sim";
@@ -237,7 +241,7 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
     std::lock_guard<std::mutex> l(mutex);
     o = *outcome;
   }
-  std::printf("[ measured ] MuJoCo trial through ROS, crumpled seed 0: %s after %.2f s of simulated time (%s)\n",
+  std::printf("[ measured ] MuJoCo trial through ROS, crumpled seed 0, rubber: %s after %.2f s of simulated time (%s)\n",
               o.outcome.c_str(), o.duration_s, o.detail.c_str());
   const std::set<std::string> classes{"success", "slipped_closing", "slipped_lifting", "ball_only", "unstable"};
   EXPECT_TRUE(classes.count(o.outcome)) << o.outcome;
@@ -278,7 +282,7 @@ std::string vector_param(const Eigen::Vector3d& v) {
 // [--lift-drag-reference-s R]` in process, with the given loop, on the graph's settled-bag cache.
 clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
                                               const clearbag::trials::ClosedLoopConfig& loop,
-                                              double lift_drag_reference_s = 0.0) {
+                                              double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s) {
   namespace trials = clearbag::trials;
   trials::SimTrialConfig tc;
   tc.loop = loop;
@@ -303,7 +307,8 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
                                            const clearbag::trials::ClosedLoopConfig& loop,
                                            const std::vector<std::string>& control_args,
                                            std::optional<clearbag::trials::TrialOutcome> in_process = std::nullopt,
-                                           bool late_camera_info = false, double lift_drag_reference_s = 0.0) {
+                                           bool late_camera_info = false,
+                                           double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s) {
   LockstepComparison r;
   const std::string cache = graph->log_dir() + "/sim_cache";
   const std::uint64_t seed = spec.seed;
@@ -342,7 +347,7 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   std::vector<std::string> sim_args{"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips,
                                     "_seed:=" + std::to_string(seed), "_camera_rate_hz:=30", "_lockstep:=true",
                                     "_max_real_time_factor:=0", "_cache_dir:=" + cache};
-  if (lift_drag_reference_s > 0) sim_args.push_back("_lift_drag_reference_s:=" + std::to_string(lift_drag_reference_s));
+  sim_args.push_back("_lift_drag_reference_s:=" + std::to_string(lift_drag_reference_s));
   rt::Child& sim = graph->start_node("clearbag_sim_node", sim_args);
   std::vector<std::string> vision_args{"_planner:=" + spec.planner, "_camera_model/model:=pinhole", "_lockstep:=true",
                                        "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
@@ -498,13 +503,14 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) 
 // The same on a grasp that succeeds (the one above may end in any class): border planner, rubber
 // tips, the first crumpled seed of 0-3 whose in-process trial is a success, through ROS in
 // lock-step. Shows that the ROS graph lifts and holds the bag exactly where the sim trial does.
-// With the lift's drag of an 8 s lift (SimConfig::lift_drag_reference_s; the 3 s lift then has
+// With the default lift drag of an 8 s lift (SimConfig::lift_drag_reference_s; the 3 s lift then has
 // 3/8 of the film's damping): the sim node takes the lift's start and duration from the control
 // node's cycles, and the film must end where the sim trial's did.
 TEST(EndToEnd, LockstepTrialThroughRosSucceedsWhereTheInProcessSimTrialSucceeds) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
-  const double lift_drag_reference_s = 8.0;
+  const double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s;
+  ASSERT_GT(lift_drag_reference_s, 0) << "the test is of the lift drag, on by default";
   for (std::uint64_t seed = 0; seed < 4; ++seed) {
     const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
     auto in_process = run_in_process(graph, spec, loop, lift_drag_reference_s);

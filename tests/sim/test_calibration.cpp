@@ -17,7 +17,7 @@ namespace clearbag::sim {
 namespace {
 
 struct Row {
-  int trials = 0, successes = 0, unstable = 0, ball_only = 0;
+  int trials = 0, successes = 0, unstable = 0, ball_only = 0, through_ball = 0;
 };
 
 // The table quoted in docs/sim.md ("The recorded bag as the default"): `clearbag sim calibrate
@@ -37,6 +37,7 @@ std::map<std::string, Row> committed_table() {
     r.successes = c.at("successes");
     r.unstable = c.at("unstable");
     r.ball_only = c.at("ball_only");
+    r.through_ball = c.at("successes_through_ball");
     rows[c.at("spot").get<std::string>() + "/" + c.at("tips").get<std::string>()] = r;
   }
   return rows;
@@ -67,11 +68,12 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
   // Bullet 2: across a raised crease, and on the sealed edge, both tips mostly hold.
   for (const char* cell : {"crease/rubber", "crease/tape", "edge/rubber", "edge/tape"})
     EXPECT_TRUE(mostly(t.at(cell).successes, t.at(cell).trials)) << cell;
-  // Over the ball the pads close on the ball through the film, an outcome the table counts apart
-  // (ball_only) from success and slips. Which of them dominates is not one of the real
-  // observations: on the recorded bag rubber mostly drags film in with the ball and lifts the bag
-  // (docs/sim.md), on the 18 x 20 cm bag both tips mostly held the ball only.
-  for (const char* cell : {"ball/rubber", "ball/tape"}) EXPECT_GT(t.at(cell).ball_only, 0) << cell;
+  // Over the ball the pads close on the ball through the film. A bag lifted that way is a success
+  // (the paper's task: the bag with the ball in it), counted apart as successes_through_ball; the
+  // ball up with the bag left down is ball_only. Both tips must meet the ball: the mechanism the
+  // rule is about is in the table.
+  for (const char* cell : {"ball/rubber", "ball/tape"})
+    EXPECT_GT(t.at(cell).through_ball + t.at(cell).ball_only, 0) << cell;
 }
 
 TEST(SimCalibration, RubberDragsAFoldAndHoldsWhereTapeSlipsOnTheSameFlatBag) {

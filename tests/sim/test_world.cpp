@@ -273,6 +273,7 @@ TEST(SimWorld, LiftDragScalesTheFilmDampingByTheLiftsDurationOverTheReference) {
   w.begin_lift(std::nan(""));  // no duration: nothing to scale by
   EXPECT_EQ(m->dof_damping[film_dof], film0);
   SimConfig off;
+  off.lift_drag_reference_s = 0.0;
   World w_off(off);
   w_off.begin_lift(4.0);
   EXPECT_EQ(w_off.film_damping_scale(), 1.0);
@@ -348,6 +349,7 @@ TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
   SimConfig c;
   c.bag = BagState::kFlat;
   c.seed = 4;
+  c.episode_timestep_s = 0;  // the episode at the settling step (the default is 1.25 ms)
   World base(c);
   ASSERT_TRUE(base.prepare(dir.string()));
   EXPECT_GT(base.last_prepare_wall_s(), 0.0);  // settled afresh, written to the cache
@@ -706,6 +708,31 @@ void place_particle(World& w, int k, double x, double y, double z) {
   const int b = mj_name2id(m, mjOBJ_BODY, ("film_" + std::to_string(k)).c_str());
   const double p[3] = {kBagCentreX + x, kBagCentreY + y, w.config().table_z_m + z};
   for (int c = 0; c < 3; ++c) w.data()->qpos[m->jnt_qposadr[j] + c] = p[c] - m->body_pos[3 * b + c];
+}
+
+// The paper's task is to pick up the bag with the ball inside: held by caught film or by the ball
+// pinched through the film, a lifted bag is a success; the ball up without the bag is not.
+TEST(SimGroundTruth, BagLiftedByCaughtFilmOrByTheBallIsASuccess) {
+  auto outcome = [](bool film, bool lifted, bool ball, int n_caught, bool unstable = false) {
+    HeldState s;
+    s.film_caught = film;
+    s.bag_lifted = lifted;
+    s.ball_up = ball;
+    s.n_caught = n_caught;
+    s.unstable = unstable;
+    return to_string(classify_outcome(s));
+  };
+  EXPECT_EQ(outcome(true, true, false, 3), "success");
+  EXPECT_EQ(outcome(false, true, true, 0), "success");   // the ball through the film lifts the bag
+  EXPECT_EQ(outcome(true, true, true, 2), "success");
+  EXPECT_EQ(outcome(false, false, true, 0), "ball_only");  // the ball up, the bag left down
+  EXPECT_EQ(outcome(false, false, true, 4), "ball_only");
+  EXPECT_EQ(outcome(true, false, false, 2), "slipped_lifting");  // caught, but the bag is not up
+  EXPECT_EQ(outcome(false, false, false, 2), "slipped_lifting");
+  EXPECT_EQ(outcome(false, false, false, 0), "slipped_closing");
+  // Film up with nothing in the pads (draped over a finger) is no grasp.
+  EXPECT_EQ(outcome(false, true, false, 0), "slipped_closing");
+  EXPECT_EQ(outcome(true, true, true, 3, /*unstable=*/true), "unstable");
 }
 
 TEST(SimGroundTruth, FilmFoldedOverTheSealIsStillOnTheBag) {

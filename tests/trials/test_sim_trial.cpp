@@ -340,14 +340,15 @@ TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachable
   // 0.56 rad was lifted by the bag but the executor never reached the lift pose (joint_limit);
   // the second cluster (0.596, 0.039) m at 0.437 rad completed in the simulator. That wrist limit
   // came from turning to the lift's yaw while carrying; with the turn before carrying
-  // (ExecutorConfig::turn_before_carrying, off by default) the executor takes the grasp's other
-  // half turn and the first grasp completes.
+  // (ExecutorConfig::turn_before_carrying, the default since session 15) the executor takes the
+  // grasp's other half turn and the first grasp completes.
   sim::SimConfig cfg;
   cfg.bag = sim::BagState::kFlat;
   cfg.tips = sim::TipMaterial::kTape;
   cfg.seed = 2;
   const sim::World world(cfg);  // only its robot (q_neutral) is used: no settling needed
   SimTrialConfig c;
+  c.loop.executor.turn_before_carrying = false;  // as in session 2
   GraspPose at_limit;
   at_limit.p_WG = Eigen::Vector3d(0.5180784863139076, -0.00962266510183578, -0.015);
   at_limit.theta_rad = 0.5640992905535729;

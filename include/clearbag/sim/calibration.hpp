@@ -15,6 +15,7 @@ struct CalibrationCell {
   TipMaterial tips = TipMaterial::kRubber;
   int trials = 0, successes = 0, unstable = 0, no_spot = 0;
   int slipped_closing = 0, slipped_lifting = 0, ball_only = 0;
+  int successes_through_ball = 0;  ///< successes with the ball between the pads at the end
   double median_ridge_mm = 0;  ///< highest film between the faces at the catch, median [mm]
 };
 

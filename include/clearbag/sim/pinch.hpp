@@ -13,19 +13,36 @@
 
 namespace clearbag::sim {
 
-/// Outcome of a grasp, by ground truth after the hold.
+/// Outcome of a grasp, by ground truth after the hold. The paper's task is to pick up the bag
+/// with the ping-pong ball inside it; a grasp succeeds when the bag comes up and stays up, held
+/// by film caught between the pads or by the ball pinched through the film (docs/trials.md,
+/// "Session 15": the ball's case was ball_only before).
 enum class GraspOutcome {
-  kSuccess,          ///< film caught between the pads and most of the film lifted and held
+  kSuccess,          ///< most of the film lifted and held, by caught film or by the ball in the pads
   kSlippedClosing,   ///< the fingers closed without catching film (or caught nothing but air)
   kSlippedLifting,   ///< film was caught at closure but slid out during the lift or hold
-  kBallOnly,         ///< the pads hold the ball (through the film) and no film is caught; the bag
-                     ///< may be up, hanging around the ball (fraction lifted not tested)
+  kBallOnly,         ///< the pads hold the ball (through the film) up, but the bag is not lifted
   kUnstable,         ///< the physics went unstable (see World::status())
 };
 std::string to_string(GraspOutcome o);
 
-/// Success test at the end of a hold: film caught (anchors active) and more than half of the film
-/// particles higher than `lift_height_m` above the table.
+/// What ground truth shows at the end of a hold: the inputs of classify_outcome.
+struct HeldState {
+  bool unstable = false;    ///< the physics went unstable
+  bool film_caught = false;  ///< the capture model holds film between the pads (anchors active)
+  bool bag_lifted = false;   ///< more than half of the film particles above the lift height
+  bool ball_up = false;      ///< the ball between the pads and above the lift height
+  int n_caught = 0;          ///< film particles caught during the grasp, slipped ones included
+};
+
+/// The outcome of a held state: unstable; else success when the bag is lifted and held by film
+/// or by the ball; else ball_only when the ball is up; else slipped while lifting when film was
+/// caught at some point; else slipped while closing.
+GraspOutcome classify_outcome(const HeldState& state);
+
+/// The held state of `world` now, with film counted as lifted above `lift_height_m` [m] over the
+/// table, and its outcome.
+HeldState held_state(const World& world, double lift_height_m);
 GraspOutcome classify_outcome(const World& world, double lift_height_m);
 
 /// Timing of a scripted pinch [s] and heights [m].
@@ -51,7 +68,7 @@ struct PinchScript {
   double success_height_m = 0.06;   ///< film above this height above the table counts as lifted [m]
   /// Stop as soon as the outcome cannot change any more: nothing is caught (at closure, or
   /// everything slipped during the lift) and the pads do not hold the ball. The outcome is the one
-  /// the full script would give (success needs caught film, ball_only the ball between the pads);
+  /// the full script would give (success and ball_only need caught film or the ball between the pads);
   /// lifted_fraction and sim_s are those of the moment it stopped.
   bool stop_when_decided = true;
 };
@@ -72,6 +89,7 @@ struct PinchResult {
   double max_load_to_cap = 0, max_slide_m = 0;
   long slide_steps = 0;
   double lifted_fraction = 0;     ///< share of film particles above success_height at the end
+  bool ball_held = false;         ///< the ball between the pads at the end
   double sim_s = 0, wall_s = 0;
   std::string unstable_reason;
 };

@@ -150,12 +150,12 @@ struct SimConfig {
   double solver_tolerance = 1e-8;
   /// The episode's physics step [s] (after World::prepare; 0 = timestep_s). Settled (cached) states
   /// are always made at timestep_s, so they do not depend on it. A value that divides the 5 ms
-  /// control cycle keeps the controller at 200 Hz (5/3 ms: 3 steps, 2.5 ms: 2 steps). MuJoCo
+  /// control cycle keeps the controller at 200 Hz (1.25 ms: 4 steps, 5/3 ms: 3, 2.5 ms: 2). MuJoCo
   /// stiffens no contact below 2 steps: a 4 ms contact time constant acts as 5 ms at 2.5 ms.
-  /// For comparison (docs/sim.md, "Speed"): the calibration and the trials were measured at 1 ms.
-  /// 5/3 ms halves a trial's CPU with the same border rates at N = 200, but the calibration's tape
-  /// pinches on the ball and on creases then go unstable as the pads land (session 11).
-  double episode_timestep_s = 0.0;
+  /// 1.25 ms is the default since session 15 (with the executor's faster moves and the lift drag
+  /// below: docs/trials.md, "Session 14"); sessions 1-14 ran the episodes at 1 ms. At 5/3 ms the
+  /// calibration's tape pinches on the ball and on creases go unstable as the pads land (session 11).
+  double episode_timestep_s = 0.00125;
   /// The episode's CG iteration cap (after World::prepare; 0 = solver_iterations, which also
   /// settles the states). For comparison, as episode_timestep_s.
   int episode_solver_iterations = 0;
@@ -163,13 +163,14 @@ struct SimConfig {
   /// act against the world like a drag: 16 % of the bag's weight at the 8 s lift's peak speed).
   /// States settle with the MJCF's. For comparison (docs/trials.md, "Session 12"): 1 = the model.
   double episode_film_damping_scale = 1.0;
-  /// The lift's drag, kept as it was in a lift of this duration [s] (0 = off, the default: the
-  /// damping above throughout). The film's damping is a drag that grows with speed (above), and the
-  /// capture model was calibrated on lifts of about 8 s; a lift of T s scales it by T / this
-  /// (World::begin_lift), so that the film meets the same drag at each point of the path as in the
-  /// reference lift. The bag's inertia then differs (peak acceleration (ref / T)^2 as large, 1 %
-  /// of g for T = 5.5 s and ref 8 s), the weight and the drag do not. docs/trials.md, "Session 13".
-  double lift_drag_reference_s = 0.0;
+  /// The lift's drag, kept as it was in a lift of this duration [s] (0 = off: the damping above
+  /// throughout). The film's damping is a drag that grows with speed (above), and the capture model
+  /// was calibrated on lifts of 8 s; a lift of T s scales it by T / this (World::begin_lift), so
+  /// that the film meets the same drag at each point of the path as in the reference lift. The
+  /// bag's inertia then differs (peak acceleration (ref / T)^2 as large, 1 % of g for T = 5.5 s and
+  /// ref 8 s), the weight and the drag do not. Default 8 s since session 15 (sessions 1-14: off,
+  /// with 8 s lifts); docs/trials.md, "Session 13".
+  double lift_drag_reference_s = 8.0;
   /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
   /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
   /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:

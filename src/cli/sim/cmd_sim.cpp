@@ -50,7 +50,7 @@ void add_calibrate(CLI::App& sim) {
     WorldOptions world;
     double lift_duration_s = -1;
     double max_angular_speed_rad_s = -1;
-    bool turn_before_carrying = false;
+    bool turn_before_carrying = sim::PinchScript{}.turn_before_carrying;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")->check(CLI::Range(1, 100000));
@@ -70,15 +70,15 @@ void add_calibrate(CLI::App& sim) {
                   "1/0: CaptureParams::drag_fold on/off (default: the field's default; for comparison)");
   add_world_options(cmd, o->world, kAllWorldOptions);
   cmd->add_option("--lift-duration-s", o->lift_duration_s,
-                  "PinchScript::lift_duration_s (default: the trials' executor's, 8 s; for comparison)")
+                  "PinchScript::lift_duration_s (default: the trials' executor's, 5.5 s; for comparison)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--max-angular-speed", o->max_angular_speed_rad_s,
-                  "PinchScript::max_angular_speed_rad_s: the lift's peak yaw rate (default the executor's, 0.3 rad/s; "
+                  "PinchScript::max_angular_speed_rad_s: the lift's peak yaw rate (default the executor's, 0.45 rad/s; "
                   "for comparison)")
       ->check(CLI::Range(0.05, 2.0));
-  cmd->add_flag("--turn-before-carrying", o->turn_before_carrying,
+  cmd->add_flag("--turn-before-carrying,!--no-turn-before-carrying", o->turn_before_carrying,
                 "PinchScript::turn_before_carrying: the grasp's half turn that leaves the lift at most a quarter turn "
-                "(default off, as the executor's; for comparison)");
+                "(default on, as the executor's; for comparison)");
   cmd->add_option("--out", o->out,
                   "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
@@ -97,14 +97,15 @@ void add_calibrate(CLI::App& sim) {
     apply_world_options(o->world, opt.base);
     if (o->lift_duration_s > 0) opt.script.lift_duration_s = o->lift_duration_s;
     if (o->max_angular_speed_rad_s > 0) opt.script.max_angular_speed_rad_s = o->max_angular_speed_rad_s;
-    if (o->turn_before_carrying) opt.script.turn_before_carrying = true;
+    opt.script.turn_before_carrying = o->turn_before_carrying;
     auto to_json = [&](const std::vector<sim::CalibrationCell>& cells, int seeds_done) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& c : cells)
         out.push_back({{"spot", sim::to_string(c.spot)}, {"tips", sim::to_string(c.tips)},
                        {"trials", c.trials}, {"successes", c.successes}, {"unstable", c.unstable},
                        {"slipped_closing", c.slipped_closing}, {"slipped_lifting", c.slipped_lifting},
-                       {"ball_only", c.ball_only}, {"no_spot", c.no_spot},
+                       {"ball_only", c.ball_only}, {"successes_through_ball", c.successes_through_ball},
+                       {"no_spot", c.no_spot},
                        {"median_ridge_mm", c.median_ridge_mm},
                        {"h_min_m", opt.base.capture.h_min_m},
                        {"seeds", {o->first_seed, o->first_seed + seeds_done - 1}}});
@@ -127,7 +128,7 @@ void add_calibrate(CLI::App& sim) {
                       << " ridge " << std::fixed << std::setprecision(1)
                       << 1000 * r.ridge_height_m << " mm, fold " << 1000 * r.fold_height_m << " mm, caught " << r.n_caught << ", slipped "
                       << r.n_slipped << ", lifted " << std::setprecision(2) << r.lifted_fraction
-                      << std::setprecision(1);
+                      << (r.ball_held ? ", ball held" : "") << std::setprecision(1);
             if (r.decided_after_s < 0)
               std::cerr << ", undecided";
             else
@@ -203,7 +204,8 @@ void add_pinch(CLI::App& sim) {
                         {"caught_at_close", r.caught_at_close}, {"decided_after_s", r.decided_after_s},
                         {"ridge_mm", 1000 * r.ridge_height_m},
                         {"n_caught", r.n_caught}, {"n_slipped", r.n_slipped},
-                        {"lifted_fraction", r.lifted_fraction}, {"sim_s", r.sim_s}, {"wall_s", r.wall_s},
+                        {"lifted_fraction", r.lifted_fraction}, {"ball_held", r.ball_held},
+                        {"sim_s", r.sim_s}, {"wall_s", r.wall_s},
                         {"grasp", {{"x", g->p_WG.x()}, {"y", g->p_WG.y()}, {"z", g->p_WG.z()},
                                    {"theta", g->theta_rad}}}};
     if (!r.unstable_reason.empty()) j["reason"] = r.unstable_reason;

@@ -54,7 +54,8 @@ struct SimOptions {
   double descend_duration_s = -1;     ///< --descend-duration-s (comparisons; default the executor's)
   double max_angular_speed_rad_s = -1;  ///< --max-angular-speed (comparisons; default the executor's)
   double max_linear_speed_m_s = -1;   ///< --max-linear-speed (comparisons; default the executor's)
-  bool turn_before_carrying = false;  ///< --turn-before-carrying: ExecutorConfig::turn_before_carrying on
+  /// --turn-before-carrying / --no-turn-before-carrying: ExecutorConfig::turn_before_carrying
+  bool turn_before_carrying = control::ExecutorConfig{}.turn_before_carrying;
 };
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
@@ -77,20 +78,21 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   add_world_options(cmd, o.world, kAllWorldOptions);
   cmd->add_option("--lift-duration-s", o.lift_duration_s,
                   "ExecutorConfig::lift_duration_s: the lift's cubic (longer where the 0.15 m/s peak-speed cap needs "
-                  "it; default 8 s; session 11 measured 5.5 s)")
+                  "it; default 5.5 s; sessions 1-14: 8 s)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--descend-duration-s", o.descend_duration_s,
-                  "ExecutorConfig::descend_duration_s: pre-grasp to grasp (default 3 s; session 11 measured 2 s)")
+                  "ExecutorConfig::descend_duration_s: pre-grasp to grasp (default 2 s; sessions 1-14: 3 s)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--max-angular-speed", o.max_angular_speed_rad_s,
-                  "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.3; session 11 measured 0.45)")
+                  "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.45; sessions 1-14: 0.3)")
       ->check(CLI::Range(0.05, 2.0));
   cmd->add_option("--max-linear-speed", o.max_linear_speed_m_s,
                   "ExecutorConfig::max_linear_speed_m_s: a move's peak speed [m/s] (default 0.15)")
       ->check(CLI::Range(0.02, 1.0));
-  cmd->add_flag("--turn-before-carrying", o.turn_before_carrying,
+  cmd->add_flag("--turn-before-carrying,!--no-turn-before-carrying", o.turn_before_carrying,
                 "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift at most a quarter "
-                "turn (default off: the half turn nearest the arm's start; docs/trials.md \"Session 11\")");
+                "turn (default on; off, as in sessions 1-14: the half turn nearest the arm's start; docs/trials.md "
+                "\"Session 11\")");
   cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
                 "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
@@ -106,7 +108,7 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   if (o.descend_duration_s > 0) c.loop.executor.descend_duration_s = o.descend_duration_s;
   if (o.max_angular_speed_rad_s > 0) c.loop.executor.max_angular_speed_rad_s = o.max_angular_speed_rad_s;
   if (o.max_linear_speed_m_s > 0) c.loop.executor.max_linear_speed_m_s = o.max_linear_speed_m_s;
-  if (o.turn_before_carrying) c.loop.executor.turn_before_carrying = true;
+  c.loop.executor.turn_before_carrying = o.turn_before_carrying;
   apply_world_options(o.world, c.world);
   return c;
 }

@@ -48,7 +48,8 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "SimConfig::solver_iterations (default 40, also when settling; for comparison)");
     cmd->add_option("--episode-timestep-ms", o.episode_timestep_ms,
                     "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
-                    "(default 0 = the 1 ms step; 1.6666666666666667 = 5/3 ms, 3 steps a 5 ms control cycle: docs/trials.md \"Session 11\")");
+                    "(default 1.25, 4 steps a 5 ms control cycle; 0 = the 1 ms settling step, as in sessions 1-14; "
+                    "1.6666666666666667 = 5/3 ms: docs/trials.md \"Session 11\")");
     cmd->add_option("--episode-iterations", o.episode_iterations,
                     "SimConfig::episode_solver_iterations: the episode's CG cap, states settled at 40 "
                     "(default 0 = solver_iterations; for comparison)");
@@ -59,8 +60,8 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
         ->check(CLI::Range(0.0, 100.0));
     cmd->add_option("--lift-drag-reference-s", o.lift_drag_reference_s,
                     "SimConfig::lift_drag_reference_s: a lift of T s scales the film's damping by T / this, the "
-                    "drag of a lift of this duration at each point of the path (default 0 = off; 8 with a faster "
-                    "--lift-duration-s: docs/trials.md \"Session 13\")")
+                    "drag of a lift of this duration at each point of the path (default 8; 0 = off, as in sessions "
+                    "1-14: docs/trials.md \"Session 13\")")
         ->check(CLI::Range(0.0, 60.0));
   }
 }
@@ -105,7 +106,8 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
   if (o.episode_iterations >= 0) r["episode_solver_iterations"] = cfg.episode_solver_iterations;
   if (o.episode_film_damping_scale >= 0) r["episode_film_damping_scale"] = cfg.episode_film_damping_scale;
-  if (o.lift_drag_reference_s >= 0) r["lift_drag_reference_s"] = cfg.lift_drag_reference_s;
+  // Always, as the episode step (cmd_trials.cpp): its default changed in session 15.
+  r["lift_drag_reference_s"] = cfg.lift_drag_reference_s;
 }
 
 }  // namespace clearbag::cli

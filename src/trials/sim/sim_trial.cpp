@@ -504,6 +504,7 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   const sim::FilmHeightStats film = world.film_heights(config.lifted_height_m);
   det["lifted_fraction"] = film.fraction_above_lift;
   det["film_median_height_m"] = film.median_m;  // as the ROS sim node's TrialOutcome.lift_height_m
+  det["ball_between_pads"] = world.ball_between_pads();  // a success may hold the bag by the ball
   TrialEvidence ev;
   ev.unstable = world.status().unstable;
   if (ev.unstable) det["unstable_reason"] = world.status().reason;
