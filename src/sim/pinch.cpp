@@ -239,7 +239,9 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   auto finish = [&](GraspOutcome o) {
     w.end_lift();  // if it stopped while lifting
     r.outcome = o;
-    r.unstable_reason = w.status().reason;
+    if (w.status().unstable) r.unstable_reason = w.status().reason;  // else keep "no IK solution"
+    r.peak_speed = w.status().peak_speed;
+    r.peak_speed_dof = w.status().peak_speed_dof;
     r.n_caught = w.capture().n_caught;
     r.n_slipped = w.capture().n_slipped;
     r.max_load_to_cap = w.capture().max_load_to_cap;

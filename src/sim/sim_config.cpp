@@ -51,6 +51,7 @@ void SimConfig::validate() const {
   check(solver_tolerance > 0 && solver_tolerance <= 1e-3, "solver_tolerance", solver_tolerance, "in (0, 1e-3]");
   check(std::isfinite(table_z_m), "table_z_m", table_z_m, "finite");
   check(max_speed_m_s > 0, "max_speed_m_s", max_speed_m_s, "> 0");
+  check(max_speed_steps >= 1, "max_speed_steps", max_speed_steps, ">= 1");
   const auto& b = bag_params;
   check(b.size_x_m > 0.05 && b.size_x_m < 0.5, "bag_params.size_x_m", b.size_x_m, "in (0.05, 0.5) m");
   check(b.size_y_m > 0.05 && b.size_y_m < 0.5, "bag_params.size_y_m", b.size_y_m, "in (0.05, 0.5) m");

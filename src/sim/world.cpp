@@ -243,6 +243,9 @@ void World::use_episode_numerics() {
       config_.episode_solver_iterations > 0 ? config_.episode_solver_iterations : config_.solver_iterations;
   m_->opt.tolerance = config_.solver_tolerance;
   scale_film_damping(config_.episode_film_damping_scale);
+  status_.peak_speed = 0;  // the episode's peak, not the settling's
+  status_.peak_speed_dof = -1;
+  status_.peak_speed_t_s = 0;
 }
 
 void World::begin_lift(double duration_s) {
@@ -250,7 +253,16 @@ void World::begin_lift(double duration_s) {
     scale_film_damping(config_.episode_film_damping_scale * duration_s / config_.lift_drag_reference_s);
 }
 
-void World::end_lift() { scale_film_damping(config_.episode_film_damping_scale); }
+void World::end_lift() {
+  scale_film_damping(config_.episode_film_damping_scale);
+  following_lift_ = false;
+}
+
+void World::follow_lift(bool lifting, double duration_s) {
+  if (lifting && !following_lift_) begin_lift(duration_s);
+  if (!lifting && following_lift_) end_lift();
+  following_lift_ = lifting;
+}
 
 void World::scale_film_damping(double scale) {
   film_damping_scale_ = scale;
@@ -493,27 +505,52 @@ void World::update_capture() {
   if (capture_.anchors.empty()) capture_.captured = false;  // everything slipped out
 }
 
+void World::set_unstable(std::string reason) {
+  status_.unstable = true;
+  status_.reason = std::move(reason);
+}
+
 bool World::check_stability() {
   for (int i = 0; i < mjNWARNING; ++i) {
     if (d_->warning[i].number > 0) {
       std::ostringstream os;
       os << "seed " << config_.seed << ": MuJoCo warning " << warning_name(i) << " at t=" << d_->time
          << " s";
-      status_ = {true, os.str()};
+      set_unstable(os.str());
       return false;
     }
   }
+  // A runaway grows; a contact's kick decays. A film particle squeezed between a tape pad and the
+  // table, or whipped in the lift, is shot out at up to 5.5 m/s for one step and is under 2 m/s two
+  // steps later (session 16: docs/sim.md, "Stability"). So speed over the cap is a runaway when
+  // some DoF stays over it for max_speed_steps steps in a row, or passes twice the cap at once.
+  int fastest = -1;
   for (int i = 0; i < m_->nv; ++i) {
     // The ball's spin may be fast (it rolls: 5 rad/s at 0.1 m/s); cap it 20x higher.
     const bool spin = i >= ball_dof_ + 3 && i < ball_dof_ + 6;
     const double cap = spin ? 20 * config_.max_speed_m_s : config_.max_speed_m_s;
-    if (!std::isfinite(d_->qvel[i]) || std::abs(d_->qvel[i]) > cap) {
+    const double v = std::abs(d_->qvel[i]);
+    if (!spin && v > status_.peak_speed) {
+      status_.peak_speed = v;
+      status_.peak_speed_dof = i;
+      status_.peak_speed_t_s = d_->time;
+    }
+    if (!std::isfinite(d_->qvel[i]) || v > 2 * cap) {
       std::ostringstream os;
       os << "seed " << config_.seed << ": runaway or NaN velocity " << d_->qvel[i] << " at dof " << i
          << ", t=" << d_->time << " s";
-      status_ = {true, os.str()};
+      set_unstable(os.str());
       return false;
     }
+    if (v > cap && (fastest < 0 || v > std::abs(d_->qvel[fastest]))) fastest = i;
+  }
+  status_.fast_steps = fastest >= 0 ? status_.fast_steps + 1 : 0;
+  if (status_.fast_steps >= config_.max_speed_steps) {
+    std::ostringstream os;
+    os << "seed " << config_.seed << ": runaway or NaN velocity " << d_->qvel[fastest] << " at dof " << fastest
+       << ", t=" << d_->time << " s (over the cap " << status_.fast_steps << " steps in a row)";
+    set_unstable(os.str());
+    return false;
   }
   // The ball never leaves the bag (it is sealed): a ball farther than two particle pitches from
   // every film particle has passed between them (the film has no geometry between its
@@ -527,12 +564,12 @@ bool World::check_stability() {
     std::ostringstream os;
     os << "seed " << config_.seed << ": the ball left the bag (farther than " << reach
        << " m from every film particle) at t=" << d_->time << " s";
-    status_ = {true, os.str()};
+    set_unstable(os.str());
     return false;
   }
   for (int i = 0; i < m_->nq; ++i) {
     if (!std::isfinite(d_->qpos[i])) {
-      status_ = {true, "seed " + std::to_string(config_.seed) + ": NaN position"};
+      set_unstable("seed " + std::to_string(config_.seed) + ": NaN position");
       return false;
     }
   }
@@ -604,7 +641,7 @@ bool World::step_n(int n) {
       d_->pstack = 0;
       std::ostringstream os;
       os << "seed " << config_.seed << ": " << e.what() << " at t=" << d_->time << " s";
-      status_ = {true, os.str()};
+      set_unstable(os.str());
       return false;
     }
     if constexpr (kProfile) c = now_s();

@@ -60,7 +60,7 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
   }
   // Unstable pinches are counted apart, never as outcomes; the table must not show a rate above
   // the trials' 1 % bound (issue 5): the Wilson 95 % interval of the unstable share starts below it
-  // (the committed table: 2 of 158, 1.3 %, interval 0.3-4.5 %: docs/sim.md).
+  // (the committed table: 0 of 158 since session 16's runaway rule; 4 of 158 before: docs/sim.md).
   EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01) << unstable << " unstable in " << pinches;
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
   EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));
@@ -70,10 +70,10 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
     EXPECT_TRUE(mostly(t.at(cell).successes, t.at(cell).trials)) << cell;
   // Over the ball the pads close on the ball through the film. A bag lifted that way is a success
   // (the paper's task: the bag with the ball in it), counted apart as successes_through_ball; the
-  // ball up with the bag left down is ball_only. Both tips must meet the ball: the mechanism the
-  // rule is about is in the table.
+  // ball up with the bag left down is ball_only. With both tips some bag must be lifted that way:
+  // the mechanism the rule is about is in the table.
   for (const char* cell : {"ball/rubber", "ball/tape"})
-    EXPECT_GT(t.at(cell).through_ball + t.at(cell).ball_only, 0) << cell;
+    EXPECT_GT(t.at(cell).through_ball, 0) << cell;
 }
 
 TEST(SimCalibration, RubberDragsAFoldAndHoldsWhereTapeSlipsOnTheSameFlatBag) {

@@ -191,6 +191,33 @@ TEST(SimWorld, RunawayVelocityMakesTheEpisodeUnstableWithTheSeed) {
   EXPECT_FALSE(w.step(1)) << "an unstable world stays stopped";
 }
 
+TEST(SimWorld, OneStepKickOverTheSpeedCapIsNotARunawayButASustainedOneIs) {
+  SimConfig c;
+  c.seed = 44;
+  World w(c);
+  EXPECT_TRUE(w.step(5));
+  const int dof = w.model()->nv - 1;  // a film particle
+  const double kick = 1.2 * c.max_speed_m_s;  // over the cap, under twice it
+  int kicks_left = 1;
+  // The observer runs after the step, before the check: as a contact's one-step kick would.
+  w.set_step_observer([&] {
+    if (kicks_left > 0) {
+      w.data()->qvel[dof] = kick;
+      --kicks_left;
+    }
+  });
+  EXPECT_TRUE(w.step(c.max_speed_steps + 2)) << w.status().reason;
+  EXPECT_DOUBLE_EQ(w.status().peak_speed, kick);
+  EXPECT_EQ(w.status().peak_speed_dof, dof);
+
+  kicks_left = c.max_speed_steps;  // the same speed, held step after step
+  EXPECT_FALSE(w.step(c.max_speed_steps + 2));
+  EXPECT_TRUE(w.status().unstable);
+  EXPECT_NE(w.status().reason.find("dof " + std::to_string(dof)), std::string::npos) << w.status().reason;
+  EXPECT_NE(w.status().reason.find(std::to_string(c.max_speed_steps) + " steps in a row"), std::string::npos)
+      << w.status().reason;
+}
+
 TEST(SimWorld, MujocoErrorInAStepEndsTheEpisodeAsUnstableWithTheMessage) {
   SimConfig c;
   c.seed = 43;

@@ -91,6 +91,9 @@ struct PinchResult {
   double lifted_fraction = 0;     ///< share of film particles above success_height at the end
   bool ball_held = false;         ///< the ball between the pads at the end
   double sim_s = 0, wall_s = 0;
+  /// WorldStatus::peak_speed over the pinch, with its DoF [m/s, rad/s for the arm's hinges].
+  double peak_speed = 0;
+  int peak_speed_dof = -1;
   std::string unstable_reason;
 };
 

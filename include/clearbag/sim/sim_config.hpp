@@ -189,7 +189,12 @@ struct SimConfig {
   /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
   /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
   double table_z_m = -0.028;
-  double max_speed_m_s = 5.0;  ///< any body DoF faster than this -> unstable [m/s or rad/s]
+  /// A runaway: a body DoF faster than max_speed_m_s [m/s, rad/s for hinges; the ball's spin 20x]
+  /// on max_speed_steps steps in a row, or faster than twice it at once, or not finite. A contact's
+  /// kick passes 5 m/s for one step and decays (docs/sim.md, "Stability"); 1 = any step over it,
+  /// the rule until session 15.
+  double max_speed_m_s = 5.0;
+  int max_speed_steps = 3;
   BagParams bag_params;
   CaptureParams capture;
   CameraParams camera;

@@ -98,6 +98,13 @@ struct StepStats {
 struct WorldStatus {
   bool unstable = false;
   std::string reason;  ///< e.g. "seed 12: MuJoCo warning BADQACC at t=0.532 s"
+  /// The fastest DoF since the episode began (the end of prepare(), or restore_state()), the ball's
+  /// spin left out: how close a run came to SimConfig::max_speed_m_s [m/s, rad/s for the arm's
+  /// hinges], which DoF and when [s].
+  double peak_speed = 0;
+  int peak_speed_dof = -1;
+  double peak_speed_t_s = 0;
+  int fast_steps = 0;  ///< steps in a row so far with a DoF over the cap (check_stability)
 };
 
 /// Everything needed to put the world back exactly where it was.
@@ -164,6 +171,9 @@ class World {
   /// drag of the reference lift at each point of its path; otherwise they change nothing.
   void begin_lift(double duration_s);
   void end_lift();
+  /// For a caller that knows, each control cycle, whether its executor is lifting (the sim trial,
+  /// the ROS sim node): begin_lift(duration_s) on entering the lift, end_lift() on leaving it.
+  void follow_lift(bool lifting, double duration_s);
   /// The film damping's current share of the MJCF's (episode scale, times the lift's while lifting).
   double film_damping_scale() const { return film_damping_scale_; }
   double time_s() const { return d_->time; }
@@ -229,6 +239,7 @@ class World {
   void decide_capture();
   void accumulate_drag();
   bool check_stability();
+  void set_unstable(std::string reason);  ///< unstable for good, the peak speed kept
   template <bool kProfile>
   bool step_n(int n);  ///< step()'s loop, with or without the step profile
   void place_bag(std::mt19937_64& rng);
@@ -262,6 +273,7 @@ class World {
   bool closing_ = false;
   CaptureState capture_;
   WorldStatus status_;
+  bool following_lift_ = false;  ///< follow_lift's phase: inside a lift
   double prepare_wall_s_ = 0;
   bool profiling_ = false;
   StepStats stats_;

@@ -140,6 +140,7 @@ void add_calibrate(CLI::App& sim) {
             if (r.n_caught > 0)  // holding diagnostics (CaptureState::max_load_to_cap, ...)
               std::cerr << ", load/cap max " << std::setprecision(2) << r.max_load_to_cap << ", sliding steps "
                         << r.slide_steps << ", slid " << std::setprecision(1) << 1000 * r.max_slide_m << " mm";
+            std::cerr << ", peak speed " << std::setprecision(2) << r.peak_speed << " at dof " << r.peak_speed_dof;
             std::cerr << (r.unstable_reason.empty() ? "" : " (" + r.unstable_reason + ")") << "\n";
             return;
           }
@@ -206,6 +207,7 @@ void add_pinch(CLI::App& sim) {
                         {"n_caught", r.n_caught}, {"n_slipped", r.n_slipped},
                         {"lifted_fraction", r.lifted_fraction}, {"ball_held", r.ball_held},
                         {"sim_s", r.sim_s}, {"wall_s", r.wall_s},
+                        {"peak_speed", r.peak_speed}, {"peak_speed_dof", r.peak_speed_dof},
                         {"grasp", {{"x", g->p_WG.x()}, {"y", g->p_WG.y()}, {"z", g->p_WG.z()},
                                    {"theta", g->theta_rad}}}};
     if (!r.unstable_reason.empty()) j["reason"] = r.unstable_reason;

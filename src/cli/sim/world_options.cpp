@@ -63,6 +63,15 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "drag of a lift of this duration at each point of the path (default 8; 0 = off, as in sessions "
                     "1-14: docs/trials.md \"Session 13\")")
         ->check(CLI::Range(0.0, 60.0));
+    cmd->add_option("--max-speed", o.max_speed_m_s,
+                    "SimConfig::max_speed_m_s: a body DoF faster than this (m/s; the ball's spin 20x, rad/s) for "
+                    "--max-speed-steps steps in a row, or twice as fast once, makes the world unstable (default 5; "
+                    "for diagnosing unstable runs)")
+        ->check(CLI::Range(0.1, 1000.0));
+    cmd->add_option("--max-speed-steps", o.max_speed_steps,
+                    "SimConfig::max_speed_steps: steps in a row over --max-speed that make a runaway (default 3; "
+                    "1 = any step, the rule until session 15: docs/sim.md \"Stability\")")
+        ->check(CLI::Range(1, 1000));
   }
 }
 
@@ -90,6 +99,8 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   if (o.episode_iterations >= 0) cfg.episode_solver_iterations = o.episode_iterations;
   if (o.episode_film_damping_scale >= 0) cfg.episode_film_damping_scale = o.episode_film_damping_scale;
   if (o.lift_drag_reference_s >= 0) cfg.lift_drag_reference_s = o.lift_drag_reference_s;
+  if (o.max_speed_m_s > 0) cfg.max_speed_m_s = o.max_speed_m_s;
+  if (o.max_speed_steps >= 1) cfg.max_speed_steps = o.max_speed_steps;
   cfg.validate();  // names the field a bad value landed in (e.g. nodes_x < 4)
 }
 
@@ -108,6 +119,8 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   if (o.episode_film_damping_scale >= 0) r["episode_film_damping_scale"] = cfg.episode_film_damping_scale;
   // Always, as the episode step (cmd_trials.cpp): its default changed in session 15.
   r["lift_drag_reference_s"] = cfg.lift_drag_reference_s;
+  // Always: the rule changed in session 16 (before, one step over 5 m/s was a runaway).
+  r["runaway_rule"] = {{"max_speed_m_s", cfg.max_speed_m_s}, {"max_speed_steps", cfg.max_speed_steps}};
 }
 
 }  // namespace clearbag::cli

@@ -201,7 +201,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
   double next_state_s = start_s;
   std::uint64_t frames = 0, ack_timeouts = 0, cycle_timeouts = 0;
   bool reported = false;
-  bool in_lift = false;  // World::begin_lift was called (see the step below)
   std::optional<clearbag::GripperCommand> applied_gripper;
   auto publish_clock = [&](double t) {
     rosgraph_msgs::Clock clock;
@@ -345,10 +344,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     }
     // The film's drag through the lift (SimConfig::lift_drag_reference_s; nothing when off), from
     // the cycle that enters "lift" to the first that leaves it, as the sim trial's cycle observer.
-    const bool lifting = phase == "lift";
-    if (lifting && !in_lift) world.begin_lift(move_duration_s);
-    if (!lifting && in_lift) world.end_lift();
-    in_lift = lifting;
+    world.follow_lift(phase == "lift", move_duration_s);
     if (!world.status().unstable) world.step(steps_per_cycle);
     sim_now_s = world.time_s();
     // Never faster than max_real_time_factor x real time (slower when the physics is).

@@ -423,7 +423,6 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   std::map<std::string, std::pair<sim::StepStats, double>> profile;  // phase -> (steps, thread CPU s)
   double last_cpu = thread_cpu_s();
   if (config.profile_steps) world.set_step_profiling(true);
-  bool in_lift = false;
   const auto result = execute(robot, grasp, config.loop, [&](const control::ExecutorCommand& cmd, const JointState& s) {
     if (config.profile_steps) {
       const double cpu = thread_cpu_s();
@@ -434,10 +433,7 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
     }
     if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world.capture().captured;
     // The film's drag through the lift (SimConfig::lift_drag_reference_s; nothing when off).
-    const bool lifting = cmd.phase == control::ExecutorPhase::kLift;
-    if (lifting && !in_lift) world.begin_lift(cmd.move_duration_s);
-    if (!lifting && in_lift) world.end_lift();
-    in_lift = lifting;
+    world.follow_lift(cmd.phase == control::ExecutorPhase::kLift, cmd.move_duration_s);
     const sim::RobotContacts c = sim::robot_table_contacts(world.model(), world.data(), contact_geoms);
     max_arm_table_contacts = std::max(max_arm_table_contacts, c.arm_table_contacts);
     max_pad_table_force_n = std::max(max_pad_table_force_n, c.pad_table_force_n);
@@ -449,7 +445,7 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
                                  {"pad_table_force_n", c.pad_table_force_n}};
     if (observer) observer(cmd, s);
   });
-  if (in_lift) world.end_lift();  // the run stopped while lifting (timeout, robot stop)
+  world.follow_lift(false, 0);  // if the run stopped while lifting (timeout, robot stop)
   if (config.profile_steps) {
     world.set_step_profiling(false);
     nlohmann::json p = nlohmann::json::object();
@@ -505,6 +501,8 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   det["lifted_fraction"] = film.fraction_above_lift;
   det["film_median_height_m"] = film.median_m;  // as the ROS sim node's TrialOutcome.lift_height_m
   det["ball_between_pads"] = world.ball_between_pads();  // a success may hold the bag by the ball
+  det["peak_speed"] = world.status().peak_speed;  // how close the run came to SimConfig::max_speed_m_s
+  det["peak_speed_dof"] = world.status().peak_speed_dof;
   TrialEvidence ev;
   ev.unstable = world.status().unstable;
   if (ev.unstable) det["unstable_reason"] = world.status().reason;
