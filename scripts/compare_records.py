@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Compare two sweeps' trials.jsonl trial by trial, ignoring wall times: prints the keys that differ.
+"""Compare two sweeps' trials.jsonl trial by trial, ignoring times: prints the keys that differ.
 
 Usage: scripts/compare_records.py A/trials.jsonl B/trials.jsonl [--ignore KEY ...]
-Wall-time fields (wall_time_s, details.*_wall_s, details.reachability.wall_s) are always ignored.
+Measured times (wall_time_s, keys ending in wall_s or cpu_s: details.cpu_s, details.*_cpu_s,
+details.reachability.wall_s, ...) are always ignored; --ignore KEY drops a key (a bare name, at
+any depth), e.g. one that only the newer records have.
 Exit 0 when every common trial's record is equal, 1 otherwise.
 """
 import json
@@ -23,7 +25,7 @@ def load(path):
 def strip(x, ignore, path=""):
     if isinstance(x, dict):
         return {k: strip(v, ignore, path + "." + k) for k, v in x.items()
-                if not (k.endswith("wall_s") or k == "wall_time_s" or k in ignore)}
+                if not (k.endswith("wall_s") or k.endswith("cpu_s") or k == "wall_time_s" or k in ignore)}
     if isinstance(x, list):
         return [strip(v, ignore, path) for v in x]
     return x
@@ -56,7 +58,7 @@ def main():
             print("/".join(map(str, k)), "differs:", "; ".join(d[:6]))
         else:
             same += 1
-    print(f"{same} of {len(common)} common trials equal (ignoring wall times{', ' + ', '.join(sorted(ignore)) if ignore else ''})")
+    print(f"{same} of {len(common)} common trials equal (ignoring times{', ' + ', '.join(sorted(ignore)) if ignore else ''})")
     return 0 if same == len(common) else 1
 
 
