@@ -71,6 +71,8 @@ TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
   ASSERT_TRUE(config.contains("bag_params")) << config.dump();
   EXPECT_DOUBLE_EQ(config["bag_params"]["size_x_m"].get<double>(), 0.18);
   EXPECT_EQ(config["bag_params"]["nodes_y"].get<int>(), 11);
+  ASSERT_TRUE(config.contains("runaway_rule")) << config.dump();  // recorded always, as the bag
+  EXPECT_EQ(config["runaway_rule"]["max_speed_steps"].get<int>(), 3);
   // The same world with a larger matrix resumes; another bag, h_min, capture share, ball contact
   // or the default bag does not, and the refusal names the setting.
   const CliRun more = run_cli(empty_sweep(out, world, "tape,rubber"));
@@ -86,6 +88,7 @@ TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
       {world + " --h-min-scale 1.25", "h_min"},
       {world + " --tape-fold-share 0.02", "tape_fold_force_share"},
       {world + " --ball-contact-radius-mm 2", "ball_contact_radius_m"},
+      {world + " --max-speed-steps 1", "runaway_rule"},  // session 15's rule: another world's outcomes
       {"", "bag_params"}};
   for (const auto& [other, key] : others) {
     const CliRun r = run_cli(empty_sweep(out, other));
