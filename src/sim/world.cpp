@@ -245,7 +245,6 @@ void World::use_episode_numerics() {
   scale_film_damping(config_.episode_film_damping_scale);
   status_.peak_speed = 0;  // the episode's peak, not the settling's
   status_.peak_speed_dof = -1;
-  status_.peak_speed_t_s = 0;
 }
 
 void World::begin_lift(double duration_s) {
@@ -521,8 +520,8 @@ bool World::check_stability() {
     }
   }
   // A runaway grows; a contact's kick decays. A film particle squeezed between a tape pad and the
-  // table, or whipped in the lift, is shot out at up to 5.5 m/s for one step and is under 2 m/s two
-  // steps later (session 16: docs/sim.md, "Stability"). So speed over the cap is a runaway when
+  // table, or whipped in the lift, is shot out at up to 5.5 m/s for one step and is back under 2 m/s
+  // within three (session 16: docs/sim.md, "Stability"). So speed over the cap is a runaway when
   // some DoF stays over it for max_speed_steps steps in a row, or passes twice the cap at once.
   int fastest = -1;
   for (int i = 0; i < m_->nv; ++i) {
@@ -533,7 +532,6 @@ bool World::check_stability() {
     if (!spin && v > status_.peak_speed) {
       status_.peak_speed = v;
       status_.peak_speed_dof = i;
-      status_.peak_speed_t_s = d_->time;
     }
     if (!std::isfinite(d_->qvel[i]) || v > 2 * cap) {
       std::ostringstream os;

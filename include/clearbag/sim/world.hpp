@@ -100,10 +100,9 @@ struct WorldStatus {
   std::string reason;  ///< e.g. "seed 12: MuJoCo warning BADQACC at t=0.532 s"
   /// The fastest DoF since the episode began (the end of prepare(), or restore_state()), the ball's
   /// spin left out: how close a run came to SimConfig::max_speed_m_s [m/s, rad/s for the arm's
-  /// hinges], which DoF and when [s].
+  /// hinges], and which DoF.
   double peak_speed = 0;
   int peak_speed_dof = -1;
-  double peak_speed_t_s = 0;
   int fast_steps = 0;  ///< steps in a row so far with a DoF over the cap (check_stability)
 };
 
