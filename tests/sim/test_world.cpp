@@ -307,6 +307,23 @@ TEST(SimWorld, LiftDragScalesTheFilmDampingByTheLiftsDurationOverTheReference) {
   EXPECT_EQ(w_off.model()->dof_damping[film_dof], film0);
 }
 
+// A state restored in the middle of a lift starts outside it: the episode's damping, and the
+// next follow_lift(true, T) begins a lift of T again (the dataset tries candidates this way).
+TEST(SimWorld, RestoringAStateLeavesTheLiftAndItsDrag) {
+  SimConfig c;
+  c.lift_drag_reference_s = 8.0;
+  World w(c);
+  const SimState before = w.save_state();
+  w.follow_lift(true, 4.0);
+  ASSERT_DOUBLE_EQ(w.film_damping_scale(), 0.5);
+  w.restore_state(before);
+  EXPECT_EQ(w.film_damping_scale(), 1.0);
+  w.follow_lift(true, 2.0);
+  EXPECT_DOUBLE_EQ(w.film_damping_scale(), 0.25);
+  w.follow_lift(false, 0.0);
+  EXPECT_EQ(w.film_damping_scale(), 1.0);
+}
+
 TEST(SimWorld, BallStaysInsideTheBagAcrossSeedsAndStates) {
   for (BagState state : {BagState::kFlat, BagState::kCrumpled}) {
     for (std::uint64_t seed : {1u, 2u}) {

@@ -18,6 +18,7 @@
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/classical_planner.hpp"
+#include "common/test_util.hpp"
 
 using namespace clearbag;
 using namespace clearbag::trials;
@@ -215,6 +216,10 @@ TEST(SimDataset, LabelsReplayAsSuccesses) {
   const GraspPose g{*p_W, cam->image_angle_to_yaw(uv, s.labels[0].theta_deg * M_PI / 180.0)};
   const auto r = sim::run_scripted_pinch(world, g);
   EXPECT_EQ(r.outcome, sim::GraspOutcome::kSuccess) << sim::to_string(r.outcome);
+  // The label says whether it held the bag through the ball, as its replay does.
+  const auto labels = nlohmann::json::parse(test::slurp(fs::path(c.out_dir) / "labels_0.json"));
+  ASSERT_FALSE(labels.at("labels_ranked").empty());
+  EXPECT_EQ(labels["labels_ranked"][0].at("ball_held").get<bool>(), r.ball_held);
   // Resume: a second call skips the finished sample.
   const auto again = make_sim_dataset(c, classical());
   EXPECT_TRUE(again[0].skipped);

@@ -221,6 +221,8 @@ class World {
   void set_step_observer(std::function<void()> fn) { step_observer_ = std::move(fn); }
 
   SimState save_state() const;
+  /// Puts the world back to `s` with the episode's numerics' film damping and outside any lift
+  /// (begin_lift / follow_lift are undone: a SimState does not carry them).
   void restore_state(const SimState& s);
 
   /// The camera model of the simulated RGB-D camera (pinhole at X_WC, grasp plane at the paper's

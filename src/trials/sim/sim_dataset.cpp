@@ -137,11 +137,13 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
                        {"theta_rad", cand.grasp.theta_rad},
                        {"landed_on", sim::to_string(cand.result.label)},
                        {"outcome", sim::to_string(cand.result.outcome)},
+                       {"ball_held", cand.result.ball_held},
                        {"lifted_fraction", cand.result.lifted_fraction}});
     for (const Candidate* w : wins)
       if (const auto l = label_of(w->grasp))
         ranked.push_back({{"u_px", l->u_px}, {"v_px", l->v_px}, {"theta_deg", l->theta_deg}, {"source", w->source},
                           {"landed_on", sim::to_string(w->result.label)},
+                          {"ball_held", w->result.ball_held},
                           {"lifted_fraction", w->result.lifted_fraction}});
     j["candidates"] = tried;
     j["labels_ranked"] = ranked;
