@@ -1,5 +1,5 @@
-// `clearbag sim` options as a user runs them: bad bag sizes name the option, and a sweep will not
-// resume into a folder whose trials were made with another world.
+// `clearbag sim` options as a user runs them: bad bag sizes name the option, a sweep will not
+// resume into a folder whose trials were made with another world, and --model is recorded.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -96,5 +96,64 @@ TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
     EXPECT_NE(r.err.find("use another --out"), std::string::npos) << other << ": " << r.err;
     EXPECT_NE(r.err.find(key), std::string::npos) << other << ": " << r.err;
   }
+  fs::remove_all(dir);
+}
+
+namespace {
+/// FNV-1a (64 bit) of a file's bytes in hex, written out here as the reference for the CLI's.
+std::string fnv1a_hex(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::uint64_t h = 1469598103934665603ull;
+  for (char c; in.get(c);) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  std::ostringstream os;
+  os << std::hex << std::setw(16) << std::setfill('0') << h;
+  return os.str();
+}
+}  // namespace
+
+// `--model` picks the learned planner's weights for trials and sweeps: config.json names the file
+// and its bytes' fingerprint, so a resume with other weights (or the default model) is refused, and
+// a --model that no planner of the run reads is an error, not silently ignored.
+TEST(SimCli, SweepRecordsTheLearnedPlannersModelAndRefusesAModelNoPlannerReads) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  if (run_cli("detect --help").out.find("learned:") == std::string::npos)
+    GTEST_SKIP() << "clearbag built without the learned planner";
+  const fs::path shipped = fs::path(CLEARBAG_SOURCE_DIR) / "models" / "heatmap_sim.cbm";
+  if (!fs::exists(shipped)) GTEST_SKIP() << shipped << " absent";
+  const auto dir = clearbag::testing::cli_temp_dir("sim_model");
+  const fs::path model = dir / "weights.cbm";
+  fs::copy_file(shipped, model);
+  const auto sweep = [&](const std::string& planners, const std::string& extra) {
+    return "sim sweep --planners " + planners + " --tips tape --bag flat -n 1 --shard 2/3 --quiet --out " +
+           (dir / "sweep").string() + " " + extra;
+  };
+  const CliRun first = run_cli(sweep("learned,border", "--model " + model.string()));
+  ASSERT_EQ(first.code, 0) << first.err;
+  std::ifstream in((dir / "sweep" / "config.json").string());
+  const auto config = nlohmann::json::parse(in);
+  EXPECT_EQ(config.at("model").get<std::string>(), model.string());
+  EXPECT_EQ(config.at("model_fnv1a").get<std::string>(), fnv1a_hex(model));
+  EXPECT_EQ(run_cli(sweep("learned,border", "--model " + model.string())).code, 0);
+  const CliRun default_model = run_cli(sweep("learned,border", ""));
+  EXPECT_EQ(default_model.code, 2);
+  EXPECT_NE(default_model.err.find("model"), std::string::npos) << default_model.err;
+  // A folder whose trials were made with other weights under the same name: refused.
+  auto other = config;
+  other["model_fnv1a"] = "0000000000000000";
+  { std::ofstream((dir / "sweep" / "config.json").string()) << other.dump(2) << "\n"; }
+  const CliRun changed = run_cli(sweep("learned,border", "--model " + model.string()));
+  EXPECT_EQ(changed.code, 2);
+  EXPECT_NE(changed.err.find("model_fnv1a"), std::string::npos) << changed.err;
+  EXPECT_NE(changed.err.find("use another --out"), std::string::npos) << changed.err;
+  const CliRun no_reader =
+      run_cli("sim sweep --planners border --tips tape --bag flat -n 1 --shard 2/3 --quiet --out " +
+              (dir / "other").string() + " --model " + model.string());
+  EXPECT_EQ(no_reader.code, 2);
+  EXPECT_NE(no_reader.err.find("only the learned planner reads a model"), std::string::npos) << no_reader.err;
+  EXPECT_NE(run_cli("sim trial --planner border --model " + model.string()).err.find("only the learned planner"),
+            std::string::npos);
   fs::remove_all(dir);
 }

@@ -1,10 +1,13 @@
 // clearbag sim trial | sweep | merge: closed-loop grasp trials in the simulated world (issue 5).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <set>
+#include <sstream>
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/progress.hpp"
@@ -23,6 +26,8 @@ using planners::make_planner;
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr const char* kLearnedPlanner = "learned";  // the planner that reads --model
 
 std::vector<std::string> split_list(const std::string& s, const char* what) {
   std::vector<std::string> out;
@@ -47,6 +52,7 @@ struct SimOptions {
   bool no_early = false;
   bool no_reachability = false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
   std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
+  std::string model;           ///< --model: the learned planner's model file ("" = its default)
   bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
   WorldOptions world;  ///< bag size, h_min scale, solver numerics (sim_cli.hpp)
   bool no_collision_pruning = false;  ///< --no-collision-pruning (exactness and speed comparisons)
@@ -57,6 +63,12 @@ struct SimOptions {
   /// --turn-before-carrying / --no-turn-before-carrying: ExecutorConfig::turn_before_carrying
   bool turn_before_carrying = control::ExecutorConfig{}.turn_before_carrying;
 };
+
+void add_model_option(CLI::App* cmd, std::string& model) {
+  cmd->add_option("--model", model,
+                  "Model file of the learned planner (clearbag train --out; default: its default model, docs/learn.md)")
+      ->check(CLI::ExistingFile);
+}
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
   cmd->add_option("--fidelity", o.fidelity, "pinch (default: settled-bag frames, arm placed at the pre-grasp by IK) "
@@ -72,6 +84,7 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                 "next cluster when the arm would not carry it through; docs/trials.md)");
   cmd->add_option("--planner-config", o.planner_config,
                   "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
+  add_model_option(cmd, o.model);
   cmd->add_flag("--profile-steps", o.profile_steps,
                 "Profile the execution per executor phase into details.step_profile (MuJoCo's timers, thread CPU, "
                 "contacts, constraint rows, solver iterations; the physics is unchanged)");
@@ -113,18 +126,43 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   return c;
 }
 
-/// Planners by name; `config_path` (--planner-config) is given to every planner of the run.
-trials::PlannerFactory cli_planners(const std::string& config_path = "") {
-  return [config_path](const std::string& name) {
+/// Planners by name; `config_path` (--planner-config) is given to every planner of the run, and
+/// `model_path` (--model) to the learned planner only, so that one matrix can hold both kinds.
+trials::PlannerFactory cli_planners(const std::string& config_path = "", const std::string& model_path = "") {
+  return [config_path, model_path](const std::string& name) {
     PlannerOptions po;
     po.name = name;
     po.config_path = config_path;
+    if (name == kLearnedPlanner) po.model_path = model_path;
     return make_planner(po);
   };
 }
 
-void check_planners(const std::vector<std::string>& names, const std::string& config_path = "") {
-  for (const auto& n : names) cli_planners(config_path)(n);  // InputError listing the known names
+/// Builds each planner once (an InputError names an unknown planner, a bad config or model file),
+/// and refuses a --model that no planner of the run would read.
+void check_planners(const std::vector<std::string>& names, const std::string& config_path = "",
+                    const std::string& model_path = "") {
+  for (const auto& n : names) cli_planners(config_path, model_path)(n);
+  if (!model_path.empty() && std::find(names.begin(), names.end(), kLearnedPlanner) == names.end())
+    throw InputError("--model " + model_path + ": only the learned planner reads a model, and this run has none");
+}
+
+/// FNV-1a (64 bit) of a file's bytes, in hex: which weights a sweep ran with, so that a resume
+/// with another file under the same name is refused.
+std::string file_fingerprint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the model file");
+  std::uint64_t h = 1469598103934665603ull;
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  std::ostringstream os;
+  os << std::hex << std::setw(16) << std::setfill('0') << h;
+  return os.str();
 }
 
 nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
@@ -140,6 +178,10 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"pinch_renders", c.pinch_renders},
           {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
   if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
+  if (!o.model.empty()) {  // only when given, as profile_steps
+    r["model"] = o.model;
+    r["model_fnv1a"] = file_fingerprint(o.model);
+  }
   // The motion and the episode step (session 11 measured other values): so a sweep folder says
   // which it ran with, and a resume with other settings is refused (check_resume_config).
   const auto& ex = c.loop.executor;
@@ -173,12 +215,12 @@ void add_trial(CLI::App& sim) {
                   "Write frame.png, overlay.png, clusters.png, strip.png, grasp.avi and outcome.json here");
   add_sim_options(cmd, o->sim);
   cmd->callback([o] {
-    check_planners({o->planner}, o->sim.planner_config);
+    check_planners({o->planner}, o->sim.planner_config, o->sim.model);
     const auto config = make_config(o->sim);
     trials::TrialSpec spec{o->planner, o->tips, o->bag, o->seed, o->sim.fidelity};
     trials::TrialRecording rec;
     rec.dir = o->record;
-    const auto out = trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config), rec);
+    const auto out = trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config, o->sim.model), rec);
     auto j = trials::to_json(out);
     j["config"] = config_record(o->sim, config);
     std::cout << j.dump(2) << "\n";
@@ -266,7 +308,7 @@ void add_sweep(CLI::App& sim) {
       o->sim.cache = (fs::path(o->out) / "sim_cache").string();  // settled states beside the results
     sc.progress = !o->quiet;
     sc.validate();
-    check_planners(sc.planners, o->sim.planner_config);
+    check_planners(sc.planners, o->sim.planner_config, o->sim.model);
     const auto config = make_config(o->sim);
     fs::create_directories(sc.out_dir);
     auto rec = config_record(o->sim, config);
@@ -278,7 +320,7 @@ void add_sweep(CLI::App& sim) {
     rec["shard"] = o->shard;
     check_resume_config(fs::path(sc.out_dir) / "config.json", rec);
     std::ofstream((fs::path(sc.out_dir) / "config.json").string()) << rec.dump(2) << "\n";
-    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config)));
+    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config, o->sim.model)));
     std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());
     std::cout << md.rdbuf();
     std::cout << all.size() << " trials in " << sc.out_dir << "\n";
@@ -304,6 +346,7 @@ void add_dataset(CLI::App& sim) {
       "dataset", "Training data in the paper's npy format (64x36 data frames) with sim-verified labels: candidates "
                  "tried from the saved settled state, the successful ones ranked (labels_K.json); resumable");
   auto c = std::make_shared<trials::DatasetConfig>();
+  auto model = std::make_shared<std::string>();
   cmd->add_option("--n", c->n, "Samples (one settled bag each)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--first-seed", c->first_seed, "First seed (default 1000, apart from the sweeps' seeds)");
   cmd->add_option("--out", c->out_dir, "Output folder (default out/dataset)");
@@ -312,15 +355,16 @@ void add_dataset(CLI::App& sim) {
   cmd->add_option("--tips", c->tips, "Tips the labels are verified with (default tape)")
       ->check(CLI::IsMember({"rubber", "tape"}));
   cmd->add_option("--planner", c->planner, "Planner proposing candidates (default classical)");
+  add_model_option(cmd, *model);
   cmd->add_option("--candidates", c->max_candidates, "Planner proposals tried per sample (plus the highest crease)")
       ->check(CLI::Range(0, 20));
   cmd->add_flag("--full-frames", c->full_frames, "Also write full_K.png (1280x720)");
   cmd->add_option("--cache", c->cache_dir, "Folder for settled bag states (default none)");
-  cmd->callback([c] {
-    check_planners({c->planner});
+  cmd->callback([c, model] {
+    check_planners({c->planner}, "", *model);
     ProgressBar bar(static_cast<std::size_t>(c->n), "dataset");
     int labelled = 0, tried = 0;
-    const auto results = trials::make_sim_dataset(*c, cli_planners(), [&](int done, int, const trials::DatasetSampleResult& r) {
+    const auto results = trials::make_sim_dataset(*c, cli_planners("", *model), [&](int done, int, const trials::DatasetSampleResult& r) {
       bar.update(static_cast<std::size_t>(done), "seed " + std::to_string(r.seed));
     });
     bar.finish();
