@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""Join `clearbag sim dataset` folders made side by side into one, for `clearbag train --data`.
+
+Usage: scripts/join_datasets.py OUT DIR1 DIR2 ...
+
+`sim dataset` numbers its samples 0..n-1 within its folder (rgb_frames_K.npy, depth_frames_K.npy,
+grasp_targets_K.npy, labels_K.json, full_K.png), so two runs on two cores (`--first-seed` apart)
+write into two folders. This copies them into OUT in the order given, renumbering each folder's
+samples after the previous folder's highest K, and prints what it joined. Only finished samples
+(those with labels_K.json, written last) are taken. OUT must not exist yet.
+"""
+import json
+import os
+import re
+import shutil
+import sys
+
+PATTERN = re.compile(r"^(rgb_frames|depth_frames|grasp_targets|labels|full)_(\d+)\.(npy|json|png)$")
+
+
+def samples(folder):
+    """{K: [file names]} of the finished samples in folder."""
+    by_k = {}
+    for name in os.listdir(folder):
+        m = PATTERN.match(name)
+        if m:
+            by_k.setdefault(int(m.group(2)), []).append(name)
+    return {k: v for k, v in by_k.items() if f"labels_{k}.json" in v}
+
+
+def main(argv):
+    if len(argv) < 3:
+        sys.exit(__doc__)
+    out, folders = argv[1], argv[2:]
+    if os.path.exists(out):
+        sys.exit(f"{out}: exists already; give a new folder")
+    for f in folders:
+        if not os.path.isdir(f):
+            sys.exit(f"{f}: not a folder")
+    os.makedirs(out)
+    offset, total, labelled, seeds = 0, 0, 0, set()
+    for f in folders:
+        s = samples(f)
+        for k in sorted(s):
+            seed = json.load(open(os.path.join(f, f"labels_{k}.json")))["seed"]
+            if seed in seeds:
+                sys.exit(f"{f}: seed {seed} is already in an earlier folder; the folders overlap")
+            seeds.add(seed)
+            for name in s[k]:
+                m = PATTERN.match(name)
+                shutil.copyfile(os.path.join(f, name),
+                                os.path.join(out, f"{m.group(1)}_{k + offset}.{m.group(3)}"))
+            total += 1
+            labelled += f"rgb_frames_{k}.npy" in s[k]
+        print(f"{f}: {len(s)} samples as {offset}..{offset + max(s, default=-1)}")
+        offset += max(s, default=-1) + 1
+    print(f"{out}: {total} samples, {labelled} with a verified label (a session each)")
+
+
+if __name__ == "__main__":
+    main(sys.argv)

@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""Success rates of several sweep folders on the same seeds, side by side, with paired tests.
+
+Usage: scripts/seed_table.py [--seeds A-B] [--paired] NAME=DIR/trials.jsonl [NAME=...] ...
+
+For each NAME (a label: the planner name alone cannot tell two models of `learned` apart) and each
+planner, tips and bag in its records, restricted to seeds A..B (default: all): successes / trials,
+the Wilson 95 % interval, unstable trials and the failure modes, as a markdown table. With
+`--paired`, for every two rows of the same tips and bag, the seeds that succeed in one row only and
+the exact two-sided sign test on them (seeds present in both rows and stable in both).
+"""
+import json
+import math
+import sys
+from collections import Counter, defaultdict
+
+
+def wilson(k, n, z=1.959964):
+    if n == 0:
+        return 0.0, 0.0
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def sign_test(a, b):
+    """Exact two-sided binomial test of a successes against b at p = 1/2."""
+    n = a + b
+    if n == 0:
+        return 1.0
+    k = min(a, b)
+    p = sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n
+    return min(1.0, 2 * p)
+
+
+def main(argv):
+    lo, hi, paired, inputs = None, None, False, []
+    args = argv[1:]
+    while args:
+        a = args.pop(0)
+        if a == "--seeds":
+            lo, hi = (int(x) for x in args.pop(0).split("-"))
+        elif a == "--paired":
+            paired = True
+        elif "=" in a:
+            inputs.append(a.split("=", 1))
+        else:
+            sys.exit(__doc__)
+    if not inputs:
+        sys.exit(__doc__)
+    rows = defaultdict(dict)  # (name, planner, tips, bag) -> {seed: record}
+    for name, path in inputs:
+        for line in open(path):
+            if not line.strip():
+                continue
+            r = json.loads(line)
+            if lo is not None and not lo <= r["seed"] <= hi:
+                continue
+            rows[(name, r["planner"], r["tips"], r["bag"])][r["seed"]] = r
+    print("| name | planner | tips | bag | successes / trials | rate | Wilson 95 % | unstable | failure modes |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for key in sorted(rows, key=lambda k: (k[2], k[3], k[0], k[1])):
+        recs = list(rows[key].values())
+        n, k = len(recs), sum(bool(r["success"]) for r in recs)
+        unstable = sum(r["failure"] == "unstable" for r in recs)
+        modes = Counter(r["failure"] for r in recs if not r["success"])
+        lo_ci, hi_ci = wilson(k, n)
+        modes_s = ", ".join(f"{m} {c}" for m, c in modes.most_common()) or "-"
+        print(f"| {key[0]} | {key[1]} | {key[2]} | {key[3]} | {k} / {n} | {100 * k / n:.0f} % | "
+              f"{100 * lo_ci:.0f}-{100 * hi_ci:.0f} % | {unstable} | {modes_s} |")
+    if not paired:
+        return
+    print()
+    keys = sorted(rows, key=lambda k: (k[2], k[3], k[0], k[1]))
+    for i, a in enumerate(keys):
+        for b in keys[i + 1:]:
+            if a[2:] != b[2:]:
+                continue
+            seeds = [s for s in rows[a] if s in rows[b] and rows[a][s]["failure"] != "unstable"
+                     and rows[b][s]["failure"] != "unstable"]
+            only_a = sum(bool(rows[a][s]["success"]) and not rows[b][s]["success"] for s in seeds)
+            only_b = sum(bool(rows[b][s]["success"]) and not rows[a][s]["success"] for s in seeds)
+            print(f"{a[2]} {a[3]}: {a[0]} ({a[1]}) vs {b[0]} ({b[1]}) on {len(seeds)} seeds: "
+                  f"only the first {only_a}, only the second {only_b}, sign test p = {sign_test(only_a, only_b):.3g}")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
