@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/fnv1a.hpp"
 #include "clearbag/learn/edge_angle.hpp"
 #include "model_impl.hpp"
 
@@ -24,15 +25,7 @@ using nlohmann::json;
 namespace {
 constexpr char kMagic[8] = {'C', 'B', 'M', 'O', 'D', 'E', 'L', '\n'};
 
-std::uint64_t fnv1a(const std::string& a, const std::string& b) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (const std::string* s : {&a, &b})
-    for (unsigned char c : *s) {
-      h ^= c;
-      h *= 1099511628211ull;
-    }
-  return h;
-}
+std::uint64_t fnv1a(const std::string& a, const std::string& b) { return clearbag::fnv1a(b, clearbag::fnv1a(a)); }
 
 json config_to_json(const LearnConfig& c) {
   return {{"architecture", architecture_name(c.architecture)},

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/fnv1a.hpp"
 #include "clearbag/core/progress.hpp"
 #include "clearbag/trials/sim_dataset.hpp"
 #include "clearbag/trials/sim_trial.hpp"
@@ -152,14 +153,10 @@ void check_planners(const std::vector<std::string>& names, const std::string& co
 std::string file_fingerprint(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read the model file");
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = kFnv1aOffsetBasis;
   char buf[65536];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ull;
-    }
-  }
+  while (in.read(buf, sizeof buf) || in.gcount() > 0)
+    h = fnv1a(std::string_view(buf, static_cast<std::size_t>(in.gcount())), h);
   std::ostringstream os;
   os << std::hex << std::setw(16) << std::setfill('0') << h;
   return os.str();
