@@ -6,14 +6,17 @@ Usage: scripts/join_datasets.py OUT DIR1 DIR2 ...
 `sim dataset` numbers its samples 0..n-1 within its folder (rgb_frames_K.npy, depth_frames_K.npy,
 grasp_targets_K.npy, labels_K.json, full_K.png), so two runs on two cores (`--first-seed` apart)
 write into two folders. This copies them into OUT in the order given, renumbering each folder's
-samples after the previous folder's highest K, and prints what it joined. Only finished samples
-(those with labels_K.json, written last) are taken. OUT must not exist yet.
+samples after the previous folder's highest K, and prints what it joined: per bag, where the best
+labels landed (and how many held the bag through the ball), and per candidate source (planner,
+crease) how many of its pinches succeeded. Only finished samples (those with labels_K.json,
+written last) are taken. OUT must not exist yet.
 """
 import json
 import os
 import re
 import shutil
 import sys
+from collections import Counter
 
 PATTERN = re.compile(r"^(rgb_frames|depth_frames|grasp_targets|labels|full)_(\d+)\.(npy|json|png)$")
 
@@ -39,10 +42,20 @@ def main(argv):
             sys.exit(f"{f}: not a folder")
     os.makedirs(out)
     offset, total, labelled, seeds = 0, 0, 0, set()
+    best, through_ball, tried, won = Counter(), 0, Counter(), Counter()
     for f in folders:
         s = samples(f)
         for k in sorted(s):
-            seed = json.load(open(os.path.join(f, f"labels_{k}.json")))["seed"]
+            labels = json.load(open(os.path.join(f, f"labels_{k}.json")))
+            seed = labels["seed"]
+            ranked = labels.get("labels_ranked", [])
+            if ranked:
+                best[(labels["bag"], ranked[0]["landed_on"])] += 1
+                through_ball += bool(ranked[0].get("ball_held", False))
+            for c in labels.get("candidates", []):
+                source = c["source"].split(":")[0]
+                tried[source] += 1
+                won[source] += c["outcome"] == "success"
             if seed in seeds:
                 sys.exit(f"{f}: seed {seed} is already in an earlier folder; the folders overlap")
             seeds.add(seed)
@@ -55,6 +68,12 @@ def main(argv):
         print(f"{f}: {len(s)} samples as {offset}..{offset + max(s, default=-1)}")
         offset += max(s, default=-1) + 1
     print(f"{out}: {total} samples, {labelled} with a verified label (a session each)")
+    for bag in sorted({b for b, _ in best}):
+        spots = ", ".join(f"{spot} {n}" for (b, spot), n in sorted(best.items()) if b == bag)
+        print(f"best labels on {bag} bags, by landing: {spots}")
+    print(f"best labels that held the bag through the ball: {through_ball}")
+    for source in sorted(tried):
+        print(f"{source} candidates: {won[source]} of {tried[source]} succeeded")
 
 
 if __name__ == "__main__":
