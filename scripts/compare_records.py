@@ -5,7 +5,8 @@ Usage: scripts/compare_records.py A/trials.jsonl B/trials.jsonl [--ignore KEY ..
 Measured times (wall_time_s, keys ending in wall_s or cpu_s: details.cpu_s, details.*_cpu_s,
 details.reachability.wall_s, ...) are always ignored; --ignore KEY drops a key (a bare name, at
 any depth), e.g. one that only the newer records have.
-Exit 0 when every common trial's record is equal, 1 otherwise.
+Exit 0 when every common trial's record is equal, 1 otherwise, 2 for bad arguments or when the
+two files share no trial (nothing was compared, so nothing is known to be equal).
 """
 import json
 import sys
@@ -47,10 +48,20 @@ def main():
     ignore = set()
     while "--ignore" in args:
         i = args.index("--ignore")
+        if i + 1 >= len(args):
+            print("compare_records.py: --ignore needs a KEY", file=sys.stderr)
+            return 2
         ignore.add(args[i + 1])
         del args[i:i + 2]
+    if len(args) != 2:
+        print(__doc__.strip().splitlines()[2], file=sys.stderr)
+        return 2
     a, b = load(args[0]), load(args[1])
     common = sorted(set(a) & set(b))
+    if not common:
+        print(f"compare_records.py: {args[0]} and {args[1]} share no trial "
+              "(planner, tips, bag, seed, fidelity)", file=sys.stderr)
+        return 2
     same = 0
     for k in common:
         d = list(diff(strip(a[k], ignore), strip(b[k], ignore)))

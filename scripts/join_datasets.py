@@ -9,7 +9,8 @@ write into two folders. This copies them into OUT in the order given, renumberin
 samples after the previous folder's highest K, and prints what it joined: per bag, where the best
 labels landed (and how many held the bag through the ball), and per candidate source (planner,
 crease) how many of its pinches succeeded. Only finished samples (those with labels_K.json,
-written last) are taken. OUT must not exist yet.
+written last) are taken. OUT must not exist yet; folders that share a seed are refused before
+anything is written.
 """
 import json
 import os
@@ -40,14 +41,21 @@ def main(argv):
     for f in folders:
         if not os.path.isdir(f):
             sys.exit(f"{f}: not a folder")
+    # Check every folder's seeds before writing anything, so that a refusal leaves no half-joined OUT.
+    seeds = set()
+    for f in folders:
+        for k in sorted(samples(f)):
+            seed = json.load(open(os.path.join(f, f"labels_{k}.json")))["seed"]
+            if seed in seeds:
+                sys.exit(f"{f}: seed {seed} is already in an earlier folder; the folders overlap")
+            seeds.add(seed)
     os.makedirs(out)
-    offset, total, labelled, seeds = 0, 0, 0, set()
+    offset, total, labelled = 0, 0, 0
     best, through_ball, tried, won = Counter(), 0, Counter(), Counter()
     for f in folders:
         s = samples(f)
         for k in sorted(s):
             labels = json.load(open(os.path.join(f, f"labels_{k}.json")))
-            seed = labels["seed"]
             ranked = labels.get("labels_ranked", [])
             if ranked:
                 best[(labels["bag"], ranked[0]["landed_on"])] += 1
@@ -56,9 +64,6 @@ def main(argv):
                 source = c["source"].split(":")[0]
                 tried[source] += 1
                 won[source] += c["outcome"] == "success"
-            if seed in seeds:
-                sys.exit(f"{f}: seed {seed} is already in an earlier folder; the folders overlap")
-            seeds.add(seed)
             for name in s[k]:
                 m = PATTERN.match(name)
                 shutil.copyfile(os.path.join(f, name),

@@ -5,7 +5,8 @@ Usage: scripts/seed_table.py [--seeds A-B] [--paired] NAME=DIR/trials.jsonl [NAM
 
 For each NAME (a label: the planner name alone cannot tell two models of `learned` apart) and each
 planner, tips and bag in its records, restricted to seeds A..B (default: all): successes / trials,
-the Wilson 95 % interval, unstable trials and the failure modes, as a markdown table. With
+the Wilson 95 % interval, unstable trials and the failure modes, as a markdown table (unstable
+trials counted apart, as `summarize` does: in neither the trials nor the failure modes). With
 `--paired`, for every two rows of the same tips and bag, the seeds that succeed in one row only and
 the exact two-sided sign test on them (seeds present in both rows and stable in both).
 """
@@ -62,14 +63,16 @@ def main(argv):
     print("| name | planner | tips | bag | successes / trials | rate | Wilson 95 % | unstable | failure modes |")
     print("|---|---|---|---|---|---|---|---|---|")
     for key in sorted(rows, key=lambda k: (k[2], k[3], k[0], k[1])):
-        recs = list(rows[key].values())
+        # Unstable trials are counted apart, as `summarize` (src/trials/stats.cpp) does: neither
+        # trials nor failures.
+        unstable = sum(r["failure"] == "unstable" for r in rows[key].values())
+        recs = [r for r in rows[key].values() if r["failure"] != "unstable"]
         n, k = len(recs), sum(bool(r["success"]) for r in recs)
-        unstable = sum(r["failure"] == "unstable" for r in recs)
         modes = Counter(r["failure"] for r in recs if not r["success"])
         lo_ci, hi_ci = wilson(k, n)
         modes_s = ", ".join(f"{m} {c}" for m, c in modes.most_common()) or "-"
-        print(f"| {key[0]} | {key[1]} | {key[2]} | {key[3]} | {k} / {n} | {100 * k / n:.0f} % | "
-              f"{100 * lo_ci:.0f}-{100 * hi_ci:.0f} % | {unstable} | {modes_s} |")
+        rate = f"{100 * k / n:.0f} % | {100 * lo_ci:.0f}-{100 * hi_ci:.0f} %" if n else "- | -"
+        print(f"| {key[0]} | {key[1]} | {key[2]} | {key[3]} | {k} / {n} | {rate} | {unstable} | {modes_s} |")
     if not paired:
         return
     print()

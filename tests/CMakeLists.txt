@@ -65,3 +65,16 @@ if(TARGET clearbag_ros)
                          ENVIRONMENT CLEARBAG_ROS_LONG=1 LABELS ros_long RUN_SERIAL TRUE TIMEOUT 1800)
   endif()
 endif()
+
+# The Python helpers in scripts/ whose output the docs quote (tests/scripts/test_scripts.py, stdlib
+# only), one test per script: `ctest -L scripts`.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  foreach(script_case SeedTable JoinDatasets CompareRecords)
+    add_test(NAME Scripts.${script_case}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_scripts.py ${script_case})
+    set_tests_properties(Scripts.${script_case} PROPERTIES LABELS scripts TIMEOUT 120)
+  endforeach()
+else()
+  message(STATUS "No Python 3 interpreter: the scripts/ tests (tests/scripts/test_scripts.py) are not registered")
+endif()
