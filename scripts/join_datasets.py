@@ -41,21 +41,24 @@ def main(argv):
     for f in folders:
         if not os.path.isdir(f):
             sys.exit(f"{f}: not a folder")
-    # Check every folder's seeds before writing anything, so that a refusal leaves no half-joined OUT.
-    seeds = set()
+    # Read every folder's labels and check their seeds before writing anything, so that a refusal
+    # leaves no half-joined OUT.
+    found, labels_of, seeds = {}, {}, set()
     for f in folders:
-        for k in sorted(samples(f)):
-            seed = json.load(open(os.path.join(f, f"labels_{k}.json")))["seed"]
-            if seed in seeds:
-                sys.exit(f"{f}: seed {seed} is already in an earlier folder; the folders overlap")
-            seeds.add(seed)
+        found[f] = samples(f)
+        for k in sorted(found[f]):
+            labels = json.load(open(os.path.join(f, f"labels_{k}.json")))
+            if labels["seed"] in seeds:
+                sys.exit(f"{f}: seed {labels['seed']} is already in an earlier folder; the folders overlap")
+            seeds.add(labels["seed"])
+            labels_of[(f, k)] = labels
     os.makedirs(out)
     offset, total, labelled = 0, 0, 0
     best, through_ball, tried, won = Counter(), 0, Counter(), Counter()
     for f in folders:
-        s = samples(f)
+        s = found[f]
         for k in sorted(s):
-            labels = json.load(open(os.path.join(f, f"labels_{k}.json")))
+            labels = labels_of[(f, k)]
             ranked = labels.get("labels_ranked", [])
             if ranked:
                 best[(labels["bag"], ranked[0]["landed_on"])] += 1
