@@ -52,6 +52,46 @@ if(CLEARBAG_WITH_ROS)
 endif()
 add_subdirectory(src/cli)
 
+# --- install and export: find_package(clearbag) gives clearbag::<module> ------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(CLEARBAG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/clearbag)
+# Every library of every module folder, exported as clearbag::<module> (clearbag_core ->
+# clearbag::core). A library whose public include path lies in the build tree (the ROS module's
+# generated messages) is built for this tree only and not exported.
+set(CLEARBAG_EXPORTED_TARGETS)
+set(CLEARBAG_EXPORTED_MODULES)
+get_property(clearbag_subdirs DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTY SUBDIRECTORIES)
+foreach(dir IN LISTS clearbag_subdirs)
+  get_property(dir_targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t IN LISTS dir_targets)
+    get_target_property(type ${t} TYPE)
+    if(NOT type MATCHES "^(STATIC|SHARED)_LIBRARY$" OR NOT t MATCHES "^clearbag_")
+      continue()
+    endif()
+    get_target_property(includes ${t} INTERFACE_INCLUDE_DIRECTORIES)
+    if(includes AND "${includes}" MATCHES "^${CMAKE_BINARY_DIR}|;${CMAKE_BINARY_DIR}")
+      continue()
+    endif()
+    string(REGEX REPLACE "^clearbag_" "" module ${t})
+    set_target_properties(${t} PROPERTIES EXPORT_NAME ${module})
+    list(APPEND CLEARBAG_EXPORTED_TARGETS ${t})
+    list(APPEND CLEARBAG_EXPORTED_MODULES ${module})
+  endforeach()
+endforeach()
+install(TARGETS ${CLEARBAG_EXPORTED_TARGETS} EXPORT clearbagTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS clearbag RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/clearbag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT clearbagTargets NAMESPACE clearbag:: DESTINATION ${CLEARBAG_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/clearbagConfig.cmake.in ${CMAKE_BINARY_DIR}/clearbagConfig.cmake
+                              INSTALL_DESTINATION ${CLEARBAG_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/clearbagConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/clearbagConfig.cmake ${CMAKE_BINARY_DIR}/clearbagConfigVersion.cmake
+        DESTINATION ${CLEARBAG_INSTALL_CMAKEDIR})
+
 if(CLEARBAG_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

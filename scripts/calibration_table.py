@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Rebuild a calibration table (the JSON of `clearbag sim calibrate --json`) from --verbose logs.
+"""Rebuild a calibration table (the JSON of `clearbag lab calibrate --json`) from --verbose logs.
 
 Usage: scripts/calibration_table.py [--drop-incomplete] LOG [LOG ...] > table.json
 

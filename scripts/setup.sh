@@ -14,6 +14,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev  # cli, config, logs
   xtensor-dev                         # npy reference reader (tests compare against it)
   jq                                  # scripts/vision_real_summary.sh (JSON lines of clearbag detect)
+  clang-format                        # scripts/format_check.sh
   libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
   libtorch-dev libopenblas0-pthread   # learn: LibTorch on an optimised BLAS
   libmujoco-dev                       # sim: MuJoCo 2.2.2

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Which pinches of a `clearbag sim calibrate --verbose` log would catch a different set of film
+"""Which pinches of a `clearbag lab calibrate --verbose` log would catch a different set of film
 particles with h_min scaled (0.75, 1.25)? A pinch whose catch set is unchanged replays bit for bit
 (the simulation is deterministic and h_min enters only the catch), so only the others need a rerun
 with --h-min-scale. Values printed with 0.1 mm resolution: within 0.1 mm of a threshold counts as

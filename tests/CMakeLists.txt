@@ -66,6 +66,14 @@ if(TARGET clearbag_ros)
   endif()
 endif()
 
+# Packaging: install this build into a temporary prefix and build tests/consumer (a project that
+# uses find_package(clearbag) and clearbag::control) against it.
+add_test(NAME Packaging.ConsumerBuildsAgainstTheInstalledTree
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer_test -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(Packaging.ConsumerBuildsAgainstTheInstalledTree PROPERTIES LABELS packaging TIMEOUT 600)
+
 # The Python helpers in scripts/ whose output the docs quote (tests/scripts/test_scripts.py, stdlib
 # only), one test per script: `ctest -L scripts`.
 find_package(Python3 COMPONENTS Interpreter)

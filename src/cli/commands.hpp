@@ -22,6 +22,7 @@ void add_eval_command(CLI::App& app);   // learn
 #ifdef CLEARBAG_HAVE_SIM
 void add_sim_command(CLI::App& app);   // sim + trials
 void add_demo_command(CLI::App& app);  // trials
+void add_lab_command(CLI::App& app);   // sim research and calibration
 #endif
 
 }  // namespace clearbag::cli

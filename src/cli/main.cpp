@@ -18,16 +18,22 @@ int main(int argc, char** argv) {
   CLI::App app{"clearbag: vision and control for grasping clear plastic bags"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "clearbag 0.1.0");
+  // The user's commands first; the simulation's research commands last, in their own group.
+#ifdef CLEARBAG_HAVE_SIM
+  add_demo_command(app);
+#endif
   add_detect_command(app);
   add_track_command(app);
-  add_bench_command(app);
+#ifdef CLEARBAG_HAVE_SIM
+  add_sim_command(app);
+#endif
 #ifdef CLEARBAG_HAVE_LEARN
   add_train_command(app);
   add_eval_command(app);
 #endif
+  add_bench_command(app);
 #ifdef CLEARBAG_HAVE_SIM
-  add_sim_command(app);
-  add_demo_command(app);
+  add_lab_command(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/planners/image_centre_planner.hpp"
 #include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 #ifdef CLEARBAG_PLANNERS_HAVE_LEARN
@@ -40,6 +41,13 @@ std::unique_ptr<GraspPlanner> border(const PlannerOptions& o) {
                                                                        : vision::load_border_config(o.config_path));
 }
 
+std::unique_ptr<GraspPlanner> image_centre(const PlannerOptions& o) {
+  require_no_model(o);
+  if (!o.config_path.empty())
+    throw InputError("config " + o.config_path + ": planner 'image_centre' takes no config");
+  return std::make_unique<ImageCentrePlanner>();
+}
+
 #ifdef CLEARBAG_PLANNERS_HAVE_LEARN
 std::unique_ptr<GraspPlanner> learned(const PlannerOptions& o) {
   if (!o.config_path.empty())
@@ -54,7 +62,9 @@ const std::vector<Entry>& table() {
         {"classical", "the paper's classical method, fast (default)", classical},
         {"classical-exact", "the paper's classical steps literally (reference, slow)", classical},
         {"classical-depth", "classical, re-ranked by height above the table from depth", classical},
-        {"border", "grasps across the bag's sealed border (holds with tape tips)", border},
+        {"border", "grasps across the bag's sealed border", border},
+        {"image_centre", "the image centre at angle 0: plumbing for node rates and latencies, not a grasp planner",
+         image_centre},
     };
 #ifdef CLEARBAG_PLANNERS_HAVE_LEARN
     e.push_back({"learned",

@@ -67,7 +67,7 @@ add_library(clearbag_ros
   ros_config.cpp
   ros_camera.cpp
   ros_robot.cpp
-  planners.cpp
+  debug_overlay.cpp
   control_behaviour.cpp
   bag_camera.cpp
   synthetic_camera.cpp

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 
 namespace clearbag::ros {
 namespace {
@@ -129,6 +130,15 @@ std::shared_ptr<const CameraModel> CameraModelConfig::make(const PinholeIntrinsi
 
 void VisionNodeConfig::validate() const {
   require(!planner.empty(), "planner", "''", "a planner name");
+  {
+    std::string known;
+    bool listed = false;
+    for (const auto& [name, description] : planners::planner_names()) {
+      known += (known.empty() ? "" : ", ") + name;
+      listed = listed || name == planner;
+    }
+    require(listed, "planner", "'" + planner + "'", ("a known planner (" + known + ")").c_str());
+  }
   require(positive(rate_hz), "rate_hz", rate_hz, "> 0 Hz");
   require(!base_frame.empty(), "base_frame", "''", "a frame id");
   require_topic("proposals_topic", proposals_topic);

@@ -49,7 +49,7 @@ TEST(SimCli, BagSizeThatDoesNotParseExitsTwoNamingTheOption) {
 TEST(SimCli, TooFewBagParticlesExitTwoNamingTheField) {
   if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
   const auto dir = clearbag::testing::cli_temp_dir("sim_nodes");
-  for (const char* cmd : {"sim calibrate --seeds 1 --spots flat --tips tape --cache '' --bag-nodes 3x11",
+  for (const char* cmd : {"lab calibrate --seeds 1 --spots flat --tips tape --cache '' --bag-nodes 3x11",
                           "sim render --cache '' --bag-nodes 3x11"}) {
     const CliRun r = run_cli(std::string(cmd) + " --out " + (dir / "o").string());
     EXPECT_EQ(r.code, 2) << cmd << ": " << r.err;

@@ -21,7 +21,7 @@
 #include "clearbag/ros/conversions.hpp"
 #include "ros_graph.hpp"
 #ifdef CLEARBAG_ROS_HAVE_SIM
-#include "clearbag/ros/planners.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #endif
@@ -289,7 +289,7 @@ clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph
   tc.world.lift_drag_reference_s = lift_drag_reference_s;
   tc.cache_dir = graph->log_dir() + "/sim_cache";
   const double t0 = rt::now_s();
-  auto o = trials::run_sim_trial(spec, tc, [](const std::string& name) { return cr::make_planner(name); });
+  auto o = trials::run_sim_trial(spec, tc, [](const std::string& name) { return clearbag::planners::make_planner({name, "", ""}); });
   std::printf("[ measured ] in-process sim trial %s: %s, %.1f s wall\n", spec.key().c_str(), to_string(o.failure),
               rt::now_s() - t0);
   return o;

@@ -820,7 +820,7 @@ TEST(SimGroundTruth, FilmFoldedOverTheSealIsStillOnTheBag) {
 }  // namespace
 }  // namespace clearbag::sim
 
-// The seal-ring distance (World::classify_point's edge test, `sim choices`) against hand values
+// The seal-ring distance (World::classify_point's edge test, `lab choices`) against hand values
 // on a 2 x 1 rectangle: inside, outside beside an edge, outside past a corner, on the closing edge.
 TEST(SimGroundTruth, DistanceToAClosedPolylineMeasuresToTheNearestEdgeIncludingTheClosingOne) {
   const std::vector<Eigen::Vector2d> ring{{0, 0}, {2, 0}, {2, 1}, {0, 1}};

@@ -27,7 +27,7 @@ struct FilmLook {
   /// (min channel at 64x36) spans p10-p90 116-238, the sim's 161-245 with 0.4 (now 137-243).
   double haze_crinkle = 0.8;
   /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. Session 6: the
-  /// recordings' film pixels (colour rule, `sim realism --regions`) average BGR 181/179/188, min
+  /// recordings' film pixels (colour rule, `lab realism --regions`) average BGR 181/179/188, min
   /// channel p10/p50/p90 122/171/240, 0.166 of them >= 220; with 0.80/0.77/0.92 (sessions 2-7,
   /// made for the smaller 18 x 20 cm bag, whose brighter whites per film pixel made up for its
   /// missing film) the sim's were 210/209/211, 161/200/253, 0.305 on the recorded 25 x 27 cm bag;
@@ -92,7 +92,7 @@ struct FilmLook {
 };
 
 /// `look` with fields set from "name=value,name=value" (a colour as "b/g/r"; the names are
-/// FilmLook's fields), for trying looks from the command line (`clearbag sim realism --look`).
+/// FilmLook's fields), for trying looks from the command line (`clearbag lab realism --look`).
 /// Throws InputError naming an unknown field or a malformed value, ConfigError (validate()) for
 /// one out of range.
 FilmLook with_look_overrides(FilmLook look, const std::string& spec);

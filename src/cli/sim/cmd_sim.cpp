@@ -1,5 +1,6 @@
-// clearbag sim: the simulated world (issue 4). Subcommands: calibrate (scripted pinches -> success
-// table), render (one frame of a bag state), pinch (one scripted pinch).
+// clearbag sim (trials, sweeps, frames, data sets) and clearbag lab (the simulation's research and
+// calibration commands: calibrate, pinch, realism, choices, aims), kept apart so that the user's
+// commands come first in `clearbag --help`.
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -188,14 +189,14 @@ void add_pinch(CLI::App& sim) {
     cfg.seed = o->seed;
     sim::World world(cfg);
     if (!world.prepare()) {
-      std::cerr << "clearbag sim pinch: unstable while preparing: " << world.status().reason << "\n";
+      std::cerr << "clearbag lab pinch: unstable while preparing: " << world.status().reason << "\n";
       exit_code() = kExitFailure;
       return;
     }
     std::mt19937_64 rng(cfg.seed * 7919 + static_cast<int>(spot));
     const auto g = sim::choose_spot(world, spot, rng);
     if (!g) {
-      std::cerr << "clearbag sim pinch: this bag has no " << o->spot << " spot\n";
+      std::cerr << "clearbag lab pinch: this bag has no " << o->spot << " spot\n";
       exit_code() = kExitNoGrasp;
       return;
     }
@@ -218,14 +219,22 @@ void add_pinch(CLI::App& sim) {
 }  // namespace
 
 void add_sim_command(CLI::App& app) {
-  auto* sim = app.add_subcommand("sim", "The simulated world: calibrate the grasp physics, render frames");
+  auto* sim = app.add_subcommand("sim", "Simulated grasp trials, sweeps, rendered frames and sim-verified data sets");
   sim->require_subcommand(1);
-  add_calibrate(*sim);
-  add_pinch(*sim);
-  add_sim_render_commands(*sim);
-  add_sim_choices_command(*sim);
-  add_sim_aims_command(*sim);
   add_trials_subcommands(*sim);
+  add_sim_render_command(*sim);
+}
+
+void add_lab_command(CLI::App& app) {
+  auto* lab = app.add_subcommand(
+      "lab", "Research and calibration of the simulation: scripted pinches, realism, where planners aim");
+  lab->group("Research");
+  lab->require_subcommand(1);
+  add_calibrate(*lab);
+  add_pinch(*lab);
+  add_sim_realism_command(*lab);
+  add_sim_choices_command(*lab);
+  add_sim_aims_command(*lab);
 }
 
 }  // namespace clearbag::cli

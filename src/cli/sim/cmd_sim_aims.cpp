@@ -1,4 +1,4 @@
-// clearbag sim aims: where a planner's best proposal lands on settled simulated bags, by ground
+// clearbag lab aims: where a planner's best proposal lands on settled simulated bags, by ground
 // truth, without physics (a fast stand-in for trials while developing a planner).
 //
 // For every seed the bag is settled (or loaded from the cache), the first frame a pinch trial

@@ -1,4 +1,4 @@
-// clearbag sim choices: where the paper's classical planner lands on real and on simulated frames.
+// clearbag lab choices: where the paper's classical planner lands on real and on simulated frames.
 //
 // For every frame the classical planner (unchanged, paper_setup.md) is run and its chosen contour
 // is described: the centroid's distance from the ball centre in ball radii, the contour's

@@ -1,4 +1,5 @@
-// clearbag sim render: one RGB-D frame of a settled bag state, with ground truth.
+// clearbag sim render (one RGB-D frame of a settled bag state, with ground truth) and clearbag lab
+// realism (rendered states against the real frames).
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -18,7 +19,7 @@
 
 namespace clearbag::cli {
 
-void add_sim_render_commands(CLI::App& sim) {
+void add_sim_render_command(CLI::App& sim) {
   auto* cmd = sim.add_subcommand("render", "Render one frame of a bag state: color.png, depth.png (mm), seg.png, overlay.png, camera.json");
   struct Opts {
     std::string bag = "crumpled", out = "out/sim_render", cache = "out/sim_cache";
@@ -78,7 +79,10 @@ void add_sim_render_commands(CLI::App& sim) {
     std::cout << "wrote " << o->out << " (render " << ms << " ms)\n";
   });
 
-  auto* rc = sim.add_subcommand("realism", "Compare rendered states with the real frames (paper npy format)");
+}
+
+void add_sim_realism_command(CLI::App& lab) {
+  auto* rc = lab.add_subcommand("realism", "Compare rendered states with the real frames (paper npy format)");
   struct ROpts {
     std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path, look, cache = "out/sim_cache";
     int n = 8;

@@ -17,7 +17,8 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
-#include "clearbag/ros/planners.hpp"
+#include "clearbag/planners/planner_registry.hpp"
+#include "clearbag/ros/debug_overlay.hpp"
 #include "clearbag/ros/ros_camera.hpp"
 #include "clearbag/ros/ros_config.hpp"
 
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<clearbag::GraspPlanner> planner;
   try {
     config = cr::load_vision_node_config(pnh);
-    planner = cr::make_planner(config.planner, config.planner_config, config.planner_model);
+    planner = clearbag::planners::make_planner({config.planner, config.planner_model, config.planner_config});
   } catch (const clearbag::InputError& e) {
     ROS_FATAL("clearbag_vision_node: %s", e.what());
     return 2;
