@@ -39,6 +39,13 @@ endif()
 if(TARGET clearbag_sim)
   # clearbag_trials (built with sim): the calibration test's Wilson interval (trials/stats.hpp).
   clearbag_add_tests(sim clearbag_sim clearbag_vision clearbag_trials)
+  # Long (160 scripted pinches): the default world's calibration table, run on the code, against
+  # the real observations. Not in the default run: `ctest -C long -L sim_long`.
+  add_test(NAME sim_long.DefaultWorldReproducesTheRealObservations
+           COMMAND test_sim --gtest_filter=SimCalibration.DefaultWorldReproducesTheRealObservations
+           CONFIGURATIONS long)
+  set_tests_properties(sim_long.DefaultWorldReproducesTheRealObservations PROPERTIES
+                       ENVIRONMENT CLEARBAG_SIM_LONG=1 LABELS sim_long TIMEOUT 7200)
 endif()
 if(TARGET clearbag_trials)
   clearbag_add_tests(trials clearbag_trials clearbag_vision)

@@ -1,10 +1,8 @@
-// Tests of the grasp calibration (issue 4, "Physics that matches what was seen on the real robot"):
-// the committed calibration table reproduces the real observations, and the mechanism behind the
-// flat-film row (a rubber sole drags a fold, tape slides) on one bag state, live.
+// Tests of the grasp calibration: the default world's calibration table reproduces the real
+// observations, and the mechanism behind the flat-film row (a rubber sole drags a fold, tape
+// slides) on one bag state.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include <fstream>
+#include <cstdlib>
 #include <map>
 #include <random>
 #include <string>
@@ -20,25 +18,20 @@ struct Row {
   int trials = 0, successes = 0, unstable = 0, ball_only = 0, through_ball = 0;
 };
 
-// The table quoted in docs/sim.md ("The recorded bag as the default"): `clearbag sim calibrate
-// --seeds 20 --verbose --json` on the default world of session 8 (the recorded 25 x 27 cm bag),
-// run as two processes over the spots and merged from the per-pinch lines by
-// scripts/calibration_table.py. The 18 x 20 cm bag's table of sessions 3-6 is
-// docs/sim_calibration_18x20.json.
-std::map<std::string, Row> committed_table() {
-  const std::string path = std::string(CLEARBAG_SOURCE_DIR) + "/docs/sim_calibration.json";
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot read " + path);
-  const auto j = nlohmann::json::parse(f);
+// The calibration table of the default world, run on the code: `clearbag lab calibrate --seeds 20`
+// (160 pinches). Long, so only with CLEARBAG_SIM_LONG=1: `ctest -C long -L sim_long`.
+std::map<std::string, Row> default_world_table() {
+  CalibrationOptions opt;
+  opt.seeds = 20;
   std::map<std::string, Row> rows;
-  for (const auto& c : j) {
+  for (const auto& c : run_calibration(opt)) {
     Row r;
-    r.trials = c.at("trials");
-    r.successes = c.at("successes");
-    r.unstable = c.at("unstable");
-    r.ball_only = c.at("ball_only");
-    r.through_ball = c.at("successes_through_ball");
-    rows[c.at("spot").get<std::string>() + "/" + c.at("tips").get<std::string>()] = r;
+    r.trials = c.trials;
+    r.successes = c.successes;
+    r.unstable = c.unstable;
+    r.ball_only = c.ball_only;
+    r.through_ball = c.successes_through_ball;
+    rows[to_string(c.spot) + "/" + to_string(c.tips)] = r;
   }
   return rows;
 }
@@ -46,8 +39,9 @@ std::map<std::string, Row> committed_table() {
 // "Mostly": more than half of the pinches.
 bool mostly(int k, int n) { return n > 0 && 2 * k > n; }
 
-TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
-  const auto t = committed_table();
+TEST(SimCalibration, DefaultWorldReproducesTheRealObservations) {
+  if (!std::getenv("CLEARBAG_SIM_LONG")) GTEST_SKIP() << "long (160 pinches): ctest -C long -L sim_long";
+  const auto t = default_world_table();
   int pinches = 0, unstable = 0;
   for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
                            "edge/tape", "ball/rubber", "ball/tape"}) {
@@ -60,7 +54,6 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
   }
   // Unstable pinches are counted apart, never as outcomes; the table must not show a rate above
   // the trials' 1 % bound (issue 5): the Wilson 95 % interval of the unstable share starts below it
-  // (the committed table: 0 of 158 since session 16's runaway rule; 4 of 158 before: docs/sim.md).
   EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01) << unstable << " unstable in " << pinches;
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
   EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));
