@@ -7,7 +7,7 @@ Reads every per-pinch line ("seed S SPOT/TIPS: OUTCOME ridge R mm, ...") of the 
 them per spot and tips, as run_calibration does: a bag without the spot is `no_spot` (printed as
 "no_spot", or, in logs made before that fix, as "unstable ... sim 0.0 s, wall 0.0 s" without a
 reason) and is not a trial; the median ridge is the upper median (sorted[n / 2]) of the trials'
-ridges, here from the lines' 0.1 mm. A success whose line says "ball held" (session 15 on) counts
+ridges, here from the lines' 0.1 mm. A success whose line says "ball held" counts
 in successes_through_ball too. Runs over disjoint seeds on the same physics (for example
 `--seeds 8` and `--first-seed 8 --seeds 12`) merge into one table. Exit 1 with a message when a
 (seed, spot, tips) occurs twice or a cell misses seeds that another cell has; with

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compare two sweeps' outcomes on the seeds both ran (pinch vs full fidelity, issue 5).
+"""Compare two sweeps' outcomes on the seeds both ran (pinch vs full fidelity).
 
 Usage: scripts/compare_fidelity.py A/trials.jsonl B/trials.jsonl
 Per file: successes / trials with the Wilson 95 % interval (unstable trials apart), failure modes and

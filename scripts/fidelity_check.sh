@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Full vs pinch fidelity on the same seeds (issue 5: "both give the same outcome rates within their
+# Full vs pinch fidelity on the same seeds ("both give the same outcome rates within their
 # intervals"), then the comparison (scripts/compare_fidelity.py).
 # Usage: scripts/fidelity_check.sh [OUT]    (default out/fidelity_check)
 # Environment: FIRST (first seed, default 0), N (seeds, default 40), CHUNK (5), PLANNER (border), TIPS (tape), BAG (crumpled),

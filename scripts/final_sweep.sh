@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The final results sweep (issue 5), resumable: rerun the same command after an interruption and
+# The results table's sweep, resumable: rerun the same command after an interruption and
 # only the missing trials run (trials.jsonl is appended and flushed per trial).
 #
 #   scripts/final_sweep.sh [OUT]          # default OUT = out/final_sweep
@@ -10,8 +10,8 @@
 # Seeds 0 .. N-1 in every cell (both planners see the same bags, renders and sensor noise where
 # their seeds overlap); one settled-state cache for all (OUT/sim_cache). Environment:
 #   N_BORDER=200 N_CLASSICAL=50 JOBS=2 CLEARBAG=build/clearbag
-# Estimate on the idle 2-core machine (session 2 figures: ~16 s per pinch trial on one core,
-# 1.88x with 2 workers, ~4.5 s to settle a new seed): 400 border + 200 classical trials ~ 1.5 h.
+# Estimate on a 2-core machine: a pinch trial takes about 13 s of one core and 2 workers run
+# 1.83x one (docs/trials.md), so the 600 trials take about 1.2 h.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/final_sweep}

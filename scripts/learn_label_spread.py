@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Label spread of a data set in the paper's npy format (docs/learn.md, session 6).
+"""Label spread of a data set in the paper's npy format (docs/learn.md).
 
 For each session: the mean distance [px at 64x36] from its labels to the geometric median of its
 own labels, i.e. the error of the best constant point fitted on that session's labels (an oracle

@@ -3,8 +3,8 @@
 
 Usage: scripts/peak_speeds.py FILE [...]
 
-A FILE is a sweep's trials.jsonl (`details.peak_speed`; records made before session 16 have none
-and are counted as missing) or a `clearbag lab calibrate --verbose` log ("peak speed X at dof N"; no_spot lines are no pinch).
+A FILE is a sweep's trials.jsonl (`details.peak_speed`; records without it
+are counted as missing) or a `clearbag lab calibrate --verbose` log ("peak speed X at dof N"; no_spot lines are no pinch).
 Prints, per FILE, the runs read, the median, the five fastest, and how many passed 4 and 5 m/s.
 """
 import json

@@ -258,7 +258,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
           (fold.selected_mean_px < 0 ||
            fold.variant_val[v].mean_px < fold.variant_val[fold.selected_mean_px].mean_px))
         fold.selected_mean_px = int(v);
-      // The hit-based picks are among the unhedged decodings only (as before session 6).
+      // The hit-based picks are among the unhedged decodings only.
       if (result.variants[v].hedged()) continue;
       const double score = selection_score(fold.variant_val[v]);
       if (score > selection_score(fold.variant_val[fold.selected])) fold.selected = int(v);

@@ -201,7 +201,7 @@ void GraspModel::add_member(GraspModel&& other) {
 }
 
 void GraspModel::save(const std::string& path) const {
-  // One net: format version 1, unchanged since session 1. An ensemble: version 2, its nets as
+  // One net: format version 1. An ensemble: version 2, its nets as
   // sub-archives member0, member1, ... of the weights payload.
   const bool ensemble = !impl_->members.empty();
   std::ostringstream weights;

@@ -521,7 +521,7 @@ bool World::check_stability() {
   }
   // A runaway grows; a contact's kick decays. A film particle squeezed between a tape pad and the
   // table, or whipped in the lift, is shot out at up to 5.5 m/s for one step and is back under 2 m/s
-  // within three (session 16: docs/sim.md, "Stability"). So speed over the cap is a runaway when
+  // within three (docs/design/runaway_rule.md). So speed over the cap is a runaway when
   // some DoF stays over it for max_speed_steps steps in a row, or passes twice the cap at once.
   int fastest = -1;
   for (int i = 0; i < m_->nv; ++i) {

@@ -62,7 +62,7 @@ TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
   if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
   const auto dir = clearbag::testing::cli_temp_dir("sim_resume");
   const auto out = dir / "sweep";
-  // The 18 x 20 cm bag (the default until session 7) against the default recorded one.
+  // A smaller 18 x 20 cm bag against the default recorded one.
   const std::string world = "--bag-size-cm 18x20 --bag-nodes 10x11";
   const CliRun first = run_cli(empty_sweep(out, world));
   ASSERT_EQ(first.code, 0) << first.err;
@@ -88,7 +88,7 @@ TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
       {world + " --h-min-scale 1.25", "h_min"},
       {world + " --tape-fold-share 0.02", "tape_fold_force_share"},
       {world + " --ball-contact-radius-mm 2", "ball_contact_radius_m"},
-      {world + " --max-speed-steps 1", "runaway_rule"},  // session 15's rule: another world's outcomes
+      {world + " --max-speed-steps 1", "runaway_rule"},  // the one-step rule: another world's outcomes
       {"", "bag_params"}};
   for (const auto& [other, key] : others) {
     const CliRun r = run_cli(empty_sweep(out, other));

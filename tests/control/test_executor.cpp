@@ -142,9 +142,9 @@ TEST(GraspExecutor, TurnsTheWristBeforeItCarriesTheBag) {
   // is past the end of j6). Turning before the grasp (the other half turn) leaves the lift a
   // quarter turn at most, for every yaw.
   ExecutorConfig before = fast_config();
-  before.turn_before_carrying = true;  // the default since session 15
+  before.turn_before_carrying = true;  // the default
   ExecutorConfig old = fast_config();
-  old.turn_before_carrying = false;  // the half turn nearer the start (sessions 1-14)
+  old.turn_before_carrying = false;  // the half turn nearer the start
   EXPECT_GT(wrist_turn_while_lifting(old, 0.86), kPi / 2 + 0.15);  // 1.79 rad here
   for (double theta : {-2.5, -1.2, -0.3, 0.0, 0.86, 1.4, 2.2, 3.0})
     EXPECT_LE(wrist_turn_while_lifting(before, theta), kPi / 2 + 0.02) << "theta " << theta;

@@ -118,7 +118,7 @@ TEST(DefaultDecoding, IsTestTimeFlipsWithTheCoverageRankingAndTheEdgeAngle) {
     ASSERT_FALSE(c.empty());
     differs_from_session4 = std::max(differs_from_session4, (a[0].uv_px - c[0].uv_px).norm());
   }
-  // The session-4 decoding (no flips, hit mass) gives other proposals, so the check can fail.
+  // The decoding without flips and with hit mass gives other proposals, so the check can fail.
   EXPECT_GT(differs_from_session4, 1e-3);
 }
 

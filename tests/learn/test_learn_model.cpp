@@ -51,9 +51,9 @@ TEST(LearnModel, PaperNetOverfitsTenFrames) {
   const double before = evaluate_loss(untrained, set);
   auto r = train_model(set, {}, overfit_config(Architecture::kPaper, 150));
   const double after = evaluate_loss(r.model, set);
-  // L1 on (x/64, y/36, θ/180): 0.05 is about 2 px and 9°; it reaches 0.033 (the same alone and
-  // after any other tests since the synthetic frames no longer draw from OpenCV's global RNG,
-  // which made it 0.028-0.050 depending on the tests run before it).
+  // L1 on (x/64, y/36, θ/180): 0.05 is about 2 px and 9°; it reaches 0.033, the same alone and
+  // after any other tests (the synthetic frames draw from their own seeded RNG, not OpenCV's
+  // global one).
   EXPECT_LT(after, 0.05) << "before " << before;
   EXPECT_LT(after, 0.2 * before);
 }
@@ -244,9 +244,9 @@ TEST(LearnConfig, DefaultsAreTheCrossValidatedConfigurationTheDocsName) {
   EXPECT_TRUE(c.augment_flips);
   EXPECT_EQ(c.seed, 1u);
   EXPECT_EQ(c.angle_source, AngleSource::kEdge);
-  EXPECT_EQ(c.rank, PeakRanking::kCoverage);  // since session 5 (hit mass before)
+  EXPECT_EQ(c.rank, PeakRanking::kCoverage);
   EXPECT_EQ(c.peak_min_distance_px, 3.0);
-  EXPECT_TRUE(c.test_time_flips);  // since session 5
+  EXPECT_TRUE(c.test_time_flips);
   EXPECT_EQ(c.snap_to_edge_px, 0.0);
   LearnConfig paper = c;
   paper.architecture = Architecture::kPaper;

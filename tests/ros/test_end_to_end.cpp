@@ -198,8 +198,8 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
 // it to about half a minute. Skips when the sim node was built without module sim.
 // Rubber tips: free-running, the grasp depends on when frames arrive, and on seed 0 the classical
 // planner's tape grasps near the ball ran away in 2 of 3 runs at the 1.25 ms episode step (the
-// step's known weak spot: tape pads on film over the ball, 4 of 20 calibration pinches; docs/sim.md
-// "Session 15"). This test is of the graph, not of that spot; the lock-step tests run tape.
+// step's known weak spot: tape pads on film over the ball; docs/design/runaway_rule.md). This test
+// is of the graph, not of that spot; the lock-step tests run tape.
 TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   graph->nh().setParam("/use_sim_time", true);
@@ -300,7 +300,7 @@ clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph
 // same planner, tips, de-noiser and executor settings), on the same settled-bag cache.
 // late_camera_info: the vision node's camera_info comes through this test, which holds it back
 // until the vision node has planned a frame (without intrinsics: no pose) or logs that its first
-// frame waits for it. This is the race a loaded machine ran into in session 6 (camera_info on its
+// frame waits for it. This is the race a loaded machine can run into (camera_info on its
 // own connection arrived after the first frame; docs/ros.md "Lock-step"), made deterministic.
 // lift_drag_reference_s: SimConfig::lift_drag_reference_s on both sides (the sim node's parameter).
 LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
@@ -454,9 +454,9 @@ void expect_same_trial(const LockstepComparison& r, std::uint64_t seed) {
   const double end_s = o.decide_time_s + o.details.value("execute_sim_s", 0.0);
   std::printf("[ measured ] seed %llu: trial ended at %.4f s of sim time in process, %.4f s through ROS\n",
               static_cast<unsigned long long>(seed), end_s, r.ros_outcome->duration_s);
-  // Session 6 saw the decision 2 frames late under overload (a first frame planned before its
-  // camera_info had arrived, so without a pose); the vision node now holds a frame until then
-  // (docs/ros.md "Lock-step"), and the decision is exact again.
+  // Under overload a first frame can be planned before its camera_info has arrived (so without a
+  // pose); the vision node holds a frame until then (docs/ros.md "Lock-step"), so the decision is
+  // exact.
   EXPECT_NEAR(r.ros_outcome->duration_s, end_s, 0.0101)
       << "sim trial transitions: " << o.details.value("transitions", nlohmann::json::array()).dump() << "\n"
       << r.logs;
@@ -492,8 +492,8 @@ const std::vector<std::string> kShortLoopArgs{"_denoiser/window_s:=3.0", "_execu
 TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
-  // With the camera_info held back until the vision node's first frame waits for it (the race of
-  // session 6, made deterministic): the result must still be the sim trial's.
+  // With the camera_info held back until the vision node's first frame waits for it (the race
+  // above, made deterministic): the result must still be the sim trial's.
   const auto r = run_lockstep_comparison(graph, {"classical", "tape", "crumpled", 0, "full"}, loop, kShortLoopArgs,
                                          std::nullopt, /*late_camera_info=*/true);
   EXPECT_EQ(r.info_relayed_when, "when the vision node's first frame waited for it") << r.logs;

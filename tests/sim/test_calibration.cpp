@@ -53,7 +53,7 @@ TEST(SimCalibration, DefaultWorldReproducesTheRealObservations) {
     unstable += t.at(cell).unstable;
   }
   // Unstable pinches are counted apart, never as outcomes; the table must not show a rate above
-  // the trials' 1 % bound (issue 5): the Wilson 95 % interval of the unstable share starts below it
+  // the trials' 1 % bound: the Wilson 95 % interval of the unstable share starts below it
   EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01) << unstable << " unstable in " << pinches;
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
   EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));

@@ -166,7 +166,7 @@ TEST(SimRenderer, RejectsAnInvalidFilmLookNamingTheField) {
     const std::string msg = clearbag::test::config_error([&] { look.validate(); });
     EXPECT_NE(msg.find("noise_sigma"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
-  // The mat and noise fields of session 3 are checked too, each by name.
+  // The mat and noise fields are checked too, each by name.
   auto expect_named = [](const FilmLook& bad, const std::string& field) {
     const std::string msg = clearbag::test::config_error([&] { bad.validate(); });
     EXPECT_NE(msg.find(field), std::string::npos) << "no ConfigError naming " << field << ": " << msg;

@@ -341,11 +341,11 @@ TEST(SensorNoise, RejectsOtherImageTypes) {
 }
 
 TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachableOne) {
-  // Tape + flat seed 2 of the session-2 sweep: the de-noiser's decision (0.518, -0.0096) m at
+  // Tape + flat seed 2 of a sweep without the turn before carrying: the de-noiser's decision (0.518, -0.0096) m at
   // 0.56 rad was lifted by the bag but the executor never reached the lift pose (joint_limit);
   // the second cluster (0.596, 0.039) m at 0.437 rad completed in the simulator. That wrist limit
   // came from turning to the lift's yaw while carrying; with the turn before carrying
-  // (ExecutorConfig::turn_before_carrying, the default since session 15) the executor takes the
+  // (ExecutorConfig::turn_before_carrying, the default) the executor takes the
   // grasp's other half turn and the first grasp completes.
   sim::SimConfig cfg;
   cfg.bag = sim::BagState::kFlat;
@@ -353,7 +353,7 @@ TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachable
   cfg.seed = 2;
   const sim::World world(cfg);  // only its robot (q_neutral) is used: no settling needed
   SimTrialConfig c;
-  c.loop.executor.turn_before_carrying = false;  // as in session 2
+  c.loop.executor.turn_before_carrying = false;  // as in that sweep
   GraspPose at_limit;
   at_limit.p_WG = Eigen::Vector3d(0.5180784863139076, -0.00962266510183578, -0.015);
   at_limit.theta_rad = 0.5640992905535729;

@@ -44,8 +44,8 @@ struct ExecutorConfig {
   double pregrasp_height_m = 0.10;  ///< pre-grasp point above p_WG
   double move_duration_s = 8.0;     ///< trajectory to the pre-grasp (paper: 10 s per move)
   /// The descent and the lift: 2 s and 5.5 s (about the time the lift's ~0.53 m needs at
-  /// max_linear_speed_m_s), the defaults since session 15; sessions 1-14 measured 3 s and 8 s
-  /// (docs/trials.md, "Session 14" and "Session 15").
+  /// max_linear_speed_m_s): they meet the trials' speed target and keep the calibration
+  /// (docs/design/episode_speed.md).
   double descend_duration_s = 2.0;  ///< pre-grasp to grasp
   double lift_duration_s = 5.5;     ///< grasp to the lift pose
   double hold_s = 2.0;              ///< hold at the lift pose before done
@@ -53,15 +53,15 @@ struct ExecutorConfig {
   double lift_theta_rad = 0.0;                                       ///< yaw at the lift pose
   /// Pick the grasp's half turn (theta or theta + pi) so that the turn to lift_theta_rad while
   /// carrying is the shorter one (top_down_rotation_for_carry): the wrist turns before it holds
-  /// anything, and the lift turns at most a quarter turn. On by default since session 15. Off (as
-  /// in sessions 1-14): the half turn nearer the arm's orientation at the start, which from
+  /// anything, and the lift turns at most a quarter turn. On by default. Off: the half turn
+  /// nearer the arm's orientation at the start, which from
   /// q_neutral (j6 at 3.32 rad, 1.4 rad from its limit) leaves about half the lifts a turn of more
   /// than 1.6 rad with the bag hanging.
   bool turn_before_carrying = true;
   /// A move lasts at least long enough that the cubic's peak speeds (1.5 x distance / duration)
   /// stay below these, so the joint saturation rarely has to act [m/s], [rad/s].
   double max_linear_speed_m_s = 0.15;
-  double max_angular_speed_rad_s = 0.45;  ///< j5 and j6 saturate at 0.5 rad/s (sessions 1-14: 0.3)
+  double max_angular_speed_rad_s = 0.45;  ///< j5 and j6 saturate at 0.5 rad/s
   double settle_timeout_s = 3.0;         ///< a move may overrun its trajectory by this much
   double position_tolerance_m = 0.002;   ///< a move is done when |e_p| is below this ...
   double angle_tolerance_rad = 0.02;     ///< ... and the angle error below this

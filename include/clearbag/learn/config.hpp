@@ -33,9 +33,9 @@ enum class AngleSource {
 std::string angle_source_name(AngleSource a);
 AngleSource parse_angle_source(const std::string& name);
 
-/// The default order of the heatmap net's proposals (LearnConfig::rank): coverage since session 5
-/// (with test-time flips, the best decoding on leave-one-session-out cross-validation within the
-/// 2 ms budget, docs/learn.md); hit mass before.
+/// The default order of the heatmap net's proposals (LearnConfig::rank): coverage (with test-time
+/// flips, the best decoding on leave-one-session-out cross-validation within the 2 ms budget,
+/// docs/design/learned_decoding.md).
 inline constexpr PeakRanking kDefaultRanking = PeakRanking::kCoverage;
 
 /// "peak", "hit_mass", "expected_distance", "median", "coverage"; parse throws InputError on other text.
@@ -66,11 +66,10 @@ struct LearnConfig {
   int max_shift_px = 3;        ///< largest augmentation shift at 64x36 [px]
   bool coord_channels =
       false;  ///< heatmap net: add u, v coordinate input channels (a position prior; off by
-              ///< default since session 4: cross-validation by session did better without)
+              ///< default: cross-validation by session did better without)
   double heatmap_sigma_px =
       3.0;        ///< standard deviation of the Gaussian label heatmap [px at 64x36] (3: the
-                  ///< configuration of the cross-validation runs, docs/learn.md; 1.5 before
-                  ///< session 4)
+                  ///< configuration of the cross-validation runs, docs/learn.md)
   int top_k = 5;  ///< how many ranked proposals the heatmap net returns per frame
   double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
   PeakRanking rank = kDefaultRanking;  ///< order of the heatmap net's proposals
@@ -80,11 +79,10 @@ struct LearnConfig {
   double snap_to_edge_px = 0;    ///< heatmap net: move each proposal to the strongest colour edge
                                  ///< within this radius (snap_to_edge) [px at 64x36]; 0 = off
   bool test_time_flips = true;  ///< heatmap net: average the maps of the frame, its mirror images
-                                ///< and its half turn, mapped back (one batch of four; on by
-                                ///< default since session 5; model files without the key take
-                                ///< this default)
+                                ///< and its half turn, mapped back (one batch of four; model
+                                ///< files without the key take this default)
 
-  /// Heatmap net, hedged best grasp (session 6; off by default): when the first proposal's score
+  /// Heatmap net, hedged best grasp (off by default): when the first proposal's score
   /// (the map's probability within the 4 px hit radius of it) is below hedge_confidence, the
   /// proposal list starts with the geometric median of the tempered map p^(1 / T) (T =
   /// hedge_temperature) instead: the point of least expected distance to the grasp under that

@@ -53,7 +53,7 @@ struct DecodeVariant {
   /// `base` with this variant's decoding fields.
   LearnConfig apply(LearnConfig base) const;
   /// Within the planner's 2 ms budget on one core: one net, with or without test-time flips
-  /// (the flips' batch of four takes about 1.9 times one pass since session 5; an ensemble of
+  /// (the flips' batch of four takes about 1.9 times one pass; an ensemble of
   /// two takes two passes). See DeployBudget for the other sets cross-validation picks among.
   bool deployable() const { return ensemble == 1; }
 };
@@ -68,7 +68,7 @@ struct DeployBudget {
   }
 };
 /// The budgets cross-validation reports a nested pick for: "deployable" (one net, flips allowed:
-/// DecodeVariant::deployable), "one_pass" (one net, no flips: the session-4 deployable set) and
+/// DecodeVariant::deployable), "one_pass" (one net, no flips) and
 /// "two_nets" (up to two nets; flips with one net only).
 std::vector<DeployBudget> deploy_budgets();
 /// The variants cross-validation compares, for each label sigma (one net each): suppression radius
@@ -83,7 +83,7 @@ std::vector<DeployBudget> deploy_budgets();
 std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
                                            const std::vector<double>& snap_radii_px = {0.0},
                                            int ensemble = 1, bool hedges = false);
-/// The hedged decodings of one net for a sigma (session 6): the coverage ranking with the edge
+/// The hedged decodings of one net for a sigma: the coverage ranking with the edge
 /// angle, with and without test-time flips, whose best grasp becomes the geometric median of the
 /// map tempered by T = 0.5, 1, 2, 4 when the first proposal's score is below c = 0.1, 0.2, 0.3,
 /// 0.4 or always (c = 2). Names "<base>_hT<T>_c<c>" ("..._cAll" for always). Then, hedging

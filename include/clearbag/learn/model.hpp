@@ -2,9 +2,9 @@
 /// A trained grasp network with everything needed to run it: architecture, input size,
 /// normalisation statistics and weights. LibTorch is hidden behind a pimpl.
 ///
-/// Model file format, little-endian (version 1 for one net; version 2, since session 4, for an
-/// ensemble: its JSON header also lists `ensemble_seeds` and the weights payload holds one
-/// sub-archive per net, member0, member1, ...; one net is still written as version 1):
+/// Model file format, little-endian (version 1 for one net; version 2 for an ensemble: its JSON
+/// header also lists `ensemble_seeds` and the weights payload holds one sub-archive per net,
+/// member0, member1, ...; one net is written as version 1):
 ///   8 bytes  magic "CBMODEL\n"
 ///   4 bytes  uint32 format version (kModelFormatVersion)
 ///   8 bytes  uint64 length J of the JSON header

@@ -15,8 +15,8 @@ namespace clearbag::sim {
 
 /// Outcome of a grasp, by ground truth after the hold. The paper's task is to pick up the bag
 /// with the ping-pong ball inside it; a grasp succeeds when the bag comes up and stays up, held
-/// by film caught between the pads or by the ball pinched through the film (docs/trials.md,
-/// "Session 15": the ball's case was ball_only before).
+/// by film caught between the pads or by the ball pinched through the film
+/// (docs/design/ball_rule.md).
 enum class GraspOutcome {
   kSuccess,          ///< most of the film lifted and held, by caught film or by the ball in the pads
   kSlippedClosing,   ///< the fingers closed without catching film (or caught nothing but air)
@@ -79,7 +79,7 @@ struct PinchResult {
   bool caught_at_close = false;
   /// When the catch was decided, since the pinch began [s]; negative if never (the faces stopped
   /// on the ball). Over the ball it comes late, in the lift or the hold, once the ball has crept out
-  /// from between the faces (docs/trials.md, "Session 13").
+  /// from between the faces (docs/design/episode_speed.md).
   double decided_after_s = -1;
   double ridge_height_m = 0;      ///< highest film between the faces when the catch was decided
   double fold_height_m = 0;       ///< drag fold at the decision (CaptureState::fold_height_m) [m]

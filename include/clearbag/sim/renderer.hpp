@@ -26,19 +26,17 @@ struct FilmLook {
   /// Haze varies with the crinkle by this share of itself [-]: the recordings' film brightness
   /// (min channel at 64x36) spans p10-p90 116-238, the sim's 161-245 with 0.4 (now 137-243).
   double haze_crinkle = 0.8;
-  /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. Session 6: the
-  /// recordings' film pixels (colour rule, `lab realism --regions`) average BGR 181/179/188, min
-  /// channel p10/p50/p90 122/171/240, 0.166 of them >= 220; with 0.80/0.77/0.92 (sessions 2-7,
-  /// made for the smaller 18 x 20 cm bag, whose brighter whites per film pixel made up for its
-  /// missing film) the sim's were 210/209/211, 161/200/253, 0.305 on the recorded 25 x 27 cm bag;
-  /// with the real film's tint 0.66/0.64/0.80 (the default since session 8, with that bag) they are
-  /// 189/190/195, 146/175/244, 0.186 (docs/sim.md "Realism").
+  /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. The recordings'
+  /// film pixels (colour rule, `lab realism --regions`) average BGR 181/179/188, min channel
+  /// p10/p50/p90 122/171/240, 0.166 of them >= 220; with this tint the sim's on the recorded
+  /// 25 x 27 cm bag are 189/190/195, 146/175/244, 0.186 (0.80/0.77/0.92 gives 210/209/211,
+  /// 161/200/253, 0.305; docs/sim.md "Rendering").
   Eigen::Vector3d tint_bgr{0.66, 0.64, 0.80};
   /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >
   /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
   /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
-  /// Session 6: with 0.50/0.30/0.92 (sessions 3-7) the strip pixels average 151/108/236 (real
-  /// 139/97/215), with 0.42/0.23/0.82 (the default since session 8) 134/94/216.
+  /// With 0.42/0.23/0.82 the strip pixels average 134/94/216 (real 139/97/215; 0.50/0.30/0.92
+  /// gives 151/108/236).
   Eigen::Vector3d zip_tint_bgr{0.42, 0.23, 0.82};
   double zip_haze = 0.75;
   double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
@@ -73,11 +71,11 @@ struct FilmLook {
   /// Measured on the recordings: their pixels with all channels >= 245 (6.6 % of all) have the
   /// median BGR 251/255/254, blue clipping lowest (their hue sits at 36-42 of 180, yellow-green
   /// grey, where the sim's clipped whites were neutral grey at hue 0: the largest single
-  /// mismatch of the HSV histograms, docs/sim.md "Realism", session 8). 1/1/1 = neutral [-].
+  /// mismatch of the HSV histograms, docs/design/default_bag.md). 1/1/1 = neutral [-].
   Eigen::Vector3d white_level_bgr{251.0 / 255, 1.0, 254.0 / 255};
   /// The ball's colour in the rendered scene (the MJCF's material is 1/0.42/0.15 RGB, emission 0.4;
   /// set here, so that it does not change the model and the settled-state cache keys) [-].
-  /// Session 6: the real ball pixels (through the film, 64x36) average BGR 94/131/230, the sim's
+  /// The real ball pixels (through the film, 64x36) average BGR 94/131/230, the sim's
   /// with the MJCF's colour 103/167/241 (too yellow: hue 14 vs 8); with green 0.30: 98/133/234,
   /// but then the sim ball sits at the planners' lower ball hue bound (9) and the classical
   /// planner's ball landed 21 px off on flat seed 1 (SimRenderer.ClassicalPlanner...): kept at

@@ -33,13 +33,11 @@ TipMaterialParams tip_material_params(TipMaterial t);
 
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
 struct BagParams {
-  /// Film size [m]: the recorded bag's 25 x 27 cm (session 8's default). The issue asked for
-  /// "about 18 x 20 cm", the default until session 7; the real frames show a larger bag (it covers
-  /// 80 % of the data crop, more film than a whole 18 x 20 cm bag has: docs/sim.md, "Bag size"),
-  /// and only at the recorded size do the simulated frames match the real ones (whole-frame colour
-  /// and edge statistics) and does the paper's classical planner stop choosing the bag's outline.
-  /// `--bag-size-cm 18x20 --bag-nodes 10x11` on every `clearbag sim` command builds the old bag
-  /// (with `--tape-fold-share 0.01 --ball-contact-radius-mm 1.5`, its physics until session 7).
+  /// Film size [m]: the recorded bag's 25 x 27 cm. The real frames show this bag (it covers 80 %
+  /// of the data crop), and only at this size do the simulated frames match the real ones
+  /// (whole-frame colour and edge statistics) and does the paper's classical planner stop choosing
+  /// the bag's outline (docs/design/default_bag.md). `--bag-size-cm 18x20 --bag-nodes 10x11` on
+  /// every command that builds a world builds a smaller bag.
   double size_x_m = 0.25;        ///< film width along the bag's x axis [m]
   double size_y_m = 0.27;        ///< film length along the bag's y axis (zip strip at +y) [m]
   /// Particles per layer along x and y (border included), >= 4: 2.3 cm pitch. Keep the pitch near
@@ -51,9 +49,9 @@ struct BagParams {
   /// Radius of the film's particles as the ball meets them [m], >= particle_radius_m. Larger: a
   /// second, massless sphere per particle that only the ball meets (the film between particles
   /// has no collision geometry; a larger sphere narrows the holes of the particle grid that the
-  /// 20 mm ball could pass). Equal: the particle's own sphere, no extra geom (until session 7).
-  /// 4 mm (session 8): with 1.5 mm, the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of
-  /// 49 calibration pinches and 2 of 120 trials (docs/sim.md, "The recorded bag as the default").
+  /// 20 mm ball could pass). Equal: the particle's own sphere, no extra geom. 4 mm: with 1.5 mm,
+  /// the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of 49 calibration pinches
+  /// (docs/design/default_bag.md).
   double ball_contact_radius_m = 0.004;
   /// Whether the ball meets a particle's own massless ball-contact sphere (`ballcontact_k`)
   /// rather than the particle's collision sphere: the one test the MJCF builder and the World use.
@@ -112,12 +110,10 @@ struct CaptureParams {
   double grip_force_n = 10.0;      ///< default squeeze of the gripper [N]
   /// Share of the squeeze that a thin fold of film carries between hard tape pads (they bear on
   /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
-  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Calibrated
-  /// against the real table (tape across a crease mostly holds, sometimes slips while lifting) on
-  /// the recorded bag's 20 seeds: 0.015 held 9 of 19 creases (3 slipped lifting), 0.02 12 (none
-  /// slipped lifting), 0.0175 11 (1 slipped lifting): a cap of 0.12 N against the 0.109 N of bag
-  /// and ball. 0.01 on the 18 x 20 cm bag until session 7 (0.070 N against 0.071 N); on the
-  /// recorded bag 0.01 let 2 of 3 caught creases slip (docs/sim.md, "The recorded bag as the default").
+  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Fitted on the
+  /// crease + tape calibration cell over 20 seeds: 0.015 held 9 of 19 creases, 0.02 12 with no slip
+  /// while lifting, 0.0175 11 with slips while lifting: a cap of 0.12 N against the 0.109 N of bag
+  /// and ball; 0.01 (a 0.070 N cap) let 2 of 3 caught creases slip (docs/design/default_bag.md).
   double tape_fold_force_share = 0.0175;
   /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
   /// sole that presses film while it closes drags that film along when its friction exceeds the
@@ -152,9 +148,8 @@ struct SimConfig {
   /// are always made at timestep_s, so they do not depend on it. A value that divides the 5 ms
   /// control cycle keeps the controller at 200 Hz (1.25 ms: 4 steps, 5/3 ms: 3, 2.5 ms: 2). MuJoCo
   /// stiffens no contact below 2 steps: a 4 ms contact time constant acts as 5 ms at 2.5 ms.
-  /// 1.25 ms is the default since session 15 (with the executor's faster moves and the lift drag
-  /// below: docs/trials.md, "Session 14"); sessions 1-14 ran the episodes at 1 ms. At 5/3 ms the
-  /// calibration's tape pinches on the ball and on creases go unstable as the pads land (session 11).
+  /// 1.25 ms goes with the executor's faster moves (docs/design/episode_speed.md); at 5/3 ms the
+  /// calibration's tape pinches on the ball and on creases go unstable as the pads land.
   double episode_timestep_s = 0.00125;
   /// The episode's CG iteration cap (after World::prepare; 0 = solver_iterations, which also
   /// settles the states). For comparison, as episode_timestep_s.
@@ -191,8 +186,7 @@ struct SimConfig {
   double table_z_m = -0.028;
   /// A runaway: a body DoF faster than max_speed_m_s [m/s, rad/s for hinges; the ball's spin 20x]
   /// on max_speed_steps steps in a row, or faster than twice it at once, or not finite. A contact's
-  /// kick passes 5 m/s for one step and decays (docs/sim.md, "Stability"); 1 = any step over it,
-  /// the rule until session 15.
+  /// kick passes 5 m/s for one step and decays (docs/design/runaway_rule.md); 1 = any step over it.
   double max_speed_m_s = 5.0;
   int max_speed_steps = 3;
   BagParams bag_params;

@@ -30,7 +30,7 @@ enum class FailureMode {
   kSlippedWhileClosing,   ///< film was between the fingers but squeezed out before the lift
   kSlippedWhileLifting,   ///< film held at closure, lost during the lift or hold
   kBallOnly,              ///< the pads hold the ball through the film and no film is caught (the
-                          ///< bag may hang around the ball: docs/trials.md, "Session 13")
+                          ///< bag may hang around the ball: docs/design/ball_rule.md)
   kCollision,             ///< the arm or gripper hit the table or itself
   kJointLimit,            ///< the controller stopped at a joint limit
   kTimeout,               ///< a phase of the executor ran out of time

@@ -57,7 +57,7 @@ std::vector<BenchRow> learn_rows(const BenchOptions& opts) {
     const char* keys[] = {"heatmap_edge_ms", "heatmap_flips_ms", "heatmap_flips_coverage_ms"};
     rows.push_back({names[variant], keys[variant], 1e3 * s, "ms", "<= 2 ms"});
   }
-  // The hedged best grasp (session 6) in its most expensive form: flips + coverage + edge angle
+  // The hedged best grasp in its most expensive form: flips + coverage + edge angle
   // with the tempered map's geometric median computed on every frame (confidence > 1: always).
   {
     learn::ModelInfo info;

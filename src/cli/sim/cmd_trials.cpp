@@ -1,4 +1,4 @@
-// clearbag sim trial | sweep | merge: closed-loop grasp trials in the simulated world (issue 5).
+// clearbag sim trial | sweep | merge | dataset: closed-loop grasp trials in the simulated world.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -92,21 +92,20 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   add_world_options(cmd, o.world, kAllWorldOptions);
   cmd->add_option("--lift-duration-s", o.lift_duration_s,
                   "ExecutorConfig::lift_duration_s: the lift's cubic (longer where the 0.15 m/s peak-speed cap needs "
-                  "it; default 5.5 s; sessions 1-14: 8 s)")
+                  "it; default 5.5 s)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--descend-duration-s", o.descend_duration_s,
-                  "ExecutorConfig::descend_duration_s: pre-grasp to grasp (default 2 s; sessions 1-14: 3 s)")
+                  "ExecutorConfig::descend_duration_s: pre-grasp to grasp (default 2 s)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--max-angular-speed", o.max_angular_speed_rad_s,
-                  "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.45; sessions 1-14: 0.3)")
+                  "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.45)")
       ->check(CLI::Range(0.05, 2.0));
   cmd->add_option("--max-linear-speed", o.max_linear_speed_m_s,
                   "ExecutorConfig::max_linear_speed_m_s: a move's peak speed [m/s] (default 0.15)")
       ->check(CLI::Range(0.02, 1.0));
   cmd->add_flag("--turn-before-carrying,!--no-turn-before-carrying", o.turn_before_carrying,
                 "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift at most a quarter "
-                "turn (default on; off, as in sessions 1-14: the half turn nearest the arm's start; docs/trials.md "
-                "\"Session 11\")");
+                "turn (default on; off: the half turn nearest the arm's start; docs/design/episode_speed.md)");
   cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
                 "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
@@ -179,7 +178,7 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
     r["model"] = o.model;
     r["model_fnv1a"] = file_fingerprint(o.model);
   }
-  // The motion and the episode step (session 11 measured other values): so a sweep folder says
+  // The motion and the episode step change the outcomes: so a sweep folder says
   // which it ran with, and a resume with other settings is refused (check_resume_config).
   const auto& ex = c.loop.executor;
   r["executor_motion"] = {{"descend_duration_s", ex.descend_duration_s},

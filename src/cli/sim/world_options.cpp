@@ -24,13 +24,13 @@ std::pair<double, double> parse_pair(const std::string& s, const char* option) {
 void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
   if (groups & kBagGeometryOptions) {
     cmd->add_option("--bag-size-cm", o.bag_size_cm,
-                    "XxY: another bag size in cm (default 25x27, the recorded bag's; 18x20 the issue's, the "
-                    "default until session 7), the same film per area (mass scaled); docs/sim.md \"Bag size\"");
+                    "XxY: another bag size in cm (default 25x27, the recorded bag's; 18x20 a smaller one), the same "
+                    "film per area (mass scaled); docs/design/default_bag.md");
     cmd->add_option("--bag-nodes", o.bag_nodes,
                     "NXxNY: particles per layer (default 12x13; 10x11 at 18x20 cm: keep the pitch near 2 cm)");
     cmd->add_option("--ball-contact-radius-mm", o.ball_contact_radius_mm,
                     "BagParams::ball_contact_radius_m in mm: the film particles' radius as the ball meets them "
-                    "(default 4; 1.5, the particle's own sphere, until session 7)");
+                    "(default 4; 1.5 = the particle's own sphere)");
   }
   if (groups & kCaptureOptions) {
     cmd->add_option("--h-min-scale", o.h_min_scale,
@@ -48,8 +48,8 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "SimConfig::solver_iterations (default 40, also when settling; for comparison)");
     cmd->add_option("--episode-timestep-ms", o.episode_timestep_ms,
                     "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
-                    "(default 1.25, 4 steps a 5 ms control cycle; 0 = the 1 ms settling step, as in sessions 1-14; "
-                    "1.6666666666666667 = 5/3 ms: docs/trials.md \"Session 11\")");
+                    "(default 1.25, 4 steps a 5 ms control cycle; 0 = the 1 ms settling step; "
+                    "docs/design/episode_speed.md)");
     cmd->add_option("--episode-iterations", o.episode_iterations,
                     "SimConfig::episode_solver_iterations: the episode's CG cap, states settled at 40 "
                     "(default 0 = solver_iterations; for comparison)");
@@ -70,7 +70,7 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
         ->check(CLI::Range(0.1, 1000.0));
     cmd->add_option("--max-speed-steps", o.max_speed_steps,
                     "SimConfig::max_speed_steps: steps in a row over --max-speed that make a runaway (default 3; "
-                    "1 = any step, the rule until session 15: docs/sim.md \"Stability\")")
+                    "1 = any step: docs/design/runaway_rule.md)")
         ->check(CLI::Range(1, 1000));
   }
 }
@@ -105,8 +105,8 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
 }
 
 void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r) {
-  // The bag and the capture share always (the default world changed in session 8: a folder made
-  // before, without them, is then another world to check_resume_config); the numerics only when set.
+  // The bag and the capture share always (a folder without them is another world to
+  // check_resume_config); the numerics only when set.
   const auto& bp = cfg.bag_params;
   r["bag_params"] = {{"size_x_m", bp.size_x_m},   {"size_y_m", bp.size_y_m},
                      {"nodes_x", bp.nodes_x},     {"nodes_y", bp.nodes_y},
@@ -119,7 +119,7 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   if (o.episode_film_damping_scale >= 0) r["episode_film_damping_scale"] = cfg.episode_film_damping_scale;
   // Always, as the episode step (cmd_trials.cpp): its default changed in session 15.
   r["lift_drag_reference_s"] = cfg.lift_drag_reference_s;
-  // Always: the rule changed in session 16 (before, one step over 5 m/s was a runaway).
+  // Always: a folder made under another runaway rule is another world to check_resume_config.
   r["runaway_rule"] = {{"max_speed_m_s", cfg.max_speed_m_s}, {"max_speed_steps", cfg.max_speed_steps}};
 }
 
