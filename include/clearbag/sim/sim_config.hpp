@@ -156,15 +156,14 @@ struct SimConfig {
   int episode_solver_iterations = 0;
   /// The episode's film damping as a share of the MJCF's (each particle's slide joints, 0.0005 N s/m,
   /// act against the world like a drag: 16 % of the bag's weight at the 8 s lift's peak speed).
-  /// States settle with the MJCF's. For comparison (docs/trials.md, "Session 12"): 1 = the model.
+  /// States settle with the MJCF's. For comparison: 1 = the model.
   double episode_film_damping_scale = 1.0;
   /// The lift's drag, kept as it was in a lift of this duration [s] (0 = off: the damping above
   /// throughout). The film's damping is a drag that grows with speed (above), and the capture model
   /// was calibrated on lifts of 8 s; a lift of T s scales it by T / this (World::begin_lift), so
   /// that the film meets the same drag at each point of the path as in the reference lift. The
   /// bag's inertia then differs (peak acceleration (ref / T)^2 as large, 1 % of g for T = 5.5 s and
-  /// ref 8 s), the weight and the drag do not. Default 8 s since session 15 (sessions 1-14: off,
-  /// with 8 s lifts); docs/trials.md, "Session 13".
+  /// ref 8 s), the weight and the drag do not. Default 8 s (docs/design/episode_speed.md).
   double lift_drag_reference_s = 8.0;
   /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
   /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo

@@ -55,13 +55,12 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "(default 0 = solver_iterations; for comparison)");
     cmd->add_option("--episode-film-damping-scale", o.episode_film_damping_scale,
                     "SimConfig::episode_film_damping_scale: the episode's film slide-joint damping as a share of the "
-                    "model's 0.0005 N s/m, states settled with the model's (default 1; for comparison: docs/trials.md "
-                    "\"Session 12\")")
+                    "model's 0.0005 N s/m, states settled with the model's (default 1; for comparison)")
         ->check(CLI::Range(0.0, 100.0));
     cmd->add_option("--lift-drag-reference-s", o.lift_drag_reference_s,
                     "SimConfig::lift_drag_reference_s: a lift of T s scales the film's damping by T / this, the "
-                    "drag of a lift of this duration at each point of the path (default 8; 0 = off, as in sessions "
-                    "1-14: docs/trials.md \"Session 13\")")
+                    "drag of a lift of this duration at each point of the path (default 8; 0 = off: "
+                    "docs/design/episode_speed.md)")
         ->check(CLI::Range(0.0, 60.0));
     cmd->add_option("--max-speed", o.max_speed_m_s,
                     "SimConfig::max_speed_m_s: a body DoF faster than this (m/s; the ball's spin 20x, rad/s) for "
@@ -117,7 +116,7 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
   if (o.episode_iterations >= 0) r["episode_solver_iterations"] = cfg.episode_solver_iterations;
   if (o.episode_film_damping_scale >= 0) r["episode_film_damping_scale"] = cfg.episode_film_damping_scale;
-  // Always, as the episode step (cmd_trials.cpp): its default changed in session 15.
+  // Always, as the episode step (cmd_trials.cpp): it changes the outcomes.
   r["lift_drag_reference_s"] = cfg.lift_drag_reference_s;
   // Always: a folder made under another runaway rule is another world to check_resume_config.
   r["runaway_rule"] = {{"max_speed_m_s", cfg.max_speed_m_s}, {"max_speed_steps", cfg.max_speed_steps}};
