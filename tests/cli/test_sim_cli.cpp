@@ -1,5 +1,6 @@
-// `clearbag sim` options as a user runs them: bad bag sizes name the option, a sweep will not
-// resume into a folder whose trials were made with another world, and --model is recorded.
+// `clearbag sim` and `clearbag lab` as a user runs them: bad bag sizes name the option, a sweep will
+// not resume into a folder whose trials were made with another world, --model is recorded, and the
+// research commands sit under `lab`, after the user's commands in --help.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -156,4 +157,30 @@ TEST(SimCli, SweepRecordsTheLearnedPlannersModelAndRefusesAModelNoPlannerReads) 
   EXPECT_NE(run_cli("sim trial --planner border --model " + model.string()).err.find("only the learned planner"),
             std::string::npos);
   fs::remove_all(dir);
+}
+
+TEST(SimCli, HelpListsTheUsersCommandsBeforeTheResearchGroup) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const CliRun top = run_cli("--help");
+  ASSERT_EQ(top.code, 0) << top.err;
+  const auto at = [&](const std::string& word) { return top.out.find("\n  " + word); };
+  const auto lab = at("lab");
+  ASSERT_NE(lab, std::string::npos) << top.out;
+  for (const char* user : {"demo", "detect", "track", "sim", "bench"}) {
+    ASSERT_NE(at(user), std::string::npos) << user << " not listed:\n" << top.out;
+    EXPECT_LT(at(user), lab) << user << " listed after the research group:\n" << top.out;
+  }
+  // The research and calibration commands are under `lab`, not `sim`.
+  const CliRun lab_help = run_cli("lab --help");
+  ASSERT_EQ(lab_help.code, 0) << lab_help.err;
+  const CliRun sim_help = run_cli("sim --help");
+  for (const char* research : {"calibrate", "pinch", "realism", "choices", "aims"}) {
+    EXPECT_NE(lab_help.out.find(research), std::string::npos) << research << ":\n" << lab_help.out;
+    // Not a `sim` subcommand: refused (exit 2) naming the word, before any flag is read.
+    const CliRun r = run_cli(std::string("sim ") + research + " --no-such-flag");
+    EXPECT_EQ(r.code, 2) << research;
+    EXPECT_NE(r.err.find(research), std::string::npos) << research << ": " << r.err;
+  }
+  for (const char* user : {"trial", "sweep", "merge", "dataset", "render"})
+    EXPECT_NE(sim_help.out.find(user), std::string::npos) << user << ":\n" << sim_help.out;
 }
