@@ -50,6 +50,7 @@ endif()
 if(CLEARBAG_WITH_ROS)
   add_subdirectory(src/ros)
 endif()
+add_subdirectory(bench)  # the benchmark suite's rows (the CLI's `clearbag bench`) and programs
 add_subdirectory(src/cli)
 
 # --- install and export: find_package(clearbag) gives clearbag::<module> ------------------------
@@ -63,6 +64,9 @@ set(CLEARBAG_EXPORTED_TARGETS)
 set(CLEARBAG_EXPORTED_MODULES)
 get_property(clearbag_subdirs DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTY SUBDIRECTORIES)
 foreach(dir IN LISTS clearbag_subdirs)
+  if(NOT dir MATCHES "/src/")
+    continue()  # bench/: the benchmark suite is not part of the installed libraries
+  endif()
   get_property(dir_targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
   foreach(t IN LISTS dir_targets)
     get_target_property(type ${t} TYPE)
@@ -99,7 +103,3 @@ if(CLEARBAG_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-if(CLEARBAG_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
-  add_subdirectory(bench)
-endif()

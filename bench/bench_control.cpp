@@ -1,6 +1,8 @@
 // Google Benchmark programs of the control module (build with -DCLEARBAG_BUILD_BENCHMARKS=ON).
 #include <benchmark/benchmark.h>
 
+#include "register_workloads.hpp"
+
 #include <random>
 
 #include "clearbag/control/denoiser.hpp"
@@ -108,3 +110,8 @@ static void BM_Control_DenoiseUpdate(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_Control_DenoiseUpdate)->Arg(100)->Arg(300)->Arg(1000);
+
+// The workloads of `clearbag bench`'s control rows, as BM_<key> (bench/rows/control_rows.cpp).
+namespace {
+const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::control_workloads());
+}  // namespace

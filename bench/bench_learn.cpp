@@ -1,6 +1,8 @@
 // Google Benchmark: learned planners' inference on one 64x36 frame, one LibTorch thread.
 #include <benchmark/benchmark.h>
 
+#include "register_workloads.hpp"
+
 #include <random>
 
 #include "clearbag/learn/model.hpp"
@@ -120,4 +122,9 @@ BENCHMARK_DEFINE_F(LearnInference, BM_Learn_Preprocess)(benchmark::State& state)
 }
 BENCHMARK_REGISTER_F(LearnInference, BM_Learn_Preprocess)->Unit(benchmark::kMicrosecond);
 
+}  // namespace
+
+// The workloads of `clearbag bench`'s learn rows, as BM_<key> (bench/rows/learn_rows.cpp).
+namespace {
+const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::learn_workloads());
 }  // namespace

@@ -1,6 +1,8 @@
 // Google Benchmark programs of the sim module.
 #include <benchmark/benchmark.h>
 
+#include "register_workloads.hpp"
+
 #include <algorithm>
 #include <ctime>
 
@@ -57,4 +59,9 @@ void BM_Sim_PrepareCrumpled(benchmark::State& state) {
 }
 BENCHMARK(BM_Sim_PrepareCrumpled)->Unit(benchmark::kSecond)->Iterations(1);
 
+}  // namespace
+
+// The workloads of `clearbag bench`'s sim rows, as BM_<key> (bench/rows/sim_rows.cpp).
+namespace {
+const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::sim_workloads());
 }  // namespace

@@ -3,6 +3,8 @@
 //   build/bench/bench_vision
 #include <benchmark/benchmark.h>
 
+#include "register_workloads.hpp"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -102,4 +104,9 @@ void BM_Vision_PrincipalAxis(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(vision::principal_axis_angle(pts));
 }
 BENCHMARK(BM_Vision_PrincipalAxis)->Arg(500);
+}  // namespace
+
+// The workloads of `clearbag bench`'s vision rows, as BM_<key> (bench/rows/vision_rows.cpp).
+namespace {
+const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::vision_workloads());
 }  // namespace

@@ -1,22 +1,23 @@
-# The clearbag command. Subcommands live one file each (cmd_*.cpp), bench rows in bench_*.cpp;
+# The clearbag command. Subcommands live one file each (cmd_*.cpp), the bench rows in bench/rows/;
 # those of optional modules sit in a subfolder named after the module and are built with it.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(clearbag ${CLI_SOURCES})
-target_link_libraries(clearbag PRIVATE clearbag_vision clearbag_control clearbag_planners CLI11::CLI11
+target_link_libraries(clearbag PRIVATE clearbag_vision clearbag_control clearbag_planners clearbag_bench_control
+                                       clearbag_bench_vision CLI11::CLI11
                                        nlohmann_json::nlohmann_json spdlog::spdlog)
 if(TARGET clearbag_learn)
   file(GLOB CLI_LEARN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/learn/*.cpp)
   target_sources(clearbag PRIVATE ${CLI_LEARN_SOURCES})
-  target_link_libraries(clearbag PRIVATE clearbag_learn)
+  target_link_libraries(clearbag PRIVATE clearbag_learn clearbag_bench_learn)
   target_compile_definitions(clearbag PRIVATE CLEARBAG_HAVE_LEARN)
 endif()
 if(TARGET clearbag_sim)
   file(GLOB CLI_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
   target_sources(clearbag PRIVATE ${CLI_SIM_SOURCES})
-  target_link_libraries(clearbag PRIVATE clearbag_sim)
+  target_link_libraries(clearbag PRIVATE clearbag_sim clearbag_bench_sim)
   target_compile_definitions(clearbag PRIVATE CLEARBAG_DEFAULT_REAL_DIR="${CLEARBAG_REAL_DATA_DIR}")
   if(TARGET clearbag_trials_sim)
-    target_link_libraries(clearbag PRIVATE clearbag_trials_sim)
+    target_link_libraries(clearbag PRIVATE clearbag_trials_sim clearbag_bench_trials)
   endif()
   target_compile_definitions(clearbag PRIVATE CLEARBAG_HAVE_SIM)
 endif()

@@ -1,40 +1,16 @@
 // clearbag bench: prints the figures a user cares about (medians, single thread) as a table or JSON.
+// The rows are the benchmark suite's (bench/rows/), which the Google Benchmark programs run too.
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
-#include <chrono>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <thread>
 
-#include "bench_registry.hpp"
+#include "bench_rows.hpp"
 #include "commands.hpp"
 
 namespace clearbag::cli {
-
-std::vector<std::pair<std::string, BenchFunction>>& bench_groups() {
-  static std::vector<std::pair<std::string, BenchFunction>> groups;
-  return groups;
-}
-
-bool register_bench(const std::string& group, BenchFunction fn) {
-  bench_groups().emplace_back(group, std::move(fn));
-  return true;
-}
-
-double median_seconds(int repeats, const std::function<void()>& fn) {
-  fn();  // warm-up: caches, lazy allocations
-  std::vector<double> t;
-  t.reserve(repeats);
-  for (int i = 0; i < repeats; ++i) {
-    const auto a = std::chrono::steady_clock::now();
-    fn();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-  }
-  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
-  return t[t.size() / 2];
-}
 
 namespace {
 std::string machine_name() {
@@ -52,7 +28,7 @@ std::string machine_name() {
 
 void add_bench_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("bench", "Measure planner, controller and de-noiser speed (medians, one thread)");
-  auto opts = std::make_shared<BenchOptions>();
+  auto opts = std::make_shared<bench::BenchOptions>();
   auto json = std::make_shared<bool>(false);
   cmd->add_option("--frames", opts->frames_path,
                   "Frames for the planner timings: an (N, H, W, 3) uint8 .npy or a folder of PNGs");
@@ -62,10 +38,19 @@ void add_bench_command(CLI::App& app) {
     nlohmann::json out;
     out["machine"] = machine_name();
     out["hardware_threads"] = std::thread::hardware_concurrency();
-    std::vector<BenchRow> rows;
-    for (auto& [group, fn] : bench_groups()) {
-      for (auto& r : fn(*opts)) rows.push_back(r);
-    }
+    std::vector<bench::BenchRow> rows;
+    const auto add = [&](std::vector<bench::BenchRow> more) {
+      for (auto& r : more) rows.push_back(std::move(r));
+    };
+    add(bench::control_rows(*opts));
+    add(bench::vision_rows(*opts));
+#ifdef CLEARBAG_HAVE_LEARN
+    add(bench::learn_rows(*opts));
+#endif
+#ifdef CLEARBAG_HAVE_SIM
+    add(bench::sim_rows(*opts));
+    add(bench::trials_rows(*opts));
+#endif
     for (const auto& r : rows) out[r.key] = r.value;
     if (*json) {
       std::cout << out.dump(2) << "\n";

@@ -1,12 +1,12 @@
-// clearbag bench rows of the vision module: the classical planners on a 1280x720 frame (the
-// synthetic frame the repo draws) or on the frames given with --frames. One thread.
+// Benchmark rows of the vision module: the classical planners on a 1280x720 frame (the synthetic
+// frame the repo draws) or on the frames given with --frames. One OpenCV thread.
 #include <algorithm>
 #include <ctime>
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
 
-#include "bench_registry.hpp"
+#include "bench_rows.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/io/image_io.hpp"
 #include "clearbag/io/npy.hpp"
@@ -14,7 +14,7 @@
 #include "clearbag/vision/paper_camera.hpp"
 #include "clearbag/vision/synthetic.hpp"
 
-namespace clearbag::cli {
+namespace clearbag::bench {
 
 namespace {
 namespace fs = std::filesystem;
@@ -67,21 +67,39 @@ double thread_cpu_s() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-PlannerTimes planner_times(vision::ClassicalPlannerBase& planner,
-                           const std::vector<RgbdFrame>& frames, int repeats) {
-  std::size_t i = 0;
+// One plan() call per call, cycling through the frames.
+template <typename Planner>
+std::function<std::function<void()>()> plan_setup(const std::string& frames_path) {
+  return [frames_path] {
+    cv::setNumThreads(1);
+    auto frames = std::make_shared<const std::vector<RgbdFrame>>(load_bench_frames(frames_path));
+    auto planner = std::make_shared<Planner>();
+    auto i = std::make_shared<std::size_t>(0);
+    return std::function<void()>([frames, planner, i] { planner->plan((*frames)[(*i)++ % frames->size()]); });
+  };
+}
+
+PlannerTimes planner_times(const Workload& w, int repeats) {
+  const std::function<void()> call = w.setup();
   std::vector<double> cpu;
   cpu.reserve(repeats + 1);
   PlannerTimes t;
   t.wall_ms = 1e3 * median_seconds(repeats, [&] {
                 const double c0 = thread_cpu_s();
-                planner.plan(frames[i++ % frames.size()]);
+                call();
                 cpu.push_back(thread_cpu_s() - c0);
               });
   cpu.erase(cpu.begin());  // the warm-up call
   std::nth_element(cpu.begin(), cpu.begin() + cpu.size() / 2, cpu.end());
   t.cpu_ms = 1e3 * cpu[cpu.size() / 2];
   return t;
+}
+}  // namespace
+
+std::vector<Workload> vision_workloads(const std::string& frames_path) {
+  return {{"classical", 1, plan_setup<vision::ClassicalPlanner>(frames_path)},
+          {"classical_exact", 1, plan_setup<vision::ClassicalExactPlanner>(frames_path)},
+          {"classical_depth", 1, plan_setup<vision::DepthAwareClassicalPlanner>(frames_path)}};
 }
 
 std::vector<BenchRow> vision_rows(const BenchOptions& o) {
@@ -94,7 +112,6 @@ std::vector<BenchRow> vision_rows(const BenchOptions& o) {
                                                         std::to_string(frames[0].height());
   vision::ClassicalPlanner fast;
   vision::ClassicalExactPlanner exact;
-  vision::DepthAwareClassicalPlanner depth;
   // Agreement: same best contour (centroid within 1 px of the image, or both no grasp).
   int same = 0;
   for (const auto& f : frames) {
@@ -104,9 +121,10 @@ std::vector<BenchRow> vision_rows(const BenchOptions& o) {
   }
   const int n_fast = o.repetitions > 0 ? o.repetitions : 101;
   const int n_exact = o.repetitions > 0 ? o.repetitions : 15;
-  const PlannerTimes t_fast = planner_times(fast, frames, n_fast);
-  const PlannerTimes t_exact = planner_times(exact, frames, n_exact);
-  const PlannerTimes t_depth = planner_times(depth, frames, n_fast);
+  const auto w = vision_workloads(o.frames_path);
+  const PlannerTimes t_fast = planner_times(w[0], n_fast);
+  const PlannerTimes t_exact = planner_times(w[1], n_exact);
+  const PlannerTimes t_depth = planner_times(w[2], n_fast);
   cv::setNumThreads(prev_threads);
   return {
       {"classical planner (" + where + ")", "classical_ms", t_fast.wall_ms, "ms",
@@ -125,7 +143,4 @@ std::vector<BenchRow> vision_rows(const BenchOptions& o) {
   };
 }
 
-const bool registered = register_bench("vision", vision_rows);
-}  // namespace
-
-}  // namespace clearbag::cli
+}  // namespace clearbag::bench
