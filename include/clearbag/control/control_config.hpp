@@ -10,6 +10,8 @@
 
 namespace clearbag::control {
 
+/// The control module's settings: tool length, executor (PD controller inside), de-noiser and
+/// kinematic robot.
 struct ControlConfig {
   double tool_length_m =
       kDefaultToolLengthM;               ///< right_hand flange to fingertip centre [m], [0, 0.5]

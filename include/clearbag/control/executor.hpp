@@ -25,6 +25,7 @@
 
 namespace clearbag::control {
 
+/// Where the grasp sequence is: the paper's phases in order, then done or aborted.
 enum class ExecutorPhase {
   kIdle,
   kOpen,

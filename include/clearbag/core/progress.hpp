@@ -8,6 +8,7 @@
 
 namespace clearbag {
 
+/// A progress bar for one long command: update() as the work advances, finish() at the end.
 class ProgressBar {
  public:
   /// total: number of steps; label: shown before the bar.

@@ -9,6 +9,7 @@
 
 namespace clearbag {
 
+/// A source of RGB-D frames, one at a time.
 class Camera {
  public:
   virtual ~Camera() = default;

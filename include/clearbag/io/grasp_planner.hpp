@@ -24,6 +24,7 @@ struct PlanResult {
   }
 };
 
+/// A grasp planner: one RGB-D frame in, ranked grasp proposals (or "no grasp") out.
 class GraspPlanner {
  public:
   virtual ~GraspPlanner() = default;

@@ -25,6 +25,8 @@ struct BagCameraStats {
   std::uint64_t invalid = 0;          ///< pairs that failed conversion or validation (skipped)
 };
 
+/// A recorded ROS bag as a Camera: the colour and depth pairs of the run, in order (offline
+/// `clearbag detect --bag`).
 class BagCamera final : public Camera {
  public:
   /// Opens the bag. Topics, use_depth and max_skew_s come from `topics`; `model` maps pixels to W

@@ -11,6 +11,8 @@
 
 namespace clearbag::ros {
 
+/// The behaviour interface: what the control node does with the newest proposal and joint state
+/// each cycle (go home, or the grasp sequence through the de-noiser and executor).
 class ControlBehaviour {
  public:
   virtual ~ControlBehaviour() = default;

@@ -37,6 +37,8 @@ struct RosCameraStats {
   std::uint64_t unsynced() const { return color_received > pairs ? color_received - pairs : 0; }
 };
 
+/// The RealSense (or the sim node) through ROS topics as a Camera: synchronised colour + depth
+/// pairs with the camera model.
 class RosCamera final : public Camera {
  public:
   /// nh: node handle whose callback queue the topics use (the spinner must serve it). model: how

@@ -8,6 +8,7 @@
 
 namespace clearbag::ros {
 
+/// Settings of the synthetic camera the kinematic sim node publishes.
 struct SyntheticCameraConfig {
   int width_px = 1280, height_px = 720;  ///< [px] (>= 16)
   double rate_hz = 30.0;    ///< stamps advance by 1 / rate_hz per frame [Hz]

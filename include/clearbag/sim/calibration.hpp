@@ -10,6 +10,7 @@
 
 namespace clearbag::sim {
 
+/// One cell of the calibration table: a spot and a tip material over the seeds, with its counts.
 struct CalibrationCell {
   PinchSpot spot = PinchSpot::kFlat;
   TipMaterial tips = TipMaterial::kRubber;

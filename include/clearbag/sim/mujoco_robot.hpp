@@ -9,6 +9,8 @@
 
 namespace clearbag::sim {
 
+/// The simulated Sawyer as a Robot: joint velocities and gripper commands in, joint states out,
+/// one control cycle of physics steps per wait_for_next_cycle().
 class MujocoRobot final : public Robot {
  public:
   /// world: not owned, must outlive the robot. control_period_s: a multiple of the physics step

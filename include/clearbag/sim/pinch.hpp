@@ -73,6 +73,7 @@ struct PinchScript {
   bool stop_when_decided = true;
 };
 
+/// What a scripted pinch did: its outcome by ground truth and what the capture model saw.
 struct PinchResult {
   GraspOutcome outcome = GraspOutcome::kUnstable;
   SpotLabel label = SpotLabel::kOffBag;  ///< what was under the grasp point at the start

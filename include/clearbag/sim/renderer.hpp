@@ -95,6 +95,7 @@ struct FilmLook {
 /// one out of range.
 FilmLook with_look_overrides(FilmLook look, const std::string& spec);
 
+/// One rendered camera frame: colour, true and sensor depth, segmentation.
 struct RenderedFrame {
   cv::Mat color_bgr;     ///< CV_8UC3, camera size
   cv::Mat depth_true_m;  ///< CV_32FC1 true depth along the optical axis [m] (film included)

@@ -134,6 +134,8 @@ struct CameraParams {
   double znear_m = 0.05, zfar_m = 3.0;  ///< clipping [m]
 };
 
+/// Everything that defines a simulated world: the bag state, tips, seed, numerics, and the bag,
+/// capture and camera parameters. validate() names the bad field.
 struct SimConfig {
   BagState bag = BagState::kCrumpled;
   TipMaterial tips = TipMaterial::kTape;

@@ -124,6 +124,8 @@ struct SimState {
   static SimState load(const std::string& path);
 };
 
+/// The simulated world of one trial: the MuJoCo model and data, stepped on joint velocity and
+/// gripper commands, with the capture model and ground-truth queries.
 class World {
  public:
   /// Builds the model from `config` and the Sawyer description; the arm starts at q_neutral with

@@ -9,6 +9,7 @@
 
 namespace clearbag::trials {
 
+/// A confidence interval of a rate, [low, high] in [0, 1].
 struct Interval {
   double low = 0.0, high = 1.0;
 };

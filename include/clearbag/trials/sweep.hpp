@@ -12,6 +12,7 @@
 
 namespace clearbag::trials {
 
+/// The matrix a sweep runs (planners x tips x bags x seeds), its parallelism, shard and output.
 struct SweepConfig {
   std::vector<std::string> planners{"classical"};
   std::vector<std::string> tips{"rubber", "tape"};

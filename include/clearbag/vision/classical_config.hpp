@@ -13,6 +13,8 @@
 
 namespace clearbag::vision {
 
+/// Every parameter of the classical planners (the paper's values by default, pixel sizes in
+/// 1280x720 reference pixels, scaled to the image), with a JSON file form.
 struct ClassicalConfig {
   // --- edges (paper: Gaussian blur, Canny, contours) ---
   int gaussian_kernel_px = 7;  ///< Gaussian blur kernel [reference px, odd]; sigma from the size

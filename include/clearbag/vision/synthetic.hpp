@@ -19,6 +19,7 @@ struct SyntheticCrease {
   double height_m = 0.03;  ///< how far the film around it is raised above the table [m]
 };
 
+/// The scene a synthetic frame draws: image size, ball, film patch and creases.
 struct SyntheticScene {
   int width_px = 1280;  ///< image size [px]
   int height_px = 720;
