@@ -11,17 +11,18 @@ namespace clearbag::bench {
 
 /// What the caller of a module's rows asks for (`clearbag bench` flags).
 struct BenchOptions {
-  std::string frames_path;  ///< --frames: an (N, H, W, 3) uint8 npy or a folder of PNGs; empty = synthetic
-  int repetitions = 0;      ///< 0 = each row's own default
+  std::string
+      frames_path;  ///< --frames: an (N, H, W, 3) uint8 npy or a folder of PNGs; empty = synthetic
+  int repetitions = 0;  ///< 0 = each row's own default
 };
 
 /// One figure of `clearbag bench`.
 struct BenchRow {
-  std::string name;     ///< what was measured, for the table
-  std::string key;      ///< JSON key (e.g. "classical_ms")
-  double value = 0.0;   ///< the median
-  std::string unit;     ///< "ms", "us"
-  std::string target;   ///< e.g. "<= 5 ms", empty when none
+  std::string name;    ///< what was measured, for the table
+  std::string key;     ///< JSON key (e.g. "classical_ms")
+  double value = 0.0;  ///< the median
+  std::string unit;    ///< "ms", "us"
+  std::string target;  ///< e.g. "<= 5 ms", empty when none
 };
 
 /// One measured operation: `setup()` builds its state (outside any timing) and returns the call to

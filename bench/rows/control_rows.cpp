@@ -79,7 +79,8 @@ std::function<void()> denoise() {
   }
   for (int i = 0; i < 300; ++i) s->d.add(s->pool[s->k++ % kPool], s->t += 0.05);
   return [s] {
-    for (int b = 0; b < 100; ++b) s->sink += s->d.add(s->pool[s->k++ % kPool], s->t += 0.05).best->size;
+    for (int b = 0; b < 100; ++b)
+      s->sink += s->d.add(s->pool[s->k++ % kPool], s->t += 0.05).best->size;
     volatile double keep = s->sink;
     (void)keep;
   };
@@ -96,8 +97,8 @@ std::vector<BenchRow> control_rows(const BenchOptions& o) {
   const auto w = control_workloads();
   return {{"control step (FK + Jacobian + DLS pseudo-inverse + PD)", "control_step_us",
            1e6 * seconds_per_op(w[0], reps), "us", "<= 10 us"},
-          {"de-noiser update, 300 proposals in the window", "denoise_us", 1e6 * seconds_per_op(w[1], reps), "us",
-           "<= 50 us"}};
+          {"de-noiser update, 300 proposals in the window", "denoise_us",
+           1e6 * seconds_per_op(w[1], reps), "us", "<= 50 us"}};
 }
 
 }  // namespace clearbag::bench

@@ -63,27 +63,47 @@ std::vector<LearnRow> learn_table() {
   hedged.architecture = learn::Architecture::kHeatmap;
   hedged.config.hedge_temperature = 2;
   hedged.config.hedge_confidence = 2;
-  const auto coverage = heatmap(AngleSource::kEdge, false, PeakRanking::kCoverage);  // one pass per net
+  const auto coverage =
+      heatmap(AngleSource::kEdge, false, PeakRanking::kCoverage);  // one pass per net
   std::vector<LearnRow> t = {
-      {"learn: paper net, one 64x36 frame (preprocess+forward)", "paper_net_ms", "<= 0.5 ms",
+      {"learn: paper net, one 64x36 frame (preprocess+forward)",
+       "paper_net_ms",
+       "<= 0.5 ms",
        {"paper_net", 1, predict_setup(paper)}},
-      {"learn: heatmap net, one 64x36 frame (+ peaks, net angle)", "heatmap_ms", "<= 2 ms",
+      {"learn: heatmap net, one 64x36 frame (+ peaks, net angle)",
+       "heatmap_ms",
+       "<= 2 ms",
        {"heatmap", 1, predict_setup(heatmap(AngleSource::kNet, false, PeakRanking::kHitMass))}},
-      {"learn: heatmap net, angle from the edge tangent", "heatmap_edge_ms", "<= 2 ms",
-       {"heatmap_edge", 1, predict_setup(heatmap(AngleSource::kEdge, false, PeakRanking::kHitMass))}},
-      {"learn: heatmap net, test-time flips (batch of 4), edge angle", "heatmap_flips_ms", "<= 2 ms",
-       {"heatmap_flips", 1, predict_setup(heatmap(AngleSource::kEdge, true, PeakRanking::kHitMass))}},
-      {"learn: heatmap net, flips + coverage ranking, edge angle (default)", "heatmap_flips_coverage_ms", "<= 2 ms",
-       {"heatmap_flips_coverage", 1, predict_setup(heatmap(AngleSource::kEdge, true, PeakRanking::kCoverage))}},
-      {"learn: heatmap net, default + hedged best (median every frame, T 2)", "heatmap_flips_coverage_hedge_ms",
-       "<= 2 ms", {"heatmap_flips_coverage_hedge", 1, predict_setup(hedged)}},
-      {"learn: heatmap net, coverage ranking, edge angle", "heatmap_coverage_ms", "<= 2 ms",
+      {"learn: heatmap net, angle from the edge tangent",
+       "heatmap_edge_ms",
+       "<= 2 ms",
+       {"heatmap_edge", 1,
+        predict_setup(heatmap(AngleSource::kEdge, false, PeakRanking::kHitMass))}},
+      {"learn: heatmap net, test-time flips (batch of 4), edge angle",
+       "heatmap_flips_ms",
+       "<= 2 ms",
+       {"heatmap_flips", 1,
+        predict_setup(heatmap(AngleSource::kEdge, true, PeakRanking::kHitMass))}},
+      {"learn: heatmap net, flips + coverage ranking, edge angle (default)",
+       "heatmap_flips_coverage_ms",
+       "<= 2 ms",
+       {"heatmap_flips_coverage", 1,
+        predict_setup(heatmap(AngleSource::kEdge, true, PeakRanking::kCoverage))}},
+      {"learn: heatmap net, default + hedged best (median every frame, T 2)",
+       "heatmap_flips_coverage_hedge_ms",
+       "<= 2 ms",
+       {"heatmap_flips_coverage_hedge", 1, predict_setup(hedged)}},
+      {"learn: heatmap net, coverage ranking, edge angle",
+       "heatmap_coverage_ms",
+       "<= 2 ms",
        {"heatmap_coverage", 1, predict_setup(coverage)}},
   };
   for (int nets : {2, 3}) {
     const std::string n = std::to_string(nets);
-    t.push_back({"learn: ensemble of " + n + " heatmap nets, coverage, edge angle", "heatmap_ensemble" + n + "_ms",
-                 "<= 2 ms", {"heatmap_ensemble" + n, 1, predict_setup(coverage, nets - 1)}});
+    t.push_back({"learn: ensemble of " + n + " heatmap nets, coverage, edge angle",
+                 "heatmap_ensemble" + n + "_ms",
+                 "<= 2 ms",
+                 {"heatmap_ensemble" + n, 1, predict_setup(coverage, nets - 1)}});
   }
   return t;
 }

@@ -39,26 +39,29 @@ std::function<void()> build_world() {
 
 }  // namespace
 
-std::vector<Workload> sim_workloads() { return {{"sim_render", 1, render}, {"sim_world", 1, build_world}}; }
+std::vector<Workload> sim_workloads() {
+  return {{"sim_render", 1, render}, {"sim_world", 1, build_world}};
+}
 
 std::vector<BenchRow> sim_rows(const BenchOptions& opt) {
   std::vector<BenchRow> rows;
   {
     sim::World w(crumpled_rubber());
     w.prepare();
-    rows.push_back({"sim: settle a crumpled bag (wall)", "sim_settle_crumpled_s", w.last_prepare_wall_s(), "s", "<= 5 s"});
+    rows.push_back({"sim: settle a crumpled bag (wall)", "sim_settle_crumpled_s",
+                    w.last_prepare_wall_s(), "s", "<= 5 s"});
     std::mt19937_64 rng(1);
     const auto g = sim::choose_spot(w, sim::PinchSpot::kCrease, rng);
     if (g) {
       const auto r = sim::run_scripted_pinch(w, *g);
-      rows.push_back({"sim: real-time factor, scripted pinch (contact)", "sim_pinch_real_time_factor",
-                      r.sim_s / r.wall_s, "x", ">= 0.5x"});
+      rows.push_back({"sim: real-time factor, scripted pinch (contact)",
+                      "sim_pinch_real_time_factor", r.sim_s / r.wall_s, "x", ">= 0.5x"});
     }
   }
   const int reps = opt.repetitions > 0 ? opt.repetitions : 3;
   const auto w = sim_workloads();
-  rows.push_back({"sim: render 1280x720 RGB-D frame with film", "sim_render_ms", 1000 * seconds_per_op(w[0], reps),
-                  "ms", "<= 100 ms"});
+  rows.push_back({"sim: render 1280x720 RGB-D frame with film", "sim_render_ms",
+                  1000 * seconds_per_op(w[0], reps), "ms", "<= 100 ms"});
   rows.push_back({"sim: build a World (model copy, data from the pool)", "sim_world_ms",
                   1000 * seconds_per_op(w[1], reps), "ms", ""});
   return rows;

@@ -1,8 +1,7 @@
 // Benchmark rows of the trials module: the per-frame sensor noise of a pinch trial and the
 // kinematic dry run that checks a grasp's reachability.
-#include <opencv2/core.hpp>
-
 #include <memory>
+#include <opencv2/core.hpp>
 
 #include "bench_rows.hpp"
 #include "clearbag/trials/sim_trial.hpp"
@@ -48,7 +47,8 @@ std::vector<Workload> trials_workloads() {
 
 std::vector<BenchRow> trials_rows(const BenchOptions& opt) {
   const auto w = trials_workloads();
-  return {{"trials: sensor noise on a 1280x720 RGB-D frame (every pinch frame)", "trials_sensor_noise_ms",
+  return {{"trials: sensor noise on a 1280x720 RGB-D frame (every pinch frame)",
+           "trials_sensor_noise_ms",
            1000 * seconds_per_op(w[0], opt.repetitions > 0 ? opt.repetitions : 30), "ms", ""},
           {"trials: kinematic dry run of the executor (reachability check)", "trials_dry_run_ms",
            1000 * seconds_per_op(w[1], opt.repetitions > 0 ? opt.repetitions : 3), "ms", ""}};

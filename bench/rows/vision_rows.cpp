@@ -75,7 +75,8 @@ std::function<std::function<void()>()> plan_setup(const std::string& frames_path
     auto frames = std::make_shared<const std::vector<RgbdFrame>>(load_bench_frames(frames_path));
     auto planner = std::make_shared<Planner>();
     auto i = std::make_shared<std::size_t>(0);
-    return std::function<void()>([frames, planner, i] { planner->plan((*frames)[(*i)++ % frames->size()]); });
+    return std::function<void()>(
+        [frames, planner, i] { planner->plan((*frames)[(*i)++ % frames->size()]); });
   };
 }
 

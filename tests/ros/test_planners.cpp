@@ -17,7 +17,8 @@ TEST(RosPlanners, TheVisionNodeBuildsEveryPlannerOfTheCliByItsName) {
   bool image_centre = false;
   for (const auto& [name, description] : clearbag::planners::planner_names()) {
     image_centre = image_centre || name == "image_centre";
-    if (name == "learned") continue;  // its default model is trained at first use: below, with a file
+    if (name == "learned")
+      continue;  // its default model is trained at first use: below, with a file
     cr::VisionNodeConfig c;
     c.planner = name;
     EXPECT_NO_THROW(c.validate()) << name;

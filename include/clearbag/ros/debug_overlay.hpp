@@ -2,7 +2,6 @@
 /// The debug overlay the vision node publishes: what the planner proposed on the frame it planned.
 
 #include <opencv2/core.hpp>
-
 #include <string>
 
 #include "clearbag/io/grasp_planner.hpp"
