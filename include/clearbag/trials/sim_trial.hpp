@@ -45,7 +45,7 @@ struct SimTrialConfig {
   ClosedLoopConfig loop;             ///< frame rate, de-noiser, executor
   /// Folder of settled bag states ("" = settle afresh every trial, the library's default; the
   /// CLI's is out/sim_cache, and <out>/sim_cache for sweeps). A state loaded from the cache steps
-  /// bit for bit like the freshly settled one (sim c6c09c3: tendon ranges and warm start are
+  /// bit for bit like the freshly settled one (tendon ranges and warm start are
   /// saved; SimTrial.PinchTrialIsDeterministicPerSeedFreshOrCached). The file name hashes the
   /// world's MJCF, seed and bag (World::prepare).
   std::string cache_dir;
