@@ -176,10 +176,11 @@ TEST(SimCli, HelpListsTheUsersCommandsBeforeTheResearchGroup) {
   const CliRun sim_help = run_cli("sim --help");
   for (const char* research : {"calibrate", "pinch", "realism", "choices", "aims"}) {
     EXPECT_NE(lab_help.out.find(research), std::string::npos) << research << ":\n" << lab_help.out;
-    // Not a `sim` subcommand: refused (exit 2) naming the word, before any flag is read.
+    // Not a `sim` subcommand: `sim` still asks for one (exit 2), where a subcommand of that name
+    // would have been given the flag and refused only the flag.
     const CliRun r = run_cli(std::string("sim ") + research + " --no-such-flag");
     EXPECT_EQ(r.code, 2) << research;
-    EXPECT_NE(r.err.find(research), std::string::npos) << research << ": " << r.err;
+    EXPECT_NE(r.err.find("A subcommand is required"), std::string::npos) << research << ": " << r.err;
   }
   for (const char* user : {"trial", "sweep", "merge", "dataset", "render"})
     EXPECT_NE(sim_help.out.find(user), std::string::npos) << user << ":\n" << sim_help.out;
