@@ -70,11 +70,21 @@ endif()
 # only), one test per script: `ctest -L scripts`.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  foreach(script_case SeedTable JoinDatasets CompareRecords)
+  foreach(script_case SeedTable JoinDatasets CompareRecords ClusterProjection)
     add_test(NAME Scripts.${script_case}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_scripts.py ${script_case})
     set_tests_properties(Scripts.${script_case} PROPERTIES LABELS scripts TIMEOUT 120)
   endforeach()
 else()
   message(STATUS "No Python 3 interpreter: the scripts/ tests (tests/scripts/test_scripts.py) are not registered")
+endif()
+
+# A real single-node Slurm cluster (slurm-wlm and munge, started in a temporary folder): a sweep
+# submitted with --slurm, one task cancelled and resubmitted, the merge equal to a local run.
+# `ctest -L slurm`; skips (exit 77) where Slurm cannot be started. About 2-3 min on 2 cores.
+if(TARGET clearbag_trials_sim)
+  add_test(NAME Cluster.SlurmSweepWithAKilledTaskResubmittedMergesToTheLocalResult
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_cluster_test.sh $<TARGET_FILE:clearbag>)
+  set_tests_properties(Cluster.SlurmSweepWithAKilledTaskResubmittedMergesToTheLocalResult PROPERTIES
+                       LABELS slurm SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 600)
 endif()

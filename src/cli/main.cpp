@@ -11,10 +11,15 @@ int& exit_code() {
   static int code = kExitOk;
   return code;
 }
+std::vector<std::string>& command_line() {
+  static std::vector<std::string> args;
+  return args;
+}
 }  // namespace clearbag::cli
 
 int main(int argc, char** argv) {
   using namespace clearbag::cli;
+  command_line().assign(argv + 1, argv + argc);
   CLI::App app{"clearbag: vision and control for grasping clear plastic bags"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "clearbag 0.1.0");

@@ -1,6 +1,7 @@
 # clearbag_core: frames, units, grasp types, camera models, errors, the robot interface. Eigen only.
 add_library(clearbag_core
   camera_model.cpp
+  durable_file.cpp
   progress.cpp
 )
 add_library(clearbag::core ALIAS clearbag_core)

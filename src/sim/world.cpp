@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "clearbag/core/durable_file.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/mujoco_errors.hpp"
@@ -1120,13 +1121,13 @@ void World::restore_state(const SimState& s) {
 
 namespace {
 template <class T>
-void write_vec(std::ofstream& f, const std::vector<T>& v) {
+void write_vec(std::ostream& f, const std::vector<T>& v) {
   const std::uint64_t n = v.size();
   f.write(reinterpret_cast<const char*>(&n), sizeof n);
   f.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
 template <class T>
-void read_vec(std::ifstream& f, std::vector<T>& v, const std::string& path) {
+void read_vec(std::istream& f, std::vector<T>& v, const std::string& path) {
   std::uint64_t n = 0;
   f.read(reinterpret_cast<char*>(&n), sizeof n);
   if (!f || n > (1u << 24)) throw InputError("SimState: corrupt state file " + path);
@@ -1134,46 +1135,29 @@ void read_vec(std::ifstream& f, std::vector<T>& v, const std::string& path) {
   f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!f) throw InputError("SimState: truncated state file " + path);
 }
-constexpr std::uint32_t kStateMagic = 0xC1EA5B02;  // 02: tendon ranges and warm start
+constexpr std::uint32_t kStateMagic = 0xC1EA5B03;  // 03: a checksum trailer (durable_file.hpp)
 }  // namespace
 
-void SimState::save(const std::string& path) const {
+std::string SimState::to_bytes() const {
   // The capture state is not saved: cached states are taken with the gripper open.
-  // Written beside the target and renamed over it: a sweep worker (or another sweep sharing the
-  // cache) that reads the file meanwhile sees no file or the whole of it, never a part.
-  std::ostringstream tmp_name;
-  tmp_name << path << ".tmp." << ::getpid() << "." << std::this_thread::get_id();
-  const std::string tmp = tmp_name.str();
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw InputError("SimState: cannot write " + tmp);
-    f.write(reinterpret_cast<const char*>(&kStateMagic), sizeof kStateMagic);
-    f.write(reinterpret_cast<const char*>(&time_s), sizeof time_s);
-    write_vec(f, qpos), write_vec(f, qvel), write_vec(f, act), write_vec(f, mocap_pos);
-    write_vec(f, mocap_quat), write_vec(f, ctrl), write_vec(f, eq_active), write_vec(f, eq_obj2id);
-    write_vec(f, eq_data);
-    write_vec(f, tendon_range);
-    write_vec(f, qacc_warmstart);
-    std::vector<double> extra = {ball_radius_m, gripper_target_m, gripper_cmd_m, gripper_force_n};
-    for (int i = 0; i < kArmDof; ++i) extra.push_back(qdot_cmd[i]);
-    write_vec(f, extra);
-    f.close();
-    if (!f) {
-      std::filesystem::remove(tmp);
-      throw InputError("SimState: writing " + tmp + " failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError("SimState: cannot write " + path);
-  }
+  std::ostringstream f(std::ios::binary);
+  f.write(reinterpret_cast<const char*>(&kStateMagic), sizeof kStateMagic);
+  f.write(reinterpret_cast<const char*>(&time_s), sizeof time_s);
+  write_vec(f, qpos), write_vec(f, qvel), write_vec(f, act), write_vec(f, mocap_pos);
+  write_vec(f, mocap_quat), write_vec(f, ctrl), write_vec(f, eq_active), write_vec(f, eq_obj2id);
+  write_vec(f, eq_data);
+  write_vec(f, tendon_range);
+  write_vec(f, qacc_warmstart);
+  std::vector<double> extra = {ball_radius_m, gripper_target_m, gripper_cmd_m, gripper_force_n};
+  for (int i = 0; i < kArmDof; ++i) extra.push_back(qdot_cmd[i]);
+  write_vec(f, extra);
+  return seal_with_checksum(f.str());
 }
 
-SimState SimState::load(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError("SimState: cannot read " + path);
+SimState SimState::from_bytes(std::string_view bytes, const std::string& path) {
+  // The checksum first: a torn or damaged file is refused before any field is read from it.
+  const std::string_view payload = open_sealed(bytes, "SimState: " + path);
+  std::istringstream f(std::string(payload), std::ios::binary);
   std::uint32_t magic = 0;
   f.read(reinterpret_cast<char*>(&magic), sizeof magic);
   if (magic != kStateMagic) throw InputError("SimState: " + path + " is not a clearbag state file");
@@ -1186,10 +1170,20 @@ SimState SimState::load(const std::string& path) {
   std::vector<double> extra;
   read_vec(f, extra, path);
   if (extra.size() != 4 + kArmDof) throw InputError("SimState: corrupt state file " + path);
+  if (f.peek() != std::char_traits<char>::eof()) throw InputError("SimState: trailing bytes in " + path);
   s.ball_radius_m = extra[0], s.gripper_target_m = extra[1], s.gripper_cmd_m = extra[2];
   s.gripper_force_n = extra[3];
   for (int i = 0; i < kArmDof; ++i) s.qdot_cmd[i] = extra[4 + i];
   return s;
 }
+
+void SimState::save(const std::string& path) const {
+  // Written beside the target and renamed over it: a sweep worker (or another sweep task sharing
+  // the cache) that reads the file meanwhile sees no file or the whole of it, never a part; two
+  // that settle the same seed write the same bytes, and the last rename wins.
+  write_file_atomically(path, to_bytes());
+}
+
+SimState SimState::load(const std::string& path) { return from_bytes(read_whole_file(path), path); }
 
 }  // namespace clearbag::sim

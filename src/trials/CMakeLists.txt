@@ -7,6 +7,7 @@ add_library(clearbag_trials
   stats.cpp
   sweep.cpp
   report.cpp
+  slurm.cpp
   closed_loop.cpp
 )
 add_library(clearbag::trials ALIAS clearbag_trials)

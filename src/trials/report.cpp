@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "clearbag/core/durable_file.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/trials/sweep.hpp"
 
@@ -31,7 +32,7 @@ std::string percent(double x) {
 }
 
 void write_markdown(const std::string& path, const std::vector<CellSummary>& cells) {
-  std::ofstream md(path);
+  std::ostringstream md;
   md << "| planner | tips | bag | successes / trials | rate | Wilson 95 % | unstable | failure modes |\n";
   md << "|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : cells) {
@@ -41,6 +42,7 @@ void write_markdown(const std::string& path, const std::vector<CellSummary>& cel
        << c.trials << " | " << percent(c.rate) << " | " << percent(c.ci.low) << " - "
        << percent(c.ci.high) << " | " << c.unstable << " | " << (modes.empty() ? "-" : modes) << " |\n";
   }
+  write_file_atomically(path, md.str());
 }
 
 void draw_chart(const std::string& path, const std::vector<CellSummary>& cells) {
@@ -104,7 +106,9 @@ void draw_chart(const std::string& path, const std::vector<CellSummary>& cells) 
     cv::putText(img, planners[pi], {x + 18, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   cv::line(img, {left, y_of(0)}, {width - 20, y_of(0)}, cv::Scalar(0, 0, 0), 1);
-  if (!cv::imwrite(path, img)) throw InputError(path + ": cannot write chart");
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", img, png)) throw InputError(path + ": cannot encode the chart");
+  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace
@@ -114,9 +118,11 @@ void write_reports(const std::string& dir, const std::vector<TrialOutcome>& outc
   const auto cells = summarize(canonical_order(outcomes));
   nlohmann::json j = nlohmann::json::array();
   for (const auto& c : cells) j.push_back(to_json(c));
-  std::ofstream((fs::path(dir) / "summary.json").string()) << j.dump(2) << "\n";
+  // Each file whole or not at all (a kill while reporting leaves the previous version); the chart
+  // and table first, summary.json last, so a summary.json newer than trials.jsonl means all three are.
   write_markdown((fs::path(dir) / "summary.md").string(), cells);
   if (!cells.empty()) draw_chart((fs::path(dir) / "chart.png").string(), cells);
+  write_file_atomically((fs::path(dir) / "summary.json").string(), j.dump(2) + "\n");
 }
 
 }  // namespace clearbag::trials

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "clearbag/core/durable_file.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/progress.hpp"
 
@@ -48,38 +49,59 @@ std::vector<TrialSpec> expand_matrix(const SweepConfig& c) {
   return specs;
 }
 
-std::vector<TrialOutcome> read_trials(const std::string& path) {
-  std::vector<TrialOutcome> out;
-  std::ifstream in(path);
-  if (!in) return out;
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) lines.push_back(line);
-  for (std::size_t i = 0; i < lines.size(); ++i) {
+TrialLog parse_trials(std::string_view text, const std::string& name) {
+  TrialLog log;
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) {
+      // A last line without its '\n': an append the process did not finish. Never a record,
+      // even where it happens to parse: a record counts once its whole line is written.
+      log.torn_tail_bytes = text.size() - pos;
+      break;
+    }
+    ++line_no;
+    const std::string_view line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (line.empty()) {
+      log.valid_bytes = pos;
+      continue;
+    }
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(lines[i]);
+      j = nlohmann::json::parse(line);
     } catch (const nlohmann::json::parse_error& e) {
-      if (i + 1 == lines.size()) break;  // an interrupted append: rerun that trial
-      throw InputError(path + ": line " + std::to_string(i + 1) + " is not JSON: " + e.what());
+      throw InputError(name + ": line " + std::to_string(line_no) + " is not JSON: " + e.what());
     }
     try {
-      out.push_back(outcome_from_json(j));
-    } catch (const InputError& e) {
-      throw InputError(path + ": line " + std::to_string(i + 1) + ": " + e.what());
+      log.outcomes.push_back(outcome_from_json(j));
+    } catch (const std::exception& e) {
+      throw InputError(name + ": line " + std::to_string(line_no) + ": " + e.what());
     }
+    log.valid_bytes = pos;
   }
-  return out;
+  return log;
 }
+
+TrialLog read_trial_log(const std::string& path) {
+  if (!fs::exists(path)) return {};
+  return parse_trials(read_whole_file(path), path);
+}
+
+std::vector<TrialOutcome> read_trials(const std::string& path) { return read_trial_log(path).outcomes; }
 
 std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFunction& trial) {
   const std::vector<TrialSpec> specs = expand_matrix(config);
   fs::create_directories(config.out_dir);
   const std::string jsonl = (fs::path(config.out_dir) / "trials.jsonl").string();
 
-  std::vector<TrialOutcome> done = read_trials(jsonl);
+  TrialLog log = read_trial_log(jsonl);
+  // Cut a torn last line away (one truncate: a kill here leaves the file as it was or cut).
+  if (log.torn_tail_bytes > 0) fs::resize_file(jsonl, log.valid_bytes);
+  std::vector<TrialOutcome> done;
   std::set<std::string> finished;
-  for (const auto& o : done) finished.insert(o.spec.key());
+  for (auto& o : log.outcomes)  // a key twice (two runs sharing a folder): the first counts
+    if (finished.insert(o.spec.key()).second) done.push_back(std::move(o));
   std::vector<TrialSpec> todo;
   for (const auto& s : specs)
     if (!finished.count(s.key())) todo.push_back(s);
@@ -89,13 +111,7 @@ std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFuncti
   std::stable_sort(todo.begin(), todo.end(),
                    [](const TrialSpec& a, const TrialSpec& b) { return a.seed < b.seed; });
 
-  // Rewrite the file without a possibly truncated last line before appending.
-  {
-    std::ofstream rewrite(jsonl, std::ios::trunc);
-    for (const auto& o : done) rewrite << to_json(o).dump() << "\n";
-  }
-  std::ofstream out(jsonl, std::ios::app);
-  if (!out) throw InputError(jsonl + ": cannot open for appending");
+  LineAppender out(jsonl);
 
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
@@ -131,9 +147,15 @@ std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFuncti
         next = todo.size();
         return;
       }
+      if (kill_point("trial")) kill_self();  // the trial's work done, its record not yet written
       std::lock_guard<std::mutex> lock(mutex);
-      out << to_json(o).dump() << "\n";
-      out.flush();  // each finished trial survives an interruption
+      try {
+        out.append(to_json(o).dump());  // one write + fdatasync: each finished trial survives a kill
+      } catch (...) {
+        if (!error) error = std::current_exception();
+        next = todo.size();
+        return;
+      }
       fresh.push_back(o);
       ++finished_now;
       if (config.progress) bar.update(finished_now, todo[i].key());
@@ -175,9 +197,9 @@ std::vector<TrialOutcome> merge_sweeps(const std::vector<std::string>& dirs, con
            std::tie(b.spec.planner, b.spec.tips, b.spec.bag, b.spec.seed);
   });
   fs::create_directories(out_dir);
-  std::ofstream out((fs::path(out_dir) / "trials.jsonl").string(), std::ios::trunc);
-  for (const auto& o : all) out << to_json(o).dump() << "\n";
-  out.close();
+  std::string text;
+  for (const auto& o : all) text += to_json(o).dump() + "\n";
+  write_file_atomically((fs::path(out_dir) / "trials.jsonl").string(), text);
   write_reports(out_dir, all);
   return all;
 }

@@ -506,5 +506,65 @@ class CompareRecords(TempDirCase):
             self.assertNotIn("Traceback", err)
 
 
+class ClusterProjection(TempDirCase):
+    """scripts/cluster_projection.py: throughput from records and the array job's makespan model."""
+
+    def test_makespan_of_equal_trials_is_waves_of_start_up_plus_shard_time(self):
+        m = load_script("cluster_projection.py")
+        # 100 trials of 10 s, 10 tasks on 10 one-CPU slots: one wave of 5 s + 10 trials.
+        self.assertAlmostEqual(m.makespan([10.0] * 100, 10, 10, 1, 5.0), 105.0)
+        # 15 tasks on 10 slots: tasks 0-9 hold 7 trials (75 s), then tasks 10-14 hold 6 (65 s).
+        self.assertAlmostEqual(m.makespan([10.0] * 100, 15, 10, 1, 5.0), 140.0)
+        # Two workers per task share a shard's trials; 5 slots for 10 tasks make two waves.
+        self.assertAlmostEqual(m.makespan([10.0] * 100, 10, 10, 2, 5.0), 55.0)
+        self.assertAlmostEqual(m.makespan([10.0] * 100, 10, 5, 2, 5.0), 110.0)
+
+    def test_one_long_trial_bounds_the_makespan_from_below(self):
+        m = load_script("cluster_projection.py")
+        times = [1.0] * 99 + [50.0]
+        self.assertGreaterEqual(m.makespan(times, 100, 100, 1, 2.0), 52.0)
+        self.assertAlmostEqual(m.task_duration([4.0, 3.0, 3.0, 2.0], 2, 0.0), 6.0)
+
+    def test_prints_trials_per_cpu_hour_model_build_and_projection(self):
+        d = os.path.join(self.tmp, "sweep")
+        os.makedirs(d)
+        recs = []
+        for s in range(6):
+            r = record(s, True)
+            r["details"].update({"cpu_s": 18.0, "model_wall_s": 4.0 if s == 0 else 1.5,
+                                 "prepare_wall_s": 0.0 if s % 2 else 3.0, "settled_from_cache": bool(s % 2)})
+            recs.append(r)
+        write_jsonl(os.path.join(d, "trials.jsonl"), recs)
+        rc, out, err = run_script("cluster_projection.py", d, "--trials", "100", "--cores", "10",
+                                  "--repeats", "3", "--startup-s", "5")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("trials per CPU-hour: 200", out)
+        self.assertIn("one-time model build per process: 2.50 s", out)
+        self.assertIn("3.00 s settling, 0.00 s loading", out)
+        # 10 tasks of 10 trials at 18 s on 10 cores: 5 + 180 s every draw (all trials equal).
+        self.assertIn("10 cores,   10 tasks: median 0:03:05, 95th percentile 0:03:05 (ideal 0:03:00)", out)
+
+    def test_reads_shards_not_the_merged_copy(self):
+        d = os.path.join(self.tmp, "cluster")
+        for i in range(2):
+            os.makedirs(os.path.join(d, "shards", str(i)))
+            write_jsonl(os.path.join(d, "shards", str(i), "trials.jsonl"),
+                        [dict(record(2 * k + i, True), details={"cpu_s": 10.0, "model_wall_s": 1.0}) for k in range(2)])
+        write_jsonl(os.path.join(d, "trials.jsonl"),
+                    [dict(record(k, True), details={"cpu_s": 10.0}) for k in range(4)])
+        rc, out, err = run_script("cluster_projection.py", d, "--trials", "10", "--cores", "2", "--repeats", "2")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("fidelity pinch: 4 trials", out)
+
+    def test_bad_arguments_exit_two_without_traceback(self):
+        empty = os.path.join(self.tmp, "empty")
+        os.makedirs(empty)
+        for args in ((), (empty,), (os.path.join(self.tmp, "absent"),), (empty, "--cores"),
+                     (empty, "--trials", "x"), (empty, "--bogus", "1")):
+            rc, out, err = run_script("cluster_projection.py", *args)
+            self.assertEqual(rc, 2, (args, out, err))
+            self.assertNotIn("Traceback", err)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)

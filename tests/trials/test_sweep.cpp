@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <set>
+#include <thread>
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/trials/stats.hpp"
@@ -211,4 +216,83 @@ TEST(OutcomeRecord, RoundTripsThroughJson) {
   nlohmann::json broken = to_json(o);
   broken.erase("seed");
   EXPECT_THROW(outcome_from_json(broken), InputError);
+}
+
+// The record reader: a last line without '\n' is a torn append, never a record, even where it
+// parses; whole lines before it are kept and valid_bytes ends after the last one.
+TEST(TrialLog, ATornLastLineIsNoRecordAndValidBytesEndBeforeIt) {
+  TrialOutcome o;
+  o.spec = {"classical", "tape", "flat", 3, "pinch"};
+  o.success = true;
+  const std::string line = to_json(o).dump() + "\n";
+  const TrialLog whole = parse_trials(line + line, "t.jsonl");
+  EXPECT_EQ(whole.outcomes.size(), 2u);
+  EXPECT_EQ(whole.valid_bytes, 2 * line.size());
+  EXPECT_EQ(whole.torn_tail_bytes, 0u);
+  for (std::size_t cut = 1; cut < line.size(); ++cut) {  // every torn length, the full line without '\n' too
+    const TrialLog torn = parse_trials(line + line.substr(0, cut), "t.jsonl");
+    EXPECT_EQ(torn.outcomes.size(), 1u) << cut;
+    EXPECT_EQ(torn.valid_bytes, line.size()) << cut;
+    EXPECT_EQ(torn.torn_tail_bytes, cut) << cut;
+  }
+  EXPECT_NE(test::input_error([&] { parse_trials(line + "{\"planner\": 1}\n" + line, "t.jsonl"); }).find("t.jsonl: line 2"),
+            std::string::npos);
+  EXPECT_NE(test::input_error([&] { parse_trials("not json\n", "t.jsonl"); }).find("line 1"), std::string::npos);
+  EXPECT_TRUE(parse_trials("", "t.jsonl").outcomes.empty());
+}
+
+// A resume cuts a torn last line away before appending, so the file stays one record per line.
+TEST(Sweep, ResumeTruncatesATornLastLineBeforeAppending) {
+  const auto dir = temp_dir("torn_resume");
+  auto c = small_config(dir);
+  auto interrupted = [calls = std::make_shared<std::atomic<int>>(0)](const TrialSpec& s) {
+    if (++*calls > 5) throw std::runtime_error("interrupted");
+    return fake_trial(s);
+  };
+  c.jobs = 1;
+  EXPECT_THROW(run_sweep(c, interrupted), std::runtime_error);
+  const auto jsonl = fs::path(dir) / "trials.jsonl";
+  std::ofstream(jsonl, std::ios::app) << "{\"planner\": \"classical\", \"tips\": \"tape\"}";  // parses, no '\n'
+  run_sweep(c, fake_trial);
+  std::ifstream in(jsonl);
+  int lines = 0;
+  for (std::string l; std::getline(in, l);) {
+    ++lines;
+    EXPECT_NO_THROW(outcome_from_json(nlohmann::json::parse(l))) << l;
+  }
+  EXPECT_EQ(lines, 48);
+}
+
+// A sweep process killed with SIGKILL at random times, again and again, then resumed: every
+// trial once, one whole record per line, the same results as an uninterrupted run.
+TEST(Sweep, KilledAtRandomTimesAndResumedHoldsEveryTrialOnce) {
+  const auto dir = temp_dir("random_kills");
+  auto c = small_config(dir);
+  c.jobs = 2;
+  auto slow = [](const TrialSpec& s) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    return fake_trial(s);
+  };
+  std::mt19937 rng(12345);
+  for (int round = 0; round < 15; ++round) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      try {
+        run_sweep(c, slow);
+      } catch (...) {
+      }
+      ::_exit(0);
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, 30000)(rng)));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+  }
+  const auto all = run_sweep(c, fake_trial);
+  EXPECT_EQ(by_key(all), by_key(run_sweep(small_config(temp_dir("random_kills_ref")), fake_trial)));
+  std::ifstream in(fs::path(dir) / "trials.jsonl");
+  std::set<std::string> keys;
+  for (std::string l; std::getline(in, l);)
+    EXPECT_TRUE(keys.insert(outcome_from_json(nlohmann::json::parse(l)).spec.key()).second) << "twice: " << l;
+  EXPECT_EQ(keys.size(), 48u);
 }

@@ -18,6 +18,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "clearbag/control/robot_description.hpp"
@@ -119,9 +120,13 @@ struct SimState {
   JointVector qdot_cmd = JointVector::Zero();
   double gripper_target_m = 0, gripper_cmd_m = 0, gripper_force_n = 0;
   CaptureState capture;
-  /// Binary file I/O (throws InputError naming the file on failure or size mismatch).
+  /// Binary file I/O (throws InputError naming the file on failure or size mismatch). save writes
+  /// atomically (durable_file.hpp); the bytes end in a checksum that load verifies first.
   void save(const std::string& path) const;
   static SimState load(const std::string& path);
+  /// The file's bytes, and back (`path` names the source in messages): the reader that load uses.
+  std::string to_bytes() const;
+  static SimState from_bytes(std::string_view bytes, const std::string& path);
 };
 
 class World {

@@ -10,7 +10,8 @@
 /// frame as the paper's data frame (the centre quarter resized to 64x36) and the best label; all
 /// successful labels, ranked, and every candidate's result go beside it in labels_k.json. A
 /// label's pixel is the grasp point on the grasp plane seen by the camera, so the camera model's
-/// pixel_to_world() on it gives the grasp back. Resumable: samples with a labels_k.json are skipped.
+/// pixel_to_world() on it gives the grasp back. Resumable: samples with a labels_k.json are skipped
+/// (written atomically and last, so a sample killed half-way is made again; docs/cluster.md).
 
 #include <functional>
 #include <string>
@@ -32,6 +33,8 @@ struct DatasetConfig {
   int max_candidates = 3;           ///< planner proposals tried per sample (plus the crease)
   bool full_frames = false;         ///< also write full_k.png (the 1280x720 colour frame)
   std::string cache_dir;             ///< settled states ("" = none; see SimTrialConfig::cache_dir)
+  int shard_index = 0;              ///< make only the samples k with k % shard_count == shard_index
+  int shard_count = 1;
   sim::SimConfig world;             ///< everything but bag, tips and seed
   void validate() const;
 };
@@ -39,6 +42,10 @@ struct DatasetConfig {
 /// Data-frame pixel [px, 64x36] of a full-frame pixel [px, 1280x720] and back (centre quarter, 1/10).
 Eigen::Vector2d full_to_data_px(const Eigen::Vector2d& uv_full);
 Eigen::Vector2d data_to_full_px(const Eigen::Vector2d& uv_data);
+
+/// Whether the sample whose labels file is `labels_path` is finished: the file exists and is a
+/// labels record (a JSON object with a status). Resume skips exactly these samples.
+bool dataset_sample_done(const std::string& labels_path);
 
 /// What one sample gave.
 struct DatasetSampleResult {

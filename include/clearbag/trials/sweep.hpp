@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "clearbag/trials/outcome.hpp"
@@ -36,12 +37,25 @@ std::vector<TrialSpec> expand_matrix(const SweepConfig& config);
 /// thread), deterministic for a given spec, and report divergence as FailureMode::kUnstable.
 using TrialFunction = std::function<TrialOutcome(const TrialSpec&)>;
 
-/// Reads the outcomes in a trials.jsonl (missing file: none). A truncated last line (an
-/// interrupted write) is ignored; any other malformed line throws InputError naming file and line.
+/// A trials.jsonl as read: its records, and where its last whole line ends.
+struct TrialLog {
+  std::vector<TrialOutcome> outcomes;  ///< every whole line's record, in file order
+  std::size_t valid_bytes = 0;         ///< bytes up to and including the last whole line's '\n'
+  std::size_t torn_tail_bytes = 0;     ///< bytes after it: a last line without '\n' (a killed append)
+};
+
+/// Parses the text of a trials.jsonl (`name` for messages). A last line without its '\n' is a
+/// torn append and is no record (torn_tail_bytes); any whole line that is not a valid record
+/// throws InputError naming `name` and the line number. Blank lines are skipped.
+TrialLog parse_trials(std::string_view text, const std::string& name);
+/// parse_trials of a file (missing file: an empty log); throws InputError naming it.
+TrialLog read_trial_log(const std::string& jsonl_path);
+/// read_trial_log(path).outcomes.
 std::vector<TrialOutcome> read_trials(const std::string& jsonl_path);
 
 /// Runs every spec of the matrix that out_dir/trials.jsonl does not already hold, appending each
-/// outcome as it finishes, then writes the reports (write_reports). Returns all outcomes of the
+/// outcome as it finishes (one write + fdatasync per line; a torn last line left by a kill is cut
+/// away first and its trial rerun), then writes the reports (write_reports, each file atomically). Returns all outcomes of the
 /// matrix (old and new), in the matrix's order. Trials start seed-major (all cells' seed s before
 /// any seed s + 1), so a sweep interrupted at any point has every cell within one seed of the others.
 std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFunction& trial);

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "clearbag/core/durable_file.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/fnv1a.hpp"
 #include "clearbag/core/progress.hpp"
@@ -17,6 +18,7 @@
 #include "clearbag/trials/sweep.hpp"
 #include "commands.hpp"
 #include "clearbag/planners/planner_registry.hpp"
+#include "sim/cluster_cli.hpp"
 #include "sim/sim_cli.hpp"
 
 namespace clearbag::cli {
@@ -277,6 +279,7 @@ void add_sweep(CLI::App& sim) {
     std::uint64_t first_seed = 0;
     bool quiet = false;
     SimOptions sim;
+    SlurmCli slurm;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--planners", o->planners, "Comma-separated planner names");
@@ -289,6 +292,7 @@ void add_sweep(CLI::App& sim) {
   cmd->add_option("--out", o->out, "Output folder (a rerun resumes: finished trials are kept)");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   add_sim_options(cmd, o->sim);
+  add_slurm_options(cmd, o->slurm);
   cmd->callback([o] {
     trials::SweepConfig sc;
     sc.planners = split_list(o->planners, "--planners");
@@ -316,7 +320,8 @@ void add_sweep(CLI::App& sim) {
     rec["first_seed"] = sc.first_seed;
     rec["shard"] = o->shard;
     check_resume_config(fs::path(sc.out_dir) / "config.json", rec);
-    std::ofstream((fs::path(sc.out_dir) / "config.json").string()) << rec.dump(2) << "\n";
+    write_file_atomically((fs::path(sc.out_dir) / "config.json").string(), rec.dump(2) + "\n");
+    if (o->slurm.on) return submit_sweep_to_slurm(o->slurm, sc, o->sim.cache);
     const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config, o->sim.model)));
     std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());
     std::cout << md.rdbuf();
@@ -328,10 +333,18 @@ void add_merge(CLI::App& sim) {
   auto* cmd = sim.add_subcommand("merge", "Join the trials.jsonl of sweep folders (shards) and write the reports");
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>("out/sweep_merged");
+  auto expect = std::make_shared<int>(0);
   cmd->add_option("dirs", *dirs, "Sweep folders")->required();
   cmd->add_option("--out", *out, "Output folder (default out/sweep_merged)");
-  cmd->callback([dirs, out] {
+  cmd->add_option("--expect", *expect, "Exit 3 (after writing) unless the merge holds this many trials")
+      ->check(CLI::Range(0, 100000000));
+  cmd->callback([dirs, out, expect] {
     const auto all = trials::merge_sweeps(*dirs, *out);
+    if (*expect > 0 && static_cast<int>(all.size()) != *expect) {
+      std::cerr << "clearbag sim merge: " << all.size() << " trials, expected " << *expect
+                << " (a shard is incomplete: resubmit it)\n";
+      exit_code() = kExitFailure;
+    }
     std::ifstream md((fs::path(*out) / "summary.md").string());
     std::cout << md.rdbuf();
     std::cout << all.size() << " trials merged into " << *out << "\n";
@@ -344,6 +357,9 @@ void add_dataset(CLI::App& sim) {
                  "tried from the saved settled state, the successful ones ranked (labels_K.json); resumable");
   auto c = std::make_shared<trials::DatasetConfig>();
   auto model = std::make_shared<std::string>();
+  auto shard = std::make_shared<std::string>("0/1");
+  auto quiet = std::make_shared<bool>(false);
+  auto slurm = std::make_shared<SlurmCli>();
   cmd->add_option("--n", c->n, "Samples (one settled bag each)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--first-seed", c->first_seed, "First seed (default 1000, apart from the sweeps' seeds)");
   cmd->add_option("--out", c->out_dir, "Output folder (default out/dataset)");
@@ -357,14 +373,20 @@ void add_dataset(CLI::App& sim) {
       ->check(CLI::Range(0, 20));
   cmd->add_flag("--full-frames", c->full_frames, "Also write full_K.png (1280x720)");
   cmd->add_option("--cache", c->cache_dir, "Folder for settled bag states (default none)");
-  cmd->callback([c, model] {
+  cmd->add_option("--shard", *shard, "i/n: make only the samples k with k % n == i (tasks may share --out)");
+  cmd->add_flag("--quiet", *quiet, "No progress bar");
+  add_slurm_options(cmd, *slurm);
+  cmd->callback([c, model, shard, quiet, slurm] {
+    if (!parse_shard(*shard, c->shard_index, c->shard_count))
+      throw InputError("--shard " + *shard + ": expected i/n, e.g. 0/4");
     check_planners({c->planner}, "", *model);
+    if (slurm->on) return submit_dataset_to_slurm(*slurm, *c);
     ProgressBar bar(static_cast<std::size_t>(c->n), "dataset");
     int labelled = 0, tried = 0;
     const auto results = trials::make_sim_dataset(*c, cli_planners("", *model), [&](int done, int, const trials::DatasetSampleResult& r) {
-      bar.update(static_cast<std::size_t>(done), "seed " + std::to_string(r.seed));
+      if (!*quiet) bar.update(static_cast<std::size_t>(done), "seed " + std::to_string(r.seed));
     });
-    bar.finish();
+    if (!*quiet) bar.finish();
     for (const auto& r : results) labelled += r.successes > 0 ? 1 : 0, tried += r.candidates;
     std::cout << results.size() << " samples, " << labelled << " with at least one sim-verified label, " << tried
               << " candidates tried (this run). Wrote " << c->out_dir << "\n";

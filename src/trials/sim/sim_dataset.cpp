@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clearbag/core/angles.hpp"
+#include "clearbag/core/durable_file.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/pinch.hpp"
@@ -27,6 +28,8 @@ void DatasetConfig::validate() const {
   if (tips != "rubber" && tips != "tape") bad("tips must be rubber or tape, got '" + tips + "'");
   if (max_candidates < 0 || max_candidates > 20) bad("max_candidates must be 0..20, got " + std::to_string(max_candidates));
   if (out_dir.empty()) bad("out_dir is empty");
+  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
+    bad("shard must be i/n with 0 <= i < n, got " + std::to_string(shard_index) + "/" + std::to_string(shard_count));
   if (world.camera.width_px != 1280 || world.camera.height_px != 720)
     bad("the paper's data frames need a 1280x720 camera, got " + std::to_string(world.camera.width_px) + "x" +
         std::to_string(world.camera.height_px));
@@ -35,6 +38,18 @@ void DatasetConfig::validate() const {
 
 Eigen::Vector2d full_to_data_px(const Eigen::Vector2d& uv) { return (uv - Eigen::Vector2d(320.0, 180.0)) / 10.0; }
 Eigen::Vector2d data_to_full_px(const Eigen::Vector2d& uv) { return uv * 10.0 + Eigen::Vector2d(320.0, 180.0); }
+
+bool dataset_sample_done(const std::string& labels_path) {
+  if (!fs::exists(labels_path)) return false;
+  // Written atomically, so a labels file is whole; one that does not parse (damaged, or written
+  // by hand) is not taken for a finished sample: the sample is made again.
+  try {
+    const auto j = nlohmann::json::parse(read_whole_file(labels_path));
+    return j.is_object() && j.contains("status");
+  } catch (const std::exception&) {
+    return false;
+  }
+}
 
 namespace {
 
@@ -61,10 +76,11 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
   std::vector<DatasetSampleResult> out;
   auto planner = planners(c.planner);
   for (int k = 0; k < c.n; ++k) {
+    if (k % c.shard_count != c.shard_index) continue;
     DatasetSampleResult res;
     res.seed = c.first_seed + static_cast<std::uint64_t>(k);
     const fs::path labels_path = fs::path(c.out_dir) / ("labels_" + std::to_string(k) + ".json");
-    if (fs::exists(labels_path)) {
+    if (dataset_sample_done(labels_path.string())) {
       res.skipped = true;
       out.push_back(res);
       if (progress) progress(k + 1, c.n, res);
@@ -80,7 +96,7 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
                         {"verified_by", "scripted pinch (sim/pinch.hpp) from the saved settled state"}};
     if (!world.prepare(c.cache_dir)) {
       j["status"] = "unstable while settling: " + world.status().reason;
-      std::ofstream(labels_path.string()) << j.dump(2) << "\n";
+      write_file_atomically(labels_path.string(), j.dump(2) + "\n");
       out.push_back(res);
       if (progress) progress(k + 1, c.n, res);
       continue;
@@ -158,7 +174,9 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
       if (c.full_frames)
         cv::imwrite((fs::path(c.out_dir) / ("full_" + std::to_string(k) + ".png")).string(), frame.color_bgr);
     }
-    std::ofstream(labels_path.string()) << j.dump(2) << "\n";  // last: marks the sample done
+    // The sample's files are written again on a rerun; only now is it done (kill point between).
+    if (kill_point("dataset_sample")) kill_self();
+    write_file_atomically(labels_path.string(), j.dump(2) + "\n");  // last and whole: marks the sample done
     out.push_back(res);
     if (progress) progress(k + 1, c.n, res);
   }
