@@ -3,8 +3,6 @@
 /// callback) on the app; the callback calls into one module and sets the exit code.
 
 #include <CLI/CLI.hpp>
-#include <string>
-#include <vector>
 
 namespace clearbag::cli {
 
@@ -13,9 +11,6 @@ enum ExitCode : int { kExitOk = 0, kExitNoGrasp = 1, kExitBadInput = 2, kExitFai
 
 /// Where a subcommand's callback leaves its exit code.
 int& exit_code();
-
-/// The command line as given (argv[1..]): what a Slurm task runs again with its shard.
-std::vector<std::string>& command_line();
 
 void add_detect_command(CLI::App& app);  // vision
 void add_track_command(CLI::App& app);   // control

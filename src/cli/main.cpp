@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "clearbag/core/errors.hpp"
+#include "command_line.hpp"
 #include "commands.hpp"
 
 namespace clearbag::cli {

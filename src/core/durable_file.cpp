@@ -91,7 +91,8 @@ std::string read_whole_file(const std::string& path) {
 
 LineAppender::LineAppender(const std::string& path) : path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw InputError(path + ": cannot open for appending (" + std::strerror(errno) + ")");
+  if (fd_ < 0)
+    throw InputError(path + ": cannot open for appending (" + std::strerror(errno) + ")");
 }
 
 LineAppender::~LineAppender() {
@@ -118,7 +119,8 @@ void put_u64(std::string& s, std::uint64_t v) {
 }
 std::uint64_t get_u64(std::string_view s) {
   std::uint64_t v = 0;
-  for (int i = 7; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(s[static_cast<std::size_t>(i)]);
+  for (int i = 7; i >= 0; --i)
+    v = (v << 8) | static_cast<unsigned char>(s[static_cast<std::size_t>(i)]);
   return v;
 }
 }  // namespace
@@ -133,7 +135,8 @@ std::string seal_with_checksum(std::string payload) {
 
 std::string_view open_sealed(std::string_view sealed, const std::string& what) {
   if (sealed.size() < kTrailerBytes)
-    throw InputError(what + ": too short for its checksum (" + std::to_string(sealed.size()) + " bytes; torn?)");
+    throw InputError(what + ": too short for its checksum (" + std::to_string(sealed.size()) +
+                     " bytes; torn?)");
   const std::size_t n = sealed.size() - kTrailerBytes;
   const std::string_view payload = sealed.substr(0, n);
   if (get_u64(sealed.substr(n + 8, 8)) != n)
@@ -150,7 +153,7 @@ bool kill_point(const char* name) {
     long at = 1;
     std::atomic<long> hits{0};
   };
-  static Armed* armed = [] () -> Armed* {
+  static Armed* armed = []() -> Armed* {
     const char* env = std::getenv("CLEARBAG_KILL_AT");
     if (!env || !*env) return nullptr;
     auto* a = new Armed;
@@ -163,7 +166,8 @@ bool kill_point(const char* name) {
   if (!armed) return false;
   const std::string& want = armed->name;
   const bool prefix = !want.empty() && want.back() == '*';
-  if (prefix ? std::string_view(name).substr(0, want.size() - 1) != std::string_view(want).substr(0, want.size() - 1)
+  if (prefix ? std::string_view(name).substr(0, want.size() - 1) !=
+                   std::string_view(want).substr(0, want.size() - 1)
              : want != name)
     return false;
   return armed->hits.fetch_add(1) + 1 == armed->at;

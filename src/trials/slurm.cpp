@@ -18,8 +18,10 @@ void SlurmOptions::validate() const {
     bad("--slurm-cpus-per-task must be 1..256, got " + std::to_string(cpus_per_task));
   for (const auto& a : extra_args)
     if (a.find('\n') != std::string::npos) bad("--slurm-arg holds a line break: '" + a + "'");
-  if (partition.find_first_of(" \n'\"") != std::string::npos) bad("--slurm-partition: '" + partition + "'");
-  if (time_limit.find_first_of(" \n'\"") != std::string::npos) bad("--slurm-time: '" + time_limit + "'");
+  if (partition.find_first_of(" \n'\"") != std::string::npos)
+    bad("--slurm-partition: '" + partition + "'");
+  if (time_limit.find_first_of(" \n'\"") != std::string::npos)
+    bad("--slurm-time: '" + time_limit + "'");
 }
 
 std::string shell_quote(const std::string& s) {
@@ -96,7 +98,8 @@ std::string write_slurm_scripts(const SlurmPlan& p, const SlurmOptions& o) {
   array << "#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n";
   array << "# One shard of the matrix per array task; a rerun of a task resumes its shard.\n";
   array << "set -euo pipefail\n";
-  array << "echo \"task ${SLURM_ARRAY_TASK_ID} of job ${SLURM_ARRAY_JOB_ID} on $(hostname) at $(date -u +%FT%TZ)\"\n";
+  array << "echo \"task ${SLURM_ARRAY_TASK_ID} of job ${SLURM_ARRAY_JOB_ID} on $(hostname) at "
+           "$(date -u +%FT%TZ)\"\n";
   array << p.task_command << "\n";
   std::ostringstream final_job;
   final_job << header(p, o, "-final", "final_%j.log");
@@ -107,12 +110,15 @@ std::string write_slurm_scripts(const SlurmPlan& p, const SlurmOptions& o) {
   const std::string dir = shell_quote(fs::absolute(p.dir).string());
   std::ostringstream submit;
   submit << "#!/bin/bash\n"
-         << "# Submits the array and, after it, the dependent job. Run it again to resubmit: finished\n"
-         << "# trials and samples are kept, so a resubmitted task does only what is missing. Arguments go\n"
+         << "# Submits the array and, after it, the dependent job. Run it again to resubmit: "
+            "finished\n"
+         << "# trials and samples are kept, so a resubmitted task does only what is missing. "
+            "Arguments go\n"
          << "# to the array's sbatch (e.g. --array=1,3 for those tasks only).\n"
          << "set -euo pipefail\n"
          << "dir=" << dir << "\n"
-         << "if [[ -s \"$dir/final_job_id\" ]]; then scancel \"$(cat \"$dir/final_job_id\")\" 2>/dev/null || true; fi\n"
+         << "if [[ -s \"$dir/final_job_id\" ]]; then scancel \"$(cat \"$dir/final_job_id\")\" "
+            "2>/dev/null || true; fi\n"
          << "array=$(sbatch --parsable \"$@\" \"$dir/array.sbatch\")\n"
          << "array=${array%%;*}\n"
          << "final=$(sbatch --parsable --dependency=afterok:$array \"$dir/final.sbatch\")\n"
@@ -125,7 +131,8 @@ std::string write_slurm_scripts(const SlurmPlan& p, const SlurmOptions& o) {
   write_file_atomically((fs::path(p.dir) / "final.sbatch").string(), final_job.str());
   const std::string submit_path = (fs::path(p.dir) / "submit.sh").string();
   write_file_atomically(submit_path, submit.str());
-  fs::permissions(submit_path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+  fs::permissions(submit_path,
+                  fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                   fs::perm_options::add);
   return submit_path;
 }
@@ -144,16 +151,17 @@ SlurmSubmission submit_slurm(const SlurmPlan& p, const std::vector<int>& only_ta
   return s;
 }
 
-std::string slurm_follow_text(const SlurmPlan& p, const SlurmSubmission& s, const std::string& out_dir) {
+std::string slurm_follow_text(const SlurmPlan& p, const SlurmSubmission& s,
+                              const std::string& out_dir) {
   std::ostringstream t;
-  t << "Submitted array job " << s.array_job_id << " (" << p.tasks << " tasks) and job " << s.final_job_id
-    << " after it (afterok).\n"
-    << "Follow:  squeue -j " << s.array_job_id << "," << s.final_job_id << "   sacct -j " << s.array_job_id
-    << " --format=JobID,State,Elapsed,ExitCode\n"
+  t << "Submitted array job " << s.array_job_id << " (" << p.tasks << " tasks) and job "
+    << s.final_job_id << " after it (afterok).\n"
+    << "Follow:  squeue -j " << s.array_job_id << "," << s.final_job_id << "   sacct -j "
+    << s.array_job_id << " --format=JobID,State,Elapsed,ExitCode\n"
     << "Logs:    " << (fs::path(p.dir) / ("task_" + s.array_job_id + "_<i>.log")).string() << ", "
     << (fs::path(p.dir) / ("final_" + s.final_job_id + ".log")).string() << "\n"
-    << "Resume:  the same command with --resubmit-failed (or bash " << (fs::path(p.dir) / "submit.sh").string()
-    << "): only missing work runs\n"
+    << "Resume:  the same command with --resubmit-failed (or bash "
+    << (fs::path(p.dir) / "submit.sh").string() << "): only missing work runs\n"
     << "Result:  " << out_dir << " once job " << s.final_job_id << " has ended\n";
   return t.str();
 }

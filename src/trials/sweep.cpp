@@ -23,10 +23,13 @@ void SweepConfig::validate() const {
   if (tips.empty()) bad("tips is empty");
   if (bags.empty()) bad("bags is empty");
   for (const auto& t : tips)
-    if (t != "rubber" && t != "tape") bad("tips: unknown tip '" + t + "' (expected rubber or tape)");
+    if (t != "rubber" && t != "tape")
+      bad("tips: unknown tip '" + t + "' (expected rubber or tape)");
   for (const auto& b : bags)
-    if (b != "flat" && b != "crumpled") bad("bag: unknown state '" + b + "' (expected flat or crumpled)");
-  if (fidelity != "pinch" && fidelity != "full") bad("fidelity must be pinch or full, got '" + fidelity + "'");
+    if (b != "flat" && b != "crumpled")
+      bad("bag: unknown state '" + b + "' (expected flat or crumpled)");
+  if (fidelity != "pinch" && fidelity != "full")
+    bad("fidelity must be pinch or full, got '" + fidelity + "'");
   if (trials_per_cell < 1) bad("-n must be >= 1, got " + std::to_string(trials_per_cell));
   if (jobs < 1) bad("jobs must be >= 1, got " + std::to_string(jobs));
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
@@ -88,7 +91,9 @@ TrialLog read_trial_log(const std::string& path) {
   return parse_trials(read_whole_file(path), path);
 }
 
-std::vector<TrialOutcome> read_trials(const std::string& path) { return read_trial_log(path).outcomes; }
+std::vector<TrialOutcome> read_trials(const std::string& path) {
+  return read_trial_log(path).outcomes;
+}
 
 std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFunction& trial) {
   const std::vector<TrialSpec> specs = expand_matrix(config);
@@ -129,7 +134,8 @@ std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFuncti
         o = trial(todo[i]);
         o.spec = todo[i];
         if (o.wall_time_s == 0.0)
-          o.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          o.wall_time_s =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       } catch (...) {
         // Stop the sweep (finished trials stay in trials.jsonl for a resume), naming the trial.
         std::exception_ptr named = std::current_exception();
@@ -150,7 +156,8 @@ std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFuncti
       if (kill_point("trial")) kill_self();  // the trial's work done, its record not yet written
       std::lock_guard<std::mutex> lock(mutex);
       try {
-        out.append(to_json(o).dump());  // one write + fdatasync: each finished trial survives a kill
+        out.append(
+            to_json(o).dump());  // one write + fdatasync: each finished trial survives a kill
       } catch (...) {
         if (!error) error = std::current_exception();
         next = todo.size();
@@ -181,7 +188,8 @@ std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFuncti
   return all;
 }
 
-std::vector<TrialOutcome> merge_sweeps(const std::vector<std::string>& dirs, const std::string& out_dir) {
+std::vector<TrialOutcome> merge_sweeps(const std::vector<std::string>& dirs,
+                                       const std::string& out_dir) {
   if (dirs.empty()) throw InputError("merge: no sweep folders given");
   std::vector<TrialOutcome> all;
   std::set<std::string> seen;

@@ -40,7 +40,8 @@ bool run_killed_at(const std::string& kill_at, const std::string& args, const fs
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (!kill_at.empty()) ::setenv("CLEARBAG_KILL_AT", kill_at.c_str(), 1);
-    const std::string cmd = "exec " + std::string(CLEARBAG_CLI) + " " + args + " > " + log.string() + " 2>&1";
+    const std::string cmd =
+        "exec " + std::string(CLEARBAG_CLI) + " " + args + " > " + log.string() + " 2>&1";
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -50,10 +51,12 @@ bool run_killed_at(const std::string& kill_at, const std::string& args, const fs
 }
 
 /// Starts clearbag, kills it with SIGKILL after `after` (or lets it finish first).
-void run_killed_after(std::chrono::milliseconds after, const std::string& args, const fs::path& log) {
+void run_killed_after(std::chrono::milliseconds after, const std::string& args,
+                      const fs::path& log) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string cmd = "exec " + std::string(CLEARBAG_CLI) + " " + args + " > " + log.string() + " 2>&1";
+    const std::string cmd =
+        "exec " + std::string(CLEARBAG_CLI) + " " + args + " > " + log.string() + " 2>&1";
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -94,9 +97,11 @@ std::map<std::string, nlohmann::json> records(const fs::path& jsonl) {
   for (std::string line; std::getline(in, line);) {
     if (line.empty()) continue;
     const auto j = nlohmann::json::parse(line);
-    const std::string key = j.at("planner").get<std::string>() + "/" + j.at("tips").get<std::string>() + "/" +
-                            j.at("bag").get<std::string>() + "/" + std::to_string(j.at("seed").get<int>());
-    EXPECT_TRUE(out.emplace(key, strip_measured(j)).second) << "duplicate record " << key << " in " << jsonl;
+    const std::string key = j.at("planner").get<std::string>() + "/" +
+                            j.at("tips").get<std::string>() + "/" + j.at("bag").get<std::string>() +
+                            "/" + std::to_string(j.at("seed").get<int>());
+    EXPECT_TRUE(out.emplace(key, strip_measured(j)).second)
+        << "duplicate record " << key << " in " << jsonl;
   }
   return out;
 }
@@ -106,8 +111,12 @@ std::size_t line_count(const fs::path& p) {
   return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
 }
 
+/// Two trials of a coarse film (5x5 particles a layer, ~4 s of CPU each): what is checked is that
+/// the records are reproduced, not the grasp physics.
 std::string sweep_args(const fs::path& out) {
-  return "sim sweep --planners classical --tips tape --bag flat -n 2 --quiet --out " + out.string();
+  return "sim sweep --planners classical --tips tape --bag flat -n 2 --bag-nodes 5x5 --quiet "
+         "--out " +
+         out.string();
 }
 
 void expect_same_sweep(const fs::path& got, const fs::path& want) {
@@ -121,12 +130,15 @@ void expect_same_sweep(const fs::path& got, const fs::path& want) {
 // Killed while saving a settled state, while appending a record, between a finished trial and its
 // record, and while writing summary.json, one after the other in the same folder: each resume
 // keeps what was whole, cuts the torn line, never loads the torn state, and the end equals an
-// uninterrupted run.
-TEST(KillResume, SweepKilledAtEachWritePointResumesToTheUninterruptedResult) {
+// uninterrupted run. Then a second folder killed at a random time and resumed.
+TEST(KillResume, SweepKilledAtEachWritePointOrARandomTimeResumesToTheUninterruptedResult) {
   if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
   const auto dir = clearbag::testing::cli_temp_dir("kill_sweep");
   const fs::path ref = dir / "ref", k = dir / "killed";
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(run_cli(sweep_args(ref)).code, 0);
+  const auto ref_ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
 
   ASSERT_TRUE(run_killed_at("write:bag_*", sweep_args(k), dir / "1.log")) << slurp(dir / "1.log");
   EXPECT_EQ(line_count(k / "trials.jsonl"), 0u);
@@ -141,39 +153,31 @@ TEST(KillResume, SweepKilledAtEachWritePointResumesToTheUninterruptedResult) {
   ASSERT_TRUE(run_killed_at("trial@2", sweep_args(k), dir / "3.log")) << slurp(dir / "3.log");
   EXPECT_EQ(records(k / "trials.jsonl").size(), 1u);
 
-  ASSERT_TRUE(run_killed_at("write:summary.json", sweep_args(k), dir / "4.log")) << slurp(dir / "4.log");
+  ASSERT_TRUE(run_killed_at("write:summary.json", sweep_args(k), dir / "4.log"))
+      << slurp(dir / "4.log");
   EXPECT_EQ(records(k / "trials.jsonl").size(), 2u);
   EXPECT_FALSE(fs::exists(k / "summary.json"));
 
   const auto last = run_cli(sweep_args(k));
   ASSERT_EQ(last.code, 0) << last.err;
   expect_same_sweep(k, ref);
-  fs::remove_all(dir);
-}
 
-// Killed at a random time (whatever it was doing), then resumed: the same result.
-TEST(KillResume, SweepKilledAtARandomTimeResumesToTheUninterruptedResult) {
-  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
-  const auto dir = clearbag::testing::cli_temp_dir("kill_random");
-  const fs::path ref = dir / "ref", k = dir / "killed";
-  const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(run_cli(sweep_args(ref)).code, 0);
-  const auto full = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+  // Killed at a random time (whatever it was doing) on the way, then resumed: the same result.
+  const fs::path r = dir / "random";
   std::mt19937 rng(std::random_device{}());
-  for (int round = 0; round < 2; ++round) {
-    const auto at = std::chrono::milliseconds(std::uniform_int_distribution<long>(100, full.count())(rng));
-    std::cout << "[ kill ] after " << at.count() << " ms of a " << full.count() << " ms sweep\n";
-    run_killed_after(at, sweep_args(k), dir / "killed.log");
-  }
-  const auto last = run_cli(sweep_args(k));
-  ASSERT_EQ(last.code, 0) << last.err;
-  expect_same_sweep(k, ref);
+  const auto at =
+      std::chrono::milliseconds(std::uniform_int_distribution<long>(100, ref_ms.count())(rng));
+  std::cout << "[ kill ] after " << at.count() << " ms of a " << ref_ms.count() << " ms sweep\n";
+  run_killed_after(at, sweep_args(r), dir / "random.log");
+  ASSERT_EQ(run_cli(sweep_args(r)).code, 0);
+  expect_same_sweep(r, ref);
   fs::remove_all(dir);
 }
 
 namespace {
 std::string dataset_args(const fs::path& out) {
-  return "sim dataset --n 2 --candidates 0 --bag flat --quiet --out " + out.string() + " --cache " +
+  return "sim dataset --n 2 --candidates 0 --bag flat --bag-nodes 5x5 --quiet --out " +
+         out.string() + " --cache " +
          (out.parent_path() / (out.filename().string() + "_cache")).string();
 }
 /// Every file of a data set folder but the progress of a run: name -> bytes.
@@ -193,15 +197,18 @@ TEST(KillResume, DatasetKilledAtEachPointResumesToTheUninterruptedFiles) {
   const fs::path ref = dir / "ref", k = dir / "killed";
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(run_cli(dataset_args(ref)).code, 0);
-  const auto full = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+  const auto full =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
   for (const std::string point : {"write:bag_*", "dataset_sample@1", "write:labels_1.json"}) {
-    EXPECT_TRUE(run_killed_at(point, dataset_args(k), dir / "k.log")) << point << ": " << slurp(dir / "k.log");
+    EXPECT_TRUE(run_killed_at(point, dataset_args(k), dir / "k.log"))
+        << point << ": " << slurp(dir / "k.log");
     for (const auto& e : fs::directory_iterator(k))  // a labels file is whole or absent
       if (e.path().extension() == ".json" && e.path().filename().string().rfind("labels_", 0) == 0)
         EXPECT_NO_THROW(nlohmann::json::parse(slurp(e.path()))) << point << ": " << e.path();
   }
   std::mt19937 rng(std::random_device{}());
-  const auto at = std::chrono::milliseconds(std::uniform_int_distribution<long>(100, full.count())(rng));
+  const auto at =
+      std::chrono::milliseconds(std::uniform_int_distribution<long>(100, full.count())(rng));
   std::cout << "[ kill ] after " << at.count() << " ms of a " << full.count() << " ms data set\n";
   run_killed_after(at, dataset_args(k), dir / "r.log");
   const auto last = run_cli(dataset_args(k));

@@ -1,13 +1,12 @@
 // Durable files: a checksummed blob refuses every truncation and a flipped bit, an atomic write
 // leaves the whole file and no temporary, appended lines end in '\n' each.
-#include "clearbag/core/durable_file.hpp"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "clearbag/core/durable_file.hpp"
 #include "common/test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -19,14 +18,17 @@ TEST(SealedBlob, RoundTripsAndRefusesEveryTruncationAndAnyFlippedBit) {
   EXPECT_EQ(open_sealed(sealed, "t"), payload);
   EXPECT_EQ(open_sealed(seal_with_checksum(""), "t"), "");
   for (std::size_t n = 0; n < sealed.size(); ++n)
-    EXPECT_THROW(open_sealed(std::string_view(sealed).substr(0, n), "t"), InputError) << n << " bytes";
+    EXPECT_THROW(open_sealed(std::string_view(sealed).substr(0, n), "t"), InputError)
+        << n << " bytes";
   for (std::size_t i = 0; i < sealed.size(); ++i)
     for (int bit = 0; bit < 8; ++bit) {
       std::string bad = sealed;
       bad[i] = static_cast<char>(bad[i] ^ (1 << bit));
       EXPECT_THROW(open_sealed(bad, "t"), InputError) << "byte " << i << " bit " << bit;
     }
-  EXPECT_NE(test::input_error([&] { open_sealed(sealed.substr(0, 3), "cache/x.state"); }).find("cache/x.state"),
+  EXPECT_NE(test::input_error([&] {
+              open_sealed(sealed.substr(0, 3), "cache/x.state");
+            }).find("cache/x.state"),
             std::string::npos);
 }
 
@@ -59,7 +61,8 @@ TEST(LineAppender, EachAppendIsOneWholeLineAfterTheExistingOnes) {
 }
 
 TEST(KillPoint, IsNeverArmedWithoutTheEnvironmentVariable) {
-  // The test binary runs without CLEARBAG_KILL_AT (the kills themselves: tests/cli/test_kill_resume.cpp).
+  // The test binary runs without CLEARBAG_KILL_AT (the kills themselves:
+  // tests/cli/test_kill_resume.cpp).
   ASSERT_EQ(std::getenv("CLEARBAG_KILL_AT"), nullptr);
   for (int i = 0; i < 3; ++i) EXPECT_FALSE(kill_point("append"));
 }

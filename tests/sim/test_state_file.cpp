@@ -49,8 +49,9 @@ TEST(StateFile, BytesRoundTripExactlyThroughSaveAndLoad) {
 TEST(StateFile, EveryTruncationAndAFlippedByteAreRefusedNamingTheFile) {
   const std::string bytes = sample_state().to_bytes();
   for (std::size_t n = 0; n < bytes.size(); ++n)
-    EXPECT_NE(test::input_error([&] { sim::SimState::from_bytes(bytes.substr(0, n), "cache/x.state"); })
-                  .find("cache/x.state"),
+    EXPECT_NE(test::input_error([&] {
+                sim::SimState::from_bytes(bytes.substr(0, n), "cache/x.state");
+              }).find("cache/x.state"),
               std::string::npos)
         << n << " of " << bytes.size() << " bytes";
   for (std::size_t i = 0; i < bytes.size(); i += 7) {

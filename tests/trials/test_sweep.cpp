@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("clearbag_sweep_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("clearbag_sweep_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -30,7 +31,8 @@ fs::path temp_dir(const std::string& name) {
 TrialOutcome fake_trial(const TrialSpec& s) {
   TrialOutcome o;
   o.spec = s;
-  const std::uint64_t h = (s.seed * 2654435761u + (s.tips == "rubber" ? 17 : 3) + (s.bag == "flat" ? 5 : 11)) % 100;
+  const std::uint64_t h =
+      (s.seed * 2654435761u + (s.tips == "rubber" ? 17 : 3) + (s.bag == "flat" ? 5 : 11)) % 100;
   const int threshold = s.tips == "rubber" ? 80 : 30;
   o.success = static_cast<int>(h) < threshold;
   o.failure = o.success ? FailureMode::kNone : FailureMode::kSlippedWhileLifting;
@@ -94,7 +96,8 @@ TEST(Sweep, SameSeedsGiveTheSameResultsWithOneOrTwoWorkers) {
   std::ifstream in(fs::path(c1.out_dir) / "summary.json");
   const auto j = nlohmann::json::parse(in);
   ASSERT_EQ(j.size(), 4u);
-  for (const char* k : {"planner", "tips", "bag", "trials", "successes", "unstable", "rate", "ci_low", "ci_high"})
+  for (const char* k :
+       {"planner", "tips", "bag", "trials", "successes", "unstable", "rate", "ci_low", "ci_high"})
     EXPECT_TRUE(j[0].contains(k)) << k;
 }
 
@@ -139,13 +142,17 @@ TEST(Sweep, AFailingTrialStopsTheSweepWithItsKeyInTheMessage) {
       ADD_FAILURE() << "the sweep did not stop";
     } catch (const InputError& e) {
       EXPECT_TRUE(input_error) << e.what();
-      EXPECT_NE(std::string(e.what()).find("trial classical/tape/flat/3: state file is corrupt"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("trial classical/tape/flat/3: state file is corrupt"),
+                std::string::npos)
           << e.what();
     } catch (const std::runtime_error& e) {
       EXPECT_FALSE(input_error) << e.what();
-      EXPECT_NE(std::string(e.what()).find("trial classical/tape/flat/3: MuJoCo error"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("trial classical/tape/flat/3: MuJoCo error"),
+                std::string::npos)
+          << e.what();
     }
-    EXPECT_GT(read_trials((dir / "trials.jsonl").string()).size(), 0u) << "finished trials are kept";
+    EXPECT_GT(read_trials((dir / "trials.jsonl").string()).size(), 0u)
+        << "finished trials are kept";
   }
 }
 
@@ -229,15 +236,19 @@ TEST(TrialLog, ATornLastLineIsNoRecordAndValidBytesEndBeforeIt) {
   EXPECT_EQ(whole.outcomes.size(), 2u);
   EXPECT_EQ(whole.valid_bytes, 2 * line.size());
   EXPECT_EQ(whole.torn_tail_bytes, 0u);
-  for (std::size_t cut = 1; cut < line.size(); ++cut) {  // every torn length, the full line without '\n' too
+  for (std::size_t cut = 1; cut < line.size();
+       ++cut) {  // every torn length, the full line without '\n' too
     const TrialLog torn = parse_trials(line + line.substr(0, cut), "t.jsonl");
     EXPECT_EQ(torn.outcomes.size(), 1u) << cut;
     EXPECT_EQ(torn.valid_bytes, line.size()) << cut;
     EXPECT_EQ(torn.torn_tail_bytes, cut) << cut;
   }
-  EXPECT_NE(test::input_error([&] { parse_trials(line + "{\"planner\": 1}\n" + line, "t.jsonl"); }).find("t.jsonl: line 2"),
+  EXPECT_NE(test::input_error([&] {
+              parse_trials(line + "{\"planner\": 1}\n" + line, "t.jsonl");
+            }).find("t.jsonl: line 2"),
             std::string::npos);
-  EXPECT_NE(test::input_error([&] { parse_trials("not json\n", "t.jsonl"); }).find("line 1"), std::string::npos);
+  EXPECT_NE(test::input_error([&] { parse_trials("not json\n", "t.jsonl"); }).find("line 1"),
+            std::string::npos);
   EXPECT_TRUE(parse_trials("", "t.jsonl").outcomes.empty());
 }
 
@@ -252,7 +263,8 @@ TEST(Sweep, ResumeTruncatesATornLastLineBeforeAppending) {
   c.jobs = 1;
   EXPECT_THROW(run_sweep(c, interrupted), std::runtime_error);
   const auto jsonl = fs::path(dir) / "trials.jsonl";
-  std::ofstream(jsonl, std::ios::app) << "{\"planner\": \"classical\", \"tips\": \"tape\"}";  // parses, no '\n'
+  std::ofstream(jsonl, std::ios::app)
+      << "{\"planner\": \"classical\", \"tips\": \"tape\"}";  // parses, no '\n'
   run_sweep(c, fake_trial);
   std::ifstream in(jsonl);
   int lines = 0;
@@ -283,7 +295,8 @@ TEST(Sweep, KilledAtRandomTimesAndResumedHoldsEveryTrialOnce) {
       }
       ::_exit(0);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, 30000)(rng)));
+    std::this_thread::sleep_for(
+        std::chrono::microseconds(std::uniform_int_distribution<int>(0, 30000)(rng)));
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
@@ -293,6 +306,7 @@ TEST(Sweep, KilledAtRandomTimesAndResumedHoldsEveryTrialOnce) {
   std::ifstream in(fs::path(dir) / "trials.jsonl");
   std::set<std::string> keys;
   for (std::string l; std::getline(in, l);)
-    EXPECT_TRUE(keys.insert(outcome_from_json(nlohmann::json::parse(l)).spec.key()).second) << "twice: " << l;
+    EXPECT_TRUE(keys.insert(outcome_from_json(nlohmann::json::parse(l)).spec.key()).second)
+        << "twice: " << l;
   EXPECT_EQ(keys.size(), 48u);
 }

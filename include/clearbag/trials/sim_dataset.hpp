@@ -27,19 +27,20 @@ struct DatasetConfig {
   int n = 10;                       ///< samples (seeds first_seed .. first_seed + n - 1)
   std::uint64_t first_seed = 1000;  ///< apart from the sweep seeds by default
   std::string out_dir = "out/dataset";
-  std::string bags = "mixed";       ///< "flat", "crumpled" or "mixed" (even seeds flat, odd crumpled)
-  std::string tips = "tape";        ///< tips the labels are verified with
+  std::string bags = "mixed";  ///< "flat", "crumpled" or "mixed" (even seeds flat, odd crumpled)
+  std::string tips = "tape";   ///< tips the labels are verified with
   std::string planner = "classical";  ///< proposes candidates
-  int max_candidates = 3;           ///< planner proposals tried per sample (plus the crease)
-  bool full_frames = false;         ///< also write full_k.png (the 1280x720 colour frame)
-  std::string cache_dir;             ///< settled states ("" = none; see SimTrialConfig::cache_dir)
-  int shard_index = 0;              ///< make only the samples k with k % shard_count == shard_index
+  int max_candidates = 3;             ///< planner proposals tried per sample (plus the crease)
+  bool full_frames = false;           ///< also write full_k.png (the 1280x720 colour frame)
+  std::string cache_dir;              ///< settled states ("" = none; see SimTrialConfig::cache_dir)
+  int shard_index = 0;  ///< make only the samples k with k % shard_count == shard_index
   int shard_count = 1;
-  sim::SimConfig world;             ///< everything but bag, tips and seed
+  sim::SimConfig world;  ///< everything but bag, tips and seed
   void validate() const;
 };
 
-/// Data-frame pixel [px, 64x36] of a full-frame pixel [px, 1280x720] and back (centre quarter, 1/10).
+/// Data-frame pixel [px, 64x36] of a full-frame pixel [px, 1280x720] and back (centre quarter,
+/// 1/10).
 Eigen::Vector2d full_to_data_px(const Eigen::Vector2d& uv_full);
 Eigen::Vector2d data_to_full_px(const Eigen::Vector2d& uv_data);
 

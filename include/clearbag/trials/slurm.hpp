@@ -11,21 +11,21 @@ namespace clearbag::trials {
 
 /// What a user sets per submission (sbatch's own options, passed through).
 struct SlurmOptions {
-  int tasks = 0;              ///< array size (0: the caller's default)
-  int cpus_per_task = 1;      ///< --cpus-per-task; each task runs that many trial workers
-  std::string partition;      ///< --partition ("" = the cluster's default)
-  std::string time_limit;     ///< --time, e.g. 02:00:00 ("" = the partition's default)
+  int tasks = 0;                        ///< array size (0: the caller's default)
+  int cpus_per_task = 1;                ///< --cpus-per-task; each task runs that many trial workers
+  std::string partition;                ///< --partition ("" = the cluster's default)
+  std::string time_limit;               ///< --time, e.g. 02:00:00 ("" = the partition's default)
   std::vector<std::string> extra_args;  ///< further sbatch arguments, to both jobs
-  bool dry_run = false;       ///< write the scripts, submit nothing
+  bool dry_run = false;                 ///< write the scripts, submit nothing
   /// Throws ConfigError naming the option.
   void validate() const;
 };
 
 /// One array job and its dependent job.
 struct SlurmPlan {
-  std::string name;           ///< job name prefix, e.g. clearbag-sweep
-  std::string dir;            ///< <out>/slurm
-  int tasks = 1;              ///< array indices 0 .. tasks - 1
+  std::string name;  ///< job name prefix, e.g. clearbag-sweep
+  std::string dir;   ///< <out>/slurm
+  int tasks = 1;     ///< array indices 0 .. tasks - 1
   /// Shell line each array task runs; ${SLURM_ARRAY_TASK_ID} and ${SLURM_CPUS_PER_TASK} expand.
   std::string task_command;
   std::string final_command;  ///< shell line of the dependent job (merge / check)
@@ -56,6 +56,7 @@ std::string write_slurm_scripts(const SlurmPlan& plan, const SlurmOptions& optio
 SlurmSubmission submit_slurm(const SlurmPlan& plan, const std::vector<int>& only_tasks = {});
 
 /// The lines printed after a submission: the ids, how to follow, resume and where the result is.
-std::string slurm_follow_text(const SlurmPlan& plan, const SlurmSubmission& s, const std::string& out_dir);
+std::string slurm_follow_text(const SlurmPlan& plan, const SlurmSubmission& s,
+                              const std::string& out_dir);
 
 }  // namespace clearbag::trials

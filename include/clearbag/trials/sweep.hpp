@@ -17,14 +17,14 @@ struct SweepConfig {
   std::vector<std::string> planners{"classical"};
   std::vector<std::string> tips{"rubber", "tape"};
   std::vector<std::string> bags{"flat", "crumpled"};
-  int trials_per_cell = 10;   ///< seeds first_seed .. first_seed + n - 1, the same in every cell
+  int trials_per_cell = 10;  ///< seeds first_seed .. first_seed + n - 1, the same in every cell
   std::uint64_t first_seed = 0;
   std::string fidelity = "pinch";
-  int jobs = 1;               ///< worker threads (each worker owns its own simulator state)
-  int shard_index = 0;        ///< run only specs whose index % shard_count == shard_index
+  int jobs = 1;         ///< worker threads (each worker owns its own simulator state)
+  int shard_index = 0;  ///< run only specs whose index % shard_count == shard_index
   int shard_count = 1;
   std::string out_dir = "out/sweep";
-  bool progress = true;       ///< progress bar on stderr
+  bool progress = true;  ///< progress bar on stderr
 
   /// Throws ConfigError naming the field.
   void validate() const;
@@ -41,7 +41,7 @@ using TrialFunction = std::function<TrialOutcome(const TrialSpec&)>;
 struct TrialLog {
   std::vector<TrialOutcome> outcomes;  ///< every whole line's record, in file order
   std::size_t valid_bytes = 0;         ///< bytes up to and including the last whole line's '\n'
-  std::size_t torn_tail_bytes = 0;     ///< bytes after it: a last line without '\n' (a killed append)
+  std::size_t torn_tail_bytes = 0;  ///< bytes after it: a last line without '\n' (a killed append)
 };
 
 /// Parses the text of a trials.jsonl (`name` for messages). A last line without its '\n' is a
@@ -55,9 +55,10 @@ std::vector<TrialOutcome> read_trials(const std::string& jsonl_path);
 
 /// Runs every spec of the matrix that out_dir/trials.jsonl does not already hold, appending each
 /// outcome as it finishes (one write + fdatasync per line; a torn last line left by a kill is cut
-/// away first and its trial rerun), then writes the reports (write_reports, each file atomically). Returns all outcomes of the
-/// matrix (old and new), in the matrix's order. Trials start seed-major (all cells' seed s before
-/// any seed s + 1), so a sweep interrupted at any point has every cell within one seed of the others.
+/// away first and its trial rerun), then writes the reports (write_reports, each file atomically).
+/// Returns all outcomes of the matrix (old and new), in the matrix's order. Trials start seed-major
+/// (all cells' seed s before any seed s + 1), so a sweep interrupted at any point has every cell
+/// within one seed of the others.
 std::vector<TrialOutcome> run_sweep(const SweepConfig& config, const TrialFunction& trial);
 
 /// Writes summary.json (list of cells), summary.md (table with rates, Wilson intervals and failure
@@ -66,6 +67,7 @@ void write_reports(const std::string& dir, const std::vector<TrialOutcome>& outc
 
 /// Joins the trials.jsonl of several sweep folders (duplicates by key dropped, first wins) into
 /// out_dir and writes the reports there.
-std::vector<TrialOutcome> merge_sweeps(const std::vector<std::string>& dirs, const std::string& out_dir);
+std::vector<TrialOutcome> merge_sweeps(const std::vector<std::string>& dirs,
+                                       const std::string& out_dir);
 
 }  // namespace clearbag::trials

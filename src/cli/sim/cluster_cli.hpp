@@ -20,7 +20,8 @@ void add_slurm_options(CLI::App* cmd, SlurmCli& s);
 
 /// Writes the scripts under <out>/slurm and submits (unless --slurm-dry-run). `sc` is the whole
 /// matrix (shard 0/1); `cache_dir` the settled-state folder the tasks share.
-void submit_sweep_to_slurm(const SlurmCli& s, const trials::SweepConfig& sc, const std::string& cache_dir);
+void submit_sweep_to_slurm(const SlurmCli& s, const trials::SweepConfig& sc,
+                           const std::string& cache_dir);
 /// The same for `sim dataset`: tasks write their samples into the one output folder; the
 /// dependent job is the dataset command without a shard (it finds every sample done, or makes
 /// the missing ones, and reports).

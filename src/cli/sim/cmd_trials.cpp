@@ -360,6 +360,7 @@ void add_dataset(CLI::App& sim) {
   auto shard = std::make_shared<std::string>("0/1");
   auto quiet = std::make_shared<bool>(false);
   auto slurm = std::make_shared<SlurmCli>();
+  auto world = std::make_shared<WorldOptions>();
   cmd->add_option("--n", c->n, "Samples (one settled bag each)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--first-seed", c->first_seed, "First seed (default 1000, apart from the sweeps' seeds)");
   cmd->add_option("--out", c->out_dir, "Output folder (default out/dataset)");
@@ -375,8 +376,10 @@ void add_dataset(CLI::App& sim) {
   cmd->add_option("--cache", c->cache_dir, "Folder for settled bag states (default none)");
   cmd->add_option("--shard", *shard, "i/n: make only the samples k with k % n == i (tasks may share --out)");
   cmd->add_flag("--quiet", *quiet, "No progress bar");
+  add_world_options(cmd, *world, kBagGeometryOptions);
   add_slurm_options(cmd, *slurm);
-  cmd->callback([c, model, shard, quiet, slurm] {
+  cmd->callback([c, model, shard, quiet, slurm, world] {
+    apply_world_options(*world, c->world);
     if (!parse_shard(*shard, c->shard_index, c->shard_count))
       throw InputError("--shard " + *shard + ": expected i/n, e.g. 0/4");
     check_planners({c->planner}, "", *model);

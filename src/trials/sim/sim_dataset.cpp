@@ -24,20 +24,27 @@ namespace fs = std::filesystem;
 void DatasetConfig::validate() const {
   auto bad = [](const std::string& what) { throw ConfigError("dataset: " + what); };
   if (n < 1) bad("--n must be >= 1, got " + std::to_string(n));
-  if (bags != "flat" && bags != "crumpled" && bags != "mixed") bad("bags must be flat, crumpled or mixed, got '" + bags + "'");
+  if (bags != "flat" && bags != "crumpled" && bags != "mixed")
+    bad("bags must be flat, crumpled or mixed, got '" + bags + "'");
   if (tips != "rubber" && tips != "tape") bad("tips must be rubber or tape, got '" + tips + "'");
-  if (max_candidates < 0 || max_candidates > 20) bad("max_candidates must be 0..20, got " + std::to_string(max_candidates));
+  if (max_candidates < 0 || max_candidates > 20)
+    bad("max_candidates must be 0..20, got " + std::to_string(max_candidates));
   if (out_dir.empty()) bad("out_dir is empty");
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
-    bad("shard must be i/n with 0 <= i < n, got " + std::to_string(shard_index) + "/" + std::to_string(shard_count));
+    bad("shard must be i/n with 0 <= i < n, got " + std::to_string(shard_index) + "/" +
+        std::to_string(shard_count));
   if (world.camera.width_px != 1280 || world.camera.height_px != 720)
-    bad("the paper's data frames need a 1280x720 camera, got " + std::to_string(world.camera.width_px) + "x" +
-        std::to_string(world.camera.height_px));
+    bad("the paper's data frames need a 1280x720 camera, got " +
+        std::to_string(world.camera.width_px) + "x" + std::to_string(world.camera.height_px));
   world.validate();
 }
 
-Eigen::Vector2d full_to_data_px(const Eigen::Vector2d& uv) { return (uv - Eigen::Vector2d(320.0, 180.0)) / 10.0; }
-Eigen::Vector2d data_to_full_px(const Eigen::Vector2d& uv) { return uv * 10.0 + Eigen::Vector2d(320.0, 180.0); }
+Eigen::Vector2d full_to_data_px(const Eigen::Vector2d& uv) {
+  return (uv - Eigen::Vector2d(320.0, 180.0)) / 10.0;
+}
+Eigen::Vector2d data_to_full_px(const Eigen::Vector2d& uv) {
+  return uv * 10.0 + Eigen::Vector2d(320.0, 180.0);
+}
 
 bool dataset_sample_done(const std::string& labels_path) {
   if (!fs::exists(labels_path)) return false;
@@ -69,8 +76,9 @@ RgbdFrame data_frame(const cv::Mat& color, const cv::Mat& depth_m) {
 
 }  // namespace
 
-std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const PlannerFactory& planners,
-                                                  const std::function<void(int, int, const DatasetSampleResult&)>& progress) {
+std::vector<DatasetSampleResult> make_sim_dataset(
+    const DatasetConfig& c, const PlannerFactory& planners,
+    const std::function<void(int, int, const DatasetSampleResult&)>& progress) {
   c.validate();
   fs::create_directories(c.out_dir);
   std::vector<DatasetSampleResult> out;
@@ -92,8 +100,12 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
     wc.tips = sim::parse_tip_material(c.tips);
     wc.seed = res.seed;
     sim::World world(wc);
-    nlohmann::json j = {{"seed", res.seed}, {"bag", bag}, {"tips", c.tips}, {"planner", c.planner},
-                        {"verified_by", "scripted pinch (sim/pinch.hpp) from the saved settled state"}};
+    nlohmann::json j = {
+        {"seed", res.seed},
+        {"bag", bag},
+        {"tips", c.tips},
+        {"planner", c.planner},
+        {"verified_by", "scripted pinch (sim/pinch.hpp) from the saved settled state"}};
     if (!world.prepare(c.cache_dir)) {
       j["status"] = "unstable while settling: " + world.status().reason;
       write_file_atomically(labels_path.string(), j.dump(2) + "\n");
@@ -118,7 +130,8 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
     std::vector<Candidate> cands;
     const PlanResult plan = planner->plan(frame);
     for (int i = 0; i < static_cast<int>(plan.proposals.size()) && i < c.max_candidates; ++i)
-      if (plan.proposals[i].pose) cands.push_back({"planner:" + std::to_string(i), *plan.proposals[i].pose, {}});
+      if (plan.proposals[i].pose)
+        cands.push_back({"planner:" + std::to_string(i), *plan.proposals[i].pose, {}});
     if (const auto crease = world.highest_crease()) {
       GraspPose g;
       g.p_WG = crease->first;
@@ -157,7 +170,10 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
                        {"lifted_fraction", cand.result.lifted_fraction}});
     for (const Candidate* w : wins)
       if (const auto l = label_of(w->grasp))
-        ranked.push_back({{"u_px", l->u_px}, {"v_px", l->v_px}, {"theta_deg", l->theta_deg}, {"source", w->source},
+        ranked.push_back({{"u_px", l->u_px},
+                          {"v_px", l->v_px},
+                          {"theta_deg", l->theta_deg},
+                          {"source", w->source},
                           {"landed_on", sim::to_string(w->result.label)},
                           {"ball_held", w->result.ball_held},
                           {"lifted_fraction", w->result.lifted_fraction}});
@@ -172,11 +188,13 @@ std::vector<DatasetSampleResult> make_sim_dataset(const DatasetConfig& c, const 
                           ranked[0]["theta_deg"].get<double>()});
       write_session(c.out_dir, s);
       if (c.full_frames)
-        cv::imwrite((fs::path(c.out_dir) / ("full_" + std::to_string(k) + ".png")).string(), frame.color_bgr);
+        cv::imwrite((fs::path(c.out_dir) / ("full_" + std::to_string(k) + ".png")).string(),
+                    frame.color_bgr);
     }
     // The sample's files are written again on a rerun; only now is it done (kill point between).
     if (kill_point("dataset_sample")) kill_self();
-    write_file_atomically(labels_path.string(), j.dump(2) + "\n");  // last and whole: marks the sample done
+    write_file_atomically(labels_path.string(),
+                          j.dump(2) + "\n");  // last and whole: marks the sample done
     out.push_back(res);
     if (progress) progress(k + 1, c.n, res);
   }
