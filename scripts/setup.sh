@@ -18,6 +18,7 @@ packages=(
   libtorch-dev libopenblas0-pthread   # learn: LibTorch on an optimised BLAS
   libmujoco-dev                       # sim: MuJoCo 2.2.2
   libegl-dev libgl-dev libosmesa6-dev libegl1-mesa libgl1-mesa-dri  # headless rendering
+  slurm-wlm munge                     # cluster: the single-node Slurm of ctest -L slurm (docs/cluster.md)
 )
 # ros: ROS 1 (Debian's Noetic-era packages), message generation and the command-line tools
 # (roscore, rostopic, rosbag) that the ros module's tests and docs use.

@@ -85,7 +85,8 @@ for _ in $(seq 60); do
 done
 sinfo -h -o %t 2>/dev/null | grep -qx idle || skip "the node is not idle after 60 s: $(sinfo 2>&1 | tail -2)"
 
-matrix=(--planners classical --tips rubber,tape --bag flat -n 4 --fidelity pinch)
+# A coarse film (5x5 particles a layer, ~4 s of CPU a trial): the test checks the records, not the physics.
+matrix=(--planners classical --tips rubber,tape --bag flat -n 4 --fidelity pinch --bag-nodes 5x5)
 job_state() { scontrol show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -1 | cut -d= -f2; }
 wait_gone() {  # wait_gone JOBID SECONDS: until no task of the job is pending or running
   for _ in $(seq "$2"); do
