@@ -6,8 +6,8 @@ Usage: scripts/cluster_projection.py SWEEP_DIR [SWEEP_DIR ...] [--trials 10000] 
 
 Reads every trials.jsonl in the folders (a sweep folder, or its shards/*), per fidelity:
   trials per CPU-hour = 3600 / mean(details.cpu_s)   (the trial's thread CPU: one core's cost)
-  the one-time model build per process = model_wall_s of a folder's first record (a process's
-    first trial compiles the MJCF) minus the median model_wall_s of the others
+  the one-time model build per process = model_cpu_s (else model_wall_s) of a folder's first
+    record (a process's first trial compiles the MJCF) minus the median of the others
   the settled-state cache: median prepare_wall_s of trials that settled vs. loaded it.
 Then the makespan of --trials trials on each core count P, as an array of T tasks with C CPUs
 each (docs/cluster.md, "Sizing a job"):
@@ -127,8 +127,10 @@ def main(argv):
                     continue
                 f = r.get("fidelity", "pinch")
                 by_fidelity.setdefault(f, []).append(r)
-                if "model_wall_s" in det:
-                    (first_model if k == 0 else other_model).setdefault(f, []).append(det["model_wall_s"])
+                # The thread CPU of the build where recorded (a loaded machine stretches wall time).
+                key = "model_cpu_s" if "model_cpu_s" in det else "model_wall_s"
+                if key in det:
+                    (first_model if k == 0 else other_model).setdefault(f, []).append((key, det[key]))
     if not by_fidelity:
         usage("no trial records with details.cpu_s in " + ", ".join(dirs))
 
@@ -141,9 +143,12 @@ def main(argv):
         print("  trials per CPU-hour: %.0f" % (3600.0 / mean))
         build = None
         if first_model.get(f) and other_model.get(f):
-            build = max(0.0, statistics.median(first_model[f]) - statistics.median(other_model[f]))
-            print("  one-time model build per process: %.2f s (first record's model_wall_s %.2f - others' median %.2f)"
-                  % (build, statistics.median(first_model[f]), statistics.median(other_model[f])))
+            key = first_model[f][0][0]
+            first = statistics.median(v for _, v in first_model[f])
+            others = statistics.median(v for _, v in other_model[f])
+            build = max(0.0, first - others)
+            print("  one-time model build per process: %.2f s (first record's %s %.2f - others' median %.2f)"
+                  % (build, key, first, others))
         settled = [r["details"]["prepare_wall_s"] for r in recs
                    if "prepare_wall_s" in r["details"] and not r["details"].get("settled_from_cache")]
         loaded = [r["details"]["prepare_wall_s"] for r in recs
