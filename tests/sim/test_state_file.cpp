@@ -1,9 +1,13 @@
 // The settled-state cache file: bytes round-trip bit for bit, and a torn or damaged file is
 // refused (InputError naming it) before any field is read, so prepare() settles afresh instead.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <vector>
 
 #include "clearbag/core/durable_file.hpp"
 #include "clearbag/sim/world.hpp"
@@ -61,4 +65,43 @@ TEST(StateFile, EveryTruncationAndAFlippedByteAreRefusedNamingTheFile) {
   }
   // A sealed payload that is not a state (the checksum holds, the magic does not).
   EXPECT_THROW(sim::SimState::from_bytes(seal_with_checksum("not a state"), "x"), InputError);
+}
+
+// Two processes saving the same seed's state into one cache (two array tasks on a shared
+// filesystem) while a third loads it: every load sees one writer's whole file, never a mix or a
+// part.
+TEST(StateFile, TwoWritersOfOneCacheFileAndAReaderNeverSeeAPartOfIt) {
+  const auto dir = test::temp_dir("state_race");
+  const std::string path = (dir / "bag_flat_s0.state").string();
+  auto a = sample_state(), b = sample_state();
+  b.qpos.assign(5000, 0.25);  // a bigger file: its write takes longer than one page
+  a.qpos.assign(5000, -0.5);
+  a.save(path);
+  std::vector<pid_t> writers;
+  for (const auto* s : {&a, &b}) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      for (int i = 0; i < 200; ++i) s->save(path);
+      ::_exit(0);
+    }
+    writers.push_back(pid);
+  }
+  const std::string bytes_a = a.to_bytes(), bytes_b = b.to_bytes();
+  int loads = 0;
+  auto running = [&] {
+    for (const pid_t p : writers)
+      if (::waitpid(p, nullptr, WNOHANG) == 0) return true;
+    return false;
+  };
+  while (running() || loads == 0) {
+    const std::string got = sim::SimState::load(path).to_bytes();  // throws on a part
+    EXPECT_TRUE(got == bytes_a || got == bytes_b);
+    ++loads;
+  }
+  for (const pid_t p : writers) ::waitpid(p, nullptr, 0);
+  std::cout << "[ race ] " << loads << " loads while two processes saved 200 times each\n";
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) ++files, (void)e;
+  EXPECT_EQ(files, 1) << "a temporary file was left";
+  fs::remove_all(dir);
 }
