@@ -92,7 +92,8 @@ void submit(const SlurmCli& s, trials::SlurmPlan& plan, int items,
     return;
   }
   if (s.resubmit_failed && incomplete.empty()) {
-    std::cout << "Every shard is complete; resubmitting the merge job only.\n";
+    std::cout << "Every shard is complete; resubmitting task 0 (it finds its shard done) and the "
+                 "merge after it.\n";
   } else if (s.resubmit_failed) {
     std::cout << "Resubmitting " << incomplete.size() << " of " << plan.tasks << " tasks:";
     for (int t : incomplete) std::cout << " " << t;
