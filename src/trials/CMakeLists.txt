@@ -5,6 +5,7 @@
 add_library(clearbag_trials
   outcome.cpp
   stats.cpp
+  observations.cpp
   sweep.cpp
   report.cpp
   closed_loop.cpp
