@@ -137,4 +137,66 @@ double fisher_exact_two_sided(int a, int b, int c, int d) {
   return std::min(1.0, p);
 }
 
+Judgement judge(const std::vector<CellSummary>& sim, const std::vector<ObservedCell>& real) {
+  Judgement out;
+  std::vector<BinomialTerm> terms;
+  for (const auto& r : real) {
+    const CellSummary* s = nullptr;
+    for (const auto& c : sim)
+      if (c.planner == r.planner && c.tips == r.tips && c.bag == r.bag && c.trials > 0) s = &c;
+    if (!s) {
+      out.unmatched.push_back(r);
+      continue;
+    }
+    CellJudgement cj;
+    cj.real = r;
+    cj.sim_trials = s->trials;
+    cj.sim_successes = s->successes;
+    cj.p_sim = jeffreys_rate(s->successes, s->trials);
+    const BinomialTerm success{r.successes, r.trials, cj.p_sim};
+    cj.p_value = exact_joint_p_value({success});
+    terms.push_back(success);
+    const int real_failures = r.trials - r.successes;
+    if (r.slipped_lifting && real_failures > 0) {
+      const auto it = s->failure_modes.find(to_string(FailureMode::kSlippedWhileLifting));
+      const int slips = it == s->failure_modes.end() ? 0 : it->second;
+      const BinomialTerm slip{*r.slipped_lifting, real_failures,
+                              jeffreys_rate(slips, s->trials - s->successes)};
+      cj.slip_share_sim = slip.p;
+      cj.slip_p_value = exact_joint_p_value({slip});
+      terms.push_back(slip);
+    }
+    out.cells.push_back(std::move(cj));
+  }
+  out.joint_p_value = terms.empty() ? 1.0 : exact_joint_p_value(terms);
+  return out;
+}
+
+nlohmann::json to_json(const Judgement& j) {
+  nlohmann::json cells = nlohmann::json::array();
+  for (const auto& c : j.cells) {
+    nlohmann::json e = {{"planner", c.real.planner},
+                        {"tips", c.real.tips},
+                        {"bag", c.real.bag},
+                        {"real_trials", c.real.trials},
+                        {"real_successes", c.real.successes},
+                        {"sim_trials", c.sim_trials},
+                        {"sim_successes", c.sim_successes},
+                        {"p_sim", c.p_sim},
+                        {"p_value", c.p_value}};
+    if (c.slip_share_sim) {
+      e["real_slipped_lifting"] = *c.real.slipped_lifting;
+      e["slip_share_sim"] = *c.slip_share_sim;
+      e["slip_p_value"] = *c.slip_p_value;
+    }
+    cells.push_back(e);
+  }
+  nlohmann::json unmatched = nlohmann::json::array();
+  for (const auto& r : j.unmatched) unmatched.push_back(r.planner + "/" + r.tips + "/" + r.bag);
+  return {{"cells", cells},
+          {"unmatched", unmatched},
+          {"joint_p_value", j.joint_p_value},
+          {"rejected_at_5pct", j.rejected()}};
+}
+
 }  // namespace clearbag::trials

@@ -113,3 +113,30 @@ TEST(Observations, ASealThatAlwaysHoldsIsRejectedByTheTapeFlatCell) {
   // A model at the observed rate of every cell fits.
   EXPECT_GT(ct::exact_joint_p_value({{0, 5, ct::jeffreys_rate(0, 50)}, {3, 9, 1.0 / 3}}), 0.5);
 }
+
+TEST(Observations, JudgeMatchesCellsAndAddsTheSlipTermWhereThePaperCountsIt) {
+  std::vector<ct::CellSummary> sim(2);
+  sim[0].planner = "classical", sim[0].tips = "tape", sim[0].bag = "crumpled";
+  sim[0].trials = 30, sim[0].successes = 10;
+  sim[0].failure_modes["slipped_while_lifting"] = 7;
+  sim[0].failure_modes["missed"] = 13;
+  sim[1].planner = "border", sim[1].tips = "tape", sim[1].bag = "flat";
+  sim[1].trials = 20, sim[1].successes = 20;
+  ct::ObservedCell real;
+  real.planner = "classical", real.tips = "tape", real.bag = "crumpled";
+  real.trials = 9, real.successes = 3, real.slipped_lifting = 2;
+  ct::ObservedCell flat = real;
+  flat.bag = "flat", flat.trials = 5, flat.successes = 0, flat.slipped_lifting.reset();
+  const auto j = ct::judge(sim, {real, flat});
+  ASSERT_EQ(j.cells.size(), 1u);
+  ASSERT_EQ(j.unmatched.size(), 1u);  // no classical/tape/flat trials in the simulation
+  EXPECT_EQ(j.unmatched[0].bag, "flat");
+  const auto& c = j.cells[0];
+  EXPECT_DOUBLE_EQ(c.p_sim, ct::jeffreys_rate(10, 30));
+  ASSERT_TRUE(c.slip_share_sim.has_value());
+  EXPECT_DOUBLE_EQ(*c.slip_share_sim, ct::jeffreys_rate(7, 20));
+  const double joint = ct::exact_joint_p_value({{3, 9, c.p_sim}, {2, 6, *c.slip_share_sim}});
+  EXPECT_DOUBLE_EQ(j.joint_p_value, joint);
+  EXPECT_FALSE(j.rejected());
+  EXPECT_EQ(ct::to_json(j).at("cells").size(), 1u);
+}

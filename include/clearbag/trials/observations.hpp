@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "clearbag/trials/stats.hpp"
+
 namespace clearbag::trials {
 
 /// One cell of real trials (planner x tips x bag), as the paper reports it.
@@ -51,5 +53,31 @@ double exact_joint_p_value(const std::vector<BinomialTerm>& terms);
 /// Fisher's exact test, two-sided, for the 2x2 table [[a, b], [c, d]] (successes, failures of two
 /// groups): the probability, at fixed margins, of tables no more likely than the observed one.
 double fisher_exact_two_sided(int a, int b, int c, int d);
+
+/// How one real cell compares with the simulated cell of the same planner, tips and bag.
+struct CellJudgement {
+  ObservedCell real;
+  int sim_trials = 0, sim_successes = 0;  ///< valid simulated trials (unstable ones apart)
+  double p_sim = 0.0;                     ///< jeffreys_rate of the simulated cell
+  double p_value = 1.0;                   ///< exact_joint_p_value of this cell alone
+  /// The share of failures that slipped while lifting, where the paper counts it: simulated
+  /// slips of simulated failures (Jeffreys) and that term's p-value against the real count.
+  std::optional<double> slip_share_sim;
+  std::optional<double> slip_p_value;
+};
+
+/// Every real cell that has a simulated counterpart, and the joint exact p-value of all their
+/// success counts and slip counts together.
+struct Judgement {
+  std::vector<CellJudgement> cells;
+  std::vector<ObservedCell> unmatched;  ///< real cells the simulation has no trials for
+  double joint_p_value = 1.0;
+  bool rejected(double alpha = 0.05) const { return joint_p_value < alpha; }
+};
+
+/// Judges simulated cells (summarize() of a sweep's records) against the real observations.
+Judgement judge(const std::vector<CellSummary>& sim, const std::vector<ObservedCell>& real);
+
+nlohmann::json to_json(const Judgement& j);
 
 }  // namespace clearbag::trials

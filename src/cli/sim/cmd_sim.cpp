@@ -226,6 +226,7 @@ void add_sim_command(CLI::App& app) {
   add_sim_choices_command(*sim);
   add_sim_aims_command(*sim);
   add_trials_subcommands(*sim);
+  add_sim_judge_command(*sim);
 }
 
 }  // namespace clearbag::cli

@@ -52,4 +52,6 @@ void add_sim_aims_command(CLI::App& sim);
 namespace clearbag::cli {
 /// `clearbag sim trial`, `sweep`, `merge` (cmd_trials.cpp, module trials).
 void add_trials_subcommands(CLI::App& sim);
+/// `clearbag sim judge` (cmd_judge.cpp): sweep cells against the paper's real trial counts.
+void add_sim_judge_command(CLI::App& sim);
 }  // namespace clearbag::cli
