@@ -39,7 +39,8 @@ clearbag_control_node:
   proposals_ack_topic: /clearbag/lockstep/proposals_received   # with robot/lockstep: echo of each proposals stamp (std_msgs/Header)
   max_proposal_age_s: 0.5       # proposals older than this are ignored [s] (wall: since arrival; /use_sim_time: since the frame's stamp)
   home_gain_1_s: 1.0            # joint-space gain of the move to q_neutral [1/s]
-  collect_hold: home            # home (home first, pull to q_neutral while collecting) | still (as `clearbag sim trial`: no homing, zero velocity, executor on state stamps)
+  max_perceive_s: 10.05         # grasp pipeline: perception ends this long after the first frame (a forced decision) [s]
+  max_execute_s: 90.0           # grasp pipeline: the execution's time limit [s]
   exit_when_stopped: true       # leave once the safe stop has been held
   tool_length_m: 0.15           # flange to fingertip centre [m]
   robot:
@@ -83,6 +84,11 @@ clearbag_control_node:
     max_linear_speed_m_s: 0.15
     max_angular_speed_rad_s: 0.45
     turn_before_carrying: true   # true: the grasp's half turn that leaves the lift at most a quarter turn
+  reachability:                 # pipeline::ReachabilityConfig (docs/pipeline.md)
+    enabled: true               # dry-run the decision on the kinematic arm; another cluster when it fails
+    min_cluster_size: 5         # least members of an alternative cluster
+    object_width_m: 0.006       # what the dry run's fingers close on [m]
+    min_move_duration_s: 8.0    # the dry run's pre-grasp move lasts at least this [s]
 
 clearbag_sim_node:
   world: kinematic              # kinematic (stand-in, wall time) or mujoco (module sim's world, publishes /clock: set /use_sim_time)

@@ -43,7 +43,6 @@
     <param name="behaviour" value="$(arg behaviour)"/>
     <param name="robot/lockstep" value="true" if="$(arg lockstep)"/>
     <param name="robot/rate_hz" value="200.0" if="$(arg lockstep)"/>
-    <param name="collect_hold" value="still" if="$(arg lockstep)"/>
   </node>
 
   <include file="$(find clearbag)/launch/record.launch" if="$(arg record)">

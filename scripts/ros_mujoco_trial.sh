@@ -18,7 +18,7 @@ SEED=${SEED:-0}
 if [ "${LOCKSTEP:-0}" = 1 ]; then
   SIM_ARGS="_lockstep:=true _max_real_time_factor:=0 _camera_rate_hz:=${CAM:-30}"
   VIS_ARGS="_lockstep:=true"
-  CTL_ARGS="_robot/lockstep:=true _robot/rate_hz:=200 _collect_hold:=still"
+  CTL_ARGS="_robot/lockstep:=true _robot/rate_hz:=200"
 else
   SIM_ARGS="_camera_rate_hz:=${CAM:-10}"; VIS_ARGS=""; CTL_ARGS=""
 fi

@@ -24,6 +24,7 @@ clearbag_add_tests(core clearbag_core)
 clearbag_add_tests(io clearbag_io)
 clearbag_add_tests(vision clearbag_vision)
 clearbag_add_tests(control clearbag_control)
+clearbag_add_tests(pipeline clearbag_pipeline clearbag_vision)
 clearbag_add_tests(cli clearbag_vision nlohmann_json::nlohmann_json)
 clearbag_add_tests(planners clearbag_planners clearbag_vision)
 if(TARGET clearbag_learn)
@@ -63,6 +64,13 @@ if(TARGET clearbag_ros)
              CONFIGURATIONS long)
     set_tests_properties(ros_long.LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2 PROPERTIES
                          ENVIRONMENT CLEARBAG_ROS_LONG=1 LABELS ros_long RUN_SERIAL TRUE TIMEOUT 1800)
+    # Long: the lock-step ROS trial against the in-process one on 5+ seeds with 3+ successes
+    # (short loop). `ctest -C long -L ros_long`.
+    add_test(NAME ros_long.LockstepTrialThroughRosEqualsTheInProcessTrialOnFiveSeedsWithThreeSuccesses
+             COMMAND test_ros --gtest_filter=EndToEnd.LockstepTrialThroughRosEqualsTheInProcessTrialOnFiveSeedsWithThreeSuccesses
+             CONFIGURATIONS long)
+    set_tests_properties(ros_long.LockstepTrialThroughRosEqualsTheInProcessTrialOnFiveSeedsWithThreeSuccesses PROPERTIES
+                         ENVIRONMENT CLEARBAG_ROS_LONG=1 LABELS ros_long RUN_SERIAL TRUE TIMEOUT 3600)
   endif()
 endif()
 

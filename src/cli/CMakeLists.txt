@@ -2,7 +2,7 @@
 # those of optional modules sit in a subfolder named after the module and are built with it.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(clearbag ${CLI_SOURCES})
-target_link_libraries(clearbag PRIVATE clearbag_vision clearbag_control clearbag_planners CLI11::CLI11
+target_link_libraries(clearbag PRIVATE clearbag_vision clearbag_control clearbag_pipeline clearbag_planners CLI11::CLI11
                                        nlohmann_json::nlohmann_json spdlog::spdlog)
 if(TARGET clearbag_learn)
   file(GLOB CLI_LEARN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/learn/*.cpp)

@@ -34,6 +34,58 @@ const char* to_string(ExecutorPhase p) {
   return "unknown";
 }
 
+const char* to_string(AbortReason r) {
+  switch (r) {
+    case AbortReason::kNone: return "none";
+    case AbortReason::kGraspNotFinite: return "grasp_not_finite";
+    case AbortReason::kStateNotFinite: return "state_not_finite";
+    case AbortReason::kBelowWorkspaceFloor: return "below_workspace_floor";
+    case AbortReason::kBeyondReach: return "beyond_reach";
+    case AbortReason::kGripperDidNotOpen: return "gripper_did_not_open";
+    case AbortReason::kPreGraspNotReached: return "pre_grasp_not_reached";
+    case AbortReason::kGraspPoseNotReached: return "grasp_pose_not_reached";
+    case AbortReason::kLiftPoseNotReached: return "lift_pose_not_reached";
+    case AbortReason::kGripperDidNotClose: return "gripper_did_not_close";
+    case AbortReason::kGripperDidNotSettle: return "gripper_did_not_settle";
+    case AbortReason::kClosedOnNothing: return "closed_on_nothing";
+    case AbortReason::kLostWhileLifting: return "lost_while_lifting";
+    case AbortReason::kLostWhileHolding: return "lost_while_holding";
+    case AbortReason::kRunTimeLimit: return "run_time_limit";
+    case AbortReason::kRobotStopped: return "robot_stopped";
+  }
+  return "unknown";
+}
+
+namespace {
+const char* sentence(AbortReason r) {
+  switch (r) {
+    case AbortReason::kNone: return "";
+    case AbortReason::kGraspNotFinite: return "grasp pose is not finite";
+    case AbortReason::kStateNotFinite: return "joint state is not finite";
+    case AbortReason::kBelowWorkspaceFloor: return "grasp unreachable: below the workspace floor";
+    case AbortReason::kBeyondReach: return "grasp unreachable: beyond the arm's reach";
+    case AbortReason::kGripperDidNotOpen: return "gripper did not open";
+    case AbortReason::kPreGraspNotReached: return "did not reach the pre-grasp pose";
+    case AbortReason::kGraspPoseNotReached: return "did not reach the grasp pose";
+    case AbortReason::kLiftPoseNotReached: return "did not reach the lift pose";
+    case AbortReason::kGripperDidNotClose: return "gripper did not close";
+    case AbortReason::kGripperDidNotSettle: return "gripper did not settle";
+    case AbortReason::kClosedOnNothing: return "gripper closed on nothing";
+    case AbortReason::kLostWhileLifting: return "lost the object while lifting";
+    case AbortReason::kLostWhileHolding: return "lost the object while holding";
+    case AbortReason::kRunTimeLimit: return "run time limit";
+    case AbortReason::kRobotStopped: return "robot stopped taking commands";
+  }
+  return "unknown abort";
+}
+}  // namespace
+
+std::string abort_message(AbortReason r, const std::string& detail) {
+  std::string m = sentence(r);
+  if (!detail.empty()) m += " (" + detail + ")";
+  return m;
+}
+
 namespace {
 void require(bool ok, const char* field, const char* expected, double got) {
   if (!ok) {
@@ -97,6 +149,7 @@ void GraspExecutor::start(const GraspPose& grasp, double t_s) {
   grasp_ = grasp;
   log_.clear();
   abort_reason_.clear();
+  abort_ = AbortReason::kNone;
   holding_ = false;
   phase_ = ExecutorPhase::kIdle;
   pending_start_ = true;
@@ -112,9 +165,11 @@ void GraspExecutor::enter(ExecutorPhase next, double t_s, const std::string& rea
   last_held_s_ = t_s;
 }
 
-void GraspExecutor::abort(double t_s, const std::string& reason) {
-  abort_reason_ = reason;
-  enter(ExecutorPhase::kAborted, t_s, reason);
+void GraspExecutor::abort(double t_s, AbortReason reason, const std::string& detail) {
+  abort_ = reason;
+  abort_reason_ = abort_message(reason, detail);
+  enter(ExecutorPhase::kAborted, t_s, abort_reason_);
+  log_.back().abort = reason;
 }
 
 void GraspExecutor::start_move(const Eigen::Vector3d& p_goal, double theta, double duration_s,
@@ -154,15 +209,15 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
   if (pending_start_) {
     pending_start_ = false;
     if (!grasp_.p_WG.allFinite() || !std::isfinite(grasp_.theta_rad)) {
-      abort(start_t_s_, "grasp pose is not finite");
+      abort(start_t_s_, AbortReason::kGraspNotFinite);
     } else if (!finite) {
-      abort(start_t_s_, "joint state is not finite");
+      abort(start_t_s_, AbortReason::kStateNotFinite);
     } else if (grasp_.p_WG.z() < config_.controller.floor_z_m) {
-      abort(start_t_s_, "grasp unreachable: z = " + fmt(grasp_.p_WG.z()) + " m is below the workspace floor " +
-                            fmt(config_.controller.floor_z_m) + " m");
+      abort(start_t_s_, AbortReason::kBelowWorkspaceFloor,
+            "z = " + fmt(grasp_.p_WG.z()) + " m, floor " + fmt(config_.controller.floor_z_m) + " m");
     } else if ((grasp_.p_WG - model_.p_W_shoulder).norm() > model_.max_reach_m ||
                (config_.lift_position_m - model_.p_W_shoulder).norm() > model_.max_reach_m) {
-      abort(start_t_s_, "grasp unreachable: beyond the arm's reach of " + fmt(model_.max_reach_m) + " m");
+      abort(start_t_s_, AbortReason::kBeyondReach, "reach " + fmt(model_.max_reach_m) + " m");
     } else {
       forward_kinematics(model_, state.q_rad, ws_);
       traj_ = PoseTrajectory(ws_.X_WE, ws_.X_WE, t, 0.0);  // hold where we are
@@ -172,7 +227,7 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
     }
   }
   if (phase_ != ExecutorPhase::kIdle && !finished() && !finite)
-    abort(t, "joint state is not finite");
+    abort(t, AbortReason::kStateNotFinite);
 
   if (phase_ == ExecutorPhase::kIdle || finished()) {
     cmd.phase = phase_;
@@ -190,11 +245,11 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
   const bool at_goal = out.position_error_m < config_.position_tolerance_m &&
                        out.angle_error_rad < config_.angle_tolerance_rad;
   const double in_phase = t - phase_start_s_;
-  const auto move_timed_out = [&](const char* what) {
+  const auto move_timed_out = [&](AbortReason why) {
     if (t > move_end_s_ + config_.settle_timeout_s) {
-      abort(t, std::string("did not reach ") + what + " within " + fmt(t - phase_start_s_) +
-                   " s: position error " + fmt(out.position_error_m) + " m, angle error " +
-                   fmt(out.angle_error_rad) + " rad");
+      abort(t, why,
+            "within " + fmt(t - phase_start_s_) + " s: position error " + fmt(out.position_error_m) +
+                " m, angle error " + fmt(out.angle_error_rad) + " rad");
       return true;
     }
     return false;
@@ -208,8 +263,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
                    config_.move_duration_s, t, /*then_carry=*/true);
         enter(ExecutorPhase::kPreGrasp, t, "gripper open");
       } else if (in_phase > config_.open_timeout_s) {
-        abort(t, "gripper did not open within " + fmt(config_.open_timeout_s) + " s (opening " +
-                     fmt(state.gripper_opening_m) + " m)");
+        abort(t, AbortReason::kGripperDidNotOpen,
+              "within " + fmt(config_.open_timeout_s) + " s: opening " + fmt(state.gripper_opening_m) + " m");
       }
       break;
     case ExecutorPhase::kPreGrasp:
@@ -218,7 +273,7 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
         start_move(grasp_.p_WG, grasp_.theta_rad, config_.descend_duration_s, t);
         enter(ExecutorPhase::kDescend, t, "reached pre-grasp");
       } else {
-        move_timed_out("the pre-grasp pose");
+        move_timed_out(AbortReason::kPreGraspNotReached);
       }
       break;
     case ExecutorPhase::kDescend:
@@ -226,7 +281,7 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
       if (t >= move_end_s_ && at_goal) {
         enter(ExecutorPhase::kClose, t, "reached grasp pose");
       } else {
-        move_timed_out("the grasp pose");
+        move_timed_out(AbortReason::kGraspPoseNotReached);
       }
       break;
     case ExecutorPhase::kClose: {
@@ -247,14 +302,14 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
           start_move(config_.lift_position_m, config_.lift_theta_rad, config_.lift_duration_s, t);
           enter(ExecutorPhase::kLift, t, "closed on something (" + what + ")");
         } else if (config_.abort_if_nothing_held) {
-          abort(t, "gripper closed on nothing (" + what + ")");
+          abort(t, AbortReason::kClosedOnNothing, what);
         } else {
           start_move(config_.lift_position_m, config_.lift_theta_rad, config_.lift_duration_s, t);
           enter(ExecutorPhase::kLift, t, "closed, nothing detected (" + what + ")");
         }
       } else if (in_phase > config_.close_timeout_s) {
-        abort(t, std::string(moved ? "gripper did not settle" : "gripper did not close") + " within " +
-                     fmt(config_.close_timeout_s) + " s (opening " + fmt(state.gripper_opening_m) + " m)");
+        abort(t, moved ? AbortReason::kGripperDidNotSettle : AbortReason::kGripperDidNotClose,
+              "within " + fmt(config_.close_timeout_s) + " s: opening " + fmt(state.gripper_opening_m) + " m");
       }
       break;
     }
@@ -265,12 +320,12 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
       if (judge_holding(state)) last_held_s_ = t;
       if (holding_ && t - last_held_s_ > config_.loss_debounce_s) {
         holding_ = false;
-        abort(t, lift ? "lost the object while lifting" : "lost the object while holding");
+        abort(t, lift ? AbortReason::kLostWhileLifting : AbortReason::kLostWhileHolding);
       } else if (lift) {
         if (t >= move_end_s_ && at_goal)
           enter(ExecutorPhase::kHold, t, "reached lift pose");
         else
-          move_timed_out("the lift pose");
+          move_timed_out(AbortReason::kLiftPoseNotReached);
       } else if (in_phase >= config_.hold_s) {
         enter(ExecutorPhase::kDone, t, "held for " + fmt(in_phase) + " s");
       }
@@ -316,11 +371,12 @@ ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose
   res.final_phase = executor.phase();
   res.transitions = executor.transitions();
   res.abort_reason = executor.abort_reason();
+  res.abort = executor.abort();
   if (!executor.finished()) {
     res.final_phase = ExecutorPhase::kAborted;
-    res.abort_reason = robot_stopped ? "robot stopped taking commands"
-                                     : "run time limit of " + fmt(max_time_s) + " s";
-    PhaseTransition tr{s.stamp_s, executor.phase(), ExecutorPhase::kAborted, res.abort_reason};
+    res.abort = robot_stopped ? AbortReason::kRobotStopped : AbortReason::kRunTimeLimit;
+    res.abort_reason = abort_message(res.abort, robot_stopped ? "" : fmt(max_time_s) + " s");
+    PhaseTransition tr{s.stamp_s, executor.phase(), ExecutorPhase::kAborted, res.abort_reason, res.abort};
     res.transitions.push_back(tr);
     robot.command_joint_velocity(JointVector::Zero());
   }

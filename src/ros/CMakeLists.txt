@@ -82,7 +82,7 @@ foreach(pkg IN LISTS CLEARBAG_ROS_PACKAGES)
   list(APPEND ros_libraries ${${pkg}_LIBRARIES})
 endforeach()
 target_include_directories(clearbag_ros SYSTEM PUBLIC ${CLEARBAG_MSG_INCLUDE} ${ros_include_dirs})
-target_link_libraries(clearbag_ros PUBLIC clearbag_vision clearbag_control clearbag_planners ${ros_libraries}
+target_link_libraries(clearbag_ros PUBLIC clearbag_vision clearbag_control clearbag_pipeline clearbag_planners ${ros_libraries}
                                           opencv_imgproc spdlog::spdlog Threads::Threads
                                      PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(clearbag_ros PUBLIC CLEARBAG_HAVE_ROS)

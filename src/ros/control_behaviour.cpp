@@ -2,60 +2,48 @@
 
 namespace clearbag::ros {
 
-GraspBehaviour::GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
-                               const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                               double home_gain_1_s, double home_tolerance_rad, bool sim_trial_timing)
+PipelineBehaviour::PipelineBehaviour(const control::ArmModel& model, const pipeline::PipelineConfig& config,
+                                     const JointVector& q_home_rad, double home_gain_1_s, double home_tolerance_rad)
     : home_(q_home_rad, home_gain_1_s),
       q_home_(q_home_rad),
       home_tolerance_rad_(home_tolerance_rad),
-      sim_trial_timing_(sim_trial_timing),
-      denoiser_(denoiser),
-      executor_(model, executor) {}
+      pipeline_(model, config) {}
 
-std::string GraspBehaviour::phase_name() const {
-  switch (phase_) {
-    case Phase::kHoming: return "homing";
-    case Phase::kCollecting: return "collecting";
-    case Phase::kExecuting:
-    case Phase::kFinished: return control::to_string(executor_.phase());
+std::string PipelineBehaviour::phase_name() const {
+  using pipeline::PipelinePhase;
+  if (homing_) return "homing";
+  switch (pipeline_.phase()) {
+    case PipelinePhase::kIdle:
+    case PipelinePhase::kPerceiving:
+      return pipeline::to_string(PipelinePhase::kPerceiving);
+    case PipelinePhase::kExecuting:
+      return control::to_string(pipeline_.executor().phase());
+    case PipelinePhase::kFinished:
+      if (pipeline_.outcome().result == pipeline::PipelineResult::kNoGraspFound)
+        return pipeline::to_string(pipeline::PipelineResult::kNoGraspFound);
+      return pipeline_.outcome().result == pipeline::PipelineResult::kGraspDone ? "done" : "aborted";
   }
   return "";
 }
 
-JointVector GraspBehaviour::step(const JointState& state, const std::optional<GraspProposal>& target,
-                                 double dt_s, Robot& robot) {
-  t_s_ = sim_trial_timing_ ? state.stamp_s : t_s_ + dt_s;
-  if (!period_set_) period_set_ = executor_.set_control_period(dt_s);
-  switch (phase_) {
-    case Phase::kHoming:
-      if (!sim_trial_timing_ && (state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)
-        return home_.step(state, target, dt_s, robot);
-      phase_ = Phase::kCollecting;
-      [[fallthrough]];
-    case Phase::kCollecting: {
-      if (target && target->pose && target->stamp_s > last_proposal_stamp_s_) {
-        last_proposal_stamp_s_ = target->stamp_s;
-        const control::DenoiseUpdate u = denoiser_.add(*target);
-        if (u.decided) {
-          // The executor's first cycle is this one, as in trials::perceive + execute.
-          executor_.start(denoiser_.decision()->cluster.pose, t_s_);
-          phase_ = Phase::kExecuting;
-        }
-      }
-      if (phase_ == Phase::kCollecting)  // hold at home while the camera runs
-        return sim_trial_timing_ ? JointVector::Zero() : home_.step(state, target, dt_s, robot);
-      [[fallthrough]];
-    }
-    case Phase::kExecuting: {
-      const control::ExecutorCommand cmd = executor_.update(state, t_s_);
-      robot.command_gripper(cmd.gripper);
-      if (cmd.finished) phase_ = Phase::kFinished;
-      return cmd.qdot_rad_s;
-    }
-    case Phase::kFinished:
-      return JointVector::Zero();
+JointVector PipelineBehaviour::step(const JointState& state, const std::vector<ProposalSet>& arrived, double dt_s,
+                                    Robot& robot) {
+  if (homing_) {
+    if ((state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)
+      return home_.step(state, arrived, dt_s, robot);
+    homing_ = false;
+    pipeline_.set_control_period(dt_s);
+    pipeline_.start(state.stamp_s);
   }
-  return JointVector::Zero();
+  for (const ProposalSet& p : arrived) {
+    if (p.best)
+      pipeline_.add_proposal(*p.best);
+    else
+      pipeline_.add_no_grasp(p.no_grasp_reason, p.stamp_s);
+  }
+  const pipeline::PipelineCommand cmd = pipeline_.step(state);
+  robot.command_gripper(cmd.gripper);
+  return cmd.qdot_rad_s;
 }
 
 }  // namespace clearbag::ros

@@ -163,12 +163,24 @@ void ControlNodeConfig::validate() const {
   require(positive(max_proposal_age_s), "max_proposal_age_s", max_proposal_age_s, "> 0 s");
   require(behaviour == "grasp" || behaviour == "home", "behaviour", behaviour, "grasp or home");
   require(positive(home_gain_1_s), "home_gain_1_s", home_gain_1_s, "> 0 1/s");
-  require(collect_hold == "home" || collect_hold == "still", "collect_hold", collect_hold, "home or still");
+  require(positive(max_perceive_s), "max_perceive_s", max_perceive_s, "> 0 s");
+  require(positive(max_execute_s), "max_execute_s", max_execute_s, "> 0 s");
   require(std::isfinite(tool_length_m) && tool_length_m >= 0 && tool_length_m < 0.5, "tool_length_m",
           tool_length_m, "in [0, 0.5) m");
   robot.validate();
   denoiser.validate();
   executor.validate();
+  reachability.validate();
+}
+
+pipeline::PipelineConfig ControlNodeConfig::pipeline_config() const {
+  pipeline::PipelineConfig c;
+  c.max_perceive_s = max_perceive_s;
+  c.max_execute_s = max_execute_s;
+  c.denoiser = denoiser;
+  c.executor = executor;
+  c.reachability = reachability;
+  return c;
 }
 
 void SimNodeConfig::validate() const {
@@ -201,8 +213,8 @@ VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
 ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   ControlNodeConfig c;
   CLEARBAG_READ_PARAMS(nh, c.proposals_topic, c.start_topic, c.stop_topic, c.status_topic, c.proposals_ack_topic,
-                       c.max_proposal_age_s, c.behaviour, c.home_gain_1_s, c.collect_hold, c.exit_when_stopped,
-                       c.tool_length_m);
+                       c.max_proposal_age_s, c.behaviour, c.home_gain_1_s, c.max_perceive_s, c.max_execute_s,
+                       c.exit_when_stopped, c.tool_length_m);
   read_robot(::ros::NodeHandle(nh, "robot"), c.robot);
   auto& d = c.denoiser;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "denoiser"), d.window_s, d.max_count, d.neighbour_radius_m,
@@ -211,6 +223,9 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "executor"), e.pregrasp_height_m, e.move_duration_s,
                        e.descend_duration_s, e.lift_duration_s, e.hold_s, e.lift_position_m, e.close_force_n,
                        e.max_linear_speed_m_s, e.max_angular_speed_rad_s, e.turn_before_carrying);
+  auto& r = c.reachability;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "reachability"), r.enabled, r.min_cluster_size, r.object_width_m,
+                       r.min_move_duration_s);
   c.validate();
   return c;
 }

@@ -62,8 +62,7 @@ struct RosRobot::Impl {
   double cycle_s = 0.0;     // stamp of the open cycle
   bool cycle_open = false;
   std::optional<GripperCommand> cycle_gripper;  // commanded during the open cycle
-  std::string cycle_phase;
-  double cycle_move_duration_s = 0.0;
+  bool cycle_trial_finished = false;
 
   Impl(const RosRobotConfig& c, const control::RobotDescription& robot)
       : config(c), guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
@@ -112,7 +111,7 @@ struct RosRobot::Impl {
     return state && state->stamp_s > opened_s && (config.gripper != "clearbag" || gripper_stamp_s >= state->stamp_s);
   }
   // Lock-step: the open cycle's command through the guard, stamped with the cycle's state, then
-  // its LockstepCycle (gripper command, phase) on the cycle topic.
+  // its LockstepCycle (gripper command, trial finished) on the cycle topic.
   void lockstep_publish(double cycle_s) {
     GuardOutput out;
     clearbag_msgs::LockstepCycle c;
@@ -125,8 +124,7 @@ struct RosRobot::Impl {
         c.gripper_opening_m = cycle_gripper->opening_m;
         c.gripper_max_force_n = cycle_gripper->max_force_n;
       }
-      c.phase = cycle_phase;
-      c.move_duration_s = cycle_move_duration_s;
+      c.trial_finished = cycle_trial_finished;
       cycle_gripper.reset();
     }
     if (enabled && out.publish) {
@@ -392,10 +390,9 @@ bool RosRobot::in_cycle() const {
   return !config_.lockstep || impl_->cycle_open;
 }
 
-void RosRobot::set_cycle_phase(const std::string& phase, double move_duration_s) {
+void RosRobot::set_cycle_trial_finished(bool finished) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  impl_->cycle_phase = phase;
-  impl_->cycle_move_duration_s = move_duration_s;
+  impl_->cycle_trial_finished = finished;
 }
 
 void RosRobot::request_stop() {

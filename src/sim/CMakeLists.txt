@@ -18,6 +18,8 @@ add_library(clearbag_sim
   pinch.cpp
   calibration.cpp
   renderer.cpp
+  sensor_noise.cpp
+  sim_camera.cpp
   realism.cpp
   contacts.cpp
 )

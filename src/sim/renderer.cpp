@@ -561,18 +561,4 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   return out;
 }
 
-SimCamera::SimCamera(const World& world, std::uint64_t seed) : world_(world), renderer_(world), seed_(seed) {}
-
-std::optional<RgbdFrame> SimCamera::next_frame() {
-  if (world_.status().unstable) return std::nullopt;
-  const auto r = renderer_.render(seed_ * 1000003 + count_++);
-  RgbdFrame f;
-  f.color_bgr = r.color_bgr;
-  f.depth_m = r.depth_sensor_m;
-  f.stamp_s = world_.time_s();
-  f.intrinsics = camera_intrinsics(world_.config().camera);
-  f.camera_model = world_.camera_model();
-  return f;
-}
-
 }  // namespace clearbag::sim

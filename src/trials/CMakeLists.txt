@@ -10,7 +10,7 @@ add_library(clearbag_trials
   closed_loop.cpp
 )
 add_library(clearbag::trials ALIAS clearbag_trials)
-target_link_libraries(clearbag_trials PUBLIC clearbag_core clearbag_io clearbag_control nlohmann_json::nlohmann_json
+target_link_libraries(clearbag_trials PUBLIC clearbag_core clearbag_io clearbag_control clearbag_pipeline nlohmann_json::nlohmann_json
                                       PRIVATE opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
 target_include_directories(clearbag_trials SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 clearbag_warnings(clearbag_trials)
@@ -21,6 +21,7 @@ clearbag_warnings(clearbag_trials)
 if(TARGET clearbag_sim)
   add_library(clearbag_trials_sim
     sim/sim_trial.cpp
+    sim/trial_recording.cpp
     sim/sim_dataset.cpp
   )
   add_library(clearbag::trials_sim ALIAS clearbag_trials_sim)

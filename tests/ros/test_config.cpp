@@ -16,7 +16,9 @@ TEST(RosConfig, LoadersReadEveryListedFieldByItsOwnNameAndNameAWrongType) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   ::ros::NodeHandle nh("/cfgtest_control");
   nh.setParam("behaviour", std::string("home"));
-  nh.setParam("collect_hold", std::string("still"));
+  nh.setParam("reachability/min_cluster_size", 3);
+  nh.setParam("reachability/enabled", false);
+  nh.setParam("max_perceive_s", 4.0);
   nh.setParam("denoiser/window_s", 3.5);
   nh.setParam("denoiser/early_min_count", 7);
   nh.setParam("executor/hold_s", 1.25);
@@ -26,7 +28,11 @@ TEST(RosConfig, LoadersReadEveryListedFieldByItsOwnNameAndNameAWrongType) {
   nh.setParam("robot/intera_gripper/max_position_m", 0.04);
   const cr::ControlNodeConfig c = cr::load_control_node_config(nh);
   EXPECT_EQ(c.behaviour, "home");
-  EXPECT_EQ(c.collect_hold, "still");
+  EXPECT_EQ(c.reachability.min_cluster_size, 3);
+  EXPECT_FALSE(c.reachability.enabled);
+  EXPECT_EQ(c.max_perceive_s, 4.0);
+  EXPECT_EQ(c.pipeline_config().reachability.min_cluster_size, 3);  // the pipeline gets what was read
+  EXPECT_EQ(c.pipeline_config().max_perceive_s, 4.0);
   EXPECT_EQ(c.denoiser.window_s, 3.5);
   EXPECT_EQ(c.denoiser.early_min_count, 7);
   EXPECT_EQ(c.executor.hold_s, 1.25);
@@ -41,8 +47,11 @@ TEST(RosConfig, LoadersReadEveryListedFieldByItsOwnNameAndNameAWrongType) {
     EXPECT_NE(msg.find("/cfgtest_control/denoiser/max_count"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
   nh.deleteParam("denoiser/max_count");
-  nh.setParam("collect_hold", std::string("sway"));
-  EXPECT_THROW(cr::load_control_node_config(nh), clearbag::ConfigError);
+  nh.setParam("reachability/min_cluster_size", 0);
+  {
+    const std::string msg = clearbag::test::config_error([&] { cr::load_control_node_config(nh); });
+    EXPECT_NE(msg.find("min_cluster_size"), std::string::npos) << "no ConfigError naming it: " << msg;
+  }
 }
 
 TEST(RosConfig, CameraPoseAsTextKeepsAll17DigitsAndLockstepForcesExactPairing) {

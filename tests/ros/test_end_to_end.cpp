@@ -23,6 +23,7 @@
 #ifdef CLEARBAG_ROS_HAVE_SIM
 #include "clearbag/ros/planners.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "common/reachability_script.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #endif
 
@@ -182,7 +183,7 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
       << "phases seen: " << seen << "; control " << obs.with([](Observer& o) { return o.status.state + " " + o.status.stop_reason; })
       << "\n" << control.log_tail() << "\nsim:\n" << sim.log_tail();
   std::printf("[ measured ] grasp behaviour phases seen: %s\n", seen.c_str());
-  EXPECT_TRUE(phases.count("collecting")) << seen;
+  EXPECT_TRUE(phases.count("perceiving")) << seen;
   EXPECT_TRUE(phases.count("pre_grasp")) << seen;
   EXPECT_TRUE(phases.count("descend")) << seen;
   EXPECT_TRUE(phases.count("close")) << seen;
@@ -278,15 +279,13 @@ std::string vector_param(const Eigen::Vector3d& v) {
   return buf;
 }
 
-// `clearbag sim trial --fidelity full --bag crumpled --planner P --tips T --seed SEED
-// [--lift-drag-reference-s R]` in process, with the given loop, on the graph's settled-bag cache.
+// `clearbag sim trial --fidelity full --bag crumpled --planner P --tips T --seed SEED` in process,
+// with the given loop, on the graph's settled-bag cache.
 clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
-                                              const clearbag::trials::ClosedLoopConfig& loop,
-                                              double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s) {
+                                              const clearbag::trials::ClosedLoopConfig& loop) {
   namespace trials = clearbag::trials;
   trials::SimTrialConfig tc;
   tc.loop = loop;
-  tc.world.lift_drag_reference_s = lift_drag_reference_s;
   tc.cache_dir = graph->log_dir() + "/sim_cache";
   const double t0 = rt::now_s();
   auto o = trials::run_sim_trial(spec, tc, [](const std::string& name) { return cr::make_planner(name); });
@@ -302,17 +301,15 @@ clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph
 // until the vision node has planned a frame (without intrinsics: no pose) or logs that its first
 // frame waits for it. This is the race a loaded machine ran into in session 6 (camera_info on its
 // own connection arrived after the first frame; docs/ros.md "Lock-step"), made deterministic.
-// lift_drag_reference_s: SimConfig::lift_drag_reference_s on both sides (the sim node's parameter).
 LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
                                            const clearbag::trials::ClosedLoopConfig& loop,
                                            const std::vector<std::string>& control_args,
                                            std::optional<clearbag::trials::TrialOutcome> in_process = std::nullopt,
-                                           bool late_camera_info = false,
-                                           double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s) {
+                                           bool late_camera_info = false) {
   LockstepComparison r;
   const std::string cache = graph->log_dir() + "/sim_cache";
   const std::uint64_t seed = spec.seed;
-  r.in_process = in_process ? *in_process : run_in_process(graph, spec, loop, lift_drag_reference_s);
+  r.in_process = in_process ? *in_process : run_in_process(graph, spec, loop);
 
   graph->nh().setParam("/use_sim_time", true);
   struct ResetSimTime {
@@ -347,14 +344,13 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   std::vector<std::string> sim_args{"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips,
                                     "_seed:=" + std::to_string(seed), "_camera_rate_hz:=30", "_lockstep:=true",
                                     "_max_real_time_factor:=0", "_cache_dir:=" + cache};
-  sim_args.push_back("_lift_drag_reference_s:=" + std::to_string(lift_drag_reference_s));
   rt::Child& sim = graph->start_node("clearbag_sim_node", sim_args);
   std::vector<std::string> vision_args{"_planner:=" + spec.planner, "_camera_model/model:=pinhole", "_lockstep:=true",
                                        "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
                                        "_camera_model/camera_target_W:=" + vector_param(camera.p_W_target)};
   if (late_camera_info) vision_args.push_back("_camera/info_topic:=" + relay_topic);
   rt::Child& vision = graph->start_node("clearbag_vision_node", vision_args);
-  std::vector<std::string> args{"_behaviour:=grasp", "_collect_hold:=still", "_robot/lockstep:=true",
+  std::vector<std::string> args{"_behaviour:=grasp", "_robot/lockstep:=true",
                                 "_robot/rate_hz:=200", "_robot/realtime_priority:=0"};
   args.insert(args.end(), control_args.begin(), control_args.end());
   rt::Child& control = graph->start_node("clearbag_control_node", args);
@@ -503,19 +499,16 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) 
 // The same on a grasp that succeeds (the one above may end in any class): border planner, rubber
 // tips, the first crumpled seed of 0-3 whose in-process trial is a success, through ROS in
 // lock-step. Shows that the ROS graph lifts and holds the bag exactly where the sim trial does.
-// With the default lift drag of an 8 s lift (SimConfig::lift_drag_reference_s; the 3 s lift then has
-// 3/8 of the film's damping): the sim node takes the lift's start and duration from the control
-// node's cycles, and the film must end where the sim trial's did.
+// The sim node knows nothing of the controller's phase or plan: it applies the cycles' commands,
+// and the film must end where the sim trial's did.
 TEST(EndToEnd, LockstepTrialThroughRosSucceedsWhereTheInProcessSimTrialSucceeds) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
-  const double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s;
-  ASSERT_GT(lift_drag_reference_s, 0) << "the test is of the lift drag, on by default";
   for (std::uint64_t seed = 0; seed < 4; ++seed) {
     const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
-    auto in_process = run_in_process(graph, spec, loop, lift_drag_reference_s);
+    auto in_process = run_in_process(graph, spec, loop);
     if (in_process.failure != clearbag::trials::FailureMode::kNone) continue;
-    const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process, false, lift_drag_reference_s);
+    const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process);
     expect_same_trial(r, seed);
     ASSERT_TRUE(r.ros_outcome);
     EXPECT_EQ(r.ros_outcome->outcome, "success") << r.logs;
@@ -535,4 +528,94 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2) {
     expect_same_trial(r, seed);
   }
 }
+// The reachability scene (tests/common/reachability_script.hpp) through the ROS nodes: this test
+// plays the vision node (the scripted proposals, 30 per second of simulated time, stamped with the
+// sim node's joint-state time) against the MuJoCo sim node and the control node. The control
+// node's pipeline decides on the unreachable cluster and replaces it by the same reachable one as
+// on the kinematic robot (GraspPipeline.ReplacesAnUnreachableDecision...) and the MuJoCo robot in
+// process (SimPipeline.ReplacesAnUnreachableDecision...). Only the choice is waited for.
+TEST(EndToEnd, ReachabilityChoiceThroughRosReplacesTheUnreachableDecisionByTheSameCluster) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  graph->nh().setParam("/use_sim_time", true);
+  struct ResetSimTime {
+    ~ResetSimTime() { ::ros::param::del("/use_sim_time"); }
+  } reset;
+  Observer obs(graph->nh());
+  auto proposals_pub = graph->nh().advertise<clearbag_msgs::GraspProposalArray>("/clearbag/proposals", 10);
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_bag:=flat", "_tips:=rubber", "_seed:=1",
+                                                           "_camera_rate_hz:=0.2", "_render_period_s:=100",
+                                                           "_cache_dir:=" + graph->log_dir() + "/sim_cache"});
+  if (auto rc = sim.wait_exit(3.0); rc && *rc == 2 && sim.log_tail().find("needs module sim") != std::string::npos)
+    GTEST_SKIP() << "clearbag_sim_node built without module sim";
+  rt::Child& control = graph->start_node(
+      "clearbag_control_node", {"_behaviour:=grasp", "_robot/realtime_priority:=0", "_executor/turn_before_carrying:=false"});
+  auto logs = [&] { return "sim:\n" + sim.log_tail() + "\ncontrol:\n" + control.log_tail(); };
+  ASSERT_TRUE(rt::wait_until([&] { return obs.with([](Observer& o) { return o.state.has_value(); }); }, 120.0)) << logs();
+  ASSERT_TRUE(obs.send_start(30.0)) << logs();
+  // One scripted proposal per 1/30 s of simulated time, until the control node has chosen.
+  long k = 0;
+  double next_s = -1.0;
+  const bool chosen = rt::wait_until([&] {
+    const double t = obs.with([](Observer& o) { return o.state->stamp_s; });
+    if (t >= next_s) {
+      clearbag::PlanResult plan;
+      clearbag::GraspProposal p;
+      p.pose = clearbag::test::scripted_grasp(k++);
+      p.stamp_s = t;
+      p.score = 1.0;
+      plan.proposals.push_back(p);
+      proposals_pub.publish(cr::proposals_to_message(plan, "scripted", t, "base", "camera_color_optical_frame"));
+      next_s = t + 1.0 / 30;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return obs.with([](Observer& o) { return o.status.chosen; });
+  }, 120.0);
+  ASSERT_TRUE(chosen) << logs();
+  const clearbag_msgs::ControlStatus st = obs.with([](Observer& o) { return o.status; });
+  control.stop();
+  sim.stop();
+  ASSERT_TRUE(st.decided);
+  const Eigen::Vector3d p_decided(st.decision_p_WG.x, st.decision_p_WG.y, st.decision_p_WG.z);
+  const Eigen::Vector3d p_chosen(st.grasp_p_WG.x, st.grasp_p_WG.y, st.grasp_p_WG.z);
+  std::printf("[ measured ] ROS control node: decided (%.9f, %.9f) m, chose (%.9f, %.9f) m, %.6f rad%s\n",
+              p_decided.x(), p_decided.y(), p_chosen.x(), p_chosen.y(), st.grasp_theta_rad,
+              st.grasp_replaced ? " (replaced)" : "");
+  EXPECT_LT((p_decided - clearbag::test::unreachable_grasp().p_WG).norm(), 1e-9);
+  EXPECT_TRUE(st.grasp_replaced) << logs();
+  EXPECT_LT((p_chosen - clearbag::test::reachable_grasp().p_WG).norm(), 1e-9) << logs();
+  EXPECT_NEAR(st.grasp_theta_rad, clearbag::test::reachable_grasp().theta_rad, 0.05);
+}
+
+// The lock-step ROS trial against the in-process trial, outcome for outcome, on at least 5 seeds
+// of which at least 3 succeed (border planner, rubber tips, crumpled bag, the short loop): the
+// in-process trial runs on seeds 0, 1, ... until 3 successes and 5 seeds are in hand (at most 12),
+// then each of those seeds runs through ROS and must end the same. Seeds are found, not fixed, so
+// the test compares pipeline with pipeline whatever the physics makes of a seed.
+// Long (several minutes): CLEARBAG_ROS_LONG=1 (ctest -C long -L ros_long).
+TEST(EndToEnd, LockstepTrialThroughRosEqualsTheInProcessTrialOnFiveSeedsWithThreeSuccesses) {
+  if (!std::getenv("CLEARBAG_ROS_LONG")) GTEST_SKIP() << "long test: CLEARBAG_ROS_LONG=1 (ctest -C long -L ros_long)";
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  const clearbag::trials::ClosedLoopConfig loop = short_loop();
+  std::vector<clearbag::trials::TrialOutcome> picked;
+  int successes = 0;
+  for (std::uint64_t seed = 0; seed < 12 && (successes < 3 || picked.size() < 5); ++seed) {
+    const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
+    auto o = run_in_process(graph, spec, loop);
+    if (!o.grasp) continue;  // nothing to compare through ROS beyond "no grasp"
+    successes += o.failure == clearbag::trials::FailureMode::kNone;
+    picked.push_back(o);
+  }
+  ASSERT_GE(successes, 3) << "fewer than 3 successes in process on seeds 0-11";
+  ASSERT_GE(picked.size(), 5u);
+  std::string table;
+  for (const auto& in_process : picked) {
+    const auto r = run_lockstep_comparison(graph, in_process.spec, loop, kShortLoopArgs, in_process);
+    expect_same_trial(r, in_process.spec.seed);
+    table += "seed " + std::to_string(in_process.spec.seed) + ": in process " +
+             in_process.details.value("ground_truth", std::string("?")) + ", ROS " +
+             (r.ros_outcome ? r.ros_outcome->outcome : std::string("(none)")) + "\n";
+  }
+  std::printf("[ measured ] lock-step vs in-process, border + rubber crumpled, short loop:\n%s", table.c_str());
+}
 #endif
+

@@ -10,6 +10,7 @@
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/realism.hpp"
 #include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/sim_camera.hpp"
 
 namespace clearbag::sim {
 namespace {
@@ -129,12 +130,15 @@ TEST(SimRenderer, ClassicalPlannerFindsTheBallAndAContourOnSimFrames) {
     c.seed = seed;
     World w(c);
     ASSERT_TRUE(w.prepare()) << w.status().reason;
-    std::unique_ptr<SimCamera> camera;
+    std::unique_ptr<Renderer> renderer;
     try {
-      camera = std::make_unique<SimCamera>(w, 5);
+      renderer = std::make_unique<Renderer>(w);
     } catch (const std::runtime_error& e) {
       GTEST_SKIP() << "no EGL here: " << e.what();
     }
+    SimCameraConfig cc;
+    cc.render_period_s = 0;  // every frame a render of its own
+    auto camera = std::make_unique<SimCamera>(SimCamera::Mode::kLive, w, *renderer, cc, 5);
     const auto frame = camera->next_frame();
     ASSERT_TRUE(frame);
     auto planner = vision::make_classical_planner("classical");

@@ -125,7 +125,7 @@ TEST(ClosedLoop, ExecutionWithNothingBetweenTheFingersIsAMiss) {
   TrialEvidence ev;
   ev.executor_done = false;
   ev.abort_phase = aborted_from(result.transitions);
-  ev.abort_reason = result.abort_reason;
+  ev.abort = result.abort;
   EXPECT_EQ(ev.abort_phase, ExecutorPhase::kClose);
   EXPECT_EQ(classify_failure(ev), FailureMode::kMissed);
 }
@@ -187,7 +187,7 @@ TEST(OutcomeClassification, HandMadeStates) {
   e.lifted_and_held = false;
   e.film_caught_at_close = false;
   e.abort_phase = ExecutorPhase::kPreGrasp;
-  e.abort_reason = "did not reach pre-grasp within 11 s";
+  e.abort = control::AbortReason::kPreGraspNotReached;
   EXPECT_EQ(classify_failure(e), FailureMode::kTimeout);
   e.joint_limit_cycles = 500;
   EXPECT_EQ(classify_failure(e), FailureMode::kJointLimit);
@@ -196,12 +196,48 @@ TEST(OutcomeClassification, HandMadeStates) {
   TrialEvidence r;
   r.executor_done = false;
   r.abort_phase = ExecutorPhase::kLift;
-  r.abort_reason = "lost the object while lifting";
+  r.abort = control::AbortReason::kLostWhileLifting;
   EXPECT_EQ(classify_failure(r), FailureMode::kSlippedWhileLifting);
   r.abort_phase = ExecutorPhase::kClose;
-  r.abort_reason = "gripper closed on nothing (opening 0.0 mm, force 0.0 N)";
+  r.abort = control::AbortReason::kClosedOnNothing;
   EXPECT_EQ(classify_failure(r), FailureMode::kMissed);
   r.abort_phase = ExecutorPhase::kHold;
-  r.abort_reason = "run time limit of 90 s";
+  r.abort = control::AbortReason::kRunTimeLimit;
   EXPECT_EQ(classify_failure(r), FailureMode::kTimeout);
+}
+
+// The classification reads the executor's typed reason only: a real abort record, and one of every
+// reason, give the same mode whatever their messages say.
+TEST(OutcomeClassification, ARewordedAbortMessageCannotChangeTheMode) {
+  const control::ArmModel model(control::sawyer_description());
+  control::KinematicRobot robot(model, model.q_neutral);  // nothing between the fingers
+  control::ExecutionResult r = execute(robot, GraspPose{{0.6, 0.05, -0.015}, 1.0}, ClosedLoopConfig{});
+  ASSERT_EQ(r.abort, control::AbortReason::kClosedOnNothing) << r.abort_reason;
+  const FailureMode before = classify_failure(evidence_from_execution(r));
+  EXPECT_EQ(before, FailureMode::kMissed);
+  r.abort_reason = "the fingers met no film (lost the object while lifting, joint limit)";
+  for (auto& t : r.transitions) t.reason = "reworded: " + t.reason + " lost the object";
+  EXPECT_EQ(classify_failure(evidence_from_execution(r)), before);
+
+  for (int k = 0; k < control::kAbortReasonCount; ++k) {
+    const auto reason = static_cast<control::AbortReason>(k);
+    for (const auto phase : {ExecutorPhase::kPreGrasp, ExecutorPhase::kClose, ExecutorPhase::kLift}) {
+      control::ExecutionResult a;
+      a.final_phase = ExecutorPhase::kAborted;
+      a.abort = reason;
+      a.abort_reason = control::abort_message(reason, "as written");
+      a.transitions.push_back({1.0, phase, ExecutorPhase::kAborted, a.abort_reason, reason});
+      control::ExecutionResult b = a;
+      b.abort_reason = "gripper closed on nothing; lost the object; joint limit";
+      b.transitions.back().reason = b.abort_reason;
+      EXPECT_EQ(classify_failure(evidence_from_execution(a)), classify_failure(evidence_from_execution(b)))
+          << control::to_string(reason) << " from " << control::to_string(phase);
+    }
+  }
+  // Every reason has its own name and a sentence.
+  for (int k = 1; k < control::kAbortReasonCount; ++k) {
+    const auto reason = static_cast<control::AbortReason>(k);
+    EXPECT_STRNE(control::to_string(reason), "unknown");
+    EXPECT_FALSE(control::abort_message(reason).empty());
+  }
 }

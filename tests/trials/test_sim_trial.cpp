@@ -18,6 +18,8 @@
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/classical_planner.hpp"
+#include "clearbag/sim/mujoco_robot.hpp"
+#include "common/reachability_script.hpp"
 #include "common/test_util.hpp"
 
 using namespace clearbag;
@@ -69,38 +71,6 @@ TEST(SimGrasp, ScriptedGraspOnAKnownCreaseSucceeds) {
   EXPECT_GT(r.details["lifted_fraction"].get<double>(), 0.5);
   EXPECT_FALSE(r.details.contains("collision")) << r.details.dump(2);
   std::cout << "pads on the table during the grasp: at most " << r.details["max_pad_table_force_n"] << " N\n";
-}
-
-// SimConfig::lift_drag_reference_s through the trial's executor: every cycle of the lift runs with
-// the film damping scaled by the lift's duration (after the speed caps) over the reference, every
-// other cycle with the episode's. A short, low lift keeps the test quick.
-TEST(SimGrasp, TheLiftRunsWithTheReferenceLiftsDragAndTheOtherPhasesWithTheEpisodes) {
-  auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 0);
-  c.world.lift_drag_reference_s = 4.0;
-  c.loop.executor.lift_position_m = Eigen::Vector3d(0.55, 0.1, 0.15);
-  c.loop.executor.lift_duration_s = 1.0;  // stretched by the 0.15 m/s cap
-  c.loop.executor.hold_s = 0.5;
-  sim::World world(c.world);
-  ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
-  const auto g = crease_grasp(world);
-  ASSERT_TRUE(g);
-  int lift_cycles = 0, other_cycles = 0;
-  double lift_duration_s = 0;
-  const auto r = execute_sim_grasp(world, *g, c, true, [&](const control::ExecutorCommand& cmd, const JointState&) {
-    if (cmd.phase == control::ExecutorPhase::kLift) {
-      ++lift_cycles;
-      lift_duration_s = cmd.move_duration_s;
-      ASSERT_DOUBLE_EQ(world.film_damping_scale(), cmd.move_duration_s / 4.0);
-    } else {
-      ++other_cycles;
-      ASSERT_EQ(world.film_damping_scale(), 1.0) << control::to_string(cmd.phase);
-    }
-  });
-  EXPECT_TRUE(r.execution.success) << r.execution.abort_reason << "\n" << r.details.dump(2);
-  EXPECT_GT(lift_cycles, 100);
-  EXPECT_GT(other_cycles, 100);
-  EXPECT_GT(lift_duration_s, 1.0) << "the cap stretches the lift";
-  EXPECT_EQ(world.film_damping_scale(), 1.0);
 }
 
 // 20 cm beside the bag the fingers close on nothing: a miss, by the executor and by ground truth,
@@ -224,6 +194,42 @@ TEST(SimDataset, LabelsReplayAsSuccesses) {
   const auto again = make_sim_dataset(c, classical());
   EXPECT_TRUE(again[0].skipped);
 }
+// The reachability scene (tests/common/reachability_script.hpp) on the MuJoCo arm in process: the
+// same pipeline object, with frames stamped by the world's clock while the arm holds still,
+// replaces the unreachable decision by the same reachable cluster as on the kinematic robot
+// (GraspPipeline.ReplacesAnUnreachableDecision...) and the ROS control node
+// (EndToEnd.ReachabilityChoiceThroughRos...). Only the choice is run: it is made in the first
+// cycle after the decision, from the arm's measured state.
+TEST(SimPipeline, ReplacesAnUnreachableDecisionByTheReachableClusterOnTheMujocoRobot) {
+  auto c = config_for(sim::BagState::kFlat, sim::TipMaterial::kRubber, 1);
+  sim::World world(c.world);
+  ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
+  sim::MujocoRobot robot(world, 0.005);
+  FunctionCamera camera([&] { return world.time_s(); },
+                        [](double) {
+                          RgbdFrame f;
+                          f.color_bgr = cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 0));
+                          return f;
+                        });
+  test::ScriptedPlanner planner;
+  const control::ArmModel model(control::sawyer_description());
+  pipeline::GraspPipeline p(model, test::reachability_scene_config());
+  pipeline::run_pipeline(p, robot, &camera, &planner, {}, true, pipeline::RunUntil::kDecided);
+  ASSERT_TRUE(p.decided());
+  EXPECT_EQ(p.perception().frames, 30);
+  EXPECT_LT((p.perception().decision->cluster.pose.p_WG - test::unreachable_grasp().p_WG).norm(), 1e-9);
+  const pipeline::PipelineCommand cmd = p.step(robot.read_state());
+  EXPECT_TRUE(cmd.executing);
+  const auto& choice = p.outcome().choice;
+  ASSERT_TRUE(choice);
+  EXPECT_TRUE(choice->replaced);
+  ASSERT_EQ(choice->tried.size(), 2u);
+  EXPECT_EQ(choice->tried[0].abort, control::AbortReason::kLiftPoseNotReached) << choice->tried[0].message;
+  EXPECT_LT((choice->grasp.p_WG - test::reachable_grasp().p_WG).norm(), 1e-9);
+  EXPECT_NEAR(choice->grasp.theta_rad, test::reachable_grasp().theta_rad, 0.05);
+  std::printf("[ measured ] MuJoCo robot: chose (%.9f, %.9f) m, %.6f rad after %zu dry runs\n", choice->grasp.p_WG.x(),
+              choice->grasp.p_WG.y(), choice->grasp.theta_rad, choice->tried.size());
+}
 #endif  // CLEARBAG_HAVE_SIM
 
 namespace {
@@ -251,9 +257,9 @@ TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
   b.depth_m = cv::Mat(360, 640, CV_32FC1, cv::Scalar(0.8));
   const SimTrialConfig c;
   cv::RNG rng(99);
-  SensorNoiseBuffers buffers;
+  sim::SensorNoiseBuffers buffers;
   std::vector<RgbdFrame> frames;
-  for (int k = 0; k < 4; ++k) frames.push_back(with_sensor_noise(b, c, rng, buffers));
+  for (int k = 0; k < 4; ++k) frames.push_back(sim::with_sensor_noise(b, c.sensor_noise, rng, buffers));
   ASSERT_EQ(cv::countNonZero(b.color_bgr.reshape(1) != 128), 0);  // the base is left as it was
   ASSERT_EQ(cv::countNonZero(b.depth_m != 0.8f), 0);
   const double n_px = static_cast<double>(b.depth_m.total());
@@ -264,18 +270,18 @@ TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
     cv::meanStdDev(n, mean, sd);
     EXPECT_NEAR(mean[0], 0.0, 0.02) << k;
     // N(0, 3) rounded to integers: std sqrt(9 + 1/12) = 3.014.
-    EXPECT_NEAR(sd[0], std::sqrt(c.pinch_color_noise * c.pinch_color_noise + 1.0 / 12), 0.02) << k;
+    EXPECT_NEAR(sd[0], std::sqrt(c.sensor_noise.color_sigma * c.sensor_noise.color_sigma + 1.0 / 12), 0.02) << k;
     const cv::Mat valid = frames[k].depth_m > 0.f;
-    EXPECT_NEAR(1.0 - cv::countNonZero(valid) / n_px, c.pinch_depth_dropout, 0.005) << k;
+    EXPECT_NEAR(1.0 - cv::countNonZero(valid) / n_px, c.sensor_noise.depth_dropout, 0.005) << k;
     cv::Mat dz = frames[k].depth_m - b.depth_m;
     cv::meanStdDev(dz, mean, sd, valid);
     EXPECT_NEAR(mean[0], 0.0, 3e-5) << k;
-    EXPECT_NEAR(sd[0], c.pinch_depth_noise_m, 0.02 * c.pinch_depth_noise_m) << k;
+    EXPECT_NEAR(sd[0], c.sensor_noise.depth_sigma_m, 0.02 * c.sensor_noise.depth_sigma_m) << k;
     // Normal, not just the right sigma: 68.3 % within one sigma, 95.4 % within two.
     const cv::Mat az = cv::abs(dz);
     const double n_valid = cv::countNonZero(valid);
-    EXPECT_NEAR(cv::countNonZero((az < c.pinch_depth_noise_m) & valid) / n_valid, 0.6827, 0.005) << k;
-    EXPECT_NEAR(cv::countNonZero((az < 2 * c.pinch_depth_noise_m) & valid) / n_valid, 0.9545, 0.003) << k;
+    EXPECT_NEAR(cv::countNonZero((az < c.sensor_noise.depth_sigma_m) & valid) / n_valid, 0.6827, 0.005) << k;
+    EXPECT_NEAR(cv::countNonZero((az < 2 * c.sensor_noise.depth_sigma_m) & valid) / n_valid, 0.9545, 0.003) << k;
     if (k == 0) continue;
     // Consecutive frames: uncorrelated colour noise, depth noise and dropout (a noise field
     // reused or accumulated across frames would correlate).
@@ -287,7 +293,7 @@ TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
     z1.copyTo(y, both);
     EXPECT_LT(std::abs(correlation(x.reshape(1, 1), y.reshape(1, 1)) * n_px / cv::countNonZero(both)), 0.01) << k;
     const double drop_both = cv::countNonZero(~valid & ~(frames[k - 1].depth_m > 0.f)) / n_px;
-    EXPECT_NEAR(drop_both, c.pinch_depth_dropout * c.pinch_depth_dropout, 0.003) << k;
+    EXPECT_NEAR(drop_both, c.sensor_noise.depth_dropout * c.sensor_noise.depth_dropout, 0.003) << k;
   }
 }
 
@@ -304,10 +310,10 @@ TEST(SensorNoise, DeterministicPerSeedAndKeepsInvalidReadingsInvalid) {
   b.depth_m.row(1).setTo(0.001f);  // noise pushes about 40 % below 0
   b.depth_m.at<float>(2, 2) = std::numeric_limits<float>::quiet_NaN();
   const SimTrialConfig c;
-  SensorNoiseBuffers buffers;
+  sim::SensorNoiseBuffers buffers;
   cv::RNG r1(5), r2(5), r3(6), twice(5);
-  const RgbdFrame f1 = with_sensor_noise(b, c, r1, buffers), f2 = with_sensor_noise(b, c, r2, buffers);
-  const RgbdFrame f3 = with_sensor_noise(b, c, r3, buffers);
+  const RgbdFrame f1 = sim::with_sensor_noise(b, c.sensor_noise, r1, buffers), f2 = sim::with_sensor_noise(b, c.sensor_noise, r2, buffers);
+  const RgbdFrame f3 = sim::with_sensor_noise(b, c.sensor_noise, r3, buffers);
   EXPECT_EQ(cv::norm(f1.color_bgr, f2.color_bgr, cv::NORM_INF), 0.0);
   EXPECT_EQ(std::memcmp(f1.depth_m.data, f2.depth_m.data, f1.depth_m.total() * sizeof(float)), 0);
   EXPECT_GT(cv::norm(f1.color_bgr, f3.color_bgr, cv::NORM_L1), 0.0);  // another seed, other noise
@@ -336,8 +342,8 @@ TEST(SensorNoise, RejectsOtherImageTypes) {
   RgbdFrame b;
   b.color_bgr = cv::Mat(8, 8, CV_32FC3, cv::Scalar::all(0));
   cv::RNG rng(1);
-  SensorNoiseBuffers buffers;
-  EXPECT_THROW(with_sensor_noise(b, SimTrialConfig{}, rng, buffers), InputError);
+  sim::SensorNoiseBuffers buffers;
+  EXPECT_THROW(sim::with_sensor_noise(b, sim::SensorNoiseConfig{}, rng, buffers), InputError);
 }
 
 TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachableOne) {

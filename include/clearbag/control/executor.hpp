@@ -39,6 +39,33 @@ enum class ExecutorPhase {
 /// "idle", "open", "pre_grasp", "descend", "close", "lift", "hold", "done", "aborted".
 const char* to_string(ExecutorPhase phase);
 
+/// Why the sequence aborted (kNone while it has not). Everything that judges an outcome reads
+/// this; the text of an abort (abort_message) is for people and may change freely.
+enum class AbortReason {
+  kNone,
+  kGraspNotFinite,         ///< the grasp pose has a NaN or infinity
+  kStateNotFinite,         ///< a joint state with a NaN or infinity
+  kBelowWorkspaceFloor,    ///< grasp below ControllerConfig::floor_z_m
+  kBeyondReach,            ///< grasp or lift pose beyond the arm's reach
+  kGripperDidNotOpen,      ///< open: the opening did not reach open_opening_m in time
+  kPreGraspNotReached,     ///< pre-grasp move: not at the pose within its time
+  kGraspPoseNotReached,    ///< descent: not at the pose within its time
+  kLiftPoseNotReached,     ///< lift: not at the pose within its time
+  kGripperDidNotClose,     ///< close: the fingers never moved
+  kGripperDidNotSettle,    ///< close: the opening kept changing
+  kClosedOnNothing,        ///< close: settled with nothing between the fingers
+  kLostWhileLifting,       ///< lift: the held object was lost
+  kLostWhileHolding,       ///< hold: the held object was lost
+  kRunTimeLimit,           ///< run_grasp: the whole run's time limit passed
+  kRobotStopped,           ///< run_grasp: the robot stopped taking commands
+};
+inline constexpr int kAbortReasonCount = 16;
+/// A stable snake_case name ("closed_on_nothing", ...), for records and logs.
+const char* to_string(AbortReason reason);
+/// The sentence for people: the reason's text, then the detail in parentheses when given
+/// ("gripper closed on nothing (opening 0 m, force 0 N)").
+std::string abort_message(AbortReason reason, const std::string& detail = "");
+
 /// Settings of the sequence. Times [s], lengths [m], forces [N]. validate() names the bad field.
 struct ExecutorConfig {
   double pregrasp_height_m = 0.10;  ///< pre-grasp point above p_WG
@@ -84,6 +111,7 @@ struct PhaseTransition {
   ExecutorPhase from = ExecutorPhase::kIdle, to = ExecutorPhase::kIdle;
   std::string
       reason;  ///< why ("gripper open", "reached pre-grasp", "lost the object while lifting" ...)
+  AbortReason abort = AbortReason::kNone;  ///< the typed reason of a transition to kAborted
 };
 
 /// What the executor asks the robot to do this cycle.
@@ -117,7 +145,9 @@ class GraspExecutor {
     return phase_ == ExecutorPhase::kDone || phase_ == ExecutorPhase::kAborted;
   }
   const std::vector<PhaseTransition>& transitions() const { return log_; }
+  /// The abort's text (abort_message of abort()), empty while not aborted.
   const std::string& abort_reason() const { return abort_reason_; }
+  AbortReason abort() const { return abort_; }
   const ExecutorConfig& config() const { return config_; }
   /// Duration of the last move started [s], after the speed caps (ExecutorCommand::move_duration_s,
   /// also once finished); 0 before the first move.
@@ -127,7 +157,7 @@ class GraspExecutor {
 
  private:
   void enter(ExecutorPhase next, double t_s, const std::string& reason);
-  void abort(double t_s, const std::string& reason);
+  void abort(double t_s, AbortReason reason, const std::string& detail = "");
   /// then_carry: the pre-grasp's move, whose half turn is chosen for the lift (turn_before_carrying).
   void start_move(const Eigen::Vector3d& p_goal, double theta, double duration_s, double t_s,
                   bool then_carry = false);
@@ -147,6 +177,7 @@ class GraspExecutor {
   double start_t_s_ = 0.0;
   std::vector<PhaseTransition> log_;
   std::string abort_reason_;
+  AbortReason abort_ = AbortReason::kNone;
   bool holding_ = false;
   double last_held_s_ = 0.0;
   double gripper_ref_m_ = 0.0, gripper_ref_s_ = 0.0;
@@ -157,7 +188,8 @@ class GraspExecutor {
 struct ExecutionResult {
   bool success = false;  ///< reached done (the object lifted and held)
   ExecutorPhase final_phase = ExecutorPhase::kIdle;
-  std::string abort_reason;  ///< empty on success
+  AbortReason abort = AbortReason::kNone;  ///< kNone on success
+  std::string abort_reason;  ///< abort_message(abort, ...); empty on success
   std::vector<PhaseTransition> transitions;
   double duration_s = 0.0;
   std::array<int, kControlStatusCount> status_counts{};

@@ -1,33 +1,44 @@
 #pragma once
 /// What clearbag_control_node runs each command cycle once started: a behaviour that turns the
-/// newest joint state and grasp target into a joint velocity command. The node wraps it with the
-/// start signal, the RosRobot's steady command thread and the command guard.
+/// newest joint state and the proposals that arrived since the last cycle into a joint velocity
+/// command. The node wraps it with the start signal, the RosRobot's steady command thread and the
+/// command guard.
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "clearbag/core/grasp.hpp"
 #include "clearbag/core/robot.hpp"
+#include "clearbag/pipeline/grasp_pipeline.hpp"
 
 namespace clearbag::ros {
+
+/// One proposals message as the node received it: the frame's best proposal (validated), or why
+/// the planner found none.
+struct ProposalSet {
+  double stamp_s = 0.0;                 ///< the frame's stamp [s]
+  std::optional<GraspProposal> best;    ///< empty: no grasp in this frame
+  std::string no_grasp_reason;          ///< the planner's, when best is empty
+};
 
 class ControlBehaviour {
  public:
   virtual ~ControlBehaviour() = default;
-  /// Joint velocities [rad/s] for this cycle. target: the newest fresh grasp proposal with a pose
-  /// in W, if any. The robot is passed for gripper commands. Must not block.
-  virtual JointVector step(const JointState& state, const std::optional<GraspProposal>& target,
-                           double dt_s, Robot& robot) = 0;
+  /// Joint velocities [rad/s] for this cycle. arrived: the proposals messages since the last
+  /// cycle, oldest first. The robot is passed for gripper commands. Must not block.
+  virtual JointVector step(const JointState& state, const std::vector<ProposalSet>& arrived, double dt_s,
+                           Robot& robot) = 0;
   virtual std::string name() const = 0;
 };
 
 /// Moves every joint to q_home with a proportional law, qdot = gain (q_home - q), and holds there
-/// (the guard clamps the speed). It ignores grasp targets: it is the start-up move of a trial and
-/// the behaviour the node runs while the grasp executor is not linked in.
+/// (the guard clamps the speed). It ignores grasp proposals: it is the start-up move of a trial and
+/// the behaviour the node runs while no grasp is wanted.
 class HomeBehaviour final : public ControlBehaviour {
  public:
   HomeBehaviour(const JointVector& q_home_rad, double gain_1_s) : q_home_(q_home_rad), gain_(gain_1_s) {}
-  JointVector step(const JointState& state, const std::optional<GraspProposal>&, double, Robot&) override {
+  JointVector step(const JointState& state, const std::vector<ProposalSet>&, double, Robot&) override {
     return gain_ * (q_home_ - state.q_rad);
   }
   std::string name() const override { return "home"; }
@@ -37,54 +48,32 @@ class HomeBehaviour final : public ControlBehaviour {
   double gain_;
 };
 
-}  // namespace clearbag::ros
-
-#include <memory>
-
-#include "clearbag/control/denoiser.hpp"
-#include "clearbag/control/executor.hpp"
-#include "clearbag/control/kinematics.hpp"
-
-namespace clearbag::ros {
-
-/// The paper's loop on the real robot: home, then collect the vision node's best proposals into
-/// the de-noiser (module control) until it decides, then run the grasp executor (open, pre-grasp,
-/// descend, close, lift, hold) on the decided grasp, then hold still. One grasp per start signal.
-class GraspBehaviour final : public ControlBehaviour {
+/// The grasp: home (while farther than home_tolerance_rad from q_home), then one run of the grasp
+/// pipeline (pipeline/grasp_pipeline.hpp) on the proposals from the vision node, on the joint
+/// states' stamps, then hold still. One grasp per start signal. A thin adapter: everything that
+/// decides the grasp is the pipeline's, as in the in-process simulation and on the kinematic robot.
+class PipelineBehaviour final : public ControlBehaviour {
  public:
-  enum class Phase { kHoming, kCollecting, kExecuting, kFinished };
+  /// Throws ConfigError for a bad pipeline config.
+  PipelineBehaviour(const control::ArmModel& model, const pipeline::PipelineConfig& config, const JointVector& q_home_rad,
+                    double home_gain_1_s, double home_tolerance_rad = 0.02);
 
-  /// Throws ConfigError for a bad denoiser or executor config. sim_trial_timing: as
-  /// trials::perceive + execute (the lock-step simulation): the arm waits where it is with zero
-  /// velocity while the de-noiser collects (no homing move), and the executor's time is the joint
-  /// state's stamp rather than the sum of the cycles' dt_s.
-  GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
-                 const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                 double home_gain_1_s, double home_tolerance_rad = 0.02, bool sim_trial_timing = false);
-
-  JointVector step(const JointState& state, const std::optional<GraspProposal>& target, double dt_s,
+  JointVector step(const JointState& state, const std::vector<ProposalSet>& arrived, double dt_s,
                    Robot& robot) override;
   std::string name() const override { return "grasp"; }
 
-  Phase phase() const { return phase_; }
-  /// "homing", "collecting", "pre_grasp" ... (the executor's phase while executing), "done" / "aborted".
+  bool homing() const { return homing_; }
+  /// For people: "homing", "perceiving", the executor's phase while executing ("pre_grasp", ...,
+  /// "done", "aborted"), "no_grasp_found".
   std::string phase_name() const;
-  const control::GraspExecutor& executor() const { return executor_; }
-  const control::Denoiser& denoiser() const { return denoiser_; }
+  const pipeline::GraspPipeline& pipeline() const { return pipeline_; }
 
  private:
   HomeBehaviour home_;
   JointVector q_home_;
   double home_tolerance_rad_;
-  // As `clearbag sim trial` (lock-step): no homing move, zero velocity while collecting, and the
-  // executor on the joint states' stamps instead of the count of cycles.
-  bool sim_trial_timing_;
-  control::Denoiser denoiser_;
-  control::GraspExecutor executor_;
-  Phase phase_ = Phase::kHoming;
-  double t_s_ = 0.0;
-  double last_proposal_stamp_s_ = -1.0;
-  bool period_set_ = false;
+  pipeline::GraspPipeline pipeline_;
+  bool homing_ = true;
 };
 
 }  // namespace clearbag::ros

@@ -10,6 +10,7 @@
 #include "clearbag/control/denoiser.hpp"
 #include "clearbag/core/camera_model.hpp"
 #include "clearbag/control/executor.hpp"
+#include "clearbag/pipeline/grasp_pipeline.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
 
@@ -118,17 +119,20 @@ struct ControlNodeConfig {
   /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and hold).
   std::string behaviour = "grasp";
   double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
-  /// Grasp behaviour: "home" (move to q_neutral first and keep pulling there with home_gain_1_s
-  /// while the de-noiser collects) or "still" (as `clearbag sim trial`, for the lock-step
-  /// simulation: no homing move, zero velocity while collecting, executor time = state stamps).
-  std::string collect_hold = "home";
+  /// Grasp behaviour: perception ends this long after the first frame [s] (a forced decision),
+  /// and the execution may take this long [s] (PipelineConfig::max_perceive_s, max_execute_s).
+  double max_perceive_s = 10.05;
+  double max_execute_s = 90.0;
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
   double tool_length_m = 0.15;      ///< flange to fingertip centre [m], as `clearbag track --tool-length`
   RosRobotConfig robot;
   control::DenoiserConfig denoiser;  ///< parameters denoiser/<field>, the struct's field names
   control::ExecutorConfig executor;  ///< parameters executor/<field>, the struct's field names
+  pipeline::ReachabilityConfig reachability;  ///< parameters reachability/<field>
 
   void validate() const;
+  /// The grasp pipeline's settings from the fields above.
+  pipeline::PipelineConfig pipeline_config() const;
 };
 
 /// clearbag_sim_node (the stand-in robot and camera).

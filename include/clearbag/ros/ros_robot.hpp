@@ -67,10 +67,9 @@ class RosRobot final : public Robot {
   /// False only in lock-step when the last wait_for_next_cycle() ended without a new joint state
   /// (its 1 s timeout): there is no cycle to compute, and a command now would never be sent.
   bool in_cycle() const;
-  /// Lock-step: the behaviour's phase and the executor's last move's duration [s], sent with the
-  /// cycle's LockstepCycle (the sim node judges the trial on the cycle that reports "done" or
-  /// "aborted", and gives the film the lift's drag from the "lift" cycles' duration).
-  void set_cycle_phase(const std::string& phase, double move_duration_s = 0.0);
+  /// Lock-step: whether the grasp pipeline's run has ended (its outcome report), sent with the
+  /// cycle's LockstepCycle; the sim node judges the trial on the first cycle that says so.
+  void set_cycle_trial_finished(bool finished);
   /// Latches a safe stop: zero velocity for stop_hold_s, then silence.
   void request_stop();
   /// Ends the command thread (a final zero command first when enabled and not yet quiet).

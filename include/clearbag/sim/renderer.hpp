@@ -123,19 +123,4 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The simulated camera behind the Camera interface: each next_frame() renders the world's
-/// current state (stamped with sim time) with fresh sensor noise.
-class SimCamera final : public Camera {
- public:
-  explicit SimCamera(const World& world, std::uint64_t seed = 0);
-  std::optional<RgbdFrame> next_frame() override;
-  std::string name() const override { return "mujoco-rgbd"; }
-
- private:
-  const World& world_;
-  Renderer renderer_;
-  std::uint64_t seed_;
-  std::uint64_t count_ = 0;
-};
-
 }  // namespace clearbag::sim

@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include "bench_registry.hpp"
+#include "clearbag/sim/sensor_noise.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 
 namespace clearbag::cli {
@@ -18,9 +19,9 @@ std::vector<BenchRow> trials_rows(const BenchOptions& opt) {
   init.fill(base.color_bgr, cv::RNG::UNIFORM, 0, 256);
   init.fill(base.depth_m, cv::RNG::UNIFORM, 0.5, 1.2);
   cv::RNG rng(2);
-  trials::SensorNoiseBuffers buffers;
+  sim::SensorNoiseBuffers buffers;
   const int reps = opt.repetitions > 0 ? opt.repetitions : 30;
-  const double t = median_seconds(reps, [&] { trials::with_sensor_noise(base, config, rng, buffers); });
+  const double t = median_seconds(reps, [&] { sim::with_sensor_noise(base, config.sensor_noise, rng, buffers); });
   rows.push_back({"trials: sensor noise on a 1280x720 RGB-D frame (every pinch frame)", "trials_sensor_noise_ms",
                   1000 * t, "ms", ""});
   sim::SimConfig cfg;

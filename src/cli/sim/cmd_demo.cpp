@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "clearbag/control/kinematic_robot.hpp"
+#include "clearbag/pipeline/grasp_pipeline.hpp"
 #include "clearbag/trials/closed_loop.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/vision/classical_planner.hpp"
@@ -58,8 +59,10 @@ int kinematic_demo(const std::string& out_dir, const std::string& planner_name, 
   PlannerOptions po;
   po.name = planner_name;
   auto planner = make_planner(po);
-  trials::ClosedLoopConfig config;
-  const auto p = trials::perceive(camera, *planner, config, &robot);
+  // The one grasp pipeline, as on every robot: perceive, choose, execute.
+  pipeline::GraspPipeline pipe(model, trials::ClosedLoopConfig{});
+  pipeline::run_pipeline(pipe, robot, &camera, planner.get());
+  const auto& p = pipe.perception();
   cv::imwrite(out_dir + "/frame.png", frame.color_bgr);
   cv::imwrite(out_dir + "/overlay.png", vision::draw_proposals_overlay(frame.color_bgr, p.last_plan, 90.0));
   cv::imwrite(out_dir + "/clusters.png", trials::draw_clusters_plot(p));
@@ -72,7 +75,7 @@ int kinematic_demo(const std::string& out_dir, const std::string& planner_name, 
               << "synthetic frame found no grasp. Wrote " << out_dir << "/\n";
     return kExitNoGrasp;
   }
-  const auto r = trials::execute(robot, p.decision->cluster.pose, config);
+  const auto& r = pipe.outcome().execution;
   j["outcome"] = r.success ? "executor done" : r.abort_reason;
   j["decide_time_s"] = p.decide_time_s;
   std::ofstream(out_dir + "/outcome.json") << j.dump(2) << "\n";

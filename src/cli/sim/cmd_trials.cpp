@@ -115,7 +115,7 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   trials::SimTrialConfig c;
   c.cache_dir = o.cache;
   c.loop.denoiser.early_decision = !o.no_early;
-  c.prefer_reachable = !o.no_reachability;
+  c.loop.reachability.enabled = !o.no_reachability;
   c.profile_steps = o.profile_steps;
   if (o.no_collision_pruning) c.world.exclude_inert_pairs = c.world.tile_bodies = false;
   if (o.lift_duration_s > 0) c.loop.executor.lift_duration_s = o.lift_duration_s;
@@ -169,7 +169,7 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"h_min_m", c.world.capture.h_min_m},
           {"h_min_scale", o.world.h_min_scale},
           {"early_decision", c.loop.denoiser.early_decision},
-          {"prefer_reachable", c.prefer_reachable},
+          {"prefer_reachable", c.loop.reachability.enabled},
           {"window_s", c.loop.denoiser.window_s},
           {"frame_rate_hz", c.loop.frame_rate_hz},
           {"pinch_renders", c.pinch_renders},

@@ -12,8 +12,11 @@
 #include <std_msgs/Header.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
+#include <deque>
 #include <mutex>
+#include <vector>
 
 #include "clearbag/control/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
@@ -28,13 +31,18 @@ namespace {
 std::atomic<bool> g_sigint{false};
 void on_sigint(int) { g_sigint = true; }
 
-// The newest fresh proposal with a pose, shared between the callback and the loop. Its age is
-// wall time since it arrived; on simulated time (/use_sim_time) it is ROS time since the frame's
-// stamp, so a simulation slower than real time (or holding its clock) does not age it.
+// The proposals messages that arrived since the last command cycle, shared between the callback
+// and the loop (oldest first, at most kMaxQueued). A message's age is wall time since it arrived;
+// on simulated time (/use_sim_time) it is ROS time since the frame's stamp, so a simulation slower
+// than real time (or holding its clock) does not age it.
 struct ProposalInbox {
+  static constexpr std::size_t kMaxQueued = 64;
+  struct Item {
+    cr::ProposalSet set;
+    double received_s = 0.0;
+  };
   std::mutex mutex;
-  std::optional<clearbag::GraspProposal> best;
-  double received_s = 0.0;
+  std::deque<Item> queue;
   std::uint64_t rejected = 0;
   std::uint64_t messages = 0, without_pose = 0;  // proposals messages, and those with no proposal in W
   ros::Publisher ack;  // lock-step: the stamp of each message, once it is in the inbox
@@ -42,30 +50,84 @@ struct ProposalInbox {
   void on_message(const clearbag_msgs::GraspProposalArrayConstPtr& msg) {
     std::size_t bad = 0;
     auto proposals = cr::proposals_from_message(*msg, &bad);
+    Item item;
+    item.set.stamp_s = std::isfinite(msg->frame_stamp_s) && msg->frame_stamp_s > 0 ? msg->frame_stamp_s
+                                                                                   : msg->header.stamp.toSec();
+    if (!proposals.empty()) {
+      item.set.best = proposals.front();  // the planner's best; without a pose it counts as not mappable
+      item.set.stamp_s = proposals.front().stamp_s;
+    } else {
+      item.set.no_grasp_reason = msg->no_grasp_reason.empty() ? "unknown" : msg->no_grasp_reason;
+    }
+    item.received_s = ros::Time::isSimTime() ? item.set.stamp_s : cr::steady_now_s();
     {
       std::lock_guard<std::mutex> lock(mutex);
       rejected += bad;
       ++messages;
-      bool with_pose = false;
-      for (const auto& p : proposals) {
-        if (!p.pose) continue;
-        best = p;
-        received_s = ros::Time::isSimTime() ? p.stamp_s : cr::steady_now_s();
-        with_pose = true;
-        break;
-      }
-      if (!with_pose) ++without_pose;
+      if (!item.set.best || !item.set.best->pose) ++without_pose;
+      if (queue.size() >= kMaxQueued) queue.pop_front();
+      queue.push_back(std::move(item));
     }
     if (ack) ack.publish(msg->header);
-
   }
-  std::optional<clearbag::GraspProposal> fresh(double max_age_s) {
+  // Moves the messages younger than max_age_s into `out` (cleared first).
+  void take(double max_age_s, std::vector<cr::ProposalSet>& out) {
+    out.clear();
     std::lock_guard<std::mutex> lock(mutex);
     const double now = ros::Time::isSimTime() ? ros::Time::now().toSec() : cr::steady_now_s();
-    if (best && now - received_s <= max_age_s) return best;
-    return std::nullopt;
+    for (auto& item : queue)
+      if (now - item.received_s <= max_age_s) out.push_back(std::move(item.set));
+    queue.clear();
   }
 };
+// The pipeline's part of the status: for people (phase, decision, choice) and its outcome report.
+void fill_pipeline_status(const cr::PipelineBehaviour& grasp, clearbag_msgs::ControlStatus& st) {
+  namespace pl = clearbag::pipeline;
+  const pl::GraspPipeline& p = grasp.pipeline();
+  st.phase = grasp.phase_name();
+  if (const auto& d = p.perception().decision) {
+    st.decided = true;
+    st.decision_p_WG.x = d->cluster.pose.p_WG.x();
+    st.decision_p_WG.y = d->cluster.pose.p_WG.y();
+    st.decision_p_WG.z = d->cluster.pose.p_WG.z();
+    st.decision_theta_rad = d->cluster.pose.theta_rad;
+    st.decision_time_s = d->decision_time_s;
+    st.decision_window_size = static_cast<std::uint32_t>(d->window_size);
+  }
+  if (const auto& c = p.outcome().choice) {
+    st.chosen = true;
+    st.grasp_p_WG.x = c->grasp.p_WG.x();
+    st.grasp_p_WG.y = c->grasp.p_WG.y();
+    st.grasp_p_WG.z = c->grasp.p_WG.z();
+    st.grasp_theta_rad = c->grasp.theta_rad;
+    st.grasp_replaced = c->replaced;
+  }
+  st.finished = p.finished();
+  st.outcome = pl::to_string(p.outcome().result);
+  st.abort = clearbag::control::to_string(p.outcome().abort);
+  st.abort_message = p.outcome().execution.abort_reason;
+}
+
+void log_decision(const cr::PipelineBehaviour& grasp, double stamp_s) {
+  const auto& d = *grasp.pipeline().perception().decision;
+  ROS_INFO("clearbag_control_node: de-noiser decided (cycle of the joint state at %.4f s) at %.4f s after its "
+           "first proposal on %d proposals (cluster %d, %.0f %%%s): p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad",
+           stamp_s, d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share, d.early ? ", early" : "",
+           d.cluster.pose.p_WG.x(), d.cluster.pose.p_WG.y(), d.cluster.pose.p_WG.z(), d.cluster.pose.theta_rad);
+  if (const auto& c = grasp.pipeline().outcome().choice)
+    ROS_INFO("clearbag_control_node: chosen grasp p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad%s (%zu dry runs, %.3f s)",
+             c->grasp.p_WG.x(), c->grasp.p_WG.y(), c->grasp.p_WG.z(), c->grasp.theta_rad,
+             c->replaced ? ", replacing the unreachable decision" : "", c->tried.size(), c->wall_s);
+}
+
+void log_outcome(const cr::PipelineBehaviour& grasp) {
+  const auto& out = grasp.pipeline().outcome();
+  for (const auto& t : out.execution.transitions)
+    ROS_INFO("clearbag_control_node: t=%.2f s %s -> %s: %s", t.t_s, clearbag::control::to_string(t.from),
+             clearbag::control::to_string(t.to), t.reason.c_str());
+  ROS_INFO("clearbag_control_node: grasp %s%s", clearbag::pipeline::to_string(out.result),
+           out.execution.abort_reason.empty() ? "" : (": " + out.execution.abort_reason).c_str());
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,11 +152,11 @@ int main(int argc, char** argv) {
   }
   cr::RosRobot& robot = *robot_ptr;
   std::unique_ptr<cr::ControlBehaviour> behaviour;
-  cr::GraspBehaviour* grasp = nullptr;  // owned by `behaviour`
+  cr::PipelineBehaviour* grasp = nullptr;  // owned by `behaviour`
   try {
     if (config.behaviour == "grasp") {
-      grasp = new cr::GraspBehaviour(clearbag::control::ArmModel(sawyer), config.denoiser, config.executor,
-                                     sawyer.q_neutral, config.home_gain_1_s, 0.02, config.collect_hold == "still");
+      grasp = new cr::PipelineBehaviour(clearbag::control::ArmModel(sawyer), config.pipeline_config(),
+                                        sawyer.q_neutral, config.home_gain_1_s);
       behaviour.reset(grasp);
     } else {
       behaviour = std::make_unique<cr::HomeBehaviour>(sawyer.q_neutral, config.home_gain_1_s);
@@ -131,6 +193,8 @@ int main(int argc, char** argv) {
   };
   std::string stop_reason;
   bool reported_grasp = false;
+  std::vector<cr::ProposalSet> arrived;  // this cycle's proposals messages (reused: no allocation)
+  arrived.reserve(ProposalInbox::kMaxQueued);
   std::uint64_t loop_cycles = 0;
   double last_status_s = 0.0;
   ROS_INFO("clearbag_control_node: behaviour %s, JointCommand at %.0f Hz on %s; waiting for %s",
@@ -146,20 +210,7 @@ int main(int argc, char** argv) {
     st.state = state_name();
     st.stop_reason = stop_reason;
     st.behaviour = behaviour->name();
-    if (grasp) {
-      st.phase = grasp->phase_name();
-      st.move_duration_s = grasp->executor().move_duration_s();
-    }
-    if (grasp && grasp->denoiser().decision()) {
-      const auto& d = *grasp->denoiser().decision();
-      st.decided = true;
-      st.decision_p_WG.x = d.cluster.pose.p_WG.x();
-      st.decision_p_WG.y = d.cluster.pose.p_WG.y();
-      st.decision_p_WG.z = d.cluster.pose.p_WG.z();
-      st.decision_theta_rad = d.cluster.pose.theta_rad;
-      st.decision_time_s = d.decision_time_s;
-      st.decision_window_size = static_cast<std::uint32_t>(d.window_size);
-    }
+    if (grasp) fill_pipeline_status(*grasp, st);
     const cr::RosRobotStats s = robot.stats();
     st.joint_state_age_s = std::min(robot.joint_state_age_s(), 1e9);
     st.cycles = s.cycles;
@@ -197,28 +248,16 @@ int main(int argc, char** argv) {
         stop_reason = cr::to_string(s.status);
         ROS_WARN("clearbag_control_node: safe stop: %s", stop_reason.c_str());
       } else if (robot.in_cycle()) {  // lock-step: only on a cycle of the sim node, so time counts its steps
-        if (grasp && grasp->phase() == cr::GraspBehaviour::Phase::kFinished && !reported_grasp) {
-          reported_grasp = true;
-          for (const auto& t : grasp->executor().transitions())
-            ROS_INFO("clearbag_control_node: t=%.2f s %s -> %s: %s", t.t_s, clearbag::control::to_string(t.from),
-                     clearbag::control::to_string(t.to), t.reason.c_str());
-          ROS_INFO("clearbag_control_node: grasp %s%s", grasp->phase_name().c_str(),
-                   grasp->executor().abort_reason().empty() ? ""
-                                                            : (": " + grasp->executor().abort_reason()).c_str());
-        }
         const clearbag::JointState js = robot.read_state();
-        const bool was_collecting = grasp && grasp->phase() == cr::GraspBehaviour::Phase::kCollecting;
-        const clearbag::JointVector qdot =
-            behaviour->step(js, inbox.fresh(config.max_proposal_age_s), robot.control_period_s(), robot);
-        if (was_collecting && grasp->phase() != cr::GraspBehaviour::Phase::kCollecting && grasp->denoiser().decision()) {
-          const auto& d = *grasp->denoiser().decision();
-          ROS_INFO("clearbag_control_node: de-noiser decided (cycle of the joint state at %.4f s) at %.4f s after its "
-                   "first proposal on %d proposals (cluster %d, %.0f %%%s): p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad",
-                   js.stamp_s, d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share, d.early ? ", early" : "",
-                   d.cluster.pose.p_WG.x(), d.cluster.pose.p_WG.y(), d.cluster.pose.p_WG.z(), d.cluster.pose.theta_rad);
+        inbox.take(config.max_proposal_age_s, arrived);
+        const bool was_deciding = grasp && !grasp->pipeline().decided();
+        const clearbag::JointVector qdot = behaviour->step(js, arrived, robot.control_period_s(), robot);
+        if (was_deciding && grasp->pipeline().decided()) log_decision(*grasp, js.stamp_s);
+        if (grasp && grasp->pipeline().finished() && !reported_grasp) {
+          reported_grasp = true;
+          log_outcome(*grasp);
         }
-        robot.set_cycle_phase(grasp ? grasp->phase_name() : behaviour->name(),
-                              grasp ? grasp->executor().move_duration_s() : 0.0);
+        robot.set_cycle_trial_finished(grasp && grasp->pipeline().finished());
         robot.command_joint_velocity(qdot);
       }
     } else if (state == State::kStopping) {

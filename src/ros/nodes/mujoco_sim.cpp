@@ -31,6 +31,7 @@
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/sim_camera.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 
@@ -49,8 +50,8 @@ struct Inbox {
   // first (the world starts at t = 0, the stamp of a default message).
   std::optional<ros::Time> command_stamp, cycle_stamp, ack_stamp;
   std::optional<clearbag::GripperCommand> gripper;
-  std::string phase, state;
-  double move_duration_s = 0.0;  // the control node's last move's duration (ControlStatus)
+  std::string state;        // the control node's (ControlStatus)
+  bool trial_finished = false;  // the control node's pipeline reported its outcome (ControlStatus)
   std::uint64_t commands = 0, bad_commands = 0;
   clearbag_msgs::LockstepCycle cycle;  // lock-step: the newest
 };
@@ -83,8 +84,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     wc.bag = sim::parse_bag_state(param<std::string>(pnh, "bag", "crumpled"));
     wc.tips = sim::parse_tip_material(param<std::string>(pnh, "tips", "tape"));
     wc.seed = static_cast<std::uint64_t>(std::max(0, config.seed));
-    // The film's drag through the lift, as `clearbag sim trial --lift-drag-reference-s` (0 = off).
-    wc.lift_drag_reference_s = param<double>(pnh, "lift_drag_reference_s", wc.lift_drag_reference_s);
     wc.validate();
   } catch (const clearbag::ConfigError& e) {
     ROS_FATAL("clearbag_sim_node: %s", e.what());
@@ -148,9 +147,8 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
       boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
           [&](const clearbag_msgs::ControlStatusConstPtr& msg) {
             std::lock_guard<std::mutex> lock(inbox.mutex);
-            inbox.phase = msg->phase;
             inbox.state = msg->state;
-            inbox.move_duration_s = msg->move_duration_s;
+            inbox.trial_finished = msg->finished;
           }));
   ros::Subscriber cycle_sub, ack_sub;
   if (lockstep) {
@@ -185,15 +183,14 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
-  // The camera of `clearbag sim trial --fidelity full`: same renders, same sensor noise, same
-  // frame grid, so at the same simulated times the frames are the sim trial's, bit for bit.
+  // The camera of `clearbag sim trial --fidelity full` (sim::SimCamera, live): same renders, same
+  // sensor noise, same frame grid, so at the same simulated times the frames are the sim trial's,
+  // bit for bit.
   sim::Renderer renderer(world);
   clearbag::trials::SimTrialConfig camera_config;
-  camera_config.world = wc;
   camera_config.full_render_period_s = config.render_period_s;
-  double render_wall_s = 0.0;
-  const std::unique_ptr<clearbag::Camera> camera =
-      clearbag::trials::make_full_fidelity_camera(world, renderer, camera_config, wc.seed, &render_wall_s);
+  const auto camera =
+      std::make_unique<sim::SimCamera>(sim::SimCamera::Mode::kLive, world, renderer, camera_config.camera_config(), wc.seed);
   const auto K = sim::camera_intrinsics(wc.camera);
   const std::string optical_frame = "camera_color_optical_frame";
   const int steps_per_cycle = std::max(1, static_cast<int>(std::lround(control_period_s / world.timestep_s())));
@@ -296,8 +293,8 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
       next_state_s += 1.0 / config.joint_state_rate_hz;
       publish_state(t);
     }
-    std::string phase, state;
-    double move_duration_s = 0.0;
+    std::string state;
+    bool trial_finished = false;
     {
       std::lock_guard<std::mutex> lock(inbox.mutex);
       if (cycle_in_time) {
@@ -305,8 +302,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         world.command_joint_velocity(inbox.qdot);
         if (inbox.cycle.gripper_commanded)
           world.command_gripper(clearbag::GripperCommand{inbox.cycle.gripper_opening_m, inbox.cycle.gripper_max_force_n});
-        phase = inbox.cycle.phase;
-        move_duration_s = inbox.cycle.move_duration_s;
+        trial_finished = inbox.cycle.trial_finished;
       } else {
         const bool fresh = t - inbox.command_sim_s <= config.command_timeout_s;
         world.command_joint_velocity(fresh ? inbox.qdot : JointVector::Zero());
@@ -315,12 +311,12 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
           world.command_gripper(*inbox.gripper);
           applied_gripper = inbox.gripper;
         }
-        phase = inbox.phase;
-        move_duration_s = inbox.move_duration_s;
+        trial_finished = inbox.trial_finished;
       }
       state = inbox.state;
     }
-    const bool finished = phase == "done" || phase == "aborted" || state == "stopped" || state == "stopping";
+    // Over when the control node's pipeline reports its outcome, or the node stops.
+    const bool finished = trial_finished || state == "stopped" || state == "stopping";
     if (!reported && (finished || world.status().unstable)) {
       reported = true;
       clearbag_msgs::TrialOutcome o;
@@ -334,7 +330,8 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         o.outcome = sim::to_string(truth);
         o.success = truth == sim::GraspOutcome::kSuccess;
         const auto& cap = world.capture();
-        o.detail = "control phase " + phase + ", state " + state + "; n_caught " + std::to_string(cap.n_caught) +
+        o.detail = std::string(trial_finished ? "pipeline finished" : "control node stopped") + ", state " + state +
+                   "; n_caught " + std::to_string(cap.n_caught) +
                    ", n_slipped " + std::to_string(cap.n_slipped);
       }
       o.lift_height_m = world.film_heights(lifted_height_m).median_m;
@@ -342,9 +339,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
       ROS_INFO("clearbag_sim_node (mujoco): trial outcome %s at t=%.2f s (%s)", o.outcome.c_str(), t,
                o.detail.c_str());
     }
-    // The film's drag through the lift (SimConfig::lift_drag_reference_s; nothing when off), from
-    // the cycle that enters "lift" to the first that leaves it, as the sim trial's cycle observer.
-    world.follow_lift(phase == "lift", move_duration_s);
     if (!world.status().unstable) world.step(steps_per_cycle);
     sim_now_s = world.time_s();
     // Never faster than max_real_time_factor x real time (slower when the physics is).
@@ -359,7 +353,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
                "clearbag_sim_node (mujoco): %llu commands, %llu rejected, %llu frames (render %.1f s wall), sim %.2f s "
                "in %.2f s wall%s\n",
                static_cast<unsigned long long>(inbox.commands), static_cast<unsigned long long>(inbox.bad_commands),
-               static_cast<unsigned long long>(frames), render_wall_s, world.time_s() - start_s,
+               static_cast<unsigned long long>(frames), camera->render_wall_s(), world.time_s() - start_s,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(),
                lockstep ? (", lock-step: " + std::to_string(ack_timeouts) + " echo and " +
                            std::to_string(cycle_timeouts) + " cycle timeouts")

@@ -6,5 +6,4 @@ Header header
 bool gripper_commanded        # the behaviour commanded the gripper in this cycle
 float64 gripper_opening_m     # that command (valid when gripper_commanded) [m]
 float64 gripper_max_force_n   # [N]
-string phase                  # the behaviour's phase after this cycle ("collecting", ..., "done", "aborted")
-float64 move_duration_s       # the executor's last move's duration after the speed caps (in "lift": the lift's) [s]
+bool trial_finished           # the grasp pipeline's run has ended (its outcome: ControlStatus)
