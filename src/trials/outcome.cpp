@@ -1,6 +1,7 @@
 #include "clearbag/trials/outcome.hpp"
 
 #include <array>
+#include <initializer_list>
 #include <utility>
 
 #include "clearbag/core/errors.hpp"
@@ -32,8 +33,34 @@ T field(const nlohmann::json& j, const char* name) {
 }
 }  // namespace
 
+const char* to_string(Tips t) { return t == Tips::kRubber ? "rubber" : "tape"; }
+const char* to_string(Bag b) { return b == Bag::kFlat ? "flat" : "crumpled"; }
+const char* to_string(Fidelity f) { return f == Fidelity::kPinch ? "pinch" : "full"; }
+
+namespace {
+template <class E>
+E parse_name(const std::string& s, const std::string& what, std::initializer_list<E> values) {
+  std::string names;
+  for (E v : values) {
+    if (s == to_string(v)) return v;
+    names += (names.empty() ? "" : " or ") + std::string(to_string(v));
+  }
+  throw ConfigError(what + ": unknown value '" + s + "' (expected " + names + ")");
+}
+}  // namespace
+
+Tips parse_tips(const std::string& s, const std::string& what) {
+  return parse_name(s, what, {Tips::kRubber, Tips::kTape});
+}
+Bag parse_bag(const std::string& s, const std::string& what) {
+  return parse_name(s, what, {Bag::kFlat, Bag::kCrumpled});
+}
+Fidelity parse_fidelity(const std::string& s, const std::string& what) {
+  return parse_name(s, what, {Fidelity::kPinch, Fidelity::kFull});
+}
+
 std::string TrialSpec::key() const {
-  return planner + "/" + tips + "/" + bag + "/" + std::to_string(seed);
+  return planner + "/" + to_string(tips) + "/" + to_string(bag) + "/" + std::to_string(seed);
 }
 
 const char* to_string(FailureMode m) {
@@ -51,10 +78,10 @@ FailureMode failure_mode_from_string(const std::string& s) {
 nlohmann::json to_json(const TrialOutcome& o) {
   nlohmann::json j;
   j["planner"] = o.spec.planner;
-  j["tips"] = o.spec.tips;
-  j["bag"] = o.spec.bag;
+  j["tips"] = to_string(o.spec.tips);
+  j["bag"] = to_string(o.spec.bag);
   j["seed"] = o.spec.seed;
-  j["fidelity"] = o.spec.fidelity;
+  j["fidelity"] = to_string(o.spec.fidelity);
   j["success"] = o.success;
   j["failure"] = to_string(o.failure);
   if (o.grasp) {
@@ -73,10 +100,14 @@ nlohmann::json to_json(const TrialOutcome& o) {
 TrialOutcome outcome_from_json(const nlohmann::json& j) {
   TrialOutcome o;
   o.spec.planner = field<std::string>(j, "planner");
-  o.spec.tips = field<std::string>(j, "tips");
-  o.spec.bag = field<std::string>(j, "bag");
+  try {
+    o.spec.tips = parse_tips(field<std::string>(j, "tips"), "trial record: field 'tips'");
+    o.spec.bag = parse_bag(field<std::string>(j, "bag"), "trial record: field 'bag'");
+    o.spec.fidelity = parse_fidelity(j.value("fidelity", std::string("pinch")), "trial record: field 'fidelity'");
+  } catch (const ConfigError& e) {
+    throw InputError(e.what());
+  }
   o.spec.seed = field<std::uint64_t>(j, "seed");
-  o.spec.fidelity = j.value("fidelity", std::string("pinch"));
   o.success = field<bool>(j, "success");
   o.failure = failure_mode_from_string(field<std::string>(j, "failure"));
   if (j.contains("grasp") && !j["grasp"].is_null()) {

@@ -18,8 +18,7 @@ namespace {
 
 std::vector<TrialOutcome> canonical_order(std::vector<TrialOutcome> v) {
   std::stable_sort(v.begin(), v.end(), [](const TrialOutcome& a, const TrialOutcome& b) {
-    return std::tie(a.spec.planner, a.spec.tips, a.spec.bag, a.spec.seed) <
-           std::tie(b.spec.planner, b.spec.tips, b.spec.bag, b.spec.seed);
+    return spec_order(a.spec) < spec_order(b.spec);
   });
   return v;
 }

@@ -17,11 +17,11 @@ std::vector<CellSummary> summarize(const std::vector<TrialOutcome>& outcomes) {
   std::vector<CellSummary> cells;
   auto find_cell = [&](const TrialSpec& s) -> CellSummary& {
     for (auto& c : cells)
-      if (c.planner == s.planner && c.tips == s.tips && c.bag == s.bag) return c;
+      if (c.planner == s.planner && c.tips == to_string(s.tips) && c.bag == to_string(s.bag)) return c;
     CellSummary c;
     c.planner = s.planner;
-    c.tips = s.tips;
-    c.bag = s.bag;
+    c.tips = to_string(s.tips);
+    c.bag = to_string(s.bag);
     cells.push_back(c);
     return cells.back();
   };

@@ -21,11 +21,6 @@ void SweepConfig::validate() const {
   if (planners.empty()) bad("planners is empty");
   if (tips.empty()) bad("tips is empty");
   if (bags.empty()) bad("bags is empty");
-  for (const auto& t : tips)
-    if (t != "rubber" && t != "tape") bad("tips: unknown tip '" + t + "' (expected rubber or tape)");
-  for (const auto& b : bags)
-    if (b != "flat" && b != "crumpled") bad("bag: unknown state '" + b + "' (expected flat or crumpled)");
-  if (fidelity != "pinch" && fidelity != "full") bad("fidelity must be pinch or full, got '" + fidelity + "'");
   if (trials_per_cell < 1) bad("-n must be >= 1, got " + std::to_string(trials_per_cell));
   if (jobs < 1) bad("jobs must be >= 1, got " + std::to_string(jobs));
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
@@ -171,8 +166,7 @@ std::vector<TrialOutcome> merge_sweeps(const std::vector<std::string>& dirs, con
   }
   // Canonical order: by planner, tips, bag, seed, so merged shards equal an unsharded run.
   std::stable_sort(all.begin(), all.end(), [](const TrialOutcome& a, const TrialOutcome& b) {
-    return std::tie(a.spec.planner, a.spec.tips, a.spec.bag, a.spec.seed) <
-           std::tie(b.spec.planner, b.spec.tips, b.spec.bag, b.spec.seed);
+    return spec_order(a.spec) < spec_order(b.spec);
   });
   fs::create_directories(out_dir);
   std::ofstream out((fs::path(out_dir) / "trials.jsonl").string(), std::ios::trunc);

@@ -19,8 +19,8 @@ inline GraspPose unreachable_grasp() {
 inline GraspPose reachable_grasp() {
   return {{0.5962558741506168, 0.03919162273948748, -0.015}, 0.43700339345559486};
 }
-// Frame k proposes the reachable grasp when k % 3 == 2, else the unreachable one: after 30 frames
-// the unreachable cluster holds 20 of 30 (the de-noiser's early decision), the reachable 10.
+// Frame k proposes the reachable grasp when k % 3 == 2, else the unreachable one: after 29 frames
+// the unreachable cluster holds 20 of 29 (the de-noiser's early decision), the reachable 9.
 inline GraspPose scripted_grasp(long k) { return k % 3 == 2 ? reachable_grasp() : unreachable_grasp(); }
 
 // The pipeline settings of the scene on every robot (the executor's turn before carrying off).

@@ -52,7 +52,7 @@ TEST(GraspPipeline, ReplacesAnUnreachableDecisionByTheReachableClusterOnTheKinem
   ASSERT_TRUE(p.perception().decision);
   const GraspPose decided = p.perception().decision->cluster.pose;
   EXPECT_LT((decided.p_WG - test::unreachable_grasp().p_WG).norm(), 1e-9);
-  EXPECT_EQ(p.perception().frames, 30);  // 20 of 30 in one cluster: the early decision
+  EXPECT_EQ(p.perception().frames, 29);  // 20 of 29 in one cluster: the early decision
   ASSERT_TRUE(out.choice);
   EXPECT_TRUE(out.choice->replaced);
   ASSERT_EQ(out.choice->tried.size(), 2u);

@@ -341,7 +341,7 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   }
   const clearbag::sim::CameraParams camera = clearbag::sim::SimConfig().camera;
   const Eigen::Isometry3d X_WC = clearbag::sim::camera_pose_X_WC(camera);
-  std::vector<std::string> sim_args{"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips,
+  std::vector<std::string> sim_args{"_world:=mujoco", "_bag:=" + std::string(to_string(spec.bag)), "_tips:=" + std::string(to_string(spec.tips)),
                                     "_seed:=" + std::to_string(seed), "_camera_rate_hz:=30", "_lockstep:=true",
                                     "_max_real_time_factor:=0", "_cache_dir:=" + cache};
   rt::Child& sim = graph->start_node("clearbag_sim_node", sim_args);
@@ -490,7 +490,7 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) 
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
   // With the camera_info held back until the vision node's first frame waits for it (the race of
   // session 6, made deterministic): the result must still be the sim trial's.
-  const auto r = run_lockstep_comparison(graph, {"classical", "tape", "crumpled", 0, "full"}, loop, kShortLoopArgs,
+  const auto r = run_lockstep_comparison(graph, {"classical", clearbag::trials::Tips::kTape, clearbag::trials::Bag::kCrumpled, 0, clearbag::trials::Fidelity::kFull}, loop, kShortLoopArgs,
                                          std::nullopt, /*late_camera_info=*/true);
   EXPECT_EQ(r.info_relayed_when, "when the vision node's first frame waited for it") << r.logs;
   expect_same_trial(r, 0);
@@ -505,7 +505,8 @@ TEST(EndToEnd, LockstepTrialThroughRosSucceedsWhereTheInProcessSimTrialSucceeds)
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
   for (std::uint64_t seed = 0; seed < 4; ++seed) {
-    const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
+    const clearbag::trials::TrialSpec spec{"border", clearbag::trials::Tips::kRubber, clearbag::trials::Bag::kCrumpled,
+                                               seed, clearbag::trials::Fidelity::kFull};
     auto in_process = run_in_process(graph, spec, loop);
     if (in_process.failure != clearbag::trials::FailureMode::kNone) continue;
     const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process);
@@ -523,7 +524,7 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsClearbagSimTrialForSeeds0To2) {
   if (!std::getenv("CLEARBAG_ROS_LONG")) GTEST_SKIP() << "long test: CLEARBAG_ROS_LONG=1 (ctest -C long -L ros_long)";
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   for (std::uint64_t seed : {0, 1, 2}) {
-    const auto r = run_lockstep_comparison(graph, {"classical", "tape", "crumpled", seed, "full"},
+    const auto r = run_lockstep_comparison(graph, {"classical", clearbag::trials::Tips::kTape, clearbag::trials::Bag::kCrumpled, seed, clearbag::trials::Fidelity::kFull},
                                            clearbag::trials::ClosedLoopConfig{}, {});
     expect_same_trial(r, seed);
   }
@@ -599,7 +600,8 @@ TEST(EndToEnd, LockstepTrialThroughRosEqualsTheInProcessTrialOnFiveSeedsWithThre
   std::vector<clearbag::trials::TrialOutcome> picked;
   int successes = 0;
   for (std::uint64_t seed = 0; seed < 12 && (successes < 3 || picked.size() < 5); ++seed) {
-    const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
+    const clearbag::trials::TrialSpec spec{"border", clearbag::trials::Tips::kRubber, clearbag::trials::Bag::kCrumpled,
+                                               seed, clearbag::trials::Fidelity::kFull};
     auto o = run_in_process(graph, spec, loop);
     if (!o.grasp) continue;  // nothing to compare through ROS beyond "no grasp"
     successes += o.failure == clearbag::trials::FailureMode::kNone;

@@ -116,7 +116,7 @@ TEST(SimGrasp, ScriptedGraspBesideTheBagMissesAndADescentIntoTheTableCollides) {
 // steps like the fresh one). The border planner, on simulated frames, aims at the seal by ground
 // truth. Kept short: 1 s of frames, a low lift and a 0.5 s hold.
 TEST(SimTrial, PinchTrialIsDeterministicPerSeedFreshOrCached) {
-  const TrialSpec spec{"border", "rubber", "flat", 1, "pinch"};
+  const TrialSpec spec{"border", Tips::kRubber, Bag::kFlat, 1, Fidelity::kPinch};
   auto c = config_for(sim::BagState::kFlat, sim::TipMaterial::kRubber, 1);
   c.cache_dir = (fs::temp_directory_path() / ("clearbag_trial_cache_" + std::to_string(::getpid()))).string();
   fs::remove_all(c.cache_dir);
@@ -149,9 +149,10 @@ TEST(SimTrial, PinchTrialIsDeterministicPerSeedFreshOrCached) {
 }
 
 TEST(SimTrial, RejectsAnUnknownFidelity) {
-  const TrialSpec spec{"classical", "rubber", "crumpled", 1, "quick"};
-  EXPECT_THROW(run_sim_trial(spec, config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 1), classical()),
-               ConfigError);
+  // The spec holds an enum: an unknown fidelity is refused where it is parsed, naming it.
+  const std::string msg = test::config_error([] { parse_fidelity("quick", "--fidelity"); });
+  EXPECT_NE(msg.find("quick"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--fidelity"), std::string::npos) << msg;
 }
 // A label of `sim dataset`, read back from the npy files and mapped to W through the camera model,
 // replays as a success from a freshly prepared world.
@@ -216,7 +217,7 @@ TEST(SimPipeline, ReplacesAnUnreachableDecisionByTheReachableClusterOnTheMujocoR
   pipeline::GraspPipeline p(model, test::reachability_scene_config());
   pipeline::run_pipeline(p, robot, &camera, &planner, {}, true, pipeline::RunUntil::kDecided);
   ASSERT_TRUE(p.decided());
-  EXPECT_EQ(p.perception().frames, 30);
+  EXPECT_EQ(p.perception().frames, 29);
   EXPECT_LT((p.perception().decision->cluster.pose.p_WG - test::unreachable_grasp().p_WG).norm(), 1e-9);
   const pipeline::PipelineCommand cmd = p.step(robot.read_state());
   EXPECT_TRUE(cmd.executing);

@@ -25,11 +25,11 @@ fs::path temp_dir(const std::string& name) {
 TrialOutcome fake_trial(const TrialSpec& s) {
   TrialOutcome o;
   o.spec = s;
-  const std::uint64_t h = (s.seed * 2654435761u + (s.tips == "rubber" ? 17 : 3) + (s.bag == "flat" ? 5 : 11)) % 100;
-  const int threshold = s.tips == "rubber" ? 80 : 30;
+  const std::uint64_t h = (s.seed * 2654435761u + (s.tips == Tips::kRubber ? 17 : 3) + (s.bag == Bag::kFlat ? 5 : 11)) % 100;
+  const int threshold = s.tips == Tips::kRubber ? 80 : 30;
   o.success = static_cast<int>(h) < threshold;
   o.failure = o.success ? FailureMode::kNone : FailureMode::kSlippedWhileLifting;
-  if (s.seed == 7 && s.tips == "tape") o.failure = FailureMode::kUnstable, o.success = false;
+  if (s.seed == 7 && s.tips == Tips::kTape) o.failure = FailureMode::kUnstable, o.success = false;
   o.grasp = GraspPose{{0.5, 0.1, -0.015}, 0.3};
   o.landed_on = "crease";
   o.wall_time_s = 0.001;
@@ -159,7 +159,7 @@ TEST(Sweep, InterruptedSweepHasEveryCellOnTheSameSeeds) {
   // 10 trials over 4 cells: seeds 0 and 1 in every cell, seed 2 in two of them.
   std::map<std::string, int> per_cell;
   for (const auto& o : read_trials((dir / "trials.jsonl").string()))
-    ++per_cell[o.spec.tips + "/" + o.spec.bag];
+    ++per_cell[std::string(to_string(o.spec.tips)) + "/" + to_string(o.spec.bag)];
   ASSERT_EQ(per_cell.size(), 4u);
   for (const auto& [cell, n] : per_cell) {
     EXPECT_GE(n, 2) << cell;
@@ -188,11 +188,13 @@ TEST(Sweep, MergedShardsEqualAnUnshardedRun) {
 
 TEST(Sweep, RejectsBadConfigurationNamingTheField) {
   auto c = small_config(temp_dir("bad"));
-  c.tips = {"velcro"};
-  {
-    const std::string msg = clearbag::test::config_error([&] { expand_matrix(c); });
+  {  // tips are parsed once, where they enter (the CLI): an unknown one is named there
+    const std::string msg = clearbag::test::config_error([&] { parse_tips("velcro", "--tips"); });
     EXPECT_NE(msg.find("velcro"), std::string::npos) << "no ConfigError naming it: " << msg;
+    EXPECT_NE(msg.find("--tips"), std::string::npos) << msg;
   }
+  EXPECT_NE(clearbag::test::config_error([&] { parse_bag("folded", "--bag"); }).find("folded"), std::string::npos);
+  EXPECT_NE(clearbag::test::config_error([&] { parse_fidelity("quick"); }).find("quick"), std::string::npos);
   c = small_config(temp_dir("bad"));
   c.shard_index = 3;
   c.shard_count = 3;
@@ -200,10 +202,17 @@ TEST(Sweep, RejectsBadConfigurationNamingTheField) {
 }
 
 TEST(OutcomeRecord, RoundTripsThroughJson) {
-  const auto o = fake_trial({"learned", "rubber", "flat", 42, "full"});
+  const auto o = fake_trial({"learned", Tips::kRubber, Bag::kFlat, 42, Fidelity::kFull});
   const auto back = outcome_from_json(to_json(o));
   EXPECT_EQ(back.spec.key(), o.spec.key());
-  EXPECT_EQ(back.spec.fidelity, "full");
+  EXPECT_EQ(back.spec.fidelity, Fidelity::kFull);
+  // The record keeps the names that sweep folders and scripts read.
+  EXPECT_EQ(to_json(o)["tips"], "rubber");
+  EXPECT_EQ(to_json(o)["bag"], "flat");
+  EXPECT_EQ(to_json(o)["fidelity"], "full");
+  nlohmann::json bad_tips = to_json(o);
+  bad_tips["tips"] = "velcro";
+  EXPECT_THROW(outcome_from_json(bad_tips), InputError);
   EXPECT_EQ(back.success, o.success);
   EXPECT_EQ(back.failure, o.failure);
   ASSERT_TRUE(back.grasp);

@@ -5,22 +5,46 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <tuple>
 
 #include "clearbag/core/grasp.hpp"
 
 namespace clearbag::trials {
 
+/// Fingertip material.
+enum class Tips { kRubber, kTape };
+/// Bag state.
+enum class Bag { kFlat, kCrumpled };
+/// Simulation fidelity (docs/trials.md).
+enum class Fidelity { kPinch, kFull };
+/// "rubber", "tape"; "flat", "crumpled"; "pinch", "full": the names on the command line and in
+/// records.
+const char* to_string(Tips tips);
+const char* to_string(Bag bag);
+const char* to_string(Fidelity fidelity);
+/// Parse a name; throw ConfigError naming `what` (the flag or field) and the bad value.
+Tips parse_tips(const std::string& s, const std::string& what = "tips");
+Bag parse_bag(const std::string& s, const std::string& what = "bag");
+Fidelity parse_fidelity(const std::string& s, const std::string& what = "fidelity");
+
 /// One cell of the results matrix plus the seed that fixes the bag's state and the sensor noise.
+/// The planner stays a name: the planner registry (planners/planner_registry.hpp) is the one list
+/// of planners, and a name is checked against it where the planner is made.
 struct TrialSpec {
   std::string planner = "classical";  ///< planner name as on the command line
-  std::string tips = "tape";          ///< fingertip material: "rubber" or "tape"
-  std::string bag = "crumpled";       ///< bag state: "flat" or "crumpled"
+  Tips tips = Tips::kTape;
+  Bag bag = Bag::kCrumpled;
   std::uint64_t seed = 0;
-  std::string fidelity = "pinch";     ///< "pinch" or "full" (see docs/trials.md)
+  Fidelity fidelity = Fidelity::kPinch;
 
   /// "planner/tips/bag/seed": identifies a finished trial when a sweep resumes.
   std::string key() const;
 };
+
+/// The order of records in reports: by planner, tips and bag names, then seed.
+inline auto spec_order(const TrialSpec& s) {
+  return std::make_tuple(s.planner, std::string(to_string(s.tips)), std::string(to_string(s.bag)), s.seed);
+}
 
 /// How a trial failed (kNone when it succeeded).
 enum class FailureMode {

@@ -115,7 +115,8 @@ void add_demo_command(CLI::App& app) {
     trials::TrialRecording rec;
     rec.dir = o->out;
     rec.strip_period_s = o->strip_period_s;
-    const trials::TrialSpec spec{o->planner, o->tips, o->bag, o->seed, o->fidelity};
+    const trials::TrialSpec spec{o->planner, trials::parse_tips(o->tips, "--tips"), trials::parse_bag(o->bag, "--bag"),
+                                 o->seed, trials::parse_fidelity(o->fidelity, "--fidelity")};
     const trials::PlannerFactory planners = [](const std::string& name) {
       PlannerOptions po;
       po.name = name;

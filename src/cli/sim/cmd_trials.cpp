@@ -214,7 +214,9 @@ void add_trial(CLI::App& sim) {
   cmd->callback([o] {
     check_planners({o->planner}, o->sim.planner_config, o->sim.model);
     const auto config = make_config(o->sim);
-    trials::TrialSpec spec{o->planner, o->tips, o->bag, o->seed, o->sim.fidelity};
+    // Parsed once here: the spec holds enums.
+    const trials::TrialSpec spec{o->planner, trials::parse_tips(o->tips, "--tips"), trials::parse_bag(o->bag, "--bag"),
+                                 o->seed, trials::parse_fidelity(o->sim.fidelity, "--fidelity")};
     trials::TrialRecording rec;
     rec.dir = o->record;
     const auto out = trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config, o->sim.model), rec);
@@ -292,11 +294,13 @@ void add_sweep(CLI::App& sim) {
   cmd->callback([o] {
     trials::SweepConfig sc;
     sc.planners = split_list(o->planners, "--planners");
-    sc.tips = split_list(o->tips, "--tips");
-    sc.bags = split_list(o->bags, "--bag");
+    sc.tips.clear();
+    for (const auto& t : split_list(o->tips, "--tips")) sc.tips.push_back(trials::parse_tips(t, "--tips"));
+    sc.bags.clear();
+    for (const auto& b : split_list(o->bags, "--bag")) sc.bags.push_back(trials::parse_bag(b, "--bag"));
     sc.trials_per_cell = o->n;
     sc.first_seed = o->first_seed;
-    sc.fidelity = o->sim.fidelity;
+    sc.fidelity = trials::parse_fidelity(o->sim.fidelity, "--fidelity");
     sc.jobs = o->jobs;
     if (!parse_shard(o->shard, sc.shard_index, sc.shard_count))
       throw InputError("--shard " + o->shard + ": expected i/n, e.g. 0/4");
@@ -310,8 +314,8 @@ void add_sweep(CLI::App& sim) {
     fs::create_directories(sc.out_dir);
     auto rec = config_record(o->sim, config);
     rec["planners"] = sc.planners;
-    rec["tips"] = sc.tips;
-    rec["bags"] = sc.bags;
+    rec["tips"] = split_list(o->tips, "--tips");
+    rec["bags"] = split_list(o->bags, "--bag");
     rec["n"] = sc.trials_per_cell;
     rec["first_seed"] = sc.first_seed;
     rec["shard"] = o->shard;

@@ -301,7 +301,7 @@ bool prepare_world(sim::World& world, const TrialSpec& spec, const SimTrialConfi
   bool settled = false;
   {
     // One worker settles a seed; others wait and then load it from the cache.
-    std::lock_guard<std::mutex> lock(prepare_mutex(spec.bag + "/" + std::to_string(spec.seed)));
+    std::lock_guard<std::mutex> lock(prepare_mutex(std::string(to_string(spec.bag)) + "/" + std::to_string(spec.seed)));
     try {
       settled = world.prepare(config.cache_dir);
     } catch (const InputError& e) {  // a damaged cache file: settle afresh, without the cache
@@ -360,12 +360,10 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
                            const TrialRecording& rec) {
   const auto wall0 = Clock::now();
   SimTrialConfig config = config_in;
-  config.world.bag = sim::parse_bag_state(spec.bag);
-  config.world.tips = sim::parse_tip_material(spec.tips);
+  config.world.bag = spec.bag == Bag::kFlat ? sim::BagState::kFlat : sim::BagState::kCrumpled;
+  config.world.tips = spec.tips == Tips::kRubber ? sim::TipMaterial::kRubber : sim::TipMaterial::kTape;
   config.world.seed = spec.seed;
-  if (spec.fidelity != "pinch" && spec.fidelity != "full")
-    throw ConfigError("trial: fidelity must be pinch or full, got '" + spec.fidelity + "'");
-  const bool pinch = spec.fidelity == "pinch";
+  const bool pinch = spec.fidelity == Fidelity::kPinch;
   if (pinch) config.loop.executor.move_duration_s = config.pinch_move_s;
   config.validate();
 
