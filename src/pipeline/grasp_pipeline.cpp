@@ -14,20 +14,28 @@ using control::ExecutorPhase;
 
 const char* to_string(PipelinePhase p) {
   switch (p) {
-    case PipelinePhase::kIdle: return "idle";
-    case PipelinePhase::kPerceiving: return "perceiving";
-    case PipelinePhase::kExecuting: return "executing";
-    case PipelinePhase::kFinished: return "finished";
+    case PipelinePhase::kIdle:
+      return "idle";
+    case PipelinePhase::kPerceiving:
+      return "perceiving";
+    case PipelinePhase::kExecuting:
+      return "executing";
+    case PipelinePhase::kFinished:
+      return "finished";
   }
   return "unknown";
 }
 
 const char* to_string(PipelineResult r) {
   switch (r) {
-    case PipelineResult::kRunning: return "running";
-    case PipelineResult::kGraspDone: return "grasp_done";
-    case PipelineResult::kNoGraspFound: return "no_grasp_found";
-    case PipelineResult::kAborted: return "aborted";
+    case PipelineResult::kRunning:
+      return "running";
+    case PipelineResult::kGraspDone:
+      return "grasp_done";
+    case PipelineResult::kNoGraspFound:
+      return "no_grasp_found";
+    case PipelineResult::kAborted:
+      return "aborted";
   }
   return "unknown";
 }
@@ -86,7 +94,8 @@ bool GraspPipeline::frame_due(double t_s) const {
   if (phase_ != PipelinePhase::kPerceiving || perception_over_) return false;
   if (!t_first_frame_s_) return true;
   // A fixed grid from the first frame (a frame comes at the first cycle at or after it).
-  return t_s + 1e-9 >= *t_first_frame_s_ + static_cast<double>(perception_.frames) / config_.frame_rate_hz;
+  return t_s + 1e-9 >=
+         *t_first_frame_s_ + static_cast<double>(perception_.frames) / config_.frame_rate_hz;
 }
 
 void GraspPipeline::note_frame(double stamp_s) {
@@ -167,7 +176,8 @@ ReachabilityTry dry_run(const control::ArmModel& model, const PipelineConfig& co
   control::ExecutorConfig ec = config.executor;
   ec.move_duration_s = std::max(ec.move_duration_s, config.reachability.min_move_duration_s);
   control::GraspExecutor executor(model, ec);
-  const control::ExecutionResult r = control::run_grasp(robot, executor, grasp, config.max_execute_s);
+  const control::ExecutionResult r =
+      control::run_grasp(robot, executor, grasp, config.max_execute_s);
   return {grasp, cluster_size, r.success ? AbortReason::kNone : r.abort, r.abort_reason};
 }
 
@@ -189,7 +199,7 @@ const Choice& GraspPipeline::choose(const JointVector& q_start_rad) {
     if (c.tried.back().abort != AbortReason::kNone) {
       for (const control::GraspCluster& k : perception_.clusters) {
         if (k.size < config_.reachability.min_cluster_size) break;  // biggest first
-        if (same_pose(k.pose, decided.pose)) continue;               // the decision itself
+        if (same_pose(k.pose, decided.pose)) continue;              // the decision itself
         c.tried.push_back(dry_run(model_, config_, q_start_rad, k.pose, k.size));
         if (c.tried.back().abort == AbortReason::kNone) {
           c.grasp = k.pose;
@@ -234,7 +244,8 @@ void GraspPipeline::robot_stopped(double t_s) {
   e.abort = AbortReason::kRobotStopped;
   e.abort_reason = control::abort_message(e.abort);
   if (phase_ == PipelinePhase::kExecuting)
-    e.transitions.push_back({t_s, executor_.phase(), ExecutorPhase::kAborted, e.abort_reason, e.abort});
+    e.transitions.push_back(
+        {t_s, executor_.phase(), ExecutorPhase::kAborted, e.abort_reason, e.abort});
   finish(PipelineResult::kAborted, t_s);
 }
 
@@ -261,8 +272,10 @@ PipelineCommand GraspPipeline::step(const JointState& state) noexcept {
     control::ExecutionResult& e = outcome_.execution;
     if (t - t_execute_s_ > config_.max_execute_s) {
       e.abort = AbortReason::kRunTimeLimit;
-      e.abort_reason = control::abort_message(e.abort, std::to_string(config_.max_execute_s) + " s");
-      e.transitions.push_back({t, executor_.phase(), ExecutorPhase::kAborted, e.abort_reason, e.abort});
+      e.abort_reason =
+          control::abort_message(e.abort, std::to_string(config_.max_execute_s) + " s");
+      e.transitions.push_back(
+          {t, executor_.phase(), ExecutorPhase::kAborted, e.abort_reason, e.abort});
       finish(PipelineResult::kAborted, t);
     } else {
       cmd.executor = executor_.update(state, t);

@@ -2,8 +2,10 @@
 
 namespace clearbag::ros {
 
-PipelineBehaviour::PipelineBehaviour(const control::ArmModel& model, const pipeline::PipelineConfig& config,
-                                     const JointVector& q_home_rad, double home_gain_1_s, double home_tolerance_rad)
+PipelineBehaviour::PipelineBehaviour(const control::ArmModel& model,
+                                     const pipeline::PipelineConfig& config,
+                                     const JointVector& q_home_rad, double home_gain_1_s,
+                                     double home_tolerance_rad)
     : home_(q_home_rad, home_gain_1_s),
       q_home_(q_home_rad),
       home_tolerance_rad_(home_tolerance_rad),
@@ -21,12 +23,14 @@ std::string PipelineBehaviour::phase_name() const {
     case PipelinePhase::kFinished:
       if (pipeline_.outcome().result == pipeline::PipelineResult::kNoGraspFound)
         return pipeline::to_string(pipeline::PipelineResult::kNoGraspFound);
-      return pipeline_.outcome().result == pipeline::PipelineResult::kGraspDone ? "done" : "aborted";
+      return pipeline_.outcome().result == pipeline::PipelineResult::kGraspDone ? "done"
+                                                                                : "aborted";
   }
   return "";
 }
 
-JointVector PipelineBehaviour::step(const JointState& state, const std::vector<ProposalSet>& arrived, double dt_s,
+JointVector PipelineBehaviour::step(const JointState& state,
+                                    const std::vector<ProposalSet>& arrived, double dt_s,
                                     Robot& robot) {
   if (homing_) {
     if ((state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)

@@ -11,7 +11,8 @@ namespace clearbag::sim {
 
 void SensorNoiseConfig::validate() const {
   auto bad = [](const std::string& what) { throw ConfigError("SensorNoiseConfig." + what); };
-  if (!(color_sigma >= 0) || !std::isfinite(color_sigma)) bad("color_sigma: expected >= 0 grey levels");
+  if (!(color_sigma >= 0) || !std::isfinite(color_sigma))
+    bad("color_sigma: expected >= 0 grey levels");
   if (!(depth_sigma_m >= 0) || !std::isfinite(depth_sigma_m)) bad("depth_sigma_m: expected >= 0 m");
   if (!(depth_dropout >= 0 && depth_dropout <= 1)) bad("depth_dropout: expected [0, 1]");
 }
@@ -26,14 +27,17 @@ const std::vector<double>& normal_quantiles() {
     for (int k = 0; k < kNoiseTableSize; ++k) {
       const double p = (k + 0.5) / kNoiseTableSize;
       // Acklam's rational approximation, then one Halley step on erfc (error ~1e-15).
-      static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                                 1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
-      static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                                 6.680131188771972e+01, -1.328068155288572e+01};
-      static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                                 -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
-      static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
-                                 3.754408661907416e+00};
+      static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                                 -2.759285104469687e+02, 1.383577518672690e+02,
+                                 -3.066479806614716e+01, 2.506628277459239e+00};
+      static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                                 -1.556989798598866e+02, 6.680131188771972e+01,
+                                 -1.328068155288572e+01};
+      static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                                 -2.400758277161838e+00, -2.549732539343734e+00,
+                                 4.374664141464968e+00,  2.938163982698783e+00};
+      static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
+                                 2.445134137142996e+00, 3.754408661907416e+00};
       double x;
       if (p < 0.02425) {
         const double q = std::sqrt(-2 * std::log(p));
@@ -84,12 +88,14 @@ struct Xoshiro256 {
 }  // namespace
 
 void SensorNoiseBuffers::prepare(double color_sigma, double depth_sigma_m) {
-  if (color_sigma == color_sigma_ && depth_sigma_m == depth_sigma_m_ && !color_table.empty()) return;
+  if (color_sigma == color_sigma_ && depth_sigma_m == depth_sigma_m_ && !color_table.empty())
+    return;
   const std::vector<double>& z = normal_quantiles();
   color_table.resize(kNoiseTableSize);
   depth_table.resize(kNoiseTableSize);
   for (int k = 0; k < kNoiseTableSize; ++k) {
-    color_table[k] = static_cast<std::int16_t>(std::lround(std::clamp(color_sigma * z[k], -32767.0, 32767.0)));
+    color_table[k] =
+        static_cast<std::int16_t>(std::lround(std::clamp(color_sigma * z[k], -32767.0, 32767.0)));
     depth_table[k] = static_cast<float>(depth_sigma_m * z[k]);
   }
   color_sigma_ = color_sigma;

@@ -12,15 +12,16 @@ namespace clearbag::sim {
 
 void SimCameraConfig::validate() const {
   auto bad = [](const std::string& what) { throw ConfigError("SimCameraConfig." + what); };
-  if (!(render_period_s >= 0) || !std::isfinite(render_period_s)) bad("render_period_s: expected >= 0 s");
+  if (!(render_period_s >= 0) || !std::isfinite(render_period_s))
+    bad("render_period_s: expected >= 0 s");
   if (settled_renders < 1 || settled_renders > 64)
     bad("settled_renders: expected 1..64, got " + std::to_string(settled_renders));
   if (!(frame_rate_hz > 0) || !std::isfinite(frame_rate_hz)) bad("frame_rate_hz: expected > 0 Hz");
   noise.validate();
 }
 
-SimCamera::SimCamera(Mode mode, const World& world, Renderer& renderer, const SimCameraConfig& config,
-                     std::uint64_t seed)
+SimCamera::SimCamera(Mode mode, const World& world, Renderer& renderer,
+                     const SimCameraConfig& config, std::uint64_t seed)
     : mode_(mode),
       world_(world),
       renderer_(&renderer),

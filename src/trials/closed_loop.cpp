@@ -13,14 +13,15 @@ PerceptionResult perceive(Camera& camera, GraspPlanner& planner, const ClosedLoo
   pipeline::PipelineObservers obs;
   obs.frame = observer;
   if (hold_robot)
-    pipeline::run_pipeline(p, *hold_robot, &camera, &planner, obs, true, pipeline::RunUntil::kDecided);
+    pipeline::run_pipeline(p, *hold_robot, &camera, &planner, obs, true,
+                           pipeline::RunUntil::kDecided);
   else
     pipeline::perceive_without_robot(p, camera, planner, obs);
   return p.perception();
 }
 
-control::ExecutionResult execute(Robot& robot, const GraspPose& grasp, const ClosedLoopConfig& config,
-                                 const CycleObserver& observer) {
+control::ExecutionResult execute(Robot& robot, const GraspPose& grasp,
+                                 const ClosedLoopConfig& config, const CycleObserver& observer) {
   pipeline::GraspPipeline p(control::ArmModel(control::sawyer_description()), config);
   p.start_with_grasp(grasp, robot.read_state().stamp_s);
   pipeline::PipelineObservers obs;
@@ -58,7 +59,8 @@ FailureMode from_executor(const TrialEvidence& e) {
   }
   // A move that did not arrive while joints sat at their limits for more than 0.1 s of cycles.
   const bool move_phase = e.abort_phase == ExecutorPhase::kPreGrasp ||
-                          e.abort_phase == ExecutorPhase::kDescend || e.abort_phase == ExecutorPhase::kLift;
+                          e.abort_phase == ExecutorPhase::kDescend ||
+                          e.abort_phase == ExecutorPhase::kLift;
   if (move_phase && e.joint_limit_cycles > 20) return FailureMode::kJointLimit;
   return FailureMode::kTimeout;
 }
@@ -68,15 +70,17 @@ FailureMode classify_failure(const TrialEvidence& e) {
   if (e.unstable) return FailureMode::kUnstable;
   if (!e.grasp_found) return FailureMode::kNoGraspFound;
   if (e.collision) return FailureMode::kCollision;
-  const bool before_close = !e.executor_done &&
-                            (e.abort_phase == ExecutorPhase::kIdle || e.abort_phase == ExecutorPhase::kOpen ||
-                             e.abort_phase == ExecutorPhase::kPreGrasp || e.abort_phase == ExecutorPhase::kDescend);
+  const bool before_close =
+      !e.executor_done &&
+      (e.abort_phase == ExecutorPhase::kIdle || e.abort_phase == ExecutorPhase::kOpen ||
+       e.abort_phase == ExecutorPhase::kPreGrasp || e.abort_phase == ExecutorPhase::kDescend);
   if (before_close || !e.lifted_and_held.has_value()) return from_executor(e);
   // Ground truth decides from the closure on.
   if (*e.lifted_and_held) return e.executor_done ? FailureMode::kNone : from_executor(e);
   if (e.ball_only.value_or(false)) return FailureMode::kBallOnly;
   if (e.film_caught_at_close.has_value() && !*e.film_caught_at_close) return FailureMode::kMissed;
-  if (e.film_held_at_lift.has_value() && !*e.film_held_at_lift) return FailureMode::kSlippedWhileClosing;
+  if (e.film_held_at_lift.has_value() && !*e.film_held_at_lift)
+    return FailureMode::kSlippedWhileClosing;
   return FailureMode::kSlippedWhileLifting;
 }
 

@@ -21,7 +21,9 @@ inline GraspPose reachable_grasp() {
 }
 // Frame k proposes the reachable grasp when k % 3 == 2, else the unreachable one: after 29 frames
 // the unreachable cluster holds 20 of 29 (the de-noiser's early decision), the reachable 9.
-inline GraspPose scripted_grasp(long k) { return k % 3 == 2 ? reachable_grasp() : unreachable_grasp(); }
+inline GraspPose scripted_grasp(long k) {
+  return k % 3 == 2 ? reachable_grasp() : unreachable_grasp();
+}
 
 // The pipeline settings of the scene on every robot (the executor's turn before carrying off).
 inline pipeline::PipelineConfig reachability_scene_config() {

@@ -56,16 +56,20 @@ TEST(GraspPipeline, ReplacesAnUnreachableDecisionByTheReachableClusterOnTheKinem
   ASSERT_TRUE(out.choice);
   EXPECT_TRUE(out.choice->replaced);
   ASSERT_EQ(out.choice->tried.size(), 2u);
-  EXPECT_EQ(out.choice->tried[0].abort, control::AbortReason::kLiftPoseNotReached) << out.choice->tried[0].message;
-  EXPECT_EQ(out.choice->tried[1].abort, control::AbortReason::kNone) << out.choice->tried[1].message;
+  EXPECT_EQ(out.choice->tried[0].abort, control::AbortReason::kLiftPoseNotReached)
+      << out.choice->tried[0].message;
+  EXPECT_EQ(out.choice->tried[1].abort, control::AbortReason::kNone)
+      << out.choice->tried[1].message;
   EXPECT_LT((out.choice->grasp.p_WG - test::reachable_grasp().p_WG).norm(), 1e-9);
   EXPECT_NEAR(out.choice->grasp.theta_rad, test::reachable_grasp().theta_rad, 0.05);
   EXPECT_EQ(out.result, PipelineResult::kGraspDone) << out.execution.abort_reason;
   EXPECT_EQ(out.abort, control::AbortReason::kNone);
   EXPECT_TRUE(p.finished());
-  std::printf("[ measured ] kinematic robot: chose (%.9f, %.9f) m, %.6f rad after %zu dry runs (%.3f s wall)\n",
-              out.choice->grasp.p_WG.x(), out.choice->grasp.p_WG.y(), out.choice->grasp.theta_rad,
-              out.choice->tried.size(), out.choice->wall_s);
+  std::printf(
+      "[ measured ] kinematic robot: chose (%.9f, %.9f) m, %.6f rad after %zu dry runs (%.3f s "
+      "wall)\n",
+      out.choice->grasp.p_WG.x(), out.choice->grasp.p_WG.y(), out.choice->grasp.theta_rad,
+      out.choice->tried.size(), out.choice->wall_s);
 
   // With the check off the decision stands, and its lift stops short of the lift pose.
   auto off = test::reachability_scene_config();
@@ -90,10 +94,13 @@ TEST(GraspPipeline, SteppedByHandWithProposalsEqualsTheBlockingLoop) {
   control::KinematicRobot a = make_robot(model), b = make_robot(model);
   ClockCamera camera(a);
   test::ScriptedPlanner planner;
-  GraspPipeline pa(model, test::reachability_scene_config()), pb(model, test::reachability_scene_config());
+  GraspPipeline pa(model, test::reachability_scene_config()),
+      pb(model, test::reachability_scene_config());
   std::vector<JointVector> commands_a;
   PipelineObservers obs;
-  obs.execute_cycle = [&](const control::ExecutorCommand& cmd, const JointState&) { commands_a.push_back(cmd.qdot_rad_s); };
+  obs.execute_cycle = [&](const control::ExecutorCommand& cmd, const JointState&) {
+    commands_a.push_back(cmd.qdot_rad_s);
+  };
   run_pipeline(pa, a, &camera, &planner, obs);
 
   pb.set_control_period(b.control_period_s());
@@ -119,7 +126,8 @@ TEST(GraspPipeline, SteppedByHandWithProposalsEqualsTheBlockingLoop) {
   ASSERT_TRUE(pb.finished());
   EXPECT_EQ(pb.outcome().result, pa.outcome().result);
   ASSERT_EQ(commands_b.size(), commands_a.size());
-  for (std::size_t i = 0; i < commands_a.size(); ++i) ASSERT_EQ(commands_b[i], commands_a[i]) << "cycle " << i;
+  for (std::size_t i = 0; i < commands_a.size(); ++i)
+    ASSERT_EQ(commands_b[i], commands_a[i]) << "cycle " << i;
   EXPECT_EQ(pb.outcome().choice->grasp.p_WG, pa.outcome().choice->grasp.p_WG);
 }
 

@@ -69,7 +69,7 @@ TEST(WilsonInterval, MatchesPublishedValues) {
 
 TEST(Summarize, CountsUnstableApartFromFailures) {
   std::vector<TrialOutcome> v;
-  for (std::uint64_t s = 0; s < 10; ++s) v.push_back(fake_trial({"classical", "tape", "flat", s}));
+  for (std::uint64_t s = 0; s < 10; ++s) v.push_back(fake_trial({"classical", Tips::kTape, Bag::kFlat, s}));
   const auto cells = summarize(v);
   ASSERT_EQ(cells.size(), 1u);
   EXPECT_EQ(cells[0].unstable, 1);
@@ -123,7 +123,7 @@ TEST(Sweep, AFailingTrialStopsTheSweepWithItsKeyInTheMessage) {
     const auto dir = temp_dir(input_error ? "throws_input" : "throws");
     auto c = small_config(dir);
     auto failing = [&](const TrialSpec& s) {
-      if (s.seed == 3 && s.tips == "tape" && s.bag == "flat") {
+      if (s.seed == 3 && s.tips == Tips::kTape && s.bag == Bag::kFlat) {
         if (input_error) throw InputError("state file is corrupt");
         throw std::runtime_error("MuJoCo error: Stack overflow");
       }

@@ -72,15 +72,15 @@ const char* to_string(PipelineResult result);
 /// What perception saw and decided.
 struct Perception {
   std::optional<control::DenoiseDecision> decision;  ///< empty: no grasp found
-  double decide_time_s = 0.0;   ///< from the first frame to the decision [s] (frame stamps)
-  int frames = 0;               ///< frames (or proposal sets) handed in
-  int frames_with_grasp = 0;    ///< of those, with a best proposal that has a pose in W
+  double decide_time_s = 0.0;  ///< from the first frame to the decision [s] (frame stamps)
+  int frames = 0;              ///< frames (or proposal sets) handed in
+  int frames_with_grasp = 0;   ///< of those, with a best proposal that has a pose in W
   std::map<std::string, int> no_grasp_reasons;       ///< per frame
   std::vector<control::GraspCluster> clusters;       ///< the de-noiser's partition at the end
   std::vector<std::pair<GraspPose, double>> window;  ///< proposals (pose, stamp) at the end
-  std::optional<RgbdFrame> last_frame;  ///< the last frame planned (add_frame only)
-  PlanResult last_plan;                 ///< the planner's result on it
-  double planner_wall_s = 0.0;          ///< wall time spent in the planner [s]
+  std::optional<RgbdFrame> last_frame;               ///< the last frame planned (add_frame only)
+  PlanResult last_plan;                              ///< the planner's result on it
+  double planner_wall_s = 0.0;                       ///< wall time spent in the planner [s]
 };
 
 /// One dry run of the reachability choice.
@@ -94,7 +94,7 @@ struct ReachabilityTry {
 /// The grasp chosen for execution.
 struct Choice {
   GraspPose grasp;
-  bool replaced = false;  ///< another cluster than the decision's
+  bool replaced = false;               ///< another cluster than the decision's
   std::vector<ReachabilityTry> tried;  ///< empty when the check is off
   double wall_s = 0.0;                 ///< wall time of the dry runs [s]
 };
@@ -103,7 +103,7 @@ struct Choice {
 struct PipelineCommand {
   JointVector qdot_rad_s = JointVector::Zero();  ///< finite, within limits
   GripperCommand gripper;
-  PipelinePhase phase = PipelinePhase::kIdle;    ///< after this cycle
+  PipelinePhase phase = PipelinePhase::kIdle;  ///< after this cycle
   control::ExecutorCommand executor;  ///< the executor's command (phase kIdle before executing)
   bool executing = false;             ///< the executor computed this cycle
   bool finished = false;
@@ -113,8 +113,8 @@ struct PipelineCommand {
 struct PipelineOutcome {
   PipelineResult result = PipelineResult::kRunning;
   control::AbortReason abort = control::AbortReason::kNone;
-  std::optional<Choice> choice;         ///< set once a grasp was chosen
-  control::ExecutionResult execution;   ///< the executor's record (cycles, transitions, ...)
+  std::optional<Choice> choice;        ///< set once a grasp was chosen
+  control::ExecutionResult execution;  ///< the executor's record (cycles, transitions, ...)
 };
 
 /// The pipeline. Const model and config; the de-noiser, the executor and the records are its state.
@@ -161,7 +161,9 @@ class GraspPipeline {
   /// The robot stopped taking commands at t_s [s]: the run ends, aborted (kRobotStopped).
   void robot_stopped(double t_s);
   /// Sets the executor's control period [s] (the robot's). False if not in (0, 0.1].
-  bool set_control_period(double period_s) noexcept { return executor_.set_control_period(period_s); }
+  bool set_control_period(double period_s) noexcept {
+    return executor_.set_control_period(period_s);
+  }
 
   PipelinePhase phase() const { return phase_; }
   bool finished() const { return phase_ == PipelinePhase::kFinished; }
@@ -193,7 +195,8 @@ class GraspPipeline {
 /// reachability.min_move_duration_s long) on the kinematic arm from q_start_rad, closing on an
 /// object reachability.object_width_m wide; abort kNone when it ends done.
 ReachabilityTry dry_run(const control::ArmModel& model, const PipelineConfig& config,
-                        const JointVector& q_start_rad, const GraspPose& grasp, int cluster_size = 0);
+                        const JointVector& q_start_rad, const GraspPose& grasp,
+                        int cluster_size = 0);
 
 /// The arm-holding cycles of perception and each executing cycle, for recorders and ground-truth
 /// bookkeeping (control::CycleObserver: the executor's command and the state it came from).

@@ -17,9 +17,9 @@ namespace clearbag::ros {
 /// One proposals message as the node received it: the frame's best proposal (validated), or why
 /// the planner found none.
 struct ProposalSet {
-  double stamp_s = 0.0;                 ///< the frame's stamp [s]
-  std::optional<GraspProposal> best;    ///< empty: no grasp in this frame
-  std::string no_grasp_reason;          ///< the planner's, when best is empty
+  double stamp_s = 0.0;               ///< the frame's stamp [s]
+  std::optional<GraspProposal> best;  ///< empty: no grasp in this frame
+  std::string no_grasp_reason;        ///< the planner's, when best is empty
 };
 
 class ControlBehaviour {
@@ -27,8 +27,8 @@ class ControlBehaviour {
   virtual ~ControlBehaviour() = default;
   /// Joint velocities [rad/s] for this cycle. arrived: the proposals messages since the last
   /// cycle, oldest first. The robot is passed for gripper commands. Must not block.
-  virtual JointVector step(const JointState& state, const std::vector<ProposalSet>& arrived, double dt_s,
-                           Robot& robot) = 0;
+  virtual JointVector step(const JointState& state, const std::vector<ProposalSet>& arrived,
+                           double dt_s, Robot& robot) = 0;
   virtual std::string name() const = 0;
 };
 
@@ -37,8 +37,10 @@ class ControlBehaviour {
 /// the behaviour the node runs while no grasp is wanted.
 class HomeBehaviour final : public ControlBehaviour {
  public:
-  HomeBehaviour(const JointVector& q_home_rad, double gain_1_s) : q_home_(q_home_rad), gain_(gain_1_s) {}
-  JointVector step(const JointState& state, const std::vector<ProposalSet>&, double, Robot&) override {
+  HomeBehaviour(const JointVector& q_home_rad, double gain_1_s)
+      : q_home_(q_home_rad), gain_(gain_1_s) {}
+  JointVector step(const JointState& state, const std::vector<ProposalSet>&, double,
+                   Robot&) override {
     return gain_ * (q_home_ - state.q_rad);
   }
   std::string name() const override { return "home"; }
@@ -55,8 +57,9 @@ class HomeBehaviour final : public ControlBehaviour {
 class PipelineBehaviour final : public ControlBehaviour {
  public:
   /// Throws ConfigError for a bad pipeline config.
-  PipelineBehaviour(const control::ArmModel& model, const pipeline::PipelineConfig& config, const JointVector& q_home_rad,
-                    double home_gain_1_s, double home_tolerance_rad = 0.02);
+  PipelineBehaviour(const control::ArmModel& model, const pipeline::PipelineConfig& config,
+                    const JointVector& q_home_rad, double home_gain_1_s,
+                    double home_tolerance_rad = 0.02);
 
   JointVector step(const JointState& state, const std::vector<ProposalSet>& arrived, double dt_s,
                    Robot& robot) override;

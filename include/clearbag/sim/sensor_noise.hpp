@@ -13,7 +13,7 @@ namespace clearbag::sim {
 
 /// Noise levels. validate() throws ConfigError naming the field.
 struct SensorNoiseConfig {
-  double color_sigma = 3.0;     ///< per-frame colour noise std [grey levels]
+  double color_sigma = 3.0;      ///< per-frame colour noise std [grey levels]
   double depth_sigma_m = 0.004;  ///< per-frame depth noise std [m]
   double depth_dropout = 0.15;   ///< extra share of depth readings dropped per frame, [0, 1]
   void validate() const;
@@ -27,7 +27,8 @@ inline constexpr int kNoiseTableSize = 65536;
 struct SensorNoiseBuffers {
   std::vector<std::int16_t> color_table;  ///< round(sigma_c * z_k) [grey levels]
   std::vector<float> depth_table;         ///< sigma_d * z_k [m]
-  /// z_k = Phi^-1((k + 0.5) / 65536), the standard normal quantiles of 65536 equal-probability bins.
+  /// z_k = Phi^-1((k + 0.5) / 65536), the standard normal quantiles of 65536 equal-probability
+  /// bins.
   void prepare(double color_sigma, double depth_sigma_m);
 
  private:

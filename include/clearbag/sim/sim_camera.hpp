@@ -42,7 +42,9 @@ class SimCamera final : public Camera {
             std::uint64_t seed);
   /// Live: nullopt once the world is unstable. Settled: always a frame.
   std::optional<RgbdFrame> next_frame() override;
-  std::string name() const override { return mode_ == Mode::kLive ? "mujoco-rgbd" : "settled-scene"; }
+  std::string name() const override {
+    return mode_ == Mode::kLive ? "mujoco-rgbd" : "settled-scene";
+  }
   /// Wall time spent rendering so far [s].
   double render_wall_s() const { return render_wall_s_; }
 

@@ -68,26 +68,27 @@ PerceptionResult perceive(Camera& camera, GraspPlanner& planner, const ClosedLoo
 /// was computed from (recorders, ground-truth bookkeeping). May be empty.
 using CycleObserver = control::CycleObserver;
 
-/// Execution alone (the pipeline started with `grasp`, no reachability choice): the paper's executor
-/// (config.executor) on the robot until done, aborted, the robot stops or config.max_execute_s
-/// passes; `observer` sees every cycle.
-control::ExecutionResult execute(Robot& robot, const GraspPose& grasp, const ClosedLoopConfig& config,
+/// Execution alone (the pipeline started with `grasp`, no reachability choice): the paper's
+/// executor (config.executor) on the robot until done, aborted, the robot stops or
+/// config.max_execute_s passes; `observer` sees every cycle.
+control::ExecutionResult execute(Robot& robot, const GraspPose& grasp,
+                                 const ClosedLoopConfig& config,
                                  const CycleObserver& observer = {});
 
 /// Evidence about how a trial ended; the fields a simulator cannot know stay at their defaults.
 struct TrialEvidence {
-  bool grasp_found = true;          ///< the de-noiser decided on a grasp
-  bool unstable = false;            ///< the simulation diverged
-  bool executor_done = false;       ///< the executor reached `done`
+  bool grasp_found = true;     ///< the de-noiser decided on a grasp
+  bool unstable = false;       ///< the simulation diverged
+  bool executor_done = false;  ///< the executor reached `done`
   control::ExecutorPhase abort_phase = control::ExecutorPhase::kIdle;  ///< phase it aborted from
   control::AbortReason abort = control::AbortReason::kNone;  ///< the executor's typed reason
-  int joint_limit_cycles = 0;       ///< control cycles stopped at a joint limit
-  bool collision = false;           ///< arm or gripper hit the table or itself (ground truth)
+  int joint_limit_cycles = 0;  ///< control cycles stopped at a joint limit
+  bool collision = false;      ///< arm or gripper hit the table or itself (ground truth)
   /// Ground truth, when a simulator provides it (all unset on a real or kinematic robot):
   std::optional<bool> film_caught_at_close;  ///< some film was caught when the fingers closed
   std::optional<bool> film_held_at_lift;     ///< film still caught when the lift began
   std::optional<bool> lifted_and_held;       ///< the bag is up and held at the end
-  std::optional<bool> ball_only;             ///< the ball (through the film) is held, no film caught
+  std::optional<bool> ball_only;  ///< the ball (through the film) is held, no film caught
 };
 
 /// The evidence an execution gives by itself (done, abort phase and reason, joint-limit cycles).

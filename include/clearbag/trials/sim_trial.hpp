@@ -14,10 +14,10 @@
 ///    close, lift to (0.6, 0.2, 0.5) m, hold 2 s): physics only from the descent on.
 /// The settled bag of a seed is made once and cached when SimTrialConfig::cache_dir is set.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -44,22 +44,22 @@ using PlannerFactory = std::function<std::unique_ptr<GraspPlanner>(const std::st
 
 /// Settings of a simulated trial. validate() throws ConfigError naming the field.
 struct SimTrialConfig {
-  sim::SimConfig world;              ///< everything but bag, tips and seed (set from the spec)
-  ClosedLoopConfig loop;             ///< frame rate, de-noiser, executor, reachability choice
+  sim::SimConfig world;   ///< everything but bag, tips and seed (set from the spec)
+  ClosedLoopConfig loop;  ///< frame rate, de-noiser, executor, reachability choice
   /// Folder of settled bag states ("" = settle afresh every trial, the library's default; the
   /// CLI's is out/sim_cache, and <out>/sim_cache for sweeps). A state loaded from the cache steps
   /// bit for bit like the freshly settled one (sim c6c09c3: tendon ranges and warm start are
   /// saved; SimTrial.PinchTrialIsDeterministicPerSeedFreshOrCached). The file name hashes the
   /// world's MJCF, seed and bag (World::prepare).
   std::string cache_dir;
-  int pinch_renders = 2;             ///< distinct renders of the settled bag (pinch), 1..64
+  int pinch_renders = 2;                ///< distinct renders of the settled bag (pinch), 1..64
   sim::SensorNoiseConfig sensor_noise;  ///< every frame's fresh noise (both fidelities)
   /// Full fidelity: a new render of the world every this many seconds of sim time; the frames in
   /// between are the latest render with fresh sensor noise (as in pinch). 0 renders every frame
   /// (~0.7 s wall each here, so a 10 s window at 30 Hz costs minutes) [s].
   double full_render_period_s = 0.5;
-  double pinch_move_s = 0.05;        ///< the pre-grasp "move" when IK has put the arm there [s]
-  double lifted_height_m = 0.06;     ///< film above this height over the table counts as lifted [m]
+  double pinch_move_s = 0.05;     ///< the pre-grasp "move" when IK has put the arm there [s]
+  double lifted_height_m = 0.06;  ///< film above this height over the table counts as lifted [m]
   /// Arm-table contact, or pads pressing on the table harder than this, during the execution
   /// makes the trial a `collision` (sim/contacts.hpp).
   sim::CollisionLimits collision;
@@ -75,11 +75,12 @@ struct SimTrialConfig {
 /// The executor's whole sequence for `grasp` run on the kinematic arm (control::KinematicRobot)
 /// from the world's q_neutral (pipeline::dry_run with config.loop): "" when it ends done, else the
 /// executor's abort text. The pipeline's reachability check, without physics.
-std::string kinematic_dry_run(const sim::World& world, const GraspPose& grasp, const SimTrialConfig& config);
+std::string kinematic_dry_run(const sim::World& world, const GraspPose& grasp,
+                              const SimTrialConfig& config);
 
 /// The execution half in the simulator and its ground-truth outcome.
 struct SimGraspResult {
-  FailureMode failure = FailureMode::kNone;  ///< kNone: lifted and held
+  FailureMode failure = FailureMode::kNone;           ///< kNone: lifted and held
   nlohmann::json details = nlohmann::json::object();  ///< landed_on, transitions, n_caught, ...
   control::ExecutionResult execution;
 };
@@ -89,8 +90,9 @@ struct SimGraspResult {
 /// (the pinch fidelity), else it starts where it is. The executor then runs with the PD controller
 /// at 200 Hz on the simulated arm; the outcome is judged by ground truth (classify_failure with the
 /// world's capture state and film heights).
-SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, const SimTrialConfig& config,
-                                 bool place_at_pregrasp, const CycleObserver& observer = {});
+SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp,
+                                 const SimTrialConfig& config, bool place_at_pregrasp,
+                                 const CycleObserver& observer = {});
 
 /// Runs one trial in the simulator: never throws for physics or planner trouble (unstable, no
 /// grasp, unreachable) but reports it in the outcome; throws ConfigError for a bad config or

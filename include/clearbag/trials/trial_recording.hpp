@@ -32,7 +32,8 @@ cv::Mat draw_clusters_plot(const PerceptionResult& perception, int size_px = 600
 
 /// frame.png (the deciding frame), overlay.png (the paper-style planner overlay) and clusters.png
 /// into dir; nothing when perception saw no frame.
-void write_perception_images(const std::string& dir, GraspPlanner& planner, const PerceptionResult& perception);
+void write_perception_images(const std::string& dir, GraspPlanner& planner,
+                             const PerceptionResult& perception);
 
 /// Renders the world every strip_period_s of sim time while the executor runs, as strip tiles.
 class StripRecorder {

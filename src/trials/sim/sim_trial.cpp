@@ -29,11 +29,14 @@ void SimTrialConfig::validate() const {
   auto bad = [](const std::string& what) { throw ConfigError("SimTrialConfig." + what); };
   world.validate();
   loop.validate();
-  if (pinch_renders < 1 || pinch_renders > 64) bad("pinch_renders: expected 1..64, got " + std::to_string(pinch_renders));
+  if (pinch_renders < 1 || pinch_renders > 64)
+    bad("pinch_renders: expected 1..64, got " + std::to_string(pinch_renders));
   sensor_noise.validate();
   if (!(pinch_move_s > 0) || !std::isfinite(pinch_move_s)) bad("pinch_move_s: expected > 0 s");
-  if (!(full_render_period_s >= 0) || !std::isfinite(full_render_period_s)) bad("full_render_period_s: expected >= 0 s");
-  if (!(lifted_height_m > 0) || !std::isfinite(lifted_height_m)) bad("lifted_height_m: expected > 0 m");
+  if (!(full_render_period_s >= 0) || !std::isfinite(full_render_period_s))
+    bad("full_render_period_s: expected >= 0 s");
+  if (!(lifted_height_m > 0) || !std::isfinite(lifted_height_m))
+    bad("lifted_height_m: expected > 0 m");
   if (!(collision.arm_table_force_n >= 0) || !std::isfinite(collision.arm_table_force_n))
     bad("collision.arm_table_force_n: expected a finite value >= 0 N");
   if (!(collision.pad_table_force_n >= 0) || !std::isfinite(collision.pad_table_force_n))
@@ -65,7 +68,9 @@ std::mutex& prepare_mutex(const std::string& key) {
   return *m;
 }
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 double thread_cpu_s() {
   timespec ts{};
@@ -111,8 +116,8 @@ bool place_at_pregrasp(sim::World& world, const GraspPose& grasp, const control:
   Eigen::Isometry3d X_pre = Eigen::Isometry3d::Identity();
   X_pre.linear() =
       ex.turn_before_carrying
-          ? control::top_down_rotation_for_carry(grasp.theta_rad, ex.lift_theta_rad, X_WE0.linear(), q0[6],
-                                                 model.lower_rad[6], model.upper_rad[6])
+          ? control::top_down_rotation_for_carry(grasp.theta_rad, ex.lift_theta_rad, X_WE0.linear(),
+                                                 q0[6], model.lower_rad[6], model.upper_rad[6])
           : control::top_down_rotation_within_wrist_range(grasp.theta_rad, X_WE0.linear(), q0[6],
                                                           model.lower_rad[6], model.upper_rad[6]);
   X_pre.translation() = grasp.p_WG + Eigen::Vector3d(0, 0, ex.pregrasp_height_m);
@@ -129,7 +134,10 @@ bool place_at_pregrasp(sim::World& world, const GraspPose& grasp, const control:
 class GroundTruthObserver {
  public:
   GroundTruthObserver(sim::World& world, const SimTrialConfig& config, const CycleObserver& next)
-      : world_(world), config_(config), next_(next), contact_geoms_(sim::robot_contact_geoms(world.model())) {
+      : world_(world),
+        config_(config),
+        next_(next),
+        contact_geoms_(sim::robot_contact_geoms(world.model())) {
     last_cpu_ = thread_cpu_s();
     if (config_.profile_steps) world_.set_step_profiling(true);
   }
@@ -142,8 +150,10 @@ class GroundTruthObserver {
       slot.second += cpu - last_cpu_;
       last_cpu_ = cpu;
     }
-    if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world_.capture().captured;
-    const sim::RobotContacts c = sim::robot_table_contacts(world_.model(), world_.data(), contact_geoms_);
+    if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift)
+      held_at_lift = world_.capture().captured;
+    const sim::RobotContacts c =
+        sim::robot_table_contacts(world_.model(), world_.data(), contact_geoms_);
     max_arm_table_contacts_ = std::max(max_arm_table_contacts_, c.arm_table_contacts);
     max_pad_table_force_n_ = std::max(max_pad_table_force_n_, c.pad_table_force_n);
     if (!collision && sim::is_collision(c, config_.collision))
@@ -206,21 +216,25 @@ class GroundTruthObserver {
   const sim::RobotContactGeoms contact_geoms_;  // once, not per cycle
   int max_arm_table_contacts_ = 0;
   double max_pad_table_force_n_ = 0.0;
-  std::map<std::string, std::pair<sim::StepStats, double>> profile_;  // phase -> (steps, thread CPU s)
+  std::map<std::string, std::pair<sim::StepStats, double>>
+      profile_;  // phase -> (steps, thread CPU s)
   double last_cpu_ = 0.0;
 };
 
 nlohmann::json transitions_json(const std::vector<control::PhaseTransition>& transitions) {
   nlohmann::json log = nlohmann::json::array();
   for (const auto& tr : transitions)
-    log.push_back({{"t_s", tr.t_s}, {"from", control::to_string(tr.from)}, {"to", control::to_string(tr.to)},
+    log.push_back({{"t_s", tr.t_s},
+                   {"from", control::to_string(tr.from)},
+                   {"to", control::to_string(tr.to)},
                    {"reason", tr.reason}});
   return log;
 }
 
 // The record of an execution and its ground-truth outcome.
-void judge(const sim::World& world, const SimTrialConfig& config, const control::ExecutionResult& result,
-           const GroundTruthObserver& truth_obs, SimGraspResult& g) {
+void judge(const sim::World& world, const SimTrialConfig& config,
+           const control::ExecutionResult& result, const GroundTruthObserver& truth_obs,
+           SimGraspResult& g) {
   nlohmann::json& det = g.details;
   det["execute_sim_s"] = result.duration_s;
   det["transitions"] = transitions_json(result.transitions);
@@ -240,7 +254,8 @@ void judge(const sim::World& world, const SimTrialConfig& config, const control:
   det["lifted_fraction"] = film.fraction_above_lift;
   det["film_median_height_m"] = film.median_m;  // as the ROS sim node's TrialOutcome.lift_height_m
   det["ball_between_pads"] = world.ball_between_pads();  // a success may hold the bag by the ball
-  det["peak_speed"] = world.status().peak_speed;  // how close the run came to SimConfig::max_speed_m_s
+  det["peak_speed"] =
+      world.status().peak_speed;  // how close the run came to SimConfig::max_speed_m_s
   det["peak_speed_dof"] = world.status().peak_speed_dof;
   ev.unstable = world.status().unstable;
   if (ev.unstable) det["unstable_reason"] = world.status().reason;
@@ -255,21 +270,26 @@ void judge(const sim::World& world, const SimTrialConfig& config, const control:
 
 // The execution half: the pipeline (decided or started with its grasp) on the simulated arm.
 SimGraspResult run_execution(sim::World& world, pipeline::GraspPipeline& p, const GraspPose& grasp,
-                             const SimTrialConfig& config, bool at_pregrasp, const CycleObserver& observer) {
+                             const SimTrialConfig& config, bool at_pregrasp,
+                             const CycleObserver& observer) {
   SimGraspResult g;
   nlohmann::json& det = g.details;
   det["landed_on"] = sim::to_string(world.classify_point(grasp.p_WG));
   if (const auto seal = seal_distance_m(world, grasp)) det["seal_distance_m"] = *seal;
   if (at_pregrasp && !place_at_pregrasp(world, grasp, p.config().executor, det)) {
     g.failure = FailureMode::kJointLimit;
-    det["abort_reason"] = "no inverse-kinematics solution for the pre-grasp within the joint limits";
+    det["abort_reason"] =
+        "no inverse-kinematics solution for the pre-grasp within the joint limits";
     return g;
   }
   sim::MujocoRobot robot(world, 0.005);
   GroundTruthObserver truth(world, config, observer);
   pipeline::PipelineObservers obs;
-  obs.execute_cycle = [&](const control::ExecutorCommand& cmd, const JointState& s) { truth(cmd, s); };
-  const pipeline::PipelineOutcome& out = pipeline::run_pipeline(p, robot, nullptr, nullptr, obs, /*restart=*/false);
+  obs.execute_cycle = [&](const control::ExecutorCommand& cmd, const JointState& s) {
+    truth(cmd, s);
+  };
+  const pipeline::PipelineOutcome& out =
+      pipeline::run_pipeline(p, robot, nullptr, nullptr, obs, /*restart=*/false);
   truth.record(det);
   judge(world, config, out.execution, truth, g);
   return g;
@@ -277,14 +297,17 @@ SimGraspResult run_execution(sim::World& world, pipeline::GraspPipeline& p, cons
 
 }  // namespace
 
-std::string kinematic_dry_run(const sim::World& world, const GraspPose& grasp, const SimTrialConfig& config) {
-  const pipeline::ReachabilityTry r = pipeline::dry_run(sawyer_model(), config.loop, world.robot().q_neutral, grasp);
+std::string kinematic_dry_run(const sim::World& world, const GraspPose& grasp,
+                              const SimTrialConfig& config) {
+  const pipeline::ReachabilityTry r =
+      pipeline::dry_run(sawyer_model(), config.loop, world.robot().q_neutral, grasp);
   if (r.abort == control::AbortReason::kNone) return "";
   return r.message.empty() ? std::string("not done") : r.message;
 }
 
-SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, const SimTrialConfig& config_in,
-                                 bool at_pregrasp, const CycleObserver& observer) {
+SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp,
+                                 const SimTrialConfig& config_in, bool at_pregrasp,
+                                 const CycleObserver& observer) {
   SimTrialConfig config = config_in;
   if (at_pregrasp) config.loop.executor.move_duration_s = config.pinch_move_s;
   config.loop.validate();
@@ -296,12 +319,14 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
 namespace {
 
 // The world and its settled bag; false (and the reason in det) when the bag went unstable.
-bool prepare_world(sim::World& world, const TrialSpec& spec, const SimTrialConfig& config, nlohmann::json& det) {
+bool prepare_world(sim::World& world, const TrialSpec& spec, const SimTrialConfig& config,
+                   nlohmann::json& det) {
   auto t = Clock::now();
   bool settled = false;
   {
     // One worker settles a seed; others wait and then load it from the cache.
-    std::lock_guard<std::mutex> lock(prepare_mutex(std::string(to_string(spec.bag)) + "/" + std::to_string(spec.seed)));
+    std::lock_guard<std::mutex> lock(
+        prepare_mutex(std::string(to_string(spec.bag)) + "/" + std::to_string(spec.seed)));
     try {
       settled = world.prepare(config.cache_dir);
     } catch (const InputError& e) {  // a damaged cache file: settle afresh, without the cache
@@ -322,7 +347,8 @@ bool prepare_world(sim::World& world, const TrialSpec& spec, const SimTrialConfi
   return true;
 }
 
-void record_perception(const PerceptionResult& perception, double render_wall_s, nlohmann::json& det) {
+void record_perception(const PerceptionResult& perception, double render_wall_s,
+                       nlohmann::json& det) {
   det["render_wall_s"] = render_wall_s;
   det["planner_wall_s"] = perception.planner_wall_s;
   det["frames"] = perception.frames;
@@ -330,8 +356,8 @@ void record_perception(const PerceptionResult& perception, double render_wall_s,
   det["no_grasp_reasons"] = perception.no_grasp_reasons;
 }
 
-void record_choice(const pipeline::Choice& choice, const control::DenoiseDecision& decision, bool enabled,
-                   nlohmann::json& det) {
+void record_choice(const pipeline::Choice& choice, const control::DenoiseDecision& decision,
+                   bool enabled, nlohmann::json& det) {
   if (enabled) {
     nlohmann::json tried = nlohmann::json::array();
     for (std::size_t i = 0; i < choice.tried.size(); ++i) {
@@ -344,7 +370,8 @@ void record_choice(const pipeline::Choice& choice, const control::DenoiseDecisio
       j["result"] = t.abort == control::AbortReason::kNone ? std::string("ok") : t.message;
       tried.push_back(j);
     }
-    det["reachability"] = {{"tried", tried}, {"replaced", choice.replaced}, {"wall_s", choice.wall_s}};
+    det["reachability"] = {
+        {"tried", tried}, {"replaced", choice.replaced}, {"wall_s", choice.wall_s}};
   }
   det["decision"] = {{"early", decision.early},
                      {"cluster_size", decision.cluster.size},
@@ -356,12 +383,13 @@ void record_choice(const pipeline::Choice& choice, const control::DenoiseDecisio
 
 }  // namespace
 
-TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_in, const PlannerFactory& planners,
-                           const TrialRecording& rec) {
+TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_in,
+                           const PlannerFactory& planners, const TrialRecording& rec) {
   const auto wall0 = Clock::now();
   SimTrialConfig config = config_in;
   config.world.bag = spec.bag == Bag::kFlat ? sim::BagState::kFlat : sim::BagState::kCrumpled;
-  config.world.tips = spec.tips == Tips::kRubber ? sim::TipMaterial::kRubber : sim::TipMaterial::kTape;
+  config.world.tips =
+      spec.tips == Tips::kRubber ? sim::TipMaterial::kRubber : sim::TipMaterial::kTape;
   config.world.seed = spec.seed;
   const bool pinch = spec.fidelity == Fidelity::kPinch;
   if (pinch) config.loop.executor.move_duration_s = config.pinch_move_s;
@@ -416,7 +444,8 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
       }
       pipeline::perceive_without_robot(p, camera, *planner);
     } else {
-      pipeline::run_pipeline(p, robot, &camera, planner.get(), {}, true, pipeline::RunUntil::kDecided);
+      pipeline::run_pipeline(p, robot, &camera, planner.get(), {}, true,
+                             pipeline::RunUntil::kDecided);
     }
     render_wall_s = camera.render_wall_s();
   }
@@ -441,7 +470,8 @@ TrialOutcome run_sim_trial(const TrialSpec& spec, const SimTrialConfig& config_i
 
   // The choice: dry runs from where the arm is (full: held at rest; pinch: at rest before the
   // inverse kinematics places it at the pre-grasp).
-  const pipeline::Choice& choice = p.choose(pinch ? world.robot().q_neutral : robot.read_state().q_rad);
+  const pipeline::Choice& choice =
+      p.choose(pinch ? world.robot().q_neutral : robot.read_state().q_rad);
   const GraspPose grasp = choice.grasp;
   record_choice(choice, *perception.decision, config.loop.reachability.enabled, det);
   o.grasp = grasp;
