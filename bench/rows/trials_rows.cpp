@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include "bench_rows.hpp"
+#include "clearbag/sim/sensor_noise.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 
 namespace clearbag::bench {
@@ -15,7 +16,7 @@ std::function<void()> sensor_noise() {
     trials::SimTrialConfig config;
     RgbdFrame base;
     cv::RNG rng{2};
-    trials::SensorNoiseBuffers buffers;
+    sim::SensorNoiseBuffers buffers;
   };
   auto s = std::make_shared<State>();
   s->base.color_bgr.create(720, 1280, CV_8UC3);
@@ -23,7 +24,7 @@ std::function<void()> sensor_noise() {
   cv::RNG init(1);
   init.fill(s->base.color_bgr, cv::RNG::UNIFORM, 0, 256);
   init.fill(s->base.depth_m, cv::RNG::UNIFORM, 0.5, 1.2);
-  return [s] { trials::with_sensor_noise(s->base, s->config, s->rng, s->buffers); };
+  return [s] { sim::with_sensor_noise(s->base, s->config.sensor_noise, s->rng, s->buffers); };
 }
 
 // The executor's whole sequence on the kinematic robot for one grasp (no physics).

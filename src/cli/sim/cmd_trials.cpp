@@ -116,7 +116,7 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   trials::SimTrialConfig c;
   c.cache_dir = o.cache;
   c.loop.denoiser.early_decision = !o.no_early;
-  c.prefer_reachable = !o.no_reachability;
+  c.loop.reachability.enabled = !o.no_reachability;
   c.profile_steps = o.profile_steps;
   if (o.no_collision_pruning) c.world.exclude_inert_pairs = c.world.tile_bodies = false;
   if (o.lift_duration_s > 0) c.loop.executor.lift_duration_s = o.lift_duration_s;
@@ -170,7 +170,7 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
           {"h_min_m", c.world.capture.h_min_m},
           {"h_min_scale", o.world.h_min_scale},
           {"early_decision", c.loop.denoiser.early_decision},
-          {"prefer_reachable", c.prefer_reachable},
+          {"prefer_reachable", c.loop.reachability.enabled},
           {"window_s", c.loop.denoiser.window_s},
           {"frame_rate_hz", c.loop.frame_rate_hz},
           {"pinch_renders", c.pinch_renders},
@@ -215,7 +215,9 @@ void add_trial(CLI::App& sim) {
   cmd->callback([o] {
     check_planners({o->planner}, o->sim.planner_config, o->sim.model);
     const auto config = make_config(o->sim);
-    trials::TrialSpec spec{o->planner, o->tips, o->bag, o->seed, o->sim.fidelity};
+    // Parsed once here: the spec holds enums.
+    const trials::TrialSpec spec{o->planner, trials::parse_tips(o->tips, "--tips"), trials::parse_bag(o->bag, "--bag"),
+                                 o->seed, trials::parse_fidelity(o->sim.fidelity, "--fidelity")};
     trials::TrialRecording rec;
     rec.dir = o->record;
     const auto out = trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config, o->sim.model), rec);
@@ -295,11 +297,13 @@ void add_sweep(CLI::App& sim) {
   cmd->callback([o] {
     trials::SweepConfig sc;
     sc.planners = split_list(o->planners, "--planners");
-    sc.tips = split_list(o->tips, "--tips");
-    sc.bags = split_list(o->bags, "--bag");
+    sc.tips.clear();
+    for (const auto& t : split_list(o->tips, "--tips")) sc.tips.push_back(trials::parse_tips(t, "--tips"));
+    sc.bags.clear();
+    for (const auto& b : split_list(o->bags, "--bag")) sc.bags.push_back(trials::parse_bag(b, "--bag"));
     sc.trials_per_cell = o->n;
     sc.first_seed = o->first_seed;
-    sc.fidelity = o->sim.fidelity;
+    sc.fidelity = trials::parse_fidelity(o->sim.fidelity, "--fidelity");
     sc.jobs = o->jobs;
     if (!parse_shard(o->shard, sc.shard_index, sc.shard_count))
       throw InputError("--shard " + o->shard + ": expected i/n, e.g. 0/4");
@@ -313,8 +317,8 @@ void add_sweep(CLI::App& sim) {
     fs::create_directories(sc.out_dir);
     auto rec = config_record(o->sim, config);
     rec["planners"] = sc.planners;
-    rec["tips"] = sc.tips;
-    rec["bags"] = sc.bags;
+    rec["tips"] = split_list(o->tips, "--tips");
+    rec["bags"] = split_list(o->bags, "--bag");
     rec["n"] = sc.trials_per_cell;
     rec["first_seed"] = sc.first_seed;
     rec["shard"] = o->shard;
