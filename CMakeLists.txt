@@ -17,10 +17,30 @@ option(CLEARBAG_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/"
 option(CLEARBAG_WITH_LEARN "Build the LibTorch learned planners (module learn)" ON)
 option(CLEARBAG_WITH_SIM "Build the MuJoCo simulation (modules sim, trials)" ON)
 option(CLEARBAG_WITH_ROS "Build the ROS 1 nodes (module ros)" OFF)
+option(CLEARBAG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CLEARBAG_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; implies CLEARBAG_SANITIZE)" OFF)
 
 # Where the real labelled frames live (tests that need them skip when the folder is absent).
 set(CLEARBAG_REAL_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data/real_bags"
     CACHE PATH "Folder with the real labelled frames in the paper's npy format")
+
+# Sanitizers for every target, ours and the tests (docs/reliability.md): a report aborts the
+# process, so that a test or fuzz run fails on it. The fuzz targets need clang's libFuzzer; the
+# libraries get its coverage instrumentation (fuzzer-no-link), harmless in the unit tests.
+if(CLEARBAG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CLEARBAG_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-15)")
+  endif()
+  set(CLEARBAG_SANITIZE ON)
+endif()
+if(CLEARBAG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CLEARBAG_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -57,6 +77,9 @@ if(CLEARBAG_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(CLEARBAG_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(CLEARBAG_BUILD_BENCHMARKS)

@@ -5,6 +5,8 @@
 # The ROS 1 packages are installed in a second, optional step: when they cannot be installed
 # (no network, not bookworm) setup says so and carries on; the build then skips the ros module.
 #   CLEARBAG_WITH_ROS=0 scripts/setup.sh   leaves the ROS 1 packages out
+#   CLEARBAG_WITH_FUZZ=1 scripts/setup.sh  also clang-15 and libFuzzer, for the sanitizer build and
+#                                          the fuzz targets (scripts/sanitize.sh, scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -27,6 +29,9 @@ ros_packages=(
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs python3-rosmaster python3-roslaunch rosout
   python3-rostopic python3-rosnode python3-rosbag python3-sensor-msgs python3-geometry-msgs
 )
+# fuzz: clang-15 with its sanitizer runtimes and libFuzzer (only scripts/sanitize.sh and
+# scripts/fuzz.sh need them).
+fuzz_packages=(clang-15 libclang-common-15-dev libfuzzer-15-dev)
 
 SUDO=""
 [[ $(id -u) -ne 0 ]] && SUDO="sudo"
@@ -58,5 +63,8 @@ if [[ "${CLEARBAG_WITH_ROS:-1}" != "0" ]]; then
   if ! install_missing ROS "${ros_packages[@]}"; then
     echo "setup: WARNING: the ROS 1 packages could not be installed; the ros module will be skipped"
   fi
+fi
+if [[ "${CLEARBAG_WITH_FUZZ:-0}" == "1" ]]; then
+  install_missing fuzz "${fuzz_packages[@]}"
 fi
 echo "setup: done"

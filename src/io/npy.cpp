@@ -124,7 +124,12 @@ Array read(const std::string& path) {
       a.shape.push_back(std::stoull(digits));
     }
   }
-  const std::size_t payload = a.element_count() * dtype_size(a.dtype);
+  std::size_t elements = 1;
+  for (std::size_t d : a.shape)
+    if (__builtin_mul_overflow(elements, d, &elements) || elements > kMaxElements)
+      fail(path, "shape " + shape_string(a.shape) + " has more than " +
+                     std::to_string(kMaxElements) + " elements (refused before reading)");
+  const std::size_t payload = elements * dtype_size(a.dtype);
   const std::streamoff data_start = in.tellg();
   const std::streamoff available = file_size - data_start;
   if (available < static_cast<std::streamoff>(payload))

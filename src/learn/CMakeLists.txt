@@ -11,6 +11,7 @@ add_library(clearbag_learn
   plots.cpp
   nets.cpp
   model.cpp
+  model_file.cpp
   trainer.cpp
   evaluate.cpp
   learned_planner.cpp

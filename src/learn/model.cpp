@@ -6,137 +6,20 @@
 #endif
 
 #include <algorithm>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
-#include "clearbag/core/fnv1a.hpp"
 #include "clearbag/learn/edge_angle.hpp"
+#include "clearbag/learn/model_file.hpp"
 #include "model_impl.hpp"
 
 namespace clearbag::learn {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 namespace {
-constexpr char kMagic[8] = {'C', 'B', 'M', 'O', 'D', 'E', 'L', '\n'};
-
-std::uint64_t fnv1a(const std::string& a, const std::string& b) { return clearbag::fnv1a(b, clearbag::fnv1a(a)); }
-
-json config_to_json(const LearnConfig& c) {
-  return {{"architecture", architecture_name(c.architecture)},
-          {"epochs", c.epochs},
-          {"batch_size", c.batch_size},
-          {"learning_rate", c.learning_rate},
-          {"weight_decay", c.weight_decay},
-          {"seed", c.seed},
-          {"threads", c.threads},
-          {"augment", c.augment},
-          {"augment_flips", c.augment_flips},
-          {"coord_channels", c.coord_channels},
-          {"max_shift_px", c.max_shift_px},
-          {"heatmap_sigma_px", c.heatmap_sigma_px},
-          {"top_k", c.top_k},
-          {"peak_min_distance_px", c.peak_min_distance_px},
-          {"rank", ranking_name(c.rank)},
-          {"angle_source", angle_source_name(c.angle_source)},
-          {"test_time_flips", c.test_time_flips},
-          {"snap_to_edge_px", c.snap_to_edge_px},
-          {"hedge_temperature", c.hedge_temperature},
-          {"hedge_confidence", c.hedge_confidence},
-          {"hedge_shrink", c.hedge_shrink}};
-}
-
-// The training settings are metadata: keys missing from older files keep their defaults.
-LearnConfig config_from_json(const json& j) {
-  LearnConfig c;
-  c.architecture = parse_architecture(j.at("architecture").get<std::string>());
-  c.epochs = j.value("epochs", c.epochs);
-  c.batch_size = j.value("batch_size", c.batch_size);
-  c.learning_rate = j.value("learning_rate", c.learning_rate);
-  c.weight_decay = j.value("weight_decay", c.weight_decay);
-  c.seed = j.value("seed", c.seed);
-  c.threads = j.value("threads", c.threads);
-  c.augment = j.value("augment", c.augment);
-  c.augment_flips = j.value("augment_flips", c.augment_flips);
-  c.coord_channels = j.value("coord_channels", true);  // files from before the key had them
-  c.max_shift_px = j.value("max_shift_px", c.max_shift_px);
-  c.heatmap_sigma_px = j.value("heatmap_sigma_px", c.heatmap_sigma_px);
-  c.top_k = j.value("top_k", c.top_k);
-  c.peak_min_distance_px = j.value("peak_min_distance_px", c.peak_min_distance_px);
-  if (j.contains("rank")) c.rank = parse_ranking(j.at("rank").get<std::string>());
-  if (j.contains("angle_source"))
-    c.angle_source = parse_angle_source(j.at("angle_source").get<std::string>());
-  c.test_time_flips = j.value("test_time_flips", c.test_time_flips);
-  c.snap_to_edge_px = j.value("snap_to_edge_px", c.snap_to_edge_px);
-  c.hedge_temperature = j.value("hedge_temperature", c.hedge_temperature);
-  c.hedge_confidence = j.value("hedge_confidence", c.hedge_confidence);
-  c.hedge_shrink = j.value("hedge_shrink", c.hedge_shrink);
-  return c;
-}
-
-json info_to_json(const ModelInfo& i) {
-  return {{"architecture", architecture_name(i.architecture)},
-          {"input_width", i.input_width},
-          {"input_height", i.input_height},
-          {"input_channels", i.input_channels},
-          {"input_layout", "CHW: R, G, B, depth, depth_valid"},
-          {"norm",
-           {{"mean_rgb", i.stats.mean_rgb},
-            {"std_rgb", i.stats.std_rgb},
-            {"depth_mean_m", i.stats.depth_mean_m},
-            {"depth_std_m", i.stats.depth_std_m}}},
-          {"train_label_mean",
-           {i.train_label_mean.u_px, i.train_label_mean.v_px, i.train_label_mean.theta_deg}},
-          {"train_sessions", i.train_sessions},
-          {"val_sessions", i.val_sessions},
-          {"data_dir", i.data_dir},
-          {"epochs", i.epochs},
-          {"best_epoch", i.best_epoch},
-          {"best_val_loss", i.best_val_loss},
-          {"config", config_to_json(i.config)}};
-}
-// Version 2 files (ensembles) also name the further nets' seeds.
-json info_to_json_v2(const ModelInfo& i) {
-  json j = info_to_json(i);
-  j["ensemble_seeds"] = i.ensemble_seeds;
-  return j;
-}
-
-ModelInfo info_from_json(const json& j) {
-  ModelInfo i;
-  i.architecture = parse_architecture(j.at("architecture").get<std::string>());
-  i.input_width = j.at("input_width");
-  i.input_height = j.at("input_height");
-  i.input_channels = j.at("input_channels");
-  const json& n = j.at("norm");
-  i.stats.mean_rgb = n.at("mean_rgb").get<std::array<float, 3>>();
-  i.stats.std_rgb = n.at("std_rgb").get<std::array<float, 3>>();
-  i.stats.depth_mean_m = n.at("depth_mean_m");
-  i.stats.depth_std_m = n.at("depth_std_m");
-  const auto m = j.at("train_label_mean").get<std::array<double, 3>>();
-  i.train_label_mean = {m[0], m[1], m[2]};
-  i.train_sessions = j.at("train_sessions").get<std::vector<int>>();
-  i.val_sessions = j.at("val_sessions").get<std::vector<int>>();
-  i.data_dir = j.at("data_dir");
-  i.epochs = j.at("epochs");
-  i.best_epoch = j.at("best_epoch");
-  i.best_val_loss =
-      j.at("best_val_loss").is_null() ? std::nan("") : j.at("best_val_loss").get<double>();
-  i.config = config_from_json(j.at("config"));
-  return i;
-}
-
-template <typename T>
-void put(std::string& s, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  s.append(b, sizeof(T));
-}
 // Keeps glibc's malloc from handing the network's temporaries back to the kernel after every
 // forward pass. By default a freed block above the (dynamic) mmap threshold is unmapped and free
 // memory at the top of the heap above the trim threshold is trimmed, so the next pass faults the
@@ -218,16 +101,11 @@ void GraspModel::save(const std::string& path) const {
     }
     archive.save_to(weights);
   }
-  const std::string header =
-      (ensemble ? info_to_json_v2(impl_->info) : info_to_json(impl_->info)).dump();
-  const std::string payload = weights.str();
-  std::string blob(kMagic, sizeof(kMagic));
-  put<std::uint32_t>(blob, ensemble ? kModelFormatVersion : 1u);
-  put<std::uint64_t>(blob, header.size());
-  blob += header;
-  put<std::uint64_t>(blob, payload.size());
-  blob += payload;
-  put<std::uint64_t>(blob, fnv1a(header, payload));
+  ModelFile file;
+  file.version = ensemble ? kModelFormatVersion : 1u;
+  file.info = impl_->info;
+  file.weights = weights.str();
+  const std::string blob = serialize_model_file(file);
   const fs::path p(path);
   if (p.has_parent_path()) {
     std::error_code ec;
@@ -247,72 +125,9 @@ void GraspModel::save(const std::string& path) const {
 }
 
 GraspModel GraspModel::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": model file not found or not readable");
-  const std::string blob((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::size_t pos = 0;
-  auto need = [&](std::size_t n, const char* what) {
-    if (blob.size() - pos < n)
-      throw InputError(path + ": model file truncated: expected " + std::to_string(n) +
-                       " more bytes for " + what + " at offset " + std::to_string(pos) +
-                       ", file has " + std::to_string(blob.size()));
-  };
-  auto get_u64 = [&](const char* what) {
-    need(8, what);
-    std::uint64_t v;
-    std::memcpy(&v, blob.data() + pos, 8);
-    pos += 8;
-    return v;
-  };
-  need(sizeof(kMagic), "the magic");
-  if (std::memcmp(blob.data(), kMagic, sizeof(kMagic)) != 0)
-    throw InputError(
-        path +
-        ": not a clearbag model file (bad magic; expected a file written by clearbag train)");
-  pos = sizeof(kMagic);
-  need(4, "the format version");
-  std::uint32_t version;
-  std::memcpy(&version, blob.data() + pos, 4);
-  pos += 4;
-  if (version < 1 || version > kModelFormatVersion)
-    throw InputError(path + ": model format version " + std::to_string(version) +
-                     ", this clearbag reads versions 1 to " + std::to_string(kModelFormatVersion) +
-                     " (retrain with clearbag train)");
-  const std::uint64_t jn = get_u64("the header length");
-  need(jn, "the JSON header");
-  const std::string header = blob.substr(pos, jn);
-  pos += jn;
-  const std::uint64_t pn = get_u64("the weights length");
-  need(pn, "the weights");
-  const std::string payload = blob.substr(pos, pn);
-  pos += pn;
-  const std::uint64_t hash = get_u64("the checksum");
-  if (hash != fnv1a(header, payload))
-    throw InputError(path + ": model file corrupt (checksum mismatch)");
-  if (pos != blob.size())
-    throw InputError(path + ": model file has " + std::to_string(blob.size() - pos) +
-                     " unexpected trailing bytes");
-  ModelInfo info;
-  try {
-    const json hj = json::parse(header);
-    info = info_from_json(hj);
-    if (version >= 2) info.ensemble_seeds = hj.at("ensemble_seeds").get<std::vector<unsigned>>();
-  } catch (const std::exception& e) {
-    throw InputError(path + ": bad model header: " + e.what());
-  }
-  if (version >= 2 && (info.ensemble_seeds.empty() || info.architecture != Architecture::kHeatmap))
-    throw InputError(path + ": bad model header: a version 2 file holds an ensemble of heatmap "
-                     "nets (ensemble_seeds lists at least one)");
-  if (info.input_width != kNetWidth || info.input_height != kNetHeight ||
-      info.input_channels != kInputChannels)
-    throw InputError(path + ": model input is " + std::to_string(info.input_channels) + "x" +
-                     std::to_string(info.input_height) + "x" + std::to_string(info.input_width) +
-                     ", this clearbag builds " + std::to_string(kInputChannels) + "x36x64 inputs");
-  try {
-    info.config.validate();
-  } catch (const std::exception& e) {
-    throw InputError(path + ": bad config in model header: " + e.what());
-  }
+  ModelFile file = parse_model_file(read_model_file_bytes(path), path);
+  const ModelInfo& info = file.info;
+  const std::string& payload = file.weights;
   GraspModel model(info);
   try {
     std::istringstream ws(payload);

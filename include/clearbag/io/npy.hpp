@@ -16,6 +16,10 @@ namespace clearbag::npy {
 /// Element types clearbag reads and writes, by NumPy dtype string.
 enum class DType { kUint8, kUint16, kFloat32, kFloat64 };
 
+/// The most elements an array read may have (2^32, a 4 GiB payload of bytes): a header claiming
+/// more (or a shape whose product overflows) is refused before anything is allocated.
+inline constexpr std::size_t kMaxElements = std::size_t(1) << 32;
+
 /// "<u1", "<u2", "<f4", "<f8".
 const char* dtype_descr(DType t);
 std::size_t dtype_size(DType t);
@@ -33,7 +37,9 @@ struct Array {
   T* data() { return reinterpret_cast<T*>(bytes.data()); }
 };
 
-/// Reads an .npy file. Throws InputError naming the path on any problem.
+/// Reads an .npy file. Throws InputError naming the path on any problem, including a shape of more
+/// than kMaxElements elements or a payload that is not exactly shape x dtype bytes, both checked
+/// against the file's size before the payload is allocated.
 Array read(const std::string& path);
 
 /// Reads an .npy file and checks its dtype and number of dimensions (and any dimension given as
