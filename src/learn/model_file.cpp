@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "clearbag/core/errors.hpp"
@@ -18,6 +19,30 @@ namespace {
 constexpr char kMagic[8] = {'C', 'B', 'M', 'O', 'D', 'E', 'L', '\n'};
 
 std::uint64_t fnv1a(const std::string& a, const std::string& b) { return clearbag::fnv1a(b, clearbag::fnv1a(a)); }
+
+// get<int> of a JSON float is a plain cast, undefined beyond the type's range (1e300): integer
+// fields must be JSON integers that fit.
+template <typename T>
+T integer(const json& v, const std::string& key) {
+  const bool fits =
+      v.is_number_unsigned()
+          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+          : v.is_number_integer() && v.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
+                v.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max());
+  if (!fits) throw InputError(key + ": expected an integer in the range of its type, got " + v.dump());
+  return static_cast<T>(v.is_number_unsigned() ? v.get<std::uint64_t>() : v.get<std::int64_t>());
+}
+template <typename T>
+T integer_or(const json& j, const std::string& key, T fallback) {
+  return j.is_object() && j.contains(key) ? integer<T>(j.at(key), key) : fallback;
+}
+template <typename T>
+std::vector<T> integers(const json& v, const std::string& key) {
+  if (!v.is_array()) throw InputError(key + ": expected an array of integers, got " + v.dump());
+  std::vector<T> out;
+  for (const json& e : v) out.push_back(integer<T>(e, key));
+  return out;
+}
 
 json config_to_json(const LearnConfig& c) {
   return {{"architecture", architecture_name(c.architecture)},
@@ -47,18 +72,18 @@ json config_to_json(const LearnConfig& c) {
 LearnConfig config_from_json(const json& j) {
   LearnConfig c;
   c.architecture = parse_architecture(j.at("architecture").get<std::string>());
-  c.epochs = j.value("epochs", c.epochs);
-  c.batch_size = j.value("batch_size", c.batch_size);
+  c.epochs = integer_or(j, "epochs", c.epochs);
+  c.batch_size = integer_or(j, "batch_size", c.batch_size);
   c.learning_rate = j.value("learning_rate", c.learning_rate);
   c.weight_decay = j.value("weight_decay", c.weight_decay);
-  c.seed = j.value("seed", c.seed);
-  c.threads = j.value("threads", c.threads);
+  c.seed = integer_or(j, "seed", c.seed);
+  c.threads = integer_or(j, "threads", c.threads);
   c.augment = j.value("augment", c.augment);
   c.augment_flips = j.value("augment_flips", c.augment_flips);
   c.coord_channels = j.value("coord_channels", true);  // files from before the key had them
-  c.max_shift_px = j.value("max_shift_px", c.max_shift_px);
+  c.max_shift_px = integer_or(j, "max_shift_px", c.max_shift_px);
   c.heatmap_sigma_px = j.value("heatmap_sigma_px", c.heatmap_sigma_px);
-  c.top_k = j.value("top_k", c.top_k);
+  c.top_k = integer_or(j, "top_k", c.top_k);
   c.peak_min_distance_px = j.value("peak_min_distance_px", c.peak_min_distance_px);
   if (j.contains("rank")) c.rank = parse_ranking(j.at("rank").get<std::string>());
   if (j.contains("angle_source"))
@@ -102,9 +127,9 @@ json info_to_json_v2(const ModelInfo& i) {
 ModelInfo info_from_json(const json& j) {
   ModelInfo i;
   i.architecture = parse_architecture(j.at("architecture").get<std::string>());
-  i.input_width = j.at("input_width");
-  i.input_height = j.at("input_height");
-  i.input_channels = j.at("input_channels");
+  i.input_width = integer<int>(j.at("input_width"), "input_width");
+  i.input_height = integer<int>(j.at("input_height"), "input_height");
+  i.input_channels = integer<int>(j.at("input_channels"), "input_channels");
   const json& n = j.at("norm");
   i.stats.mean_rgb = n.at("mean_rgb").get<std::array<float, 3>>();
   i.stats.std_rgb = n.at("std_rgb").get<std::array<float, 3>>();
@@ -112,11 +137,11 @@ ModelInfo info_from_json(const json& j) {
   i.stats.depth_std_m = n.at("depth_std_m");
   const auto m = j.at("train_label_mean").get<std::array<double, 3>>();
   i.train_label_mean = {m[0], m[1], m[2]};
-  i.train_sessions = j.at("train_sessions").get<std::vector<int>>();
-  i.val_sessions = j.at("val_sessions").get<std::vector<int>>();
+  i.train_sessions = integers<int>(j.at("train_sessions"), "train_sessions");
+  i.val_sessions = integers<int>(j.at("val_sessions"), "val_sessions");
   i.data_dir = j.at("data_dir");
-  i.epochs = j.at("epochs");
-  i.best_epoch = j.at("best_epoch");
+  i.epochs = integer<int>(j.at("epochs"), "epochs");
+  i.best_epoch = integer<int>(j.at("best_epoch"), "best_epoch");
   i.best_val_loss =
       j.at("best_val_loss").is_null() ? std::nan("") : j.at("best_val_loss").get<double>();
   i.config = config_from_json(j.at("config"));
@@ -198,7 +223,7 @@ ModelFile parse_model_file(const std::string& blob, const std::string& path) {
   try {
     const json hj = json::parse(header);
     info = info_from_json(hj);
-    if (version >= 2) info.ensemble_seeds = hj.at("ensemble_seeds").get<std::vector<unsigned>>();
+    if (version >= 2) info.ensemble_seeds = integers<unsigned>(hj.at("ensemble_seeds"), "ensemble_seeds");
   } catch (const std::exception& e) {
     throw InputError(path + ": bad model header: " + e.what());
   }

@@ -1080,8 +1080,14 @@ SimState World::save_state() const {
 }
 
 void World::restore_state(const SimState& s) {
+  // Every array copied into the model below must have the model's size.
   if (static_cast<int>(s.qpos.size()) != m_->nq || static_cast<int>(s.qvel.size()) != m_->nv ||
+      static_cast<int>(s.act.size()) != m_->na || static_cast<int>(s.ctrl.size()) != m_->nu ||
+      static_cast<int>(s.mocap_pos.size()) != 3 * m_->nmocap ||
+      static_cast<int>(s.mocap_quat.size()) != 4 * m_->nmocap ||
       static_cast<int>(s.eq_active.size()) != m_->neq ||
+      static_cast<int>(s.eq_obj2id.size()) != m_->neq ||
+      static_cast<int>(s.eq_data.size()) != mjNEQDATA * m_->neq ||
       static_cast<int>(s.tendon_range.size()) != 2 * m_->ntendon)
     throw InputError("World::restore_state: the state is for another model (nq " +
                      std::to_string(s.qpos.size()) + ", expected " + std::to_string(m_->nq) + ")");
@@ -1130,6 +1136,13 @@ void read_vec(std::ifstream& f, std::vector<T>& v, const std::string& path) {
   std::uint64_t n = 0;
   f.read(reinterpret_cast<char*>(&n), sizeof n);
   if (!f || n > (1u << 24)) throw InputError("SimState: corrupt state file " + path);
+  // The bytes must be in the file before the vector is sized by a length read from it.
+  const std::streamoff here = f.tellg();
+  f.seekg(0, std::ios::end);
+  const std::streamoff left = f.tellg() - here;
+  f.seekg(here);
+  if (left < 0 || n > static_cast<std::uint64_t>(left) / sizeof(T))
+    throw InputError("SimState: truncated state file " + path);
   v.resize(n);
   f.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!f) throw InputError("SimState: truncated state file " + path);

@@ -1,6 +1,7 @@
 #include "clearbag/trials/outcome.hpp"
 
 #include <array>
+#include <type_traits>
 #include <utility>
 
 #include "clearbag/core/errors.hpp"
@@ -24,11 +25,23 @@ constexpr std::array<std::pair<FailureMode, const char*>, 10> kModeNames{{
 template <typename T>
 T field(const nlohmann::json& j, const char* name) {
   if (!j.contains(name)) throw InputError(std::string("trial record: missing field '") + name + "'");
+  const nlohmann::json& v = j.at(name);
+  // get<integer> of a JSON float is a plain cast (undefined for 1e300): integers must be integers.
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    if (!(std::is_unsigned_v<T> ? v.is_number_unsigned() : v.is_number_integer()))
+      throw InputError(std::string("trial record: field '") + name + "' must be an integer" +
+                       (std::is_unsigned_v<T> ? " >= 0" : "") + ", got " + v.dump());
+  }
   try {
-    return j.at(name).get<T>();
+    return v.get<T>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("trial record: field '") + name + "' is malformed: " + e.what());
   }
+}
+// A field that may be absent (then `fallback`); present, it must have the right type.
+template <typename T>
+T optional_field(const nlohmann::json& j, const char* name, T fallback) {
+  return j.contains(name) ? field<T>(j, name) : fallback;
 }
 }  // namespace
 
@@ -76,7 +89,7 @@ TrialOutcome outcome_from_json(const nlohmann::json& j) {
   o.spec.tips = field<std::string>(j, "tips");
   o.spec.bag = field<std::string>(j, "bag");
   o.spec.seed = field<std::uint64_t>(j, "seed");
-  o.spec.fidelity = j.value("fidelity", std::string("pinch"));
+  o.spec.fidelity = optional_field<std::string>(j, "fidelity", "pinch");
   o.success = field<bool>(j, "success");
   o.failure = failure_mode_from_string(field<std::string>(j, "failure"));
   if (j.contains("grasp") && !j["grasp"].is_null()) {
@@ -84,9 +97,9 @@ TrialOutcome outcome_from_json(const nlohmann::json& j) {
     if (p.size() != 3) throw InputError("trial record: grasp.p_WG must have 3 entries");
     o.grasp = GraspPose{{p[0], p[1], p[2]}, field<double>(j["grasp"], "theta")};
   }
-  o.decide_time_s = j.value("decide_time_s", 0.0);
-  o.landed_on = j.value("landed_on", std::string());
-  o.wall_time_s = j.value("wall_time_s", 0.0);
+  o.decide_time_s = optional_field<double>(j, "decide_time_s", 0.0);
+  o.landed_on = optional_field<std::string>(j, "landed_on", "");
+  o.wall_time_s = optional_field<double>(j, "wall_time_s", 0.0);
   if (j.contains("details")) o.details = j["details"];
   return o;
 }

@@ -59,7 +59,7 @@ std::vector<TrialOutcome> read_trials(const std::string& path) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(lines[i]);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
       if (i + 1 == lines.size()) break;  // an interrupted append: rerun that trial
       throw InputError(path + ": line " + std::to_string(i + 1) + " is not JSON: " + e.what());
     }

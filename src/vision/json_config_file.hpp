@@ -3,13 +3,41 @@
 // (prefixed with the path) for a bad value.
 #pragma once
 
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "clearbag/core/errors.hpp"
 
 namespace clearbag::vision::detail {
+
+/// A JSON value that does not fit the field it is read into.
+struct WrongValue : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// value.get_to(field), except that an integer field takes only a JSON integer within its range:
+/// get_to converts a JSON float with a plain cast, undefined behaviour beyond the range (1e300).
+template <typename T>
+void read_value(const nlohmann::json& value, T& field) {
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    const bool fits =
+        value.is_number_unsigned()
+            ? value.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+            : value.is_number_integer() &&
+                  value.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
+                  value.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max());
+    if (!fits) throw WrongValue("expected an integer in the range of the field's type");
+    field = static_cast<T>(value.is_number_unsigned() ? value.get<std::uint64_t>()
+                                                      : value.get<std::int64_t>());
+  } else {
+    value.get_to(field);
+  }
+}
 
 /// Reads the JSON object j key by key for the config type named `type` (for messages):
 /// `read_key(key, value)` sets the field named key and returns true, or returns false for an
@@ -25,6 +53,8 @@ void read_config_keys(const nlohmann::json& j, const std::string& type, ReadKey 
       known = read_key(key, value);
     } catch (const nlohmann::json::exception& e) {
       throw ConfigError(type + "." + key + ": wrong type (" + value.dump() + "): " + e.what());
+    } catch (const WrongValue& e) {
+      throw ConfigError(type + "." + key + ": wrong type (" + value.dump() + "): " + e.what());
     }
     if (!known) throw ConfigError(type + ": unknown key '" + key + "'");
   }
@@ -33,7 +63,7 @@ void read_config_keys(const nlohmann::json& j, const std::string& type, ReadKey 
 /// One X-macro entry of a read_key lambda with parameters (key, value) and the config `c`.
 #define CLEARBAG_CONFIG_READ_FIELD(f) \
   if (key == #f) {                    \
-    value.get_to(c.f);                \
+    detail::read_value(value, c.f);   \
     return true;                      \
   }
 

@@ -1,5 +1,7 @@
 // The border planner's JSON config file (vision/border_planner.hpp): what loads passes
 // validate(), and to_json -> from_json gives the same config.
+#include <nlohmann/json.hpp>
+
 #include "clearbag/core/errors.hpp"
 #include "clearbag/vision/border_planner.hpp"
 #include "fuzz_util.hpp"

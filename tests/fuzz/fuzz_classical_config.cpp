@@ -1,5 +1,7 @@
 // The classical planner's JSON config file (vision/classical_config.hpp): what loads passes
 // validate(), and to_json -> from_json gives the same config.
+#include <nlohmann/json.hpp>
+
 #include "clearbag/core/errors.hpp"
 #include "clearbag/vision/classical_config.hpp"
 #include "fuzz_util.hpp"

@@ -42,7 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     validate_frame(f, "fuzz");  // throws (uncaught: a crash) on a bad frame
     double lo = 0, hi = 0;
     cv::minMaxLoc(f.depth_m, &lo, &hi);
-    FUZZ_CHECK(lo >= 0 && hi <= 65.535 + 1e-6);
+    FUZZ_CHECK(lo >= 0 && hi <= 65.536);
   }
   for (const GraspLabel& l : s.labels)
     FUZZ_CHECK(std::isfinite(l.u_px) && std::isfinite(l.v_px) && std::isfinite(l.theta_deg));

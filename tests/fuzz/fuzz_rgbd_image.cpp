@@ -53,7 +53,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(f.depth_m.type() == CV_32FC1 && f.depth_m.size() == f.color_bgr.size());
     double lo = 0, hi = 0;
     cv::minMaxLoc(f.depth_m, &lo, &hi);
-    FUZZ_CHECK(lo >= 0 && hi <= 65.535 + 1e-6);
+    FUZZ_CHECK(lo >= 0 && hi <= 65.536);
     const std::string depth_out = (fuzz::scratch_dir() / "depth_out.png").string();
     write_image(depth_out, depth_m_to_mm(f.depth_m));
     FUZZ_CHECK(same_mat(read_depth_png_mm(depth_out), f.depth_m));

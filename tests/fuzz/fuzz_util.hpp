@@ -25,13 +25,19 @@ namespace clearbag::fuzz {
     }                                                                                  \
   } while (0)
 
-/// A scratch folder of this process (under TMPDIR, else /tmp), made once.
+/// A scratch folder of this process (under TMPDIR, else /dev/shm when present: files in memory
+/// double the executions per second; else /tmp), made once.
 inline const std::filesystem::path& scratch_dir() {
   static const std::filesystem::path dir = [] {
     const char* tmp = std::getenv("TMPDIR");
-    std::filesystem::path d = std::filesystem::path(tmp && *tmp ? tmp : "/tmp") /
+    const char* base = tmp && *tmp ? tmp : std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp";
+    std::filesystem::path d = std::filesystem::path(base) /
                               ("clearbag_fuzz_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(scratch_dir(), ec);
+    });
     return d;
   }();
   return dir;
