@@ -5,20 +5,32 @@
 # build-asan/fuzz-artifacts/<target>/ (add it to the corpus as regress-NAME once fixed).
 #   scripts/fuzz.sh [SECONDS]         each target for SECONDS (default 60)
 #   scripts/fuzz.sh --runs N          each target until N executions (e.g. 1000000)
+#   scripts/fuzz.sh SECONDS --runs N  whichever comes first
 #   CLEARBAG_FUZZ_TARGETS="fuzz_npy fuzz_sim_state" scripts/fuzz.sh 30   only those targets
 #   CLEARBAG_FUZZ_JOBS=2 scripts/fuzz.sh 600                       two targets at a time
 # New inputs the fuzzer finds go to build-asan/fuzz-work/<target>/, never into the committed
 # corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-limit=(-max_total_time=60)
-mode="60 s"
-if [[ "${1:-}" == "--runs" ]]; then
-  limit=(-runs="${2:?--runs needs a number}")
-  mode="${2} executions"
-elif [[ -n "${1:-}" ]]; then
-  limit=(-max_total_time="$1")
-  mode="$1 s"
+limit=()
+mode=""
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --runs)
+      limit+=(-runs="${2:?--runs needs a number}")
+      mode+="${mode:+, at most }$2 executions"
+      shift 2
+      ;;
+    *)
+      limit+=(-max_total_time="$1")
+      mode+="${mode:+, at most }$1 s"
+      shift
+      ;;
+  esac
+done
+if [[ ${#limit[@]} -eq 0 ]]; then
+  limit=(-max_total_time=60)
+  mode="60 s"
 fi
 bin=build-asan/fuzz
 [[ -d $bin ]] || { echo "fuzz.sh: $bin not found: run scripts/sanitize.sh first" >&2; exit 2; }

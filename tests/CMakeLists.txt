@@ -11,7 +11,9 @@ function(clearbag_add_tests module)
     CLEARBAG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEARBAG_CLI="$<TARGET_FILE:clearbag>")
   target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  add_dependencies(test_${module} clearbag)  # CLI tests run the clearbag binary
+  if(module MATCHES "^(cli|learn|ros)$")
+    add_dependencies(test_${module} clearbag)  # these tests run the clearbag binary
+  endif()
   # The ros tests measure rates and latencies on loopback: they run alone, not beside other tests.
   set(schedule "")
   if(module STREQUAL "ros")

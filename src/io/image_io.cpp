@@ -34,8 +34,8 @@ bool jpeg_size(std::istream& in, ImageHeader* h) {
     if (!in.read(reinterpret_cast<char*>(b), 2)) return false;
     const std::uint32_t len = big_endian(b, 2);
     if (len < 2) return false;
-    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 &&
-                     marker != 0xCC;
+    const bool sof =
+        marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (sof) {
       if (len < 7 || !in.read(reinterpret_cast<char*>(b), 5)) return false;
       h->height = static_cast<int>(big_endian(b + 1, 2));
@@ -51,8 +51,8 @@ cv::Mat read_any(const std::string& path, int flags) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
   const ImageHeader h = read_image_header(path);
   if (h.width <= 0 || h.height <= 0)
-    throw InputError(path + ": image header gives an empty size " + std::to_string(h.width) +
-                     "x" + std::to_string(h.height));
+    throw InputError(path + ": image header gives an empty size " + std::to_string(h.width) + "x" +
+                     std::to_string(h.height));
   if (static_cast<long long>(h.width) * h.height > kMaxImagePixels)
     throw InputError(path + ": image header claims " + std::to_string(h.width) + "x" +
                      std::to_string(h.height) + " pixels, more than the " +

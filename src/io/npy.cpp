@@ -17,11 +17,16 @@ namespace {
 
 bool parse_descr(const std::string& descr, DType* out) {
   // '|u1' is how NumPy spells single bytes; '<' little-endian for the rest.
-  if (descr == "|u1" || descr == "<u1") *out = DType::kUint8;
-  else if (descr == "<u2") *out = DType::kUint16;
-  else if (descr == "<f4") *out = DType::kFloat32;
-  else if (descr == "<f8") *out = DType::kFloat64;
-  else return false;
+  if (descr == "|u1" || descr == "<u1")
+    *out = DType::kUint8;
+  else if (descr == "<u2")
+    *out = DType::kUint16;
+  else if (descr == "<f4")
+    *out = DType::kFloat32;
+  else if (descr == "<f8")
+    *out = DType::kFloat64;
+  else
+    return false;
   return true;
 }
 
@@ -29,20 +34,28 @@ bool parse_descr(const std::string& descr, DType* out) {
 
 const char* dtype_descr(DType t) {
   switch (t) {
-    case DType::kUint8: return "|u1";
-    case DType::kUint16: return "<u2";
-    case DType::kFloat32: return "<f4";
-    case DType::kFloat64: return "<f8";
+    case DType::kUint8:
+      return "|u1";
+    case DType::kUint16:
+      return "<u2";
+    case DType::kFloat32:
+      return "<f4";
+    case DType::kFloat64:
+      return "<f8";
   }
   return "?";
 }
 
 std::size_t dtype_size(DType t) {
   switch (t) {
-    case DType::kUint8: return 1;
-    case DType::kUint16: return 2;
-    case DType::kFloat32: return 4;
-    case DType::kFloat64: return 8;
+    case DType::kUint8:
+      return 1;
+    case DType::kUint16:
+      return 2;
+    case DType::kFloat32:
+      return 4;
+    case DType::kFloat64:
+      return 8;
   }
   return 0;
 }
@@ -108,7 +121,8 @@ Array read(const std::string& path) {
   if (!parse_descr(m[1].str(), &a.dtype))
     fail(path, "unsupported dtype '" + m[1].str() + "' (expected uint8, <u2, <f4 or <f8)");
   if (!std::regex_search(header, m, fortran_re)) fail(path, "header has no 'fortran_order'");
-  if (m[1].str() == "True") fail(path, "Fortran-ordered arrays are not supported (expected C order)");
+  if (m[1].str() == "True")
+    fail(path, "Fortran-ordered arrays are not supported (expected C order)");
   if (!std::regex_search(header, m, shape_re)) fail(path, "header has no 'shape'");
   {
     std::string dims = m[1].str();
@@ -184,7 +198,8 @@ void write(const std::string& path, const Array& array) {
                                 static_cast<unsigned char>(header.size() >> 8)};
   out.write(reinterpret_cast<const char*>(len), 2);
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  out.write(reinterpret_cast<const char*>(array.bytes.data()), static_cast<std::streamsize>(payload));
+  out.write(reinterpret_cast<const char*>(array.bytes.data()),
+            static_cast<std::streamsize>(payload));
   if (!out) fail(path, "write failed");
 }
 

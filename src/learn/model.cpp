@@ -74,7 +74,8 @@ void GraspModel::add_member(GraspModel&& other) {
     throw InputError("an ensemble holds heatmap nets only");
   if (a.stats.mean_rgb != b.stats.mean_rgb || a.stats.std_rgb != b.stats.std_rgb ||
       a.stats.depth_mean_m != b.stats.depth_mean_m || a.stats.depth_std_m != b.stats.depth_std_m)
-    throw InputError("ensemble members must share the normalisation (train them on the same frames)");
+    throw InputError(
+        "ensemble members must share the normalisation (train them on the same frames)");
   if (a.config.coord_channels != b.config.coord_channels)
     throw InputError("ensemble members must all have or all lack the coordinate channels");
   impl_->members.push_back(other.impl_->net);

@@ -18,7 +18,9 @@ using nlohmann::json;
 namespace {
 constexpr char kMagic[8] = {'C', 'B', 'M', 'O', 'D', 'E', 'L', '\n'};
 
-std::uint64_t fnv1a(const std::string& a, const std::string& b) { return clearbag::fnv1a(b, clearbag::fnv1a(a)); }
+std::uint64_t fnv1a(const std::string& a, const std::string& b) {
+  return clearbag::fnv1a(b, clearbag::fnv1a(a));
+}
 
 // get<int> of a JSON float is a plain cast, undefined beyond the type's range (1e300): integer
 // fields must be JSON integers that fit.
@@ -27,9 +29,11 @@ T integer(const json& v, const std::string& key) {
   const bool fits =
       v.is_number_unsigned()
           ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
-          : v.is_number_integer() && v.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
+          : v.is_number_integer() &&
+                v.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
                 v.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max());
-  if (!fits) throw InputError(key + ": expected an integer in the range of its type, got " + v.dump());
+  if (!fits)
+    throw InputError(key + ": expected an integer in the range of its type, got " + v.dump());
   return static_cast<T>(v.is_number_unsigned() ? v.get<std::uint64_t>() : v.get<std::int64_t>());
 }
 template <typename T>
@@ -223,12 +227,14 @@ ModelFile parse_model_file(const std::string& blob, const std::string& path) {
   try {
     const json hj = json::parse(header);
     info = info_from_json(hj);
-    if (version >= 2) info.ensemble_seeds = integers<unsigned>(hj.at("ensemble_seeds"), "ensemble_seeds");
+    if (version >= 2)
+      info.ensemble_seeds = integers<unsigned>(hj.at("ensemble_seeds"), "ensemble_seeds");
   } catch (const std::exception& e) {
     throw InputError(path + ": bad model header: " + e.what());
   }
   if (version >= 2 && (info.ensemble_seeds.empty() || info.architecture != Architecture::kHeatmap))
-    throw InputError(path + ": bad model header: a version 2 file holds an ensemble of heatmap "
+    throw InputError(path +
+                     ": bad model header: a version 2 file holds an ensemble of heatmap "
                      "nets (ensemble_seeds lists at least one)");
   if (info.input_width != kNetWidth || info.input_height != kNetHeight ||
       info.input_channels != kInputChannels)
@@ -243,7 +249,8 @@ ModelFile parse_model_file(const std::string& blob, const std::string& path) {
   if (!(std::isfinite(m.u_px) && std::isfinite(m.v_px) && std::isfinite(m.theta_deg)))
     throw InputError(path + ": bad model header: train_label_mean must be finite");
   if (!norm_ok)
-    throw InputError(path + ": bad model header: the normalisation statistics must be finite "
+    throw InputError(path +
+                     ": bad model header: the normalisation statistics must be finite "
                      "with positive standard deviations");
   try {
     info.config.validate();

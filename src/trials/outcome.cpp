@@ -24,7 +24,8 @@ constexpr std::array<std::pair<FailureMode, const char*>, 10> kModeNames{{
 
 template <typename T>
 T field(const nlohmann::json& j, const char* name) {
-  if (!j.contains(name)) throw InputError(std::string("trial record: missing field '") + name + "'");
+  if (!j.contains(name))
+    throw InputError(std::string("trial record: missing field '") + name + "'");
   const nlohmann::json& v = j.at(name);
   // get<integer> of a JSON float is a plain cast (undefined for 1e300): integers must be integers.
   if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {

@@ -3,6 +3,7 @@
 // (prefixed with the path) for a bad value.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <limits>
@@ -27,7 +28,8 @@ void read_value(const nlohmann::json& value, T& field) {
   if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
     const bool fits =
         value.is_number_unsigned()
-            ? value.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+            ? value.get<std::uint64_t>() <=
+                  static_cast<std::uint64_t>(std::numeric_limits<T>::max())
             : value.is_number_integer() &&
                   value.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
                   value.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max());
@@ -37,6 +39,14 @@ void read_value(const nlohmann::json& value, T& field) {
   } else {
     value.get_to(field);
   }
+}
+
+/// The same for each element of a fixed-size array (the JSON array must have N elements).
+template <typename T, std::size_t N>
+void read_value(const nlohmann::json& value, std::array<T, N>& field) {
+  if (!value.is_array() || value.size() != N)
+    throw WrongValue("expected an array of " + std::to_string(N) + " elements");
+  for (std::size_t i = 0; i < N; ++i) read_value(value[i], field[i]);
 }
 
 /// Reads the JSON object j key by key for the config type named `type` (for messages):

@@ -21,7 +21,8 @@ std::atomic<long> g_allocations{0};
 // file's delete: an alloc-dealloc mismatch under AddressSanitizer).
 namespace {
 void* counted_alloc(std::size_t n, std::size_t align) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (n == 0) n = 1;
   if (align <= alignof(std::max_align_t)) return std::malloc(n);
   return std::aligned_alloc(align, (n + align - 1) / align * align);
@@ -84,12 +85,15 @@ TEST(NoAllocation, ControlStepAllocatesNothing) {
   PdController pd(model);
   KinematicsWorkspace ws(model);
   Jacobian67 J;
-  PoseTrajectory traj(tool_pose(model, model.q_neutral), [&] {
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.translation() << 0.5, 0.1, 0.0;
-    X.linear() = R_WG_from_yaw(1.0);
-    return X;
-  }(), 0.0, 2.0);
+  PoseTrajectory traj(
+      tool_pose(model, model.q_neutral),
+      [&] {
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() << 0.5, 0.1, 0.0;
+        X.linear() = R_WG_from_yaw(1.0);
+        return X;
+      }(),
+      0.0, 2.0);
   JointVector q = model.q_neutral;
   long n = 0;
   {

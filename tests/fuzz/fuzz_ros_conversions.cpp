@@ -44,7 +44,8 @@ void check_images(const std::string& color_bytes, const std::string& depth_bytes
       double lo = 0, hi = 0;
       cv::minMaxLoc(d, &lo, &hi);
       FUZZ_CHECK(cv::checkRange(d) && lo >= 0);
-      FUZZ_CHECK(same_mat(cbros::depth_from_message(cbros::image_to_message(d, 0, "cam"), "/rt"), d));
+      FUZZ_CHECK(
+          same_mat(cbros::depth_from_message(cbros::image_to_message(d, 0, "cam"), "/rt"), d));
     } catch (const InputError&) {
     }
   }
@@ -53,7 +54,8 @@ void check_images(const std::string& color_bytes, const std::string& depth_bytes
       if (const auto K = cbros::intrinsics_from_message(info, "/info")) {
         FUZZ_CHECK(std::isfinite(K->fx) && K->fx > 0 && std::isfinite(K->fy) && K->fy > 0);
         FUZZ_CHECK(std::isfinite(K->cx) && std::isfinite(K->cy));
-        const auto back = cbros::intrinsics_from_message(cbros::camera_info_to_message(*K, 0, "c"), "/rt");
+        const auto back =
+            cbros::intrinsics_from_message(cbros::camera_info_to_message(*K, 0, "c"), "/rt");
         FUZZ_CHECK(back && back->fx == K->fx && back->fy == K->fy && back->cx == K->cx &&
                    back->cy == K->cy && back->width == K->width && back->height == K->height);
       }
@@ -63,7 +65,7 @@ void check_images(const std::string& color_bytes, const std::string& depth_bytes
   // The frame of all three.
   try {
     const RgbdFrame f = cbros::frame_from_messages(color, rd.ok() ? &depth : nullptr,
-                                                 ri.ok() ? &info : nullptr, "/camera");
+                                                   ri.ok() ? &info : nullptr, "/camera");
     validate_frame(f, "fuzz");  // throws (uncaught: a crash) on a bad frame
     FUZZ_CHECK(std::isfinite(f.stamp_s));
   } catch (const InputError&) {

@@ -17,12 +17,12 @@ namespace clearbag::fuzz {
 
 /// Aborts with a message when `cond` is false: a reader accepted something that breaks the type's
 /// invariants, or a save -> load round trip changed what was loaded.
-#define FUZZ_CHECK(cond)                                                               \
-  do {                                                                                 \
-    if (!(cond)) {                                                                     \
+#define FUZZ_CHECK(cond)                                                                        \
+  do {                                                                                          \
+    if (!(cond)) {                                                                              \
       std::fprintf(stderr, "fuzz invariant violated: %s (%s:%d)\n", #cond, __FILE__, __LINE__); \
-      std::abort();                                                                    \
-    }                                                                                  \
+      std::abort();                                                                             \
+    }                                                                                           \
   } while (0)
 
 /// A scratch folder of this process (under TMPDIR, else /dev/shm when present: files in memory
@@ -30,9 +30,11 @@ namespace clearbag::fuzz {
 inline const std::filesystem::path& scratch_dir() {
   static const std::filesystem::path dir = [] {
     const char* tmp = std::getenv("TMPDIR");
-    const char* base = tmp && *tmp ? tmp : std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp";
-    std::filesystem::path d = std::filesystem::path(base) /
-                              ("clearbag_fuzz_" + std::to_string(::getpid()));
+    const char* base = tmp && *tmp                                 ? tmp
+                       : std::filesystem::is_directory("/dev/shm") ? "/dev/shm"
+                                                                   : "/tmp";
+    std::filesystem::path d =
+        std::filesystem::path(base) / ("clearbag_fuzz_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     std::atexit([] {
       std::error_code ec;

@@ -46,7 +46,8 @@ RgbdFrame small_frame(int w, int h, int seed) {
       f.color_bgr.at<cv::Vec3b>(r, c) = cv::Vec3b(uchar(4 * c + seed), uchar(6 * r), uchar(90));
       f.depth_m.at<float>(r, c) = (r == 1 && c == 2) ? 0.f : 0.001f * float(600 + 3 * r + c);
     }
-  cv::rectangle(f.color_bgr, cv::Rect(w / 3, h / 3, w / 3 + 1, h / 3 + 1), cv::Scalar(250, 250, 250), -1);
+  cv::rectangle(f.color_bgr, cv::Rect(w / 3, h / 3, w / 3 + 1, h / 3 + 1),
+                cv::Scalar(250, 250, 250), -1);
   return f;
 }
 
@@ -76,7 +77,8 @@ void dataset_seeds() {
     write_session(dir.string(), s);
     const std::string labels = with_labels ? slurp(dir / "grasp_targets_0.npy") : "";
     put("fuzz_paper_dataset", with_labels ? "seed-labelled" : "seed-unlabelled",
-        fuzz::pack<3>({slurp(dir / "rgb_frames_0.npy"), slurp(dir / "depth_frames_0.npy"), labels}));
+        fuzz::pack<3>(
+            {slurp(dir / "rgb_frames_0.npy"), slurp(dir / "depth_frames_0.npy"), labels}));
   }
 }
 
@@ -121,10 +123,12 @@ void model_seeds() {
 }
 
 void config_seeds() {
-  put("fuzz_classical_config", "seed-defaults.json", vision::to_json(vision::ClassicalConfig{}).dump(2));
+  put("fuzz_classical_config", "seed-defaults.json",
+      vision::to_json(vision::ClassicalConfig{}).dump(2));
   put("fuzz_classical_config", "seed-partial.json", R"({"depth_min_valid_m": 0.3})");
   put("fuzz_border_config", "seed-defaults.json", vision::to_json(vision::BorderConfig{}).dump(2));
-  put("fuzz_control_config", "seed-defaults.json", control::to_json(control::ControlConfig{}).dump(2));
+  put("fuzz_control_config", "seed-defaults.json",
+      control::to_json(control::ControlConfig{}).dump(2));
   put("fuzz_control_config", "seed-partial.json", R"({"tool_length_m": 0.1, "executor": {}})");
 }
 
@@ -164,7 +168,8 @@ void trial_seeds() {
   b.failure = trials::FailureMode::kNoGraspFound;
   const std::string lines = trials::to_json(a).dump() + "\n" + trials::to_json(b).dump() + "\n";
   put("fuzz_trial_records", "seed-two-records.jsonl", lines);
-  put("fuzz_trial_records", "seed-torn-last-line.jsonl", lines + trials::to_json(a).dump().substr(0, 40));
+  put("fuzz_trial_records", "seed-torn-last-line.jsonl",
+      lines + trials::to_json(a).dump().substr(0, 40));
 }
 
 #ifdef CLEARBAG_FUZZ_HAVE_ROS
@@ -196,10 +201,16 @@ void ros_seeds() {
     return enc([](fuzz::Writer& w, const sensor_msgs::Image& x) { fuzz::write_image(w, x); },
                cbros::image_to_message(m, 12.5, "camera_color_optical_frame"));
   };
-  const std::string info = enc([](fuzz::Writer& w, const sensor_msgs::CameraInfo& x) { fuzz::write_camera_info(w, x); },
-                               cbros::camera_info_to_message(K, 12.5, "camera_color_optical_frame"));
-  const std::string joints = enc([](fuzz::Writer& w, const sensor_msgs::JointState& x) { fuzz::write_joint_state(w, x); }, jmsg);
-  const std::string status = enc([](fuzz::Writer& w, const intera_core_msgs::IODeviceStatus& x) { fuzz::write_io_status(w, x); }, io);
+  const std::string info =
+      enc([](fuzz::Writer& w, const sensor_msgs::CameraInfo& x) { fuzz::write_camera_info(w, x); },
+          cbros::camera_info_to_message(K, 12.5, "camera_color_optical_frame"));
+  const std::string joints =
+      enc([](fuzz::Writer& w, const sensor_msgs::JointState& x) { fuzz::write_joint_state(w, x); },
+          jmsg);
+  const std::string status =
+      enc([](fuzz::Writer& w,
+             const intera_core_msgs::IODeviceStatus& x) { fuzz::write_io_status(w, x); },
+          io);
   put("fuzz_ros_conversions", "seed-16uc1-depth",
       fuzz::pack<5>({img(f.color_bgr), img(depth_m_to_mm(f.depth_m)), info, joints, status}));
   put("fuzz_ros_conversions", "seed-32fc1-depth",

@@ -163,7 +163,8 @@ inline void write_io_status(Writer& w, const intera_core_msgs::IODeviceStatus& m
   w.time(m.time);
   w.str(m.device.name), w.str(m.device.status.tag);
   w.pod<std::uint32_t>(static_cast<std::uint32_t>(m.signals.size()));
-  for (const auto& s : m.signals) w.str(s.name), w.str(s.format), w.str(s.data), w.str(s.status.tag);
+  for (const auto& s : m.signals)
+    w.str(s.name), w.str(s.format), w.str(s.data), w.str(s.status.tag);
 }
 
 }  // namespace clearbag::fuzz

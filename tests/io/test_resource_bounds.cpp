@@ -19,7 +19,8 @@ namespace {
 // An .npy file with the given header and payload bytes.
 std::string npy_file(const fs::path& path, const std::string& descr, const std::string& shape,
                      std::size_t payload_bytes) {
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+  std::string header =
+      "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
   header.append((64 - (10 + header.size() + 1) % 64) % 64, ' ');
   header.push_back('\n');
   std::ofstream out(path, std::ios::binary);

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/fnv1a.hpp"
 #include "clearbag/learn/model_file.hpp"
 #include "common/test_util.hpp"
 
@@ -66,4 +67,28 @@ TEST(LearnModelFile, NonPositiveNormalisationOrNonFiniteLabelMeanIsRefused) {
   f.info.train_label_mean.v_px = std::numeric_limits<double>::infinity();  // JSON writes null
   msg = test::input_error([&] { parse_model_file(serialize_model_file(f), "m.cbm"); });
   EXPECT_NE(msg.find("m.cbm: bad model header"), std::string::npos) << msg;
+}
+
+TEST(LearnModelFile, IntegerFieldsOfTheHeaderTakeOnlyIntegersInRange) {
+  // The header's JSON with a float where an integer belongs (a plain cast would be undefined).
+  const std::string blob = serialize_model_file(small_file());
+  const std::string from = "\"best_epoch\":0";
+  for (const std::string to : {"\"best_epoch\":1e300", "\"best_epoch\":4294967296"}) {
+    std::string header = blob.substr(20, blob.size() - 20 - 8 - 8 - 7);  // JSON, before weights
+    const auto at = header.find(from);
+    ASSERT_NE(at, std::string::npos) << header;
+    header.replace(at, from.size(), to);
+    ModelFile f = small_file();
+    // Rebuild a file around the edited header with serialize_model_file's layout.
+    std::string edited = blob.substr(0, 12);
+    const std::uint64_t jn = header.size(), pn = f.weights.size();
+    edited.append(reinterpret_cast<const char*>(&jn), 8);
+    edited += header;
+    edited.append(reinterpret_cast<const char*>(&pn), 8);
+    edited += f.weights;
+    const std::uint64_t h = fnv1a(f.weights, fnv1a(header));
+    edited.append(reinterpret_cast<const char*>(&h), 8);
+    const std::string msg = test::input_error([&] { parse_model_file(edited, "m.cbm"); });
+    EXPECT_NE(msg.find("m.cbm: bad model header: best_epoch"), std::string::npos) << msg;
+  }
 }

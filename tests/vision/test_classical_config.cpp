@@ -85,3 +85,17 @@ TEST(ClassicalConfig, LoadNamesTheFile) {
   EXPECT_NE(msg.find(path), std::string::npos) << "'" << msg << "'";
   EXPECT_THROW(load_classical_config(path + ".missing"), InputError);
 }
+
+TEST(ClassicalConfig, IntegerFieldsTakeOnlyIntegersInRange) {
+  // A JSON float read into an int is a plain cast, undefined beyond int's range: refused instead.
+  auto message = [](const nlohmann::json& j) {
+    return clearbag::test::config_error([&] { classical_config_from_json(j); });
+  };
+  EXPECT_NE(message({{"depth_min_window_samples", 1e300}}).find("depth_min_window_samples"),
+            std::string::npos);
+  EXPECT_NE(message({{"depth_min_window_samples", 4294967296LL}}).find("range"), std::string::npos);
+  EXPECT_NE(message({{"ball_hsv_low", {1e300, 0, 0}}}).find("ball_hsv_low"), std::string::npos);
+  EXPECT_NE(message({{"ball_hsv_low", {1, 2}}}).find("3 elements"), std::string::npos);
+  EXPECT_EQ(classical_config_from_json({{"depth_min_window_samples", 4}}).depth_min_window_samples,
+            4);
+}

@@ -32,9 +32,13 @@ struct Array {
 
   std::size_t element_count() const;
   template <typename T>
-  const T* data() const { return reinterpret_cast<const T*>(bytes.data()); }
+  const T* data() const {
+    return reinterpret_cast<const T*>(bytes.data());
+  }
   template <typename T>
-  T* data() { return reinterpret_cast<T*>(bytes.data()); }
+  T* data() {
+    return reinterpret_cast<T*>(bytes.data());
+  }
 };
 
 /// Reads an .npy file. Throws InputError naming the path on any problem, including a shape of more
