@@ -62,9 +62,13 @@ run_one() {
   local work=build-asan/fuzz-work/$t art=build-asan/fuzz-artifacts/$t/
   mkdir -p "$work" "$art"
   local start=$SECONDS rc=0
-  "$bin/$t" "${limit[@]}" -max_len="$(max_len "$t")" -timeout=30 -rss_limit_mb=3072 \
+  # The target's scratch files (tests/fuzz/fuzz_util.hpp), in memory where possible, removed after.
+  local scratch
+  scratch=$(mktemp -d "$([[ -d /dev/shm ]] && echo /dev/shm || echo /tmp)/clearbag_fuzz_$t.XXXXXX")
+  TMPDIR=$scratch "$bin/$t" "${limit[@]}" -max_len="$(max_len "$t")" -timeout=30 -rss_limit_mb=3072 \
     -print_final_stats=1 $(dict "$t") -artifact_prefix="$art" "$work" "tests/fuzz/corpus/$t" \
     >"build-asan/fuzz-logs/$t.log" 2>&1 || rc=$?
+  rm -rf "$scratch"
   local execs
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-asan/fuzz-logs/$t.log" | grep -o '[0-9]*$' | tail -1)
   local crashes
