@@ -21,7 +21,11 @@ cmake --build build-asan -j "$(nproc)" --target "${targets[@]}"
 [[ "${CLEARBAG_SANITIZE_BUILD_ONLY:-0}" == "1" ]] && exit 0
 source scripts/sanitizer_env.sh
 cd build-asan
-if [[ $# -eq 0 ]]; then
-  set -- -L '^(core|io|vision|control|learn|trials|fuzz)$'
+if [[ $# -gt 0 ]]; then
+  exec ctest --output-on-failure -j "$(nproc)" "$@"
 fi
-ctest --output-on-failure -j "$(nproc)" "$@"
+ctest --output-on-failure -j "$(nproc)" -L '^(core|io|vision|control|learn|fuzz)$'
+# The trials tests render: the GL driver leaks a few hundred bytes that LeakSanitizer reports
+# from an unloaded module (Mesa is unloaded at eglTerminate), where tests/sanitizers/lsan.supp
+# cannot match it by name. They run with ASan and UBSan fatal but without the leak check.
+ASAN_OPTIONS="${ASAN_OPTIONS}:detect_leaks=0" ctest --output-on-failure -j "$(nproc)" -L '^trials$'
