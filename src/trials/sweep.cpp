@@ -65,7 +65,7 @@ TrialLog parse_trials(std::string_view text, const std::string& name) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for 1e999
       throw InputError(name + ": line " + std::to_string(line_no) + " is not JSON: " + e.what());
     }
     try {
