@@ -156,7 +156,7 @@ void sim_state_seeds() {
 
 void trial_seeds() {
   trials::TrialOutcome a;
-  a.spec = {"classical", "tape", "crumpled", 7, "pinch"};
+  a.spec = {"classical", trials::Tips::kTape, trials::Bag::kCrumpled, 7, trials::Fidelity::kPinch};
   a.success = true;
   a.grasp = GraspPose{{0.55, -0.02, -0.015}, 1.2};
   a.decide_time_s = 2.5;
@@ -164,7 +164,7 @@ void trial_seeds() {
   a.wall_time_s = 41.0;
   a.details = {{"ridge_height_m", 0.012}};
   trials::TrialOutcome b;
-  b.spec = {"learned", "rubber", "flat", 3, "full"};
+  b.spec = {"learned", trials::Tips::kRubber, trials::Bag::kFlat, 3, trials::Fidelity::kFull};
   b.failure = trials::FailureMode::kNoGraspFound;
   const std::string lines = trials::to_json(a).dump() + "\n" + trials::to_json(b).dump() + "\n";
   put("fuzz_trial_records", "seed-two-records.jsonl", lines);

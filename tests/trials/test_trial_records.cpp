@@ -15,7 +15,7 @@ TEST(OutcomeRecord, MalformedLinesAndFieldsAreInputErrorsNamingTheFile) {
   const auto d = test::temp_dir("records_malformed");
   const std::string path = (d / "trials.jsonl").string();
   TrialOutcome o;
-  o.spec = {"classical", "tape", "flat", 3, "pinch"};
+  o.spec = {"classical", Tips::kTape, Bag::kFlat, 3, Fidelity::kPinch};
   const std::string good = to_json(o).dump();
   auto message = [&](const std::string& text) {
     std::ofstream(path) << text;
