@@ -39,6 +39,18 @@ endif()
 if(TARGET clearbag_sim)
   # clearbag_trials (built with sim): the calibration test's Wilson interval (trials/stats.hpp).
   clearbag_add_tests(sim clearbag_sim clearbag_vision clearbag_trials)
+  if(TARGET clearbag_trials_sim)
+    # The scripted pinch and the calibration (trials side: they drive the arm with the executor's
+    # motions) exercise the physics in test_world.cpp and test_calibration.cpp.
+    target_link_libraries(test_sim PRIVATE clearbag_trials_sim)
+    # Long (about 40 scripted pinches): the calibration table of the code against the real
+    # observations. Not in the default run: `ctest -C long -L sim_long`.
+    add_test(NAME sim_long.CalibrationTableReproducesTheRealObservations
+             COMMAND test_sim --gtest_filter=SimCalibration.CalibrationTableReproducesTheRealObservations
+             CONFIGURATIONS long)
+    set_tests_properties(sim_long.CalibrationTableReproducesTheRealObservations PROPERTIES
+                         ENVIRONMENT CLEARBAG_SIM_LONG=1 LABELS sim_long TIMEOUT 3600)
+  endif()
 endif()
 if(TARGET clearbag_trials)
   clearbag_add_tests(trials clearbag_trials clearbag_vision)

@@ -12,7 +12,7 @@ namespace {
 
 // One PdController::update = FK + Jacobian + damped pseudo-inverse + PD + safety checks.
 double control_step_us(int repetitions) {
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::PdController pd(model);
   const control::PoseTrajectory traj(
       control::tool_pose(model, model.q_neutral),

@@ -24,7 +24,7 @@ struct TrackOptions {
   double duration_s = 10.0;
   double rate_hz = 200.0;
   double settle_s = 5.0;
-  double tool_length_m = control::kDefaultToolLengthM;
+  double tool_length_m = clearbag::kDefaultToolLengthM;
   int delay_cycles = 0;
   double noise_rad_s = 0.0;
   bool json = false;
@@ -48,7 +48,7 @@ nlohmann::json counts_json(const std::array<int, control::kControlStatusCount>& 
 }
 
 void run_sweep(const TrackOptions& o, control::TrackRequest req) {
-  const control::ArmModel model(control::sawyer_description(o.tool_length_m));
+  const control::ArmModel model(clearbag::sawyer_description(o.tool_length_m));
   const control::TrackSweepResult r =
       control::track_sweep(model, model.q_neutral, req, o.sweep, o.seed);
   nlohmann::json j;
@@ -125,7 +125,7 @@ void run_sequence(const TrackOptions& o, const control::TrackRequest& req, contr
   if (!(o.object_width_m >= 0.0 && o.object_width_m <= 0.042))
     throw InputError("--object-width: expected [0, 0.042] m, got " +
                      std::to_string(o.object_width_m));
-  const control::ArmModel model(control::sawyer_description(o.tool_length_m));
+  const control::ArmModel model(clearbag::sawyer_description(o.tool_length_m));
   control::KinematicRobotConfig rc = req.robot;
   rc.period_s = 1.0 / req.rate_hz;
   if (o.object_width_m > 0.0) rc.object_width_m = o.object_width_m;
@@ -203,7 +203,7 @@ void run_track(const TrackOptions& opts) {
     throw InputError("--tool-length: expected [0, 0.5] m, got " + std::to_string(o.tool_length_m));
   if (o.sweep > 0) return run_sweep(o, req);
   if (o.sequence) return run_sequence(o, req, cfg.executor, o.duration_opt->count() > 0);
-  const control::ArmModel model(control::sawyer_description(o.tool_length_m));
+  const control::ArmModel model(clearbag::sawyer_description(o.tool_length_m));
   const control::TrackResult r = control::track_goal(model, model.q_neutral, req);
 
   const nlohmann::json counts = counts_json(r.status_counts);

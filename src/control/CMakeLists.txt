@@ -1,7 +1,6 @@
 # clearbag_control: SO(3), trajectories, the robot model, the PD controller, the de-noiser, the
 # executor, the kinematic robot. Eigen only (through clearbag_core).
 add_library(clearbag_control
-  robot_description.cpp
   so3.cpp
   trajectory.cpp
   kinematics.cpp

@@ -1,7 +1,10 @@
-# clearbag_core: frames, units, grasp types, camera models, errors, the robot interface. Eigen only.
+# clearbag_core: frames, units, grasp types, camera models, errors, the robot interface and the
+# one robot description (links, limits, tool offset) that the controller and the simulator read.
+# Eigen only.
 add_library(clearbag_core
   camera_model.cpp
   progress.cpp
+  robot_description.cpp
 )
 add_library(clearbag::core ALIAS clearbag_core)
 target_include_directories(clearbag_core PUBLIC

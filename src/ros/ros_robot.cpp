@@ -65,7 +65,7 @@ struct RosRobot::Impl {
   std::string cycle_phase;
   double cycle_move_duration_s = 0.0;
 
-  Impl(const RosRobotConfig& c, const control::RobotDescription& robot)
+  Impl(const RosRobotConfig& c, const clearbag::RobotDescription& robot)
       : config(c), guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
 
   void on_state(const sensor_msgs::JointStateConstPtr& msg) {
@@ -201,7 +201,7 @@ struct RosRobot::Impl {
   }
 };
 
-RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::RobotDescription& robot)
+RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::RobotDescription& robot)
     : config_(std::move(config)) {
   config_.validate();
   impl_ = std::make_unique<Impl>(config_, robot);

@@ -1,5 +1,6 @@
 # clearbag_sim: the MuJoCo world (arm from the one robot description, gripper, table, ball, bag),
-# the capture model, the offscreen RGB-D renderer with the film shading and sensor model.
+# the capture model, the offscreen RGB-D renderer with the film shading and sensor model. It takes
+# joint velocity and gripper commands and never depends on the controller (clearbag_control).
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h PATHS /usr/include /usr/local/include)
 find_library(MUJOCO_LIBRARY mujoco)
 find_library(EGL_LIBRARY EGL)
@@ -13,17 +14,22 @@ add_library(clearbag_sim
   sim_config.cpp
   camera_setup.cpp
   mjcf_builder.cpp
+  model_cache.cpp
   world.cpp
+  capture_model.cpp
+  bag_setup.cpp
+  ground_truth.cpp
+  sim_state.cpp
+  step_profile.cpp
+  grasp_outcome.cpp
   mujoco_robot.cpp
-  pinch.cpp
-  calibration.cpp
   renderer.cpp
   realism.cpp
   contacts.cpp
 )
 add_library(clearbag::sim ALIAS clearbag_sim)
 target_include_directories(clearbag_sim SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(clearbag_sim PUBLIC clearbag_control clearbag_io ${MUJOCO_LIBRARY})
+target_link_libraries(clearbag_sim PUBLIC clearbag_core clearbag_io ${MUJOCO_LIBRARY})
 if(EGL_LIBRARY AND GL_LIBRARY)
   target_link_libraries(clearbag_sim PUBLIC ${EGL_LIBRARY} ${GL_LIBRARY})
 endif()

@@ -45,8 +45,8 @@ using BodyBits = std::vector<std::pair<std::string, std::vector<GeomBits>>>;
 // the explicit velocity servo stable at dt = 1 ms.
 constexpr double kArmArmature[7] = {0.4, 0.4, 0.2, 0.2, 0.05, 0.05, 0.05};
 
-void write_collisions(std::ostringstream& x, const control::LinkDescription& link) {
-  using S = control::CollisionPrimitive::Shape;
+void write_collisions(std::ostringstream& x, const clearbag::LinkDescription& link) {
+  using S = clearbag::CollisionPrimitive::Shape;
   for (const auto& c : link.collisions) {
     x << "<geom class=\"arm\" pos=\"" << v3(c.xyz) << "\" ";
     switch (c.shape) {
@@ -63,7 +63,7 @@ void write_collisions(std::ostringstream& x, const control::LinkDescription& lin
   }
 }
 
-void write_inertial(std::ostringstream& x, const control::LinkDescription& link) {
+void write_inertial(std::ostringstream& x, const clearbag::LinkDescription& link) {
   if (link.mass_kg <= 0) return;
   const auto& I = link.inertia;  // ixx ixy ixz iyy iyz izz
   x << std::setprecision(10) << "<inertial pos=\"" << v3(link.com) << "\" mass=\"" << link.mass_kg
@@ -71,7 +71,7 @@ void write_inertial(std::ostringstream& x, const control::LinkDescription& link)
     << " " << I[4] << "\"/>\n";
 }
 
-void write_gripper(std::ostringstream& x, const control::RobotDescription& robot,
+void write_gripper(std::ostringstream& x, const clearbag::RobotDescription& robot,
                    const SimConfig& cfg, BodyBits& bodies) {
   const auto& g = kGripper;
   const double z_E = robot.X_HE.translation().z();
@@ -177,15 +177,12 @@ BagLayout make_bag_layout(const BagParams& p) {
   return L;
 }
 
-std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescription& robot) {
-  cfg.validate();
+namespace {
+
+// The file's parts, in MJCF order. `bodies` collects every body's geom bits for the exclusions.
+void write_header(std::ostringstream& x, const SimConfig& cfg) {
   using namespace collision_bits;
   const auto& bp = cfg.bag_params;
-  const BagLayout bag = make_bag_layout(bp);
-  const double zt = cfg.table_z_m;
-  std::ostringstream x;
-  BodyBits bodies;  // collision bits of every body's geoms, for the exclusions below
-  x << std::setprecision(10);
   x << "<mujoco model=\"clearbag_world\">\n";
   x << "<compiler angle=\"radian\" autolimits=\"true\" balanceinertia=\"true\"/>\n";
   x << "<option timestep=\"" << cfg.timestep_s << "\" solver=\"CG\" iterations=\""
@@ -206,7 +203,7 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     << "\" friction=\"" << bp.film_friction
     << " 0.001 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\" condim=\"3\" group=\"3\" "
        "rgba=\"0.9 0.9 0.95 0.3\"/>"
-    << "<joint type=\"slide\" damping=\"0.0005\" armature=\"0.00002\"/>"
+    << "<joint type=\"slide\" damping=\"" << bp.film_damping_n_s_m << "\" armature=\"0.00002\"/>"
     << "<site size=\"0.001\" group=\"5\"/></default>\n"
     << "</default>\n";
   x << "<asset><texture name=\"sky\" type=\"skybox\" builtin=\"flat\" rgb1=\"0.3 0.3 0.3\" "
@@ -215,6 +212,13 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
        "<material name=\"table\" rgba=\"0.55 0.5 0.45 1\"/>"
        "<material name=\"ball\" rgba=\"1 0.42 0.15 1\" emission=\"0.4\" specular=\"0.3\" shininess=\"0.3\"/>"
        "</asset>\n";
+}
+
+// The world body's fixed parts: lights, the table and its mat, the camera.
+void write_scene(std::ostringstream& x, const SimConfig& cfg, BodyBits& bodies) {
+  using namespace collision_bits;
+  const auto& bp = cfg.bag_params;
+  const double zt = cfg.table_z_m;
   x << "<worldbody>\n";
   // Lights: one key light with shadow, two fills.
   x << "<light name=\"key\" pos=\"0.8 -0.2 1.6\" dir=\"-0.2 0.2 -1\" diffuse=\"0.7 0.7 0.7\" "
@@ -239,11 +243,16 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     x << "<camera name=\"rgbd\" pos=\"" << v3(X_WC.translation()) << "\" xyaxes=\"" << v3(xm) << " "
       << v3(ym) << "\" fovy=\"" << camera_fovy_deg(cfg.camera) << "\"/>\n";
   }
+}
+
+void write_arm(std::ostringstream& x, const SimConfig& cfg, const clearbag::RobotDescription& robot,
+               BodyBits& bodies) {
+  using namespace collision_bits;
   // The arm, from the one robot description.
   int depth = 0;
   for (const auto& link : robot.chain) {
     x << "<body name=\"" << link.link_name << "\" pos=\"" << v3(link.origin_xyz) << "\" quat=\""
-      << quat_of(control::rotation_from_rpy(link.origin_rpy)) << "\">\n";
+      << quat_of(clearbag::rotation_from_rpy(link.origin_rpy)) << "\">\n";
     ++depth;
     if (link.revolute) {
       const int jidx = std::stoi(link.joint_name.substr(link.joint_name.size() - 1));
@@ -264,6 +273,13 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     }
   }
   for (; depth > 0; --depth) x << "</body>\n";
+}
+
+// The ball, the film particles and the mocap handles that crumple the bag.
+void write_ball_and_film(std::ostringstream& x, const SimConfig& cfg, const BagLayout& bag, BodyBits& bodies) {
+  using namespace collision_bits;
+  const auto& bp = cfg.bag_params;
+  const double zt = cfg.table_z_m;
   // The ball (meets film, pad faces and the table).
   x << "<body name=\"ball\" pos=\"" << kBagCentreX << " " << kBagCentreY << " "
     << zt + 2 * bp.particle_radius_m + bp.ball_radius_m << "\"><freejoint name=\"ball_free\"/>"
@@ -283,43 +299,32 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     const bool ball_sphere = bp.has_ball_contact_spheres();
     const int ball_bit = ball_sphere ? 0 : kBall;
     const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | ball_bit) : ball_bit;
-    const int tile_ca = n.layer != FilmLayer::kTop && bp.top_rests_on_tiles ? kFilmTop : 0;
+    const int tile_ca = 0;  // the tiles meet only the soles (their contype against the pads' affinity)
     const std::string film = "film_" + std::to_string(k);
-    if (cfg.tile_bodies) {
-      bodies.push_back({film, {GeomBits{ct, ca}}});
-      bodies.push_back({"tile_" + std::to_string(k), {GeomBits{kTile, tile_ca}}});
-      if (ball_sphere) bodies.push_back({"ballcontact_" + std::to_string(k), {GeomBits{0, kBall}}});
-    } else {
-      std::vector<GeomBits> film_geoms = {GeomBits{ct, ca}, GeomBits{kTile, tile_ca}};
-      if (ball_sphere) film_geoms.push_back(GeomBits{0, kBall});
-      bodies.push_back({film, film_geoms});
-    }
+    std::vector<GeomBits> film_geoms = {GeomBits{ct, ca}, GeomBits{kTile, tile_ca}};
+    if (ball_sphere) film_geoms.push_back(GeomBits{0, kBall});
+    bodies.push_back({film, film_geoms});
     x << "<body name=\"" << film << "\" pos=\"" << kBagCentreX + n.x_m << " " << kBagCentreY + n.y_m
       << " " << zt + n.z0_m << "\" childclass=\"film\">"
       << "<joint name=\"film_" << k << "_x\" axis=\"1 0 0\"/><joint name=\"film_" << k
       << "_y\" axis=\"0 1 0\"/><joint name=\"film_" << k << "_z\" axis=\"0 0 1\"/>"
       << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca << "\"/>";
-    // The tile: in the particle's body, or in a massless body welded to it (SimConfig::tile_bodies;
-    // either way the geom after the particle's sphere, so geom ids are the same).
-    if (cfg.tile_bodies) x << "<body name=\"tile_" << k << "\">";
+    // The tile, then the ball's sphere: geoms of the particle's own body.
     x << "<geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m
       << " " << bp.tile_half_thickness_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
       << tile_ca << "\"/>";
-    if (cfg.tile_bodies) x << "</body>";
-    // The ball's sphere after the tile (with tile_bodies in a body of its own after the tile's:
-    // MuJoCo numbers a body's geoms before its children's), so geom ids are the same either way.
-    if (ball_sphere) {
-      if (cfg.tile_bodies) x << "<body name=\"ballcontact_" << k << "\">";
+    if (ball_sphere)
       x << "<geom size=\"" << bp.ball_contact_radius_m << "\" mass=\"0\" contype=\"0\" conaffinity=\"" << kBall
         << "\"/>";
-      if (cfg.tile_bodies) x << "</body>";
-    }
     x << "<site name=\"fs_" << k << "\"/></body>\n";
   }
   // Mocap handles that crumple the bag by displacement (see World::crumple).
   for (int h = 0; h < 2; ++h)
     x << "<body name=\"pusher_" << h << "\" mocap=\"true\" pos=\"0 0 -1\"/>\n";
   x << "</worldbody>\n";
+}
+
+void write_film_links(std::ostringstream& x, const BagLayout& bag) {
   // Film edges: inextensible links between neighbours (equalities on spatial tendons), length-
   // limited diagonals against shear, and bending struts along the zip strip.
   struct Link { int a, b; int kind; };  // kind 0 edge, 1 diagonal, 2 zip strut
@@ -365,18 +370,22 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
     x << "<connect name=\"grab_" << h << "\" body1=\"pusher_" << h
       << "\" body2=\"film_0\" anchor=\"0 0 0\" active=\"false\" solref=\"0.01 1\"/>\n";
   x << "</equality>\n";
-  if (cfg.exclude_inert_pairs) {
-    // Body pairs whose geoms can never meet by their bits (SimConfig::exclude_inert_pairs): MuJoCo
-    // pairs bodies by bounding boxes first and rejects such geom pairs one by one afterwards.
-    // Two bodies of one geom each MuJoCo's broad phase pairs only when their bits meet: no need.
-    x << "<contact>\n";
-    for (std::size_t a = 0; a < bodies.size(); ++a)
-      for (std::size_t b = a + 1; b < bodies.size(); ++b)
-        if ((bodies[a].second.size() > 1 || bodies[b].second.size() > 1) &&
-            !can_meet(bodies[a].second, bodies[b].second))
-          x << "<exclude body1=\"" << bodies[a].first << "\" body2=\"" << bodies[b].first << "\"/>\n";
-    x << "</contact>\n";
-  }
+}
+
+// Body pairs whose geoms can never meet by their bits: MuJoCo pairs bodies by bounding boxes first
+// and rejects such geom pairs one by one afterwards; excluding them is exact and cheaper. Two
+// bodies of one geom each MuJoCo's broad phase pairs only when their bits meet: no need.
+void write_exclusions(std::ostringstream& x, const BodyBits& bodies) {
+  x << "<contact>\n";
+  for (std::size_t a = 0; a < bodies.size(); ++a)
+    for (std::size_t b = a + 1; b < bodies.size(); ++b)
+      if ((bodies[a].second.size() > 1 || bodies[b].second.size() > 1) &&
+          !can_meet(bodies[a].second, bodies[b].second))
+        x << "<exclude body1=\"" << bodies[a].first << "\" body2=\"" << bodies[b].first << "\"/>\n";
+  x << "</contact>\n";
+}
+
+void write_actuators(std::ostringstream& x, const clearbag::RobotDescription& robot) {
   // Contacts between a pad face and the film never exist (bits); film particles that start
   // touching neighbours in the other layer are fine (the layers are 1 cm apart at rest).
   x << "<actuator>\n";
@@ -386,6 +395,23 @@ std::string build_world_mjcf(const SimConfig& cfg, const control::RobotDescripti
   x << "<motor name=\"finger_l\" joint=\"finger_l\" ctrlrange=\"-40 40\"/>\n"
        "<motor name=\"finger_r\" joint=\"finger_r\" ctrlrange=\"-40 40\"/>\n";
   x << "</actuator>\n</mujoco>\n";
+}
+
+}  // namespace
+
+std::string build_world_mjcf(const SimConfig& cfg, const clearbag::RobotDescription& robot) {
+  cfg.validate();
+  const BagLayout bag = make_bag_layout(cfg.bag_params);
+  std::ostringstream x;
+  BodyBits bodies;  // collision bits of every body's geoms, for the exclusions
+  x << std::setprecision(10);
+  write_header(x, cfg);
+  write_scene(x, cfg, bodies);
+  write_arm(x, cfg, robot, bodies);
+  write_ball_and_film(x, cfg, bag, bodies);
+  write_film_links(x, bag);
+  write_exclusions(x, bodies);
+  write_actuators(x, robot);
   return x.str();
 }
 

@@ -42,12 +42,6 @@ void SimConfig::validate() const {
   check(solver_iterations >= 5, "solver_iterations", solver_iterations, ">= 5");
   check(episode_timestep_s == 0 || (episode_timestep_s > 0 && episode_timestep_s <= 0.005), "episode_timestep_s",
         episode_timestep_s, "0 (= timestep_s) or in (0, 0.005] s");
-  check(episode_solver_iterations == 0 || episode_solver_iterations >= 5, "episode_solver_iterations",
-        episode_solver_iterations, "0 (= solver_iterations) or >= 5");
-  check(std::isfinite(episode_film_damping_scale) && episode_film_damping_scale >= 0 && episode_film_damping_scale <= 100,
-        "episode_film_damping_scale", episode_film_damping_scale, "in [0, 100]");
-  check(std::isfinite(lift_drag_reference_s) && lift_drag_reference_s >= 0 && lift_drag_reference_s <= 60,
-        "lift_drag_reference_s", lift_drag_reference_s, "0 (off) or in (0, 60] s");
   check(solver_tolerance > 0 && solver_tolerance <= 1e-3, "solver_tolerance", solver_tolerance, "in (0, 1e-3]");
   check(std::isfinite(table_z_m), "table_z_m", table_z_m, "finite");
   check(max_speed_m_s > 0, "max_speed_m_s", max_speed_m_s, "> 0");
@@ -66,6 +60,8 @@ void SimConfig::validate() const {
         b.zip_mass_fraction, "in [0, 0.9)");
   check(b.top_slack >= 0 && b.top_slack < 0.5, "bag_params.top_slack", b.top_slack, "in [0, 0.5)");
   check(b.film_friction > 0, "bag_params.film_friction", b.film_friction, "> 0");
+  check(std::isfinite(b.film_damping_n_s_m) && b.film_damping_n_s_m > 0 && b.film_damping_n_s_m <= 0.01,
+        "bag_params.film_damping_n_s_m", b.film_damping_n_s_m, "in (0, 0.01] N s/m");
   check(b.ball_radius_m > 0.005, "bag_params.ball_radius_m", b.ball_radius_m, "> 0.005 m");
   check(b.ball_contact_radius_m >= b.particle_radius_m && b.ball_contact_radius_m < 0.01,
         "bag_params.ball_contact_radius_m", b.ball_contact_radius_m, "in [particle_radius_m, 0.01) m");

@@ -16,10 +16,12 @@ target_include_directories(clearbag_trials SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS}
 clearbag_warnings(clearbag_trials)
 
 # clearbag_trials_sim: the same trial in the MuJoCo world (fidelities full and pinch, ground-truth
-# outcomes, recordings) and the sim-verified data set. A second target so that clearbag_trials
+# outcomes, recordings), the scripted pinch and its calibration, and the sim-verified data set. A second target so that clearbag_trials
 # never depends on MuJoCo; built only when clearbag_sim is.
 if(TARGET clearbag_sim)
   add_library(clearbag_trials_sim
+    sim/pinch.cpp
+    sim/calibration.cpp
     sim/sim_trial.cpp
     sim/sim_dataset.cpp
   )

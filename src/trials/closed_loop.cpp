@@ -85,7 +85,7 @@ PerceptionResult perceive(Camera& camera, GraspPlanner& planner, const ClosedLoo
 control::ExecutionResult execute(Robot& robot, const GraspPose& grasp, const ClosedLoopConfig& config,
                                  const CycleObserver& observer) {
   config.validate();
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::GraspExecutor executor(model, config.executor);
   return control::run_grasp(robot, executor, grasp, config.max_execute_s, observer);
 }

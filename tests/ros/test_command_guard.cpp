@@ -5,7 +5,7 @@
 #include <limits>
 #include <random>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "common/test_util.hpp"
@@ -15,7 +15,7 @@ using clearbag::JointVector;
 
 namespace {
 struct Sawyer {
-  clearbag::control::RobotDescription d = clearbag::control::sawyer_description();
+  clearbag::RobotDescription d = clearbag::sawyer_description();
   cr::CommandGuard make(cr::CommandGuardConfig c = {}) const {
     return cr::CommandGuard(c, d.lower_limits(), d.upper_limits(), d.velocity_limits());
   }

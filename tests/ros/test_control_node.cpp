@@ -12,7 +12,7 @@
 #include <mutex>
 #include <random>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "ros_graph.hpp"
 
@@ -104,8 +104,8 @@ JointVector velocity_of(const intera_core_msgs::JointCommand& m) {
   return v ? *v : JointVector::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
-const clearbag::control::RobotDescription& sawyer() {
-  static const auto d = clearbag::control::sawyer_description();
+const clearbag::RobotDescription& sawyer() {
+  static const auto d = clearbag::sawyer_description();
   return d;
 }
 

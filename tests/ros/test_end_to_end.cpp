@@ -15,7 +15,7 @@
 #include <sstream>
 #include <thread>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/bag_camera.hpp"
 #include "clearbag/ros/control_behaviour.hpp"
 #include "clearbag/ros/conversions.hpp"
@@ -42,7 +42,7 @@ struct Observer {
   ::ros::Publisher start;
 
   explicit Observer(::ros::NodeHandle& nh) {
-    const JointVector vmax = clearbag::control::sawyer_description().velocity_limits();
+    const JointVector vmax = clearbag::sawyer_description().velocity_limits();
     js = nh.subscribe<sensor_msgs::JointState>("/robot/joint_states", 10,
         boost::function<void(const sensor_msgs::JointStateConstPtr&)>([this](const sensor_msgs::JointStateConstPtr& m) {
           auto s = cr::joint_state_from_message(*m);
@@ -91,7 +91,7 @@ struct Observer {
 };
 
 JointVector start_pose() {
-  JointVector q = clearbag::control::sawyer_description().q_neutral;
+  JointVector q = clearbag::sawyer_description().q_neutral;
   q[0] += 0.25;
   q[5] -= 0.2;
   return q;
@@ -127,7 +127,7 @@ TEST(EndToEnd, SimVisionAndControlNodesDriveTheSimulatedArmHomeAndTheRunIsRecord
   const JointVector q0 = obs.with([](Observer& o) { return o.state->q_rad; });
   EXPECT_NEAR(q0[0], start_pose()[0], 1e-6);
   ASSERT_TRUE(obs.send_start(5.0)) << control.log_tail();
-  const JointVector q_home = clearbag::control::sawyer_description().q_neutral;
+  const JointVector q_home = clearbag::sawyer_description().q_neutral;
   const bool homed = rt::wait_until([&] {
     return obs.with([&](Observer& o) { return (o.state->q_rad - q_home).cwiseAbs().maxCoeff() < 0.01; });
   }, 10.0);
@@ -278,15 +278,13 @@ std::string vector_param(const Eigen::Vector3d& v) {
   return buf;
 }
 
-// `clearbag sim trial --fidelity full --bag crumpled --planner P --tips T --seed SEED
-// [--lift-drag-reference-s R]` in process, with the given loop, on the graph's settled-bag cache.
+// `clearbag sim trial --fidelity full --bag crumpled --planner P --tips T --seed SEED` in process,
+// with the given loop, on the graph's settled-bag cache.
 clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
-                                              const clearbag::trials::ClosedLoopConfig& loop,
-                                              double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s) {
+                                              const clearbag::trials::ClosedLoopConfig& loop) {
   namespace trials = clearbag::trials;
   trials::SimTrialConfig tc;
   tc.loop = loop;
-  tc.world.lift_drag_reference_s = lift_drag_reference_s;
   tc.cache_dir = graph->log_dir() + "/sim_cache";
   const double t0 = rt::now_s();
   auto o = trials::run_sim_trial(spec, tc, [](const std::string& name) { return cr::make_planner(name); });
@@ -302,17 +300,15 @@ clearbag::trials::TrialOutcome run_in_process(clearbag::rostest::RosGraph* graph
 // until the vision node has planned a frame (without intrinsics: no pose) or logs that its first
 // frame waits for it. This is the race a loaded machine ran into in session 6 (camera_info on its
 // own connection arrived after the first frame; docs/ros.md "Lock-step"), made deterministic.
-// lift_drag_reference_s: SimConfig::lift_drag_reference_s on both sides (the sim node's parameter).
 LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, const clearbag::trials::TrialSpec& spec,
                                            const clearbag::trials::ClosedLoopConfig& loop,
                                            const std::vector<std::string>& control_args,
                                            std::optional<clearbag::trials::TrialOutcome> in_process = std::nullopt,
-                                           bool late_camera_info = false,
-                                           double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s) {
+                                           bool late_camera_info = false) {
   LockstepComparison r;
   const std::string cache = graph->log_dir() + "/sim_cache";
   const std::uint64_t seed = spec.seed;
-  r.in_process = in_process ? *in_process : run_in_process(graph, spec, loop, lift_drag_reference_s);
+  r.in_process = in_process ? *in_process : run_in_process(graph, spec, loop);
 
   graph->nh().setParam("/use_sim_time", true);
   struct ResetSimTime {
@@ -347,7 +343,6 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   std::vector<std::string> sim_args{"_world:=mujoco", "_bag:=" + spec.bag, "_tips:=" + spec.tips,
                                     "_seed:=" + std::to_string(seed), "_camera_rate_hz:=30", "_lockstep:=true",
                                     "_max_real_time_factor:=0", "_cache_dir:=" + cache};
-  sim_args.push_back("_lift_drag_reference_s:=" + std::to_string(lift_drag_reference_s));
   rt::Child& sim = graph->start_node("clearbag_sim_node", sim_args);
   std::vector<std::string> vision_args{"_planner:=" + spec.planner, "_camera_model/model:=pinhole", "_lockstep:=true",
                                        "_camera_model/camera_eye_W:=" + vector_param(X_WC.translation()),
@@ -503,19 +498,14 @@ TEST(EndToEnd, LockstepTrialThroughRosEndsAsTheInProcessSimTrialWithAShortLoop) 
 // The same on a grasp that succeeds (the one above may end in any class): border planner, rubber
 // tips, the first crumpled seed of 0-3 whose in-process trial is a success, through ROS in
 // lock-step. Shows that the ROS graph lifts and holds the bag exactly where the sim trial does.
-// With the default lift drag of an 8 s lift (SimConfig::lift_drag_reference_s; the 3 s lift then has
-// 3/8 of the film's damping): the sim node takes the lift's start and duration from the control
-// node's cycles, and the film must end where the sim trial's did.
 TEST(EndToEnd, LockstepTrialThroughRosSucceedsWhereTheInProcessSimTrialSucceeds) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   const clearbag::trials::ClosedLoopConfig loop = short_loop();
-  const double lift_drag_reference_s = clearbag::sim::SimConfig{}.lift_drag_reference_s;
-  ASSERT_GT(lift_drag_reference_s, 0) << "the test is of the lift drag, on by default";
   for (std::uint64_t seed = 0; seed < 4; ++seed) {
     const clearbag::trials::TrialSpec spec{"border", "rubber", "crumpled", seed, "full"};
-    auto in_process = run_in_process(graph, spec, loop, lift_drag_reference_s);
+    auto in_process = run_in_process(graph, spec, loop);
     if (in_process.failure != clearbag::trials::FailureMode::kNone) continue;
-    const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process, false, lift_drag_reference_s);
+    const auto r = run_lockstep_comparison(graph, spec, loop, kShortLoopArgs, in_process, false);
     expect_same_trial(r, seed);
     ASSERT_TRUE(r.ros_outcome);
     EXPECT_EQ(r.ros_outcome->outcome, "success") << r.logs;

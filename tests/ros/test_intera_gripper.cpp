@@ -9,7 +9,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
@@ -133,7 +133,7 @@ TEST(InteraGripper, RosRobotSendsIoCommandsAndReadsTheDeviceStateOverRos) {
           }));
   auto state_pub = g->nh().advertise<intera_core_msgs::IODeviceStatus>(config.intera_gripper.state_topic, 10);
   auto js_pub = g->nh().advertise<sensor_msgs::JointState>(config.joint_state_topic, 10);
-  cr::RosRobot robot(g->nh(), config, clearbag::control::sawyer_description());
+  cr::RosRobot robot(g->nh(), config, clearbag::sawyer_description());
   ASSERT_TRUE(rt::wait_until([&] { return sub.getNumPublishers() > 0 && state_pub.getNumSubscribers() > 0 &&
                                           js_pub.getNumSubscribers() > 0; },
                              10.0));
@@ -147,7 +147,7 @@ TEST(InteraGripper, RosRobotSendsIoCommandsAndReadsTheDeviceStateOverRos) {
     EXPECT_DOUBLE_EQ(nlohmann::json::parse(received[0].args)["signals"]["position_m"]["data"][0].get<double>(), 0.0);
   }
   clearbag::JointState s;
-  s.q_rad = clearbag::control::sawyer_description().q_neutral;
+  s.q_rad = clearbag::sawyer_description().q_neutral;
   intera_core_msgs::IODeviceStatus st;
   st.signals = {signal("position_response_m", "[0.0123]"), signal("force_response_n", "[7.0]")};
   ASSERT_TRUE(rt::wait_until(

@@ -1,16 +1,17 @@
-// Tests of the grasp calibration (issue 4, "Physics that matches what was seen on the real robot"):
-// the committed calibration table reproduces the real observations, and the mechanism behind the
-// flat-film row (a rubber sole drags a fold, tape slides) on one bag state, live.
+// Tests of the grasp calibration against what was seen on the real robot: the calibration table
+// of the code reproduces the real observations (long), and the mechanism behind the flat-film row
+// (a rubber sole drags a fold, tape slides) on one bag state.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
-#include <fstream>
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <random>
 #include <string>
 
-#include "clearbag/sim/calibration.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/calibration.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/trials/stats.hpp"
 
 namespace clearbag::sim {
@@ -20,25 +21,25 @@ struct Row {
   int trials = 0, successes = 0, unstable = 0, ball_only = 0, through_ball = 0;
 };
 
-// The table quoted in docs/sim.md ("The recorded bag as the default"): `clearbag sim calibrate
-// --seeds 20 --verbose --json` on the default world of session 8 (the recorded 25 x 27 cm bag),
-// run as two processes over the spots and merged from the per-pinch lines by
-// scripts/calibration_table.py. The 18 x 20 cm bag's table of sessions 3-6 is
-// docs/sim_calibration_18x20.json.
-std::map<std::string, Row> committed_table() {
-  const std::string path = std::string(CLEARBAG_SOURCE_DIR) + "/docs/sim_calibration.json";
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot read " + path);
-  const auto j = nlohmann::json::parse(f);
+// The calibration table of the code as it is: `clearbag sim calibrate --seeds N` (run_calibration)
+// on the default world, N from CLEARBAG_CALIBRATION_SEEDS (default 5), settled states cached in
+// CLEARBAG_CALIBRATION_CACHE (default: a folder under the temporary directory).
+std::map<std::string, Row> calibration_table() {
+  CalibrationOptions opt;
+  const char* seeds = std::getenv("CLEARBAG_CALIBRATION_SEEDS");
+  opt.seeds = seeds ? std::max(1, std::atoi(seeds)) : 5;
+  const char* cache = std::getenv("CLEARBAG_CALIBRATION_CACHE");
+  opt.cache_dir = cache ? std::string(cache)
+                        : (std::filesystem::temp_directory_path() / "clearbag_calibration_cache").string();
   std::map<std::string, Row> rows;
-  for (const auto& c : j) {
+  for (const auto& c : run_calibration(opt)) {
     Row r;
-    r.trials = c.at("trials");
-    r.successes = c.at("successes");
-    r.unstable = c.at("unstable");
-    r.ball_only = c.at("ball_only");
-    r.through_ball = c.at("successes_through_ball");
-    rows[c.at("spot").get<std::string>() + "/" + c.at("tips").get<std::string>()] = r;
+    r.trials = c.trials;
+    r.successes = c.successes;
+    r.unstable = c.unstable;
+    r.ball_only = c.ball_only;
+    r.through_ball = c.successes_through_ball;
+    rows[to_string(c.spot) + "/" + to_string(c.tips)] = r;
   }
   return rows;
 }
@@ -46,8 +47,11 @@ std::map<std::string, Row> committed_table() {
 // "Mostly": more than half of the pinches.
 bool mostly(int k, int n) { return n > 0 && 2 * k > n; }
 
-TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
-  const auto t = committed_table();
+// Long (about 40 pinches, 10 min on one core): runs only with CLEARBAG_SIM_LONG=1 (`ctest -C long
+// -L sim_long`; tests/CMakeLists.txt).
+TEST(SimCalibration, CalibrationTableReproducesTheRealObservations) {
+  if (!std::getenv("CLEARBAG_SIM_LONG")) GTEST_SKIP() << "long test: CLEARBAG_SIM_LONG=1 (ctest -C long -L sim_long)";
+  const auto t = calibration_table();
   int pinches = 0, unstable = 0;
   for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
                            "edge/tape", "ball/rubber", "ball/tape"}) {
@@ -59,8 +63,7 @@ TEST(SimCalibration, CommittedTableReproducesTheRealObservations) {
     unstable += t.at(cell).unstable;
   }
   // Unstable pinches are counted apart, never as outcomes; the table must not show a rate above
-  // the trials' 1 % bound (issue 5): the Wilson 95 % interval of the unstable share starts below it
-  // (the committed table: 0 of 158 since session 16's runaway rule; 4 of 158 before: docs/sim.md).
+  // the trials' 1 % bound: the Wilson 95 % interval of the unstable share starts below it.
   EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01) << unstable << " unstable in " << pinches;
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
   EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));

@@ -2,6 +2,7 @@
 // stability checks, camera geometry, state save/restore, scripted grasps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,21 +16,21 @@
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/mujoco_errors.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/world.hpp"
 
 namespace clearbag::sim {
 namespace {
 
 // FK by composing the description's link transforms along the chain, then the tool offset.
-Eigen::Isometry3d description_fk(const control::RobotDescription& d, const JointVector& q) {
+Eigen::Isometry3d description_fk(const clearbag::RobotDescription& d, const JointVector& q) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   int i = 0;
   for (const auto& link : d.chain) X = X * link.transform(link.revolute ? q[i++] : 0.0);
   return X * d.X_HE;
 }
 
-JointVector random_configuration(const control::RobotDescription& d, std::mt19937& rng) {
+JointVector random_configuration(const clearbag::RobotDescription& d, std::mt19937& rng) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const JointVector lo = d.lower_limits(), hi = d.upper_limits();
   JointVector q;
@@ -139,18 +140,11 @@ TEST(SimConfig, ValidateNamesTheBadField) {
   ep.episode_timestep_s = 0.01;
   const std::string ep_error = test::config_error([&] { ep.validate(); });
   EXPECT_NE(ep_error.find("episode_timestep_s"), std::string::npos) << "'" << ep_error << "'";
-  SimConfig it;
-  it.episode_solver_iterations = 2;
-  EXPECT_THROW(it.validate(), ConfigError);
-  SimConfig damp;
-  damp.episode_film_damping_scale = std::nan("");
-  const std::string damp_error = test::config_error([&] { damp.validate(); });
-  EXPECT_NE(damp_error.find("episode_film_damping_scale"), std::string::npos) << "'" << damp_error << "'";
-  for (double bad : {-1.0, std::nan(""), 61.0}) {
-    SimConfig lift;
-    lift.lift_drag_reference_s = bad;
-    const std::string lift_error = test::config_error([&] { lift.validate(); });
-    EXPECT_NE(lift_error.find("lift_drag_reference_s"), std::string::npos) << "'" << lift_error << "'";
+  for (double bad : {0.0, -1.0, std::nan(""), 0.011}) {
+    SimConfig damp;
+    damp.bag_params.film_damping_n_s_m = bad;
+    const std::string damp_error = test::config_error([&] { damp.validate(); });
+    EXPECT_NE(damp_error.find("film_damping_n_s_m"), std::string::npos) << "'" << damp_error << "'";
   }
   SimConfig dx;
   dx.bag_params.mean_center_dx_m = std::nan("");
@@ -280,48 +274,44 @@ TEST(MujocoHandlers, FatalErrorThrowsAndWarningGoesToStderrWithoutALogFile) {
   EXPECT_FALSE(fs::exists(log)) << log;
 }
 
-// SimConfig::lift_drag_reference_s: a lift of T s scales the film's damping (and only the film's)
-// by T / reference until end_lift(); off (0) it changes nothing.
-TEST(SimWorld, LiftDragScalesTheFilmDampingByTheLiftsDurationOverTheReference) {
+// The film's damping is one physical constant (BagParams::film_damping_n_s_m): every film slide
+// joint has it from the model's construction on, through the settling and whatever the robot
+// commands, and nothing else in the model has it.
+TEST(SimWorld, FilmDampingIsOneConstantThroughSettlingAndCommands) {
   SimConfig c;
-  c.lift_drag_reference_s = 8.0;
+  c.bag = BagState::kFlat;
+  c.seed = 3;
+  c.bag_params.film_damping_n_s_m = 0.0007;
   World w(c);
   const mjModel* m = w.model();
-  const int film_dof = m->nv - 1, arm_dof = 0;
-  const double film0 = m->dof_damping[film_dof], arm0 = m->dof_damping[arm_dof];
-  ASSERT_GT(film0, 0.0);
-  w.begin_lift(4.0);
-  EXPECT_DOUBLE_EQ(w.film_damping_scale(), 0.5);
-  EXPECT_DOUBLE_EQ(m->dof_damping[film_dof], 0.5 * film0);
-  EXPECT_EQ(m->dof_damping[arm_dof], arm0);
-  w.end_lift();
-  EXPECT_EQ(w.film_damping_scale(), 1.0);
-  EXPECT_EQ(m->dof_damping[film_dof], film0);
-  w.begin_lift(std::nan(""));  // no duration: nothing to scale by
-  EXPECT_EQ(m->dof_damping[film_dof], film0);
-  SimConfig off;
-  off.lift_drag_reference_s = 0.0;
-  World w_off(off);
-  w_off.begin_lift(4.0);
-  EXPECT_EQ(w_off.film_damping_scale(), 1.0);
-  EXPECT_EQ(w_off.model()->dof_damping[film_dof], film0);
-}
-
-// A state restored in the middle of a lift starts outside it: the episode's damping, and the
-// next follow_lift(true, T) begins a lift of T again (the dataset tries candidates this way).
-TEST(SimWorld, RestoringAStateLeavesTheLiftAndItsDrag) {
-  SimConfig c;
-  c.lift_drag_reference_s = 8.0;
-  World w(c);
-  const SimState before = w.save_state();
-  w.follow_lift(true, 4.0);
-  ASSERT_DOUBLE_EQ(w.film_damping_scale(), 0.5);
-  w.restore_state(before);
-  EXPECT_EQ(w.film_damping_scale(), 1.0);
-  w.follow_lift(true, 2.0);
-  EXPECT_DOUBLE_EQ(w.film_damping_scale(), 0.25);
-  w.follow_lift(false, 0.0);
-  EXPECT_EQ(w.film_damping_scale(), 1.0);
+  std::vector<int> film_dofs;
+  for (int i = 0; i < m->nv; ++i) {
+    const int body = m->dof_bodyid[i];
+    const char* name = mj_id2name(m, mjOBJ_BODY, body);
+    if (name && std::string(name).rfind("film_", 0) == 0) film_dofs.push_back(i);
+  }
+  ASSERT_EQ(film_dofs.size(), 3 * w.bag_layout().nodes.size());
+  const std::vector<double> others(m->dof_damping, m->dof_damping + m->nv);
+  int checked_steps = 0, wrong = 0;
+  auto check = [&] {
+    for (int i = 0; i < m->nv; ++i) {
+      const bool film = std::find(film_dofs.begin(), film_dofs.end(), i) != film_dofs.end();
+      if (film ? m->dof_damping[i] != 0.0007 : m->dof_damping[i] != others[i]) ++wrong;
+    }
+    ++checked_steps;
+  };
+  check();
+  w.set_step_observer(check);
+  ASSERT_TRUE(w.prepare()) << w.status().reason;
+  JointVector qdot = JointVector::Zero();
+  qdot[1] = 0.2;
+  w.command_joint_velocity(qdot);
+  w.command_gripper({0.0, 10.0});
+  ASSERT_TRUE(w.step(400)) << w.status().reason;
+  w.restore_state(w.save_state());
+  check();
+  EXPECT_GT(checked_steps, 1000);
+  EXPECT_EQ(wrong, 0);
 }
 
 TEST(SimWorld, BallStaysInsideTheBagAcrossSeedsAndStates) {
@@ -384,9 +374,9 @@ TEST(SimWorld, SameSeedGivesTheSameStateAndOtherSeedsDiffer) {
   EXPECT_GT((other.ball_position_W() - a.ball_position_W()).norm(), 1e-3);
 }
 
-// SimConfig::episode_timestep_s / episode_solver_iterations change only the episode: the state
-// settles with the MJCF's 1 ms step and 40 iterations (so the cached state is the same file, and
-// the same bits), and the episode then steps with the episode's numerics.
+// SimConfig::episode_timestep_s and solver_tolerance change only the episode: the state settles
+// with the MJCF's 1 ms step and MuJoCo's default tolerance (so the cached state is the same file,
+// and the same bits), and the episode then steps with the episode's numerics.
 TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clearbag_episode_numerics_test";
   std::filesystem::remove_all(dir);
@@ -400,25 +390,13 @@ TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
   EXPECT_EQ(base.timestep_s(), c.timestep_s);
   SimConfig e = c;
   e.episode_timestep_s = 0.005 / 3;
-  e.episode_solver_iterations = 20;
-  e.episode_film_damping_scale = 0.25;
+  e.solver_tolerance = 1e-6;
   World fresh(e);  // settles itself, without the cache
   EXPECT_EQ(fresh.timestep_s(), e.episode_timestep_s);
   ASSERT_TRUE(fresh.prepare());
   EXPECT_EQ(fresh.timestep_s(), e.episode_timestep_s);
-  EXPECT_EQ(fresh.model()->opt.iterations, 20);
-  // The film's slide joints (3 per particle) damp a quarter as much in the episode; the arm's and
-  // fingers' joints are as the model has them.
-  const mjModel* mb = base.model();
-  const mjModel* mf = fresh.model();
-  ASSERT_EQ(mb->nv, mf->nv);
-  int scaled = 0;
-  for (int i = 0; i < mb->nv; ++i) {
-    const bool film = mb->dof_damping[i] == 0.0005;
-    EXPECT_DOUBLE_EQ(mf->dof_damping[i], film ? 0.25 * mb->dof_damping[i] : mb->dof_damping[i]) << "dof " << i;
-    scaled += film;
-  }
-  EXPECT_GE(scaled, 3 * 100);
+  EXPECT_EQ(fresh.model()->opt.tolerance, 1e-6);
+  EXPECT_EQ(fresh.model()->opt.iterations, c.solver_iterations);
   World cached(e);
   ASSERT_TRUE(cached.prepare(dir.string()));
   EXPECT_EQ(cached.last_prepare_wall_s(), 0.0) << "the episode's numerics must not rename the cached state";
@@ -639,21 +617,18 @@ TEST(SimGrasp, ScriptedPinchOnARaisedCreaseLiftsTheBag) {
   EXPECT_GT(w.ball_position_W().z() - c.table_z_m, 0.05) << "the lifted bag carries the ball";
 }
 
-// SimConfig::exclude_inert_pairs and tile_bodies prune MuJoCo's collision work without changing
-// it: the same pinch (rubber on a crease: soles on tiles, drag fold, capture, lift) with and
-// without them gives the same contacts at every step and the same state bit for bit, and no
-// contact of the unpruned world ever joins two bodies that the pruned model excludes.
+// The model's contact exclusions (body pairs whose geoms cannot meet by their bits) prune MuJoCo's
+// collision work without changing it: the same pinch (rubber on a crease: soles on tiles, drag
+// fold, capture, lift) with them and with them switched off in the compiled model (nexclude 0)
+// gives the same contacts at every step and the same state bit for bit, and no contact of the
+// unpruned world ever joins two bodies that the pruned model excludes.
 TEST(SimWorld, CollisionPruningIsExactAndExcludedPairsNeverTouch) {
   SimConfig pruned;
   pruned.bag = BagState::kCrumpled;
   pruned.tips = TipMaterial::kRubber;
   pruned.seed = 0;
-  ASSERT_TRUE(pruned.exclude_inert_pairs) << "the default excludes";
-  pruned.tile_bodies = true;  // both mechanisms (tile_bodies is off by default: slower overall)
-  SimConfig plain = pruned;
-  plain.exclude_inert_pairs = false;
-  plain.tile_bodies = false;
-  World a(pruned), b(plain);
+  World a(pruned), b(pruned);
+  b.mutable_model()->nexclude = 0;  // MuJoCo's collision reads the exclusions from the model
   const mjModel* ma = a.model();
   const mjModel* mb = b.model();
   ASSERT_GT(ma->nexclude, 1000);

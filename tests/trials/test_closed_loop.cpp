@@ -41,7 +41,7 @@ struct SyntheticRig {
 
 TEST(ClosedLoop, KinematicRobotWithSyntheticFramesGraspsTheCreaseAndLifts) {
   SyntheticRig rig;
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobotConfig rc;
   rc.object_width_m = 0.004;  // film between the fingers once they close
   control::KinematicRobot robot(model, model.q_neutral, rc);
@@ -93,7 +93,7 @@ TEST(ClosedLoop, NoBallInTheFramesMeansNoGraspAfterTheWindow) {
 }
 
 TEST(ClosedLoop, ExecutionWithNothingBetweenTheFingersIsAMiss) {
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobot robot(model, model.q_neutral);
   ClosedLoopConfig config;
   // The per-cycle observer (control::run_grasp's) sees every cycle once, with the phases of the log.

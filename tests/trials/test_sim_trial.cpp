@@ -13,7 +13,7 @@
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/world.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/trials/sim_dataset.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/vision/border_planner.hpp"
@@ -71,12 +71,11 @@ TEST(SimGrasp, ScriptedGraspOnAKnownCreaseSucceeds) {
   std::cout << "pads on the table during the grasp: at most " << r.details["max_pad_table_force_n"] << " N\n";
 }
 
-// SimConfig::lift_drag_reference_s through the trial's executor: every cycle of the lift runs with
-// the film damping scaled by the lift's duration (after the speed caps) over the reference, every
-// other cycle with the episode's. A short, low lift keeps the test quick.
-TEST(SimGrasp, TheLiftRunsWithTheReferenceLiftsDragAndTheOtherPhasesWithTheEpisodes) {
+// The world knows nothing of the executor's phases: through a whole grasp by the trial's executor
+// every film slide joint keeps the one damping of the model (BagParams::film_damping_n_s_m), in
+// the lift as in every other phase. A short, low lift keeps the test quick.
+TEST(SimGrasp, TheFilmDampingIsTheSameInEveryPhaseOfTheExecutor) {
   auto c = config_for(sim::BagState::kCrumpled, sim::TipMaterial::kRubber, 0);
-  c.world.lift_drag_reference_s = 4.0;
   c.loop.executor.lift_position_m = Eigen::Vector3d(0.55, 0.1, 0.15);
   c.loop.executor.lift_duration_s = 1.0;  // stretched by the 0.15 m/s cap
   c.loop.executor.hold_s = 0.5;
@@ -84,23 +83,25 @@ TEST(SimGrasp, TheLiftRunsWithTheReferenceLiftsDragAndTheOtherPhasesWithTheEpiso
   ASSERT_TRUE(world.prepare(c.cache_dir)) << world.status().reason;
   const auto g = crease_grasp(world);
   ASSERT_TRUE(g);
+  const mjModel* m = world.model();
+  const int film_dof = m->jnt_dofadr[m->body_jntadr[mj_name2id(m, mjOBJ_BODY, "film_0")]];
+  const double c_film = c.world.bag_params.film_damping_n_s_m;
   int lift_cycles = 0, other_cycles = 0;
   double lift_duration_s = 0;
   const auto r = execute_sim_grasp(world, *g, c, true, [&](const control::ExecutorCommand& cmd, const JointState&) {
     if (cmd.phase == control::ExecutorPhase::kLift) {
       ++lift_cycles;
       lift_duration_s = cmd.move_duration_s;
-      ASSERT_DOUBLE_EQ(world.film_damping_scale(), cmd.move_duration_s / 4.0);
     } else {
       ++other_cycles;
-      ASSERT_EQ(world.film_damping_scale(), 1.0) << control::to_string(cmd.phase);
     }
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ(m->dof_damping[film_dof + k], c_film) << control::to_string(cmd.phase);
   });
   EXPECT_TRUE(r.execution.success) << r.execution.abort_reason << "\n" << r.details.dump(2);
   EXPECT_GT(lift_cycles, 100);
   EXPECT_GT(other_cycles, 100);
   EXPECT_GT(lift_duration_s, 1.0) << "the cap stretches the lift";
-  EXPECT_EQ(world.film_damping_scale(), 1.0);
 }
 
 // 20 cm beside the bag the fingers close on nothing: a miss, by the executor and by ground truth,

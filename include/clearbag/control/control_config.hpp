@@ -6,7 +6,7 @@
 #include "clearbag/control/denoiser.hpp"
 #include "clearbag/control/executor.hpp"
 #include "clearbag/control/kinematic_robot.hpp"
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 
 namespace clearbag::control {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/robot.hpp"
 

@@ -16,7 +16,7 @@
 #include <optional>
 #include <string>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/robot.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "clearbag/ros/ros_config.hpp"
@@ -40,7 +40,7 @@ class RosRobot final : public Robot {
  public:
   /// Subscribes and advertises on nh; starts the command thread (idle until enable()). The
   /// description supplies the joint limits. Throws ConfigError for a bad config.
-  RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::RobotDescription& robot);
+  RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::RobotDescription& robot);
   ~RosRobot() override;  ///< stops the thread (after a final zero command when enabled)
 
   /// The newest accepted joint state (zeros with stamp 0 before the first one), with the gripper

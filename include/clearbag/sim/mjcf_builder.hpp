@@ -1,6 +1,6 @@
 #pragma once
 /// The MJCF text of the simulated world, generated from the ONE robot description
-/// (clearbag::control::sawyer_description()) plus the gripper, table, ball, bag and camera.
+/// (clearbag::sawyer_description()) plus the gripper, table, ball, bag and camera.
 ///
 /// Names the rest of the module relies on: bodies right_l0..right_l6, right_hand, finger_l,
 /// finger_r, ball, film_<k>, pusher_0/1 (mocap); joints right_j0..right_j6, finger_l, finger_r,
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/sim/sim_config.hpp"
 
 namespace clearbag::sim {
@@ -55,7 +55,7 @@ struct BagLayout {
 BagLayout make_bag_layout(const BagParams& p);
 
 /// The full MJCF document for `config` (the seed is not used: see above).
-std::string build_world_mjcf(const SimConfig& config, const control::RobotDescription& robot);
+std::string build_world_mjcf(const SimConfig& config, const clearbag::RobotDescription& robot);
 
 /// Nominal bag centre in W [m] (under the camera's target point).
 inline constexpr double kBagCentreX = 0.545, kBagCentreY = 0.086;

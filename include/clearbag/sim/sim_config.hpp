@@ -66,16 +66,15 @@ struct BagParams {
   /// little loose film for wrinkles) [-].
   double top_slack = 0.02;
   double film_friction = 0.5;    ///< film-film and film-table friction [-]
-  /// The top layer's particles rest on the bottom layer's tiles (film lies on film). Off (the
-  /// default): they meet only the bottom's 1.5 mm spheres, slide off them and lie on the table
-  /// between them (the layers interpenetrate, and pads at grasp height barely press flat film).
-  /// On was tried (docs/sim.md, "Bag"): with 1.5 mm tiles the sole/tile contact normal flips
-  /// (tiles pushed up over the soles) and flat/tape seed 0 went unstable; with 0.25 mm tiles the
-  /// contact is clean but the crumpled states lost the crease catches (crease/tape 1 of 5 held).
-  /// So it stays off; the soles still touch lying film, which the drag fold needs.
-  bool top_rests_on_tiles = false;
-  /// Half-thickness of a particle's tile (the flat box that the pad soles, and the top layer's
-  /// spheres when top_rests_on_tiles, meet), centred on the particle [m], in (0, particle_radius].
+  /// Viscous damping of each film particle's three slide joints against the world [N s/m], in
+  /// (0, 0.01]: a drag F = -c v on every particle, the same in every phase (settling, descent,
+  /// closing, lift, hold). It stands for the air's drag and the film's internal losses and keeps
+  /// the particle grid from ringing. Chosen by the pinch calibration: docs/design/film_damping.md.
+  double film_damping_n_s_m = 0.0005;
+  /// Half-thickness of a particle's tile (the flat box that the pad soles meet), centred on the
+  /// particle [m], in (0, particle_radius]. The top layer's particles do not meet the tiles: they
+  /// meet only the bottom's spheres, so the layers lie interpenetrated and pads at grasp height
+  /// barely press flat film; the soles still touch lying film, which the drag fold needs.
   double tile_half_thickness_m = 0.0015;
   double ball_radius_m = 0.020;  ///< ping-pong ball [m]
   double ball_mass_kg = 0.0027;  ///< [kg]
@@ -152,47 +151,15 @@ struct SimConfig {
   /// are always made at timestep_s, so they do not depend on it. A value that divides the 5 ms
   /// control cycle keeps the controller at 200 Hz (1.25 ms: 4 steps, 5/3 ms: 3, 2.5 ms: 2). MuJoCo
   /// stiffens no contact below 2 steps: a 4 ms contact time constant acts as 5 ms at 2.5 ms.
-  /// 1.25 ms is the default since session 15 (with the executor's faster moves and the lift drag
-  /// below: docs/trials.md, "Session 14"); sessions 1-14 ran the episodes at 1 ms. At 5/3 ms the
-  /// calibration's tape pinches on the ball and on creases go unstable as the pads land (session 11).
+  /// At 5/3 ms the calibration's tape pinches on the ball and on creases go unstable as the pads
+  /// land.
   double episode_timestep_s = 0.00125;
-  /// The episode's CG iteration cap (after World::prepare; 0 = solver_iterations, which also
-  /// settles the states). For comparison, as episode_timestep_s.
-  int episode_solver_iterations = 0;
-  /// The episode's film damping as a share of the MJCF's (each particle's slide joints, 0.0005 N s/m,
-  /// act against the world like a drag: 16 % of the bag's weight at the 8 s lift's peak speed).
-  /// States settle with the MJCF's. For comparison (docs/trials.md, "Session 12"): 1 = the model.
-  double episode_film_damping_scale = 1.0;
-  /// The lift's drag, kept as it was in a lift of this duration [s] (0 = off: the damping above
-  /// throughout). The film's damping is a drag that grows with speed (above), and the capture model
-  /// was calibrated on lifts of 8 s; a lift of T s scales it by T / this (World::begin_lift), so
-  /// that the film meets the same drag at each point of the path as in the reference lift. The
-  /// bag's inertia then differs (peak acceleration (ref / T)^2 as large, 1 % of g for T = 5.5 s and
-  /// ref 8 s), the weight and the drag do not. Default 8 s since session 15 (sessions 1-14: off,
-  /// with 8 s lifts); docs/trials.md, "Session 13".
-  double lift_drag_reference_s = 8.0;
-  /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
-  /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
-  /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:
-  /// the contacts, and so the whole simulation, are the same bit for bit; only cheaper (docs/sim.md,
-  /// "Speed"). Off only to check that (`--no-collision-pruning`).
-  bool exclude_inert_pairs = true;
-  /// Each film particle's tile (the flat box the soles meet) in a massless child body welded to
-  /// the particle, instead of in the particle's body. MuJoCo's broad phase bounds bodies, not
-  /// geoms: with the tile (2.5 cm across) in the particle's body, every particle is paired with
-  /// its ~17 neighbours and all their geom pairs are tried; a body of one geom is paired only
-  /// when its bits can meet the other's. Exact as well (same geoms, same ids, same contacts in
-  /// the same order; a zero mass adds exact zeros). Off by default: the collision work falls
-  /// (mj_collision 224 -> 198 us on a settled crumpled bag) but the 182 extra bodies cost more in
-  /// the rest of the step: 4 trials measured 7-11 % more execution CPU (docs/sim.md, "Speed").
-  bool tile_bodies = false;
   /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
   /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
   double table_z_m = -0.028;
   /// A runaway: a body DoF faster than max_speed_m_s [m/s, rad/s for hinges; the ball's spin 20x]
   /// on max_speed_steps steps in a row, or faster than twice it at once, or not finite. A contact's
-  /// kick passes 5 m/s for one step and decays (docs/sim.md, "Stability"); 1 = any step over it,
-  /// the rule until session 15.
+  /// kick passes 5 m/s for one step and decays (docs/sim.md, "Stability"); 1 = any step over it.
   double max_speed_m_s = 5.0;
   int max_speed_steps = 3;
   BagParams bag_params;

@@ -4,7 +4,13 @@
 /// One World owns one mjModel and one mjData (a worker's private copy: the model is edited at run
 /// time only where MuJoCo 2.2.2 keeps switches in it: equality activation and the ball's radius
 /// while it is inserted). Build it from a SimConfig, call prepare() to make the seed's settled bag
-/// state (cached on disk if asked), then command the arm and gripper and step.
+/// state (cached on disk if asked), then command the arm and gripper and step. The robot side
+/// reaches the physics only through those commands (joint velocities, gripper opening and force),
+/// as a real arm's actuators do: nothing in the world knows what the controller plans.
+///
+/// The World's source is split by job: world.cpp (model, commands, stepping, stability),
+/// capture_model.cpp, bag_setup.cpp (making and caching the settled bag state), ground_truth.cpp,
+/// sim_state.cpp (save/restore, binary files), step_profile.cpp, model_cache.cpp.
 ///
 /// Stability: after every step the world checks MuJoCo's warnings (d->warning), NaN/Inf and
 /// runaway speeds; on any of them it is `unstable` for good (status() says why, with the seed)
@@ -20,79 +26,17 @@
 #include <string>
 #include <vector>
 
-#include "clearbag/control/robot_description.hpp"
 #include "clearbag/core/camera_model.hpp"
 #include "clearbag/core/robot.hpp"
+#include "clearbag/core/robot_description.hpp"
+#include "clearbag/sim/capture_state.hpp"
+#include "clearbag/sim/ground_truth.hpp"
 #include "clearbag/sim/mjcf_builder.hpp"
 #include "clearbag/sim/sim_config.hpp"
+#include "clearbag/sim/sim_state.hpp"
+#include "clearbag/sim/step_stats.hpp"
 
 namespace clearbag::sim {
-
-/// Distance [m] from p to the closed polyline `ring` (points in the table plane, the last joined to
-/// the first), e.g. the bag's seal ring; 1e9 for an empty ring.
-double distance_to_closed_polyline(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p);
-
-/// What is under a world point, by ground truth.
-enum class SpotLabel { kOffBag, kFlat, kCrease, kEdge, kBall };
-std::string to_string(SpotLabel s);
-
-/// Heights of the film particles above the table [m].
-struct FilmHeightStats {
-  double min_m = 0, median_m = 0, max_m = 0;
-  double fraction_above_lift = 0;  ///< share of particles above CaptureParams-independent lift height
-};
-
-/// One film particle held by a fingertip pad (the capture model's attachment).
-struct Anchor {
-  int particle = -1;    ///< index into the bag layout
-  int finger = 0;       ///< 0 left, 1 right
-  Eigen::Vector3d p_F = Eigen::Vector3d::Zero();  ///< anchor point in the finger body frame [m]
-  double force_cap_n = 0;  ///< Coulomb limit of this attachment [N]
-  bool bead = false;       ///< caught as part of the sealed border bead
-  Eigen::Vector3d p_F0 = Eigen::Vector3d::Zero();  ///< p_F at the catch (how far it slid since) [m]
-};
-
-/// The state of the capture model (see docs/sim.md, "capture model").
-struct CaptureState {
-  bool decided = false;     ///< the catch was decided during the current closing
-  bool captured = false;    ///< film was caught at that closure
-  double gap_at_capture_m = 0;  ///< finger gap when decided [m]
-  double decided_at_s = 0;      ///< sim time of the decision [s] (a ball between the faces delays it)
-  double max_ridge_height_m = 0;  ///< highest film between the faces at the decision [m]
-  int n_caught = 0;         ///< particles attached at the decision
-  int n_slipped = 0;        ///< attachments released since (slip)
-  std::vector<Anchor> anchors;  ///< attachments still holding
-  /// Drag fold (CaptureParams::drag_fold): how far each sole travelled toward the other while
-  /// pressing film that it drags (tip friction above the film's) during the current closing [m],
-  /// the film particles it pressed last, and the fold height at the decision [m].
-  double drag_m[2] = {0, 0};
-  std::vector<int> pressed[2];
-  double fold_height_m = 0;
-  /// Heights above lying film of the non-border particles between the faces at the decision [m]
-  /// (which of them h_min lets through: for sensitivity checks).
-  std::vector<double> zone_heights_m;
-  /// Diagnostics of the holding (read only; they change nothing): the largest ratio of an
-  /// anchor's spring-damper force to its Coulomb cap since the catch (>= 1: it slid that step),
-  /// the steps with some anchor sliding, and the farthest any anchor slid along its face [m].
-  double max_load_to_cap = 0;
-  long slide_steps = 0;
-  double max_slide_m = 0;
-};
-
-/// Cost counters of World::step (profiling, off by default: World::set_step_profiling). Counting
-/// reads what MuJoCo already computed and changes nothing in the physics.
-struct StepStats {
-  long steps = 0;
-  long ncon = 0, nefc = 0, solver_iter = 0;  ///< sums over the steps (divide by steps for means)
-  int max_ncon = 0, max_nefc = 0, max_solver_iter = 0;
-  /// MuJoCo's own timers summed over the steps [s] (index mjtTimer; only while profiling, through
-  /// mjcb_time: position (kinematics, inertia, collision, make), velocity, actuation,
-  /// acceleration, constraint (the solver)).
-  double timer_s[mjNTIMER] = {};
-  double step_s = 0;     ///< whole World::step time [s] (MuJoCo + controls + capture + checks)
-  double capture_s = 0;  ///< World's own per-step bookkeeping: controls, capture model, stability [s]
-  StepStats& operator+=(const StepStats& o);  ///< sums, and the larger maxima
-};
 
 /// Episode status.
 struct WorldStatus {
@@ -106,24 +50,6 @@ struct WorldStatus {
   int fast_steps = 0;  ///< steps in a row so far with a DoF over the cap (check_stability)
 };
 
-/// Everything needed to put the world back exactly where it was.
-struct SimState {
-  double time_s = 0;
-  std::vector<double> qpos, qvel, act, mocap_pos, mocap_quat, ctrl;
-  std::vector<unsigned char> eq_active;
-  std::vector<int> eq_obj2id;
-  std::vector<double> eq_data;
-  std::vector<double> tendon_range;     ///< the film's link limits (set per seed while inserting the ball)
-  std::vector<double> qacc_warmstart;   ///< the solver's warm start (exact replay)
-  double ball_radius_m = 0;
-  JointVector qdot_cmd = JointVector::Zero();
-  double gripper_target_m = 0, gripper_cmd_m = 0, gripper_force_n = 0;
-  CaptureState capture;
-  /// Binary file I/O (throws InputError naming the file on failure or size mismatch).
-  void save(const std::string& path) const;
-  static SimState load(const std::string& path);
-};
-
 class World {
  public:
   /// Builds the model from `config` and the Sawyer description; the arm starts at q_neutral with
@@ -134,7 +60,7 @@ class World {
   World& operator=(const World&) = delete;
 
   const SimConfig& config() const { return config_; }
-  const control::RobotDescription& robot() const { return robot_; }
+  const clearbag::RobotDescription& robot() const { return robot_; }
   const BagLayout& bag_layout() const { return bag_; }
   const mjModel* model() const { return m_; }
   mjModel* mutable_model() { return m_; }
@@ -164,17 +90,6 @@ class World {
 
   /// Advances n physics steps. Returns false (and stops stepping) once unstable.
   bool step(int n = 1);
-  /// A lift of duration_s [s] starts / has ended (the trial's executor and the scripted pinch call
-  /// these). With SimConfig::lift_drag_reference_s > 0 the film's damping is scaled by
-  /// duration_s / reference in between (the episode's scale x that), so a faster lift meets the
-  /// drag of the reference lift at each point of its path; otherwise they change nothing.
-  void begin_lift(double duration_s);
-  void end_lift();
-  /// For a caller that knows, each control cycle, whether its executor is lifting (the sim trial,
-  /// the ROS sim node): begin_lift(duration_s) on entering the lift, end_lift() on leaving it.
-  void follow_lift(bool lifting, double duration_s);
-  /// The film damping's current share of the MJCF's (episode scale, times the lift's while lifting).
-  double film_damping_scale() const { return film_damping_scale_; }
   double time_s() const { return d_->time; }
   double timestep_s() const { return m_->opt.timestep; }
   const WorldStatus& status() const { return status_; }
@@ -221,8 +136,7 @@ class World {
   void set_step_observer(std::function<void()> fn) { step_observer_ = std::move(fn); }
 
   SimState save_state() const;
-  /// Puts the world back to `s` with the episode's numerics' film damping and outside any lift
-  /// (begin_lift / follow_lift are undone: a SimState does not carry them).
+  /// Puts the world back to `s` (bit for bit: it then steps exactly as the saved world did).
   void restore_state(const SimState& s);
 
   /// The camera model of the simulated RGB-D camera (pinhole at X_WC, grasp plane at the paper's
@@ -230,11 +144,9 @@ class World {
   std::shared_ptr<const CameraModel> camera_model() const;
 
  private:
-  /// The episode's step, CG iterations, tolerance and film damping (SimConfig::episode_*,
-  /// solver_tolerance); prepare() settles with the MJCF's and then switches to these.
+  /// The episode's step and CG tolerance (SimConfig::episode_timestep_s, solver_tolerance);
+  /// prepare() settles with the MJCF's and then switches to these.
   void use_episode_numerics();
-  /// Every film slide joint's damping = the MJCF's x scale.
-  void scale_film_damping(double scale);
   void apply_controls();
   void update_capture();
   void decide_capture();
@@ -251,7 +163,7 @@ class World {
   std::string cache_key() const;
 
   SimConfig config_;
-  control::RobotDescription robot_;
+  clearbag::RobotDescription robot_;
   BagLayout bag_;
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
@@ -263,9 +175,7 @@ class World {
   int tool_site_ = -1, hand_body_ = -1, ball_body_ = -1, ball_geom_ = -1, ball_qpos_ = -1,
       ball_dof_ = -1;
   std::vector<int> film_body_, film_qpos_, film_dof_;
-  double film_damping_scale_ = 1.0;      ///< what scale_film_damping last set
-  std::vector<double> film_dof_damping_;  ///< the MJCF's damping of each film dof, 3 per particle [N s/m]
-  std::vector<int> film_of_body_;  ///< body id -> film particle index (its body or its tile's), -1 for others
+  std::vector<int> film_of_body_;  ///< body id -> film particle index, -1 for other bodies
   int grab_eq_[2]{}, pusher_mocap_[2]{};
   Eigen::Vector2d ball_O_ = Eigen::Vector2d::Zero();  // ball position in the bag frame at placement [m]
   // commands
@@ -274,7 +184,6 @@ class World {
   bool closing_ = false;
   CaptureState capture_;
   WorldStatus status_;
-  bool following_lift_ = false;  ///< follow_lift's phase: inside a lift
   double prepare_wall_s_ = 0;
   bool profiling_ = false;
   StepStats stats_;

@@ -2,7 +2,7 @@
 #include <chrono>
 
 #include "bench_registry.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 
 namespace clearbag::cli {

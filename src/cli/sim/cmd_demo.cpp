@@ -50,7 +50,7 @@ int kinematic_demo(const std::string& out_dir, const std::string& planner_name, 
   scene.creases = {vision::SyntheticCrease{{820.0, 300.0}, 0.6, 220.0, 7.0, 0.03}};
   RgbdFrame frame = vision::draw_synthetic_frame(scene);
   frame.camera_model = std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_full_frame());
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobotConfig rc;
   rc.object_width_m = 0.004;
   control::KinematicRobot robot(model, model.q_neutral, rc);

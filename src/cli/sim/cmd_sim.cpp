@@ -10,7 +10,7 @@
 
 #include "clearbag/core/errors.hpp"
 
-#include "clearbag/sim/calibration.hpp"
+#include "clearbag/trials/calibration.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
 
@@ -43,8 +43,6 @@ void add_calibrate(CLI::App& sim) {
     bool json = false;
     std::string out;
     bool no_face_seal = false;
-    int top_on_tiles = -1;
-    double tile_half_mm = -1;
     int drag_fold = -1;
     bool verbose = false;
     WorldOptions world;
@@ -62,10 +60,6 @@ void add_calibrate(CLI::App& sim) {
   cmd->add_flag("--verbose", o->verbose, "One line per pinch on stderr (seed, cell, outcome, ridge, reason)");
   cmd->add_flag("--no-face-seal", o->no_face_seal,
                "Pad faces do not push the seal bead (CaptureParams::faces_push_seal off; for comparison)");
-  cmd->add_option("--top-on-tiles", o->top_on_tiles,
-                  "1/0: BagParams::top_rests_on_tiles on/off (default: the field's default; for comparison)");
-  cmd->add_option("--tile-half-mm", o->tile_half_mm,
-                  "BagParams::tile_half_thickness_m in mm (default: the field's default; for comparison)");
   cmd->add_option("--drag-fold", o->drag_fold,
                   "1/0: CaptureParams::drag_fold on/off (default: the field's default; for comparison)");
   add_world_options(cmd, o->world, kAllWorldOptions);
@@ -91,9 +85,7 @@ void add_calibrate(CLI::App& sim) {
     opt.tips.clear();
     for (const auto& t : split_csv(o->tips)) opt.tips.push_back(sim::parse_tip_material(t));
     opt.base.capture.faces_push_seal = !o->no_face_seal;
-    if (o->tile_half_mm > 0) opt.base.bag_params.tile_half_thickness_m = 1e-3 * o->tile_half_mm;
     if (o->drag_fold >= 0) opt.base.capture.drag_fold = o->drag_fold != 0;
-    if (o->top_on_tiles >= 0) opt.base.bag_params.top_rests_on_tiles = o->top_on_tiles != 0;
     apply_world_options(o->world, opt.base);
     if (o->lift_duration_s > 0) opt.script.lift_duration_s = o->lift_duration_s;
     if (o->max_angular_speed_rad_s > 0) opt.script.max_angular_speed_rad_s = o->max_angular_speed_rad_s;

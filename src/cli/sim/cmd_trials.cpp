@@ -56,7 +56,6 @@ struct SimOptions {
   std::string model;           ///< --model: the learned planner's model file ("" = its default)
   bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
   WorldOptions world;  ///< bag size, h_min scale, solver numerics (sim_cli.hpp)
-  bool no_collision_pruning = false;  ///< --no-collision-pruning (exactness and speed comparisons)
   double lift_duration_s = -1;        ///< --lift-duration-s (comparisons; default the executor's)
   double descend_duration_s = -1;     ///< --descend-duration-s (comparisons; default the executor's)
   double max_angular_speed_rad_s = -1;  ///< --max-angular-speed (comparisons; default the executor's)
@@ -107,8 +106,6 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                 "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift at most a quarter "
                 "turn (default on; off, as in sessions 1-14: the half turn nearest the arm's start; docs/trials.md "
                 "\"Session 11\")");
-  cmd->add_flag("--no-collision-pruning", o.no_collision_pruning,
-                "SimConfig::exclude_inert_pairs and tile_bodies off (the same physics bit for bit, slower; for comparison)");
 }
 
 trials::SimTrialConfig make_config(const SimOptions& o) {
@@ -117,7 +114,6 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   c.loop.denoiser.early_decision = !o.no_early;
   c.prefer_reachable = !o.no_reachability;
   c.profile_steps = o.profile_steps;
-  if (o.no_collision_pruning) c.world.exclude_inert_pairs = c.world.tile_bodies = false;
   if (o.lift_duration_s > 0) c.loop.executor.lift_duration_s = o.lift_duration_s;
   if (o.descend_duration_s > 0) c.loop.executor.descend_duration_s = o.descend_duration_s;
   if (o.max_angular_speed_rad_s > 0) c.loop.executor.max_angular_speed_rad_s = o.max_angular_speed_rad_s;
@@ -190,7 +186,6 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
   record_world_options(o.world, c.world, r);
   // After record_world_options, whose key holds the option as given (0 = the settling step).
   r["episode_timestep_s"] = c.world.episode_timestep_s > 0 ? c.world.episode_timestep_s : c.world.timestep_s;
-  if (o.no_collision_pruning) r["collision_pruning"] = false;
   return r;
 }
 

@@ -19,9 +19,7 @@ struct WorldOptions {
   double solver_tolerance = -1;     ///< --solver-tolerance (> 0 to set)
   int solver_iterations = -1;       ///< --solver-iterations (> 0 to set)
   double episode_timestep_ms = -1;  ///< --episode-timestep-ms (>= 0 to set) [ms]
-  int episode_iterations = -1;      ///< --episode-iterations (>= 0 to set)
-  double episode_film_damping_scale = -1;  ///< --episode-film-damping-scale (>= 0 to set)
-  double lift_drag_reference_s = -1;       ///< --lift-drag-reference-s (>= 0 to set) [s]
+  double film_damping_n_s_m = -1;   ///< --film-damping (> 0 to set) [N s/m]
   double max_speed_m_s = -1;               ///< --max-speed (> 0 to set) [m/s]
   int max_speed_steps = -1;                ///< --max-speed-steps (>= 1 to set)
 };
@@ -29,9 +27,8 @@ struct WorldOptions {
 enum WorldOptionGroups : unsigned {
   kBagGeometryOptions = 1,  ///< --bag-size-cm, --bag-nodes, --ball-contact-radius-mm
   kCaptureOptions = 2,      ///< --h-min-scale, --tape-fold-share
-  kNumericsOptions = 4,     ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms, --episode-iterations,
-                            ///< --episode-film-damping-scale, --lift-drag-reference-s, --max-speed,
-                            ///< --max-speed-steps
+  kNumericsOptions = 4,     ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms,
+                            ///< --film-damping, --max-speed, --max-speed-steps
   kAllWorldOptions = 7,
 };
 void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups);

@@ -48,21 +48,11 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "SimConfig::solver_iterations (default 40, also when settling; for comparison)");
     cmd->add_option("--episode-timestep-ms", o.episode_timestep_ms,
                     "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
-                    "(default 1.25, 4 steps a 5 ms control cycle; 0 = the 1 ms settling step, as in sessions 1-14; "
-                    "1.6666666666666667 = 5/3 ms: docs/trials.md \"Session 11\")");
-    cmd->add_option("--episode-iterations", o.episode_iterations,
-                    "SimConfig::episode_solver_iterations: the episode's CG cap, states settled at 40 "
-                    "(default 0 = solver_iterations; for comparison)");
-    cmd->add_option("--episode-film-damping-scale", o.episode_film_damping_scale,
-                    "SimConfig::episode_film_damping_scale: the episode's film slide-joint damping as a share of the "
-                    "model's 0.0005 N s/m, states settled with the model's (default 1; for comparison: docs/trials.md "
-                    "\"Session 12\")")
-        ->check(CLI::Range(0.0, 100.0));
-    cmd->add_option("--lift-drag-reference-s", o.lift_drag_reference_s,
-                    "SimConfig::lift_drag_reference_s: a lift of T s scales the film's damping by T / this, the "
-                    "drag of a lift of this duration at each point of the path (default 8; 0 = off, as in sessions "
-                    "1-14: docs/trials.md \"Session 13\")")
-        ->check(CLI::Range(0.0, 60.0));
+                    "(default 1.25, 4 steps a 5 ms control cycle; 0 = the 1 ms settling step)");
+    cmd->add_option("--film-damping", o.film_damping_n_s_m,
+                    "BagParams::film_damping_n_s_m: viscous damping of each film particle's slide joints against "
+                    "the world, N s/m, the same in every phase (default 0.0005; docs/design/film_damping.md)")
+        ->check(CLI::Range(1e-6, 0.01));
     cmd->add_option("--max-speed", o.max_speed_m_s,
                     "SimConfig::max_speed_m_s: a body DoF faster than this (m/s; the ball's spin 20x, rad/s) for "
                     "--max-speed-steps steps in a row, or twice as fast once, makes the world unstable (default 5; "
@@ -70,7 +60,7 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
         ->check(CLI::Range(0.1, 1000.0));
     cmd->add_option("--max-speed-steps", o.max_speed_steps,
                     "SimConfig::max_speed_steps: steps in a row over --max-speed that make a runaway (default 3; "
-                    "1 = any step, the rule until session 15: docs/sim.md \"Stability\")")
+                    "1 = any step: docs/sim.md \"Stability\")")
         ->check(CLI::Range(1, 1000));
   }
 }
@@ -96,17 +86,15 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   if (o.solver_tolerance > 0) cfg.solver_tolerance = o.solver_tolerance;
   if (o.solver_iterations > 0) cfg.solver_iterations = o.solver_iterations;
   if (o.episode_timestep_ms >= 0) cfg.episode_timestep_s = 1e-3 * o.episode_timestep_ms;
-  if (o.episode_iterations >= 0) cfg.episode_solver_iterations = o.episode_iterations;
-  if (o.episode_film_damping_scale >= 0) cfg.episode_film_damping_scale = o.episode_film_damping_scale;
-  if (o.lift_drag_reference_s >= 0) cfg.lift_drag_reference_s = o.lift_drag_reference_s;
+  if (o.film_damping_n_s_m > 0) bp.film_damping_n_s_m = o.film_damping_n_s_m;
   if (o.max_speed_m_s > 0) cfg.max_speed_m_s = o.max_speed_m_s;
   if (o.max_speed_steps >= 1) cfg.max_speed_steps = o.max_speed_steps;
   cfg.validate();  // names the field a bad value landed in (e.g. nodes_x < 4)
 }
 
 void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r) {
-  // The bag and the capture share always (the default world changed in session 8: a folder made
-  // before, without them, is then another world to check_resume_config); the numerics only when set.
+  // The bag and the capture share always (a folder made without them is another world to
+  // check_resume_config); the numerics only when set.
   const auto& bp = cfg.bag_params;
   r["bag_params"] = {{"size_x_m", bp.size_x_m},   {"size_y_m", bp.size_y_m},
                      {"nodes_x", bp.nodes_x},     {"nodes_y", bp.nodes_y},
@@ -115,11 +103,8 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   if (o.solver_tolerance > 0) r["solver_tolerance"] = cfg.solver_tolerance;
   if (o.solver_iterations > 0) r["solver_iterations"] = cfg.solver_iterations;
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
-  if (o.episode_iterations >= 0) r["episode_solver_iterations"] = cfg.episode_solver_iterations;
-  if (o.episode_film_damping_scale >= 0) r["episode_film_damping_scale"] = cfg.episode_film_damping_scale;
-  // Always, as the episode step (cmd_trials.cpp): its default changed in session 15.
-  r["lift_drag_reference_s"] = cfg.lift_drag_reference_s;
-  // Always: the rule changed in session 16 (before, one step over 5 m/s was a runaway).
+  // Always: physics a folder's results depend on (check_resume_config compares them).
+  r["film_damping_n_s_m"] = cfg.bag_params.film_damping_n_s_m;
   r["runaway_rule"] = {{"max_speed_m_s", cfg.max_speed_m_s}, {"max_speed_steps", cfg.max_speed_steps}};
 }
 

@@ -15,7 +15,7 @@
 #include <csignal>
 #include <mutex>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/control_behaviour.hpp"
 #include "clearbag/ros/conversions.hpp"
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
     ROS_FATAL("clearbag_control_node: %s", e.what());
     return 2;
   }
-  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description(config.tool_length_m);
+  const clearbag::RobotDescription sawyer = clearbag::sawyer_description(config.tool_length_m);
   std::unique_ptr<cr::RosRobot> robot_ptr;
   try {
     robot_ptr = std::make_unique<cr::RosRobot>(nh, config.robot, sawyer);

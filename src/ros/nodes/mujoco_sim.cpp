@@ -29,7 +29,7 @@
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/ros_config.hpp"
 #include "clearbag/sim/camera_setup.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/sim/grasp_outcome.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/trials/sim_trial.hpp"
@@ -83,8 +83,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     wc.bag = sim::parse_bag_state(param<std::string>(pnh, "bag", "crumpled"));
     wc.tips = sim::parse_tip_material(param<std::string>(pnh, "tips", "tape"));
     wc.seed = static_cast<std::uint64_t>(std::max(0, config.seed));
-    // The film's drag through the lift, as `clearbag sim trial --lift-drag-reference-s` (0 = off).
-    wc.lift_drag_reference_s = param<double>(pnh, "lift_drag_reference_s", wc.lift_drag_reference_s);
     wc.validate();
   } catch (const clearbag::ConfigError& e) {
     ROS_FATAL("clearbag_sim_node: %s", e.what());
@@ -297,7 +295,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
       publish_state(t);
     }
     std::string phase, state;
-    double move_duration_s = 0.0;
     {
       std::lock_guard<std::mutex> lock(inbox.mutex);
       if (cycle_in_time) {
@@ -306,7 +303,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         if (inbox.cycle.gripper_commanded)
           world.command_gripper(clearbag::GripperCommand{inbox.cycle.gripper_opening_m, inbox.cycle.gripper_max_force_n});
         phase = inbox.cycle.phase;
-        move_duration_s = inbox.cycle.move_duration_s;
       } else {
         const bool fresh = t - inbox.command_sim_s <= config.command_timeout_s;
         world.command_joint_velocity(fresh ? inbox.qdot : JointVector::Zero());
@@ -316,7 +312,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
           applied_gripper = inbox.gripper;
         }
         phase = inbox.phase;
-        move_duration_s = inbox.move_duration_s;
       }
       state = inbox.state;
     }
@@ -342,9 +337,6 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
       ROS_INFO("clearbag_sim_node (mujoco): trial outcome %s at t=%.2f s (%s)", o.outcome.c_str(), t,
                o.detail.c_str());
     }
-    // The film's drag through the lift (SimConfig::lift_drag_reference_s; nothing when off), from
-    // the cycle that enters "lift" to the first that leaves it, as the sim trial's cycle observer.
-    world.follow_lift(phase == "lift", move_duration_s);
     if (!world.status().unstable) world.step(steps_per_cycle);
     sim_now_s = world.time_s();
     // Never faster than max_real_time_factor x real time (slower when the physics is).

@@ -25,7 +25,7 @@
 #include <mutex>
 #include <thread>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/ros_camera.hpp"
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
     ROS_FATAL("clearbag_sim_node: lockstep needs world: mujoco (the kinematic stand-in runs on wall time)");
     return 2;
   }
-  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description();
+  const clearbag::RobotDescription sawyer = clearbag::sawyer_description();
   const JointVector lower = sawyer.lower_limits(), upper = sawyer.upper_limits();
   SimRobot robot;
   robot.q = sawyer.q_neutral;

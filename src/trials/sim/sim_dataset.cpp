@@ -12,7 +12,7 @@
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
 

@@ -23,7 +23,7 @@
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/contacts.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/vision/classical_planner.hpp"
@@ -353,7 +353,7 @@ cv::Mat draw_clusters_plot(const PerceptionResult& p, int size_px) {
 }
 
 std::string kinematic_dry_run(const sim::World& world, const GraspPose& grasp, const SimTrialConfig& config) {
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobotConfig kc;
   kc.object_width_m = 0.006;  // what the pads close on when they catch film (the sim's opening)
   control::KinematicRobot robot(model, world.robot().q_neutral, kc);
@@ -390,7 +390,7 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
   }
   if (place_at_pregrasp) {
     // The arm at the pre-grasp by inverse kinematics, with the yaw the executor would choose.
-    const control::ArmModel model(control::sawyer_description());
+    const control::ArmModel model(clearbag::sawyer_description());
     const JointVector q0 = world.robot().q_neutral;
     const Eigen::Isometry3d X_WE0 = control::tool_pose(model, q0);
     Eigen::Isometry3d X_pre = Eigen::Isometry3d::Identity();
@@ -432,8 +432,6 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
       last_cpu = cpu;
     }
     if (!held_at_lift && cmd.phase == control::ExecutorPhase::kLift) held_at_lift = world.capture().captured;
-    // The film's drag through the lift (SimConfig::lift_drag_reference_s; nothing when off).
-    world.follow_lift(cmd.phase == control::ExecutorPhase::kLift, cmd.move_duration_s);
     const sim::RobotContacts c = sim::robot_table_contacts(world.model(), world.data(), contact_geoms);
     max_arm_table_contacts = std::max(max_arm_table_contacts, c.arm_table_contacts);
     max_pad_table_force_n = std::max(max_pad_table_force_n, c.pad_table_force_n);
@@ -445,7 +443,6 @@ SimGraspResult execute_sim_grasp(sim::World& world, const GraspPose& grasp, cons
                                  {"pad_table_force_n", c.pad_table_force_n}};
     if (observer) observer(cmd, s);
   });
-  world.follow_lift(false, 0);  // if the run stopped while lifting (timeout, robot stop)
   if (config.profile_steps) {
     world.set_step_profiling(false);
     nlohmann::json p = nlohmann::json::object();

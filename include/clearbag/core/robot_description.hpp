@@ -14,7 +14,7 @@
 
 #include "clearbag/core/robot.hpp"
 
-namespace clearbag::control {
+namespace clearbag {
 
 /// A collision primitive in a link frame.
 struct CollisionPrimitive {
@@ -69,4 +69,4 @@ inline constexpr double kDefaultToolLengthM = 0.15;
 /// along the flange's z axis from right_hand to the point between the fingertip pads [m].
 RobotDescription sawyer_description(double tool_length_m = kDefaultToolLengthM);
 
-}  // namespace clearbag::control
+}  // namespace clearbag

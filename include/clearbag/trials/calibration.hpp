@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 
 namespace clearbag::sim {
 

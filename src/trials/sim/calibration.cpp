@@ -1,4 +1,4 @@
-#include "clearbag/sim/calibration.hpp"
+#include "clearbag/trials/calibration.hpp"
 
 #include <algorithm>
 

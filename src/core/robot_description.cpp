@@ -1,6 +1,6 @@
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 
-namespace clearbag::control {
+namespace clearbag {
 
 Eigen::Matrix3d rotation_from_rpy(const Eigen::Vector3d& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
@@ -94,4 +94,4 @@ RobotDescription sawyer_description(double tool_length_m) {
   return d;
 }
 
-}  // namespace clearbag::control
+}  // namespace clearbag

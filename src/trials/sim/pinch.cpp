@@ -1,4 +1,4 @@
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -132,40 +132,6 @@ std::optional<GraspPose> choose_spot(const World& w, PinchSpot spot, std::mt1993
   return g;
 }
 
-std::string to_string(GraspOutcome o) {
-  switch (o) {
-    case GraspOutcome::kSuccess: return "success";
-    case GraspOutcome::kSlippedClosing: return "slipped_closing";
-    case GraspOutcome::kSlippedLifting: return "slipped_lifting";
-    case GraspOutcome::kBallOnly: return "ball_only";
-    case GraspOutcome::kUnstable: return "unstable";
-  }
-  return "?";
-}
-
-GraspOutcome classify_outcome(const HeldState& s) {
-  if (s.unstable) return GraspOutcome::kUnstable;
-  if (s.bag_lifted && (s.film_caught || s.ball_up)) return GraspOutcome::kSuccess;
-  if (s.ball_up) return GraspOutcome::kBallOnly;
-  if (s.n_caught > 0) return GraspOutcome::kSlippedLifting;
-  return GraspOutcome::kSlippedClosing;
-}
-
-HeldState held_state(const World& w, double lift_height_m) {
-  const auto& c = w.capture();
-  HeldState s;
-  s.unstable = w.status().unstable;
-  s.film_caught = c.captured && !c.anchors.empty();
-  s.bag_lifted = w.film_heights(lift_height_m).fraction_above_lift > 0.5;
-  s.ball_up = w.ball_between_pads() && w.ball_position_W().z() - w.config().table_z_m > lift_height_m;
-  s.n_caught = c.n_caught;
-  return s;
-}
-
-GraspOutcome classify_outcome(const World& w, double lift_height_m) {
-  return classify_outcome(held_state(w, lift_height_m));
-}
-
 std::optional<JointVector> solve_ik(const World& w, const Eigen::Isometry3d& X_WE_target,
                                     const JointVector& q_seed) {
   const mjModel* m = w.model();
@@ -237,7 +203,6 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   X_pre.translation().z() += s.approach_height_m;
   const auto q_pre = solve_ik(w, X_pre, w.robot().q_neutral);
   auto finish = [&](GraspOutcome o) {
-    w.end_lift();  // if it stopped while lifting
     r.outcome = o;
     if (w.status().unstable) r.unstable_reason = w.status().reason;  // else keep "no IK solution"
     r.peak_speed = w.status().peak_speed;
@@ -299,7 +264,6 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   const double T = std::max({s.lift_duration_s, 1.5 * dist / s.max_linear_speed_m_s,
                              1.5 * angle / s.max_angular_speed_rad_s});
   const control::PoseTrajectory lift(X_close, X_top, 0.0, T);
-  w.begin_lift(T);  // the film's drag through the lift (SimConfig::lift_drag_reference_s)
   for (double t = 0; ok && t < T; t += 0.02) {
     const control::PoseSample p = lift.sample(std::min(T, t + 0.02));
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -308,7 +272,6 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
     ok = servo_tool_to(w, X, 0.02, p.v_WE, p.w_WE);
     if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));
   }
-  w.end_lift();  // the hold has the episode's damping
   for (double t = 0; ok && t < s.hold_time_s; t += 0.1) {
     ok = servo_tool_to(w, X_top, std::min(0.1, s.hold_time_s - t));
     if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));
