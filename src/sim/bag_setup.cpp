@@ -79,7 +79,10 @@ void World::insert_ball() {
     const double c = std::cos(0.5 * M_PI * (rho - r0) / (r1 - r0));
     return H * c * c;
   };
-  struct Tight { int eq = -1, tendon = -1; double l0 = 0, rest = 0; };
+  struct Tight {
+    int eq = -1, tendon = -1;
+    double l0 = 0, rest = 0;
+  };
   std::vector<Tight> tight;
   std::vector<int> eq_of_tendon(m_->ntendon, -1);
   for (int e = 0; e < m_->neq; ++e)
@@ -125,12 +128,14 @@ void World::crumple(std::mt19937_64& rng) {
       const double dd = (film_position_W(k) - film_position_W(a)).head<2>().norm();
       if (dd > far) far = dd, b = k;
     }
-    const double ratio = bp.crumple_ratio_min + (bp.crumple_ratio_max - bp.crumple_ratio_min) * U(rng);
+    const double ratio =
+        bp.crumple_ratio_min + (bp.crumple_ratio_max - bp.crumple_ratio_min) * U(rng);
     const double lift = 0.01 + 0.02 * U(rng);
     const Eigen::Vector3d pa0 = film_position_W(a), pb0 = film_position_W(b);
     const int ks[2] = {a, b};
     const Eigen::Vector3d p0[2] = {pa0, pb0};
-    const Eigen::Vector3d goal[2] = {pa0 + 0.5 * ratio * (pb0 - pa0), pb0 + 0.5 * ratio * (pa0 - pb0)};
+    const Eigen::Vector3d goal[2] = {pa0 + 0.5 * ratio * (pb0 - pa0),
+                                     pb0 + 0.5 * ratio * (pa0 - pb0)};
     for (int h = 0; h < 2; ++h) {
       const int e = grab_eq_[h];
       m_->eq_obj2id[e] = film_body_[ks[h]];
@@ -173,7 +178,8 @@ bool World::settle(double max_s, double tol) {
 // Bump when the recipe that makes a settled state changes (place_bag, insert_ball, settle,
 // crumple) without changing the model: cached states of the old recipe are then not reused.
 constexpr int kStateRecipeVersion = 3;
-// CG tolerance while a bag state is made (the MJCF's; SimConfig::solver_tolerance is the episode's).
+// CG tolerance while a bag state is made (the MJCF's; SimConfig::solver_tolerance is the
+// episode's).
 constexpr double kSettleSolverTolerance = 1e-8;
 
 std::string World::cache_key() const {
@@ -182,7 +188,8 @@ std::string World::cache_key() const {
      << "|recipe " << kStateRecipeVersion;
   const std::size_t h = std::hash<std::string>{}(os.str());
   std::ostringstream name;
-  name << "bag_" << to_string(config_.bag) << "_s" << config_.seed << "_" << std::hex << h << ".state";
+  name << "bag_" << to_string(config_.bag) << "_s" << config_.seed << "_" << std::hex << h
+       << ".state";
   return name.str();
 }
 

@@ -28,7 +28,8 @@ void World::decide_capture() {
   const double share = config_.tips == TipMaterial::kRubber ? 1.0 : cp.tape_fold_force_share;
   std::vector<Anchor> caught;
   const auto is_caught = [&](int k) {
-    return std::any_of(caught.begin(), caught.end(), [&](const Anchor& a) { return a.particle == k; });
+    return std::any_of(caught.begin(), caught.end(),
+                       [&](const Anchor& a) { return a.particle == k; });
   };
   // Holds particle k where it is now, on finger `finger`'s pad area.
   const auto attach = [&](int k, int finger, bool bead) {
@@ -47,7 +48,8 @@ void World::decide_capture() {
   // Within the pad area (across the pad and along its height; z_H grows toward the table: film
   // just under the pad ends, squeezed by the soles, counts).
   const auto in_pad_area = [&](const Eigen::Vector3d& p_H) {
-    return std::abs(p_H.x()) <= 0.5 * g.pad_width_m + r && p_H.z() >= z_E - 0.5 * g.pad_height_m - r &&
+    return std::abs(p_H.x()) <= 0.5 * g.pad_width_m + r &&
+           p_H.z() >= z_E - 0.5 * g.pad_height_m - r &&
            p_H.z() <= z_E + 0.5 * g.pad_height_m + 3 * r;
   };
   double ridge = 0;
@@ -96,8 +98,10 @@ void World::accumulate_drag() {
     const auto& con = d_->contact[c];
     for (int s = 0; s < 2; ++s) {
       int other = -1;
-      if (con.geom1 == sole_geom_[s]) other = con.geom2;
-      else if (con.geom2 == sole_geom_[s]) other = con.geom1;
+      if (con.geom1 == sole_geom_[s])
+        other = con.geom2;
+      else if (con.geom2 == sole_geom_[s])
+        other = con.geom1;
       if (other < 0) continue;
       const int b = m_->geom_bodyid[other];
       const int k = b < static_cast<int>(film_of_body_.size()) ? film_of_body_[b] : -1;

@@ -5,11 +5,16 @@ namespace clearbag::sim {
 
 std::string to_string(GraspOutcome o) {
   switch (o) {
-    case GraspOutcome::kSuccess: return "success";
-    case GraspOutcome::kSlippedClosing: return "slipped_closing";
-    case GraspOutcome::kSlippedLifting: return "slipped_lifting";
-    case GraspOutcome::kBallOnly: return "ball_only";
-    case GraspOutcome::kUnstable: return "unstable";
+    case GraspOutcome::kSuccess:
+      return "success";
+    case GraspOutcome::kSlippedClosing:
+      return "slipped_closing";
+    case GraspOutcome::kSlippedLifting:
+      return "slipped_lifting";
+    case GraspOutcome::kBallOnly:
+      return "ball_only";
+    case GraspOutcome::kUnstable:
+      return "unstable";
   }
   return "?";
 }
@@ -28,7 +33,8 @@ HeldState held_state(const World& w, double lift_height_m) {
   s.unstable = w.status().unstable;
   s.film_caught = c.captured && !c.anchors.empty();
   s.bag_lifted = w.film_heights(lift_height_m).fraction_above_lift > 0.5;
-  s.ball_up = w.ball_between_pads() && w.ball_position_W().z() - w.config().table_z_m > lift_height_m;
+  s.ball_up =
+      w.ball_between_pads() && w.ball_position_W().z() - w.config().table_z_m > lift_height_m;
   s.n_caught = c.n_caught;
   return s;
 }

@@ -32,15 +32,18 @@ bool point_in_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vec
 // Whether p lies in the triangle (a, b, c) of the table plane (either winding; edges included).
 bool point_in_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
                        const Eigen::Vector2d& p) {
-  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+    return u.x() * v.y() - u.y() * v.x();
+  };
   const double d1 = cross(b - a, p - a), d2 = cross(c - b, p - b), d3 = cross(a - c, p - c);
-  const bool neg = d1 < 0 || d2 < 0 || d3 < 0, pos = d1 > 0 || d2 > 0 || d3 > 0;
+  const bool neg = d1 < 0 || d2 < 0 || d3<0, pos = d1> 0 || d2 > 0 || d3 > 0;
   return !(neg && pos);
 }
 
 }  // namespace
 
-double distance_to_closed_polyline(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p) {
+double distance_to_closed_polyline(const std::vector<Eigen::Vector2d>& ring,
+                                   const Eigen::Vector2d& p) {
   double best = 1e9;
   for (std::size_t i = 0; i < ring.size(); ++i) {
     const auto& a = ring[i];
@@ -54,11 +57,16 @@ double distance_to_closed_polyline(const std::vector<Eigen::Vector2d>& ring, con
 
 std::string to_string(SpotLabel s) {
   switch (s) {
-    case SpotLabel::kOffBag: return "off_bag";
-    case SpotLabel::kFlat: return "flat";
-    case SpotLabel::kCrease: return "crease";
-    case SpotLabel::kEdge: return "edge";
-    case SpotLabel::kBall: return "ball";
+    case SpotLabel::kOffBag:
+      return "off_bag";
+    case SpotLabel::kFlat:
+      return "flat";
+    case SpotLabel::kCrease:
+      return "crease";
+    case SpotLabel::kEdge:
+      return "edge";
+    case SpotLabel::kBall:
+      return "ball";
   }
   return "?";
 }
@@ -71,9 +79,10 @@ JointState World::joint_state() const {
     s.qdot_rad_s[i] = d_->qvel[arm_dof_[i]];
   }
   s.gripper_opening_m = gripper_opening_m();
-  s.gripper_force_n = capture_.captured
-                          ? gripper_force_n_
-                          : 0.5 * (std::abs(d_->ctrl[finger_act_[0]]) + std::abs(d_->ctrl[finger_act_[1]]));
+  s.gripper_force_n =
+      capture_.captured
+          ? gripper_force_n_
+          : 0.5 * (std::abs(d_->ctrl[finger_act_[0]]) + std::abs(d_->ctrl[finger_act_[1]]));
   return s;
 }
 
@@ -104,7 +113,8 @@ Eigen::Vector3d World::film_position_W(int k) const {
 std::vector<Eigen::Vector3d> World::film_positions_W() const {
   std::vector<Eigen::Vector3d> out;
   out.reserve(film_body_.size());
-  for (std::size_t k = 0; k < film_body_.size(); ++k) out.push_back(film_position_W(static_cast<int>(k)));
+  for (std::size_t k = 0; k < film_body_.size(); ++k)
+    out.push_back(film_position_W(static_cast<int>(k)));
   return out;
 }
 
@@ -134,9 +144,9 @@ FilmHeightStats World::film_heights(double lift_height_m) const {
   s.min_m = h.front();
   s.max_m = h.back();
   s.median_m = h[h.size() / 2];
-  s.fraction_above_lift =
-      static_cast<double>(std::count_if(h.begin(), h.end(), [&](double v) { return v > lift_height_m; })) /
-      h.size();
+  s.fraction_above_lift = static_cast<double>(std::count_if(
+                              h.begin(), h.end(), [&](double v) { return v > lift_height_m; })) /
+                          h.size();
   return s;
 }
 
@@ -155,7 +165,8 @@ SpotLabel World::classify_point(const Eigen::Vector3d& p_W) const {
   for (std::size_t k = 0; k < bag_.nodes.size(); ++k) {
     if (bag_.nodes[k].layer == FilmLayer::kBorder) continue;
     const Eigen::Vector3d q = film_position_W(static_cast<int>(k));
-    if ((q.head<2>() - p).norm() < kCreaseRadiusM && q.z() - config_.table_z_m - 3 * r > kCreaseHeightM &&
+    if ((q.head<2>() - p).norm() < kCreaseRadiusM &&
+        q.z() - config_.table_z_m - 3 * r > kCreaseHeightM &&
         (q.head<2>() - ball.head<2>()).norm() > 1.5 * config_.bag_params.ball_radius_m)
       return SpotLabel::kCrease;
   }

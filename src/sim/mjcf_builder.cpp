@@ -50,7 +50,9 @@ void write_collisions(std::ostringstream& x, const clearbag::LinkDescription& li
   for (const auto& c : link.collisions) {
     x << "<geom class=\"arm\" pos=\"" << v3(c.xyz) << "\" ";
     switch (c.shape) {
-      case S::kSphere: x << "type=\"sphere\" size=\"" << c.size.x() << "\""; break;
+      case S::kSphere:
+        x << "type=\"sphere\" size=\"" << c.size.x() << "\"";
+        break;
       case S::kCylinder:
         x << "type=\"cylinder\" size=\"" << c.size.x() << " " << 0.5 * c.size.y() << "\"";
         break;
@@ -77,14 +79,16 @@ void write_gripper(std::ostringstream& x, const clearbag::RobotDescription& robo
   const double z_E = robot.X_HE.translation().z();
   const auto tip = tip_material_params(cfg.tips);
   // Housing between the flange and the fingers (visual and arm collisions).
-  x << "<geom class=\"arm\" type=\"box\" size=\"0.03 0.05 0.03\" pos=\"0 0 0.045\" rgba=\"0.2 0.2 0.22 1\"/>\n";
+  x << "<geom class=\"arm\" type=\"box\" size=\"0.03 0.05 0.03\" pos=\"0 0 0.045\" rgba=\"0.2 0.2 "
+       "0.22 1\"/>\n";
   x << "<site name=\"tool\" pos=\"" << v3(robot.X_HE.translation()) << "\" quat=\""
     << quat_of(robot.X_HE.linear()) << "\" size=\"0.003\"/>\n";
   for (int side = 0; side < 2; ++side) {
     const double s = side == 0 ? 1.0 : -1.0;
     const char* name = side == 0 ? "finger_l" : "finger_r";
     // At joint position 0 the pad face sits on the closing plane y_H = 0; the joint opens it.
-    x << "<body name=\"" << name << "\" pos=\"0 " << s * 0.5 * g.pad_thickness_m << " " << z_E << "\">\n";
+    x << "<body name=\"" << name << "\" pos=\"0 " << s * 0.5 * g.pad_thickness_m << " " << z_E
+      << "\">\n";
     x << "<joint name=\"" << name << "\" type=\"slide\" axis=\"0 " << s << " 0\" range=\"0 "
       << 0.5 * g.max_opening_m << "\" armature=\"0.05\" damping=\"2\" limited=\"true\"/>\n";
     x << "<inertial pos=\"0 0 -0.03\" mass=\"0.03\" diaginertia=\"1e-5 1e-5 1e-5\"/>\n";
@@ -95,8 +99,9 @@ void write_gripper(std::ostringstream& x, const clearbag::RobotDescription& robo
       << -0.5 * g.pad_height_m - 0.5 * bar_len << "\" rgba=\"0.3 0.3 0.32 1\"/>\n";
     // Pad face (meets the ball and the table) and sole (the end cap: meets film and table).
     const double face_h = g.pad_height_m - g.sole_thickness_m;
-    const GeomBits pad{collision_bits::kFace,
-                       collision_bits::kBall | (cfg.capture.faces_push_seal ? collision_bits::kSeal : 0)};
+    const GeomBits pad{
+        collision_bits::kFace,
+        collision_bits::kBall | (cfg.capture.faces_push_seal ? collision_bits::kSeal : 0)};
     const GeomBits sole{collision_bits::kSole, collision_bits::kTile};
     bodies.push_back({name, {GeomBits{0, 0}, pad, sole}});
     x << "<geom name=\"pad_" << (side == 0 ? "l" : "r") << "\" class=\"pad\" type=\"box\" size=\""
@@ -162,7 +167,8 @@ BagLayout make_bag_layout(const BagParams& p) {
         n.x_m = -0.5 * p.size_x_m + i * L.pitch_x_m;
         n.y_m = -0.5 * p.size_y_m + j * L.pitch_y_m;
         n.z0_m = n.layer == FilmLayer::kTop ? top_z : r;
-        (layer == 0 ? L.lut_bottom : L.lut_top)[j * p.nodes_x + i] = static_cast<int>(L.nodes.size());
+        (layer == 0 ? L.lut_bottom : L.lut_top)[j * p.nodes_x + i] =
+            static_cast<int>(L.nodes.size());
         L.nodes.push_back(n);
       }
     }
@@ -194,11 +200,13 @@ void write_header(std::ostringstream& x, const SimConfig& cfg) {
   x << "<visual><global offwidth=\"" << cfg.camera.width_px << "\" offheight=\""
     << cfg.camera.height_px << "\"/><quality shadowsize=\"2048\" offsamples=\"0\"/>"
     << "<map znear=\"" << cfg.camera.znear_m << "\" zfar=\"" << cfg.camera.zfar_m
-    << "\"/><headlight ambient=\"0.15 0.15 0.15\" diffuse=\"0.2 0.2 0.2\" specular=\"0 0 0\"/></visual>\n";
+    << "\"/><headlight ambient=\"0.15 0.15 0.15\" diffuse=\"0.2 0.2 0.2\" specular=\"0 0 "
+       "0\"/></visual>\n";
   x << "<default>\n"
     << " <default class=\"arm\"><geom contype=\"" << kArm << "\" conaffinity=\"" << kTable
     << "\" rgba=\"0.75 0.1 0.1 1\" group=\"1\"/></default>\n"
-    << " <default class=\"pad\"><geom priority=\"2\" rgba=\"0.15 0.15 0.15 1\" condim=\"3\"/></default>\n"
+    << " <default class=\"pad\"><geom priority=\"2\" rgba=\"0.15 0.15 0.15 1\" "
+       "condim=\"3\"/></default>\n"
     << " <default class=\"film\"><geom type=\"sphere\" size=\"" << bp.particle_radius_m
     << "\" friction=\"" << bp.film_friction
     << " 0.001 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\" condim=\"3\" group=\"3\" "
@@ -210,7 +218,8 @@ void write_header(std::ostringstream& x, const SimConfig& cfg) {
        "rgb2=\"0.3 0.3 0.3\" width=\"8\" height=\"8\"/>"
        "<material name=\"mat\" rgba=\"0.13 0.37 0.33 1\" specular=\"0.1\" shininess=\"0.1\"/>"
        "<material name=\"table\" rgba=\"0.55 0.5 0.45 1\"/>"
-       "<material name=\"ball\" rgba=\"1 0.42 0.15 1\" emission=\"0.4\" specular=\"0.3\" shininess=\"0.3\"/>"
+       "<material name=\"ball\" rgba=\"1 0.42 0.15 1\" emission=\"0.4\" specular=\"0.3\" "
+       "shininess=\"0.3\"/>"
        "</asset>\n";
 }
 
@@ -230,12 +239,13 @@ void write_scene(std::ostringstream& x, const SimConfig& cfg, BodyBits& bodies) 
   const int kTableAffinity = kFilmTop | kFilmBottom | kSole | kFace | kBall;
   // Table (priority 1: its friction wins over the film's) and the green mat on it.
   x << "<geom name=\"table\" type=\"box\" size=\"0.5 0.6 0.02\" pos=\"0.6 0.1 " << zt - 0.02
-    << "\" material=\"table\" contype=\"" << kTable << "\" conaffinity=\""
-    << kTableAffinity << "\" priority=\"1\" friction=\""
-    << bp.film_friction << " 0.005 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\"/>\n";
+    << "\" material=\"table\" contype=\"" << kTable << "\" conaffinity=\"" << kTableAffinity
+    << "\" priority=\"1\" friction=\"" << bp.film_friction
+    << " 0.005 0.0001\" solref=\"0.004 1\" solimp=\"0.9 0.99 0.001\"/>\n";
   bodies.push_back({"world", {GeomBits{kTable, kTableAffinity}, GeomBits{0, 0}}});  // table, mat
   x << "<geom name=\"mat\" type=\"box\" size=\"0.3 0.3 0.0005\" pos=\"" << kBagCentreX << " "
-    << kBagCentreY << " " << zt - 0.0003 << "\" material=\"mat\" contype=\"0\" conaffinity=\"0\"/>\n";
+    << kBagCentreY << " " << zt - 0.0003
+    << "\" material=\"mat\" contype=\"0\" conaffinity=\"0\"/>\n";
   // Camera (MuJoCo cameras look along -z with y up: x_mj = x_C, y_mj = -y_C).
   {
     const Eigen::Isometry3d X_WC = camera_pose_X_WC(cfg.camera);
@@ -276,7 +286,8 @@ void write_arm(std::ostringstream& x, const SimConfig& cfg, const clearbag::Robo
 }
 
 // The ball, the film particles and the mocap handles that crumple the bag.
-void write_ball_and_film(std::ostringstream& x, const SimConfig& cfg, const BagLayout& bag, BodyBits& bodies) {
+void write_ball_and_film(std::ostringstream& x, const SimConfig& cfg, const BagLayout& bag,
+                         BodyBits& bodies) {
   using namespace collision_bits;
   const auto& bp = cfg.bag_params;
   const double zt = cfg.table_z_m;
@@ -291,7 +302,7 @@ void write_ball_and_film(std::ostringstream& x, const SimConfig& cfg, const BagL
   // Film particles: 3 slide joints each (they translate; the film's shape is in their positions).
   for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
     const auto& n = bag.nodes[k];
-    const int ct = n.layer == FilmLayer::kTop ? kFilmTop
+    const int ct = n.layer == FilmLayer::kTop      ? kFilmTop
                    : n.layer == FilmLayer::kBorder ? (kFilmBottom | kSeal)
                                                    : kFilmBottom;
     // The ball meets the particle's own sphere, or (BagParams::ball_contact_radius_m larger) a
@@ -299,7 +310,8 @@ void write_ball_and_film(std::ostringstream& x, const SimConfig& cfg, const BagL
     const bool ball_sphere = bp.has_ball_contact_spheres();
     const int ball_bit = ball_sphere ? 0 : kBall;
     const int ca = n.layer == FilmLayer::kTop ? (kFilmBottom | ball_bit) : ball_bit;
-    const int tile_ca = 0;  // the tiles meet only the soles (their contype against the pads' affinity)
+    const int tile_ca =
+        0;  // the tiles meet only the soles (their contype against the pads' affinity)
     const std::string film = "film_" + std::to_string(k);
     std::vector<GeomBits> film_geoms = {GeomBits{ct, ca}, GeomBits{kTile, tile_ca}};
     if (ball_sphere) film_geoms.push_back(GeomBits{0, kBall});
@@ -308,14 +320,15 @@ void write_ball_and_film(std::ostringstream& x, const SimConfig& cfg, const BagL
       << " " << zt + n.z0_m << "\" childclass=\"film\">"
       << "<joint name=\"film_" << k << "_x\" axis=\"1 0 0\"/><joint name=\"film_" << k
       << "_y\" axis=\"0 1 0\"/><joint name=\"film_" << k << "_z\" axis=\"0 0 1\"/>"
-      << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca << "\"/>";
+      << "<geom mass=\"" << n.mass_kg << "\" contype=\"" << ct << "\" conaffinity=\"" << ca
+      << "\"/>";
     // The tile, then the ball's sphere: geoms of the particle's own body.
-    x << "<geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m
-      << " " << bp.tile_half_thickness_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
+    x << "<geom type=\"box\" size=\"" << 0.45 * bag.pitch_x_m << " " << 0.45 * bag.pitch_y_m << " "
+      << bp.tile_half_thickness_m << "\" mass=\"0\" contype=\"" << kTile << "\" conaffinity=\""
       << tile_ca << "\"/>";
     if (ball_sphere)
-      x << "<geom size=\"" << bp.ball_contact_radius_m << "\" mass=\"0\" contype=\"0\" conaffinity=\"" << kBall
-        << "\"/>";
+      x << "<geom size=\"" << bp.ball_contact_radius_m
+        << "\" mass=\"0\" contype=\"0\" conaffinity=\"" << kBall << "\"/>";
     x << "<site name=\"fs_" << k << "\"/></body>\n";
   }
   // Mocap handles that crumple the bag by displacement (see World::crumple).
@@ -327,7 +340,10 @@ void write_ball_and_film(std::ostringstream& x, const SimConfig& cfg, const BagL
 void write_film_links(std::ostringstream& x, const BagLayout& bag) {
   // Film edges: inextensible links between neighbours (equalities on spatial tendons), length-
   // limited diagonals against shear, and bending struts along the zip strip.
-  struct Link { int a, b; int kind; };  // kind 0 edge, 1 diagonal, 2 zip strut
+  struct Link {
+    int a, b;
+    int kind;
+  };  // kind 0 edge, 1 diagonal, 2 zip strut
   std::vector<Link> links;
   auto add = [&](int a, int b, int kind) {
     if (a == b) return;

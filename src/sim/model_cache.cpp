@@ -83,13 +83,14 @@ mjModel* compiled_model_copy(const std::string& xml) {
     std::memcpy(vfs.filedata[f], xml.data(), xml.size());
     mjModel* m = mj_loadXML("world.xml", &vfs, err, sizeof(err));
     mj_deleteVFS(&vfs);
-    if (!m) throw std::runtime_error(std::string("clearbag sim: MuJoCo rejected the world model: ") + err);
+    if (!m)
+      throw std::runtime_error(std::string("clearbag sim: MuJoCo rejected the world model: ") +
+                               err);
     if (cache.size() > 8) cache.clear();
     it = cache.emplace(xml, std::unique_ptr<mjModel, void (*)(mjModel*)>(m, mj_deleteModel)).first;
   }
   return mj_copyModel(nullptr, it->second.get());
 }
-
 
 mjData* take_data(std::size_t key, const mjModel* m) { return DataPool::instance().take(key, m); }
 void give_data(std::size_t key, mjData* d) { DataPool::instance().give(key, d); }

@@ -19,23 +19,33 @@ using detail::vec3;
 
 namespace {
 
-constexpr double kArmKv[kArmDof] = {150, 150, 80, 80, 20, 20, 20};  // velocity servo gains [N m s/rad]
-constexpr double kFingerKp = 2000.0;  // [N/m]
-constexpr double kFingerKd = 20.0;    // [N s/m]
-constexpr double kFingerSpeed = 0.1;  // opening speed [m/s]
+constexpr double kArmKv[kArmDof] = {150, 150, 80, 80,
+                                    20,  20,  20};  // velocity servo gains [N m s/rad]
+constexpr double kFingerKp = 2000.0;                // [N/m]
+constexpr double kFingerKd = 20.0;                  // [N s/m]
+constexpr double kFingerSpeed = 0.1;                // opening speed [m/s]
 constexpr double kPaperGraspZ = -0.015;
 
 const char* warning_name(int i) {
   switch (i) {
-    case mjWARN_INERTIA: return "INERTIA";
-    case mjWARN_CONTACTFULL: return "CONTACTFULL";
-    case mjWARN_CNSTRFULL: return "CNSTRFULL";
-    case mjWARN_VGEOMFULL: return "VGEOMFULL";
-    case mjWARN_BADQPOS: return "BADQPOS";
-    case mjWARN_BADQVEL: return "BADQVEL";
-    case mjWARN_BADQACC: return "BADQACC";
-    case mjWARN_BADCTRL: return "BADCTRL";
-    default: return "OTHER";
+    case mjWARN_INERTIA:
+      return "INERTIA";
+    case mjWARN_CONTACTFULL:
+      return "CONTACTFULL";
+    case mjWARN_CNSTRFULL:
+      return "CNSTRFULL";
+    case mjWARN_VGEOMFULL:
+      return "VGEOMFULL";
+    case mjWARN_BADQPOS:
+      return "BADQPOS";
+    case mjWARN_BADQVEL:
+      return "BADQVEL";
+    case mjWARN_BADQACC:
+      return "BADQACC";
+    case mjWARN_BADCTRL:
+      return "BADCTRL";
+    default:
+      return "OTHER";
   }
 }
 
@@ -95,7 +105,8 @@ World::World(const SimConfig& config)
 }
 
 void World::use_episode_numerics() {
-  m_->opt.timestep = config_.episode_timestep_s > 0 ? config_.episode_timestep_s : config_.timestep_s;
+  m_->opt.timestep =
+      config_.episode_timestep_s > 0 ? config_.episode_timestep_s : config_.timestep_s;
   m_->opt.iterations = config_.solver_iterations;
   m_->opt.tolerance = config_.solver_tolerance;
   status_.peak_speed = 0;  // the episode's peak, not the settling's
@@ -136,9 +147,11 @@ void World::command_joint_velocity(const JointVector& qdot) {
 }
 
 void World::command_gripper(const GripperCommand& c) {
-  const double open = std::isfinite(c.opening_m) ? std::clamp(c.opening_m, 0.0, kGripper.max_opening_m)
-                                                 : gripper_cmd_m_;
-  if (std::isfinite(c.max_force_n) && c.max_force_n > 0) gripper_force_n_ = std::min(c.max_force_n, 40.0);
+  const double open = std::isfinite(c.opening_m)
+                          ? std::clamp(c.opening_m, 0.0, kGripper.max_opening_m)
+                          : gripper_cmd_m_;
+  if (std::isfinite(c.max_force_n) && c.max_force_n > 0)
+    gripper_force_n_ = std::min(c.max_force_n, 40.0);
   if (open > gripper_opening_m() + 0.001) {
     // Opening releases whatever was caught.
     capture_ = CaptureState{};
@@ -157,7 +170,8 @@ double World::gripper_opening_m() const {
 void World::apply_controls() {
   // Arm: velocity servo with gravity and Coriolis compensation (the Sawyer compensates gravity).
   for (int i = 0; i < kArmDof; ++i) {
-    const double tau = d_->qfrc_bias[arm_dof_[i]] + kArmKv[i] * (qdot_cmd_[i] - d_->qvel[arm_dof_[i]]);
+    const double tau =
+        d_->qfrc_bias[arm_dof_[i]] + kArmKv[i] * (qdot_cmd_[i] - d_->qvel[arm_dof_[i]]);
     const double lim = m_->actuator_ctrlrange[2 * arm_act_[i] + 1];
     d_->ctrl[arm_act_[i]] = std::clamp(tau, -lim, lim);
   }
@@ -185,16 +199,17 @@ bool World::check_stability() {
   for (int i = 0; i < mjNWARNING; ++i) {
     if (d_->warning[i].number > 0) {
       std::ostringstream os;
-      os << "seed " << config_.seed << ": MuJoCo warning " << warning_name(i) << " at t=" << d_->time
-         << " s";
+      os << "seed " << config_.seed << ": MuJoCo warning " << warning_name(i)
+         << " at t=" << d_->time << " s";
       set_unstable(os.str());
       return false;
     }
   }
   // A runaway grows; a contact's kick decays. A film particle squeezed between a tape pad and the
-  // table, or whipped in the lift, is shot out at up to 5.5 m/s for one step and is back under 2 m/s
-  // within three (session 16: docs/sim.md, "Stability"). So speed over the cap is a runaway when
-  // some DoF stays over it for max_speed_steps steps in a row, or passes twice the cap at once.
+  // table, or whipped in the lift, is shot out at up to 5.5 m/s for one step and is back under 2
+  // m/s within three (docs/sim.md, "Stability"). So speed over the cap is a runaway
+  // when some DoF stays over it for max_speed_steps steps in a row, or passes twice the cap at
+  // once.
   int fastest = -1;
   for (int i = 0; i < m_->nv; ++i) {
     // The ball's spin may be fast (it rolls: 5 rad/s at 0.1 m/s); cap it 20x higher.
@@ -207,8 +222,8 @@ bool World::check_stability() {
     }
     if (!std::isfinite(d_->qvel[i]) || v > 2 * cap) {
       std::ostringstream os;
-      os << "seed " << config_.seed << ": runaway or NaN velocity " << d_->qvel[i] << " at dof " << i
-         << ", t=" << d_->time << " s";
+      os << "seed " << config_.seed << ": runaway or NaN velocity " << d_->qvel[i] << " at dof "
+         << i << ", t=" << d_->time << " s";
       set_unstable(os.str());
       return false;
     }
@@ -217,8 +232,9 @@ bool World::check_stability() {
   status_.fast_steps = fastest >= 0 ? status_.fast_steps + 1 : 0;
   if (status_.fast_steps >= config_.max_speed_steps) {
     std::ostringstream os;
-    os << "seed " << config_.seed << ": runaway or NaN velocity " << d_->qvel[fastest] << " at dof " << fastest
-       << ", t=" << d_->time << " s (over the cap " << status_.fast_steps << " steps in a row)";
+    os << "seed " << config_.seed << ": runaway or NaN velocity " << d_->qvel[fastest] << " at dof "
+       << fastest << ", t=" << d_->time << " s (over the cap " << status_.fast_steps
+       << " steps in a row)";
     set_unstable(os.str());
     return false;
   }
@@ -226,7 +242,8 @@ bool World::check_stability() {
   // every film particle has passed between them (the film has no geometry between its
   // particles), which is a failure of the model, not an outcome.
   const Eigen::Vector3d ball = ball_position_W();
-  const double reach = config_.bag_params.ball_radius_m + 2.0 * std::max(bag_.pitch_x_m, bag_.pitch_y_m);
+  const double reach =
+      config_.bag_params.ball_radius_m + 2.0 * std::max(bag_.pitch_x_m, bag_.pitch_y_m);
   bool near_film = false;
   for (std::size_t k = 0; k < bag_.nodes.size() && !near_film; ++k)
     near_film = (film_position_W(static_cast<int>(k)) - ball).squaredNorm() <= reach * reach;

@@ -29,8 +29,9 @@ std::map<std::string, Row> calibration_table() {
   const char* seeds = std::getenv("CLEARBAG_CALIBRATION_SEEDS");
   opt.seeds = seeds ? std::max(1, std::atoi(seeds)) : 5;
   const char* cache = std::getenv("CLEARBAG_CALIBRATION_CACHE");
-  opt.cache_dir = cache ? std::string(cache)
-                        : (std::filesystem::temp_directory_path() / "clearbag_calibration_cache").string();
+  opt.cache_dir =
+      cache ? std::string(cache)
+            : (std::filesystem::temp_directory_path() / "clearbag_calibration_cache").string();
   std::map<std::string, Row> rows;
   for (const auto& c : run_calibration(opt)) {
     Row r;
@@ -50,11 +51,12 @@ bool mostly(int k, int n) { return n > 0 && 2 * k > n; }
 // Long (about 40 pinches, 10 min on one core): runs only with CLEARBAG_SIM_LONG=1 (`ctest -C long
 // -L sim_long`; tests/CMakeLists.txt).
 TEST(SimCalibration, CalibrationTableReproducesTheRealObservations) {
-  if (!std::getenv("CLEARBAG_SIM_LONG")) GTEST_SKIP() << "long test: CLEARBAG_SIM_LONG=1 (ctest -C long -L sim_long)";
+  if (!std::getenv("CLEARBAG_SIM_LONG"))
+    GTEST_SKIP() << "long test: CLEARBAG_SIM_LONG=1 (ctest -C long -L sim_long)";
   const auto t = calibration_table();
   int pinches = 0, unstable = 0;
-  for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
-                           "edge/tape", "ball/rubber", "ball/tape"}) {
+  for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape",
+                           "edge/rubber", "edge/tape", "ball/rubber", "ball/tape"}) {
     ASSERT_TRUE(t.count(cell)) << cell;
     // 5, not the seeds' 20: a crumpled state without a raised crease has no crease spot (no_spot),
     // so crease cells pinch fewer bags.
@@ -64,7 +66,8 @@ TEST(SimCalibration, CalibrationTableReproducesTheRealObservations) {
   }
   // Unstable pinches are counted apart, never as outcomes; the table must not show a rate above
   // the trials' 1 % bound: the Wilson 95 % interval of the unstable share starts below it.
-  EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01) << unstable << " unstable in " << pinches;
+  EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01)
+      << unstable << " unstable in " << pinches;
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
   EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));
   EXPECT_TRUE(mostly(t.at("flat/rubber").successes, t.at("flat/rubber").trials));
@@ -80,8 +83,9 @@ TEST(SimCalibration, CalibrationTableReproducesTheRealObservations) {
 }
 
 TEST(SimCalibration, RubberDragsAFoldAndHoldsWhereTapeSlipsOnTheSameFlatBag) {
-  // Seed 1 of the table's flat row (recipe 3 placement): the same bag state and grasp for both tips,
-  // on film that lies flat (seed 0's spot there stands on a 6 mm ridge that tape catches too).
+  // Seed 1 of the table's flat row (recipe 3 placement): the same bag state and grasp for both
+  // tips, on film that lies flat (seed 0's spot there stands on a 6 mm ridge that tape catches
+  // too).
   CalibrationOptions opt;
   opt.seeds = 1;
   opt.spots = {PinchSpot::kFlat};

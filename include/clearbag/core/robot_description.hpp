@@ -20,8 +20,9 @@ namespace clearbag {
 struct CollisionPrimitive {
   enum class Shape { kSphere, kCylinder, kBox };
   Shape shape = Shape::kSphere;
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< sphere: (r,-,-); cylinder: (r, length,-); box: full sizes
-  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();   ///< origin in the link frame [m]
+  Eigen::Vector3d size =
+      Eigen::Vector3d::Zero();  ///< sphere: (r,-,-); cylinder: (r, length,-); box: full sizes
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();  ///< origin in the link frame [m]
 };
 
 /// One link and the joint that carries it.
@@ -31,15 +32,16 @@ struct LinkDescription {
   bool revolute = true;
   Eigen::Vector3d origin_xyz = Eigen::Vector3d::Zero();  ///< child frame in parent [m]
   Eigen::Vector3d origin_rpy = Eigen::Vector3d::Zero();  ///< child frame in parent [rad]
-  double lower_rad = 0, upper_rad = 0;  ///< position limits [rad]
-  double velocity_limit_rad_s = 0;      ///< [rad/s]
-  double effort_limit_nm = 0;           ///< [N m]
+  double lower_rad = 0, upper_rad = 0;                   ///< position limits [rad]
+  double velocity_limit_rad_s = 0;                       ///< [rad/s]
+  double effort_limit_nm = 0;                            ///< [N m]
   double mass_kg = 0;
   Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< centre of mass in the link frame [m]
   std::array<double, 6> inertia{};  ///< ixx ixy ixz iyy iyz izz [kg m^2] about the com
   std::vector<CollisionPrimitive> collisions;
 
-  /// Pose of the child frame in the parent frame at joint angle q [rad] (q ignored for fixed links).
+  /// Pose of the child frame in the parent frame at joint angle q [rad] (q ignored for fixed
+  /// links).
   Eigen::Isometry3d transform(double q_rad) const;
 };
 
@@ -59,7 +61,8 @@ struct RobotDescription {
   JointVector velocity_limits() const;
 };
 
-/// URDF roll-pitch-yaw (fixed axes x, then y, then z) to a rotation: R = Rz(yaw) Ry(pitch) Rx(roll).
+/// URDF roll-pitch-yaw (fixed axes x, then y, then z) to a rotation: R = Rz(yaw) Ry(pitch)
+/// Rx(roll).
 Eigen::Matrix3d rotation_from_rpy(const Eigen::Vector3d& rpy);
 
 /// Distance from the right_hand flange to the centre of the fingertip pads of the gripper [m].

@@ -9,24 +9,24 @@ namespace clearbag::sim {
 
 /// One film particle held by a fingertip pad (the capture model's attachment).
 struct Anchor {
-  int particle = -1;    ///< index into the bag layout
-  int finger = 0;       ///< 0 left, 1 right
-  Eigen::Vector3d p_F = Eigen::Vector3d::Zero();  ///< anchor point in the finger body frame [m]
-  double force_cap_n = 0;  ///< Coulomb limit of this attachment [N]
-  bool bead = false;       ///< caught as part of the sealed border bead
+  int particle = -1;                               ///< index into the bag layout
+  int finger = 0;                                  ///< 0 left, 1 right
+  Eigen::Vector3d p_F = Eigen::Vector3d::Zero();   ///< anchor point in the finger body frame [m]
+  double force_cap_n = 0;                          ///< Coulomb limit of this attachment [N]
+  bool bead = false;                               ///< caught as part of the sealed border bead
   Eigen::Vector3d p_F0 = Eigen::Vector3d::Zero();  ///< p_F at the catch (how far it slid since) [m]
 };
 
 /// The state of the capture model (see docs/sim.md, "capture model").
 struct CaptureState {
-  bool decided = false;     ///< the catch was decided during the current closing
-  bool captured = false;    ///< film was caught at that closure
+  bool decided = false;         ///< the catch was decided during the current closing
+  bool captured = false;        ///< film was caught at that closure
   double gap_at_capture_m = 0;  ///< finger gap when decided [m]
-  double decided_at_s = 0;      ///< sim time of the decision [s] (a ball between the faces delays it)
+  double decided_at_s = 0;  ///< sim time of the decision [s] (a ball between the faces delays it)
   double max_ridge_height_m = 0;  ///< highest film between the faces at the decision [m]
-  int n_caught = 0;         ///< particles attached at the decision
-  int n_slipped = 0;        ///< attachments released since (slip)
-  std::vector<Anchor> anchors;  ///< attachments still holding
+  int n_caught = 0;               ///< particles attached at the decision
+  int n_slipped = 0;              ///< attachments released since (slip)
+  std::vector<Anchor> anchors;    ///< attachments still holding
   /// Drag fold (CaptureParams::drag_fold): how far each sole travelled toward the other while
   /// pressing film that it drags (tip friction above the film's) during the current closing [m],
   /// the film particles it pressed last, and the fold height at the decision [m].

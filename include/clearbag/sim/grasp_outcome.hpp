@@ -12,17 +12,17 @@ namespace clearbag::sim {
 /// with the ping-pong ball inside it; a grasp succeeds when the bag comes up and stays up, held
 /// by film caught between the pads or by the ball pinched through the film.
 enum class GraspOutcome {
-  kSuccess,          ///< most of the film lifted and held, by caught film or by the ball in the pads
-  kSlippedClosing,   ///< the fingers closed without catching film (or caught nothing but air)
-  kSlippedLifting,   ///< film was caught at closure but slid out during the lift or hold
-  kBallOnly,         ///< the pads hold the ball (through the film) up, but the bag is not lifted
-  kUnstable,         ///< the physics went unstable (see World::status())
+  kSuccess,         ///< most of the film lifted and held, by caught film or by the ball in the pads
+  kSlippedClosing,  ///< the fingers closed without catching film (or caught nothing but air)
+  kSlippedLifting,  ///< film was caught at closure but slid out during the lift or hold
+  kBallOnly,        ///< the pads hold the ball (through the film) up, but the bag is not lifted
+  kUnstable,        ///< the physics went unstable (see World::status())
 };
 std::string to_string(GraspOutcome o);
 
 /// What ground truth shows at the end of a hold: the inputs of classify_outcome.
 struct HeldState {
-  bool unstable = false;    ///< the physics went unstable
+  bool unstable = false;     ///< the physics went unstable
   bool film_caught = false;  ///< the capture model holds film between the pads (anchors active)
   bool bag_lifted = false;   ///< more than half of the film particles above the lift height
   bool ball_up = false;      ///< the ball between the pads and above the lift height

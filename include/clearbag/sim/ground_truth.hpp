@@ -9,7 +9,8 @@ namespace clearbag::sim {
 
 /// Distance [m] from p to the closed polyline `ring` (points in the table plane, the last joined to
 /// the first), e.g. the bag's seal ring; 1e9 for an empty ring.
-double distance_to_closed_polyline(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p);
+double distance_to_closed_polyline(const std::vector<Eigen::Vector2d>& ring,
+                                   const Eigen::Vector2d& p);
 
 /// What is under a world point, by ground truth.
 enum class SpotLabel { kOffBag, kFlat, kCrease, kEdge, kBall };

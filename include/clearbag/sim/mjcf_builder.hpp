@@ -37,11 +37,11 @@ struct BagLayout {
   int nodes_x = 0, nodes_y = 0;
   double pitch_x_m = 0, pitch_y_m = 0;
   struct Node {
-    int i = 0, j = 0;     ///< grid index
+    int i = 0, j = 0;  ///< grid index
     FilmLayer layer = FilmLayer::kBorder;
-    bool zip = false;     ///< in the stiffer zip strip row
+    bool zip = false;         ///< in the stiffer zip strip row
     double x_m = 0, y_m = 0;  ///< rest position in O [m]
-    double z0_m = 0;      ///< height above the table in the model's reference layout [m]
+    double z0_m = 0;          ///< height above the table in the model's reference layout [m]
     double mass_kg = 0;
   };
   std::vector<Node> nodes;
@@ -62,11 +62,11 @@ inline constexpr double kBagCentreX = 0.545, kBagCentreY = 0.086;
 
 /// Gripper geometry in the right_hand frame H (z out of the flange, y the closing direction).
 struct GripperGeometry {
-  double pad_width_m = 0.020;      ///< along x_H [m]
-  double pad_thickness_m = 0.008;  ///< along y_H [m]
-  double pad_height_m = 0.020;     ///< along z_H; the pad centre is the tool point E [m]
+  double pad_width_m = 0.020;       ///< along x_H [m]
+  double pad_thickness_m = 0.008;   ///< along y_H [m]
+  double pad_height_m = 0.020;      ///< along z_H; the pad centre is the tool point E [m]
   double sole_thickness_m = 0.001;  ///< the pad's end cap that touches film and table [m]
-  double max_opening_m = 0.042;    ///< stroke [m]
+  double max_opening_m = 0.042;     ///< stroke [m]
 };
 inline constexpr GripperGeometry kGripper{};
 

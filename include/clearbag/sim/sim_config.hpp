@@ -23,7 +23,7 @@ std::string to_string(BagState b);
 
 /// Contact settings of a fingertip material. See docs/sim.md for the reasons behind the values.
 struct TipMaterialParams {
-  double friction = 1.8;             ///< sliding friction coefficient against film [-]
+  double friction = 1.8;              ///< sliding friction coefficient against film [-]
   double solref_timeconst_s = 0.004;  ///< contact time constant (softness) [s]
   double solimp_dmin = 0.90;          ///< contact impedance at zero penetration [-]
 };
@@ -33,27 +33,26 @@ TipMaterialParams tip_material_params(TipMaterial t);
 
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
 struct BagParams {
-  /// Film size [m]: the recorded bag's 25 x 27 cm (session 8's default). The issue asked for
-  /// "about 18 x 20 cm", the default until session 7; the real frames show a larger bag (it covers
-  /// 80 % of the data crop, more film than a whole 18 x 20 cm bag has: docs/sim.md, "Bag size"),
-  /// and only at the recorded size do the simulated frames match the real ones (whole-frame colour
-  /// and edge statistics) and does the paper's classical planner stop choosing the bag's outline.
-  /// `--bag-size-cm 18x20 --bag-nodes 10x11` on every `clearbag sim` command builds the old bag
-  /// (with `--tape-fold-share 0.01 --ball-contact-radius-mm 1.5`, its physics until session 7).
-  double size_x_m = 0.25;        ///< film width along the bag's x axis [m]
-  double size_y_m = 0.27;        ///< film length along the bag's y axis (zip strip at +y) [m]
+  /// Film size [m]: the recorded bag's 25 x 27 cm. The real frames show this bag (it covers 80 %
+  /// of the data crop, more film than a whole 18 x 20 cm bag has: docs/sim.md, "Bag size"), and
+  /// only at the recorded size do the simulated frames match the real ones (whole-frame colour and
+  /// edge statistics) and does the paper's classical planner stop choosing the bag's outline.
+  /// `--bag-size-cm 18x20 --bag-nodes 10x11` on every `clearbag sim` command builds an 18 x 20 cm
+  /// bag.
+  double size_x_m = 0.25;  ///< film width along the bag's x axis [m]
+  double size_y_m = 0.27;  ///< film length along the bag's y axis (zip strip at +y) [m]
   /// Particles per layer along x and y (border included), >= 4: 2.3 cm pitch. Keep the pitch near
   /// 2 cm for another size: at 25 x 27 cm, 10 x 11 (2.8 cm) let the ball squeeze out between four
   /// particles of a lifted bag; 12 x 13 (2.3 cm) held it (18 x 20 cm: 10 x 11, 2 cm).
   int nodes_x = 12;
-  int nodes_y = 13;              ///< particles along y per layer, >= 4
+  int nodes_y = 13;                   ///< particles along y per layer, >= 4
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
   /// Radius of the film's particles as the ball meets them [m], >= particle_radius_m. Larger: a
   /// second, massless sphere per particle that only the ball meets (the film between particles
   /// has no collision geometry; a larger sphere narrows the holes of the particle grid that the
-  /// 20 mm ball could pass). Equal: the particle's own sphere, no extra geom (until session 7).
-  /// 4 mm (session 8): with 1.5 mm, the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of
-  /// 49 calibration pinches and 2 of 120 trials (docs/sim.md, "The recorded bag as the default").
+  /// 20 mm ball could pass). Equal: the particle's own sphere, no extra geom. 4 mm: with 1.5 mm,
+  /// the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of 49 calibration pinches and 2
+  /// of 120 trials (docs/sim.md, "The recorded bag as the default").
   double ball_contact_radius_m = 0.004;
   /// Whether the ball meets a particle's own massless ball-contact sphere (`ballcontact_k`)
   /// rather than the particle's collision sphere: the one test the MJCF builder and the World use.
@@ -65,7 +64,7 @@ struct BagParams {
   /// The top layer's links are this much longer than those of a tent drawn over the ball (a
   /// little loose film for wrinkles) [-].
   double top_slack = 0.02;
-  double film_friction = 0.5;    ///< film-film and film-table friction [-]
+  double film_friction = 0.5;  ///< film-film and film-table friction [-]
   /// Viscous damping of each film particle's three slide joints against the world [N s/m], in
   /// (0, 0.01]: a drag F = -c v on every particle, the same in every phase (settling, descent,
   /// closing, lift, hold). It stands for the air's drag and the film's internal losses and keeps
@@ -76,8 +75,8 @@ struct BagParams {
   /// meet only the bottom's spheres, so the layers lie interpenetrated and pads at grasp height
   /// barely press flat film; the soles still touch lying film, which the drag fold needs.
   double tile_half_thickness_m = 0.0015;
-  double ball_radius_m = 0.020;  ///< ping-pong ball [m]
-  double ball_mass_kg = 0.0027;  ///< [kg]
+  double ball_radius_m = 0.020;       ///< ping-pong ball [m]
+  double ball_mass_kg = 0.0027;       ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
   /// Mean offset of the bag centre along x_W from the nominal (the point under the image centre)
   /// [m]: in the recordings the bag's columns centre 2.5 px (1.1 cm) and the ball 5 px (2.3 cm)
@@ -88,35 +87,36 @@ struct BagParams {
   /// most long ones within 15-30 deg of vertical); the yaw about that is normal with this
   /// deviation [rad], in [0, pi].
   double zip_yaw_sd_rad = 0.44;
-  double ball_offset_fraction = 0.35;  ///< ball placed within +- this fraction of the half sizes [-]
-  int crumple_pushes = 2;        ///< compressions applied to make a crumpled state, >= 1
+  double ball_offset_fraction =
+      0.35;                         ///< ball placed within +- this fraction of the half sizes [-]
+  int crumple_pushes = 2;           ///< compressions applied to make a crumpled state, >= 1
   double crumple_ratio_min = 0.25;  ///< each compression shortens the bag by this fraction ... [-]
   double crumple_ratio_max = 0.40;  ///< ... up to this fraction [-]
 };
 
 /// The modelled part of grasping: which film the closing fingertips catch and how it slips.
 struct CaptureParams {
-  double h_min_m = 0.004;          ///< film counts as caught when it stands this high above the table
-                                   ///< between the pad faces at closure [m]
-  double capture_gap_m = 0.006;    ///< finger gap at which the catch is decided [m]
-  double seal_bead_height_m = 0.003;  ///< the sealed border is a bead this thick: caught whenever it
-                                      ///< lies between the faces [m]
+  double h_min_m = 0.004;        ///< film counts as caught when it stands this high above the table
+                                 ///< between the pad faces at closure [m]
+  double capture_gap_m = 0.006;  ///< finger gap at which the catch is decided [m]
+  double seal_bead_height_m = 0.003;  ///< the sealed border is a bead this thick: caught whenever
+                                      ///< it lies between the faces [m]
   /// The pad faces collide with the seal bead (the border particles), so a closing face pushes the
   /// bead toward the other face, as a real face pushes the thicker sealed border; faces never
   /// collide with the rest of the film (see world.hpp). Off: the bead is caught only where the
   /// film's own motion leaves it between the faces.
   bool faces_push_seal = true;
-  double anchor_stiffness_n_m = 8.0;  ///< spring from a caught particle to its pad point [N/m]
+  double anchor_stiffness_n_m = 8.0;    ///< spring from a caught particle to its pad point [N/m]
   double anchor_damping_n_s_m = 0.004;  ///< [N s/m]
-  double grip_force_n = 10.0;      ///< default squeeze of the gripper [N]
+  double grip_force_n = 10.0;           ///< default squeeze of the gripper [N]
   /// Share of the squeeze that a thin fold of film carries between hard tape pads (they bear on
   /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
   /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Calibrated
   /// against the real table (tape across a crease mostly holds, sometimes slips while lifting) on
   /// the recorded bag's 20 seeds: 0.015 held 9 of 19 creases (3 slipped lifting), 0.02 12 (none
   /// slipped lifting), 0.0175 11 (1 slipped lifting): a cap of 0.12 N against the 0.109 N of bag
-  /// and ball. 0.01 on the 18 x 20 cm bag until session 7 (0.070 N against 0.071 N); on the
-  /// recorded bag 0.01 let 2 of 3 caught creases slip (docs/sim.md, "The recorded bag as the default").
+  /// and ball. On the recorded bag 0.01 let 2 of 3 caught creases slip (docs/sim.md, "The
+  /// recorded bag as the default").
   double tape_fold_force_share = 0.0175;
   /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
   /// sole that presses film while it closes drags that film along when its friction exceeds the
@@ -132,8 +132,8 @@ struct CameraParams {
   int width_px = 1280, height_px = 720;
   double px_per_m_at_target = 2200.0;  ///< scale at the target point (paper: 22 px/cm) [px/m]
   Eigen::Vector3d p_W_target{0.545, 0.086, -0.015};  ///< point under the image centre [m]
-  double distance_m = 0.45;    ///< eye to target [m]
-  double tilt_rad = 0.5236;    ///< camera axis from vertical, leaning toward +y_W (image top) [rad]
+  double distance_m = 0.45;                          ///< eye to target [m]
+  double tilt_rad = 0.5236;  ///< camera axis from vertical, leaning toward +y_W (image top) [rad]
   double znear_m = 0.05, zfar_m = 3.0;  ///< clipping [m]
 };
 

@@ -16,8 +16,9 @@ struct SimState {
   std::vector<unsigned char> eq_active;
   std::vector<int> eq_obj2id;
   std::vector<double> eq_data;
-  std::vector<double> tendon_range;     ///< the film's link limits (set per seed while inserting the ball)
-  std::vector<double> qacc_warmstart;   ///< the solver's warm start (exact replay)
+  std::vector<double>
+      tendon_range;  ///< the film's link limits (set per seed while inserting the ball)
+  std::vector<double> qacc_warmstart;  ///< the solver's warm start (exact replay)
   double ball_radius_m = 0;
   JointVector qdot_cmd = JointVector::Zero();
   double gripper_target_m = 0, gripper_cmd_m = 0, gripper_force_n = 0;

@@ -15,8 +15,9 @@ struct StepStats {
   /// mjcb_time: position (kinematics, inertia, collision, make), velocity, actuation,
   /// acceleration, constraint (the solver)).
   double timer_s[mjNTIMER] = {};
-  double step_s = 0;     ///< whole World::step time [s] (MuJoCo + controls + capture + checks)
-  double capture_s = 0;  ///< World's own per-step bookkeeping: controls, capture model, stability [s]
+  double step_s = 0;  ///< whole World::step time [s] (MuJoCo + controls + capture + checks)
+  double capture_s =
+      0;  ///< World's own per-step bookkeeping: controls, capture model, stability [s]
   StepStats& operator+=(const StepStats& o);  ///< sums, and the larger maxima
 };
 

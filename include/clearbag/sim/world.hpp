@@ -53,7 +53,8 @@ struct WorldStatus {
 class World {
  public:
   /// Builds the model from `config` and the Sawyer description; the arm starts at q_neutral with
-  /// the gripper open, the bag at its unplaced reference layout. Throws ConfigError / runtime_error.
+  /// the gripper open, the bag at its unplaced reference layout. Throws ConfigError /
+  /// runtime_error.
   explicit World(const SimConfig& config);
   ~World();
   World(const World&) = delete;
@@ -177,7 +178,8 @@ class World {
   std::vector<int> film_body_, film_qpos_, film_dof_;
   std::vector<int> film_of_body_;  ///< body id -> film particle index, -1 for other bodies
   int grab_eq_[2]{}, pusher_mocap_[2]{};
-  Eigen::Vector2d ball_O_ = Eigen::Vector2d::Zero();  // ball position in the bag frame at placement [m]
+  Eigen::Vector2d ball_O_ =
+      Eigen::Vector2d::Zero();  // ball position in the bag frame at placement [m]
   // commands
   JointVector qdot_cmd_ = JointVector::Zero();
   double gripper_cmd_m_ = 0.042, gripper_target_m_ = 0.042, gripper_force_n_ = 10.0;

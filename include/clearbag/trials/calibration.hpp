@@ -16,17 +16,18 @@ struct CalibrationCell {
   int trials = 0, successes = 0, unstable = 0, no_spot = 0;
   int slipped_closing = 0, slipped_lifting = 0, ball_only = 0;
   int successes_through_ball = 0;  ///< successes with the ball between the pads at the end
-  double median_ridge_mm = 0;  ///< highest film between the faces at the catch, median [mm]
+  double median_ridge_mm = 0;      ///< highest film between the faces at the catch, median [mm]
 };
 
 struct CalibrationOptions {
-  int seeds = 20;                 ///< pinches per cell
+  int seeds = 20;  ///< pinches per cell
   std::uint64_t first_seed = 0;
-  std::vector<PinchSpot> spots{PinchSpot::kFlat, PinchSpot::kCrease, PinchSpot::kEdge, PinchSpot::kBall};
+  std::vector<PinchSpot> spots{PinchSpot::kFlat, PinchSpot::kCrease, PinchSpot::kEdge,
+                               PinchSpot::kBall};
   std::vector<TipMaterial> tips{TipMaterial::kRubber, TipMaterial::kTape};
-  std::string cache_dir;          ///< settled bag states (empty: none)
-  SimConfig base;                 ///< everything but bag, tips and seed
-  PinchScript script;             ///< the pinch's timing (lift: the trials' executor's)
+  std::string cache_dir;  ///< settled bag states (empty: none)
+  SimConfig base;         ///< everything but bag, tips and seed
+  PinchScript script;     ///< the pinch's timing (lift: the trials' executor's)
 };
 
 /// Runs the table. Bags: crumpled for the crease spot, flat for the others. Seeds are the outer

@@ -27,20 +27,20 @@ struct PinchScript {
   /// velocity at both ends, position and yaw, from the tool pose after closing to the lift pose,
   /// lasting lift_duration_s or longer where the cubic's peak speeds (1.5 x distance / duration)
   /// would exceed the executor's max_linear/angular_speed. The defaults are the executor's.
-  double lift_duration_s = control::ExecutorConfig{}.lift_duration_s;  ///< [s]
+  double lift_duration_s = control::ExecutorConfig{}.lift_duration_s;           ///< [s]
   Eigen::Vector3d lift_position_m = control::ExecutorConfig{}.lift_position_m;  ///< E in W [m]
   double lift_theta_rad = control::ExecutorConfig{}.lift_theta_rad;  ///< yaw at the lift pose [rad]
-  double max_linear_speed_m_s = control::ExecutorConfig{}.max_linear_speed_m_s;  ///< [m/s]
+  double max_linear_speed_m_s = control::ExecutorConfig{}.max_linear_speed_m_s;        ///< [m/s]
   double max_angular_speed_rad_s = control::ExecutorConfig{}.max_angular_speed_rad_s;  ///< [rad/s]
   /// The grasp's half turn chosen for the lift, as the executor's turn_before_carrying (off, the
   /// default: R_WG_from_yaw(theta) as given, as every committed calibration).
   bool turn_before_carrying = control::ExecutorConfig{}.turn_before_carrying;
-  double hold_time_s = 2.0;         ///< hold at the top [s] (the paper's criterion: held 2 s)
-  double success_height_m = 0.06;   ///< film above this height above the table counts as lifted [m]
+  double hold_time_s = 2.0;        ///< hold at the top [s] (the paper's criterion: held 2 s)
+  double success_height_m = 0.06;  ///< film above this height above the table counts as lifted [m]
   /// Stop as soon as the outcome cannot change any more: nothing is caught (at closure, or
   /// everything slipped during the lift) and the pads do not hold the ball. The outcome is the one
-  /// the full script would give (success and ball_only need caught film or the ball between the pads);
-  /// lifted_fraction and sim_s are those of the moment it stopped.
+  /// the full script would give (success and ball_only need caught film or the ball between the
+  /// pads); lifted_fraction and sim_s are those of the moment it stopped.
   bool stop_when_decided = true;
 };
 
@@ -49,18 +49,18 @@ struct PinchResult {
   SpotLabel label = SpotLabel::kOffBag;  ///< what was under the grasp point at the start
   bool caught_at_close = false;
   /// When the catch was decided, since the pinch began [s]; negative if never (the faces stopped
-  /// on the ball). Over the ball it comes late, in the lift or the hold, once the ball has crept out
-  /// from between the faces (docs/trials.md, "Session 13").
+  /// on the ball). Over the ball it comes late, in the lift or the hold, once the ball has crept
+  /// out from between the faces.
   double decided_after_s = -1;
-  double ridge_height_m = 0;      ///< highest film between the faces when the catch was decided
-  double fold_height_m = 0;       ///< drag fold at the decision (CaptureState::fold_height_m) [m]
+  double ridge_height_m = 0;  ///< highest film between the faces when the catch was decided
+  double fold_height_m = 0;   ///< drag fold at the decision (CaptureState::fold_height_m) [m]
   std::vector<double> zone_heights_m;  ///< CaptureState::zone_heights_m at the decision [m]
   int n_caught = 0, n_slipped = 0;
   /// CaptureState's holding diagnostics at the end (max_load_to_cap, slide_steps, max_slide_m).
   double max_load_to_cap = 0, max_slide_m = 0;
   long slide_steps = 0;
-  double lifted_fraction = 0;     ///< share of film particles above success_height at the end
-  bool ball_held = false;         ///< the ball between the pads at the end
+  double lifted_fraction = 0;  ///< share of film particles above success_height at the end
+  bool ball_held = false;      ///< the ball between the pads at the end
   double sim_s = 0, wall_s = 0;
   /// WorldStatus::peak_speed over the pinch, with its DoF [m/s, rad/s for the arm's hinges].
   double peak_speed = 0;
@@ -94,6 +94,7 @@ std::optional<GraspPose> choose_spot(const World& world, PinchSpot spot, std::mt
 
 /// The scripted pinch at `grasp` (G = the grasp point at pad-centre height; theta the line to
 /// pinch). The world must be prepared; the arm is placed at the pre-grasp by IK.
-PinchResult run_scripted_pinch(World& world, const GraspPose& grasp, const PinchScript& script = {});
+PinchResult run_scripted_pinch(World& world, const GraspPose& grasp,
+                               const PinchScript& script = {});
 
 }  // namespace clearbag::sim

@@ -1,7 +1,6 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-
 #include <string>
 
 #include "clearbag/sim/sim_config.hpp"
@@ -11,17 +10,18 @@ namespace clearbag::cli {
 /// Options that change the simulated world, one spelling for every `clearbag sim` command that
 /// builds one (world_options.cpp). Unset values leave the SimConfig's defaults.
 struct WorldOptions {
-  std::string bag_size_cm;          ///< --bag-size-cm XxY [cm]; mass scaled by area
-  std::string bag_nodes;            ///< --bag-nodes NXxNY particles per layer
+  std::string bag_size_cm;             ///< --bag-size-cm XxY [cm]; mass scaled by area
+  std::string bag_nodes;               ///< --bag-nodes NXxNY particles per layer
   double ball_contact_radius_mm = -1;  ///< --ball-contact-radius-mm (> 0 to set) [mm]
-  double h_min_scale = 1.0;         ///< --h-min-scale: CaptureParams::h_min_m x this
-  double tape_fold_share = -1;      ///< --tape-fold-share: CaptureParams::tape_fold_force_share (>= 0 to set)
+  double h_min_scale = 1.0;            ///< --h-min-scale: CaptureParams::h_min_m x this
+  double tape_fold_share =
+      -1;  ///< --tape-fold-share: CaptureParams::tape_fold_force_share (>= 0 to set)
   double solver_tolerance = -1;     ///< --solver-tolerance (> 0 to set)
   int solver_iterations = -1;       ///< --solver-iterations (> 0 to set)
   double episode_timestep_ms = -1;  ///< --episode-timestep-ms (>= 0 to set) [ms]
   double film_damping_n_s_m = -1;   ///< --film-damping (> 0 to set) [N s/m]
-  double max_speed_m_s = -1;               ///< --max-speed (> 0 to set) [m/s]
-  int max_speed_steps = -1;                ///< --max-speed-steps (>= 1 to set)
+  double max_speed_m_s = -1;        ///< --max-speed (> 0 to set) [m/s]
+  int max_speed_steps = -1;         ///< --max-speed-steps (>= 1 to set)
 };
 /// Which option groups a command offers (a bit mask).
 enum WorldOptionGroups : unsigned {

@@ -15,7 +15,8 @@ std::pair<double, double> parse_pair(const std::string& s, const char* option) {
   char x = 0;
   std::istringstream is(s);
   if (!(is >> a >> x >> b) || (x != 'x' && x != 'X') || !(a > 0) || !(b > 0) || !is.eof())
-    throw InputError(std::string(option) + " must look like 25x27 (two positive numbers), got '" + s + "'");
+    throw InputError(std::string(option) + " must look like 25x27 (two positive numbers), got '" +
+                     s + "'");
   return {a, b};
 }
 
@@ -23,43 +24,55 @@ std::pair<double, double> parse_pair(const std::string& s, const char* option) {
 
 void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
   if (groups & kBagGeometryOptions) {
-    cmd->add_option("--bag-size-cm", o.bag_size_cm,
-                    "XxY: another bag size in cm (default 25x27, the recorded bag's; 18x20 the issue's, the "
-                    "default until session 7), the same film per area (mass scaled); docs/sim.md \"Bag size\"");
-    cmd->add_option("--bag-nodes", o.bag_nodes,
-                    "NXxNY: particles per layer (default 12x13; 10x11 at 18x20 cm: keep the pitch near 2 cm)");
-    cmd->add_option("--ball-contact-radius-mm", o.ball_contact_radius_mm,
-                    "BagParams::ball_contact_radius_m in mm: the film particles' radius as the ball meets them "
-                    "(default 4; 1.5, the particle's own sphere, until session 7)");
+    cmd->add_option(
+        "--bag-size-cm", o.bag_size_cm,
+        "XxY: another bag size in cm (default 25x27, the recorded bag's), the same film per area "
+        "(mass scaled); docs/sim.md \"Bag size\"");
+    cmd->add_option(
+        "--bag-nodes", o.bag_nodes,
+        "NXxNY: particles per layer (default 12x13; 10x11 at 18x20 cm: keep the pitch near 2 cm)");
+    cmd->add_option(
+        "--ball-contact-radius-mm", o.ball_contact_radius_mm,
+        "BagParams::ball_contact_radius_m in mm: the film particles' radius as the ball meets them "
+        "(default 4; 1.5 = the particle's own sphere)");
   }
   if (groups & kCaptureOptions) {
     cmd->add_option("--h-min-scale", o.h_min_scale,
                     "Scale the capture model's h_min (sensitivity runs: 0.75, 1.25)")
         ->check(CLI::Range(0.05, 10.0));
     cmd->add_option("--tape-fold-share", o.tape_fold_share,
-                    "CaptureParams::tape_fold_force_share: the share of the squeeze that film other than the seal "
+                    "CaptureParams::tape_fold_force_share: the share of the squeeze that film "
+                    "other than the seal "
                     "carries between tape pads (for calibration and sensitivity runs)")
         ->check(CLI::Range(0.0, 1.0));
   }
   if (groups & kNumericsOptions) {
-    cmd->add_option("--solver-tolerance", o.solver_tolerance,
-                    "SimConfig::solver_tolerance, the episode's CG tolerance (default 1e-8; for comparison)");
-    cmd->add_option("--solver-iterations", o.solver_iterations,
-                    "SimConfig::solver_iterations (default 40, also when settling; for comparison)");
-    cmd->add_option("--episode-timestep-ms", o.episode_timestep_ms,
-                    "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
-                    "(default 1.25, 4 steps a 5 ms control cycle; 0 = the 1 ms settling step)");
+    cmd->add_option(
+        "--solver-tolerance", o.solver_tolerance,
+        "SimConfig::solver_tolerance, the episode's CG tolerance (default 1e-8; for comparison)");
+    cmd->add_option(
+        "--solver-iterations", o.solver_iterations,
+        "SimConfig::solver_iterations (default 40, also when settling; for comparison)");
+    cmd->add_option(
+        "--episode-timestep-ms", o.episode_timestep_ms,
+        "SimConfig::episode_timestep_s in ms: the episode's physics step, states settled at 1 ms "
+        "(default 1.25, 4 steps a 5 ms control cycle; 0 = the 1 ms settling step)");
     cmd->add_option("--film-damping", o.film_damping_n_s_m,
-                    "BagParams::film_damping_n_s_m: viscous damping of each film particle's slide joints against "
-                    "the world, N s/m, the same in every phase (default 0.0005; docs/design/film_damping.md)")
+                    "BagParams::film_damping_n_s_m: viscous damping of each film particle's slide "
+                    "joints against "
+                    "the world, N s/m, the same in every phase (default 0.0005; "
+                    "docs/design/film_damping.md)")
         ->check(CLI::Range(1e-6, 0.01));
     cmd->add_option("--max-speed", o.max_speed_m_s,
-                    "SimConfig::max_speed_m_s: a body DoF faster than this (m/s; the ball's spin 20x, rad/s) for "
-                    "--max-speed-steps steps in a row, or twice as fast once, makes the world unstable (default 5; "
+                    "SimConfig::max_speed_m_s: a body DoF faster than this (m/s; the ball's spin "
+                    "20x, rad/s) for "
+                    "--max-speed-steps steps in a row, or twice as fast once, makes the world "
+                    "unstable (default 5; "
                     "for diagnosing unstable runs)")
         ->check(CLI::Range(0.1, 1000.0));
     cmd->add_option("--max-speed-steps", o.max_speed_steps,
-                    "SimConfig::max_speed_steps: steps in a row over --max-speed that make a runaway (default 3; "
+                    "SimConfig::max_speed_steps: steps in a row over --max-speed that make a "
+                    "runaway (default 3; "
                     "1 = any step: docs/sim.md \"Stability\")")
         ->check(CLI::Range(1, 1000));
   }
@@ -69,7 +82,8 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   auto& bp = cfg.bag_params;
   if (!o.bag_size_cm.empty()) {
     const auto [x_cm, y_cm] = parse_pair(o.bag_size_cm, "--bag-size-cm");
-    bp.mass_kg *= (0.01 * x_cm) * (0.01 * y_cm) / (bp.size_x_m * bp.size_y_m);  // same film per area
+    bp.mass_kg *=
+        (0.01 * x_cm) * (0.01 * y_cm) / (bp.size_x_m * bp.size_y_m);  // same film per area
     bp.size_x_m = 0.01 * x_cm;
     bp.size_y_m = 0.01 * y_cm;
   }
@@ -96,16 +110,18 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
   // The bag and the capture share always (a folder made without them is another world to
   // check_resume_config); the numerics only when set.
   const auto& bp = cfg.bag_params;
-  r["bag_params"] = {{"size_x_m", bp.size_x_m},   {"size_y_m", bp.size_y_m},
-                     {"nodes_x", bp.nodes_x},     {"nodes_y", bp.nodes_y},
-                     {"mass_kg", bp.mass_kg},     {"ball_contact_radius_m", bp.ball_contact_radius_m}};
+  r["bag_params"] = {
+      {"size_x_m", bp.size_x_m}, {"size_y_m", bp.size_y_m},
+      {"nodes_x", bp.nodes_x},   {"nodes_y", bp.nodes_y},
+      {"mass_kg", bp.mass_kg},   {"ball_contact_radius_m", bp.ball_contact_radius_m}};
   r["tape_fold_force_share"] = cfg.capture.tape_fold_force_share;
   if (o.solver_tolerance > 0) r["solver_tolerance"] = cfg.solver_tolerance;
   if (o.solver_iterations > 0) r["solver_iterations"] = cfg.solver_iterations;
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
   // Always: physics a folder's results depend on (check_resume_config compares them).
   r["film_damping_n_s_m"] = cfg.bag_params.film_damping_n_s_m;
-  r["runaway_rule"] = {{"max_speed_m_s", cfg.max_speed_m_s}, {"max_speed_steps", cfg.max_speed_steps}};
+  r["runaway_rule"] = {{"max_speed_m_s", cfg.max_speed_m_s},
+                       {"max_speed_steps", cfg.max_speed_steps}};
 }
 
 }  // namespace clearbag::cli

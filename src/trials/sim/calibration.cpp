@@ -5,7 +5,8 @@
 namespace clearbag::sim {
 
 std::vector<CalibrationCell> run_calibration(
-    const CalibrationOptions& opt, const std::function<void(int, int, const PinchResult&)>& progress,
+    const CalibrationOptions& opt,
+    const std::function<void(int, int, const PinchResult&)>& progress,
     const std::function<void(int, const std::vector<CalibrationCell>&)>& round_done) {
   // Seeds outermost: after each seed every cell has the same seeds, so a run stopped early (or
   // its partial table, see round_done) is still a fair comparison between cells.
@@ -49,10 +50,18 @@ std::vector<CalibrationCell> run_calibration(
           ++cell.successes;
           if (r.ball_held) ++cell.successes_through_ball;
           break;
-        case GraspOutcome::kUnstable: ++cell.unstable; break;
-        case GraspOutcome::kSlippedClosing: ++cell.slipped_closing; break;
-        case GraspOutcome::kSlippedLifting: ++cell.slipped_lifting; break;
-        case GraspOutcome::kBallOnly: ++cell.ball_only; break;
+        case GraspOutcome::kUnstable:
+          ++cell.unstable;
+          break;
+        case GraspOutcome::kSlippedClosing:
+          ++cell.slipped_closing;
+          break;
+        case GraspOutcome::kSlippedLifting:
+          ++cell.slipped_lifting;
+          break;
+        case GraspOutcome::kBallOnly:
+          ++cell.ball_only;
+          break;
       }
       ridges[c].push_back(1000 * r.ridge_height_m);
       std::vector<double> sorted = ridges[c];

@@ -33,7 +33,8 @@ void tool_jacobian(const mjModel* m, mjData* d, int site, const int* arm_dof,
 
 Eigen::Isometry3d site_pose(const mjData* d, int site) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]);
+  X.translation() = Eigen::Vector3d(d->site_xpos[3 * site], d->site_xpos[3 * site + 1],
+                                    d->site_xpos[3 * site + 2]);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) X.linear()(r, c) = d->site_xmat[9 * site + 3 * r + c];
   return X;
@@ -41,7 +42,8 @@ Eigen::Isometry3d site_pose(const mjData* d, int site) {
 
 Eigen::Matrix<double, kArmDof, 1> dls(const Eigen::Matrix<double, 6, kArmDof>& J,
                                       const Eigen::Matrix<double, 6, 1>& V, double lambda) {
-  const Eigen::Matrix<double, 6, 6> A = J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+  const Eigen::Matrix<double, 6, 6> A =
+      J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
   return J.transpose() * A.ldlt().solve(V);
 }
 
@@ -64,10 +66,14 @@ ArmIds arm_ids(const World& w) {
 
 std::string to_string(PinchSpot s) {
   switch (s) {
-    case PinchSpot::kFlat: return "flat";
-    case PinchSpot::kCrease: return "crease";
-    case PinchSpot::kEdge: return "edge";
-    case PinchSpot::kBall: return "ball";
+    case PinchSpot::kFlat:
+      return "flat";
+    case PinchSpot::kCrease:
+      return "crease";
+    case PinchSpot::kEdge:
+      return "edge";
+    case PinchSpot::kBall:
+      return "ball";
   }
   return "?";
 }
@@ -192,11 +198,11 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
     // q_neutral (control::top_down_rotation_for_carry): the lift turns a quarter turn at most.
     const control::ArmModel model(w.robot());
     const JointVector& q0 = w.robot().q_neutral;
-    X_grasp.linear() = s.turn_before_carrying
-                           ? control::top_down_rotation_for_carry(g.theta_rad, s.lift_theta_rad,
-                                                                  control::tool_pose(model, q0).linear(), q0[6],
-                                                                  model.lower_rad[6], model.upper_rad[6])
-                           : R_WG_from_yaw(g.theta_rad);
+    X_grasp.linear() = s.turn_before_carrying ? control::top_down_rotation_for_carry(
+                                                    g.theta_rad, s.lift_theta_rad,
+                                                    control::tool_pose(model, q0).linear(), q0[6],
+                                                    model.lower_rad[6], model.upper_rad[6])
+                                              : R_WG_from_yaw(g.theta_rad);
   }
   X_grasp.translation() = g.p_WG;
   Eigen::Isometry3d X_pre = X_grasp;
@@ -244,7 +250,9 @@ PinchResult run_scripted_pinch(World& w, const GraspPose& g, const PinchScript& 
   r.fold_height_m = w.capture().fold_height_m;
   r.zone_heights_m = w.capture().zone_heights_m;
   // Nothing caught and no ball between the pads: neither success nor ball_only can follow.
-  auto decided = [&] { return s.stop_when_decided && !w.capture().captured && !w.ball_between_pads(); };
+  auto decided = [&] {
+    return s.stop_when_decided && !w.capture().captured && !w.ball_between_pads();
+  };
   if (ok && decided()) return finish(classify_outcome(w, s.success_height_m));
   // Lift as the trials' executor does (control::GraspExecutor::start_move): a cubic from the
   // measured tool pose to the lift pose, the yaw turned to lift_theta within the wrist's range.
