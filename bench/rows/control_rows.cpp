@@ -15,7 +15,7 @@ namespace {
 // runs kBatch of them on perturbed joint states along a 10 s trajectory.
 std::function<void()> control_step() {
   struct State {
-    control::ArmModel model{control::sawyer_description()};
+    control::ArmModel model{clearbag::sawyer_description()};
     control::PdController pd{model};
     control::PoseTrajectory traj{control::tool_pose(model, model.q_neutral),
                                  [] {

@@ -4,7 +4,7 @@
 #include <random>
 
 #include "bench_rows.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 
 namespace clearbag::bench {

@@ -64,7 +64,7 @@ struct RosRobot::Impl {
   std::optional<GripperCommand> cycle_gripper;  // commanded during the open cycle
   bool cycle_trial_finished = false;
 
-  Impl(const RosRobotConfig& c, const control::RobotDescription& robot)
+  Impl(const RosRobotConfig& c, const clearbag::RobotDescription& robot)
       : config(c), guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
 
   void on_state(const sensor_msgs::JointStateConstPtr& msg) {
@@ -199,7 +199,7 @@ struct RosRobot::Impl {
   }
 };
 
-RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::RobotDescription& robot)
+RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::RobotDescription& robot)
     : config_(std::move(config)) {
   config_.validate();
   impl_ = std::make_unique<Impl>(config_, robot);

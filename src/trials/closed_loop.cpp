@@ -1,6 +1,6 @@
 #include "clearbag/trials/closed_loop.hpp"
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 
 namespace clearbag::trials {
 
@@ -9,7 +9,7 @@ using control::ExecutorPhase;
 
 PerceptionResult perceive(Camera& camera, GraspPlanner& planner, const ClosedLoopConfig& config,
                           Robot* hold_robot, const FrameObserver& observer) {
-  pipeline::GraspPipeline p(control::ArmModel(control::sawyer_description()), config);
+  pipeline::GraspPipeline p(control::ArmModel(clearbag::sawyer_description()), config);
   pipeline::PipelineObservers obs;
   obs.frame = observer;
   if (hold_robot)
@@ -22,7 +22,7 @@ PerceptionResult perceive(Camera& camera, GraspPlanner& planner, const ClosedLoo
 
 control::ExecutionResult execute(Robot& robot, const GraspPose& grasp,
                                  const ClosedLoopConfig& config, const CycleObserver& observer) {
-  pipeline::GraspPipeline p(control::ArmModel(control::sawyer_description()), config);
+  pipeline::GraspPipeline p(control::ArmModel(clearbag::sawyer_description()), config);
   p.start_with_grasp(grasp, robot.read_state().stamp_s);
   pipeline::PipelineObservers obs;
   obs.execute_cycle = observer;

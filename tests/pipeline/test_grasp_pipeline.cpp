@@ -42,7 +42,7 @@ control::KinematicRobot make_robot(const control::ArmModel& model) {
 // The dry run says the decision's lift ends at the wrist limit; the pipeline executes the
 // smaller, reachable cluster instead, and the kinematic arm carries it through to done.
 TEST(GraspPipeline, ReplacesAnUnreachableDecisionByTheReachableClusterOnTheKinematicRobot) {
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobot robot = make_robot(model);
   ClockCamera camera(robot);
   test::ScriptedPlanner planner;
@@ -90,7 +90,7 @@ TEST(GraspPipeline, ReplacesAnUnreachableDecisionByTheReachableClusterOnTheKinem
 // A caller that receives proposals from elsewhere (the ROS node) and steps the pipeline once per
 // cycle gets the commands of the blocking loop, cycle for cycle.
 TEST(GraspPipeline, SteppedByHandWithProposalsEqualsTheBlockingLoop) {
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobot a = make_robot(model), b = make_robot(model);
   ClockCamera camera(a);
   test::ScriptedPlanner planner;
@@ -134,7 +134,7 @@ TEST(GraspPipeline, SteppedByHandWithProposalsEqualsTheBlockingLoop) {
 // No grasp in any frame: perception ends max_perceive_s after the first frame with the outcome
 // "no grasp found"; the arm never moved.
 TEST(GraspPipeline, FramesWithoutAGraspEndInNoGraspFoundAndTheArmStaysStill) {
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobot robot = make_robot(model);
   PipelineConfig c;
   c.max_perceive_s = 1.0;
@@ -159,7 +159,7 @@ TEST(GraspPipeline, FramesWithoutAGraspEndInNoGraspFoundAndTheArmStaysStill) {
 
 // The robot stops taking commands while the executor runs: the outcome says so, typed.
 TEST(GraspPipeline, ARobotThatStopsEndsTheRunAbortedWithRobotStopped) {
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobotConfig rc;
   rc.max_time_s = 3.0;  // wait_for_next_cycle() is false after 3 s
   control::KinematicRobot robot(model, model.q_neutral, rc);
@@ -180,7 +180,7 @@ TEST(GraspPipeline, RejectsABadConfigNamingTheField) {
   c = PipelineConfig{};
   c.max_perceive_s = -1;
   EXPECT_NE(test::config_error([&] { c.validate(); }).find("max_perceive_s"), std::string::npos);
-  const control::ArmModel model(control::sawyer_description());
+  const control::ArmModel model(clearbag::sawyer_description());
   EXPECT_THROW(GraspPipeline(model, c), ConfigError);
   GraspPipeline ok(model, PipelineConfig{});
   ok.start(0.0);

@@ -15,7 +15,7 @@
 #include <sstream>
 #include <thread>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/bag_camera.hpp"
 #include "clearbag/ros/control_behaviour.hpp"
 #include "clearbag/ros/conversions.hpp"
@@ -43,7 +43,7 @@ struct Observer {
   ::ros::Publisher start;
 
   explicit Observer(::ros::NodeHandle& nh) {
-    const JointVector vmax = clearbag::control::sawyer_description().velocity_limits();
+    const JointVector vmax = clearbag::sawyer_description().velocity_limits();
     js = nh.subscribe<sensor_msgs::JointState>("/robot/joint_states", 10,
         boost::function<void(const sensor_msgs::JointStateConstPtr&)>([this](const sensor_msgs::JointStateConstPtr& m) {
           auto s = cr::joint_state_from_message(*m);
@@ -92,7 +92,7 @@ struct Observer {
 };
 
 JointVector start_pose() {
-  JointVector q = clearbag::control::sawyer_description().q_neutral;
+  JointVector q = clearbag::sawyer_description().q_neutral;
   q[0] += 0.25;
   q[5] -= 0.2;
   return q;
@@ -128,7 +128,7 @@ TEST(EndToEnd, SimVisionAndControlNodesDriveTheSimulatedArmHomeAndTheRunIsRecord
   const JointVector q0 = obs.with([](Observer& o) { return o.state->q_rad; });
   EXPECT_NEAR(q0[0], start_pose()[0], 1e-6);
   ASSERT_TRUE(obs.send_start(5.0)) << control.log_tail();
-  const JointVector q_home = clearbag::control::sawyer_description().q_neutral;
+  const JointVector q_home = clearbag::sawyer_description().q_neutral;
   const bool homed = rt::wait_until([&] {
     return obs.with([&](Observer& o) { return (o.state->q_rad - q_home).cwiseAbs().maxCoeff() < 0.01; });
   }, 10.0);

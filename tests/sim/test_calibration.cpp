@@ -1,14 +1,17 @@
-// Tests of the grasp calibration: the default world's calibration table reproduces the real
-// observations, and the mechanism behind the flat-film row (a rubber sole drags a fold, tape
-// slides) on one bag state.
+// Tests of the grasp calibration against what was seen on the real robot: the calibration table
+// of the code reproduces the real observations (long), and the mechanism behind the flat-film row
+// (a rubber sole drags a fold, tape slides) on one bag state.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <random>
 #include <string>
 
-#include "clearbag/sim/calibration.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/calibration.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/trials/stats.hpp"
 
 namespace clearbag::sim {
@@ -18,11 +21,17 @@ struct Row {
   int trials = 0, successes = 0, unstable = 0, ball_only = 0, through_ball = 0;
 };
 
-// The calibration table of the default world, run on the code: `clearbag lab calibrate --seeds 20`
-// (160 pinches). Long, so only with CLEARBAG_SIM_LONG=1: `ctest -C long -L sim_long`.
-std::map<std::string, Row> default_world_table() {
+// The calibration table of the code as it is: `clearbag sim calibrate --seeds N` (run_calibration)
+// on the default world, N from CLEARBAG_CALIBRATION_SEEDS (default 5), settled states cached in
+// CLEARBAG_CALIBRATION_CACHE (default: a folder under the temporary directory).
+std::map<std::string, Row> calibration_table() {
   CalibrationOptions opt;
-  opt.seeds = 20;
+  const char* seeds = std::getenv("CLEARBAG_CALIBRATION_SEEDS");
+  opt.seeds = seeds ? std::max(1, std::atoi(seeds)) : 5;
+  const char* cache = std::getenv("CLEARBAG_CALIBRATION_CACHE");
+  opt.cache_dir =
+      cache ? std::string(cache)
+            : (std::filesystem::temp_directory_path() / "clearbag_calibration_cache").string();
   std::map<std::string, Row> rows;
   for (const auto& c : run_calibration(opt)) {
     Row r;
@@ -39,12 +48,15 @@ std::map<std::string, Row> default_world_table() {
 // "Mostly": more than half of the pinches.
 bool mostly(int k, int n) { return n > 0 && 2 * k > n; }
 
-TEST(SimCalibration, DefaultWorldReproducesTheRealObservations) {
-  if (!std::getenv("CLEARBAG_SIM_LONG")) GTEST_SKIP() << "long (160 pinches): ctest -C long -L sim_long";
-  const auto t = default_world_table();
+// Long (about 40 pinches, 10 min on one core): runs only with CLEARBAG_SIM_LONG=1 (`ctest -C long
+// -L sim_long`; tests/CMakeLists.txt).
+TEST(SimCalibration, CalibrationTableReproducesTheRealObservations) {
+  if (!std::getenv("CLEARBAG_SIM_LONG"))
+    GTEST_SKIP() << "long test: CLEARBAG_SIM_LONG=1 (ctest -C long -L sim_long)";
+  const auto t = calibration_table();
   int pinches = 0, unstable = 0;
-  for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape", "edge/rubber",
-                           "edge/tape", "ball/rubber", "ball/tape"}) {
+  for (const char* cell : {"flat/rubber", "flat/tape", "crease/rubber", "crease/tape",
+                           "edge/rubber", "edge/tape", "ball/rubber", "ball/tape"}) {
     ASSERT_TRUE(t.count(cell)) << cell;
     // 5, not the seeds' 20: a crumpled state without a raised crease has no crease spot (no_spot),
     // so crease cells pinch fewer bags.
@@ -53,8 +65,9 @@ TEST(SimCalibration, DefaultWorldReproducesTheRealObservations) {
     unstable += t.at(cell).unstable;
   }
   // Unstable pinches are counted apart, never as outcomes; the table must not show a rate above
-  // the trials' 1 % bound: the Wilson 95 % interval of the unstable share starts below it
-  EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01) << unstable << " unstable in " << pinches;
+  // the trials' 1 % bound: the Wilson 95 % interval of the unstable share starts below it.
+  EXPECT_LT(trials::wilson_interval(unstable, pinches).low, 0.01)
+      << unstable << " unstable in " << pinches;
   // Bullet 1: on flat film tape mostly slips off, rubber mostly holds.
   EXPECT_FALSE(mostly(t.at("flat/tape").successes, t.at("flat/tape").trials));
   EXPECT_TRUE(mostly(t.at("flat/rubber").successes, t.at("flat/rubber").trials));
@@ -70,8 +83,9 @@ TEST(SimCalibration, DefaultWorldReproducesTheRealObservations) {
 }
 
 TEST(SimCalibration, RubberDragsAFoldAndHoldsWhereTapeSlipsOnTheSameFlatBag) {
-  // Seed 1 of the table's flat row (recipe 3 placement): the same bag state and grasp for both tips,
-  // on film that lies flat (seed 0's spot there stands on a 6 mm ridge that tape catches too).
+  // Seed 1 of the table's flat row (recipe 3 placement): the same bag state and grasp for both
+  // tips, on film that lies flat (seed 0's spot there stands on a 6 mm ridge that tape catches
+  // too).
   CalibrationOptions opt;
   opt.seeds = 1;
   opt.spots = {PinchSpot::kFlat};

@@ -1,6 +1,6 @@
 #pragma once
 /// The MJCF text of the simulated world, generated from the ONE robot description
-/// (clearbag::control::sawyer_description()) plus the gripper, table, ball, bag and camera.
+/// (clearbag::sawyer_description()) plus the gripper, table, ball, bag and camera.
 ///
 /// Names the rest of the module relies on: bodies right_l0..right_l6, right_hand, finger_l,
 /// finger_r, ball, film_<k>, pusher_0/1 (mocap); joints right_j0..right_j6, finger_l, finger_r,
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "clearbag/control/robot_description.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/sim/sim_config.hpp"
 
 namespace clearbag::sim {
@@ -37,11 +37,11 @@ struct BagLayout {
   int nodes_x = 0, nodes_y = 0;
   double pitch_x_m = 0, pitch_y_m = 0;
   struct Node {
-    int i = 0, j = 0;     ///< grid index
+    int i = 0, j = 0;  ///< grid index
     FilmLayer layer = FilmLayer::kBorder;
-    bool zip = false;     ///< in the stiffer zip strip row
+    bool zip = false;         ///< in the stiffer zip strip row
     double x_m = 0, y_m = 0;  ///< rest position in O [m]
-    double z0_m = 0;      ///< height above the table in the model's reference layout [m]
+    double z0_m = 0;          ///< height above the table in the model's reference layout [m]
     double mass_kg = 0;
   };
   std::vector<Node> nodes;
@@ -55,18 +55,18 @@ struct BagLayout {
 BagLayout make_bag_layout(const BagParams& p);
 
 /// The full MJCF document for `config` (the seed is not used: see above).
-std::string build_world_mjcf(const SimConfig& config, const control::RobotDescription& robot);
+std::string build_world_mjcf(const SimConfig& config, const clearbag::RobotDescription& robot);
 
 /// Nominal bag centre in W [m] (under the camera's target point).
 inline constexpr double kBagCentreX = 0.545, kBagCentreY = 0.086;
 
 /// Gripper geometry in the right_hand frame H (z out of the flange, y the closing direction).
 struct GripperGeometry {
-  double pad_width_m = 0.020;      ///< along x_H [m]
-  double pad_thickness_m = 0.008;  ///< along y_H [m]
-  double pad_height_m = 0.020;     ///< along z_H; the pad centre is the tool point E [m]
+  double pad_width_m = 0.020;       ///< along x_H [m]
+  double pad_thickness_m = 0.008;   ///< along y_H [m]
+  double pad_height_m = 0.020;      ///< along z_H; the pad centre is the tool point E [m]
   double sole_thickness_m = 0.001;  ///< the pad's end cap that touches film and table [m]
-  double max_opening_m = 0.042;    ///< stroke [m]
+  double max_opening_m = 0.042;     ///< stroke [m]
 };
 inline constexpr GripperGeometry kGripper{};
 

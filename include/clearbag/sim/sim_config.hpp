@@ -23,7 +23,7 @@ std::string to_string(BagState b);
 
 /// Contact settings of a fingertip material. See docs/sim.md for the reasons behind the values.
 struct TipMaterialParams {
-  double friction = 1.8;             ///< sliding friction coefficient against film [-]
+  double friction = 1.8;              ///< sliding friction coefficient against film [-]
   double solref_timeconst_s = 0.004;  ///< contact time constant (softness) [s]
   double solimp_dmin = 0.90;          ///< contact impedance at zero penetration [-]
 };
@@ -34,24 +34,25 @@ TipMaterialParams tip_material_params(TipMaterial t);
 /// The bag: two film layers of particles joined at a shared border ring (the seal).
 struct BagParams {
   /// Film size [m]: the recorded bag's 25 x 27 cm. The real frames show this bag (it covers 80 %
-  /// of the data crop), and only at this size do the simulated frames match the real ones
-  /// (whole-frame colour and edge statistics) and does the paper's classical planner stop choosing
-  /// the bag's outline (docs/design/default_bag.md). `--bag-size-cm 18x20 --bag-nodes 10x11` on
-  /// every command that builds a world builds a smaller bag.
-  double size_x_m = 0.25;        ///< film width along the bag's x axis [m]
-  double size_y_m = 0.27;        ///< film length along the bag's y axis (zip strip at +y) [m]
+  /// of the data crop, more film than a whole 18 x 20 cm bag has: docs/sim.md, "Bag size"), and
+  /// only at the recorded size do the simulated frames match the real ones (whole-frame colour and
+  /// edge statistics) and does the paper's classical planner stop choosing the bag's outline.
+  /// `--bag-size-cm 18x20 --bag-nodes 10x11` on every `clearbag sim` command builds an 18 x 20 cm
+  /// bag.
+  double size_x_m = 0.25;  ///< film width along the bag's x axis [m]
+  double size_y_m = 0.27;  ///< film length along the bag's y axis (zip strip at +y) [m]
   /// Particles per layer along x and y (border included), >= 4: 2.3 cm pitch. Keep the pitch near
   /// 2 cm for another size: at 25 x 27 cm, 10 x 11 (2.8 cm) let the ball squeeze out between four
   /// particles of a lifted bag; 12 x 13 (2.3 cm) held it (18 x 20 cm: 10 x 11, 2 cm).
   int nodes_x = 12;
-  int nodes_y = 13;              ///< particles along y per layer, >= 4
+  int nodes_y = 13;                   ///< particles along y per layer, >= 4
   double particle_radius_m = 0.0015;  ///< collision radius of a film particle [m]
   /// Radius of the film's particles as the ball meets them [m], >= particle_radius_m. Larger: a
   /// second, massless sphere per particle that only the ball meets (the film between particles
   /// has no collision geometry; a larger sphere narrows the holes of the particle grid that the
   /// 20 mm ball could pass). Equal: the particle's own sphere, no extra geom. 4 mm: with 1.5 mm,
-  /// the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of 49 calibration pinches
-  /// (docs/design/default_bag.md).
+  /// the ball left the lifted 25 x 27 cm bag (2.3 cm pitch) in 3 of 49 calibration pinches and 2
+  /// of 120 trials (docs/sim.md, "The recorded bag as the default").
   double ball_contact_radius_m = 0.004;
   /// Whether the ball meets a particle's own massless ball-contact sphere (`ballcontact_k`)
   /// rather than the particle's collision sphere: the one test the MJCF builder and the World use.
@@ -63,20 +64,19 @@ struct BagParams {
   /// The top layer's links are this much longer than those of a tent drawn over the ball (a
   /// little loose film for wrinkles) [-].
   double top_slack = 0.02;
-  double film_friction = 0.5;    ///< film-film and film-table friction [-]
-  /// The top layer's particles rest on the bottom layer's tiles (film lies on film). Off (the
-  /// default): they meet only the bottom's 1.5 mm spheres, slide off them and lie on the table
-  /// between them (the layers interpenetrate, and pads at grasp height barely press flat film).
-  /// On was tried (docs/sim.md, "Bag"): with 1.5 mm tiles the sole/tile contact normal flips
-  /// (tiles pushed up over the soles) and flat/tape seed 0 went unstable; with 0.25 mm tiles the
-  /// contact is clean but the crumpled states lost the crease catches (crease/tape 1 of 5 held).
-  /// So it stays off; the soles still touch lying film, which the drag fold needs.
-  bool top_rests_on_tiles = false;
-  /// Half-thickness of a particle's tile (the flat box that the pad soles, and the top layer's
-  /// spheres when top_rests_on_tiles, meet), centred on the particle [m], in (0, particle_radius].
+  double film_friction = 0.5;  ///< film-film and film-table friction [-]
+  /// Viscous damping of each film particle's three slide joints against the world [N s/m], in
+  /// (0, 0.01]: a drag F = -c v on every particle, the same in every phase (settling, descent,
+  /// closing, lift, hold). It stands for the air's drag and the film's internal losses and keeps
+  /// the particle grid from ringing. Chosen by the pinch calibration: docs/design/film_damping.md.
+  double film_damping_n_s_m = 0.0005;
+  /// Half-thickness of a particle's tile (the flat box that the pad soles meet), centred on the
+  /// particle [m], in (0, particle_radius]. The top layer's particles do not meet the tiles: they
+  /// meet only the bottom's spheres, so the layers lie interpenetrated and pads at grasp height
+  /// barely press flat film; the soles still touch lying film, which the drag fold needs.
   double tile_half_thickness_m = 0.0015;
-  double ball_radius_m = 0.020;  ///< ping-pong ball [m]
-  double ball_mass_kg = 0.0027;  ///< [kg]
+  double ball_radius_m = 0.020;       ///< ping-pong ball [m]
+  double ball_mass_kg = 0.0027;       ///< [kg]
   double max_center_offset_m = 0.03;  ///< bag centre randomised within +- this of the nominal [m]
   /// Mean offset of the bag centre along x_W from the nominal (the point under the image centre)
   /// [m]: in the recordings the bag's columns centre 2.5 px (1.1 cm) and the ball 5 px (2.3 cm)
@@ -87,33 +87,36 @@ struct BagParams {
   /// most long ones within 15-30 deg of vertical); the yaw about that is normal with this
   /// deviation [rad], in [0, pi].
   double zip_yaw_sd_rad = 0.44;
-  double ball_offset_fraction = 0.35;  ///< ball placed within +- this fraction of the half sizes [-]
-  int crumple_pushes = 2;        ///< compressions applied to make a crumpled state, >= 1
+  double ball_offset_fraction =
+      0.35;                         ///< ball placed within +- this fraction of the half sizes [-]
+  int crumple_pushes = 2;           ///< compressions applied to make a crumpled state, >= 1
   double crumple_ratio_min = 0.25;  ///< each compression shortens the bag by this fraction ... [-]
   double crumple_ratio_max = 0.40;  ///< ... up to this fraction [-]
 };
 
 /// The modelled part of grasping: which film the closing fingertips catch and how it slips.
 struct CaptureParams {
-  double h_min_m = 0.004;          ///< film counts as caught when it stands this high above the table
-                                   ///< between the pad faces at closure [m]
-  double capture_gap_m = 0.006;    ///< finger gap at which the catch is decided [m]
-  double seal_bead_height_m = 0.003;  ///< the sealed border is a bead this thick: caught whenever it
-                                      ///< lies between the faces [m]
+  double h_min_m = 0.004;        ///< film counts as caught when it stands this high above the table
+                                 ///< between the pad faces at closure [m]
+  double capture_gap_m = 0.006;  ///< finger gap at which the catch is decided [m]
+  double seal_bead_height_m = 0.003;  ///< the sealed border is a bead this thick: caught whenever
+                                      ///< it lies between the faces [m]
   /// The pad faces collide with the seal bead (the border particles), so a closing face pushes the
   /// bead toward the other face, as a real face pushes the thicker sealed border; faces never
   /// collide with the rest of the film (see world.hpp). Off: the bead is caught only where the
   /// film's own motion leaves it between the faces.
   bool faces_push_seal = true;
-  double anchor_stiffness_n_m = 8.0;  ///< spring from a caught particle to its pad point [N/m]
+  double anchor_stiffness_n_m = 8.0;    ///< spring from a caught particle to its pad point [N/m]
   double anchor_damping_n_s_m = 0.004;  ///< [N s/m]
-  double grip_force_n = 10.0;      ///< default squeeze of the gripper [N]
+  double grip_force_n = 10.0;           ///< default squeeze of the gripper [N]
   /// Share of the squeeze that a thin fold of film carries between hard tape pads (they bear on
   /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
-  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Fitted on the
-  /// crease + tape calibration cell over 20 seeds: 0.015 held 9 of 19 creases, 0.02 12 with no slip
-  /// while lifting, 0.0175 11 with slips while lifting: a cap of 0.12 N against the 0.109 N of bag
-  /// and ball; 0.01 (a 0.070 N cap) let 2 of 3 caught creases slip (docs/design/default_bag.md).
+  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Calibrated
+  /// against the real table (tape across a crease mostly holds, sometimes slips while lifting) on
+  /// the recorded bag's 20 seeds: 0.015 held 9 of 19 creases (3 slipped lifting), 0.02 12 (none
+  /// slipped lifting), 0.0175 11 (1 slipped lifting): a cap of 0.12 N against the 0.109 N of bag
+  /// and ball. On the recorded bag 0.01 let 2 of 3 caught creases slip (docs/sim.md, "The
+  /// recorded bag as the default").
   double tape_fold_force_share = 0.0175;
   /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
   /// sole that presses film while it closes drags that film along when its friction exceeds the
@@ -129,13 +132,11 @@ struct CameraParams {
   int width_px = 1280, height_px = 720;
   double px_per_m_at_target = 2200.0;  ///< scale at the target point (paper: 22 px/cm) [px/m]
   Eigen::Vector3d p_W_target{0.545, 0.086, -0.015};  ///< point under the image centre [m]
-  double distance_m = 0.45;    ///< eye to target [m]
-  double tilt_rad = 0.5236;    ///< camera axis from vertical, leaning toward +y_W (image top) [rad]
+  double distance_m = 0.45;                          ///< eye to target [m]
+  double tilt_rad = 0.5236;  ///< camera axis from vertical, leaning toward +y_W (image top) [rad]
   double znear_m = 0.05, zfar_m = 3.0;  ///< clipping [m]
 };
 
-/// Everything that defines a simulated world: the bag state, tips, seed, numerics, and the bag,
-/// capture and camera parameters. validate() names the bad field.
 struct SimConfig {
   BagState bag = BagState::kCrumpled;
   TipMaterial tips = TipMaterial::kTape;
@@ -150,44 +151,15 @@ struct SimConfig {
   /// are always made at timestep_s, so they do not depend on it. A value that divides the 5 ms
   /// control cycle keeps the controller at 200 Hz (1.25 ms: 4 steps, 5/3 ms: 3, 2.5 ms: 2). MuJoCo
   /// stiffens no contact below 2 steps: a 4 ms contact time constant acts as 5 ms at 2.5 ms.
-  /// 1.25 ms goes with the executor's faster moves (docs/design/episode_speed.md); at 5/3 ms the
-  /// calibration's tape pinches on the ball and on creases go unstable as the pads land.
+  /// At 5/3 ms the calibration's tape pinches on the ball and on creases go unstable as the pads
+  /// land.
   double episode_timestep_s = 0.00125;
-  /// The episode's CG iteration cap (after World::prepare; 0 = solver_iterations, which also
-  /// settles the states). For comparison, as episode_timestep_s.
-  int episode_solver_iterations = 0;
-  /// The episode's film damping as a share of the MJCF's (each particle's slide joints, 0.0005 N s/m,
-  /// act against the world like a drag: 16 % of the bag's weight at the 8 s lift's peak speed).
-  /// States settle with the MJCF's. For comparison: 1 = the model.
-  double episode_film_damping_scale = 1.0;
-  /// The lift's drag, kept as it was in a lift of this duration [s] (0 = off: the damping above
-  /// throughout). The film's damping is a drag that grows with speed (above), and the capture model
-  /// was calibrated on lifts of 8 s; a lift of T s scales it by T / this (World::begin_lift), so
-  /// that the film meets the same drag at each point of the path as in the reference lift. The
-  /// bag's inertia then differs (peak acceleration (ref / T)^2 as large, 1 % of g for T = 5.5 s and
-  /// ref 8 s), the weight and the drag do not. Default 8 s (docs/design/episode_speed.md).
-  double lift_drag_reference_s = 8.0;
-  /// Exclude (MJCF `<contact><exclude>`) every pair of bodies none of whose geoms can meet by
-  /// their contype/conaffinity bits (film particles of one layer, film and arm links, ...): MuJoCo
-  /// would reject each of their geom pairs anyway, after the broad phase paired the bodies. Exact:
-  /// the contacts, and so the whole simulation, are the same bit for bit; only cheaper (docs/sim.md,
-  /// "Speed"). Off only to check that (`--no-collision-pruning`).
-  bool exclude_inert_pairs = true;
-  /// Each film particle's tile (the flat box the soles meet) in a massless child body welded to
-  /// the particle, instead of in the particle's body. MuJoCo's broad phase bounds bodies, not
-  /// geoms: with the tile (2.5 cm across) in the particle's body, every particle is paired with
-  /// its ~17 neighbours and all their geom pairs are tried; a body of one geom is paired only
-  /// when its bits can meet the other's. Exact as well (same geoms, same ids, same contacts in
-  /// the same order; a zero mass adds exact zeros). Off by default: the collision work falls
-  /// (mj_collision 224 -> 198 us on a settled crumpled bag) but the 182 extra bodies cost more in
-  /// the rest of the step: 4 trials measured 7-11 % more execution CPU (docs/sim.md, "Speed").
-  bool tile_bodies = false;
   /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
   /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
   double table_z_m = -0.028;
   /// A runaway: a body DoF faster than max_speed_m_s [m/s, rad/s for hinges; the ball's spin 20x]
   /// on max_speed_steps steps in a row, or faster than twice it at once, or not finite. A contact's
-  /// kick passes 5 m/s for one step and decays (docs/design/runaway_rule.md); 1 = any step over it.
+  /// kick passes 5 m/s for one step and decays (docs/sim.md, "Stability"); 1 = any step over it.
   double max_speed_m_s = 5.0;
   int max_speed_steps = 3;
   BagParams bag_params;

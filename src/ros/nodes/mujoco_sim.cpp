@@ -29,7 +29,7 @@
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/ros_config.hpp"
 #include "clearbag/sim/camera_setup.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/sim/grasp_outcome.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/sim_camera.hpp"
 #include "clearbag/sim/world.hpp"

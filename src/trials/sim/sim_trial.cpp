@@ -16,7 +16,7 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/contacts.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
-#include "clearbag/sim/pinch.hpp"
+#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
 
@@ -85,7 +85,7 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }
 
 const control::ArmModel& sawyer_model() {
-  static const control::ArmModel model(control::sawyer_description());
+  static const control::ArmModel model(clearbag::sawyer_description());
   return model;
 }
 
