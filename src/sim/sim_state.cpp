@@ -74,9 +74,6 @@ void World::restore_state(const SimState& s) {
   capture_ = s.capture;
   closing_ = gripper_cmd_m_ < gripper_opening_m() - 0.001 || capture_.decided;
   status_ = WorldStatus{};
-  // A SimState does not carry a lift: a state restored while lifting (a candidate stopped in its
-  // lift, then the next one tried from the settled state) starts with the episode's film damping.
-  end_lift();
   mj_forward(m_, d_);
   // mj_forward writes normalised quaternions back into qpos (the ball's free joint); keep the
   // saved values bit for bit so that a restored state steps exactly like the one it came from.

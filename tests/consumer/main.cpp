@@ -6,7 +6,7 @@
 
 int main() {
   using namespace clearbag::control;
-  const ArmModel model(sawyer_description());
+  const ArmModel model(clearbag::sawyer_description());
   KinematicsWorkspace ws(model);
   forward_kinematics(model, model.q_neutral, ws);
   const Eigen::Vector3d p_WE = ws.X_WE.translation();
