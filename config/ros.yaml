@@ -17,17 +17,30 @@ clearbag_vision_node:
   lockstep: false               # simulation only: plan every frame in order, no pacing or stale drop, exact pairing, no frame before the first camera_info (docs/ros.md "Lock-step")
   camera:
     color_topic: /camera/color/image_raw        # bgr8 (rgb8 accepted)
-    depth_topic: /camera/depth/image_rect_raw   # 16UC1 mm, registered to colour (same size)
+    depth_topic: /camera/aligned_depth_to_color/image_raw   # 16UC1 mm, registered to colour (realsense align_depth:=true); the unaligned /camera/depth/image_rect_raw is refused with the pinhole model
     info_topic: /camera/color/camera_info       # optional; "" = do not subscribe
     use_depth: true             # false = colour only
     max_skew_s: 0.02            # colour/depth stamps further apart are not a pair [s]
     max_frame_age_s: 0.25       # a pair older than this (since it arrived) is dropped [s]
     queue_size: 5               # [messages], >= 1
     sync: approximate           # approximate (ApproximateTime within max_skew_s) | exact (equal stamps: RealSense align_depth, the sim node)
-  camera_model:
-    model: paper                # paper (22 px/cm scale-shift, 1280x720 only) | pinhole (camera_info + pose) | none
-    camera_eye_W: [0.545, 0.086, 0.60]      # pinhole: camera centre in W [m]
-    camera_target_W: [0.545, 0.086, -0.015] # pinhole: a point on the optical axis in W [m]
+  camera_model:                 # docs/calibration.md
+    model: paper                # paper (scale-shift below, scaled to the image size) | pinhole (camera_info K, D + the pose below) | none
+    # paper: the scale-shift mapping as measured on reference_width_px x reference_height_px frames;
+    # these values are the paper's preset (22 px/cm, image centre, c under it). Re-measure them
+    # whenever the camera moves, or use pinhole with a calibrated pose.
+    px_per_m: 2200.0            # scale at the table [px/m]
+    centre_px: [640.0, 360.0]   # pixel over p_W_centre [px]
+    p_W_centre: [0.545, 0.086, -0.015]  # point under centre_px, at grasp height, in W [m]
+    reference_width_px: 1280
+    reference_height_px: 720
+    # pinhole: where the camera is, X_WC (camera_color_optical_frame in base)
+    pose_source: look_at        # look_at | X_WC | file (clearbag calibrate hand-eye --output) | tf (base -> the colour image's frame_id)
+    camera_eye_W: [0.545, 0.086, 0.60]      # look_at: camera centre in W [m]
+    camera_target_W: [0.545, 0.086, -0.015] # look_at: a point on the optical axis in W [m]
+    p_WC: [0.545, 0.086, 0.60]  # X_WC: camera centre in W [m]
+    rpy_WC: [3.141592653589793, 0.0, 0.0]   # X_WC: fixed-axis roll, pitch, yaw [rad] (URDF rpy); this one looks straight down, u along +x_W
+    pose_file: ""               # file: the camera pose JSON
     grasp_z_m: -0.015           # pinhole: grasp plane height in W [m]
 
 clearbag_control_node:
@@ -102,7 +115,7 @@ clearbag_sim_node:
   command_timeout_s: 0.2        # stop when commands stop for this long [s], as Sawyer
   seed: 0
   color_topic: /camera/color/image_raw
-  depth_topic: /camera/depth/image_rect_raw
+  depth_topic: /camera/aligned_depth_to_color/image_raw
   info_topic: /camera/color/camera_info
   robot:
     joint_state_topic: /robot/joint_states

@@ -1,8 +1,10 @@
 <!-- clearbag on a real Sawyer with a RealSense (docs/ros.md, "On a real Sawyer").
      The robot runs the ROS master: export ROS_MASTER_URI=http://<sawyer>:11311 and ROS_IP=<this PC>
      first, and ROS_PACKAGE_PATH=<clearbag repository> so that pkg="clearbag" resolves.
-     Start the RealSense driver separately (aligned depth, e.g. realsense2_camera with
-     align_depth:=true, remapped to the topics below) and enable the robot (intera enable).
+     camera:=true starts the RealSense through launch/realsense.launch (1280x720, depth aligned to
+     colour); camera:=false expects a driver started separately on the same topics. Enable the
+     robot first (intera enable). The camera pose: camera_pose:=<file> (clearbag calibrate
+     hand-eye --output), else config/ros.yaml's camera_model (docs/calibration.md).
      Nothing moves until:  rostopic pub -1 /clearbag/start std_msgs/Empty
      Safe stop:            rostopic pub -1 /clearbag/stop std_msgs/Empty   (or Ctrl-C; keep a hand on the E-stop)
      Args: planner (classical | classical-exact | classical-depth | border | learned), model (learned: its file), record (true: rosbag of the run), bag (its path), gripper (intera: Sawyer's
@@ -14,12 +16,18 @@
   <arg name="bag" default="$(env HOME)/clearbag_run.bag"/>
   <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
   <arg name="gripper" default="intera"/>
+  <arg name="camera" default="true"/>
+  <arg name="camera_pose" default=""/>  <!-- camera pose JSON: the vision node maps pixels with camera_info + this pose -->
 
   <rosparam command="load" file="$(arg params)"/>
+  <include file="$(find clearbag)/launch/realsense.launch" if="$(arg camera)"/>
 
   <node pkg="clearbag" type="clearbag_vision_node" name="clearbag_vision_node" output="screen" required="true">
     <param name="planner" value="$(arg planner)"/>
     <param name="planner_model" value="$(arg model)"/>
+    <param name="camera_model/model" value="pinhole" unless="$(eval arg('camera_pose') == '')"/>
+    <param name="camera_model/pose_source" value="file" unless="$(eval arg('camera_pose') == '')"/>
+    <param name="camera_model/pose_file" value="$(arg camera_pose)" unless="$(eval arg('camera_pose') == '')"/>
   </node>
   <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
     <param name="robot/gripper" value="$(arg gripper)"/>

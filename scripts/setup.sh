@@ -11,6 +11,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev                       # control: kinematics and linear algebra
   libopencv-dev                       # vision and io: images, contours
+  libopencv-contrib-dev               # calib: the ChArUco board (OpenCV aruco)
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev  # cli, config, logs
   xtensor-dev                         # npy reference reader (tests compare against it)
   jq                                  # scripts/vision_real_summary.sh (JSON lines of clearbag detect)
@@ -26,6 +27,7 @@ ros_packages=(
   libimage-transport-dev libmessage-filters-dev librosbag-dev python3-gencpp python3-genmsg
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs python3-rosmaster python3-roslaunch rosout
   python3-rostopic python3-rosnode python3-rosbag python3-sensor-msgs python3-geometry-msgs
+  libtf2-ros-dev                      # the camera pose from TF (camera_model/pose_source: tf)
 )
 
 SUDO=""

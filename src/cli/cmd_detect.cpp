@@ -34,6 +34,7 @@ namespace fs = std::filesystem;
 struct DetectOptions {
   PlannerOptions planner;
   std::string rgb_path, depth_path, dataset_dir, sessions, overlay_path, overlay_dir, bag_path;
+  std::string bag_depth_topic = "/camera/aligned_depth_to_color/image_raw";
   std::string camera = "auto";
   std::string example_dir = "out/detect_example";
   bool example = false;
@@ -166,8 +167,10 @@ int detect_dataset(const DetectOptions& o, GraspPlanner& planner) {
 #ifdef CLEARBAG_HAVE_ROS
 // The camera topics of a rosbag, one JSON line per frame (module ros); a summary on stderr.
 int detect_bag(const DetectOptions& o, GraspPlanner& planner) {
+  clearbag::ros::RosCameraConfig topics;
+  topics.depth_topic = o.bag_depth_topic;
   const auto summary = clearbag::ros::detect_bag(
-      o.bag_path, planner, clearbag::ros::RosCameraConfig{}, [&](RgbdFrame& f) { attach_camera(f, o.camera); },
+      o.bag_path, planner, topics, [&](RgbdFrame& f) { attach_camera(f, o.camera); },
       [&](const RgbdFrame& f, const PlanResult& r, std::size_t i) {
         nlohmann::json j = result_json(r, planner.name());
         j["frame"] = i;
@@ -242,9 +245,12 @@ void add_detect_command(CLI::App& app) {
       ->needs(dataset);
 #ifdef CLEARBAG_HAVE_ROS
   auto* bag = cmd->add_option("--bag", o->bag_path,
-                              "rosbag with /camera/color/image_raw + /camera/depth/image_rect_raw: one JSON "
+                              "rosbag with /camera/color/image_raw + depth (--depth-topic): one JSON "
                               "line per frame (module ros)");
   bag->excludes(rgb)->excludes(dataset)->excludes(example);
+  cmd->add_option("--depth-topic", o->bag_depth_topic,
+                  "With --bag: the depth topic (the paper's recordings: /camera/depth/image_rect_raw)")
+      ->needs(bag);
 #endif
   cmd->add_flag("--json", o->json, "Print JSON (status, u, v, theta, p_WG, ...) instead of text");
   cmd->add_flag("--print-config", o->print_config,

@@ -15,6 +15,9 @@ int& exit_code();
 void add_detect_command(CLI::App& app);  // vision
 void add_track_command(CLI::App& app);   // control
 void add_bench_command(CLI::App& app);   // every module's figures
+#ifdef CLEARBAG_HAVE_ARUCO
+void add_calibrate_command(CLI::App& app);  // calib
+#endif
 #ifdef CLEARBAG_HAVE_LEARN
 void add_train_command(CLI::App& app);  // learn
 void add_eval_command(CLI::App& app);   // learn

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   add_detect_command(app);
   add_track_command(app);
   add_bench_command(app);
+#ifdef CLEARBAG_HAVE_ARUCO
+  add_calibrate_command(app);
+#endif
 #ifdef CLEARBAG_HAVE_LEARN
   add_train_command(app);
   add_eval_command(app);

@@ -74,6 +74,19 @@ ScaleShiftCameraModel ScaleShiftCameraModel::paper_data_frame() {
   return {220.0, {32.0, 18.0}, {0.545, 0.086, -0.015}, 64, 36};
 }
 
+ScaleShiftCameraModel ScaleShiftCameraModel::resized(int w, int h) const {
+  if (w <= 0 || h <= 0) {
+    std::ostringstream os;
+    os << "ScaleShiftCameraModel::resized: image size must be positive, got " << w << "x" << h;
+    throw ConfigError(os.str());
+  }
+  if (w == width_px_ && h == height_px_) return *this;
+  const double s = static_cast<double>(h) / height_px_;
+  const Eigen::Vector2d half_ref(0.5 * width_px_, 0.5 * height_px_);
+  const Eigen::Vector2d centre = Eigen::Vector2d(0.5 * w, 0.5 * h) + s * (centre_px_ - half_ref);
+  return {px_per_m_ * s, centre, p_W_centre_, w, h};
+}
+
 std::optional<Eigen::Vector3d> ScaleShiftCameraModel::pixel_to_world(
     const Eigen::Vector2d& uv_px, std::optional<double> /*depth_m: the flat model ignores it*/) const {
   const Eigen::Vector2d d = (uv_px - centre_px_) / px_per_m_;
@@ -98,6 +111,43 @@ void PinholeIntrinsics::validate() const {
   if (!std::isfinite(cy)) bad("cy", cy, "finite");
   if (width <= 0) bad("width", width, "positive");
   if (height <= 0) bad("height", height, "positive");
+  for (double d : distortion)
+    if (!std::isfinite(d)) bad("distortion", d, "finite");
+}
+
+bool PinholeIntrinsics::has_distortion() const {
+  for (double d : distortion)
+    if (d != 0.0) return true;
+  return false;
+}
+
+Eigen::Vector2d PinholeIntrinsics::project_normalised(const Eigen::Vector2d& xy) const {
+  const auto& [k1, k2, p1, p2, k3] = distortion;
+  const double x = xy.x(), y = xy.y(), r2 = x * x + y * y;
+  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+  const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+  return {fx * xd + cx, fy * yd + cy};
+}
+
+Eigen::Vector2d PinholeIntrinsics::normalise_pixel(const Eigen::Vector2d& uv_px) const {
+  const Eigen::Vector2d xy_d((uv_px.x() - cx) / fx, (uv_px.y() - cy) / fy);
+  if (!has_distortion()) return xy_d;
+  // x = (x_d - tangential(x)) / radial(x), iterated from x = x_d. A RealSense lens converges in a
+  // few steps; the loop ends when a step moves less than 1e-12 (about 1e-9 px).
+  const auto& [k1, k2, p1, p2, k3] = distortion;
+  Eigen::Vector2d xy = xy_d;
+  for (int i = 0; i < 50; ++i) {
+    const double x = xy.x(), y = xy.y(), r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double dx = 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+    const double dy = p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+    const Eigen::Vector2d next((xy_d.x() - dx) / radial, (xy_d.y() - dy) / radial);
+    const double step = (next - xy).norm();
+    xy = next;
+    if (step < 1e-12) break;
+  }
+  return xy;
 }
 
 PinholeIntrinsics PinholeIntrinsics::cropped(int u0, int v0, int w, int h) const {
@@ -133,8 +183,10 @@ PinholeCameraModel::PinholeCameraModel(PinholeIntrinsics K, Eigen::Isometry3d X_
 
 std::optional<Eigen::Vector3d> PinholeCameraModel::pixel_to_world(
     const Eigen::Vector2d& uv_px, std::optional<double> depth_m) const {
-  // Ray through the pixel in C, scaled so that its z_C component is 1.
-  const Eigen::Vector3d ray_C((uv_px.x() - K_.cx) / K_.fx, (uv_px.y() - K_.cy) / K_.fy, 1.0);
+  // Ray through the pixel in C, scaled so that its z_C component is 1 (the lens distortion
+  // removed first).
+  const Eigen::Vector2d xy = K_.normalise_pixel(uv_px);
+  const Eigen::Vector3d ray_C(xy.x(), xy.y(), 1.0);
   if (depth_m) {
     if (!(*depth_m > 0.0) || !std::isfinite(*depth_m)) return std::nullopt;
     return X_WC_ * (ray_C * *depth_m);
@@ -150,7 +202,7 @@ std::optional<Eigen::Vector3d> PinholeCameraModel::pixel_to_world(
 std::optional<Eigen::Vector2d> PinholeCameraModel::world_to_pixel(const Eigen::Vector3d& p_W) const {
   const Eigen::Vector3d p_C = X_WC_.inverse() * p_W;
   if (!(p_C.z() > 1e-9)) return std::nullopt;
-  return Eigen::Vector2d(K_.fx * p_C.x() / p_C.z() + K_.cx, K_.fy * p_C.y() / p_C.z() + K_.cy);
+  return K_.project_normalised(Eigen::Vector2d(p_C.x() / p_C.z(), p_C.y() / p_C.z()));
 }
 
 double PinholeCameraModel::depth_of(const Eigen::Vector3d& p_W) const {

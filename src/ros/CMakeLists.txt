@@ -86,6 +86,20 @@ target_link_libraries(clearbag_ros PUBLIC clearbag_vision clearbag_control clear
                                           opencv_imgproc spdlog::spdlog Threads::Threads
                                      PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(clearbag_ros PUBLIC CLEARBAG_HAVE_ROS)
+# The camera pose file (camera_model/pose_source: file) and, when tf2_ros is installed
+# (libtf2-ros-dev), the TF lookup base -> camera optical frame (pose_source: tf).
+target_link_libraries(clearbag_ros PUBLIC clearbag_calib)
+# Found by hand: Debian's tf2_rosConfig.cmake pulls in actionlib and genmsg, which need catkin.
+find_path(CLEARBAG_TF2_ROS_INCLUDE tf2_ros/transform_listener.h)
+find_library(CLEARBAG_TF2_ROS_LIBRARY tf2_ros)
+find_library(CLEARBAG_TF2_LIBRARY tf2)
+if(CLEARBAG_TF2_ROS_INCLUDE AND CLEARBAG_TF2_ROS_LIBRARY AND CLEARBAG_TF2_LIBRARY)
+  target_include_directories(clearbag_ros SYSTEM PUBLIC ${CLEARBAG_TF2_ROS_INCLUDE})
+  target_link_libraries(clearbag_ros PUBLIC ${CLEARBAG_TF2_ROS_LIBRARY} ${CLEARBAG_TF2_LIBRARY})
+  target_compile_definitions(clearbag_ros PUBLIC CLEARBAG_HAVE_TF2)
+else()
+  message(STATUS "tf2_ros (libtf2-ros-dev) not found: camera_model/pose_source tf is not available")
+endif()
 clearbag_warnings(clearbag_ros)
 
 # --- nodes ----------------------------------------------------------------------------------

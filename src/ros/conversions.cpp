@@ -101,6 +101,19 @@ std::optional<PinholeIntrinsics> intrinsics_from_message(const sensor_msgs::Came
   K.cy = msg.K[5];
   K.width = static_cast<int>(msg.width);
   K.height = static_cast<int>(msg.height);
+  // plumb_bob (OpenCV's k1 k2 p1 p2 k3); RealSense's "inverse_brown_conrady" with the same five.
+  // Any other model, or more terms than five, cannot be undistorted here: refused.
+  const std::string& dm = msg.distortion_model;
+  const bool known = dm.empty() || dm == "plumb_bob" || dm == "inverse_brown_conrady" || dm == "brown_conrady";
+  bool any = false;
+  for (double d : msg.D) any |= d != 0.0;
+  if (any && (!known || msg.D.size() > 5))
+    throw InputError(topic + ": distortion model '" + dm + "' with " + std::to_string(msg.D.size()) +
+                     " coefficients is not supported (plumb_bob with 5 or fewer)");
+  for (std::size_t i = 0; i < msg.D.size() && i < 5; ++i) {
+    if (!std::isfinite(msg.D[i])) throw InputError(topic + ": camera_info D has a non-finite entry");
+    K.distortion[i] = msg.D[i];
+  }
   try {
     K.validate();
   } catch (const InputError& e) {
@@ -110,8 +123,25 @@ std::optional<PinholeIntrinsics> intrinsics_from_message(const sensor_msgs::Came
 }
 
 RgbdFrame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs::Image* depth,
-                              const sensor_msgs::CameraInfo* info, const std::string& topic) {
+                              const sensor_msgs::CameraInfo* info, const std::string& topic,
+                              bool require_registered_depth) {
+  if (depth && require_registered_depth) {
+    // Depth registered to colour has the colour's pixel grid and optical frame (realsense2_camera's
+    // aligned_depth_to_color); its raw depth stream has its own frame and, often, size.
+    const std::string& cf = color.header.frame_id;
+    const std::string& df = depth->header.frame_id;
+    std::ostringstream os;
+    if (!cf.empty() && !df.empty() && cf != df)
+      os << "depth frame '" << df << "' is not the colour frame '" << cf << "'";
+    else if (depth->width != color.width || depth->height != color.height)
+      os << "depth is " << depth->width << "x" << depth->height << ", colour " << color.width << "x" << color.height;
+    if (!os.str().empty())
+      throw InputError(topic + ": depth not registered to colour: " + os.str() +
+                       "; with the pinhole model use depth aligned to colour (realsense2_camera align_depth:=true, "
+                       "/camera/aligned_depth_to_color/image_raw)");
+  }
   RgbdFrame frame;
+  frame.frame_id = color.header.frame_id;
   frame.color_bgr = color_from_message(color, topic + " (colour)");
   if (depth) frame.depth_m = depth_from_message(*depth, topic + " (depth)");
   frame.stamp_s = to_sec(color.header.stamp);
@@ -161,7 +191,7 @@ sensor_msgs::CameraInfo camera_info_to_message(const PinholeIntrinsics& K, doubl
   msg.width = static_cast<std::uint32_t>(K.width);
   msg.height = static_cast<std::uint32_t>(K.height);
   msg.distortion_model = "plumb_bob";
-  msg.D.assign(5, 0.0);
+  msg.D.assign(K.distortion.begin(), K.distortion.end());
   msg.K = {K.fx, 0.0, K.cx, 0.0, K.fy, K.cy, 0.0, 0.0, 1.0};
   msg.R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
   msg.P = {K.fx, 0.0, K.cx, 0.0, 0.0, K.fy, K.cy, 0.0, 0.0, 0.0, 1.0, 0.0};

@@ -7,6 +7,10 @@
 
 #include <chrono>
 #include <limits>
+#ifdef CLEARBAG_HAVE_TF2
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#endif
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
@@ -44,6 +48,39 @@ struct RosCamera::Impl {
   RosCameraStats stats;
   std::string last_error;
   bool pair_waited = false;  // the untaken pair has been counted in stats.waited_for_info
+  // The camera pose: configured once, or (pose_source tf) looked up until found, then kept (the
+  // camera is fixed in the base frame).
+  std::optional<Eigen::Isometry3d> X_WC;
+#ifdef CLEARBAG_HAVE_TF2
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener;
+#endif
+
+  // X_WC for a frame from camera frame_id; throws InputError when TF has none yet.
+  Eigen::Isometry3d camera_pose(const std::string& frame_id) {
+    if (X_WC) return *X_WC;
+#ifdef CLEARBAG_HAVE_TF2
+    if (tf_buffer) {
+      if (frame_id.empty()) throw InputError("camera_model.pose_source tf: the colour image has no frame_id");
+      geometry_msgs::TransformStamped t;
+      try {
+        t = tf_buffer->lookupTransform(model_config.base_frame, frame_id, ::ros::Time(0));
+      } catch (const std::exception& e) {
+        throw InputError("camera_model.pose_source tf: no transform " + model_config.base_frame + " -> " + frame_id +
+                         " yet (" + e.what() + ")");
+      }
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      const auto& r = t.transform.rotation;
+      const auto& p = t.transform.translation;
+      X.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
+      X.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+      if (!X.matrix().allFinite()) throw InputError("camera_model.pose_source tf: the transform is not finite");
+      X_WC = X;
+      return X;
+    }
+#endif
+    throw InputError("camera_model: no camera pose");
+  }
 
   void on_pair(const ImagePtr& c, const ImagePtr& d) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -66,6 +103,15 @@ RosCamera::RosCamera(::ros::NodeHandle nh, RosCameraConfig config, CameraModelCo
   m.config = config_;
   m.model_config = std::move(model);
   m.wait_timeout_s = wait_timeout_s;
+  if (m.model_config.model == "pinhole") {
+    m.X_WC = m.model_config.configured_X_WC();  // nullopt for tf
+#ifdef CLEARBAG_HAVE_TF2
+    if (!m.X_WC) {
+      m.tf_buffer = std::make_unique<tf2_ros::Buffer>();
+      m.tf_listener = std::make_unique<tf2_ros::TransformListener>(*m.tf_buffer, nh);
+    }
+#endif
+  }
   const uint32_t q = static_cast<uint32_t>(config_.queue_size);
   m.color_sub = std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(nh, config_.color_topic, q);
   m.color_sub->registerCallback(boost::function<void(const ImagePtr&)>([this](const ImagePtr&) {
@@ -144,13 +190,16 @@ std::optional<RgbdFrame> RosCamera::next_frame() {
   }
   // Conversion outside the lock: the callbacks keep running meanwhile.
   try {
-    RgbdFrame frame = frame_from_messages(*color, depth.get(), info.get(), config_.color_topic);
+    const bool pinhole = m.model_config.model == "pinhole";
+    RgbdFrame frame = frame_from_messages(*color, depth.get(), info.get(), config_.color_topic, pinhole);
     std::lock_guard<std::mutex> lock(m.mutex);
     const bool has_K = frame.intrinsics.has_value();
     if (!m.camera_model || m.model_width != frame.width() || m.model_height != frame.height() ||
         (has_K && !m.model_has_intrinsics)) {
+      std::optional<Eigen::Isometry3d> X_WC;
+      if (pinhole && has_K) X_WC = m.camera_pose(frame.frame_id);
       m.camera_model = m.model_config.make(has_K ? &*frame.intrinsics : nullptr, frame.width(),
-                                           frame.height());
+                                           frame.height(), X_WC);
       m.model_width = frame.width();
       m.model_height = frame.height();
       m.model_has_intrinsics = has_K;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "clearbag/calib/camera_pose_file.hpp"
 #include "clearbag/core/errors.hpp"
 
 namespace clearbag::ros {
@@ -31,7 +32,8 @@ void read(const ::ros::NodeHandle& nh, const std::string& name, T& value) {
   if (!nh.getParam(name, value))
     throw ConfigError("parameter " + nh.resolveName(name) + " has the wrong type");
 }
-void read(const ::ros::NodeHandle& nh, const std::string& name, Eigen::Vector3d& value) {
+template <int N>
+void read(const ::ros::NodeHandle& nh, const std::string& name, Eigen::Matrix<double, N, 1>& value) {
   if (!nh.hasParam(name)) return;
   std::vector<double> v;
   std::string text;  // also "x, y, z" or "[x, y, z]": a command line _name:=[...] arrives as text,
@@ -42,9 +44,11 @@ void read(const ::ros::NodeHandle& nh, const std::string& name, Eigen::Vector3d&
     for (double x; in >> x;) v.push_back(x);
     if (!in.eof()) v.clear();
   }
-  if (v.size() != 3 || !Eigen::Vector3d(v[0], v[1], v[2]).allFinite())
-    throw ConfigError("parameter " + nh.resolveName(name) + ": expected a list of 3 numbers [m]");
-  value = {v[0], v[1], v[2]};
+  Eigen::Matrix<double, N, 1> out;
+  for (int i = 0; i < N && i < static_cast<int>(v.size()); ++i) out[i] = v[i];
+  if (v.size() != N || !out.allFinite())
+    throw ConfigError("parameter " + nh.resolveName(name) + ": expected a list of " + std::to_string(N) + " numbers");
+  value = out;
 }
 
 // The parameter names of a CLEARBAG_READ_PARAMS list: each expression's last member name
@@ -102,29 +106,59 @@ void RosCameraConfig::validate() const {
 void CameraModelConfig::validate() const {
   require(model == "paper" || model == "pinhole" || model == "none", "camera_model.model", model,
           "paper, pinhole or none");
+  require(positive(px_per_m), "camera_model.px_per_m", px_per_m, "> 0 px/m");
+  require(centre_px.allFinite(), "camera_model.centre_px", centre_px.transpose(), "finite [px]");
+  require(p_W_centre.allFinite(), "camera_model.p_W_centre", p_W_centre.transpose(), "finite [m]");
+  require(reference_width_px > 0 && reference_height_px > 0, "camera_model.reference_width_px",
+          reference_width_px, "> 0 (and reference_height_px > 0)");
+  require(pose_source == "look_at" || pose_source == "X_WC" || pose_source == "file" || pose_source == "tf",
+          "camera_model.pose_source", pose_source, "look_at, X_WC, file or tf");
   require(camera_eye_W.allFinite() && camera_target_W.allFinite() &&
               (camera_eye_W - camera_target_W).norm() > 1e-6,
           "camera_model.camera_eye_W", camera_eye_W.transpose(),
           "finite and apart from camera_target_W");
+  require(p_WC.allFinite(), "camera_model.p_WC", p_WC.transpose(), "finite [m]");
+  require(rpy_WC.allFinite(), "camera_model.rpy_WC", rpy_WC.transpose(), "finite [rad]");
+#ifndef CLEARBAG_HAVE_TF2
+  require(!(model == "pinhole" && pose_source == "tf"), "camera_model.pose_source", pose_source,
+          "look_at, X_WC or file (this build has no tf2_ros: install libtf2-ros-dev)");
+#endif
+  if (model == "pinhole" && pose_source == "file")
+    require(!pose_file.empty(), "camera_model.pose_file", "''", "the camera pose JSON (pose_source file)");
   require(std::isfinite(grasp_z_m), "camera_model.grasp_z_m", grasp_z_m, "finite [m]");
 }
 
-std::shared_ptr<const CameraModel> CameraModelConfig::make(const PinholeIntrinsics* K, int width_px,
-                                                           int height_px) const {
-  if (model == "none") return nullptr;
-  if (model == "paper") {
-    auto m = ScaleShiftCameraModel::paper_full_frame();
-    if (width_px != m.width_px() || height_px != m.height_px()) {
-      std::ostringstream os;
-      os << "camera_model.model = paper is for " << m.width_px() << "x" << m.height_px()
-         << " frames, the camera gives " << width_px << "x" << height_px
-         << " (use pinhole, or none)";
-      throw ConfigError(os.str());
-    }
-    return std::make_shared<ScaleShiftCameraModel>(m);
+ScaleShiftCameraModel CameraModelConfig::scale_shift(int width_px, int height_px) const {
+  return ScaleShiftCameraModel(px_per_m, centre_px, p_W_centre, reference_width_px, reference_height_px)
+      .resized(width_px, height_px);
+}
+
+std::optional<Eigen::Isometry3d> CameraModelConfig::configured_X_WC() const {
+  if (pose_source == "look_at") return look_at(camera_eye_W, camera_target_W);
+  if (pose_source == "X_WC") {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = calib::rotation_from_rpy(rpy_WC);
+    X.translation() = p_WC;
+    return X;
   }
+  if (pose_source == "file") {
+    try {
+      return calib::read_camera_pose_file(pose_file).X_WC;
+    } catch (const InputError& e) {
+      throw ConfigError(std::string("camera_model.pose_file: ") + e.what());
+    }
+  }
+  return std::nullopt;
+}
+
+std::shared_ptr<const CameraModel> CameraModelConfig::make(const PinholeIntrinsics* K, int width_px, int height_px,
+                                                           const std::optional<Eigen::Isometry3d>& X_WC) const {
+  if (model == "none") return nullptr;
+  if (model == "paper") return std::make_shared<ScaleShiftCameraModel>(scale_shift(width_px, height_px));
   if (!K) return nullptr;
-  return std::make_shared<PinholeCameraModel>(*K, look_at(camera_eye_W, camera_target_W), grasp_z_m);
+  const std::optional<Eigen::Isometry3d> pose = X_WC ? X_WC : configured_X_WC();
+  if (!pose) return nullptr;
+  return std::make_shared<PinholeCameraModel>(*K, *pose, grasp_z_m);
 }
 
 void VisionNodeConfig::validate() const {
@@ -190,8 +224,10 @@ VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
                        c.publish_overlay, c.max_proposals, c.lockstep, c.lockstep_frame_time_topic);
   read_camera(::ros::NodeHandle(nh, "camera"), c.camera);
   auto& m = c.camera_model;
-  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "camera_model"), m.model, m.camera_eye_W, m.camera_target_W,
-                       m.grasp_z_m);
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "camera_model"), m.model, m.px_per_m, m.centre_px, m.p_W_centre,
+                       m.reference_width_px, m.reference_height_px, m.pose_source, m.camera_eye_W,
+                       m.camera_target_W, m.p_WC, m.rpy_WC, m.pose_file, m.grasp_z_m);
+  m.base_frame = c.base_frame;
   if (c.lockstep) c.camera.sync = "exact";
   c.camera.wait_for_info = c.lockstep && !c.camera.info_topic.empty();
   c.validate();

@@ -32,18 +32,18 @@ std::string write_test_bag(const std::string& name, int n) {
     color.header.stamp = t;
     depth.header.stamp = t + ::ros::Duration(0.004);  // small skew, as a real camera
     bag.write("/camera/color/image_raw", t, color);
-    bag.write("/camera/depth/image_rect_raw", t, depth);
+    bag.write("/camera/aligned_depth_to_color/image_raw", t, depth);
   }
   const ::ros::Time t(t0 + (k++) / 30.0);
   color.header.stamp = t;
   depth.header.stamp = t + ::ros::Duration(0.5);
   bag.write("/camera/color/image_raw", t, color);
-  bag.write("/camera/depth/image_rect_raw", t + ::ros::Duration(0.5), depth);
+  bag.write("/camera/aligned_depth_to_color/image_raw", t + ::ros::Duration(0.5), depth);
   const ::ros::Time t2(t0 + 2.0);
   color.header.stamp = depth.header.stamp = t2;
   color.data.resize(100);
   bag.write("/camera/color/image_raw", t2, color);
-  bag.write("/camera/depth/image_rect_raw", t2, depth);
+  bag.write("/camera/aligned_depth_to_color/image_raw", t2, depth);
   bag.close();
   return path;
 }

@@ -109,7 +109,7 @@ TEST(EndToEnd, SimVisionAndControlNodesDriveTheSimulatedArmHomeAndTheRunIsRecord
   const std::string bag = graph->log_dir() + "/run.bag";
   rt::Child& recorder = graph->start_node("/usr/bin/rosbag",
                                           {"record", "-O", bag, "/camera/color/image_raw",
-                                           "/camera/depth/image_rect_raw", "/camera/color/camera_info",
+                                           "/camera/aligned_depth_to_color/image_raw", "/camera/color/camera_info",
                                            "/robot/joint_states", "/robot/limb/right/joint_command"});
   // A smaller, slower camera than the RealSense here: this test is about the graph, not
   // throughput (test_vision_node covers 1280x720 at 30 Hz), and the machine may be busy.

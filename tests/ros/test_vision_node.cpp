@@ -6,6 +6,7 @@
 
 #include <mutex>
 
+#include "clearbag/io/grasp_planner.hpp"
 #include "clearbag/io/rgbd_frame.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/synthetic_camera.hpp"
@@ -24,15 +25,22 @@ struct Got {
 
 class FakeRealSense {
  public:
-  explicit FakeRealSense(::ros::NodeHandle& nh) {
-    cr::SyntheticCameraConfig c;  // 1280x720
+  // width x height colour with aligned depth (depth_frame: the depth's frame_id; realsense2_camera's
+  // unaligned depth is in camera_depth_optical_frame).
+  explicit FakeRealSense(::ros::NodeHandle& nh, int width = 1280, int height = 720,
+                         const std::string& depth_frame = "camera_color_optical_frame") {
+    cr::SyntheticCameraConfig c;
+    c.width_px = width;
+    c.height_px = height;
     const cr::SyntheticCamera cam(c);
-    const auto f = cam.frame_at(0.0);
+    frame_ = cam.frame_at(0.0);
+    K_ = cam.intrinsics();
+    const auto& f = frame_;
     color_ = cr::image_to_message(f.color_bgr, 0.0, "camera_color_optical_frame");
-    depth_ = cr::image_to_message(clearbag::depth_m_to_mm(f.depth_m), 0.0, "camera_color_optical_frame");
+    depth_ = cr::image_to_message(clearbag::depth_m_to_mm(f.depth_m), 0.0, depth_frame);
     info_ = cr::camera_info_to_message(cam.intrinsics(), 0.0, "camera_color_optical_frame");
     color_pub_ = nh.advertise<sensor_msgs::Image>("/camera/color/image_raw", 2);
-    depth_pub_ = nh.advertise<sensor_msgs::Image>("/camera/depth/image_rect_raw", 2);
+    depth_pub_ = nh.advertise<sensor_msgs::Image>("/camera/aligned_depth_to_color/image_raw", 2);
     info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", 2);
     sub_ = nh.subscribe<clearbag_msgs::GraspProposalArray>(
         "/clearbag/proposals", 100,
@@ -68,8 +76,12 @@ class FakeRealSense {
     return got_.size();
   }
   int published() const { return published_; }
+  const clearbag::RgbdFrame& frame() const { return frame_; }
+  const clearbag::PinholeIntrinsics& intrinsics() const { return K_; }
 
  private:
+  clearbag::RgbdFrame frame_;
+  clearbag::PinholeIntrinsics K_;
   sensor_msgs::Image color_, depth_;
   sensor_msgs::CameraInfo info_;
   ::ros::Publisher color_pub_, depth_pub_, info_pub_;
@@ -165,5 +177,76 @@ TEST(VisionNode, SurvivesACameraThatStopsAndRestartsAndDropsUnsyncedPairs) {
               n1, camera.n_got() - n2, static_cast<unsigned long long>(unsynced_before),
               static_cast<unsigned long long>(last.frames_dropped_unsynced));
   EXPECT_GE(last.frames_dropped_unsynced, unsynced_before + 20);
+  EXPECT_EQ(node.stop(), 0) << node.log_tail();
+}
+
+// A RealSense started at its default 640x480: the paper model is scaled to the image and the
+// pinhole model is built from camera_info; both give the grasp in W (image_centre planner: the
+// centre pixel), where the models built here from the same numbers put it.
+TEST(VisionNode, A640x480CameraGivesGraspsInTheBaseFrameThroughThePaperAndThePinholeModel) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeRealSense camera(graph->nh(), 640, 480);
+  auto expected = [&](std::shared_ptr<const clearbag::CameraModel> model) {
+    clearbag::RgbdFrame f = camera.frame();
+    f.camera_model = std::move(model);
+    std::vector<clearbag::GraspProposal> p(1);
+    p[0].uv_px = {319.5, 239.5};
+    clearbag::map_proposals_to_world(f, p);
+    return p[0].pose->p_WG;
+  };
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // rpy (3, 0.2, 0.5) at (0.5, 0.1, 0.6)
+  X_WC.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  X_WC.translation() = Eigen::Vector3d(0.5, 0.1, 0.6);
+  struct Case {
+    std::vector<std::string> args;
+    Eigen::Vector3d p_W;
+  };
+  const std::vector<Case> cases = {
+      {{"_planner:=image_centre", "_camera_model/model:=paper"},
+       expected(std::make_shared<clearbag::ScaleShiftCameraModel>(
+           clearbag::ScaleShiftCameraModel::paper_full_frame().resized(640, 480)))},
+      {{"_planner:=image_centre", "_camera_model/model:=pinhole", "_camera_model/pose_source:=X_WC",
+        "_camera_model/p_WC:=[0.5,0.1,0.6]", "_camera_model/rpy_WC:=[3.0,0.2,0.5]"},
+       expected(std::make_shared<clearbag::PinholeCameraModel>(camera.intrinsics(), X_WC, -0.015))}};
+  for (const Case& c : cases) {
+    rt::Child& node = graph->start_node("clearbag_vision_node", c.args);
+    ASSERT_TRUE(camera.connected(20.0)) << node.log_tail();
+    const std::size_t before = camera.n_got();
+    ASSERT_TRUE(rt::wait_until([&] {
+      camera.publish();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      return camera.n_got() >= before + 3;
+    }, 20.0)) << node.log_tail();
+    const auto last = camera.got().back().msg;
+    ASSERT_EQ(last.proposals.size(), 1u) << c.args[1];
+    const auto& p = last.proposals[0];
+    ASSERT_TRUE(p.has_pose) << c.args[1];
+    EXPECT_NEAR(p.u_px, 319.5, 1e-9);
+    EXPECT_NEAR(p.p_WG.x, c.p_W.x(), 1e-6) << c.args[1];
+    EXPECT_NEAR(p.p_WG.y, c.p_W.y(), 1e-6) << c.args[1];
+    EXPECT_NEAR(p.p_WG.z, -0.015, 1e-9) << c.args[1];
+    EXPECT_EQ(last.frames_dropped_invalid, 0u);
+    EXPECT_EQ(node.stop(), 0) << node.log_tail();
+  }
+  // The two models differ here (different poses): the check above is not trivially true.
+  EXPECT_GT((cases[0].p_W - cases[1].p_W).norm(), 0.05);
+}
+
+// Depth not registered to colour (its own optical frame, as realsense2_camera's
+// /camera/depth/image_rect_raw) is refused with the pinhole model, with a message naming the fix.
+TEST(VisionNode, UnalignedDepthIsRefusedWithThePinholeModelAndTheLogSaysWhy) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeRealSense camera(graph->nh(), 640, 480, "camera_depth_optical_frame");
+  rt::Child& node = graph->start_node("clearbag_vision_node", kArgs);
+  ASSERT_TRUE(camera.connected(20.0)) << node.log_tail();
+  {
+    rt::Ticker frames(30.0, [&] { camera.publish(); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  }
+  EXPECT_TRUE(rt::wait_until([&] { return node.log_tail().find("not registered to colour") != std::string::npos; }, 5.0))
+      << node.log_tail();
+  EXPECT_NE(node.log_tail().find("align_depth:=true"), std::string::npos) << node.log_tail();
+  for (const auto& g : camera.got()) EXPECT_TRUE(g.msg.proposals.empty());
   EXPECT_EQ(node.stop(), 0) << node.log_tail();
 }

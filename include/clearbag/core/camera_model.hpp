@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <optional>
 
@@ -73,6 +74,13 @@ class ScaleShiftCameraModel final : public CameraModel {
   int width_px() const override { return width_px_; }
   int height_px() const override { return height_px_; }
 
+  /// The same mapping for an image of w x h pixels taken with the same lens: the scale is the
+  /// height ratio (a RealSense colour mode of another aspect ratio crops the sensor's sides, so its
+  /// vertical field of view stays) and the centre keeps its offset from the image centre, scaled.
+  /// Approximate at another aspect ratio; the pinhole model from camera_info is exact. Throws
+  /// ConfigError for a non-positive size.
+  ScaleShiftCameraModel resized(int width_px, int height_px) const;
+
   double px_per_m() const { return px_per_m_; }
   const Eigen::Vector2d& centre_px() const { return centre_px_; }
   const Eigen::Vector3d& p_W_centre() const { return p_W_centre_; }
@@ -84,22 +92,33 @@ class ScaleShiftCameraModel final : public CameraModel {
   int width_px_, height_px_;
 };
 
-/// Pinhole intrinsics (no distortion: the RealSense colour stream is rectified).
+/// Pinhole intrinsics with the plumb_bob lens distortion of ROS camera_info (OpenCV's 5-parameter
+/// model: radial k1, k2, k3 and tangential p1, p2, in normalised image coordinates). All zero = a
+/// rectified image (RealSense colour streams report zeros or small Brown-Conrady terms).
 struct PinholeIntrinsics {
   double fx = 0, fy = 0;  ///< focal lengths [px]
   double cx = 0, cy = 0;  ///< principal point [px]
   int width = 0, height = 0;  ///< image size [px]
+  std::array<double, 5> distortion{};  ///< k1, k2, p1, p2, k3 (camera_info D order) [-]
 
-  /// Throws InputError naming the field when a focal length or size is not positive or not finite.
+  /// Throws InputError naming the field when a focal length or size is not positive, or a value
+  /// is not finite.
   void validate() const;
+  bool has_distortion() const;
+  /// Normalised ideal coordinates (x/z, y/z) to the pixel they appear at, distortion applied.
+  Eigen::Vector2d project_normalised(const Eigen::Vector2d& xy) const;
+  /// The inverse: the normalised ideal coordinates of a (distorted) pixel, by fixed-point
+  /// iteration as OpenCV's undistortPoints (exact for no distortion).
+  Eigen::Vector2d normalise_pixel(const Eigen::Vector2d& uv_px) const;
   /// Intrinsics of the sub-image starting at (u0, v0) of size w x h.
   PinholeIntrinsics cropped(int u0, int v0, int w, int h) const;
   /// Intrinsics after resizing the image to w x h (OpenCV's pixel-centre convention).
   PinholeIntrinsics resized(int w, int h) const;
 };
 
-/// A pinhole camera at pose X_WC (the camera frame C in W). Pixels without depth are intersected
-/// with the grasp plane z_W = grasp_z.
+/// A pinhole camera at pose X_WC (the camera frame C in W, any rotation: a camera turned about its
+/// axis included), with the lens distortion of its intrinsics. Pixels without depth are
+/// intersected with the grasp plane z_W = grasp_z.
 class PinholeCameraModel final : public CameraModel {
  public:
   PinholeCameraModel(PinholeIntrinsics K, Eigen::Isometry3d X_WC, double grasp_z_m);
@@ -124,7 +143,8 @@ class PinholeCameraModel final : public CameraModel {
 };
 
 /// A camera looking at the point p_W_target from p_W_eye, with the image's u axis as close to
-/// +x_W as the view allows (the real setup's image x runs along base +x). Returns X_WC.
+/// +x_W as the view allows (the real setup's image x runs along base +x). Returns X_WC. A
+/// convenience for set-ups without a calibration; a calibrated pose is a full X_WC.
 Eigen::Isometry3d look_at(const Eigen::Vector3d& p_W_eye, const Eigen::Vector3d& p_W_target,
                           const Eigen::Vector3d& u_axis_hint_W = Eigen::Vector3d::UnitX());
 

@@ -16,6 +16,7 @@ struct RgbdFrame {
   cv::Mat depth_m;    ///< CV_32FC1, depth along the optical axis [m]; 0 = no reading. May be
                       ///< empty (no depth image at all). Never NaN once validated.
   double stamp_s = 0.0;  ///< acquisition time [s]
+  std::string frame_id;  ///< the colour image's optical frame (a ROS header's frame_id), when known
   std::optional<PinholeIntrinsics> intrinsics;  ///< of the colour image, when known
   std::shared_ptr<const CameraModel> camera_model;  ///< pixel -> W mapping, when known
 

@@ -38,22 +38,26 @@ cv::Mat color_from_message(const sensor_msgs::Image& msg, const std::string& top
 /// naming `topic` otherwise.
 cv::Mat depth_from_message(const sensor_msgs::Image& msg, const std::string& topic);
 
-/// Pinhole intrinsics from a CameraInfo's K matrix; nullopt when K is all zero (uncalibrated).
-/// Throws InputError naming `topic` when K is not finite or its focal lengths are not positive.
+/// Pinhole intrinsics from a CameraInfo's K matrix, size and distortion D (plumb_bob, k1 k2 p1 p2
+/// k3); nullopt when K is all zero (uncalibrated). Throws InputError naming `topic` when K or D is
+/// not finite, the focal lengths are not positive, or D is of a model that cannot be undistorted.
 std::optional<PinholeIntrinsics> intrinsics_from_message(const sensor_msgs::CameraInfo& msg,
                                                          const std::string& topic);
 
 /// An RGB-D frame from a colour message, an optional depth message (registered to the colour:
-/// same size) and optional camera info. stamp_s is the colour header's stamp. The frame is
-/// validated (validate_frame); InputError names the topic at fault.
+/// same size) and optional camera info. stamp_s and frame_id are the colour header's. The frame is
+/// validated (validate_frame); InputError names the topic at fault. With require_registered_depth
+/// (the pinhole model), depth whose frame_id differs from the colour's (both set) or whose size
+/// differs is refused with a message that names the aligned topic.
 RgbdFrame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs::Image* depth,
-                              const sensor_msgs::CameraInfo* info, const std::string& topic);
+                              const sensor_msgs::CameraInfo* info, const std::string& topic,
+                              bool require_registered_depth = false);
 
 /// An image message from a CV_8UC3 BGR (encoding "bgr8"), CV_16UC1 ("16UC1") or CV_32FC1
 /// ("32FC1") matrix. Throws InputError for other types.
 sensor_msgs::Image image_to_message(const cv::Mat& image, double stamp_s, const std::string& frame_id);
 
-/// A CameraInfo for a rectified pinhole image (no distortion).
+/// A CameraInfo for a pinhole image (plumb_bob with K's distortion).
 sensor_msgs::CameraInfo camera_info_to_message(const PinholeIntrinsics& K, double stamp_s,
                                                const std::string& frame_id);
 

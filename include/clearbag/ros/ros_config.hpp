@@ -4,7 +4,10 @@
 /// from config/ros.yaml by the launch files). Every field has its default here and in that file.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "clearbag/control/denoiser.hpp"
@@ -22,7 +25,9 @@ namespace clearbag::ros {
 /// The RealSense (or simulated camera) topics and the frame-dropping rules.
 struct RosCameraConfig {
   std::string color_topic = "/camera/color/image_raw";        ///< bgr8 (rgb8 accepted)
-  std::string depth_topic = "/camera/depth/image_rect_raw";   ///< 16UC1 mm, registered to colour
+  /// 16UC1 mm, registered to colour: realsense2_camera's with align_depth:=true. Its unaligned
+  /// /camera/depth/image_rect_raw is refused with the pinhole model (frame id or size differ).
+  std::string depth_topic = "/camera/aligned_depth_to_color/image_raw";
   std::string info_topic = "/camera/color/camera_info";       ///< optional: used when it arrives
   bool use_depth = true;          ///< synchronise colour with depth; false = colour only
   double max_skew_s = 0.02;       ///< colour and depth stamps further apart are not a pair [s] (> 0)
@@ -42,19 +47,47 @@ struct RosCameraConfig {
   void validate() const;  ///< throws ConfigError naming the field
 };
 
-/// Maps pixels to the base frame W. "paper": the paper's 22 px/cm scale-shift model for full
-/// 1280x720 frames; "pinhole": camera_info intrinsics with the camera at camera_eye_W looking at
-/// camera_target_W (look_at); "none": proposals carry pixels only.
+/// Maps pixels to the base frame W (docs/calibration.md).
+///
+/// model "paper": the scale-shift mapping px_per_m / centre_px / p_W_centre measured on frames of
+/// reference_width_px x reference_height_px (the defaults are the paper's preset: 22 px/cm,
+/// centre (640, 360), c = (0.545, 0.086, -0.015) m at 1280x720), scaled to the camera's image
+/// size (ScaleShiftCameraModel::resized); "pinhole": camera_info intrinsics and distortion with the
+/// camera pose X_WC from pose_source; "none": proposals carry pixels only.
+///
+/// pose_source (pinhole): "look_at" (camera_eye_W looking at camera_target_W, image u along +x_W),
+/// "X_WC" (p_WC and rpy_WC: any rotation), "file" (the JSON that `clearbag calibrate hand-eye`
+/// writes, pose_file) or "tf" (a TF lookup from the vision node's base_frame to the colour image's
+/// frame_id, e.g. base -> camera_color_optical_frame, published by a static transform).
 struct CameraModelConfig {
   std::string model = "paper";
-  Eigen::Vector3d camera_eye_W{0.545, 0.086, 0.60};       ///< camera centre in W [m] (pinhole)
-  Eigen::Vector3d camera_target_W{0.545, 0.086, -0.015};  ///< point on the optical axis in W [m] (pinhole)
+  double px_per_m = ScaleShiftCameraModel::paper_full_frame().px_per_m();  ///< paper: scale at the table [px/m]
+  Eigen::Vector2d centre_px = ScaleShiftCameraModel::paper_full_frame().centre_px();  ///< paper: (u0, v0) [px]
+  Eigen::Vector3d p_W_centre = ScaleShiftCameraModel::paper_full_frame().p_W_centre();  ///< paper: point under centre_px [m]
+  int reference_width_px = 1280, reference_height_px = 720;  ///< paper: the frames those were measured on [px]
+  std::string pose_source = "look_at";
+  Eigen::Vector3d camera_eye_W{0.545, 0.086, 0.60};       ///< look_at: camera centre in W [m]
+  Eigen::Vector3d camera_target_W{0.545, 0.086, -0.015};  ///< look_at: point on the optical axis in W [m]
+  Eigen::Vector3d p_WC{0.545, 0.086, 0.60};  ///< X_WC: camera centre in W [m]
+  /// X_WC: R_WC as fixed-axis roll, pitch, yaw [rad] (URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll));
+  /// (pi, 0, 0) looks straight down with image u along +x_W.
+  Eigen::Vector3d rpy_WC{M_PI, 0.0, 0.0};
+  std::string pose_file;  ///< file: JSON camera pose (clearbag calibrate hand-eye --output)
+  /// tf: the frame X_WC is looked up in. Not a parameter: the vision node's base_frame.
+  std::string base_frame = "base";
   double grasp_z_m = -0.015;  ///< height of the grasp plane in W [m] (pinhole)
 
   void validate() const;
-  /// The model for a frame with these intrinsics (needed for "pinhole"); nullptr for "none" or
-  /// when "pinhole" has no intrinsics yet. Throws ConfigError for "paper" at another image size.
-  std::shared_ptr<const CameraModel> make(const PinholeIntrinsics* K, int width_px, int height_px) const;
+  /// The scale-shift model of model "paper" for a width_px x height_px image.
+  ScaleShiftCameraModel scale_shift(int width_px, int height_px) const;
+  /// X_WC from look_at, X_WC or file (the file is read here: ConfigError naming it when it cannot
+  /// be read); nullopt for pose_source "tf", which only the camera's node can resolve.
+  std::optional<Eigen::Isometry3d> configured_X_WC() const;
+  /// The model for a frame with these intrinsics (needed for "pinhole") and the camera pose X_WC
+  /// (needed for "pinhole"; configured_X_WC() when not given); nullptr for "none", or when
+  /// "pinhole" has no intrinsics or no pose yet.
+  std::shared_ptr<const CameraModel> make(const PinholeIntrinsics* K, int width_px, int height_px,
+                                          const std::optional<Eigen::Isometry3d>& X_WC = {}) const;
 };
 
 /// clearbag_vision_node.
@@ -139,7 +172,7 @@ struct SimNodeConfig {
   double command_timeout_s = 0.2;  ///< stop integrating when commands stop for this long [s], as Sawyer
   int seed = 0;                    ///< scene seed
   std::string color_topic = "/camera/color/image_raw";
-  std::string depth_topic = "/camera/depth/image_rect_raw";
+  std::string depth_topic = "/camera/aligned_depth_to_color/image_raw";  ///< registered to colour
   std::string info_topic = "/camera/color/camera_info";
   RosRobotConfig robot;  ///< topic names (rate and guard unused)
   /// world: mujoco: a new render every render_period_s of simulated time, the frames between are

@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(found), reasons.c_str());
       }
       auto msg = cr::proposals_to_message(result, planner->name(), frame->stamp_s, config.base_frame,
-                                          config.camera.color_topic);
+                                          frame->frame_id.empty() ? config.camera.color_topic : frame->frame_id);
       const cr::RosCameraStats s = camera.stats();
       msg.plan_time_s = plan_time_s;
       msg.frame_age_s = ros::Time::now().toSec() - frame->stamp_s;
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
                       static_cast<unsigned long long>(s.dropped_stale),
                       static_cast<unsigned long long>(s.unsynced()));
         overlay_pub.publish(cr::image_to_message(cr::draw_overlay(*frame, result, caption),
-                                                 frame->stamp_s, config.camera.color_topic));
+                                                 frame->stamp_s, frame->frame_id));
       }
     } else if (config.lockstep && camera.stats().waited_for_info > 0 && camera.stats().delivered == 0) {
       // On wall time: ROS_*_THROTTLE runs on ROS time, which stands still here.
