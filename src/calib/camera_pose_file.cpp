@@ -36,7 +36,8 @@ nlohmann::json camera_pose_to_json(const CameraPose& pose) {
 CameraPose camera_pose_from_json(const nlohmann::json& j, const std::string& what) {
   auto numbers = [&](const char* key, std::size_t n) {
     if (!j.contains(key) || !j[key].is_array() || j[key].size() != n)
-      throw InputError(what + ": '" + key + "' must be a list of " + std::to_string(n) + " numbers");
+      throw InputError(what + ": '" + key + "' must be a list of " + std::to_string(n) +
+                       " numbers");
     std::vector<double> v;
     for (const auto& x : j[key]) {
       if (!x.is_number() || !std::isfinite(x.get<double>()))
@@ -47,12 +48,14 @@ CameraPose camera_pose_from_json(const nlohmann::json& j, const std::string& wha
   };
   CameraPose pose;
   if (j.contains("base_frame") && j["base_frame"].is_string()) pose.base_frame = j["base_frame"];
-  if (j.contains("camera_frame") && j["camera_frame"].is_string()) pose.camera_frame = j["camera_frame"];
+  if (j.contains("camera_frame") && j["camera_frame"].is_string())
+    pose.camera_frame = j["camera_frame"];
   const auto p = numbers("p_WC_m", 3);
   const auto q = numbers("quaternion_WC_wxyz", 4);
   const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
   if (std::abs(quat.norm() - 1.0) > 1e-3)
-    throw InputError(what + ": 'quaternion_WC_wxyz' is not a unit quaternion (norm " + std::to_string(quat.norm()) + ")");
+    throw InputError(what + ": 'quaternion_WC_wxyz' is not a unit quaternion (norm " +
+                     std::to_string(quat.norm()) + ")");
   pose.X_WC.linear() = quat.normalized().toRotationMatrix();
   pose.X_WC.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
   return pose;
@@ -70,7 +73,8 @@ CameraPose read_camera_pose_file(const std::string& path) {
   return camera_pose_from_json(j, "camera pose file " + path);
 }
 
-void write_camera_pose_file(const std::string& path, const CameraPose& pose, const nlohmann::json& calibration) {
+void write_camera_pose_file(const std::string& path, const CameraPose& pose,
+                            const nlohmann::json& calibration) {
   nlohmann::json j = camera_pose_to_json(pose);
   if (!calibration.is_null()) j["calibration"] = calibration;
   std::ofstream out(path);

@@ -1,10 +1,9 @@
 #include "clearbag/calib/hand_eye.hpp"
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
-
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
@@ -61,14 +60,16 @@ Eigen::VectorXd residuals(const PinholeIntrinsics& K, const std::vector<View>& v
   return r;
 }
 
-double rms(const Eigen::VectorXd& r) { return r.size() ? std::sqrt(r.squaredNorm() / (r.size() / 2)) : 0.0; }
+double rms(const Eigen::VectorXd& r) {
+  return r.size() ? std::sqrt(r.squaredNorm() / (r.size() / 2)) : 0.0;
+}
 
 // Levenberg-Marquardt over (X_CW, X_EB) with a forward-difference Jacobian (12 columns).
 int refine(const PinholeIntrinsics& K, const std::vector<View>& views, Eigen::Isometry3d& X_CW,
            Eigen::Isometry3d& X_EB, int max_iterations) {
   using Vec12 = Eigen::Matrix<double, 12, 1>;
-  auto apply = [](const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, const Vec12& d, Eigen::Isometry3d& A2,
-                  Eigen::Isometry3d& B2) {
+  auto apply = [](const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, const Vec12& d,
+                  Eigen::Isometry3d& A2, Eigen::Isometry3d& B2) {
     A2 = perturbed(A, d.head<6>());
     B2 = perturbed(B, d.tail<6>());
   };
@@ -160,9 +161,12 @@ void HandEyeOptions::validate() const {
 
 const char* to_string(HandEyeStatus s) {
   switch (s) {
-    case HandEyeStatus::kOk: return "ok";
-    case HandEyeStatus::kTooFewViews: return "too_few_views";
-    case HandEyeStatus::kDegenerate: return "degenerate";
+    case HandEyeStatus::kOk:
+      return "ok";
+    case HandEyeStatus::kTooFewViews:
+      return "too_few_views";
+    case HandEyeStatus::kDegenerate:
+      return "degenerate";
   }
   return "?";
 }
@@ -174,7 +178,8 @@ double position_distance_m(const Eigen::Isometry3d& X_a, const Eigen::Isometry3d
   return (X_a.translation() - X_b.translation()).norm();
 }
 
-bool board_pose_in_camera(const PinholeIntrinsics& K, const BoardObservation& obs, Eigen::Isometry3d& X_CB) {
+bool board_pose_in_camera(const PinholeIntrinsics& K, const BoardObservation& obs,
+                          Eigen::Isometry3d& X_CB) {
   if (obs.p_B.size() < 4 || obs.p_B.size() != obs.uv_px.size()) return false;
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
@@ -186,9 +191,11 @@ bool board_pose_in_camera(const PinholeIntrinsics& K, const BoardObservation& ob
   bool ok = false;
   try {
     // Planar board: IPPE gives the global solution, the iterative solver polishes it.
-    ok = cv::solvePnP(object, image, camera_matrix(K), distortion_coeffs(K), rvec, tvec, false, cv::SOLVEPNP_IPPE);
-    if (ok) ok = cv::solvePnP(object, image, camera_matrix(K), distortion_coeffs(K), rvec, tvec, true,
-                              cv::SOLVEPNP_ITERATIVE);
+    ok = cv::solvePnP(object, image, camera_matrix(K), distortion_coeffs(K), rvec, tvec, false,
+                      cv::SOLVEPNP_IPPE);
+    if (ok)
+      ok = cv::solvePnP(object, image, camera_matrix(K), distortion_coeffs(K), rvec, tvec, true,
+                        cv::SOLVEPNP_ITERATIVE);
   } catch (const cv::Exception&) {
     return false;
   }
@@ -205,7 +212,8 @@ bool board_pose_in_camera(const PinholeIntrinsics& K, const BoardObservation& ob
   return X_CB.matrix().allFinite();
 }
 
-HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K, const std::vector<HandEyeSample>& samples,
+HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K,
+                                const std::vector<HandEyeSample>& samples,
                                 const HandEyeOptions& options) {
   K.validate();
   options.validate();
@@ -214,7 +222,8 @@ HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K, const std::vector<Ha
   res.views.resize(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const HandEyeSample& s = samples[i];
-    if (!s.X_WE.matrix().allFinite()) throw InputError("hand-eye sample '" + s.name + "': X_WE is not finite");
+    if (!s.X_WE.matrix().allFinite())
+      throw InputError("hand-eye sample '" + s.name + "': X_WE is not finite");
     if (s.board.p_B.size() != s.board.uv_px.size())
       throw InputError("hand-eye sample '" + s.name + "': corner and pixel counts differ");
     for (std::size_t j = 0; j < s.board.p_B.size(); ++j)
@@ -233,33 +242,47 @@ HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K, const std::vector<Ha
     return res;
   };
   if (views.size() < 3)
-    return fail(HandEyeStatus::kTooFewViews, std::to_string(views.size()) + " views with at least " +
-                                                 std::to_string(options.min_corners) + " corners; 3 or more are needed");
-  // Rotations about at least two axes: otherwise the rotation about the common axis is unobservable.
+    return fail(HandEyeStatus::kTooFewViews,
+                std::to_string(views.size()) + " views with at least " +
+                    std::to_string(options.min_corners) + " corners; 3 or more are needed");
+  // Rotations about at least two axes: otherwise the rotation about the common axis is
+  // unobservable.
   Eigen::Vector3d axis0 = Eigen::Vector3d::Zero();
   bool two_axes = false;
   for (std::size_t i = 1; i < views.size() && !two_axes; ++i) {
-    const Eigen::AngleAxisd a(views[0].sample->X_WE.linear().transpose() * views[i].sample->X_WE.linear());
+    const Eigen::AngleAxisd a(views[0].sample->X_WE.linear().transpose() *
+                              views[i].sample->X_WE.linear());
     if (a.angle() < 0.05) continue;
-    if (axis0.isZero()) axis0 = a.axis();
-    else if (axis0.cross(a.axis()).norm() > 0.1) two_axes = true;
+    if (axis0.isZero())
+      axis0 = a.axis();
+    else if (axis0.cross(a.axis()).norm() > 0.1)
+      two_axes = true;
   }
   if (!two_axes)
-    return fail(HandEyeStatus::kDegenerate,
-                "the arm poses turn the board about fewer than two different axes (by more than 3 deg)");
+    return fail(
+        HandEyeStatus::kDegenerate,
+        "the arm poses turn the board about fewer than two different axes (by more than 3 deg)");
 
   Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity(), X_EB = Eigen::Isometry3d::Identity();
-  if (!closed_form(views, X_CW, X_EB)) return fail(HandEyeStatus::kDegenerate, "the closed-form solver failed");
+  if (!closed_form(views, X_CW, X_EB))
+    return fail(HandEyeStatus::kDegenerate, "the closed-form solver failed");
   res.X_WC_closed_form = X_CW.inverse();
   res.iterations = refine(K, views, X_CW, X_EB, options.max_iterations);
-  // One pass of outlier removal: a view far off the others (a misdetection, a wrong pose entry).
-  std::vector<View> kept;
-  for (const View& v : views) {
-    const double e = rms(residuals(K, {v}, X_CW, X_EB));
-    if (e <= options.outlier_rms_px) kept.push_back(v);
-  }
-  if (kept.size() != views.size() && kept.size() >= 3) {
-    views = kept;
+  // Outliers (a misdetection, a pose entry that does not belong to its image): while the worst
+  // view's RMS exceeds outlier_rms_px, leave it out and fit again, at most a third of the views.
+  const std::size_t max_removed = views.size() / 3;
+  for (std::size_t removed = 0; removed < max_removed && views.size() > 3; ++removed) {
+    std::size_t worst = 0;
+    double worst_rms = -1.0;
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      const double e = rms(residuals(K, {views[i]}, X_CW, X_EB));
+      if (e > worst_rms) {
+        worst_rms = e;
+        worst = i;
+      }
+    }
+    if (worst_rms <= options.outlier_rms_px) break;
+    views.erase(views.begin() + static_cast<std::ptrdiff_t>(worst));
     res.iterations += refine(K, views, X_CW, X_EB, options.max_iterations);
   }
   res.X_WC = X_CW.inverse();

@@ -38,15 +38,24 @@ struct EglContext {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
   EglContext() {
-    auto get_display =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+        eglGetProcAddress("eglGetPlatformDisplayEXT"));
     if (!get_display) throw std::runtime_error("hand-eye sim: no eglGetPlatformDisplayEXT");
     display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (display == EGL_NO_DISPLAY || !eglInitialize(display, nullptr, nullptr))
       throw std::runtime_error("hand-eye sim: cannot open the EGL surfaceless display");
-    const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE,        8,
-                              EGL_GREEN_SIZE,   8,               EGL_BLUE_SIZE,       8,
-                              EGL_DEPTH_SIZE,   24,              EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+    const EGLint attribs[] = {EGL_SURFACE_TYPE,
+                              EGL_PBUFFER_BIT,
+                              EGL_RED_SIZE,
+                              8,
+                              EGL_GREEN_SIZE,
+                              8,
+                              EGL_BLUE_SIZE,
+                              8,
+                              EGL_DEPTH_SIZE,
+                              24,
+                              EGL_RENDERABLE_TYPE,
+                              EGL_OPENGL_BIT,
                               EGL_NONE};
     EGLConfig cfg;
     EGLint n = 0;
@@ -54,7 +63,8 @@ struct EglContext {
       throw std::runtime_error("hand-eye sim: no EGL config");
     eglBindAPI(EGL_OPENGL_API);
     context = eglCreateContext(display, cfg, EGL_NO_CONTEXT, nullptr);
-    if (context == EGL_NO_CONTEXT || !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
+    if (context == EGL_NO_CONTEXT ||
+        !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
       throw std::runtime_error("hand-eye sim: cannot make an EGL context current");
   }
   ~EglContext() {
@@ -68,8 +78,9 @@ struct EglContext {
 struct TempDir {
   std::filesystem::path path;
   TempDir() {
-    path = std::filesystem::temp_directory_path() /
-           ("clearbag_handeye_" + std::to_string(::getpid()) + "_" + std::to_string(std::random_device{}()));
+    path =
+        std::filesystem::temp_directory_path() / ("clearbag_handeye_" + std::to_string(::getpid()) +
+                                                  "_" + std::to_string(std::random_device{}()));
     std::filesystem::create_directories(path);
   }
   ~TempDir() {
@@ -88,7 +99,8 @@ Eigen::Isometry3d sample_plate_in_camera(std::mt19937_64& rng) {
   X_CP.translation() = Eigen::Vector3d(0.08 * z * U(rng), 0.05 * z * U(rng), z);
   const double tilt = 0.61 * std::sqrt(std::abs(U(rng))), dir = M_PI * U(rng), turn = 0.7 * U(rng);
   // Facing the camera: z_P = -z_C, then tilted about an in-plane axis and turned about the normal.
-  const Eigen::Matrix3d facing = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d facing =
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const Eigen::Vector3d axis(std::cos(dir), std::sin(dir), 0.0);
   X_CP.linear() = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * facing *
                   Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -99,9 +111,10 @@ Eigen::Isometry3d sample_plate_in_camera(std::mt19937_64& rng) {
 
 void SimHandEyeConfig::validate() const {
   if (poses < 3 || poses > 500) throw ConfigError("SimHandEyeConfig.poses must be in [3, 500]");
-  if (width_px < 64 || height_px < 48) throw ConfigError("SimHandEyeConfig: image at least 64x48 px");
-  if (!(camera_offset_m >= 0 && camera_offset_rad >= 0 && image_noise >= 0 && arm_pose_noise_m >= 0 &&
-        arm_pose_noise_rad >= 0))
+  if (width_px < 64 || height_px < 48)
+    throw ConfigError("SimHandEyeConfig: image at least 64x48 px");
+  if (!(camera_offset_m >= 0 && camera_offset_rad >= 0 && image_noise >= 0 &&
+        arm_pose_noise_m >= 0 && arm_pose_noise_rad >= 0))
     throw ConfigError("SimHandEyeConfig: offsets and noise levels must be >= 0");
   board.validate();
 }
@@ -114,18 +127,22 @@ std::string hand_eye_scene_mjcf(const SimHandEyeConfig& config, const PinholeInt
   x << "<mujoco model=\"clearbag_hand_eye\">\n"
     << "<visual><global offwidth=\"" << K.width << "\" offheight=\"" << K.height << "\"/>"
     << "<quality offsamples=\"4\"/><map znear=\"0.01\" zfar=\"50\"/>"
-    << "<headlight ambient=\"0.45 0.45 0.45\" diffuse=\"0.35 0.35 0.35\" specular=\"0 0 0\"/></visual>\n"
+    << "<headlight ambient=\"0.45 0.45 0.45\" diffuse=\"0.35 0.35 0.35\" specular=\"0 0 "
+       "0\"/></visual>\n"
     << "<asset><texture name=\"board\" type=\"2d\" file=\"" << texture_png << "\"/>"
-    << "<material name=\"board\" texture=\"board\" texrepeat=\"1 1\" texuniform=\"false\" specular=\"0\" "
+    << "<material name=\"board\" texture=\"board\" texrepeat=\"1 1\" texuniform=\"false\" "
+       "specular=\"0\" "
        "shininess=\"0\" reflectance=\"0\"/></asset>\n"
     << "<worldbody>\n"
-    << "<light directional=\"true\" pos=\"0 0 2\" dir=\"0.2 0.3 -1\" diffuse=\"0.3 0.3 0.3\" specular=\"0 0 0\"/>\n";
+    << "<light directional=\"true\" pos=\"0 0 2\" dir=\"0.2 0.3 -1\" diffuse=\"0.3 0.3 0.3\" "
+       "specular=\"0 0 0\"/>\n";
   // MuJoCo cameras look along -z with y up: x_mj = x_C, y_mj = -y_C.
   const Eigen::Vector3d xm = X_WC.linear().col(0), ym = -X_WC.linear().col(1);
-  x << "<camera name=\"rgb\" pos=\"" << v3(X_WC.translation()) << "\" xyaxes=\"" << v3(xm) << " " << v3(ym)
-    << "\" fovy=\"" << fovy_deg << "\"/>\n";
-  x << "<body name=\"plate\" mocap=\"true\"><geom type=\"box\" size=\"" << 0.5 * config.board.width_m() << " "
-    << 0.5 * config.board.height_m() << " 0.002\" material=\"board\" rgba=\"1 1 1 1\"/></body>\n";
+  x << "<camera name=\"rgb\" pos=\"" << v3(X_WC.translation()) << "\" xyaxes=\"" << v3(xm) << " "
+    << v3(ym) << "\" fovy=\"" << fovy_deg << "\"/>\n";
+  x << "<body name=\"plate\" mocap=\"true\"><geom type=\"box\" size=\""
+    << 0.5 * config.board.width_m() << " " << 0.5 * config.board.height_m()
+    << " 0.002\" material=\"board\" rgba=\"1 1 1 1\"/></body>\n";
   x << "</worldbody></mujoco>\n";
   return x.str();
 }
@@ -147,7 +164,8 @@ SimHandEyeViews render_hand_eye_views(const SimHandEyeConfig& config) {
   out.X_WC_nominal = sim::camera_pose_X_WC(cam);
   out.X_WC_true = out.X_WC_nominal;
   out.X_WC_true.translation() += gauss3(config.camera_offset_m);
-  out.X_WC_true.linear() = small_rotation(gauss3(config.camera_offset_rad)) * out.X_WC_nominal.linear();
+  out.X_WC_true.linear() =
+      small_rotation(gauss3(config.camera_offset_rad)) * out.X_WC_nominal.linear();
   // The plate in the arm's frame E: 6 cm out along z_E, turned a little (unknown to the solver).
   out.X_EB_true = Eigen::Isometry3d::Identity();
   out.X_EB_true.translation() = Eigen::Vector3d(0.01, -0.015, 0.06);
@@ -158,8 +176,8 @@ SimHandEyeViews render_hand_eye_views(const SimHandEyeConfig& config) {
   cv::Mat board = draw_charuco_board(config.board, 100);
   cv::Mat board_bgr;
   cv::cvtColor(board, board_bgr, cv::COLOR_GRAY2BGR);
-  // MuJoCo's 2d texture runs with the image's rows from the bottom: flipped so the printed side reads right.
-  cv::flip(board_bgr, board_bgr, 0);
+  // As drawn: on the plate's face toward the camera (+z_P) MuJoCo shows it unmirrored (a mirrored
+  // board would find no markers).
   if (!cv::imwrite(png, board_bgr)) throw std::runtime_error("hand-eye sim: cannot write " + png);
   const std::string xml_path = (dir.path / "scene.xml").string();
   {
@@ -167,8 +185,8 @@ SimHandEyeViews render_hand_eye_views(const SimHandEyeConfig& config) {
     f << hand_eye_scene_mjcf(config, out.K, out.X_WC_true, png);
   }
   char err[1000] = "";
-  std::unique_ptr<mjModel, void (*)(mjModel*)> m(mj_loadXML(xml_path.c_str(), nullptr, err, sizeof err),
-                                                  mj_deleteModel);
+  std::unique_ptr<mjModel, void (*)(mjModel*)> m(
+      mj_loadXML(xml_path.c_str(), nullptr, err, sizeof err), mj_deleteModel);
   if (!m) throw std::runtime_error(std::string("hand-eye sim: MuJoCo rejected the scene: ") + err);
   std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m.get()), mj_deleteData);
   EglContext egl;

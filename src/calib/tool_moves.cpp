@@ -14,18 +14,20 @@ void ToolMoveOptions::validate() const {
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
   if (!(positive(velocity_scale) && velocity_scale <= 1.0))
     throw ConfigError("ToolMoveOptions.velocity_scale must be in (0, 1]");
-  if (!positive(max_linear_speed_m_s)) throw ConfigError("ToolMoveOptions.max_linear_speed_m_s must be > 0 m/s");
+  if (!positive(max_linear_speed_m_s))
+    throw ConfigError("ToolMoveOptions.max_linear_speed_m_s must be > 0 m/s");
   if (!positive(max_angular_speed_rad_s))
     throw ConfigError("ToolMoveOptions.max_angular_speed_rad_s must be > 0 rad/s");
   if (!positive(min_duration_s)) throw ConfigError("ToolMoveOptions.min_duration_s must be > 0 s");
-  if (!(std::isfinite(settle_s) && settle_s >= 0)) throw ConfigError("ToolMoveOptions.settle_s must be >= 0 s");
+  if (!(std::isfinite(settle_s) && settle_s >= 0))
+    throw ConfigError("ToolMoveOptions.settle_s must be >= 0 s");
   if (!positive(position_tolerance_m) || !positive(angle_tolerance_rad))
     throw ConfigError("ToolMoveOptions: tolerances must be > 0");
   controller.validate();
 }
 
-ToolMoveResult move_tool_to(Robot& robot, const control::ArmModel& model, const Eigen::Isometry3d& X_WE_goal,
-                            const ToolMoveOptions& options) {
+ToolMoveResult move_tool_to(Robot& robot, const control::ArmModel& model,
+                            const Eigen::Isometry3d& X_WE_goal, const ToolMoveOptions& options) {
   options.validate();
   ToolMoveResult res;
   if (!X_WE_goal.matrix().allFinite()) {
@@ -34,7 +36,8 @@ ToolMoveResult move_tool_to(Robot& robot, const control::ArmModel& model, const 
   }
   control::ControllerConfig cc = options.controller;
   cc.period_s = robot.control_period_s();
-  cc.velocity_limit_rad_s = cc.velocity_limit_rad_s.cwiseMin(options.velocity_scale * model.velocity_limit_rad_s);
+  cc.velocity_limit_rad_s =
+      cc.velocity_limit_rad_s.cwiseMin(options.velocity_scale * model.velocity_limit_rad_s);
   control::PdController controller(model, cc);
   JointState s = robot.read_state();
   const Eigen::Isometry3d X_WE_start = control::tool_pose(model, s.q_rad);
@@ -51,15 +54,18 @@ ToolMoveResult move_tool_to(Robot& robot, const control::ArmModel& model, const 
   const double t0 = s.stamp_s;
   const control::PoseTrajectory traj(X_WE_start, X_WE_goal, t0, res.duration_s);
   while (true) {
-    const control::ControlOutput out = controller.update(s.q_rad, s.stamp_s, traj.sample(s.stamp_s));
+    const control::ControlOutput out =
+        controller.update(s.q_rad, s.stamp_s, traj.sample(s.stamp_s));
     ++res.cycles;
     for (int i = 0; i < kArmDof; ++i)
-      res.max_joint_speed_ratio =
-          std::max(res.max_joint_speed_ratio, std::abs(out.qdot_rad_s[i]) / model.velocity_limit_rad_s[i]);
+      res.max_joint_speed_ratio = std::max(
+          res.max_joint_speed_ratio, std::abs(out.qdot_rad_s[i]) / model.velocity_limit_rad_s[i]);
     const double t = s.stamp_s - t0;
     const Eigen::Isometry3d X_WE = out.X_WE;
-    const bool close = (X_WE.translation() - X_WE_goal.translation()).norm() < options.position_tolerance_m &&
-                       control::rotation_angle_between(X_WE.linear(), X_WE_goal.linear()) < options.angle_tolerance_rad;
+    const bool close =
+        (X_WE.translation() - X_WE_goal.translation()).norm() < options.position_tolerance_m &&
+        control::rotation_angle_between(X_WE.linear(), X_WE_goal.linear()) <
+            options.angle_tolerance_rad;
     if (t >= res.duration_s && close) {
       res.reached = true;
       break;
@@ -81,7 +87,8 @@ ToolMoveResult move_tool_to(Robot& robot, const control::ArmModel& model, const 
 }
 
 std::optional<Eigen::Isometry3d> hover_pose(const CameraModel& camera, const Eigen::Vector2d& uv_px,
-                                            double table_z_m, double height_m, const Eigen::Matrix3d& R_WE_now) {
+                                            double table_z_m, double height_m,
+                                            const Eigen::Matrix3d& R_WE_now) {
   if (!uv_px.allFinite() || !std::isfinite(height_m)) return std::nullopt;
   const auto p_W = camera.pixel_to_plane(uv_px, table_z_m);
   if (!p_W) return std::nullopt;

@@ -67,7 +67,8 @@ PinholeIntrinsics intrinsics_from_json(const json& j, const std::string& what) {
     K.height = j.at("height").get<int>();
     if (j.contains("D")) {
       const auto d = j.at("D").get<std::vector<double>>();
-      if (d.size() > 5) throw InputError(what + ": camera_info D: at most 5 coefficients (plumb_bob)");
+      if (d.size() > 5)
+        throw InputError(what + ": camera_info D: at most 5 coefficients (plumb_bob)");
       for (std::size_t i = 0; i < d.size(); ++i) K.distortion[i] = d[i];
     }
   } catch (const json::exception& e) {
@@ -152,16 +153,17 @@ void print_text(const calib::HandEyeResult& r) {
   std::printf("hand-eye: %s, %d views used, reprojection RMS %.3f px\n", calib::to_string(r.status),
               r.views_used, r.reprojection_rms_px);
   for (const auto& v : r.views)
-    std::printf("  %-24s corners %3d %s  reproj %.3f px  pose consistency %.2f mm %.3f deg\n", v.name.c_str(),
-                v.corners, v.used ? "used" : "left out", v.reprojection_rms_px, 1e3 * v.position_error_m,
-                v.rotation_error_rad * 180 / M_PI);
+    std::printf("  %-24s corners %3d %s  reproj %.3f px  pose consistency %.2f mm %.3f deg\n",
+                v.name.c_str(), v.corners, v.used ? "used" : "left out", v.reprojection_rms_px,
+                1e3 * v.position_error_m, v.rotation_error_rad * 180 / M_PI);
   const Eigen::Vector3d p = r.X_WC.translation(), rpy = calib::rpy_from_rotation(r.X_WC.linear());
-  std::printf("X_WC: p = (%.4f, %.4f, %.4f) m, rpy = (%.4f, %.4f, %.4f) rad\n", p.x(), p.y(), p.z(), rpy.x(),
-              rpy.y(), rpy.z());
+  std::printf("X_WC: p = (%.4f, %.4f, %.4f) m, rpy = (%.4f, %.4f, %.4f) rad\n", p.x(), p.y(), p.z(),
+              rpy.x(), rpy.y(), rpy.z());
 }
 
 int run_hand_eye(const HandEyeOptions& o) {
-  if (o.sim == !o.folder.empty()) throw InputError("calibrate hand-eye: give either --folder DIR or --sim");
+  if (o.sim == !o.folder.empty())
+    throw InputError("calibrate hand-eye: give either --folder DIR or --sim");
   PinholeIntrinsics K;
   std::vector<calib::HandEyeSample> samples;
   std::string camera_frame = "camera_color_optical_frame";
@@ -202,8 +204,9 @@ int run_hand_eye(const HandEyeOptions& o) {
       if (!o.save.empty()) {
         cv::imwrite((fs::path(o.save) / name).string(), v.images[i]);
         const Eigen::Quaterniond q(v.X_WE[i].linear());
-        index["views"].push_back(
-            {{"image", name}, {"p_WE_m", vec(v.X_WE[i].translation())}, {"quaternion_WE_wxyz", {q.w(), q.x(), q.y(), q.z()}}});
+        index["views"].push_back({{"image", name},
+                                  {"p_WE_m", vec(v.X_WE[i].translation())},
+                                  {"quaternion_WE_wxyz", {q.w(), q.x(), q.y(), q.z()}}});
       }
     }
     if (!o.save.empty()) std::ofstream(fs::path(o.save) / "views.json") << index.dump(2) << "\n";
@@ -224,7 +227,8 @@ int run_hand_eye(const HandEyeOptions& o) {
     out["position_error_m"] = calib::position_distance_m(r.X_WC, X_WC_true);
     out["rotation_error_rad"] = calib::rotation_distance_rad(r.X_WC, X_WC_true);
     out["closed_form_position_error_m"] = calib::position_distance_m(r.X_WC_closed_form, X_WC_true);
-    out["closed_form_rotation_error_rad"] = calib::rotation_distance_rad(r.X_WC_closed_form, X_WC_true);
+    out["closed_form_rotation_error_rad"] =
+        calib::rotation_distance_rad(r.X_WC_closed_form, X_WC_true);
     out["camera_offset_from_nominal_m"] = truth["nominal_offset_m"];
     out["camera_offset_from_nominal_rad"] = truth["nominal_offset_rad"];
     out["X_WC_true"] = truth["X_WC_true"];
@@ -239,7 +243,8 @@ int run_hand_eye(const HandEyeOptions& o) {
   } else {
     print_text(r);
     if (out.contains("position_error_m"))
-      std::printf("against the true pose: %.3f mm, %.4f deg\n", 1e3 * out["position_error_m"].get<double>(),
+      std::printf("against the true pose: %.3f mm, %.4f deg\n",
+                  1e3 * out["position_error_m"].get<double>(),
                   out["rotation_error_rad"].get<double>() * 180 / M_PI);
     if (!o.output.empty() && r.ok()) std::printf("wrote %s\n", o.output.c_str());
   }
@@ -265,14 +270,16 @@ int run_hover(const HoverOptions& o) {
   } catch (const json::exception& e) {
     throw InputError("calibrate hover: --intrinsics " + o.intrinsics + ": not JSON");
   }
-  const PinholeIntrinsics K = intrinsics_from_json(ij.contains("camera_info") ? ij["camera_info"] : ij, o.intrinsics);
+  const PinholeIntrinsics K =
+      intrinsics_from_json(ij.contains("camera_info") ? ij["camera_info"] : ij, o.intrinsics);
   const calib::CameraPose cam = calib::read_camera_pose_file(o.camera_pose);
   const PinholeCameraModel model(K, cam.X_WC, o.table_z_m);
   const control::RobotDescription desc = control::sawyer_description(o.tool_length_m);
   const control::ArmModel arm(desc);
   control::KinematicRobot robot(arm, arm.q_neutral);
   const Eigen::Vector2d uv(o.pixel[0], o.pixel[1]);
-  const auto goal = calib::hover_pose(model, uv, o.table_z_m, o.height_m, control::tool_pose(arm, arm.q_neutral).linear());
+  const auto goal = calib::hover_pose(model, uv, o.table_z_m, o.height_m,
+                                      control::tool_pose(arm, arm.q_neutral).linear());
   if (!goal) throw InputError("calibrate hover: the pixel's ray does not meet the table plane");
   calib::ToolMoveOptions mo;
   mo.velocity_scale = o.velocity_scale;
@@ -290,9 +297,10 @@ int run_hover(const HoverOptions& o) {
   if (o.json_out)
     std::cout << out.dump() << "\n";
   else
-    std::printf("hover over pixel (%.1f, %.1f): fingertips to (%.4f, %.4f, %.4f) m, %.2f mm off, %s\n", uv.x(),
-                uv.y(), p_goal.x(), p_goal.y(), p_goal.z(), 1e3 * (p - p_goal).norm(),
-                r.reached ? "reached" : r.failure.c_str());
+    std::printf(
+        "hover over pixel (%.1f, %.1f): fingertips to (%.4f, %.4f, %.4f) m, %.2f mm off, %s\n",
+        uv.x(), uv.y(), p_goal.x(), p_goal.y(), p_goal.z(), 1e3 * (p - p_goal).norm(),
+        r.reached ? "reached" : r.failure.c_str());
   return r.reached ? kExitOk : kExitFailure;
 }
 
@@ -312,50 +320,63 @@ void guarded(F&& f) {
 }  // namespace
 
 void add_calibrate_command(CLI::App& app) {
-  CLI::App* cal = app.add_subcommand("calibrate", "camera-to-robot calibration (docs/calibration.md)");
+  CLI::App* cal =
+      app.add_subcommand("calibrate", "camera-to-robot calibration (docs/calibration.md)");
   cal->require_subcommand(1);
 
   auto he = std::make_shared<HandEyeOptions>();
-  CLI::App* h = cal->add_subcommand("hand-eye", "eye-to-hand calibration with a ChArUco board held by the arm");
+  CLI::App* h = cal->add_subcommand("hand-eye",
+                                    "eye-to-hand calibration with a ChArUco board held by the arm");
   h->add_option("--folder", he->folder, "recorded views: DIR/views.json + images");
   h->add_flag("--sim", he->sim, "render the views in the simulated calibration scene");
   h->add_option("--poses", he->poses, "sim: number of arm poses")->check(CLI::Range(3, 500));
   h->add_option("--seed", he->seed, "sim: seed of the camera offset, the poses and the noise");
   h->add_option("--width", he->width, "sim: image width [px]")->check(CLI::Range(64, 4096));
   h->add_option("--height", he->height, "sim: image height [px]")->check(CLI::Range(48, 4096));
-  h->add_option("--arm-noise-mm", he->arm_noise_mm, "sim: sd of the reported arm position error [mm]")
+  h->add_option("--arm-noise-mm", he->arm_noise_mm,
+                "sim: sd of the reported arm position error [mm]")
       ->check(CLI::Range(0.0, 50.0));
-  h->add_option("--arm-noise-deg", he->arm_noise_deg, "sim: sd of the reported arm rotation error [deg]")
+  h->add_option("--arm-noise-deg", he->arm_noise_deg,
+                "sim: sd of the reported arm rotation error [deg]")
       ->check(CLI::Range(0.0, 10.0));
   h->add_option("--save", he->save, "sim: also write the views as a folder (views.json + images)");
-  h->add_option("--output", he->output, "write the camera pose X_WC (JSON, camera_model/pose_file)");
+  h->add_option("--output", he->output,
+                "write the camera pose X_WC (JSON, camera_model/pose_file)");
   h->add_flag("--json", he->json_out, "one JSON line");
   h->callback([he] { guarded([&] { return run_hand_eye(*he); }); });
 
   auto board_out = std::make_shared<std::string>();
   auto board_px = std::make_shared<int>(200);
-  CLI::App* b = cal->add_subcommand("board", "draw the ChArUco board (7x5 squares of 25 mm, DICT_5X5_100) to print");
+  CLI::App* b = cal->add_subcommand(
+      "board", "draw the ChArUco board (7x5 squares of 25 mm, DICT_5X5_100) to print");
   b->add_option("--output", *board_out, "PNG file")->required();
   b->add_option("--px-per-square", *board_px, "pixels per square")->check(CLI::Range(20, 2000));
   b->callback([board_out, board_px] {
     guarded([&] {
       if (!cv::imwrite(*board_out, calib::draw_charuco_board({}, *board_px)))
         throw InputError("cannot write " + *board_out);
-      std::printf("wrote %s: print it so that a square measures 25.0 mm (check with a ruler)\n", board_out->c_str());
+      std::printf("wrote %s: print it so that a square measures 25.0 mm (check with a ruler)\n",
+                  board_out->c_str());
       return int(kExitOk);
     });
   });
 
   auto ho = std::make_shared<HoverOptions>();
-  CLI::App* hv = cal->add_subcommand("hover", "move the fingertips above the table point a pixel shows (kinematic robot)");
+  CLI::App* hv = cal->add_subcommand(
+      "hover", "move the fingertips above the table point a pixel shows (kinematic robot)");
   hv->add_option("--pixel", ho->pixel, "U V [px]")->expected(2)->required();
-  hv->add_option("--camera-pose", ho->camera_pose, "camera pose file (calibrate hand-eye --output)")->required();
-  hv->add_option("--intrinsics", ho->intrinsics, "JSON with camera_info K, D, width, height (e.g. a views.json)")
+  hv->add_option("--camera-pose", ho->camera_pose, "camera pose file (calibrate hand-eye --output)")
+      ->required();
+  hv->add_option("--intrinsics", ho->intrinsics,
+                 "JSON with camera_info K, D, width, height (e.g. a views.json)")
       ->required();
   hv->add_option("--table-z", ho->table_z_m, "table plane height z_W [m]");
-  hv->add_option("--height", ho->height_m, "fingertips above the table point [m]")->check(CLI::Range(0.02, 0.5));
-  hv->add_option("--tool-length", ho->tool_length_m, "flange to fingertip centre [m]")->check(CLI::Range(0.0, 0.5));
-  hv->add_option("--velocity-scale", ho->velocity_scale, "share of the joint speed limits")->check(CLI::Range(0.01, 1.0));
+  hv->add_option("--height", ho->height_m, "fingertips above the table point [m]")
+      ->check(CLI::Range(0.02, 0.5));
+  hv->add_option("--tool-length", ho->tool_length_m, "flange to fingertip centre [m]")
+      ->check(CLI::Range(0.0, 0.5));
+  hv->add_option("--velocity-scale", ho->velocity_scale, "share of the joint speed limits")
+      ->check(CLI::Range(0.01, 1.0));
   hv->add_flag("--json", ho->json_out, "one JSON line");
   hv->callback([ho] { guarded([&] { return run_hover(*ho); }); });
 }

@@ -24,7 +24,8 @@ namespace {
 Eigen::Isometry3d pose(const Eigen::Vector3d& p, const Eigen::Vector3d& rotvec) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = p;
-  if (rotvec.norm() > 0) X.linear() = Eigen::AngleAxisd(rotvec.norm(), rotvec.normalized()).toRotationMatrix();
+  if (rotvec.norm() > 0)
+    X.linear() = Eigen::AngleAxisd(rotvec.norm(), rotvec.normalized()).toRotationMatrix();
   return X;
 }
 
@@ -45,7 +46,8 @@ struct Synthetic {
       for (int i = 0; i < 6; ++i) p_B.emplace_back(0.025 * (i + 1), 0.025 * (j + 1), 0.0);
     while (static_cast<int>(samples.size()) < n) {
       const Eigen::Isometry3d X_CB =
-          pose({0.1 * U(rng) - 0.08, 0.06 * U(rng) - 0.06, 0.45 + 0.1 * U(rng)}, {0.5 * U(rng), 0.5 * U(rng), 0.8 * U(rng)});
+          pose({0.1 * U(rng) - 0.08, 0.06 * U(rng) - 0.06, 0.45 + 0.1 * U(rng)},
+               {0.5 * U(rng), 0.5 * U(rng), 0.8 * U(rng)});
       cc::HandEyeSample s;
       s.X_WE = X_WC * X_CB * X_EB.inverse();
       s.name = "view " + std::to_string(samples.size());
@@ -102,7 +104,8 @@ TEST(HandEyeSolver, TooFewViewsOrOneRotationAxisIsRefusedWithAReason) {
   // Every view turned about the same axis only: the rotation about it cannot be observed.
   Synthetic one(5);
   for (std::size_t i = 0; i < one.samples.size(); ++i)
-    one.samples[i].X_WE.linear() = Eigen::AngleAxisd(0.2 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    one.samples[i].X_WE.linear() =
+        Eigen::AngleAxisd(0.2 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const auto r = cc::solve_eye_to_hand(one.K, one.samples);
   EXPECT_EQ(r.status, cc::HandEyeStatus::kDegenerate);
   EXPECT_FALSE(r.message.empty());
@@ -129,19 +132,24 @@ TEST(CameraPoseFile, WritesAndReadsBackAnyRotationIncludingRoll) {
 #ifdef CLEARBAG_HAVE_ARUCO
 TEST(Charuco, FindsTheCornersOfTheDrawnBoardAtTheirPositions) {
   const cc::CharucoBoardSpec spec;
-  const cv::Mat img = cc::draw_charuco_board(spec, 60);
+  const cv::Mat img = cc::draw_charuco_board(spec, 100);
   cv::Mat padded;
   cv::copyMakeBorder(img, padded, 40, 40, 40, 40, cv::BORDER_CONSTANT, cv::Scalar(255));
-  PinholeIntrinsics K{1000, 1000, padded.cols / 2.0, padded.rows / 2.0, padded.cols, padded.rows, {}};
+  PinholeIntrinsics K{1000,        1000, padded.cols / 2.0, padded.rows / 2.0, padded.cols,
+                      padded.rows, {}};
   const auto obs = cc::detect_charuco(padded, spec, K);
   ASSERT_TRUE(obs);
   EXPECT_EQ(obs->p_B.size(), static_cast<std::size_t>((spec.squares_x - 1) * (spec.squares_y - 1)));
-  // 60 px per square, 40 px margin: a corner at (x, y) m in B is at 40 + x / square * 60 px
-  // (pixel centres at integers: the drawn edge between pixels 99 and 100 is at 99.5).
+  // 100 px per square, 40 px margin: a corner at (x, y) m in B is at 39.5 + x / square * 100 px
+  // (pixel centres at integers: the drawn edge between pixels 39 and 40 is at 39.5).
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (std::size_t i = 0; i < obs->p_B.size(); ++i) {
-    const Eigen::Vector2d expect = Eigen::Vector2d::Constant(40 - 0.5) + obs->p_B[i].head<2>() / spec.square_m * 60;
-    EXPECT_LT((obs->uv_px[i] - expect).norm(), 0.6) << i;
+    const Eigen::Vector2d expect =
+        Eigen::Vector2d::Constant(40 - 0.5) + obs->p_B[i].head<2>() / spec.square_m * 100;
+    EXPECT_LT((obs->uv_px[i] - expect).norm(), 0.15) << i;
+    mean += (obs->uv_px[i] - expect) / obs->p_B.size();
   }
+  EXPECT_LT(mean.norm(), 0.05);
   EXPECT_FALSE(cc::detect_charuco(cv::Mat(100, 100, CV_8UC3, cv::Scalar(128, 128, 128)), spec, K));
 }
 #endif

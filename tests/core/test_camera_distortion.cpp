@@ -2,9 +2,8 @@
 // 6-DoF pose, and the paper's scale-shift model scaled to other image sizes.
 #include <gtest/gtest.h>
 
-#include <opencv2/calib3d.hpp>
-
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 #include <random>
 
 #include "clearbag/core/camera_model.hpp"
@@ -14,13 +13,15 @@ using namespace clearbag;
 
 namespace {
 // A RealSense-like colour camera at 640x480 with noticeable distortion.
-const PinholeIntrinsics kK{615.0, 612.0, 321.3, 242.7, 640, 480, {0.11, -0.23, 0.0012, -0.0008, 0.09}};
+const PinholeIntrinsics kK{
+    615.0, 612.0, 321.3, 242.7, 640, 480, {0.11, -0.23, 0.0012, -0.0008, 0.09}};
 
 cv::Mat camera_matrix(const PinholeIntrinsics& K) {
   return (cv::Mat_<double>(3, 3) << K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
 }
 cv::Mat dist(const PinholeIntrinsics& K) {
-  return (cv::Mat_<double>(1, 5) << K.distortion[0], K.distortion[1], K.distortion[2], K.distortion[3], K.distortion[4]);
+  return (cv::Mat_<double>(1, 5) << K.distortion[0], K.distortion[1], K.distortion[2],
+          K.distortion[3], K.distortion[4]);
 }
 
 Eigen::Isometry3d random_pose(std::mt19937_64& rng) {
@@ -52,8 +53,9 @@ TEST(PinholeDistortion, UndistortingAPixelAgreesWithOpenCvUndistortPoints) {
     for (int u = 0; u < 640; u += 40) px.emplace_back(u + 0.3, v + 0.7);
   std::vector<cv::Point2d> xy;
   // OpenCV's own iteration count is small by default: ask for a converged answer.
-  cv::undistortPoints(px, xy, camera_matrix(kK), dist(kK), cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14));
+  cv::undistortPoints(
+      px, xy, camera_matrix(kK), dist(kK), cv::noArray(), cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-14));
   for (std::size_t i = 0; i < px.size(); ++i) {
     const Eigen::Vector2d ours = kK.normalise_pixel({px[i].x, px[i].y});
     EXPECT_NEAR(ours.x(), xy[i].x, 1e-7) << i;
@@ -102,11 +104,13 @@ TEST(PinholeCameraModel, RollAboutTheOpticalAxisTurnsTheImageNotTheCentrePoint) 
   PinholeIntrinsics K{1000, 1000, 319.5, 239.5, 640, 480, {}};
   const Eigen::Isometry3d X0 = look_at(c + Eigen::Vector3d(0, 0, 0.5), c);
   Eigen::Isometry3d X90 = X0;
-  X90.linear() = X0.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X90.linear() =
+      X0.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const PinholeCameraModel a(K, X0, 0.0), b(K, X90, 0.0);
   EXPECT_LT((*a.pixel_to_world({319.5, 239.5}) - c).norm(), 1e-12);
   EXPECT_LT((*b.pixel_to_world({319.5, 239.5}) - c).norm(), 1e-12);
-  const Eigen::Vector3d du_a = *a.pixel_to_world({419.5, 239.5}) - c, du_b = *b.pixel_to_world({419.5, 239.5}) - c;
+  const Eigen::Vector3d du_a = *a.pixel_to_world({419.5, 239.5}) - c,
+                        du_b = *b.pixel_to_world({419.5, 239.5}) - c;
   EXPECT_LT((du_a.normalized() - Eigen::Vector3d::UnitX()).norm(), 1e-9);
   EXPECT_LT((du_b.normalized() + Eigen::Vector3d::UnitY()).norm(), 1e-9);
 }

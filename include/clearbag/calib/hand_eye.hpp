@@ -7,7 +7,8 @@
 /// unknowns are X_WC and the board's pose in E, X_EB, linked by X_CB_i = X_WC^-1 X_WE_i X_EB.
 ///
 ///  1. Each view's board pose X_CB_i by PnP (cv::solvePnP, the lens distortion included).
-///  2. A closed-form start from cv::calibrateRobotWorldHandEye (Shah's method) on X_CB_i and X_WE_i.
+///  2. A closed-form start from cv::calibrateRobotWorldHandEye (Shah's method) on X_CB_i and
+///  X_WE_i.
 ///  3. Levenberg-Marquardt on the reprojection error of every corner of every view over both
 ///     unknowns (12 parameters), which weighs the views by what they actually measure.
 ///
@@ -37,11 +38,11 @@ struct HandEyeSample {
 };
 
 struct HandEyeOptions {
-  int min_corners = 6;         ///< views with fewer corners are left out [-]
-  int max_iterations = 100;    ///< Levenberg-Marquardt iterations [-]
-  /// A view whose reprojection RMS after the fit exceeds this is reported as an outlier (the fit
-  /// is repeated without it once) [px].
-  double outlier_rms_px = 3.0;
+  int min_corners = 6;       ///< views with fewer corners are left out [-]
+  int max_iterations = 100;  ///< Levenberg-Marquardt iterations [-]
+  /// While the worst view's reprojection RMS after the fit exceeds this, it is left out and the
+  /// fit repeated (at most a third of the views) [px].
+  double outlier_rms_px = 2.0;
   void validate() const;  ///< throws ConfigError naming the field
 };
 
@@ -73,11 +74,13 @@ struct HandEyeResult {
 
 /// Needs at least 3 views with min_corners corners and rotations about two different axes
 /// between them (kDegenerate otherwise). Throws InputError for non-finite input.
-HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K, const std::vector<HandEyeSample>& samples,
+HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K,
+                                const std::vector<HandEyeSample>& samples,
                                 const HandEyeOptions& options = {});
 
 /// A board pose in the camera from one view (PnP with the distortion of K); false when it fails.
-bool board_pose_in_camera(const PinholeIntrinsics& K, const BoardObservation& obs, Eigen::Isometry3d& X_CB);
+bool board_pose_in_camera(const PinholeIntrinsics& K, const BoardObservation& obs,
+                          Eigen::Isometry3d& X_CB);
 
 /// Angle of R_a^T R_b [rad] and |p_a - p_b| [m]: how far apart two poses are.
 double rotation_distance_rad(const Eigen::Isometry3d& X_a, const Eigen::Isometry3d& X_b);

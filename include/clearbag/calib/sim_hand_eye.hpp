@@ -8,9 +8,8 @@
 /// board faces the camera from 0.30-0.45 m, tilted up to 35 deg; MuJoCo renders it (EGL, 4x
 /// multisampling) and the image gets sensor noise. The arm's links are not drawn.
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -20,12 +19,12 @@
 namespace clearbag::calib {
 
 struct SimHandEyeConfig {
-  int poses = 15;            ///< views [-], >= 3
-  std::uint64_t seed = 0;    ///< camera offset, arm poses and noise
+  int poses = 15;                        ///< views [-], >= 3
+  std::uint64_t seed = 0;                ///< camera offset, arm poses and noise
   int width_px = 1280, height_px = 720;  ///< image size [px] (the focal length scales with it)
-  double camera_offset_m = 0.02;      ///< sd of the camera's position offset per axis [m]
-  double camera_offset_rad = 0.035;   ///< sd of its rotation offset per axis [rad]
-  double image_noise = 0.01;          ///< sd of the additive pixel noise [share of full scale]
+  double camera_offset_m = 0.02;         ///< sd of the camera's position offset per axis [m]
+  double camera_offset_rad = 0.035;      ///< sd of its rotation offset per axis [rad]
+  double image_noise = 0.01;             ///< sd of the additive pixel noise [share of full scale]
   /// sd of a random error of each reported arm pose (position per axis [m], rotation per axis
   /// [rad]): the robot's own kinematic error; 0 = exact poses.
   double arm_pose_noise_m = 0.0, arm_pose_noise_rad = 0.0;
@@ -34,10 +33,10 @@ struct SimHandEyeConfig {
 };
 
 struct SimHandEyeViews {
-  PinholeIntrinsics K;                    ///< the rendering camera's intrinsics
+  PinholeIntrinsics K;  ///< the rendering camera's intrinsics
   Eigen::Isometry3d X_WC_true, X_WC_nominal, X_EB_true;
-  std::vector<Eigen::Isometry3d> X_WE;    ///< the arm poses as reported (with arm_pose_noise)
-  std::vector<cv::Mat> images;            ///< BGR renders, one per pose
+  std::vector<Eigen::Isometry3d> X_WE;  ///< the arm poses as reported (with arm_pose_noise)
+  std::vector<cv::Mat> images;          ///< BGR renders, one per pose
 };
 
 /// Renders the views. Throws std::runtime_error when no EGL context can be made.

@@ -1,8 +1,8 @@
 #pragma once
 /// Slow, supervised tool moves for bring-up: the hover check (the fingertips go to a height
 /// above the table point a pixel shows, so a calibration can be seen to be right before anything
-/// touches the bag) and the calibration pose list. Each move is the grasp executor's path: a cubic +
-/// SO(3) PoseTrajectory from the measured tool pose, tracked by the PD controller, on any Robot
+/// touches the bag) and the calibration pose list. Each move is the grasp executor's path: a cubic
+/// + SO(3) PoseTrajectory from the measured tool pose, tracked by the PD controller, on any Robot
 /// (the kinematic robot, the MuJoCo arm, the Sawyer through ROS), at a fraction of the joint speed
 /// limits.
 
@@ -29,22 +29,24 @@ struct ToolMoveOptions {
 
 struct ToolMoveResult {
   bool reached = false;
-  std::string failure;                  ///< why not, when !reached
+  std::string failure;                                           ///< why not, when !reached
   Eigen::Isometry3d X_WE_final = Eigen::Isometry3d::Identity();  ///< measured at the end
-  double duration_s = 0.0;              ///< planned trajectory duration [s]
-  double max_joint_speed_ratio = 0.0;   ///< max |qdot_i| / Sawyer limit_i commanded [-]
+  double duration_s = 0.0;             ///< planned trajectory duration [s]
+  double max_joint_speed_ratio = 0.0;  ///< max |qdot_i| / Sawyer limit_i commanded [-]
   int cycles = 0;
 };
 
 /// Moves the tool point E to X_WE_goal on `robot`, then commands zero. Stops (reached = false)
 /// when the robot stops taking commands or the goal is not reached within duration + settle_s.
-ToolMoveResult move_tool_to(Robot& robot, const control::ArmModel& model, const Eigen::Isometry3d& X_WE_goal,
+ToolMoveResult move_tool_to(Robot& robot, const control::ArmModel& model,
+                            const Eigen::Isometry3d& X_WE_goal,
                             const ToolMoveOptions& options = {});
 
 /// The hover pose for pixel uv: the tool point height_m above the point where the pixel's ray meets
-/// the table plane z_W = table_z_m, pointing down (the grasp orientation of yaw 0 nearest R_WE_now).
-/// nullopt when the ray misses the plane.
+/// the table plane z_W = table_z_m, pointing down (the grasp orientation of yaw 0 nearest
+/// R_WE_now). nullopt when the ray misses the plane.
 std::optional<Eigen::Isometry3d> hover_pose(const CameraModel& camera, const Eigen::Vector2d& uv_px,
-                                            double table_z_m, double height_m, const Eigen::Matrix3d& R_WE_now);
+                                            double table_z_m, double height_m,
+                                            const Eigen::Matrix3d& R_WE_now);
 
 }  // namespace clearbag::calib
