@@ -3,8 +3,8 @@
      first, and ROS_PACKAGE_PATH=<clearbag repository> so that pkg="clearbag" resolves.
      camera:=true starts the RealSense through launch/realsense.launch (1280x720, depth aligned to
      colour); camera:=false expects a driver started separately on the same topics. Enable the
-     robot first (intera enable). The camera pose: camera_pose:=<file> (clearbag calibrate
-     hand-eye --output), else config/ros.yaml's camera_model (docs/calibration.md).
+     robot first (intera enable). The camera pose: camera_pose:=FILE (written by clearbag calibrate
+     hand-eye), else config/ros.yaml's camera_model (docs/calibration.md).
      Nothing moves until:  rostopic pub -1 /clearbag/start std_msgs/Empty
      Safe stop:            rostopic pub -1 /clearbag/stop std_msgs/Empty   (or Ctrl-C; keep a hand on the E-stop)
      Args: planner (classical | classical-exact | classical-depth | border | learned), model (learned: its file), record (true: rosbag of the run), bag (its path), gripper (intera: Sawyer's

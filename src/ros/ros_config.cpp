@@ -231,6 +231,8 @@ VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
   if (c.lockstep) c.camera.sync = "exact";
   c.camera.wait_for_info = c.lockstep && !c.camera.info_topic.empty();
   c.validate();
+  // A pose file is read now, so that a missing or malformed one stops the node at start.
+  if (m.model == "pinhole" && m.pose_source == "file") (void)m.configured_X_WC();
   return c;
 }
 

@@ -87,3 +87,29 @@ TEST(RosConversions, ProposalsCarryTheFramesExactStampOnlyWhenItIsTheHeaders) {
   back = cr::proposals_from_message(msg);
   EXPECT_EQ(back[0].stamp_s, msg.header.stamp.toSec());
 }
+
+// The camera model's pose sources and the paper preset's keys, read from the parameter server.
+TEST(RosConfig, CameraPoseComesFromRpyOrTheCalibrationFileAndAMissingFileIsNamed) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  ::ros::NodeHandle nh("/cfgtest_camera_pose");
+  nh.setParam("camera_model/model", std::string("pinhole"));
+  nh.setParam("camera_model/pose_source", std::string("X_WC"));
+  nh.setParam("camera_model/p_WC", std::vector<double>{0.5, 0.1, 0.7});
+  nh.setParam("camera_model/rpy_WC", std::vector<double>{3.0, 0.1, -0.4});
+  nh.setParam("camera_model/centre_px", std::vector<double>{600.0, 350.0});
+  cr::VisionNodeConfig c = cr::load_vision_node_config(nh);
+  EXPECT_EQ(c.camera_model.centre_px, Eigen::Vector2d(600.0, 350.0));
+  const auto X = c.camera_model.configured_X_WC();
+  ASSERT_TRUE(X);
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  EXPECT_LT((X->linear() - R).norm(), 1e-12);
+  EXPECT_EQ(X->translation(), Eigen::Vector3d(0.5, 0.1, 0.7));
+  nh.setParam("camera_model/pose_source", std::string("file"));
+  nh.setParam("camera_model/pose_file", std::string("/nonexistent/camera_pose.json"));
+  const std::string msg = clearbag::test::config_error([&] { cr::load_vision_node_config(nh); });
+  EXPECT_NE(msg.find("/nonexistent/camera_pose.json"), std::string::npos) << msg;
+  nh.setParam("camera_model/pose_source", std::string("guess"));
+  EXPECT_THROW(cr::load_vision_node_config(nh), clearbag::ConfigError);
+}

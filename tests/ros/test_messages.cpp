@@ -162,6 +162,34 @@ TEST(RosConversions, CameraInfoGivesIntrinsicsAndMustMatchTheImage) {
   EXPECT_FALSE(cr::intrinsics_from_message(uncalibrated, "/info"));
 }
 
+TEST(RosConversions, CameraInfoDistortionIsReadAndAnUnknownModelIsRefused) {
+  clearbag::PinholeIntrinsics K{600, 610, 3.0, 2.0, 6, 4, {0.1, -0.2, 0.001, 0.002, 0.05}};
+  auto info = cr::camera_info_to_message(K, 1.0, "camera_color_optical_frame");
+  EXPECT_EQ(info.distortion_model, "plumb_bob");
+  const auto back = cr::intrinsics_from_message(info, "/info");
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->distortion, K.distortion);
+  info.distortion_model = "equidistant";
+  const std::string msg = clearbag::test::input_error([&] { cr::intrinsics_from_message(info, "/info"); });
+  EXPECT_NE(msg.find("equidistant"), std::string::npos) << msg;
+  info.distortion_model = "plumb_bob";
+  info.D = {0, 0, 0, 0, 0, 0, 0, 0};  // zeros of any length: a rectified image
+  EXPECT_TRUE(cr::intrinsics_from_message(info, "/info"));
+}
+
+TEST(RosConversions, DepthInAnotherFrameIsRefusedOnlyWhenItMustBeRegistered) {
+  cv::Mat color(4, 6, CV_8UC3, cv::Scalar(1, 2, 3));
+  cv::Mat depth(4, 6, CV_16UC1, cv::Scalar(900));
+  const auto cmsg = cr::image_to_message(color, 1.0, "camera_color_optical_frame");
+  const auto aligned = cr::image_to_message(depth, 1.0, "camera_color_optical_frame");
+  const auto raw = cr::image_to_message(depth, 1.0, "camera_depth_optical_frame");
+  EXPECT_EQ(cr::frame_from_messages(cmsg, &aligned, nullptr, "/c", true).frame_id, "camera_color_optical_frame");
+  EXPECT_NO_THROW(cr::frame_from_messages(cmsg, &raw, nullptr, "/c", false));
+  const std::string msg = clearbag::test::input_error([&] { cr::frame_from_messages(cmsg, &raw, nullptr, "/c", true); });
+  EXPECT_NE(msg.find("not registered to colour"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("/camera/aligned_depth_to_color/image_raw"), std::string::npos) << msg;
+}
+
 TEST(RosConversions, ProposalsRoundTripAndNonFiniteOnesAreDropped) {
   clearbag::PlanResult r;
   clearbag::GraspProposal a;
