@@ -264,12 +264,16 @@ HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K,
         "the arm poses turn the board about fewer than two different axes (by more than 3 deg)");
 
   Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity(), X_EB = Eigen::Isometry3d::Identity();
-  if (!closed_form(views, X_CW, X_EB))
-    return fail(HandEyeStatus::kDegenerate, "the closed-form solver failed");
-  res.X_WC_closed_form = X_CW.inverse();
-  res.iterations = refine(K, views, X_CW, X_EB, options.max_iterations);
+  auto solve = [&]() {
+    if (!closed_form(views, X_CW, X_EB)) return false;
+    res.X_WC_closed_form = X_CW.inverse();
+    if (options.refine_reprojection)
+      res.iterations += refine(K, views, X_CW, X_EB, options.max_iterations);
+    return true;
+  };
+  if (!solve()) return fail(HandEyeStatus::kDegenerate, "the closed-form solver failed");
   // Outliers (a misdetection, a pose entry that does not belong to its image): while the worst
-  // view's RMS exceeds outlier_rms_px, leave it out and fit again, at most a third of the views.
+  // view's RMS exceeds outlier_rms_px, leave it out and solve again, at most a third of the views.
   const std::size_t max_removed = views.size() / 3;
   for (std::size_t removed = 0; removed < max_removed && views.size() > 3; ++removed) {
     std::size_t worst = 0;
@@ -283,7 +287,7 @@ HandEyeResult solve_eye_to_hand(const PinholeIntrinsics& K,
     }
     if (worst_rms <= options.outlier_rms_px) break;
     views.erase(views.begin() + static_cast<std::ptrdiff_t>(worst));
-    res.iterations += refine(K, views, X_CW, X_EB, options.max_iterations);
+    if (!solve()) return fail(HandEyeStatus::kDegenerate, "the closed-form solver failed");
   }
   res.X_WC = X_CW.inverse();
   res.X_EB = X_EB;

@@ -33,7 +33,7 @@ using nlohmann::json;
 
 struct HandEyeOptions {
   std::string folder, output, save;
-  bool sim = false, json_out = false;
+  bool sim = false, json_out = false, refine = false;
   int poses = 15, width = 1280, height = 720;
   std::uint64_t seed = 0;
   double arm_noise_mm = 0.0, arm_noise_deg = 0.0;
@@ -218,7 +218,9 @@ int run_hand_eye(const HandEyeOptions& o) {
     throw InputError("calibrate hand-eye --sim: this build has no simulator or no OpenCV aruco");
 #endif
   }
-  const calib::HandEyeResult r = calib::solve_eye_to_hand(K, samples);
+  calib::HandEyeOptions solver;
+  solver.refine_reprojection = o.refine;
+  const calib::HandEyeResult r = calib::solve_eye_to_hand(K, samples, solver);
   json out = report_json(r);
   out["poses"] = samples.size();
   if (r.ok()) out["X_WC"] = calib::camera_pose_to_json({r.X_WC, "base", camera_frame});
@@ -340,6 +342,9 @@ void add_calibrate_command(CLI::App& app) {
                 "sim: sd of the reported arm rotation error [deg]")
       ->check(CLI::Range(0.0, 10.0));
   h->add_option("--save", he->save, "sim: also write the views as a folder (views.json + images)");
+  h->add_flag(
+      "--refine", he->refine,
+      "refine by the reprojection error (treats the arm poses as exact; docs/calibration.md)");
   h->add_option("--output", he->output,
                 "write the camera pose X_WC (JSON, camera_model/pose_file)");
   h->add_flag("--json", he->json_out, "one JSON line");

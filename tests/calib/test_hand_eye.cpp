@@ -85,7 +85,16 @@ TEST(HandEyeSolver, PixelNoiseOfAFifthOfAPixelKeepsTheCameraWithinAMillimetre) {
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_LT(cc::position_distance_m(r.X_WC, syn.X_WC), 1e-3);
   EXPECT_LT(cc::rotation_distance_rad(r.X_WC, syn.X_WC), 0.2 * M_PI / 180);
-  EXPECT_NEAR(r.reprojection_rms_px, 0.2 * std::sqrt(2.0), 0.1);
+  EXPECT_LT(r.reprojection_rms_px, 1.0);
+  // Refined by the reprojection error (exact arm poses here), the residual drops to the pixel
+  // noise: sqrt(2) x 0.2 px per corner.
+  cc::HandEyeOptions refine;
+  refine.refine_reprojection = true;
+  const cc::HandEyeResult rr = cc::solve_eye_to_hand(syn.K, syn.samples, refine);
+  ASSERT_TRUE(rr.ok()) << rr.message;
+  EXPECT_NEAR(rr.reprojection_rms_px, 0.2 * std::sqrt(2.0), 0.1);
+  EXPECT_LE(rr.reprojection_rms_px, r.reprojection_rms_px);
+  EXPECT_LT(cc::position_distance_m(rr.X_WC, syn.X_WC), 1e-3);
 }
 
 TEST(HandEyeSolver, AWrongArmPoseIsReportedAndLeftOut) {

@@ -9,8 +9,10 @@
 ///  1. Each view's board pose X_CB_i by PnP (cv::solvePnP, the lens distortion included).
 ///  2. A closed-form start from cv::calibrateRobotWorldHandEye (Shah's method) on X_CB_i and
 ///  X_WE_i.
-///  3. Levenberg-Marquardt on the reprojection error of every corner of every view over both
-///     unknowns (12 parameters), which weighs the views by what they actually measure.
+///  3. Optionally (refine_reprojection), Levenberg-Marquardt on the reprojection error of every
+///     corner of every view over both unknowns (12 parameters). It treats the arm poses as exact:
+///     in the simulation it is better with exact poses and worse with a real arm's pose errors
+///     (docs/calibration.md, "Accuracy in simulation"), so it is off by default.
 ///
 /// Residuals per view: the reprojection RMS [px] of the solution, and its pose consistency: that
 /// view's own estimate X_WC_i = X_WE_i X_EB X_CB_i^-1 against X_WC [m, rad].
@@ -38,8 +40,9 @@ struct HandEyeSample {
 };
 
 struct HandEyeOptions {
-  int min_corners = 6;       ///< views with fewer corners are left out [-]
-  int max_iterations = 100;  ///< Levenberg-Marquardt iterations [-]
+  int min_corners = 6;               ///< views with fewer corners are left out [-]
+  bool refine_reprojection = false;  ///< step 3 (off: the closed form is the result)
+  int max_iterations = 100;          ///< Levenberg-Marquardt iterations of step 3 [-]
   /// While the worst view's reprojection RMS after the fit exceeds this, it is left out and the
   /// fit repeated (at most a third of the views) [px].
   double outlier_rms_px = 2.0;
@@ -64,8 +67,9 @@ struct HandEyeResult {
   std::string message;  ///< why, when not kOk
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_EB = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d X_WC_closed_form = Eigen::Isometry3d::Identity();  ///< step 2, before refining
-  double reprojection_rms_px = 0.0;  ///< over all corners of the used views [px]
+  Eigen::Isometry3d X_WC_closed_form =
+      Eigen::Isometry3d::Identity();  ///< step 2 (= X_WC unless refined)
+  double reprojection_rms_px = 0.0;   ///< over all corners of the used views [px]
   int views_used = 0;
   int iterations = 0;
   std::vector<HandEyeViewResidual> views;  ///< one per sample, in input order
