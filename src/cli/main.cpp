@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
 #ifdef CLEARBAG_HAVE_SIM
   add_sim_command(app);
 #endif
+#ifdef CLEARBAG_HAVE_ARUCO
+  add_calibrate_command(app);
+#endif
 #ifdef CLEARBAG_HAVE_LEARN
   add_train_command(app);
   add_eval_command(app);
