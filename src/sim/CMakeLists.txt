@@ -19,6 +19,7 @@ add_library(clearbag_sim
   calibration.cpp
   renderer.cpp
   realism.cpp
+  texture_stats.cpp
   contacts.cpp
 )
 add_library(clearbag::sim ALIAS clearbag_sim)

@@ -4,6 +4,7 @@
 #include <EGL/eglext.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -116,6 +117,28 @@ struct CrinkleMap {
   }
 };
 
+// Both film layers' bend fields (film_bend_field), bottom then top.
+struct FilmBend {
+  std::vector<Eigen::Vector3d> normal[2];
+  std::vector<double> amount[2];
+};
+FilmBend film_bend_of(const World& world, const FilmLook& look) {
+  const auto& bag = world.bag_layout();
+  const std::vector<Eigen::Vector3d> P = world.film_positions_W();
+  FilmBend b;
+  for (int l = 0; l < 2; ++l) {
+    const FilmLayer layer = l ? FilmLayer::kTop : FilmLayer::kBottom;
+    std::vector<Eigen::Vector3d> grid;
+    grid.reserve(static_cast<std::size_t>(bag.nodes_x) * bag.nodes_y);
+    for (int j = 0; j < bag.nodes_y; ++j)
+      for (int i = 0; i < bag.nodes_x; ++i) grid.push_back(P[bag.index(i, j, layer)]);
+    FilmBendField f = film_bend_field(grid, bag.nodes_x, bag.nodes_y, look);
+    b.normal[l] = std::move(f.normal);
+    b.amount[l] = std::move(f.amount);
+  }
+  return b;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -218,6 +241,37 @@ struct Renderer::Impl {
   }
 };
 
+FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny, const FilmLook& look) {
+  if (nx < 2 || ny < 2 || p_W.size() != static_cast<std::size_t>(nx) * ny)
+    throw InputError("film_bend_field: expected nx * ny >= 2 x 2 positions");
+  FilmBendField b;
+  auto& N = b.normal;
+  N.assign(p_W.size(), Eigen::Vector3d::Zero());
+  std::vector<std::array<int, 3>> tri;
+  std::vector<Eigen::Vector3d> tri_n;
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int q[4] = {j * nx + i, j * nx + i + 1, (j + 1) * nx + i + 1, (j + 1) * nx + i};
+      for (int t = 0; t < 2; ++t) {
+        const std::array<int, 3> g = {q[0], q[t == 0 ? 1 : 2], q[t == 0 ? 2 : 3]};
+        const Eigen::Vector3d n = (p_W[g[1]] - p_W[g[0]]).cross(p_W[g[2]] - p_W[g[0]]);
+        for (int k : g) N[k] += n;  // area-weighted
+        tri.push_back(g);
+        tri_n.push_back(n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ());
+      }
+    }
+  for (auto& n : N) n = n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ();
+  std::vector<double> max_angle(N.size(), 0.0);
+  for (std::size_t t = 0; t < tri.size(); ++t)
+    for (int k : tri[t]) max_angle[k] = std::max(max_angle[k], std::acos(std::clamp(N[k].dot(tri_n[t]), -1.0, 1.0)));
+  b.amount.resize(N.size());
+  for (std::size_t k = 0; k < N.size(); ++k) {
+    const double x = std::clamp(max_angle[k] / look.bend_full_rad, 0.0, 1.0);
+    b.amount[k] = look.crinkle_floor + (1 - look.crinkle_floor) * x * x * (3 - 2 * x);
+  }
+  return b;
+}
+
 void FilmLook::validate() const {
   auto bad = [](const std::string& field) { throw ConfigError("FilmLook." + field + " is out of range"); };
   if (!(haze >= 0 && haze <= 1)) bad("haze");
@@ -233,6 +287,11 @@ void FilmLook::validate() const {
   if (!(mat_sheen >= 0 && mat_sheen < 1)) bad("mat_sheen");
   if (!(rim_width_m >= 0 && rim_width_m < 0.05)) bad("rim_width_m");
   if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
+  if (!(crinkle_floor >= 0 && crinkle_floor <= 1)) bad("crinkle_floor");
+  if (!(bend_full_rad > 0 && bend_full_rad <= M_PI)) bad("bend_full_rad");
+  if (!(shininess_min >= 1 && shininess_max >= shininess_min && shininess_max <= 2000)) bad("shininess_min / shininess_max");
+  if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10)) bad("blur_sigma_px");
+  if (!(smooth_normals == 0 || smooth_normals == 1)) bad("smooth_normals");
   if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude))) bad("crease_half_width_m / crease_amplitude");
   for (int c = 0; c < 3; ++c)
     if (!(tint_bgr[c] >= 0 && tint_bgr[c] <= 1 && zip_tint_bgr[c] >= 0 && zip_tint_bgr[c] <= 1))
@@ -250,7 +309,10 @@ FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
       {"crinkle_gain_m", &look.crinkle_gain_m}, {"crinkle_scale", &look.crinkle_scale}, {"reflection", &look.reflection}, {"specular", &look.specular},
       {"mat_red_sd", &look.mat_red_sd}, {"mat_sheen", &look.mat_sheen}, {"rim_width_m", &look.rim_width_m},
       {"noise_sigma", &look.noise_sigma}, {"noise_chroma_sigma", &look.noise_chroma_sigma},
-      {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude}};
+      {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude},
+      {"crinkle_floor", &look.crinkle_floor}, {"bend_full_rad", &look.bend_full_rad},
+      {"shininess_min", &look.shininess_min}, {"shininess_max", &look.shininess_max},
+      {"blur_sigma_px", &look.blur_sigma_px}, {"smooth_normals", &look.smooth_normals}};
   std::map<std::string, int*> ints = {{"long_creases", &look.long_creases}, {"medium_creases", &look.medium_creases}};
   std::map<std::string, Eigen::Vector3d*> colours = {
       {"tint_bgr", &look.tint_bgr}, {"zip_tint_bgr", &look.zip_tint_bgr}, {"ball_bgr", &look.ball_bgr},
@@ -376,7 +438,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   const int n_lights = 3 + static_cast<int>(U(rng) * 3);
   for (int l = 0; l < n_lights; ++l)
     lights.emplace_back(0.545 + 1.2 * (U(rng) - 0.5), 0.086 + 1.2 * (U(rng) - 0.5), 1.2 + U(rng));
-  const double shininess = 30 + 250 * U(rng);
+  const double shininess = I.look.shininess_min + (I.look.shininess_max - I.look.shininess_min) * U(rng);
   const double exposure = 1.0 + 0.16 * (U(rng) - 0.5);
   const double spec_cutoff = std::exp(std::log(1e-4) / shininess);  // nh^shininess < 1e-4 below
   cv::Mat color_f;
@@ -410,22 +472,30 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     double zc[3];
     Eigen::Vector2d uv[3], bagxy[3];
     Eigen::Vector3d n;
+    Eigen::Vector3d N[3];  // the film's smooth normals at the corners (FilmBend)
+    double bend[3];        // how much crinkle the film carries at the corners [0, 1]
     double area;
     int u0, u1, v0, v1;
     bool top;
   };
   std::vector<Tri> tris;
   tris.reserve(4 * bag.nodes_x * bag.nodes_y);
+  const FilmBend film_bend = film_bend_of(I.world, look);
   for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
+    const int li = layer == FilmLayer::kTop ? 1 : 0;
     for (int j = 0; j + 1 < bag.nodes_y; ++j) {
       for (int i = 0; i + 1 < bag.nodes_x; ++i) {
         const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer), bag.index(i + 1, j + 1, layer),
                           bag.index(i, j + 1, layer)};
         for (int tri = 0; tri < 2; ++tri) {
           const int t[3] = {q[0], q[tri == 0 ? 1 : 2], q[tri == 0 ? 2 : 3]};
+          const int g[3] = {j * bag.nodes_x + i, tri == 0 ? j * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i + 1,
+                            tri == 0 ? (j + 1) * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i};
           Tri T;
           bool ok = true;
           for (int k = 0; k < 3; ++k) {
+            T.N[k] = film_bend.normal[li][g[k]];
+            T.bend[k] = film_bend.amount[li][g[k]];
             T.P[k] = I.world.film_position_W(t[k]);
             const Eigen::Vector3d Pc = X_CW * T.P[k];
             if (Pc.z() < 0.05) ok = false;
@@ -484,13 +554,19 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             // (precomputed map, bilinear).
             float c0, gx, gy;
             cm.sample(b.x(), b.y(), c0, gx, gy);
-            const Eigen::Vector3d nn = (T.n - look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
+            // The film's smooth normal, turned to the camera's side of this triangle, and the
+            // crinkle where the film bends (FilmBend).
+            Eigen::Vector3d ns = w0 * T.N[0] + w1 * T.N[1] + w2 * T.N[2];
+            if (ns.dot(T.n) < 0) ns = -ns;
+            ns = ns.norm() > 1e-6 && look.smooth_normals > 0 ? ns.normalized() : T.n;
+            const double bend = w0 * T.bend[0] + w1 * T.bend[1] + w2 * T.bend[2];
+            const Eigen::Vector3d nn = (ns - bend * look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
             const Eigen::Vector3d view = (p_W_eye - pw).normalized();
             const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
             const double om = 1 - cosv, om2 = om * om;
             const double F = 0.05 + 0.95 * om2 * om2 * om;
             const double haze = std::clamp(
-                look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 - 0.5 * look.haze_crinkle + look.haze_crinkle * c0),
+                look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 + bend * look.haze_crinkle * (c0 - 0.5)),
                 0.0, 0.92);
             double spec = 0;
             for (const auto& L : lights) {
@@ -514,7 +590,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       }
     }
   });
-  cv::GaussianBlur(color_f, color_f, cv::Size(0, 0), 0.8);
+  if (look.blur_sigma_px > 0) cv::GaussianBlur(color_f, color_f, cv::Size(0, 0), look.blur_sigma_px);
   // Sensor noise: a noise field made once per renderer, shifted by a random offset
   // each frame (drawing 2.8 M normal samples per frame cost 10-20 ms).
   cv::RNG cvrng(noise_seed);

@@ -88,6 +88,39 @@ TEST(SimRenderer, FrameHasTheRealCamerasSizeUnitsAndRanges) {
   EXPECT_GT(blue_max, std::round(255 * look.white_level_bgr[0]));
 }
 
+TEST(SimRenderer, CrinkleFollowsTheFilmsBendFlatFilmStaysAtTheFloor) {
+  // A 9 x 5 grid at 2 cm pitch: flat, then folded along the column i = 4 by 60 degrees. Flat film
+  // carries only the floor's share of the crinkle everywhere; the folded film the full crinkle on
+  // the fold and the floor two columns away, where both sides are planes again.
+  FilmLook look;
+  look.crinkle_floor = 0.1;
+  look.bend_full_rad = 0.35;
+  const int nx = 9, ny = 5;
+  std::vector<Eigen::Vector3d> flat, folded;
+  const double half = 30.0 * M_PI / 180.0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      flat.emplace_back(0.02 * i, 0.02 * j, 0.0);
+      const double d = 0.02 * std::abs(i - 4);
+      folded.emplace_back(0.02 * 4 + (i < 4 ? -1 : 1) * d * std::cos(half), 0.02 * j, d * std::sin(half));
+    }
+  const FilmBendField f = film_bend_field(flat, nx, ny, look);
+  for (std::size_t k = 0; k < f.amount.size(); ++k) {
+    EXPECT_NEAR(f.amount[k], 0.1, 1e-9);
+    EXPECT_NEAR(std::abs(f.normal[k].z()), 1.0, 1e-9);
+  }
+  const FilmBendField g = film_bend_field(folded, nx, ny, look);
+  for (int j = 0; j < ny; ++j) {
+    EXPECT_NEAR(g.amount[j * nx + 4], 1.0, 1e-9) << "on the fold, row " << j;
+    EXPECT_NEAR(g.amount[j * nx + 1], 0.1, 1e-9) << "a plane again, row " << j;
+    EXPECT_NEAR(g.amount[j * nx + 7], 0.1, 1e-9);
+    // The smooth normal on the fold lies between the two planes' normals (each 30 degrees from
+    // vertical; area-weighted over the grid's unequal triangle fan, so not exactly vertical).
+    EXPECT_GT(std::abs(g.normal[j * nx + 4].z()), std::cos(15.0 * M_PI / 180.0));
+  }
+  EXPECT_THROW(film_bend_field(flat, nx + 1, ny, look), InputError);
+}
+
 TEST(SimRealism, DataFrameIsTheResizedCentreQuarter) {
   cv::Mat full(720, 1280, CV_8UC3, cv::Scalar(0, 0, 0));
   full(cv::Rect(320, 180, 640, 360)).setTo(cv::Scalar(255, 255, 255));

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "clearbag/io/camera.hpp"
 #include "clearbag/sim/world.hpp"
@@ -87,6 +88,20 @@ struct FilmLook {
   int medium_creases = 120;      ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
   double crease_amplitude = 0.5;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
+  /// The crinkle follows the film's geometry: its share of the full crinkle (normal tilt and haze
+  /// variation) is this on flat film [-] ...
+  double crinkle_floor = 1.0;
+  /// ... rising smoothly to 1 where an adjacent triangle's normal turns this far from the film's
+  /// smooth normal at a particle [rad].
+  double bend_full_rad = 0.35;
+  /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
+  double shininess_min = 30;
+  double shininess_max = 280;
+  /// The lens blur, a Gaussian of this sigma at full resolution [px].
+  double blur_sigma_px = 0.8;
+  /// 1: the film shaded with its smooth normals (interpolated over each triangle); 0: with each
+  /// triangle's own flat normal [-].
+  double smooth_normals = 1;
   /// Throws ConfigError naming the first field out of range.
   void validate() const;
 };
@@ -96,6 +111,20 @@ struct FilmLook {
 /// Throws InputError naming an unknown field or a malformed value, ConfigError (validate()) for
 /// one out of range.
 FilmLook with_look_overrides(FilmLook look, const std::string& spec);
+
+/// A film layer's own geometry, per grid node (index j * nx + i): the smooth normal (the
+/// area-weighted mean of the adjacent triangles' normals, the winding of the grid) and the share of
+/// the full crinkle the film carries there. Real film is smooth and clear where it lies flat and
+/// crinkled where it bends: the share is FilmLook::crinkle_floor on flat film and rises smoothly
+/// (smoothstep) to 1 where an adjacent triangle's normal turns FilmLook::bend_full_rad from the
+/// node's.
+struct FilmBendField {
+  std::vector<Eigen::Vector3d> normal;
+  std::vector<double> amount;
+};
+/// From the layer's positions p_W (nx * ny, row-major: j * nx + i). Throws InputError for a grid
+/// smaller than 2 x 2 or a size mismatch.
+FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny, const FilmLook& look);
 
 struct RenderedFrame {
   cv::Mat color_bgr;     ///< CV_8UC3, camera size

@@ -23,31 +23,11 @@
 #include "clearbag/vision/paper_camera.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
+#include "sim/texture_report.hpp"
 
 namespace clearbag::cli {
 
 namespace {
-
-// Pixels that are not mat-coloured (OpenCV HSV: mat H 60-100 with S > 80), closed by one pixel:
-// the film (and ball, zip) as the camera sees it. The same rule on real and simulated frames.
-cv::Mat not_mat_mask(const cv::Mat& bgr) {
-  cv::Mat hsv, mat;
-  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
-  cv::inRange(hsv, cv::Scalar(60, 81, 0), cv::Scalar(100, 255, 255), mat);
-  cv::Mat film = 255 - mat;
-  cv::morphologyEx(film, film, cv::MORPH_OPEN, cv::Mat());
-  cv::morphologyEx(film, film, cv::MORPH_CLOSE, cv::Mat());
-  return film;
-}
-
-// The band along a mask's boundary, `half` px either side (the image border is not a boundary).
-cv::Mat boundary_band(const cv::Mat& mask, int half) {
-  cv::Mat dil, ero;
-  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {2 * half + 1, 2 * half + 1});
-  cv::dilate(mask, dil, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
-  cv::erode(mask, ero, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
-  return dil - ero;
-}
 
 double fraction_in(const std::vector<cv::Point>& pts, const cv::Mat& band) {
   if (pts.empty()) return 0.0;
@@ -133,6 +113,13 @@ struct Summary {
       j["gt_on_outline_fraction"] = found ? static_cast<double>(gt_outline) / found : 0.0;
       j["gt_median_contour_to_seal_mm"] = median(ring_mm);
       j["gt_landed_on"] = labels;
+      // A good choice, as the paper judged its trials ("e.g. the bag's edge"): a centroid on the
+      // sealed edge or on a raised crease by ground truth.
+      int good = 0;
+      for (const char* l : {"edge", "crease"})
+        if (auto it = labels.find(l); it != labels.end()) good += it->second;
+      j["gt_good_choices"] = good;
+      j["gt_good_choice_fraction"] = found ? static_cast<double>(good) / found : 0.0;
     }
     return j;
   }
@@ -165,12 +152,19 @@ void add_sim_choices_command(CLI::App& sim) {
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
     auto planner = vision::make_classical_planner(o->planner);
+    // The planner's view statistics (texture_report.hpp) of real sessions and sim data frames.
+    auto view_planner = vision::make_classical_planner(o->planner);
+    std::vector<TextureSet> real_view;
+    TextureSet sim_view;
+    std::vector<std::pair<std::string, TextureSet>> sim_view_parts;
     nlohmann::json out;
     const int band_half_64 = 1;  // 1 px at 64x36 = 10 px of the full frame, ~0.45 cm
     if (!o->real.empty()) {
       Summary s;
       for (const auto& session : read_sessions(o->real, {}, false)) {
+        real_view.emplace_back();
         for (std::size_t i = 0; i < session.frames.size(); ++i) {
+          real_view.back().add(session.frames[i].color_bgr, *view_planner);
           RgbdFrame f = session.frames[i];
           f.camera_model = std::make_shared<ScaleShiftCameraModel>(
               vision::paper_camera_for_image(f.width(), f.height(), vision::PaperFrameKind::kData));
@@ -191,6 +185,7 @@ void add_sim_choices_command(CLI::App& sim) {
     for (const std::string& bag : {std::string("flat"), std::string("crumpled")}) {
       if (o->bags.find(bag) == std::string::npos || o->n == 0) continue;
       Summary s64, sfull;
+      sim_view_parts.emplace_back(bag, TextureSet{});
       int seg_agree = 0, seg_n = 0;
       for (int i = 0; i < o->n; ++i) {
         sim::SimConfig cfg;
@@ -248,6 +243,8 @@ void add_sim_choices_command(CLI::App& sim) {
         const cv::Mat band = boundary_band(mask, band_half_64);
         const Choice cs = choose(*planner, small, band);
         s64.add(cs);
+        sim_view.add(small.color_bgr, *view_planner);
+        sim_view_parts.back().second.add(small.color_bgr, *view_planner);
         // How well the colour rule finds the film (ground truth: seg, film or ball in front).
         cv::Mat seg64, film64;
         cv::resize(r.seg(cv::Rect(r.seg.cols / 4, r.seg.rows / 4, r.seg.cols / 2, r.seg.rows / 2)), seg64,
@@ -278,6 +275,18 @@ void add_sim_choices_command(CLI::App& sim) {
       out["sim_full_" + bag] = sfull.json();
       out["sim_64x36_" + bag] = s64.json();
       out["sim_64x36_" + bag]["colour_film_mask_agreement"] = seg_n ? static_cast<double>(seg_agree) / seg_n : 0.0;
+    }
+    if (sim_view.frames > 0 || !real_view.empty()) {
+      out["planner_view_64x36"] = texture_report(real_view, sim_view, sim_view_parts);
+      // Only the planner's statistics here (`sim realism` has the texture).
+      for (auto it = out["planner_view_64x36"]["stats"].begin(); it != out["planner_view_64x36"]["stats"].end();) {
+        if (it.key().rfind("planner.", 0) != 0)
+          it = out["planner_view_64x36"]["stats"].erase(it);
+        else
+          ++it;
+      }
+      out["planner_view_64x36"].erase("within_real_range");
+      out["planner_view_64x36"].erase("compared");
     }
     if (o->json) {
       std::cout << out.dump(2) << "\n";

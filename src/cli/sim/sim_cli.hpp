@@ -42,8 +42,10 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg);
 /// the tape fold share always, the solver numerics when set.
 void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r);
 
-/// `clearbag sim render` and `clearbag sim realism` (cmd_sim_render.cpp).
+/// `clearbag sim render` (cmd_sim_render.cpp), and with it `clearbag sim realism`.
 void add_sim_render_commands(CLI::App& sim);
+/// `clearbag sim realism` (cmd_sim_realism.cpp): simulated frames against the real recordings.
+void add_sim_realism_command(CLI::App& sim);
 /// `clearbag sim choices` (cmd_sim_choices.cpp): where the classical planner lands, real vs sim.
 void add_sim_choices_command(CLI::App& sim);
 /// `clearbag sim aims` (cmd_sim_aims.cpp): where a planner's best proposal lands, no physics.
