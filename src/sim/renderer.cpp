@@ -182,19 +182,34 @@ struct Renderer::Impl {
         sheen.at<float>(v, u) =
             static_cast<float>(look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
       }
+    // The cloth's gentle undulation: smooth value noise (two octaves, the finer at half the
+    // wavelength and 0.4 of the amplitude) scaling the mat's brightness by 1 + mat_shading x it.
+    mat_shade.create(H, W, CV_32FC1);
+    const double f = 1.0 / (look.mat_shading_wavelength_m * 2200.0);  // 22 px/cm at the table
+    const std::uint64_t s = world.config().seed * 131 + 17;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const double n = (value_noise(u * f, v * f, s) - 0.5) + 0.4 * (value_noise(2 * u * f, 2 * v * f, s + 1) - 0.5);
+        mat_shade.at<float>(v, u) = static_cast<float>(1.0 + look.mat_shading * 2.0 * n);
+      }
   }
+  cv::Mat mat_shade;  // CV_32FC1 the mat cloth's brightness factor per pixel (FilmLook::mat_shading)
   void ensure_noise() {
     if (!noise.empty()) return;
     noise.create(H, W, CV_32FC3);
     cv::RNG r(0x5EED5EEDull + world.config().seed);
-    // Mostly luminance (the same in all channels), a little colour: the camera's chroma noise is
-    // suppressed (FilmLook::noise_chroma_sigma).
-    cv::Mat luma(H, W, CV_32FC1);
+    // Luma noise (the same in all channels) plus chroma noise in Cb and Cr (BT.601), which leaves
+    // the grey level unchanged: the colour stream is YUYV, so the chroma is shared by pixel pairs
+    // along a row (FilmLook::noise_sigma, noise_chroma_sigma).
+    cv::Mat luma(H, W, CV_32FC1), cb(H, (W + 1) / 2, CV_32FC1), cr(H, (W + 1) / 2, CV_32FC1);
     r.fill(luma, cv::RNG::NORMAL, 0.0, look.noise_sigma);
-    r.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
-    cv::Mat luma3;
-    cv::merge(std::vector<cv::Mat>{luma, luma, luma}, luma3);
-    noise += luma3;
+    r.fill(cb, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+    r.fill(cr, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const float y = luma.at<float>(v, u), b = cb.at<float>(v, u / 2), c = cr.at<float>(v, u / 2);
+        noise.at<cv::Vec3f>(v, u) = cv::Vec3f(y + 1.772f * b, y - 0.344136f * b - 0.714136f * c, y + 1.402f * c);
+      }
   }
   explicit Impl(const World& w)
       : world(w),
@@ -292,6 +307,11 @@ void FilmLook::validate() const {
   if (!(shininess_min >= 1 && shininess_max >= shininess_min && shininess_max <= 2000)) bad("shininess_min / shininess_max");
   if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10)) bad("blur_sigma_px");
   if (!(smooth_normals == 0 || smooth_normals == 1)) bad("smooth_normals");
+  if (!(mat_shading >= 0 && mat_shading < 0.5)) bad("mat_shading");
+  if (!(haze_variation >= 0 && haze_variation <= 1)) bad("haze_variation");
+  if (!(haze_wavelength_m >= 0.005 && haze_wavelength_m <= 1)) bad("haze_wavelength_m");
+  if (!(ball_emission >= 0 && ball_emission <= 1 && ball_specular >= 0 && ball_specular <= 1)) bad("ball_emission / ball_specular");
+  if (!(mat_shading_wavelength_m >= 0.005 && mat_shading_wavelength_m <= 1)) bad("mat_shading_wavelength_m");
   if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude))) bad("crease_half_width_m / crease_amplitude");
   for (int c = 0; c < 3; ++c)
     if (!(tint_bgr[c] >= 0 && tint_bgr[c] <= 1 && zip_tint_bgr[c] >= 0 && zip_tint_bgr[c] <= 1))
@@ -312,7 +332,10 @@ FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
       {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude},
       {"crinkle_floor", &look.crinkle_floor}, {"bend_full_rad", &look.bend_full_rad},
       {"shininess_min", &look.shininess_min}, {"shininess_max", &look.shininess_max},
-      {"blur_sigma_px", &look.blur_sigma_px}, {"smooth_normals", &look.smooth_normals}};
+      {"blur_sigma_px", &look.blur_sigma_px}, {"smooth_normals", &look.smooth_normals},
+      {"mat_shading", &look.mat_shading}, {"mat_shading_wavelength_m", &look.mat_shading_wavelength_m},
+      {"ball_emission", &look.ball_emission}, {"ball_specular", &look.ball_specular},
+      {"haze_variation", &look.haze_variation}, {"haze_wavelength_m", &look.haze_wavelength_m}};
   std::map<std::string, int*> ints = {{"long_creases", &look.long_creases}, {"medium_creases", &look.medium_creases}};
   std::map<std::string, Eigen::Vector3d*> colours = {
       {"tint_bgr", &look.tint_bgr}, {"zip_tint_bgr", &look.zip_tint_bgr}, {"ball_bgr", &look.ball_bgr},
@@ -385,6 +408,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     mjvGeom& g = I.scn.geoms[k];
     if (g.objtype != mjOBJ_GEOM || g.objid != ball_geom) continue;
     for (int ch = 0; ch < 3; ++ch) g.rgba[ch] = static_cast<float>(I.look.ball_bgr[2 - ch]);
+    g.emission = static_cast<float>(I.look.ball_emission);
+    g.specular = static_cast<float>(I.look.ball_specular);
   }
   mjr_render(vp, &I.scn, &I.con);
   cv::Mat rgb(I.H, I.W, CV_8UC3), depth_buf(I.H, I.W, CV_32FC1);
@@ -455,10 +480,11 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
         cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
         const std::uint8_t* srow = out.seg_scene.ptr<std::uint8_t>(v);
         const float* sh = I.sheen.ptr<float>(v);
+        const float* shade = I.mat_shade.ptr<float>(v);
         for (int u = 0; u < I.W; ++u) {
           if (srow[u] != kSegMat) continue;
           row[u][2] *= red;
-          for (int ch = 0; ch < 3; ++ch) row[u][ch] += sh[u];
+          for (int ch = 0; ch < 3; ++ch) row[u][ch] = row[u][ch] * shade[u] + sh[u];
         }
       }
     });
@@ -525,6 +551,10 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   // Shading in horizontal bands, in parallel: each band draws every triangle in the same order,
   // so a pixel sees the same sequence of layers as a serial pass (the frame does not depend on
   // the number of threads).
+  // The film's haze also varies smoothly over the bag (thicker and thinner, more or less milky),
+  // flat film included: FilmLook::haze_variation over haze_wavelength_m, in the bag's coordinates.
+  const double haze_f = 1.0 / look.haze_wavelength_m;
+  const std::uint64_t haze_seed = I.world.config().seed * 977 + 3;
   const int band_rows = 16;
   const int n_bands = (I.H + band_rows - 1) / band_rows;
   cv::parallel_for_(cv::Range(0, n_bands), [&](const cv::Range& range) {
@@ -566,7 +596,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             const double om = 1 - cosv, om2 = om * om;
             const double F = 0.05 + 0.95 * om2 * om2 * om;
             const double haze = std::clamp(
-                look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 + bend * look.haze_crinkle * (c0 - 0.5)),
+                look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 + bend * look.haze_crinkle * (c0 - 0.5)) *
+                    (1 + 2 * look.haze_variation * (value_noise(b.x() * haze_f, b.y() * haze_f, haze_seed) - 0.5)),
                 0.0, 0.92);
             double spec = 0;
             for (const auto& L : lights) {

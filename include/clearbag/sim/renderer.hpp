@@ -24,9 +24,9 @@ enum SegClass : std::uint8_t { kSegTable = 0, kSegMat = 1, kSegBall = 2, kSegFil
 /// How the film is shaded (see docs/sim.md, "Rendering"). Colours are BGR in [0, 1].
 struct FilmLook {
   double haze = 0.40;            ///< milkiness at normal incidence (grows toward grazing angles) [-]
-  /// Haze varies with the crinkle by this share of itself [-]: the recordings' film brightness
-  /// (min channel at 64x36) spans p10-p90 116-238, the sim's 161-245 with 0.4 (now 137-243).
-  double haze_crinkle = 0.8;
+  /// Where the film bends (FilmBendField), its haze varies with the crinkle by this share of
+  /// itself [-] (docs/design/film_texture.md).
+  double haze_crinkle = 1.5;
   /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. Session 6: the
   /// recordings' film pixels (colour rule, `sim realism --regions`) average BGR 181/179/188, min
   /// channel p10/p50/p90 122/171/240, 0.166 of them >= 220; with 0.80/0.77/0.92 (sessions 2-7,
@@ -45,10 +45,11 @@ struct FilmLook {
   double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
   double zip_width_m = 0.008;    ///< zip strip width [m]
   double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
-  /// The crinkle's wavelengths (20/10/5/2.5 mm ridged noise octaves) times this [-].
-  double crinkle_scale = 1.0;
+  /// The crinkle's wavelengths (20/10/5/2.5 mm ridged noise octaves) times this [-]: 2.5 puts
+  /// the finest octave at about one 64x36 pixel (docs/design/film_texture.md).
+  double crinkle_scale = 2.5;
   double reflection = 0.5;       ///< brightness of the reflected surroundings (Fresnel) [-]
-  double specular = 0.6;         ///< strength of the point lights' highlights [-]
+  double specular = 0.45;  ///< strength of the point lights' highlights [-]
   /// The mat's red over green changes from frame to frame by this relative deviation (normal,
   /// clamped to +-2.5 sd): in the recordings the mat's per-frame mean saturation has an sd of 18
   /// (red 55 +- 11 of 255, green 137 +- 7; sim before: 0.5) [-].
@@ -58,17 +59,20 @@ struct FilmLook {
   /// recordings the mat's saturation rises from 147 in the top sixth of the crop to 159 in the
   /// bottom sixth while its value falls from 142 to 129 (sim before: flat 157, value rising).
   double mat_sheen = 0.26;
+  /// The mat is a cloth with gentle undulations: its brightness varies by about this share
+  /// (smooth noise, two octaves) [-] ...
+  double mat_shading = 0.2;
+  /// ... over this wavelength on the table [m].
+  double mat_shading_wavelength_m = 0.08;
   /// Toward the film's outer edge the haze fades over this width to 0.35 of its value: the flat
   /// flange outside the seal is clearer; in the recordings 11 % of the mat-coloured pixels near
   /// the bag are desaturated (S < 128; sim 1.8 % without the fade, 2.3 % with it) [m].
   double rim_width_m = 0.012;
-  /// Camera noise per pixel, full resolution (whole image), the same in all channels (luminance)
-  /// [-] ...
-  double noise_sigma = 0.05;
-  /// ... plus this independently per channel (colour): in the recordings' mat interiors the hue
-  /// varies by sd 1.3 within a frame, saturation 12, value 8 (at 64x36); with all of the noise
-  /// per channel (sim before) the hue varied by 3.1 [-].
-  double noise_chroma_sigma = 0.025;
+  /// Camera noise per pixel at full resolution, in luma (the same in all channels) [-] ...
+  double noise_sigma = 0.015;
+  /// ... plus chroma noise of this sigma in Cb and Cr (BT.601: it leaves the grey level unchanged;
+  /// one value per pixel pair along a row, as in the YUYV colour stream) [-].
+  double noise_chroma_sigma = 0.02;
   /// The colour sensor's clipping level per channel, after white balance (BGR, in (0, 1]): a
   /// brighter pixel reads exactly this, without noise, as a saturated pixel of a real sensor does.
   /// Measured on the recordings: their pixels with all channels >= 245 (6.6 % of all) have the
@@ -84,16 +88,26 @@ struct FilmLook {
   /// planner's ball landed 21 px off on flat seed 1 (SimRenderer.ClassicalPlanner...): kept at
   /// the MJCF's colour.
   Eigen::Vector3d ball_bgr{0.15, 0.42, 1.0};
+  /// The ball's emission and specular coefficients in the rendered scene (MuJoCo's material terms;
+  /// the MJCF's are 0.4 and 0.3) [-]: less emission shades the ball more from its lit to its dark
+  /// side, as the real ball under the film is.
+  double ball_emission = 0.3;
+  double ball_specular = 0.1;
   int long_creases = 40;         ///< sharp straight creases 4-12 cm long, per layer
   int medium_creases = 120;      ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
   double crease_amplitude = 0.5;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
+  /// The haze varies smoothly over the bag by this share of itself, flat film included (smooth
+  /// value noise in the bag's coordinates: the film thicker or thinner, more or less milky) [-] ...
+  double haze_variation = 0.9;
+  /// ... over this wavelength [m].
+  double haze_wavelength_m = 0.03;
   /// The crinkle follows the film's geometry: its share of the full crinkle (normal tilt and haze
   /// variation) is this on flat film [-] ...
-  double crinkle_floor = 1.0;
+  double crinkle_floor = 0.05;
   /// ... rising smoothly to 1 where an adjacent triangle's normal turns this far from the film's
   /// smooth normal at a particle [rad].
-  double bend_full_rad = 0.35;
+  double bend_full_rad = 0.6;
   /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
   double shininess_min = 30;
   double shininess_max = 280;

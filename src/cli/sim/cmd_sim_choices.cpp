@@ -139,6 +139,7 @@ void add_sim_choices_command(CLI::App& sim) {
     bool json = false, per_frame = false;
     WorldOptions world;  ///< --bag-size-cm, --bag-nodes
     std::string planner = "classical";
+    std::string look;  ///< --look: FilmLook overrides
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--real", o->real, "Folder of real sessions ('' = none)");
@@ -148,9 +149,12 @@ void add_sim_choices_command(CLI::App& sim) {
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
   cmd->add_option("--planner", o->planner, "classical, classical-exact or classical-depth");
   add_world_options(cmd, o->world, kBagGeometryOptions);
+  cmd->add_option("--look", o->look,
+                  "Change the film look for this run: name=value[,name=value] (FilmLook fields; colours b/g/r)");
   cmd->add_flag("--per-frame", o->per_frame, "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
+    const sim::FilmLook look = sim::with_look_overrides(sim::FilmLook{}, o->look);
     auto planner = vision::make_classical_planner(o->planner);
     // The planner's view statistics (texture_report.hpp) of real sessions and sim data frames.
     auto view_planner = vision::make_classical_planner(o->planner);
@@ -199,7 +203,7 @@ void add_sim_choices_command(CLI::App& sim) {
         }
         // As a pinch trial renders its first frame: the arm where the World starts it, noise seed
         // seed * 1000003.
-        sim::Renderer renderer(world);
+        sim::Renderer renderer(world, look);
         const auto r = renderer.render(cfg.seed * 1000003);
         RgbdFrame full;
         full.color_bgr = r.color_bgr;
