@@ -18,6 +18,7 @@ add_library(clearbag_sim
   pinch.cpp
   calibration.cpp
   renderer.cpp
+  film_look.cpp
   realism.cpp
   texture_stats.cpp
   contacts.cpp

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
-#include <map>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -23,7 +23,8 @@ namespace {
 // Smooth value noise in the bag's own coordinates (for crinkle that moves with the film).
 double hash2(int x, int y, std::uint64_t s) {
   std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^
-                    static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full ^ s * 0x165667B19E3779F9ull;
+                    static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full ^
+                    s * 0x165667B19E3779F9ull;
   h ^= h >> 29;
   h *= 0xBF58476D1CE4E5B9ull;
   h ^= h >> 32;
@@ -33,7 +34,8 @@ double value_noise(double u, double v, std::uint64_t s) {
   const int x = static_cast<int>(std::floor(u)), y = static_cast<int>(std::floor(v));
   const double fx = u - x, fy = v - y;
   const double sx = fx * fx * (3 - 2 * fx), sy = fy * fy * (3 - 2 * fy);
-  const double a = hash2(x, y, s), b = hash2(x + 1, y, s), c = hash2(x, y + 1, s), d = hash2(x + 1, y + 1, s);
+  const double a = hash2(x, y, s), b = hash2(x + 1, y, s), c = hash2(x, y + 1, s),
+               d = hash2(x + 1, y + 1, s);
   return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
 }
 // Ridged multi-octave crinkle [-1, 1] at wavelengths 20/10/5/2.5 mm times `scale` (u, v in metres).
@@ -65,13 +67,14 @@ struct CrinkleMap {
     gx = gy = c;
     cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range& r) {
       for (int j = r.start; j < r.end; ++j)
-        for (int i = 0; i < nx; ++i) c[j * nx + i] = static_cast<float>(crinkle(x0 + i * step, y0 + j * step, seed, scale));
+        for (int i = 0; i < nx; ++i)
+          c[j * nx + i] = static_cast<float>(crinkle(x0 + i * step, y0 + j * step, seed, scale));
     });
   }
   // Sharp straight creases (the long folds of a used bag): a tent profile of half-width w along
   // random segments, added to c.
-  void add_creases(int count, double len_min_m, double len_max_m, double half_width_m, double amplitude,
-                   std::mt19937_64& rng) {
+  void add_creases(int count, double len_min_m, double len_max_m, double half_width_m,
+                   double amplitude, std::mt19937_64& rng) {
     std::uniform_real_distribution<double> U(0.0, 1.0);
     for (int n = 0; n < count; ++n) {
       const Eigen::Vector2d a(x0 + U(rng) * (nx - 1) * step, y0 + U(rng) * (ny - 1) * step);
@@ -79,16 +82,21 @@ struct CrinkleMap {
       const Eigen::Vector2d d(std::cos(ang), std::sin(ang));
       const Eigen::Vector2d b = a + len * d;
       const double amp = amplitude * (0.5 + 0.5 * U(rng)) * (U(rng) < 0.5 ? -1.0 : 1.0);
-      const int i0 = std::max(0, static_cast<int>((std::min(a.x(), b.x()) - half_width_m - x0) / step));
-      const int i1 = std::min(nx - 1, static_cast<int>((std::max(a.x(), b.x()) + half_width_m - x0) / step) + 1);
-      const int j0 = std::max(0, static_cast<int>((std::min(a.y(), b.y()) - half_width_m - y0) / step));
-      const int j1 = std::min(ny - 1, static_cast<int>((std::max(a.y(), b.y()) + half_width_m - y0) / step) + 1);
+      const int i0 =
+          std::max(0, static_cast<int>((std::min(a.x(), b.x()) - half_width_m - x0) / step));
+      const int i1 = std::min(
+          nx - 1, static_cast<int>((std::max(a.x(), b.x()) + half_width_m - x0) / step) + 1);
+      const int j0 =
+          std::max(0, static_cast<int>((std::min(a.y(), b.y()) - half_width_m - y0) / step));
+      const int j1 = std::min(
+          ny - 1, static_cast<int>((std::max(a.y(), b.y()) + half_width_m - y0) / step) + 1);
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
           const Eigen::Vector2d p(x0 + i * step, y0 + j * step);
           const double t = std::clamp((p - a).dot(d), 0.0, len);
           const double dist = (a + t * d - p).norm();
-          if (dist < half_width_m) c[j * nx + i] += static_cast<float>(amp * (1 - dist / half_width_m));
+          if (dist < half_width_m)
+            c[j * nx + i] += static_cast<float>(amp * (1 - dist / half_width_m));
         }
     }
   }
@@ -102,7 +110,8 @@ struct CrinkleMap {
       }
   }
   void sample(double x, double y, float& c_out, float& gx_out, float& gy_out) const {
-    const double fx = std::clamp((x - x0) / step, 0.0, nx - 1.001), fy = std::clamp((y - y0) / step, 0.0, ny - 1.001);
+    const double fx = std::clamp((x - x0) / step, 0.0, nx - 1.001),
+                 fy = std::clamp((y - y0) / step, 0.0, ny - 1.001);
     const int i = static_cast<int>(fx), j = static_cast<int>(fy);
     const float ax = static_cast<float>(fx - i), ay = static_cast<float>(fy - j);
     const std::size_t k = static_cast<std::size_t>(j) * nx + i;
@@ -160,10 +169,13 @@ struct Renderer::Impl {
     const auto& bp = world.config().bag_params;
     const std::uint64_t seed = world.config().seed * 31 + 7;
     for (int l = 0; l < 2; ++l) {
-      crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005, seed + (l == 1 ? 100 : 0), look.crinkle_scale);
+      crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005,
+                       seed + (l == 1 ? 100 : 0), look.crinkle_scale);
       std::mt19937_64 rng(seed * 7 + l);
-      crinkle[l].add_creases(look.long_creases, 0.04, 0.12, look.crease_half_width_m, look.crease_amplitude, rng);
-      crinkle[l].add_creases(look.medium_creases, 0.015, 0.04, look.crease_half_width_m, 0.6 * look.crease_amplitude, rng);
+      crinkle[l].add_creases(look.long_creases, 0.04, 0.12, look.crease_half_width_m,
+                             look.crease_amplitude, rng);
+      crinkle[l].add_creases(look.medium_creases, 0.015, 0.04, look.crease_half_width_m,
+                             0.6 * look.crease_amplitude, rng);
       crinkle[l].finish();
     }
     crinkle_ready = true;
@@ -175,12 +187,14 @@ struct Renderer::Impl {
     sheen.create(H, W, CV_32FC1);
     const Eigen::Matrix3d R_WC = camera.X_WC().linear();
     const auto& K = camera.intrinsics();
-    const double grazing_centre = 1.0 - std::abs(R_WC.col(2).z());  // at the image centre: no change
+    const double grazing_centre =
+        1.0 - std::abs(R_WC.col(2).z());  // at the image centre: no change
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        const Eigen::Vector3d d_W = R_WC * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
-        sheen.at<float>(v, u) =
-            static_cast<float>(look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
+        const Eigen::Vector3d d_W =
+            R_WC * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        sheen.at<float>(v, u) = static_cast<float>(
+            look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
       }
     // The cloth's gentle undulation: smooth value noise (two octaves, the finer at half the
     // wavelength and 0.4 of the amplitude) scaling the mat's brightness by 1 + mat_shading x it.
@@ -189,11 +203,13 @@ struct Renderer::Impl {
     const std::uint64_t s = world.config().seed * 131 + 17;
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        const double n = (value_noise(u * f, v * f, s) - 0.5) + 0.4 * (value_noise(2 * u * f, 2 * v * f, s + 1) - 0.5);
+        const double n = (value_noise(u * f, v * f, s) - 0.5) +
+                         0.4 * (value_noise(2 * u * f, 2 * v * f, s + 1) - 0.5);
         mat_shade.at<float>(v, u) = static_cast<float>(1.0 + look.mat_shading * 2.0 * n);
       }
   }
-  cv::Mat mat_shade;  // CV_32FC1 the mat cloth's brightness factor per pixel (FilmLook::mat_shading)
+  cv::Mat
+      mat_shade;  // CV_32FC1 the mat cloth's brightness factor per pixel (FilmLook::mat_shading)
   void ensure_noise() {
     if (!noise.empty()) return;
     noise.create(H, W, CV_32FC3);
@@ -205,10 +221,19 @@ struct Renderer::Impl {
     r.fill(luma, cv::RNG::NORMAL, 0.0, look.noise_sigma);
     r.fill(cb, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
     r.fill(cr, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+    if (look.noise_chroma_yuv == 0) {  // independent per channel instead (no chroma subsampling)
+      r.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+      cv::Mat luma3;
+      cv::merge(std::vector<cv::Mat>{luma, luma, luma}, luma3);
+      noise += luma3;
+      return;
+    }
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        const float y = luma.at<float>(v, u), b = cb.at<float>(v, u / 2), c = cr.at<float>(v, u / 2);
-        noise.at<cv::Vec3f>(v, u) = cv::Vec3f(y + 1.772f * b, y - 0.344136f * b - 0.714136f * c, y + 1.402f * c);
+        const float y = luma.at<float>(v, u), b = cb.at<float>(v, u / 2),
+                    c = cr.at<float>(v, u / 2);
+        noise.at<cv::Vec3f>(v, u) =
+            cv::Vec3f(y + 1.772f * b, y - 0.344136f * b - 0.714136f * c, y + 1.402f * c);
       }
   }
   explicit Impl(const World& w)
@@ -216,21 +241,34 @@ struct Renderer::Impl {
         W(w.config().camera.width_px),
         H(w.config().camera.height_px),
         camera(make_camera_model(w.config().camera, -0.015)) {
-    auto get_platform_display =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (!get_platform_display) throw std::runtime_error("clearbag sim renderer: no eglGetPlatformDisplayEXT");
+    auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+        eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    if (!get_platform_display)
+      throw std::runtime_error("clearbag sim renderer: no eglGetPlatformDisplayEXT");
     display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (display == EGL_NO_DISPLAY || !eglInitialize(display, nullptr, nullptr))
       throw std::runtime_error("clearbag sim renderer: cannot open the EGL surfaceless display");
-    const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_DEPTH_SIZE, 24,
-                              EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+    const EGLint attribs[] = {EGL_SURFACE_TYPE,
+                              EGL_PBUFFER_BIT,
+                              EGL_RED_SIZE,
+                              8,
+                              EGL_GREEN_SIZE,
+                              8,
+                              EGL_BLUE_SIZE,
+                              8,
+                              EGL_DEPTH_SIZE,
+                              24,
+                              EGL_RENDERABLE_TYPE,
+                              EGL_OPENGL_BIT,
+                              EGL_NONE};
     EGLConfig cfg;
     EGLint n = 0;
     if (!eglChooseConfig(display, attribs, &cfg, 1, &n) || n < 1)
       throw std::runtime_error("clearbag sim renderer: no EGL config");
     eglBindAPI(EGL_OPENGL_API);
     context = eglCreateContext(display, cfg, EGL_NO_CONTEXT, nullptr);
-    if (context == EGL_NO_CONTEXT || !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
+    if (context == EGL_NO_CONTEXT ||
+        !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
       throw std::runtime_error("clearbag sim renderer: cannot make an EGL context current");
     mjv_defaultScene(&scn);
     mjr_defaultContext(&con);
@@ -255,134 +293,6 @@ struct Renderer::Impl {
     }
   }
 };
-
-FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny, const FilmLook& look) {
-  if (nx < 2 || ny < 2 || p_W.size() != static_cast<std::size_t>(nx) * ny)
-    throw InputError("film_bend_field: expected nx * ny >= 2 x 2 positions");
-  FilmBendField b;
-  auto& N = b.normal;
-  N.assign(p_W.size(), Eigen::Vector3d::Zero());
-  std::vector<std::array<int, 3>> tri;
-  std::vector<Eigen::Vector3d> tri_n;
-  for (int j = 0; j + 1 < ny; ++j)
-    for (int i = 0; i + 1 < nx; ++i) {
-      const int q[4] = {j * nx + i, j * nx + i + 1, (j + 1) * nx + i + 1, (j + 1) * nx + i};
-      for (int t = 0; t < 2; ++t) {
-        const std::array<int, 3> g = {q[0], q[t == 0 ? 1 : 2], q[t == 0 ? 2 : 3]};
-        const Eigen::Vector3d n = (p_W[g[1]] - p_W[g[0]]).cross(p_W[g[2]] - p_W[g[0]]);
-        for (int k : g) N[k] += n;  // area-weighted
-        tri.push_back(g);
-        tri_n.push_back(n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ());
-      }
-    }
-  for (auto& n : N) n = n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ();
-  std::vector<double> max_angle(N.size(), 0.0);
-  for (std::size_t t = 0; t < tri.size(); ++t)
-    for (int k : tri[t]) max_angle[k] = std::max(max_angle[k], std::acos(std::clamp(N[k].dot(tri_n[t]), -1.0, 1.0)));
-  b.amount.resize(N.size());
-  for (std::size_t k = 0; k < N.size(); ++k) {
-    const double x = std::clamp(max_angle[k] / look.bend_full_rad, 0.0, 1.0);
-    b.amount[k] = look.crinkle_floor + (1 - look.crinkle_floor) * x * x * (3 - 2 * x);
-  }
-  return b;
-}
-
-void FilmLook::validate() const {
-  auto bad = [](const std::string& field) { throw ConfigError("FilmLook." + field + " is out of range"); };
-  if (!(haze >= 0 && haze <= 1)) bad("haze");
-  if (!(haze_crinkle >= 0 && haze_crinkle <= 2)) bad("haze_crinkle");
-  if (!(zip_haze >= 0 && zip_haze <= 1)) bad("zip_haze");
-  if (!(zip_width_m >= 0 && zip_inset_m >= 0)) bad("zip_width_m / zip_inset_m");
-  if (!(crinkle_gain_m >= 0 && crinkle_gain_m < 0.1)) bad("crinkle_gain_m");
-  if (!(crinkle_scale >= 0.25 && crinkle_scale <= 8)) bad("crinkle_scale");
-  if (!(reflection >= 0 && specular >= 0)) bad("reflection / specular");
-  if (!(noise_sigma >= 0 && noise_sigma < 1)) bad("noise_sigma");
-  if (!(mat_red_sd >= 0 && mat_red_sd < 0.4)) bad("mat_red_sd");
-  if (!(noise_chroma_sigma >= 0 && noise_chroma_sigma < 1)) bad("noise_chroma_sigma");
-  if (!(mat_sheen >= 0 && mat_sheen < 1)) bad("mat_sheen");
-  if (!(rim_width_m >= 0 && rim_width_m < 0.05)) bad("rim_width_m");
-  if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
-  if (!(crinkle_floor >= 0 && crinkle_floor <= 1)) bad("crinkle_floor");
-  if (!(bend_full_rad > 0 && bend_full_rad <= M_PI)) bad("bend_full_rad");
-  if (!(shininess_min >= 1 && shininess_max >= shininess_min && shininess_max <= 2000)) bad("shininess_min / shininess_max");
-  if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10)) bad("blur_sigma_px");
-  if (!(smooth_normals == 0 || smooth_normals == 1)) bad("smooth_normals");
-  if (!(mat_shading >= 0 && mat_shading < 0.5)) bad("mat_shading");
-  if (!(haze_variation >= 0 && haze_variation <= 1)) bad("haze_variation");
-  if (!(haze_wavelength_m >= 0.005 && haze_wavelength_m <= 1)) bad("haze_wavelength_m");
-  if (!(ball_emission >= 0 && ball_emission <= 1 && ball_specular >= 0 && ball_specular <= 1)) bad("ball_emission / ball_specular");
-  if (!(mat_shading_wavelength_m >= 0.005 && mat_shading_wavelength_m <= 1)) bad("mat_shading_wavelength_m");
-  if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude))) bad("crease_half_width_m / crease_amplitude");
-  for (int c = 0; c < 3; ++c)
-    if (!(tint_bgr[c] >= 0 && tint_bgr[c] <= 1 && zip_tint_bgr[c] >= 0 && zip_tint_bgr[c] <= 1))
-      bad("tint_bgr / zip_tint_bgr");
-  for (int c = 0; c < 3; ++c)
-    if (!(ball_bgr[c] >= 0 && ball_bgr[c] <= 1)) bad("ball_bgr");
-  for (int c = 0; c < 3; ++c)
-    if (!(white_level_bgr[c] > 0 && white_level_bgr[c] <= 1)) bad("white_level_bgr");
-}
-
-FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
-  std::map<std::string, double*> reals = {
-      {"haze", &look.haze}, {"haze_crinkle", &look.haze_crinkle}, {"zip_haze", &look.zip_haze},
-      {"zip_inset_m", &look.zip_inset_m}, {"zip_width_m", &look.zip_width_m},
-      {"crinkle_gain_m", &look.crinkle_gain_m}, {"crinkle_scale", &look.crinkle_scale}, {"reflection", &look.reflection}, {"specular", &look.specular},
-      {"mat_red_sd", &look.mat_red_sd}, {"mat_sheen", &look.mat_sheen}, {"rim_width_m", &look.rim_width_m},
-      {"noise_sigma", &look.noise_sigma}, {"noise_chroma_sigma", &look.noise_chroma_sigma},
-      {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude},
-      {"crinkle_floor", &look.crinkle_floor}, {"bend_full_rad", &look.bend_full_rad},
-      {"shininess_min", &look.shininess_min}, {"shininess_max", &look.shininess_max},
-      {"blur_sigma_px", &look.blur_sigma_px}, {"smooth_normals", &look.smooth_normals},
-      {"mat_shading", &look.mat_shading}, {"mat_shading_wavelength_m", &look.mat_shading_wavelength_m},
-      {"ball_emission", &look.ball_emission}, {"ball_specular", &look.ball_specular},
-      {"haze_variation", &look.haze_variation}, {"haze_wavelength_m", &look.haze_wavelength_m}};
-  std::map<std::string, int*> ints = {{"long_creases", &look.long_creases}, {"medium_creases", &look.medium_creases}};
-  std::map<std::string, Eigen::Vector3d*> colours = {
-      {"tint_bgr", &look.tint_bgr}, {"zip_tint_bgr", &look.zip_tint_bgr}, {"ball_bgr", &look.ball_bgr},
-      {"white_level_bgr", &look.white_level_bgr}};
-  std::stringstream items(spec);
-  std::string item;
-  while (std::getline(items, item, ',')) {
-    if (item.empty()) continue;
-    const auto eq = item.find('=');
-    if (eq == std::string::npos) throw InputError("look override '" + item + "': expected name=value");
-    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
-    auto number = [&](const std::string& text) {
-      std::size_t used = 0;
-      double x = 0;
-      try {
-        x = std::stod(text, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != text.size() || !std::isfinite(x))
-        throw InputError("look override '" + name + "': '" + text + "' is not a number");
-      return x;
-    };
-    if (auto it = reals.find(name); it != reals.end()) {
-      *it->second = number(value);
-    } else if (auto jt = ints.find(name); jt != ints.end()) {
-      const double x = number(value);
-      if (x != std::floor(x) || std::abs(x) > 1e6) throw InputError("look override '" + name + "': not a whole number");
-      *jt->second = static_cast<int>(x);
-    } else if (auto kt = colours.find(name); kt != colours.end()) {
-      std::stringstream parts(value);
-      std::string part;
-      int ch = 0;
-      Eigen::Vector3d c;
-      while (std::getline(parts, part, '/')) {
-        if (ch == 3) throw InputError("look override '" + name + "': expected b/g/r");
-        c[ch++] = number(part);
-      }
-      if (ch != 3) throw InputError("look override '" + name + "': expected b/g/r");
-      *kt->second = c;
-    } else {
-      throw InputError("look override: unknown FilmLook field '" + name + "'");
-    }
-  }
-  look.validate();
-  return look;
-}
 
 Renderer::Renderer(const World& world, const FilmLook& look) : impl_(nullptr) {
   look.validate();
@@ -445,9 +355,12 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
         if (idx < 0 || idx >= I.scn.ngeom) continue;
         const auto& g = I.scn.geoms[idx];
         if (g.objtype != mjOBJ_GEOM) continue;
-        if (g.objid == mat_geom) out.seg.at<std::uint8_t>(v, u) = kSegMat;
-        else if (g.objid == ball_geom) out.seg.at<std::uint8_t>(v, u) = kSegBall;
-        else if (g.objid != table_geom) out.seg.at<std::uint8_t>(v, u) = kSegRobot;
+        if (g.objid == mat_geom)
+          out.seg.at<std::uint8_t>(v, u) = kSegMat;
+        else if (g.objid == ball_geom)
+          out.seg.at<std::uint8_t>(v, u) = kSegBall;
+        else if (g.objid != table_geom)
+          out.seg.at<std::uint8_t>(v, u) = kSegRobot;
       }
     }
   });
@@ -463,7 +376,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   const int n_lights = 3 + static_cast<int>(U(rng) * 3);
   for (int l = 0; l < n_lights; ++l)
     lights.emplace_back(0.545 + 1.2 * (U(rng) - 0.5), 0.086 + 1.2 * (U(rng) - 0.5), 1.2 + U(rng));
-  const double shininess = I.look.shininess_min + (I.look.shininess_max - I.look.shininess_min) * U(rng);
+  const double shininess =
+      I.look.shininess_min + (I.look.shininess_max - I.look.shininess_min) * U(rng);
   const double exposure = 1.0 + 0.16 * (U(rng) - 0.5);
   const double spec_cutoff = std::exp(std::log(1e-4) / shininess);  // nh^shininess < 1e-4 below
   cv::Mat color_f;
@@ -491,7 +405,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   }
   const Eigen::Vector3d tint = look.tint_bgr, zip_tint = look.zip_tint_bgr;
   const double y_zip = 0.5 * I.world.config().bag_params.size_y_m - look.zip_inset_m;
-  const double half_x = 0.5 * I.world.config().bag_params.size_x_m, half_y = 0.5 * I.world.config().bag_params.size_y_m;
+  const double half_x = 0.5 * I.world.config().bag_params.size_x_m,
+               half_y = 0.5 * I.world.config().bag_params.size_y_m;
   // Triangles in drawing order (bottom layer first), projected once.
   struct Tri {
     Eigen::Vector3d P[3];
@@ -511,11 +426,12 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     const int li = layer == FilmLayer::kTop ? 1 : 0;
     for (int j = 0; j + 1 < bag.nodes_y; ++j) {
       for (int i = 0; i + 1 < bag.nodes_x; ++i) {
-        const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer), bag.index(i + 1, j + 1, layer),
-                          bag.index(i, j + 1, layer)};
+        const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer),
+                          bag.index(i + 1, j + 1, layer), bag.index(i, j + 1, layer)};
         for (int tri = 0; tri < 2; ++tri) {
           const int t[3] = {q[0], q[tri == 0 ? 1 : 2], q[tri == 0 ? 2 : 3]};
-          const int g[3] = {j * bag.nodes_x + i, tri == 0 ? j * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i + 1,
+          const int g[3] = {j * bag.nodes_x + i,
+                            tri == 0 ? j * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i + 1,
                             tri == 0 ? (j + 1) * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i};
           Tri T;
           bool ok = true;
@@ -535,12 +451,17 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
           T.n.normalize();
           if (T.n.dot(p_W_eye - T.P[0]) < 0) T.n = -T.n;
           const auto& uv = T.uv;
-          T.area = (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
+          T.area =
+              (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
           if (std::abs(T.area) < 1e-9) continue;
-          T.u0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          T.u1 = std::min(I.W - 1, static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          T.v0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
-          T.v1 = std::min(I.H - 1, static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
+          T.u0 = std::max(
+              0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
+          T.u1 = std::min(I.W - 1,
+                          static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
+          T.v0 = std::max(
+              0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
+          T.v1 = std::min(I.H - 1,
+                          static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
           if (T.u0 > T.u1 || T.v0 > T.v1) continue;
           T.top = layer == FilmLayer::kTop;
           tris.push_back(T);
@@ -571,8 +492,10 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
           std::uint8_t* srow = out.seg.ptr<std::uint8_t>(v);
           for (int u = T.u0; u <= T.u1; ++u) {
             const Eigen::Vector2d p(u, v);
-            const double w0 = ((uv[1] - p).x() * (uv[2] - p).y() - (uv[1] - p).y() * (uv[2] - p).x()) / T.area;
-            const double w1 = ((uv[2] - p).x() * (uv[0] - p).y() - (uv[2] - p).y() * (uv[0] - p).x()) / T.area;
+            const double w0 =
+                ((uv[1] - p).x() * (uv[2] - p).y() - (uv[1] - p).y() * (uv[2] - p).x()) / T.area;
+            const double w1 =
+                ((uv[2] - p).x() * (uv[0] - p).y() - (uv[2] - p).y() * (uv[0] - p).x()) / T.area;
             const double w2 = 1 - w0 - w1;
             if (w0 < 0 || w1 < 0 || w2 < 0) continue;
             const double zc = w0 * T.zc[0] + w1 * T.zc[1] + w2 * T.zc[2];
@@ -590,14 +513,17 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             if (ns.dot(T.n) < 0) ns = -ns;
             ns = ns.norm() > 1e-6 && look.smooth_normals > 0 ? ns.normalized() : T.n;
             const double bend = w0 * T.bend[0] + w1 * T.bend[1] + w2 * T.bend[2];
-            const Eigen::Vector3d nn = (ns - bend * look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
+            const Eigen::Vector3d nn =
+                (ns - bend * look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
             const Eigen::Vector3d view = (p_W_eye - pw).normalized();
             const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
             const double om = 1 - cosv, om2 = om * om;
             const double F = 0.05 + 0.95 * om2 * om2 * om;
             const double haze = std::clamp(
-                look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 + bend * look.haze_crinkle * (c0 - 0.5)) *
-                    (1 + 2 * look.haze_variation * (value_noise(b.x() * haze_f, b.y() * haze_f, haze_seed) - 0.5)),
+                look.haze * (1 + 0.9 * (1 / cosv - 1)) *
+                    (1 + bend * look.haze_crinkle * (c0 - 0.5)) *
+                    (1 + 2 * look.haze_variation *
+                             (value_noise(b.x() * haze_f, b.y() * haze_f, haze_seed) - 0.5)),
                 0.0, 0.92);
             double spec = 0;
             for (const auto& L : lights) {
@@ -609,11 +535,13 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             const bool zip = std::abs(b.y() - y_zip) < 0.5 * look.zip_width_m;
             // The flat flange outside the seal is clearer than the crinkled bag.
             const double rim = std::min(half_x - std::abs(b.x()), half_y - std::abs(b.y()));
-            const double clear = look.rim_width_m > 0 ? std::clamp(rim / look.rim_width_m, 0.0, 1.0) : 1.0;
+            const double clear =
+                look.rim_width_m > 0 ? std::clamp(rim / look.rim_width_m, 0.0, 1.0) : 1.0;
             const double hz = zip ? std::max(haze, look.zip_haze) : haze * (0.35 + 0.65 * clear);
             const Eigen::Vector3d& tc = zip ? zip_tint : tint;
             for (int ch = 0; ch < 3; ++ch)
-              px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] + F * look.reflection + look.specular * spec);
+              px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] +
+                                          F * look.reflection + look.specular * spec);
             if (T.top || dz == 0 || zc < dz) dz = static_cast<float>(zc);
             srow[u] = kSegFilm;
           }
@@ -621,15 +549,18 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       }
     }
   });
-  if (look.blur_sigma_px > 0) cv::GaussianBlur(color_f, color_f, cv::Size(0, 0), look.blur_sigma_px);
+  if (look.blur_sigma_px > 0)
+    cv::GaussianBlur(color_f, color_f, cv::Size(0, 0), look.blur_sigma_px);
   // Sensor noise: a noise field made once per renderer, shifted by a random offset
   // each frame (drawing 2.8 M normal samples per frame cost 10-20 ms).
   cv::RNG cvrng(noise_seed);
   I.ensure_noise();
-  const cv::Vec3f white_level(static_cast<float>(look.white_level_bgr[0]), static_cast<float>(look.white_level_bgr[1]),
+  const cv::Vec3f white_level(static_cast<float>(look.white_level_bgr[0]),
+                              static_cast<float>(look.white_level_bgr[1]),
                               static_cast<float>(look.white_level_bgr[2]));
   {
-    const int du = static_cast<int>(cvrng.uniform(0, I.W)), dv = static_cast<int>(cvrng.uniform(0, I.H));
+    const int du = static_cast<int>(cvrng.uniform(0, I.W)),
+              dv = static_cast<int>(cvrng.uniform(0, I.H));
     cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rr) {
       for (int v = rr.start; v < rr.end; ++v) {
         cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
@@ -662,13 +593,15 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       // About 15 % returns: the upper tail of unit noise, a little rarer on film and lower down.
       const float thr = (film ? 1.15f : 0.95f) + 0.25f * static_cast<float>(v) / I.H;
       if (up.at<float>(v, u) > thr)
-        out.depth_sensor_m.at<float>(v, u) = std::max(0.0f, z + static_cast<float>(cvrng.gaussian(0.012)));
+        out.depth_sensor_m.at<float>(v, u) =
+            std::max(0.0f, z + static_cast<float>(cvrng.gaussian(0.012)));
     }
   }
   return out;
 }
 
-SimCamera::SimCamera(const World& world, std::uint64_t seed) : world_(world), renderer_(world), seed_(seed) {}
+SimCamera::SimCamera(const World& world, std::uint64_t seed)
+    : world_(world), renderer_(world), seed_(seed) {}
 
 std::optional<RgbdFrame> SimCamera::next_frame() {
   if (world_.status().unstable) return std::nullopt;

@@ -1,8 +1,7 @@
 #include "clearbag/sim/texture_stats.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "clearbag/core/errors.hpp"
 

@@ -76,7 +76,8 @@ TEST(SimRenderer, FrameHasTheRealCamerasSizeUnitsAndRanges) {
     double lo = 0, hi = 0;
     cv::minMaxLoc(ch[c], &lo, &hi);
     EXPECT_LE(hi, std::round(255 * look.white_level_bgr[c])) << "channel " << c;
-    EXPECT_GE(hi, std::round(255 * look.white_level_bgr[c]) - 1) << "channel " << c << ": highlights clip";
+    EXPECT_GE(hi, std::round(255 * look.white_level_bgr[c]) - 1)
+        << "channel " << c << ": highlights clip";
   }
   FilmLook neutral;
   neutral.white_level_bgr = Eigen::Vector3d::Ones();
@@ -102,7 +103,8 @@ TEST(SimRenderer, CrinkleFollowsTheFilmsBendFlatFilmStaysAtTheFloor) {
     for (int i = 0; i < nx; ++i) {
       flat.emplace_back(0.02 * i, 0.02 * j, 0.0);
       const double d = 0.02 * std::abs(i - 4);
-      folded.emplace_back(0.02 * 4 + (i < 4 ? -1 : 1) * d * std::cos(half), 0.02 * j, d * std::sin(half));
+      folded.emplace_back(0.02 * 4 + (i < 4 ? -1 : 1) * d * std::cos(half), 0.02 * j,
+                          d * std::sin(half));
     }
   const FilmBendField f = film_bend_field(flat, nx, ny, look);
   for (std::size_t k = 0; k < f.amount.size(); ++k) {
@@ -131,7 +133,8 @@ TEST(SimRealism, DataFrameIsTheResizedCentreQuarter) {
 }
 
 TEST(SimRealism, StatisticsOfKnownFrames) {
-  cv::Mat white(36, 64, CV_8UC3, cv::Scalar(250, 250, 250)), green(36, 64, CV_8UC3, cv::Scalar(60, 120, 20));
+  cv::Mat white(36, 64, CV_8UC3, cv::Scalar(250, 250, 250)),
+      green(36, 64, CV_8UC3, cv::Scalar(60, 120, 20));
   cv::Mat depth = cv::Mat::zeros(36, 64, CV_16UC1);
   depth(cv::Rect(0, 0, 16, 36)).setTo(400);
   const auto a = frame_set_stats({white}, {depth});
@@ -156,7 +159,8 @@ namespace {
 TEST(SimRenderer, ClassicalPlannerFindsTheBallAndAContourOnSimFrames) {
   // The paper's classical planner on simulated frames, as on real ones: the orange ball where the
   // camera model projects the simulated ball, and a grasp contour on the film.
-  for (const auto& [state, seed] : {std::pair{BagState::kFlat, 1}, std::pair{BagState::kCrumpled, 2}}) {
+  for (const auto& [state, seed] :
+       {std::pair{BagState::kFlat, 1}, std::pair{BagState::kCrumpled, 2}}) {
     SimConfig c;
     c.bag = state;
     c.seed = seed;
@@ -177,7 +181,8 @@ TEST(SimRenderer, ClassicalPlannerFindsTheBallAndAContourOnSimFrames) {
     const auto uv = w.camera_model()->world_to_pixel(w.ball_position_W());
     ASSERT_TRUE(uv);
     EXPECT_LT((det.ball->centre_px - *uv).norm(), 15.0) << to_string(state) << " seed " << seed;
-    ASSERT_TRUE(plan.found()) << to_string(state) << " seed " << seed << ": " << plan.no_grasp_reason;
+    ASSERT_TRUE(plan.found()) << to_string(state) << " seed " << seed << ": "
+                              << plan.no_grasp_reason;
     // The chosen contour lies on the bag (ground truth under its centroid).
     const auto p_W = w.camera_model()->pixel_to_world(plan.best().uv_px);
     ASSERT_TRUE(p_W);
@@ -202,7 +207,8 @@ TEST(SimRenderer, RejectsAnInvalidFilmLookNamingTheField) {
   // The mat and noise fields of session 3 are checked too, each by name.
   auto expect_named = [](const FilmLook& bad, const std::string& field) {
     const std::string msg = clearbag::test::config_error([&] { bad.validate(); });
-    EXPECT_NE(msg.find(field), std::string::npos) << "no ConfigError naming " << field << ": " << msg;
+    EXPECT_NE(msg.find(field), std::string::npos)
+        << "no ConfigError naming " << field << ": " << msg;
   };
   FilmLook red;
   red.mat_red_sd = -0.1;
@@ -258,13 +264,15 @@ TEST(SimRealism, RegionStatisticsSplitFramesByColourAndCountEdgesPerRegion) {
 }
 
 TEST(SimRenderer, LookOverridesSetFieldsAndNameBadInput) {
-  const FilmLook l = with_look_overrides(FilmLook{}, "haze=0.3,tint_bgr=0.7/0.71/0.74,long_creases=10");
+  const FilmLook l =
+      with_look_overrides(FilmLook{}, "haze=0.3,tint_bgr=0.7/0.71/0.74,long_creases=10");
   EXPECT_DOUBLE_EQ(l.haze, 0.3);
   EXPECT_DOUBLE_EQ(l.tint_bgr[1], 0.71);
   EXPECT_EQ(l.long_creases, 10);
   EXPECT_DOUBLE_EQ(with_look_overrides(FilmLook{}, "").haze, FilmLook{}.haze);
   auto expect_named = [](const std::string& spec, const std::string& word) {
-    const std::string msg = clearbag::test::input_error([&] { with_look_overrides(FilmLook{}, spec); });
+    const std::string msg =
+        clearbag::test::input_error([&] { with_look_overrides(FilmLook{}, spec); });
     EXPECT_NE(msg.find(word), std::string::npos) << "spec " << spec << ": '" << msg << "'";
   };
   expect_named("hazee=0.3", "hazee");

@@ -3,12 +3,10 @@
 /// the CPU over MuJoCo's scene (MuJoCo 2.2.2 cannot render translucent film with depth), and a
 /// RealSense-like depth model.
 
-#include <opencv2/core.hpp>
-
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,11 +17,17 @@
 namespace clearbag::sim {
 
 /// Ground-truth classes of seg images.
-enum SegClass : std::uint8_t { kSegTable = 0, kSegMat = 1, kSegBall = 2, kSegFilm = 3, kSegRobot = 4 };
+enum SegClass : std::uint8_t {
+  kSegTable = 0,
+  kSegMat = 1,
+  kSegBall = 2,
+  kSegFilm = 3,
+  kSegRobot = 4
+};
 
 /// How the film is shaded (see docs/sim.md, "Rendering"). Colours are BGR in [0, 1].
 struct FilmLook {
-  double haze = 0.40;            ///< milkiness at normal incidence (grows toward grazing angles) [-]
+  double haze = 0.40;  ///< milkiness at normal incidence (grows toward grazing angles) [-]
   /// Where the film bends (FilmBendField), its haze varies with the crinkle by this share of
   /// itself [-] (docs/design/film_texture.md).
   double haze_crinkle = 1.5;
@@ -35,21 +39,21 @@ struct FilmLook {
   /// with the real film's tint 0.66/0.64/0.80 (the default since session 8, with that bag) they are
   /// 189/190/195, 146/175/244, 0.186 (docs/sim.md "Realism").
   Eigen::Vector3d tint_bgr{0.66, 0.64, 0.80};
-  /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings' strip pixels (H > 150, S >
-  /// 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels; with a 0.55 mix of
-  /// 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed through).
-  /// Session 6: with 0.50/0.30/0.92 (sessions 3-7) the strip pixels average 151/108/236 (real
-  /// 139/97/215), with 0.42/0.23/0.82 (the default since session 8) 134/94/216.
+  /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings'
+  /// strip pixels (H > 150, S > 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels;
+  /// with a 0.55 mix of 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed
+  /// through). Session 6: with 0.50/0.30/0.92 (sessions 3-7) the strip pixels average 151/108/236
+  /// (real 139/97/215), with 0.42/0.23/0.82 (the default since session 8) 134/94/216.
   Eigen::Vector3d zip_tint_bgr{0.42, 0.23, 0.82};
   double zip_haze = 0.75;
-  double zip_inset_m = 0.015;    ///< zip strip centre, in from the +y edge of the film [m]
-  double zip_width_m = 0.008;    ///< zip strip width [m]
+  double zip_inset_m = 0.015;     ///< zip strip centre, in from the +y edge of the film [m]
+  double zip_width_m = 0.008;     ///< zip strip width [m]
   double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
   /// The crinkle's wavelengths (20/10/5/2.5 mm ridged noise octaves) times this [-]: 2.5 puts
   /// the finest octave at about one 64x36 pixel (docs/design/film_texture.md).
   double crinkle_scale = 2.5;
-  double reflection = 0.5;       ///< brightness of the reflected surroundings (Fresnel) [-]
-  double specular = 0.45;  ///< strength of the point lights' highlights [-]
+  double reflection = 0.5;  ///< brightness of the reflected surroundings (Fresnel) [-]
+  double specular = 0.45;   ///< strength of the point lights' highlights [-]
   /// The mat's red over green changes from frame to frame by this relative deviation (normal,
   /// clamped to +-2.5 sd): in the recordings the mat's per-frame mean saturation has an sd of 18
   /// (red 55 +- 11 of 255, green 137 +- 7; sim before: 0.5) [-].
@@ -69,10 +73,12 @@ struct FilmLook {
   /// the bag are desaturated (S < 128; sim 1.8 % without the fade, 2.3 % with it) [m].
   double rim_width_m = 0.012;
   /// Camera noise per pixel at full resolution, in luma (the same in all channels) [-] ...
-  double noise_sigma = 0.015;
+  double noise_sigma = 0.013;
   /// ... plus chroma noise of this sigma in Cb and Cr (BT.601: it leaves the grey level unchanged;
   /// one value per pixel pair along a row, as in the YUYV colour stream) [-].
   double noise_chroma_sigma = 0.02;
+  /// 1: the chroma noise in Cb/Cr as above; 0: independent per BGR channel instead [-].
+  double noise_chroma_yuv = 1;
   /// The colour sensor's clipping level per channel, after white balance (BGR, in (0, 1]): a
   /// brighter pixel reads exactly this, without noise, as a saturated pixel of a real sensor does.
   /// Measured on the recordings: their pixels with all channels >= 245 (6.6 % of all) have the
@@ -93,8 +99,8 @@ struct FilmLook {
   /// side, as the real ball under the film is.
   double ball_emission = 0.3;
   double ball_specular = 0.1;
-  int long_creases = 40;         ///< sharp straight creases 4-12 cm long, per layer
-  int medium_creases = 120;      ///< ... and 1.5-4 cm long
+  int long_creases = 40;                ///< sharp straight creases 4-12 cm long, per layer
+  int medium_creases = 120;             ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
   double crease_amplitude = 0.5;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
   /// The haze varies smoothly over the bag by this share of itself, flat film included (smooth
@@ -104,10 +110,10 @@ struct FilmLook {
   double haze_wavelength_m = 0.03;
   /// The crinkle follows the film's geometry: its share of the full crinkle (normal tilt and haze
   /// variation) is this on flat film [-] ...
-  double crinkle_floor = 0.05;
+  double crinkle_floor = 0.1;
   /// ... rising smoothly to 1 where an adjacent triangle's normal turns this far from the film's
   /// smooth normal at a particle [rad].
-  double bend_full_rad = 0.6;
+  double bend_full_rad = 1.0;
   /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
   double shininess_min = 30;
   double shininess_max = 280;
@@ -138,14 +144,15 @@ struct FilmBendField {
 };
 /// From the layer's positions p_W (nx * ny, row-major: j * nx + i). Throws InputError for a grid
 /// smaller than 2 x 2 or a size mismatch.
-FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny, const FilmLook& look);
+FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny,
+                              const FilmLook& look);
 
 struct RenderedFrame {
-  cv::Mat color_bgr;     ///< CV_8UC3, camera size
-  cv::Mat depth_true_m;  ///< CV_32FC1 true depth along the optical axis [m] (film included)
+  cv::Mat color_bgr;       ///< CV_8UC3, camera size
+  cv::Mat depth_true_m;    ///< CV_32FC1 true depth along the optical axis [m] (film included)
   cv::Mat depth_sensor_m;  ///< CV_32FC1 what a RealSense would read [m], 0 = no reading
-  cv::Mat seg;           ///< CV_8UC1 SegClass per pixel (film in front of what it covers)
-  cv::Mat seg_scene;     ///< CV_8UC1 SegClass of the scene behind the film (the ball through it)
+  cv::Mat seg;             ///< CV_8UC1 SegClass per pixel (film in front of what it covers)
+  cv::Mat seg_scene;       ///< CV_8UC1 SegClass of the scene behind the film (the ball through it)
 };
 
 /// Renders one World's camera. Owns an EGL context and MuJoCo's render context; not thread-safe.

@@ -8,12 +8,10 @@
 /// Set functions pool a list of frames (sums over all their region pixels), so a set's value is
 /// not dominated by frames where a region is small.
 
-#include <opencv2/core.hpp>
-
-#include <array>
-#include <vector>
-
 #include <Eigen/Core>
+#include <array>
+#include <opencv2/core.hpp>
+#include <vector>
 
 namespace clearbag::sim {
 
@@ -67,7 +65,8 @@ double orientation_distance(const OrientationHist& a, const OrientationHist& b);
 /// frames. Contours are in image pixels; `px_scale` is image px per reference px (1280x720).
 struct PlannerViewInput {
   std::vector<std::vector<cv::Point>> contours;  ///< the planner's external Canny contours
-  std::vector<double> perimeters_px;  ///< closed arc length per contour [image px]; < 0 = degenerate
+  std::vector<double>
+      perimeters_px;  ///< closed arc length per contour [image px]; < 0 = degenerate
   std::vector<Eigen::Vector2d> centroids_px;  ///< per contour, the planner's centroid [image px]
   double px_scale = 1.0;
   bool has_ball = false;
@@ -81,17 +80,25 @@ struct PlannerViewInput {
 struct PlannerViewSums {
   int frames = 0;
   double edge_pixels = 0, pixels = 0;
-  int long_contours = 0;  ///< contours longer than min_perimeter_ref_px
-  double long_length_ref_px = 0;  ///< their summed perimeters [reference px]
-  int with_ball = 0;      ///< of them, in frames with a ball
+  int long_contours = 0;           ///< contours longer than min_perimeter_ref_px
+  double long_length_ref_px = 0;   ///< their summed perimeters [reference px]
+  int with_ball = 0;               ///< of them, in frames with a ball
   double ball_distance_radii = 0;  ///< summed centroid distance to the ball centre [ball radii]
-  int on_outline = 0;     ///< of them, with at least half their points in the outline band
-  int with_outline = 0;   ///< of them, in frames with an outline band
+  int on_outline = 0;              ///< of them, with at least half their points in the outline band
+  int with_outline = 0;            ///< of them, in frames with an outline band
   double edge_density() const { return pixels > 0 ? edge_pixels / pixels : 0.0; }
-  double long_contours_per_frame() const { return frames > 0 ? double(long_contours) / frames : 0.0; }
-  double mean_length_ref_px() const { return long_contours > 0 ? long_length_ref_px / long_contours : 0.0; }
-  double mean_ball_distance_radii() const { return with_ball > 0 ? ball_distance_radii / with_ball : 0.0; }
-  double outline_share() const { return with_outline > 0 ? double(on_outline) / with_outline : 0.0; }
+  double long_contours_per_frame() const {
+    return frames > 0 ? double(long_contours) / frames : 0.0;
+  }
+  double mean_length_ref_px() const {
+    return long_contours > 0 ? long_length_ref_px / long_contours : 0.0;
+  }
+  double mean_ball_distance_radii() const {
+    return with_ball > 0 ? ball_distance_radii / with_ball : 0.0;
+  }
+  double outline_share() const {
+    return with_outline > 0 ? double(on_outline) / with_outline : 0.0;
+  }
   PlannerViewSums& operator+=(const PlannerViewSums& o);
 };
 

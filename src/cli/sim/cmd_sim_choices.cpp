@@ -7,11 +7,10 @@
 // from colour alone (the boundary between mat-coloured and other pixels), so real and simulated
 // frames are judged by the same rule; on simulated full frames it is also judged by ground truth
 // (the contour's points mapped to the table and their distance to the seal ring).
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clearbag/core/errors.hpp"
@@ -143,15 +142,18 @@ void add_sim_choices_command(CLI::App& sim) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--real", o->real, "Folder of real sessions ('' = none)");
-  cmd->add_option("--n", o->n, "Simulated states per bag state (seeds first-seed ..)")->check(CLI::Range(0, 10000));
+  cmd->add_option("--n", o->n, "Simulated states per bag state (seeds first-seed ..)")
+      ->check(CLI::Range(0, 10000));
   cmd->add_option("--first-seed", o->first_seed, "First seed (default 0: the sweeps' seeds)");
   cmd->add_option("--bag", o->bags, "Comma-separated: flat, crumpled");
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
   cmd->add_option("--planner", o->planner, "classical, classical-exact or classical-depth");
   add_world_options(cmd, o->world, kBagGeometryOptions);
   cmd->add_option("--look", o->look,
-                  "Change the film look for this run: name=value[,name=value] (FilmLook fields; colours b/g/r)");
-  cmd->add_flag("--per-frame", o->per_frame, "One JSON line per frame on stdout before the summary");
+                  "Change the film look for this run: name=value[,name=value] (FilmLook fields; "
+                  "colours b/g/r)");
+  cmd->add_flag("--per-frame", o->per_frame,
+                "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
     const sim::FilmLook look = sim::with_look_overrides(sim::FilmLook{}, o->look);
@@ -198,7 +200,8 @@ void add_sim_choices_command(CLI::App& sim) {
         apply_world_options(o->world, cfg);  // another bag size (--bag-size-cm, --bag-nodes)
         sim::World world(cfg);
         if (!world.prepare(o->cache)) {
-          std::cerr << "choices: seed " << cfg.seed << " " << bag << " unstable: " << world.status().reason << "\n";
+          std::cerr << "choices: seed " << cfg.seed << " " << bag
+                    << " unstable: " << world.status().reason << "\n";
           continue;
         }
         // As a pinch trial renders its first frame: the arm where the World starts it, noise seed
@@ -212,7 +215,8 @@ void add_sim_choices_command(CLI::App& sim) {
         full.camera_model = world.camera_model();
         // Ground truth on the full frame: the chosen contour's points on the table, to the seal.
         std::vector<Eigen::Vector2d> ring;
-        for (int k : world.bag_layout().border_ring()) ring.push_back(world.film_position_W(k).head<2>());
+        for (int k : world.bag_layout().border_ring())
+          ring.push_back(world.film_position_W(k).head<2>());
         const Choice cf = choose(*planner, full, cv::Mat());
         sfull.add(cf);
         double frac_gt = 0, med_mm = std::nan("");
@@ -251,8 +255,8 @@ void add_sim_choices_command(CLI::App& sim) {
         sim_view_parts.back().second.add(small.color_bgr, *view_planner);
         // How well the colour rule finds the film (ground truth: seg, film or ball in front).
         cv::Mat seg64, film64;
-        cv::resize(r.seg(cv::Rect(r.seg.cols / 4, r.seg.rows / 4, r.seg.cols / 2, r.seg.rows / 2)), seg64,
-                   {64, 36}, 0, 0, cv::INTER_NEAREST);
+        cv::resize(r.seg(cv::Rect(r.seg.cols / 4, r.seg.rows / 4, r.seg.cols / 2, r.seg.rows / 2)),
+                   seg64, {64, 36}, 0, 0, cv::INTER_NEAREST);
         film64 = (seg64 == sim::kSegFilm) | (seg64 == sim::kSegBall);
         cv::Mat agree = (film64 != 0) == (mask != 0);
         seg_agree += cv::countNonZero(agree);
@@ -278,12 +282,14 @@ void add_sim_choices_command(CLI::App& sim) {
       std::cerr << "\n";
       out["sim_full_" + bag] = sfull.json();
       out["sim_64x36_" + bag] = s64.json();
-      out["sim_64x36_" + bag]["colour_film_mask_agreement"] = seg_n ? static_cast<double>(seg_agree) / seg_n : 0.0;
+      out["sim_64x36_" + bag]["colour_film_mask_agreement"] =
+          seg_n ? static_cast<double>(seg_agree) / seg_n : 0.0;
     }
     if (sim_view.frames > 0 || !real_view.empty()) {
       out["planner_view_64x36"] = texture_report(real_view, sim_view, sim_view_parts);
       // Only the planner's statistics here (`sim realism` has the texture).
-      for (auto it = out["planner_view_64x36"]["stats"].begin(); it != out["planner_view_64x36"]["stats"].end();) {
+      for (auto it = out["planner_view_64x36"]["stats"].begin();
+           it != out["planner_view_64x36"]["stats"].end();) {
         if (it.key().rfind("planner.", 0) != 0)
           it = out["planner_view_64x36"]["stats"].erase(it);
         else
@@ -295,7 +301,8 @@ void add_sim_choices_command(CLI::App& sim) {
     if (o->json) {
       std::cout << out.dump(2) << "\n";
     } else {
-      for (auto it = out.begin(); it != out.end(); ++it) std::cout << it.key() << ": " << it.value().dump() << "\n";
+      for (auto it = out.begin(); it != out.end(); ++it)
+        std::cout << it.key() << ": " << it.value().dump() << "\n";
     }
   });
 }

@@ -1,10 +1,9 @@
 // clearbag sim realism: simulated frames against the real recordings, through the paper's data
 // pipeline (centre quarter, one linear resize): colour histograms, whites, edges and depth zeros,
 // per colour region, and texture statistics at 64x36 and 256x144 with the real sessions' range.
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -31,12 +30,14 @@ struct ROpts {
 
 // The data-frame sizes the texture is compared at: the data set's, and the authors' intermediate.
 const cv::Size kSizes[] = {{64, 36}, {256, 144}};
-std::string size_name(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+std::string size_name(const cv::Size& s) {
+  return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
 
 struct SimFrames {
-  std::vector<cv::Mat> c64, d64;                 ///< 64x36 colour and depth [mm]
-  std::vector<std::vector<cv::Mat>> by_size;     ///< per kSizes, colour
-  std::vector<bool> crumpled;                    ///< per frame
+  std::vector<cv::Mat> c64, d64;              ///< 64x36 colour and depth [mm]
+  std::vector<std::vector<cv::Mat>> by_size;  ///< per kSizes, colour
+  std::vector<bool> crumpled;                 ///< per frame
 };
 
 // Renders n states (seeds first_seed.., flat and crumpled alternately) as the recordings show the
@@ -63,8 +64,8 @@ SimFrames render_states(const ROpts& r, const sim::FilmLook& look) {
       out.by_size[k].push_back(sim::to_pipeline_frame(f.color_bgr, kSizes[k]));
       if (!r.sim_frames.empty()) {
         std::filesystem::create_directories(r.sim_frames);
-        cv::imwrite(r.sim_frames + "/" + sim::to_string(cfg.bag) + "_" + std::to_string(cfg.seed) + "_" +
-                        size_name(kSizes[k]) + ".png",
+        cv::imwrite(r.sim_frames + "/" + sim::to_string(cfg.bag) + "_" + std::to_string(cfg.seed) +
+                        "_" + size_name(kSizes[k]) + ".png",
                     out.by_size[k].back());
       }
     }
@@ -75,7 +76,8 @@ SimFrames render_states(const ROpts& r, const sim::FilmLook& look) {
 }
 
 // Region statistics (sim/realism.hpp region_stats) of sim and real, side by side.
-nlohmann::json region_report(const std::vector<cv::Mat>& sim_c, const std::vector<cv::Mat>& real_c) {
+nlohmann::json region_report(const std::vector<cv::Mat>& sim_c,
+                             const std::vector<cv::Mat>& real_c) {
   nlohmann::json j;
   const auto rs = sim::region_stats(sim_c), rr = sim::region_stats(real_c);
   // The H x S histogram summed over one axis, in percent (1 decimal).
@@ -83,7 +85,8 @@ nlohmann::json region_report(const std::vector<cv::Mat>& sim_c, const std::vecto
     cv::Mat m;
     cv::reduce(h, m, dim, cv::REDUCE_SUM, CV_32F);
     std::vector<double> v;
-    for (int k = 0; k < static_cast<int>(m.total()); ++k) v.push_back(std::round(1000.0 * m.at<float>(k)) / 10.0);
+    for (int k = 0; k < static_cast<int>(m.total()); ++k)
+      v.push_back(std::round(1000.0 * m.at<float>(k)) / 10.0);
     return v;
   };
   auto put = [&](const sim::RegionStats& x) {
@@ -101,13 +104,15 @@ nlohmann::json region_report(const std::vector<cv::Mat>& sim_c, const std::vecto
     j[name]["sim"] = put(rs[k]);
     j[name]["real"] = put(rr[k]);
     if (cv::sum(rs[k].hsv_hist)[0] > 0 && cv::sum(rr[k].hsv_hist)[0] > 0)
-      j[name]["hsv_bhattacharyya"] = cv::compareHist(rs[k].hsv_hist, rr[k].hsv_hist, cv::HISTCMP_BHATTACHARYYA);
+      j[name]["hsv_bhattacharyya"] =
+          cv::compareHist(rs[k].hsv_hist, rr[k].hsv_hist, cv::HISTCMP_BHATTACHARYYA);
   }
   return j;
 }
 
 // Texture per size: the real sessions whose frames have that size, against the sim frames.
-nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& sessions, std::string& table) {
+nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& sessions,
+                               std::string& table) {
   nlohmann::json j;
   auto planner = vision::make_classical_planner("classical");
   for (std::size_t k = 0; k < std::size(kSizes); ++k) {
@@ -192,21 +197,29 @@ void run_realism(const ROpts& r) {
 }  // namespace
 
 void add_sim_realism_command(CLI::App& sim) {
-  auto* rc = sim.add_subcommand("realism", "Compare rendered states with the real frames (paper npy format)");
+  auto* rc = sim.add_subcommand("realism",
+                                "Compare rendered states with the real frames (paper npy format)");
   auto r = std::make_shared<ROpts>();
-  rc->add_option("--real", r->real, "Folder of real sessions (rgb_frames_K.npy, depth_frames_K.npy)");
-  rc->add_option("--n", r->n, "Random states to render (half flat, half crumpled; 0 = the real side alone)")
+  rc->add_option("--real", r->real,
+                 "Folder of real sessions (rgb_frames_K.npy, depth_frames_K.npy)");
+  rc->add_option("--n", r->n,
+                 "Random states to render (half flat, half crumpled; 0 = the real side alone)")
       ->check(CLI::Range(0, 1000));
   rc->add_option("--first-seed", r->first_seed, "Seed of the first state (default 1000)");
   rc->add_option("--montage", r->montage_path, "Write a sim (top) vs real (bottom) montage PNG");
-  rc->add_option("--sim-montage", r->sim_montage_path, "Write the simulated frames alone (no real frame: safe to commit)");
-  rc->add_option("--sim-frames", r->sim_frames, "Write each simulated data frame (64x36 and 256x144 PNG) into this folder");
+  rc->add_option("--sim-montage", r->sim_montage_path,
+                 "Write the simulated frames alone (no real frame: safe to commit)");
+  rc->add_option("--sim-frames", r->sim_frames,
+                 "Write each simulated data frame (64x36 and 256x144 PNG) into this folder");
   rc->add_flag("--json", r->json, "Print JSON");
   rc->add_option("--look", r->look,
-                 "Change the film look for this run: name=value[,name=value] (FilmLook fields; colours b/g/r)");
+                 "Change the film look for this run: name=value[,name=value] (FilmLook fields; "
+                 "colours b/g/r)");
   rc->add_flag("--regions", r->regions,
-               "Also colour statistics per region (mat, film, ball, zip by one colour rule) for sim and real");
-  rc->add_option("--cache", r->cache, "Folder for settled bag states (default out/sim_cache; '' = settle afresh)");
+               "Also colour statistics per region (mat, film, ball, zip by one colour rule) for "
+               "sim and real");
+  rc->add_option("--cache", r->cache,
+                 "Folder for settled bag states (default out/sim_cache; '' = settle afresh)");
   add_world_options(rc, r->world, kBagGeometryOptions);
   rc->callback([r] { run_realism(*r); });
 }

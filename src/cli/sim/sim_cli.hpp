@@ -1,7 +1,6 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-
 #include <string>
 
 #include "clearbag/sim/sim_config.hpp"
@@ -11,15 +10,16 @@ namespace clearbag::cli {
 /// Options that change the simulated world, one spelling for every `clearbag sim` command that
 /// builds one (world_options.cpp). Unset values leave the SimConfig's defaults.
 struct WorldOptions {
-  std::string bag_size_cm;          ///< --bag-size-cm XxY [cm]; mass scaled by area
-  std::string bag_nodes;            ///< --bag-nodes NXxNY particles per layer
+  std::string bag_size_cm;             ///< --bag-size-cm XxY [cm]; mass scaled by area
+  std::string bag_nodes;               ///< --bag-nodes NXxNY particles per layer
   double ball_contact_radius_mm = -1;  ///< --ball-contact-radius-mm (> 0 to set) [mm]
-  double h_min_scale = 1.0;         ///< --h-min-scale: CaptureParams::h_min_m x this
-  double tape_fold_share = -1;      ///< --tape-fold-share: CaptureParams::tape_fold_force_share (>= 0 to set)
-  double solver_tolerance = -1;     ///< --solver-tolerance (> 0 to set)
-  int solver_iterations = -1;       ///< --solver-iterations (> 0 to set)
-  double episode_timestep_ms = -1;  ///< --episode-timestep-ms (>= 0 to set) [ms]
-  int episode_iterations = -1;      ///< --episode-iterations (>= 0 to set)
+  double h_min_scale = 1.0;            ///< --h-min-scale: CaptureParams::h_min_m x this
+  double tape_fold_share =
+      -1;  ///< --tape-fold-share: CaptureParams::tape_fold_force_share (>= 0 to set)
+  double solver_tolerance = -1;            ///< --solver-tolerance (> 0 to set)
+  int solver_iterations = -1;              ///< --solver-iterations (> 0 to set)
+  double episode_timestep_ms = -1;         ///< --episode-timestep-ms (>= 0 to set) [ms]
+  int episode_iterations = -1;             ///< --episode-iterations (>= 0 to set)
   double episode_film_damping_scale = -1;  ///< --episode-film-damping-scale (>= 0 to set)
   double lift_drag_reference_s = -1;       ///< --lift-drag-reference-s (>= 0 to set) [s]
   double max_speed_m_s = -1;               ///< --max-speed (> 0 to set) [m/s]
@@ -29,9 +29,10 @@ struct WorldOptions {
 enum WorldOptionGroups : unsigned {
   kBagGeometryOptions = 1,  ///< --bag-size-cm, --bag-nodes, --ball-contact-radius-mm
   kCaptureOptions = 2,      ///< --h-min-scale, --tape-fold-share
-  kNumericsOptions = 4,     ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms, --episode-iterations,
-                            ///< --episode-film-damping-scale, --lift-drag-reference-s, --max-speed,
-                            ///< --max-speed-steps
+  kNumericsOptions =
+      4,  ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms, --episode-iterations,
+          ///< --episode-film-damping-scale, --lift-drag-reference-s, --max-speed,
+          ///< --max-speed-steps
   kAllWorldOptions = 7,
 };
 void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups);

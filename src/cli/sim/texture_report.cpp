@@ -1,11 +1,10 @@
 #include "sim/texture_report.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <iomanip>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "clearbag/sim/realism.hpp"
@@ -31,7 +30,9 @@ cv::Mat boundary_band(const cv::Mat& mask, int half) {
   return dil - ero;
 }
 
-int outline_band_half_px(int width_px) { return std::max(1, static_cast<int>(std::lround(width_px / 64.0))); }
+int outline_band_half_px(int width_px) {
+  return std::max(1, static_cast<int>(std::lround(width_px / 64.0)));
+}
 
 const char* texture_region_name(int r) {
   if (r == 0) return "all";
@@ -48,7 +49,8 @@ void TextureSet::add(const cv::Mat& bgr, vision::ClassicalPlannerBase& planner_r
   for (int r = 1; r < kTextureRegions; ++r) masks[r] = cv::Mat::zeros(bgr.size(), CV_8U);
   for (int v = 0; v < bgr.rows; ++v)
     for (int u = 0; u < bgr.cols; ++u)
-      masks[1 + static_cast<int>(sim::colour_region(hsv.at<cv::Vec3b>(v, u)))].at<std::uint8_t>(v, u) = 255;
+      masks[1 + static_cast<int>(sim::colour_region(hsv.at<cv::Vec3b>(v, u)))].at<std::uint8_t>(
+          v, u) = 255;
   for (int r = 0; r < kTextureRegions; ++r) regions[r] += sim::texture_sums(grey, masks[r]);
   // The classical planner's own view of the frame (its blur, Canny, contours and ball).
   RgbdFrame f;
@@ -95,14 +97,21 @@ std::vector<NamedStat> scalar_stats() {
   std::vector<NamedStat> out;
   for (int r = 0; r < kTextureRegions; ++r) {
     const std::string reg = texture_region_name(r);
-    out.push_back({reg + ".high_band_share", [r](const TextureSet& s) { return s.regions[r].high_band_share(); }});
-    out.push_back({reg + ".mean_abs_laplacian", [r](const TextureSet& s) { return s.regions[r].mean_abs_laplacian(); }});
+    out.push_back({reg + ".high_band_share",
+                   [r](const TextureSet& s) { return s.regions[r].high_band_share(); }});
+    out.push_back({reg + ".mean_abs_laplacian",
+                   [r](const TextureSet& s) { return s.regions[r].mean_abs_laplacian(); }});
   }
-  out.push_back({"planner.edge_density", [](const TextureSet& s) { return s.planner.edge_density(); }});
-  out.push_back({"planner.long_contours_per_frame", [](const TextureSet& s) { return s.planner.long_contours_per_frame(); }});
-  out.push_back({"planner.mean_length_ref_px", [](const TextureSet& s) { return s.planner.mean_length_ref_px(); }});
-  out.push_back({"planner.mean_ball_distance_radii", [](const TextureSet& s) { return s.planner.mean_ball_distance_radii(); }});
-  out.push_back({"planner.outline_share", [](const TextureSet& s) { return s.planner.outline_share(); }});
+  out.push_back(
+      {"planner.edge_density", [](const TextureSet& s) { return s.planner.edge_density(); }});
+  out.push_back({"planner.long_contours_per_frame",
+                 [](const TextureSet& s) { return s.planner.long_contours_per_frame(); }});
+  out.push_back({"planner.mean_length_ref_px",
+                 [](const TextureSet& s) { return s.planner.mean_length_ref_px(); }});
+  out.push_back({"planner.mean_ball_distance_radii",
+                 [](const TextureSet& s) { return s.planner.mean_ball_distance_radii(); }});
+  out.push_back(
+      {"planner.outline_share", [](const TextureSet& s) { return s.planner.outline_share(); }});
   return out;
 }
 
@@ -159,7 +168,8 @@ nlohmann::json texture_report(const std::vector<TextureSet>& real, const Texture
     // The sim within the real range means: no farther from the real frames than a real session is.
     e["within"] = e["sim"].get<double>() <= e["real_max"].get<double>();
     for (const auto& [name, set] : parts)
-      if (set.frames > 0) e["sim_" + name] = sim::orientation_distance(set.regions[r].orientation_hist(), all);
+      if (set.frames > 0)
+        e["sim_" + name] = sim::orientation_distance(set.regions[r].orientation_hist(), all);
     ++total;
     within += e["within"].get<bool>();
     j["stats"][std::string(texture_region_name(r)) + ".orientation_distance"] = e;
@@ -174,7 +184,8 @@ nlohmann::json texture_report(const std::vector<TextureSet>& real, const Texture
 std::string texture_table(const nlohmann::json& rep, const std::string& size_name) {
   std::ostringstream o;
   o << "texture at " << size_name << " (sim " << rep.value("frames_sim", 0) << " frames, real "
-    << rep.value("frames_real", 0) << " frames in " << rep.value("real_sessions", 0) << " sessions)\n";
+    << rep.value("frames_real", 0) << " frames in " << rep.value("real_sessions", 0)
+    << " sessions)\n";
   o << std::fixed << std::setprecision(3);
   for (auto it = rep["stats"].begin(); it != rep["stats"].end(); ++it) {
     const auto& e = it.value();
@@ -188,7 +199,8 @@ std::string texture_table(const nlohmann::json& rep, const std::string& size_nam
     o << "\n";
   }
   if (rep.contains("compared"))
-    o << "  within the real range: " << rep["within_real_range"].get<int>() << " of " << rep["compared"].get<int>() << "\n";
+    o << "  within the real range: " << rep["within_real_range"].get<int>() << " of "
+      << rep["compared"].get<int>() << "\n";
   return o.str();
 }
 

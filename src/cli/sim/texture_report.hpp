@@ -2,9 +2,8 @@
 // Texture statistics of frame sets for `clearbag sim realism` and `clearbag sim choices`: per
 // colour region (sim/realism.hpp's ColourRegion) and as the classical planner sees the frame, with
 // the real sessions' range beside the simulated value (docs/sim_rendering.md).
-#include <nlohmann/json.hpp>
-
 #include <array>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 

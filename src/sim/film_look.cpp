@@ -1,0 +1,171 @@
+// FilmLook's validation and command-line overrides, and the film's bend field (renderer.hpp).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/sim/renderer.hpp"
+
+namespace clearbag::sim {
+
+FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny,
+                              const FilmLook& look) {
+  if (nx < 2 || ny < 2 || p_W.size() != static_cast<std::size_t>(nx) * ny)
+    throw InputError("film_bend_field: expected nx * ny >= 2 x 2 positions");
+  FilmBendField b;
+  auto& N = b.normal;
+  N.assign(p_W.size(), Eigen::Vector3d::Zero());
+  std::vector<std::array<int, 3>> tri;
+  std::vector<Eigen::Vector3d> tri_n;
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int q[4] = {j * nx + i, j * nx + i + 1, (j + 1) * nx + i + 1, (j + 1) * nx + i};
+      for (int t = 0; t < 2; ++t) {
+        const std::array<int, 3> g = {q[0], q[t == 0 ? 1 : 2], q[t == 0 ? 2 : 3]};
+        const Eigen::Vector3d n = (p_W[g[1]] - p_W[g[0]]).cross(p_W[g[2]] - p_W[g[0]]);
+        for (int k : g) N[k] += n;  // area-weighted
+        tri.push_back(g);
+        tri_n.push_back(n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ());
+      }
+    }
+  for (auto& n : N) n = n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ();
+  std::vector<double> max_angle(N.size(), 0.0);
+  for (std::size_t t = 0; t < tri.size(); ++t)
+    for (int k : tri[t])
+      max_angle[k] = std::max(max_angle[k], std::acos(std::clamp(N[k].dot(tri_n[t]), -1.0, 1.0)));
+  b.amount.resize(N.size());
+  for (std::size_t k = 0; k < N.size(); ++k) {
+    const double x = std::clamp(max_angle[k] / look.bend_full_rad, 0.0, 1.0);
+    b.amount[k] = look.crinkle_floor + (1 - look.crinkle_floor) * x * x * (3 - 2 * x);
+  }
+  return b;
+}
+
+void FilmLook::validate() const {
+  auto bad = [](const std::string& field) {
+    throw ConfigError("FilmLook." + field + " is out of range");
+  };
+  if (!(haze >= 0 && haze <= 1)) bad("haze");
+  if (!(haze_crinkle >= 0 && haze_crinkle <= 2)) bad("haze_crinkle");
+  if (!(zip_haze >= 0 && zip_haze <= 1)) bad("zip_haze");
+  if (!(zip_width_m >= 0 && zip_inset_m >= 0)) bad("zip_width_m / zip_inset_m");
+  if (!(crinkle_gain_m >= 0 && crinkle_gain_m < 0.1)) bad("crinkle_gain_m");
+  if (!(crinkle_scale >= 0.25 && crinkle_scale <= 8)) bad("crinkle_scale");
+  if (!(reflection >= 0 && specular >= 0)) bad("reflection / specular");
+  if (!(noise_sigma >= 0 && noise_sigma < 1)) bad("noise_sigma");
+  if (!(mat_red_sd >= 0 && mat_red_sd < 0.4)) bad("mat_red_sd");
+  if (!(noise_chroma_sigma >= 0 && noise_chroma_sigma < 1)) bad("noise_chroma_sigma");
+  if (!(mat_sheen >= 0 && mat_sheen < 1)) bad("mat_sheen");
+  if (!(rim_width_m >= 0 && rim_width_m < 0.05)) bad("rim_width_m");
+  if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
+  if (!(crinkle_floor >= 0 && crinkle_floor <= 1)) bad("crinkle_floor");
+  if (!(bend_full_rad > 0 && bend_full_rad <= M_PI)) bad("bend_full_rad");
+  if (!(shininess_min >= 1 && shininess_max >= shininess_min && shininess_max <= 2000))
+    bad("shininess_min / shininess_max");
+  if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10)) bad("blur_sigma_px");
+  if (!(smooth_normals == 0 || smooth_normals == 1)) bad("smooth_normals");
+  if (!(mat_shading >= 0 && mat_shading < 0.5)) bad("mat_shading");
+  if (!(haze_variation >= 0 && haze_variation <= 1)) bad("haze_variation");
+  if (!(noise_chroma_yuv == 0 || noise_chroma_yuv == 1)) bad("noise_chroma_yuv");
+  if (!(haze_wavelength_m >= 0.005 && haze_wavelength_m <= 1)) bad("haze_wavelength_m");
+  if (!(ball_emission >= 0 && ball_emission <= 1 && ball_specular >= 0 && ball_specular <= 1))
+    bad("ball_emission / ball_specular");
+  if (!(mat_shading_wavelength_m >= 0.005 && mat_shading_wavelength_m <= 1))
+    bad("mat_shading_wavelength_m");
+  if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude)))
+    bad("crease_half_width_m / crease_amplitude");
+  for (int c = 0; c < 3; ++c)
+    if (!(tint_bgr[c] >= 0 && tint_bgr[c] <= 1 && zip_tint_bgr[c] >= 0 && zip_tint_bgr[c] <= 1))
+      bad("tint_bgr / zip_tint_bgr");
+  for (int c = 0; c < 3; ++c)
+    if (!(ball_bgr[c] >= 0 && ball_bgr[c] <= 1)) bad("ball_bgr");
+  for (int c = 0; c < 3; ++c)
+    if (!(white_level_bgr[c] > 0 && white_level_bgr[c] <= 1)) bad("white_level_bgr");
+}
+
+FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
+  std::map<std::string, double*> reals = {
+      {"haze", &look.haze},
+      {"haze_crinkle", &look.haze_crinkle},
+      {"zip_haze", &look.zip_haze},
+      {"zip_inset_m", &look.zip_inset_m},
+      {"zip_width_m", &look.zip_width_m},
+      {"crinkle_gain_m", &look.crinkle_gain_m},
+      {"crinkle_scale", &look.crinkle_scale},
+      {"reflection", &look.reflection},
+      {"specular", &look.specular},
+      {"mat_red_sd", &look.mat_red_sd},
+      {"mat_sheen", &look.mat_sheen},
+      {"rim_width_m", &look.rim_width_m},
+      {"noise_sigma", &look.noise_sigma},
+      {"noise_chroma_sigma", &look.noise_chroma_sigma},
+      {"crease_half_width_m", &look.crease_half_width_m},
+      {"crease_amplitude", &look.crease_amplitude},
+      {"crinkle_floor", &look.crinkle_floor},
+      {"bend_full_rad", &look.bend_full_rad},
+      {"shininess_min", &look.shininess_min},
+      {"shininess_max", &look.shininess_max},
+      {"blur_sigma_px", &look.blur_sigma_px},
+      {"smooth_normals", &look.smooth_normals},
+      {"mat_shading", &look.mat_shading},
+      {"mat_shading_wavelength_m", &look.mat_shading_wavelength_m},
+      {"ball_emission", &look.ball_emission},
+      {"ball_specular", &look.ball_specular},
+      {"haze_variation", &look.haze_variation},
+      {"haze_wavelength_m", &look.haze_wavelength_m},
+      {"noise_chroma_yuv", &look.noise_chroma_yuv}};
+  std::map<std::string, int*> ints = {{"long_creases", &look.long_creases},
+                                      {"medium_creases", &look.medium_creases}};
+  std::map<std::string, Eigen::Vector3d*> colours = {{"tint_bgr", &look.tint_bgr},
+                                                     {"zip_tint_bgr", &look.zip_tint_bgr},
+                                                     {"ball_bgr", &look.ball_bgr},
+                                                     {"white_level_bgr", &look.white_level_bgr}};
+  std::stringstream items(spec);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos)
+      throw InputError("look override '" + item + "': expected name=value");
+    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
+    auto number = [&](const std::string& text) {
+      std::size_t used = 0;
+      double x = 0;
+      try {
+        x = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != text.size() || !std::isfinite(x))
+        throw InputError("look override '" + name + "': '" + text + "' is not a number");
+      return x;
+    };
+    if (auto it = reals.find(name); it != reals.end()) {
+      *it->second = number(value);
+    } else if (auto jt = ints.find(name); jt != ints.end()) {
+      const double x = number(value);
+      if (x != std::floor(x) || std::abs(x) > 1e6)
+        throw InputError("look override '" + name + "': not a whole number");
+      *jt->second = static_cast<int>(x);
+    } else if (auto kt = colours.find(name); kt != colours.end()) {
+      std::stringstream parts(value);
+      std::string part;
+      int ch = 0;
+      Eigen::Vector3d c;
+      while (std::getline(parts, part, '/')) {
+        if (ch == 3) throw InputError("look override '" + name + "': expected b/g/r");
+        c[ch++] = number(part);
+      }
+      if (ch != 3) throw InputError("look override '" + name + "': expected b/g/r");
+      *kt->second = c;
+    } else {
+      throw InputError("look override: unknown FilmLook field '" + name + "'");
+    }
+  }
+  look.validate();
+  return look;
+}
+
+}  // namespace clearbag::sim
