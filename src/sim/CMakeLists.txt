@@ -20,7 +20,9 @@ add_library(clearbag_sim
   renderer.cpp
   sensor_noise.cpp
   sim_camera.cpp
+  film_look.cpp
   realism.cpp
+  texture_stats.cpp
   contacts.cpp
 )
 add_library(clearbag::sim ALIAS clearbag_sim)

@@ -4,10 +4,11 @@
 #include <EGL/eglext.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
-#include <map>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -22,7 +23,8 @@ namespace {
 // Smooth value noise in the bag's own coordinates (for crinkle that moves with the film).
 double hash2(int x, int y, std::uint64_t s) {
   std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^
-                    static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full ^ s * 0x165667B19E3779F9ull;
+                    static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full ^
+                    s * 0x165667B19E3779F9ull;
   h ^= h >> 29;
   h *= 0xBF58476D1CE4E5B9ull;
   h ^= h >> 32;
@@ -32,7 +34,8 @@ double value_noise(double u, double v, std::uint64_t s) {
   const int x = static_cast<int>(std::floor(u)), y = static_cast<int>(std::floor(v));
   const double fx = u - x, fy = v - y;
   const double sx = fx * fx * (3 - 2 * fx), sy = fy * fy * (3 - 2 * fy);
-  const double a = hash2(x, y, s), b = hash2(x + 1, y, s), c = hash2(x, y + 1, s), d = hash2(x + 1, y + 1, s);
+  const double a = hash2(x, y, s), b = hash2(x + 1, y, s), c = hash2(x, y + 1, s),
+               d = hash2(x + 1, y + 1, s);
   return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
 }
 // Ridged multi-octave crinkle [-1, 1] at wavelengths 20/10/5/2.5 mm times `scale` (u, v in metres).
@@ -64,13 +67,14 @@ struct CrinkleMap {
     gx = gy = c;
     cv::parallel_for_(cv::Range(0, ny), [&](const cv::Range& r) {
       for (int j = r.start; j < r.end; ++j)
-        for (int i = 0; i < nx; ++i) c[j * nx + i] = static_cast<float>(crinkle(x0 + i * step, y0 + j * step, seed, scale));
+        for (int i = 0; i < nx; ++i)
+          c[j * nx + i] = static_cast<float>(crinkle(x0 + i * step, y0 + j * step, seed, scale));
     });
   }
   // Sharp straight creases (the long folds of a used bag): a tent profile of half-width w along
   // random segments, added to c.
-  void add_creases(int count, double len_min_m, double len_max_m, double half_width_m, double amplitude,
-                   std::mt19937_64& rng) {
+  void add_creases(int count, double len_min_m, double len_max_m, double half_width_m,
+                   double amplitude, std::mt19937_64& rng) {
     std::uniform_real_distribution<double> U(0.0, 1.0);
     for (int n = 0; n < count; ++n) {
       const Eigen::Vector2d a(x0 + U(rng) * (nx - 1) * step, y0 + U(rng) * (ny - 1) * step);
@@ -78,16 +82,21 @@ struct CrinkleMap {
       const Eigen::Vector2d d(std::cos(ang), std::sin(ang));
       const Eigen::Vector2d b = a + len * d;
       const double amp = amplitude * (0.5 + 0.5 * U(rng)) * (U(rng) < 0.5 ? -1.0 : 1.0);
-      const int i0 = std::max(0, static_cast<int>((std::min(a.x(), b.x()) - half_width_m - x0) / step));
-      const int i1 = std::min(nx - 1, static_cast<int>((std::max(a.x(), b.x()) + half_width_m - x0) / step) + 1);
-      const int j0 = std::max(0, static_cast<int>((std::min(a.y(), b.y()) - half_width_m - y0) / step));
-      const int j1 = std::min(ny - 1, static_cast<int>((std::max(a.y(), b.y()) + half_width_m - y0) / step) + 1);
+      const int i0 =
+          std::max(0, static_cast<int>((std::min(a.x(), b.x()) - half_width_m - x0) / step));
+      const int i1 = std::min(
+          nx - 1, static_cast<int>((std::max(a.x(), b.x()) + half_width_m - x0) / step) + 1);
+      const int j0 =
+          std::max(0, static_cast<int>((std::min(a.y(), b.y()) - half_width_m - y0) / step));
+      const int j1 = std::min(
+          ny - 1, static_cast<int>((std::max(a.y(), b.y()) + half_width_m - y0) / step) + 1);
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
           const Eigen::Vector2d p(x0 + i * step, y0 + j * step);
           const double t = std::clamp((p - a).dot(d), 0.0, len);
           const double dist = (a + t * d - p).norm();
-          if (dist < half_width_m) c[j * nx + i] += static_cast<float>(amp * (1 - dist / half_width_m));
+          if (dist < half_width_m)
+            c[j * nx + i] += static_cast<float>(amp * (1 - dist / half_width_m));
         }
     }
   }
@@ -101,7 +110,8 @@ struct CrinkleMap {
       }
   }
   void sample(double x, double y, float& c_out, float& gx_out, float& gy_out) const {
-    const double fx = std::clamp((x - x0) / step, 0.0, nx - 1.001), fy = std::clamp((y - y0) / step, 0.0, ny - 1.001);
+    const double fx = std::clamp((x - x0) / step, 0.0, nx - 1.001),
+                 fy = std::clamp((y - y0) / step, 0.0, ny - 1.001);
     const int i = static_cast<int>(fx), j = static_cast<int>(fy);
     const float ax = static_cast<float>(fx - i), ay = static_cast<float>(fy - j);
     const std::size_t k = static_cast<std::size_t>(j) * nx + i;
@@ -115,6 +125,28 @@ struct CrinkleMap {
     gy_out = bil(gy);
   }
 };
+
+// Both film layers' bend fields (film_bend_field), bottom then top.
+struct FilmBend {
+  std::vector<Eigen::Vector3d> normal[2];
+  std::vector<double> amount[2];
+};
+FilmBend film_bend_of(const World& world, const FilmLook& look) {
+  const auto& bag = world.bag_layout();
+  const std::vector<Eigen::Vector3d> P = world.film_positions_W();
+  FilmBend b;
+  for (int l = 0; l < 2; ++l) {
+    const FilmLayer layer = l ? FilmLayer::kTop : FilmLayer::kBottom;
+    std::vector<Eigen::Vector3d> grid;
+    grid.reserve(static_cast<std::size_t>(bag.nodes_x) * bag.nodes_y);
+    for (int j = 0; j < bag.nodes_y; ++j)
+      for (int i = 0; i < bag.nodes_x; ++i) grid.push_back(P[bag.index(i, j, layer)]);
+    FilmBendField f = film_bend_field(grid, bag.nodes_x, bag.nodes_y, look);
+    b.normal[l] = std::move(f.normal);
+    b.amount[l] = std::move(f.amount);
+  }
+  return b;
+}
 
 }  // namespace
 
@@ -137,10 +169,13 @@ struct Renderer::Impl {
     const auto& bp = world.config().bag_params;
     const std::uint64_t seed = world.config().seed * 31 + 7;
     for (int l = 0; l < 2; ++l) {
-      crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005, seed + (l == 1 ? 100 : 0), look.crinkle_scale);
+      crinkle[l].build(0.5 * bp.size_x_m + 0.005, 0.5 * bp.size_y_m + 0.005, 0.0005,
+                       seed + (l == 1 ? 100 : 0), look.crinkle_scale);
       std::mt19937_64 rng(seed * 7 + l);
-      crinkle[l].add_creases(look.long_creases, 0.04, 0.12, look.crease_half_width_m, look.crease_amplitude, rng);
-      crinkle[l].add_creases(look.medium_creases, 0.015, 0.04, look.crease_half_width_m, 0.6 * look.crease_amplitude, rng);
+      crinkle[l].add_creases(look.long_creases, 0.04, 0.12, look.crease_half_width_m,
+                             look.crease_amplitude, rng);
+      crinkle[l].add_creases(look.medium_creases, 0.015, 0.04, look.crease_half_width_m,
+                             0.6 * look.crease_amplitude, rng);
       crinkle[l].finish();
     }
     crinkle_ready = true;
@@ -152,47 +187,88 @@ struct Renderer::Impl {
     sheen.create(H, W, CV_32FC1);
     const Eigen::Matrix3d R_WC = camera.X_WC().linear();
     const auto& K = camera.intrinsics();
-    const double grazing_centre = 1.0 - std::abs(R_WC.col(2).z());  // at the image centre: no change
+    const double grazing_centre =
+        1.0 - std::abs(R_WC.col(2).z());  // at the image centre: no change
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        const Eigen::Vector3d d_W = R_WC * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
-        sheen.at<float>(v, u) =
-            static_cast<float>(look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
+        const Eigen::Vector3d d_W =
+            R_WC * Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        sheen.at<float>(v, u) = static_cast<float>(
+            look.mat_sheen * (1.0 - std::abs(d_W.z()) / d_W.norm() - grazing_centre));
+      }
+    // The cloth's gentle undulation: smooth value noise (two octaves, the finer at half the
+    // wavelength and 0.4 of the amplitude) scaling the mat's brightness by 1 + mat_shading x it.
+    mat_shade.create(H, W, CV_32FC1);
+    const double f = 1.0 / (look.mat_shading_wavelength_m * 2200.0);  // 22 px/cm at the table
+    const std::uint64_t s = world.config().seed * 131 + 17;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const double n = (value_noise(u * f, v * f, s) - 0.5) +
+                         0.4 * (value_noise(2 * u * f, 2 * v * f, s + 1) - 0.5);
+        mat_shade.at<float>(v, u) = static_cast<float>(1.0 + look.mat_shading * 2.0 * n);
       }
   }
+  cv::Mat
+      mat_shade;  // CV_32FC1 the mat cloth's brightness factor per pixel (FilmLook::mat_shading)
   void ensure_noise() {
     if (!noise.empty()) return;
     noise.create(H, W, CV_32FC3);
     cv::RNG r(0x5EED5EEDull + world.config().seed);
-    // Mostly luminance (the same in all channels), a little colour: the camera's chroma noise is
-    // suppressed (FilmLook::noise_chroma_sigma).
-    cv::Mat luma(H, W, CV_32FC1);
+    // Luma noise (the same in all channels) plus chroma noise in Cb and Cr (BT.601), which leaves
+    // the grey level unchanged: the colour stream is YUYV, so the chroma is shared by pixel pairs
+    // along a row (FilmLook::noise_sigma, noise_chroma_sigma).
+    cv::Mat luma(H, W, CV_32FC1), cb(H, (W + 1) / 2, CV_32FC1), cr(H, (W + 1) / 2, CV_32FC1);
     r.fill(luma, cv::RNG::NORMAL, 0.0, look.noise_sigma);
-    r.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
-    cv::Mat luma3;
-    cv::merge(std::vector<cv::Mat>{luma, luma, luma}, luma3);
-    noise += luma3;
+    r.fill(cb, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+    r.fill(cr, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+    if (look.noise_chroma_yuv == 0) {  // independent per channel instead (no chroma subsampling)
+      r.fill(noise, cv::RNG::NORMAL, 0.0, look.noise_chroma_sigma);
+      cv::Mat luma3;
+      cv::merge(std::vector<cv::Mat>{luma, luma, luma}, luma3);
+      noise += luma3;
+      return;
+    }
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const float y = luma.at<float>(v, u), b = cb.at<float>(v, u / 2),
+                    c = cr.at<float>(v, u / 2);
+        noise.at<cv::Vec3f>(v, u) =
+            cv::Vec3f(y + 1.772f * b, y - 0.344136f * b - 0.714136f * c, y + 1.402f * c);
+      }
   }
   explicit Impl(const World& w)
       : world(w),
         W(w.config().camera.width_px),
         H(w.config().camera.height_px),
         camera(make_camera_model(w.config().camera, -0.015)) {
-    auto get_platform_display =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (!get_platform_display) throw std::runtime_error("clearbag sim renderer: no eglGetPlatformDisplayEXT");
+    auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+        eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    if (!get_platform_display)
+      throw std::runtime_error("clearbag sim renderer: no eglGetPlatformDisplayEXT");
     display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (display == EGL_NO_DISPLAY || !eglInitialize(display, nullptr, nullptr))
       throw std::runtime_error("clearbag sim renderer: cannot open the EGL surfaceless display");
-    const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_DEPTH_SIZE, 24,
-                              EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+    const EGLint attribs[] = {EGL_SURFACE_TYPE,
+                              EGL_PBUFFER_BIT,
+                              EGL_RED_SIZE,
+                              8,
+                              EGL_GREEN_SIZE,
+                              8,
+                              EGL_BLUE_SIZE,
+                              8,
+                              EGL_DEPTH_SIZE,
+                              24,
+                              EGL_RENDERABLE_TYPE,
+                              EGL_OPENGL_BIT,
+                              EGL_NONE};
     EGLConfig cfg;
     EGLint n = 0;
     if (!eglChooseConfig(display, attribs, &cfg, 1, &n) || n < 1)
       throw std::runtime_error("clearbag sim renderer: no EGL config");
     eglBindAPI(EGL_OPENGL_API);
     context = eglCreateContext(display, cfg, EGL_NO_CONTEXT, nullptr);
-    if (context == EGL_NO_CONTEXT || !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
+    if (context == EGL_NO_CONTEXT ||
+        !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
       throw std::runtime_error("clearbag sim renderer: cannot make an EGL context current");
     mjv_defaultScene(&scn);
     mjr_defaultContext(&con);
@@ -218,87 +294,6 @@ struct Renderer::Impl {
   }
 };
 
-void FilmLook::validate() const {
-  auto bad = [](const std::string& field) { throw ConfigError("FilmLook." + field + " is out of range"); };
-  if (!(haze >= 0 && haze <= 1)) bad("haze");
-  if (!(haze_crinkle >= 0 && haze_crinkle <= 2)) bad("haze_crinkle");
-  if (!(zip_haze >= 0 && zip_haze <= 1)) bad("zip_haze");
-  if (!(zip_width_m >= 0 && zip_inset_m >= 0)) bad("zip_width_m / zip_inset_m");
-  if (!(crinkle_gain_m >= 0 && crinkle_gain_m < 0.1)) bad("crinkle_gain_m");
-  if (!(crinkle_scale >= 0.25 && crinkle_scale <= 8)) bad("crinkle_scale");
-  if (!(reflection >= 0 && specular >= 0)) bad("reflection / specular");
-  if (!(noise_sigma >= 0 && noise_sigma < 1)) bad("noise_sigma");
-  if (!(mat_red_sd >= 0 && mat_red_sd < 0.4)) bad("mat_red_sd");
-  if (!(noise_chroma_sigma >= 0 && noise_chroma_sigma < 1)) bad("noise_chroma_sigma");
-  if (!(mat_sheen >= 0 && mat_sheen < 1)) bad("mat_sheen");
-  if (!(rim_width_m >= 0 && rim_width_m < 0.05)) bad("rim_width_m");
-  if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
-  if (!(crease_half_width_m > 0 && std::isfinite(crease_amplitude))) bad("crease_half_width_m / crease_amplitude");
-  for (int c = 0; c < 3; ++c)
-    if (!(tint_bgr[c] >= 0 && tint_bgr[c] <= 1 && zip_tint_bgr[c] >= 0 && zip_tint_bgr[c] <= 1))
-      bad("tint_bgr / zip_tint_bgr");
-  for (int c = 0; c < 3; ++c)
-    if (!(ball_bgr[c] >= 0 && ball_bgr[c] <= 1)) bad("ball_bgr");
-  for (int c = 0; c < 3; ++c)
-    if (!(white_level_bgr[c] > 0 && white_level_bgr[c] <= 1)) bad("white_level_bgr");
-}
-
-FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
-  std::map<std::string, double*> reals = {
-      {"haze", &look.haze}, {"haze_crinkle", &look.haze_crinkle}, {"zip_haze", &look.zip_haze},
-      {"zip_inset_m", &look.zip_inset_m}, {"zip_width_m", &look.zip_width_m},
-      {"crinkle_gain_m", &look.crinkle_gain_m}, {"crinkle_scale", &look.crinkle_scale}, {"reflection", &look.reflection}, {"specular", &look.specular},
-      {"mat_red_sd", &look.mat_red_sd}, {"mat_sheen", &look.mat_sheen}, {"rim_width_m", &look.rim_width_m},
-      {"noise_sigma", &look.noise_sigma}, {"noise_chroma_sigma", &look.noise_chroma_sigma},
-      {"crease_half_width_m", &look.crease_half_width_m}, {"crease_amplitude", &look.crease_amplitude}};
-  std::map<std::string, int*> ints = {{"long_creases", &look.long_creases}, {"medium_creases", &look.medium_creases}};
-  std::map<std::string, Eigen::Vector3d*> colours = {
-      {"tint_bgr", &look.tint_bgr}, {"zip_tint_bgr", &look.zip_tint_bgr}, {"ball_bgr", &look.ball_bgr},
-      {"white_level_bgr", &look.white_level_bgr}};
-  std::stringstream items(spec);
-  std::string item;
-  while (std::getline(items, item, ',')) {
-    if (item.empty()) continue;
-    const auto eq = item.find('=');
-    if (eq == std::string::npos) throw InputError("look override '" + item + "': expected name=value");
-    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
-    auto number = [&](const std::string& text) {
-      std::size_t used = 0;
-      double x = 0;
-      try {
-        x = std::stod(text, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != text.size() || !std::isfinite(x))
-        throw InputError("look override '" + name + "': '" + text + "' is not a number");
-      return x;
-    };
-    if (auto it = reals.find(name); it != reals.end()) {
-      *it->second = number(value);
-    } else if (auto jt = ints.find(name); jt != ints.end()) {
-      const double x = number(value);
-      if (x != std::floor(x) || std::abs(x) > 1e6) throw InputError("look override '" + name + "': not a whole number");
-      *jt->second = static_cast<int>(x);
-    } else if (auto kt = colours.find(name); kt != colours.end()) {
-      std::stringstream parts(value);
-      std::string part;
-      int ch = 0;
-      Eigen::Vector3d c;
-      while (std::getline(parts, part, '/')) {
-        if (ch == 3) throw InputError("look override '" + name + "': expected b/g/r");
-        c[ch++] = number(part);
-      }
-      if (ch != 3) throw InputError("look override '" + name + "': expected b/g/r");
-      *kt->second = c;
-    } else {
-      throw InputError("look override: unknown FilmLook field '" + name + "'");
-    }
-  }
-  look.validate();
-  return look;
-}
-
 Renderer::Renderer(const World& world, const FilmLook& look) : impl_(nullptr) {
   look.validate();
   impl_ = std::make_unique<Impl>(world);
@@ -323,6 +318,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     mjvGeom& g = I.scn.geoms[k];
     if (g.objtype != mjOBJ_GEOM || g.objid != ball_geom) continue;
     for (int ch = 0; ch < 3; ++ch) g.rgba[ch] = static_cast<float>(I.look.ball_bgr[2 - ch]);
+    g.emission = static_cast<float>(I.look.ball_emission);
+    g.specular = static_cast<float>(I.look.ball_specular);
   }
   mjr_render(vp, &I.scn, &I.con);
   cv::Mat rgb(I.H, I.W, CV_8UC3), depth_buf(I.H, I.W, CV_32FC1);
@@ -358,9 +355,12 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
         if (idx < 0 || idx >= I.scn.ngeom) continue;
         const auto& g = I.scn.geoms[idx];
         if (g.objtype != mjOBJ_GEOM) continue;
-        if (g.objid == mat_geom) out.seg.at<std::uint8_t>(v, u) = kSegMat;
-        else if (g.objid == ball_geom) out.seg.at<std::uint8_t>(v, u) = kSegBall;
-        else if (g.objid != table_geom) out.seg.at<std::uint8_t>(v, u) = kSegRobot;
+        if (g.objid == mat_geom)
+          out.seg.at<std::uint8_t>(v, u) = kSegMat;
+        else if (g.objid == ball_geom)
+          out.seg.at<std::uint8_t>(v, u) = kSegBall;
+        else if (g.objid != table_geom)
+          out.seg.at<std::uint8_t>(v, u) = kSegRobot;
       }
     }
   });
@@ -376,7 +376,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   const int n_lights = 3 + static_cast<int>(U(rng) * 3);
   for (int l = 0; l < n_lights; ++l)
     lights.emplace_back(0.545 + 1.2 * (U(rng) - 0.5), 0.086 + 1.2 * (U(rng) - 0.5), 1.2 + U(rng));
-  const double shininess = 30 + 250 * U(rng);
+  const double shininess =
+      I.look.shininess_min + (I.look.shininess_max - I.look.shininess_min) * U(rng);
   const double exposure = 1.0 + 0.16 * (U(rng) - 0.5);
   const double spec_cutoff = std::exp(std::log(1e-4) / shininess);  // nh^shininess < 1e-4 below
   cv::Mat color_f;
@@ -393,39 +394,50 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
         cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
         const std::uint8_t* srow = out.seg_scene.ptr<std::uint8_t>(v);
         const float* sh = I.sheen.ptr<float>(v);
+        const float* shade = I.mat_shade.ptr<float>(v);
         for (int u = 0; u < I.W; ++u) {
           if (srow[u] != kSegMat) continue;
           row[u][2] *= red;
-          for (int ch = 0; ch < 3; ++ch) row[u][ch] += sh[u];
+          for (int ch = 0; ch < 3; ++ch) row[u][ch] = row[u][ch] * shade[u] + sh[u];
         }
       }
     });
   }
   const Eigen::Vector3d tint = look.tint_bgr, zip_tint = look.zip_tint_bgr;
   const double y_zip = 0.5 * I.world.config().bag_params.size_y_m - look.zip_inset_m;
-  const double half_x = 0.5 * I.world.config().bag_params.size_x_m, half_y = 0.5 * I.world.config().bag_params.size_y_m;
+  const double half_x = 0.5 * I.world.config().bag_params.size_x_m,
+               half_y = 0.5 * I.world.config().bag_params.size_y_m;
   // Triangles in drawing order (bottom layer first), projected once.
   struct Tri {
     Eigen::Vector3d P[3];
     double zc[3];
     Eigen::Vector2d uv[3], bagxy[3];
     Eigen::Vector3d n;
+    Eigen::Vector3d N[3];  // the film's smooth normals at the corners (FilmBend)
+    double bend[3];        // how much crinkle the film carries at the corners [0, 1]
     double area;
     int u0, u1, v0, v1;
     bool top;
   };
   std::vector<Tri> tris;
   tris.reserve(4 * bag.nodes_x * bag.nodes_y);
+  const FilmBend film_bend = film_bend_of(I.world, look);
   for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
+    const int li = layer == FilmLayer::kTop ? 1 : 0;
     for (int j = 0; j + 1 < bag.nodes_y; ++j) {
       for (int i = 0; i + 1 < bag.nodes_x; ++i) {
-        const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer), bag.index(i + 1, j + 1, layer),
-                          bag.index(i, j + 1, layer)};
+        const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer),
+                          bag.index(i + 1, j + 1, layer), bag.index(i, j + 1, layer)};
         for (int tri = 0; tri < 2; ++tri) {
           const int t[3] = {q[0], q[tri == 0 ? 1 : 2], q[tri == 0 ? 2 : 3]};
+          const int g[3] = {j * bag.nodes_x + i,
+                            tri == 0 ? j * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i + 1,
+                            tri == 0 ? (j + 1) * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i};
           Tri T;
           bool ok = true;
           for (int k = 0; k < 3; ++k) {
+            T.N[k] = film_bend.normal[li][g[k]];
+            T.bend[k] = film_bend.amount[li][g[k]];
             T.P[k] = I.world.film_position_W(t[k]);
             const Eigen::Vector3d Pc = X_CW * T.P[k];
             if (Pc.z() < 0.05) ok = false;
@@ -439,12 +451,17 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
           T.n.normalize();
           if (T.n.dot(p_W_eye - T.P[0]) < 0) T.n = -T.n;
           const auto& uv = T.uv;
-          T.area = (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
+          T.area =
+              (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
           if (std::abs(T.area) < 1e-9) continue;
-          T.u0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          T.u1 = std::min(I.W - 1, static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          T.v0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
-          T.v1 = std::min(I.H - 1, static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
+          T.u0 = std::max(
+              0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
+          T.u1 = std::min(I.W - 1,
+                          static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
+          T.v0 = std::max(
+              0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
+          T.v1 = std::min(I.H - 1,
+                          static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
           if (T.u0 > T.u1 || T.v0 > T.v1) continue;
           T.top = layer == FilmLayer::kTop;
           tris.push_back(T);
@@ -455,6 +472,10 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   // Shading in horizontal bands, in parallel: each band draws every triangle in the same order,
   // so a pixel sees the same sequence of layers as a serial pass (the frame does not depend on
   // the number of threads).
+  // The film's haze also varies smoothly over the bag (thicker and thinner, more or less milky),
+  // flat film included: FilmLook::haze_variation over haze_wavelength_m, in the bag's coordinates.
+  const double haze_f = 1.0 / look.haze_wavelength_m;
+  const std::uint64_t haze_seed = I.world.config().seed * 977 + 3;
   const int band_rows = 16;
   const int n_bands = (I.H + band_rows - 1) / band_rows;
   cv::parallel_for_(cv::Range(0, n_bands), [&](const cv::Range& range) {
@@ -471,8 +492,10 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
           std::uint8_t* srow = out.seg.ptr<std::uint8_t>(v);
           for (int u = T.u0; u <= T.u1; ++u) {
             const Eigen::Vector2d p(u, v);
-            const double w0 = ((uv[1] - p).x() * (uv[2] - p).y() - (uv[1] - p).y() * (uv[2] - p).x()) / T.area;
-            const double w1 = ((uv[2] - p).x() * (uv[0] - p).y() - (uv[2] - p).y() * (uv[0] - p).x()) / T.area;
+            const double w0 =
+                ((uv[1] - p).x() * (uv[2] - p).y() - (uv[1] - p).y() * (uv[2] - p).x()) / T.area;
+            const double w1 =
+                ((uv[2] - p).x() * (uv[0] - p).y() - (uv[2] - p).y() * (uv[0] - p).x()) / T.area;
             const double w2 = 1 - w0 - w1;
             if (w0 < 0 || w1 < 0 || w2 < 0) continue;
             const double zc = w0 * T.zc[0] + w1 * T.zc[1] + w2 * T.zc[2];
@@ -484,13 +507,23 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             // (precomputed map, bilinear).
             float c0, gx, gy;
             cm.sample(b.x(), b.y(), c0, gx, gy);
-            const Eigen::Vector3d nn = (T.n - look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
+            // The film's smooth normal, turned to the camera's side of this triangle, and the
+            // crinkle where the film bends (FilmBend).
+            Eigen::Vector3d ns = w0 * T.N[0] + w1 * T.N[1] + w2 * T.N[2];
+            if (ns.dot(T.n) < 0) ns = -ns;
+            ns = ns.norm() > 1e-6 && look.smooth_normals > 0 ? ns.normalized() : T.n;
+            const double bend = w0 * T.bend[0] + w1 * T.bend[1] + w2 * T.bend[2];
+            const Eigen::Vector3d nn =
+                (ns - bend * look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
             const Eigen::Vector3d view = (p_W_eye - pw).normalized();
             const double cosv = std::clamp(nn.dot(view), 0.05, 1.0);
             const double om = 1 - cosv, om2 = om * om;
             const double F = 0.05 + 0.95 * om2 * om2 * om;
             const double haze = std::clamp(
-                look.haze * (1 + 0.9 * (1 / cosv - 1)) * (1 - 0.5 * look.haze_crinkle + look.haze_crinkle * c0),
+                look.haze * (1 + 0.9 * (1 / cosv - 1)) *
+                    (1 + bend * look.haze_crinkle * (c0 - 0.5)) *
+                    (1 + 2 * look.haze_variation *
+                             (value_noise(b.x() * haze_f, b.y() * haze_f, haze_seed) - 0.5)),
                 0.0, 0.92);
             double spec = 0;
             for (const auto& L : lights) {
@@ -502,11 +535,13 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             const bool zip = std::abs(b.y() - y_zip) < 0.5 * look.zip_width_m;
             // The flat flange outside the seal is clearer than the crinkled bag.
             const double rim = std::min(half_x - std::abs(b.x()), half_y - std::abs(b.y()));
-            const double clear = look.rim_width_m > 0 ? std::clamp(rim / look.rim_width_m, 0.0, 1.0) : 1.0;
+            const double clear =
+                look.rim_width_m > 0 ? std::clamp(rim / look.rim_width_m, 0.0, 1.0) : 1.0;
             const double hz = zip ? std::max(haze, look.zip_haze) : haze * (0.35 + 0.65 * clear);
             const Eigen::Vector3d& tc = zip ? zip_tint : tint;
             for (int ch = 0; ch < 3; ++ch)
-              px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] + F * look.reflection + look.specular * spec);
+              px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] +
+                                          F * look.reflection + look.specular * spec);
             if (T.top || dz == 0 || zc < dz) dz = static_cast<float>(zc);
             srow[u] = kSegFilm;
           }
@@ -514,15 +549,18 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       }
     }
   });
-  cv::GaussianBlur(color_f, color_f, cv::Size(0, 0), 0.8);
+  if (look.blur_sigma_px > 0)
+    cv::GaussianBlur(color_f, color_f, cv::Size(0, 0), look.blur_sigma_px);
   // Sensor noise: a noise field made once per renderer, shifted by a random offset
   // each frame (drawing 2.8 M normal samples per frame cost 10-20 ms).
   cv::RNG cvrng(noise_seed);
   I.ensure_noise();
-  const cv::Vec3f white_level(static_cast<float>(look.white_level_bgr[0]), static_cast<float>(look.white_level_bgr[1]),
+  const cv::Vec3f white_level(static_cast<float>(look.white_level_bgr[0]),
+                              static_cast<float>(look.white_level_bgr[1]),
                               static_cast<float>(look.white_level_bgr[2]));
   {
-    const int du = static_cast<int>(cvrng.uniform(0, I.W)), dv = static_cast<int>(cvrng.uniform(0, I.H));
+    const int du = static_cast<int>(cvrng.uniform(0, I.W)),
+              dv = static_cast<int>(cvrng.uniform(0, I.H));
     cv::parallel_for_(cv::Range(0, I.H), [&](const cv::Range& rr) {
       for (int v = rr.start; v < rr.end; ++v) {
         cv::Vec3f* row = color_f.ptr<cv::Vec3f>(v);
@@ -555,7 +593,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
       // About 15 % returns: the upper tail of unit noise, a little rarer on film and lower down.
       const float thr = (film ? 1.15f : 0.95f) + 0.25f * static_cast<float>(v) / I.H;
       if (up.at<float>(v, u) > thr)
-        out.depth_sensor_m.at<float>(v, u) = std::max(0.0f, z + static_cast<float>(cvrng.gaussian(0.012)));
+        out.depth_sensor_m.at<float>(v, u) =
+            std::max(0.0f, z + static_cast<float>(cvrng.gaussian(0.012)));
     }
   }
   return out;
