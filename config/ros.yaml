@@ -4,6 +4,16 @@
 # embeds); names are the C++ field names, which are also the CLI's (`clearbag detect --planner
 # / --config`, `clearbag track --tool-length`). Units: SI (m, rad, s, Hz, N).
 
+# The robot cell, shared by every node (include/clearbag/control/robot_cell.hpp, docs/frames.md
+# "The robot cell"): a preset, a cell JSON file, then single fields over it. A node's own cell/
+# parameters override these.
+clearbag_cell:
+  preset: clearbag              # clearbag (fingertips on the z = -0.015 m plane; the simulation's) | paper (the authors' flange heights: fingertips tool_length_m lower)
+  tool_length_m: 0.15           # right_hand flange to fingertip centre [m]
+  # file: /path/to/cell.json    # a cell JSON file ({"preset": .., "table_z_m": ..}), read before the fields below
+  # table_z_m: -0.028           # table top in W [m] (measured: docs/robot.md "Table height")
+  # grasp_z_m, floor_z_m, lift_p_WE, workspace_min_W, workspace_max_W: see robot_cell.hpp
+
 clearbag_vision_node:
   planner: classical            # classical | classical-exact | classical-depth | border | learned | image_centre (plumbing only)
   planner_config: ""            # JSON config of the classical or border planner, as `clearbag detect --config` ("" = defaults)
@@ -39,9 +49,12 @@ clearbag_control_node:
   proposals_ack_topic: /clearbag/lockstep/proposals_received   # with robot/lockstep: echo of each proposals stamp (std_msgs/Header)
   max_proposal_age_s: 0.5       # proposals older than this are ignored [s] (wall: since arrival; /use_sim_time: since the frame's stamp)
   home_gain_1_s: 1.0            # joint-space gain of the move to q_neutral [1/s]
+  home_speed_ratio: 0.3         # homing's share of each joint's velocity limit, (0, 1] (Intera's move_to_neutral: 0.3)
+  robot_state_topic: /robot/state   # intera_core_msgs/RobotAssemblyState: E-stop, error, disable latch a stop
+  collision_topic: /robot/limb/right/collision_detection_state   # intera_core_msgs/CollisionDetectionState ("" = not watched)
+  require_robot_state: true     # a start needs /robot/state enabled and clear
   collect_hold: home            # home (home first, pull to q_neutral while collecting) | still (as `clearbag sim trial`: no homing, zero velocity, executor on state stamps)
   exit_when_stopped: true       # leave once the safe stop has been held
-  tool_length_m: 0.15           # flange to fingertip centre [m]
   robot:
     joint_state_topic: /robot/joint_states
     command_topic: /robot/limb/right/joint_command
@@ -54,13 +67,17 @@ clearbag_control_node:
       min_position_m: 0.0       # smallest commanded opening [m]
       max_position_m: 0.041667  # largest commanded opening [m] (electric gripper)
     rate_hz: 100.0              # JointCommand rate [Hz], 100..1000 (Sawyer stops the arm after a 0.2 s gap)
-    realtime_priority: 10       # SCHED_FIFO priority of the command thread, 0..99 (0 = normal); warns if refused
+    realtime_priority: 10       # SCHED_FIFO priority of the command thread (and mlockall), 0..99 (0 = normal); warns if refused
+    joint_command_timeout_s: 0.2  # published latched on command_timeout_topic at start (std_msgs/Float64), (0, 1] s
+    command_timeout_topic: /robot/limb/right/joint_command_timeout
+    dry_run: false              # true: joint commands, timeout and gripper commands go under dry_run_prefix; the arm does not move
+    dry_run_prefix: /clearbag/dry_run
     lockstep: false             # simulation only, needs /use_sim_time and rate_hz 200: one cycle per sim-node joint state (docs/ros.md "Lock-step")
     lockstep_cycle_topic: /clearbag/lockstep/cycle   # clearbag_msgs/LockstepCycle after each cycle's JointCommand
     guard:
       joint_state_timeout_s: 0.1    # safe stop when joint states are older [s]
       command_timeout_s: 0.1        # zero velocity when the behaviour's command is older [s]
-      velocity_scale: 1.0           # share of Sawyer's joint velocity limits allowed, (0, 1]
+      velocity_scale: 0.3           # share of Sawyer's joint velocity limits allowed, (0, 1]; the executor's speeds scale with it. 0.3 bring-up, 1.0 the paper's speeds
       position_margin_rad: 0.02     # no motion toward a limit closer than this [rad]
       limit_violation_tol_rad: 0.01 # safe stop when a joint is beyond a limit by more [rad]
       stop_hold_s: 0.1              # zero velocity this long after a stop, then silence [s]
@@ -78,7 +95,6 @@ clearbag_control_node:
     descend_duration_s: 2.0
     lift_duration_s: 5.5
     hold_s: 2.0
-    lift_position_m: [0.6, 0.2, 0.5]
     close_force_n: 10.0
     max_linear_speed_m_s: 0.15
     max_angular_speed_rad_s: 0.45

@@ -6,7 +6,9 @@
      Nothing moves until:  rostopic pub -1 /clearbag/start std_msgs/Empty
      Safe stop:            rostopic pub -1 /clearbag/stop std_msgs/Empty   (or Ctrl-C; keep a hand on the E-stop)
      Args: planner (classical | classical-exact | classical-depth | border | learned), model (learned: its file), record (true: rosbag of the run), bag (its path), gripper (intera: Sawyer's
-     electric gripper through /io/end_effector/right_gripper/*; clearbag: clearbag_msgs topics). -->
+     electric gripper through /io/end_effector/right_gripper/*; clearbag: clearbag_msgs topics),
+     cell (clearbag | paper), velocity_scale (0.3 bring-up, 1.0 the paper's speeds), dry_run (true: the
+     commands go to /clearbag/dry_run/*, the arm does not move), rviz. Bring-up: docs/robot.md. -->
 <launch>
   <arg name="planner" default="classical"/>
   <arg name="model" default=""/>  <!-- planner learned: its model file ("" = the default model) -->
@@ -14,6 +16,10 @@
   <arg name="bag" default="$(env HOME)/clearbag_run.bag"/>
   <arg name="params" default="$(find clearbag)/config/ros.yaml"/>
   <arg name="gripper" default="intera"/>
+  <arg name="cell" default="clearbag"/>          <!-- robot cell preset: clearbag | paper (docs/frames.md "The robot cell") -->
+  <arg name="velocity_scale" default="0.3"/>     <!-- 0.3 bring-up; 1.0 the paper's speeds -->
+  <arg name="dry_run" default="false"/>          <!-- true: commands go to /clearbag/dry_run/*, the arm does not move -->
+  <arg name="rviz" default="false"/>             <!-- true: rviz with config/clearbag.rviz -->
 
   <rosparam command="load" file="$(arg params)"/>
 
@@ -23,7 +29,11 @@
   </node>
   <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
     <param name="robot/gripper" value="$(arg gripper)"/>
+    <param name="robot/guard/velocity_scale" value="$(arg velocity_scale)"/>
+    <param name="robot/dry_run" value="$(arg dry_run)"/>
   </node>
+  <param name="/clearbag_cell/preset" value="$(arg cell)"/>
+  <node pkg="rviz" type="rviz" name="clearbag_rviz" args="-d $(find clearbag)/config/clearbag.rviz" if="$(arg rviz)"/>
 
   <include file="$(find clearbag)/launch/record.launch" if="$(arg record)">
     <arg name="bag" value="$(arg bag)"/>

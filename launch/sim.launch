@@ -41,6 +41,7 @@
   </node>
   <node pkg="clearbag" type="clearbag_control_node" name="clearbag_control_node" output="screen" required="true">
     <param name="behaviour" value="$(arg behaviour)"/>
+    <param name="robot/guard/velocity_scale" value="1.0"/>  <!-- the simulation runs at the paper's speeds -->
     <param name="robot/lockstep" value="true" if="$(arg lockstep)"/>
     <param name="robot/rate_hz" value="200.0" if="$(arg lockstep)"/>
     <param name="collect_hold" value="still" if="$(arg lockstep)"/>

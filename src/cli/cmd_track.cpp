@@ -171,12 +171,12 @@ void run_track(const TrackOptions& opts) {
   TrackOptions o = opts;
   control::ControlConfig cfg;
   if (!o.config_path.empty()) cfg = control::read_control_config(o.config_path);
-  if (!o.tool_opt->count()) o.tool_length_m = cfg.tool_length_m;
+  if (!o.tool_opt->count()) o.tool_length_m = cfg.cell.tool_length_m;
   if (!o.delay_opt->count()) o.delay_cycles = cfg.kinematic_robot.delay_cycles;
   if (!o.noise_opt->count()) o.noise_rad_s = cfg.kinematic_robot.velocity_noise_rad_s;
   if (!o.rate_opt->count()) o.rate_hz = 1.0 / cfg.kinematic_robot.period_s;
   if (o.print_config) {
-    cfg.tool_length_m = o.tool_length_m;
+    cfg.cell.tool_length_m = o.tool_length_m;
     cfg.kinematic_robot.delay_cycles = o.delay_cycles;
     cfg.kinematic_robot.velocity_noise_rad_s = o.noise_rad_s;
     cfg.kinematic_robot.period_s = cfg.executor.controller.period_s = 1.0 / o.rate_hz;

@@ -2,6 +2,8 @@
 # executor, the kinematic robot. Eigen only (through clearbag_core).
 add_library(clearbag_control
   robot_description.cpp
+  robot_cell.cpp
+  homing.cpp
   so3.cpp
   trajectory.cpp
   kinematics.cpp

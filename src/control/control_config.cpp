@@ -7,9 +7,7 @@
 namespace clearbag::control {
 
 void ControlConfig::validate() const {
-  if (!(std::isfinite(tool_length_m) && tool_length_m >= 0.0 && tool_length_m <= 0.5))
-    throw ConfigError("ControlConfig.tool_length_m: expected [0, 0.5] m, got " +
-                      std::to_string(tool_length_m));
+  cell.validate();
   executor.validate();  // includes executor.controller
   denoiser.validate();
   kinematic_robot.validate();

@@ -95,6 +95,8 @@ GraspExecutor::GraspExecutor(const ArmModel& model, const ExecutorConfig& config
 
 void GraspExecutor::start(const GraspPose& grasp, double t_s) {
   grasp_ = grasp;
+  // The grasp plane is the cell's: perception maps pixels onto a plane, the cell says where it is.
+  if (config_.grasp_z_m && std::isfinite(grasp_.p_WG.z())) grasp_.p_WG.z() = *config_.grasp_z_m;
   log_.clear();
   abort_reason_.clear();
   holding_ = false;
@@ -160,6 +162,9 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
     } else if (grasp_.p_WG.z() < config_.controller.floor_z_m) {
       abort(start_t_s_, "grasp unreachable: z = " + fmt(grasp_.p_WG.z()) + " m is below the workspace floor " +
                             fmt(config_.controller.floor_z_m) + " m");
+    } else if (!config_.workspace.contains(grasp_.p_WG) ||
+               !config_.workspace.contains(config_.lift_position_m)) {
+      abort(start_t_s_, "grasp unreachable: the grasp or the lift point is outside the workspace box");
     } else if ((grasp_.p_WG - model_.p_W_shoulder).norm() > model_.max_reach_m ||
                (config_.lift_position_m - model_.p_W_shoulder).norm() > model_.max_reach_m) {
       abort(start_t_s_, "grasp unreachable: beyond the arm's reach of " + fmt(model_.max_reach_m) + " m");

@@ -21,17 +21,31 @@ foreach(pkg IN LISTS CLEARBAG_ROS_PACKAGES)
     break()  # the later packages need the earlier ones (roscpp first)
   endif()
 endforeach()
-set(CLEARBAG_GENCPP /usr/lib/gencpp/gen_cpp.py CACHE FILEPATH "gencpp's generator script")
-set(CLEARBAG_GENCPP_TEMPLATES /usr/share/gencpp CACHE PATH "gencpp's templates")
-if(NOT EXISTS ${CLEARBAG_GENCPP} OR NOT EXISTS ${Python3_EXECUTABLE})
+# gencpp (and genpy for the Python message classes) from the installed ROS: Debian's layout
+# (/usr/lib/gencpp, /usr/share/gencpp), a Noetic install (/opt/ros/noetic/lib/gencpp, its share/),
+# or catkin's next to roscpp's CMake config. Override with -DCLEARBAG_GENCPP=... etc.
+get_filename_component(roscpp_prefix "${roscpp_DIR}/../../.." ABSOLUTE)
+set(gen_prefixes /usr /opt/ros/noetic ${roscpp_prefix})
+find_file(CLEARBAG_GENCPP gen_cpp.py PATHS ${gen_prefixes} PATH_SUFFIXES lib/gencpp NO_DEFAULT_PATH
+          DOC "gencpp's generator script")
+find_path(CLEARBAG_GENCPP_TEMPLATES msg.h.template PATHS ${gen_prefixes} PATH_SUFFIXES share/gencpp
+          NO_DEFAULT_PATH DOC "gencpp's templates")
+find_file(CLEARBAG_GENPY genmsg_py.py PATHS ${gen_prefixes} PATH_SUFFIXES lib/genpy NO_DEFAULT_PATH
+          DOC "genpy's message generator (optional: Python classes for rostopic)")
+if(CLEARBAG_ROS_FOUND AND (NOT CLEARBAG_GENCPP OR NOT CLEARBAG_GENCPP_TEMPLATES OR NOT EXISTS ${Python3_EXECUTABLE}))
   set(CLEARBAG_ROS_FOUND FALSE)
-  list(APPEND CLEARBAG_ROS_MISSING python3-gencpp)
+  list(APPEND CLEARBAG_ROS_MISSING "gencpp (looked in ${gen_prefixes}: set CLEARBAG_GENCPP to gen_cpp.py and "
+                                   "CLEARBAG_GENCPP_TEMPLATES to its template folder; Debian: python3-gencpp)")
 endif()
 if(NOT CLEARBAG_ROS_FOUND)
-  message(WARNING "clearbag_ros skipped: ROS 1 packages not found (${CLEARBAG_ROS_MISSING}); "
-                  "run scripts/setup.sh to install them")
+  if(CLEARBAG_WITH_ROS)
+    message(WARNING "clearbag_ros skipped: ROS 1 not found (${CLEARBAG_ROS_MISSING}). Debian: run "
+                    "scripts/setup.sh; Ubuntu 20.04 + Noetic: source /opt/ros/noetic/setup.bash before cmake "
+                    "(docs/robot.md, \"Build\")")
+  endif()
   return()
 endif()
+message(STATUS "clearbag_ros: gencpp ${CLEARBAG_GENCPP}, genpy ${CLEARBAG_GENPY}")
 
 # --- messages (gencpp without catkin) -------------------------------------------------------
 set(CLEARBAG_MSG_INCLUDE ${CMAKE_BINARY_DIR}/ros_msgs/include)
@@ -58,7 +72,40 @@ foreach(pkg intera_core_msgs clearbag_msgs)
     list(APPEND generated_headers ${out})
   endforeach()
 endforeach()
-add_custom_target(clearbag_ros_msgs DEPENDS ${generated_headers})
+# Python classes (rostopic echo): build/ros_msgs/python/<pkg>/msg, with the package folder under
+# build/ros_msgs/share/<pkg> (package.xml + msg/) for ROS_PACKAGE_PATH; scripts/ros_env.sh sets both.
+set(CLEARBAG_MSG_PYTHON ${CMAKE_BINARY_DIR}/ros_msgs/python)
+set(generated_python)
+if(CLEARBAG_GENPY)
+  foreach(pkg intera_core_msgs clearbag_msgs)
+    file(GLOB msgs CONFIGURE_DEPENDS ${msg_root}/${pkg}/*.msg)
+    set(pkg_py ${CLEARBAG_MSG_PYTHON}/${pkg})
+    set(py_outputs)
+    foreach(msg IN LISTS msgs)
+      get_filename_component(name ${msg} NAME_WE)
+      list(APPEND py_outputs ${pkg_py}/msg/_${name}.py)
+      add_custom_command(
+        OUTPUT ${pkg_py}/msg/_${name}.py
+        COMMAND ${Python3_EXECUTABLE} ${CLEARBAG_GENPY} ${msg} -p ${pkg} -o ${pkg_py}/msg ${msg_search}
+        DEPENDS ${msg} ${msgs}
+        COMMENT "genpy ${pkg}/${name}"
+        VERBATIM)
+    endforeach()
+    add_custom_command(
+      OUTPUT ${pkg_py}/msg/__init__.py ${pkg_py}/__init__.py
+      COMMAND ${Python3_EXECUTABLE} ${CLEARBAG_GENPY} --initpy -p ${pkg} -o ${pkg_py}/msg
+      COMMAND ${CMAKE_COMMAND} -E touch ${pkg_py}/__init__.py
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/ros_msgs/share/${pkg}
+      COMMAND ${CMAKE_COMMAND} -E copy_directory ${msg_root}/${pkg} ${CMAKE_BINARY_DIR}/ros_msgs/share/${pkg}/msg
+      COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_BINARY_DIR}/ros_msgs/share/${pkg}/package.xml -DPKG=${pkg}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/write_package_xml.cmake
+      DEPENDS ${py_outputs}
+      COMMENT "genpy ${pkg} (package)"
+      VERBATIM)
+    list(APPEND generated_python ${py_outputs} ${pkg_py}/msg/__init__.py)
+  endforeach()
+endif()
+add_custom_target(clearbag_ros_msgs ALL DEPENDS ${generated_headers} ${generated_python})
 
 # --- library: adapters, conversions, the safety guard, the node logic ----------------------
 add_library(clearbag_ros
@@ -72,6 +119,8 @@ add_library(clearbag_ros
   bag_camera.cpp
   synthetic_camera.cpp
   intera_gripper.cpp
+  safety_latch.cpp
+  realtime.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)
 add_dependencies(clearbag_ros clearbag_ros_msgs)

@@ -40,6 +40,7 @@ const char* to_string(GuardStatus s) {
     case GuardStatus::kStoppedNonFinite: return "stopped_non_finite";
     case GuardStatus::kStoppedLimitViolation: return "stopped_limit_violation";
     case GuardStatus::kStoppedRequested: return "stopped_requested";
+    case GuardStatus::kStoppedRobotState: return "stopped_robot_state";
   }
   return "unknown";
 }
@@ -80,6 +81,7 @@ GuardOutput CommandGuard::stop(GuardStatus reason, double now_s) {
 
 GuardOutput CommandGuard::step(const GuardInput& in) {
   if (stopped_) return stop(stop_reason_, in.now_s);
+  if (in.robot_stopped) return stop(GuardStatus::kStoppedRobotState, in.now_s);
   if (in.stop_requested) return stop(GuardStatus::kStoppedRequested, in.now_s);
   // Joint state: present, fresh, finite, inside the limits.
   if (!in.state || !(in.now_s - in.state_received_s <= config_.joint_state_timeout_s))

@@ -3,11 +3,9 @@
 namespace clearbag::ros {
 
 GraspBehaviour::GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
-                               const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                               double home_gain_1_s, double home_tolerance_rad, bool sim_trial_timing)
-    : home_(q_home_rad, home_gain_1_s),
-      q_home_(q_home_rad),
-      home_tolerance_rad_(home_tolerance_rad),
+                               const control::ExecutorConfig& executor,
+                               const control::HomingController& homing, bool sim_trial_timing)
+    : home_(homing),
       sim_trial_timing_(sim_trial_timing),
       denoiser_(denoiser),
       executor_(model, executor) {}
@@ -28,7 +26,7 @@ JointVector GraspBehaviour::step(const JointState& state, const std::optional<Gr
   if (!period_set_) period_set_ = executor_.set_control_period(dt_s);
   switch (phase_) {
     case Phase::kHoming:
-      if (!sim_trial_timing_ && (state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)
+      if (!sim_trial_timing_ && !home_.homing().at_home(state.q_rad))
         return home_.step(state, target, dt_s, robot);
       phase_ = Phase::kCollecting;
       [[fallthrough]];

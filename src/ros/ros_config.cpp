@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "clearbag/control/control_config_json.hpp"
 #include "clearbag/core/errors.hpp"
 
 namespace clearbag::ros {
@@ -79,7 +80,8 @@ void read_camera(const ::ros::NodeHandle& nh, RosCameraConfig& c) {
 }
 void read_robot(const ::ros::NodeHandle& nh, RosRobotConfig& r) {
   CLEARBAG_READ_PARAMS(nh, r.joint_state_topic, r.command_topic, r.gripper_command_topic, r.gripper_state_topic,
-                       r.gripper, r.rate_hz, r.realtime_priority, r.lockstep, r.lockstep_cycle_topic);
+                       r.gripper, r.rate_hz, r.realtime_priority, r.lockstep, r.lockstep_cycle_topic,
+                       r.joint_command_timeout_s, r.command_timeout_topic, r.dry_run, r.dry_run_prefix);
   auto& g = r.intera_gripper;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "intera_gripper"), g.command_topic, g.state_topic, g.min_position_m,
                        g.max_position_m);
@@ -149,6 +151,10 @@ void RosRobotConfig::validate() const {
   require(std::isfinite(rate_hz) && rate_hz >= 100.0 && rate_hz <= 1000.0, "robot.rate_hz", rate_hz,
           "in [100, 1000] Hz (Sawyer stops the arm after a 0.2 s gap; its topics run at 100-800 Hz)");
   if (lockstep) require_topic("robot.lockstep_cycle_topic", lockstep_cycle_topic);
+  require(std::isfinite(joint_command_timeout_s) && joint_command_timeout_s > 0 && joint_command_timeout_s <= 1.0,
+          "robot.joint_command_timeout_s", joint_command_timeout_s, "in (0, 1] s");
+  require_topic("robot.command_timeout_topic", command_timeout_topic);
+  if (dry_run) require_topic("robot.dry_run_prefix", dry_run_prefix);
   require(realtime_priority >= 0 && realtime_priority <= 99, "robot.realtime_priority", realtime_priority,
           "in [0, 99] (0 = normal scheduling)");
   guard.validate();
@@ -164,8 +170,10 @@ void ControlNodeConfig::validate() const {
   require(behaviour == "grasp" || behaviour == "home", "behaviour", behaviour, "grasp or home");
   require(positive(home_gain_1_s), "home_gain_1_s", home_gain_1_s, "> 0 1/s");
   require(collect_hold == "home" || collect_hold == "still", "collect_hold", collect_hold, "home or still");
-  require(std::isfinite(tool_length_m) && tool_length_m >= 0 && tool_length_m < 0.5, "tool_length_m",
-          tool_length_m, "in [0, 0.5) m");
+  require(std::isfinite(home_speed_ratio) && home_speed_ratio > 0 && home_speed_ratio <= 1, "home_speed_ratio",
+          home_speed_ratio, "in (0, 1]");
+  require_topic("robot_state_topic", robot_state_topic);
+  cell.validate();
   robot.validate();
   denoiser.validate();
   executor.validate();
@@ -202,8 +210,10 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   ControlNodeConfig c;
   CLEARBAG_READ_PARAMS(nh, c.proposals_topic, c.start_topic, c.stop_topic, c.status_topic, c.proposals_ack_topic,
                        c.max_proposal_age_s, c.behaviour, c.home_gain_1_s, c.collect_hold, c.exit_when_stopped,
-                       c.tool_length_m);
+                       c.home_speed_ratio, c.robot_state_topic, c.collision_topic, c.require_robot_state);
   read_robot(::ros::NodeHandle(nh, "robot"), c.robot);
+  c.cell = load_robot_cell(nh);
+  control::apply_cell(c.cell, c.executor);  // the executor's own parameters below override it
   auto& d = c.denoiser;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "denoiser"), d.window_s, d.max_count, d.neighbour_radius_m,
                        d.theta_bin_rad, d.early_decision, d.early_share, d.early_min_count);
@@ -213,6 +223,43 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
                        e.max_linear_speed_m_s, e.max_angular_speed_rad_s, e.turn_before_carrying);
   c.validate();
   return c;
+}
+
+namespace {
+// One namespace of cell parameters over `cell`.
+void read_cell(const ::ros::NodeHandle& nh, control::RobotCell& cell) {
+  std::string preset, file;
+  read(nh, "preset", preset);
+  read(nh, "file", file);
+  double tool_length_m = cell.tool_length_m;
+  read(nh, "tool_length_m", tool_length_m);
+  if (!file.empty()) cell = control::read_robot_cell(file);
+  if (!preset.empty()) cell = control::robot_cell_preset(preset, tool_length_m);
+  cell.tool_length_m = tool_length_m;  // with a preset: the preset's heights follow it
+  CLEARBAG_READ_PARAMS(nh, cell.table_z_m, cell.grasp_z_m, cell.floor_z_m, cell.lift_p_WE);
+  read(nh, "workspace_min_W", cell.workspace.min_W);
+  read(nh, "workspace_max_W", cell.workspace.max_W);
+}
+}  // namespace
+
+control::RobotCell load_robot_cell(const ::ros::NodeHandle& nh) {
+  control::RobotCell cell;
+  read_cell(::ros::NodeHandle("/clearbag_cell"), cell);
+  read_cell(::ros::NodeHandle(nh, "cell"), cell);
+  try {
+    cell.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("cell parameters: ") + e.what());
+  }
+  return cell;
+}
+
+void scale_executor_speeds(control::ExecutorConfig& e, double velocity_scale) {
+  require(std::isfinite(velocity_scale) && velocity_scale > 0 && velocity_scale <= 1, "velocity_scale",
+          velocity_scale, "in (0, 1]");
+  e.controller.velocity_limit_rad_s *= velocity_scale;
+  e.max_linear_speed_m_s *= velocity_scale;
+  e.max_angular_speed_rad_s *= velocity_scale;
 }
 
 SimNodeConfig load_sim_node_config(const ::ros::NodeHandle& nh) {

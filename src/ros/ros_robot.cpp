@@ -8,6 +8,7 @@
 #include <intera_core_msgs/JointCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64.h>
 
 #include <pthread.h>
 #include <sched.h>
@@ -23,6 +24,7 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
+#include "clearbag/ros/realtime.hpp"
 #include "clearbag/ros/ros_camera.hpp"  // steady_now_s
 
 namespace clearbag::ros {
@@ -42,7 +44,7 @@ struct RosRobot::Impl {
   double gripper_opening_m = 0.0, gripper_force_n = 0.0;
   std::optional<GripperCommand> last_gripper;  // caller's thread only
   double last_gripper_s = 0.0;
-  ::ros::Publisher command_pub, gripper_pub, cycle_pub;
+  ::ros::Publisher command_pub, gripper_pub, cycle_pub, timeout_pub;
 
   mutable std::mutex mutex;
   std::condition_variable cycle_done;
@@ -50,7 +52,7 @@ struct RosRobot::Impl {
   double state_received_s = -std::numeric_limits<double>::infinity();
   std::optional<JointVector> command;
   double command_received_s = 0.0;
-  bool enabled = false, stop_requested = false, quit = false, quiet = false;
+  bool enabled = false, stop_requested = false, robot_stopped = false, quit = false, quiet = false;
   std::uint64_t cycle_counter = 0;  // counts all cycles (waiters wake on change)
   RosRobotStats stats;
   std::thread thread;
@@ -97,6 +99,7 @@ struct RosRobot::Impl {
     in.qdot_rad_s = command;
     in.command_received_s = command_received_s;
     in.stop_requested = stop_requested;
+    in.robot_stopped = robot_stopped;
     const GuardOutput out = guard.step(in);
     ++stats.cycles;
     stats.status = out.status;
@@ -210,13 +213,25 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
     throw ConfigError("robot.lockstep: needs /use_sim_time true (lock-step is for the simulation only)");
   if (config_.lockstep && config_.gripper != "clearbag")
     throw ConfigError("robot.lockstep: needs robot.gripper clearbag (the sim node's gripper)");
-  m.command_pub = nh.advertise<intera_core_msgs::JointCommand>(config_.command_topic, 10);
+  // Dry run: every output to the robot goes to a shadow topic under dry_run_prefix.
+  const std::string out = config_.dry_run_prefix + "/";
+  const std::string command_topic = config_.dry_run ? out + "joint_command" : config_.command_topic;
+  const std::string timeout_topic = config_.dry_run ? out + "joint_command_timeout" : config_.command_timeout_topic;
+  const std::string gripper_topic = config_.dry_run ? out + "gripper_command"
+                                    : config_.gripper == "intera" ? config_.intera_gripper.command_topic
+                                                                  : config_.gripper_command_topic;
+  m.command_pub = nh.advertise<intera_core_msgs::JointCommand>(command_topic, 10);
+  // The robot's command timeout, explicitly and latched, as Limb.set_command_timeout.
+  m.timeout_pub = nh.advertise<std_msgs::Float64>(timeout_topic, 1, true);
+  std_msgs::Float64 timeout;
+  timeout.data = config_.joint_command_timeout_s;
+  m.timeout_pub.publish(timeout);
   if (config_.lockstep)
     m.cycle_pub = nh.advertise<clearbag_msgs::LockstepCycle>(config_.lockstep_cycle_topic, 10);
   if (config_.gripper == "intera")
-    m.gripper_pub = nh.advertise<intera_core_msgs::IOComponentCommand>(config_.intera_gripper.command_topic, 10);
+    m.gripper_pub = nh.advertise<intera_core_msgs::IOComponentCommand>(gripper_topic, 10);
   else
-    m.gripper_pub = nh.advertise<clearbag_msgs::GripperCommand>(config_.gripper_command_topic, 10, true);
+    m.gripper_pub = nh.advertise<clearbag_msgs::GripperCommand>(gripper_topic, 10, true);
   m.state_sub = nh.subscribe<sensor_msgs::JointState>(
       config_.joint_state_topic, 10,
       boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
@@ -266,15 +281,11 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
   }
   if (config_.lockstep) return;  // no command thread: wait_for_next_cycle() publishes each cycle
   m.thread = std::thread([this] { impl_->run(); });
-  if (config_.realtime_priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = config_.realtime_priority;
-    const int err = pthread_setschedparam(m.thread.native_handle(), SCHED_FIFO, &sp);
-    if (err != 0)
-      ROS_WARN("clearbag: could not give the JointCommand thread SCHED_FIFO priority %d (%s); running at normal "
-               "priority: gaps may appear on a busy machine",
-               config_.realtime_priority, std::strerror(err));
-  }
+  const RealtimeResult rt = make_realtime(m.thread, config_.realtime_priority);
+  if (!rt.error.empty())
+    ROS_WARN("clearbag: JointCommand thread: %s; running without it: gaps may appear on a busy machine "
+             "(docs/robot.md, \"Real-time priority\")",
+             rt.error.c_str());
 }
 
 RosRobot::~RosRobot() { shutdown(); }
@@ -378,6 +389,7 @@ void RosRobot::enable() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->guard.reset();
   impl_->stop_requested = false;
+  impl_->robot_stopped = false;
   impl_->quiet = false;
   impl_->command.reset();
   impl_->enabled = true;
@@ -396,6 +408,11 @@ void RosRobot::set_cycle_phase(const std::string& phase, double move_duration_s)
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->cycle_phase = phase;
   impl_->cycle_move_duration_s = move_duration_s;
+}
+
+void RosRobot::stop_for_robot_state() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->robot_stopped = true;
 }
 
 void RosRobot::request_stop() {

@@ -3,9 +3,11 @@
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GraspProposalArray.h>
 #include <intera_core_msgs/JointCommand.h>
+#include <intera_core_msgs/RobotAssemblyState.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
+#include <std_msgs/Float64.h>
 
 #include <algorithm>
 #include <limits>
@@ -32,6 +34,11 @@ class FakeSawyer {
  public:
   explicit FakeSawyer(::ros::NodeHandle& nh) {
     js_pub_ = nh.advertise<sensor_msgs::JointState>("/robot/joint_states", 10);
+    // As Sawyer: /robot/state, latched here, says enabled (the node refuses to start otherwise).
+    robot_state_pub_ = nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 1, true);
+    intera_core_msgs::RobotAssemblyState st;
+    st.enabled = st.ready = st.homed = true;
+    robot_state_pub_.publish(st);
     start_pub_ = nh.advertise<std_msgs::Empty>("/clearbag/start", 1);
     proposals_pub_ = nh.advertise<clearbag_msgs::GraspProposalArray>("/clearbag/proposals", 10);
     cmd_sub_ = nh.subscribe<intera_core_msgs::JointCommand>(
@@ -55,6 +62,7 @@ class FakeSawyer {
     return rt::wait_until(
         [&] {
           return js_pub_.getNumSubscribers() > 0 && start_pub_.getNumSubscribers() > 0 &&
+                 robot_state_pub_.getNumSubscribers() > 0 &&
                  proposals_pub_.getNumSubscribers() > 0 && cmd_sub_.getNumPublishers() > 0;
         },
         timeout_s);
@@ -67,6 +75,19 @@ class FakeSawyer {
     last_state_s_ = rt::now_s();
   }
   void publish_raw(const sensor_msgs::JointState& m) { js_pub_.publish(m); }
+  // /robot/state as Sawyer reports an E-stop (stopped, button pressed, motors disabled), its
+  // release (stopped cleared, still disabled) and a re-enable.
+  void publish_robot_state(bool enabled, bool stopped) {
+    intera_core_msgs::RobotAssemblyState st;
+    st.enabled = st.ready = enabled;
+    st.homed = true;
+    st.stopped = stopped;
+    st.estop_button = stopped ? intera_core_msgs::RobotAssemblyState::ESTOP_BUTTON_PRESSED
+                              : intera_core_msgs::RobotAssemblyState::ESTOP_BUTTON_UNPRESSED;
+    st.estop_source = stopped ? intera_core_msgs::RobotAssemblyState::ESTOP_SOURCE_USER
+                              : intera_core_msgs::RobotAssemblyState::ESTOP_SOURCE_NONE;
+    robot_state_pub_.publish(st);
+  }
   // A message sent right after a connection comes up can be lost in ROS 1: send start a few times
   // (a start while running is ignored by the node).
   void start() {
@@ -91,7 +112,7 @@ class FakeSawyer {
   double last_state_s() const { return last_state_s_; }
 
  private:
-  ::ros::Publisher js_pub_, start_pub_, proposals_pub_;
+  ::ros::Publisher js_pub_, start_pub_, proposals_pub_, robot_state_pub_;
   ::ros::Subscriber cmd_sub_, status_sub_;
   std::mutex mutex_;
   std::vector<Received> commands_;
@@ -254,6 +275,8 @@ TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) 
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
   rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=50.0",
+                                                             // the full limits: the test drives the node to them
+                                                             "_robot/guard/velocity_scale:=1.0", "_home_speed_ratio:=1.0",
                                                              // this test is about values, not staleness
                                                              "_robot/guard/joint_state_timeout_s:=0.5"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
@@ -344,4 +367,153 @@ TEST(ControlNode, SigintSendsZeroVelocityAndExits) {
   ASSERT_GT(cmds.size(), 30u);
   EXPECT_GT(velocity_of(cmds[20].msg).norm(), 0.01);  // it was moving
   EXPECT_TRUE(velocity_of(cmds.back().msg).isZero(0.0)) << "the last command before exit must be zero";
+}
+
+// The robot's E-stop while the arm moves: zero within 0.1 s, a latch that survives the E-stop's
+// release and the re-enable, and motion again only after a new start.
+TEST(ControlNode, RobotEstopStopsWithin0_1sAndNothingMovesAfterReenableUntilANewStart) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/guard/joint_state_timeout_s:=0.5"});
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 30; }, 5.0)) << node.log_tail();
+  ASSERT_GT(velocity_of(robot.commands().back().msg).norm(), 0.01) << "it was not moving";
+  const double t_estop = rt::now_s();
+  robot.publish_robot_state(false, true);
+  ASSERT_TRUE(rt::wait_until([&] { return robot.status().stop_reason == "stopped_robot_state: estop"; }, 2.0))
+      << robot.status().stop_reason << "\n" << node.log_tail();
+  auto cmds = robot.commands();
+  double t_first_zero = -1;
+  for (const auto& c : cmds) {
+    if (c.t_s <= t_estop) continue;
+    const JointVector v = velocity_of(c.msg);
+    if (t_first_zero < 0 && v.isZero(0.0)) t_first_zero = c.t_s;
+    if (t_first_zero >= 0) EXPECT_TRUE(v.isZero(0.0)) << "moved again after the E-stop";
+  }
+  ASSERT_GE(t_first_zero, 0.0) << "no zero command after the E-stop";
+  std::printf("[ measured ] E-stop report -> first zero command %.1f ms\n", 1e3 * (t_first_zero - t_estop));
+  EXPECT_LT(t_first_zero - t_estop, 0.1);
+  // Release and re-enable: the robot may move, but nothing starts it.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.publish_robot_state(false, false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  robot.publish_robot_state(true, false);
+  const std::size_t n_after_stop = robot.n_commands();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  cmds = robot.commands();
+  for (std::size_t i = n_after_stop; i < cmds.size(); ++i)
+    EXPECT_TRUE(velocity_of(cmds[i].msg).isZero(0.0)) << "moved after the re-enable without a start";
+  EXPECT_TRUE(node.running()) << "an E-stop is a pause, not an exit\n" << node.log_tail();
+  EXPECT_EQ(robot.status().state, "waiting_for_start");
+  // A new start: it moves again.
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] {
+    const auto c = robot.commands();
+    return c.size() > n_after_stop && velocity_of(c.back().msg).norm() > 0.01;
+  }, 5.0)) << node.log_tail();
+  EXPECT_EQ(robot.status().state, "running");
+  states.stop();
+  node.stop();
+}
+
+TEST(ControlNode, StartIsRefusedWhileTheRobotIsDisabled) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  robot.publish_robot_state(false, false);  // latched: the node sees a disabled robot
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home"});
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  EXPECT_EQ(robot.n_commands(), 0u) << "moved while the robot reported disabled\n" << node.log_tail();
+  EXPECT_EQ(robot.status().state, "waiting_for_start");
+  robot.publish_robot_state(true, false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  robot.start();
+  EXPECT_TRUE(rt::wait_until([&] { return robot.n_commands() > 0; }, 5.0)) << node.log_tail();
+  states.stop();
+  node.stop();
+}
+
+TEST(ControlNode, HomingNeverExceeds0_3OfAnyJointsVelocityLimit) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  // A large gain and far from home: only the homing controller's ratio holds the speed down (the
+  // guard's own scale is opened to the full limits here).
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=50.0",
+                                                               "_robot/guard/velocity_scale:=1.0"});
+  ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
+  JointVector q = sawyer().q_neutral;
+  q[0] += 1.0;
+  q[1] += 0.4;
+  q[5] -= 0.8;
+  rt::Ticker states(100.0, [&] { robot.publish_state(q); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 100; }, 5.0)) << node.log_tail();
+  states.stop();
+  node.stop();
+  const JointVector vmax = sawyer().velocity_limits();
+  double worst = 0.0;
+  for (const auto& c : robot.commands()) {
+    const JointVector v = velocity_of(c.msg);
+    ASSERT_TRUE(v.allFinite());
+    worst = std::max(worst, (v.cwiseAbs().array() / vmax.array()).maxCoeff());
+  }
+  std::printf("[ measured ] homing: largest command %.4f of a joint's velocity limit\n", worst);
+  EXPECT_LE(worst, 0.3 + 1e-9);
+  EXPECT_GT(worst, 0.29) << "the test never pushed the homing move to its ratio";
+}
+
+TEST(ControlNode, PublishesTheRobotsCommandTimeoutLatchedAndDryRunCommandsGoToTheShadowTopic) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeSawyer robot(graph->nh());
+  std::mutex m;
+  std::optional<double> timeout_s;
+  std::size_t shadow = 0;
+  ::ros::Subscriber timeout_sub = graph->nh().subscribe<std_msgs::Float64>(
+      "/clearbag/dry_run/joint_command_timeout", 1,
+      boost::function<void(const std_msgs::Float64ConstPtr&)>([&](const std_msgs::Float64ConstPtr& x) {
+        std::lock_guard<std::mutex> lock(m);
+        timeout_s = x->data;
+      }));
+  ::ros::Subscriber shadow_sub = graph->nh().subscribe<intera_core_msgs::JointCommand>(
+      "/clearbag/dry_run/joint_command", 100,
+      boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>([&](const intera_core_msgs::JointCommandConstPtr&) {
+        std::lock_guard<std::mutex> lock(m);
+        ++shadow;
+      }));
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/dry_run:=true"});
+  ASSERT_TRUE(rt::wait_until([&] { return shadow_sub.getNumPublishers() > 0; }, 20.0)) << node.log_tail();
+  rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
+  ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return timeout_s.has_value(); }, 5.0))
+      << node.log_tail();
+  EXPECT_DOUBLE_EQ(*timeout_s, 0.2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  robot.start();
+  EXPECT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return shadow > 50; }, 5.0)) << node.log_tail();
+  EXPECT_EQ(robot.n_commands(), 0u) << "a dry run commanded the robot";
+  states.stop();
+  node.stop();
+}
+
+TEST(ControlNode, PublishesTheCommandTimeoutOnInterasTopic) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  std::mutex m;
+  std::optional<double> timeout_s;
+  ::ros::Subscriber sub = graph->nh().subscribe<std_msgs::Float64>(
+      "/robot/limb/right/joint_command_timeout", 1,
+      boost::function<void(const std_msgs::Float64ConstPtr&)>([&](const std_msgs::Float64ConstPtr& x) {
+        std::lock_guard<std::mutex> lock(m);
+        timeout_s = x->data;
+      }));
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/joint_command_timeout_s:=0.15"});
+  ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return timeout_s.has_value(); }, 20.0))
+      << node.log_tail();
+  EXPECT_DOUBLE_EQ(*timeout_s, 0.15);
+  node.stop();
 }

@@ -163,6 +163,7 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   rt::Child& control = graph->start_node(
       "clearbag_control_node",
       {"_behaviour:=grasp", "_robot/guard/joint_state_timeout_s:=0.5",  // see the test above
+       "_robot/guard/velocity_scale:=1.0",                                // the paper's speeds
        "_denoiser/early_min_count:=5", "_executor/move_duration_s:=1.0",
        "_executor/descend_duration_s:=1.0", "_executor/lift_duration_s:=1.0", "_executor/hold_s:=0.5",
        "_executor/max_linear_speed_m_s:=0.5", "_executor/max_angular_speed_rad_s:=0.45"});  // j6 saturates at 0.5
@@ -224,7 +225,8 @@ TEST(EndToEnd, MujocoWorldThroughRosEndsInAGroundTruthTrialOutcome) {
                                                                  "_camera_model/camera_eye_W:=[0.545,-0.139,0.3747]",
                                                                  "_camera_model/camera_target_W:=[0.545,0.086,-0.015]"});
   rt::Child& control = graph->start_node(
-      "clearbag_control_node", {"_behaviour:=grasp", "_robot/realtime_priority:=0", "_denoiser/window_s:=3.0",
+      "clearbag_control_node", {"_behaviour:=grasp", "_robot/realtime_priority:=0", "_robot/guard/velocity_scale:=1.0",
+                                "_denoiser/window_s:=3.0",
                                 "_executor/move_duration_s:=3.0", "_executor/lift_duration_s:=3.0", "_executor/hold_s:=1.0"});
   ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> l(obs.mutex); return obs.state.has_value(); }, 60.0))
       << sim.log_tail();
@@ -355,7 +357,8 @@ LockstepComparison run_lockstep_comparison(clearbag::rostest::RosGraph* graph, c
   if (late_camera_info) vision_args.push_back("_camera/info_topic:=" + relay_topic);
   rt::Child& vision = graph->start_node("clearbag_vision_node", vision_args);
   std::vector<std::string> args{"_behaviour:=grasp", "_collect_hold:=still", "_robot/lockstep:=true",
-                                "_robot/rate_hz:=200", "_robot/realtime_priority:=0"};
+                                "_robot/rate_hz:=200", "_robot/realtime_priority:=0",
+                                "_robot/guard/velocity_scale:=1.0"};  // the sim trial's speeds
   args.insert(args.end(), control_args.begin(), control_args.end());
   rt::Child& control = graph->start_node("clearbag_control_node", args);
   auto logs = [&] { return "sim:\n" + sim.log_tail() + "\nvision:\n" + vision.log_tail() + "\ncontrol:\n" + control.log_tail(); };

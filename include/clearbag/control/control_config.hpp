@@ -6,13 +6,16 @@
 #include "clearbag/control/denoiser.hpp"
 #include "clearbag/control/executor.hpp"
 #include "clearbag/control/kinematic_robot.hpp"
+#include "clearbag/control/robot_cell.hpp"
 #include "clearbag/control/robot_description.hpp"
 
 namespace clearbag::control {
 
 struct ControlConfig {
-  double tool_length_m =
-      kDefaultToolLengthM;               ///< right_hand flange to fingertip centre [m], [0, 0.5]
+  /// The robot cell: tool length, table, grasp plane, floor, lift point, workspace box. Read first:
+  /// it sets the executor's floor, lift point, grasp plane and box (apply_cell), which explicit
+  /// executor fields then override.
+  RobotCell cell;
   ExecutorConfig executor;               ///< sequence timing, gripper, and `controller`
   DenoiserConfig denoiser;               ///< window, neighbour radius, theta bins, early decision
   KinematicRobotConfig kinematic_robot;  ///< the offline robot

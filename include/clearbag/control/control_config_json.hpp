@@ -2,7 +2,7 @@
 /// ControlConfig <-> JSON, header-only, for the edges (CLI, ROS, trials) that already use
 /// nlohmann-json: the clearbag_control library itself stays Eigen-only.
 ///
-/// The JSON mirrors the struct: {"tool_length_m": .., "executor": {.., "controller": {..}},
+/// The JSON mirrors the struct: {"cell": {"preset": .., ..}, "executor": {.., "controller": {..}},
 /// "denoiser": {..}, "kinematic_robot": {..}}. Missing fields keep their defaults; unknown fields and
 /// wrong types throw InputError naming the field path (e.g. "executor.controller.kp"); the result is
 /// validated (ConfigError names the field). Vectors are JSON arrays (kp/kd also accept one number
@@ -208,6 +208,36 @@ inline nlohmann::json write(const DenoiserConfig& c) {
           {"early_min_count", c.early_min_count}};
 }
 
+/// A cell: {"preset": "clearbag" | "paper", then any field to override}. The preset (default
+/// "clearbag") is built with the tool_length_m given here, then the other fields override it.
+inline RobotCell read_cell(ObjectReader& r) {
+  std::string preset = "clearbag";
+  if (const auto* v = r.get("preset")) {
+    if (!v->is_string()) throw InputError(r.where("preset") + ": expected a string, got " + v->dump());
+    preset = v->get<std::string>();
+  }
+  double tool_length_m = RobotCell{}.tool_length_m;
+  r.number("tool_length_m", tool_length_m);
+  RobotCell c = robot_cell_preset(preset, tool_length_m);
+  r.number("table_z_m", c.table_z_m);
+  r.number("grasp_z_m", c.grasp_z_m);
+  r.number("floor_z_m", c.floor_z_m);
+  r.vector<3>("lift_p_WE", c.lift_p_WE);
+  r.vector<3>("workspace_min_W", c.workspace.min_W);
+  r.vector<3>("workspace_max_W", c.workspace.max_W);
+  return c;
+}
+
+inline nlohmann::json write(const RobotCell& c) {
+  return {{"tool_length_m", c.tool_length_m},
+          {"table_z_m", c.table_z_m},
+          {"grasp_z_m", c.grasp_z_m},
+          {"floor_z_m", c.floor_z_m},
+          {"lift_p_WE", array<3>(c.lift_p_WE)},
+          {"workspace_min_W", array<3>(c.workspace.min_W)},
+          {"workspace_max_W", array<3>(c.workspace.max_W)}};
+}
+
 inline void read(ObjectReader& r, KinematicRobotConfig& c) {
   r.number("period_s", c.period_s);
   r.integer("delay_cycles", c.delay_cycles);
@@ -241,7 +271,12 @@ inline ControlConfig control_config_from_json(const nlohmann::json& j) {
   ControlConfig c;
   {
     json_detail::ObjectReader r(j, "");
-    r.number("tool_length_m", c.tool_length_m);
+    if (const auto* v = r.get("cell")) {
+      json_detail::ObjectReader sub(*v, "cell");
+      c.cell = json_detail::read_cell(sub);
+      sub.finish();
+    }
+    apply_cell(c.cell, c.executor);  // explicit executor fields below override the cell's
     if (const auto* v = r.get("executor")) {
       json_detail::ObjectReader sub(*v, "executor");
       json_detail::read(sub, c.executor);
@@ -265,10 +300,41 @@ inline ControlConfig control_config_from_json(const nlohmann::json& j) {
 
 /// Every field of c, in the layout control_config_from_json reads.
 inline nlohmann::json to_json(const ControlConfig& c) {
-  return {{"tool_length_m", c.tool_length_m},
+  return {{"cell", json_detail::write(c.cell)},
           {"executor", json_detail::write(c.executor)},
           {"denoiser", json_detail::write(c.denoiser)},
           {"kinematic_robot", json_detail::write(c.kinematic_robot)}};
+}
+
+/// A robot cell from JSON (json_detail::read_cell's layout), validated.
+inline RobotCell robot_cell_from_json(const nlohmann::json& j) {
+  json_detail::ObjectReader r(j, "cell");
+  RobotCell c = json_detail::read_cell(r);
+  r.finish();
+  c.validate();
+  return c;
+}
+
+/// The cell as JSON (every field; robot_cell_from_json reads it back).
+inline nlohmann::json to_json(const RobotCell& c) { return json_detail::write(c); }
+
+/// Reads a robot cell JSON file; errors name the path (and the field).
+inline RobotCell read_robot_cell(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the robot cell file");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  try {
+    return robot_cell_from_json(j);
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
 }
 
 /// Reads a JSON file; errors name the path (and the field).

@@ -18,7 +18,10 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "clearbag/control/pd_controller.hpp"
+#include "clearbag/control/robot_cell.hpp"
 #include "clearbag/control/trajectory.hpp"
 #include "clearbag/core/grasp.hpp"
 #include "clearbag/core/robot.hpp"
@@ -49,7 +52,13 @@ struct ExecutorConfig {
   double descend_duration_s = 2.0;  ///< pre-grasp to grasp
   double lift_duration_s = 5.5;     ///< grasp to the lift pose
   double hold_s = 2.0;              ///< hold at the lift pose before done
-  Eigen::Vector3d lift_position_m = Eigen::Vector3d(0.6, 0.2, 0.5);  ///< paper's end point in W
+  /// End point of the lift in W [m]; set from the robot cell (apply_cell, RobotCell::lift_p_WE).
+  Eigen::Vector3d lift_position_m = RobotCell{}.lift_p_WE;
+  /// Height of the grasp plane [m]: when set (apply_cell), a grasp's z is replaced by it at
+  /// start(); empty: the grasp's own z.
+  std::optional<double> grasp_z_m;
+  /// Box of the tool point: a grasp or lift point outside it aborts at the start (apply_cell).
+  WorkspaceBox workspace;
   double lift_theta_rad = 0.0;                                       ///< yaw at the lift pose
   /// Pick the grasp's half turn (theta or theta + pi) so that the turn to lift_theta_rad while
   /// carrying is the shorter one (top_down_rotation_for_carry): the wrist turns before it holds

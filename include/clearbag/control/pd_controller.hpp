@@ -39,6 +39,7 @@
 #include <string>
 
 #include "clearbag/control/kinematics.hpp"
+#include "clearbag/control/robot_cell.hpp"
 #include "clearbag/control/trajectory.hpp"
 
 namespace clearbag::control {
@@ -73,10 +74,10 @@ struct ControllerConfig {
   double joint_limit_margin_rad = 0.02;    ///< stop this far inside each position limit [rad]
   double singular_value_threshold = 0.04;  ///< damping starts when sigma_min(J_WE) drops below this
   double max_damping = 0.04;               ///< lambda at sigma_min = 0
-  /// Lowest height of the tool point E in W [m]: 5 mm below the paper's grasp height -0.015 m, so a
-  /// grasp at -0.015 is reachable with room for tracking error, and the fingertips never press
-  /// more than a few mm into the table.
-  double floor_z_m = -0.020;
+  /// Lowest height of the tool point E in W [m]: the robot cell's floor (RobotCell::floor_z_m, 5
+  /// mm below its grasp plane, so a grasp is reachable with room for tracking error and the
+  /// fingertips never press more than a few mm into the table); apply_cell() sets it.
+  double floor_z_m = RobotCell{}.floor_z_m;
   /// Throws ConfigError naming the field if a value is out of range or not finite.
   void validate() const;
 };

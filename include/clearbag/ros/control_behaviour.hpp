@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "clearbag/control/homing.hpp"
 #include "clearbag/core/grasp.hpp"
 #include "clearbag/core/robot.hpp"
 
@@ -21,20 +22,23 @@ class ControlBehaviour {
   virtual std::string name() const = 0;
 };
 
-/// Moves every joint to q_home with a proportional law, qdot = gain (q_home - q), and holds there
-/// (the guard clamps the speed). It ignores grasp targets: it is the start-up move of a trial and
-/// the behaviour the node runs while the grasp executor is not linked in.
+/// Moves every joint to the homing controller's q_home and holds there, through its limits
+/// (control::HomingController: speed ratio, joint limits, floor). It ignores grasp targets: it is
+/// the start-up move of a trial and the behaviour the node runs while the grasp executor is not
+/// linked in.
 class HomeBehaviour final : public ControlBehaviour {
  public:
-  HomeBehaviour(const JointVector& q_home_rad, double gain_1_s) : q_home_(q_home_rad), gain_(gain_1_s) {}
-  JointVector step(const JointState& state, const std::optional<GraspProposal>&, double, Robot&) override {
-    return gain_ * (q_home_ - state.q_rad);
+  explicit HomeBehaviour(const control::HomingController& homing) : homing_(homing) {}
+  JointVector step(const JointState& state, const std::optional<GraspProposal>&, double dt_s,
+                   Robot&) override {
+    homing_.set_period_s(dt_s);
+    return homing_.step(state.q_rad);
   }
   std::string name() const override { return "home"; }
+  const control::HomingController& homing() const { return homing_; }
 
  private:
-  JointVector q_home_;
-  double gain_;
+  control::HomingController homing_;
 };
 
 }  // namespace clearbag::ros
@@ -59,8 +63,8 @@ class GraspBehaviour final : public ControlBehaviour {
   /// velocity while the de-noiser collects (no homing move), and the executor's time is the joint
   /// state's stamp rather than the sum of the cycles' dt_s.
   GraspBehaviour(const control::ArmModel& model, const control::DenoiserConfig& denoiser,
-                 const control::ExecutorConfig& executor, const JointVector& q_home_rad,
-                 double home_gain_1_s, double home_tolerance_rad = 0.02, bool sim_trial_timing = false);
+                 const control::ExecutorConfig& executor, const control::HomingController& homing,
+                 bool sim_trial_timing = false);
 
   JointVector step(const JointState& state, const std::optional<GraspProposal>& target, double dt_s,
                    Robot& robot) override;
@@ -74,8 +78,6 @@ class GraspBehaviour final : public ControlBehaviour {
 
  private:
   HomeBehaviour home_;
-  JointVector q_home_;
-  double home_tolerance_rad_;
   // As `clearbag sim trial` (lock-step): no homing move, zero velocity while collecting, and the
   // executor on the joint states' stamps instead of the count of cycles.
   bool sim_trial_timing_;

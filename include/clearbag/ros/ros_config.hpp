@@ -10,6 +10,7 @@
 #include "clearbag/control/denoiser.hpp"
 #include "clearbag/core/camera_model.hpp"
 #include "clearbag/control/executor.hpp"
+#include "clearbag/control/robot_cell.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
 
@@ -92,9 +93,20 @@ struct RosRobotConfig {
   std::string gripper = "clearbag";
   InteraGripperConfig intera_gripper;  ///< parameters robot/intera_gripper/<field>
   double rate_hz = 100.0;  ///< JointCommand rate [Hz], >= 100 (Sawyer stops the arm after a 0.2 s gap)
-  /// SCHED_FIFO priority of the command thread (1..99; 0 = normal scheduling). When the system
-  /// refuses it (no CAP_SYS_NICE / rtprio limit) the node warns and runs at normal priority.
+  /// SCHED_FIFO priority of the command thread (1..99; 0 = normal scheduling), with the process's
+  /// memory locked (mlockall). When the system refuses either (no CAP_SYS_NICE / rtprio or
+  /// memlock limit, docs/robot.md) the node warns and runs without it.
   int realtime_priority = 10;
+  /// The robot's command timeout [s], published (latched std_msgs/Float64) on
+  /// command_timeout_topic at start, as intera_interface's Limb.set_command_timeout does: with no
+  /// command for this long the robot leaves velocity mode. In (0, 1].
+  double joint_command_timeout_s = 0.2;
+  std::string command_timeout_topic = "/robot/limb/right/joint_command_timeout";
+  /// Dry run: every output to the robot (joint commands, the command timeout, gripper commands)
+  /// goes under dry_run_prefix instead (<prefix>/joint_command, <prefix>/joint_command_timeout,
+  /// <prefix>/gripper_command): the arm does not move; record them with rosbag.
+  bool dry_run = false;
+  std::string dry_run_prefix = "/clearbag/dry_run";
   CommandGuardConfig guard;
   /// Simulation only, needs /use_sim_time (docs/ros.md, "Lock-step"): one command cycle per joint
   /// state of the sim node (by stamp), computed from that state and published at once with its
@@ -118,12 +130,24 @@ struct ControlNodeConfig {
   /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and hold).
   std::string behaviour = "grasp";
   double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
+  /// Homing's share of each joint's velocity limit, (0, 1] (Intera's move_to_neutral: 0.3).
+  double home_speed_ratio = 0.3;
+  /// intera_core_msgs/RobotAssemblyState: E-stop, error or disable latches a stop.
+  std::string robot_state_topic = "/robot/state";
+  /// intera_core_msgs/CollisionDetectionState: a collision latches a stop ("" = not watched).
+  std::string collision_topic = "/robot/limb/right/collision_detection_state";
+  /// A start needs a /robot/state saying enabled and clear; false only for stand-ins without it.
+  bool require_robot_state = true;
   /// Grasp behaviour: "home" (move to q_neutral first and keep pulling there with home_gain_1_s
   /// while the de-noiser collects) or "still" (as `clearbag sim trial`, for the lock-step
   /// simulation: no homing move, zero velocity while collecting, executor time = state stamps).
   std::string collect_hold = "home";
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
-  double tool_length_m = 0.15;      ///< flange to fingertip centre [m], as `clearbag track --tool-length`
+  /// The robot cell (tool length, table, grasp plane, floor, lift, workspace box): parameters
+  /// cell/preset (clearbag | paper), cell/file (a JSON cell file) and cell/<field>, over the
+  /// shared /clearbag_cell namespace (load_robot_cell). Applied to `executor` before its own
+  /// parameters.
+  control::RobotCell cell;
   RosRobotConfig robot;
   control::DenoiserConfig denoiser;  ///< parameters denoiser/<field>, the struct's field names
   control::ExecutorConfig executor;  ///< parameters executor/<field>, the struct's field names
@@ -155,6 +179,16 @@ struct SimNodeConfig {
 
   void validate() const;
 };
+
+/// The robot cell from parameters: first the shared namespace /clearbag_cell, then nh's cell/
+/// sub-namespace; in each, `preset` (clearbag | paper; with tool_length_m), `file` (a cell JSON
+/// file, control::read_robot_cell), then the single fields (tool_length_m, table_z_m, grasp_z_m,
+/// floor_z_m, lift_p_WE, workspace_min_W, workspace_max_W). Validated.
+control::RobotCell load_robot_cell(const ::ros::NodeHandle& nh);
+
+/// Scales every speed of the executor by velocity_scale in (0, 1]: its joint velocity limits and
+/// its linear and angular speed caps, so the moves are stretched instead of clipped by the guard.
+void scale_executor_speeds(control::ExecutorConfig& executor, double velocity_scale);
 
 /// Readers: each field from the parameter of the same name in nh's namespace (nested structs in
 /// sub-namespaces: camera/, camera_model/, robot/, robot/guard/), keeping the default when the

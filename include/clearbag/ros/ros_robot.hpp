@@ -72,6 +72,10 @@ class RosRobot final : public Robot {
   /// "aborted", and gives the film the lift's drag from the "lift" cycles' duration).
   void set_cycle_phase(const std::string& phase, double move_duration_s = 0.0);
   /// Latches a safe stop: zero velocity for stop_hold_s, then silence.
+  /// Latches a stop because the robot reported an E-stop, disable, error or collision
+  /// (GuardStatus::kStoppedRobotState): zero velocity from the next cycle, then silence, until
+  /// enable(). Safe from any thread.
+  void stop_for_robot_state();
   void request_stop();
   /// Ends the command thread (a final zero command first when enabled and not yet quiet).
   void shutdown();

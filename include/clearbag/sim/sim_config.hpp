@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <string>
 
+#include "clearbag/control/robot_cell.hpp"
+
 namespace clearbag::sim {
 
 /// Fingertip pad material (paper: 'rubber' grips film, 'tape' is slippery).
@@ -186,9 +188,10 @@ struct SimConfig {
   /// (mj_collision 224 -> 198 us on a settled crumpled bag) but the 182 extra bodies cost more in
   /// the rest of the step: 4 trials measured 7-11 % more execution CPU (docs/sim.md, "Speed").
   bool tile_bodies = false;
-  /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
-  /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
-  double table_z_m = -0.028;
+  /// Table top height in W [m], the robot cell's (control::RobotCell::table_z_m): at the cell's
+  /// grasp height (E at z_W = -0.015) the pad ends are 3 mm above the table (they press a lying
+  /// double layer of film, and touch the seal bead).
+  double table_z_m = control::RobotCell{}.table_z_m;
   /// A runaway: a body DoF faster than max_speed_m_s [m/s, rad/s for hinges; the ball's spin 20x]
   /// on max_speed_steps steps in a row, or faster than twice it at once, or not finite. A contact's
   /// kick passes 5 m/s for one step and decays (docs/sim.md, "Stability"); 1 = any step over it,

@@ -4,9 +4,13 @@
 // It publishes nothing until a start signal (std_msgs/Empty on start_topic) arrives and a joint
 // state has been received: the original waited for Enter with a hand on the E-stop. A safe stop
 // (zero velocity for stop_hold_s, then silence) follows stale joint states, NaN, a joint outside
-// its limits, the stop topic or SIGINT. Parameters: config/ros.yaml (control_node section).
+// its limits, the stop topic or SIGINT. An E-stop, disable, error or collision reported by the robot
+// (/robot/state, collision_detection_state) latches a stop too; the node then waits for the robot to
+// be enabled and a new start, and begins again from a fresh perception. Parameters: config/ros.yaml (control_node section).
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GraspProposalArray.h>
+#include <intera_core_msgs/CollisionDetectionState.h>
+#include <intera_core_msgs/RobotAssemblyState.h>
 #include <ros/ros.h>
 #include <std_msgs/Empty.h>
 #include <std_msgs/Header.h>
@@ -21,6 +25,7 @@
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/ros_camera.hpp"
 #include "clearbag/ros/ros_robot.hpp"
+#include "clearbag/ros/safety_latch.hpp"
 
 namespace cr = clearbag::ros;
 
@@ -80,7 +85,9 @@ int main(int argc, char** argv) {
     ROS_FATAL("clearbag_control_node: %s", e.what());
     return 2;
   }
-  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description(config.tool_length_m);
+  const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description(config.cell.tool_length_m);
+  // Bring-up speed: the executor's moves are stretched to the guard's velocity scale.
+  cr::scale_executor_speeds(config.executor, config.robot.guard.velocity_scale);
   std::unique_ptr<cr::RosRobot> robot_ptr;
   try {
     robot_ptr = std::make_unique<cr::RosRobot>(nh, config.robot, sawyer);
@@ -91,18 +98,63 @@ int main(int argc, char** argv) {
   cr::RosRobot& robot = *robot_ptr;
   std::unique_ptr<cr::ControlBehaviour> behaviour;
   cr::GraspBehaviour* grasp = nullptr;  // owned by `behaviour`
-  try {
+  // A fresh behaviour (new de-noiser, new executor): at start-up and after a robot-state stop, so a
+  // restart never resumes the old target.
+  auto make_behaviour = [&] {
+    clearbag::control::HomingConfig homing_config;
+    homing_config.gain_1_s = config.home_gain_1_s;
+    homing_config.speed_ratio = config.home_speed_ratio;
+    const clearbag::control::ArmModel model(sawyer);
+    const clearbag::control::HomingController homing(model, sawyer.q_neutral, homing_config,
+                                                     config.executor.controller);
+    grasp = nullptr;
     if (config.behaviour == "grasp") {
-      grasp = new cr::GraspBehaviour(clearbag::control::ArmModel(sawyer), config.denoiser, config.executor,
-                                     sawyer.q_neutral, config.home_gain_1_s, 0.02, config.collect_hold == "still");
+      grasp = new cr::GraspBehaviour(model, config.denoiser, config.executor, homing, config.collect_hold == "still");
       behaviour.reset(grasp);
     } else {
-      behaviour = std::make_unique<cr::HomeBehaviour>(sawyer.q_neutral, config.home_gain_1_s);
+      behaviour = std::make_unique<cr::HomeBehaviour>(homing);
     }
+  };
+  try {
+    make_behaviour();
   } catch (const clearbag::InputError& e) {
     ROS_FATAL("clearbag_control_node: %s", e.what());
     return 2;
   }
+
+  // The robot's own state: any E-stop, disable, error or collision latches (safety_latch.hpp).
+  std::mutex latch_mutex;
+  cr::SafetyLatch latch(config.require_robot_state);
+  std::atomic<bool> running{false};
+  auto on_latch = [&](bool latched_now) {
+    if (!latched_now) return;
+    if (running) robot.stop_for_robot_state();  // zero from the next command cycle
+    ROS_WARN("clearbag_control_node: robot reports %s: stop latched; enable the robot and send a new start",
+             cr::to_string(latch.latch_cause()));
+  };
+  ros::Subscriber robot_state_sub = nh.subscribe<intera_core_msgs::RobotAssemblyState>(
+      config.robot_state_topic, 10,
+      boost::function<void(const intera_core_msgs::RobotAssemblyStateConstPtr&)>(
+          [&](const intera_core_msgs::RobotAssemblyStateConstPtr& m) {
+            cr::RobotAssembly a;
+            a.enabled = m->enabled;
+            a.stopped = m->stopped;
+            a.error = m->error;
+            a.estop_button = m->estop_button;
+            a.estop_source = m->estop_source;
+            std::lock_guard<std::mutex> lock(latch_mutex);
+            on_latch(latch.on_robot_state(a));
+          }),
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  ros::Subscriber collision_sub;
+  if (!config.collision_topic.empty())
+    collision_sub = nh.subscribe<intera_core_msgs::CollisionDetectionState>(
+        config.collision_topic, 10,
+        boost::function<void(const intera_core_msgs::CollisionDetectionStateConstPtr&)>(
+            [&](const intera_core_msgs::CollisionDetectionStateConstPtr& m) {
+              std::lock_guard<std::mutex> lock(latch_mutex);
+              on_latch(latch.on_collision(m->collision_state));
+            }));
 
   std::atomic<bool> start_requested{false}, stop_requested{false};
   ProposalInbox inbox;
@@ -179,9 +231,25 @@ int main(int argc, char** argv) {
     if (state == State::kWaitingForStart) {
       if (g_sigint) break;
       if (start_requested.exchange(false)) {
-        if (robot.has_state() && robot.joint_state_age_s() < config.robot.guard.joint_state_timeout_s) {
+        bool robot_ready = false;
+        std::string not_ready;
+        {
+          std::lock_guard<std::mutex> lock(latch_mutex);
+          robot_ready = latch.request_start();
+          if (robot_ready) running = true;
+          else not_ready = cr::to_string(latch.current_cause());
+        }
+        if (!robot_ready) {
+          ROS_WARN("clearbag_control_node: start ignored: the robot reports %s on %s (enable it first)",
+                   not_ready.c_str(), config.robot_state_topic.c_str());
+        } else if (robot.has_state() && robot.joint_state_age_s() < config.robot.guard.joint_state_timeout_s) {
           robot.enable();
+          {
+            std::lock_guard<std::mutex> lock(latch_mutex);
+            if (latch.latched()) robot.stop_for_robot_state();  // latched between the check and enable()
+          }
           state = State::kRunning;
+          stop_reason.clear();
           ROS_INFO("clearbag_control_node: started");
         } else {
           ROS_WARN("clearbag_control_node: start ignored: no fresh joint state on %s",
@@ -194,7 +262,12 @@ int main(int argc, char** argv) {
       const cr::RosRobotStats s = robot.stats();
       if (cr::is_stopped(s.status)) {
         state = State::kStopping;
+        running = false;
         stop_reason = cr::to_string(s.status);
+        if (s.status == cr::GuardStatus::kStoppedRobotState) {
+          std::lock_guard<std::mutex> lock(latch_mutex);
+          stop_reason += std::string(": ") + cr::to_string(latch.latch_cause());
+        }
         ROS_WARN("clearbag_control_node: safe stop: %s", stop_reason.c_str());
       } else if (robot.in_cycle()) {  // lock-step: only on a cycle of the sim node, so time counts its steps
         if (grasp && grasp->phase() == cr::GraspBehaviour::Phase::kFinished && !reported_grasp) {
@@ -222,7 +295,19 @@ int main(int argc, char** argv) {
         robot.command_joint_velocity(qdot);
       }
     } else if (state == State::kStopping) {
-      if (robot.quiet()) {
+      if (robot.quiet() && robot.stats().status == cr::GuardStatus::kStoppedRobotState && !g_sigint) {
+        // The robot stopped itself (E-stop, disable, error, collision): a pause, not an exit. Begin
+        // again from nothing: a new behaviour and an empty inbox, after a new start.
+        make_behaviour();
+        {
+          std::lock_guard<std::mutex> lock(inbox.mutex);
+          inbox.best.reset();
+        }
+        reported_grasp = false;
+        start_requested = false;
+        state = State::kWaitingForStart;
+        ROS_INFO("clearbag_control_node: stopped by the robot's state; waiting for the robot to be enabled and a new start");
+      } else if (robot.quiet()) {
         state = State::kStopped;
         if (config.exit_when_stopped || g_sigint) {
           ROS_INFO("clearbag_control_node: stopped (%s), exiting", stop_reason.c_str());

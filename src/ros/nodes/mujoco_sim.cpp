@@ -5,6 +5,7 @@
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GripperCommand.h>
 #include <clearbag_msgs/GripperState.h>
+#include <intera_core_msgs/RobotAssemblyState.h>
 #include <clearbag_msgs/LockstepCycle.h>
 #include <clearbag_msgs/TrialOutcome.h>
 #include <intera_core_msgs/JointCommand.h>
@@ -85,6 +86,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     wc.seed = static_cast<std::uint64_t>(std::max(0, config.seed));
     // The film's drag through the lift, as `clearbag sim trial --lift-drag-reference-s` (0 = off).
     wc.lift_drag_reference_s = param<double>(pnh, "lift_drag_reference_s", wc.lift_drag_reference_s);
+    wc.table_z_m = cr::load_robot_cell(pnh).table_z_m;  // the simulated table sits where the cell's is
     wc.validate();
   } catch (const clearbag::ConfigError& e) {
     ROS_FATAL("clearbag_sim_node: %s", e.what());
@@ -174,6 +176,13 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   }
   ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  // /robot/state as Sawyer's, latched: this world's robot is always enabled and clear.
+  ros::Publisher state_pub = nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 1, true);
+  {
+    intera_core_msgs::RobotAssemblyState st;
+    st.homed = st.ready = st.enabled = true;
+    state_pub.publish(st);
+  }
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
   ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
   ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);

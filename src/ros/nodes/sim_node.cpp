@@ -11,6 +11,9 @@
 #include <clearbag_msgs/GripperCommand.h>
 #include <clearbag_msgs/GripperState.h>
 #include <intera_core_msgs/JointCommand.h>
+#include <intera_core_msgs/RobotAssemblyState.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Float64.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -45,6 +48,45 @@ struct SimRobot {
   double command_received_s = -1e9;
   double opening_m = 0.042, opening_target_m = 0.042;
   std::uint64_t commands = 0, bad_commands = 0;
+  // The robot's state as Sawyer reports it on /robot/state: enabled at start; an E-stop (the
+  // test's /clearbag/sim/estop) disables the motors and stops the arm; after the button is
+  // released the robot stays disabled until /robot/set_super_enable true.
+  bool enabled = true, stopped = false;
+  std::uint8_t estop_button = intera_core_msgs::RobotAssemblyState::ESTOP_BUTTON_UNPRESSED;
+  double command_timeout_s = 0.2;  // Sawyer's default; the controller's joint_command_timeout sets it
+
+  void on_enable(const std_msgs::BoolConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex);
+    enabled = msg->data && !stopped;
+  }
+  void on_estop(const std_msgs::BoolConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex);
+    using S = intera_core_msgs::RobotAssemblyState;
+    if (msg->data) {
+      stopped = true;
+      enabled = false;
+      estop_button = S::ESTOP_BUTTON_PRESSED;
+    } else if (stopped) {
+      stopped = false;
+      estop_button = S::ESTOP_BUTTON_RELEASED;
+    }
+  }
+  void on_timeout(const std_msgs::Float64ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (std::isfinite(msg->data) && msg->data > 0) command_timeout_s = msg->data;
+  }
+  intera_core_msgs::RobotAssemblyState assembly_state() {
+    std::lock_guard<std::mutex> lock(mutex);
+    intera_core_msgs::RobotAssemblyState m;
+    m.homed = true;
+    m.enabled = enabled;
+    m.ready = enabled;
+    m.stopped = stopped;
+    m.estop_button = estop_button;
+    m.estop_source = stopped ? intera_core_msgs::RobotAssemblyState::ESTOP_SOURCE_USER
+                             : intera_core_msgs::RobotAssemblyState::ESTOP_SOURCE_NONE;
+    return m;
+  }
 
   void on_command(const intera_core_msgs::JointCommandConstPtr& msg) {
     auto qdot = cr::velocity_from_command(*msg);
@@ -131,6 +173,12 @@ int main(int argc, char** argv) {
       config.robot.command_topic, 10, &SimRobot::on_command, &robot, ros::TransportHints().tcpNoDelay());
   ros::Subscriber grip_sub = nh.subscribe<clearbag_msgs::GripperCommand>(
       config.robot.gripper_command_topic, 10, &SimRobot::on_gripper, &robot);
+  robot.command_timeout_s = config.command_timeout_s;
+  ros::Subscriber enable_sub = nh.subscribe<std_msgs::Bool>("/robot/set_super_enable", 10, &SimRobot::on_enable, &robot);
+  ros::Subscriber estop_sub = nh.subscribe<std_msgs::Bool>("/clearbag/sim/estop", 10, &SimRobot::on_estop, &robot);
+  ros::Subscriber timeout_sub = nh.subscribe<std_msgs::Float64>("/robot/limb/right/joint_command_timeout", 1,
+                                                               &SimRobot::on_timeout, &robot);
+  ros::Publisher state_pub = nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 10, true);
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
   ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
   ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);
@@ -172,13 +220,16 @@ int main(int argc, char** argv) {
       ROS_WARN("clearbag_sim_node: joint-state loop runs at normal priority (SCHED_FIFO refused)");
   }
   const double dt = 1.0 / config.joint_state_rate_hz;
+  std::uint64_t cycle = 0;
+  state_pub.publish(robot.assembly_state());
   run_at(config.joint_state_rate_hz, [&] {
     clearbag::JointState s;
     double opening;
     {
       std::lock_guard<std::mutex> lock(robot.mutex);
-      const bool fresh = cr::steady_now_s() - robot.command_received_s <= config.command_timeout_s;
-      const JointVector qdot = fresh ? robot.qdot_cmd : JointVector::Zero();
+      // As Sawyer: no command for the command timeout, or motors disabled: the arm holds.
+      const bool fresh = cr::steady_now_s() - robot.command_received_s <= robot.command_timeout_s;
+      const JointVector qdot = fresh && robot.enabled ? robot.qdot_cmd : JointVector::Zero();
       robot.q = (robot.q + dt * qdot).cwiseMax(lower).cwiseMin(upper);
       const double step = 0.1 * dt;
       robot.opening_m += std::clamp(robot.opening_target_m - robot.opening_m, -step, step);
@@ -193,6 +244,7 @@ int main(int argc, char** argv) {
     msg.velocity.push_back(0.0);
     msg.effort.push_back(0.0);
     js_pub.publish(msg);
+    if (++cycle % 5 == 0) state_pub.publish(robot.assembly_state());  // /robot/state at 20 Hz
     clearbag_msgs::GripperState g;
     g.header.stamp = msg.header.stamp;
     g.opening_m = opening;

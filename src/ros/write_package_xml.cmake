@@ -1,0 +1,2 @@
+# A minimal package.xml for a message package, so rospack finds it on ROS_PACKAGE_PATH.
+file(WRITE ${OUT} "<?xml version=\"1.0\"?>\n<package format=\"2\">\n  <name>${PKG}</name>\n  <version>0.0.0</version>\n  <description>${PKG} messages as clearbag builds them</description>\n  <maintainer email=\"clearbag@localhost\">clearbag</maintainer>\n  <license>BSD</license>\n  <buildtool_depend>catkin</buildtool_depend>\n</package>\n")
