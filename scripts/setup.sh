@@ -26,6 +26,7 @@ ros_packages=(
   libimage-transport-dev libmessage-filters-dev librosbag-dev python3-gencpp python3-genmsg
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs python3-rosmaster python3-roslaunch rosout
   python3-rostopic python3-rosnode python3-rosbag python3-sensor-msgs python3-geometry-msgs
+  python3-genpy libvisualization-msgs-dev ros-visualization-msgs python3-visualization-msgs
 )
 
 SUDO=""

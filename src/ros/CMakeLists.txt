@@ -152,3 +152,8 @@ if(TARGET clearbag_sim AND TARGET clearbag_trials_sim)
   target_link_libraries(clearbag_sim_node PRIVATE clearbag_sim clearbag_trials_sim)
   target_compile_definitions(clearbag_sim_node PRIVATE CLEARBAG_ROS_HAVE_SIM)
 endif()
+
+# The command thread's gaps under CPU load, with and without real-time priority (docs/robot.md).
+add_executable(command_gaps ${PROJECT_SOURCE_DIR}/bench/command_gaps.cpp)
+target_link_libraries(command_gaps PRIVATE clearbag_ros)
+set_target_properties(command_gaps PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
