@@ -66,6 +66,11 @@ clearbag_control_node:
       state_topic: /io/end_effector/right_gripper/state       # intera_core_msgs/IODeviceStatus
       min_position_m: 0.0       # smallest commanded opening [m]
       max_position_m: 0.041667  # largest commanded opening [m] (electric gripper)
+      device: electric          # electric (position_m + holding_force_n, calibrate) | clicksmart (one bool grip_signal; topics /io/end_effector/<id>/*)
+      grip_signal: grip         # clicksmart: the endpoint's grip signal
+      grip_below_m: 0.02        # clicksmart: an opening below this closes (grip true) [m]
+      calibrate_on_start: true  # electric: send calibrate when is_calibrated is false; a start waits for ready
+      max_holding_force_n: 10.0 # holding_force_n = the executor's close_force_n clamped to [0, this] [N]
     rate_hz: 100.0              # JointCommand rate [Hz], 100..1000 (Sawyer stops the arm after a 0.2 s gap)
     realtime_priority: 10       # SCHED_FIFO priority of the command thread (and mlockall), 0..99 (0 = normal); warns if refused
     joint_command_timeout_s: 0.2  # published latched on command_timeout_topic at start (std_msgs/Float64), (0, 1] s

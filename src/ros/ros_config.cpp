@@ -84,7 +84,8 @@ void read_robot(const ::ros::NodeHandle& nh, RosRobotConfig& r) {
                        r.joint_command_timeout_s, r.command_timeout_topic, r.dry_run, r.dry_run_prefix);
   auto& g = r.intera_gripper;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "intera_gripper"), g.command_topic, g.state_topic, g.min_position_m,
-                       g.max_position_m);
+                       g.max_position_m, g.device, g.grip_signal, g.grip_below_m, g.calibrate_on_start,
+                       g.max_holding_force_n);
   auto& gu = r.guard;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "guard"), gu.joint_state_timeout_s, gu.command_timeout_s,
                        gu.velocity_scale, gu.position_margin_rad, gu.limit_violation_tol_rad, gu.stop_hold_s);

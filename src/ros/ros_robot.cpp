@@ -42,6 +42,8 @@ struct RosRobot::Impl {
   CommandGuard guard;
   ::ros::Subscriber state_sub, gripper_sub;
   double gripper_opening_m = 0.0, gripper_force_n = 0.0;
+  bool gripper_ready = false;        // intera: ready as intera_interface means it
+  bool calibrate_sent = false;       // intera electric: calibrate sent once, on the first uncalibrated report
   std::optional<GripperCommand> last_gripper;  // caller's thread only
   double last_gripper_s = 0.0;
   ::ros::Publisher command_pub, gripper_pub, cycle_pub, timeout_pub;
@@ -258,10 +260,20 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const control::R
                 return;
               }
               double opening, force;
+              bool calibrate = false;
               {
                 std::lock_guard<std::mutex> lock(impl_->mutex);
                 opening = r->opening_m.value_or(impl_->gripper_opening_m);
                 force = r->force_n.value_or(impl_->gripper_force_n);
+                impl_->gripper_ready = r->ready;
+                // As intera_interface: calibrate before the first move, once.
+                calibrate = config_.intera_gripper.device == "electric" && config_.intera_gripper.calibrate_on_start &&
+                            r->is_calibrated && !*r->is_calibrated && !impl_->calibrate_sent;
+                if (calibrate) impl_->calibrate_sent = true;
+              }
+              if (calibrate) {
+                ROS_INFO("clearbag: the gripper reports is_calibrated false: calibrating");
+                impl_->gripper_pub.publish(intera_gripper_calibrate_command(::ros::Time::now().toSec()));
               }
               set_gripper(opening, force);
             }));
@@ -418,6 +430,12 @@ void RosRobot::stop_for_robot_state() {
 void RosRobot::request_stop() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->stop_requested = true;
+}
+
+bool RosRobot::gripper_ready() const {
+  if (config_.gripper != "intera") return true;
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->gripper_ready;
 }
 
 bool RosRobot::has_state() const {

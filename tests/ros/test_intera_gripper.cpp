@@ -58,7 +58,9 @@ TEST(InteraGripper, CommandSetsPositionMAsJsonWithTheStamp) {
   EXPECT_EQ(pos.at("format").at("type"), "float");
   ASSERT_EQ(pos.at("data").size(), 1u);
   EXPECT_DOUBLE_EQ(pos.at("data")[0].get<double>(), 0.0213);
-  EXPECT_EQ(args.at("signals").size(), 1u);  // nothing else is set
+  // and the force limit, nothing else
+  EXPECT_EQ(args.at("signals").size(), 2u);
+  EXPECT_DOUBLE_EQ(args.at("signals").at("holding_force_n").at("data")[0].get<double>(), cmd.max_force_n);
 }
 
 TEST(InteraGripper, CommandClampsToTheGrippersRangeAndNeverSendsNan) {
@@ -160,4 +162,59 @@ TEST(InteraGripper, RosRobotSendsIoCommandsAndReadsTheDeviceStateOverRos) {
       5.0));
   EXPECT_DOUBLE_EQ(robot.read_state().gripper_force_n, 7.0);
   robot.shutdown();
+}
+
+TEST(InteraGripper, SendsTheForceLimitClampedToTheGrippersRange) {
+  cr::InteraGripperConfig c;
+  clearbag::GripperCommand cmd;
+  cmd.opening_m = 0.0;
+  for (const auto& [force, sent] : std::vector<std::pair<double, double>>{{4.0, 4.0}, {25.0, 10.0}, {-1.0, 0.0}}) {
+    cmd.max_force_n = force;
+    const auto msg = cr::intera_gripper_command(cmd, 1.0, c);
+    ASSERT_TRUE(msg);
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(msg->args)["signals"]["holding_force_n"]["data"][0].get<double>(), sent);
+  }
+}
+
+TEST(InteraGripper, ClickSmartClosesWithItsGripSignal) {
+  cr::InteraGripperConfig c;
+  c.device = "clicksmart";
+  c.grip_signal = "grip";
+  clearbag::GripperCommand cmd;
+  for (const auto& [opening, grip] : std::vector<std::pair<double, bool>>{{0.0, true}, {0.042, false}}) {
+    cmd.opening_m = opening;
+    const auto msg = cr::intera_gripper_command(cmd, 1.0, c);
+    ASSERT_TRUE(msg);
+    const auto args = nlohmann::json::parse(msg->args);
+    EXPECT_EQ(args["signals"].size(), 1u);
+    EXPECT_EQ(args["signals"]["grip"]["format"]["type"], "bool");
+    EXPECT_EQ(args["signals"]["grip"]["data"][0].get<bool>(), grip);
+  }
+}
+
+TEST(InteraGripper, ReadyMeansCalibratedWithoutErrorAndNotMovingAsIntera) {
+  auto flag = [](const std::string& name, bool v) {
+    intera_core_msgs::IODataStatus s;
+    s.name = name;
+    s.format = R"({"type":"bool"})";
+    s.data = v ? "[true]" : "[false]";
+    return s;
+  };
+  intera_core_msgs::IODeviceStatus st;
+  st.device.status.tag = intera_core_msgs::IOStatus::READY;
+  st.signals = {flag("is_calibrated", false), flag("has_error", false), flag("is_moving", false)};
+  auto r = cr::intera_gripper_reading(st);
+  ASSERT_TRUE(r);
+  EXPECT_FALSE(r->ready) << "an uncalibrated gripper is not ready";
+  EXPECT_FALSE(*r->is_calibrated);
+  st.signals[0] = flag("is_calibrated", true);
+  EXPECT_TRUE(cr::intera_gripper_reading(st)->ready);
+  st.signals[2] = flag("is_moving", true);
+  EXPECT_FALSE(cr::intera_gripper_reading(st)->ready);
+  st.signals[2] = flag("is_moving", false);
+  st.signals[1] = flag("has_error", true);
+  EXPECT_FALSE(cr::intera_gripper_reading(st)->ready);
+  const auto cal = cr::intera_gripper_calibrate_command(2.0);
+  EXPECT_EQ(cal.op, "set");
+  EXPECT_TRUE(nlohmann::json::parse(cal.args)["signals"]["calibrate"]["data"][0].get<bool>());
 }

@@ -75,6 +75,10 @@ class RosRobot final : public Robot {
   /// Latches a stop because the robot reported an E-stop, disable, error or collision
   /// (GuardStatus::kStoppedRobotState): zero velocity from the next cycle, then silence, until
   /// enable(). Safe from any thread.
+  /// gripper "intera": the newest IODeviceStatus says ready (calibrated, no error, not moving;
+  /// an uncalibrated electric gripper is sent `calibrate` once when calibrate_on_start); other
+  /// grippers: true.
+  bool gripper_ready() const;
   void stop_for_robot_state();
   void request_stop();
   /// Ends the command thread (a final zero command first when enabled and not yet quiet).

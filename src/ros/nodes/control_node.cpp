@@ -242,6 +242,10 @@ int main(int argc, char** argv) {
         if (!robot_ready) {
           ROS_WARN("clearbag_control_node: start ignored: the robot reports %s on %s (enable it first)",
                    not_ready.c_str(), config.robot_state_topic.c_str());
+        } else if (!robot.gripper_ready()) {
+          running = false;
+          ROS_WARN("clearbag_control_node: start ignored: the gripper is not ready (calibrating, moving or in error) on %s",
+                   config.robot.intera_gripper.state_topic.c_str());
         } else if (robot.has_state() && robot.joint_state_age_s() < config.robot.guard.joint_state_timeout_s) {
           robot.enable();
           {
