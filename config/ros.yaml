@@ -22,6 +22,7 @@ clearbag_vision_node:
   base_frame: base              # frame_id of the proposals (robot base W)
   proposals_topic: /clearbag/proposals
   overlay_topic: /clearbag/overlay
+  markers_topic: /clearbag/markers/proposals   # rviz MarkerArray of the proposals (while subscribed)
   publish_overlay: true         # debug image, drawn only while someone subscribes
   max_proposals: 5              # proposals kept per frame, >= 1
   lockstep: false               # simulation only: plan every frame in order, no pacing or stale drop, exact pairing, no frame before the first camera_info (docs/ros.md "Lock-step")
@@ -46,6 +47,7 @@ clearbag_control_node:
   start_topic: /clearbag/start  # std_msgs/Empty: start moving
   stop_topic: /clearbag/stop    # std_msgs/Empty: safe stop
   status_topic: /clearbag/control_status
+  markers_topic: /clearbag/markers/control     # rviz MarkerArray: de-noiser clusters, decision, the cell (10 Hz while subscribed)
   proposals_ack_topic: /clearbag/lockstep/proposals_received   # with robot/lockstep: echo of each proposals stamp (std_msgs/Header)
   max_proposal_age_s: 0.5       # proposals older than this are ignored [s] (wall: since arrival; /use_sim_time: since the frame's stamp)
   home_gain_1_s: 1.0            # joint-space gain of the move to q_neutral [1/s]
@@ -103,6 +105,10 @@ clearbag_control_node:
     close_force_n: 10.0
     max_linear_speed_m_s: 0.15
     max_angular_speed_rad_s: 0.45
+    abort_if_nothing_held: true  # abort after the close when nothing is between the fingers
+    open_opening_m: 0.042        # commanded opening when open [m] ("open")
+    held_min_opening_m: 0.0005   # holding if the closed opening stays above this [m] ("held") ...
+    held_min_force_fraction: 0.5 # ... or the force reaches this share of close_force_n
     turn_before_carrying: true   # true: the grasp's half turn that leaves the lift at most a quarter turn
 
 clearbag_sim_node:

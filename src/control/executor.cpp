@@ -162,12 +162,12 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
     } else if (grasp_.p_WG.z() < config_.controller.floor_z_m) {
       abort(start_t_s_, "grasp unreachable: z = " + fmt(grasp_.p_WG.z()) + " m is below the workspace floor " +
                             fmt(config_.controller.floor_z_m) + " m");
-    } else if (!config_.workspace.contains(grasp_.p_WG) ||
-               !config_.workspace.contains(config_.lift_position_m)) {
-      abort(start_t_s_, "grasp unreachable: the grasp or the lift point is outside the workspace box");
     } else if ((grasp_.p_WG - model_.p_W_shoulder).norm() > model_.max_reach_m ||
                (config_.lift_position_m - model_.p_W_shoulder).norm() > model_.max_reach_m) {
       abort(start_t_s_, "grasp unreachable: beyond the arm's reach of " + fmt(model_.max_reach_m) + " m");
+    } else if (!config_.workspace.contains(grasp_.p_WG) ||
+               !config_.workspace.contains(config_.lift_position_m)) {
+      abort(start_t_s_, "grasp unreachable: the grasp or the lift point is outside the workspace box");
     } else {
       forward_kinematics(model_, state.q_rad, ws_);
       traj_ = PoseTrajectory(ws_.X_WE, ws_.X_WE, t, 0.0);  // hold where we are

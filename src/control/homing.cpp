@@ -23,7 +23,7 @@ void HomingConfig::validate() const {
 
 HomingController::HomingController(const ArmModel& model, const JointVector& q_home_rad,
                                    const HomingConfig& config, const ControllerConfig& controller)
-    : model_(model), q_home_(q_home_rad), config_(config), controller_(controller) {
+    : model_(model), q_home_(q_home_rad), config_(config), controller_(controller), ws_(model_) {
   config_.validate();
   controller_.validate();
   if (!q_home_.allFinite()) throw ConfigError("HomingController: q_home is not finite");

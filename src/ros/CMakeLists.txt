@@ -11,7 +11,7 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for ROS message g
 set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for ROS message generation")
 
 set(CLEARBAG_ROS_PACKAGES roscpp std_msgs sensor_msgs geometry_msgs std_srvs cv_bridge
-    message_filters rosbag)
+    message_filters rosbag visualization_msgs)
 set(CLEARBAG_ROS_FOUND TRUE)
 foreach(pkg IN LISTS CLEARBAG_ROS_PACKAGES)
   find_package(${pkg} CONFIG QUIET)
@@ -121,6 +121,7 @@ add_library(clearbag_ros
   intera_gripper.cpp
   safety_latch.cpp
   realtime.cpp
+  markers.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)
 add_dependencies(clearbag_ros clearbag_ros_msgs)
@@ -140,7 +141,7 @@ clearbag_warnings(clearbag_ros)
 # --- nodes ----------------------------------------------------------------------------------
 foreach(node vision control sim)
   add_executable(clearbag_${node}_node nodes/${node}_node.cpp)
-  target_link_libraries(clearbag_${node}_node PRIVATE clearbag_ros)
+  target_link_libraries(clearbag_${node}_node PRIVATE clearbag_ros nlohmann_json::nlohmann_json)
   set_target_properties(clearbag_${node}_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   clearbag_warnings(clearbag_${node}_node)
 endforeach()

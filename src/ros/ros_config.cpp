@@ -195,7 +195,7 @@ void SimNodeConfig::validate() const {
 
 VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
   VisionNodeConfig c;
-  CLEARBAG_READ_PARAMS(nh, c.planner, c.planner_config, c.planner_model, c.rate_hz, c.base_frame, c.proposals_topic, c.overlay_topic,
+  CLEARBAG_READ_PARAMS(nh, c.planner, c.planner_config, c.planner_model, c.rate_hz, c.base_frame, c.proposals_topic, c.overlay_topic, c.markers_topic,
                        c.publish_overlay, c.max_proposals, c.lockstep, c.lockstep_frame_time_topic);
   read_camera(::ros::NodeHandle(nh, "camera"), c.camera);
   auto& m = c.camera_model;
@@ -211,7 +211,8 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   ControlNodeConfig c;
   CLEARBAG_READ_PARAMS(nh, c.proposals_topic, c.start_topic, c.stop_topic, c.status_topic, c.proposals_ack_topic,
                        c.max_proposal_age_s, c.behaviour, c.home_gain_1_s, c.collect_hold, c.exit_when_stopped,
-                       c.home_speed_ratio, c.robot_state_topic, c.collision_topic, c.require_robot_state);
+                       c.home_speed_ratio, c.robot_state_topic, c.collision_topic, c.require_robot_state,
+                       c.markers_topic);
   read_robot(::ros::NodeHandle(nh, "robot"), c.robot);
   c.cell = load_robot_cell(nh);
   control::apply_cell(c.cell, c.executor);  // the executor's own parameters below override it
@@ -221,7 +222,8 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   auto& e = c.executor;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "executor"), e.pregrasp_height_m, e.move_duration_s,
                        e.descend_duration_s, e.lift_duration_s, e.hold_s, e.lift_position_m, e.close_force_n,
-                       e.max_linear_speed_m_s, e.max_angular_speed_rad_s, e.turn_before_carrying);
+                       e.max_linear_speed_m_s, e.max_angular_speed_rad_s, e.turn_before_carrying,
+                       e.abort_if_nothing_held, e.open_opening_m, e.held_min_opening_m, e.held_min_force_fraction);
   c.validate();
   return c;
 }

@@ -22,20 +22,26 @@ TEST(HomingController, NeverExceedsTheSpeedRatioOfAnyJointAndReachesHome) {
   for (int trial = 0; trial < 20; ++trial) {
     ControllerConfig cc;
     cc.floor_z_m = -10.0;  // this test is about speeds
-    HomingController h(sawyer(), sawyer().q_neutral, HomingConfig{}, cc);
+    HomingConfig hc;
+    hc.gain_1_s = 5.0;  // every move of more than ~0.3 rad runs at the ratio
+    HomingController h(sawyer(), sawyer().q_neutral, hc, cc);
     JointVector q = sawyer().q_neutral;
     for (int j = 0; j < kArmDof; ++j)
       q[j] = std::clamp(q[j] + 1.5 * u(rng), sawyer().lower_rad[j] + 0.05, sawyer().upper_rad[j] - 0.05);
-    double worst = 0.0;
+    // The effective limit: the controller's saturation, capped by Sawyer's (as PdController).
+    const JointVector limit = cc.velocity_limit_rad_s.cwiseMin(sawyer_limit);
+    double worst = 0.0, worst_of_sawyer = 0.0;
     int steps = 0;
     for (; steps < 20000 && !h.at_home(q); ++steps) {
       const JointVector qdot = h.step(q);
       ASSERT_TRUE(qdot.allFinite());
-      worst = std::max(worst, (qdot.cwiseAbs().array() / sawyer_limit.array()).maxCoeff());
+      worst = std::max(worst, (qdot.cwiseAbs().array() / limit.array()).maxCoeff());
+      worst_of_sawyer = std::max(worst_of_sawyer, (qdot.cwiseAbs().array() / sawyer_limit.array()).maxCoeff());
       q += qdot * cc.period_s;
     }
     EXPECT_TRUE(h.at_home(q)) << "trial " << trial;
     EXPECT_LE(worst, 0.3 + 1e-12) << "trial " << trial;
+    EXPECT_LE(worst_of_sawyer, 0.3 + 1e-12) << "trial " << trial;
     EXPECT_GT(worst, 0.29) << "trial " << trial << ": a large move should run at the ratio";
   }
 }
@@ -44,7 +50,7 @@ TEST(HomingController, KeepsTheToolPointAboveTheFloor) {
   // A home below the floor: the move must stop at the floor instead of reaching it.
   JointVector q_home = sawyer().q_neutral;
   q_home[1] += 0.4;
-  KinematicsWorkspace ws;
+  KinematicsWorkspace ws(sawyer());
   forward_kinematics(sawyer(), q_home, ws);
   const double z_home = ws.X_WE.translation().z();
   forward_kinematics(sawyer(), sawyer().q_neutral, ws);

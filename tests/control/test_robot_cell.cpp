@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <map>
 
 #include "clearbag/control/control_config_json.hpp"
 #include "clearbag/control/executor.hpp"
@@ -31,7 +32,7 @@ FlangeAtPhases run_paper_sequence(const RobotCell& cell) {
   g.p_WG << 0.545, 0.086, -0.015;  // the paper camera model's plane: the cell replaces its z
   g.theta_rad = 0.7;
   FlangeAtPhases out;
-  KinematicsWorkspace ws;
+  KinematicsWorkspace ws(model);
   const ExecutionResult r = run_grasp(robot, ex, g, 120.0, [&](const ExecutorCommand& cmd, const JointState&) {
     forward_kinematics(model, robot.q_true(), ws);
     out.p_WH_at_end[cmd.phase] = ws.X_WH.translation();

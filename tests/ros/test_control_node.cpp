@@ -14,6 +14,7 @@
 #include <mutex>
 #include <random>
 
+#include "clearbag/control/pd_controller.hpp"
 #include "clearbag/control/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "ros_graph.hpp"
@@ -458,15 +459,21 @@ TEST(ControlNode, HomingNeverExceeds0_3OfAnyJointsVelocityLimit) {
   states.stop();
   node.stop();
   const JointVector vmax = sawyer().velocity_limits();
-  double worst = 0.0;
+  // The controller's saturation (the paper's (2, 2, 2, 1, 1, 0.5, 0.5) rad/s) capped by Sawyer's.
+  const JointVector saturation =
+      clearbag::control::ControllerConfig{}.velocity_limit_rad_s.cwiseMin(vmax);
+  double worst = 0.0, worst_of_saturation = 0.0;
   for (const auto& c : robot.commands()) {
     const JointVector v = velocity_of(c.msg);
     ASSERT_TRUE(v.allFinite());
     worst = std::max(worst, (v.cwiseAbs().array() / vmax.array()).maxCoeff());
+    worst_of_saturation = std::max(worst_of_saturation, (v.cwiseAbs().array() / saturation.array()).maxCoeff());
   }
-  std::printf("[ measured ] homing: largest command %.4f of a joint's velocity limit\n", worst);
+  std::printf("[ measured ] homing: largest command %.4f of a joint's velocity limit, %.4f of the saturation\n",
+              worst, worst_of_saturation);
   EXPECT_LE(worst, 0.3 + 1e-9);
-  EXPECT_GT(worst, 0.29) << "the test never pushed the homing move to its ratio";
+  EXPECT_LE(worst_of_saturation, 0.3 + 1e-9);
+  EXPECT_GT(worst_of_saturation, 0.29) << "the test never pushed the homing move to its ratio";
 }
 
 TEST(ControlNode, PublishesTheRobotsCommandTimeoutLatchedAndDryRunCommandsGoToTheShadowTopic) {

@@ -67,6 +67,8 @@ struct VisionNodeConfig {
   std::string base_frame = "base";    ///< frame_id of the proposals (the robot base W)
   std::string proposals_topic = "/clearbag/proposals";
   std::string overlay_topic = "/clearbag/overlay";  ///< debug image (bgr8)
+  /// rviz: visualization_msgs/MarkerArray of the proposals (markers.hpp), sent while subscribed.
+  std::string markers_topic = "/clearbag/markers/proposals";
   bool publish_overlay = true;
   int max_proposals = 5;  ///< proposals kept per frame (>= 1)
   RosCameraConfig camera;
@@ -123,6 +125,9 @@ struct ControlNodeConfig {
   std::string start_topic = "/clearbag/start";  ///< std_msgs/Empty: begin moving
   std::string stop_topic = "/clearbag/stop";    ///< std_msgs/Empty: safe stop (latched)
   std::string status_topic = "/clearbag/control_status";
+  /// rviz: MarkerArray of the de-noiser's clusters, its decision and the cell (markers.hpp), at
+  /// 10 Hz while subscribed.
+  std::string markers_topic = "/clearbag/markers/control";
   /// With robot.lockstep: the stamp of every proposals message, echoed (std_msgs/Header) once
   /// it is in the node's inbox, so the sim node can hold its clock until then.
   std::string proposals_ack_topic = "/clearbag/lockstep/proposals_received";

@@ -23,6 +23,7 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/control_behaviour.hpp"
 #include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/markers.hpp"
 #include "clearbag/ros/ros_camera.hpp"
 #include "clearbag/ros/ros_robot.hpp"
 #include "clearbag/ros/safety_latch.hpp"
@@ -86,7 +87,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const clearbag::control::RobotDescription sawyer = clearbag::control::sawyer_description(config.cell.tool_length_m);
-  // Bring-up speed: the executor's moves are stretched to the guard's velocity scale.
+  // Bring-up speed: the executor's moves are stretched to the guard's velocity scale. Homing has its
+  // own ratio (home_speed_ratio) of the unscaled limits; the guard caps both.
+  const clearbag::control::ControllerConfig homing_limits = config.executor.controller;
   cr::scale_executor_speeds(config.executor, config.robot.guard.velocity_scale);
   std::unique_ptr<cr::RosRobot> robot_ptr;
   try {
@@ -105,8 +108,7 @@ int main(int argc, char** argv) {
     homing_config.gain_1_s = config.home_gain_1_s;
     homing_config.speed_ratio = config.home_speed_ratio;
     const clearbag::control::ArmModel model(sawyer);
-    const clearbag::control::HomingController homing(model, sawyer.q_neutral, homing_config,
-                                                     config.executor.controller);
+    const clearbag::control::HomingController homing(model, sawyer.q_neutral, homing_config, homing_limits);
     grasp = nullptr;
     if (config.behaviour == "grasp") {
       grasp = new cr::GraspBehaviour(model, config.denoiser, config.executor, homing, config.collect_hold == "still");
@@ -168,6 +170,7 @@ int main(int argc, char** argv) {
       config.stop_topic, 1,
       boost::function<void(const std_msgs::EmptyConstPtr&)>([&](const std_msgs::EmptyConstPtr&) { stop_requested = true; }));
   ros::Publisher status_pub = nh.advertise<clearbag_msgs::ControlStatus>(config.status_topic, 5, true);
+  ros::Publisher markers_pub = nh.advertise<visualization_msgs::MarkerArray>(config.markers_topic, 1);
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
@@ -326,6 +329,8 @@ int main(int argc, char** argv) {
       last_status_s = now;
       published_state = state;
       publish_status();
+      if (grasp && markers_pub.getNumSubscribers() > 0)
+        markers_pub.publish(cr::control_markers(grasp->denoiser(), config.cell, "base", ros::Time::now().toSec()));
     }
   }
   publish_status();

@@ -10,6 +10,8 @@
 // physics, so it reports no trial outcome. Parameters: config/ros.yaml (sim_node section).
 #include <clearbag_msgs/GripperCommand.h>
 #include <clearbag_msgs/GripperState.h>
+#include <intera_core_msgs/IOComponentCommand.h>
+#include <intera_core_msgs/IODeviceStatus.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/RobotAssemblyState.h>
 #include <std_msgs/Bool.h>
@@ -26,6 +28,7 @@
 #include <chrono>
 #include <sstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "clearbag/control/robot_description.hpp"
@@ -75,6 +78,64 @@ struct SimRobot {
     std::lock_guard<std::mutex> lock(mutex);
     if (std::isfinite(msg->data) && msg->data > 0) command_timeout_s = msg->data;
   }
+  // robot/gripper intera: Rethink's electric gripper on Intera's IO topics. It starts uncalibrated
+  // (initial parameter gripper_calibrated), ignores position commands until calibrated, and a
+  // `calibrate` takes calibrate_s, moving, as the real one does.
+  bool gripper_calibrated = false;
+  double calibrate_until_s = -1.0;
+  std::uint64_t calibrations = 0, positions_before_calibration = 0;
+  static constexpr double kCalibrateS = 1.0;
+
+  void on_io_command(const intera_core_msgs::IOComponentCommandConstPtr& msg) {
+    if (msg->op != "set") return;
+    const nlohmann::json args = nlohmann::json::parse(msg->args, nullptr, /*allow_exceptions=*/false);
+    if (!args.is_object() || !args.contains("signals") || !args["signals"].is_object()) return;
+    const auto& sig = args["signals"];
+    std::lock_guard<std::mutex> lock(mutex);
+    if (sig.contains("calibrate")) {
+      ++calibrations;
+      calibrate_until_s = cr::steady_now_s() + kCalibrateS;
+    }
+    if (sig.contains("position_m")) {
+      const auto& d = sig["position_m"]["data"];
+      if (!gripper_calibrated) {
+        ++positions_before_calibration;
+      } else if (d.is_array() && !d.empty() && d[0].is_number() && std::isfinite(d[0].get<double>())) {
+        opening_target_m = std::clamp(d[0].get<double>(), 0.0, 0.041667);
+      }
+    }
+  }
+  // The gripper's IODeviceStatus, as intera publishes it: tag ready, one signal per value.
+  intera_core_msgs::IODeviceStatus io_status() {
+    std::lock_guard<std::mutex> lock(mutex);
+    const double now = cr::steady_now_s();
+    if (calibrate_until_s > 0 && now >= calibrate_until_s) {
+      gripper_calibrated = true;
+      calibrate_until_s = -1.0;
+    }
+    const bool calibrating = calibrate_until_s > 0;
+    intera_core_msgs::IODeviceStatus m;
+    m.time = ros::Time::now();
+    m.device.name = "right_gripper";
+    m.device.status.tag = intera_core_msgs::IOStatus::READY;
+    auto add = [&](const std::string& name, const std::string& type, const std::string& data) {
+      intera_core_msgs::IODataStatus d;
+      d.name = name;
+      d.format = "{\"role\":\"output\",\"type\":\"" + type + "\"}";
+      d.data = "[" + data + "]";
+      d.status.tag = intera_core_msgs::IOStatus::READY;
+      m.signals.push_back(d);
+    };
+    auto b = [](bool v) { return std::string(v ? "true" : "false"); };
+    add("position_response_m", "float", std::to_string(opening_m));
+    add("force_response_n", "float", "0.0");
+    add("is_calibrated", "bool", b(gripper_calibrated));
+    add("is_moving", "bool", b(calibrating || std::abs(opening_target_m - opening_m) > 1e-4));
+    add("has_error", "bool", b(false));
+    add("is_gripping", "bool", b(false));
+    return m;
+  }
+
   intera_core_msgs::RobotAssemblyState assembly_state() {
     std::lock_guard<std::mutex> lock(mutex);
     intera_core_msgs::RobotAssemblyState m;
@@ -179,6 +240,15 @@ int main(int argc, char** argv) {
   ros::Subscriber timeout_sub = nh.subscribe<std_msgs::Float64>("/robot/limb/right/joint_command_timeout", 1,
                                                                &SimRobot::on_timeout, &robot);
   ros::Publisher state_pub = nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 10, true);
+  const bool intera_gripper = config.robot.gripper == "intera";
+  pnh.param<bool>("gripper_calibrated", robot.gripper_calibrated, !intera_gripper);
+  ros::Subscriber io_sub;
+  ros::Publisher io_pub;
+  if (intera_gripper) {
+    io_sub = nh.subscribe<intera_core_msgs::IOComponentCommand>(config.robot.intera_gripper.command_topic, 10,
+                                                                &SimRobot::on_io_command, &robot);
+    io_pub = nh.advertise<intera_core_msgs::IODeviceStatus>(config.robot.intera_gripper.state_topic, 10);
+  }
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
   ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
   ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);
@@ -244,7 +314,10 @@ int main(int argc, char** argv) {
     msg.velocity.push_back(0.0);
     msg.effort.push_back(0.0);
     js_pub.publish(msg);
-    if (++cycle % 5 == 0) state_pub.publish(robot.assembly_state());  // /robot/state at 20 Hz
+    if (++cycle % 5 == 0) {
+      state_pub.publish(robot.assembly_state());  // /robot/state at 20 Hz
+      if (intera_gripper) io_pub.publish(robot.io_status());
+    }
     clearbag_msgs::GripperState g;
     g.header.stamp = msg.header.stamp;
     g.opening_m = opening;
@@ -252,7 +325,10 @@ int main(int argc, char** argv) {
   });
   camera_thread.join();
   spinner.stop();
-  std::fprintf(stderr, "clearbag_sim_node: %llu commands, %llu rejected\n", static_cast<unsigned long long>(robot.commands),
-           static_cast<unsigned long long>(robot.bad_commands));
+  std::fprintf(stderr, "clearbag_sim_node: %llu commands, %llu rejected; gripper: %llu calibrations, %llu position "
+               "commands before calibration\n",
+               static_cast<unsigned long long>(robot.commands), static_cast<unsigned long long>(robot.bad_commands),
+               static_cast<unsigned long long>(robot.calibrations),
+               static_cast<unsigned long long>(robot.positions_before_calibration));
   return 0;
 }

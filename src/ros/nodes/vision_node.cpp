@@ -17,6 +17,7 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
+#include "clearbag/ros/markers.hpp"
 #include "clearbag/ros/planners.hpp"
 #include "clearbag/ros/ros_camera.hpp"
 #include "clearbag/ros/ros_config.hpp"
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
       nh.advertise<clearbag_msgs::GraspProposalArray>(config.proposals_topic, 5, /*latch=*/config.lockstep);
   ros::Publisher overlay_pub;
   if (config.publish_overlay) overlay_pub = nh.advertise<sensor_msgs::Image>(config.overlay_topic, 1);
+  ros::Publisher markers_pub = nh.advertise<visualization_msgs::MarkerArray>(config.markers_topic, 1);
   // Lock-step: the sim node's frame times at full precision (image stamps are whole nanoseconds).
   std::mutex times_mutex;
   std::condition_variable time_arrived;
@@ -128,6 +130,8 @@ int main(int argc, char** argv) {
       msg.frames_dropped_unsynced = s.unsynced();
       msg.frames_dropped_invalid = s.dropped_invalid + plan_failures;
       proposals_pub.publish(msg);
+      if (markers_pub.getNumSubscribers() > 0)
+        markers_pub.publish(cr::proposal_markers(result.proposals, config.base_frame, frame->stamp_s));
       if (config.publish_overlay && overlay_pub.getNumSubscribers() > 0) {
         char caption[160];
         std::snprintf(caption, sizeof caption, "%s  plan %.1f ms  dropped stale %llu unsynced %llu",
