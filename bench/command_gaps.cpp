@@ -1,7 +1,7 @@
 // Gaps between the command thread's cycles at 100 Hz with both cores busy, with and without
 // SCHED_FIFO + mlockall (clearbag::ros::make_realtime, the control node's own call).
 //
-//   build/command_gaps [seconds] [priority]      (prints one JSON line per mode)
+//   build/command_gaps [seconds] [priority] [load_nice]   (prints one JSON line per mode)
 //
 // The load is two busy processes (one per core) at normal priority, started and stopped by PID
 // here. The thread sleeps to the next period (std::this_thread::sleep_until, as RosRobot's
@@ -62,11 +62,13 @@ void measure(double seconds, int priority, const char* mode) {
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 60.0;
   const int priority = argc > 2 ? std::atoi(argv[2]) : 10;
+  const int load_nice = argc > 3 ? std::atoi(argv[3]) : 0;  // niceness of the load processes
   const long cores = sysconf(_SC_NPROCESSORS_ONLN);
   std::vector<pid_t> load;
   for (long i = 0; i < cores; ++i) {
     const pid_t pid = fork();
     if (pid == 0) {
+      if (load_nice != 0 && nice(load_nice) == -1) std::perror("nice");
       volatile unsigned long x = 0;
       for (;;) x = x + 1;
     }

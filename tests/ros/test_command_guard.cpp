@@ -44,7 +44,9 @@ TEST(CommandGuard, PassesAFeasibleCommandUnchanged) {
 
 TEST(CommandGuard, ScalesOverLimitCommandsKeepingTheirDirection) {
   Sawyer s;
-  auto g = s.make();
+  cr::CommandGuardConfig full;
+  full.velocity_scale = 1.0;  // the paper's speeds: Sawyer's whole limits
+  auto g = s.make(full);
   JointVector qdot = JointVector::Zero();
   qdot[0] = 2 * s.d.velocity_limits()[0];
   qdot[1] = 0.1;
@@ -175,4 +177,31 @@ TEST(CommandGuardConfig, ValidateNamesTheBadField) {
     const std::string msg = clearbag::test::config_error([&] { c.validate(); });
     EXPECT_NE(msg.find("velocity_scale"), std::string::npos) << "no ConfigError naming it: " << msg;
   }
+}
+
+TEST(CommandGuard, DefaultsToTheBringUpScaleOfTheLimits) {
+  Sawyer s;
+  auto g = s.make();
+  EXPECT_EQ(g.config().velocity_scale, 0.3);
+  JointVector qdot = JointVector::Zero();
+  qdot[0] = s.d.velocity_limits()[0];
+  const auto out = g.step(input(1.0, s.d.q_neutral, qdot));
+  EXPECT_EQ(out.status, cr::GuardStatus::kClamped);
+  EXPECT_NEAR(out.qdot_rad_s[0], 0.3 * s.d.velocity_limits()[0], 1e-12);
+}
+
+TEST(CommandGuard, TheRobotsOwnStopLatchesUntilReset) {
+  Sawyer s;
+  auto g = s.make();
+  JointVector qdot = JointVector::Constant(0.05);
+  auto in = input(1.0, s.d.q_neutral, qdot);
+  in.robot_stopped = true;
+  EXPECT_EQ(g.step(in).status, cr::GuardStatus::kStoppedRobotState);
+  in = input(1.01, s.d.q_neutral, qdot);  // the robot is fine again: still latched
+  const auto out = g.step(in);
+  EXPECT_EQ(out.status, cr::GuardStatus::kStoppedRobotState);
+  EXPECT_TRUE(out.qdot_rad_s.isZero(0.0));
+  EXPECT_STREQ(cr::to_string(out.status), "stopped_robot_state");
+  g.reset();
+  EXPECT_EQ(g.step(input(1.02, s.d.q_neutral, qdot)).status, cr::GuardStatus::kOk);
 }

@@ -87,3 +87,30 @@ TEST(RosConversions, ProposalsCarryTheFramesExactStampOnlyWhenItIsTheHeaders) {
   back = cr::proposals_from_message(msg);
   EXPECT_EQ(back[0].stamp_s, msg.header.stamp.toSec());
 }
+
+TEST(RosConfig, TheCellComesFromTheSharedNamespaceThenTheNodesOwnAndSetsTheExecutor) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  ::ros::NodeHandle shared("/clearbag_cell");
+  shared.setParam("preset", std::string("paper"));
+  shared.setParam("tool_length_m", 0.12);
+  struct Clean {
+    ~Clean() { ::ros::param::del("/clearbag_cell"); }
+  } clean;
+  ::ros::NodeHandle nh("/cfgtest_cell");
+  cr::ControlNodeConfig c = cr::load_control_node_config(nh);
+  const auto paper = clearbag::control::robot_cell_preset("paper", 0.12);
+  EXPECT_EQ(c.cell.tool_length_m, 0.12);
+  EXPECT_EQ(c.cell.grasp_z_m, paper.grasp_z_m);
+  EXPECT_EQ(c.executor.lift_position_m, paper.lift_p_WE);  // the flange at (0.6, 0.2, 0.5)
+  EXPECT_EQ(c.executor.controller.floor_z_m, paper.floor_z_m);
+  ASSERT_TRUE(c.executor.grasp_z_m);
+  EXPECT_EQ(*c.executor.grasp_z_m, paper.grasp_z_m);
+  nh.setParam("cell/table_z_m", -0.2);  // the node's own parameter overrides one field
+  c = cr::load_control_node_config(nh);
+  EXPECT_EQ(c.cell.table_z_m, -0.2);
+  EXPECT_EQ(c.cell.grasp_z_m, paper.grasp_z_m);
+  nh.setParam("cell/floor_z_m", 0.5);  // above the grasp plane
+  const std::string msg = clearbag::test::config_error([&] { cr::load_control_node_config(nh); });
+  EXPECT_NE(msg.find("floor_z_m"), std::string::npos) << msg;
+  EXPECT_EQ(cr::ControlNodeConfig().robot.guard.velocity_scale, 0.3);  // bring-up speed by default
+}

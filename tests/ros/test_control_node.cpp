@@ -14,6 +14,8 @@
 #include <mutex>
 #include <random>
 
+#include <unistd.h>
+
 #include "clearbag/control/pd_controller.hpp"
 #include "clearbag/control/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
@@ -500,8 +502,12 @@ TEST(ControlNode, PublishesTheRobotsCommandTimeoutLatchedAndDryRunCommandsGoToTh
   ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return timeout_s.has_value(); }, 5.0))
       << node.log_tail();
   EXPECT_DOUBLE_EQ(*timeout_s, 0.2);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  robot.start();
+  // The node's start subscription may come up after its publishers: start until it moves.
+  ASSERT_TRUE(rt::wait_until([&] {
+    robot.start();
+    std::lock_guard<std::mutex> lock(m);
+    return shadow > 0;
+  }, 10.0)) << node.log_tail();
   EXPECT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return shadow > 50; }, 5.0)) << node.log_tail();
   EXPECT_EQ(robot.n_commands(), 0u) << "a dry run commanded the robot";
   states.stop();
@@ -522,5 +528,28 @@ TEST(ControlNode, PublishesTheCommandTimeoutOnInterasTopic) {
   ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return timeout_s.has_value(); }, 20.0))
       << node.log_tail();
   EXPECT_DOUBLE_EQ(*timeout_s, 0.15);
+  node.stop();
+}
+
+// clearbag_msgs from Python tools: the build's genpy classes (build/ros_msgs/python) let
+// `rostopic echo` decode the control node's status.
+TEST(ControlNode, RostopicEchoDecodesTheControlStatusWithTheBuildsPythonClasses) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  const std::string build = std::string(CLEARBAG_CLI).substr(0, std::string(CLEARBAG_CLI).rfind('/'));
+  if (::access((build + "/ros_msgs/python/clearbag_msgs/msg/_ControlStatus.py").c_str(), R_OK) != 0)
+    GTEST_SKIP() << "no genpy classes in " << build << "/ros_msgs/python (python3-genpy not installed)";
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home"});
+  const std::string cmd = "PYTHONPATH=" + build + "/ros_msgs/python:$PYTHONPATH ROS_PACKAGE_PATH=" + build +
+                          "/ros_msgs/share:$ROS_PACKAGE_PATH timeout 30 /usr/bin/python3 /usr/bin/rostopic echo -n1 "
+                          "/clearbag/control_status 2>&1";
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int status = ::pclose(p);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("state: \"waiting_for_start\""), std::string::npos) << out;
+  EXPECT_NE(out.find("behaviour: \"home\""), std::string::npos) << out;
   node.stop();
 }
