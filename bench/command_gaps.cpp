@@ -22,7 +22,8 @@
 namespace {
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())));
   return v[i];
 }
 
@@ -35,7 +36,8 @@ void measure(double seconds, int priority, const char* mode) {
     const auto period = std::chrono::milliseconds(10);
     auto next = clock::now() + period;
     auto last = clock::now();
-    const auto end = last + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(seconds));
+    const auto end =
+        last + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(seconds));
     while (clock::now() < end) {
       std::this_thread::sleep_until(next);
       const auto now = clock::now();
@@ -51,10 +53,11 @@ void measure(double seconds, int priority, const char* mode) {
     error = r.error;
   }
   t.join();
-  std::printf("{\"mode\": \"%s\", \"sched_fifo\": %s, \"error\": \"%s\", \"rate_hz\": 100, \"gaps\": %zu, "
-              "\"p50_ms\": %.3f, \"p99_ms\": %.3f, \"p999_ms\": %.3f, \"max_ms\": %.3f}\n",
-              mode, fifo ? "true" : "false", error.c_str(), gaps_ms.size(), percentile(gaps_ms, 0.5),
-              percentile(gaps_ms, 0.99), percentile(gaps_ms, 0.999), percentile(gaps_ms, 1.0));
+  std::printf(
+      "{\"mode\": \"%s\", \"sched_fifo\": %s, \"error\": \"%s\", \"rate_hz\": 100, \"gaps\": %zu, "
+      "\"p50_ms\": %.3f, \"p99_ms\": %.3f, \"p999_ms\": %.3f, \"max_ms\": %.3f}\n",
+      mode, fifo ? "true" : "false", error.c_str(), gaps_ms.size(), percentile(gaps_ms, 0.5),
+      percentile(gaps_ms, 0.99), percentile(gaps_ms, 0.999), percentile(gaps_ms, 1.0));
   std::fflush(stdout);
 }
 }  // namespace

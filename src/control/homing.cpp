@@ -27,8 +27,8 @@ HomingController::HomingController(const ArmModel& model, const JointVector& q_h
   config_.validate();
   controller_.validate();
   if (!q_home_.allFinite()) throw ConfigError("HomingController: q_home is not finite");
-  vmax_ = config_.speed_ratio *
-          controller_.velocity_limit_rad_s.cwiseMin(model_.velocity_limit_rad_s);
+  vmax_ =
+      config_.speed_ratio * controller_.velocity_limit_rad_s.cwiseMin(model_.velocity_limit_rad_s);
 }
 
 void HomingController::set_period_s(double period_s) noexcept {

@@ -29,8 +29,7 @@ void RobotCell::validate() const {
     const std::string axis(1, "xyz"[i]);
     require(workspace.min_W.allFinite() && workspace.max_W.allFinite() &&
                 workspace.min_W[i] < workspace.max_W[i],
-            "workspace.min_W." + axis, "finite and < workspace.max_W." + axis,
-            workspace.min_W[i]);
+            "workspace.min_W." + axis, "finite and < workspace.max_W." + axis, workspace.min_W[i]);
   }
   require(lift_p_WE.allFinite() && workspace.contains(lift_p_WE), "lift_p_WE.z",
           "finite and inside the workspace box", lift_p_WE.z());

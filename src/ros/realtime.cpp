@@ -17,8 +17,8 @@ RealtimeResult make_realtime(std::thread& thread, int priority) {
   const int err = pthread_setschedparam(thread.native_handle(), SCHED_FIFO, &sp);
   r.fifo = err == 0;
   if (!r.fifo)
-    r.error = "SCHED_FIFO priority " + std::to_string(priority) + " refused (" + std::strerror(err) +
-              "; rtprio limit)";
+    r.error = "SCHED_FIFO priority " + std::to_string(priority) + " refused (" +
+              std::strerror(err) + "; rtprio limit)";
   r.locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
   if (!r.locked) {
     const int e = errno;

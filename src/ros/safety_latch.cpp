@@ -4,12 +4,18 @@ namespace clearbag::ros {
 
 const char* to_string(RobotStopCause cause) {
   switch (cause) {
-    case RobotStopCause::kNone: return "none";
-    case RobotStopCause::kNoRobotState: return "no_robot_state";
-    case RobotStopCause::kEstop: return "estop";
-    case RobotStopCause::kError: return "error";
-    case RobotStopCause::kDisabled: return "disabled";
-    case RobotStopCause::kCollision: return "collision";
+    case RobotStopCause::kNone:
+      return "none";
+    case RobotStopCause::kNoRobotState:
+      return "no_robot_state";
+    case RobotStopCause::kEstop:
+      return "estop";
+    case RobotStopCause::kError:
+      return "error";
+    case RobotStopCause::kDisabled:
+      return "disabled";
+    case RobotStopCause::kCollision:
+      return "collision";
   }
   return "unknown";
 }

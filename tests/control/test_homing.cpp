@@ -27,7 +27,8 @@ TEST(HomingController, NeverExceedsTheSpeedRatioOfAnyJointAndReachesHome) {
     HomingController h(sawyer(), sawyer().q_neutral, hc, cc);
     JointVector q = sawyer().q_neutral;
     for (int j = 0; j < kArmDof; ++j)
-      q[j] = std::clamp(q[j] + 1.5 * u(rng), sawyer().lower_rad[j] + 0.05, sawyer().upper_rad[j] - 0.05);
+      q[j] = std::clamp(q[j] + 1.5 * u(rng), sawyer().lower_rad[j] + 0.05,
+                        sawyer().upper_rad[j] - 0.05);
     // The effective limit: the controller's saturation, capped by Sawyer's (as PdController).
     const JointVector limit = cc.velocity_limit_rad_s.cwiseMin(sawyer_limit);
     double worst = 0.0, worst_of_sawyer = 0.0;
@@ -36,7 +37,8 @@ TEST(HomingController, NeverExceedsTheSpeedRatioOfAnyJointAndReachesHome) {
       const JointVector qdot = h.step(q);
       ASSERT_TRUE(qdot.allFinite());
       worst = std::max(worst, (qdot.cwiseAbs().array() / limit.array()).maxCoeff());
-      worst_of_sawyer = std::max(worst_of_sawyer, (qdot.cwiseAbs().array() / sawyer_limit.array()).maxCoeff());
+      worst_of_sawyer =
+          std::max(worst_of_sawyer, (qdot.cwiseAbs().array() / sawyer_limit.array()).maxCoeff());
       q += qdot * cc.period_s;
     }
     EXPECT_TRUE(h.at_home(q)) << "trial " << trial;

@@ -33,10 +33,11 @@ FlangeAtPhases run_paper_sequence(const RobotCell& cell) {
   g.theta_rad = 0.7;
   FlangeAtPhases out;
   KinematicsWorkspace ws(model);
-  const ExecutionResult r = run_grasp(robot, ex, g, 120.0, [&](const ExecutorCommand& cmd, const JointState&) {
-    forward_kinematics(model, robot.q_true(), ws);
-    out.p_WH_at_end[cmd.phase] = ws.X_WH.translation();
-  });
+  const ExecutionResult r =
+      run_grasp(robot, ex, g, 120.0, [&](const ExecutorCommand& cmd, const JointState&) {
+        forward_kinematics(model, robot.q_true(), ws);
+        out.p_WH_at_end[cmd.phase] = ws.X_WH.translation();
+      });
   EXPECT_TRUE(r.success) << r.abort_reason;
   return out;
 }
@@ -51,7 +52,8 @@ TEST(RobotCell, PaperPresetPutsTheFlangeWhereTheAuthorsFlangeWent) {
     EXPECT_NEAR(f.p_WH_at_end.at(ExecutorPhase::kClose).z(), -0.015, 0.002) << "tool " << tool_m;
     // ... and the lift ends with the flange at (0.6, 0.2, 0.5) m.
     ASSERT_TRUE(f.p_WH_at_end.count(ExecutorPhase::kHold));
-    EXPECT_LT((f.p_WH_at_end.at(ExecutorPhase::kHold) - Eigen::Vector3d(0.6, 0.2, 0.5)).norm(), 0.003)
+    EXPECT_LT((f.p_WH_at_end.at(ExecutorPhase::kHold) - Eigen::Vector3d(0.6, 0.2, 0.5)).norm(),
+              0.003)
         << "tool " << tool_m;
   }
 }

@@ -496,7 +496,8 @@ TEST(ControlNode, PublishesTheRobotsCommandTimeoutLatchedAndDryRunCommandsGoToTh
         std::lock_guard<std::mutex> lock(m);
         ++shadow;
       }));
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/dry_run:=true"});
+  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/dry_run:=true",
+                                                               "_robot/guard/joint_state_timeout_s:=0.5"});
   ASSERT_TRUE(rt::wait_until([&] { return shadow_sub.getNumPublishers() > 0; }, 20.0)) << node.log_tail();
   rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
   ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return timeout_s.has_value(); }, 5.0))
@@ -508,7 +509,8 @@ TEST(ControlNode, PublishesTheRobotsCommandTimeoutLatchedAndDryRunCommandsGoToTh
     std::lock_guard<std::mutex> lock(m);
     return shadow > 0;
   }, 10.0)) << node.log_tail();
-  EXPECT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return shadow > 50; }, 5.0)) << node.log_tail();
+  EXPECT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return shadow > 50; }, 5.0))
+      << robot.status().state << " " << robot.status().stop_reason << "\n" << node.log_tail();
   EXPECT_EQ(robot.n_commands(), 0u) << "a dry run commanded the robot";
   states.stop();
   node.stop();

@@ -22,8 +22,8 @@ clearbag::GraspProposal proposal(double x, double y, double theta, bool with_pos
 }  // namespace
 
 TEST(Markers, ProposalsAreGraspLinesAlongTheirYawAndPoselessOnesAreSkipped) {
-  const auto a = cr::proposal_markers({proposal(0.5, 0.1, 0.3), proposal(0, 0, 0, false), proposal(0.6, 0.0, 1.2)},
-                                      "base", 3.0);
+  const auto a = cr::proposal_markers(
+      {proposal(0.5, 0.1, 0.3), proposal(0, 0, 0, false), proposal(0.6, 0.0, 1.2)}, "base", 3.0);
   ASSERT_EQ(a.markers.size(), 1u + 2 * 2);  // DELETEALL, then line + sphere per posed proposal
   EXPECT_EQ(a.markers[0].action, Marker::DELETEALL);
   const Marker& line = a.markers[1];

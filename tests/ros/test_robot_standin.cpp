@@ -5,12 +5,12 @@
 #include <clearbag_msgs/ControlStatus.h>
 #include <intera_core_msgs/IOComponentCommand.h>
 #include <intera_core_msgs/JointCommand.h>
-#include <nlohmann/json.hpp>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Empty.h>
 
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "clearbag/control/robot_description.hpp"
@@ -41,31 +41,41 @@ struct Watch {
   ::ros::Publisher start, estop, enable;
 
   explicit Watch(::ros::NodeHandle& nh) {
-    cmd = nh.subscribe<intera_core_msgs::JointCommand>("/robot/limb/right/joint_command", 200,
-        boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>([this](const intera_core_msgs::JointCommandConstPtr& m) {
-          const auto v = cr::velocity_from_command(*m);
-          std::lock_guard<std::mutex> lock(mutex);
-          if (v) commands.push_back({rt::now_s(), *v});
-        }), ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
-    js = nh.subscribe<sensor_msgs::JointState>("/robot/joint_states", 200,
-        boost::function<void(const sensor_msgs::JointStateConstPtr&)>([this](const sensor_msgs::JointStateConstPtr& m) {
-          const auto s = cr::joint_state_from_message(*m);
-          std::lock_guard<std::mutex> lock(mutex);
-          if (s) states.push_back({rt::now_s(), s->q_rad});
-        }));
-    io = nh.subscribe<intera_core_msgs::IOComponentCommand>("/io/end_effector/right_gripper/command", 50,
-        boost::function<void(const intera_core_msgs::IOComponentCommandConstPtr&)>([this](const intera_core_msgs::IOComponentCommandConstPtr& m) {
-          const auto args = nlohmann::json::parse(m->args, nullptr, false);
-          std::lock_guard<std::mutex> lock(mutex);
-          if (args.is_object() && args.contains("signals"))
-            for (auto it = args["signals"].begin(); it != args["signals"].end(); ++it) gripper_signals.push_back(it.key());
-        }));
-    st = nh.subscribe<clearbag_msgs::ControlStatus>("/clearbag/control_status", 20,
-        boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>([this](const clearbag_msgs::ControlStatusConstPtr& m) {
-          std::lock_guard<std::mutex> lock(mutex);
-          status = *m;
-          if (!m->phase.empty()) phases.insert(m->phase);
-        }));
+    cmd = nh.subscribe<intera_core_msgs::JointCommand>(
+        "/robot/limb/right/joint_command", 200,
+        boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
+            [this](const intera_core_msgs::JointCommandConstPtr& m) {
+              const auto v = cr::velocity_from_command(*m);
+              std::lock_guard<std::mutex> lock(mutex);
+              if (v) commands.push_back({rt::now_s(), *v});
+            }),
+        ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
+    js = nh.subscribe<sensor_msgs::JointState>(
+        "/robot/joint_states", 200,
+        boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
+            [this](const sensor_msgs::JointStateConstPtr& m) {
+              const auto s = cr::joint_state_from_message(*m);
+              std::lock_guard<std::mutex> lock(mutex);
+              if (s) states.push_back({rt::now_s(), s->q_rad});
+            }));
+    io = nh.subscribe<intera_core_msgs::IOComponentCommand>(
+        "/io/end_effector/right_gripper/command", 50,
+        boost::function<void(const intera_core_msgs::IOComponentCommandConstPtr&)>(
+            [this](const intera_core_msgs::IOComponentCommandConstPtr& m) {
+              const auto args = nlohmann::json::parse(m->args, nullptr, false);
+              std::lock_guard<std::mutex> lock(mutex);
+              if (args.is_object() && args.contains("signals"))
+                for (auto it = args["signals"].begin(); it != args["signals"].end(); ++it)
+                  gripper_signals.push_back(it.key());
+            }));
+    st = nh.subscribe<clearbag_msgs::ControlStatus>(
+        "/clearbag/control_status", 20,
+        boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
+            [this](const clearbag_msgs::ControlStatusConstPtr& m) {
+              std::lock_guard<std::mutex> lock(mutex);
+              status = *m;
+              if (!m->phase.empty()) phases.insert(m->phase);
+            }));
     start = nh.advertise<std_msgs::Empty>("/clearbag/start", 1);
     estop = nh.advertise<std_msgs::Bool>("/clearbag/sim/estop", 1);
     enable = nh.advertise<std_msgs::Bool>("/robot/set_super_enable", 1);
@@ -77,22 +87,29 @@ struct Watch {
   }
   // Publishes start until the control node has left waiting_for_start.
   bool send_start(double timeout_s) {
-    return rt::wait_until([&] {
-      start.publish(std_msgs::Empty());
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      return with([](Watch& w) { return w.status.state == "running"; });
-    }, timeout_s);
+    return rt::wait_until(
+        [&] {
+          start.publish(std_msgs::Empty());
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          return with([](Watch& w) { return w.status.state == "running"; });
+        },
+        timeout_s);
   }
 };
 
 // The grasp loop, fast: short moves, a small de-noiser window; nothing held is no abort (the
 // stand-in has no bag), so the executor reaches the lift.
 std::vector<std::string> control_args(bool intera_gripper) {
-  std::vector<std::string> a{"_behaviour:=grasp", "_robot/guard/joint_state_timeout_s:=0.5",
-                             "_robot/guard/velocity_scale:=1.0", "_denoiser/early_min_count:=5",
-                             "_executor/move_duration_s:=1.0", "_executor/descend_duration_s:=1.0",
-                             "_executor/lift_duration_s:=4.0", "_executor/hold_s:=0.5",
-                             "_executor/max_linear_speed_m_s:=0.5", "_executor/abort_if_nothing_held:=false",
+  std::vector<std::string> a{"_behaviour:=grasp",
+                             "_robot/guard/joint_state_timeout_s:=0.5",
+                             "_robot/guard/velocity_scale:=1.0",
+                             "_denoiser/early_min_count:=5",
+                             "_executor/move_duration_s:=1.0",
+                             "_executor/descend_duration_s:=1.0",
+                             "_executor/lift_duration_s:=4.0",
+                             "_executor/hold_s:=0.5",
+                             "_executor/max_linear_speed_m_s:=0.5",
+                             "_executor/abort_if_nothing_held:=false",
                              "_exit_when_stopped:=false"};
   if (intera_gripper) a.push_back("_robot/gripper:=intera");
   return a;
@@ -102,15 +119,23 @@ std::vector<std::string> control_args(bool intera_gripper) {
 TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGrasp) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   Watch w(graph->nh());
-  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_width_px:=640", "_height_px:=360", "_camera_rate_hz:=15",
-                                                           "_robot/gripper:=intera"});
-  rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
+  rt::Child& sim = graph->start_node(
+      "clearbag_sim_node",
+      {"_width_px:=640", "_height_px:=360", "_camera_rate_hz:=15", "_robot/gripper:=intera"});
+  rt::Child& vision = graph->start_node("clearbag_vision_node",
+                                        {"_planner:=classical", "_camera_model/model:=pinhole"});
   rt::Child& control = graph->start_node("clearbag_control_node", control_args(true));
-  ASSERT_TRUE(rt::wait_until([&] { return w.start.getNumSubscribers() > 0 && w.with([](Watch& x) { return !x.states.empty(); }); }, 30.0))
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        return w.start.getNumSubscribers() > 0 &&
+               w.with([](Watch& x) { return !x.states.empty(); });
+      },
+      30.0))
       << control.log_tail();
-  ASSERT_TRUE(w.send_start(15.0)) << "start never accepted (the gripper should become ready)\n" << control.log_tail()
-                                  << sim.log_tail();
-  ASSERT_TRUE(rt::wait_until([&] { return w.with([](Watch& x) { return x.phases.count("close") > 0; }); }, 40.0))
+  ASSERT_TRUE(w.send_start(15.0)) << "start never accepted (the gripper should become ready)\n"
+                                  << control.log_tail() << sim.log_tail();
+  ASSERT_TRUE(rt::wait_until(
+      [&] { return w.with([](Watch& x) { return x.phases.count("close") > 0; }); }, 40.0))
       << control.log_tail();
   const auto signals = w.with([](Watch& x) { return x.gripper_signals; });
   std::string seen;
@@ -124,28 +149,43 @@ TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGrasp) {
   EXPECT_EQ(vision.stop(), 0);
   EXPECT_EQ(sim.stop(), 0);
   // The stand-in counts position commands that came before its calibration finished.
-  EXPECT_NE(sim.log_tail().find("0 position commands before calibration"), std::string::npos) << sim.log_tail();
+  EXPECT_NE(sim.log_tail().find("0 position commands before calibration"), std::string::npos)
+      << sim.log_tail();
 }
 
 TEST(SawyerStandIn, AnEstopDuringTheLiftStopsAllMotionWithin0_1sAndNothingMovesUntilANewStart) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   Watch w(graph->nh());
-  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_width_px:=640", "_height_px:=360", "_camera_rate_hz:=15"});
-  rt::Child& vision = graph->start_node("clearbag_vision_node", {"_planner:=classical", "_camera_model/model:=pinhole"});
+  rt::Child& sim = graph->start_node("clearbag_sim_node",
+                                     {"_width_px:=640", "_height_px:=360", "_camera_rate_hz:=15"});
+  rt::Child& vision = graph->start_node("clearbag_vision_node",
+                                        {"_planner:=classical", "_camera_model/model:=pinhole"});
   rt::Child& control = graph->start_node("clearbag_control_node", control_args(false));
-  ASSERT_TRUE(rt::wait_until([&] { return w.start.getNumSubscribers() > 0 && w.estop.getNumSubscribers() > 0 &&
-                                          w.with([](Watch& x) { return !x.states.empty(); }); }, 30.0))
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        return w.start.getNumSubscribers() > 0 && w.estop.getNumSubscribers() > 0 &&
+               w.with([](Watch& x) { return !x.states.empty(); });
+      },
+      30.0))
       << control.log_tail();
   ASSERT_TRUE(w.send_start(10.0)) << control.log_tail();
-  ASSERT_TRUE(rt::wait_until([&] { return w.with([](Watch& x) { return x.status.phase == "lift"; }); }, 40.0))
-      << w.with([](Watch& x) { return x.status.phase; }) << "\n" << control.log_tail();
+  ASSERT_TRUE(rt::wait_until(
+      [&] { return w.with([](Watch& x) { return x.status.phase == "lift"; }); }, 40.0))
+      << w.with([](Watch& x) { return x.status.phase; }) << "\n"
+      << control.log_tail();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // well into the lift
-  ASSERT_GT(w.with([](Watch& x) { return x.commands.back().v.norm(); }), 0.01) << "not moving in the lift";
+  ASSERT_GT(w.with([](Watch& x) { return x.commands.back().v.norm(); }), 0.01)
+      << "not moving in the lift";
   std_msgs::Bool press;
   press.data = true;
   const double t_estop = rt::now_s();
   w.estop.publish(press);
-  ASSERT_TRUE(rt::wait_until([&] { return w.with([](Watch& x) { return x.status.stop_reason == "stopped_robot_state: estop"; }); }, 2.0))
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        return w.with(
+            [](Watch& x) { return x.status.stop_reason == "stopped_robot_state: estop"; });
+      },
+      2.0))
       << control.log_tail();
   // The controller's commands: zero within 0.1 s of the E-stop, and zero from then on.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -157,7 +197,8 @@ TEST(SawyerStandIn, AnEstopDuringTheLiftStopsAllMotionWithin0_1sAndNothingMovesU
     if (t_zero >= 0) EXPECT_TRUE(c.v.isZero(0.0)) << "a command moved after the E-stop";
   }
   ASSERT_GE(t_zero, 0.0);
-  std::printf("[ measured ] E-stop during the lift -> zero command %.1f ms\n", 1e3 * (t_zero - t_estop));
+  std::printf("[ measured ] E-stop during the lift -> zero command %.1f ms\n",
+              1e3 * (t_zero - t_estop));
   EXPECT_LT(t_zero - t_estop, 0.1);
   // Release, re-enable: the arm may move again, but nothing starts it.
   press.data = false;
@@ -173,10 +214,13 @@ TEST(SawyerStandIn, AnEstopDuringTheLiftStopsAllMotionWithin0_1sAndNothingMovesU
   w.with([&](Watch& x) {
     ASSERT_GT(x.states.size(), n_states + 50) << "the stand-in stopped reporting";
     for (std::size_t i = n_states; i < x.states.size(); ++i)
-      EXPECT_LT((x.states[i].q - x.states[n_states].q).cwiseAbs().maxCoeff(), 1e-12) << "the arm moved without a start";
-    for (std::size_t i = n_cmds; i < x.commands.size(); ++i) EXPECT_TRUE(x.commands[i].v.isZero(0.0));
+      EXPECT_LT((x.states[i].q - x.states[n_states].q).cwiseAbs().maxCoeff(), 1e-12)
+          << "the arm moved without a start";
+    for (std::size_t i = n_cmds; i < x.commands.size(); ++i)
+      EXPECT_TRUE(x.commands[i].v.isZero(0.0));
   });
-  EXPECT_EQ(w.with([](Watch& x) { return x.status.state; }), "waiting_for_start") << control.log_tail();
+  EXPECT_EQ(w.with([](Watch& x) { return x.status.state; }), "waiting_for_start")
+      << control.log_tail();
   EXPECT_TRUE(control.running());
   // A new start begins from a fresh perception: homing/collecting again, never the old lift.
   w.with([](Watch& x) { x.phases.clear(); });

@@ -18,9 +18,9 @@ namespace clearbag::control {
 
 /// Settings of the homing move. validate() names the bad field.
 struct HomingConfig {
-  double gain_1_s = 1.0;       ///< proportional gain [1/s] (> 0)
-  double speed_ratio = 0.3;    ///< share of each joint's velocity limit, (0, 1]
-  double tolerance_rad = 0.02; ///< home when every joint is this close [rad] (> 0)
+  double gain_1_s = 1.0;        ///< proportional gain [1/s] (> 0)
+  double speed_ratio = 0.3;     ///< share of each joint's velocity limit, (0, 1]
+  double tolerance_rad = 0.02;  ///< home when every joint is this close [rad] (> 0)
   void validate() const;
 };
 
