@@ -10,7 +10,7 @@
 clearbag_cell:
   preset: clearbag              # clearbag (fingertips on the z = -0.015 m plane; the simulation's) | paper (the authors' flange heights: fingertips tool_length_m lower)
   tool_length_m: 0.15           # right_hand flange to fingertip centre [m]
-  # file: /path/to/cell.json    # a cell JSON file ({"preset": .., "table_z_m": ..}), read before the fields below
+  # file: /path/to/cell.json    # a cell JSON file ({"preset": .., "tool_length_m": .., "table_z_m": ..}): replaces preset and tool_length_m
   # table_z_m: -0.028           # table top in W [m] (measured: docs/robot.md "Table height")
   # grasp_z_m, floor_z_m, lift_p_WE, workspace_min_W, workspace_max_W: see robot_cell.hpp
 
@@ -39,7 +39,7 @@ clearbag_vision_node:
     model: paper                # paper (22 px/cm scale-shift, 1280x720 only) | pinhole (camera_info + pose) | none
     camera_eye_W: [0.545, 0.086, 0.60]      # pinhole: camera centre in W [m]
     camera_target_W: [0.545, 0.086, -0.015] # pinhole: a point on the optical axis in W [m]
-    grasp_z_m: -0.015           # pinhole: grasp plane height in W [m]
+    # grasp_z_m: -0.015         # grasp plane height in W [m] (both models); unset: the robot cell's grasp_z_m
 
 clearbag_control_node:
   behaviour: grasp              # grasp (de-noiser + grasp executor) | home (move to q_neutral and hold)

@@ -95,8 +95,6 @@ GraspExecutor::GraspExecutor(const ArmModel& model, const ExecutorConfig& config
 
 void GraspExecutor::start(const GraspPose& grasp, double t_s) {
   grasp_ = grasp;
-  // The grasp plane is the cell's: perception maps pixels onto a plane, the cell says where it is.
-  if (config_.grasp_z_m && std::isfinite(grasp_.p_WG.z())) grasp_.p_WG.z() = *config_.grasp_z_m;
   log_.clear();
   abort_reason_.clear();
   holding_ = false;

@@ -59,7 +59,6 @@ void apply_cell(const RobotCell& cell, ExecutorConfig& executor) {
   cell.validate();
   executor.controller.floor_z_m = cell.floor_z_m;
   executor.lift_position_m = cell.lift_p_WE;
-  executor.grasp_z_m = cell.grasp_z_m;
   executor.workspace = cell.workspace;
 }
 

@@ -116,7 +116,11 @@ std::shared_ptr<const CameraModel> CameraModelConfig::make(const PinholeIntrinsi
                                                            int height_px) const {
   if (model == "none") return nullptr;
   if (model == "paper") {
-    auto m = ScaleShiftCameraModel::paper_full_frame();
+    const auto full = ScaleShiftCameraModel::paper_full_frame();
+    // The paper's scale and centre, on the grasp plane (the cell's: -0.015 m for the clearbag
+    // preset, the paper's c; lower by the tool length for the paper preset, whose c is a flange height).
+    const Eigen::Vector3d c(full.p_W_centre().x(), full.p_W_centre().y(), grasp_z_m);
+    const ScaleShiftCameraModel m(full.px_per_m(), full.centre_px(), c, full.width_px(), full.height_px());
     if (width_px != m.width_px() || height_px != m.height_px()) {
       std::ostringstream os;
       os << "camera_model.model = paper is for " << m.width_px() << "x" << m.height_px()
@@ -199,6 +203,7 @@ VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh) {
                        c.publish_overlay, c.max_proposals, c.lockstep, c.lockstep_frame_time_topic);
   read_camera(::ros::NodeHandle(nh, "camera"), c.camera);
   auto& m = c.camera_model;
+  m.grasp_z_m = load_robot_cell(nh).grasp_z_m;  // the cell's grasp plane, unless set below
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "camera_model"), m.model, m.camera_eye_W, m.camera_target_W,
                        m.grasp_z_m);
   if (c.lockstep) c.camera.sync = "exact";
@@ -229,7 +234,8 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
 }
 
 namespace {
-// One namespace of cell parameters over `cell`.
+// One namespace of cell parameters over `cell`: a file replaces everything (its preset and tool
+// length included), else a preset (with this namespace's tool_length_m) does; then single fields.
 void read_cell(const ::ros::NodeHandle& nh, control::RobotCell& cell) {
   std::string preset, file;
   read(nh, "preset", preset);
@@ -237,8 +243,8 @@ void read_cell(const ::ros::NodeHandle& nh, control::RobotCell& cell) {
   double tool_length_m = cell.tool_length_m;
   read(nh, "tool_length_m", tool_length_m);
   if (!file.empty()) cell = control::read_robot_cell(file);
-  if (!preset.empty()) cell = control::robot_cell_preset(preset, tool_length_m);
-  cell.tool_length_m = tool_length_m;  // with a preset: the preset's heights follow it
+  else if (!preset.empty()) cell = control::robot_cell_preset(preset, tool_length_m);
+  else cell.tool_length_m = tool_length_m;
   CLEARBAG_READ_PARAMS(nh, cell.table_z_m, cell.grasp_z_m, cell.floor_z_m, cell.lift_p_WE);
   read(nh, "workspace_min_W", cell.workspace.min_W);
   read(nh, "workspace_max_W", cell.workspace.max_W);

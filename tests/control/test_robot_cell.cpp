@@ -29,7 +29,7 @@ FlangeAtPhases run_paper_sequence(const RobotCell& cell) {
   KinematicRobot robot(model, model.q_neutral, rc);
   GraspExecutor ex(model, c);
   GraspPose g;
-  g.p_WG << 0.545, 0.086, -0.015;  // the paper camera model's plane: the cell replaces its z
+  g.p_WG << 0.545, 0.086, cell.grasp_z_m;  // the camera model maps onto the cell's grasp plane
   g.theta_rad = 0.7;
   FlangeAtPhases out;
   KinematicsWorkspace ws(model);
@@ -77,8 +77,7 @@ TEST(RobotCell, DefaultsAreTheClearbagPresetAndFeedTheControllerFloor) {
   apply_cell(low, e);
   EXPECT_EQ(e.controller.floor_z_m, low.floor_z_m);
   EXPECT_EQ(e.lift_position_m, low.lift_p_WE);
-  ASSERT_TRUE(e.grasp_z_m);
-  EXPECT_EQ(*e.grasp_z_m, low.grasp_z_m);
+  EXPECT_EQ(e.workspace.min_W, low.workspace.min_W);
 }
 
 TEST(RobotCell, ValidateNamesTheBadField) {

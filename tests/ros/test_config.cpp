@@ -103,8 +103,8 @@ TEST(RosConfig, TheCellComesFromTheSharedNamespaceThenTheNodesOwnAndSetsTheExecu
   EXPECT_EQ(c.cell.grasp_z_m, paper.grasp_z_m);
   EXPECT_EQ(c.executor.lift_position_m, paper.lift_p_WE);  // the flange at (0.6, 0.2, 0.5)
   EXPECT_EQ(c.executor.controller.floor_z_m, paper.floor_z_m);
-  ASSERT_TRUE(c.executor.grasp_z_m);
-  EXPECT_EQ(*c.executor.grasp_z_m, paper.grasp_z_m);
+  // The vision node maps pixels onto the cell's grasp plane (unless camera_model/grasp_z_m is set).
+  EXPECT_EQ(cr::load_vision_node_config(nh).camera_model.grasp_z_m, paper.grasp_z_m);
   nh.setParam("cell/table_z_m", -0.2);  // the node's own parameter overrides one field
   c = cr::load_control_node_config(nh);
   EXPECT_EQ(c.cell.table_z_m, -0.2);

@@ -18,8 +18,6 @@
 #include <string>
 #include <vector>
 
-#include <optional>
-
 #include "clearbag/control/pd_controller.hpp"
 #include "clearbag/control/robot_cell.hpp"
 #include "clearbag/control/trajectory.hpp"
@@ -54,9 +52,6 @@ struct ExecutorConfig {
   double hold_s = 2.0;              ///< hold at the lift pose before done
   /// End point of the lift in W [m]; set from the robot cell (apply_cell, RobotCell::lift_p_WE).
   Eigen::Vector3d lift_position_m = RobotCell{}.lift_p_WE;
-  /// Height of the grasp plane [m]: when set (apply_cell), a grasp's z is replaced by it at
-  /// start(); empty: the grasp's own z.
-  std::optional<double> grasp_z_m;
   /// Box of the tool point: a grasp or lift point outside it aborts at the start (apply_cell).
   WorkspaceBox workspace;
   double lift_theta_rad = 0.0;                                       ///< yaw at the lift pose

@@ -40,8 +40,8 @@ struct RobotCell {
   double tool_length_m = 0.15;
   /// Height of the table top [m].
   double table_z_m = -0.028;
-  /// Height of E when the fingers close on the film: the grasp plane [m]; the executor grasps at
-  /// this height whatever z the perception gave.
+  /// Height of E when the fingers close on the film: the grasp plane [m]. The camera models map a
+  /// pixel without depth onto this plane (the vision node's camera_model.grasp_z_m defaults to it).
   double grasp_z_m = -0.015;
   /// Lowest height of E the controller allows [m] (>= table_z_m - 0.02, <= grasp_z_m).
   double floor_z_m = -0.020;
@@ -64,8 +64,8 @@ RobotCell robot_cell_preset(const std::string& name, double tool_length_m = 0.15
 inline constexpr const char* kRobotCellPresets = "clearbag | paper";
 
 struct ExecutorConfig;
-/// Writes the cell into the executor's settings: the controller's floor, the lift point, the grasp
-/// plane and the workspace box (validates the cell first: throws ConfigError).
+/// Writes the cell into the executor's settings: the controller's floor, the lift point and the
+/// workspace box (validates the cell first: throws ConfigError).
 void apply_cell(const RobotCell& cell, ExecutorConfig& executor);
 
 }  // namespace clearbag::control

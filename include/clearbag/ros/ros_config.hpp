@@ -50,7 +50,10 @@ struct CameraModelConfig {
   std::string model = "paper";
   Eigen::Vector3d camera_eye_W{0.545, 0.086, 0.60};       ///< camera centre in W [m] (pinhole)
   Eigen::Vector3d camera_target_W{0.545, 0.086, -0.015};  ///< point on the optical axis in W [m] (pinhole)
-  double grasp_z_m = -0.015;  ///< height of the grasp plane in W [m] (pinhole)
+  /// Height of the grasp plane in W [m] (both models): pixels without depth map onto it. The
+  /// vision node's loader sets it from the robot cell (RobotCell::grasp_z_m) unless the parameter
+  /// camera_model/grasp_z_m is given.
+  double grasp_z_m = -0.015;
 
   void validate() const;
   /// The model for a frame with these intrinsics (needed for "pinhole"); nullptr for "none" or
@@ -186,9 +189,10 @@ struct SimNodeConfig {
 };
 
 /// The robot cell from parameters: first the shared namespace /clearbag_cell, then nh's cell/
-/// sub-namespace; in each, `preset` (clearbag | paper; with tool_length_m), `file` (a cell JSON
-/// file, control::read_robot_cell), then the single fields (tool_length_m, table_z_m, grasp_z_m,
-/// floor_z_m, lift_p_WE, workspace_min_W, workspace_max_W). Validated.
+/// sub-namespace; in each, `file` (a cell JSON file, control::read_robot_cell) replaces the cell,
+/// else `preset` (clearbag | paper, built with that namespace's tool_length_m) does, else
+/// tool_length_m alone is set; then the single fields (table_z_m, grasp_z_m, floor_z_m,
+/// lift_p_WE, workspace_min_W, workspace_max_W) override. Validated.
 control::RobotCell load_robot_cell(const ::ros::NodeHandle& nh);
 
 /// Scales every speed of the executor by velocity_scale in (0, 1]: its joint velocity limits and
