@@ -30,6 +30,7 @@ ros_packages=(
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs python3-rosmaster python3-roslaunch rosout
   python3-rostopic python3-rosnode python3-rosbag python3-sensor-msgs python3-geometry-msgs
   libtf2-ros-dev                      # the camera pose from TF (camera_model/pose_source: tf)
+  python3-genpy libvisualization-msgs-dev ros-visualization-msgs python3-visualization-msgs
 )
 
 SUDO=""

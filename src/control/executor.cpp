@@ -41,6 +41,7 @@ const char* to_string(AbortReason r) {
     case AbortReason::kStateNotFinite: return "state_not_finite";
     case AbortReason::kBelowWorkspaceFloor: return "below_workspace_floor";
     case AbortReason::kBeyondReach: return "beyond_reach";
+    case AbortReason::kOutsideWorkspace: return "outside_workspace";
     case AbortReason::kGripperDidNotOpen: return "gripper_did_not_open";
     case AbortReason::kPreGraspNotReached: return "pre_grasp_not_reached";
     case AbortReason::kGraspPoseNotReached: return "grasp_pose_not_reached";
@@ -64,6 +65,8 @@ const char* sentence(AbortReason r) {
     case AbortReason::kStateNotFinite: return "joint state is not finite";
     case AbortReason::kBelowWorkspaceFloor: return "grasp unreachable: below the workspace floor";
     case AbortReason::kBeyondReach: return "grasp unreachable: beyond the arm's reach";
+    case AbortReason::kOutsideWorkspace:
+      return "grasp unreachable: the grasp or the lift point is outside the workspace box";
     case AbortReason::kGripperDidNotOpen: return "gripper did not open";
     case AbortReason::kPreGraspNotReached: return "did not reach the pre-grasp pose";
     case AbortReason::kGraspPoseNotReached: return "did not reach the grasp pose";
@@ -218,6 +221,9 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
     } else if ((grasp_.p_WG - model_.p_W_shoulder).norm() > model_.max_reach_m ||
                (config_.lift_position_m - model_.p_W_shoulder).norm() > model_.max_reach_m) {
       abort(start_t_s_, AbortReason::kBeyondReach, "reach " + fmt(model_.max_reach_m) + " m");
+    } else if (!config_.workspace.contains(grasp_.p_WG) ||
+               !config_.workspace.contains(config_.lift_position_m)) {
+      abort(start_t_s_, AbortReason::kOutsideWorkspace);
     } else {
       forward_kinematics(model_, state.q_rad, ws_);
       traj_ = PoseTrajectory(ws_.X_WE, ws_.X_WE, t, 0.0);  // hold where we are

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "clearbag/control/pd_controller.hpp"
+#include "clearbag/control/robot_cell.hpp"
 #include "clearbag/control/trajectory.hpp"
 #include "clearbag/core/grasp.hpp"
 #include "clearbag/core/robot.hpp"
@@ -48,6 +49,7 @@ enum class AbortReason {
   kStateNotFinite,         ///< a joint state with a NaN or infinity
   kBelowWorkspaceFloor,    ///< grasp below ControllerConfig::floor_z_m
   kBeyondReach,            ///< grasp or lift pose beyond the arm's reach
+  kOutsideWorkspace,       ///< grasp or lift point outside ExecutorConfig::workspace
   kGripperDidNotOpen,      ///< open: the opening did not reach open_opening_m in time
   kPreGraspNotReached,     ///< pre-grasp move: not at the pose within its time
   kGraspPoseNotReached,    ///< descent: not at the pose within its time
@@ -60,7 +62,7 @@ enum class AbortReason {
   kRunTimeLimit,           ///< run_grasp: the whole run's time limit passed
   kRobotStopped,           ///< run_grasp: the robot stopped taking commands
 };
-inline constexpr int kAbortReasonCount = 16;
+inline constexpr int kAbortReasonCount = 17;
 /// A stable snake_case name ("closed_on_nothing", ...), for records and logs.
 const char* to_string(AbortReason reason);
 /// The sentence for people: the reason's text, then the detail in parentheses when given
@@ -77,7 +79,10 @@ struct ExecutorConfig {
   double descend_duration_s = 2.0;  ///< pre-grasp to grasp
   double lift_duration_s = 5.5;     ///< grasp to the lift pose
   double hold_s = 2.0;              ///< hold at the lift pose before done
-  Eigen::Vector3d lift_position_m = Eigen::Vector3d(0.6, 0.2, 0.5);  ///< paper's end point in W
+  /// End point of the lift in W [m]; set from the robot cell (apply_cell, RobotCell::lift_p_WE).
+  Eigen::Vector3d lift_position_m = RobotCell{}.lift_p_WE;
+  /// Box of the tool point: a grasp or lift point outside it aborts at the start (apply_cell).
+  WorkspaceBox workspace;
   double lift_theta_rad = 0.0;                                       ///< yaw at the lift pose
   /// Pick the grasp's half turn (theta or theta + pi) so that the turn to lift_theta_rad while
   /// carrying is the shorter one (top_down_rotation_for_carry): the wrist turns before it holds

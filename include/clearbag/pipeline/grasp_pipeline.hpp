@@ -170,6 +170,8 @@ class GraspPipeline {
   const Perception& perception() const { return perception_; }
   const PipelineOutcome& outcome() const { return outcome_; }
   const control::GraspExecutor& executor() const { return executor_; }
+  /// The de-noiser as it is now (its window and clusters while perceiving: the node's markers).
+  const control::Denoiser& denoiser() const { return denoiser_; }
   const PipelineConfig& config() const { return config_; }
 
  private:

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "clearbag/control/homing.hpp"
 #include "clearbag/core/grasp.hpp"
 #include "clearbag/core/robot.hpp"
 #include "clearbag/pipeline/grasp_pipeline.hpp"
@@ -32,49 +33,52 @@ class ControlBehaviour {
   virtual std::string name() const = 0;
 };
 
-/// Moves every joint to q_home with a proportional law, qdot = gain (q_home - q), and holds there
-/// (the guard clamps the speed). It ignores grasp proposals: it is the start-up move of a trial and
-/// the behaviour the node runs while no grasp is wanted.
+/// Moves every joint to the homing controller's q_home and holds there, through its limits
+/// (control::HomingController: speed ratio, joint limits, floor). It ignores grasp proposals: it is
+/// the start-up move of a trial and the behaviour the node runs while no grasp is wanted.
 class HomeBehaviour final : public ControlBehaviour {
  public:
-  HomeBehaviour(const JointVector& q_home_rad, double gain_1_s)
-      : q_home_(q_home_rad), gain_(gain_1_s) {}
-  JointVector step(const JointState& state, const std::vector<ProposalSet>&, double,
+  explicit HomeBehaviour(const control::HomingController& homing) : homing_(homing) {}
+  JointVector step(const JointState& state, const std::vector<ProposalSet>&, double dt_s,
                    Robot&) override {
-    return gain_ * (q_home_ - state.q_rad);
+    homing_.set_period_s(dt_s);
+    return homing_.step(state.q_rad);
   }
   std::string name() const override { return "home"; }
+  const control::HomingController& homing() const { return homing_; }
 
  private:
-  JointVector q_home_;
-  double gain_;
+  control::HomingController homing_;
 };
 
-/// The grasp: home (while farther than home_tolerance_rad from q_home), then one run of the grasp
-/// pipeline (pipeline/grasp_pipeline.hpp) on the proposals from the vision node, on the joint
-/// states' stamps, then hold still. One grasp per start signal. A thin adapter: everything that
-/// decides the grasp is the pipeline's, as in the in-process simulation and on the kinematic robot.
+/// The grasp: home through the homing controller (its speed ratio, joint limits and floor) until
+/// at_home, then one run of the grasp pipeline (pipeline/grasp_pipeline.hpp) on the proposals from
+/// the vision node, on the joint states' stamps, then hold still. One grasp per start signal. A
+/// thin adapter: everything that decides the grasp is the pipeline's, as in the in-process
+/// simulation and on the kinematic robot.
 class PipelineBehaviour final : public ControlBehaviour {
  public:
   /// Throws ConfigError for a bad pipeline config.
   PipelineBehaviour(const control::ArmModel& model, const pipeline::PipelineConfig& config,
-                    const JointVector& q_home_rad, double home_gain_1_s,
-                    double home_tolerance_rad = 0.02);
+                    const control::HomingController& homing);
 
   JointVector step(const JointState& state, const std::vector<ProposalSet>& arrived, double dt_s,
                    Robot& robot) override;
   std::string name() const override { return "grasp"; }
+
+  /// The robot stopped taking commands at t_s [s] (a guard stop): the pipeline's run ends,
+  /// aborted (control::AbortReason::kRobotStopped), unless it has finished already.
+  void robot_stopped(double t_s);
 
   bool homing() const { return homing_; }
   /// For people: "homing", "perceiving", the executor's phase while executing ("pre_grasp", ...,
   /// "done", "aborted"), "no_grasp_found".
   std::string phase_name() const;
   const pipeline::GraspPipeline& pipeline() const { return pipeline_; }
+  const control::HomingController& homing_controller() const { return home_.homing(); }
 
  private:
   HomeBehaviour home_;
-  JointVector q_home_;
-  double home_tolerance_rad_;
   pipeline::GraspPipeline pipeline_;
   bool homing_ = true;
 };

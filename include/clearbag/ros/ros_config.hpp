@@ -14,6 +14,7 @@
 #include "clearbag/core/camera_model.hpp"
 #include "clearbag/control/executor.hpp"
 #include "clearbag/pipeline/grasp_pipeline.hpp"
+#include "clearbag/control/robot_cell.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
 
@@ -76,7 +77,10 @@ struct CameraModelConfig {
   std::string pose_file;  ///< file: JSON camera pose (clearbag calibrate hand-eye --output)
   /// tf: the frame X_WC is looked up in. Not a parameter: the vision node's base_frame.
   std::string base_frame = "base";
-  double grasp_z_m = -0.015;  ///< height of the grasp plane in W [m] (pinhole)
+  /// Height of the grasp plane in W [m] (both models): pixels without depth map onto it (pinhole),
+  /// and p_W_centre's height (paper). The vision node's loader sets both from the robot cell
+  /// (RobotCell::grasp_z_m) unless the parameters camera_model/grasp_z_m or p_W_centre are given.
+  double grasp_z_m = -0.015;
 
   void validate() const;
   /// The scale-shift model of model "paper" for a width_px x height_px image.
@@ -100,6 +104,8 @@ struct VisionNodeConfig {
   std::string base_frame = "base";    ///< frame_id of the proposals (the robot base W)
   std::string proposals_topic = "/clearbag/proposals";
   std::string overlay_topic = "/clearbag/overlay";  ///< debug image (bgr8)
+  /// rviz: visualization_msgs/MarkerArray of the proposals (markers.hpp), sent while subscribed.
+  std::string markers_topic = "/clearbag/markers/proposals";
   bool publish_overlay = true;
   int max_proposals = 5;  ///< proposals kept per frame (>= 1)
   RosCameraConfig camera;
@@ -126,9 +132,20 @@ struct RosRobotConfig {
   std::string gripper = "clearbag";
   InteraGripperConfig intera_gripper;  ///< parameters robot/intera_gripper/<field>
   double rate_hz = 100.0;  ///< JointCommand rate [Hz], >= 100 (Sawyer stops the arm after a 0.2 s gap)
-  /// SCHED_FIFO priority of the command thread (1..99; 0 = normal scheduling). When the system
-  /// refuses it (no CAP_SYS_NICE / rtprio limit) the node warns and runs at normal priority.
+  /// SCHED_FIFO priority of the command thread (1..99; 0 = normal scheduling), with the process's
+  /// memory locked (mlockall). When the system refuses either (no CAP_SYS_NICE / rtprio or
+  /// memlock limit, docs/robot.md) the node warns and runs without it.
   int realtime_priority = 10;
+  /// The robot's command timeout [s], published (latched std_msgs/Float64) on
+  /// command_timeout_topic at start, as intera_interface's Limb.set_command_timeout does: with no
+  /// command for this long the robot leaves velocity mode. In (0, 1].
+  double joint_command_timeout_s = 0.2;
+  std::string command_timeout_topic = "/robot/limb/right/joint_command_timeout";
+  /// Dry run: every output to the robot (joint commands, the command timeout, gripper commands)
+  /// goes under dry_run_prefix instead (<prefix>/joint_command, <prefix>/joint_command_timeout,
+  /// <prefix>/gripper_command): the arm does not move; record them with rosbag.
+  bool dry_run = false;
+  std::string dry_run_prefix = "/clearbag/dry_run";
   CommandGuardConfig guard;
   /// Simulation only, needs /use_sim_time (docs/ros.md, "Lock-step"): one command cycle per joint
   /// state of the sim node (by stamp), computed from that state and published at once with its
@@ -145,6 +162,9 @@ struct ControlNodeConfig {
   std::string start_topic = "/clearbag/start";  ///< std_msgs/Empty: begin moving
   std::string stop_topic = "/clearbag/stop";    ///< std_msgs/Empty: safe stop (latched)
   std::string status_topic = "/clearbag/control_status";
+  /// rviz: MarkerArray of the de-noiser's clusters, its decision and the cell (markers.hpp), at
+  /// 10 Hz while subscribed.
+  std::string markers_topic = "/clearbag/markers/control";
   /// With robot.lockstep: the stamp of every proposals message, echoed (std_msgs/Header) once
   /// it is in the node's inbox, so the sim node can hold its clock until then.
   std::string proposals_ack_topic = "/clearbag/lockstep/proposals_received";
@@ -156,8 +176,20 @@ struct ControlNodeConfig {
   /// and the execution may take this long [s] (PipelineConfig::max_perceive_s, max_execute_s).
   double max_perceive_s = 10.05;
   double max_execute_s = 90.0;
+  /// Homing's share of each joint's velocity limit, (0, 1] (Intera's move_to_neutral: 0.3).
+  double home_speed_ratio = 0.3;
+  /// intera_core_msgs/RobotAssemblyState: E-stop, error or disable latches a stop.
+  std::string robot_state_topic = "/robot/state";
+  /// intera_core_msgs/CollisionDetectionState: a collision latches a stop ("" = not watched).
+  std::string collision_topic = "/robot/limb/right/collision_detection_state";
+  /// A start needs a /robot/state saying enabled and clear; false only for stand-ins without it.
+  bool require_robot_state = true;
   bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
-  double tool_length_m = 0.15;      ///< flange to fingertip centre [m], as `clearbag track --tool-length`
+  /// The robot cell (tool length, table, grasp plane, floor, lift, workspace box): parameters
+  /// cell/preset (clearbag | paper), cell/file (a JSON cell file) and cell/<field>, over the
+  /// shared /clearbag_cell namespace (load_robot_cell). Applied to `executor` before its own
+  /// parameters.
+  control::RobotCell cell;
   RosRobotConfig robot;
   control::DenoiserConfig denoiser;  ///< parameters denoiser/<field>, the struct's field names
   control::ExecutorConfig executor;  ///< parameters executor/<field>, the struct's field names
@@ -192,6 +224,17 @@ struct SimNodeConfig {
 
   void validate() const;
 };
+
+/// The robot cell from parameters: first the shared namespace /clearbag_cell, then nh's cell/
+/// sub-namespace; in each, `file` (a cell JSON file, control::read_robot_cell) replaces the cell,
+/// else `preset` (clearbag | paper, built with that namespace's tool_length_m) does, else
+/// tool_length_m alone is set; then the single fields (table_z_m, grasp_z_m, floor_z_m,
+/// lift_p_WE, workspace_min_W, workspace_max_W) override. Validated.
+control::RobotCell load_robot_cell(const ::ros::NodeHandle& nh);
+
+/// Scales every speed of the executor by velocity_scale in (0, 1]: its joint velocity limits and
+/// its linear and angular speed caps, so the moves are stretched instead of clipped by the guard.
+void scale_executor_speeds(control::ExecutorConfig& executor, double velocity_scale);
 
 /// Readers: each field from the parameter of the same name in nh's namespace (nested structs in
 /// sub-namespaces: camera/, camera_model/, robot/, robot/guard/), keeping the default when the
