@@ -237,7 +237,7 @@ TEST(OutcomeRecord, RoundTripsThroughJson) {
 // parses; whole lines before it are kept and valid_bytes ends after the last one.
 TEST(TrialLog, ATornLastLineIsNoRecordAndValidBytesEndBeforeIt) {
   TrialOutcome o;
-  o.spec = {"classical", "tape", "flat", 3, "pinch"};
+  o.spec = {"classical", Tips::kTape, Bag::kFlat, 3, Fidelity::kPinch};
   o.success = true;
   const std::string line = to_json(o).dump() + "\n";
   const TrialLog whole = parse_trials(line + line, "t.jsonl");
