@@ -4,6 +4,16 @@
 # embeds); names are the C++ field names, which are also the CLI's (`clearbag detect --planner
 # / --config`, `clearbag track --tool-length`). Units: SI (m, rad, s, Hz, N).
 
+# The robot cell, shared by every node (include/clearbag/control/robot_cell.hpp, docs/frames.md
+# "The robot cell"): a preset, a cell JSON file, then single fields over it. A node's own cell/
+# parameters override these.
+clearbag_cell:
+  preset: clearbag              # clearbag (fingertips on the z = -0.015 m plane; the simulation's) | paper (the authors' flange heights: fingertips tool_length_m lower)
+  tool_length_m: 0.15           # right_hand flange to fingertip centre [m]
+  # file: /path/to/cell.json    # a cell JSON file ({"preset": .., "tool_length_m": .., "table_z_m": ..}): replaces preset and tool_length_m
+  # table_z_m: -0.028           # table top in W [m] (measured: docs/robot.md "Table height")
+  # grasp_z_m, floor_z_m, lift_p_WE, workspace_min_W, workspace_max_W: see robot_cell.hpp
+
 clearbag_vision_node:
   planner: classical            # classical | classical-exact | classical-depth | border | learned | image_centre (plumbing only)
   planner_config: ""            # JSON config of the classical or border planner, as `clearbag detect --config` ("" = defaults)
@@ -12,23 +22,37 @@ clearbag_vision_node:
   base_frame: base              # frame_id of the proposals (robot base W)
   proposals_topic: /clearbag/proposals
   overlay_topic: /clearbag/overlay
+  markers_topic: /clearbag/markers/proposals   # rviz MarkerArray of the proposals (while subscribed)
   publish_overlay: true         # debug image, drawn only while someone subscribes
   max_proposals: 5              # proposals kept per frame, >= 1
   lockstep: false               # simulation only: plan every frame in order, no pacing or stale drop, exact pairing, no frame before the first camera_info (docs/ros.md "Lock-step")
   camera:
     color_topic: /camera/color/image_raw        # bgr8 (rgb8 accepted)
-    depth_topic: /camera/depth/image_rect_raw   # 16UC1 mm, registered to colour (same size)
+    depth_topic: /camera/aligned_depth_to_color/image_raw   # 16UC1 mm, registered to colour (realsense align_depth:=true); the unaligned /camera/depth/image_rect_raw is refused with the pinhole model
     info_topic: /camera/color/camera_info       # optional; "" = do not subscribe
     use_depth: true             # false = colour only
     max_skew_s: 0.02            # colour/depth stamps further apart are not a pair [s]
     max_frame_age_s: 0.25       # a pair older than this (since it arrived) is dropped [s]
     queue_size: 5               # [messages], >= 1
     sync: approximate           # approximate (ApproximateTime within max_skew_s) | exact (equal stamps: RealSense align_depth, the sim node)
-  camera_model:
-    model: paper                # paper (22 px/cm scale-shift, 1280x720 only) | pinhole (camera_info + pose) | none
-    camera_eye_W: [0.545, 0.086, 0.60]      # pinhole: camera centre in W [m]
-    camera_target_W: [0.545, 0.086, -0.015] # pinhole: a point on the optical axis in W [m]
-    grasp_z_m: -0.015           # pinhole: grasp plane height in W [m]
+  camera_model:                 # docs/calibration.md
+    model: paper                # paper (scale-shift below, scaled to the image size) | pinhole (camera_info K, D + the pose below) | none
+    # paper: the scale-shift mapping as measured on reference_width_px x reference_height_px frames;
+    # these values are the paper's preset (22 px/cm, image centre, c under it). Re-measure them
+    # whenever the camera moves, or use pinhole with a calibrated pose.
+    px_per_m: 2200.0            # scale at the table [px/m]
+    centre_px: [640.0, 360.0]   # pixel over p_W_centre [px]
+    # p_W_centre: [0.545, 0.086, -0.015]  # point under centre_px, at grasp height, in W [m]; unset: the paper's (0.545, 0.086) at grasp_z_m
+    reference_width_px: 1280
+    reference_height_px: 720
+    # pinhole: where the camera is, X_WC (camera_color_optical_frame in base)
+    pose_source: look_at        # look_at | X_WC | file (clearbag calibrate hand-eye --output) | tf (base -> the colour image's frame_id)
+    camera_eye_W: [0.545, 0.086, 0.60]      # look_at: camera centre in W [m]
+    camera_target_W: [0.545, 0.086, -0.015] # look_at: a point on the optical axis in W [m]
+    p_WC: [0.545, 0.086, 0.60]  # X_WC: camera centre in W [m]
+    rpy_WC: [3.141592653589793, 0.0, 0.0]   # X_WC: fixed-axis roll, pitch, yaw [rad] (URDF rpy); this one looks straight down, u along +x_W
+    pose_file: ""               # file: the camera pose JSON
+    # grasp_z_m: -0.015         # grasp plane height in W [m] (both models; paper: p_W_centre's z too); unset: the robot cell's grasp_z_m
 
 clearbag_control_node:
   behaviour: grasp              # grasp (de-noiser + grasp executor) | home (move to q_neutral and hold)
@@ -36,13 +60,17 @@ clearbag_control_node:
   start_topic: /clearbag/start  # std_msgs/Empty: start moving
   stop_topic: /clearbag/stop    # std_msgs/Empty: safe stop
   status_topic: /clearbag/control_status
+  markers_topic: /clearbag/markers/control     # rviz MarkerArray: de-noiser clusters, decision, the cell (10 Hz while subscribed)
   proposals_ack_topic: /clearbag/lockstep/proposals_received   # with robot/lockstep: echo of each proposals stamp (std_msgs/Header)
   max_proposal_age_s: 0.5       # proposals older than this are ignored [s] (wall: since arrival; /use_sim_time: since the frame's stamp)
   home_gain_1_s: 1.0            # joint-space gain of the move to q_neutral [1/s]
   max_perceive_s: 10.05         # grasp pipeline: perception ends this long after the first frame (a forced decision) [s]
   max_execute_s: 90.0           # grasp pipeline: the execution's time limit [s]
+  home_speed_ratio: 0.3         # homing's share of each joint's velocity limit, (0, 1] (Intera's move_to_neutral: 0.3)
+  robot_state_topic: /robot/state   # intera_core_msgs/RobotAssemblyState: E-stop, error, disable latch a stop
+  collision_topic: /robot/limb/right/collision_detection_state   # intera_core_msgs/CollisionDetectionState ("" = not watched)
+  require_robot_state: true     # a start needs /robot/state enabled and clear
   exit_when_stopped: true       # leave once the safe stop has been held
-  tool_length_m: 0.15           # flange to fingertip centre [m]
   robot:
     joint_state_topic: /robot/joint_states
     command_topic: /robot/limb/right/joint_command
@@ -54,14 +82,23 @@ clearbag_control_node:
       state_topic: /io/end_effector/right_gripper/state       # intera_core_msgs/IODeviceStatus
       min_position_m: 0.0       # smallest commanded opening [m]
       max_position_m: 0.041667  # largest commanded opening [m] (electric gripper)
+      device: electric          # electric (position_m + holding_force_n, calibrate) | clicksmart (one bool grip_signal; topics /io/end_effector/<id>/*)
+      grip_signal: grip         # clicksmart: the endpoint's grip signal
+      grip_below_m: 0.02        # clicksmart: an opening below this closes (grip true) [m]
+      calibrate_on_start: true  # electric: send calibrate when is_calibrated is false; a start waits for ready
+      max_holding_force_n: 10.0 # holding_force_n = the executor's close_force_n clamped to [0, this] [N]
     rate_hz: 100.0              # JointCommand rate [Hz], 100..1000 (Sawyer stops the arm after a 0.2 s gap)
-    realtime_priority: 10       # SCHED_FIFO priority of the command thread, 0..99 (0 = normal); warns if refused
+    realtime_priority: 10       # SCHED_FIFO priority of the command thread (and mlockall), 0..99 (0 = normal); warns if refused
+    joint_command_timeout_s: 0.2  # published latched on command_timeout_topic at start (std_msgs/Float64), (0, 1] s
+    command_timeout_topic: /robot/limb/right/joint_command_timeout
+    dry_run: false              # true: joint commands, timeout and gripper commands go under dry_run_prefix; the arm does not move
+    dry_run_prefix: /clearbag/dry_run
     lockstep: false             # simulation only, needs /use_sim_time and rate_hz 200: one cycle per sim-node joint state (docs/ros.md "Lock-step")
     lockstep_cycle_topic: /clearbag/lockstep/cycle   # clearbag_msgs/LockstepCycle after each cycle's JointCommand
     guard:
       joint_state_timeout_s: 0.1    # safe stop when joint states are older [s]
       command_timeout_s: 0.1        # zero velocity when the behaviour's command is older [s]
-      velocity_scale: 1.0           # share of Sawyer's joint velocity limits allowed, (0, 1]
+      velocity_scale: 0.3           # share of Sawyer's joint velocity limits allowed, (0, 1]; the executor's speeds scale with it. 0.3 bring-up, 1.0 the paper's speeds
       position_margin_rad: 0.02     # no motion toward a limit closer than this [rad]
       limit_violation_tol_rad: 0.01 # safe stop when a joint is beyond a limit by more [rad]
       stop_hold_s: 0.1              # zero velocity this long after a stop, then silence [s]
@@ -79,10 +116,13 @@ clearbag_control_node:
     descend_duration_s: 2.0
     lift_duration_s: 5.5
     hold_s: 2.0
-    lift_position_m: [0.6, 0.2, 0.5]
     close_force_n: 10.0
     max_linear_speed_m_s: 0.15
     max_angular_speed_rad_s: 0.45
+    abort_if_nothing_held: true  # abort after the close when nothing is between the fingers
+    open_opening_m: 0.042        # commanded opening when open [m] ("open")
+    held_min_opening_m: 0.0005   # holding if the closed opening stays above this [m] ("held") ...
+    held_min_force_fraction: 0.5 # ... or the force reaches this share of close_force_n
     turn_before_carrying: true   # true: the grasp's half turn that leaves the lift at most a quarter turn
   reachability:                 # pipeline::ReachabilityConfig (docs/pipeline.md)
     enabled: true               # dry-run the decision on the kinematic arm; another cluster when it fails
@@ -108,7 +148,7 @@ clearbag_sim_node:
   command_timeout_s: 0.2        # stop when commands stop for this long [s], as Sawyer
   seed: 0
   color_topic: /camera/color/image_raw
-  depth_topic: /camera/depth/image_rect_raw
+  depth_topic: /camera/aligned_depth_to_color/image_raw
   info_topic: /camera/color/camera_info
   robot:
     joint_state_topic: /robot/joint_states

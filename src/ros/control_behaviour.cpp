@@ -4,12 +4,8 @@ namespace clearbag::ros {
 
 PipelineBehaviour::PipelineBehaviour(const control::ArmModel& model,
                                      const pipeline::PipelineConfig& config,
-                                     const JointVector& q_home_rad, double home_gain_1_s,
-                                     double home_tolerance_rad)
-    : home_(q_home_rad, home_gain_1_s),
-      q_home_(q_home_rad),
-      home_tolerance_rad_(home_tolerance_rad),
-      pipeline_(model, config) {}
+                                     const control::HomingController& homing)
+    : home_(homing), pipeline_(model, config) {}
 
 std::string PipelineBehaviour::phase_name() const {
   using pipeline::PipelinePhase;
@@ -33,8 +29,7 @@ JointVector PipelineBehaviour::step(const JointState& state,
                                     const std::vector<ProposalSet>& arrived, double dt_s,
                                     Robot& robot) {
   if (homing_) {
-    if ((state.q_rad - q_home_).cwiseAbs().maxCoeff() > home_tolerance_rad_)
-      return home_.step(state, arrived, dt_s, robot);
+    if (!home_.homing().at_home(state.q_rad)) return home_.step(state, arrived, dt_s, robot);
     homing_ = false;
     pipeline_.set_control_period(dt_s);
     pipeline_.start(state.stamp_s);
@@ -48,6 +43,10 @@ JointVector PipelineBehaviour::step(const JointState& state,
   const pipeline::PipelineCommand cmd = pipeline_.step(state);
   robot.command_gripper(cmd.gripper);
   return cmd.qdot_rad_s;
+}
+
+void PipelineBehaviour::robot_stopped(double t_s) {
+  if (!homing_ && !pipeline_.finished()) pipeline_.robot_stopped(t_s);
 }
 
 }  // namespace clearbag::ros

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 
+
 namespace clearbag::sim {
 
 /// Fingertip pad material (paper: 'rubber' grips film, 'tape' is slippery).
@@ -154,8 +155,10 @@ struct SimConfig {
   /// At 5/3 ms the calibration's tape pinches on the ball and on creases go unstable as the pads
   /// land.
   double episode_timestep_s = 0.00125;
-  /// Table top height in W [m]: at the paper's grasp height (E at z_W = -0.015) the pad ends are
-  /// 3 mm above the table (they press a lying double layer of film, and touch the seal bead).
+  /// Table top height in W [m]: the robot cell's (control::RobotCell::table_z_m, which the trials
+  /// and the ROS sim node set here; the world itself knows no controller). At the cell's grasp
+  /// height (E at z_W = -0.015) the pad ends are 3 mm above the table (they press a lying double
+  /// layer of film, and touch the seal bead).
   double table_z_m = -0.028;
   /// A runaway: a body DoF faster than max_speed_m_s [m/s, rad/s for hinges; the ball's spin 20x]
   /// on max_speed_steps steps in a row, or faster than twice it at once, or not finite. A contact's

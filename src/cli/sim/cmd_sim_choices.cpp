@@ -7,11 +7,10 @@
 // from colour alone (the boundary between mat-coloured and other pixels), so real and simulated
 // frames are judged by the same rule; on simulated full frames it is also judged by ground truth
 // (the contour's points mapped to the table and their distance to the seal ring).
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clearbag/core/errors.hpp"
@@ -23,31 +22,11 @@
 #include "clearbag/vision/paper_camera.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
+#include "sim/texture_report.hpp"
 
 namespace clearbag::cli {
 
 namespace {
-
-// Pixels that are not mat-coloured (OpenCV HSV: mat H 60-100 with S > 80), closed by one pixel:
-// the film (and ball, zip) as the camera sees it. The same rule on real and simulated frames.
-cv::Mat not_mat_mask(const cv::Mat& bgr) {
-  cv::Mat hsv, mat;
-  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
-  cv::inRange(hsv, cv::Scalar(60, 81, 0), cv::Scalar(100, 255, 255), mat);
-  cv::Mat film = 255 - mat;
-  cv::morphologyEx(film, film, cv::MORPH_OPEN, cv::Mat());
-  cv::morphologyEx(film, film, cv::MORPH_CLOSE, cv::Mat());
-  return film;
-}
-
-// The band along a mask's boundary, `half` px either side (the image border is not a boundary).
-cv::Mat boundary_band(const cv::Mat& mask, int half) {
-  cv::Mat dil, ero;
-  const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {2 * half + 1, 2 * half + 1});
-  cv::dilate(mask, dil, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
-  cv::erode(mask, ero, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
-  return dil - ero;
-}
 
 double fraction_in(const std::vector<cv::Point>& pts, const cv::Mat& band) {
   if (pts.empty()) return 0.0;
@@ -133,6 +112,13 @@ struct Summary {
       j["gt_on_outline_fraction"] = found ? static_cast<double>(gt_outline) / found : 0.0;
       j["gt_median_contour_to_seal_mm"] = median(ring_mm);
       j["gt_landed_on"] = labels;
+      // A good choice, as the paper judged its trials ("e.g. the bag's edge"): a centroid on the
+      // sealed edge or on a raised crease by ground truth.
+      int good = 0;
+      for (const char* l : {"edge", "crease"})
+        if (auto it = labels.find(l); it != labels.end()) good += it->second;
+      j["gt_good_choices"] = good;
+      j["gt_good_choice_fraction"] = found ? static_cast<double>(good) / found : 0.0;
     }
     return j;
   }
@@ -152,25 +138,39 @@ void add_sim_choices_command(CLI::App& sim) {
     bool json = false, per_frame = false;
     WorldOptions world;  ///< --bag-size-cm, --bag-nodes
     std::string planner = "classical";
+    std::string look;  ///< --look: FilmLook overrides
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--real", o->real, "Folder of real sessions ('' = none)");
-  cmd->add_option("--n", o->n, "Simulated states per bag state (seeds first-seed ..)")->check(CLI::Range(0, 10000));
+  cmd->add_option("--n", o->n, "Simulated states per bag state (seeds first-seed ..)")
+      ->check(CLI::Range(0, 10000));
   cmd->add_option("--first-seed", o->first_seed, "First seed (default 0: the sweeps' seeds)");
   cmd->add_option("--bag", o->bags, "Comma-separated: flat, crumpled");
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
   cmd->add_option("--planner", o->planner, "classical, classical-exact or classical-depth");
   add_world_options(cmd, o->world, kBagGeometryOptions);
-  cmd->add_flag("--per-frame", o->per_frame, "One JSON line per frame on stdout before the summary");
+  cmd->add_option("--look", o->look,
+                  "Change the film look for this run: name=value[,name=value] (FilmLook fields; "
+                  "colours b/g/r)");
+  cmd->add_flag("--per-frame", o->per_frame,
+                "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
+    const sim::FilmLook look = sim::with_look_overrides(sim::FilmLook{}, o->look);
     auto planner = vision::make_classical_planner(o->planner);
+    // The planner's view statistics (texture_report.hpp) of real sessions and sim data frames.
+    auto view_planner = vision::make_classical_planner(o->planner);
+    std::vector<TextureSet> real_view;
+    TextureSet sim_view;
+    std::vector<std::pair<std::string, TextureSet>> sim_view_parts;
     nlohmann::json out;
     const int band_half_64 = 1;  // 1 px at 64x36 = 10 px of the full frame, ~0.45 cm
     if (!o->real.empty()) {
       Summary s;
       for (const auto& session : read_sessions(o->real, {}, false)) {
+        real_view.emplace_back();
         for (std::size_t i = 0; i < session.frames.size(); ++i) {
+          real_view.back().add(session.frames[i].color_bgr, *view_planner);
           RgbdFrame f = session.frames[i];
           f.camera_model = std::make_shared<ScaleShiftCameraModel>(
               vision::paper_camera_for_image(f.width(), f.height(), vision::PaperFrameKind::kData));
@@ -191,6 +191,7 @@ void add_sim_choices_command(CLI::App& sim) {
     for (const std::string& bag : {std::string("flat"), std::string("crumpled")}) {
       if (o->bags.find(bag) == std::string::npos || o->n == 0) continue;
       Summary s64, sfull;
+      sim_view_parts.emplace_back(bag, TextureSet{});
       int seg_agree = 0, seg_n = 0;
       for (int i = 0; i < o->n; ++i) {
         sim::SimConfig cfg;
@@ -199,12 +200,13 @@ void add_sim_choices_command(CLI::App& sim) {
         apply_world_options(o->world, cfg);  // another bag size (--bag-size-cm, --bag-nodes)
         sim::World world(cfg);
         if (!world.prepare(o->cache)) {
-          std::cerr << "choices: seed " << cfg.seed << " " << bag << " unstable: " << world.status().reason << "\n";
+          std::cerr << "choices: seed " << cfg.seed << " " << bag
+                    << " unstable: " << world.status().reason << "\n";
           continue;
         }
         // As a pinch trial renders its first frame: the arm where the World starts it, noise seed
         // seed * 1000003.
-        sim::Renderer renderer(world);
+        sim::Renderer renderer(world, look);
         const auto r = renderer.render(cfg.seed * 1000003);
         RgbdFrame full;
         full.color_bgr = r.color_bgr;
@@ -213,7 +215,8 @@ void add_sim_choices_command(CLI::App& sim) {
         full.camera_model = world.camera_model();
         // Ground truth on the full frame: the chosen contour's points on the table, to the seal.
         std::vector<Eigen::Vector2d> ring;
-        for (int k : world.bag_layout().border_ring()) ring.push_back(world.film_position_W(k).head<2>());
+        for (int k : world.bag_layout().border_ring())
+          ring.push_back(world.film_position_W(k).head<2>());
         const Choice cf = choose(*planner, full, cv::Mat());
         sfull.add(cf);
         double frac_gt = 0, med_mm = std::nan("");
@@ -248,10 +251,12 @@ void add_sim_choices_command(CLI::App& sim) {
         const cv::Mat band = boundary_band(mask, band_half_64);
         const Choice cs = choose(*planner, small, band);
         s64.add(cs);
+        sim_view.add(small.color_bgr, *view_planner);
+        sim_view_parts.back().second.add(small.color_bgr, *view_planner);
         // How well the colour rule finds the film (ground truth: seg, film or ball in front).
         cv::Mat seg64, film64;
-        cv::resize(r.seg(cv::Rect(r.seg.cols / 4, r.seg.rows / 4, r.seg.cols / 2, r.seg.rows / 2)), seg64,
-                   {64, 36}, 0, 0, cv::INTER_NEAREST);
+        cv::resize(r.seg(cv::Rect(r.seg.cols / 4, r.seg.rows / 4, r.seg.cols / 2, r.seg.rows / 2)),
+                   seg64, {64, 36}, 0, 0, cv::INTER_NEAREST);
         film64 = (seg64 == sim::kSegFilm) | (seg64 == sim::kSegBall);
         cv::Mat agree = (film64 != 0) == (mask != 0);
         seg_agree += cv::countNonZero(agree);
@@ -277,12 +282,27 @@ void add_sim_choices_command(CLI::App& sim) {
       std::cerr << "\n";
       out["sim_full_" + bag] = sfull.json();
       out["sim_64x36_" + bag] = s64.json();
-      out["sim_64x36_" + bag]["colour_film_mask_agreement"] = seg_n ? static_cast<double>(seg_agree) / seg_n : 0.0;
+      out["sim_64x36_" + bag]["colour_film_mask_agreement"] =
+          seg_n ? static_cast<double>(seg_agree) / seg_n : 0.0;
+    }
+    if (sim_view.frames > 0 || !real_view.empty()) {
+      out["planner_view_64x36"] = texture_report(real_view, sim_view, sim_view_parts);
+      // Only the planner's statistics here (`lab realism` has the texture).
+      for (auto it = out["planner_view_64x36"]["stats"].begin();
+           it != out["planner_view_64x36"]["stats"].end();) {
+        if (it.key().rfind("planner.", 0) != 0)
+          it = out["planner_view_64x36"]["stats"].erase(it);
+        else
+          ++it;
+      }
+      out["planner_view_64x36"].erase("within_real_range");
+      out["planner_view_64x36"].erase("compared");
     }
     if (o->json) {
       std::cout << out.dump(2) << "\n";
     } else {
-      for (auto it = out.begin(); it != out.end(); ++it) std::cout << it.key() << ": " << it.value().dump() << "\n";
+      for (auto it = out.begin(); it != out.end(); ++it)
+        std::cout << it.key() << ": " << it.value().dump() << "\n";
     }
   });
 }

@@ -41,7 +41,7 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
 
 /// `clearbag sim render` (cmd_sim_render.cpp).
 void add_sim_render_command(CLI::App& sim);
-/// `clearbag lab realism` (cmd_sim_render.cpp): rendered states against the real frames.
+/// `clearbag lab realism` (cmd_sim_realism.cpp): simulated frames against the real recordings.
 void add_sim_realism_command(CLI::App& lab);
 /// `clearbag lab choices` (cmd_sim_choices.cpp): where the classical planner lands, real vs sim.
 void add_sim_choices_command(CLI::App& lab);

@@ -19,6 +19,7 @@
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/planners/planner_registry.hpp"
 #include "clearbag/ros/debug_overlay.hpp"
+#include "clearbag/ros/markers.hpp"
 #include "clearbag/ros/ros_camera.hpp"
 #include "clearbag/ros/ros_config.hpp"
 
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
       nh.advertise<clearbag_msgs::GraspProposalArray>(config.proposals_topic, 5, /*latch=*/config.lockstep);
   ros::Publisher overlay_pub;
   if (config.publish_overlay) overlay_pub = nh.advertise<sensor_msgs::Image>(config.overlay_topic, 1);
+  ros::Publisher markers_pub = nh.advertise<visualization_msgs::MarkerArray>(config.markers_topic, 1);
   // Lock-step: the sim node's frame times at full precision (image stamps are whole nanoseconds).
   std::mutex times_mutex;
   std::condition_variable time_arrived;
@@ -119,7 +121,7 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(found), reasons.c_str());
       }
       auto msg = cr::proposals_to_message(result, planner->name(), frame->stamp_s, config.base_frame,
-                                          config.camera.color_topic);
+                                          frame->frame_id.empty() ? config.camera.color_topic : frame->frame_id);
       const cr::RosCameraStats s = camera.stats();
       msg.plan_time_s = plan_time_s;
       msg.frame_age_s = ros::Time::now().toSec() - frame->stamp_s;
@@ -129,6 +131,8 @@ int main(int argc, char** argv) {
       msg.frames_dropped_unsynced = s.unsynced();
       msg.frames_dropped_invalid = s.dropped_invalid + plan_failures;
       proposals_pub.publish(msg);
+      if (markers_pub.getNumSubscribers() > 0)
+        markers_pub.publish(cr::proposal_markers(result.proposals, config.base_frame, frame->stamp_s));
       if (config.publish_overlay && overlay_pub.getNumSubscribers() > 0) {
         char caption[160];
         std::snprintf(caption, sizeof caption, "%s  plan %.1f ms  dropped stale %llu unsynced %llu",
@@ -136,7 +140,7 @@ int main(int argc, char** argv) {
                       static_cast<unsigned long long>(s.dropped_stale),
                       static_cast<unsigned long long>(s.unsynced()));
         overlay_pub.publish(cr::image_to_message(cr::draw_overlay(*frame, result, caption),
-                                                 frame->stamp_s, config.camera.color_topic));
+                                                 frame->stamp_s, frame->frame_id));
       }
     } else if (config.lockstep && camera.stats().waited_for_info > 0 && camera.stats().delivered == 0) {
       // On wall time: ROS_*_THROTTLE runs on ROS time, which stands still here.
