@@ -257,7 +257,7 @@ int run_hand_eye(const HandEyeOptions& o) {
 struct HoverOptions {
   std::vector<double> pixel;
   std::string camera_pose, intrinsics;
-  double table_z_m = -0.015, height_m = 0.05, tool_length_m = control::kDefaultToolLengthM;
+  double table_z_m = -0.015, height_m = 0.05, tool_length_m = clearbag::kDefaultToolLengthM;
   double velocity_scale = 0.3;
   bool json_out = false;
 };

@@ -10,7 +10,7 @@ namespace cc = clearbag::calib;
 namespace ctl = clearbag::control;
 
 TEST(HoverCheck, FingertipsEndFiveCentimetresAboveThePixelsTablePoint) {
-  const ctl::ArmModel arm(ctl::sawyer_description());
+  const ctl::ArmModel arm(clearbag::sawyer_description());
   // A tilted camera rolled about its axis, 0.5 m from the table at z = -0.015.
   const Eigen::Vector3d c(0.55, 0.10, -0.015);
   Eigen::Isometry3d X_WC = clearbag::look_at(c + Eigen::Vector3d(0.0, -0.25, 0.45), c);
@@ -52,7 +52,7 @@ TEST(HoverCheck, APixelWhoseRayMissesTheTableGivesNoTarget) {
 }
 
 TEST(HoverCheck, AGoalBelowTheWorkspaceFloorIsRefusedWithoutMoving) {
-  const ctl::ArmModel arm(ctl::sawyer_description());
+  const ctl::ArmModel arm(clearbag::sawyer_description());
   ctl::KinematicRobot robot(arm, arm.q_neutral);
   Eigen::Isometry3d goal = ctl::tool_pose(arm, arm.q_neutral);
   goal.translation().z() = -0.5;
