@@ -35,6 +35,11 @@ namespace {
 // and the command loop all use it, so a simulation slower than real time is not taken for a
 // robot that stopped reporting.
 double robot_now_s() { return ::ros::Time::isSimTime() ? ::ros::Time::now().toSec() : steady_now_s(); }
+
+// The electric gripper's calibration takes about 2 s (intera_interface waits up to 5 s for it);
+// a calibrate that the gripper has not taken up by then is sent again, at most this many times.
+constexpr double kCalibrateRetryS = 5.0;
+constexpr int kMaxCalibrateTries = 3;
 }  // namespace
 
 struct RosRobot::Impl {
@@ -43,7 +48,11 @@ struct RosRobot::Impl {
   ::ros::Subscriber state_sub, gripper_sub;
   double gripper_opening_m = 0.0, gripper_force_n = 0.0;
   bool gripper_ready = false;        // intera: ready as intera_interface means it
-  bool calibrate_sent = false;       // intera electric: calibrate sent once, on the first uncalibrated report
+  // intera electric: `calibrate` goes out when the gripper reports itself uncalibrated and idle, and
+  // again after kCalibrateRetryS while it still does: a command published before the gripper's
+  // subscriber connected is lost (ROS publishers drop it), and the gripper then never calibrates.
+  int calibrate_tries = 0;
+  double calibrate_sent_s = -std::numeric_limits<double>::infinity();
   std::optional<GripperCommand> last_gripper;  // caller's thread only
   double last_gripper_s = 0.0;
   ::ros::Publisher command_pub, gripper_pub, cycle_pub, timeout_pub;
@@ -264,10 +273,19 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::
                 opening = r->opening_m.value_or(impl_->gripper_opening_m);
                 force = r->force_n.value_or(impl_->gripper_force_n);
                 impl_->gripper_ready = r->ready;
-                // As intera_interface: calibrate before the first move, once.
+                // As intera_interface: calibrate before the first move. Retried while the gripper
+                // still reports uncalibrated and idle (the first command may have found no
+                // subscriber); a gripper that is moving is calibrating and is left alone.
+                const double now_s = robot_now_s();
                 calibrate = config_.intera_gripper.device == "electric" && config_.intera_gripper.calibrate_on_start &&
-                            r->is_calibrated && !*r->is_calibrated && !impl_->calibrate_sent;
-                if (calibrate) impl_->calibrate_sent = true;
+                            r->is_calibrated && !*r->is_calibrated && !r->is_moving.value_or(false) &&
+                            impl_->calibrate_tries < kMaxCalibrateTries &&
+                            now_s - impl_->calibrate_sent_s >= kCalibrateRetryS &&
+                            impl_->gripper_pub.getNumSubscribers() > 0;
+                if (calibrate) {
+                  ++impl_->calibrate_tries;
+                  impl_->calibrate_sent_s = now_s;
+                }
               }
               if (calibrate) {
                 ROS_INFO("clearbag: the gripper reports is_calibrated false: calibrating");

@@ -142,8 +142,12 @@ TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGrasp) {
   for (const auto& s : signals) seen += s + " ";
   ASSERT_FALSE(signals.empty());
   EXPECT_EQ(signals.front(), "calibrate") << seen;
-  EXPECT_EQ(std::count(signals.begin(), signals.end(), "calibrate"), 1) << seen;
-  EXPECT_NE(std::find(signals.begin(), signals.end(), "position_m"), signals.end()) << seen;
+  // A calibrate published before the stand-in's subscriber connected is lost and sent again; every
+  // one comes before the first position command, and the retries are bounded.
+  const auto first_position = std::find(signals.begin(), signals.end(), "position_m");
+  EXPECT_NE(first_position, signals.end()) << seen;
+  EXPECT_EQ(std::find(first_position, signals.end(), "calibrate"), signals.end()) << seen;
+  EXPECT_LE(std::count(signals.begin(), signals.end(), "calibrate"), 3) << seen;
   EXPECT_NE(std::find(signals.begin(), signals.end(), "holding_force_n"), signals.end()) << seen;
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(vision.stop(), 0);

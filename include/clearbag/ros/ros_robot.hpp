@@ -75,7 +75,8 @@ class RosRobot final : public Robot {
   /// (GuardStatus::kStoppedRobotState): zero velocity from the next cycle, then silence, until
   /// enable(). Safe from any thread.
   /// gripper "intera": the newest IODeviceStatus says ready (calibrated, no error, not moving;
-  /// an uncalibrated electric gripper is sent `calibrate` once when calibrate_on_start); other
+  /// an uncalibrated, idle electric gripper is sent `calibrate` when calibrate_on_start, again
+  /// after 5 s while it stays uncalibrated, at most 3 times); other
   /// grippers: true.
   bool gripper_ready() const;
   void stop_for_robot_state();
