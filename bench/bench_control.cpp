@@ -1,13 +1,12 @@
 // Google Benchmark programs of the control module (build with -DCLEARBAG_BUILD_BENCHMARKS=ON).
 #include <benchmark/benchmark.h>
 
-#include "register_workloads.hpp"
-
 #include <random>
 
 #include "clearbag/control/denoiser.hpp"
 #include "clearbag/control/pd_controller.hpp"
 #include "clearbag/control/so3.hpp"
+#include "register_workloads.hpp"
 
 using namespace clearbag;
 using namespace clearbag::control;
@@ -113,5 +112,6 @@ BENCHMARK(BM_Control_DenoiseUpdate)->Arg(100)->Arg(300)->Arg(1000);
 
 // The workloads of `clearbag bench`'s control rows, as BM_<key> (bench/rows/control_rows.cpp).
 namespace {
-const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::control_workloads());
+const bool registered_workloads =
+    clearbag::bench::register_workloads(clearbag::bench::control_workloads());
 }  // namespace

@@ -1,11 +1,10 @@
 // Google Benchmark: learned planners' inference on one 64x36 frame, one LibTorch thread.
 #include <benchmark/benchmark.h>
 
-#include "register_workloads.hpp"
-
 #include <random>
 
 #include "clearbag/learn/model.hpp"
+#include "register_workloads.hpp"
 
 namespace {
 
@@ -35,7 +34,8 @@ BENCHMARK_REGISTER_F(LearnInference, BM_Learn_PaperNet)->Unit(benchmark::kMillis
 BENCHMARK_DEFINE_F(LearnInference, BM_Learn_HeatmapNet)(benchmark::State& state) {
   ModelInfo info;
   info.architecture = Architecture::kHeatmap;
-  info.config.angle_source = AngleSource::kNet;  // the default (edge) is BM_Learn_HeatmapNetEdgeAngle
+  info.config.angle_source =
+      AngleSource::kNet;                // the default (edge) is BM_Learn_HeatmapNetEdgeAngle
   info.config.test_time_flips = false;  // one pass (flips, the default: ..Flips, ..FlipsCoverage)
   info.config.rank = PeakRanking::kHitMass;
   GraspModel model(info);
@@ -126,5 +126,6 @@ BENCHMARK_REGISTER_F(LearnInference, BM_Learn_Preprocess)->Unit(benchmark::kMicr
 
 // The workloads of `clearbag bench`'s learn rows, as BM_<key> (bench/rows/learn_rows.cpp).
 namespace {
-const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::learn_workloads());
+const bool registered_workloads =
+    clearbag::bench::register_workloads(clearbag::bench::learn_workloads());
 }  // namespace

@@ -1,13 +1,12 @@
 // Google Benchmark programs of the sim module.
 #include <benchmark/benchmark.h>
 
-#include "register_workloads.hpp"
-
 #include <algorithm>
 #include <ctime>
 
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
+#include "register_workloads.hpp"
 
 namespace {
 
@@ -27,7 +26,8 @@ void BM_Sim_StepBagAtRest(benchmark::State& state) {
   const auto s0 = w.save_state();
   for (auto _ : state) benchmark::DoNotOptimize(w.step(10));
   w.restore_state(s0);
-  state.counters["sim_s_per_s"] = benchmark::Counter(0.01 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_s"] =
+      benchmark::Counter(0.01 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Sim_StepBagAtRest)->Unit(benchmark::kMillisecond);
 
@@ -45,7 +45,8 @@ void BM_Sim_RenderFrame(benchmark::State& state) {
   const double cpu0 = process_cpu_s();
   for (auto _ : state) benchmark::DoNotOptimize(r.render(s++));
   // CPU of all threads (llvmpipe's and OpenCV's included; the "CPU" column is this thread's only).
-  state.counters["process_cpu_ms"] = 1000 * (process_cpu_s() - cpu0) / std::max<std::int64_t>(1, state.iterations());
+  state.counters["process_cpu_ms"] =
+      1000 * (process_cpu_s() - cpu0) / std::max<std::int64_t>(1, state.iterations());
 }
 BENCHMARK(BM_Sim_RenderFrame)->Unit(benchmark::kMillisecond);
 
@@ -63,5 +64,6 @@ BENCHMARK(BM_Sim_PrepareCrumpled)->Unit(benchmark::kSecond)->Iterations(1);
 
 // The workloads of `clearbag bench`'s sim rows, as BM_<key> (bench/rows/sim_rows.cpp).
 namespace {
-const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::sim_workloads());
+const bool registered_workloads =
+    clearbag::bench::register_workloads(clearbag::bench::sim_workloads());
 }  // namespace

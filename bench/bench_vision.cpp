@@ -3,14 +3,13 @@
 //   build/bench/bench_vision
 #include <benchmark/benchmark.h>
 
-#include "register_workloads.hpp"
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clearbag/vision/classical_planner.hpp"
 #include "clearbag/vision/paper_camera.hpp"
 #include "clearbag/vision/synthetic.hpp"
+#include "register_workloads.hpp"
 
 namespace {
 using namespace clearbag;
@@ -108,5 +107,6 @@ BENCHMARK(BM_Vision_PrincipalAxis)->Arg(500);
 
 // The workloads of `clearbag bench`'s vision rows, as BM_<key> (bench/rows/vision_rows.cpp).
 namespace {
-const bool registered_workloads = clearbag::bench::register_workloads(clearbag::bench::vision_workloads());
+const bool registered_workloads =
+    clearbag::bench::register_workloads(clearbag::bench::vision_workloads());
 }  // namespace

@@ -4,8 +4,8 @@
 #include <random>
 
 #include "bench_rows.hpp"
-#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
+#include "clearbag/trials/pinch.hpp"
 
 namespace clearbag::bench {
 namespace {

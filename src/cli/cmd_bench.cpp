@@ -1,10 +1,10 @@
-// clearbag bench: prints the figures a user cares about (medians, single thread) as a table or JSON.
-// The rows are the benchmark suite's (bench/rows/), which the Google Benchmark programs run too.
-#include <nlohmann/json.hpp>
-
+// clearbag bench: prints the figures a user cares about (medians, single thread) as a table or
+// JSON. The rows are the benchmark suite's (bench/rows/), which the Google Benchmark programs run
+// too.
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "bench_rows.hpp"
@@ -27,7 +27,8 @@ std::string machine_name() {
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("bench", "Measure planner, controller and de-noiser speed (medians, one thread)");
+  auto* cmd = app.add_subcommand(
+      "bench", "Measure planner, controller and de-noiser speed (medians, one thread)");
   auto opts = std::make_shared<bench::BenchOptions>();
   auto json = std::make_shared<bool>(false);
   cmd->add_option("--frames", opts->frames_path,
@@ -59,12 +60,13 @@ void add_bench_command(CLI::App& app) {
     std::cout << "clearbag bench on " << out["machine"].get<std::string>() << " ("
               << out["hardware_threads"] << " hardware threads; medians, one thread)\n\n";
     std::cout << std::left << std::setw(52) << "figure" << std::right << std::setw(12) << "median"
-              << "  " << std::left << std::setw(6) << "unit" << "target\n";
+              << "  " << std::left << std::setw(6) << "unit"
+              << "target\n";
     std::cout << std::string(84, '-') << "\n";
     for (const auto& r : rows) {
-      std::cout << std::left << std::setw(52) << r.name << std::right << std::setw(12)
-                << std::fixed << std::setprecision(3) << r.value << "  " << std::left
-                << std::setw(6) << r.unit << r.target << "\n";
+      std::cout << std::left << std::setw(52) << r.name << std::right << std::setw(12) << std::fixed
+                << std::setprecision(3) << r.value << "  " << std::left << std::setw(6) << r.unit
+                << r.target << "\n";
     }
   });
 }

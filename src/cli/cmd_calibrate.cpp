@@ -18,8 +18,8 @@
 #include "clearbag/calib/tool_moves.hpp"
 #include "clearbag/control/kinematic_robot.hpp"
 #include "clearbag/control/kinematics.hpp"
-#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "commands.hpp"
 #ifdef CLEARBAG_HAVE_CALIB_SIM
 #include "clearbag/calib/sim_hand_eye.hpp"

@@ -12,21 +12,21 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/io/image_io.hpp"
 #include "clearbag/io/paper_dataset.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 #include "clearbag/vision/overlay.hpp"
 #include "clearbag/vision/paper_camera.hpp"
 #include "clearbag/vision/synthetic.hpp"
 #include "commands.hpp"
-#include "clearbag/planners/planner_registry.hpp"
 #ifdef CLEARBAG_HAVE_ROS
 #include "clearbag/ros/bag_camera.hpp"
 #endif
 
 namespace clearbag::cli {
 
-using planners::PlannerOptions;
 using planners::make_planner;
 using planners::planner_names;
+using planners::PlannerOptions;
 
 namespace {
 namespace fs = std::filesystem;
@@ -177,10 +177,11 @@ int detect_bag(const DetectOptions& o, GraspPlanner& planner) {
         j["stamp"] = f.stamp_s;
         std::cout << j.dump() << "\n";
       });
-  std::cerr << "clearbag detect: " << o.bag_path << ": " << summary.frames << " frames, grasp found in "
-            << summary.found;
+  std::cerr << "clearbag detect: " << o.bag_path << ": " << summary.frames
+            << " frames, grasp found in " << summary.found;
   for (const auto& [reason, n] : summary.no_grasp) std::cerr << ", " << reason << " " << n;
-  std::cerr << "; unsynchronised " << summary.camera.unsynced << ", invalid " << summary.camera.invalid << "\n";
+  std::cerr << "; unsynchronised " << summary.camera.unsynced << ", invalid "
+            << summary.camera.invalid << "\n";
   if (summary.frames == 0) throw InputError(o.bag_path + ": no colour+depth pair within 0.02 s");
   return summary.found > 0 ? kExitOk : kExitNoGrasp;
 }
@@ -244,12 +245,14 @@ void add_detect_command(CLI::App& app) {
                   "With --dataset: write one overlay per frame here")
       ->needs(dataset);
 #ifdef CLEARBAG_HAVE_ROS
-  auto* bag = cmd->add_option("--bag", o->bag_path,
-                              "rosbag with /camera/color/image_raw + depth (--depth-topic): one JSON "
-                              "line per frame (module ros)");
+  auto* bag =
+      cmd->add_option("--bag", o->bag_path,
+                      "rosbag with /camera/color/image_raw + depth (--depth-topic): one JSON "
+                      "line per frame (module ros)");
   bag->excludes(rgb)->excludes(dataset)->excludes(example);
-  cmd->add_option("--depth-topic", o->bag_depth_topic,
-                  "With --bag: the depth topic (the paper's recordings: /camera/depth/image_rect_raw)")
+  cmd->add_option(
+         "--depth-topic", o->bag_depth_topic,
+         "With --bag: the depth topic (the paper's recordings: /camera/depth/image_rect_raw)")
       ->needs(bag);
 #endif
   cmd->add_flag("--json", o->json, "Print JSON (status, u, v, theta, p_WG, ...) instead of text");
@@ -268,7 +271,9 @@ void add_detect_command(CLI::App& app) {
     const int sources = (!o->rgb_path.empty()) + (!o->dataset_dir.empty()) + (o->example ? 1 : 0) +
                         (!o->bag_path.empty());
     if (sources != 1)
-      throw InputError("detect: give exactly one of --rgb FILE, --dataset DIR, --example, --bag FILE (ros builds)");
+      throw InputError(
+          "detect: give exactly one of --rgb FILE, --dataset DIR, --example, --bag FILE (ros "
+          "builds)");
     if (!o->overlay_path.empty() && !o->dataset_dir.empty())
       throw InputError("--overlay: with --dataset use --overlay-dir DIR");
     std::unique_ptr<GraspPlanner> planner = make_planner(o->planner);

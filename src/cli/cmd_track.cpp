@@ -34,8 +34,8 @@ struct TrackOptions {
   std::string config_path;
   bool print_config = false;
   // which flags were given (they override the config file)
-  CLI::Option *duration_opt = nullptr, *rate_opt = nullptr, *settle_opt = nullptr, *tool_opt = nullptr,
-              *delay_opt = nullptr, *noise_opt = nullptr;
+  CLI::Option *duration_opt = nullptr, *rate_opt = nullptr, *settle_opt = nullptr,
+              *tool_opt = nullptr, *delay_opt = nullptr, *noise_opt = nullptr;
   double object_width_m = 0.004;
   unsigned seed = 1;
 };
@@ -120,8 +120,8 @@ GraspPose parse_goal(const std::string& text) {
 
 // The whole grasp sequence (executor) on the kinematic robot, an object of the given width between
 // the fingers once they close.
-void run_sequence(const TrackOptions& o, const control::TrackRequest& req, control::ExecutorConfig ec,
-                  bool duration_given) {
+void run_sequence(const TrackOptions& o, const control::TrackRequest& req,
+                  control::ExecutorConfig ec, bool duration_given) {
   if (!(o.object_width_m >= 0.0 && o.object_width_m <= 0.042))
     throw InputError("--object-width: expected [0, 0.042] m, got " +
                      std::to_string(o.object_width_m));
@@ -187,7 +187,8 @@ void run_track(const TrackOptions& opts) {
   req.controller = cfg.executor.controller;
   req.robot = cfg.kinematic_robot;
   if (o.sweep > 0 && !o.goal.empty()) throw InputError("--goal and --sweep: give one, not both");
-  if (o.sweep <= 0 && o.goal.empty()) throw InputError("--goal: required (or --sweep N, or --print-config)");
+  if (o.sweep <= 0 && o.goal.empty())
+    throw InputError("--goal: required (or --sweep N, or --print-config)");
   if (o.sweep > 0)
     req.goal.p_WG << 0.545, 0.086, -0.015;  // placeholder, replaced per goal
   else
@@ -263,15 +264,21 @@ void add_track_command(CLI::App& app) {
                   "Instead of --goal: N random goals over the paper's workspace (c +- 10 cm, theta "
                   "in [0, pi))");
   cmd->add_option("--seed", o->seed, "Seed of --sweep");
-  o->duration_opt = cmd->add_option("--duration", o->duration_s, "Trajectory duration [s] (paper: 10)");
+  o->duration_opt =
+      cmd->add_option("--duration", o->duration_s, "Trajectory duration [s] (paper: 10)");
   o->rate_opt = cmd->add_option("--rate", o->rate_hz, "Control rate [Hz] (paper: 200)");
-  o->settle_opt = cmd->add_option("--settle", o->settle_s, "Extra time after the trajectory to converge [s]");
-  o->tool_opt = cmd->add_option("--tool-length", o->tool_length_m, "Flange to fingertip centre [m]");
-  o->delay_opt = cmd->add_option("--delay", o->delay_cycles, "Command delay of the kinematic robot [cycles]");
-  o->noise_opt = cmd->add_option("--noise", o->noise_rad_s, "Joint velocity noise of the kinematic robot [rad/s]");
+  o->settle_opt =
+      cmd->add_option("--settle", o->settle_s, "Extra time after the trajectory to converge [s]");
+  o->tool_opt =
+      cmd->add_option("--tool-length", o->tool_length_m, "Flange to fingertip centre [m]");
+  o->delay_opt =
+      cmd->add_option("--delay", o->delay_cycles, "Command delay of the kinematic robot [cycles]");
+  o->noise_opt = cmd->add_option("--noise", o->noise_rad_s,
+                                 "Joint velocity noise of the kinematic robot [rad/s]");
   cmd->add_option("--config", o->config_path,
                   "ControlConfig JSON (see --print-config); flags given on the command line win");
-  cmd->add_flag("--print-config", o->print_config, "Print the effective ControlConfig as JSON and exit");
+  cmd->add_flag("--print-config", o->print_config,
+                "Print the effective ControlConfig as JSON and exit");
   cmd->add_flag("--no-angular-feedforward", o->no_angular_feedforward,
                 "Zero the angular feed-forward, as the original code did (for comparison)");
   cmd->add_flag(

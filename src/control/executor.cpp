@@ -36,23 +36,40 @@ const char* to_string(ExecutorPhase p) {
 
 const char* to_string(AbortReason r) {
   switch (r) {
-    case AbortReason::kNone: return "none";
-    case AbortReason::kGraspNotFinite: return "grasp_not_finite";
-    case AbortReason::kStateNotFinite: return "state_not_finite";
-    case AbortReason::kBelowWorkspaceFloor: return "below_workspace_floor";
-    case AbortReason::kBeyondReach: return "beyond_reach";
-    case AbortReason::kOutsideWorkspace: return "outside_workspace";
-    case AbortReason::kGripperDidNotOpen: return "gripper_did_not_open";
-    case AbortReason::kPreGraspNotReached: return "pre_grasp_not_reached";
-    case AbortReason::kGraspPoseNotReached: return "grasp_pose_not_reached";
-    case AbortReason::kLiftPoseNotReached: return "lift_pose_not_reached";
-    case AbortReason::kGripperDidNotClose: return "gripper_did_not_close";
-    case AbortReason::kGripperDidNotSettle: return "gripper_did_not_settle";
-    case AbortReason::kClosedOnNothing: return "closed_on_nothing";
-    case AbortReason::kLostWhileLifting: return "lost_while_lifting";
-    case AbortReason::kLostWhileHolding: return "lost_while_holding";
-    case AbortReason::kRunTimeLimit: return "run_time_limit";
-    case AbortReason::kRobotStopped: return "robot_stopped";
+    case AbortReason::kNone:
+      return "none";
+    case AbortReason::kGraspNotFinite:
+      return "grasp_not_finite";
+    case AbortReason::kStateNotFinite:
+      return "state_not_finite";
+    case AbortReason::kBelowWorkspaceFloor:
+      return "below_workspace_floor";
+    case AbortReason::kBeyondReach:
+      return "beyond_reach";
+    case AbortReason::kOutsideWorkspace:
+      return "outside_workspace";
+    case AbortReason::kGripperDidNotOpen:
+      return "gripper_did_not_open";
+    case AbortReason::kPreGraspNotReached:
+      return "pre_grasp_not_reached";
+    case AbortReason::kGraspPoseNotReached:
+      return "grasp_pose_not_reached";
+    case AbortReason::kLiftPoseNotReached:
+      return "lift_pose_not_reached";
+    case AbortReason::kGripperDidNotClose:
+      return "gripper_did_not_close";
+    case AbortReason::kGripperDidNotSettle:
+      return "gripper_did_not_settle";
+    case AbortReason::kClosedOnNothing:
+      return "closed_on_nothing";
+    case AbortReason::kLostWhileLifting:
+      return "lost_while_lifting";
+    case AbortReason::kLostWhileHolding:
+      return "lost_while_holding";
+    case AbortReason::kRunTimeLimit:
+      return "run_time_limit";
+    case AbortReason::kRobotStopped:
+      return "robot_stopped";
   }
   return "unknown";
 }
@@ -60,24 +77,40 @@ const char* to_string(AbortReason r) {
 namespace {
 const char* sentence(AbortReason r) {
   switch (r) {
-    case AbortReason::kNone: return "";
-    case AbortReason::kGraspNotFinite: return "grasp pose is not finite";
-    case AbortReason::kStateNotFinite: return "joint state is not finite";
-    case AbortReason::kBelowWorkspaceFloor: return "grasp unreachable: below the workspace floor";
-    case AbortReason::kBeyondReach: return "grasp unreachable: beyond the arm's reach";
+    case AbortReason::kNone:
+      return "";
+    case AbortReason::kGraspNotFinite:
+      return "grasp pose is not finite";
+    case AbortReason::kStateNotFinite:
+      return "joint state is not finite";
+    case AbortReason::kBelowWorkspaceFloor:
+      return "grasp unreachable: below the workspace floor";
+    case AbortReason::kBeyondReach:
+      return "grasp unreachable: beyond the arm's reach";
     case AbortReason::kOutsideWorkspace:
       return "grasp unreachable: the grasp or the lift point is outside the workspace box";
-    case AbortReason::kGripperDidNotOpen: return "gripper did not open";
-    case AbortReason::kPreGraspNotReached: return "did not reach the pre-grasp pose";
-    case AbortReason::kGraspPoseNotReached: return "did not reach the grasp pose";
-    case AbortReason::kLiftPoseNotReached: return "did not reach the lift pose";
-    case AbortReason::kGripperDidNotClose: return "gripper did not close";
-    case AbortReason::kGripperDidNotSettle: return "gripper did not settle";
-    case AbortReason::kClosedOnNothing: return "gripper closed on nothing";
-    case AbortReason::kLostWhileLifting: return "lost the object while lifting";
-    case AbortReason::kLostWhileHolding: return "lost the object while holding";
-    case AbortReason::kRunTimeLimit: return "run time limit";
-    case AbortReason::kRobotStopped: return "robot stopped taking commands";
+    case AbortReason::kGripperDidNotOpen:
+      return "gripper did not open";
+    case AbortReason::kPreGraspNotReached:
+      return "did not reach the pre-grasp pose";
+    case AbortReason::kGraspPoseNotReached:
+      return "did not reach the grasp pose";
+    case AbortReason::kLiftPoseNotReached:
+      return "did not reach the lift pose";
+    case AbortReason::kGripperDidNotClose:
+      return "gripper did not close";
+    case AbortReason::kGripperDidNotSettle:
+      return "gripper did not settle";
+    case AbortReason::kClosedOnNothing:
+      return "gripper closed on nothing";
+    case AbortReason::kLostWhileLifting:
+      return "lost the object while lifting";
+    case AbortReason::kLostWhileHolding:
+      return "lost the object while holding";
+    case AbortReason::kRunTimeLimit:
+      return "run time limit";
+    case AbortReason::kRobotStopped:
+      return "robot stopped taking commands";
   }
   return "unknown abort";
 }
@@ -182,7 +215,8 @@ void GraspExecutor::start_move(const Eigen::Vector3d& p_goal, double theta, doub
   X_goal.linear() =
       then_carry && config_.turn_before_carrying
           ? top_down_rotation_for_carry(theta, config_.lift_theta_rad, ws_.X_WE.linear(),
-                                        last_state_.q_rad[6], model_.lower_rad[6], model_.upper_rad[6])
+                                        last_state_.q_rad[6], model_.lower_rad[6],
+                                        model_.upper_rad[6])
           : top_down_rotation_within_wrist_range(theta, ws_.X_WE.linear(), last_state_.q_rad[6],
                                                  model_.lower_rad[6], model_.upper_rad[6]);
   // stretch the move so its peak speeds stay within max_linear/angular_speed
@@ -216,8 +250,9 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
     } else if (!finite) {
       abort(start_t_s_, AbortReason::kStateNotFinite);
     } else if (grasp_.p_WG.z() < config_.controller.floor_z_m) {
-      abort(start_t_s_, AbortReason::kBelowWorkspaceFloor,
-            "z = " + fmt(grasp_.p_WG.z()) + " m, floor " + fmt(config_.controller.floor_z_m) + " m");
+      abort(
+          start_t_s_, AbortReason::kBelowWorkspaceFloor,
+          "z = " + fmt(grasp_.p_WG.z()) + " m, floor " + fmt(config_.controller.floor_z_m) + " m");
     } else if ((grasp_.p_WG - model_.p_W_shoulder).norm() > model_.max_reach_m ||
                (config_.lift_position_m - model_.p_W_shoulder).norm() > model_.max_reach_m) {
       abort(start_t_s_, AbortReason::kBeyondReach, "reach " + fmt(model_.max_reach_m) + " m");
@@ -254,8 +289,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
   const auto move_timed_out = [&](AbortReason why) {
     if (t > move_end_s_ + config_.settle_timeout_s) {
       abort(t, why,
-            "within " + fmt(t - phase_start_s_) + " s: position error " + fmt(out.position_error_m) +
-                " m, angle error " + fmt(out.angle_error_rad) + " rad");
+            "within " + fmt(t - phase_start_s_) + " s: position error " +
+                fmt(out.position_error_m) + " m, angle error " + fmt(out.angle_error_rad) + " rad");
       return true;
     }
     return false;
@@ -270,7 +305,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
         enter(ExecutorPhase::kPreGrasp, t, "gripper open");
       } else if (in_phase > config_.open_timeout_s) {
         abort(t, AbortReason::kGripperDidNotOpen,
-              "within " + fmt(config_.open_timeout_s) + " s: opening " + fmt(state.gripper_opening_m) + " m");
+              "within " + fmt(config_.open_timeout_s) + " s: opening " +
+                  fmt(state.gripper_opening_m) + " m");
       }
       break;
     case ExecutorPhase::kPreGrasp:
@@ -297,8 +333,9 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
         gripper_ref_s_ = t;
       }
       // settled: the opening has stopped changing, after the fingers actually moved (or pushed)
-      const bool moved = state.gripper_opening_m < config_.open_opening_m - 1e-3 ||
-                         state.gripper_force_n >= config_.held_min_force_fraction * config_.close_force_n;
+      const bool moved =
+          state.gripper_opening_m < config_.open_opening_m - 1e-3 ||
+          state.gripper_force_n >= config_.held_min_force_fraction * config_.close_force_n;
       const bool settled = moved && t - gripper_ref_s_ >= config_.gripper_settle_s;
       if (settled) {
         holding_ = judge_holding(state);
@@ -315,7 +352,8 @@ ExecutorCommand GraspExecutor::update(const JointState& state, double t) noexcep
         }
       } else if (in_phase > config_.close_timeout_s) {
         abort(t, moved ? AbortReason::kGripperDidNotSettle : AbortReason::kGripperDidNotClose,
-              "within " + fmt(config_.close_timeout_s) + " s: opening " + fmt(state.gripper_opening_m) + " m");
+              "within " + fmt(config_.close_timeout_s) + " s: opening " +
+                  fmt(state.gripper_opening_m) + " m");
       }
       break;
     }
@@ -382,7 +420,8 @@ ExecutionResult run_grasp(Robot& robot, GraspExecutor& executor, const GraspPose
     res.final_phase = ExecutorPhase::kAborted;
     res.abort = robot_stopped ? AbortReason::kRobotStopped : AbortReason::kRunTimeLimit;
     res.abort_reason = abort_message(res.abort, robot_stopped ? "" : fmt(max_time_s) + " s");
-    PhaseTransition tr{s.stamp_s, executor.phase(), ExecutorPhase::kAborted, res.abort_reason, res.abort};
+    PhaseTransition tr{s.stamp_s, executor.phase(), ExecutorPhase::kAborted, res.abort_reason,
+                       res.abort};
     res.transitions.push_back(tr);
     robot.command_joint_velocity(JointVector::Zero());
   }

@@ -22,8 +22,8 @@ struct HalfTurn {
   Eigen::Matrix3d R;
   double turn_rad, q_wrist_rad, margin_rad;
 };
-std::array<HalfTurn, 2> half_turns(double theta_rad, const Eigen::Matrix3d& R_WE_now, double q_wrist_rad,
-                                   double lower_rad, double upper_rad) {
+std::array<HalfTurn, 2> half_turns(double theta_rad, const Eigen::Matrix3d& R_WE_now,
+                                   double q_wrist_rad, double lower_rad, double upper_rad) {
   std::array<HalfTurn, 2> c;
   for (int k = 0; k < 2; ++k) {
     c[k].R = R_WG_from_yaw(theta_rad + k * kPi);
@@ -54,14 +54,14 @@ Eigen::Matrix3d top_down_rotation_for_carry(double theta_rad, double theta_carry
   const auto c = half_turns(theta_rad, R_WE_now, q_wrist_rad, lower_rad, upper_rad);
   const bool ok0 = c[0].margin_rad >= min_margin_rad, ok1 = c[1].margin_rad >= min_margin_rad;
   if (!ok0 && !ok1)
-    return top_down_rotation_within_wrist_range(theta_rad, R_WE_now, q_wrist_rad, lower_rad, upper_rad,
-                                                min_margin_rad);
+    return top_down_rotation_within_wrist_range(theta_rad, R_WE_now, q_wrist_rad, lower_rad,
+                                                upper_rad, min_margin_rad);
   if (ok0 != ok1) return ok0 ? c[0].R : c[1].R;
   double carry[2];
   for (int k = 0; k < 2; ++k)
     carry[k] = rotation_angle_between(
-        c[k].R, top_down_rotation_within_wrist_range(theta_carry_rad, c[k].R, c[k].q_wrist_rad, lower_rad,
-                                                     upper_rad, min_margin_rad));
+        c[k].R, top_down_rotation_within_wrist_range(theta_carry_rad, c[k].R, c[k].q_wrist_rad,
+                                                     lower_rad, upper_rad, min_margin_rad));
   if (std::abs(carry[0] - carry[1]) > 1e-9) return carry[0] < carry[1] ? c[0].R : c[1].R;
   return c[0].turn_rad <= c[1].turn_rad ? c[0].R : c[1].R;
 }

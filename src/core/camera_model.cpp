@@ -15,7 +15,8 @@ constexpr double kAngleProbePx = 4.0;
 constexpr double kAngleProbeM = 0.005;
 }  // namespace
 
-std::optional<Eigen::Vector3d> CameraModel::pixel_to_plane(const Eigen::Vector2d& uv_px, double z_W_m) const {
+std::optional<Eigen::Vector3d> CameraModel::pixel_to_plane(const Eigen::Vector2d& uv_px,
+                                                           double z_W_m) const {
   if (!std::isfinite(z_W_m)) return std::nullopt;
   const auto p1 = pixel_to_world(uv_px, 1.0), p2 = pixel_to_world(uv_px, 2.0);
   if (!p1 || !p2) return std::nullopt;
@@ -61,7 +62,8 @@ ScaleShiftCameraModel::ScaleShiftCameraModel(double px_per_m, Eigen::Vector2d ce
   }
   if (width_px <= 0 || height_px <= 0) {
     std::ostringstream os;
-    os << "ScaleShiftCameraModel: image size must be positive, got " << width_px << "x" << height_px;
+    os << "ScaleShiftCameraModel: image size must be positive, got " << width_px << "x"
+       << height_px;
     throw ConfigError(os.str());
   }
 }
@@ -88,7 +90,8 @@ ScaleShiftCameraModel ScaleShiftCameraModel::resized(int w, int h) const {
 }
 
 std::optional<Eigen::Vector3d> ScaleShiftCameraModel::pixel_to_world(
-    const Eigen::Vector2d& uv_px, std::optional<double> /*depth_m: the flat model ignores it*/) const {
+    const Eigen::Vector2d& uv_px,
+    std::optional<double> /*depth_m: the flat model ignores it*/) const {
   const Eigen::Vector2d d = (uv_px - centre_px_) / px_per_m_;
   return p_W_centre_ + Eigen::Vector3d(d.x(), -d.y(), 0.0);
 }
@@ -177,7 +180,8 @@ PinholeCameraModel::PinholeCameraModel(PinholeIntrinsics K, Eigen::Isometry3d X_
                                        double grasp_z_m)
     : K_(K), X_WC_(X_WC), grasp_z_m_(grasp_z_m) {
   K_.validate();
-  if (!X_WC_.matrix().allFinite()) throw InputError("PinholeCameraModel: X_WC has non-finite entries");
+  if (!X_WC_.matrix().allFinite())
+    throw InputError("PinholeCameraModel: X_WC has non-finite entries");
   if (!std::isfinite(grasp_z_m)) throw InputError("PinholeCameraModel: grasp_z_m is not finite");
 }
 
@@ -199,7 +203,8 @@ std::optional<Eigen::Vector3d> PinholeCameraModel::pixel_to_world(
   return p_WCo + s * ray_W;
 }
 
-std::optional<Eigen::Vector2d> PinholeCameraModel::world_to_pixel(const Eigen::Vector3d& p_W) const {
+std::optional<Eigen::Vector2d> PinholeCameraModel::world_to_pixel(
+    const Eigen::Vector3d& p_W) const {
   const Eigen::Vector3d p_C = X_WC_.inverse() * p_W;
   if (!(p_C.z() > 1e-9)) return std::nullopt;
   return K_.project_normalised(Eigen::Vector2d(p_C.x() / p_C.z(), p_C.y() / p_C.z()));
@@ -213,7 +218,8 @@ Eigen::Isometry3d look_at(const Eigen::Vector3d& p_W_eye, const Eigen::Vector3d&
                           const Eigen::Vector3d& u_axis_hint_W) {
   const Eigen::Vector3d z_C = (p_W_target - p_W_eye).normalized();
   Eigen::Vector3d x_C = u_axis_hint_W - u_axis_hint_W.dot(z_C) * z_C;
-  if (x_C.norm() < 1e-9) throw InputError("look_at: the u-axis hint is parallel to the view direction");
+  if (x_C.norm() < 1e-9)
+    throw InputError("look_at: the u-axis hint is parallel to the view direction");
   x_C.normalize();
   const Eigen::Vector3d y_C = z_C.cross(x_C);  // image v axis; right-handed x_C, y_C, z_C
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();

@@ -30,9 +30,7 @@ void ProgressBar::update(std::size_t done, const std::string& status) {
   }
 }
 
-void ProgressBar::finish(const std::string& status) {
-  draw(status, true);
-}
+void ProgressBar::finish(const std::string& status) { draw(status, true); }
 
 void ProgressBar::draw(const std::string& status, bool final) {
   constexpr int kWidth = 30;
@@ -45,8 +43,8 @@ void ProgressBar::draw(const std::string& status, bool final) {
   for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
   bar[kWidth] = '\0';
   std::fprintf(stderr, "%s%s [%s] %zu/%zu %.0fs%s%s%s", tty_ ? "\r" : "", label_.c_str(), bar,
-               done_, total_, final ? elapsed : eta, final ? "" : " left", status.empty() ? "" : "  ",
-               status.c_str());
+               done_, total_, final ? elapsed : eta, final ? "" : " left",
+               status.empty() ? "" : "  ", status.c_str());
   if (final || !tty_) std::fputc('\n', stderr);
   std::fflush(stderr);
 }

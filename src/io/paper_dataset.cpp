@@ -40,7 +40,8 @@ Session read_session(const std::string& dir, int index, bool require_labels) {
   const npy::Array rgb = npy::read_checked(rgb_path, npy::DType::kUint8, {0, 0, 0, 3});
   const std::size_t n = rgb.shape[0], h = rgb.shape[1], w = rgb.shape[2];
   if (n == 0) throw InputError(rgb_path + ": session is empty (0 frames)");
-  if (h == 0 || w == 0) throw InputError(rgb_path + ": frames have zero size " + npy::shape_string(rgb.shape));
+  if (h == 0 || w == 0)
+    throw InputError(rgb_path + ": frames have zero size " + npy::shape_string(rgb.shape));
   const npy::Array depth = npy::read_checked(depth_path, npy::DType::kUint16, {n, h, w});
 
   Session s;
@@ -85,7 +86,8 @@ std::vector<Session> read_sessions(const std::string& dir, const std::vector<int
 }
 
 void write_session(const std::string& dir, const Session& s) {
-  if (s.frames.empty()) throw InputError(dir + ": refusing to write an empty session " + std::to_string(s.index));
+  if (s.frames.empty())
+    throw InputError(dir + ": refusing to write an empty session " + std::to_string(s.index));
   if (!s.labels.empty() && s.labels.size() != s.frames.size())
     throw InputError(dir + ": session " + std::to_string(s.index) + " has " +
                      std::to_string(s.frames.size()) + " frames but " +
@@ -127,7 +129,8 @@ std::vector<int> parse_index_list(const std::string& text) {
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     std::smatch m;
     if (!std::regex_match(item, m, item_re))
       throw InputError("bad index list '" + text + "': expected e.g. 0-6 or 7,8");

@@ -59,30 +59,30 @@ std::string format_px(double v) {
 }
 
 std::vector<DecodeVariant> decode_variants(const std::vector<double>& sigmas_px,
-                                           const std::vector<double>& snap_radii_px,
-                                           int ensemble, bool hedges) {
+                                           const std::vector<double>& snap_radii_px, int ensemble,
+                                           bool hedges) {
   std::vector<DecodeVariant> v;
   for (int e : ensemble > 1 ? std::vector<int>{1, ensemble} : std::vector<int>{1})
-  for (double sigma : sigmas_px)
-    for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
-      for (bool flips : {false, true})
-        for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
-          for (double r : {3.0, 6.0, 10.0, 0.0}) {  // 0: the coverage ranking
-            DecodeVariant d;
-            d.heatmap_sigma_px = sigma;
-            d.snap_to_edge_px = snap;
-            d.peak_min_distance_px = r > 0 ? r : 3.0;
-            d.rank = r > 0 ? PeakRanking::kHitMass : PeakRanking::kCoverage;
-            d.angle_source = a;
-            d.test_time_flips = flips;
-            d.ensemble = e;
-            d.name = (e > 1 ? "e" + std::to_string(e) + "_" : std::string()) +
-                     (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) +
-                     (r > 0 ? "nms" + std::to_string(int(r)) : std::string("cov")) + "_" +
-                     angle_source_name(a) + (flips ? "_flips" : "") +
-                     (snap > 0 ? "_snap" + format_px(snap) : "");
-            v.push_back(d);
-          }
+    for (double sigma : sigmas_px)
+      for (double snap : snap_radii_px.empty() ? std::vector<double>{0.0} : snap_radii_px)
+        for (bool flips : {false, true})
+          for (AngleSource a : {AngleSource::kNet, AngleSource::kEdge})
+            for (double r : {3.0, 6.0, 10.0, 0.0}) {  // 0: the coverage ranking
+              DecodeVariant d;
+              d.heatmap_sigma_px = sigma;
+              d.snap_to_edge_px = snap;
+              d.peak_min_distance_px = r > 0 ? r : 3.0;
+              d.rank = r > 0 ? PeakRanking::kHitMass : PeakRanking::kCoverage;
+              d.angle_source = a;
+              d.test_time_flips = flips;
+              d.ensemble = e;
+              d.name = (e > 1 ? "e" + std::to_string(e) + "_" : std::string()) +
+                       (sigmas_px.size() > 1 ? "s" + format_px(sigma) + "_" : std::string()) +
+                       (r > 0 ? "nms" + std::to_string(int(r)) : std::string("cov")) + "_" +
+                       angle_source_name(a) + (flips ? "_flips" : "") +
+                       (snap > 0 ? "_snap" + format_px(snap) : "");
+              v.push_back(d);
+            }
   if (hedges)
     for (double sigma : sigmas_px)
       for (const DecodeVariant& d : hedge_variants(sigma, sigmas_px.size() > 1)) v.push_back(d);
@@ -163,8 +163,7 @@ CrossValidationResult cross_validate(const std::vector<Session>& sessions, int k
   }
   if (search.ensemble < 1 || search.ensemble > 16)
     throw InputError("ensemble size must be in [1, 16], got " + std::to_string(search.ensemble));
-  result.variants =
-      decode_variants(sigmas, search.snap_radii_px, search.ensemble, search.hedges);
+  result.variants = decode_variants(sigmas, search.snap_radii_px, search.ensemble, search.hedges);
   result.budgets = deploy_budgets();
   std::vector<Predictions> all_sel_budget(result.budgets.size());
   for (const auto& d : result.variants) d.apply(base).validate();

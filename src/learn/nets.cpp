@@ -115,8 +115,7 @@ bool hedge_best(std::vector<GraspProposal>& proposals, const float* prob, const 
   if (!(config.hedge_temperature > 0)) return false;
   if (!proposals.empty() && proposals.front().score.value_or(0.0) >= config.hedge_confidence)
     return false;
-  proposals.insert(proposals.begin(),
-                   median_proposal(prob, cos2, sin2, config.hedge_temperature));
+  proposals.insert(proposals.begin(), median_proposal(prob, cos2, sin2, config.hedge_temperature));
   if (int(proposals.size()) > config.top_k) proposals.resize(config.top_k);
   return true;
 }
@@ -275,7 +274,8 @@ torch::Tensor forward_with_flips(GraspNet& net, const torch::Tensor& x_in) {
   // (N, H, W, C physically): 4N x H x W x C floats, one pass over the input.
   const auto x = x_in.contiguous();
   const int64_t n = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), HW = H * W;
-  auto batch = torch::empty({4 * n, C, H, W}, x.options().memory_format(at::MemoryFormat::ChannelsLast));
+  auto batch =
+      torch::empty({4 * n, C, H, W}, x.options().memory_format(at::MemoryFormat::ChannelsLast));
   const float* xi = x.data_ptr<float>();
   float* b = batch.data_ptr<float>();
   auto flip_u = [](int g) { return g == 1 || g == 3; };

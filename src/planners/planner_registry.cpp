@@ -30,15 +30,16 @@ void require_no_model(const PlannerOptions& o) {
 
 std::unique_ptr<GraspPlanner> classical(const PlannerOptions& o) {
   require_no_model(o);
-  const vision::ClassicalConfig config =
-      o.config_path.empty() ? vision::ClassicalConfig{} : vision::load_classical_config(o.config_path);
+  const vision::ClassicalConfig config = o.config_path.empty()
+                                             ? vision::ClassicalConfig{}
+                                             : vision::load_classical_config(o.config_path);
   return vision::make_classical_planner(o.name, config);
 }
 
 std::unique_ptr<GraspPlanner> border(const PlannerOptions& o) {
   require_no_model(o);
-  return std::make_unique<vision::BorderPlanner>(o.config_path.empty() ? vision::BorderConfig{}
-                                                                       : vision::load_border_config(o.config_path));
+  return std::make_unique<vision::BorderPlanner>(
+      o.config_path.empty() ? vision::BorderConfig{} : vision::load_border_config(o.config_path));
 }
 
 std::unique_ptr<GraspPlanner> image_centre(const PlannerOptions& o) {
@@ -51,7 +52,8 @@ std::unique_ptr<GraspPlanner> image_centre(const PlannerOptions& o) {
 #ifdef CLEARBAG_PLANNERS_HAVE_LEARN
 std::unique_ptr<GraspPlanner> learned(const PlannerOptions& o) {
   if (!o.config_path.empty())
-    throw InputError("config " + o.config_path + ": the learned planner takes its settings from its model file");
+    throw InputError("config " + o.config_path +
+                     ": the learned planner takes its settings from its model file");
   return learn::make_learned_planner(o.model_path);
 }
 #endif
@@ -63,12 +65,14 @@ const std::vector<Entry>& table() {
         {"classical-exact", "the paper's classical steps literally (reference, slow)", classical},
         {"classical-depth", "classical, re-ranked by height above the table from depth", classical},
         {"border", "grasps across the bag's sealed border", border},
-        {"image_centre", "the image centre at angle 0: plumbing for node rates and latencies, not a grasp planner",
+        {"image_centre",
+         "the image centre at angle 0: plumbing for node rates and latencies, not a grasp planner",
          image_centre},
     };
 #ifdef CLEARBAG_PLANNERS_HAVE_LEARN
     e.push_back({"learned",
-                 "clearbag's heatmap net (or the paper's) from a model file; default model trained at first use",
+                 "clearbag's heatmap net (or the paper's) from a model file; default model trained "
+                 "at first use",
                  learned});
 #endif
     return e;

@@ -27,7 +27,8 @@ struct BagCamera::Impl {
   static double stamp(const sensor_msgs::ImageConstPtr& m) { return m->header.stamp.toSec(); }
 
   // The next image of a view (skipping messages of another type); null at the end.
-  static sensor_msgs::ImageConstPtr next(rosbag::View& view, rosbag::View::iterator& it, std::uint64_t& count) {
+  static sensor_msgs::ImageConstPtr next(rosbag::View& view, rosbag::View::iterator& it,
+                                         std::uint64_t& count) {
     while (it != view.end()) {
       sensor_msgs::ImageConstPtr p = it->instantiate<sensor_msgs::Image>();
       ++it;
@@ -53,7 +54,8 @@ BagCamera::BagCamera(const std::string& path, RosCameraConfig topics, CameraMode
     throw InputError(path + ": cannot open as a rosbag: " + e.what());
   }
   auto view_of = [&](const std::string& topic) {
-    return std::make_unique<rosbag::View>(m.bag, rosbag::TopicQuery(std::vector<std::string>{topic}));
+    return std::make_unique<rosbag::View>(m.bag,
+                                          rosbag::TopicQuery(std::vector<std::string>{topic}));
   };
   m.color_view = view_of(m.topics.color_topic);
   if (m.color_view->size() == 0)
@@ -78,7 +80,8 @@ BagCamera::~BagCamera() = default;
 std::optional<RgbdFrame> BagCamera::next_frame() {
   Impl& m = *impl_;
   const double skew = m.topics.max_skew_s;
-  while (sensor_msgs::ImageConstPtr color = Impl::next(*m.color_view, m.color_it, stats_.color_messages)) {
+  while (sensor_msgs::ImageConstPtr color =
+             Impl::next(*m.color_view, m.color_it, stats_.color_messages)) {
     sensor_msgs::ImageConstPtr partner;
     if (m.topics.use_depth) {
       const double tc = Impl::stamp(color);
@@ -94,7 +97,8 @@ std::optional<RgbdFrame> BagCamera::next_frame() {
       }
       // Take the closest of the depths within the window.
       while (true) {
-        sensor_msgs::ImageConstPtr after = Impl::next(*m.depth_view, m.depth_it, stats_.depth_messages);
+        sensor_msgs::ImageConstPtr after =
+            Impl::next(*m.depth_view, m.depth_it, stats_.depth_messages);
         if (after && std::abs(Impl::stamp(after) - tc) < std::abs(Impl::stamp(m.depth) - tc)) {
           m.depth = after;
           continue;
@@ -105,7 +109,8 @@ std::optional<RgbdFrame> BagCamera::next_frame() {
       }
     }
     try {
-      RgbdFrame frame = frame_from_messages(*color, partner.get(), m.info.get(), path_ + " " + m.topics.color_topic);
+      RgbdFrame frame = frame_from_messages(*color, partner.get(), m.info.get(),
+                                            path_ + " " + m.topics.color_topic);
       if (!m.camera_model || m.camera_model->width_px() != frame.width() ||
           m.camera_model->height_px() != frame.height())
         m.camera_model = m.model_config.make(frame.intrinsics ? &*frame.intrinsics : nullptr,
@@ -121,9 +126,10 @@ std::optional<RgbdFrame> BagCamera::next_frame() {
   return std::nullopt;
 }
 
-BagDetectSummary detect_bag(const std::string& path, GraspPlanner& planner, const RosCameraConfig& topics,
-                            const std::function<void(RgbdFrame&)>& prepare,
-                            const std::function<void(const RgbdFrame&, const PlanResult&, std::size_t)>& on_result) {
+BagDetectSummary detect_bag(
+    const std::string& path, GraspPlanner& planner, const RosCameraConfig& topics,
+    const std::function<void(RgbdFrame&)>& prepare,
+    const std::function<void(const RgbdFrame&, const PlanResult&, std::size_t)>& on_result) {
   CameraModelConfig no_model;
   no_model.model = "none";
   BagCamera camera(path, topics, no_model);

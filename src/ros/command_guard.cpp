@@ -17,12 +17,12 @@ void require(bool ok, const std::string& field, double value, const char* expect
 }  // namespace
 
 void CommandGuardConfig::validate() const {
-  require(std::isfinite(joint_state_timeout_s) && joint_state_timeout_s > 0, "joint_state_timeout_s",
-          joint_state_timeout_s, "> 0 s");
+  require(std::isfinite(joint_state_timeout_s) && joint_state_timeout_s > 0,
+          "joint_state_timeout_s", joint_state_timeout_s, "> 0 s");
   require(std::isfinite(command_timeout_s) && command_timeout_s > 0, "command_timeout_s",
           command_timeout_s, "> 0 s");
-  require(std::isfinite(velocity_scale) && velocity_scale > 0 && velocity_scale <= 1, "velocity_scale",
-          velocity_scale, "in (0, 1]");
+  require(std::isfinite(velocity_scale) && velocity_scale > 0 && velocity_scale <= 1,
+          "velocity_scale", velocity_scale, "in (0, 1]");
   require(std::isfinite(position_margin_rad) && position_margin_rad >= 0, "position_margin_rad",
           position_margin_rad, ">= 0 rad");
   require(std::isfinite(limit_violation_tol_rad) && limit_violation_tol_rad >= 0,
@@ -32,15 +32,24 @@ void CommandGuardConfig::validate() const {
 
 const char* to_string(GuardStatus s) {
   switch (s) {
-    case GuardStatus::kOk: return "ok";
-    case GuardStatus::kClamped: return "clamped";
-    case GuardStatus::kNearLimit: return "near_limit";
-    case GuardStatus::kNoCommand: return "no_command";
-    case GuardStatus::kStoppedStaleJointState: return "stopped_stale_joint_state";
-    case GuardStatus::kStoppedNonFinite: return "stopped_non_finite";
-    case GuardStatus::kStoppedLimitViolation: return "stopped_limit_violation";
-    case GuardStatus::kStoppedRequested: return "stopped_requested";
-    case GuardStatus::kStoppedRobotState: return "stopped_robot_state";
+    case GuardStatus::kOk:
+      return "ok";
+    case GuardStatus::kClamped:
+      return "clamped";
+    case GuardStatus::kNearLimit:
+      return "near_limit";
+    case GuardStatus::kNoCommand:
+      return "no_command";
+    case GuardStatus::kStoppedStaleJointState:
+      return "stopped_stale_joint_state";
+    case GuardStatus::kStoppedNonFinite:
+      return "stopped_non_finite";
+    case GuardStatus::kStoppedLimitViolation:
+      return "stopped_limit_violation";
+    case GuardStatus::kStoppedRequested:
+      return "stopped_requested";
+    case GuardStatus::kStoppedRobotState:
+      return "stopped_robot_state";
   }
   return "unknown";
 }
@@ -54,8 +63,9 @@ CommandGuard::CommandGuard(const CommandGuardConfig& config, const JointVector& 
     os << "CommandGuard: joint " << j << " limits [" << lower_rad[j] << ", " << upper_rad[j]
        << "] rad, velocity " << velocity_limit_rad_s[j]
        << " rad/s: expected finite lower < upper and velocity > 0";
-    if (!std::isfinite(lower_rad[j]) || !std::isfinite(upper_rad[j]) || !(lower_rad[j] < upper_rad[j]) ||
-        !std::isfinite(velocity_limit_rad_s[j]) || !(velocity_limit_rad_s[j] > 0))
+    if (!std::isfinite(lower_rad[j]) || !std::isfinite(upper_rad[j]) ||
+        !(lower_rad[j] < upper_rad[j]) || !std::isfinite(velocity_limit_rad_s[j]) ||
+        !(velocity_limit_rad_s[j] > 0))
       throw ConfigError(os.str());
   }
   vmax_ = config_.velocity_scale * velocity_limit_rad_s;

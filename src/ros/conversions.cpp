@@ -1,9 +1,8 @@
 #include "clearbag/ros/conversions.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <cstring>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "clearbag/core/angles.hpp"
@@ -18,19 +17,20 @@ cv::Mat wrap_image(const sensor_msgs::Image& msg, int cv_type, int bytes_per_pix
   if (msg.width == 0 || msg.height == 0)
     throw InputError(topic + ": image is empty (" + std::to_string(msg.width) + "x" +
                      std::to_string(msg.height) + ")");
-  if (msg.is_bigendian)
-    throw InputError(topic + ": big-endian image data is not supported");
+  if (msg.is_bigendian) throw InputError(topic + ": big-endian image data is not supported");
   const std::size_t min_step = static_cast<std::size_t>(msg.width) * bytes_per_pixel;
   if (msg.step < min_step) {
     std::ostringstream os;
-    os << topic << ": step " << msg.step << " is smaller than width x bytes per pixel = " << min_step;
+    os << topic << ": step " << msg.step
+       << " is smaller than width x bytes per pixel = " << min_step;
     throw InputError(os.str());
   }
   const std::size_t expected = static_cast<std::size_t>(msg.step) * msg.height;
   if (msg.data.size() != expected) {
     std::ostringstream os;
-    os << topic << ": data holds " << msg.data.size() << " bytes, expected step x height = "
-       << expected << " (" << msg.width << "x" << msg.height << ", " << msg.encoding << ")";
+    os << topic << ": data holds " << msg.data.size()
+       << " bytes, expected step x height = " << expected << " (" << msg.width << "x" << msg.height
+       << ", " << msg.encoding << ")";
     throw InputError(os.str());
   }
   return cv::Mat(static_cast<int>(msg.height), static_cast<int>(msg.width), cv_type,
@@ -104,14 +104,17 @@ std::optional<PinholeIntrinsics> intrinsics_from_message(const sensor_msgs::Came
   // plumb_bob (OpenCV's k1 k2 p1 p2 k3); RealSense's "inverse_brown_conrady" with the same five.
   // Any other model, or more terms than five, cannot be undistorted here: refused.
   const std::string& dm = msg.distortion_model;
-  const bool known = dm.empty() || dm == "plumb_bob" || dm == "inverse_brown_conrady" || dm == "brown_conrady";
+  const bool known =
+      dm.empty() || dm == "plumb_bob" || dm == "inverse_brown_conrady" || dm == "brown_conrady";
   bool any = false;
   for (double d : msg.D) any |= d != 0.0;
   if (any && (!known || msg.D.size() > 5))
-    throw InputError(topic + ": distortion model '" + dm + "' with " + std::to_string(msg.D.size()) +
+    throw InputError(topic + ": distortion model '" + dm + "' with " +
+                     std::to_string(msg.D.size()) +
                      " coefficients is not supported (plumb_bob with 5 or fewer)");
   for (std::size_t i = 0; i < msg.D.size() && i < 5; ++i) {
-    if (!std::isfinite(msg.D[i])) throw InputError(topic + ": camera_info D has a non-finite entry");
+    if (!std::isfinite(msg.D[i]))
+      throw InputError(topic + ": camera_info D has a non-finite entry");
     K.distortion[i] = msg.D[i];
   }
   try {
@@ -134,10 +137,12 @@ RgbdFrame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs
     if (!cf.empty() && !df.empty() && cf != df)
       os << "depth frame '" << df << "' is not the colour frame '" << cf << "'";
     else if (depth->width != color.width || depth->height != color.height)
-      os << "depth is " << depth->width << "x" << depth->height << ", colour " << color.width << "x" << color.height;
+      os << "depth is " << depth->width << "x" << depth->height << ", colour " << color.width << "x"
+         << color.height;
     if (!os.str().empty())
       throw InputError(topic + ": depth not registered to colour: " + os.str() +
-                       "; with the pinhole model use depth aligned to colour (realsense2_camera align_depth:=true, "
+                       "; with the pinhole model use depth aligned to colour (realsense2_camera "
+                       "align_depth:=true, "
                        "/camera/aligned_depth_to_color/image_raw)");
   }
   RgbdFrame frame;
@@ -160,14 +165,21 @@ RgbdFrame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs
   return frame;
 }
 
-sensor_msgs::Image image_to_message(const cv::Mat& image, double stamp_s, const std::string& frame_id) {
+sensor_msgs::Image image_to_message(const cv::Mat& image, double stamp_s,
+                                    const std::string& frame_id) {
   sensor_msgs::Image msg;
   msg.header.stamp = from_sec(stamp_s);
   msg.header.frame_id = frame_id;
   switch (image.type()) {
-    case CV_8UC3: msg.encoding = "bgr8"; break;
-    case CV_16UC1: msg.encoding = "16UC1"; break;
-    case CV_32FC1: msg.encoding = "32FC1"; break;
+    case CV_8UC3:
+      msg.encoding = "bgr8";
+      break;
+    case CV_16UC1:
+      msg.encoding = "16UC1";
+      break;
+    case CV_32FC1:
+      msg.encoding = "32FC1";
+      break;
     default:
       throw InputError("image_to_message: unsupported OpenCV type " + std::to_string(image.type()) +
                        " (expected CV_8UC3, CV_16UC1 or CV_32FC1)");
@@ -200,10 +212,14 @@ sensor_msgs::CameraInfo camera_info_to_message(const PinholeIntrinsics& K, doubl
 
 const char* to_string(JointStateError e) {
   switch (e) {
-    case JointStateError::kNone: return "none";
-    case JointStateError::kMissingJoint: return "missing_joint";
-    case JointStateError::kSizeMismatch: return "size_mismatch";
-    case JointStateError::kNonFinite: return "non_finite";
+    case JointStateError::kNone:
+      return "none";
+    case JointStateError::kMissingJoint:
+      return "missing_joint";
+    case JointStateError::kSizeMismatch:
+      return "size_mismatch";
+    case JointStateError::kNonFinite:
+      return "non_finite";
   }
   return "unknown";
 }
@@ -246,7 +262,8 @@ sensor_msgs::JointState joint_state_to_message(const JointState& state) {
   return msg;
 }
 
-intera_core_msgs::JointCommand velocity_command_message(const JointVector& qdot_rad_s, double stamp_s) {
+intera_core_msgs::JointCommand velocity_command_message(const JointVector& qdot_rad_s,
+                                                        double stamp_s) {
   intera_core_msgs::JointCommand msg;
   msg.header.stamp = from_sec(stamp_s);
   msg.mode = intera_core_msgs::JointCommand::VELOCITY_MODE;
@@ -271,8 +288,8 @@ std::optional<JointVector> velocity_from_command(const intera_core_msgs::JointCo
 }
 
 clearbag_msgs::GraspProposalArray proposals_to_message(const PlanResult& result,
-                                                       const std::string& planner,
-                                                       double stamp_s, const std::string& frame_id,
+                                                       const std::string& planner, double stamp_s,
+                                                       const std::string& frame_id,
                                                        const std::string& image_frame_id) {
   clearbag_msgs::GraspProposalArray msg;
   msg.header.stamp = from_sec(stamp_s);
@@ -325,14 +342,16 @@ std::vector<GraspProposal> proposals_from_message(const clearbag_msgs::GraspProp
     p.theta_image_rad = wrap_half_turn(m.theta_image_rad);
     if (m.has_score) p.score = m.score;
     if (m.has_pose) p.pose = GraspPose{{m.p_WG.x, m.p_WG.y, m.p_WG.z}, wrap_half_turn(m.theta_rad)};
-    p.stamp_s = exact_stamp && m.header.stamp == msg.header.stamp ? msg.frame_stamp_s : to_sec(m.header.stamp);
+    p.stamp_s = exact_stamp && m.header.stamp == msg.header.stamp ? msg.frame_stamp_s
+                                                                  : to_sec(m.header.stamp);
     out.push_back(p);
   }
   if (rejected) *rejected += bad;
   return out;
 }
 
-clearbag_msgs::GripperCommand gripper_command_to_message(const GripperCommand& command, double stamp_s) {
+clearbag_msgs::GripperCommand gripper_command_to_message(const GripperCommand& command,
+                                                         double stamp_s) {
   clearbag_msgs::GripperCommand msg;
   msg.header.stamp = from_sec(stamp_s);
   msg.opening_m = command.opening_m;

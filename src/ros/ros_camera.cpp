@@ -23,8 +23,10 @@ double steady_now_s() {
 }
 
 using ImagePtr = sensor_msgs::ImageConstPtr;
-using SyncPolicy = message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image>;
-using ExactPolicy = message_filters::sync_policies::ExactTime<sensor_msgs::Image, sensor_msgs::Image>;
+using SyncPolicy =
+    message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image>;
+using ExactPolicy =
+    message_filters::sync_policies::ExactTime<sensor_msgs::Image, sensor_msgs::Image>;
 
 struct RosCamera::Impl {
   RosCameraConfig config;
@@ -39,7 +41,7 @@ struct RosCamera::Impl {
 
   mutable std::mutex mutex;
   std::condition_variable new_pair;
-  ImagePtr color, depth;             // the newest untaken pair (color null = none)
+  ImagePtr color, depth;  // the newest untaken pair (color null = none)
   double pair_received_s = -std::numeric_limits<double>::infinity();
   sensor_msgs::CameraInfoConstPtr info;
   std::shared_ptr<const CameraModel> camera_model;
@@ -61,20 +63,22 @@ struct RosCamera::Impl {
     if (X_WC) return *X_WC;
 #ifdef CLEARBAG_HAVE_TF2
     if (tf_buffer) {
-      if (frame_id.empty()) throw InputError("camera_model.pose_source tf: the colour image has no frame_id");
+      if (frame_id.empty())
+        throw InputError("camera_model.pose_source tf: the colour image has no frame_id");
       geometry_msgs::TransformStamped t;
       try {
         t = tf_buffer->lookupTransform(model_config.base_frame, frame_id, ::ros::Time(0));
       } catch (const std::exception& e) {
-        throw InputError("camera_model.pose_source tf: no transform " + model_config.base_frame + " -> " + frame_id +
-                         " yet (" + e.what() + ")");
+        throw InputError("camera_model.pose_source tf: no transform " + model_config.base_frame +
+                         " -> " + frame_id + " yet (" + e.what() + ")");
       }
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       const auto& r = t.transform.rotation;
       const auto& p = t.transform.translation;
       X.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
       X.translation() = Eigen::Vector3d(p.x, p.y, p.z);
-      if (!X.matrix().allFinite()) throw InputError("camera_model.pose_source tf: the transform is not finite");
+      if (!X.matrix().allFinite())
+        throw InputError("camera_model.pose_source tf: the transform is not finite");
       X_WC = X;
       return X;
     }
@@ -113,24 +117,26 @@ RosCamera::RosCamera(::ros::NodeHandle nh, RosCameraConfig config, CameraModelCo
 #endif
   }
   const uint32_t q = static_cast<uint32_t>(config_.queue_size);
-  m.color_sub = std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(nh, config_.color_topic, q);
+  m.color_sub =
+      std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(nh, config_.color_topic, q);
   m.color_sub->registerCallback(boost::function<void(const ImagePtr&)>([this](const ImagePtr&) {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     ++impl_->stats.color_received;
   }));
   if (config_.use_depth) {
-    m.depth_sub = std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(nh, config_.depth_topic, q);
+    m.depth_sub = std::make_unique<message_filters::Subscriber<sensor_msgs::Image>>(
+        nh, config_.depth_topic, q);
     m.depth_sub->registerCallback(boost::function<void(const ImagePtr&)>([this](const ImagePtr&) {
       std::lock_guard<std::mutex> lock(impl_->mutex);
       ++impl_->stats.depth_received;
     }));
     if (config_.sync == "exact") {
-      m.exact_sync = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(q), *m.color_sub,
-                                                                                 *m.depth_sub);
+      m.exact_sync = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(
+          ExactPolicy(q), *m.color_sub, *m.depth_sub);
       m.exact_sync->registerCallback(&Impl::on_pair, impl_.get());
     } else {
-      m.sync = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(SyncPolicy(q), *m.color_sub,
-                                                                           *m.depth_sub);
+      m.sync = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(
+          SyncPolicy(q), *m.color_sub, *m.depth_sub);
       m.sync->getPolicy()->setMaxIntervalDuration(::ros::Duration(config_.max_skew_s));
       m.sync->registerCallback(&Impl::on_pair, impl_.get());
     }
@@ -176,7 +182,8 @@ std::optional<RgbdFrame> RosCamera::next_frame() {
       if (!m.pair_waited) ++m.stats.waited_for_info;
       m.pair_waited = true;
       if (m.wait_timeout_s > 0)
-        m.new_pair.wait_for(lock, std::chrono::duration<double>(m.wait_timeout_s), [&] { return m.info != nullptr; });
+        m.new_pair.wait_for(lock, std::chrono::duration<double>(m.wait_timeout_s),
+                            [&] { return m.info != nullptr; });
       if (!m.info) return std::nullopt;  // the pair stays for the next call
     }
     color.swap(m.color);
@@ -191,7 +198,8 @@ std::optional<RgbdFrame> RosCamera::next_frame() {
   // Conversion outside the lock: the callbacks keep running meanwhile.
   try {
     const bool pinhole = m.model_config.model == "pinhole";
-    RgbdFrame frame = frame_from_messages(*color, depth.get(), info.get(), config_.color_topic, pinhole);
+    RgbdFrame frame =
+        frame_from_messages(*color, depth.get(), info.get(), config_.color_topic, pinhole);
     std::lock_guard<std::mutex> lock(m.mutex);
     const bool has_K = frame.intrinsics.has_value();
     if (!m.camera_model || m.model_width != frame.width() || m.model_height != frame.height() ||

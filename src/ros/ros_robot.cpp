@@ -6,17 +6,16 @@
 #include <intera_core_msgs/IOComponentCommand.h>
 #include <intera_core_msgs/IODeviceStatus.h>
 #include <intera_core_msgs/JointCommand.h>
+#include <pthread.h>
 #include <ros/ros.h>
+#include <sched.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64.h>
 
-#include <pthread.h>
-#include <sched.h>
-
 #include <chrono>
-#include <cstring>
 #include <cmath>
 #include <condition_variable>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -34,7 +33,9 @@ namespace {
 // MuJoCo sim node's /clock), else the steady wall clock. Joint-state and command ages, the guard
 // and the command loop all use it, so a simulation slower than real time is not taken for a
 // robot that stopped reporting.
-double robot_now_s() { return ::ros::Time::isSimTime() ? ::ros::Time::now().toSec() : steady_now_s(); }
+double robot_now_s() {
+  return ::ros::Time::isSimTime() ? ::ros::Time::now().toSec() : steady_now_s();
+}
 
 // The electric gripper's calibration takes about 2 s (intera_interface waits up to 5 s for it);
 // a calibrate that the gripper has not taken up by then is sent again, at most this many times.
@@ -47,9 +48,9 @@ struct RosRobot::Impl {
   CommandGuard guard;
   ::ros::Subscriber state_sub, gripper_sub;
   double gripper_opening_m = 0.0, gripper_force_n = 0.0;
-  bool gripper_ready = false;        // intera: ready as intera_interface means it
-  // intera electric: `calibrate` goes out when the gripper reports itself uncalibrated and idle, and
-  // again after kCalibrateRetryS while it still does: a command published before the gripper's
+  bool gripper_ready = false;  // intera: ready as intera_interface means it
+  // intera electric: `calibrate` goes out when the gripper reports itself uncalibrated and idle,
+  // and again after kCalibrateRetryS while it still does: a command published before the gripper's
   // subscriber connected is lost (ROS publishers drop it), and the gripper then never calibrates.
   int calibrate_tries = 0;
   double calibrate_sent_s = -std::numeric_limits<double>::infinity();
@@ -72,13 +73,14 @@ struct RosRobot::Impl {
   double gripper_stamp_s = -std::numeric_limits<double>::infinity();
   double gripper_time_s = 0.0;  // its exact time (GripperState.time_s)
   double opened_s = -std::numeric_limits<double>::infinity();  // stamp of the newest cycle opened
-  double cycle_s = 0.0;     // stamp of the open cycle
+  double cycle_s = 0.0;                                        // stamp of the open cycle
   bool cycle_open = false;
   std::optional<GripperCommand> cycle_gripper;  // commanded during the open cycle
   bool cycle_trial_finished = false;
 
   Impl(const RosRobotConfig& c, const clearbag::RobotDescription& robot)
-      : config(c), guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
+      : config(c),
+        guard(c.guard, robot.lower_limits(), robot.upper_limits(), robot.velocity_limits()) {}
 
   void on_state(const sensor_msgs::JointStateConstPtr& msg) {
     JointStateError error;
@@ -86,8 +88,8 @@ struct RosRobot::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     if (!s) {
       ++stats.states_rejected;
-      ROS_WARN_THROTTLE(1.0, "clearbag: rejected joint state on %s: %s", config.joint_state_topic.c_str(),
-                        to_string(error));
+      ROS_WARN_THROTTLE(1.0, "clearbag: rejected joint state on %s: %s",
+                        config.joint_state_topic.c_str(), to_string(error));
       return;
     }
     ++stats.states_received;
@@ -122,7 +124,8 @@ struct RosRobot::Impl {
   // stamp, which the sim node publishes with it) once per stamp; enable() opens the current one
   // again. Caller holds the mutex.
   bool lockstep_ready() const {
-    return state && state->stamp_s > opened_s && (config.gripper != "clearbag" || gripper_stamp_s >= state->stamp_s);
+    return state && state->stamp_s > opened_s &&
+           (config.gripper != "clearbag" || gripper_stamp_s >= state->stamp_s);
   }
   // Lock-step: the open cycle's command through the guard, stamped with the cycle's state, then
   // its LockstepCycle (gripper command, trial finished) on the cycle topic.
@@ -177,7 +180,8 @@ struct RosRobot::Impl {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
         continue;
       }
-      if (next_s == 0.0 || now > next_s + 5 * period_s) next_s = now;  // start, or a jump of the clock
+      if (next_s == 0.0 || now > next_s + 5 * period_s)
+        next_s = now;  // start, or a jump of the clock
       if (now + 1e-9 < next_s) {
         std::this_thread::sleep_for(std::chrono::microseconds(200));
         continue;
@@ -213,22 +217,26 @@ struct RosRobot::Impl {
   }
 };
 
-RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::RobotDescription& robot)
+RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config,
+                   const clearbag::RobotDescription& robot)
     : config_(std::move(config)) {
   config_.validate();
   impl_ = std::make_unique<Impl>(config_, robot);
   Impl& m = *impl_;
   if (config_.lockstep && !::ros::Time::isSimTime())
-    throw ConfigError("robot.lockstep: needs /use_sim_time true (lock-step is for the simulation only)");
+    throw ConfigError(
+        "robot.lockstep: needs /use_sim_time true (lock-step is for the simulation only)");
   if (config_.lockstep && config_.gripper != "clearbag")
     throw ConfigError("robot.lockstep: needs robot.gripper clearbag (the sim node's gripper)");
   // Dry run: every output to the robot goes to a shadow topic under dry_run_prefix.
   const std::string out = config_.dry_run_prefix + "/";
   const std::string command_topic = config_.dry_run ? out + "joint_command" : config_.command_topic;
-  const std::string timeout_topic = config_.dry_run ? out + "joint_command_timeout" : config_.command_timeout_topic;
+  const std::string timeout_topic =
+      config_.dry_run ? out + "joint_command_timeout" : config_.command_timeout_topic;
   const std::string gripper_topic = config_.dry_run ? out + "gripper_command"
-                                    : config_.gripper == "intera" ? config_.intera_gripper.command_topic
-                                                                  : config_.gripper_command_topic;
+                                    : config_.gripper == "intera"
+                                        ? config_.intera_gripper.command_topic
+                                        : config_.gripper_command_topic;
   m.command_pub = nh.advertise<intera_core_msgs::JointCommand>(command_topic, 10);
   // The robot's command timeout, explicitly and latched, as Limb.set_command_timeout.
   m.timeout_pub = nh.advertise<std_msgs::Float64>(timeout_topic, 1, true);
@@ -262,7 +270,8 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::
             [this, set_gripper](const intera_core_msgs::IODeviceStatusConstPtr& msg) {
               const auto r = intera_gripper_reading(*msg);
               if (!r) {
-                ROS_WARN_THROTTLE(1.0, "clearbag: rejected gripper state on %s (malformed signal data)",
+                ROS_WARN_THROTTLE(1.0,
+                                  "clearbag: rejected gripper state on %s (malformed signal data)",
                                   config_.intera_gripper.state_topic.c_str());
                 return;
               }
@@ -277,8 +286,9 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::
                 // still reports uncalibrated and idle (the first command may have found no
                 // subscriber); a gripper that is moving is calibrating and is left alone.
                 const double now_s = robot_now_s();
-                calibrate = config_.intera_gripper.device == "electric" && config_.intera_gripper.calibrate_on_start &&
-                            r->is_calibrated && !*r->is_calibrated && !r->is_moving.value_or(false) &&
+                calibrate = config_.intera_gripper.device == "electric" &&
+                            config_.intera_gripper.calibrate_on_start && r->is_calibrated &&
+                            !*r->is_calibrated && !r->is_moving.value_or(false) &&
                             impl_->calibrate_tries < kMaxCalibrateTries &&
                             now_s - impl_->calibrate_sent_s >= kCalibrateRetryS &&
                             impl_->gripper_pub.getNumSubscribers() > 0;
@@ -289,7 +299,8 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::
               }
               if (calibrate) {
                 ROS_INFO("clearbag: the gripper reports is_calibrated false: calibrating");
-                impl_->gripper_pub.publish(intera_gripper_calibrate_command(::ros::Time::now().toSec()));
+                impl_->gripper_pub.publish(
+                    intera_gripper_calibrate_command(::ros::Time::now().toSec()));
               }
               set_gripper(opening, force);
             }));
@@ -311,9 +322,10 @@ RosRobot::RosRobot(::ros::NodeHandle nh, RosRobotConfig config, const clearbag::
   m.thread = std::thread([this] { impl_->run(); });
   const RealtimeResult rt = make_realtime(m.thread, config_.realtime_priority);
   if (!rt.error.empty())
-    ROS_WARN("clearbag: JointCommand thread: %s; running without it: gaps may appear on a busy machine "
-             "(docs/robot.md, \"Real-time priority\")",
-             rt.error.c_str());
+    ROS_WARN(
+        "clearbag: JointCommand thread: %s; running without it: gaps may appear on a busy machine "
+        "(docs/robot.md, \"Real-time priority\")",
+        rt.error.c_str());
 }
 
 RosRobot::~RosRobot() { shutdown(); }
@@ -340,7 +352,8 @@ void RosRobot::shutdown() {
   if (!config_.lockstep) {
     std::unique_lock<std::mutex> lock(m.mutex);
     const auto c0 = m.cycle_counter;
-    const auto timeout = ::ros::Time::isSimTime() ? std::chrono::milliseconds(1000) : std::chrono::milliseconds(100);
+    const auto timeout =
+        ::ros::Time::isSimTime() ? std::chrono::milliseconds(1000) : std::chrono::milliseconds(100);
     m.cycle_done.wait_for(lock, timeout, [&] { return m.cycle_counter > c0 + 1; });
     m.quit = true;
   }
@@ -374,7 +387,8 @@ void RosRobot::command_gripper(const GripperCommand& command) {
   m.last_gripper = command;
   m.last_gripper_s = now;
   if (config_.gripper == "intera") {
-    if (const auto msg = intera_gripper_command(command, ::ros::Time::now().toSec(), config_.intera_gripper))
+    if (const auto msg =
+            intera_gripper_command(command, ::ros::Time::now().toSec(), config_.intera_gripper))
       m.gripper_pub.publish(*msg);
     return;
   }
@@ -393,11 +407,13 @@ bool RosRobot::wait_for_next_cycle() {
       m.lockstep_publish(cycle_s);
       lock.lock();
     }
-    m.state_arrived.wait_for(lock, std::chrono::seconds(1), [&] { return m.quit || m.lockstep_ready(); });
+    m.state_arrived.wait_for(lock, std::chrono::seconds(1),
+                             [&] { return m.quit || m.lockstep_ready(); });
     if (!m.quit && m.lockstep_ready()) {
       // The sim node's exact time of this state, when its gripper state carries it: the
       // executor's clock is then the sim trial's to the last bit.
-      if (m.gripper_stamp_s == m.state->stamp_s && std::abs(m.gripper_time_s - m.state->stamp_s) < 1e-6)
+      if (m.gripper_stamp_s == m.state->stamp_s &&
+          std::abs(m.gripper_time_s - m.state->stamp_s) < 1e-6)
         m.state->stamp_s = m.gripper_time_s;
       m.opened_s = m.cycle_s = m.state->stamp_s;
       m.cycle_open = true;
@@ -407,8 +423,9 @@ bool RosRobot::wait_for_next_cycle() {
   const auto c0 = m.cycle_counter;
   // Wall time: never longer than 5 periods. Simulated time: until the next cycle of the clock
   // (the behaviour must not run ahead of a simulation slower than real time).
-  const auto timeout = ::ros::Time::isSimTime() ? std::chrono::duration<double>(1.0)
-                                                 : std::chrono::duration<double>(5.0 / config_.rate_hz);
+  const auto timeout = ::ros::Time::isSimTime()
+                           ? std::chrono::duration<double>(1.0)
+                           : std::chrono::duration<double>(5.0 / config_.rate_hz);
   m.cycle_done.wait_for(lock, timeout, [&] { return m.cycle_counter != c0 || m.quit; });
   return !m.quit && !m.guard.stopped() && ::ros::ok();
 }

@@ -1,6 +1,5 @@
 #include "clearbag/ros/synthetic_camera.hpp"
 
-
 #include <random>
 
 #include "clearbag/core/errors.hpp"
@@ -12,7 +11,8 @@ SyntheticCamera::SyntheticCamera(SyntheticCameraConfig config) : config_(config)
   if (config_.width_px < 16 || config_.height_px < 16)
     throw ConfigError("SyntheticCameraConfig.width_px/height_px: expected >= 16 px");
   if (!(config_.rate_hz > 0)) throw ConfigError("SyntheticCameraConfig.rate_hz: expected > 0 Hz");
-  if (!(config_.table_depth_m > 0)) throw ConfigError("SyntheticCameraConfig.table_depth_m: expected > 0 m");
+  if (!(config_.table_depth_m > 0))
+    throw ConfigError("SyntheticCameraConfig.table_depth_m: expected > 0 m");
   const int w = config_.width_px, h = config_.height_px;
   // The scene of module vision (bag film, creases, the paper's ball marker), scaled to the size
   // and shifted by the seed.

@@ -6,7 +6,8 @@ namespace clearbag::sim {
 
 Eigen::Isometry3d camera_pose_X_WC(const CameraParams& p) {
   const Eigen::Vector3d p_W_eye =
-      p.p_W_target + p.distance_m * Eigen::Vector3d(0.0, -std::sin(p.tilt_rad), std::cos(p.tilt_rad));
+      p.p_W_target +
+      p.distance_m * Eigen::Vector3d(0.0, -std::sin(p.tilt_rad), std::cos(p.tilt_rad));
   return look_at(p_W_eye, p.p_W_target, Eigen::Vector3d::UnitX());
 }
 

@@ -26,7 +26,8 @@ RobotContacts robot_table_contacts(const mjModel* m, const mjData* d) {
   return robot_table_contacts(m, d, robot_contact_geoms(m));
 }
 
-RobotContacts robot_table_contacts(const mjModel* m, const mjData* d, const RobotContactGeoms& geoms) {
+RobotContacts robot_table_contacts(const mjModel* m, const mjData* d,
+                                   const RobotContactGeoms& geoms) {
   RobotContacts c;
   if (!m || !d) return c;
   const int table = geoms.table;
@@ -35,8 +36,10 @@ RobotContacts robot_table_contacts(const mjModel* m, const mjData* d, const Robo
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& con = d->contact[i];
     int other = -1;
-    if (con.geom1 == table) other = con.geom2;
-    else if (con.geom2 == table) other = con.geom1;
+    if (con.geom1 == table)
+      other = con.geom2;
+    else if (con.geom2 == table)
+      other = con.geom1;
     if (other < 0) continue;
     const bool arm = (m->geom_contype[other] & collision_bits::kArm) != 0;
     const bool pad = is_pad(other, pads);

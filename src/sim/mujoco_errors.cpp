@@ -1,6 +1,7 @@
 #include "clearbag/sim/mujoco_errors.hpp"
 
 #include <mujoco/mujoco.h>
+
 #include <cstdio>
 #include <mutex>
 #include <string>

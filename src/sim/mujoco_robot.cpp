@@ -11,7 +11,8 @@ MujocoRobot::MujocoRobot(World& world, double control_period_s, double max_time_
   if (!(control_period_s > 0) || !std::isfinite(control_period_s))
     throw ConfigError("MujocoRobot: control_period_s must be positive, got " +
                       std::to_string(control_period_s));
-  steps_per_cycle_ = std::max(1, static_cast<int>(std::lround(control_period_s / world.timestep_s())));
+  steps_per_cycle_ =
+      std::max(1, static_cast<int>(std::lround(control_period_s / world.timestep_s())));
 }
 
 bool MujocoRobot::wait_for_next_cycle() {

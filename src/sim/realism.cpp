@@ -1,8 +1,7 @@
 #include "clearbag/sim/realism.hpp"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
+#include <opencv2/imgproc.hpp>
 
 #include "clearbag/core/errors.hpp"
 
@@ -15,7 +14,8 @@ cv::Mat to_data_frame(const cv::Mat& full) {
   return out;
 }
 
-FrameSetStats frame_set_stats(const std::vector<cv::Mat>& color, const std::vector<cv::Mat>& depth) {
+FrameSetStats frame_set_stats(const std::vector<cv::Mat>& color,
+                              const std::vector<cv::Mat>& depth) {
   if (color.empty()) throw InputError("frame_set_stats: no colour frames");
   FrameSetStats s;
   s.frames = static_cast<int>(color.size());
@@ -28,7 +28,8 @@ FrameSetStats frame_set_stats(const std::vector<cv::Mat>& color, const std::vect
     if (c.type() != CV_8UC3) throw InputError("frame_set_stats: colour frames must be 8-bit BGR");
     cv::Mat hsv, grey, e;
     cv::cvtColor(c, hsv, cv::COLOR_BGR2HSV);
-    cv::calcHist(&hsv, 1, channels, cv::Mat(), s.hsv_hist, 2, bins, ranges, true, !s.hsv_hist.empty());
+    cv::calcHist(&hsv, 1, channels, cv::Mat(), s.hsv_hist, 2, bins, ranges, true,
+                 !s.hsv_hist.empty());
     for (int v = 0; v < c.rows; ++v)
       for (int u = 0; u < c.cols; ++u) {
         const auto& p = c.at<cv::Vec3b>(v, u);
@@ -64,10 +65,14 @@ ColourRegion colour_region(const cv::Vec3b& hsv) {
 
 const char* colour_region_name(ColourRegion r) {
   switch (r) {
-    case ColourRegion::kMat: return "mat";
-    case ColourRegion::kFilm: return "film";
-    case ColourRegion::kBall: return "ball";
-    case ColourRegion::kZip: return "zip";
+    case ColourRegion::kMat:
+      return "mat";
+    case ColourRegion::kFilm:
+      return "film";
+    case ColourRegion::kBall:
+      return "ball";
+    case ColourRegion::kZip:
+      return "zip";
   }
   return "?";
 }
@@ -113,7 +118,8 @@ std::vector<RegionStats> region_stats(const std::vector<cv::Mat>& color) {
   }
   auto pct = [](std::vector<int>& v, double q) {
     if (v.empty()) return 0.0;
-    const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+    const std::size_t k =
+        std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
     return static_cast<double>(v[k]);
   };
@@ -135,7 +141,8 @@ std::vector<RegionStats> region_stats(const std::vector<cv::Mat>& color) {
   return out;
 }
 
-cv::Mat montage(const std::vector<cv::Mat>& sim, const std::vector<cv::Mat>& real, int per_row, int scale) {
+cv::Mat montage(const std::vector<cv::Mat>& sim, const std::vector<cv::Mat>& real, int per_row,
+                int scale) {
   const int w = 64 * scale, h = 36 * scale;
   cv::Mat out(2 * h + 4, per_row * w, CV_8UC3, cv::Scalar(255, 255, 255));
   auto place = [&](const std::vector<cv::Mat>& v, int row) {

@@ -140,7 +140,8 @@ SimState SimState::from_bytes(std::string_view bytes, const std::string& path) {
   std::vector<double> extra;
   read_vec(f, extra, path);
   if (extra.size() != 4 + kArmDof) throw InputError("SimState: corrupt state file " + path);
-  if (f.peek() != std::char_traits<char>::eof()) throw InputError("SimState: trailing bytes in " + path);
+  if (f.peek() != std::char_traits<char>::eof())
+    throw InputError("SimState: trailing bytes in " + path);
   s.ball_radius_m = extra[0], s.gripper_target_m = extra[1], s.gripper_cmd_m = extra[2];
   s.gripper_force_n = extra[3];
   for (int i = 0; i < kArmDof; ++i) s.qdot_cmd[i] = extra[4 + i];

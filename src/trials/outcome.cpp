@@ -117,7 +117,8 @@ TrialOutcome outcome_from_json(const nlohmann::json& j) {
   try {
     o.spec.tips = parse_tips(field<std::string>(j, "tips"), "trial record: field 'tips'");
     o.spec.bag = parse_bag(field<std::string>(j, "bag"), "trial record: field 'bag'");
-    o.spec.fidelity = parse_fidelity(optional_field<std::string>(j, "fidelity", "pinch"), "trial record: field 'fidelity'");
+    o.spec.fidelity = parse_fidelity(optional_field<std::string>(j, "fidelity", "pinch"),
+                                     "trial record: field 'fidelity'");
   } catch (const ConfigError& e) {
     throw InputError(e.what());
   }

@@ -17,7 +17,8 @@ std::vector<CellSummary> summarize(const std::vector<TrialOutcome>& outcomes) {
   std::vector<CellSummary> cells;
   auto find_cell = [&](const TrialSpec& s) -> CellSummary& {
     for (auto& c : cells)
-      if (c.planner == s.planner && c.tips == to_string(s.tips) && c.bag == to_string(s.bag)) return c;
+      if (c.planner == s.planner && c.tips == to_string(s.tips) && c.bag == to_string(s.bag))
+        return c;
     CellSummary c;
     c.planner = s.planner;
     c.tips = to_string(s.tips);
@@ -45,9 +46,15 @@ std::vector<CellSummary> summarize(const std::vector<TrialOutcome>& outcomes) {
 }
 
 nlohmann::json to_json(const CellSummary& c) {
-  return {{"planner", c.planner}, {"tips", c.tips},     {"bag", c.bag},
-          {"trials", c.trials},   {"successes", c.successes}, {"unstable", c.unstable},
-          {"rate", c.rate},       {"ci_low", c.ci.low},   {"ci_high", c.ci.high},
+  return {{"planner", c.planner},
+          {"tips", c.tips},
+          {"bag", c.bag},
+          {"trials", c.trials},
+          {"successes", c.successes},
+          {"unstable", c.unstable},
+          {"rate", c.rate},
+          {"ci_low", c.ci.low},
+          {"ci_high", c.ci.high},
           {"failure_modes", c.failure_modes}};
 }
 

@@ -3,14 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
-#include "json_config_file.hpp"
 #include "clearbag/vision/classical_planner.hpp"
+#include "json_config_file.hpp"
 
 namespace clearbag::vision {
 
@@ -26,9 +26,10 @@ cv::Mat ellipse_kernel(double diameter_px) {
 }
 }  // namespace
 
-double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ball, const cv::Point2d& p,
-                      const cv::Point2d& tangent, const cv::Point2d& inward, int half_samples, double step_px,
-                      double px_per_m, double mat_value, const BorderConfig& c) {
+double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ball,
+                      const cv::Point2d& p, const cv::Point2d& tangent, const cv::Point2d& inward,
+                      int half_samples, double step_px, double px_per_m, double mat_value,
+                      const BorderConfig& c) {
   // Mean value (HSV V) of the film pixels in the rim band [0, rim_band_m] and in the body band
   // [body_band_min_m, body_band_max_m] inside the outline, along the chord; ball pixels skipped.
   double v_rim = 0, v_body = 0;
@@ -46,8 +47,10 @@ double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ba
       if (u < 0 || v < 0 || u >= hsv.cols || v >= hsv.rows) continue;
       if (!film.at<std::uint8_t>(v, u) || ball.at<std::uint8_t>(v, u)) continue;
       const double val = hsv.at<cv::Vec3b>(v, u)[2];
-      if (rim) v_rim += val, ++n_rim;
-      else v_body += val, ++n_body;
+      if (rim)
+        v_rim += val, ++n_rim;
+      else
+        v_body += val, ++n_body;
     }
   }
   const int need = std::max(2, half_samples);
@@ -61,7 +64,8 @@ double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ba
 
 double clarity_term(double clarity, const BorderConfig& c) {
   if (c.clarity_full <= 0 || !std::isfinite(clarity)) return 1.0;
-  return std::clamp(c.clarity_floor + (1.0 - c.clarity_floor) * clarity / c.clarity_full, c.clarity_floor, 1.0);
+  return std::clamp(c.clarity_floor + (1.0 - c.clarity_floor) * clarity / c.clarity_full,
+                    c.clarity_floor, 1.0);
 }
 
 void BorderConfig::validate() const {
@@ -82,7 +86,8 @@ void BorderConfig::validate() const {
   require(std::isfinite(ball_clearance_m) && ball_clearance_m >= 0, "ball_clearance_m", ">= 0 m");
   require(std::isfinite(min_separation_m) && min_separation_m >= 0, "min_separation_m", ">= 0 m");
   require(max_proposals >= 1, "max_proposals", ">= 1");
-  require(std::isfinite(corner_clearance_m) && corner_clearance_m >= 0, "corner_clearance_m", ">= 0 m");
+  require(std::isfinite(corner_clearance_m) && corner_clearance_m >= 0, "corner_clearance_m",
+          ">= 0 m");
   require(bent_straightness > 0 && bent_straightness <= 1, "bent_straightness", "(0, 1]");
   require(std::isfinite(depth_window_m) && depth_window_m >= 0, "depth_window_m", ">= 0 m");
   require(depth_min_samples >= 1, "depth_min_samples", ">= 1");
@@ -90,11 +95,14 @@ void BorderConfig::validate() const {
   require(std::isfinite(lying_seal_height_m), "lying_seal_height_m", "finite (< 0 = off) [m]");
   require(mat_depth_min_samples >= 1, "mat_depth_min_samples", ">= 1");
   require(positive(rim_band_m), "rim_band_m", "> 0 m");
-  require(std::isfinite(body_band_min_m) && body_band_min_m >= rim_band_m, "body_band_min_m", ">= rim_band_m");
-  require(std::isfinite(body_band_max_m) && body_band_max_m > body_band_min_m, "body_band_max_m", "> body_band_min_m");
+  require(std::isfinite(body_band_min_m) && body_band_min_m >= rim_band_m, "body_band_min_m",
+          ">= rim_band_m");
+  require(std::isfinite(body_band_max_m) && body_band_max_m > body_band_min_m, "body_band_max_m",
+          "> body_band_min_m");
   require(std::isfinite(clarity_full) && clarity_full >= 0, "clarity_full", ">= 0 (0 = off)");
   require(clarity_floor > 0 && clarity_floor <= 1, "clarity_floor", "(0, 1]");
-  require(std::isfinite(clarity_min_contrast) && clarity_min_contrast >= 0, "clarity_min_contrast", ">= 0");
+  require(std::isfinite(clarity_min_contrast) && clarity_min_contrast >= 0, "clarity_min_contrast",
+          ">= 0");
   require(std::isfinite(raised_seal_m) && raised_seal_m >= 0, "raised_seal_m", ">= 0 m");
   classical.validate();
 }
@@ -110,7 +118,8 @@ std::optional<double> BorderPlanner::mat_height(const RgbdFrame& frame) const {
     for (int u = 0; u < frame.depth_m.cols; u += 2) {
       if (!(row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m)) continue;
       if (!mrow[std::min(mat_.cols - 1, u / work_factor_)]) continue;
-      if (const auto q = cam.pixel_to_world(Eigen::Vector2d(u, v), row[u]); q && std::isfinite(q->z()))
+      if (const auto q = cam.pixel_to_world(Eigen::Vector2d(u, v), row[u]);
+          q && std::isfinite(q->z()))
         z.push_back(q->z());
     }
   }
@@ -131,11 +140,13 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
   std::vector<float> vals;
   for (GraspProposal& p : proposals) {
     if (!p.pose) continue;
-    const int u0 = static_cast<int>(std::lround(p.uv_px.x())), v0 = static_cast<int>(std::lround(p.uv_px.y()));
+    const int u0 = static_cast<int>(std::lround(p.uv_px.x())),
+              v0 = static_cast<int>(std::lround(p.uv_px.y()));
     vals.clear();
     for (int v = std::max(0, v0 - half); v <= std::min(frame.depth_m.rows - 1, v0 + half); ++v) {
       const float* row = frame.depth_m.ptr<float>(v);
-      const std::uint8_t* frow = film_.ptr<std::uint8_t>(std::min(film_.rows - 1, v / work_factor_));
+      const std::uint8_t* frow =
+          film_.ptr<std::uint8_t>(std::min(film_.rows - 1, v / work_factor_));
       const float* drow = inward_px_.ptr<float>(std::min(film_.rows - 1, v / work_factor_));
       for (int u = std::max(0, u0 - half); u <= std::min(frame.depth_m.cols - 1, u0 + half); ++u) {
         if (!(row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m)) continue;
@@ -155,25 +166,36 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
       q = cam.pixel_to_world(p.uv_px, vals[vals.size() / 2]);
     }
     // No film reading to go by, or one that puts the seal below the mat: the seal lies on it.
-    if (lying_z && (!q || !q->allFinite() || q->z() < *lying_z)) q = cam.pixel_to_plane(p.uv_px, *lying_z);
+    if (lying_z && (!q || !q->allFinite() || q->z() < *lying_z))
+      q = cam.pixel_to_plane(p.uv_px, *lying_z);
     if (!q || !q->allFinite()) continue;
     p.pose->p_WG.x() = q->x();
     p.pose->p_WG.y() = q->y();
   }
 }
 
-#define CLEARBAG_BORDER_FIELDS(X) X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) X(max_proposals) X(depth_window_m) X(depth_min_samples) X(depth_band_m) X(lying_seal_height_m) X(mat_depth_min_samples) X(rim_band_m) X(body_band_min_m) X(body_band_max_m) X(clarity_full) X(clarity_floor) X(clarity_min_contrast)
+// clang-format off
+#define CLEARBAG_BORDER_FIELDS(X) \
+  X(raised_seal_m) X(work_width_px) X(mat_hue_min) X(mat_hue_max) X(mat_hue_tolerance) \
+  X(mat_min_saturation) X(mat_min_value) X(film_min_value) X(close_m) X(open_m) \
+  X(min_bag_area_m2) X(sample_step_m) X(chord_m) X(inset_m) X(corner_clearance_m) \
+  X(bent_straightness) X(ball_distance_m) X(ball_clearance_m) X(min_separation_m) \
+  X(max_proposals) X(depth_window_m) X(depth_min_samples) X(depth_band_m) \
+  X(lying_seal_height_m) X(mat_depth_min_samples) X(rim_band_m) X(body_band_min_m) \
+  X(body_band_max_m) X(clarity_full) X(clarity_floor) X(clarity_min_contrast)
+// clang-format on
 
 BorderConfig border_config_from_json(const nlohmann::json& j) {
   BorderConfig c;
-  detail::read_config_keys(j, "BorderConfig", [&c](const std::string& key, const nlohmann::json& value) {
-    if (key == "classical") {
-      c.classical = classical_config_from_json(value);
-      return true;
-    }
-    CLEARBAG_BORDER_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
-    return false;
-  });
+  detail::read_config_keys(j, "BorderConfig",
+                           [&c](const std::string& key, const nlohmann::json& value) {
+                             if (key == "classical") {
+                               c.classical = classical_config_from_json(value);
+                               return true;
+                             }
+                             CLEARBAG_BORDER_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+                             return false;
+                           });
   c.validate();
   return c;
 }
@@ -188,7 +210,8 @@ nlohmann::json to_json(const BorderConfig& c) {
 }
 
 BorderConfig load_border_config(const std::string& path) {
-  return detail::load_json_config(path, [](const nlohmann::json& j) { return border_config_from_json(j); });
+  return detail::load_json_config(
+      path, [](const nlohmann::json& j) { return border_config_from_json(j); });
 }
 
 BorderPlanner::BorderPlanner(const BorderConfig& config) : config_(config) { config_.validate(); }
@@ -202,12 +225,15 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
   d.px_per_m = image_px_scale(frame, c.classical) * c.classical.reference_px_per_m;
   const int f = std::max(1, (frame.width() + c.work_width_px - 1) / c.work_width_px);
   if (f > 1)
-    cv::resize(frame.color_bgr, small_, {frame.width() / f, frame.height() / f}, 0, 0, cv::INTER_AREA);
+    cv::resize(frame.color_bgr, small_, {frame.width() / f, frame.height() / f}, 0, 0,
+               cv::INTER_AREA);
   else
     frame.color_bgr.copyTo(small_);
   work_factor_ = f;
   const double s_px_per_m = d.px_per_m / f;  // in the work image
-  const auto to_full = [f](const cv::Point2d& q) { return cv::Point2d((q.x + 0.5) * f - 0.5, (q.y + 0.5) * f - 0.5); };
+  const auto to_full = [f](const cv::Point2d& q) {
+    return cv::Point2d((q.x + 0.5) * f - 0.5, (q.y + 0.5) * f - 0.5);
+  };
   cv::cvtColor(small_, hsv_, cv::COLOR_BGR2HSV);
 
   // 1. The mat's hue: the histogram peak of saturated pixels in the green-cyan range.
@@ -229,8 +255,10 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
     return PlanResult::none(d.no_grasp_reason);
   }
   d.mat_hue = best_h;
-  const int lo = std::max(0, best_h - c.mat_hue_tolerance), hi = std::min(179, best_h + c.mat_hue_tolerance);
-  cv::inRange(hsv_, cv::Scalar(lo, c.mat_min_saturation, c.mat_min_value), cv::Scalar(hi, 255, 255), mat_);
+  const int lo = std::max(0, best_h - c.mat_hue_tolerance),
+            hi = std::min(179, best_h + c.mat_hue_tolerance);
+  cv::inRange(hsv_, cv::Scalar(lo, c.mat_min_saturation, c.mat_min_value), cv::Scalar(hi, 255, 255),
+              mat_);
 
   // 2. The ball (the classical planner's HSV range), its largest blob and enclosing circle.
   const auto& bl = c.classical.ball_hsv_low;
@@ -264,8 +292,10 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
   film_ = bright & ~mat_;
   film_ |= ball_;
   if (ball_c) cv::circle(film_, *ball_c, static_cast<int>(std::ceil(ball_r)), 255, cv::FILLED);
-  if (c.close_m > 0) cv::morphologyEx(film_, film_, cv::MORPH_CLOSE, ellipse_kernel(c.close_m * s_px_per_m));
-  if (c.open_m * s_px_per_m >= 2) cv::morphologyEx(film_, film_, cv::MORPH_OPEN, ellipse_kernel(c.open_m * s_px_per_m));
+  if (c.close_m > 0)
+    cv::morphologyEx(film_, film_, cv::MORPH_CLOSE, ellipse_kernel(c.close_m * s_px_per_m));
+  if (c.open_m * s_px_per_m >= 2)
+    cv::morphologyEx(film_, film_, cv::MORPH_OPEN, ellipse_kernel(c.open_m * s_px_per_m));
   std::vector<std::vector<cv::Point>> regions;
   cv::findContours(film_.clone(), regions, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   const double min_area_px = c.min_bag_area_m2 * s_px_per_m * s_px_per_m;
@@ -278,11 +308,13 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const double a = cv::contourArea(regions[i]);
     if (a < min_area_px) continue;
-    if (ball_c && cv::pointPolygonTest(regions[i], *ball_c, false) >= 0) {  // the region with the ball
+    if (ball_c &&
+        cv::pointPolygonTest(regions[i], *ball_c, false) >= 0) {  // the region with the ball
       chosen = static_cast<int>(i);
       break;
     }
-    if (!ball_c && !touches_border(regions[i]) && a > chosen_area) chosen = static_cast<int>(i), chosen_area = a;
+    if (!ball_c && !touches_border(regions[i]) && a > chosen_area)
+      chosen = static_cast<int>(i), chosen_area = a;
   }
   if (chosen < 0) {
     d.no_grasp_reason = "no_bag";
@@ -348,11 +380,13 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
   const double far_px = c.ball_distance_m * s_px_per_m;
   double max_ball_dist = 1.0;
   if (ball_c)
-    for (const auto& p : pts) max_ball_dist = std::max(max_ball_dist, cv::norm(p - cv::Point2d(*ball_c)));
+    for (const auto& p : pts)
+      max_ball_dist = std::max(max_ball_dist, cv::norm(p - cv::Point2d(*ball_c)));
   for (int i = 0; i < m; ++i) {
     const cv::Point2d a = pts[(i - half + m) % m], b = pts[(i + half) % m], p = pts[i];
     double arc = 0.0;
-    for (int k = -half; k < half; ++k) arc += cv::norm(pts[(i + k + 1 + m) % m] - pts[(i + k + m) % m]);
+    for (int k = -half; k < half; ++k)
+      arc += cv::norm(pts[(i + k + 1 + m) % m] - pts[(i + k + m) % m]);
     const cv::Point2d t = b - a;
     const double chord = cv::norm(t);
     if (arc <= 0 || chord <= 0) continue;
@@ -369,7 +403,8 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
     cv::Point2d n(-t.y / chord, t.x / chord);  // a normal; pointing inward?
     if (cv::pointPolygonTest(outline, p + n * std::max(1.0, inset_px), false) < 0) n = -n;
     const cv::Point2d g = p + n * inset_px;
-    const double clarity = flange_clarity(hsv_, film_, ball_, p, t / chord, n, half, step_px, s_px_per_m, mat_value, c);
+    const double clarity = flange_clarity(hsv_, film_, ball_, p, t / chord, n, half, step_px,
+                                          s_px_per_m, mat_value, c);
     d.flange_clarity[i] = clarity;
     if (cv::pointPolygonTest(outline, g, false) < 0 && inset_px >= 1.0) continue;  // a sliver
     double ball_term = 1.0, far_term = 1.0;
@@ -379,7 +414,8 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
       ball_term = std::min(1.0, dist / far_px);
       far_term = 0.9 + 0.1 * dist / max_ball_dist;
     }
-    cands.push_back({g, std::atan2(-t.y, t.x), std::pow(straight, 4) * ball_term * far_term * clarity_term(clarity, c), i});
+    cands.push_back({g, std::atan2(-t.y, t.x),
+                     std::pow(straight, 4) * ball_term * far_term * clarity_term(clarity, c), i});
   }
   // A raised seal (lifted or folded film at the outline, seen in the depth) scores less:
   // height = median depth of the mat readings near the outline point - that of the film readings.
@@ -392,15 +428,19 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
       const int u0 = static_cast<int>(std::lround(q.x)), v0 = static_cast<int>(std::lround(q.y));
       mat_d.clear();
       film_d.clear();
-      for (int v = std::max(0, v0 - half_px); v <= std::min(frame.depth_m.rows - 1, v0 + half_px); ++v) {
+      for (int v = std::max(0, v0 - half_px); v <= std::min(frame.depth_m.rows - 1, v0 + half_px);
+           ++v) {
         const float* row = frame.depth_m.ptr<float>(v);
         const int vw = std::min(film_.rows - 1, v / f);
-        for (int u = std::max(0, u0 - half_px); u <= std::min(frame.depth_m.cols - 1, u0 + half_px); ++u) {
+        for (int u = std::max(0, u0 - half_px); u <= std::min(frame.depth_m.cols - 1, u0 + half_px);
+             ++u) {
           if (!(row[u] >= cc.depth_min_valid_m && row[u] <= cc.depth_max_valid_m)) continue;
-          (film_.at<std::uint8_t>(vw, std::min(film_.cols - 1, u / f)) ? film_d : mat_d).push_back(row[u]);
+          (film_.at<std::uint8_t>(vw, std::min(film_.cols - 1, u / f)) ? film_d : mat_d)
+              .push_back(row[u]);
         }
       }
-      if (static_cast<int>(mat_d.size()) < c.depth_min_samples || static_cast<int>(film_d.size()) < c.depth_min_samples)
+      if (static_cast<int>(mat_d.size()) < c.depth_min_samples ||
+          static_cast<int>(film_d.size()) < c.depth_min_samples)
         continue;  // unknown: no change
       std::nth_element(mat_d.begin(), mat_d.begin() + mat_d.size() / 2, mat_d.end());
       std::nth_element(film_d.begin(), film_d.begin() + film_d.size() / 2, film_d.end());
@@ -417,11 +457,14 @@ PlanResult BorderPlanner::plan(const RgbdFrame& frame) {
       for (int k = 0; k < 2 * m; ++k) {
         const int i = pass == 0 ? k % m : (2 * m - 1 - k) % m;
         const int prev = pass == 0 ? (i - 1 + m) % m : (i + 1) % m;
-        to_bend[i] = d.straightness[i] < c.bent_straightness ? 0.0 : std::min(to_bend[i], to_bend[prev] + step_px);
+        to_bend[i] = d.straightness[i] < c.bent_straightness
+                         ? 0.0
+                         : std::min(to_bend[i], to_bend[prev] + step_px);
       }
     for (Cand& k : cands) k.score *= std::min(1.0, to_bend[k.sample] / std::max(1e-9, corner_px));
   }
-  std::sort(cands.begin(), cands.end(), [](const Cand& x, const Cand& y) { return x.score > y.score; });
+  std::sort(cands.begin(), cands.end(),
+            [](const Cand& x, const Cand& y) { return x.score > y.score; });
   PlanResult result;
   const double sep_px = c.min_separation_m * s_px_per_m;
   std::vector<cv::Point2d> kept;

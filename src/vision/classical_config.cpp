@@ -110,16 +110,18 @@ nlohmann::json to_json(const ClassicalConfig& c) {
 
 ClassicalConfig classical_config_from_json(const nlohmann::json& j) {
   ClassicalConfig c;
-  detail::read_config_keys(j, "ClassicalConfig", [&c](const std::string& key, const nlohmann::json& value) {
-    CLEARBAG_CLASSICAL_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
-    return false;
-  });
+  detail::read_config_keys(j, "ClassicalConfig",
+                           [&c](const std::string& key, const nlohmann::json& value) {
+                             CLEARBAG_CLASSICAL_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+                             return false;
+                           });
   c.validate();
   return c;
 }
 
 ClassicalConfig load_classical_config(const std::string& path) {
-  return detail::load_json_config(path, [](const nlohmann::json& j) { return classical_config_from_json(j); });
+  return detail::load_json_config(
+      path, [](const nlohmann::json& j) { return classical_config_from_json(j); });
 }
 
 }  // namespace clearbag::vision

@@ -19,13 +19,15 @@ struct CliRun {
 };
 
 /// A fresh folder under the system's temp dir, unique per test process.
-inline std::filesystem::path cli_temp_dir(const std::string& name) { return clearbag::test::temp_dir("cli_" + name); }
+inline std::filesystem::path cli_temp_dir(const std::string& name) {
+  return clearbag::test::temp_dir("cli_" + name);
+}
 
 /// `clearbag <args>`; stderr kept apart unless `merge_stderr`.
 inline CliRun run_cli(const std::string& args, bool merge_stderr = false) {
   static const std::filesystem::path err_file = cli_temp_dir("stderr") / "err.txt";
-  const std::string cmd =
-      std::string(CLEARBAG_CLI) + " " + args + (merge_stderr ? std::string(" 2>&1") : " 2>" + err_file.string());
+  const std::string cmd = std::string(CLEARBAG_CLI) + " " + args +
+                          (merge_stderr ? std::string(" 2>&1") : " 2>" + err_file.string());
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;

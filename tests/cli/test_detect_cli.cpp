@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "cli/cli_run.hpp"
 #include "clearbag/io/image_io.hpp"
 #include "clearbag/io/paper_dataset.hpp"
 #include "clearbag/vision/synthetic.hpp"
+#include "cli/cli_run.hpp"
 
 using namespace clearbag;
 namespace fs = std::filesystem;

@@ -1,6 +1,6 @@
-// `clearbag sim` and `clearbag lab` as a user runs them: bad bag sizes name the option, a sweep will
-// not resume into a folder whose trials were made with another world, --model is recorded, and the
-// research commands sit under `lab`, after the user's commands in --help.
+// `clearbag sim` and `clearbag lab` as a user runs them: bad bag sizes name the option, a sweep
+// will not resume into a folder whose trials were made with another world, --model is recorded, and
+// the research commands sit under `lab`, after the user's commands in --help.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -24,9 +24,10 @@ bool have_sim() { return run_cli("sim --help").code == 0; }
 
 /// A shard that holds none of the matrix's trials: the sweep checks and writes its config and runs
 /// nothing (with `tips` of two, two trials for shards 0 and 1 of 3).
-std::string empty_sweep(const fs::path& out, const std::string& extra = "", const std::string& tips = "tape") {
-  return "sim sweep --planners border --tips " + tips + " --bag flat -n 1 --shard 2/3 --quiet --out " + out.string() +
-         " " + extra;
+std::string empty_sweep(const fs::path& out, const std::string& extra = "",
+                        const std::string& tips = "tape") {
+  return "sim sweep --planners border --tips " + tips +
+         " --bag flat -n 1 --shard 2/3 --quiet --out " + out.string() + " " + extra;
 }
 }  // namespace
 
@@ -50,8 +51,9 @@ TEST(SimCli, BagSizeThatDoesNotParseExitsTwoNamingTheOption) {
 TEST(SimCli, TooFewBagParticlesExitTwoNamingTheField) {
   if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
   const auto dir = clearbag::testing::cli_temp_dir("sim_nodes");
-  for (const char* cmd : {"lab calibrate --seeds 1 --spots flat --tips tape --cache '' --bag-nodes 3x11",
-                          "sim render --cache '' --bag-nodes 3x11"}) {
+  for (const char* cmd :
+       {"lab calibrate --seeds 1 --spots flat --tips tape --cache '' --bag-nodes 3x11",
+        "sim render --cache '' --bag-nodes 3x11"}) {
     const CliRun r = run_cli(std::string(cmd) + " --out " + (dir / "o").string());
     EXPECT_EQ(r.code, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("nodes_x"), std::string::npos) << cmd << ": " << r.err;
@@ -89,7 +91,8 @@ TEST(SimCli, SweepResumesOnlyIntoAFolderMadeWithTheSameWorld) {
       {world + " --h-min-scale 1.25", "h_min"},
       {world + " --tape-fold-share 0.02", "tape_fold_force_share"},
       {world + " --ball-contact-radius-mm 2", "ball_contact_radius_m"},
-      {world + " --max-speed-steps 1", "runaway_rule"},  // the one-step rule: another world's outcomes
+      {world + " --max-speed-steps 1",
+       "runaway_rule"},  // the one-step rule: another world's outcomes
       {"", "bag_params"}};
   for (const auto& [other, key] : others) {
     const CliRun r = run_cli(empty_sweep(out, other));
@@ -128,8 +131,9 @@ TEST(SimCli, SweepRecordsTheLearnedPlannersModelAndRefusesAModelNoPlannerReads) 
   const fs::path model = dir / "weights.cbm";
   fs::copy_file(shipped, model);
   const auto sweep = [&](const std::string& planners, const std::string& extra) {
-    return "sim sweep --planners " + planners + " --tips tape --bag flat -n 1 --shard 2/3 --quiet --out " +
-           (dir / "sweep").string() + " " + extra;
+    return "sim sweep --planners " + planners +
+           " --tips tape --bag flat -n 1 --shard 2/3 --quiet --out " + (dir / "sweep").string() +
+           " " + extra;
   };
   const CliRun first = run_cli(sweep("learned,border", "--model " + model.string()));
   ASSERT_EQ(first.code, 0) << first.err;
@@ -153,8 +157,10 @@ TEST(SimCli, SweepRecordsTheLearnedPlannersModelAndRefusesAModelNoPlannerReads) 
       run_cli("sim sweep --planners border --tips tape --bag flat -n 1 --shard 2/3 --quiet --out " +
               (dir / "other").string() + " --model " + model.string());
   EXPECT_EQ(no_reader.code, 2);
-  EXPECT_NE(no_reader.err.find("only the learned planner reads a model"), std::string::npos) << no_reader.err;
-  EXPECT_NE(run_cli("sim trial --planner border --model " + model.string()).err.find("only the learned planner"),
+  EXPECT_NE(no_reader.err.find("only the learned planner reads a model"), std::string::npos)
+      << no_reader.err;
+  EXPECT_NE(run_cli("sim trial --planner border --model " + model.string())
+                .err.find("only the learned planner"),
             std::string::npos);
   fs::remove_all(dir);
 }
@@ -180,7 +186,8 @@ TEST(SimCli, HelpListsTheUsersCommandsBeforeTheResearchGroup) {
     // would have been given the flag and refused only the flag.
     const CliRun r = run_cli(std::string("sim ") + research + " --no-such-flag");
     EXPECT_EQ(r.code, 2) << research;
-    EXPECT_NE(r.err.find("A subcommand is required"), std::string::npos) << research << ": " << r.err;
+    EXPECT_NE(r.err.find("A subcommand is required"), std::string::npos)
+        << research << ": " << r.err;
   }
   for (const char* user : {"trial", "sweep", "merge", "dataset", "render"})
     EXPECT_NE(sim_help.out.find(user), std::string::npos) << user << ":\n" << sim_help.out;

@@ -100,7 +100,8 @@ TEST(SlurmCli, ResubmitFailedSubmitsOnlyTheShardsMissingTrialsAndANewMerge) {
   std::ofstream(out / "shards" / "0" / "trials.jsonl") << record(0) << record(3);
   std::ofstream(out / "shards" / "1" / "trials.jsonl") << record(1) << "{\"planner\":\"bor";
   fs::remove(dir / "calls.txt");
-  ASSERT_EQ(shell(sweep + " --resubmit-failed"), 0) << slurp(dir / "o.txt");  // the folder keeps its 3 tasks
+  ASSERT_EQ(shell(sweep + " --resubmit-failed"), 0)
+      << slurp(dir / "o.txt");  // the folder keeps its 3 tasks
   const std::string calls = slurp(dir / "calls.txt");
   EXPECT_TRUE(has(slurp(dir / "o.txt"), "Resubmitting 2 of 3 tasks: 1 2")) << slurp(dir / "o.txt");
   EXPECT_TRUE(has(calls, "scancel 8")) << calls;  // the merge that waited on the failed array

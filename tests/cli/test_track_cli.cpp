@@ -100,6 +100,7 @@ TEST(TrackCli, ConfigFileRoundTripsAndUnknownFieldsAreBadInput) {
   }
   const CliRun shape = run_cli("track --config " + path + " --goal 0.545,0.086,-0.015,0");
   EXPECT_EQ(shape.code, 2) << shape.out;
-  EXPECT_NE(shape.out.find("executor.controller.kd: expected an array of 6 numbers"), std::string::npos)
+  EXPECT_NE(shape.out.find("executor.controller.kd: expected an array of 6 numbers"),
+            std::string::npos)
       << shape.out;
 }

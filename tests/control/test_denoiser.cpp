@@ -162,7 +162,8 @@ TEST(DenoiserConfig, ValidateNamesTheBadField) {
   c.neighbour_radius_m = 0.0;
   {
     const std::string msg = clearbag::test::config_error([&] { Denoiser d(c); });
-    EXPECT_NE(msg.find("neighbour_radius_m"), std::string::npos) << "no ConfigError naming it: " << msg;
+    EXPECT_NE(msg.find("neighbour_radius_m"), std::string::npos)
+        << "no ConfigError naming it: " << msg;
   }
 }
 

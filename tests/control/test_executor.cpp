@@ -80,8 +80,9 @@ TEST(GraspExecutor, CompletesThePaperSequenceOnTheKinematicRobot) {
   EXPECT_NEAR(robot.read_state().gripper_opening_m, 0.004, 1e-9);
 }
 
-// The command carries the last move's duration: the pre-grasp's while moving there, the lift's after
-// the speed caps stretched it (0.53 m at 0.15 m/s needs 1.5 x 0.53 / 0.15 = 5.3 s), 0 once done.
+// The command carries the last move's duration: the pre-grasp's while moving there, the lift's
+// after the speed caps stretched it (0.53 m at 0.15 m/s needs 1.5 x 0.53 / 0.15 = 5.3 s), 0 once
+// done.
 TEST(GraspExecutor, ReportsTheLiftsDurationAfterTheSpeedCaps) {
   ExecutorConfig c = fast_config();
   c.lift_duration_s = 0.5;  // far too short for the caps
@@ -92,23 +93,23 @@ TEST(GraspExecutor, ReportsTheLiftsDurationAfterTheSpeedCaps) {
   std::vector<double> lift_durations;
   double pregrasp_duration = -1, last_duration = -1;
   Eigen::Vector3d p_lift_start = Eigen::Vector3d::Constant(std::nan(""));
-  const ExecutionResult r = run_grasp(robot, ex, paper_grasp(), 120.0,
-                                      [&](const ExecutorCommand& cmd, const JointState& s) {
-                                        if (cmd.phase == ExecutorPhase::kPreGrasp) pregrasp_duration = cmd.move_duration_s;
-                                        if (cmd.phase == ExecutorPhase::kLift) {
-                                          if (lift_durations.empty())
-                                            p_lift_start = tool_pose(sawyer(), s.q_rad).translation();
-                                          lift_durations.push_back(cmd.move_duration_s);
-                                        }
-                                        last_duration = cmd.move_duration_s;
-                                      });
+  const ExecutionResult r = run_grasp(
+      robot, ex, paper_grasp(), 120.0, [&](const ExecutorCommand& cmd, const JointState& s) {
+        if (cmd.phase == ExecutorPhase::kPreGrasp) pregrasp_duration = cmd.move_duration_s;
+        if (cmd.phase == ExecutorPhase::kLift) {
+          if (lift_durations.empty()) p_lift_start = tool_pose(sawyer(), s.q_rad).translation();
+          lift_durations.push_back(cmd.move_duration_s);
+        }
+        last_duration = cmd.move_duration_s;
+      });
   ASSERT_TRUE(r.success) << r.abort_reason;
   EXPECT_GE(pregrasp_duration, c.move_duration_s);
   EXPECT_EQ(last_duration, 0.0) << "finished";
   ASSERT_FALSE(lift_durations.empty());
   for (double d : lift_durations) ASSERT_EQ(d, lift_durations.front()) << "one move, one duration";
   // At least the linear cap's (the yaw's may be longer), and what the lift phase took.
-  const double linear_cap_s = 1.5 * (c.lift_position_m - p_lift_start).norm() / c.max_linear_speed_m_s;
+  const double linear_cap_s =
+      1.5 * (c.lift_position_m - p_lift_start).norm() / c.max_linear_speed_m_s;
   EXPECT_GE(lift_durations.front(), linear_cap_s - 0.02);
   double t_lift = 0, t_hold = 0;
   for (const auto& t : r.transitions) {
@@ -138,13 +139,13 @@ double wrist_turn_while_lifting(const ExecutorConfig& config, double theta) {
 
 TEST(GraspExecutor, TurnsTheWristBeforeItCarriesTheBag) {
   // From q_neutral (yaw pi/2, j6 1.4 rad below its end) a grasp at yaw 0.86 rad is reached by
-  // turning j6 up; the lift's yaw 0 is then only reached by turning back past the start (the other way
-  // is past the end of j6). Turning before the grasp (the other half turn) leaves the lift a
+  // turning j6 up; the lift's yaw 0 is then only reached by turning back past the start (the other
+  // way is past the end of j6). Turning before the grasp (the other half turn) leaves the lift a
   // quarter turn at most, for every yaw.
   ExecutorConfig before = fast_config();
   before.turn_before_carrying = true;  // the default
   ExecutorConfig old = fast_config();
-  old.turn_before_carrying = false;  // the half turn nearer the start
+  old.turn_before_carrying = false;                                // the half turn nearer the start
   EXPECT_GT(wrist_turn_while_lifting(old, 0.86), kPi / 2 + 0.15);  // 1.79 rad here
   for (double theta : {-2.5, -1.2, -0.3, 0.0, 0.86, 1.4, 2.2, 3.0})
     EXPECT_LE(wrist_turn_while_lifting(before, theta), kPi / 2 + 0.02) << "theta " << theta;

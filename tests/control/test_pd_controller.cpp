@@ -323,8 +323,9 @@ TEST(ToolFrames, CarryChoiceLeavesAtMostAQuarterTurnForTheCarry) {
         << th;
     EXPECT_LE(carried(Rg), kPi / 2 + 1e-3) << th;
   }
-  EXPECT_GT(carried(top_down_rotation_within_wrist_range(0.86, R0, q[6], m.lower_rad[6], m.upper_rad[6])),
-            2.2);
+  EXPECT_GT(
+      carried(top_down_rotation_within_wrist_range(0.86, R0, q[6], m.lower_rad[6], m.upper_rad[6])),
+      2.2);
 }
 
 #include "clearbag/control/control_config.hpp"
@@ -335,7 +336,8 @@ TEST(ControlConfig, DefaultsAreValidAndEachPartIsChecked) {
   c.executor.controller.kd[0] = std::numeric_limits<double>::quiet_NaN();
   {
     const std::string msg = clearbag::test::config_error([&] { c.validate(); });
-    EXPECT_NE(msg.find("ControllerConfig.kd[0]"), std::string::npos) << "no ConfigError naming it: " << msg;
+    EXPECT_NE(msg.find("ControllerConfig.kd[0]"), std::string::npos)
+        << "no ConfigError naming it: " << msg;
   }
   c = ControlConfig{};
   c.denoiser.early_share = 1.5;
@@ -370,7 +372,8 @@ TEST(PdController, CommandIsFiniteAndWithinLimitsForArbitraryInputs) {
   PdController pd(sawyer());
   std::mt19937 rng(77);
   std::uniform_real_distribution<double> u(-1.0, 1.0), expo(-3.0, 300.0);
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
   int rejected = 0;
   for (int k = 0; k < 20000; ++k) {
     JointVector q;
@@ -378,7 +381,8 @@ TEST(PdController, CommandIsFiniteAndWithinLimitsForArbitraryInputs) {
     PoseSample d;
     const double scale = std::pow(10.0, expo(rng) * (k % 3 == 0 ? 1.0 : 0.01));
     d.p_WE = scale * Eigen::Vector3d(u(rng), u(rng), u(rng));
-    d.R_WE = k % 5 == 0 ? Eigen::Matrix3d::Random() : so3_exp(3.0 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    d.R_WE = k % 5 == 0 ? Eigen::Matrix3d::Random()
+                        : so3_exp(3.0 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
     d.v_WE = scale * Eigen::Vector3d(u(rng), u(rng), u(rng));
     d.w_WE = scale * Eigen::Vector3d(u(rng), u(rng), u(rng));
     if (k % 97 == 0) d.p_WE.y() = nan;
@@ -386,7 +390,8 @@ TEST(PdController, CommandIsFiniteAndWithinLimitsForArbitraryInputs) {
     if (k % 83 == 0) q[4] = nan;
     const ControlOutput out = pd.update(q, 0.005 * k, d);
     ASSERT_TRUE(out.qdot_rad_s.allFinite()) << "k " << k;
-    ASSERT_TRUE(((out.qdot_rad_s.cwiseAbs() - pd.velocity_limits()).array() <= 1e-12).all()) << "k " << k;
+    ASSERT_TRUE(((out.qdot_rad_s.cwiseAbs() - pd.velocity_limits()).array() <= 1e-12).all())
+        << "k " << k;
     rejected += out.status == ControlStatus::kNanRejected;
   }
   EXPECT_GT(rejected, 500);  // the NaN/inf cases and the overflowing ones were caught

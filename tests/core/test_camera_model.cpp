@@ -146,8 +146,10 @@ TEST(CameraModel, ScaleShiftYawEqualsImageAngle) {
   const auto cam = ScaleShiftCameraModel::paper_full_frame();
   for (double deg : {0.0, 10.0, 45.0, 90.0, 135.0, 170.0, 179.0}) {
     const double t = deg_to_rad(deg);
-    EXPECT_NEAR(undirected_angle_distance(cam.image_angle_to_yaw({500, 300}, t), t), 0.0, 1e-9) << deg;
-    EXPECT_NEAR(undirected_angle_distance(cam.yaw_to_image_angle({0.5, 0.1, -0.015}, t), t), 0.0, 1e-9);
+    EXPECT_NEAR(undirected_angle_distance(cam.image_angle_to_yaw({500, 300}, t), t), 0.0, 1e-9)
+        << deg;
+    EXPECT_NEAR(undirected_angle_distance(cam.yaw_to_image_angle({0.5, 0.1, -0.015}, t), t), 0.0,
+                1e-9);
   }
 }
 
@@ -180,5 +182,6 @@ TEST(GraspFrame, PointsDownWithXAlongTheGraspLine) {
   EXPECT_NEAR((R.col(0) - Eigen::Vector3d(std::cos(t), std::sin(t), 0)).norm(), 0.0, 1e-12);
   EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
   // The paper's R_c = diag(-1, 1, -1) is our theta = pi: the same grasp as theta = 0.
-  EXPECT_NEAR((R_WG_from_yaw(kPi) - Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix()).norm(), 0, 1e-12);
+  EXPECT_NEAR((R_WG_from_yaw(kPi) - Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix()).norm(),
+              0, 1e-12);
 }

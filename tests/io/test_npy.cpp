@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("clearbag_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("clearbag_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -71,17 +72,24 @@ TEST(Npy, BadMagicAndMissingFileAreInputErrors) {
   const std::string p = (d / "junk.npy").string();
   std::ofstream(p) << "this is not numpy";
   EXPECT_NE(clearbag::test::input_error([&] { npy::read(p); }).find("magic"), std::string::npos);
-  EXPECT_NE(clearbag::test::input_error([&] { npy::read((d / "nope.npy").string()); }).find("cannot open"), std::string::npos);
+  EXPECT_NE(clearbag::test::input_error([&] {
+              npy::read((d / "nope.npy").string());
+            }).find("cannot open"),
+            std::string::npos);
 }
 
 TEST(Npy, WrongDtypeAndShapeAreReported) {
   const auto d = temp_dir("npy_dtype");
   const std::string p = (d / "a.npy").string();
   npy::write(p, small_u16());
-  const std::string m1 = clearbag::test::input_error([&] { npy::read_checked(p, npy::DType::kFloat64, {0, 3}); });
+  const std::string m1 = clearbag::test::input_error([&] {
+    npy::read_checked(p, npy::DType::kFloat64, {0, 3});
+  });
   EXPECT_NE(m1.find("wrong dtype"), std::string::npos) << m1;
   EXPECT_NE(m1.find("<f8"), std::string::npos) << m1;
-  const std::string m2 = clearbag::test::input_error([&] { npy::read_checked(p, npy::DType::kUint16, {0, 4}); });
+  const std::string m2 = clearbag::test::input_error([&] {
+    npy::read_checked(p, npy::DType::kUint16, {0, 4});
+  });
   EXPECT_NE(m2.find("wrong shape"), std::string::npos) << m2;
   EXPECT_NE(m2.find("(2, 3)"), std::string::npos) << m2;
 }
@@ -91,7 +99,8 @@ TEST(Npy, TrailingBytesAreASizeMismatch) {
   const std::string p = (d / "a.npy").string();
   npy::write(p, small_u16());
   std::ofstream(p, std::ios::app | std::ios::binary) << "xx";
-  EXPECT_NE(clearbag::test::input_error([&] { npy::read(p); }).find("size mismatch"), std::string::npos);
+  EXPECT_NE(clearbag::test::input_error([&] { npy::read(p); }).find("size mismatch"),
+            std::string::npos);
 }
 
 TEST(PaperDataset, SessionRoundTripKeepsFramesAndLabels) {
@@ -131,7 +140,8 @@ TEST(PaperDataset, MismatchedFrameCountsAreRejected) {
 TEST(PaperDataset, EmptySessionIsRejected) {
   const auto d = temp_dir("session_empty");
   npy::write((d / "rgb_frames_0.npy").string(), npy::Array{npy::DType::kUint8, {0, 36, 64, 3}, {}});
-  EXPECT_NE(clearbag::test::input_error([&] { read_session(d.string(), 0); }).find("empty"), std::string::npos);
+  EXPECT_NE(clearbag::test::input_error([&] { read_session(d.string(), 0); }).find("empty"),
+            std::string::npos);
 }
 
 TEST(PaperDataset, ParsesIndexLists) {

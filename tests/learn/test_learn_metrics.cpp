@@ -149,8 +149,7 @@ TEST(GreedyCoverage, EachPickTakesTheMostUncoveredMassByBruteForce) {
       double m = 0;
       for (int v = 0; v < h; ++v)
         for (int u = 0; u < w; ++u)
-          if (!covered[v * w + u] && std::hypot(u - u0, v - v0) < kHitPositionPx)
-            m += p[v * w + u];
+          if (!covered[v * w + u] && std::hypot(u - u0, v - v0) < kHitPositionPx) m += p[v * w + u];
       return m;
     };
     double best = 0;

@@ -167,7 +167,8 @@ TEST(LearnModel, EnsembleAveragesItsNetsAndRoundTripsThroughAVersion2File) {
   // Only heatmap nets with the same normalisation form an ensemble.
   auto paper = train_model(set, set, overfit_config(Architecture::kPaper, 1));
   EXPECT_THROW(back.add_member(std::move(paper.model)), InputError);
-  auto other = train_model(synth::synthetic_set(6, 9), {}, overfit_config(Architecture::kHeatmap, 1));
+  auto other =
+      train_model(synth::synthetic_set(6, 9), {}, overfit_config(Architecture::kHeatmap, 1));
   EXPECT_THROW(back.add_member(std::move(other.model)), InputError);
 }
 

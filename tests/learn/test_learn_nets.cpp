@@ -83,8 +83,8 @@ torch::Tensor blob_output(const std::vector<std::array<double, 4>>& blobs) {
     for (int u = 0; u < kNetWidth; ++u) {
       double p = 1e-9;
       for (const auto& b : blobs)
-        p += b[3] * std::exp(-((u - b[0]) * (u - b[0]) + (v - b[1]) * (v - b[1])) /
-                             (2 * b[2] * b[2]));
+        p += b[3] *
+             std::exp(-((u - b[0]) * (u - b[0]) + (v - b[1]) * (v - b[1])) / (2 * b[2] * b[2]));
       a[0][0][v][u] = float(std::log(p));
       a[0][1][v][u] = 1.0f;  // cos 2θ
     }

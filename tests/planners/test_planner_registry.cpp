@@ -26,7 +26,8 @@ std::set<std::string> listed_names() {
 
 TEST(PlannerRegistry, ListsTheClassicalBorderAndLearnedPlannersOnce) {
   const std::set<std::string> names = listed_names();
-  for (const char* n : {"classical", "classical-exact", "classical-depth", "border"}) EXPECT_TRUE(names.count(n)) << n;
+  for (const char* n : {"classical", "classical-exact", "classical-depth", "border"})
+    EXPECT_TRUE(names.count(n)) << n;
 #ifdef CLEARBAG_HAVE_LEARN
   EXPECT_TRUE(names.count("learned"));
 #else
@@ -52,12 +53,15 @@ TEST(PlannerRegistry, TheDefaultClassicalPlannerFindsTheCreaseOfASyntheticFrame)
 TEST(PlannerRegistry, AnUnknownNameIsAnInputErrorListingTheKnownOnes) {
   const std::string msg = test::input_error([] { make_planner(PlannerOptions{"grabby", "", ""}); });
   EXPECT_NE(msg.find("'grabby'"), std::string::npos) << msg;
-  for (const std::string& name : listed_names()) EXPECT_NE(msg.find(name), std::string::npos) << msg;
+  for (const std::string& name : listed_names())
+    EXPECT_NE(msg.find(name), std::string::npos) << msg;
 }
 
 TEST(PlannerRegistry, AModelForAPlannerWithoutOneIsRefusedNamingTheFile) {
   for (const char* name : {"classical", "border"}) {
-    const std::string msg = test::input_error([&] { make_planner(PlannerOptions{name, "weights.cbm", ""}); });
+    const std::string msg = test::input_error([&] {
+      make_planner(PlannerOptions{name, "weights.cbm", ""});
+    });
     EXPECT_NE(msg.find("weights.cbm"), std::string::npos) << msg;
     EXPECT_NE(msg.find(name), std::string::npos) << msg;
   }
@@ -65,7 +69,9 @@ TEST(PlannerRegistry, AModelForAPlannerWithoutOneIsRefusedNamingTheFile) {
 
 TEST(PlannerRegistry, AMissingConfigFileIsAnInputErrorNamingIt) {
   for (const char* name : {"classical", "border"}) {
-    const std::string msg = test::input_error([&] { make_planner(PlannerOptions{name, "", "/nonexistent/cfg.json"}); });
+    const std::string msg = test::input_error([&] {
+      make_planner(PlannerOptions{name, "", "/nonexistent/cfg.json"});
+    });
     EXPECT_NE(msg.find("/nonexistent/cfg.json"), std::string::npos) << name << ": " << msg;
   }
 }
@@ -75,12 +81,16 @@ TEST(PlannerRegistry, TheLearnedPlannerRefusesACorruptModelFileNamingIt) {
   const auto dir = test::temp_dir("planner_registry");
   const std::string path = (dir / "corrupt.cbm").string();
   std::ofstream(path) << "not a model";
-  const std::string msg = test::input_error([&] { make_planner(PlannerOptions{"learned", path, ""}); });
+  const std::string msg = test::input_error([&] {
+    make_planner(PlannerOptions{"learned", path, ""});
+  });
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
 }
 
 TEST(PlannerRegistry, TheLearnedPlannerTakesNoConfigFile) {
-  const std::string msg = test::input_error([] { make_planner(PlannerOptions{"learned", "", "cfg.json"}); });
+  const std::string msg = test::input_error([] {
+    make_planner(PlannerOptions{"learned", "", "cfg.json"});
+  });
   EXPECT_NE(msg.find("cfg.json"), std::string::npos) << msg;
 }
 #endif

@@ -38,7 +38,8 @@ bool wait_until(const std::function<bool()>& pred, double timeout_s) {
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - (q > 0 ? 1 : 0));
+  const std::size_t i =
+      std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - (q > 0 ? 1 : 0));
   return v[i];
 }
 
@@ -140,14 +141,16 @@ RosGraph* RosGraph::get() {
   ::setenv("ROS_HOME", g->log_dir_.c_str(), 1);
   ::setenv("ROSCONSOLE_STDOUT_LINE_BUFFERED", "1", 1);
   g->roscore_ = std::make_unique<Child>(
-      std::vector<std::string>{"/usr/bin/roscore", "-p", std::to_string(port)}, g->log_dir_ + "/roscore.log");
+      std::vector<std::string>{"/usr/bin/roscore", "-p", std::to_string(port)},
+      g->log_dir_ + "/roscore.log");
   int argc = 0;
   ::ros::init(argc, nullptr, "clearbag_test",
-            ::ros::init_options::NoSigintHandler | ::ros::init_options::AnonymousName |
-                ::ros::init_options::NoRosout);
+              ::ros::init_options::NoSigintHandler | ::ros::init_options::AnonymousName |
+                  ::ros::init_options::NoRosout);
   const bool up = wait_until([] { return ::ros::master::check(); }, 20.0);
   if (!up) {
-    ADD_FAILURE() << "roscore on " << g->master_uri_ << " did not answer; its log:\n" << g->roscore_->log_tail();
+    ADD_FAILURE() << "roscore on " << g->master_uri_ << " did not answer; its log:\n"
+                  << g->roscore_->log_tail();
     g->roscore_->stop();
     delete g;
     return nullptr;
@@ -181,8 +184,8 @@ Child& RosGraph::start_node(const std::string& binary, const std::vector<std::st
   if (binary.front() != '/') ::ros::param::del("/" + binary);
   std::vector<std::string> argv{binary.front() == '/' ? binary : node_dir() + "/" + binary};
   argv.insert(argv.end(), args.begin(), args.end());
-  const std::string log =
-      log_dir_ + "/" + fs::path(binary).filename().string() + "_" + std::to_string(n_started_++) + ".log";
+  const std::string log = log_dir_ + "/" + fs::path(binary).filename().string() + "_" +
+                          std::to_string(n_started_++) + ".log";
   nodes_.push_back(std::make_unique<Child>(argv, log));
   return *nodes_.back();
 }
@@ -190,7 +193,8 @@ Child& RosGraph::start_node(const std::string& binary, const std::vector<std::st
 Ticker::Ticker(double rate_hz, std::function<void()> f) {
   thread_ = std::thread([this, rate_hz, f = std::move(f)] {
     using clock = std::chrono::steady_clock;
-    const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+    const auto period =
+        std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
     auto next = clock::now();
     while (!quit_) {
       f();

@@ -11,9 +11,9 @@
 
 #include <atomic>
 #include <chrono>
-#include <optional>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -59,9 +59,10 @@ class RosGraph {
   static void tear_down();
 
   /// Starts a clearbag node binary (clearbag_vision_node, ...) from the build folder, or a program
-  /// given by absolute path (/usr/bin/rosbag), with the given arguments (ROS remaps and _private:=params). The graph keeps it; stop it by PID with
-  /// the returned Child. The private parameters of a clearbag node (/<binary>/...) are deleted
-  /// first: pass a node's parameters as arguments.
+  /// given by absolute path (/usr/bin/rosbag), with the given arguments (ROS remaps and
+  /// _private:=params). The graph keeps it; stop it by PID with the returned Child. The private
+  /// parameters of a clearbag node (/<binary>/...) are deleted first: pass a node's parameters as
+  /// arguments.
   Child& start_node(const std::string& binary, const std::vector<std::string>& args = {});
   ::ros::NodeHandle& nh() { return *nh_; }
   const std::string& master_uri() const { return master_uri_; }
@@ -101,7 +102,7 @@ double percentile(std::vector<double> v, double q);
 }  // namespace clearbag::rostest
 
 /// Skips the test when ROS tools are missing; fails it when the master cannot start.
-#define CLEARBAG_REQUIRE_ROS_GRAPH(graph_var)                                   \
+#define CLEARBAG_REQUIRE_ROS_GRAPH(graph_var)                                             \
   if (!clearbag::rostest::ros_tools_available()) GTEST_SKIP() << "roscore not installed"; \
-  clearbag::rostest::RosGraph* graph_var = clearbag::rostest::RosGraph::get(); \
+  clearbag::rostest::RosGraph* graph_var = clearbag::rostest::RosGraph::get();            \
   ASSERT_NE(graph_var, nullptr) << "roscore did not start"

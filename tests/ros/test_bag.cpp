@@ -21,7 +21,8 @@ namespace {
 // image whose depth is 0.5 s off (unsynchronised) and one pair with a truncated colour image.
 std::string write_test_bag(const std::string& name, int n) {
   const std::string path = (fs::temp_directory_path() / name).string();
-  const clearbag::RgbdFrame f = clearbag::vision::draw_synthetic_frame(clearbag::vision::SyntheticScene{});
+  const clearbag::RgbdFrame f =
+      clearbag::vision::draw_synthetic_frame(clearbag::vision::SyntheticScene{});
   auto color = cr::image_to_message(f.color_bgr, 0, "cam");
   auto depth = cr::image_to_message(clearbag::depth_m_to_mm(f.depth_m), 0, "cam");
   rosbag::Bag bag(path, rosbag::bagmode::Write);
@@ -72,7 +73,8 @@ TEST(BagCamera, PairsColourAndDepthByStampAndCountsTheRest) {
   for (std::size_t i = 0; i < stamps.size(); ++i) EXPECT_NEAR(stamps[i], 100.0 + i / 30.0, 1e-6);
   EXPECT_EQ(camera.stats().unsynced, 1u);
   EXPECT_EQ(camera.stats().invalid, 1u);
-  EXPECT_NE(camera.last_error().find("/camera/color/image_raw"), std::string::npos) << camera.last_error();
+  EXPECT_NE(camera.last_error().find("/camera/color/image_raw"), std::string::npos)
+      << camera.last_error();
   fs::remove(path);
 }
 
@@ -89,14 +91,16 @@ TEST(BagCamera, MissingFileOrTopicIsAnInputErrorNamingIt) {
 TEST(DetectBag, CliReplaysTheBagThroughThePlannerOneJsonLinePerFrame) {
   const std::string path = write_test_bag("clearbag_test_cli.bag", 4);
   int status = -1;
-  const std::string out =
-      run(std::string(CLEARBAG_CLI) + " detect --bag " + path + " --planner classical --json 2>/dev/null", &status);
+  const std::string out = run(std::string(CLEARBAG_CLI) + " detect --bag " + path +
+                                  " --planner classical --json 2>/dev/null",
+                              &status);
   EXPECT_EQ(status, 0) << out;
   std::istringstream lines(out);
   std::string line;
   int n = 0;
   while (std::getline(lines, line)) {
-    EXPECT_NE(line.find("\"status\":\"ok\""), std::string::npos) << line;  // the synthetic scene has a grasp
+    EXPECT_NE(line.find("\"status\":\"ok\""), std::string::npos)
+        << line;  // the synthetic scene has a grasp
     ++n;
   }
   EXPECT_EQ(n, 4);

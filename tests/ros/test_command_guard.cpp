@@ -5,8 +5,8 @@
 #include <limits>
 #include <random>
 
-#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "common/test_util.hpp"
 

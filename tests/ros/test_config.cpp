@@ -7,8 +7,8 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/ros_config.hpp"
-#include "ros_graph.hpp"
 #include "common/test_util.hpp"
+#include "ros_graph.hpp"
 
 namespace cr = clearbag::ros;
 
@@ -31,7 +31,8 @@ TEST(RosConfig, LoadersReadEveryListedFieldByItsOwnNameAndNameAWrongType) {
   EXPECT_EQ(c.reachability.min_cluster_size, 3);
   EXPECT_FALSE(c.reachability.enabled);
   EXPECT_EQ(c.max_perceive_s, 4.0);
-  EXPECT_EQ(c.pipeline_config().reachability.min_cluster_size, 3);  // the pipeline gets what was read
+  EXPECT_EQ(c.pipeline_config().reachability.min_cluster_size,
+            3);  // the pipeline gets what was read
   EXPECT_EQ(c.pipeline_config().max_perceive_s, 4.0);
   EXPECT_EQ(c.denoiser.window_s, 3.5);
   EXPECT_EQ(c.denoiser.early_min_count, 7);
@@ -40,17 +41,20 @@ TEST(RosConfig, LoadersReadEveryListedFieldByItsOwnNameAndNameAWrongType) {
   EXPECT_EQ(c.robot.rate_hz, 200.0);
   EXPECT_EQ(c.robot.guard.stop_hold_s, 0.15);
   EXPECT_EQ(c.robot.intera_gripper.max_position_m, 0.04);
-  EXPECT_EQ(c.denoiser.max_count, cr::ControlNodeConfig().denoiser.max_count);  // unset: the default
+  EXPECT_EQ(c.denoiser.max_count,
+            cr::ControlNodeConfig().denoiser.max_count);  // unset: the default
   nh.setParam("denoiser/max_count", std::string("many"));
   {
     const std::string msg = clearbag::test::config_error([&] { cr::load_control_node_config(nh); });
-    EXPECT_NE(msg.find("/cfgtest_control/denoiser/max_count"), std::string::npos) << "no ConfigError naming it: " << msg;
+    EXPECT_NE(msg.find("/cfgtest_control/denoiser/max_count"), std::string::npos)
+        << "no ConfigError naming it: " << msg;
   }
   nh.deleteParam("denoiser/max_count");
   nh.setParam("reachability/min_cluster_size", 0);
   {
     const std::string msg = clearbag::test::config_error([&] { cr::load_control_node_config(nh); });
-    EXPECT_NE(msg.find("min_cluster_size"), std::string::npos) << "no ConfigError naming it: " << msg;
+    EXPECT_NE(msg.find("min_cluster_size"), std::string::npos)
+        << "no ConfigError naming it: " << msg;
   }
 }
 
@@ -59,14 +63,16 @@ TEST(RosConfig, CameraPoseAsTextKeepsAll17DigitsAndLockstepForcesExactPairing) {
   ::ros::NodeHandle nh("/cfgtest_vision");
   const double y = -0.13900047716317129, z = 0.37471115621232254;
   char text[96];
-  std::snprintf(text, sizeof text, "[0.545,%.17g,%.17g]", y, z);  // as a command line _name:=[...] arrives
+  std::snprintf(text, sizeof text, "[0.545,%.17g,%.17g]", y,
+                z);  // as a command line _name:=[...] arrives
   nh.setParam("camera_model/camera_eye_W", std::string(text));
   nh.setParam("lockstep", true);
   const cr::VisionNodeConfig c = cr::load_vision_node_config(nh);
   EXPECT_EQ(c.camera_model.camera_eye_W, Eigen::Vector3d(0.545, y, z));  // bit for bit
   EXPECT_TRUE(c.lockstep);
   EXPECT_EQ(c.camera.sync, "exact");
-  EXPECT_TRUE(c.camera.wait_for_info);  // a first frame never overtakes its camera_info in lock-step
+  EXPECT_TRUE(
+      c.camera.wait_for_info);  // a first frame never overtakes its camera_info in lock-step
   nh.setParam("lockstep", false);
   const cr::VisionNodeConfig robot = cr::load_vision_node_config(nh);
   EXPECT_FALSE(robot.camera.wait_for_info);  // the real robot's camera adapter is unchanged
@@ -111,7 +117,8 @@ TEST(RosConfig, CameraPoseComesFromRpyOrTheCalibrationFileAndAMissingFileIsNamed
   const auto X = c.camera_model.configured_X_WC();
   ASSERT_TRUE(X);
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX()))
+                             Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
   EXPECT_LT((X->linear() - R).norm(), 1e-12);
   EXPECT_EQ(X->translation(), Eigen::Vector3d(0.5, 0.1, 0.7));

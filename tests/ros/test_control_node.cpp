@@ -8,13 +8,12 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Empty.h>
 #include <std_msgs/Float64.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <limits>
 #include <mutex>
 #include <random>
-
-#include <unistd.h>
 
 #include "clearbag/control/pd_controller.hpp"
 #include "clearbag/core/robot_description.hpp"
@@ -146,7 +145,8 @@ JointVector offset_pose() {
 TEST(ControlNode, WaitsForStartThenPublishesAtItsRateWithin5Percent) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/rate_hz:=100"});
+  rt::Child& node =
+      graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/rate_hz:=100"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
@@ -165,10 +165,11 @@ TEST(ControlNode, WaitsForStartThenPublishesAtItsRateWithin5Percent) {
   const double rate_hz = n_intervals / (t_end - *first);
   std::vector<double> gaps_ms;
   for (auto it = first + 1; it != t.end(); ++it) gaps_ms.push_back(1e3 * (*it - *(it - 1)));
-  std::printf("[ measured ] control node JointCommand rate %.2f Hz (target 100), gap p50 %.2f ms, "
-              "p99 %.2f ms, max %.2f ms over %zu gaps\n",
-              rate_hz, rt::percentile(gaps_ms, 0.5), rt::percentile(gaps_ms, 0.99),
-              rt::percentile(gaps_ms, 1.0), gaps_ms.size());
+  std::printf(
+      "[ measured ] control node JointCommand rate %.2f Hz (target 100), gap p50 %.2f ms, "
+      "p99 %.2f ms, max %.2f ms over %zu gaps\n",
+      rate_hz, rt::percentile(gaps_ms, 0.5), rt::percentile(gaps_ms, 0.99),
+      rt::percentile(gaps_ms, 1.0), gaps_ms.size());
   EXPECT_NEAR(rate_hz, 100.0, 5.0);
   // The robot's command timeout is 0.2 s: no gap may come close to it.
   EXPECT_LT(rt::percentile(gaps_ms, 1.0), 150.0);
@@ -193,7 +194,8 @@ TEST(ControlNode, RunsOnSimulatedTimeFromClockAndWaitsWhileTheClockStands) {
   } reset;
   FakeSawyer robot(graph->nh());
   ::ros::Publisher clock_pub = graph->nh().advertise<rosgraph_msgs::Clock>("/clock", 10);
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/rate_hz:=100"});
+  rt::Child& node =
+      graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/rate_hz:=100"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   // A simulation at half real time: every 10 ms of wall time the clock advances 5 ms, and the
   // robot reports its state; while paused, neither happens.
@@ -207,7 +209,8 @@ TEST(ControlNode, RunsOnSimulatedTimeFromClockAndWaitsWhileTheClockStands) {
     clock_pub.publish(c);
     robot.publish_state(offset_pose());
   });
-  ASSERT_TRUE(rt::wait_until([&] { return clock_pub.getNumSubscribers() > 0; }, 10.0)) << node.log_tail();
+  ASSERT_TRUE(rt::wait_until([&] { return clock_pub.getNumSubscribers() > 0; }, 10.0))
+      << node.log_tail();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   robot.start();
   ASSERT_TRUE(rt::wait_until([&] { return robot.n_commands() > 0; }, 10.0)) << node.log_tail();
@@ -217,11 +220,14 @@ TEST(ControlNode, RunsOnSimulatedTimeFromClockAndWaitsWhileTheClockStands) {
   // Over the second half: commands per second of simulated time (their stamps) and of wall time.
   const std::size_t i0 = cmds.size() / 2, i1 = cmds.size() - 1;
   const double n = static_cast<double>(i1 - i0);
-  const double rate_sim_hz = n / (cmds[i1].msg.header.stamp.toSec() - cmds[i0].msg.header.stamp.toSec());
+  const double rate_sim_hz =
+      n / (cmds[i1].msg.header.stamp.toSec() - cmds[i0].msg.header.stamp.toSec());
   const double rate_wall_hz = n / (cmds[i1].t_s - cmds[i0].t_s);
   const double clock_wall_ratio = 0.005 / 0.010;
-  std::printf("[ measured ] control node on /clock at %.2fx real time: %.1f commands per simulated s, %.1f per wall s\n",
-              clock_wall_ratio, rate_sim_hz, rate_wall_hz);
+  std::printf(
+      "[ measured ] control node on /clock at %.2fx real time: %.1f commands per simulated s, %.1f "
+      "per wall s\n",
+      clock_wall_ratio, rate_sim_hz, rate_wall_hz);
   EXPECT_NEAR(rate_sim_hz, 100.0, 10.0);
   EXPECT_LT(rate_wall_hz, 80.0) << "the node ran on wall time";
   // The clock stands for 1 s of wall time (ten times the joint-state timeout): no safe stop and
@@ -234,7 +240,8 @@ TEST(ControlNode, RunsOnSimulatedTimeFromClockAndWaitsWhileTheClockStands) {
   EXPECT_EQ(robot.status().state, "running") << node.log_tail();
   EXPECT_EQ(robot.status().stop_reason, "");
   paused = false;
-  EXPECT_TRUE(rt::wait_until([&] { return robot.n_commands() > n_paused + 10; }, 5.0)) << node.log_tail();
+  EXPECT_TRUE(rt::wait_until([&] { return robot.n_commands() > n_paused + 10; }, 5.0))
+      << node.log_tail();
   sim.stop();
   node.stop();
 }
@@ -267,8 +274,9 @@ TEST(ControlNode, StopsTheArmWithin0_2sWhenJointStatesStop) {
   ASSERT_GE(t_first_zero, 0.0) << "no zero-velocity command after the joint states stopped";
   const double stop_latency_s = t_first_zero - t_last_state;
   const double quiet_after_s = cmds.back().t_s - t_last_state;
-  std::printf("[ measured ] last joint state -> first zero command %.1f ms; last command %.1f ms after\n",
-              1e3 * stop_latency_s, 1e3 * quiet_after_s);
+  std::printf(
+      "[ measured ] last joint state -> first zero command %.1f ms; last command %.1f ms after\n",
+      1e3 * stop_latency_s, 1e3 * quiet_after_s);
   EXPECT_LT(stop_latency_s, 0.2);
   EXPECT_EQ(robot.status().stop_reason, "stopped_stale_joint_state");
   EXPECT_LT(quiet_after_s, 0.5) << "the node must go quiet after its zero-velocity hold";
@@ -277,31 +285,43 @@ TEST(ControlNode, StopsTheArmWithin0_2sWhenJointStatesStop) {
 TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=50.0",
-                                                             // the full limits: the test drives the node to them
-                                                             "_robot/guard/velocity_scale:=1.0", "_home_speed_ratio:=1.0",
-                                                             // this test is about values, not staleness
-                                                             "_robot/guard/joint_state_timeout_s:=0.5"});
+  rt::Child& node = graph->start_node("clearbag_control_node",
+                                      {"_behaviour:=home", "_home_gain_1_s:=50.0",
+                                       // the full limits: the test drives the node to them
+                                       "_robot/guard/velocity_scale:=1.0", "_home_speed_ratio:=1.0",
+                                       // this test is about values, not staleness
+                                       "_robot/guard/joint_state_timeout_s:=0.5"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
   std::atomic<int> tick{0};
   auto states = std::make_unique<rt::Ticker>(200.0, [&] {
     const int k = tick++;
     JointVector q = sawyer().q_neutral;
     for (int j = 0; j < 7; ++j)  // big jumps (the gain asks for far too much), inside the limits
-      q[j] = std::clamp(q[j] + u(rng), sawyer().lower_limits()[j] + 0.05, sawyer().upper_limits()[j] - 0.05);
+      q[j] = std::clamp(q[j] + u(rng), sawyer().lower_limits()[j] + 0.05,
+                        sawyer().upper_limits()[j] - 0.05);
     clearbag::JointState s;
     s.q_rad = q;
     auto m = cr::joint_state_to_message(s);
     m.header.stamp = ::ros::Time::now();
     switch (k % 6) {
-      case 1: m.position[k % 7] = nan; break;
-      case 2: m.velocity[k % 7] = inf; break;
-      case 3: m.name[k % 7] = "right_j9"; break;
-      case 4: m.position.resize(3); break;
-      default: break;  // valid
+      case 1:
+        m.position[k % 7] = nan;
+        break;
+      case 2:
+        m.velocity[k % 7] = inf;
+        break;
+      case 3:
+        m.name[k % 7] = "right_j9";
+        break;
+      case 4:
+        m.position.resize(3);
+        break;
+      default:
+        break;  // valid
     }
     robot.publish_raw(m);
     if (k % 7 == 0) {
@@ -345,9 +365,11 @@ TEST(ControlNode, NeverPublishesNanOrOverLimitForAdversarialStatesAndProposals) 
   // The status with the stop reason may arrive after the last command.
   rt::wait_until([&] { return !robot.status().stop_reason.empty(); }, 2.0);
   const auto st = robot.status();
-  std::printf("[ measured ] %zu commands, %zu at a velocity limit; rejected %llu joint states, %llu proposals\n",
-              cmds.size(), saturated, static_cast<unsigned long long>(st.rejected_joint_states),
-              static_cast<unsigned long long>(st.rejected_proposals));
+  std::printf(
+      "[ measured ] %zu commands, %zu at a velocity limit; rejected %llu joint states, %llu "
+      "proposals\n",
+      cmds.size(), saturated, static_cast<unsigned long long>(st.rejected_joint_states),
+      static_cast<unsigned long long>(st.rejected_proposals));
   EXPECT_GT(saturated, 0u) << "the test never pushed the node to its limits";
   EXPECT_GT(st.rejected_joint_states, 0u);
   EXPECT_GT(st.rejected_proposals, 0u);
@@ -369,7 +391,8 @@ TEST(ControlNode, SigintSendsZeroVelocityAndExits) {
   const auto cmds = robot.commands();
   ASSERT_GT(cmds.size(), 30u);
   EXPECT_GT(velocity_of(cmds[20].msg).norm(), 0.01);  // it was moving
-  EXPECT_TRUE(velocity_of(cmds.back().msg).isZero(0.0)) << "the last command before exit must be zero";
+  EXPECT_TRUE(velocity_of(cmds.back().msg).isZero(0.0))
+      << "the last command before exit must be zero";
 }
 
 // The robot's E-stop while the arm moves: zero within 0.1 s, a latch that survives the E-stop's
@@ -377,7 +400,8 @@ TEST(ControlNode, SigintSendsZeroVelocityAndExits) {
 TEST(ControlNode, RobotEstopStopsWithin0_1sAndNothingMovesAfterReenableUntilANewStart) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   FakeSawyer robot(graph->nh());
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/guard/joint_state_timeout_s:=0.5"});
+  rt::Child& node = graph->start_node(
+      "clearbag_control_node", {"_behaviour:=home", "_robot/guard/joint_state_timeout_s:=0.5"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -386,8 +410,10 @@ TEST(ControlNode, RobotEstopStopsWithin0_1sAndNothingMovesAfterReenableUntilANew
   ASSERT_GT(velocity_of(robot.commands().back().msg).norm(), 0.01) << "it was not moving";
   const double t_estop = rt::now_s();
   robot.publish_robot_state(false, true);
-  ASSERT_TRUE(rt::wait_until([&] { return robot.status().stop_reason == "stopped_robot_state: estop"; }, 2.0))
-      << robot.status().stop_reason << "\n" << node.log_tail();
+  ASSERT_TRUE(rt::wait_until(
+      [&] { return robot.status().stop_reason == "stopped_robot_state: estop"; }, 2.0))
+      << robot.status().stop_reason << "\n"
+      << node.log_tail();
   auto cmds = robot.commands();
   double t_first_zero = -1;
   for (const auto& c : cmds) {
@@ -397,7 +423,8 @@ TEST(ControlNode, RobotEstopStopsWithin0_1sAndNothingMovesAfterReenableUntilANew
     if (t_first_zero >= 0) EXPECT_TRUE(v.isZero(0.0)) << "moved again after the E-stop";
   }
   ASSERT_GE(t_first_zero, 0.0) << "no zero command after the E-stop";
-  std::printf("[ measured ] E-stop report -> first zero command %.1f ms\n", 1e3 * (t_first_zero - t_estop));
+  std::printf("[ measured ] E-stop report -> first zero command %.1f ms\n",
+              1e3 * (t_first_zero - t_estop));
   EXPECT_LT(t_first_zero - t_estop, 0.1);
   // Release and re-enable: the robot may move, but nothing starts it.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -408,15 +435,19 @@ TEST(ControlNode, RobotEstopStopsWithin0_1sAndNothingMovesAfterReenableUntilANew
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   cmds = robot.commands();
   for (std::size_t i = n_after_stop; i < cmds.size(); ++i)
-    EXPECT_TRUE(velocity_of(cmds[i].msg).isZero(0.0)) << "moved after the re-enable without a start";
+    EXPECT_TRUE(velocity_of(cmds[i].msg).isZero(0.0))
+        << "moved after the re-enable without a start";
   EXPECT_TRUE(node.running()) << "an E-stop is a pause, not an exit\n" << node.log_tail();
   EXPECT_EQ(robot.status().state, "waiting_for_start");
   // A new start: it moves again.
   robot.start();
-  ASSERT_TRUE(rt::wait_until([&] {
-    const auto c = robot.commands();
-    return c.size() > n_after_stop && velocity_of(c.back().msg).norm() > 0.01;
-  }, 5.0)) << node.log_tail();
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        const auto c = robot.commands();
+        return c.size() > n_after_stop && velocity_of(c.back().msg).norm() > 0.01;
+      },
+      5.0))
+      << node.log_tail();
   EXPECT_EQ(robot.status().state, "running");
   states.stop();
   node.stop();
@@ -432,7 +463,8 @@ TEST(ControlNode, StartIsRefusedWhileTheRobotIsDisabled) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   robot.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
-  EXPECT_EQ(robot.n_commands(), 0u) << "moved while the robot reported disabled\n" << node.log_tail();
+  EXPECT_EQ(robot.n_commands(), 0u) << "moved while the robot reported disabled\n"
+                                    << node.log_tail();
   EXPECT_EQ(robot.status().state, "waiting_for_start");
   robot.publish_robot_state(true, false);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -447,8 +479,9 @@ TEST(ControlNode, HomingNeverExceeds0_3OfAnyJointsVelocityLimit) {
   FakeSawyer robot(graph->nh());
   // A large gain and far from home: only the homing controller's ratio holds the speed down (the
   // guard's own scale is opened to the full limits here).
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_home_gain_1_s:=50.0",
-                                                               "_robot/guard/velocity_scale:=1.0"});
+  rt::Child& node = graph->start_node(
+      "clearbag_control_node",
+      {"_behaviour:=home", "_home_gain_1_s:=50.0", "_robot/guard/velocity_scale:=1.0"});
   ASSERT_TRUE(robot.connected(20.0)) << node.log_tail();
   JointVector q = sawyer().q_neutral;
   q[0] += 1.0;
@@ -469,10 +502,13 @@ TEST(ControlNode, HomingNeverExceeds0_3OfAnyJointsVelocityLimit) {
     const JointVector v = velocity_of(c.msg);
     ASSERT_TRUE(v.allFinite());
     worst = std::max(worst, (v.cwiseAbs().array() / vmax.array()).maxCoeff());
-    worst_of_saturation = std::max(worst_of_saturation, (v.cwiseAbs().array() / saturation.array()).maxCoeff());
+    worst_of_saturation =
+        std::max(worst_of_saturation, (v.cwiseAbs().array() / saturation.array()).maxCoeff());
   }
-  std::printf("[ measured ] homing: largest command %.4f of a joint's velocity limit, %.4f of the saturation\n",
-              worst, worst_of_saturation);
+  std::printf(
+      "[ measured ] homing: largest command %.4f of a joint's velocity limit, %.4f of the "
+      "saturation\n",
+      worst, worst_of_saturation);
   EXPECT_LE(worst, 0.3 + 1e-9);
   EXPECT_LE(worst_of_saturation, 0.3 + 1e-9);
   EXPECT_GT(worst_of_saturation, 0.29) << "the test never pushed the homing move to its ratio";
@@ -486,31 +522,49 @@ TEST(ControlNode, PublishesTheRobotsCommandTimeoutLatchedAndDryRunCommandsGoToTh
   std::size_t shadow = 0;
   ::ros::Subscriber timeout_sub = graph->nh().subscribe<std_msgs::Float64>(
       "/clearbag/dry_run/joint_command_timeout", 1,
-      boost::function<void(const std_msgs::Float64ConstPtr&)>([&](const std_msgs::Float64ConstPtr& x) {
-        std::lock_guard<std::mutex> lock(m);
-        timeout_s = x->data;
-      }));
+      boost::function<void(const std_msgs::Float64ConstPtr&)>(
+          [&](const std_msgs::Float64ConstPtr& x) {
+            std::lock_guard<std::mutex> lock(m);
+            timeout_s = x->data;
+          }));
   ::ros::Subscriber shadow_sub = graph->nh().subscribe<intera_core_msgs::JointCommand>(
       "/clearbag/dry_run/joint_command", 100,
-      boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>([&](const intera_core_msgs::JointCommandConstPtr&) {
-        std::lock_guard<std::mutex> lock(m);
-        ++shadow;
-      }));
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/dry_run:=true",
-                                                               "_robot/guard/joint_state_timeout_s:=0.5"});
-  ASSERT_TRUE(rt::wait_until([&] { return shadow_sub.getNumPublishers() > 0; }, 20.0)) << node.log_tail();
+      boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
+          [&](const intera_core_msgs::JointCommandConstPtr&) {
+            std::lock_guard<std::mutex> lock(m);
+            ++shadow;
+          }));
+  rt::Child& node = graph->start_node(
+      "clearbag_control_node",
+      {"_behaviour:=home", "_robot/dry_run:=true", "_robot/guard/joint_state_timeout_s:=0.5"});
+  ASSERT_TRUE(rt::wait_until([&] { return shadow_sub.getNumPublishers() > 0; }, 20.0))
+      << node.log_tail();
   rt::Ticker states(100.0, [&] { robot.publish_state(offset_pose()); });
-  ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return timeout_s.has_value(); }, 5.0))
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return timeout_s.has_value();
+      },
+      5.0))
       << node.log_tail();
   EXPECT_DOUBLE_EQ(*timeout_s, 0.2);
   // The node's start subscription may come up after its publishers: start until it moves.
-  ASSERT_TRUE(rt::wait_until([&] {
-    robot.start();
-    std::lock_guard<std::mutex> lock(m);
-    return shadow > 0;
-  }, 10.0)) << node.log_tail();
-  EXPECT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return shadow > 50; }, 5.0))
-      << robot.status().state << " " << robot.status().stop_reason << "\n" << node.log_tail();
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        robot.start();
+        std::lock_guard<std::mutex> lock(m);
+        return shadow > 0;
+      },
+      10.0))
+      << node.log_tail();
+  EXPECT_TRUE(rt::wait_until(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return shadow > 50;
+      },
+      5.0))
+      << robot.status().state << " " << robot.status().stop_reason << "\n"
+      << node.log_tail();
   EXPECT_EQ(robot.n_commands(), 0u) << "a dry run commanded the robot";
   states.stop();
   node.stop();
@@ -522,12 +576,19 @@ TEST(ControlNode, PublishesTheCommandTimeoutOnInterasTopic) {
   std::optional<double> timeout_s;
   ::ros::Subscriber sub = graph->nh().subscribe<std_msgs::Float64>(
       "/robot/limb/right/joint_command_timeout", 1,
-      boost::function<void(const std_msgs::Float64ConstPtr&)>([&](const std_msgs::Float64ConstPtr& x) {
+      boost::function<void(const std_msgs::Float64ConstPtr&)>(
+          [&](const std_msgs::Float64ConstPtr& x) {
+            std::lock_guard<std::mutex> lock(m);
+            timeout_s = x->data;
+          }));
+  rt::Child& node = graph->start_node("clearbag_control_node",
+                                      {"_behaviour:=home", "_robot/joint_command_timeout_s:=0.15"});
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
         std::lock_guard<std::mutex> lock(m);
-        timeout_s = x->data;
-      }));
-  rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home", "_robot/joint_command_timeout_s:=0.15"});
-  ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> lock(m); return timeout_s.has_value(); }, 20.0))
+        return timeout_s.has_value();
+      },
+      20.0))
       << node.log_tail();
   EXPECT_DOUBLE_EQ(*timeout_s, 0.15);
   node.stop();
@@ -537,13 +598,16 @@ TEST(ControlNode, PublishesTheCommandTimeoutOnInterasTopic) {
 // `rostopic echo` decode the control node's status.
 TEST(ControlNode, RostopicEchoDecodesTheControlStatusWithTheBuildsPythonClasses) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
-  const std::string build = std::string(CLEARBAG_CLI).substr(0, std::string(CLEARBAG_CLI).rfind('/'));
+  const std::string build =
+      std::string(CLEARBAG_CLI).substr(0, std::string(CLEARBAG_CLI).rfind('/'));
   if (::access((build + "/ros_msgs/python/clearbag_msgs/msg/_ControlStatus.py").c_str(), R_OK) != 0)
-    GTEST_SKIP() << "no genpy classes in " << build << "/ros_msgs/python (python3-genpy not installed)";
+    GTEST_SKIP() << "no genpy classes in " << build
+                 << "/ros_msgs/python (python3-genpy not installed)";
   rt::Child& node = graph->start_node("clearbag_control_node", {"_behaviour:=home"});
-  const std::string cmd = "PYTHONPATH=" + build + "/ros_msgs/python:$PYTHONPATH ROS_PACKAGE_PATH=" + build +
-                          "/ros_msgs/share:$ROS_PACKAGE_PATH timeout 30 /usr/bin/python3 /usr/bin/rostopic echo -n1 "
-                          "/clearbag/control_status 2>&1";
+  const std::string cmd =
+      "PYTHONPATH=" + build + "/ros_msgs/python:$PYTHONPATH ROS_PACKAGE_PATH=" + build +
+      "/ros_msgs/share:$ROS_PACKAGE_PATH timeout 30 /usr/bin/python3 /usr/bin/rostopic echo -n1 "
+      "/clearbag/control_status 2>&1";
   std::string out;
   FILE* p = ::popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);

@@ -9,8 +9,8 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
 #include "clearbag/ros/ros_robot.hpp"
@@ -42,7 +42,8 @@ TEST(InteraGripper, IoDeviceStatusMd5MatchesSawyersIntera) {
   // The gripper state message and, through it, IOComponentStatus, IODataStatus and IOStatus.
   EXPECT_STREQ(::ros::message_traits::md5sum<intera_core_msgs::IODeviceStatus>(),
                "0d0c97a2d700848e7ad46e09a77cf896");
-  EXPECT_STREQ(::ros::message_traits::md5sum<intera_core_msgs::IOStatus>(), "a8daeb84c9abffc88ad8ca636f5fd8a0");
+  EXPECT_STREQ(::ros::message_traits::md5sum<intera_core_msgs::IOStatus>(),
+               "a8daeb84c9abffc88ad8ca636f5fd8a0");
 }
 
 TEST(InteraGripper, CommandSetsPositionMAsJsonWithTheStamp) {
@@ -60,7 +61,8 @@ TEST(InteraGripper, CommandSetsPositionMAsJsonWithTheStamp) {
   EXPECT_DOUBLE_EQ(pos.at("data")[0].get<double>(), 0.0213);
   // and the force limit, nothing else
   EXPECT_EQ(args.at("signals").size(), 2u);
-  EXPECT_DOUBLE_EQ(args.at("signals").at("holding_force_n").at("data")[0].get<double>(), cmd.max_force_n);
+  EXPECT_DOUBLE_EQ(args.at("signals").at("holding_force_n").at("data")[0].get<double>(),
+                   cmd.max_force_n);
 }
 
 TEST(InteraGripper, CommandClampsToTheGrippersRangeAndNeverSendsNan) {
@@ -133,20 +135,31 @@ TEST(InteraGripper, RosRobotSendsIoCommandsAndReadsTheDeviceStateOverRos) {
             std::lock_guard<std::mutex> lock(mutex);
             received.push_back(*m);
           }));
-  auto state_pub = g->nh().advertise<intera_core_msgs::IODeviceStatus>(config.intera_gripper.state_topic, 10);
+  auto state_pub =
+      g->nh().advertise<intera_core_msgs::IODeviceStatus>(config.intera_gripper.state_topic, 10);
   auto js_pub = g->nh().advertise<sensor_msgs::JointState>(config.joint_state_topic, 10);
   cr::RosRobot robot(g->nh(), config, clearbag::sawyer_description());
-  ASSERT_TRUE(rt::wait_until([&] { return sub.getNumPublishers() > 0 && state_pub.getNumSubscribers() > 0 &&
-                                          js_pub.getNumSubscribers() > 0; },
-                             10.0));
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        return sub.getNumPublishers() > 0 && state_pub.getNumSubscribers() > 0 &&
+               js_pub.getNumSubscribers() > 0;
+      },
+      10.0));
   clearbag::GripperCommand close;
   close.opening_m = 0.0;
   robot.command_gripper(close);
-  ASSERT_TRUE(rt::wait_until([&] { std::lock_guard<std::mutex> l(mutex); return !received.empty(); }, 5.0));
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        std::lock_guard<std::mutex> l(mutex);
+        return !received.empty();
+      },
+      5.0));
   {
     std::lock_guard<std::mutex> l(mutex);
     EXPECT_EQ(received[0].op, "set");
-    EXPECT_DOUBLE_EQ(nlohmann::json::parse(received[0].args)["signals"]["position_m"]["data"][0].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(
+        nlohmann::json::parse(received[0].args)["signals"]["position_m"]["data"][0].get<double>(),
+        0.0);
   }
   clearbag::JointState s;
   s.q_rad = clearbag::sawyer_description().q_neutral;
@@ -168,11 +181,14 @@ TEST(InteraGripper, SendsTheForceLimitClampedToTheGrippersRange) {
   cr::InteraGripperConfig c;
   clearbag::GripperCommand cmd;
   cmd.opening_m = 0.0;
-  for (const auto& [force, sent] : std::vector<std::pair<double, double>>{{4.0, 4.0}, {25.0, 10.0}, {-1.0, 0.0}}) {
+  for (const auto& [force, sent] :
+       std::vector<std::pair<double, double>>{{4.0, 4.0}, {25.0, 10.0}, {-1.0, 0.0}}) {
     cmd.max_force_n = force;
     const auto msg = cr::intera_gripper_command(cmd, 1.0, c);
     ASSERT_TRUE(msg);
-    EXPECT_DOUBLE_EQ(nlohmann::json::parse(msg->args)["signals"]["holding_force_n"]["data"][0].get<double>(), sent);
+    EXPECT_DOUBLE_EQ(
+        nlohmann::json::parse(msg->args)["signals"]["holding_force_n"]["data"][0].get<double>(),
+        sent);
   }
 }
 
@@ -181,7 +197,8 @@ TEST(InteraGripper, ClickSmartClosesWithItsGripSignal) {
   c.device = "clicksmart";
   c.grip_signal = "grip";
   clearbag::GripperCommand cmd;
-  for (const auto& [opening, grip] : std::vector<std::pair<double, bool>>{{0.0, true}, {0.042, false}}) {
+  for (const auto& [opening, grip] :
+       std::vector<std::pair<double, bool>>{{0.0, true}, {0.042, false}}) {
     cmd.opening_m = opening;
     const auto msg = cr::intera_gripper_command(cmd, 1.0, c);
     ASSERT_TRUE(msg);

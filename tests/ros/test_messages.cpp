@@ -1,4 +1,5 @@
-// Generated ROS message types: wire compatibility with Sawyer and the conversions to clearbag types.
+// Generated ROS message types: wire compatibility with Sawyer and the conversions to clearbag
+// types.
 #include <gtest/gtest.h>
 #include <ros/message_traits.h>
 #include <ros/serialization.h>
@@ -69,7 +70,8 @@ TEST(RosConversions, VelocityCommandRoundTripsByName) {
 
 TEST(RosConversions, JointStateIsReadByNameIgnoringHeadPan) {
   sensor_msgs::JointState msg;
-  msg.name = {"head_pan", "right_j6", "right_j5", "right_j4", "right_j3", "right_j2", "right_j1", "right_j0"};
+  msg.name = {"head_pan", "right_j6", "right_j5", "right_j4",
+              "right_j3", "right_j2", "right_j1", "right_j0"};
   msg.position = {9, 6, 5, 4, 3, 2, 1, 0};
   msg.velocity = {9, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1, 0.0};
   cr::JointStateError err;
@@ -170,7 +172,8 @@ TEST(RosConversions, CameraInfoDistortionIsReadAndAnUnknownModelIsRefused) {
   ASSERT_TRUE(back);
   EXPECT_EQ(back->distortion, K.distortion);
   info.distortion_model = "equidistant";
-  const std::string msg = clearbag::test::input_error([&] { cr::intrinsics_from_message(info, "/info"); });
+  const std::string msg =
+      clearbag::test::input_error([&] { cr::intrinsics_from_message(info, "/info"); });
   EXPECT_NE(msg.find("equidistant"), std::string::npos) << msg;
   info.distortion_model = "plumb_bob";
   info.D = {0, 0, 0, 0, 0, 0, 0, 0};  // zeros of any length: a rectified image
@@ -183,9 +186,11 @@ TEST(RosConversions, DepthInAnotherFrameIsRefusedOnlyWhenItMustBeRegistered) {
   const auto cmsg = cr::image_to_message(color, 1.0, "camera_color_optical_frame");
   const auto aligned = cr::image_to_message(depth, 1.0, "camera_color_optical_frame");
   const auto raw = cr::image_to_message(depth, 1.0, "camera_depth_optical_frame");
-  EXPECT_EQ(cr::frame_from_messages(cmsg, &aligned, nullptr, "/c", true).frame_id, "camera_color_optical_frame");
+  EXPECT_EQ(cr::frame_from_messages(cmsg, &aligned, nullptr, "/c", true).frame_id,
+            "camera_color_optical_frame");
   EXPECT_NO_THROW(cr::frame_from_messages(cmsg, &raw, nullptr, "/c", false));
-  const std::string msg = clearbag::test::input_error([&] { cr::frame_from_messages(cmsg, &raw, nullptr, "/c", true); });
+  const std::string msg = clearbag::test::input_error(
+      [&] { cr::frame_from_messages(cmsg, &raw, nullptr, "/c", true); });
   EXPECT_NE(msg.find("not registered to colour"), std::string::npos) << msg;
   EXPECT_NE(msg.find("/camera/aligned_depth_to_color/image_raw"), std::string::npos) << msg;
 }

@@ -18,15 +18,15 @@ namespace rt = clearbag::rostest;
 namespace {
 
 struct Got {
-  double t_s;          // steady receive time
-  double lag_s;        // ROS now at receipt minus the frame stamp
+  double t_s;    // steady receive time
+  double lag_s;  // ROS now at receipt minus the frame stamp
   clearbag_msgs::GraspProposalArray msg;
 };
 
 class FakeRealSense {
  public:
-  // width x height colour with aligned depth (depth_frame: the depth's frame_id; realsense2_camera's
-  // unaligned depth is in camera_depth_optical_frame).
+  // width x height colour with aligned depth (depth_frame: the depth's frame_id;
+  // realsense2_camera's unaligned depth is in camera_depth_optical_frame).
   explicit FakeRealSense(::ros::NodeHandle& nh, int width = 1280, int height = 720,
                          const std::string& depth_frame = "camera_color_optical_frame") {
     cr::SyntheticCameraConfig c;
@@ -52,10 +52,12 @@ class FakeRealSense {
             }));
   }
   bool connected(double timeout_s) {
-    return rt::wait_until([&] {
-      return color_pub_.getNumSubscribers() > 0 && depth_pub_.getNumSubscribers() > 0 &&
-             sub_.getNumPublishers() > 0;
-    }, timeout_s);
+    return rt::wait_until(
+        [&] {
+          return color_pub_.getNumSubscribers() > 0 && depth_pub_.getNumSubscribers() > 0 &&
+                 sub_.getNumPublishers() > 0;
+        },
+        timeout_s);
   }
   // One frame now; depth_skew_s shifts the depth stamp (an unsynchronised pair when large).
   void publish(double depth_skew_s = 0.0) {
@@ -91,7 +93,8 @@ class FakeRealSense {
   std::atomic<int> published_{0};
 };
 
-const std::vector<std::string> kArgs = {"_planner:=image_centre", "_rate_hz:=30", "_camera_model/model:=pinhole"};
+const std::vector<std::string> kArgs = {"_planner:=image_centre", "_rate_hz:=30",
+                                        "_camera_model/model:=pinhole"};
 
 }  // namespace
 
@@ -114,14 +117,15 @@ TEST(VisionNode, KeepsUpWith30HzHdColourAndDepth) {
   const double span_s = got.back().t_s - got.front().t_s;
   const double rate_hz = (got.size() - 1) / span_s;
   const auto& last = got.back().msg;
-  std::printf("[ measured ] vision node on 1280x720 bgr8+16UC1 at 30 Hz: %zu of %d frames planned "
-              "(%.1f Hz), lag frame stamp -> proposals received p50 %.1f ms, p95 %.1f ms, max %.1f ms; "
-              "plan %.2f ms; dropped stale %llu, unsynced %llu, invalid %llu\n",
-              got.size(), camera.published(), rate_hz, rt::percentile(lag_ms, 0.5),
-              rt::percentile(lag_ms, 0.95), rt::percentile(lag_ms, 1.0), 1e3 * last.plan_time_s,
-              static_cast<unsigned long long>(last.frames_dropped_stale),
-              static_cast<unsigned long long>(last.frames_dropped_unsynced),
-              static_cast<unsigned long long>(last.frames_dropped_invalid));
+  std::printf(
+      "[ measured ] vision node on 1280x720 bgr8+16UC1 at 30 Hz: %zu of %d frames planned "
+      "(%.1f Hz), lag frame stamp -> proposals received p50 %.1f ms, p95 %.1f ms, max %.1f ms; "
+      "plan %.2f ms; dropped stale %llu, unsynced %llu, invalid %llu\n",
+      got.size(), camera.published(), rate_hz, rt::percentile(lag_ms, 0.5),
+      rt::percentile(lag_ms, 0.95), rt::percentile(lag_ms, 1.0), 1e3 * last.plan_time_s,
+      static_cast<unsigned long long>(last.frames_dropped_stale),
+      static_cast<unsigned long long>(last.frames_dropped_unsynced),
+      static_cast<unsigned long long>(last.frames_dropped_invalid));
   // Keeping up: the node plans most of the frames that reach it (it is not the bottleneck; what
   // the transport delivers on a loaded machine is reported above, not asserted), on fresh frames
   // (median lag small, nothing dropped as stale), and every proposal has a pose in W.
@@ -173,9 +177,11 @@ TEST(VisionNode, SurvivesACameraThatStopsAndRestartsAndDropsUnsyncedPairs) {
   burst(0.5, 0.0);  // a good burst to read the counters
   ASSERT_TRUE(rt::wait_until([&] { return camera.n_got() > n3 + 3; }, 2.0));
   const auto& last = camera.got().back().msg;
-  std::printf("[ measured ] restart: %zu proposals before the pause, %zu after; unsynced counter %llu -> %llu\n",
-              n1, camera.n_got() - n2, static_cast<unsigned long long>(unsynced_before),
-              static_cast<unsigned long long>(last.frames_dropped_unsynced));
+  std::printf(
+      "[ measured ] restart: %zu proposals before the pause, %zu after; unsynced counter %llu -> "
+      "%llu\n",
+      n1, camera.n_got() - n2, static_cast<unsigned long long>(unsynced_before),
+      static_cast<unsigned long long>(last.frames_dropped_unsynced));
   EXPECT_GE(last.frames_dropped_unsynced, unsynced_before + 20);
   EXPECT_EQ(node.stop(), 0) << node.log_tail();
 }
@@ -195,8 +201,10 @@ TEST(VisionNode, A640x480CameraGivesGraspsInTheBaseFrameThroughThePaperAndThePin
     return p[0].pose->p_WG;
   };
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // rpy (3, 0.2, 0.5) at (0.5, 0.1, 0.6)
-  X_WC.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()) *
-                   Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  X_WC.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitX()))
+                      .toRotationMatrix();
   X_WC.translation() = Eigen::Vector3d(0.5, 0.1, 0.6);
   struct Case {
     std::vector<std::string> args;
@@ -208,16 +216,20 @@ TEST(VisionNode, A640x480CameraGivesGraspsInTheBaseFrameThroughThePaperAndThePin
            clearbag::ScaleShiftCameraModel::paper_full_frame().resized(640, 480)))},
       {{"_planner:=image_centre", "_camera_model/model:=pinhole", "_camera_model/pose_source:=X_WC",
         "_camera_model/p_WC:=[0.5,0.1,0.6]", "_camera_model/rpy_WC:=[3.0,0.2,0.5]"},
-       expected(std::make_shared<clearbag::PinholeCameraModel>(camera.intrinsics(), X_WC, -0.015))}};
+       expected(
+           std::make_shared<clearbag::PinholeCameraModel>(camera.intrinsics(), X_WC, -0.015))}};
   for (const Case& c : cases) {
     rt::Child& node = graph->start_node("clearbag_vision_node", c.args);
     ASSERT_TRUE(camera.connected(20.0)) << node.log_tail();
     const std::size_t before = camera.n_got();
-    ASSERT_TRUE(rt::wait_until([&] {
-      camera.publish();
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      return camera.n_got() >= before + 3;
-    }, 20.0)) << node.log_tail();
+    ASSERT_TRUE(rt::wait_until(
+        [&] {
+          camera.publish();
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+          return camera.n_got() >= before + 3;
+        },
+        20.0))
+        << node.log_tail();
     const auto last = camera.got().back().msg;
     ASSERT_EQ(last.proposals.size(), 1u) << c.args[1];
     const auto& p = last.proposals[0];
@@ -244,7 +256,8 @@ TEST(VisionNode, UnalignedDepthIsRefusedWithThePinholeModelAndTheLogSaysWhy) {
     rt::Ticker frames(30.0, [&] { camera.publish(); });
     std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   }
-  EXPECT_TRUE(rt::wait_until([&] { return node.log_tail().find("not registered to colour") != std::string::npos; }, 5.0))
+  EXPECT_TRUE(rt::wait_until(
+      [&] { return node.log_tail().find("not registered to colour") != std::string::npos; }, 5.0))
       << node.log_tail();
   EXPECT_NE(node.log_tail().find("align_depth:=true"), std::string::npos) << node.log_tail();
   for (const auto& g : camera.got()) EXPECT_TRUE(g.msg.proposals.empty());

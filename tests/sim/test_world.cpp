@@ -11,13 +11,13 @@
 #include <set>
 
 #include "clearbag/control/kinematics.hpp"
-#include "common/test_util.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/mujoco_errors.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
-#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/world.hpp"
+#include "clearbag/trials/pinch.hpp"
+#include "common/test_util.hpp"
 
 namespace clearbag::sim {
 namespace {
@@ -77,7 +77,8 @@ TEST(SimRobotDescription, MujocoSiteJacobianMatchesFiniteDifferencesOfDescriptio
       JointVector qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;
-      const Eigen::Isometry3d Xp = description_fk(w.robot(), qp), Xm = description_fk(w.robot(), qm);
+      const Eigen::Isometry3d Xp = description_fk(w.robot(), qp),
+                              Xm = description_fk(w.robot(), qm);
       const Eigen::Vector3d v_fd = (Xp.translation() - Xm.translation()) / (2 * h);
       const Eigen::AngleAxisd aa(Xp.linear() * Xm.linear().transpose());
       const Eigen::Vector3d w_fd = aa.angle() * aa.axis() / (2 * h);
@@ -190,7 +191,7 @@ TEST(SimWorld, OneStepKickOverTheSpeedCapIsNotARunawayButASustainedOneIs) {
   c.seed = 44;
   World w(c);
   EXPECT_TRUE(w.step(5));
-  const int dof = w.model()->nv - 1;  // a film particle
+  const int dof = w.model()->nv - 1;          // a film particle
   const double kick = 1.2 * c.max_speed_m_s;  // over the cap, under twice it
   int kicks_left = 1;
   // The observer runs after the step, before the check: as a contact's one-step kick would.
@@ -207,8 +208,10 @@ TEST(SimWorld, OneStepKickOverTheSpeedCapIsNotARunawayButASustainedOneIs) {
   kicks_left = c.max_speed_steps;  // the same speed, held step after step
   EXPECT_FALSE(w.step(c.max_speed_steps + 2));
   EXPECT_TRUE(w.status().unstable);
-  EXPECT_NE(w.status().reason.find("dof " + std::to_string(dof)), std::string::npos) << w.status().reason;
-  EXPECT_NE(w.status().reason.find(std::to_string(c.max_speed_steps) + " steps in a row"), std::string::npos)
+  EXPECT_NE(w.status().reason.find("dof " + std::to_string(dof)), std::string::npos)
+      << w.status().reason;
+  EXPECT_NE(w.status().reason.find(std::to_string(c.max_speed_steps) + " steps in a row"),
+            std::string::npos)
       << w.status().reason;
 }
 
@@ -225,7 +228,8 @@ TEST(SimWorld, MujocoErrorInAStepEndsTheEpisodeAsUnstableWithTheMessage) {
   EXPECT_FALSE(w.step(10)) << "the world must stop, not exit the process";
   EXPECT_EQ(observed, 3);
   EXPECT_TRUE(w.status().unstable);
-  EXPECT_NE(w.status().reason.find("seed 43: MuJoCo error: probe error from the test"), std::string::npos)
+  EXPECT_NE(w.status().reason.find("seed 43: MuJoCo error: probe error from the test"),
+            std::string::npos)
       << w.status().reason;
   EXPECT_EQ(w.data()->pstack, 0);
   EXPECT_FALSE(w.step(1)) << "an unstable world stays stopped";
@@ -270,7 +274,9 @@ TEST(MujocoHandlers, FatalErrorThrowsAndWarningGoesToStderrWithoutALogFile) {
   const std::string out = testing::internal::GetCapturedStdout();
   const std::string errs = testing::internal::GetCapturedStderr();
   EXPECT_EQ(out, "") << "stdout carries the CLI's JSON";
-  EXPECT_NE(errs.find("clearbag sim: MuJoCo warning: probe warning from the test"), std::string::npos) << errs;
+  EXPECT_NE(errs.find("clearbag sim: MuJoCo warning: probe warning from the test"),
+            std::string::npos)
+      << errs;
   EXPECT_FALSE(fs::exists(log)) << log;
 }
 
@@ -354,7 +360,8 @@ TEST(SimWorld, ABallThatLeavesTheBagEndsTheEpisodeAsUnstable) {
   mj_forward(w.model(), w.data());
   EXPECT_FALSE(w.step(1));
   EXPECT_TRUE(w.status().unstable);
-  EXPECT_NE(w.status().reason.find("the ball left the bag"), std::string::npos) << w.status().reason;
+  EXPECT_NE(w.status().reason.find("the ball left the bag"), std::string::npos)
+      << w.status().reason;
   EXPECT_NE(w.status().reason.find("seed 1"), std::string::npos) << w.status().reason;
 }
 
@@ -367,7 +374,8 @@ TEST(SimWorld, SameSeedGivesTheSameStateAndOtherSeedsDiffer) {
   ASSERT_TRUE(b.prepare());
   const auto sa = a.save_state(), sb = b.save_state();
   ASSERT_EQ(sa.qpos.size(), sb.qpos.size());
-  for (std::size_t i = 0; i < sa.qpos.size(); ++i) ASSERT_EQ(sa.qpos[i], sb.qpos[i]) << "qpos " << i;
+  for (std::size_t i = 0; i < sa.qpos.size(); ++i)
+    ASSERT_EQ(sa.qpos[i], sb.qpos[i]) << "qpos " << i;
   c.seed = 6;
   World other(c);
   ASSERT_TRUE(other.prepare());
@@ -378,7 +386,8 @@ TEST(SimWorld, SameSeedGivesTheSameStateAndOtherSeedsDiffer) {
 // with the MJCF's 1 ms step and MuJoCo's default tolerance (so the cached state is the same file,
 // and the same bits), and the episode then steps with the episode's numerics.
 TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clearbag_episode_numerics_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "clearbag_episode_numerics_test";
   std::filesystem::remove_all(dir);
   SimConfig c;
   c.bag = BagState::kFlat;
@@ -399,7 +408,8 @@ TEST(SimWorld, EpisodeNumericsApplyAfterPrepareAndLeaveTheSettledStateAsItIs) {
   EXPECT_EQ(fresh.model()->opt.iterations, c.solver_iterations);
   World cached(e);
   ASSERT_TRUE(cached.prepare(dir.string()));
-  EXPECT_EQ(cached.last_prepare_wall_s(), 0.0) << "the episode's numerics must not rename the cached state";
+  EXPECT_EQ(cached.last_prepare_wall_s(), 0.0)
+      << "the episode's numerics must not rename the cached state";
   EXPECT_EQ(cached.timestep_s(), e.episode_timestep_s);
   const auto sb = base.save_state(), sf = fresh.save_state(), sc = cached.save_state();
   ASSERT_EQ(sb.qpos.size(), sf.qpos.size());
@@ -422,7 +432,8 @@ TEST(SimWorld, RestoredStateStepsExactlyLikeTheOriginal) {
   c.seed = 3;
   World w(c);
   ASSERT_TRUE(w.prepare());
-  const std::string path = (std::filesystem::temp_directory_path() / "clearbag_state_test.state").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "clearbag_state_test.state").string();
   w.save_state().save(path);
   JointVector v;
   v << 0.1, -0.1, 0.05, 0.1, 0, 0.2, -0.3;
@@ -460,11 +471,13 @@ TEST(SimWorld, CachedStateIsWrittenWholeAndATruncatedOneIsSettledAgain) {
   fs::resize_file(files[0], size / 2);  // what a writer killed mid-write would have left
   World second(c);
   ASSERT_TRUE(second.prepare(dir.string()));
-  EXPECT_GT(second.last_prepare_wall_s(), 0.0) << "the truncated file was loaded instead of settled again";
+  EXPECT_GT(second.last_prepare_wall_s(), 0.0)
+      << "the truncated file was loaded instead of settled again";
   EXPECT_EQ(fs::file_size(files[0]), size);
   const SimState again = second.save_state();
   ASSERT_EQ(settled.qpos.size(), again.qpos.size());
-  for (std::size_t i = 0; i < settled.qpos.size(); ++i) ASSERT_EQ(settled.qpos[i], again.qpos[i]) << i;
+  for (std::size_t i = 0; i < settled.qpos.size(); ++i)
+    ASSERT_EQ(settled.qpos[i], again.qpos[i]) << i;
 
   EXPECT_THROW(settled.save((dir / "no_such_folder" / "x.state").string()), InputError);
   fs::remove_all(dir);
@@ -490,10 +503,13 @@ TEST(SimWorld, RecycledDataIsAsFreshAsANewOne) {
     }
     return s;
   };
-  const SimState first = run(true), second = run(false);  // the second World reuses the first's data
+  const SimState first = run(true),
+                 second = run(false);  // the second World reuses the first's data
   ASSERT_EQ(first.qpos.size(), second.qpos.size());
-  for (std::size_t i = 0; i < first.qpos.size(); ++i) ASSERT_EQ(first.qpos[i], second.qpos[i]) << "qpos " << i;
-  for (std::size_t i = 0; i < first.qvel.size(); ++i) ASSERT_EQ(first.qvel[i], second.qvel[i]) << "qvel " << i;
+  for (std::size_t i = 0; i < first.qpos.size(); ++i)
+    ASSERT_EQ(first.qpos[i], second.qpos[i]) << "qpos " << i;
+  for (std::size_t i = 0; i < first.qvel.size(); ++i)
+    ASSERT_EQ(first.qvel[i], second.qvel[i]) << "qvel " << i;
 
   // Scratch data: dirtied and given back, it comes back byte for byte like mj_makeData's.
   const World w(c);
@@ -536,7 +552,8 @@ TEST(SimWorld, StepProfilingCountsWithoutChangingTheSteps) {
   };
   StepStats st;
   const SimState plain = run(false, nullptr), profiled = run(true, &st);
-  for (std::size_t i = 0; i < plain.qpos.size(); ++i) ASSERT_EQ(plain.qpos[i], profiled.qpos[i]) << "qpos " << i;
+  for (std::size_t i = 0; i < plain.qpos.size(); ++i)
+    ASSERT_EQ(plain.qpos[i], profiled.qpos[i]) << "qpos " << i;
   EXPECT_EQ(st.steps, 300);
   EXPECT_GT(st.ncon, 0);  // the film lies on the table
   EXPECT_GE(st.nefc, st.ncon);
@@ -588,8 +605,10 @@ TEST(MujocoRobot, FollowsVelocityCommandsAndRejectsBadOnes) {
     fastest = std::max(fastest, robot.read_state().qdot_rad_s[1]);
   }
   const auto s = robot.read_state();
-  EXPECT_NEAR(s.qdot_rad_s[0], 0.0, 0.15) << "NaN commands stop the joint (up to the coupling from j1)";
-  EXPECT_LE(fastest, w.robot().velocity_limits()[1] + 0.05) << "never faster than the Sawyer's limit";
+  EXPECT_NEAR(s.qdot_rad_s[0], 0.0, 0.15)
+      << "NaN commands stop the joint (up to the coupling from j1)";
+  EXPECT_LE(fastest, w.robot().velocity_limits()[1] + 0.05)
+      << "never faster than the Sawyer's limit";
   EXPECT_GT(fastest, 0.3 * w.robot().velocity_limits()[1]);
   expect_stable(w);
 }
@@ -645,14 +664,16 @@ TEST(SimWorld, CollisionPruningIsExactAndExcludedPairsNeverTouch) {
     const int b1 = (sig >> 16) - 1, b2 = (sig & 0xFFFF) - 1;
     excluded.insert({std::min(b1, b2), std::max(b1, b2)});
   }
-  const int sole_l = mj_name2id(ma, mjOBJ_GEOM, "sole_l"), sole_r = mj_name2id(ma, mjOBJ_GEOM, "sole_r");
+  const int sole_l = mj_name2id(ma, mjOBJ_GEOM, "sole_l"),
+            sole_r = mj_name2id(ma, mjOBJ_GEOM, "sole_r");
   // Per step: a hash of the contact list (geoms and distance bits).
   auto contact_hash = [](const mjData* d) {
     std::size_t h = static_cast<std::size_t>(d->ncon);
     for (int c = 0; c < d->ncon; ++c) {
       std::uint64_t dist = 0;
       std::memcpy(&dist, &d->contact[c].dist, sizeof dist);
-      h = h * 1000003u ^ (static_cast<std::size_t>(d->contact[c].geom1) * 7919u + d->contact[c].geom2) ^ dist;
+      h = h * 1000003u ^
+          (static_cast<std::size_t>(d->contact[c].geom1) * 7919u + d->contact[c].geom2) ^ dist;
     }
     return h;
   };
@@ -665,14 +686,16 @@ TEST(SimWorld, CollisionPruningIsExactAndExcludedPairsNeverTouch) {
     for (int c = 0; c < d->ncon; ++c) {
       const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
       if (g1 == sole_l || g1 == sole_r || g2 == sole_l || g2 == sole_r) ++sole_tile_contacts;
-      const int b1 = ma->geom_bodyid[g1], b2 = ma->geom_bodyid[g2];  // the bodies in the pruned model
+      const int b1 = ma->geom_bodyid[g1],
+                b2 = ma->geom_bodyid[g2];  // the bodies in the pruned model
       if (excluded.count({std::min(b1, b2), std::max(b1, b2)})) ++touching_excluded;
     }
   });
   ASSERT_TRUE(a.prepare());
   ASSERT_TRUE(b.prepare());
   std::mt19937_64 rng_a(1), rng_b(1);
-  const auto ga = choose_spot(a, PinchSpot::kCrease, rng_a), gb = choose_spot(b, PinchSpot::kCrease, rng_b);
+  const auto ga = choose_spot(a, PinchSpot::kCrease, rng_a),
+             gb = choose_spot(b, PinchSpot::kCrease, rng_b);
   ASSERT_TRUE(ga && gb);
   ASSERT_EQ(ga->p_WG, gb->p_WG);
   PinchScript script;
@@ -686,10 +709,13 @@ TEST(SimWorld, CollisionPruningIsExactAndExcludedPairsNeverTouch) {
   EXPECT_EQ(touching_excluded, 0);
   ASSERT_EQ(hash_a.size(), hash_b.size());
   ASSERT_GT(hash_a.size(), 5000u) << "settling and the pinch";
-  for (std::size_t i = 0; i < hash_a.size(); ++i) ASSERT_EQ(hash_a[i], hash_b[i]) << "contacts differ at step " << i;
+  for (std::size_t i = 0; i < hash_a.size(); ++i)
+    ASSERT_EQ(hash_a[i], hash_b[i]) << "contacts differ at step " << i;
   const SimState sa = a.save_state(), sb = b.save_state();
-  for (std::size_t i = 0; i < sa.qpos.size(); ++i) ASSERT_EQ(sa.qpos[i], sb.qpos[i]) << "qpos " << i;
-  for (std::size_t i = 0; i < sa.qvel.size(); ++i) ASSERT_EQ(sa.qvel[i], sb.qvel[i]) << "qvel " << i;
+  for (std::size_t i = 0; i < sa.qpos.size(); ++i)
+    ASSERT_EQ(sa.qpos[i], sb.qpos[i]) << "qpos " << i;
+  for (std::size_t i = 0; i < sa.qvel.size(); ++i)
+    ASSERT_EQ(sa.qvel[i], sb.qvel[i]) << "qvel " << i;
   expect_stable(a);
 }
 
@@ -742,7 +768,7 @@ TEST(SimGroundTruth, BagLiftedByCaughtFilmOrByTheBallIsASuccess) {
     return to_string(classify_outcome(s));
   };
   EXPECT_EQ(outcome(true, true, false, 3), "success");
-  EXPECT_EQ(outcome(false, true, true, 0), "success");   // the ball through the film lifts the bag
+  EXPECT_EQ(outcome(false, true, true, 0), "success");  // the ball through the film lifts the bag
   EXPECT_EQ(outcome(true, true, true, 2), "success");
   EXPECT_EQ(outcome(false, false, true, 0), "ball_only");  // the ball up, the bag left down
   EXPECT_EQ(outcome(false, false, true, 4), "ball_only");
@@ -781,11 +807,13 @@ TEST(SimGroundTruth, FilmFoldedOverTheSealIsStillOnTheBag) {
   for (std::size_t k = 0; k < bag.nodes.size(); ++k) {
     const auto& n = bag.nodes[k];
     if (n.x_m <= 0.05 + 1e-9) continue;
-    place_particle(w, static_cast<int>(k), 0.08 - n.x_m, n.y_m, (n.layer == FilmLayer::kTop ? 3 : 5) * r);
+    place_particle(w, static_cast<int>(k), 0.08 - n.x_m, n.y_m,
+                   (n.layer == FilmLayer::kTop ? 3 : 5) * r);
   }
   // The independent reference: the unfolded part of the bottom layer alone spans x in [-9, +5] cm.
   EXPECT_TRUE(w.on_bag(p_covered));
-  EXPECT_EQ(w.classify_point(p_covered), SpotLabel::kFlat) << to_string(w.classify_point(p_covered));
+  EXPECT_EQ(w.classify_point(p_covered), SpotLabel::kFlat)
+      << to_string(w.classify_point(p_covered));
   EXPECT_FALSE(w.on_bag(p_uncovered)) << "the folded strip left this part of the table bare";
   EXPECT_EQ(w.classify_point(p_uncovered), SpotLabel::kOffBag);
   // Near the folded seal (now at x = -1 cm) it is the edge.
@@ -802,6 +830,7 @@ TEST(SimGroundTruth, DistanceToAClosedPolylineMeasuresToTheNearestEdgeIncludingT
   EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {1.0, 0.4}), 0.4, 1e-12);
   EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {1.0, 1.5}), 0.5, 1e-12);
   EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {3.0, 2.0}), std::sqrt(2.0), 1e-12);
-  EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {-0.25, 0.5}), 0.25, 1e-12);  // edge (0,1)-(0,0)
+  EXPECT_NEAR(clearbag::sim::distance_to_closed_polyline(ring, {-0.25, 0.5}), 0.25,
+              1e-12);  // edge (0,1)-(0,0)
   EXPECT_GT(clearbag::sim::distance_to_closed_polyline({}, {0.0, 0.0}), 1e8);
 }

@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "clearbag/control/kinematic_robot.hpp"
-#include "clearbag/core/angles.hpp"
 #include "clearbag/control/kinematics.hpp"
+#include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/trials/closed_loop.hpp"
 #include "clearbag/vision/classical_planner.hpp"
@@ -61,7 +61,8 @@ TEST(ClosedLoop, KinematicRobotWithSyntheticFramesGraspsTheCreaseAndLifts) {
   const GraspPose g = p.decision->cluster.pose;
   EXPECT_LT((g.p_WG.head<2>() - p_W_crease.head<2>()).norm(), 0.01);
   EXPECT_NEAR(g.p_WG.z(), -0.015, 1e-9);
-  EXPECT_LT(undirected_angle_distance(g.theta_rad, rig.camera->image_angle_to_yaw(rig.scene.creases[0].centre_px, 0.6)),
+  EXPECT_LT(undirected_angle_distance(
+                g.theta_rad, rig.camera->image_angle_to_yaw(rig.scene.creases[0].centre_px, 0.6)),
             0.1);
 
   const auto result = execute(robot, g, config);
@@ -82,7 +83,13 @@ TEST(ClosedLoop, NoBallInTheFramesMeansNoGraspAfterTheWindow) {
   rig.frame = vision::draw_synthetic_frame(rig.scene);
   rig.frame.camera_model = rig.camera;
   double t = 0.0;
-  FunctionCamera camera([&] { const double now = t; t += 1.0 / 30; return now; }, rig.source());
+  FunctionCamera camera(
+      [&] {
+        const double now = t;
+        t += 1.0 / 30;
+        return now;
+      },
+      rig.source());
   auto planner = vision::make_classical_planner("classical");
   ClosedLoopConfig config;
   config.max_perceive_s = 1.0;
@@ -96,7 +103,8 @@ TEST(ClosedLoop, ExecutionWithNothingBetweenTheFingersIsAMiss) {
   const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobot robot(model, model.q_neutral);
   ClosedLoopConfig config;
-  // The per-cycle observer (control::run_grasp's) sees every cycle once, with the phases of the log.
+  // The per-cycle observer (control::run_grasp's) sees every cycle once, with the phases of the
+  // log.
   int cycles = 0;
   std::vector<ExecutorPhase> phases;
   double last_stamp = -1.0;
@@ -104,7 +112,8 @@ TEST(ClosedLoop, ExecutionWithNothingBetweenTheFingersIsAMiss) {
   const auto result = execute(robot, GraspPose{{0.6, 0.05, -0.015}, 1.0}, config,
                               [&](const control::ExecutorCommand& cmd, const JointState& s) {
                                 ++cycles;
-                                if (phases.empty() || phases.back() != cmd.phase) phases.push_back(cmd.phase);
+                                if (phases.empty() || phases.back() != cmd.phase)
+                                  phases.push_back(cmd.phase);
                                 stamps_increase = stamps_increase && s.stamp_s > last_stamp;
                                 last_stamp = s.stamp_s;
                               });
@@ -112,7 +121,8 @@ TEST(ClosedLoop, ExecutionWithNothingBetweenTheFingersIsAMiss) {
   EXPECT_TRUE(stamps_increase);
   std::vector<ExecutorPhase> logged;
   for (const auto& tr : result.transitions) logged.push_back(tr.to);
-  // The phases seen, in order, are those of the log (open lasts no cycle: this gripper opens at once).
+  // The phases seen, in order, are those of the log (open lasts no cycle: this gripper opens at
+  // once).
   std::size_t k = 0;
   for (const auto ph : phases) {
     while (k < logged.size() && logged[k] != ph) ++k;
@@ -211,7 +221,8 @@ TEST(OutcomeClassification, HandMadeStates) {
 TEST(OutcomeClassification, ARewordedAbortMessageCannotChangeTheMode) {
   const control::ArmModel model(clearbag::sawyer_description());
   control::KinematicRobot robot(model, model.q_neutral);  // nothing between the fingers
-  control::ExecutionResult r = execute(robot, GraspPose{{0.6, 0.05, -0.015}, 1.0}, ClosedLoopConfig{});
+  control::ExecutionResult r =
+      execute(robot, GraspPose{{0.6, 0.05, -0.015}, 1.0}, ClosedLoopConfig{});
   ASSERT_EQ(r.abort, control::AbortReason::kClosedOnNothing) << r.abort_reason;
   const FailureMode before = classify_failure(evidence_from_execution(r));
   EXPECT_EQ(before, FailureMode::kMissed);
@@ -221,7 +232,8 @@ TEST(OutcomeClassification, ARewordedAbortMessageCannotChangeTheMode) {
 
   for (int k = 0; k < control::kAbortReasonCount; ++k) {
     const auto reason = static_cast<control::AbortReason>(k);
-    for (const auto phase : {ExecutorPhase::kPreGrasp, ExecutorPhase::kClose, ExecutorPhase::kLift}) {
+    for (const auto phase :
+         {ExecutorPhase::kPreGrasp, ExecutorPhase::kClose, ExecutorPhase::kLift}) {
       control::ExecutionResult a;
       a.final_phase = ExecutorPhase::kAborted;
       a.abort = reason;
@@ -230,7 +242,8 @@ TEST(OutcomeClassification, ARewordedAbortMessageCannotChangeTheMode) {
       control::ExecutionResult b = a;
       b.abort_reason = "gripper closed on nothing; lost the object; joint limit";
       b.transitions.back().reason = b.abort_reason;
-      EXPECT_EQ(classify_failure(evidence_from_execution(a)), classify_failure(evidence_from_execution(b)))
+      EXPECT_EQ(classify_failure(evidence_from_execution(a)),
+                classify_failure(evidence_from_execution(b)))
           << control::to_string(reason) << " from " << control::to_string(phase);
     }
   }

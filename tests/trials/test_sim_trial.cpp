@@ -4,21 +4,21 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <cstring>
 #include <limits>
 #include <optional>
 
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/sim/mujoco_robot.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/trials/pinch.hpp"
 #include "clearbag/trials/sim_dataset.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/classical_planner.hpp"
-#include "clearbag/sim/mujoco_robot.hpp"
 #include "common/reachability_script.hpp"
 #include "common/test_util.hpp"
 
@@ -70,7 +70,8 @@ TEST(SimGrasp, ScriptedGraspOnAKnownCreaseSucceeds) {
   EXPECT_GT(r.details["n_caught"].get<int>(), 0);
   EXPECT_GT(r.details["lifted_fraction"].get<double>(), 0.5);
   EXPECT_FALSE(r.details.contains("collision")) << r.details.dump(2);
-  std::cout << "pads on the table during the grasp: at most " << r.details["max_pad_table_force_n"] << " N\n";
+  std::cout << "pads on the table during the grasp: at most " << r.details["max_pad_table_force_n"]
+            << " N\n";
 }
 
 // The world knows nothing of the executor's phases: through a whole grasp by the trial's executor
@@ -90,16 +91,17 @@ TEST(SimGrasp, TheFilmDampingIsTheSameInEveryPhaseOfTheExecutor) {
   const double c_film = c.world.bag_params.film_damping_n_s_m;
   int lift_cycles = 0, other_cycles = 0;
   double lift_duration_s = 0;
-  const auto r = execute_sim_grasp(world, *g, c, true, [&](const control::ExecutorCommand& cmd, const JointState&) {
-    if (cmd.phase == control::ExecutorPhase::kLift) {
-      ++lift_cycles;
-      lift_duration_s = cmd.move_duration_s;
-    } else {
-      ++other_cycles;
-    }
-    for (int k = 0; k < 3; ++k)
-      ASSERT_EQ(m->dof_damping[film_dof + k], c_film) << control::to_string(cmd.phase);
-  });
+  const auto r = execute_sim_grasp(
+      world, *g, c, true, [&](const control::ExecutorCommand& cmd, const JointState&) {
+        if (cmd.phase == control::ExecutorPhase::kLift) {
+          ++lift_cycles;
+          lift_duration_s = cmd.move_duration_s;
+        } else {
+          ++other_cycles;
+        }
+        for (int k = 0; k < 3; ++k)
+          ASSERT_EQ(m->dof_damping[film_dof + k], c_film) << control::to_string(cmd.phase);
+      });
   EXPECT_TRUE(r.execution.success) << r.execution.abort_reason << "\n" << r.details.dump(2);
   EXPECT_GT(lift_cycles, 100);
   EXPECT_GT(other_cycles, 100);
@@ -151,7 +153,8 @@ TEST(SimGrasp, ScriptedGraspBesideTheBagMissesAndADescentIntoTheTableCollides) {
 TEST(SimTrial, PinchTrialIsDeterministicPerSeedFreshOrCached) {
   const TrialSpec spec{"border", Tips::kRubber, Bag::kFlat, 1, Fidelity::kPinch};
   auto c = config_for(sim::BagState::kFlat, sim::TipMaterial::kRubber, 1);
-  c.cache_dir = (fs::temp_directory_path() / ("clearbag_trial_cache_" + std::to_string(::getpid()))).string();
+  c.cache_dir =
+      (fs::temp_directory_path() / ("clearbag_trial_cache_" + std::to_string(::getpid()))).string();
   fs::remove_all(c.cache_dir);
   c.loop.max_perceive_s = 1.0;
   c.loop.executor.lift_position_m = Eigen::Vector3d(0.55, 0.1, 0.15);
@@ -196,7 +199,8 @@ TEST(SimDataset, LabelsReplayAsSuccesses) {
   c.bags = "crumpled";
   c.tips = "rubber";
   c.max_candidates = 0;  // only the ground-truth crease: one pinch
-  c.out_dir = (fs::temp_directory_path() / ("clearbag_dataset_" + std::to_string(::getpid()))).string();
+  c.out_dir =
+      (fs::temp_directory_path() / ("clearbag_dataset_" + std::to_string(::getpid()))).string();
   fs::remove_all(c.out_dir);
   const auto results = make_sim_dataset(c, classical());
   ASSERT_EQ(results.size(), 1u);
@@ -251,18 +255,21 @@ TEST(SimPipeline, ReplacesAnUnreachableDecisionByTheReachableClusterOnTheMujocoR
   pipeline::run_pipeline(p, robot, &camera, &planner, {}, true, pipeline::RunUntil::kDecided);
   ASSERT_TRUE(p.decided());
   EXPECT_EQ(p.perception().frames, 29);
-  EXPECT_LT((p.perception().decision->cluster.pose.p_WG - test::unreachable_grasp().p_WG).norm(), 1e-9);
+  EXPECT_LT((p.perception().decision->cluster.pose.p_WG - test::unreachable_grasp().p_WG).norm(),
+            1e-9);
   const pipeline::PipelineCommand cmd = p.step(robot.read_state());
   EXPECT_TRUE(cmd.executing);
   const auto& choice = p.outcome().choice;
   ASSERT_TRUE(choice);
   EXPECT_TRUE(choice->replaced);
   ASSERT_EQ(choice->tried.size(), 2u);
-  EXPECT_EQ(choice->tried[0].abort, control::AbortReason::kLiftPoseNotReached) << choice->tried[0].message;
+  EXPECT_EQ(choice->tried[0].abort, control::AbortReason::kLiftPoseNotReached)
+      << choice->tried[0].message;
   EXPECT_LT((choice->grasp.p_WG - test::reachable_grasp().p_WG).norm(), 1e-9);
   EXPECT_NEAR(choice->grasp.theta_rad, test::reachable_grasp().theta_rad, 0.05);
-  std::printf("[ measured ] MuJoCo robot: chose (%.9f, %.9f) m, %.6f rad after %zu dry runs\n", choice->grasp.p_WG.x(),
-              choice->grasp.p_WG.y(), choice->grasp.theta_rad, choice->tried.size());
+  std::printf("[ measured ] MuJoCo robot: chose (%.9f, %.9f) m, %.6f rad after %zu dry runs\n",
+              choice->grasp.p_WG.x(), choice->grasp.p_WG.y(), choice->grasp.theta_rad,
+              choice->tried.size());
 }
 #endif  // CLEARBAG_HAVE_SIM
 
@@ -293,7 +300,8 @@ TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
   cv::RNG rng(99);
   sim::SensorNoiseBuffers buffers;
   std::vector<RgbdFrame> frames;
-  for (int k = 0; k < 4; ++k) frames.push_back(sim::with_sensor_noise(b, c.sensor_noise, rng, buffers));
+  for (int k = 0; k < 4; ++k)
+    frames.push_back(sim::with_sensor_noise(b, c.sensor_noise, rng, buffers));
   ASSERT_EQ(cv::countNonZero(b.color_bgr.reshape(1) != 128), 0);  // the base is left as it was
   ASSERT_EQ(cv::countNonZero(b.depth_m != 0.8f), 0);
   const double n_px = static_cast<double>(b.depth_m.total());
@@ -304,7 +312,9 @@ TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
     cv::meanStdDev(n, mean, sd);
     EXPECT_NEAR(mean[0], 0.0, 0.02) << k;
     // N(0, 3) rounded to integers: std sqrt(9 + 1/12) = 3.014.
-    EXPECT_NEAR(sd[0], std::sqrt(c.sensor_noise.color_sigma * c.sensor_noise.color_sigma + 1.0 / 12), 0.02) << k;
+    EXPECT_NEAR(sd[0],
+                std::sqrt(c.sensor_noise.color_sigma * c.sensor_noise.color_sigma + 1.0 / 12), 0.02)
+        << k;
     const cv::Mat valid = frames[k].depth_m > 0.f;
     EXPECT_NEAR(1.0 - cv::countNonZero(valid) / n_px, c.sensor_noise.depth_dropout, 0.005) << k;
     cv::Mat dz = frames[k].depth_m - b.depth_m;
@@ -314,8 +324,12 @@ TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
     // Normal, not just the right sigma: 68.3 % within one sigma, 95.4 % within two.
     const cv::Mat az = cv::abs(dz);
     const double n_valid = cv::countNonZero(valid);
-    EXPECT_NEAR(cv::countNonZero((az < c.sensor_noise.depth_sigma_m) & valid) / n_valid, 0.6827, 0.005) << k;
-    EXPECT_NEAR(cv::countNonZero((az < 2 * c.sensor_noise.depth_sigma_m) & valid) / n_valid, 0.9545, 0.003) << k;
+    EXPECT_NEAR(cv::countNonZero((az < c.sensor_noise.depth_sigma_m) & valid) / n_valid, 0.6827,
+                0.005)
+        << k;
+    EXPECT_NEAR(cv::countNonZero((az < 2 * c.sensor_noise.depth_sigma_m) & valid) / n_valid, 0.9545,
+                0.003)
+        << k;
     if (k == 0) continue;
     // Consecutive frames: uncorrelated colour noise, depth noise and dropout (a noise field
     // reused or accumulated across frames would correlate).
@@ -325,7 +339,10 @@ TEST(SensorNoise, FreshEveryFrameWithTheConfiguredSigmasAndDropout) {
     cv::Mat x, y;
     z0.copyTo(x, both);
     z1.copyTo(y, both);
-    EXPECT_LT(std::abs(correlation(x.reshape(1, 1), y.reshape(1, 1)) * n_px / cv::countNonZero(both)), 0.01) << k;
+    EXPECT_LT(
+        std::abs(correlation(x.reshape(1, 1), y.reshape(1, 1)) * n_px / cv::countNonZero(both)),
+        0.01)
+        << k;
     const double drop_both = cv::countNonZero(~valid & ~(frames[k - 1].depth_m > 0.f)) / n_px;
     EXPECT_NEAR(drop_both, c.sensor_noise.depth_dropout * c.sensor_noise.depth_dropout, 0.003) << k;
   }
@@ -346,7 +363,8 @@ TEST(SensorNoise, DeterministicPerSeedAndKeepsInvalidReadingsInvalid) {
   const SimTrialConfig c;
   sim::SensorNoiseBuffers buffers;
   cv::RNG r1(5), r2(5), r3(6), twice(5);
-  const RgbdFrame f1 = sim::with_sensor_noise(b, c.sensor_noise, r1, buffers), f2 = sim::with_sensor_noise(b, c.sensor_noise, r2, buffers);
+  const RgbdFrame f1 = sim::with_sensor_noise(b, c.sensor_noise, r1, buffers),
+                  f2 = sim::with_sensor_noise(b, c.sensor_noise, r2, buffers);
   const RgbdFrame f3 = sim::with_sensor_noise(b, c.sensor_noise, r3, buffers);
   EXPECT_EQ(cv::norm(f1.color_bgr, f2.color_bgr, cv::NORM_INF), 0.0);
   EXPECT_EQ(std::memcmp(f1.depth_m.data, f2.depth_m.data, f1.depth_m.total() * sizeof(float)), 0);
@@ -381,11 +399,11 @@ TEST(SensorNoise, RejectsOtherImageTypes) {
 }
 
 TEST(KinematicDryRun, FlagsAGraspWhoseLiftEndsAtTheWristLimitAndPassesAReachableOne) {
-  // Tape + flat seed 2 of a sweep without the turn before carrying: the de-noiser's decision (0.518, -0.0096) m at
-  // 0.56 rad was lifted by the bag but the executor never reached the lift pose (joint_limit);
-  // the second cluster (0.596, 0.039) m at 0.437 rad completed in the simulator. That wrist limit
-  // came from turning to the lift's yaw while carrying; with the turn before carrying
-  // (ExecutorConfig::turn_before_carrying, the default) the executor takes the
+  // Tape + flat seed 2 of a sweep without the turn before carrying: the de-noiser's decision
+  // (0.518, -0.0096) m at 0.56 rad was lifted by the bag but the executor never reached the lift
+  // pose (joint_limit); the second cluster (0.596, 0.039) m at 0.437 rad completed in the
+  // simulator. That wrist limit came from turning to the lift's yaw while carrying; with the turn
+  // before carrying (ExecutorConfig::turn_before_carrying, the default) the executor takes the
   // grasp's other half turn and the first grasp completes.
   sim::SimConfig cfg;
   cfg.bag = sim::BagState::kFlat;

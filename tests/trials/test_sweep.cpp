@@ -31,7 +31,9 @@ fs::path temp_dir(const std::string& name) {
 TrialOutcome fake_trial(const TrialSpec& s) {
   TrialOutcome o;
   o.spec = s;
-  const std::uint64_t h = (s.seed * 2654435761u + (s.tips == Tips::kRubber ? 17 : 3) + (s.bag == Bag::kFlat ? 5 : 11)) % 100;
+  const std::uint64_t h =
+      (s.seed * 2654435761u + (s.tips == Tips::kRubber ? 17 : 3) + (s.bag == Bag::kFlat ? 5 : 11)) %
+      100;
   const int threshold = s.tips == Tips::kRubber ? 80 : 30;
   o.success = static_cast<int>(h) < threshold;
   o.failure = o.success ? FailureMode::kNone : FailureMode::kSlippedWhileLifting;
@@ -75,7 +77,8 @@ TEST(WilsonInterval, MatchesPublishedValues) {
 
 TEST(Summarize, CountsUnstableApartFromFailures) {
   std::vector<TrialOutcome> v;
-  for (std::uint64_t s = 0; s < 10; ++s) v.push_back(fake_trial({"classical", Tips::kTape, Bag::kFlat, s}));
+  for (std::uint64_t s = 0; s < 10; ++s)
+    v.push_back(fake_trial({"classical", Tips::kTape, Bag::kFlat, s}));
   const auto cells = summarize(v);
   ASSERT_EQ(cells.size(), 1u);
   EXPECT_EQ(cells[0].unstable, 1);
@@ -204,8 +207,10 @@ TEST(Sweep, RejectsBadConfigurationNamingTheField) {
     EXPECT_NE(msg.find("velcro"), std::string::npos) << "no ConfigError naming it: " << msg;
     EXPECT_NE(msg.find("--tips"), std::string::npos) << msg;
   }
-  EXPECT_NE(clearbag::test::config_error([&] { parse_bag("folded", "--bag"); }).find("folded"), std::string::npos);
-  EXPECT_NE(clearbag::test::config_error([&] { parse_fidelity("quick"); }).find("quick"), std::string::npos);
+  EXPECT_NE(clearbag::test::config_error([&] { parse_bag("folded", "--bag"); }).find("folded"),
+            std::string::npos);
+  EXPECT_NE(clearbag::test::config_error([&] { parse_fidelity("quick"); }).find("quick"),
+            std::string::npos);
   c = small_config(temp_dir("bad"));
   c.shard_index = 3;
   c.shard_count = 3;

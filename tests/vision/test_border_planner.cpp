@@ -20,16 +20,20 @@ namespace {
 struct Bag {
   Eigen::Vector2d centre_px{700.0, 380.0};
   double width_px = 400.0, height_px = 440.0;  // 18 x 20 cm at 22 px/cm
-  double angle_rad = 0.35;                      // rotation on screen
+  double angle_rad = 0.35;                     // rotation on screen
   std::vector<Eigen::Vector2d> corners() const {
-    const Eigen::Vector2d ex(std::cos(angle_rad), std::sin(angle_rad)), ey(-std::sin(angle_rad), std::cos(angle_rad));
-    return {centre_px - 0.5 * width_px * ex - 0.5 * height_px * ey, centre_px + 0.5 * width_px * ex - 0.5 * height_px * ey,
-            centre_px + 0.5 * width_px * ex + 0.5 * height_px * ey, centre_px - 0.5 * width_px * ex + 0.5 * height_px * ey};
+    const Eigen::Vector2d ex(std::cos(angle_rad), std::sin(angle_rad)),
+        ey(-std::sin(angle_rad), std::cos(angle_rad));
+    return {centre_px - 0.5 * width_px * ex - 0.5 * height_px * ey,
+            centre_px + 0.5 * width_px * ex - 0.5 * height_px * ey,
+            centre_px + 0.5 * width_px * ex + 0.5 * height_px * ey,
+            centre_px - 0.5 * width_px * ex + 0.5 * height_px * ey};
   }
   /// The corners rounded to pixels, for OpenCV's drawing.
   std::vector<cv::Point> polygon() const {
     std::vector<cv::Point> poly;
-    for (const auto& c : corners()) poly.emplace_back(int(std::lround(c.x())), int(std::lround(c.y())));
+    for (const auto& c : corners())
+      poly.emplace_back(int(std::lround(c.x())), int(std::lround(c.y())));
     return poly;
   }
 };
@@ -45,7 +49,8 @@ RgbdFrame bag_frame(const Bag& bag, const Eigen::Vector2d& ball_px, double scale
   cv::Mat film = f.color_bgr.clone();
   cv::fillConvexPoly(film, poly, cv::Scalar(205, 200, 200), cv::LINE_AA);
   cv::addWeighted(f.color_bgr, 0.45, film, 0.55, 0.0, film);
-  cv::polylines(film, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(235, 235, 235), 22, cv::LINE_AA);
+  cv::polylines(film, std::vector<std::vector<cv::Point>>{poly}, true, cv::Scalar(235, 235, 235),
+                22, cv::LINE_AA);
   // the ball stays on top (it is inside the bag, seen through the film)
   const cv::Point bc(int(std::lround(ball_px.x())), int(std::lround(ball_px.y())));
   cv::circle(film, bc, 45, cv::Scalar(20, 110, 250), cv::FILLED, cv::LINE_AA);
@@ -58,7 +63,8 @@ RgbdFrame bag_frame(const Bag& bag, const Eigen::Vector2d& ball_px, double scale
 }
 
 // Distance from p to the segment ab and the index of the nearest side.
-std::pair<double, int> nearest_side(const std::vector<Eigen::Vector2d>& c, const Eigen::Vector2d& p) {
+std::pair<double, int> nearest_side(const std::vector<Eigen::Vector2d>& c,
+                                    const Eigen::Vector2d& p) {
   double best = 1e9;
   int side = -1;
   for (int k = 0; k < 4; ++k) {
@@ -103,7 +109,8 @@ TEST(BorderPlanner, GraspsAcrossTheSealAwayFromTheBall) {
   for (std::size_t i = 1; i < r.proposals.size(); ++i) {
     EXPECT_LE(*r.proposals[i].score, *r.proposals[i - 1].score);
     for (std::size_t j = 0; j < i; ++j)
-      EXPECT_GE((r.proposals[i].uv_px - r.proposals[j].uv_px).norm(), planner.config().min_separation_m * 2200.0 - 1.0);
+      EXPECT_GE((r.proposals[i].uv_px - r.proposals[j].uv_px).norm(),
+                planner.config().min_separation_m * 2200.0 - 1.0);
   }
   EXPECT_GT(*best.score, 0.0);
   EXPECT_LE(*best.score, 1.0);
@@ -114,7 +121,8 @@ TEST(BorderPlanner, GraspsAcrossTheSealAwayFromTheBall) {
 TEST(BorderPlanner, MapsProposalsThroughTheCameraModel) {
   const Bag bag;
   RgbdFrame f = bag_frame(bag, bag.centre_px);
-  const auto cam = std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_full_frame());
+  const auto cam =
+      std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_full_frame());
   f.camera_model = cam;
   BorderPlanner planner;
   const PlanResult r = planner.plan(f);
@@ -125,7 +133,9 @@ TEST(BorderPlanner, MapsProposalsThroughTheCameraModel) {
     ASSERT_TRUE(q);
     EXPECT_NEAR((p.pose->p_WG - *q).head<2>().norm(), 0.0, 1e-9);
     EXPECT_NEAR(p.pose->p_WG.z(), cam->grasp_z_m(), 1e-12);
-    EXPECT_LT(line_angle_diff(p.pose->theta_rad, cam->image_angle_to_yaw(p.uv_px, p.theta_image_rad)), 1e-9);
+    EXPECT_LT(
+        line_angle_diff(p.pose->theta_rad, cam->image_angle_to_yaw(p.uv_px, p.theta_image_rad)),
+        1e-9);
   }
 }
 
@@ -135,8 +145,8 @@ TEST(BorderPlanner, WorksOnThePapersSmallDataFrames) {
   const auto c = bag.corners();
   const Eigen::Vector2d ball = bag.centre_px;
   RgbdFrame f = bag_frame(bag, ball, 0.2);  // 256x144 at 4.4 px/cm
-  f.camera_model = std::make_shared<ScaleShiftCameraModel>(4400.0 * 0.1, Eigen::Vector2d(127.5, 71.5),
-                                                           Eigen::Vector3d(0.545, 0.086, -0.015), 256, 144);
+  f.camera_model = std::make_shared<ScaleShiftCameraModel>(
+      4400.0 * 0.1, Eigen::Vector2d(127.5, 71.5), Eigen::Vector3d(0.545, 0.086, -0.015), 256, 144);
   BorderPlanner planner;
   const PlanResult r = planner.plan(f);
   ASSERT_TRUE(r.found()) << r.no_grasp_reason;
@@ -186,7 +196,8 @@ TEST(BorderConfig, JsonRoundTripAndErrorsNameTheKey) {
   for (const auto& bad : {nlohmann::json{{"no_such_key", 1}}, nlohmann::json{{"chord_m", "long"}},
                           nlohmann::json{{"chord_m", -1.0}}}) {
     const std::string msg = clearbag::test::config_error([&] { border_config_from_json(bad); });
-    EXPECT_NE(msg.find(bad.begin().key()), std::string::npos) << "no ConfigError naming the key of " << bad.dump() << ": " << msg;
+    EXPECT_NE(msg.find(bad.begin().key()), std::string::npos)
+        << "no ConfigError naming the key of " << bad.dump() << ": " << msg;
   }
 }
 
@@ -195,7 +206,8 @@ namespace {
 // A bag like bag_frame's, shaded as the simulator shades film: hazy film whose haze fades toward
 // a true seal (the clear flat flange, `rim_px` wide), and along side `fold_side` hazy to its edge
 // (the outline there is a fold of the bag, the seal folded over or under it). No bright band.
-RgbdFrame flange_frame(const Bag& bag, const Eigen::Vector2d& ball_px, int fold_side, double rim_px = 26.0) {
+RgbdFrame flange_frame(const Bag& bag, const Eigen::Vector2d& ball_px, int fold_side,
+                       double rim_px = 26.0) {
   SyntheticScene s;
   s.creases.clear();
   s.draw_film = false;
@@ -220,7 +232,8 @@ RgbdFrame flange_frame(const Bag& bag, const Eigen::Vector2d& ball_px, int fold_
       const double rim = near_fold ? 1.0 : std::min(1.0, dist.at<float>(v, u) / rim_px);
       const double haze = 0.4 + 0.25 * rim;
       cv::Vec3b& px = f.color_bgr.at<cv::Vec3b>(v, u);
-      for (int ch = 0; ch < 3; ++ch) px[ch] = cv::saturate_cast<std::uint8_t>((1 - haze) * px[ch] + haze * tint[ch]);
+      for (int ch = 0; ch < 3; ++ch)
+        px[ch] = cv::saturate_cast<std::uint8_t>((1 - haze) * px[ch] + haze * tint[ch]);
     }
   }
   const cv::Point bc(int(std::lround(ball_px.x())), int(std::lround(ball_px.y())));
@@ -310,14 +323,15 @@ TEST(BorderPlanner, MapsARaisedSealThroughTheFilmDepthAtTheOutline) {
     EXPECT_NEAR((p.pose->p_WG - *q).head<2>().norm(), 0.0, 1e-6) << "at " << p.uv_px.transpose();
   }
   BorderConfig all;
-  all.depth_band_m = 0.0;  // every reading in the window: the table's dominates
+  all.depth_band_m = 0.0;          // every reading in the window: the table's dominates
   all.lying_seal_height_m = -1.0;  // (else the seal is kept 1.5 mm above the table it reads)
   BorderPlanner mixed(all);
   const PlanResult rm = mixed.plan(f);
   ASSERT_TRUE(rm.found());
   const auto q = cam->pixel_to_world(rm.best().uv_px, table);
   EXPECT_NEAR((rm.best().pose->p_WG - *q).head<2>().norm(), 0.0, 1e-6);
-  EXPECT_GT((rm.best().pose->p_WG - *cam->pixel_to_world(rm.best().uv_px, seal)).head<2>().norm(), 1e-3);
+  EXPECT_GT((rm.best().pose->p_WG - *cam->pixel_to_world(rm.best().uv_px, seal)).head<2>().norm(),
+            1e-3);
 }
 
 // A tilted camera (30 degrees, the real setup's) over a flat bag: the depth has returns on the mat
@@ -329,18 +343,21 @@ TEST(BorderPlanner, MapsASealWithoutFilmDepthOntoTheMatNotTheGraspPlane) {
   const double tilt = M_PI / 6, dist = 0.45, table_z = -0.028, grasp_z = -0.015;
   const Eigen::Vector3d eye = Eigen::Vector3d(c.x(), c.y(), table_z) +
                               dist * Eigen::Vector3d(0, -std::sin(tilt), std::cos(tilt));
-  const auto cam = std::make_shared<PinholeCameraModel>(PinholeIntrinsics{1100, 1100, 639.5, 359.5, 1280, 720},
-                                                        look_at(eye, Eigen::Vector3d(c.x(), c.y(), table_z)), grasp_z);
+  const auto cam = std::make_shared<PinholeCameraModel>(
+      PinholeIntrinsics{1100, 1100, 639.5, 359.5, 1280, 720},
+      look_at(eye, Eigen::Vector3d(c.x(), c.y(), table_z)), grasp_z);
   f.camera_model = cam;
   // The table's depth at every mat pixel (the film reads nothing).
   cv::Mat mat_mask(720, 1280, CV_8U, cv::Scalar(255));
   cv::fillConvexPoly(mat_mask, bag.polygon(), 0);
-  cv::erode(mat_mask, mat_mask, cv::getStructuringElement(cv::MORPH_RECT, {41, 41}));  // clear of the seal band
+  cv::erode(mat_mask, mat_mask,
+            cv::getStructuringElement(cv::MORPH_RECT, {41, 41}));  // clear of the seal band
   f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(0.0f));
   for (int v = 0; v < 720; ++v)
     for (int u = 0; u < 1280; ++u)
       if (mat_mask.at<std::uint8_t>(v, u))
-        f.depth_m.at<float>(v, u) = static_cast<float>(cam->depth_of(*cam->pixel_to_plane(Eigen::Vector2d(u, v), table_z)));
+        f.depth_m.at<float>(v, u) =
+            static_cast<float>(cam->depth_of(*cam->pixel_to_plane(Eigen::Vector2d(u, v), table_z)));
   BorderPlanner planner;
   const PlanResult r = planner.plan(f);
   ASSERT_TRUE(r.found()) << r.no_grasp_reason;
@@ -370,7 +387,8 @@ TEST(BorderPlanner, MapsASealWithoutFilmDepthOntoTheMatNotTheGraspPlane) {
   const PlanResult rf = few.plan(f);
   ASSERT_TRUE(rf.found());
   EXPECT_FALSE(few.last_detection().mat_z_m);
-  EXPECT_NEAR((rf.best().pose->p_WG - *cam->pixel_to_world(rf.best().uv_px)).head<2>().norm(), 0.0, 1e-6);
+  EXPECT_NEAR((rf.best().pose->p_WG - *cam->pixel_to_world(rf.best().uv_px)).head<2>().norm(), 0.0,
+              1e-6);
 }
 
 TEST(BorderPlanner, NeverMapsASealBelowTheMat) {
@@ -379,7 +397,8 @@ TEST(BorderPlanner, NeverMapsASealBelowTheMat) {
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   X_WC.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // looking down
   X_WC.translation() = Eigen::Vector3d(0.5, 0.0, 0.5);
-  const auto cam = std::make_shared<PinholeCameraModel>(PinholeIntrinsics{1100, 1100, 639.5, 359.5, 1280, 720}, X_WC, 0.0);
+  const auto cam = std::make_shared<PinholeCameraModel>(
+      PinholeIntrinsics{1100, 1100, 639.5, 359.5, 1280, 720}, X_WC, 0.0);
   f.camera_model = cam;
   // The mat reads the table (z = 0); the film at the outline reads 2 cm below it (noise).
   f.depth_m = cv::Mat(720, 1280, CV_32FC1, cv::Scalar(0.5f));
@@ -390,5 +409,6 @@ TEST(BorderPlanner, NeverMapsASealBelowTheMat) {
   ASSERT_TRUE(r.found()) << r.no_grasp_reason;
   const double lying_z = planner.config().lying_seal_height_m;
   for (const auto& p : r.proposals)
-    EXPECT_NEAR((p.pose->p_WG - *cam->pixel_to_plane(p.uv_px, lying_z)).head<2>().norm(), 0.0, 1e-6);
+    EXPECT_NEAR((p.pose->p_WG - *cam->pixel_to_plane(p.uv_px, lying_z)).head<2>().norm(), 0.0,
+                1e-6);
 }

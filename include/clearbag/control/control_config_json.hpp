@@ -3,10 +3,10 @@
 /// nlohmann-json: the clearbag_control library itself stays Eigen-only.
 ///
 /// The JSON mirrors the struct: {"cell": {"preset": .., ..}, "executor": {.., "controller": {..}},
-/// "denoiser": {..}, "kinematic_robot": {..}}. Missing fields keep their defaults; unknown fields and
-/// wrong types throw InputError naming the field path (e.g. "executor.controller.kp"); the result is
-/// validated (ConfigError names the field). Vectors are JSON arrays (kp/kd also accept one number
-/// for all six rows).
+/// "denoiser": {..}, "kinematic_robot": {..}}. Missing fields keep their defaults; unknown fields
+/// and wrong types throw InputError naming the field path (e.g. "executor.controller.kp"); the
+/// result is validated (ConfigError names the field). Vectors are JSON arrays (kp/kd also accept
+/// one number for all six rows).
 
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -24,7 +24,8 @@ namespace json_detail {
 class ObjectReader {
  public:
   ObjectReader(const nlohmann::json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j_.is_object()) throw InputError(where("") + ": expected a JSON object, got " + std::string(j_.type_name()));
+    if (!j_.is_object())
+      throw InputError(where("") + ": expected a JSON object, got " + std::string(j_.type_name()));
   }
   /// Throws InputError for the first field that no reader asked for.
   void finish() const {
@@ -47,19 +48,22 @@ class ObjectReader {
   }
   void integer(const std::string& key, int& x) {
     if (const auto* v = get(key)) {
-      if (!v->is_number_integer()) throw InputError(where(key) + ": expected an integer, got " + v->dump());
+      if (!v->is_number_integer())
+        throw InputError(where(key) + ": expected an integer, got " + v->dump());
       x = v->get<int>();
     }
   }
   void unsigned64(const std::string& key, std::uint64_t& x) {
     if (const auto* v = get(key)) {
-      if (!v->is_number_unsigned()) throw InputError(where(key) + ": expected an integer >= 0, got " + v->dump());
+      if (!v->is_number_unsigned())
+        throw InputError(where(key) + ": expected an integer >= 0, got " + v->dump());
       x = v->get<std::uint64_t>();
     }
   }
   void boolean(const std::string& key, bool& x) {
     if (const auto* v = get(key)) {
-      if (!v->is_boolean()) throw InputError(where(key) + ": expected true or false, got " + v->dump());
+      if (!v->is_boolean())
+        throw InputError(where(key) + ": expected true or false, got " + v->dump());
       x = v->get<bool>();
     }
   }
@@ -71,10 +75,12 @@ class ObjectReader {
         return;
       }
       if (!v->is_array() || static_cast<int>(v->size()) != N)
-        throw InputError(where(key) + ": expected an array of " + std::to_string(N) + " numbers, got " + v->dump());
+        throw InputError(where(key) + ": expected an array of " + std::to_string(N) +
+                         " numbers, got " + v->dump());
       for (int i = 0; i < N; ++i) {
         if (!(*v)[i].is_number())
-          throw InputError(where(key) + "[" + std::to_string(i) + "]: expected a number, got " + (*v)[i].dump());
+          throw InputError(where(key) + "[" + std::to_string(i) + "]: expected a number, got " +
+                           (*v)[i].dump());
         x[i] = (*v)[i].get<double>();
       }
     }
@@ -213,7 +219,8 @@ inline nlohmann::json write(const DenoiserConfig& c) {
 inline RobotCell read_cell(ObjectReader& r) {
   std::string preset = "clearbag";
   if (const auto* v = r.get("preset")) {
-    if (!v->is_string()) throw InputError(r.where("preset") + ": expected a string, got " + v->dump());
+    if (!v->is_string())
+      throw InputError(r.where("preset") + ": expected a string, got " + v->dump());
     preset = v->get<std::string>();
   }
   double tool_length_m = RobotCell{}.tool_length_m;
@@ -259,7 +266,8 @@ inline nlohmann::json write(const KinematicRobotConfig& c) {
                       {"gripper_speed_m_s", c.gripper_speed_m_s},
                       {"gripper_max_opening_m", c.gripper_max_opening_m},
                       {"max_time_s", c.max_time_s}};
-  j["object_width_m"] = c.object_width_m ? nlohmann::json(*c.object_width_m) : nlohmann::json(nullptr);
+  j["object_width_m"] =
+      c.object_width_m ? nlohmann::json(*c.object_width_m) : nlohmann::json(nullptr);
   return j;
 }
 

@@ -45,22 +45,22 @@ const char* to_string(ExecutorPhase phase);
 /// this; the text of an abort (abort_message) is for people and may change freely.
 enum class AbortReason {
   kNone,
-  kGraspNotFinite,         ///< the grasp pose has a NaN or infinity
-  kStateNotFinite,         ///< a joint state with a NaN or infinity
-  kBelowWorkspaceFloor,    ///< grasp below ControllerConfig::floor_z_m
-  kBeyondReach,            ///< grasp or lift pose beyond the arm's reach
-  kOutsideWorkspace,       ///< grasp or lift point outside ExecutorConfig::workspace
-  kGripperDidNotOpen,      ///< open: the opening did not reach open_opening_m in time
-  kPreGraspNotReached,     ///< pre-grasp move: not at the pose within its time
-  kGraspPoseNotReached,    ///< descent: not at the pose within its time
-  kLiftPoseNotReached,     ///< lift: not at the pose within its time
-  kGripperDidNotClose,     ///< close: the fingers never moved
-  kGripperDidNotSettle,    ///< close: the opening kept changing
-  kClosedOnNothing,        ///< close: settled with nothing between the fingers
-  kLostWhileLifting,       ///< lift: the held object was lost
-  kLostWhileHolding,       ///< hold: the held object was lost
-  kRunTimeLimit,           ///< run_grasp: the whole run's time limit passed
-  kRobotStopped,           ///< run_grasp: the robot stopped taking commands
+  kGraspNotFinite,       ///< the grasp pose has a NaN or infinity
+  kStateNotFinite,       ///< a joint state with a NaN or infinity
+  kBelowWorkspaceFloor,  ///< grasp below ControllerConfig::floor_z_m
+  kBeyondReach,          ///< grasp or lift pose beyond the arm's reach
+  kOutsideWorkspace,     ///< grasp or lift point outside ExecutorConfig::workspace
+  kGripperDidNotOpen,    ///< open: the opening did not reach open_opening_m in time
+  kPreGraspNotReached,   ///< pre-grasp move: not at the pose within its time
+  kGraspPoseNotReached,  ///< descent: not at the pose within its time
+  kLiftPoseNotReached,   ///< lift: not at the pose within its time
+  kGripperDidNotClose,   ///< close: the fingers never moved
+  kGripperDidNotSettle,  ///< close: the opening kept changing
+  kClosedOnNothing,      ///< close: settled with nothing between the fingers
+  kLostWhileLifting,     ///< lift: the held object was lost
+  kLostWhileHolding,     ///< hold: the held object was lost
+  kRunTimeLimit,         ///< run_grasp: the whole run's time limit passed
+  kRobotStopped,         ///< run_grasp: the robot stopped taking commands
 };
 inline constexpr int kAbortReasonCount = 17;
 /// A stable snake_case name ("closed_on_nothing", ...), for records and logs.
@@ -83,7 +83,7 @@ struct ExecutorConfig {
   Eigen::Vector3d lift_position_m = RobotCell{}.lift_p_WE;
   /// Box of the tool point: a grasp or lift point outside it aborts at the start (apply_cell).
   WorkspaceBox workspace;
-  double lift_theta_rad = 0.0;                                       ///< yaw at the lift pose
+  double lift_theta_rad = 0.0;  ///< yaw at the lift pose
   /// Pick the grasp's half turn (theta or theta + pi) so that the turn to lift_theta_rad while
   /// carrying is the shorter one (top_down_rotation_for_carry): the wrist turns before it holds
   /// anything, and the lift turns at most a quarter turn. On by default. Off: the half turn
@@ -95,19 +95,19 @@ struct ExecutorConfig {
   /// stay below these, so the joint saturation rarely has to act [m/s], [rad/s].
   double max_linear_speed_m_s = 0.15;
   double max_angular_speed_rad_s = 0.45;  ///< j5 and j6 saturate at 0.5 rad/s
-  double settle_timeout_s = 3.0;         ///< a move may overrun its trajectory by this much
-  double position_tolerance_m = 0.002;   ///< a move is done when |e_p| is below this ...
-  double angle_tolerance_rad = 0.02;     ///< ... and the angle error below this
-  double open_opening_m = 0.042;         ///< commanded opening when open
-  double open_timeout_s = 3.0;           ///< time for the gripper to open
-  double close_force_n = 10.0;           ///< force limit while closing and holding
-  double close_timeout_s = 3.0;          ///< time for the gripper to close and settle
-  double gripper_settle_s = 0.2;         ///< opening unchanged (within 0.1 mm) this long = settled
-  double held_min_opening_m = 0.0005;    ///< holding if the closed opening stays above this ...
-  double held_min_force_fraction = 0.5;  ///< ... or the force reaches this share of close_force_n
-  double loss_debounce_s = 0.05;         ///< "lost the object" only after this long without holding
-  bool abort_if_nothing_held = true;     ///< abort after close when nothing is between the fingers
-  ControllerConfig controller;           ///< PD gains and limits (period_s is set from the robot)
+  double settle_timeout_s = 3.0;          ///< a move may overrun its trajectory by this much
+  double position_tolerance_m = 0.002;    ///< a move is done when |e_p| is below this ...
+  double angle_tolerance_rad = 0.02;      ///< ... and the angle error below this
+  double open_opening_m = 0.042;          ///< commanded opening when open
+  double open_timeout_s = 3.0;            ///< time for the gripper to open
+  double close_force_n = 10.0;            ///< force limit while closing and holding
+  double close_timeout_s = 3.0;           ///< time for the gripper to close and settle
+  double gripper_settle_s = 0.2;          ///< opening unchanged (within 0.1 mm) this long = settled
+  double held_min_opening_m = 0.0005;     ///< holding if the closed opening stays above this ...
+  double held_min_force_fraction = 0.5;   ///< ... or the force reaches this share of close_force_n
+  double loss_debounce_s = 0.05;      ///< "lost the object" only after this long without holding
+  bool abort_if_nothing_held = true;  ///< abort after close when nothing is between the fingers
+  ControllerConfig controller;        ///< PD gains and limits (period_s is set from the robot)
   void validate() const;
 };
 
@@ -164,7 +164,8 @@ class GraspExecutor {
  private:
   void enter(ExecutorPhase next, double t_s, const std::string& reason);
   void abort(double t_s, AbortReason reason, const std::string& detail = "");
-  /// then_carry: the pre-grasp's move, whose half turn is chosen for the lift (turn_before_carrying).
+  /// then_carry: the pre-grasp's move, whose half turn is chosen for the lift
+  /// (turn_before_carrying).
   void start_move(const Eigen::Vector3d& p_goal, double theta, double duration_s, double t_s,
                   bool then_carry = false);
   bool judge_holding(const JointState& s) const;
@@ -195,7 +196,7 @@ struct ExecutionResult {
   bool success = false;  ///< reached done (the object lifted and held)
   ExecutorPhase final_phase = ExecutorPhase::kIdle;
   AbortReason abort = AbortReason::kNone;  ///< kNone on success
-  std::string abort_reason;  ///< abort_message(abort, ...); empty on success
+  std::string abort_reason;                ///< abort_message(abort, ...); empty on success
   std::vector<PhaseTransition> transitions;
   double duration_s = 0.0;
   std::array<int, kControlStatusCount> status_counts{};

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/robot.hpp"
+#include "clearbag/core/robot_description.hpp"
 
 namespace clearbag::control {
 

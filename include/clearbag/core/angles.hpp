@@ -25,7 +25,8 @@ inline double wrap_full_turn(double theta_rad) {
   return t - kPi;
 }
 
-/// Distance in [0, pi/2] between two undirected angles [rad]: 179 and 1 degrees are 2 degrees apart.
+/// Distance in [0, pi/2] between two undirected angles [rad]: 179 and 1 degrees are 2 degrees
+/// apart.
 inline double undirected_angle_distance(double a_rad, double b_rad) {
   const double d = wrap_half_turn(a_rad - b_rad);
   return d > 0.5 * kPi ? kPi - d : d;

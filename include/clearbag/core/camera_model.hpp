@@ -2,8 +2,8 @@
 /// Camera models: how a pixel of the colour image maps to a point in the robot base frame W.
 ///
 /// Pixels: (u, v) with u to the right and v down, in pixels of the image the model is for; pixel
-/// centres at integer coordinates. Camera frame C as in OpenCV: x right, y down, z along the optical
-/// axis. Depth is the distance along the optical axis z_C [m]. See docs/frames.md.
+/// centres at integer coordinates. Camera frame C as in OpenCV: x right, y down, z along the
+/// optical axis. Depth is the distance along the optical axis z_C [m]. See docs/frames.md.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -19,10 +19,10 @@ class CameraModel {
   virtual ~CameraModel() = default;
 
   /// Point in W seen at pixel uv [px]. With depth_m (metres along the optical axis, > 0) the point
-  /// at that depth; without, the point where the pixel's ray meets the grasp plane z_W = grasp_z_m().
-  /// Returns nullopt when the ray misses that plane (it points away from it).
-  virtual std::optional<Eigen::Vector3d> pixel_to_world(const Eigen::Vector2d& uv_px,
-                                                        std::optional<double> depth_m = {}) const = 0;
+  /// at that depth; without, the point where the pixel's ray meets the grasp plane z_W =
+  /// grasp_z_m(). Returns nullopt when the ray misses that plane (it points away from it).
+  virtual std::optional<Eigen::Vector3d> pixel_to_world(
+      const Eigen::Vector2d& uv_px, std::optional<double> depth_m = {}) const = 0;
 
   /// Pixel [px] at which the point p_W [m] is seen; nullopt when it is behind the camera.
   virtual std::optional<Eigen::Vector2d> world_to_pixel(const Eigen::Vector3d& p_W) const = 0;
@@ -51,8 +51,8 @@ class CameraModel {
 
 /// The paper's flat mapping: a pixel's offset from the image centre, divided by a fixed scale, is a
 /// workspace offset from the point c under the image centre. Image u runs along +x_W, image v along
-/// -y_W: p_W = c + ((u - u0) / s, -(v - v0) / s, 0). It ignores perspective and depth, and so is only
-/// approximate for a tilted camera (see the sim's measurement of how much).
+/// -y_W: p_W = c + ((u - u0) / s, -(v - v0) / s, 0). It ignores perspective and depth, and so is
+/// only approximate for a tilted camera (see the sim's measurement of how much).
 class ScaleShiftCameraModel final : public CameraModel {
  public:
   /// px_per_m: scale at the table [px/m] (> 0); centre_px: image centre (u0, v0) [px];
@@ -96,9 +96,9 @@ class ScaleShiftCameraModel final : public CameraModel {
 /// model: radial k1, k2, k3 and tangential p1, p2, in normalised image coordinates). All zero = a
 /// rectified image (RealSense colour streams report zeros or small Brown-Conrady terms).
 struct PinholeIntrinsics {
-  double fx = 0, fy = 0;  ///< focal lengths [px]
-  double cx = 0, cy = 0;  ///< principal point [px]
-  int width = 0, height = 0;  ///< image size [px]
+  double fx = 0, fy = 0;               ///< focal lengths [px]
+  double cx = 0, cy = 0;               ///< principal point [px]
+  int width = 0, height = 0;           ///< image size [px]
   std::array<double, 5> distortion{};  ///< k1, k2, p1, p2, k3 (camera_info D order) [-]
 
   /// Throws InputError naming the field when a focal length or size is not positive, or a value

@@ -2,8 +2,8 @@
 /// Errors at the edges of clearbag (files, flags, configuration).
 ///
 /// Inside control loops clearbag reports a status enum, never an exception. At start-up and at file
-/// boundaries it throws one of these, with a message that names the file or field at fault, what was
-/// expected and what was found. The CLI maps InputError to exit code 2.
+/// boundaries it throws one of these, with a message that names the file or field at fault, what
+/// was expected and what was found. The CLI maps InputError to exit code 2.
 
 #include <stdexcept>
 #include <string>

@@ -19,13 +19,13 @@ struct JointState {
   double stamp_s = 0.0;                          ///< time of the reading [s]
   JointVector q_rad = JointVector::Zero();       ///< joint positions right_j0..right_j6 [rad]
   JointVector qdot_rad_s = JointVector::Zero();  ///< joint velocities [rad/s]
-  double gripper_opening_m = 0.0;  ///< distance between the fingertip faces [m]
-  double gripper_force_n = 0.0;    ///< squeeze force the fingers feel [N] (0 where unknown)
+  double gripper_opening_m = 0.0;                ///< distance between the fingertip faces [m]
+  double gripper_force_n = 0.0;  ///< squeeze force the fingers feel [N] (0 where unknown)
 };
 
 /// A parallel-gripper command: move the fingers to an opening, pushing with at most max_force.
 struct GripperCommand {
-  double opening_m = 0.042;  ///< target distance between the fingertip faces [m], 0 = closed
+  double opening_m = 0.042;   ///< target distance between the fingertip faces [m], 0 = closed
   double max_force_n = 10.0;  ///< force limit while closing [N]
 };
 

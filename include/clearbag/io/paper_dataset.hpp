@@ -14,9 +14,9 @@ namespace clearbag {
 
 /// A human (or sim-verified) grasp label in the pixels of the frame it belongs to.
 struct GraspLabel {
-  double u_px = 0.0;        ///< x pixel
-  double v_px = 0.0;        ///< y pixel (may fall slightly outside the frame)
-  double theta_deg = 0.0;   ///< undirected line angle, counter-clockwise on screen [deg]
+  double u_px = 0.0;       ///< x pixel
+  double v_px = 0.0;       ///< y pixel (may fall slightly outside the frame)
+  double theta_deg = 0.0;  ///< undirected line angle, counter-clockwise on screen [deg]
 };
 
 /// One session: frames and their labels (labels may be absent for unlabelled recordings).

@@ -17,8 +17,8 @@ enum class PeakRanking {
   kPeak,              ///< by the probability at the peak
   kHitMass,           ///< by the probability mass within 4 px (the hit radius) of the peak
   kExpectedDistance,  ///< by the expected distance [px] from the peak to the grasp, under the map
-  kMedian,  ///< first the map's geometric median (the point of least expected distance [px],
-            ///< anywhere, not only at a peak), then the peaks by hit mass
+  kMedian,    ///< first the map's geometric median (the point of least expected distance [px],
+              ///< anywhere, not only at a peak), then the peaks by hit mass
   kCoverage,  ///< greedy set cover of the map: each proposal is the pixel whose 4 px disc (the
               ///< hit radius) holds the most probability not yet within the discs of the
               ///< proposals before it (maximises the chance that one of the top k hits)
@@ -38,7 +38,8 @@ AngleSource parse_angle_source(const std::string& name);
 /// docs/design/learned_decoding.md).
 inline constexpr PeakRanking kDefaultRanking = PeakRanking::kCoverage;
 
-/// "peak", "hit_mass", "expected_distance", "median", "coverage"; parse throws InputError on other text.
+/// "peak", "hit_mass", "expected_distance", "median", "coverage"; parse throws InputError on other
+/// text.
 std::string ranking_name(PeakRanking r);
 PeakRanking parse_ranking(const std::string& name);
 
@@ -71,13 +72,13 @@ struct LearnConfig {
       3.0;        ///< standard deviation of the Gaussian label heatmap [px at 64x36] (3: the
                   ///< configuration of the cross-validation runs, docs/learn.md)
   int top_k = 5;  ///< how many ranked proposals the heatmap net returns per frame
-  double peak_min_distance_px = 3.0;  ///< two heatmap peaks closer than this are one grasp [px]
+  double peak_min_distance_px = 3.0;   ///< two heatmap peaks closer than this are one grasp [px]
   PeakRanking rank = kDefaultRanking;  ///< order of the heatmap net's proposals
   AngleSource angle_source =
-      AngleSource::kEdge;        ///< heatmap net: where proposals' angles come from (an inference
-                                 ///< setting: model files without it take this default)
-  double snap_to_edge_px = 0;    ///< heatmap net: move each proposal to the strongest colour edge
-                                 ///< within this radius (snap_to_edge) [px at 64x36]; 0 = off
+      AngleSource::kEdge;       ///< heatmap net: where proposals' angles come from (an inference
+                                ///< setting: model files without it take this default)
+  double snap_to_edge_px = 0;   ///< heatmap net: move each proposal to the strongest colour edge
+                                ///< within this radius (snap_to_edge) [px at 64x36]; 0 = off
   bool test_time_flips = true;  ///< heatmap net: average the maps of the frame, its mirror images
                                 ///< and its half turn, mapped back (one batch of four; model
                                 ///< files without the key take this default)

@@ -60,9 +60,9 @@ struct DecodeVariant {
 
 /// A set of decodings within one inference budget, for a nested pick among them only.
 struct DeployBudget {
-  std::string name;    ///< "deployable", "one_pass", "two_nets"
-  int max_nets = 1;    ///< largest ensemble allowed
-  bool flips = true;   ///< test-time flips allowed (with one net only)
+  std::string name;   ///< "deployable", "one_pass", "two_nets"
+  int max_nets = 1;   ///< largest ensemble allowed
+  bool flips = true;  ///< test-time flips allowed (with one net only)
   bool admits(const DecodeVariant& d) const {
     return d.ensemble <= max_nets && (!d.test_time_flips || (flips && d.ensemble == 1));
   }
@@ -98,8 +98,8 @@ std::vector<double> hedge_confidences();
 struct CrossValidationSearch {
   std::vector<double> heatmap_sigmas_px;  ///< one heatmap net per sigma; empty = base's only
   std::vector<double> snap_radii_px;      ///< snap_to_edge radii to try; empty = {0} (none)
-  int ensemble = 1;  ///< > 1: also train that many heatmap nets per sigma (seeds seed, seed + 1,
-                     ///< ...) and score their ensemble's decodings too
+  int ensemble = 1;     ///< > 1: also train that many heatmap nets per sigma (seeds seed, seed + 1,
+                        ///< ...) and score their ensemble's decodings too
   bool hedges = false;  ///< also score hedge_variants() (one net); a nested pick by the
                         ///< validation mean position error is reported among the deployable
                         ///< variants (CrossValidationResult::heatmap_selected_mean_px)

@@ -17,7 +17,7 @@ namespace clearbag::planners {
 struct PlannerOptions {
   std::string name = "classical";  ///< a name from planner_names()
   std::string model_path;          ///< weights of a learned planner; empty = its default model
-  std::string config_path;         ///< JSON config of a classical or border planner; empty = defaults
+  std::string config_path;  ///< JSON config of a classical or border planner; empty = defaults
 };
 
 /// The planners this build has, in a stable order, with a one-line description each. `learned`

@@ -20,9 +20,9 @@ namespace clearbag::ros {
 /// Counters of a replay.
 struct BagCameraStats {
   std::uint64_t color_messages = 0, depth_messages = 0;
-  std::uint64_t frames = 0;           ///< frames returned
-  std::uint64_t unsynced = 0;         ///< colour messages with no depth within max_skew_s
-  std::uint64_t invalid = 0;          ///< pairs that failed conversion or validation (skipped)
+  std::uint64_t frames = 0;    ///< frames returned
+  std::uint64_t unsynced = 0;  ///< colour messages with no depth within max_skew_s
+  std::uint64_t invalid = 0;   ///< pairs that failed conversion or validation (skipped)
 };
 
 /// A recorded ROS bag as a Camera: the colour and depth pairs of the run, in order (offline
@@ -54,16 +54,17 @@ class BagCamera final : public Camera {
 
 /// What detect_bag() saw.
 struct BagDetectSummary {
-  std::uint64_t frames = 0, found = 0;      ///< frames planned, frames with a grasp
-  std::map<std::string, int> no_grasp;      ///< no-grasp reasons and their counts
+  std::uint64_t frames = 0, found = 0;  ///< frames planned, frames with a grasp
+  std::map<std::string, int> no_grasp;  ///< no-grasp reasons and their counts
   BagCameraStats camera;
 };
 
 /// `clearbag detect --bag FILE`: replays the camera topics of a bag through a planner, offline.
 /// prepare(frame) runs before planning (e.g. the CLI attaches its --camera model); on_result is
 /// called for every frame with its index. Throws InputError for a bad file (see BagCamera).
-BagDetectSummary detect_bag(const std::string& path, GraspPlanner& planner, const RosCameraConfig& topics,
-                            const std::function<void(RgbdFrame&)>& prepare,
-                            const std::function<void(const RgbdFrame&, const PlanResult&, std::size_t)>& on_result);
+BagDetectSummary detect_bag(
+    const std::string& path, GraspPlanner& planner, const RosCameraConfig& topics,
+    const std::function<void(RgbdFrame&)>& prepare,
+    const std::function<void(const RgbdFrame&, const PlanResult&, std::size_t)>& on_result);
 
 }  // namespace clearbag::ros

@@ -17,14 +17,19 @@ namespace clearbag::ros {
 
 /// Settings of the guard. Times in seconds.
 struct CommandGuardConfig {
-  double joint_state_timeout_s = 0.1;  ///< stop when the newest valid joint state is older [s] (> 0)
-  double command_timeout_s = 0.1;      ///< command zero when the controller's last command is older [s] (> 0)
+  double joint_state_timeout_s =
+      0.1;  ///< stop when the newest valid joint state is older [s] (> 0)
+  double command_timeout_s =
+      0.1;  ///< command zero when the controller's last command is older [s] (> 0)
   /// Fraction of each joint's velocity limit allowed, (0, 1]: 0.3 for bring-up; 1.0 gives the
   /// paper's speeds (its saturation (2, 2, 2, 1, 1, 0.5, 0.5) rad/s, capped by Sawyer's limits).
   double velocity_scale = 0.3;
-  double position_margin_rad = 0.02;   ///< inside this distance of a limit, motion toward it is zeroed [rad] (>= 0)
-  double limit_violation_tol_rad = 0.01;  ///< stop when a joint is beyond a limit by more [rad] (>= 0)
-  double stop_hold_s = 0.1;            ///< after a stop, publish zero velocity this long, then go quiet [s] (>= 0)
+  double position_margin_rad =
+      0.02;  ///< inside this distance of a limit, motion toward it is zeroed [rad] (>= 0)
+  double limit_violation_tol_rad =
+      0.01;  ///< stop when a joint is beyond a limit by more [rad] (>= 0)
+  double stop_hold_s =
+      0.1;  ///< after a stop, publish zero velocity this long, then go quiet [s] (>= 0)
 
   /// Throws ConfigError naming the first field out of range.
   void validate() const;
@@ -47,13 +52,13 @@ inline bool is_stopped(GuardStatus s) { return s >= GuardStatus::kStoppedStaleJo
 
 /// Inputs of one guard cycle. Times on one monotonic clock [s].
 struct GuardInput {
-  double now_s = 0.0;                      ///< time of this cycle
-  std::optional<JointState> state;         ///< newest valid joint state, if any was ever received
-  double state_received_s = 0.0;           ///< when it arrived
-  std::optional<JointVector> qdot_rad_s;   ///< the controller's newest command, if any
-  double command_received_s = 0.0;         ///< when it was given
-  bool stop_requested = false;             ///< latch a stop now
-  bool robot_stopped = false;              ///< the robot's own state forbids motion: latch now
+  double now_s = 0.0;                     ///< time of this cycle
+  std::optional<JointState> state;        ///< newest valid joint state, if any was ever received
+  double state_received_s = 0.0;          ///< when it arrived
+  std::optional<JointVector> qdot_rad_s;  ///< the controller's newest command, if any
+  double command_received_s = 0.0;        ///< when it was given
+  bool stop_requested = false;            ///< latch a stop now
+  bool robot_stopped = false;             ///< the robot's own state forbids motion: latch now
 };
 
 /// Output of one guard cycle.

@@ -55,7 +55,8 @@ RgbdFrame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs
 
 /// An image message from a CV_8UC3 BGR (encoding "bgr8"), CV_16UC1 ("16UC1") or CV_32FC1
 /// ("32FC1") matrix. Throws InputError for other types.
-sensor_msgs::Image image_to_message(const cv::Mat& image, double stamp_s, const std::string& frame_id);
+sensor_msgs::Image image_to_message(const cv::Mat& image, double stamp_s,
+                                    const std::string& frame_id);
 
 /// A CameraInfo for a pinhole image (plumb_bob with K's distortion).
 sensor_msgs::CameraInfo camera_info_to_message(const PinholeIntrinsics& K, double stamp_s,
@@ -64,9 +65,9 @@ sensor_msgs::CameraInfo camera_info_to_message(const PinholeIntrinsics& K, doubl
 /// Why a joint state message was not accepted.
 enum class JointStateError {
   kNone = 0,
-  kMissingJoint,   ///< a right_j* name is absent
-  kSizeMismatch,   ///< position (or non-empty velocity) array is shorter than names
-  kNonFinite,      ///< a position or velocity of an arm joint is NaN or inf
+  kMissingJoint,  ///< a right_j* name is absent
+  kSizeMismatch,  ///< position (or non-empty velocity) array is shorter than names
+  kNonFinite,     ///< a position or velocity of an arm joint is NaN or inf
 };
 const char* to_string(JointStateError e);
 
@@ -81,7 +82,8 @@ sensor_msgs::JointState joint_state_to_message(const JointState& state);
 
 /// A Sawyer velocity-mode command (mode VELOCITY_MODE, names right_j0..right_j6, velocity filled,
 /// the other arrays empty) with header stamp stamp_s.
-intera_core_msgs::JointCommand velocity_command_message(const JointVector& qdot_rad_s, double stamp_s);
+intera_core_msgs::JointCommand velocity_command_message(const JointVector& qdot_rad_s,
+                                                        double stamp_s);
 
 /// The velocities of a JointCommand in VELOCITY_MODE, by name. nullopt when the mode is not
 /// VELOCITY_MODE, a joint is missing, or a value is not finite.
@@ -90,8 +92,8 @@ std::optional<JointVector> velocity_from_command(const intera_core_msgs::JointCo
 /// A plan result as a message. frame_id is the base frame W; image_frame_id the colour image's.
 /// stamp_s goes into the header (rounded to 1 ns) and, exactly, into frame_stamp_s.
 clearbag_msgs::GraspProposalArray proposals_to_message(const PlanResult& result,
-                                                       const std::string& planner,
-                                                       double stamp_s, const std::string& frame_id,
+                                                       const std::string& planner, double stamp_s,
+                                                       const std::string& frame_id,
                                                        const std::string& image_frame_id);
 
 /// The proposals of a message, best first. Proposals with a non-finite pixel, angle, score or
@@ -102,6 +104,7 @@ std::vector<GraspProposal> proposals_from_message(const clearbag_msgs::GraspProp
                                                   std::size_t* rejected = nullptr);
 
 /// A gripper command as a message.
-clearbag_msgs::GripperCommand gripper_command_to_message(const GripperCommand& command, double stamp_s);
+clearbag_msgs::GripperCommand gripper_command_to_message(const GripperCommand& command,
+                                                         double stamp_s);
 
 }  // namespace clearbag::ros

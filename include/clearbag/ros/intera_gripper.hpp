@@ -2,10 +2,12 @@
 /// The bridge between clearbag's gripper commands and Intera's IO interface for Sawyer's electric
 /// gripper: a clearbag::GripperCommand becomes an intera_core_msgs/IOComponentCommand ("set" of
 /// the signal position_m, JSON args) for /io/end_effector/<gripper>/command, and the device state
-/// (intera_core_msgs/IODeviceStatus on /io/end_effector/<gripper>/state) gives the opening and force.
+/// (intera_core_msgs/IODeviceStatus on /io/end_effector/<gripper>/state) gives the opening and
+/// force.
 ///
 /// Signal names (position_m, position_response_m, force_response_n) and the 0..0.041667 m range
-/// are those of Intera's electric gripper as its Python SDK uses them; not verified on a robot here.
+/// are those of Intera's electric gripper as its Python SDK uses them; not verified on a robot
+/// here.
 
 #include <intera_core_msgs/IOComponentCommand.h>
 #include <intera_core_msgs/IODeviceStatus.h>
@@ -33,7 +35,8 @@ struct InteraGripperConfig {
   /// electric: send `calibrate` when the gripper reports is_calibrated false (a start waits
   /// until it is ready: calibrated, no error, not moving).
   bool calibrate_on_start = true;
-  double max_holding_force_n = 10.0;  ///< holding_force_n is the command's force, clamped to [0, this] [N]
+  double max_holding_force_n =
+      10.0;  ///< holding_force_n is the command's force, clamped to [0, this] [N]
   void validate() const;
 };
 
@@ -42,9 +45,8 @@ struct InteraGripperConfig {
 /// position_m and holding_force_n (the command's max_force_n, clamped: the force the gripper keeps
 /// applying once the move ends or its moving-force threshold trips); clicksmart: grip_signal
 /// (true when the opening is below grip_below_m).
-std::optional<intera_core_msgs::IOComponentCommand> intera_gripper_command(const GripperCommand& command,
-                                                                           double stamp_s,
-                                                                           const InteraGripperConfig& config);
+std::optional<intera_core_msgs::IOComponentCommand> intera_gripper_command(
+    const GripperCommand& command, double stamp_s, const InteraGripperConfig& config);
 
 /// The "set calibrate true" command (electric gripper), stamped stamp_s.
 intera_core_msgs::IOComponentCommand intera_gripper_calibrate_command(double stamp_s);
@@ -53,7 +55,8 @@ intera_core_msgs::IOComponentCommand intera_gripper_calibrate_command(double sta
 struct InteraGripperReading {
   std::optional<double> opening_m;  ///< position_response_m [m]
   std::optional<double> force_n;    ///< force_response_n [N]
-  std::optional<bool> is_calibrated, is_moving, has_error, gripping;  ///< electric's flags; gripping: is_gripping or grip
+  std::optional<bool> is_calibrated, is_moving, has_error,
+      gripping;               ///< electric's flags; gripping: is_gripping or grip
   bool device_ready = false;  ///< the device status tag is "ready"
   /// As intera_interface: electric: calibrated, no error and not moving (and the device ready);
   /// a device without those signals (ClickSmart): the device status tag is "ready".
@@ -62,6 +65,7 @@ struct InteraGripperReading {
 
 /// Reads the gripper's signals from a device status. Returns nullopt (the message is rejected)
 /// when a signal it reads holds malformed JSON or a non-finite number.
-std::optional<InteraGripperReading> intera_gripper_reading(const intera_core_msgs::IODeviceStatus& status);
+std::optional<InteraGripperReading> intera_gripper_reading(
+    const intera_core_msgs::IODeviceStatus& status);
 
 }  // namespace clearbag::ros

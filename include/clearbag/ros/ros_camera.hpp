@@ -31,7 +31,8 @@ struct RosCameraStats {
   std::uint64_t superseded = 0;       ///< pairs replaced by a newer one before anyone took them
   std::uint64_t dropped_stale = 0;    ///< pairs older than max_frame_age_s when taken
   std::uint64_t dropped_invalid = 0;  ///< pairs that failed conversion or validation
-  std::uint64_t waited_for_info = 0;  ///< pairs held until the first camera_info arrived (config wait_for_info)
+  std::uint64_t waited_for_info =
+      0;  ///< pairs held until the first camera_info arrived (config wait_for_info)
   /// Colour frames that found no depth partner within max_skew_s (color_received - pairs, less the
   /// at most queue_size frames still waiting in the synchroniser).
   std::uint64_t unsynced() const { return color_received > pairs ? color_received - pairs : 0; }

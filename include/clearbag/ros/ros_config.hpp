@@ -11,10 +11,10 @@
 #include <string>
 
 #include "clearbag/control/denoiser.hpp"
-#include "clearbag/core/camera_model.hpp"
 #include "clearbag/control/executor.hpp"
-#include "clearbag/pipeline/grasp_pipeline.hpp"
 #include "clearbag/control/robot_cell.hpp"
+#include "clearbag/core/camera_model.hpp"
+#include "clearbag/pipeline/grasp_pipeline.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
 
@@ -26,15 +26,16 @@ namespace clearbag::ros {
 
 /// The RealSense (or simulated camera) topics and the frame-dropping rules.
 struct RosCameraConfig {
-  std::string color_topic = "/camera/color/image_raw";        ///< bgr8 (rgb8 accepted)
+  std::string color_topic = "/camera/color/image_raw";  ///< bgr8 (rgb8 accepted)
   /// 16UC1 mm, registered to colour: realsense2_camera's with align_depth:=true. Its unaligned
   /// /camera/depth/image_rect_raw is refused with the pinhole model (frame id or size differ).
   std::string depth_topic = "/camera/aligned_depth_to_color/image_raw";
-  std::string info_topic = "/camera/color/camera_info";       ///< optional: used when it arrives
-  bool use_depth = true;          ///< synchronise colour with depth; false = colour only
-  double max_skew_s = 0.02;       ///< colour and depth stamps further apart are not a pair [s] (> 0)
-  double max_frame_age_s = 0.25;  ///< a pair older than this when taken (since it arrived) is dropped [s] (> 0)
-  int queue_size = 5;             ///< subscriber and synchroniser queue length [messages] (>= 1)
+  std::string info_topic = "/camera/color/camera_info";  ///< optional: used when it arrives
+  bool use_depth = true;     ///< synchronise colour with depth; false = colour only
+  double max_skew_s = 0.02;  ///< colour and depth stamps further apart are not a pair [s] (> 0)
+  double max_frame_age_s =
+      0.25;  ///< a pair older than this when taken (since it arrived) is dropped [s] (> 0)
+  int queue_size = 5;  ///< subscriber and synchroniser queue length [messages] (>= 1)
   /// Pairing of colour and depth: "approximate" (message_filters ApproximateTime within
   /// max_skew_s; may hold a pair until the next message arrives) or "exact" (ExactTime: equal
   /// stamps, a pair as soon as both halves are in: RealSense align_depth, the sim node).
@@ -63,13 +64,18 @@ struct RosCameraConfig {
 /// frame_id, e.g. base -> camera_color_optical_frame, published by a static transform).
 struct CameraModelConfig {
   std::string model = "paper";
-  double px_per_m = ScaleShiftCameraModel::paper_full_frame().px_per_m();  ///< paper: scale at the table [px/m]
-  Eigen::Vector2d centre_px = ScaleShiftCameraModel::paper_full_frame().centre_px();  ///< paper: (u0, v0) [px]
-  Eigen::Vector3d p_W_centre = ScaleShiftCameraModel::paper_full_frame().p_W_centre();  ///< paper: point under centre_px [m]
-  int reference_width_px = 1280, reference_height_px = 720;  ///< paper: the frames those were measured on [px]
+  double px_per_m =
+      ScaleShiftCameraModel::paper_full_frame().px_per_m();  ///< paper: scale at the table [px/m]
+  Eigen::Vector2d centre_px =
+      ScaleShiftCameraModel::paper_full_frame().centre_px();  ///< paper: (u0, v0) [px]
+  Eigen::Vector3d p_W_centre =
+      ScaleShiftCameraModel::paper_full_frame().p_W_centre();  ///< paper: point under centre_px [m]
+  int reference_width_px = 1280,
+      reference_height_px = 720;  ///< paper: the frames those were measured on [px]
   std::string pose_source = "look_at";
-  Eigen::Vector3d camera_eye_W{0.545, 0.086, 0.60};       ///< look_at: camera centre in W [m]
-  Eigen::Vector3d camera_target_W{0.545, 0.086, -0.015};  ///< look_at: point on the optical axis in W [m]
+  Eigen::Vector3d camera_eye_W{0.545, 0.086, 0.60};  ///< look_at: camera centre in W [m]
+  Eigen::Vector3d camera_target_W{0.545, 0.086,
+                                  -0.015};   ///< look_at: point on the optical axis in W [m]
   Eigen::Vector3d p_WC{0.545, 0.086, 0.60};  ///< X_WC: camera centre in W [m]
   /// X_WC: R_WC as fixed-axis roll, pitch, yaw [rad] (URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll));
   /// (pi, 0, 0) looks straight down with image u along +x_W.
@@ -98,10 +104,12 @@ struct CameraModelConfig {
 /// clearbag_vision_node.
 struct VisionNodeConfig {
   std::string planner = "classical";  ///< planner name, as `clearbag detect --planner`
-  std::string planner_config;         ///< JSON config of the planner, as `clearbag detect --config` ("" = defaults)
-  std::string planner_model;          ///< model file of the learned planner, as `clearbag detect --model` ("" = default)
-  double rate_hz = 10.0;              ///< planning and publishing rate [Hz] (> 0)
-  std::string base_frame = "base";    ///< frame_id of the proposals (the robot base W)
+  std::string planner_config;  ///< JSON config of the planner, as `clearbag detect --config` ("" =
+                               ///< defaults)
+  std::string planner_model;   ///< model file of the learned planner, as `clearbag detect --model`
+                               ///< ("" = default)
+  double rate_hz = 10.0;       ///< planning and publishing rate [Hz] (> 0)
+  std::string base_frame = "base";  ///< frame_id of the proposals (the robot base W)
   std::string proposals_topic = "/clearbag/proposals";
   std::string overlay_topic = "/clearbag/overlay";  ///< debug image (bgr8)
   /// rviz: visualization_msgs/MarkerArray of the proposals (markers.hpp), sent while subscribed.
@@ -131,7 +139,8 @@ struct RosRobotConfig {
   /// through Intera's IO topics, intera_gripper/*; topic names unverified on hardware).
   std::string gripper = "clearbag";
   InteraGripperConfig intera_gripper;  ///< parameters robot/intera_gripper/<field>
-  double rate_hz = 100.0;  ///< JointCommand rate [Hz], >= 100 (Sawyer stops the arm after a 0.2 s gap)
+  double rate_hz =
+      100.0;  ///< JointCommand rate [Hz], >= 100 (Sawyer stops the arm after a 0.2 s gap)
   /// SCHED_FIFO priority of the command thread (1..99; 0 = normal scheduling), with the process's
   /// memory locked (mlockall). When the system refuses either (no CAP_SYS_NICE / rtprio or
   /// memlock limit, docs/robot.md) the node warns and runs without it.
@@ -168,10 +177,11 @@ struct ControlNodeConfig {
   /// With robot.lockstep: the stamp of every proposals message, echoed (std_msgs/Header) once
   /// it is in the node's inbox, so the sim node can hold its clock until then.
   std::string proposals_ack_topic = "/clearbag/lockstep/proposals_received";
-  double max_proposal_age_s = 0.5;  ///< proposals older than this (since arrival) are ignored [s] (> 0)
+  double max_proposal_age_s =
+      0.5;  ///< proposals older than this (since arrival) are ignored [s] (> 0)
   /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and hold).
   std::string behaviour = "grasp";
-  double home_gain_1_s = 1.0;       ///< joint-space gain of the move to q_neutral [1/s] (> 0)
+  double home_gain_1_s = 1.0;  ///< joint-space gain of the move to q_neutral [1/s] (> 0)
   /// Grasp behaviour: perception ends this long after the first frame [s] (a forced decision),
   /// and the execution may take this long [s] (PipelineConfig::max_perceive_s, max_execute_s).
   double max_perceive_s = 10.05;
@@ -184,7 +194,7 @@ struct ControlNodeConfig {
   std::string collision_topic = "/robot/limb/right/collision_detection_state";
   /// A start needs a /robot/state saying enabled and clear; false only for stand-ins without it.
   bool require_robot_state = true;
-  bool exit_when_stopped = true;    ///< leave the node once the safe stop has been held
+  bool exit_when_stopped = true;  ///< leave the node once the safe stop has been held
   /// The robot cell (tool length, table, grasp plane, floor, lift, workspace box): parameters
   /// cell/preset (clearbag | paper), cell/file (a JSON cell file) and cell/<field>, over the
   /// shared /clearbag_cell namespace (load_robot_cell). Applied to `executor` before its own
@@ -202,11 +212,12 @@ struct ControlNodeConfig {
 
 /// clearbag_sim_node (the stand-in robot and camera).
 struct SimNodeConfig {
-  double joint_state_rate_hz = 100.0;  ///< [Hz] (> 0), Sawyer's default
-  double camera_rate_hz = 30.0;        ///< [Hz] (> 0), the RealSense rate used in the paper
+  double joint_state_rate_hz = 100.0;    ///< [Hz] (> 0), Sawyer's default
+  double camera_rate_hz = 30.0;          ///< [Hz] (> 0), the RealSense rate used in the paper
   int width_px = 1280, height_px = 720;  ///< camera image size [px]
-  double command_timeout_s = 0.2;  ///< stop integrating when commands stop for this long [s], as Sawyer
-  int seed = 0;                    ///< scene seed
+  double command_timeout_s =
+      0.2;       ///< stop integrating when commands stop for this long [s], as Sawyer
+  int seed = 0;  ///< scene seed
   std::string color_topic = "/camera/color/image_raw";
   std::string depth_topic = "/camera/aligned_depth_to_color/image_raw";  ///< registered to colour
   std::string info_topic = "/camera/color/camera_info";
@@ -219,7 +230,8 @@ struct SimNodeConfig {
   /// proposals_ack_topic, and after a joint state until the command cycle with its stamp came.
   bool lockstep = false;
   double lockstep_timeout_s = 10.0;  ///< longest wait for an echo or a command [s wall] (> 0)
-  std::string lockstep_frame_time_topic = "/clearbag/lockstep/frame_time";  ///< std_msgs/Float64 before each frame
+  std::string lockstep_frame_time_topic =
+      "/clearbag/lockstep/frame_time";  ///< std_msgs/Float64 before each frame
   std::string proposals_ack_topic = "/clearbag/lockstep/proposals_received";
 
   void validate() const;
@@ -238,7 +250,8 @@ void scale_executor_speeds(control::ExecutorConfig& executor, double velocity_sc
 
 /// Readers: each field from the parameter of the same name in nh's namespace (nested structs in
 /// sub-namespaces: camera/, camera_model/, robot/, robot/guard/), keeping the default when the
-/// parameter is absent, then validate(). A parameter of the wrong type throws ConfigError naming it.
+/// parameter is absent, then validate(). A parameter of the wrong type throws ConfigError naming
+/// it.
 VisionNodeConfig load_vision_node_config(const ::ros::NodeHandle& nh);
 ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh);
 SimNodeConfig load_sim_node_config(const ::ros::NodeHandle& nh);

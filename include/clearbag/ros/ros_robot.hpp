@@ -16,8 +16,8 @@
 #include <optional>
 #include <string>
 
-#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/robot.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/command_guard.hpp"
 #include "clearbag/ros/ros_config.hpp"
 
@@ -25,11 +25,12 @@ namespace clearbag::ros {
 
 /// Counters and the latest guard status.
 struct RosRobotStats {
-  std::uint64_t cycles = 0;            ///< command thread cycles since enable()
-  std::uint64_t published = 0;         ///< JointCommand messages sent
-  std::uint64_t states_received = 0;   ///< joint state messages accepted
-  std::uint64_t states_rejected = 0;   ///< joint state messages rejected (NaN, missing joints, sizes)
-  std::uint64_t late_cycles = 0;       ///< cycles that started late (caught up on, up to 5 periods)
+  std::uint64_t cycles = 0;           ///< command thread cycles since enable()
+  std::uint64_t published = 0;        ///< JointCommand messages sent
+  std::uint64_t states_received = 0;  ///< joint state messages accepted
+  std::uint64_t states_rejected =
+      0;                          ///< joint state messages rejected (NaN, missing joints, sizes)
+  std::uint64_t late_cycles = 0;  ///< cycles that started late (caught up on, up to 5 periods)
   GuardStatus status = GuardStatus::kNoCommand;  ///< of the latest cycle
 };
 

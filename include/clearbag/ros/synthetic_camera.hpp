@@ -11,10 +11,10 @@ namespace clearbag::ros {
 /// Settings of the synthetic camera the kinematic sim node publishes.
 struct SyntheticCameraConfig {
   int width_px = 1280, height_px = 720;  ///< [px] (>= 16)
-  double rate_hz = 30.0;    ///< stamps advance by 1 / rate_hz per frame [Hz]
-  double start_stamp_s = 0.0;  ///< stamp of the first frame [s]
-  double table_depth_m = 0.615;  ///< camera-to-table distance along the optical axis [m]
-  int seed = 0;             ///< places the blob
+  double rate_hz = 30.0;                 ///< stamps advance by 1 / rate_hz per frame [Hz]
+  double start_stamp_s = 0.0;            ///< stamp of the first frame [s]
+  double table_depth_m = 0.615;          ///< camera-to-table distance along the optical axis [m]
+  int seed = 0;                          ///< places the blob
 };
 
 class SyntheticCamera final : public Camera {

@@ -28,8 +28,8 @@ struct RobotContacts {
 /// The geom ids robot_table_contacts needs, looked up by name once per model (mj_name2id is a
 /// search over the model's names: too slow for every 200 Hz control cycle). -1 where absent.
 struct RobotContactGeoms {
-  int table = -1;                   ///< the geom named "table"
-  int pads[4] = {-1, -1, -1, -1};   ///< pad_l, pad_r, sole_l, sole_r
+  int table = -1;                  ///< the geom named "table"
+  int pads[4] = {-1, -1, -1, -1};  ///< pad_l, pad_r, sole_l, sole_r
 };
 
 /// The ids of m's table and pad geoms (all -1 for a null model).
@@ -37,7 +37,8 @@ RobotContactGeoms robot_contact_geoms(const mjModel* m);
 
 /// The robot-table contacts in d's current contact list (after a step or mj_forward), with the
 /// geom ids from robot_contact_geoms(m). All zeros when the model has no table geom. Pure.
-RobotContacts robot_table_contacts(const mjModel* m, const mjData* d, const RobotContactGeoms& geoms);
+RobotContacts robot_table_contacts(const mjModel* m, const mjData* d,
+                                   const RobotContactGeoms& geoms);
 
 /// The same, looking the geoms up by name on every call. Returns all zeros for a model without a
 /// geom named "table". Pure: reads m and d only.

@@ -3,10 +3,10 @@
 ///
 /// MuJoCo 2.2.2's own handlers print to stdout (where `clearbag sim trial` writes its JSON record),
 /// append to MUJOCO_LOG.TXT in the working directory and, on a fatal error, print "Press Enter to
-/// exit ...", wait on stdin and call exit(1): a hang on a terminal, and the end of every worker of a
-/// sweep at once. install_mujoco_handlers() replaces both, once per process (World's constructor
-/// calls it): a fatal error throws MujocoError, a warning becomes one line on stderr. The World also
-/// counts MuJoCo's warnings in mjData and reports a warned step as unstable (WorldStatus).
+/// exit ...", wait on stdin and call exit(1): a hang on a terminal, and the end of every worker of
+/// a sweep at once. install_mujoco_handlers() replaces both, once per process (World's constructor
+/// calls it): a fatal error throws MujocoError, a warning becomes one line on stderr. The World
+/// also counts MuJoCo's warnings in mjData and reports a warned step as unstable (WorldStatus).
 
 #include <stdexcept>
 

@@ -3,7 +3,6 @@
 /// data set, then colour, highlight, edge and depth statistics.
 
 #include <opencv2/core.hpp>
-
 #include <string>
 #include <vector>
 
@@ -22,7 +21,8 @@ struct FrameSetStats {
   int frames = 0;
 };
 /// Throws InputError when the lists are empty or the sizes disagree.
-FrameSetStats frame_set_stats(const std::vector<cv::Mat>& color_bgr, const std::vector<cv::Mat>& depth_mm);
+FrameSetStats frame_set_stats(const std::vector<cv::Mat>& color_bgr,
+                              const std::vector<cv::Mat>& depth_mm);
 
 /// Bhattacharyya distance between two sets' HSV histograms (0 same, 1 disjoint).
 double hsv_bhattacharyya(const FrameSetStats& a, const FrameSetStats& b);
@@ -36,13 +36,14 @@ const char* colour_region_name(ColourRegion r);
 
 /// Statistics of one colour region over a set of 64x36 frames.
 struct RegionStats {
-  double share = 0;           ///< the region's pixels over all pixels
-  cv::Vec3d mean_bgr{0, 0, 0};  ///< mean colour [0, 255]
+  double share = 0;                              ///< the region's pixels over all pixels
+  cv::Vec3d mean_bgr{0, 0, 0};                   ///< mean colour [0, 255]
   double min_p10 = 0, min_p50 = 0, min_p90 = 0;  ///< percentiles of the smallest channel [0, 255]
-  double white_fraction = 0;  ///< region pixels whose smallest channel is >= 220
-  double edge_density = 0;    ///< Canny(100, 200) edge pixels (of the whole grey frame) in the region, per region pixel
-  double edge_share = 0;      ///< the region's edge pixels over all edge pixels
-  cv::Mat hsv_hist;           ///< normalised H x S histogram of the region's pixels (bins as FrameSetStats)
+  double white_fraction = 0;                     ///< region pixels whose smallest channel is >= 220
+  double edge_density =
+      0;  ///< Canny(100, 200) edge pixels (of the whole grey frame) in the region, per region pixel
+  double edge_share = 0;  ///< the region's edge pixels over all edge pixels
+  cv::Mat hsv_hist;  ///< normalised H x S histogram of the region's pixels (bins as FrameSetStats)
 };
 /// Per ColourRegion (indexed by its value). Throws InputError when the list is empty or a frame is
 /// not 8-bit BGR.
@@ -50,6 +51,7 @@ std::vector<RegionStats> region_stats(const std::vector<cv::Mat>& color_bgr);
 
 /// Side-by-side montage: a row of sim frames over a row of real frames, each scaled by `scale`
 /// (nearest neighbour).
-cv::Mat montage(const std::vector<cv::Mat>& sim, const std::vector<cv::Mat>& real, int per_row, int scale);
+cv::Mat montage(const std::vector<cv::Mat>& sim, const std::vector<cv::Mat>& real, int per_row,
+                int scale);
 
 }  // namespace clearbag::sim

@@ -9,7 +9,6 @@
 #include <cstdint>
 #include <string>
 
-
 namespace clearbag::sim {
 
 /// Fingertip pad material (paper: 'rubber' grips film, 'tape' is slippery).

@@ -1,8 +1,8 @@
 #pragma once
 /// What one grasp trial was and how it ended: the record written per trial to trials.jsonl.
 
-#include <nlohmann/json.hpp>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -43,22 +43,23 @@ struct TrialSpec {
 
 /// The order of records in reports: by planner, tips and bag names, then seed.
 inline auto spec_order(const TrialSpec& s) {
-  return std::make_tuple(s.planner, std::string(to_string(s.tips)), std::string(to_string(s.bag)), s.seed);
+  return std::make_tuple(s.planner, std::string(to_string(s.tips)), std::string(to_string(s.bag)),
+                         s.seed);
 }
 
 /// How a trial failed (kNone when it succeeded).
 enum class FailureMode {
   kNone,
-  kNoGraspFound,          ///< the planner or de-noiser never produced a grasp
-  kMissed,                ///< fingers closed on nothing
-  kSlippedWhileClosing,   ///< film was between the fingers but squeezed out before the lift
-  kSlippedWhileLifting,   ///< film held at closure, lost during the lift or hold
-  kBallOnly,              ///< the pads hold the ball through the film and no film is caught (the
-                          ///< bag may hang around the ball: docs/design/ball_rule.md)
-  kCollision,             ///< the arm or gripper hit the table or itself
-  kJointLimit,            ///< the controller stopped at a joint limit
-  kTimeout,               ///< a phase of the executor ran out of time
-  kUnstable,              ///< the simulation diverged (warning, NaN, runaway velocity)
+  kNoGraspFound,         ///< the planner or de-noiser never produced a grasp
+  kMissed,               ///< fingers closed on nothing
+  kSlippedWhileClosing,  ///< film was between the fingers but squeezed out before the lift
+  kSlippedWhileLifting,  ///< film held at closure, lost during the lift or hold
+  kBallOnly,             ///< the pads hold the ball through the film and no film is caught (the
+                         ///< bag may hang around the ball: docs/design/ball_rule.md)
+  kCollision,            ///< the arm or gripper hit the table or itself
+  kJointLimit,           ///< the controller stopped at a joint limit
+  kTimeout,              ///< a phase of the executor ran out of time
+  kUnstable,             ///< the simulation diverged (warning, NaN, runaway velocity)
 };
 
 const char* to_string(FailureMode m);
@@ -71,10 +72,11 @@ struct TrialOutcome {
   bool success = false;
   FailureMode failure = FailureMode::kNone;
   std::optional<GraspPose> grasp;  ///< the de-noised grasp that was executed, in W
-  double decide_time_s = 0.0;      ///< sim time from the first frame to the de-noiser's decision [s]
-  std::string landed_on;           ///< ground truth at the grasp point: crease, edge, flat, ball, off_bag
-  double wall_time_s = 0.0;        ///< wall-clock cost of the trial [s]
-  nlohmann::json details = nlohmann::json::object();  ///< anything else worth keeping (ridge height, ...)
+  double decide_time_s = 0.0;  ///< sim time from the first frame to the de-noiser's decision [s]
+  std::string landed_on;     ///< ground truth at the grasp point: crease, edge, flat, ball, off_bag
+  double wall_time_s = 0.0;  ///< wall-clock cost of the trial [s]
+  nlohmann::json details =
+      nlohmann::json::object();  ///< anything else worth keeping (ridge height, ...)
 };
 
 nlohmann::json to_json(const TrialOutcome& o);

@@ -22,11 +22,11 @@ Interval wilson_interval(int successes, int trials, double z = 1.959963984540054
 /// so that a diverging simulation never counts silently as a failed grasp.
 struct CellSummary {
   std::string planner, tips, bag;
-  int trials = 0;     ///< valid (not unstable) trials
+  int trials = 0;  ///< valid (not unstable) trials
   int successes = 0;
   int unstable = 0;
-  double rate = 0.0;  ///< successes / trials (0 when trials = 0)
-  Interval ci;        ///< Wilson 95 %
+  double rate = 0.0;                         ///< successes / trials (0 when trials = 0)
+  Interval ci;                               ///< Wilson 95 %
   std::map<std::string, int> failure_modes;  ///< by to_string(FailureMode), successes excluded
 };
 

@@ -18,11 +18,11 @@ struct SweepConfig {
   std::vector<std::string> planners{"classical"};
   std::vector<Tips> tips{Tips::kRubber, Tips::kTape};
   std::vector<Bag> bags{Bag::kFlat, Bag::kCrumpled};
-  int trials_per_cell = 10;   ///< seeds first_seed .. first_seed + n - 1, the same in every cell
+  int trials_per_cell = 10;  ///< seeds first_seed .. first_seed + n - 1, the same in every cell
   std::uint64_t first_seed = 0;
   Fidelity fidelity = Fidelity::kPinch;
-  int jobs = 1;               ///< worker threads (each worker owns its own simulator state)
-  int shard_index = 0;        ///< run only specs whose index % shard_count == shard_index
+  int jobs = 1;         ///< worker threads (each worker owns its own simulator state)
+  int shard_index = 0;  ///< run only specs whose index % shard_count == shard_index
   int shard_count = 1;
   std::string out_dir = "out/sweep";
   bool progress = true;  ///< progress bar on stderr

@@ -38,9 +38,9 @@
 
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
-#include <string>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "clearbag/io/grasp_planner.hpp"
@@ -50,28 +50,29 @@ namespace clearbag::vision {
 
 /// Settings of the border planner. validate() throws ConfigError naming the field.
 struct BorderConfig {
-  int work_width_px = 640;          ///< the frame is reduced by an integer factor to at most this width
-  int mat_hue_min = 35;             ///< the mat's hue is searched in [min, max] (OpenCV H, 0..179)
+  int work_width_px = 640;  ///< the frame is reduced by an integer factor to at most this width
+  int mat_hue_min = 35;     ///< the mat's hue is searched in [min, max] (OpenCV H, 0..179)
   int mat_hue_max = 100;
-  int mat_hue_tolerance = 12;       ///< mat pixels lie within this of the mat's hue [H units]
-  int mat_min_saturation = 70;      ///< ... and have at least this saturation (film is pale) [0..255]
-  int mat_min_value = 20;           ///< ... and this value (shadowed mat counts) [0..255]
-  int film_min_value = 70;          ///< darker non-mat pixels (the arm, the gripper) are not film
-  double close_m = 0.006;           ///< closing of the film mask (bridges thin gaps) [m]
-  double open_m = 0.003;            ///< opening of the film mask (drops speckle) [m]
-  double min_bag_area_m2 = 0.003;   ///< a bag region covers at least this much table [m^2]
-  double sample_step_m = 0.005;     ///< contour samples every this much arc length [m]
-  double chord_m = 0.025;           ///< half-length of the tangent chord [m]
+  int mat_hue_tolerance = 12;   ///< mat pixels lie within this of the mat's hue [H units]
+  int mat_min_saturation = 70;  ///< ... and have at least this saturation (film is pale) [0..255]
+  int mat_min_value = 20;       ///< ... and this value (shadowed mat counts) [0..255]
+  int film_min_value = 70;      ///< darker non-mat pixels (the arm, the gripper) are not film
+  double close_m = 0.006;       ///< closing of the film mask (bridges thin gaps) [m]
+  double open_m = 0.003;        ///< opening of the film mask (drops speckle) [m]
+  double min_bag_area_m2 = 0.003;  ///< a bag region covers at least this much table [m^2]
+  double sample_step_m = 0.005;    ///< contour samples every this much arc length [m]
+  double chord_m = 0.025;          ///< half-length of the tangent chord [m]
   /// Grasp point this far inside the outline [m]. The outline is the seal's centre line (the film
   /// ends at the seal); the pad faces catch the seal bead only within a few millimetres of the
   /// closing plane, so the aim is on it, a little inside.
   double inset_m = 0.002;
   double corner_clearance_m = 0.04;  ///< full score this far (along the outline) from a corner [m]
   double bent_straightness = 0.97;   ///< samples less straight than this count as corners
-  double ball_distance_m = 0.06;    ///< border points nearer the ball than this score less [m]
-  double ball_clearance_m = 0.035;  ///< border points nearer the ball centre than this are dropped [m]
-  double min_separation_m = 0.03;   ///< between kept proposals [m]
-  int max_proposals = 5;            ///< length of the ranked list (>= 1)
+  double ball_distance_m = 0.06;     ///< border points nearer the ball than this score less [m]
+  double ball_clearance_m =
+      0.035;  ///< border points nearer the ball centre than this are dropped [m]
+  double min_separation_m = 0.03;  ///< between kept proposals [m]
+  int max_proposals = 5;           ///< length of the ranked list (>= 1)
   /// With depth and a camera model, each proposal is mapped through the median depth of the valid
   /// readings within +-depth_window_m of it (the surface under a tilted camera's ray, not the
   /// grasp plane 1 cm above it) when there are at least depth_min_samples; else on the plane.
@@ -101,17 +102,17 @@ struct BorderConfig {
   /// film along it (one layer each side, no crinkle: the mat shows through), so the film just
   /// inside the outline is darker than the hazy film deeper in; where the outline is a fold of
   /// the bag or a raised layer (the seal folded over or under it), the film is hazy to its edge.
-  double rim_band_m = 0.005;        ///< the rim band: [0, this] inside the outline [m]
-  double body_band_min_m = 0.012;   ///< the body band: [min, max] inside the outline [m]
+  double rim_band_m = 0.005;       ///< the rim band: [0, this] inside the outline [m]
+  double body_band_min_m = 0.012;  ///< the body band: [min, max] inside the outline [m]
   double body_band_max_m = 0.024;
   /// Clarity at which a candidate keeps its full score; below, the score falls linearly to
   /// clarity_floor at clarity 0 (and stays there for negative clarity). 0 = off [-].
   double clarity_full = 0.4;
-  double clarity_floor = 0.1;       ///< (0, 1]
+  double clarity_floor = 0.1;  ///< (0, 1]
   /// Below this brightness of the body film over the mat, the clarity is not measured (term 1)
   /// [HSV V units, 0..255].
   double clarity_min_contrast = 15.0;
-  ClassicalConfig classical;        ///< ball HSV range and the pixel scale (reference px per m)
+  ClassicalConfig classical;  ///< ball HSV range and the pixel scale (reference px per m)
   void validate() const;
 };
 
@@ -131,9 +132,10 @@ BorderConfig load_border_config(const std::string& path);
 /// to the outline (a fold, a raised layer), up to 0.65 where the rim is clear (the renderer's
 /// flange). Film pixels only (`film` mask), ball pixels skipped. NaN when either band has fewer
 /// than max(2, half_samples) pixels or the body is less than clarity_min_contrast above the mat.
-double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ball, const cv::Point2d& p,
-                      const cv::Point2d& tangent, const cv::Point2d& inward, int half_samples, double step_px,
-                      double px_per_m, double mat_value, const BorderConfig& config);
+double flange_clarity(const cv::Mat& hsv, const cv::Mat& film, const cv::Mat& ball,
+                      const cv::Point2d& p, const cv::Point2d& tangent, const cv::Point2d& inward,
+                      int half_samples, double step_px, double px_per_m, double mat_value,
+                      const BorderConfig& config);
 /// The score factor for a clarity: 1 when NaN or clarity >= clarity_full (or clarity_full = 0),
 /// clarity_floor at clarity <= 0, linear between.
 double clarity_term(double clarity, const BorderConfig& config);

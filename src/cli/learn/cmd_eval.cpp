@@ -108,8 +108,9 @@ void run_cross_validation(const EvalFlags& f) {
   auto log = [](const std::string& s) { std::cerr << s << "\n"; };
   const std::vector<double> sigmas = parse_numbers("--sigmas", f.sigmas);
   const std::vector<double> snaps = parse_numbers("--snaps", f.snaps);
-  const auto r = learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log,
-                                       learn::CrossValidationSearch{sigmas, snaps, f.ensemble, f.hedges});
+  const auto r =
+      learn::cross_validate(sessions, f.cross_validate, c, make_classical_baseline, log,
+                            learn::CrossValidationSearch{sigmas, snaps, f.ensemble, f.hedges});
   if (f.json_out) {
     json j;
     j["folds_k"] = f.cross_validate;
@@ -302,8 +303,7 @@ void add_eval_command(CLI::App& app) {
     if (!f->rank.empty()) mc.rank = learn::parse_ranking(f->rank);
     if (!f->angle.empty()) mc.angle_source = learn::parse_angle_source(f->angle);
     if (f->peak_distance > 0) mc.peak_min_distance_px = f->peak_distance;
-    if (f->flips && f->no_test_flips)
-      throw InputError("--flips and --no-test-flips contradict");
+    if (f->flips && f->no_test_flips) throw InputError("--flips and --no-test-flips contradict");
     if (f->flips) mc.test_time_flips = true;
     if (f->no_test_flips) mc.test_time_flips = false;
     if (f->snap >= 0) mc.snap_to_edge_px = f->snap;

@@ -117,12 +117,11 @@ void add_train_command(CLI::App& app) {
         f->val_sessions.empty() ? std::vector<int>{} : parse_sessions(f->val_sessions, f->data);
     auto train_idx = parse_sessions(f->sessions, f->data);
     if (f->sessions == "all")
-      train_idx.erase(std::remove_if(train_idx.begin(), train_idx.end(),
-                                     [&](int k) {
-                                       return std::find(val_idx.begin(), val_idx.end(), k) !=
-                                              val_idx.end();
-                                     }),
-                      train_idx.end());
+      train_idx.erase(
+          std::remove_if(
+              train_idx.begin(), train_idx.end(),
+              [&](int k) { return std::find(val_idx.begin(), val_idx.end(), k) != val_idx.end(); }),
+          train_idx.end());
     if (train_idx.empty()) throw InputError("--sessions " + f->sessions + ": no training sessions");
     for (int k : val_idx)
       for (int t : train_idx)

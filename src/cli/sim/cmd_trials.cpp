@@ -1,11 +1,10 @@
 // clearbag sim trial | sweep | merge | dataset: closed-loop grasp trials in the simulated world.
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -13,18 +12,18 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/fnv1a.hpp"
 #include "clearbag/core/progress.hpp"
+#include "clearbag/planners/planner_registry.hpp"
 #include "clearbag/trials/sim_dataset.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 #include "clearbag/trials/sweep.hpp"
 #include "commands.hpp"
-#include "clearbag/planners/planner_registry.hpp"
 #include "sim/cluster_cli.hpp"
 #include "sim/sim_cli.hpp"
 
 namespace clearbag::cli {
 
-using planners::PlannerOptions;
 using planners::make_planner;
+using planners::PlannerOptions;
 
 namespace {
 
@@ -53,60 +52,73 @@ struct SimOptions {
   std::string cache = "out/sim_cache";  ///< "" settles afresh; sweeps default to <out>/sim_cache
   CLI::Option* cache_option = nullptr;
   bool no_early = false;
-  bool no_reachability = false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
-  std::string planner_config;  ///< --planner-config: a planner's JSON config (docs/vision.md)
-  std::string model;           ///< --model: the learned planner's model file ("" = its default)
-  bool profile_steps = false;  ///< --profile-steps: details.step_profile per executor phase
-  WorldOptions world;  ///< bag size, h_min scale, solver numerics (sim_cli.hpp)
-  double lift_duration_s = -1;        ///< --lift-duration-s (comparisons; default the executor's)
-  double descend_duration_s = -1;     ///< --descend-duration-s (comparisons; default the executor's)
-  double max_angular_speed_rad_s = -1;  ///< --max-angular-speed (comparisons; default the executor's)
-  double max_linear_speed_m_s = -1;   ///< --max-linear-speed (comparisons; default the executor's)
+  bool no_reachability =
+      false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
+  std::string planner_config;      ///< --planner-config: a planner's JSON config (docs/vision.md)
+  std::string model;               ///< --model: the learned planner's model file ("" = its default)
+  bool profile_steps = false;      ///< --profile-steps: details.step_profile per executor phase
+  WorldOptions world;              ///< bag size, h_min scale, solver numerics (sim_cli.hpp)
+  double lift_duration_s = -1;     ///< --lift-duration-s (comparisons; default the executor's)
+  double descend_duration_s = -1;  ///< --descend-duration-s (comparisons; default the executor's)
+  double max_angular_speed_rad_s =
+      -1;                            ///< --max-angular-speed (comparisons; default the executor's)
+  double max_linear_speed_m_s = -1;  ///< --max-linear-speed (comparisons; default the executor's)
   /// --turn-before-carrying / --no-turn-before-carrying: ExecutorConfig::turn_before_carrying
   bool turn_before_carrying = control::ExecutorConfig{}.turn_before_carrying;
 };
 
 void add_model_option(CLI::App* cmd, std::string& model) {
   cmd->add_option("--model", model,
-                  "Model file of the learned planner (clearbag train --out; default: its default model, docs/learn.md)")
+                  "Model file of the learned planner (clearbag train --out; default: its default "
+                  "model, docs/learn.md)")
       ->check(CLI::ExistingFile);
 }
 
 void add_sim_options(CLI::App* cmd, SimOptions& o) {
-  cmd->add_option("--fidelity", o.fidelity, "pinch (default: settled-bag frames, arm placed at the pre-grasp by IK) "
-                                            "or full (whole loop: camera stream, arm from q_neutral)")
+  cmd->add_option("--fidelity", o.fidelity,
+                  "pinch (default: settled-bag frames, arm placed at the pre-grasp by IK) "
+                  "or full (whole loop: camera stream, arm from q_neutral)")
       ->check(CLI::IsMember({"pinch", "full"}));
-  o.cache_option = cmd->add_option(
-      "--cache", o.cache,
-      "Folder for settled bag states (default out/sim_cache; sweeps: <out>/sim_cache; '' settles every trial "
-      "afresh). A cached state steps exactly like the fresh one (docs/trials.md)");
-  cmd->add_flag("--no-early", o.no_early, "De-noiser waits for the whole 10 s window (the paper's rule)");
+  o.cache_option =
+      cmd->add_option("--cache", o.cache,
+                      "Folder for settled bag states (default out/sim_cache; sweeps: "
+                      "<out>/sim_cache; '' settles every trial "
+                      "afresh). A cached state steps exactly like the fresh one (docs/trials.md)");
+  cmd->add_flag("--no-early", o.no_early,
+                "De-noiser waits for the whole 10 s window (the paper's rule)");
   cmd->add_flag("--no-reachability-check", o.no_reachability,
-                "Execute the de-noiser's decision as it is (default: a kinematic dry run of the executor first, and the "
+                "Execute the de-noiser's decision as it is (default: a kinematic dry run of the "
+                "executor first, and the "
                 "next cluster when the arm would not carry it through; docs/trials.md)");
-  cmd->add_option("--planner-config", o.planner_config,
-                  "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
+  cmd->add_option(
+      "--planner-config", o.planner_config,
+      "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
   add_model_option(cmd, o.model);
   cmd->add_flag("--profile-steps", o.profile_steps,
-                "Profile the execution per executor phase into details.step_profile (MuJoCo's timers, thread CPU, "
+                "Profile the execution per executor phase into details.step_profile (MuJoCo's "
+                "timers, thread CPU, "
                 "contacts, constraint rows, solver iterations; the physics is unchanged)");
   add_world_options(cmd, o.world, kAllWorldOptions);
   cmd->add_option("--lift-duration-s", o.lift_duration_s,
-                  "ExecutorConfig::lift_duration_s: the lift's cubic (longer where the 0.15 m/s peak-speed cap needs "
+                  "ExecutorConfig::lift_duration_s: the lift's cubic (longer where the 0.15 m/s "
+                  "peak-speed cap needs "
                   "it; default 5.5 s)")
       ->check(CLI::Range(0.5, 60.0));
   cmd->add_option("--descend-duration-s", o.descend_duration_s,
                   "ExecutorConfig::descend_duration_s: pre-grasp to grasp (default 2 s)")
       ->check(CLI::Range(0.5, 60.0));
-  cmd->add_option("--max-angular-speed", o.max_angular_speed_rad_s,
-                  "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.45)")
+  cmd->add_option(
+         "--max-angular-speed", o.max_angular_speed_rad_s,
+         "ExecutorConfig::max_angular_speed_rad_s: a move's peak yaw rate [rad/s] (default 0.45)")
       ->check(CLI::Range(0.05, 2.0));
   cmd->add_option("--max-linear-speed", o.max_linear_speed_m_s,
                   "ExecutorConfig::max_linear_speed_m_s: a move's peak speed [m/s] (default 0.15)")
       ->check(CLI::Range(0.02, 1.0));
   cmd->add_flag("--turn-before-carrying,!--no-turn-before-carrying", o.turn_before_carrying,
-                "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift at most a quarter "
-                "turn (default on; off: the half turn nearest the arm's start; docs/design/episode_speed.md)");
+                "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift "
+                "at most a quarter "
+                "turn (default on; off: the half turn nearest the arm's start; "
+                "docs/design/episode_speed.md)");
 }
 
 trials::SimTrialConfig make_config(const SimOptions& o) {
@@ -117,7 +129,8 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
   c.profile_steps = o.profile_steps;
   if (o.lift_duration_s > 0) c.loop.executor.lift_duration_s = o.lift_duration_s;
   if (o.descend_duration_s > 0) c.loop.executor.descend_duration_s = o.descend_duration_s;
-  if (o.max_angular_speed_rad_s > 0) c.loop.executor.max_angular_speed_rad_s = o.max_angular_speed_rad_s;
+  if (o.max_angular_speed_rad_s > 0)
+    c.loop.executor.max_angular_speed_rad_s = o.max_angular_speed_rad_s;
   if (o.max_linear_speed_m_s > 0) c.loop.executor.max_linear_speed_m_s = o.max_linear_speed_m_s;
   c.loop.executor.turn_before_carrying = o.turn_before_carrying;
   apply_world_options(o.world, c.world);
@@ -126,7 +139,8 @@ trials::SimTrialConfig make_config(const SimOptions& o) {
 
 /// Planners by name; `config_path` (--planner-config) is given to every planner of the run, and
 /// `model_path` (--model) to the learned planner only, so that one matrix can hold both kinds.
-trials::PlannerFactory cli_planners(const std::string& config_path = "", const std::string& model_path = "") {
+trials::PlannerFactory cli_planners(const std::string& config_path = "",
+                                    const std::string& model_path = "") {
   return [config_path, model_path](const std::string& name) {
     PlannerOptions po;
     po.name = name;
@@ -142,7 +156,8 @@ void check_planners(const std::vector<std::string>& names, const std::string& co
                     const std::string& model_path = "") {
   for (const auto& n : names) cli_planners(config_path, model_path)(n);
   if (!model_path.empty() && std::find(names.begin(), names.end(), kLearnedPlanner) == names.end())
-    throw InputError("--model " + model_path + ": only the learned planner reads a model, and this run has none");
+    throw InputError("--model " + model_path +
+                     ": only the learned planner reads a model, and this run has none");
 }
 
 /// FNV-1a (64 bit) of a file's bytes, in hex: which weights a sweep ran with, so that a resume
@@ -161,18 +176,18 @@ std::string file_fingerprint(const std::string& path) {
 
 nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& c) {
   nlohmann::json r = {{"fidelity", o.fidelity},
-          {"cache", o.cache},
-          {"planner_config", o.planner_config},
-          {"h_min_m", c.world.capture.h_min_m},
-          {"h_min_scale", o.world.h_min_scale},
-          {"early_decision", c.loop.denoiser.early_decision},
-          {"prefer_reachable", c.loop.reachability.enabled},
-          {"window_s", c.loop.denoiser.window_s},
-          {"frame_rate_hz", c.loop.frame_rate_hz},
-          {"pinch_renders", c.pinch_renders},
-          {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
+                      {"cache", o.cache},
+                      {"planner_config", o.planner_config},
+                      {"h_min_m", c.world.capture.h_min_m},
+                      {"h_min_scale", o.world.h_min_scale},
+                      {"early_decision", c.loop.denoiser.early_decision},
+                      {"prefer_reachable", c.loop.reachability.enabled},
+                      {"window_s", c.loop.denoiser.window_s},
+                      {"frame_rate_hz", c.loop.frame_rate_hz},
+                      {"pinch_renders", c.pinch_renders},
+                      {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
   if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
-  if (!o.model.empty()) {  // only when given, as profile_steps
+  if (!o.model.empty()) {                          // only when given, as profile_steps
     r["model"] = o.model;
     r["model_fnv1a"] = file_fingerprint(o.model);
   }
@@ -186,14 +201,16 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
                           {"turn_before_carrying", ex.turn_before_carrying}};
   record_world_options(o.world, c.world, r);
   // After record_world_options, whose key holds the option as given (0 = the settling step).
-  r["episode_timestep_s"] = c.world.episode_timestep_s > 0 ? c.world.episode_timestep_s : c.world.timestep_s;
+  r["episode_timestep_s"] =
+      c.world.episode_timestep_s > 0 ? c.world.episode_timestep_s : c.world.timestep_s;
   return r;
 }
 
 void add_trial(CLI::App& sim) {
-  auto* cmd = sim.add_subcommand(
-      "trial", "One closed-loop grasp trial; prints the outcome record (JSON). Exit 0 success, 1 no grasp found, "
-               "3 the grasp failed (or the simulation went unstable)");
+  auto* cmd = sim.add_subcommand("trial",
+                                 "One closed-loop grasp trial; prints the outcome record (JSON). "
+                                 "Exit 0 success, 1 no grasp found, "
+                                 "3 the grasp failed (or the simulation went unstable)");
   struct Opts {
     std::string planner = "classical", tips = "tape", bag = "crumpled", record;
     std::uint64_t seed = 0;
@@ -204,22 +221,27 @@ void add_trial(CLI::App& sim) {
   cmd->add_option("--tips", o->tips, "rubber or tape")->check(CLI::IsMember({"rubber", "tape"}));
   cmd->add_option("--bag", o->bag, "flat or crumpled")->check(CLI::IsMember({"flat", "crumpled"}));
   cmd->add_option("--seed", o->seed, "Seed: bag state and sensor noise");
-  cmd->add_option("--record", o->record,
-                  "Write frame.png, overlay.png, clusters.png, strip.png, grasp.avi and outcome.json here");
+  cmd->add_option(
+      "--record", o->record,
+      "Write frame.png, overlay.png, clusters.png, strip.png, grasp.avi and outcome.json here");
   add_sim_options(cmd, o->sim);
   cmd->callback([o] {
     check_planners({o->planner}, o->sim.planner_config, o->sim.model);
     const auto config = make_config(o->sim);
     // Parsed once here: the spec holds enums.
-    const trials::TrialSpec spec{o->planner, trials::parse_tips(o->tips, "--tips"), trials::parse_bag(o->bag, "--bag"),
-                                 o->seed, trials::parse_fidelity(o->sim.fidelity, "--fidelity")};
+    const trials::TrialSpec spec{o->planner, trials::parse_tips(o->tips, "--tips"),
+                                 trials::parse_bag(o->bag, "--bag"), o->seed,
+                                 trials::parse_fidelity(o->sim.fidelity, "--fidelity")};
     trials::TrialRecording rec;
     rec.dir = o->record;
-    const auto out = trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config, o->sim.model), rec);
+    const auto out =
+        trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config, o->sim.model), rec);
     auto j = trials::to_json(out);
     j["config"] = config_record(o->sim, config);
     std::cout << j.dump(2) << "\n";
-    exit_code() = out.success ? kExitOk : out.failure == trials::FailureMode::kNoGraspFound ? kExitNoGrasp : kExitFailure;
+    exit_code() = out.success                                         ? kExitOk
+                  : out.failure == trials::FailureMode::kNoGraspFound ? kExitNoGrasp
+                                                                      : kExitFailure;
   });
 }
 
@@ -247,10 +269,11 @@ void check_resume_config(const fs::path& config_path, const nlohmann::json& now)
     std::ifstream in(config_path.string());
     before = nlohmann::json::parse(in);
   } catch (const std::exception& e) {
-    throw InputError(config_path.string() + ": not a sweep config (" + e.what() + "); use another --out");
+    throw InputError(config_path.string() + ": not a sweep config (" + e.what() +
+                     "); use another --out");
   }
-  static const std::set<std::string> matrix = {"planners", "tips", "bags", "n", "first_seed", "shard", "cache",
-                                               "profile_steps"};
+  static const std::set<std::string> matrix = {"planners",   "tips",  "bags",  "n",
+                                               "first_seed", "shard", "cache", "profile_steps"};
   std::set<std::string> keys;
   for (const auto& [k, v] : before.items()) keys.insert(k);
   for (const auto& [k, v] : now.items()) keys.insert(k);
@@ -259,15 +282,16 @@ void check_resume_config(const fs::path& config_path, const nlohmann::json& now)
     const auto a = before.contains(k) ? before[k].dump() : std::string("(unset)");
     const auto b = now.contains(k) ? now[k].dump() : std::string("(unset)");
     if (a != b)
-      throw InputError(config_path.string() + ": the trials there were made with " + k + " = " + a + ", this run has " +
-                       b + "; resuming would mix them: use another --out");
+      throw InputError(config_path.string() + ": the trials there were made with " + k + " = " + a +
+                       ", this run has " + b + "; resuming would mix them: use another --out");
   }
 }
 
 void add_sweep(CLI::App& sim) {
   auto* cmd = sim.add_subcommand(
-      "sweep", "The results matrix planners x tips x bags x N seeds: parallel, resumable, shardable. Writes "
-               "trials.jsonl, summary.json, summary.md, chart.png and config.json into --out");
+      "sweep",
+      "The results matrix planners x tips x bags x N seeds: parallel, resumable, shardable. Writes "
+      "trials.jsonl, summary.json, summary.md, chart.png and config.json into --out");
   struct Opts {
     std::string planners = "classical", tips = "rubber,tape", bags = "flat,crumpled", shard = "0/1",
                 out = "out/sweep";
@@ -282,8 +306,10 @@ void add_sweep(CLI::App& sim) {
   cmd->add_option("--tips", o->tips, "Comma-separated: rubber, tape");
   cmd->add_option("--bag,--bags", o->bags, "Comma-separated: flat, crumpled");
   cmd->add_option("-n", o->n, "Trials (seeds) per cell")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--first-seed", o->first_seed, "First seed (seeds first .. first + n - 1 in every cell)");
-  cmd->add_option("--jobs", o->jobs, "Worker threads (each with its own MuJoCo world)")->check(CLI::Range(1, 256));
+  cmd->add_option("--first-seed", o->first_seed,
+                  "First seed (seeds first .. first + n - 1 in every cell)");
+  cmd->add_option("--jobs", o->jobs, "Worker threads (each with its own MuJoCo world)")
+      ->check(CLI::Range(1, 256));
   cmd->add_option("--shard", o->shard, "i/n: run only the trials whose matrix index % n == i");
   cmd->add_option("--out", o->out, "Output folder (a rerun resumes: finished trials are kept)");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
@@ -293,9 +319,11 @@ void add_sweep(CLI::App& sim) {
     trials::SweepConfig sc;
     sc.planners = split_list(o->planners, "--planners");
     sc.tips.clear();
-    for (const auto& t : split_list(o->tips, "--tips")) sc.tips.push_back(trials::parse_tips(t, "--tips"));
+    for (const auto& t : split_list(o->tips, "--tips"))
+      sc.tips.push_back(trials::parse_tips(t, "--tips"));
     sc.bags.clear();
-    for (const auto& b : split_list(o->bags, "--bag")) sc.bags.push_back(trials::parse_bag(b, "--bag"));
+    for (const auto& b : split_list(o->bags, "--bag"))
+      sc.bags.push_back(trials::parse_bag(b, "--bag"));
     sc.trials_per_cell = o->n;
     sc.first_seed = o->first_seed;
     sc.fidelity = trials::parse_fidelity(o->sim.fidelity, "--fidelity");
@@ -304,7 +332,8 @@ void add_sweep(CLI::App& sim) {
       throw InputError("--shard " + o->shard + ": expected i/n, e.g. 0/4");
     sc.out_dir = o->out;
     if (o->sim.cache_option && o->sim.cache_option->count() == 0)
-      o->sim.cache = (fs::path(o->out) / "sim_cache").string();  // settled states beside the results
+      o->sim.cache =
+          (fs::path(o->out) / "sim_cache").string();  // settled states beside the results
     sc.progress = !o->quiet;
     sc.validate();
     check_planners(sc.planners, o->sim.planner_config, o->sim.model);
@@ -320,7 +349,9 @@ void add_sweep(CLI::App& sim) {
     check_resume_config(fs::path(sc.out_dir) / "config.json", rec);
     write_file_atomically((fs::path(sc.out_dir) / "config.json").string(), rec.dump(2) + "\n");
     if (o->slurm.on) return submit_sweep_to_slurm(o->slurm, sc, o->sim.cache);
-    const auto all = trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config, o->sim.model)));
+    const auto all = trials::run_sweep(
+        sc,
+        trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config, o->sim.model)));
     std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());
     std::cout << md.rdbuf();
     std::cout << all.size() << " trials in " << sc.out_dir << "\n";
@@ -328,13 +359,15 @@ void add_sweep(CLI::App& sim) {
 }
 
 void add_merge(CLI::App& sim) {
-  auto* cmd = sim.add_subcommand("merge", "Join the trials.jsonl of sweep folders (shards) and write the reports");
+  auto* cmd = sim.add_subcommand(
+      "merge", "Join the trials.jsonl of sweep folders (shards) and write the reports");
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>("out/sweep_merged");
   auto expect = std::make_shared<int>(0);
   cmd->add_option("dirs", *dirs, "Sweep folders")->required();
   cmd->add_option("--out", *out, "Output folder (default out/sweep_merged)");
-  cmd->add_option("--expect", *expect, "Exit 3 (after writing) unless the merge holds this many trials")
+  cmd->add_option("--expect", *expect,
+                  "Exit 3 (after writing) unless the merge holds this many trials")
       ->check(CLI::Range(0, 100000000));
   cmd->callback([dirs, out, expect] {
     const auto all = trials::merge_sweeps(*dirs, *out);
@@ -351,8 +384,10 @@ void add_merge(CLI::App& sim) {
 
 void add_dataset(CLI::App& sim) {
   auto* cmd = sim.add_subcommand(
-      "dataset", "Training data in the paper's npy format (64x36 data frames) with sim-verified labels: candidates "
-                 "tried from the saved settled state, the successful ones ranked (labels_K.json); resumable");
+      "dataset",
+      "Training data in the paper's npy format (64x36 data frames) with sim-verified labels: "
+      "candidates "
+      "tried from the saved settled state, the successful ones ranked (labels_K.json); resumable");
   auto c = std::make_shared<trials::DatasetConfig>();
   auto model = std::make_shared<std::string>();
   auto shard = std::make_shared<std::string>("0/1");
@@ -360,19 +395,23 @@ void add_dataset(CLI::App& sim) {
   auto slurm = std::make_shared<SlurmCli>();
   auto world = std::make_shared<WorldOptions>();
   cmd->add_option("--n", c->n, "Samples (one settled bag each)")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--first-seed", c->first_seed, "First seed (default 1000, apart from the sweeps' seeds)");
+  cmd->add_option("--first-seed", c->first_seed,
+                  "First seed (default 1000, apart from the sweeps' seeds)");
   cmd->add_option("--out", c->out_dir, "Output folder (default out/dataset)");
-  cmd->add_option("--bag", c->bags, "flat, crumpled or mixed (default: even seeds flat, odd crumpled)")
+  cmd->add_option("--bag", c->bags,
+                  "flat, crumpled or mixed (default: even seeds flat, odd crumpled)")
       ->check(CLI::IsMember({"flat", "crumpled", "mixed"}));
   cmd->add_option("--tips", c->tips, "Tips the labels are verified with (default tape)")
       ->check(CLI::IsMember({"rubber", "tape"}));
   cmd->add_option("--planner", c->planner, "Planner proposing candidates (default classical)");
   add_model_option(cmd, *model);
-  cmd->add_option("--candidates", c->max_candidates, "Planner proposals tried per sample (plus the highest crease)")
+  cmd->add_option("--candidates", c->max_candidates,
+                  "Planner proposals tried per sample (plus the highest crease)")
       ->check(CLI::Range(0, 20));
   cmd->add_flag("--full-frames", c->full_frames, "Also write full_K.png (1280x720)");
   cmd->add_option("--cache", c->cache_dir, "Folder for settled bag states (default none)");
-  cmd->add_option("--shard", *shard, "i/n: make only the samples k with k % n == i (tasks may share --out)");
+  cmd->add_option("--shard", *shard,
+                  "i/n: make only the samples k with k % n == i (tasks may share --out)");
   cmd->add_flag("--quiet", *quiet, "No progress bar");
   add_world_options(cmd, *world, kBagGeometryOptions);
   add_slurm_options(cmd, *slurm);
@@ -384,12 +423,14 @@ void add_dataset(CLI::App& sim) {
     if (slurm->on) return submit_dataset_to_slurm(*slurm, *c);
     ProgressBar bar(static_cast<std::size_t>(c->n), "dataset");
     int labelled = 0, tried = 0;
-    const auto results = trials::make_sim_dataset(*c, cli_planners("", *model), [&](int done, int, const trials::DatasetSampleResult& r) {
-      if (!*quiet) bar.update(static_cast<std::size_t>(done), "seed " + std::to_string(r.seed));
-    });
+    const auto results = trials::make_sim_dataset(
+        *c, cli_planners("", *model), [&](int done, int, const trials::DatasetSampleResult& r) {
+          if (!*quiet) bar.update(static_cast<std::size_t>(done), "seed " + std::to_string(r.seed));
+        });
     if (!*quiet) bar.finish();
     for (const auto& r : results) labelled += r.successes > 0 ? 1 : 0, tried += r.candidates;
-    std::cout << results.size() << " samples, " << labelled << " with at least one sim-verified label, " << tried
+    std::cout << results.size() << " samples, " << labelled
+              << " with at least one sim-verified label, " << tried
               << " candidates tried (this run). Wrote " << c->out_dir << "\n";
   });
 }

@@ -4,9 +4,11 @@
 // It publishes nothing until a start signal (std_msgs/Empty on start_topic) arrives and a joint
 // state has been received: the original waited for Enter with a hand on the E-stop. A safe stop
 // (zero velocity for stop_hold_s, then silence) follows stale joint states, NaN, a joint outside
-// its limits, the stop topic or SIGINT. An E-stop, disable, error or collision reported by the robot
-// (/robot/state, collision_detection_state) latches a stop too; the node then waits for the robot to
-// be enabled and a new start, and begins again from a fresh perception. Parameters: config/ros.yaml (control_node section).
+// its limits, the stop topic or SIGINT. An E-stop, disable, error or collision reported by the
+// robot
+// (/robot/state, collision_detection_state) latches a stop too; the node then waits for the robot
+// to be enabled and a new start, and begins again from a fresh perception. Parameters:
+// config/ros.yaml (control_node section).
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GraspProposalArray.h>
 #include <intera_core_msgs/CollisionDetectionState.h>
@@ -22,8 +24,8 @@
 #include <mutex>
 #include <vector>
 
-#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/control_behaviour.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/markers.hpp"
@@ -50,17 +52,20 @@ struct ProposalInbox {
   std::mutex mutex;
   std::deque<Item> queue;
   std::uint64_t rejected = 0;
-  std::uint64_t messages = 0, without_pose = 0;  // proposals messages, and those with no proposal in W
-  ros::Publisher ack;  // lock-step: the stamp of each message, once it is in the inbox
+  std::uint64_t messages = 0,
+                without_pose = 0;  // proposals messages, and those with no proposal in W
+  ros::Publisher ack;              // lock-step: the stamp of each message, once it is in the inbox
 
   void on_message(const clearbag_msgs::GraspProposalArrayConstPtr& msg) {
     std::size_t bad = 0;
     auto proposals = cr::proposals_from_message(*msg, &bad);
     Item item;
-    item.set.stamp_s = std::isfinite(msg->frame_stamp_s) && msg->frame_stamp_s > 0 ? msg->frame_stamp_s
-                                                                                   : msg->header.stamp.toSec();
+    item.set.stamp_s = std::isfinite(msg->frame_stamp_s) && msg->frame_stamp_s > 0
+                           ? msg->frame_stamp_s
+                           : msg->header.stamp.toSec();
     if (!proposals.empty()) {
-      item.set.best = proposals.front();  // the planner's best; without a pose it counts as not mappable
+      item.set.best =
+          proposals.front();  // the planner's best; without a pose it counts as not mappable
       item.set.stamp_s = proposals.front().stamp_s;
     } else {
       item.set.no_grasp_reason = msg->no_grasp_reason.empty() ? "unknown" : msg->no_grasp_reason;
@@ -116,21 +121,28 @@ void fill_pipeline_status(const cr::PipelineBehaviour& grasp, clearbag_msgs::Con
 
 void log_decision(const cr::PipelineBehaviour& grasp, double stamp_s) {
   const auto& d = *grasp.pipeline().perception().decision;
-  ROS_INFO("clearbag_control_node: de-noiser decided (cycle of the joint state at %.4f s) at %.4f s after its "
-           "first proposal on %d proposals (cluster %d, %.0f %%%s): p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad",
-           stamp_s, d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share, d.early ? ", early" : "",
-           d.cluster.pose.p_WG.x(), d.cluster.pose.p_WG.y(), d.cluster.pose.p_WG.z(), d.cluster.pose.theta_rad);
+  ROS_INFO(
+      "clearbag_control_node: de-noiser decided (cycle of the joint state at %.4f s) at %.4f s "
+      "after its "
+      "first proposal on %d proposals (cluster %d, %.0f %%%s): p_WG (%.6f, %.6f, %.6f) m, theta "
+      "%.6f rad",
+      stamp_s, d.decision_time_s, d.window_size, d.cluster.size, 100 * d.cluster.share,
+      d.early ? ", early" : "", d.cluster.pose.p_WG.x(), d.cluster.pose.p_WG.y(),
+      d.cluster.pose.p_WG.z(), d.cluster.pose.theta_rad);
   if (const auto& c = grasp.pipeline().outcome().choice)
-    ROS_INFO("clearbag_control_node: chosen grasp p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad%s (%zu dry runs, %.3f s)",
-             c->grasp.p_WG.x(), c->grasp.p_WG.y(), c->grasp.p_WG.z(), c->grasp.theta_rad,
-             c->replaced ? ", replacing the unreachable decision" : "", c->tried.size(), c->wall_s);
+    ROS_INFO(
+        "clearbag_control_node: chosen grasp p_WG (%.6f, %.6f, %.6f) m, theta %.6f rad%s (%zu dry "
+        "runs, %.3f s)",
+        c->grasp.p_WG.x(), c->grasp.p_WG.y(), c->grasp.p_WG.z(), c->grasp.theta_rad,
+        c->replaced ? ", replacing the unreachable decision" : "", c->tried.size(), c->wall_s);
 }
 
 void log_outcome(const cr::PipelineBehaviour& grasp) {
   const auto& out = grasp.pipeline().outcome();
   for (const auto& t : out.execution.transitions)
-    ROS_INFO("clearbag_control_node: t=%.2f s %s -> %s: %s", t.t_s, clearbag::control::to_string(t.from),
-             clearbag::control::to_string(t.to), t.reason.c_str());
+    ROS_INFO("clearbag_control_node: t=%.2f s %s -> %s: %s", t.t_s,
+             clearbag::control::to_string(t.from), clearbag::control::to_string(t.to),
+             t.reason.c_str());
   ROS_INFO("clearbag_control_node: grasp %s%s", clearbag::pipeline::to_string(out.result),
            out.execution.abort_reason.empty() ? "" : (": " + out.execution.abort_reason).c_str());
 }
@@ -149,8 +161,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const clearbag::RobotDescription sawyer = clearbag::sawyer_description(config.cell.tool_length_m);
-  // Bring-up speed: the executor's moves are stretched to the guard's velocity scale. Homing has its
-  // own ratio (home_speed_ratio) of the unscaled limits; the guard caps both.
+  // Bring-up speed: the executor's moves are stretched to the guard's velocity scale. Homing has
+  // its own ratio (home_speed_ratio) of the unscaled limits; the guard caps both.
   const clearbag::control::ControllerConfig homing_limits = config.executor.controller;
   cr::scale_executor_speeds(config.executor, config.robot.guard.velocity_scale);
   std::unique_ptr<cr::RosRobot> robot_ptr;
@@ -194,8 +206,10 @@ int main(int argc, char** argv) {
   auto on_latch = [&](bool latched_now) {
     if (!latched_now) return;
     if (running) robot.stop_for_robot_state();  // zero from the next command cycle
-    ROS_WARN("clearbag_control_node: robot reports %s: stop latched; enable the robot and send a new start",
-             cr::to_string(latch.latch_cause()));
+    ROS_WARN(
+        "clearbag_control_node: robot reports %s: stop latched; enable the robot and send a new "
+        "start",
+        cr::to_string(latch.latch_cause()));
   };
   ros::Subscriber robot_state_sub = nh.subscribe<intera_core_msgs::RobotAssemblyState>(
       config.robot_state_topic, 10,
@@ -223,27 +237,41 @@ int main(int argc, char** argv) {
 
   std::atomic<bool> start_requested{false}, stop_requested{false};
   ProposalInbox inbox;
-  if (config.robot.lockstep) inbox.ack = nh.advertise<std_msgs::Header>(config.proposals_ack_topic, 10);
+  if (config.robot.lockstep)
+    inbox.ack = nh.advertise<std_msgs::Header>(config.proposals_ack_topic, 10);
   ros::Subscriber proposals_sub = nh.subscribe<clearbag_msgs::GraspProposalArray>(
       config.proposals_topic, 2, &ProposalInbox::on_message, &inbox);
   ros::Subscriber start_sub = nh.subscribe<std_msgs::Empty>(
       config.start_topic, 1,
-      boost::function<void(const std_msgs::EmptyConstPtr&)>([&](const std_msgs::EmptyConstPtr&) { start_requested = true; }));
+      boost::function<void(const std_msgs::EmptyConstPtr&)>(
+          [&](const std_msgs::EmptyConstPtr&) { start_requested = true; }));
   ros::Subscriber stop_sub = nh.subscribe<std_msgs::Empty>(
       config.stop_topic, 1,
-      boost::function<void(const std_msgs::EmptyConstPtr&)>([&](const std_msgs::EmptyConstPtr&) { stop_requested = true; }));
-  ros::Publisher status_pub = nh.advertise<clearbag_msgs::ControlStatus>(config.status_topic, 5, true);
-  ros::Publisher markers_pub = nh.advertise<visualization_msgs::MarkerArray>(config.markers_topic, 1);
+      boost::function<void(const std_msgs::EmptyConstPtr&)>(
+          [&](const std_msgs::EmptyConstPtr&) { stop_requested = true; }));
+  ros::Publisher status_pub =
+      nh.advertise<clearbag_msgs::ControlStatus>(config.status_topic, 5, true);
+  ros::Publisher markers_pub =
+      nh.advertise<visualization_msgs::MarkerArray>(config.markers_topic, 1);
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
-  enum class State { kWaitingForStart, kRunning, kStopping, kStopped } state = State::kWaitingForStart;
+  enum class State {
+    kWaitingForStart,
+    kRunning,
+    kStopping,
+    kStopped
+  } state = State::kWaitingForStart;
   auto state_name = [&] {
     switch (state) {
-      case State::kWaitingForStart: return "waiting_for_start";
-      case State::kRunning: return "running";
-      case State::kStopping: return "stopping";
-      case State::kStopped: return "stopped";
+      case State::kWaitingForStart:
+        return "waiting_for_start";
+      case State::kRunning:
+        return "running";
+      case State::kStopping:
+        return "stopping";
+      case State::kStopped:
+        return "stopped";
     }
     return "";
   };
@@ -280,7 +308,8 @@ int main(int argc, char** argv) {
   State published_state = state;
 
   while (ros::ok()) {
-    robot.wait_for_next_cycle();  // paces the loop on the command thread (never longer than 5 periods)
+    robot.wait_for_next_cycle();  // paces the loop on the command thread (never longer than 5
+                                  // periods)
     ++loop_cycles;
     const bool interrupt = g_sigint || stop_requested.exchange(false);
     if (state == State::kWaitingForStart) {
@@ -291,21 +320,28 @@ int main(int argc, char** argv) {
         {
           std::lock_guard<std::mutex> lock(latch_mutex);
           robot_ready = latch.request_start();
-          if (robot_ready) running = true;
-          else not_ready = cr::to_string(latch.current_cause());
+          if (robot_ready)
+            running = true;
+          else
+            not_ready = cr::to_string(latch.current_cause());
         }
         if (!robot_ready) {
-          ROS_WARN("clearbag_control_node: start ignored: the robot reports %s on %s (enable it first)",
-                   not_ready.c_str(), config.robot_state_topic.c_str());
+          ROS_WARN(
+              "clearbag_control_node: start ignored: the robot reports %s on %s (enable it first)",
+              not_ready.c_str(), config.robot_state_topic.c_str());
         } else if (!robot.gripper_ready()) {
           running = false;
-          ROS_WARN("clearbag_control_node: start ignored: the gripper is not ready (calibrating, moving or in error) on %s",
-                   config.robot.intera_gripper.state_topic.c_str());
-        } else if (robot.has_state() && robot.joint_state_age_s() < config.robot.guard.joint_state_timeout_s) {
+          ROS_WARN(
+              "clearbag_control_node: start ignored: the gripper is not ready (calibrating, moving "
+              "or in error) on %s",
+              config.robot.intera_gripper.state_topic.c_str());
+        } else if (robot.has_state() &&
+                   robot.joint_state_age_s() < config.robot.guard.joint_state_timeout_s) {
           robot.enable();
           {
             std::lock_guard<std::mutex> lock(latch_mutex);
-            if (latch.latched()) robot.stop_for_robot_state();  // latched between the check and enable()
+            if (latch.latched())
+              robot.stop_for_robot_state();  // latched between the check and enable()
           }
           state = State::kRunning;
           stop_reason.clear();
@@ -336,11 +372,13 @@ int main(int argc, char** argv) {
             log_outcome(*grasp);
           }
         }
-      } else if (robot.in_cycle()) {  // lock-step: only on a cycle of the sim node, so time counts its steps
+      } else if (robot.in_cycle()) {  // lock-step: only on a cycle of the sim node, so time counts
+                                      // its steps
         const clearbag::JointState js = robot.read_state();
         inbox.take(config.max_proposal_age_s, arrived);
         const bool was_deciding = grasp && !grasp->pipeline().decided();
-        const clearbag::JointVector qdot = behaviour->step(js, arrived, robot.control_period_s(), robot);
+        const clearbag::JointVector qdot =
+            behaviour->step(js, arrived, robot.control_period_s(), robot);
         if (was_deciding && grasp->pipeline().decided()) log_decision(*grasp, js.stamp_s);
         if (grasp && grasp->pipeline().finished() && !reported_grasp) {
           reported_grasp = true;
@@ -350,7 +388,8 @@ int main(int argc, char** argv) {
         robot.command_joint_velocity(qdot);
       }
     } else if (state == State::kStopping) {
-      if (robot.quiet() && robot.stats().status == cr::GuardStatus::kStoppedRobotState && !g_sigint) {
+      if (robot.quiet() && robot.stats().status == cr::GuardStatus::kStoppedRobotState &&
+          !g_sigint) {
         // The robot stopped itself (E-stop, disable, error, collision): a pause, not an exit. Begin
         // again from nothing: a new behaviour and an empty inbox, after a new start.
         make_behaviour();
@@ -361,7 +400,9 @@ int main(int argc, char** argv) {
         reported_grasp = false;
         start_requested = false;
         state = State::kWaitingForStart;
-        ROS_INFO("clearbag_control_node: stopped by the robot's state; waiting for the robot to be enabled and a new start");
+        ROS_INFO(
+            "clearbag_control_node: stopped by the robot's state; waiting for the robot to be "
+            "enabled and a new start");
       } else if (robot.quiet()) {
         state = State::kStopped;
         if (config.exit_when_stopped || g_sigint) {
@@ -378,7 +419,8 @@ int main(int argc, char** argv) {
       published_state = state;
       publish_status();
       if (grasp && markers_pub.getNumSubscribers() > 0)
-        markers_pub.publish(cr::control_markers(grasp->pipeline().denoiser(), config.cell, "base", ros::Time::now().toSec()));
+        markers_pub.publish(cr::control_markers(grasp->pipeline().denoiser(), config.cell, "base",
+                                                ros::Time::now().toSec()));
     }
   }
   publish_status();
@@ -392,11 +434,15 @@ int main(int argc, char** argv) {
     messages = inbox.messages;
     without_pose = inbox.without_pose;
   }
-  std::fprintf(stderr, "clearbag_control_node: %llu cycles, %llu commands published, %llu late cycles, %llu joint states "
-           "rejected; %llu proposals messages, %llu without a pose in W\n",
-           static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.published),
-           static_cast<unsigned long long>(s.late_cycles), static_cast<unsigned long long>(s.states_rejected),
-           static_cast<unsigned long long>(messages), static_cast<unsigned long long>(without_pose));
+  std::fprintf(
+      stderr,
+      "clearbag_control_node: %llu cycles, %llu commands published, %llu late cycles, %llu joint "
+      "states "
+      "rejected; %llu proposals messages, %llu without a pose in W\n",
+      static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.published),
+      static_cast<unsigned long long>(s.late_cycles),
+      static_cast<unsigned long long>(s.states_rejected), static_cast<unsigned long long>(messages),
+      static_cast<unsigned long long>(without_pose));
   spinner.stop();
   ros::shutdown();
   return 0;

@@ -5,10 +5,10 @@
 #include <clearbag_msgs/ControlStatus.h>
 #include <clearbag_msgs/GripperCommand.h>
 #include <clearbag_msgs/GripperState.h>
-#include <intera_core_msgs/RobotAssemblyState.h>
 #include <clearbag_msgs/LockstepCycle.h>
 #include <clearbag_msgs/TrialOutcome.h>
 #include <intera_core_msgs/JointCommand.h>
+#include <intera_core_msgs/RobotAssemblyState.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -51,7 +51,7 @@ struct Inbox {
   // first (the world starts at t = 0, the stamp of a default message).
   std::optional<ros::Time> command_stamp, cycle_stamp, ack_stamp;
   std::optional<clearbag::GripperCommand> gripper;
-  std::string state;        // the control node's (ControlStatus)
+  std::string state;            // the control node's (ControlStatus)
   bool trial_finished = false;  // the control node's pipeline reported its outcome (ControlStatus)
   std::uint64_t commands = 0, bad_commands = 0;
   clearbag_msgs::LockstepCycle cycle;  // lock-step: the newest
@@ -67,8 +67,9 @@ T param(const ros::NodeHandle& nh, const std::string& name, T fallback) {
 // Waits (polling ros::ok) until pred holds or timeout_s of wall time passes; true when it held.
 template <class Pred>
 bool wait_for(Inbox& inbox, double timeout_s, Pred pred) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                            std::chrono::duration<double>(timeout_s));
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(timeout_s));
   std::unique_lock<std::mutex> lock(inbox.mutex);
   while (!pred()) {
     if (!ros::ok() || std::chrono::steady_clock::now() >= until) return false;
@@ -85,7 +86,8 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     wc.bag = sim::parse_bag_state(param<std::string>(pnh, "bag", "crumpled"));
     wc.tips = sim::parse_tip_material(param<std::string>(pnh, "tips", "tape"));
     wc.seed = static_cast<std::uint64_t>(std::max(0, config.seed));
-    wc.table_z_m = cr::load_robot_cell(pnh).table_z_m;  // the simulated table sits where the cell's is
+    wc.table_z_m =
+        cr::load_robot_cell(pnh).table_z_m;  // the simulated table sits where the cell's is
     wc.validate();
   } catch (const clearbag::ConfigError& e) {
     ROS_FATAL("clearbag_sim_node: %s", e.what());
@@ -94,12 +96,14 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
   const std::string cache_dir = param<std::string>(pnh, "cache_dir", "out/sim_cache");
   const double lifted_height_m = param<double>(pnh, "lifted_height_m", 0.06);
   const double max_real_time_factor = param<double>(pnh, "max_real_time_factor", 1.0);
-  const double control_period_s = 0.005;  // physics advanced per command check, as the sim trial's 200 Hz
+  const double control_period_s =
+      0.005;  // physics advanced per command check, as the sim trial's 200 Hz
 
   sim::World world(wc);
   const auto t0 = std::chrono::steady_clock::now();
   if (!world.prepare(cache_dir)) {
-    ROS_FATAL("clearbag_sim_node: the bag went unstable while settling: %s", world.status().reason.c_str());
+    ROS_FATAL("clearbag_sim_node: the bag went unstable while settling: %s",
+              world.status().reason.c_str());
     return 3;
   }
   world.restore_state(world.save_state());  // fresh and cached states step identically
@@ -108,13 +112,18 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
            world.ball_inside_bag() ? "yes" : "no");
   const Eigen::Isometry3d X_WC = sim::camera_pose_X_WC(wc.camera);
-  ROS_INFO("clearbag_sim_node (mujoco): vision node camera_model: pinhole, camera_eye_W [%.17g, %.17g, %.17g], "
-           "camera_target_W [%.17g, %.17g, %.17g] (the sim camera's X_WC by the same look_at)",
-           X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(), wc.camera.p_W_target.x(),
-           wc.camera.p_W_target.y(), wc.camera.p_W_target.z());
+  ROS_INFO(
+      "clearbag_sim_node (mujoco): vision node camera_model: pinhole, camera_eye_W [%.17g, %.17g, "
+      "%.17g], "
+      "camera_target_W [%.17g, %.17g, %.17g] (the sim camera's X_WC by the same look_at)",
+      X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(),
+      wc.camera.p_W_target.x(), wc.camera.p_W_target.y(), wc.camera.p_W_target.z());
   if (config.lockstep)
-    ROS_INFO("clearbag_sim_node (mujoco): lock-step on: a joint state every %.0f ms step; run the control node with "
-             "robot/lockstep true and robot/rate_hz %.0f", 1e3 * control_period_s, 1.0 / control_period_s);
+    ROS_INFO(
+        "clearbag_sim_node (mujoco): lock-step on: a joint state every %.0f ms step; run the "
+        "control node with "
+        "robot/lockstep true and robot/rate_hz %.0f",
+        1e3 * control_period_s, 1.0 / control_period_s);
 
   Inbox inbox;
   const bool lockstep = config.lockstep;
@@ -166,29 +175,35 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     ack_sub = nh.subscribe<std_msgs::Header>(
         config.proposals_ack_topic, 10,
-        boost::function<void(const std_msgs::HeaderConstPtr&)>([&](const std_msgs::HeaderConstPtr& msg) {
-          std::lock_guard<std::mutex> lock(inbox.mutex);
-          inbox.ack_stamp = inbox.ack_stamp ? std::max(*inbox.ack_stamp, msg->stamp) : msg->stamp;
-          inbox.arrived.notify_all();
-        }),
+        boost::function<void(const std_msgs::HeaderConstPtr&)>(
+            [&](const std_msgs::HeaderConstPtr& msg) {
+              std::lock_guard<std::mutex> lock(inbox.mutex);
+              inbox.ack_stamp =
+                  inbox.ack_stamp ? std::max(*inbox.ack_stamp, msg->stamp) : msg->stamp;
+              inbox.arrived.notify_all();
+            }),
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   }
   ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   // /robot/state as Sawyer's, latched: this world's robot is always enabled and clear.
-  ros::Publisher state_pub = nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 1, true);
+  ros::Publisher state_pub =
+      nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 1, true);
   {
     intera_core_msgs::RobotAssemblyState st;
     st.homed = st.ready = st.enabled = true;
     state_pub.publish(st);
   }
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
-  ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
+  ros::Publisher grip_pub =
+      nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
   ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);
   ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>(config.depth_topic, 2);
   ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>(config.info_topic, 2, true);
-  ros::Publisher outcome_pub = nh.advertise<clearbag_msgs::TrialOutcome>("/clearbag/trial_outcome", 1, true);
+  ros::Publisher outcome_pub =
+      nh.advertise<clearbag_msgs::TrialOutcome>("/clearbag/trial_outcome", 1, true);
   ros::Publisher frame_time_pub;
-  if (lockstep) frame_time_pub = nh.advertise<std_msgs::Float64>(config.lockstep_frame_time_topic, 10);
+  if (lockstep)
+    frame_time_pub = nh.advertise<std_msgs::Float64>(config.lockstep_frame_time_topic, 10);
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
@@ -198,11 +213,12 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
   sim::Renderer renderer(world);
   clearbag::trials::SimTrialConfig camera_config;
   camera_config.full_render_period_s = config.render_period_s;
-  const auto camera =
-      std::make_unique<sim::SimCamera>(sim::SimCamera::Mode::kLive, world, renderer, camera_config.camera_config(), wc.seed);
+  const auto camera = std::make_unique<sim::SimCamera>(sim::SimCamera::Mode::kLive, world, renderer,
+                                                       camera_config.camera_config(), wc.seed);
   const auto K = sim::camera_intrinsics(wc.camera);
   const std::string optical_frame = "camera_color_optical_frame";
-  const int steps_per_cycle = std::max(1, static_cast<int>(std::lround(control_period_s / world.timestep_s())));
+  const int steps_per_cycle =
+      std::max(1, static_cast<int>(std::lround(control_period_s / world.timestep_s())));
   const double start_s = world.time_s();
   double next_state_s = start_s;
   std::uint64_t frames = 0, ack_timeouts = 0, cycle_timeouts = 0;
@@ -235,14 +251,15 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
   info_pub.publish(cr::camera_info_to_message(K, start_s, optical_frame));
   if (lockstep) {
     ROS_INFO("clearbag_sim_node (mujoco): lock-step: waiting for the vision and control nodes");
-    while (ros::ok() && !(color_pub.getNumSubscribers() > 0 && depth_pub.getNumSubscribers() > 0 &&
-                          ack_sub.getNumPublishers() > 0 && cmd_sub.getNumPublishers() > 0 &&
-                          frame_time_pub.getNumSubscribers() > 0 &&
-                          cycle_sub.getNumPublishers() > 0)) {
+    while (ros::ok() &&
+           !(color_pub.getNumSubscribers() > 0 && depth_pub.getNumSubscribers() > 0 &&
+             ack_sub.getNumPublishers() > 0 && cmd_sub.getNumPublishers() > 0 &&
+             frame_time_pub.getNumSubscribers() > 0 && cycle_sub.getNumPublishers() > 0)) {
       publish_clock(start_s);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // camera_info reaches the vision node
+    std::this_thread::sleep_for(
+        std::chrono::milliseconds(500));  // camera_info reaches the vision node
   }
   bool in_step = false;  // lock-step: the control node answered the last step in time
   const auto wall0 = std::chrono::steady_clock::now();
@@ -253,7 +270,8 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
     publish_clock(t);
     // The RealSense at camera_rate_hz of simulated time, on the sim trial's grid: frame k at the
     // first step at or after start + k / rate.
-    if (!world.status().unstable && t + 1e-9 >= start_s + static_cast<double>(frames) / config.camera_rate_hz) {
+    if (!world.status().unstable &&
+        t + 1e-9 >= start_s + static_cast<double>(frames) / config.camera_rate_hz) {
       const std::optional<clearbag::RgbdFrame> f = camera->next_frame();
       ++frames;
       if (f) {
@@ -264,14 +282,19 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         }
         info_pub.publish(cr::camera_info_to_message(K, t, optical_frame));
         color_pub.publish(cr::image_to_message(f->color_bgr, t, optical_frame));
-        // Lock-step: depth in metres (32FC1), exactly the sim trial's; otherwise millimetres (16UC1) as a RealSense.
-        depth_pub.publish(lockstep ? cr::image_to_message(f->depth_m, t, optical_frame)
-                                   : cr::image_to_message(clearbag::depth_m_to_mm(f->depth_m), t, optical_frame));
-        if (lockstep && !wait_for(inbox, config.lockstep_timeout_s, [&] { return inbox.ack_stamp && *inbox.ack_stamp >= stamp; })) {
+        // Lock-step: depth in metres (32FC1), exactly the sim trial's; otherwise millimetres
+        // (16UC1) as a RealSense.
+        depth_pub.publish(
+            lockstep ? cr::image_to_message(f->depth_m, t, optical_frame)
+                     : cr::image_to_message(clearbag::depth_m_to_mm(f->depth_m), t, optical_frame));
+        if (lockstep && !wait_for(inbox, config.lockstep_timeout_s,
+                                  [&] { return inbox.ack_stamp && *inbox.ack_stamp >= stamp; })) {
           if (!ros::ok()) break;
           ++ack_timeouts;
-          ROS_WARN("clearbag_sim_node (mujoco): lock-step: no echo of the frame at t=%.3f s within %.1f s; going on", t,
-                   config.lockstep_timeout_s);
+          ROS_WARN(
+              "clearbag_sim_node (mujoco): lock-step: no echo of the frame at t=%.3f s within %.1f "
+              "s; going on",
+              t, config.lockstep_timeout_s);
         }
       }
     }
@@ -294,8 +317,10 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         if (!ros::ok()) break;
         ++cycle_timeouts;
         in_step = false;
-        ROS_WARN("clearbag_sim_node (mujoco): lock-step: no command cycle for t=%.3f s within %.1f s; waiting", t,
-                 config.lockstep_timeout_s);
+        ROS_WARN(
+            "clearbag_sim_node (mujoco): lock-step: no command cycle for t=%.3f s within %.1f s; "
+            "waiting",
+            t, config.lockstep_timeout_s);
         continue;  // same step again: its state is re-sent until a cycle answers it
       }
     } else if (t + 1e-9 >= next_state_s) {  // joint states at joint_state_rate_hz of simulated time
@@ -310,13 +335,15 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         // The cycle computed from this step's state: its command and its gripper command, here.
         world.command_joint_velocity(inbox.qdot);
         if (inbox.cycle.gripper_commanded)
-          world.command_gripper(clearbag::GripperCommand{inbox.cycle.gripper_opening_m, inbox.cycle.gripper_max_force_n});
+          world.command_gripper(clearbag::GripperCommand{inbox.cycle.gripper_opening_m,
+                                                         inbox.cycle.gripper_max_force_n});
         trial_finished = inbox.cycle.trial_finished;
       } else {
         const bool fresh = t - inbox.command_sim_s <= config.command_timeout_s;
         world.command_joint_velocity(fresh ? inbox.qdot : JointVector::Zero());
-        if (inbox.gripper && (!applied_gripper || applied_gripper->opening_m != inbox.gripper->opening_m ||
-                              applied_gripper->max_force_n != inbox.gripper->max_force_n)) {
+        if (inbox.gripper &&
+            (!applied_gripper || applied_gripper->opening_m != inbox.gripper->opening_m ||
+             applied_gripper->max_force_n != inbox.gripper->max_force_n)) {
           world.command_gripper(*inbox.gripper);
           applied_gripper = inbox.gripper;
         }
@@ -339,30 +366,35 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
         o.outcome = sim::to_string(truth);
         o.success = truth == sim::GraspOutcome::kSuccess;
         const auto& cap = world.capture();
-        o.detail = std::string(trial_finished ? "pipeline finished" : "control node stopped") + ", state " + state +
-                   "; n_caught " + std::to_string(cap.n_caught) +
+        o.detail = std::string(trial_finished ? "pipeline finished" : "control node stopped") +
+                   ", state " + state + "; n_caught " + std::to_string(cap.n_caught) +
                    ", n_slipped " + std::to_string(cap.n_slipped);
       }
       o.lift_height_m = world.film_heights(lifted_height_m).median_m;
       outcome_pub.publish(o);
-      ROS_INFO("clearbag_sim_node (mujoco): trial outcome %s at t=%.2f s (%s)", o.outcome.c_str(), t,
-               o.detail.c_str());
+      ROS_INFO("clearbag_sim_node (mujoco): trial outcome %s at t=%.2f s (%s)", o.outcome.c_str(),
+               t, o.detail.c_str());
     }
     if (!world.status().unstable) world.step(steps_per_cycle);
     sim_now_s = world.time_s();
     // Never faster than max_real_time_factor x real time (slower when the physics is).
     if (max_real_time_factor > 0) {
-      const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                   std::chrono::duration<double>((world.time_s() - start_s) / max_real_time_factor));
+      const auto due =
+          wall0 +
+          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+              std::chrono::duration<double>((world.time_s() - start_s) / max_real_time_factor));
       std::this_thread::sleep_until(due);
     }
   }
   spinner.stop();
   std::fprintf(stderr,
-               "clearbag_sim_node (mujoco): %llu commands, %llu rejected, %llu frames (render %.1f s wall), sim %.2f s "
+               "clearbag_sim_node (mujoco): %llu commands, %llu rejected, %llu frames (render %.1f "
+               "s wall), sim %.2f s "
                "in %.2f s wall%s\n",
-               static_cast<unsigned long long>(inbox.commands), static_cast<unsigned long long>(inbox.bad_commands),
-               static_cast<unsigned long long>(frames), camera->render_wall_s(), world.time_s() - start_s,
+               static_cast<unsigned long long>(inbox.commands),
+               static_cast<unsigned long long>(inbox.bad_commands),
+               static_cast<unsigned long long>(frames), camera->render_wall_s(),
+               world.time_s() - start_s,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(),
                lockstep ? (", lock-step: " + std::to_string(ack_timeouts) + " echo and " +
                            std::to_string(cycle_timeouts) + " cycle timeouts")

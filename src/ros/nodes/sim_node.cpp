@@ -14,25 +14,24 @@
 #include <intera_core_msgs/IODeviceStatus.h>
 #include <intera_core_msgs/JointCommand.h>
 #include <intera_core_msgs/RobotAssemblyState.h>
-#include <std_msgs/Bool.h>
-#include <std_msgs/Float64.h>
+#include <pthread.h>
 #include <ros/ros.h>
+#include <sched.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
-
-#include <pthread.h>
-#include <sched.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Float64.h>
 
 #include <algorithm>
 #include <chrono>
-#include <sstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
-#include "clearbag/core/robot_description.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "clearbag/ros/ros_camera.hpp"
 #include "clearbag/ros/synthetic_camera.hpp"
@@ -41,7 +40,8 @@ namespace cr = clearbag::ros;
 using clearbag::JointVector;
 
 #ifdef CLEARBAG_ROS_HAVE_SIM
-int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const clearbag::ros::SimNodeConfig& config);
+int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh,
+                   const clearbag::ros::SimNodeConfig& config);
 #endif
 
 namespace {
@@ -56,7 +56,8 @@ struct SimRobot {
   // released the robot stays disabled until /robot/set_super_enable true.
   bool enabled = true, stopped = false;
   std::uint8_t estop_button = intera_core_msgs::RobotAssemblyState::ESTOP_BUTTON_UNPRESSED;
-  double command_timeout_s = 0.2;  // Sawyer's default; the controller's joint_command_timeout sets it
+  double command_timeout_s =
+      0.2;  // Sawyer's default; the controller's joint_command_timeout sets it
 
   void on_enable(const std_msgs::BoolConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -88,7 +89,8 @@ struct SimRobot {
 
   void on_io_command(const intera_core_msgs::IOComponentCommandConstPtr& msg) {
     if (msg->op != "set") return;
-    const nlohmann::json args = nlohmann::json::parse(msg->args, nullptr, /*allow_exceptions=*/false);
+    const nlohmann::json args =
+        nlohmann::json::parse(msg->args, nullptr, /*allow_exceptions=*/false);
     if (!args.is_object() || !args.contains("signals") || !args["signals"].is_object()) return;
     const auto& sig = args["signals"];
     std::lock_guard<std::mutex> lock(mutex);
@@ -100,7 +102,8 @@ struct SimRobot {
       const auto& d = sig["position_m"]["data"];
       if (!gripper_calibrated) {
         ++positions_before_calibration;
-      } else if (d.is_array() && !d.empty() && d[0].is_number() && std::isfinite(d[0].get<double>())) {
+      } else if (d.is_array() && !d.empty() && d[0].is_number() &&
+                 std::isfinite(d[0].get<double>())) {
         opening_target_m = std::clamp(d[0].get<double>(), 0.0, 0.041667);
       }
     }
@@ -169,7 +172,8 @@ struct SimRobot {
 template <class F>
 void run_at(double rate_hz, F&& f) {
   using clock = std::chrono::steady_clock;
-  const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  const auto period =
+      std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   auto next = clock::now();
   while (ros::ok()) {
     f();
@@ -196,7 +200,8 @@ int main(int argc, char** argv) {
 #ifdef CLEARBAG_ROS_HAVE_SIM
     return run_mujoco_sim(nh, pnh, config);
 #else
-    ROS_FATAL("clearbag_sim_node: world: mujoco needs module sim (build with -DCLEARBAG_WITH_SIM=ON)");
+    ROS_FATAL(
+        "clearbag_sim_node: world: mujoco needs module sim (build with -DCLEARBAG_WITH_SIM=ON)");
     return 2;
 #endif
   }
@@ -205,7 +210,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (config.lockstep) {
-    ROS_FATAL("clearbag_sim_node: lockstep needs world: mujoco (the kinematic stand-in runs on wall time)");
+    ROS_FATAL(
+        "clearbag_sim_node: lockstep needs world: mujoco (the kinematic stand-in runs on wall "
+        "time)");
     return 2;
   }
   const clearbag::RobotDescription sawyer = clearbag::sawyer_description();
@@ -219,7 +226,9 @@ int main(int argc, char** argv) {
     std::string text;
     if (!pnh.getParam("initial_q_rad", q0) && pnh.getParam("initial_q_rad", text)) {
       std::replace(text.begin(), text.end(), ',', ' ');
-      text.erase(std::remove_if(text.begin(), text.end(), [](char c) { return c == '[' || c == ']'; }), text.end());
+      text.erase(
+          std::remove_if(text.begin(), text.end(), [](char c) { return c == '[' || c == ']'; }),
+          text.end());
       std::istringstream in(text);
       for (double v; in >> v;) q0.push_back(v);
     }
@@ -231,26 +240,32 @@ int main(int argc, char** argv) {
   }
 
   ros::Subscriber cmd_sub = nh.subscribe<intera_core_msgs::JointCommand>(
-      config.robot.command_topic, 10, &SimRobot::on_command, &robot, ros::TransportHints().tcpNoDelay());
+      config.robot.command_topic, 10, &SimRobot::on_command, &robot,
+      ros::TransportHints().tcpNoDelay());
   ros::Subscriber grip_sub = nh.subscribe<clearbag_msgs::GripperCommand>(
       config.robot.gripper_command_topic, 10, &SimRobot::on_gripper, &robot);
   robot.command_timeout_s = config.command_timeout_s;
-  ros::Subscriber enable_sub = nh.subscribe<std_msgs::Bool>("/robot/set_super_enable", 10, &SimRobot::on_enable, &robot);
-  ros::Subscriber estop_sub = nh.subscribe<std_msgs::Bool>("/clearbag/sim/estop", 10, &SimRobot::on_estop, &robot);
-  ros::Subscriber timeout_sub = nh.subscribe<std_msgs::Float64>("/robot/limb/right/joint_command_timeout", 1,
-                                                               &SimRobot::on_timeout, &robot);
-  ros::Publisher state_pub = nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 10, true);
+  ros::Subscriber enable_sub =
+      nh.subscribe<std_msgs::Bool>("/robot/set_super_enable", 10, &SimRobot::on_enable, &robot);
+  ros::Subscriber estop_sub =
+      nh.subscribe<std_msgs::Bool>("/clearbag/sim/estop", 10, &SimRobot::on_estop, &robot);
+  ros::Subscriber timeout_sub = nh.subscribe<std_msgs::Float64>(
+      "/robot/limb/right/joint_command_timeout", 1, &SimRobot::on_timeout, &robot);
+  ros::Publisher state_pub =
+      nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 10, true);
   const bool intera_gripper = config.robot.gripper == "intera";
   pnh.param<bool>("gripper_calibrated", robot.gripper_calibrated, !intera_gripper);
   ros::Subscriber io_sub;
   ros::Publisher io_pub;
   if (intera_gripper) {
-    io_sub = nh.subscribe<intera_core_msgs::IOComponentCommand>(config.robot.intera_gripper.command_topic, 10,
-                                                                &SimRobot::on_io_command, &robot);
-    io_pub = nh.advertise<intera_core_msgs::IODeviceStatus>(config.robot.intera_gripper.state_topic, 10);
+    io_sub = nh.subscribe<intera_core_msgs::IOComponentCommand>(
+        config.robot.intera_gripper.command_topic, 10, &SimRobot::on_io_command, &robot);
+    io_pub =
+        nh.advertise<intera_core_msgs::IODeviceStatus>(config.robot.intera_gripper.state_topic, 10);
   }
   ros::Publisher js_pub = nh.advertise<sensor_msgs::JointState>(config.robot.joint_state_topic, 10);
-  ros::Publisher grip_pub = nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
+  ros::Publisher grip_pub =
+      nh.advertise<clearbag_msgs::GripperState>(config.robot.gripper_state_topic, 10);
   ros::Publisher color_pub = nh.advertise<sensor_msgs::Image>(config.color_topic, 2);
   ros::Publisher depth_pub = nh.advertise<sensor_msgs::Image>(config.depth_topic, 2);
   ros::Publisher info_pub = nh.advertise<sensor_msgs::CameraInfo>(config.info_topic, 2);
@@ -265,10 +280,12 @@ int main(int argc, char** argv) {
   const cr::SyntheticCamera camera(cam_config);
   const std::string optical_frame = "camera_color_optical_frame";
   // Pre-serialise-able messages: the images do not change, only their stamps.
-  sensor_msgs::Image color_msg = cr::image_to_message(camera.frame_at(0).color_bgr, 0, optical_frame);
+  sensor_msgs::Image color_msg =
+      cr::image_to_message(camera.frame_at(0).color_bgr, 0, optical_frame);
   sensor_msgs::Image depth_msg =
       cr::image_to_message(clearbag::depth_m_to_mm(camera.frame_at(0).depth_m), 0, optical_frame);
-  sensor_msgs::CameraInfo info_msg = cr::camera_info_to_message(camera.intrinsics(), 0, optical_frame);
+  sensor_msgs::CameraInfo info_msg =
+      cr::camera_info_to_message(camera.intrinsics(), 0, optical_frame);
   std::thread camera_thread([&] {
     run_at(config.camera_rate_hz, [&] {
       const ros::Time stamp = ros::Time::now();
@@ -279,8 +296,9 @@ int main(int argc, char** argv) {
     });
   });
 
-  ROS_INFO("clearbag_sim_node (kinematic stand-in): joint states at %.0f Hz, camera %dx%d at %.0f Hz",
-           config.joint_state_rate_hz, config.width_px, config.height_px, config.camera_rate_hz);
+  ROS_INFO(
+      "clearbag_sim_node (kinematic stand-in): joint states at %.0f Hz, camera %dx%d at %.0f Hz",
+      config.joint_state_rate_hz, config.width_px, config.height_px, config.camera_rate_hz);
   // The joint-state loop stands in for the robot's own real-time controller: give it SCHED_FIFO
   // when allowed, so a busy machine does not make it look like a robot that stopped reporting.
   {
@@ -325,10 +343,13 @@ int main(int argc, char** argv) {
   });
   camera_thread.join();
   spinner.stop();
-  std::fprintf(stderr, "clearbag_sim_node: %llu commands, %llu rejected; gripper: %llu calibrations, %llu position "
-               "commands before calibration\n",
-               static_cast<unsigned long long>(robot.commands), static_cast<unsigned long long>(robot.bad_commands),
-               static_cast<unsigned long long>(robot.calibrations),
-               static_cast<unsigned long long>(robot.positions_before_calibration));
+  std::fprintf(
+      stderr,
+      "clearbag_sim_node: %llu commands, %llu rejected; gripper: %llu calibrations, %llu position "
+      "commands before calibration\n",
+      static_cast<unsigned long long>(robot.commands),
+      static_cast<unsigned long long>(robot.bad_commands),
+      static_cast<unsigned long long>(robot.calibrations),
+      static_cast<unsigned long long>(robot.positions_before_calibration));
   return 0;
 }

@@ -13,9 +13,9 @@
 #include "clearbag/core/durable_file.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
-#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
+#include "clearbag/trials/pinch.hpp"
 
 namespace clearbag::trials {
 

@@ -16,9 +16,9 @@
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/contacts.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
-#include "clearbag/trials/pinch.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/world.hpp"
+#include "clearbag/trials/pinch.hpp"
 
 namespace clearbag::trials {
 
