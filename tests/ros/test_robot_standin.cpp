@@ -116,12 +116,12 @@ std::vector<std::string> control_args(bool intera_gripper) {
 }
 }  // namespace
 
-TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGrasp) {
+TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGraspEvenWhenACalibrateIsLost) {
   CLEARBAG_REQUIRE_ROS_GRAPH(graph);
   Watch w(graph->nh());
-  rt::Child& sim = graph->start_node(
-      "clearbag_sim_node",
-      {"_width_px:=640", "_height_px:=360", "_camera_rate_hz:=15", "_robot/gripper:=intera"});
+  rt::Child& sim = graph->start_node("clearbag_sim_node",
+                                     {"_width_px:=640", "_height_px:=360", "_camera_rate_hz:=15",
+                                      "_robot/gripper:=intera", "_gripper_lost_calibrations:=1"});
   rt::Child& vision = graph->start_node("clearbag_vision_node",
                                         {"_planner:=classical", "_camera_model/model:=pinhole"});
   rt::Child& control = graph->start_node("clearbag_control_node", control_args(true));
@@ -132,7 +132,7 @@ TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGrasp) {
       },
       30.0))
       << control.log_tail();
-  ASSERT_TRUE(w.send_start(15.0)) << "start never accepted (the gripper should become ready)\n"
+  ASSERT_TRUE(w.send_start(30.0)) << "start never accepted (the gripper should become ready)\n"
                                   << control.log_tail() << sim.log_tail();
   ASSERT_TRUE(rt::wait_until(
       [&] { return w.with([](Watch& x) { return x.phases.count("close") > 0; }); }, 40.0))
@@ -142,12 +142,15 @@ TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGrasp) {
   for (const auto& s : signals) seen += s + " ";
   ASSERT_FALSE(signals.empty());
   EXPECT_EQ(signals.front(), "calibrate") << seen;
-  // A calibrate published before the stand-in's subscriber connected is lost and sent again; every
-  // one comes before the first position command, and the retries are bounded.
+  // The stand-in drops the first calibrate (as a command published before the gripper's
+  // subscriber connected is dropped): the node sends it again, every one before the first
+  // position command, and a bounded number of times.
   const auto first_position = std::find(signals.begin(), signals.end(), "position_m");
   EXPECT_NE(first_position, signals.end()) << seen;
   EXPECT_EQ(std::find(first_position, signals.end(), "calibrate"), signals.end()) << seen;
-  EXPECT_LE(std::count(signals.begin(), signals.end(), "calibrate"), 3) << seen;
+  const auto calibrates = std::count(signals.begin(), signals.end(), "calibrate");
+  EXPECT_GE(calibrates, 2) << seen;
+  EXPECT_LE(calibrates, 3) << seen;
   EXPECT_NE(std::find(signals.begin(), signals.end(), "holding_force_n"), signals.end()) << seen;
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(vision.stop(), 0);

@@ -85,6 +85,9 @@ struct SimRobot {
   bool gripper_calibrated = false;
   double calibrate_until_s = -1.0;
   std::uint64_t calibrations = 0, positions_before_calibration = 0;
+  // Calibrate commands the gripper does not take up (initial parameter gripper_lost_calibrations):
+  // a command lost on the way, as one published before the gripper's subscriber connected is.
+  int lost_calibrations = 0;
   static constexpr double kCalibrateS = 1.0;
 
   void on_io_command(const intera_core_msgs::IOComponentCommandConstPtr& msg) {
@@ -96,7 +99,10 @@ struct SimRobot {
     std::lock_guard<std::mutex> lock(mutex);
     if (sig.contains("calibrate")) {
       ++calibrations;
-      calibrate_until_s = cr::steady_now_s() + kCalibrateS;
+      if (lost_calibrations > 0)
+        --lost_calibrations;
+      else
+        calibrate_until_s = cr::steady_now_s() + kCalibrateS;
     }
     if (sig.contains("position_m")) {
       const auto& d = sig["position_m"]["data"];
@@ -255,6 +261,7 @@ int main(int argc, char** argv) {
       nh.advertise<intera_core_msgs::RobotAssemblyState>("/robot/state", 10, true);
   const bool intera_gripper = config.robot.gripper == "intera";
   pnh.param<bool>("gripper_calibrated", robot.gripper_calibrated, !intera_gripper);
+  pnh.param<int>("gripper_lost_calibrations", robot.lost_calibrations, 0);
   ros::Subscriber io_sub;
   ros::Publisher io_pub;
   if (intera_gripper) {
