@@ -1,7 +1,5 @@
 #include "clearbag/calib/sim_hand_eye.hpp"
 
-#include <EGL/egl.h>
-#include <EGL/eglext.h>
 #include <mujoco/mujoco.h>
 #include <unistd.h>
 
@@ -17,6 +15,7 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/egl_context.hpp"
 
 namespace clearbag::calib {
 namespace {
@@ -32,47 +31,6 @@ std::string v3(const Eigen::Vector3d& v) {
   os << v.x() << " " << v.y() << " " << v.z();
   return os.str();
 }
-
-// An EGL surfaceless context for MuJoCo's offscreen buffer (as the trial renderer makes).
-struct EglContext {
-  EGLDisplay display = EGL_NO_DISPLAY;
-  EGLContext context = EGL_NO_CONTEXT;
-  EglContext() {
-    auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-        eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (!get_display) throw std::runtime_error("hand-eye sim: no eglGetPlatformDisplayEXT");
-    display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-    if (display == EGL_NO_DISPLAY || !eglInitialize(display, nullptr, nullptr))
-      throw std::runtime_error("hand-eye sim: cannot open the EGL surfaceless display");
-    const EGLint attribs[] = {EGL_SURFACE_TYPE,
-                              EGL_PBUFFER_BIT,
-                              EGL_RED_SIZE,
-                              8,
-                              EGL_GREEN_SIZE,
-                              8,
-                              EGL_BLUE_SIZE,
-                              8,
-                              EGL_DEPTH_SIZE,
-                              24,
-                              EGL_RENDERABLE_TYPE,
-                              EGL_OPENGL_BIT,
-                              EGL_NONE};
-    EGLConfig cfg;
-    EGLint n = 0;
-    if (!eglChooseConfig(display, attribs, &cfg, 1, &n) || n < 1)
-      throw std::runtime_error("hand-eye sim: no EGL config");
-    eglBindAPI(EGL_OPENGL_API);
-    context = eglCreateContext(display, cfg, EGL_NO_CONTEXT, nullptr);
-    if (context == EGL_NO_CONTEXT ||
-        !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
-      throw std::runtime_error("hand-eye sim: cannot make an EGL context current");
-  }
-  ~EglContext() {
-    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    if (context != EGL_NO_CONTEXT) eglDestroyContext(display, context);
-    if (display != EGL_NO_DISPLAY) eglTerminate(display);
-  }
-};
 
 // A scratch folder removed when it goes out of scope.
 struct TempDir {
@@ -189,7 +147,7 @@ SimHandEyeViews render_hand_eye_views(const SimHandEyeConfig& config) {
       mj_loadXML(xml_path.c_str(), nullptr, err, sizeof err), mj_deleteModel);
   if (!m) throw std::runtime_error(std::string("hand-eye sim: MuJoCo rejected the scene: ") + err);
   std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m.get()), mj_deleteData);
-  EglContext egl;
+  const sim::EglContext egl("hand-eye sim");
   mjvScene scn;
   mjrContext con;
   mjvOption opt;

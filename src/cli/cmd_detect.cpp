@@ -18,6 +18,7 @@
 #include "clearbag/vision/paper_camera.hpp"
 #include "clearbag/vision/synthetic.hpp"
 #include "commands.hpp"
+#include "system_config.hpp"
 #ifdef CLEARBAG_HAVE_ROS
 #include "clearbag/ros/bag_camera.hpp"
 #endif
@@ -33,6 +34,7 @@ namespace fs = std::filesystem;
 
 struct DetectOptions {
   PlannerOptions planner;
+  std::string config_path;  ///< --config: the system configuration file
   std::string rgb_path, depth_path, dataset_dir, sessions, overlay_path, overlay_dir, bag_path;
   std::string bag_depth_topic = "/camera/aligned_depth_to_color/image_raw";
   std::string camera = "auto";
@@ -233,9 +235,10 @@ void add_detect_command(CLI::App& app) {
       ->needs(example);
   cmd->add_option("--planner", o->planner.name, "Planner (default classical):" + planners);
   cmd->add_option("--model", o->planner.model_path, "Model weights, for learned planners");
-  cmd->add_option(
-      "--config", o->planner.config_path,
-      "JSON file of planner parameters (see docs/vision.md; missing keys keep defaults)");
+  add_config_option(cmd, o->config_path);
+  cmd->add_option("--planner-config", o->planner.config_path,
+                  "JSON file of the planner's own parameters (docs/vision.md; missing keys keep "
+                  "defaults), in place of the --config file's planners section");
   cmd->add_option("--camera", o->camera,
                   "Pixel-to-workspace mapping: auto (64x36 = the paper's data frame, else its full "
                   "frame scaled to the image), full, data, none")
@@ -256,14 +259,17 @@ void add_detect_command(CLI::App& app) {
       ->needs(bag);
 #endif
   cmd->add_flag("--json", o->json, "Print JSON (status, u, v, theta, p_WG, ...) instead of text");
-  cmd->add_flag("--print-config", o->print_config,
-                "Print the classical planners' parameters as JSON (the --config format) and exit");
+  cmd->add_flag(
+      "--print-config", o->print_config,
+      "Print the classical planners' parameters as JSON (the --planner-config format) and exit");
   rgb->excludes(dataset)->excludes(example);
   dataset->excludes(example);
   cmd->callback([o] {
+    const SystemConfig system = load_system_config(o->config_path);
+    if (!o->config_path.empty()) o->planner.settings = system.planner_settings();
     if (o->print_config) {
       const vision::ClassicalConfig c = o->planner.config_path.empty()
-                                            ? vision::ClassicalConfig{}
+                                            ? system.classical
                                             : vision::load_classical_config(o->planner.config_path);
       std::cout << vision::to_json(c).dump(2) << "\n";
       return;

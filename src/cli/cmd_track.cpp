@@ -15,6 +15,7 @@
 #include "clearbag/control/track.hpp"
 #include "clearbag/core/errors.hpp"
 #include "commands.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 namespace {
@@ -169,8 +170,7 @@ void run_sequence(const TrackOptions& o, const control::TrackRequest& req,
 
 void run_track(const TrackOptions& opts) {
   TrackOptions o = opts;
-  control::ControlConfig cfg;
-  if (!o.config_path.empty()) cfg = control::read_control_config(o.config_path);
+  control::ControlConfig cfg = load_system_config(o.config_path).control;
   if (!o.tool_opt->count()) o.tool_length_m = cfg.cell.tool_length_m;
   if (!o.delay_opt->count()) o.delay_cycles = cfg.kinematic_robot.delay_cycles;
   if (!o.noise_opt->count()) o.noise_rad_s = cfg.kinematic_robot.velocity_noise_rad_s;
@@ -275,10 +275,9 @@ void add_track_command(CLI::App& app) {
       cmd->add_option("--delay", o->delay_cycles, "Command delay of the kinematic robot [cycles]");
   o->noise_opt = cmd->add_option("--noise", o->noise_rad_s,
                                  "Joint velocity noise of the kinematic robot [rad/s]");
-  cmd->add_option("--config", o->config_path,
-                  "ControlConfig JSON (see --print-config); flags given on the command line win");
+  add_config_option(cmd, o->config_path);
   cmd->add_flag("--print-config", o->print_config,
-                "Print the effective ControlConfig as JSON and exit");
+                "Print the effective control sections of the configuration as JSON and exit");
   cmd->add_flag("--no-angular-feedforward", o->no_angular_feedforward,
                 "Zero the angular feed-forward, as the original code did (for comparison)");
   cmd->add_flag(

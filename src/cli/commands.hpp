@@ -12,6 +12,11 @@ enum ExitCode : int { kExitOk = 0, kExitNoGrasp = 1, kExitBadInput = 2, kExitFai
 /// Where a subcommand's callback leaves its exit code.
 int& exit_code();
 
+/// `--config FILE`: the system's configuration file (load_system_config), one spelling for every
+/// command that runs the system.
+CLI::Option* add_config_option(CLI::App* cmd, std::string& path);
+
+void add_config_command(CLI::App& app);  // the system's configuration (system_config.hpp)
 void add_detect_command(CLI::App& app);  // vision
 void add_track_command(CLI::App& app);   // control
 void add_bench_command(CLI::App& app);   // every module's figures

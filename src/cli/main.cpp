@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   add_train_command(app);
   add_eval_command(app);
 #endif
+  add_config_command(app);
   add_bench_command(app);
 #ifdef CLEARBAG_HAVE_SIM
   add_lab_command(app);

@@ -2,7 +2,7 @@
 # vision node (the learned planner when module learn is built).
 add_library(clearbag_planners planner_registry.cpp image_centre_planner.cpp)
 add_library(clearbag::planners ALIAS clearbag_planners)
-target_link_libraries(clearbag_planners PUBLIC clearbag_io PRIVATE clearbag_vision)
+target_link_libraries(clearbag_planners PUBLIC clearbag_io nlohmann_json::nlohmann_json PRIVATE clearbag_vision)
 if(TARGET clearbag_learn)
   target_link_libraries(clearbag_planners PRIVATE clearbag_learn)
   target_compile_definitions(clearbag_planners PRIVATE CLEARBAG_PLANNERS_HAVE_LEARN)

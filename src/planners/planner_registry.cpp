@@ -28,18 +28,33 @@ void require_no_model(const PlannerOptions& o) {
                      "' takes no model (only the learned planner does)");
 }
 
+/// The settings' key for this planner's config, or nullptr.
+const nlohmann::json* setting(const PlannerOptions& o, const char* key) {
+  if (o.settings.is_null()) return nullptr;
+  if (!o.settings.is_object())
+    throw InputError("planners: expected a JSON object, got " + o.settings.dump());
+  const auto it = o.settings.find(key);
+  return it == o.settings.end() ? nullptr : &*it;
+}
+
 std::unique_ptr<GraspPlanner> classical(const PlannerOptions& o) {
   require_no_model(o);
-  const vision::ClassicalConfig config = o.config_path.empty()
-                                             ? vision::ClassicalConfig{}
-                                             : vision::load_classical_config(o.config_path);
+  vision::ClassicalConfig config;
+  if (!o.config_path.empty())
+    config = vision::load_classical_config(o.config_path);
+  else if (const auto* s = setting(o, "classical"))
+    config = vision::classical_config_from_json(*s, "planners.classical");
   return vision::make_classical_planner(o.name, config);
 }
 
 std::unique_ptr<GraspPlanner> border(const PlannerOptions& o) {
   require_no_model(o);
-  return std::make_unique<vision::BorderPlanner>(
-      o.config_path.empty() ? vision::BorderConfig{} : vision::load_border_config(o.config_path));
+  vision::BorderConfig config;
+  if (!o.config_path.empty())
+    config = vision::load_border_config(o.config_path);
+  else if (const auto* s = setting(o, "border"))
+    config = vision::border_config_from_json(*s, "planners.border");
+  return std::make_unique<vision::BorderPlanner>(config);
 }
 
 std::unique_ptr<GraspPlanner> image_centre(const PlannerOptions& o) {

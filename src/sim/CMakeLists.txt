@@ -23,6 +23,7 @@ add_library(clearbag_sim
   step_profile.cpp
   grasp_outcome.cpp
   mujoco_robot.cpp
+  egl_context.cpp
   renderer.cpp
   sensor_noise.cpp
   sim_camera.cpp

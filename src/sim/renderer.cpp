@@ -1,8 +1,5 @@
 #include "clearbag/sim/renderer.hpp"
 
-#include <EGL/egl.h>
-#include <EGL/eglext.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -15,6 +12,7 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/camera_setup.hpp"
+#include "clearbag/sim/egl_context.hpp"
 
 namespace clearbag::sim {
 
@@ -152,8 +150,7 @@ FilmBend film_bend_of(const World& world, const FilmLook& look) {
 
 struct Renderer::Impl {
   const World& world;
-  EGLDisplay display = EGL_NO_DISPLAY;
-  EGLContext context = EGL_NO_CONTEXT;
+  EglContext egl{"clearbag sim renderer"};  // before the MuJoCo contexts, released after them
   mjvScene scn;
   mjrContext con;
   mjvOption opt;
@@ -241,35 +238,6 @@ struct Renderer::Impl {
         W(w.config().camera.width_px),
         H(w.config().camera.height_px),
         camera(make_camera_model(w.config().camera, -0.015)) {
-    auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-        eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (!get_platform_display)
-      throw std::runtime_error("clearbag sim renderer: no eglGetPlatformDisplayEXT");
-    display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-    if (display == EGL_NO_DISPLAY || !eglInitialize(display, nullptr, nullptr))
-      throw std::runtime_error("clearbag sim renderer: cannot open the EGL surfaceless display");
-    const EGLint attribs[] = {EGL_SURFACE_TYPE,
-                              EGL_PBUFFER_BIT,
-                              EGL_RED_SIZE,
-                              8,
-                              EGL_GREEN_SIZE,
-                              8,
-                              EGL_BLUE_SIZE,
-                              8,
-                              EGL_DEPTH_SIZE,
-                              24,
-                              EGL_RENDERABLE_TYPE,
-                              EGL_OPENGL_BIT,
-                              EGL_NONE};
-    EGLConfig cfg;
-    EGLint n = 0;
-    if (!eglChooseConfig(display, attribs, &cfg, 1, &n) || n < 1)
-      throw std::runtime_error("clearbag sim renderer: no EGL config");
-    eglBindAPI(EGL_OPENGL_API);
-    context = eglCreateContext(display, cfg, EGL_NO_CONTEXT, nullptr);
-    if (context == EGL_NO_CONTEXT ||
-        !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
-      throw std::runtime_error("clearbag sim renderer: cannot make an EGL context current");
     mjv_defaultScene(&scn);
     mjr_defaultContext(&con);
     mjv_defaultOption(&opt);
@@ -286,11 +254,6 @@ struct Renderer::Impl {
   ~Impl() {
     mjr_freeContext(&con);
     mjv_freeScene(&scn);
-    if (display != EGL_NO_DISPLAY) {
-      eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-      if (context != EGL_NO_CONTEXT) eglDestroyContext(display, context);
-      eglTerminate(display);
-    }
   }
 };
 
@@ -305,7 +268,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   auto& I = *impl_;
   const mjModel* m = I.world.model();
   mjData* d = const_cast<mjData*>(I.world.data());
-  eglMakeCurrent(I.display, EGL_NO_SURFACE, EGL_NO_SURFACE, I.context);
+  I.egl.make_current();
   const mjrRect vp{0, 0, I.W, I.H};
   std::mt19937_64 rng(noise_seed);
   std::uniform_real_distribution<double> U(0.0, 1.0);

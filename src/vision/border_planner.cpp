@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/json_config.hpp"
 #include "clearbag/vision/classical_planner.hpp"
-#include "json_config_file.hpp"
 
 namespace clearbag::vision {
 
@@ -185,33 +185,32 @@ void BorderPlanner::map_on_surface(const RgbdFrame& frame, std::vector<GraspProp
   X(body_band_max_m) X(clarity_full) X(clarity_floor) X(clarity_min_contrast)
 // clang-format on
 
-BorderConfig border_config_from_json(const nlohmann::json& j) {
+BorderConfig border_config_from_json(const nlohmann::json& j, const std::string& path) {
   BorderConfig c;
-  detail::read_config_keys(j, "BorderConfig",
-                           [&c](const std::string& key, const nlohmann::json& value) {
-                             if (key == "classical") {
-                               c.classical = classical_config_from_json(value);
-                               return true;
-                             }
-                             CLEARBAG_BORDER_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
-                             return false;
-                           });
+  detail::read_config_keys(
+      j, path, [&c, &path](const std::string& key, const nlohmann::json& value) {
+        if (key == "classical") {
+          c.classical = classical_config_from_json(value, detail::field_path(path, key));
+          return true;
+        }
+        CLEARBAG_BORDER_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+        return false;
+      });
   c.validate();
   return c;
 }
 
 nlohmann::json to_json(const BorderConfig& c) {
-  nlohmann::json j;
-#define X(f) j[#f] = c.f;
-  CLEARBAG_BORDER_FIELDS(X)
-#undef X
+  nlohmann::json j = nlohmann::json::object();
+  CLEARBAG_BORDER_FIELDS(CLEARBAG_CONFIG_WRITE_FIELD)
   j["classical"] = to_json(c.classical);
   return j;
 }
 
 BorderConfig load_border_config(const std::string& path) {
   return detail::load_json_config(
-      path, [](const nlohmann::json& j) { return border_config_from_json(j); });
+      path, "the border planner's config file",
+      [](const nlohmann::json& j) { return border_config_from_json(j); });
 }
 
 BorderPlanner::BorderPlanner(const BorderConfig& config) : config_(config) { config_.validate(); }

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
-#include "json_config_file.hpp"
+#include "clearbag/core/json_config.hpp"
 
 namespace clearbag::vision {
 
@@ -101,27 +101,25 @@ void ClassicalConfig::validate() const {
 // clang-format on
 
 nlohmann::json to_json(const ClassicalConfig& c) {
-  nlohmann::json j;
-#define X(f) j[#f] = c.f;
-  CLEARBAG_CLASSICAL_FIELDS(X)
-#undef X
+  nlohmann::json j = nlohmann::json::object();
+  CLEARBAG_CLASSICAL_FIELDS(CLEARBAG_CONFIG_WRITE_FIELD)
   return j;
 }
 
-ClassicalConfig classical_config_from_json(const nlohmann::json& j) {
+ClassicalConfig classical_config_from_json(const nlohmann::json& j, const std::string& path) {
   ClassicalConfig c;
-  detail::read_config_keys(j, "ClassicalConfig",
-                           [&c](const std::string& key, const nlohmann::json& value) {
-                             CLEARBAG_CLASSICAL_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
-                             return false;
-                           });
+  detail::read_config_keys(j, path, [&c](const std::string& key, const nlohmann::json& value) {
+    CLEARBAG_CLASSICAL_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+    return false;
+  });
   c.validate();
   return c;
 }
 
 ClassicalConfig load_classical_config(const std::string& path) {
   return detail::load_json_config(
-      path, [](const nlohmann::json& j) { return classical_config_from_json(j); });
+      path, "the classical planner's config file",
+      [](const nlohmann::json& j) { return classical_config_from_json(j); });
 }
 
 }  // namespace clearbag::vision

@@ -121,7 +121,7 @@ TEST(DetectCli, BadInputExitsTwoNamingTheFile) {
   EXPECT_EQ(run_cli("detect").code, 2);
   EXPECT_EQ(run_cli("detect --example --example-dir " + d.string() + " --model m.pt").code, 2);
   std::ofstream(d / "cfg.json") << R"({"canny_high": -3})";
-  r = run_cli("detect --example --example-dir " + d.string() + " --config " +
+  r = run_cli("detect --example --example-dir " + d.string() + " --planner-config " +
               (d / "cfg.json").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("canny_high"), std::string::npos) << r.err;
@@ -198,8 +198,8 @@ TEST(DetectCli, PrintedConfigIsAcceptedByConfig) {
   ASSERT_EQ(printed.code, 0) << printed.err;
   EXPECT_EQ(nlohmann::json::parse(printed.out)["canny_high"], 200.0);
   std::ofstream(d / "c.json") << printed.out;
-  const CliRun r = run_cli("detect --example --example-dir " + d.string() + " --json --config " +
-                           (d / "c.json").string());
+  const CliRun r = run_cli("detect --example --example-dir " + d.string() +
+                           " --json --planner-config " + (d / "c.json").string());
   EXPECT_EQ(r.code, 0) << r.err;
 }
 

@@ -4,304 +4,140 @@
 ///
 /// The JSON mirrors the struct: {"cell": {"preset": .., ..}, "executor": {.., "controller": {..}},
 /// "denoiser": {..}, "kinematic_robot": {..}}. Missing fields keep their defaults; unknown fields
-/// and wrong types throw InputError naming the field path (e.g. "executor.controller.kp"); the
+/// and wrong types throw ConfigError naming the field path (e.g. "executor.controller.kp"); the
 /// result is validated (ConfigError names the field). Vectors are JSON arrays (kp/kd also accept
-/// one number for all six rows).
+/// one number for all six rows). The readers follow core/json_config.hpp: one X-macro field list
+/// per struct for reading and writing.
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <string>
 
 #include "clearbag/control/control_config.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/json_config.hpp"
 
 namespace clearbag::control {
 
 namespace json_detail {
 
-/// Reads the fields of one JSON object and complains about the ones nobody asked for.
-class ObjectReader {
- public:
-  ObjectReader(const nlohmann::json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j_.is_object())
-      throw InputError(where("") + ": expected a JSON object, got " + std::string(j_.type_name()));
-  }
-  /// Throws InputError for the first field that no reader asked for.
-  void finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!used_.count(it.key())) throw InputError(where(it.key()) + ": unknown field");
-  }
-  const nlohmann::json* get(const std::string& key) {
-    used_.insert(key);
-    const auto it = j_.find(key);
-    return it == j_.end() ? nullptr : &*it;
-  }
-  std::string where(const std::string& key) const {
-    return path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
-  }
-  void number(const std::string& key, double& x) {
-    if (const auto* v = get(key)) {
-      if (!v->is_number()) throw InputError(where(key) + ": expected a number, got " + v->dump());
-      x = v->get<double>();
-    }
-  }
-  void integer(const std::string& key, int& x) {
-    if (const auto* v = get(key)) {
-      if (!v->is_number_integer())
-        throw InputError(where(key) + ": expected an integer, got " + v->dump());
-      x = v->get<int>();
-    }
-  }
-  void unsigned64(const std::string& key, std::uint64_t& x) {
-    if (const auto* v = get(key)) {
-      if (!v->is_number_unsigned())
-        throw InputError(where(key) + ": expected an integer >= 0, got " + v->dump());
-      x = v->get<std::uint64_t>();
-    }
-  }
-  void boolean(const std::string& key, bool& x) {
-    if (const auto* v = get(key)) {
-      if (!v->is_boolean())
-        throw InputError(where(key) + ": expected true or false, got " + v->dump());
-      x = v->get<bool>();
-    }
-  }
-  template <int N>
-  void vector(const std::string& key, Eigen::Matrix<double, N, 1>& x, bool scalar_ok = false) {
-    if (const auto* v = get(key)) {
-      if (scalar_ok && v->is_number()) {
-        x.setConstant(v->get<double>());
-        return;
-      }
-      if (!v->is_array() || static_cast<int>(v->size()) != N)
-        throw InputError(where(key) + ": expected an array of " + std::to_string(N) +
-                         " numbers, got " + v->dump());
-      for (int i = 0; i < N; ++i) {
-        if (!(*v)[i].is_number())
-          throw InputError(where(key) + "[" + std::to_string(i) + "]: expected a number, got " +
-                           (*v)[i].dump());
-        x[i] = (*v)[i].get<double>();
-      }
-    }
-  }
-  void optional_number(const std::string& key, std::optional<double>& x) {
-    if (const auto* v = get(key)) {
-      if (v->is_null()) {
-        x.reset();
-      } else if (v->is_number()) {
-        x = v->get<double>();
-      } else {
-        throw InputError(where(key) + ": expected a number or null, got " + v->dump());
-      }
-    }
-  }
+// One list of fields per struct for both directions (core/json_config.hpp).
+// clang-format off
+#define CLEARBAG_CONTROLLER_FIELDS(X) \
+  X(derivative_window) X(use_feedforward) X(angular_feedforward) X(period_s) \
+  X(velocity_limit_rad_s) X(joint_limit_margin_rad) X(singular_value_threshold) X(max_damping) \
+  X(floor_z_m)
+#define CLEARBAG_EXECUTOR_FIELDS(X) \
+  X(pregrasp_height_m) X(move_duration_s) X(descend_duration_s) X(lift_duration_s) X(hold_s) \
+  X(lift_position_m) X(lift_theta_rad) X(turn_before_carrying) X(max_linear_speed_m_s) \
+  X(max_angular_speed_rad_s) X(settle_timeout_s) X(position_tolerance_m) X(angle_tolerance_rad) \
+  X(open_opening_m) X(open_timeout_s) X(close_force_n) X(close_timeout_s) X(gripper_settle_s) \
+  X(held_min_opening_m) X(held_min_force_fraction) X(loss_debounce_s) X(abort_if_nothing_held)
+#define CLEARBAG_DENOISER_FIELDS(X) \
+  X(window_s) X(max_count) X(neighbour_radius_m) X(theta_bin_rad) X(early_decision) \
+  X(early_share) X(early_min_count)
+#define CLEARBAG_CELL_FIELDS(X) \
+  X(tool_length_m) X(table_z_m) X(grasp_z_m) X(floor_z_m) X(lift_p_WE)
+#define CLEARBAG_KINEMATIC_ROBOT_FIELDS(X) \
+  X(period_s) X(delay_cycles) X(velocity_noise_rad_s) X(position_noise_rad) X(seed) \
+  X(gripper_speed_m_s) X(gripper_max_opening_m) X(max_time_s) X(object_width_m)
+// clang-format on
 
- private:
-  const nlohmann::json& j_;
-  std::string path_;
-  std::set<std::string> used_;
-};
-
-template <int N>
-nlohmann::json array(const Eigen::Matrix<double, N, 1>& x) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int i = 0; i < N; ++i) a.push_back(x[i]);
-  return a;
+/// kp and kd: an array of 6 gains, or one number for all six rows.
+inline void read_gains(const nlohmann::json& value, Vector6d& gains) {
+  if (value.is_number())
+    gains.setConstant(value.get<double>());
+  else
+    detail::read_value(value, gains);
 }
 
-inline void read(ObjectReader& r, ControllerConfig& c) {
-  r.vector<6>("kp", c.kp, true);
-  r.vector<6>("kd", c.kd, true);
-  r.integer("derivative_window", c.derivative_window);
-  r.boolean("use_feedforward", c.use_feedforward);
-  r.boolean("angular_feedforward", c.angular_feedforward);
-  r.number("period_s", c.period_s);
-  r.vector<kArmDof>("velocity_limit_rad_s", c.velocity_limit_rad_s);
-  r.number("joint_limit_margin_rad", c.joint_limit_margin_rad);
-  r.number("singular_value_threshold", c.singular_value_threshold);
-  r.number("max_damping", c.max_damping);
-  r.number("floor_z_m", c.floor_z_m);
+inline void read(const nlohmann::json& j, const std::string& path, ControllerConfig& c) {
+  detail::read_config_keys(j, path, [&c](const std::string& key, const nlohmann::json& value) {
+    if (key == "kp" || key == "kd") {
+      read_gains(value, key == "kp" ? c.kp : c.kd);
+      return true;
+    }
+    CLEARBAG_CONTROLLER_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+    return false;
+  });
 }
 
 inline nlohmann::json write(const ControllerConfig& c) {
-  return {{"kp", array<6>(c.kp)},
-          {"kd", array<6>(c.kd)},
-          {"derivative_window", c.derivative_window},
-          {"use_feedforward", c.use_feedforward},
-          {"angular_feedforward", c.angular_feedforward},
-          {"period_s", c.period_s},
-          {"velocity_limit_rad_s", array<kArmDof>(c.velocity_limit_rad_s)},
-          {"joint_limit_margin_rad", c.joint_limit_margin_rad},
-          {"singular_value_threshold", c.singular_value_threshold},
-          {"max_damping", c.max_damping},
-          {"floor_z_m", c.floor_z_m}};
+  nlohmann::json j = {{"kp", detail::write_value(c.kp)}, {"kd", detail::write_value(c.kd)}};
+  CLEARBAG_CONTROLLER_FIELDS(CLEARBAG_CONFIG_WRITE_FIELD)
+  return j;
 }
 
-inline void read(ObjectReader& r, ExecutorConfig& c) {
-  r.number("pregrasp_height_m", c.pregrasp_height_m);
-  r.number("move_duration_s", c.move_duration_s);
-  r.number("descend_duration_s", c.descend_duration_s);
-  r.number("lift_duration_s", c.lift_duration_s);
-  r.number("hold_s", c.hold_s);
-  r.vector<3>("lift_position_m", c.lift_position_m);
-  r.number("lift_theta_rad", c.lift_theta_rad);
-  r.boolean("turn_before_carrying", c.turn_before_carrying);
-  r.number("max_linear_speed_m_s", c.max_linear_speed_m_s);
-  r.number("max_angular_speed_rad_s", c.max_angular_speed_rad_s);
-  r.number("settle_timeout_s", c.settle_timeout_s);
-  r.number("position_tolerance_m", c.position_tolerance_m);
-  r.number("angle_tolerance_rad", c.angle_tolerance_rad);
-  r.number("open_opening_m", c.open_opening_m);
-  r.number("open_timeout_s", c.open_timeout_s);
-  r.number("close_force_n", c.close_force_n);
-  r.number("close_timeout_s", c.close_timeout_s);
-  r.number("gripper_settle_s", c.gripper_settle_s);
-  r.number("held_min_opening_m", c.held_min_opening_m);
-  r.number("held_min_force_fraction", c.held_min_force_fraction);
-  r.number("loss_debounce_s", c.loss_debounce_s);
-  r.boolean("abort_if_nothing_held", c.abort_if_nothing_held);
-  if (const auto* v = r.get("controller")) {
-    ObjectReader sub(*v, r.where("controller"));
-    read(sub, c.controller);
-    sub.finish();
-  }
+inline void read(const nlohmann::json& j, const std::string& path, ExecutorConfig& c) {
+  detail::read_config_keys(j, path,
+                           [&c, &path](const std::string& key, const nlohmann::json& value) {
+                             if (key == "controller") {
+                               read(value, detail::field_path(path, key), c.controller);
+                               return true;
+                             }
+                             CLEARBAG_EXECUTOR_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+                             return false;
+                           });
 }
 
 inline nlohmann::json write(const ExecutorConfig& c) {
-  return {{"pregrasp_height_m", c.pregrasp_height_m},
-          {"move_duration_s", c.move_duration_s},
-          {"descend_duration_s", c.descend_duration_s},
-          {"lift_duration_s", c.lift_duration_s},
-          {"hold_s", c.hold_s},
-          {"lift_position_m", array<3>(c.lift_position_m)},
-          {"lift_theta_rad", c.lift_theta_rad},
-          {"turn_before_carrying", c.turn_before_carrying},
-          {"max_linear_speed_m_s", c.max_linear_speed_m_s},
-          {"max_angular_speed_rad_s", c.max_angular_speed_rad_s},
-          {"settle_timeout_s", c.settle_timeout_s},
-          {"position_tolerance_m", c.position_tolerance_m},
-          {"angle_tolerance_rad", c.angle_tolerance_rad},
-          {"open_opening_m", c.open_opening_m},
-          {"open_timeout_s", c.open_timeout_s},
-          {"close_force_n", c.close_force_n},
-          {"close_timeout_s", c.close_timeout_s},
-          {"gripper_settle_s", c.gripper_settle_s},
-          {"held_min_opening_m", c.held_min_opening_m},
-          {"held_min_force_fraction", c.held_min_force_fraction},
-          {"loss_debounce_s", c.loss_debounce_s},
-          {"abort_if_nothing_held", c.abort_if_nothing_held},
-          {"controller", write(c.controller)}};
+  nlohmann::json j = nlohmann::json::object();
+  CLEARBAG_EXECUTOR_FIELDS(CLEARBAG_CONFIG_WRITE_FIELD)
+  j["controller"] = write(c.controller);
+  return j;
 }
 
-inline void read(ObjectReader& r, DenoiserConfig& c) {
-  r.number("window_s", c.window_s);
-  r.integer("max_count", c.max_count);
-  r.number("neighbour_radius_m", c.neighbour_radius_m);
-  r.number("theta_bin_rad", c.theta_bin_rad);
-  r.boolean("early_decision", c.early_decision);
-  r.number("early_share", c.early_share);
-  r.integer("early_min_count", c.early_min_count);
-}
-
-inline nlohmann::json write(const DenoiserConfig& c) {
-  return {{"window_s", c.window_s},
-          {"max_count", c.max_count},
-          {"neighbour_radius_m", c.neighbour_radius_m},
-          {"theta_bin_rad", c.theta_bin_rad},
-          {"early_decision", c.early_decision},
-          {"early_share", c.early_share},
-          {"early_min_count", c.early_min_count}};
-}
+CLEARBAG_CONFIG_FLAT_JSON(read, write, DenoiserConfig, CLEARBAG_DENOISER_FIELDS)
 
 /// A cell: {"preset": "clearbag" | "paper", then any field to override}. The preset (default
 /// "clearbag") is built with the tool_length_m given here, then the other fields override it.
-inline RobotCell read_cell(ObjectReader& r) {
+inline RobotCell read_cell(const nlohmann::json& j, const std::string& path) {
   std::string preset = "clearbag";
-  if (const auto* v = r.get("preset")) {
-    if (!v->is_string())
-      throw InputError(r.where("preset") + ": expected a string, got " + v->dump());
-    preset = v->get<std::string>();
-  }
-  double tool_length_m = RobotCell{}.tool_length_m;
-  r.number("tool_length_m", tool_length_m);
-  RobotCell c = robot_cell_preset(preset, tool_length_m);
-  r.number("table_z_m", c.table_z_m);
-  r.number("grasp_z_m", c.grasp_z_m);
-  r.number("floor_z_m", c.floor_z_m);
-  r.vector<3>("lift_p_WE", c.lift_p_WE);
-  r.vector<3>("workspace_min_W", c.workspace.min_W);
-  r.vector<3>("workspace_max_W", c.workspace.max_W);
+  RobotCell defaults;
+  // The preset and the tool length first: the preset is built with them. The second pass reads
+  // every field over it and refuses unknown ones.
+  detail::read_config_keys(j, path, [&](const std::string& key, const nlohmann::json& value) {
+    if (key == "preset") detail::read_value(value, preset);
+    if (key == "tool_length_m") detail::read_value(value, defaults.tool_length_m);
+    return true;
+  });
+  RobotCell c = robot_cell_preset(preset, defaults.tool_length_m);
+  detail::read_config_keys(j, path, [&c](const std::string& key, const nlohmann::json& value) {
+    if (key == "preset") return true;
+    CLEARBAG_CELL_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
+    if (key == "workspace_min_W" || key == "workspace_max_W") {
+      detail::read_value(value, key == "workspace_min_W" ? c.workspace.min_W : c.workspace.max_W);
+      return true;
+    }
+    return false;
+  });
   return c;
 }
 
 inline nlohmann::json write(const RobotCell& c) {
-  return {{"tool_length_m", c.tool_length_m},
-          {"table_z_m", c.table_z_m},
-          {"grasp_z_m", c.grasp_z_m},
-          {"floor_z_m", c.floor_z_m},
-          {"lift_p_WE", array<3>(c.lift_p_WE)},
-          {"workspace_min_W", array<3>(c.workspace.min_W)},
-          {"workspace_max_W", array<3>(c.workspace.max_W)}};
-}
-
-inline void read(ObjectReader& r, KinematicRobotConfig& c) {
-  r.number("period_s", c.period_s);
-  r.integer("delay_cycles", c.delay_cycles);
-  r.number("velocity_noise_rad_s", c.velocity_noise_rad_s);
-  r.number("position_noise_rad", c.position_noise_rad);
-  r.unsigned64("seed", c.seed);
-  r.number("gripper_speed_m_s", c.gripper_speed_m_s);
-  r.number("gripper_max_opening_m", c.gripper_max_opening_m);
-  r.optional_number("object_width_m", c.object_width_m);
-  r.number("max_time_s", c.max_time_s);
-}
-
-inline nlohmann::json write(const KinematicRobotConfig& c) {
-  nlohmann::json j = {{"period_s", c.period_s},
-                      {"delay_cycles", c.delay_cycles},
-                      {"velocity_noise_rad_s", c.velocity_noise_rad_s},
-                      {"position_noise_rad", c.position_noise_rad},
-                      {"seed", c.seed},
-                      {"gripper_speed_m_s", c.gripper_speed_m_s},
-                      {"gripper_max_opening_m", c.gripper_max_opening_m},
-                      {"max_time_s", c.max_time_s}};
-  j["object_width_m"] =
-      c.object_width_m ? nlohmann::json(*c.object_width_m) : nlohmann::json(nullptr);
+  nlohmann::json j = nlohmann::json::object();
+  CLEARBAG_CELL_FIELDS(CLEARBAG_CONFIG_WRITE_FIELD)
+  j["workspace_min_W"] = detail::write_value(c.workspace.min_W);
+  j["workspace_max_W"] = detail::write_value(c.workspace.max_W);
   return j;
 }
+
+CLEARBAG_CONFIG_FLAT_JSON(read, write, KinematicRobotConfig, CLEARBAG_KINEMATIC_ROBOT_FIELDS)
 
 }  // namespace json_detail
 
 /// Reads a ControlConfig from JSON (defaults for missing fields) and validates it.
-/// Throws InputError (unknown field, wrong type) or ConfigError (value out of range).
+/// Throws ConfigError (an InputError) naming the field: unknown, wrong type or out of range.
 inline ControlConfig control_config_from_json(const nlohmann::json& j) {
   ControlConfig c;
-  {
-    json_detail::ObjectReader r(j, "");
-    if (const auto* v = r.get("cell")) {
-      json_detail::ObjectReader sub(*v, "cell");
-      c.cell = json_detail::read_cell(sub);
-      sub.finish();
-    }
-    apply_cell(c.cell, c.executor);  // explicit executor fields below override the cell's
-    if (const auto* v = r.get("executor")) {
-      json_detail::ObjectReader sub(*v, "executor");
-      json_detail::read(sub, c.executor);
-      sub.finish();
-    }
-    if (const auto* v = r.get("denoiser")) {
-      json_detail::ObjectReader sub(*v, "denoiser");
-      json_detail::read(sub, c.denoiser);
-      sub.finish();
-    }
-    if (const auto* v = r.get("kinematic_robot")) {
-      json_detail::ObjectReader sub(*v, "kinematic_robot");
-      json_detail::read(sub, c.kinematic_robot);
-      sub.finish();
-    }
-    r.finish();
-  }
+  if (j.is_object() && j.contains("cell")) c.cell = json_detail::read_cell(j.at("cell"), "cell");
+  apply_cell(c.cell, c.executor);  // explicit executor fields below override the cell's
+  detail::read_config_keys(j, "", [&c](const std::string& key, const nlohmann::json& value) {
+    if (key == "cell") return true;  // read first
+    if (key == "executor") json_detail::read(value, key, c.executor);
+    if (key == "denoiser") json_detail::read(value, key, c.denoiser);
+    if (key == "kinematic_robot") json_detail::read(value, key, c.kinematic_robot);
+    return key == "executor" || key == "denoiser" || key == "kinematic_robot";
+  });
   c.validate();
   return c;
 }
@@ -316,9 +152,7 @@ inline nlohmann::json to_json(const ControlConfig& c) {
 
 /// A robot cell from JSON (json_detail::read_cell's layout), validated.
 inline RobotCell robot_cell_from_json(const nlohmann::json& j) {
-  json_detail::ObjectReader r(j, "cell");
-  RobotCell c = json_detail::read_cell(r);
-  r.finish();
+  RobotCell c = json_detail::read_cell(j, "cell");
   c.validate();
   return c;
 }
@@ -328,40 +162,12 @@ inline nlohmann::json to_json(const RobotCell& c) { return json_detail::write(c)
 
 /// Reads a robot cell JSON file; errors name the path (and the field).
 inline RobotCell read_robot_cell(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the robot cell file");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  try {
-    return robot_cell_from_json(j);
-  } catch (const ConfigError& e) {
-    throw ConfigError(path + ": " + e.what());
-  } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
-  }
+  return detail::load_json_config(path, "the robot cell file", robot_cell_from_json);
 }
 
-/// Reads a JSON file; errors name the path (and the field).
+/// Reads a control config JSON file; errors name the path (and the field).
 inline ControlConfig read_control_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the control config file");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  try {
-    return control_config_from_json(j);
-  } catch (const ConfigError& e) {
-    throw ConfigError(path + ": " + e.what());
-  } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
-  }
+  return detail::load_json_config(path, "the control config file", control_config_from_json);
 }
 
 }  // namespace clearbag::control

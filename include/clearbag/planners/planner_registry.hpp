@@ -4,6 +4,7 @@
 /// src/planners/planner_registry.cpp) runs everywhere, on the real robot too.
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,9 @@ struct PlannerOptions {
   std::string name = "classical";  ///< a name from planner_names()
   std::string model_path;          ///< weights of a learned planner; empty = its default model
   std::string config_path;  ///< JSON config of a classical or border planner; empty = defaults
+  /// The system configuration's "planners" section ({"classical": .., "border": ..}; null = the
+  /// defaults): each planner reads its own key, when config_path is empty. `clearbag --config`.
+  nlohmann::json settings;
 };
 
 /// The planners this build has, in a stable order, with a one-line description each. `learned`

@@ -117,9 +117,10 @@ struct BorderConfig {
 };
 
 /// Reads a BorderConfig from JSON: every key optional (missing keys keep their default; the key
-/// "classical" holds a ClassicalConfig object), unknown keys and bad values are ConfigError naming
-/// the key. Calls validate().
-BorderConfig border_config_from_json(const nlohmann::json& j);
+/// "classical" holds a ClassicalConfig object); unknown keys and bad values are ConfigError naming
+/// the key (core/json_config.hpp). Calls validate().
+/// `path` names the object in messages ("planners.border"; "" for a file of its own).
+BorderConfig border_config_from_json(const nlohmann::json& j, const std::string& path = "");
 /// Every field (the classical part as an object).
 nlohmann::json to_json(const BorderConfig& config);
 /// Reads a JSON file (see border_config_from_json); throws InputError naming the path.

@@ -63,8 +63,9 @@ struct ClassicalConfig {
 };
 
 /// Reads a config from JSON: every key optional (missing keys keep their default), unknown keys
-/// are an error. Throws ConfigError naming the key. Calls validate().
-ClassicalConfig classical_config_from_json(const nlohmann::json& j);
+/// are an error. Throws ConfigError naming the key (core/json_config.hpp). Calls validate().
+/// `path` names the object in messages ("planners.border"; "" for a file of its own).
+ClassicalConfig classical_config_from_json(const nlohmann::json& j, const std::string& path = "");
 /// Writes every field.
 nlohmann::json to_json(const ClassicalConfig& config);
 /// Reads a JSON file (see classical_config_from_json); throws InputError naming the path.

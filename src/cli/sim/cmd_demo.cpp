@@ -21,6 +21,7 @@
 #include "clearbag/vision/overlay.hpp"
 #include "clearbag/vision/synthetic.hpp"
 #include "commands.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 
@@ -44,8 +45,9 @@ std::string phases_of(const nlohmann::json& log) {
 }
 
 // The fallback: the same perceive/execute on the kinematic robot and a synthetic frame.
-int kinematic_demo(const std::string& out_dir, const std::string& planner_name,
+int kinematic_demo(const std::string& out_dir, const PlannerOptions& po, const SystemConfig& config,
                    const std::string& why) {
+  const std::string& planner_name = po.name;
   fs::create_directories(out_dir);
   vision::SyntheticScene scene;
   scene.creases = {vision::SyntheticCrease{{820.0, 300.0}, 0.6, 220.0, 7.0, 0.03}};
@@ -53,16 +55,14 @@ int kinematic_demo(const std::string& out_dir, const std::string& planner_name,
   frame.camera_model =
       std::make_shared<ScaleShiftCameraModel>(ScaleShiftCameraModel::paper_full_frame());
   const control::ArmModel model(clearbag::sawyer_description());
-  control::KinematicRobotConfig rc;
+  control::KinematicRobotConfig rc = config.control.kinematic_robot;
   rc.object_width_m = 0.004;
   control::KinematicRobot robot(model, model.q_neutral, rc);
   trials::FunctionCamera camera([&] { return robot.time_s(); }, [&](double) { return frame; },
                                 "synthetic");
-  PlannerOptions po;
-  po.name = planner_name;
   auto planner = make_planner(po);
   // The one grasp pipeline, as on every robot: perceive, choose, execute.
-  pipeline::GraspPipeline pipe(model, trials::ClosedLoopConfig{});
+  pipeline::GraspPipeline pipe(model, config.pipeline_config());
   pipeline::run_pipeline(pipe, robot, &camera, planner.get());
   const auto& p = pipe.perception();
   cv::imwrite(out_dir + "/frame.png", frame.color_bgr);
@@ -106,12 +106,13 @@ void add_demo_command(CLI::App& app) {
                                  "strip and video, outcome.json)");
   struct Opts {
     std::string out = "out/demo", planner = "border", tips = "tape", bag = "crumpled",
-                fidelity = "full", cache = "out/sim_cache";
+                fidelity = "full", cache = "out/sim_cache", config;
     std::uint64_t seed = 3;
     double strip_period_s = 1.5;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--out", o->out, "Output folder (default out/demo)");
+  add_config_option(cmd, o->config);
   cmd->add_option(
       "--planner", o->planner,
       "Planner (default border: the best measured rate on tape tips, see docs/trials.md)");
@@ -127,7 +128,8 @@ void add_demo_command(CLI::App& app) {
       ->check(CLI::Range(0.1, 100.0));
   cmd->callback([o] {
     const auto t0 = std::chrono::steady_clock::now();
-    trials::SimTrialConfig config;
+    const SystemConfig system = load_system_config(o->config);
+    trials::SimTrialConfig config = system.sim_trial_config();
     config.cache_dir = o->cache;
     trials::TrialRecording rec;
     rec.dir = o->out;
@@ -135,10 +137,13 @@ void add_demo_command(CLI::App& app) {
     const trials::TrialSpec spec{o->planner, trials::parse_tips(o->tips, "--tips"),
                                  trials::parse_bag(o->bag, "--bag"), o->seed,
                                  trials::parse_fidelity(o->fidelity, "--fidelity")};
-    const trials::PlannerFactory planners = [](const std::string& name) {
-      PlannerOptions po;
-      po.name = name;
-      return make_planner(po);
+    PlannerOptions po;
+    po.name = o->planner;
+    if (!o->config.empty()) po.settings = system.planner_settings();
+    const trials::PlannerFactory planners = [po](const std::string& name) {
+      PlannerOptions p = po;
+      p.name = name;
+      return make_planner(p);
     };
     planners(o->planner);  // unknown name: InputError before any simulation
     trials::TrialOutcome out;
@@ -146,7 +151,7 @@ void add_demo_command(CLI::App& app) {
       fs::create_directories(o->out);
       out = trials::run_sim_trial(spec, config, planners, rec);
     } catch (const std::runtime_error& e) {
-      exit_code() = kinematic_demo(o->out, o->planner, e.what());
+      exit_code() = kinematic_demo(o->out, po, system, e.what());
       return;
     }
     const double wall =

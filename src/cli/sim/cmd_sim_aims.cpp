@@ -25,6 +25,7 @@
 #include "clearbag/vision/overlay.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 
@@ -55,13 +56,15 @@ void add_sim_aims_command(CLI::App& sim) {
       "JSON line per seed and a summary");
   struct Opts {
     std::string planner = "border", planner_config, bags = "crumpled", cache = "out/sim_cache",
-                images;
+                images, config;
     int n = 10;
     std::uint64_t first_seed = 0;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--planner", o->planner, "Planner name (clearbag planners)");
-  cmd->add_option("--planner-config", o->planner_config, "The planner's JSON config");
+  add_config_option(cmd, o->config);
+  cmd->add_option("--planner-config", o->planner_config,
+                  "The planner's JSON config (default: the --config file's planners section)");
   cmd->add_option("--bag", o->bags, "Comma-separated: flat, crumpled");
   cmd->add_option("--first-seed", o->first_seed, "First seed");
   cmd->add_option("--n", o->n, "Seeds per bag state")->check(CLI::Range(1, 100000));
@@ -73,6 +76,8 @@ void add_sim_aims_command(CLI::App& sim) {
     planners::PlannerOptions po;
     po.name = o->planner;
     po.config_path = o->planner_config;
+    const SystemConfig system = load_system_config(o->config);
+    if (!o->config.empty()) po.settings = system.planner_settings();
     auto planner = planners::make_planner(po);
     if (!o->images.empty()) std::filesystem::create_directories(o->images);
     nlohmann::json summary;
@@ -81,7 +86,7 @@ void add_sim_aims_command(CLI::App& sim) {
       std::map<std::string, int> landed;
       int near_seal = 0, found = 0, seeds = 0;
       for (int i = 0; i < o->n; ++i) {
-        sim::SimConfig cfg;
+        sim::SimConfig cfg = system.sim_trial_config().world;
         cfg.bag = sim::parse_bag_state(bag);
         cfg.seed = o->first_seed + i;
         sim::World world(cfg);

@@ -19,6 +19,7 @@
 #include "commands.hpp"
 #include "sim/cluster_cli.hpp"
 #include "sim/sim_cli.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 
@@ -53,7 +54,8 @@ struct SimOptions {
   CLI::Option* cache_option = nullptr;
   bool no_early = false;
   bool no_reachability =
-      false;  ///< --no-reachability-check: execute the de-noiser's decision as it is
+      false;           ///< --no-reachability-check: execute the de-noiser's decision as it is
+  std::string config;  ///< --config: the system configuration file (docs/config.md)
   std::string planner_config;      ///< --planner-config: a planner's JSON config (docs/vision.md)
   std::string model;               ///< --model: the learned planner's model file ("" = its default)
   bool profile_steps = false;      ///< --profile-steps: details.step_profile per executor phase
@@ -65,6 +67,7 @@ struct SimOptions {
   double max_linear_speed_m_s = -1;  ///< --max-linear-speed (comparisons; default the executor's)
   /// --turn-before-carrying / --no-turn-before-carrying: ExecutorConfig::turn_before_carrying
   bool turn_before_carrying = control::ExecutorConfig{}.turn_before_carrying;
+  CLI::Option* turn_option = nullptr;  ///< given: overrides the configuration's
 };
 
 void add_model_option(CLI::App* cmd, std::string& model) {
@@ -90,9 +93,10 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
                 "Execute the de-noiser's decision as it is (default: a kinematic dry run of the "
                 "executor first, and the "
                 "next cluster when the arm would not carry it through; docs/trials.md)");
-  cmd->add_option(
-      "--planner-config", o.planner_config,
-      "JSON config file for the planner(s) (as clearbag detect --config; default: their defaults)");
+  add_config_option(cmd, o.config);
+  cmd->add_option("--planner-config", o.planner_config,
+                  "JSON config file for the planner(s) (as clearbag detect --planner-config; "
+                  "default: the --config file's planners section, else their defaults)");
   add_model_option(cmd, o.model);
   cmd->add_flag("--profile-steps", o.profile_steps,
                 "Profile the execution per executor phase into details.step_profile (MuJoCo's "
@@ -114,37 +118,43 @@ void add_sim_options(CLI::App* cmd, SimOptions& o) {
   cmd->add_option("--max-linear-speed", o.max_linear_speed_m_s,
                   "ExecutorConfig::max_linear_speed_m_s: a move's peak speed [m/s] (default 0.15)")
       ->check(CLI::Range(0.02, 1.0));
-  cmd->add_flag("--turn-before-carrying,!--no-turn-before-carrying", o.turn_before_carrying,
-                "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift "
-                "at most a quarter "
-                "turn (default on; off: the half turn nearest the arm's start; "
-                "docs/design/episode_speed.md)");
+  o.turn_option = cmd->add_flag(
+      "--turn-before-carrying,!--no-turn-before-carrying", o.turn_before_carrying,
+      "ExecutorConfig::turn_before_carrying: the grasp's half turn that leaves the lift "
+      "at most a quarter "
+      "turn (default on; off: the half turn nearest the arm's start; "
+      "docs/design/episode_speed.md)");
 }
 
+/// The --config file's trial settings (the defaults without one), then the flags given.
 trials::SimTrialConfig make_config(const SimOptions& o) {
-  trials::SimTrialConfig c;
+  trials::SimTrialConfig c = load_system_config(o.config).sim_trial_config();
   c.cache_dir = o.cache;
-  c.loop.denoiser.early_decision = !o.no_early;
-  c.loop.reachability.enabled = !o.no_reachability;
+  if (o.no_early) c.loop.denoiser.early_decision = false;
+  if (o.no_reachability) c.loop.reachability.enabled = false;
   c.profile_steps = o.profile_steps;
   if (o.lift_duration_s > 0) c.loop.executor.lift_duration_s = o.lift_duration_s;
   if (o.descend_duration_s > 0) c.loop.executor.descend_duration_s = o.descend_duration_s;
   if (o.max_angular_speed_rad_s > 0)
     c.loop.executor.max_angular_speed_rad_s = o.max_angular_speed_rad_s;
   if (o.max_linear_speed_m_s > 0) c.loop.executor.max_linear_speed_m_s = o.max_linear_speed_m_s;
-  c.loop.executor.turn_before_carrying = o.turn_before_carrying;
+  if (o.turn_option && o.turn_option->count())
+    c.loop.executor.turn_before_carrying = o.turn_before_carrying;
   apply_world_options(o.world, c.world);
   return c;
 }
 
-/// Planners by name; `config_path` (--planner-config) is given to every planner of the run, and
-/// `model_path` (--model) to the learned planner only, so that one matrix can hold both kinds.
+/// Planners by name; `config_path` (--planner-config) or else `settings` (the --config file's
+/// planners section) is given to every planner of the run, and `model_path` (--model) to the
+/// learned planner only, so that one matrix can hold both kinds.
 trials::PlannerFactory cli_planners(const std::string& config_path = "",
-                                    const std::string& model_path = "") {
-  return [config_path, model_path](const std::string& name) {
+                                    const std::string& model_path = "",
+                                    const nlohmann::json& settings = nullptr) {
+  return [config_path, model_path, settings](const std::string& name) {
     PlannerOptions po;
     po.name = name;
     po.config_path = config_path;
+    po.settings = settings;
     if (name == kLearnedPlanner) po.model_path = model_path;
     return make_planner(po);
   };
@@ -153,11 +163,16 @@ trials::PlannerFactory cli_planners(const std::string& config_path = "",
 /// Builds each planner once (an InputError names an unknown planner, a bad config or model file),
 /// and refuses a --model that no planner of the run would read.
 void check_planners(const std::vector<std::string>& names, const std::string& config_path = "",
-                    const std::string& model_path = "") {
-  for (const auto& n : names) cli_planners(config_path, model_path)(n);
+                    const std::string& model_path = "", const nlohmann::json& settings = nullptr) {
+  for (const auto& n : names) cli_planners(config_path, model_path, settings)(n);
   if (!model_path.empty() && std::find(names.begin(), names.end(), kLearnedPlanner) == names.end())
     throw InputError("--model " + model_path +
                      ": only the learned planner reads a model, and this run has none");
+}
+
+/// The --config file's planners section (null without one: the planners' defaults).
+nlohmann::json planner_settings(const SimOptions& o) {
+  return o.config.empty() ? nlohmann::json() : load_system_config(o.config).planner_settings();
 }
 
 /// FNV-1a (64 bit) of a file's bytes, in hex: which weights a sweep ran with, so that a resume
@@ -187,7 +202,9 @@ nlohmann::json config_record(const SimOptions& o, const trials::SimTrialConfig& 
                       {"pinch_renders", c.pinch_renders},
                       {"collision_pad_table_force_n", c.collision.pad_table_force_n}};
   if (c.profile_steps) r["profile_steps"] = true;  // only when on: other records stay as before
-  if (!o.model.empty()) {                          // only when given, as profile_steps
+  // With a --config file: the whole configuration it gave, so a resume with another is refused.
+  if (!o.config.empty()) r["system_config"] = to_json(load_system_config(o.config));
+  if (!o.model.empty()) {  // only when given, as profile_steps
     r["model"] = o.model;
     r["model_fnv1a"] = file_fingerprint(o.model);
   }
@@ -226,7 +243,7 @@ void add_trial(CLI::App& sim) {
       "Write frame.png, overlay.png, clusters.png, strip.png, grasp.avi and outcome.json here");
   add_sim_options(cmd, o->sim);
   cmd->callback([o] {
-    check_planners({o->planner}, o->sim.planner_config, o->sim.model);
+    check_planners({o->planner}, o->sim.planner_config, o->sim.model, planner_settings(o->sim));
     const auto config = make_config(o->sim);
     // Parsed once here: the spec holds enums.
     const trials::TrialSpec spec{o->planner, trials::parse_tips(o->tips, "--tips"),
@@ -234,8 +251,9 @@ void add_trial(CLI::App& sim) {
                                  trials::parse_fidelity(o->sim.fidelity, "--fidelity")};
     trials::TrialRecording rec;
     rec.dir = o->record;
-    const auto out =
-        trials::run_sim_trial(spec, config, cli_planners(o->sim.planner_config, o->sim.model), rec);
+    const auto out = trials::run_sim_trial(
+        spec, config, cli_planners(o->sim.planner_config, o->sim.model, planner_settings(o->sim)),
+        rec);
     auto j = trials::to_json(out);
     j["config"] = config_record(o->sim, config);
     std::cout << j.dump(2) << "\n";
@@ -336,7 +354,7 @@ void add_sweep(CLI::App& sim) {
           (fs::path(o->out) / "sim_cache").string();  // settled states beside the results
     sc.progress = !o->quiet;
     sc.validate();
-    check_planners(sc.planners, o->sim.planner_config, o->sim.model);
+    check_planners(sc.planners, o->sim.planner_config, o->sim.model, planner_settings(o->sim));
     const auto config = make_config(o->sim);
     fs::create_directories(sc.out_dir);
     auto rec = config_record(o->sim, config);
@@ -351,7 +369,8 @@ void add_sweep(CLI::App& sim) {
     if (o->slurm.on) return submit_sweep_to_slurm(o->slurm, sc, o->sim.cache);
     const auto all = trials::run_sweep(
         sc,
-        trials::make_sim_trial_function(config, cli_planners(o->sim.planner_config, o->sim.model)));
+        trials::make_sim_trial_function(
+            config, cli_planners(o->sim.planner_config, o->sim.model, planner_settings(o->sim))));
     std::ifstream md((fs::path(sc.out_dir) / "summary.md").string());
     std::cout << md.rdbuf();
     std::cout << all.size() << " trials in " << sc.out_dir << "\n";
