@@ -55,7 +55,7 @@ clearbag_vision_node:
     # grasp_z_m: -0.015         # grasp plane height in W [m] (both models; paper: p_W_centre's z too); unset: the robot cell's grasp_z_m
 
 clearbag_control_node:
-  behaviour: grasp              # grasp (de-noiser + grasp executor) | home (move to q_neutral and hold)
+  behaviour: grasp              # grasp (de-noiser + grasp executor) | home (move to q_neutral and hold) | calibration_views | hover (docs/calibration.md)
   proposals_topic: /clearbag/proposals
   start_topic: /clearbag/start  # std_msgs/Empty: start moving
   stop_topic: /clearbag/stop    # std_msgs/Empty: safe stop
@@ -129,6 +129,28 @@ clearbag_control_node:
     min_cluster_size: 5         # least members of an alternative cluster
     object_width_m: 0.006       # what the dry run's fingers close on [m]
     min_move_duration_s: 8.0    # the dry run's pre-grasp move lasts at least this [s]
+  calibration_views:            # behaviour calibration_views: the hand-eye views through a pose list (docs/calibration.md)
+    pose_file: ""               # {"poses": [{"q_rad": [7 angles]}, ...]}; every pose and move checked against the joint limits, workspace box and floor before motion
+    output_dir: calibration_views   # views.json + view_NN.png, for `clearbag calibrate hand-eye --folder`
+    speed_ratio: 0.1            # each move's share of the joint velocity limits, (0, 1] (the guard's velocity_scale caps it too)
+    gain_1_s: 1.0               # joint-space gain of each move [1/s]
+    tolerance_rad: 0.005        # at the pose when every joint is this close [rad]
+    settle_s: 1.0               # still this long before the view is taken [s]
+    still_rad_s: 0.01           # still: every joint slower than this [rad/s] (and within tolerance_rad of where it stopped)
+    move_timeout_s: 60.0        # a pose not reached and still in this long fails the run [s]
+    frame_timeout_s: 3.0        # no colour frame (or camera_info) this long after the request fails the run [s]
+    color_topic: /camera/color/image_raw
+    info_topic: /camera/color/camera_info
+    board_squares_x: 7          # the board written into views.json (clearbag calibrate board)
+    board_squares_y: 5
+    board_square_m: 0.025
+    board_marker_m: 0.018
+  hover:                        # behaviour hover: the fingertips height_m above a table point (docs/calibration.md, "The hover check")
+    p_W_table: [0.545, 0.086, -0.028]   # the table point in W [m] (clearbag calibrate hover prints it for a pixel)
+    height_m: 0.05              # [m]
+    max_linear_speed_m_s: 0.05  # [m/s]
+    max_angular_speed_rad_s: 0.2  # [rad/s]
+    settle_s: 3.0               # after the trajectory, to converge [s]
 
 clearbag_sim_node:
   world: kinematic              # kinematic (stand-in, wall time) or mujoco (module sim's world, publishes /clock: set /use_sim_time)

@@ -24,6 +24,10 @@
   <arg name="velocity_scale" default="0.3"/>     <!-- 0.3 bring-up; 1.0 the paper's speeds -->
   <arg name="dry_run" default="false"/>          <!-- true: commands go to /clearbag/dry_run/*, the arm does not move -->
   <arg name="rviz" default="false"/>             <!-- true: rviz with config/clearbag.rviz -->
+  <arg name="behaviour" default="grasp"/>        <!-- grasp | home | calibration_views | hover (docs/calibration.md) -->
+  <arg name="calibration_poses" default=""/>     <!-- calibration_views: the pose list JSON -->
+  <arg name="calibration_views" default="$(env HOME)/clearbag_calibration_views"/>  <!-- calibration_views: where views.json and the images go -->
+  <arg name="hover_point" default="[0.545, 0.086, -0.028]"/>  <!-- hover: the table point [m] (clearbag calibrate hover prints it) -->
 
   <rosparam command="load" file="$(arg params)"/>
   <include file="$(find clearbag)/launch/realsense.launch" if="$(arg camera)"/>
@@ -39,6 +43,10 @@
     <param name="robot/gripper" value="$(arg gripper)"/>
     <param name="robot/guard/velocity_scale" value="$(arg velocity_scale)"/>
     <param name="robot/dry_run" value="$(arg dry_run)"/>
+    <param name="behaviour" value="$(arg behaviour)"/>
+    <param name="calibration_views/pose_file" value="$(arg calibration_poses)"/>
+    <param name="calibration_views/output_dir" value="$(arg calibration_views)"/>
+    <rosparam param="hover/p_W_table" subst_value="true">$(arg hover_point)</rosparam>
   </node>
   <param name="/clearbag_cell/preset" value="$(arg cell)"/>
   <node pkg="rviz" type="rviz" name="clearbag_rviz" args="-d $(find clearbag)/config/clearbag.rviz" if="$(arg rviz)"/>

@@ -10,6 +10,7 @@ add_library(clearbag_calib
   camera_pose_file.cpp
   hand_eye.cpp
   tool_moves.cpp
+  calibration_poses.cpp
 )
 add_library(clearbag::calib ALIAS clearbag_calib)
 target_include_directories(clearbag_calib SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

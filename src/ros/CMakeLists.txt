@@ -122,6 +122,9 @@ add_library(clearbag_ros
   safety_latch.cpp
   realtime.cpp
   markers.cpp
+  calibration_views.cpp
+  view_recorder.cpp
+  hover_behaviour.cpp
 )
 add_library(clearbag::ros ALIAS clearbag_ros)
 add_dependencies(clearbag_ros clearbag_ros_msgs)
@@ -133,7 +136,7 @@ foreach(pkg IN LISTS CLEARBAG_ROS_PACKAGES)
 endforeach()
 target_include_directories(clearbag_ros SYSTEM PUBLIC ${CLEARBAG_MSG_INCLUDE} ${ros_include_dirs})
 target_link_libraries(clearbag_ros PUBLIC clearbag_vision clearbag_control clearbag_pipeline clearbag_planners ${ros_libraries}
-                                          opencv_imgproc spdlog::spdlog Threads::Threads
+                                          opencv_imgproc opencv_imgcodecs spdlog::spdlog Threads::Threads
                                      PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(clearbag_ros PUBLIC CLEARBAG_HAVE_ROS)
 # The camera pose file (camera_model/pose_source: file) and, when tf2_ros is installed

@@ -223,7 +223,9 @@ void ControlNodeConfig::validate() const {
   require_topic("status_topic", status_topic);
   if (robot.lockstep) require_topic("proposals_ack_topic", proposals_ack_topic);
   require(positive(max_proposal_age_s), "max_proposal_age_s", max_proposal_age_s, "> 0 s");
-  require(behaviour == "grasp" || behaviour == "home", "behaviour", behaviour, "grasp or home");
+  require(behaviour == "grasp" || behaviour == "home" || behaviour == "calibration_views" ||
+              behaviour == "hover",
+          "behaviour", behaviour, "grasp, home, calibration_views or hover");
   require(positive(home_gain_1_s), "home_gain_1_s", home_gain_1_s, "> 0 1/s");
   require(positive(max_perceive_s), "max_perceive_s", max_perceive_s, "> 0 s");
   require(positive(max_execute_s), "max_execute_s", max_execute_s, "> 0 s");
@@ -235,6 +237,8 @@ void ControlNodeConfig::validate() const {
   denoiser.validate();
   executor.validate();
   reachability.validate();
+  if (behaviour == "calibration_views") calibration_views.validate();
+  hover.validate();
 }
 
 pipeline::PipelineConfig ControlNodeConfig::pipeline_config() const {
@@ -308,6 +312,14 @@ ControlNodeConfig load_control_node_config(const ::ros::NodeHandle& nh) {
   auto& r = c.reachability;
   CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "reachability"), r.enabled, r.min_cluster_size,
                        r.object_width_m, r.min_move_duration_s);
+  auto& v = c.calibration_views;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "calibration_views"), v.pose_file, v.output_dir,
+                       v.speed_ratio, v.gain_1_s, v.tolerance_rad, v.settle_s, v.still_rad_s,
+                       v.move_timeout_s, v.frame_timeout_s, v.color_topic, v.info_topic,
+                       v.board_squares_x, v.board_squares_y, v.board_square_m, v.board_marker_m);
+  auto& h = c.hover;
+  CLEARBAG_READ_PARAMS(::ros::NodeHandle(nh, "hover"), h.p_W_table, h.height_m,
+                       h.max_linear_speed_m_s, h.max_angular_speed_rad_s, h.settle_s);
   c.validate();
   return c;
 }

@@ -1,6 +1,13 @@
 // Generated ROS message types: wire compatibility with Sawyer and the conversions to clearbag
 // types.
 #include <gtest/gtest.h>
+#include <intera_core_msgs/CollisionDetectionState.h>
+#include <intera_core_msgs/IOComponentCommand.h>
+#include <intera_core_msgs/IOComponentStatus.h>
+#include <intera_core_msgs/IODataStatus.h>
+#include <intera_core_msgs/IODeviceStatus.h>
+#include <intera_core_msgs/IOStatus.h>
+#include <intera_core_msgs/RobotAssemblyState.h>
 #include <ros/message_traits.h>
 #include <ros/serialization.h>
 
@@ -22,6 +29,50 @@ TEST(RosMessages, JointCommandMd5MatchesSawyersIntera) {
                "intera_core_msgs/JointCommand");
   EXPECT_EQ(intera_core_msgs::JointCommand::VELOCITY_MODE, 2);
   EXPECT_EQ(intera_core_msgs::JointCommand::POSITION_MODE, 1);
+}
+
+// The MD5 of every intera_core_msgs message clearbag sends or reads, against the sums genmsg
+// computes from RethinkRobotics/intera_common (release 5.3, intera_core_msgs/msg). A subscriber
+// whose MD5 differs from the robot's publisher never connects: a wrong field, type, constant or
+// nested message here means the node silently never hears the robot.
+TEST(RosMessages, EveryInteraMessageMd5MatchesRethinksDefinition) {
+  namespace mt = ::ros::message_traits;
+  namespace im = intera_core_msgs;
+  EXPECT_STREQ(mt::md5sum<im::CollisionDetectionState>(), "7bde38c182b4d08fdc0635b116f65d04");
+  EXPECT_STREQ(mt::md5sum<im::RobotAssemblyState>(), "df79ce5f75a6b23626e9fcdf1cc4d298");
+  EXPECT_STREQ(mt::md5sum<im::JointCommand>(), "c8c85922d297da6209a089a906207e5d");
+  EXPECT_STREQ(mt::md5sum<im::IODeviceStatus>(), "0d0c97a2d700848e7ad46e09a77cf896");
+  EXPECT_STREQ(mt::md5sum<im::IOComponentCommand>(), "ede95ba2953dc221dc82cac20f697530");
+  EXPECT_STREQ(mt::md5sum<im::IOComponentStatus>(), "7daed407477edd76573df598b0375a48");
+  EXPECT_STREQ(mt::md5sum<im::IODataStatus>(), "bb31283c6afc4ddea2f5f157264e5909");
+  EXPECT_STREQ(mt::md5sum<im::IOStatus>(), "a8daeb84c9abffc88ad8ca636f5fd8a0");
+  EXPECT_STREQ(mt::datatype<im::CollisionDetectionState>(),
+               "intera_core_msgs/CollisionDetectionState");
+  EXPECT_STREQ(mt::datatype<im::RobotAssemblyState>(), "intera_core_msgs/RobotAssemblyState");
+}
+
+TEST(RosMessages, RobotAssemblyStateConstantsAreIntera) {
+  using S = intera_core_msgs::RobotAssemblyState;
+  EXPECT_EQ(S::ESTOP_BUTTON_UNPRESSED, 0);
+  EXPECT_EQ(S::ESTOP_BUTTON_PRESSED, 1);
+  EXPECT_EQ(S::ESTOP_BUTTON_UNKNOWN, 2);
+  EXPECT_EQ(S::ESTOP_BUTTON_RELEASED, 3);
+  EXPECT_EQ(S::ESTOP_SOURCE_NONE, 0);
+  EXPECT_EQ(S::ESTOP_SOURCE_USER, 1);
+  EXPECT_EQ(S::ESTOP_SOURCE_UNKNOWN, 2);
+  EXPECT_EQ(S::ESTOP_SOURCE_FAULT, 3);
+  EXPECT_EQ(S::ESTOP_SOURCE_ENGINE, 4);
+}
+
+TEST(RosMessages, CollisionDetectionStateIsAHeaderAndOneBool) {
+  // header (4 seq + 8 stamp + 4 empty frame_id) then collision_state as one byte.
+  intera_core_msgs::CollisionDetectionState msg;
+  msg.collision_state = true;
+  std::vector<uint8_t> buf(::ros::serialization::serializationLength(msg));
+  ::ros::serialization::OStream out(buf.data(), buf.size());
+  ::ros::serialization::serialize(out, msg);
+  ASSERT_EQ(buf.size(), 17u);
+  EXPECT_EQ(buf[16], 1u);
 }
 
 TEST(RosMessages, JointCommandSerialisesFieldsInSawyersOrder) {

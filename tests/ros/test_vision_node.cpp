@@ -3,6 +3,10 @@
 #include <clearbag_msgs/GraspProposalArray.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#ifdef CLEARBAG_HAVE_TF2
+#include <geometry_msgs/TransformStamped.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#endif
 
 #include <mutex>
 
@@ -243,6 +247,85 @@ TEST(VisionNode, A640x480CameraGivesGraspsInTheBaseFrameThroughThePaperAndThePin
   }
   // The two models differ here (different poses): the check above is not trivially true.
   EXPECT_GT((cases[0].p_W - cases[1].p_W).norm(), 0.05);
+}
+
+// camera_model/pose_source tf: X_WC comes from a TF lookup base -> the colour frame's frame_id,
+// here a static transform this test process broadcasts (as static_transform_publisher would).
+// Until the transform exists every frame is dropped with the reason in the log; then the grasps
+// are where that pose puts them.
+TEST(VisionNode, TheCameraPoseFromAStaticTransformPutsGraspsInTheBaseFrame) {
+#ifndef CLEARBAG_HAVE_TF2
+  GTEST_SKIP() << "built without tf2_ros (libtf2-ros-dev)";
+#else
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  FakeRealSense camera(graph->nh(), 640, 480);
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // turned about its optical axis too
+  X_WC.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(-0.15, Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(2.9, Eigen::Vector3d::UnitX()))
+                      .toRotationMatrix();
+  X_WC.translation() = Eigen::Vector3d(0.45, 0.2, 0.55);
+  rt::Child& node = graph->start_node("clearbag_vision_node",
+                                      {"_planner:=image_centre", "_camera_model/model:=pinhole",
+                                       "_camera_model/pose_source:=tf", "_base_frame:=base"});
+  ASSERT_TRUE(camera.connected(20.0)) << node.log_tail();
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        camera.publish();
+        return rt::wait_until(
+            [&] {
+              return node.log_tail().find("no transform base -> camera_color_optical_frame") !=
+                     std::string::npos;
+            },
+            0.05);
+      },
+      20.0))
+      << node.log_tail();
+  for (const Got& g : camera.got())
+    for (const auto& p : g.msg.proposals) EXPECT_FALSE(p.has_pose) << "a pose without TF";
+
+  tf2_ros::StaticTransformBroadcaster broadcaster;
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = ::ros::Time::now();
+  t.header.frame_id = "base";
+  t.child_frame_id = "camera_color_optical_frame";
+  const Eigen::Quaterniond q(X_WC.linear());
+  t.transform.translation.x = X_WC.translation().x();
+  t.transform.translation.y = X_WC.translation().y();
+  t.transform.translation.z = X_WC.translation().z();
+  t.transform.rotation.w = q.w();
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  broadcaster.sendTransform(t);
+  auto with_pose = [&]() -> std::optional<clearbag_msgs::GraspProposal> {
+    for (const Got& g : camera.got())
+      if (g.msg.proposals.size() == 1 && g.msg.proposals[0].has_pose) return g.msg.proposals[0];
+    return std::nullopt;
+  };
+  ASSERT_TRUE(rt::wait_until(
+      [&] {
+        camera.publish();
+        return rt::wait_until([&] { return with_pose().has_value(); }, 0.05);
+      },
+      20.0))
+      << node.log_tail();
+  clearbag::RgbdFrame f = camera.frame();
+  f.camera_model =
+      std::make_shared<clearbag::PinholeCameraModel>(camera.intrinsics(), X_WC, -0.015);
+  std::vector<clearbag::GraspProposal> expected(1);
+  expected[0].uv_px = {319.5, 239.5};
+  clearbag::map_proposals_to_world(f, expected);
+  ASSERT_TRUE(expected[0].pose);
+  const auto p = *with_pose();
+  EXPECT_NEAR(p.u_px, 319.5, 1e-9);
+  EXPECT_NEAR(p.p_WG.x, expected[0].pose->p_WG.x(), 1e-6);
+  EXPECT_NEAR(p.p_WG.y, expected[0].pose->p_WG.y(), 1e-6);
+  EXPECT_NEAR(p.p_WG.z, -0.015, 1e-9);
+  // Not the look-at default's point: the pose came through TF.
+  EXPECT_GT(std::hypot(p.p_WG.x - 0.545, p.p_WG.y - 0.086), 0.02);
+  EXPECT_EQ(node.stop(), 0) << node.log_tail();
+#endif
 }
 
 // Depth not registered to colour (its own optical frame, as realsense2_camera's

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "clearbag/control/pd_controller.hpp"
+#include "clearbag/control/trajectory.hpp"
 #include "clearbag/core/camera_model.hpp"
 #include "clearbag/core/robot.hpp"
 
@@ -34,6 +35,34 @@ struct ToolMoveResult {
   double duration_s = 0.0;             ///< planned trajectory duration [s]
   double max_joint_speed_ratio = 0.0;  ///< max |qdot_i| / Sawyer limit_i commanded [-]
   int cycles = 0;
+};
+
+/// One tool move, cycle by cycle: move_tool_to runs it to its end on a Robot; a behaviour of the
+/// control node steps it from its own command loop (ros/hover_behaviour.hpp).
+class ToolMove {
+ public:
+  enum class Status { kMoving, kReached, kFailed };
+  /// period_s: the robot's control period [s]. Throws ConfigError for bad options.
+  ToolMove(const control::ArmModel& model, const Eigen::Isometry3d& X_WE_goal,
+           const ToolMoveOptions& options, double period_s);
+  /// The command for the measured state; the first call plans the trajectory from it (and fails
+  /// a goal that is not finite or below the floor). Zero once the move has ended.
+  JointVector step(const JointState& state);
+  Status status() const { return status_; }
+  /// The result so far (X_WE_final: the tool pose of the last state stepped).
+  const ToolMoveResult& result() const { return result_; }
+  /// Ends the move as failed (the robot stopped taking commands).
+  void fail(const std::string& why);
+
+ private:
+  control::ArmModel model_;
+  Eigen::Isometry3d X_WE_goal_;
+  ToolMoveOptions options_;
+  control::PdController controller_;
+  std::optional<control::PoseTrajectory> trajectory_;
+  double t0_s_ = 0.0;
+  Status status_ = Status::kMoving;
+  ToolMoveResult result_;
 };
 
 /// Moves the tool point E to X_WE_goal on `robot`, then commands zero. Stops (reached = false)

@@ -15,7 +15,9 @@
 #include "clearbag/control/robot_cell.hpp"
 #include "clearbag/core/camera_model.hpp"
 #include "clearbag/pipeline/grasp_pipeline.hpp"
+#include "clearbag/ros/calibration_views.hpp"
 #include "clearbag/ros/command_guard.hpp"
+#include "clearbag/ros/hover_behaviour.hpp"
 #include "clearbag/ros/intera_gripper.hpp"
 
 namespace ros {
@@ -179,7 +181,9 @@ struct ControlNodeConfig {
   std::string proposals_ack_topic = "/clearbag/lockstep/proposals_received";
   double max_proposal_age_s =
       0.5;  ///< proposals older than this (since arrival) are ignored [s] (> 0)
-  /// "grasp" (de-noiser + grasp executor of module control) or "home" (move to q_neutral and hold).
+  /// "grasp" (de-noiser + grasp executor of module control), "home" (move to q_neutral and hold)
+  /// "calibration_views" (the hand-eye views through the pose list: calibration_views.hpp) or
+  /// "hover" (the fingertips above a table point: hover_behaviour.hpp).
   std::string behaviour = "grasp";
   double home_gain_1_s = 1.0;  ///< joint-space gain of the move to q_neutral [1/s] (> 0)
   /// Grasp behaviour: perception ends this long after the first frame [s] (a forced decision),
@@ -204,6 +208,8 @@ struct ControlNodeConfig {
   control::DenoiserConfig denoiser;  ///< parameters denoiser/<field>, the struct's field names
   control::ExecutorConfig executor;  ///< parameters executor/<field>, the struct's field names
   pipeline::ReachabilityConfig reachability;  ///< parameters reachability/<field>
+  CalibrationViewsConfig calibration_views;   ///< parameters calibration_views/<field>
+  HoverConfig hover;                          ///< parameters hover/<field>
 
   void validate() const;
   /// The grasp pipeline's settings from the fields above.
