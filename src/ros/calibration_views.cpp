@@ -58,7 +58,6 @@ CalibrationViewsBehaviour::CalibrationViewsBehaviour(
   control::ControllerConfig cc = limits;
   cc.floor_z_m = cell_.floor_z_m;
   for (const JointVector& q : poses_) moves_.emplace_back(model_, q, hc, cc);
-  sink_.restart();
 }
 
 bool CalibrationViewsBehaviour::finished() const {
@@ -74,6 +73,14 @@ JointVector CalibrationViewsBehaviour::step(const JointState& state,
     if (auto why = calib::check_calibration_path(model_, cell_, state.q_rad, poses_)) {
       phase_ = CalibrationPhase::kRefused;
       failure_ = *why;
+      return JointVector::Zero();
+    }
+    try {
+      sink_.restart();  // this run's views replace the previous run's
+    } catch (const InputError& e) {
+      phase_ = CalibrationPhase::kFailed;
+      failure_ = e.what();
+      return JointVector::Zero();
     }
   }
   switch (phase_) {

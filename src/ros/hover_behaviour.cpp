@@ -79,7 +79,9 @@ JointVector HoverBehaviour::step(const JointState& state, const std::vector<Prop
   if (move_->status() == calib::ToolMove::Status::kMoving) return qdot;
   if (move_->status() == calib::ToolMove::Status::kFailed) {
     phase_ = HoverPhase::kFailed;
-    report_ = move_->result().failure;
+    report_ = move_->result().failure + ": fingertips at " +
+              mm(control::tool_pose(model_, state.q_rad).translation()) + ", target " +
+              mm(p_WE_target());
     return JointVector::Zero();
   }
   phase_ = HoverPhase::kReached;

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "clearbag/core/durable_file.hpp"
 #include "clearbag/core/errors.hpp"
@@ -48,6 +49,11 @@ struct RosViewRecorder::Impl {
 RosViewRecorder::RosViewRecorder(::ros::NodeHandle nh, const CalibrationViewsConfig& config)
     : impl_(std::make_unique<Impl>()) {
   impl_->config = config;
+  std::error_code ec;
+  fs::create_directories(config.output_dir, ec);
+  if (ec || !fs::is_directory(config.output_dir))
+    throw InputError("calibration_views/output_dir " + config.output_dir + ": cannot be created" +
+                     (ec ? " (" + ec.message() + ")" : std::string()));
   Impl* d = impl_.get();
   d->color_sub =
       nh.subscribe<sensor_msgs::Image>(config.color_topic, 1,
@@ -75,11 +81,6 @@ RosViewRecorder::~RosViewRecorder() = default;
 
 void RosViewRecorder::restart() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  std::error_code ec;
-  fs::create_directories(impl_->config.output_dir, ec);
-  if (ec)
-    throw InputError("calibration_views/output_dir " + impl_->config.output_dir + ": " +
-                     ec.message());
   impl_->views = json::array();
   impl_->requested.reset();
   impl_->write_index();

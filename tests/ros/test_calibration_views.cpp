@@ -193,7 +193,8 @@ TEST(CalibrationViews, EveryPoseIsReachedAndItsViewRecordedThroughTheStandIn) {
   w.with([](Watch& x) {
     for (const auto& c : x.commands)
       for (int k = 0; k < 7; ++k)
-        EXPECT_LE(std::abs(c.v[k]), 0.3 * kSawyer.velocity_limit_rad_s[k] + 1e-9);
+        EXPECT_LE(std::abs(c.v[k]),
+                  0.3 * clearbag::control::ArmModel(kSawyer).velocity_limit_rad_s[k] + 1e-9);
   });
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(sim.stop(), 0);
@@ -217,7 +218,7 @@ TEST(CalibrationViews, APoseOutsideTheWorkspaceIsRefusedBeforeAnythingMoves) {
   ASSERT_TRUE(status.has_value()) << control.log_tail();
   EXPECT_EQ(*status, 2);
   const std::string log = control.log_tail();
-  EXPECT_NE(log.find("pose 2 of 3"), std::string::npos) << log;
+  EXPECT_NE(log.find("pose 2 of 3"), std::string::npos) << "log: " << log;
   EXPECT_NE(log.find("outside the workspace box"), std::string::npos) << log;
   EXPECT_TRUE(w.with([](Watch& x) { return x.commands.empty(); })) << "a command was published";
   w.with([](Watch& x) {
@@ -241,11 +242,9 @@ TEST(CalibrationViews, AnEstopMidRunStopsTheArmAndNothingMovesUntilANewStart) {
   // On the way to the second pose: the first view is recorded and the arm moves.
   ASSERT_TRUE(rt::wait_until(
       [&] {
-        return w.with([](Watch& x) {
-          const auto rec = std::find(x.phases.begin(), x.phases.end(), "recording");
-          return rec != x.phases.end() &&
-                 std::find(rec, x.phases.end(), "moving") != x.phases.end();
-        });
+        const json j = read_views(dir / "views");
+        return !j.is_discarded() && j.contains("views") && j["views"].size() == 1u &&
+               w.phase() == "moving";
       },
       40.0))
       << w.phase() << "\n"

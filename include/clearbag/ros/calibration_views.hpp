@@ -55,7 +55,8 @@ class ViewSink {
   /// On kFailed, `why` says why.
   virtual Status record(std::size_t index, const JointState& state, const Eigen::Isometry3d& X_WH,
                         std::string& why) = 0;
-  /// A new run begins: forget the views of the previous one.
+  /// A new run begins (its first cycle, after the path check): forget the views of the previous
+  /// run. Throws InputError when the views cannot be written.
   virtual void restart() = 0;
 };
 

@@ -17,14 +17,15 @@ namespace clearbag::ros {
 
 class RosViewRecorder final : public ViewSink {
  public:
-  /// Subscribes to config.color_topic and config.info_topic on nh.
+  /// Creates config.output_dir (InputError naming it when it cannot) and subscribes to
+  /// config.color_topic and config.info_topic on nh.
   RosViewRecorder(::ros::NodeHandle nh, const CalibrationViewsConfig& config);
   ~RosViewRecorder() override;
   /// kFailed when no frame (or no camera_info) arrived within frame_timeout_s of the request,
   /// when the frame cannot be decoded, or when a file cannot be written.
   Status record(std::size_t index, const JointState& state, const Eigen::Isometry3d& X_WH,
                 std::string& why) override;
-  /// Creates the output folder and starts an empty views.json.
+  /// Starts an empty views.json (InputError when it cannot be written).
   void restart() override;
 
  private:

@@ -563,9 +563,12 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "clearbag_control_node", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
+  // Held for the whole run: roscpp shuts down when its last NodeHandle goes (a log after that is
+  // lost).
+  ros::NodeHandle pnh("~");
   std::unique_ptr<ControlNode> node;
   try {
-    node = std::make_unique<ControlNode>(cr::load_control_node_config(ros::NodeHandle("~")));
+    node = std::make_unique<ControlNode>(cr::load_control_node_config(pnh));
   } catch (const clearbag::InputError& e) {
     ROS_FATAL("clearbag_control_node: %s", e.what());
     return 2;
