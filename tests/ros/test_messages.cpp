@@ -32,7 +32,8 @@ TEST(RosMessages, JointCommandMd5MatchesSawyersIntera) {
 }
 
 // The MD5 of every intera_core_msgs message clearbag sends or reads, against the sums genmsg
-// computes from RethinkRobotics/intera_common (release 5.3, intera_core_msgs/msg). A subscriber
+// computes from RethinkRobotics/intera_common (tags v5.3.0 and v5.5.2 agree on every one of these,
+// intera_core_msgs/msg). A subscriber
 // whose MD5 differs from the robot's publisher never connects: a wrong field, type, constant or
 // nested message here means the node silently never hears the robot.
 TEST(RosMessages, EveryInteraMessageMd5MatchesRethinksDefinition) {

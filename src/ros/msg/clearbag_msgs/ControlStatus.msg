@@ -2,9 +2,11 @@
 Header header
 string state            # "waiting_for_start", "running", "stopping", "stopped"
 string stop_reason      # why the node stopped ("" while running)
-string behaviour        # "grasp" or "home"
+string behaviour        # "grasp", "home", "calibration_views" or "hover"
 string phase            # for people: "homing", then the pipeline's ("perceiving", "executing", "finished")
-                        # with the executor's phase while executing ("executing/pre_grasp", ...)
+                        # with the executor's phase while executing ("executing/pre_grasp", ...);
+                        # calibration_views: "moving", "settling", "recording", "done", "refused", "failed";
+                        # hover: "moving", "reached", "refused", "failed" (the report in abort_message)
 float64 joint_state_age_s   # age of the latest joint state at this cycle [s]
 uint64 cycles           # command cycles so far
 uint64 rejected_joint_states   # joint state messages rejected (NaN, wrong names, over limit)
