@@ -1,7 +1,9 @@
 // FilmLook's validation and command-line overrides, and the film's bend field (renderer.hpp).
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -51,6 +53,7 @@ void FilmLook::validate() const {
   if (!(haze_crinkle >= 0 && haze_crinkle <= 2)) bad("haze_crinkle");
   if (!(zip_haze >= 0 && zip_haze <= 1)) bad("zip_haze");
   if (!(zip_width_m >= 0 && zip_inset_m >= 0)) bad("zip_width_m / zip_inset_m");
+  if (!(zip_edge_m >= 0 && zip_edge_m <= 0.05)) bad("zip_edge_m");
   if (!(crinkle_gain_m >= 0 && crinkle_gain_m < 0.1)) bad("crinkle_gain_m");
   if (!(crinkle_scale >= 0.25 && crinkle_scale <= 8)) bad("crinkle_scale");
   if (!(reflection >= 0 && specular >= 0)) bad("reflection / specular");
@@ -85,13 +88,17 @@ void FilmLook::validate() const {
     if (!(white_level_bgr[c] > 0 && white_level_bgr[c] <= 1)) bad("white_level_bgr");
 }
 
-FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
+namespace {
+
+// Sets the fields named in spec (with_look_overrides' form) without validating the result.
+void apply_look_overrides(FilmLook& look, const std::string& spec) {
   std::map<std::string, double*> reals = {
       {"haze", &look.haze},
       {"haze_crinkle", &look.haze_crinkle},
       {"zip_haze", &look.zip_haze},
       {"zip_inset_m", &look.zip_inset_m},
       {"zip_width_m", &look.zip_width_m},
+      {"zip_edge_m", &look.zip_edge_m},
       {"crinkle_gain_m", &look.crinkle_gain_m},
       {"crinkle_scale", &look.crinkle_scale},
       {"reflection", &look.reflection},
@@ -164,7 +171,40 @@ FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
       throw InputError("look override: unknown FilmLook field '" + name + "'");
     }
   }
+}
+
+}  // namespace
+
+FilmLook with_look_overrides(FilmLook look, const std::string& spec) {
+  apply_look_overrides(look, spec);
   look.validate();
+  return look;
+}
+
+FilmLook film_look_from_file(FilmLook look, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("film look file '" + path + "': cannot be read");
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::string item;  // the line without white space: "name=value"
+    for (char ch : line)
+      if (!std::isspace(static_cast<unsigned char>(ch))) item += ch;
+    if (item.empty()) continue;
+    const std::string where = "film look file '" + path + "' line " + std::to_string(number);
+    if (item.find(',') != std::string::npos || item.find('=') == std::string::npos)
+      throw InputError(where + ": expected one 'name = value'");
+    try {
+      apply_look_overrides(look, item);
+    } catch (const InputError& e) {
+      throw InputError(where + ": " + e.what());
+    }
+  }
+  try {
+    look.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError("film look file '" + path + "': " + e.what());
+  }
   return look;
 }
 

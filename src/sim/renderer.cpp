@@ -532,13 +532,21 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
               if (nh > spec_cutoff) spec += std::pow(nh, shininess);  // below: < 1e-4, invisible
             }
             cv::Vec3f& px = crow[u];
-            const bool zip = std::abs(b.y() - y_zip) < 0.5 * look.zip_width_m;
+            // The zip strip's share at this point: 1 inside, falling smoothly to 0 over
+            // zip_edge_m outside each border (0: a sharp border).
+            const double zip_out = std::abs(b.y() - y_zip) - 0.5 * look.zip_width_m;
+            const double zip_x =
+                zip_out <= 0
+                    ? 1.0
+                    : (look.zip_edge_m > 0 ? std::max(0.0, 1 - zip_out / look.zip_edge_m) : 0.0);
+            const double zip = zip_x * zip_x * (3 - 2 * zip_x);
             // The flat flange outside the seal is clearer than the crinkled bag.
             const double rim = std::min(half_x - std::abs(b.x()), half_y - std::abs(b.y()));
             const double clear =
                 look.rim_width_m > 0 ? std::clamp(rim / look.rim_width_m, 0.0, 1.0) : 1.0;
-            const double hz = zip ? std::max(haze, look.zip_haze) : haze * (0.35 + 0.65 * clear);
-            const Eigen::Vector3d& tc = zip ? zip_tint : tint;
+            const double hz =
+                zip * std::max(haze, look.zip_haze) + (1 - zip) * haze * (0.35 + 0.65 * clear);
+            const Eigen::Vector3d tc = zip * zip_tint + (1 - zip) * tint;
             for (int ch = 0; ch < 3; ++ch)
               px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] +
                                           F * look.reflection + look.specular * spec);

@@ -43,9 +43,12 @@ struct FilmLook {
   /// through). With 0.42/0.23/0.82 the strip pixels average 134/94/216 (real 139/97/215;
   /// 0.50/0.30/0.92 gives 151/108/236).
   Eigen::Vector3d zip_tint_bgr{0.42, 0.23, 0.82};
-  double zip_haze = 0.75;
-  double zip_inset_m = 0.015;     ///< zip strip centre, in from the +y edge of the film [m]
-  double zip_width_m = 0.008;     ///< zip strip width [m]
+  double zip_haze = 0.5;
+  double zip_inset_m = 0.015;  ///< zip strip centre, in from the +y edge of the film [m]
+  double zip_width_m = 0.008;  ///< zip strip width [m]
+  /// Outside each border the strip fades smoothly (smoothstep) to the film over this width: the
+  /// strip is a moulded ridge, not a printed line (0: a sharp border) [m].
+  double zip_edge_m = 0.004;
   double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
   /// The crinkle's wavelengths (20/10/5/2.5 mm ridged noise octaves) times this [-]: 2.5 puts
   /// the finest octave at about one 64x36 pixel (docs/design/film_texture.md).
@@ -97,10 +100,10 @@ struct FilmLook {
   /// side, as the real ball under the film is.
   double ball_emission = 0.3;
   double ball_specular = 0.1;
-  int long_creases = 40;                ///< sharp straight creases 4-12 cm long, per layer
+  int long_creases = 80;                ///< sharp straight creases 4-12 cm long, per layer
   int medium_creases = 120;             ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
-  double crease_amplitude = 0.5;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
+  double crease_amplitude = 1.0;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
   /// The haze varies smoothly over the bag by this share of itself, flat film included (smooth
   /// value noise in the bag's coordinates: the film thicker or thinner, more or less milky) [-] ...
   double haze_variation = 0.9;
@@ -108,10 +111,10 @@ struct FilmLook {
   double haze_wavelength_m = 0.03;
   /// The crinkle follows the film's geometry: its share of the full crinkle (normal tilt and haze
   /// variation) is this on flat film [-] ...
-  double crinkle_floor = 0.1;
+  double crinkle_floor = 0.05;
   /// ... rising smoothly to 1 where an adjacent triangle's normal turns this far from the film's
   /// smooth normal at a particle [rad].
-  double bend_full_rad = 1.0;
+  double bend_full_rad = 1.6;
   /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
   double shininess_min = 30;
   double shininess_max = 280;
@@ -129,6 +132,12 @@ struct FilmLook {
 /// Throws InputError naming an unknown field or a malformed value, ConfigError (validate()) for
 /// one out of range.
 FilmLook with_look_overrides(FilmLook look, const std::string& spec);
+
+/// A look's file form: one `name = value` per line over `look` (the names and value forms of
+/// with_look_overrides; `#` starts a comment; blank lines are skipped), validated. Throws
+/// InputError naming the file, the line and the field for an unknown field, a malformed line or
+/// value, or a file that cannot be read; ConfigError (validate()) for a value out of range.
+FilmLook film_look_from_file(FilmLook look, const std::string& path);
 
 /// A film layer's own geometry, per grid node (index j * nx + i): the smooth normal (the
 /// area-weighted mean of the adjacent triangles' normals, the winding of the grid) and the share of

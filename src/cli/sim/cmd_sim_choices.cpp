@@ -138,7 +138,8 @@ void add_sim_choices_command(CLI::App& sim) {
     bool json = false, per_frame = false;
     WorldOptions world;  ///< --bag-size-cm, --bag-nodes
     std::string planner = "classical";
-    std::string look;  ///< --look: FilmLook overrides
+    std::string look;       ///< --look: FilmLook overrides
+    std::string look_file;  ///< --look-file: the FilmLook's file form
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--real", o->real, "Folder of real sessions ('' = none)");
@@ -152,11 +153,16 @@ void add_sim_choices_command(CLI::App& sim) {
   cmd->add_option("--look", o->look,
                   "Change the film look for this run: name=value[,name=value] (FilmLook fields; "
                   "colours b/g/r)");
+  cmd->add_option("--look-file", o->look_file,
+                  "Read the film look from this file (one 'name = value' per line, FilmLook "
+                  "fields); --look applies over it");
   cmd->add_flag("--per-frame", o->per_frame,
                 "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
-    const sim::FilmLook look = sim::with_look_overrides(sim::FilmLook{}, o->look);
+    const sim::FilmLook look = sim::with_look_overrides(
+        o->look_file.empty() ? sim::FilmLook{} : sim::film_look_from_file({}, o->look_file),
+        o->look);
     auto planner = vision::make_classical_planner(o->planner);
     // The planner's view statistics (texture_report.hpp) of real sessions and sim data frames.
     auto view_planner = vision::make_classical_planner(o->planner);

@@ -21,7 +21,7 @@ namespace {
 
 struct ROpts {
   std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path, sim_frames, look,
-              cache = "out/sim_cache";
+              look_file, cache = "out/sim_cache";
   int n = 8;
   std::uint64_t first_seed = 1000;
   bool json = false, regions = false;
@@ -136,7 +136,8 @@ nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& s
 }
 
 void run_realism(const ROpts& r) {
-  const sim::FilmLook look = sim::with_look_overrides(sim::FilmLook{}, r.look);
+  const sim::FilmLook look = sim::with_look_overrides(
+      r.look_file.empty() ? sim::FilmLook{} : sim::film_look_from_file({}, r.look_file), r.look);
   const auto sessions = read_sessions(r.real, {}, false);
   const SimFrames s = render_states(r, look);
   std::vector<cv::Mat> all_c, all_d;
@@ -172,6 +173,7 @@ void run_realism(const ROpts& r) {
   }
   j["texture"] = texture_reports(s, sessions, table);
   if (!r.look.empty()) j["look"] = r.look;
+  if (!r.look_file.empty()) j["look_file"] = r.look_file;
   if (!r.montage_path.empty() && !s.c64.empty()) {
     std::vector<cv::Mat> real_pick;
     for (std::size_t k = 0; k < all_c.size() && real_pick.size() < s.c64.size();
@@ -215,6 +217,9 @@ void add_sim_realism_command(CLI::App& lab) {
   rc->add_option("--look", r->look,
                  "Change the film look for this run: name=value[,name=value] (FilmLook fields; "
                  "colours b/g/r)");
+  rc->add_option("--look-file", r->look_file,
+                 "Read the film look from this file (one 'name = value' per line, FilmLook "
+                 "fields); --look applies over it");
   rc->add_flag("--regions", r->regions,
                "Also colour statistics per region (mat, film, ball, zip by one colour rule) for "
                "sim and real");

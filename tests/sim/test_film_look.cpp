@@ -1,0 +1,137 @@
+// Tests of the film look: its file form, and that its texture parameters move the statistics of
+// `clearbag lab realism` the way docs/design/film_texture.md says, on rendered frames.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "clearbag/core/errors.hpp"
+#include "clearbag/sim/realism.hpp"
+#include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/texture_stats.hpp"
+#include "common/test_util.hpp"
+
+namespace clearbag::sim {
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(FilmLookFile, SetsTheNamedFieldsOverTheGivenLook) {
+  const std::string path = write_temp("look_ok.txt",
+                                      "# a look\n"
+                                      "haze = 0.3\n"
+                                      "\n"
+                                      "tint_bgr = 0.7/0.71/0.74   # pinker\n"
+                                      "long_creases=10\n");
+  FilmLook base;
+  base.specular = 0.2;
+  const FilmLook l = film_look_from_file(base, path);
+  EXPECT_DOUBLE_EQ(l.haze, 0.3);
+  EXPECT_DOUBLE_EQ(l.tint_bgr[1], 0.71);
+  EXPECT_EQ(l.long_creases, 10);
+  EXPECT_DOUBLE_EQ(l.specular, 0.2) << "fields the file does not name keep the given look's";
+  std::remove(path.c_str());
+}
+
+TEST(FilmLookFile, NamesTheFileLineAndFieldOfBadInput) {
+  auto message = [](const std::string& text) {
+    const std::string path = write_temp("look_bad.txt", text);
+    const std::string msg =
+        clearbag::test::input_error([&] { film_look_from_file(FilmLook{}, path); });
+    std::remove(path.c_str());
+    return msg;
+  };
+  const std::string unknown = message("haze = 0.3\n\nhazee = 0.3\n");
+  EXPECT_NE(unknown.find("hazee"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("line 3"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("look_bad.txt"), std::string::npos) << unknown;
+  const std::string malformed = message("zip_edge_m = 4mm\n");
+  EXPECT_NE(malformed.find("zip_edge_m"), std::string::npos) << malformed;
+  EXPECT_NE(message("haze 0.3\n").find("line 1"), std::string::npos);
+  EXPECT_NE(message("haze = 0.3, specular = 0.1\n").find("one 'name = value'"), std::string::npos);
+  // Out of range: validate()'s ConfigError names the field.
+  const std::string path = write_temp("look_range.txt", "zip_edge_m = 0.2\n");
+  const std::string range =
+      clearbag::test::config_error([&] { film_look_from_file(FilmLook{}, path); });
+  EXPECT_NE(range.find("zip_edge_m"), std::string::npos) << range;
+  std::remove(path.c_str());
+  const std::string missing = clearbag::test::input_error(
+      [&] { film_look_from_file(FilmLook{}, testing::TempDir() + "no_such_look.txt"); });
+  EXPECT_NE(missing.find("no_such_look.txt"), std::string::npos) << missing;
+}
+
+// One flat bag (seed 1), rendered with two looks at the same noise seed, at the data set's size.
+class FilmLookOnAFrame : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    SimConfig c;
+    c.bag = BagState::kFlat;
+    c.seed = 1;
+    world_ = std::make_unique<World>(c);
+    if (!world_->prepare()) world_.reset();
+  }
+  static void TearDownTestSuite() { world_.reset(); }
+  // The 64x36 data frame and the film's pixels there (film in front of all at the full size).
+  bool render(const FilmLook& look, cv::Mat& data, cv::Mat& film_mask) {
+    if (!world_) return false;
+    std::unique_ptr<Renderer> r;
+    try {
+      r = std::make_unique<Renderer>(*world_, look);
+    } catch (const std::runtime_error&) {
+      return false;
+    }
+    const RenderedFrame f = r->render(7);
+    data = to_pipeline_frame(f.color_bgr, {64, 36});
+    const cv::Mat film_full = f.seg == kSegFilm;
+    film_mask = to_pipeline_frame(film_full, {64, 36}) == 255;
+    return true;
+  }
+  static std::unique_ptr<World> world_;
+};
+std::unique_ptr<World> FilmLookOnAFrame::world_;
+
+TEST_F(FilmLookOnAFrame, SameLookAndSeedGiveTheSameFrame) {
+  cv::Mat a, b, m;
+  if (!render(FilmLook{}, a, m) || !render(FilmLook{}, b, m)) GTEST_SKIP() << "no EGL or world";
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+}
+
+TEST_F(FilmLookOnAFrame, LessCrinkleOnFlatFilmLowersTheFilmsHighBandShare) {
+  FilmLook more, less;
+  more.crinkle_floor = 0.4;
+  less.crinkle_floor = 0.0;
+  cv::Mat a, b, film;
+  if (!render(more, a, film) || !render(less, b, film)) GTEST_SKIP() << "no EGL or world";
+  ASSERT_GT(cv::countNonZero(film), 100) << "film seen at 64x36";
+  const double hb_more = texture_sums(grey_levels(a), film).high_band_share();
+  const double hb_less = texture_sums(grey_levels(b), film).high_band_share();
+  EXPECT_LT(hb_less, hb_more - 0.02) << "crinkle floor 0.4: " << hb_more << ", 0: " << hb_less;
+}
+
+TEST_F(FilmLookOnAFrame, ASoftZipEdgeLowersTheStripsLaplacian) {
+  FilmLook sharp, soft;
+  sharp.zip_edge_m = 0.0;
+  soft.zip_edge_m = 0.006;
+  cv::Mat a, b, film;
+  if (!render(sharp, a, film) || !render(soft, b, film)) GTEST_SKIP() << "no EGL or world";
+  // The strip's pixels by the realism report's colour rule, on the sharp frame, for both.
+  cv::Mat hsv, zip(a.size(), CV_8U, cv::Scalar(0));
+  cv::cvtColor(a, hsv, cv::COLOR_BGR2HSV);
+  for (int v = 0; v < hsv.rows; ++v)
+    for (int u = 0; u < hsv.cols; ++u)
+      if (colour_region(hsv.at<cv::Vec3b>(v, u)) == ColourRegion::kZip) zip.at<uchar>(v, u) = 255;
+  ASSERT_GT(cv::countNonZero(zip), 5) << "zip strip seen at 64x36";
+  const double lap_sharp = texture_sums(grey_levels(a), zip).mean_abs_laplacian();
+  const double lap_soft = texture_sums(grey_levels(b), zip).mean_abs_laplacian();
+  EXPECT_LT(lap_soft, lap_sharp) << "sharp " << lap_sharp << ", soft " << lap_soft;
+}
+
+}  // namespace
+}  // namespace clearbag::sim
