@@ -67,6 +67,15 @@ TEST(FilmLookFile, NamesTheFileLineAndFieldOfBadInput) {
   EXPECT_NE(missing.find("no_such_look.txt"), std::string::npos) << missing;
 }
 
+TEST(FilmLookFile, TheRepositorysLookFilesAreValidAndDifferFromTheDefaults) {
+  const std::string dir = std::string(CLEARBAG_SOURCE_DIR) + "/results/realism/";
+  const FilmLook before = film_look_from_file(FilmLook{}, dir + "look_before.txt");
+  EXPECT_DOUBLE_EQ(before.zip_edge_m, 0.0);
+  EXPECT_NE(before.bend_full_rad, FilmLook{}.bend_full_rad);
+  const FilmLook strong = film_look_from_file(FilmLook{}, dir + "look_strong_creases.txt");
+  EXPECT_GT(strong.crease_amplitude, FilmLook{}.crease_amplitude);
+}
+
 // One flat bag (seed 1), rendered with two looks at the same noise seed, at the data set's size.
 class FilmLookOnAFrame : public ::testing::Test {
  protected:
