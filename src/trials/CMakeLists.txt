@@ -6,6 +6,7 @@ add_library(clearbag_trials
   outcome.cpp
   stats.cpp
   observations.cpp
+  fit.cpp
   sweep.cpp
   report.cpp
   slurm.cpp

@@ -258,6 +258,7 @@ void add_lab_command(CLI::App& app) {
   add_sim_choices_command(*lab);
   add_sim_aims_command(*lab);
   add_sim_judge_command(*lab);
+  add_sim_fit_command(*lab);
 }
 
 }  // namespace clearbag::cli

@@ -287,6 +287,24 @@ void check_resume_config(const fs::path& config_path, const nlohmann::json& now)
   }
 }
 
+/// Writes the sweep folder's config.json, after refusing a resume into trials of another world.
+void write_sweep_config(const SimOptions& sim, const trials::SimTrialConfig& config,
+                        const trials::SweepConfig& sc, const std::string& shard) {
+  fs::create_directories(sc.out_dir);
+  auto rec = config_record(sim, config);
+  rec["planners"] = sc.planners;
+  std::vector<std::string> tips, bags;
+  for (const auto t : sc.tips) tips.push_back(trials::to_string(t));
+  for (const auto b : sc.bags) bags.push_back(trials::to_string(b));
+  rec["tips"] = tips;
+  rec["bags"] = bags;
+  rec["n"] = sc.trials_per_cell;
+  rec["first_seed"] = sc.first_seed;
+  rec["shard"] = shard;
+  check_resume_config(fs::path(sc.out_dir) / "config.json", rec);
+  write_file_atomically((fs::path(sc.out_dir) / "config.json").string(), rec.dump(2) + "\n");
+}
+
 void add_sweep(CLI::App& sim) {
   auto* cmd = sim.add_subcommand(
       "sweep",
@@ -338,16 +356,7 @@ void add_sweep(CLI::App& sim) {
     sc.validate();
     check_planners(sc.planners, o->sim.planner_config, o->sim.model);
     const auto config = make_config(o->sim);
-    fs::create_directories(sc.out_dir);
-    auto rec = config_record(o->sim, config);
-    rec["planners"] = sc.planners;
-    rec["tips"] = split_list(o->tips, "--tips");
-    rec["bags"] = split_list(o->bags, "--bag");
-    rec["n"] = sc.trials_per_cell;
-    rec["first_seed"] = sc.first_seed;
-    rec["shard"] = o->shard;
-    check_resume_config(fs::path(sc.out_dir) / "config.json", rec);
-    write_file_atomically((fs::path(sc.out_dir) / "config.json").string(), rec.dump(2) + "\n");
+    write_sweep_config(o->sim, config, sc, o->shard);
     if (o->slurm.on) return submit_sweep_to_slurm(o->slurm, sc, o->sim.cache);
     const auto all = trials::run_sweep(
         sc,
@@ -436,6 +445,21 @@ void add_dataset(CLI::App& sim) {
 }
 
 }  // namespace
+
+std::vector<trials::TrialOutcome> run_world_sweep(const trials::SweepConfig& sc,
+                                                  const WorldOptions& world,
+                                                  const std::string& cache,
+                                                  const std::string& model) {
+  sc.validate();
+  SimOptions o;
+  o.cache = cache;
+  o.world = world;
+  o.model = model;
+  check_planners(sc.planners, "", o.model);
+  const auto config = make_config(o);
+  write_sweep_config(o, config, sc, "0/1");
+  return trials::run_sweep(sc, trials::make_sim_trial_function(config, cli_planners("", o.model)));
+}
 
 void add_trials_subcommands(CLI::App& sim) {
   add_trial(sim);

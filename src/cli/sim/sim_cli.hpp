@@ -4,6 +4,8 @@
 #include <string>
 
 #include "clearbag/sim/sim_config.hpp"
+#include "clearbag/trials/outcome.hpp"
+#include "clearbag/trials/sweep.hpp"
 
 namespace clearbag::cli {
 
@@ -53,4 +55,14 @@ namespace clearbag::cli {
 void add_trials_subcommands(CLI::App& sim);
 /// `clearbag lab judge` (cmd_judge.cpp): sweep cells against the paper's real trial counts.
 void add_sim_judge_command(CLI::App& sim);
+/// `clearbag lab fit` (cmd_fit.cpp): a grid of parameter sets fitted to the paper's trial counts.
+void add_sim_fit_command(CLI::App& lab);
+/// A `clearbag sim sweep` of the pinch trials in `world` (the other settings at their defaults),
+/// as that command runs it: config.json written (a resume into another world refused), trials
+/// appended to sc.out_dir/trials.jsonl, the reports written. `model` is the learned planner's
+/// model file ("" its default).
+std::vector<trials::TrialOutcome> run_world_sweep(const trials::SweepConfig& sc,
+                                                  const WorldOptions& world,
+                                                  const std::string& cache,
+                                                  const std::string& model = "");
 }  // namespace clearbag::cli

@@ -1,0 +1,124 @@
+// The grid of `clearbag lab fit`: parameters, values, folders.
+#include "sim/fit_grid.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "clearbag/core/errors.hpp"
+
+namespace clearbag::cli {
+
+namespace {
+
+/// A parameter the fit can vary: its range (that of the sweep's option) and where it lies in the
+/// sweep's WorldOptions and config.json.
+struct FitParameter {
+  const char* name;
+  double low, high;
+  const char* config_key;  ///< the key of config.json that records the value in effect
+};
+
+// h-min-scale is recorded as the scale; the share and the damping as the values themselves.
+constexpr FitParameter kParameters[] = {
+    {"tape-fold-share", 0.0, 1.0, "tape_fold_force_share"},
+    {"h-min-scale", 0.05, 10.0, "h_min_scale"},
+    {"film-damping", 1e-6, 0.01, "film_damping_n_s_m"},
+};
+
+const FitParameter& parameter(const std::string& name, const std::string& where) {
+  for (const auto& p : kParameters)
+    if (name == p.name) return p;
+  throw InputError(where + ": unknown parameter '" + name +
+                   "' (tape-fold-share, h-min-scale or film-damping)");
+}
+
+std::string format_value(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+FitAxis parse_fit_axis(const std::string& spec) {
+  const std::string where = "--grid " + spec;
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw InputError(where + ": expected NAME=v1,v2,... (e.g. tape-fold-share=0.015,0.0175)");
+  FitAxis axis;
+  axis.name = spec.substr(0, eq);
+  const auto& p = parameter(axis.name, where);
+  std::stringstream values(spec.substr(eq + 1));
+  std::string item;
+  while (std::getline(values, item, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v))
+      throw InputError(where + ": '" + item + "' is not a number");
+    if (v < p.low || v > p.high)
+      throw InputError(where + ": " + item + " is out of [" + format_value(p.low) + ", " +
+                       format_value(p.high) + "]");
+    for (double w : axis.values)
+      if (w == v) throw InputError(where + ": " + item + " is given twice");
+    axis.values.push_back(v);
+  }
+  if (axis.values.empty()) throw InputError(where + ": no values");
+  return axis;
+}
+
+std::vector<FitPointSpec> expand_fit_grid(const std::vector<FitAxis>& axes) {
+  if (axes.empty()) throw InputError("--grid: at least one parameter is needed");
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (axes[i].name == axes[j].name)
+        throw InputError("--grid: " + axes[i].name + " is given twice");
+  std::vector<FitPointSpec> points{{}};
+  for (const auto& axis : axes) {
+    std::vector<FitPointSpec> next;
+    for (const auto& p : points)
+      for (double v : axis.values) {
+        FitPointSpec q = p;
+        q.values.push_back(v);
+        q.folder += (q.folder.empty() ? "" : "__") + axis.name + "_" + format_value(v);
+        next.push_back(q);
+      }
+    points = std::move(next);
+  }
+  return points;
+}
+
+void apply_fit_point(const std::vector<FitAxis>& axes, const FitPointSpec& point,
+                     WorldOptions& world) {
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const double v = point.values.at(i);
+    if (axes[i].name == "tape-fold-share")
+      world.tape_fold_share = v;
+    else if (axes[i].name == "h-min-scale")
+      world.h_min_scale = v;
+    else if (axes[i].name == "film-damping")
+      world.film_damping_n_s_m = v;
+    else
+      parameter(axes[i].name, "--grid");  // throws
+  }
+}
+
+void check_point_config(const std::vector<FitAxis>& axes, const FitPointSpec& point,
+                        const nlohmann::json& config, const std::string& folder) {
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const auto& p = parameter(axes[i].name, "--grid");
+    const double want = point.values.at(i);
+    if (!config.contains(p.config_key) || !config.at(p.config_key).is_number())
+      throw InputError(folder + "/config.json: no " + p.config_key);
+    const double got = config.at(p.config_key).get<double>();
+    if (std::abs(got - want) > 1e-9 * std::max(1.0, std::abs(want)))
+      throw InputError(folder + "/config.json: " + p.config_key + " = " + format_value(got) +
+                       ", the grid point has " + axes[i].name + " " + format_value(want));
+  }
+}
+
+}  // namespace clearbag::cli

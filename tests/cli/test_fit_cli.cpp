@@ -1,0 +1,97 @@
+// clearbag lab fit on precomputed grid-point folders (--report-only: no physics), as a user runs
+// it.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_run.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using clearbag::testing::cli_temp_dir;
+using clearbag::testing::run_cli;
+
+/// A grid point's sweep folder: the classical planner's four cells, `n` trials each, with the
+/// given successes per cell; every other failure of crumpled + tape slips while lifting, the
+/// others slip while closing. config.json records the tape fold share as `clearbag sim sweep` does.
+void write_point(const fs::path& dir, double share, int n, int rubber_flat, int rubber_crumpled,
+                 int tape_flat, int tape_crumpled) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "config.json") << nlohmann::json{{"tape_fold_force_share", share}}.dump();
+  std::ofstream out(dir / "trials.jsonl");
+  const std::vector<std::tuple<std::string, std::string, int>> cells{
+      {"rubber", "flat", rubber_flat},
+      {"rubber", "crumpled", rubber_crumpled},
+      {"tape", "flat", tape_flat},
+      {"tape", "crumpled", tape_crumpled}};
+  for (const auto& [tips, bag, successes] : cells)
+    for (int i = 0; i < n; ++i) {
+      const bool ok = i < successes;
+      const bool lifting = tips == "tape" && bag == "crumpled" && i % 2 == 1;
+      const std::string mode = lifting ? "slipped_while_lifting" : "slipped_while_closing";
+      out << nlohmann::json{{"planner", "classical"},
+                            {"tips", tips},
+                            {"bag", bag},
+                            {"seed", i},
+                            {"success", ok},
+                            {"failure", ok ? "none" : mode},
+                            {"landed_on", "edge"}}
+                 .dump()
+          << "\n";
+    }
+}
+
+bool have_sim() { return run_cli("sim --help").code == 0; }
+
+std::string observations() {
+  return std::string(CLEARBAG_SOURCE_DIR) + "/results/paper_observations.json";
+}
+
+}  // namespace
+
+TEST(FitCli, ReportOnlyFitsTheFoldersAndRejectsThePointWhereTapeHoldsOnFlatBags) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = cli_temp_dir("fit_report");
+  // Point 0 is near the paper (tape rarely holds); point 1 holds tape on flat bags every time.
+  write_point(dir / "tape-fold-share_0.01", 0.01, 8, 8, 8, 0, 3);
+  write_point(dir / "tape-fold-share_0.02", 0.02, 8, 8, 8, 8, 8);
+  const auto r = run_cli("lab fit --grid tape-fold-share=0.01,0.02 --report-only --out " +
+                         dir.string() + " --observations " + observations());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("Consistent region"), std::string::npos) << r.out;
+  std::ifstream in(dir / "fit.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("best"), 0);
+  EXPECT_EQ(j.at("consistent"), nlohmann::json::array({0}));
+  EXPECT_EQ(j.at("cells").size(), 4u);
+  EXPECT_EQ(j.at("unfitted"), nlohmann::json::array({"learned/tape/crumpled"}));
+  EXPECT_EQ(j.at("hold_out").size(), 4u);
+  // Crumpled + tape's 2 slips of 6 real failures is a term: 5 successes and 1 slip term.
+  EXPECT_EQ(j.at("points")[0].at("terms").size(), 5u);
+  EXPECT_TRUE(j.at("landings_same_at_every_point").get<bool>());
+  EXPECT_TRUE(fs::is_regular_file(dir / "fit.md"));
+}
+
+TEST(FitCli, AFolderMadeWithAnotherValueIsABadInputNamingIt) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = cli_temp_dir("fit_mismatch");
+  write_point(dir / "tape-fold-share_0.01", 0.015, 2, 2, 2, 0, 1);
+  const auto r = run_cli("lab fit --grid tape-fold-share=0.01 --report-only --out " + dir.string() +
+                         " --observations " + observations());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("tape-fold-share_0.01/config.json"), std::string::npos) << r.err;
+}
+
+TEST(FitCli, AnUnknownParameterOrAMissingPointIsABadInputNamingIt) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = cli_temp_dir("fit_bad");
+  const auto unknown = run_cli("lab fit --grid friction=1,2 --report-only --out " + dir.string());
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("friction"), std::string::npos) << unknown.err;
+  const auto missing = run_cli("lab fit --grid h-min-scale=1 --report-only --out " + dir.string() +
+                               " --observations " + observations());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("h-min-scale_1"), std::string::npos) << missing.err;
+}
