@@ -57,7 +57,7 @@ TEST(FitCli, ReportOnlyFitsTheFoldersAndRejectsThePointWhereTapeHoldsOnFlatBags)
   // Point 0 is near the paper (tape rarely holds); point 1 holds tape on flat bags every time.
   write_point(dir / "tape-fold-share_0.01", 0.01, 8, 8, 8, 0, 3);
   write_point(dir / "tape-fold-share_0.02", 0.02, 8, 8, 8, 8, 8);
-  const auto r = run_cli("lab fit --grid tape-fold-share=0.01,0.02 --report-only --out " +
+  const auto r = run_cli("lab fit --grid tape-fold-share=0.01,0.02 -n 8 --report-only --out " +
                          dir.string() + " --observations " + observations());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("Consistent region"), std::string::npos) << r.out;
@@ -72,6 +72,13 @@ TEST(FitCli, ReportOnlyFitsTheFoldersAndRejectsThePointWhereTapeHoldsOnFlatBags)
   EXPECT_EQ(j.at("points")[0].at("terms").size(), 5u);
   EXPECT_TRUE(j.at("landings_same_at_every_point").get<bool>());
   EXPECT_TRUE(fs::is_regular_file(dir / "fit.md"));
+  // -n fits the seeds 0 .. n-1 only.
+  const auto four = run_cli("lab fit --grid tape-fold-share=0.01,0.02 -n 4 --report-only --out " +
+                            dir.string() + " --observations " + observations());
+  ASSERT_EQ(four.code, 0) << four.err;
+  std::ifstream in4(dir / "fit.json");
+  const auto j4 = nlohmann::json::parse(in4);
+  for (const auto& c : j4.at("points")[0].at("sim_cells")) EXPECT_EQ(c.at("trials"), 4) << c;
 }
 
 TEST(FitCli, AFolderMadeWithAnotherValueIsABadInputNamingIt) {

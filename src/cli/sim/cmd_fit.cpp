@@ -1,4 +1,5 @@
 // clearbag lab fit: simulated trials at a grid of world parameters, fitted to the paper's counts.
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -50,10 +51,10 @@ std::vector<trials::SweepConfig> point_sweeps(const FitOptions& o, const fs::pat
   return sweeps;
 }
 
-/// Reads a point's trials: every sweep folder of it that exists, its config checked against the
-/// point's values.
+/// Reads a point's trials of seeds 0 .. n-1: every sweep folder of it that exists, its config
+/// checked against the point's values.
 FitPointTrials read_point(const std::vector<FitAxis>& axes, const FitPointSpec& spec,
-                          const fs::path& dir) {
+                          const fs::path& dir, int n) {
   FitPointTrials p;
   p.spec = spec;
   for (const fs::path& d : {dir, dir / "learned"}) {
@@ -68,8 +69,8 @@ FitPointTrials read_point(const std::vector<FitAxis>& axes, const FitPointSpec& 
       }
       check_point_config(axes, spec, config, d.string());
     }
-    auto part = trials::read_trials((d / "trials.jsonl").string());
-    p.outcomes.insert(p.outcomes.end(), part.begin(), part.end());
+    for (auto& o : trials::read_trials((d / "trials.jsonl").string()))
+      if (o.spec.seed < static_cast<std::uint64_t>(n)) p.outcomes.push_back(std::move(o));
   }
   if (p.outcomes.empty()) throw InputError("grid point folder " + dir.string() + ": no trials");
   p.cells = trials::summarize(p.outcomes);
@@ -78,12 +79,12 @@ FitPointTrials read_point(const std::vector<FitAxis>& axes, const FitPointSpec& 
 
 /// Fits what the folders hold and writes fit.json and fit.md into --out; returns the markdown.
 std::string fit_and_report(const FitOptions& o, const std::vector<FitAxis>& axes,
-                           const std::vector<FitPointSpec>& grid) {
+                           const std::vector<FitPointSpec>& grid, int n) {
   const auto real = trials::load_observations(o.observations);
   std::vector<FitPointTrials> points;
   std::vector<std::vector<trials::CellSummary>> sim;
   for (const auto& spec : grid) {
-    points.push_back(read_point(axes, spec, fs::path(o.out) / spec.folder));
+    points.push_back(read_point(axes, spec, fs::path(o.out) / spec.folder, n));
     sim.push_back(points.back().cells);
   }
   const auto fit = trials::fit_grid(sim, real);
@@ -112,11 +113,11 @@ void run_fit(const FitOptions& o) {
         for (const auto& sc : point_sweeps(o, fs::path(o.out) / grid[i].folder, n))
           run_world_sweep(sc, world, o.cache, o.model);
       }
-      fit_and_report(o, axes, grid);
+      fit_and_report(o, axes, grid, n);
       if (n == o.n) break;
     }
   }
-  std::cout << fit_and_report(o, axes, grid);
+  std::cout << fit_and_report(o, axes, grid, o.n);
 }
 
 }  // namespace
@@ -133,7 +134,9 @@ void add_sim_fit_command(CLI::App& lab) {
                   "NAME=v1,v2,...: a parameter and its values (tape-fold-share, h-min-scale, "
                   "film-damping, as on clearbag sim sweep); repeat for a second axis")
       ->required();
-  cmd->add_option("-n", o->n, "Seeds per cell at every point (0 .. n-1; default 6)")
+  cmd->add_option("-n", o->n,
+                  "Seeds per cell at every point (0 .. n-1; default 6); with --report-only the "
+                  "seeds fitted")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--step", o->step,
                   "Seeds per round: every point gets `step` more seeds before any gets more "
