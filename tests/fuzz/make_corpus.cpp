@@ -10,7 +10,7 @@
 #include "clearbag/io/npy.hpp"
 #include "clearbag/io/paper_dataset.hpp"
 #include "clearbag/learn/model_file.hpp"
-#include "clearbag/sim/world.hpp"
+#include "clearbag/sim/sim_state.hpp"
 #include "clearbag/trials/outcome.hpp"
 #include "clearbag/vision/border_planner.hpp"
 #include "clearbag/vision/classical_config.hpp"
@@ -150,8 +150,12 @@ void sim_state_seeds() {
   s.gripper_target_m = 0.04;
   s.gripper_cmd_m = 0.04;
   s.gripper_force_n = 0;
+  // Through the file, as the cache writes it (save), and straight from the bytes (to_bytes).
   s.save(tmp("seed.state").string());
   put("fuzz_sim_state", "seed-small.state", slurp(tmp("seed.state")));
+  s.qpos.clear(), s.qvel.clear(), s.eq_data.clear(), s.qacc_warmstart.clear();
+  s.qdot_cmd << 0.1, 0, 0, 0, 0, 0, -0.1;
+  put("fuzz_sim_state", "seed-empty-arrays.state", s.to_bytes());
 }
 
 void trial_seeds() {
@@ -170,6 +174,7 @@ void trial_seeds() {
   put("fuzz_trial_records", "seed-two-records.jsonl", lines);
   put("fuzz_trial_records", "seed-torn-last-line.jsonl",
       lines + trials::to_json(a).dump().substr(0, 40));
+  put("fuzz_trial_records", "seed-blank-line.jsonl", "\n" + trials::to_json(b).dump() + "\n\n");
 }
 
 #ifdef CLEARBAG_FUZZ_HAVE_ROS
