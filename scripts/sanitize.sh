@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # The sanitizer build: clang-15 with AddressSanitizer + UndefinedBehaviorSanitizer, in build-asan/,
 # with libFuzzer's coverage instrumentation so that the same build holds the fuzz targets
-# (tests/fuzz, scripts/fuzz.sh). Runs the unit tests of core, io, vision, control, learn and trials
-# and the fuzz targets over their corpora, failing on any sanitizer report: a leak, a memory error
-# or undefined behaviour aborts the test (scripts/sanitizer_env.sh).
-#   scripts/sanitize.sh                          build and run those tests
-#   scripts/sanitize.sh -L sim                   other ctest arguments replace the selection
+# (tests/fuzz, scripts/fuzz.sh). By default (and in CI, .ci/run) it runs the unit tests of core,
+# io, vision, control, planners and pipeline, the trials tests of the record, log, sweep and
+# observation parsers, and every fuzz target over its corpus, failing on any sanitizer report: a
+# leak, a memory error or undefined behaviour aborts the test (scripts/sanitizer_env.sh).
+# docs/reliability.md says why this subset.
+#   scripts/sanitize.sh                          build and run that subset
+#   scripts/sanitize.sh -L '^(learn|trials)$'    other ctest arguments replace the selection
+#                                                (and the learn tests and the CLI are built too)
 #   CLEARBAG_SANITIZE_BUILD_ONLY=1 scripts/sanitize.sh   build only
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,8 +18,9 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-15 \
   -DCLEARBAG_FUZZ=ON -DCLEARBAG_WITH_ROS=ON "${launcher[@]}" >/dev/null
 # Only what the tests below need: the ros module's library and nodes are left out (their fuzz
-# target builds the conversions from source).
-targets=(clearbag test_core test_io test_vision test_control test_learn test_trials fuzz)
+# target builds the conversions from source), and LibTorch's tests and the CLI unless asked for.
+targets=(test_core test_io test_vision test_control test_planners test_pipeline test_trials fuzz)
+[[ $# -gt 0 ]] && targets+=(clearbag test_learn)
 cmake --build build-asan -j "$(nproc)" --target "${targets[@]}"
 [[ "${CLEARBAG_SANITIZE_BUILD_ONLY:-0}" == "1" ]] && exit 0
 source scripts/sanitizer_env.sh
@@ -24,8 +28,9 @@ cd build-asan
 if [[ $# -gt 0 ]]; then
   exec ctest --output-on-failure -j "$(nproc)" "$@"
 fi
-ctest --output-on-failure -j "$(nproc)" -L '^(core|io|vision|control|learn|fuzz)$'
-# The trials tests render: the GL driver leaks a few hundred bytes that LeakSanitizer reports
-# from an unloaded module (Mesa is unloaded at eglTerminate), where tests/sanitizers/lsan.supp
-# cannot match it by name. They run with ASan and UBSan fatal but without the leak check.
-ASAN_OPTIONS="${ASAN_OPTIONS}:detect_leaks=0" ctest --output-on-failure -j "$(nproc)" -L '^trials$'
+ctest --output-on-failure -j "$(nproc)" -L '^(core|io|vision|control|planners|pipeline|fuzz)$'
+# Of the trials tests, those of the readers and writers of records, logs and observation counts
+# and the sweeps over stand-in trials; the closed-loop and simulated trials (which render and run
+# MuJoCo) are left to the full trials label.
+ctest --output-on-failure -j "$(nproc)" -L '^trials$' \
+  -R '^(OutcomeRecord|TrialLog|Sweep|WilsonInterval|Summarize|Observations|OutcomeClassification)\.'
