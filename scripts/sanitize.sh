@@ -9,6 +9,8 @@
 #   scripts/sanitize.sh                          build and run that subset
 #   scripts/sanitize.sh -L '^(learn|trials)$'    other ctest arguments replace the selection
 #                                                (and the learn tests and the CLI are built too)
+#   CLEARBAG_SANITIZE_LEAKS=0 scripts/sanitize.sh -L '^trials$'   without the leak check (the
+#                                                tests that render: the GL driver's leaks)
 #   CLEARBAG_SANITIZE_BUILD_ONLY=1 scripts/sanitize.sh   build only
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +26,7 @@ targets=(test_core test_io test_vision test_control test_planners test_pipeline 
 cmake --build build-asan -j "$(nproc)" --target "${targets[@]}"
 [[ "${CLEARBAG_SANITIZE_BUILD_ONLY:-0}" == "1" ]] && exit 0
 source scripts/sanitizer_env.sh
+[[ "${CLEARBAG_SANITIZE_LEAKS:-1}" == "0" ]] && ASAN_OPTIONS+=":detect_leaks=0"
 cd build-asan
 if [[ $# -gt 0 ]]; then
   exec ctest --output-on-failure -j "$(nproc)" "$@"
