@@ -1,5 +1,7 @@
 #include "clearbag/io/npy.hpp"
 
+#include <charconv>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <regex>
@@ -135,7 +137,12 @@ Array read(const std::string& path) {
       const std::string digits = item.substr(b, e - b + 1);
       if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
         fail(path, "bad shape entry '" + digits + "' in header");
-      a.shape.push_back(std::stoull(digits));
+      // from_chars, not stoull: a dimension past 64 bits is a bad header, not an out_of_range.
+      std::uint64_t dim = 0;
+      const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), dim);
+      if (ec != std::errc() || end != digits.data() + digits.size())
+        fail(path, "shape entry '" + digits + "' in header does not fit in 64 bits");
+      a.shape.push_back(static_cast<std::size_t>(dim));
     }
   }
   std::size_t elements = 1;

@@ -65,6 +65,15 @@ TEST(ResourceBounds, NpyShapeWhoseElementCountOverflowsIsRefusedNotReadAsEmpty) 
   EXPECT_NE(msg.find("elements"), std::string::npos) << msg;
 }
 
+TEST(ResourceBounds, NpyShapeEntryBeyond64BitsIsRefusedNamingTheFile) {
+  // 777777777777777777777774 > 2^64: a bad header (InputError), not std::out_of_range.
+  const auto d = test::temp_dir("bounds_npy_dim");
+  const std::string p = npy_file(d / "dim.npy", "<f8", "(2, 3, 777777777777777777777774,)", 0);
+  const std::string msg = test::input_error([&] { npy::read(p); });
+  EXPECT_NE(msg.find(p), std::string::npos) << msg;
+  EXPECT_NE(msg.find("777777777777777777777774"), std::string::npos) << msg;
+}
+
 TEST(ResourceBounds, DataSetSessionWithOverflowingShapesIsRefused) {
   // 2^62 frames of 2 x 2 x 3 bytes and of 2 x 2 depth pixels: both products wrap to 0.
   const auto d = test::temp_dir("bounds_session");
