@@ -1,9 +1,11 @@
 #include "clearbag/io/paper_dataset.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <regex>
 
 #include "clearbag/core/errors.hpp"
@@ -17,6 +19,16 @@ namespace {
 std::string session_file(const std::string& dir, const char* stem, int k) {
   return (fs::path(dir) / (std::string(stem) + "_" + std::to_string(k) + ".npy")).string();
 }
+
+// A session index of digits, at most kMaxSessionIndex; nullopt when it is larger (std::stoi would
+// throw out_of_range past int, and a range up to a huge index would fill memory).
+std::optional<int> session_index(const std::string& digits) {
+  int k = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), k);
+  if (ec != std::errc() || end != digits.data() + digits.size() || k > kMaxSessionIndex)
+    return std::nullopt;
+  return k;
+}
 }  // namespace
 
 std::vector<int> list_sessions(const std::string& dir) {
@@ -26,7 +38,12 @@ std::vector<int> list_sessions(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     std::smatch m;
     const std::string name = e.path().filename().string();
-    if (std::regex_match(name, m, re)) out.push_back(std::stoi(m[1].str()));
+    if (!std::regex_match(name, m, re)) continue;
+    const auto k = session_index(m[1].str());
+    if (!k)
+      throw InputError(e.path().string() + ": session index past " +
+                       std::to_string(kMaxSessionIndex));
+    out.push_back(*k);
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -134,10 +151,13 @@ std::vector<int> parse_index_list(const std::string& text) {
     std::smatch m;
     if (!std::regex_match(item, m, item_re))
       throw InputError("bad index list '" + text + "': expected e.g. 0-6 or 7,8");
-    const int a = std::stoi(m[1].str());
-    const int b = m[2].matched ? std::stoi(m[2].str()) : a;
-    if (b < a) throw InputError("bad index range '" + item + "' in '" + text + "'");
-    for (int k = a; k <= b; ++k) out.push_back(k);
+    const auto a = session_index(m[1].str());
+    const auto b = m[2].matched ? session_index(m[2].str()) : a;
+    if (!a || !b)
+      throw InputError("bad index list '" + text + "': indices are at most " +
+                       std::to_string(kMaxSessionIndex));
+    if (*b < *a) throw InputError("bad index range '" + item + "' in '" + text + "'");
+    for (int k = *a; k <= *b; ++k) out.push_back(k);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

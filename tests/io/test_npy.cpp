@@ -151,6 +151,20 @@ TEST(PaperDataset, ParsesIndexLists) {
   EXPECT_THROW(parse_index_list("5-2"), InputError);
 }
 
+TEST(PaperDataset, IndexListsPastTheLargestSessionIndexAreRefusedNotExpanded) {
+  EXPECT_EQ(parse_index_list("100000").back(), kMaxSessionIndex);
+  EXPECT_THROW(parse_index_list("0-2000000000"), InputError);          // would be 2e9 entries
+  EXPECT_THROW(parse_index_list("99999999999999999999"), InputError);  // past int
+}
+
+TEST(PaperDataset, ASessionFileNumberPastTheLargestIndexIsAnInputErrorNamingTheFile) {
+  const auto d = temp_dir("session_huge_index");
+  write_session(d.string(), synthetic_session(0, 1));
+  std::ofstream(d / "rgb_frames_99999999999999999999.npy") << "x";
+  const std::string msg = clearbag::test::input_error([&] { list_sessions(d.string()); });
+  EXPECT_NE(msg.find("rgb_frames_99999999999999999999.npy"), std::string::npos) << msg;
+}
+
 TEST(PaperDataset, ReadsTheRealSessionsWhenPresent) {
   const std::string dir = CLEARBAG_REAL_DATA_DIR;
   if (!fs::is_directory(dir)) GTEST_SKIP() << "real data not found at " << dir;

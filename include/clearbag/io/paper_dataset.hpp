@@ -26,7 +26,11 @@ struct Session {
   std::vector<GraspLabel> labels;  ///< same length as frames, or empty
 };
 
-/// The session indices K present in dir (those with an rgb_frames_K.npy), sorted.
+/// The largest session index a file name or an index list may hold.
+inline constexpr int kMaxSessionIndex = 100000;
+
+/// The session indices K present in dir (those with an rgb_frames_K.npy), sorted. Throws
+/// InputError naming the file when a K is larger than kMaxSessionIndex.
 std::vector<int> list_sessions(const std::string& dir);
 
 /// Reads session K. Throws InputError naming the file when a file is missing (labels are optional
@@ -42,7 +46,8 @@ std::vector<Session> read_sessions(const std::string& dir, const std::vector<int
 /// in millimetres. Labels are written when present.
 void write_session(const std::string& dir, const Session& session);
 
-/// Parses "0-6", "7,8", "0-2,5" into a sorted list of indices; throws InputError on bad text.
+/// Parses "0-6", "7,8", "0-2,5" into a sorted list of indices; throws InputError on bad text or
+/// an index larger than kMaxSessionIndex.
 std::vector<int> parse_index_list(const std::string& text);
 
 }  // namespace clearbag

@@ -111,12 +111,12 @@ struct CaptureParams {
   double grip_force_n = 10.0;           ///< default squeeze of the gripper [N]
   /// Share of the squeeze that a thin fold of film carries between hard tape pads (they bear on
   /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
-  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Calibrated
-  /// against the real table (tape across a crease mostly holds, sometimes slips while lifting) on
-  /// the recorded bag's 20 seeds: 0.015 held 9 of 19 creases (3 slipped lifting), 0.02 12 (none
-  /// slipped lifting), 0.0175 11 (1 slipped lifting): a cap of 0.12 N against the 0.109 N of bag
-  /// and ball. On the recorded bag 0.01 let 2 of 3 caught creases slip (docs/sim.md, "The
-  /// recorded bag as the default").
+  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Chosen by
+  /// scripted pinches of tape across a crease on the recorded bag's 20 seeds (the paper: tape on
+  /// crumpled bags held 3 of 9, 2 of the failures slipping while lifting): a cap of about 0.12 N
+  /// against the 0.109 N of bag and ball. The trial fit (docs/design/trial_fit.md) finds 0.0175
+  /// and 0.0225 equally consistent with the paper's trial counts (classical planner, 6 seeds a
+  /// cell).
   double tape_fold_force_share = 0.0175;
   /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
   /// sole that presses film while it closes drags that film along when its friction exceeds the
