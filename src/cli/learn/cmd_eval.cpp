@@ -14,6 +14,7 @@
 #include "clearbag/learn/learned_planner.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 #include "commands.hpp"
+#include "number_list.hpp"
 
 namespace clearbag::cli {
 
@@ -72,27 +73,6 @@ struct EvalFlags {
   int epochs = 0;
   unsigned seed = 1;
 };
-
-// "3,5" -> {3, 5}; empty text -> {}. Throws InputError naming the flag for anything else.
-std::vector<double> parse_numbers(const std::string& flag, const std::string& text) {
-  std::vector<double> out;
-  if (text.empty()) return out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw InputError(flag + ": '" + item + "' is not a number (expected e.g. 3,5)");
-    out.push_back(v);
-  }
-  return out;
-}
 
 void run_cross_validation(const EvalFlags& f) {
   learn::LearnConfig c;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "number_list.hpp"
 
 namespace clearbag::cli {
 
@@ -48,18 +49,8 @@ FitAxis parse_fit_axis(const std::string& spec) {
   FitAxis axis;
   axis.name = spec.substr(0, eq);
   const auto& p = parameter(axis.name, where);
-  std::stringstream values(spec.substr(eq + 1));
-  std::string item;
-  while (std::getline(values, item, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw InputError(where + ": '" + item + "' is not a number");
+  for (const double v : parse_numbers(where, spec.substr(eq + 1))) {
+    const std::string item = format_value(v);
     if (v < p.low || v > p.high)
       throw InputError(where + ": " + item + " is out of [" + format_value(p.low) + ", " +
                        format_value(p.high) + "]");
