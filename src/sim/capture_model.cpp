@@ -10,6 +10,13 @@ namespace clearbag::sim {
 
 using detail::vec3;
 
+double anchor_force_cap_n(const CaptureParams& cp, TipMaterial tips, bool bead,
+                          double grip_force_n) {
+  const double mu = tip_material_params(tips).friction;
+  if (tips == TipMaterial::kRubber) return mu * grip_force_n;
+  return mu * grip_force_n * (bead ? cp.tape_seal_force_share : cp.tape_fold_force_share);
+}
+
 void World::decide_capture() {
   // The catch (modelled): film standing at least h_min above the lying film, or the seal bead,
   // between the pad faces and within the pad area when the gap reaches capture_gap.
@@ -24,8 +31,6 @@ void World::decide_capture() {
   capture_.decided_at_s = d_->time;
   const Eigen::Isometry3d X_HW = this->X_WH().inverse();
   const double z_E = robot_.X_HE.translation().z();
-  const double tip = tip_material_params(config_.tips).friction;
-  const double share = config_.tips == TipMaterial::kRubber ? 1.0 : cp.tape_fold_force_share;
   std::vector<Anchor> caught;
   const auto is_caught = [&](int k) {
     return std::any_of(caught.begin(), caught.end(),
@@ -42,7 +47,7 @@ void World::decide_capture() {
     a.p_F = R.transpose() * (film_position_W(k) - vec3(d_->xpos + 3 * fb));
     a.p_F.x() = std::clamp(a.p_F.x(), -0.45 * g.pad_width_m, 0.45 * g.pad_width_m);
     a.p_F.z() = std::clamp(a.p_F.z(), -0.45 * g.pad_height_m, 0.45 * g.pad_height_m);
-    a.force_cap_n = tip * gripper_force_n_ * (bead ? 1.0 : share);
+    a.force_cap_n = anchor_force_cap_n(cp, config_.tips, bead, gripper_force_n_);
     caught.push_back(a);
   };
   // Within the pad area (across the pad and along its height; z_H grows toward the table: film

@@ -87,6 +87,10 @@ void SimConfig::validate() const {
   check(c.anchor_damping_n_s_m >= 0, "capture.anchor_damping_n_s_m", c.anchor_damping_n_s_m,
         ">= 0");
   check(c.grip_force_n > 0, "capture.grip_force_n", c.grip_force_n, "> 0");
+  check(c.tape_fold_force_share >= 0 && c.tape_fold_force_share <= 1,
+        "capture.tape_fold_force_share", c.tape_fold_force_share, "in [0, 1]");
+  check(c.tape_seal_force_share >= 0 && c.tape_seal_force_share <= 1,
+        "capture.tape_seal_force_share", c.tape_seal_force_share, "in [0, 1]");
   const auto& k = camera;
   check(k.width_px > 0 && k.width_px <= 4096, "camera.width_px", k.width_px, "in (0, 4096]");
   check(k.height_px > 0 && k.height_px <= 4096, "camera.height_px", k.height_px, "in (0, 4096]");

@@ -154,6 +154,24 @@ TEST(SimConfig, ValidateNamesTheBadField) {
   EXPECT_EQ(parse_bag_state("crumpled"), BagState::kCrumpled);
 }
 
+TEST(SimCapture, TapePadsHoldTheSealAndFoldsByTheirOwnSharesAndRubberByTheWholeSqueeze) {
+  CaptureParams cp;
+  cp.tape_fold_force_share = 0.02;
+  cp.tape_seal_force_share = 0.3;
+  const double mu_tape = tip_material_params(TipMaterial::kTape).friction;
+  const double mu_rubber = tip_material_params(TipMaterial::kRubber).friction;
+  EXPECT_DOUBLE_EQ(anchor_force_cap_n(cp, TipMaterial::kTape, true, 10.0), mu_tape * 10.0 * 0.3);
+  EXPECT_DOUBLE_EQ(anchor_force_cap_n(cp, TipMaterial::kTape, false, 10.0), mu_tape * 10.0 * 0.02);
+  for (bool bead : {true, false})
+    EXPECT_DOUBLE_EQ(anchor_force_cap_n(cp, TipMaterial::kRubber, bead, 10.0), mu_rubber * 10.0);
+  for (double bad : {-0.1, 1.5, std::nan("")}) {
+    SimConfig c;
+    c.capture.tape_seal_force_share = bad;
+    const std::string e = test::config_error([&] { c.validate(); });
+    EXPECT_NE(e.find("tape_seal_force_share"), std::string::npos) << "'" << e << "'";
+  }
+}
+
 TEST(SimCamera, TargetPointIsAtTheImageCentreWithThePapersScale) {
   const CameraParams p;
   const PinholeCameraModel cam = make_camera_model(p, -0.015);

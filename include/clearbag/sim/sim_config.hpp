@@ -118,6 +118,12 @@ struct CaptureParams {
   /// and 0.0225 equally consistent with the paper's trial counts (classical planner, 6 seeds a
   /// cell).
   double tape_fold_force_share = 0.0175;
+  /// Share of the squeeze that the seal bead carries between hard tape pads (rubber: 1) [-]. The
+  /// paper's flat bags with tape tips: the classical planner chose good grasps such as the edge
+  /// about as often as with rubber (3 of 5) and none of the 5 trials held, so the bead does not
+  /// hold the bag between tape pads as it does between rubber ones. Chosen by scripted pinches of
+  /// tape on the seal of a flat bag (docs/design/seal_share.md).
+  double tape_seal_force_share = 1.0;
   /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
   /// sole that presses film while it closes drags that film along when its friction exceeds the
   /// film's on the film or table below (rubber 1.8 > 0.5; tape 0.35 < 0.5 slides over it). Film
@@ -126,6 +132,13 @@ struct CaptureParams {
   /// is caught: the particles the soles pressed last are held like caught film.
   bool drag_fold = true;
 };
+
+/// One face's Coulomb limit on the film it holds [N]: the tips' friction x the squeeze
+/// `grip_force_n` x the share of the squeeze that the caught film carries (1 between rubber pads;
+/// between tape pads `tape_seal_force_share` for the seal bead, `tape_fold_force_share` for other
+/// film). The anchors of one catch split two faces' limits between them.
+double anchor_force_cap_n(const CaptureParams& cp, TipMaterial tips, bool bead,
+                          double grip_force_n);
 
 /// The RGB-D camera (RealSense-like), looking down at the table point under the image centre.
 struct CameraParams {

@@ -22,6 +22,7 @@ struct FitParameter {
 // h-min-scale is recorded as the scale; the share and the damping as the values themselves.
 constexpr FitParameter kParameters[] = {
     {"tape-fold-share", 0.0, 1.0, "tape_fold_force_share"},
+    {"tape-seal-share", 0.0, 1.0, "tape_seal_force_share"},
     {"h-min-scale", 0.05, 10.0, "h_min_scale"},
     {"film-damping", 1e-6, 0.01, "film_damping_n_s_m"},
 };
@@ -30,7 +31,7 @@ const FitParameter& parameter(const std::string& name, const std::string& where)
   for (const auto& p : kParameters)
     if (name == p.name) return p;
   throw InputError(where + ": unknown parameter '" + name +
-                   "' (tape-fold-share, h-min-scale or film-damping)");
+                   "' (tape-fold-share, tape-seal-share, h-min-scale or film-damping)");
 }
 
 std::string format_value(double v) {
@@ -89,6 +90,8 @@ void apply_fit_point(const std::vector<FitAxis>& axes, const FitPointSpec& point
     const double v = point.values.at(i);
     if (axes[i].name == "tape-fold-share")
       world.tape_fold_share = v;
+    else if (axes[i].name == "tape-seal-share")
+      world.tape_seal_share = v;
     else if (axes[i].name == "h-min-scale")
       world.h_min_scale = v;
     else if (axes[i].name == "film-damping")

@@ -12,7 +12,7 @@ namespace clearbag::cli {
 
 /// One varied parameter: its option name (as on `clearbag sim sweep`) and its values.
 struct FitAxis {
-  std::string name;  ///< tape-fold-share, h-min-scale or film-damping
+  std::string name;  ///< tape-fold-share, tape-seal-share, h-min-scale or film-damping
   std::vector<double> values;
 };
 

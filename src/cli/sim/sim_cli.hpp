@@ -18,6 +18,8 @@ struct WorldOptions {
   double h_min_scale = 1.0;            ///< --h-min-scale: CaptureParams::h_min_m x this
   double tape_fold_share =
       -1;  ///< --tape-fold-share: CaptureParams::tape_fold_force_share (>= 0 to set)
+  double tape_seal_share =
+      -1;  ///< --tape-seal-share: CaptureParams::tape_seal_force_share (>= 0 to set)
   double solver_tolerance = -1;     ///< --solver-tolerance (> 0 to set)
   int solver_iterations = -1;       ///< --solver-iterations (> 0 to set)
   double episode_timestep_ms = -1;  ///< --episode-timestep-ms (>= 0 to set) [ms]
@@ -28,7 +30,7 @@ struct WorldOptions {
 /// Which option groups a command offers (a bit mask).
 enum WorldOptionGroups : unsigned {
   kBagGeometryOptions = 1,  ///< --bag-size-cm, --bag-nodes, --ball-contact-radius-mm
-  kCaptureOptions = 2,      ///< --h-min-scale, --tape-fold-share
+  kCaptureOptions = 2,      ///< --h-min-scale, --tape-fold-share, --tape-seal-share
   kNumericsOptions = 4,     ///< --solver-tolerance, --solver-iterations, --episode-timestep-ms,
                             ///< --film-damping, --max-speed, --max-speed-steps
   kAllWorldOptions = 7,

@@ -45,6 +45,10 @@ void add_world_options(CLI::App* cmd, WorldOptions& o, unsigned groups) {
                     "other than the seal "
                     "carries between tape pads (for calibration and sensitivity runs)")
         ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--tape-seal-share", o.tape_seal_share,
+                    "CaptureParams::tape_seal_force_share: the share of the squeeze that the "
+                    "seal bead carries between tape pads (for calibration and sensitivity runs)")
+        ->check(CLI::Range(0.0, 1.0));
   }
   if (groups & kNumericsOptions) {
     cmd->add_option(
@@ -97,6 +101,7 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   if (o.ball_contact_radius_mm > 0) bp.ball_contact_radius_m = 1e-3 * o.ball_contact_radius_mm;
   cfg.capture.h_min_m *= o.h_min_scale;
   if (o.tape_fold_share >= 0) cfg.capture.tape_fold_force_share = o.tape_fold_share;
+  if (o.tape_seal_share >= 0) cfg.capture.tape_seal_force_share = o.tape_seal_share;
   if (o.solver_tolerance > 0) cfg.solver_tolerance = o.solver_tolerance;
   if (o.solver_iterations > 0) cfg.solver_iterations = o.solver_iterations;
   if (o.episode_timestep_ms >= 0) cfg.episode_timestep_s = 1e-3 * o.episode_timestep_ms;
@@ -115,6 +120,7 @@ void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nloh
       {"nodes_x", bp.nodes_x},   {"nodes_y", bp.nodes_y},
       {"mass_kg", bp.mass_kg},   {"ball_contact_radius_m", bp.ball_contact_radius_m}};
   r["tape_fold_force_share"] = cfg.capture.tape_fold_force_share;
+  r["tape_seal_force_share"] = cfg.capture.tape_seal_force_share;
   if (o.solver_tolerance > 0) r["solver_tolerance"] = cfg.solver_tolerance;
   if (o.solver_iterations > 0) r["solver_iterations"] = cfg.solver_iterations;
   if (o.episode_timestep_ms >= 0) r["episode_timestep_s"] = cfg.episode_timestep_s;
