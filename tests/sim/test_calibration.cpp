@@ -75,12 +75,12 @@ TEST(SimCalibration, CalibrationTableReproducesTheRealObservations) {
   // classical planner with rubber held 5 of 5 on either bag). Tape across a crease sometimes
   // holds: with tape the same planner held 3 of 9 crumpled bags, with good choices similar to
   // rubber's, so good tape grasps did not mostly hold and "mostly" is no real observation
-  // (docs/design/trial_fit.md). The sealed edge with tape is not asserted: on flat bags the
-  // paper's good tape choices (such as the edge) held none of 5 trials, the simulation holds it
-  // (docs/design/tape_flat.md).
+  // (docs/design/trial_fit.md). On flat bags the paper's good tape choices, such as the edge,
+  // held none of 5 trials: tape on the seal does not mostly hold (docs/design/seal_share.md).
   for (const char* cell : {"crease/rubber", "edge/rubber"})
     EXPECT_TRUE(mostly(t.at(cell).successes, t.at(cell).trials)) << cell;
   EXPECT_GT(t.at("crease/tape").successes, 0);
+  EXPECT_FALSE(mostly(t.at("edge/tape").successes, t.at("edge/tape").trials));
   // Over the ball the pads close on the ball through the film. A bag lifted that way is a success
   // (the paper's task: the bag with the ball in it), counted apart as successes_through_ball; the
   // ball up with the bag left down is ball_only. With both tips some bag must be lifted that way:

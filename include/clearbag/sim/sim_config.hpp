@@ -110,20 +110,20 @@ struct CaptureParams {
   double anchor_damping_n_s_m = 0.004;  ///< [N s/m]
   double grip_force_n = 10.0;           ///< default squeeze of the gripper [N]
   /// Share of the squeeze that a thin fold of film carries between hard tape pads (they bear on
-  /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1). The
-  /// seal bead is thicker than the pads' misfit and always carries all of it [-]. Chosen by
-  /// scripted pinches of tape across a crease on the recorded bag's 20 seeds (the paper: tape on
-  /// crumpled bags held 3 of 9, 2 of the failures slipping while lifting): a cap of about 0.12 N
-  /// against the 0.109 N of bag and ball. The trial fit (docs/design/trial_fit.md) finds 0.0175
-  /// and 0.0225 equally consistent with the paper's trial counts (classical planner, 6 seeds a
-  /// cell).
+  /// each other around it; a soft rubber pad conforms and the fold carries all of it, 1) [-].
+  /// Chosen by scripted pinches of tape across a crease on the recorded bag's 20 seeds (the
+  /// paper: tape on crumpled bags held 3 of 9, 2 of the failures slipping while lifting): a cap
+  /// of about 0.12 N against the 0.109 N of bag and ball. The trial fit
+  /// (docs/design/trial_fit.md) finds 0.0175 and 0.0225 equally consistent with the paper's
+  /// trial counts (classical planner, 6 seeds a cell).
   double tape_fold_force_share = 0.0175;
-  /// Share of the squeeze that the seal bead carries between hard tape pads (rubber: 1) [-]. The
-  /// paper's flat bags with tape tips: the classical planner chose good grasps such as the edge
-  /// about as often as with rubber (3 of 5) and none of the 5 trials held, so the bead does not
-  /// hold the bag between tape pads as it does between rubber ones. Chosen by scripted pinches of
-  /// tape on the seal of a flat bag (docs/design/seal_share.md).
-  double tape_seal_force_share = 1.0;
+  /// Share of the squeeze that the seal bead carries between hard tape pads (rubber: 1) [-]. On
+  /// the paper's flat bags the classical planner with tape chose good grasps such as the edge
+  /// about as often as with rubber (3 of 5) and none of the 5 trials held: between hard pads the
+  /// bead carries what a fold carries. Scripted pinches of tape on a flat bag's seal (20 seeds):
+  /// 0.0175 holds 1 of 20 (the rest slip while lifting), 0.05 holds 10 of 10
+  /// (docs/design/seal_share.md).
+  double tape_seal_force_share = 0.0175;
   /// Drag fold (modelled: the film's 2 cm particles cannot buckle between faces 6 mm apart). A
   /// sole that presses film while it closes drags that film along when its friction exceeds the
   /// film's on the film or table below (rubber 1.8 > 0.5; tape 0.35 < 0.5 slides over it). Film
