@@ -1,12 +1,12 @@
 #pragma once
 // Comma-separated numbers on the command line ("3,5", "0.015,0.0175"), checked once for every
 // flag that takes them.
-#include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/number_text.hpp"
 
 namespace clearbag::cli {
 
@@ -18,16 +18,9 @@ inline std::vector<double> parse_numbers(const std::string& flag, const std::str
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw InputError(flag + ": '" + item + "' is not a number (expected e.g. 3,5)");
-    out.push_back(v);
+    const auto v = parse_finite_number(item);
+    if (!v) throw InputError(flag + ": '" + item + "' is not a number (expected e.g. 3,5)");
+    out.push_back(*v);
   }
   return out;
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/number_text.hpp"
 #include "clearbag/sim/renderer.hpp"
 
 namespace clearbag::sim {
@@ -138,16 +139,9 @@ void apply_look_overrides(FilmLook& look, const std::string& spec) {
       throw InputError("look override '" + item + "': expected name=value");
     const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
     auto number = [&](const std::string& text) {
-      std::size_t used = 0;
-      double x = 0;
-      try {
-        x = std::stod(text, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != text.size() || !std::isfinite(x))
-        throw InputError("look override '" + name + "': '" + text + "' is not a number");
-      return x;
+      const auto x = parse_finite_number(text);
+      if (!x) throw InputError("look override '" + name + "': '" + text + "' is not a number");
+      return *x;
     };
     if (auto it = reals.find(name); it != reals.end()) {
       *it->second = number(value);
