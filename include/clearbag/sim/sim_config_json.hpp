@@ -26,7 +26,8 @@ namespace json_detail {
   X(crumple_ratio_min) X(crumple_ratio_max)
 #define CLEARBAG_CAPTURE_PARAMS_FIELDS(X) \
   X(h_min_m) X(capture_gap_m) X(seal_bead_height_m) X(faces_push_seal) X(anchor_stiffness_n_m) \
-  X(anchor_damping_n_s_m) X(grip_force_n) X(tape_fold_force_share) X(tape_seal_force_share) X(drag_fold)
+  X(anchor_damping_n_s_m) X(grip_force_n) X(tape_fold_force_share) X(tape_seal_force_share) \
+  X(drag_fold)
 #define CLEARBAG_CAMERA_PARAMS_FIELDS(X) \
   X(width_px) X(height_px) X(px_per_m_at_target) X(p_W_target) X(distance_m) X(tilt_rad) \
   X(znear_m) X(zfar_m)
