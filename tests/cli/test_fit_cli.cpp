@@ -102,3 +102,30 @@ TEST(FitCli, AnUnknownParameterOrAMissingPointIsABadInputNamingIt) {
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("h-min-scale_1"), std::string::npos) << missing.err;
 }
+
+TEST(FitCli, TapeShareSetsTheFoldAndTheSealShareAndStandsBesideNeither) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = cli_temp_dir("fit_tape_share");
+  const auto point = dir / "tape-share_0.02";
+  write_point(point, 0.02, 2, 2, 2, 0, 1);
+  const std::string fit = "lab fit --grid tape-share=0.02 -n 2 --report-only --observations " +
+                          observations() + " --out " + dir.string();
+  // The folder records the fold's share only: the seal's is missing.
+  const auto no_seal = run_cli(fit);
+  EXPECT_EQ(no_seal.code, 2);
+  EXPECT_NE(no_seal.err.find("no tape_seal_force_share"), std::string::npos) << no_seal.err;
+  std::ofstream(point / "config.json")
+      << nlohmann::json{{"tape_fold_force_share", 0.02}, {"tape_seal_force_share", 0.03}}.dump();
+  const auto other_seal = run_cli(fit);
+  EXPECT_EQ(other_seal.code, 2);
+  EXPECT_NE(other_seal.err.find("tape_seal_force_share = 0.03"), std::string::npos)
+      << other_seal.err;
+  std::ofstream(point / "config.json")
+      << nlohmann::json{{"tape_fold_force_share", 0.02}, {"tape_seal_force_share", 0.02}}.dump();
+  const auto both = run_cli(fit);
+  EXPECT_EQ(both.code, 0) << both.err;
+  const auto beside = run_cli("lab fit --grid tape-share=0.02 --grid tape-seal-share=0.01 " +
+                              std::string("--report-only --out ") + dir.string());
+  EXPECT_EQ(beside.code, 2);
+  EXPECT_NE(beside.err.find("both set a tape share"), std::string::npos) << beside.err;
+}

@@ -132,7 +132,8 @@ void add_sim_fit_command(CLI::App& lab) {
   auto o = std::make_shared<FitOptions>();
   cmd->add_option("--grid", o->grid,
                   "NAME=v1,v2,...: a parameter and its values (tape-fold-share, tape-seal-share, "
-                  "h-min-scale, film-damping, as on clearbag sim sweep); repeat for a second axis")
+                  "h-min-scale, film-damping, as on clearbag sim sweep; tape-share sets both "
+                  "tape shares to one value); repeat for a second axis")
       ->required();
   cmd->add_option("-n", o->n,
                   "Seeds per cell at every point (0 .. n-1; default 6); with --report-only the "

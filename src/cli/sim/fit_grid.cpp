@@ -12,26 +12,39 @@ namespace clearbag::cli {
 namespace {
 
 /// A parameter the fit can vary: its range (that of the sweep's option) and where it lies in the
-/// sweep's WorldOptions and config.json.
+/// sweep's config.json.
 struct FitParameter {
   const char* name;
   double low, high;
-  const char* config_key;  ///< the key of config.json that records the value in effect
+  /// The keys of config.json that record the value in effect (the second one, if any, for the
+  /// tape share, which sets the fold's and the seal's share together).
+  const char* config_keys[2];
 };
 
-// h-min-scale is recorded as the scale; the share and the damping as the values themselves.
+// h-min-scale is recorded as the scale; the shares and the damping as the values themselves.
+// tape-share is the one share of the squeeze that every film carries between tape pads
+// (docs/design/seal_share.md: tape has no second free number), fold and seal alike.
 constexpr FitParameter kParameters[] = {
-    {"tape-fold-share", 0.0, 1.0, "tape_fold_force_share"},
-    {"tape-seal-share", 0.0, 1.0, "tape_seal_force_share"},
-    {"h-min-scale", 0.05, 10.0, "h_min_scale"},
-    {"film-damping", 1e-6, 0.01, "film_damping_n_s_m"},
+    {"tape-share", 0.0, 1.0, {"tape_fold_force_share", "tape_seal_force_share"}},
+    {"tape-fold-share", 0.0, 1.0, {"tape_fold_force_share", nullptr}},
+    {"tape-seal-share", 0.0, 1.0, {"tape_seal_force_share", nullptr}},
+    {"h-min-scale", 0.05, 10.0, {"h_min_scale", nullptr}},
+    {"film-damping", 1e-6, 0.01, {"film_damping_n_s_m", nullptr}},
 };
+
+/// A name the parameters of one axis share: tape-share sets both tape shares, so it cannot stand
+/// beside either of them.
+bool overlaps(const std::string& a, const std::string& b) {
+  const auto tape = [](const std::string& n) { return n.rfind("tape-", 0) == 0; };
+  return a == b || (tape(a) && tape(b) && (a == "tape-share" || b == "tape-share"));
+}
 
 const FitParameter& parameter(const std::string& name, const std::string& where) {
   for (const auto& p : kParameters)
     if (name == p.name) return p;
   throw InputError(where + ": unknown parameter '" + name +
-                   "' (tape-fold-share, tape-seal-share, h-min-scale or film-damping)");
+                   "' (tape-share, tape-fold-share, tape-seal-share, h-min-scale or "
+                   "film-damping)");
 }
 
 std::string format_value(double v) {
@@ -69,6 +82,9 @@ std::vector<FitPointSpec> expand_fit_grid(const std::vector<FitAxis>& axes) {
     for (std::size_t j = 0; j < i; ++j)
       if (axes[i].name == axes[j].name)
         throw InputError("--grid: " + axes[i].name + " is given twice");
+      else if (overlaps(axes[i].name, axes[j].name))
+        throw InputError("--grid: " + axes[j].name + " and " + axes[i].name +
+                         " both set a tape share");
   std::vector<FitPointSpec> points{{}};
   for (const auto& axis : axes) {
     std::vector<FitPointSpec> next;
@@ -88,7 +104,10 @@ void apply_fit_point(const std::vector<FitAxis>& axes, const FitPointSpec& point
                      WorldOptions& world) {
   for (std::size_t i = 0; i < axes.size(); ++i) {
     const double v = point.values.at(i);
-    if (axes[i].name == "tape-fold-share")
+    if (axes[i].name == "tape-share") {
+      world.tape_fold_share = v;
+      world.tape_seal_share = v;
+    } else if (axes[i].name == "tape-fold-share")
       world.tape_fold_share = v;
     else if (axes[i].name == "tape-seal-share")
       world.tape_seal_share = v;
@@ -106,12 +125,15 @@ void check_point_config(const std::vector<FitAxis>& axes, const FitPointSpec& po
   for (std::size_t i = 0; i < axes.size(); ++i) {
     const auto& p = parameter(axes[i].name, "--grid");
     const double want = point.values.at(i);
-    if (!config.contains(p.config_key) || !config.at(p.config_key).is_number())
-      throw InputError(folder + "/config.json: no " + p.config_key);
-    const double got = config.at(p.config_key).get<double>();
-    if (std::abs(got - want) > 1e-9 * std::max(1.0, std::abs(want)))
-      throw InputError(folder + "/config.json: " + p.config_key + " = " + format_value(got) +
-                       ", the grid point has " + axes[i].name + " " + format_value(want));
+    for (const char* key : p.config_keys) {
+      if (key == nullptr) continue;
+      if (!config.contains(key) || !config.at(key).is_number())
+        throw InputError(folder + "/config.json: no " + key);
+      const double got = config.at(key).get<double>();
+      if (std::abs(got - want) > 1e-9 * std::max(1.0, std::abs(want)))
+        throw InputError(folder + "/config.json: " + key + " = " + format_value(got) +
+                         ", the grid point has " + axes[i].name + " " + format_value(want));
+    }
   }
 }
 

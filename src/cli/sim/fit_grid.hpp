@@ -12,7 +12,9 @@ namespace clearbag::cli {
 
 /// One varied parameter: its option name (as on `clearbag sim sweep`) and its values.
 struct FitAxis {
-  std::string name;  ///< tape-fold-share, tape-seal-share, h-min-scale or film-damping
+  /// tape-share (the fold's and the seal's share together), tape-fold-share, tape-seal-share,
+  /// h-min-scale or film-damping
+  std::string name;
   std::vector<double> values;
 };
 
@@ -27,8 +29,8 @@ struct FitPointSpec {
   std::string folder;
 };
 
-/// Every combination of the axes' values, the first axis varying slowest. InputError for no axis
-/// or an axis repeated.
+/// Every combination of the axes' values, the first axis varying slowest. InputError for no axis,
+/// an axis repeated, or tape-share beside another tape share.
 std::vector<FitPointSpec> expand_fit_grid(const std::vector<FitAxis>& axes);
 
 /// Sets a grid point's values on the world options the sweep runs with.
