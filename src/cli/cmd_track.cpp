@@ -14,6 +14,7 @@
 #include "clearbag/control/executor.hpp"
 #include "clearbag/control/track.hpp"
 #include "clearbag/core/errors.hpp"
+#include "clearbag/core/number_text.hpp"
 #include "commands.hpp"
 #include "system_config.hpp"
 
@@ -96,19 +97,18 @@ void run_sweep(const TrackOptions& o, control::TrackRequest req) {
 }
 
 GraspPose parse_goal(const std::string& text) {
+  static constexpr const char* kNames[] = {"x", "y", "z", "theta"};
   std::stringstream ss(text);
   std::string item;
   std::vector<double> v;
   while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      const double x = std::stod(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-      v.push_back(x);
-    } catch (const std::exception&) {
-      throw InputError("--goal: '" + item +
-                       "' is not a number (expected x,y,z,theta in m and rad)");
+    const auto x = parse_finite_number(item);
+    if (!x) {
+      const std::string which = v.size() < 4 ? std::string("goal ") + kNames[v.size()] + " " : "";
+      throw InputError("--goal: " + which + "'" + item +
+                       "' is not a finite number (expected x,y,z,theta in m and rad)");
     }
+    v.push_back(*x);
   }
   if (v.size() != 4)
     throw InputError("--goal: expected 4 comma-separated values x,y,z,theta, got " +

@@ -36,6 +36,9 @@ TEST(TrackCli, NaNGoalIsBadInputWithExitCode2) {
   const CliRun r = run_cli("track --goal 0.5,nan,0,0");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("goal y"), std::string::npos) << r.out;
+  const CliRun inf = run_cli("track --goal 0.5,0.1,1e999,0");
+  EXPECT_EQ(inf.code, 2) << inf.out;
+  EXPECT_NE(inf.out.find("goal z '1e999' is not a finite number"), std::string::npos) << inf.out;
 }
 
 TEST(TrackCli, MalformedGoalIsBadInput) {
