@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
 """Success rates of several sweep folders on the same seeds, side by side, with paired tests.
 
-Usage: scripts/seed_table.py [--seeds A-B] [--paired] NAME=DIR/trials.jsonl [NAME=...] ...
+Usage: scripts/seed_table.py [--seeds A-B] [--paired] [--ranges] NAME=DIR/trials.jsonl [NAME=...] ...
 
 For each NAME (a label: the planner name alone cannot tell two models of `learned` apart) and each
 planner, tips and bag in its records, restricted to seeds A..B (default: all): successes / trials,
 the Wilson 95 % interval, unstable trials and the failure modes, as a markdown table (unstable
 trials counted apart, as `summarize` does: in neither the trials nor the failure modes). With
 `--paired`, for every two rows of the same tips and bag, the seeds that succeed in one row only and
-the exact two-sided sign test on them (seeds present in both rows and stable in both).
+the exact two-sided sign test on them (seeds present in both rows and stable in both). With
+`--ranges` (each NAME a world, e.g. a parameter set of the consistent region): for every planner,
+tips and bag, its rate under each NAME and the range they span; and for every two planners of the
+same tips and bag, the least margin of the first over the second across the NAMEs and whether
+their ranges lie apart (the lowest rate of one above the highest of the other).
 """
 import json
 import math
@@ -36,8 +40,42 @@ def sign_test(a, b):
     return min(1.0, 2 * p)
 
 
+def rate(records):
+    """Successes / trials of one row's records, unstable trials apart (as in the table)."""
+    recs = [r for r in records.values() if r["failure"] != "unstable"]
+    return sum(bool(r["success"]) for r in recs), len(recs)
+
+
+def print_ranges(rows, names):
+    cells = sorted({key[1:] for key in rows}, key=lambda c: (c[1], c[2], c[0]))
+    print()
+    print("| planner | tips | bag | " + " | ".join(names) + " | range |")
+    print("|---|---|---|" + "---|" * len(names) + "---|")
+    spans = {}
+    for cell in cells:
+        counts = [rate(rows[(n,) + cell]) if (n,) + cell in rows else None for n in names]
+        rates = [k / n for k, n in (c for c in counts if c) if n]
+        text = [f"{c[0]} / {c[1]}" if c else "-" for c in counts]
+        span = f"{100 * min(rates):.0f}-{100 * max(rates):.0f} %" if rates else "-"
+        print(f"| {cell[0]} | {cell[1]} | {cell[2]} | " + " | ".join(text) + f" | {span} |")
+        if all(c and c[1] for c in counts):
+            spans[cell] = [k / n for k, n in counts]
+    print()
+    for a in spans:
+        for b in spans:
+            if a[0] >= b[0] or a[1:] != b[1:]:
+                continue
+            # The first is the one with the higher mean rate; a negative margin: the second is
+            # above it in at least one world.
+            first, second = (a, b) if sum(spans[a]) >= sum(spans[b]) else (b, a)
+            margin = min(x - y for x, y in zip(spans[first], spans[second]))
+            apart = min(spans[first]) > max(spans[second])
+            print(f"{a[1]} {a[2]}: {first[0]} over {second[0]}: least margin {100 * margin:.0f} "
+                  f"points across {len(names)} worlds; ranges apart: {'yes' if apart else 'no'}")
+
+
 def main(argv):
-    lo, hi, paired, inputs = None, None, False, []
+    lo, hi, paired, ranges, inputs = None, None, False, False, []
     args = argv[1:]
     while args:
         a = args.pop(0)
@@ -45,6 +83,8 @@ def main(argv):
             lo, hi = (int(x) for x in args.pop(0).split("-"))
         elif a == "--paired":
             paired = True
+        elif a == "--ranges":
+            ranges = True
         elif "=" in a:
             inputs.append(a.split("=", 1))
         else:
@@ -73,6 +113,8 @@ def main(argv):
         modes_s = ", ".join(f"{m} {c}" for m, c in modes.most_common()) or "-"
         rate = f"{100 * k / n:.0f} % | {100 * lo_ci:.0f}-{100 * hi_ci:.0f} %" if n else "- | -"
         print(f"| {key[0]} | {key[1]} | {key[2]} | {key[3]} | {k} / {n} | {rate} | {unstable} | {modes_s} |")
+    if ranges:
+        print_ranges(rows, [name for name, _ in inputs])
     if not paired:
         return
     print()

@@ -228,6 +228,40 @@ class SeedTable(TempDirCase):
         self.assertEqual(pairs, [])
         self.assertNotIn("sign test", out)
 
+    def ranges_worlds(self):
+        """Two worlds, border and classical on tape + flat: border 9/12 and 6/12, classical 3/12
+        and 4/12 (plus one unstable border trial in world W2, counted in neither)."""
+        worlds = []
+        for name, k_border, k_classical in [("W1", 9, 3), ("W2", 6, 4)]:
+            recs = [record(s, s < k_border, planner="border") for s in range(12)]
+            recs += [record(s, s < k_classical) for s in range(12)]
+            if name == "W2":
+                recs.append(record(12, False, "unstable", planner="border"))
+            worlds.append(f"{name}=" + write_jsonl(self.path(f"{name}.jsonl"), recs))
+        return worlds
+
+    def test_ranges_give_each_planners_rates_across_the_worlds_and_their_span(self):
+        rc, out, err = run_script("seed_table.py", "--ranges", *self.ranges_worlds())
+        self.assertEqual(rc, 0, err)
+        self.assertIn("| planner | tips | bag | W1 | W2 | range |", out)
+        # 9/12 = 75 %, 6/12 = 50 %; 3/12 = 25 %, 4/12 = 33 %.
+        self.assertIn("| border | tape | flat | 9 / 12 | 6 / 12 | 50-75 % |", out)
+        self.assertIn("| classical | tape | flat | 3 / 12 | 4 / 12 | 25-33 % |", out)
+        # Margins per world: 75 - 25 = 50, 50 - 33.3 = 16.7: the least is 17 points; 50 > 33.
+        self.assertIn("tape flat: border over classical: least margin 17 points across 2 worlds; "
+                      "ranges apart: yes", out)
+
+    def test_ranges_that_overlap_are_not_apart(self):
+        worlds = self.ranges_worlds()
+        recs = [record(s, s < 7, planner="border") for s in range(12)]
+        recs += [record(s, s < 8) for s in range(12)]
+        worlds.append("W3=" + write_jsonl(self.path("W3.jsonl"), recs))
+        rc, out, err = run_script("seed_table.py", "--ranges", *worlds)
+        self.assertEqual(rc, 0, err)
+        # In W3 classical (8/12) is above border (7/12): the least margin is negative.
+        self.assertIn("| border | tape | flat | 9 / 12 | 6 / 12 | 7 / 12 | 50-75 % |", out)
+        self.assertIn("border over classical: least margin -8 points across 3 worlds; ranges apart: no", out)
+
     def test_no_inputs_exits_with_usage(self):
         rc, _, err = run_script("seed_table.py", "--paired")
         self.assertNotEqual(rc, 0)
