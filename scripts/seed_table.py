@@ -9,7 +9,8 @@ the Wilson 95 % interval, unstable trials and the failure modes, as a markdown t
 trials counted apart, as `summarize` does: in neither the trials nor the failure modes). With
 `--paired`, for every two rows of the same tips and bag, the seeds that succeed in one row only and
 the exact two-sided sign test on them (seeds present in both rows and stable in both). With
-`--ranges` (each NAME a world, e.g. a parameter set of the consistent region): for every planner,
+`--ranges` (each NAME a world, e.g. a parameter set of the consistent region, given with one file
+or several): for every planner,
 tips and bag, its rate under each NAME and the range they span; and for every two planners of the
 same tips and bag, the least margin of the first over the second across the NAMEs and whether
 their ranges lie apart (the lowest rate of one above the highest of the other).
@@ -114,7 +115,8 @@ def main(argv):
         rate = f"{100 * k / n:.0f} % | {100 * lo_ci:.0f}-{100 * hi_ci:.0f} %" if n else "- | -"
         print(f"| {key[0]} | {key[1]} | {key[2]} | {key[3]} | {k} / {n} | {rate} | {unstable} | {modes_s} |")
     if ranges:
-        print_ranges(rows, [name for name, _ in inputs])
+        # A NAME given with several files is one world (its planners' records in separate folders).
+        print_ranges(rows, list(dict.fromkeys(name for name, _ in inputs)))
     if not paired:
         return
     print()

@@ -262,6 +262,17 @@ class SeedTable(TempDirCase):
         self.assertIn("| border | tape | flat | 9 / 12 | 6 / 12 | 7 / 12 | 50-75 % |", out)
         self.assertIn("border over classical: least margin -8 points across 3 worlds; ranges apart: no", out)
 
+    def test_a_world_given_with_several_files_is_one_column(self):
+        border = [record(s, s < 9, planner="border") for s in range(12)]
+        classical = [record(s, s < 3) for s in range(12)]
+        rc, out, err = run_script("seed_table.py", "--ranges",
+                                  "W1=" + write_jsonl(self.path("b.jsonl"), border),
+                                  "W1=" + write_jsonl(self.path("c.jsonl"), classical))
+        self.assertEqual(rc, 0, err)
+        self.assertIn("| planner | tips | bag | W1 | range |", out)
+        self.assertIn("| border | tape | flat | 9 / 12 | 75-75 % |", out)
+        self.assertIn("| classical | tape | flat | 3 / 12 | 25-25 % |", out)
+
     def test_no_inputs_exits_with_usage(self):
         rc, _, err = run_script("seed_table.py", "--paired")
         self.assertNotEqual(rc, 0)
