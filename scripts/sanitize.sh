@@ -17,8 +17,8 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-15 \
   -DCLEARBAG_FUZZ=ON -DCLEARBAG_WITH_ROS=ON "${launcher[@]}" >/dev/null
-# Only what the tests below need: the ros module's library and nodes are left out (their fuzz
-# target builds the conversions from source); the CLI is there for the learn tests that run it.
+# Only what the tests below need: the CLI (with the ros module's library it links) for the learn
+# tests that run it; the ROS nodes and the ros and sim test programs are left out.
 targets=(test_core test_io test_vision test_control test_planners test_pipeline test_learn
   test_trials clearbag fuzz)
 [[ $# -gt 0 ]] && targets+=(test_sim)
