@@ -18,6 +18,7 @@
 #include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
 #include "common/test_util.hpp"
+#include "control_watch.hpp"
 #include "ros_graph.hpp"
 
 namespace cr = clearbag::ros;
@@ -27,84 +28,7 @@ using clearbag::JointVector;
 using nlohmann::json;
 
 namespace {
-struct Watch {
-  struct Sample {
-    double t_s;
-    JointVector v;
-  };
-  std::mutex mutex;
-  std::vector<Sample> commands, states;
-  clearbag_msgs::ControlStatus status;
-  std::vector<std::string> phases;  // each change of phase, in order
-  bool robot_enabled = false;       // the stand-in's /robot/state
-  ::ros::Subscriber cmd, js, st, rs;
-  ::ros::Publisher start, estop, enable;
-
-  explicit Watch(::ros::NodeHandle& nh) {
-    cmd = nh.subscribe<intera_core_msgs::JointCommand>(
-        "/robot/limb/right/joint_command", 200,
-        boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
-            [this](const intera_core_msgs::JointCommandConstPtr& m) {
-              const auto v = cr::velocity_from_command(*m);
-              std::lock_guard<std::mutex> lock(mutex);
-              if (v) commands.push_back({rt::now_s(), *v});
-            }),
-        ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
-    js = nh.subscribe<sensor_msgs::JointState>(
-        "/robot/joint_states", 200,
-        boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
-            [this](const sensor_msgs::JointStateConstPtr& m) {
-              const auto s = cr::joint_state_from_message(*m);
-              std::lock_guard<std::mutex> lock(mutex);
-              if (s) states.push_back({rt::now_s(), s->q_rad});
-            }));
-    st = nh.subscribe<clearbag_msgs::ControlStatus>(
-        "/clearbag/control_status", 20,
-        boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
-            [this](const clearbag_msgs::ControlStatusConstPtr& m) {
-              std::lock_guard<std::mutex> lock(mutex);
-              status = *m;
-              if (!m->phase.empty() && (phases.empty() || phases.back() != m->phase))
-                phases.push_back(m->phase);
-            }));
-    rs = nh.subscribe<intera_core_msgs::RobotAssemblyState>(
-        "/robot/state", 10,
-        boost::function<void(const intera_core_msgs::RobotAssemblyStateConstPtr&)>(
-            [this](const intera_core_msgs::RobotAssemblyStateConstPtr& m) {
-              std::lock_guard<std::mutex> lock(mutex);
-              robot_enabled = m->enabled && !m->stopped;
-            }));
-    start = nh.advertise<std_msgs::Empty>("/clearbag/start", 1);
-    estop = nh.advertise<std_msgs::Bool>("/clearbag/sim/estop", 1);
-    enable = nh.advertise<std_msgs::Bool>("/robot/set_super_enable", 1);
-  }
-  template <class F>
-  auto with(F f) {
-    std::lock_guard<std::mutex> lock(mutex);
-    return f(*this);
-  }
-  bool connected(double timeout_s) {
-    return rt::wait_until(
-        [&] {
-          return start.getNumSubscribers() > 0 && estop.getNumSubscribers() > 0 &&
-                 with([](Watch& w) { return !w.states.empty() && !w.status.state.empty(); });
-        },
-        timeout_s);
-  }
-  // Publishes start until the control node has left waiting_for_start.
-  bool send_start(double timeout_s) {
-    return rt::wait_until(
-        [&] {
-          start.publish(std_msgs::Empty());
-          return rt::wait_until(
-              [&] { return with([](Watch& w) { return w.status.state == "running"; }); }, 0.2);
-        },
-        timeout_s);
-  }
-  std::string phase() {
-    return with([](Watch& w) { return w.status.phase; });
-  }
-};
+using Watch = rt::ControlWatch;
 
 const clearbag::RobotDescription kSawyer = clearbag::sawyer_description();
 
@@ -184,10 +108,11 @@ TEST(CalibrationViews, EveryPoseIsReachedAndItsViewRecordedThroughTheStandIn) {
   rt::Child& sim = start_stand_in(graph);
   rt::Child& control =
       graph->start_node("clearbag_control_node", control_args(dir / "poses.json", dir / "views"));
-  ASSERT_TRUE(w.connected(30.0)) << control.log_tail();
+  ASSERT_TRUE(w.connected(30.0, /*estop_too=*/true)) << control.log_tail();
   ASSERT_TRUE(w.send_start(15.0)) << control.log_tail();
-  ASSERT_TRUE(rt::wait_until([&] { return w.phase() == "done"; }, 60.0)) << w.phase() << "\n"
-                                                                         << control.log_tail();
+  ASSERT_TRUE(rt::wait_until([&] { return w.last().phase == "done"; }, 60.0))
+      << w.last().phase << "\n"
+      << control.log_tail();
   expect_every_view_at_its_pose(dir / "views", poses);
   // Through the guard: no command over 0.3 of a joint's speed limit.
   w.with([](Watch& x) {
@@ -222,7 +147,7 @@ TEST(CalibrationViews, APoseOutsideTheWorkspaceIsRefusedBeforeAnythingMoves) {
   EXPECT_NE(log.find("outside the workspace box"), std::string::npos) << log;
   EXPECT_TRUE(w.with([](Watch& x) { return x.commands.empty(); })) << "a command was published";
   w.with([](Watch& x) {
-    for (const auto& s : x.states) EXPECT_EQ(s.v, kSawyer.q_neutral) << "the arm moved";
+    for (const auto& s : x.states) EXPECT_EQ(s.q, kSawyer.q_neutral) << "the arm moved";
   });
   EXPECT_FALSE(fs::exists(dir / "views" / "views.json"));
   EXPECT_EQ(sim.stop(), 0);
@@ -237,17 +162,17 @@ TEST(CalibrationViews, AnEstopMidRunStopsTheArmAndNothingMovesUntilANewStart) {
   rt::Child& sim = start_stand_in(graph);
   rt::Child& control =
       graph->start_node("clearbag_control_node", control_args(dir / "poses.json", dir / "views"));
-  ASSERT_TRUE(w.connected(30.0)) << control.log_tail();
+  ASSERT_TRUE(w.connected(30.0, /*estop_too=*/true)) << control.log_tail();
   ASSERT_TRUE(w.send_start(15.0)) << control.log_tail();
   // On the way to the second pose: the first view is recorded and the arm moves.
   ASSERT_TRUE(rt::wait_until(
       [&] {
         const json j = read_views(dir / "views");
         return !j.is_discarded() && j.contains("views") && j["views"].size() == 1u &&
-               w.phase() == "moving";
+               w.last().phase == "moving";
       },
       40.0))
-      << w.phase() << "\n"
+      << w.last().phase << "\n"
       << control.log_tail();
   ASSERT_TRUE(rt::wait_until(
       [&] {
@@ -301,15 +226,16 @@ TEST(CalibrationViews, AnEstopMidRunStopsTheArmAndNothingMovesUntilANewStart) {
       << "the stand-in stopped reporting";
   w.with([&](Watch& x) {
     for (std::size_t i = n_states; i < x.states.size(); ++i)
-      EXPECT_LT((x.states[i].v - x.states[n_states].v).cwiseAbs().maxCoeff(), 1e-12)
+      EXPECT_LT((x.states[i].q - x.states[n_states].q).cwiseAbs().maxCoeff(), 1e-12)
           << "the arm moved without a start";
     for (std::size_t i = n_cmds; i < x.commands.size(); ++i)
       EXPECT_TRUE(x.commands[i].v.isZero(0.0));
   });
   // A new start runs the pose list again from its first pose, to the end.
   ASSERT_TRUE(w.send_start(15.0)) << control.log_tail();
-  ASSERT_TRUE(rt::wait_until([&] { return w.phase() == "done"; }, 60.0)) << w.phase() << "\n"
-                                                                         << control.log_tail();
+  ASSERT_TRUE(rt::wait_until([&] { return w.last().phase == "done"; }, 60.0))
+      << w.last().phase << "\n"
+      << control.log_tail();
   expect_every_view_at_its_pose(dir / "views", poses);
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(sim.stop(), 0);

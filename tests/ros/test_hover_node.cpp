@@ -11,6 +11,7 @@
 #include "clearbag/control/kinematics.hpp"
 #include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
+#include "control_watch.hpp"
 #include "ros_graph.hpp"
 
 namespace cr = clearbag::ros;
@@ -18,65 +19,7 @@ namespace rt = clearbag::rostest;
 using clearbag::JointVector;
 
 namespace {
-struct Watch {
-  std::mutex mutex;
-  std::vector<JointVector> commands, states;
-  clearbag_msgs::ControlStatus status;
-  ::ros::Subscriber cmd, js, st;
-  ::ros::Publisher start;
-
-  explicit Watch(::ros::NodeHandle& nh) {
-    cmd = nh.subscribe<intera_core_msgs::JointCommand>(
-        "/robot/limb/right/joint_command", 200,
-        boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
-            [this](const intera_core_msgs::JointCommandConstPtr& m) {
-              const auto v = cr::velocity_from_command(*m);
-              std::lock_guard<std::mutex> lock(mutex);
-              if (v) commands.push_back(*v);
-            }));
-    js = nh.subscribe<sensor_msgs::JointState>(
-        "/robot/joint_states", 200,
-        boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
-            [this](const sensor_msgs::JointStateConstPtr& m) {
-              const auto s = cr::joint_state_from_message(*m);
-              std::lock_guard<std::mutex> lock(mutex);
-              if (s) states.push_back(s->q_rad);
-            }));
-    st = nh.subscribe<clearbag_msgs::ControlStatus>(
-        "/clearbag/control_status", 20,
-        boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
-            [this](const clearbag_msgs::ControlStatusConstPtr& m) {
-              std::lock_guard<std::mutex> lock(mutex);
-              status = *m;
-            }));
-    start = nh.advertise<std_msgs::Empty>("/clearbag/start", 1);
-  }
-  template <class F>
-  auto with(F f) {
-    std::lock_guard<std::mutex> lock(mutex);
-    return f(*this);
-  }
-  bool connected(double timeout_s) {
-    return rt::wait_until(
-        [&] {
-          return start.getNumSubscribers() > 0 &&
-                 with([](Watch& w) { return !w.states.empty() && !w.status.state.empty(); });
-        },
-        timeout_s);
-  }
-  bool send_start(double timeout_s) {
-    return rt::wait_until(
-        [&] {
-          start.publish(std_msgs::Empty());
-          return rt::wait_until(
-              [&] { return with([](Watch& w) { return w.status.state == "running"; }); }, 0.2);
-        },
-        timeout_s);
-  }
-  clearbag_msgs::ControlStatus last() {
-    return with([](Watch& w) { return w.status; });
-  }
-};
+using Watch = rt::ControlWatch;
 
 std::vector<std::string> hover_args(const std::string& p_W_table) {
   return {"_behaviour:=hover",
@@ -105,14 +48,14 @@ TEST(HoverNode, FingertipsEndFiveCentimetresAboveTheTablePointThroughTheStandIn)
   const clearbag::RobotDescription sawyer = clearbag::sawyer_description();
   const clearbag::control::ArmModel arm(sawyer);
   const Eigen::Isometry3d X_WE =
-      clearbag::control::tool_pose(arm, w.with([](Watch& x) { return x.states.back(); }));
+      clearbag::control::tool_pose(arm, w.with([](Watch& x) { return x.states.back().q; }));
   EXPECT_LT((X_WE.translation() - Eigen::Vector3d(0.545, 0.086, 0.022)).norm(), 2e-3)
       << X_WE.translation().transpose();
   EXPECT_LT((X_WE.linear().col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 0.02);  // pointing down
   w.with([&](Watch& x) {
     for (const auto& c : x.commands)
       for (int k = 0; k < 7; ++k)
-        EXPECT_LE(std::abs(c[k]), 0.3 * arm.velocity_limit_rad_s[k] + 1e-9);
+        EXPECT_LE(std::abs(c.v[k]), 0.3 * arm.velocity_limit_rad_s[k] + 1e-9);
   });
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(sim.stop(), 0);
@@ -130,7 +73,7 @@ TEST(HoverNode, ATargetOutsideTheWorkspaceIsRefusedWithoutMoving) {
   EXPECT_EQ(st.phase, "refused");
   EXPECT_NE(st.abort_message.find("outside the workspace"), std::string::npos) << st.abort_message;
   w.with([](Watch& x) {
-    for (const auto& c : x.commands) EXPECT_TRUE(c.isZero(0.0)) << "a command moved the arm";
+    for (const auto& c : x.commands) EXPECT_TRUE(c.v.isZero(0.0)) << "a command moved the arm";
   });
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(sim.stop(), 0);

@@ -15,6 +15,7 @@
 
 #include "clearbag/core/robot_description.hpp"
 #include "clearbag/ros/conversions.hpp"
+#include "control_watch.hpp"
 #include "ros_graph.hpp"
 
 namespace cr = clearbag::ros;
@@ -22,80 +23,7 @@ namespace rt = clearbag::rostest;
 using clearbag::JointVector;
 
 namespace {
-struct Watch {
-  struct Command {
-    double t_s;
-    JointVector v;
-  };
-  struct State {
-    double t_s;
-    JointVector q;
-  };
-  std::mutex mutex;
-  std::vector<Command> commands;
-  std::vector<State> states;
-  std::vector<std::string> gripper_signals;  // each IO command's signal names, in order
-  clearbag_msgs::ControlStatus status;
-  std::set<std::string> phases;
-  ::ros::Subscriber cmd, js, io, st;
-  ::ros::Publisher start, estop, enable;
-
-  explicit Watch(::ros::NodeHandle& nh) {
-    cmd = nh.subscribe<intera_core_msgs::JointCommand>(
-        "/robot/limb/right/joint_command", 200,
-        boost::function<void(const intera_core_msgs::JointCommandConstPtr&)>(
-            [this](const intera_core_msgs::JointCommandConstPtr& m) {
-              const auto v = cr::velocity_from_command(*m);
-              std::lock_guard<std::mutex> lock(mutex);
-              if (v) commands.push_back({rt::now_s(), *v});
-            }),
-        ::ros::VoidConstPtr(), ::ros::TransportHints().tcpNoDelay());
-    js = nh.subscribe<sensor_msgs::JointState>(
-        "/robot/joint_states", 200,
-        boost::function<void(const sensor_msgs::JointStateConstPtr&)>(
-            [this](const sensor_msgs::JointStateConstPtr& m) {
-              const auto s = cr::joint_state_from_message(*m);
-              std::lock_guard<std::mutex> lock(mutex);
-              if (s) states.push_back({rt::now_s(), s->q_rad});
-            }));
-    io = nh.subscribe<intera_core_msgs::IOComponentCommand>(
-        "/io/end_effector/right_gripper/command", 50,
-        boost::function<void(const intera_core_msgs::IOComponentCommandConstPtr&)>(
-            [this](const intera_core_msgs::IOComponentCommandConstPtr& m) {
-              const auto args = nlohmann::json::parse(m->args, nullptr, false);
-              std::lock_guard<std::mutex> lock(mutex);
-              if (args.is_object() && args.contains("signals"))
-                for (auto it = args["signals"].begin(); it != args["signals"].end(); ++it)
-                  gripper_signals.push_back(it.key());
-            }));
-    st = nh.subscribe<clearbag_msgs::ControlStatus>(
-        "/clearbag/control_status", 20,
-        boost::function<void(const clearbag_msgs::ControlStatusConstPtr&)>(
-            [this](const clearbag_msgs::ControlStatusConstPtr& m) {
-              std::lock_guard<std::mutex> lock(mutex);
-              status = *m;
-              if (!m->phase.empty()) phases.insert(m->phase);
-            }));
-    start = nh.advertise<std_msgs::Empty>("/clearbag/start", 1);
-    estop = nh.advertise<std_msgs::Bool>("/clearbag/sim/estop", 1);
-    enable = nh.advertise<std_msgs::Bool>("/robot/set_super_enable", 1);
-  }
-  template <class F>
-  auto with(F f) {
-    std::lock_guard<std::mutex> lock(mutex);
-    return f(*this);
-  }
-  // Publishes start until the control node has left waiting_for_start.
-  bool send_start(double timeout_s) {
-    return rt::wait_until(
-        [&] {
-          start.publish(std_msgs::Empty());
-          std::this_thread::sleep_for(std::chrono::milliseconds(100));
-          return with([](Watch& w) { return w.status.state == "running"; });
-        },
-        timeout_s);
-  }
-};
+using Watch = rt::ControlWatch;
 
 // The grasp loop, fast: short moves, a small de-noiser window; nothing held is no abort (the
 // stand-in has no bag), so the executor reaches the lift.
@@ -134,9 +62,7 @@ TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGraspEvenWhen
       << control.log_tail();
   ASSERT_TRUE(w.send_start(30.0)) << "start never accepted (the gripper should become ready)\n"
                                   << control.log_tail() << sim.log_tail();
-  ASSERT_TRUE(rt::wait_until(
-      [&] { return w.with([](Watch& x) { return x.phases.count("close") > 0; }); }, 40.0))
-      << control.log_tail();
+  ASSERT_TRUE(rt::wait_until([&] { return w.saw_phase("close"); }, 40.0)) << control.log_tail();
   const auto signals = w.with([](Watch& x) { return x.gripper_signals; });
   std::string seen;
   for (const auto& s : signals) seen += s + " ";
