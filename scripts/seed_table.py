@@ -10,9 +10,8 @@ trials counted apart, as `summarize` does: in neither the trials nor the failure
 `--paired`, for every two rows of the same tips and bag, the seeds that succeed in one row only and
 the exact two-sided sign test on them (seeds present in both rows and stable in both). With
 `--ranges` (each NAME a world, e.g. a parameter set of the consistent region, given with one file
-or several): for every planner,
-tips and bag, its rate under each NAME and the range they span; and for every two planners of the
-same tips and bag, the least margin of the first over the second across the NAMEs and whether
+or several): for every planner, tips and bag, its rate under each NAME and the range they span;
+and for every two planners of the same tips and bag, the least margin of the first over the second across the NAMEs and whether
 their ranges lie apart (the lowest rate of one above the highest of the other).
 """
 import json
@@ -41,9 +40,15 @@ def sign_test(a, b):
     return min(1.0, 2 * p)
 
 
-def rate(records):
-    """Successes / trials of one row's records, unstable trials apart (as in the table)."""
-    recs = [r for r in records.values() if r["failure"] != "unstable"]
+def stable_records(records):
+    """One row's records less its unstable trials, which `summarize` (src/trials/stats.cpp)
+    counts apart: neither trials nor failures."""
+    return [r for r in records.values() if r["failure"] != "unstable"]
+
+
+def count(records):
+    """(successes, trials) of one row's records, unstable trials apart."""
+    recs = stable_records(records)
     return sum(bool(r["success"]) for r in recs), len(recs)
 
 
@@ -54,7 +59,7 @@ def print_ranges(rows, names):
     print("|---|---|---|" + "---|" * len(names) + "---|")
     spans = {}
     for cell in cells:
-        counts = [rate(rows[(n,) + cell]) if (n,) + cell in rows else None for n in names]
+        counts = [count(rows[(n,) + cell]) if (n,) + cell in rows else None for n in names]
         rates = [k / n for k, n in (c for c in counts if c) if n]
         text = [f"{c[0]} / {c[1]}" if c else "-" for c in counts]
         span = f"{100 * min(rates):.0f}-{100 * max(rates):.0f} %" if rates else "-"
@@ -104,11 +109,9 @@ def main(argv):
     print("| name | planner | tips | bag | successes / trials | rate | Wilson 95 % | unstable | failure modes |")
     print("|---|---|---|---|---|---|---|---|---|")
     for key in sorted(rows, key=lambda k: (k[2], k[3], k[0], k[1])):
-        # Unstable trials are counted apart, as `summarize` (src/trials/stats.cpp) does: neither
-        # trials nor failures.
         unstable = sum(r["failure"] == "unstable" for r in rows[key].values())
-        recs = [r for r in rows[key].values() if r["failure"] != "unstable"]
-        n, k = len(recs), sum(bool(r["success"]) for r in recs)
+        recs = stable_records(rows[key])
+        k, n = count(rows[key])
         modes = Counter(r["failure"] for r in recs if not r["success"])
         lo_ci, hi_ci = wilson(k, n)
         modes_s = ", ".join(f"{m} {c}" for m, c in modes.most_common()) or "-"

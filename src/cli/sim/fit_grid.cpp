@@ -32,19 +32,20 @@ constexpr FitParameter kParameters[] = {
     {"film-damping", 1e-6, 0.01, {"film_damping_n_s_m", nullptr}},
 };
 
-/// A name the parameters of one axis share: tape-share sets both tape shares, so it cannot stand
-/// beside either of them.
-bool overlaps(const std::string& a, const std::string& b) {
-  const auto tape = [](const std::string& n) { return n.rfind("tape-", 0) == 0; };
-  return a == b || (tape(a) && tape(b) && (a == "tape-share" || b == "tape-share"));
-}
-
 const FitParameter& parameter(const std::string& name, const std::string& where) {
   for (const auto& p : kParameters)
     if (name == p.name) return p;
   throw InputError(where + ": unknown parameter '" + name +
                    "' (tape-share, tape-fold-share, tape-seal-share, h-min-scale or "
                    "film-damping)");
+}
+
+/// Whether two parameters set a common config.json key (tape-share and either tape share).
+bool set_a_common_key(const FitParameter& a, const FitParameter& b) {
+  for (const char* x : a.config_keys)
+    for (const char* y : b.config_keys)
+      if (x != nullptr && y != nullptr && std::string(x) == y) return true;
+  return false;
 }
 
 std::string format_value(double v) {
@@ -82,7 +83,8 @@ std::vector<FitPointSpec> expand_fit_grid(const std::vector<FitAxis>& axes) {
     for (std::size_t j = 0; j < i; ++j)
       if (axes[i].name == axes[j].name)
         throw InputError("--grid: " + axes[i].name + " is given twice");
-      else if (overlaps(axes[i].name, axes[j].name))
+      else if (set_a_common_key(parameter(axes[i].name, "--grid"),
+                                parameter(axes[j].name, "--grid")))
         throw InputError("--grid: " + axes[j].name + " and " + axes[i].name +
                          " both set a tape share");
   std::vector<FitPointSpec> points{{}};
