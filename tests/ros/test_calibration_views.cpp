@@ -2,26 +2,18 @@
 // camera): clearbag_control_node with behaviour calibration_views drives the arm through a pose
 // list through the command guard and the safety latch, and writes the folder `clearbag calibrate
 // hand-eye --folder` reads.
-#include <clearbag_msgs/ControlStatus.h>
-#include <intera_core_msgs/JointCommand.h>
-#include <intera_core_msgs/RobotAssemblyState.h>
-#include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
-#include <std_msgs/Empty.h>
 
 #include <fstream>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "clearbag/control/kinematics.hpp"
 #include "clearbag/core/robot_description.hpp"
-#include "clearbag/ros/conversions.hpp"
 #include "common/test_util.hpp"
 #include "control_watch.hpp"
 #include "ros_graph.hpp"
 
-namespace cr = clearbag::ros;
 namespace rt = clearbag::rostest;
 namespace fs = std::filesystem;
 using clearbag::JointVector;

@@ -1,22 +1,13 @@
 // The hover check on the Sawyer stand-in (clearbag_sim_node, kinematic world):
 // clearbag_control_node with behaviour hover moves the fingertips above a table point through the
 // command guard, or refuses a target outside the workspace before moving.
-#include <clearbag_msgs/ControlStatus.h>
-#include <intera_core_msgs/JointCommand.h>
-#include <sensor_msgs/JointState.h>
-#include <std_msgs/Empty.h>
-
-#include <mutex>
 
 #include "clearbag/control/kinematics.hpp"
 #include "clearbag/core/robot_description.hpp"
-#include "clearbag/ros/conversions.hpp"
 #include "control_watch.hpp"
 #include "ros_graph.hpp"
 
-namespace cr = clearbag::ros;
 namespace rt = clearbag::rostest;
-using clearbag::JointVector;
 
 namespace {
 using Watch = rt::ControlWatch;

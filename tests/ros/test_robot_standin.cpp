@@ -2,25 +2,15 @@
 // /robot/state with enable and E-stop, the command timeout it takes from the controller, and
 // Intera's electric gripper on the IO topics with its calibrate/ready cycle. The whole graph runs:
 // sim node, vision node, control node with the grasp behaviour.
-#include <clearbag_msgs/ControlStatus.h>
-#include <intera_core_msgs/IOComponentCommand.h>
-#include <intera_core_msgs/JointCommand.h>
-#include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
-#include <std_msgs/Empty.h>
 
-#include <mutex>
-#include <nlohmann/json.hpp>
-#include <set>
+#include <algorithm>
 
 #include "clearbag/core/robot_description.hpp"
-#include "clearbag/ros/conversions.hpp"
 #include "control_watch.hpp"
 #include "ros_graph.hpp"
 
-namespace cr = clearbag::ros;
 namespace rt = clearbag::rostest;
-using clearbag::JointVector;
 
 namespace {
 using Watch = rt::ControlWatch;
