@@ -5,7 +5,8 @@
      world (kinematic | mujoco: the MuJoCo world, on simulated time: /use_sim_time is set and the
      sim node publishes /clock), sim_bag (mujoco: flat | crumpled), lockstep (mujoco: true = the
      nodes step with the sim node and the trial is the full-fidelity `clearbag sim trial`'s, bit for
-     bit; docs/ros.md "Lock-step"). -->
+     bit; docs/ros.md "Lock-step"), sim_config (mujoco: a system configuration file, `clearbag
+     config print`'s form, whose sim section builds the world; "" = the defaults). -->
 <launch>
   <arg name="planner" default="classical"/>
   <arg name="model" default=""/>  <!-- planner learned: its model file ("" = the default model) -->
@@ -17,6 +18,7 @@
   <arg name="world" default="kinematic"/>
   <arg name="sim_bag" default="crumpled"/>
   <arg name="lockstep" default="false"/>
+  <arg name="sim_config" default=""/>
 
   <rosparam command="load" file="$(arg params)"/>
   <param name="/use_sim_time" value="true" if="$(eval arg('world') == 'mujoco')"/>
@@ -25,6 +27,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="world" value="$(arg world)"/>
     <param name="bag" value="$(arg sim_bag)"/>
+    <param name="config" value="$(arg sim_config)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="max_real_time_factor" value="0" if="$(arg lockstep)"/>
   </node>

@@ -1,15 +1,16 @@
-// FilmLook's validation and command-line overrides, and the film's bend field (renderer.hpp).
+// FilmLook's validation, its text forms and the film's bend field (film_look.hpp).
+#include "clearbag/sim/film_look.hpp"
+
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/core/number_text.hpp"
-#include "clearbag/sim/renderer.hpp"
 
 namespace clearbag::sim {
 
@@ -66,6 +67,8 @@ void FilmLook::validate() const {
   if (long_creases < 0 || medium_creases < 0) bad("long_creases / medium_creases");
   if (!(crinkle_floor >= 0 && crinkle_floor <= 1)) bad("crinkle_floor");
   if (!(bend_full_rad > 0 && bend_full_rad <= M_PI)) bad("bend_full_rad");
+  if (!(fold_shade >= 0 && fold_shade < 1)) bad("fold_shade");
+  if (!(ball_taut_m >= 0 && ball_taut_m <= 0.1)) bad("ball_taut_m");
   if (!(shininess_min >= 1 && shininess_max >= shininess_min && shininess_max <= 2000))
     bad("shininess_min / shininess_max");
   if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10)) bad("blur_sigma_px");
@@ -91,45 +94,35 @@ void FilmLook::validate() const {
 
 namespace {
 
+double look_number(const std::string& name, const std::string& text) {
+  const auto x = parse_finite_number(text);
+  if (!x) throw InputError("look override '" + name + "': '" + text + "' is not a number");
+  return *x;
+}
+void set_look_field(double& field, const std::string& name, const std::string& text) {
+  field = look_number(name, text);
+}
+void set_look_field(int& field, const std::string& name, const std::string& text) {
+  const double x = look_number(name, text);
+  if (x != std::floor(x) || std::abs(x) > 1e6)
+    throw InputError("look override '" + name + "': not a whole number");
+  field = static_cast<int>(x);
+}
+void set_look_field(Eigen::Vector3d& field, const std::string& name, const std::string& text) {
+  std::stringstream parts(text);
+  std::string part;
+  int ch = 0;
+  Eigen::Vector3d c;
+  while (std::getline(parts, part, '/')) {
+    if (ch == 3) throw InputError("look override '" + name + "': expected b/g/r");
+    c[ch++] = look_number(name, part);
+  }
+  if (ch != 3) throw InputError("look override '" + name + "': expected b/g/r");
+  field = c;
+}
+
 // Sets the fields named in spec (with_look_overrides' form) without validating the result.
 void apply_look_overrides(FilmLook& look, const std::string& spec) {
-  std::map<std::string, double*> reals = {
-      {"haze", &look.haze},
-      {"haze_crinkle", &look.haze_crinkle},
-      {"zip_haze", &look.zip_haze},
-      {"zip_inset_m", &look.zip_inset_m},
-      {"zip_width_m", &look.zip_width_m},
-      {"zip_edge_m", &look.zip_edge_m},
-      {"crinkle_gain_m", &look.crinkle_gain_m},
-      {"crinkle_scale", &look.crinkle_scale},
-      {"reflection", &look.reflection},
-      {"specular", &look.specular},
-      {"mat_red_sd", &look.mat_red_sd},
-      {"mat_sheen", &look.mat_sheen},
-      {"rim_width_m", &look.rim_width_m},
-      {"noise_sigma", &look.noise_sigma},
-      {"noise_chroma_sigma", &look.noise_chroma_sigma},
-      {"crease_half_width_m", &look.crease_half_width_m},
-      {"crease_amplitude", &look.crease_amplitude},
-      {"crinkle_floor", &look.crinkle_floor},
-      {"bend_full_rad", &look.bend_full_rad},
-      {"shininess_min", &look.shininess_min},
-      {"shininess_max", &look.shininess_max},
-      {"blur_sigma_px", &look.blur_sigma_px},
-      {"smooth_normals", &look.smooth_normals},
-      {"mat_shading", &look.mat_shading},
-      {"mat_shading_wavelength_m", &look.mat_shading_wavelength_m},
-      {"ball_emission", &look.ball_emission},
-      {"ball_specular", &look.ball_specular},
-      {"haze_variation", &look.haze_variation},
-      {"haze_wavelength_m", &look.haze_wavelength_m},
-      {"noise_chroma_yuv", &look.noise_chroma_yuv}};
-  std::map<std::string, int*> ints = {{"long_creases", &look.long_creases},
-                                      {"medium_creases", &look.medium_creases}};
-  std::map<std::string, Eigen::Vector3d*> colours = {{"tint_bgr", &look.tint_bgr},
-                                                     {"zip_tint_bgr", &look.zip_tint_bgr},
-                                                     {"ball_bgr", &look.ball_bgr},
-                                                     {"white_level_bgr", &look.white_level_bgr}};
   std::stringstream items(spec);
   std::string item;
   while (std::getline(items, item, ',')) {
@@ -138,32 +131,15 @@ void apply_look_overrides(FilmLook& look, const std::string& spec) {
     if (eq == std::string::npos)
       throw InputError("look override '" + item + "': expected name=value");
     const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
-    auto number = [&](const std::string& text) {
-      const auto x = parse_finite_number(text);
-      if (!x) throw InputError("look override '" + name + "': '" + text + "' is not a number");
-      return *x;
-    };
-    if (auto it = reals.find(name); it != reals.end()) {
-      *it->second = number(value);
-    } else if (auto jt = ints.find(name); jt != ints.end()) {
-      const double x = number(value);
-      if (x != std::floor(x) || std::abs(x) > 1e6)
-        throw InputError("look override '" + name + "': not a whole number");
-      *jt->second = static_cast<int>(x);
-    } else if (auto kt = colours.find(name); kt != colours.end()) {
-      std::stringstream parts(value);
-      std::string part;
-      int ch = 0;
-      Eigen::Vector3d c;
-      while (std::getline(parts, part, '/')) {
-        if (ch == 3) throw InputError("look override '" + name + "': expected b/g/r");
-        c[ch++] = number(part);
-      }
-      if (ch != 3) throw InputError("look override '" + name + "': expected b/g/r");
-      *kt->second = c;
-    } else {
-      throw InputError("look override: unknown FilmLook field '" + name + "'");
-    }
+    bool known = false;
+#define CLEARBAG_LOOK_SET_FIELD(f)       \
+  if (!known && name == #f) {            \
+    set_look_field(look.f, name, value); \
+    known = true;                        \
+  }
+    CLEARBAG_FILM_LOOK_FIELDS(CLEARBAG_LOOK_SET_FIELD)
+#undef CLEARBAG_LOOK_SET_FIELD
+    if (!known) throw InputError("look override: unknown FilmLook field '" + name + "'");
   }
 }
 

@@ -140,6 +140,14 @@ FilmBend film_bend_of(const World& world, const FilmLook& look) {
     for (int j = 0; j < bag.nodes_y; ++j)
       for (int i = 0; i < bag.nodes_x; ++i) grid.push_back(P[bag.index(i, j, layer)]);
     FilmBendField f = film_bend_field(grid, bag.nodes_x, bag.nodes_y, look);
+    if (look.ball_taut_m > 0) {
+      const Eigen::Vector3d p_W_ball = world.ball_position_W();
+      const double r = world.config().bag_params.ball_radius_m;
+      for (std::size_t k = 0; k < grid.size(); ++k) {
+        const double x = std::clamp(((grid[k] - p_W_ball).norm() - r) / look.ball_taut_m, 0.0, 1.0);
+        f.amount[k] = look.crinkle_floor + (f.amount[k] - look.crinkle_floor) * x;
+      }
+    }
     b.normal[l] = std::move(f.normal);
     b.amount[l] = std::move(f.amount);
   }
@@ -257,6 +265,7 @@ struct Renderer::Impl {
   }
 };
 
+Renderer::Renderer(const World& world) : Renderer(world, world.config().look) {}
 Renderer::Renderer(const World& world, const FilmLook& look) : impl_(nullptr) {
   look.validate();
   impl_ = std::make_unique<Impl>(world);
@@ -510,9 +519,11 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             const double hz =
                 zip * std::max(haze, look.zip_haze) + (1 - zip) * haze * (0.35 + 0.65 * clear);
             const Eigen::Vector3d tc = zip * zip_tint + (1 - zip) * tint;
+            const double fold = 1 - look.fold_shade * std::max(0.0, bend - look.crinkle_floor) /
+                                        std::max(1e-9, 1 - look.crinkle_floor);
             for (int ch = 0; ch < 3; ++ch)
-              px[ch] = static_cast<float>((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] +
-                                          F * look.reflection + look.specular * spec);
+              px[ch] = static_cast<float>(fold * ((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] +
+                                                  F * look.reflection + look.specular * spec));
             if (T.top || dz == 0 || zc < dz) dz = static_cast<float>(zc);
             srow[u] = kSegFilm;
           }

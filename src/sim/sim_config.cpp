@@ -99,6 +99,11 @@ void SimConfig::validate() const {
   check(std::abs(k.tilt_rad) < 1.2, "camera.tilt_rad", k.tilt_rad, "|tilt| < 1.2 rad");
   check(k.znear_m > 0 && k.zfar_m > k.znear_m, "camera.znear_m/zfar_m", k.znear_m,
         "0 < znear < zfar");
+  try {
+    look.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("SimConfig.look: ") + e.what());
+  }
 }
 
 }  // namespace clearbag::sim

@@ -139,6 +139,8 @@ PlannerViewSums& PlannerViewSums::operator+=(const PlannerViewSums& o) {
   ball_distance_radii += o.ball_distance_radii;
   on_outline += o.on_outline;
   with_outline += o.with_outline;
+  frames_with_ball += o.frames_with_ball;
+  ball_radius_ref_px += o.ball_radius_ref_px;
   return *this;
 }
 
@@ -151,6 +153,10 @@ PlannerViewSums planner_view_sums(const PlannerViewInput& in, double min_perimet
   if (!in.edges.empty()) {
     s.edge_pixels = cv::countNonZero(in.edges);
     s.pixels = static_cast<double>(in.edges.total());
+  }
+  if (in.has_ball && in.ball_radius_px > 0) {
+    s.frames_with_ball = 1;
+    s.ball_radius_ref_px = in.ball_radius_px / in.px_scale;
   }
   for (std::size_t k = 0; k < in.contours.size(); ++k) {
     const double per_ref = in.perimeters_px[k] / in.px_scale;

@@ -44,7 +44,8 @@ TEST(ConfigCli, PrintedConfigurationReadsBackBitForBit) {
   if (j.contains("sim")) {  // built with the simulator
     EXPECT_TRUE(j["sim"].contains("camera"));
     EXPECT_TRUE(j["sim"].contains("bag_params"));
-    EXPECT_FALSE(j["sim"].contains("table_z_m"));  // the cell's
+    EXPECT_TRUE(j["sim"]["look"].contains("crinkle_floor"));  // the renderer's look
+    EXPECT_FALSE(j["sim"].contains("table_z_m"));             // the cell's
     EXPECT_TRUE(j["trial"].contains("sensor_noise"));
   }
   const std::string path = write_file("defaults.json", defaults.out);

@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -230,6 +231,28 @@ TEST(EndToEnd, GraspBehaviourRunsTheExecutorOnDenoisedProposalsFromTheVisionNode
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(vision.stop(), 0);
   EXPECT_EQ(sim.stop(), 0);
+}
+
+// The MuJoCo sim node's world comes from the `sim` section of the system configuration file its
+// parameter `config` names; a bad file stops the node before any settling, naming what is wrong.
+TEST(EndToEnd, MujocoSimNodeRefusesABadConfigFileNamingTheFieldOrTheFile) {
+  CLEARBAG_REQUIRE_ROS_GRAPH(graph);
+  const std::string path = graph->log_dir() + "/bad_look.json";
+  std::ofstream(path) << R"({"sim": {"look": {"fold_shade": 5}}})";
+  rt::Child& sim = graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_config:=" + path});
+  const auto rc = sim.wait_exit(20.0);
+  ASSERT_TRUE(rc.has_value()) << "the node must stop on a bad configuration";
+  if (*rc == 2 && sim.log_tail().find("needs module sim") != std::string::npos)
+    GTEST_SKIP() << "clearbag_sim_node built without module sim";
+  EXPECT_EQ(*rc, 2) << sim.log_tail();
+  EXPECT_NE(sim.log_tail().find("fold_shade"), std::string::npos) << sim.log_tail();
+  const std::string missing = graph->log_dir() + "/no_such_config.json";
+  rt::Child& sim2 =
+      graph->start_node("clearbag_sim_node", {"_world:=mujoco", "_config:=" + missing});
+  const auto rc2 = sim2.wait_exit(20.0);
+  ASSERT_TRUE(rc2.has_value());
+  EXPECT_EQ(*rc2, 2) << sim2.log_tail();
+  EXPECT_NE(sim2.log_tail().find("no_such_config.json"), std::string::npos) << sim2.log_tail();
 }
 
 // The MuJoCo world through ROS without lock-step (sim node world: mujoco, all nodes free-running

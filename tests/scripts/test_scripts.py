@@ -567,6 +567,40 @@ class CompareRecords(TempDirCase):
             self.assertNotIn("Traceback", err)
 
 
+class LookSearch(unittest.TestCase):
+    """scripts/look_search.py: the score it keeps a look by, on a synthetic realism report."""
+
+    @staticmethod
+    def report(hsv, stats):
+        return {"hsv_bhattacharyya": hsv, "texture": {"64x36": {"stats": stats}}}
+
+    def test_counts_statistics_within_and_charges_those_outside_by_their_range(self):
+        m = load_script("look_search.py")
+        stats = {
+            "film.high_band_share": {"sim": 0.25, "real_min": 0.2, "real_max": 0.3},  # within
+            "film.mean_abs_laplacian": {"sim": 50.0, "real_min": 60.0, "real_max": 70.0},  # 1 range below
+            "zip.mean_abs_laplacian": {"sim": 200.0, "real_min": 40.0, "real_max": 60.0},  # capped at 3
+            "planner.ball_radius_ref_px": {"sim": 99.0, "real_min": 35.0, "real_max": 41.0},  # not scored
+            "all.high_band_share": {"sim": 0.1},  # no real range (256x144 style): not scored
+        }
+        total, within, hsv = m.score(self.report(0.24, stats))
+        self.assertEqual(within, 1)
+        self.assertAlmostEqual(total, 1 - 0.1 * (1.0 + 3.0))
+        self.assertEqual(hsv, 0.24)
+
+    def test_an_hsv_distance_over_the_target_outweighs_any_statistic(self):
+        m = load_script("look_search.py")
+        stats = {f"s{k}": {"sim": 1.0, "real_min": 0.0, "real_max": 2.0} for k in range(20)}
+        over, within, _ = m.score(self.report(0.26, stats))
+        self.assertEqual(within, 20)
+        self.assertAlmostEqual(over, 20 - 100 * 0.01)
+        # 0.02 over the target costs more than one statistic brought within the range.
+        one_out = dict(stats, s0={"sim": 2.5, "real_min": 0.0, "real_max": 2.0})
+        self.assertLess(m.score(self.report(0.27, stats))[0], m.score(self.report(0.25, one_out))[0])
+        self.assertEqual(m.look_spec({"zip_haze": 0.5, "ball_taut_m": 0.01}),
+                         "ball_taut_m=0.01,zip_haze=0.5")
+
+
 class ClusterProjection(TempDirCase):
     """scripts/cluster_projection.py: throughput from records and the array job's makespan model."""
 

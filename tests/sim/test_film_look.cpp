@@ -1,16 +1,19 @@
-// Tests of the film look: its file form, and that its texture parameters move the statistics of
-// `clearbag lab realism` the way docs/design/film_texture.md says, on rendered frames.
+// Tests of the film look: its file and JSON forms, that a renderer draws its world's configured
+// look, and that its texture parameters move the statistics of `clearbag lab realism` the way
+// docs/design/film_texture.md says, on rendered frames.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/realism.hpp"
 #include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/sim_config_json.hpp"
 #include "clearbag/sim/texture_stats.hpp"
 #include "common/test_util.hpp"
 
@@ -140,6 +143,67 @@ TEST_F(FilmLookOnAFrame, ASoftZipEdgeLowersTheStripsLaplacian) {
   const double lap_sharp = texture_sums(grey_levels(a), zip).mean_abs_laplacian();
   const double lap_soft = texture_sums(grey_levels(b), zip).mean_abs_laplacian();
   EXPECT_LT(lap_soft, lap_sharp) << "sharp " << lap_sharp << ", soft " << lap_soft;
+}
+
+TEST_F(FilmLookOnAFrame, ARendererDrawsItsWorldsConfiguredLook) {
+  if (!world_) GTEST_SKIP() << "no world";
+  SimConfig c = world_->config();
+  c.look.crinkle_floor = 0.4;
+  World configured(c);  // the same bag state (same seed), another look
+  ASSERT_TRUE(configured.prepare());
+  const auto frame = [](const World& w, const FilmLook* look) -> std::optional<cv::Mat> {
+    try {
+      auto r = look ? std::make_unique<Renderer>(w, *look) : std::make_unique<Renderer>(w);
+      return r->render(7).color_bgr;
+    } catch (const std::runtime_error&) {
+      return std::nullopt;
+    }
+  };
+  const auto own = frame(configured, nullptr), given = frame(*world_, &c.look),
+             plain = frame(*world_, nullptr);
+  if (!own || !given || !plain) GTEST_SKIP() << "no EGL";
+  EXPECT_EQ(cv::norm(*own, *given, cv::NORM_INF), 0.0)
+      << "Renderer(world) draws world.config().look";
+  EXPECT_GT(cv::norm(*own, *plain, cv::NORM_L1), 0.0) << "the default look is another frame";
+}
+
+TEST(FilmLookConfig, EveryFieldReadsBackFromTheJsonAndTheTextForms) {
+  FilmLook changed;
+  changed.haze = 0.31;
+  changed.tint_bgr = {0.5, 0.6, 0.7};
+  changed.long_creases = 12;
+  changed.fold_shade = 0.2;
+  SimConfig c;
+  c.look = changed;
+  SimConfig back;
+  read_sim_config(to_json(c), "sim", back);
+  EXPECT_EQ(to_json(back)["look"], to_json(c)["look"]);
+  EXPECT_EQ(to_json(back)["look"].size(), to_json(SimConfig{})["look"].size());
+  // Each field's text form (the look file's) sets exactly that field.
+  const nlohmann::json look = to_json(c)["look"];
+  int fields = 0;
+  for (const auto& [name, value] : look.items()) {
+    const std::string text = value.is_array()
+                                 ? value[0].dump() + "/" + value[1].dump() + "/" + value[2].dump()
+                                 : value.dump();
+    SimConfig one;
+    one.look = with_look_overrides(FilmLook{}, name + "=" + text);
+    EXPECT_EQ(to_json(one)["look"][name], value) << name << " = " << text;
+    ++fields;
+  }
+  EXPECT_GT(fields, 30) << "the look's JSON has its fields";
+}
+
+TEST(FilmLookConfig, ALookOutOfRangeIsRefusedNamingTheField) {
+  SimConfig c;
+  c.look.fold_shade = 1.5;
+  const std::string msg = clearbag::test::config_error([&] { c.validate(); });
+  EXPECT_NE(msg.find("fold_shade"), std::string::npos) << msg;
+  nlohmann::json j = to_json(SimConfig{});
+  j["look"]["hazee"] = 0.3;
+  SimConfig d;
+  const std::string unknown = clearbag::test::config_error([&] { read_sim_config(j, "sim", d); });
+  EXPECT_NE(unknown.find("sim.look.hazee"), std::string::npos) << unknown;
 }
 
 }  // namespace

@@ -126,7 +126,7 @@ TEST(TextureStats, PipelineFrameIsTheResizedCentreQuarterAtAnySize) {
   EXPECT_NEAR(sd[0], 4.0, 0.25);
 }
 
-TEST(TextureStats, PlannerViewCountsLongContoursTheirBallDistanceAndTheOutline) {
+TEST(TextureStats, PlannerViewCountsLongContoursTheirBallDistanceTheOutlineAndTheBallsSize) {
   // At 64x36 (px_scale 0.1 of 1280x720): a 30x10 px rectangle (perimeter 80 px = 800 reference
   // px) on the outline band, 3 ball radii from the ball; a 4x4 square (160 reference px) too short.
   PlannerViewInput in;
@@ -147,6 +147,7 @@ TEST(TextureStats, PlannerViewCountsLongContoursTheirBallDistanceAndTheOutline) 
   EXPECT_NEAR(s.mean_ball_distance_radii(), 3.0, 1e-9);
   EXPECT_NEAR(s.outline_share(), 1.0, 1e-9);
   EXPECT_NEAR(s.edge_density(), 0.25, 1e-9);
+  EXPECT_NEAR(s.mean_ball_radius_ref_px(), 50.0, 1e-9) << "5 px at px_scale 0.1";
   // Pooled with a frame without a ball or outline: those means stay over the frames that have them.
   PlannerViewInput none = in;
   none.has_ball = false;
@@ -156,6 +157,7 @@ TEST(TextureStats, PlannerViewCountsLongContoursTheirBallDistanceAndTheOutline) 
   EXPECT_NEAR(s.long_contours_per_frame(), 1.0, 1e-9);
   EXPECT_NEAR(s.mean_ball_distance_radii(), 3.0, 1e-9);
   EXPECT_NEAR(s.outline_share(), 1.0, 1e-9);
+  EXPECT_NEAR(s.mean_ball_radius_ref_px(), 50.0, 1e-9) << "over the frames with a ball";
   in.perimeters_px.pop_back();
   EXPECT_THROW(planner_view_sums(in), InputError);
 }

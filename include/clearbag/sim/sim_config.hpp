@@ -1,5 +1,5 @@
 #pragma once
-/// Configuration of the simulated world: bag, gripper tips, capture model, camera, solver.
+/// Configuration of the simulated world: bag, gripper tips, capture model, camera, solver, look.
 ///
 /// Every field has a default, a unit and a valid range; SimConfig::validate() throws ConfigError
 /// naming the bad field. Frames: W is the robot base frame (z up); the table top is the plane
@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+
+#include "clearbag/sim/film_look.hpp"
 
 namespace clearbag::sim {
 
@@ -180,6 +182,9 @@ struct SimConfig {
   BagParams bag_params;
   CaptureParams capture;
   CameraParams camera;
+  /// How the renderer draws the film, mat, ball and camera noise (appearance only: the physics
+  /// never reads it, and the settled states do not depend on it).
+  FilmLook look;
   /// Throws ConfigError naming the first bad field.
   void validate() const;
 };

@@ -2,10 +2,11 @@
 /// SimConfig <-> JSON, header-only (core/json_config.hpp's pattern: one field list per struct).
 ///
 /// The JSON mirrors the struct: {"timestep_s": .., "bag_params": {..}, "capture": {..},
-/// "camera": {..}}. It holds the world, not one run's: the bag state, the tip material and the
-/// seed are per-run choices (flags, a trial's spec) and table_z_m is the robot cell's, so neither
-/// is read nor written here. Missing fields keep their defaults; unknown fields and wrong types
-/// throw ConfigError naming the field path ("sim.bag_params.nodes_x"); the result is validated.
+/// "camera": {..}, "look": {..}}. It holds the world, not one run's: the bag state, the tip
+/// material and the seed are per-run choices (flags, a trial's spec) and table_z_m is the robot
+/// cell's, so neither is read nor written here. Missing fields keep their defaults; unknown fields
+/// and wrong types throw ConfigError naming the field path ("sim.bag_params.nodes_x"); the result
+/// is validated.
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -39,6 +40,7 @@ namespace json_detail {
 CLEARBAG_CONFIG_FLAT_JSON(read, write, BagParams, CLEARBAG_BAG_PARAMS_FIELDS)
 CLEARBAG_CONFIG_FLAT_JSON(read, write, CaptureParams, CLEARBAG_CAPTURE_PARAMS_FIELDS)
 CLEARBAG_CONFIG_FLAT_JSON(read, write, CameraParams, CLEARBAG_CAMERA_PARAMS_FIELDS)
+CLEARBAG_CONFIG_FLAT_JSON(read, write, FilmLook, CLEARBAG_FILM_LOOK_FIELDS)
 
 }  // namespace json_detail
 
@@ -50,7 +52,8 @@ inline void read_sim_config(const nlohmann::json& j, const std::string& path, Si
     if (key == "bag_params") json_detail::read(value, at, c.bag_params);
     if (key == "capture") json_detail::read(value, at, c.capture);
     if (key == "camera") json_detail::read(value, at, c.camera);
-    if (key == "bag_params" || key == "capture" || key == "camera") return true;
+    if (key == "look") json_detail::read(value, at, c.look);
+    if (key == "bag_params" || key == "capture" || key == "camera" || key == "look") return true;
     CLEARBAG_SIM_CONFIG_FIELDS(CLEARBAG_CONFIG_READ_FIELD)
     return false;
   });
@@ -64,6 +67,7 @@ inline nlohmann::json to_json(const SimConfig& c) {
   j["bag_params"] = json_detail::write(c.bag_params);
   j["capture"] = json_detail::write(c.capture);
   j["camera"] = json_detail::write(c.camera);
+  j["look"] = json_detail::write(c.look);
   return j;
 }
 

@@ -86,6 +86,8 @@ struct PlannerViewSums {
   double ball_distance_radii = 0;  ///< summed centroid distance to the ball centre [ball radii]
   int on_outline = 0;              ///< of them, with at least half their points in the outline band
   int with_outline = 0;            ///< of them, in frames with an outline band
+  int frames_with_ball = 0;        ///< frames in which the planner found the ball
+  double ball_radius_ref_px = 0;   ///< their summed ball radii [reference px]
   double edge_density() const { return pixels > 0 ? edge_pixels / pixels : 0.0; }
   double long_contours_per_frame() const {
     return frames > 0 ? double(long_contours) / frames : 0.0;
@@ -98,6 +100,9 @@ struct PlannerViewSums {
   }
   double outline_share() const {
     return with_outline > 0 ? double(on_outline) / with_outline : 0.0;
+  }
+  double mean_ball_radius_ref_px() const {
+    return frames_with_ball > 0 ? ball_radius_ref_px / frames_with_ball : 0.0;
   }
   PlannerViewSums& operator+=(const PlannerViewSums& o);
 };

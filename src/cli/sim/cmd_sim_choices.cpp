@@ -23,6 +23,7 @@
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
 #include "sim/texture_report.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 
@@ -138,8 +139,8 @@ void add_sim_choices_command(CLI::App& sim) {
     bool json = false, per_frame = false;
     WorldOptions world;  ///< --bag-size-cm, --bag-nodes
     std::string planner = "classical";
-    std::string look;       ///< --look: FilmLook overrides
-    std::string look_file;  ///< --look-file: the FilmLook's file form
+    LookOptions look;    ///< --look, --look-file
+    std::string config;  ///< --config: the system configuration file
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--real", o->real, "Folder of real sessions ('' = none)");
@@ -150,19 +151,15 @@ void add_sim_choices_command(CLI::App& sim) {
   cmd->add_option("--cache", o->cache, "Folder for settled bag states ('' = no cache)");
   cmd->add_option("--planner", o->planner, "classical, classical-exact or classical-depth");
   add_world_options(cmd, o->world, kBagGeometryOptions);
-  cmd->add_option("--look", o->look,
-                  "Change the film look for this run: name=value[,name=value] (FilmLook fields; "
-                  "colours b/g/r)");
-  cmd->add_option("--look-file", o->look_file,
-                  "Read the film look from this file (one 'name = value' per line, FilmLook "
-                  "fields); --look applies over it");
+  add_config_option(cmd, o->config);
+  add_look_options(cmd, o->look);
   cmd->add_flag("--per-frame", o->per_frame,
                 "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
-    const sim::FilmLook look = sim::with_look_overrides(
-        o->look_file.empty() ? sim::FilmLook{} : sim::film_look_from_file({}, o->look_file),
-        o->look);
+    sim::SimConfig world_config = load_system_config(o->config).sim_trial_config().world;
+    apply_world_options(o->world, world_config);  // another bag size (--bag-size-cm, --bag-nodes)
+    apply_look_options(o->look, world_config);
     auto planner = vision::make_classical_planner(o->planner);
     // The planner's view statistics (texture_report.hpp) of real sessions and sim data frames.
     auto view_planner = vision::make_classical_planner(o->planner);
@@ -200,10 +197,9 @@ void add_sim_choices_command(CLI::App& sim) {
       sim_view_parts.emplace_back(bag, TextureSet{});
       int seg_agree = 0, seg_n = 0;
       for (int i = 0; i < o->n; ++i) {
-        sim::SimConfig cfg;
+        sim::SimConfig cfg = world_config;
         cfg.bag = sim::parse_bag_state(bag);
         cfg.seed = o->first_seed + i;
-        apply_world_options(o->world, cfg);  // another bag size (--bag-size-cm, --bag-nodes)
         sim::World world(cfg);
         if (!world.prepare(o->cache)) {
           std::cerr << "choices: seed " << cfg.seed << " " << bag
@@ -212,7 +208,7 @@ void add_sim_choices_command(CLI::App& sim) {
         }
         // As a pinch trial renders its first frame: the arm where the World starts it, noise seed
         // seed * 1000003.
-        sim::Renderer renderer(world, look);
+        sim::Renderer renderer(world);
         const auto r = renderer.render(cfg.seed * 1000003);
         RgbdFrame full;
         full.color_bgr = r.color_bgr;

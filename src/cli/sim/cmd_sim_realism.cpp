@@ -14,18 +14,20 @@
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
 #include "sim/texture_report.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 
 namespace {
 
 struct ROpts {
-  std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path, sim_frames, look,
-              look_file, cache = "out/sim_cache";
+  std::string real = CLEARBAG_DEFAULT_REAL_DIR, montage_path, sim_montage_path, sim_frames,
+              cache = "out/sim_cache", config;  ///< config: --config, the system configuration file
   int n = 8;
   std::uint64_t first_seed = 1000;
   bool json = false, regions = false;
   WorldOptions world;  ///< --bag-size-cm, --bag-nodes
+  LookOptions look;    ///< --look, --look-file
 };
 
 // The data-frame sizes the texture is compared at: the data set's, and the authors' intermediate.
@@ -42,20 +44,19 @@ struct SimFrames {
 
 // Renders n states (seeds first_seed.., flat and crumpled alternately) as the recordings show the
 // bag: the arm turned away (j0 + 1.5 rad) so that neither it nor its shadow is in the crop.
-SimFrames render_states(const ROpts& r, const sim::FilmLook& look) {
+SimFrames render_states(const ROpts& r, const sim::SimConfig& world_config) {
   SimFrames out;
   out.by_size.resize(std::size(kSizes));
   for (int i = 0; i < r.n; ++i) {
-    sim::SimConfig cfg;
+    sim::SimConfig cfg = world_config;
     cfg.bag = i % 2 ? sim::BagState::kCrumpled : sim::BagState::kFlat;
     cfg.seed = r.first_seed + i;
-    apply_world_options(r.world, cfg);  // another bag size (--bag-size-cm, --bag-nodes)
     sim::World world(cfg);
     if (!world.prepare(r.cache)) continue;
     JointVector q_park = world.robot().q_neutral;
     q_park[0] += 1.5;
     world.set_arm_configuration(q_park);
-    sim::Renderer renderer(world, look);
+    sim::Renderer renderer(world);
     const auto f = renderer.render(cfg.seed);
     out.c64.push_back(sim::to_data_frame(f.color_bgr));
     out.d64.push_back(sim::to_data_frame(depth_m_to_mm(f.depth_sensor_m)));
@@ -136,10 +137,11 @@ nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& s
 }
 
 void run_realism(const ROpts& r) {
-  const sim::FilmLook look = sim::with_look_overrides(
-      r.look_file.empty() ? sim::FilmLook{} : sim::film_look_from_file({}, r.look_file), r.look);
+  sim::SimConfig world_config = load_system_config(r.config).sim_trial_config().world;
+  apply_world_options(r.world, world_config);  // another bag size (--bag-size-cm, --bag-nodes)
+  apply_look_options(r.look, world_config);
   const auto sessions = read_sessions(r.real, {}, false);
-  const SimFrames s = render_states(r, look);
+  const SimFrames s = render_states(r, world_config);
   std::vector<cv::Mat> all_c, all_d;
   nlohmann::json j;
   std::string table;
@@ -172,8 +174,9 @@ void run_realism(const ROpts& r) {
     if (r.regions) j["regions"] = region_report(s.c64, all_c);
   }
   j["texture"] = texture_reports(s, sessions, table);
-  if (!r.look.empty()) j["look"] = r.look;
-  if (!r.look_file.empty()) j["look_file"] = r.look_file;
+  if (!r.config.empty()) j["config"] = r.config;
+  if (!r.look.look.empty()) j["look"] = r.look.look;
+  if (!r.look.look_file.empty()) j["look_file"] = r.look.look_file;
   if (!r.montage_path.empty() && !s.c64.empty()) {
     std::vector<cv::Mat> real_pick;
     for (std::size_t k = 0; k < all_c.size() && real_pick.size() < s.c64.size();
@@ -214,12 +217,8 @@ void add_sim_realism_command(CLI::App& lab) {
   rc->add_option("--sim-frames", r->sim_frames,
                  "Write each simulated data frame (64x36 and 256x144 PNG) into this folder");
   rc->add_flag("--json", r->json, "Print JSON");
-  rc->add_option("--look", r->look,
-                 "Change the film look for this run: name=value[,name=value] (FilmLook fields; "
-                 "colours b/g/r)");
-  rc->add_option("--look-file", r->look_file,
-                 "Read the film look from this file (one 'name = value' per line, FilmLook "
-                 "fields); --look applies over it");
+  add_config_option(rc, r->config);
+  add_look_options(rc, r->look);
   rc->add_flag("--regions", r->regions,
                "Also colour statistics per region (mat, film, ball, zip by one colour rule) for "
                "sim and real");

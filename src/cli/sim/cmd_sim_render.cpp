@@ -14,6 +14,7 @@
 #include "clearbag/sim/renderer.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 
@@ -25,6 +26,8 @@ void add_sim_render_command(CLI::App& sim) {
     std::string bag = "crumpled", out = "out/sim_render", cache = "out/sim_cache";
     std::uint64_t seed = 0;
     WorldOptions world;  ///< --bag-size-cm, --bag-nodes
+    LookOptions look;    ///< --look, --look-file
+    std::string config;  ///< --config: the system configuration file
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--bag", o->bag, "flat or crumpled");
@@ -33,11 +36,14 @@ void add_sim_render_command(CLI::App& sim) {
   cmd->add_option("--cache", o->cache,
                   "Folder for settled bag states (default out/sim_cache; '' = settle afresh)");
   add_world_options(cmd, o->world, kBagGeometryOptions);
+  add_config_option(cmd, o->config);
+  add_look_options(cmd, o->look);
   cmd->callback([o] {
-    sim::SimConfig cfg;
+    sim::SimConfig cfg = load_system_config(o->config).sim_trial_config().world;
     cfg.bag = sim::parse_bag_state(o->bag);
     cfg.seed = o->seed;
     apply_world_options(o->world, cfg);
+    apply_look_options(o->look, cfg);
     sim::World world(cfg);
     if (!world.prepare(o->cache)) {
       std::cerr << "clearbag sim render: unstable: " << world.status().reason << "\n";

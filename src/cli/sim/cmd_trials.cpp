@@ -422,6 +422,8 @@ void add_dataset(CLI::App& sim) {
   auto quiet = std::make_shared<bool>(false);
   auto slurm = std::make_shared<SlurmCli>();
   auto world = std::make_shared<WorldOptions>();
+  auto look = std::make_shared<LookOptions>();
+  auto config = std::make_shared<std::string>();
   cmd->add_option("--n", c->n, "Samples (one settled bag each)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--first-seed", c->first_seed,
                   "First seed (default 1000, apart from the sweeps' seeds)");
@@ -442,9 +444,13 @@ void add_dataset(CLI::App& sim) {
                   "i/n: make only the samples k with k % n == i (tasks may share --out)");
   cmd->add_flag("--quiet", *quiet, "No progress bar");
   add_world_options(cmd, *world, kBagGeometryOptions);
+  add_config_option(cmd, *config);
+  add_look_options(cmd, *look);
   add_slurm_options(cmd, *slurm);
-  cmd->callback([c, model, shard, quiet, slurm, world] {
+  cmd->callback([c, model, shard, quiet, slurm, world, look, config] {
+    c->world = load_system_config(*config).sim_trial_config().world;
     apply_world_options(*world, c->world);
+    apply_look_options(*look, c->world);
     if (!parse_shard(*shard, c->shard_index, c->shard_count))
       throw InputError("--shard " + *shard + ": expected i/n, e.g. 0/4");
     check_planners({c->planner}, "", *model);

@@ -43,6 +43,18 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg);
 /// the tape fold share always, the solver numerics when set.
 void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r);
 
+/// A film look tried for one run over the configured one (SimConfig::look): --look-file, then
+/// --look over it.
+struct LookOptions {
+  std::string look;       ///< --look name=value[,name=value]
+  std::string look_file;  ///< --look-file: the look's file form
+};
+void add_look_options(CLI::App* cmd, LookOptions& o);
+/// Sets cfg.look to the configured look with the file's and the overrides' fields over it;
+/// InputError naming the file, line or field that does not parse, ConfigError for a value out of
+/// range.
+void apply_look_options(const LookOptions& o, sim::SimConfig& cfg);
+
 /// `clearbag sim render` (cmd_sim_render.cpp).
 void add_sim_render_command(CLI::App& sim);
 /// `clearbag lab realism` (cmd_sim_realism.cpp): simulated frames against the real recordings.

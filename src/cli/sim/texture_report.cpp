@@ -112,6 +112,8 @@ std::vector<NamedStat> scalar_stats() {
                  [](const TextureSet& s) { return s.planner.mean_ball_distance_radii(); }});
   out.push_back(
       {"planner.outline_share", [](const TextureSet& s) { return s.planner.outline_share(); }});
+  out.push_back({"planner.ball_radius_ref_px",
+                 [](const TextureSet& s) { return s.planner.mean_ball_radius_ref_px(); }});
   return out;
 }
 

@@ -1,5 +1,6 @@
 // Options that change the simulated world (sim::SimConfig), shared by the `clearbag sim` commands
-// that build one: the bag's size and particles, the capture model's h_min, the solver's numerics.
+// that build one: the bag's size and particles, the capture model's h_min, the solver's numerics,
+// and a film look tried for one run.
 #include <sstream>
 
 #include "clearbag/core/errors.hpp"
@@ -109,6 +110,21 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
   if (o.max_speed_m_s > 0) cfg.max_speed_m_s = o.max_speed_m_s;
   if (o.max_speed_steps >= 1) cfg.max_speed_steps = o.max_speed_steps;
   cfg.validate();  // names the field a bad value landed in (e.g. nodes_x < 4)
+}
+
+void add_look_options(CLI::App* cmd, LookOptions& o) {
+  cmd->add_option("--look", o.look,
+                  "Change the film look for this run: name=value[,name=value] (the config's "
+                  "sim.look fields; colours b/g/r)");
+  cmd->add_option("--look-file", o.look_file,
+                  "Read the film look from this file (one 'name = value' per line) over the "
+                  "config's sim.look; --look applies over it");
+}
+
+void apply_look_options(const LookOptions& o, sim::SimConfig& cfg) {
+  const sim::FilmLook base =
+      o.look_file.empty() ? cfg.look : sim::film_look_from_file(cfg.look, o.look_file);
+  cfg.look = sim::with_look_overrides(base, o.look);
 }
 
 void record_world_options(const WorldOptions& o, const sim::SimConfig& cfg, nlohmann::json& r) {

@@ -33,6 +33,7 @@
 #include "clearbag/sim/grasp_outcome.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/sim_camera.hpp"
+#include "clearbag/sim/sim_config_json.hpp"
 #include "clearbag/sim/world.hpp"
 #include "clearbag/trials/sim_trial.hpp"
 
@@ -78,10 +79,19 @@ bool wait_for(Inbox& inbox, double timeout_s, Pred pred) {
   return true;
 }
 
-// The world's settings from the node's parameters (bag, tips, seed; the table from the robot
-// cell, so the simulated table sits where the cell's is). Throws ConfigError.
+// The world's settings: the `sim` section of the system configuration file that the private
+// parameter `config` names (`clearbag config print`'s form; none: the defaults), then the node's
+// parameters (bag, tips, seed; the table from the robot cell, so the simulated table sits where
+// the cell's is). Throws InputError naming the file, ConfigError naming the field.
 sim::SimConfig world_config(const ros::NodeHandle& pnh, const cr::SimNodeConfig& config) {
   sim::SimConfig wc;
+  if (const auto path = param<std::string>(pnh, "config", ""); !path.empty())
+    clearbag::detail::load_json_config(path, "the system configuration file",
+                                       [&](const nlohmann::json& j) {
+                                         if (j.is_object() && j.contains("sim"))
+                                           sim::read_sim_config(j.at("sim"), "sim", wc);
+                                         return 0;
+                                       });
   wc.bag = sim::parse_bag_state(param<std::string>(pnh, "bag", "crumpled"));
   wc.tips = sim::parse_tip_material(param<std::string>(pnh, "tips", "tape"));
   wc.seed = static_cast<std::uint64_t>(std::max(0, config.seed));
@@ -460,7 +470,7 @@ int run_mujoco_sim(ros::NodeHandle& nh, ros::NodeHandle& pnh, const cr::SimNodeC
   sim::SimConfig wc;
   try {
     wc = world_config(pnh, config);
-  } catch (const clearbag::ConfigError& e) {
+  } catch (const clearbag::InputError& e) {  // a ConfigError too
     ROS_FATAL("clearbag_sim_node: %s", e.what());
     return 2;
   }

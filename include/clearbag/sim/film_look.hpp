@@ -1,0 +1,160 @@
+#pragma once
+/// How the simulated film, mat, ball and camera look (the renderer's appearance parameters), its
+/// forms as text (command-line overrides, a look file) and the film's bend field. Appearance only:
+/// the physics never reads it, and the settled-state cache keys do not include it.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace clearbag::sim {
+
+/// How the film is shaded (see docs/sim.md, "Rendering"). Colours are BGR in [0, 1].
+struct FilmLook {
+  double haze = 0.40;  ///< milkiness at normal incidence (grows toward grazing angles) [-]
+  /// Where the film bends (FilmBendField), its haze varies with the crinkle by this share of
+  /// itself [-] (docs/design/film_texture.md).
+  double haze_crinkle = 1.5;
+  /// Colour of the haze (pink-grey: the room's light scattered by the film) [-]. The recordings'
+  /// film pixels (colour rule, `lab realism --regions`) average BGR 181/179/188, min channel
+  /// p10/p50/p90 122/171/240, 0.166 of them >= 220; with this tint the sim's on the recorded
+  /// 25 x 27 cm bag are 189/190/195, 146/175/244, 0.186 (0.80/0.77/0.92 gives 210/209/211,
+  /// 161/200/253, 0.305; docs/sim.md "Rendering").
+  Eigen::Vector3d tint_bgr{0.66, 0.64, 0.80};
+  /// The pink zip strip's colour [-] and its opacity, at least `zip_haze` [-]: the recordings'
+  /// strip pixels (H > 150, S > 110 at 64x36) average BGR 135/95/211 and are 1.2 % of all pixels;
+  /// with a 0.55 mix of 0.55/0.35/0.92 the sim's pinkest were 173/141/225, 0.4 % (the mat showed
+  /// through). With 0.42/0.23/0.82 the strip pixels average 134/94/216 (real 139/97/215;
+  /// 0.50/0.30/0.92 gives 151/108/236).
+  Eigen::Vector3d zip_tint_bgr{0.42, 0.23, 0.82};
+  double zip_haze = 0.5;
+  double zip_inset_m = 0.015;  ///< zip strip centre, in from the +y edge of the film [m]
+  double zip_width_m = 0.008;  ///< zip strip width [m]
+  /// Outside each border the strip fades smoothly (smoothstep) to the film over this width: the
+  /// strip is a moulded ridge, not a printed line (0: a sharp border) [m].
+  double zip_edge_m = 0.004;
+  double crinkle_gain_m = 0.006;  ///< normal tilt per unit of crinkle gradient [m]
+  /// The crinkle's wavelengths (20/10/5/2.5 mm ridged noise octaves) times this [-]: 2.5 puts
+  /// the finest octave at about one 64x36 pixel (docs/design/film_texture.md).
+  double crinkle_scale = 2.5;
+  double reflection = 0.5;  ///< brightness of the reflected surroundings (Fresnel) [-]
+  double specular = 0.45;   ///< strength of the point lights' highlights [-]
+  /// The mat's red over green changes from frame to frame by this relative deviation (normal,
+  /// clamped to +-2.5 sd): in the recordings the mat's per-frame mean saturation has an sd of 18
+  /// (red 55 +- 11 of 255, green 137 +- 7; sim before: 0.5) [-].
+  double mat_red_sd = 0.17;
+  /// Grey sheen of the mat, times (1 - cos) of the view angle from vertical less that at the image
+  /// centre (the mean colour stays) [-]: in the
+  /// recordings the mat's saturation rises from 147 in the top sixth of the crop to 159 in the
+  /// bottom sixth while its value falls from 142 to 129 (sim before: flat 157, value rising).
+  double mat_sheen = 0.26;
+  /// The mat is a cloth with gentle undulations: its brightness varies by about this share
+  /// (smooth noise, two octaves) [-] ...
+  double mat_shading = 0.2;
+  /// ... over this wavelength on the table [m].
+  double mat_shading_wavelength_m = 0.08;
+  /// Toward the film's outer edge the haze fades over this width to 0.35 of its value: the flat
+  /// flange outside the seal is clearer; in the recordings 11 % of the mat-coloured pixels near
+  /// the bag are desaturated (S < 128; sim 1.8 % without the fade, 2.3 % with it) [m].
+  double rim_width_m = 0.012;
+  /// Camera noise per pixel at full resolution, in luma (the same in all channels) [-] ...
+  double noise_sigma = 0.013;
+  /// ... plus chroma noise of this sigma in Cb and Cr (BT.601: it leaves the grey level unchanged;
+  /// one value per pixel pair along a row, as in the YUYV colour stream) [-].
+  double noise_chroma_sigma = 0.02;
+  /// 1: the chroma noise in Cb/Cr as above; 0: independent per BGR channel instead [-].
+  double noise_chroma_yuv = 1;
+  /// The colour sensor's clipping level per channel, after white balance (BGR, in (0, 1]): a
+  /// brighter pixel reads exactly this, without noise, as a saturated pixel of a real sensor does.
+  /// Measured on the recordings: their pixels with all channels >= 245 (6.6 % of all) have the
+  /// median BGR 251/255/254, blue clipping lowest (their hue sits at 36-42 of 180, yellow-green
+  /// grey, where the sim's clipped whites were neutral grey at hue 0: the largest single
+  /// mismatch of the HSV histograms, docs/design/default_bag.md). 1/1/1 = neutral [-].
+  Eigen::Vector3d white_level_bgr{251.0 / 255, 1.0, 254.0 / 255};
+  /// The ball's colour in the rendered scene (the MJCF's material is 1/0.42/0.15 RGB, emission 0.4;
+  /// set here, so that it does not change the model and the settled-state cache keys) [-].
+  /// The real ball pixels (through the film, 64x36) average BGR 94/131/230, the sim's
+  /// with the MJCF's colour 103/167/241 (too yellow: hue 14 vs 8); with green 0.30: 98/133/234,
+  /// but then the sim ball sits at the planners' lower ball hue bound (9) and the classical
+  /// planner's ball landed 21 px off on flat seed 1 (SimRenderer.ClassicalPlanner...): kept at
+  /// the MJCF's colour.
+  Eigen::Vector3d ball_bgr{0.15, 0.42, 1.0};
+  /// The ball's emission and specular coefficients in the rendered scene (MuJoCo's material terms;
+  /// the MJCF's are 0.4 and 0.3) [-]: less emission shades the ball more from its lit to its dark
+  /// side, as the real ball under the film is.
+  double ball_emission = 0.3;
+  double ball_specular = 0.1;
+  int long_creases = 80;                ///< sharp straight creases 4-12 cm long, per layer
+  int medium_creases = 120;             ///< ... and 1.5-4 cm long
+  double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
+  double crease_amplitude = 1.0;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
+  /// The haze varies smoothly over the bag by this share of itself, flat film included (smooth
+  /// value noise in the bag's coordinates: the film thicker or thinner, more or less milky) [-] ...
+  double haze_variation = 0.9;
+  /// ... over this wavelength [m].
+  double haze_wavelength_m = 0.03;
+  /// The crinkle follows the film's geometry: its share of the full crinkle (normal tilt and haze
+  /// variation) is this on flat film [-] ...
+  double crinkle_floor = 0.05;
+  /// ... rising smoothly to 1 where an adjacent triangle's normal turns this far from the film's
+  /// smooth normal at a particle [rad].
+  double bend_full_rad = 1.6;
+  /// Where the film bends it is darker by up to this share of its brightness (light trapped in
+  /// the fold), scaled by the bend share above crinkle_floor [-].
+  double fold_shade = 0.0;
+  /// Film stretched over the ball is taut: within this distance of the ball's surface the
+  /// crinkle share falls to crinkle_floor (linearly from this distance to the surface) [m].
+  double ball_taut_m = 0.0;
+  /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
+  double shininess_min = 30;
+  double shininess_max = 280;
+  /// The lens blur, a Gaussian of this sigma at full resolution [px].
+  double blur_sigma_px = 0.8;
+  /// 1: the film shaded with its smooth normals (interpolated over each triangle); 0: with each
+  /// triangle's own flat normal [-].
+  double smooth_normals = 1;
+  /// Throws ConfigError naming the first field out of range.
+  void validate() const;
+};
+
+/// `look` with fields set from "name=value,name=value" (a colour as "b/g/r"; the names are
+/// FilmLook's fields), for trying looks from the command line (`clearbag lab realism --look`).
+/// Throws InputError naming an unknown field or a malformed value, ConfigError (validate()) for
+/// one out of range.
+FilmLook with_look_overrides(FilmLook look, const std::string& spec);
+
+/// A look's file form: one `name = value` per line over `look` (the names and value forms of
+/// with_look_overrides; `#` starts a comment; blank lines are skipped), validated. Throws
+/// InputError naming the file, the line and the field for an unknown field, a malformed line or
+/// value, or a file that cannot be read; ConfigError (validate()) for a value out of range.
+FilmLook film_look_from_file(FilmLook look, const std::string& path);
+
+/// A film layer's own geometry, per grid node (index j * nx + i): the smooth normal (the
+/// area-weighted mean of the adjacent triangles' normals, the winding of the grid) and the share of
+/// the full crinkle the film carries there. Real film is smooth and clear where it lies flat and
+/// crinkled where it bends: the share is FilmLook::crinkle_floor on flat film and rises smoothly
+/// (smoothstep) to 1 where an adjacent triangle's normal turns FilmLook::bend_full_rad from the
+/// node's.
+struct FilmBendField {
+  std::vector<Eigen::Vector3d> normal;
+  std::vector<double> amount;
+};
+/// From the layer's positions p_W (nx * ny, row-major: j * nx + i). Throws InputError for a grid
+/// smaller than 2 x 2 or a size mismatch.
+FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny,
+                              const FilmLook& look);
+
+// clang-format off
+/// Every FilmLook field, for its JSON form (sim_config_json.hpp) and its text form (overrides,
+/// look files): one list, so a new field is read and written everywhere.
+#define CLEARBAG_FILM_LOOK_FIELDS(X) \
+  X(haze) X(haze_crinkle) X(tint_bgr) X(zip_tint_bgr) X(zip_haze) X(zip_inset_m) X(zip_width_m) \
+  X(zip_edge_m) X(crinkle_gain_m) X(crinkle_scale) X(reflection) X(specular) X(mat_red_sd) \
+  X(mat_sheen) X(mat_shading) X(mat_shading_wavelength_m) X(rim_width_m) X(noise_sigma) \
+  X(noise_chroma_sigma) X(noise_chroma_yuv) X(white_level_bgr) X(ball_bgr) X(ball_emission) \
+  X(ball_specular) X(long_creases) X(medium_creases) X(crease_half_width_m) X(crease_amplitude) \
+  X(haze_variation) X(haze_wavelength_m) X(crinkle_floor) X(bend_full_rad) X(fold_shade) \
+  X(ball_taut_m) X(shininess_min) X(shininess_max) X(blur_sigma_px) X(smooth_normals)
+// clang-format on
+
+}  // namespace clearbag::sim
