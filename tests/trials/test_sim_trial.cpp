@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 
+#include "clearbag/control/robot_cell.hpp"
 #include "clearbag/core/angles.hpp"
 #include "clearbag/core/errors.hpp"
 #include "clearbag/sim/mujoco_robot.hpp"
@@ -54,6 +55,14 @@ PlannerFactory classical() {
   };
 }
 }  // namespace
+
+// The world knows no controller, so its table height is its own field; a world made without the
+// system configuration (scripted pinches, `lab calibrate`) must stand its table where the robot
+// cell's is, as the trials and the ROS sim node set it.
+TEST(SimGrasp, TheWorldsDefaultTableIsTheRobotCells) {
+  EXPECT_EQ(sim::SimConfig{}.table_z_m, control::RobotCell{}.table_z_m);
+  EXPECT_EQ(SimTrialConfig{}.world.table_z_m, control::RobotCell{}.table_z_m);
+}
 
 // The executor on the simulated arm at the highest crease of a crumpled bag (ground truth), with
 // rubber tips: the bag is lifted to (0.6, 0.2, 0.5) m and held.
