@@ -69,6 +69,9 @@ void FilmLook::validate() const {
   if (!(bend_full_rad > 0 && bend_full_rad <= M_PI)) bad("bend_full_rad");
   if (!(fold_shade >= 0 && fold_shade < 1)) bad("fold_shade");
   if (!(ball_taut_m >= 0 && ball_taut_m <= 0.1)) bad("ball_taut_m");
+  if (!(fold_line_dark >= 0 && fold_line_dark < 1)) bad("fold_line_dark");
+  if (!(fold_line_width_m > 0 && fold_line_width_m <= 0.05)) bad("fold_line_width_m");
+  if (!(fold_line_full_rad > 0 && fold_line_full_rad <= M_PI)) bad("fold_line_full_rad");
   if (!(shininess_min >= 1 && shininess_max >= shininess_min && shininess_max <= 2000))
     bad("shininess_min / shininess_max");
   if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10)) bad("blur_sigma_px");

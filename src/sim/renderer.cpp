@@ -387,6 +387,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     Eigen::Vector3d n;
     Eigen::Vector3d N[3];  // the film's smooth normals at the corners (FilmBend)
     double bend[3];        // how much crinkle the film carries at the corners [0, 1]
+    double fold[3];        // fold-line strength of the edge opposite each corner [0, 1]
+    double height_m[3];    // the triangle's height from each corner to the opposite edge [m]
     double area;
     int u0, u1, v0, v1;
     bool top;
@@ -394,6 +396,25 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   std::vector<Tri> tris;
   tris.reserve(4 * bag.nodes_x * bag.nodes_y);
   const FilmBend film_bend = film_bend_of(I.world, look);
+  // The winding normals of both triangles on each side of every grid edge (fold lines).
+  std::map<std::pair<int, int>, std::vector<Eigen::Vector3d>> edge_normals;
+  if (look.fold_line_dark > 0)
+    for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop})
+      for (int j = 0; j + 1 < bag.nodes_y; ++j)
+        for (int i = 0; i + 1 < bag.nodes_x; ++i) {
+          const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer),
+                            bag.index(i + 1, j + 1, layer), bag.index(i, j + 1, layer)};
+          for (int tri = 0; tri < 2; ++tri) {
+            const int t[3] = {q[0], q[tri == 0 ? 1 : 2], q[tri == 0 ? 2 : 3]};
+            const Eigen::Vector3d P0 = I.world.film_position_W(t[0]),
+                                  P1 = I.world.film_position_W(t[1]),
+                                  P2 = I.world.film_position_W(t[2]);
+            const Eigen::Vector3d n = (P1 - P0).cross(P2 - P0);
+            if (n.norm() < 1e-12) continue;
+            for (int k = 0; k < 3; ++k)
+              edge_normals[std::minmax(t[(k + 1) % 3], t[(k + 2) % 3])].push_back(n.normalized());
+          }
+        }
   for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
     const int li = layer == FilmLayer::kTop ? 1 : 0;
     for (int j = 0; j + 1 < bag.nodes_y; ++j) {
@@ -420,6 +441,17 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
           if (!ok) continue;
           T.n = (T.P[1] - T.P[0]).cross(T.P[2] - T.P[0]);
           if (T.n.norm() < 1e-12) continue;
+          for (int k = 0; k < 3; ++k) {
+            const int a = t[(k + 1) % 3], b = t[(k + 2) % 3];
+            T.height_m[k] =
+                T.n.norm() / std::max(1e-9, (T.P[(k + 2) % 3] - T.P[(k + 1) % 3]).norm());
+            T.fold[k] = 0;
+            const auto it = edge_normals.find(std::minmax(a, b));
+            if (it == edge_normals.end() || it->second.size() != 2) continue;
+            const double angle = std::acos(std::clamp(it->second[0].dot(it->second[1]), -1.0, 1.0));
+            const double x = std::clamp(angle / look.fold_line_full_rad, 0.0, 1.0);
+            T.fold[k] = x * x * (3 - 2 * x);
+          }
           T.n.normalize();
           if (T.n.dot(p_W_eye - T.P[0]) < 0) T.n = -T.n;
           const auto& uv = T.uv;
@@ -519,8 +551,17 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             const double hz =
                 zip * std::max(haze, look.zip_haze) + (1 - zip) * haze * (0.35 + 0.65 * clear);
             const Eigen::Vector3d tc = zip * zip_tint + (1 - zip) * tint;
-            const double fold = 1 - look.fold_shade * std::max(0.0, bend - look.crinkle_floor) /
-                                        std::max(1e-9, 1 - look.crinkle_floor);
+            double line = 0;  // the fold lines along the triangle's edges
+            if (look.fold_line_dark > 0) {
+              const double w[3] = {w0, w1, w2};
+              for (int k = 0; k < 3; ++k) {
+                const double d = w[k] * T.height_m[k] / look.fold_line_width_m;
+                line = std::max(line, T.fold[k] * std::exp(-0.5 * d * d));
+              }
+            }
+            const double fold = (1 - look.fold_line_dark * line) *
+                                (1 - look.fold_shade * std::max(0.0, bend - look.crinkle_floor) /
+                                         std::max(1e-9, 1 - look.crinkle_floor));
             for (int ch = 0; ch < 3; ++ch)
               px[ch] = static_cast<float>(fold * ((1 - F) * (1 - hz) * px[ch] + hz * tc[ch] +
                                                   F * look.reflection + look.specular * spec));

@@ -77,6 +77,8 @@ TEST(FilmLookFile, TheRepositorysLookFilesAreValidAndDifferFromTheDefaults) {
   EXPECT_NE(before.bend_full_rad, FilmLook{}.bend_full_rad);
   const FilmLook strong = film_look_from_file(FilmLook{}, dir + "look_strong_creases.txt");
   EXPECT_GT(strong.crease_amplitude, FilmLook{}.crease_amplitude);
+  const FilmLook lines = film_look_from_file(FilmLook{}, dir + "look_fold_lines.txt");
+  EXPECT_GT(lines.fold_line_dark, FilmLook{}.fold_line_dark);
 }
 
 // One flat bag (seed 1), rendered with two looks at the same noise seed, at the data set's size.
@@ -165,6 +167,32 @@ TEST_F(FilmLookOnAFrame, ARendererDrawsItsWorldsConfiguredLook) {
   EXPECT_EQ(cv::norm(*own, *given, cv::NORM_INF), 0.0)
       << "Renderer(world) draws world.config().look";
   EXPECT_GT(cv::norm(*own, *plain, cv::NORM_L1), 0.0) << "the default look is another frame";
+}
+
+TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
+  if (!world_) GTEST_SKIP() << "no world";
+  FilmLook lines;
+  lines.fold_line_dark = 0.5;
+  std::unique_ptr<Renderer> plain, folded;
+  try {
+    plain = std::make_unique<Renderer>(*world_);
+    folded = std::make_unique<Renderer>(*world_, lines);
+  } catch (const std::runtime_error&) {
+    GTEST_SKIP() << "no EGL";
+  }
+  const RenderedFrame a = plain->render(7), b = folded->render(7);
+  cv::Mat grey_a, grey_b, diff;
+  cv::cvtColor(a.color_bgr, grey_a, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(b.color_bgr, grey_b, cv::COLOR_BGR2GRAY);
+  cv::absdiff(grey_a, grey_b, diff);
+  // The lens blur spreads a line by a few pixels: off the film (dilated by 5 px) nothing changes.
+  cv::Mat near_film;
+  cv::dilate(a.seg == kSegFilm, near_film, cv::Mat(), {-1, -1}, 5);
+  EXPECT_EQ(cv::countNonZero(diff > 2 & ~near_film), 0);
+  const cv::Mat film = a.seg == kSegFilm;
+  EXPECT_LT(cv::mean(grey_b, film)[0], cv::mean(grey_a, film)[0] - 1.0) << "the film is darker";
+  // Lines, not a veil: most film pixels keep their brightness.
+  EXPECT_LT(cv::countNonZero((diff > 8) & film), cv::countNonZero(film) / 2);
 }
 
 TEST(FilmLookConfig, EveryFieldReadsBackFromTheJsonAndTheTextForms) {

@@ -102,6 +102,13 @@ struct FilmLook {
   /// Where the film bends it is darker by up to this share of its brightness (light trapped in
   /// the fold), scaled by the bend share above crinkle_floor [-].
   double fold_shade = 0.0;
+  /// Fold lines: along each edge of the simulated film's triangle grid the film is darker by up
+  /// to this share, scaled by how far the two triangles there turn from each other (smoothstep to
+  /// full at fold_line_full_rad), over a Gaussian profile of half-width fold_line_width_m across
+  /// the edge: the folds and creases of the simulated film's own shape, as lines (0: off) [-].
+  double fold_line_dark = 0.0;
+  double fold_line_width_m = 0.003;  ///< [m]
+  double fold_line_full_rad = 0.8;   ///< [rad]
   /// Film stretched over the ball is taut: within this distance of the ball's surface the
   /// crinkle share falls to crinkle_floor (linearly from this distance to the surface) [m].
   double ball_taut_m = 0.0;
@@ -154,7 +161,7 @@ FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, i
   X(noise_chroma_sigma) X(noise_chroma_yuv) X(white_level_bgr) X(ball_bgr) X(ball_emission) \
   X(ball_specular) X(long_creases) X(medium_creases) X(crease_half_width_m) X(crease_amplitude) \
   X(haze_variation) X(haze_wavelength_m) X(crinkle_floor) X(bend_full_rad) X(fold_shade) \
-  X(ball_taut_m) X(shininess_min) X(shininess_max) X(blur_sigma_px) X(smooth_normals)
+  X(fold_line_dark) X(fold_line_width_m) X(fold_line_full_rad) X(ball_taut_m) X(shininess_min) X(shininess_max) X(blur_sigma_px) X(smooth_normals)
 // clang-format on
 
 }  // namespace clearbag::sim
