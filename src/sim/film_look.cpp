@@ -47,6 +47,29 @@ FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, i
   return b;
 }
 
+std::map<std::pair<int, int>, double> film_fold_edges(
+    const std::vector<Eigen::Vector3d>& p_W, const std::vector<std::array<int, 3>>& triangles,
+    const FilmLook& look) {
+  std::map<std::pair<int, int>, std::vector<Eigen::Vector3d>> normals;
+  for (const auto& g : triangles) {
+    for (int k : g)
+      if (k < 0 || static_cast<std::size_t>(k) >= p_W.size())
+        throw InputError("film_fold_edges: node " + std::to_string(k) + " is not in the film");
+    const Eigen::Vector3d n = (p_W[g[1]] - p_W[g[0]]).cross(p_W[g[2]] - p_W[g[0]]);
+    if (n.norm() < 1e-12) continue;
+    for (int k = 0; k < 3; ++k)
+      normals[std::minmax(g[(k + 1) % 3], g[(k + 2) % 3])].push_back(n.normalized());
+  }
+  std::map<std::pair<int, int>, double> out;
+  for (const auto& [edge, n] : normals) {
+    if (n.size() != 2) continue;
+    const double angle = std::acos(std::clamp(n[0].dot(n[1]), -1.0, 1.0));
+    const double x = std::clamp(angle / look.fold_line_full_rad, 0.0, 1.0);
+    out[edge] = x * x * (3 - 2 * x);
+  }
+  return out;
+}
+
 void FilmLook::validate() const {
   auto bad = [](const std::string& field) {
     throw ConfigError("FilmLook." + field + " is out of range");

@@ -128,6 +128,7 @@ struct CrinkleMap {
 struct FilmBend {
   std::vector<Eigen::Vector3d> normal[2];
   std::vector<double> amount[2];
+  std::map<std::pair<int, int>, double> fold_edges;  // both layers' (film_fold_edges), if on
 };
 FilmBend film_bend_of(const World& world, const FilmLook& look) {
   const auto& bag = world.bag_layout();
@@ -150,6 +151,20 @@ FilmBend film_bend_of(const World& world, const FilmLook& look) {
     }
     b.normal[l] = std::move(f.normal);
     b.amount[l] = std::move(f.amount);
+  }
+  if (look.fold_line_dark > 0) {
+    // Both layers' triangles as the renderer draws them, by particle index (the seal ring's
+    // particles are both layers').
+    std::vector<std::array<int, 3>> triangles;
+    for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop})
+      for (int j = 0; j + 1 < bag.nodes_y; ++j)
+        for (int i = 0; i + 1 < bag.nodes_x; ++i) {
+          const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer),
+                            bag.index(i + 1, j + 1, layer), bag.index(i, j + 1, layer)};
+          triangles.push_back({q[0], q[1], q[2]});
+          triangles.push_back({q[0], q[2], q[3]});
+        }
+    b.fold_edges = film_fold_edges(P, triangles, look);
   }
   return b;
 }
@@ -396,25 +411,6 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   std::vector<Tri> tris;
   tris.reserve(4 * bag.nodes_x * bag.nodes_y);
   const FilmBend film_bend = film_bend_of(I.world, look);
-  // The winding normals of both triangles on each side of every grid edge (fold lines).
-  std::map<std::pair<int, int>, std::vector<Eigen::Vector3d>> edge_normals;
-  if (look.fold_line_dark > 0)
-    for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop})
-      for (int j = 0; j + 1 < bag.nodes_y; ++j)
-        for (int i = 0; i + 1 < bag.nodes_x; ++i) {
-          const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer),
-                            bag.index(i + 1, j + 1, layer), bag.index(i, j + 1, layer)};
-          for (int tri = 0; tri < 2; ++tri) {
-            const int t[3] = {q[0], q[tri == 0 ? 1 : 2], q[tri == 0 ? 2 : 3]};
-            const Eigen::Vector3d P0 = I.world.film_position_W(t[0]),
-                                  P1 = I.world.film_position_W(t[1]),
-                                  P2 = I.world.film_position_W(t[2]);
-            const Eigen::Vector3d n = (P1 - P0).cross(P2 - P0);
-            if (n.norm() < 1e-12) continue;
-            for (int k = 0; k < 3; ++k)
-              edge_normals[std::minmax(t[(k + 1) % 3], t[(k + 2) % 3])].push_back(n.normalized());
-          }
-        }
   for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
     const int li = layer == FilmLayer::kTop ? 1 : 0;
     for (int j = 0; j + 1 < bag.nodes_y; ++j) {
@@ -442,15 +438,11 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
           T.n = (T.P[1] - T.P[0]).cross(T.P[2] - T.P[0]);
           if (T.n.norm() < 1e-12) continue;
           for (int k = 0; k < 3; ++k) {
-            const int a = t[(k + 1) % 3], b = t[(k + 2) % 3];
-            T.height_m[k] =
-                T.n.norm() / std::max(1e-9, (T.P[(k + 2) % 3] - T.P[(k + 1) % 3]).norm());
-            T.fold[k] = 0;
-            const auto it = edge_normals.find(std::minmax(a, b));
-            if (it == edge_normals.end() || it->second.size() != 2) continue;
-            const double angle = std::acos(std::clamp(it->second[0].dot(it->second[1]), -1.0, 1.0));
-            const double x = std::clamp(angle / look.fold_line_full_rad, 0.0, 1.0);
-            T.fold[k] = x * x * (3 - 2 * x);
+            const int a = (k + 1) % 3, b = (k + 2) % 3;
+            T.height_m[k] = T.n.norm() / std::max(1e-9, (T.P[b] - T.P[a]).norm());
+            const auto& edges = film_bend.fold_edges;
+            const auto it = edges.find(std::minmax(t[a], t[b]));
+            T.fold[k] = it == edges.end() ? 0.0 : it->second;
           }
           T.n.normalize();
           if (T.n.dot(p_W_eye - T.P[0]) < 0) T.n = -T.n;

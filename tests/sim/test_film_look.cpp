@@ -3,6 +3,7 @@
 // docs/design/film_texture.md says, on rendered frames.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -193,6 +194,69 @@ TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
   EXPECT_LT(cv::mean(grey_b, film)[0], cv::mean(grey_a, film)[0] - 1.0) << "the film is darker";
   // Lines, not a veil: most film pixels keep their brightness.
   EXPECT_LT(cv::countNonZero((diff > 8) & film), cv::countNonZero(film) / 2);
+}
+
+// The triangles of an nx x ny grid (row-major nodes from `first`), each square split along its
+// (i, j)-(i+1, j+1) diagonal, as the renderer splits the film's.
+std::vector<std::array<int, 3>> grid_triangles(int nx, int ny, int first = 0) {
+  std::vector<std::array<int, 3>> t;
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int q0 = first + j * nx + i, q1 = q0 + 1, q2 = q0 + nx + 1, q3 = q0 + nx;
+      t.push_back({q0, q1, q2});
+      t.push_back({q0, q2, q3});
+    }
+  return t;
+}
+
+// A 5 x 4 grid in the plane z = 0, folded about the column i = 2 by `angle` (the part i > 2 turns
+// up about the line x = 2): against an independent count of which edges lie on the fold.
+TEST(FilmFoldEdges, OnlyTheEdgesOnAFoldCarryALineAndItGrowsWithTheFoldsAngle) {
+  const int nx = 5, ny = 4;
+  auto grid = [&](double angle) {
+    std::vector<Eigen::Vector3d> p;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        p.emplace_back(i <= 2 ? i : 2 + (i - 2) * std::cos(angle), j,
+                       i <= 2 ? 0.0 : (i - 2) * std::sin(angle));
+    return p;
+  };
+  FilmLook look;
+  look.fold_line_full_rad = 0.8;
+  const auto flat = film_fold_edges(grid(0.0), grid_triangles(nx, ny), look);
+  // Edges two triangles share: (nx - 2) * (ny - 1) vertical, (nx - 1) * (ny - 2) horizontal and
+  // (nx - 1) * (ny - 1) diagonals; the border's are one triangle's.
+  EXPECT_EQ(flat.size(), static_cast<std::size_t>((nx - 2) * (ny - 1) + (nx - 1) * (ny - 2) +
+                                                  (nx - 1) * (ny - 1)));
+  for (const auto& [edge, strength] : flat) EXPECT_NEAR(strength, 0.0, 1e-12);
+  for (double angle : {0.4, 1.2}) {
+    const auto folded = film_fold_edges(grid(angle), grid_triangles(nx, ny), look);
+    const double x = std::min(1.0, angle / 0.8), expected = x * x * (3 - 2 * x);
+    for (const auto& [edge, strength] : folded) {
+      const bool on_fold = edge.first % nx == 2 && edge.second % nx == 2;  // both on i = 2
+      EXPECT_NEAR(strength, on_fold ? expected : 0.0, 1e-9)
+          << "edge " << edge.first << "-" << edge.second << " at " << angle << " rad";
+    }
+  }
+  EXPECT_THROW(film_fold_edges(grid(0.0), grid_triangles(nx, ny + 1), look), InputError);
+}
+
+// Two 2 x 2 layers sharing the edge 0-1 (a seal), the top one tilted up by 0.3 rad about it: the
+// shared edge carries the angle between the layers, as the seal of the rendered bag does.
+TEST(FilmFoldEdges, AnEdgeTheLayersShareCarriesTheAngleAtWhichTheyMeet) {
+  const double a = 0.3;
+  const std::vector<Eigen::Vector3d> p = {{0, 0, 0},
+                                          {1, 0, 0},
+                                          {1, 1, 0},
+                                          {0, 1, 0},
+                                          {1, std::cos(a), std::sin(a)},
+                                          {0, std::cos(a), std::sin(a)}};
+  const std::vector<std::array<int, 3>> triangles = {{0, 1, 2}, {0, 2, 3}, {0, 1, 4}, {0, 4, 5}};
+  FilmLook look;
+  look.fold_line_full_rad = 1.0;
+  const auto edges = film_fold_edges(p, triangles, look);
+  ASSERT_EQ(edges.count({0, 1}), 1u);
+  EXPECT_NEAR(edges.at({0, 1}), a * a * (3 - 2 * a), 1e-9);
 }
 
 TEST(FilmLookConfig, EveryFieldReadsBackFromTheJsonAndTheTextForms) {

@@ -4,7 +4,10 @@
 /// the physics never reads it, and the settled-state cache keys do not include it.
 
 #include <Eigen/Core>
+#include <array>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace clearbag::sim {
@@ -150,6 +153,16 @@ struct FilmBendField {
 /// smaller than 2 x 2 or a size mismatch.
 FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny,
                               const FilmLook& look);
+
+/// The fold-line strength of each edge that two triangles share, keyed by the edge's node indices
+/// into p_W (smaller first): smoothstep of the angle between the two triangles' normals (by their
+/// winding) over FilmLook::fold_line_full_rad, in [0, 1]. Edges of one triangle only, or of more
+/// than two, and degenerate triangles are left out. The renderer passes both film layers, whose
+/// seal ring shares its nodes, so the seal's edges carry the angle at which the layers meet there.
+/// Throws InputError for a node index outside p_W.
+std::map<std::pair<int, int>, double> film_fold_edges(
+    const std::vector<Eigen::Vector3d>& p_W, const std::vector<std::array<int, 3>>& triangles,
+    const FilmLook& look);
 
 // clang-format off
 /// Every FilmLook field, for its JSON form (sim_config_json.hpp) and its text form (overrides,
