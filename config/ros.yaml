@@ -157,6 +157,7 @@ clearbag_sim_node:
   bag: crumpled                 # mujoco: flat or crumpled
   tips: tape                    # mujoco: tape or rubber
   cache_dir: out/sim_cache      # mujoco: settled bag states, shared with `clearbag sim trial`
+  config: ""                    # mujoco: a system configuration file (`clearbag config print`'s form) whose sim section builds the world, its look included ("" = the defaults)
   lifted_height_m: 0.06         # mujoco: film above this counts as lifted (as `clearbag sim trial`) [m]
   max_real_time_factor: 1.0     # mujoco: never faster than this x real time (0 = as fast as the physics)
   joint_state_rate_hz: 100.0    # [Hz], Sawyer's default (mujoco: of simulated time)
