@@ -102,6 +102,15 @@ TEST(ConfigCli, BadValueIsRefusedNamingTheKey) {
     const std::string bag = write_file("bag.json", R"({"sim": {"bag_params": {"nodes_x": 2}}})");
     err = refused("config print --config " + bag);
     EXPECT_NE(err.find("nodes_x"), std::string::npos) << err;
+    // Every command that builds a world reads the file before it builds one.
+    for (const char* cmd : {"lab pinch", "lab calibrate --seeds 1", "lab realism --n 0",
+                            "lab choices --n 0", "sim render", "sim dataset --n 1"}) {
+      err = refused(std::string(cmd) + " --config " + bag);
+      EXPECT_NE(err.find("nodes_x"), std::string::npos) << cmd << ": " << err;
+    }
+    const std::string look = write_file("look.json", R"({"sim": {"look": {"haze": 5}}})");
+    err = refused("config print --config " + look);
+    EXPECT_NE(err.find("haze"), std::string::npos) << err;
   }
   EXPECT_NE(refused("config print --config " + write_file("bad.json", "{")).find("bad.json"),
             std::string::npos);

@@ -12,6 +12,7 @@
 #include "clearbag/trials/calibration.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
+#include "system_config.hpp"
 
 namespace clearbag::cli {
 
@@ -49,6 +50,7 @@ void add_calibrate(CLI::App& sim) {
     double lift_duration_s = -1;
     double max_angular_speed_rad_s = -1;
     bool turn_before_carrying = sim::PinchScript{}.turn_before_carrying;
+    std::string config;  ///< --config: the system configuration file (its sim section)
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--seeds", o->seeds, "Pinches per spot and tips (default 20)")
@@ -67,6 +69,7 @@ void add_calibrate(CLI::App& sim) {
       "--drag-fold", o->drag_fold,
       "1/0: CaptureParams::drag_fold on/off (default: the field's default; for comparison)");
   add_world_options(cmd, o->world, kAllWorldOptions);
+  add_config_option(cmd, o->config);
   cmd->add_option(
          "--lift-duration-s", o->lift_duration_s,
          "PinchScript::lift_duration_s (default: the trials' executor's, 5.5 s; for comparison)")
@@ -85,6 +88,7 @@ void add_calibrate(CLI::App& sim) {
       "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
     sim::CalibrationOptions opt;
+    opt.base = load_system_config(o->config).sim_trial_config().world;
     opt.seeds = o->seeds;
     opt.first_seed = o->first_seed;
     opt.cache_dir = o->cache;
@@ -186,13 +190,15 @@ void add_pinch(CLI::App& sim) {
   struct Opts {
     std::string spot = "crease", tips = "tape";
     std::uint64_t seed = 0;
+    std::string config;  ///< --config: the system configuration file (its sim section)
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--spot", o->spot, "flat, crease, edge or ball");
   cmd->add_option("--tips", o->tips, "rubber or tape");
   cmd->add_option("--seed", o->seed, "Seed");
+  add_config_option(cmd, o->config);
   cmd->callback([o] {
-    sim::SimConfig cfg;
+    sim::SimConfig cfg = load_system_config(o->config).sim_trial_config().world;
     const auto spot = sim::parse_pinch_spot(o->spot);
     cfg.tips = sim::parse_tip_material(o->tips);
     cfg.bag = spot == sim::PinchSpot::kCrease ? sim::BagState::kCrumpled : sim::BagState::kFlat;
