@@ -74,11 +74,14 @@ cv::Mat depth_from_message(const sensor_msgs::Image& msg, const std::string& top
     return m;
   }
   if (e == "32FC1") {
+    // No depth sensor reads past what its 16-bit millimetre form can hold (65.535 m): a value
+    // beyond it, like NaN, inf or a negative one, is no reading.
+    constexpr float kMaxDepthM = 65.535f;
     cv::Mat m = wrap_image(msg, CV_32FC1, 4, topic).clone();
     for (int r = 0; r < m.rows; ++r) {
       float* row = m.ptr<float>(r);
       for (int c = 0; c < m.cols; ++c)
-        if (!std::isfinite(row[c]) || row[c] < 0.f) row[c] = 0.f;
+        if (!(row[c] >= 0.f && row[c] <= kMaxDepthM)) row[c] = 0.f;
     }
     return m;
   }

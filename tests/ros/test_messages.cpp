@@ -198,6 +198,24 @@ TEST(RosConversions, BadImagesNameTheTopic) {
   EXPECT_EQ(f.depth_m.at<float>(0, 0), 0.f);
 }
 
+// Found by fuzzing: a 32FC1 depth of FLT_MAX metres passed through as a reading. Past the 16-bit
+// millimetre form's 65.535 m no sensor reads: such a value, like a negative one, is no reading.
+TEST(RosConversions, FloatDepthPastAnySensorsRangeIsNoReading) {
+  cv::Mat d(2, 4, CV_32FC1, cv::Scalar(0.75f));
+  d.at<float>(0, 0) = std::numeric_limits<float>::max();
+  d.at<float>(0, 1) = 1e30f;
+  d.at<float>(0, 2) = 65.6f;
+  d.at<float>(0, 3) = -0.5f;
+  d.at<float>(1, 0) = 65.535f;
+  d.at<float>(1, 1) = -std::numeric_limits<float>::infinity();
+  const cv::Mat m = cr::depth_from_message(cr::image_to_message(d, 1.0, "cam"), "/depth");
+  for (int c = 0; c < 4; ++c) EXPECT_EQ(m.at<float>(0, c), 0.f) << "column " << c;
+  EXPECT_EQ(m.at<float>(1, 0), 65.535f) << "the 16-bit form's largest reading stays";
+  EXPECT_EQ(m.at<float>(1, 1), 0.f);
+  EXPECT_EQ(m.at<float>(1, 2), 0.75f);
+  EXPECT_TRUE(cv::checkRange(m));
+}
+
 TEST(RosConversions, CameraInfoGivesIntrinsicsAndMustMatchTheImage) {
   clearbag::PinholeIntrinsics K{600, 610, 3.0, 2.0, 6, 4};
   auto info = cr::camera_info_to_message(K, 1.0, "cam");

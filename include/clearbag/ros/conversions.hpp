@@ -34,8 +34,8 @@ inline const std::array<std::string, kArmDof> kSawyerJointNames = {
 cv::Mat color_from_message(const sensor_msgs::Image& msg, const std::string& topic);
 
 /// A depth image message as metres (CV_32FC1, 0 = no reading). Accepts 16UC1 / mono16 millimetres
-/// (the RealSense format) and 32FC1 metres (NaN and inf become 0 = no reading). Throws InputError
-/// naming `topic` otherwise.
+/// (the RealSense format) and 32FC1 metres (NaN, inf, negative values and values past 65.535 m,
+/// the 16-bit form's range, become 0 = no reading). Throws InputError naming `topic` otherwise.
 cv::Mat depth_from_message(const sensor_msgs::Image& msg, const std::string& topic);
 
 /// Pinhole intrinsics from a CameraInfo's K matrix, size and distortion D (plumb_bob, k1 k2 p1 p2
