@@ -165,4 +165,10 @@ SystemConfig load_system_config(const std::string& path) {
   return detail::load_json_config(path, "the configuration file", system_config_from_json);
 }
 
+#ifdef CLEARBAG_HAVE_SIM
+sim::SimConfig load_world_config(const std::string& path) {
+  return load_system_config(path).sim_trial_config().world;
+}
+#endif
+
 }  // namespace clearbag::cli

@@ -64,5 +64,11 @@ nlohmann::json to_json(const SystemConfig& c);
 SystemConfig system_config_from_json(const nlohmann::json& j);
 /// The defaults for "", else the file `path` over them; every error names the file.
 SystemConfig load_system_config(const std::string& path);
+#ifdef CLEARBAG_HAVE_SIM
+/// The simulated world of load_system_config(path), its table at the robot cell's height (bag,
+/// tips and seed at their defaults: each run sets its own). What every command that builds a
+/// World starts from.
+sim::SimConfig load_world_config(const std::string& path);
+#endif
 
 }  // namespace clearbag::cli

@@ -174,7 +174,8 @@ std::map<std::pair<int, int>, double> film_fold_edges(
   X(noise_chroma_sigma) X(noise_chroma_yuv) X(white_level_bgr) X(ball_bgr) X(ball_emission) \
   X(ball_specular) X(long_creases) X(medium_creases) X(crease_half_width_m) X(crease_amplitude) \
   X(haze_variation) X(haze_wavelength_m) X(crinkle_floor) X(bend_full_rad) X(fold_shade) \
-  X(fold_line_dark) X(fold_line_width_m) X(fold_line_full_rad) X(ball_taut_m) X(shininess_min) X(shininess_max) X(blur_sigma_px) X(smooth_normals)
+  X(fold_line_dark) X(fold_line_width_m) X(fold_line_full_rad) X(ball_taut_m) X(shininess_min) \
+  X(shininess_max) X(blur_sigma_px) X(smooth_normals)
 // clang-format on
 
 }  // namespace clearbag::sim

@@ -88,7 +88,7 @@ void add_calibrate(CLI::App& sim) {
       "Also write the JSON table to this file after every seed (partial results of a long run)");
   cmd->callback([o] {
     sim::CalibrationOptions opt;
-    opt.base = load_system_config(o->config).sim_trial_config().world;
+    opt.base = load_world_config(o->config);
     opt.seeds = o->seeds;
     opt.first_seed = o->first_seed;
     opt.cache_dir = o->cache;
@@ -198,7 +198,7 @@ void add_pinch(CLI::App& sim) {
   cmd->add_option("--seed", o->seed, "Seed");
   add_config_option(cmd, o->config);
   cmd->callback([o] {
-    sim::SimConfig cfg = load_system_config(o->config).sim_trial_config().world;
+    sim::SimConfig cfg = load_world_config(o->config);
     const auto spot = sim::parse_pinch_spot(o->spot);
     cfg.tips = sim::parse_tip_material(o->tips);
     cfg.bag = spot == sim::PinchSpot::kCrease ? sim::BagState::kCrumpled : sim::BagState::kFlat;

@@ -157,7 +157,7 @@ void add_sim_choices_command(CLI::App& sim) {
                 "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
-    sim::SimConfig world_config = load_system_config(o->config).sim_trial_config().world;
+    sim::SimConfig world_config = load_world_config(o->config);
     apply_world_options(o->world, world_config);  // another bag size (--bag-size-cm, --bag-nodes)
     apply_look_options(o->look, world_config);
     auto planner = vision::make_classical_planner(o->planner);

@@ -137,7 +137,7 @@ nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& s
 }
 
 void run_realism(const ROpts& r) {
-  sim::SimConfig world_config = load_system_config(r.config).sim_trial_config().world;
+  sim::SimConfig world_config = load_world_config(r.config);
   apply_world_options(r.world, world_config);  // another bag size (--bag-size-cm, --bag-nodes)
   apply_look_options(r.look, world_config);
   const auto sessions = read_sessions(r.real, {}, false);

@@ -39,7 +39,7 @@ void add_sim_render_command(CLI::App& sim) {
   add_config_option(cmd, o->config);
   add_look_options(cmd, o->look);
   cmd->callback([o] {
-    sim::SimConfig cfg = load_system_config(o->config).sim_trial_config().world;
+    sim::SimConfig cfg = load_world_config(o->config);
     cfg.bag = sim::parse_bag_state(o->bag);
     cfg.seed = o->seed;
     apply_world_options(o->world, cfg);

@@ -448,7 +448,7 @@ void add_dataset(CLI::App& sim) {
   add_look_options(cmd, *look);
   add_slurm_options(cmd, *slurm);
   cmd->callback([c, model, shard, quiet, slurm, world, look, config] {
-    c->world = load_system_config(*config).sim_trial_config().world;
+    c->world = load_world_config(*config);
     apply_world_options(*world, c->world);
     apply_look_options(*look, c->world);
     if (!parse_shard(*shard, c->shard_index, c->shard_count))
