@@ -14,6 +14,19 @@
 
 namespace clearbag::sim {
 
+std::vector<std::array<int, 3>> film_grid_triangles(int nx, int ny) {
+  std::vector<std::array<int, 3>> tri;
+  if (nx < 2 || ny < 2) return tri;
+  tri.reserve(2 * static_cast<std::size_t>(nx - 1) * (ny - 1));
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int q[4] = {j * nx + i, j * nx + i + 1, (j + 1) * nx + i + 1, (j + 1) * nx + i};
+      tri.push_back({q[0], q[1], q[2]});
+      tri.push_back({q[0], q[2], q[3]});
+    }
+  return tri;
+}
+
 FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, int ny,
                               const FilmLook& look) {
   if (nx < 2 || ny < 2 || p_W.size() != static_cast<std::size_t>(nx) * ny)
@@ -21,19 +34,14 @@ FilmBendField film_bend_field(const std::vector<Eigen::Vector3d>& p_W, int nx, i
   FilmBendField b;
   auto& N = b.normal;
   N.assign(p_W.size(), Eigen::Vector3d::Zero());
-  std::vector<std::array<int, 3>> tri;
+  const std::vector<std::array<int, 3>> tri = film_grid_triangles(nx, ny);
   std::vector<Eigen::Vector3d> tri_n;
-  for (int j = 0; j + 1 < ny; ++j)
-    for (int i = 0; i + 1 < nx; ++i) {
-      const int q[4] = {j * nx + i, j * nx + i + 1, (j + 1) * nx + i + 1, (j + 1) * nx + i};
-      for (int t = 0; t < 2; ++t) {
-        const std::array<int, 3> g = {q[0], q[t == 0 ? 1 : 2], q[t == 0 ? 2 : 3]};
-        const Eigen::Vector3d n = (p_W[g[1]] - p_W[g[0]]).cross(p_W[g[2]] - p_W[g[0]]);
-        for (int k : g) N[k] += n;  // area-weighted
-        tri.push_back(g);
-        tri_n.push_back(n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ());
-      }
-    }
+  tri_n.reserve(tri.size());
+  for (const auto& g : tri) {
+    const Eigen::Vector3d n = (p_W[g[1]] - p_W[g[0]]).cross(p_W[g[2]] - p_W[g[0]]);
+    for (int k : g) N[k] += n;  // area-weighted
+    tri_n.push_back(n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ());
+  }
   for (auto& n : N) n = n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::UnitZ();
   std::vector<double> max_angle(N.size(), 0.0);
   for (std::size_t t = 0; t < tri.size(); ++t)

@@ -141,14 +141,6 @@ FilmBend film_bend_of(const World& world, const FilmLook& look) {
     for (int j = 0; j < bag.nodes_y; ++j)
       for (int i = 0; i < bag.nodes_x; ++i) grid.push_back(P[bag.index(i, j, layer)]);
     FilmBendField f = film_bend_field(grid, bag.nodes_x, bag.nodes_y, look);
-    if (look.ball_taut_m > 0) {
-      const Eigen::Vector3d p_W_ball = world.ball_position_W();
-      const double r = world.config().bag_params.ball_radius_m;
-      for (std::size_t k = 0; k < grid.size(); ++k) {
-        const double x = std::clamp(((grid[k] - p_W_ball).norm() - r) / look.ball_taut_m, 0.0, 1.0);
-        f.amount[k] = look.crinkle_floor + (f.amount[k] - look.crinkle_floor) * x;
-      }
-    }
     b.normal[l] = std::move(f.normal);
     b.amount[l] = std::move(f.amount);
   }
@@ -157,13 +149,11 @@ FilmBend film_bend_of(const World& world, const FilmLook& look) {
     // particles are both layers').
     std::vector<std::array<int, 3>> triangles;
     for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop})
-      for (int j = 0; j + 1 < bag.nodes_y; ++j)
-        for (int i = 0; i + 1 < bag.nodes_x; ++i) {
-          const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer),
-                            bag.index(i + 1, j + 1, layer), bag.index(i, j + 1, layer)};
-          triangles.push_back({q[0], q[1], q[2]});
-          triangles.push_back({q[0], q[2], q[3]});
-        }
+      for (const auto& g : film_grid_triangles(bag.nodes_x, bag.nodes_y)) {
+        std::array<int, 3> t;
+        for (int k = 0; k < 3; ++k) t[k] = bag.index(g[k] % bag.nodes_x, g[k] / bag.nodes_x, layer);
+        triangles.push_back(t);
+      }
     b.fold_edges = film_fold_edges(P, triangles, look);
   }
   return b;
@@ -411,58 +401,50 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   std::vector<Tri> tris;
   tris.reserve(4 * bag.nodes_x * bag.nodes_y);
   const FilmBend film_bend = film_bend_of(I.world, look);
+  const auto grid_triangles = film_grid_triangles(bag.nodes_x, bag.nodes_y);
   for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop}) {
     const int li = layer == FilmLayer::kTop ? 1 : 0;
-    for (int j = 0; j + 1 < bag.nodes_y; ++j) {
-      for (int i = 0; i + 1 < bag.nodes_x; ++i) {
-        const int q[4] = {bag.index(i, j, layer), bag.index(i + 1, j, layer),
-                          bag.index(i + 1, j + 1, layer), bag.index(i, j + 1, layer)};
-        for (int tri = 0; tri < 2; ++tri) {
-          const int t[3] = {q[0], q[tri == 0 ? 1 : 2], q[tri == 0 ? 2 : 3]};
-          const int g[3] = {j * bag.nodes_x + i,
-                            tri == 0 ? j * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i + 1,
-                            tri == 0 ? (j + 1) * bag.nodes_x + i + 1 : (j + 1) * bag.nodes_x + i};
-          Tri T;
-          bool ok = true;
-          for (int k = 0; k < 3; ++k) {
-            T.N[k] = film_bend.normal[li][g[k]];
-            T.bend[k] = film_bend.amount[li][g[k]];
-            T.P[k] = I.world.film_position_W(t[k]);
-            const Eigen::Vector3d Pc = X_CW * T.P[k];
-            if (Pc.z() < 0.05) ok = false;
-            T.zc[k] = Pc.z();
-            T.uv[k] = {K.fx * Pc.x() / Pc.z() + K.cx, K.fy * Pc.y() / Pc.z() + K.cy};
-            T.bagxy[k] = {bag.nodes[t[k]].x_m, bag.nodes[t[k]].y_m};
-          }
-          if (!ok) continue;
-          T.n = (T.P[1] - T.P[0]).cross(T.P[2] - T.P[0]);
-          if (T.n.norm() < 1e-12) continue;
-          for (int k = 0; k < 3; ++k) {
-            const int a = (k + 1) % 3, b = (k + 2) % 3;
-            T.height_m[k] = T.n.norm() / std::max(1e-9, (T.P[b] - T.P[a]).norm());
-            const auto& edges = film_bend.fold_edges;
-            const auto it = edges.find(std::minmax(t[a], t[b]));
-            T.fold[k] = it == edges.end() ? 0.0 : it->second;
-          }
-          T.n.normalize();
-          if (T.n.dot(p_W_eye - T.P[0]) < 0) T.n = -T.n;
-          const auto& uv = T.uv;
-          T.area =
-              (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
-          if (std::abs(T.area) < 1e-9) continue;
-          T.u0 = std::max(
-              0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          T.u1 = std::min(I.W - 1,
-                          static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
-          T.v0 = std::max(
-              0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
-          T.v1 = std::min(I.H - 1,
-                          static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
-          if (T.u0 > T.u1 || T.v0 > T.v1) continue;
-          T.top = layer == FilmLayer::kTop;
-          tris.push_back(T);
-        }
+    // g: the node's index in the layer's grid (its bend field's), t: the film particle's.
+    for (const auto& g : grid_triangles) {
+      int t[3];
+      for (int k = 0; k < 3; ++k) t[k] = bag.index(g[k] % bag.nodes_x, g[k] / bag.nodes_x, layer);
+      Tri T;
+      bool ok = true;
+      for (int k = 0; k < 3; ++k) {
+        T.N[k] = film_bend.normal[li][g[k]];
+        T.bend[k] = film_bend.amount[li][g[k]];
+        T.P[k] = I.world.film_position_W(t[k]);
+        const Eigen::Vector3d Pc = X_CW * T.P[k];
+        if (Pc.z() < 0.05) ok = false;
+        T.zc[k] = Pc.z();
+        T.uv[k] = {K.fx * Pc.x() / Pc.z() + K.cx, K.fy * Pc.y() / Pc.z() + K.cy};
+        T.bagxy[k] = {bag.nodes[t[k]].x_m, bag.nodes[t[k]].y_m};
       }
+      if (!ok) continue;
+      T.n = (T.P[1] - T.P[0]).cross(T.P[2] - T.P[0]);
+      if (T.n.norm() < 1e-12) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int a = (k + 1) % 3, b = (k + 2) % 3;
+        T.height_m[k] = T.n.norm() / std::max(1e-9, (T.P[b] - T.P[a]).norm());
+        const auto& edges = film_bend.fold_edges;
+        const auto it = edges.find(std::minmax(t[a], t[b]));
+        T.fold[k] = it == edges.end() ? 0.0 : it->second;
+      }
+      T.n.normalize();
+      if (T.n.dot(p_W_eye - T.P[0]) < 0) T.n = -T.n;
+      const auto& uv = T.uv;
+      T.area =
+          (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[1] - uv[0]).y() * (uv[2] - uv[0]).x();
+      if (std::abs(T.area) < 1e-9) continue;
+      T.u0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()}))));
+      T.u1 = std::min(I.W - 1,
+                      static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()}))));
+      T.v0 = std::max(0, static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()}))));
+      T.v1 = std::min(I.H - 1,
+                      static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()}))));
+      if (T.u0 > T.u1 || T.v0 > T.v1) continue;
+      T.top = layer == FilmLayer::kTop;
+      tris.push_back(T);
     }
   }
   // Shading in horizontal bands, in parallel: each band draws every triangle in the same order,
@@ -471,6 +453,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   // The film's haze also varies smoothly over the bag (thicker and thinner, more or less milky),
   // flat film included: FilmLook::haze_variation over haze_wavelength_m, in the bag's coordinates.
   const double haze_f = 1.0 / look.haze_wavelength_m;
+  const Eigen::Vector3d p_W_ball = I.world.ball_position_W();
+  const double ball_radius_m = I.world.config().bag_params.ball_radius_m;
   const std::uint64_t haze_seed = I.world.config().seed * 977 + 3;
   const int band_rows = 16;
   const int n_bands = (I.H + band_rows - 1) / band_rows;
@@ -508,7 +492,13 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             Eigen::Vector3d ns = w0 * T.N[0] + w1 * T.N[1] + w2 * T.N[2];
             if (ns.dot(T.n) < 0) ns = -ns;
             ns = ns.norm() > 1e-6 && look.smooth_normals > 0 ? ns.normalized() : T.n;
-            const double bend = w0 * T.bend[0] + w1 * T.bend[1] + w2 * T.bend[2];
+            // Film stretched over the ball is taut and carries no crinkle (FilmLook::ball_taut_m).
+            const double taut =
+                look.ball_taut_m > 0
+                    ? std::clamp(1 - ((pw - p_W_ball).norm() - ball_radius_m) / look.ball_taut_m,
+                                 0.0, 1.0)
+                    : 0.0;
+            const double bend = (w0 * T.bend[0] + w1 * T.bend[1] + w2 * T.bend[2]) * (1 - taut);
             const Eigen::Vector3d nn =
                 (ns - bend * look.crinkle_gain_m * Eigen::Vector3d(gx, gy, 0)).normalized();
             const Eigen::Vector3d view = (p_W_eye - pw).normalized();

@@ -3,6 +3,7 @@
 // docs/design/film_texture.md says, on rendered frames.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -196,16 +197,69 @@ TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
   EXPECT_LT(cv::countNonZero((diff > 8) & film), cv::countNonZero(film) / 2);
 }
 
-// The triangles of an nx x ny grid (row-major nodes from `first`), each square split along its
-// (i, j)-(i+1, j+1) diagonal, as the renderer splits the film's.
-std::vector<std::array<int, 3>> grid_triangles(int nx, int ny, int first = 0) {
-  std::vector<std::array<int, 3>> t;
-  for (int j = 0; j + 1 < ny; ++j)
-    for (int i = 0; i + 1 < nx; ++i) {
-      const int q0 = first + j * nx + i, q1 = q0 + 1, q2 = q0 + nx + 1, q3 = q0 + nx;
-      t.push_back({q0, q1, q2});
-      t.push_back({q0, q2, q3});
+TEST_F(FilmLookOnAFrame, TautFilmOverTheBallLosesItsCrinkleAndNothingFarFromTheBallChanges) {
+  if (!world_) GTEST_SKIP() << "no world";
+  FilmLook crinkled, taut;
+  crinkled.crinkle_floor = taut.crinkle_floor = 0.5;  // crinkle on the flat bag to take away
+  taut.ball_taut_m = 0.01;
+  std::unique_ptr<Renderer> ra, rb;
+  try {
+    ra = std::make_unique<Renderer>(*world_, crinkled);
+    rb = std::make_unique<Renderer>(*world_, taut);
+  } catch (const std::runtime_error&) {
+    GTEST_SKIP() << "no EGL";
+  }
+  const RenderedFrame a = ra->render(7), b = rb->render(7);
+  const cv::Mat over_ball = (a.seg_scene == kSegBall) & (a.seg == kSegFilm);
+  ASSERT_GT(cv::countNonZero(over_ball), 500) << "film over the ball at full size";
+  cv::Mat grey_a, grey_b, diff;
+  cv::cvtColor(a.color_bgr, grey_a, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(b.color_bgr, grey_b, cv::COLOR_BGR2GRAY);
+  cv::absdiff(grey_a, grey_b, diff);
+  // Film within 1 cm of a 2 cm ball projects within about 30 px of its rim (20 px per cm here),
+  // the lens blur adds a few: beyond 80 px the frames are the same.
+  cv::Mat near_ball;
+  cv::dilate(a.seg_scene == kSegBall, near_ball, cv::Mat(), {-1, -1}, 80);
+  EXPECT_EQ(cv::countNonZero(diff & ~near_ball), 0);
+  cv::Mat ga, gb;
+  grey_a.convertTo(ga, CV_32F);
+  grey_b.convertTo(gb, CV_32F);
+  const double lap_crinkled = texture_sums(ga, over_ball).mean_abs_laplacian();
+  const double lap_taut = texture_sums(gb, over_ball).mean_abs_laplacian();
+  // The same camera noise in both frames: what falls is the crinkle's share (the ball's own shading
+  // and rim stay).
+  EXPECT_LT(lap_taut, 0.95 * lap_crinkled) << "crinkled " << lap_crinkled << ", taut " << lap_taut;
+}
+
+TEST(FilmGridTriangles, SplitEachSquareAlongOneDiagonalSquareBySquareInRowOrder) {
+  // 3 x 2 nodes:  3 4 5
+  //               0 1 2
+  const std::vector<std::array<int, 3>> expected = {{0, 1, 4}, {0, 4, 3}, {1, 2, 5}, {1, 5, 4}};
+  EXPECT_EQ(film_grid_triangles(3, 2), expected);
+  EXPECT_TRUE(film_grid_triangles(1, 5).empty());
+  EXPECT_TRUE(film_grid_triangles(4, 1).empty());
+  // Any grid: 2 (nx - 1) (ny - 1) triangles, each of half a unit square on the plane grid x = i,
+  // y = j, wound counter-clockwise (+z); their areas sum to the grid's.
+  for (const auto& [nx, ny] : {std::pair{2, 2}, std::pair{5, 4}, std::pair{12, 13}}) {
+    const auto tri = film_grid_triangles(nx, ny);
+    ASSERT_EQ(tri.size(), 2u * (nx - 1) * (ny - 1));
+    double area = 0;
+    for (const auto& t : tri) {
+      Eigen::Vector3d p[3];
+      for (int k = 0; k < 3; ++k) p[k] = {double(t[k] % nx), double(t[k] / nx), 0.0};
+      const double a = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).z();
+      EXPECT_DOUBLE_EQ(a, 0.5);
+      area += a;
     }
+    EXPECT_DOUBLE_EQ(area, double(nx - 1) * (ny - 1));
+  }
+}
+
+// The triangles of an nx x ny grid whose row-major nodes start at `first`.
+std::vector<std::array<int, 3>> grid_triangles(int nx, int ny, int first = 0) {
+  std::vector<std::array<int, 3>> t = film_grid_triangles(nx, ny);
+  for (auto& tri : t)
+    for (int& k : tri) k += first;
   return t;
 }
 

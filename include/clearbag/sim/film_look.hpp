@@ -112,8 +112,8 @@ struct FilmLook {
   double fold_line_dark = 0.0;
   double fold_line_width_m = 0.003;  ///< [m]
   double fold_line_full_rad = 0.8;   ///< [rad]
-  /// Film stretched over the ball is taut: within this distance of the ball's surface the
-  /// crinkle share falls to crinkle_floor (linearly from this distance to the surface) [m].
+  /// Film stretched over the ball is taut: at each point of the film within this distance of the
+  /// ball's surface the crinkle share falls linearly, to 0 on the surface [m].
   double ball_taut_m = 0.0;
   /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
   double shininess_min = 30;
@@ -138,6 +138,12 @@ FilmLook with_look_overrides(FilmLook look, const std::string& spec);
 /// InputError naming the file, the line and the field for an unknown field, a malformed line or
 /// value, or a file that cannot be read; ConfigError (validate()) for a value out of range.
 FilmLook film_look_from_file(FilmLook look, const std::string& path);
+
+/// The triangles of an nx x ny grid of nodes (row-major, index j * nx + i), square by square (j,
+/// then i), each square split along its (i, j)-(i+1, j+1) diagonal into (i, j)-(i+1, j)-(i+1, j+1)
+/// and (i, j)-(i+1, j+1)-(i, j+1): the one triangulation of the film that the bend field, the fold
+/// lines and the renderer share. Empty for a grid smaller than 2 x 2.
+std::vector<std::array<int, 3>> film_grid_triangles(int nx, int ny);
 
 /// A film layer's own geometry, per grid node (index j * nx + i): the smooth normal (the
 /// area-weighted mean of the adjacent triangles' normals, the winding of the grid) and the share of
