@@ -109,6 +109,27 @@ class FilmLookOnAFrame : public ::testing::Test {
     film_mask = to_pipeline_frame(film_full, {64, 36}) == 255;
     return true;
   }
+  // Full-size frames of the same state and noise seed with looks a and b (nullopt: no EGL or
+  // world), and their grey levels' absolute difference.
+  struct FramePair {
+    RenderedFrame a, b;
+    cv::Mat grey_a, grey_b, diff;
+  };
+  std::optional<FramePair> render_pair(const FilmLook& look_a, const FilmLook& look_b) {
+    if (!world_) return std::nullopt;
+    std::unique_ptr<Renderer> ra, rb;
+    try {
+      ra = std::make_unique<Renderer>(*world_, look_a);
+      rb = std::make_unique<Renderer>(*world_, look_b);
+    } catch (const std::runtime_error&) {
+      return std::nullopt;
+    }
+    FramePair p{ra->render(7), rb->render(7), {}, {}, {}};
+    cv::cvtColor(p.a.color_bgr, p.grey_a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(p.b.color_bgr, p.grey_b, cv::COLOR_BGR2GRAY);
+    cv::absdiff(p.grey_a, p.grey_b, p.diff);
+    return p;
+  }
   static std::unique_ptr<World> world_;
 };
 std::unique_ptr<World> FilmLookOnAFrame::world_;
@@ -172,21 +193,11 @@ TEST_F(FilmLookOnAFrame, ARendererDrawsItsWorldsConfiguredLook) {
 }
 
 TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
-  if (!world_) GTEST_SKIP() << "no world";
-  FilmLook lines;
+  FilmLook lines = world_ ? world_->config().look : FilmLook{};
   lines.fold_line_dark = 0.5;
-  std::unique_ptr<Renderer> plain, folded;
-  try {
-    plain = std::make_unique<Renderer>(*world_);
-    folded = std::make_unique<Renderer>(*world_, lines);
-  } catch (const std::runtime_error&) {
-    GTEST_SKIP() << "no EGL";
-  }
-  const RenderedFrame a = plain->render(7), b = folded->render(7);
-  cv::Mat grey_a, grey_b, diff;
-  cv::cvtColor(a.color_bgr, grey_a, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(b.color_bgr, grey_b, cv::COLOR_BGR2GRAY);
-  cv::absdiff(grey_a, grey_b, diff);
+  const auto pair = render_pair(world_ ? world_->config().look : FilmLook{}, lines);
+  if (!pair) GTEST_SKIP() << "no EGL or world";
+  const auto& [a, b, grey_a, grey_b, diff] = *pair;
   // The lens blur spreads a line by a few pixels: off the film (dilated by 5 px) nothing changes.
   cv::Mat near_film;
   cv::dilate(a.seg == kSegFilm, near_film, cv::Mat(), {-1, -1}, 5);
@@ -198,24 +209,14 @@ TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
 }
 
 TEST_F(FilmLookOnAFrame, TautFilmOverTheBallLosesItsCrinkleAndNothingFarFromTheBallChanges) {
-  if (!world_) GTEST_SKIP() << "no world";
   FilmLook crinkled, taut;
   crinkled.crinkle_floor = taut.crinkle_floor = 0.5;  // crinkle on the flat bag to take away
   taut.ball_taut_m = 0.01;
-  std::unique_ptr<Renderer> ra, rb;
-  try {
-    ra = std::make_unique<Renderer>(*world_, crinkled);
-    rb = std::make_unique<Renderer>(*world_, taut);
-  } catch (const std::runtime_error&) {
-    GTEST_SKIP() << "no EGL";
-  }
-  const RenderedFrame a = ra->render(7), b = rb->render(7);
+  const auto pair = render_pair(crinkled, taut);
+  if (!pair) GTEST_SKIP() << "no EGL or world";
+  const auto& [a, b, grey_a, grey_b, diff] = *pair;
   const cv::Mat over_ball = (a.seg_scene == kSegBall) & (a.seg == kSegFilm);
   ASSERT_GT(cv::countNonZero(over_ball), 500) << "film over the ball at full size";
-  cv::Mat grey_a, grey_b, diff;
-  cv::cvtColor(a.color_bgr, grey_a, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(b.color_bgr, grey_b, cv::COLOR_BGR2GRAY);
-  cv::absdiff(grey_a, grey_b, diff);
   // Film within 1 cm of a 2 cm ball projects within about 30 px of its rim (20 px per cm here),
   // the lens blur adds a few: beyond 80 px the frames are the same.
   cv::Mat near_ball;
