@@ -110,7 +110,8 @@ set_tests_properties(Packaging.ConsumerBuildsAgainstTheInstalledTree PROPERTIES 
 # only), one test per script: `ctest -L scripts`.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  foreach(script_case SeedTable JoinDatasets CompareRecords ClusterProjection LookSearch)
+  foreach(script_case SeedTable JoinDatasets CompareRecords ClusterProjection LookSearch
+                      BallShading)
     add_test(NAME Scripts.${script_case}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_scripts.py ${script_case})
     set_tests_properties(Scripts.${script_case} PROPERTIES LABELS scripts TIMEOUT 120)

@@ -124,6 +124,10 @@ void FilmLook::validate() const {
     if (!(ball_bgr[c] >= 0 && ball_bgr[c] <= 1)) bad("ball_bgr");
   for (int c = 0; c < 3; ++c)
     if (!(white_level_bgr[c] > 0 && white_level_bgr[c] <= 1)) bad("white_level_bgr");
+  if (!(key_light_pos_m.allFinite() && key_light_pos_m.z() > 0 && key_light_pos_m.norm() < 10))
+    bad("key_light_pos_m");
+  if (!(key_light_dir.allFinite() && key_light_dir.norm() > 1e-6)) bad("key_light_dir");
+  if (!(key_light_shadow >= 0 && key_light_shadow <= 1)) bad("key_light_shadow");
 }
 
 namespace {
@@ -148,10 +152,14 @@ void set_look_field(Eigen::Vector3d& field, const std::string& name, const std::
   int ch = 0;
   Eigen::Vector3d c;
   while (std::getline(parts, part, '/')) {
-    if (ch == 3) throw InputError("look override '" + name + "': expected b/g/r");
+    if (ch == 3)
+      throw InputError("look override '" + name +
+                       "': expected a/b/c (b/g/r for a colour, x/y/z for a position or direction)");
     c[ch++] = look_number(name, part);
   }
-  if (ch != 3) throw InputError("look override '" + name + "': expected b/g/r");
+  if (ch != 3)
+    throw InputError("look override '" + name +
+                     "': expected a/b/c (b/g/r for a colour, x/y/z for a position or direction)");
   field = c;
 }
 

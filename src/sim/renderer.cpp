@@ -290,6 +290,16 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
   I.scn.flags[mjRND_SEGMENT] = 0;
   I.scn.flags[mjRND_IDCOLOR] = 0;
   mjv_updateScene(m, d, &I.opt, nullptr, &I.cam, mjCAT_ALL, &I.scn);
+  // The key light (the MJCF's only shadow-casting light) where the look puts it.
+  const Eigen::Vector3d key_dir = I.look.key_light_dir.normalized();
+  for (int k = 0; k < I.scn.nlight; ++k) {
+    mjvLight& L = I.scn.lights[k];
+    if (!L.castshadow || L.headlight) continue;
+    for (int c = 0; c < 3; ++c) {
+      L.pos[c] = static_cast<float>(I.look.key_light_pos_m[c]);
+      L.dir[c] = static_cast<float>(key_dir[c]);
+    }
+  }
   const int ball_geom = mj_name2id(m, mjOBJ_GEOM, "ball");
   for (int k = 0; k < I.scn.ngeom; ++k) {
     mjvGeom& g = I.scn.geoms[k];
@@ -492,7 +502,8 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
             Eigen::Vector3d ns = w0 * T.N[0] + w1 * T.N[1] + w2 * T.N[2];
             if (ns.dot(T.n) < 0) ns = -ns;
             ns = ns.norm() > 1e-6 && look.smooth_normals > 0 ? ns.normalized() : T.n;
-            // Film stretched over the ball is taut and carries no crinkle (FilmLook::ball_taut_m).
+            // Film stretched over the ball is taut: no crinkle, no fold lines
+            // (FilmLook::ball_taut_m).
             const double taut =
                 look.ball_taut_m > 0
                     ? std::clamp(1 - ((pw - p_W_ball).norm() - ball_radius_m) / look.ball_taut_m,
@@ -532,7 +543,19 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
                 look.rim_width_m > 0 ? std::clamp(rim / look.rim_width_m, 0.0, 1.0) : 1.0;
             const double hz =
                 zip * std::max(haze, look.zip_haze) + (1 - zip) * haze * (0.35 + 0.65 * clear);
-            const Eigen::Vector3d tc = zip * zip_tint + (1 - zip) * tint;
+            // The key light's share of the scattered light, lost where the ball shades the film.
+            double shade = 1;
+            if (look.key_light_shadow > 0) {
+              const Eigen::Vector3d to_light = (look.key_light_pos_m - pw).normalized();
+              const Eigen::Vector3d c = p_W_ball - pw;
+              const double along = c.dot(to_light);
+              if (along > 0) {
+                const double miss = (c - along * to_light).norm() / ball_radius_m;
+                const double x = std::clamp((1.25 - miss) / 0.5, 0.0, 1.0);
+                shade = 1 - look.key_light_shadow * x * x * (3 - 2 * x);
+              }
+            }
+            const Eigen::Vector3d tc = shade * (zip * zip_tint + (1 - zip) * tint);
             double line = 0;  // the fold lines along the triangle's edges
             if (look.fold_line_dark > 0) {
               const double w[3] = {w0, w1, w2};
@@ -540,6 +563,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
                 const double d = w[k] * T.height_m[k] / look.fold_line_width_m;
                 line = std::max(line, T.fold[k] * std::exp(-0.5 * d * d));
               }
+              line *= 1 - taut;  // film taut over the ball has no folds
             }
             const double fold = (1 - look.fold_line_dark * line) *
                                 (1 - look.fold_shade * std::max(0.0, bend - look.crinkle_floor) /

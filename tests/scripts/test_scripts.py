@@ -601,6 +601,48 @@ class LookSearch(unittest.TestCase):
                          "ball_taut_m=0.01,zip_haze=0.5")
 
 
+class BallShading(unittest.TestCase):
+    """scripts/ball_shading.py: how it reads the ball's shading and the shadow around it."""
+
+    @staticmethod
+    def frame(ball_top, ball_bottom, below=(90, 140, 60)):
+        """64x36 BGR rows: the green mat, an orange disk of radius 4 at (32, 18) whose upper half is
+        ball_top and lower half ball_bottom (BGR), and the mat below it (rows > 22) as `below`."""
+        rows = []
+        for y in range(36):
+            row = []
+            for x in range(64):
+                if (x - 32) ** 2 + (y - 18) ** 2 <= 16:
+                    row.append(ball_top if y < 18 else ball_bottom)
+                else:
+                    row.append(below if y > 22 else (90, 140, 60))
+            rows.append(row)
+        return rows
+
+    def test_a_ball_lit_from_above_with_a_shadow_below_reads_positive_both_ways(self):
+        m = load_script("ball_shading.py")
+        self.assertTrue(m.is_ball(40, 90, 230))  # the orange ball
+        self.assertFalse(m.is_ball(90, 140, 60))  # the mat
+        lit = self.frame((60, 130, 250), (30, 60, 150), below=(40, 70, 30))
+        pixels, sd, top_less_bottom, ring = m.ball_shading(lit)
+        self.assertGreater(pixels, 40)
+        self.assertGreater(sd, 10)
+        self.assertGreater(top_less_bottom, 30)
+        self.assertGreater(ring, 10)
+        # Lit from below, no shadow: the signs turn.
+        _, _, flipped, ring_flat = m.ball_shading(self.frame((30, 60, 150), (60, 130, 250)))
+        self.assertLess(flipped, -30)
+        self.assertAlmostEqual(ring_flat, 0.0)
+
+    def test_a_frame_without_the_ball_is_skipped(self):
+        m = load_script("ball_shading.py")
+        mat = [[(90, 140, 60)] * 64 for _ in range(36)]
+        self.assertIsNone(m.ball_shading(mat))
+        n, means = m.summary([mat, self.frame((60, 130, 250), (30, 60, 150))])
+        self.assertEqual(n, 1)
+        self.assertEqual(len(means), 4)
+
+
 class ClusterProjection(TempDirCase):
     """scripts/cluster_projection.py: throughput from records and the array job's makespan model."""
 

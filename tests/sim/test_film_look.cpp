@@ -81,6 +81,12 @@ TEST(FilmLookFile, TheRepositorysLookFilesAreValidAndDifferFromTheDefaults) {
   EXPECT_GT(strong.crease_amplitude, FilmLook{}.crease_amplitude);
   const FilmLook lines = film_look_from_file(FilmLook{}, dir + "look_fold_lines.txt");
   EXPECT_GT(lines.fold_line_dark, FilmLook{}.fold_line_dark);
+  const FilmLook lit = film_look_from_file(FilmLook{}, dir + "look_lit_ball.txt");
+  EXPECT_GT(lit.key_light_shadow, FilmLook{}.key_light_shadow);
+  EXPECT_GT(lit.key_light_pos_m.y(), 0.5) << "the key light on the table's far side";
+  const FilmLook both = film_look_from_file(FilmLook{}, dir + "look_fold_lines_lit_ball.txt");
+  EXPECT_EQ(both.fold_line_dark, lines.fold_line_dark);
+  EXPECT_EQ(both.key_light_pos_m, lit.key_light_pos_m);
 }
 
 // One flat bag (seed 1), rendered with two looks at the same noise seed, at the data set's size.
@@ -209,27 +215,69 @@ TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
 }
 
 TEST_F(FilmLookOnAFrame, TautFilmOverTheBallLosesItsCrinkleAndNothingFarFromTheBallChanges) {
-  FilmLook crinkled, taut;
-  crinkled.crinkle_floor = taut.crinkle_floor = 0.5;  // crinkle on the flat bag to take away
-  taut.ball_taut_m = 0.01;
-  const auto pair = render_pair(crinkled, taut);
-  if (!pair) GTEST_SKIP() << "no EGL or world";
+  FilmLook crinkled, taut, smooth;
+  crinkled.crinkle_floor = 1;  // full crinkle on the flat bag to take away
+  taut = smooth = crinkled;
+  taut.ball_taut_m = 0.03;
+  smooth.crinkle_gain_m = 0;  // film without crinkle: neither its normals nor its haze vary
+  smooth.haze_crinkle = 0;
+  const auto pair = render_pair(crinkled, taut), crinkle = render_pair(crinkled, smooth),
+             left = render_pair(taut, smooth);
+  if (!pair || !crinkle || !left) GTEST_SKIP() << "no EGL or world";
   const auto& [a, b, grey_a, grey_b, diff] = *pair;
   const cv::Mat over_ball = (a.seg_scene == kSegBall) & (a.seg == kSegFilm);
   ASSERT_GT(cv::countNonZero(over_ball), 500) << "film over the ball at full size";
-  // Film within 1 cm of a 2 cm ball projects within about 30 px of its rim (20 px per cm here),
-  // the lens blur adds a few: beyond 80 px the frames are the same.
+  // Film within 3 cm of a 2 cm ball projects within about 70 px of its rim (20 px per cm here),
+  // the lens blur adds a few: beyond 150 px the frames are the same.
   cv::Mat near_ball;
-  cv::dilate(a.seg_scene == kSegBall, near_ball, cv::Mat(), {-1, -1}, 80);
+  cv::dilate(a.seg_scene == kSegBall, near_ball, cv::Mat(), {-1, -1}, 150);
   EXPECT_EQ(cv::countNonZero(diff & ~near_ball), 0);
-  cv::Mat ga, gb;
-  grey_a.convertTo(ga, CV_32F);
-  grey_b.convertTo(gb, CV_32F);
-  const double lap_crinkled = texture_sums(ga, over_ball).mean_abs_laplacian();
-  const double lap_taut = texture_sums(gb, over_ball).mean_abs_laplacian();
-  // The same camera noise in both frames: what falls is the crinkle's share (the ball's own shading
-  // and rim stay).
-  EXPECT_LT(lap_taut, 0.95 * lap_crinkled) << "crinkled " << lap_crinkled << ", taut " << lap_taut;
+  // Over the ball, the taut frame is nearer the one without crinkle than the crinkled frame is
+  // (the film's distance from the ball sets how near; the camera noise is the same in all three).
+  const double crinkle_there = cv::mean(crinkle->diff, over_ball)[0];
+  const double left_there = cv::mean(left->diff, over_ball)[0];
+  EXPECT_GT(crinkle_there, 1.0) << "the crinkle shows over the ball";
+  EXPECT_LT(left_there, 0.6 * crinkle_there)
+      << "crinkled " << crinkle_there << ", taut " << left_there;
+}
+
+TEST_F(FilmLookOnAFrame, TheKeyLightFromTheFarSideLightsTheBallsTopAndItsShadowFallsOnTheFilm) {
+  // The MJCF's key light, set through the look, gives the MJCF's frame.
+  FilmLook mjcf;
+  mjcf.key_light_pos_m = {0.8, -0.2, 1.6};
+  mjcf.key_light_dir = {-0.2, 0.2, -1.0};
+  const auto same = render_pair(FilmLook{}, mjcf);
+  if (!same) GTEST_SKIP() << "no EGL or world";
+  EXPECT_EQ(cv::countNonZero(same->diff), 0);
+  // From the far side (+y, the image's top) and above, aimed at the bag, with the ball's shadow.
+  FilmLook far = mjcf;
+  far.key_light_pos_m = {0.55, 0.8, 1.6};
+  far.key_light_dir = Eigen::Vector3d(0.55, 0.086, -0.028) - far.key_light_pos_m;
+  FilmLook shadowed = far;
+  shadowed.key_light_shadow = 0.6;
+  const auto lit = render_pair(mjcf, far), shade = render_pair(far, shadowed);
+  ASSERT_TRUE(lit && shade);
+  // The ball's grey levels in its upper half less those in its lower half, as the camera sees it.
+  const auto top_less_bottom = [](const RenderedFrame& f, const cv::Mat& grey) {
+    const cv::Mat ball = f.seg_scene == kSegBall;
+    const cv::Rect box = cv::boundingRect(ball);
+    cv::Mat upper = cv::Mat::zeros(ball.size(), CV_8U), lower = upper.clone();
+    upper(cv::Rect(box.x, box.y, box.width, box.height / 2)).setTo(255);
+    lower(cv::Rect(box.x, box.y + box.height / 2, box.width, box.height - box.height / 2))
+        .setTo(255);
+    return cv::mean(grey, ball & upper)[0] - cv::mean(grey, ball & lower)[0];
+  };
+  EXPECT_GT(top_less_bottom(lit->b, lit->grey_b), top_less_bottom(lit->a, lit->grey_a) + 3.0);
+  // The shadow only darkens, and only the film.
+  cv::Mat darker;
+  cv::subtract(shade->grey_a, shade->grey_b, darker);
+  cv::Mat brighter;
+  cv::subtract(shade->grey_b, shade->grey_a, brighter);
+  cv::Mat near_film;
+  cv::dilate(shade->a.seg == kSegFilm, near_film, cv::Mat(), {-1, -1}, 5);  // the lens blur
+  EXPECT_EQ(cv::countNonZero((shade->diff > 1) & ~near_film), 0);
+  EXPECT_EQ(cv::countNonZero(brighter > 1), 0);
+  EXPECT_GT(cv::countNonZero(darker > 10), 200) << "a shadow on the film";
 }
 
 TEST(FilmGridTriangles, SplitEachSquareAlongOneDiagonalSquareBySquareInRowOrder) {

@@ -87,6 +87,16 @@ struct FilmLook {
   /// side, as the real ball under the film is.
   double ball_emission = 0.3;
   double ball_specular = 0.1;
+  /// The key light (the one that casts shadows) in the rendered scene: its position in the world
+  /// frame [m] and the direction it points (x/y/z in the world frame, any length > 0) [-]. The
+  /// defaults are the MJCF's (set here, so that they change neither the model nor the settled-state
+  /// cache keys).
+  Eigen::Vector3d key_light_pos_m{0.8, -0.2, 1.6};
+  Eigen::Vector3d key_light_dir{-0.2, 0.2, -1.0};
+  /// The ball's shadow on the film: where the ball stands between a point of the film and the key
+  /// light (a soft edge from 0.75 to 1.25 ball radii off the ray), the light the film scatters (its
+  /// haze) loses this share, the key light's part of it (0: no shadow on the film) [-].
+  double key_light_shadow = 0.0;
   int long_creases = 80;                ///< sharp straight creases 4-12 cm long, per layer
   int medium_creases = 120;             ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
@@ -113,7 +123,7 @@ struct FilmLook {
   double fold_line_width_m = 0.003;  ///< [m]
   double fold_line_full_rad = 0.8;   ///< [rad]
   /// Film stretched over the ball is taut: at each point of the film within this distance of the
-  /// ball's surface the crinkle share falls linearly, to 0 on the surface [m].
+  /// ball's surface the crinkle share and the fold lines fall linearly, to 0 on the surface [m].
   double ball_taut_m = 0.0;
   /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
   double shininess_min = 30;
@@ -127,8 +137,9 @@ struct FilmLook {
   void validate() const;
 };
 
-/// `look` with fields set from "name=value,name=value" (a colour as "b/g/r"; the names are
-/// FilmLook's fields), for trying looks from the command line (`clearbag lab realism --look`).
+/// `look` with fields set from "name=value,name=value" (a colour as "b/g/r", a position or a
+/// direction as "x/y/z"; the names are FilmLook's fields), for trying looks from the command line
+/// (`clearbag lab realism --look`).
 /// Throws InputError naming an unknown field or a malformed value, ConfigError (validate()) for
 /// one out of range.
 FilmLook with_look_overrides(FilmLook look, const std::string& spec);
@@ -178,8 +189,9 @@ std::map<std::pair<int, int>, double> film_fold_edges(
   X(zip_edge_m) X(crinkle_gain_m) X(crinkle_scale) X(reflection) X(specular) X(mat_red_sd) \
   X(mat_sheen) X(mat_shading) X(mat_shading_wavelength_m) X(rim_width_m) X(noise_sigma) \
   X(noise_chroma_sigma) X(noise_chroma_yuv) X(white_level_bgr) X(ball_bgr) X(ball_emission) \
-  X(ball_specular) X(long_creases) X(medium_creases) X(crease_half_width_m) X(crease_amplitude) \
-  X(haze_variation) X(haze_wavelength_m) X(crinkle_floor) X(bend_full_rad) X(fold_shade) \
+  X(ball_specular) X(key_light_pos_m) X(key_light_dir) X(key_light_shadow) X(long_creases) \
+  X(medium_creases) X(crease_half_width_m) X(crease_amplitude) X(haze_variation) \
+  X(haze_wavelength_m) X(crinkle_floor) X(bend_full_rad) X(fold_shade) \
   X(fold_line_dark) X(fold_line_width_m) X(fold_line_full_rad) X(ball_taut_m) X(shininess_min) \
   X(shininess_max) X(blur_sigma_px) X(smooth_normals)
 // clang-format on

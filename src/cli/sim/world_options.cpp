@@ -115,7 +115,7 @@ void apply_world_options(const WorldOptions& o, sim::SimConfig& cfg) {
 void add_look_options(CLI::App* cmd, LookOptions& o) {
   cmd->add_option("--look", o.look,
                   "Change the film look for this run: name=value[,name=value] (the config's "
-                  "sim.look fields; colours b/g/r)");
+                  "sim.look fields; colours b/g/r, positions and directions x/y/z)");
   cmd->add_option("--look-file", o.look_file,
                   "Read the film look from this file (one 'name = value' per line) over the "
                   "config's sim.look; --look applies over it");
