@@ -2,24 +2,25 @@
 """How the ball is lit, in 64x36 data frames: real sessions against simulated frames.
 
 Usage (from the repository root):
-  scripts/ball_shading.py --real ../shared/data/real_bags          # one line per real session
-  scripts/ball_shading.py --sim DIR                                 # DIR: `lab realism --sim-frames`
+  scripts/ball_shading.py ../shared/data/real_bags    # one line per real session
+  scripts/ball_shading.py DIR                         # DIR: `clearbag lab realism --sim-frames DIR`
 
-Per frame, the ball's pixels by the realism report's colour rule (H < 22 or > 172, S > 90, V > 90 in
-OpenCV's HSV) within 1.2 radii of their centroid (a frame with fewer than 8 is skipped); printed are
-the means over the frames of: the ball's pixels, its grey level's standard deviation, its upper
-half's grey level less its lower half's (the image's top is the table's far side), and the same for
-the film and mat in the ring 1.4-2.6 radii around it, above the centre less below (a shadow below
-the ball makes it positive). Grey is BT.601 luma, as cv2.cvtColor's BGR2GRAY. Standard library
-only: real frames are read from the .npy files, simulated ones from PNG through `convert ppm:-`.
+Every folder is read as the recordings' format (rgb_frames_K.npy, (N, 36, 64, 3) uint8 BGR): `lab
+realism --sim-frames` writes its simulated 64x36 frames there as session 0. Per frame, the ball's
+pixels by the realism report's colour rule (H < 22 or > 172, S > 90, V > 90 in OpenCV's HSV) within
+1.2 radii of their centroid (a frame with fewer than 8 is skipped); printed per session are the
+means over its frames of: the ball's pixels, its grey level's standard deviation, its upper half's
+grey level less its lower half's (the image's top is the table's far side), and the same for the
+film and mat in the ring 1.4-2.6 radii around it, above the centre less below (a shadow below the
+ball makes it positive). Grey is BT.601 luma, as cv2.cvtColor's BGR2GRAY. Standard library only.
 """
 import argparse
+import ast
 import glob
 import math
 import os
 import re
 import struct
-import subprocess
 import sys
 
 
@@ -88,40 +89,19 @@ def summary(frames):
 
 
 def npy_frames(path):
-    """The (N, 36, 64, 3) uint8 frames of a real session's rgb_frames_K.npy (BGR)."""
+    """The (N, H, W, 3) uint8 frames of an rgb_frames_K.npy (BGR), as rows of BGR tuples."""
     data = open(path, "rb").read()
     if data[:6] != b"\x93NUMPY":
         raise SystemExit(f"ball_shading: {path} is not a .npy file")
     n_header = struct.unpack("<H", data[8:10])[0]
-    header = data[10:10 + n_header].decode("latin1")
-    shape = tuple(int(v) for v in re.search(r"'shape': \(([^)]*)\)", header).group(1).split(",")
-                  if v.strip())
-    if "|u1" not in header or len(shape) != 4 or shape[3] != 3:
-        raise SystemExit(f"ball_shading: {path}: expected uint8 frames (N, H, W, 3)")
+    header = ast.literal_eval(data[10:10 + n_header].decode("latin1"))
+    shape = header["shape"]
+    if header["descr"] != "|u1" or header["fortran_order"] or len(shape) != 4 or shape[3] != 3:
+        raise SystemExit(f"ball_shading: {path}: expected uint8 frames (N, H, W, 3) in C order")
     raw = data[10 + n_header:]
     n, h, w, _ = shape
     return [[[tuple(raw[((k * h + y) * w + x) * 3:((k * h + y) * w + x) * 3 + 3]) for x in range(w)]
              for y in range(h)] for k in range(n)]
-
-
-def png_frame(path):
-    """A PNG as rows of BGR tuples, through `convert PNG ppm:-` (binary P6, 8-bit)."""
-    ppm = subprocess.run(["convert", path, "ppm:-"], capture_output=True, check=True).stdout
-    fields, i = [], 0
-    while len(fields) < 4:
-        while ppm[i:i + 1].isspace():
-            i += 1
-        if ppm[i:i + 1] == b"#":
-            i = ppm.index(b"\n", i)
-            continue
-        j = i
-        while not ppm[j:j + 1].isspace():
-            j += 1
-        fields.append(ppm[i:j])
-        i = j
-    w, h = int(fields[1]), int(fields[2])
-    px = ppm[i + 1:i + 1 + 3 * w * h]
-    return [[tuple(px[(y * w + x) * 3:(y * w + x) * 3 + 3][::-1]) for x in range(w)] for y in range(h)]
 
 
 def line(name, n, means):
@@ -132,25 +112,16 @@ def line(name, n, means):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--real", help="folder of real sessions (rgb_frames_K.npy)")
-    ap.add_argument("--sim", help="folder of simulated data frames (*_64x36.png)")
-    a = ap.parse_args()
-    if not a.real and not a.sim:
-        ap.error("give --real, --sim or both")
-    if a.real:
-        paths = sorted(glob.glob(os.path.join(a.real, "rgb_frames_*.npy")),
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument("folders", nargs="+", help="folders of rgb_frames_K.npy")
+    for folder in ap.parse_args().folders:
+        paths = sorted(glob.glob(os.path.join(folder, "rgb_frames_*.npy")),
                        key=lambda p: int(re.search(r"(\d+)\.npy$", p).group(1)))
         if not paths:
-            raise SystemExit(f"ball_shading: no rgb_frames_K.npy in {a.real}")
+            raise SystemExit(f"ball_shading: no rgb_frames_K.npy in {folder}")
         for p in paths:
             session = re.search(r"(\d+)\.npy$", p).group(1)
-            print(line(f"real session {session}", *summary(npy_frames(p))))
-    if a.sim:
-        paths = sorted(glob.glob(os.path.join(a.sim, "*_64x36.png")))
-        if not paths:
-            raise SystemExit(f"ball_shading: no *_64x36.png in {a.sim}")
-        print(line(f"sim {a.sim}", *summary(png_frame(p) for p in paths)))
+            print(line(f"{folder} session {session}", *summary(npy_frames(p))))
 
 
 if __name__ == "__main__":

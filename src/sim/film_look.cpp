@@ -148,18 +148,13 @@ void set_look_field(int& field, const std::string& name, const std::string& text
 }
 void set_look_field(Eigen::Vector3d& field, const std::string& name, const std::string& text) {
   std::stringstream parts(text);
-  std::string part;
-  int ch = 0;
-  Eigen::Vector3d c;
-  while (std::getline(parts, part, '/')) {
-    if (ch == 3)
-      throw InputError("look override '" + name +
-                       "': expected a/b/c (b/g/r for a colour, x/y/z for a position or direction)");
-    c[ch++] = look_number(name, part);
-  }
-  if (ch != 3)
+  std::vector<std::string> items;
+  for (std::string part; std::getline(parts, part, '/');) items.push_back(part);
+  if (items.size() != 3)
     throw InputError("look override '" + name +
                      "': expected a/b/c (b/g/r for a colour, x/y/z for a position or direction)");
+  Eigen::Vector3d c;
+  for (int ch = 0; ch < 3; ++ch) c[ch] = look_number(name, items[ch]);
   field = c;
 }
 

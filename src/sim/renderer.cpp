@@ -130,6 +130,14 @@ struct FilmBend {
   std::vector<double> amount[2];
   std::map<std::pair<int, int>, double> fold_edges;  // both layers' (film_fold_edges), if on
 };
+// The film particles of a grid triangle (film_grid_triangles' node indices) of one layer.
+std::array<int, 3> layer_particles(const BagLayout& bag, const std::array<int, 3>& g,
+                                   FilmLayer layer) {
+  std::array<int, 3> t;
+  for (int k = 0; k < 3; ++k) t[k] = bag.index(g[k] % bag.nodes_x, g[k] / bag.nodes_x, layer);
+  return t;
+}
+
 FilmBend film_bend_of(const World& world, const FilmLook& look) {
   const auto& bag = world.bag_layout();
   const std::vector<Eigen::Vector3d> P = world.film_positions_W();
@@ -149,11 +157,8 @@ FilmBend film_bend_of(const World& world, const FilmLook& look) {
     // particles are both layers').
     std::vector<std::array<int, 3>> triangles;
     for (FilmLayer layer : {FilmLayer::kBottom, FilmLayer::kTop})
-      for (const auto& g : film_grid_triangles(bag.nodes_x, bag.nodes_y)) {
-        std::array<int, 3> t;
-        for (int k = 0; k < 3; ++k) t[k] = bag.index(g[k] % bag.nodes_x, g[k] / bag.nodes_x, layer);
-        triangles.push_back(t);
-      }
+      for (const auto& g : film_grid_triangles(bag.nodes_x, bag.nodes_y))
+        triangles.push_back(layer_particles(bag, g, layer));
     b.fold_edges = film_fold_edges(P, triangles, look);
   }
   return b;
@@ -416,8 +421,7 @@ RenderedFrame Renderer::render(std::uint64_t noise_seed) {
     const int li = layer == FilmLayer::kTop ? 1 : 0;
     // g: the node's index in the layer's grid (its bend field's), t: the film particle's.
     for (const auto& g : grid_triangles) {
-      int t[3];
-      for (int k = 0; k < 3; ++k) t[k] = bag.index(g[k] % bag.nodes_x, g[k] / bag.nodes_x, layer);
+      const std::array<int, 3> t = layer_particles(bag, g, layer);
       Tri T;
       bool ok = true;
       for (int k = 0; k < 3; ++k) {

@@ -73,6 +73,17 @@ SimFrames render_states(const ROpts& r, const sim::SimConfig& world_config) {
     std::cerr << "\rrealism: rendered " << i + 1 << "/" << r.n << std::flush;
   }
   std::cerr << "\n";
+  if (!r.sim_frames.empty() && !out.c64.empty()) {
+    // The 64x36 frames also as session 0 in the recordings' format, for what reads those.
+    Session s;
+    for (std::size_t k = 0; k < out.c64.size(); ++k) {
+      RgbdFrame f;
+      f.color_bgr = out.c64[k];
+      out.d64[k].convertTo(f.depth_m, CV_32F, 1e-3);
+      s.frames.push_back(std::move(f));
+    }
+    write_session(r.sim_frames, s);
+  }
   return out;
 }
 
@@ -215,7 +226,8 @@ void add_sim_realism_command(CLI::App& lab) {
   rc->add_option("--sim-montage", r->sim_montage_path,
                  "Write the simulated frames alone (no real frame: safe to commit)");
   rc->add_option("--sim-frames", r->sim_frames,
-                 "Write each simulated data frame (64x36 and 256x144 PNG) into this folder");
+                 "Write each simulated data frame (64x36 and 256x144 PNG) into this folder, and "
+                 "the 64x36 ones as session 0 in the recordings' npy format");
   rc->add_flag("--json", r->json, "Print JSON");
   add_config_option(rc, r->config);
   add_look_options(rc, r->look);
