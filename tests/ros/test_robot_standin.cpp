@@ -64,13 +64,20 @@ TEST(SawyerStandIn, AnUncalibratedGripperIsCalibratedBeforeTheFirstGraspEvenWhen
   const auto first_position = std::find(signals.begin(), signals.end(), "position_m");
   EXPECT_NE(first_position, signals.end()) << seen;
   EXPECT_EQ(std::find(first_position, signals.end(), "calibrate"), signals.end()) << seen;
-  const auto calibrates = std::count(signals.begin(), signals.end(), "calibrate");
-  EXPECT_GE(calibrates, 2) << seen;
-  EXPECT_LE(calibrates, 3) << seen;
   EXPECT_NE(std::find(signals.begin(), signals.end(), "holding_force_n"), signals.end()) << seen;
   EXPECT_EQ(control.stop(), 0) << control.log_tail();
   EXPECT_EQ(vision.stop(), 0);
   EXPECT_EQ(sim.stop(), 0);
+  // How many the node sent, from its own log once it has exited: the watcher here, like the
+  // stand-in, may connect after the node's first calibrate (the node sends once the gripper topic
+  // has any subscriber).
+  const std::string control_log = control.log_tail(std::size_t(1) << 24);
+  std::ptrdiff_t calibrates = 0;
+  for (std::size_t at = 0;
+       (at = control_log.find("is_calibrated false: calibrating", at)) != std::string::npos; ++at)
+    ++calibrates;
+  EXPECT_GE(calibrates, 2) << seen << "\n" << control_log;
+  EXPECT_LE(calibrates, 3) << seen;
   // The stand-in counts position commands that came before its calibration finished.
   EXPECT_NE(sim.log_tail().find("0 position commands before calibration"), std::string::npos)
       << sim.log_tail();
