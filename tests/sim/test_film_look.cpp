@@ -72,19 +72,33 @@ TEST(FilmLookFile, NamesTheFileLineAndFieldOfBadInput) {
   EXPECT_NE(missing.find("no_such_look.txt"), std::string::npos) << missing;
 }
 
-TEST(FilmLookFile, TheRepositorysLookFilesAreValidAndDifferFromTheDefaults) {
+TEST(FilmLookFile, TheRepositorysLookFilesAreValidAndGiveTheLooksTheyAreNamedFor) {
   const std::string dir = std::string(CLEARBAG_SOURCE_DIR) + "/results/realism/";
-  const FilmLook before = film_look_from_file(FilmLook{}, dir + "look_before.txt");
+  const auto load = [&](const std::string& name) {
+    return film_look_from_file(FilmLook{}, dir + name);
+  };
+  // The measured alternatives, each stated in full over the defaults.
+  const FilmLook mjcf = load("look_mjcf_light.txt");
+  EXPECT_EQ(mjcf.fold_line_dark, 0.0);
+  EXPECT_EQ(mjcf.key_light_shadow, 0.0);
+  EXPECT_EQ(mjcf.key_light_pos_m, Eigen::Vector3d(0.8, -0.2, 1.6)) << "the MJCF's light";
+  const FilmLook before = load("look_before.txt");
   EXPECT_DOUBLE_EQ(before.zip_edge_m, 0.0);
   EXPECT_NE(before.bend_full_rad, FilmLook{}.bend_full_rad);
-  const FilmLook strong = film_look_from_file(FilmLook{}, dir + "look_strong_creases.txt");
-  EXPECT_GT(strong.crease_amplitude, FilmLook{}.crease_amplitude);
-  const FilmLook lines = film_look_from_file(FilmLook{}, dir + "look_fold_lines.txt");
-  EXPECT_GT(lines.fold_line_dark, FilmLook{}.fold_line_dark);
-  const FilmLook lit = film_look_from_file(FilmLook{}, dir + "look_lit_ball.txt");
-  EXPECT_GT(lit.key_light_shadow, FilmLook{}.key_light_shadow);
+  EXPECT_EQ(before.key_light_pos_m, mjcf.key_light_pos_m);
+  const FilmLook strong = load("look_strong_creases.txt");
+  EXPECT_GT(strong.crease_amplitude, mjcf.crease_amplitude);
+  EXPECT_EQ(strong.fold_line_dark, 0.0);
+  const FilmLook lines = load("look_fold_lines.txt");
+  EXPECT_GT(lines.fold_line_dark, 0.0);
+  EXPECT_EQ(lines.key_light_pos_m, mjcf.key_light_pos_m) << "fold lines alone";
+  const FilmLook lit = load("look_lit_ball.txt");
+  EXPECT_GT(lit.key_light_shadow, 0.0);
   EXPECT_GT(lit.key_light_pos_m.y(), 0.5) << "the key light on the table's far side";
-  const FilmLook both = film_look_from_file(FilmLook{}, dir + "look_fold_lines_lit_ball.txt");
+  EXPECT_EQ(lit.fold_line_dark, 0.0) << "the lit ball alone";
+  // The default look is the fold lines with the lit ball: its file changes nothing.
+  const FilmLook both = load("look_fold_lines_lit_ball.txt");
+  EXPECT_EQ(json_detail::write(both), json_detail::write(FilmLook{}));
   EXPECT_EQ(both.fold_line_dark, lines.fold_line_dark);
   EXPECT_EQ(both.key_light_pos_m, lit.key_light_pos_m);
 }
@@ -199,9 +213,12 @@ TEST_F(FilmLookOnAFrame, ARendererDrawsItsWorldsConfiguredLook) {
 }
 
 TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
-  FilmLook lines = world_ ? world_->config().look : FilmLook{};
+  FilmLook none = world_ ? world_->config().look : FilmLook{};
+  none.fold_line_dark = 0;
+  none.fold_line_width_m = 0.003;  // narrow lines, a few pixels wide at full size
+  FilmLook lines = none;
   lines.fold_line_dark = 0.5;
-  const auto pair = render_pair(world_ ? world_->config().look : FilmLook{}, lines);
+  const auto pair = render_pair(none, lines);
   if (!pair) GTEST_SKIP() << "no EGL or world";
   const auto& [a, b, grey_a, grey_b, diff] = *pair;
   // The lens blur spreads a line by a few pixels: off the film (dilated by 5 px) nothing changes.
@@ -217,6 +234,8 @@ TEST_F(FilmLookOnAFrame, FoldLinesDarkenTheFilmInLinesAndNothingOffIt) {
 TEST_F(FilmLookOnAFrame, TautFilmOverTheBallLosesItsCrinkleAndNothingFarFromTheBallChanges) {
   FilmLook crinkled, taut, smooth;
   crinkled.crinkle_floor = 1;  // full crinkle on the flat bag to take away
+  crinkled.ball_taut_m = 0;
+  crinkled.fold_line_dark = 0;
   taut = smooth = crinkled;
   taut.ball_taut_m = 0.03;
   smooth.crinkle_gain_m = 0;  // film without crinkle: neither its normals nor its haze vary
@@ -242,12 +261,23 @@ TEST_F(FilmLookOnAFrame, TautFilmOverTheBallLosesItsCrinkleAndNothingFarFromTheB
 }
 
 TEST_F(FilmLookOnAFrame, TheKeyLightFromTheFarSideLightsTheBallsTopAndItsShadowFallsOnTheFilm) {
-  // The MJCF's key light, set through the look, gives the MJCF's frame.
+  // The MJCF's key light is the model's one shadow-casting light, the light the renderer moves.
+  if (!world_) GTEST_SKIP() << "no world";
   FilmLook mjcf;
   mjcf.key_light_pos_m = {0.8, -0.2, 1.6};
   mjcf.key_light_dir = {-0.2, 0.2, -1.0};
-  const auto same = render_pair(FilmLook{}, mjcf);
-  if (!same) GTEST_SKIP() << "no EGL or world";
+  mjcf.key_light_shadow = 0;
+  const mjModel* m = world_->model();
+  int key = -1;
+  for (int k = 0; k < m->nlight; ++k)
+    if (m->light_castshadow[k]) key = key < 0 ? k : -2;
+  ASSERT_GE(key, 0) << "one shadow-casting light in the model";
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(m->light_pos[3 * key + c], mjcf.key_light_pos_m[c], 1e-9);
+    EXPECT_NEAR(m->light_dir[3 * key + c], mjcf.key_light_dir.normalized()[c], 1e-6);
+  }
+  const auto same = render_pair(mjcf, mjcf);
+  if (!same) GTEST_SKIP() << "no EGL";
   EXPECT_EQ(cv::countNonZero(same->diff), 0);
   // From the far side (+y, the image's top) and above, aimed at the bag, with the ball's shadow.
   FilmLook far = mjcf;

@@ -64,7 +64,7 @@ struct FilmLook {
   double noise_sigma = 0.013;
   /// ... plus chroma noise of this sigma in Cb and Cr (BT.601: it leaves the grey level unchanged;
   /// one value per pixel pair along a row, as in the YUYV colour stream) [-].
-  double noise_chroma_sigma = 0.02;
+  double noise_chroma_sigma = 0.015;
   /// 1: the chroma noise in Cb/Cr as above; 0: independent per BGR channel instead [-].
   double noise_chroma_yuv = 1;
   /// The colour sensor's clipping level per channel, after white balance (BGR, in (0, 1]): a
@@ -85,22 +85,25 @@ struct FilmLook {
   /// The ball's emission and specular coefficients in the rendered scene (MuJoCo's material terms;
   /// the MJCF's are 0.4 and 0.3) [-]: less emission shades the ball more from its lit to its dark
   /// side, as the real ball under the film is.
-  double ball_emission = 0.3;
+  double ball_emission = 0.2;
   double ball_specular = 0.1;
   /// The key light (the one that casts shadows) in the rendered scene: its position in the world
-  /// frame [m] and the direction it points (x/y/z in the world frame, any length > 0) [-]. The
-  /// defaults are the MJCF's (set here, so that they change neither the model nor the settled-state
-  /// cache keys).
-  Eigen::Vector3d key_light_pos_m{0.8, -0.2, 1.6};
-  Eigen::Vector3d key_light_dir{-0.2, 0.2, -1.0};
+  /// frame [m] and the direction it points (x/y/z in the world frame, any length > 0) [-]. It
+  /// stands on the far side of the table from the camera: in every recording the ball's upper half
+  /// is 38-48 grey levels brighter than its lower half, and the film just below the ball darker
+  /// than just above it (`scripts/ball_shading.py`); the MJCF's light (0.8/-0.2/1.6, pointing
+  /// -0.2/0.2/-1), on the camera's side, gives 16 and the reverse. Set here, so that it changes
+  /// neither the model nor the settled-state cache keys.
+  Eigen::Vector3d key_light_pos_m{0.55, 0.8, 1.6};
+  Eigen::Vector3d key_light_dir{0.0, -0.714, -1.628};
   /// The ball's shadow on the film: where the ball stands between a point of the film and the key
   /// light (a soft edge from 0.75 to 1.25 ball radii off the ray), the light the film scatters (its
   /// haze) loses this share, the key light's part of it (0: no shadow on the film) [-].
-  double key_light_shadow = 0.0;
+  double key_light_shadow = 0.6;
   int long_creases = 80;                ///< sharp straight creases 4-12 cm long, per layer
   int medium_creases = 120;             ///< ... and 1.5-4 cm long
   double crease_half_width_m = 0.0025;  ///< half-width of a crease's ridge [m]
-  double crease_amplitude = 1.0;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
+  double crease_amplitude = 0.6;  ///< crease height in crinkle units (the noise spans [-1, 1]) [-]
   /// The haze varies smoothly over the bag by this share of itself, flat film included (smooth
   /// value noise in the bag's coordinates: the film thicker or thinner, more or less milky) [-] ...
   double haze_variation = 0.9;
@@ -119,12 +122,12 @@ struct FilmLook {
   /// to this share, scaled by how far the two triangles there turn from each other (smoothstep to
   /// full at fold_line_full_rad), over a Gaussian profile of half-width fold_line_width_m across
   /// the edge: the folds and creases of the simulated film's own shape, as lines (0: off) [-].
-  double fold_line_dark = 0.0;
-  double fold_line_width_m = 0.003;  ///< [m]
+  double fold_line_dark = 0.5;
+  double fold_line_width_m = 0.008;  ///< [m]
   double fold_line_full_rad = 0.8;   ///< [rad]
   /// Film stretched over the ball is taut: at each point of the film within this distance of the
   /// ball's surface the crinkle share and the fold lines fall linearly, to 0 on the surface [m].
-  double ball_taut_m = 0.0;
+  double ball_taut_m = 0.03;
   /// The point lights' Blinn-Phong exponent, drawn per frame between these [-].
   double shininess_min = 30;
   double shininess_max = 280;
