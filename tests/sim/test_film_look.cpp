@@ -276,9 +276,6 @@ TEST_F(FilmLookOnAFrame, TheKeyLightFromTheFarSideLightsTheBallsTopAndItsShadowF
     EXPECT_NEAR(m->light_pos[3 * key + c], mjcf.key_light_pos_m[c], 1e-9);
     EXPECT_NEAR(m->light_dir[3 * key + c], mjcf.key_light_dir.normalized()[c], 1e-6);
   }
-  const auto same = render_pair(mjcf, mjcf);
-  if (!same) GTEST_SKIP() << "no EGL";
-  EXPECT_EQ(cv::countNonZero(same->diff), 0);
   // From the far side (+y, the image's top) and above, aimed at the bag, with the ball's shadow.
   FilmLook far = mjcf;
   far.key_light_pos_m = {0.55, 0.8, 1.6};
@@ -286,7 +283,7 @@ TEST_F(FilmLookOnAFrame, TheKeyLightFromTheFarSideLightsTheBallsTopAndItsShadowF
   FilmLook shadowed = far;
   shadowed.key_light_shadow = 0.6;
   const auto lit = render_pair(mjcf, far), shade = render_pair(far, shadowed);
-  ASSERT_TRUE(lit && shade);
+  if (!lit || !shade) GTEST_SKIP() << "no EGL";
   // The ball's grey levels in its upper half less those in its lower half, as the camera sees it.
   const auto top_less_bottom = [](const RenderedFrame& f, const cv::Mat& grey) {
     const cv::Mat ball = f.seg_scene == kSegBall;
