@@ -1,5 +1,6 @@
 #include "clearbag/sim/texture_stats.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -127,6 +128,28 @@ double orientation_distance(const OrientationHist& a, const OrientationHist& b) 
   if (sa <= 0 || sb <= 0) return 1.0;
   for (int k = 0; k < kOrientationBins; ++k) bc += std::sqrt(a[k] / sa * b[k] / sb);
   return std::sqrt(std::max(0.0, 1.0 - bc));
+}
+
+double frame_noise_sd(const cv::Mat& grey_a, const cv::Mat& grey_b, const cv::Mat& mask) {
+  if (grey_a.size() != grey_b.size() || grey_a.size() != mask.size() || grey_a.type() != CV_32F ||
+      grey_b.type() != CV_32F || mask.type() != CV_8U)
+    throw InputError("frame_noise_sd: two CV_32F grey frames and a CV_8U mask of one size");
+  std::vector<float> d;
+  for (int v = 0; v < mask.rows; ++v)
+    for (int u = 0; u < mask.cols; ++u)
+      if (mask.at<std::uint8_t>(v, u)) d.push_back(grey_b.at<float>(v, u) - grey_a.at<float>(v, u));
+  if (static_cast<int>(d.size()) < kMinNoisePixels) return std::nan("");
+  if (std::all_of(d.begin(), d.end(), [](float x) { return x == 0; })) return std::nan("");
+  auto median = [](std::vector<float> x) {
+    const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+    std::nth_element(x.begin(), mid, x.end());
+    const double hi = *mid;
+    if (x.size() % 2) return hi;
+    return 0.5 * (hi + *std::max_element(x.begin(), mid));
+  };
+  const double m = median(d);
+  for (float& x : d) x = static_cast<float>(std::abs(x - m));
+  return 1.4826 * median(d) / std::sqrt(2.0);
 }
 
 PlannerViewSums& PlannerViewSums::operator+=(const PlannerViewSums& o) {

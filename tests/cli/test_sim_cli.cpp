@@ -1,6 +1,7 @@
 // `clearbag sim` and `clearbag lab` as a user runs them: bad bag sizes name the option, a sweep
 // will not resume into a folder whose trials were made with another world, --model is recorded, and
-// the research commands sit under `lab`, after the user's commands in --help.
+// the research commands sit under `lab`, after the user's commands in --help, and `lab realism`
+// measures the frames a pinch trial's planner sees.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,7 +12,10 @@
 #include <string>
 #include <utility>
 #include <vector>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
+#include "clearbag/io/paper_dataset.hpp"
 #include "cli/cli_run.hpp"
 
 namespace fs = std::filesystem;
@@ -191,4 +195,41 @@ TEST(SimCli, HelpListsTheUsersCommandsBeforeTheResearchGroup) {
   }
   for (const char* user : {"trial", "sweep", "merge", "dataset", "render"})
     EXPECT_NE(sim_help.out.find(user), std::string::npos) << user << ":\n" << sim_help.out;
+}
+
+// `lab realism` compares the frames a pinch trial's planner is given: the trial's settled camera
+// with the configuration's sensor noise, not the renderer's output alone. The same state rendered
+// with the colour noise off, at the default 3 grey levels and at 6 differs as the noise does.
+TEST(SimCli, RealismFramesCarryTheTrialCamerasSensorNoise) {
+  if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
+  const auto dir = clearbag::testing::cli_temp_dir("sim_realism_noise");
+  clearbag::Session real;  // one plain mat-green 64x36 frame: the command needs a real side
+  clearbag::RgbdFrame f;
+  f.color_bgr = cv::Mat(36, 64, CV_8UC3, cv::Scalar(60, 140, 55));
+  real.frames.push_back(f);
+  clearbag::write_session((dir / "real").string(), real);
+  auto frame = [&](const std::string& name, double color_sigma) {
+    const fs::path config = dir / (name + ".json");
+    std::ofstream(config) << "{\"trial\": {\"sensor_noise\": {\"color_sigma\": " << color_sigma
+                          << "}}}";
+    const CliRun r = run_cli("lab realism --n 1 --first-seed 3 --real " + (dir / "real").string() +
+                             " --cache " + (dir / "cache").string() + " --config " +
+                             config.string() + " --sim-frames " + (dir / name).string());
+    EXPECT_EQ(r.code, 0) << r.err;
+    cv::Mat m = cv::imread((dir / name / "flat_3_256x144.png").string());
+    cv::Mat out;
+    m.convertTo(out, CV_32FC3);
+    return out;
+  };
+  const cv::Mat quiet = frame("quiet", 0), noisy = frame("noisy", 3), noisier = frame("noisier", 6);
+  ASSERT_FALSE(quiet.empty());
+  ASSERT_EQ(quiet.size(), noisy.size());
+  ASSERT_EQ(quiet.size(), noisier.size());
+  const double d3 = cv::norm(noisy, quiet, cv::NORM_L2), d6 = cv::norm(noisier, quiet, cv::NORM_L2);
+  EXPECT_GT(d3, 0) << "the default sensor noise is in the frames";
+  // The noise added to one render scales with its sigma (rounding to grey levels aside).
+  EXPECT_NEAR(d6 / d3, 2.0, 0.3);
+  EXPECT_TRUE(cv::norm(frame("noisy_again", 3), noisy, cv::NORM_INF) == 0)
+      << "a state's frame is a function of its seed";
+  fs::remove_all(dir);
 }

@@ -104,6 +104,49 @@ TEST(TextureStats, OrientationHistogramOfStripesAndItsDistance) {
   EXPECT_NEAR(orientation_distance(a, b), cv::compareHist(ma, mb, cv::HISTCMP_BHATTACHARYYA), 1e-5);
 }
 
+// Two frames of one scene (a sinusoid the noise estimate must ignore) with independent Gaussian
+// noise of a known sigma in each: the estimate is that sigma, whatever the exposure offset between
+// them, and with a twentieth of the pixels changed (something moved) it rises by less than a tenth
+// (the median's quantile moves from 0.5 to 0.526 of the unchanged pixels: about 7 %).
+TEST(TextureStats, FrameNoiseIsTheNoiseSigmaOfOneFrameAndIgnoresOffsetsAndMovedPixels) {
+  const cv::Mat scene = sinusoid(64, 36, 3.0 / 64, 2.0 / 36);
+  cv::RNG rng(7);
+  auto noisy = [&](double sigma, double offset) {
+    cv::Mat n(scene.size(), CV_32F);
+    rng.fill(n, cv::RNG::NORMAL, 0.0, sigma);
+    return cv::Mat(scene + n + offset);
+  };
+  const cv::Mat all(scene.size(), CV_8U, cv::Scalar(255));
+  for (double sigma : {1.0, 2.5, 6.0}) {
+    // 2304 pixels: the MAD's relative standard error is about 1.6 % here.
+    EXPECT_NEAR(frame_noise_sd(noisy(sigma, 0), noisy(sigma, 0), all), sigma, 0.07 * sigma);
+    EXPECT_NEAR(frame_noise_sd(noisy(sigma, 0), noisy(sigma, 12.0), all), sigma, 0.07 * sigma)
+        << "an exposure offset between the frames is not noise";
+  }
+  cv::Mat moved = noisy(2.0, 0);
+  moved(cv::Rect(0, 0, 64, 2)) += 80.0;  // 5.6 % of the pixels changed by a lot
+  EXPECT_NEAR(frame_noise_sd(noisy(2.0, 0), moved, all), 2.0 * 1.07, 0.2);
+  // Only the mask's pixels count: noise outside it does not.
+  cv::Mat left = cv::Mat::zeros(scene.size(), CV_8U);
+  left(cv::Rect(0, 0, 32, 36)).setTo(255);
+  cv::Mat a = noisy(1.0, 0), b = noisy(1.0, 0);
+  b(cv::Rect(32, 0, 32, 36)) += noisy(20.0, 0)(cv::Rect(32, 0, 32, 36));
+  EXPECT_NEAR(frame_noise_sd(a, b, left), 1.0, 0.1);
+}
+
+TEST(TextureStats, FrameNoiseIsNotMeasuredOnARepeatedFrameOrTooFewPixelsAndNamesBadInput) {
+  const cv::Mat scene = sinusoid(64, 36, 3.0 / 64, 0);
+  const cv::Mat all(scene.size(), CV_8U, cv::Scalar(255));
+  EXPECT_TRUE(std::isnan(frame_noise_sd(scene, scene.clone(), all))) << "a repeated frame";
+  cv::Mat few = cv::Mat::zeros(scene.size(), CV_8U);
+  few(cv::Rect(0, 0, 9, 11)).setTo(255);  // 99 pixels
+  EXPECT_TRUE(std::isnan(frame_noise_sd(scene, scene + 1.0 + sinusoid(64, 36, 0.4, 0.3), few)));
+  EXPECT_THROW(frame_noise_sd(scene, scene(cv::Rect(0, 0, 32, 36)).clone(), all), InputError);
+  cv::Mat grey8;
+  scene.convertTo(grey8, CV_8U);
+  EXPECT_THROW(frame_noise_sd(grey8, grey8, all), InputError);
+}
+
 TEST(TextureStats, PipelineFrameIsTheResizedCentreQuarterAtAnySize) {
   cv::Mat full(720, 1280, CV_8UC3, cv::Scalar(0, 0, 0));
   full(cv::Rect(320, 180, 640, 360)).setTo(cv::Scalar(255, 255, 255));

@@ -61,6 +61,17 @@ TextureSums texture_sums(const cv::Mat& grey, const cv::Mat& mask = {});
 /// is empty.
 double orientation_distance(const OrientationHist& a, const OrientationHist& b);
 
+/// The camera noise seen between two frames of one scene: the robust standard deviation of one
+/// frame's grey level, 1.4826 x the median absolute deviation of the difference b - a (less its
+/// median, so a change of exposure does not count) over sqrt(2), over the non-zero pixels of
+/// `mask` [grey levels]. A pixel that changed (something moved there) is an outlier the median
+/// ignores while fewer than half do. `grey_a` and `grey_b`: CV_32F grey levels (unrounded luma
+/// measures finer than grey_levels' whole levels); NaN when the mask
+/// holds fewer than kMinNoisePixels pixels or the two frames are equal on it (a repeated frame has
+/// no noise to measure). InputError for frames or a mask of different sizes.
+inline constexpr int kMinNoisePixels = 100;
+double frame_noise_sd(const cv::Mat& grey_a, const cv::Mat& grey_b, const cv::Mat& mask);
+
 /// What the classical planner saw in one frame, reduced to the statistics compared with the real
 /// frames. Contours are in image pixels; `px_scale` is image px per reference px (1280x720).
 struct PlannerViewInput {

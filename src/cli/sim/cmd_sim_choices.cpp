@@ -15,9 +15,9 @@
 
 #include "clearbag/core/errors.hpp"
 #include "clearbag/io/paper_dataset.hpp"
-#include "clearbag/sim/camera_setup.hpp"
 #include "clearbag/sim/realism.hpp"
 #include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/sim_camera.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 #include "clearbag/vision/paper_camera.hpp"
 #include "commands.hpp"
@@ -157,7 +157,9 @@ void add_sim_choices_command(CLI::App& sim) {
                 "One JSON line per frame on stdout before the summary");
   cmd->add_flag("--json", o->json, "Print the summary as JSON");
   cmd->callback([o] {
-    sim::SimConfig world_config = load_world_config(o->config);
+    const trials::SimTrialConfig trial = load_system_config(o->config).sim_trial_config();
+    const sim::SimCameraConfig camera = trial.camera_config();
+    sim::SimConfig world_config = trial.world;
     apply_world_options(o->world, world_config);  // another bag size (--bag-size-cm, --bag-nodes)
     apply_look_options(o->look, world_config);
     auto planner = vision::make_classical_planner(o->planner);
@@ -206,15 +208,13 @@ void add_sim_choices_command(CLI::App& sim) {
                     << " unstable: " << world.status().reason << "\n";
           continue;
         }
-        // As a pinch trial renders its first frame: the arm where the World starts it, noise seed
-        // seed * 1000003.
+        // The first frame a pinch trial's planner sees: the arm where the World starts it, the
+        // trial's settled camera (its renders and fresh sensor noise).
         sim::Renderer renderer(world);
-        const auto r = renderer.render(cfg.seed * 1000003);
-        RgbdFrame full;
-        full.color_bgr = r.color_bgr;
-        full.depth_m = r.depth_sensor_m;
-        full.intrinsics = sim::camera_intrinsics(cfg.camera);
-        full.camera_model = world.camera_model();
+        const RgbdFrame full =
+            *sim::SimCamera(sim::SimCamera::Mode::kSettled, world, renderer, camera, cfg.seed)
+                 .next_frame();
+        const cv::Mat seg = renderer.render(cfg.seed * 1000003).seg;  // that render's segmentation
         // Ground truth on the full frame: the chosen contour's points on the table, to the seal.
         std::vector<Eigen::Vector2d> ring;
         for (int k : world.bag_layout().border_ring())
@@ -245,8 +245,8 @@ void add_sim_choices_command(CLI::App& sim) {
         }
         // The data frame, judged like the real ones.
         RgbdFrame small;
-        small.color_bgr = sim::to_data_frame(r.color_bgr);
-        small.depth_m = sim::to_data_frame(r.depth_sensor_m);
+        small.color_bgr = sim::to_data_frame(full.color_bgr);
+        small.depth_m = sim::to_data_frame(full.depth_m);
         small.camera_model = std::make_shared<ScaleShiftCameraModel>(
             vision::paper_camera_for_image(64, 36, vision::PaperFrameKind::kData));
         const cv::Mat mask = not_mat_mask(small.color_bgr);
@@ -257,7 +257,7 @@ void add_sim_choices_command(CLI::App& sim) {
         sim_view_parts.back().second.add(small.color_bgr, *view_planner);
         // How well the colour rule finds the film (ground truth: seg, film or ball in front).
         cv::Mat seg64, film64;
-        cv::resize(r.seg(cv::Rect(r.seg.cols / 4, r.seg.rows / 4, r.seg.cols / 2, r.seg.rows / 2)),
+        cv::resize(seg(cv::Rect(seg.cols / 4, seg.rows / 4, seg.cols / 2, seg.rows / 2)),
                    seg64, {64, 36}, 0, 0, cv::INTER_NEAREST);
         film64 = (seg64 == sim::kSegFilm) | (seg64 == sim::kSegBall);
         cv::Mat agree = (film64 != 0) == (mask != 0);

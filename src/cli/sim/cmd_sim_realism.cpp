@@ -11,6 +11,7 @@
 #include "clearbag/io/rgbd_frame.hpp"
 #include "clearbag/sim/realism.hpp"
 #include "clearbag/sim/renderer.hpp"
+#include "clearbag/sim/sim_camera.hpp"
 #include "commands.hpp"
 #include "sim/sim_cli.hpp"
 #include "sim/texture_report.hpp"
@@ -39,14 +40,20 @@ std::string size_name(const cv::Size& s) {
 struct SimFrames {
   std::vector<cv::Mat> c64, d64;              ///< 64x36 colour and depth [mm]
   std::vector<std::vector<cv::Mat>> by_size;  ///< per kSizes, colour
+  std::vector<std::vector<cv::Mat>> next;     ///< per kSizes, the camera's next frame, colour
   std::vector<bool> crumpled;                 ///< per frame
 };
 
 // Renders n states (seeds first_seed.., flat and crumpled alternately) as the recordings show the
-// bag: the arm turned away (j0 + 1.5 rad) so that neither it nor its shadow is in the crop.
-SimFrames render_states(const ROpts& r, const sim::SimConfig& world_config) {
+// bag: the arm turned away (j0 + 1.5 rad) so that neither it nor its shadow is in the crop. Each
+// state's frames are the first two a pinch trial's planner would see of it: the trial's settled
+// camera (`camera`: its renders and its fresh sensor noise); the second only for the camera noise
+// between frames.
+SimFrames render_states(const ROpts& r, const sim::SimConfig& world_config,
+                        const sim::SimCameraConfig& camera) {
   SimFrames out;
   out.by_size.resize(std::size(kSizes));
+  out.next.resize(std::size(kSizes));
   for (int i = 0; i < r.n; ++i) {
     sim::SimConfig cfg = world_config;
     cfg.bag = i % 2 ? sim::BagState::kCrumpled : sim::BagState::kFlat;
@@ -57,12 +64,14 @@ SimFrames render_states(const ROpts& r, const sim::SimConfig& world_config) {
     q_park[0] += 1.5;
     world.set_arm_configuration(q_park);
     sim::Renderer renderer(world);
-    const auto f = renderer.render(cfg.seed);
+    sim::SimCamera trial_camera(sim::SimCamera::Mode::kSettled, world, renderer, camera, cfg.seed);
+    const RgbdFrame f = *trial_camera.next_frame(), f_next = *trial_camera.next_frame();
     out.c64.push_back(sim::to_data_frame(f.color_bgr));
-    out.d64.push_back(sim::to_data_frame(depth_m_to_mm(f.depth_sensor_m)));
+    out.d64.push_back(sim::to_data_frame(depth_m_to_mm(f.depth_m)));
     out.crumpled.push_back(cfg.bag == sim::BagState::kCrumpled);
     for (std::size_t k = 0; k < std::size(kSizes); ++k) {
       out.by_size[k].push_back(sim::to_pipeline_frame(f.color_bgr, kSizes[k]));
+      out.next[k].push_back(sim::to_pipeline_frame(f_next.color_bgr, kSizes[k]));
       if (!r.sim_frames.empty()) {
         std::filesystem::create_directories(r.sim_frames);
         cv::imwrite(r.sim_frames + "/" + sim::to_string(cfg.bag) + "_" + std::to_string(cfg.seed) +
@@ -132,13 +141,21 @@ nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& s
     std::vector<std::pair<std::string, TextureSet>> parts = {{"flat", {}}, {"crumpled", {}}};
     for (std::size_t i = 0; i < s.by_size[k].size(); ++i) {
       all.add(s.by_size[k][i], *planner);
-      parts[s.crumpled[i] ? 1 : 0].second.add(s.by_size[k][i], *planner);
+      all.add_pair(s.by_size[k][i], s.next[k][i]);
+      auto& part = parts[s.crumpled[i] ? 1 : 0].second;
+      part.add(s.by_size[k][i], *planner);
+      part.add_pair(s.by_size[k][i], s.next[k][i]);
     }
     std::vector<TextureSet> real;
     for (const auto& session : sessions) {
       TextureSet t;
-      for (const auto& f : session.frames)
-        if (f.color_bgr.size() == kSizes[k]) t.add(f.color_bgr, *planner);
+      const cv::Mat* previous = nullptr;  // consecutive recorded frames: the camera noise
+      for (const auto& f : session.frames) {
+        if (f.color_bgr.size() != kSizes[k]) continue;
+        t.add(f.color_bgr, *planner);
+        if (previous) t.add_pair(*previous, f.color_bgr);
+        previous = &f.color_bgr;
+      }
       if (t.frames > 0) real.push_back(t);
     }
     j[size_name(kSizes[k])] = texture_report(real, all, parts);
@@ -148,11 +165,12 @@ nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& s
 }
 
 void run_realism(const ROpts& r) {
-  sim::SimConfig world_config = load_world_config(r.config);
+  const trials::SimTrialConfig trial = load_system_config(r.config).sim_trial_config();
+  sim::SimConfig world_config = trial.world;
   apply_world_options(r.world, world_config);  // another bag size (--bag-size-cm, --bag-nodes)
   apply_look_options(r.look, world_config);
   const auto sessions = read_sessions(r.real, {}, false);
-  const SimFrames s = render_states(r, world_config);
+  const SimFrames s = render_states(r, world_config, trial.camera_config());
   std::vector<cv::Mat> all_c, all_d;
   nlohmann::json j;
   std::string table;

@@ -84,9 +84,40 @@ void TextureSet::add(const cv::Mat& bgr, vision::ClassicalPlannerBase& planner_r
   planner += sim::planner_view_sums(in, planner_ref.config().min_perimeter_px);
 }
 
+void TextureSet::add_pair(const cv::Mat& bgr_a, const cv::Mat& bgr_b) {
+  auto mat = [](const cv::Mat& bgr) {
+    cv::Mat hsv, m(bgr.size(), CV_8U, cv::Scalar(0));
+    cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+    for (int v = 0; v < bgr.rows; ++v)
+      for (int u = 0; u < bgr.cols; ++u)
+        if (sim::colour_region(hsv.at<cv::Vec3b>(v, u)) == sim::ColourRegion::kMat)
+          m.at<std::uint8_t>(v, u) = 255;
+    return m;
+  };
+  cv::Mat both = mat(bgr_a) & mat(bgr_b);
+  cv::erode(both, both, cv::Mat(), {-1, -1}, 1, cv::BORDER_REPLICATE);
+  // BT.601 luma unrounded: cv::cvtColor's rounding to whole grey levels would quantise the median
+  // absolute deviation to whole and half levels.
+  auto luma = [](const cv::Mat& bgr) {
+    cv::Mat f, g;
+    bgr.convertTo(f, CV_32FC3);
+    cv::transform(f, g, cv::Matx13f(0.114f, 0.587f, 0.299f));
+    return g;
+  };
+  const double sd = sim::frame_noise_sd(luma(bgr_a), luma(bgr_b), both);
+  if (std::isfinite(sd)) mat_noise_sd.push_back(sd);
+}
+
 namespace {
 
 using Stat = std::function<double(const TextureSet&)>;
+
+double median(std::vector<double> x) {
+  if (x.empty()) return std::nan("");
+  std::sort(x.begin(), x.end());
+  const std::size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
 
 struct NamedStat {
   std::string name;
@@ -112,6 +143,8 @@ std::vector<NamedStat> scalar_stats() {
                  [](const TextureSet& s) { return s.planner.mean_ball_distance_radii(); }});
   out.push_back(
       {"planner.outline_share", [](const TextureSet& s) { return s.planner.outline_share(); }});
+  // The camera noise: the median over the set's frame pairs (NaN when it has none).
+  out.push_back({"mat.frame_noise_sd", [](const TextureSet& s) { return median(s.mat_noise_sd); }});
   out.push_back({"planner.ball_radius_ref_px",
                  [](const TextureSet& s) { return s.planner.mean_ball_radius_ref_px(); }});
   return out;
@@ -148,10 +181,11 @@ nlohmann::json texture_report(const std::vector<TextureSet>& real, const Texture
   for (const auto& st : scalar_stats()) {
     std::vector<double> rv;
     for (const auto& s : real)
-      if (s.frames > 0) rv.push_back(st.value(s));
+      if (s.frames > 0 && std::isfinite(st.value(s))) rv.push_back(st.value(s));
+    if (!std::isfinite(st.value(sim))) continue;  // a statistic this set cannot measure
     auto e = entry(st.value(sim), rv);
     for (const auto& [name, set] : parts)
-      if (set.frames > 0) e["sim_" + name] = st.value(set);
+      if (set.frames > 0 && std::isfinite(st.value(set))) e["sim_" + name] = st.value(set);
     if (e.contains("within")) {
       ++total;
       within += e["within"].get<bool>();

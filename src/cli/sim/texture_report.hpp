@@ -33,6 +33,12 @@ struct TextureSet {
   /// Adds one data frame (8-bit BGR, a centre-quarter crop resized): texture per region, and the
   /// classical planner run on it with the paper's data-frame camera for its size.
   void add(const cv::Mat& bgr, vision::ClassicalPlannerBase& planner_ref);
+  /// The camera noise between two frames of one scene (sim::frame_noise_sd) on the pixels that are
+  /// mat in both, eroded by one pixel so that the film's edge does not count; one value per pair.
+  std::vector<double> mat_noise_sd;
+  /// Adds one pair of consecutive data frames (8-bit BGR, one size) to mat_noise_sd, where it
+  /// measures (enough mat pixels, the frames not equal).
+  void add_pair(const cv::Mat& bgr_a, const cv::Mat& bgr_b);
 };
 
 /// The report of one size: per statistic the simulated value, the real sessions' min and max
