@@ -8,12 +8,12 @@
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "clearbag/io/paper_dataset.hpp"
 #include "cli/cli_run.hpp"

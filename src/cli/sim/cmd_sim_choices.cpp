@@ -257,8 +257,8 @@ void add_sim_choices_command(CLI::App& sim) {
         sim_view_parts.back().second.add(small.color_bgr, *view_planner);
         // How well the colour rule finds the film (ground truth: seg, film or ball in front).
         cv::Mat seg64, film64;
-        cv::resize(seg(cv::Rect(seg.cols / 4, seg.rows / 4, seg.cols / 2, seg.rows / 2)),
-                   seg64, {64, 36}, 0, 0, cv::INTER_NEAREST);
+        cv::resize(seg(cv::Rect(seg.cols / 4, seg.rows / 4, seg.cols / 2, seg.rows / 2)), seg64,
+                   {64, 36}, 0, 0, cv::INTER_NEAREST);
         film64 = (seg64 == sim::kSegFilm) | (seg64 == sim::kSegBall);
         cv::Mat agree = (film64 != 0) == (mask != 0);
         seg_agree += cv::countNonZero(agree);
