@@ -216,7 +216,7 @@ TEST(SimCli, RealismFramesCarryTheTrialCamerasSensorNoise) {
                              " --cache " + (dir / "cache").string() + " --config " +
                              config.string() + " --sim-frames " + (dir / name).string());
     EXPECT_EQ(r.code, 0) << r.err;
-    cv::Mat m = cv::imread((dir / name / "flat_3_256x144.png").string());
+    cv::Mat m = cv::imread((dir / name / "flat_3_0_256x144.png").string());
     cv::Mat out;
     m.convertTo(out, CV_32FC3);
     return out;

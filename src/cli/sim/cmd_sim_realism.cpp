@@ -37,23 +37,25 @@ std::string size_name(const cv::Size& s) {
   return std::to_string(s.width) + "x" + std::to_string(s.height);
 }
 
+// The frames of the rendered states: each state's first kFramesPerState camera frames, in order
+// (frames k * kFramesPerState + j), so consecutive frames of one state measure the camera noise.
 struct SimFrames {
-  std::vector<cv::Mat> c64, d64;              ///< 64x36 colour and depth [mm]
-  std::vector<std::vector<cv::Mat>> by_size;  ///< per kSizes, colour
-  std::vector<std::vector<cv::Mat>> next;     ///< per kSizes, the camera's next frame, colour
+  static constexpr int kFramesPerState = 2;
+  std::vector<cv::Mat> c64, d64;              ///< 64x36 colour and depth [mm], every frame
+  std::vector<std::vector<cv::Mat>> by_size;  ///< per kSizes, colour, every frame
   std::vector<bool> crumpled;                 ///< per frame
+  std::vector<cv::Mat> first64;               ///< each state's first frame at 64x36 (montages)
 };
 
 // Renders n states (seeds first_seed.., flat and crumpled alternately) as the recordings show the
-// bag: the arm turned away (j0 + 1.5 rad) so that neither it nor its shadow is in the crop. Each
-// state's frames are the first two a pinch trial's planner would see of it: the trial's settled
-// camera (`camera`: its renders and its fresh sensor noise); the second only for the camera noise
-// between frames.
+// bag: the arm turned away (j0 + 1.5 rad) so that neither it nor its shadow is in the crop. A
+// state's frames are the first ones a pinch trial's planner would see of it: the trial's settled
+// camera (`camera`: its renders, each with its own draw of the lights and exposure, and fresh
+// sensor noise on every frame).
 SimFrames render_states(const ROpts& r, const sim::SimConfig& world_config,
                         const sim::SimCameraConfig& camera) {
   SimFrames out;
   out.by_size.resize(std::size(kSizes));
-  out.next.resize(std::size(kSizes));
   for (int i = 0; i < r.n; ++i) {
     sim::SimConfig cfg = world_config;
     cfg.bag = i % 2 ? sim::BagState::kCrumpled : sim::BagState::kFlat;
@@ -65,18 +67,21 @@ SimFrames render_states(const ROpts& r, const sim::SimConfig& world_config,
     world.set_arm_configuration(q_park);
     sim::Renderer renderer(world);
     sim::SimCamera trial_camera(sim::SimCamera::Mode::kSettled, world, renderer, camera, cfg.seed);
-    const RgbdFrame f = *trial_camera.next_frame(), f_next = *trial_camera.next_frame();
-    out.c64.push_back(sim::to_data_frame(f.color_bgr));
-    out.d64.push_back(sim::to_data_frame(depth_m_to_mm(f.depth_m)));
-    out.crumpled.push_back(cfg.bag == sim::BagState::kCrumpled);
-    for (std::size_t k = 0; k < std::size(kSizes); ++k) {
-      out.by_size[k].push_back(sim::to_pipeline_frame(f.color_bgr, kSizes[k]));
-      out.next[k].push_back(sim::to_pipeline_frame(f_next.color_bgr, kSizes[k]));
-      if (!r.sim_frames.empty()) {
-        std::filesystem::create_directories(r.sim_frames);
-        cv::imwrite(r.sim_frames + "/" + sim::to_string(cfg.bag) + "_" + std::to_string(cfg.seed) +
-                        "_" + size_name(kSizes[k]) + ".png",
-                    out.by_size[k].back());
+    for (int j = 0; j < SimFrames::kFramesPerState; ++j) {
+      const RgbdFrame f = *trial_camera.next_frame();
+      out.c64.push_back(sim::to_data_frame(f.color_bgr));
+      out.d64.push_back(sim::to_data_frame(depth_m_to_mm(f.depth_m)));
+      out.crumpled.push_back(cfg.bag == sim::BagState::kCrumpled);
+      if (j == 0) out.first64.push_back(out.c64.back());
+      for (std::size_t k = 0; k < std::size(kSizes); ++k) {
+        out.by_size[k].push_back(sim::to_pipeline_frame(f.color_bgr, kSizes[k]));
+        if (!r.sim_frames.empty()) {
+          std::filesystem::create_directories(r.sim_frames);
+          cv::imwrite(r.sim_frames + "/" + sim::to_string(cfg.bag) + "_" +
+                          std::to_string(cfg.seed) + "_" + std::to_string(j) + "_" +
+                          size_name(kSizes[k]) + ".png",
+                      out.by_size[k].back());
+        }
       }
     }
     std::cerr << "\rrealism: rendered " << i + 1 << "/" << r.n << std::flush;
@@ -139,12 +144,14 @@ nlohmann::json texture_reports(const SimFrames& s, const std::vector<Session>& s
   for (std::size_t k = 0; k < std::size(kSizes); ++k) {
     TextureSet all;
     std::vector<std::pair<std::string, TextureSet>> parts = {{"flat", {}}, {"crumpled", {}}};
-    for (std::size_t i = 0; i < s.by_size[k].size(); ++i) {
-      all.add(s.by_size[k][i], *planner);
-      all.add_pair(s.by_size[k][i], s.next[k][i]);
+    const auto& frames = s.by_size[k];
+    for (std::size_t i = 0; i < frames.size(); ++i) {
       auto& part = parts[s.crumpled[i] ? 1 : 0].second;
-      part.add(s.by_size[k][i], *planner);
-      part.add_pair(s.by_size[k][i], s.next[k][i]);
+      all.add(frames[i], *planner);
+      part.add(frames[i], *planner);
+      if (i % SimFrames::kFramesPerState == 0) continue;
+      all.add_pair(frames[i - 1], frames[i]);  // consecutive frames of one state
+      part.add_pair(frames[i - 1], frames[i]);
     }
     std::vector<TextureSet> real;
     for (const auto& session : sessions) {
@@ -206,16 +213,17 @@ void run_realism(const ROpts& r) {
   if (!r.config.empty()) j["config"] = r.config;
   if (!r.look.look.empty()) j["look"] = r.look.look;
   if (!r.look.look_file.empty()) j["look_file"] = r.look.look_file;
-  if (!r.montage_path.empty() && !s.c64.empty()) {
+  const std::vector<cv::Mat>& first = s.first64;
+  if (!r.montage_path.empty() && !first.empty()) {
     std::vector<cv::Mat> real_pick;
-    for (std::size_t k = 0; k < all_c.size() && real_pick.size() < s.c64.size();
-         k += std::max<std::size_t>(1, all_c.size() / s.c64.size()))
+    for (std::size_t k = 0; k < all_c.size() && real_pick.size() < first.size();
+         k += std::max<std::size_t>(1, all_c.size() / first.size()))
       real_pick.push_back(all_c[k]);
-    cv::imwrite(r.montage_path, sim::montage(s.c64, real_pick, static_cast<int>(s.c64.size()), 4));
+    cv::imwrite(r.montage_path, sim::montage(first, real_pick, static_cast<int>(first.size()), 4));
     j["montage"] = r.montage_path;
   }
-  if (!r.sim_montage_path.empty() && !s.c64.empty()) {
-    const cv::Mat both = sim::montage(s.c64, {}, static_cast<int>(s.c64.size()), 4);
+  if (!r.sim_montage_path.empty() && !first.empty()) {
+    const cv::Mat both = sim::montage(first, {}, static_cast<int>(first.size()), 4);
     cv::imwrite(r.sim_montage_path, both(cv::Rect(0, 0, both.cols, 36 * 4)));
     j["sim_montage"] = r.sim_montage_path;
   }
@@ -244,8 +252,9 @@ void add_sim_realism_command(CLI::App& lab) {
   rc->add_option("--sim-montage", r->sim_montage_path,
                  "Write the simulated frames alone (no real frame: safe to commit)");
   rc->add_option("--sim-frames", r->sim_frames,
-                 "Write each simulated data frame (64x36 and 256x144 PNG) into this folder, and "
-                 "the 64x36 ones as session 0 in the recordings' npy format");
+                 "Write each simulated data frame into this folder as BAG_SEED_FRAME_SIZE.png "
+                 "(frames 0 and 1 of each state, 64x36 and 256x144), and the 64x36 ones as "
+                 "session 0 in the recordings' npy format");
   rc->add_flag("--json", r->json, "Print JSON");
   add_config_option(rc, r->config);
   add_look_options(rc, r->look);
