@@ -4,9 +4,11 @@
 // measures the frames a pinch trial's planner sees.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -199,7 +201,8 @@ TEST(SimCli, HelpListsTheUsersCommandsBeforeTheResearchGroup) {
 
 // `lab realism` compares the frames a pinch trial's planner is given: the trial's settled camera
 // with the configuration's sensor noise, not the renderer's output alone. The same state rendered
-// with the colour noise off, at the default 3 grey levels and at 6 differs as the noise does.
+// with the colour noise off, at the default 3 grey levels and at 6 differs as the noise does, and
+// so does the camera noise the report measures between the state's two frames.
 TEST(SimCli, RealismFramesCarryTheTrialCamerasSensorNoise) {
   if (!have_sim()) GTEST_SKIP() << "clearbag built without the simulator";
   const auto dir = clearbag::testing::cli_temp_dir("sim_realism_noise");
@@ -208,14 +211,21 @@ TEST(SimCli, RealismFramesCarryTheTrialCamerasSensorNoise) {
   f.color_bgr = cv::Mat(36, 64, CV_8UC3, cv::Scalar(60, 140, 55));
   real.frames.push_back(f);
   clearbag::write_session((dir / "real").string(), real);
+  std::map<std::string, double> noise_sd;  // per run: the report's mat.frame_noise_sd [grey levels]
   auto frame = [&](const std::string& name, double color_sigma) {
     const fs::path config = dir / (name + ".json");
-    std::ofstream(config) << "{\"trial\": {\"sensor_noise\": {\"color_sigma\": " << color_sigma
-                          << "}}}";
-    const CliRun r = run_cli("lab realism --n 1 --first-seed 3 --real " + (dir / "real").string() +
-                             " --cache " + (dir / "cache").string() + " --config " +
-                             config.string() + " --sim-frames " + (dir / name).string());
+    std::ofstream(config) << "{\"sim\": {\"look\": {\"noise_sigma\": 0.013}}, \"trial\": "
+                          << "{\"sensor_noise\": {\"color_sigma\": " << color_sigma << "}}}";
+    const CliRun r =
+        run_cli("lab realism --n 1 --first-seed 3 --json --real " + (dir / "real").string() +
+                " --cache " + (dir / "cache").string() + " --config " + config.string() +
+                " --sim-frames " + (dir / name).string());
     EXPECT_EQ(r.code, 0) << r.err;
+    // The camera noise between the state's two frames, as the report measures it.
+    const auto j = nlohmann::json::parse(r.out, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << r.out;
+    if (!j.is_discarded())
+      noise_sd[name] = j["texture"]["64x36"]["stats"]["mat.frame_noise_sd"]["sim"];
     cv::Mat m = cv::imread((dir / name / "flat_3_0_256x144.png").string());
     cv::Mat out;
     m.convertTo(out, CV_32FC3);
@@ -231,5 +241,18 @@ TEST(SimCli, RealismFramesCarryTheTrialCamerasSensorNoise) {
   EXPECT_NEAR(d6 / d3, 2.0, 0.3);
   EXPECT_TRUE(cv::norm(frame("noisy_again", 3), noisy, cv::NORM_INF) == 0)
       << "a state's frame is a function of its seed";
+  // The noise between the frames is the cameras': a 64x36 pixel averages 2 x 2 full-frame pixels,
+  // so it keeps half the standard deviation of the renderer's luma noise (FilmLook::noise_sigma of
+  // 255 grey levels) and of the sensor's per-channel noise seen in grey (BT.601: 0.669 of it).
+  ASSERT_EQ(noise_sd.size(), 4u);
+  const double render_sd = 0.5 * 0.013 * 255;  // the configs' noise_sigma
+  auto expected = [&](double color_sigma) {
+    return std::hypot(render_sd, 0.5 * 0.669 * color_sigma);
+  };
+  EXPECT_NEAR(noise_sd["quiet"], expected(0), 0.2 * expected(0));
+  EXPECT_NEAR(noise_sd["noisier"], expected(6), 0.2 * expected(6));
+  EXPECT_GT(noise_sd["noisier"], noise_sd["noisy"]);
+  EXPECT_GT(noise_sd["noisy"], noise_sd["quiet"]);
+  EXPECT_EQ(noise_sd["noisy_again"], noise_sd["noisy"]);
   fs::remove_all(dir);
 }
