@@ -66,9 +66,9 @@ double orientation_distance(const OrientationHist& a, const OrientationHist& b);
 /// median, so a change of exposure does not count) over sqrt(2), over the non-zero pixels of
 /// `mask` [grey levels]. A pixel that changed (something moved there) is an outlier the median
 /// ignores while fewer than half do. `grey_a` and `grey_b`: CV_32F grey levels (unrounded luma
-/// measures finer than grey_levels' whole levels); NaN when the mask
-/// holds fewer than kMinNoisePixels pixels or the two frames are equal on it (a repeated frame has
-/// no noise to measure). InputError for frames or a mask of different sizes.
+/// measures finer than grey_levels' whole levels). NaN when the mask holds fewer than
+/// kMinNoisePixels pixels or the two frames are equal on it (a repeated frame has no noise to
+/// measure). InputError for frames or a mask of different sizes or types.
 inline constexpr int kMinNoisePixels = 100;
 double frame_noise_sd(const cv::Mat& grey_a, const cv::Mat& grey_b, const cv::Mat& mask);
 
