@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "clearbag/sim/realism.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/sim_config_json.hpp"
+#include "clearbag/sim/sim_state.hpp"
 #include "clearbag/sim/texture_stats.hpp"
 #include "common/test_util.hpp"
 
@@ -193,6 +195,48 @@ TEST_F(FilmLookOnAFrame, ASoftZipEdgeLowersTheStripsLaplacian) {
   const double lap_sharp = texture_sums(grey_levels(a), zip).mean_abs_laplacian();
   const double lap_soft = texture_sums(grey_levels(b), zip).mean_abs_laplacian();
   EXPECT_LT(lap_soft, lap_sharp) << "sharp " << lap_sharp << ", soft " << lap_soft;
+}
+
+// The physics does not read the renderer: the arm driven through the settled bag for 0.25 s of
+// sim time ends in the same state bit for bit whether nothing renders it, the default look renders
+// it every 25 ms, or the base look (results/realism/look_mjcf_light.txt: another key light, no
+// fold lines, no shadow) does.
+TEST_F(FilmLookOnAFrame, RenderingWithAnyLookLeavesThePhysicsBitForBitAsItIs) {
+  if (!world_) GTEST_SKIP() << "the settled world is not available";
+  const SimState start = world_->save_state();
+  JointVector qdot_rad_s;
+  qdot_rad_s << 0.2, -0.15, 0.1, 0.2, -0.1, 0.15, 0.3;
+  const int steps = static_cast<int>(std::lround(0.025 / world_->timestep_s()));
+  auto run = [&](const FilmLook* look) -> std::optional<std::string> {
+    world_->restore_state(start);
+    std::unique_ptr<Renderer> r;
+    if (look) {
+      try {
+        r = std::make_unique<Renderer>(*world_, *look);
+      } catch (const std::runtime_error&) {
+        return std::nullopt;  // no EGL here
+      }
+    }
+    world_->command_joint_velocity(qdot_rad_s);
+    world_->command_gripper({0.01, 10.0});
+    for (int k = 0; k < 10; ++k) {
+      if (r) r->render(100 + k);
+      if (!world_->step(steps)) return std::nullopt;
+    }
+    return world_->save_state().to_bytes();
+  };
+  const std::string dir = std::string(CLEARBAG_SOURCE_DIR) + "/results/realism/";
+  const FilmLook base = film_look_from_file(FilmLook{}, dir + "look_mjcf_light.txt");
+  const FilmLook defaults;
+  const auto blind = run(nullptr), blind_again = run(nullptr), seen = run(&defaults),
+             seen_base = run(&base);
+  world_->restore_state(start);  // the fixture's other tests render the settled bag
+  ASSERT_TRUE(blind && blind_again) << "the drive made the world unstable";
+  ASSERT_EQ(*blind, *blind_again) << "a restored state replays exactly";
+  EXPECT_NE(*blind, start.to_bytes()) << "the arm moved";
+  if (!seen || !seen_base) GTEST_SKIP() << "no EGL: nothing rendered";
+  EXPECT_TRUE(*seen == *blind) << "rendering the default look changed the physics";
+  EXPECT_TRUE(*seen_base == *blind) << "rendering the base look changed the physics";
 }
 
 TEST_F(FilmLookOnAFrame, ARendererDrawsItsWorldsConfiguredLook) {
