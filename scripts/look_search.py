@@ -39,6 +39,12 @@ GRID = {
     "blur_sigma_px": [0.6, 0.8, 1.0],
     "haze_variation": [0.6, 0.9],
     "crinkle_scale": [2.0, 2.5, 3.5],
+    "noise_sigma": [0.013, 0.016, 0.019, 0.022],
+    "mat_shading": [0.1, 0.2, 0.3],
+    "mat_shading_wavelength_m": [0.01, 0.02, 0.04, 0.08],
+    "fold_line_dark": [0.3, 0.5, 0.7],
+    "fold_line_width_m": [0.003, 0.005, 0.008],
+    "key_light_shadow": [0.3, 0.6, 0.9],
 }
 # Diagnostics that no look should be chosen by (the ball's size is the camera's and the ball's).
 NOT_SCORED = {"planner.ball_radius_ref_px"}
