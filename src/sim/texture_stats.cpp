@@ -130,25 +130,28 @@ double orientation_distance(const OrientationHist& a, const OrientationHist& b) 
   return std::sqrt(std::max(0.0, 1.0 - bc));
 }
 
+double median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  const double hi = *mid;
+  if (values.size() % 2) return hi;
+  return 0.5 * (hi + *std::max_element(values.begin(), mid));
+}
+
 double frame_noise_sd(const cv::Mat& grey_a, const cv::Mat& grey_b, const cv::Mat& mask) {
   if (grey_a.size() != grey_b.size() || grey_a.size() != mask.size() || grey_a.type() != CV_32F ||
       grey_b.type() != CV_32F || mask.type() != CV_8U)
     throw InputError("frame_noise_sd: two CV_32F grey frames and a CV_8U mask of one size");
-  std::vector<float> d;
+  std::vector<double> d;
   for (int v = 0; v < mask.rows; ++v)
     for (int u = 0; u < mask.cols; ++u)
-      if (mask.at<std::uint8_t>(v, u)) d.push_back(grey_b.at<float>(v, u) - grey_a.at<float>(v, u));
+      if (mask.at<std::uint8_t>(v, u))
+        d.push_back(static_cast<double>(grey_b.at<float>(v, u)) - grey_a.at<float>(v, u));
   if (static_cast<int>(d.size()) < kMinNoisePixels) return std::nan("");
-  if (std::all_of(d.begin(), d.end(), [](float x) { return x == 0; })) return std::nan("");
-  auto median = [](std::vector<float> x) {
-    const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
-    std::nth_element(x.begin(), mid, x.end());
-    const double hi = *mid;
-    if (x.size() % 2) return hi;
-    return 0.5 * (hi + *std::max_element(x.begin(), mid));
-  };
+  if (std::all_of(d.begin(), d.end(), [](double x) { return x == 0; })) return std::nan("");
   const double m = median(d);
-  for (float& x : d) x = static_cast<float>(std::abs(x - m));
+  for (double& x : d) x = std::abs(x - m);
   return 1.4826 * median(d) / std::sqrt(2.0);
 }
 

@@ -61,6 +61,9 @@ TextureSums texture_sums(const cv::Mat& grey, const cv::Mat& mask = {});
 /// is empty.
 double orientation_distance(const OrientationHist& a, const OrientationHist& b);
 
+/// The median of `values` (the mean of the middle two for an even count); NaN when empty.
+double median(std::vector<double> values);
+
 /// The camera noise seen between two frames of one scene: the robust standard deviation of one
 /// frame's grey level, 1.4826 x the median absolute deviation of the difference b - a (less its
 /// median, so a change of exposure does not count) over sqrt(2), over the non-zero pixels of

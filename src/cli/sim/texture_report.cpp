@@ -39,9 +39,11 @@ const char* texture_region_name(int r) {
   return sim::colour_region_name(static_cast<sim::ColourRegion>(r - 1));
 }
 
-void TextureSet::add(const cv::Mat& bgr, vision::ClassicalPlannerBase& planner_ref) {
-  ++frames;
-  const cv::Mat grey = sim::grey_levels(bgr);
+namespace {
+
+// The texture regions' masks of one 8-bit BGR frame (CV_8U, 255 inside): the whole frame, then
+// each ColourRegion by sim::colour_region.
+std::array<cv::Mat, kTextureRegions> texture_region_masks(const cv::Mat& bgr) {
   cv::Mat hsv;
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
   std::array<cv::Mat, kTextureRegions> masks;
@@ -51,6 +53,15 @@ void TextureSet::add(const cv::Mat& bgr, vision::ClassicalPlannerBase& planner_r
     for (int u = 0; u < bgr.cols; ++u)
       masks[1 + static_cast<int>(sim::colour_region(hsv.at<cv::Vec3b>(v, u)))].at<std::uint8_t>(
           v, u) = 255;
+  return masks;
+}
+
+}  // namespace
+
+void TextureSet::add(const cv::Mat& bgr, vision::ClassicalPlannerBase& planner_ref) {
+  ++frames;
+  const cv::Mat grey = sim::grey_levels(bgr);
+  const auto masks = texture_region_masks(bgr);
   for (int r = 0; r < kTextureRegions; ++r) regions[r] += sim::texture_sums(grey, masks[r]);
   // The classical planner's own view of the frame (its blur, Canny, contours and ball).
   RgbdFrame f;
@@ -85,16 +96,8 @@ void TextureSet::add(const cv::Mat& bgr, vision::ClassicalPlannerBase& planner_r
 }
 
 void TextureSet::add_pair(const cv::Mat& bgr_a, const cv::Mat& bgr_b) {
-  auto mat = [](const cv::Mat& bgr) {
-    cv::Mat hsv, m(bgr.size(), CV_8U, cv::Scalar(0));
-    cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
-    for (int v = 0; v < bgr.rows; ++v)
-      for (int u = 0; u < bgr.cols; ++u)
-        if (sim::colour_region(hsv.at<cv::Vec3b>(v, u)) == sim::ColourRegion::kMat)
-          m.at<std::uint8_t>(v, u) = 255;
-    return m;
-  };
-  cv::Mat both = mat(bgr_a) & mat(bgr_b);
+  constexpr int kMat = 1 + static_cast<int>(sim::ColourRegion::kMat);
+  cv::Mat both = texture_region_masks(bgr_a)[kMat] & texture_region_masks(bgr_b)[kMat];
   cv::erode(both, both, cv::Mat(), {-1, -1}, 1, cv::BORDER_REPLICATE);
   // BT.601 luma unrounded: cv::cvtColor's rounding to whole grey levels would quantise the median
   // absolute deviation to whole and half levels.
@@ -111,13 +114,6 @@ void TextureSet::add_pair(const cv::Mat& bgr_a, const cv::Mat& bgr_b) {
 namespace {
 
 using Stat = std::function<double(const TextureSet&)>;
-
-double median(std::vector<double> x) {
-  if (x.empty()) return std::nan("");
-  std::sort(x.begin(), x.end());
-  const std::size_t n = x.size();
-  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
 
 struct NamedStat {
   std::string name;
@@ -144,7 +140,8 @@ std::vector<NamedStat> scalar_stats() {
   out.push_back(
       {"planner.outline_share", [](const TextureSet& s) { return s.planner.outline_share(); }});
   // The camera noise: the median over the set's frame pairs (NaN when it has none).
-  out.push_back({"mat.frame_noise_sd", [](const TextureSet& s) { return median(s.mat_noise_sd); }});
+  out.push_back(
+      {"mat.frame_noise_sd", [](const TextureSet& s) { return sim::median(s.mat_noise_sd); }});
   out.push_back({"planner.ball_radius_ref_px",
                  [](const TextureSet& s) { return s.planner.mean_ball_radius_ref_px(); }});
   return out;
@@ -179,13 +176,18 @@ nlohmann::json texture_report(const std::vector<TextureSet>& real, const Texture
   j["real_sessions"] = real.size();
   int within = 0, total = 0;
   for (const auto& st : scalar_stats()) {
+    const double sim_value = st.value(sim);
+    if (!std::isfinite(sim_value)) continue;  // a statistic this set cannot measure
     std::vector<double> rv;
-    for (const auto& s : real)
-      if (s.frames > 0 && std::isfinite(st.value(s))) rv.push_back(st.value(s));
-    if (!std::isfinite(st.value(sim))) continue;  // a statistic this set cannot measure
-    auto e = entry(st.value(sim), rv);
-    for (const auto& [name, set] : parts)
-      if (set.frames > 0 && std::isfinite(st.value(set))) e["sim_" + name] = st.value(set);
+    for (const auto& s : real) {
+      const double x = s.frames > 0 ? st.value(s) : std::nan("");
+      if (std::isfinite(x)) rv.push_back(x);
+    }
+    auto e = entry(sim_value, rv);
+    for (const auto& [name, set] : parts) {
+      const double x = set.frames > 0 ? st.value(set) : std::nan("");
+      if (std::isfinite(x)) e["sim_" + name] = x;
+    }
     if (e.contains("within")) {
       ++total;
       within += e["within"].get<bool>();
