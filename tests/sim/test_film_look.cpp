@@ -98,11 +98,11 @@ TEST(FilmLookFile, TheRepositorysLookFilesAreValidAndGiveTheLooksTheyAreNamedFor
   EXPECT_GT(lit.key_light_shadow, 0.0);
   EXPECT_GT(lit.key_light_pos_m.y(), 0.5) << "the key light on the table's far side";
   EXPECT_EQ(lit.fold_line_dark, 0.0) << "the lit ball alone";
-  // The measured camera noise: the default look with more luma noise and nothing else.
-  FilmLook noise = load("look_camera_noise.txt");
-  EXPECT_GT(noise.noise_sigma, FilmLook{}.noise_sigma);
-  noise.noise_sigma = FilmLook{}.noise_sigma;
-  EXPECT_EQ(json_detail::write(noise), json_detail::write(FilmLook{}));
+  // The measured camera noise is the default's; the alternatives were measured with less.
+  EXPECT_EQ(json_detail::write(load("look_camera_noise.txt")), json_detail::write(FilmLook{}));
+  EXPECT_LT(mjcf.noise_sigma, FilmLook{}.noise_sigma);
+  EXPECT_EQ(lines.noise_sigma, mjcf.noise_sigma);
+  EXPECT_EQ(lit.noise_sigma, mjcf.noise_sigma);
   // The default look is the fold lines with the lit ball: its file changes nothing.
   const FilmLook both = load("look_fold_lines_lit_ball.txt");
   EXPECT_EQ(json_detail::write(both), json_detail::write(FilmLook{}));

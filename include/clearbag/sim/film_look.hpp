@@ -61,7 +61,7 @@ struct FilmLook {
   /// the bag are desaturated (S < 128; sim 1.8 % without the fade, 2.3 % with it) [m].
   double rim_width_m = 0.012;
   /// Camera noise per pixel at full resolution, in luma (the same in all channels) [-] ...
-  double noise_sigma = 0.013;
+  double noise_sigma = 0.019;
   /// ... plus chroma noise of this sigma in Cb and Cr (BT.601: it leaves the grey level unchanged;
   /// one value per pixel pair along a row, as in the YUYV colour stream) [-].
   double noise_chroma_sigma = 0.015;

@@ -18,6 +18,7 @@
 #include "clearbag/sim/realism.hpp"
 #include "clearbag/sim/renderer.hpp"
 #include "clearbag/sim/sim_camera.hpp"
+#include "clearbag/sim/texture_stats.hpp"
 #include "clearbag/vision/classical_planner.hpp"
 #include "clearbag/vision/paper_camera.hpp"
 #include "commands.hpp"
@@ -34,12 +35,6 @@ double fraction_in(const std::vector<cv::Point>& pts, const cv::Mat& band) {
   int in = 0;
   for (const auto& p : pts) in += band.at<std::uint8_t>(p) != 0;
   return static_cast<double>(in) / pts.size();
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 struct Choice {
@@ -105,13 +100,13 @@ struct Summary {
                         {"found", found},
                         {"on_outline", outline},
                         {"on_outline_fraction", found ? static_cast<double>(outline) / found : 0.0},
-                        {"median_distance_ball_radii", median(dist)},
-                        {"median_perimeter_ref_px", median(per)},
-                        {"median_qualifying_contours", median(qual)}};
+                        {"median_distance_ball_radii", sim::median(dist)},
+                        {"median_perimeter_ref_px", sim::median(per)},
+                        {"median_qualifying_contours", sim::median(qual)}};
     if (!ring_mm.empty()) {
       j["gt_on_outline"] = gt_outline;
       j["gt_on_outline_fraction"] = found ? static_cast<double>(gt_outline) / found : 0.0;
-      j["gt_median_contour_to_seal_mm"] = median(ring_mm);
+      j["gt_median_contour_to_seal_mm"] = sim::median(ring_mm);
       j["gt_landed_on"] = labels;
       // A good choice, as the paper judged its trials ("e.g. the bag's edge"): a centroid on the
       // sealed edge or on a raised crease by ground truth.
@@ -236,7 +231,7 @@ void add_sim_choices_command(CLI::App& sim) {
             near += dd < 0.015;
           }
           frac_gt = dmm.empty() ? 0.0 : static_cast<double>(near) / dmm.size();
-          med_mm = median(dmm);
+          med_mm = sim::median(dmm);
           sfull.ring_mm.push_back(med_mm);
           sfull.gt_outline += frac_gt >= 0.5;
           const auto g = full.camera_model->pixel_to_world(cf.centroid_px);
