@@ -15,13 +15,13 @@ film and mat in the ring 1.4-2.6 radii around it, above the centre less below (a
 ball makes it positive). Grey is BT.601 luma, as cv2.cvtColor's BGR2GRAY. Standard library only.
 """
 import argparse
-import ast
 import glob
 import math
 import os
 import re
-import struct
 import sys
+
+import npy_file
 
 
 def hsv_opencv(b, g, r):
@@ -90,15 +90,10 @@ def summary(frames):
 
 def npy_frames(path):
     """The (N, H, W, 3) uint8 frames of an rgb_frames_K.npy (BGR), as rows of BGR tuples."""
-    data = open(path, "rb").read()
-    if data[:6] != b"\x93NUMPY":
-        raise SystemExit(f"ball_shading: {path} is not a .npy file")
-    n_header = struct.unpack("<H", data[8:10])[0]
-    header = ast.literal_eval(data[10:10 + n_header].decode("latin1"))
+    header, raw = npy_file.read(path)
     shape = header["shape"]
-    if header["descr"] != "|u1" or header["fortran_order"] or len(shape) != 4 or shape[3] != 3:
+    if header["descr"] != "|u1" or len(shape) != 4 or shape[3] != 3:
         raise SystemExit(f"ball_shading: {path}: expected uint8 frames (N, H, W, 3) in C order")
-    raw = data[10 + n_header:]
     n, h, w, _ = shape
     return [[[tuple(raw[((k * h + y) * w + x) * 3:((k * h + y) * w + x) * 3 + 3]) for x in range(w)]
              for y in range(h)] for k in range(n)]

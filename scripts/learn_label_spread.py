@@ -14,13 +14,11 @@ input, can average less than |a - b| / 2 over such a pair.
 
 Pure Python (no numpy). Usage: scripts/learn_label_spread.py ../shared/data/real_bags
 """
-import struct, ast, math, sys, glob, os
+import math, struct, sys, glob, os
+import npy_file
 def raw(p):
-    """(header dict, data bytes) of a version-1 .npy file."""
-    b=open(p,'rb').read()
-    assert b[:6]==b'\x93NUMPY', p + ': not a .npy file'
-    hl=struct.unpack('<H',b[8:10])[0]; h=ast.literal_eval(b[10:10+hl].decode())
-    return h, b[10+hl:]
+    """(header dict, data bytes) of a .npy file."""
+    return npy_file.read(p)
 def frames(p):
     """The per-frame byte strings of an (N, ...) array."""
     h,d=raw(p); n=h['shape'][0]; step=len(d)//n

@@ -111,7 +111,7 @@ set_tests_properties(Packaging.ConsumerBuildsAgainstTheInstalledTree PROPERTIES 
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   foreach(script_case SeedTable JoinDatasets CompareRecords ClusterProjection LookSearch
-                      BallShading)
+                      BallShading NpyFile)
     add_test(NAME Scripts.${script_case}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_scripts.py ${script_case})
     set_tests_properties(Scripts.${script_case} PROPERTIES LABELS scripts TIMEOUT 120)

@@ -11,6 +11,7 @@ import math
 import os
 import re
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
@@ -19,6 +20,7 @@ from fractions import Fraction
 from statistics import NormalDist
 
 SCRIPTS = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+sys.path.insert(0, SCRIPTS)  # a script imported below finds its sibling modules, as when it runs
 
 
 def run_script(name, *args, cwd=None):
@@ -641,6 +643,45 @@ class BallShading(unittest.TestCase):
         n, means = m.summary([mat, self.frame((60, 130, 250), (30, 60, 150))])
         self.assertEqual(n, 1)
         self.assertEqual(len(means), 4)
+
+
+class NpyFile(TempDirCase):
+    """scripts/npy_file.py: the .npy reader every helper that reads the recordings uses."""
+
+    @staticmethod
+    def npy(version, header, data):
+        """The bytes of an .npy file of format `version` with the header text and the data."""
+        text = header.encode("latin1")
+        size = struct.pack("<H", len(text)) if version == 1 else struct.pack("<I", len(text))
+        return b"\x93NUMPY" + bytes([version, 0]) + size + text + data
+
+    def test_header_and_data_of_format_versions_1_and_2(self):
+        m = load_script("npy_file.py")
+        data = struct.pack("<6d", *range(6))
+        for version in (1, 2):
+            path = self.path(f"v{version}.npy")
+            with open(path, "wb") as f:
+                f.write(self.npy(version, "{'descr': '<f8', 'fortran_order': False, "
+                                          "'shape': (2, 3), }", data))
+            header, raw = m.read(path)
+            self.assertEqual(header["descr"], "<f8")
+            self.assertEqual(header["shape"], (2, 3))
+            self.assertEqual(raw, data)
+
+    def test_a_file_that_is_not_a_c_order_npy_array_stops_naming_it(self):
+        m = load_script("npy_file.py")
+        cases = {"text.npy": b"not an array at all",
+                 "fortran.npy": self.npy(1, "{'descr': '<f8', 'fortran_order': True, "
+                                            "'shape': (1,), }", bytes(8)),
+                 "header.npy": self.npy(1, "{'descr': '<f8'", b""),
+                 "v9.npy": self.npy(1, "{}", b"").replace(b"NUMPY\x01", b"NUMPY\x09")}
+        for name, content in cases.items():
+            path = self.path(name)
+            with open(path, "wb") as f:
+                f.write(content)
+            with self.assertRaises(SystemExit) as stop:
+                m.read(path)
+            self.assertIn(path, str(stop.exception))
 
 
 class ClusterProjection(TempDirCase):
