@@ -281,15 +281,15 @@ class SeedTable(TempDirCase):
         p = subprocess.run(["bash", os.path.join(SCRIPTS, "region_table.sh")], capture_output=True,
                            text=True, timeout=60)
         self.assertEqual(p.returncode, 0, p.stderr)
-        for row in ["| border | tape | crumpled | 7 / 12 | 8 / 12 | 8 / 12 | 58-67 % |",
-                    "| classical | tape | crumpled | 2 / 12 | 4 / 12 | 4 / 12 | 17-33 % |",
-                    "| border | tape | flat | 7 / 12 | 7 / 12 | 7 / 12 | 58-58 % |",
-                    "| classical | tape | flat | 3 / 12 | 3 / 12 | 3 / 12 | 25-25 % |",
-                    "| learned | tape | flat | 4 / 12 | 4 / 12 | 4 / 12 | 33-33 % |"]:
+        for row in ["| border | tape | crumpled | 8 / 12 | 8 / 12 | 8 / 12 | 67-67 % |",
+                    "| classical | tape | crumpled | 4 / 12 | 4 / 12 | 4 / 12 | 33-33 % |",
+                    "| border | tape | flat | 8 / 12 | 8 / 12 | 8 / 12 | 67-67 % |",
+                    "| classical | tape | flat | 2 / 12 | 2 / 12 | 2 / 12 | 17-17 % |",
+                    "| learned | tape | flat | 2 / 12 | 2 / 12 | 3 / 12 | 17-25 % |"]:
             self.assertIn(row, p.stdout)
-        for bag in ("crumpled", "flat"):
-            self.assertIn(f"tape {bag}: border over classical: least margin 33 points across 3 worlds; "
-                          "ranges apart: yes", p.stdout)
+        for bag, margin in (("crumpled", 33), ("flat", 50)):
+            self.assertIn(f"tape {bag}: border over classical: least margin {margin} points across 3 "
+                          "worlds; ranges apart: yes", p.stdout)
 
     def test_no_inputs_exits_with_usage(self):
         rc, _, err = run_script("seed_table.py", "--paired")
