@@ -16,16 +16,13 @@ Pure Python (no numpy). Usage: scripts/learn_label_spread.py ../shared/data/real
 """
 import math, struct, sys, glob, os
 import npy_file
-def raw(p):
-    """(header dict, data bytes) of a .npy file."""
-    return npy_file.read(p)
 def frames(p):
     """The per-frame byte strings of an (N, ...) array."""
-    h,d=raw(p); n=h['shape'][0]; step=len(d)//n
+    h,d=npy_file.read(p); n=h['shape'][0]; step=len(d)//n
     return [d[i*step:(i+1)*step] for i in range(n)]
 def load(p):
     """The rows of an (N, C) float64 label array."""
-    h,d=raw(p)
+    h,d=npy_file.read(p)
     assert h['descr']=='<f8', p + ': labels are not float64'
     n=len(d)//8
     v=struct.unpack('<%dd'%n,d); c=h['shape'][1]
